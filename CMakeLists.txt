@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.20)
+project(scarapid LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
+execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+                OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
+find_package(nanobind CONFIG REQUIRED)
+
+# The manifest digest is compiled into the module; import compares it with the
+# shipped manifest, so a build from another generated/ refuses to load.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/generated/MANIFEST.json")
+file(READ "${CMAKE_SOURCE_DIR}/generated/MANIFEST.json" SCARAPID_MANIFEST)
+string(JSON SCARAPID_DIGEST GET "${SCARAPID_MANIFEST}" digest)
+
+option(SCARAPID_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SCARAPID_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# generated/ (CasADi output) and src/cpp (hand-written loops) form one static library.
+file(GLOB SCARAPID_GENERATED_C CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/generated/*.c")
+add_library(scarapid_kernels STATIC ${SCARAPID_GENERATED_C} src/cpp/kernel.cpp src/cpp/integrators.cpp)
+target_include_directories(scarapid_kernels PUBLIC src/cpp generated)
+set_target_properties(scarapid_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
+find_package(Threads REQUIRED)
+target_link_libraries(scarapid_kernels PUBLIC Threads::Threads)
+
+nanobind_add_module(_core NB_STATIC src/cpp/bindings.cpp)
+target_link_libraries(_core PRIVATE scarapid_kernels)
+target_compile_definitions(_core PRIVATE SCARAPID_MANIFEST_DIGEST="${SCARAPID_DIGEST}")
+
+install(TARGETS _core LIBRARY DESTINATION scarapid)
+install(FILES generated/MANIFEST.json DESTINATION scarapid)

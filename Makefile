@@ -1,0 +1,35 @@
+# One-line targets. Every target uses the project venv in .venv/ (made by `make venv`).
+PY      := .venv/bin/python
+PIP     := $(PY) -m pip -q --disable-pip-version-check
+SOURCES := $(shell find src codegen generated -type f -not -path '*/__pycache__/*') CMakeLists.txt pyproject.toml
+
+.PHONY: venv generate check build test demo bench lint clean
+
+venv: .venv/.deps
+.venv/.deps: pyproject.toml
+	python3 -m venv .venv && $(PIP) install --upgrade pip && $(PIP) install "scikit-build-core>=0.10" "nanobind>=2.4" && $(PIP) install --no-build-isolation ".[test,codegen]" && touch $@
+
+generate: .venv/.deps
+	$(PY) -m codegen
+
+check: .venv/.deps
+	$(PY) -m codegen --check
+
+build: .venv/.installed
+.venv/.installed: .venv/.deps $(SOURCES)
+	$(PIP) install --no-build-isolation --no-deps . && touch $@
+
+test: build check
+	$(PY) -m pytest
+
+demo: build
+	.venv/bin/scarapid report --out results
+
+bench: build
+	$(PY) bench/run.py --out bench/results.json
+
+lint: .venv/.deps
+	$(PY) -m ruff check codegen src tests bench
+
+clean:
+	rm -rf build results bench/results.json bench/_build .pytest_cache .hypothesis .venv/.installed

@@ -1,0 +1,100 @@
+/* Table of every generated function, written by `python -m codegen`. Do not edit. */
+#include "registry.h"
+#include "zhang.h"
+#include "ngamsom.h"
+static const int zhang_mass_matrix_shape_in[] = {2, 1, 13, 1};
+static const int zhang_mass_matrix_shape_out[] = {2, 2};
+static const int zhang_coriolis_matrix_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int zhang_coriolis_matrix_shape_out[] = {2, 2};
+static const int zhang_gravity_shape_in[] = {2, 1, 13, 1};
+static const int zhang_gravity_shape_out[] = {2, 1};
+static const int zhang_bias_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int zhang_bias_shape_out[] = {2, 1};
+static const int zhang_forward_dynamics_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int zhang_forward_dynamics_shape_out[] = {2, 1};
+static const int zhang_inverse_dynamics_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int zhang_inverse_dynamics_shape_out[] = {2, 1};
+static const int zhang_energy_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int zhang_energy_shape_out[] = {1, 1, 1, 1};
+static const int zhang_rhs_shape_in[] = {1, 1, 4, 1, 2, 1, 13, 1};
+static const int zhang_rhs_shape_out[] = {4, 1};
+static const int zhang_fk_shape_in[] = {2, 1, 13, 1};
+static const int zhang_fk_shape_out[] = {2, 1};
+static const int zhang_jacobian_shape_in[] = {2, 1, 13, 1};
+static const int zhang_jacobian_shape_out[] = {2, 2};
+static const int zhang_fk_vel_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int zhang_fk_vel_shape_out[] = {2, 1};
+static const int zhang_fk_acc_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int zhang_fk_acc_shape_out[] = {2, 1};
+static const int zhang_ik_shape_in[] = {2, 1, 1, 1, 13, 1};
+static const int zhang_ik_shape_out[] = {2, 1};
+static const int zhang_ik_vel_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int zhang_ik_vel_shape_out[] = {2, 1};
+static const int zhang_ik_acc_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int zhang_ik_acc_shape_out[] = {2, 1};
+static const int zhang_jv_shape_in[] = {2, 1, 13, 1};
+static const int zhang_jv_shape_out[] = {2, 2};
+static const int ngamsom_mass_matrix_shape_in[] = {2, 1, 13, 1};
+static const int ngamsom_mass_matrix_shape_out[] = {2, 2};
+static const int ngamsom_coriolis_matrix_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int ngamsom_coriolis_matrix_shape_out[] = {2, 2};
+static const int ngamsom_gravity_shape_in[] = {2, 1, 13, 1};
+static const int ngamsom_gravity_shape_out[] = {2, 1};
+static const int ngamsom_bias_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int ngamsom_bias_shape_out[] = {2, 1};
+static const int ngamsom_forward_dynamics_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int ngamsom_forward_dynamics_shape_out[] = {2, 1};
+static const int ngamsom_inverse_dynamics_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int ngamsom_inverse_dynamics_shape_out[] = {2, 1};
+static const int ngamsom_energy_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int ngamsom_energy_shape_out[] = {1, 1, 1, 1};
+static const int ngamsom_rhs_shape_in[] = {1, 1, 4, 1, 2, 1, 13, 1};
+static const int ngamsom_rhs_shape_out[] = {4, 1};
+static const int ngamsom_fk_shape_in[] = {2, 1, 13, 1};
+static const int ngamsom_fk_shape_out[] = {2, 1};
+static const int ngamsom_jacobian_shape_in[] = {2, 1, 13, 1};
+static const int ngamsom_jacobian_shape_out[] = {2, 2};
+static const int ngamsom_fk_vel_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int ngamsom_fk_vel_shape_out[] = {2, 1};
+static const int ngamsom_fk_acc_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int ngamsom_fk_acc_shape_out[] = {2, 1};
+static const int ngamsom_ik_shape_in[] = {2, 1, 1, 1, 13, 1};
+static const int ngamsom_ik_shape_out[] = {2, 1};
+static const int ngamsom_ik_vel_shape_in[] = {2, 1, 2, 1, 13, 1};
+static const int ngamsom_ik_vel_shape_out[] = {2, 1};
+static const int ngamsom_ik_acc_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int ngamsom_ik_acc_shape_out[] = {2, 1};
+const scarapid_fn scarapid_functions[] = {
+  {"zhang_mass_matrix", zhang_mass_matrix, zhang_mass_matrix_work, 2, 1, zhang_mass_matrix_shape_in, zhang_mass_matrix_shape_out},
+  {"zhang_coriolis_matrix", zhang_coriolis_matrix, zhang_coriolis_matrix_work, 3, 1, zhang_coriolis_matrix_shape_in, zhang_coriolis_matrix_shape_out},
+  {"zhang_gravity", zhang_gravity, zhang_gravity_work, 2, 1, zhang_gravity_shape_in, zhang_gravity_shape_out},
+  {"zhang_bias", zhang_bias, zhang_bias_work, 3, 1, zhang_bias_shape_in, zhang_bias_shape_out},
+  {"zhang_forward_dynamics", zhang_forward_dynamics, zhang_forward_dynamics_work, 4, 1, zhang_forward_dynamics_shape_in, zhang_forward_dynamics_shape_out},
+  {"zhang_inverse_dynamics", zhang_inverse_dynamics, zhang_inverse_dynamics_work, 4, 1, zhang_inverse_dynamics_shape_in, zhang_inverse_dynamics_shape_out},
+  {"zhang_energy", zhang_energy, zhang_energy_work, 3, 2, zhang_energy_shape_in, zhang_energy_shape_out},
+  {"zhang_rhs", zhang_rhs, zhang_rhs_work, 4, 1, zhang_rhs_shape_in, zhang_rhs_shape_out},
+  {"zhang_fk", zhang_fk, zhang_fk_work, 2, 1, zhang_fk_shape_in, zhang_fk_shape_out},
+  {"zhang_jacobian", zhang_jacobian, zhang_jacobian_work, 2, 1, zhang_jacobian_shape_in, zhang_jacobian_shape_out},
+  {"zhang_fk_vel", zhang_fk_vel, zhang_fk_vel_work, 3, 1, zhang_fk_vel_shape_in, zhang_fk_vel_shape_out},
+  {"zhang_fk_acc", zhang_fk_acc, zhang_fk_acc_work, 4, 1, zhang_fk_acc_shape_in, zhang_fk_acc_shape_out},
+  {"zhang_ik", zhang_ik, zhang_ik_work, 3, 1, zhang_ik_shape_in, zhang_ik_shape_out},
+  {"zhang_ik_vel", zhang_ik_vel, zhang_ik_vel_work, 3, 1, zhang_ik_vel_shape_in, zhang_ik_vel_shape_out},
+  {"zhang_ik_acc", zhang_ik_acc, zhang_ik_acc_work, 4, 1, zhang_ik_acc_shape_in, zhang_ik_acc_shape_out},
+  {"zhang_jv", zhang_jv, zhang_jv_work, 2, 1, zhang_jv_shape_in, zhang_jv_shape_out},
+  {"ngamsom_mass_matrix", ngamsom_mass_matrix, ngamsom_mass_matrix_work, 2, 1, ngamsom_mass_matrix_shape_in, ngamsom_mass_matrix_shape_out},
+  {"ngamsom_coriolis_matrix", ngamsom_coriolis_matrix, ngamsom_coriolis_matrix_work, 3, 1, ngamsom_coriolis_matrix_shape_in, ngamsom_coriolis_matrix_shape_out},
+  {"ngamsom_gravity", ngamsom_gravity, ngamsom_gravity_work, 2, 1, ngamsom_gravity_shape_in, ngamsom_gravity_shape_out},
+  {"ngamsom_bias", ngamsom_bias, ngamsom_bias_work, 3, 1, ngamsom_bias_shape_in, ngamsom_bias_shape_out},
+  {"ngamsom_forward_dynamics", ngamsom_forward_dynamics, ngamsom_forward_dynamics_work, 4, 1, ngamsom_forward_dynamics_shape_in, ngamsom_forward_dynamics_shape_out},
+  {"ngamsom_inverse_dynamics", ngamsom_inverse_dynamics, ngamsom_inverse_dynamics_work, 4, 1, ngamsom_inverse_dynamics_shape_in, ngamsom_inverse_dynamics_shape_out},
+  {"ngamsom_energy", ngamsom_energy, ngamsom_energy_work, 3, 2, ngamsom_energy_shape_in, ngamsom_energy_shape_out},
+  {"ngamsom_rhs", ngamsom_rhs, ngamsom_rhs_work, 4, 1, ngamsom_rhs_shape_in, ngamsom_rhs_shape_out},
+  {"ngamsom_fk", ngamsom_fk, ngamsom_fk_work, 2, 1, ngamsom_fk_shape_in, ngamsom_fk_shape_out},
+  {"ngamsom_jacobian", ngamsom_jacobian, ngamsom_jacobian_work, 2, 1, ngamsom_jacobian_shape_in, ngamsom_jacobian_shape_out},
+  {"ngamsom_fk_vel", ngamsom_fk_vel, ngamsom_fk_vel_work, 3, 1, ngamsom_fk_vel_shape_in, ngamsom_fk_vel_shape_out},
+  {"ngamsom_fk_acc", ngamsom_fk_acc, ngamsom_fk_acc_work, 4, 1, ngamsom_fk_acc_shape_in, ngamsom_fk_acc_shape_out},
+  {"ngamsom_ik", ngamsom_ik, ngamsom_ik_work, 3, 1, ngamsom_ik_shape_in, ngamsom_ik_shape_out},
+  {"ngamsom_ik_vel", ngamsom_ik_vel, ngamsom_ik_vel_work, 3, 1, ngamsom_ik_vel_shape_in, ngamsom_ik_vel_shape_out},
+  {"ngamsom_ik_acc", ngamsom_ik_acc, ngamsom_ik_acc_work, 4, 1, ngamsom_ik_acc_shape_in, ngamsom_ik_acc_shape_out},
+};
+const int scarapid_n_functions = 31;

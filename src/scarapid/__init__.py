@@ -1,0 +1,38 @@
+"""scarapid: symbolic SCARA mechanics compiled into verified kernels for PID design.
+
+The public API::
+
+    arm = scarapid.model("zhang")                 # validated parameters
+    arm.mass_matrix([0.1, 0.5])                   # compiled, batched kernels
+    res = arm.simulate(t, x0, tau=[0, 0])         # compiled integrators
+    scarapid.simulate("zhang_rhs", t, x0, arm, u=[0, 0], method="ab4", dt=1e-3)
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from scarapid._build import DIGEST, manifest
+from scarapid.errors import (
+    DesignError,
+    IntegrationError,
+    ParameterError,
+    ScarapidError,
+    SingularityError,
+    StaleBuildError,
+    TrajectoryError,
+    WorkspaceError,
+)
+from scarapid.kernels import evaluate, signature, signatures
+from scarapid.model import Arm, model, model_names
+from scarapid.simulate import BatchResult, SimulationResult, simulate, simulate_batch
+
+try:
+    __version__ = version("scarapid")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0+unknown"
+
+__all__ = [
+    "DIGEST", "Arm", "BatchResult", "DesignError", "IntegrationError", "ParameterError", "ScarapidError",
+    "SimulationResult", "SingularityError", "StaleBuildError", "TrajectoryError", "WorkspaceError",
+    "__version__", "evaluate", "manifest", "model", "model_names", "signature", "signatures", "simulate",
+    "simulate_batch",
+]

@@ -1,0 +1,40 @@
+"""Load the compiled extension and prove it matches the shipped manifest."""
+
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from importlib import resources
+
+from scarapid.errors import StaleBuildError
+
+REBUILD = "rebuild and reinstall the package (`make build`, or `pip install .`)"
+
+
+@lru_cache(maxsize=1)
+def manifest() -> dict:
+    """The MANIFEST.json of the generated/ this package was built from."""
+    try:
+        text = resources.files("scarapid").joinpath("MANIFEST.json").read_text()
+    except FileNotFoundError as exc:
+        raise StaleBuildError(f"scarapid/MANIFEST.json is missing; {REBUILD}") from exc
+    return json.loads(text)
+
+
+def load_core(expected_digest: str | None = None):
+    """Import ``scarapid._core`` and check its compiled-in manifest digest."""
+    try:
+        from scarapid import _core
+    except ImportError as exc:
+        raise StaleBuildError(f"the compiled extension scarapid._core cannot be imported ({exc}); {REBUILD}") from exc
+    want = manifest()["digest"] if expected_digest is None else expected_digest
+    if _core.MANIFEST_DIGEST != want:
+        raise StaleBuildError(
+            f"scarapid._core was built from generated/ with digest {_core.MANIFEST_DIGEST[:12]}..., "
+            f"but the shipped manifest has digest {want[:12]}...; {REBUILD}"
+        )
+    return _core
+
+
+core = load_core()
+DIGEST: str = core.MANIFEST_DIGEST

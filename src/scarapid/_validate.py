@@ -1,0 +1,56 @@
+"""Argument checks shared by the public API: shapes, dtypes, finiteness."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from scarapid.errors import ParameterError
+
+
+def real_array(value, name: str) -> np.ndarray:
+    """``value`` as a float64 array (copied if needed); rejects complex, object, bool, NaN, inf."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "iuf":
+        raise ParameterError(f"{name} must be real numbers, got dtype {arr.dtype}")
+    arr = np.array(arr, dtype=np.float64, order="C", copy=True)
+    if arr.size and not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise ParameterError(f"{name} must be finite; entry {tuple(int(i) for i in bad)} is {arr[tuple(bad)]}")
+    return arr
+
+
+def points(value, width: int, name: str) -> tuple[np.ndarray, bool]:
+    """One point of shape (width,) or a batch (n, width) -> ((n, width) array, was_single)."""
+    arr = real_array(value, name)
+    if arr.ndim == 1 and arr.shape[0] == width:
+        return arr.reshape(1, width), True
+    if arr.ndim == 2 and arr.shape[1] == width and arr.shape[0] > 0:
+        return arr, False
+    raise ParameterError(f"{name} must have shape ({width},) or (n, {width}) with n >= 1, got {arr.shape}")
+
+
+def same_batch(*arrays_and_names) -> int:
+    """Common batch length of (n_i, w) arrays, where n_i is 1 or n."""
+    ns = {a.shape[0] for a, _ in arrays_and_names}
+    n = max(ns)
+    for a, name in arrays_and_names:
+        if a.shape[0] not in (1, n):
+            lens = ", ".join(f"{nm}: {x.shape[0]}" for x, nm in arrays_and_names)
+            raise ParameterError(f"batch lengths differ ({lens}); each must be 1 or the same n")
+    return n
+
+
+def scalar(value, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
+    """A finite real scalar, optionally > 0 or >= 0."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
+        raise ParameterError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if not np.isfinite(v):
+        raise ParameterError(f"{name} must be finite, got {v}")
+    if positive and not v > 0:
+        raise ParameterError(f"{name} must be > 0, got {v}")
+    if nonnegative and not v >= 0:
+        raise ParameterError(f"{name} must be >= 0, got {v}")
+    return v

@@ -1,0 +1,77 @@
+"""Batched calls of generated functions, with signatures from the manifest."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from scarapid._build import core, manifest
+from scarapid.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class Signature:
+    """Inputs and outputs of one generated function (names and shapes)."""
+
+    name: str
+    model: str
+    doc: str
+    inputs: tuple[tuple[str, tuple[int, int]], ...]
+    outputs: tuple[tuple[str, tuple[int, int]], ...]
+    params: tuple[str, ...]
+
+    def size_in(self, i: int) -> int:
+        r, c = self.inputs[i][1]
+        return r * c
+
+    def size_out(self, i: int) -> int:
+        r, c = self.outputs[i][1]
+        return r * c
+
+
+@lru_cache(maxsize=None)
+def signatures() -> dict[str, Signature]:
+    """Every generated function, keyed by its C name."""
+    out = {}
+    for mname, model in manifest()["models"].items():
+        for fname, f in model["functions"].items():
+            out[fname] = Signature(
+                fname, mname, f["doc"],
+                tuple((i["name"], tuple(i["shape"])) for i in f["inputs"]),
+                tuple((o["name"], tuple(o["shape"])) for o in f["outputs"]),
+                tuple(f["params"]),
+            )
+    return out
+
+
+def signature(name: str) -> Signature:
+    try:
+        return signatures()[name]
+    except KeyError:
+        raise ParameterError(
+            f"no generated function {name!r}; available: {', '.join(sorted(signatures()))}"
+        ) from None
+
+
+def evaluate(name: str, *args: np.ndarray, n_threads: int = 1) -> list[np.ndarray]:
+    """Evaluate ``name`` on validated (n_i, size) float64 arrays (n_i = 1 broadcasts).
+
+    Returns one (n, size) array per output, dense column-major per point.
+    """
+    sig = signature(name)
+    if len(args) != len(sig.inputs):
+        raise ParameterError(f"{name} takes {len(sig.inputs)} inputs, got {len(args)}")
+    n = max(a.shape[0] for a in args)
+    outs = [np.empty((n, sig.size_out(j))) for j in range(len(sig.outputs))]
+    failed = core.eval(name, list(args), outs, n_threads)
+    if failed:
+        raise RuntimeError(f"{name}: {failed} generated calls reported an error")
+    return outs
+
+
+def as_matrix(flat: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """(n, rows*cols) column-major blocks -> (n, rows, cols) C-ordered array."""
+    r, c = shape
+    return np.ascontiguousarray(flat.reshape(-1, c, r).transpose(0, 2, 1))

@@ -1,0 +1,269 @@
+"""The two-link arm models: validated parameters and batched mechanics."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from scarapid import _validate as V
+from scarapid._build import manifest
+from scarapid.errors import ParameterError, SingularityError, WorkspaceError
+from scarapid.kernels import as_matrix, evaluate, signature
+
+#: |sin(beta2 - beta1)| below this is a singular configuration
+SINGULAR_TOL = 1e-6
+#: relative slack on the workspace radii (rounding only)
+REACH_TOL = 1e-12
+
+_CONVENTIONS = {"zhang": ("physical", "paper"), "ngamsom": ("default",)}
+_ROD_FACTOR = {"physical": 1.0 / 12.0, "paper": 1.0 / 3.0}
+NGAMSOM_CP = 0.005  # m^2: I_p = c_p m_p (Ngamsom §4)
+
+
+def model_names() -> tuple[str, ...]:
+    return tuple(manifest()["models"])
+
+
+class Arm:
+    """A two-link arm with fixed, validated parameters.
+
+    Construct with :func:`scarapid.model`. Every method accepts one point of
+    shape (2,) or a batch of shape (n, 2) per argument and returns arrays
+    with the same leading shape. SI units throughout (m, kg, s, rad, N*m).
+    """
+
+    def __init__(self, name: str, params: dict[str, float], convention: str):
+        self.name = name
+        self.convention = convention
+        self._spec = manifest()["models"][name]
+        self.param_names = tuple(p["name"] for p in self._spec["params"])
+        self.units = {p["name"]: p["unit"] for p in self._spec["params"]}
+        self.coordinates = tuple(c["name"] for c in self._spec["coordinates"])
+        self.params = {n: float(params[n]) for n in self.param_names}
+        self.p = np.array([self.params[n] for n in self.param_names], dtype=float).reshape(1, -1)
+
+    def __repr__(self) -> str:
+        body = ", ".join(f"{k}={v:g}" for k, v in self.params.items())
+        return f"scarapid.model({self.name!r}, convention={self.convention!r}, {body})"
+
+    def with_params(self, **changes) -> Arm:
+        """A copy with some parameters changed (validated again)."""
+        return model(self.name, convention=self.convention, **{**self.params, **changes})
+
+    @property
+    def reach(self) -> tuple[float, float]:
+        """Inner and outer workspace radius, m."""
+        L1, L2 = self.params["L1"], self.params["L2"]
+        return abs(L1 - L2), L1 + L2
+
+    # ---- plumbing ------------------------------------------------------
+    def _call(self, quantity: str, *named):
+        fname = f"{self.name}_{quantity}"
+        sig = signature(fname)
+        arrays, single = [], True
+        for (value, argname), (_, shape) in zip(named, sig.inputs[:-1]):
+            arr, one = V.points(value, shape[0] * shape[1], argname)
+            arrays.append(arr)
+            single = single and one
+        V.same_batch(*zip(arrays, [n for _, n in named]))
+        outs = evaluate(fname, *arrays, self.p)
+        shaped = []
+        for flat, (_, shape) in zip(outs, sig.outputs):
+            if shape[1] == 1:
+                res = flat if shape[0] > 1 else flat[:, 0]
+            else:
+                res = as_matrix(flat, shape)
+            shaped.append(res[0] if single else res)
+        return shaped[0] if len(shaped) == 1 else tuple(shaped)
+
+    def _relative_elbow(self, q: np.ndarray) -> np.ndarray:
+        return q[:, 1] - q[:, 0] if self.name == "zhang" else q[:, 1]
+
+    def check_regular(self, q, name: str = "q") -> None:
+        """Raise SingularityError if any configuration has |sin(beta2 - beta1)| < SINGULAR_TOL."""
+        arr, _ = V.points(q, 2, name)
+        s = np.abs(np.sin(self._relative_elbow(arr)))
+        bad = np.flatnonzero(s < SINGULAR_TOL)
+        if bad.size:
+            i = int(bad[0])
+            raise SingularityError(
+                f"{name}[{i}] = ({arr[i, 0]:.6g}, {arr[i, 1]:.6g}) rad is singular: "
+                f"|sin(beta2 - beta1)| = {s[i]:.3g} < {SINGULAR_TOL:g} (arm stretched or folded); "
+                "the velocity and acceleration maps need a regular configuration"
+            )
+
+    def check_reach(self, pos, name: str = "pos") -> None:
+        """Raise WorkspaceError (distance in mm) for points outside the annulus."""
+        arr, _ = V.points(pos, 2, name)
+        rho = np.hypot(arr[:, 0], arr[:, 1])
+        r_in, r_out = self.reach
+        over = rho - r_out * (1 + REACH_TOL)
+        under = r_in * (1 - REACH_TOL) - rho
+        for i in range(arr.shape[0]):
+            pt = f"({1e3 * arr[i, 0]:.2f}, {1e3 * arr[i, 1]:.2f}) mm"
+            if over[i] > 0:
+                raise WorkspaceError(
+                    f"{name} {pt} lies {1e3 * (rho[i] - r_out):.2f} mm beyond reach "
+                    f"(outer radius L1 + L2 = {1e3 * r_out:.2f} mm)"
+                )
+            if under[i] > 0:
+                raise WorkspaceError(
+                    f"{name} {pt} lies {1e3 * (r_in - rho[i]):.2f} mm inside the inner limit "
+                    f"(|L1 - L2| = {1e3 * r_in:.2f} mm)"
+                )
+            if rho[i] < 1e-12:
+                raise SingularityError(f"{name} {pt} is the base axis: inverse kinematics is not unique")
+
+    # ---- dynamics --------------------------------------------------------
+    def mass_matrix(self, q):
+        """Mass matrix M(q), kg*m^2: shape (2, 2) or (n, 2, 2)."""
+        return self._call("mass_matrix", (q, "q"))
+
+    def coriolis_matrix(self, q, qd):
+        """Christoffel Coriolis matrix C(q, qd), N*m*s/rad (C qd = Coriolis torques)."""
+        return self._call("coriolis_matrix", (q, "q"), (qd, "qd"))
+
+    def gravity(self, q):
+        """Gravity torque dV/dq, N*m."""
+        return self._call("gravity", (q, "q"))
+
+    def bias(self, q, qd):
+        """Coriolis/centrifugal + gravity + viscous damping torques h(q, qd), N*m."""
+        return self._call("bias", (q, "q"), (qd, "qd"))
+
+    def forward_dynamics(self, q, qd, tau):
+        """Joint accelerations qdd = M^-1 (tau - h), rad/s^2."""
+        return self._call("forward_dynamics", (q, "q"), (qd, "qd"), (tau, "tau"))
+
+    def inverse_dynamics(self, q, qd, qdd):
+        """Joint torques tau = M qdd + h, N*m."""
+        return self._call("inverse_dynamics", (q, "q"), (qd, "qd"), (qdd, "qdd"))
+
+    def energy(self, q, qd):
+        """Kinetic and potential energy (T, V), J."""
+        return self._call("energy", (q, "q"), (qd, "qd"))
+
+    # ---- kinematics ------------------------------------------------------
+    def fk(self, q):
+        """Tip position (x, y), m."""
+        return self._call("fk", (q, "q"))
+
+    def jacobian(self, q):
+        """J_a = d fk / dq, m/rad: shape (2, 2) or (n, 2, 2)."""
+        return self._call("jacobian", (q, "q"))
+
+    def jv(self, q):
+        """Zhang's J_v (Eq. 10): tip acceleration = J qdd + J_v qd**2 (absolute angles only)."""
+        if self.name != "zhang":
+            raise ParameterError("J_v exists only in absolute link angles (the 'zhang' model)")
+        return self._call("jv", (q, "q"))
+
+    def fk_vel(self, q, qd):
+        """Forward velocity map: tip velocity J qd, m/s."""
+        return self._call("fk_vel", (q, "q"), (qd, "qd"))
+
+    def fk_acc(self, q, qd, qdd):
+        """Forward acceleration map: J qdd + Jdot qd, m/s^2."""
+        return self._call("fk_acc", (q, "q"), (qd, "qd"), (qdd, "qdd"))
+
+    def ik(self, pos, branch: int = +1):
+        """Joint angles reaching tip position ``pos`` (m) on elbow branch +1 or -1, rad."""
+        if branch not in (1, -1) or isinstance(branch, bool):
+            raise ParameterError(f"branch must be +1 or -1, got {branch!r}")
+        self.check_reach(pos)
+        return self._call("ik", (pos, "pos"), ([float(branch)], "branch"))
+
+    def ik_vel(self, q, v):
+        """Backward velocity map: joint rates J^-1 v for tip velocity v (m/s), rad/s."""
+        self.check_regular(q)
+        return self._call("ik_vel", (q, "q"), (v, "v"))
+
+    def ik_acc(self, q, qd, a):
+        """Backward acceleration map: J^-1 (a - Jdot qd) for tip acceleration a (m/s^2), rad/s^2."""
+        self.check_regular(q)
+        return self._call("ik_acc", (q, "q"), (qd, "qd"), (a, "a"))
+
+    # ---- simulation ----------------------------------------------------
+    def simulate(self, timepts, x0, tau=(0.0, 0.0), **options):
+        """Free or constant-torque motion of the arm; see :func:`scarapid.simulate`."""
+        from scarapid.simulate import simulate
+
+        names = [*self.coordinates, *(f"{c}_dot" for c in self.coordinates)]
+        return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=names, **options)
+
+
+def _check_domain(spec: dict, params: dict[str, float]) -> None:
+    for p in spec["params"]:
+        v = params[p["name"]]
+        if p["domain"] == "positive" and not v > 0:
+            raise ParameterError(f"{p['name']} ({p['doc']}) must be > 0 {p['unit']}, got {v}")
+        if p["domain"] == "nonnegative" and not v >= 0:
+            raise ParameterError(f"{p['name']} ({p['doc']}) must be >= 0 {p['unit']}, got {v}")
+    for i in (1, 2):
+        L, Lc = params[f"L{i}"], params[f"Lc{i}"]
+        if Lc > L:
+            raise ParameterError(f"Lc{i} = {Lc} m puts the centre of mass outside link {i} (0 <= Lc{i} <= L{i} = {L} m)")
+
+
+def model(name: str, convention: str | None = None, **params) -> Arm:
+    """A validated arm model: ``"zhang"`` (absolute angles) or ``"ngamsom"`` (relative).
+
+    Parameters
+    ----------
+    name : str
+        Model name (C prefix of its generated functions).
+    convention : str, optional
+        For ``"zhang"``: ``"physical"`` (uniform rods I = mL^2/12, no gravity;
+        default) or ``"paper"`` (the paper's 7/12 coefficient, I = mL^2/3, and
+        in-plane gravity 9.81 m/s^2).
+    **params : float
+        Overrides of the declared parameters (SI units). Unknown names are
+        rejected. For ``"zhang"`` unspecified Lc_i and I_i follow the uniform
+        rod rule from L_i and m_i; for ``"ngamsom"`` an unspecified I_p is
+        0.005 m^2 times m_p.
+    """
+    names = model_names()
+    if name not in names:
+        raise ParameterError(f"unknown model {name!r}; available: {', '.join(names)}")
+    spec = manifest()["models"][name]
+    valid = _CONVENTIONS[name]
+    convention = valid[0] if convention is None else convention
+    if convention not in valid:
+        raise ParameterError(f"model {name!r} has conventions {valid}, not {convention!r}")
+    declared = [p["name"] for p in spec["params"]]
+    unknown = sorted(set(params) - set(declared))
+    if unknown:
+        raise ParameterError(f"unknown parameter(s) {unknown} for model {name!r}; valid: {', '.join(declared)}")
+    given = {k: V.scalar(v, k) for k, v in params.items()}
+    values = dict(spec["presets"][convention])
+    values.update(given)
+    if name == "zhang":  # uniform rods unless told otherwise
+        k = _ROD_FACTOR[convention]
+        for i in (1, 2):
+            if f"Lc{i}" not in given:
+                values[f"Lc{i}"] = values[f"L{i}"] / 2
+            if f"I{i}" not in given:
+                values[f"I{i}"] = k * values[f"m{i}"] * values[f"L{i}"] ** 2
+    elif "I_p" not in given:
+        values["I_p"] = NGAMSOM_CP * values["m_p"]
+    _check_domain(spec, values)
+    return Arm(name, values, convention)
+
+
+def param_vector(names: tuple[str, ...], params, *, model_name: str | None = None) -> np.ndarray:
+    """Pack ``params`` (Arm, mapping or array) into the flat vector for ``names``."""
+    if isinstance(params, Arm):
+        params = params.params
+    if isinstance(params, Mapping):
+        unknown = sorted(set(params) - set(names))
+        missing = [n for n in names if n not in params]
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {unknown}; this function takes {', '.join(names)}")
+        if missing:
+            raise ParameterError(f"missing parameter(s) {missing} (no silent defaults)")
+        return np.array([V.scalar(params[n], n) for n in names], dtype=float)
+    arr = V.real_array(params, "params")
+    if arr.shape != (len(names),):
+        raise ParameterError(f"params must have shape ({len(names)},) in the order {', '.join(names)}, got {arr.shape}")
+    return arr
