@@ -1,0 +1,1 @@
+"""Report sections (see scarapid.report)."""
