@@ -32,7 +32,9 @@ def main() -> int:
     width = max(len(k) for k in results)
     for k, v in results.items():
         ratio = "" if v.get("ratio") is None else f"ratio {v['ratio']:.4g}"
-        print(f"{k:<{width}}  median {v['median_s']:.4g} s  {ratio}  (baseline: {v.get('baseline', '')}; n={v.get('n')})")
+        print(
+            f"{k:<{width}}  median {v['median_s']:.4g} s  {ratio}  (baseline: {v.get('baseline', '')}; n={v.get('n')})"
+        )
     print(f"wrote {args.out}")
     return 0
 

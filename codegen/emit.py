@@ -76,8 +76,7 @@ def _render_registry(derived: dict[str, dict]) -> str:
             lines.append(f"static const int {name}_shape_in[] = {{{shp_in}}};")
             lines.append(f"static const int {name}_shape_out[] = {{{shp_out}}};")
             entries.append(
-                f'  {{"{name}", {name}, {name}_work, {f.n_in()}, {f.n_out()}, '
-                f"{name}_shape_in, {name}_shape_out}},"
+                f'  {{"{name}", {name}, {name}_work, {f.n_in()}, {f.n_out()}, {name}_shape_in, {name}_shape_out}},'
             )
     lines.append("const scarapid_fn scarapid_functions[] = {")
     lines += entries
@@ -118,9 +117,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
             "source": Path(m.source).resolve().relative_to(ROOT).as_posix(),
             "source_sha256": sha256(Path(m.source).read_bytes()),
             "coordinates": [{"name": n, "unit": u} for n, u in m.coordinates],
-            "params": [
-                {"name": p.name, "unit": p.unit, "doc": p.doc, "domain": p.domain} for p in m.params
-            ],
+            "params": [{"name": p.name, "unit": p.unit, "doc": p.doc, "domain": p.domain} for p in m.params],
             "presets": m.presets,
             "functions": {n: _function_entry(g) for n, g in derived[m.name].items()},
         }
@@ -152,8 +149,7 @@ def write_if_changed(path: Path, text: str) -> bool:
 
 def stale(files: dict[str, str], directory: Path = GENERATED) -> list[str]:
     """Names of files in ``directory`` that differ from, lack, or are not in ``files``."""
-    bad = [n for n, t in sorted(files.items())
-           if not (directory / n).exists() or (directory / n).read_text() != t]
+    bad = [n for n, t in sorted(files.items()) if not (directory / n).exists() or (directory / n).read_text() != t]
     if directory.exists():
         bad += sorted(p.name for p in directory.iterdir() if p.is_file() and p.name not in files)
     return bad

@@ -44,6 +44,8 @@ extern "C" {
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
+#define casadi_fmax CASADI_PREFIX(fmax)
+#define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
@@ -67,6 +69,24 @@ extern "C" {
 #endif
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
+
+casadi_real casadi_fmax(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>y ? x : y;
+#else
+  return fmax(x, y);
+#endif
+}
+
+casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x<y ? x : y;
+#else
+  return fmin(x, y);
+#endif
+}
 
 /* Configuration this file was compiled with */
 CASADI_SYMBOL_EXPORT void ngamsom_casadi_version(int* major, int* minor, int* patch) {
@@ -3392,39 +3412,45 @@ CASADI_SYMBOL_EXPORT int ngamsom_fk_acc_work_bytes(casadi_int *sz_arg, casadi_in
 
 /* ngamsom_ik:(pos[2],branch,p[13])->(q[2]) */
 static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
   a0=arg[0]? arg[0][1] : 0;
   a1=arg[0]? arg[0][0] : 0;
   a2=atan2(a0,a1);
   a3=arg[1]? arg[1][0] : 0;
+  a4=1.;
+  a5=-1.;
   a1=casadi_sq(a1);
   a0=casadi_sq(a0);
   a1=(a1+a0);
   a0=arg[2]? arg[2][0] : 0;
-  a4=casadi_sq(a0);
-  a4=(a1+a4);
-  a5=arg[2]? arg[2][1] : 0;
-  a6=casadi_sq(a5);
-  a4=(a4-a6);
-  a6=(2.*a0);
-  a4=(a4/a6);
-  a6=sqrt(a1);
-  a4=(a4/a6);
-  a4=acos(a4);
-  a4=(a3*a4);
-  a4=(a2+a4);
-  if (res[0]!=0) res[0][0]=a4;
-  a7=casadi_sq(a5);
-  a1=(a1+a7);
+  a6=casadi_sq(a0);
+  a6=(a1+a6);
+  a7=arg[2]? arg[2][1] : 0;
+  a8=casadi_sq(a7);
+  a6=(a6-a8);
+  a8=(2.*a0);
+  a6=(a6/a8);
+  a8=sqrt(a1);
+  a6=(a6/a8);
+  a6=casadi_fmax(a5,a6);
+  a6=casadi_fmin(a4,a6);
+  a6=acos(a6);
+  a6=(a3*a6);
+  a6=(a2+a6);
+  if (res[0]!=0) res[0][0]=a6;
+  a9=casadi_sq(a7);
+  a1=(a1+a9);
   a0=casadi_sq(a0);
   a1=(a1-a0);
-  a5=(2.*a5);
-  a1=(a1/a5);
-  a1=(a1/a6);
-  a1=acos(a1);
-  a3=(a3*a1);
+  a7=(2.*a7);
+  a1=(a1/a7);
+  a1=(a1/a8);
+  a5=casadi_fmax(a5,a1);
+  a4=casadi_fmin(a4,a5);
+  a4=acos(a4);
+  a3=(a3*a4);
   a2=(a2-a3);
-  a2=(a2-a4);
+  a2=(a2-a6);
   if (res[0]!=0) res[0][1]=a2;
   return 0;
 }

@@ -164,8 +164,9 @@ class TwoLinkArm:
         phi = ca.atan2(pos[1], pos[0])
         R1 = (rho2 + L1**2 - L2**2) / (2 * L1)
         R2 = (rho2 + L2**2 - L1**2) / (2 * L2)
-        b1 = phi + branch * ca.acos(R1 / rho)
-        b2 = phi - branch * ca.acos(R2 / rho)
+        # clamp: on the workspace boundary rounding can push R/rho just past 1
+        b1 = phi + branch * ca.acos(ca.fmin(1, ca.fmax(-1, R1 / rho)))
+        b2 = phi - branch * ca.acos(ca.fmin(1, ca.fmax(-1, R2 / rho)))
         if self.coords == "absolute":
             return ca.vertcat(b1, b2)
         return ca.vertcat(b1, b2 - b1)
@@ -194,33 +195,61 @@ def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> lis
 
     table = [
         ("mass_matrix", [q, p], [arm.mass_matrix(q, prm)], ["M"], "M(q), kg*m^2"),
-        ("coriolis_matrix", [q, qd, p], [arm.coriolis_matrix(q, qd, prm)], ["C"],
-         "Christoffel Coriolis matrix C(q, qd), N*m*s/rad"),
+        (
+            "coriolis_matrix",
+            [q, qd, p],
+            [arm.coriolis_matrix(q, qd, prm)],
+            ["C"],
+            "Christoffel Coriolis matrix C(q, qd), N*m*s/rad",
+        ),
         ("gravity", [q, p], [arm.gravity(q, prm)], ["g"], "gravity torque dV/dq, N*m"),
-        ("bias", [q, qd, p], [arm.bias(q, qd, prm)], ["h"],
-         "Coriolis + gravity + damping h(q, qd), N*m"),
-        ("forward_dynamics", [q, qd, tau, p], [arm.forward_dynamics(q, qd, tau, prm)], ["qdd"],
-         "qdd = M^-1 (tau - h), rad/s^2"),
-        ("inverse_dynamics", [q, qd, qdd, p], [arm.inverse_dynamics(q, qd, qdd, prm)], ["tau"],
-         "tau = M qdd + h, N*m"),
+        ("bias", [q, qd, p], [arm.bias(q, qd, prm)], ["h"], "Coriolis + gravity + damping h(q, qd), N*m"),
+        (
+            "forward_dynamics",
+            [q, qd, tau, p],
+            [arm.forward_dynamics(q, qd, tau, prm)],
+            ["qdd"],
+            "qdd = M^-1 (tau - h), rad/s^2",
+        ),
+        ("inverse_dynamics", [q, qd, qdd, p], [arm.inverse_dynamics(q, qd, qdd, prm)], ["tau"], "tau = M qdd + h, N*m"),
         ("energy", [q, qd, p], [T, V], ["T", "V"], "kinetic and potential energy, J"),
-        ("rhs", [t, x, tau, p], [xdot], ["xdot"],
-         "arm state derivative, x = (q, qd), u = joint torque"),
+        ("rhs", [t, x, tau, p], [xdot], ["xdot"], "arm state derivative, x = (q, qd), u = joint torque"),
         ("fk", [q, p], [arm.fk(q, prm)], ["pos"], "tip position, m"),
         ("jacobian", [q, p], [arm.jacobian(q, prm)], ["J"], "J_a = d fk / dq, m/rad"),
         ("fk_vel", [q, qd, p], [arm.fk_vel(q, qd, prm)], ["v"], "tip velocity, m/s"),
         ("fk_acc", [q, qd, qdd, p], [arm.fk_acc(q, qd, qdd, prm)], ["a"], "tip acceleration, m/s^2"),
-        ("ik", [pos, branch, p], [arm.ik(pos, branch, prm)], ["q"],
-         "inverse kinematics, elbow branch s = +1 or -1, rad"),
+        (
+            "ik",
+            [pos, branch, p],
+            [arm.ik(pos, branch, prm)],
+            ["q"],
+            "inverse kinematics, elbow branch s = +1 or -1, rad",
+        ),
         ("ik_vel", [q, v, p], [arm.ik_vel(q, v, prm)], ["qd"], "joint rates for a tip velocity, rad/s"),
-        ("ik_acc", [q, qd, a, p], [arm.ik_acc(q, qd, a, prm)], ["qdd"],
-         "joint accelerations for a tip acceleration, rad/s^2"),
+        (
+            "ik_acc",
+            [q, qd, a, p],
+            [arm.ik_acc(q, qd, a, prm)],
+            ["qdd"],
+            "joint accelerations for a tip acceleration, rad/s^2",
+        ),
     ]
     if with_jv:
         table.append(("jv", [q, p], [arm.jv(q, prm)], ["Jv"], "Zhang's J_v (Eq. 10), m"))
 
-    names_in = {id(q): "q", id(qd): "qd", id(qdd): "qdd", id(tau): "tau", id(pos): "pos",
-                id(v): "v", id(a): "a", id(branch): "branch", id(t): "t", id(x): "x", id(p): "p"}
+    names_in = {
+        id(q): "q",
+        id(qd): "qd",
+        id(qdd): "qdd",
+        id(tau): "tau",
+        id(pos): "pos",
+        id(v): "v",
+        id(a): "a",
+        id(branch): "branch",
+        id(t): "t",
+        id(x): "x",
+        id(p): "p",
+    }
     out = []
     for quantity, ins, outs, onames, doc in table:
         inames = [names_in[id(s)] for s in ins]

@@ -31,8 +31,25 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
 __all__ = [
-    "DIGEST", "Arm", "BatchResult", "DesignError", "IntegrationError", "ParameterError", "ScarapidError",
-    "SimulationResult", "SingularityError", "StaleBuildError", "TrajectoryError", "WorkspaceError",
-    "__version__", "evaluate", "manifest", "model", "model_names", "signature", "signatures", "simulate",
+    "DIGEST",
+    "Arm",
+    "BatchResult",
+    "DesignError",
+    "IntegrationError",
+    "ParameterError",
+    "ScarapidError",
+    "SimulationResult",
+    "SingularityError",
+    "StaleBuildError",
+    "TrajectoryError",
+    "WorkspaceError",
+    "__version__",
+    "evaluate",
+    "manifest",
+    "model",
+    "model_names",
+    "signature",
+    "signatures",
+    "simulate",
     "simulate_batch",
 ]

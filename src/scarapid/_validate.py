@@ -33,12 +33,10 @@ def points(value, width: int, name: str) -> tuple[np.ndarray, bool]:
 
 def same_batch(*arrays_and_names) -> int:
     """Common batch length of (n_i, w) arrays, where n_i is 1 or n."""
-    ns = {a.shape[0] for a, _ in arrays_and_names}
-    n = max(ns)
-    for a, name in arrays_and_names:
-        if a.shape[0] not in (1, n):
-            lens = ", ".join(f"{nm}: {x.shape[0]}" for x, nm in arrays_and_names)
-            raise ParameterError(f"batch lengths differ ({lens}); each must be 1 or the same n")
+    n = max(a.shape[0] for a, _ in arrays_and_names)
+    if any(a.shape[0] not in (1, n) for a, _ in arrays_and_names):
+        lens = ", ".join(f"{nm}: {x.shape[0]}" for x, nm in arrays_and_names)
+        raise ParameterError(f"batch lengths differ ({lens}); each must be 1 or the same n")
     return n
 
 

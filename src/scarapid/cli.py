@@ -38,7 +38,12 @@ def _info(args) -> Output:
     for name, model in m["models"].items():
         presets = model["presets"]
         params = [
-            {"name": p["name"], "unit": p["unit"], "doc": p["doc"], "defaults": {k: v[p["name"]] for k, v in presets.items()}}
+            {
+                "name": p["name"],
+                "unit": p["unit"],
+                "doc": p["doc"],
+                "defaults": {k: v[p["name"]] for k, v in presets.items()},
+            }
             for p in model["params"]
         ]
         funcs = {

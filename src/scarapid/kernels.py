@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -31,14 +31,16 @@ class Signature:
         return r * c
 
 
-@lru_cache(maxsize=None)
+@cache
 def signatures() -> dict[str, Signature]:
     """Every generated function, keyed by its C name."""
     out = {}
     for mname, model in manifest()["models"].items():
         for fname, f in model["functions"].items():
             out[fname] = Signature(
-                fname, mname, f["doc"],
+                fname,
+                mname,
+                f["doc"],
                 tuple((i["name"], tuple(i["shape"])) for i in f["inputs"]),
                 tuple((o["name"], tuple(o["shape"])) for o in f["outputs"]),
                 tuple(f["params"]),
@@ -50,9 +52,7 @@ def signature(name: str) -> Signature:
     try:
         return signatures()[name]
     except KeyError:
-        raise ParameterError(
-            f"no generated function {name!r}; available: {', '.join(sorted(signatures()))}"
-        ) from None
+        raise ParameterError(f"no generated function {name!r}; available: {', '.join(sorted(signatures()))}") from None
 
 
 def evaluate(name: str, *args: np.ndarray, n_threads: int = 1) -> list[np.ndarray]:

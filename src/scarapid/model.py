@@ -203,7 +203,9 @@ def _check_domain(spec: dict, params: dict[str, float]) -> None:
     for i in (1, 2):
         L, Lc = params[f"L{i}"], params[f"Lc{i}"]
         if Lc > L:
-            raise ParameterError(f"Lc{i} = {Lc} m puts the centre of mass outside link {i} (0 <= Lc{i} <= L{i} = {L} m)")
+            raise ParameterError(
+                f"Lc{i} = {Lc} m puts the centre of mass outside link {i} (0 <= Lc{i} <= L{i} = {L} m)"
+            )
 
 
 def model(name: str, convention: str | None = None, **params) -> Arm:

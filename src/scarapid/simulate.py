@@ -126,7 +126,9 @@ def _plan(rhs, timepts, method, dt, breakpoints) -> _Plan:
         intervals = np.diff(t)
         k = intervals[0] / dt
         out_every = max(1, int(round(k)))
-        if abs(k - out_every) > _GRID_TOL * out_every or not np.allclose(intervals, intervals[0], rtol=_GRID_TOL, atol=0):
+        if abs(k - out_every) > _GRID_TOL * out_every or not np.allclose(
+            intervals, intervals[0], rtol=_GRID_TOL, atol=0
+        ):
             raise ParameterError(
                 f"fixed-step {method}: timepts must be uniformly spaced by an integer multiple of dt = {dt:g} s"
             )
@@ -160,7 +162,8 @@ def _inputs(plan: _Plan, u, batch: int | None) -> np.ndarray:
         return arr.reshape(batch, -1)
     raise ParameterError(
         f"u must have shape ({plan.nu},) or ({nseg}, {plan.nu}) (one row per segment between breakpoints)"
-        + (f" or ({batch}, {nseg}, {plan.nu})" if batch else "") + f", got {arr.shape}"
+        + (f" or ({batch}, {nseg}, {plan.nu})" if batch else "")
+        + f", got {arr.shape}"
     )
 
 
@@ -171,11 +174,40 @@ def _run(plan, x0, u, p, *, rtol, atol, h0, hmax, max_steps, divergence_bound, n
     stats = np.zeros((B, core.STATS_WIDTH))
     if plan.fixed is not None:
         t0, h, n_steps, out_every, switch = plan.fixed
-        core.simulate_fixed(plan.rhs, METHODS.index(plan.method), t0, h, n_steps, out_every, switch,
-                            x0, u, p, divergence_bound, n_threads, X, stats)
+        core.simulate_fixed(
+            plan.rhs,
+            METHODS.index(plan.method),
+            t0,
+            h,
+            n_steps,
+            out_every,
+            switch,
+            x0,
+            u,
+            p,
+            divergence_bound,
+            n_threads,
+            X,
+            stats,
+        )
     else:
-        core.simulate_dopri5(plan.rhs, plan.timepts, plan.breaks, x0, u, p, rtol, atol, h0, hmax,
-                             max_steps, divergence_bound, n_threads, X, stats)
+        core.simulate_dopri5(
+            plan.rhs,
+            plan.timepts,
+            plan.breaks,
+            x0,
+            u,
+            p,
+            rtol,
+            atol,
+            h0,
+            hmax,
+            max_steps,
+            divergence_bound,
+            n_threads,
+            X,
+            stats,
+        )
     return X, stats
 
 
@@ -202,9 +234,24 @@ def _options(rtol, atol, h0, hmax, max_steps, divergence_bound):
     )
 
 
-def simulate(rhs: str, timepts, x0, params, *, u=None, method: str = "dopri5", dt=None,
-             rtol: float = 1e-8, atol: float = 1e-10, breakpoints=None, h0=None, hmax=None,
-             max_steps: int = 10_000_000, divergence_bound: float = 1e8, state_names=None) -> SimulationResult:
+def simulate(
+    rhs: str,
+    timepts,
+    x0,
+    params,
+    *,
+    u=None,
+    method: str = "dopri5",
+    dt=None,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    breakpoints=None,
+    h0=None,
+    hmax=None,
+    max_steps: int = 10_000_000,
+    divergence_bound: float = 1e8,
+    state_names=None,
+) -> SimulationResult:
     """Integrate a generated right-hand side over ``timepts``.
 
     Parameters
@@ -261,16 +308,35 @@ def simulate(rhs: str, timepts, x0, params, *, u=None, method: str = "dopri5", d
         raise IntegrationError(_message(plan, stats[0], opts["divergence_bound"]))
     names = list(state_names) if state_names is not None else [f"x{i}" for i in range(plan.nx)]
     return SimulationResult(
-        t=plan.timepts, x=X[0], rhs=rhs, method=method,
-        params=dict(zip(sig.params, p[0].tolist())), state_names=names,
+        t=plan.timepts,
+        x=X[0],
+        rhs=rhs,
+        method=method,
+        params=dict(zip(sig.params, p[0].tolist())),
+        state_names=names,
         stats={"n_steps": int(stats[0, 1]), "n_rejected": int(stats[0, 2]), "n_feval": int(stats[0, 3])},
     )
 
 
-def simulate_batch(rhs: str, timepts, x0, params, *, u=None, method: str = "dopri5", dt=None,
-                   rtol: float = 1e-8, atol: float = 1e-10, breakpoints=None, h0=None, hmax=None,
-                   max_steps: int = 10_000_000, divergence_bound: float = 1e8, n_threads: int | None = None,
-                   on_failure: str = "raise") -> BatchResult:
+def simulate_batch(
+    rhs: str,
+    timepts,
+    x0,
+    params,
+    *,
+    u=None,
+    method: str = "dopri5",
+    dt=None,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    breakpoints=None,
+    h0=None,
+    hmax=None,
+    max_steps: int = 10_000_000,
+    divergence_bound: float = 1e8,
+    n_threads: int | None = None,
+    on_failure: str = "raise",
+) -> BatchResult:
     """Many simulations of one rhs in compiled code, over threads, GIL released.
 
     ``x0`` is (nx,) or (n, nx); ``params`` an array (np,) or (n, np) in the

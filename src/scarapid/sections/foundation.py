@@ -44,8 +44,10 @@ def section(out: Path):
             "ab4_vs_dopri5_max_angle_err_rad": err,
             "dopri5_steps": ref.stats["n_steps"],
         }
-        rows.append(f"| {conv} | {arm.params['I1']:.4f}, {arm.params['I2']:.4f} | {arm.params['g_plane']:g} | "
-                    f"{drift_ref:.2e} | {drift_ab4:.2e} | {err:.2e} |")
+        rows.append(
+            f"| {conv} | {arm.params['I1']:.4f}, {arm.params['I2']:.4f} | {arm.params['g_plane']:g} | "
+            f"{drift_ref:.2e} | {drift_ab4:.2e} | {err:.2e} |"
+        )
         for k, lab in enumerate(("beta1", "beta2")):
             axes[0, col].plot(ref.t, ref.x[:, k], label=lab)
             axes[1, col].plot(ref.t, ref.x[:, 2 + k], label=f"{lab} rate")
@@ -67,10 +69,11 @@ rod coefficient and in-plane gravity (g = 9.81 m/s^2), so the arm swings.
 
 ![free response](free_response.png)
 
-| convention | I1, I2 [kg m^2] | g_plane [m/s^2] | energy drift, Dormand-Prince rtol 1e-10 | energy drift, AB4 1 ms | max angle difference AB4 vs Dormand-Prince [rad] |
+| convention | I1, I2 [kg m^2] | g_plane [m/s^2] | energy drift, DP5 rtol 1e-10 | energy drift, AB4 1 ms \
+| max angle gap AB4 vs DP5 [rad] |
 |---|---|---|---|---|---|
 {chr(10).join(rows)}
 
-Energy drift is max |E(t) - E(0)| / |E(0)| over the run.
+Energy drift is max |E(t) - E(0)| / |E(0)| over the run; DP5 is the adaptive Dormand-Prince 5(4) method.
 """
     return md, metrics

@@ -1,0 +1,67 @@
+"""Random inputs for every generated function, for the agreement tests.
+
+Each generated function needs a sampler here (the agreement test fails for
+one without), so nothing the build emits escapes comparison with CasADi.
+A sampler returns, for n points, one (n, size) array per input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import scarapid
+from codegen.models import arm
+
+ARM_NAMES = arm.NAMES
+
+
+def arm_params(rng, model: str, n: int) -> np.ndarray:
+    """Physically valid parameter vectors around the model's preset (+-50 %)."""
+    base = scarapid.model(model).p[0]
+    scale = rng.uniform(0.5, 1.5, size=(n, base.size))
+    p = base * scale
+    names = list(ARM_NAMES)
+    # presets with zero payload, damping or gravity still get exercised
+    for k, hi in (("m_p", 3.0), ("I_p", 0.02), ("C1", 0.5), ("C2", 0.5), ("g_plane", 9.81)):
+        p[:, names.index(k)] = rng.uniform(0.0, hi, size=n)
+    for i in (1, 2):  # centre of mass inside the link
+        L = p[:, names.index(f"L{i}")]
+        p[:, names.index(f"Lc{i}")] = L * rng.uniform(0.05, 0.95, size=n)
+    return p
+
+
+def _reachable(rng, model: str, p: np.ndarray) -> np.ndarray:
+    """Tip positions reachable with parameters p (from FK of random joints)."""
+    q = rng.uniform(-np.pi, np.pi, size=(p.shape[0], 2))
+    q[:, 1] = np.sign(q[:, 1] + 1e-3) * rng.uniform(0.2, np.pi - 0.2, size=p.shape[0])
+    if model == "zhang":  # absolute angles: beta2 = beta1 + relative elbow
+        q[:, 1] = q[:, 0] + q[:, 1]
+    return scarapid.evaluate(f"{model}_fk", q, p)[0]
+
+
+def arm_sampler(rng, sig, n):
+    p = arm_params(rng, sig.model, n)
+    out = []
+    for name, shape in sig.inputs:
+        size = shape[0] * shape[1]
+        if name == "p":
+            out.append(p)
+        elif name == "pos":
+            out.append(_reachable(rng, sig.model, p))
+        elif name == "branch":
+            out.append(rng.choice([-1.0, 1.0], size=(n, 1)))
+        elif name in ("q", "x"):
+            v = rng.uniform(-np.pi, np.pi, size=(n, size))
+            if name == "x":
+                v[:, 2:] = rng.uniform(-3, 3, size=(n, size - 2))
+            out.append(v)
+        else:  # velocities, accelerations, torques, time
+            out.append(rng.uniform(-3, 3, size=(n, size)))
+    return out
+
+
+def sampler_for(sig):
+    """The sampler for a generated function, or None if it has none."""
+    if sig.params == ARM_NAMES:
+        return arm_sampler
+    return None

@@ -1,0 +1,52 @@
+"""The command line: version, info, report, and the error contract (exit 2, one line)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import scarapid
+from scarapid import cli
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "scarapid.cli", *args], capture_output=True, text=True)
+
+
+def test_version():
+    proc = run("--version")
+    assert proc.returncode == 0 and proc.stdout.strip() == f"scarapid {scarapid.__version__}"
+
+
+def test_info_json_lists_models_parameters_and_digest():
+    proc = run("info", "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert data["manifest_digest"] == scarapid.DIGEST
+    zhang = data["models"]["zhang"]
+    L1 = next(p for p in zhang["params"] if p["name"] == "L1")
+    assert L1["unit"] == "m" and L1["defaults"] == {"paper": 0.3, "physical": 0.3}
+    assert "zhang_mass_matrix" in zhang["functions"]
+    text = run("info").stdout
+    assert "kg*m^2" in text and scarapid.DIGEST in text
+
+
+def test_report_foundation_section(tmp_path):
+    out = tmp_path / "results"
+    assert cli.main(["report", "--out", str(out), "--only", "foundation", "--json"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["manifest_digest"] == scarapid.DIGEST
+    assert metrics["foundation"]["physical"]["energy_drift_rel_dopri5"] < 1e-8
+    assert (out / "free_response.png").stat().st_size > 10_000
+    assert "free_response.png" in (out / "report.md").read_text()
+
+
+def test_errors_exit_2_with_one_line(tmp_path):
+    proc = run("report", "--out", str(tmp_path / "r"), "--only", "nonsense")
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "unknown report section" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "r").exists()  # nothing written
+    debug = run("--debug", "report", "--out", str(tmp_path / "r"), "--only", "nonsense")
+    assert debug.returncode != 0 and "Traceback" in debug.stderr
