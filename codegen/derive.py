@@ -7,6 +7,10 @@ import casadi as ca
 from codegen.models.spec import GenFunction, ModelSpec
 
 
+#: options of every emitted casadi.Function (recorded in the manifest)
+FUNCTION_OPTIONS = {"cse": True}
+
+
 class DerivationError(RuntimeError):
     """A derived function would break the generated-code contract."""
 
@@ -32,7 +36,7 @@ def _check(model: ModelSpec, g: GenFunction) -> GenFunction:
     # as a dense column-major array of rows*cols doubles.
     ins = f.sx_in()
     outs = [ca.densify(o) for o in f.call(ins)]
-    dense = ca.Function(name, ins, outs, names_in, f.name_out())
+    dense = ca.Function(name, ins, outs, names_in, f.name_out(), dict(FUNCTION_OPTIONS))
     return GenFunction(dense, g.params, g.doc)
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from codegen.derive import derive
+from codegen.derive import FUNCTION_OPTIONS, derive
 from codegen.models.spec import ModelSpec
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -126,6 +126,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
         "schema": SCHEMA,
         "casadi_version": ca.__version__,
         "codegen_options": CODEGEN_OPTIONS,
+        "function_options": FUNCTION_OPTIONS,
         "codegen_sources": _codegen_sources(),
         "models": manifest_models,
         "outputs": {name: sha256(text) for name, text in sorted(files.items())},

@@ -132,6 +132,19 @@ def test_mdot_minus_2c_is_skew(model, rng):
     )
 
 
+@pytest.mark.parametrize("coords", ["relative", "absolute"])
+def test_lagrange_form_equals_christoffel_form(coords, rng):
+    """d/dt(dT/dqd) - dT/dq (Lagrange, from T) equals C(q, qd) qd (Christoffel, from M)."""
+    arm = arm_mod.TwoLinkArm(coords)
+    p, prm = arm_mod.param_symbols()
+    q, qd = ca.SX.sym("q", 2), ca.SX.sym("qd", 2)
+    diff = arm.coriolis_vector(q, qd, prm) - ca.mtimes(arm.coriolis_matrix(q, qd, prm), qd)
+    f = ca.Function("d", [q, qd, p], [diff]).map(1000)
+    pts = arm_params(rng, "zhang", 1000)
+    out = f(rng.uniform(-np.pi, np.pi, (2, 1000)), rng.uniform(-3, 3, (2, 1000)), pts.T)
+    assert np.max(np.abs(np.asarray(out))) < 1e-13
+
+
 @pytest.mark.parametrize("model", ["zhang", "ngamsom"])
 def test_inverse_after_forward_dynamics_is_identity(model, rng):
     p, _ = _params(rng, model)

@@ -70,7 +70,24 @@ class TwoLinkArm:
         return prm["Lc1"] * u1, elbow + prm["Lc2"] * u2, elbow + prm["L2"] * u2
 
     # ---- energy -----------------------------------------------------------
+    def base_frame(self, q):
+        """q with the whole arm rotated back by beta1 (so beta1 = 0 there).
+
+        T is invariant under a rotation of the whole arm about the base axis,
+        so T(q, qd) = T(base_frame(q), qd) identically; deriving M and the
+        Coriolis terms from the right-hand side gives the same functions with
+        half the trigonometry (only beta2 - beta1 remains).
+        """
+        if self.coords == "absolute":
+            return ca.vertcat(0, q[1] - q[0])
+        return ca.vertcat(0, q[1])
+
     def kinetic_energy(self, q, qd, prm):
+        """T = sum of translational and rotational link energies (payload a point mass plus I_p)."""
+        qs = ca.SX.sym("q_base", 2)
+        return ca.substitute(self._kinetic_energy(qs, qd, prm), qs, self.base_frame(q))
+
+    def _kinetic_energy(self, q, qd, prm):
         c1, c2, tip = self.points(q, prm)
         v1, v2, vt = (ca.jtimes(c, q, qd) for c in (c1, c2, tip))
         b1, b2 = self.link_angles(q)
@@ -121,8 +138,13 @@ class TwoLinkArm:
         return ca.vertcat(prm["C1"] * qd[0], prm["C2"] * qd[1])
 
     def bias(self, q, qd, prm):
-        """Coriolis/centrifugal + gravity + viscous damping."""
-        return self.coriolis_vector(q, qd, prm) + self.gravity(q, prm) + self.damping(qd, prm)
+        """Coriolis/centrifugal + gravity + viscous damping.
+
+        The velocity terms use the Christoffel form C(q, qd) qd, which equals the
+        Lagrange form ``coriolis_vector`` identically (tested) and compiles to
+        fewer operations.
+        """
+        return ca.mtimes(self.coriolis_matrix(q, qd, prm), qd) + self.gravity(q, prm) + self.damping(qd, prm)
 
     def forward_dynamics(self, q, qd, tau, prm):
         return ca.solve(self.mass_matrix(q, prm), tau - self.bias(q, qd, prm))
