@@ -23,8 +23,8 @@ def _hand_library() -> ctypes.CDLL:
     BUILD.mkdir(parents=True, exist_ok=True)
     so = BUILD / "hand_rk4.so"
     cc = sysconfig.get_config_var("CC").split()[0] or "cc"
-    subprocess.run([cc, "-O3", "-DNDEBUG", "-fPIC", "-shared", str(ROOT / "bench" / "hand_rk4.c"), "-o", str(so), "-lm"],
-                   check=True)
+    src = str(ROOT / "bench" / "hand_rk4.c")
+    subprocess.run([cc, "-O3", "-DNDEBUG", "-fPIC", "-shared", src, "-o", str(so), "-lm"], check=True)
     lib = ctypes.CDLL(str(so))
     dp = ctypes.POINTER(ctypes.c_double)
     lib.hand_rk4.argtypes = [dp, dp, dp, ctypes.c_double, ctypes.c_long, dp]

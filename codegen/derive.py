@@ -6,7 +6,6 @@ import casadi as ca
 
 from codegen.models.spec import GenFunction, ModelSpec
 
-
 #: options of every emitted casadi.Function (recorded in the manifest)
 FUNCTION_OPTIONS = {"cse": True}
 
