@@ -24,3 +24,26 @@ def median_time(fn, repeats: int = 7, min_time: float = 0.05) -> tuple[float, in
 
 def entry(median_s: float, ratio, baseline: str, n, **extra) -> dict:
     return {"median_s": median_s, "ratio": ratio, "baseline": baseline, "n": n, **extra}
+
+
+def paired_ratio(ours, baseline, pairs: int = 15) -> tuple[float, float, float]:
+    """Median of per-pair time ratios baseline/ours, timing the two alternately.
+
+    On a shared machine the load changes between measurements; timing the two
+    back to back in each pair and taking the median of the pair ratios keeps a
+    burst of load from landing on one side only. Returns (ratio, median ours s,
+    median baseline s).
+    """
+    ours()
+    baseline()
+    r, to, tb = [], [], []
+    for _ in range(pairs):
+        t0 = time.perf_counter()
+        ours()
+        t1 = time.perf_counter()
+        baseline()
+        t2 = time.perf_counter()
+        to.append(t1 - t0)
+        tb.append(t2 - t1)
+        r.append((t2 - t1) / (t1 - t0))
+    return statistics.median(r), statistics.median(to), statistics.median(tb)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench._timing import entry, median_time
+from bench._timing import entry, median_time, paired_ratio
 
 ROOT = Path(__file__).resolve().parent.parent
 BUILD = ROOT / "bench" / "_build"
@@ -56,10 +56,8 @@ def bench_rk4():
         return out
 
     np.testing.assert_allclose(ours(), hand().copy(), rtol=1e-9)  # same computation
-    t_ours, _ = median_time(ours, repeats=9)
-    t_hand, _ = median_time(hand, repeats=9)
-    return entry(t_ours, t_hand / t_ours, "hand-written C RK4 loop, same flags (bench/hand_rk4.c)", n,
-                 baseline_s=t_hand)
+    ratio, t_ours, t_hand = paired_ratio(ours, hand, pairs=21)
+    return entry(t_ours, ratio, "hand-written C RK4 loop, same flags (bench/hand_rk4.c)", n, baseline_s=t_hand)
 
 
 def bench_single_call():
