@@ -15,10 +15,12 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_SOURCE_D
 file(READ "${CMAKE_SOURCE_DIR}/generated/MANIFEST.json" SCARAPID_MANIFEST)
 string(JSON SCARAPID_DIGEST GET "${SCARAPID_MANIFEST}" digest)
 
-option(SCARAPID_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-if(SCARAPID_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+# Sanitizer builds (.ci/sanitize.sh): e.g. "-fsanitize=address,undefined -fno-omit-frame-pointer".
+set(SCARAPID_SANITIZER_FLAGS "" CACHE STRING "compile and link flags of a sanitizer build")
+if(SCARAPID_SANITIZER_FLAGS)
+  separate_arguments(_san_flags UNIX_COMMAND "${SCARAPID_SANITIZER_FLAGS}")
+  add_compile_options(${_san_flags})
+  add_link_options(${_san_flags})
 endif()
 
 # generated/ (CasADi output) and src/cpp (hand-written loops) form one static library.

@@ -3,7 +3,7 @@ PY      := .venv/bin/python
 PIP     := $(PY) -m pip -q --disable-pip-version-check
 SOURCES := $(shell find src codegen generated -type f -not -path '*/__pycache__/*') CMakeLists.txt pyproject.toml
 
-.PHONY: venv generate check build test demo bench lint clean
+.PHONY: venv generate check build test demo bench lint clean sanitize tsan
 
 venv: .venv/.deps
 .venv/.deps: pyproject.toml
@@ -27,6 +27,12 @@ demo: build
 
 bench: build
 	$(PY) bench/run.py --out bench/results.json
+
+sanitize: .venv/.deps
+	.ci/sanitize.sh address
+
+tsan: .venv/.deps
+	.ci/sanitize.sh thread
 
 lint: .venv/.deps
 	$(PY) -m ruff check codegen src tests bench

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -22,10 +23,12 @@ def rendered():
     return emit.render()
 
 
+@pytest.mark.codegen
 def test_render_is_deterministic(rendered):
     assert emit.render() == rendered
 
 
+@pytest.mark.codegen
 def test_generated_is_current(rendered):
     assert emit.stale(rendered) == []
 
@@ -38,6 +41,7 @@ def test_output_hashes_match_files_on_disk():
     assert manifest["digest"] == emit.manifest_digest(manifest)
 
 
+@pytest.mark.codegen
 def test_manifest_records_its_inputs(rendered):
     manifest = json.loads(rendered["MANIFEST.json"])
     import casadi
@@ -53,6 +57,7 @@ def test_manifest_records_its_inputs(rendered):
             assert f["inputs"][-1]["name"] == "p" and len(f["params"]) == f["inputs"][-1]["shape"][0]
 
 
+@pytest.mark.codegen
 def test_check_detects_tampered_missing_and_extra_files(rendered, tmp_path):
     copy = tmp_path / "generated"
     shutil.copytree(GENERATED, copy)
@@ -64,6 +69,7 @@ def test_check_detects_tampered_missing_and_extra_files(rendered, tmp_path):
     assert emit.stale(rendered, copy) == ["ngamsom.h", "zhang.c", "stray.c"]
 
 
+@pytest.mark.codegen
 def test_check_detects_a_stale_derivation(rendered, monkeypatch):
     """Changing a model (here a preset value) changes the rendered manifest, so --check fails."""
     from codegen.models import ngamsom
@@ -74,6 +80,7 @@ def test_check_detects_a_stale_derivation(rendered, monkeypatch):
     assert "MANIFEST.json" in emit.stale(changed)
 
 
+@pytest.mark.codegen
 def test_cli_check_exit_codes(tmp_path):
     ok = subprocess.run([sys.executable, "-m", "codegen", "--check"], cwd=ROOT, capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
@@ -98,7 +105,7 @@ def test_import_refuses_a_mismatched_manifest(tmp_path):
         cwd=tmp_path,
         capture_output=True,
         text=True,
-        env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"},
+        env={**os.environ, "PYTHONPATH": str(tmp_path)},
     )
     assert proc.returncode != 0
     assert "StaleBuildError" in proc.stderr and "rebuild" in proc.stderr

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Build scarapid._core with a sanitizer and run the test suite against it.
+#   .ci/sanitize.sh address   AddressSanitizer + UndefinedBehaviorSanitizer (make sanitize)
+#   .ci/sanitize.sh thread    ThreadSanitizer, on the threading tests (make tsan)
+# The interpreter is not instrumented, so the runtime is preloaded; leak checking
+# is off because CPython keeps interned objects alive until exit by design.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+kind=${1:-address}
+py=.venv/bin/python
+site=build/san-$kind/site
+rm -rf "$site"
+case "$kind" in
+  address)
+    flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+    preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
+    export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1:strict_string_checks=1
+    export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+    tests=(tests -m "not codegen") ;;
+  thread)
+    flags="-fsanitize=thread -fno-omit-frame-pointer"
+    preload="$(gcc -print-file-name=libtsan.so)"
+    export TSAN_OPTIONS="halt_on_error=1:report_signal_unsafe=0"
+    tests=(tests -m "not codegen" -k "thread or batch or gil or concurr") ;;
+  *) echo "usage: $0 address|thread" >&2; exit 2 ;;
+esac
+$py -m pip -q --disable-pip-version-check install --no-build-isolation --no-deps --target "$site" \
+  -Cbuild-dir="build/san-$kind/cmake" -Ccmake.build-type=RelWithDebInfo \
+  -Ccmake.define.SCARAPID_SANITIZER_FLAGS="$flags" .
+log=build/san-$kind/report.txt
+echo "sanitizer: $kind ($flags)"
+LD_PRELOAD="$preload" PYTHONPATH="$PWD/$site" $py -m pytest -q -p no:cacheprovider "${tests[@]}" 2>&1 | tee "$log"
+status=${PIPESTATUS[0]}
+if grep -qE "ERROR: (AddressSanitizer|ThreadSanitizer)|runtime error:|WARNING: ThreadSanitizer" "$log"; then
+  echo "sanitizer $kind: reports found (see $log)" >&2
+  exit 1
+fi
+echo "sanitizer $kind: zero reports"
+exit "$status"
