@@ -50,3 +50,14 @@ def test_errors_exit_2_with_one_line(tmp_path):
     assert not (tmp_path / "r").exists()  # nothing written
     debug = run("--debug", "report", "--out", str(tmp_path / "r"), "--only", "nonsense")
     assert debug.returncode != 0 and "Traceback" in debug.stderr
+
+
+def test_info_warns_when_casadi_differs_from_the_generator(monkeypatch, capsys):
+    import casadi
+
+    monkeypatch.setattr(casadi, "__version__", "0.0.1")
+    assert cli.main(["info", "--json"]) == 0
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert data["casadi_installed"] == "0.0.1" and len(data["warnings"]) == 1
+    assert "differs from 3." in captured.err

@@ -52,3 +52,17 @@ def scalar(value, name: str, *, positive: bool = False, nonnegative: bool = Fals
     if nonnegative and not v >= 0:
         raise ParameterError(f"{name} must be >= 0, got {v}")
     return v
+
+
+def out_buffer(out, shape: tuple[int, ...], name: str = "out") -> np.ndarray:
+    """A caller-provided output array: float64, C-contiguous, writeable, of exactly ``shape``."""
+    if out is None:
+        return np.empty(shape)
+    if not isinstance(out, np.ndarray) or out.dtype != np.float64:
+        got = f"{type(out).__name__} {getattr(out, 'dtype', '')}".strip()
+        raise ParameterError(f"{name} must be a float64 numpy array, got {got}")
+    if out.shape != shape:
+        raise ParameterError(f"{name} must have shape {shape}, got {out.shape}")
+    if not out.flags.c_contiguous or not out.flags.writeable:
+        raise ParameterError(f"{name} must be C-contiguous and writeable")
+    return out

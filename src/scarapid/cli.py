@@ -35,6 +35,23 @@ def _info(args) -> Output:
     m = manifest()
     data = {"version": __version__, "manifest_digest": DIGEST, "casadi_version": m["casadi_version"], "models": {}}
     lines = [f"scarapid {__version__}", f"manifest digest {DIGEST}", f"generated with CasADi {m['casadi_version']}"]
+    warnings = []
+    try:
+        import casadi
+
+        installed = casadi.__version__
+    except ImportError:
+        installed = None
+    data["casadi_installed"] = installed
+    if installed is not None and installed != m["casadi_version"]:
+        warnings.append(
+            f"warning: installed CasADi {installed} differs from {m['casadi_version']}, which generated the "
+            "compiled code; the kernels are unaffected, but `make generate`/`make check` need "
+            f"casadi=={m['casadi_version']} (pip install 'scarapid[codegen]')"
+        )
+    data["warnings"] = warnings
+    for w in warnings:
+        print(f"scarapid: {w}", file=sys.stderr)
     for name, model in m["models"].items():
         presets = model["presets"]
         params = [

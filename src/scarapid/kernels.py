@@ -7,6 +7,7 @@ from functools import cache
 
 import numpy as np
 
+from scarapid import _validate as V
 from scarapid._build import core, manifest
 from scarapid.errors import ParameterError
 
@@ -55,16 +56,36 @@ def signature(name: str) -> Signature:
         raise ParameterError(f"no generated function {name!r}; available: {', '.join(sorted(signatures()))}") from None
 
 
-def evaluate(name: str, *args: np.ndarray, n_threads: int = 1) -> list[np.ndarray]:
-    """Evaluate ``name`` on validated (n_i, size) float64 arrays (n_i = 1 broadcasts).
+def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndarray] | None = None) -> list[np.ndarray]:
+    """Evaluate ``name`` on (n_i, size) arrays (n_i = 1 broadcasts); returns (n, size) outputs.
 
-    Returns one (n, size) array per output, dense column-major per point.
+    Inputs are converted to C-contiguous float64 (copied if needed) and checked
+    for shape and finiteness. Outputs are dense column-major per point; pass
+    ``out`` (one float64 (n, size) array per output) to write into your own
+    buffers instead of allocating.
     """
     sig = signature(name)
     if len(args) != len(sig.inputs):
         raise ParameterError(f"{name} takes {len(sig.inputs)} inputs, got {len(args)}")
-    n = max(a.shape[0] for a in args)
-    outs = [np.empty((n, sig.size_out(j))) for j in range(len(sig.outputs))]
+    arrays = []
+    for (iname, _), a, j in zip(sig.inputs, args, range(len(args))):
+        arr = V.real_array(a, iname)
+        if arr.ndim != 2 or arr.shape[1] != sig.size_in(j) or arr.shape[0] == 0:
+            raise ParameterError(f"{name}: input {iname} must have shape (n, {sig.size_in(j)}), got {arr.shape}")
+        arrays.append(arr)
+    n = V.same_batch(*[(a, iname) for a, (iname, _) in zip(arrays, sig.inputs)])
+    if out is not None and len(out) != len(sig.outputs):
+        raise ParameterError(f"{name} has {len(sig.outputs)} outputs, got {len(out)} buffers")
+    outs = [
+        V.out_buffer(None if out is None else out[j], (n, sig.size_out(j)), f"out[{j}]")
+        for j in range(len(sig.outputs))
+    ]
+    return _evaluate(sig, arrays, outs, n_threads)
+
+
+def _evaluate(sig: Signature, args: list[np.ndarray], outs: list[np.ndarray], n_threads: int = 1) -> list[np.ndarray]:
+    """Call the kernel on arrays already validated (C-contiguous float64, right widths)."""
+    name = sig.name
     failed = core.eval(name, list(args), outs, n_threads)
     if failed:
         raise RuntimeError(f"{name}: {failed} generated calls reported an error")

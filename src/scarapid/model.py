@@ -9,7 +9,7 @@ import numpy as np
 from scarapid import _validate as V
 from scarapid._build import manifest
 from scarapid.errors import ParameterError, SingularityError, WorkspaceError
-from scarapid.kernels import as_matrix, evaluate, signature
+from scarapid.kernels import _evaluate, as_matrix, signature
 
 #: |sin(beta2 - beta1)| below this is a singular configuration
 SINGULAR_TOL = 1e-6
@@ -66,8 +66,8 @@ class Arm:
             arr, one = V.points(value, shape[0] * shape[1], argname)
             arrays.append(arr)
             single = single and one
-        V.same_batch(*zip(arrays, [n for _, n in named]))
-        outs = evaluate(fname, *arrays, self.p)
+        n = V.same_batch(*zip(arrays, [n for _, n in named]))
+        outs = _evaluate(sig, [*arrays, self.p], [np.empty((n, sig.size_out(j))) for j in range(len(sig.outputs))])
         shaped = []
         for flat, (_, shape) in zip(outs, sig.outputs):
             if shape[1] == 1:

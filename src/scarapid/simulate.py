@@ -167,10 +167,10 @@ def _inputs(plan: _Plan, u, batch: int | None) -> np.ndarray:
     )
 
 
-def _run(plan, x0, u, p, *, rtol, atol, h0, hmax, max_steps, divergence_bound, n_threads):
+def _run(plan, x0, u, p, *, rtol, atol, h0, hmax, max_steps, divergence_bound, n_threads, out=None):
     B = max(x0.shape[0], p.shape[0], u.shape[0])
     nt = plan.timepts.size
-    X = np.empty((B, nt, plan.nx))
+    X = V.out_buffer(out, (B, nt, plan.nx))
     stats = np.zeros((B, core.STATS_WIDTH))
     if plan.fixed is not None:
         t0, h, n_steps, out_every, switch = plan.fixed
@@ -336,6 +336,7 @@ def simulate_batch(
     divergence_bound: float = 1e8,
     n_threads: int | None = None,
     on_failure: str = "raise",
+    out: np.ndarray | None = None,
 ) -> BatchResult:
     """Many simulations of one rhs in compiled code, over threads, GIL released.
 
@@ -343,7 +344,9 @@ def simulate_batch(
     function's parameter order, or a mapping; ``u`` as in :func:`simulate` or
     (n, n_segments, nu). Results are bitwise identical for any ``n_threads``.
     ``on_failure="raise"`` raises on the first failed run; ``"flag"`` returns
-    them marked in ``status`` and ``failures`` with NaN states.
+    them marked in ``status`` and ``failures`` with NaN states. ``out``, a
+    float64 C-contiguous (n, n_times, nx) array, receives the states without a
+    new allocation (the result's ``x`` is then that array).
     """
     if on_failure not in ("raise", "flag"):
         raise ParameterError(f"on_failure must be 'raise' or 'flag', got {on_failure!r}")
@@ -359,9 +362,9 @@ def simulate_batch(
     B = V.same_batch((x, "x0"), (p, "params"))
     uu = _inputs(plan, u, B)
     V.same_batch((x, "x0"), (p, "params"), (uu, "u"))
-    threads = os.cpu_count() or 1 if n_threads is None else int(V.scalar(n_threads, "n_threads", positive=True))
+    threads = (os.cpu_count() or 1) if n_threads is None else int(V.scalar(n_threads, "n_threads", positive=True))
     opts = _options(rtol, atol, h0, hmax, max_steps, divergence_bound)
-    X, stats = _run(plan, x, uu, p, n_threads=threads, **opts)
+    X, stats = _run(plan, x, uu, p, n_threads=threads, out=out, **opts)
     status = stats[:, 0].astype(int)
     failures = {int(i): _message(plan, stats[i], opts["divergence_bound"]) for i in np.flatnonzero(status)}
     if failures and on_failure == "raise":
