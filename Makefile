@@ -3,7 +3,7 @@ PY      := .venv/bin/python
 PIP     := $(PY) -m pip -q --disable-pip-version-check
 SOURCES := $(shell find src codegen generated -type f -not -path '*/__pycache__/*') CMakeLists.txt pyproject.toml
 
-.PHONY: venv generate check build test demo bench lint clean sanitize tsan
+.PHONY: venv generate check build test demo bench lint clean sanitize tsan fuzz
 
 venv: .venv/.deps
 .venv/.deps: pyproject.toml
@@ -27,6 +27,9 @@ demo: build
 
 bench: build
 	$(PY) bench/run.py --out bench/results.json
+
+fuzz: build
+	HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -q -p no:cacheprovider tests/test_fuzz.py
 
 sanitize: .venv/.deps
 	.ci/sanitize.sh address

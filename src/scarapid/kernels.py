@@ -89,6 +89,13 @@ def _evaluate(sig: Signature, args: list[np.ndarray], outs: list[np.ndarray], n_
     failed = core.eval(name, list(args), outs, n_threads)
     if failed:
         raise RuntimeError(f"{name}: {failed} generated calls reported an error")
+    for (oname, _), o in zip(sig.outputs, outs):
+        if not np.all(np.isfinite(o)):
+            i = int(np.argwhere(~np.isfinite(o))[0, 0])
+            raise ParameterError(
+                f"{name}: output {oname} is not finite at point {i} (overflow or a value outside the function's "
+                "domain); check the magnitudes of the inputs and parameters"
+            )
     return outs
 
 

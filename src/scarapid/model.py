@@ -196,6 +196,8 @@ class Arm:
 def _check_domain(spec: dict, params: dict[str, float]) -> None:
     for p in spec["params"]:
         v = params[p["name"]]
+        if not np.isfinite(v):
+            raise ParameterError(f"{p['name']} ({p['doc']}) = {v} is not finite (derived from the values given)")
         if p["domain"] == "positive" and not v > 0:
             raise ParameterError(f"{p['name']} ({p['doc']}) must be > 0 {p['unit']}, got {v}")
         if p["domain"] == "nonnegative" and not v >= 0:
@@ -246,11 +248,30 @@ def model(name: str, convention: str | None = None, **params) -> Arm:
             if f"Lc{i}" not in given:
                 values[f"Lc{i}"] = values[f"L{i}"] / 2
             if f"I{i}" not in given:
-                values[f"I{i}"] = k * values[f"m{i}"] * values[f"L{i}"] ** 2
+                values[f"I{i}"] = k * values[f"m{i}"] * values[f"L{i}"] * values[f"L{i}"]
     elif "I_p" not in given:
         values["I_p"] = NGAMSOM_CP * values["m_p"]
     _check_domain(spec, values)
-    return Arm(name, values, convention)
+    arm = Arm(name, values, convention)
+    _check_numerics(arm)
+    return arm
+
+
+def _check_numerics(arm: Arm) -> None:
+    """Refuse parameter sets whose mass matrix overflows or is numerically singular."""
+    q = np.array([[0.0, 0.0], [0.0, np.pi / 2], [0.0, np.pi]])
+    if arm.name == "zhang":
+        q[:, 1] += q[:, 0]
+    try:
+        M = arm.mass_matrix(q)
+    except ParameterError:
+        raise ParameterError(f"parameters {arm.params} overflow the mass matrix; use magnitudes in SI units") from None
+    eig = np.linalg.eigvalsh(M)
+    if not np.all(eig[:, 0] > 1e-14 * eig[:, 1]):
+        raise ParameterError(
+            f"parameters give a numerically singular mass matrix (smallest/largest eigenvalue "
+            f"{np.min(eig[:, 0] / eig[:, 1]):.3g}); check the inertias and masses {arm.params}"
+        )
 
 
 def param_vector(names: tuple[str, ...], params, *, model_name: str | None = None) -> np.ndarray:

@@ -1,0 +1,144 @@
+"""Property tests of the compiled entry points: shapes, finiteness, agreement with CasADi, no crash.
+
+CI runs a fixed seed and a bounded budget (profile "ci"); `make fuzz` runs the
+"fuzz" profile with a larger budget. Each case is counted (see conftest).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import scarapid
+from codegen.models import arm as arm_mod
+from tests._fuzzcount import FUZZ_CASES
+
+MODELS = st.sampled_from(["zhang", "ngamsom"])
+POS = st.floats(1e-3, 1e3)
+NONNEG = st.floats(0.0, 1e3)
+
+
+def count(name):
+    FUZZ_CASES[name] = FUZZ_CASES.get(name, 0) + 1
+
+
+@st.composite
+def valid_params(draw):
+    d = {k: draw(POS) for k in ("L1", "L2", "m1", "m2", "I1", "I2")}
+    d.update({k: draw(NONNEG) for k in ("m_p", "I_p", "C1", "C2", "g_plane")})
+    d["Lc1"] = d["L1"] * draw(st.floats(0, 1))
+    d["Lc2"] = d["L2"] * draw(st.floats(0, 1))
+    return d
+
+
+@given(model=MODELS, params=valid_params(), q=hnp.arrays(float, 2, elements=st.floats(-1e3, 1e3)),
+       qd=hnp.arrays(float, 2, elements=st.floats(-1e2, 1e2)),
+       tau=hnp.arrays(float, 2, elements=st.floats(-1e4, 1e4)))
+def test_compiled_dynamics_agree_with_casadi(derived, model, params, q, qd, tau):
+    count("dynamics vs casadi")
+    arm = scarapid.model(model, **params)
+    p = arm.p[0]
+    for quantity, args, got in (
+        ("mass_matrix", (q, p), arm.mass_matrix(q)),
+        ("bias", (q, qd, p), arm.bias(q, qd)),
+        ("forward_dynamics", (q, qd, tau, p), arm.forward_dynamics(q, qd, tau)),
+    ):
+        want = np.asarray(derived[f"{model}_{quantity}"].function(*args)).reshape(np.shape(got))
+        assert np.all(np.isfinite(got))
+        scale = np.max(np.abs(want)) + 1e-300
+        # forward dynamics divides by det(M), which the extreme ranges here can make ill-conditioned
+        tol = 1e-12 if quantity != "forward_dynamics" else 1e-12 * max(1.0, np.linalg.cond(arm.mass_matrix(q)))
+        assert np.max(np.abs(got - want)) <= 4 * tol * scale
+
+
+ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True) | st.integers(-5, 5) | st.booleans() | st.none()
+
+
+@given(model=MODELS, changes=st.dictionaries(st.sampled_from(arm_mod.NAMES + ("bogus",)), ANY_FLOAT, max_size=4))
+def test_model_construction_validates_or_works(model, changes):
+    count("model construction")
+    try:
+        arm = scarapid.model(model, **changes)
+    except scarapid.ParameterError:
+        return
+    M = arm.mass_matrix([0.0, 0.5])
+    assert np.all(np.isfinite(M)) and np.all(np.linalg.eigvalsh(M) > 0)
+
+
+DTYPES = st.sampled_from([np.float64, np.float32, np.int64, np.int32, np.complex128, np.bool_, object])
+
+
+@given(dtype=DTYPES, shape=hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=3),
+       order=st.sampled_from(["C", "F"]), data=st.data())
+def test_array_inputs_raise_or_give_right_shapes(dtype, shape, order, data):
+    count("array inputs")
+    if dtype is object:
+        arr = np.empty(shape, dtype=object)
+        arr[...] = 0.5
+    else:
+        bounded = {} if dtype in (np.complex128, np.bool_) else {"min_value": -10, "max_value": 10}
+        elements = hnp.from_dtype(np.dtype(dtype), allow_nan=False, allow_infinity=False, **bounded)
+        arr = data.draw(hnp.arrays(dtype, shape, elements=elements))
+        arr = np.asarray(arr, order=order)
+    arm = scarapid.model("zhang")
+    try:
+        out = arm.mass_matrix(arr)
+    except scarapid.ParameterError:
+        return
+    assert np.dtype(dtype).kind in "iuf"
+    assert out.shape == (2, 2) if arr.shape == (2,) else out.shape == (arr.shape[0], 2, 2)
+    assert np.all(np.isfinite(out))
+
+
+@given(model=MODELS, x=st.floats(-1.0, 1.0), y=st.floats(-1.0, 1.0), branch=st.sampled_from([1, -1]))
+def test_ik_raises_or_round_trips(model, x, y, branch):
+    count("inverse kinematics")
+    arm = scarapid.model(model)
+    try:
+        q = arm.ik([x, y], branch=branch)
+    except (scarapid.WorkspaceError, scarapid.SingularityError):
+        r_in, r_out = arm.reach
+        rho = np.hypot(x, y)
+        assert rho > r_out * (1 - 1e-9) or rho < r_in * (1 + 1e-9) or rho < 1e-9
+        return
+    np.testing.assert_allclose(arm.fk(q), [x, y], atol=1e-9)
+
+
+@given(method=st.sampled_from(["rk4", "ab4", "dopri5"]), n=st.integers(2, 30), horizon=st.floats(1e-3, 2.0),
+       steps=st.integers(1, 50), qd=hnp.arrays(float, 2, elements=st.floats(-50, 50)),
+       tau=hnp.arrays(float, 2, elements=st.floats(-1e3, 1e3)))
+def test_simulations_finish_finite_or_raise(method, n, horizon, steps, qd, tau):
+    count("simulations")
+    arm = scarapid.model("ngamsom")
+    t = np.linspace(0.0, horizon, n)
+    kw = {"dt": (t[1] - t[0]) / steps} if method != "dopri5" else {"max_steps": 20000}
+    try:
+        res = arm.simulate(t, [0.1, 0.7, *qd], tau=tau, method=method, **kw)
+    except (scarapid.IntegrationError, scarapid.ParameterError) as exc:
+        assume(False)  # a reported failure is a valid outcome; it is not a crash
+        raise AssertionError from exc
+    assert res.x.shape == (n, 4) and np.all(np.isfinite(res.x))
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-310, 1e150, 1e300])
+def test_extreme_magnitudes(scale):
+    """Subnormal and huge inputs give finite results or a clear error, never a silent inf/NaN."""
+    count("extreme magnitudes")
+    arm = scarapid.model("ngamsom")
+    for call in (lambda: arm.mass_matrix([scale, scale]), lambda: arm.bias([scale, scale], [scale, scale])):
+        try:
+            out = call()
+        except scarapid.ParameterError as exc:
+            assert "not finite" in str(exc) and scale > 1e100  # only overflow may refuse states
+            continue
+        assert np.all(np.isfinite(out))
+    # parameters: a huge link overflows the inertia, a tiny one underflows it to 0; both are refused
+    try:
+        M = scarapid.model("zhang", L1=scale, Lc1=0.0).mass_matrix([0.1, 0.2])
+    except scarapid.ParameterError as exc:
+        assert "I1" in str(exc) or "overflow" in str(exc) or "singular" in str(exc)
+    else:
+        assert np.all(np.isfinite(M))
