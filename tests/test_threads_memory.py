@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import threading
 
 import numpy as np
@@ -58,7 +59,8 @@ def _rss_bytes() -> int:
         return int(fh.read().split()[1]) * 4096
 
 
-@pytest.mark.skipif(not __import__("os").path.exists("/proc/self/statm"), reason="needs /proc")
+@pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="needs /proc")
+@pytest.mark.skipif("libasan" in os.environ.get("LD_PRELOAD", ""), reason="ASan quarantines freed memory")
 def test_long_batches_do_not_grow_resident_memory():
     """1e5 simulations in 20 batches of 5000, into a reused buffer: RSS stays flat after warm-up."""
     arm = scarapid.model("ngamsom")
