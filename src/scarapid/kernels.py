@@ -57,7 +57,7 @@ def signature(name: str) -> Signature:
 
 
 def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndarray] | None = None) -> list[np.ndarray]:
-    """Evaluate ``name`` on (n_i, size) arrays (n_i = 1 broadcasts); returns (n, size) outputs.
+    """Evaluate ``name`` on (n_i, size) arrays (n_i = 1 broadcasts; (size,) is one point).
 
     Inputs are converted to C-contiguous float64 (copied if needed) and checked
     for shape and finiteness. Outputs are dense column-major per point; pass
@@ -70,6 +70,8 @@ def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndar
     arrays = []
     for (iname, _), a, j in zip(sig.inputs, args, range(len(args))):
         arr = V.real_array(a, iname)
+        if arr.ndim == 1 and arr.shape[0] == sig.size_in(j):
+            arr = arr.reshape(1, -1)  # one point
         if arr.ndim != 2 or arr.shape[1] != sig.size_in(j) or arr.shape[0] == 0:
             raise ParameterError(f"{name}: input {iname} must have shape (n, {sig.size_in(j)}), got {arr.shape}")
         arrays.append(arr)
