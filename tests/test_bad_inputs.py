@@ -8,6 +8,7 @@ documentation cannot drift from what is tested.
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -55,28 +56,43 @@ Q = np.array([0.3, 1.4])  # regular for both models
 POS = np.array([0.35, 0.25])  # reachable for both models
 
 
+QD = np.array([0.5, -0.4])
+T_SIM = np.linspace(0, 0.1, 3)
+
+
+def _method_call(f, extra, a, n):
+    return f(a, *([np.tile(QD, (n, 1))] * extra))
+
+
+def _evaluate_call(p, a, n):
+    return scarapid.evaluate("zhang_bias", a, np.tile(QD, (n, 1)), p)
+
+
+def _simulate_call(arm, a, n):
+    return scarapid.simulate("ngamsom_rhs", T_SIM, [0.1, 0.2, 0, 0], arm, u=a).x
+
+
+def _simulate_batch_call(arm, a, n):
+    return scarapid.simulate_batch("ngamsom_rhs", T_SIM, [0.1, 0.2, 0, 0], arm.p[0], u=a, n_threads=1).x
+
+
 def _arm_calls():
-    """(entry point, call(first_arg, batch_of_other), valid first argument)."""
+    """(entry point, call(first_arg, batch length of the others), valid first argument)."""
     calls = []
     for model in ("zhang", "ngamsom"):
         arm = scarapid.model(model)
-        qd = np.array([0.5, -0.4])
         for meth, extra in (
             ("mass_matrix", 0), ("gravity", 0), ("fk", 0), ("jacobian", 0),
             ("coriolis_matrix", 1), ("bias", 1), ("energy", 1), ("fk_vel", 1), ("ik_vel", 1),
             ("forward_dynamics", 2), ("inverse_dynamics", 2), ("fk_acc", 2), ("ik_acc", 2),
         ):
-            f = getattr(arm, meth)
-            calls.append((f"{model}.{meth}", (lambda f, extra: lambda a, n: f(a, *([np.tile(qd, (n, 1))] * extra)))(f, extra), Q))
-        calls.append((f"{model}.ik", (lambda arm: lambda a, n: arm.ik(a))(arm), POS))
-    z = scarapid.model("zhang")
-    calls.append(("zhang.jv", lambda a, n: z.jv(a), Q))
-    calls.append(("scarapid.evaluate", lambda a, n: scarapid.evaluate("zhang_bias", a, np.tile([0.5, -0.4], (n, 1)), z.p), Q))
-    t = np.linspace(0, 0.1, 3)
-    ng = scarapid.model("ngamsom")
-    calls.append(("scarapid.simulate (u)", lambda a, n: scarapid.simulate("ngamsom_rhs", t, [0.1, 0.2, 0, 0], ng, u=a).x, Q))
-    calls.append(("scarapid.simulate_batch (u)", lambda a, n: scarapid.simulate_batch(
-        "ngamsom_rhs", t, [0.1, 0.2, 0, 0], ng.p[0], u=a, n_threads=1).x, Q))
+            calls.append((f"{model}.{meth}", partial(_method_call, getattr(arm, meth), extra), Q))
+        calls.append((f"{model}.ik", partial(_method_call, arm.ik, 0), POS))
+    zhang, ngamsom = scarapid.model("zhang"), scarapid.model("ngamsom")
+    calls.append(("zhang.jv", partial(_method_call, zhang.jv, 0), Q))
+    calls.append(("scarapid.evaluate", partial(_evaluate_call, zhang.p), Q))
+    calls.append(("scarapid.simulate (u)", partial(_simulate_call, ngamsom), Q))
+    calls.append(("scarapid.simulate_batch (u)", partial(_simulate_batch_call, ngamsom), Q))
     return calls
 
 
@@ -137,4 +153,5 @@ def test_table_in_tests_readme_is_current():
     text = (Path(__file__).parent / "README.md").read_text()
     start = text.index("<!-- bad-input-table -->") + len("<!-- bad-input-table -->\n")
     end = text.index("<!-- /bad-input-table -->")
-    assert text[start:end] == render_table(), "run: python -c 'from tests.test_bad_inputs import render_table; print(render_table())'"
+    hint = "regenerate with: python -c 'from tests.test_bad_inputs import render_table; print(render_table())'"
+    assert text[start:end] == render_table(), hint
