@@ -34,6 +34,18 @@ static const int zhang_ik_acc_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
 static const int zhang_ik_acc_shape_out[] = {2, 1};
 static const int zhang_jv_shape_in[] = {2, 1, 13, 1};
 static const int zhang_jv_shape_out[] = {2, 2};
+static const int zhang_reference_shape_in[] = {1, 1, 32, 1};
+static const int zhang_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_closed_loop_rhs_shape_in[] = {1, 1, 6, 1, 32, 1};
+static const int zhang_closed_loop_rhs_shape_out[] = {6, 1};
+static const int zhang_closed_loop_x3_rhs_shape_in[] = {1, 1, 6, 1, 32, 1};
+static const int zhang_closed_loop_x3_rhs_shape_out[] = {6, 1};
+static const int zhang_tracking_error_shape_in[] = {1, 1, 6, 1, 32, 1};
+static const int zhang_tracking_error_shape_out[] = {2, 1};
+static const int zhang_closed_loop_jac_shape_in[] = {1, 1, 6, 1, 32, 1};
+static const int zhang_closed_loop_jac_shape_out[] = {6, 6};
+static const int zhang_coupling_torque_shape_in[] = {2, 1, 2, 1, 2, 1, 32, 1};
+static const int zhang_coupling_torque_shape_out[] = {2, 1};
 static const int ngamsom_mass_matrix_shape_in[] = {2, 1, 13, 1};
 static const int ngamsom_mass_matrix_shape_out[] = {2, 2};
 static const int ngamsom_coriolis_matrix_shape_in[] = {2, 1, 2, 1, 13, 1};
@@ -81,6 +93,12 @@ const scarapid_fn scarapid_functions[] = {
   {"zhang_ik_vel", zhang_ik_vel, zhang_ik_vel_work, 3, 1, zhang_ik_vel_shape_in, zhang_ik_vel_shape_out},
   {"zhang_ik_acc", zhang_ik_acc, zhang_ik_acc_work, 4, 1, zhang_ik_acc_shape_in, zhang_ik_acc_shape_out},
   {"zhang_jv", zhang_jv, zhang_jv_work, 2, 1, zhang_jv_shape_in, zhang_jv_shape_out},
+  {"zhang_reference", zhang_reference, zhang_reference_work, 2, 6, zhang_reference_shape_in, zhang_reference_shape_out},
+  {"zhang_closed_loop_rhs", zhang_closed_loop_rhs, zhang_closed_loop_rhs_work, 3, 1, zhang_closed_loop_rhs_shape_in, zhang_closed_loop_rhs_shape_out},
+  {"zhang_closed_loop_x3_rhs", zhang_closed_loop_x3_rhs, zhang_closed_loop_x3_rhs_work, 3, 1, zhang_closed_loop_x3_rhs_shape_in, zhang_closed_loop_x3_rhs_shape_out},
+  {"zhang_tracking_error", zhang_tracking_error, zhang_tracking_error_work, 3, 1, zhang_tracking_error_shape_in, zhang_tracking_error_shape_out},
+  {"zhang_closed_loop_jac", zhang_closed_loop_jac, zhang_closed_loop_jac_work, 3, 1, zhang_closed_loop_jac_shape_in, zhang_closed_loop_jac_shape_out},
+  {"zhang_coupling_torque", zhang_coupling_torque, zhang_coupling_torque_work, 4, 1, zhang_coupling_torque_shape_in, zhang_coupling_torque_shape_out},
   {"ngamsom_mass_matrix", ngamsom_mass_matrix, ngamsom_mass_matrix_work, 2, 1, ngamsom_mass_matrix_shape_in, ngamsom_mass_matrix_shape_out},
   {"ngamsom_coriolis_matrix", ngamsom_coriolis_matrix, ngamsom_coriolis_matrix_work, 3, 1, ngamsom_coriolis_matrix_shape_in, ngamsom_coriolis_matrix_shape_out},
   {"ngamsom_gravity", ngamsom_gravity, ngamsom_gravity_work, 2, 1, ngamsom_gravity_shape_in, ngamsom_gravity_shape_out},
@@ -97,4 +115,4 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_ik_vel", ngamsom_ik_vel, ngamsom_ik_vel_work, 3, 1, ngamsom_ik_vel_shape_in, ngamsom_ik_vel_shape_out},
   {"ngamsom_ik_acc", ngamsom_ik_acc, ngamsom_ik_acc_work, 4, 1, ngamsom_ik_acc_shape_in, ngamsom_ik_acc_shape_out},
 };
-const int scarapid_n_functions = 31;
+const int scarapid_n_functions = 37;

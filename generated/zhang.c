@@ -37,7 +37,13 @@ extern "C" {
 #define casadi_f13 CASADI_PREFIX(f13)
 #define casadi_f14 CASADI_PREFIX(f14)
 #define casadi_f15 CASADI_PREFIX(f15)
+#define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f20 CASADI_PREFIX(f20)
+#define casadi_f21 CASADI_PREFIX(f21)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
@@ -50,6 +56,9 @@ extern "C" {
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -83,6 +92,9 @@ static const casadi_int casadi_s1[3] = {13, 1, 1};
 static const casadi_int casadi_s2[3] = {2, 2, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 static const casadi_int casadi_s4[3] = {4, 1, 1};
+static const casadi_int casadi_s5[3] = {32, 1, 1};
+static const casadi_int casadi_s6[3] = {6, 1, 1};
+static const casadi_int casadi_s7[3] = {6, 6, 1};
 
 /* zhang_mass_matrix:(q[2],p[13])->(M[2x2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -3466,6 +3478,3058 @@ CASADI_SYMBOL_EXPORT int zhang_jv_work(casadi_int *sz_arg, casadi_int* sz_res, c
 
 CASADI_SYMBOL_EXPORT int zhang_jv_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_reference:(t,p[32])->(P[2],P_dot[2],P_ddot[2],beta_d[2],beta_d_dot[2],beta_d_ddot[2]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=arg[1]? arg[1][24] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[1]? arg[1][29] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[1]? arg[1][28] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a13?a05:0);
+  a07=(!a13);
+  a03=(a01<=a06);
+  a14=1.;
+  a06=(a06-a01);
+  a15=casadi_sq(a06);
+  a10=(a10*a15);
+  a10=(a14-a10);
+  a10=(a03?a10:0);
+  a15=(!a03);
+  a15=(a15?a14:0);
+  a10=(a10+a15);
+  a10=(a07?a10:0);
+  a05=(a05+a10);
+  a05=(a12?a05:0);
+  a11=(a11+a05);
+  a05=arg[1]? arg[1][26] : 0;
+  a05=(a05-a00);
+  a10=(a11*a05);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  if (res[0]!=0) res[0][0]=a00;
+  a10=arg[1]? arg[1][25] : 0;
+  a15=arg[1]? arg[1][27] : 0;
+  a15=(a15-a10);
+  a11=(a11*a15);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  if (res[0]!=0) res[0][1]=a10;
+  a01=(a09*a01);
+  a01=(a04?a01:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a03?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a01=(a01+a13);
+  a13=(a01*a05);
+  a06=(a02?a13:0);
+  if (res[1]!=0) res[1][0]=a06;
+  a01=(a01*a15);
+  a06=(a02?a01:0);
+  if (res[1]!=0) res[1][1]=a06;
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a03=(a03?a09:0);
+  a07=(a07?a03:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a05=(a04*a05);
+  a05=(a02?a05:0);
+  if (res[2]!=0) res[2][0]=a05;
+  a04=(a04*a15);
+  a04=(a02?a04:0);
+  if (res[2]!=0) res[2][1]=a04;
+  a15=atan2(a10,a00);
+  a12=arg[1]? arg[1][30] : 0;
+  a00=casadi_sq(a00);
+  a10=casadi_sq(a10);
+  a00=(a00+a10);
+  a10=arg[1]? arg[1][0] : 0;
+  a07=casadi_sq(a10);
+  a03=(a00+a07);
+  a09=arg[1]? arg[1][1] : 0;
+  a06=casadi_sq(a09);
+  a03=(a03-a06);
+  a08=(2.*a10);
+  a03=(a03/a08);
+  a08=sqrt(a00);
+  a03=(a03/a08);
+  a03=acos(a03);
+  a03=(a12*a03);
+  a03=(a15+a03);
+  if (res[3]!=0) res[3][0]=a03;
+  a00=(a00+a06);
+  a00=(a00-a07);
+  a07=(2.*a09);
+  a00=(a00/a07);
+  a00=(a00/a08);
+  a00=acos(a00);
+  a12=(a12*a00);
+  a15=(a15-a12);
+  if (res[3]!=0) res[3][1]=a15;
+  a12=cos(a15);
+  a00=(a09*a12);
+  a15=sin(a15);
+  a08=(a09*a15);
+  a07=cos(a03);
+  a06=(a10*a07);
+  a11=(a08*a06);
+  a03=sin(a03);
+  a14=(a10*a03);
+  a16=(a14*a00);
+  a11=(a11-a16);
+  a00=(a00/a11);
+  a16=(a00*a13);
+  a08=(a08/a11);
+  a17=(a08*a01);
+  a16=(a16+a17);
+  a17=(a02?a16:0);
+  if (res[4]!=0) res[4][0]=a17;
+  a06=(a06/a11);
+  a13=(a06*a13);
+  a14=(a14/a11);
+  a01=(a14*a01);
+  a13=(a13+a01);
+  a01=(a02?a13:0);
+  a01=(-a01);
+  if (res[4]!=0) res[4][1]=a01;
+  a07=(a07*a16);
+  a07=(a10*a07);
+  a07=(a16*a07);
+  a07=(a02?a07:0);
+  a07=(a02?a07:0);
+  a12=(a12*a13);
+  a12=(a09*a12);
+  a12=(a13*a12);
+  a12=(a02?a12:0);
+  a12=(-a12);
+  a12=(a02?a12:0);
+  a07=(a07-a12);
+  a05=(a05+a07);
+  a00=(a00*a05);
+  a03=(a03*a16);
+  a10=(a10*a03);
+  a16=(a16*a10);
+  a16=(a02?a16:0);
+  a16=(a02?a16:0);
+  a15=(a15*a13);
+  a09=(a09*a15);
+  a13=(a13*a09);
+  a13=(a02?a13:0);
+  a13=(-a13);
+  a02=(a02?a13:0);
+  a16=(a16-a02);
+  a04=(a04+a16);
+  a08=(a08*a04);
+  a00=(a00+a08);
+  if (res[5]!=0) res[5][0]=a00;
+  a06=(a06*a05);
+  a14=(a14*a04);
+  a06=(a06+a14);
+  a06=(-a06);
+  if (res[5]!=0) res[5][1]=a06;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f16(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_reference_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_reference_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_reference_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_reference_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_reference_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_reference_n_out(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_reference_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_reference_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_reference_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "P";
+    case 1: return "P_dot";
+    case 2: return "P_ddot";
+    case 3: return "beta_d";
+    case 4: return "beta_d_dot";
+    case 5: return "beta_d_ddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_reference_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_reference_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 6;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 6*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_closed_loop_rhs:(t,x[6],p[32])->(xdot[6]) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[2]? arg[2][17] : 0;
+  a02=casadi_sq(a02);
+  a03=arg[2]? arg[2][31] : 0;
+  a04=arg[1]? arg[1][0] : 0;
+  a05=cos(a04);
+  a06=arg[2]? arg[2][0] : 0;
+  a07=5.0000000000000000e-01;
+  a08=arg[2]? arg[2][8] : 0;
+  a09=(a07*a08);
+  a10=arg[2]? arg[2][1] : 0;
+  a11=arg[1]? arg[1][1] : 0;
+  a12=cos(a11);
+  a13=(a10*a12);
+  a13=(2.*a13);
+  a13=(a09*a13);
+  a13=(a06*a13);
+  a13=(a05*a13);
+  a14=sin(a04);
+  a15=sin(a11);
+  a16=(a10*a15);
+  a16=(2.*a16);
+  a16=(a09*a16);
+  a16=(a06*a16);
+  a16=(a14*a16);
+  a13=(a13+a16);
+  a16=arg[2]? arg[2][5] : 0;
+  a17=(a07*a16);
+  a18=arg[2]? arg[2][3] : 0;
+  a19=(a18*a12);
+  a19=(2.*a19);
+  a19=(a17*a19);
+  a19=(a06*a19);
+  a19=(a05*a19);
+  a13=(a13+a19);
+  a19=(a18*a15);
+  a19=(2.*a19);
+  a19=(a17*a19);
+  a19=(a06*a19);
+  a19=(a14*a19);
+  a13=(a13+a19);
+  a13=(a03*a13);
+  a13=(a02*a13);
+  a19=arg[2]? arg[2][13] : 0;
+  a20=arg[2]? arg[2][14] : 0;
+  a21=(a19*a20);
+  a22=casadi_sq(a13);
+  a21=(a21-a22);
+  a13=(a13/a21);
+  a22=arg[2]? arg[2][16] : 0;
+  a22=(a22*a01);
+  a23=(a14*a00);
+  a24=(a00*a23);
+  a25=(a06*a24);
+  a26=(a15*a01);
+  a27=(a01*a26);
+  a28=(a10*a27);
+  a28=(a25+a28);
+  a28=(-a28);
+  a28=(2.*a28);
+  a28=(a09*a28);
+  a29=(a10*a28);
+  a29=(a12*a29);
+  a30=(a05*a00);
+  a31=(a06*a30);
+  a32=(a12*a01);
+  a33=(a10*a32);
+  a33=(a31+a33);
+  a33=(2.*a33);
+  a33=(a33*a09);
+  a34=(a10*a33);
+  a35=(a34*a26);
+  a29=(a29-a35);
+  a35=(a06*a23);
+  a36=(a10*a26);
+  a36=(a35+a36);
+  a36=(2.*a36);
+  a36=(a36*a09);
+  a37=(a10*a36);
+  a38=(a37*a32);
+  a39=(a00*a30);
+  a40=(a06*a39);
+  a41=(a01*a32);
+  a42=(a10*a41);
+  a42=(a40+a42);
+  a42=(2.*a42);
+  a09=(a09*a42);
+  a42=(a10*a09);
+  a42=(a15*a42);
+  a38=(a38+a42);
+  a29=(a29+a38);
+  a27=(a18*a27);
+  a25=(a25+a27);
+  a25=(-a25);
+  a25=(2.*a25);
+  a25=(a17*a25);
+  a27=(a18*a25);
+  a27=(a12*a27);
+  a38=(a18*a32);
+  a31=(a31+a38);
+  a31=(2.*a31);
+  a31=(a31*a17);
+  a38=(a18*a31);
+  a42=(a38*a26);
+  a27=(a27-a42);
+  a29=(a29+a27);
+  a26=(a18*a26);
+  a35=(a35+a26);
+  a35=(2.*a35);
+  a35=(a35*a17);
+  a26=(a18*a35);
+  a32=(a26*a32);
+  a41=(a18*a41);
+  a40=(a40+a41);
+  a40=(2.*a40);
+  a17=(a17*a40);
+  a40=(a18*a17);
+  a40=(a15*a40);
+  a32=(a32+a40);
+  a29=(a29+a32);
+  a37=(a01*a37);
+  a37=(a12*a37);
+  a34=(a01*a34);
+  a34=(a15*a34);
+  a37=(a37-a34);
+  a38=(a01*a38);
+  a15=(a15*a38);
+  a37=(a37-a15);
+  a26=(a01*a26);
+  a26=(a12*a26);
+  a37=(a37+a26);
+  a29=(a29-a37);
+  a29=(a03*a29);
+  a37=arg[2]? arg[2][12] : 0;
+  a08=(a08*a37);
+  a26=(a10*a08);
+  a16=(a16*a37);
+  a18=(a18*a16);
+  a26=(a26+a18);
+  a12=(a12*a26);
+  a29=(a29+a12);
+  a29=(a02*a29);
+  a22=(a22+a29);
+  a29=arg[2]? arg[2][19] : 0;
+  a12=arg[2]? arg[2][25] : 0;
+  a26=arg[0]? arg[0][0] : 0;
+  a18=0.;
+  a18=(a26<a18);
+  a18=(!a18);
+  a15=arg[2]? arg[2][29] : 0;
+  a38=(a26<a15);
+  a34=arg[2]? arg[2][28] : 0;
+  a32=(a34-a15);
+  a40=(1./a32);
+  a41=(a40/a15);
+  a27=(a07*a41);
+  a42=casadi_sq(a26);
+  a42=(a27*a42);
+  a42=(a38?a42:0);
+  a43=(!a38);
+  a44=(a26<a32);
+  a15=(a07*a15);
+  a15=(a26-a15);
+  a15=(a15/a32);
+  a15=(a44?a15:0);
+  a32=(!a44);
+  a45=(a26<=a34);
+  a46=1.;
+  a34=(a34-a26);
+  a47=casadi_sq(a34);
+  a27=(a27*a47);
+  a27=(a46-a27);
+  a27=(a45?a27:0);
+  a47=(!a45);
+  a47=(a47?a46:0);
+  a27=(a27+a47);
+  a27=(a32?a27:0);
+  a15=(a15+a27);
+  a15=(a43?a15:0);
+  a42=(a42+a15);
+  a15=arg[2]? arg[2][27] : 0;
+  a15=(a15-a12);
+  a27=(a42*a15);
+  a27=(a18?a27:0);
+  a12=(a12+a27);
+  a27=arg[2]? arg[2][24] : 0;
+  a47=arg[2]? arg[2][26] : 0;
+  a47=(a47-a27);
+  a42=(a42*a47);
+  a42=(a18?a42:0);
+  a27=(a27+a42);
+  a42=atan2(a12,a27);
+  a46=arg[2]? arg[2][30] : 0;
+  a27=casadi_sq(a27);
+  a12=casadi_sq(a12);
+  a27=(a27+a12);
+  a12=casadi_sq(a10);
+  a48=(a27+a12);
+  a49=casadi_sq(a06);
+  a48=(a48-a49);
+  a50=(2.*a10);
+  a48=(a48/a50);
+  a50=sqrt(a27);
+  a48=(a48/a50);
+  a48=acos(a48);
+  a48=(a46*a48);
+  a48=(a42-a48);
+  a11=(a48-a11);
+  a29=(a29*a11);
+  a51=arg[2]? arg[2][23] : 0;
+  a27=(a27+a49);
+  a27=(a27-a12);
+  a12=(2.*a06);
+  a27=(a27/a12);
+  a27=(a27/a50);
+  a27=acos(a27);
+  a46=(a46*a27);
+  a42=(a42+a46);
+  a46=cos(a42);
+  a46=(a06*a46);
+  a27=sin(a48);
+  a27=(a10*a27);
+  a50=(a27*a46);
+  a12=sin(a42);
+  a12=(a06*a12);
+  a48=cos(a48);
+  a10=(a10*a48);
+  a48=(a12*a10);
+  a50=(a50-a48);
+  a46=(a46/a50);
+  a26=(a41*a26);
+  a38=(a38?a26:0);
+  a44=(a44?a40:0);
+  a41=(a41*a34);
+  a45=(a45?a41:0);
+  a32=(a32?a45:0);
+  a44=(a44+a32);
+  a43=(a43?a44:0);
+  a38=(a38+a43);
+  a47=(a38*a47);
+  a46=(a46*a47);
+  a12=(a12/a50);
+  a38=(a38*a15);
+  a12=(a12*a38);
+  a46=(a46+a12);
+  a46=(a18?a46:0);
+  a46=(a46+a01);
+  a51=(a51*a46);
+  a29=(a29-a51);
+  a51=arg[2]? arg[2][21] : 0;
+  a46=arg[1]? arg[1][5] : 0;
+  a51=(a51*a46);
+  a29=(a29+a51);
+  a22=(a22-a29);
+  a29=(a13*a22);
+  a20=(a20/a21);
+  a51=arg[2]? arg[2][15] : 0;
+  a51=(a51*a00);
+  a28=(a06*a28);
+  a28=(a05*a28);
+  a33=(a06*a33);
+  a46=(a33*a23);
+  a28=(a28-a46);
+  a36=(a06*a36);
+  a46=(a36*a30);
+  a09=(a06*a09);
+  a09=(a14*a09);
+  a46=(a46+a09);
+  a28=(a28+a46);
+  a25=(a06*a25);
+  a25=(a05*a25);
+  a31=(a06*a31);
+  a46=(a31*a23);
+  a25=(a25-a46);
+  a28=(a28+a25);
+  a35=(a06*a35);
+  a25=(a35*a30);
+  a17=(a06*a17);
+  a17=(a14*a17);
+  a25=(a25+a17);
+  a28=(a28+a25);
+  a25=arg[2]? arg[2][2] : 0;
+  a17=arg[2]? arg[2][4] : 0;
+  a07=(a07*a17);
+  a24=(a25*a24);
+  a24=(-a24);
+  a24=(2.*a24);
+  a24=(a07*a24);
+  a24=(a25*a24);
+  a24=(a05*a24);
+  a46=(a25*a30);
+  a46=(2.*a46);
+  a46=(a46*a07);
+  a46=(a25*a46);
+  a09=(a46*a23);
+  a24=(a24-a09);
+  a28=(a28+a24);
+  a23=(a25*a23);
+  a23=(2.*a23);
+  a23=(a23*a07);
+  a23=(a25*a23);
+  a30=(a23*a30);
+  a39=(a25*a39);
+  a39=(2.*a39);
+  a07=(a07*a39);
+  a07=(a25*a07);
+  a07=(a14*a07);
+  a30=(a30+a07);
+  a28=(a28+a30);
+  a36=(a00*a36);
+  a36=(a05*a36);
+  a33=(a00*a33);
+  a33=(a14*a33);
+  a36=(a36-a33);
+  a31=(a00*a31);
+  a31=(a14*a31);
+  a36=(a36-a31);
+  a35=(a00*a35);
+  a35=(a05*a35);
+  a36=(a36+a35);
+  a46=(a00*a46);
+  a14=(a14*a46);
+  a36=(a36-a14);
+  a23=(a00*a23);
+  a23=(a05*a23);
+  a36=(a36+a23);
+  a28=(a28-a36);
+  a03=(a03*a28);
+  a08=(a08+a16);
+  a06=(a06*a08);
+  a17=(a17*a37);
+  a25=(a25*a17);
+  a06=(a06+a25);
+  a05=(a05*a06);
+  a03=(a03+a05);
+  a02=(a02*a03);
+  a51=(a51+a02);
+  a02=arg[2]? arg[2][18] : 0;
+  a42=(a42-a04);
+  a02=(a02*a42);
+  a04=arg[2]? arg[2][22] : 0;
+  a10=(a10/a50);
+  a10=(a10*a47);
+  a27=(a27/a50);
+  a27=(a27*a38);
+  a10=(a10+a27);
+  a18=(a18?a10:0);
+  a18=(a18-a00);
+  a04=(a04*a18);
+  a02=(a02+a04);
+  a04=arg[2]? arg[2][20] : 0;
+  a18=arg[1]? arg[1][4] : 0;
+  a04=(a04*a18);
+  a02=(a02+a04);
+  a51=(a51-a02);
+  a20=(a20*a51);
+  a29=(a29-a20);
+  if (res[0]!=0) res[0][2]=a29;
+  a13=(a13*a51);
+  a19=(a19/a21);
+  a19=(a19*a22);
+  a13=(a13-a19);
+  if (res[0]!=0) res[0][3]=a13;
+  if (res[0]!=0) res[0][4]=a42;
+  if (res[0]!=0) res[0][5]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f17(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_rhs_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_closed_loop_x3_rhs:(t,x[6],p[32])->(xdot[6]) */
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[2]? arg[2][17] : 0;
+  a04=casadi_sq(a04);
+  a05=arg[2]? arg[2][31] : 0;
+  a06=arg[1]? arg[1][0] : 0;
+  a07=cos(a06);
+  a08=arg[2]? arg[2][0] : 0;
+  a09=5.0000000000000000e-01;
+  a10=arg[2]? arg[2][8] : 0;
+  a11=(a09*a10);
+  a12=arg[2]? arg[2][1] : 0;
+  a13=arg[1]? arg[1][1] : 0;
+  a14=cos(a13);
+  a15=(a12*a14);
+  a15=(2.*a15);
+  a15=(a11*a15);
+  a15=(a08*a15);
+  a16=(a07*a15);
+  a17=sin(a06);
+  a18=sin(a13);
+  a19=(a12*a18);
+  a19=(2.*a19);
+  a19=(a11*a19);
+  a19=(a08*a19);
+  a20=(a17*a19);
+  a16=(a16+a20);
+  a20=arg[2]? arg[2][5] : 0;
+  a21=(a09*a20);
+  a22=arg[2]? arg[2][3] : 0;
+  a23=(a22*a14);
+  a23=(2.*a23);
+  a23=(a21*a23);
+  a23=(a08*a23);
+  a24=(a07*a23);
+  a16=(a16+a24);
+  a24=(a22*a18);
+  a24=(2.*a24);
+  a24=(a21*a24);
+  a24=(a08*a24);
+  a25=(a17*a24);
+  a16=(a16+a25);
+  a16=(a05*a16);
+  a16=(a04*a16);
+  a25=arg[2]? arg[2][13] : 0;
+  a26=arg[2]? arg[2][14] : 0;
+  a27=(a25*a26);
+  a28=casadi_sq(a16);
+  a27=(a27-a28);
+  a16=(a16/a27);
+  a28=arg[2]? arg[2][16] : 0;
+  a28=(a28*a03);
+  a29=(a18*a01);
+  a30=(a12*a29);
+  a31=(-a30);
+  a31=(2.*a31);
+  a31=(a11*a31);
+  a31=(a08*a31);
+  a31=(a07*a31);
+  a32=(a17*a00);
+  a15=(a15*a32);
+  a31=(a31-a15);
+  a15=(a07*a00);
+  a19=(a19*a15);
+  a33=(a14*a01);
+  a34=(a12*a33);
+  a35=(2.*a34);
+  a35=(a11*a35);
+  a35=(a08*a35);
+  a35=(a17*a35);
+  a19=(a19+a35);
+  a31=(a31+a19);
+  a19=(a22*a29);
+  a35=(-a19);
+  a35=(2.*a35);
+  a35=(a21*a35);
+  a35=(a08*a35);
+  a35=(a07*a35);
+  a23=(a23*a32);
+  a35=(a35-a23);
+  a31=(a31+a35);
+  a24=(a24*a15);
+  a35=(a22*a33);
+  a23=(2.*a35);
+  a23=(a21*a23);
+  a23=(a08*a23);
+  a23=(a17*a23);
+  a24=(a24+a23);
+  a31=(a31+a24);
+  a24=(a02*a31);
+  a23=(a32*a02);
+  a36=(a00*a15);
+  a37=(a17*a02);
+  a37=(a36+a37);
+  a38=(a00*a37);
+  a23=(a23+a38);
+  a38=(a08*a23);
+  a39=(a29*a03);
+  a40=(a01*a33);
+  a41=(a18*a03);
+  a41=(a40+a41);
+  a42=(a01*a41);
+  a39=(a39+a42);
+  a42=(a12*a39);
+  a42=(a38+a42);
+  a42=(-a42);
+  a42=(2.*a42);
+  a42=(a11*a42);
+  a43=(a12*a42);
+  a43=(a14*a43);
+  a44=(a00*a32);
+  a45=(a08*a44);
+  a46=(a01*a29);
+  a47=(a12*a46);
+  a47=(a45+a47);
+  a47=(-a47);
+  a47=(2.*a47);
+  a47=(a11*a47);
+  a48=(a12*a47);
+  a48=(a48*a29);
+  a43=(a43-a48);
+  a48=(a07*a02);
+  a48=(a48-a44);
+  a49=(a08*a48);
+  a50=(a14*a03);
+  a50=(a50-a46);
+  a51=(a12*a50);
+  a51=(a49+a51);
+  a51=(2.*a51);
+  a51=(a11*a51);
+  a52=(a12*a51);
+  a53=(a29*a52);
+  a54=(a08*a15);
+  a34=(a54+a34);
+  a34=(2.*a34);
+  a34=(a34*a11);
+  a55=(a12*a34);
+  a56=(a55*a41);
+  a53=(a53+a56);
+  a43=(a43-a53);
+  a53=(a08*a37);
+  a56=(a12*a41);
+  a56=(a53+a56);
+  a56=(2.*a56);
+  a56=(a11*a56);
+  a57=(a12*a56);
+  a58=(a33*a57);
+  a59=(a08*a32);
+  a30=(a59+a30);
+  a30=(2.*a30);
+  a30=(a30*a11);
+  a60=(a12*a30);
+  a61=(a60*a50);
+  a58=(a58+a61);
+  a61=(a08*a36);
+  a62=(a12*a40);
+  a62=(a61+a62);
+  a62=(2.*a62);
+  a62=(a11*a62);
+  a63=(a12*a62);
+  a63=(a63*a33);
+  a64=(a15*a02);
+  a65=(a00*a48);
+  a64=(a64+a65);
+  a65=(a08*a64);
+  a66=(a33*a03);
+  a67=(a01*a50);
+  a66=(a66+a67);
+  a67=(a12*a66);
+  a67=(a65+a67);
+  a67=(2.*a67);
+  a11=(a11*a67);
+  a67=(a12*a11);
+  a67=(a18*a67);
+  a63=(a63+a67);
+  a58=(a58+a63);
+  a43=(a43+a58);
+  a39=(a22*a39);
+  a38=(a38+a39);
+  a38=(-a38);
+  a38=(2.*a38);
+  a38=(a21*a38);
+  a39=(a22*a38);
+  a39=(a14*a39);
+  a46=(a22*a46);
+  a45=(a45+a46);
+  a45=(-a45);
+  a45=(2.*a45);
+  a45=(a21*a45);
+  a46=(a22*a45);
+  a46=(a46*a29);
+  a39=(a39-a46);
+  a46=(a22*a50);
+  a49=(a49+a46);
+  a49=(2.*a49);
+  a49=(a21*a49);
+  a46=(a22*a49);
+  a58=(a29*a46);
+  a54=(a54+a35);
+  a54=(2.*a54);
+  a54=(a54*a21);
+  a35=(a22*a54);
+  a63=(a35*a41);
+  a58=(a58+a63);
+  a39=(a39-a58);
+  a43=(a43+a39);
+  a41=(a22*a41);
+  a53=(a53+a41);
+  a53=(2.*a53);
+  a53=(a21*a53);
+  a41=(a22*a53);
+  a39=(a33*a41);
+  a59=(a59+a19);
+  a59=(2.*a59);
+  a59=(a59*a21);
+  a19=(a22*a59);
+  a50=(a19*a50);
+  a39=(a39+a50);
+  a40=(a22*a40);
+  a61=(a61+a40);
+  a61=(2.*a61);
+  a61=(a21*a61);
+  a40=(a22*a61);
+  a40=(a40*a33);
+  a66=(a22*a66);
+  a65=(a65+a66);
+  a65=(2.*a65);
+  a21=(a21*a65);
+  a65=(a22*a21);
+  a65=(a18*a65);
+  a40=(a40+a65);
+  a39=(a39+a40);
+  a43=(a43+a39);
+  a39=(a60*a03);
+  a57=(a01*a57);
+  a39=(a39+a57);
+  a39=(a14*a39);
+  a60=(a01*a60);
+  a60=(a60*a29);
+  a39=(a39-a60);
+  a60=(a01*a55);
+  a60=(a60*a33);
+  a55=(a55*a03);
+  a52=(a01*a52);
+  a55=(a55+a52);
+  a55=(a18*a55);
+  a60=(a60+a55);
+  a39=(a39-a60);
+  a60=(a01*a35);
+  a60=(a60*a33);
+  a35=(a35*a03);
+  a46=(a01*a46);
+  a35=(a35+a46);
+  a18=(a18*a35);
+  a60=(a60+a18);
+  a39=(a39-a60);
+  a60=(a19*a03);
+  a41=(a01*a41);
+  a60=(a60+a41);
+  a14=(a14*a60);
+  a19=(a01*a19);
+  a19=(a19*a29);
+  a14=(a14-a19);
+  a39=(a39+a14);
+  a43=(a43-a39);
+  a24=(a24+a43);
+  a24=(a05*a24);
+  a43=arg[2]? arg[2][12] : 0;
+  a10=(a10*a43);
+  a39=(a12*a10);
+  a20=(a20*a43);
+  a22=(a22*a20);
+  a39=(a39+a22);
+  a39=(a39*a29);
+  a24=(a24-a39);
+  a24=(a04*a24);
+  a28=(a28+a24);
+  a24=arg[2]? arg[2][19] : 0;
+  a39=arg[0]? arg[0][0] : 0;
+  a29=0.;
+  a29=(a39<a29);
+  a29=(!a29);
+  a22=arg[2]? arg[2][24] : 0;
+  a14=arg[2]? arg[2][29] : 0;
+  a19=(a39<a14);
+  a60=arg[2]? arg[2][28] : 0;
+  a41=(a60-a14);
+  a18=(1./a41);
+  a35=(a18/a14);
+  a46=(a09*a35);
+  a33=casadi_sq(a39);
+  a33=(a46*a33);
+  a33=(a19?a33:0);
+  a55=(!a19);
+  a52=(a39<a41);
+  a14=(a09*a14);
+  a14=(a39-a14);
+  a14=(a14/a41);
+  a14=(a52?a14:0);
+  a41=(!a52);
+  a57=(a39<=a60);
+  a40=1.;
+  a60=(a60-a39);
+  a65=casadi_sq(a60);
+  a65=(a46*a65);
+  a65=(a40-a65);
+  a65=(a57?a65:0);
+  a66=(!a57);
+  a66=(a66?a40:0);
+  a65=(a65+a66);
+  a65=(a41?a65:0);
+  a14=(a14+a65);
+  a14=(a55?a14:0);
+  a33=(a33+a14);
+  a14=arg[2]? arg[2][26] : 0;
+  a14=(a14-a22);
+  a65=(a33*a14);
+  a65=(a29?a65:0);
+  a22=(a22+a65);
+  a65=arg[2]? arg[2][25] : 0;
+  a66=arg[2]? arg[2][27] : 0;
+  a66=(a66-a65);
+  a33=(a33*a66);
+  a33=(a29?a33:0);
+  a65=(a65+a33);
+  a33=casadi_sq(a65);
+  a50=casadi_sq(a22);
+  a58=(a33+a50);
+  a63=(a22/a58);
+  a67=(2.*a39);
+  a67=(a46*a67);
+  a67=(a19?a67:0);
+  a52=(a52?a18:0);
+  a18=(2.*a60);
+  a46=(a46*a18);
+  a46=(a57?a46:0);
+  a46=(a41?a46:0);
+  a46=(a52+a46);
+  a46=(a55?a46:0);
+  a67=(a67+a46);
+  a46=(a66*a67);
+  a63=(a63*a46);
+  a58=(a65/a58);
+  a67=(a14*a67);
+  a58=(a58*a67);
+  a63=(a63-a58);
+  a58=arg[2]? arg[2][30] : 0;
+  a18=-1.;
+  a50=(a50+a33);
+  a33=casadi_sq(a12);
+  a68=(a50+a33);
+  a69=casadi_sq(a08);
+  a68=(a68-a69);
+  a70=(2.*a12);
+  a68=(a68/a70);
+  a71=sqrt(a50);
+  a68=(a68/a71);
+  a72=casadi_sq(a68);
+  a72=(a40-a72);
+  a72=sqrt(a72);
+  a72=(a18/a72);
+  a73=(2.*a22);
+  a73=(a73*a67);
+  a67=(2.*a65);
+  a67=(a67*a46);
+  a73=(a73+a67);
+  a70=(a73/a70);
+  a70=(a70/a71);
+  a67=(a68/a71);
+  a46=(2.*a71);
+  a46=(a73/a46);
+  a67=(a67*a46);
+  a70=(a70-a67);
+  a72=(a72*a70);
+  a72=(a58*a72);
+  a72=(a63-a72);
+  a70=(a29?a72:0);
+  a70=(a70-a01);
+  a24=(a24*a70);
+  a70=arg[2]? arg[2][23] : 0;
+  a39=(a35*a39);
+  a39=(a19?a39:0);
+  a60=(a35*a60);
+  a60=(a57?a60:0);
+  a60=(a41?a60:0);
+  a52=(a52+a60);
+  a52=(a55?a52:0);
+  a39=(a39+a52);
+  a52=(a39*a14);
+  a65=atan2(a65,a22);
+  a50=(a50+a69);
+  a50=(a50-a33);
+  a33=(2.*a08);
+  a50=(a50/a33);
+  a50=(a50/a71);
+  a69=acos(a50);
+  a69=(a58*a69);
+  a69=(a65+a69);
+  a22=sin(a69);
+  a60=casadi_sq(a50);
+  a40=(a40-a60);
+  a40=sqrt(a40);
+  a18=(a18/a40);
+  a73=(a73/a33);
+  a73=(a73/a71);
+  a50=(a50/a71);
+  a50=(a50*a46);
+  a73=(a73-a50);
+  a18=(a18*a73);
+  a18=(a58*a18);
+  a63=(a63+a18);
+  a18=(a22*a63);
+  a18=(a08*a18);
+  a68=acos(a68);
+  a58=(a58*a68);
+  a65=(a65-a58);
+  a58=sin(a65);
+  a68=(a12*a58);
+  a73=cos(a69);
+  a50=(a08*a73);
+  a46=(a68*a50);
+  a22=(a08*a22);
+  a71=cos(a65);
+  a33=(a12*a71);
+  a40=(a22*a33);
+  a46=(a46-a40);
+  a40=(a18/a46);
+  a60=(a50/a46);
+  a01=(a60/a46);
+  a71=(a71*a72);
+  a71=(a12*a71);
+  a50=(a50*a71);
+  a18=(a68*a18);
+  a50=(a50-a18);
+  a73=(a73*a63);
+  a73=(a08*a73);
+  a18=(a33*a73);
+  a58=(a58*a72);
+  a12=(a12*a58);
+  a58=(a22*a12);
+  a18=(a18-a58);
+  a50=(a50-a18);
+  a01=(a01*a50);
+  a40=(a40+a01);
+  a40=(a52*a40);
+  a40=(-a40);
+  a40=(a29?a40:0);
+  a19=(a19?a35:0);
+  a35=(-a35);
+  a57=(a57?a35:0);
+  a41=(a41?a57:0);
+  a55=(a55?a41:0);
+  a19=(a19+a55);
+  a14=(a14*a19);
+  a60=(a60*a14);
+  a40=(a40+a60);
+  a39=(a39*a66);
+  a73=(a73/a46);
+  a22=(a22/a46);
+  a60=(a22/a46);
+  a60=(a60*a50);
+  a73=(a73-a60);
+  a73=(a39*a73);
+  a73=(a29?a73:0);
+  a66=(a66*a19);
+  a22=(a22*a66);
+  a73=(a73+a22);
+  a40=(a40+a73);
+  a40=(a29?a40:0);
+  a40=(a40+a03);
+  a70=(a70*a40);
+  a24=(a24-a70);
+  a70=arg[2]? arg[2][21] : 0;
+  a65=(a65-a13);
+  a70=(a70*a65);
+  a24=(a24+a70);
+  a28=(a28-a24);
+  a24=(a16*a28);
+  a26=(a26/a27);
+  a70=arg[2]? arg[2][15] : 0;
+  a70=(a70*a02);
+  a03=(a03*a31);
+  a42=(a08*a42);
+  a42=(a07*a42);
+  a47=(a08*a47);
+  a47=(a47*a32);
+  a42=(a42-a47);
+  a51=(a08*a51);
+  a47=(a32*a51);
+  a34=(a08*a34);
+  a31=(a34*a37);
+  a47=(a47+a31);
+  a42=(a42-a47);
+  a56=(a08*a56);
+  a47=(a15*a56);
+  a30=(a08*a30);
+  a31=(a30*a48);
+  a47=(a47+a31);
+  a62=(a08*a62);
+  a62=(a62*a15);
+  a11=(a08*a11);
+  a11=(a17*a11);
+  a62=(a62+a11);
+  a47=(a47+a62);
+  a42=(a42+a47);
+  a38=(a08*a38);
+  a38=(a07*a38);
+  a45=(a08*a45);
+  a45=(a45*a32);
+  a38=(a38-a45);
+  a49=(a08*a49);
+  a45=(a32*a49);
+  a54=(a08*a54);
+  a47=(a54*a37);
+  a45=(a45+a47);
+  a38=(a38-a45);
+  a42=(a42+a38);
+  a53=(a08*a53);
+  a38=(a15*a53);
+  a59=(a08*a59);
+  a45=(a59*a48);
+  a38=(a38+a45);
+  a61=(a08*a61);
+  a61=(a61*a15);
+  a21=(a08*a21);
+  a21=(a17*a21);
+  a61=(a61+a21);
+  a38=(a38+a61);
+  a42=(a42+a38);
+  a38=arg[2]? arg[2][2] : 0;
+  a61=arg[2]? arg[2][4] : 0;
+  a09=(a09*a61);
+  a23=(a38*a23);
+  a23=(-a23);
+  a23=(2.*a23);
+  a23=(a09*a23);
+  a23=(a38*a23);
+  a23=(a07*a23);
+  a44=(a38*a44);
+  a44=(-a44);
+  a44=(2.*a44);
+  a44=(a09*a44);
+  a44=(a38*a44);
+  a44=(a44*a32);
+  a23=(a23-a44);
+  a44=(a38*a48);
+  a44=(2.*a44);
+  a44=(a09*a44);
+  a44=(a38*a44);
+  a21=(a32*a44);
+  a45=(a38*a15);
+  a45=(2.*a45);
+  a45=(a45*a09);
+  a45=(a38*a45);
+  a47=(a45*a37);
+  a21=(a21+a47);
+  a23=(a23-a21);
+  a42=(a42+a23);
+  a37=(a38*a37);
+  a37=(2.*a37);
+  a37=(a09*a37);
+  a37=(a38*a37);
+  a23=(a15*a37);
+  a21=(a38*a32);
+  a21=(2.*a21);
+  a21=(a21*a09);
+  a21=(a38*a21);
+  a48=(a21*a48);
+  a23=(a23+a48);
+  a36=(a38*a36);
+  a36=(2.*a36);
+  a36=(a09*a36);
+  a36=(a38*a36);
+  a36=(a36*a15);
+  a64=(a38*a64);
+  a64=(2.*a64);
+  a09=(a09*a64);
+  a09=(a38*a09);
+  a09=(a17*a09);
+  a36=(a36+a09);
+  a23=(a23+a36);
+  a42=(a42+a23);
+  a23=(a30*a02);
+  a56=(a00*a56);
+  a23=(a23+a56);
+  a23=(a07*a23);
+  a30=(a00*a30);
+  a30=(a30*a32);
+  a23=(a23-a30);
+  a30=(a00*a34);
+  a30=(a30*a15);
+  a34=(a34*a02);
+  a51=(a00*a51);
+  a34=(a34+a51);
+  a34=(a17*a34);
+  a30=(a30+a34);
+  a23=(a23-a30);
+  a30=(a00*a54);
+  a30=(a30*a15);
+  a54=(a54*a02);
+  a49=(a00*a49);
+  a54=(a54+a49);
+  a54=(a17*a54);
+  a30=(a30+a54);
+  a23=(a23-a30);
+  a30=(a59*a02);
+  a53=(a00*a53);
+  a30=(a30+a53);
+  a30=(a07*a30);
+  a59=(a00*a59);
+  a59=(a59*a32);
+  a30=(a30-a59);
+  a23=(a23+a30);
+  a30=(a00*a45);
+  a30=(a30*a15);
+  a45=(a45*a02);
+  a44=(a00*a44);
+  a45=(a45+a44);
+  a17=(a17*a45);
+  a30=(a30+a17);
+  a23=(a23-a30);
+  a30=(a21*a02);
+  a37=(a00*a37);
+  a30=(a30+a37);
+  a07=(a07*a30);
+  a21=(a00*a21);
+  a21=(a21*a32);
+  a07=(a07-a21);
+  a23=(a23+a07);
+  a42=(a42-a23);
+  a03=(a03+a42);
+  a05=(a05*a03);
+  a10=(a10+a20);
+  a08=(a08*a10);
+  a61=(a61*a43);
+  a38=(a38*a61);
+  a08=(a08+a38);
+  a08=(a08*a32);
+  a05=(a05-a08);
+  a04=(a04*a05);
+  a70=(a70+a04);
+  a04=arg[2]? arg[2][18] : 0;
+  a63=(a29?a63:0);
+  a63=(a63-a00);
+  a04=(a04*a63);
+  a63=arg[2]? arg[2][22] : 0;
+  a12=(a12/a46);
+  a33=(a33/a46);
+  a00=(a33/a46);
+  a00=(a00*a50);
+  a12=(a12+a00);
+  a52=(a52*a12);
+  a52=(-a52);
+  a52=(a29?a52:0);
+  a33=(a33*a14);
+  a52=(a52+a33);
+  a71=(a71/a46);
+  a68=(a68/a46);
+  a46=(a68/a46);
+  a46=(a46*a50);
+  a71=(a71-a46);
+  a39=(a39*a71);
+  a39=(a29?a39:0);
+  a68=(a68*a66);
+  a39=(a39+a68);
+  a52=(a52+a39);
+  a29=(a29?a52:0);
+  a29=(a29-a02);
+  a63=(a63*a29);
+  a04=(a04+a63);
+  a63=arg[2]? arg[2][20] : 0;
+  a69=(a69-a06);
+  a63=(a63*a69);
+  a04=(a04+a63);
+  a70=(a70-a04);
+  a26=(a26*a70);
+  a24=(a24-a26);
+  if (res[0]!=0) res[0][4]=a24;
+  a16=(a16*a70);
+  a25=(a25/a27);
+  a25=(a25*a28);
+  a16=(a16-a25);
+  if (res[0]!=0) res[0][5]=a16;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f18(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_x3_rhs_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_x3_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_x3_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_x3_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_x3_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_x3_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_x3_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_tracking_error:(t,x[6],p[32])->(e[2]) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[2]? arg[2][24] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[2]? arg[2][29] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[2]? arg[2][28] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a08=(a08/a03);
+  a08=(a05*a08);
+  a09=casadi_sq(a01);
+  a09=(a08*a09);
+  a09=(a04?a09:0);
+  a04=(!a04);
+  a10=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a10?a05:0);
+  a10=(!a10);
+  a07=(a01<=a06);
+  a03=1.;
+  a06=(a06-a01);
+  a06=casadi_sq(a06);
+  a08=(a08*a06);
+  a08=(a03-a08);
+  a08=(a07?a08:0);
+  a07=(!a07);
+  a07=(a07?a03:0);
+  a08=(a08+a07);
+  a10=(a10?a08:0);
+  a05=(a05+a10);
+  a04=(a04?a05:0);
+  a09=(a09+a04);
+  a04=arg[2]? arg[2][26] : 0;
+  a04=(a04-a00);
+  a04=(a09*a04);
+  a04=(a02?a04:0);
+  a00=(a00+a04);
+  a04=arg[2]? arg[2][0] : 0;
+  a05=arg[1]? arg[1][0] : 0;
+  a10=cos(a05);
+  a10=(a04*a10);
+  a08=arg[2]? arg[2][1] : 0;
+  a07=arg[1]? arg[1][1] : 0;
+  a03=cos(a07);
+  a03=(a08*a03);
+  a10=(a10+a03);
+  a00=(a00-a10);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[2]? arg[2][25] : 0;
+  a10=arg[2]? arg[2][27] : 0;
+  a10=(a10-a00);
+  a09=(a09*a10);
+  a02=(a02?a09:0);
+  a00=(a00+a02);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a07=sin(a07);
+  a08=(a08*a07);
+  a04=(a04+a08);
+  a00=(a00-a04);
+  if (res[0]!=0) res[0][1]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_tracking_error(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f19(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_tracking_error_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_tracking_error_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_tracking_error_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_tracking_error_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_tracking_error_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_tracking_error_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_tracking_error_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_tracking_error_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_tracking_error_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "e";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_tracking_error_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_tracking_error_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_tracking_error_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_tracking_error_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_closed_loop_jac:(t,x[6],p[32])->(A[6x6]) */
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105;
+  a000=0.;
+  if (res[0]!=0) res[0][0]=a000;
+  if (res[0]!=0) res[0][1]=a000;
+  a001=arg[2]? arg[2][16] : 0;
+  a002=arg[1]? arg[1][3] : 0;
+  a003=(a001*a002);
+  a004=arg[2]? arg[2][17] : 0;
+  a004=casadi_sq(a004);
+  a005=arg[2]? arg[2][31] : 0;
+  a006=arg[1]? arg[1][1] : 0;
+  a007=cos(a006);
+  a008=arg[2]? arg[2][1] : 0;
+  a009=5.0000000000000000e-01;
+  a010=arg[2]? arg[2][8] : 0;
+  a011=(a009*a010);
+  a012=arg[2]? arg[2][0] : 0;
+  a013=arg[1]? arg[1][2] : 0;
+  a014=arg[1]? arg[1][0] : 0;
+  a015=sin(a014);
+  a016=(a015*a013);
+  a017=(a013*a016);
+  a018=(a012*a017);
+  a019=sin(a006);
+  a020=(a019*a002);
+  a021=(a002*a020);
+  a022=(a008*a021);
+  a022=(a018+a022);
+  a022=(-a022);
+  a022=(2.*a022);
+  a022=(a011*a022);
+  a023=(a008*a022);
+  a024=(a007*a023);
+  a025=cos(a014);
+  a026=(a025*a013);
+  a027=(a012*a026);
+  a028=(a007*a002);
+  a029=(a008*a028);
+  a029=(a027+a029);
+  a029=(2.*a029);
+  a029=(a029*a011);
+  a030=(a008*a029);
+  a031=(a030*a020);
+  a024=(a024-a031);
+  a031=(a012*a016);
+  a032=(a008*a020);
+  a032=(a031+a032);
+  a032=(2.*a032);
+  a032=(a032*a011);
+  a033=(a008*a032);
+  a034=(a033*a028);
+  a035=(a013*a026);
+  a036=(a012*a035);
+  a037=(a002*a028);
+  a038=(a008*a037);
+  a038=(a036+a038);
+  a038=(2.*a038);
+  a038=(a011*a038);
+  a039=(a008*a038);
+  a040=(a019*a039);
+  a034=(a034+a040);
+  a024=(a024+a034);
+  a034=arg[2]? arg[2][3] : 0;
+  a040=arg[2]? arg[2][5] : 0;
+  a041=(a009*a040);
+  a021=(a034*a021);
+  a018=(a018+a021);
+  a018=(-a018);
+  a018=(2.*a018);
+  a018=(a041*a018);
+  a021=(a034*a018);
+  a042=(a007*a021);
+  a043=(a034*a028);
+  a027=(a027+a043);
+  a027=(2.*a027);
+  a027=(a027*a041);
+  a043=(a034*a027);
+  a044=(a043*a020);
+  a042=(a042-a044);
+  a024=(a024+a042);
+  a042=(a034*a020);
+  a031=(a031+a042);
+  a031=(2.*a031);
+  a031=(a031*a041);
+  a042=(a034*a031);
+  a044=(a042*a028);
+  a037=(a034*a037);
+  a036=(a036+a037);
+  a036=(2.*a036);
+  a036=(a041*a036);
+  a037=(a034*a036);
+  a045=(a019*a037);
+  a044=(a044+a045);
+  a024=(a024+a044);
+  a044=(a002*a033);
+  a045=(a007*a044);
+  a046=(a002*a030);
+  a047=(a019*a046);
+  a045=(a045-a047);
+  a047=(a002*a043);
+  a048=(a019*a047);
+  a045=(a045-a048);
+  a048=(a002*a042);
+  a049=(a007*a048);
+  a045=(a045+a049);
+  a024=(a024-a045);
+  a024=(a005*a024);
+  a045=arg[2]? arg[2][12] : 0;
+  a010=(a010*a045);
+  a049=(a008*a010);
+  a040=(a040*a045);
+  a050=(a034*a040);
+  a049=(a049+a050);
+  a050=(a007*a049);
+  a024=(a024+a050);
+  a024=(a004*a024);
+  a003=(a003+a024);
+  a024=arg[2]? arg[2][19] : 0;
+  a050=arg[2]? arg[2][25] : 0;
+  a051=arg[0]? arg[0][0] : 0;
+  a052=(a051<a000);
+  a052=(!a052);
+  a053=arg[2]? arg[2][29] : 0;
+  a054=(a051<a053);
+  a055=arg[2]? arg[2][28] : 0;
+  a056=(a055-a053);
+  a057=(1./a056);
+  a058=(a057/a053);
+  a059=(a009*a058);
+  a060=casadi_sq(a051);
+  a060=(a059*a060);
+  a060=(a054?a060:0);
+  a061=(!a054);
+  a062=(a051<a056);
+  a053=(a009*a053);
+  a053=(a051-a053);
+  a053=(a053/a056);
+  a053=(a062?a053:0);
+  a056=(!a062);
+  a063=(a051<=a055);
+  a064=1.;
+  a055=(a055-a051);
+  a065=casadi_sq(a055);
+  a059=(a059*a065);
+  a059=(a064-a059);
+  a059=(a063?a059:0);
+  a065=(!a063);
+  a065=(a065?a064:0);
+  a059=(a059+a065);
+  a059=(a056?a059:0);
+  a053=(a053+a059);
+  a053=(a061?a053:0);
+  a060=(a060+a053);
+  a053=arg[2]? arg[2][27] : 0;
+  a053=(a053-a050);
+  a059=(a060*a053);
+  a059=(a052?a059:0);
+  a050=(a050+a059);
+  a059=arg[2]? arg[2][24] : 0;
+  a065=arg[2]? arg[2][26] : 0;
+  a065=(a065-a059);
+  a060=(a060*a065);
+  a060=(a052?a060:0);
+  a059=(a059+a060);
+  a060=atan2(a050,a059);
+  a066=arg[2]? arg[2][30] : 0;
+  a059=casadi_sq(a059);
+  a050=casadi_sq(a050);
+  a059=(a059+a050);
+  a050=casadi_sq(a008);
+  a067=(a059+a050);
+  a068=casadi_sq(a012);
+  a067=(a067-a068);
+  a069=(2.*a008);
+  a067=(a067/a069);
+  a069=sqrt(a059);
+  a067=(a067/a069);
+  a067=acos(a067);
+  a067=(a066*a067);
+  a067=(a060-a067);
+  a006=(a067-a006);
+  a006=(a024*a006);
+  a070=arg[2]? arg[2][23] : 0;
+  a059=(a059+a068);
+  a059=(a059-a050);
+  a050=(2.*a012);
+  a059=(a059/a050);
+  a059=(a059/a069);
+  a059=acos(a059);
+  a066=(a066*a059);
+  a060=(a060+a066);
+  a066=cos(a060);
+  a066=(a012*a066);
+  a059=sin(a067);
+  a059=(a008*a059);
+  a069=(a059*a066);
+  a050=sin(a060);
+  a050=(a012*a050);
+  a067=cos(a067);
+  a067=(a008*a067);
+  a068=(a050*a067);
+  a069=(a069-a068);
+  a066=(a066/a069);
+  a051=(a058*a051);
+  a054=(a054?a051:0);
+  a062=(a062?a057:0);
+  a058=(a058*a055);
+  a063=(a063?a058:0);
+  a056=(a056?a063:0);
+  a062=(a062+a056);
+  a061=(a061?a062:0);
+  a054=(a054+a061);
+  a065=(a054*a065);
+  a066=(a066*a065);
+  a050=(a050/a069);
+  a054=(a054*a053);
+  a050=(a050*a054);
+  a066=(a066+a050);
+  a066=(a052?a066:0);
+  a066=(a066+a002);
+  a066=(a070*a066);
+  a006=(a006-a066);
+  a066=arg[2]? arg[2][21] : 0;
+  a050=arg[1]? arg[1][5] : 0;
+  a050=(a066*a050);
+  a006=(a006+a050);
+  a003=(a003-a006);
+  a006=(a008*a019);
+  a050=(2.*a006);
+  a050=(a011*a050);
+  a053=(a012*a050);
+  a061=(a053*a025);
+  a062=(a008*a007);
+  a062=(2.*a062);
+  a062=(a011*a062);
+  a056=(a012*a062);
+  a063=(a056*a015);
+  a061=(a061-a063);
+  a063=(a034*a007);
+  a063=(2.*a063);
+  a063=(a041*a063);
+  a058=(a012*a063);
+  a055=(a058*a015);
+  a061=(a061-a055);
+  a055=(a034*a019);
+  a057=(2.*a055);
+  a057=(a041*a057);
+  a051=(a012*a057);
+  a068=(a051*a025);
+  a061=(a061+a068);
+  a061=(a005*a061);
+  a061=(a004*a061);
+  a068=arg[2]? arg[2][13] : 0;
+  a071=arg[2]? arg[2][14] : 0;
+  a072=(a068*a071);
+  a073=(a025*a056);
+  a074=(a015*a053);
+  a073=(a073+a074);
+  a074=(a025*a058);
+  a073=(a073+a074);
+  a074=(a015*a051);
+  a073=(a073+a074);
+  a073=(a005*a073);
+  a073=(a004*a073);
+  a074=casadi_sq(a073);
+  a072=(a072-a074);
+  a074=(a061/a072);
+  a075=(a073/a072);
+  a076=(a075/a072);
+  a061=(a073*a061);
+  a061=(2.*a061);
+  a077=(a076*a061);
+  a074=(a074+a077);
+  a077=(a003*a074);
+  a078=(a013*a025);
+  a079=(a013*a078);
+  a080=(a012*a079);
+  a080=(-a080);
+  a080=(2.*a080);
+  a081=(a011*a080);
+  a082=(a008*a081);
+  a082=(a007*a082);
+  a083=(a013*a015);
+  a084=(a012*a083);
+  a084=(-a084);
+  a084=(2.*a084);
+  a085=(a011*a084);
+  a086=(a008*a085);
+  a087=(a020*a086);
+  a082=(a082-a087);
+  a087=(a012*a078);
+  a087=(2.*a087);
+  a088=(a011*a087);
+  a089=(a008*a088);
+  a090=(a028*a089);
+  a091=(a013*a083);
+  a092=(a012*a091);
+  a092=(-a092);
+  a092=(2.*a092);
+  a093=(a011*a092);
+  a094=(a008*a093);
+  a094=(a019*a094);
+  a090=(a090+a094);
+  a082=(a082+a090);
+  a080=(a041*a080);
+  a090=(a034*a080);
+  a090=(a007*a090);
+  a084=(a041*a084);
+  a094=(a034*a084);
+  a095=(a020*a094);
+  a090=(a090-a095);
+  a082=(a082+a090);
+  a087=(a041*a087);
+  a090=(a034*a087);
+  a095=(a028*a090);
+  a092=(a041*a092);
+  a096=(a034*a092);
+  a096=(a019*a096);
+  a095=(a095+a096);
+  a082=(a082+a095);
+  a089=(a002*a089);
+  a089=(a007*a089);
+  a086=(a002*a086);
+  a086=(a019*a086);
+  a089=(a089-a086);
+  a094=(a002*a094);
+  a094=(a019*a094);
+  a089=(a089-a094);
+  a090=(a002*a090);
+  a090=(a007*a090);
+  a089=(a089+a090);
+  a082=(a082-a089);
+  a082=(a005*a082);
+  a082=(a004*a082);
+  a089=(a075*a082);
+  a077=(a077+a089);
+  a089=arg[2]? arg[2][15] : 0;
+  a090=(a089*a013);
+  a022=(a012*a022);
+  a094=(a025*a022);
+  a029=(a012*a029);
+  a086=(a029*a016);
+  a094=(a094-a086);
+  a032=(a012*a032);
+  a086=(a032*a026);
+  a038=(a012*a038);
+  a095=(a015*a038);
+  a086=(a086+a095);
+  a094=(a094+a086);
+  a018=(a012*a018);
+  a086=(a025*a018);
+  a027=(a012*a027);
+  a095=(a027*a016);
+  a086=(a086-a095);
+  a094=(a094+a086);
+  a031=(a012*a031);
+  a086=(a031*a026);
+  a036=(a012*a036);
+  a095=(a015*a036);
+  a086=(a086+a095);
+  a094=(a094+a086);
+  a086=arg[2]? arg[2][2] : 0;
+  a095=arg[2]? arg[2][4] : 0;
+  a009=(a009*a095);
+  a017=(a086*a017);
+  a017=(-a017);
+  a017=(2.*a017);
+  a017=(a009*a017);
+  a017=(a086*a017);
+  a096=(a025*a017);
+  a097=(a086*a026);
+  a097=(2.*a097);
+  a097=(a097*a009);
+  a097=(a086*a097);
+  a098=(a097*a016);
+  a096=(a096-a098);
+  a094=(a094+a096);
+  a096=(a086*a016);
+  a096=(2.*a096);
+  a096=(a096*a009);
+  a096=(a086*a096);
+  a098=(a096*a026);
+  a035=(a086*a035);
+  a035=(2.*a035);
+  a035=(a009*a035);
+  a035=(a086*a035);
+  a099=(a015*a035);
+  a098=(a098+a099);
+  a094=(a094+a098);
+  a098=(a013*a032);
+  a099=(a025*a098);
+  a100=(a013*a029);
+  a101=(a015*a100);
+  a099=(a099-a101);
+  a101=(a013*a027);
+  a102=(a015*a101);
+  a099=(a099-a102);
+  a102=(a013*a031);
+  a103=(a025*a102);
+  a099=(a099+a103);
+  a103=(a013*a097);
+  a104=(a015*a103);
+  a099=(a099-a104);
+  a104=(a013*a096);
+  a105=(a025*a104);
+  a099=(a099+a105);
+  a094=(a094-a099);
+  a094=(a005*a094);
+  a010=(a010+a040);
+  a010=(a012*a010);
+  a095=(a095*a045);
+  a095=(a086*a095);
+  a010=(a010+a095);
+  a095=(a025*a010);
+  a094=(a094+a095);
+  a094=(a004*a094);
+  a090=(a090+a094);
+  a094=arg[2]? arg[2][18] : 0;
+  a060=(a060-a014);
+  a060=(a094*a060);
+  a014=arg[2]? arg[2][22] : 0;
+  a067=(a067/a069);
+  a067=(a067*a065);
+  a059=(a059/a069);
+  a059=(a059*a054);
+  a067=(a067+a059);
+  a052=(a052?a067:0);
+  a052=(a052-a013);
+  a052=(a014*a052);
+  a060=(a060+a052);
+  a052=arg[2]? arg[2][20] : 0;
+  a067=arg[1]? arg[1][4] : 0;
+  a067=(a052*a067);
+  a060=(a060+a067);
+  a090=(a090-a060);
+  a071=(a071/a072);
+  a060=(a071/a072);
+  a067=(a060*a061);
+  a067=(a090*a067);
+  a081=(a012*a081);
+  a081=(a025*a081);
+  a022=(a022*a015);
+  a081=(a081-a022);
+  a085=(a012*a085);
+  a022=(a016*a085);
+  a059=(a029*a078);
+  a022=(a022+a059);
+  a081=(a081-a022);
+  a088=(a012*a088);
+  a022=(a026*a088);
+  a059=(a032*a083);
+  a022=(a022-a059);
+  a038=(a038*a025);
+  a093=(a012*a093);
+  a093=(a015*a093);
+  a038=(a038+a093);
+  a022=(a022+a038);
+  a081=(a081+a022);
+  a080=(a012*a080);
+  a080=(a025*a080);
+  a018=(a018*a015);
+  a080=(a080-a018);
+  a084=(a012*a084);
+  a018=(a016*a084);
+  a022=(a027*a078);
+  a018=(a018+a022);
+  a080=(a080-a018);
+  a081=(a081+a080);
+  a087=(a012*a087);
+  a080=(a026*a087);
+  a018=(a031*a083);
+  a080=(a080-a018);
+  a036=(a036*a025);
+  a092=(a012*a092);
+  a092=(a015*a092);
+  a036=(a036+a092);
+  a080=(a080+a036);
+  a081=(a081+a080);
+  a079=(a086*a079);
+  a079=(-a079);
+  a079=(2.*a079);
+  a079=(a009*a079);
+  a079=(a086*a079);
+  a079=(a025*a079);
+  a017=(a017*a015);
+  a079=(a079-a017);
+  a017=(a086*a083);
+  a017=(-a017);
+  a017=(2.*a017);
+  a017=(a009*a017);
+  a017=(a086*a017);
+  a080=(a016*a017);
+  a036=(a097*a078);
+  a080=(a080+a036);
+  a079=(a079-a080);
+  a081=(a081+a079);
+  a078=(a086*a078);
+  a078=(2.*a078);
+  a078=(a009*a078);
+  a078=(a086*a078);
+  a079=(a026*a078);
+  a083=(a096*a083);
+  a079=(a079-a083);
+  a035=(a035*a025);
+  a091=(a086*a091);
+  a091=(-a091);
+  a091=(2.*a091);
+  a091=(a009*a091);
+  a091=(a086*a091);
+  a091=(a015*a091);
+  a035=(a035+a091);
+  a079=(a079+a035);
+  a081=(a081+a079);
+  a088=(a013*a088);
+  a088=(a025*a088);
+  a098=(a098*a015);
+  a088=(a088-a098);
+  a100=(a100*a025);
+  a085=(a013*a085);
+  a085=(a015*a085);
+  a100=(a100+a085);
+  a088=(a088-a100);
+  a101=(a101*a025);
+  a084=(a013*a084);
+  a084=(a015*a084);
+  a101=(a101+a084);
+  a088=(a088-a101);
+  a087=(a013*a087);
+  a087=(a025*a087);
+  a102=(a102*a015);
+  a087=(a087-a102);
+  a088=(a088+a087);
+  a103=(a103*a025);
+  a017=(a013*a017);
+  a017=(a015*a017);
+  a103=(a103+a017);
+  a088=(a088-a103);
+  a078=(a013*a078);
+  a078=(a025*a078);
+  a104=(a104*a015);
+  a078=(a078-a104);
+  a088=(a088+a078);
+  a081=(a081-a088);
+  a081=(a005*a081);
+  a010=(a010*a015);
+  a081=(a081-a010);
+  a081=(a004*a081);
+  a081=(a081+a094);
+  a094=(a071*a081);
+  a067=(a067+a094);
+  a077=(a077-a067);
+  if (res[0]!=0) res[0][2]=a077;
+  a074=(a090*a074);
+  a081=(a075*a081);
+  a074=(a074+a081);
+  a068=(a068/a072);
+  a081=(a068/a072);
+  a061=(a081*a061);
+  a061=(a003*a061);
+  a082=(a068*a082);
+  a061=(a061+a082);
+  a074=(a074-a061);
+  if (res[0]!=0) res[0][3]=a074;
+  a074=-1.;
+  if (res[0]!=0) res[0][4]=a074;
+  if (res[0]!=0) res[0][5]=a000;
+  if (res[0]!=0) res[0][6]=a000;
+  if (res[0]!=0) res[0][7]=a000;
+  a006=(-a006);
+  a006=(2.*a006);
+  a006=(a011*a006);
+  a006=(a012*a006);
+  a006=(a025*a006);
+  a061=(a015*a056);
+  a006=(a006+a061);
+  a055=(-a055);
+  a055=(2.*a055);
+  a055=(a041*a055);
+  a055=(a012*a055);
+  a055=(a025*a055);
+  a006=(a006+a055);
+  a055=(a015*a058);
+  a006=(a006+a055);
+  a006=(a005*a006);
+  a006=(a004*a006);
+  a072=(a006/a072);
+  a073=(a073*a006);
+  a073=(2.*a073);
+  a076=(a076*a073);
+  a072=(a072+a076);
+  a076=(a003*a072);
+  a006=(a002*a007);
+  a055=(a002*a006);
+  a061=(a008*a055);
+  a061=(-a061);
+  a061=(2.*a061);
+  a061=(a011*a061);
+  a082=(a008*a061);
+  a082=(a007*a082);
+  a023=(a023*a019);
+  a082=(a082-a023);
+  a023=(a002*a019);
+  a077=(a008*a023);
+  a077=(-a077);
+  a077=(2.*a077);
+  a077=(a011*a077);
+  a067=(a008*a077);
+  a094=(a020*a067);
+  a010=(a030*a006);
+  a094=(a094+a010);
+  a082=(a082-a094);
+  a094=(a008*a006);
+  a094=(2.*a094);
+  a094=(a011*a094);
+  a010=(a008*a094);
+  a088=(a028*a010);
+  a078=(a033*a023);
+  a088=(a088-a078);
+  a039=(a039*a007);
+  a078=(a002*a023);
+  a104=(a008*a078);
+  a104=(-a104);
+  a104=(2.*a104);
+  a104=(a011*a104);
+  a103=(a008*a104);
+  a103=(a019*a103);
+  a039=(a039+a103);
+  a088=(a088+a039);
+  a082=(a082+a088);
+  a055=(a034*a055);
+  a055=(-a055);
+  a055=(2.*a055);
+  a055=(a041*a055);
+  a088=(a034*a055);
+  a088=(a007*a088);
+  a021=(a021*a019);
+  a088=(a088-a021);
+  a021=(a034*a023);
+  a021=(-a021);
+  a021=(2.*a021);
+  a021=(a041*a021);
+  a039=(a034*a021);
+  a103=(a020*a039);
+  a017=(a043*a006);
+  a103=(a103+a017);
+  a088=(a088-a103);
+  a082=(a082+a088);
+  a006=(a034*a006);
+  a006=(2.*a006);
+  a006=(a041*a006);
+  a088=(a034*a006);
+  a103=(a028*a088);
+  a023=(a042*a023);
+  a103=(a103-a023);
+  a037=(a037*a007);
+  a078=(a034*a078);
+  a078=(-a078);
+  a078=(2.*a078);
+  a078=(a041*a078);
+  a023=(a034*a078);
+  a023=(a019*a023);
+  a037=(a037+a023);
+  a103=(a103+a037);
+  a082=(a082+a103);
+  a010=(a002*a010);
+  a010=(a007*a010);
+  a044=(a044*a019);
+  a010=(a010-a044);
+  a046=(a046*a007);
+  a067=(a002*a067);
+  a067=(a019*a067);
+  a046=(a046+a067);
+  a010=(a010-a046);
+  a047=(a047*a007);
+  a039=(a002*a039);
+  a039=(a019*a039);
+  a047=(a047+a039);
+  a010=(a010-a047);
+  a088=(a002*a088);
+  a088=(a007*a088);
+  a048=(a048*a019);
+  a088=(a088-a048);
+  a010=(a010+a088);
+  a082=(a082-a010);
+  a082=(a005*a082);
+  a049=(a049*a019);
+  a082=(a082-a049);
+  a082=(a004*a082);
+  a082=(a082+a024);
+  a024=(a075*a082);
+  a076=(a076+a024);
+  a060=(a060*a073);
+  a060=(a090*a060);
+  a061=(a012*a061);
+  a061=(a025*a061);
+  a077=(a012*a077);
+  a024=(a016*a077);
+  a061=(a061-a024);
+  a094=(a012*a094);
+  a024=(a026*a094);
+  a104=(a012*a104);
+  a104=(a015*a104);
+  a024=(a024+a104);
+  a061=(a061+a024);
+  a055=(a012*a055);
+  a055=(a025*a055);
+  a021=(a012*a021);
+  a024=(a016*a021);
+  a055=(a055-a024);
+  a061=(a061+a055);
+  a006=(a012*a006);
+  a055=(a026*a006);
+  a078=(a012*a078);
+  a078=(a015*a078);
+  a055=(a055+a078);
+  a061=(a061+a055);
+  a094=(a013*a094);
+  a094=(a025*a094);
+  a077=(a013*a077);
+  a077=(a015*a077);
+  a094=(a094-a077);
+  a021=(a013*a021);
+  a021=(a015*a021);
+  a094=(a094-a021);
+  a006=(a013*a006);
+  a006=(a025*a006);
+  a094=(a094+a006);
+  a061=(a061-a094);
+  a061=(a005*a061);
+  a061=(a004*a061);
+  a094=(a071*a061);
+  a060=(a060+a094);
+  a076=(a076-a060);
+  if (res[0]!=0) res[0][8]=a076;
+  a090=(a090*a072);
+  a061=(a075*a061);
+  a090=(a090+a061);
+  a081=(a081*a073);
+  a003=(a003*a081);
+  a082=(a068*a082);
+  a003=(a003+a082);
+  a090=(a090-a003);
+  if (res[0]!=0) res[0][9]=a090;
+  if (res[0]!=0) res[0][10]=a000;
+  if (res[0]!=0) res[0][11]=a074;
+  if (res[0]!=0) res[0][12]=a064;
+  if (res[0]!=0) res[0][13]=a000;
+  a074=(2.*a016);
+  a090=(a012*a074);
+  a090=(-a090);
+  a090=(2.*a090);
+  a003=(a011*a090);
+  a082=(a008*a003);
+  a082=(a007*a082);
+  a081=(a012*a025);
+  a081=(2.*a081);
+  a073=(a011*a081);
+  a061=(a008*a073);
+  a072=(a020*a061);
+  a082=(a082-a072);
+  a072=(a012*a015);
+  a072=(2.*a072);
+  a076=(a011*a072);
+  a060=(a008*a076);
+  a094=(a028*a060);
+  a006=(2.*a026);
+  a021=(a012*a006);
+  a021=(2.*a021);
+  a077=(a011*a021);
+  a055=(a008*a077);
+  a055=(a019*a055);
+  a094=(a094+a055);
+  a082=(a082+a094);
+  a090=(a041*a090);
+  a094=(a034*a090);
+  a094=(a007*a094);
+  a081=(a041*a081);
+  a055=(a034*a081);
+  a078=(a020*a055);
+  a094=(a094-a078);
+  a082=(a082+a094);
+  a072=(a041*a072);
+  a094=(a034*a072);
+  a078=(a028*a094);
+  a021=(a041*a021);
+  a024=(a034*a021);
+  a024=(a019*a024);
+  a078=(a078+a024);
+  a082=(a082+a078);
+  a060=(a002*a060);
+  a060=(a007*a060);
+  a061=(a002*a061);
+  a061=(a019*a061);
+  a060=(a060-a061);
+  a055=(a002*a055);
+  a055=(a019*a055);
+  a060=(a060-a055);
+  a094=(a002*a094);
+  a094=(a007*a094);
+  a060=(a060+a094);
+  a082=(a082-a060);
+  a082=(a005*a082);
+  a082=(a004*a082);
+  a060=(a075*a082);
+  a003=(a012*a003);
+  a003=(a025*a003);
+  a073=(a012*a073);
+  a094=(a016*a073);
+  a055=(a029*a015);
+  a094=(a094+a055);
+  a003=(a003-a094);
+  a076=(a012*a076);
+  a094=(a026*a076);
+  a055=(a032*a025);
+  a094=(a094+a055);
+  a077=(a012*a077);
+  a077=(a015*a077);
+  a094=(a094+a077);
+  a003=(a003+a094);
+  a090=(a012*a090);
+  a090=(a025*a090);
+  a081=(a012*a081);
+  a094=(a016*a081);
+  a077=(a027*a015);
+  a094=(a094+a077);
+  a090=(a090-a094);
+  a003=(a003+a090);
+  a072=(a012*a072);
+  a090=(a026*a072);
+  a094=(a031*a025);
+  a090=(a090+a094);
+  a021=(a012*a021);
+  a021=(a015*a021);
+  a090=(a090+a021);
+  a003=(a003+a090);
+  a074=(a086*a074);
+  a074=(-a074);
+  a074=(2.*a074);
+  a074=(a009*a074);
+  a074=(a086*a074);
+  a074=(a025*a074);
+  a090=(a086*a025);
+  a090=(2.*a090);
+  a090=(a009*a090);
+  a090=(a086*a090);
+  a021=(a016*a090);
+  a094=(a097*a015);
+  a021=(a021+a094);
+  a074=(a074-a021);
+  a003=(a003+a074);
+  a074=(a086*a015);
+  a074=(2.*a074);
+  a074=(a009*a074);
+  a074=(a086*a074);
+  a021=(a026*a074);
+  a094=(a096*a025);
+  a021=(a021+a094);
+  a006=(a086*a006);
+  a006=(2.*a006);
+  a009=(a009*a006);
+  a086=(a086*a009);
+  a086=(a015*a086);
+  a021=(a021+a086);
+  a003=(a003+a021);
+  a076=(a013*a076);
+  a032=(a032+a076);
+  a032=(a025*a032);
+  a073=(a013*a073);
+  a029=(a029+a073);
+  a029=(a015*a029);
+  a032=(a032-a029);
+  a081=(a013*a081);
+  a027=(a027+a081);
+  a027=(a015*a027);
+  a032=(a032-a027);
+  a072=(a013*a072);
+  a031=(a031+a072);
+  a031=(a025*a031);
+  a032=(a032+a031);
+  a090=(a013*a090);
+  a097=(a097+a090);
+  a097=(a015*a097);
+  a032=(a032-a097);
+  a074=(a013*a074);
+  a096=(a096+a074);
+  a096=(a025*a096);
+  a032=(a032+a096);
+  a003=(a003-a032);
+  a003=(a005*a003);
+  a003=(a004*a003);
+  a089=(a089+a003);
+  a089=(a089+a014);
+  a014=(a071*a089);
+  a060=(a060-a014);
+  if (res[0]!=0) res[0][14]=a060;
+  a089=(a075*a089);
+  a082=(a068*a082);
+  a089=(a089-a082);
+  if (res[0]!=0) res[0][15]=a089;
+  if (res[0]!=0) res[0][16]=a000;
+  if (res[0]!=0) res[0][17]=a000;
+  if (res[0]!=0) res[0][18]=a000;
+  if (res[0]!=0) res[0][19]=a064;
+  a064=(2.*a020);
+  a089=(a008*a064);
+  a089=(-a089);
+  a089=(2.*a089);
+  a089=(a011*a089);
+  a082=(a008*a089);
+  a082=(a007*a082);
+  a062=(a008*a062);
+  a060=(a020*a062);
+  a014=(a030*a019);
+  a060=(a060+a014);
+  a082=(a082-a060);
+  a050=(a008*a050);
+  a060=(a028*a050);
+  a014=(a033*a007);
+  a060=(a060+a014);
+  a014=(2.*a028);
+  a003=(a008*a014);
+  a003=(2.*a003);
+  a011=(a011*a003);
+  a008=(a008*a011);
+  a008=(a019*a008);
+  a060=(a060+a008);
+  a082=(a082+a060);
+  a064=(a034*a064);
+  a064=(-a064);
+  a064=(2.*a064);
+  a064=(a041*a064);
+  a060=(a034*a064);
+  a060=(a007*a060);
+  a063=(a034*a063);
+  a020=(a020*a063);
+  a008=(a043*a019);
+  a020=(a020+a008);
+  a060=(a060-a020);
+  a082=(a082+a060);
+  a057=(a034*a057);
+  a028=(a028*a057);
+  a060=(a042*a007);
+  a028=(a028+a060);
+  a014=(a034*a014);
+  a014=(2.*a014);
+  a041=(a041*a014);
+  a034=(a034*a041);
+  a034=(a019*a034);
+  a028=(a028+a034);
+  a082=(a082+a028);
+  a050=(a002*a050);
+  a033=(a033+a050);
+  a033=(a007*a033);
+  a062=(a002*a062);
+  a030=(a030+a062);
+  a030=(a019*a030);
+  a033=(a033-a030);
+  a063=(a002*a063);
+  a043=(a043+a063);
+  a019=(a019*a043);
+  a033=(a033-a019);
+  a002=(a002*a057);
+  a042=(a042+a002);
+  a007=(a007*a042);
+  a033=(a033+a007);
+  a082=(a082-a033);
+  a082=(a005*a082);
+  a082=(a004*a082);
+  a001=(a001+a082);
+  a001=(a001+a070);
+  a070=(a075*a001);
+  a089=(a012*a089);
+  a089=(a025*a089);
+  a082=(a016*a056);
+  a089=(a089-a082);
+  a082=(a026*a053);
+  a011=(a012*a011);
+  a011=(a015*a011);
+  a082=(a082+a011);
+  a089=(a089+a082);
+  a064=(a012*a064);
+  a064=(a025*a064);
+  a016=(a016*a058);
+  a064=(a064-a016);
+  a089=(a089+a064);
+  a026=(a026*a051);
+  a012=(a012*a041);
+  a012=(a015*a012);
+  a026=(a026+a012);
+  a089=(a089+a026);
+  a053=(a013*a053);
+  a053=(a025*a053);
+  a056=(a013*a056);
+  a056=(a015*a056);
+  a053=(a053-a056);
+  a058=(a013*a058);
+  a015=(a015*a058);
+  a053=(a053-a015);
+  a013=(a013*a051);
+  a025=(a025*a013);
+  a053=(a053+a025);
+  a089=(a089-a053);
+  a005=(a005*a089);
+  a004=(a004*a005);
+  a005=(a071*a004);
+  a070=(a070-a005);
+  if (res[0]!=0) res[0][20]=a070;
+  a004=(a075*a004);
+  a001=(a068*a001);
+  a004=(a004-a001);
+  if (res[0]!=0) res[0][21]=a004;
+  if (res[0]!=0) res[0][22]=a000;
+  if (res[0]!=0) res[0][23]=a000;
+  if (res[0]!=0) res[0][24]=a000;
+  if (res[0]!=0) res[0][25]=a000;
+  a071=(a071*a052);
+  if (res[0]!=0) res[0][26]=a071;
+  a052=(a075*a052);
+  a052=(-a052);
+  if (res[0]!=0) res[0][27]=a052;
+  if (res[0]!=0) res[0][28]=a000;
+  if (res[0]!=0) res[0][29]=a000;
+  if (res[0]!=0) res[0][30]=a000;
+  if (res[0]!=0) res[0][31]=a000;
+  a075=(a075*a066);
+  a075=(-a075);
+  if (res[0]!=0) res[0][32]=a075;
+  a068=(a068*a066);
+  if (res[0]!=0) res[0][33]=a068;
+  if (res[0]!=0) res[0][34]=a000;
+  if (res[0]!=0) res[0][35]=a000;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f20(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_jac_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_jac_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_jac_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_jac_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_jac_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_jac_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_jac_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_coupling_torque:(q[2],qd[2],qdd[2],p[32])->(d[2]) */
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37;
+  a00=arg[3]? arg[3][31] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=cos(a01);
+  a03=arg[3]? arg[3][0] : 0;
+  a04=5.0000000000000000e-01;
+  a05=arg[3]? arg[3][8] : 0;
+  a06=(a04*a05);
+  a07=arg[3]? arg[3][1] : 0;
+  a08=arg[0]? arg[0][1] : 0;
+  a09=cos(a08);
+  a10=(a07*a09);
+  a10=(2.*a10);
+  a10=(a06*a10);
+  a10=(a03*a10);
+  a10=(a02*a10);
+  a01=sin(a01);
+  a08=sin(a08);
+  a11=(a07*a08);
+  a11=(2.*a11);
+  a11=(a06*a11);
+  a11=(a03*a11);
+  a11=(a01*a11);
+  a10=(a10+a11);
+  a11=arg[3]? arg[3][5] : 0;
+  a12=(a04*a11);
+  a13=arg[3]? arg[3][3] : 0;
+  a14=(a13*a09);
+  a14=(2.*a14);
+  a14=(a12*a14);
+  a14=(a03*a14);
+  a14=(a02*a14);
+  a10=(a10+a14);
+  a14=(a13*a08);
+  a14=(2.*a14);
+  a14=(a12*a14);
+  a14=(a03*a14);
+  a14=(a01*a14);
+  a10=(a10+a14);
+  a14=arg[2]? arg[2][1] : 0;
+  a14=(a10*a14);
+  a15=arg[1]? arg[1][0] : 0;
+  a16=(a01*a15);
+  a17=(a15*a16);
+  a18=(a03*a17);
+  a19=arg[1]? arg[1][1] : 0;
+  a20=(a08*a19);
+  a21=(a19*a20);
+  a22=(a07*a21);
+  a22=(a18+a22);
+  a22=(-a22);
+  a22=(2.*a22);
+  a22=(a06*a22);
+  a23=(a03*a22);
+  a23=(a02*a23);
+  a24=(a02*a15);
+  a25=(a03*a24);
+  a26=(a09*a19);
+  a27=(a07*a26);
+  a27=(a25+a27);
+  a27=(2.*a27);
+  a27=(a27*a06);
+  a28=(a03*a27);
+  a29=(a28*a16);
+  a23=(a23-a29);
+  a29=(a03*a16);
+  a30=(a07*a20);
+  a30=(a29+a30);
+  a30=(2.*a30);
+  a30=(a30*a06);
+  a31=(a03*a30);
+  a32=(a31*a24);
+  a33=(a15*a24);
+  a34=(a03*a33);
+  a35=(a19*a26);
+  a36=(a07*a35);
+  a36=(a34+a36);
+  a36=(2.*a36);
+  a06=(a06*a36);
+  a36=(a03*a06);
+  a36=(a01*a36);
+  a32=(a32+a36);
+  a23=(a23+a32);
+  a21=(a13*a21);
+  a18=(a18+a21);
+  a18=(-a18);
+  a18=(2.*a18);
+  a18=(a12*a18);
+  a21=(a03*a18);
+  a21=(a02*a21);
+  a32=(a13*a26);
+  a25=(a25+a32);
+  a25=(2.*a25);
+  a25=(a25*a12);
+  a32=(a03*a25);
+  a36=(a32*a16);
+  a21=(a21-a36);
+  a23=(a23+a21);
+  a21=(a13*a20);
+  a29=(a29+a21);
+  a29=(2.*a29);
+  a29=(a29*a12);
+  a21=(a03*a29);
+  a36=(a21*a24);
+  a35=(a13*a35);
+  a34=(a34+a35);
+  a34=(2.*a34);
+  a12=(a12*a34);
+  a34=(a03*a12);
+  a34=(a01*a34);
+  a36=(a36+a34);
+  a23=(a23+a36);
+  a36=arg[3]? arg[3][2] : 0;
+  a34=arg[3]? arg[3][4] : 0;
+  a04=(a04*a34);
+  a17=(a36*a17);
+  a17=(-a17);
+  a17=(2.*a17);
+  a17=(a04*a17);
+  a17=(a36*a17);
+  a17=(a02*a17);
+  a35=(a36*a24);
+  a35=(2.*a35);
+  a35=(a35*a04);
+  a35=(a36*a35);
+  a37=(a35*a16);
+  a17=(a17-a37);
+  a23=(a23+a17);
+  a16=(a36*a16);
+  a16=(2.*a16);
+  a16=(a16*a04);
+  a16=(a36*a16);
+  a24=(a16*a24);
+  a33=(a36*a33);
+  a33=(2.*a33);
+  a04=(a04*a33);
+  a04=(a36*a04);
+  a04=(a01*a04);
+  a24=(a24+a04);
+  a23=(a23+a24);
+  a31=(a15*a31);
+  a31=(a02*a31);
+  a28=(a15*a28);
+  a28=(a01*a28);
+  a31=(a31-a28);
+  a32=(a15*a32);
+  a32=(a01*a32);
+  a31=(a31-a32);
+  a21=(a15*a21);
+  a21=(a02*a21);
+  a31=(a31+a21);
+  a35=(a15*a35);
+  a01=(a01*a35);
+  a31=(a31-a01);
+  a15=(a15*a16);
+  a15=(a02*a15);
+  a31=(a31+a15);
+  a23=(a23-a31);
+  a14=(a14+a23);
+  a14=(a00*a14);
+  a23=arg[3]? arg[3][12] : 0;
+  a05=(a05*a23);
+  a11=(a11*a23);
+  a31=(a05+a11);
+  a03=(a03*a31);
+  a34=(a34*a23);
+  a36=(a36*a34);
+  a03=(a03+a36);
+  a02=(a02*a03);
+  a14=(a14+a02);
+  if (res[0]!=0) res[0][0]=a14;
+  a14=arg[2]? arg[2][0] : 0;
+  a10=(a10*a14);
+  a22=(a07*a22);
+  a22=(a09*a22);
+  a27=(a07*a27);
+  a14=(a27*a20);
+  a22=(a22-a14);
+  a30=(a07*a30);
+  a14=(a30*a26);
+  a06=(a07*a06);
+  a06=(a08*a06);
+  a14=(a14+a06);
+  a22=(a22+a14);
+  a18=(a13*a18);
+  a18=(a09*a18);
+  a25=(a13*a25);
+  a20=(a25*a20);
+  a18=(a18-a20);
+  a22=(a22+a18);
+  a29=(a13*a29);
+  a26=(a29*a26);
+  a12=(a13*a12);
+  a12=(a08*a12);
+  a26=(a26+a12);
+  a22=(a22+a26);
+  a30=(a19*a30);
+  a30=(a09*a30);
+  a27=(a19*a27);
+  a27=(a08*a27);
+  a30=(a30-a27);
+  a25=(a19*a25);
+  a08=(a08*a25);
+  a30=(a30-a08);
+  a19=(a19*a29);
+  a19=(a09*a19);
+  a30=(a30+a19);
+  a22=(a22-a30);
+  a10=(a10+a22);
+  a00=(a00*a10);
+  a07=(a07*a05);
+  a13=(a13*a11);
+  a07=(a07+a13);
+  a09=(a09*a07);
+  a00=(a00+a09);
+  if (res[0]!=0) res[0][1]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_coupling_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f21(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_coupling_torque_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_coupling_torque_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_coupling_torque_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_coupling_torque_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_coupling_torque_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_coupling_torque_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_coupling_torque_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_coupling_torque_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "qdd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_coupling_torque_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_coupling_torque_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_coupling_torque_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_coupling_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_coupling_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
