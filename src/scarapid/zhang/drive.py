@@ -1,0 +1,238 @@
+"""Drive and PID design per joint (SPEC §4, Eq. 24-29).
+
+Per joint k, in link coordinates: J_eff,k beta_ddot + B_eff,k beta_dot = u_k - r^2 d_k
+with u_k = K_P e + K_D e_dot + K_I integral(e). Pole placement (Eq. 29) puts the
+roots of J s^3 + (B + K_D) s^2 + K_P s + K_I at -p and -zeta omega_n +- j omega_n sqrt(1 - zeta^2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scarapid import _validate as V
+from scarapid.errors import DesignError, ParameterError
+
+
+def _pair(value, name: str, *, positive: bool = True) -> np.ndarray:
+    arr = V.real_array(value, name).reshape(-1)
+    if arr.shape == (1,):
+        arr = np.repeat(arr, 2)
+    if arr.shape != (2,):
+        raise ParameterError(f"{name} needs one value per joint (2), got shape {arr.shape}")
+    if positive and not np.all(arr > 0):
+        raise ParameterError(f"{name} must be > 0 on both joints, got {arr.tolist()}")
+    return arr
+
+
+@dataclass(frozen=True)
+class Gains:
+    """PID gains per joint: K_P (N*m/rad), K_I (N*m/(rad*s)), K_D (N*m*s/rad)."""
+
+    KP: np.ndarray
+    KI: np.ndarray
+    KD: np.ndarray
+
+    @classmethod
+    def of(cls, KP, KI, KD) -> Gains:
+        """Validated gains (every entry finite and > 0)."""
+        return cls(_pair(KP, "K_P [N*m/rad]"), _pair(KI, "K_I [N*m/(rad*s)]"), _pair(KD, "K_D [N*m*s/rad]"))
+
+    def as_dict(self) -> dict:
+        return {"KP": self.KP.tolist(), "KI": self.KI.tolist(), "KD": self.KD.tolist()}
+
+
+@dataclass(frozen=True)
+class PoleDesign:
+    """Design poles per joint: real pole -p and the pair with zeta, omega_n."""
+
+    p: np.ndarray
+    zeta: np.ndarray
+    omega_n: np.ndarray
+
+    @classmethod
+    def of(cls, p, zeta, omega_n) -> PoleDesign:
+        return cls(_pair(p, "p [1/s]"), _pair(zeta, "zeta"), _pair(omega_n, "omega_n [rad/s]"))
+
+    def poles(self, k: int) -> np.ndarray:
+        z, w = self.zeta[k], self.omega_n[k]
+        pair = -z * w + 1j * w * np.sqrt(complex(1 - z * z))
+        return np.array([-self.p[k], pair, np.conj(pair)])
+
+    def as_dict(self) -> dict:
+        return {"p": self.p.tolist(), "zeta": self.zeta.tolist(), "omega_n": self.omega_n.tolist()}
+
+
+def design_gains(J_eff, B_eff, design: PoleDesign) -> Gains:
+    """Eq. 29: K_P = (w^2 + 2 z w p) J, K_I = w^2 p J, K_D = (2 z w + p) J - B."""
+    J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
+    p, z, w = design.p, design.zeta, design.omega_n
+    KP = (w**2 + 2 * z * w * p) * J
+    KI = w**2 * p * J
+    KD = (2 * z * w + p) * J - B
+    if not np.all(KD > 0):
+        k = int(np.flatnonzero(KD <= 0)[0])
+        raise DesignError(
+            f"joint {k + 1}: the poles need K_D = (2 zeta omega_n + p) J_eff - B_eff = {KD[k]:.4g} N*m*s/rad <= 0; "
+            f"the drive damping B_eff = {B[k]:g} already exceeds what the poles ask for: place them faster"
+        )
+    return Gains(KP, KI, KD)
+
+
+def characteristic(J_eff, B_eff, gains: Gains, k: int) -> np.ndarray:
+    """Coefficients of J s^3 + (B + K_D) s^2 + K_P s + K_I for joint k (0-based)."""
+    J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
+    return np.array([J[k], B[k] + gains.KD[k], gains.KP[k], gains.KI[k]])
+
+
+def back_out_poles(J_eff, B_eff, gains: Gains) -> PoleDesign:
+    """The design (p, zeta, omega_n) whose Eq. 29 gives ``gains`` on this drive."""
+    p, z, w = [], [], []
+    for k in range(2):
+        roots = np.roots(characteristic(J_eff, B_eff, gains, k))
+        real = roots[np.abs(roots.imag) <= 1e-9 * np.abs(roots)]
+        cplx = roots[roots.imag > 1e-9 * np.abs(roots)]
+        if cplx.size == 1:
+            pr, pair = real[0].real, cplx[0]
+            w_k = abs(pair)
+            z_k = -pair.real / w_k
+        elif real.size == 3:  # overdamped pair: the slowest real root is taken as -p
+            r = np.sort(real.real)
+            pr = r[0]
+            a, b = r[1], r[2]
+            w_k = np.sqrt(a * b)
+            z_k = -(a + b) / (2 * w_k)
+        else:
+            raise DesignError(f"joint {k + 1}: closed-loop roots {roots} are not one real pole and a pair")
+        p.append(-pr)
+        z.append(z_k)
+        w.append(w_k)
+    return PoleDesign(np.array(p), np.array(z), np.array(w))
+
+
+def back_out_drive(gains: Gains, design: PoleDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """J_eff and B_eff that Eq. 29 needs for ``gains`` with ``design``.
+
+    J_eff follows from K_I (w^2 p J) and again from K_P ((w^2 + 2 z w p) J); the
+    returned relative mismatch between the two says how consistent the gains
+    are with the poles (rounding of printed gains shows up here).
+    """
+    p, z, w = design.p, design.zeta, design.omega_n
+    J_i = gains.KI / (w**2 * p)
+    J_p = gains.KP / (w**2 + 2 * z * w * p)
+    B = (2 * z * w + p) * J_i - gains.KD
+    return J_i, B, np.abs(J_p - J_i) / J_i
+
+
+@dataclass(frozen=True)
+class Drive:
+    """One motor type on both joints: J_m, gear ratio r and effective damping B_eff."""
+
+    J_m: float
+    r: float
+    B_eff: np.ndarray
+
+    def J_eff(self, D_diag) -> np.ndarray:
+        """J_eff,k = J_m + r^2 D_kk for the arm's constant mass-matrix diagonal D_kk."""
+        return self.J_m + self.r**2 * np.asarray(D_diag, dtype=float)
+
+
+def mass_diagonal(arm) -> np.ndarray:
+    """The diagonal D_kk of the mass matrix in absolute angles (constant for this arm)."""
+    M = arm.mass_matrix([0.3, 1.1])
+    return np.array([M[0, 0], M[1, 1]])
+
+
+def solve_drive(J_eff, B_eff, arm) -> Drive:
+    """J_m and r from J_eff,k = J_m + r^2 D_kk (k = 1, 2), the same motor on both joints."""
+    J = _pair(J_eff, "J_eff [kg*m^2]")
+    B = _pair(B_eff, "B_eff [N*m*s/rad]")
+    D = mass_diagonal(arm)
+    if abs(D[0] - D[1]) < 1e-12 * max(D):
+        raise DesignError(f"D_11 = D_22 = {D[0]:.6g} kg*m^2: J_m and r cannot be told apart")
+    r2 = (J[0] - J[1]) / (D[0] - D[1])
+    if not r2 > 0:
+        raise DesignError(
+            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs r^2 = {r2:.4g} <= 0: "
+            "no common motor and gear ratio produce these effective inertias"
+        )
+    Jm = J[1] - r2 * D[1]
+    if not Jm > 0:
+        raise DesignError(
+            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs J_m = {Jm:.4g} kg*m^2 <= 0 "
+            f"(r = {np.sqrt(r2):.4g}): non-physical motor inertia"
+        )
+    return Drive(float(Jm), float(np.sqrt(r2)), B)
+
+
+# ---- python-control views (Eq. 27 corrected) --------------------------------
+def transfer_functions(J_eff, B_eff, gains: Gains, r: float, k: int):
+    """(reference -> angle, disturbance -> angle) of joint k as control.TransferFunction.
+
+    Theta_m = [(K_D s^2 + K_P s + K_I) Theta^d - r s D(s)] / [J s^3 + (B + K_D) s^2 + K_P s + K_I]
+    (motor-side angles; the same ratio holds for beta = r theta_m).
+    """
+    import control
+
+    den = characteristic(J_eff, B_eff, gains, k)
+    ref = control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], den)
+    dist = control.tf([-r, 0.0], den)
+    return ref, dist
+
+
+def loop_transfer(J_eff, B_eff, gains: Gains, k: int):
+    """Open loop C(s) G(s) = (K_D s^2 + K_P s + K_I) / (s^2 (J s + B)), the root-locus loop (Fig. 9)."""
+    import control
+
+    J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
+    return control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], [J[k], B[k], 0.0, 0.0])
+
+
+def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
+    """Poles, zeros and step metrics (control.step_info) of each joint's closed loop."""
+    import control
+
+    out = []
+    for k in range(2):
+        ref, _ = transfer_functions(J_eff, B_eff, gains, r, k)
+        info = control.step_info(ref, SettlingTimeThreshold=0.02)
+        out.append({
+            "joint": k + 1,
+            "poles": [[float(z.real), float(z.imag)] for z in np.sort_complex(ref.poles())],
+            "zeros": [[float(z.real), float(z.imag)] for z in np.sort_complex(ref.zeros())],
+            "num": [float(c) for c in ref.num[0][0]],
+            "den": [float(c) for c in ref.den[0][0]],
+            "step": {key: float(v) for key, v in info.items()},
+        })
+    return out
+
+
+def root_locus_figure(J_eff, B_eff, gains: Gains, path):
+    """Root locus of each joint's loop over a gain factor k on the PID (k = 1 marked), Fig. 9."""
+    import control
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), layout="constrained")
+    for k, ax in enumerate(axes):
+        L = loop_transfer(J_eff, B_eff, gains, k)
+        gains_k = np.concatenate([np.linspace(0, 1, 400), np.geomspace(1, 30, 400)[1:]])
+        roots = control.root_locus_map(L, gains=gains_k).loci
+        for j in range(roots.shape[1]):
+            ax.plot(roots[:, j].real, roots[:, j].imag, lw=1.2)
+        poles = np.roots(characteristic(J_eff, B_eff, gains, k))
+        ax.plot(poles.real, poles.imag, "k*", ms=11, label="design point (gain factor 1)")
+        ol = L.poles()
+        ax.plot(ol.real, ol.imag, "kx", ms=8, label="open-loop poles")
+        z = L.zeros()
+        ax.plot(z.real, z.imag, "ko", mfc="none", ms=8, label="zeros")
+        ax.axvline(0, color="0.5", lw=0.8)
+        ax.set_xlim(-120, 10)
+        ax.set_ylim(-60, 60)
+        ax.set_xlabel("real axis [1/s]")
+        ax.set_ylabel("imaginary axis [rad/s]")
+        ax.set_title(f"{'inner' if k == 0 else 'outer'} link (joint {k + 1})")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

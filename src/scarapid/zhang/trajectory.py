@@ -1,0 +1,152 @@
+"""Planned Cartesian motion (SPEC §4, corrected Eq. 33-34) and its checks.
+
+Each axis moves on linear segments with parabolic blends; all axes share t_f
+and the blend time t_b, so the tip travels along the straight line from the
+start to the end. The generated ``zhang_reference`` evaluates the same path
+symbolically (with the IK and Eq. 35); the NumPy form below follows SPEC §4's
+per-axis formulas and serves as an independent check.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scarapid import _validate as V
+from scarapid.errors import ParameterError, SingularityError, TrajectoryError, WorkspaceError
+from scarapid.model import SINGULAR_TOL
+
+#: path samples checked for reach and singularity (plus the blend corners)
+N_CHECK = 2001
+
+
+@dataclass(frozen=True)
+class Path:
+    """Blended straight move from ``start`` to ``end`` (m) in ``t_f`` s with blend time ``t_b`` s."""
+
+    start: np.ndarray
+    end: np.ndarray
+    t_f: float
+    t_b: float
+    branch: int = 1
+
+    @classmethod
+    def make(cls, start, end, t_f, *, t_b=None, v=None, branch=1) -> Path:
+        """Validated path; give the blend time ``t_b`` (s) or the cruise speed ``v`` (m/s, along the path).
+
+        For a move of length D = |end - start|: t_b = t_f - D / v with
+        D/t_f < v <= 2 D/t_f, i.e. 0 < t_b <= t_f / 2.
+        """
+        s, e = V.real_array(start, "start"), V.real_array(end, "end")
+        if s.shape != (2,) or e.shape != (2,):
+            raise ParameterError(f"start and end must be points (x, y) in m, got shapes {s.shape}, {e.shape}")
+        t_f = V.scalar(t_f, "t_f")
+        if not t_f > 0:
+            raise TrajectoryError(f"the move time t_f must be > 0 s, got {t_f:g} s")
+        if branch not in (1, -1) or isinstance(branch, bool):
+            raise ParameterError(f"branch must be +1 or -1, got {branch!r}")
+        D = float(np.hypot(*(e - s)))
+        if (t_b is None) == (v is None):
+            raise TrajectoryError("give either the blend time t_b (s) or the cruise speed v (m/s), not both or neither")
+        if v is not None:
+            v = V.scalar(v, "v")
+            if D == 0.0:
+                raise TrajectoryError("start and end coincide: a cruise speed v is meaningless; give t_b instead")
+            lo, hi = D / t_f, 2 * D / t_f
+            if not (lo < v <= hi):
+                raise TrajectoryError(
+                    f"cruise speed v = {v:.6g} m/s is not admissible for a {1e3 * D:.2f} mm move in t_f = {t_f:g} s: "
+                    f"need D/t_f = {lo:.6g} < v <= 2D/t_f = {hi:.6g} m/s"
+                )
+            t_b = t_f - D / v
+        t_b = V.scalar(t_b, "t_b")
+        if not (0 < t_b <= t_f / 2):
+            raise TrajectoryError(
+                f"blend time t_b = {t_b:.6g} s is not admissible: need 0 < t_b <= t_f/2 = {t_f / 2:.6g} s "
+                "(equivalently D/t_f < v <= 2D/t_f)"
+            )
+        return cls(s, e, t_f, t_b, int(branch))
+
+    @property
+    def length(self) -> float:
+        return float(np.hypot(*(self.end - self.start)))
+
+    @property
+    def speed(self) -> float:
+        """Cruise speed along the path, m/s."""
+        return self.length / (self.t_f - self.t_b)
+
+    @property
+    def breakpoints(self) -> list[float]:
+        """Times where the acceleration jumps (s), inside (0, t_f)."""
+        a, b = self.t_b, self.t_f - self.t_b
+        return [a] if abs(a - b) <= 1e-12 * self.t_f else [a, b]
+
+    def params(self) -> dict[str, float]:
+        return {"x_o": self.start[0], "y_o": self.start[1], "x_f": self.end[0], "y_f": self.end[1],
+                "t_f": self.t_f, "t_b": self.t_b, "branch": float(self.branch)}
+
+    def as_dict(self) -> dict:
+        return {"start_m": self.start.tolist(), "end_m": self.end.tolist(), "t_f_s": self.t_f,
+                "t_b_s": self.t_b, "v_m_per_s": self.speed, "branch": self.branch}
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity, acceleration (n, 2) from SPEC §4's per-axis formulas."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        tf, tb = self.t_f, self.t_b
+        P, Pd, Pdd = (np.empty((t.size, 2)) for _ in range(3))
+        for ax in range(2):
+            xo, xf = self.start[ax], self.end[ax]
+            sg = np.sign(xf - xo)
+            v = abs(xf - xo) / (tf - tb)
+            a = v / tb if tb > 0 else 0.0
+            c1, c2, c3 = t < tb, (t >= tb) & (t < tf - tb), t >= tf - tb
+            P[:, ax] = np.select([t < 0, c1, c2, t <= tf, t > tf],
+                                 [xo, xo + sg * 0.5 * a * t**2, (xo + xf - sg * v * tf) / 2 + sg * v * t,
+                                  xf - sg * 0.5 * a * (tf - t) ** 2, xf])
+            Pd[:, ax] = np.select([t < 0, c1, c2, c3 & (t <= tf)], [0.0, sg * a * t, sg * v, sg * a * (tf - t)], 0.0)
+            Pdd[:, ax] = np.select([t < 0, c1, c2, c3 & (t <= tf)], [0.0, sg * a, 0.0, -sg * a], 0.0)
+        return P, Pd, Pdd
+
+    def check(self, arm) -> None:
+        """Refuse a path with a point outside the workspace or through a singular pose.
+
+        Samples N_CHECK times plus the corners and the point nearest the base
+        (the path is a straight segment), and names the first bad time and point.
+        """
+        t = np.unique(np.concatenate([np.linspace(0, self.t_f, N_CHECK), self.breakpoints]))
+        P, _, _ = self.evaluate(t)
+        d = self.end - self.start
+        if self.length > 0:  # closest approach to the base axis along the segment
+            s = float(np.clip(-np.dot(self.start, d) / np.dot(d, d), 0, 1))
+            # time at which the blended profile reaches fraction s
+            tt = np.linspace(0, self.t_f, 20001)
+            Ps, _, _ = self.evaluate(tt)
+            frac = np.dot(Ps - self.start, d) / np.dot(d, d)
+            t_star = float(np.interp(s, frac, tt))
+            t = np.append(t, t_star)
+            P = np.vstack([P, self.start + s * d])
+            order = np.argsort(t, kind="stable")
+            t, P = t[order], P[order]
+        r_in, r_out = arm.reach
+        rho = np.hypot(P[:, 0], P[:, 1])
+        for i in range(t.size):
+            try:
+                arm.check_reach(P[i], name="path point")
+            except (WorkspaceError, SingularityError) as exc:
+                kind = "starts" if t[i] == 0 else "ends" if t[i] == self.t_f else "leaves the workspace"
+                raise TrajectoryError(f"the path {kind} at t = {t[i]:.4f} s: {exc}") from None
+        q = arm.ik(P, branch=self.branch)
+        s = np.nan_to_num(np.abs(np.sin(q[:, 1] - q[:, 0])), nan=0.0)
+        bad = np.flatnonzero(s < max(SINGULAR_TOL, 1e-9))
+        # a point exactly on the outer or inner circle is stretched/folded: singular
+        on_edge = np.flatnonzero((np.abs(rho - r_out) < 1e-9) | (np.abs(rho - r_in) < 1e-9))
+        bad = np.union1d(bad, on_edge)
+        if bad.size:
+            i = int(bad[0])
+            raise TrajectoryError(
+                f"the path passes a singular pose at t = {t[i]:.4f} s, point ({1e3 * P[i, 0]:.2f}, "
+                f"{1e3 * P[i, 1]:.2f}) mm: |sin(beta2 - beta1)| = {s[i]:.3g} (arm stretched or folded); "
+                "the joint rates there are unbounded"
+            )
