@@ -1,0 +1,72 @@
+"""Load study (critical m3) and the tuner (SPEC §4, issue items 5-6)."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from scarapid.zhang import config, study
+from scarapid.zhang import closed_loop as cl
+from scarapid.zhang import load_study as LS
+from scarapid.zhang import tune as TU
+
+
+@pytest.fixture(scope="module")
+def preset():
+    return config.build(config.load())
+
+
+def test_routh_limit_is_where_the_joint_polynomial_loses_stability(preset):
+    s = preset[0]
+    crit = LS.routh_critical_m3(s)
+    for k in range(2):
+        for m, stable in ((crit[k] * (1 - 1e-6), True), (crit[k] * (1 + 1e-6), False)):
+            sk = s.with_m3(m)
+            roots = np.roots([sk.J_eff[k], sk.drive.B_eff[k] + sk.gains.KD[k], sk.gains.KP[k], sk.gains.KI[k]])
+            assert (np.max(roots.real) < 0) == stable
+    # J_eff(m3) = J_m + r^2 D_kk(m3) reproduces the preset at m3 = 2 kg
+    np.testing.assert_allclose(s.with_m3(2.0).J_eff, [0.0060831, 0.0026601], rtol=1e-12)
+
+
+def test_decoupled_linearisation_limit_equals_routh(preset):
+    s = replace(preset[0], coupling=0.0)
+    t = LS.path_samples(s, 5)
+    lin = LS.linear_critical_m3(s, t, 150.0)
+    np.testing.assert_allclose(lin, np.min(LS.routh_critical_m3(s)), rtol=1e-8)
+
+
+def test_nonlinear_bisection_brackets_the_linear_estimate(preset):
+    s = preset[0]
+    # decoupled (and no gravity): the loop is linear, so the bracket must contain the Routh value
+    s0 = replace(s, coupling=0.0)
+    nl = LS.nonlinear_critical_m3(s0, 150.0, hold=6.0, tol=0.05, n_threads=2)
+    routh = np.min(LS.routh_critical_m3(s0))
+    assert nl["stable_kg"] <= routh <= nl["unstable_kg"]
+    assert nl["unstable_kg"] - nl["stable_kg"] <= 0.05
+    # coupled: the end-pose linearisation governs the long-time growth; the finite-amplitude (about
+    # 0.02 rad) oscillation left by the move shifts the nonlinear limit by ~0.01 kg above it
+    lin_tf = LS.linear_critical_m3(s, np.array([s.path.t_f]), 150.0)[0]
+    nlc = LS.nonlinear_critical_m3(s, 150.0, hold=6.0, tol=0.05, n_threads=2)
+    assert nlc["stable_kg"] - 0.05 <= lin_tf <= nlc["unstable_kg"] + 0.05
+    assert lin_tf < routh  # the coupling lowers the limit
+
+
+def test_tuner_design_meets_requirements_in_independent_resimulation(preset):
+    s, req = preset[0], preset[1]
+    cfg = config.load()
+    b = study.bounds_from(cfg)
+    r = TU.tune(s, req, b, popsize=6, maxiter=8, seed=1, n_threads=2, robust_n=5)
+    d, g = r["design"], r["gains"]
+    # gains are Eq. 29 of the returned design and inside the bounds
+    KP, KI, KD = TU.gains_of(np.concatenate([d.p, d.zeta, d.omega_n]).reshape(1, -1), s.J_eff, s.drive.B_eff)
+    np.testing.assert_allclose(g.KP, KP[0], rtol=1e-14)
+    assert np.all(g.KP <= b.KP_max) and np.all(g.KI <= b.KI_max) and np.all(0 < g.KD) and np.all(g.KD <= b.KD_max)
+    # independent re-simulation: formulation II, adaptive, tight tolerances
+    chk = cl.simulate(s.with_gains(g), formulation="II", method="dopri5", rtol=1e-11, atol=1e-13, requirement=req)
+    assert chk.metrics["e_tf_mm"] <= 2.5 and chk.metrics["J_mm2"] <= 2.5
+    margin = min(1 - chk.metrics["e_tf_mm"] / 2.5, 1 - chk.metrics["J_mm2"] / 2.5)
+    assert margin == pytest.approx(r["margin"], abs=1e-4)
+    # better than the printed gains on the same plant
+    base = cl.simulate(s, requirement=req)
+    assert margin > min(1 - base.metrics["e_tf_mm"] / 2.5, 1 - base.metrics["J_mm2"] / 2.5)
+    assert len(r["robustness"]["m3_kg"]) == 5 and r["robustness"]["m3_kg"][-1] == pytest.approx(4.0)
