@@ -8,6 +8,7 @@ them into the parameter vector of the generated ``zhang_closed_loop_rhs``
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -45,7 +46,7 @@ class Setup:
     coupling: float = 1.0
     J_eff_override: np.ndarray | None = field(default=None, compare=False)
 
-    @property
+    @cached_property
     def J_eff(self) -> np.ndarray:
         """J_eff,k = J_m + r^2 D_kk(arm), kg*m^2 (or the override)."""
         if self.J_eff_override is not None:
@@ -69,7 +70,11 @@ class Setup:
                 "coupling": float(self.coupling)}
 
     def p(self) -> np.ndarray:
-        """The (32,) parameter vector of the generated closed-loop functions."""
+        """The (32,) parameter vector of the generated closed-loop functions (a copy)."""
+        return self._p.copy()
+
+    @cached_property
+    def _p(self) -> np.ndarray:
         names = signature("zhang_closed_loop_rhs").params
         prm = self.params()
         return np.array([prm[n] for n in names], dtype=float)

@@ -1,0 +1,118 @@
+"""Zhang closed loop: one simulation from Python, batch throughput on one core, and scipy's solve_ivp.
+
+Entries (ratios are baseline time / our time, measured in this run):
+- zhang_sim_1s_ab4: one 1-s closed-loop simulation (AB4, 1 ms, formulation I) end to end
+  from Python, including the evaluation of |e(t_f)| and J; ``median_s`` per simulation.
+- zhang_sims_per_s: a batch of simulations on one thread; ``ratio`` holds simulations per
+  second on one core (target >= 2000).
+- zhang_vs_solve_ivp: the same simulation with scipy.integrate.solve_ivp (RK45, rtol 1e-8)
+  on a plain NumPy right-hand side written as a user would; ratio = its time / ours, where
+  ours is the simulation alone (``scarapid.simulate`` of the generated rhs from Python, the
+  same work as solve_ivp: no evaluation).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import scarapid
+from scarapid.zhang import closed_loop as cl
+from scarapid.zhang import config
+
+
+def _median(fn, repeats: int) -> float:
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return float(np.median(ts))
+
+
+def numpy_rhs(s: cl.Setup):
+    """The closed loop (I) in plain NumPy: blended path, closed-form IK, J^-1 maps, SPEC §4 coupling."""
+    P = s.arm.params
+    L1, L2, m2, m3 = P["L1"], P["L2"], P["m2"], P["m_p"]
+    c = (m2 / 2 + m3) * L1 * L2
+    xo, xf = s.path.start, s.path.end
+    tf, tb = s.path.t_f, s.path.t_b
+    v = 1 / (tf - tb)
+    a = v / tb
+    J, B, r2 = s.J_eff, s.drive.B_eff, s.drive.r ** 2
+    KP, KI, KD = s.gains.KP, s.gains.KI, s.gains.KD
+
+    def ref(t):
+        if t < tb:
+            sp, sv = 0.5 * a * t * t, a * t
+        elif t < tf - tb:
+            sp, sv = v * (t - 0.5 * tb), v
+        elif t <= tf:
+            sp, sv = 1 - 0.5 * a * (tf - t) ** 2, a * (tf - t)
+        else:
+            sp, sv = 1.0, 0.0
+        pos = xo + sp * (xf - xo)
+        vel = sv * (xf - xo)
+        rho = np.hypot(*pos)
+        phi = np.arctan2(pos[1], pos[0])
+        R1 = (rho**2 + L1**2 - L2**2) / (2 * L1)
+        R2 = (rho**2 + L2**2 - L1**2) / (2 * L2)
+        b = np.array([phi + np.arccos(R1 / rho), phi - np.arccos(R2 / rho)])
+        Ja = np.array([[-L1 * np.sin(b[0]), -L2 * np.sin(b[1])], [L1 * np.cos(b[0]), L2 * np.cos(b[1])]])
+        return b, np.linalg.solve(Ja, vel)
+
+    def f(t, x):
+        bd_, bdd_ = ref(t)
+        b, bd, z = x[0:2], x[2:4], x[4:6]
+        e, ed = bd_ - b, bdd_ - bd
+        D = b[1] - b[0]
+        A = np.array([[J[0], r2 * c * np.cos(D)], [r2 * c * np.cos(D), J[1]]])
+        rhs = KP * e + KD * ed + KI * z - B * bd - r2 * np.array([-c * np.sin(D) * bd[1] ** 2, c * np.sin(D) * bd[0] ** 2])
+        return np.concatenate([bd, np.linalg.solve(A, rhs), e])
+
+    return f
+
+
+def run() -> dict:
+    setup, req, _, _ = config.build(config.load())
+    ours = _median(lambda: cl.simulate(setup, check_path=False, requirement=req), 30)
+    p1, x1 = setup.p(), cl.initial_state(setup.p(), "I")
+    tt = np.linspace(0, 1, 1001)
+    sim_only = _median(lambda: scarapid.simulate(cl.RHS["I"], tt, x1, p1, method="ab4", dt=1e-3,
+                                                 divergence_bound=1e3), 30)
+
+    B = 2000
+    p = np.repeat(setup.p().reshape(1, -1), B, axis=0)
+    idx = scarapid.signature(cl.RHS["I"]).params.index("KP1")
+    p[:, idx] *= np.linspace(0.9, 1.1, B)
+    x0 = cl.initial_state(setup.p(), "I")
+    t = np.linspace(0, 1, 1001)
+
+    def batch():
+        scarapid.simulate_batch(cl.RHS["I"], t, x0, p, method="ab4", dt=1e-3, divergence_bound=1e3, n_threads=1)
+
+    batch()
+    tb = _median(batch, 5)
+
+    f = numpy_rhs(setup)
+    tk = np.linspace(0, 1, 1001)
+
+    def scipy_run():
+        return solve_ivp(f, (0, 1), x0, method="RK45", rtol=1e-8, t_eval=tk)
+
+    sol = scipy_run()
+    ts = _median(scipy_run, 3)
+    # sanity: the baseline solves the same problem (tip error at t_f within 1e-3 mm of ours)
+    e_ref = cl.simulate(setup, method="dopri5", requirement=req).metrics["e_tf_mm"]
+    e_sc = np.linalg.norm(cl.tracking_error_mm(setup.p(), tk[-1:], sol.y[:, -1:].T.copy()))
+    assert abs(e_sc - e_ref) < 1e-3, (e_sc, e_ref)
+    return {
+        "zhang_sim_1s_ab4": {"median_s": ours, "ratio": None, "baseline": "one simulation, us = median_s * 1e6",
+                             "n": 30},
+        "zhang_sims_per_s": {"median_s": tb / B, "ratio": B / tb,
+                             "baseline": f"simulations per second on one core (batch of {B}, AB4 1 ms, 1 s)", "n": 5},
+        "zhang_vs_solve_ivp": {"median_s": sim_only, "ratio": ts / sim_only,
+                               "baseline": f"scipy solve_ivp RK45 rtol 1e-8 on a NumPy rhs: {ts:.4g} s", "n": 30},
+    }
