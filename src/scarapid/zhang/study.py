@@ -71,7 +71,7 @@ def design(cfg: dict) -> Result:
         "joints": joints,
     })
     lines = [f"Eq. 29 with p = {dsg.p.tolist()}, zeta = {dsg.zeta.tolist()}, omega_n = {dsg.omega_n.tolist()}",
-             f"  J_eff = {J.tolist()} kg m^2, B_eff = {B.tolist()} N m s/rad; J_m = {setup.drive.J_m:.6g} kg m^2, "
+             f"  J_eff = ({', '.join(f'{v:.7g}' for v in J)}) kg m^2, B_eff = {B.tolist()} N m s/rad; J_m = {setup.drive.J_m:.6g} kg m^2, "
              f"r = {setup.drive.r:.6g}"]
     for k in ("KP", "KI", "KD"):
         ours = ", ".join(f"{v:.5g}" for v in getattr(g, k))
