@@ -41,7 +41,7 @@ def numpy_rhs(s: cl.Setup):
     tf, tb = s.path.t_f, s.path.t_b
     v = 1 / (tf - tb)
     a = v / tb
-    J, B, r2 = s.J_eff, s.drive.B_eff, s.drive.r ** 2
+    J, B, r2 = s.J_eff, s.drive.B_eff, s.drive.r**2
     KP, KI, KD = s.gains.KP, s.gains.KI, s.gains.KD
 
     def ref(t):
@@ -69,7 +69,13 @@ def numpy_rhs(s: cl.Setup):
         e, ed = bd_ - b, bdd_ - bd
         D = b[1] - b[0]
         A = np.array([[J[0], r2 * c * np.cos(D)], [r2 * c * np.cos(D), J[1]]])
-        rhs = KP * e + KD * ed + KI * z - B * bd - r2 * np.array([-c * np.sin(D) * bd[1] ** 2, c * np.sin(D) * bd[0] ** 2])
+        rhs = (
+            KP * e
+            + KD * ed
+            + KI * z
+            - B * bd
+            - r2 * np.array([-c * np.sin(D) * bd[1] ** 2, c * np.sin(D) * bd[0] ** 2])
+        )
         return np.concatenate([bd, np.linalg.solve(A, rhs), e])
 
     return f
@@ -80,8 +86,9 @@ def run() -> dict:
     ours = _median(lambda: cl.simulate(setup, check_path=False, requirement=req), 30)
     p1, x1 = setup.p(), cl.initial_state(setup.p(), "I")
     tt = np.linspace(0, 1, 1001)
-    sim_only = _median(lambda: scarapid.simulate(cl.RHS["I"], tt, x1, p1, method="ab4", dt=1e-3,
-                                                 divergence_bound=1e3), 30)
+    sim_only = _median(
+        lambda: scarapid.simulate(cl.RHS["I"], tt, x1, p1, method="ab4", dt=1e-3, divergence_bound=1e3), 30
+    )
 
     B = 2000
     p = np.repeat(setup.p().reshape(1, -1), B, axis=0)
@@ -91,7 +98,9 @@ def run() -> dict:
     t = np.linspace(0, 1, 1001)
 
     def batch():
-        scarapid.simulate_batch(cl.RHS["I"], t, x0, p, method="ab4", dt=1e-3, divergence_bound=1e3, n_threads=1)
+        scarapid.simulate_batch(
+            cl.RHS["I"], t, x0, p, method="ab4", dt=1e-3, divergence_bound=1e3, n_threads=1
+        )
 
     batch()
     tb = _median(batch, 5)
@@ -109,10 +118,22 @@ def run() -> dict:
     e_sc = np.linalg.norm(cl.tracking_error_mm(setup.p(), tk[-1:], sol.y[:, -1:].T.copy()))
     assert abs(e_sc - e_ref) < 1e-3, (e_sc, e_ref)
     return {
-        "zhang_sim_1s_ab4": {"median_s": ours, "ratio": None, "baseline": "one simulation, us = median_s * 1e6",
-                             "n": 30},
-        "zhang_sims_per_s": {"median_s": tb / B, "ratio": B / tb,
-                             "baseline": f"simulations per second on one core (batch of {B}, AB4 1 ms, 1 s)", "n": 5},
-        "zhang_vs_solve_ivp": {"median_s": sim_only, "ratio": ts / sim_only,
-                               "baseline": f"scipy solve_ivp RK45 rtol 1e-8 on a NumPy rhs: {ts:.4g} s", "n": 30},
+        "zhang_sim_1s_ab4": {
+            "median_s": ours,
+            "ratio": None,
+            "baseline": "one simulation, us = median_s * 1e6",
+            "n": 30,
+        },
+        "zhang_sims_per_s": {
+            "median_s": tb / B,
+            "ratio": B / tb,
+            "baseline": f"simulations per second on one core (batch of {B}, AB4 1 ms, 1 s)",
+            "n": 5,
+        },
+        "zhang_vs_solve_ivp": {
+            "median_s": sim_only,
+            "ratio": ts / sim_only,
+            "baseline": f"scipy solve_ivp RK45 rtol 1e-8 on a NumPy rhs: {ts:.4g} s",
+            "n": 30,
+        },
     }

@@ -25,7 +25,13 @@ def test_simulate_json_contract(capsys, tmp_path):
     assert d["requirement_met"]["e_tf"] == (d["e_tf_mm"] <= 2.5)
     assert d["requirement_met"]["J"] == (d["J_mm2"] <= 2.5)
     files = sorted(p.name for p in (tmp_path / "o").iterdir())
-    assert files == ["zhang_error.png", "zhang_joints.png", "zhang_path.png", "zhang_simulate.json", "zhang_x.png"]
+    assert files == [
+        "zhang_error.png",
+        "zhang_joints.png",
+        "zhang_path.png",
+        "zhang_simulate.json",
+        "zhang_x.png",
+    ]
     assert json.loads((tmp_path / "o" / "zhang_simulate.json").read_text()) == d
 
 
@@ -49,6 +55,7 @@ UNKNOWN_TOML = "[pid]\nKX = [1.0, 2.0]\n"
         (["--t-f", "0"], None, "t_f must be > 0"),
         (["--start", "0.3", "0.02", "--end", "-0.3", "0.02"], None, "inside the inner limit"),
         (["--start", "-0.3", "0.05", "--end", "0.3", "0.05"], None, "singular pose"),
+        (["--start", "0.2", "0.2", "--end", "0.6", "0.0"], None, "leaves the workspace at t = 0.76"),
         (["--set", "drive.J_eff=[-0.006, 0.0026]"], None, "J_eff"),
         (["--set", "drive.B_eff=[0.0, 0.1]"], None, "B_eff"),
         (["--set", "pid.KI=[0, 31.9]"], None, "K_I"),
@@ -84,8 +91,18 @@ def test_design_json(capsys):
 
 
 def test_load_study_json(capsys, tmp_path):
-    code, out, _ = run(capsys, "zhang", "load-study", "--json", "--set", "load_study.n_m3=5",
-                       "--set", "load_study.m3_max=120.0", "--out", str(tmp_path))
+    code, out, _ = run(
+        capsys,
+        "zhang",
+        "load-study",
+        "--json",
+        "--set",
+        "load_study.n_m3=5",
+        "--set",
+        "load_study.m3_max=120.0",
+        "--out",
+        str(tmp_path),
+    )
     assert code == 0
     d = json.loads(out)
     c = d["critical_m3_kg"]
@@ -96,8 +113,20 @@ def test_load_study_json(capsys, tmp_path):
 
 
 def test_tune_json(capsys):
-    code, out, _ = run(capsys, "zhang", "tune", "--json", "--set", "tuner.maxiter=4", "--set", "tuner.popsize=5",
-                       "--set", "tuner.robust_n=3", "--threads", "1")
+    code, out, _ = run(
+        capsys,
+        "zhang",
+        "tune",
+        "--json",
+        "--set",
+        "tuner.maxiter=4",
+        "--set",
+        "tuner.popsize=5",
+        "--set",
+        "tuner.robust_n=3",
+        "--threads",
+        "1",
+    )
     assert code == 0
     d = json.loads(out)
     assert set(d["gains"]) == {"KP", "KI", "KD"} and set(d["design"]) == {"p", "zeta", "omega_n"}

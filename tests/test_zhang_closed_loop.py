@@ -7,8 +7,8 @@ import pytest
 
 from scarapid.errors import IntegrationError
 from scarapid.kernels import as_matrix, evaluate
-from scarapid.zhang import config
 from scarapid.zhang import closed_loop as cl
+from scarapid.zhang import config
 
 
 def build(**arm):
@@ -30,7 +30,7 @@ def spec_rhs_I(t, x, s: cl.Setup):
     c = (m2 / 2 + m3) * L1 * L2
     D = b[1] - b[0]
     grav = np.array([(m1 / 2 + m2 + m3) * g * L1 * np.cos(b[0]), (m2 / 2 + m3) * g * L2 * np.cos(b[1])])
-    r2 = s.drive.r ** 2
+    r2 = s.drive.r**2
     A = np.array([[s.J_eff[0], r2 * c * np.cos(D)], [r2 * c * np.cos(D), s.J_eff[1]]])
     vel = np.array([-c * np.sin(D) * bd[1] ** 2, c * np.sin(D) * bd[0] ** 2])
     u = s.gains.KP * e + s.gains.KD * ed + s.gains.KI * z
@@ -136,9 +136,27 @@ def test_paper_convention_adds_gravity_and_raises_the_error():
 def test_decoupled_linearisation_is_the_per_joint_polynomial(preset):
     s = replace(preset[0], coupling=0.0)
     p = s.p().reshape(1, -1)
-    A = as_matrix(evaluate("zhang_closed_loop_jac", np.array([[0.5]]), np.array([[1, 0.2, 0.3, -0.1, 0, 0]]), p)[0],
-                  (6, 6))[0]
+    A = as_matrix(
+        evaluate("zhang_closed_loop_jac", np.array([[0.5]]), np.array([[1, 0.2, 0.3, -0.1, 0, 0]]), p)[0],
+        (6, 6),
+    )[0]
     got = np.sort_complex(np.linalg.eigvals(A))
-    want = np.sort_complex(np.concatenate([
-        np.roots([s.J_eff[k], s.drive.B_eff[k] + s.gains.KD[k], s.gains.KP[k], s.gains.KI[k]]) for k in range(2)]))
+    want = np.sort_complex(
+        np.concatenate(
+            [
+                np.roots([s.J_eff[k], s.drive.B_eff[k] + s.gains.KD[k], s.gains.KP[k], s.gains.KI[k]])
+                for k in range(2)
+            ]
+        )
+    )
     np.testing.assert_allclose(got, want, rtol=1e-9)
+
+
+def test_drive_torques_agree_between_formulations(preset):
+    s, req = preset[0], preset[1]
+    tight = dict(method="dopri5", rtol=1e-12, atol=1e-14, requirement=req)
+    V1 = cl.simulate(s, formulation="I", **tight).torques()
+    V2 = cl.simulate(s, formulation="II", **tight).torques()  # z recovered from the residual of I
+    np.testing.assert_allclose(V2, V1, rtol=0, atol=1e-6 * np.max(np.abs(V1)))
+    # at rest on the path at t = 0 the drive torque is zero (no gravity in the physical convention)
+    assert np.all(V1[0] == 0)

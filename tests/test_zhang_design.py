@@ -87,9 +87,11 @@ def test_transfer_functions_and_step_metrics():
         assert isinstance(ref, control.TransferFunction)
         assert control.dcgain(ref) == pytest.approx(1.0, rel=1e-12)  # integral action: no steady error
         assert control.dcgain(dist) == pytest.approx(0.0, abs=1e-15)  # constant disturbance rejected
-        np.testing.assert_allclose(np.sort_complex(ref.poles()),
-                                   np.sort_complex(np.roots([J_EFF[k], B_EFF[k] + g.KD[k], g.KP[k], g.KI[k]])),
-                                   rtol=1e-9)
+        np.testing.assert_allclose(
+            np.sort_complex(ref.poles()),
+            np.sort_complex(np.roots([J_EFF[k], B_EFF[k] + g.KD[k], g.KP[k], g.KI[k]])),
+            rtol=1e-9,
+        )
     rep = DR.joint_report(J_EFF, B_EFF, g, 0.07)
     for j in rep:
         st = j["step"]

@@ -5,8 +5,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from scarapid.zhang import config, study
 from scarapid.zhang import closed_loop as cl
+from scarapid.zhang import config, study
 from scarapid.zhang import load_study as LS
 from scarapid.zhang import tune as TU
 
@@ -22,7 +22,9 @@ def test_routh_limit_is_where_the_joint_polynomial_loses_stability(preset):
     for k in range(2):
         for m, stable in ((crit[k] * (1 - 1e-6), True), (crit[k] * (1 + 1e-6), False)):
             sk = s.with_m3(m)
-            roots = np.roots([sk.J_eff[k], sk.drive.B_eff[k] + sk.gains.KD[k], sk.gains.KP[k], sk.gains.KI[k]])
+            roots = np.roots(
+                [sk.J_eff[k], sk.drive.B_eff[k] + sk.gains.KD[k], sk.gains.KP[k], sk.gains.KI[k]]
+            )
             assert (np.max(roots.real) < 0) == stable
     # J_eff(m3) = J_m + r^2 D_kk(m3) reproduces the preset at m3 = 2 kg
     np.testing.assert_allclose(s.with_m3(2.0).J_eff, [0.0060831, 0.0026601], rtol=1e-12)
@@ -60,9 +62,16 @@ def test_tuner_design_meets_requirements_in_independent_resimulation(preset):
     # gains are Eq. 29 of the returned design and inside the bounds
     KP, KI, KD = TU.gains_of(np.concatenate([d.p, d.zeta, d.omega_n]).reshape(1, -1), s.J_eff, s.drive.B_eff)
     np.testing.assert_allclose(g.KP, KP[0], rtol=1e-14)
-    assert np.all(g.KP <= b.KP_max) and np.all(g.KI <= b.KI_max) and np.all(0 < g.KD) and np.all(g.KD <= b.KD_max)
+    assert (
+        np.all(g.KP <= b.KP_max)
+        and np.all(g.KI <= b.KI_max)
+        and np.all(0 < g.KD)
+        and np.all(g.KD <= b.KD_max)
+    )
     # independent re-simulation: formulation II, adaptive, tight tolerances
-    chk = cl.simulate(s.with_gains(g), formulation="II", method="dopri5", rtol=1e-11, atol=1e-13, requirement=req)
+    chk = cl.simulate(
+        s.with_gains(g), formulation="II", method="dopri5", rtol=1e-11, atol=1e-13, requirement=req
+    )
     assert chk.metrics["e_tf_mm"] <= 2.5 and chk.metrics["J_mm2"] <= 2.5
     margin = min(1 - chk.metrics["e_tf_mm"] / 2.5, 1 - chk.metrics["J_mm2"] / 2.5)
     assert margin == pytest.approx(r["margin"], abs=1e-4)

@@ -16,7 +16,7 @@ def setup():
 
 
 def spec_axis(t, xo, xf, tf, tb):
-    """SPEC §4 typed independently: x_o + s*a t^2/2 | (x_o + x_f - s v t_f)/2 + s v t | x_f - s a (t_f - t)^2/2."""
+    """SPEC §4 typed independently, per axis (three pieces, s = sign(x_f - x_o))."""
     D = abs(xf - xo)
     s = np.sign(xf - xo)
     v = D / (tf - tb)
@@ -68,7 +68,9 @@ def test_desired_joint_motion_is_ik_and_its_derivatives(setup):
     h = 1e-6
     up, dn = reference(p, t + h), reference(p, t - h)
     np.testing.assert_allclose((up["beta_d"] - dn["beta_d"]) / (2 * h), ref["beta_d_dot"], rtol=0, atol=1e-7)
-    np.testing.assert_allclose((up["beta_d_dot"] - dn["beta_d_dot"]) / (2 * h), ref["beta_d_ddot"], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(
+        (up["beta_d_dot"] - dn["beta_d_dot"]) / (2 * h), ref["beta_d_ddot"], rtol=0, atol=1e-6
+    )
 
 
 def test_admissible_speed_and_blend_time():

@@ -61,8 +61,12 @@ def _runner(which):
 
         out = _prepare_out(args.out)
         cfg = config.load(args.config, _overrides(args))
-        res = {"design": study.design, "simulate": study.simulate_cmd, "load-study": study.load_study_cmd,
-               "tune": study.tune_cmd}[which](cfg)
+        res = {
+            "design": study.design,
+            "simulate": study.simulate_cmd,
+            "load-study": study.load_study_cmd,
+            "tune": study.tune_cmd,
+        }[which](cfg)
         files = []
         if out is not None:  # only after everything succeeded
             out.mkdir(parents=True, exist_ok=True)
@@ -86,8 +90,12 @@ def register(subparsers, common) -> None:
     for name, hlp in helps.items():
         p = zs.add_parser(name, parents=[common], help=hlp, description=hlp)
         p.add_argument("--config", help="TOML file overriding the shipped preset")
-        p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
-                       help="override one config field (TOML value), e.g. --set pid.KP=[9,4]")
+        p.add_argument(
+            "--set",
+            action="append",
+            metavar="SECTION.KEY=VALUE",
+            help="override one config field (TOML value), e.g. --set pid.KP=[9,4]",
+        )
         p.add_argument("--out", help="directory for figures and JSON (written only on success)")
         p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"), help="path start, m")
         p.add_argument("--end", nargs=2, type=float, metavar=("X", "Y"), help="path end, m")

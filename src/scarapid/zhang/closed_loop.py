@@ -20,8 +20,10 @@ from scarapid.zhang.drive import Drive, Gains, mass_diagonal
 from scarapid.zhang.trajectory import Path
 
 RHS = {"I": "zhang_closed_loop_rhs", "II": "zhang_closed_loop_x3_rhs"}
-STATES = {"I": ["beta1", "beta2", "beta1_dot", "beta2_dot", "z1", "z2"],
-          "II": ["beta1", "beta2", "beta1_dot", "beta2_dot", "beta1_ddot", "beta2_ddot"]}
+STATES = {
+    "I": ["beta1", "beta2", "beta1_dot", "beta2_dot", "z1", "z2"],
+    "II": ["beta1", "beta2", "beta1_dot", "beta2_dot", "beta1_ddot", "beta2_ddot"],
+}
 #: paper's printed results (appendix), mm and mm^2
 PAPER = {"e_tf_mm": 1.94, "J_mm2": 2.38}
 
@@ -64,10 +66,22 @@ class Setup:
     def params(self) -> dict[str, float]:
         J = self.J_eff
         g = self.gains
-        return {**self.arm.params, "J_eff1": J[0], "J_eff2": J[1], "B_eff1": self.drive.B_eff[0],
-                "B_eff2": self.drive.B_eff[1], "r": self.drive.r, "KP1": g.KP[0], "KP2": g.KP[1],
-                "KI1": g.KI[0], "KI2": g.KI[1], "KD1": g.KD[0], "KD2": g.KD[1], **self.path.params(),
-                "coupling": float(self.coupling)}
+        return {
+            **self.arm.params,
+            "J_eff1": J[0],
+            "J_eff2": J[1],
+            "B_eff1": self.drive.B_eff[0],
+            "B_eff2": self.drive.B_eff[1],
+            "r": self.drive.r,
+            "KP1": g.KP[0],
+            "KP2": g.KP[1],
+            "KI1": g.KI[0],
+            "KI2": g.KI[1],
+            "KD1": g.KD[0],
+            "KD2": g.KD[1],
+            **self.path.params(),
+            "coupling": float(self.coupling),
+        }
 
     def p(self) -> np.ndarray:
         """The (32,) parameter vector of the generated closed-loop functions (a copy)."""
@@ -85,7 +99,7 @@ def reference(p: np.ndarray, t) -> dict[str, np.ndarray]:
     t = np.ascontiguousarray(np.atleast_1d(t), dtype=float).reshape(-1, 1)
     outs = evaluate("zhang_reference", t, np.ascontiguousarray(p.reshape(1, -1)))
     names = [n for n, _ in signature("zhang_reference").outputs]
-    return dict(zip(names, outs))
+    return dict(zip(names, outs, strict=True))
 
 
 def initial_state(p: np.ndarray, formulation: str) -> np.ndarray:
@@ -134,8 +148,13 @@ class Run:
 def _integral_from_x3(run: Run, ref, e, ed) -> np.ndarray:
     s = run.setup
     p = s.p()
-    d = evaluate("zhang_coupling_torque", np.ascontiguousarray(run.x[:, 0:2]), np.ascontiguousarray(run.x[:, 2:4]),
-                 np.ascontiguousarray(run.x[:, 4:6]), p.reshape(1, -1))[0]
+    d = evaluate(
+        "zhang_coupling_torque",
+        np.ascontiguousarray(run.x[:, 0:2]),
+        np.ascontiguousarray(run.x[:, 2:4]),
+        np.ascontiguousarray(run.x[:, 4:6]),
+        p.reshape(1, -1),
+    )[0]
     lhs = s.J_eff * run.x[:, 4:6] + s.drive.B_eff * run.x[:, 2:4] + s.drive.r**2 * d
     return (lhs - s.gains.KP * e - s.gains.KD * ed) / s.gains.KI
 
@@ -155,8 +174,12 @@ def requirement_met(m: dict, req: Requirement) -> dict:
 
 def tracking_error_mm(p: np.ndarray, t: np.ndarray, x: np.ndarray) -> np.ndarray:
     """e = P(t) - FK(beta) in mm for states x (n, 6) at times t (n,)."""
-    out = evaluate("zhang_tracking_error", np.ascontiguousarray(t.reshape(-1, 1)), np.ascontiguousarray(x),
-                   np.ascontiguousarray(p.reshape(1, -1)))[0]
+    out = evaluate(
+        "zhang_tracking_error",
+        np.ascontiguousarray(t.reshape(-1, 1)),
+        np.ascontiguousarray(x),
+        np.ascontiguousarray(p.reshape(1, -1)),
+    )[0]
     return 1e3 * out
 
 
@@ -168,9 +191,18 @@ def _sim_options(method, dt, rtol, atol):
     return {"dt": dt}
 
 
-def simulate(setup: Setup, *, formulation: str = "I", method: str = "ab4", dt: float | None = 1e-3,
-             rtol: float = 1e-10, atol: float = 1e-12, requirement: Requirement = Requirement(),
-             divergence_bound: float = 1e3, check_path: bool = True) -> Run:
+def simulate(
+    setup: Setup,
+    *,
+    formulation: str = "I",
+    method: str = "ab4",
+    dt: float | None = 1e-3,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    requirement: Requirement = Requirement(),
+    divergence_bound: float = 1e3,
+    check_path: bool = True,
+) -> Run:
     """Simulate the closed loop over [0, t_f] and evaluate the tracking error.
 
     Parameters
@@ -210,8 +242,17 @@ def simulate(setup: Setup, *, formulation: str = "I", method: str = "ab4", dt: f
     t_eval = sample_times(setup.path, N)
     if method == "dopri5":
         timepts = t_eval
-        sim = scarapid.simulate(RHS[formulation], timepts, x0, p, method="dopri5", breakpoints=setup.path.breakpoints,
-                                divergence_bound=divergence_bound, state_names=STATES[formulation], **opts)
+        sim = scarapid.simulate(
+            RHS[formulation],
+            timepts,
+            x0,
+            p,
+            method="dopri5",
+            breakpoints=setup.path.breakpoints,
+            divergence_bound=divergence_bound,
+            state_names=STATES[formulation],
+            **opts,
+        )
         x = sim.x
     else:
         dt = V.scalar(dt, "dt [s]", positive=True)
@@ -220,8 +261,16 @@ def simulate(setup: Setup, *, formulation: str = "I", method: str = "ab4", dt: f
             raise ParameterError(f"t_f = {setup.path.t_f:g} s must be a whole number of steps dt = {dt:g} s")
         n = int(round(n))
         timepts = np.linspace(0.0, setup.path.t_f, n + 1)
-        sim = scarapid.simulate(RHS[formulation], timepts, x0, p, method=method, dt=dt,
-                                divergence_bound=divergence_bound, state_names=STATES[formulation])
+        sim = scarapid.simulate(
+            RHS[formulation],
+            timepts,
+            x0,
+            p,
+            method=method,
+            dt=dt,
+            divergence_bound=divergence_bound,
+            state_names=STATES[formulation],
+        )
         if n % N:
             raise ParameterError(
                 f"the evaluation times t_k = k t_f/N (N = {N}) are not on the step grid of dt = {dt:g} s; "
@@ -242,7 +291,11 @@ def run_summary(run: Run, requirement: Requirement) -> dict:
         "J_mm2": run.metrics["J_mm2"],
         "max_e_mm": run.metrics["max_e_mm"],
         "requirement_met": requirement_met(run.metrics, requirement),
-        "requirement": {"e_tf_max_mm": requirement.e_tf_max_mm, "J_max_mm2": requirement.J_max_mm2, "N": requirement.N},
+        "requirement": {
+            "e_tf_max_mm": requirement.e_tf_max_mm,
+            "J_max_mm2": requirement.J_max_mm2,
+            "N": requirement.N,
+        },
         "paper": PAPER,
         "formulation": run.formulation,
         "method": run.method,

@@ -127,7 +127,9 @@ def build(cfg: dict):
 
     a = cfg["arm"]
     if a["convention"] not in ("physical", "paper"):
-        raise ParameterError(f"config [arm] convention must be 'physical' or 'paper', got {a['convention']!r}")
+        raise ParameterError(
+            f"config [arm] convention must be 'physical' or 'paper', got {a['convention']!r}"
+        )
     for k in ("m1", "m2"):
         if not a[k] > 0:
             raise ParameterError(f"config [arm] {k} must be > 0 kg, got {a[k]}")
@@ -143,13 +145,21 @@ def build(cfg: dict):
     gains = Gains.of(g["KP"], g["KI"], g["KD"])
     tr = cfg["trajectory"]
     branch = tr["branch"]
-    path = Path.make(tr["start"], tr["end"], tr["t_f"], t_b=tr.get("t_b"), v=tr.get("v"),
-                     branch=int(branch) if branch in (1, -1) else branch)
+    path = Path.make(
+        tr["start"],
+        tr["end"],
+        tr["t_f"],
+        t_b=tr.get("t_b"),
+        v=tr.get("v"),
+        branch=int(branch) if branch in (1, -1) else branch,
+    )
     s = cfg["simulation"]
     if s["formulation"] not in ("I", "II"):
         raise ParameterError(f"config [simulation] formulation must be 'I' or 'II', got {s['formulation']!r}")
     if s["method"] not in ("ab4", "rk4", "dopri5"):
-        raise ParameterError(f"config [simulation] method must be 'ab4', 'rk4' or 'dopri5', got {s['method']!r}")
+        raise ParameterError(
+            f"config [simulation] method must be 'ab4', 'rk4' or 'dopri5', got {s['method']!r}"
+        )
     for k in ("dt", "rtol", "atol", "divergence_bound"):
         if not s[k] > 0:
             raise ParameterError(f"config [simulation] {k} must be > 0, got {s[k]}")
@@ -162,6 +172,13 @@ def build(cfg: dict):
     de = cfg["design"]
     design = PoleDesign.of(de["p"], de["zeta"], de["omega_n"])
     setup = Setup(arm, drive, gains, path, coupling=s["coupling"])
-    sim = {"formulation": s["formulation"], "method": s["method"], "dt": s["dt"], "rtol": s["rtol"],
-           "atol": s["atol"], "divergence_bound": s["divergence_bound"], "requirement": req}
+    sim = {
+        "formulation": s["formulation"],
+        "method": s["method"],
+        "dt": s["dt"],
+        "rtol": s["rtol"],
+        "atol": s["atol"],
+        "divergence_bound": s["divergence_bound"],
+        "requirement": req,
+    }
     return setup, req, sim, design

@@ -74,7 +74,8 @@ def design_gains(J_eff, B_eff, design: PoleDesign) -> Gains:
     if not np.all(KD > 0):
         k = int(np.flatnonzero(KD <= 0)[0])
         raise DesignError(
-            f"joint {k + 1}: the poles need K_D = (2 zeta omega_n + p) J_eff - B_eff = {KD[k]:.4g} N*m*s/rad <= 0; "
+            f"joint {k + 1}: the poles need K_D = (2 zeta omega_n + p) J_eff - B_eff "
+            f"= {KD[k]:.4g} N*m*s/rad <= 0; "
             f"the drive damping B_eff = {B[k]:g} already exceeds what the poles ask for: place them faster"
         )
     return Gains(KP, KI, KD)
@@ -197,14 +198,16 @@ def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
     for k in range(2):
         ref, _ = transfer_functions(J_eff, B_eff, gains, r, k)
         info = control.step_info(ref, SettlingTimeThreshold=0.02)
-        out.append({
-            "joint": k + 1,
-            "poles": [[float(z.real), float(z.imag)] for z in np.sort_complex(ref.poles())],
-            "zeros": [[float(z.real), float(z.imag)] for z in np.sort_complex(ref.zeros())],
-            "num": [float(c) for c in ref.num[0][0]],
-            "den": [float(c) for c in ref.den[0][0]],
-            "step": {key: float(v) for key, v in info.items()},
-        })
+        out.append(
+            {
+                "joint": k + 1,
+                "poles": [[float(z.real), float(z.imag)] for z in np.sort_complex(ref.poles())],
+                "zeros": [[float(z.real), float(z.imag)] for z in np.sort_complex(ref.zeros())],
+                "num": [float(c) for c in ref.num[0][0]],
+                "den": [float(c) for c in ref.den[0][0]],
+                "step": {key: float(v) for key, v in info.items()},
+            }
+        )
     return out
 
 

@@ -22,7 +22,6 @@ from scarapid.kernels import as_matrix, evaluate
 from scarapid.zhang.closed_loop import RHS, Requirement, Setup, initial_state, metrics_from_error, reference
 from scarapid.zhang.drive import mass_diagonal, transfer_functions
 
-
 #: joint error (rad) still present at the end of the hold that counts as lost tracking
 LOST_RAD = 0.1
 
@@ -49,18 +48,20 @@ def path_samples(setup: Setup, n: int) -> np.ndarray:
 
 
 def max_real_eig(setup: Setup, m3: float, t: np.ndarray) -> np.ndarray:
-    """Largest real part of the closed-loop (I) Jacobian's eigenvalues at the reference states at times t (1/s)."""
+    """Largest real eigenvalue part of the (I) Jacobian on the reference at times t, 1/s."""
     s = setup.with_m3(m3)
     p = s.p()
     ref = reference(p, t)
     x = np.hstack([ref["beta_d"], ref["beta_d_dot"], np.zeros((t.size, 2))])
-    A = as_matrix(evaluate("zhang_closed_loop_jac", np.ascontiguousarray(t.reshape(-1, 1)), x,
-                           p.reshape(1, -1))[0], (6, 6))
+    A = as_matrix(
+        evaluate("zhang_closed_loop_jac", np.ascontiguousarray(t.reshape(-1, 1)), x, p.reshape(1, -1))[0],
+        (6, 6),
+    )
     return np.max(np.linalg.eigvals(A).real, axis=1)
 
 
 def linear_critical_m3(setup: Setup, t: np.ndarray, m3_max: float, n_grid: int = 61) -> np.ndarray:
-    """Per sample time, the smallest m3 in [0, m3_max] where the largest real eigenvalue part crosses 0 (inf if none)."""
+    """Per sample time, the smallest m3 in [0, m3_max] where sigma_max crosses 0 (inf if none)."""
     grid = np.linspace(0.0, m3_max, n_grid)
     sig = np.array([max_real_eig(setup, m, t) for m in grid])  # (n_grid, n_t)
     out = np.full(t.size, np.inf)
@@ -72,13 +73,19 @@ def linear_critical_m3(setup: Setup, t: np.ndarray, m3_max: float, n_grid: int =
         if up.size == 0:
             continue
         i = int(up[0])
-        out[j] = brentq(lambda m, j=j: max_real_eig(setup, m, t[j : j + 1])[0], grid[i - 1], grid[i],
-                        xtol=1e-10, rtol=1e-12)
+        out[j] = brentq(
+            lambda m, j=j: max_real_eig(setup, m, t[j : j + 1])[0],
+            grid[i - 1],
+            grid[i],
+            xtol=1e-10,
+            rtol=1e-12,
+        )
     return out
 
 
-def nonlinear_unstable(setup: Setup, m3: np.ndarray, hold: float, n_threads: int = 1,
-                       window: float = 2.0) -> np.ndarray:
+def nonlinear_unstable(
+    setup: Setup, m3: np.ndarray, hold: float, n_threads: int = 1, window: float = 2.0
+) -> np.ndarray:
     """True where the closed loop with tip mass m3 diverges or its joint error grows after t_f."""
     if not hold >= 2 * window:
         raise ParameterError(f"hold must be >= {2 * window:g} s (two comparison windows), got {hold:g} s")
@@ -88,8 +95,19 @@ def nonlinear_unstable(setup: Setup, m3: np.ndarray, hold: float, n_threads: int
     # fine output: the peak of a sampled oscillation is low by about (omega dt)^2/8
     t = np.linspace(0.0, T, int(round(T * 2000)) + 1)
     br = sorted({*setup.path.breakpoints, setup.path.t_f})
-    res = scarapid.simulate_batch(RHS["I"], t, x0, ps, method="dopri5", rtol=1e-9, atol=1e-12, breakpoints=br,
-                                  divergence_bound=1e3, n_threads=n_threads, on_failure="flag")
+    res = scarapid.simulate_batch(
+        RHS["I"],
+        t,
+        x0,
+        ps,
+        method="dopri5",
+        rtol=1e-9,
+        atol=1e-12,
+        breakpoints=br,
+        divergence_bound=1e3,
+        n_threads=n_threads,
+        on_failure="flag",
+    )
     beta_f = reference(ps[0], [T])["beta_d"][0]
     err = np.linalg.norm(res.x[:, :, 0:2] - beta_f, axis=2)
     last = np.max(err[:, t >= T - window], axis=1)
@@ -99,8 +117,9 @@ def nonlinear_unstable(setup: Setup, m3: np.ndarray, hold: float, n_threads: int
     return ~res.ok | grows | (last > LOST_RAD)
 
 
-def nonlinear_critical_m3(setup: Setup, m3_max: float, hold: float, tol: float, n_threads: int = 1,
-                          per_round: int = 6) -> dict:
+def nonlinear_critical_m3(
+    setup: Setup, m3_max: float, hold: float, tol: float, n_threads: int = 1, per_round: int = 6
+) -> dict:
     """Bisection bracket [stable, unstable] of m3 (kg) from nonlinear simulation."""
     lo, hi = 0.0, float(m3_max)
     ends = nonlinear_unstable(setup, np.array([lo, hi]), hold, n_threads)
@@ -119,7 +138,9 @@ def nonlinear_critical_m3(setup: Setup, m3_max: float, hold: float, tol: float, 
     return {"stable_kg": float(lo), "unstable_kg": float(hi), "n_sims": n}
 
 
-def scan(setup: Setup, m3: np.ndarray, requirement: Requirement, t_samples: np.ndarray, n_threads: int = 1) -> dict:
+def scan(
+    setup: Setup, m3: np.ndarray, requirement: Requirement, t_samples: np.ndarray, n_threads: int = 1
+) -> dict:
     """Settling time per joint (linear model), J and |e(t_f)| (nonlinear AB4, 1 ms) and sigma_max vs m3."""
     import control
 
@@ -136,8 +157,17 @@ def scan(setup: Setup, m3: np.ndarray, requirement: Requirement, t_samples: np.n
     N = requirement.N
     tf = setup.path.t_f
     t = np.linspace(0.0, tf, N + 1)
-    res = scarapid.simulate_batch(RHS["I"], t, x0, ps, method="ab4", dt=tf / N, divergence_bound=1e3,
-                                  n_threads=n_threads, on_failure="flag")
+    res = scarapid.simulate_batch(
+        RHS["I"],
+        t,
+        x0,
+        ps,
+        method="ab4",
+        dt=tf / N,
+        divergence_bound=1e3,
+        n_threads=n_threads,
+        on_failure="flag",
+    )
     e = _errors(ps, t, res.x)
     m = metrics_from_error(e, requirement)
     for k in m:
@@ -151,12 +181,23 @@ def _errors(ps: np.ndarray, t: np.ndarray, X: np.ndarray) -> np.ndarray:
     tt = np.tile(t, B).reshape(-1, 1)
     pp = np.repeat(ps, nt, axis=0)
     xx = np.nan_to_num(X.reshape(-1, 6))
-    out = evaluate("zhang_tracking_error", np.ascontiguousarray(tt), np.ascontiguousarray(xx), np.ascontiguousarray(pp))[0]
+    out = evaluate(
+        "zhang_tracking_error", np.ascontiguousarray(tt), np.ascontiguousarray(xx), np.ascontiguousarray(pp)
+    )[0]
     return 1e3 * out.reshape(B, nt, 2)
 
 
-def study(setup: Setup, requirement: Requirement, *, m3_max: float, n_m3: int, n_path_samples: int,
-          hold: float, tol: float, n_threads: int = 1) -> dict:
+def study(
+    setup: Setup,
+    requirement: Requirement,
+    *,
+    m3_max: float,
+    n_m3: int,
+    n_path_samples: int,
+    hold: float,
+    tol: float,
+    n_threads: int = 1,
+) -> dict:
     """Everything the load study reports (arrays as lists where JSON needs them)."""
     t_s = path_samples(setup, n_path_samples)
     routh = routh_critical_m3(setup)

@@ -48,15 +48,20 @@ class Path:
             raise ParameterError(f"branch must be +1 or -1, got {branch!r}")
         D = float(np.hypot(*(e - s)))
         if (t_b is None) == (v is None):
-            raise TrajectoryError("give either the blend time t_b (s) or the cruise speed v (m/s), not both or neither")
+            raise TrajectoryError(
+                "give either the blend time t_b (s) or the cruise speed v (m/s), not both or neither"
+            )
         if v is not None:
             v = V.scalar(v, "v")
             if D == 0.0:
-                raise TrajectoryError("start and end coincide: a cruise speed v is meaningless; give t_b instead")
+                raise TrajectoryError(
+                    "start and end coincide: a cruise speed v is meaningless; give t_b instead"
+                )
             lo, hi = D / t_f, 2 * D / t_f
             if not (lo < v <= hi):
                 raise TrajectoryError(
-                    f"cruise speed v = {v:.6g} m/s is not admissible for a {1e3 * D:.2f} mm move in t_f = {t_f:g} s: "
+                    f"cruise speed v = {v:.6g} m/s is not admissible for a {1e3 * D:.2f} mm "
+                    f"move in t_f = {t_f:g} s: "
                     f"need D/t_f = {lo:.6g} < v <= 2D/t_f = {hi:.6g} m/s"
                 )
             t_b = t_f - D / v
@@ -84,12 +89,25 @@ class Path:
         return [a] if abs(a - b) <= 1e-12 * self.t_f else [a, b]
 
     def params(self) -> dict[str, float]:
-        return {"x_o": self.start[0], "y_o": self.start[1], "x_f": self.end[0], "y_f": self.end[1],
-                "t_f": self.t_f, "t_b": self.t_b, "branch": float(self.branch)}
+        return {
+            "x_o": self.start[0],
+            "y_o": self.start[1],
+            "x_f": self.end[0],
+            "y_f": self.end[1],
+            "t_f": self.t_f,
+            "t_b": self.t_b,
+            "branch": float(self.branch),
+        }
 
     def as_dict(self) -> dict:
-        return {"start_m": self.start.tolist(), "end_m": self.end.tolist(), "t_f_s": self.t_f,
-                "t_b_s": self.t_b, "v_m_per_s": self.speed, "branch": self.branch}
+        return {
+            "start_m": self.start.tolist(),
+            "end_m": self.end.tolist(),
+            "t_f_s": self.t_f,
+            "t_b_s": self.t_b,
+            "v_m_per_s": self.speed,
+            "branch": self.branch,
+        }
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity, acceleration (n, 2) from SPEC §4's per-axis formulas."""
@@ -102,10 +120,19 @@ class Path:
             v = abs(xf - xo) / (tf - tb)
             a = v / tb if tb > 0 else 0.0
             c1, c2, c3 = t < tb, (t >= tb) & (t < tf - tb), t >= tf - tb
-            P[:, ax] = np.select([t < 0, c1, c2, t <= tf, t > tf],
-                                 [xo, xo + sg * 0.5 * a * t**2, (xo + xf - sg * v * tf) / 2 + sg * v * t,
-                                  xf - sg * 0.5 * a * (tf - t) ** 2, xf])
-            Pd[:, ax] = np.select([t < 0, c1, c2, c3 & (t <= tf)], [0.0, sg * a * t, sg * v, sg * a * (tf - t)], 0.0)
+            P[:, ax] = np.select(
+                [t < 0, c1, c2, t <= tf, t > tf],
+                [
+                    xo,
+                    xo + sg * 0.5 * a * t**2,
+                    (xo + xf - sg * v * tf) / 2 + sg * v * t,
+                    xf - sg * 0.5 * a * (tf - t) ** 2,
+                    xf,
+                ],
+            )
+            Pd[:, ax] = np.select(
+                [t < 0, c1, c2, c3 & (t <= tf)], [0.0, sg * a * t, sg * v, sg * a * (tf - t)], 0.0
+            )
             Pdd[:, ax] = np.select([t < 0, c1, c2, c3 & (t <= tf)], [0.0, sg * a, 0.0, -sg * a], 0.0)
         return P, Pd, Pdd
 

@@ -73,8 +73,12 @@ class _Objective:
         J, B = self.setup.J_eff, self.setup.drive.B_eff
         KP, KI, KD = gains_of(X, J, B)
         b = self.bounds
-        viol = (np.maximum(0, -KD).sum(1) + np.maximum(0, KP - b.KP_max).sum(1) / b.KP_max
-                + np.maximum(0, KI - b.KI_max).sum(1) / b.KI_max + np.maximum(0, KD - b.KD_max).sum(1) / b.KD_max)
+        viol = (
+            np.maximum(0, -KD).sum(1)
+            + np.maximum(0, KP - b.KP_max).sum(1) / b.KP_max
+            + np.maximum(0, KI - b.KI_max).sum(1) / b.KI_max
+            + np.maximum(0, KD - b.KD_max).sum(1) / b.KD_max
+        )
         ok = viol == 0
         score = -10.0 - viol
         metrics = {k: np.full(X.shape[0], np.nan) for k in ("e_tf_mm", "J_mm2", "max_e_mm")}
@@ -86,8 +90,17 @@ class _Objective:
                 P[:, self.idx[f"KD{k + 1}"]] = KD[ok, k]
             t = np.linspace(0.0, self.setup.path.t_f, self.req.N + 1)
             t0 = time.perf_counter()
-            res = scarapid.simulate_batch(RHS["I"], t, self.x0, P, method="ab4", dt=self.dt, divergence_bound=1e3,
-                                          n_threads=self.n_threads, on_failure="flag")
+            res = scarapid.simulate_batch(
+                RHS["I"],
+                t,
+                self.x0,
+                P,
+                method="ab4",
+                dt=self.dt,
+                divergence_bound=1e3,
+                n_threads=self.n_threads,
+                on_failure="flag",
+            )
             self.sim_time += time.perf_counter() - t0
             self.n_sims += P.shape[0]
             m = metrics_from_error(_errors(P, t, res.x), self.req)
@@ -103,18 +116,40 @@ class _Objective:
         return -self.margins(X)[0]
 
 
-def tune(setup: Setup, req: Requirement, bounds: Bounds, *, dt: float = 1e-3, popsize: int = 12,
-         maxiter: int = 40, seed: int = 2026, n_threads: int = 1, robust_n: int = 21) -> dict:
+def tune(
+    setup: Setup,
+    req: Requirement,
+    bounds: Bounds,
+    *,
+    dt: float = 1e-3,
+    popsize: int = 12,
+    maxiter: int = 40,
+    seed: int = 2026,
+    n_threads: int = 1,
+    robust_n: int = 21,
+) -> dict:
     """Search (p, zeta, omega_n) per joint for the largest requirement margin; verify and test robustness."""
     obj = _Objective(setup, req, bounds, dt, n_threads)
     t0 = time.perf_counter()
-    res = differential_evolution(obj, bounds.box(), vectorized=True, updating="deferred", seed=seed,
-                                 popsize=popsize, maxiter=maxiter, polish=False, tol=0.0, atol=0.0)
+    res = differential_evolution(
+        obj,
+        bounds.box(),
+        vectorized=True,
+        updating="deferred",
+        seed=seed,
+        popsize=popsize,
+        maxiter=maxiter,
+        polish=False,
+        tol=0.0,
+        atol=0.0,
+    )
     wall = time.perf_counter() - t0
     X = res.x.reshape(1, -1)
     score, m = obj.margins(X)
     if not score[0] > -5:
-        raise DesignError("the tuner found no design with admissible gains and a stable simulation; widen the bounds")
+        raise DesignError(
+            "the tuner found no design with admissible gains and a stable simulation; widen the bounds"
+        )
     design = PoleDesign.of(X[0, 0:2], X[0, 2:4], X[0, 4:6])
     KP, KI, KD = gains_of(X, setup.J_eff, setup.drive.B_eff)
     gains = Gains.of(KP[0], KI[0], KD[0])
@@ -123,13 +158,18 @@ def tune(setup: Setup, req: Requirement, bounds: Bounds, *, dt: float = 1e-3, po
     check = simulate(tuned, method="dopri5", requirement=req, check_path=False)
     robust = robustness(tuned, req, robust_n, dt, n_threads)
     return {
-        "design": design, "gains": gains, "margin": float(score[0]),
+        "design": design,
+        "gains": gains,
+        "margin": float(score[0]),
         "metrics_ab4": {k: float(v[0]) for k, v in m.items()},
         "verify_dopri5": check.metrics,
         "robustness": robust,
-        "n_sims": obj.n_sims, "sim_time_s": obj.sim_time, "wall_s": wall,
+        "n_sims": obj.n_sims,
+        "sim_time_s": obj.sim_time,
+        "wall_s": wall,
         "sims_per_s": obj.n_sims / obj.sim_time if obj.sim_time > 0 else float("nan"),
-        "n_generations": int(res.nit), "setup": tuned,
+        "n_generations": int(res.nit),
+        "setup": tuned,
     }
 
 
@@ -140,12 +180,19 @@ def robustness(setup: Setup, req: Requirement, n: int, dt: float, n_threads: int
     P = np.array([setup.with_m3(m).p() for m in m3])
     x0 = np.array([initial_state(p, "I") for p in P])
     t = np.linspace(0.0, setup.path.t_f, req.N + 1)
-    res = scarapid.simulate_batch(RHS["I"], t, x0, P, method="ab4", dt=dt, divergence_bound=1e3,
-                                  n_threads=n_threads, on_failure="flag")
+    res = scarapid.simulate_batch(
+        RHS["I"], t, x0, P, method="ab4", dt=dt, divergence_bound=1e3, n_threads=n_threads, on_failure="flag"
+    )
     m = metrics_from_error(_errors(P, t, res.x), req)
     e_tf = np.where(res.ok, m["e_tf_mm"], np.nan)
     J = np.where(res.ok, m["J_mm2"], np.nan)
     met = res.ok & (e_tf <= req.e_tf_max_mm) & (J <= req.J_max_mm2)
     margin = np.minimum(1 - e_tf / req.e_tf_max_mm, 1 - J / req.J_max_mm2)
-    return {"m3_kg": m3.tolist(), "e_tf_mm": e_tf.tolist(), "J_mm2": J.tolist(), "met": met.tolist(),
-            "all_met": bool(met.all()), "worst_margin": float(np.nanmin(margin)) if res.ok.any() else None}
+    return {
+        "m3_kg": m3.tolist(),
+        "e_tf_mm": e_tf.tolist(),
+        "J_mm2": J.tolist(),
+        "met": met.tolist(),
+        "all_met": bool(met.all()),
+        "worst_margin": float(np.nanmin(margin)) if res.ok.any() else None,
+    }
