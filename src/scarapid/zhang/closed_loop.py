@@ -7,7 +7,7 @@ them into the parameter vector of the generated ``zhang_closed_loop_rhs``
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -30,7 +30,7 @@ PAPER = {"e_tf_mm": 1.94, "J_mm2": 2.38}
 
 @dataclass(frozen=True)
 class Requirement:
-    """The paper's requirement: |e(t_f)| <= e_tf_max_mm and J <= J_max_mm2."""
+    """The requirement |e(t_f)| <= e_tf_max_mm, J <= J_max_mm2."""
 
     e_tf_max_mm: float = 2.5
     J_max_mm2: float = 2.5
@@ -46,19 +46,19 @@ class Setup:
     gains: Gains
     path: Path
     coupling: float = 1.0
-    J_eff_override: np.ndarray | None = field(default=None, compare=False)
 
     @cached_property
     def J_eff(self) -> np.ndarray:
-        """J_eff,k = J_m + r^2 D_kk(arm), kg*m^2 (or the override)."""
-        if self.J_eff_override is not None:
-            return self.J_eff_override
+        """J_eff,k = J_m + r^2 D_kk(arm), kg*m^2."""
         return self.drive.J_eff(mass_diagonal(self.arm))
 
     def with_m3(self, m3: float) -> Setup:
-        """Same drive and gains with tip mass m3 (kg): J_eff follows D_kk(m3)."""
+        """Same drive and gains with tip mass m3 (kg).
+
+        J_eff follows D_kk(m3) since the motor is fixed.
+        """
         m3 = V.scalar(m3, "m3 [kg]", nonnegative=True)
-        return replace(self, arm=self.arm.with_params(m_p=m3), J_eff_override=None)
+        return replace(self, arm=self.arm.with_params(m_p=m3))
 
     def with_gains(self, gains: Gains) -> Setup:
         return replace(self, gains=gains)
@@ -84,7 +84,7 @@ class Setup:
         }
 
     def p(self) -> np.ndarray:
-        """The (32,) parameter vector of the generated closed-loop functions (a copy)."""
+        """Parameter vector (32,) of the generated closed-loop functions."""
         return self._p.copy()
 
     @cached_property
@@ -95,7 +95,7 @@ class Setup:
 
 
 def reference(p: np.ndarray, t) -> dict[str, np.ndarray]:
-    """The generated reference at times ``t``: P, P_dot, P_ddot, beta_d, beta_d_dot, beta_d_ddot."""
+    """Generated reference (P, ..., beta_d_ddot) at times ``t``."""
     t = np.ascontiguousarray(np.atleast_1d(t), dtype=float).reshape(-1, 1)
     outs = evaluate("zhang_reference", t, np.ascontiguousarray(p.reshape(1, -1)))
     names = [n for n, _ in signature("zhang_reference").outputs]
@@ -103,7 +103,10 @@ def reference(p: np.ndarray, t) -> dict[str, np.ndarray]:
 
 
 def initial_state(p: np.ndarray, formulation: str) -> np.ndarray:
-    """On the path at rest with z = 0; for II, beta_ddot(0) from formulation I at that state."""
+    """Start state: on the path, at rest, z = 0.
+
+    For formulation II, beta_ddot(0) is formulation I's at that state.
+    """
     ref = reference(p, [0.0])
     x = np.concatenate([ref["beta_d"][0], ref["beta_d_dot"][0], [0.0, 0.0]])
     if formulation == "II":
@@ -132,7 +135,11 @@ class Run:
     stats: dict
 
     def torques(self) -> np.ndarray:
-        """Motor-side PID drive torque V_k = (K_P e + K_D e_dot + K_I z) / r, N*m (formulation I states)."""
+        """Motor-side PID drive torques V_k, N*m.
+
+        V_k = (K_P e + K_D e_dot + K_I z) / r; for formulation II, z comes
+        from formulation I's residual.
+        """
         p = self.setup.p()
         ref = reference(p, self.t)
         e = ref["beta_d"] - self.x[:, 0:2]
@@ -160,7 +167,10 @@ def _integral_from_x3(run: Run, ref, e, ed) -> np.ndarray:
 
 
 def metrics_from_error(e_mm: np.ndarray, req: Requirement) -> dict:
-    """|e(t_f)|, J = (1/2N) sum_{k=1..N} e_k^T e_k and max |e| from errors at t_0..t_N (mm)."""
+    """|e(t_f)|, J and max |e| from errors at t_0..t_N (mm).
+
+    J = (1/2N) sum_{k=1..N} e_k^T e_k.
+    """
     ek = e_mm[..., 1:, :]
     e_tf = np.linalg.norm(e_mm[..., -1, :], axis=-1)
     J = np.sum(ek * ek, axis=(-1, -2)) / (2 * req.N)
@@ -203,7 +213,7 @@ def simulate(
     divergence_bound: float = 1e3,
     check_path: bool = True,
 ) -> Run:
-    """Simulate the closed loop over [0, t_f] and evaluate the tracking error.
+    """Simulate the closed loop over [0, t_f] and evaluate it.
 
     Parameters
     ----------

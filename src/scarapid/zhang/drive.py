@@ -28,7 +28,10 @@ def _pair(value, name: str, *, positive: bool = True) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Gains:
-    """PID gains per joint: K_P (N*m/rad), K_I (N*m/(rad*s)), K_D (N*m*s/rad)."""
+    """PID gains per joint.
+
+    K_P in N*m/rad, K_I in N*m/(rad*s), K_D in N*m*s/rad.
+    """
 
     KP: np.ndarray
     KI: np.ndarray
@@ -45,7 +48,7 @@ class Gains:
 
 @dataclass(frozen=True)
 class PoleDesign:
-    """Design poles per joint: real pole -p and the pair with zeta, omega_n."""
+    """Design poles per joint: -p and the pair (zeta, omega_n)."""
 
     p: np.ndarray
     zeta: np.ndarray
@@ -65,7 +68,28 @@ class PoleDesign:
 
 
 def design_gains(J_eff, B_eff, design: PoleDesign) -> Gains:
-    """Eq. 29: K_P = (w^2 + 2 z w p) J, K_I = w^2 p J, K_D = (2 z w + p) J - B."""
+    """PID gains of the pole placement of Eq. 29.
+
+    K_P = (w^2 + 2 z w p) J, K_I = w^2 p J, K_D = (2 z w + p) J - B.
+
+    Parameters
+    ----------
+    J_eff : array_like, shape (2,)
+        Effective inertia per joint, kg*m^2 (> 0).
+    B_eff : array_like, shape (2,)
+        Effective damping per joint, N*m*s/rad (> 0).
+    design : PoleDesign
+        Real pole p (1/s), damping ratio zeta and natural frequency omega_n (rad/s) per joint.
+
+    Returns
+    -------
+    Gains
+
+    Raises
+    ------
+    DesignError
+        If the poles ask for K_D <= 0 (B_eff alone is more damping than they need).
+    """
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
     p, z, w = design.p, design.zeta, design.omega_n
     KP = (w**2 + 2 * z * w * p) * J
@@ -82,13 +106,31 @@ def design_gains(J_eff, B_eff, design: PoleDesign) -> Gains:
 
 
 def characteristic(J_eff, B_eff, gains: Gains, k: int) -> np.ndarray:
-    """Coefficients of J s^3 + (B + K_D) s^2 + K_P s + K_I for joint k (0-based)."""
+    """Characteristic polynomial coefficients of joint k (0-based).
+
+    J s^3 + (B + K_D) s^2 + K_P s + K_I, highest power first.
+    """
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
     return np.array([J[k], B[k] + gains.KD[k], gains.KP[k], gains.KI[k]])
 
 
 def back_out_poles(J_eff, B_eff, gains: Gains) -> PoleDesign:
-    """The design (p, zeta, omega_n) whose Eq. 29 gives ``gains`` on this drive."""
+    """Design poles (p, zeta, omega_n) that give ``gains`` on a drive.
+
+    The roots of each joint's characteristic polynomial: the real one is -p,
+    the pair gives zeta and omega_n (for three real roots, the slowest is -p).
+
+    Parameters
+    ----------
+    J_eff, B_eff : array_like, shape (2,)
+        Drive per joint, kg*m^2 and N*m*s/rad.
+    gains : Gains
+        PID gains per joint.
+
+    Returns
+    -------
+    PoleDesign
+    """
     p, z, w = [], [], []
     for k in range(2):
         roots = np.roots(characteristic(J_eff, B_eff, gains, k))
@@ -113,7 +155,7 @@ def back_out_poles(J_eff, B_eff, gains: Gains) -> PoleDesign:
 
 
 def back_out_drive(gains: Gains, design: PoleDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """J_eff and B_eff that Eq. 29 needs for ``gains`` with ``design``.
+    """Drive (J_eff, B_eff) that Eq. 29 needs for gains and poles.
 
     J_eff follows from K_I (w^2 p J) and again from K_P ((w^2 + 2 z w p) J); the
     returned relative mismatch between the two says how consistent the gains
@@ -128,25 +170,49 @@ def back_out_drive(gains: Gains, design: PoleDesign) -> tuple[np.ndarray, np.nda
 
 @dataclass(frozen=True)
 class Drive:
-    """One motor type on both joints: J_m, gear ratio r and effective damping B_eff."""
+    """One motor type on both joints: J_m, gear ratio r, B_eff."""
 
     J_m: float
     r: float
     B_eff: np.ndarray
 
     def J_eff(self, D_diag) -> np.ndarray:
-        """J_eff,k = J_m + r^2 D_kk for the arm's constant mass-matrix diagonal D_kk."""
+        """Effective inertia J_eff,k = J_m + r^2 D_kk, kg*m^2."""
         return self.J_m + self.r**2 * np.asarray(D_diag, dtype=float)
 
 
 def mass_diagonal(arm) -> np.ndarray:
-    """The diagonal D_kk of the mass matrix in absolute angles (constant for this arm)."""
+    """Mass-matrix diagonal D_kk in absolute angles, kg*m^2.
+
+    Constant for this arm; read from the compiled mass matrix at one pose.
+    """
     M = arm.mass_matrix([0.3, 1.1])
     return np.array([M[0, 0], M[1, 1]])
 
 
 def solve_drive(J_eff, B_eff, arm) -> Drive:
-    """J_m and r from J_eff,k = J_m + r^2 D_kk (k = 1, 2), the same motor on both joints."""
+    """Motor inertia J_m and gear ratio r from both joints' J_eff.
+
+    Solves J_eff,k = J_m + r^2 D_kk for k = 1, 2 (the same motor on both).
+
+    Parameters
+    ----------
+    J_eff : array_like, shape (2,)
+        Effective inertias, kg*m^2.
+    B_eff : array_like, shape (2,)
+        Effective damping, N*m*s/rad.
+    arm : scarapid.Arm
+        The Zhang arm whose D_kk the inertias include.
+
+    Returns
+    -------
+    Drive
+
+    Raises
+    ------
+    DesignError
+        If the solution is non-physical (r^2 <= 0 or J_m <= 0).
+    """
     J = _pair(J_eff, "J_eff [kg*m^2]")
     B = _pair(B_eff, "B_eff [N*m*s/rad]")
     D = mass_diagonal(arm)
@@ -169,7 +235,10 @@ def solve_drive(J_eff, B_eff, arm) -> Drive:
 
 # ---- python-control views (Eq. 27 corrected) --------------------------------
 def transfer_functions(J_eff, B_eff, gains: Gains, r: float, k: int):
-    """(reference -> angle, disturbance -> angle) of joint k as control.TransferFunction.
+    """Joint k closed loop (Eq. 27 corrected) as transfer functions.
+
+    Returns (reference -> angle, disturbance -> angle), each a
+    ``control.TransferFunction``:
 
     Theta_m = [(K_D s^2 + K_P s + K_I) Theta^d - r s D(s)] / [J s^3 + (B + K_D) s^2 + K_P s + K_I]
     (motor-side angles; the same ratio holds for beta = r theta_m).
@@ -183,7 +252,10 @@ def transfer_functions(J_eff, B_eff, gains: Gains, r: float, k: int):
 
 
 def loop_transfer(J_eff, B_eff, gains: Gains, k: int):
-    """Open loop C(s) G(s) = (K_D s^2 + K_P s + K_I) / (s^2 (J s + B)), the root-locus loop (Fig. 9)."""
+    """Open loop of the root locus (Fig. 9) for joint k.
+
+    C(s) G(s) = (K_D s^2 + K_P s + K_I) / (s^2 (J s + B)).
+    """
     import control
 
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
@@ -191,7 +263,10 @@ def loop_transfer(J_eff, B_eff, gains: Gains, k: int):
 
 
 def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
-    """Poles, zeros and step metrics (control.step_info) of each joint's closed loop."""
+    """Poles, zeros and step metrics of each joint's closed loop.
+
+    Step metrics are ``control.step_info`` with a 2 % settling band.
+    """
     import control
 
     out = []
@@ -212,7 +287,10 @@ def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
 
 
 def root_locus_figure(J_eff, B_eff, gains: Gains, path):
-    """Root locus of each joint's loop over a gain factor k on the PID (k = 1 marked), Fig. 9."""
+    """Root-locus figure of both joints (Fig. 9), written to ``path``.
+
+    The locus runs over a gain factor on the PID; factor 1 is marked.
+    """
     import control
     import matplotlib.pyplot as plt
 

@@ -27,14 +27,17 @@ LOST_RAD = 0.1
 
 
 def mass_diagonal_law(setup: Setup) -> tuple[np.ndarray, np.ndarray]:
-    """D_kk(m3) = D0_k + m3 * slope_k (affine in the tip mass), from the compiled mass matrix."""
+    """D_kk(m3) = D0_k + m3 * slope_k from the compiled mass matrix."""
     D0 = mass_diagonal(setup.arm.with_params(m_p=0.0))
     D1 = mass_diagonal(setup.arm.with_params(m_p=1.0))
     return D0, D1 - D0
 
 
 def routh_critical_m3(setup: Setup) -> np.ndarray:
-    """Per joint, the m3 (kg) at which J_eff,k(m3) reaches (B + K_D) K_P / K_I (inf if never)."""
+    """Per joint, the critical m3 (kg) from Routh.
+
+    The m3 at which J_eff,k(m3) reaches (B + K_D) K_P / K_I (inf if never).
+    """
     g, dr = setup.gains, setup.drive
     J_crit = (dr.B_eff + g.KD) * g.KP / g.KI
     D0, slope = mass_diagonal_law(setup)
@@ -48,7 +51,7 @@ def path_samples(setup: Setup, n: int) -> np.ndarray:
 
 
 def max_real_eig(setup: Setup, m3: float, t: np.ndarray) -> np.ndarray:
-    """Largest real eigenvalue part of the (I) Jacobian on the reference at times t, 1/s."""
+    """Largest eigenvalue real part of (I) on the reference, 1/s."""
     s = setup.with_m3(m3)
     p = s.p()
     ref = reference(p, t)
@@ -61,7 +64,11 @@ def max_real_eig(setup: Setup, m3: float, t: np.ndarray) -> np.ndarray:
 
 
 def linear_critical_m3(setup: Setup, t: np.ndarray, m3_max: float, n_grid: int = 61) -> np.ndarray:
-    """Per sample time, the smallest m3 in [0, m3_max] where sigma_max crosses 0 (inf if none)."""
+    """Per sample time, the critical m3 (kg) of the linearisation.
+
+    The smallest m3 in [0, m3_max] where the largest eigenvalue real part
+    crosses 0 (inf if none), bracketed on a grid and refined by brentq.
+    """
     grid = np.linspace(0.0, m3_max, n_grid)
     sig = np.array([max_real_eig(setup, m, t) for m in grid])  # (n_grid, n_t)
     out = np.full(t.size, np.inf)
@@ -86,7 +93,7 @@ def linear_critical_m3(setup: Setup, t: np.ndarray, m3_max: float, n_grid: int =
 def nonlinear_unstable(
     setup: Setup, m3: np.ndarray, hold: float, n_threads: int = 1, window: float = 2.0
 ) -> np.ndarray:
-    """True where the closed loop with tip mass m3 diverges or its joint error grows after t_f."""
+    """True where the loop with tip mass m3 is unstable (nonlinear run)."""
     if not hold >= 2 * window:
         raise ParameterError(f"hold must be >= {2 * window:g} s (two comparison windows), got {hold:g} s")
     ps = np.array([setup.with_m3(m).p() for m in m3])
@@ -120,7 +127,7 @@ def nonlinear_unstable(
 def nonlinear_critical_m3(
     setup: Setup, m3_max: float, hold: float, tol: float, n_threads: int = 1, per_round: int = 6
 ) -> dict:
-    """Bisection bracket [stable, unstable] of m3 (kg) from nonlinear simulation."""
+    """Bracket [stable, unstable] of the critical m3 (kg), nonlinear."""
     lo, hi = 0.0, float(m3_max)
     ends = nonlinear_unstable(setup, np.array([lo, hi]), hold, n_threads)
     if ends[0]:
@@ -141,7 +148,11 @@ def nonlinear_critical_m3(
 def scan(
     setup: Setup, m3: np.ndarray, requirement: Requirement, t_samples: np.ndarray, n_threads: int = 1
 ) -> dict:
-    """Settling time per joint (linear model), J and |e(t_f)| (nonlinear AB4, 1 ms) and sigma_max vs m3."""
+    """Settling time, J, |e(t_f)| and sigma_max versus m3.
+
+    Settling times are the per-joint linear models'; J and |e(t_f)| come from
+    nonlinear AB4 runs (1 ms).
+    """
     import control
 
     settle = np.full((m3.size, 2), np.nan)
@@ -176,7 +187,7 @@ def scan(
 
 
 def _errors(ps: np.ndarray, t: np.ndarray, X: np.ndarray) -> np.ndarray:
-    """Tracking errors (B, nt, 2) in mm for a batch of runs with parameter rows ps."""
+    """Tracking errors (B, nt, 2) in mm of a batch of runs."""
     B, nt, _ = X.shape
     tt = np.tile(t, B).reshape(-1, 1)
     pp = np.repeat(ps, nt, axis=0)
@@ -198,7 +209,7 @@ def study(
     tol: float,
     n_threads: int = 1,
 ) -> dict:
-    """Everything the load study reports (arrays as lists where JSON needs them)."""
+    """Everything the load study reports."""
     t_s = path_samples(setup, n_path_samples)
     routh = routh_critical_m3(setup)
     lin = linear_critical_m3(setup, t_s, m3_max)

@@ -23,7 +23,10 @@ N_CHECK = 2001
 
 @dataclass(frozen=True)
 class Path:
-    """Blended straight move from ``start`` to ``end`` (m) in ``t_f`` s with blend time ``t_b`` s."""
+    """Blended straight move from ``start`` to ``end``.
+
+    Positions in m, move time ``t_f`` and blend time ``t_b`` in s.
+    """
 
     start: np.ndarray
     end: np.ndarray
@@ -33,8 +36,23 @@ class Path:
 
     @classmethod
     def make(cls, start, end, t_f, *, t_b=None, v=None, branch=1) -> Path:
-        """Validated path; give the blend time ``t_b`` (s) or the cruise speed ``v`` (m/s, along the path).
+        """A validated path from its timing (t_b or v).
 
+        Parameters
+        ----------
+        start, end : array_like, shape (2,)
+            Tip positions, m.
+        t_f : float
+            Move time, s (> 0).
+        t_b : float, optional
+            Blend time, s; give it or ``v``.
+        v : float, optional
+            Cruise speed along the path, m/s.
+        branch : {1, -1}
+            Elbow branch of the inverse kinematics.
+
+        Notes
+        -----
         For a move of length D = |end - start|: t_b = t_f - D / v with
         D/t_f < v <= 2 D/t_f, i.e. 0 < t_b <= t_f / 2.
         """
@@ -110,7 +128,7 @@ class Path:
         }
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, velocity, acceleration (n, 2) from SPEC §4's per-axis formulas."""
+        """Position, velocity, acceleration (n, 2) per SPEC §4's formulas."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         tf, tb = self.t_f, self.t_b
         P, Pd, Pdd = (np.empty((t.size, 2)) for _ in range(3))
@@ -137,7 +155,7 @@ class Path:
         return P, Pd, Pdd
 
     def check(self, arm) -> None:
-        """Refuse a path with a point outside the workspace or through a singular pose.
+        """Refuse a path that leaves the workspace or meets a singularity.
 
         Samples N_CHECK times plus the corners and the point nearest the base
         (the path is a straight segment), and names the first bad time and point.

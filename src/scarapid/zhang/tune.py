@@ -50,7 +50,10 @@ class Bounds:
 
 
 def gains_of(X: np.ndarray, J: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eq. 29 for rows X = (p1, p2, zeta1, zeta2, w1, w2): (KP, KI, KD), each (S, 2)."""
+    """Eq. 29 for design rows X = (p1, p2, zeta1, zeta2, w1, w2).
+
+    Returns (KP, KI, KD), each of shape (S, 2).
+    """
     p, z, w = X[:, 0:2], X[:, 2:4], X[:, 4:6]
     return (w**2 + 2 * z * w * p) * J, w**2 * p * J, (2 * z * w + p) * J - B
 
@@ -128,7 +131,31 @@ def tune(
     n_threads: int = 1,
     robust_n: int = 21,
 ) -> dict:
-    """Search (p, zeta, omega_n) per joint for the largest requirement margin; verify and test robustness."""
+    """Search the pole design for the largest requirement margin.
+
+    Parameters
+    ----------
+    setup : Setup
+        Arm, drive and path (its gains are replaced).
+    req : Requirement
+        Limits and N.
+    bounds : Bounds
+        Search box and gain limits.
+    dt : float
+        AB4 step, s.
+    popsize, maxiter, seed : int
+        Differential evolution settings.
+    n_threads : int
+        Threads of the batch simulations.
+    robust_n : int
+        m3 samples in [0, 2 m3] for the robustness check.
+
+    Returns
+    -------
+    dict
+        design, gains, margin, AB4 metrics, the Dormand-Prince check,
+        robustness and throughput.
+    """
     obj = _Objective(setup, req, bounds, dt, n_threads)
     t0 = time.perf_counter()
     res = differential_evolution(
@@ -174,7 +201,7 @@ def tune(
 
 
 def robustness(setup: Setup, req: Requirement, n: int, dt: float, n_threads: int) -> dict:
-    """|e(t_f)|, J and the requirement over m3 in [0, 2 m3] with the gains fixed (J_eff follows m3)."""
+    """Requirement over m3 in [0, 2 m3] with the gains fixed."""
     m0 = setup.arm.params["m_p"]
     m3 = np.linspace(0.0, 2 * m0, n)
     P = np.array([setup.with_m3(m).p() for m in m3])
