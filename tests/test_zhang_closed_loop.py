@@ -160,3 +160,49 @@ def test_drive_torques_agree_between_formulations(preset):
     np.testing.assert_allclose(V2, V1, rtol=0, atol=1e-6 * np.max(np.abs(V1)))
     # at rest on the path at t = 0 the drive torque is zero (no gravity in the physical convention)
     assert np.all(V1[0] == 0)
+
+
+def paper_eq36(t, X, s: cl.Setup):
+    """Eq. 36 typed from the paper's Eq. 31-32, with SPEC §4's corrections (K_PID beta once,
+    C_PID = -(K_D beta_ddot^d + K_P beta_dot^d + K_I beta^d)); C_k = 0 (damping lives in B_eff)."""
+    P = s.arm.params
+    m1, m2, m3, L1, L2, g = P["m1"], P["m2"], P["m_p"], P["L1"], P["L2"], P["g_plane"]
+    c, r2 = (m2 / 2 + m3) * L1 * L2, s.drive.r**2
+    b, bd, bdd = X[0:2], X[2:4], X[4:6]
+    D = b[1] - b[0]
+    J, B, KP, KI, KD = s.J_eff, s.drive.B_eff, s.gains.KP, s.gains.KI, s.gains.KD
+    D_pid = np.array([[J[0], r2 * c * np.cos(D)], [r2 * c * np.cos(D), J[1]]])
+    H_pid = np.array(
+        [
+            [B[0] + KD[0], -c * np.sin(D) * (3 * bd[1] - bd[0]) * r2],
+            [-c * np.sin(D) * (bd[1] - 3 * bd[0]) * r2, B[1] + KD[1]],
+        ]
+    )
+    G_pid = np.array(
+        [
+            [
+                KP[0] - (m1 / 2 + m2 + m3) * g * L1 * np.sin(b[0]) * r2,
+                -c * np.cos(D) * bd[1] * (bd[1] - bd[0]) * r2,
+            ],
+            [
+                c * np.cos(D) * bd[0] * (bd[1] - bd[0]) * r2,
+                KP[1] - (m2 / 2 + m3) * g * L2 * np.sin(b[1]) * r2,
+            ],
+        ]
+    )
+    ref = cl.reference(s.p(), [t])
+    C_pid = -(KD * ref["beta_d_ddot"][0] + KP * ref["beta_d_dot"][0] + KI * ref["beta_d"][0])
+    jerk = np.linalg.solve(D_pid, -(H_pid @ bdd + G_pid @ bd + KI * b + C_pid))
+    return np.concatenate([bd, bdd, jerk])
+
+
+@pytest.mark.parametrize("convention", ["physical", "paper"])
+def test_formulation_II_matches_the_corrected_paper_eq36(convention):
+    s = build(convention=convention)[0]
+    p = s.p().reshape(1, -1)
+    rng = np.random.default_rng(23)
+    for _ in range(40):
+        t = rng.uniform(0.0, 1.0)
+        X = np.concatenate([rng.uniform(-np.pi, np.pi, 2), rng.uniform(-3, 3, 2), rng.uniform(-20, 20, 2)])
+        got = evaluate("zhang_closed_loop_x3_rhs", np.array([[t]]), X.reshape(1, -1), p)[0][0]
+        np.testing.assert_allclose(got, paper_eq36(t, X, s), rtol=1e-10, atol=1e-9)
