@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,7 @@ from scarapid.sections.foundation import START, free_response
 from scarapid.zhang import closed_loop as cl
 from scarapid.zhang import config, study
 from scarapid.zhang.figures import tracking
+from scarapid.zhang.trajectory import Path as MovePath
 
 TITLE = "Zhang: model-based PID for the Adept 550"
 
@@ -161,6 +163,28 @@ def section(out: Path):
         "![path](zhang_path.png) ![error](zhang_error.png)",
         "",
         "![joints](zhang_joints.png) ![x](zhang_x.png)",
+        "",
+    ]
+
+    # ---- sensitivity to the unknown cruise speed ------------------------------------
+    rows = []
+    metrics["blend_time_sweep"] = {}
+    for tb in (0.2, 0.25, 1 / 3, 0.4, 0.5):
+        s3 = replace(setup, path=MovePath.make(setup.path.start, setup.path.end, setup.path.t_f, t_b=tb))
+        r = cl.simulate(s3, **sim)
+        metrics["blend_time_sweep"][f"{tb:.4f}"] = r.metrics
+        rows.append(
+            f"| {tb:.4f} | {s3.path.speed:.4f} | {r.metrics['e_tf_mm']:.4f} | {r.metrics['J_mm2']:.4f} | "
+            f"{r.metrics['max_e_mm']:.4f} |"
+        )
+    md += [
+        "The paper gives no cruise speed; the blend time t_b (equivalently v) changes the result:",
+        "",
+        "| t_b [s] | cruise speed v [m/s] | abs e(t_f) [mm] | J [mm^2] | max abs e [mm] |",
+        "|---|---|---|---|---|",
+        *rows,
+        "",
+        "(physical convention, AB4 1 ms, printed gains; the preset is t_b = t_f/3.)",
         "",
     ]
 
