@@ -206,3 +206,17 @@ def test_formulation_II_matches_the_corrected_paper_eq36(convention):
         X = np.concatenate([rng.uniform(-np.pi, np.pi, 2), rng.uniform(-3, 3, 2), rng.uniform(-20, 20, 2)])
         got = evaluate("zhang_closed_loop_x3_rhs", np.array([[t]]), X.reshape(1, -1), p)[0][0]
         np.testing.assert_allclose(got, paper_eq36(t, X, s), rtol=1e-10, atol=1e-9)
+
+
+def test_run_plot_draws_the_error(preset):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    run = cl.simulate(preset[0], requirement=preset[1])
+    ax = run.plot()
+    y = ax.lines[2].get_ydata()
+    np.testing.assert_array_equal(y, np.linalg.norm(run.e_mm, axis=1))
+    assert ax.get_xlabel() == "time t [s]" and "mm" in ax.get_ylabel()
+    plt.close(ax.figure)

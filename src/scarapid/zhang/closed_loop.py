@@ -134,6 +134,21 @@ class Run:
     metrics: dict
     stats: dict
 
+    def plot(self, ax=None):
+        """Plot the tip error (mm) against time; returns the Axes."""
+        from scarapid.plot import _axes
+
+        ax = _axes(ax)
+        ax.plot(self.t, self.e_mm[:, 0], label="e_x")
+        ax.plot(self.t, self.e_mm[:, 1], label="e_y")
+        ax.plot(self.t, np.linalg.norm(self.e_mm, axis=1), "k", label="|e|")
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel("position error [mm]")
+        ax.set_title(f"tracking error ({self.method}, formulation {self.formulation})")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        return ax
+
     def torques(self) -> np.ndarray:
         """Motor-side PID drive torques V_k, N*m.
 
