@@ -106,7 +106,7 @@ def test_load_study_json(capsys, tmp_path):
     assert code == 0
     d = json.loads(out)
     c = d["critical_m3_kg"]
-    assert len(c["routh"]) == 2 and c["coupled_linear_at_t_f"] > 0
+    assert len(c["routh"]) == 2 and c["coupled_linear_at_rest_end"] > 0
     lo, hi = c["nonlinear_bracket"]
     assert lo < hi
     assert (tmp_path / "zhang_load.png").exists()

@@ -5,6 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from scarapid.kernels import evaluate
 from scarapid.zhang import closed_loop as cl
 from scarapid.zhang import config, study
 from scarapid.zhang import load_study as LS
@@ -37,6 +38,22 @@ def test_decoupled_linearisation_limit_equals_routh(preset):
     np.testing.assert_allclose(lin, np.min(LS.routh_critical_m3(s)), rtol=1e-8)
 
 
+def test_reference_state_is_exact_tracking():
+    # at rest after the move (gravity on) the linearisation point is an equilibrium of the loop, and
+    # along the move its rates equal the reference's, so linearising there is consistent
+    for conv in ("physical", "paper"):
+        s = config.build(config.load(overrides={"arm": {"convention": conv}}))[0]
+        p = s.p().reshape(1, -1)
+        t = np.array([0.1, 0.5, 0.9, LS.rest_time(s)])
+        x = LS.reference_state(s, t)
+        f = evaluate("zhang_closed_loop_rhs", t.reshape(-1, 1), x, p)[0]
+        ref = cl.reference(s.p(), t)
+        np.testing.assert_allclose(f[:, 0:2], ref["beta_d_dot"], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(f[:, 2:4], ref["beta_d_ddot"], rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(f[:, 4:6], 0.0, atol=1e-15)
+        np.testing.assert_allclose(f[-1], 0.0, atol=1e-12)
+
+
 def test_nonlinear_bisection_brackets_the_linear_estimate(preset):
     s = preset[0]
     # decoupled (and no gravity): the loop is linear, so the bracket must contain the Routh value
@@ -45,12 +62,19 @@ def test_nonlinear_bisection_brackets_the_linear_estimate(preset):
     routh = np.min(LS.routh_critical_m3(s0))
     assert nl["stable_kg"] <= routh <= nl["unstable_kg"]
     assert nl["unstable_kg"] - nl["stable_kg"] <= 0.05
-    # coupled: the end-pose linearisation governs the long-time growth; the finite-amplitude (about
-    # 0.02 rad) oscillation left by the move shifts the nonlinear limit by ~0.01 kg above it
-    lin_tf = LS.linear_critical_m3(s, np.array([s.path.t_f]), 150.0)[0]
-    nlc = LS.nonlinear_critical_m3(s, 150.0, hold=6.0, tol=0.05, n_threads=2)
-    assert nlc["stable_kg"] - 0.05 <= lin_tf <= nlc["unstable_kg"] + 0.05
-    assert lin_tf < routh  # the coupling lowers the limit
+    assert np.min(LS.routh_critical_m3(s)) == routh
+
+
+@pytest.mark.parametrize("convention", ["physical", "paper"])
+def test_coupled_nonlinear_limit_is_near_the_rest_linearisation(convention):
+    s = config.build(config.load(overrides={"arm": {"convention": convention}}))[0]
+    lin = LS.linear_critical_m3(s, np.array([LS.rest_time(s)]), 150.0)[0]
+    nl = LS.nonlinear_critical_m3(s, 150.0, hold=6.0, tol=0.05, n_threads=2)
+    # the move leaves a finite (about 0.02-0.05 rad) oscillation, so the nonlinear limit sits a little
+    # above the small-signal one: within 0.2 %, never below it
+    assert lin <= nl["unstable_kg"]
+    assert nl["stable_kg"] <= lin * 1.002
+    assert lin < np.min(LS.routh_critical_m3(s))  # the coupling lowers the limit
 
 
 def test_tuner_design_meets_requirements_in_independent_resimulation(preset):

@@ -194,6 +194,7 @@ def section(out: Path):
     c = ls.data["critical_m3_kg"]
     metrics["load_study"] = c
     sc = ls.data["scan"]
+    gap = c["nonlinear_bracket"][0] - c["coupled_linear_at_rest_end"]
     md += [
         "### Load study (fixed gains, J_eff follows m3)",
         "",
@@ -201,21 +202,21 @@ def section(out: Path):
         "|---|---|",
         f"| Routh, joint 1: J_eff,1(m3) = (B + K_D) K_P / K_I | {c['routh'][0]:.3f} |",
         f"| Routh, joint 2 | {c['routh'][1]:.3f} |",
-        f"| coupled linearisation (I) at the end pose (t = t_f, at rest)"
-        f" | {c['coupled_linear_at_t_f']:.3f} |",
+        f"| coupled linearisation (I) at rest at the end pose (t > t_f)"
+        f" | {c['coupled_linear_at_rest_end']:.3f} |",
         f"| coupled linearisation, smallest over {len(ls.data['t_samples_s'])} "
         f"frozen samples along the path | "
         f"{c['coupled_linear_min_along_path']:.3f} |",
         f"| nonlinear simulation, bisection (stable / unstable) | {_fmt(c['nonlinear_bracket'][0], 6)} / "
         f"{_fmt(c['nonlinear_bracket'][1], 6)} |",
         "",
-        "The link coupling lowers the limit well below Routh's per-joint value. "
-        "The nonlinear runs hold the end "
-        "point for 6 s after the move; their limit sits about 0.01 kg above the end-pose linearisation "
-        "because "
-        "the move leaves a finite (about 0.02 rad) oscillation. Frozen-time eigenvalues "
-        "along the moving path "
-        "are a conservative indicator, not a proof, for the time-varying loop.",
+        "The link coupling lowers the limit well below Routh's per-joint value. The linearisation is taken "
+        "about exact tracking (beta^d, beta_dot^d and the integral state z* whose torque makes the loop "
+        "follow the reference; at rest it balances gravity). The nonlinear runs hold the end point for 6 s "
+        "after the "
+        f"move; their limit sits {gap:.3f} kg above the at-rest linearisation because the move leaves a "
+        "finite oscillation (about 0.02 rad) rather than an infinitesimal one. Frozen-time eigenvalues along "
+        "the moving path are a conservative indicator, not a proof, for the time-varying loop.",
         "",
         "| m3 [kg] | " + " | ".join(f"{m:.0f}" for m in sc["m3_kg"][::5]) + " |",
         "|---|" + "---|" * len(sc["m3_kg"][::5]),

@@ -47,15 +47,38 @@ def routh_critical_m3(setup: Setup) -> np.ndarray:
 
 
 def path_samples(setup: Setup, n: int) -> np.ndarray:
+    """n times spread over the move [0, t_f], s."""
     return np.linspace(0.0, setup.path.t_f, n)
 
 
-def max_real_eig(setup: Setup, m3: float, t: np.ndarray) -> np.ndarray:
-    """Largest eigenvalue real part of (I) on the reference, 1/s."""
-    s = setup.with_m3(m3)
+def rest_time(setup: Setup) -> float:
+    """A time after the move, where the reference rests at the end point, s."""
+    return setup.path.t_f + 1.0
+
+
+def reference_state(s: Setup, t: np.ndarray) -> np.ndarray:
+    """States (beta^d, beta_dot^d, z*) of exact tracking at times t.
+
+    z* is the integral state whose torque K_I z* makes the loop follow the
+    reference with zero error: K_I z* = J beta_ddot^d + B beta_dot^d + r^2 d
+    (at rest it balances gravity). Linearising about a state that is not
+    consistent with the loop (z = 0 under gravity) would be wrong.
+    """
     p = s.p()
     ref = reference(p, t)
-    x = np.hstack([ref["beta_d"], ref["beta_d_dot"], np.zeros((t.size, 2))])
+    d = evaluate(
+        "zhang_coupling_torque", ref["beta_d"], ref["beta_d_dot"], ref["beta_d_ddot"], p.reshape(1, -1)
+    )[0]
+    J, B, r = s.J_eff, s.drive.B_eff, s.drive.r
+    z = (J * ref["beta_d_ddot"] + B * ref["beta_d_dot"] + r**2 * d) / s.gains.KI
+    return np.hstack([ref["beta_d"], ref["beta_d_dot"], z])
+
+
+def max_real_eig(setup: Setup, m3: float, t: np.ndarray) -> np.ndarray:
+    """Largest eigenvalue real part of (I) along exact tracking, 1/s."""
+    s = setup.with_m3(m3)
+    p = s.p()
+    x = reference_state(s, t)
     A = as_matrix(
         evaluate("zhang_closed_loop_jac", np.ascontiguousarray(t.reshape(-1, 1)), x, p.reshape(1, -1))[0],
         (6, 6),
@@ -213,6 +236,14 @@ def study(
     t_s = path_samples(setup, n_path_samples)
     routh = routh_critical_m3(setup)
     lin = linear_critical_m3(setup, t_s, m3_max)
+    lin_rest = float(linear_critical_m3(setup, np.array([rest_time(setup)]), m3_max)[0])
     nl = nonlinear_critical_m3(setup, m3_max, hold, tol, n_threads)
     sc = scan(setup, np.linspace(0.0, m3_max, n_m3), requirement, t_s, n_threads)
-    return {"routh": routh, "linear_per_sample": lin, "t_samples": t_s, "nonlinear": nl, "scan": sc}
+    return {
+        "routh": routh,
+        "linear_per_sample": lin,
+        "linear_at_rest": lin_rest,
+        "t_samples": t_s,
+        "nonlinear": nl,
+        "scan": sc,
+    }

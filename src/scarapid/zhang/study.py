@@ -157,7 +157,7 @@ def load_study_cmd(cfg: dict, n_threads: int | None = None) -> Result:
     crit = {
         "routh": r["routh"],
         "coupled_linear_min_along_path": float(np.min(lin)),
-        "coupled_linear_at_t_f": float(lin[-1]),
+        "coupled_linear_at_rest_end": r["linear_at_rest"],
         "nonlinear_bracket": [r["nonlinear"]["stable_kg"], r["nonlinear"]["unstable_kg"]],
     }
     data = _jsonable(
@@ -173,8 +173,8 @@ def load_study_cmd(cfg: dict, n_threads: int | None = None) -> Result:
     )
     text = (
         f"critical m3: Routh joint 1 {crit['routh'][0]:.3f} kg, joint 2 {crit['routh'][1]:.3f} kg; coupled "
-        f"linearisation: min along the path {crit['coupled_linear_min_along_path']:.3f} kg, at the end pose "
-        f"{crit['coupled_linear_at_t_f']:.3f} kg; nonlinear bisection: stable at "
+        f"linearisation: min along the path {crit['coupled_linear_min_along_path']:.3f} kg, at rest at the "
+        f"end pose {crit['coupled_linear_at_rest_end']:.3f} kg; nonlinear bisection: stable at "
         f"{crit['nonlinear_bracket'][0]} kg, unstable at {crit['nonlinear_bracket'][1]} kg"
     )
 
