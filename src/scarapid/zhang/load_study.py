@@ -169,12 +169,17 @@ def nonlinear_critical_m3(
 
 
 def scan(
-    setup: Setup, m3: np.ndarray, requirement: Requirement, t_samples: np.ndarray, n_threads: int = 1
+    setup: Setup,
+    m3: np.ndarray,
+    requirement: Requirement,
+    t_samples: np.ndarray,
+    n_threads: int = 1,
+    dt: float = 1e-3,
 ) -> dict:
     """Settling time, J, |e(t_f)| and sigma_max versus m3.
 
     Settling times are the per-joint linear models'; J and |e(t_f)| come from
-    nonlinear AB4 runs (1 ms).
+    nonlinear AB4 runs with step ``dt`` (t_f/N must be a multiple of it).
     """
     import control
 
@@ -190,6 +195,9 @@ def scan(
     x0 = np.array([initial_state(p, "I") for p in ps])
     N = requirement.N
     tf = setup.path.t_f
+    n = tf / dt
+    if abs(n - round(n)) > 1e-9 * n or int(round(n)) % N:
+        raise ParameterError(f"load study: t_f/dt = {n:g} must be a whole multiple of N = {N}")
     t = np.linspace(0.0, tf, N + 1)
     res = scarapid.simulate_batch(
         RHS["I"],
@@ -197,7 +205,7 @@ def scan(
         x0,
         ps,
         method="ab4",
-        dt=tf / N,
+        dt=dt,
         divergence_bound=1e3,
         n_threads=n_threads,
         on_failure="flag",
@@ -231,6 +239,7 @@ def study(
     hold: float,
     tol: float,
     n_threads: int = 1,
+    dt: float = 1e-3,
 ) -> dict:
     """Everything the load study reports."""
     t_s = path_samples(setup, n_path_samples)
@@ -238,7 +247,7 @@ def study(
     lin = linear_critical_m3(setup, t_s, m3_max)
     lin_rest = float(linear_critical_m3(setup, np.array([rest_time(setup)]), m3_max)[0])
     nl = nonlinear_critical_m3(setup, m3_max, hold, tol, n_threads)
-    sc = scan(setup, np.linspace(0.0, m3_max, n_m3), requirement, t_s, n_threads)
+    sc = scan(setup, np.linspace(0.0, m3_max, n_m3), requirement, t_s, n_threads, dt=dt)
     return {
         "routh": routh,
         "linear_per_sample": lin,

@@ -152,6 +152,7 @@ def load_study_cmd(cfg: dict, n_threads: int | None = None) -> Result:
         hold=ls["hold"],
         tol=ls["tol"],
         n_threads=nt,
+        dt=sim["dt"],
     )
     lin = r["linear_per_sample"]
     crit = {
