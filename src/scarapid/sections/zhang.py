@@ -247,7 +247,8 @@ def section(out: Path):
         f"gains bounded by K_P <= {tc['KP_max']}, K_I <= {tc['KI_max']}, K_D <= {tc['KD_max']}"
         f"; each generation is one "
         f"compiled batch (AB4, 1 ms). {t['n_sims']} simulations at {t['sims_per_s']:.0f} per second on "
-        f"{t['n_threads']} thread(s).",
+        f"{t['n_threads']} thread(s) in the batch calls ({t['sims_per_s_objective']:.0f} per second "
+        "including Eq. 29 and the evaluation of every candidate).",
         "",
         "| joint | p [1/s] | zeta | omega_n [rad/s] | K_P | K_I | K_D |",
         "|---|---|---|---|---|---|---|",

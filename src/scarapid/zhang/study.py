@@ -230,6 +230,7 @@ def tune_cmd(cfg: dict) -> Result:
             "robustness": r["robustness"],
             "n_sims": r["n_sims"],
             "sims_per_s": r["sims_per_s"],
+            "sims_per_s_objective": r["sims_per_s_objective"],
             "n_threads": int(tc["n_threads"]),
             "wall_s": r["wall_s"],
             "n_generations": r["n_generations"],

@@ -71,6 +71,7 @@ class _Objective:
         self.n_steps = int(round(n))
         self.n_sims = 0
         self.sim_time = 0.0
+        self.obj_time = 0.0
 
     def margins(self, X: np.ndarray):
         J, B = self.setup.J_eff, self.setup.drive.B_eff
@@ -116,7 +117,10 @@ class _Objective:
 
     def __call__(self, Xcols: np.ndarray) -> np.ndarray:
         X = np.atleast_2d(Xcols.T) if Xcols.ndim == 2 else Xcols.reshape(1, -1)
-        return -self.margins(X)[0]
+        t0 = time.perf_counter()
+        out = -self.margins(X)[0]
+        self.obj_time += time.perf_counter() - t0
+        return out
 
 
 def tune(
@@ -195,6 +199,8 @@ def tune(
         "sim_time_s": obj.sim_time,
         "wall_s": wall,
         "sims_per_s": obj.n_sims / obj.sim_time if obj.sim_time > 0 else float("nan"),
+        # including Eq. 29, packing and the evaluation of |e(t_f)| and J of every candidate
+        "sims_per_s_objective": obj.n_sims / obj.obj_time if obj.obj_time > 0 else float("nan"),
         "n_generations": int(res.nit),
         "setup": tuned,
     }
