@@ -37,7 +37,13 @@ extern "C" {
 #define casadi_f13 CASADI_PREFIX(f13)
 #define casadi_f14 CASADI_PREFIX(f14)
 #define casadi_f15 CASADI_PREFIX(f15)
+#define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f20 CASADI_PREFIX(f20)
+#define casadi_f21 CASADI_PREFIX(f21)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
@@ -52,6 +58,9 @@ extern "C" {
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -103,6 +112,9 @@ static const casadi_int casadi_s1[3] = {13, 1, 1};
 static const casadi_int casadi_s2[3] = {2, 2, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 static const casadi_int casadi_s4[3] = {4, 1, 1};
+static const casadi_int casadi_s5[3] = {32, 1, 1};
+static const casadi_int casadi_s6[3] = {6, 1, 1};
+static const casadi_int casadi_s7[3] = {6, 6, 1};
 
 /* zhang_mass_matrix:(q[2],p[13])->(M[2x2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -2502,6 +2514,2380 @@ CASADI_SYMBOL_EXPORT int zhang_jv_work(casadi_int *sz_arg, casadi_int* sz_res, c
 
 CASADI_SYMBOL_EXPORT int zhang_jv_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_reference:(t,p[32])->(P[2],P_dot[2],P_ddot[2],beta_d[2],beta_d_dot[2],beta_d_ddot[2]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=arg[1]? arg[1][24] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[1]? arg[1][29] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[1]? arg[1][28] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a13?a05:0);
+  a07=(!a13);
+  a03=(a01<=a06);
+  a14=1.;
+  a06=(a06-a01);
+  a15=casadi_sq(a06);
+  a10=(a10*a15);
+  a10=(a14-a10);
+  a10=(a03?a10:0);
+  a15=(!a03);
+  a15=(a15?a14:0);
+  a10=(a10+a15);
+  a10=(a07?a10:0);
+  a05=(a05+a10);
+  a05=(a12?a05:0);
+  a11=(a11+a05);
+  a05=arg[1]? arg[1][26] : 0;
+  a05=(a05-a00);
+  a10=(a11*a05);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  if (res[0]!=0) res[0][0]=a00;
+  a10=arg[1]? arg[1][25] : 0;
+  a15=arg[1]? arg[1][27] : 0;
+  a15=(a15-a10);
+  a11=(a11*a15);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  if (res[0]!=0) res[0][1]=a10;
+  a01=(a09*a01);
+  a01=(a04?a01:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a03?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a01=(a01+a13);
+  a13=(a01*a05);
+  a06=(a02?a13:0);
+  if (res[1]!=0) res[1][0]=a06;
+  a01=(a01*a15);
+  a06=(a02?a01:0);
+  if (res[1]!=0) res[1][1]=a06;
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a03=(a03?a09:0);
+  a07=(a07?a03:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a05=(a04*a05);
+  a05=(a02?a05:0);
+  if (res[2]!=0) res[2][0]=a05;
+  a04=(a04*a15);
+  a04=(a02?a04:0);
+  if (res[2]!=0) res[2][1]=a04;
+  a15=atan2(a10,a00);
+  a12=arg[1]? arg[1][30] : 0;
+  a07=-1.;
+  a00=casadi_sq(a00);
+  a10=casadi_sq(a10);
+  a00=(a00+a10);
+  a10=arg[1]? arg[1][0] : 0;
+  a03=casadi_sq(a10);
+  a09=(a00+a03);
+  a06=arg[1]? arg[1][1] : 0;
+  a08=casadi_sq(a06);
+  a09=(a09-a08);
+  a11=(2.*a10);
+  a09=(a09/a11);
+  a11=sqrt(a00);
+  a09=(a09/a11);
+  a09=casadi_fmax(a07,a09);
+  a09=casadi_fmin(a14,a09);
+  a09=acos(a09);
+  a09=(a12*a09);
+  a09=(a15+a09);
+  if (res[3]!=0) res[3][0]=a09;
+  a00=(a00+a08);
+  a00=(a00-a03);
+  a03=(2.*a06);
+  a00=(a00/a03);
+  a00=(a00/a11);
+  a07=casadi_fmax(a07,a00);
+  a14=casadi_fmin(a14,a07);
+  a14=acos(a14);
+  a12=(a12*a14);
+  a15=(a15-a12);
+  if (res[3]!=0) res[3][1]=a15;
+  a12=cos(a15);
+  a14=(a06*a12);
+  a15=sin(a15);
+  a07=(a06*a15);
+  a00=cos(a09);
+  a11=(a10*a00);
+  a03=(a07*a11);
+  a09=sin(a09);
+  a08=(a10*a09);
+  a16=(a08*a14);
+  a03=(a03-a16);
+  a14=(a14/a03);
+  a16=(a14*a13);
+  a07=(a07/a03);
+  a17=(a07*a01);
+  a16=(a16+a17);
+  a17=(a02?a16:0);
+  if (res[4]!=0) res[4][0]=a17;
+  a11=(a11/a03);
+  a13=(a11*a13);
+  a08=(a08/a03);
+  a01=(a08*a01);
+  a13=(a13+a01);
+  a01=(a02?a13:0);
+  a01=(-a01);
+  if (res[4]!=0) res[4][1]=a01;
+  a00=(a00*a16);
+  a00=(a10*a00);
+  a00=(a16*a00);
+  a00=(a02?a00:0);
+  a00=(a02?a00:0);
+  a12=(a12*a13);
+  a12=(a06*a12);
+  a12=(a13*a12);
+  a12=(a02?a12:0);
+  a12=(-a12);
+  a12=(a02?a12:0);
+  a00=(a00-a12);
+  a05=(a05+a00);
+  a14=(a14*a05);
+  a09=(a09*a16);
+  a10=(a10*a09);
+  a16=(a16*a10);
+  a16=(a02?a16:0);
+  a16=(a02?a16:0);
+  a15=(a15*a13);
+  a06=(a06*a15);
+  a13=(a13*a06);
+  a13=(a02?a13:0);
+  a13=(-a13);
+  a02=(a02?a13:0);
+  a16=(a16-a02);
+  a04=(a04+a16);
+  a07=(a07*a04);
+  a14=(a14+a07);
+  if (res[5]!=0) res[5][0]=a14;
+  a11=(a11*a05);
+  a08=(a08*a04);
+  a11=(a11+a08);
+  a11=(-a11);
+  if (res[5]!=0) res[5][1]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f16(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_reference_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_reference_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_reference_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_reference_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_reference_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_reference_n_out(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_reference_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_reference_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_reference_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "P";
+    case 1: return "P_dot";
+    case 2: return "P_ddot";
+    case 3: return "beta_d";
+    case 4: return "beta_d_dot";
+    case 5: return "beta_d_ddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_reference_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_reference_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 6;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 6*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_closed_loop_rhs:(t,x[6],p[32])->(xdot[6]) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[2]? arg[2][17] : 0;
+  a02=casadi_sq(a02);
+  a03=arg[2]? arg[2][31] : 0;
+  a04=arg[2]? arg[2][0] : 0;
+  a05=5.0000000000000000e-01;
+  a06=arg[2]? arg[2][8] : 0;
+  a07=(a05*a06);
+  a08=arg[2]? arg[2][1] : 0;
+  a09=arg[1]? arg[1][1] : 0;
+  a10=arg[1]? arg[1][0] : 0;
+  a11=(a09-a10);
+  a12=cos(a11);
+  a13=(a08*a12);
+  a13=(2.*a13);
+  a13=(a07*a13);
+  a13=(a04*a13);
+  a14=arg[2]? arg[2][5] : 0;
+  a15=(a05*a14);
+  a16=arg[2]? arg[2][3] : 0;
+  a17=(a16*a12);
+  a17=(2.*a17);
+  a17=(a15*a17);
+  a17=(a04*a17);
+  a13=(a13+a17);
+  a13=(a03*a13);
+  a13=(a02*a13);
+  a17=arg[2]? arg[2][13] : 0;
+  a18=arg[2]? arg[2][14] : 0;
+  a19=(a17*a18);
+  a20=casadi_sq(a13);
+  a19=(a19-a20);
+  a13=(a13/a19);
+  a20=arg[2]? arg[2][16] : 0;
+  a20=(a20*a01);
+  a11=sin(a11);
+  a21=(a01-a00);
+  a22=(a11*a21);
+  a23=(a01*a22);
+  a24=(a08*a23);
+  a24=(-a24);
+  a24=(2.*a24);
+  a24=(a07*a24);
+  a25=(a08*a24);
+  a25=(a12*a25);
+  a26=(a04*a00);
+  a27=(a12*a01);
+  a28=(a08*a27);
+  a28=(a26+a28);
+  a28=(2.*a28);
+  a28=(a28*a07);
+  a28=(a08*a28);
+  a29=(a28*a22);
+  a25=(a25-a29);
+  a29=(a11*a01);
+  a30=(a08*a29);
+  a30=(2.*a30);
+  a30=(a30*a07);
+  a30=(a08*a30);
+  a21=(a12*a21);
+  a31=(a30*a21);
+  a32=(a01*a21);
+  a33=(a08*a32);
+  a33=(2.*a33);
+  a07=(a07*a33);
+  a07=(a08*a07);
+  a07=(a11*a07);
+  a31=(a31+a07);
+  a25=(a25+a31);
+  a23=(a16*a23);
+  a23=(-a23);
+  a23=(2.*a23);
+  a23=(a15*a23);
+  a31=(a16*a23);
+  a31=(a12*a31);
+  a27=(a16*a27);
+  a26=(a26+a27);
+  a26=(2.*a26);
+  a26=(a26*a15);
+  a26=(a16*a26);
+  a22=(a26*a22);
+  a31=(a31-a22);
+  a25=(a25+a31);
+  a29=(a16*a29);
+  a29=(2.*a29);
+  a29=(a29*a15);
+  a29=(a16*a29);
+  a21=(a29*a21);
+  a32=(a16*a32);
+  a32=(2.*a32);
+  a15=(a15*a32);
+  a15=(a16*a15);
+  a15=(a11*a15);
+  a21=(a21+a15);
+  a25=(a25+a21);
+  a30=(a01*a30);
+  a30=(a12*a30);
+  a28=(a01*a28);
+  a28=(a11*a28);
+  a30=(a30-a28);
+  a26=(a01*a26);
+  a11=(a11*a26);
+  a30=(a30-a11);
+  a29=(a01*a29);
+  a12=(a12*a29);
+  a30=(a30+a12);
+  a25=(a25-a30);
+  a25=(a03*a25);
+  a12=cos(a09);
+  a29=arg[2]? arg[2][12] : 0;
+  a06=(a06*a29);
+  a11=(a08*a06);
+  a14=(a14*a29);
+  a16=(a16*a14);
+  a11=(a11+a16);
+  a12=(a12*a11);
+  a25=(a25+a12);
+  a25=(a02*a25);
+  a20=(a20+a25);
+  a25=arg[2]? arg[2][19] : 0;
+  a12=arg[2]? arg[2][25] : 0;
+  a11=arg[0]? arg[0][0] : 0;
+  a16=0.;
+  a16=(a11<a16);
+  a16=(!a16);
+  a26=arg[2]? arg[2][29] : 0;
+  a28=(a11<a26);
+  a21=arg[2]? arg[2][28] : 0;
+  a15=(a21-a26);
+  a32=(1./a15);
+  a31=(a32/a26);
+  a22=(a05*a31);
+  a27=casadi_sq(a11);
+  a27=(a22*a27);
+  a27=(a28?a27:0);
+  a07=(!a28);
+  a33=(a11<a15);
+  a05=(a05*a26);
+  a05=(a11-a05);
+  a05=(a05/a15);
+  a05=(a33?a05:0);
+  a15=(!a33);
+  a26=(a11<=a21);
+  a34=1.;
+  a21=(a21-a11);
+  a35=casadi_sq(a21);
+  a22=(a22*a35);
+  a22=(a34-a22);
+  a22=(a26?a22:0);
+  a35=(!a26);
+  a35=(a35?a34:0);
+  a22=(a22+a35);
+  a22=(a15?a22:0);
+  a05=(a05+a22);
+  a05=(a07?a05:0);
+  a27=(a27+a05);
+  a05=arg[2]? arg[2][27] : 0;
+  a05=(a05-a12);
+  a22=(a27*a05);
+  a22=(a16?a22:0);
+  a12=(a12+a22);
+  a22=arg[2]? arg[2][24] : 0;
+  a35=arg[2]? arg[2][26] : 0;
+  a35=(a35-a22);
+  a27=(a27*a35);
+  a27=(a16?a27:0);
+  a22=(a22+a27);
+  a27=atan2(a12,a22);
+  a36=arg[2]? arg[2][30] : 0;
+  a37=-1.;
+  a22=casadi_sq(a22);
+  a12=casadi_sq(a12);
+  a22=(a22+a12);
+  a12=casadi_sq(a08);
+  a38=(a22+a12);
+  a39=casadi_sq(a04);
+  a38=(a38-a39);
+  a40=(2.*a08);
+  a38=(a38/a40);
+  a40=sqrt(a22);
+  a38=(a38/a40);
+  a38=casadi_fmax(a37,a38);
+  a38=casadi_fmin(a34,a38);
+  a38=acos(a38);
+  a38=(a36*a38);
+  a38=(a27-a38);
+  a09=(a38-a09);
+  a25=(a25*a09);
+  a41=arg[2]? arg[2][23] : 0;
+  a22=(a22+a39);
+  a22=(a22-a12);
+  a12=(2.*a04);
+  a22=(a22/a12);
+  a22=(a22/a40);
+  a37=casadi_fmax(a37,a22);
+  a34=casadi_fmin(a34,a37);
+  a34=acos(a34);
+  a36=(a36*a34);
+  a27=(a27+a36);
+  a36=cos(a27);
+  a36=(a04*a36);
+  a34=sin(a38);
+  a34=(a08*a34);
+  a37=(a34*a36);
+  a22=sin(a27);
+  a22=(a04*a22);
+  a38=cos(a38);
+  a08=(a08*a38);
+  a38=(a22*a08);
+  a37=(a37-a38);
+  a36=(a36/a37);
+  a11=(a31*a11);
+  a28=(a28?a11:0);
+  a33=(a33?a32:0);
+  a31=(a31*a21);
+  a26=(a26?a31:0);
+  a15=(a15?a26:0);
+  a33=(a33+a15);
+  a07=(a07?a33:0);
+  a28=(a28+a07);
+  a35=(a28*a35);
+  a36=(a36*a35);
+  a22=(a22/a37);
+  a28=(a28*a05);
+  a22=(a22*a28);
+  a36=(a36+a22);
+  a36=(a16?a36:0);
+  a36=(a36+a01);
+  a41=(a41*a36);
+  a25=(a25-a41);
+  a41=arg[2]? arg[2][21] : 0;
+  a36=arg[1]? arg[1][5] : 0;
+  a41=(a41*a36);
+  a25=(a25+a41);
+  a20=(a20-a25);
+  a25=(a13*a20);
+  a18=(a18/a19);
+  a41=arg[2]? arg[2][15] : 0;
+  a41=(a41*a00);
+  a24=(a04*a24);
+  a23=(a04*a23);
+  a24=(a24+a23);
+  a24=(a24+a30);
+  a03=(a03*a24);
+  a24=cos(a10);
+  a06=(a06+a14);
+  a04=(a04*a06);
+  a06=arg[2]? arg[2][2] : 0;
+  a14=arg[2]? arg[2][4] : 0;
+  a14=(a14*a29);
+  a06=(a06*a14);
+  a04=(a04+a06);
+  a24=(a24*a04);
+  a03=(a03+a24);
+  a02=(a02*a03);
+  a41=(a41+a02);
+  a02=arg[2]? arg[2][18] : 0;
+  a27=(a27-a10);
+  a02=(a02*a27);
+  a10=arg[2]? arg[2][22] : 0;
+  a08=(a08/a37);
+  a08=(a08*a35);
+  a34=(a34/a37);
+  a34=(a34*a28);
+  a08=(a08+a34);
+  a16=(a16?a08:0);
+  a16=(a16-a00);
+  a10=(a10*a16);
+  a02=(a02+a10);
+  a10=arg[2]? arg[2][20] : 0;
+  a16=arg[1]? arg[1][4] : 0;
+  a10=(a10*a16);
+  a02=(a02+a10);
+  a41=(a41-a02);
+  a18=(a18*a41);
+  a25=(a25-a18);
+  if (res[0]!=0) res[0][2]=a25;
+  a13=(a13*a41);
+  a17=(a17/a19);
+  a17=(a17*a20);
+  a13=(a13-a17);
+  if (res[0]!=0) res[0][3]=a13;
+  if (res[0]!=0) res[0][4]=a27;
+  if (res[0]!=0) res[0][5]=a09;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f17(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_rhs_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_closed_loop_x3_rhs:(t,x[6],p[32])->(xdot[6]) */
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[2]? arg[2][17] : 0;
+  a04=casadi_sq(a04);
+  a05=arg[2]? arg[2][31] : 0;
+  a06=arg[2]? arg[2][0] : 0;
+  a07=5.0000000000000000e-01;
+  a08=arg[2]? arg[2][8] : 0;
+  a09=(a07*a08);
+  a10=arg[2]? arg[2][1] : 0;
+  a11=arg[1]? arg[1][1] : 0;
+  a12=arg[1]? arg[1][0] : 0;
+  a13=(a11-a12);
+  a14=cos(a13);
+  a15=(a10*a14);
+  a15=(2.*a15);
+  a15=(a09*a15);
+  a15=(a06*a15);
+  a16=arg[2]? arg[2][5] : 0;
+  a17=(a07*a16);
+  a18=arg[2]? arg[2][3] : 0;
+  a19=(a18*a14);
+  a19=(2.*a19);
+  a19=(a17*a19);
+  a19=(a06*a19);
+  a15=(a15+a19);
+  a15=(a05*a15);
+  a15=(a04*a15);
+  a19=arg[2]? arg[2][13] : 0;
+  a20=arg[2]? arg[2][14] : 0;
+  a21=(a19*a20);
+  a22=casadi_sq(a15);
+  a21=(a21-a22);
+  a15=(a15/a21);
+  a22=arg[2]? arg[2][16] : 0;
+  a22=(a22*a03);
+  a13=sin(a13);
+  a23=(a01-a00);
+  a24=(a13*a23);
+  a25=(a10*a24);
+  a25=(-a25);
+  a25=(2.*a25);
+  a25=(a09*a25);
+  a25=(a06*a25);
+  a26=(a18*a24);
+  a26=(-a26);
+  a26=(2.*a26);
+  a26=(a17*a26);
+  a26=(a06*a26);
+  a25=(a25+a26);
+  a26=(a02*a25);
+  a27=(a24*a03);
+  a28=(a14*a23);
+  a29=(a23*a28);
+  a30=(a03-a02);
+  a31=(a13*a30);
+  a29=(a29+a31);
+  a31=(a01*a29);
+  a27=(a27+a31);
+  a31=(a10*a27);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a09*a31);
+  a32=(a10*a31);
+  a32=(a14*a32);
+  a33=(a01*a24);
+  a34=(a10*a33);
+  a34=(-a34);
+  a34=(2.*a34);
+  a34=(a09*a34);
+  a34=(a10*a34);
+  a34=(a34*a24);
+  a32=(a32-a34);
+  a34=(a06*a02);
+  a35=(a14*a03);
+  a35=(a35-a33);
+  a36=(a10*a35);
+  a36=(a34+a36);
+  a36=(2.*a36);
+  a36=(a09*a36);
+  a36=(a10*a36);
+  a37=(a24*a36);
+  a38=(a06*a00);
+  a39=(a14*a01);
+  a40=(a10*a39);
+  a40=(a38+a40);
+  a40=(2.*a40);
+  a40=(a40*a09);
+  a40=(a10*a40);
+  a41=(a40*a29);
+  a37=(a37+a41);
+  a32=(a32-a37);
+  a37=(a01*a28);
+  a41=(a13*a03);
+  a41=(a37+a41);
+  a42=(a10*a41);
+  a42=(2.*a42);
+  a42=(a09*a42);
+  a42=(a10*a42);
+  a43=(a28*a42);
+  a44=(a13*a01);
+  a45=(a10*a44);
+  a45=(2.*a45);
+  a45=(a45*a09);
+  a45=(a10*a45);
+  a30=(a14*a30);
+  a23=(a23*a24);
+  a30=(a30-a23);
+  a23=(a45*a30);
+  a43=(a43+a23);
+  a23=(a10*a37);
+  a23=(2.*a23);
+  a23=(a09*a23);
+  a23=(a10*a23);
+  a23=(a23*a28);
+  a46=(a28*a03);
+  a47=(a01*a30);
+  a46=(a46+a47);
+  a47=(a10*a46);
+  a47=(2.*a47);
+  a09=(a09*a47);
+  a09=(a10*a09);
+  a09=(a13*a09);
+  a23=(a23+a09);
+  a43=(a43+a23);
+  a32=(a32+a43);
+  a27=(a18*a27);
+  a27=(-a27);
+  a27=(2.*a27);
+  a27=(a17*a27);
+  a43=(a18*a27);
+  a43=(a14*a43);
+  a33=(a18*a33);
+  a33=(-a33);
+  a33=(2.*a33);
+  a33=(a17*a33);
+  a33=(a18*a33);
+  a33=(a33*a24);
+  a43=(a43-a33);
+  a35=(a18*a35);
+  a34=(a34+a35);
+  a34=(2.*a34);
+  a34=(a17*a34);
+  a34=(a18*a34);
+  a35=(a24*a34);
+  a39=(a18*a39);
+  a38=(a38+a39);
+  a38=(2.*a38);
+  a38=(a38*a17);
+  a38=(a18*a38);
+  a29=(a38*a29);
+  a35=(a35+a29);
+  a43=(a43-a35);
+  a32=(a32+a43);
+  a41=(a18*a41);
+  a41=(2.*a41);
+  a41=(a17*a41);
+  a41=(a18*a41);
+  a43=(a28*a41);
+  a44=(a18*a44);
+  a44=(2.*a44);
+  a44=(a44*a17);
+  a44=(a18*a44);
+  a30=(a44*a30);
+  a43=(a43+a30);
+  a37=(a18*a37);
+  a37=(2.*a37);
+  a37=(a17*a37);
+  a37=(a18*a37);
+  a37=(a37*a28);
+  a46=(a18*a46);
+  a46=(2.*a46);
+  a17=(a17*a46);
+  a17=(a18*a17);
+  a17=(a13*a17);
+  a37=(a37+a17);
+  a43=(a43+a37);
+  a32=(a32+a43);
+  a43=(a45*a03);
+  a42=(a01*a42);
+  a43=(a43+a42);
+  a43=(a14*a43);
+  a45=(a01*a45);
+  a45=(a45*a24);
+  a43=(a43-a45);
+  a45=(a01*a40);
+  a45=(a45*a28);
+  a40=(a40*a03);
+  a36=(a01*a36);
+  a40=(a40+a36);
+  a40=(a13*a40);
+  a45=(a45+a40);
+  a43=(a43-a45);
+  a45=(a01*a38);
+  a45=(a45*a28);
+  a38=(a38*a03);
+  a34=(a01*a34);
+  a38=(a38+a34);
+  a13=(a13*a38);
+  a45=(a45+a13);
+  a43=(a43-a45);
+  a45=(a44*a03);
+  a41=(a01*a41);
+  a45=(a45+a41);
+  a14=(a14*a45);
+  a44=(a01*a44);
+  a44=(a44*a24);
+  a14=(a14-a44);
+  a43=(a43+a14);
+  a32=(a32-a43);
+  a26=(a26+a32);
+  a26=(a05*a26);
+  a32=arg[2]? arg[2][12] : 0;
+  a08=(a08*a32);
+  a14=(a10*a08);
+  a16=(a16*a32);
+  a18=(a18*a16);
+  a14=(a14+a18);
+  a18=sin(a11);
+  a18=(a18*a01);
+  a14=(a14*a18);
+  a26=(a26-a14);
+  a26=(a04*a26);
+  a22=(a22+a26);
+  a26=arg[2]? arg[2][19] : 0;
+  a14=arg[0]? arg[0][0] : 0;
+  a18=0.;
+  a18=(a14<a18);
+  a18=(!a18);
+  a44=arg[2]? arg[2][24] : 0;
+  a24=arg[2]? arg[2][29] : 0;
+  a45=(a14<a24);
+  a41=arg[2]? arg[2][28] : 0;
+  a13=(a41-a24);
+  a38=(1./a13);
+  a34=(a38/a24);
+  a28=(a07*a34);
+  a40=casadi_sq(a14);
+  a40=(a28*a40);
+  a40=(a45?a40:0);
+  a36=(!a45);
+  a42=(a14<a13);
+  a07=(a07*a24);
+  a07=(a14-a07);
+  a07=(a07/a13);
+  a07=(a42?a07:0);
+  a13=(!a42);
+  a24=(a14<=a41);
+  a37=1.;
+  a41=(a41-a14);
+  a17=casadi_sq(a41);
+  a17=(a28*a17);
+  a17=(a37-a17);
+  a17=(a24?a17:0);
+  a46=(!a24);
+  a46=(a46?a37:0);
+  a17=(a17+a46);
+  a17=(a13?a17:0);
+  a07=(a07+a17);
+  a07=(a36?a07:0);
+  a40=(a40+a07);
+  a07=arg[2]? arg[2][26] : 0;
+  a07=(a07-a44);
+  a17=(a40*a07);
+  a17=(a18?a17:0);
+  a44=(a44+a17);
+  a17=arg[2]? arg[2][25] : 0;
+  a46=arg[2]? arg[2][27] : 0;
+  a46=(a46-a17);
+  a40=(a40*a46);
+  a40=(a18?a40:0);
+  a17=(a17+a40);
+  a40=casadi_sq(a17);
+  a30=casadi_sq(a44);
+  a35=(a40+a30);
+  a29=(a44/a35);
+  a39=(2.*a14);
+  a39=(a28*a39);
+  a39=(a45?a39:0);
+  a42=(a42?a38:0);
+  a38=(2.*a41);
+  a28=(a28*a38);
+  a28=(a24?a28:0);
+  a28=(a13?a28:0);
+  a28=(a42+a28);
+  a28=(a36?a28:0);
+  a39=(a39+a28);
+  a28=(a46*a39);
+  a29=(a29*a28);
+  a35=(a17/a35);
+  a39=(a07*a39);
+  a35=(a35*a39);
+  a29=(a29-a35);
+  a35=arg[2]? arg[2][30] : 0;
+  a38=-1.;
+  a30=(a30+a40);
+  a40=casadi_sq(a10);
+  a33=(a30+a40);
+  a23=casadi_sq(a06);
+  a33=(a33-a23);
+  a09=(2.*a10);
+  a33=(a33/a09);
+  a47=sqrt(a30);
+  a33=(a33/a47);
+  a48=casadi_fmax(a38,a33);
+  a49=casadi_fmin(a37,a48);
+  a50=casadi_sq(a49);
+  a50=(a37-a50);
+  a50=sqrt(a50);
+  a50=(a38/a50);
+  a51=(a48<=a37);
+  a48=(a37<=a48);
+  a48=(a48+a51);
+  a51=(a51/a48);
+  a48=(a38<=a33);
+  a52=(a33<=a38);
+  a52=(a52+a48);
+  a48=(a48/a52);
+  a52=(2.*a44);
+  a52=(a52*a39);
+  a39=(2.*a17);
+  a39=(a39*a28);
+  a52=(a52+a39);
+  a09=(a52/a09);
+  a09=(a09/a47);
+  a33=(a33/a47);
+  a39=(2.*a47);
+  a39=(a52/a39);
+  a33=(a33*a39);
+  a09=(a09-a33);
+  a48=(a48*a09);
+  a51=(a51*a48);
+  a50=(a50*a51);
+  a50=(a35*a50);
+  a50=(a29-a50);
+  a51=(a18?a50:0);
+  a51=(a51-a01);
+  a26=(a26*a51);
+  a51=arg[2]? arg[2][23] : 0;
+  a14=(a34*a14);
+  a14=(a45?a14:0);
+  a41=(a34*a41);
+  a41=(a24?a41:0);
+  a41=(a13?a41:0);
+  a42=(a42+a41);
+  a42=(a36?a42:0);
+  a14=(a14+a42);
+  a42=(a14*a07);
+  a17=atan2(a17,a44);
+  a30=(a30+a23);
+  a30=(a30-a40);
+  a40=(2.*a06);
+  a30=(a30/a40);
+  a30=(a30/a47);
+  a23=casadi_fmax(a38,a30);
+  a44=casadi_fmin(a37,a23);
+  a41=acos(a44);
+  a41=(a35*a41);
+  a41=(a17+a41);
+  a01=sin(a41);
+  a44=casadi_sq(a44);
+  a44=(a37-a44);
+  a44=sqrt(a44);
+  a44=(a38/a44);
+  a48=(a23<=a37);
+  a37=(a37<=a23);
+  a37=(a37+a48);
+  a48=(a48/a37);
+  a37=(a38<=a30);
+  a38=(a30<=a38);
+  a38=(a38+a37);
+  a37=(a37/a38);
+  a52=(a52/a40);
+  a52=(a52/a47);
+  a30=(a30/a47);
+  a30=(a30*a39);
+  a52=(a52-a30);
+  a37=(a37*a52);
+  a48=(a48*a37);
+  a44=(a44*a48);
+  a44=(a35*a44);
+  a29=(a29+a44);
+  a44=(a01*a29);
+  a44=(a06*a44);
+  a49=acos(a49);
+  a35=(a35*a49);
+  a17=(a17-a35);
+  a35=sin(a17);
+  a49=(a10*a35);
+  a48=cos(a41);
+  a37=(a06*a48);
+  a52=(a49*a37);
+  a01=(a06*a01);
+  a30=cos(a17);
+  a39=(a10*a30);
+  a47=(a01*a39);
+  a52=(a52-a47);
+  a47=(a44/a52);
+  a40=(a37/a52);
+  a38=(a40/a52);
+  a30=(a30*a50);
+  a30=(a10*a30);
+  a37=(a37*a30);
+  a44=(a49*a44);
+  a37=(a37-a44);
+  a48=(a48*a29);
+  a48=(a06*a48);
+  a44=(a39*a48);
+  a35=(a35*a50);
+  a10=(a10*a35);
+  a35=(a01*a10);
+  a44=(a44-a35);
+  a37=(a37-a44);
+  a38=(a38*a37);
+  a47=(a47+a38);
+  a47=(a42*a47);
+  a47=(-a47);
+  a47=(a18?a47:0);
+  a45=(a45?a34:0);
+  a34=(-a34);
+  a24=(a24?a34:0);
+  a13=(a13?a24:0);
+  a36=(a36?a13:0);
+  a45=(a45+a36);
+  a07=(a07*a45);
+  a40=(a40*a07);
+  a47=(a47+a40);
+  a14=(a14*a46);
+  a48=(a48/a52);
+  a01=(a01/a52);
+  a40=(a01/a52);
+  a40=(a40*a37);
+  a48=(a48-a40);
+  a48=(a14*a48);
+  a48=(a18?a48:0);
+  a46=(a46*a45);
+  a01=(a01*a46);
+  a48=(a48+a01);
+  a47=(a47+a48);
+  a47=(a18?a47:0);
+  a47=(a47+a03);
+  a51=(a51*a47);
+  a26=(a26-a51);
+  a51=arg[2]? arg[2][21] : 0;
+  a17=(a17-a11);
+  a51=(a51*a17);
+  a26=(a26+a51);
+  a22=(a22-a26);
+  a26=(a15*a22);
+  a20=(a20/a21);
+  a51=arg[2]? arg[2][15] : 0;
+  a51=(a51*a02);
+  a03=(a03*a25);
+  a31=(a06*a31);
+  a27=(a06*a27);
+  a31=(a31+a27);
+  a31=(a31+a43);
+  a03=(a03+a31);
+  a05=(a05*a03);
+  a08=(a08+a16);
+  a06=(a06*a08);
+  a08=arg[2]? arg[2][2] : 0;
+  a16=arg[2]? arg[2][4] : 0;
+  a16=(a16*a32);
+  a08=(a08*a16);
+  a06=(a06+a08);
+  a08=sin(a12);
+  a08=(a08*a00);
+  a06=(a06*a08);
+  a05=(a05-a06);
+  a04=(a04*a05);
+  a51=(a51+a04);
+  a04=arg[2]? arg[2][18] : 0;
+  a29=(a18?a29:0);
+  a29=(a29-a00);
+  a04=(a04*a29);
+  a29=arg[2]? arg[2][22] : 0;
+  a10=(a10/a52);
+  a39=(a39/a52);
+  a00=(a39/a52);
+  a00=(a00*a37);
+  a10=(a10+a00);
+  a42=(a42*a10);
+  a42=(-a42);
+  a42=(a18?a42:0);
+  a39=(a39*a07);
+  a42=(a42+a39);
+  a30=(a30/a52);
+  a49=(a49/a52);
+  a52=(a49/a52);
+  a52=(a52*a37);
+  a30=(a30-a52);
+  a14=(a14*a30);
+  a14=(a18?a14:0);
+  a49=(a49*a46);
+  a14=(a14+a49);
+  a42=(a42+a14);
+  a18=(a18?a42:0);
+  a18=(a18-a02);
+  a29=(a29*a18);
+  a04=(a04+a29);
+  a29=arg[2]? arg[2][20] : 0;
+  a41=(a41-a12);
+  a29=(a29*a41);
+  a04=(a04+a29);
+  a51=(a51-a04);
+  a20=(a20*a51);
+  a26=(a26-a20);
+  if (res[0]!=0) res[0][4]=a26;
+  a15=(a15*a51);
+  a19=(a19/a21);
+  a19=(a19*a22);
+  a15=(a15-a19);
+  if (res[0]!=0) res[0][5]=a15;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f18(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_x3_rhs_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_x3_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_x3_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_x3_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_x3_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_x3_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_x3_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_tracking_error:(t,x[6],p[32])->(e[2]) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[2]? arg[2][24] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[2]? arg[2][29] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[2]? arg[2][28] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a08=(a08/a03);
+  a08=(a05*a08);
+  a09=casadi_sq(a01);
+  a09=(a08*a09);
+  a09=(a04?a09:0);
+  a04=(!a04);
+  a10=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a10?a05:0);
+  a10=(!a10);
+  a07=(a01<=a06);
+  a03=1.;
+  a06=(a06-a01);
+  a06=casadi_sq(a06);
+  a08=(a08*a06);
+  a08=(a03-a08);
+  a08=(a07?a08:0);
+  a07=(!a07);
+  a07=(a07?a03:0);
+  a08=(a08+a07);
+  a10=(a10?a08:0);
+  a05=(a05+a10);
+  a04=(a04?a05:0);
+  a09=(a09+a04);
+  a04=arg[2]? arg[2][26] : 0;
+  a04=(a04-a00);
+  a04=(a09*a04);
+  a04=(a02?a04:0);
+  a00=(a00+a04);
+  a04=arg[2]? arg[2][0] : 0;
+  a05=arg[1]? arg[1][0] : 0;
+  a10=cos(a05);
+  a10=(a04*a10);
+  a08=arg[2]? arg[2][1] : 0;
+  a07=arg[1]? arg[1][1] : 0;
+  a03=cos(a07);
+  a03=(a08*a03);
+  a10=(a10+a03);
+  a00=(a00-a10);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[2]? arg[2][25] : 0;
+  a10=arg[2]? arg[2][27] : 0;
+  a10=(a10-a00);
+  a09=(a09*a10);
+  a02=(a02?a09:0);
+  a00=(a00+a02);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a07=sin(a07);
+  a08=(a08*a07);
+  a04=(a04+a08);
+  a00=(a00-a04);
+  if (res[0]!=0) res[0][1]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_tracking_error(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f19(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_tracking_error_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_tracking_error_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_tracking_error_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_tracking_error_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_tracking_error_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_tracking_error_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_tracking_error_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_tracking_error_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_tracking_error_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "e";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_tracking_error_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_tracking_error_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_tracking_error_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_tracking_error_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_closed_loop_jac:(t,x[6],p[32])->(A[6x6]) */
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89, a90;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  a01=arg[2]? arg[2][16] : 0;
+  a02=arg[1]? arg[1][3] : 0;
+  a03=(a01*a02);
+  a04=arg[2]? arg[2][17] : 0;
+  a04=casadi_sq(a04);
+  a05=arg[2]? arg[2][31] : 0;
+  a06=arg[1]? arg[1][1] : 0;
+  a07=arg[1]? arg[1][0] : 0;
+  a08=(a06-a07);
+  a09=cos(a08);
+  a10=arg[2]? arg[2][1] : 0;
+  a11=5.0000000000000000e-01;
+  a12=arg[2]? arg[2][8] : 0;
+  a13=(a11*a12);
+  a08=sin(a08);
+  a14=arg[1]? arg[1][2] : 0;
+  a15=(a02-a14);
+  a16=(a08*a15);
+  a17=(a02*a16);
+  a18=(a10*a17);
+  a18=(-a18);
+  a18=(2.*a18);
+  a18=(a13*a18);
+  a19=(a10*a18);
+  a20=(a09*a19);
+  a21=arg[2]? arg[2][0] : 0;
+  a22=(a21*a14);
+  a23=(a09*a02);
+  a24=(a10*a23);
+  a24=(a22+a24);
+  a24=(2.*a24);
+  a24=(a24*a13);
+  a24=(a10*a24);
+  a25=(a24*a16);
+  a20=(a20-a25);
+  a25=(a08*a02);
+  a26=(a10*a25);
+  a26=(2.*a26);
+  a26=(a26*a13);
+  a26=(a10*a26);
+  a27=(a09*a15);
+  a28=(a26*a27);
+  a29=(a02*a27);
+  a30=(a10*a29);
+  a30=(2.*a30);
+  a30=(a13*a30);
+  a30=(a10*a30);
+  a31=(a08*a30);
+  a28=(a28+a31);
+  a20=(a20+a28);
+  a28=arg[2]? arg[2][3] : 0;
+  a31=arg[2]? arg[2][5] : 0;
+  a32=(a11*a31);
+  a17=(a28*a17);
+  a17=(-a17);
+  a17=(2.*a17);
+  a17=(a32*a17);
+  a33=(a28*a17);
+  a34=(a09*a33);
+  a23=(a28*a23);
+  a22=(a22+a23);
+  a22=(2.*a22);
+  a22=(a22*a32);
+  a22=(a28*a22);
+  a23=(a22*a16);
+  a34=(a34-a23);
+  a20=(a20+a34);
+  a25=(a28*a25);
+  a25=(2.*a25);
+  a25=(a25*a32);
+  a25=(a28*a25);
+  a34=(a25*a27);
+  a29=(a28*a29);
+  a29=(2.*a29);
+  a29=(a32*a29);
+  a29=(a28*a29);
+  a23=(a08*a29);
+  a34=(a34+a23);
+  a20=(a20+a34);
+  a34=(a02*a26);
+  a23=(a09*a34);
+  a35=(a02*a24);
+  a36=(a08*a35);
+  a23=(a23-a36);
+  a36=(a02*a22);
+  a37=(a08*a36);
+  a23=(a23-a37);
+  a37=(a02*a25);
+  a38=(a09*a37);
+  a23=(a23+a38);
+  a20=(a20-a23);
+  a20=(a05*a20);
+  a38=cos(a06);
+  a39=arg[2]? arg[2][12] : 0;
+  a12=(a12*a39);
+  a40=(a10*a12);
+  a31=(a31*a39);
+  a41=(a28*a31);
+  a40=(a40+a41);
+  a38=(a38*a40);
+  a20=(a20+a38);
+  a20=(a04*a20);
+  a03=(a03+a20);
+  a20=arg[2]? arg[2][19] : 0;
+  a38=arg[2]? arg[2][25] : 0;
+  a41=arg[0]? arg[0][0] : 0;
+  a42=(a41<a00);
+  a42=(!a42);
+  a43=arg[2]? arg[2][29] : 0;
+  a44=(a41<a43);
+  a45=arg[2]? arg[2][28] : 0;
+  a46=(a45-a43);
+  a47=(1./a46);
+  a48=(a47/a43);
+  a49=(a11*a48);
+  a50=casadi_sq(a41);
+  a50=(a49*a50);
+  a50=(a44?a50:0);
+  a51=(!a44);
+  a52=(a41<a46);
+  a11=(a11*a43);
+  a11=(a41-a11);
+  a11=(a11/a46);
+  a11=(a52?a11:0);
+  a46=(!a52);
+  a43=(a41<=a45);
+  a53=1.;
+  a45=(a45-a41);
+  a54=casadi_sq(a45);
+  a49=(a49*a54);
+  a49=(a53-a49);
+  a49=(a43?a49:0);
+  a54=(!a43);
+  a54=(a54?a53:0);
+  a49=(a49+a54);
+  a49=(a46?a49:0);
+  a11=(a11+a49);
+  a11=(a51?a11:0);
+  a50=(a50+a11);
+  a11=arg[2]? arg[2][27] : 0;
+  a11=(a11-a38);
+  a49=(a50*a11);
+  a49=(a42?a49:0);
+  a38=(a38+a49);
+  a49=arg[2]? arg[2][24] : 0;
+  a54=arg[2]? arg[2][26] : 0;
+  a54=(a54-a49);
+  a50=(a50*a54);
+  a50=(a42?a50:0);
+  a49=(a49+a50);
+  a50=atan2(a38,a49);
+  a55=arg[2]? arg[2][30] : 0;
+  a56=-1.;
+  a49=casadi_sq(a49);
+  a38=casadi_sq(a38);
+  a49=(a49+a38);
+  a38=casadi_sq(a10);
+  a57=(a49+a38);
+  a58=casadi_sq(a21);
+  a57=(a57-a58);
+  a59=(2.*a10);
+  a57=(a57/a59);
+  a59=sqrt(a49);
+  a57=(a57/a59);
+  a57=casadi_fmax(a56,a57);
+  a57=casadi_fmin(a53,a57);
+  a57=acos(a57);
+  a57=(a55*a57);
+  a57=(a50-a57);
+  a60=(a57-a06);
+  a60=(a20*a60);
+  a61=arg[2]? arg[2][23] : 0;
+  a49=(a49+a58);
+  a49=(a49-a38);
+  a38=(2.*a21);
+  a49=(a49/a38);
+  a49=(a49/a59);
+  a49=casadi_fmax(a56,a49);
+  a49=casadi_fmin(a53,a49);
+  a49=acos(a49);
+  a55=(a55*a49);
+  a50=(a50+a55);
+  a55=cos(a50);
+  a55=(a21*a55);
+  a49=sin(a57);
+  a49=(a10*a49);
+  a59=(a49*a55);
+  a58=sin(a50);
+  a58=(a21*a58);
+  a57=cos(a57);
+  a57=(a10*a57);
+  a62=(a58*a57);
+  a59=(a59-a62);
+  a55=(a55/a59);
+  a41=(a48*a41);
+  a44=(a44?a41:0);
+  a52=(a52?a47:0);
+  a48=(a48*a45);
+  a43=(a43?a48:0);
+  a46=(a46?a43:0);
+  a52=(a52+a46);
+  a51=(a51?a52:0);
+  a44=(a44+a51);
+  a54=(a44*a54);
+  a55=(a55*a54);
+  a58=(a58/a59);
+  a44=(a44*a11);
+  a58=(a58*a44);
+  a55=(a55+a58);
+  a55=(a42?a55:0);
+  a55=(a55+a02);
+  a55=(a61*a55);
+  a60=(a60-a55);
+  a55=arg[2]? arg[2][21] : 0;
+  a58=arg[1]? arg[1][5] : 0;
+  a58=(a55*a58);
+  a60=(a60+a58);
+  a03=(a03-a60);
+  a60=(a10*a08);
+  a58=(2.*a60);
+  a58=(a13*a58);
+  a11=(a21*a58);
+  a51=(a28*a08);
+  a52=(2.*a51);
+  a52=(a32*a52);
+  a46=(a21*a52);
+  a11=(a11+a46);
+  a11=(a05*a11);
+  a11=(a04*a11);
+  a46=arg[2]? arg[2][13] : 0;
+  a43=arg[2]? arg[2][14] : 0;
+  a48=(a46*a43);
+  a45=(a10*a09);
+  a45=(2.*a45);
+  a45=(a13*a45);
+  a47=(a21*a45);
+  a41=(a28*a09);
+  a41=(2.*a41);
+  a41=(a32*a41);
+  a62=(a21*a41);
+  a47=(a47+a62);
+  a47=(a05*a47);
+  a47=(a04*a47);
+  a62=casadi_sq(a47);
+  a48=(a48-a62);
+  a62=(a11/a48);
+  a63=(a47/a48);
+  a64=(a63/a48);
+  a11=(a47*a11);
+  a11=(2.*a11);
+  a65=(a64*a11);
+  a62=(a62+a65);
+  a65=(a03*a62);
+  a19=(a19*a08);
+  a66=(a15*a09);
+  a67=(a02*a66);
+  a68=(a10*a67);
+  a69=(2.*a68);
+  a69=(a13*a69);
+  a70=(a10*a69);
+  a70=(a09*a70);
+  a70=(a19+a70);
+  a71=(a02*a08);
+  a72=(a10*a71);
+  a73=(2.*a72);
+  a73=(a13*a73);
+  a74=(a10*a73);
+  a75=(a16*a74);
+  a76=(a24*a66);
+  a75=(a75-a76);
+  a70=(a70-a75);
+  a75=(a02*a09);
+  a77=(a10*a75);
+  a78=(-a77);
+  a78=(2.*a78);
+  a78=(a13*a78);
+  a78=(a10*a78);
+  a79=(a27*a78);
+  a15=(a15*a08);
+  a80=(a26*a15);
+  a79=(a79+a80);
+  a81=(a02*a15);
+  a82=(a10*a81);
+  a83=(2.*a82);
+  a83=(a13*a83);
+  a83=(a10*a83);
+  a83=(a08*a83);
+  a30=(a30*a09);
+  a83=(a83-a30);
+  a79=(a79+a83);
+  a70=(a70+a79);
+  a33=(a33*a08);
+  a67=(a28*a67);
+  a79=(2.*a67);
+  a79=(a32*a79);
+  a83=(a28*a79);
+  a83=(a09*a83);
+  a83=(a33+a83);
+  a84=(a28*a71);
+  a85=(2.*a84);
+  a85=(a32*a85);
+  a86=(a28*a85);
+  a87=(a16*a86);
+  a66=(a22*a66);
+  a87=(a87-a66);
+  a83=(a83-a87);
+  a70=(a70+a83);
+  a83=(a28*a75);
+  a87=(-a83);
+  a87=(2.*a87);
+  a87=(a32*a87);
+  a87=(a28*a87);
+  a88=(a27*a87);
+  a15=(a25*a15);
+  a88=(a88+a15);
+  a81=(a28*a81);
+  a89=(2.*a81);
+  a89=(a32*a89);
+  a89=(a28*a89);
+  a89=(a08*a89);
+  a29=(a29*a09);
+  a89=(a89-a29);
+  a88=(a88+a89);
+  a70=(a70+a88);
+  a34=(a34*a08);
+  a88=(a02*a78);
+  a88=(a09*a88);
+  a88=(a34+a88);
+  a89=(a02*a74);
+  a89=(a08*a89);
+  a35=(a35*a09);
+  a89=(a89-a35);
+  a88=(a88-a89);
+  a89=(a02*a86);
+  a89=(a08*a89);
+  a36=(a36*a09);
+  a89=(a89-a36);
+  a88=(a88-a89);
+  a37=(a37*a08);
+  a89=(a02*a87);
+  a89=(a09*a89);
+  a89=(a37+a89);
+  a88=(a88+a89);
+  a70=(a70-a88);
+  a70=(a05*a70);
+  a70=(a04*a70);
+  a89=(a63*a70);
+  a65=(a65+a89);
+  a89=arg[2]? arg[2][15] : 0;
+  a90=(a89*a14);
+  a18=(a21*a18);
+  a17=(a21*a17);
+  a18=(a18+a17);
+  a18=(a18+a23);
+  a18=(a05*a18);
+  a23=cos(a07);
+  a12=(a12+a31);
+  a12=(a21*a12);
+  a31=arg[2]? arg[2][2] : 0;
+  a17=arg[2]? arg[2][4] : 0;
+  a17=(a17*a39);
+  a31=(a31*a17);
+  a12=(a12+a31);
+  a23=(a23*a12);
+  a18=(a18+a23);
+  a18=(a04*a18);
+  a90=(a90+a18);
+  a18=arg[2]? arg[2][18] : 0;
+  a50=(a50-a07);
+  a50=(a18*a50);
+  a23=arg[2]? arg[2][22] : 0;
+  a57=(a57/a59);
+  a57=(a57*a54);
+  a49=(a49/a59);
+  a49=(a49*a44);
+  a57=(a57+a49);
+  a42=(a42?a57:0);
+  a42=(a42-a14);
+  a42=(a23*a42);
+  a50=(a50+a42);
+  a42=arg[2]? arg[2][20] : 0;
+  a14=arg[1]? arg[1][4] : 0;
+  a14=(a42*a14);
+  a50=(a50+a14);
+  a90=(a90-a50);
+  a43=(a43/a48);
+  a50=(a43/a48);
+  a14=(a50*a11);
+  a14=(a90*a14);
+  a69=(a21*a69);
+  a79=(a21*a79);
+  a69=(a69+a79);
+  a69=(a69+a88);
+  a69=(a05*a69);
+  a07=sin(a07);
+  a12=(a12*a07);
+  a69=(a69-a12);
+  a69=(a04*a69);
+  a69=(a69+a18);
+  a18=(a43*a69);
+  a14=(a14+a18);
+  a65=(a65-a14);
+  if (res[0]!=0) res[0][2]=a65;
+  a62=(a90*a62);
+  a69=(a63*a69);
+  a62=(a62+a69);
+  a46=(a46/a48);
+  a69=(a46/a48);
+  a11=(a69*a11);
+  a11=(a03*a11);
+  a70=(a46*a70);
+  a11=(a11+a70);
+  a62=(a62-a11);
+  if (res[0]!=0) res[0][3]=a62;
+  if (res[0]!=0) res[0][4]=a56;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  a60=(-a60);
+  a60=(2.*a60);
+  a60=(a13*a60);
+  a60=(a21*a60);
+  a51=(-a51);
+  a51=(2.*a51);
+  a51=(a32*a51);
+  a51=(a21*a51);
+  a60=(a60+a51);
+  a60=(a05*a60);
+  a60=(a04*a60);
+  a48=(a60/a48);
+  a47=(a47*a60);
+  a47=(2.*a47);
+  a64=(a64*a47);
+  a48=(a48+a64);
+  a64=(a03*a48);
+  a68=(-a68);
+  a68=(2.*a68);
+  a68=(a13*a68);
+  a60=(a10*a68);
+  a60=(a09*a60);
+  a60=(a60-a19);
+  a72=(-a72);
+  a72=(2.*a72);
+  a72=(a13*a72);
+  a72=(a10*a72);
+  a19=(a16*a72);
+  a19=(a19+a76);
+  a60=(a60-a19);
+  a77=(2.*a77);
+  a77=(a13*a77);
+  a77=(a10*a77);
+  a19=(a27*a77);
+  a19=(a19-a80);
+  a82=(-a82);
+  a82=(2.*a82);
+  a82=(a13*a82);
+  a82=(a10*a82);
+  a82=(a08*a82);
+  a30=(a30+a82);
+  a19=(a19+a30);
+  a60=(a60+a19);
+  a67=(-a67);
+  a67=(2.*a67);
+  a67=(a32*a67);
+  a19=(a28*a67);
+  a19=(a09*a19);
+  a19=(a19-a33);
+  a84=(-a84);
+  a84=(2.*a84);
+  a84=(a32*a84);
+  a84=(a28*a84);
+  a33=(a16*a84);
+  a33=(a33+a66);
+  a19=(a19-a33);
+  a60=(a60+a19);
+  a83=(2.*a83);
+  a83=(a32*a83);
+  a83=(a28*a83);
+  a19=(a27*a83);
+  a19=(a19-a15);
+  a81=(-a81);
+  a81=(2.*a81);
+  a81=(a32*a81);
+  a81=(a28*a81);
+  a81=(a08*a81);
+  a29=(a29+a81);
+  a19=(a19+a29);
+  a60=(a60+a19);
+  a77=(a02*a77);
+  a77=(a09*a77);
+  a77=(a77-a34);
+  a72=(a02*a72);
+  a72=(a08*a72);
+  a35=(a35+a72);
+  a77=(a77-a35);
+  a84=(a02*a84);
+  a84=(a08*a84);
+  a36=(a36+a84);
+  a77=(a77-a36);
+  a83=(a02*a83);
+  a83=(a09*a83);
+  a83=(a83-a37);
+  a77=(a77+a83);
+  a60=(a60-a77);
+  a60=(a05*a60);
+  a06=sin(a06);
+  a40=(a40*a06);
+  a60=(a60-a40);
+  a60=(a04*a60);
+  a60=(a60+a20);
+  a20=(a63*a60);
+  a64=(a64+a20);
+  a50=(a50*a47);
+  a50=(a90*a50);
+  a68=(a21*a68);
+  a67=(a21*a67);
+  a68=(a68+a67);
+  a68=(a68+a77);
+  a68=(a05*a68);
+  a68=(a04*a68);
+  a77=(a43*a68);
+  a50=(a50+a77);
+  a64=(a64-a50);
+  if (res[0]!=0) res[0][8]=a64;
+  a90=(a90*a48);
+  a68=(a63*a68);
+  a90=(a90+a68);
+  a69=(a69*a47);
+  a03=(a03*a69);
+  a60=(a46*a60);
+  a03=(a03+a60);
+  a90=(a90-a03);
+  if (res[0]!=0) res[0][9]=a90;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a56;
+  if (res[0]!=0) res[0][12]=a53;
+  if (res[0]!=0) res[0][13]=a00;
+  a74=(a09*a74);
+  a56=(a13*a38);
+  a56=(a10*a56);
+  a90=(a16*a56);
+  a03=(a24*a08);
+  a90=(a90-a03);
+  a74=(a74-a90);
+  a78=(a08*a78);
+  a90=(a26*a09);
+  a78=(a78-a90);
+  a74=(a74+a78);
+  a86=(a09*a86);
+  a38=(a32*a38);
+  a38=(a28*a38);
+  a78=(a16*a38);
+  a60=(a22*a08);
+  a78=(a78-a60);
+  a86=(a86-a78);
+  a74=(a74+a86);
+  a87=(a08*a87);
+  a86=(a25*a09);
+  a87=(a87-a86);
+  a74=(a74+a87);
+  a56=(a02*a56);
+  a56=(a08*a56);
+  a38=(a02*a38);
+  a38=(a08*a38);
+  a56=(a56+a38);
+  a74=(a74+a56);
+  a74=(a05*a74);
+  a74=(a04*a74);
+  a38=(a63*a74);
+  a73=(a21*a73);
+  a85=(a21*a85);
+  a73=(a73+a85);
+  a73=(a73-a56);
+  a73=(a05*a73);
+  a73=(a04*a73);
+  a89=(a89+a73);
+  a89=(a89+a23);
+  a23=(a43*a89);
+  a38=(a38-a23);
+  if (res[0]!=0) res[0][14]=a38;
+  a89=(a63*a89);
+  a74=(a46*a74);
+  a89=(a89-a74);
+  if (res[0]!=0) res[0][15]=a89;
+  if (res[0]!=0) res[0][16]=a00;
+  if (res[0]!=0) res[0][17]=a00;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a53;
+  a71=(a16+a71);
+  a53=(a10*a71);
+  a53=(-a53);
+  a53=(2.*a53);
+  a53=(a13*a53);
+  a89=(a10*a53);
+  a89=(a09*a89);
+  a45=(a10*a45);
+  a74=(a16*a45);
+  a74=(a74+a03);
+  a89=(a89-a74);
+  a58=(a10*a58);
+  a74=(a27*a58);
+  a74=(a74+a90);
+  a75=(a27+a75);
+  a90=(a10*a75);
+  a90=(2.*a90);
+  a13=(a13*a90);
+  a10=(a10*a13);
+  a10=(a08*a10);
+  a74=(a74+a10);
+  a89=(a89+a74);
+  a71=(a28*a71);
+  a71=(-a71);
+  a71=(2.*a71);
+  a71=(a32*a71);
+  a74=(a28*a71);
+  a74=(a09*a74);
+  a41=(a28*a41);
+  a16=(a16*a41);
+  a16=(a16+a60);
+  a74=(a74-a16);
+  a89=(a89+a74);
+  a52=(a28*a52);
+  a27=(a27*a52);
+  a27=(a27+a86);
+  a75=(a28*a75);
+  a75=(2.*a75);
+  a32=(a32*a75);
+  a28=(a28*a32);
+  a28=(a08*a28);
+  a27=(a27+a28);
+  a89=(a89+a27);
+  a58=(a02*a58);
+  a26=(a26+a58);
+  a26=(a09*a26);
+  a45=(a02*a45);
+  a24=(a24+a45);
+  a24=(a08*a24);
+  a26=(a26-a24);
+  a41=(a02*a41);
+  a22=(a22+a41);
+  a08=(a08*a22);
+  a26=(a26-a08);
+  a02=(a02*a52);
+  a25=(a25+a02);
+  a09=(a09*a25);
+  a26=(a26+a09);
+  a89=(a89-a26);
+  a89=(a05*a89);
+  a89=(a04*a89);
+  a01=(a01+a89);
+  a01=(a01+a61);
+  a61=(a63*a01);
+  a53=(a21*a53);
+  a21=(a21*a71);
+  a53=(a53+a21);
+  a53=(a53+a26);
+  a05=(a05*a53);
+  a04=(a04*a05);
+  a05=(a43*a04);
+  a61=(a61-a05);
+  if (res[0]!=0) res[0][20]=a61;
+  a04=(a63*a04);
+  a01=(a46*a01);
+  a04=(a04-a01);
+  if (res[0]!=0) res[0][21]=a04;
+  if (res[0]!=0) res[0][22]=a00;
+  if (res[0]!=0) res[0][23]=a00;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  a43=(a43*a42);
+  if (res[0]!=0) res[0][26]=a43;
+  a42=(a63*a42);
+  a42=(-a42);
+  if (res[0]!=0) res[0][27]=a42;
+  if (res[0]!=0) res[0][28]=a00;
+  if (res[0]!=0) res[0][29]=a00;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  a63=(a63*a55);
+  a63=(-a63);
+  if (res[0]!=0) res[0][32]=a63;
+  a46=(a46*a55);
+  if (res[0]!=0) res[0][33]=a46;
+  if (res[0]!=0) res[0][34]=a00;
+  if (res[0]!=0) res[0][35]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f20(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_jac_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_jac_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_jac_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_jac_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_jac_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_jac_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_jac_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_coupling_torque:(q[2],qd[2],qdd[2],p[32])->(d[2]) */
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26;
+  a00=arg[3]? arg[3][31] : 0;
+  a01=arg[3]? arg[3][0] : 0;
+  a02=5.0000000000000000e-01;
+  a03=arg[3]? arg[3][8] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][1] : 0;
+  a06=arg[0]? arg[0][1] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a08=(a06-a07);
+  a09=cos(a08);
+  a10=(a05*a09);
+  a10=(2.*a10);
+  a10=(a04*a10);
+  a10=(a01*a10);
+  a11=arg[3]? arg[3][5] : 0;
+  a02=(a02*a11);
+  a12=arg[3]? arg[3][3] : 0;
+  a13=(a12*a09);
+  a13=(2.*a13);
+  a13=(a02*a13);
+  a13=(a01*a13);
+  a10=(a10+a13);
+  a13=arg[2]? arg[2][1] : 0;
+  a13=(a10*a13);
+  a14=arg[1]? arg[1][1] : 0;
+  a08=sin(a08);
+  a15=arg[1]? arg[1][0] : 0;
+  a16=(a14-a15);
+  a17=(a08*a16);
+  a18=(a14*a17);
+  a19=(a05*a18);
+  a19=(-a19);
+  a19=(2.*a19);
+  a19=(a04*a19);
+  a20=(a01*a19);
+  a18=(a12*a18);
+  a18=(-a18);
+  a18=(2.*a18);
+  a18=(a02*a18);
+  a21=(a01*a18);
+  a20=(a20+a21);
+  a21=(a08*a14);
+  a22=(a05*a21);
+  a22=(2.*a22);
+  a22=(a22*a04);
+  a22=(a05*a22);
+  a23=(a14*a22);
+  a23=(a09*a23);
+  a15=(a01*a15);
+  a24=(a09*a14);
+  a25=(a05*a24);
+  a25=(a15+a25);
+  a25=(2.*a25);
+  a25=(a25*a04);
+  a25=(a05*a25);
+  a26=(a14*a25);
+  a26=(a08*a26);
+  a23=(a23-a26);
+  a24=(a12*a24);
+  a15=(a15+a24);
+  a15=(2.*a15);
+  a15=(a15*a02);
+  a15=(a12*a15);
+  a24=(a14*a15);
+  a24=(a08*a24);
+  a23=(a23-a24);
+  a21=(a12*a21);
+  a21=(2.*a21);
+  a21=(a21*a02);
+  a21=(a12*a21);
+  a24=(a14*a21);
+  a24=(a09*a24);
+  a23=(a23+a24);
+  a20=(a20+a23);
+  a13=(a13+a20);
+  a13=(a00*a13);
+  a07=cos(a07);
+  a20=arg[3]? arg[3][12] : 0;
+  a03=(a03*a20);
+  a11=(a11*a20);
+  a24=(a03+a11);
+  a01=(a01*a24);
+  a24=arg[3]? arg[3][2] : 0;
+  a26=arg[3]? arg[3][4] : 0;
+  a26=(a26*a20);
+  a24=(a24*a26);
+  a01=(a01+a24);
+  a07=(a07*a01);
+  a13=(a13+a07);
+  if (res[0]!=0) res[0][0]=a13;
+  a13=arg[2]? arg[2][0] : 0;
+  a10=(a10*a13);
+  a19=(a05*a19);
+  a19=(a09*a19);
+  a25=(a25*a17);
+  a19=(a19-a25);
+  a16=(a09*a16);
+  a22=(a22*a16);
+  a14=(a14*a16);
+  a25=(a05*a14);
+  a25=(2.*a25);
+  a04=(a04*a25);
+  a04=(a05*a04);
+  a04=(a08*a04);
+  a22=(a22+a04);
+  a19=(a19+a22);
+  a18=(a12*a18);
+  a09=(a09*a18);
+  a15=(a15*a17);
+  a09=(a09-a15);
+  a19=(a19+a09);
+  a21=(a21*a16);
+  a14=(a12*a14);
+  a14=(2.*a14);
+  a02=(a02*a14);
+  a02=(a12*a02);
+  a08=(a08*a02);
+  a21=(a21+a08);
+  a19=(a19+a21);
+  a19=(a19-a23);
+  a10=(a10+a19);
+  a00=(a00*a10);
+  a06=cos(a06);
+  a05=(a05*a03);
+  a12=(a12*a11);
+  a05=(a05+a12);
+  a06=(a06*a05);
+  a00=(a00+a06);
+  if (res[0]!=0) res[0][1]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_coupling_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f21(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_coupling_torque_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_coupling_torque_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_coupling_torque_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_coupling_torque_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_coupling_torque_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_coupling_torque_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_coupling_torque_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_coupling_torque_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "qdd";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_coupling_torque_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "d";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_coupling_torque_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_coupling_torque_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_coupling_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_coupling_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);

@@ -60,8 +60,46 @@ def arm_sampler(rng, sig, n):
     return out
 
 
+def _perturbed(rng, base: np.ndarray, names, n: int, keys, spread: float = 0.2) -> np.ndarray:
+    p = np.tile(base, (n, 1))
+    for k in keys:
+        p[:, names.index(k)] *= rng.uniform(1 - spread, 1 + spread, n)
+    return p
+
+
+def zhang_closed_loop_sampler(rng, sig, n):
+    """Closed-loop functions: the preset setup with masses, drive and gains varied +-20 %.
+
+    The geometry and the path stay as in the preset, so the reference (IK
+    along the path) is always defined; states range over whole turns.
+    """
+    from scarapid.zhang import config
+
+    setup = config.build(config.load())[0]
+    names = list(sig.params)
+    keys = ("m1", "m2", "m_p", "J_eff1", "J_eff2", "B_eff1", "B_eff2", "KP1", "KP2", "KI1", "KI2", "KD1", "KD2")
+    p = _perturbed(rng, setup.p(), names, n, keys)
+    p[:, names.index("coupling")] = rng.choice([0.0, 1.0], n)
+    t_f = setup.p()[names.index("t_f")]
+    out = []
+    for name, shape in sig.inputs:
+        size = shape[0] * shape[1]
+        if name == "p":
+            out.append(p)
+        elif name == "t":
+            out.append(rng.uniform(0.0, t_f, (n, 1)))
+        else:
+            v = rng.uniform(-3, 3, (n, size))
+            if name in ("x", "q"):
+                v[:, :2] = rng.uniform(-np.pi, np.pi, (n, 2))
+            out.append(v)
+    return out
+
+
 def sampler_for(sig):
     """The sampler for a generated function, or None if it has none."""
     if sig.params == ARM_NAMES:
         return arm_sampler
+    if sig.model == "zhang" and "coupling" in sig.params:
+        return zhang_closed_loop_sampler
     return None
