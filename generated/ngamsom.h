@@ -287,6 +287,186 @@ int ngamsom_ik_acc_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define ngamsom_ik_acc_SZ_RES 1
 #define ngamsom_ik_acc_SZ_IW 0
 #define ngamsom_ik_acc_SZ_W 0
+int ngamsom_error_lin(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_error_lin_checkout(void);
+void ngamsom_error_lin_release(int mem);
+void ngamsom_error_lin_incref(void);
+void ngamsom_error_lin_decref(void);
+casadi_int ngamsom_error_lin_n_in(void);
+casadi_int ngamsom_error_lin_n_out(void);
+casadi_real ngamsom_error_lin_default_in(casadi_int i);
+const char* ngamsom_error_lin_name_in(casadi_int i);
+const char* ngamsom_error_lin_name_out(casadi_int i);
+const casadi_int* ngamsom_error_lin_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_error_lin_sparsity_out(casadi_int i);
+int ngamsom_error_lin_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_error_lin_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_error_lin_SZ_ARG 3
+#define ngamsom_error_lin_SZ_RES 2
+#define ngamsom_error_lin_SZ_IW 0
+#define ngamsom_error_lin_SZ_W 0
+int ngamsom_perturbation(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_perturbation_checkout(void);
+void ngamsom_perturbation_release(int mem);
+void ngamsom_perturbation_incref(void);
+void ngamsom_perturbation_decref(void);
+casadi_int ngamsom_perturbation_n_in(void);
+casadi_int ngamsom_perturbation_n_out(void);
+casadi_real ngamsom_perturbation_default_in(casadi_int i);
+const char* ngamsom_perturbation_name_in(casadi_int i);
+const char* ngamsom_perturbation_name_out(casadi_int i);
+const casadi_int* ngamsom_perturbation_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_perturbation_sparsity_out(casadi_int i);
+int ngamsom_perturbation_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_perturbation_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_perturbation_SZ_ARG 3
+#define ngamsom_perturbation_SZ_RES 1
+#define ngamsom_perturbation_SZ_IW 0
+#define ngamsom_perturbation_SZ_W 0
+int ngamsom_payload(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_payload_checkout(void);
+void ngamsom_payload_release(int mem);
+void ngamsom_payload_incref(void);
+void ngamsom_payload_decref(void);
+casadi_int ngamsom_payload_n_in(void);
+casadi_int ngamsom_payload_n_out(void);
+casadi_real ngamsom_payload_default_in(casadi_int i);
+const char* ngamsom_payload_name_in(casadi_int i);
+const char* ngamsom_payload_name_out(casadi_int i);
+const casadi_int* ngamsom_payload_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_payload_sparsity_out(casadi_int i);
+int ngamsom_payload_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_payload_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_payload_SZ_ARG 2
+#define ngamsom_payload_SZ_RES 1
+#define ngamsom_payload_SZ_IW 0
+#define ngamsom_payload_SZ_W 0
+int ngamsom_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_pid_rhs_checkout(void);
+void ngamsom_pid_rhs_release(int mem);
+void ngamsom_pid_rhs_incref(void);
+void ngamsom_pid_rhs_decref(void);
+casadi_int ngamsom_pid_rhs_n_in(void);
+casadi_int ngamsom_pid_rhs_n_out(void);
+casadi_real ngamsom_pid_rhs_default_in(casadi_int i);
+const char* ngamsom_pid_rhs_name_in(casadi_int i);
+const char* ngamsom_pid_rhs_name_out(casadi_int i);
+const casadi_int* ngamsom_pid_rhs_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_pid_rhs_sparsity_out(casadi_int i);
+int ngamsom_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_pid_rhs_SZ_ARG 4
+#define ngamsom_pid_rhs_SZ_RES 1
+#define ngamsom_pid_rhs_SZ_IW 0
+#define ngamsom_pid_rhs_SZ_W 0
+int ngamsom_pid_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_pid_torque_checkout(void);
+void ngamsom_pid_torque_release(int mem);
+void ngamsom_pid_torque_incref(void);
+void ngamsom_pid_torque_decref(void);
+casadi_int ngamsom_pid_torque_n_in(void);
+casadi_int ngamsom_pid_torque_n_out(void);
+casadi_real ngamsom_pid_torque_default_in(casadi_int i);
+const char* ngamsom_pid_torque_name_in(casadi_int i);
+const char* ngamsom_pid_torque_name_out(casadi_int i);
+const casadi_int* ngamsom_pid_torque_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_pid_torque_sparsity_out(casadi_int i);
+int ngamsom_pid_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_pid_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_pid_torque_SZ_ARG 3
+#define ngamsom_pid_torque_SZ_RES 1
+#define ngamsom_pid_torque_SZ_IW 0
+#define ngamsom_pid_torque_SZ_W 0
+int ngamsom_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_smc_rhs_checkout(void);
+void ngamsom_smc_rhs_release(int mem);
+void ngamsom_smc_rhs_incref(void);
+void ngamsom_smc_rhs_decref(void);
+casadi_int ngamsom_smc_rhs_n_in(void);
+casadi_int ngamsom_smc_rhs_n_out(void);
+casadi_real ngamsom_smc_rhs_default_in(casadi_int i);
+const char* ngamsom_smc_rhs_name_in(casadi_int i);
+const char* ngamsom_smc_rhs_name_out(casadi_int i);
+const casadi_int* ngamsom_smc_rhs_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_smc_rhs_sparsity_out(casadi_int i);
+int ngamsom_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_smc_rhs_SZ_ARG 4
+#define ngamsom_smc_rhs_SZ_RES 1
+#define ngamsom_smc_rhs_SZ_IW 0
+#define ngamsom_smc_rhs_SZ_W 0
+int ngamsom_smc_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_smc_torque_checkout(void);
+void ngamsom_smc_torque_release(int mem);
+void ngamsom_smc_torque_incref(void);
+void ngamsom_smc_torque_decref(void);
+casadi_int ngamsom_smc_torque_n_in(void);
+casadi_int ngamsom_smc_torque_n_out(void);
+casadi_real ngamsom_smc_torque_default_in(casadi_int i);
+const char* ngamsom_smc_torque_name_in(casadi_int i);
+const char* ngamsom_smc_torque_name_out(casadi_int i);
+const casadi_int* ngamsom_smc_torque_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_smc_torque_sparsity_out(casadi_int i);
+int ngamsom_smc_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_smc_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_smc_torque_SZ_ARG 3
+#define ngamsom_smc_torque_SZ_RES 1
+#define ngamsom_smc_torque_SZ_IW 0
+#define ngamsom_smc_torque_SZ_W 0
+int ngamsom_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_ctc_rhs_checkout(void);
+void ngamsom_ctc_rhs_release(int mem);
+void ngamsom_ctc_rhs_incref(void);
+void ngamsom_ctc_rhs_decref(void);
+casadi_int ngamsom_ctc_rhs_n_in(void);
+casadi_int ngamsom_ctc_rhs_n_out(void);
+casadi_real ngamsom_ctc_rhs_default_in(casadi_int i);
+const char* ngamsom_ctc_rhs_name_in(casadi_int i);
+const char* ngamsom_ctc_rhs_name_out(casadi_int i);
+const casadi_int* ngamsom_ctc_rhs_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_ctc_rhs_sparsity_out(casadi_int i);
+int ngamsom_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_ctc_rhs_SZ_ARG 4
+#define ngamsom_ctc_rhs_SZ_RES 1
+#define ngamsom_ctc_rhs_SZ_IW 0
+#define ngamsom_ctc_rhs_SZ_W 0
+int ngamsom_ctc_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_ctc_torque_checkout(void);
+void ngamsom_ctc_torque_release(int mem);
+void ngamsom_ctc_torque_incref(void);
+void ngamsom_ctc_torque_decref(void);
+casadi_int ngamsom_ctc_torque_n_in(void);
+casadi_int ngamsom_ctc_torque_n_out(void);
+casadi_real ngamsom_ctc_torque_default_in(casadi_int i);
+const char* ngamsom_ctc_torque_name_in(casadi_int i);
+const char* ngamsom_ctc_torque_name_out(casadi_int i);
+const casadi_int* ngamsom_ctc_torque_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_ctc_torque_sparsity_out(casadi_int i);
+int ngamsom_ctc_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_ctc_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_ctc_torque_SZ_ARG 3
+#define ngamsom_ctc_torque_SZ_RES 1
+#define ngamsom_ctc_torque_SZ_IW 0
+#define ngamsom_ctc_torque_SZ_W 0
+int ngamsom_floquet_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_floquet_rhs_checkout(void);
+void ngamsom_floquet_rhs_release(int mem);
+void ngamsom_floquet_rhs_incref(void);
+void ngamsom_floquet_rhs_decref(void);
+casadi_int ngamsom_floquet_rhs_n_in(void);
+casadi_int ngamsom_floquet_rhs_n_out(void);
+casadi_real ngamsom_floquet_rhs_default_in(casadi_int i);
+const char* ngamsom_floquet_rhs_name_in(casadi_int i);
+const char* ngamsom_floquet_rhs_name_out(casadi_int i);
+const casadi_int* ngamsom_floquet_rhs_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_floquet_rhs_sparsity_out(casadi_int i);
+int ngamsom_floquet_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_floquet_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_floquet_rhs_SZ_ARG 3
+#define ngamsom_floquet_rhs_SZ_RES 1
+#define ngamsom_floquet_rhs_SZ_IW 0
+#define ngamsom_floquet_rhs_SZ_W 0
 void ngamsom_casadi_version(int* major, int* minor, int* patch);
 int ngamsom_casadi_int_size(void);
 int ngamsom_casadi_real_size(void);

@@ -64,6 +64,26 @@ static const int ngamsom_ik_vel_shape_in[] = {2, 1, 2, 1, 13, 1};
 static const int ngamsom_ik_vel_shape_out[] = {2, 1};
 static const int ngamsom_ik_acc_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
 static const int ngamsom_ik_acc_shape_out[] = {2, 1};
+static const int ngamsom_error_lin_shape_in[] = {1, 1, 1, 1, 14, 1};
+static const int ngamsom_error_lin_shape_out[] = {6, 6, 6, 2};
+static const int ngamsom_perturbation_shape_in[] = {1, 1, 2, 1, 15, 1};
+static const int ngamsom_perturbation_shape_out[] = {6, 1};
+static const int ngamsom_payload_shape_in[] = {1, 1, 15, 1};
+static const int ngamsom_payload_shape_out[] = {2, 1};
+static const int ngamsom_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 27, 1};
+static const int ngamsom_pid_rhs_shape_out[] = {6, 1};
+static const int ngamsom_pid_torque_shape_in[] = {1, 1, 6, 1, 27, 1};
+static const int ngamsom_pid_torque_shape_out[] = {2, 1};
+static const int ngamsom_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 21, 1};
+static const int ngamsom_smc_rhs_shape_out[] = {6, 1};
+static const int ngamsom_smc_torque_shape_in[] = {1, 1, 6, 1, 21, 1};
+static const int ngamsom_smc_torque_shape_out[] = {2, 1};
+static const int ngamsom_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 22, 1};
+static const int ngamsom_ctc_rhs_shape_out[] = {6, 1};
+static const int ngamsom_ctc_torque_shape_in[] = {1, 1, 6, 1, 22, 1};
+static const int ngamsom_ctc_torque_shape_out[] = {2, 1};
+static const int ngamsom_floquet_rhs_shape_in[] = {1, 1, 36, 1, 27, 1};
+static const int ngamsom_floquet_rhs_shape_out[] = {36, 1};
 const scarapid_fn scarapid_functions[] = {
   {"zhang_mass_matrix", zhang_mass_matrix, zhang_mass_matrix_work, 2, 1, zhang_mass_matrix_shape_in, zhang_mass_matrix_shape_out},
   {"zhang_coriolis_matrix", zhang_coriolis_matrix, zhang_coriolis_matrix_work, 3, 1, zhang_coriolis_matrix_shape_in, zhang_coriolis_matrix_shape_out},
@@ -96,5 +116,15 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_ik", ngamsom_ik, ngamsom_ik_work, 3, 1, ngamsom_ik_shape_in, ngamsom_ik_shape_out},
   {"ngamsom_ik_vel", ngamsom_ik_vel, ngamsom_ik_vel_work, 3, 1, ngamsom_ik_vel_shape_in, ngamsom_ik_vel_shape_out},
   {"ngamsom_ik_acc", ngamsom_ik_acc, ngamsom_ik_acc_work, 4, 1, ngamsom_ik_acc_shape_in, ngamsom_ik_acc_shape_out},
+  {"ngamsom_error_lin", ngamsom_error_lin, ngamsom_error_lin_work, 3, 2, ngamsom_error_lin_shape_in, ngamsom_error_lin_shape_out},
+  {"ngamsom_perturbation", ngamsom_perturbation, ngamsom_perturbation_work, 3, 1, ngamsom_perturbation_shape_in, ngamsom_perturbation_shape_out},
+  {"ngamsom_payload", ngamsom_payload, ngamsom_payload_work, 2, 1, ngamsom_payload_shape_in, ngamsom_payload_shape_out},
+  {"ngamsom_pid_rhs", ngamsom_pid_rhs, ngamsom_pid_rhs_work, 4, 1, ngamsom_pid_rhs_shape_in, ngamsom_pid_rhs_shape_out},
+  {"ngamsom_pid_torque", ngamsom_pid_torque, ngamsom_pid_torque_work, 3, 1, ngamsom_pid_torque_shape_in, ngamsom_pid_torque_shape_out},
+  {"ngamsom_smc_rhs", ngamsom_smc_rhs, ngamsom_smc_rhs_work, 4, 1, ngamsom_smc_rhs_shape_in, ngamsom_smc_rhs_shape_out},
+  {"ngamsom_smc_torque", ngamsom_smc_torque, ngamsom_smc_torque_work, 3, 1, ngamsom_smc_torque_shape_in, ngamsom_smc_torque_shape_out},
+  {"ngamsom_ctc_rhs", ngamsom_ctc_rhs, ngamsom_ctc_rhs_work, 4, 1, ngamsom_ctc_rhs_shape_in, ngamsom_ctc_rhs_shape_out},
+  {"ngamsom_ctc_torque", ngamsom_ctc_torque, ngamsom_ctc_torque_work, 3, 1, ngamsom_ctc_torque_shape_in, ngamsom_ctc_torque_shape_out},
+  {"ngamsom_floquet_rhs", ngamsom_floquet_rhs, ngamsom_floquet_rhs_work, 3, 1, ngamsom_floquet_rhs_shape_in, ngamsom_floquet_rhs_shape_out},
 };
-const int scarapid_n_functions = 31;
+const int scarapid_n_functions = 41;

@@ -3,18 +3,164 @@
 L2 is not printed in the paper; 0.30 m reproduces its matrices. The payload
 defaults to zero; the Python layer sets I_p = c_p m_p (c_p = 0.005 m^2) when
 only m_p is given.
+
+Besides the arm functions, ``build()`` derives the tracking-error dynamics of
+SPEC §5 with the references r = (sin t, cos t) and the payload law
+m_p(t) = k_mp (sin t + 1), I_p = c_p m_p substituted symbolically:
+
+* e = r - q, state x = (int e1, int e2, e1, e2, e1_dot, e2_dot);
+* ``ngamsom_error_lin(t, mp, p)``: A(t, m_p) and B(t, m_p) of Eq. 4, rows 5-6
+  the Jacobian of the error acceleration at e = e_dot = 0, T = 0, with t and
+  the payload mass as independent inputs (the bounds vary them separately);
+* ``ngamsom_perturbation(t, u, p)``: w(t) = f_bar + g_bar T_d (u = T_d);
+* closed loops on the full nonlinear model (u = T_d, piecewise constant):
+  the PID T_c = -K x, a boundary-layer sliding-mode law and a computed-torque
+  PID, with their control torques as separate functions;
+* ``ngamsom_floquet_rhs``: the state-transition matrix of the linearised loop
+  x_dot = (A(t, m_p(t)) - B(t, m_p(t)) K) x, for the monodromy matrix.
+
+As in the paper (Eq. 1) the payload's time variation enters M(q, m_p(t)) and
+C only; the momentum term dm_p/dt is not modelled.
+
+In every error-dynamics function the entries m_p and I_p of the arm block of
+``p`` are unused: the payload comes from the input ``mp`` or the law above.
 """
 
 from __future__ import annotations
 
+import casadi as ca
+
 from codegen.models import arm
-from codegen.models.spec import ModelSpec
+from codegen.models.spec import GenFunction, ModelSpec
 
 CP = 0.005  # m^2, payload shape factor I_p = CP * m_p
 
+#: the PID gain K (2 x 6) as p entries, row-major: K11..K16, K21..K26
+K_NAMES = tuple(f"K{i}{j}" for i in (1, 2) for j in range(1, 7))
+LOAD_NAMES = ("k_mp", "c_p")
+SMC_NAMES = ("mp_hat", "lam1", "lam2", "ksm1", "ksm2", "phi")
+CTC_NAMES = ("mp_hat", "kp1", "kp2", "kd1", "kd2", "ki1", "ki2")
+
+
+def reference(t):
+    """r(t) = (sin t, cos t) and its first two derivatives."""
+    r = ca.vertcat(ca.sin(t), ca.cos(t))
+    return r, ca.vertcat(ca.cos(t), -ca.sin(t)), -r
+
+
+def with_payload(prm: dict, mp, cp) -> dict:
+    out = dict(prm)
+    out["m_p"] = mp
+    out["I_p"] = cp * mp
+    return out
+
+
+def at(expr_of, q, qd):
+    """Evaluate ``expr_of(qs, qds)`` (which differentiates with respect to its
+    symbolic arguments) and substitute the expressions q, qd afterwards."""
+    qs, qds = ca.SX.sym("qs", 2), ca.SX.sym("qds", 2)
+    return ca.substitute(expr_of(qs, qds), ca.vertcat(qs, qds), ca.vertcat(q, qd))
+
+
+def error_accel(a: arm.TwoLinkArm, t, e, ed, tau, prm):
+    """e_ddot = r_ddot - q_ddot(q = r - e, q_dot = r_dot - e_dot, tau)."""
+    r, rd, rdd = reference(t)
+    return rdd - at(lambda q, qd: a.forward_dynamics(q, qd, tau, prm), r - e, rd - ed)
+
+
+def _payload_law(t, prm):
+    return prm["k_mp"] * (ca.sin(t) + 1)
+
+
+def error_functions() -> list[GenFunction]:
+    a = arm.TwoLinkArm("relative")
+    p_arm, prm_arm = arm.param_symbols()
+    t, mp = ca.SX.sym("t"), ca.SX.sym("mp")
+    x, u = ca.SX.sym("x", 6), ca.SX.sym("u", 2)
+    e, ed = x[2:4], x[4:6]
+    out = []
+
+    def fn(name, ins, outs, onames, extra, doc, prm_extra):
+        p = ca.vertcat(p_arm, prm_extra)
+        f = ca.Function(f"ngamsom_{name}", list(ins.values()) + [p], outs, list(ins.keys()) + ["p"], onames)
+        out.append(GenFunction(f, arm.NAMES + extra, doc))
+
+    # ---- linearisation A(t, m_p), B(t, m_p) --------------------------------
+    cp = ca.SX.sym("c_p")
+    prm = with_payload(prm_arm, mp, cp)
+    ev, edv, tau = ca.SX.sym("ev", 2), ca.SX.sym("edv", 2), ca.SX.sym("tau", 2)
+    edd = error_accel(a, t, ev, edv, tau, prm)
+    dev = ca.vertcat(ev, edv, tau)
+    J = ca.substitute(ca.jacobian(edd, dev), dev, ca.DM.zeros(6))
+    A = ca.SX.zeros(6, 6)
+    A[0:4, 2:6] = ca.SX.eye(4)
+    A[4:6, 2:6] = J[:, 0:4]
+    B = ca.SX.zeros(6, 2)
+    B[4:6, :] = J[:, 4:6]
+    fn("error_lin", {"t": t, "mp": mp}, [A, B], ["A", "B"], ("c_p",),
+       "A(t, m_p), B(t, m_p) of the linearised error dynamics (Eq. 4); m_p, I_p of p unused", cp)
+
+    # ---- payload law and the perturbation w(t) ------------------------------
+    load = ca.SX.sym("load", 2)
+    prm_l = dict(prm_arm, k_mp=load[0], c_p=load[1])
+    prm_t = with_payload(prm_l, _payload_law(t, prm_l), load[1])
+    w = ca.vertcat(ca.SX.zeros(4), error_accel(a, t, ca.DM.zeros(2), ca.DM.zeros(2), u, prm_t))
+    fn("perturbation", {"t": t, "u": u}, [w], ["w"], LOAD_NAMES,
+       "w(t) = f_bar + g_bar T_d at the origin, m_p(t) = k_mp (sin t + 1); u = T_d", load)
+    fn("payload", {"t": t}, [ca.vertcat(_payload_law(t, prm_l), load[1] * _payload_law(t, prm_l))],
+       ["mp_Ip"], LOAD_NAMES, "payload mass (kg) and inertia (kg*m^2) at time t", load)
+
+    def closed_loop(name, tc, extra_syms, extra_names, doc):
+        xdot = ca.vertcat(x[2:4], ed, error_accel(a, t, e, ed, tc + u, prm_c))
+        fn(f"{name}_rhs", {"t": t, "x": x, "u": u}, [xdot], ["xdot"], LOAD_NAMES + extra_names,
+           f"closed loop, {doc}; x = (int e, e, e_dot), u = T_d (N*m)", ca.vertcat(load, extra_syms))
+        fn(f"{name}_torque", {"t": t, "x": x}, [tc], ["Tc"], LOAD_NAMES + extra_names,
+           f"control torque T_c (N*m) of the {doc}", ca.vertcat(load, extra_syms))
+
+    prm_c = prm_t
+    r, rd, rdd = reference(t)
+    q, qd = r - e, rd - ed
+
+    # ---- PID: T_c = -K x -------------------------------------------------------
+    k = ca.SX.sym("K", 12)
+    K = ca.reshape(k, 6, 2).T  # row-major entries -> 2 x 6
+    closed_loop("pid", -ca.mtimes(K, x), k, K_NAMES, "PID T_c = -K x")
+
+    # ---- sliding mode with a boundary layer ------------------------------------
+    s_syms = ca.SX.sym("smc", len(SMC_NAMES))
+    sp = dict(zip(SMC_NAMES, ca.vertsplit(s_syms)))
+    prm_hat = with_payload(prm_l, sp["mp_hat"], load[1])
+    lam = ca.vertcat(sp["lam1"], sp["lam2"])
+    ks = ca.vertcat(sp["ksm1"], sp["ksm2"])
+    s = ed + lam * e
+    sat = ca.fmin(1, ca.fmax(-1, s / sp["phi"]))
+    v = rdd + lam * ed + ks * sat
+    tc_smc = at(lambda qs, qds: ca.mtimes(a.mass_matrix(qs, prm_hat), v) + a.bias(qs, qds, prm_hat), q, qd)
+    closed_loop("smc", tc_smc, s_syms, SMC_NAMES,
+                "sliding-mode controller, s = e_dot + lambda e, boundary layer phi")
+
+    # ---- computed torque with PID outer loop -------------------------------------
+    c_syms = ca.SX.sym("ctc", len(CTC_NAMES))
+    cpar = dict(zip(CTC_NAMES, ca.vertsplit(c_syms)))
+    prm_hat = with_payload(prm_l, cpar["mp_hat"], load[1])
+    gains = {k_: ca.vertcat(cpar[k_ + "1"], cpar[k_ + "2"]) for k_ in ("kp", "kd", "ki")}
+    v = rdd + gains["kd"] * ed + gains["kp"] * e + gains["ki"] * x[0:2]
+    tc_ctc = at(lambda qs, qds: ca.mtimes(a.mass_matrix(qs, prm_hat), v) + a.bias(qs, qds, prm_hat), q, qd)
+    closed_loop("ctc", tc_ctc, c_syms, CTC_NAMES, "computed-torque PID controller (nominal payload mp_hat)")
+
+    # ---- Floquet: state-transition matrix of the linearised PID loop ------------
+    phi = ca.SX.sym("Phi", 36)
+    Af = ca.substitute(A, ca.vertcat(mp, cp), ca.vertcat(_payload_law(t, prm_l), load[1]))
+    Bf = ca.substitute(B, ca.vertcat(mp, cp), ca.vertcat(_payload_law(t, prm_l), load[1]))
+    Acl = Af - ca.mtimes(Bf, K)
+    dphi = ca.reshape(ca.mtimes(Acl, ca.reshape(phi, 6, 6)), 36, 1)
+    fn("floquet_rhs", {"t": t, "x": phi}, [dphi], ["Phi_dot"], LOAD_NAMES + K_NAMES,
+       "d/dt vec(Phi) = (A(t, m_p(t)) - B(t, m_p(t)) K) Phi, column-major", ca.vertcat(load, k))
+    return out
+
 
 def build():
-    return arm.arm_functions("ngamsom", arm.TwoLinkArm("relative"))
+    return arm.arm_functions("ngamsom", arm.TwoLinkArm("relative")) + error_functions()
 
 
 MODEL = ModelSpec(
