@@ -23,7 +23,8 @@ endif()
 
 # generated/ (CasADi output) and src/cpp (hand-written loops) form one static library.
 file(GLOB SCARAPID_GENERATED_C CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/generated/*.c")
-add_library(scarapid_kernels STATIC ${SCARAPID_GENERATED_C} src/cpp/kernel.cpp src/cpp/integrators.cpp)
+add_library(scarapid_kernels STATIC ${SCARAPID_GENERATED_C} src/cpp/kernel.cpp src/cpp/integrators.cpp
+            src/cpp/zgrid.cpp)
 target_include_directories(scarapid_kernels PUBLIC src/cpp generated)
 set_target_properties(scarapid_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 find_package(Threads REQUIRED)

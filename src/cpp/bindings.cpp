@@ -12,6 +12,7 @@
 
 #include "integrators.hpp"
 #include "kernel.hpp"
+#include "zgrid.hpp"
 
 #ifndef SCARAPID_MANIFEST_DIGEST
 #error "SCARAPID_MANIFEST_DIGEST must be defined by the build (from generated/MANIFEST.json)"
@@ -25,6 +26,8 @@ using In1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu
 using Out2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 using Out3 = nb::ndarray<double, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
 using InL1 = nb::ndarray<const long long, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using Out1 = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using OutI1 = nb::ndarray<int, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 namespace {
 
@@ -142,6 +145,54 @@ void simulate_dopri5(const std::string& name, In1 timepts, In1 breaks, In2 x0, I
   });
 }
 
+// ---- Ngamsom's Z grid (zgrid.hpp) ------------------------------------------
+ZGridProblem zproblem(const In1& A, const In1& B, const In2& elems, double sign) {
+  require(A.shape(0) == 36 && B.shape(0) == 12, "A must have 36 and B 12 entries (row-major 6x6, 6x2)");
+  require(elems.shape(1) == 4, "elements must be rows (kind, row, col, width)");
+  ZGridProblem pb;
+  std::copy(A.data(), A.data() + 36, pb.A);
+  std::copy(B.data(), B.data() + 12, pb.B);
+  for (std::size_t j = 0; j < elems.shape(0); ++j) {
+    const int kind = int(elems(j, 0)), row = int(elems(j, 1)), col = int(elems(j, 2));
+    require((kind == 0 || kind == 1) && row >= 0 && row < 6 && col >= 0 && col < (kind == 0 ? 6 : 2),
+            "bad uncertain element " + std::to_string(j));
+    pb.elems.push_back({kind, row, col, elems(j, 3)});
+  }
+  pb.sign = sign;
+  return pb;
+}
+
+long zgrid_surface(In1 A, In1 B, In2 elems, double sign, In1 rho, In1 eta, In1 P0, int n_threads, Out2 maxeig,
+                   Out2 P, OutI1 status) {
+  ZGridProblem pb = zproblem(A, B, elems, sign);
+  const std::size_t nr = rho.shape(0), ne = eta.shape(0);
+  require(P0.shape(0) == 36, "P0 must have 36 entries");
+  require(maxeig.shape(0) == nr && maxeig.shape(1) == ne, "maxeig buffer has the wrong shape");
+  require(P.shape(0) == nr && P.shape(1) == 36 && status.shape(0) == nr, "P/status buffers have the wrong shape");
+  const double *pr = rho.data(), *pe = eta.data(), *pp = P0.data();
+  double *pm = maxeig.data(), *pP = P.data();
+  int* ps = status.data();
+  nb::gil_scoped_release release;
+  return zgrid(pb, pr, nr, pe, ne, pp, n_threads, pm, pP, ps);
+}
+
+int care_nk(In1 A, In1 B, double rho, In1 P_in, Out1 P_out) {
+  require(A.shape(0) == 36 && B.shape(0) == 12 && P_in.shape(0) == 36 && P_out.shape(0) == 36, "bad sizes");
+  return care_newton_kleinman(A.data(), B.data(), rho, P_in.data(), P_out.data());
+}
+
+void theorem1(In1 A, In1 B, In2 elems, double sign, In1 P, double rho, Out1 Z0, Out1 Z1) {
+  ZGridProblem pb = zproblem(A, B, elems, sign);
+  require(P.shape(0) == 36 && Z0.shape(0) == 36 && Z1.shape(0) == 36, "bad sizes");
+  theorem1_z01(pb, P.data(), rho, Z0.data(), Z1.data());
+}
+
+void max_eig_jacobi(In2 Z, Out1 out) {
+  require(Z.shape(1) == 36 && out.shape(0) == Z.shape(0), "bad sizes");
+  double v[6];
+  for (std::size_t i = 0; i < Z.shape(0); ++i) out(i) = sym6_max_eig_jacobi(Z.data() + 36 * i, v);
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -153,4 +204,8 @@ NB_MODULE(_core, m) {
         "Evaluate a generated function on a batch; returns the number of failed calls.");
   m.def("simulate_fixed", &simulate_fixed, "Fixed-step RK4/AB4 batch simulation.");
   m.def("simulate_dopri5", &simulate_dopri5, "Adaptive Dormand-Prince 5(4) batch simulation.");
+  m.def("zgrid_surface", &zgrid_surface, "Ngamsom's max eig Z(rho, eta) surface; returns Jacobi fallbacks.");
+  m.def("care_nk", &care_nk, "Newton-Kleinman CARE step chain from a warm start; returns iterations or -1.");
+  m.def("theorem1_z01", &theorem1, "Z0(rho), Z1(rho) of Theorem 1 for a CARE solution P.");
+  m.def("max_eig_jacobi", &max_eig_jacobi, "Largest eigenvalue of symmetric 6x6 matrices (cyclic Jacobi).");
 }

@@ -1,0 +1,322 @@
+"""Riccati-based PID design and Theorem 1 (SPEC §5, item 3).
+
+For rho > 0, P solves -2I = PA + A'P - 2 rho P B B' P, i.e. the CARE with
+Q = 2I and R = I / (2 rho); K = eta rho B'P; Z = Phi + sum_j w_j Psi_j^+ with
+E_j the unit matrix at an element of Delta A and, for element (i, k) of
+Delta B, E_j = -e_i K_k (``sign="correct"``) or +e_i K_k (``sign="paper"``).
+Z(rho, eta) = Z0(rho) + eta Z1(rho). The surface over a grid runs in compiled
+code (``zgrid``); ``zgrid_numpy`` and ``theorem1_point`` are the vectorised
+and the naive per-point references.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import LinAlgError, solve_continuous_are
+
+from scarapid import _validate as V
+from scarapid._build import core
+from scarapid.errors import DesignError, ParameterError
+from scarapid.ngamsom import paper
+from scarapid.ngamsom.error_dynamics import A_ELEMENTS, B_ELEMENTS
+
+DATA = ("paper", "derived")
+SIGNS = ("correct", "paper")
+
+
+@dataclass
+class Box:
+    """Nominal A (6x6), B (6x2) and the uncertain elements (kind, row, col, width).
+
+    kind 0 is an element of Delta A, kind 1 of Delta B; rows/cols 0-based.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    elems: np.ndarray
+    source: str
+    mp_max: float | None = None
+    bounds: object = field(default=None, repr=False)
+
+
+def _structure(Astar, Bstar) -> tuple[np.ndarray, np.ndarray]:
+    A = np.zeros((6, 6))
+    A[0:4, 2:6] = np.eye(4)
+    A[4:6, 3:6] = Astar
+    B = np.zeros((6, 2))
+    B[4:6] = Bstar
+    return A, B
+
+
+def make_box(Astar, Bstar, Awidth, Bwidth, source: str, mp_max=None, bounds=None) -> Box:
+    """A :class:`Box` from the 2x3 / 2x2 nominal blocks and widths (validated)."""
+    arrs = {}
+    for name, val, shape in (("A*", Astar, (2, 3)), ("B*", Bstar, (2, 2)),
+                             ("Delta A* widths", Awidth, (2, 3)), ("Delta B* widths", Bwidth, (2, 2))):
+        try:
+            a = V.real_array(val, name)
+        except ParameterError as exc:
+            raise ParameterError(f"bounds: {exc}") from None
+        if a.shape != shape:
+            raise ParameterError(f"{name} must be {shape[0]}x{shape[1]}, got {a.shape}")
+        arrs[name] = a
+    if np.any(arrs["Delta A* widths"] < 0) or np.any(arrs["Delta B* widths"] < 0):
+        raise ParameterError("bound widths (h_u - h_l) must be >= 0")
+    A, B = _structure(arrs["A*"], arrs["B*"])
+    el = [(0, i, k, arrs["Delta A* widths"][i - 4, k - 3]) for i, k in A_ELEMENTS]
+    el += [(1, i, k, arrs["Delta B* widths"][i - 4, k]) for i, k in B_ELEMENTS]
+    return Box(A, B, np.array(el, dtype=float), source, mp_max, bounds)
+
+
+def box(data: str = "paper", mp_max: float | None = None) -> Box:
+    """The uncertain model: the printed A*, B*, Tables 1-2, or derived bounds."""
+    if data not in DATA:
+        raise ParameterError(f"data must be one of {DATA}, got {data!r}")
+    if data == "paper":
+        return make_box(paper.A_STAR, paper.B_STAR, paper.TABLE1, paper.TABLE2, "paper")
+    from scarapid.ngamsom.bounds import compute_bounds
+
+    b = compute_bounds(mp_max)
+    return make_box(b.A_nominal, b.B_nominal, b.A_width, b.B_width, "derived", b.mp_max, b)
+
+
+def check_sign(sign: str) -> float:
+    if sign not in SIGNS:
+        raise ParameterError(f"sign must be one of {SIGNS}, got {sign!r}")
+    return -1.0 if sign == "correct" else 1.0
+
+
+def check_rho(rho) -> float:
+    r = V.scalar(rho, "rho")
+    if not r > 0:
+        raise ParameterError(f"rho must be > 0, got {r:g}")
+    return r
+
+
+def check_eta(eta) -> float:
+    e = V.scalar(eta, "eta")
+    if not e >= 1:
+        raise ParameterError(f"eta must be >= 1, got {e:g}")
+    return e
+
+
+def care(A, B, rho) -> np.ndarray:
+    """Stabilising P of -2I = PA + A'P - 2 rho P B B' P (scipy); DesignError if none."""
+    rho = check_rho(rho)
+    n, m = B.shape
+    try:
+        P = solve_continuous_are(A, B, 2 * np.eye(n), np.eye(m) / (2 * rho))
+    except (LinAlgError, ValueError) as exc:
+        raise DesignError(f"the CARE at rho = {rho:g} has no stabilising solution "
+                          f"((A, B) not stabilisable?): {exc}") from None
+    resid = P @ A + A.T @ P - 2 * rho * P @ B @ B.T @ P + 2 * np.eye(n)
+    Acl = A - 2 * rho * B @ B.T @ P
+    if (not np.all(np.isfinite(P)) or np.linalg.norm(resid) > 1e-6 * (1 + np.linalg.norm(P) ** 2 * rho)
+            or np.max(np.linalg.eigvals(Acl).real) >= 0 or np.min(np.linalg.eigvalsh((P + P.T) / 2)) <= 0):
+        raise DesignError(f"the CARE at rho = {rho:g} has no stabilising positive definite solution")
+    return (P + P.T) / 2
+
+
+def e_matrices(bx: Box, K: np.ndarray, sign: float) -> list[np.ndarray]:
+    """E_j of Eq. 5 for the box's elements with gain K."""
+    out = []
+    for kind, i, k, _ in bx.elems:
+        i, k = int(i), int(k)
+        E = np.zeros((6, 6))
+        if kind == 0:
+            E[i, k] = 1.0
+        else:
+            E[i, :] = sign * K[k, :]
+        out.append(E)
+    return out
+
+
+def pos_part(S: np.ndarray) -> np.ndarray:
+    """Psi^+ of Theorem 1 steps 4-6 (negative eigenvalues set to 0)."""
+    w, T = np.linalg.eigh(S)
+    return (T * np.maximum(w, 0)) @ T.T
+
+
+def theorem1_z(bx: Box, P, K, sign: float) -> np.ndarray:
+    """Z of Theorem 1 steps 2-7 (lower bounds 0, so A1_bar = A - B K)."""
+    Abar = bx.A - bx.B @ K
+    Z = P @ Abar + Abar.T @ P
+    for E, w in zip(e_matrices(bx, K, sign), bx.elems[:, 3]):
+        Z = Z + w * pos_part(P @ E + E.T @ P)
+    return (Z + Z.T) / 2
+
+
+def z01(bx: Box, P, rho, sign: float) -> tuple[np.ndarray, np.ndarray]:
+    """Z0(rho), Z1(rho) with Z(rho, eta) = Z0 + eta Z1."""
+    K1 = rho * bx.B.T @ P
+    Z0 = theorem1_z(bx, P, 0 * K1, sign)
+    return Z0, theorem1_z(bx, P, K1, sign) - Z0
+
+
+@dataclass
+class DesignPoint:
+    """One design (rho, eta): P, K, A_bar and Theorem 1's Z."""
+
+    rho: float
+    eta: float
+    sign: str
+    data: str
+    P: np.ndarray
+    K: np.ndarray
+    Z: np.ndarray
+    max_eig_Z: float
+    abar_eigs: np.ndarray
+
+    @property
+    def abar_hurwitz(self) -> bool:
+        return bool(np.max(self.abar_eigs.real) < 0)
+
+    def to_dict(self) -> dict:
+        return {
+            "rho": self.rho, "eta": self.eta, "sign": self.sign, "data": self.data,
+            "K": self.K.tolist(), "max_eig_Z": self.max_eig_Z, "abar_hurwitz": self.abar_hurwitz,
+            "abar_max_real_eig": float(np.max(self.abar_eigs.real)),
+            "abar_min_real_eig": float(np.min(self.abar_eigs.real)),
+            "P": self.P.tolist(), "eig_Z": np.linalg.eigvalsh(self.Z).tolist(),
+        }
+
+
+def design(rho, eta, *, data: str = "paper", sign: str = "correct", bx: Box | None = None,
+           mp_max: float | None = None) -> DesignPoint:
+    """P, K = eta rho B'P, A_bar and Z at one design point.
+
+    Parameters
+    ----------
+    rho : float
+        Riccati weight, > 0.
+    eta : float
+        Gain multiplier, >= 1.
+    data : {"paper", "derived"}
+        Printed A*, B*, Tables 1-2, or the bounds derived here.
+    sign : {"correct", "paper"}
+        Sign of E_j for the Delta B elements.
+    bx : Box, optional
+        Use this uncertain model instead of ``data``.
+    mp_max : float, optional
+        m_p,max (kg) for ``data="derived"``.
+
+    Returns
+    -------
+    DesignPoint
+    """
+    rho, eta, s = check_rho(rho), check_eta(eta), check_sign(sign)
+    bx = box(data, mp_max) if bx is None else bx
+    P = care(bx.A, bx.B, rho)
+    K = eta * rho * bx.B.T @ P
+    Z = theorem1_z(bx, P, K, s)
+    return DesignPoint(rho, eta, sign, bx.source, P, K, Z, float(np.linalg.eigvalsh(Z)[-1]),
+                       np.linalg.eigvals(bx.A - bx.B @ K))
+
+
+def theorem1_point(bx: Box, rho: float, eta: float, sign: float) -> float:
+    """Naive reference: scipy CARE, K and Theorem 1 at one point -> max eig Z."""
+    P = care(bx.A, bx.B, rho)
+    return float(np.linalg.eigvalsh(theorem1_z(bx, P, eta * rho * bx.B.T @ P, sign))[-1])
+
+
+def _axes(rho, eta) -> tuple[np.ndarray, np.ndarray]:
+    r = V.real_array(rho, "rho grid").reshape(-1)
+    e = V.real_array(eta, "eta grid").reshape(-1)
+    if r.size == 0 or e.size == 0:
+        raise ParameterError(f"the grid is empty ({r.size} rho x {e.size} eta values)")
+    if np.any(r <= 0):
+        raise ParameterError(f"rho must be > 0 everywhere on the grid, got min {r.min():g}")
+    if np.any(e < 1):
+        raise ParameterError(f"eta must be >= 1 everywhere on the grid, got min {e.min():g}")
+    if np.any(np.diff(r) <= 0):
+        raise ParameterError("the rho grid must increase strictly (warm-started Riccati solves)")
+    return r, e
+
+
+@dataclass
+class GridResult:
+    """max eig Z over rho x eta, with its minimum and the certified region."""
+
+    rho: np.ndarray
+    eta: np.ndarray
+    max_eig: np.ndarray  # (n_rho, n_eta)
+    sign: str
+    data: str
+    P: np.ndarray | None = None
+    fallbacks: int = 0
+
+    @property
+    def argmin(self) -> tuple[float, float]:
+        i, j = np.unravel_index(np.argmin(self.max_eig), self.max_eig.shape)
+        return float(self.rho[i]), float(self.eta[j])
+
+    @property
+    def minimum(self) -> float:
+        return float(np.min(self.max_eig))
+
+    @property
+    def n_negative(self) -> int:
+        return int(np.count_nonzero(self.max_eig < 0))
+
+    def to_dict(self, surface: bool = True) -> dict:
+        d = {"data": self.data, "sign": self.sign, "rho": self.rho.tolist(), "eta": self.eta.tolist(),
+             "min_max_eig_Z": self.minimum, "argmin_rho_eta": list(self.argmin),
+             "n_certified": self.n_negative, "n_points": int(self.max_eig.size)}
+        if surface:
+            d["max_eig_Z"] = self.max_eig.tolist()
+        return d
+
+
+def zgrid(rho, eta, *, data: str = "paper", sign: str = "correct", bx: Box | None = None,
+          mp_max: float | None = None, n_threads: int = 1, progress: bool = False,
+          chunk: int = 100) -> GridResult:
+    """The surface max eig Z(rho, eta) in compiled code.
+
+    The Riccati solutions are Newton-Kleinman iterations warm-started along
+    the increasing rho axis (the first from scipy), Z = Z0 + eta Z1 per rho,
+    and the largest eigenvalue tracked along eta. ``progress`` prints a
+    line per chunk of ``chunk`` rho values to stderr.
+    """
+    r, e = _axes(rho, eta)
+    s = check_sign(sign)
+    bx = box(data, mp_max) if bx is None else bx
+    P0 = care(bx.A, bx.B, r[0])
+    A, B = np.ascontiguousarray(bx.A.ravel()), np.ascontiguousarray(bx.B.ravel())
+    el = np.ascontiguousarray(bx.elems)
+    out = np.empty((r.size, e.size))
+    Ps = np.empty((r.size, 36))
+    status = np.zeros(r.size, dtype=np.intc)
+    fallbacks = 0
+    warm = np.ascontiguousarray(P0.ravel())
+    for c0 in range(0, r.size, chunk):
+        c1 = min(r.size, c0 + chunk)
+        fallbacks += core.zgrid_surface(A, B, el, s, r[c0:c1].copy(), e, warm, int(n_threads),
+                                        out[c0:c1], Ps[c0:c1], status[c0:c1])
+        bad = np.flatnonzero(status[c0:c1])
+        if bad.size:
+            raise DesignError(f"Newton-Kleinman found no stabilising CARE solution at rho = {r[c0 + bad[0]]:g}")
+        warm = Ps[c1 - 1].copy()
+        if progress:
+            print(f"\rZ grid: {c1}/{r.size} rho values", end="" if c1 < r.size else "\n", file=sys.stderr)
+    return GridResult(r, e, out, sign, bx.source, Ps.reshape(-1, 6, 6), int(fallbacks))
+
+
+def zgrid_numpy(rho, eta, *, bx: Box, sign: str = "correct", chunk: int = 50) -> np.ndarray:
+    """Vectorised NumPy reference: scipy P per rho, Z0 + eta Z1, batched eigvalsh."""
+    r, e = _axes(rho, eta)
+    s = check_sign(sign)
+    out = np.empty((r.size, e.size))
+    Z0s, Z1s = [], []
+    for rv in r:
+        P = care(bx.A, bx.B, rv)
+        Z0, Z1 = z01(bx, P, rv, s)
+        Z0s.append(Z0)
+        Z1s.append(Z1)
+    Z0s, Z1s = np.array(Z0s), np.array(Z1s)
+    for c0 in range(0, r.size, chunk):
+        Z = Z0s[c0:c0 + chunk, None] + e[None, :, None, None] * Z1s[c0:c0 + chunk, None]
+        out[c0:c0 + chunk] = np.linalg.eigvalsh(Z)[..., -1]
+    return out
