@@ -22,7 +22,8 @@ double frob(const double* M, int n = N * N) {
 
 // Solve the dense system M y = b (n x n, row-major, destroyed) by Gaussian
 // elimination with partial pivoting; false if a pivot vanishes.
-bool solve_dense(double* M, double* b, int n) {
+template <int n>
+bool solve_dense(double* M, double* b) {
   for (int c = 0; c < n; ++c) {
     int piv = c;
     double best = std::fabs(M[c * n + c]);
@@ -65,7 +66,7 @@ bool lyap6(const double* Ac, const double* Q, double* X) {
         M[r * U + idx[i][k]] += at(Ac, k, j);  // (X Ac)_ij = sum_k X_ik Ac_kj
       }
     }
-  if (!solve_dense(M, b, U)) return false;
+  if (!solve_dense<U>(M, b)) return false;
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < N; ++j) at(X, i, j) = b[idx[i][j]];
   return true;
@@ -126,27 +127,31 @@ double rayleigh(const double* Z, const double* v, double* Zv) {
   return mu;
 }
 
-// Largest eigenvalue of Z by RQI from v (updated in place); NaN if not certified.
+// Largest eigenvalue of Z from the warm-start vector v (updated in place):
+// Rayleigh-quotient iteration steps, each followed by the certificate. The
+// Rayleigh quotient mu never exceeds lambda_max, and a Cholesky factorisation
+// of (mu + delta) I - Z proves lambda_max < mu + delta, so an accepted value
+// lies in [lambda_max - delta, lambda_max]. NaN if not certified in 3 steps.
 double rqi_max(const double* Z, double* v, double scale) {
   double Zv[N];
+  const double delta = 1e-11 * scale;
   double mu = rayleigh(Z, v, Zv);
-  const double tol = 1e-14 * scale;
-  for (int it = 0; it < 6; ++it) {
-    double r = 0;
-    for (int i = 0; i < N; ++i) r += (Zv[i] - mu * v[i]) * (Zv[i] - mu * v[i]);
-    if (std::sqrt(r) <= tol) break;
+  for (int it = 0; it < 3; ++it) {
     double M[N * N], y[N];
     std::memcpy(M, Z, sizeof M);
     for (int i = 0; i < N; ++i) at(M, i, i) -= mu, y[i] = v[i];
-    if (!solve_dense(M, y, N)) break;  // mu is an eigenvalue to working precision
-    double ny = 0;
-    for (int i = 0; i < N; ++i) ny += y[i] * y[i];
-    ny = std::sqrt(ny);
-    if (!(ny > 0.0) || !std::isfinite(ny)) break;
-    for (int i = 0; i < N; ++i) v[i] = y[i] / ny;
-    mu = rayleigh(Z, v, Zv);
+    if (solve_dense<N>(M, y)) {
+      double ny = 0;
+      for (int i = 0; i < N; ++i) ny += y[i] * y[i];
+      ny = std::sqrt(ny);
+      if (ny > 0.0 && std::isfinite(ny)) {
+        for (int i = 0; i < N; ++i) v[i] = y[i] / ny;
+        mu = rayleigh(Z, v, Zv);
+      }
+    }  // else mu is an eigenvalue to working precision: certify it as it is
+    if (below(Z, mu + delta)) return mu;
   }
-  return below(Z, mu + 1e-11 * scale) ? mu : std::nan("");
+  return std::nan("");
 }
 
 }  // namespace
