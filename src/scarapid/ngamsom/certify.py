@@ -1,0 +1,191 @@
+"""Certificates beyond Theorem 1 (SPEC §5, "Beyond the paper").
+
+* ``vertex_test``: for the design P, the exact maximum over the 2^N corners of
+  the box of max eig(P A_c + A_c' P), A_c = A_bar + sum_j l_j E_j, l_j in
+  {0, w_j}. The Lyapunov derivative is affine in each l_j, so this is the
+  exact worst case of Theorem 1's bound for this P, and never exceeds
+  max eig Z (Z over-bounds every corner term by term).
+* ``frozen_corners``: eigenvalues of every corner matrix A_c; an unstable
+  corner proves that no common quadratic Lyapunov function exists for the box.
+* ``lmi``: a common quadratic Lyapunov function P for the convex hull of the
+  sampled true closed loops A(t, m_p) - B(t, m_p) K, maximising the decay rate
+  alpha (A_i' P + P A_i + 2 alpha P <= 0, P >= I) by bisection with cvxpy and
+  Clarabel (or SCS), then re-verified on an independent, denser sample.
+* ``floquet``: multipliers of x_dot = (A(t, m_p(t)) - B(t, m_p(t)) K) x over
+  the period 2 pi (monodromy matrix from the compiled integrator).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from scarapid import _validate as V
+from scarapid.errors import DesignError, ParameterError
+from scarapid.ngamsom.design import Box, DesignPoint, check_sign, e_matrices
+from scarapid.ngamsom.error_dynamics import gain_params, linearization, params_for
+from scarapid.simulate import simulate
+
+
+def corner_matrices(bx: Box, K, sign: str = "correct") -> np.ndarray:
+    """(2^N, 6, 6) closed-loop corner matrices A - B K + sum_j l_j E_j."""
+    s = check_sign(sign)
+    E = np.array(e_matrices(bx, K, s)) * bx.elems[:, 3, None, None]
+    n = len(E)
+    bits = (np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1
+    return (bx.A - bx.B @ K)[None] + np.tensordot(bits.astype(float), E, axes=1)
+
+
+def vertex_test(bx: Box, d: DesignPoint) -> dict:
+    """Worst corner of max eig(P A_c + A_c' P) for the design's P and K."""
+    C = corner_matrices(bx, d.K, d.sign)
+    L = np.einsum("ij,njk->nik", d.P, C)
+    lam = np.linalg.eigvalsh(L + L.transpose(0, 2, 1))[:, -1]
+    i = int(np.argmax(lam))
+    return {"vertex_max_eig": float(lam[i]), "worst_corner": int(i), "n_corners": int(lam.size),
+            "max_eig_Z": d.max_eig_Z, "certified": bool(lam[i] < 0)}
+
+
+def frozen_corners(bx: Box, K, sign: str = "correct") -> dict:
+    """Largest real part of the eigenvalues of every corner matrix."""
+    C = corner_matrices(bx, K, sign)
+    re = np.linalg.eigvals(C).real.max(axis=1)
+    return {"max_real_eig": float(re.max()), "n_unstable": int(np.count_nonzero(re >= 0)),
+            "n_corners": int(re.size), "worst_corner": int(np.argmax(re)),
+            "no_certificate_possible": bool(re.max() >= 0)}
+
+
+def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.ndarray:
+    """A(t, m_p) - B(t, m_p) K on a grid (rng None) or at n_t*n_mp random points."""
+    if rng is None:
+        T, M = np.meshgrid(np.linspace(0, 2 * np.pi, n_t, endpoint=False), np.linspace(0, mp_max, n_mp),
+                           indexing="ij")
+        t, m = T.ravel(), M.ravel()
+    else:
+        t = rng.uniform(0, 2 * np.pi, n_t * n_mp)
+        m = rng.uniform(0, mp_max, n_t * n_mp)
+    A, B = linearization(t, m)
+    return A - B @ np.asarray(K, dtype=float)
+
+
+def decay_rate(P, Acl) -> np.ndarray:
+    """Per sample the rate alpha with A'P + PA <= -2 alpha P (exact generalised eigenvalue)."""
+    w, U = np.linalg.eigh(P)
+    Pmh = (U / np.sqrt(w)) @ U.T
+    S = np.einsum("ij,njk->nik", P, Acl)
+    S = S + S.transpose(0, 2, 1)
+    return -0.5 * np.linalg.eigvalsh(Pmh @ S @ Pmh)[:, -1]
+
+
+@dataclass
+class LmiResult:
+    """Common quadratic Lyapunov function for the sampled hull."""
+
+    alpha: float | None  # certified decay rate on the design sample, 1/s
+    P: np.ndarray | None
+    alpha_verified: float | None  # worst rate on the independent dense sample, 1/s
+    n_design: int
+    n_verify: int
+    solver: str
+    status: str
+
+    def to_dict(self) -> dict:
+        return {"lmi_alpha_per_s": self.alpha, "lmi_alpha_verified_per_s": self.alpha_verified,
+                "lmi_holds_on_dense_sample": bool(self.alpha_verified is not None and self.alpha_verified > 0),
+                "n_design_samples": self.n_design, "n_verify_samples": self.n_verify,
+                "solver": self.solver, "status": self.status}
+
+
+def lmi(K, mp_max: float, *, n_t: int = 16, n_mp: int = 3, n_verify: int = 4000, seed: int = 7,
+        bisections: int = 12, solver: str = "CLARABEL") -> LmiResult:
+    """Maximise the common decay rate over the sampled hull, then re-verify.
+
+    Parameters
+    ----------
+    K : array_like
+        2 x 6 gain.
+    mp_max : float
+        Largest payload, kg.
+    n_t, n_mp : int
+        Design sample grid over t in [0, 2 pi) and m_p in [0, mp_max].
+    n_verify : int
+        Independent random samples for the re-verification.
+    seed : int
+        Seed of the verification sample.
+    bisections : int
+        Bisection steps on alpha.
+    solver : str
+        cvxpy solver name ("CLARABEL" or "SCS").
+
+    Returns
+    -------
+    LmiResult
+    """
+    try:
+        import cvxpy as cp
+    except ImportError as exc:  # pragma: no cover - the lmi extra is in the test extra
+        raise DesignError("the LMI certificate needs cvxpy and clarabel: pip install 'scarapid[lmi]'") from exc
+    mp_max = V.scalar(mp_max, "m_p,max (kg)", nonnegative=True)
+    Acl = sampled_closed_loops(K, mp_max, n_t, n_mp if mp_max > 0 else 1)
+    # The LMI is homogeneous in A: solve it for A / scale (entries <= 1) and
+    # scale the decay rate back.
+    scale = float(np.abs(Acl).max())
+    An = Acl / scale
+    P = cp.Variable((6, 6), symmetric=True)
+    a = cp.Parameter(nonneg=True)
+    cons = [P >> np.eye(6)] + [Ai.T @ P + P @ Ai + 2 * a * P << 0 for Ai in An]
+    prob = cp.Problem(cp.Minimize(0), cons)
+
+    def feasible(alpha):
+        a.value = alpha
+        try:
+            with warnings.catch_warnings():  # "inaccurate" solutions are re-checked below
+                warnings.simplefilter("ignore", UserWarning)
+                prob.solve(solver=solver)
+        except cp.error.SolverError:
+            return None
+        if prob.status not in ("optimal", "optimal_inaccurate") or P.value is None:
+            return None
+        Pv = (P.value + P.value.T) / 2
+        # keep only what an exact eigenvalue check confirms on the design sample
+        if np.min(np.linalg.eigvalsh(Pv)) <= 0 or decay_rate(Pv, An).min() <= 0:
+            return None
+        return Pv
+
+    hi = float(-np.linalg.eigvals(An).real.max(axis=1).min())
+    if hi <= 0:
+        return LmiResult(None, None, None, len(An), 0, solver, "a sampled closed loop is unstable")
+    lo = 1e-6 * hi
+    best = feasible(lo)
+    if best is None:
+        return LmiResult(None, None, None, len(An), 0, solver, "no common quadratic Lyapunov function found")
+    for _ in range(bisections):
+        mid = 0.5 * (lo + hi)
+        Pm = feasible(mid)
+        if Pm is None:
+            hi = mid
+        else:
+            best, lo = Pm, mid
+    alpha = float(decay_rate(best, An).min() * scale)
+    Av = sampled_closed_loops(K, mp_max, n_verify, 1, rng=np.random.default_rng(seed))
+    alpha_v = float(decay_rate(best, Av).min())
+    return LmiResult(alpha, best, alpha_v, len(An), len(Av), solver, "ok")
+
+
+def floquet(K, *, k_mp: float | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> dict:
+    """Monodromy matrix over 2 pi and its multipliers."""
+    K = V.real_array(K, "K")
+    if K.shape != (2, 6):
+        raise ParameterError(f"K must be 2 x 6, got {K.shape}")
+    p = params_for("ngamsom_floquet_rhs", k_mp=k_mp, **gain_params(K))
+    res = simulate("ngamsom_floquet_rhs", [0.0, 2 * np.pi], np.eye(6).ravel(order="F"), p[0],
+                   method="dopri5", rtol=rtol, atol=atol)
+    M = res.x[-1].reshape(6, 6, order="F")
+    mu = np.linalg.eigvals(M)
+    order = np.argsort(-np.abs(mu))
+    mu = mu[order]
+    return {"multipliers_abs": np.abs(mu).tolist(), "max_multiplier_abs": float(np.abs(mu).max()),
+            "floquet_exponents_per_s": (np.log(np.maximum(np.abs(mu), 1e-300)) / (2 * np.pi)).tolist(),
+            "stable": bool(np.abs(mu).max() < 1), "n_steps": res.stats["n_steps"], "monodromy": M.tolist()}
