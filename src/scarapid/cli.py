@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from scarapid.errors import ScarapidError
 
 #: modules that add a command group with ``register(subparsers, common)``
-GROUPS: tuple[str, ...] = ()
+GROUPS: tuple[str, ...] = ("scarapid.ngamsom.cli",)
 
 
 @dataclass

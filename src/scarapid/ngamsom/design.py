@@ -320,3 +320,18 @@ def zgrid_numpy(rho, eta, *, bx: Box, sign: str = "correct", chunk: int = 50) ->
         Z = Z0s[c0:c0 + chunk, None] + e[None, :, None, None] * Z1s[c0:c0 + chunk, None]
         out[c0:c0 + chunk] = np.linalg.eigvalsh(Z)[..., -1]
     return out
+
+
+def match_printed_max_eig(target: float = paper.MAX_EIG_Z, eta: float = paper.ETA_STAR, *, bx: Box | None = None,
+                          sign: str = "paper", rho_max: float = 20.0, n: int = 400) -> list[float]:
+    """The rho values (eta fixed) where max eig Z equals ``target``, refined by brentq."""
+    from scipy.optimize import brentq
+
+    bx = box("paper") if bx is None else bx
+    s = check_sign(sign)
+    r = np.linspace(rho_max / n, rho_max, n)
+    g = zgrid(r, [eta], bx=bx, sign=sign).max_eig[:, 0] - target
+    roots = []
+    for i in np.flatnonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0):
+        roots.append(float(brentq(lambda x: theorem1_point(bx, x, eta, s) - target, r[i], r[i + 1], xtol=1e-12)))
+    return roots

@@ -1,0 +1,277 @@
+"""``scarapid ngamsom bounds | grid | design | certify | simulate | compare``.
+
+Parses arguments and calls the package; every input is validated (and every
+computation done) before anything is written to ``--out``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from scarapid.errors import ParameterError
+
+
+def _cli():
+    from scarapid import cli
+
+    return cli
+
+
+def _common(p):
+    p.add_argument("--data", default="paper", help="uncertain model: paper (printed) or derived (default paper)")
+    p.add_argument("--sign", default="correct", help="E_j sign for Delta B: correct (default) or paper")
+    p.add_argument("--mp-max", type=float, default=None,
+                   help="largest payload m_p,max, kg (default 0.6 m2 = 2.07 kg)")
+    p.add_argument("--out", default=None, help="directory for JSON and figures")
+
+
+def _mp_max(args):
+    from scarapid.ngamsom.bounds import check_mp_max, default_mp_max
+
+    return default_mp_max() if args.mp_max is None else check_mp_max(args.mp_max)
+
+
+def _check(args):
+    from scarapid.ngamsom.design import DATA, SIGNS
+
+    if args.data not in DATA:
+        raise ParameterError(f"--data must be one of {DATA}, got {args.data!r}")
+    if args.sign not in SIGNS:
+        raise ParameterError(f"--sign must be one of {SIGNS}, got {args.sign!r}")
+    return _mp_max(args)
+
+
+def _write(args, name: str, data: dict, figures=()):
+    """Write data (and figures: (file name, callable(path))) into --out; returns the file list."""
+    if not args.out:
+        return []
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [out / f"{name}.json"]
+    files[0].write_text(json.dumps(data, indent=2, allow_nan=False) + "\n")
+    for fname, draw in figures:
+        draw(out / fname)
+        files.append(out / fname)
+    return [str(f) for f in files]
+
+
+def _fmt(M) -> str:
+    return "\n".join("  " + "  ".join(f"{v:9.4f}" for v in row) for row in np.atleast_2d(M))
+
+
+def _bounds(args):
+    from scarapid.ngamsom.bounds import compute_bounds
+
+    mp = _check(args)
+    b = compute_bounds(mp)
+    data = b.to_dict()
+    data["paper_diff"] = b.paper_comparison()
+    text = (f"bounds over t in [0, 2 pi] s x m_p in [0, {mp:.4g}] kg ({b.n_t} x {b.n_mp} samples, refined)\n"
+            f"A* (rows 5-6, cols 4-6):\n{_fmt(b.A_nominal)}\nB*:\n{_fmt(b.B_nominal)}\n"
+            f"Delta A* widths (Table 1):\n{_fmt(b.A_width)}\nDelta B* widths (Table 2):\n{_fmt(b.B_width)}\n"
+            f"largest refinement: {max(np.max(data['refinement_min']), np.max(data['refinement_max'])):.3g}")
+    files = _write(args, "ngamsom_bounds", data)
+    return _cli().Output(data, text, files)
+
+
+def _axis(lo, hi, n, name):
+    from scarapid import _validate as V
+
+    n = int(V.scalar(n, f"--n-{name}", positive=True))
+    lo, hi = V.scalar(lo, f"--{name}-min"), V.scalar(hi, f"--{name}-max")
+    if not hi >= lo:
+        raise ParameterError(f"--{name}-max ({hi:g}) must be >= --{name}-min ({lo:g})")
+    return np.linspace(lo, hi, n) if n > 1 else np.array([lo])
+
+
+def _grid(args):
+    from scarapid.ngamsom import design as D
+    from scarapid.ngamsom.plots import surface_plot
+
+    mp = _check(args)
+    rho = _axis(args.rho_min, args.rho_max, args.n_rho, "rho")
+    eta = _axis(args.eta_min, args.eta_max, args.n_eta, "eta")
+    bx = D.box(args.data, mp)
+    g = D.zgrid(rho, eta, bx=bx, sign=args.sign, progress=args.progress)
+    data = g.to_dict(surface=True)
+    r, e = g.argmin
+    text = (f"max eig Z over {rho.size} x {eta.size} (rho in [{rho[0]:g}, {rho[-1]:g}], eta in "
+            f"[{eta[0]:g}, {eta[-1]:g}]), data={args.data}, sign={args.sign}:\n"
+            f"  minimum {g.minimum:.6g} at (rho, eta) = ({r:g}, {e:g}); "
+            f"{g.n_negative} of {g.max_eig.size} points certified (max eig Z < 0)")
+
+    def draw(path):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        ax = surface_plot(g, mark=(r, e, g.minimum))
+        ax.figure.savefig(path, dpi=110)
+        plt.close(ax.figure)
+
+    files = _write(args, "ngamsom_grid", data, [("ngamsom_surface.png", draw)])
+    return _cli().Output(data, text, files)
+
+
+def _design(args):
+    from scarapid.ngamsom import design as D
+
+    mp = _check(args)
+    d = D.design(args.rho, args.eta, data=args.data, sign=args.sign, mp_max=mp)
+    data = d.to_dict()
+    text = (f"design (rho, eta) = ({d.rho:g}, {d.eta:g}), data={d.data}, sign={d.sign}\nK =\n{_fmt(d.K)}\n"
+            f"max eig Z = {d.max_eig_Z:.6g}; A_bar Hurwitz: {d.abar_hurwitz} "
+            f"(eigenvalue real parts in [{data['abar_min_real_eig']:.4g}, {data['abar_max_real_eig']:.4g}] 1/s)")
+    files = _write(args, "ngamsom_design", data)
+    return _cli().Output(data, text, files)
+
+
+def _gain(args, mp):
+    from scarapid.ngamsom import design as D, paper
+
+    if args.gain not in ("printed", "design"):
+        raise ParameterError(f"--gain must be 'printed' or 'design', got {args.gain!r}")
+    if args.gain == "printed":
+        return paper.K, None
+    d = D.design(args.rho, args.eta, data=args.data, sign=args.sign, mp_max=mp)
+    return d.K, d
+
+
+def _certify(args):
+    from scarapid.ngamsom import certify as C, design as D
+
+    mp = _check(args)
+    d = D.design(args.rho, args.eta, data=args.data, sign=args.sign, mp_max=mp)
+    bx = D.box(args.data, mp)
+    data = {"design": {"rho": d.rho, "eta": d.eta, "data": d.data, "sign": d.sign, "K": d.K.tolist(),
+                       "max_eig_Z": d.max_eig_Z},
+            "vertex": C.vertex_test(bx, d), "frozen_corners": C.frozen_corners(bx, d.K, d.sign)}
+    if not args.no_lmi:
+        data["lmi"] = C.lmi(d.K, mp).to_dict()
+    fl = C.floquet(d.K, k_mp=mp / 2)
+    fl.pop("monodromy")
+    data["floquet"] = fl
+    v, f = data["vertex"], data["frozen_corners"]
+    lines = [f"design (rho, eta) = ({d.rho:g}, {d.eta:g}), data={d.data}, sign={d.sign}",
+             f"  Theorem 1: max eig Z = {d.max_eig_Z:.6g}",
+             f"  vertex test over {v['n_corners']} corners: max eig = {v['vertex_max_eig']:.6g}",
+             f"  frozen corners: {f['n_unstable']} of {f['n_corners']} unstable (max real eig "
+             f"{f['max_real_eig']:.4g} 1/s)"]
+    if "lmi" in data:
+        lm = data["lmi"]
+        lines.append(f"  LMI over sampled true (A, B), m_p in [0, {mp:.4g}] kg: decay rate {lm['lmi_alpha_per_s']} 1/s; "
+                     f"re-verified on {lm['n_verify_samples']} samples: {lm['lmi_alpha_verified_per_s']} 1/s")
+    lines.append(f"  Floquet: max |multiplier| over 2 pi = {fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})")
+    files = _write(args, "ngamsom_certify", data)
+    return _cli().Output(data, "\n".join(lines), files)
+
+
+def _sim_args(args):
+    from scarapid.ngamsom.simulate import CASES, check_phase
+
+    try:
+        case = int(args.case)
+    except ValueError:
+        raise ParameterError(f"--case must be 1 or 2, got {args.case!r}") from None
+    if case not in CASES:
+        raise ParameterError(f"--case must be 1 or 2, got {args.case!r}")
+    return case
+
+
+def _simulate(args):
+    from scarapid.ngamsom.plots import response_plot
+    from scarapid.ngamsom.simulate import check_phase, run
+
+    mp = _check(args)
+    case = _sim_args(args)
+    check_phase(args.phase)
+    K, _ = _gain(args, mp)
+    r = run(case, args.phase, K=K, k_mp=mp / 2, method=args.method)
+    data = r.metrics()
+    data.update({"case": case, "phase": args.phase, "gain": args.gain, "K": np.asarray(K).tolist(),
+                 "mp_max_kg": mp, "method": args.method})
+    text = (f"case {case}, phase {args.phase}, gain {args.gain}: errors inside +-0.02 rad from "
+            f"t = {data['t_enter_band_s']} s; max|e| after 6 s = {np.round(data['max_e_after_6s_rad'], 5).tolist()} rad; "
+            f"max|T_c| = {np.round(data['max_Tc_Nm'], 3).tolist()} N*m, after 0.5 s "
+            f"{np.round(data['max_Tc_after_0p5s_Nm'], 3).tolist()}, after 6 s "
+            f"{np.round(data['max_Tc_after_6s_Nm'], 3).tolist()} N*m")
+
+    def draw(path):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        axes = response_plot(r)
+        axes[0].figure.tight_layout()
+        axes[0].figure.savefig(path, dpi=110)
+        plt.close(axes[0].figure)
+
+    files = _write(args, f"ngamsom_sim_case{case}", data, [(f"ngamsom_sim_case{case}.png", draw)])
+    return _cli().Output(data, text, files)
+
+
+def _compare(args):
+    from scarapid.ngamsom.compare import compare
+
+    mp = _check(args)
+    case = _sim_args(args)
+    K, _ = _gain(args, mp)
+    data = compare(case, K=K, k_mp=mp / 2)
+    lines = [f"case {case}: controller, phase -> max|e| after 6 s (rad), max|T_c| after 0.5 s (N*m), "
+             "total variation of T_c (N*m)"]
+    for ctrl, per in data.items():
+        for ph, m in per.items():
+            lines.append(f"  {ctrl:<4} {ph}  {np.round(m['max_e_after_6s_rad'], 5).tolist()}  "
+                         f"{np.round(m['max_Tc_after_0p5s_Nm'], 3).tolist()}  "
+                         f"{np.round(m['Tc_total_variation_Nm'], 1).tolist()}")
+    files = _write(args, f"ngamsom_compare_case{case}", data)
+    return _cli().Output(data, "\n".join(lines), files)
+
+
+def register(subparsers, common) -> None:
+    """Add the ``ngamsom`` command group."""
+    g = subparsers.add_parser("ngamsom", help="Ngamsom's graphical robust PID (SPEC §5)")
+    sub = g.add_subparsers(dest="ngamsom_command", required=True)
+
+    p = sub.add_parser("bounds", parents=[common], help="bounds of the ten time-varying elements")
+    _common(p)
+    p.set_defaults(func=_bounds)
+
+    p = sub.add_parser("grid", parents=[common], help="max eig Z over a (rho, eta) grid (compiled)")
+    _common(p)
+    p.add_argument("--rho-min", type=float, default=0.1)
+    p.add_argument("--rho-max", type=float, default=10.0)
+    p.add_argument("--n-rho", type=int, default=100)
+    p.add_argument("--eta-min", type=float, default=1.0)
+    p.add_argument("--eta-max", type=float, default=200.0)
+    p.add_argument("--n-eta", type=int, default=100)
+    p.add_argument("--progress", action="store_true", help="progress line on stderr")
+    p.set_defaults(func=_grid)
+
+    for name, func, hlp in (("design", _design, "P, K, max eig Z at one (rho, eta)"),
+                            ("certify", _certify, "vertex test, frozen corners, LMI, Floquet")):
+        p = sub.add_parser(name, parents=[common], help=hlp)
+        _common(p)
+        p.add_argument("--rho", type=float, default=3.0)
+        p.add_argument("--eta", type=float, default=90.0)
+        if name == "certify":
+            p.add_argument("--no-lmi", action="store_true", help="skip the LMI (cvxpy)")
+        p.set_defaults(func=func)
+
+    for name, func, hlp in (("simulate", _simulate, "nonlinear closed-loop simulation (compiled)"),
+                            ("compare", _compare, "PID vs sliding mode vs computed torque")):
+        p = sub.add_parser(name, parents=[common], help=hlp)
+        _common(p)
+        p.add_argument("--case", default="1", help="1: q(0) = (1.5, -1.5) rad; 2: e(0) = (0.05, 0.05) rad")
+        if name == "simulate":
+            p.add_argument("--phase", default="++", help="starting signs of T_d1, T_d2: ++, +-, -+ or --")
+            p.add_argument("--method", default="dopri5", choices=("dopri5", "rk4"))
+        p.add_argument("--gain", default="printed", help="printed (the paper's K) or design (--rho, --eta)")
+        p.add_argument("--rho", type=float, default=3.0)
+        p.add_argument("--eta", type=float, default=90.0)
+        p.set_defaults(func=func)
