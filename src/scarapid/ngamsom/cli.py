@@ -269,7 +269,8 @@ def register(subparsers, common) -> None:
         _common(p)
         p.add_argument("--case", default="1", help="1: q(0) = (1.5, -1.5) rad; 2: e(0) = (0.05, 0.05) rad")
         if name == "simulate":
-            p.add_argument("--phase", default="++", help="starting signs of T_d1, T_d2: ++, +-, -+ or --")
+            p.add_argument("--phase", default="++",
+                           help="starting signs of T_d1, T_d2: ++, +-, -+ or -- (write --phase=-+)")
             p.add_argument("--method", default="dopri5", choices=("dopri5", "rk4"))
         p.add_argument("--gain", default="printed", help="printed (the paper's K) or design (--rho, --eta)")
         p.add_argument("--rho", type=float, default=3.0)
