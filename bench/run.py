@@ -15,7 +15,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-BENCHES = ("bench.bench_core",)
+BENCHES = ("bench.bench_core", "bench.bench_ngamsom")
 
 
 def main() -> int:

@@ -1,0 +1,180 @@
+"""Benchmarks of the Ngamsom design (issue 4): the Z grid and the 20-s simulation.
+
+Entries (ratios = baseline time / our time, measured in this run):
+  zgrid_1000_s             compiled 1000 x 1000 surface, end to end (median seconds)
+  zgrid_vs_numpy           vectorised NumPy (scipy P per rho, Z0 + eta Z1, batched eigvalsh)
+  zgrid_vs_naive           naive per-point scipy CARE + Theorem 1 (on a subgrid, per point)
+  ngamsom_sim_vs_solve_ivp 20-s case 1, compiled dopri5 vs scipy solve_ivp RK45 (rtol 1e-8), NumPy rhs;
+                           each of ours/cvodes at the loosest rtol (1e-6..1e-11, atol = rtol/100)
+                           whose final state is within 1e-8 of a DOP853 rtol 1e-13 reference
+  ngamsom_sim_vs_cvodes    the same vs CasADi integrator("cvodes")
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # idle BLAS threads spin and steal the core
+
+import numpy as np  # noqa: E402
+
+N_GRID = 1000
+
+
+def _median(f, n):
+    ts = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t0)
+    return float(np.median(ts))
+
+
+def _grid_entries() -> dict:
+    from scarapid.ngamsom import design as D
+
+    bx = D.box("paper")
+    rho = np.linspace(0.01, 10, N_GRID)
+    eta = np.linspace(1, 200, N_GRID)
+    D.zgrid(rho[:10], eta[:10], bx=bx)  # warm up
+    ours = _median(lambda: D.zgrid(rho, eta, bx=bx, n_threads=1), 5)
+    t_np = _median(lambda: D.zgrid_numpy(rho, eta, bx=bx), 1)
+    sub_r, sub_e = rho[::100], eta[::100]
+
+    def naive():
+        for r in sub_r:
+            for e in sub_e:
+                D.theorem1_point(bx, r, e, -1.0)
+
+    per_point = _median(naive, 3) / (sub_r.size * sub_e.size)
+    return {
+        "zgrid_1000_s": {"median_s": ours, "ratio": None, "baseline": "", "n": 5},
+        "zgrid_vs_numpy": {"median_s": ours, "ratio": t_np / ours, "baseline_s": t_np,
+                           "baseline": "vectorised NumPy: scipy CARE per rho, Z0 + eta Z1, batched eigvalsh",
+                           "n": 1},
+        "zgrid_vs_naive": {"median_s": ours, "ratio": per_point * N_GRID**2 / ours,
+                           "baseline_s": per_point * N_GRID**2, "baseline_per_point_s": per_point,
+                           "baseline": f"naive scipy CARE + Theorem 1 per point ({sub_r.size * sub_e.size} "
+                                       "points, scaled to 1e6)", "n": 3},
+    }
+
+
+def _numpy_rhs(K, Td, k_mp, prm):
+    m1, m2, L1, L2, Lc1, Lc2, I1, I2 = (prm[k] for k in ("m1", "m2", "L1", "L2", "Lc1", "Lc2", "I1", "I2"))
+
+    def f(t, x):
+        mp = k_mp * (np.sin(t) + 1)
+        Ip = 0.005 * mp
+        a1 = m1 * Lc1**2 + (m2 + mp) * L1**2 + I1
+        a2 = m2 * Lc2**2 + mp * L2**2 + I2 + Ip
+        a3 = L1 * (m2 * Lc2 + mp * L2)
+        r = np.array([np.sin(t), np.cos(t)])
+        rd = np.array([np.cos(t), -np.sin(t)])
+        e, ed = x[2:4], x[4:6]
+        q2 = r[1] - e[1]
+        qd = rd - ed
+        c2, s2 = np.cos(q2), np.sin(q2)
+        M = np.array([[a1 + a2 + 2 * a3 * c2, a2 + a3 * c2], [a2 + a3 * c2, a2]])
+        C = np.array([-a3 * (2 * qd[0] * qd[1] + qd[1] ** 2) * s2, a3 * qd[0] ** 2 * s2])
+        qdd = np.linalg.solve(M, -K @ x + Td - C)
+        return np.concatenate([e, ed, -r - qdd])
+
+    return f
+
+
+def _sim_entries() -> dict:
+    import casadi as ca
+    from scipy.integrate import solve_ivp
+
+    from codegen.models import ngamsom as cg
+    from scarapid.ngamsom import paper
+    from scarapid.ngamsom.error_dynamics import arm
+    from scarapid.ngamsom.simulate import controller_params, disturbance, initial_state
+    from scarapid.simulate import simulate
+
+    T = 20.0
+    x0 = initial_state(1)
+    breaks, u = disturbance("++", T)
+    edges = np.concatenate([[0.0], breaks, [T]])
+    p = controller_params("pid")[0]
+    prm = arm().params
+    k_mp = 0.3 * prm["m2"]
+
+    def scipy_run(method, rtol, atol):
+        x = x0.copy()
+        for s in range(len(edges) - 1):
+            sol = solve_ivp(_numpy_rhs(paper.K, u[s], k_mp, prm), (edges[s], edges[s + 1]), x, method=method,
+                            rtol=rtol, atol=atol)
+            x = sol.y[:, -1]
+        return x
+
+    ref = scipy_run("DOP853", 1e-13, 1e-14)
+
+    err = lambda x: float(np.max(np.abs(x - ref)))  # noqa: E731
+
+    def loosest(run_with):
+        """The loosest tolerance of a fixed ladder whose final state is within 1e-8 of the reference."""
+        for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11):
+            x = run_with(rtol)
+            if err(x) <= 1e-8:
+                return rtol, x
+        return rtol, x
+
+    rt_ours, x_ours = loosest(lambda rt: simulate("ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks,
+                                                  rtol=rt, atol=rt * 1e-2).x[-1])
+
+    def ours_run():
+        return simulate("ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt_ours,
+                        atol=rt_ours * 1e-2).x[-1]
+
+    t_ours = _median(ours_run, 7)
+    x_ivp = scipy_run("RK45", 1e-8, 1e-10)
+    t_ivp = _median(lambda: scipy_run("RK45", 1e-8, 1e-10), 1)
+
+    # CVODES does not restart at CasADi's output grid, so integrate segment by
+    # segment: tau in [0, len], t = t0 + tau, with t0 and u as parameters.
+    f = {g.function.name(): g.function for g in cg.build()}["ngamsom_pid_rhs"]
+    xs, us, tau, t0s = ca.SX.sym("x", 6), ca.SX.sym("u", 2), ca.SX.sym("tau"), ca.SX.sym("t0")
+    ps = ca.SX.sym("p", p.size)
+    dae = {"x": xs, "p": ca.vertcat(t0s, us, ps), "t": tau, "ode": f(t0s + tau, xs, us, ps)}
+    lengths = np.diff(edges)
+
+    def make_cvodes(rtol):
+        opts = {"abstol": rtol * 1e-2, "reltol": rtol, "max_num_steps": 1_000_000}
+        Fs = {L: ca.integrator(f"F{i}", "cvodes", dae, 0.0, float(L), opts)
+              for i, L in enumerate(sorted(set(np.round(lengths, 12))))}
+
+        def cvodes_run():
+            x = ca.DM(x0)
+            for s, L in enumerate(lengths):
+                x = Fs[round(L, 12)](x0=x, p=np.concatenate([[edges[s]], u[s], p]))["xf"]
+            return np.array(x).ravel()
+
+        return cvodes_run
+
+    rt_cv, x_cv = loosest(lambda rt: make_cvodes(rt)())
+    t_cv = _median(make_cvodes(rt_cv), 3)
+    return {
+        "ngamsom_sim_vs_solve_ivp": {
+            "median_s": t_ours, "ratio": t_ivp / t_ours, "baseline_s": t_ivp, "n": 7,
+            "baseline": "scipy solve_ivp RK45 rtol 1e-8 atol 1e-10, NumPy rhs, restarted at the 63 switches",
+            "final_error_ours": err(x_ours), "final_error_baseline": err(x_ivp), "rtol_ours": rt_ours},
+        "ngamsom_sim_vs_cvodes": {
+            "median_s": t_ours, "ratio": t_cv / t_ours, "baseline_s": t_cv, "n": 3,
+            "baseline": "CasADi integrator('cvodes'), one call per segment, loosest reltol with error <= 1e-8",
+            "final_error_ours": err(x_ours), "final_error_baseline": err(x_cv), "rtol_ours": rt_ours,
+            "rtol_baseline": rt_cv},
+    }
+
+
+def run() -> dict:
+    out = _grid_entries()
+    out.update(_sim_entries())
+    return out
+
+
+if __name__ == "__main__":
+    import json
+
+    print(json.dumps(run(), indent=2))
