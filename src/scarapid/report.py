@@ -15,6 +15,7 @@ from scarapid.errors import ParameterError
 #: report sections in order: short name -> module
 SECTIONS: dict[str, str] = {
     "foundation": "scarapid.sections.foundation",
+    "ngamsom": "scarapid.sections.ngamsom",
 }
 
 
