@@ -171,7 +171,7 @@ def _certify(args):
 
 
 def _sim_args(args):
-    from scarapid.ngamsom.simulate import CASES, check_phase
+    from scarapid.ngamsom.simulate import CASES
 
     try:
         case = int(args.case)
