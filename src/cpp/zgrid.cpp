@@ -265,7 +265,17 @@ long zgrid(const ZGridProblem& pb, const double* rho, std::size_t n_rho, const d
   const double* prev = P0;
   for (std::size_t r = 0; r < n_rho; ++r) {
     double* Pr = P + 36 * r;
-    if (care_newton_kleinman(pb.A, pb.B, rho[r], prev, Pr) < 0) {
+    bool ok = false;
+    if (r >= 2) {
+      // Linear extrapolation in rho from the two previous solutions saves
+      // Newton steps; it is not guaranteed to be stabilising, so fall back to
+      // the previous solution (which is) whenever it fails.
+      double Pe[36];
+      const double f = (rho[r] - rho[r - 1]) / (rho[r - 1] - rho[r - 2]);
+      for (int i = 0; i < 36; ++i) Pe[i] = prev[i] + f * (prev[i] - P[36 * (r - 2) + i]);
+      ok = care_newton_kleinman(pb.A, pb.B, rho[r], Pe, Pr) >= 0 && Pr[0] > 0;
+    }
+    if (!ok && care_newton_kleinman(pb.A, pb.B, rho[r], prev, Pr) < 0) {
       for (std::size_t q = r; q < n_rho; ++q) {
         status[q] = Z_CARE_FAILED;
         std::fill(P + 36 * q, P + 36 * (q + 1), std::nan(""));
