@@ -72,3 +72,21 @@ def test_bad_input_exit_2_and_nothing_written(capsys, tmp_path, argv, match):
     err = capsys.readouterr().err
     assert match in err and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_simulate_with_a_design_gain(capsys):
+    from scarapid.ngamsom.design import design
+
+    d = run_json(capsys, "simulate", "--case", "2", "--gain", "design", "--rho", "2", "--eta", "40")
+    np.testing.assert_allclose(d["K"], design(2, 40).K, rtol=1e-12)
+    # the design gain was the one simulated: T_c(0) = -K x(0) is part of the peak
+    assert d["max_Tc_Nm"][0] >= abs(np.array(d["K"])[0, 2:4] @ [0.05, 0.05]) - 1e-12
+    assert d["gain"] == "design"
+
+
+def test_certify_json(capsys):
+    d = run_json(capsys, "certify", "--rho", "3", "--eta", "90", "--sign", "paper", "--no-lmi")
+    assert d["vertex"]["vertex_max_eig"] <= d["design"]["max_eig_Z"] < 0
+    assert d["frozen_corners"]["n_unstable"] == 0 and d["floquet"]["stable"]
+    d = run_json(capsys, "certify", "--no-lmi")
+    assert d["frozen_corners"]["no_certificate_possible"] and d["design"]["max_eig_Z"] > 0
