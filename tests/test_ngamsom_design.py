@@ -58,6 +58,9 @@ def test_compiled_grid_equals_naive_theorem1(data, sign):
     g = D.zgrid(rho, eta, bx=bx, sign=sign, chunk=4)
     s = D.check_sign(sign)
     for i, r in enumerate(rho):
+        # the warm-started (and extrapolated) Newton-Kleinman chain finds the stabilising solution
+        ref_P = solve_continuous_are(bx.A, bx.B, 2 * np.eye(6), np.eye(2) / (2 * r))
+        np.testing.assert_allclose(g.P[i], ref_P, rtol=1e-9, atol=1e-9 * np.abs(ref_P).max())
         for j, e in enumerate(eta):
             P = D.care(bx.A, bx.B, r)
             Z = D.theorem1_z(bx, P, e * r * bx.B.T @ P, s)

@@ -24,6 +24,7 @@ double frob(const double* M, int n = N * N) {
 // elimination with partial pivoting; false if a pivot vanishes.
 template <int n>
 bool solve_dense(double* M, double* b) {
+  double invp[n];
   for (int c = 0; c < n; ++c) {
     int piv = c;
     double best = std::fabs(M[c * n + c]);
@@ -34,7 +35,7 @@ bool solve_dense(double* M, double* b) {
       for (int k = 0; k < n; ++k) std::swap(M[c * n + k], M[piv * n + k]);
       std::swap(b[c], b[piv]);
     }
-    const double inv = 1.0 / M[c * n + c];
+    const double inv = invp[c] = 1.0 / M[c * n + c];
     for (int r = c + 1; r < n; ++r) {
       const double f = M[r * n + c] * inv;
       if (f == 0.0) continue;
@@ -45,7 +46,7 @@ bool solve_dense(double* M, double* b) {
   for (int r = n - 1; r >= 0; --r) {
     double s = b[r];
     for (int k = r + 1; k < n; ++k) s -= M[r * n + k] * b[k];
-    b[r] = s / M[r * n + r];
+    b[r] = s * invp[r];
   }
   return true;
 }
@@ -99,20 +100,24 @@ void add_pos_rank2(const double* a, const double* b, double w, double* Z) {
     for (int j = 0; j < N; ++j) at(Z, i, j) += f * u[i] * u[j];
 }
 
-// Cholesky of (mu + delta) I - Z: true iff it is positive definite.
+// LDL' factorisation of mu I - Z without pivoting: true iff every pivot is
+// positive, i.e. iff mu I - Z is positive definite (Sylvester). No square
+// roots and one division per column: the dependency chain of a Cholesky's
+// sqrt and divisions dominated the grid's run time.
 bool below(const double* Z, double mu) {
-  double L[N * N];
-  for (int i = 0; i < N; ++i)
-    for (int j = 0; j <= i; ++j) {
-      double s = (i == j ? mu : 0.0) - at(Z, i, j);
-      for (int k = 0; k < j; ++k) s -= L[i * N + k] * L[j * N + k];
-      if (i == j) {
-        if (!(s > 0.0)) return false;
-        L[i * N + i] = std::sqrt(s);
-      } else {
-        L[i * N + j] = s / L[j * N + j];
-      }
+  double L[N * N], D[N], inv[N];
+  for (int j = 0; j < N; ++j) {
+    double d = mu - at(Z, j, j);
+    for (int k = 0; k < j; ++k) d -= L[j * N + k] * L[j * N + k] * D[k];
+    if (!(d > 0.0)) return false;
+    D[j] = d;
+    inv[j] = 1.0 / d;
+    for (int i = j + 1; i < N; ++i) {
+      double s = -at(Z, i, j);
+      for (int k = 0; k < j; ++k) s -= L[i * N + k] * L[j * N + k] * D[k];
+      L[i * N + j] = s * inv[j];
     }
+  }
   return true;
 }
 
@@ -129,7 +134,7 @@ double rayleigh(const double* Z, const double* v, double* Zv) {
 
 // Largest eigenvalue of Z from the warm-start vector v (updated in place):
 // Rayleigh-quotient iteration steps, each followed by the certificate. The
-// Rayleigh quotient mu never exceeds lambda_max, and a Cholesky factorisation
+// Rayleigh quotient mu never exceeds lambda_max, and an LDL' factorisation
 // of (mu + delta) I - Z proves lambda_max < mu + delta, so an accepted value
 // lies in [lambda_max - delta, lambda_max]. NaN if not certified in 3 steps.
 double rqi_max(const double* Z, double* v, double scale) {
@@ -187,6 +192,11 @@ int care_newton_kleinman(const double* A, const double* B, double rho, const dou
           mag += ap * ap + 4 * rho * rho * at(S, i, j) * at(S, i, j);
         }
       if (std::sqrt(res) > 1e-9 * (std::sqrt(mag) + 1.0)) return -1;
+      // The stabilising solution is the unique positive definite one (Q > 0);
+      // from a non-stabilising start Newton can converge to another root.
+      double negP[36];
+      for (int i = 0; i < 36; ++i) negP[i] = -P[i];
+      if (!below(negP, 0.0)) return -1;
       std::memcpy(P_out, P, sizeof P);
       return it;
     }
@@ -273,7 +283,7 @@ long zgrid(const ZGridProblem& pb, const double* rho, std::size_t n_rho, const d
       double Pe[36];
       const double f = (rho[r] - rho[r - 1]) / (rho[r - 1] - rho[r - 2]);
       for (int i = 0; i < 36; ++i) Pe[i] = prev[i] + f * (prev[i] - P[36 * (r - 2) + i]);
-      ok = care_newton_kleinman(pb.A, pb.B, rho[r], Pe, Pr) >= 0 && Pr[0] > 0;
+      ok = care_newton_kleinman(pb.A, pb.B, rho[r], Pe, Pr) >= 0;
     }
     if (!ok && care_newton_kleinman(pb.A, pb.B, rho[r], prev, Pr) < 0) {
       for (std::size_t q = r; q < n_rho; ++q) {
@@ -289,7 +299,7 @@ long zgrid(const ZGridProblem& pb, const double* rho, std::size_t n_rho, const d
   }
   std::vector<long> fallbacks(n_rho, 0);
   parallel_for(n_rho, n_threads, [&](std::size_t b, std::size_t e) {
-    double Z0[36], Z1[36], Z[36], v[N];
+    double Z0[36], Z1[36], Z[36], v[N], vprev[N], Zv[N];
     for (std::size_t r = b; r < e; ++r) {
       theorem1_z01(pb, P + 36 * r, rho[r], Z0, Z1);
       const double s0 = frob(Z0), s1 = frob(Z1);
@@ -297,10 +307,42 @@ long zgrid(const ZGridProblem& pb, const double* rho, std::size_t n_rho, const d
       for (std::size_t k = 0; k < n_eta; ++k) {
         for (int i = 0; i < 36; ++i) Z[i] = Z0[i] + eta[k] * Z1[i];
         const double scale = s0 + eta[k] * s1;
-        double lam = k == 0 ? std::nan("") : rqi_max(Z, v, scale);
+        double lam = std::nan("");
+        if (k >= 2) {
+          // predictor: the eigenvector extrapolated along eta; its Rayleigh
+          // quotient is often certified as it is (no solve needed)
+          double w[N], nw = 0;
+          const double f = (eta[k] - eta[k - 1]) / (eta[k - 1] - eta[k - 2]);
+          for (int i = 0; i < N; ++i) w[i] = v[i] + f * (v[i] - vprev[i]), nw += w[i] * w[i];
+          nw = std::sqrt(nw);
+          if (nw > 0) {
+            for (int i = 0; i < N; ++i) w[i] /= nw;
+            const double mu = rayleigh(Z, w, Zv);
+            if (below(Z, mu + 1e-11 * scale)) {
+              lam = mu;
+              std::memcpy(vprev, v, sizeof v);
+              std::memcpy(v, w, sizeof v);
+            }
+          }
+        }
+        if (std::isnan(lam) && k > 0) {
+          double w[N];
+          std::memcpy(w, v, sizeof v);
+          lam = rqi_max(Z, w, scale);
+          if (!std::isnan(lam)) {
+            double d = 0;
+            for (int i = 0; i < N; ++i) d += w[i] * v[i];
+            if (d < 0)
+              for (int i = 0; i < N; ++i) w[i] = -w[i];
+            std::memcpy(vprev, v, sizeof v);
+            std::memcpy(v, w, sizeof v);
+          }
+        }
         if (std::isnan(lam)) {
+          std::memcpy(vprev, v, sizeof v);
           lam = sym6_max_eig_jacobi(Z, v);
           if (k) ++fallbacks[r];
+          if (k == 0) std::memcpy(vprev, v, sizeof v);
         }
         out[k] = lam;
       }

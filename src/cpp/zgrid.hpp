@@ -3,11 +3,14 @@
 // For each rho the CARE  A'P + PA - 2 rho P B B' P + 2I = 0  is solved by
 // Newton-Kleinman, warm-started from the previous rho (rho must increase, so
 // the previous gain stays stabilising: an LQR gain has infinite upward gain
-// margin). Then Z = Z0(rho) + eta Z1(rho) (every term is affine in eta) and
-// the largest eigenvalue is tracked along eta by Rayleigh-quotient iteration
-// from the previous eta's eigenvector, certified by a Cholesky factorisation
-// of (lambda + delta) I - Z (no eigenvalue above lambda + delta), with a
-// cyclic Jacobi solve as the fallback. Nothing here touches Python.
+// margin; an extrapolated start is tried first and kept only if it converges
+// to the positive definite solution). Then Z = Z0(rho) + eta Z1(rho) (every
+// term is affine in eta) and the largest eigenvalue is tracked along eta: the
+// Rayleigh quotient of the extrapolated eigenvector, else Rayleigh-quotient
+// iteration steps, each certified by an LDL' factorisation of
+// (lambda + delta) I - Z (no eigenvalue above lambda + delta, while a Rayleigh
+// quotient never exceeds lambda_max), with a cyclic Jacobi solve as the
+// fallback. Nothing here touches Python.
 #pragma once
 
 #include <cstddef>
