@@ -169,3 +169,15 @@ def test_bad_design_inputs():
         D.make_box(paper.A_STAR, paper.B_STAR, [[1, np.nan, 1], [1, 1, 1]], paper.TABLE2, "test")
     with pytest.raises(ParameterError, match=">= 0"):
         D.make_box(paper.A_STAR, paper.B_STAR, -paper.TABLE1, paper.TABLE2, "test")
+
+
+def test_grid_threads_and_chunks_give_identical_results(capsys):
+    rho, eta = np.linspace(0.1, 6, 23), np.linspace(1, 150, 31)
+    g1 = D.zgrid(rho, eta, bx=BOX, n_threads=1, chunk=5)
+    g2 = D.zgrid(rho, eta, bx=BOX, n_threads=2, chunk=5, progress=True)
+    np.testing.assert_array_equal(g1.max_eig, g2.max_eig)  # threads split the rho rows only
+    # another chunking restarts the warm-start chain: equal to rounding
+    g3 = D.zgrid(rho, eta, bx=BOX, chunk=100)
+    np.testing.assert_allclose(g3.max_eig, g1.max_eig, rtol=1e-12, atol=1e-12 * np.abs(g1.max_eig).max())
+    err = capsys.readouterr().err
+    assert "Z grid: 5/23 rho values" in err and err.endswith("23/23 rho values\n")
