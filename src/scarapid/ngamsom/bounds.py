@@ -23,6 +23,7 @@ ELEMENTS = tuple(("A", i, k) for i, k in A_ELEMENTS) + tuple(("B", i, k) for i, 
 
 
 def element_label(kind: str, i: int, k: int) -> str:
+    """1-based label such as "A(5,4)" of an element."""
     return f"{kind}({i + 1},{k + 1})"
 
 
@@ -108,6 +109,7 @@ def default_mp_max() -> float:
 
 
 def check_mp_max(mp_max) -> float:
+    """m_p,max (kg) as a finite float >= 0, else ParameterError."""
     v = V.scalar(mp_max, "m_p,max (kg)")
     if v < 0:
         raise ParameterError(f"m_p,max must be >= 0 kg, got {v:g} kg")

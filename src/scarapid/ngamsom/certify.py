@@ -39,7 +39,7 @@ def corner_matrices(bx: Box, K, sign: str = "correct") -> np.ndarray:
 
 
 def vertex_test(bx: Box, d: DesignPoint) -> dict:
-    """Worst corner of max eig(P A_c + A_c' P) for the design's P and K."""
+    """Worst corner of max eig(P A_c + A_c' P) for a design."""
     C = corner_matrices(bx, d.K, d.sign)
     L = np.einsum("ij,njk->nik", d.P, C)
     lam = np.linalg.eigvalsh(L + L.transpose(0, 2, 1))[:, -1]
@@ -58,7 +58,10 @@ def frozen_corners(bx: Box, K, sign: str = "correct") -> dict:
 
 
 def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.ndarray:
-    """A(t, m_p) - B(t, m_p) K on a grid (rng None) or at n_t*n_mp random points."""
+    """Sampled true closed loops A(t, m_p) - B(t, m_p) K.
+
+    On a grid if ``rng`` is None, else at n_t*n_mp random points.
+    """
     if rng is None:
         T, M = np.meshgrid(np.linspace(0, 2 * np.pi, n_t, endpoint=False), np.linspace(0, mp_max, n_mp),
                            indexing="ij")
@@ -71,7 +74,7 @@ def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.
 
 
 def decay_rate(P, Acl) -> np.ndarray:
-    """Per sample the rate alpha with A'P + PA <= -2 alpha P (exact generalised eigenvalue)."""
+    """Per-sample decay rate alpha with A'P + PA <= -2 alpha P."""
     w, U = np.linalg.eigh(P)
     Pmh = (U / np.sqrt(w)) @ U.T
     S = np.einsum("ij,njk->nik", P, Acl)
@@ -100,7 +103,7 @@ class LmiResult:
 
 def lmi(K, mp_max: float, *, n_t: int = 16, n_mp: int = 3, n_verify: int = 4000, seed: int = 7,
         bisections: int = 12, solver: str = "CLARABEL") -> LmiResult:
-    """Maximise the common decay rate over the sampled hull, then re-verify.
+    """Common quadratic Lyapunov function with the best decay rate.
 
     Parameters
     ----------

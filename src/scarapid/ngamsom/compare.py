@@ -21,7 +21,7 @@ CTC_DEFAULT = {"kp1": 4800.0, "kp2": 4800.0, "kd1": 120.0, "kd2": 120.0, "ki1": 
 
 
 def compare(case: int = 1, phases=PHASES, K=None, **options) -> dict:
-    """Metrics of the PID, sliding-mode and computed-torque loops for each phase."""
+    """Metrics of PID, sliding mode and computed torque per phase."""
     out = {}
     for ctrl in ("pid", "smc", "ctc"):
         out[ctrl] = {ph: run(case, ph, controller=ctrl, K=K if ctrl == "pid" else None, **options).metrics()

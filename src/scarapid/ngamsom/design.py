@@ -29,7 +29,9 @@ SIGNS = ("correct", "paper")
 
 @dataclass
 class Box:
-    """Nominal A (6x6), B (6x2) and the uncertain elements (kind, row, col, width).
+    """Nominal A, B and the uncertain elements of a box.
+
+    A is 6x6, B 6x2; ``elems`` rows are (kind, row, col, width).
 
     kind 0 is an element of Delta A, kind 1 of Delta B; rows/cols 0-based.
     """
@@ -52,7 +54,10 @@ def _structure(Astar, Bstar) -> tuple[np.ndarray, np.ndarray]:
 
 
 def make_box(Astar, Bstar, Awidth, Bwidth, source: str, mp_max=None, bounds=None) -> Box:
-    """A :class:`Box` from the 2x3 / 2x2 nominal blocks and widths (validated)."""
+    """A validated :class:`Box` from nominal blocks and widths.
+
+    A* and the Delta A* widths are 2x3, B* and the Delta B* widths 2x2.
+    """
     arrs = {}
     for name, val, shape in (("A*", Astar, (2, 3)), ("B*", Bstar, (2, 2)),
                              ("Delta A* widths", Awidth, (2, 3)), ("Delta B* widths", Bwidth, (2, 2))):
@@ -72,7 +77,7 @@ def make_box(Astar, Bstar, Awidth, Bwidth, source: str, mp_max=None, bounds=None
 
 
 def box(data: str = "paper", mp_max: float | None = None) -> Box:
-    """The uncertain model: the printed A*, B*, Tables 1-2, or derived bounds."""
+    """The printed (Tables 1-2) or the derived uncertain model."""
     if data not in DATA:
         raise ParameterError(f"data must be one of {DATA}, got {data!r}")
     if data == "paper":
@@ -84,12 +89,14 @@ def box(data: str = "paper", mp_max: float | None = None) -> Box:
 
 
 def check_sign(sign: str) -> float:
+    """-1.0 for "correct", +1.0 for "paper"; else ParameterError."""
     if sign not in SIGNS:
         raise ParameterError(f"sign must be one of {SIGNS}, got {sign!r}")
     return -1.0 if sign == "correct" else 1.0
 
 
 def check_rho(rho) -> float:
+    """rho as a finite float > 0, else ParameterError."""
     r = V.scalar(rho, "rho")
     if not r > 0:
         raise ParameterError(f"rho must be > 0, got {r:g}")
@@ -97,6 +104,7 @@ def check_rho(rho) -> float:
 
 
 def check_eta(eta) -> float:
+    """eta as a finite float >= 1, else ParameterError."""
     e = V.scalar(eta, "eta")
     if not e >= 1:
         raise ParameterError(f"eta must be >= 1, got {e:g}")
@@ -104,7 +112,10 @@ def check_eta(eta) -> float:
 
 
 def care(A, B, rho) -> np.ndarray:
-    """Stabilising P of -2I = PA + A'P - 2 rho P B B' P (scipy); DesignError if none."""
+    """Stabilising CARE solution P (scipy), or DesignError.
+
+    Solves -2I = PA + A'P - 2 rho P B B' P.
+    """
     rho = check_rho(rho)
     n, m = B.shape
     try:
@@ -217,7 +228,7 @@ def design(rho, eta, *, data: str = "paper", sign: str = "correct", bx: Box | No
 
 
 def theorem1_point(bx: Box, rho: float, eta: float, sign: float) -> float:
-    """Naive reference: scipy CARE, K and Theorem 1 at one point -> max eig Z."""
+    """Naive reference max eig Z at one point (scipy CARE)."""
     P = care(bx.A, bx.B, rho)
     return float(np.linalg.eigvalsh(theorem1_z(bx, P, eta * rho * bx.B.T @ P, sign))[-1])
 
@@ -238,7 +249,7 @@ def _axes(rho, eta) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass
 class GridResult:
-    """max eig Z over rho x eta, with its minimum and the certified region."""
+    """max eig Z over rho x eta, its minimum and certified points."""
 
     rho: np.ndarray
     eta: np.ndarray
@@ -305,7 +316,10 @@ def zgrid(rho, eta, *, data: str = "paper", sign: str = "correct", bx: Box | Non
 
 
 def zgrid_numpy(rho, eta, *, bx: Box, sign: str = "correct", chunk: int = 50) -> np.ndarray:
-    """Vectorised NumPy reference: scipy P per rho, Z0 + eta Z1, batched eigvalsh."""
+    """Vectorised NumPy reference surface.
+
+    scipy P per rho, Z0 + eta Z1, batched ``eigvalsh``.
+    """
     r, e = _axes(rho, eta)
     s = check_sign(sign)
     out = np.empty((r.size, e.size))
@@ -324,7 +338,10 @@ def zgrid_numpy(rho, eta, *, bx: Box, sign: str = "correct", chunk: int = 50) ->
 
 def match_printed_max_eig(target: float = paper.MAX_EIG_Z, eta: float = paper.ETA_STAR, *, bx: Box | None = None,
                           sign: str = "paper", rho_max: float = 20.0, n: int = 400) -> list[float]:
-    """The rho values (eta fixed) where max eig Z equals ``target``, refined by brentq."""
+    """rho values where max eig Z(rho, eta) equals ``target``.
+
+    Bracketed on a grid and refined with brentq; eta is fixed.
+    """
     from scipy.optimize import brentq
 
     bx = box("paper") if bx is None else bx

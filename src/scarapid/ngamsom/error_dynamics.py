@@ -30,7 +30,7 @@ def default_k_mp() -> float:
 
 
 def params_for(fname: str, *, k_mp: float | None = None, c_p: float = paper.CP, **extra) -> np.ndarray:
-    """The (1, np) parameter row of a generated ngamsom error-dynamics function."""
+    """Parameter row (1, np) of a generated error-dynamics function."""
     sig = signature(fname)
     values = dict(arm().params)
     values["k_mp"] = default_k_mp() if k_mp is None else V.scalar(k_mp, "k_mp (kg)", nonnegative=True)
@@ -51,7 +51,10 @@ def gain_params(K) -> dict:
 
 
 def linearization(t, mp, *, c_p: float = paper.CP) -> tuple[np.ndarray, np.ndarray]:
-    """A(t, m_p) (n, 6, 6) and B(t, m_p) (n, 6, 2) for matching 1-D t (s) and m_p (kg)."""
+    """A(t, m_p) (n, 6, 6) and B(t, m_p) (n, 6, 2), batched.
+
+    ``t`` (s) and ``mp`` (kg) are matching 1-D arrays.
+    """
     t = np.atleast_1d(V.real_array(t, "t")).reshape(-1, 1)
     mp = np.atleast_1d(V.real_array(mp, "m_p")).reshape(-1, 1)
     if np.any(mp < 0):
@@ -70,7 +73,7 @@ def perturbation(t, Td, *, k_mp: float | None = None) -> np.ndarray:
 
 
 def error_accel_numpy(t, e, ed, tau, mp, c_p=paper.CP):
-    """e_ddot of the nonlinear error dynamics from the compiled forward dynamics (for checks)."""
+    """Nonlinear e_ddot via the compiled forward dynamics (checks)."""
     a = arm(m_p=mp, I_p=c_p * mp)
     r = np.array([np.sin(t), np.cos(t)])
     rd = np.array([np.cos(t), -np.sin(t)])

@@ -6,7 +6,10 @@ import numpy as np
 
 
 def surface_plot(g, mark=None, ax=None):
-    """3-D surface of max eig Z(rho, eta), the certified region and a marked design; returns Axes."""
+    """3-D surface of max eig Z(rho, eta); returns the Axes.
+
+    Marks the certified region (max eig Z < 0) and ``mark`` = (rho, eta, value).
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -31,7 +34,7 @@ def surface_plot(g, mark=None, ax=None):
 
 
 def response_plot(run, axes=None):
-    """Errors, disturbances and payload (upper) and control torques (lower), like Figs. 3 and 6."""
+    """Errors, T_d, payload and torques, like Figs. 3 and 6."""
     import matplotlib.pyplot as plt
 
     if axes is None:

@@ -32,6 +32,7 @@ BAND = paper.ERROR_BAND_RAD
 
 
 def check_phase(phase: str) -> tuple[float, float]:
+    """Starting signs (joint 1, joint 2) of a phase string."""
     if not isinstance(phase, str) or phase not in PHASES:
         raise ParameterError(f"phase must be one of {PHASES} (starting sign of joint 1's, then joint 2's "
                              f"disturbance), got {phase!r}")
@@ -39,7 +40,10 @@ def check_phase(phase: str) -> tuple[float, float]:
 
 
 def initial_state(case: int) -> np.ndarray:
-    """x(0) of SPEC §5 case 1 (q(0) = (1.5, -1.5), q_dot(0) = 0) or case 2 (e(0) = 0.05)."""
+    """Initial state x(0) of case 1 or case 2 (SPEC §5).
+
+    Case 1: q(0) = (1.5, -1.5) rad, q_dot(0) = 0; case 2: e(0) = (0.05, 0.05) rad.
+    """
     if case not in CASES:
         raise ParameterError(f"case must be 1 or 2, got {case!r}")
     if case == 1:
@@ -49,7 +53,7 @@ def initial_state(case: int) -> np.ndarray:
 
 
 def disturbance(phase: str, t_end: float = T_END) -> tuple[np.ndarray, np.ndarray]:
-    """Breakpoints (s) and the (n_segments, 2) torques T_d (N*m) of the square waves."""
+    """Switch times (s) and per-segment torques T_d (N*m)."""
     s = np.array(check_phase(phase))
     n = int(np.floor(t_end / HALF_PERIOD - 1e-12))
     breaks = HALF_PERIOD * np.arange(1, n + 1)
@@ -64,7 +68,10 @@ CONTROLLERS = ("pid", "smc", "ctc")
 
 @dataclass
 class ClosedLoop:
-    """One closed-loop run: time, states, control and disturbance torques, payload."""
+    """One closed-loop run: states, torques and payload.
+
+    t (s), x, T_c and T_d (N*m), m_p (kg) on the output grid.
+    """
 
     controller: str
     case: int
