@@ -50,13 +50,22 @@ def _grid_entries() -> dict:
     per_point = _median(naive, 3) / (sub_r.size * sub_e.size)
     return {
         "zgrid_1000_s": {"median_s": ours, "ratio": None, "baseline": "", "n": 5},
-        "zgrid_vs_numpy": {"median_s": ours, "ratio": t_np / ours, "baseline_s": t_np,
-                           "baseline": "vectorised NumPy: scipy CARE per rho, Z0 + eta Z1, batched eigvalsh",
-                           "n": 1},
-        "zgrid_vs_naive": {"median_s": ours, "ratio": per_point * N_GRID**2 / ours,
-                           "baseline_s": per_point * N_GRID**2, "baseline_per_point_s": per_point,
-                           "baseline": f"naive scipy CARE + Theorem 1 per point ({sub_r.size * sub_e.size} "
-                                       "points, scaled to 1e6)", "n": 3},
+        "zgrid_vs_numpy": {
+            "median_s": ours,
+            "ratio": t_np / ours,
+            "baseline_s": t_np,
+            "baseline": "vectorised NumPy: scipy CARE per rho, Z0 + eta Z1, batched eigvalsh",
+            "n": 1,
+        },
+        "zgrid_vs_naive": {
+            "median_s": ours,
+            "ratio": per_point * N_GRID**2 / ours,
+            "baseline_s": per_point * N_GRID**2,
+            "baseline_per_point_s": per_point,
+            "baseline": f"naive scipy CARE + Theorem 1 per point ({sub_r.size * sub_e.size} "
+            "points, scaled to 1e6)",
+            "n": 3,
+        },
     }
 
 
@@ -104,8 +113,14 @@ def _sim_entries() -> dict:
     def scipy_run(method, rtol, atol):
         x = x0.copy()
         for s in range(len(edges) - 1):
-            sol = solve_ivp(_numpy_rhs(paper.K, u[s], k_mp, prm), (edges[s], edges[s + 1]), x, method=method,
-                            rtol=rtol, atol=atol)
+            sol = solve_ivp(
+                _numpy_rhs(paper.K, u[s], k_mp, prm),
+                (edges[s], edges[s + 1]),
+                x,
+                method=method,
+                rtol=rtol,
+                atol=atol,
+            )
             x = sol.y[:, -1]
         return x
 
@@ -121,12 +136,16 @@ def _sim_entries() -> dict:
                 return rtol, x
         return rtol, x
 
-    rt_ours, x_ours = loosest(lambda rt: simulate("ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks,
-                                                  rtol=rt, atol=rt * 1e-2).x[-1])
+    rt_ours, x_ours = loosest(
+        lambda rt: simulate(
+            "ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt, atol=rt * 1e-2
+        ).x[-1]
+    )
 
     def ours_run():
-        return simulate("ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt_ours,
-                        atol=rt_ours * 1e-2).x[-1]
+        return simulate(
+            "ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt_ours, atol=rt_ours * 1e-2
+        ).x[-1]
 
     t_ours = _median(ours_run, 7)
     x_ivp = scipy_run("RK45", 1e-8, 1e-10)
@@ -142,8 +161,10 @@ def _sim_entries() -> dict:
 
     def make_cvodes(rtol):
         opts = {"abstol": rtol * 1e-2, "reltol": rtol, "max_num_steps": 1_000_000}
-        Fs = {L: ca.integrator(f"F{i}", "cvodes", dae, 0.0, float(L), opts)
-              for i, L in enumerate(sorted(set(np.round(lengths, 12))))}
+        Fs = {
+            L: ca.integrator(f"F{i}", "cvodes", dae, 0.0, float(L), opts)
+            for i, L in enumerate(sorted(set(np.round(lengths, 12))))
+        }
 
         def cvodes_run():
             x = ca.DM(x0)
@@ -157,14 +178,27 @@ def _sim_entries() -> dict:
     t_cv = _median(make_cvodes(rt_cv), 3)
     return {
         "ngamsom_sim_vs_solve_ivp": {
-            "median_s": t_ours, "ratio": t_ivp / t_ours, "baseline_s": t_ivp, "n": 7,
+            "median_s": t_ours,
+            "ratio": t_ivp / t_ours,
+            "baseline_s": t_ivp,
+            "n": 7,
             "baseline": "scipy solve_ivp RK45 rtol 1e-8 atol 1e-10, NumPy rhs, restarted at the 63 switches",
-            "final_error_ours": err(x_ours), "final_error_baseline": err(x_ivp), "rtol_ours": rt_ours},
+            "final_error_ours": err(x_ours),
+            "final_error_baseline": err(x_ivp),
+            "rtol_ours": rt_ours,
+        },
         "ngamsom_sim_vs_cvodes": {
-            "median_s": t_ours, "ratio": t_cv / t_ours, "baseline_s": t_cv, "n": 3,
-            "baseline": "CasADi integrator('cvodes'), one call per segment, loosest reltol with error <= 1e-8",
-            "final_error_ours": err(x_ours), "final_error_baseline": err(x_cv), "rtol_ours": rt_ours,
-            "rtol_baseline": rt_cv},
+            "median_s": t_ours,
+            "ratio": t_cv / t_ours,
+            "baseline_s": t_cv,
+            "n": 3,
+            "baseline": "CasADi integrator('cvodes'), one call per segment, "
+            "loosest reltol with error <= 1e-8",
+            "final_error_ours": err(x_ours),
+            "final_error_baseline": err(x_cv),
+            "rtol_ours": rt_ours,
+            "rtol_baseline": rt_cv,
+        },
     }
 
 

@@ -42,30 +42,34 @@ def test_grid_json_and_files(capsys, tmp_path):
 
 def test_simulate_json(capsys):
     d = run_json(capsys, "simulate", "--case", "2", "--phase=-+")
-    assert set(["t_enter_band_s", "max_e_after_6s_rad", "max_Tc_Nm", "max_Tc_after_0p5s_Nm",
-                "max_Tc_after_6s_Nm"]) <= set(d)
+    assert set(
+        ["t_enter_band_s", "max_e_after_6s_rad", "max_Tc_Nm", "max_Tc_after_0p5s_Nm", "max_Tc_after_6s_Nm"]
+    ) <= set(d)
     assert len(d["max_e_after_6s_rad"]) == 2 and len(d["max_Tc_Nm"]) == 2
     # the peak includes the initial torque -K x(0) (and with this phase exceeds it later)
     assert d["max_Tc_Nm"][0] >= abs(paper.K[0, 2:4] @ [0.05, 0.05]) - 1e-12
     assert d["max_Tc_after_6s_Nm"][0] <= d["max_Tc_after_0p5s_Nm"][0] <= d["max_Tc_Nm"][0]
 
 
-@pytest.mark.parametrize("argv,match", [
-    (["design", "--rho", "0"], "rho must be > 0"),
-    (["design", "--rho", "-2"], "rho must be > 0"),
-    (["design", "--eta", "0.5"], "eta must be >= 1"),
-    (["grid", "--n-rho", "0"], "n-rho"),
-    (["grid", "--rho-min", "nan"], "finite"),
-    (["grid", "--eta-min", "0.5"], "eta must be >= 1"),
-    (["grid", "--rho-min", "0"], "rho must be > 0"),
-    (["bounds", "--mp-max", "-1"], "m_p,max must be >= 0"),
-    (["bounds", "--mp-max", "inf"], "finite"),
-    (["simulate", "--phase", "+x"], "phase"),
-    (["simulate", "--case", "3"], "case"),
-    (["simulate", "--gain", "other"], "gain"),
-    (["design", "--data", "mine"], "data"),
-    (["design", "--sign", "minus"], "sign"),
-])
+@pytest.mark.parametrize(
+    "argv,match",
+    [
+        (["design", "--rho", "0"], "rho must be > 0"),
+        (["design", "--rho", "-2"], "rho must be > 0"),
+        (["design", "--eta", "0.5"], "eta must be >= 1"),
+        (["grid", "--n-rho", "0"], "n-rho"),
+        (["grid", "--rho-min", "nan"], "finite"),
+        (["grid", "--eta-min", "0.5"], "eta must be >= 1"),
+        (["grid", "--rho-min", "0"], "rho must be > 0"),
+        (["bounds", "--mp-max", "-1"], "m_p,max must be >= 0"),
+        (["bounds", "--mp-max", "inf"], "finite"),
+        (["simulate", "--phase", "+x"], "phase"),
+        (["simulate", "--case", "3"], "case"),
+        (["simulate", "--gain", "other"], "gain"),
+        (["design", "--data", "mine"], "data"),
+        (["design", "--sign", "minus"], "sign"),
+    ],
+)
 def test_bad_input_exit_2_and_nothing_written(capsys, tmp_path, argv, match):
     out = tmp_path / "out"
     assert cli.main(["ngamsom", *argv, "--out", str(out)]) == 2

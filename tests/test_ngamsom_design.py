@@ -7,7 +7,9 @@ from scipy.linalg import solve_continuous_are
 
 from scarapid._build import core
 from scarapid.errors import DesignError, ParameterError
-from scarapid.ngamsom import certify as C, design as D, paper
+from scarapid.ngamsom import certify as C
+from scarapid.ngamsom import design as D
+from scarapid.ngamsom import paper
 from scarapid.ngamsom.bounds import default_mp_max
 from scarapid.ngamsom.error_dynamics import linearization
 
@@ -100,7 +102,9 @@ def test_printed_minus_004_needs_the_reversed_sign_and_another_rho():
         assert D.theorem1_point(BOX, r, 90, +1.0) == pytest.approx(-0.04, abs=1e-9)
 
 
-@pytest.mark.parametrize("rho,eta,sign", [(3, 90, "correct"), (3, 90, "paper"), (0.7, 5, "paper"), (9, 300, "correct")])
+@pytest.mark.parametrize(
+    "rho,eta,sign", [(3, 90, "correct"), (3, 90, "paper"), (0.7, 5, "paper"), (9, 300, "correct")]
+)
 def test_vertex_test_never_exceeds_max_eig_Z(rho, eta, sign):
     d = D.design(rho, eta, sign=sign)
     v = C.vertex_test(BOX, d)

@@ -23,7 +23,7 @@ def reference(case, phase, t_end, K=paper.K):
     for s in range(len(edges) - 1):
         Td = u[s]
 
-        def f(t, x):
+        def f(t, x, Td=Td):
             r = np.array([np.sin(t), np.cos(t)])
             rd = np.array([np.cos(t), -np.sin(t)])
             e, ed = x[2:4], x[4:6]
@@ -32,8 +32,9 @@ def reference(case, phase, t_end, K=paper.K):
             qdd = np.linalg.solve(M, -K @ x + Td - Cv)
             return np.concatenate([e, ed, -r - qdd])
 
-        sol = solve_ivp(f, (edges[s], edges[s + 1]), x, method="DOP853", rtol=1e-12, atol=1e-12,
-                        dense_output=True)
+        sol = solve_ivp(
+            f, (edges[s], edges[s + 1]), x, method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True
+        )
         x = sol.y[:, -1]
         out.append(sol)
     return edges, out
@@ -41,7 +42,7 @@ def reference(case, phase, t_end, K=paper.K):
 
 def ref_at(edges, sols, t):
     i = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, len(sols) - 1)
-    return np.array([sols[k].sol(tt) for k, tt in zip(i, t)])
+    return np.array([sols[k].sol(tt) for k, tt in zip(i, t, strict=True)])
 
 
 @pytest.mark.parametrize("case,phase", [(1, "+-"), (2, "-+")])
@@ -62,7 +63,7 @@ def test_switch_times_are_honoured():
     np.testing.assert_allclose(breaks, HALF_PERIOD * np.arange(1, 64), rtol=0, atol=1e-14)
     assert breaks[-1] < 20 and u.shape == (64, 2)
     np.testing.assert_array_equal(u[0], [5, -5])
-    np.testing.assert_array_equal(u[1:] , -u[:-1])
+    np.testing.assert_array_equal(u[1:], -u[:-1])
     # the integrated solution has the kink of the torque step exactly at the switches:
     # e_ddot jumps by -(-M^-1 dT) across t_k; compare one-sided slopes of e_dot
     r = run(2, "++", t_end=1.0, dt_out=1e-5, rtol=1e-12, atol=1e-14)
@@ -82,7 +83,13 @@ def test_switch_times_are_honoured():
 def test_metrics_have_the_issue_keys_and_consistent_values():
     r = run(2, "+-", dt_out=1e-3)
     m = r.metrics()
-    for k in ("t_enter_band_s", "max_e_after_6s_rad", "max_Tc_Nm", "max_Tc_after_0p5s_Nm", "max_Tc_after_6s_Nm"):
+    for k in (
+        "t_enter_band_s",
+        "max_e_after_6s_rad",
+        "max_Tc_Nm",
+        "max_Tc_after_0p5s_Nm",
+        "max_Tc_after_6s_Nm",
+    ):
         assert k in m
     # the initial torque is -K x(0) exactly
     np.testing.assert_allclose(r.Tc[0], -paper.K @ initial_state(2))

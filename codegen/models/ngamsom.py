@@ -97,25 +97,60 @@ def error_functions() -> list[GenFunction]:
     A[4:6, 2:6] = J[:, 0:4]
     B = ca.SX.zeros(6, 2)
     B[4:6, :] = J[:, 4:6]
-    fn("error_lin", {"t": t, "mp": mp}, [A, B], ["A", "B"], ("c_p",),
-       "A(t, m_p), B(t, m_p) of the linearised error dynamics (Eq. 4); m_p, I_p of p unused", cp)
+    fn(
+        "error_lin",
+        {"t": t, "mp": mp},
+        [A, B],
+        ["A", "B"],
+        ("c_p",),
+        "A(t, m_p), B(t, m_p) of the linearised error dynamics (Eq. 4); m_p, I_p of p unused",
+        cp,
+    )
 
     # ---- payload law and the perturbation w(t) ------------------------------
     load = ca.SX.sym("load", 2)
     prm_l = dict(prm_arm, k_mp=load[0], c_p=load[1])
     prm_t = with_payload(prm_l, _payload_law(t, prm_l), load[1])
     w = ca.vertcat(ca.SX.zeros(4), error_accel(a, t, ca.DM.zeros(2), ca.DM.zeros(2), u, prm_t))
-    fn("perturbation", {"t": t, "u": u}, [w], ["w"], LOAD_NAMES,
-       "w(t) = f_bar + g_bar T_d at the origin, m_p(t) = k_mp (sin t + 1); u = T_d", load)
-    fn("payload", {"t": t}, [ca.vertcat(_payload_law(t, prm_l), load[1] * _payload_law(t, prm_l))],
-       ["mp_Ip"], LOAD_NAMES, "payload mass (kg) and inertia (kg*m^2) at time t", load)
+    fn(
+        "perturbation",
+        {"t": t, "u": u},
+        [w],
+        ["w"],
+        LOAD_NAMES,
+        "w(t) = f_bar + g_bar T_d at the origin, m_p(t) = k_mp (sin t + 1); u = T_d",
+        load,
+    )
+    fn(
+        "payload",
+        {"t": t},
+        [ca.vertcat(_payload_law(t, prm_l), load[1] * _payload_law(t, prm_l))],
+        ["mp_Ip"],
+        LOAD_NAMES,
+        "payload mass (kg) and inertia (kg*m^2) at time t",
+        load,
+    )
 
     def closed_loop(name, tc, extra_syms, extra_names, doc):
         xdot = ca.vertcat(x[2:4], ed, error_accel(a, t, e, ed, tc + u, prm_c))
-        fn(f"{name}_rhs", {"t": t, "x": x, "u": u}, [xdot], ["xdot"], LOAD_NAMES + extra_names,
-           f"closed loop, {doc}; x = (int e, e, e_dot), u = T_d (N*m)", ca.vertcat(load, extra_syms))
-        fn(f"{name}_torque", {"t": t, "x": x}, [tc], ["Tc"], LOAD_NAMES + extra_names,
-           f"control torque T_c (N*m) of the {doc}", ca.vertcat(load, extra_syms))
+        fn(
+            f"{name}_rhs",
+            {"t": t, "x": x, "u": u},
+            [xdot],
+            ["xdot"],
+            LOAD_NAMES + extra_names,
+            f"closed loop, {doc}; x = (int e, e, e_dot), u = T_d (N*m)",
+            ca.vertcat(load, extra_syms),
+        )
+        fn(
+            f"{name}_torque",
+            {"t": t, "x": x},
+            [tc],
+            ["Tc"],
+            LOAD_NAMES + extra_names,
+            f"control torque T_c (N*m) of the {doc}",
+            ca.vertcat(load, extra_syms),
+        )
 
     prm_c = prm_t
     r, rd, rdd = reference(t)
@@ -128,7 +163,7 @@ def error_functions() -> list[GenFunction]:
 
     # ---- sliding mode with a boundary layer ------------------------------------
     s_syms = ca.SX.sym("smc", len(SMC_NAMES))
-    sp = dict(zip(SMC_NAMES, ca.vertsplit(s_syms)))
+    sp = dict(zip(SMC_NAMES, ca.vertsplit(s_syms), strict=True))
     prm_hat = with_payload(prm_l, sp["mp_hat"], load[1])
     lam = ca.vertcat(sp["lam1"], sp["lam2"])
     ks = ca.vertcat(sp["ksm1"], sp["ksm2"])
@@ -136,12 +171,13 @@ def error_functions() -> list[GenFunction]:
     sat = ca.fmin(1, ca.fmax(-1, s / sp["phi"]))
     v = rdd + lam * ed + ks * sat
     tc_smc = at(lambda qs, qds: ca.mtimes(a.mass_matrix(qs, prm_hat), v) + a.bias(qs, qds, prm_hat), q, qd)
-    closed_loop("smc", tc_smc, s_syms, SMC_NAMES,
-                "sliding-mode controller, s = e_dot + lambda e, boundary layer phi")
+    closed_loop(
+        "smc", tc_smc, s_syms, SMC_NAMES, "sliding-mode controller, s = e_dot + lambda e, boundary layer phi"
+    )
 
     # ---- computed torque with PID outer loop -------------------------------------
     c_syms = ca.SX.sym("ctc", len(CTC_NAMES))
-    cpar = dict(zip(CTC_NAMES, ca.vertsplit(c_syms)))
+    cpar = dict(zip(CTC_NAMES, ca.vertsplit(c_syms), strict=True))
     prm_hat = with_payload(prm_l, cpar["mp_hat"], load[1])
     gains = {k_: ca.vertcat(cpar[k_ + "1"], cpar[k_ + "2"]) for k_ in ("kp", "kd", "ki")}
     v = rdd + gains["kd"] * ed + gains["kp"] * e + gains["ki"] * x[0:2]
@@ -154,8 +190,15 @@ def error_functions() -> list[GenFunction]:
     Bf = ca.substitute(B, ca.vertcat(mp, cp), ca.vertcat(_payload_law(t, prm_l), load[1]))
     Acl = Af - ca.mtimes(Bf, K)
     dphi = ca.reshape(ca.mtimes(Acl, ca.reshape(phi, 6, 6)), 36, 1)
-    fn("floquet_rhs", {"t": t, "x": phi}, [dphi], ["Phi_dot"], LOAD_NAMES + K_NAMES,
-       "d/dt vec(Phi) = (A(t, m_p(t)) - B(t, m_p(t)) K) Phi, column-major", ca.vertcat(load, k))
+    fn(
+        "floquet_rhs",
+        {"t": t, "x": phi},
+        [dphi],
+        ["Phi_dot"],
+        LOAD_NAMES + K_NAMES,
+        "d/dt vec(Phi) = (A(t, m_p(t)) - B(t, m_p(t)) K) Phi, column-major",
+        ca.vertcat(load, k),
+    )
     return out
 
 
@@ -171,8 +214,18 @@ MODEL = ModelSpec(
     params=arm.PARAMS,
     presets={
         "default": {
-            "L1": 0.3, "L2": 0.30, "Lc1": 0.178, "Lc2": 0.2, "m1": 2.61, "m2": 3.45,
-            "I1": 0.198, "I2": 0.184, "m_p": 0.0, "I_p": 0.0, "C1": 0.0, "C2": 0.0,
+            "L1": 0.3,
+            "L2": 0.30,
+            "Lc1": 0.178,
+            "Lc2": 0.2,
+            "m1": 2.61,
+            "m2": 3.45,
+            "I1": 0.198,
+            "I2": 0.184,
+            "m_p": 0.0,
+            "I_p": 0.0,
+            "C1": 0.0,
+            "C2": 0.0,
             "g_plane": 0.0,
         }
     },

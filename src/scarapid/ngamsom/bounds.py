@@ -83,14 +83,19 @@ class Bounds:
         return {
             "mp_max_kg": self.mp_max,
             "samples": {"n_t": self.n_t, "n_mp": self.n_mp},
-            "A_nominal": self.A_nominal.tolist(), "B_nominal": self.B_nominal.tolist(),
-            "A_width": self.A_width.tolist(), "B_width": self.B_width.tolist(),
+            "A_nominal": self.A_nominal.tolist(),
+            "B_nominal": self.B_nominal.tolist(),
+            "A_width": self.A_width.tolist(),
+            "B_width": self.B_width.tolist(),
             "elements": lab,
-            "sampled_min": self.sampled_min.tolist(), "sampled_max": self.sampled_max.tolist(),
-            "refined_min": self.refined_min.tolist(), "refined_max": self.refined_max.tolist(),
+            "sampled_min": self.sampled_min.tolist(),
+            "sampled_max": self.sampled_max.tolist(),
+            "refined_min": self.refined_min.tolist(),
+            "refined_max": self.refined_max.tolist(),
             "refinement_min": (self.sampled_min - self.minimum).tolist(),
             "refinement_max": (self.maximum - self.sampled_max).tolist(),
-            "argmin_t_s_mp_kg": self.argmin.tolist(), "argmax_t_s_mp_kg": self.argmax.tolist(),
+            "argmin_t_s_mp_kg": self.argmin.tolist(),
+            "argmax_t_s_mp_kg": self.argmax.tolist(),
         }
 
     def paper_comparison(self) -> dict:
@@ -146,6 +151,7 @@ def compute_bounds(mp_max: float | None = None, *, n_t: int = 721, n_mp: int = 4
     amin, amax = np.empty((10, 2)), np.empty((10, 2))
     for j in range(10):
         for sgn, start, rv, av in ((1.0, imin[j], rmin, amin), (-1.0, imax[j], rmax, amax)):
+
             def f(z, j=j, sgn=sgn):
                 return sgn * _values(*linearization(z[:1], z[1:]))[0, j]
 

@@ -44,17 +44,26 @@ def vertex_test(bx: Box, d: DesignPoint) -> dict:
     L = np.einsum("ij,njk->nik", d.P, C)
     lam = np.linalg.eigvalsh(L + L.transpose(0, 2, 1))[:, -1]
     i = int(np.argmax(lam))
-    return {"vertex_max_eig": float(lam[i]), "worst_corner": int(i), "n_corners": int(lam.size),
-            "max_eig_Z": d.max_eig_Z, "certified": bool(lam[i] < 0)}
+    return {
+        "vertex_max_eig": float(lam[i]),
+        "worst_corner": int(i),
+        "n_corners": int(lam.size),
+        "max_eig_Z": d.max_eig_Z,
+        "certified": bool(lam[i] < 0),
+    }
 
 
 def frozen_corners(bx: Box, K, sign: str = "correct") -> dict:
     """Largest real part of the eigenvalues of every corner matrix."""
     C = corner_matrices(bx, K, sign)
     re = np.linalg.eigvals(C).real.max(axis=1)
-    return {"max_real_eig": float(re.max()), "n_unstable": int(np.count_nonzero(re >= 0)),
-            "n_corners": int(re.size), "worst_corner": int(np.argmax(re)),
-            "no_certificate_possible": bool(re.max() >= 0)}
+    return {
+        "max_real_eig": float(re.max()),
+        "n_unstable": int(np.count_nonzero(re >= 0)),
+        "n_corners": int(re.size),
+        "worst_corner": int(np.argmax(re)),
+        "no_certificate_possible": bool(re.max() >= 0),
+    }
 
 
 def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.ndarray:
@@ -63,8 +72,9 @@ def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.
     On a grid if ``rng`` is None, else at n_t*n_mp random points.
     """
     if rng is None:
-        T, M = np.meshgrid(np.linspace(0, 2 * np.pi, n_t, endpoint=False), np.linspace(0, mp_max, n_mp),
-                           indexing="ij")
+        T, M = np.meshgrid(
+            np.linspace(0, 2 * np.pi, n_t, endpoint=False), np.linspace(0, mp_max, n_mp), indexing="ij"
+        )
         t, m = T.ravel(), M.ravel()
     else:
         t = rng.uniform(0, 2 * np.pi, n_t * n_mp)
@@ -95,14 +105,28 @@ class LmiResult:
     status: str
 
     def to_dict(self) -> dict:
-        return {"lmi_alpha_per_s": self.alpha, "lmi_alpha_verified_per_s": self.alpha_verified,
-                "lmi_holds_on_dense_sample": bool(self.alpha_verified is not None and self.alpha_verified > 0),
-                "n_design_samples": self.n_design, "n_verify_samples": self.n_verify,
-                "solver": self.solver, "status": self.status}
+        return {
+            "lmi_alpha_per_s": self.alpha,
+            "lmi_alpha_verified_per_s": self.alpha_verified,
+            "lmi_holds_on_dense_sample": bool(self.alpha_verified is not None and self.alpha_verified > 0),
+            "n_design_samples": self.n_design,
+            "n_verify_samples": self.n_verify,
+            "solver": self.solver,
+            "status": self.status,
+        }
 
 
-def lmi(K, mp_max: float, *, n_t: int = 16, n_mp: int = 3, n_verify: int = 4000, seed: int = 7,
-        bisections: int = 12, solver: str = "CLARABEL") -> LmiResult:
+def lmi(
+    K,
+    mp_max: float,
+    *,
+    n_t: int = 16,
+    n_mp: int = 3,
+    n_verify: int = 4000,
+    seed: int = 7,
+    bisections: int = 12,
+    solver: str = "CLARABEL",
+) -> LmiResult:
     """Common quadratic Lyapunov function with the best decay rate.
 
     Parameters
@@ -129,7 +153,9 @@ def lmi(K, mp_max: float, *, n_t: int = 16, n_mp: int = 3, n_verify: int = 4000,
     try:
         import cvxpy as cp
     except ImportError as exc:  # pragma: no cover - the lmi extra is in the test extra
-        raise DesignError("the LMI certificate needs cvxpy and clarabel: pip install 'scarapid[lmi]'") from exc
+        raise DesignError(
+            "the LMI certificate needs cvxpy and clarabel: pip install 'scarapid[lmi]'"
+        ) from exc
     mp_max = V.scalar(mp_max, "m_p,max (kg)", nonnegative=True)
     Acl = sampled_closed_loops(K, mp_max, n_t, n_mp if mp_max > 0 else 1)
     # The LMI is homogeneous in A: solve it for A / scale (entries <= 1) and
@@ -183,12 +209,24 @@ def floquet(K, *, k_mp: float | None = None, rtol: float = 1e-11, atol: float = 
     if K.shape != (2, 6):
         raise ParameterError(f"K must be 2 x 6, got {K.shape}")
     p = params_for("ngamsom_floquet_rhs", k_mp=k_mp, **gain_params(K))
-    res = simulate("ngamsom_floquet_rhs", [0.0, 2 * np.pi], np.eye(6).ravel(order="F"), p[0],
-                   method="dopri5", rtol=rtol, atol=atol)
+    res = simulate(
+        "ngamsom_floquet_rhs",
+        [0.0, 2 * np.pi],
+        np.eye(6).ravel(order="F"),
+        p[0],
+        method="dopri5",
+        rtol=rtol,
+        atol=atol,
+    )
     M = res.x[-1].reshape(6, 6, order="F")
     mu = np.linalg.eigvals(M)
     order = np.argsort(-np.abs(mu))
     mu = mu[order]
-    return {"multipliers_abs": np.abs(mu).tolist(), "max_multiplier_abs": float(np.abs(mu).max()),
-            "floquet_exponents_per_s": (np.log(np.maximum(np.abs(mu), 1e-300)) / (2 * np.pi)).tolist(),
-            "stable": bool(np.abs(mu).max() < 1), "n_steps": res.stats["n_steps"], "monodromy": M.tolist()}
+    return {
+        "multipliers_abs": np.abs(mu).tolist(),
+        "max_multiplier_abs": float(np.abs(mu).max()),
+        "floquet_exponents_per_s": (np.log(np.maximum(np.abs(mu), 1e-300)) / (2 * np.pi)).tolist(),
+        "stable": bool(np.abs(mu).max() < 1),
+        "n_steps": res.stats["n_steps"],
+        "monodromy": M.tolist(),
+    }

@@ -21,10 +21,13 @@ def _cli():
 
 
 def _common(p):
-    p.add_argument("--data", default="paper", help="uncertain model: paper (printed) or derived (default paper)")
+    p.add_argument(
+        "--data", default="paper", help="uncertain model: paper (printed) or derived (default paper)"
+    )
     p.add_argument("--sign", default="correct", help="E_j sign for Delta B: correct (default) or paper")
-    p.add_argument("--mp-max", type=float, default=None,
-                   help="largest payload m_p,max, kg (default 0.6 m2 = 2.07 kg)")
+    p.add_argument(
+        "--mp-max", type=float, default=None, help="largest payload m_p,max, kg (default 0.6 m2 = 2.07 kg)"
+    )
     p.add_argument("--out", default=None, help="directory for JSON and figures")
 
 
@@ -69,10 +72,12 @@ def _bounds(args):
     b = compute_bounds(mp)
     data = b.to_dict()
     data["paper_diff"] = b.paper_comparison()
-    text = (f"bounds over t in [0, 2 pi] s x m_p in [0, {mp:.4g}] kg ({b.n_t} x {b.n_mp} samples, refined)\n"
-            f"A* (rows 5-6, cols 4-6):\n{_fmt(b.A_nominal)}\nB*:\n{_fmt(b.B_nominal)}\n"
-            f"Delta A* widths (Table 1):\n{_fmt(b.A_width)}\nDelta B* widths (Table 2):\n{_fmt(b.B_width)}\n"
-            f"largest refinement: {max(np.max(data['refinement_min']), np.max(data['refinement_max'])):.3g}")
+    text = (
+        f"bounds over t in [0, 2 pi] s x m_p in [0, {mp:.4g}] kg ({b.n_t} x {b.n_mp} samples, refined)\n"
+        f"A* (rows 5-6, cols 4-6):\n{_fmt(b.A_nominal)}\nB*:\n{_fmt(b.B_nominal)}\n"
+        f"Delta A* widths (Table 1):\n{_fmt(b.A_width)}\nDelta B* widths (Table 2):\n{_fmt(b.B_width)}\n"
+        f"largest refinement: {max(np.max(data['refinement_min']), np.max(data['refinement_max'])):.3g}"
+    )
     files = _write(args, "ngamsom_bounds", data)
     return _cli().Output(data, text, files)
 
@@ -98,10 +103,12 @@ def _grid(args):
     g = D.zgrid(rho, eta, bx=bx, sign=args.sign, progress=args.progress)
     data = g.to_dict(surface=True)
     r, e = g.argmin
-    text = (f"max eig Z over {rho.size} x {eta.size} (rho in [{rho[0]:g}, {rho[-1]:g}], eta in "
-            f"[{eta[0]:g}, {eta[-1]:g}]), data={args.data}, sign={args.sign}:\n"
-            f"  minimum {g.minimum:.6g} at (rho, eta) = ({r:g}, {e:g}); "
-            f"{g.n_negative} of {g.max_eig.size} points certified (max eig Z < 0)")
+    text = (
+        f"max eig Z over {rho.size} x {eta.size} (rho in [{rho[0]:g}, {rho[-1]:g}], eta in "
+        f"[{eta[0]:g}, {eta[-1]:g}]), data={args.data}, sign={args.sign}:\n"
+        f"  minimum {g.minimum:.6g} at (rho, eta) = ({r:g}, {e:g}); "
+        f"{g.n_negative} of {g.max_eig.size} points certified (max eig Z < 0)"
+    )
 
     def draw(path):
         import matplotlib
@@ -123,15 +130,18 @@ def _design(args):
     mp = _check(args)
     d = D.design(args.rho, args.eta, data=args.data, sign=args.sign, mp_max=mp)
     data = d.to_dict()
-    text = (f"design (rho, eta) = ({d.rho:g}, {d.eta:g}), data={d.data}, sign={d.sign}\nK =\n{_fmt(d.K)}\n"
-            f"max eig Z = {d.max_eig_Z:.6g}; A_bar Hurwitz: {d.abar_hurwitz} "
-            f"(eigenvalue real parts in [{data['abar_min_real_eig']:.4g}, {data['abar_max_real_eig']:.4g}] 1/s)")
+    text = (
+        f"design (rho, eta) = ({d.rho:g}, {d.eta:g}), data={d.data}, sign={d.sign}\nK =\n{_fmt(d.K)}\n"
+        f"max eig Z = {d.max_eig_Z:.6g}; A_bar Hurwitz: {d.abar_hurwitz} "
+        f"(eigenvalue real parts in [{data['abar_min_real_eig']:.4g}, {data['abar_max_real_eig']:.4g}] 1/s)"
+    )
     files = _write(args, "ngamsom_design", data)
     return _cli().Output(data, text, files)
 
 
 def _gain(args, mp):
-    from scarapid.ngamsom import design as D, paper
+    from scarapid.ngamsom import design as D
+    from scarapid.ngamsom import paper
 
     if args.gain not in ("printed", "design"):
         raise ParameterError(f"--gain must be 'printed' or 'design', got {args.gain!r}")
@@ -142,30 +152,47 @@ def _gain(args, mp):
 
 
 def _certify(args):
-    from scarapid.ngamsom import certify as C, design as D
+    from scarapid.ngamsom import certify as C
+    from scarapid.ngamsom import design as D
 
     mp = _check(args)
     d = D.design(args.rho, args.eta, data=args.data, sign=args.sign, mp_max=mp)
     bx = D.box(args.data, mp)
-    data = {"design": {"rho": d.rho, "eta": d.eta, "data": d.data, "sign": d.sign, "K": d.K.tolist(),
-                       "max_eig_Z": d.max_eig_Z},
-            "vertex": C.vertex_test(bx, d), "frozen_corners": C.frozen_corners(bx, d.K, d.sign)}
+    data = {
+        "design": {
+            "rho": d.rho,
+            "eta": d.eta,
+            "data": d.data,
+            "sign": d.sign,
+            "K": d.K.tolist(),
+            "max_eig_Z": d.max_eig_Z,
+        },
+        "vertex": C.vertex_test(bx, d),
+        "frozen_corners": C.frozen_corners(bx, d.K, d.sign),
+    }
     if not args.no_lmi:
         data["lmi"] = C.lmi(d.K, mp).to_dict()
     fl = C.floquet(d.K, k_mp=mp / 2)
     fl.pop("monodromy")
     data["floquet"] = fl
     v, f = data["vertex"], data["frozen_corners"]
-    lines = [f"design (rho, eta) = ({d.rho:g}, {d.eta:g}), data={d.data}, sign={d.sign}",
-             f"  Theorem 1: max eig Z = {d.max_eig_Z:.6g}",
-             f"  vertex test over {v['n_corners']} corners: max eig = {v['vertex_max_eig']:.6g}",
-             f"  frozen corners: {f['n_unstable']} of {f['n_corners']} unstable (max real eig "
-             f"{f['max_real_eig']:.4g} 1/s)"]
+    lines = [
+        f"design (rho, eta) = ({d.rho:g}, {d.eta:g}), data={d.data}, sign={d.sign}",
+        f"  Theorem 1: max eig Z = {d.max_eig_Z:.6g}",
+        f"  vertex test over {v['n_corners']} corners: max eig = {v['vertex_max_eig']:.6g}",
+        f"  frozen corners: {f['n_unstable']} of {f['n_corners']} unstable (max real eig "
+        f"{f['max_real_eig']:.4g} 1/s)",
+    ]
     if "lmi" in data:
         lm = data["lmi"]
-        lines.append(f"  LMI over sampled true (A, B), m_p in [0, {mp:.4g}] kg: decay rate {lm['lmi_alpha_per_s']} 1/s; "
-                     f"re-verified on {lm['n_verify_samples']} samples: {lm['lmi_alpha_verified_per_s']} 1/s")
-    lines.append(f"  Floquet: max |multiplier| over 2 pi = {fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})")
+        lines.append(
+            f"  LMI over sampled true (A, B), m_p in [0, {mp:.4g}] kg: "
+            f"decay rate {lm['lmi_alpha_per_s']} 1/s; "
+            f"re-verified on {lm['n_verify_samples']} samples: {lm['lmi_alpha_verified_per_s']} 1/s"
+        )
+    lines.append(
+        f"  Floquet: max |multiplier| over 2 pi = {fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})"
+    )
     files = _write(args, "ngamsom_certify", data)
     return _cli().Output(data, "\n".join(lines), files)
 
@@ -192,13 +219,24 @@ def _simulate(args):
     K, _ = _gain(args, mp)
     r = run(case, args.phase, K=K, k_mp=mp / 2, method=args.method)
     data = r.metrics()
-    data.update({"case": case, "phase": args.phase, "gain": args.gain, "K": np.asarray(K).tolist(),
-                 "mp_max_kg": mp, "method": args.method})
-    text = (f"case {case}, phase {args.phase}, gain {args.gain}: errors inside +-0.02 rad from "
-            f"t = {data['t_enter_band_s']} s; max|e| after 6 s = {np.round(data['max_e_after_6s_rad'], 5).tolist()} rad; "
-            f"max|T_c| = {np.round(data['max_Tc_Nm'], 3).tolist()} N*m, after 0.5 s "
-            f"{np.round(data['max_Tc_after_0p5s_Nm'], 3).tolist()}, after 6 s "
-            f"{np.round(data['max_Tc_after_6s_Nm'], 3).tolist()} N*m")
+    data.update(
+        {
+            "case": case,
+            "phase": args.phase,
+            "gain": args.gain,
+            "K": np.asarray(K).tolist(),
+            "mp_max_kg": mp,
+            "method": args.method,
+        }
+    )
+    text = (
+        f"case {case}, phase {args.phase}, gain {args.gain}: errors inside +-0.02 rad from "
+        f"t = {data['t_enter_band_s']} s; "
+        f"max|e| after 6 s = {np.round(data['max_e_after_6s_rad'], 5).tolist()} rad; "
+        f"max|T_c| = {np.round(data['max_Tc_Nm'], 3).tolist()} N*m, after 0.5 s "
+        f"{np.round(data['max_Tc_after_0p5s_Nm'], 3).tolist()}, after 6 s "
+        f"{np.round(data['max_Tc_after_6s_Nm'], 3).tolist()} N*m"
+    )
 
     def draw(path):
         import matplotlib
@@ -222,13 +260,17 @@ def _compare(args):
     case = _sim_args(args)
     K, _ = _gain(args, mp)
     data = compare(case, K=K, k_mp=mp / 2)
-    lines = [f"case {case}: controller, phase -> max|e| after 6 s (rad), max|T_c| after 0.5 s (N*m), "
-             "total variation of T_c (N*m)"]
+    lines = [
+        f"case {case}: controller, phase -> max|e| after 6 s (rad), max|T_c| after 0.5 s (N*m), "
+        "total variation of T_c (N*m)"
+    ]
     for ctrl, per in data.items():
         for ph, m in per.items():
-            lines.append(f"  {ctrl:<4} {ph}  {np.round(m['max_e_after_6s_rad'], 5).tolist()}  "
-                         f"{np.round(m['max_Tc_after_0p5s_Nm'], 3).tolist()}  "
-                         f"{np.round(m['Tc_total_variation_Nm'], 1).tolist()}")
+            lines.append(
+                f"  {ctrl:<4} {ph}  {np.round(m['max_e_after_6s_rad'], 5).tolist()}  "
+                f"{np.round(m['max_Tc_after_0p5s_Nm'], 3).tolist()}  "
+                f"{np.round(m['Tc_total_variation_Nm'], 1).tolist()}"
+            )
     files = _write(args, f"ngamsom_compare_case{case}", data)
     return _cli().Output(data, "\n".join(lines), files)
 
@@ -253,8 +295,10 @@ def register(subparsers, common) -> None:
     p.add_argument("--progress", action="store_true", help="progress line on stderr")
     p.set_defaults(func=_grid)
 
-    for name, func, hlp in (("design", _design, "P, K, max eig Z at one (rho, eta)"),
-                            ("certify", _certify, "vertex test, frozen corners, LMI, Floquet")):
+    for name, func, hlp in (
+        ("design", _design, "P, K, max eig Z at one (rho, eta)"),
+        ("certify", _certify, "vertex test, frozen corners, LMI, Floquet"),
+    ):
         p = sub.add_parser(name, parents=[common], help=hlp)
         _common(p)
         p.add_argument("--rho", type=float, default=3.0)
@@ -263,14 +307,19 @@ def register(subparsers, common) -> None:
             p.add_argument("--no-lmi", action="store_true", help="skip the LMI (cvxpy)")
         p.set_defaults(func=func)
 
-    for name, func, hlp in (("simulate", _simulate, "nonlinear closed-loop simulation (compiled)"),
-                            ("compare", _compare, "PID vs sliding mode vs computed torque")):
+    for name, func, hlp in (
+        ("simulate", _simulate, "nonlinear closed-loop simulation (compiled)"),
+        ("compare", _compare, "PID vs sliding mode vs computed torque"),
+    ):
         p = sub.add_parser(name, parents=[common], help=hlp)
         _common(p)
         p.add_argument("--case", default="1", help="1: q(0) = (1.5, -1.5) rad; 2: e(0) = (0.05, 0.05) rad")
         if name == "simulate":
-            p.add_argument("--phase", default="++",
-                           help="starting signs of T_d1, T_d2: ++, +-, -+ or -- (write --phase=-+)")
+            p.add_argument(
+                "--phase",
+                default="++",
+                help="starting signs of T_d1, T_d2: ++, +-, -+ or -- (write --phase=-+)",
+            )
             p.add_argument("--method", default="dopri5", choices=("dopri5", "rk4"))
         p.add_argument("--gain", default="printed", help="printed (the paper's K) or design (--rho, --eta)")
         p.add_argument("--rho", type=float, default=3.0)

@@ -24,6 +24,8 @@ def compare(case: int = 1, phases=PHASES, K=None, **options) -> dict:
     """Metrics of PID, sliding mode and computed torque per phase."""
     out = {}
     for ctrl in ("pid", "smc", "ctc"):
-        out[ctrl] = {ph: run(case, ph, controller=ctrl, K=K if ctrl == "pid" else None, **options).metrics()
-                     for ph in phases}
+        out[ctrl] = {
+            ph: run(case, ph, controller=ctrl, K=K if ctrl == "pid" else None, **options).metrics()
+            for ph in phases
+        }
     return out

@@ -59,8 +59,12 @@ def make_box(Astar, Bstar, Awidth, Bwidth, source: str, mp_max=None, bounds=None
     A* and the Delta A* widths are 2x3, B* and the Delta B* widths 2x2.
     """
     arrs = {}
-    for name, val, shape in (("A*", Astar, (2, 3)), ("B*", Bstar, (2, 2)),
-                             ("Delta A* widths", Awidth, (2, 3)), ("Delta B* widths", Bwidth, (2, 2))):
+    for name, val, shape in (
+        ("A*", Astar, (2, 3)),
+        ("B*", Bstar, (2, 2)),
+        ("Delta A* widths", Awidth, (2, 3)),
+        ("Delta B* widths", Bwidth, (2, 2)),
+    ):
         try:
             a = V.real_array(val, name)
         except ParameterError as exc:
@@ -121,12 +125,17 @@ def care(A, B, rho) -> np.ndarray:
     try:
         P = solve_continuous_are(A, B, 2 * np.eye(n), np.eye(m) / (2 * rho))
     except (LinAlgError, ValueError) as exc:
-        raise DesignError(f"the CARE at rho = {rho:g} has no stabilising solution "
-                          f"((A, B) not stabilisable?): {exc}") from None
+        raise DesignError(
+            f"the CARE at rho = {rho:g} has no stabilising solution ((A, B) not stabilisable?): {exc}"
+        ) from None
     resid = P @ A + A.T @ P - 2 * rho * P @ B @ B.T @ P + 2 * np.eye(n)
     Acl = A - 2 * rho * B @ B.T @ P
-    if (not np.all(np.isfinite(P)) or np.linalg.norm(resid) > 1e-6 * (1 + np.linalg.norm(P) ** 2 * rho)
-            or np.max(np.linalg.eigvals(Acl).real) >= 0 or np.min(np.linalg.eigvalsh((P + P.T) / 2)) <= 0):
+    if (
+        not np.all(np.isfinite(P))
+        or np.linalg.norm(resid) > 1e-6 * (1 + np.linalg.norm(P) ** 2 * rho)
+        or np.max(np.linalg.eigvals(Acl).real) >= 0
+        or np.min(np.linalg.eigvalsh((P + P.T) / 2)) <= 0
+    ):
         raise DesignError(f"the CARE at rho = {rho:g} has no stabilising positive definite solution")
     return (P + P.T) / 2
 
@@ -155,7 +164,7 @@ def theorem1_z(bx: Box, P, K, sign: float) -> np.ndarray:
     """Z of Theorem 1 steps 2-7 (lower bounds 0, so A1_bar = A - B K)."""
     Abar = bx.A - bx.B @ K
     Z = P @ Abar + Abar.T @ P
-    for E, w in zip(e_matrices(bx, K, sign), bx.elems[:, 3]):
+    for E, w in zip(e_matrices(bx, K, sign), bx.elems[:, 3], strict=True):
         Z = Z + w * pos_part(P @ E + E.T @ P)
     return (Z + Z.T) / 2
 
@@ -187,16 +196,29 @@ class DesignPoint:
 
     def to_dict(self) -> dict:
         return {
-            "rho": self.rho, "eta": self.eta, "sign": self.sign, "data": self.data,
-            "K": self.K.tolist(), "max_eig_Z": self.max_eig_Z, "abar_hurwitz": self.abar_hurwitz,
+            "rho": self.rho,
+            "eta": self.eta,
+            "sign": self.sign,
+            "data": self.data,
+            "K": self.K.tolist(),
+            "max_eig_Z": self.max_eig_Z,
+            "abar_hurwitz": self.abar_hurwitz,
             "abar_max_real_eig": float(np.max(self.abar_eigs.real)),
             "abar_min_real_eig": float(np.min(self.abar_eigs.real)),
-            "P": self.P.tolist(), "eig_Z": np.linalg.eigvalsh(self.Z).tolist(),
+            "P": self.P.tolist(),
+            "eig_Z": np.linalg.eigvalsh(self.Z).tolist(),
         }
 
 
-def design(rho, eta, *, data: str = "paper", sign: str = "correct", bx: Box | None = None,
-           mp_max: float | None = None) -> DesignPoint:
+def design(
+    rho,
+    eta,
+    *,
+    data: str = "paper",
+    sign: str = "correct",
+    bx: Box | None = None,
+    mp_max: float | None = None,
+) -> DesignPoint:
     """P, K = eta rho B'P, A_bar and Z at one design point.
 
     Parameters
@@ -223,8 +245,17 @@ def design(rho, eta, *, data: str = "paper", sign: str = "correct", bx: Box | No
     P = care(bx.A, bx.B, rho)
     K = eta * rho * bx.B.T @ P
     Z = theorem1_z(bx, P, K, s)
-    return DesignPoint(rho, eta, sign, bx.source, P, K, Z, float(np.linalg.eigvalsh(Z)[-1]),
-                       np.linalg.eigvals(bx.A - bx.B @ K))
+    return DesignPoint(
+        rho,
+        eta,
+        sign,
+        bx.source,
+        P,
+        K,
+        Z,
+        float(np.linalg.eigvalsh(Z)[-1]),
+        np.linalg.eigvals(bx.A - bx.B @ K),
+    )
 
 
 def theorem1_point(bx: Box, rho: float, eta: float, sign: float) -> float:
@@ -273,17 +304,33 @@ class GridResult:
         return int(np.count_nonzero(self.max_eig < 0))
 
     def to_dict(self, surface: bool = True) -> dict:
-        d = {"data": self.data, "sign": self.sign, "rho": self.rho.tolist(), "eta": self.eta.tolist(),
-             "min_max_eig_Z": self.minimum, "argmin_rho_eta": list(self.argmin),
-             "n_certified": self.n_negative, "n_points": int(self.max_eig.size)}
+        d = {
+            "data": self.data,
+            "sign": self.sign,
+            "rho": self.rho.tolist(),
+            "eta": self.eta.tolist(),
+            "min_max_eig_Z": self.minimum,
+            "argmin_rho_eta": list(self.argmin),
+            "n_certified": self.n_negative,
+            "n_points": int(self.max_eig.size),
+        }
         if surface:
             d["max_eig_Z"] = self.max_eig.tolist()
         return d
 
 
-def zgrid(rho, eta, *, data: str = "paper", sign: str = "correct", bx: Box | None = None,
-          mp_max: float | None = None, n_threads: int = 1, progress: bool = False,
-          chunk: int = 100) -> GridResult:
+def zgrid(
+    rho,
+    eta,
+    *,
+    data: str = "paper",
+    sign: str = "correct",
+    bx: Box | None = None,
+    mp_max: float | None = None,
+    n_threads: int = 1,
+    progress: bool = False,
+    chunk: int = 100,
+) -> GridResult:
     """The surface max eig Z(rho, eta) in compiled code.
 
     The Riccati solutions are Newton-Kleinman iterations warm-started along
@@ -304,11 +351,14 @@ def zgrid(rho, eta, *, data: str = "paper", sign: str = "correct", bx: Box | Non
     warm = np.ascontiguousarray(P0.ravel())
     for c0 in range(0, r.size, chunk):
         c1 = min(r.size, c0 + chunk)
-        fallbacks += core.zgrid_surface(A, B, el, s, r[c0:c1].copy(), e, warm, int(n_threads),
-                                        out[c0:c1], Ps[c0:c1], status[c0:c1])
+        fallbacks += core.zgrid_surface(
+            A, B, el, s, r[c0:c1].copy(), e, warm, int(n_threads), out[c0:c1], Ps[c0:c1], status[c0:c1]
+        )
         bad = np.flatnonzero(status[c0:c1])
         if bad.size:
-            raise DesignError(f"Newton-Kleinman found no stabilising CARE solution at rho = {r[c0 + bad[0]]:g}")
+            raise DesignError(
+                f"Newton-Kleinman found no stabilising CARE solution at rho = {r[c0 + bad[0]]:g}"
+            )
         warm = Ps[c1 - 1].copy()
         if progress:
             print(f"\rZ grid: {c1}/{r.size} rho values", end="" if c1 < r.size else "\n", file=sys.stderr)
@@ -331,13 +381,20 @@ def zgrid_numpy(rho, eta, *, bx: Box, sign: str = "correct", chunk: int = 50) ->
         Z1s.append(Z1)
     Z0s, Z1s = np.array(Z0s), np.array(Z1s)
     for c0 in range(0, r.size, chunk):
-        Z = Z0s[c0:c0 + chunk, None] + e[None, :, None, None] * Z1s[c0:c0 + chunk, None]
-        out[c0:c0 + chunk] = np.linalg.eigvalsh(Z)[..., -1]
+        Z = Z0s[c0 : c0 + chunk, None] + e[None, :, None, None] * Z1s[c0 : c0 + chunk, None]
+        out[c0 : c0 + chunk] = np.linalg.eigvalsh(Z)[..., -1]
     return out
 
 
-def match_printed_max_eig(target: float = paper.MAX_EIG_Z, eta: float = paper.ETA_STAR, *, bx: Box | None = None,
-                          sign: str = "paper", rho_max: float = 20.0, n: int = 400) -> list[float]:
+def match_printed_max_eig(
+    target: float = paper.MAX_EIG_Z,
+    eta: float = paper.ETA_STAR,
+    *,
+    bx: Box | None = None,
+    sign: str = "paper",
+    rho_max: float = 20.0,
+    n: int = 400,
+) -> list[float]:
     """rho values where max eig Z(rho, eta) equals ``target``.
 
     Bracketed on a grid and refined with brentq; eta is fixed.
@@ -350,5 +407,7 @@ def match_printed_max_eig(target: float = paper.MAX_EIG_Z, eta: float = paper.ET
     g = zgrid(r, [eta], bx=bx, sign=sign).max_eig[:, 0] - target
     roots = []
     for i in np.flatnonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0):
-        roots.append(float(brentq(lambda x: theorem1_point(bx, x, eta, s) - target, r[i], r[i + 1], xtol=1e-12)))
+        roots.append(
+            float(brentq(lambda x: theorem1_point(bx, x, eta, s) - target, r[i], r[i + 1], xtol=1e-12))
+        )
     return roots

@@ -15,10 +15,12 @@ TABLE2 = np.array([[0.97, 1.92], [1.92, 5.08]])
 #: the chosen design point and its printed max eig Z
 RHO_STAR, ETA_STAR, MAX_EIG_Z = 3.0, 90.0, -0.04
 #: the printed gain
-K = np.array([
-    [-156.0, -10.9, -294.0, -5.5, -173.0, 2.4],
-    [10.9, -156.0, 14.9, -260.0, 28.0, -150.0],
-])
+K = np.array(
+    [
+        [-156.0, -10.9, -294.0, -5.5, -173.0, 2.4],
+        [10.9, -156.0, 14.9, -260.0, 28.0, -150.0],
+    ]
+)
 #: simulation claims: error band after 6 s (rad), torque bound after the
 #: transient (N*m), initial torque bound in case 2 (N*m)
 ERROR_BAND_RAD = 0.02

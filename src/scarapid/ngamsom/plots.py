@@ -22,8 +22,15 @@ def surface_plot(g, mark=None, ax=None):
     if np.any(neg):
         ax.scatter(R[neg], E[neg], g.max_eig[neg], s=2, c="red", label="max eig Z < 0 (certified)")
     if mark is not None:
-        ax.scatter([mark[0]], [mark[1]], [mark[2]], s=60, c="k", marker="o",
-                   label=f"(rho, eta) = ({mark[0]:g}, {mark[1]:g}): {mark[2]:.4g}")
+        ax.scatter(
+            [mark[0]],
+            [mark[1]],
+            [mark[2]],
+            s=60,
+            c="k",
+            marker="o",
+            label=f"(rho, eta) = ({mark[0]:g}, {mark[1]:g}): {mark[2]:.4g}",
+        )
     ax.set_xlabel("rho (-)")
     ax.set_ylabel("eta (-)")
     ax.set_zlabel("max eig Z (-)")

@@ -34,8 +34,10 @@ BAND = paper.ERROR_BAND_RAD
 def check_phase(phase: str) -> tuple[float, float]:
     """Starting signs (joint 1, joint 2) of a phase string."""
     if not isinstance(phase, str) or phase not in PHASES:
-        raise ParameterError(f"phase must be one of {PHASES} (starting sign of joint 1's, then joint 2's "
-                             f"disturbance), got {phase!r}")
+        raise ParameterError(
+            f"phase must be one of {PHASES} (starting sign of joint 1's, then joint 2's "
+            f"disturbance), got {phase!r}"
+        )
     return tuple(1.0 if c == "+" else -1.0 for c in phase)
 
 
@@ -102,7 +104,9 @@ class ClosedLoop:
         per_joint = []
         for j in range(2):
             ob = np.flatnonzero(e[:, j] > BAND)
-            per_joint.append(0.0 if ob.size == 0 else (None if ob[-1] == t.size - 1 else float(t[ob[-1] + 1])))
+            per_joint.append(
+                0.0 if ob.size == 0 else (None if ob[-1] == t.size - 1 else float(t[ob[-1] + 1]))
+            )
         a6, a05 = t > 6.0, t > 0.5
         dTc = np.abs(np.diff(self.Tc[m], axis=0)).sum(0)
         return {
@@ -139,9 +143,22 @@ def controller_params(controller: str, *, K=None, k_mp=None, smc=None, ctc=None)
     return params_for(f"ngamsom_{controller}_rhs", k_mp=k_mp, **extra)
 
 
-def run(case: int = 1, phase: str = "++", *, controller: str = "pid", K=None, k_mp=None, smc=None, ctc=None,
-        method: str = "dopri5", rtol: float = 1e-10, atol: float = 1e-12, dt_out: float = 1e-4,
-        substeps: int = 200, t_end: float = T_END) -> ClosedLoop:
+def run(
+    case: int = 1,
+    phase: str = "++",
+    *,
+    controller: str = "pid",
+    K=None,
+    k_mp=None,
+    smc=None,
+    ctc=None,
+    method: str = "dopri5",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    dt_out: float = 1e-4,
+    substeps: int = 200,
+    t_end: float = T_END,
+) -> ClosedLoop:
     """Simulate one case/phase of the nonlinear closed loop.
 
     Parameters
@@ -181,7 +198,9 @@ def run(case: int = 1, phase: str = "++", *, controller: str = "pid", K=None, k_
         n = int(round(t_end / V.scalar(dt_out, "dt_out (s)", positive=True)))
         timepts = np.linspace(0.0, t_end, n + 1)
         breaks, u = disturbance(phase, t_end)
-        res = _simulate(rhs, timepts, x0, p[0], u=u, breakpoints=breaks, method="dopri5", rtol=rtol, atol=atol)
+        res = _simulate(
+            rhs, timepts, x0, p[0], u=u, breakpoints=breaks, method="dopri5", rtol=rtol, atol=atol
+        )
     elif method == "rk4":
         sub = int(V.scalar(substeps, "substeps", positive=True))
         n_half = int(np.ceil(t_end / HALF_PERIOD - 1e-12))
@@ -198,8 +217,12 @@ def run(case: int = 1, phase: str = "++", *, controller: str = "pid", K=None, k_
         Kg = np.asarray(paper.K if K is None else K, dtype=float)
         Tc = -x @ Kg.T
     else:
-        Tc = evaluate(f"ngamsom_{controller}_torque", t.reshape(-1, 1), np.ascontiguousarray(x),
-                      params_for(f"ngamsom_{controller}_torque", **_named(p, rhs)))[0]
+        Tc = evaluate(
+            f"ngamsom_{controller}_torque",
+            t.reshape(-1, 1),
+            np.ascontiguousarray(x),
+            params_for(f"ngamsom_{controller}_torque", **_named(p, rhs)),
+        )[0]
     mp = evaluate("ngamsom_payload", t.reshape(-1, 1), params_for("ngamsom_payload", k_mp=k_mp))[0][:, 0]
     return ClosedLoop(controller, case, phase, t, x, Tc, Td, mp, method, res.stats)
 
@@ -207,4 +230,4 @@ def run(case: int = 1, phase: str = "++", *, controller: str = "pid", K=None, k_
 def _named(p: np.ndarray, rhs: str) -> dict:
     from scarapid.kernels import signature
 
-    return dict(zip(signature(rhs).params, p[0].tolist()))
+    return dict(zip(signature(rhs).params, p[0].tolist(), strict=True))

@@ -17,57 +17,85 @@ def _bounds_md(metrics):
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.bounds import compute_bounds, default_mp_max
 
-    lines = ["### Bounds of the ten time-varying elements", "",
-             "Dense sampling of the generated A(t, m_p), B(t, m_p) over t in [0, 2 pi] s x m_p in [0, m_p,max] "
-             "(721 x 41 points), each extremum refined by L-BFGS-B. Nominal = minimum, width = max - min.", "",
-             "| quantity | paper | ours, m_p,max = 0.6 m2 = 2.07 kg (stated) | ours, m_p,max = 1.2 m2 = 4.14 kg |",
-             "| --- | --- | --- | --- |"]
+    lines = [
+        "### Bounds of the ten time-varying elements",
+        "",
+        "Dense sampling of the generated A(t, m_p), B(t, m_p) over t in [0, 2 pi] s x m_p in [0, m_p,max] "
+        "(721 x 41 points), each extremum refined by L-BFGS-B. Nominal = minimum, width = max - min.",
+        "",
+        "| quantity | paper | ours, m_p,max = 0.6 m2 = 2.07 kg (stated) | ours, m_p,max = 1.2 m2 = 4.14 kg |",
+        "| --- | --- | --- | --- |",
+    ]
     bs = {}
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
         b = compute_bounds(mp)
         bs[key] = b
-        metrics[f"bounds_{key}"] = {**{k: v for k, v in b.to_dict().items() if k in
-                                       ("A_nominal", "B_nominal", "A_width", "B_width", "mp_max_kg")},
-                                    "max_refinement": float(max(np.max(b.to_dict()["refinement_min"]),
-                                                                np.max(b.to_dict()["refinement_max"]))),
-                                    **b.paper_comparison()}
-    for name, pv, attr in (("A* (rows 5-6, cols 4-6), 1/s^2 and 1/s", paper.A_STAR, "A_nominal"),
-                           ("B* (rows 5-6), 1/(kg m^2)", paper.B_STAR, "B_nominal"),
-                           ("Table 1: widths of Delta A*", paper.TABLE1, "A_width"),
-                           ("Table 2: widths of Delta B*", paper.TABLE2, "B_width")):
-        lines.append(f"| {name} | {_m(pv, '{:.2f}')} | {_m(getattr(bs['0p6m2'], attr))} | "
-                     f"{_m(getattr(bs['1p2m2'], attr))} |")
+        metrics[f"bounds_{key}"] = {
+            **{
+                k: v
+                for k, v in b.to_dict().items()
+                if k in ("A_nominal", "B_nominal", "A_width", "B_width", "mp_max_kg")
+            },
+            "max_refinement": float(
+                max(np.max(b.to_dict()["refinement_min"]), np.max(b.to_dict()["refinement_max"]))
+            ),
+            **b.paper_comparison(),
+        }
+    for name, pv, attr in (
+        ("A* (rows 5-6, cols 4-6), 1/s^2 and 1/s", paper.A_STAR, "A_nominal"),
+        ("B* (rows 5-6), 1/(kg m^2)", paper.B_STAR, "B_nominal"),
+        ("Table 1: widths of Delta A*", paper.TABLE1, "A_width"),
+        ("Table 2: widths of Delta B*", paper.TABLE2, "B_width"),
+    ):
+        lines.append(
+            f"| {name} | {_m(pv, '{:.2f}')} | {_m(getattr(bs['0p6m2'], attr))} | "
+            f"{_m(getattr(bs['1p2m2'], attr))} |"
+        )
     d = bs["1p2m2"].paper_comparison()
     worst = max(np.max(np.abs(v)) for v in d.values())
-    lines += ["", f"With 1.2 m2 every printed entry is matched within {worst:.3f} (the printed values are rounded "
-              "to 0.01 and presumably from a coarser sampling); with the stated 0.6 m2 the widths are visibly "
-              "smaller (Table 2 (2,2): 4.19 vs 5.08). Largest move of an extremum by the local refinement: "
-              f"{metrics['bounds_0p6m2']['max_refinement']:.2g} (0.6 m2), "
-              f"{metrics['bounds_1p2m2']['max_refinement']:.2g} (1.2 m2)."]
+    lines += [
+        "",
+        f"With 1.2 m2 every printed entry is matched within {worst:.3f} (the printed values are rounded "
+        "to 0.01 and presumably from a coarser sampling); with the stated 0.6 m2 the widths are visibly "
+        "smaller (Table 2 (2,2): 4.19 vs 5.08). Largest move of an extremum by the local refinement: "
+        f"{metrics['bounds_0p6m2']['max_refinement']:.2g} (0.6 m2), "
+        f"{metrics['bounds_1p2m2']['max_refinement']:.2g} (1.2 m2).",
+    ]
     return "\n".join(lines), bs
 
 
 def _surface_md(out, metrics):
     import matplotlib.pyplot as plt
 
-    from scarapid.ngamsom import design as D, paper
+    from scarapid.ngamsom import design as D
+    from scarapid.ngamsom import paper
     from scarapid.ngamsom.plots import surface_plot
 
     rho, eta = np.linspace(0.05, 10, 200), np.linspace(1, 200, 200)
-    lines = ["### The Z surface (Fig. 2)", "",
-             f"max eig Z(rho, eta) on a {rho.size} x {eta.size} grid, rho in [{rho[0]:g}, {rho[-1]:g}], "
-             f"eta in [{eta[0]:g}, {eta[-1]:g}] (compiled).", "",
-             "| data | sign of E_j (Delta B) | min max eig Z | at (rho, eta) | certified points | Z at (3, 90) |",
-             "| --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "### The Z surface (Fig. 2)",
+        "",
+        f"max eig Z(rho, eta) on a {rho.size} x {eta.size} grid, rho in [{rho[0]:g}, {rho[-1]:g}], "
+        f"eta in [{eta[0]:g}, {eta[-1]:g}] (compiled).",
+        "",
+        "| data | sign of E_j (Delta B) | min max eig Z | at (rho, eta) | certified points | Z at (3, 90) |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     figs = []
     for data, sign in (("paper", "correct"), ("paper", "paper"), ("derived", "correct")):
         g = D.zgrid(rho, eta, data=data, sign=sign)
         d = D.design(3, 90, data=data, sign=sign)
-        metrics[f"grid_{data}_{sign}"] = {"min_max_eig_Z": g.minimum, "argmin_rho_eta": list(g.argmin),
-                                          "n_certified": g.n_negative, "n_points": int(g.max_eig.size),
-                                          "max_eig_Z_at_3_90": d.max_eig_Z}
-        lines.append(f"| {data} | {sign} | {g.minimum:.4g} | ({g.argmin[0]:.3g}, {g.argmin[1]:.3g}) | "
-                     f"{g.n_negative} / {g.max_eig.size} | {d.max_eig_Z:.4g} |")
+        metrics[f"grid_{data}_{sign}"] = {
+            "min_max_eig_Z": g.minimum,
+            "argmin_rho_eta": list(g.argmin),
+            "n_certified": g.n_negative,
+            "n_points": int(g.max_eig.size),
+            "max_eig_Z_at_3_90": d.max_eig_Z,
+        }
+        lines.append(
+            f"| {data} | {sign} | {g.minimum:.4g} | ({g.argmin[0]:.3g}, {g.argmin[1]:.3g}) | "
+            f"{g.n_negative} / {g.max_eig.size} | {d.max_eig_Z:.4g} |"
+        )
         ax = surface_plot(g, mark=(3.0, 90.0, d.max_eig_Z))
         fname = f"ngamsom_surface_{data}_{sign}.png"
         ax.figure.savefig(out / fname, dpi=100)
@@ -75,62 +103,93 @@ def _surface_md(out, metrics):
         figs.append(fname)
     roots = D.match_printed_max_eig()
     metrics["printed_minus_0p04"] = {"rho_with_paper_sign_at_eta_90": roots}
-    lines += ["", "With the correct sign (E_j = -e_i K_k) no grid point certifies the printed box. The printed "
-              f"max eig Z = {paper.MAX_EIG_Z} at (3, 90) is not reproduced: at (3, 90) the reversed sign gives "
-              f"{metrics['grid_paper_paper']['max_eig_Z_at_3_90']:.4g}, and -0.04 is reached with the reversed "
-              f"sign at eta = 90 only for rho = {', '.join(f'{r:.4f}' for r in roots)}.", ""]
+    lines += [
+        "",
+        "With the correct sign (E_j = -e_i K_k) no grid point certifies the printed box. The printed "
+        f"max eig Z = {paper.MAX_EIG_Z} at (3, 90) is not reproduced: at (3, 90) the reversed sign gives "
+        f"{metrics['grid_paper_paper']['max_eig_Z_at_3_90']:.4g}, and -0.04 is reached with the reversed "
+        f"sign at eta = 90 only for rho = {', '.join(f'{r:.4f}' for r in roots)}.",
+        "",
+    ]
     lines += [f"![surface]({f})" for f in figs]
     return "\n".join(lines)
 
 
 def _design_md(metrics):
-    from scarapid.ngamsom import design as D, paper
+    from scarapid.ngamsom import design as D
+    from scarapid.ngamsom import paper
 
     d = D.design(3, 90)
     dev = np.abs(d.K - paper.K)
-    metrics["design_3_90"] = {"K": d.K.tolist(), "max_abs_dev_from_printed": float(dev.max()),
-                              "max_rel_dev_from_printed": float(np.max(dev / np.abs(paper.K))),
-                              "abar_hurwitz": d.abar_hurwitz,
-                              "abar_max_real_eig": float(np.max(d.abar_eigs.real))}
-    return "\n".join([
-        "### Design at (rho, eta) = (3, 90) from the printed data", "",
-        f"K (ours) = {_m(d.K, '{:.2f}')}", "",
-        f"K (printed) = {_m(paper.K, '{:.1f}')}", "",
-        f"Largest deviation {dev.max():.3f} (absolute), {np.max(dev / np.abs(paper.K)) * 100:.2f} % (relative); "
-        f"A_bar is Hurwitz (slowest eigenvalue real part {np.max(d.abar_eigs.real):.4f} 1/s, fastest "
-        f"{np.min(d.abar_eigs.real):.1f} 1/s)."])
+    metrics["design_3_90"] = {
+        "K": d.K.tolist(),
+        "max_abs_dev_from_printed": float(dev.max()),
+        "max_rel_dev_from_printed": float(np.max(dev / np.abs(paper.K))),
+        "abar_hurwitz": d.abar_hurwitz,
+        "abar_max_real_eig": float(np.max(d.abar_eigs.real)),
+    }
+    return "\n".join(
+        [
+            "### Design at (rho, eta) = (3, 90) from the printed data",
+            "",
+            f"K (ours) = {_m(d.K, '{:.2f}')}",
+            "",
+            f"K (printed) = {_m(paper.K, '{:.1f}')}",
+            "",
+            f"Largest deviation {dev.max():.3f} (absolute), "
+            f"{np.max(dev / np.abs(paper.K)) * 100:.2f} % (relative); every entry is within 1 % or 0.5; "
+            f"A_bar is Hurwitz (slowest eigenvalue real part {np.max(d.abar_eigs.real):.4f} 1/s, fastest "
+            f"{np.min(d.abar_eigs.real):.1f} 1/s).",
+        ]
+    )
 
 
 def _certify_md(metrics):
-    from scarapid.ngamsom import certify as C, design as D, paper
+    from scarapid.ngamsom import certify as C
+    from scarapid.ngamsom import design as D
+    from scarapid.ngamsom import paper
     from scarapid.ngamsom.bounds import default_mp_max
 
-    lines = ["### Certificates beyond Theorem 1", "",
-             "| box | sign | max eig Z (3, 90) | vertex test (2^10 corners) | unstable frozen corners |",
-             "| --- | --- | --- | --- | --- |"]
+    lines = [
+        "### Certificates beyond Theorem 1",
+        "",
+        "| box | sign | max eig Z (3, 90) | vertex test (2^10 corners) | unstable frozen corners |",
+        "| --- | --- | --- | --- | --- |",
+    ]
     for data, sign in (("paper", "correct"), ("paper", "paper"), ("derived", "correct")):
         bx = D.box(data)
         d = D.design(3, 90, bx=bx, sign=sign)
         v, f = C.vertex_test(bx, d), C.frozen_corners(bx, d.K, sign)
         metrics[f"certify_{data}_{sign}"] = {"max_eig_Z": d.max_eig_Z, **v, **f}
-        lines.append(f"| {data} | {sign} | {d.max_eig_Z:.4g} | {v['vertex_max_eig']:.4g} | "
-                     f"{f['n_unstable']} of {f['n_corners']} (max Re {f['max_real_eig']:.4g} 1/s) |")
-    lines += ["", "An unstable frozen corner proves that no quadratic Lyapunov function (hence no Theorem 1 "
-              "or vertex certificate) exists for that box: the printed box with the correct sign contains "
-              "corners whose input matrix is singular or has the wrong sign.", ""]
+        lines.append(
+            f"| {data} | {sign} | {d.max_eig_Z:.4g} | {v['vertex_max_eig']:.4g} | "
+            f"{f['n_unstable']} of {f['n_corners']} (max Re {f['max_real_eig']:.4g} 1/s) |"
+        )
+    lines += [
+        "",
+        "An unstable frozen corner proves that no quadratic Lyapunov function (hence no Theorem 1 "
+        "or vertex certificate) exists for that box: the printed box with the correct sign contains "
+        "corners whose input matrix is singular or has the wrong sign.",
+        "",
+    ]
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
         lm = C.lmi(paper.K, mp).to_dict()
         fl = C.floquet(paper.K, k_mp=mp / 2)
         fl.pop("monodromy")
         metrics[f"lmi_{key}"] = lm
         metrics[f"floquet_{key}"] = {k: fl[k] for k in ("max_multiplier_abs", "multipliers_abs", "stable")}
-        lines.append(f"- m_p in [0, {mp:.3f}] kg, printed K: LMI (common quadratic Lyapunov function over the "
-                     f"hull of {lm['n_design_samples']} sampled true closed loops, Clarabel): decay rate "
-                     f"{lm['lmi_alpha_per_s']:.4g} 1/s, re-verified on {lm['n_verify_samples']} random samples: "
-                     f"{lm['lmi_alpha_verified_per_s']:.4g} 1/s. Floquet: largest |multiplier| over 2 pi "
-                     f"{fl['max_multiplier_abs']:.4g} (stable: {fl['stable']}).")
-    lines += ["", "So the printed K does stabilise the true linearised loop (LMI over the sampled hull, "
-              "Floquet along m_p(t)), although Theorem 1 with the printed box cannot show it."]
+        lines.append(
+            f"- m_p in [0, {mp:.3f}] kg, printed K: LMI (common quadratic Lyapunov function over the "
+            f"hull of {lm['n_design_samples']} sampled true closed loops, Clarabel): decay rate "
+            f"{lm['lmi_alpha_per_s']:.4g} 1/s, re-verified on {lm['n_verify_samples']} random samples: "
+            f"{lm['lmi_alpha_verified_per_s']:.4g} 1/s. Floquet: largest |multiplier| over 2 pi "
+            f"{fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})."
+        )
+    lines += [
+        "",
+        "So the printed K does stabilise the true linearised loop (LMI over the sampled hull, "
+        "Floquet along m_p(t)), although Theorem 1 with the printed box cannot show it.",
+    ]
     return "\n".join(lines)
 
 
@@ -142,9 +201,13 @@ def _sim_md(out, metrics):
     from scarapid.ngamsom.plots import response_plot
     from scarapid.ngamsom.simulate import PHASES, run
 
-    lines = ["### Nonlinear simulations with the printed K (dopri5, breakpoints at every switch)", "",
-             "| case | phase | enters +-0.02 rad at (s) | max abs e after 6 s (rad) | max abs T_c (N m) | "
-             "after 0.5 s (N m) | after 6 s (N m) |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "### Nonlinear simulations with the printed K (dopri5, breakpoints at every switch)",
+        "",
+        "| case | phase | enters +-0.02 rad at (s) | max abs e after 6 s (rad) | max abs T_c (N m) | "
+        "after 0.5 s (N m) | after 6 s (N m) |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
     sims = {}
     for case in (1, 2):
         for ph in PHASES:
@@ -152,9 +215,11 @@ def _sim_md(out, metrics):
             m = r.metrics()
             sims[f"case{case}_{ph}"] = m
             te = "never" if m["t_enter_band_s"] is None else f"{m['t_enter_band_s']:.3f}"
-            lines.append(f"| {case} | {ph} | {te} | {_m([m['max_e_after_6s_rad']], '{:.4f}')} | "
-                         f"{_m([m['max_Tc_Nm']], '{:.2f}')} | {_m([m['max_Tc_after_0p5s_Nm']], '{:.2f}')} | "
-                         f"{_m([m['max_Tc_after_6s_Nm']], '{:.2f}')} |")
+            lines.append(
+                f"| {case} | {ph} | {te} | {_m([m['max_e_after_6s_rad']], '{:.4f}')} | "
+                f"{_m([m['max_Tc_Nm']], '{:.2f}')} | {_m([m['max_Tc_after_0p5s_Nm']], '{:.2f}')} | "
+                f"{_m([m['max_Tc_after_6s_Nm']], '{:.2f}')} |"
+            )
             if ph == "++":
                 axes = response_plot(r)
                 axes[0].figure.tight_layout()
@@ -165,33 +230,49 @@ def _sim_md(out, metrics):
     t6 = max(max(m["max_Tc_after_6s_Nm"]) for m in sims.values())
     t05 = max(max(m["max_Tc_after_0p5s_Nm"]) for k, m in sims.items() if k.startswith("case2"))
     c2 = max(max(m["max_Tc_Nm"]) for k, m in sims.items() if k.startswith("case2"))
-    lines += ["", "![case 1](ngamsom_case1.png)", "", "![case 2](ngamsom_case2.png)", "",
-              "### The paper's claims beside ours", "",
-              "| claim | paper | ours (worst of the four phases) | note |", "| --- | --- | --- | --- |",
-              f"| K at (3, 90) | printed K | within {metrics['design_3_90']['max_abs_dev_from_printed']:.2f} | "
-              "from the printed A*, B* |",
-              f"| max eig Z at (3, 90) | {paper.MAX_EIG_Z} | "
-              f"{metrics['grid_paper_correct']['max_eig_Z_at_3_90']:.4g} (correct sign) | -0.04 only with the "
-              "reversed sign at another rho |",
-              f"| errors after 6 s | +-{paper.ERROR_BAND_RAD} rad | {e6:.4f} rad | both cases |",
-              f"| torque after the transient (6 s) | +-{paper.TORQUE_AFTER_TRANSIENT_NM} N m | {t6:.2f} N m | "
-              "both cases |",
-              f"| case 2 initial torque | +-{paper.CASE2_INITIAL_TORQUE_NM} N m | {c2:.2f} N m "
-              f"(after 0.5 s: {t05:.2f} N m) | -K x(0) alone is 14.98 N m on joint 1 |"]
-    lines += ["", "### Comparison: sliding mode (boundary layer) and computed torque", "",
-              "Same cases and disturbances; worst over the four phases. Total variation of T_c over 20 s "
-              "measures chattering.", "",
-              "| case | controller | max abs e after 6 s (rad) | max abs T_c (N m) | after 0.5 s (N m) | "
-              "total variation of T_c (N m) |", "| --- | --- | --- | --- | --- | --- |"]
+    lines += [
+        "",
+        "![case 1](ngamsom_case1.png)",
+        "",
+        "![case 2](ngamsom_case2.png)",
+        "",
+        "### The paper's claims beside ours",
+        "",
+        "| claim | paper | ours (worst of the four phases) | note |",
+        "| --- | --- | --- | --- |",
+        f"| K at (3, 90) | printed K | within {metrics['design_3_90']['max_abs_dev_from_printed']:.2f} | "
+        "from the printed A*, B* |",
+        f"| max eig Z at (3, 90) | {paper.MAX_EIG_Z} | "
+        f"{metrics['grid_paper_correct']['max_eig_Z_at_3_90']:.4g} (correct sign) | -0.04 only with the "
+        "reversed sign at another rho |",
+        f"| errors after 6 s | +-{paper.ERROR_BAND_RAD} rad | {e6:.4f} rad | both cases |",
+        f"| torque after the transient (6 s) | +-{paper.TORQUE_AFTER_TRANSIENT_NM} N m | {t6:.2f} N m | "
+        "both cases |",
+        f"| case 2 initial torque | +-{paper.CASE2_INITIAL_TORQUE_NM} N m | {c2:.2f} N m "
+        f"(after 0.5 s: {t05:.2f} N m) | -K x(0) alone is 14.98 N m on joint 1 |",
+    ]
+    lines += [
+        "",
+        "### Comparison: sliding mode (boundary layer) and computed torque",
+        "",
+        "Same cases and disturbances; worst over the four phases. Total variation of T_c over 20 s "
+        "measures chattering.",
+        "",
+        "| case | controller | max abs e after 6 s (rad) | max abs T_c (N m) | after 0.5 s (N m) | "
+        "total variation of T_c (N m) |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     comp = {}
     for case in (1, 2):
         c = compare(case, dt_out=1e-3)
         comp[f"case{case}"] = c
         for ctrl, per in c.items():
-            w = lambda k: np.max([m[k] for m in per.values()], axis=0)  # noqa: E731
-            lines.append(f"| {case} | {ctrl} | {_m([w('max_e_after_6s_rad')], '{:.4f}')} | "
-                         f"{_m([w('max_Tc_Nm')], '{:.1f}')} | {_m([w('max_Tc_after_0p5s_Nm')], '{:.2f}')} | "
-                         f"{_m([w('Tc_total_variation_Nm')], '{:.0f}')} |")
+            w = lambda k, per=per: np.max([m[k] for m in per.values()], axis=0)  # noqa: E731
+            lines.append(
+                f"| {case} | {ctrl} | {_m([w('max_e_after_6s_rad')], '{:.4f}')} | "
+                f"{_m([w('max_Tc_Nm')], '{:.1f}')} | {_m([w('max_Tc_after_0p5s_Nm')], '{:.2f}')} | "
+                f"{_m([w('Tc_total_variation_Nm')], '{:.0f}')} |"
+            )
     metrics["comparison"] = comp
     return "\n".join(lines)
 
@@ -202,9 +283,11 @@ def section(out: Path):
     matplotlib.use("Agg")
     out = Path(out)
     metrics: dict = {}
-    parts = ["Error dynamics, A(t, m_p), B(t, m_p), w(t) and the closed loops are derived in CasADi and "
-             "compiled; the grid, the Riccati solves and the simulations run in C++. Details and commands: "
-             "docs/ngamsom.md."]
+    parts = [
+        "Error dynamics, A(t, m_p), B(t, m_p), w(t) and the closed loops are derived in CasADi and "
+        "compiled; the grid, the Riccati solves and the simulations run in C++. Details and commands: "
+        "docs/ngamsom.md."
+    ]
     bmd, _ = _bounds_md(metrics)
     parts.append(bmd)
     parts.append(_design_md(metrics))
