@@ -94,3 +94,11 @@ def test_certify_json(capsys):
     assert d["frozen_corners"]["n_unstable"] == 0 and d["floquet"]["stable"]
     d = run_json(capsys, "certify", "--no-lmi")
     assert d["frozen_corners"]["no_certificate_possible"] and d["design"]["max_eig_Z"] > 0
+
+
+@pytest.mark.parametrize(
+    "argv,phase", [(["--phase=--"], "--"), (["--phase", "mp"], "-+"), (["--phase=+-"], "+-")]
+)
+def test_phase_spellings(capsys, argv, phase):
+    d = run_json(capsys, "simulate", "--case", "2", *argv)
+    assert d["phase"] == phase

@@ -209,12 +209,23 @@ def _sim_args(args):
     return case
 
 
+#: word forms of the phase strings (a value starting with "-" is awkward on a command line)
+PHASE_WORDS = {"pp": "++", "pm": "+-", "mp": "-+", "mm": "--"}
+
+
+def _phase(value) -> str:
+    if isinstance(value, list) and not value:  # argparse turns "--phase=--" into []
+        return "--"
+    return PHASE_WORDS.get(value, value)
+
+
 def _simulate(args):
     from scarapid.ngamsom.plots import response_plot
     from scarapid.ngamsom.simulate import check_phase, run
 
     mp = _check(args)
     case = _sim_args(args)
+    args.phase = _phase(args.phase)
     check_phase(args.phase)
     K, _ = _gain(args, mp)
     r = run(case, args.phase, K=K, k_mp=mp / 2, method=args.method)
@@ -318,7 +329,7 @@ def register(subparsers, common) -> None:
             p.add_argument(
                 "--phase",
                 default="++",
-                help="starting signs of T_d1, T_d2: ++, +-, -+ or -- (write --phase=-+)",
+                help="starting signs of T_d1, T_d2: ++, +-, -+, -- (write --phase=-+) or pp, pm, mp, mm",
             )
             p.add_argument("--method", default="dopri5", choices=("dopri5", "rk4"))
         p.add_argument("--gain", default="printed", help="printed (the paper's K) or design (--rho, --eta)")
