@@ -274,6 +274,22 @@ def _sim_md(out, metrics):
                 f"{_m([w('Tc_total_variation_Nm')], '{:.0f}')} |"
             )
     metrics["comparison"] = comp
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for ctrl, style in (("pid", "-"), ("smc", "--"), ("ctc", ":")):
+        r = run(2, "++", controller=ctrl, dt_out=1e-4, t_end=3.0)
+        axes[0].plot(r.t, r.e[:, 1], style, label=f"{ctrl.upper()} e2")
+        axes[1].plot(r.t, r.Tc[:, 1], style, label=f"{ctrl.upper()} T_c2")
+    axes[0].set_ylabel("e2 (rad)")
+    axes[1].set_ylabel("T_c2 (N*m)")
+    axes[1].set_xlabel("time (s)")
+    axes[1].set_ylim(-30, 30)
+    for a in axes:
+        a.legend(fontsize=8, loc="upper right")
+    axes[0].set_title("case 2, phase ++: PID (printed K) vs sliding mode vs computed torque, joint 2")
+    fig.tight_layout()
+    fig.savefig(out / "ngamsom_compare.png", dpi=100)
+    plt.close(fig)
+    lines += ["", "![comparison](ngamsom_compare.png)"]
     return "\n".join(lines)
 
 
