@@ -36,7 +36,17 @@ extern "C" {
 #define casadi_f12 CASADI_PREFIX(f12)
 #define casadi_f13 CASADI_PREFIX(f13)
 #define casadi_f14 CASADI_PREFIX(f14)
+#define casadi_f15 CASADI_PREFIX(f15)
+#define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f20 CASADI_PREFIX(f20)
+#define casadi_f21 CASADI_PREFIX(f21)
+#define casadi_f22 CASADI_PREFIX(f22)
+#define casadi_f23 CASADI_PREFIX(f23)
+#define casadi_f24 CASADI_PREFIX(f24)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
@@ -48,9 +58,18 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
+#define casadi_s11 CASADI_PREFIX(s11)
+#define casadi_s12 CASADI_PREFIX(s12)
+#define casadi_s13 CASADI_PREFIX(s13)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
+#define casadi_s8 CASADI_PREFIX(s8)
+#define casadi_s9 CASADI_PREFIX(s9)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -102,6 +121,15 @@ static const casadi_int casadi_s1[3] = {13, 1, 1};
 static const casadi_int casadi_s2[3] = {2, 2, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 static const casadi_int casadi_s4[3] = {4, 1, 1};
+static const casadi_int casadi_s5[3] = {14, 1, 1};
+static const casadi_int casadi_s6[3] = {6, 6, 1};
+static const casadi_int casadi_s7[3] = {6, 2, 1};
+static const casadi_int casadi_s8[3] = {15, 1, 1};
+static const casadi_int casadi_s9[3] = {6, 1, 1};
+static const casadi_int casadi_s10[3] = {27, 1, 1};
+static const casadi_int casadi_s11[3] = {21, 1, 1};
+static const casadi_int casadi_s12[3] = {22, 1, 1};
+static const casadi_int casadi_s13[3] = {36, 1, 1};
 
 /* ngamsom_mass_matrix:(q[2],p[13])->(M[2x2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -2432,6 +2460,4089 @@ CASADI_SYMBOL_EXPORT int ngamsom_ik_acc_work(casadi_int *sz_arg, casadi_int* sz_
 
 CASADI_SYMBOL_EXPORT int ngamsom_ik_acc_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_error_lin:(t,mp,p[14])->(A[6x6],B[6x2]) */
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=sin(a02);
+  a04=sin(a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=arg[1]? arg[1][0] : 0;
+  a07=arg[2]? arg[2][12] : 0;
+  a08=(a06*a07);
+  a09=arg[2]? arg[2][5] : 0;
+  a10=(a09*a07);
+  a11=(a08+a10);
+  a11=(a05*a11);
+  a12=arg[2]? arg[2][2] : 0;
+  a13=arg[2]? arg[2][4] : 0;
+  a07=(a13*a07);
+  a07=(a12*a07);
+  a11=(a11+a07);
+  a07=arg[2]? arg[2][7] : 0;
+  a14=arg[2]? arg[2][13] : 0;
+  a14=(a14*a06);
+  a07=(a07+a14);
+  a02=cos(a02);
+  a14=cos(a02);
+  a15=arg[2]? arg[2][1] : 0;
+  a16=5.0000000000000000e-01;
+  a06=(a16*a06);
+  a17=(a15*a14);
+  a18=(2.*a17);
+  a18=(a06*a18);
+  a19=(a15*a18);
+  a20=(a14*a19);
+  a21=sin(a02);
+  a22=(a15*a21);
+  a23=(2.*a22);
+  a23=(a06*a23);
+  a23=(a15*a23);
+  a24=(a21*a23);
+  a20=(a20+a24);
+  a25=(a07+a20);
+  a26=arg[2]? arg[2][3] : 0;
+  a09=(a16*a09);
+  a27=(a26*a14);
+  a28=(2.*a27);
+  a28=(a09*a28);
+  a29=(a26*a28);
+  a30=(a14*a29);
+  a31=(a26*a21);
+  a32=(2.*a31);
+  a32=(a09*a32);
+  a32=(a26*a32);
+  a33=(a21*a32);
+  a30=(a30+a33);
+  a25=(a25+a30);
+  a34=arg[2]? arg[2][6] : 0;
+  a34=(a07+a34);
+  a17=(a05+a17);
+  a17=(2.*a17);
+  a17=(a06*a17);
+  a35=(a05*a17);
+  a34=(a34+a35);
+  a17=(a15*a17);
+  a35=(a14*a17);
+  a35=(a35+a24);
+  a34=(a34+a35);
+  a27=(a05+a27);
+  a27=(2.*a27);
+  a27=(a09*a27);
+  a35=(a05*a27);
+  a34=(a34+a35);
+  a27=(a26*a27);
+  a35=(a14*a27);
+  a35=(a35+a33);
+  a34=(a34+a35);
+  a13=(a16*a13);
+  a35=(2.*a12);
+  a13=(a13*a35);
+  a12=(a12*a13);
+  a34=(a34+a12);
+  a12=(a34*a25);
+  a18=(a05*a18);
+  a07=(a07+a18);
+  a07=(a07+a20);
+  a28=(a05*a28);
+  a07=(a07+a28);
+  a07=(a07+a30);
+  a30=casadi_sq(a07);
+  a12=(a12-a30);
+  a30=(a25/a12);
+  a28=(a11*a30);
+  a28=(a04*a28);
+  a20=(a03+a02);
+  a18=sin(a20);
+  a08=(a15*a08);
+  a10=(a26*a10);
+  a08=(a08+a10);
+  a10=(a07/a12);
+  a13=(a30-a10);
+  a13=(a08*a13);
+  a13=(a18*a13);
+  a28=(a28+a13);
+  if (res[0]!=0) res[0][16]=a28;
+  a28=(a11*a10);
+  a04=(a04*a28);
+  a28=(a34/a12);
+  a35=(a28-a10);
+  a35=(a08*a35);
+  a18=(a18*a35);
+  a04=(a04-a18);
+  a04=(-a04);
+  if (res[0]!=0) res[0][17]=a04;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a04=(a03*a10);
+  a35=(a02*a04);
+  a35=(a16*a35);
+  a33=(a29*a35);
+  a24=(a03*a30);
+  a36=(a03*a24);
+  a36=(a36-a35);
+  a37=(a03*a04);
+  a38=(a16*a37);
+  a38=(a36-a38);
+  a39=(a29*a38);
+  a40=(a33+a39);
+  a41=(a14*a35);
+  a42=(a14*a38);
+  a43=(a41+a42);
+  a44=(a26*a43);
+  a44=(a09*a44);
+  a44=(2.*a44);
+  a44=(a26*a44);
+  a40=(a40+a44);
+  a44=(a02*a10);
+  a45=(a02*a44);
+  a45=(a16*a45);
+  a46=(a02*a24);
+  a46=(a16*a46);
+  a45=(a45-a46);
+  a46=(a02*a30);
+  a47=(a03*a46);
+  a47=(a16*a47);
+  a45=(a45-a47);
+  a47=(a29*a45);
+  a40=(a40+a47);
+  a47=(a14*a45);
+  a48=(a26*a47);
+  a49=(a09*a48);
+  a49=(2.*a49);
+  a49=(a26*a49);
+  a40=(a40+a49);
+  a40=(a14*a40);
+  a49=(a21*a38);
+  a50=(a26*a49);
+  a50=(a09*a50);
+  a50=(2.*a50);
+  a50=(a26*a50);
+  a51=(a32*a38);
+  a50=(a50+a51);
+  a50=(a21*a50);
+  a51=(a26*a42);
+  a36=(a05*a36);
+  a51=(a51+a36);
+  a51=(a09*a51);
+  a51=(2.*a51);
+  a51=(a26*a51);
+  a39=(a39+a51);
+  a39=(a14*a39);
+  a50=(a50+a39);
+  a39=(a15*a49);
+  a39=(a06*a39);
+  a39=(2.*a39);
+  a39=(a15*a39);
+  a51=(a23*a38);
+  a39=(a39+a51);
+  a39=(a21*a39);
+  a50=(a50+a39);
+  a39=(a19*a38);
+  a42=(a15*a42);
+  a42=(a42+a36);
+  a42=(a06*a42);
+  a42=(2.*a42);
+  a42=(a15*a42);
+  a42=(a39+a42);
+  a42=(a14*a42);
+  a50=(a50+a42);
+  a42=(a21*a35);
+  a36=(a26*a42);
+  a36=(a09*a36);
+  a36=(2.*a36);
+  a36=(a26*a36);
+  a51=(a32*a35);
+  a36=(a36+a51);
+  a51=(a21*a45);
+  a52=(a26*a51);
+  a52=(a09*a52);
+  a53=(2.*a52);
+  a53=(a26*a53);
+  a36=(a36+a53);
+  a53=(a32*a45);
+  a36=(a36+a53);
+  a36=(a21*a36);
+  a50=(a50+a36);
+  a40=(a40-a50);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a09*a31);
+  a50=(a26*a31);
+  a36=(a50*a35);
+  a49=(a42+a49);
+  a53=(a26*a49);
+  a53=(a09*a53);
+  a53=(-a53);
+  a53=(2.*a53);
+  a53=(a26*a53);
+  a36=(a36+a53);
+  a53=(a50*a38);
+  a36=(a36+a53);
+  a52=(-a52);
+  a52=(2.*a52);
+  a52=(a26*a52);
+  a36=(a36+a52);
+  a52=(a50*a45);
+  a36=(a36+a52);
+  a36=(a21*a36);
+  a40=(a40-a36);
+  a36=(a26*a41);
+  a52=(a05*a35);
+  a36=(a36+a52);
+  a36=(a09*a36);
+  a36=(2.*a36);
+  a36=(a26*a36);
+  a33=(a33+a36);
+  a36=(a27*a45);
+  a33=(a33+a36);
+  a36=(a05*a45);
+  a48=(a48+a36);
+  a48=(a09*a48);
+  a48=(2.*a48);
+  a48=(a26*a48);
+  a33=(a33+a48);
+  a33=(a14*a33);
+  a40=(a40-a33);
+  a42=(a15*a42);
+  a42=(a06*a42);
+  a42=(2.*a42);
+  a42=(a15*a42);
+  a33=(a23*a35);
+  a42=(a42+a33);
+  a51=(a15*a51);
+  a51=(a06*a51);
+  a33=(2.*a51);
+  a33=(a15*a33);
+  a42=(a42+a33);
+  a33=(a23*a45);
+  a42=(a42+a33);
+  a42=(a21*a42);
+  a40=(a40-a42);
+  a42=(a19*a35);
+  a39=(a42+a39);
+  a43=(a15*a43);
+  a43=(a06*a43);
+  a43=(2.*a43);
+  a43=(a15*a43);
+  a39=(a39+a43);
+  a43=(a19*a45);
+  a39=(a39+a43);
+  a47=(a15*a47);
+  a43=(a06*a47);
+  a43=(2.*a43);
+  a43=(a15*a43);
+  a39=(a39+a43);
+  a39=(a14*a39);
+  a40=(a40+a39);
+  a22=(-a22);
+  a22=(2.*a22);
+  a22=(a06*a22);
+  a39=(a15*a22);
+  a43=(a39*a35);
+  a49=(a15*a49);
+  a49=(a06*a49);
+  a49=(-a49);
+  a49=(2.*a49);
+  a49=(a15*a49);
+  a43=(a43+a49);
+  a38=(a39*a38);
+  a43=(a43+a38);
+  a51=(-a51);
+  a51=(2.*a51);
+  a51=(a15*a51);
+  a43=(a43+a51);
+  a51=(a39*a45);
+  a43=(a43+a51);
+  a43=(a21*a43);
+  a40=(a40-a43);
+  a41=(a15*a41);
+  a41=(a41+a52);
+  a41=(a06*a41);
+  a41=(2.*a41);
+  a41=(a15*a41);
+  a42=(a42+a41);
+  a45=(a17*a45);
+  a42=(a42+a45);
+  a47=(a47+a36);
+  a47=(a06*a47);
+  a47=(2.*a47);
+  a47=(a15*a47);
+  a42=(a42+a47);
+  a42=(a14*a42);
+  a40=(a40-a42);
+  a40=(a40-a13);
+  a13=(a10/a12);
+  a20=cos(a20);
+  a20=(a20*a08);
+  a22=(a05*a22);
+  a08=(a14*a39);
+  a42=(a17*a21);
+  a42=(a08-a42);
+  a47=(a23*a14);
+  a36=(a21*a19);
+  a47=(a47+a36);
+  a42=(a42+a47);
+  a42=(a22+a42);
+  a31=(a05*a31);
+  a42=(a42+a31);
+  a36=(a14*a50);
+  a45=(a27*a21);
+  a45=(a36-a45);
+  a41=(a32*a14);
+  a52=(a21*a29);
+  a41=(a41+a52);
+  a45=(a45+a41);
+  a42=(a42+a45);
+  a42=(a16*a42);
+  a45=(a42*a02);
+  a52=(a45*a02);
+  a43=(a19*a21);
+  a08=(a08-a43);
+  a08=(a08+a47);
+  a47=(a29*a21);
+  a36=(a36-a47);
+  a36=(a36+a41);
+  a41=(a08+a36);
+  a41=(a16*a41);
+  a47=(a41*a03);
+  a43=(a47*a03);
+  a52=(a52-a43);
+  a52=(a20-a52);
+  a43=arg[2]? arg[2][11] : 0;
+  a51=(a43*a03);
+  a52=(a52-a51);
+  a51=(a13*a52);
+  a38=(a30/a12);
+  a49=cos(a03);
+  a49=(a49*a11);
+  a20=(a20+a49);
+  a49=(a42*a03);
+  a11=(a49*a02);
+  a22=(a22+a08);
+  a22=(a22+a31);
+  a22=(a22+a36);
+  a36=(a22*a03);
+  a36=(a45-a36);
+  a31=(a36*a03);
+  a11=(a11+a31);
+  a20=(a20-a11);
+  a11=arg[2]? arg[2][10] : 0;
+  a31=(a11*a02);
+  a20=(a20+a31);
+  a38=(a38*a20);
+  a51=(a51-a38);
+  a38=(a25*a51);
+  a31=(a32*a38);
+  a08=(a21*a38);
+  a33=(a26*a08);
+  a33=(a09*a33);
+  a33=(2.*a33);
+  a33=(a26*a33);
+  a31=(a31+a33);
+  a33=(a34*a51);
+  a48=(a20/a12);
+  a33=(a33+a48);
+  a53=(a52/a12);
+  a07=(2.*a07);
+  a51=(a07*a51);
+  a51=(a53+a51);
+  a33=(a33-a51);
+  a54=(a32*a33);
+  a31=(a31+a54);
+  a54=(a21*a33);
+  a55=(a26*a54);
+  a55=(a09*a55);
+  a55=(2.*a55);
+  a55=(a26*a55);
+  a31=(a31+a55);
+  a31=(a14*a31);
+  a40=(a40+a31);
+  a31=(a27*a38);
+  a55=(a14*a38);
+  a56=(a26*a55);
+  a57=(a05*a38);
+  a56=(a56+a57);
+  a56=(a09*a56);
+  a56=(2.*a56);
+  a56=(a26*a56);
+  a31=(a31+a56);
+  a56=(a29*a33);
+  a31=(a31+a56);
+  a56=(a14*a33);
+  a58=(a26*a56);
+  a51=(a05*a51);
+  a58=(a58-a51);
+  a58=(a09*a58);
+  a58=(2.*a58);
+  a58=(a26*a58);
+  a31=(a31+a58);
+  a31=(a21*a31);
+  a40=(a40-a31);
+  a31=(a23*a38);
+  a08=(a15*a08);
+  a08=(a06*a08);
+  a08=(2.*a08);
+  a08=(a15*a08);
+  a31=(a31+a08);
+  a08=(a23*a33);
+  a31=(a31+a08);
+  a54=(a15*a54);
+  a54=(a06*a54);
+  a54=(2.*a54);
+  a54=(a15*a54);
+  a31=(a31+a54);
+  a31=(a14*a31);
+  a40=(a40+a31);
+  a38=(a17*a38);
+  a55=(a15*a55);
+  a55=(a55+a57);
+  a55=(a06*a55);
+  a55=(2.*a55);
+  a55=(a15*a55);
+  a38=(a38+a55);
+  a33=(a19*a33);
+  a38=(a38+a33);
+  a56=(a15*a56);
+  a56=(a56-a51);
+  a56=(a06*a56);
+  a56=(2.*a56);
+  a56=(a15*a56);
+  a38=(a38+a56);
+  a38=(a21*a38);
+  a40=(a40-a38);
+  a40=(-a40);
+  if (res[0]!=0) res[0][22]=a40;
+  a40=(a03*a28);
+  a38=(a03*a40);
+  a38=(a16*a38);
+  a56=(a02*a40);
+  a56=(a16*a56);
+  a37=(a56-a37);
+  a38=(a38+a37);
+  a51=(a29*a38);
+  a33=(a29*a56);
+  a55=(a51-a33);
+  a57=(a14*a38);
+  a31=(a14*a56);
+  a54=(a57-a31);
+  a08=(a26*a54);
+  a08=(a09*a08);
+  a08=(2.*a08);
+  a08=(a26*a08);
+  a55=(a55+a08);
+  a08=(a02*a28);
+  a02=(a02*a08);
+  a02=(a16*a02);
+  a35=(a35-a02);
+  a03=(a03*a44);
+  a16=(a16*a03);
+  a35=(a35+a16);
+  a16=(a29*a35);
+  a55=(a55+a16);
+  a16=(a14*a35);
+  a03=(a26*a16);
+  a02=(a09*a03);
+  a02=(2.*a02);
+  a02=(a26*a02);
+  a55=(a55+a02);
+  a55=(a14*a55);
+  a02=(a21*a38);
+  a58=(a26*a02);
+  a58=(a09*a58);
+  a58=(2.*a58);
+  a58=(a26*a58);
+  a59=(a32*a38);
+  a58=(a58+a59);
+  a58=(a21*a58);
+  a59=(a26*a57);
+  a37=(a05*a37);
+  a59=(a59+a37);
+  a59=(a09*a59);
+  a59=(2.*a59);
+  a59=(a26*a59);
+  a51=(a51+a59);
+  a51=(a14*a51);
+  a58=(a58+a51);
+  a51=(a15*a02);
+  a51=(a06*a51);
+  a51=(2.*a51);
+  a51=(a15*a51);
+  a59=(a23*a38);
+  a51=(a51+a59);
+  a51=(a21*a51);
+  a58=(a58+a51);
+  a51=(a19*a38);
+  a57=(a15*a57);
+  a57=(a57+a37);
+  a57=(a06*a57);
+  a57=(2.*a57);
+  a57=(a15*a57);
+  a57=(a51+a57);
+  a57=(a14*a57);
+  a58=(a58+a57);
+  a57=(a21*a56);
+  a37=(a26*a57);
+  a37=(a09*a37);
+  a37=(-a37);
+  a37=(2.*a37);
+  a37=(a26*a37);
+  a59=(a32*a56);
+  a37=(a37-a59);
+  a59=(a21*a35);
+  a60=(a26*a59);
+  a60=(a09*a60);
+  a61=(2.*a60);
+  a61=(a26*a61);
+  a37=(a37+a61);
+  a61=(a32*a35);
+  a37=(a37+a61);
+  a37=(a21*a37);
+  a58=(a58+a37);
+  a55=(a55-a58);
+  a02=(a57-a02);
+  a58=(a26*a02);
+  a58=(a09*a58);
+  a58=(2.*a58);
+  a58=(a26*a58);
+  a37=(a50*a56);
+  a58=(a58-a37);
+  a37=(a50*a38);
+  a58=(a58+a37);
+  a60=(-a60);
+  a60=(2.*a60);
+  a60=(a26*a60);
+  a58=(a58+a60);
+  a50=(a50*a35);
+  a58=(a58+a50);
+  a58=(a21*a58);
+  a55=(a55-a58);
+  a58=(a26*a31);
+  a50=(a05*a56);
+  a58=(a58+a50);
+  a58=(a09*a58);
+  a58=(-a58);
+  a58=(2.*a58);
+  a58=(a26*a58);
+  a33=(a33-a58);
+  a58=(a27*a35);
+  a33=(a33-a58);
+  a58=(a05*a35);
+  a03=(a03+a58);
+  a03=(a09*a03);
+  a03=(2.*a03);
+  a03=(a26*a03);
+  a33=(a33-a03);
+  a33=(a14*a33);
+  a55=(a55+a33);
+  a57=(a15*a57);
+  a57=(a06*a57);
+  a57=(-a57);
+  a57=(2.*a57);
+  a57=(a15*a57);
+  a33=(a23*a56);
+  a57=(a57-a33);
+  a59=(a15*a59);
+  a59=(a06*a59);
+  a33=(2.*a59);
+  a33=(a15*a33);
+  a57=(a57+a33);
+  a33=(a23*a35);
+  a57=(a57+a33);
+  a57=(a21*a57);
+  a55=(a55-a57);
+  a57=(a19*a56);
+  a51=(a51-a57);
+  a54=(a15*a54);
+  a54=(a06*a54);
+  a54=(2.*a54);
+  a54=(a15*a54);
+  a51=(a51+a54);
+  a54=(a19*a35);
+  a51=(a51+a54);
+  a16=(a15*a16);
+  a54=(a06*a16);
+  a54=(2.*a54);
+  a54=(a15*a54);
+  a51=(a51+a54);
+  a51=(a14*a51);
+  a55=(a55+a51);
+  a02=(a15*a02);
+  a02=(a06*a02);
+  a02=(2.*a02);
+  a02=(a15*a02);
+  a56=(a39*a56);
+  a02=(a02-a56);
+  a38=(a39*a38);
+  a02=(a02+a38);
+  a59=(-a59);
+  a59=(2.*a59);
+  a59=(a15*a59);
+  a02=(a02+a59);
+  a39=(a39*a35);
+  a02=(a02+a39);
+  a02=(a21*a02);
+  a55=(a55-a02);
+  a31=(a15*a31);
+  a31=(a31+a50);
+  a31=(a06*a31);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a15*a31);
+  a57=(a57-a31);
+  a35=(a17*a35);
+  a57=(a57-a35);
+  a16=(a16+a58);
+  a16=(a06*a16);
+  a16=(2.*a16);
+  a16=(a15*a16);
+  a57=(a57-a16);
+  a57=(a14*a57);
+  a55=(a55+a57);
+  a55=(a55-a18);
+  a13=(a13*a20);
+  a12=(a28/a12);
+  a12=(a12*a52);
+  a13=(a13-a12);
+  a25=(a25*a13);
+  a25=(a25+a53);
+  a53=(a32*a25);
+  a12=(a21*a25);
+  a52=(a26*a12);
+  a52=(a09*a52);
+  a52=(2.*a52);
+  a52=(a26*a52);
+  a53=(a53+a52);
+  a34=(a34*a13);
+  a07=(a07*a13);
+  a48=(a48+a07);
+  a34=(a34-a48);
+  a32=(a32*a34);
+  a53=(a53+a32);
+  a32=(a21*a34);
+  a07=(a26*a32);
+  a07=(a09*a07);
+  a07=(2.*a07);
+  a07=(a26*a07);
+  a53=(a53+a07);
+  a53=(a14*a53);
+  a55=(a55+a53);
+  a27=(a27*a25);
+  a53=(a14*a25);
+  a07=(a26*a53);
+  a13=(a05*a25);
+  a07=(a07+a13);
+  a07=(a09*a07);
+  a07=(2.*a07);
+  a07=(a26*a07);
+  a27=(a27+a07);
+  a29=(a29*a34);
+  a27=(a27+a29);
+  a29=(a14*a34);
+  a07=(a26*a29);
+  a05=(a05*a48);
+  a07=(a07-a05);
+  a09=(a09*a07);
+  a09=(2.*a09);
+  a26=(a26*a09);
+  a27=(a27+a26);
+  a27=(a21*a27);
+  a55=(a55-a27);
+  a27=(a23*a25);
+  a12=(a15*a12);
+  a12=(a06*a12);
+  a12=(2.*a12);
+  a12=(a15*a12);
+  a27=(a27+a12);
+  a23=(a23*a34);
+  a27=(a27+a23);
+  a32=(a15*a32);
+  a32=(a06*a32);
+  a32=(2.*a32);
+  a32=(a15*a32);
+  a27=(a27+a32);
+  a14=(a14*a27);
+  a55=(a55+a14);
+  a17=(a17*a25);
+  a53=(a15*a53);
+  a53=(a53+a13);
+  a53=(a06*a53);
+  a53=(2.*a53);
+  a53=(a15*a53);
+  a17=(a17+a53);
+  a19=(a19*a34);
+  a17=(a17+a19);
+  a29=(a15*a29);
+  a29=(a29-a05);
+  a06=(a06*a29);
+  a06=(2.*a06);
+  a15=(a15*a06);
+  a17=(a17+a15);
+  a21=(a21*a17);
+  a55=(a55-a21);
+  a55=(-a55);
+  if (res[0]!=0) res[0][23]=a55;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a55=(a45*a10);
+  a44=(a42*a44);
+  a55=(a55+a44);
+  a21=(a11*a30);
+  a55=(a55+a21);
+  a21=(a42*a24);
+  a55=(a55-a21);
+  a21=(a49*a30);
+  a55=(a55-a21);
+  a55=(-a55);
+  if (res[0]!=0) res[0][28]=a55;
+  a55=(a42*a04);
+  a45=(a45*a28);
+  a08=(a42*a08);
+  a45=(a45+a08);
+  a11=(a11*a10);
+  a45=(a45+a11);
+  a55=(a55-a45);
+  a49=(a49*a10);
+  a55=(a55+a49);
+  a55=(-a55);
+  if (res[0]!=0) res[0][29]=a55;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a01=(a43*a10);
+  a55=(a47*a10);
+  a01=(a01-a55);
+  a55=(a41*a04);
+  a01=(a01-a55);
+  a55=(a36*a30);
+  a01=(a01-a55);
+  a24=(a22*a24);
+  a01=(a01+a24);
+  a42=(a42*a46);
+  a01=(a01-a42);
+  if (res[0]!=0) res[0][34]=a01;
+  a41=(a41*a40);
+  a43=(a43*a28);
+  a47=(a47*a28);
+  a43=(a43-a47);
+  a41=(a41-a43);
+  a36=(a36*a10);
+  a41=(a41+a36);
+  a22=(a22*a04);
+  a41=(a41-a22);
+  a41=(a41+a44);
+  if (res[0]!=0) res[0][35]=a41;
+  if (res[1]!=0) res[1][0]=a00;
+  if (res[1]!=0) res[1][1]=a00;
+  if (res[1]!=0) res[1][2]=a00;
+  if (res[1]!=0) res[1][3]=a00;
+  a30=(-a30);
+  if (res[1]!=0) res[1][4]=a30;
+  if (res[1]!=0) res[1][5]=a10;
+  if (res[1]!=0) res[1][6]=a00;
+  if (res[1]!=0) res[1][7]=a00;
+  if (res[1]!=0) res[1][8]=a00;
+  if (res[1]!=0) res[1][9]=a00;
+  if (res[1]!=0) res[1][10]=a10;
+  a28=(-a28);
+  if (res[1]!=0) res[1][11]=a28;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_error_lin(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f15(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_error_lin_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_error_lin_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_error_lin_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_error_lin_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_error_lin_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_error_lin_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_error_lin_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_error_lin_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "mp";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_error_lin_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    case 1: return "B";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_error_lin_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s3;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_error_lin_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_error_lin_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_error_lin_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_perturbation:(t,u[2],p[15])->(w[6]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=sin(a00);
+  a02=arg[2]? arg[2][7] : 0;
+  a03=arg[2]? arg[2][14] : 0;
+  a04=arg[2]? arg[2][13] : 0;
+  a05=1.;
+  a05=(a01+a05);
+  a04=(a04*a05);
+  a03=(a03*a04);
+  a02=(a02+a03);
+  a00=cos(a00);
+  a03=cos(a00);
+  a05=arg[2]? arg[2][1] : 0;
+  a06=5.0000000000000000e-01;
+  a07=(a06*a04);
+  a08=(a05*a03);
+  a09=(2.*a08);
+  a09=(a07*a09);
+  a10=(a05*a09);
+  a11=(a03*a10);
+  a12=sin(a00);
+  a13=(a05*a12);
+  a14=(2.*a13);
+  a14=(a07*a14);
+  a14=(a05*a14);
+  a15=(a12*a14);
+  a11=(a11+a15);
+  a16=(a02+a11);
+  a17=arg[2]? arg[2][3] : 0;
+  a18=arg[2]? arg[2][5] : 0;
+  a19=(a06*a18);
+  a20=(a17*a03);
+  a21=(2.*a20);
+  a21=(a19*a21);
+  a22=(a17*a21);
+  a23=(a03*a22);
+  a24=(a17*a12);
+  a25=(2.*a24);
+  a25=(a19*a25);
+  a25=(a17*a25);
+  a26=(a12*a25);
+  a23=(a23+a26);
+  a16=(a16+a23);
+  a27=arg[2]? arg[2][6] : 0;
+  a27=(a02+a27);
+  a28=arg[2]? arg[2][0] : 0;
+  a08=(a28+a08);
+  a08=(2.*a08);
+  a08=(a07*a08);
+  a29=(a28*a08);
+  a27=(a27+a29);
+  a08=(a05*a08);
+  a29=(a03*a08);
+  a29=(a29+a15);
+  a27=(a27+a29);
+  a20=(a28+a20);
+  a20=(2.*a20);
+  a20=(a19*a20);
+  a29=(a28*a20);
+  a27=(a27+a29);
+  a20=(a17*a20);
+  a29=(a03*a20);
+  a29=(a29+a26);
+  a27=(a27+a29);
+  a29=arg[2]? arg[2][2] : 0;
+  a26=arg[2]? arg[2][4] : 0;
+  a15=(a06*a26);
+  a30=(2.*a29);
+  a15=(a15*a30);
+  a15=(a29*a15);
+  a27=(a27+a15);
+  a15=(a27*a16);
+  a09=(a28*a09);
+  a02=(a02+a09);
+  a02=(a02+a11);
+  a21=(a28*a21);
+  a02=(a02+a21);
+  a02=(a02+a23);
+  a23=casadi_sq(a02);
+  a15=(a15-a23);
+  a16=(a16/a15);
+  a23=arg[1]? arg[1][0] : 0;
+  a21=(a01+a00);
+  a21=cos(a21);
+  a11=arg[2]? arg[2][12] : 0;
+  a04=(a04*a11);
+  a09=(a05*a04);
+  a18=(a18*a11);
+  a30=(a17*a18);
+  a09=(a09+a30);
+  a21=(a21*a09);
+  a09=cos(a01);
+  a04=(a04+a18);
+  a04=(a28*a04);
+  a26=(a26*a11);
+  a29=(a29*a26);
+  a04=(a04+a29);
+  a09=(a09*a04);
+  a09=(a21+a09);
+  a13=(-a13);
+  a13=(2.*a13);
+  a07=(a07*a13);
+  a13=(a28*a07);
+  a05=(a05*a07);
+  a05=(a03*a05);
+  a08=(a08*a12);
+  a08=(a05-a08);
+  a14=(a14*a03);
+  a07=(a12*a10);
+  a14=(a14+a07);
+  a08=(a08+a14);
+  a08=(a13+a08);
+  a24=(-a24);
+  a24=(2.*a24);
+  a19=(a19*a24);
+  a28=(a28*a19);
+  a08=(a08+a28);
+  a17=(a17*a19);
+  a17=(a03*a17);
+  a20=(a20*a12);
+  a20=(a17-a20);
+  a25=(a25*a03);
+  a03=(a12*a22);
+  a25=(a25+a03);
+  a20=(a20+a25);
+  a08=(a08+a20);
+  a08=(a06*a08);
+  a20=(a08*a01);
+  a20=(a20*a00);
+  a08=(a08*a00);
+  a10=(a10*a12);
+  a05=(a05-a10);
+  a05=(a05+a14);
+  a13=(a13+a05);
+  a13=(a13+a28);
+  a22=(a22*a12);
+  a17=(a17-a22);
+  a17=(a17+a25);
+  a13=(a13+a17);
+  a13=(a13*a01);
+  a13=(a08-a13);
+  a13=(a13*a01);
+  a20=(a20+a13);
+  a09=(a09-a20);
+  a20=arg[2]? arg[2][10] : 0;
+  a20=(a20*a00);
+  a09=(a09+a20);
+  a23=(a23-a09);
+  a16=(a16*a23);
+  a02=(a02/a15);
+  a09=arg[1]? arg[1][1] : 0;
+  a08=(a08*a00);
+  a05=(a05+a17);
+  a06=(a06*a05);
+  a06=(a06*a01);
+  a06=(a06*a01);
+  a08=(a08-a06);
+  a21=(a21-a08);
+  a08=arg[2]? arg[2][11] : 0;
+  a08=(a08*a01);
+  a21=(a21-a08);
+  a09=(a09-a21);
+  a21=(a02*a09);
+  a16=(a16-a21);
+  a01=(a01+a16);
+  a01=(-a01);
+  if (res[0]!=0) res[0][4]=a01;
+  a27=(a27/a15);
+  a27=(a27*a09);
+  a02=(a02*a23);
+  a27=(a27-a02);
+  a00=(a00+a27);
+  a00=(-a00);
+  if (res[0]!=0) res[0][5]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_perturbation(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f16(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_perturbation_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_perturbation_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_perturbation_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_perturbation_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_perturbation_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_perturbation_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_perturbation_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_perturbation_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_perturbation_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "w";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_perturbation_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s8;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_perturbation_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_perturbation_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_perturbation_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_payload:(t,p[15])->(mp_Ip[2]) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2;
+  a0=arg[1]? arg[1][13] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a1=sin(a1);
+  a2=1.;
+  a1=(a1+a2);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][0]=a0;
+  a1=arg[1]? arg[1][14] : 0;
+  a1=(a1*a0);
+  if (res[0]!=0) res[0][1]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_payload(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f17(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_payload_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_payload_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_payload_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_payload_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_payload_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_payload_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_payload_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_payload_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_payload_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "mp_Ip";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_payload_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s8;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_payload_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_payload_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_payload_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_pid_rhs:(t,x[6],u[2],p[27])->(xdot[6]) */
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[0]? arg[0][0] : 0;
+  a05=sin(a04);
+  a06=arg[3]? arg[3][7] : 0;
+  a07=arg[3]? arg[3][14] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=1.;
+  a09=(a05+a09);
+  a08=(a08*a09);
+  a07=(a07*a08);
+  a06=(a06+a07);
+  a04=cos(a04);
+  a07=(a04-a01);
+  a09=cos(a07);
+  a10=arg[3]? arg[3][1] : 0;
+  a11=5.0000000000000000e-01;
+  a12=(a11*a08);
+  a13=(a10*a09);
+  a14=(2.*a13);
+  a14=(a12*a14);
+  a15=(a10*a14);
+  a16=(a09*a15);
+  a17=sin(a07);
+  a18=(a10*a17);
+  a19=(2.*a18);
+  a19=(a12*a19);
+  a19=(a10*a19);
+  a20=(a17*a19);
+  a16=(a16+a20);
+  a21=(a06+a16);
+  a22=arg[3]? arg[3][3] : 0;
+  a23=arg[3]? arg[3][5] : 0;
+  a24=(a11*a23);
+  a25=(a22*a09);
+  a26=(2.*a25);
+  a26=(a24*a26);
+  a27=(a22*a26);
+  a28=(a09*a27);
+  a29=(a22*a17);
+  a30=(2.*a29);
+  a30=(a24*a30);
+  a30=(a22*a30);
+  a31=(a17*a30);
+  a28=(a28+a31);
+  a21=(a21+a28);
+  a32=arg[3]? arg[3][6] : 0;
+  a32=(a06+a32);
+  a33=arg[3]? arg[3][0] : 0;
+  a13=(a33+a13);
+  a13=(2.*a13);
+  a13=(a12*a13);
+  a34=(a33*a13);
+  a32=(a32+a34);
+  a13=(a10*a13);
+  a34=(a09*a13);
+  a34=(a34+a20);
+  a32=(a32+a34);
+  a25=(a33+a25);
+  a25=(2.*a25);
+  a25=(a24*a25);
+  a34=(a33*a25);
+  a32=(a32+a34);
+  a25=(a22*a25);
+  a34=(a09*a25);
+  a34=(a34+a31);
+  a32=(a32+a34);
+  a34=arg[3]? arg[3][2] : 0;
+  a31=arg[3]? arg[3][4] : 0;
+  a20=(a11*a31);
+  a35=(2.*a34);
+  a20=(a20*a35);
+  a20=(a34*a20);
+  a32=(a32+a20);
+  a20=(a32*a21);
+  a14=(a33*a14);
+  a06=(a06+a14);
+  a06=(a06+a16);
+  a26=(a33*a26);
+  a06=(a06+a26);
+  a06=(a06+a28);
+  a28=casadi_sq(a06);
+  a20=(a20-a28);
+  a21=(a21/a20);
+  a28=arg[2]? arg[2][0] : 0;
+  a26=arg[3]? arg[3][15] : 0;
+  a16=arg[1]? arg[1][0] : 0;
+  a26=(a26*a16);
+  a14=arg[3]? arg[3][16] : 0;
+  a35=arg[1]? arg[1][1] : 0;
+  a14=(a14*a35);
+  a26=(a26+a14);
+  a14=arg[3]? arg[3][17] : 0;
+  a14=(a14*a00);
+  a26=(a26+a14);
+  a14=arg[3]? arg[3][18] : 0;
+  a14=(a14*a01);
+  a26=(a26+a14);
+  a14=arg[3]? arg[3][19] : 0;
+  a14=(a14*a02);
+  a26=(a26+a14);
+  a14=arg[3]? arg[3][20] : 0;
+  a14=(a14*a03);
+  a26=(a26+a14);
+  a28=(a28-a26);
+  a26=(a05-a00);
+  a07=(a26+a07);
+  a07=cos(a07);
+  a14=arg[3]? arg[3][12] : 0;
+  a08=(a08*a14);
+  a36=(a10*a08);
+  a23=(a23*a14);
+  a37=(a22*a23);
+  a36=(a36+a37);
+  a07=(a07*a36);
+  a26=cos(a26);
+  a08=(a08+a23);
+  a08=(a33*a08);
+  a31=(a31*a14);
+  a34=(a34*a31);
+  a08=(a08+a34);
+  a26=(a26*a08);
+  a26=(a07+a26);
+  a18=(-a18);
+  a18=(2.*a18);
+  a12=(a12*a18);
+  a18=(a33*a12);
+  a10=(a10*a12);
+  a10=(a09*a10);
+  a13=(a13*a17);
+  a13=(a10-a13);
+  a19=(a19*a09);
+  a12=(a17*a15);
+  a19=(a19+a12);
+  a13=(a13+a19);
+  a13=(a18+a13);
+  a29=(-a29);
+  a29=(2.*a29);
+  a24=(a24*a29);
+  a33=(a33*a24);
+  a13=(a13+a33);
+  a22=(a22*a24);
+  a22=(a09*a22);
+  a25=(a25*a17);
+  a25=(a22-a25);
+  a30=(a30*a09);
+  a09=(a17*a27);
+  a30=(a30+a09);
+  a25=(a25+a30);
+  a13=(a13+a25);
+  a13=(a11*a13);
+  a25=(a05+a03);
+  a09=(a13*a25);
+  a24=(a04-a02);
+  a09=(a09*a24);
+  a13=(a13*a24);
+  a15=(a15*a17);
+  a10=(a10-a15);
+  a10=(a10+a19);
+  a18=(a18+a10);
+  a18=(a18+a33);
+  a27=(a27*a17);
+  a22=(a22-a27);
+  a22=(a22+a30);
+  a18=(a18+a22);
+  a18=(a18*a25);
+  a18=(a13-a18);
+  a18=(a18*a25);
+  a09=(a09+a18);
+  a26=(a26-a09);
+  a09=arg[3]? arg[3][10] : 0;
+  a09=(a09*a24);
+  a26=(a26+a09);
+  a28=(a28-a26);
+  a21=(a21*a28);
+  a06=(a06/a20);
+  a26=arg[2]? arg[2][1] : 0;
+  a09=arg[3]? arg[3][21] : 0;
+  a09=(a09*a16);
+  a16=arg[3]? arg[3][22] : 0;
+  a16=(a16*a35);
+  a09=(a09+a16);
+  a16=arg[3]? arg[3][23] : 0;
+  a16=(a16*a00);
+  a09=(a09+a16);
+  a16=arg[3]? arg[3][24] : 0;
+  a16=(a16*a01);
+  a09=(a09+a16);
+  a16=arg[3]? arg[3][25] : 0;
+  a16=(a16*a02);
+  a09=(a09+a16);
+  a16=arg[3]? arg[3][26] : 0;
+  a16=(a16*a03);
+  a09=(a09+a16);
+  a26=(a26-a09);
+  a13=(a13*a24);
+  a10=(a10+a22);
+  a11=(a11*a10);
+  a11=(a11*a25);
+  a11=(a11*a25);
+  a13=(a13-a11);
+  a07=(a07-a13);
+  a13=arg[3]? arg[3][11] : 0;
+  a13=(a13*a25);
+  a07=(a07-a13);
+  a26=(a26-a07);
+  a07=(a06*a26);
+  a21=(a21-a07);
+  a05=(a05+a21);
+  a05=(-a05);
+  if (res[0]!=0) res[0][4]=a05;
+  a32=(a32/a20);
+  a32=(a32*a26);
+  a06=(a06*a28);
+  a32=(a32-a06);
+  a04=(a04+a32);
+  a04=(-a04);
+  if (res[0]!=0) res[0][5]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f18(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_pid_torque:(t,x[6],p[27])->(Tc[2]) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
+  a0=arg[2]? arg[2][15] : 0;
+  a1=arg[1]? arg[1][0] : 0;
+  a0=(a0*a1);
+  a2=arg[2]? arg[2][16] : 0;
+  a3=arg[1]? arg[1][1] : 0;
+  a2=(a2*a3);
+  a0=(a0+a2);
+  a2=arg[2]? arg[2][17] : 0;
+  a4=arg[1]? arg[1][2] : 0;
+  a2=(a2*a4);
+  a0=(a0+a2);
+  a2=arg[2]? arg[2][18] : 0;
+  a5=arg[1]? arg[1][3] : 0;
+  a2=(a2*a5);
+  a0=(a0+a2);
+  a2=arg[2]? arg[2][19] : 0;
+  a6=arg[1]? arg[1][4] : 0;
+  a2=(a2*a6);
+  a0=(a0+a2);
+  a2=arg[2]? arg[2][20] : 0;
+  a7=arg[1]? arg[1][5] : 0;
+  a2=(a2*a7);
+  a0=(a0+a2);
+  a0=(-a0);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[2]? arg[2][21] : 0;
+  a0=(a0*a1);
+  a1=arg[2]? arg[2][22] : 0;
+  a1=(a1*a3);
+  a0=(a0+a1);
+  a1=arg[2]? arg[2][23] : 0;
+  a1=(a1*a4);
+  a0=(a0+a1);
+  a1=arg[2]? arg[2][24] : 0;
+  a1=(a1*a5);
+  a0=(a0+a1);
+  a1=arg[2]? arg[2][25] : 0;
+  a1=(a1*a6);
+  a0=(a0+a1);
+  a1=arg[2]? arg[2][26] : 0;
+  a1=(a1*a7);
+  a0=(a0+a1);
+  a0=(-a0);
+  if (res[0]!=0) res[0][1]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_pid_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f19(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_pid_torque_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_pid_torque_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_pid_torque_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_pid_torque_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_pid_torque_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_pid_torque_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_pid_torque_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_pid_torque_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_pid_torque_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "Tc";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_pid_torque_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_pid_torque_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_pid_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_pid_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_smc_rhs:(t,x[6],u[2],p[21])->(xdot[6]) */
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[0]? arg[0][0] : 0;
+  a05=sin(a04);
+  a06=arg[3]? arg[3][7] : 0;
+  a07=arg[3]? arg[3][14] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=1.;
+  a10=(a05+a09);
+  a08=(a08*a10);
+  a10=(a07*a08);
+  a10=(a06+a10);
+  a04=cos(a04);
+  a11=(a04-a01);
+  a12=cos(a11);
+  a13=arg[3]? arg[3][1] : 0;
+  a14=5.0000000000000000e-01;
+  a15=(a14*a08);
+  a16=(a13*a12);
+  a17=(2.*a16);
+  a18=(a15*a17);
+  a19=(a13*a18);
+  a20=(a12*a19);
+  a21=sin(a11);
+  a22=(a13*a21);
+  a23=(2.*a22);
+  a24=(a15*a23);
+  a24=(a13*a24);
+  a25=(a21*a24);
+  a20=(a20+a25);
+  a26=(a10+a20);
+  a27=arg[3]? arg[3][3] : 0;
+  a28=arg[3]? arg[3][5] : 0;
+  a29=(a14*a28);
+  a30=(a27*a12);
+  a31=(2.*a30);
+  a31=(a29*a31);
+  a32=(a27*a31);
+  a33=(a12*a32);
+  a34=(a27*a21);
+  a35=(2.*a34);
+  a35=(a29*a35);
+  a35=(a27*a35);
+  a36=(a21*a35);
+  a33=(a33+a36);
+  a26=(a26+a33);
+  a37=arg[3]? arg[3][6] : 0;
+  a38=(a10+a37);
+  a39=arg[3]? arg[3][0] : 0;
+  a16=(a39+a16);
+  a16=(2.*a16);
+  a40=(a15*a16);
+  a41=(a39*a40);
+  a38=(a38+a41);
+  a40=(a13*a40);
+  a41=(a12*a40);
+  a41=(a41+a25);
+  a38=(a38+a41);
+  a30=(a39+a30);
+  a30=(2.*a30);
+  a30=(a29*a30);
+  a41=(a39*a30);
+  a38=(a38+a41);
+  a30=(a27*a30);
+  a25=(a12*a30);
+  a25=(a25+a36);
+  a38=(a38+a25);
+  a36=arg[3]? arg[3][2] : 0;
+  a42=arg[3]? arg[3][4] : 0;
+  a43=(a14*a42);
+  a44=(2.*a36);
+  a43=(a43*a44);
+  a43=(a36*a43);
+  a38=(a38+a43);
+  a44=(a38*a26);
+  a18=(a39*a18);
+  a10=(a10+a18);
+  a10=(a10+a20);
+  a31=(a39*a31);
+  a10=(a10+a31);
+  a10=(a10+a33);
+  a20=casadi_sq(a10);
+  a44=(a44-a20);
+  a26=(a26/a44);
+  a20=arg[3]? arg[3][15] : 0;
+  a07=(a07*a20);
+  a06=(a06+a07);
+  a37=(a06+a37);
+  a07=(a14*a20);
+  a16=(a07*a16);
+  a18=(a39*a16);
+  a37=(a37+a18);
+  a16=(a13*a16);
+  a18=(a12*a16);
+  a23=(a07*a23);
+  a23=(a13*a23);
+  a45=(a21*a23);
+  a18=(a18+a45);
+  a37=(a37+a18);
+  a37=(a37+a41);
+  a37=(a37+a25);
+  a37=(a37+a43);
+  a43=arg[3]? arg[3][16] : 0;
+  a25=(a43*a02);
+  a25=(a25-a05);
+  a41=arg[3]? arg[3][18] : 0;
+  a18=-1.;
+  a43=(a43*a00);
+  a43=(a02+a43);
+  a46=arg[3]? arg[3][20] : 0;
+  a43=(a43/a46);
+  a43=casadi_fmax(a18,a43);
+  a43=casadi_fmin(a09,a43);
+  a41=(a41*a43);
+  a25=(a25+a41);
+  a37=(a37*a25);
+  a17=(a07*a17);
+  a41=(a39*a17);
+  a41=(a06+a41);
+  a17=(a13*a17);
+  a43=(a12*a17);
+  a43=(a43+a45);
+  a41=(a41+a43);
+  a41=(a41+a31);
+  a41=(a41+a33);
+  a31=arg[3]? arg[3][17] : 0;
+  a45=(a31*a03);
+  a45=(a45-a04);
+  a47=arg[3]? arg[3][19] : 0;
+  a31=(a31*a01);
+  a31=(a03+a31);
+  a31=(a31/a46);
+  a18=casadi_fmax(a18,a31);
+  a09=casadi_fmin(a09,a18);
+  a47=(a47*a09);
+  a45=(a45+a47);
+  a47=(a41*a45);
+  a37=(a37+a47);
+  a00=(a05-a00);
+  a11=(a00+a11);
+  a11=cos(a11);
+  a47=arg[3]? arg[3][12] : 0;
+  a20=(a20*a47);
+  a09=(a13*a20);
+  a28=(a28*a47);
+  a18=(a27*a28);
+  a09=(a09+a18);
+  a09=(a11*a09);
+  a00=cos(a00);
+  a20=(a20+a28);
+  a20=(a39*a20);
+  a42=(a42*a47);
+  a36=(a36*a42);
+  a20=(a20+a36);
+  a20=(a00*a20);
+  a20=(a09+a20);
+  a22=(-a22);
+  a22=(2.*a22);
+  a07=(a07*a22);
+  a42=(a39*a07);
+  a07=(a13*a07);
+  a07=(a12*a07);
+  a16=(a16*a21);
+  a16=(a07-a16);
+  a23=(a23*a12);
+  a31=(a21*a17);
+  a23=(a23+a31);
+  a16=(a16+a23);
+  a16=(a42+a16);
+  a34=(-a34);
+  a34=(2.*a34);
+  a29=(a29*a34);
+  a34=(a39*a29);
+  a16=(a16+a34);
+  a27=(a27*a29);
+  a27=(a12*a27);
+  a30=(a30*a21);
+  a30=(a27-a30);
+  a35=(a35*a12);
+  a29=(a21*a32);
+  a35=(a35+a29);
+  a30=(a30+a35);
+  a16=(a16+a30);
+  a16=(a14*a16);
+  a03=(a05+a03);
+  a29=(a16*a03);
+  a02=(a04-a02);
+  a29=(a29*a02);
+  a16=(a16*a02);
+  a17=(a17*a21);
+  a07=(a07-a17);
+  a07=(a07+a23);
+  a42=(a42+a07);
+  a42=(a42+a34);
+  a32=(a32*a21);
+  a27=(a27-a32);
+  a27=(a27+a35);
+  a42=(a42+a27);
+  a42=(a42*a03);
+  a42=(a16-a42);
+  a42=(a42*a03);
+  a29=(a29+a42);
+  a20=(a20-a29);
+  a29=arg[3]? arg[3][10] : 0;
+  a29=(a29*a02);
+  a20=(a20+a29);
+  a37=(a37+a20);
+  a20=arg[2]? arg[2][0] : 0;
+  a37=(a37+a20);
+  a08=(a08*a47);
+  a47=(a13*a08);
+  a47=(a47+a18);
+  a11=(a11*a47);
+  a08=(a08+a28);
+  a08=(a39*a08);
+  a08=(a08+a36);
+  a00=(a00*a08);
+  a00=(a11+a00);
+  a15=(a15*a22);
+  a39=(a39*a15);
+  a13=(a13*a15);
+  a13=(a12*a13);
+  a40=(a40*a21);
+  a40=(a13-a40);
+  a24=(a24*a12);
+  a12=(a21*a19);
+  a24=(a24+a12);
+  a40=(a40+a24);
+  a40=(a39+a40);
+  a40=(a40+a34);
+  a40=(a40+a30);
+  a40=(a14*a40);
+  a30=(a40*a03);
+  a30=(a30*a02);
+  a40=(a40*a02);
+  a19=(a19*a21);
+  a13=(a13-a19);
+  a13=(a13+a24);
+  a39=(a39+a13);
+  a39=(a39+a34);
+  a39=(a39+a27);
+  a39=(a39*a03);
+  a39=(a40-a39);
+  a39=(a39*a03);
+  a30=(a30+a39);
+  a00=(a00-a30);
+  a00=(a00+a29);
+  a37=(a37-a00);
+  a26=(a26*a37);
+  a10=(a10/a44);
+  a41=(a41*a25);
+  a06=(a06+a43);
+  a06=(a06+a33);
+  a06=(a06*a45);
+  a41=(a41+a06);
+  a16=(a16*a02);
+  a07=(a07+a27);
+  a07=(a14*a07);
+  a07=(a07*a03);
+  a07=(a07*a03);
+  a16=(a16-a07);
+  a09=(a09-a16);
+  a16=arg[3]? arg[3][11] : 0;
+  a16=(a16*a03);
+  a09=(a09-a16);
+  a41=(a41+a09);
+  a09=arg[2]? arg[2][1] : 0;
+  a41=(a41+a09);
+  a40=(a40*a02);
+  a13=(a13+a27);
+  a14=(a14*a13);
+  a14=(a14*a03);
+  a14=(a14*a03);
+  a40=(a40-a14);
+  a11=(a11-a40);
+  a11=(a11-a16);
+  a41=(a41-a11);
+  a11=(a10*a41);
+  a26=(a26-a11);
+  a05=(a05+a26);
+  a05=(-a05);
+  if (res[0]!=0) res[0][4]=a05;
+  a38=(a38/a44);
+  a38=(a38*a41);
+  a10=(a10*a37);
+  a38=(a38-a10);
+  a04=(a04+a38);
+  a04=(-a04);
+  if (res[0]!=0) res[0][5]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f20(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_smc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_smc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_smc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_smc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_smc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_smc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_smc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_smc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_smc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_smc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_smc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_smc_torque:(t,x[6],p[21])->(Tc[2]) */
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38;
+  a00=arg[2]? arg[2][7] : 0;
+  a01=arg[2]? arg[2][14] : 0;
+  a02=arg[2]? arg[2][15] : 0;
+  a01=(a01*a02);
+  a00=(a00+a01);
+  a01=arg[2]? arg[2][6] : 0;
+  a01=(a00+a01);
+  a03=arg[2]? arg[2][0] : 0;
+  a04=5.0000000000000000e-01;
+  a05=(a04*a02);
+  a06=arg[2]? arg[2][1] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a08=cos(a07);
+  a09=arg[1]? arg[1][3] : 0;
+  a10=(a08-a09);
+  a11=cos(a10);
+  a12=(a06*a11);
+  a13=(a03+a12);
+  a13=(2.*a13);
+  a13=(a05*a13);
+  a14=(a03*a13);
+  a01=(a01+a14);
+  a13=(a06*a13);
+  a14=(a11*a13);
+  a15=sin(a10);
+  a16=(a06*a15);
+  a17=(2.*a16);
+  a17=(a05*a17);
+  a17=(a06*a17);
+  a18=(a15*a17);
+  a14=(a14+a18);
+  a01=(a01+a14);
+  a14=arg[2]? arg[2][5] : 0;
+  a19=(a04*a14);
+  a20=arg[2]? arg[2][3] : 0;
+  a21=(a20*a11);
+  a22=(a03+a21);
+  a22=(2.*a22);
+  a22=(a19*a22);
+  a23=(a03*a22);
+  a01=(a01+a23);
+  a22=(a20*a22);
+  a23=(a11*a22);
+  a24=(a20*a15);
+  a25=(2.*a24);
+  a25=(a19*a25);
+  a25=(a20*a25);
+  a26=(a15*a25);
+  a23=(a23+a26);
+  a01=(a01+a23);
+  a23=arg[2]? arg[2][2] : 0;
+  a27=arg[2]? arg[2][4] : 0;
+  a28=(a04*a27);
+  a29=(2.*a23);
+  a28=(a28*a29);
+  a28=(a23*a28);
+  a01=(a01+a28);
+  a28=arg[2]? arg[2][16] : 0;
+  a29=arg[1]? arg[1][4] : 0;
+  a30=(a28*a29);
+  a07=sin(a07);
+  a30=(a30-a07);
+  a31=arg[2]? arg[2][18] : 0;
+  a32=1.;
+  a33=-1.;
+  a34=arg[1]? arg[1][2] : 0;
+  a28=(a28*a34);
+  a28=(a29+a28);
+  a35=arg[2]? arg[2][20] : 0;
+  a28=(a28/a35);
+  a28=casadi_fmax(a33,a28);
+  a28=casadi_fmin(a32,a28);
+  a31=(a31*a28);
+  a30=(a30+a31);
+  a01=(a01*a30);
+  a12=(2.*a12);
+  a12=(a05*a12);
+  a31=(a03*a12);
+  a31=(a00+a31);
+  a12=(a06*a12);
+  a28=(a11*a12);
+  a28=(a28+a18);
+  a31=(a31+a28);
+  a21=(2.*a21);
+  a21=(a19*a21);
+  a18=(a03*a21);
+  a31=(a31+a18);
+  a21=(a20*a21);
+  a18=(a11*a21);
+  a18=(a18+a26);
+  a31=(a31+a18);
+  a26=arg[2]? arg[2][17] : 0;
+  a36=arg[1]? arg[1][5] : 0;
+  a37=(a26*a36);
+  a37=(a37-a08);
+  a38=arg[2]? arg[2][19] : 0;
+  a26=(a26*a09);
+  a26=(a36+a26);
+  a26=(a26/a35);
+  a33=casadi_fmax(a33,a26);
+  a32=casadi_fmin(a32,a33);
+  a38=(a38*a32);
+  a37=(a37+a38);
+  a38=(a31*a37);
+  a01=(a01+a38);
+  a34=(a07-a34);
+  a10=(a34+a10);
+  a10=cos(a10);
+  a38=arg[2]? arg[2][12] : 0;
+  a02=(a02*a38);
+  a32=(a06*a02);
+  a14=(a14*a38);
+  a33=(a20*a14);
+  a32=(a32+a33);
+  a10=(a10*a32);
+  a34=cos(a34);
+  a02=(a02+a14);
+  a02=(a03*a02);
+  a27=(a27*a38);
+  a23=(a23*a27);
+  a02=(a02+a23);
+  a34=(a34*a02);
+  a34=(a10+a34);
+  a16=(-a16);
+  a16=(2.*a16);
+  a05=(a05*a16);
+  a16=(a03*a05);
+  a06=(a06*a05);
+  a06=(a11*a06);
+  a13=(a13*a15);
+  a13=(a06-a13);
+  a17=(a17*a11);
+  a05=(a15*a12);
+  a17=(a17+a05);
+  a13=(a13+a17);
+  a13=(a16+a13);
+  a24=(-a24);
+  a24=(2.*a24);
+  a19=(a19*a24);
+  a03=(a03*a19);
+  a13=(a13+a03);
+  a20=(a20*a19);
+  a20=(a11*a20);
+  a22=(a22*a15);
+  a22=(a20-a22);
+  a25=(a25*a11);
+  a11=(a15*a21);
+  a25=(a25+a11);
+  a22=(a22+a25);
+  a13=(a13+a22);
+  a13=(a04*a13);
+  a07=(a07+a36);
+  a36=(a13*a07);
+  a08=(a08-a29);
+  a36=(a36*a08);
+  a13=(a13*a08);
+  a12=(a12*a15);
+  a06=(a06-a12);
+  a06=(a06+a17);
+  a16=(a16+a06);
+  a16=(a16+a03);
+  a21=(a21*a15);
+  a20=(a20-a21);
+  a20=(a20+a25);
+  a16=(a16+a20);
+  a16=(a16*a07);
+  a16=(a13-a16);
+  a16=(a16*a07);
+  a36=(a36+a16);
+  a34=(a34-a36);
+  a36=arg[2]? arg[2][10] : 0;
+  a36=(a36*a08);
+  a34=(a34+a36);
+  a01=(a01+a34);
+  if (res[0]!=0) res[0][0]=a01;
+  a31=(a31*a30);
+  a00=(a00+a28);
+  a00=(a00+a18);
+  a00=(a00*a37);
+  a31=(a31+a00);
+  a13=(a13*a08);
+  a06=(a06+a20);
+  a04=(a04*a06);
+  a04=(a04*a07);
+  a04=(a04*a07);
+  a13=(a13-a04);
+  a10=(a10-a13);
+  a13=arg[2]? arg[2][11] : 0;
+  a13=(a13*a07);
+  a10=(a10-a13);
+  a31=(a31+a10);
+  if (res[0]!=0) res[0][1]=a31;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_smc_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f21(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_smc_torque_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_smc_torque_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_smc_torque_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_smc_torque_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_smc_torque_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_smc_torque_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_smc_torque_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_smc_torque_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_smc_torque_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "Tc";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_smc_torque_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_smc_torque_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_smc_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_smc_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_ctc_rhs:(t,x[6],u[2],p[22])->(xdot[6]) */
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[0]? arg[0][0] : 0;
+  a05=sin(a04);
+  a06=arg[3]? arg[3][7] : 0;
+  a07=arg[3]? arg[3][14] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=1.;
+  a09=(a05+a09);
+  a08=(a08*a09);
+  a09=(a07*a08);
+  a09=(a06+a09);
+  a04=cos(a04);
+  a10=(a04-a01);
+  a11=cos(a10);
+  a12=arg[3]? arg[3][1] : 0;
+  a13=5.0000000000000000e-01;
+  a14=(a13*a08);
+  a15=(a12*a11);
+  a16=(2.*a15);
+  a17=(a14*a16);
+  a18=(a12*a17);
+  a19=(a11*a18);
+  a20=sin(a10);
+  a21=(a12*a20);
+  a22=(2.*a21);
+  a23=(a14*a22);
+  a23=(a12*a23);
+  a24=(a20*a23);
+  a19=(a19+a24);
+  a25=(a09+a19);
+  a26=arg[3]? arg[3][3] : 0;
+  a27=arg[3]? arg[3][5] : 0;
+  a28=(a13*a27);
+  a29=(a26*a11);
+  a30=(2.*a29);
+  a30=(a28*a30);
+  a31=(a26*a30);
+  a32=(a11*a31);
+  a33=(a26*a20);
+  a34=(2.*a33);
+  a34=(a28*a34);
+  a34=(a26*a34);
+  a35=(a20*a34);
+  a32=(a32+a35);
+  a25=(a25+a32);
+  a36=arg[3]? arg[3][6] : 0;
+  a37=(a09+a36);
+  a38=arg[3]? arg[3][0] : 0;
+  a15=(a38+a15);
+  a15=(2.*a15);
+  a39=(a14*a15);
+  a40=(a38*a39);
+  a37=(a37+a40);
+  a39=(a12*a39);
+  a40=(a11*a39);
+  a40=(a40+a24);
+  a37=(a37+a40);
+  a29=(a38+a29);
+  a29=(2.*a29);
+  a29=(a28*a29);
+  a40=(a38*a29);
+  a37=(a37+a40);
+  a29=(a26*a29);
+  a24=(a11*a29);
+  a24=(a24+a35);
+  a37=(a37+a24);
+  a35=arg[3]? arg[3][2] : 0;
+  a41=arg[3]? arg[3][4] : 0;
+  a42=(a13*a41);
+  a43=(2.*a35);
+  a42=(a42*a43);
+  a42=(a35*a42);
+  a37=(a37+a42);
+  a43=(a37*a25);
+  a17=(a38*a17);
+  a09=(a09+a17);
+  a09=(a09+a19);
+  a30=(a38*a30);
+  a09=(a09+a30);
+  a09=(a09+a32);
+  a19=casadi_sq(a09);
+  a43=(a43-a19);
+  a25=(a25/a43);
+  a19=arg[3]? arg[3][15] : 0;
+  a07=(a07*a19);
+  a06=(a06+a07);
+  a36=(a06+a36);
+  a07=(a13*a19);
+  a15=(a07*a15);
+  a17=(a38*a15);
+  a36=(a36+a17);
+  a15=(a12*a15);
+  a17=(a11*a15);
+  a22=(a07*a22);
+  a22=(a12*a22);
+  a44=(a20*a22);
+  a17=(a17+a44);
+  a36=(a36+a17);
+  a36=(a36+a40);
+  a36=(a36+a24);
+  a36=(a36+a42);
+  a42=arg[3]? arg[3][18] : 0;
+  a42=(a42*a02);
+  a42=(a42-a05);
+  a24=arg[3]? arg[3][16] : 0;
+  a24=(a24*a00);
+  a42=(a42+a24);
+  a24=arg[3]? arg[3][20] : 0;
+  a40=arg[1]? arg[1][0] : 0;
+  a24=(a24*a40);
+  a42=(a42+a24);
+  a36=(a36*a42);
+  a16=(a07*a16);
+  a24=(a38*a16);
+  a24=(a06+a24);
+  a16=(a12*a16);
+  a40=(a11*a16);
+  a40=(a40+a44);
+  a24=(a24+a40);
+  a24=(a24+a30);
+  a24=(a24+a32);
+  a30=arg[3]? arg[3][19] : 0;
+  a30=(a30*a03);
+  a30=(a30-a04);
+  a44=arg[3]? arg[3][17] : 0;
+  a44=(a44*a01);
+  a30=(a30+a44);
+  a44=arg[3]? arg[3][21] : 0;
+  a01=arg[1]? arg[1][1] : 0;
+  a44=(a44*a01);
+  a30=(a30+a44);
+  a44=(a24*a30);
+  a36=(a36+a44);
+  a00=(a05-a00);
+  a10=(a00+a10);
+  a10=cos(a10);
+  a44=arg[3]? arg[3][12] : 0;
+  a19=(a19*a44);
+  a01=(a12*a19);
+  a27=(a27*a44);
+  a17=(a26*a27);
+  a01=(a01+a17);
+  a01=(a10*a01);
+  a00=cos(a00);
+  a19=(a19+a27);
+  a19=(a38*a19);
+  a41=(a41*a44);
+  a35=(a35*a41);
+  a19=(a19+a35);
+  a19=(a00*a19);
+  a19=(a01+a19);
+  a21=(-a21);
+  a21=(2.*a21);
+  a07=(a07*a21);
+  a41=(a38*a07);
+  a07=(a12*a07);
+  a07=(a11*a07);
+  a15=(a15*a20);
+  a15=(a07-a15);
+  a22=(a22*a11);
+  a45=(a20*a16);
+  a22=(a22+a45);
+  a15=(a15+a22);
+  a15=(a41+a15);
+  a33=(-a33);
+  a33=(2.*a33);
+  a28=(a28*a33);
+  a33=(a38*a28);
+  a15=(a15+a33);
+  a26=(a26*a28);
+  a26=(a11*a26);
+  a29=(a29*a20);
+  a29=(a26-a29);
+  a34=(a34*a11);
+  a28=(a20*a31);
+  a34=(a34+a28);
+  a29=(a29+a34);
+  a15=(a15+a29);
+  a15=(a13*a15);
+  a03=(a05+a03);
+  a28=(a15*a03);
+  a02=(a04-a02);
+  a28=(a28*a02);
+  a15=(a15*a02);
+  a16=(a16*a20);
+  a07=(a07-a16);
+  a07=(a07+a22);
+  a41=(a41+a07);
+  a41=(a41+a33);
+  a31=(a31*a20);
+  a26=(a26-a31);
+  a26=(a26+a34);
+  a41=(a41+a26);
+  a41=(a41*a03);
+  a41=(a15-a41);
+  a41=(a41*a03);
+  a28=(a28+a41);
+  a19=(a19-a28);
+  a28=arg[3]? arg[3][10] : 0;
+  a28=(a28*a02);
+  a19=(a19+a28);
+  a36=(a36+a19);
+  a19=arg[2]? arg[2][0] : 0;
+  a36=(a36+a19);
+  a08=(a08*a44);
+  a44=(a12*a08);
+  a44=(a44+a17);
+  a10=(a10*a44);
+  a08=(a08+a27);
+  a08=(a38*a08);
+  a08=(a08+a35);
+  a00=(a00*a08);
+  a00=(a10+a00);
+  a14=(a14*a21);
+  a38=(a38*a14);
+  a12=(a12*a14);
+  a12=(a11*a12);
+  a39=(a39*a20);
+  a39=(a12-a39);
+  a23=(a23*a11);
+  a11=(a20*a18);
+  a23=(a23+a11);
+  a39=(a39+a23);
+  a39=(a38+a39);
+  a39=(a39+a33);
+  a39=(a39+a29);
+  a39=(a13*a39);
+  a29=(a39*a03);
+  a29=(a29*a02);
+  a39=(a39*a02);
+  a18=(a18*a20);
+  a12=(a12-a18);
+  a12=(a12+a23);
+  a38=(a38+a12);
+  a38=(a38+a33);
+  a38=(a38+a26);
+  a38=(a38*a03);
+  a38=(a39-a38);
+  a38=(a38*a03);
+  a29=(a29+a38);
+  a00=(a00-a29);
+  a00=(a00+a28);
+  a36=(a36-a00);
+  a25=(a25*a36);
+  a09=(a09/a43);
+  a24=(a24*a42);
+  a06=(a06+a40);
+  a06=(a06+a32);
+  a06=(a06*a30);
+  a24=(a24+a06);
+  a15=(a15*a02);
+  a07=(a07+a26);
+  a07=(a13*a07);
+  a07=(a07*a03);
+  a07=(a07*a03);
+  a15=(a15-a07);
+  a01=(a01-a15);
+  a15=arg[3]? arg[3][11] : 0;
+  a15=(a15*a03);
+  a01=(a01-a15);
+  a24=(a24+a01);
+  a01=arg[2]? arg[2][1] : 0;
+  a24=(a24+a01);
+  a39=(a39*a02);
+  a12=(a12+a26);
+  a13=(a13*a12);
+  a13=(a13*a03);
+  a13=(a13*a03);
+  a39=(a39-a13);
+  a10=(a10-a39);
+  a10=(a10-a15);
+  a24=(a24-a10);
+  a10=(a09*a24);
+  a25=(a25-a10);
+  a05=(a05+a25);
+  a05=(-a05);
+  if (res[0]!=0) res[0][4]=a05;
+  a37=(a37/a43);
+  a37=(a37*a24);
+  a09=(a09*a36);
+  a37=(a37-a09);
+  a04=(a04+a37);
+  a04=(-a04);
+  if (res[0]!=0) res[0][5]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f22(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_ctc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_ctc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_ctc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_ctc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_ctc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_ctc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_ctc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_ctc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_ctc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_ctc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_ctc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_ctc_torque:(t,x[6],p[22])->(Tc[2]) */
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  a00=arg[2]? arg[2][7] : 0;
+  a01=arg[2]? arg[2][14] : 0;
+  a02=arg[2]? arg[2][15] : 0;
+  a01=(a01*a02);
+  a00=(a00+a01);
+  a01=arg[2]? arg[2][6] : 0;
+  a01=(a00+a01);
+  a03=arg[2]? arg[2][0] : 0;
+  a04=5.0000000000000000e-01;
+  a05=(a04*a02);
+  a06=arg[2]? arg[2][1] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a08=cos(a07);
+  a09=arg[1]? arg[1][3] : 0;
+  a10=(a08-a09);
+  a11=cos(a10);
+  a12=(a06*a11);
+  a13=(a03+a12);
+  a13=(2.*a13);
+  a13=(a05*a13);
+  a14=(a03*a13);
+  a01=(a01+a14);
+  a13=(a06*a13);
+  a14=(a11*a13);
+  a15=sin(a10);
+  a16=(a06*a15);
+  a17=(2.*a16);
+  a17=(a05*a17);
+  a17=(a06*a17);
+  a18=(a15*a17);
+  a14=(a14+a18);
+  a01=(a01+a14);
+  a14=arg[2]? arg[2][5] : 0;
+  a19=(a04*a14);
+  a20=arg[2]? arg[2][3] : 0;
+  a21=(a20*a11);
+  a22=(a03+a21);
+  a22=(2.*a22);
+  a22=(a19*a22);
+  a23=(a03*a22);
+  a01=(a01+a23);
+  a22=(a20*a22);
+  a23=(a11*a22);
+  a24=(a20*a15);
+  a25=(2.*a24);
+  a25=(a19*a25);
+  a25=(a20*a25);
+  a26=(a15*a25);
+  a23=(a23+a26);
+  a01=(a01+a23);
+  a23=arg[2]? arg[2][2] : 0;
+  a27=arg[2]? arg[2][4] : 0;
+  a28=(a04*a27);
+  a29=(2.*a23);
+  a28=(a28*a29);
+  a28=(a23*a28);
+  a01=(a01+a28);
+  a28=arg[2]? arg[2][18] : 0;
+  a29=arg[1]? arg[1][4] : 0;
+  a28=(a28*a29);
+  a07=sin(a07);
+  a28=(a28-a07);
+  a30=arg[2]? arg[2][16] : 0;
+  a31=arg[1]? arg[1][2] : 0;
+  a30=(a30*a31);
+  a28=(a28+a30);
+  a30=arg[2]? arg[2][20] : 0;
+  a32=arg[1]? arg[1][0] : 0;
+  a30=(a30*a32);
+  a28=(a28+a30);
+  a01=(a01*a28);
+  a12=(2.*a12);
+  a12=(a05*a12);
+  a30=(a03*a12);
+  a30=(a00+a30);
+  a12=(a06*a12);
+  a32=(a11*a12);
+  a32=(a32+a18);
+  a30=(a30+a32);
+  a21=(2.*a21);
+  a21=(a19*a21);
+  a18=(a03*a21);
+  a30=(a30+a18);
+  a21=(a20*a21);
+  a18=(a11*a21);
+  a18=(a18+a26);
+  a30=(a30+a18);
+  a26=arg[2]? arg[2][19] : 0;
+  a33=arg[1]? arg[1][5] : 0;
+  a26=(a26*a33);
+  a26=(a26-a08);
+  a34=arg[2]? arg[2][17] : 0;
+  a34=(a34*a09);
+  a26=(a26+a34);
+  a34=arg[2]? arg[2][21] : 0;
+  a09=arg[1]? arg[1][1] : 0;
+  a34=(a34*a09);
+  a26=(a26+a34);
+  a34=(a30*a26);
+  a01=(a01+a34);
+  a31=(a07-a31);
+  a10=(a31+a10);
+  a10=cos(a10);
+  a34=arg[2]? arg[2][12] : 0;
+  a02=(a02*a34);
+  a09=(a06*a02);
+  a14=(a14*a34);
+  a35=(a20*a14);
+  a09=(a09+a35);
+  a10=(a10*a09);
+  a31=cos(a31);
+  a02=(a02+a14);
+  a02=(a03*a02);
+  a27=(a27*a34);
+  a23=(a23*a27);
+  a02=(a02+a23);
+  a31=(a31*a02);
+  a31=(a10+a31);
+  a16=(-a16);
+  a16=(2.*a16);
+  a05=(a05*a16);
+  a16=(a03*a05);
+  a06=(a06*a05);
+  a06=(a11*a06);
+  a13=(a13*a15);
+  a13=(a06-a13);
+  a17=(a17*a11);
+  a05=(a15*a12);
+  a17=(a17+a05);
+  a13=(a13+a17);
+  a13=(a16+a13);
+  a24=(-a24);
+  a24=(2.*a24);
+  a19=(a19*a24);
+  a03=(a03*a19);
+  a13=(a13+a03);
+  a20=(a20*a19);
+  a20=(a11*a20);
+  a22=(a22*a15);
+  a22=(a20-a22);
+  a25=(a25*a11);
+  a11=(a15*a21);
+  a25=(a25+a11);
+  a22=(a22+a25);
+  a13=(a13+a22);
+  a13=(a04*a13);
+  a07=(a07+a33);
+  a33=(a13*a07);
+  a08=(a08-a29);
+  a33=(a33*a08);
+  a13=(a13*a08);
+  a12=(a12*a15);
+  a06=(a06-a12);
+  a06=(a06+a17);
+  a16=(a16+a06);
+  a16=(a16+a03);
+  a21=(a21*a15);
+  a20=(a20-a21);
+  a20=(a20+a25);
+  a16=(a16+a20);
+  a16=(a16*a07);
+  a16=(a13-a16);
+  a16=(a16*a07);
+  a33=(a33+a16);
+  a31=(a31-a33);
+  a33=arg[2]? arg[2][10] : 0;
+  a33=(a33*a08);
+  a31=(a31+a33);
+  a01=(a01+a31);
+  if (res[0]!=0) res[0][0]=a01;
+  a30=(a30*a28);
+  a00=(a00+a32);
+  a00=(a00+a18);
+  a00=(a00*a26);
+  a30=(a30+a00);
+  a13=(a13*a08);
+  a06=(a06+a20);
+  a04=(a04*a06);
+  a04=(a04*a07);
+  a04=(a04*a07);
+  a13=(a13-a04);
+  a10=(a10-a13);
+  a13=arg[2]? arg[2][11] : 0;
+  a13=(a13*a07);
+  a10=(a10-a13);
+  a30=(a30+a10);
+  if (res[0]!=0) res[0][1]=a30;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_ctc_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f23(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_ctc_torque_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_ctc_torque_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_ctc_torque_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_ctc_torque_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_ctc_torque_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_ctc_torque_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_ctc_torque_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_ctc_torque_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_ctc_torque_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "Tc";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_ctc_torque_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_ctc_torque_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_ctc_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_ctc_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_floquet_rhs:(t,x[36],p[27])->(Phi_dot[36]) */
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[0]? arg[0][0] : 0;
+  a05=sin(a04);
+  a06=sin(a05);
+  a07=arg[2]? arg[2][0] : 0;
+  a08=arg[2]? arg[2][13] : 0;
+  a09=1.;
+  a09=(a05+a09);
+  a08=(a08*a09);
+  a09=arg[2]? arg[2][12] : 0;
+  a10=(a08*a09);
+  a11=arg[2]? arg[2][5] : 0;
+  a12=(a11*a09);
+  a13=(a10+a12);
+  a13=(a07*a13);
+  a14=arg[2]? arg[2][2] : 0;
+  a15=arg[2]? arg[2][4] : 0;
+  a09=(a15*a09);
+  a09=(a14*a09);
+  a13=(a13+a09);
+  a09=arg[2]? arg[2][7] : 0;
+  a16=arg[2]? arg[2][14] : 0;
+  a16=(a16*a08);
+  a09=(a09+a16);
+  a04=cos(a04);
+  a16=cos(a04);
+  a17=arg[2]? arg[2][1] : 0;
+  a18=5.0000000000000000e-01;
+  a08=(a18*a08);
+  a19=(a17*a16);
+  a20=(2.*a19);
+  a20=(a08*a20);
+  a21=(a17*a20);
+  a22=(a16*a21);
+  a23=sin(a04);
+  a24=(a17*a23);
+  a25=(2.*a24);
+  a25=(a08*a25);
+  a25=(a17*a25);
+  a26=(a23*a25);
+  a22=(a22+a26);
+  a27=(a09+a22);
+  a28=arg[2]? arg[2][3] : 0;
+  a11=(a18*a11);
+  a29=(a28*a16);
+  a30=(2.*a29);
+  a30=(a11*a30);
+  a31=(a28*a30);
+  a32=(a16*a31);
+  a33=(a28*a23);
+  a34=(2.*a33);
+  a34=(a11*a34);
+  a34=(a28*a34);
+  a35=(a23*a34);
+  a32=(a32+a35);
+  a27=(a27+a32);
+  a36=arg[2]? arg[2][6] : 0;
+  a36=(a09+a36);
+  a19=(a07+a19);
+  a19=(2.*a19);
+  a19=(a08*a19);
+  a37=(a07*a19);
+  a36=(a36+a37);
+  a19=(a17*a19);
+  a37=(a16*a19);
+  a37=(a37+a26);
+  a36=(a36+a37);
+  a29=(a07+a29);
+  a29=(2.*a29);
+  a29=(a11*a29);
+  a37=(a07*a29);
+  a36=(a36+a37);
+  a29=(a28*a29);
+  a37=(a16*a29);
+  a37=(a37+a35);
+  a36=(a36+a37);
+  a15=(a18*a15);
+  a37=(2.*a14);
+  a15=(a15*a37);
+  a14=(a14*a15);
+  a36=(a36+a14);
+  a14=(a36*a27);
+  a20=(a07*a20);
+  a09=(a09+a20);
+  a09=(a09+a22);
+  a30=(a07*a30);
+  a09=(a09+a30);
+  a09=(a09+a32);
+  a32=casadi_sq(a09);
+  a14=(a14-a32);
+  a32=(a27/a14);
+  a30=(a13*a32);
+  a30=(a06*a30);
+  a22=(a05+a04);
+  a20=sin(a22);
+  a10=(a17*a10);
+  a12=(a28*a12);
+  a10=(a10+a12);
+  a12=(a09/a14);
+  a15=(a32-a12);
+  a15=(a10*a15);
+  a15=(a20*a15);
+  a30=(a30+a15);
+  a37=arg[2]? arg[2][23] : 0;
+  a35=(a12*a37);
+  a26=arg[2]? arg[2][17] : 0;
+  a38=(a32*a26);
+  a35=(a35-a38);
+  a30=(a30-a35);
+  a35=(a30*a00);
+  a38=arg[2]? arg[2][21] : 0;
+  a39=(a12*a38);
+  a40=arg[2]? arg[2][15] : 0;
+  a41=(a32*a40);
+  a39=(a39-a41);
+  a41=arg[1]? arg[1][0] : 0;
+  a42=(a39*a41);
+  a43=arg[2]? arg[2][22] : 0;
+  a44=(a12*a43);
+  a45=arg[2]? arg[2][16] : 0;
+  a46=(a32*a45);
+  a44=(a44-a46);
+  a46=arg[1]? arg[1][1] : 0;
+  a47=(a44*a46);
+  a42=(a42+a47);
+  a35=(a35-a42);
+  a42=(a05*a12);
+  a47=(a04*a42);
+  a47=(a18*a47);
+  a48=(a31*a47);
+  a49=(a05*a32);
+  a50=(a05*a49);
+  a50=(a50-a47);
+  a51=(a05*a42);
+  a52=(a18*a51);
+  a52=(a50-a52);
+  a53=(a31*a52);
+  a54=(a48+a53);
+  a55=(a16*a47);
+  a56=(a16*a52);
+  a57=(a55+a56);
+  a58=(a28*a57);
+  a58=(a11*a58);
+  a58=(2.*a58);
+  a58=(a28*a58);
+  a54=(a54+a58);
+  a58=(a04*a12);
+  a59=(a04*a58);
+  a59=(a18*a59);
+  a60=(a04*a49);
+  a60=(a18*a60);
+  a59=(a59-a60);
+  a60=(a04*a32);
+  a61=(a05*a60);
+  a61=(a18*a61);
+  a59=(a59-a61);
+  a61=(a31*a59);
+  a54=(a54+a61);
+  a61=(a16*a59);
+  a62=(a28*a61);
+  a63=(a11*a62);
+  a63=(2.*a63);
+  a63=(a28*a63);
+  a54=(a54+a63);
+  a54=(a16*a54);
+  a63=(a23*a52);
+  a64=(a28*a63);
+  a64=(a11*a64);
+  a64=(2.*a64);
+  a64=(a28*a64);
+  a65=(a34*a52);
+  a64=(a64+a65);
+  a64=(a23*a64);
+  a65=(a28*a56);
+  a50=(a07*a50);
+  a65=(a65+a50);
+  a65=(a11*a65);
+  a65=(2.*a65);
+  a65=(a28*a65);
+  a53=(a53+a65);
+  a53=(a16*a53);
+  a64=(a64+a53);
+  a53=(a17*a63);
+  a53=(a08*a53);
+  a53=(2.*a53);
+  a53=(a17*a53);
+  a65=(a25*a52);
+  a53=(a53+a65);
+  a53=(a23*a53);
+  a64=(a64+a53);
+  a53=(a21*a52);
+  a56=(a17*a56);
+  a56=(a56+a50);
+  a56=(a08*a56);
+  a56=(2.*a56);
+  a56=(a17*a56);
+  a56=(a53+a56);
+  a56=(a16*a56);
+  a64=(a64+a56);
+  a56=(a23*a47);
+  a50=(a28*a56);
+  a50=(a11*a50);
+  a50=(2.*a50);
+  a50=(a28*a50);
+  a65=(a34*a47);
+  a50=(a50+a65);
+  a65=(a23*a59);
+  a66=(a28*a65);
+  a66=(a11*a66);
+  a67=(2.*a66);
+  a67=(a28*a67);
+  a50=(a50+a67);
+  a67=(a34*a59);
+  a50=(a50+a67);
+  a50=(a23*a50);
+  a64=(a64+a50);
+  a54=(a54-a64);
+  a33=(-a33);
+  a33=(2.*a33);
+  a33=(a11*a33);
+  a64=(a28*a33);
+  a50=(a64*a47);
+  a63=(a56+a63);
+  a67=(a28*a63);
+  a67=(a11*a67);
+  a67=(-a67);
+  a67=(2.*a67);
+  a67=(a28*a67);
+  a50=(a50+a67);
+  a67=(a64*a52);
+  a50=(a50+a67);
+  a66=(-a66);
+  a66=(2.*a66);
+  a66=(a28*a66);
+  a50=(a50+a66);
+  a66=(a64*a59);
+  a50=(a50+a66);
+  a50=(a23*a50);
+  a54=(a54-a50);
+  a50=(a28*a55);
+  a66=(a07*a47);
+  a50=(a50+a66);
+  a50=(a11*a50);
+  a50=(2.*a50);
+  a50=(a28*a50);
+  a48=(a48+a50);
+  a50=(a29*a59);
+  a48=(a48+a50);
+  a50=(a07*a59);
+  a62=(a62+a50);
+  a62=(a11*a62);
+  a62=(2.*a62);
+  a62=(a28*a62);
+  a48=(a48+a62);
+  a48=(a16*a48);
+  a54=(a54-a48);
+  a56=(a17*a56);
+  a56=(a08*a56);
+  a56=(2.*a56);
+  a56=(a17*a56);
+  a48=(a25*a47);
+  a56=(a56+a48);
+  a65=(a17*a65);
+  a65=(a08*a65);
+  a48=(2.*a65);
+  a48=(a17*a48);
+  a56=(a56+a48);
+  a48=(a25*a59);
+  a56=(a56+a48);
+  a56=(a23*a56);
+  a54=(a54-a56);
+  a56=(a21*a47);
+  a53=(a56+a53);
+  a57=(a17*a57);
+  a57=(a08*a57);
+  a57=(2.*a57);
+  a57=(a17*a57);
+  a53=(a53+a57);
+  a57=(a21*a59);
+  a53=(a53+a57);
+  a61=(a17*a61);
+  a57=(a08*a61);
+  a57=(2.*a57);
+  a57=(a17*a57);
+  a53=(a53+a57);
+  a53=(a16*a53);
+  a54=(a54+a53);
+  a24=(-a24);
+  a24=(2.*a24);
+  a24=(a08*a24);
+  a53=(a17*a24);
+  a57=(a53*a47);
+  a63=(a17*a63);
+  a63=(a08*a63);
+  a63=(-a63);
+  a63=(2.*a63);
+  a63=(a17*a63);
+  a57=(a57+a63);
+  a52=(a53*a52);
+  a57=(a57+a52);
+  a65=(-a65);
+  a65=(2.*a65);
+  a65=(a17*a65);
+  a57=(a57+a65);
+  a65=(a53*a59);
+  a57=(a57+a65);
+  a57=(a23*a57);
+  a54=(a54-a57);
+  a55=(a17*a55);
+  a55=(a55+a66);
+  a55=(a08*a55);
+  a55=(2.*a55);
+  a55=(a17*a55);
+  a56=(a56+a55);
+  a59=(a19*a59);
+  a56=(a56+a59);
+  a61=(a61+a50);
+  a61=(a08*a61);
+  a61=(2.*a61);
+  a61=(a17*a61);
+  a56=(a56+a61);
+  a56=(a16*a56);
+  a54=(a54-a56);
+  a54=(a54-a15);
+  a15=(a12/a14);
+  a22=cos(a22);
+  a22=(a22*a10);
+  a24=(a07*a24);
+  a56=(a16*a53);
+  a61=(a19*a23);
+  a61=(a56-a61);
+  a50=(a25*a16);
+  a59=(a23*a21);
+  a50=(a50+a59);
+  a61=(a61+a50);
+  a61=(a24+a61);
+  a33=(a07*a33);
+  a61=(a61+a33);
+  a59=(a16*a64);
+  a55=(a29*a23);
+  a55=(a59-a55);
+  a66=(a34*a16);
+  a57=(a23*a31);
+  a66=(a66+a57);
+  a55=(a55+a66);
+  a61=(a61+a55);
+  a61=(a18*a61);
+  a55=(a61*a04);
+  a57=(a55*a04);
+  a65=(a21*a23);
+  a56=(a56-a65);
+  a56=(a56+a50);
+  a50=(a31*a23);
+  a59=(a59-a50);
+  a59=(a59+a66);
+  a66=(a56+a59);
+  a66=(a18*a66);
+  a50=(a66*a05);
+  a65=(a50*a05);
+  a57=(a57-a65);
+  a57=(a22-a57);
+  a65=arg[2]? arg[2][11] : 0;
+  a52=(a65*a05);
+  a57=(a57-a52);
+  a52=(a15*a57);
+  a63=(a32/a14);
+  a48=cos(a05);
+  a48=(a48*a13);
+  a22=(a22+a48);
+  a48=(a61*a05);
+  a62=(a48*a04);
+  a24=(a24+a56);
+  a24=(a24+a33);
+  a24=(a24+a59);
+  a59=(a24*a05);
+  a59=(a55-a59);
+  a33=(a59*a05);
+  a62=(a62+a33);
+  a22=(a22-a62);
+  a62=arg[2]? arg[2][10] : 0;
+  a33=(a62*a04);
+  a22=(a22+a33);
+  a63=(a63*a22);
+  a52=(a52-a63);
+  a63=(a27*a52);
+  a33=(a34*a63);
+  a56=(a23*a63);
+  a67=(a28*a56);
+  a67=(a11*a67);
+  a67=(2.*a67);
+  a67=(a28*a67);
+  a33=(a33+a67);
+  a67=(a36*a52);
+  a68=(a22/a14);
+  a67=(a67+a68);
+  a69=(a57/a14);
+  a09=(2.*a09);
+  a52=(a09*a52);
+  a52=(a69+a52);
+  a67=(a67-a52);
+  a70=(a34*a67);
+  a33=(a33+a70);
+  a70=(a23*a67);
+  a71=(a28*a70);
+  a71=(a11*a71);
+  a71=(2.*a71);
+  a71=(a28*a71);
+  a33=(a33+a71);
+  a33=(a16*a33);
+  a54=(a54+a33);
+  a33=(a29*a63);
+  a71=(a16*a63);
+  a72=(a28*a71);
+  a73=(a07*a63);
+  a72=(a72+a73);
+  a72=(a11*a72);
+  a72=(2.*a72);
+  a72=(a28*a72);
+  a33=(a33+a72);
+  a72=(a31*a67);
+  a33=(a33+a72);
+  a72=(a16*a67);
+  a74=(a28*a72);
+  a52=(a07*a52);
+  a74=(a74-a52);
+  a74=(a11*a74);
+  a74=(2.*a74);
+  a74=(a28*a74);
+  a33=(a33+a74);
+  a33=(a23*a33);
+  a54=(a54-a33);
+  a33=(a25*a63);
+  a56=(a17*a56);
+  a56=(a08*a56);
+  a56=(2.*a56);
+  a56=(a17*a56);
+  a33=(a33+a56);
+  a56=(a25*a67);
+  a33=(a33+a56);
+  a70=(a17*a70);
+  a70=(a08*a70);
+  a70=(2.*a70);
+  a70=(a17*a70);
+  a33=(a33+a70);
+  a33=(a16*a33);
+  a54=(a54+a33);
+  a63=(a19*a63);
+  a71=(a17*a71);
+  a71=(a71+a73);
+  a71=(a08*a71);
+  a71=(2.*a71);
+  a71=(a17*a71);
+  a63=(a63+a71);
+  a67=(a21*a67);
+  a63=(a63+a67);
+  a72=(a17*a72);
+  a72=(a72-a52);
+  a72=(a08*a72);
+  a72=(2.*a72);
+  a72=(a17*a72);
+  a63=(a63+a72);
+  a63=(a23*a63);
+  a54=(a54-a63);
+  a63=arg[2]? arg[2][24] : 0;
+  a72=(a12*a63);
+  a52=arg[2]? arg[2][18] : 0;
+  a67=(a32*a52);
+  a72=(a72-a67);
+  a54=(a54+a72);
+  a72=(a54*a01);
+  a35=(a35-a72);
+  a72=(a55*a12);
+  a67=(a61*a58);
+  a72=(a72+a67);
+  a71=(a62*a32);
+  a72=(a72+a71);
+  a71=(a61*a49);
+  a72=(a72-a71);
+  a71=(a48*a32);
+  a72=(a72-a71);
+  a71=arg[2]? arg[2][25] : 0;
+  a73=(a12*a71);
+  a33=arg[2]? arg[2][19] : 0;
+  a70=(a32*a33);
+  a73=(a73-a70);
+  a72=(a72+a73);
+  a73=(a72*a02);
+  a35=(a35-a73);
+  a73=(a65*a12);
+  a70=(a50*a12);
+  a73=(a73-a70);
+  a70=(a66*a42);
+  a73=(a73-a70);
+  a70=(a59*a32);
+  a73=(a73-a70);
+  a49=(a24*a49);
+  a73=(a73+a49);
+  a60=(a61*a60);
+  a73=(a73-a60);
+  a60=arg[2]? arg[2][26] : 0;
+  a49=(a12*a60);
+  a70=arg[2]? arg[2][20] : 0;
+  a32=(a32*a70);
+  a49=(a49-a32);
+  a73=(a73-a49);
+  a49=(a73*a03);
+  a35=(a35+a49);
+  if (res[0]!=0) res[0][4]=a35;
+  a35=(a36/a14);
+  a49=(a05*a35);
+  a66=(a66*a49);
+  a65=(a65*a35);
+  a50=(a50*a35);
+  a65=(a65-a50);
+  a66=(a66-a65);
+  a59=(a59*a12);
+  a66=(a66+a59);
+  a24=(a24*a42);
+  a66=(a66-a24);
+  a66=(a66+a67);
+  a70=(a12*a70);
+  a60=(a35*a60);
+  a70=(a70-a60);
+  a66=(a66-a70);
+  a03=(a66*a03);
+  a40=(a12*a40);
+  a38=(a35*a38);
+  a40=(a40-a38);
+  a41=(a40*a41);
+  a45=(a12*a45);
+  a43=(a35*a43);
+  a45=(a45-a43);
+  a46=(a45*a46);
+  a41=(a41+a46);
+  a13=(a13*a12);
+  a06=(a06*a13);
+  a13=(a35-a12);
+  a10=(a10*a13);
+  a20=(a20*a10);
+  a06=(a06-a20);
+  a26=(a12*a26);
+  a37=(a35*a37);
+  a26=(a26-a37);
+  a06=(a06+a26);
+  a00=(a06*a00);
+  a41=(a41+a00);
+  a00=(a05*a49);
+  a00=(a18*a00);
+  a49=(a04*a49);
+  a49=(a18*a49);
+  a51=(a49-a51);
+  a00=(a00+a51);
+  a26=(a31*a00);
+  a37=(a31*a49);
+  a10=(a26-a37);
+  a13=(a16*a00);
+  a46=(a16*a49);
+  a43=(a13-a46);
+  a38=(a28*a43);
+  a38=(a11*a38);
+  a38=(2.*a38);
+  a38=(a28*a38);
+  a10=(a10+a38);
+  a38=(a04*a35);
+  a04=(a04*a38);
+  a04=(a18*a04);
+  a47=(a47-a04);
+  a05=(a05*a58);
+  a18=(a18*a05);
+  a47=(a47+a18);
+  a18=(a31*a47);
+  a10=(a10+a18);
+  a18=(a16*a47);
+  a05=(a28*a18);
+  a58=(a11*a05);
+  a58=(2.*a58);
+  a58=(a28*a58);
+  a10=(a10+a58);
+  a10=(a16*a10);
+  a58=(a23*a00);
+  a04=(a28*a58);
+  a04=(a11*a04);
+  a04=(2.*a04);
+  a04=(a28*a04);
+  a70=(a34*a00);
+  a04=(a04+a70);
+  a04=(a23*a04);
+  a70=(a28*a13);
+  a51=(a07*a51);
+  a70=(a70+a51);
+  a70=(a11*a70);
+  a70=(2.*a70);
+  a70=(a28*a70);
+  a26=(a26+a70);
+  a26=(a16*a26);
+  a04=(a04+a26);
+  a26=(a17*a58);
+  a26=(a08*a26);
+  a26=(2.*a26);
+  a26=(a17*a26);
+  a70=(a25*a00);
+  a26=(a26+a70);
+  a26=(a23*a26);
+  a04=(a04+a26);
+  a26=(a21*a00);
+  a13=(a17*a13);
+  a13=(a13+a51);
+  a13=(a08*a13);
+  a13=(2.*a13);
+  a13=(a17*a13);
+  a13=(a26+a13);
+  a13=(a16*a13);
+  a04=(a04+a13);
+  a13=(a23*a49);
+  a51=(a28*a13);
+  a51=(a11*a51);
+  a51=(-a51);
+  a51=(2.*a51);
+  a51=(a28*a51);
+  a70=(a34*a49);
+  a51=(a51-a70);
+  a70=(a23*a47);
+  a60=(a28*a70);
+  a60=(a11*a60);
+  a67=(2.*a60);
+  a67=(a28*a67);
+  a51=(a51+a67);
+  a67=(a34*a47);
+  a51=(a51+a67);
+  a51=(a23*a51);
+  a04=(a04+a51);
+  a10=(a10-a04);
+  a58=(a13-a58);
+  a04=(a28*a58);
+  a04=(a11*a04);
+  a04=(2.*a04);
+  a04=(a28*a04);
+  a51=(a64*a49);
+  a04=(a04-a51);
+  a51=(a64*a00);
+  a04=(a04+a51);
+  a60=(-a60);
+  a60=(2.*a60);
+  a60=(a28*a60);
+  a04=(a04+a60);
+  a64=(a64*a47);
+  a04=(a04+a64);
+  a04=(a23*a04);
+  a10=(a10-a04);
+  a04=(a28*a46);
+  a64=(a07*a49);
+  a04=(a04+a64);
+  a04=(a11*a04);
+  a04=(-a04);
+  a04=(2.*a04);
+  a04=(a28*a04);
+  a37=(a37-a04);
+  a04=(a29*a47);
+  a37=(a37-a04);
+  a04=(a07*a47);
+  a05=(a05+a04);
+  a05=(a11*a05);
+  a05=(2.*a05);
+  a05=(a28*a05);
+  a37=(a37-a05);
+  a37=(a16*a37);
+  a10=(a10+a37);
+  a13=(a17*a13);
+  a13=(a08*a13);
+  a13=(-a13);
+  a13=(2.*a13);
+  a13=(a17*a13);
+  a37=(a25*a49);
+  a13=(a13-a37);
+  a70=(a17*a70);
+  a70=(a08*a70);
+  a37=(2.*a70);
+  a37=(a17*a37);
+  a13=(a13+a37);
+  a37=(a25*a47);
+  a13=(a13+a37);
+  a13=(a23*a13);
+  a10=(a10-a13);
+  a13=(a21*a49);
+  a26=(a26-a13);
+  a43=(a17*a43);
+  a43=(a08*a43);
+  a43=(2.*a43);
+  a43=(a17*a43);
+  a26=(a26+a43);
+  a43=(a21*a47);
+  a26=(a26+a43);
+  a18=(a17*a18);
+  a43=(a08*a18);
+  a43=(2.*a43);
+  a43=(a17*a43);
+  a26=(a26+a43);
+  a26=(a16*a26);
+  a10=(a10+a26);
+  a58=(a17*a58);
+  a58=(a08*a58);
+  a58=(2.*a58);
+  a58=(a17*a58);
+  a49=(a53*a49);
+  a58=(a58-a49);
+  a00=(a53*a00);
+  a58=(a58+a00);
+  a70=(-a70);
+  a70=(2.*a70);
+  a70=(a17*a70);
+  a58=(a58+a70);
+  a53=(a53*a47);
+  a58=(a58+a53);
+  a58=(a23*a58);
+  a10=(a10-a58);
+  a46=(a17*a46);
+  a46=(a46+a64);
+  a46=(a08*a46);
+  a46=(-a46);
+  a46=(2.*a46);
+  a46=(a17*a46);
+  a13=(a13-a46);
+  a47=(a19*a47);
+  a13=(a13-a47);
+  a18=(a18+a04);
+  a18=(a08*a18);
+  a18=(2.*a18);
+  a18=(a17*a18);
+  a13=(a13-a18);
+  a13=(a16*a13);
+  a10=(a10+a13);
+  a10=(a10-a20);
+  a15=(a15*a22);
+  a14=(a35/a14);
+  a14=(a14*a57);
+  a15=(a15-a14);
+  a27=(a27*a15);
+  a27=(a27+a69);
+  a69=(a34*a27);
+  a14=(a23*a27);
+  a57=(a28*a14);
+  a57=(a11*a57);
+  a57=(2.*a57);
+  a57=(a28*a57);
+  a69=(a69+a57);
+  a36=(a36*a15);
+  a09=(a09*a15);
+  a68=(a68+a09);
+  a36=(a36-a68);
+  a34=(a34*a36);
+  a69=(a69+a34);
+  a34=(a23*a36);
+  a09=(a28*a34);
+  a09=(a11*a09);
+  a09=(2.*a09);
+  a09=(a28*a09);
+  a69=(a69+a09);
+  a69=(a16*a69);
+  a10=(a10+a69);
+  a29=(a29*a27);
+  a69=(a16*a27);
+  a09=(a28*a69);
+  a15=(a07*a27);
+  a09=(a09+a15);
+  a09=(a11*a09);
+  a09=(2.*a09);
+  a09=(a28*a09);
+  a29=(a29+a09);
+  a31=(a31*a36);
+  a29=(a29+a31);
+  a31=(a16*a36);
+  a09=(a28*a31);
+  a07=(a07*a68);
+  a09=(a09-a07);
+  a11=(a11*a09);
+  a11=(2.*a11);
+  a28=(a28*a11);
+  a29=(a29+a28);
+  a29=(a23*a29);
+  a10=(a10-a29);
+  a29=(a25*a27);
+  a14=(a17*a14);
+  a14=(a08*a14);
+  a14=(2.*a14);
+  a14=(a17*a14);
+  a29=(a29+a14);
+  a25=(a25*a36);
+  a29=(a29+a25);
+  a34=(a17*a34);
+  a34=(a08*a34);
+  a34=(2.*a34);
+  a34=(a17*a34);
+  a29=(a29+a34);
+  a16=(a16*a29);
+  a10=(a10+a16);
+  a19=(a19*a27);
+  a69=(a17*a69);
+  a69=(a69+a15);
+  a69=(a08*a69);
+  a69=(2.*a69);
+  a69=(a17*a69);
+  a19=(a19+a69);
+  a21=(a21*a36);
+  a19=(a19+a21);
+  a31=(a17*a31);
+  a31=(a31-a07);
+  a08=(a08*a31);
+  a08=(2.*a08);
+  a17=(a17*a08);
+  a19=(a19+a17);
+  a23=(a23*a19);
+  a10=(a10-a23);
+  a52=(a12*a52);
+  a63=(a35*a63);
+  a52=(a52-a63);
+  a10=(a10+a52);
+  a01=(a10*a01);
+  a41=(a41+a01);
+  a42=(a61*a42);
+  a55=(a55*a35);
+  a61=(a61*a38);
+  a55=(a55+a61);
+  a62=(a62*a12);
+  a55=(a55+a62);
+  a42=(a42-a55);
+  a48=(a48*a12);
+  a42=(a42+a48);
+  a12=(a12*a33);
+  a35=(a35*a71);
+  a12=(a12-a35);
+  a42=(a42+a12);
+  a02=(a42*a02);
+  a41=(a41+a02);
+  a03=(a03-a41);
+  if (res[0]!=0) res[0][5]=a03;
+  a03=arg[1]? arg[1][8] : 0;
+  if (res[0]!=0) res[0][6]=a03;
+  a41=arg[1]? arg[1][9] : 0;
+  if (res[0]!=0) res[0][7]=a41;
+  a02=arg[1]? arg[1][10] : 0;
+  if (res[0]!=0) res[0][8]=a02;
+  a12=arg[1]? arg[1][11] : 0;
+  if (res[0]!=0) res[0][9]=a12;
+  a35=(a30*a03);
+  a71=arg[1]? arg[1][6] : 0;
+  a33=(a39*a71);
+  a48=arg[1]? arg[1][7] : 0;
+  a55=(a44*a48);
+  a33=(a33+a55);
+  a35=(a35-a33);
+  a33=(a54*a41);
+  a35=(a35-a33);
+  a33=(a72*a02);
+  a35=(a35-a33);
+  a33=(a73*a12);
+  a35=(a35+a33);
+  if (res[0]!=0) res[0][10]=a35;
+  a12=(a66*a12);
+  a71=(a40*a71);
+  a48=(a45*a48);
+  a71=(a71+a48);
+  a03=(a06*a03);
+  a71=(a71+a03);
+  a41=(a10*a41);
+  a71=(a71+a41);
+  a02=(a42*a02);
+  a71=(a71+a02);
+  a12=(a12-a71);
+  if (res[0]!=0) res[0][11]=a12;
+  a12=arg[1]? arg[1][14] : 0;
+  if (res[0]!=0) res[0][12]=a12;
+  a71=arg[1]? arg[1][15] : 0;
+  if (res[0]!=0) res[0][13]=a71;
+  a02=arg[1]? arg[1][16] : 0;
+  if (res[0]!=0) res[0][14]=a02;
+  a41=arg[1]? arg[1][17] : 0;
+  if (res[0]!=0) res[0][15]=a41;
+  a03=(a30*a12);
+  a48=arg[1]? arg[1][12] : 0;
+  a35=(a39*a48);
+  a33=arg[1]? arg[1][13] : 0;
+  a55=(a44*a33);
+  a35=(a35+a55);
+  a03=(a03-a35);
+  a35=(a54*a71);
+  a03=(a03-a35);
+  a35=(a72*a02);
+  a03=(a03-a35);
+  a35=(a73*a41);
+  a03=(a03+a35);
+  if (res[0]!=0) res[0][16]=a03;
+  a41=(a66*a41);
+  a48=(a40*a48);
+  a33=(a45*a33);
+  a48=(a48+a33);
+  a12=(a06*a12);
+  a48=(a48+a12);
+  a71=(a10*a71);
+  a48=(a48+a71);
+  a02=(a42*a02);
+  a48=(a48+a02);
+  a41=(a41-a48);
+  if (res[0]!=0) res[0][17]=a41;
+  a41=arg[1]? arg[1][20] : 0;
+  if (res[0]!=0) res[0][18]=a41;
+  a48=arg[1]? arg[1][21] : 0;
+  if (res[0]!=0) res[0][19]=a48;
+  a02=arg[1]? arg[1][22] : 0;
+  if (res[0]!=0) res[0][20]=a02;
+  a71=arg[1]? arg[1][23] : 0;
+  if (res[0]!=0) res[0][21]=a71;
+  a12=(a30*a41);
+  a33=arg[1]? arg[1][18] : 0;
+  a03=(a39*a33);
+  a35=arg[1]? arg[1][19] : 0;
+  a55=(a44*a35);
+  a03=(a03+a55);
+  a12=(a12-a03);
+  a03=(a54*a48);
+  a12=(a12-a03);
+  a03=(a72*a02);
+  a12=(a12-a03);
+  a03=(a73*a71);
+  a12=(a12+a03);
+  if (res[0]!=0) res[0][22]=a12;
+  a71=(a66*a71);
+  a33=(a40*a33);
+  a35=(a45*a35);
+  a33=(a33+a35);
+  a41=(a06*a41);
+  a33=(a33+a41);
+  a48=(a10*a48);
+  a33=(a33+a48);
+  a02=(a42*a02);
+  a33=(a33+a02);
+  a71=(a71-a33);
+  if (res[0]!=0) res[0][23]=a71;
+  a71=arg[1]? arg[1][26] : 0;
+  if (res[0]!=0) res[0][24]=a71;
+  a33=arg[1]? arg[1][27] : 0;
+  if (res[0]!=0) res[0][25]=a33;
+  a02=arg[1]? arg[1][28] : 0;
+  if (res[0]!=0) res[0][26]=a02;
+  a48=arg[1]? arg[1][29] : 0;
+  if (res[0]!=0) res[0][27]=a48;
+  a41=(a30*a71);
+  a35=arg[1]? arg[1][24] : 0;
+  a12=(a39*a35);
+  a03=arg[1]? arg[1][25] : 0;
+  a55=(a44*a03);
+  a12=(a12+a55);
+  a41=(a41-a12);
+  a12=(a54*a33);
+  a41=(a41-a12);
+  a12=(a72*a02);
+  a41=(a41-a12);
+  a12=(a73*a48);
+  a41=(a41+a12);
+  if (res[0]!=0) res[0][28]=a41;
+  a48=(a66*a48);
+  a35=(a40*a35);
+  a03=(a45*a03);
+  a35=(a35+a03);
+  a71=(a06*a71);
+  a35=(a35+a71);
+  a33=(a10*a33);
+  a35=(a35+a33);
+  a02=(a42*a02);
+  a35=(a35+a02);
+  a48=(a48-a35);
+  if (res[0]!=0) res[0][29]=a48;
+  a48=arg[1]? arg[1][32] : 0;
+  if (res[0]!=0) res[0][30]=a48;
+  a35=arg[1]? arg[1][33] : 0;
+  if (res[0]!=0) res[0][31]=a35;
+  a02=arg[1]? arg[1][34] : 0;
+  if (res[0]!=0) res[0][32]=a02;
+  a33=arg[1]? arg[1][35] : 0;
+  if (res[0]!=0) res[0][33]=a33;
+  a30=(a30*a48);
+  a71=arg[1]? arg[1][30] : 0;
+  a39=(a39*a71);
+  a03=arg[1]? arg[1][31] : 0;
+  a44=(a44*a03);
+  a39=(a39+a44);
+  a30=(a30-a39);
+  a54=(a54*a35);
+  a30=(a30-a54);
+  a72=(a72*a02);
+  a30=(a30-a72);
+  a73=(a73*a33);
+  a30=(a30+a73);
+  if (res[0]!=0) res[0][34]=a30;
+  a66=(a66*a33);
+  a40=(a40*a71);
+  a45=(a45*a03);
+  a40=(a40+a45);
+  a06=(a06*a48);
+  a40=(a40+a06);
+  a10=(a10*a35);
+  a40=(a40+a10);
+  a42=(a42*a02);
+  a40=(a40+a42);
+  a66=(a66-a40);
+  if (res[0]!=0) res[0][35]=a66;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f24(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_floquet_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_floquet_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_floquet_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_floquet_rhs_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_floquet_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_floquet_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_floquet_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_floquet_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "Phi_dot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_floquet_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s13;
+    case 2: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_floquet_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);

@@ -96,10 +96,41 @@ def zhang_closed_loop_sampler(rng, sig, n):
     return out
 
 
+#: ranges of the extra parameters of the Ngamsom closed loops (payload law, gains, sliding mode)
+NGAMSOM_EXTRA = {"k_mp": (0.0, 2.0), "c_p": (0.0, 0.01), "mp_hat": (0.0, 3.0), "phi": (0.01, 0.5),
+                 "lam1": (1.0, 20.0), "lam2": (1.0, 20.0), "ksm1": (0.0, 50.0), "ksm2": (0.0, 50.0)}
+
+
+def ngamsom_sampler(rng, sig, n):
+    """Error dynamics and closed loops: arm parameters as for the arm, extras by name, gains of either sign."""
+    names = list(sig.params)
+    p = np.empty((n, len(names)))
+    p[:, :13] = arm_params(rng, "ngamsom", n)
+    for j, name in enumerate(names[13:], start=13):
+        lo, hi = NGAMSOM_EXTRA.get(name, (-300.0, 300.0))  # PID/CTC gains
+        p[:, j] = rng.uniform(lo, hi, n)
+    out = []
+    for name, shape in sig.inputs:
+        size = shape[0] * shape[1]
+        if name == "p":
+            out.append(p)
+        elif name == "t":
+            out.append(rng.uniform(0.0, 2 * np.pi, (n, 1)))
+        elif name == "mp":
+            out.append(rng.uniform(0.0, 4.2, (n, 1)))
+        elif name == "u":
+            out.append(rng.uniform(-5.0, 5.0, (n, size)))
+        else:
+            out.append(rng.uniform(-1.0, 1.0, (n, size)))
+    return out
+
+
 def sampler_for(sig):
     """The sampler for a generated function, or None if it has none."""
     if sig.params == ARM_NAMES:
         return arm_sampler
     if sig.model == "zhang" and "coupling" in sig.params:
         return zhang_closed_loop_sampler
+    if sig.model == "ngamsom" and sig.params[:13] == ARM_NAMES:
+        return ngamsom_sampler
     return None

@@ -16,6 +16,7 @@ from scarapid.errors import ParameterError
 SECTIONS: dict[str, str] = {
     "foundation": "scarapid.sections.foundation",
     "zhang": "scarapid.sections.zhang",
+    "ngamsom": "scarapid.sections.ngamsom",
 }
 
 
