@@ -48,8 +48,21 @@ def _grid_entries() -> dict:
                 D.theorem1_point(bx, r, e, -1.0)
 
     per_point = _median(naive, 3) / (sub_r.size * sub_e.size)
+    import tracemalloc
+
+    tracemalloc.start()
+    D.zgrid(rho, eta, bx=bx, n_threads=1)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
     return {
-        "zgrid_1000_s": {"median_s": ours, "ratio": None, "baseline": "", "n": 5},
+        "zgrid_1000_s": {
+            "median_s": ours,
+            "ratio": None,
+            "baseline": "",
+            "n": 5,
+            "peak_alloc_mib": peak / 2**20,
+            "what": "peak_alloc_mib: peak traced allocation of one grid call (the surface alone is 7.6 MiB)",
+        },
         "zgrid_vs_numpy": {
             "median_s": ours,
             "ratio": t_np / ours,

@@ -10,8 +10,14 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import sys
 from pathlib import Path
+
+# Every benchmark is one core against one core: idle OpenBLAS threads would spin on the other core
+# and the NumPy/SciPy baselines gain nothing from threads on these small matrices. This must be
+# set before NumPy is first imported.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 

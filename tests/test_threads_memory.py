@@ -22,7 +22,12 @@ def _jobs():
     q = rng.uniform(-np.pi, np.pi, (500, 2))
     t = np.linspace(0, 0.5, 26)
     p = np.tile(arm.p, (16, 1)) * rng.uniform(0.9, 1.1, (16, 13))
+    from scarapid.ngamsom import design
+
+    rho, eta = np.linspace(0.5, 5, 40), np.linspace(1, 150, 60)
     return [
+        lambda: design.zgrid(rho, eta).max_eig,
+        lambda: design.zgrid(rho, eta, sign="paper", n_threads=2).max_eig,
         lambda: zhang.mass_matrix(q),
         lambda: scarapid.evaluate("ngamsom_forward_dynamics", q, q, q, arm.p)[0],
         lambda: arm.simulate(t, X0, tau=TAU).x,
@@ -32,7 +37,8 @@ def _jobs():
 
 
 def test_many_threads_equal_serial():
-    """N_THREADS Python threads x N_CALLS mixed calls: every result bitwise equal to the serial one."""
+    """N_THREADS Python threads x N_CALLS mixed calls (kernels, simulations, batches, Z grids):
+    every result bitwise equal to the serial one."""
     jobs = _jobs()
     serial = [job() for job in jobs]
     errors = []
