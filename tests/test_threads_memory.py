@@ -66,7 +66,7 @@ def _rss_bytes() -> int:
 
 
 @pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="needs /proc")
-@pytest.mark.skipif("libasan" in os.environ.get("LD_PRELOAD", ""), reason="ASan quarantines freed memory")
+@pytest.mark.skipif("san.so" in os.environ.get("LD_PRELOAD", ""), reason="sanitizer runtimes delay and shadow frees")
 def test_long_batches_do_not_grow_resident_memory():
     """1e5 simulations in 20 batches of 5000, into a reused buffer: RSS stays flat after warm-up."""
     arm = scarapid.model("ngamsom")
