@@ -142,3 +142,57 @@ def test_extreme_magnitudes(scale):
         assert "I1" in str(exc) or "overflow" in str(exc) or "singular" in str(exc)
     else:
         assert np.all(np.isfinite(M))
+
+
+@pytest.fixture(scope="module")
+def zhang_setup():
+    from scarapid.zhang import config
+
+    return config.build(config.load())[0]
+
+
+WORKSPACE_BOX = hnp.arrays(float, 2, elements=st.floats(-0.6, 0.6))
+
+
+@given(start=WORKSPACE_BOX, end=WORKSPACE_BOX, t_f=st.floats(0.05, 2.0), blend=st.floats(0.0, 0.7),
+       branch=st.sampled_from([1, -1]))
+def test_zhang_paths_raise_or_simulate_finite(zhang_setup, start, end, t_f, blend, branch):
+    """Random straight moves: a clear error (timing, reach, singularity, divergence) or finite metrics."""
+    from dataclasses import replace
+
+    from scarapid.zhang import closed_loop as cl
+    from scarapid.zhang.trajectory import Path
+
+    count("zhang paths")
+    try:
+        path = Path.make(start, end, t_f, t_b=blend * t_f, branch=branch)
+        run = cl.simulate(replace(zhang_setup, path=path))
+    except scarapid.ScarapidError:
+        return
+    assert all(np.isfinite(v) for v in run.metrics.values())
+    assert np.all(np.isfinite(run.x))
+
+
+@given(r0=st.floats(1e-3, 20.0), r_span=st.floats(1e-3, 30.0), n_r=st.integers(1, 5),
+       e0=st.floats(1.0, 300.0), e_span=st.floats(0.0, 300.0), n_e=st.integers(1, 5),
+       sign=st.sampled_from(["correct", "paper"]), data=st.sampled_from(["paper", "derived"]))
+def test_zgrid_ranges_agree_with_numpy(r0, r_span, n_r, e0, e_span, n_e, sign, data):
+    """Random grid ranges: the compiled surface equals the vectorised NumPy one (1e-9 of |Z|) or a clear error."""
+    from scarapid.ngamsom import design as D
+
+    count("Z grid ranges")
+    rho = r0 + np.linspace(0.0, r_span, n_r)
+    eta = e0 + np.linspace(0.0, e_span, n_e)
+    bx = D.box(data)
+    try:
+        g = D.zgrid(rho, eta, bx=bx, sign=sign)
+    except scarapid.ScarapidError:
+        return
+    ref = D.zgrid_numpy(rho, eta, bx=bx, sign=sign)
+    assert np.all(np.isfinite(g.max_eig))
+    s = D.check_sign(sign)
+    for i, r in enumerate(rho):  # eigenvalues are exact to the scale of Z, not of its largest eigenvalue
+        P = D.care(bx.A, bx.B, r)
+        for j, e in enumerate(eta):
+            norm = np.linalg.norm(D.theorem1_z(bx, P, e * r * bx.B.T @ P, s), 2)
+            assert abs(g.max_eig[i, j] - ref[i, j]) <= 1e-9 * max(abs(ref[i, j]), norm), (r, e)
