@@ -94,6 +94,22 @@ BatchArgs check_batch(const Kernel& k, const In2& x0, const In2& u, const In2& p
   return a;
 }
 
+// Run integrate(rhs, x0_i, u_i, p_i, X_i) for every simulation i of a batch on
+// n_threads threads, without the GIL; each thread has its own right-hand side.
+template <class Integrate>
+void run_batch(const Kernel& k, const BatchArgs& a, const In2& x0, const In2& u, const In2& p, Out3& X,
+               Out2& stats, int n_threads, Integrate integrate) {
+  const double *px0 = x0.data(), *pu = u.data(), *pp = p.data();
+  double *pX = X.data(), *pS = stats.data();
+  const std::size_t row = X.shape(1) * X.shape(2);
+  nb::gil_scoped_release release;
+  parallel_for(a.B, n_threads, [&](std::size_t b, std::size_t e) {
+    Rhs f(k);
+    for (std::size_t i = b; i < e; ++i)
+      integrate(f, px0 + i * a.sx0, pu + i * a.su, pp + i * a.sp, pX + i * row).write(pS + i * Stats::width);
+  });
+}
+
 void simulate_fixed(const std::string& name, int method, double t0, double h, long n_steps, long out_every,
                     InL1 switch_steps, In2 x0, In2 u, In2 p, double div_bound, int n_threads, Out3 X,
                     Out2 stats) {
@@ -103,17 +119,10 @@ void simulate_fixed(const std::string& name, int method, double t0, double h, lo
   FixedStepProblem pb{method, t0, h, n_steps, out_every, {}, div_bound};
   for (std::size_t i = 0; i < switch_steps.shape(0); ++i) pb.switch_steps.push_back(switch_steps(i));
   BatchArgs a = check_batch(k, x0, u, p, X, stats, n_steps / out_every + 1, pb.switch_steps.size() + 1);
-  const double *px0 = x0.data(), *pu = u.data(), *pp = p.data();
-  double *pX = X.data(), *pS = stats.data();
-  const std::size_t row = X.shape(1) * X.shape(2);
-  nb::gil_scoped_release release;
-  parallel_for(a.B, n_threads, [&](std::size_t b, std::size_t e) {
-    Rhs f(k);
-    for (std::size_t i = b; i < e; ++i) {
-      Stats st = integrate_fixed(f, pb, px0 + i * a.sx0, pu + i * a.su, pp + i * a.sp, pX + i * row);
-      st.write(pS + i * Stats::width);
-    }
-  });
+  run_batch(k, a, x0, u, p, X, stats, n_threads,
+            [&pb](Rhs& f, const double* x, const double* uu, const double* pp, double* out) {
+              return integrate_fixed(f, pb, x, uu, pp, out);
+            });
 }
 
 void simulate_dopri5(const std::string& name, In1 timepts, In1 breaks, In2 x0, In2 u, In2 p, double rtol,
@@ -132,17 +141,10 @@ void simulate_dopri5(const std::string& name, In1 timepts, In1 breaks, In2 x0, I
   pb.max_steps = max_steps;
   pb.div_bound = div_bound;
   BatchArgs a = check_batch(k, x0, u, p, X, stats, pb.timepts.size(), pb.breaks.size() + 1);
-  const double *px0 = x0.data(), *pu = u.data(), *pp = p.data();
-  double *pX = X.data(), *pS = stats.data();
-  const std::size_t row = X.shape(1) * X.shape(2);
-  nb::gil_scoped_release release;
-  parallel_for(a.B, n_threads, [&](std::size_t b, std::size_t e) {
-    Rhs f(k);
-    for (std::size_t i = b; i < e; ++i) {
-      Stats st = integrate_dopri5(f, pb, px0 + i * a.sx0, pu + i * a.su, pp + i * a.sp, pX + i * row);
-      st.write(pS + i * Stats::width);
-    }
-  });
+  run_batch(k, a, x0, u, p, X, stats, n_threads,
+            [&pb](Rhs& f, const double* x, const double* uu, const double* pp, double* out) {
+              return integrate_dopri5(f, pb, x, uu, pp, out);
+            });
 }
 
 // ---- Ngamsom's Z grid (zgrid.hpp) ------------------------------------------
