@@ -61,3 +61,10 @@ def test_info_warns_when_casadi_differs_from_the_generator(monkeypatch, capsys):
     data = json.loads(captured.out)
     assert data["casadi_installed"] == "0.0.1" and len(data["warnings"]) == 1
     assert "differs from 3." in captured.err
+
+
+def test_phase_values_starting_with_a_dash_work_as_separate_arguments():
+    for phase in ("-+", "--"):
+        proc = run("ngamsom", "simulate", "--case", "2", "--phase", phase, "--json")
+        assert proc.returncode == 0, proc.stderr
+        assert json.loads(proc.stdout)["phase"] == phase

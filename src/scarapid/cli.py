@@ -115,6 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
+    for mod in GROUPS:  # groups may rewrite option values that argparse would misread
+        normalize = getattr(importlib.import_module(mod), "normalize_argv", None)
+        argv = normalize(argv) if normalize else argv
     try:
         ap = build_parser()
         args = ap.parse_args(argv)

@@ -213,6 +213,19 @@ def _sim_args(args):
 PHASE_WORDS = {"pp": "++", "pm": "+-", "mp": "-+", "mm": "--"}
 
 
+def normalize_argv(argv: list[str]) -> list[str]:
+    """Join ``--phase -+`` into ``--phase=-+``: argparse reads a separate "-+" or "--" as an option."""
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] == "--phase" and i + 1 < len(argv) and argv[i + 1] in ("++", "+-", "-+", "--"):
+            out.append(f"--phase={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def _phase(value) -> str:
     if isinstance(value, list) and not value:  # argparse turns "--phase=--" into []
         return "--"
@@ -329,7 +342,7 @@ def register(subparsers, common) -> None:
             p.add_argument(
                 "--phase",
                 default="++",
-                help="starting signs of T_d1, T_d2: ++, +-, -+, -- (write --phase=-+) or pp, pm, mp, mm",
+                help="starting signs of T_d1, T_d2: ++, +-, -+, -- or pp, pm, mp, mm",
             )
             p.add_argument("--method", default="dopri5", choices=("dopri5", "rk4"))
         p.add_argument("--gain", default="printed", help="printed (the paper's K) or design (--rho, --eta)")
