@@ -2098,7 +2098,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_fk_acc_work_bytes(casadi_int *sz_arg, casadi_in
 
 /* ngamsom_ik:(pos[2],branch,p[13])->(q[2]) */
 static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][1] : 0;
   a1=arg[0]? arg[0][0] : 0;
   a2=atan2(a0,a1);
@@ -2109,32 +2109,31 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a0=casadi_sq(a0);
   a1=(a1+a0);
   a0=arg[2]? arg[2][0] : 0;
-  a6=casadi_sq(a0);
-  a7=(a1+a6);
-  a8=arg[2]? arg[2][1] : 0;
-  a9=casadi_sq(a8);
-  a7=(a7-a9);
+  a6=arg[2]? arg[2][1] : 0;
+  a7=(a0-a6);
+  a8=(a0+a6);
+  a7=(a7*a8);
+  a8=(a1+a7);
   a0=(2.*a0);
-  a7=(a7/a0);
+  a8=(a8/a0);
   a0=sqrt(a1);
-  a7=(a7/a0);
-  a7=casadi_fmax(a5,a7);
-  a7=casadi_fmin(a4,a7);
-  a7=acos(a7);
-  a7=(a3*a7);
-  a7=(a2+a7);
-  if (res[0]!=0) res[0][0]=a7;
-  a1=(a1+a9);
-  a1=(a1-a6);
-  a8=(2.*a8);
-  a1=(a1/a8);
+  a8=(a8/a0);
+  a8=casadi_fmax(a5,a8);
+  a8=casadi_fmin(a4,a8);
+  a8=acos(a8);
+  a8=(a3*a8);
+  a8=(a2+a8);
+  if (res[0]!=0) res[0][0]=a8;
+  a1=(a1-a7);
+  a6=(2.*a6);
+  a1=(a1/a6);
   a1=(a1/a0);
   a5=casadi_fmax(a5,a1);
   a4=casadi_fmin(a4,a5);
   a4=acos(a4);
   a3=(a3*a4);
   a2=(a2-a3);
-  a2=(a2-a7);
+  a2=(a2-a8);
   if (res[0]!=0) res[0][1]=a2;
   return 0;
 }

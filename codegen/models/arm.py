@@ -184,8 +184,10 @@ class TwoLinkArm:
         rho2 = pos[0] ** 2 + pos[1] ** 2
         rho = ca.sqrt(rho2)
         phi = ca.atan2(pos[1], pos[0])
-        R1 = (rho2 + L1**2 - L2**2) / (2 * L1)
-        R2 = (rho2 + L2**2 - L1**2) / (2 * L2)
+        # (L1 - L2)(L1 + L2) instead of L1^2 - L2^2: no cancellation against rho^2 near the base
+        d = (L1 - L2) * (L1 + L2)
+        R1 = (rho2 + d) / (2 * L1)
+        R2 = (rho2 - d) / (2 * L2)
         # clamp: on the workspace boundary rounding can push R/rho just past 1
         b1 = phi + branch * ca.acos(ca.fmin(1, ca.fmax(-1, R1 / rho)))
         b2 = phi - branch * ca.acos(ca.fmin(1, ca.fmax(-1, R2 / rho)))

@@ -89,6 +89,12 @@ class Path:
                 f"blend time t_b = {t_b:.6g} s is not admissible: need 0 < t_b <= t_f/2 = {t_f / 2:.6g} s "
                 "(equivalently D/t_f < v <= 2D/t_f)"
             )
+        accel = D / (t_b * (t_f - t_b))  # blend acceleration along the path, m/s^2
+        if not np.isfinite(accel) or not np.isfinite(D / t_b):
+            raise TrajectoryError(
+                f"blend time t_b = {t_b:.6g} s is too short for a {1e3 * D:.2f} mm move: "
+                "the blend acceleration overflows"
+            )
         return cls(s, e, t_f, t_b, int(branch))
 
     @property
