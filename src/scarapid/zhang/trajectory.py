@@ -169,12 +169,13 @@ class Path:
         t = np.unique(np.concatenate([np.linspace(0, self.t_f, N_CHECK), self.breakpoints]))
         P, _, _ = self.evaluate(t)
         d = self.end - self.start
-        if self.length > 0:  # closest approach to the base axis along the segment
-            s = float(np.clip(-np.dot(self.start, d) / np.dot(d, d), 0, 1))
+        dd = float(np.dot(d, d))
+        if dd > 0:  # closest approach to the base axis along the segment (dd may underflow to 0)
+            s = float(np.clip(-np.dot(self.start, d) / dd, 0, 1))
             # time at which the blended profile reaches fraction s
             tt = np.linspace(0, self.t_f, 20001)
             Ps, _, _ = self.evaluate(tt)
-            frac = np.dot(Ps - self.start, d) / np.dot(d, d)
+            frac = np.dot(Ps - self.start, d) / dd
             t_star = float(np.interp(s, frac, tt))
             t = np.append(t, t_star)
             P = np.vstack([P, self.start + s * d])
