@@ -6,6 +6,16 @@ import statistics
 import time
 
 
+def median_of(fn, repeats: int) -> float:
+    """Median wall time of ``repeats`` single calls of ``fn`` (for calls long against the clock)."""
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
 def median_time(fn, repeats: int = 7, min_time: float = 0.05) -> tuple[float, int]:
     """Median wall time of one call of ``fn`` and the number of calls per repeat."""
     fn()  # warm up

@@ -12,23 +12,13 @@ Entries (ratios = baseline time / our time, measured in this run):
 
 from __future__ import annotations
 
-import os
-import time
+import numpy as np
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # idle BLAS threads spin and steal the core
-
-import numpy as np  # noqa: E402
+from bench._timing import median_of  # bench/run.py sets OPENBLAS_NUM_THREADS=1 before NumPy loads
 
 N_GRID = 1000
 
 
-def _median(f, n):
-    ts = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        f()
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts))
 
 
 def _grid_entries() -> dict:
@@ -38,8 +28,8 @@ def _grid_entries() -> dict:
     rho = np.linspace(0.01, 10, N_GRID)
     eta = np.linspace(1, 200, N_GRID)
     D.zgrid(rho[:10], eta[:10], bx=bx)  # warm up
-    ours = _median(lambda: D.zgrid(rho, eta, bx=bx, n_threads=1), 5)
-    t_np = _median(lambda: D.zgrid_numpy(rho, eta, bx=bx), 1)
+    ours = median_of(lambda: D.zgrid(rho, eta, bx=bx, n_threads=1), 5)
+    t_np = median_of(lambda: D.zgrid_numpy(rho, eta, bx=bx), 1)
     sub_r, sub_e = rho[::100], eta[::100]
 
     def naive():
@@ -47,7 +37,7 @@ def _grid_entries() -> dict:
             for e in sub_e:
                 D.theorem1_point(bx, r, e, -1.0)
 
-    per_point = _median(naive, 3) / (sub_r.size * sub_e.size)
+    per_point = median_of(naive, 3) / (sub_r.size * sub_e.size)
     import tracemalloc
 
     tracemalloc.start()
@@ -160,9 +150,9 @@ def _sim_entries() -> dict:
             "ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt_ours, atol=rt_ours * 1e-2
         ).x[-1]
 
-    t_ours = _median(ours_run, 7)
+    t_ours = median_of(ours_run, 7)
     x_ivp = scipy_run("RK45", 1e-8, 1e-10)
-    t_ivp = _median(lambda: scipy_run("RK45", 1e-8, 1e-10), 1)
+    t_ivp = median_of(lambda: scipy_run("RK45", 1e-8, 1e-10), 1)
 
     # CVODES does not restart at CasADi's output grid, so integrate segment by
     # segment: tau in [0, len], t = t0 + tau, with t0 and u as parameters.
@@ -188,7 +178,7 @@ def _sim_entries() -> dict:
         return cvodes_run
 
     rt_cv, x_cv = loosest(lambda rt: make_cvodes(rt)())
-    t_cv = _median(make_cvodes(rt_cv), 3)
+    t_cv = median_of(make_cvodes(rt_cv), 3)
     return {
         "ngamsom_sim_vs_solve_ivp": {
             "median_s": t_ours,

@@ -13,23 +13,13 @@ Entries (ratios are baseline time / our time, measured in this run):
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from scipy.integrate import solve_ivp
 
 import scarapid
+from bench._timing import median_of
 from scarapid.zhang import closed_loop as cl
 from scarapid.zhang import config
-
-
-def _median(fn, repeats: int) -> float:
-    ts = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts))
 
 
 def numpy_rhs(s: cl.Setup):
@@ -83,10 +73,10 @@ def numpy_rhs(s: cl.Setup):
 
 def run() -> dict:
     setup, req, _, _ = config.build(config.load())
-    ours = _median(lambda: cl.simulate(setup, check_path=False, requirement=req), 30)
+    ours = median_of(lambda: cl.simulate(setup, check_path=False, requirement=req), 30)
     p1, x1 = setup.p(), cl.initial_state(setup.p(), "I")
     tt = np.linspace(0, 1, 1001)
-    sim_only = _median(
+    sim_only = median_of(
         lambda: scarapid.simulate(cl.RHS["I"], tt, x1, p1, method="ab4", dt=1e-3, divergence_bound=1e3), 30
     )
 
@@ -103,7 +93,7 @@ def run() -> dict:
         )
 
     batch()
-    tb = _median(batch, 5)
+    tb = median_of(batch, 5)
 
     f = numpy_rhs(setup)
     tk = np.linspace(0, 1, 1001)
@@ -112,7 +102,7 @@ def run() -> dict:
         return solve_ivp(f, (0, 1), x0, method="RK45", rtol=1e-8, t_eval=tk)
 
     sol = scipy_run()
-    ts = _median(scipy_run, 3)
+    ts = median_of(scipy_run, 3)
     # sanity: the baseline solves the same problem (tip error at t_f within 1e-3 mm of ours)
     e_ref = cl.simulate(setup, method="dopri5", requirement=req).metrics["e_tf_mm"]
     e_sc = np.linalg.norm(cl.tracking_error_mm(setup.p(), tk[-1:], sol.y[:, -1:].T.copy()))
