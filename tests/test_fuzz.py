@@ -196,3 +196,32 @@ def test_zgrid_ranges_agree_with_numpy(r0, r_span, n_r, e0, e_span, n_e, sign, d
         for j, e in enumerate(eta):
             norm = np.linalg.norm(D.theorem1_z(bx, P, e * r * bx.B.T @ P, s), 2)
             assert abs(g.max_eig[i, j] - ref[i, j]) <= 1e-9 * max(abs(ref[i, j]), norm), (r, e)
+
+
+# ---- regressions found by `make fuzz`, pinned as plain tests -------------------------------------
+
+
+def test_ik_near_the_base_keeps_the_target():
+    """L1 = L2: a target 2.8e-9 m from the base came back 2.2e-9 m off before (L1 - L2)(L1 + L2)."""
+    arm = scarapid.model("ngamsom")
+    p = np.array([0.0, 2.7758744112146778e-09])
+    np.testing.assert_allclose(arm.fk(arm.ik(p, 1)), p, atol=1e-15)
+
+
+def test_huge_link_length_is_refused_not_infinite():
+    with pytest.raises(scarapid.ParameterError, match="overflow|not finite"):
+        scarapid.model("zhang", L1=4.170974746672203e153)
+
+
+def test_subnormal_blend_time_is_refused():
+    from scarapid.zhang.trajectory import Path
+
+    with pytest.raises(scarapid.TrajectoryError, match="too short"):
+        Path.make([0.0, 0.0], [0.5, 0.5], 0.5, t_b=1.1125369292536007e-308 * 0.5)
+
+
+def test_vanishing_move_is_checked_without_dividing_by_zero():
+    from scarapid.zhang.trajectory import Path
+
+    path = Path.make([0.3, 0.2], [0.3 + 7e-193, 0.2 + 7e-193], 1.0, t_b=0.5)
+    path.check(scarapid.model("zhang"))  # no warning (warnings are errors here), no exception
