@@ -50,6 +50,7 @@ def signatures() -> dict[str, Signature]:
 
 
 def signature(name: str) -> Signature:
+    """Inputs, outputs and parameter names of the generated function ``name``."""
     try:
         return signatures()[name]
     except KeyError:
@@ -57,9 +58,11 @@ def signature(name: str) -> Signature:
 
 
 def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndarray] | None = None) -> list[np.ndarray]:
-    """Evaluate ``name`` on (n_i, size) arrays (n_i = 1 broadcasts; (size,) is one point).
+    """Evaluate the generated function ``name`` on batched arrays.
 
-    Inputs are converted to C-contiguous float64 (copied if needed) and checked
+    Each of ``args`` (one per input, in order) is (n_i, size) with n_i = 1
+    (broadcast) or n, or (size,) for one point; ``n_threads`` threads share
+    the batch. Inputs are converted to C-contiguous float64 (copied if needed) and checked
     for shape and finiteness. Outputs are dense column-major per point; pass
     ``out`` (one float64 (n, size) array per output) to write into your own
     buffers instead of allocating.

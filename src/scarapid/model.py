@@ -22,6 +22,7 @@ NGAMSOM_CP = 0.005  # m^2: I_p = c_p m_p (Ngamsom §4)
 
 
 def model_names() -> tuple[str, ...]:
+    """Names of the generated models ("zhang", "ngamsom")."""
     return tuple(manifest()["models"])
 
 
@@ -48,7 +49,13 @@ class Arm:
         return f"scarapid.model({self.name!r}, convention={self.convention!r}, {body})"
 
     def with_params(self, **changes) -> Arm:
-        """A copy with some parameters changed (validated again)."""
+        """A copy with some parameters changed (validated again).
+
+        Parameters
+        ----------
+        **changes : float
+            New parameter values by name (SI units).
+        """
         return model(self.name, convention=self.convention, **{**self.params, **changes})
 
     @property
@@ -81,7 +88,20 @@ class Arm:
         return q[:, 1] - q[:, 0] if self.name == "zhang" else q[:, 1]
 
     def check_regular(self, q, name: str = "q") -> None:
-        """Raise SingularityError if any configuration has |sin(beta2 - beta1)| < SINGULAR_TOL."""
+        """Refuse singular configurations (arm stretched or folded).
+
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (n, 2)
+            Configurations, rad.
+        name : str
+            Argument name used in the error message.
+
+        Raises
+        ------
+        SingularityError
+            If any configuration has |sin(beta2 - beta1)| < SINGULAR_TOL.
+        """
         arr, _ = V.points(q, 2, name)
         s = np.abs(np.sin(self._relative_elbow(arr)))
         bad = np.flatnonzero(s < SINGULAR_TOL)
@@ -94,7 +114,22 @@ class Arm:
             )
 
     def check_reach(self, pos, name: str = "pos") -> None:
-        """Raise WorkspaceError (distance in mm) for points outside the annulus."""
+        """Refuse tip positions outside the annular workspace.
+
+        Parameters
+        ----------
+        pos : array_like, shape (2,) or (n, 2)
+            Tip positions, m.
+        name : str
+            Argument name used in the error message.
+
+        Raises
+        ------
+        WorkspaceError
+            With the distance outside the annulus, in mm.
+        SingularityError
+            For the base axis itself, where IK is not unique.
+        """
         arr, _ = V.points(pos, 2, name)
         rho = np.hypot(arr[:, 0], arr[:, 1])
         r_in, r_out = self.reach
@@ -117,54 +152,66 @@ class Arm:
 
     # ---- dynamics --------------------------------------------------------
     def mass_matrix(self, q):
-        """Mass matrix M(q), kg*m^2: shape (2, 2) or (n, 2, 2)."""
+        """Mass matrix M(q), kg*m^2: shape (2, 2) or (n, 2, 2), for q in rad."""
         return self._call("mass_matrix", (q, "q"))
 
     def coriolis_matrix(self, q, qd):
-        """Christoffel Coriolis matrix C(q, qd), N*m*s/rad (C qd = Coriolis torques)."""
+        """Christoffel Coriolis matrix C(q, qd), N*m*s/rad (q in rad, qd in rad/s)."""
         return self._call("coriolis_matrix", (q, "q"), (qd, "qd"))
 
     def gravity(self, q):
-        """Gravity torque dV/dq, N*m."""
+        """Gravity torque dV/dq at q (rad), N*m."""
         return self._call("gravity", (q, "q"))
 
     def bias(self, q, qd):
-        """Coriolis/centrifugal + gravity + viscous damping torques h(q, qd), N*m."""
+        """Bias torques h(q, qd), N*m: Coriolis, gravity, damping (q rad, qd rad/s)."""
         return self._call("bias", (q, "q"), (qd, "qd"))
 
     def forward_dynamics(self, q, qd, tau):
-        """Joint accelerations qdd = M^-1 (tau - h), rad/s^2."""
+        """Joint accelerations qdd = M^-1 (tau - h), rad/s^2.
+
+        ``q`` in rad, ``qd`` in rad/s, ``tau`` in N*m; each (2,) or (n, 2).
+        """
         return self._call("forward_dynamics", (q, "q"), (qd, "qd"), (tau, "tau"))
 
     def inverse_dynamics(self, q, qd, qdd):
-        """Joint torques tau = M qdd + h, N*m."""
+        """Joint torques tau = M qdd + h, N*m.
+
+        ``q`` in rad, ``qd`` in rad/s, ``qdd`` in rad/s^2; each (2,) or (n, 2).
+        """
         return self._call("inverse_dynamics", (q, "q"), (qd, "qd"), (qdd, "qdd"))
 
     def energy(self, q, qd):
-        """Kinetic and potential energy (T, V), J."""
+        """Kinetic and potential energy (T, V), J, at q (rad) and qd (rad/s)."""
         return self._call("energy", (q, "q"), (qd, "qd"))
 
     # ---- kinematics ------------------------------------------------------
     def fk(self, q):
-        """Tip position (x, y), m."""
+        """Tip position (x, y), m, at joint angles q (rad)."""
         return self._call("fk", (q, "q"))
 
     def jacobian(self, q):
-        """J_a = d fk / dq, m/rad: shape (2, 2) or (n, 2, 2)."""
+        """Jacobian J_a = d fk / dq at q (rad), m/rad: (2, 2) or (n, 2, 2)."""
         return self._call("jacobian", (q, "q"))
 
     def jv(self, q):
-        """Zhang's J_v (Eq. 10): tip acceleration = J qdd + J_v qd**2 (absolute angles only)."""
+        """Zhang's J_v (Eq. 10) at q (rad), m: a = J qdd + J_v qd**2.
+
+        Exists only in absolute link angles (the "zhang" model).
+        """
         if self.name != "zhang":
             raise ParameterError("J_v exists only in absolute link angles (the 'zhang' model)")
         return self._call("jv", (q, "q"))
 
     def fk_vel(self, q, qd):
-        """Forward velocity map: tip velocity J qd, m/s."""
+        """Tip velocity J(q) qd, m/s (q in rad, qd in rad/s)."""
         return self._call("fk_vel", (q, "q"), (qd, "qd"))
 
     def fk_acc(self, q, qd, qdd):
-        """Forward acceleration map: J qdd + Jdot qd, m/s^2."""
+        """Tip acceleration J qdd + Jdot qd, m/s^2.
+
+        ``q`` in rad, ``qd`` in rad/s, ``qdd`` in rad/s^2.
+        """
         return self._call("fk_acc", (q, "q"), (qd, "qd"), (qdd, "qdd"))
 
     def ik(self, pos, branch: int = +1):
@@ -175,18 +222,36 @@ class Arm:
         return self._call("ik", (pos, "pos"), ([float(branch)], "branch"))
 
     def ik_vel(self, q, v):
-        """Backward velocity map: joint rates J^-1 v for tip velocity v (m/s), rad/s."""
+        """Joint rates J(q)^-1 v, rad/s, for tip velocity v (m/s).
+
+        ``q`` (rad) must be regular (SingularityError otherwise).
+        """
         self.check_regular(q)
         return self._call("ik_vel", (q, "q"), (v, "v"))
 
     def ik_acc(self, q, qd, a):
-        """Backward acceleration map: J^-1 (a - Jdot qd) for tip acceleration a (m/s^2), rad/s^2."""
+        """Joint accelerations J^-1 (a - Jdot qd), rad/s^2.
+
+        ``q`` (rad, regular), ``qd`` (rad/s), tip acceleration ``a`` (m/s^2).
+        """
         self.check_regular(q)
         return self._call("ik_acc", (q, "q"), (qd, "qd"), (a, "a"))
 
     # ---- simulation ----------------------------------------------------
     def simulate(self, timepts, x0, tau=(0.0, 0.0), **options):
-        """Free or constant-torque motion of the arm; see :func:`scarapid.simulate`."""
+        """Free or constant-torque motion of the arm.
+
+        Parameters
+        ----------
+        timepts : array_like
+            Output times, s.
+        x0 : array_like, shape (4,)
+            Initial (q, qd) in rad and rad/s.
+        tau : array_like
+            Joint torque, N*m: (2,) or one row per segment between breakpoints.
+        **options
+            Passed to :func:`scarapid.simulate` (method, dt, rtol, atol, ...).
+        """
         from scarapid.simulate import simulate
 
         names = [*self.coordinates, *(f"{c}_dot" for c in self.coordinates)]
@@ -211,7 +276,7 @@ def _check_domain(spec: dict, params: dict[str, float]) -> None:
 
 
 def model(name: str, convention: str | None = None, **params) -> Arm:
-    """A validated arm model: ``"zhang"`` (absolute angles) or ``"ngamsom"`` (relative).
+    """A validated arm model, "zhang" (absolute) or "ngamsom" (relative).
 
     Parameters
     ----------

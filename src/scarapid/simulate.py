@@ -338,7 +338,11 @@ def simulate_batch(
     on_failure: str = "raise",
     out: np.ndarray | None = None,
 ) -> BatchResult:
-    """Many simulations of one rhs in compiled code, over threads, GIL released.
+    """Many simulations of one rhs in compiled code, over threads.
+
+    ``timepts``, ``method``, ``dt``, ``rtol``, ``atol``, ``breakpoints``, ``h0``,
+    ``hmax``, ``max_steps`` and ``divergence_bound`` mean what they mean in
+    :func:`simulate`; the GIL is released for the whole batch.
 
     ``x0`` is (nx,) or (n, nx); ``params`` an array (np,) or (n, np) in the
     function's parameter order, or a mapping; ``u`` as in :func:`simulate` or
