@@ -39,25 +39,40 @@ def _reachable(rng, model: str, p: np.ndarray) -> np.ndarray:
     return scarapid.evaluate(f"{model}_fk", q, p)[0]
 
 
-def arm_sampler(rng, sig, n):
-    p = arm_params(rng, sig.model, n)
+def _draw(rng, sig, n, p, special, default):
+    """One (n, size) array per input: ``p``, the ``special`` ones by name, the rest uniform in ``default``."""
     out = []
     for name, shape in sig.inputs:
         size = shape[0] * shape[1]
         if name == "p":
             out.append(p)
-        elif name == "pos":
-            out.append(_reachable(rng, sig.model, p))
-        elif name == "branch":
-            out.append(rng.choice([-1.0, 1.0], size=(n, 1)))
-        elif name in ("q", "x"):
-            v = rng.uniform(-np.pi, np.pi, size=(n, size))
-            if name == "x":
-                v[:, 2:] = rng.uniform(-3, 3, size=(n, size - 2))
-            out.append(v)
-        else:  # velocities, accelerations, torques, time
-            out.append(rng.uniform(-3, 3, size=(n, size)))
+        elif name in special:
+            out.append(special[name](size))
+        else:  # velocities, accelerations, torques, time, errors
+            out.append(rng.uniform(*default, size=(n, size)))
     return out
+
+
+def _angles_then_rates(rng, n):
+    """States whose first two entries are angles (whole turns) and the rest rates."""
+
+    def draw(size):
+        v = rng.uniform(-3, 3, size=(n, size))
+        v[:, :2] = rng.uniform(-np.pi, np.pi, size=(n, 2))
+        return v
+
+    return draw
+
+
+def arm_sampler(rng, sig, n):
+    p = arm_params(rng, sig.model, n)
+    special = {
+        "pos": lambda size: _reachable(rng, sig.model, p),
+        "branch": lambda size: rng.choice([-1.0, 1.0], size=(n, 1)),
+        "q": lambda size: rng.uniform(-np.pi, np.pi, size=(n, size)),
+        "x": _angles_then_rates(rng, n),
+    }
+    return _draw(rng, sig, n, p, special, (-3, 3))
 
 
 def _perturbed(rng, base: np.ndarray, names, n: int, keys, spread: float = 0.2) -> np.ndarray:
@@ -81,19 +96,9 @@ def zhang_closed_loop_sampler(rng, sig, n):
     p = _perturbed(rng, setup.p(), names, n, keys)
     p[:, names.index("coupling")] = rng.choice([0.0, 1.0], n)
     t_f = setup.p()[names.index("t_f")]
-    out = []
-    for name, shape in sig.inputs:
-        size = shape[0] * shape[1]
-        if name == "p":
-            out.append(p)
-        elif name == "t":
-            out.append(rng.uniform(0.0, t_f, (n, 1)))
-        else:
-            v = rng.uniform(-3, 3, (n, size))
-            if name in ("x", "q"):
-                v[:, :2] = rng.uniform(-np.pi, np.pi, (n, 2))
-            out.append(v)
-    return out
+    special = {"t": lambda size: rng.uniform(0.0, t_f, (n, 1)), "x": _angles_then_rates(rng, n),
+               "q": _angles_then_rates(rng, n)}
+    return _draw(rng, sig, n, p, special, (-3, 3))
 
 
 #: ranges of the extra parameters of the Ngamsom closed loops (payload law, gains, sliding mode)
@@ -109,20 +114,12 @@ def ngamsom_sampler(rng, sig, n):
     for j, name in enumerate(names[13:], start=13):
         lo, hi = NGAMSOM_EXTRA.get(name, (-300.0, 300.0))  # PID/CTC gains
         p[:, j] = rng.uniform(lo, hi, n)
-    out = []
-    for name, shape in sig.inputs:
-        size = shape[0] * shape[1]
-        if name == "p":
-            out.append(p)
-        elif name == "t":
-            out.append(rng.uniform(0.0, 2 * np.pi, (n, 1)))
-        elif name == "mp":
-            out.append(rng.uniform(0.0, 4.2, (n, 1)))
-        elif name == "u":
-            out.append(rng.uniform(-5.0, 5.0, (n, size)))
-        else:
-            out.append(rng.uniform(-1.0, 1.0, (n, size)))
-    return out
+    special = {
+        "t": lambda size: rng.uniform(0.0, 2 * np.pi, (n, 1)),
+        "mp": lambda size: rng.uniform(0.0, 4.2, (n, 1)),
+        "u": lambda size: rng.uniform(-5.0, 5.0, (n, size)),
+    }
+    return _draw(rng, sig, n, p, special, (-1.0, 1.0))
 
 
 def sampler_for(sig):
