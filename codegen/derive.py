@@ -36,7 +36,7 @@ def _check(model: ModelSpec, g: GenFunction) -> GenFunction:
     ins = f.sx_in()
     outs = [ca.densify(o) for o in f.call(ins)]
     dense = ca.Function(name, ins, outs, names_in, f.name_out(), dict(FUNCTION_OPTIONS))
-    return GenFunction(dense, g.params, g.doc)
+    return GenFunction(dense, g.params, g.doc, g.meta)
 
 
 def derive(model: ModelSpec) -> dict[str, GenFunction]:

@@ -93,7 +93,12 @@ def _function_entry(g) -> dict:
         "outputs": [{"name": n, "shape": s} for n, s in zip(f.name_out(), _shapes(f, False))],
         "params": list(g.params),
         "serialized_sha256": sha256(f.serialize()),
+        **g.meta,
     }
+
+
+def _param_entry(p) -> dict:
+    return {"name": p.name, "unit": p.unit, "doc": p.doc, "domain": p.domain}
 
 
 def manifest_digest(manifest: dict) -> str:
@@ -116,9 +121,16 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
             "doc": m.doc,
             "source": Path(m.source).resolve().relative_to(ROOT).as_posix(),
             "source_sha256": sha256(Path(m.source).read_bytes()),
+            "angles": m.angles,
             "coordinates": [{"name": n, "unit": u} for n, u in m.coordinates],
-            "params": [{"name": p.name, "unit": p.unit, "doc": p.doc, "domain": p.domain} for p in m.params],
+            "params": [_param_entry(p) for p in m.params],
+            "extra_params": [_param_entry(p) for p in m.extra_params],
             "presets": m.presets,
+            "conventions": list(m.presets),
+            "derived": {
+                preset: [{"name": d.name, "factor": d.factor, "of": list(d.of), "doc": d.doc} for d in rules]
+                for preset, rules in m.derived.items()
+            },
             "functions": {n: _function_entry(g) for n, g in derived[m.name].items()},
         }
     files[REGISTRY] = _render_registry(derived)

@@ -47,11 +47,57 @@ extern "C" {
 #define casadi_f22 CASADI_PREFIX(f22)
 #define casadi_f23 CASADI_PREFIX(f23)
 #define casadi_f24 CASADI_PREFIX(f24)
+#define casadi_f25 CASADI_PREFIX(f25)
+#define casadi_f26 CASADI_PREFIX(f26)
+#define casadi_f27 CASADI_PREFIX(f27)
+#define casadi_f28 CASADI_PREFIX(f28)
+#define casadi_f29 CASADI_PREFIX(f29)
 #define casadi_f3 CASADI_PREFIX(f3)
+#define casadi_f30 CASADI_PREFIX(f30)
+#define casadi_f31 CASADI_PREFIX(f31)
+#define casadi_f32 CASADI_PREFIX(f32)
+#define casadi_f33 CASADI_PREFIX(f33)
+#define casadi_f34 CASADI_PREFIX(f34)
+#define casadi_f35 CASADI_PREFIX(f35)
+#define casadi_f36 CASADI_PREFIX(f36)
+#define casadi_f37 CASADI_PREFIX(f37)
+#define casadi_f38 CASADI_PREFIX(f38)
+#define casadi_f39 CASADI_PREFIX(f39)
 #define casadi_f4 CASADI_PREFIX(f4)
+#define casadi_f40 CASADI_PREFIX(f40)
+#define casadi_f41 CASADI_PREFIX(f41)
+#define casadi_f42 CASADI_PREFIX(f42)
+#define casadi_f43 CASADI_PREFIX(f43)
+#define casadi_f44 CASADI_PREFIX(f44)
+#define casadi_f45 CASADI_PREFIX(f45)
+#define casadi_f46 CASADI_PREFIX(f46)
+#define casadi_f47 CASADI_PREFIX(f47)
+#define casadi_f48 CASADI_PREFIX(f48)
+#define casadi_f49 CASADI_PREFIX(f49)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f50 CASADI_PREFIX(f50)
+#define casadi_f51 CASADI_PREFIX(f51)
+#define casadi_f52 CASADI_PREFIX(f52)
+#define casadi_f53 CASADI_PREFIX(f53)
+#define casadi_f54 CASADI_PREFIX(f54)
+#define casadi_f55 CASADI_PREFIX(f55)
+#define casadi_f56 CASADI_PREFIX(f56)
+#define casadi_f57 CASADI_PREFIX(f57)
+#define casadi_f58 CASADI_PREFIX(f58)
+#define casadi_f59 CASADI_PREFIX(f59)
 #define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f60 CASADI_PREFIX(f60)
+#define casadi_f61 CASADI_PREFIX(f61)
+#define casadi_f62 CASADI_PREFIX(f62)
+#define casadi_f63 CASADI_PREFIX(f63)
+#define casadi_f64 CASADI_PREFIX(f64)
+#define casadi_f65 CASADI_PREFIX(f65)
+#define casadi_f66 CASADI_PREFIX(f66)
+#define casadi_f67 CASADI_PREFIX(f67)
+#define casadi_f68 CASADI_PREFIX(f68)
+#define casadi_f69 CASADI_PREFIX(f69)
 #define casadi_f7 CASADI_PREFIX(f7)
+#define casadi_f70 CASADI_PREFIX(f70)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
 #define casadi_fmax CASADI_PREFIX(fmax)
@@ -62,7 +108,16 @@ extern "C" {
 #define casadi_s11 CASADI_PREFIX(s11)
 #define casadi_s12 CASADI_PREFIX(s12)
 #define casadi_s13 CASADI_PREFIX(s13)
+#define casadi_s14 CASADI_PREFIX(s14)
+#define casadi_s15 CASADI_PREFIX(s15)
+#define casadi_s16 CASADI_PREFIX(s16)
+#define casadi_s17 CASADI_PREFIX(s17)
+#define casadi_s18 CASADI_PREFIX(s18)
+#define casadi_s19 CASADI_PREFIX(s19)
 #define casadi_s2 CASADI_PREFIX(s2)
+#define casadi_s20 CASADI_PREFIX(s20)
+#define casadi_s21 CASADI_PREFIX(s21)
+#define casadi_s22 CASADI_PREFIX(s22)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
@@ -130,6 +185,15 @@ static const casadi_int casadi_s10[3] = {27, 1, 1};
 static const casadi_int casadi_s11[3] = {21, 1, 1};
 static const casadi_int casadi_s12[3] = {22, 1, 1};
 static const casadi_int casadi_s13[3] = {36, 1, 1};
+static const casadi_int casadi_s14[3] = {18, 1, 1};
+static const casadi_int casadi_s15[3] = {31, 1, 1};
+static const casadi_int casadi_s16[3] = {32, 1, 1};
+static const casadi_int casadi_s17[3] = {24, 1, 1};
+static const casadi_int casadi_s18[3] = {35, 1, 1};
+static const casadi_int casadi_s19[3] = {19, 1, 1};
+static const casadi_int casadi_s20[3] = {37, 1, 1};
+static const casadi_int casadi_s21[3] = {33, 1, 1};
+static const casadi_int casadi_s22[3] = {25, 1, 1};
 
 /* ngamsom_mass_matrix:(q[2],p[13])->(M[2x2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -6541,6 +6605,22801 @@ CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs_work(casadi_int *sz_arg, casadi_int
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_reference:(t,p[18])->(P[2],P_dot[2],P_ddot[2],q_d[2],q_d_dot[2],q_d_ddot[2]) */
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=arg[1]? arg[1][11] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[1]? arg[1][16] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[1]? arg[1][15] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a13?a05:0);
+  a07=(!a13);
+  a03=(a01<=a06);
+  a14=1.;
+  a06=(a06-a01);
+  a15=casadi_sq(a06);
+  a10=(a10*a15);
+  a10=(a14-a10);
+  a10=(a03?a10:0);
+  a15=(!a03);
+  a15=(a15?a14:0);
+  a10=(a10+a15);
+  a10=(a07?a10:0);
+  a05=(a05+a10);
+  a05=(a12?a05:0);
+  a11=(a11+a05);
+  a05=arg[1]? arg[1][13] : 0;
+  a05=(a05-a00);
+  a10=(a11*a05);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  if (res[0]!=0) res[0][0]=a00;
+  a10=arg[1]? arg[1][12] : 0;
+  a15=arg[1]? arg[1][14] : 0;
+  a15=(a15-a10);
+  a11=(a11*a15);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  if (res[0]!=0) res[0][1]=a10;
+  a01=(a09*a01);
+  a01=(a04?a01:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a03?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a01=(a01+a13);
+  a13=(a01*a05);
+  a06=(a02?a13:0);
+  if (res[1]!=0) res[1][0]=a06;
+  a01=(a01*a15);
+  a06=(a02?a01:0);
+  if (res[1]!=0) res[1][1]=a06;
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a03=(a03?a09:0);
+  a07=(a07?a03:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a05=(a04*a05);
+  a05=(a02?a05:0);
+  if (res[2]!=0) res[2][0]=a05;
+  a04=(a04*a15);
+  a04=(a02?a04:0);
+  if (res[2]!=0) res[2][1]=a04;
+  a15=atan2(a10,a00);
+  a12=arg[1]? arg[1][17] : 0;
+  a07=-1.;
+  a00=casadi_sq(a00);
+  a10=casadi_sq(a10);
+  a00=(a00+a10);
+  a10=arg[1]? arg[1][0] : 0;
+  a03=arg[1]? arg[1][1] : 0;
+  a09=(a10-a03);
+  a06=(a10+a03);
+  a09=(a09*a06);
+  a06=(a00+a09);
+  a08=(2.*a10);
+  a06=(a06/a08);
+  a08=sqrt(a00);
+  a06=(a06/a08);
+  a06=casadi_fmax(a07,a06);
+  a06=casadi_fmin(a14,a06);
+  a06=acos(a06);
+  a06=(a12*a06);
+  a06=(a15+a06);
+  if (res[3]!=0) res[3][0]=a06;
+  a00=(a00-a09);
+  a09=(2.*a03);
+  a00=(a00/a09);
+  a00=(a00/a08);
+  a07=casadi_fmax(a07,a00);
+  a14=casadi_fmin(a14,a07);
+  a14=acos(a14);
+  a12=(a12*a14);
+  a15=(a15-a12);
+  a12=(a15-a06);
+  if (res[3]!=0) res[3][1]=a12;
+  a12=cos(a15);
+  a14=(a03*a12);
+  a15=sin(a15);
+  a07=(a03*a15);
+  a00=cos(a06);
+  a08=(a10*a00);
+  a08=(a08+a14);
+  a09=(a07*a08);
+  a06=sin(a06);
+  a11=(a10*a06);
+  a11=(a11+a07);
+  a16=(a11*a14);
+  a09=(a09-a16);
+  a14=(a14/a09);
+  a16=(a14*a13);
+  a07=(a07/a09);
+  a17=(a07*a01);
+  a16=(a16+a17);
+  a17=(a02?a16:0);
+  if (res[4]!=0) res[4][0]=a17;
+  a08=(a08/a09);
+  a13=(a08*a13);
+  a11=(a11/a09);
+  a01=(a11*a01);
+  a13=(a13+a01);
+  a01=(a02?a13:0);
+  a09=(-a01);
+  if (res[4]!=0) res[4][1]=a09;
+  a00=(a00*a16);
+  a00=(a10*a00);
+  a00=(a02?a00:0);
+  a17=(a17-a01);
+  a12=(a12*a17);
+  a12=(a03*a12);
+  a00=(a00+a12);
+  a00=(a16*a00);
+  a00=(a02?a00:0);
+  a12=(a13*a12);
+  a12=(a02?a12:0);
+  a00=(a00-a12);
+  a05=(a05+a00);
+  a14=(a14*a05);
+  a06=(a06*a16);
+  a10=(a10*a06);
+  a10=(a02?a10:0);
+  a15=(a15*a17);
+  a03=(a03*a15);
+  a10=(a10+a03);
+  a16=(a16*a10);
+  a16=(a02?a16:0);
+  a13=(a13*a03);
+  a02=(a02?a13:0);
+  a16=(a16-a02);
+  a04=(a04+a16);
+  a07=(a07*a04);
+  a14=(a14+a07);
+  if (res[5]!=0) res[5][0]=a14;
+  a08=(a08*a05);
+  a11=(a11*a04);
+  a08=(a08+a11);
+  a08=(-a08);
+  if (res[5]!=0) res[5][1]=a08;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f25(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_reference_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_reference_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_reference_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_reference_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_reference_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_reference_n_out(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_reference_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_reference_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_reference_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "P";
+    case 1: return "P_dot";
+    case 2: return "P_ddot";
+    case 3: return "q_d";
+    case 4: return "q_d_dot";
+    case 5: return "q_d_ddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_reference_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_reference_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 6;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 6*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_pid_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][1] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a08=(a10*a08);
+  a08=(a06-a08);
+  a08=(a08/a12);
+  a08=(a18?a08:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a08=(a08+a15);
+  a08=(a17?a08:0);
+  a16=(a16+a08);
+  a08=arg[3]? arg[3][20] : 0;
+  a08=(a08-a05);
+  a15=(a16*a08);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a05=casadi_sq(a05);
+  a15=(a15+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a24=(a05-a04);
+  a25=(a05+a04);
+  a24=(a24*a25);
+  a25=(a15-a24);
+  a26=(2.*a04);
+  a25=(a25/a26);
+  a26=sqrt(a15);
+  a25=(a25/a26);
+  a25=casadi_fmax(a23,a25);
+  a25=casadi_fmin(a20,a25);
+  a25=acos(a25);
+  a25=(a22*a25);
+  a25=(a16-a25);
+  a27=cos(a25);
+  a28=(a04*a27);
+  a29=sin(a25);
+  a30=(a04*a29);
+  a15=(a15+a24);
+  a24=(2.*a05);
+  a15=(a15/a24);
+  a15=(a15/a26);
+  a23=casadi_fmax(a23,a15);
+  a20=casadi_fmin(a20,a23);
+  a20=acos(a20);
+  a22=(a22*a20);
+  a16=(a16+a22);
+  a22=cos(a16);
+  a20=(a05*a22);
+  a20=(a20+a28);
+  a23=(a30*a20);
+  a15=sin(a16);
+  a26=(a05*a15);
+  a26=(a26+a30);
+  a24=(a26*a28);
+  a23=(a23-a24);
+  a28=(a28/a23);
+  a24=(a09?a14:0);
+  a31=(-a14);
+  a31=(a19?a31:0);
+  a31=(a12?a31:0);
+  a31=(a17?a31:0);
+  a24=(a24+a31);
+  a31=(a24*a21);
+  a31=(a07?a31:0);
+  a32=(a14*a06);
+  a09=(a09?a32:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a21=(a09*a21);
+  a17=(a28*a21);
+  a30=(a30/a23);
+  a09=(a09*a08);
+  a18=(a30*a09);
+  a17=(a17+a18);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a07?a22:0);
+  a18=(a07?a17:0);
+  a20=(a20/a23);
+  a21=(a20*a21);
+  a26=(a26/a23);
+  a09=(a26*a09);
+  a21=(a21+a09);
+  a09=(a07?a21:0);
+  a23=(a18-a09);
+  a27=(a27*a23);
+  a27=(a04*a27);
+  a22=(a22+a27);
+  a22=(a17*a22);
+  a22=(a07?a22:0);
+  a27=(a21*a27);
+  a27=(a07?a27:0);
+  a22=(a22-a27);
+  a31=(a31+a22);
+  a28=(a28*a31);
+  a24=(a24*a08);
+  a24=(a07?a24:0);
+  a15=(a15*a17);
+  a15=(a05*a15);
+  a15=(a07?a15:0);
+  a29=(a29*a23);
+  a29=(a04*a29);
+  a15=(a15+a29);
+  a17=(a17*a15);
+  a17=(a07?a17:0);
+  a21=(a21*a29);
+  a07=(a07?a21:0);
+  a17=(a17-a07);
+  a24=(a24+a17);
+  a30=(a30*a24);
+  a28=(a28+a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a17=arg[3]? arg[3][15] : 0;
+  a07=arg[3]? arg[3][16] : 0;
+  a21=arg[3]? arg[3][11] : 0;
+  a29=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a15=(a15+a06);
+  a15=sin(a15);
+  a29=(a29*a15);
+  a21=(a21+a29);
+  a07=(a07*a21);
+  a17=(a17+a07);
+  a30=(a30+a17);
+  a25=(a25-a16);
+  a25=(a25-a01);
+  a17=cos(a25);
+  a07=(a10*a21);
+  a29=(a04*a17);
+  a15=(2.*a29);
+  a15=(a07*a15);
+  a06=(a04*a15);
+  a23=(a17*a06);
+  a08=sin(a25);
+  a22=(a04*a08);
+  a27=(2.*a22);
+  a27=(a07*a27);
+  a27=(a04*a27);
+  a12=(a08*a27);
+  a23=(a23+a12);
+  a19=(a30+a23);
+  a14=arg[3]? arg[3][3] : 0;
+  a11=arg[3]? arg[3][5] : 0;
+  a13=(a10*a11);
+  a32=(a14*a17);
+  a33=(2.*a32);
+  a33=(a13*a33);
+  a34=(a14*a33);
+  a35=(a17*a34);
+  a36=(a14*a08);
+  a37=(2.*a36);
+  a37=(a13*a37);
+  a37=(a14*a37);
+  a38=(a08*a37);
+  a35=(a35+a38);
+  a19=(a19+a35);
+  a39=arg[3]? arg[3][6] : 0;
+  a39=(a30+a39);
+  a29=(a05+a29);
+  a29=(2.*a29);
+  a29=(a07*a29);
+  a40=(a05*a29);
+  a39=(a39+a40);
+  a29=(a04*a29);
+  a40=(a17*a29);
+  a40=(a40+a12);
+  a39=(a39+a40);
+  a32=(a05+a32);
+  a32=(2.*a32);
+  a32=(a13*a32);
+  a40=(a05*a32);
+  a39=(a39+a40);
+  a32=(a14*a32);
+  a40=(a17*a32);
+  a40=(a40+a38);
+  a39=(a39+a40);
+  a40=arg[3]? arg[3][2] : 0;
+  a38=arg[3]? arg[3][4] : 0;
+  a12=(a10*a38);
+  a41=(2.*a40);
+  a12=(a12*a41);
+  a12=(a40*a12);
+  a39=(a39+a12);
+  a12=(a39*a19);
+  a15=(a05*a15);
+  a30=(a30+a15);
+  a30=(a30+a23);
+  a33=(a05*a33);
+  a30=(a30+a33);
+  a30=(a30+a35);
+  a35=casadi_sq(a30);
+  a12=(a12-a35);
+  a19=(a19/a12);
+  a35=arg[2]? arg[2][0] : 0;
+  a33=arg[3]? arg[3][24] : 0;
+  a23=arg[1]? arg[1][0] : 0;
+  a33=(a33*a23);
+  a15=arg[3]? arg[3][25] : 0;
+  a41=arg[1]? arg[1][1] : 0;
+  a15=(a15*a41);
+  a33=(a33+a15);
+  a15=arg[3]? arg[3][26] : 0;
+  a15=(a15*a00);
+  a33=(a33+a15);
+  a15=arg[3]? arg[3][27] : 0;
+  a15=(a15*a01);
+  a33=(a33+a15);
+  a15=arg[3]? arg[3][28] : 0;
+  a15=(a15*a02);
+  a33=(a33+a15);
+  a15=arg[3]? arg[3][29] : 0;
+  a15=(a15*a03);
+  a33=(a33+a15);
+  a35=(a35-a33);
+  a16=(a16-a00);
+  a25=(a16+a25);
+  a25=cos(a25);
+  a33=arg[3]? arg[3][10] : 0;
+  a21=(a21*a33);
+  a15=(a04*a21);
+  a11=(a11*a33);
+  a42=(a14*a11);
+  a15=(a15+a42);
+  a25=(a25*a15);
+  a16=cos(a16);
+  a21=(a21+a11);
+  a21=(a05*a21);
+  a38=(a38*a33);
+  a40=(a40*a38);
+  a21=(a21+a40);
+  a16=(a16*a21);
+  a16=(a25+a16);
+  a22=(-a22);
+  a22=(2.*a22);
+  a07=(a07*a22);
+  a22=(a05*a07);
+  a04=(a04*a07);
+  a04=(a17*a04);
+  a29=(a29*a08);
+  a29=(a04-a29);
+  a27=(a27*a17);
+  a07=(a08*a06);
+  a27=(a27+a07);
+  a29=(a29+a27);
+  a29=(a22+a29);
+  a36=(-a36);
+  a36=(2.*a36);
+  a13=(a13*a36);
+  a05=(a05*a13);
+  a29=(a29+a05);
+  a14=(a14*a13);
+  a14=(a17*a14);
+  a32=(a32*a08);
+  a32=(a14-a32);
+  a37=(a37*a17);
+  a17=(a08*a34);
+  a37=(a37+a17);
+  a32=(a32+a37);
+  a29=(a29+a32);
+  a29=(a10*a29);
+  a09=(a09+a03);
+  a32=(a29*a09);
+  a18=(a18-a02);
+  a32=(a32*a18);
+  a29=(a29*a18);
+  a06=(a06*a08);
+  a04=(a04-a06);
+  a04=(a04+a27);
+  a22=(a22+a04);
+  a22=(a22+a05);
+  a34=(a34*a08);
+  a14=(a14-a34);
+  a14=(a14+a37);
+  a22=(a22+a14);
+  a22=(a22*a09);
+  a22=(a29-a22);
+  a22=(a22*a09);
+  a32=(a32+a22);
+  a16=(a16-a32);
+  a32=arg[3]? arg[3][8] : 0;
+  a32=(a32*a18);
+  a16=(a16+a32);
+  a35=(a35-a16);
+  a19=(a19*a35);
+  a30=(a30/a12);
+  a16=arg[2]? arg[2][1] : 0;
+  a32=arg[3]? arg[3][30] : 0;
+  a32=(a32*a23);
+  a23=arg[3]? arg[3][31] : 0;
+  a23=(a23*a41);
+  a32=(a32+a23);
+  a23=arg[3]? arg[3][32] : 0;
+  a23=(a23*a00);
+  a32=(a32+a23);
+  a23=arg[3]? arg[3][33] : 0;
+  a23=(a23*a01);
+  a32=(a32+a23);
+  a23=arg[3]? arg[3][34] : 0;
+  a23=(a23*a02);
+  a32=(a32+a23);
+  a23=arg[3]? arg[3][35] : 0;
+  a23=(a23*a03);
+  a32=(a32+a23);
+  a16=(a16-a32);
+  a29=(a29*a18);
+  a04=(a04+a14);
+  a10=(a10*a04);
+  a10=(a10*a09);
+  a10=(a10*a09);
+  a29=(a29-a10);
+  a25=(a25-a29);
+  a29=arg[3]? arg[3][9] : 0;
+  a29=(a29*a09);
+  a25=(a25-a29);
+  a16=(a16-a25);
+  a25=(a30*a16);
+  a19=(a19-a25);
+  a28=(a28-a19);
+  if (res[0]!=0) res[0][4]=a28;
+  a20=(a20*a31);
+  a26=(a26*a24);
+  a20=(a20+a26);
+  a39=(a39/a12);
+  a39=(a39*a16);
+  a30=(a30*a35);
+  a39=(a39-a30);
+  a20=(a20+a39);
+  a20=(-a20);
+  if (res[0]!=0) res[0][5]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f26(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_pid_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a01=arg[3]? arg[3][7] : 0;
+  a02=arg[3]? arg[3][15] : 0;
+  a03=arg[3]? arg[3][16] : 0;
+  a04=arg[3]? arg[3][11] : 0;
+  a05=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a06=(a06*a07);
+  a08=arg[3]? arg[3][14] : 0;
+  a06=(a06+a08);
+  a06=sin(a06);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a03=(a03*a04);
+  a02=(a02+a03);
+  a01=(a01+a02);
+  a02=arg[3]? arg[3][0] : 0;
+  a03=5.0000000000000000e-01;
+  a05=(a03*a04);
+  a06=arg[3]? arg[3][1] : 0;
+  a08=arg[3]? arg[3][18] : 0;
+  a09=(a07<a00);
+  a09=(!a09);
+  a10=arg[3]? arg[3][22] : 0;
+  a11=(a07<a10);
+  a12=arg[3]? arg[3][21] : 0;
+  a13=(a12-a10);
+  a14=(1./a13);
+  a15=(a14/a10);
+  a16=(a03*a15);
+  a17=casadi_sq(a07);
+  a17=(a16*a17);
+  a17=(a11?a17:0);
+  a18=(!a11);
+  a19=(a07<a13);
+  a10=(a03*a10);
+  a10=(a07-a10);
+  a10=(a10/a13);
+  a10=(a19?a10:0);
+  a13=(!a19);
+  a20=(a07<=a12);
+  a21=1.;
+  a12=(a12-a07);
+  a22=casadi_sq(a12);
+  a16=(a16*a22);
+  a16=(a21-a16);
+  a16=(a20?a16:0);
+  a22=(!a20);
+  a22=(a22?a21:0);
+  a16=(a16+a22);
+  a16=(a13?a16:0);
+  a10=(a10+a16);
+  a10=(a18?a10:0);
+  a17=(a17+a10);
+  a10=arg[3]? arg[3][20] : 0;
+  a10=(a10-a08);
+  a16=(a17*a10);
+  a16=(a09?a16:0);
+  a08=(a08+a16);
+  a16=arg[3]? arg[3][17] : 0;
+  a22=arg[3]? arg[3][19] : 0;
+  a22=(a22-a16);
+  a17=(a17*a22);
+  a17=(a09?a17:0);
+  a16=(a16+a17);
+  a17=atan2(a08,a16);
+  a23=arg[3]? arg[3][23] : 0;
+  a24=-1.;
+  a16=casadi_sq(a16);
+  a08=casadi_sq(a08);
+  a16=(a16+a08);
+  a08=(a02-a06);
+  a25=(a02+a06);
+  a08=(a08*a25);
+  a25=(a16-a08);
+  a26=(2.*a06);
+  a25=(a25/a26);
+  a26=sqrt(a16);
+  a25=(a25/a26);
+  a25=casadi_fmax(a24,a25);
+  a25=casadi_fmin(a21,a25);
+  a25=acos(a25);
+  a25=(a23*a25);
+  a25=(a17-a25);
+  a16=(a16+a08);
+  a08=(2.*a02);
+  a16=(a16/a08);
+  a16=(a16/a26);
+  a24=casadi_fmax(a24,a16);
+  a24=casadi_fmin(a21,a24);
+  a24=acos(a24);
+  a23=(a23*a24);
+  a17=(a17+a23);
+  a23=(a25-a17);
+  a24=arg[1]? arg[1][3] : 0;
+  a23=(a23-a24);
+  a16=cos(a23);
+  a26=(a06*a16);
+  a08=(2.*a26);
+  a08=(a05*a08);
+  a27=(a02*a08);
+  a28=(a01+a27);
+  a08=(a06*a08);
+  a29=(a16*a08);
+  a30=sin(a23);
+  a31=(a06*a30);
+  a32=(2.*a31);
+  a32=(a05*a32);
+  a33=(a06*a32);
+  a34=(a30*a33);
+  a35=(a29+a34);
+  a28=(a28+a35);
+  a36=arg[3]? arg[3][5] : 0;
+  a37=(a03*a36);
+  a38=arg[3]? arg[3][3] : 0;
+  a39=(a38*a16);
+  a40=(2.*a39);
+  a40=(a37*a40);
+  a41=(a02*a40);
+  a28=(a28+a41);
+  a40=(a38*a40);
+  a42=(a16*a40);
+  a43=(a38*a30);
+  a44=(2.*a43);
+  a44=(a37*a44);
+  a45=(a38*a44);
+  a46=(a30*a45);
+  a47=(a42+a46);
+  a28=(a28+a47);
+  a48=arg[3]? arg[3][6] : 0;
+  a48=(a01+a48);
+  a49=(a02+a26);
+  a49=(2.*a49);
+  a49=(a05*a49);
+  a50=(a02*a49);
+  a48=(a48+a50);
+  a49=(a06*a49);
+  a50=(a16*a49);
+  a50=(a50+a34);
+  a48=(a48+a50);
+  a50=(a02+a39);
+  a50=(2.*a50);
+  a50=(a37*a50);
+  a51=(a02*a50);
+  a48=(a48+a51);
+  a50=(a38*a50);
+  a51=(a16*a50);
+  a51=(a51+a46);
+  a48=(a48+a51);
+  a51=arg[3]? arg[3][2] : 0;
+  a52=arg[3]? arg[3][4] : 0;
+  a53=(a03*a52);
+  a54=(2.*a51);
+  a53=(a53*a54);
+  a53=(a51*a53);
+  a48=(a48+a53);
+  a01=(a01+a35);
+  a01=(a01+a47);
+  a47=(a48*a01);
+  a35=casadi_sq(a28);
+  a47=(a47-a35);
+  a35=(a28/a47);
+  a53=arg[3]? arg[3][30] : 0;
+  a54=(a35*a53);
+  a55=(a01/a47);
+  a56=arg[3]? arg[3][24] : 0;
+  a57=(a55*a56);
+  a54=(a54-a57);
+  a54=(-a54);
+  if (res[0]!=0) res[0][4]=a54;
+  a54=(a35*a56);
+  a57=(a48/a47);
+  a58=(a57*a53);
+  a54=(a54-a58);
+  a54=(-a54);
+  if (res[0]!=0) res[0][5]=a54;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  a54=arg[3]? arg[3][31] : 0;
+  a58=(a35*a54);
+  a59=arg[3]? arg[3][25] : 0;
+  a60=(a55*a59);
+  a58=(a58-a60);
+  a58=(-a58);
+  if (res[0]!=0) res[0][10]=a58;
+  a58=(a35*a59);
+  a60=(a57*a54);
+  a58=(a58-a60);
+  a58=(-a58);
+  if (res[0]!=0) res[0][11]=a58;
+  if (res[0]!=0) res[0][12]=a21;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a58=arg[3]? arg[3][32] : 0;
+  a60=arg[3]? arg[3][10] : 0;
+  a04=(a04*a60);
+  a61=(a06*a04);
+  a36=(a36*a60);
+  a62=(a38*a36);
+  a61=(a61+a62);
+  a62=arg[1]? arg[1][2] : 0;
+  a63=(a17-a62);
+  a23=(a63+a23);
+  a64=sin(a23);
+  a64=(a61*a64);
+  a65=(a58+a64);
+  a66=(a35*a65);
+  a67=arg[3]? arg[3][26] : 0;
+  a04=(a04+a36);
+  a04=(a02*a04);
+  a52=(a52*a60);
+  a51=(a51*a52);
+  a04=(a04+a51);
+  a51=sin(a63);
+  a51=(a04*a51);
+  a51=(a64+a51);
+  a51=(a67+a51);
+  a52=(a55*a51);
+  a66=(a66-a52);
+  a66=(-a66);
+  if (res[0]!=0) res[0][16]=a66;
+  a51=(a35*a51);
+  a65=(a57*a65);
+  a51=(a51-a65);
+  a51=(-a51);
+  if (res[0]!=0) res[0][17]=a51;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a21;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a51=arg[2]? arg[2][0] : 0;
+  a65=arg[1]? arg[1][0] : 0;
+  a56=(a56*a65);
+  a66=arg[1]? arg[1][1] : 0;
+  a59=(a59*a66);
+  a56=(a56+a59);
+  a67=(a67*a62);
+  a56=(a56+a67);
+  a67=arg[3]? arg[3][27] : 0;
+  a59=(a67*a24);
+  a56=(a56+a59);
+  a59=arg[3]? arg[3][28] : 0;
+  a52=arg[1]? arg[1][4] : 0;
+  a60=(a59*a52);
+  a56=(a56+a60);
+  a60=arg[3]? arg[3][29] : 0;
+  a36=arg[1]? arg[1][5] : 0;
+  a68=(a60*a36);
+  a56=(a56+a68);
+  a51=(a51-a56);
+  a23=cos(a23);
+  a23=(a23*a61);
+  a63=cos(a63);
+  a63=(a63*a04);
+  a63=(a23+a63);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a05*a31);
+  a04=(a02*a31);
+  a31=(a06*a31);
+  a61=(a16*a31);
+  a56=(a49*a30);
+  a68=(a61-a56);
+  a69=(a33*a16);
+  a70=(a30*a08);
+  a70=(a69+a70);
+  a68=(a68+a70);
+  a68=(a04+a68);
+  a43=(-a43);
+  a43=(2.*a43);
+  a43=(a37*a43);
+  a71=(a02*a43);
+  a68=(a68+a71);
+  a43=(a38*a43);
+  a72=(a16*a43);
+  a73=(a50*a30);
+  a74=(a72-a73);
+  a75=(a45*a16);
+  a76=(a30*a40);
+  a76=(a75+a76);
+  a74=(a74+a76);
+  a68=(a68+a74);
+  a68=(a03*a68);
+  a74=cos(a17);
+  a74=(a02*a74);
+  a77=cos(a25);
+  a77=(a06*a77);
+  a74=(a74+a77);
+  a25=sin(a25);
+  a25=(a06*a25);
+  a78=(a25*a74);
+  a17=sin(a17);
+  a17=(a02*a17);
+  a17=(a17+a25);
+  a79=(a17*a77);
+  a78=(a78-a79);
+  a74=(a74/a78);
+  a07=(a15*a07);
+  a11=(a11?a07:0);
+  a19=(a19?a14:0);
+  a15=(a15*a12);
+  a20=(a20?a15:0);
+  a13=(a13?a20:0);
+  a19=(a19+a13);
+  a18=(a18?a19:0);
+  a11=(a11+a18);
+  a22=(a11*a22);
+  a74=(a74*a22);
+  a17=(a17/a78);
+  a11=(a11*a10);
+  a17=(a17*a11);
+  a74=(a74+a17);
+  a74=(a09?a74:0);
+  a74=(a74+a36);
+  a17=(a68*a74);
+  a77=(a77/a78);
+  a77=(a77*a22);
+  a25=(a25/a78);
+  a25=(a25*a11);
+  a77=(a77+a25);
+  a09=(a09?a77:0);
+  a09=(a09-a52);
+  a77=(a17*a09);
+  a25=(a68*a09);
+  a11=(a08*a30);
+  a61=(a61-a11);
+  a61=(a61+a70);
+  a04=(a04+a61);
+  a04=(a04+a71);
+  a71=(a40*a30);
+  a72=(a72-a71);
+  a72=(a72+a76);
+  a04=(a04+a72);
+  a76=(a04*a74);
+  a76=(a25-a76);
+  a70=(a76*a74);
+  a77=(a77+a70);
+  a63=(a63-a77);
+  a77=arg[3]? arg[3][8] : 0;
+  a70=(a77*a09);
+  a63=(a63+a70);
+  a51=(a51-a63);
+  a63=(a16*a33);
+  a11=(a11+a63);
+  a26=(-a26);
+  a26=(2.*a26);
+  a05=(a05*a26);
+  a06=(a06*a05);
+  a05=(a30*a06);
+  a05=(a05-a69);
+  a11=(a11+a05);
+  a69=(a16*a45);
+  a71=(a71+a69);
+  a39=(-a39);
+  a39=(2.*a39);
+  a37=(a37*a39);
+  a38=(a38*a37);
+  a37=(a30*a38);
+  a37=(a37-a75);
+  a71=(a71+a37);
+  a75=(a11+a71);
+  a39=(a75/a47);
+  a26=(a55/a47);
+  a32=(a02*a32);
+  a56=(a56+a63);
+  a56=(a56+a05);
+  a56=(a32+a56);
+  a02=(a02*a44);
+  a56=(a56+a02);
+  a73=(a73+a69);
+  a73=(a73+a37);
+  a56=(a56+a73);
+  a01=(a01*a56);
+  a48=(a48*a75);
+  a01=(a01+a48);
+  a28=(2.*a28);
+  a32=(a32+a11);
+  a32=(a32+a02);
+  a32=(a32+a71);
+  a28=(a28*a32);
+  a01=(a01-a28);
+  a26=(a26*a01);
+  a39=(a39-a26);
+  a39=(a51*a39);
+  a31=(a31*a30);
+  a31=(a31+a29);
+  a49=(a49*a16);
+  a49=(a34-a49);
+  a49=(a31-a49);
+  a06=(a16*a06);
+  a33=(a33*a30);
+  a06=(a06+a33);
+  a08=(a08*a16);
+  a34=(a34-a08);
+  a06=(a06+a34);
+  a49=(a49+a06);
+  a49=(a27+a49);
+  a49=(a49+a41);
+  a43=(a43*a30);
+  a43=(a43+a42);
+  a50=(a50*a16);
+  a50=(a46-a50);
+  a50=(a43-a50);
+  a38=(a16*a38);
+  a45=(a45*a30);
+  a38=(a38+a45);
+  a40=(a40*a16);
+  a46=(a46-a40);
+  a38=(a38+a46);
+  a50=(a50+a38);
+  a49=(a49+a50);
+  a49=(a03*a49);
+  a50=(a74*a49);
+  a50=(a09*a50);
+  a49=(a09*a49);
+  a31=(a31-a34);
+  a31=(a31+a06);
+  a27=(a27+a31);
+  a27=(a27+a41);
+  a43=(a43-a46);
+  a43=(a43+a38);
+  a27=(a27+a43);
+  a27=(a74*a27);
+  a27=(a49-a27);
+  a27=(a74*a27);
+  a50=(a50+a27);
+  a50=(a64-a50);
+  a67=(a67+a50);
+  a50=(a55*a67);
+  a39=(a39-a50);
+  a50=arg[2]? arg[2][1] : 0;
+  a53=(a53*a65);
+  a54=(a54*a66);
+  a53=(a53+a54);
+  a58=(a58*a62);
+  a53=(a53+a58);
+  a58=arg[3]? arg[3][33] : 0;
+  a24=(a58*a24);
+  a53=(a53+a24);
+  a24=arg[3]? arg[3][34] : 0;
+  a52=(a24*a52);
+  a53=(a53+a52);
+  a52=arg[3]? arg[3][35] : 0;
+  a36=(a52*a36);
+  a53=(a53+a36);
+  a50=(a50-a53);
+  a25=(a25*a09);
+  a61=(a61+a72);
+  a61=(a03*a61);
+  a61=(a61*a74);
+  a72=(a61*a74);
+  a25=(a25-a72);
+  a23=(a23-a25);
+  a25=arg[3]? arg[3][9] : 0;
+  a72=(a25*a74);
+  a23=(a23-a72);
+  a50=(a50-a23);
+  a32=(a32/a47);
+  a23=(a35/a47);
+  a23=(a23*a01);
+  a32=(a32-a23);
+  a23=(a50*a32);
+  a49=(a09*a49);
+  a31=(a31+a43);
+  a03=(a03*a31);
+  a03=(a74*a03);
+  a03=(a74*a03);
+  a49=(a49-a03);
+  a64=(a64-a49);
+  a58=(a58+a64);
+  a64=(a35*a58);
+  a23=(a23-a64);
+  a39=(a39-a23);
+  a39=(-a39);
+  if (res[0]!=0) res[0][22]=a39;
+  a56=(a56/a47);
+  a47=(a57/a47);
+  a47=(a47*a01);
+  a56=(a56-a47);
+  a50=(a50*a56);
+  a58=(a57*a58);
+  a50=(a50-a58);
+  a51=(a51*a32);
+  a67=(a35*a67);
+  a51=(a51-a67);
+  a50=(a50-a51);
+  a50=(-a50);
+  if (res[0]!=0) res[0][23]=a50;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a21;
+  if (res[0]!=0) res[0][27]=a00;
+  a09=(a09*a68);
+  a68=(2.*a09);
+  a24=(a24+a68);
+  a68=(a35*a24);
+  a17=(2.*a17);
+  a17=(a17-a77);
+  a59=(a59+a17);
+  a17=(a55*a59);
+  a68=(a68-a17);
+  a68=(-a68);
+  if (res[0]!=0) res[0][28]=a68;
+  a59=(a35*a59);
+  a24=(a57*a24);
+  a59=(a59-a24);
+  a59=(-a59);
+  if (res[0]!=0) res[0][29]=a59;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a21;
+  a74=(a74*a04);
+  a76=(a76-a74);
+  a09=(a09+a76);
+  a09=(a09-a60);
+  a55=(a55*a09);
+  a61=(2.*a61);
+  a25=(a25-a61);
+  a25=(a25-a52);
+  a52=(a35*a25);
+  a55=(a55-a52);
+  a55=(-a55);
+  if (res[0]!=0) res[0][34]=a55;
+  a57=(a57*a25);
+  a35=(a35*a09);
+  a57=(a57-a35);
+  a57=(-a57);
+  if (res[0]!=0) res[0][35]=a57;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f27(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_pid_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_pid_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_pid_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_pid_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27;
+  a00=arg[3]? arg[3][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[3]? arg[3][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a13?a05:0);
+  a07=(!a13);
+  a03=(a01<=a06);
+  a14=1.;
+  a06=(a06-a01);
+  a15=casadi_sq(a06);
+  a10=(a10*a15);
+  a10=(a14-a10);
+  a10=(a03?a10:0);
+  a15=(!a03);
+  a15=(a15?a14:0);
+  a10=(a10+a15);
+  a10=(a07?a10:0);
+  a05=(a05+a10);
+  a05=(a12?a05:0);
+  a11=(a11+a05);
+  a05=arg[3]? arg[3][20] : 0;
+  a05=(a05-a00);
+  a10=(a11*a05);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[3]? arg[3][17] : 0;
+  a15=arg[3]? arg[3][19] : 0;
+  a15=(a15-a10);
+  a11=(a11*a15);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a16=arg[3]? arg[3][23] : 0;
+  a17=-1.;
+  a18=casadi_sq(a10);
+  a19=casadi_sq(a00);
+  a18=(a18+a19);
+  a19=arg[3]? arg[3][0] : 0;
+  a20=arg[3]? arg[3][1] : 0;
+  a21=(a19-a20);
+  a22=(a19+a20);
+  a21=(a21*a22);
+  a22=(a18+a21);
+  a23=(2.*a19);
+  a22=(a22/a23);
+  a23=sqrt(a18);
+  a22=(a22/a23);
+  a22=casadi_fmax(a17,a22);
+  a22=casadi_fmin(a14,a22);
+  a22=acos(a22);
+  a22=(a16*a22);
+  a22=(a11+a22);
+  a24=arg[1]? arg[1][2] : 0;
+  a25=(a22-a24);
+  if (res[0]!=0) res[0][0]=a25;
+  a18=(a18-a21);
+  a21=(2.*a20);
+  a18=(a18/a21);
+  a18=(a18/a23);
+  a17=casadi_fmax(a17,a18);
+  a14=casadi_fmin(a14,a17);
+  a14=acos(a14);
+  a16=(a16*a14);
+  a11=(a11-a16);
+  a16=(a11-a22);
+  a14=arg[1]? arg[1][3] : 0;
+  a17=(a16-a14);
+  if (res[0]!=0) res[0][1]=a17;
+  a18=cos(a11);
+  a18=(a20*a18);
+  a11=sin(a11);
+  a11=(a20*a11);
+  a23=cos(a22);
+  a23=(a19*a23);
+  a23=(a23+a18);
+  a21=(a11*a23);
+  a26=sin(a22);
+  a26=(a19*a26);
+  a26=(a26+a11);
+  a27=(a26*a18);
+  a21=(a21-a27);
+  a18=(a18/a21);
+  a27=(a09*a01);
+  a04=(a04?a27:0);
+  a13=(a13?a08:0);
+  a09=(a09*a06);
+  a03=(a03?a09:0);
+  a07=(a07?a03:0);
+  a13=(a13+a07);
+  a12=(a12?a13:0);
+  a04=(a04+a12);
+  a15=(a04*a15);
+  a18=(a18*a15);
+  a11=(a11/a21);
+  a04=(a04*a05);
+  a11=(a11*a04);
+  a18=(a18+a11);
+  a18=(a02?a18:0);
+  a11=arg[1]? arg[1][4] : 0;
+  a05=(a18-a11);
+  if (res[1]!=0) res[1][0]=a05;
+  a23=(a23/a21);
+  a23=(a23*a15);
+  a26=(a26/a21);
+  a26=(a26*a04);
+  a23=(a23+a26);
+  a02=(a02?a23:0);
+  a23=arg[1]? arg[1][5] : 0;
+  a26=(a02+a23);
+  a26=(-a26);
+  if (res[1]!=0) res[1][1]=a26;
+  a26=arg[3]? arg[3][24] : 0;
+  a04=arg[1]? arg[1][0] : 0;
+  a26=(a26*a04);
+  a21=arg[3]? arg[3][25] : 0;
+  a15=arg[1]? arg[1][1] : 0;
+  a21=(a21*a15);
+  a26=(a26+a21);
+  a21=arg[3]? arg[3][26] : 0;
+  a21=(a21*a24);
+  a26=(a26+a21);
+  a21=arg[3]? arg[3][27] : 0;
+  a21=(a21*a14);
+  a26=(a26+a21);
+  a21=arg[3]? arg[3][28] : 0;
+  a21=(a21*a11);
+  a26=(a26+a21);
+  a21=arg[3]? arg[3][29] : 0;
+  a21=(a21*a23);
+  a26=(a26+a21);
+  a26=(-a26);
+  if (res[2]!=0) res[2][0]=a26;
+  a26=arg[3]? arg[3][30] : 0;
+  a26=(a26*a04);
+  a04=arg[3]? arg[3][31] : 0;
+  a04=(a04*a15);
+  a26=(a26+a04);
+  a04=arg[3]? arg[3][32] : 0;
+  a04=(a04*a24);
+  a26=(a26+a04);
+  a04=arg[3]? arg[3][33] : 0;
+  a04=(a04*a14);
+  a26=(a26+a04);
+  a04=arg[3]? arg[3][34] : 0;
+  a04=(a04*a11);
+  a26=(a26+a04);
+  a04=arg[3]? arg[3][35] : 0;
+  a04=(a04*a23);
+  a26=(a26+a04);
+  a26=(-a26);
+  if (res[2]!=0) res[2][1]=a26;
+  if (res[3]!=0) res[3][0]=a22;
+  if (res[3]!=0) res[3][1]=a16;
+  if (res[4]!=0) res[4][0]=a18;
+  a02=(-a02);
+  if (res[4]!=0) res[4][1]=a02;
+  a02=cos(a25);
+  a02=(a19*a02);
+  a17=(a25+a17);
+  a18=cos(a17);
+  a18=(a20*a18);
+  a02=(a02+a18);
+  if (res[5]!=0) res[5][0]=a02;
+  a25=sin(a25);
+  a19=(a19*a25);
+  a17=sin(a17);
+  a20=(a20*a17);
+  a19=(a19+a20);
+  if (res[5]!=0) res[5][1]=a19;
+  if (res[6]!=0) res[6][0]=a10;
+  if (res[6]!=0) res[6][1]=a00;
+  a00=arg[3]? arg[3][11] : 0;
+  a10=arg[3]? arg[3][12] : 0;
+  a19=arg[3]? arg[3][13] : 0;
+  a19=(a19*a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a19=(a19+a01);
+  a19=sin(a19);
+  a10=(a10*a19);
+  a00=(a00+a10);
+  if (res[7]!=0) res[7][0]=a00;
+  a10=arg[3]? arg[3][15] : 0;
+  a19=arg[3]? arg[3][16] : 0;
+  a19=(a19*a00);
+  a10=(a10+a19);
+  if (res[7]!=0) res[7][1]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f28(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_pid_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_pid_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_pid_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_pid_tracking_state:(t,u[2],p[36])->(x[6]) */
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51;
+  a00=arg[2]? arg[2][7] : 0;
+  a01=arg[2]? arg[2][15] : 0;
+  a02=arg[2]? arg[2][16] : 0;
+  a03=arg[2]? arg[2][11] : 0;
+  a04=arg[2]? arg[2][12] : 0;
+  a05=arg[2]? arg[2][13] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a05=(a05*a06);
+  a07=arg[2]? arg[2][14] : 0;
+  a05=(a05+a07);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a02=(a02*a03);
+  a01=(a01+a02);
+  a00=(a00+a01);
+  a01=arg[2]? arg[2][0] : 0;
+  a02=5.0000000000000000e-01;
+  a04=(a02*a03);
+  a05=arg[2]? arg[2][1] : 0;
+  a07=arg[2]? arg[2][18] : 0;
+  a08=0.;
+  a09=(a06<a08);
+  a09=(!a09);
+  a10=arg[2]? arg[2][22] : 0;
+  a11=(a06<a10);
+  a12=arg[2]? arg[2][21] : 0;
+  a13=(a12-a10);
+  a14=(1./a13);
+  a15=(a14/a10);
+  a16=(a02*a15);
+  a17=casadi_sq(a06);
+  a17=(a16*a17);
+  a17=(a11?a17:0);
+  a18=(!a11);
+  a19=(a06<a13);
+  a10=(a02*a10);
+  a10=(a06-a10);
+  a10=(a10/a13);
+  a10=(a19?a10:0);
+  a13=(!a19);
+  a20=(a06<=a12);
+  a21=1.;
+  a12=(a12-a06);
+  a22=casadi_sq(a12);
+  a16=(a16*a22);
+  a16=(a21-a16);
+  a16=(a20?a16:0);
+  a22=(!a20);
+  a22=(a22?a21:0);
+  a16=(a16+a22);
+  a16=(a13?a16:0);
+  a10=(a10+a16);
+  a10=(a18?a10:0);
+  a17=(a17+a10);
+  a10=arg[2]? arg[2][20] : 0;
+  a10=(a10-a07);
+  a16=(a17*a10);
+  a16=(a09?a16:0);
+  a07=(a07+a16);
+  a16=arg[2]? arg[2][17] : 0;
+  a22=arg[2]? arg[2][19] : 0;
+  a22=(a22-a16);
+  a17=(a17*a22);
+  a17=(a09?a17:0);
+  a16=(a16+a17);
+  a17=atan2(a07,a16);
+  a23=arg[2]? arg[2][23] : 0;
+  a24=-1.;
+  a16=casadi_sq(a16);
+  a07=casadi_sq(a07);
+  a16=(a16+a07);
+  a07=(a01-a05);
+  a25=(a01+a05);
+  a07=(a07*a25);
+  a25=(a16-a07);
+  a26=(2.*a05);
+  a25=(a25/a26);
+  a26=sqrt(a16);
+  a25=(a25/a26);
+  a25=casadi_fmax(a24,a25);
+  a25=casadi_fmin(a21,a25);
+  a25=acos(a25);
+  a25=(a23*a25);
+  a25=(a17-a25);
+  a16=(a16+a07);
+  a07=(2.*a01);
+  a16=(a16/a07);
+  a16=(a16/a26);
+  a24=casadi_fmax(a24,a16);
+  a21=casadi_fmin(a21,a24);
+  a21=acos(a21);
+  a23=(a23*a21);
+  a17=(a17+a23);
+  a23=(a25-a17);
+  a21=cos(a23);
+  a24=(a05*a21);
+  a16=(2.*a24);
+  a16=(a04*a16);
+  a26=(a01*a16);
+  a26=(a00+a26);
+  a16=(a05*a16);
+  a07=(a21*a16);
+  a23=sin(a23);
+  a27=(a05*a23);
+  a28=(2.*a27);
+  a28=(a04*a28);
+  a28=(a05*a28);
+  a29=(a23*a28);
+  a07=(a07+a29);
+  a26=(a26+a07);
+  a30=arg[2]? arg[2][5] : 0;
+  a31=(a02*a30);
+  a32=arg[2]? arg[2][3] : 0;
+  a33=(a32*a21);
+  a34=(2.*a33);
+  a34=(a31*a34);
+  a35=(a01*a34);
+  a26=(a26+a35);
+  a34=(a32*a34);
+  a35=(a21*a34);
+  a36=(a32*a23);
+  a37=(2.*a36);
+  a37=(a31*a37);
+  a37=(a32*a37);
+  a38=(a23*a37);
+  a35=(a35+a38);
+  a26=(a26+a35);
+  a39=arg[2]? arg[2][6] : 0;
+  a39=(a00+a39);
+  a24=(a01+a24);
+  a24=(2.*a24);
+  a24=(a04*a24);
+  a40=(a01*a24);
+  a39=(a39+a40);
+  a24=(a05*a24);
+  a40=(a21*a24);
+  a40=(a40+a29);
+  a39=(a39+a40);
+  a33=(a01+a33);
+  a33=(2.*a33);
+  a33=(a31*a33);
+  a40=(a01*a33);
+  a39=(a39+a40);
+  a33=(a32*a33);
+  a40=(a21*a33);
+  a40=(a40+a38);
+  a39=(a39+a40);
+  a40=arg[2]? arg[2][2] : 0;
+  a38=arg[2]? arg[2][4] : 0;
+  a29=(a02*a38);
+  a41=(2.*a40);
+  a29=(a29*a41);
+  a29=(a40*a29);
+  a39=(a39+a29);
+  a00=(a00+a07);
+  a00=(a00+a35);
+  a35=(a39*a00);
+  a07=casadi_sq(a26);
+  a35=(a35-a07);
+  a26=(a26/a35);
+  a07=arg[2]? arg[2][25] : 0;
+  a29=(a26*a07);
+  a39=(a39/a35);
+  a41=arg[2]? arg[2][31] : 0;
+  a42=(a39*a41);
+  a29=(a29-a42);
+  a42=arg[2]? arg[2][30] : 0;
+  a43=(a26*a42);
+  a00=(a00/a35);
+  a35=arg[2]? arg[2][24] : 0;
+  a44=(a00*a35);
+  a43=(a43-a44);
+  a44=(a43*a29);
+  a41=(a26*a41);
+  a07=(a00*a07);
+  a41=(a41-a07);
+  a35=(a26*a35);
+  a42=(a39*a42);
+  a35=(a35-a42);
+  a42=(a41*a35);
+  a44=(a44-a42);
+  a29=(a29/a44);
+  a42=cos(a25);
+  a07=(a05*a42);
+  a25=sin(a25);
+  a45=(a05*a25);
+  a46=cos(a17);
+  a47=(a01*a46);
+  a47=(a47+a07);
+  a48=(a45*a47);
+  a17=sin(a17);
+  a49=(a01*a17);
+  a49=(a49+a45);
+  a50=(a49*a07);
+  a48=(a48-a50);
+  a07=(a07/a48);
+  a50=(a11?a15:0);
+  a51=(-a15);
+  a51=(a20?a51:0);
+  a51=(a13?a51:0);
+  a51=(a18?a51:0);
+  a50=(a50+a51);
+  a51=(a50*a22);
+  a51=(a09?a51:0);
+  a06=(a15*a06);
+  a11=(a11?a06:0);
+  a19=(a19?a14:0);
+  a15=(a15*a12);
+  a20=(a20?a15:0);
+  a13=(a13?a20:0);
+  a19=(a19+a13);
+  a18=(a18?a19:0);
+  a11=(a11+a18);
+  a22=(a11*a22);
+  a18=(a07*a22);
+  a45=(a45/a48);
+  a11=(a11*a10);
+  a19=(a45*a11);
+  a18=(a18+a19);
+  a19=(a46*a18);
+  a19=(a01*a19);
+  a19=(a09?a19:0);
+  a13=(a09?a18:0);
+  a47=(a47/a48);
+  a22=(a47*a22);
+  a49=(a49/a48);
+  a11=(a49*a11);
+  a22=(a22+a11);
+  a11=(a09?a22:0);
+  a13=(a13-a11);
+  a11=(a42*a13);
+  a11=(a05*a11);
+  a19=(a19+a11);
+  a19=(a18*a19);
+  a19=(a09?a19:0);
+  a11=(a22*a11);
+  a11=(a09?a11:0);
+  a19=(a19-a11);
+  a51=(a51+a19);
+  a07=(a07*a51);
+  a50=(a50*a10);
+  a50=(a09?a50:0);
+  a17=(a17*a18);
+  a17=(a01*a17);
+  a17=(a09?a17:0);
+  a25=(a25*a13);
+  a25=(a05*a25);
+  a17=(a17+a25);
+  a17=(a18*a17);
+  a17=(a09?a17:0);
+  a25=(a22*a25);
+  a25=(a09?a25:0);
+  a17=(a17-a25);
+  a50=(a50+a17);
+  a45=(a45*a50);
+  a07=(a07+a45);
+  a45=arg[1]? arg[1][0] : 0;
+  a27=(-a27);
+  a27=(2.*a27);
+  a04=(a04*a27);
+  a27=(a01*a04);
+  a04=(a05*a04);
+  a04=(a21*a04);
+  a24=(a24*a23);
+  a24=(a04-a24);
+  a28=(a28*a21);
+  a17=(a23*a16);
+  a28=(a28+a17);
+  a24=(a24+a28);
+  a24=(a27+a24);
+  a36=(-a36);
+  a36=(2.*a36);
+  a31=(a31*a36);
+  a36=(a01*a31);
+  a24=(a24+a36);
+  a31=(a32*a31);
+  a31=(a21*a31);
+  a33=(a33*a23);
+  a33=(a31-a33);
+  a37=(a37*a21);
+  a21=(a23*a34);
+  a37=(a37+a21);
+  a33=(a33+a37);
+  a24=(a24+a33);
+  a24=(a02*a24);
+  a33=(a24*a22);
+  a33=(a33*a18);
+  a33=(a09?a33:0);
+  a33=(-a33);
+  a33=(a09?a33:0);
+  a24=(a24*a18);
+  a21=(a09?a24:0);
+  a16=(a16*a23);
+  a04=(a04-a16);
+  a04=(a04+a28);
+  a27=(a27+a04);
+  a27=(a27+a36);
+  a34=(a34*a23);
+  a31=(a31-a34);
+  a31=(a31+a37);
+  a27=(a27+a31);
+  a27=(a27*a22);
+  a27=(a09?a27:0);
+  a21=(a21-a27);
+  a21=(a21*a22);
+  a21=(a09?a21:0);
+  a33=(a33-a21);
+  a21=arg[2]? arg[2][10] : 0;
+  a03=(a03*a21);
+  a05=(a05*a03);
+  a30=(a30*a21);
+  a32=(a32*a30);
+  a05=(a05+a32);
+  a42=(a42*a05);
+  a03=(a03+a30);
+  a01=(a01*a03);
+  a38=(a38*a21);
+  a40=(a40*a38);
+  a01=(a01+a40);
+  a46=(a46*a01);
+  a46=(a42+a46);
+  a33=(a33+a46);
+  a46=arg[2]? arg[2][8] : 0;
+  a46=(a46*a18);
+  a46=(a09?a46:0);
+  a33=(a33+a46);
+  a45=(a45-a33);
+  a00=(a00*a45);
+  a33=arg[1]? arg[1][1] : 0;
+  a24=(a24*a18);
+  a24=(a09?a24:0);
+  a04=(a04+a31);
+  a02=(a02*a04);
+  a02=(a02*a22);
+  a02=(a02*a22);
+  a02=(a09?a02:0);
+  a24=(a24-a02);
+  a24=(a09?a24:0);
+  a42=(a42-a24);
+  a24=arg[2]? arg[2][9] : 0;
+  a24=(a24*a22);
+  a09=(a09?a24:0);
+  a42=(a42-a09);
+  a33=(a33-a42);
+  a42=(a26*a33);
+  a00=(a00-a42);
+  a07=(a07-a00);
+  a29=(a29*a07);
+  a41=(a41/a44);
+  a47=(a47*a51);
+  a49=(a49*a50);
+  a47=(a47+a49);
+  a39=(a39*a33);
+  a26=(a26*a45);
+  a39=(a39-a26);
+  a47=(a47+a39);
+  a41=(a41*a47);
+  a29=(a29+a41);
+  if (res[0]!=0) res[0][0]=a29;
+  a35=(a35/a44);
+  a35=(a35*a07);
+  a43=(a43/a44);
+  a43=(a43*a47);
+  a35=(a35+a43);
+  a35=(-a35);
+  if (res[0]!=0) res[0][1]=a35;
+  if (res[0]!=0) res[0][2]=a08;
+  if (res[0]!=0) res[0][3]=a08;
+  if (res[0]!=0) res[0][4]=a08;
+  if (res[0]!=0) res[0][5]=a08;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f29(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_pid_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_pid_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_pid_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_pid_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_smc_rhs:(t,x[6],u[2],p[31])->(xdot[6]) */
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][1] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a08=(a10*a08);
+  a08=(a06-a08);
+  a08=(a08/a12);
+  a08=(a18?a08:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a08=(a08+a15);
+  a08=(a17?a08:0);
+  a16=(a16+a08);
+  a08=arg[3]? arg[3][20] : 0;
+  a08=(a08-a05);
+  a15=(a16*a08);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a05=casadi_sq(a05);
+  a15=(a15+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a24=(a05-a04);
+  a25=(a05+a04);
+  a24=(a24*a25);
+  a25=(a15-a24);
+  a26=(2.*a04);
+  a25=(a25/a26);
+  a26=sqrt(a15);
+  a25=(a25/a26);
+  a25=casadi_fmax(a23,a25);
+  a25=casadi_fmin(a20,a25);
+  a25=acos(a25);
+  a25=(a22*a25);
+  a25=(a16-a25);
+  a27=cos(a25);
+  a28=(a04*a27);
+  a29=sin(a25);
+  a30=(a04*a29);
+  a15=(a15+a24);
+  a24=(2.*a05);
+  a15=(a15/a24);
+  a15=(a15/a26);
+  a15=casadi_fmax(a23,a15);
+  a15=casadi_fmin(a20,a15);
+  a15=acos(a15);
+  a22=(a22*a15);
+  a16=(a16+a22);
+  a22=cos(a16);
+  a15=(a05*a22);
+  a15=(a15+a28);
+  a26=(a30*a15);
+  a24=sin(a16);
+  a31=(a05*a24);
+  a31=(a31+a30);
+  a32=(a31*a28);
+  a26=(a26-a32);
+  a28=(a28/a26);
+  a32=(a09?a14:0);
+  a33=(-a14);
+  a33=(a19?a33:0);
+  a33=(a12?a33:0);
+  a33=(a17?a33:0);
+  a32=(a32+a33);
+  a33=(a32*a21);
+  a33=(a07?a33:0);
+  a34=(a14*a06);
+  a09=(a09?a34:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a21=(a09*a21);
+  a17=(a28*a21);
+  a30=(a30/a26);
+  a09=(a09*a08);
+  a18=(a30*a09);
+  a17=(a17+a18);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a07?a22:0);
+  a18=(a07?a17:0);
+  a15=(a15/a26);
+  a21=(a15*a21);
+  a31=(a31/a26);
+  a09=(a31*a09);
+  a21=(a21+a09);
+  a09=(a07?a21:0);
+  a26=(a18-a09);
+  a27=(a27*a26);
+  a27=(a04*a27);
+  a22=(a22+a27);
+  a22=(a17*a22);
+  a22=(a07?a22:0);
+  a27=(a21*a27);
+  a27=(a07?a27:0);
+  a22=(a22-a27);
+  a33=(a33+a22);
+  a28=(a28*a33);
+  a32=(a32*a08);
+  a32=(a07?a32:0);
+  a24=(a24*a17);
+  a24=(a05*a24);
+  a24=(a07?a24:0);
+  a29=(a29*a26);
+  a29=(a04*a29);
+  a24=(a24+a29);
+  a17=(a17*a24);
+  a17=(a07?a17:0);
+  a21=(a21*a29);
+  a07=(a07?a21:0);
+  a17=(a17-a07);
+  a32=(a32+a17);
+  a30=(a30*a32);
+  a28=(a28+a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a17=arg[3]? arg[3][15] : 0;
+  a07=arg[3]? arg[3][16] : 0;
+  a21=arg[3]? arg[3][11] : 0;
+  a29=arg[3]? arg[3][12] : 0;
+  a24=arg[3]? arg[3][13] : 0;
+  a24=(a24*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a24=(a24+a06);
+  a24=sin(a24);
+  a29=(a29*a24);
+  a21=(a21+a29);
+  a29=(a07*a21);
+  a29=(a17+a29);
+  a29=(a30+a29);
+  a25=(a25-a16);
+  a25=(a25-a01);
+  a24=cos(a25);
+  a06=(a10*a21);
+  a26=(a04*a24);
+  a08=(2.*a26);
+  a22=(a06*a08);
+  a27=(a04*a22);
+  a12=(a24*a27);
+  a19=sin(a25);
+  a14=(a04*a19);
+  a11=(2.*a14);
+  a13=(a06*a11);
+  a13=(a04*a13);
+  a34=(a19*a13);
+  a12=(a12+a34);
+  a35=(a29+a12);
+  a36=arg[3]? arg[3][3] : 0;
+  a37=arg[3]? arg[3][5] : 0;
+  a38=(a10*a37);
+  a39=(a36*a24);
+  a40=(2.*a39);
+  a40=(a38*a40);
+  a41=(a36*a40);
+  a42=(a24*a41);
+  a43=(a36*a19);
+  a44=(2.*a43);
+  a44=(a38*a44);
+  a44=(a36*a44);
+  a45=(a19*a44);
+  a42=(a42+a45);
+  a35=(a35+a42);
+  a46=arg[3]? arg[3][6] : 0;
+  a47=(a29+a46);
+  a26=(a05+a26);
+  a26=(2.*a26);
+  a48=(a06*a26);
+  a49=(a05*a48);
+  a47=(a47+a49);
+  a48=(a04*a48);
+  a49=(a24*a48);
+  a49=(a49+a34);
+  a47=(a47+a49);
+  a39=(a05+a39);
+  a39=(2.*a39);
+  a39=(a38*a39);
+  a49=(a05*a39);
+  a47=(a47+a49);
+  a39=(a36*a39);
+  a34=(a24*a39);
+  a34=(a34+a45);
+  a47=(a47+a34);
+  a45=arg[3]? arg[3][2] : 0;
+  a50=arg[3]? arg[3][4] : 0;
+  a51=(a10*a50);
+  a52=(2.*a45);
+  a51=(a51*a52);
+  a51=(a45*a51);
+  a47=(a47+a51);
+  a52=(a47*a35);
+  a22=(a05*a22);
+  a29=(a29+a22);
+  a29=(a29+a12);
+  a40=(a05*a40);
+  a29=(a29+a40);
+  a29=(a29+a42);
+  a12=casadi_sq(a29);
+  a52=(a52-a12);
+  a35=(a35/a52);
+  a12=arg[3]? arg[3][24] : 0;
+  a22=(a12*a21);
+  a12=(a20-a12);
+  a53=arg[3]? arg[3][25] : 0;
+  a12=(a12*a53);
+  a22=(a22+a12);
+  a07=(a07*a22);
+  a17=(a17+a07);
+  a30=(a30+a17);
+  a46=(a30+a46);
+  a17=(a10*a22);
+  a26=(a17*a26);
+  a07=(a05*a26);
+  a46=(a46+a07);
+  a26=(a04*a26);
+  a07=(a24*a26);
+  a11=(a17*a11);
+  a11=(a04*a11);
+  a12=(a19*a11);
+  a07=(a07+a12);
+  a46=(a46+a07);
+  a46=(a46+a49);
+  a46=(a46+a34);
+  a46=(a46+a51);
+  a51=arg[3]? arg[3][26] : 0;
+  a34=(a51*a02);
+  a34=(a28+a34);
+  a49=arg[3]? arg[3][28] : 0;
+  a51=(a51*a00);
+  a51=(a02+a51);
+  a07=arg[3]? arg[3][30] : 0;
+  a51=(a51/a07);
+  a51=casadi_fmax(a23,a51);
+  a51=casadi_fmin(a20,a51);
+  a49=(a49*a51);
+  a34=(a34+a49);
+  a46=(a46*a34);
+  a08=(a17*a08);
+  a49=(a05*a08);
+  a49=(a30+a49);
+  a08=(a04*a08);
+  a51=(a24*a08);
+  a51=(a51+a12);
+  a49=(a49+a51);
+  a49=(a49+a40);
+  a49=(a49+a42);
+  a40=arg[3]? arg[3][27] : 0;
+  a12=(a40*a03);
+  a15=(a15*a33);
+  a31=(a31*a32);
+  a15=(a15+a31);
+  a12=(a12-a15);
+  a31=arg[3]? arg[3][29] : 0;
+  a40=(a40*a01);
+  a40=(a03+a40);
+  a40=(a40/a07);
+  a23=casadi_fmax(a23,a40);
+  a20=casadi_fmin(a20,a23);
+  a31=(a31*a20);
+  a12=(a12+a31);
+  a31=(a49*a12);
+  a46=(a46+a31);
+  a16=(a16-a00);
+  a25=(a16+a25);
+  a25=cos(a25);
+  a00=arg[3]? arg[3][10] : 0;
+  a22=(a22*a00);
+  a31=(a04*a22);
+  a37=(a37*a00);
+  a20=(a36*a37);
+  a31=(a31+a20);
+  a31=(a25*a31);
+  a16=cos(a16);
+  a22=(a22+a37);
+  a22=(a05*a22);
+  a50=(a50*a00);
+  a45=(a45*a50);
+  a22=(a22+a45);
+  a22=(a16*a22);
+  a22=(a31+a22);
+  a14=(-a14);
+  a14=(2.*a14);
+  a17=(a17*a14);
+  a50=(a05*a17);
+  a17=(a04*a17);
+  a17=(a24*a17);
+  a26=(a26*a19);
+  a26=(a17-a26);
+  a11=(a11*a24);
+  a23=(a19*a08);
+  a11=(a11+a23);
+  a26=(a26+a11);
+  a26=(a50+a26);
+  a43=(-a43);
+  a43=(2.*a43);
+  a38=(a38*a43);
+  a43=(a05*a38);
+  a26=(a26+a43);
+  a36=(a36*a38);
+  a36=(a24*a36);
+  a39=(a39*a19);
+  a39=(a36-a39);
+  a44=(a44*a24);
+  a38=(a19*a41);
+  a44=(a44+a38);
+  a39=(a39+a44);
+  a26=(a26+a39);
+  a26=(a10*a26);
+  a09=(a09+a03);
+  a03=(a26*a09);
+  a18=(a18-a02);
+  a03=(a03*a18);
+  a26=(a26*a18);
+  a08=(a08*a19);
+  a17=(a17-a08);
+  a17=(a17+a11);
+  a50=(a50+a17);
+  a50=(a50+a43);
+  a41=(a41*a19);
+  a36=(a36-a41);
+  a36=(a36+a44);
+  a50=(a50+a36);
+  a50=(a50*a09);
+  a50=(a26-a50);
+  a50=(a50*a09);
+  a03=(a03+a50);
+  a22=(a22-a03);
+  a03=arg[3]? arg[3][8] : 0;
+  a03=(a03*a18);
+  a22=(a22+a03);
+  a46=(a46+a22);
+  a22=arg[2]? arg[2][0] : 0;
+  a46=(a46+a22);
+  a21=(a21*a00);
+  a00=(a04*a21);
+  a00=(a00+a20);
+  a25=(a25*a00);
+  a21=(a21+a37);
+  a21=(a05*a21);
+  a21=(a21+a45);
+  a16=(a16*a21);
+  a16=(a25+a16);
+  a06=(a06*a14);
+  a05=(a05*a06);
+  a04=(a04*a06);
+  a04=(a24*a04);
+  a48=(a48*a19);
+  a48=(a04-a48);
+  a13=(a13*a24);
+  a24=(a19*a27);
+  a13=(a13+a24);
+  a48=(a48+a13);
+  a48=(a05+a48);
+  a48=(a48+a43);
+  a48=(a48+a39);
+  a48=(a10*a48);
+  a39=(a48*a09);
+  a39=(a39*a18);
+  a48=(a48*a18);
+  a27=(a27*a19);
+  a04=(a04-a27);
+  a04=(a04+a13);
+  a05=(a05+a04);
+  a05=(a05+a43);
+  a05=(a05+a36);
+  a05=(a05*a09);
+  a05=(a48-a05);
+  a05=(a05*a09);
+  a39=(a39+a05);
+  a16=(a16-a39);
+  a16=(a16+a03);
+  a46=(a46-a16);
+  a35=(a35*a46);
+  a29=(a29/a52);
+  a49=(a49*a34);
+  a30=(a30+a51);
+  a30=(a30+a42);
+  a30=(a30*a12);
+  a49=(a49+a30);
+  a26=(a26*a18);
+  a17=(a17+a36);
+  a17=(a10*a17);
+  a17=(a17*a09);
+  a17=(a17*a09);
+  a26=(a26-a17);
+  a31=(a31-a26);
+  a26=arg[3]? arg[3][9] : 0;
+  a26=(a26*a09);
+  a31=(a31-a26);
+  a49=(a49+a31);
+  a31=arg[2]? arg[2][1] : 0;
+  a49=(a49+a31);
+  a48=(a48*a18);
+  a04=(a04+a36);
+  a10=(a10*a04);
+  a10=(a10*a09);
+  a10=(a10*a09);
+  a48=(a48-a10);
+  a25=(a25-a48);
+  a25=(a25-a26);
+  a49=(a49-a25);
+  a25=(a29*a49);
+  a35=(a35-a25);
+  a28=(a28-a35);
+  if (res[0]!=0) res[0][4]=a28;
+  a47=(a47/a52);
+  a47=(a47*a49);
+  a29=(a29*a46);
+  a47=(a47-a29);
+  a15=(a15+a47);
+  a15=(-a15);
+  if (res[0]!=0) res[0][5]=a15;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f30(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_smc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_smc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_smc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s15;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_smc_rhs_jac_x:(t,x[6],u[2],p[31])->(A[6x6]) */
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89, a90, a91, a92, a93, a94;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[3]? arg[3][7] : 0;
+  a03=arg[3]? arg[3][15] : 0;
+  a04=arg[3]? arg[3][16] : 0;
+  a05=arg[3]? arg[3][11] : 0;
+  a06=arg[3]? arg[3][12] : 0;
+  a07=arg[3]? arg[3][13] : 0;
+  a08=arg[0]? arg[0][0] : 0;
+  a07=(a07*a08);
+  a09=arg[3]? arg[3][14] : 0;
+  a07=(a07+a09);
+  a07=sin(a07);
+  a06=(a06*a07);
+  a05=(a05+a06);
+  a06=(a04*a05);
+  a06=(a03+a06);
+  a06=(a02+a06);
+  a07=arg[3]? arg[3][18] : 0;
+  a09=(a08<a00);
+  a09=(!a09);
+  a10=arg[3]? arg[3][22] : 0;
+  a11=(a08<a10);
+  a12=5.0000000000000000e-01;
+  a13=arg[3]? arg[3][21] : 0;
+  a14=(a13-a10);
+  a15=(1./a14);
+  a16=(a15/a10);
+  a17=(a12*a16);
+  a18=casadi_sq(a08);
+  a18=(a17*a18);
+  a18=(a11?a18:0);
+  a19=(!a11);
+  a20=(a08<a14);
+  a10=(a12*a10);
+  a10=(a08-a10);
+  a10=(a10/a14);
+  a10=(a20?a10:0);
+  a14=(!a20);
+  a21=(a08<=a13);
+  a13=(a13-a08);
+  a22=casadi_sq(a13);
+  a17=(a17*a22);
+  a17=(a01-a17);
+  a17=(a21?a17:0);
+  a22=(!a21);
+  a22=(a22?a01:0);
+  a17=(a17+a22);
+  a17=(a14?a17:0);
+  a10=(a10+a17);
+  a10=(a19?a10:0);
+  a18=(a18+a10);
+  a10=arg[3]? arg[3][20] : 0;
+  a10=(a10-a07);
+  a17=(a18*a10);
+  a17=(a09?a17:0);
+  a07=(a07+a17);
+  a17=arg[3]? arg[3][17] : 0;
+  a22=arg[3]? arg[3][19] : 0;
+  a22=(a22-a17);
+  a18=(a18*a22);
+  a18=(a09?a18:0);
+  a17=(a17+a18);
+  a18=atan2(a07,a17);
+  a23=arg[3]? arg[3][23] : 0;
+  a24=-1.;
+  a17=casadi_sq(a17);
+  a07=casadi_sq(a07);
+  a17=(a17+a07);
+  a07=arg[3]? arg[3][0] : 0;
+  a25=arg[3]? arg[3][1] : 0;
+  a26=(a07-a25);
+  a27=(a07+a25);
+  a26=(a26*a27);
+  a27=(a17-a26);
+  a28=(2.*a25);
+  a27=(a27/a28);
+  a28=sqrt(a17);
+  a27=(a27/a28);
+  a27=casadi_fmax(a24,a27);
+  a27=casadi_fmin(a01,a27);
+  a27=acos(a27);
+  a27=(a23*a27);
+  a27=(a18-a27);
+  a17=(a17+a26);
+  a26=(2.*a07);
+  a17=(a17/a26);
+  a17=(a17/a28);
+  a17=casadi_fmax(a24,a17);
+  a17=casadi_fmin(a01,a17);
+  a17=acos(a17);
+  a23=(a23*a17);
+  a18=(a18+a23);
+  a23=(a27-a18);
+  a17=arg[1]? arg[1][3] : 0;
+  a23=(a23-a17);
+  a28=cos(a23);
+  a26=(a12*a05);
+  a29=(a25*a28);
+  a30=(2.*a29);
+  a31=(a26*a30);
+  a32=(a25*a31);
+  a33=(a28*a32);
+  a34=sin(a23);
+  a35=(a25*a34);
+  a36=(2.*a35);
+  a37=(a26*a36);
+  a38=(a25*a37);
+  a39=(a34*a38);
+  a40=(a33+a39);
+  a41=(a06+a40);
+  a42=arg[3]? arg[3][3] : 0;
+  a43=arg[3]? arg[3][5] : 0;
+  a44=(a12*a43);
+  a45=(a42*a28);
+  a46=(2.*a45);
+  a46=(a44*a46);
+  a47=(a42*a46);
+  a48=(a28*a47);
+  a49=(a42*a34);
+  a50=(2.*a49);
+  a50=(a44*a50);
+  a51=(a42*a50);
+  a52=(a34*a51);
+  a53=(a48+a52);
+  a41=(a41+a53);
+  a54=arg[3]? arg[3][6] : 0;
+  a55=(a06+a54);
+  a56=(a07+a29);
+  a56=(2.*a56);
+  a57=(a26*a56);
+  a58=(a07*a57);
+  a55=(a55+a58);
+  a57=(a25*a57);
+  a58=(a28*a57);
+  a58=(a58+a39);
+  a55=(a55+a58);
+  a58=(a07+a45);
+  a58=(2.*a58);
+  a58=(a44*a58);
+  a59=(a07*a58);
+  a55=(a55+a59);
+  a58=(a42*a58);
+  a60=(a28*a58);
+  a60=(a60+a52);
+  a55=(a55+a60);
+  a61=arg[3]? arg[3][2] : 0;
+  a62=arg[3]? arg[3][4] : 0;
+  a63=(a12*a62);
+  a64=(2.*a61);
+  a63=(a63*a64);
+  a63=(a61*a63);
+  a55=(a55+a63);
+  a64=(a55*a41);
+  a31=(a07*a31);
+  a06=(a06+a31);
+  a06=(a06+a40);
+  a46=(a07*a46);
+  a06=(a06+a46);
+  a06=(a06+a53);
+  a40=casadi_sq(a06);
+  a64=(a64-a40);
+  a40=(a41/a64);
+  a65=arg[3]? arg[3][24] : 0;
+  a66=(a65*a05);
+  a65=(a01-a65);
+  a67=arg[3]? arg[3][25] : 0;
+  a65=(a65*a67);
+  a66=(a66+a65);
+  a04=(a04*a66);
+  a03=(a03+a04);
+  a02=(a02+a03);
+  a54=(a02+a54);
+  a03=(a12*a66);
+  a56=(a03*a56);
+  a04=(a07*a56);
+  a54=(a54+a04);
+  a56=(a25*a56);
+  a04=(a28*a56);
+  a36=(a03*a36);
+  a65=(a25*a36);
+  a67=(a34*a65);
+  a04=(a04+a67);
+  a54=(a54+a04);
+  a54=(a54+a59);
+  a54=(a54+a60);
+  a54=(a54+a63);
+  a63=arg[3]? arg[3][28] : 0;
+  a60=arg[1]? arg[1][4] : 0;
+  a59=arg[3]? arg[3][26] : 0;
+  a04=arg[1]? arg[1][2] : 0;
+  a68=(a59*a04);
+  a68=(a60+a68);
+  a69=arg[3]? arg[3][30] : 0;
+  a68=(a68/a69);
+  a70=casadi_fmax(a24,a68);
+  a71=(a70<=a01);
+  a72=(a01<=a70);
+  a72=(a72+a71);
+  a71=(a71/a72);
+  a72=(a24<=a68);
+  a68=(a68<=a24);
+  a68=(a68+a72);
+  a72=(a72/a68);
+  a68=(a59/a69);
+  a68=(a72*a68);
+  a68=(a71*a68);
+  a68=(a63*a68);
+  a73=(a54*a68);
+  a74=arg[3]? arg[3][10] : 0;
+  a66=(a66*a74);
+  a75=(a25*a66);
+  a43=(a43*a74);
+  a76=(a42*a43);
+  a75=(a75+a76);
+  a04=(a18-a04);
+  a23=(a04+a23);
+  a77=sin(a23);
+  a78=(a75*a77);
+  a66=(a66+a43);
+  a66=(a07*a66);
+  a62=(a62*a74);
+  a61=(a61*a62);
+  a66=(a66+a61);
+  a62=sin(a04);
+  a79=(a66*a62);
+  a79=(a78+a79);
+  a73=(a73+a79);
+  a05=(a05*a74);
+  a74=(a25*a05);
+  a74=(a74+a76);
+  a77=(a74*a77);
+  a05=(a05+a43);
+  a05=(a07*a05);
+  a05=(a05+a61);
+  a62=(a05*a62);
+  a62=(a77+a62);
+  a73=(a73-a62);
+  a62=(a40*a73);
+  a61=(a06/a64);
+  a30=(a03*a30);
+  a43=(a07*a30);
+  a76=(a02+a43);
+  a30=(a25*a30);
+  a79=(a28*a30);
+  a80=(a79+a67);
+  a76=(a76+a80);
+  a76=(a76+a46);
+  a76=(a76+a53);
+  a68=(a76*a68);
+  a68=(a68+a78);
+  a68=(a68-a77);
+  a81=(a61*a68);
+  a62=(a62-a81);
+  a62=(-a62);
+  if (res[0]!=0) res[0][16]=a62;
+  a62=(a55/a64);
+  a68=(a62*a68);
+  a73=(a61*a73);
+  a68=(a68-a73);
+  a68=(-a68);
+  if (res[0]!=0) res[0][17]=a68;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a68=cos(a27);
+  a73=(a25*a68);
+  a27=sin(a27);
+  a81=(a25*a27);
+  a82=cos(a18);
+  a83=(a07*a82);
+  a83=(a83+a73);
+  a84=(a81*a83);
+  a18=sin(a18);
+  a85=(a07*a18);
+  a85=(a85+a81);
+  a86=(a85*a73);
+  a84=(a84-a86);
+  a73=(a73/a84);
+  a86=(a11?a16:0);
+  a87=(-a16);
+  a87=(a21?a87:0);
+  a87=(a14?a87:0);
+  a87=(a19?a87:0);
+  a86=(a86+a87);
+  a87=(a86*a22);
+  a87=(a09?a87:0);
+  a08=(a16*a08);
+  a11=(a11?a08:0);
+  a20=(a20?a15:0);
+  a16=(a16*a13);
+  a21=(a21?a16:0);
+  a14=(a14?a21:0);
+  a20=(a20+a14);
+  a19=(a19?a20:0);
+  a11=(a11+a19);
+  a22=(a11*a22);
+  a19=(a73*a22);
+  a81=(a81/a84);
+  a11=(a11*a10);
+  a20=(a81*a11);
+  a19=(a19+a20);
+  a82=(a82*a19);
+  a82=(a07*a82);
+  a82=(a09?a82:0);
+  a20=(a09?a19:0);
+  a83=(a83/a84);
+  a22=(a83*a22);
+  a85=(a85/a84);
+  a11=(a85*a11);
+  a22=(a22+a11);
+  a11=(a09?a22:0);
+  a84=(a20-a11);
+  a68=(a68*a84);
+  a68=(a25*a68);
+  a82=(a82+a68);
+  a82=(a19*a82);
+  a82=(a09?a82:0);
+  a68=(a22*a68);
+  a68=(a09?a68:0);
+  a82=(a82-a68);
+  a87=(a87+a82);
+  a73=(a73*a87);
+  a86=(a86*a10);
+  a86=(a09?a86:0);
+  a18=(a18*a19);
+  a18=(a07*a18);
+  a18=(a09?a18:0);
+  a27=(a27*a84);
+  a27=(a25*a27);
+  a18=(a18+a27);
+  a19=(a19*a18);
+  a19=(a09?a19:0);
+  a22=(a22*a27);
+  a09=(a09?a22:0);
+  a19=(a19-a09);
+  a86=(a86+a19);
+  a81=(a81*a86);
+  a73=(a73+a81);
+  a81=(a59*a60);
+  a73=(a73+a81);
+  a70=casadi_fmin(a01,a70);
+  a70=(a63*a70);
+  a73=(a73+a70);
+  a70=(a54*a73);
+  a81=arg[3]? arg[3][27] : 0;
+  a19=arg[1]? arg[1][5] : 0;
+  a09=(a81*a19);
+  a83=(a83*a87);
+  a85=(a85*a86);
+  a83=(a83+a85);
+  a09=(a09-a83);
+  a83=arg[3]? arg[3][29] : 0;
+  a17=(a81*a17);
+  a17=(a19+a17);
+  a17=(a17/a69);
+  a85=casadi_fmax(a24,a17);
+  a86=casadi_fmin(a01,a85);
+  a86=(a83*a86);
+  a09=(a09+a86);
+  a86=(a76*a09);
+  a70=(a70+a86);
+  a23=cos(a23);
+  a75=(a23*a75);
+  a04=cos(a04);
+  a66=(a04*a66);
+  a66=(a75+a66);
+  a35=(-a35);
+  a35=(2.*a35);
+  a86=(a03*a35);
+  a87=(a07*a86);
+  a86=(a25*a86);
+  a22=(a28*a86);
+  a27=(a56*a34);
+  a18=(a22-a27);
+  a84=(a65*a28);
+  a10=(a34*a30);
+  a10=(a84+a10);
+  a18=(a18+a10);
+  a18=(a87+a18);
+  a49=(-a49);
+  a49=(2.*a49);
+  a49=(a44*a49);
+  a82=(a07*a49);
+  a18=(a18+a82);
+  a49=(a42*a49);
+  a68=(a28*a49);
+  a14=(a58*a34);
+  a21=(a68-a14);
+  a16=(a51*a28);
+  a13=(a34*a47);
+  a13=(a16+a13);
+  a21=(a21+a13);
+  a18=(a18+a21);
+  a18=(a12*a18);
+  a11=(a11+a19);
+  a19=(a18*a11);
+  a20=(a20-a60);
+  a60=(a19*a20);
+  a15=(a18*a20);
+  a08=(a30*a34);
+  a22=(a22-a08);
+  a22=(a22+a10);
+  a87=(a87+a22);
+  a87=(a87+a82);
+  a10=(a47*a34);
+  a68=(a68-a10);
+  a68=(a68+a13);
+  a87=(a87+a68);
+  a13=(a87*a11);
+  a13=(a15-a13);
+  a88=(a13*a11);
+  a60=(a60+a88);
+  a66=(a66-a60);
+  a60=arg[3]? arg[3][8] : 0;
+  a88=(a60*a20);
+  a66=(a66+a88);
+  a70=(a70+a66);
+  a66=arg[2]? arg[2][0] : 0;
+  a70=(a70+a66);
+  a23=(a23*a74);
+  a04=(a04*a05);
+  a04=(a23+a04);
+  a35=(a26*a35);
+  a05=(a07*a35);
+  a35=(a25*a35);
+  a74=(a28*a35);
+  a66=(a57*a34);
+  a89=(a74-a66);
+  a90=(a38*a28);
+  a91=(a34*a32);
+  a91=(a90+a91);
+  a89=(a89+a91);
+  a89=(a05+a89);
+  a89=(a89+a82);
+  a89=(a89+a21);
+  a89=(a12*a89);
+  a21=(a89*a11);
+  a92=(a21*a20);
+  a93=(a89*a20);
+  a94=(a32*a34);
+  a74=(a74-a94);
+  a74=(a74+a91);
+  a05=(a05+a74);
+  a05=(a05+a82);
+  a05=(a05+a68);
+  a82=(a05*a11);
+  a82=(a93-a82);
+  a91=(a82*a11);
+  a92=(a92+a91);
+  a04=(a04-a92);
+  a04=(a04+a88);
+  a70=(a70-a04);
+  a04=(a28*a38);
+  a94=(a94+a04);
+  a29=(-a29);
+  a29=(2.*a29);
+  a26=(a26*a29);
+  a26=(a25*a26);
+  a88=(a34*a26);
+  a88=(a88-a90);
+  a94=(a94+a88);
+  a90=(a28*a51);
+  a10=(a10+a90);
+  a45=(-a45);
+  a45=(2.*a45);
+  a44=(a44*a45);
+  a42=(a42*a44);
+  a44=(a34*a42);
+  a44=(a44-a16);
+  a10=(a10+a44);
+  a16=(a94+a10);
+  a45=(a16/a64);
+  a92=(a40/a64);
+  a37=(a07*a37);
+  a66=(a66+a04);
+  a66=(a66+a88);
+  a66=(a37+a66);
+  a50=(a07*a50);
+  a66=(a66+a50);
+  a14=(a14+a90);
+  a14=(a14+a44);
+  a66=(a66+a14);
+  a41=(a41*a66);
+  a55=(a55*a16);
+  a41=(a41+a55);
+  a06=(2.*a06);
+  a37=(a37+a94);
+  a37=(a37+a50);
+  a37=(a37+a10);
+  a06=(a06*a37);
+  a41=(a41-a06);
+  a92=(a92*a41);
+  a45=(a45-a92);
+  a45=(a70*a45);
+  a07=(a07*a36);
+  a36=(a28*a65);
+  a27=(a27+a36);
+  a03=(a03*a29);
+  a25=(a25*a03);
+  a03=(a34*a25);
+  a03=(a03-a84);
+  a27=(a27+a03);
+  a27=(a07+a27);
+  a27=(a27+a50);
+  a27=(a27+a14);
+  a27=(a73*a27);
+  a08=(a08+a36);
+  a08=(a08+a03);
+  a07=(a07+a08);
+  a07=(a07+a50);
+  a07=(a07+a10);
+  a50=(a09*a07);
+  a03=(a85<=a01);
+  a85=(a01<=a85);
+  a85=(a85+a03);
+  a03=(a03/a85);
+  a85=(a24<=a17);
+  a17=(a17<=a24);
+  a17=(a17+a85);
+  a85=(a85/a17);
+  a17=(a81/a69);
+  a17=(a85*a17);
+  a17=(a03*a17);
+  a17=(a83*a17);
+  a24=(a76*a17);
+  a50=(a50+a24);
+  a27=(a27+a50);
+  a86=(a86*a34);
+  a86=(a86+a79);
+  a56=(a56*a28);
+  a56=(a67-a56);
+  a56=(a86-a56);
+  a25=(a28*a25);
+  a65=(a65*a34);
+  a25=(a25+a65);
+  a30=(a30*a28);
+  a67=(a67-a30);
+  a25=(a25+a67);
+  a56=(a56+a25);
+  a56=(a43+a56);
+  a56=(a56+a46);
+  a49=(a49*a34);
+  a49=(a49+a48);
+  a58=(a58*a28);
+  a58=(a52-a58);
+  a58=(a49-a58);
+  a42=(a28*a42);
+  a51=(a51*a34);
+  a42=(a42+a51);
+  a47=(a47*a28);
+  a52=(a52-a47);
+  a42=(a42+a52);
+  a58=(a58+a42);
+  a56=(a56+a58);
+  a56=(a12*a56);
+  a47=(a11*a56);
+  a47=(a20*a47);
+  a56=(a20*a56);
+  a86=(a86-a67);
+  a86=(a86+a25);
+  a43=(a43+a86);
+  a43=(a43+a46);
+  a49=(a49-a52);
+  a49=(a49+a42);
+  a43=(a43+a49);
+  a43=(a11*a43);
+  a43=(a56-a43);
+  a43=(a11*a43);
+  a47=(a47+a43);
+  a47=(a78-a47);
+  a27=(a27+a47);
+  a35=(a35*a34);
+  a35=(a35+a33);
+  a57=(a57*a28);
+  a57=(a39-a57);
+  a57=(a35-a57);
+  a26=(a28*a26);
+  a38=(a38*a34);
+  a26=(a26+a38);
+  a32=(a32*a28);
+  a39=(a39-a32);
+  a26=(a26+a39);
+  a57=(a57+a26);
+  a57=(a31+a57);
+  a57=(a57+a46);
+  a57=(a57+a58);
+  a57=(a12*a57);
+  a58=(a11*a57);
+  a58=(a20*a58);
+  a57=(a20*a57);
+  a35=(a35-a39);
+  a35=(a35+a26);
+  a31=(a31+a35);
+  a31=(a31+a46);
+  a31=(a31+a49);
+  a31=(a11*a31);
+  a31=(a57-a31);
+  a31=(a11*a31);
+  a58=(a58+a31);
+  a58=(a77-a58);
+  a27=(a27-a58);
+  a58=(a40*a27);
+  a45=(a45+a58);
+  a58=(a76*a73);
+  a02=(a02+a80);
+  a02=(a02+a53);
+  a53=(a02*a09);
+  a58=(a58+a53);
+  a15=(a15*a20);
+  a22=(a22+a68);
+  a22=(a12*a22);
+  a22=(a22*a11);
+  a53=(a22*a11);
+  a15=(a15-a53);
+  a75=(a75-a15);
+  a15=arg[3]? arg[3][9] : 0;
+  a53=(a15*a11);
+  a75=(a75-a53);
+  a58=(a58+a75);
+  a75=arg[2]? arg[2][1] : 0;
+  a58=(a58+a75);
+  a93=(a93*a20);
+  a74=(a74+a68);
+  a74=(a12*a74);
+  a74=(a74*a11);
+  a68=(a74*a11);
+  a93=(a93-a68);
+  a23=(a23-a93);
+  a23=(a23-a53);
+  a58=(a58-a23);
+  a37=(a37/a64);
+  a23=(a61/a64);
+  a23=(a23*a41);
+  a37=(a37-a23);
+  a23=(a58*a37);
+  a73=(a73*a07);
+  a08=(a08+a10);
+  a09=(a09*a08);
+  a17=(a02*a17);
+  a09=(a09+a17);
+  a73=(a73+a09);
+  a56=(a20*a56);
+  a86=(a86+a49);
+  a86=(a12*a86);
+  a86=(a11*a86);
+  a86=(a11*a86);
+  a56=(a56-a86);
+  a78=(a78-a56);
+  a73=(a73+a78);
+  a57=(a20*a57);
+  a35=(a35+a49);
+  a12=(a12*a35);
+  a12=(a11*a12);
+  a12=(a11*a12);
+  a57=(a57-a12);
+  a77=(a77-a57);
+  a73=(a73-a77);
+  a77=(a61*a73);
+  a23=(a23+a77);
+  a45=(a45-a23);
+  a45=(-a45);
+  if (res[0]!=0) res[0][22]=a45;
+  a66=(a66/a64);
+  a64=(a62/a64);
+  a64=(a64*a41);
+  a66=(a66-a64);
+  a58=(a58*a66);
+  a73=(a62*a73);
+  a58=(a58+a73);
+  a70=(a70*a37);
+  a27=(a61*a27);
+  a70=(a70+a27);
+  a58=(a58-a70);
+  a58=(-a58);
+  if (res[0]!=0) res[0][23]=a58;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a72=(a72/a69);
+  a71=(a71*a72);
+  a63=(a63*a71);
+  a59=(a59+a63);
+  a54=(a54*a59);
+  a19=(2.*a19);
+  a19=(a19-a60);
+  a54=(a54+a19);
+  a21=(2.*a21);
+  a21=(a21-a60);
+  a54=(a54-a21);
+  a21=(a40*a54);
+  a59=(a76*a59);
+  a18=(a20*a18);
+  a60=(2.*a18);
+  a59=(a59+a60);
+  a20=(a20*a89);
+  a89=(2.*a20);
+  a59=(a59-a89);
+  a89=(a61*a59);
+  a21=(a21-a89);
+  a21=(-a21);
+  if (res[0]!=0) res[0][28]=a21;
+  a59=(a62*a59);
+  a54=(a61*a54);
+  a59=(a59-a54);
+  a59=(-a59);
+  if (res[0]!=0) res[0][29]=a59;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a85=(a85/a69);
+  a03=(a03*a85);
+  a83=(a83*a03);
+  a81=(a81+a83);
+  a76=(a76*a81);
+  a87=(a11*a87);
+  a13=(a13-a87);
+  a18=(a18+a13);
+  a76=(a76-a18);
+  a11=(a11*a05);
+  a82=(a82-a11);
+  a20=(a20+a82);
+  a76=(a76+a20);
+  a40=(a40*a76);
+  a02=(a02*a81);
+  a22=(2.*a22);
+  a22=(a15-a22);
+  a02=(a02-a22);
+  a74=(2.*a74);
+  a15=(a15-a74);
+  a02=(a02+a15);
+  a15=(a61*a02);
+  a40=(a40-a15);
+  a40=(-a40);
+  if (res[0]!=0) res[0][34]=a40;
+  a62=(a62*a02);
+  a61=(a61*a76);
+  a62=(a62-a61);
+  a62=(-a62);
+  if (res[0]!=0) res[0][35]=a62;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f31(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_smc_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_smc_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_smc_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s15;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_smc_outputs:(t,x[6],u[2],p[31])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62;
+  a00=arg[3]? arg[3][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[3]? arg[3][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a03=(a05*a03);
+  a03=(a01-a03);
+  a03=(a03/a07);
+  a03=(a13?a03:0);
+  a07=(!a13);
+  a14=(a01<=a06);
+  a15=1.;
+  a06=(a06-a01);
+  a16=casadi_sq(a06);
+  a10=(a10*a16);
+  a10=(a15-a10);
+  a10=(a14?a10:0);
+  a16=(!a14);
+  a16=(a16?a15:0);
+  a10=(a10+a16);
+  a10=(a07?a10:0);
+  a03=(a03+a10);
+  a03=(a12?a03:0);
+  a11=(a11+a03);
+  a03=arg[3]? arg[3][20] : 0;
+  a03=(a03-a00);
+  a10=(a11*a03);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[3]? arg[3][17] : 0;
+  a16=arg[3]? arg[3][19] : 0;
+  a16=(a16-a10);
+  a11=(a11*a16);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a17=arg[3]? arg[3][23] : 0;
+  a18=-1.;
+  a19=casadi_sq(a10);
+  a20=casadi_sq(a00);
+  a19=(a19+a20);
+  a20=arg[3]? arg[3][0] : 0;
+  a21=arg[3]? arg[3][1] : 0;
+  a22=(a20-a21);
+  a23=(a20+a21);
+  a22=(a22*a23);
+  a23=(a19+a22);
+  a24=(2.*a20);
+  a23=(a23/a24);
+  a24=sqrt(a19);
+  a23=(a23/a24);
+  a23=casadi_fmax(a18,a23);
+  a23=casadi_fmin(a15,a23);
+  a23=acos(a23);
+  a23=(a17*a23);
+  a23=(a11+a23);
+  a25=arg[1]? arg[1][2] : 0;
+  a26=(a23-a25);
+  if (res[0]!=0) res[0][0]=a26;
+  a19=(a19-a22);
+  a22=(2.*a21);
+  a19=(a19/a22);
+  a19=(a19/a24);
+  a19=casadi_fmax(a18,a19);
+  a19=casadi_fmin(a15,a19);
+  a19=acos(a19);
+  a17=(a17*a19);
+  a11=(a11-a17);
+  a17=(a11-a23);
+  a19=arg[1]? arg[1][3] : 0;
+  a24=(a17-a19);
+  if (res[0]!=0) res[0][1]=a24;
+  a22=cos(a11);
+  a27=(a21*a22);
+  a11=sin(a11);
+  a28=(a21*a11);
+  a29=cos(a23);
+  a30=(a20*a29);
+  a30=(a30+a27);
+  a31=(a28*a30);
+  a32=sin(a23);
+  a33=(a20*a32);
+  a33=(a33+a28);
+  a34=(a33*a27);
+  a31=(a31-a34);
+  a27=(a27/a31);
+  a34=(a09*a01);
+  a34=(a04?a34:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a14?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a34=(a34+a13);
+  a13=(a34*a16);
+  a06=(a27*a13);
+  a28=(a28/a31);
+  a34=(a34*a03);
+  a08=(a28*a34);
+  a06=(a06+a08);
+  a08=(a02?a06:0);
+  a35=arg[1]? arg[1][4] : 0;
+  a36=(a08-a35);
+  if (res[1]!=0) res[1][0]=a36;
+  a30=(a30/a31);
+  a13=(a30*a13);
+  a33=(a33/a31);
+  a34=(a33*a34);
+  a13=(a13+a34);
+  a34=(a02?a13:0);
+  a31=arg[1]? arg[1][5] : 0;
+  a37=(a34+a31);
+  a38=(-a37);
+  if (res[1]!=0) res[1][1]=a38;
+  a38=arg[3]? arg[3][7] : 0;
+  a39=arg[3]? arg[3][15] : 0;
+  a40=arg[3]? arg[3][16] : 0;
+  a41=arg[3]? arg[3][24] : 0;
+  a42=arg[3]? arg[3][11] : 0;
+  a43=arg[3]? arg[3][12] : 0;
+  a44=arg[3]? arg[3][13] : 0;
+  a44=(a44*a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a44=(a44+a01);
+  a44=sin(a44);
+  a43=(a43*a44);
+  a42=(a42+a43);
+  a43=(a41*a42);
+  a41=(a15-a41);
+  a44=arg[3]? arg[3][25] : 0;
+  a41=(a41*a44);
+  a43=(a43+a41);
+  a41=(a40*a43);
+  a41=(a39+a41);
+  a38=(a38+a41);
+  a41=arg[3]? arg[3][6] : 0;
+  a41=(a38+a41);
+  a44=(a05*a43);
+  a01=cos(a24);
+  a45=(a21*a01);
+  a46=(a20+a45);
+  a46=(2.*a46);
+  a46=(a44*a46);
+  a47=(a20*a46);
+  a41=(a41+a47);
+  a46=(a21*a46);
+  a47=(a01*a46);
+  a48=sin(a24);
+  a49=(a21*a48);
+  a50=(2.*a49);
+  a50=(a44*a50);
+  a50=(a21*a50);
+  a51=(a48*a50);
+  a47=(a47+a51);
+  a41=(a41+a47);
+  a47=arg[3]? arg[3][5] : 0;
+  a52=(a05*a47);
+  a53=arg[3]? arg[3][3] : 0;
+  a54=(a53*a01);
+  a55=(a20+a54);
+  a55=(2.*a55);
+  a55=(a52*a55);
+  a56=(a20*a55);
+  a41=(a41+a56);
+  a55=(a53*a55);
+  a56=(a01*a55);
+  a57=(a53*a48);
+  a58=(2.*a57);
+  a58=(a52*a58);
+  a58=(a53*a58);
+  a59=(a48*a58);
+  a56=(a56+a59);
+  a41=(a41+a56);
+  a56=arg[3]? arg[3][2] : 0;
+  a60=arg[3]? arg[3][4] : 0;
+  a61=(a05*a60);
+  a62=(2.*a56);
+  a61=(a61*a62);
+  a61=(a56*a61);
+  a41=(a41+a61);
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a14=(a14?a09:0);
+  a07=(a07?a14:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a16=(a04*a16);
+  a16=(a02?a16:0);
+  a29=(a29*a06);
+  a29=(a20*a29);
+  a29=(a02?a29:0);
+  a12=(a08-a34);
+  a22=(a22*a12);
+  a22=(a21*a22);
+  a29=(a29+a22);
+  a29=(a06*a29);
+  a29=(a02?a29:0);
+  a22=(a13*a22);
+  a22=(a02?a22:0);
+  a29=(a29-a22);
+  a16=(a16+a29);
+  a27=(a27*a16);
+  a04=(a04*a03);
+  a04=(a02?a04:0);
+  a32=(a32*a06);
+  a32=(a20*a32);
+  a32=(a02?a32:0);
+  a11=(a11*a12);
+  a11=(a21*a11);
+  a32=(a32+a11);
+  a06=(a06*a32);
+  a06=(a02?a06:0);
+  a13=(a13*a11);
+  a02=(a02?a13:0);
+  a06=(a06-a02);
+  a04=(a04+a06);
+  a28=(a28*a04);
+  a27=(a27+a28);
+  a28=arg[3]? arg[3][26] : 0;
+  a06=(a28*a35);
+  a27=(a27+a06);
+  a06=arg[3]? arg[3][28] : 0;
+  a28=(a28*a25);
+  a35=(a35+a28);
+  a28=arg[3]? arg[3][30] : 0;
+  a35=(a35/a28);
+  a35=casadi_fmax(a18,a35);
+  a35=casadi_fmin(a15,a35);
+  a06=(a06*a35);
+  a27=(a27+a06);
+  a41=(a41*a27);
+  a45=(2.*a45);
+  a45=(a44*a45);
+  a06=(a20*a45);
+  a06=(a38+a06);
+  a45=(a21*a45);
+  a35=(a01*a45);
+  a35=(a35+a51);
+  a06=(a06+a35);
+  a54=(2.*a54);
+  a54=(a52*a54);
+  a51=(a20*a54);
+  a06=(a06+a51);
+  a54=(a53*a54);
+  a51=(a01*a54);
+  a51=(a51+a59);
+  a06=(a06+a51);
+  a59=arg[3]? arg[3][27] : 0;
+  a25=(a59*a31);
+  a30=(a30*a16);
+  a33=(a33*a04);
+  a30=(a30+a33);
+  a25=(a25-a30);
+  a30=arg[3]? arg[3][29] : 0;
+  a59=(a59*a19);
+  a31=(a31+a59);
+  a31=(a31/a28);
+  a18=casadi_fmax(a18,a31);
+  a15=casadi_fmin(a15,a18);
+  a30=(a30*a15);
+  a25=(a25+a30);
+  a30=(a06*a25);
+  a41=(a41+a30);
+  a24=(a26+a24);
+  a30=cos(a24);
+  a15=arg[3]? arg[3][10] : 0;
+  a43=(a43*a15);
+  a18=(a21*a43);
+  a47=(a47*a15);
+  a31=(a53*a47);
+  a18=(a18+a31);
+  a18=(a30*a18);
+  a31=cos(a26);
+  a43=(a43+a47);
+  a43=(a20*a43);
+  a60=(a60*a15);
+  a56=(a56*a60);
+  a43=(a43+a56);
+  a43=(a31*a43);
+  a43=(a18+a43);
+  a49=(-a49);
+  a49=(2.*a49);
+  a44=(a44*a49);
+  a49=(a20*a44);
+  a44=(a21*a44);
+  a44=(a01*a44);
+  a46=(a46*a48);
+  a46=(a44-a46);
+  a50=(a50*a01);
+  a56=(a48*a45);
+  a50=(a50+a56);
+  a46=(a46+a50);
+  a46=(a49+a46);
+  a57=(-a57);
+  a57=(2.*a57);
+  a52=(a52*a57);
+  a57=(a20*a52);
+  a46=(a46+a57);
+  a53=(a53*a52);
+  a53=(a01*a53);
+  a55=(a55*a48);
+  a55=(a53-a55);
+  a58=(a58*a01);
+  a01=(a48*a54);
+  a58=(a58+a01);
+  a55=(a55+a58);
+  a46=(a46+a55);
+  a46=(a05*a46);
+  a55=(a46*a37);
+  a55=(a55*a36);
+  a46=(a46*a36);
+  a45=(a45*a48);
+  a44=(a44-a45);
+  a44=(a44+a50);
+  a49=(a49+a44);
+  a49=(a49+a57);
+  a54=(a54*a48);
+  a53=(a53-a54);
+  a53=(a53+a58);
+  a49=(a49+a53);
+  a49=(a49*a37);
+  a49=(a46-a49);
+  a49=(a49*a37);
+  a55=(a55+a49);
+  a43=(a43-a55);
+  a55=arg[3]? arg[3][8] : 0;
+  a55=(a55*a36);
+  a43=(a43+a55);
+  a41=(a41+a43);
+  if (res[2]!=0) res[2][0]=a41;
+  a06=(a06*a27);
+  a38=(a38+a35);
+  a38=(a38+a51);
+  a38=(a38*a25);
+  a06=(a06+a38);
+  a46=(a46*a36);
+  a44=(a44+a53);
+  a05=(a05*a44);
+  a05=(a05*a37);
+  a05=(a05*a37);
+  a46=(a46-a05);
+  a18=(a18-a46);
+  a46=arg[3]? arg[3][9] : 0;
+  a46=(a46*a37);
+  a18=(a18-a46);
+  a06=(a06+a18);
+  if (res[2]!=0) res[2][1]=a06;
+  if (res[3]!=0) res[3][0]=a23;
+  if (res[3]!=0) res[3][1]=a17;
+  if (res[4]!=0) res[4][0]=a08;
+  a34=(-a34);
+  if (res[4]!=0) res[4][1]=a34;
+  a31=(a20*a31);
+  a30=(a21*a30);
+  a31=(a31+a30);
+  if (res[5]!=0) res[5][0]=a31;
+  a26=sin(a26);
+  a20=(a20*a26);
+  a24=sin(a24);
+  a21=(a21*a24);
+  a20=(a20+a21);
+  if (res[5]!=0) res[5][1]=a20;
+  if (res[6]!=0) res[6][0]=a10;
+  if (res[6]!=0) res[6][1]=a00;
+  if (res[7]!=0) res[7][0]=a42;
+  a40=(a40*a42);
+  a39=(a39+a40);
+  if (res[7]!=0) res[7][1]=a39;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f32(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_smc_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_smc_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_smc_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_smc_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s15;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_ctc_rhs:(t,x[6],u[2],p[32])->(xdot[6]) */
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][1] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a08=(a10*a08);
+  a08=(a06-a08);
+  a08=(a08/a12);
+  a08=(a18?a08:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a08=(a08+a15);
+  a08=(a17?a08:0);
+  a16=(a16+a08);
+  a08=arg[3]? arg[3][20] : 0;
+  a08=(a08-a05);
+  a15=(a16*a08);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a05=casadi_sq(a05);
+  a15=(a15+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a24=(a05-a04);
+  a25=(a05+a04);
+  a24=(a24*a25);
+  a25=(a15-a24);
+  a26=(2.*a04);
+  a25=(a25/a26);
+  a26=sqrt(a15);
+  a25=(a25/a26);
+  a25=casadi_fmax(a23,a25);
+  a25=casadi_fmin(a20,a25);
+  a25=acos(a25);
+  a25=(a22*a25);
+  a25=(a16-a25);
+  a27=cos(a25);
+  a28=(a04*a27);
+  a29=sin(a25);
+  a30=(a04*a29);
+  a15=(a15+a24);
+  a24=(2.*a05);
+  a15=(a15/a24);
+  a15=(a15/a26);
+  a23=casadi_fmax(a23,a15);
+  a23=casadi_fmin(a20,a23);
+  a23=acos(a23);
+  a22=(a22*a23);
+  a16=(a16+a22);
+  a22=cos(a16);
+  a23=(a05*a22);
+  a23=(a23+a28);
+  a15=(a30*a23);
+  a26=sin(a16);
+  a24=(a05*a26);
+  a24=(a24+a30);
+  a31=(a24*a28);
+  a15=(a15-a31);
+  a28=(a28/a15);
+  a31=(a09?a14:0);
+  a32=(-a14);
+  a32=(a19?a32:0);
+  a32=(a12?a32:0);
+  a32=(a17?a32:0);
+  a31=(a31+a32);
+  a32=(a31*a21);
+  a32=(a07?a32:0);
+  a33=(a14*a06);
+  a09=(a09?a33:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a21=(a09*a21);
+  a17=(a28*a21);
+  a30=(a30/a15);
+  a09=(a09*a08);
+  a18=(a30*a09);
+  a17=(a17+a18);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a07?a22:0);
+  a18=(a07?a17:0);
+  a23=(a23/a15);
+  a21=(a23*a21);
+  a24=(a24/a15);
+  a09=(a24*a09);
+  a21=(a21+a09);
+  a09=(a07?a21:0);
+  a15=(a18-a09);
+  a27=(a27*a15);
+  a27=(a04*a27);
+  a22=(a22+a27);
+  a22=(a17*a22);
+  a22=(a07?a22:0);
+  a27=(a21*a27);
+  a27=(a07?a27:0);
+  a22=(a22-a27);
+  a32=(a32+a22);
+  a28=(a28*a32);
+  a31=(a31*a08);
+  a31=(a07?a31:0);
+  a26=(a26*a17);
+  a26=(a05*a26);
+  a26=(a07?a26:0);
+  a29=(a29*a15);
+  a29=(a04*a29);
+  a26=(a26+a29);
+  a17=(a17*a26);
+  a17=(a07?a17:0);
+  a21=(a21*a29);
+  a07=(a07?a21:0);
+  a17=(a17-a07);
+  a31=(a31+a17);
+  a30=(a30*a31);
+  a28=(a28+a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a17=arg[3]? arg[3][15] : 0;
+  a07=arg[3]? arg[3][16] : 0;
+  a21=arg[3]? arg[3][11] : 0;
+  a29=arg[3]? arg[3][12] : 0;
+  a26=arg[3]? arg[3][13] : 0;
+  a26=(a26*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a26=(a26+a06);
+  a26=sin(a26);
+  a29=(a29*a26);
+  a21=(a21+a29);
+  a29=(a07*a21);
+  a29=(a17+a29);
+  a29=(a30+a29);
+  a25=(a25-a16);
+  a25=(a25-a01);
+  a26=cos(a25);
+  a06=(a10*a21);
+  a15=(a04*a26);
+  a08=(2.*a15);
+  a22=(a06*a08);
+  a27=(a04*a22);
+  a12=(a26*a27);
+  a19=sin(a25);
+  a14=(a04*a19);
+  a11=(2.*a14);
+  a13=(a06*a11);
+  a13=(a04*a13);
+  a33=(a19*a13);
+  a12=(a12+a33);
+  a34=(a29+a12);
+  a35=arg[3]? arg[3][3] : 0;
+  a36=arg[3]? arg[3][5] : 0;
+  a37=(a10*a36);
+  a38=(a35*a26);
+  a39=(2.*a38);
+  a39=(a37*a39);
+  a40=(a35*a39);
+  a41=(a26*a40);
+  a42=(a35*a19);
+  a43=(2.*a42);
+  a43=(a37*a43);
+  a43=(a35*a43);
+  a44=(a19*a43);
+  a41=(a41+a44);
+  a34=(a34+a41);
+  a45=arg[3]? arg[3][6] : 0;
+  a46=(a29+a45);
+  a15=(a05+a15);
+  a15=(2.*a15);
+  a47=(a06*a15);
+  a48=(a05*a47);
+  a46=(a46+a48);
+  a47=(a04*a47);
+  a48=(a26*a47);
+  a48=(a48+a33);
+  a46=(a46+a48);
+  a38=(a05+a38);
+  a38=(2.*a38);
+  a38=(a37*a38);
+  a48=(a05*a38);
+  a46=(a46+a48);
+  a38=(a35*a38);
+  a33=(a26*a38);
+  a33=(a33+a44);
+  a46=(a46+a33);
+  a44=arg[3]? arg[3][2] : 0;
+  a49=arg[3]? arg[3][4] : 0;
+  a50=(a10*a49);
+  a51=(2.*a44);
+  a50=(a50*a51);
+  a50=(a44*a50);
+  a46=(a46+a50);
+  a51=(a46*a34);
+  a22=(a05*a22);
+  a29=(a29+a22);
+  a29=(a29+a12);
+  a39=(a05*a39);
+  a29=(a29+a39);
+  a29=(a29+a41);
+  a12=casadi_sq(a29);
+  a51=(a51-a12);
+  a34=(a34/a51);
+  a12=arg[3]? arg[3][24] : 0;
+  a22=(a12*a21);
+  a20=(a20-a12);
+  a12=arg[3]? arg[3][25] : 0;
+  a20=(a20*a12);
+  a22=(a22+a20);
+  a07=(a07*a22);
+  a17=(a17+a07);
+  a30=(a30+a17);
+  a45=(a30+a45);
+  a17=(a10*a22);
+  a15=(a17*a15);
+  a07=(a05*a15);
+  a45=(a45+a07);
+  a15=(a04*a15);
+  a07=(a26*a15);
+  a11=(a17*a11);
+  a11=(a04*a11);
+  a20=(a19*a11);
+  a07=(a07+a20);
+  a45=(a45+a07);
+  a45=(a45+a48);
+  a45=(a45+a33);
+  a45=(a45+a50);
+  a50=arg[3]? arg[3][28] : 0;
+  a50=(a50*a02);
+  a50=(a28+a50);
+  a33=arg[3]? arg[3][26] : 0;
+  a33=(a33*a00);
+  a50=(a50+a33);
+  a33=arg[3]? arg[3][30] : 0;
+  a48=arg[1]? arg[1][0] : 0;
+  a33=(a33*a48);
+  a50=(a50+a33);
+  a45=(a45*a50);
+  a08=(a17*a08);
+  a33=(a05*a08);
+  a33=(a30+a33);
+  a08=(a04*a08);
+  a48=(a26*a08);
+  a48=(a48+a20);
+  a33=(a33+a48);
+  a33=(a33+a39);
+  a33=(a33+a41);
+  a39=arg[3]? arg[3][29] : 0;
+  a39=(a39*a03);
+  a23=(a23*a32);
+  a24=(a24*a31);
+  a23=(a23+a24);
+  a39=(a39-a23);
+  a24=arg[3]? arg[3][27] : 0;
+  a24=(a24*a01);
+  a39=(a39+a24);
+  a24=arg[3]? arg[3][31] : 0;
+  a01=arg[1]? arg[1][1] : 0;
+  a24=(a24*a01);
+  a39=(a39+a24);
+  a24=(a33*a39);
+  a45=(a45+a24);
+  a16=(a16-a00);
+  a25=(a16+a25);
+  a25=cos(a25);
+  a00=arg[3]? arg[3][10] : 0;
+  a22=(a22*a00);
+  a24=(a04*a22);
+  a36=(a36*a00);
+  a01=(a35*a36);
+  a24=(a24+a01);
+  a24=(a25*a24);
+  a16=cos(a16);
+  a22=(a22+a36);
+  a22=(a05*a22);
+  a49=(a49*a00);
+  a44=(a44*a49);
+  a22=(a22+a44);
+  a22=(a16*a22);
+  a22=(a24+a22);
+  a14=(-a14);
+  a14=(2.*a14);
+  a17=(a17*a14);
+  a49=(a05*a17);
+  a17=(a04*a17);
+  a17=(a26*a17);
+  a15=(a15*a19);
+  a15=(a17-a15);
+  a11=(a11*a26);
+  a31=(a19*a08);
+  a11=(a11+a31);
+  a15=(a15+a11);
+  a15=(a49+a15);
+  a42=(-a42);
+  a42=(2.*a42);
+  a37=(a37*a42);
+  a42=(a05*a37);
+  a15=(a15+a42);
+  a35=(a35*a37);
+  a35=(a26*a35);
+  a38=(a38*a19);
+  a38=(a35-a38);
+  a43=(a43*a26);
+  a37=(a19*a40);
+  a43=(a43+a37);
+  a38=(a38+a43);
+  a15=(a15+a38);
+  a15=(a10*a15);
+  a09=(a09+a03);
+  a03=(a15*a09);
+  a18=(a18-a02);
+  a03=(a03*a18);
+  a15=(a15*a18);
+  a08=(a08*a19);
+  a17=(a17-a08);
+  a17=(a17+a11);
+  a49=(a49+a17);
+  a49=(a49+a42);
+  a40=(a40*a19);
+  a35=(a35-a40);
+  a35=(a35+a43);
+  a49=(a49+a35);
+  a49=(a49*a09);
+  a49=(a15-a49);
+  a49=(a49*a09);
+  a03=(a03+a49);
+  a22=(a22-a03);
+  a03=arg[3]? arg[3][8] : 0;
+  a03=(a03*a18);
+  a22=(a22+a03);
+  a45=(a45+a22);
+  a22=arg[2]? arg[2][0] : 0;
+  a45=(a45+a22);
+  a21=(a21*a00);
+  a00=(a04*a21);
+  a00=(a00+a01);
+  a25=(a25*a00);
+  a21=(a21+a36);
+  a21=(a05*a21);
+  a21=(a21+a44);
+  a16=(a16*a21);
+  a16=(a25+a16);
+  a06=(a06*a14);
+  a05=(a05*a06);
+  a04=(a04*a06);
+  a04=(a26*a04);
+  a47=(a47*a19);
+  a47=(a04-a47);
+  a13=(a13*a26);
+  a26=(a19*a27);
+  a13=(a13+a26);
+  a47=(a47+a13);
+  a47=(a05+a47);
+  a47=(a47+a42);
+  a47=(a47+a38);
+  a47=(a10*a47);
+  a38=(a47*a09);
+  a38=(a38*a18);
+  a47=(a47*a18);
+  a27=(a27*a19);
+  a04=(a04-a27);
+  a04=(a04+a13);
+  a05=(a05+a04);
+  a05=(a05+a42);
+  a05=(a05+a35);
+  a05=(a05*a09);
+  a05=(a47-a05);
+  a05=(a05*a09);
+  a38=(a38+a05);
+  a16=(a16-a38);
+  a16=(a16+a03);
+  a45=(a45-a16);
+  a34=(a34*a45);
+  a29=(a29/a51);
+  a33=(a33*a50);
+  a30=(a30+a48);
+  a30=(a30+a41);
+  a30=(a30*a39);
+  a33=(a33+a30);
+  a15=(a15*a18);
+  a17=(a17+a35);
+  a17=(a10*a17);
+  a17=(a17*a09);
+  a17=(a17*a09);
+  a15=(a15-a17);
+  a24=(a24-a15);
+  a15=arg[3]? arg[3][9] : 0;
+  a15=(a15*a09);
+  a24=(a24-a15);
+  a33=(a33+a24);
+  a24=arg[2]? arg[2][1] : 0;
+  a33=(a33+a24);
+  a47=(a47*a18);
+  a04=(a04+a35);
+  a10=(a10*a04);
+  a10=(a10*a09);
+  a10=(a10*a09);
+  a47=(a47-a10);
+  a25=(a25-a47);
+  a25=(a25-a15);
+  a33=(a33-a25);
+  a25=(a29*a33);
+  a34=(a34-a25);
+  a28=(a28-a34);
+  if (res[0]!=0) res[0][4]=a28;
+  a46=(a46/a51);
+  a46=(a46*a33);
+  a29=(a29*a45);
+  a46=(a46-a29);
+  a23=(a23+a46);
+  a23=(-a23);
+  if (res[0]!=0) res[0][5]=a23;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f33(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_ctc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_ctc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_ctc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_ctc_rhs_jac_x:(t,x[6],u[2],p[32])->(A[6x6]) */
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a01=arg[3]? arg[3][7] : 0;
+  a02=arg[3]? arg[3][15] : 0;
+  a03=arg[3]? arg[3][16] : 0;
+  a04=arg[3]? arg[3][11] : 0;
+  a05=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a06=(a06*a07);
+  a08=arg[3]? arg[3][14] : 0;
+  a06=(a06+a08);
+  a06=sin(a06);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a05=(a03*a04);
+  a05=(a02+a05);
+  a05=(a01+a05);
+  a06=arg[3]? arg[3][18] : 0;
+  a08=(a07<a00);
+  a08=(!a08);
+  a09=arg[3]? arg[3][22] : 0;
+  a10=(a07<a09);
+  a11=5.0000000000000000e-01;
+  a12=arg[3]? arg[3][21] : 0;
+  a13=(a12-a09);
+  a14=(1./a13);
+  a15=(a14/a09);
+  a16=(a11*a15);
+  a17=casadi_sq(a07);
+  a17=(a16*a17);
+  a17=(a10?a17:0);
+  a18=(!a10);
+  a19=(a07<a13);
+  a09=(a11*a09);
+  a09=(a07-a09);
+  a09=(a09/a13);
+  a09=(a19?a09:0);
+  a13=(!a19);
+  a20=(a07<=a12);
+  a21=1.;
+  a12=(a12-a07);
+  a22=casadi_sq(a12);
+  a16=(a16*a22);
+  a16=(a21-a16);
+  a16=(a20?a16:0);
+  a22=(!a20);
+  a22=(a22?a21:0);
+  a16=(a16+a22);
+  a16=(a13?a16:0);
+  a09=(a09+a16);
+  a09=(a18?a09:0);
+  a17=(a17+a09);
+  a09=arg[3]? arg[3][20] : 0;
+  a09=(a09-a06);
+  a16=(a17*a09);
+  a16=(a08?a16:0);
+  a06=(a06+a16);
+  a16=arg[3]? arg[3][17] : 0;
+  a22=arg[3]? arg[3][19] : 0;
+  a22=(a22-a16);
+  a17=(a17*a22);
+  a17=(a08?a17:0);
+  a16=(a16+a17);
+  a17=atan2(a06,a16);
+  a23=arg[3]? arg[3][23] : 0;
+  a24=-1.;
+  a16=casadi_sq(a16);
+  a06=casadi_sq(a06);
+  a16=(a16+a06);
+  a06=arg[3]? arg[3][0] : 0;
+  a25=arg[3]? arg[3][1] : 0;
+  a26=(a06-a25);
+  a27=(a06+a25);
+  a26=(a26*a27);
+  a27=(a16-a26);
+  a28=(2.*a25);
+  a27=(a27/a28);
+  a28=sqrt(a16);
+  a27=(a27/a28);
+  a27=casadi_fmax(a24,a27);
+  a27=casadi_fmin(a21,a27);
+  a27=acos(a27);
+  a27=(a23*a27);
+  a27=(a17-a27);
+  a16=(a16+a26);
+  a26=(2.*a06);
+  a16=(a16/a26);
+  a16=(a16/a28);
+  a24=casadi_fmax(a24,a16);
+  a24=casadi_fmin(a21,a24);
+  a24=acos(a24);
+  a23=(a23*a24);
+  a17=(a17+a23);
+  a23=(a27-a17);
+  a24=arg[1]? arg[1][3] : 0;
+  a23=(a23-a24);
+  a16=cos(a23);
+  a28=(a11*a04);
+  a26=(a25*a16);
+  a29=(2.*a26);
+  a30=(a28*a29);
+  a31=(a25*a30);
+  a32=(a16*a31);
+  a33=sin(a23);
+  a34=(a25*a33);
+  a35=(2.*a34);
+  a36=(a28*a35);
+  a37=(a25*a36);
+  a38=(a33*a37);
+  a39=(a32+a38);
+  a40=(a05+a39);
+  a41=arg[3]? arg[3][3] : 0;
+  a42=arg[3]? arg[3][5] : 0;
+  a43=(a11*a42);
+  a44=(a41*a16);
+  a45=(2.*a44);
+  a45=(a43*a45);
+  a46=(a41*a45);
+  a47=(a16*a46);
+  a48=(a41*a33);
+  a49=(2.*a48);
+  a49=(a43*a49);
+  a50=(a41*a49);
+  a51=(a33*a50);
+  a52=(a47+a51);
+  a40=(a40+a52);
+  a53=arg[3]? arg[3][6] : 0;
+  a54=(a05+a53);
+  a55=(a06+a26);
+  a55=(2.*a55);
+  a56=(a28*a55);
+  a57=(a06*a56);
+  a54=(a54+a57);
+  a56=(a25*a56);
+  a57=(a16*a56);
+  a57=(a57+a38);
+  a54=(a54+a57);
+  a57=(a06+a44);
+  a57=(2.*a57);
+  a57=(a43*a57);
+  a58=(a06*a57);
+  a54=(a54+a58);
+  a57=(a41*a57);
+  a59=(a16*a57);
+  a59=(a59+a51);
+  a54=(a54+a59);
+  a60=arg[3]? arg[3][2] : 0;
+  a61=arg[3]? arg[3][4] : 0;
+  a62=(a11*a61);
+  a63=(2.*a60);
+  a62=(a62*a63);
+  a62=(a60*a62);
+  a54=(a54+a62);
+  a63=(a54*a40);
+  a30=(a06*a30);
+  a05=(a05+a30);
+  a05=(a05+a39);
+  a45=(a06*a45);
+  a05=(a05+a45);
+  a05=(a05+a52);
+  a39=casadi_sq(a05);
+  a63=(a63-a39);
+  a39=(a40/a63);
+  a64=arg[3]? arg[3][24] : 0;
+  a65=(a64*a04);
+  a64=(a21-a64);
+  a66=arg[3]? arg[3][25] : 0;
+  a64=(a64*a66);
+  a65=(a65+a64);
+  a03=(a03*a65);
+  a02=(a02+a03);
+  a01=(a01+a02);
+  a53=(a01+a53);
+  a02=(a11*a65);
+  a55=(a02*a55);
+  a03=(a06*a55);
+  a53=(a53+a03);
+  a55=(a25*a55);
+  a03=(a16*a55);
+  a35=(a02*a35);
+  a64=(a25*a35);
+  a66=(a33*a64);
+  a03=(a03+a66);
+  a53=(a53+a03);
+  a53=(a53+a58);
+  a53=(a53+a59);
+  a53=(a53+a62);
+  a62=arg[3]? arg[3][30] : 0;
+  a59=(a53*a62);
+  a58=(a39*a59);
+  a03=(a05/a63);
+  a29=(a02*a29);
+  a67=(a06*a29);
+  a68=(a01+a67);
+  a29=(a25*a29);
+  a69=(a16*a29);
+  a70=(a69+a66);
+  a68=(a68+a70);
+  a68=(a68+a45);
+  a68=(a68+a52);
+  a71=(a68*a62);
+  a72=(a03*a71);
+  a58=(a58-a72);
+  a58=(-a58);
+  if (res[0]!=0) res[0][4]=a58;
+  a58=(a54/a63);
+  a71=(a58*a71);
+  a59=(a03*a59);
+  a71=(a71-a59);
+  a71=(-a71);
+  if (res[0]!=0) res[0][5]=a71;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  a71=arg[3]? arg[3][31] : 0;
+  a59=(a68*a71);
+  a72=(a39*a59);
+  a01=(a01+a70);
+  a01=(a01+a52);
+  a52=(a01*a71);
+  a70=(a03*a52);
+  a72=(a72-a70);
+  a72=(-a72);
+  if (res[0]!=0) res[0][10]=a72;
+  a52=(a58*a52);
+  a59=(a03*a59);
+  a52=(a52-a59);
+  a52=(-a52);
+  if (res[0]!=0) res[0][11]=a52;
+  if (res[0]!=0) res[0][12]=a21;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a52=arg[3]? arg[3][26] : 0;
+  a59=(a53*a52);
+  a72=arg[3]? arg[3][10] : 0;
+  a65=(a65*a72);
+  a70=(a25*a65);
+  a42=(a42*a72);
+  a73=(a41*a42);
+  a70=(a70+a73);
+  a74=arg[1]? arg[1][2] : 0;
+  a75=(a17-a74);
+  a23=(a75+a23);
+  a76=sin(a23);
+  a77=(a70*a76);
+  a65=(a65+a42);
+  a65=(a06*a65);
+  a61=(a61*a72);
+  a60=(a60*a61);
+  a65=(a65+a60);
+  a61=sin(a75);
+  a78=(a65*a61);
+  a78=(a77+a78);
+  a59=(a59+a78);
+  a04=(a04*a72);
+  a72=(a25*a04);
+  a72=(a72+a73);
+  a76=(a72*a76);
+  a04=(a04+a42);
+  a04=(a06*a04);
+  a04=(a04+a60);
+  a61=(a04*a61);
+  a61=(a76+a61);
+  a59=(a59-a61);
+  a61=(a39*a59);
+  a60=(a68*a52);
+  a60=(a60+a77);
+  a60=(a60-a76);
+  a42=(a03*a60);
+  a61=(a61-a42);
+  a61=(-a61);
+  if (res[0]!=0) res[0][16]=a61;
+  a60=(a58*a60);
+  a59=(a03*a59);
+  a60=(a60-a59);
+  a60=(-a60);
+  if (res[0]!=0) res[0][17]=a60;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a21;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a60=cos(a27);
+  a59=(a25*a60);
+  a27=sin(a27);
+  a61=(a25*a27);
+  a42=cos(a17);
+  a73=(a06*a42);
+  a73=(a73+a59);
+  a78=(a61*a73);
+  a17=sin(a17);
+  a79=(a06*a17);
+  a79=(a79+a61);
+  a80=(a79*a59);
+  a78=(a78-a80);
+  a59=(a59/a78);
+  a80=(a10?a15:0);
+  a81=(-a15);
+  a81=(a20?a81:0);
+  a81=(a13?a81:0);
+  a81=(a18?a81:0);
+  a80=(a80+a81);
+  a81=(a80*a22);
+  a81=(a08?a81:0);
+  a07=(a15*a07);
+  a10=(a10?a07:0);
+  a19=(a19?a14:0);
+  a15=(a15*a12);
+  a20=(a20?a15:0);
+  a13=(a13?a20:0);
+  a19=(a19+a13);
+  a18=(a18?a19:0);
+  a10=(a10+a18);
+  a22=(a10*a22);
+  a18=(a59*a22);
+  a61=(a61/a78);
+  a10=(a10*a09);
+  a19=(a61*a10);
+  a18=(a18+a19);
+  a42=(a42*a18);
+  a42=(a06*a42);
+  a42=(a08?a42:0);
+  a19=(a08?a18:0);
+  a73=(a73/a78);
+  a22=(a73*a22);
+  a79=(a79/a78);
+  a10=(a79*a10);
+  a22=(a22+a10);
+  a10=(a08?a22:0);
+  a78=(a19-a10);
+  a60=(a60*a78);
+  a60=(a25*a60);
+  a42=(a42+a60);
+  a42=(a18*a42);
+  a42=(a08?a42:0);
+  a60=(a22*a60);
+  a60=(a08?a60:0);
+  a42=(a42-a60);
+  a81=(a81+a42);
+  a59=(a59*a81);
+  a80=(a80*a09);
+  a80=(a08?a80:0);
+  a17=(a17*a18);
+  a17=(a06*a17);
+  a17=(a08?a17:0);
+  a27=(a27*a78);
+  a27=(a25*a27);
+  a17=(a17+a27);
+  a18=(a18*a17);
+  a18=(a08?a18:0);
+  a22=(a22*a27);
+  a08=(a08?a22:0);
+  a18=(a18-a08);
+  a80=(a80+a18);
+  a61=(a61*a80);
+  a59=(a59+a61);
+  a61=arg[3]? arg[3][28] : 0;
+  a18=arg[1]? arg[1][4] : 0;
+  a08=(a61*a18);
+  a59=(a59+a08);
+  a52=(a52*a74);
+  a59=(a59+a52);
+  a52=arg[1]? arg[1][0] : 0;
+  a62=(a62*a52);
+  a59=(a59+a62);
+  a62=(a53*a59);
+  a52=arg[3]? arg[3][29] : 0;
+  a74=arg[1]? arg[1][5] : 0;
+  a08=(a52*a74);
+  a73=(a73*a81);
+  a79=(a79*a80);
+  a73=(a73+a79);
+  a08=(a08-a73);
+  a73=arg[3]? arg[3][27] : 0;
+  a24=(a73*a24);
+  a08=(a08+a24);
+  a24=arg[1]? arg[1][1] : 0;
+  a71=(a71*a24);
+  a08=(a08+a71);
+  a71=(a68*a08);
+  a62=(a62+a71);
+  a23=cos(a23);
+  a70=(a23*a70);
+  a75=cos(a75);
+  a65=(a75*a65);
+  a65=(a70+a65);
+  a34=(-a34);
+  a34=(2.*a34);
+  a71=(a02*a34);
+  a24=(a06*a71);
+  a71=(a25*a71);
+  a79=(a16*a71);
+  a80=(a55*a33);
+  a81=(a79-a80);
+  a22=(a64*a16);
+  a27=(a33*a29);
+  a27=(a22+a27);
+  a81=(a81+a27);
+  a81=(a24+a81);
+  a48=(-a48);
+  a48=(2.*a48);
+  a48=(a43*a48);
+  a17=(a06*a48);
+  a81=(a81+a17);
+  a48=(a41*a48);
+  a78=(a16*a48);
+  a09=(a57*a33);
+  a42=(a78-a09);
+  a60=(a50*a16);
+  a13=(a33*a46);
+  a13=(a60+a13);
+  a42=(a42+a13);
+  a81=(a81+a42);
+  a81=(a11*a81);
+  a10=(a10+a74);
+  a74=(a81*a10);
+  a19=(a19-a18);
+  a18=(a74*a19);
+  a20=(a81*a19);
+  a15=(a29*a33);
+  a79=(a79-a15);
+  a79=(a79+a27);
+  a24=(a24+a79);
+  a24=(a24+a17);
+  a27=(a46*a33);
+  a78=(a78-a27);
+  a78=(a78+a13);
+  a24=(a24+a78);
+  a13=(a24*a10);
+  a13=(a20-a13);
+  a12=(a13*a10);
+  a18=(a18+a12);
+  a65=(a65-a18);
+  a18=arg[3]? arg[3][8] : 0;
+  a12=(a18*a19);
+  a65=(a65+a12);
+  a62=(a62+a65);
+  a65=arg[2]? arg[2][0] : 0;
+  a62=(a62+a65);
+  a23=(a23*a72);
+  a75=(a75*a04);
+  a75=(a23+a75);
+  a34=(a28*a34);
+  a04=(a06*a34);
+  a34=(a25*a34);
+  a72=(a16*a34);
+  a65=(a56*a33);
+  a14=(a72-a65);
+  a07=(a37*a16);
+  a82=(a33*a31);
+  a82=(a07+a82);
+  a14=(a14+a82);
+  a14=(a04+a14);
+  a14=(a14+a17);
+  a14=(a14+a42);
+  a14=(a11*a14);
+  a42=(a14*a10);
+  a83=(a42*a19);
+  a84=(a14*a19);
+  a85=(a31*a33);
+  a72=(a72-a85);
+  a72=(a72+a82);
+  a04=(a04+a72);
+  a04=(a04+a17);
+  a04=(a04+a78);
+  a17=(a04*a10);
+  a17=(a84-a17);
+  a82=(a17*a10);
+  a83=(a83+a82);
+  a75=(a75-a83);
+  a75=(a75+a12);
+  a62=(a62-a75);
+  a75=(a16*a37);
+  a85=(a85+a75);
+  a26=(-a26);
+  a26=(2.*a26);
+  a28=(a28*a26);
+  a28=(a25*a28);
+  a12=(a33*a28);
+  a12=(a12-a07);
+  a85=(a85+a12);
+  a07=(a16*a50);
+  a27=(a27+a07);
+  a44=(-a44);
+  a44=(2.*a44);
+  a43=(a43*a44);
+  a41=(a41*a43);
+  a43=(a33*a41);
+  a43=(a43-a60);
+  a27=(a27+a43);
+  a60=(a85+a27);
+  a44=(a60/a63);
+  a83=(a39/a63);
+  a36=(a06*a36);
+  a65=(a65+a75);
+  a65=(a65+a12);
+  a65=(a36+a65);
+  a49=(a06*a49);
+  a65=(a65+a49);
+  a09=(a09+a07);
+  a09=(a09+a43);
+  a65=(a65+a09);
+  a40=(a40*a65);
+  a54=(a54*a60);
+  a40=(a40+a54);
+  a05=(2.*a05);
+  a36=(a36+a85);
+  a36=(a36+a49);
+  a36=(a36+a27);
+  a05=(a05*a36);
+  a40=(a40-a05);
+  a83=(a83*a40);
+  a44=(a44-a83);
+  a44=(a62*a44);
+  a06=(a06*a35);
+  a35=(a16*a64);
+  a80=(a80+a35);
+  a02=(a02*a26);
+  a25=(a25*a02);
+  a02=(a33*a25);
+  a02=(a02-a22);
+  a80=(a80+a02);
+  a80=(a06+a80);
+  a80=(a80+a49);
+  a80=(a80+a09);
+  a80=(a59*a80);
+  a15=(a15+a35);
+  a15=(a15+a02);
+  a06=(a06+a15);
+  a06=(a06+a49);
+  a06=(a06+a27);
+  a49=(a08*a06);
+  a02=(a68*a73);
+  a49=(a49+a02);
+  a80=(a80+a49);
+  a71=(a71*a33);
+  a71=(a71+a69);
+  a55=(a55*a16);
+  a55=(a66-a55);
+  a55=(a71-a55);
+  a25=(a16*a25);
+  a64=(a64*a33);
+  a25=(a25+a64);
+  a29=(a29*a16);
+  a66=(a66-a29);
+  a25=(a25+a66);
+  a55=(a55+a25);
+  a55=(a67+a55);
+  a55=(a55+a45);
+  a48=(a48*a33);
+  a48=(a48+a47);
+  a57=(a57*a16);
+  a57=(a51-a57);
+  a57=(a48-a57);
+  a41=(a16*a41);
+  a50=(a50*a33);
+  a41=(a41+a50);
+  a46=(a46*a16);
+  a51=(a51-a46);
+  a41=(a41+a51);
+  a57=(a57+a41);
+  a55=(a55+a57);
+  a55=(a11*a55);
+  a46=(a10*a55);
+  a46=(a19*a46);
+  a55=(a19*a55);
+  a71=(a71-a66);
+  a71=(a71+a25);
+  a67=(a67+a71);
+  a67=(a67+a45);
+  a48=(a48-a51);
+  a48=(a48+a41);
+  a67=(a67+a48);
+  a67=(a10*a67);
+  a67=(a55-a67);
+  a67=(a10*a67);
+  a46=(a46+a67);
+  a46=(a77-a46);
+  a80=(a80+a46);
+  a34=(a34*a33);
+  a34=(a34+a32);
+  a56=(a56*a16);
+  a56=(a38-a56);
+  a56=(a34-a56);
+  a28=(a16*a28);
+  a37=(a37*a33);
+  a28=(a28+a37);
+  a31=(a31*a16);
+  a38=(a38-a31);
+  a28=(a28+a38);
+  a56=(a56+a28);
+  a56=(a30+a56);
+  a56=(a56+a45);
+  a56=(a56+a57);
+  a56=(a11*a56);
+  a57=(a10*a56);
+  a57=(a19*a57);
+  a56=(a19*a56);
+  a34=(a34-a38);
+  a34=(a34+a28);
+  a30=(a30+a34);
+  a30=(a30+a45);
+  a30=(a30+a48);
+  a30=(a10*a30);
+  a30=(a56-a30);
+  a30=(a10*a30);
+  a57=(a57+a30);
+  a57=(a76-a57);
+  a80=(a80-a57);
+  a57=(a39*a80);
+  a44=(a44+a57);
+  a57=(a68*a59);
+  a30=(a01*a08);
+  a57=(a57+a30);
+  a20=(a20*a19);
+  a79=(a79+a78);
+  a79=(a11*a79);
+  a79=(a79*a10);
+  a30=(a79*a10);
+  a20=(a20-a30);
+  a70=(a70-a20);
+  a20=arg[3]? arg[3][9] : 0;
+  a30=(a20*a10);
+  a70=(a70-a30);
+  a57=(a57+a70);
+  a70=arg[2]? arg[2][1] : 0;
+  a57=(a57+a70);
+  a84=(a84*a19);
+  a72=(a72+a78);
+  a72=(a11*a72);
+  a72=(a72*a10);
+  a78=(a72*a10);
+  a84=(a84-a78);
+  a23=(a23-a84);
+  a23=(a23-a30);
+  a57=(a57-a23);
+  a36=(a36/a63);
+  a23=(a03/a63);
+  a23=(a23*a40);
+  a36=(a36-a23);
+  a23=(a57*a36);
+  a59=(a59*a06);
+  a15=(a15+a27);
+  a08=(a08*a15);
+  a73=(a01*a73);
+  a08=(a08+a73);
+  a59=(a59+a08);
+  a55=(a19*a55);
+  a71=(a71+a48);
+  a71=(a11*a71);
+  a71=(a10*a71);
+  a71=(a10*a71);
+  a55=(a55-a71);
+  a77=(a77-a55);
+  a59=(a59+a77);
+  a56=(a19*a56);
+  a34=(a34+a48);
+  a11=(a11*a34);
+  a11=(a10*a11);
+  a11=(a10*a11);
+  a56=(a56-a11);
+  a76=(a76-a56);
+  a59=(a59-a76);
+  a76=(a03*a59);
+  a23=(a23+a76);
+  a44=(a44-a23);
+  a44=(-a44);
+  if (res[0]!=0) res[0][22]=a44;
+  a65=(a65/a63);
+  a63=(a58/a63);
+  a63=(a63*a40);
+  a65=(a65-a63);
+  a57=(a57*a65);
+  a59=(a58*a59);
+  a57=(a57+a59);
+  a62=(a62*a36);
+  a80=(a03*a80);
+  a62=(a62+a80);
+  a57=(a57-a62);
+  a57=(-a57);
+  if (res[0]!=0) res[0][23]=a57;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a21;
+  if (res[0]!=0) res[0][27]=a00;
+  a53=(a53*a61);
+  a74=(2.*a74);
+  a74=(a74-a18);
+  a53=(a53+a74);
+  a42=(2.*a42);
+  a42=(a42-a18);
+  a53=(a53-a42);
+  a42=(a39*a53);
+  a61=(a68*a61);
+  a81=(a19*a81);
+  a18=(2.*a81);
+  a61=(a61+a18);
+  a19=(a19*a14);
+  a14=(2.*a19);
+  a61=(a61-a14);
+  a14=(a03*a61);
+  a42=(a42-a14);
+  a42=(-a42);
+  if (res[0]!=0) res[0][28]=a42;
+  a61=(a58*a61);
+  a53=(a03*a53);
+  a61=(a61-a53);
+  a61=(-a61);
+  if (res[0]!=0) res[0][29]=a61;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a21;
+  a68=(a68*a52);
+  a24=(a10*a24);
+  a13=(a13-a24);
+  a81=(a81+a13);
+  a68=(a68-a81);
+  a10=(a10*a04);
+  a17=(a17-a10);
+  a19=(a19+a17);
+  a68=(a68+a19);
+  a39=(a39*a68);
+  a01=(a01*a52);
+  a79=(2.*a79);
+  a79=(a20-a79);
+  a01=(a01-a79);
+  a72=(2.*a72);
+  a20=(a20-a72);
+  a01=(a01+a20);
+  a20=(a03*a01);
+  a39=(a39-a20);
+  a39=(-a39);
+  if (res[0]!=0) res[0][34]=a39;
+  a58=(a58*a01);
+  a03=(a03*a68);
+  a58=(a58-a03);
+  a58=(-a58);
+  if (res[0]!=0) res[0][35]=a58;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f34(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_ctc_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_ctc_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_ctc_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_ctc_outputs:(t,x[6],u[2],p[32])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60;
+  a00=arg[3]? arg[3][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[3]? arg[3][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a03=(a05*a03);
+  a03=(a01-a03);
+  a03=(a03/a07);
+  a03=(a13?a03:0);
+  a07=(!a13);
+  a14=(a01<=a06);
+  a15=1.;
+  a06=(a06-a01);
+  a16=casadi_sq(a06);
+  a10=(a10*a16);
+  a10=(a15-a10);
+  a10=(a14?a10:0);
+  a16=(!a14);
+  a16=(a16?a15:0);
+  a10=(a10+a16);
+  a10=(a07?a10:0);
+  a03=(a03+a10);
+  a03=(a12?a03:0);
+  a11=(a11+a03);
+  a03=arg[3]? arg[3][20] : 0;
+  a03=(a03-a00);
+  a10=(a11*a03);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[3]? arg[3][17] : 0;
+  a16=arg[3]? arg[3][19] : 0;
+  a16=(a16-a10);
+  a11=(a11*a16);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a17=arg[3]? arg[3][23] : 0;
+  a18=-1.;
+  a19=casadi_sq(a10);
+  a20=casadi_sq(a00);
+  a19=(a19+a20);
+  a20=arg[3]? arg[3][0] : 0;
+  a21=arg[3]? arg[3][1] : 0;
+  a22=(a20-a21);
+  a23=(a20+a21);
+  a22=(a22*a23);
+  a23=(a19+a22);
+  a24=(2.*a20);
+  a23=(a23/a24);
+  a24=sqrt(a19);
+  a23=(a23/a24);
+  a23=casadi_fmax(a18,a23);
+  a23=casadi_fmin(a15,a23);
+  a23=acos(a23);
+  a23=(a17*a23);
+  a23=(a11+a23);
+  a25=arg[1]? arg[1][2] : 0;
+  a26=(a23-a25);
+  if (res[0]!=0) res[0][0]=a26;
+  a19=(a19-a22);
+  a22=(2.*a21);
+  a19=(a19/a22);
+  a19=(a19/a24);
+  a18=casadi_fmax(a18,a19);
+  a18=casadi_fmin(a15,a18);
+  a18=acos(a18);
+  a17=(a17*a18);
+  a11=(a11-a17);
+  a17=(a11-a23);
+  a18=arg[1]? arg[1][3] : 0;
+  a19=(a17-a18);
+  if (res[0]!=0) res[0][1]=a19;
+  a24=cos(a11);
+  a22=(a21*a24);
+  a11=sin(a11);
+  a27=(a21*a11);
+  a28=cos(a23);
+  a29=(a20*a28);
+  a29=(a29+a22);
+  a30=(a27*a29);
+  a31=sin(a23);
+  a32=(a20*a31);
+  a32=(a32+a27);
+  a33=(a32*a22);
+  a30=(a30-a33);
+  a22=(a22/a30);
+  a33=(a09*a01);
+  a33=(a04?a33:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a14?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a33=(a33+a13);
+  a13=(a33*a16);
+  a06=(a22*a13);
+  a27=(a27/a30);
+  a33=(a33*a03);
+  a08=(a27*a33);
+  a06=(a06+a08);
+  a08=(a02?a06:0);
+  a34=arg[1]? arg[1][4] : 0;
+  a35=(a08-a34);
+  if (res[1]!=0) res[1][0]=a35;
+  a29=(a29/a30);
+  a13=(a29*a13);
+  a32=(a32/a30);
+  a33=(a32*a33);
+  a13=(a13+a33);
+  a33=(a02?a13:0);
+  a30=arg[1]? arg[1][5] : 0;
+  a36=(a33+a30);
+  a37=(-a36);
+  if (res[1]!=0) res[1][1]=a37;
+  a37=arg[3]? arg[3][7] : 0;
+  a38=arg[3]? arg[3][15] : 0;
+  a39=arg[3]? arg[3][16] : 0;
+  a40=arg[3]? arg[3][24] : 0;
+  a41=arg[3]? arg[3][11] : 0;
+  a42=arg[3]? arg[3][12] : 0;
+  a43=arg[3]? arg[3][13] : 0;
+  a43=(a43*a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a43=(a43+a01);
+  a43=sin(a43);
+  a42=(a42*a43);
+  a41=(a41+a42);
+  a42=(a40*a41);
+  a15=(a15-a40);
+  a40=arg[3]? arg[3][25] : 0;
+  a15=(a15*a40);
+  a42=(a42+a15);
+  a15=(a39*a42);
+  a15=(a38+a15);
+  a37=(a37+a15);
+  a15=arg[3]? arg[3][6] : 0;
+  a15=(a37+a15);
+  a40=(a05*a42);
+  a43=cos(a19);
+  a01=(a21*a43);
+  a44=(a20+a01);
+  a44=(2.*a44);
+  a44=(a40*a44);
+  a45=(a20*a44);
+  a15=(a15+a45);
+  a44=(a21*a44);
+  a45=(a43*a44);
+  a46=sin(a19);
+  a47=(a21*a46);
+  a48=(2.*a47);
+  a48=(a40*a48);
+  a48=(a21*a48);
+  a49=(a46*a48);
+  a45=(a45+a49);
+  a15=(a15+a45);
+  a45=arg[3]? arg[3][5] : 0;
+  a50=(a05*a45);
+  a51=arg[3]? arg[3][3] : 0;
+  a52=(a51*a43);
+  a53=(a20+a52);
+  a53=(2.*a53);
+  a53=(a50*a53);
+  a54=(a20*a53);
+  a15=(a15+a54);
+  a53=(a51*a53);
+  a54=(a43*a53);
+  a55=(a51*a46);
+  a56=(2.*a55);
+  a56=(a50*a56);
+  a56=(a51*a56);
+  a57=(a46*a56);
+  a54=(a54+a57);
+  a15=(a15+a54);
+  a54=arg[3]? arg[3][2] : 0;
+  a58=arg[3]? arg[3][4] : 0;
+  a59=(a05*a58);
+  a60=(2.*a54);
+  a59=(a59*a60);
+  a59=(a54*a59);
+  a15=(a15+a59);
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a14=(a14?a09:0);
+  a07=(a07?a14:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a16=(a04*a16);
+  a16=(a02?a16:0);
+  a28=(a28*a06);
+  a28=(a20*a28);
+  a28=(a02?a28:0);
+  a12=(a08-a33);
+  a24=(a24*a12);
+  a24=(a21*a24);
+  a28=(a28+a24);
+  a28=(a06*a28);
+  a28=(a02?a28:0);
+  a24=(a13*a24);
+  a24=(a02?a24:0);
+  a28=(a28-a24);
+  a16=(a16+a28);
+  a22=(a22*a16);
+  a04=(a04*a03);
+  a04=(a02?a04:0);
+  a31=(a31*a06);
+  a31=(a20*a31);
+  a31=(a02?a31:0);
+  a11=(a11*a12);
+  a11=(a21*a11);
+  a31=(a31+a11);
+  a06=(a06*a31);
+  a06=(a02?a06:0);
+  a13=(a13*a11);
+  a02=(a02?a13:0);
+  a06=(a06-a02);
+  a04=(a04+a06);
+  a27=(a27*a04);
+  a22=(a22+a27);
+  a27=arg[3]? arg[3][28] : 0;
+  a27=(a27*a34);
+  a22=(a22+a27);
+  a27=arg[3]? arg[3][26] : 0;
+  a27=(a27*a25);
+  a22=(a22+a27);
+  a27=arg[3]? arg[3][30] : 0;
+  a25=arg[1]? arg[1][0] : 0;
+  a27=(a27*a25);
+  a22=(a22+a27);
+  a15=(a15*a22);
+  a01=(2.*a01);
+  a01=(a40*a01);
+  a27=(a20*a01);
+  a27=(a37+a27);
+  a01=(a21*a01);
+  a25=(a43*a01);
+  a25=(a25+a49);
+  a27=(a27+a25);
+  a52=(2.*a52);
+  a52=(a50*a52);
+  a49=(a20*a52);
+  a27=(a27+a49);
+  a52=(a51*a52);
+  a49=(a43*a52);
+  a49=(a49+a57);
+  a27=(a27+a49);
+  a57=arg[3]? arg[3][29] : 0;
+  a57=(a57*a30);
+  a29=(a29*a16);
+  a32=(a32*a04);
+  a29=(a29+a32);
+  a57=(a57-a29);
+  a29=arg[3]? arg[3][27] : 0;
+  a29=(a29*a18);
+  a57=(a57+a29);
+  a29=arg[3]? arg[3][31] : 0;
+  a18=arg[1]? arg[1][1] : 0;
+  a29=(a29*a18);
+  a57=(a57+a29);
+  a29=(a27*a57);
+  a15=(a15+a29);
+  a19=(a26+a19);
+  a29=cos(a19);
+  a18=arg[3]? arg[3][10] : 0;
+  a42=(a42*a18);
+  a32=(a21*a42);
+  a45=(a45*a18);
+  a04=(a51*a45);
+  a32=(a32+a04);
+  a32=(a29*a32);
+  a04=cos(a26);
+  a42=(a42+a45);
+  a42=(a20*a42);
+  a58=(a58*a18);
+  a54=(a54*a58);
+  a42=(a42+a54);
+  a42=(a04*a42);
+  a42=(a32+a42);
+  a47=(-a47);
+  a47=(2.*a47);
+  a40=(a40*a47);
+  a47=(a20*a40);
+  a40=(a21*a40);
+  a40=(a43*a40);
+  a44=(a44*a46);
+  a44=(a40-a44);
+  a48=(a48*a43);
+  a54=(a46*a01);
+  a48=(a48+a54);
+  a44=(a44+a48);
+  a44=(a47+a44);
+  a55=(-a55);
+  a55=(2.*a55);
+  a50=(a50*a55);
+  a55=(a20*a50);
+  a44=(a44+a55);
+  a51=(a51*a50);
+  a51=(a43*a51);
+  a53=(a53*a46);
+  a53=(a51-a53);
+  a56=(a56*a43);
+  a43=(a46*a52);
+  a56=(a56+a43);
+  a53=(a53+a56);
+  a44=(a44+a53);
+  a44=(a05*a44);
+  a53=(a44*a36);
+  a53=(a53*a35);
+  a44=(a44*a35);
+  a01=(a01*a46);
+  a40=(a40-a01);
+  a40=(a40+a48);
+  a47=(a47+a40);
+  a47=(a47+a55);
+  a52=(a52*a46);
+  a51=(a51-a52);
+  a51=(a51+a56);
+  a47=(a47+a51);
+  a47=(a47*a36);
+  a47=(a44-a47);
+  a47=(a47*a36);
+  a53=(a53+a47);
+  a42=(a42-a53);
+  a53=arg[3]? arg[3][8] : 0;
+  a53=(a53*a35);
+  a42=(a42+a53);
+  a15=(a15+a42);
+  if (res[2]!=0) res[2][0]=a15;
+  a27=(a27*a22);
+  a37=(a37+a25);
+  a37=(a37+a49);
+  a37=(a37*a57);
+  a27=(a27+a37);
+  a44=(a44*a35);
+  a40=(a40+a51);
+  a05=(a05*a40);
+  a05=(a05*a36);
+  a05=(a05*a36);
+  a44=(a44-a05);
+  a32=(a32-a44);
+  a44=arg[3]? arg[3][9] : 0;
+  a44=(a44*a36);
+  a32=(a32-a44);
+  a27=(a27+a32);
+  if (res[2]!=0) res[2][1]=a27;
+  if (res[3]!=0) res[3][0]=a23;
+  if (res[3]!=0) res[3][1]=a17;
+  if (res[4]!=0) res[4][0]=a08;
+  a33=(-a33);
+  if (res[4]!=0) res[4][1]=a33;
+  a04=(a20*a04);
+  a29=(a21*a29);
+  a04=(a04+a29);
+  if (res[5]!=0) res[5][0]=a04;
+  a26=sin(a26);
+  a20=(a20*a26);
+  a19=sin(a19);
+  a21=(a21*a19);
+  a20=(a20+a21);
+  if (res[5]!=0) res[5][1]=a20;
+  if (res[6]!=0) res[6][0]=a10;
+  if (res[6]!=0) res[6][1]=a00;
+  if (res[7]!=0) res[7][0]=a41;
+  a39=(a39*a41);
+  a38=(a38+a39);
+  if (res[7]!=0) res[7][1]=a38;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f35(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_ctc_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_ctc_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_ctc_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_ctc_tracking_state:(t,u[2],p[32])->(x[6]) */
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  a00=arg[2]? arg[2][7] : 0;
+  a01=arg[2]? arg[2][15] : 0;
+  a02=arg[2]? arg[2][16] : 0;
+  a03=arg[2]? arg[2][11] : 0;
+  a04=arg[2]? arg[2][12] : 0;
+  a05=arg[2]? arg[2][13] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a05=(a05*a06);
+  a07=arg[2]? arg[2][14] : 0;
+  a05=(a05+a07);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a04=(a02*a03);
+  a04=(a01+a04);
+  a04=(a00+a04);
+  a05=arg[2]? arg[2][6] : 0;
+  a07=(a04+a05);
+  a08=arg[2]? arg[2][0] : 0;
+  a09=5.0000000000000000e-01;
+  a10=(a09*a03);
+  a11=arg[2]? arg[2][1] : 0;
+  a12=arg[2]? arg[2][18] : 0;
+  a13=0.;
+  a14=(a06<a13);
+  a14=(!a14);
+  a15=arg[2]? arg[2][22] : 0;
+  a16=(a06<a15);
+  a17=arg[2]? arg[2][21] : 0;
+  a18=(a17-a15);
+  a19=(1./a18);
+  a20=(a19/a15);
+  a21=(a09*a20);
+  a22=casadi_sq(a06);
+  a22=(a21*a22);
+  a22=(a16?a22:0);
+  a23=(!a16);
+  a24=(a06<a18);
+  a15=(a09*a15);
+  a15=(a06-a15);
+  a15=(a15/a18);
+  a15=(a24?a15:0);
+  a18=(!a24);
+  a25=(a06<=a17);
+  a26=1.;
+  a17=(a17-a06);
+  a27=casadi_sq(a17);
+  a21=(a21*a27);
+  a21=(a26-a21);
+  a21=(a25?a21:0);
+  a27=(!a25);
+  a27=(a27?a26:0);
+  a21=(a21+a27);
+  a21=(a18?a21:0);
+  a15=(a15+a21);
+  a15=(a23?a15:0);
+  a22=(a22+a15);
+  a15=arg[2]? arg[2][20] : 0;
+  a15=(a15-a12);
+  a21=(a22*a15);
+  a21=(a14?a21:0);
+  a12=(a12+a21);
+  a21=arg[2]? arg[2][17] : 0;
+  a27=arg[2]? arg[2][19] : 0;
+  a27=(a27-a21);
+  a22=(a22*a27);
+  a22=(a14?a22:0);
+  a21=(a21+a22);
+  a22=atan2(a12,a21);
+  a28=arg[2]? arg[2][23] : 0;
+  a29=-1.;
+  a21=casadi_sq(a21);
+  a12=casadi_sq(a12);
+  a21=(a21+a12);
+  a12=(a08-a11);
+  a30=(a08+a11);
+  a12=(a12*a30);
+  a30=(a21-a12);
+  a31=(2.*a11);
+  a30=(a30/a31);
+  a31=sqrt(a21);
+  a30=(a30/a31);
+  a30=casadi_fmax(a29,a30);
+  a30=casadi_fmin(a26,a30);
+  a30=acos(a30);
+  a30=(a28*a30);
+  a30=(a22-a30);
+  a21=(a21+a12);
+  a12=(2.*a08);
+  a21=(a21/a12);
+  a21=(a21/a31);
+  a29=casadi_fmax(a29,a21);
+  a29=casadi_fmin(a26,a29);
+  a29=acos(a29);
+  a28=(a28*a29);
+  a22=(a22+a28);
+  a28=(a30-a22);
+  a29=cos(a28);
+  a21=(a11*a29);
+  a31=(a08+a21);
+  a31=(2.*a31);
+  a12=(a10*a31);
+  a32=(a08*a12);
+  a07=(a07+a32);
+  a12=(a11*a12);
+  a32=(a29*a12);
+  a28=sin(a28);
+  a33=(a11*a28);
+  a34=(2.*a33);
+  a35=(a10*a34);
+  a35=(a11*a35);
+  a36=(a28*a35);
+  a32=(a32+a36);
+  a07=(a07+a32);
+  a32=arg[2]? arg[2][5] : 0;
+  a37=(a09*a32);
+  a38=arg[2]? arg[2][3] : 0;
+  a39=(a38*a29);
+  a40=(a08+a39);
+  a40=(2.*a40);
+  a40=(a37*a40);
+  a41=(a08*a40);
+  a07=(a07+a41);
+  a40=(a38*a40);
+  a42=(a29*a40);
+  a43=(a38*a28);
+  a44=(2.*a43);
+  a44=(a37*a44);
+  a44=(a38*a44);
+  a45=(a28*a44);
+  a42=(a42+a45);
+  a07=(a07+a42);
+  a46=arg[2]? arg[2][2] : 0;
+  a47=arg[2]? arg[2][4] : 0;
+  a48=(a09*a47);
+  a49=(2.*a46);
+  a48=(a48*a49);
+  a48=(a46*a48);
+  a07=(a07+a48);
+  a21=(2.*a21);
+  a49=(a10*a21);
+  a50=(a11*a49);
+  a51=(a29*a50);
+  a51=(a51+a36);
+  a36=(a04+a51);
+  a39=(2.*a39);
+  a39=(a37*a39);
+  a52=(a38*a39);
+  a53=(a29*a52);
+  a53=(a53+a45);
+  a36=(a36+a53);
+  a45=(a07*a36);
+  a49=(a08*a49);
+  a04=(a04+a49);
+  a04=(a04+a51);
+  a39=(a08*a39);
+  a04=(a04+a39);
+  a04=(a04+a53);
+  a51=casadi_sq(a04);
+  a45=(a45-a51);
+  a07=(a07/a45);
+  a51=arg[2]? arg[2][24] : 0;
+  a49=(a51*a03);
+  a26=(a26-a51);
+  a51=arg[2]? arg[2][25] : 0;
+  a26=(a26*a51);
+  a49=(a49+a26);
+  a02=(a02*a49);
+  a01=(a01+a02);
+  a00=(a00+a01);
+  a01=(a09*a49);
+  a21=(a01*a21);
+  a02=(a11*a21);
+  a26=(a29*a02);
+  a34=(a01*a34);
+  a34=(a11*a34);
+  a51=(a28*a34);
+  a26=(a26+a51);
+  a54=(a00+a26);
+  a54=(a54+a53);
+  a55=arg[2]? arg[2][31] : 0;
+  a56=(a54*a55);
+  a57=(a07*a56);
+  a04=(a04/a45);
+  a21=(a08*a21);
+  a21=(a00+a21);
+  a21=(a21+a26);
+  a21=(a21+a39);
+  a21=(a21+a53);
+  a55=(a21*a55);
+  a53=(a04*a55);
+  a57=(a57-a53);
+  a36=(a36/a45);
+  a00=(a00+a05);
+  a31=(a01*a31);
+  a05=(a08*a31);
+  a00=(a00+a05);
+  a31=(a11*a31);
+  a05=(a29*a31);
+  a05=(a05+a51);
+  a00=(a00+a05);
+  a00=(a00+a41);
+  a00=(a00+a42);
+  a00=(a00+a48);
+  a48=arg[2]? arg[2][30] : 0;
+  a42=(a00*a48);
+  a41=(a36*a42);
+  a48=(a21*a48);
+  a05=(a04*a48);
+  a41=(a41-a05);
+  a05=(a41*a57);
+  a55=(a36*a55);
+  a56=(a04*a56);
+  a55=(a55-a56);
+  a48=(a07*a48);
+  a42=(a04*a42);
+  a48=(a48-a42);
+  a42=(a55*a48);
+  a05=(a05-a42);
+  a57=(a57/a05);
+  a42=cos(a30);
+  a56=(a11*a42);
+  a30=sin(a30);
+  a51=(a11*a30);
+  a45=cos(a22);
+  a53=(a08*a45);
+  a53=(a53+a56);
+  a39=(a51*a53);
+  a22=sin(a22);
+  a26=(a08*a22);
+  a26=(a26+a51);
+  a58=(a26*a56);
+  a39=(a39-a58);
+  a56=(a56/a39);
+  a58=(a16?a20:0);
+  a59=(-a20);
+  a59=(a25?a59:0);
+  a59=(a18?a59:0);
+  a59=(a23?a59:0);
+  a58=(a58+a59);
+  a59=(a58*a27);
+  a59=(a14?a59:0);
+  a06=(a20*a06);
+  a16=(a16?a06:0);
+  a24=(a24?a19:0);
+  a20=(a20*a17);
+  a25=(a25?a20:0);
+  a18=(a18?a25:0);
+  a24=(a24+a18);
+  a23=(a23?a24:0);
+  a16=(a16+a23);
+  a27=(a16*a27);
+  a23=(a56*a27);
+  a51=(a51/a39);
+  a16=(a16*a15);
+  a24=(a51*a16);
+  a23=(a23+a24);
+  a24=(a45*a23);
+  a24=(a08*a24);
+  a24=(a14?a24:0);
+  a18=(a14?a23:0);
+  a53=(a53/a39);
+  a27=(a53*a27);
+  a26=(a26/a39);
+  a16=(a26*a16);
+  a27=(a27+a16);
+  a16=(a14?a27:0);
+  a18=(a18-a16);
+  a16=(a42*a18);
+  a16=(a11*a16);
+  a24=(a24+a16);
+  a24=(a23*a24);
+  a24=(a14?a24:0);
+  a16=(a27*a16);
+  a16=(a14?a16:0);
+  a24=(a24-a16);
+  a59=(a59+a24);
+  a56=(a56*a59);
+  a58=(a58*a15);
+  a58=(a14?a58:0);
+  a22=(a22*a23);
+  a22=(a08*a22);
+  a22=(a14?a22:0);
+  a30=(a30*a18);
+  a30=(a11*a30);
+  a22=(a22+a30);
+  a22=(a23*a22);
+  a22=(a14?a22:0);
+  a30=(a27*a30);
+  a30=(a14?a30:0);
+  a22=(a22-a30);
+  a58=(a58+a22);
+  a51=(a51*a58);
+  a56=(a56+a51);
+  a00=(a00*a56);
+  a53=(a53*a59);
+  a26=(a26*a58);
+  a53=(a53+a26);
+  a26=(a21*a53);
+  a00=(a00-a26);
+  a33=(-a33);
+  a33=(2.*a33);
+  a01=(a01*a33);
+  a26=(a08*a01);
+  a01=(a11*a01);
+  a01=(a29*a01);
+  a31=(a31*a28);
+  a31=(a01-a31);
+  a34=(a34*a29);
+  a58=(a28*a02);
+  a34=(a34+a58);
+  a31=(a31+a34);
+  a31=(a26+a31);
+  a43=(-a43);
+  a43=(2.*a43);
+  a37=(a37*a43);
+  a43=(a08*a37);
+  a31=(a31+a43);
+  a37=(a38*a37);
+  a37=(a29*a37);
+  a40=(a40*a28);
+  a40=(a37-a40);
+  a44=(a44*a29);
+  a58=(a28*a52);
+  a44=(a44+a58);
+  a40=(a40+a44);
+  a31=(a31+a40);
+  a31=(a09*a31);
+  a58=(a31*a27);
+  a58=(a58*a23);
+  a58=(a14?a58:0);
+  a58=(-a58);
+  a58=(a14?a58:0);
+  a31=(a31*a23);
+  a59=(a14?a31:0);
+  a02=(a02*a28);
+  a01=(a01-a02);
+  a01=(a01+a34);
+  a26=(a26+a01);
+  a26=(a26+a43);
+  a52=(a52*a28);
+  a37=(a37-a52);
+  a37=(a37+a44);
+  a26=(a26+a37);
+  a26=(a26*a27);
+  a26=(a14?a26:0);
+  a59=(a59-a26);
+  a59=(a59*a27);
+  a59=(a14?a59:0);
+  a58=(a58-a59);
+  a59=arg[2]? arg[2][10] : 0;
+  a49=(a49*a59);
+  a26=(a11*a49);
+  a32=(a32*a59);
+  a38=(a38*a32);
+  a26=(a26+a38);
+  a26=(a42*a26);
+  a49=(a49+a32);
+  a49=(a08*a49);
+  a47=(a47*a59);
+  a46=(a46*a47);
+  a49=(a49+a46);
+  a49=(a45*a49);
+  a49=(a26+a49);
+  a58=(a58+a49);
+  a49=arg[2]? arg[2][8] : 0;
+  a49=(a49*a23);
+  a49=(a14?a49:0);
+  a58=(a58+a49);
+  a00=(a00+a58);
+  a58=arg[1]? arg[1][0] : 0;
+  a00=(a00+a58);
+  a10=(a10*a33);
+  a33=(a08*a10);
+  a10=(a11*a10);
+  a10=(a29*a10);
+  a12=(a12*a28);
+  a12=(a10-a12);
+  a35=(a35*a29);
+  a29=(a28*a50);
+  a35=(a35+a29);
+  a12=(a12+a35);
+  a12=(a33+a12);
+  a12=(a12+a43);
+  a12=(a12+a40);
+  a12=(a09*a12);
+  a40=(a12*a27);
+  a40=(a40*a23);
+  a40=(a14?a40:0);
+  a40=(-a40);
+  a40=(a14?a40:0);
+  a12=(a12*a23);
+  a29=(a14?a12:0);
+  a50=(a50*a28);
+  a10=(a10-a50);
+  a10=(a10+a35);
+  a33=(a33+a10);
+  a33=(a33+a43);
+  a33=(a33+a37);
+  a33=(a33*a27);
+  a33=(a14?a33:0);
+  a29=(a29-a33);
+  a29=(a29*a27);
+  a29=(a14?a29:0);
+  a40=(a40-a29);
+  a03=(a03*a59);
+  a11=(a11*a03);
+  a11=(a11+a38);
+  a42=(a42*a11);
+  a03=(a03+a32);
+  a08=(a08*a03);
+  a08=(a08+a46);
+  a45=(a45*a08);
+  a45=(a42+a45);
+  a40=(a40+a45);
+  a40=(a40+a49);
+  a00=(a00-a40);
+  a36=(a36*a00);
+  a21=(a21*a56);
+  a54=(a54*a53);
+  a21=(a21-a54);
+  a31=(a31*a23);
+  a31=(a14?a31:0);
+  a01=(a01+a37);
+  a01=(a09*a01);
+  a01=(a01*a27);
+  a01=(a01*a27);
+  a01=(a14?a01:0);
+  a31=(a31-a01);
+  a31=(a14?a31:0);
+  a26=(a26-a31);
+  a31=arg[2]? arg[2][9] : 0;
+  a31=(a31*a27);
+  a31=(a14?a31:0);
+  a26=(a26-a31);
+  a21=(a21+a26);
+  a26=arg[1]? arg[1][1] : 0;
+  a21=(a21+a26);
+  a12=(a12*a23);
+  a12=(a14?a12:0);
+  a10=(a10+a37);
+  a09=(a09*a10);
+  a09=(a09*a27);
+  a09=(a09*a27);
+  a09=(a14?a09:0);
+  a12=(a12-a09);
+  a14=(a14?a12:0);
+  a42=(a42-a14);
+  a42=(a42-a31);
+  a21=(a21-a42);
+  a42=(a04*a21);
+  a36=(a36-a42);
+  a56=(a56-a36);
+  a57=(a57*a56);
+  a55=(a55/a05);
+  a07=(a07*a21);
+  a04=(a04*a00);
+  a07=(a07-a04);
+  a53=(a53+a07);
+  a55=(a55*a53);
+  a57=(a57+a55);
+  if (res[0]!=0) res[0][0]=a57;
+  a48=(a48/a05);
+  a48=(a48*a56);
+  a41=(a41/a05);
+  a41=(a41*a53);
+  a48=(a48+a41);
+  a48=(-a48);
+  if (res[0]!=0) res[0][1]=a48;
+  if (res[0]!=0) res[0][2]=a13;
+  if (res[0]!=0) res[0][3]=a13;
+  if (res[0]!=0) res[0][4]=a13;
+  if (res[0]!=0) res[0][5]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f36(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_ctc_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_ctc_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_ctc_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_ctc_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_none_rhs:(t,x[6],u[2],p[24])->(xdot[6]) */
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][1] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a08=(a10*a08);
+  a08=(a06-a08);
+  a08=(a08/a12);
+  a08=(a18?a08:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a08=(a08+a15);
+  a08=(a17?a08:0);
+  a16=(a16+a08);
+  a08=arg[3]? arg[3][20] : 0;
+  a08=(a08-a05);
+  a15=(a16*a08);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a05=casadi_sq(a05);
+  a15=(a15+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a24=(a05-a04);
+  a25=(a05+a04);
+  a24=(a24*a25);
+  a25=(a15-a24);
+  a26=(2.*a04);
+  a25=(a25/a26);
+  a26=sqrt(a15);
+  a25=(a25/a26);
+  a25=casadi_fmax(a23,a25);
+  a25=casadi_fmin(a20,a25);
+  a25=acos(a25);
+  a25=(a22*a25);
+  a25=(a16-a25);
+  a27=cos(a25);
+  a28=(a04*a27);
+  a29=sin(a25);
+  a30=(a04*a29);
+  a15=(a15+a24);
+  a24=(2.*a05);
+  a15=(a15/a24);
+  a15=(a15/a26);
+  a23=casadi_fmax(a23,a15);
+  a20=casadi_fmin(a20,a23);
+  a20=acos(a20);
+  a22=(a22*a20);
+  a16=(a16+a22);
+  a22=cos(a16);
+  a20=(a05*a22);
+  a20=(a20+a28);
+  a23=(a30*a20);
+  a15=sin(a16);
+  a26=(a05*a15);
+  a26=(a26+a30);
+  a24=(a26*a28);
+  a23=(a23-a24);
+  a28=(a28/a23);
+  a24=(a09?a14:0);
+  a31=(-a14);
+  a31=(a19?a31:0);
+  a31=(a12?a31:0);
+  a31=(a17?a31:0);
+  a24=(a24+a31);
+  a31=(a24*a21);
+  a31=(a07?a31:0);
+  a32=(a14*a06);
+  a09=(a09?a32:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a21=(a09*a21);
+  a17=(a28*a21);
+  a30=(a30/a23);
+  a09=(a09*a08);
+  a18=(a30*a09);
+  a17=(a17+a18);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a07?a22:0);
+  a18=(a07?a17:0);
+  a20=(a20/a23);
+  a21=(a20*a21);
+  a26=(a26/a23);
+  a09=(a26*a09);
+  a21=(a21+a09);
+  a09=(a07?a21:0);
+  a23=(a18-a09);
+  a27=(a27*a23);
+  a27=(a04*a27);
+  a22=(a22+a27);
+  a22=(a17*a22);
+  a22=(a07?a22:0);
+  a27=(a21*a27);
+  a27=(a07?a27:0);
+  a22=(a22-a27);
+  a31=(a31+a22);
+  a28=(a28*a31);
+  a24=(a24*a08);
+  a24=(a07?a24:0);
+  a15=(a15*a17);
+  a15=(a05*a15);
+  a15=(a07?a15:0);
+  a29=(a29*a23);
+  a29=(a04*a29);
+  a15=(a15+a29);
+  a17=(a17*a15);
+  a17=(a07?a17:0);
+  a21=(a21*a29);
+  a07=(a07?a21:0);
+  a17=(a17-a07);
+  a24=(a24+a17);
+  a30=(a30*a24);
+  a28=(a28+a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a17=arg[3]? arg[3][15] : 0;
+  a07=arg[3]? arg[3][16] : 0;
+  a21=arg[3]? arg[3][11] : 0;
+  a29=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a15=(a15+a06);
+  a15=sin(a15);
+  a29=(a29*a15);
+  a21=(a21+a29);
+  a07=(a07*a21);
+  a17=(a17+a07);
+  a30=(a30+a17);
+  a25=(a25-a16);
+  a25=(a25-a01);
+  a01=cos(a25);
+  a17=(a10*a21);
+  a07=(a04*a01);
+  a29=(2.*a07);
+  a29=(a17*a29);
+  a15=(a04*a29);
+  a06=(a01*a15);
+  a23=sin(a25);
+  a08=(a04*a23);
+  a22=(2.*a08);
+  a22=(a17*a22);
+  a22=(a04*a22);
+  a27=(a23*a22);
+  a06=(a06+a27);
+  a12=(a30+a06);
+  a19=arg[3]? arg[3][3] : 0;
+  a14=arg[3]? arg[3][5] : 0;
+  a11=(a10*a14);
+  a13=(a19*a01);
+  a32=(2.*a13);
+  a32=(a11*a32);
+  a33=(a19*a32);
+  a34=(a01*a33);
+  a35=(a19*a23);
+  a36=(2.*a35);
+  a36=(a11*a36);
+  a36=(a19*a36);
+  a37=(a23*a36);
+  a34=(a34+a37);
+  a12=(a12+a34);
+  a38=arg[3]? arg[3][6] : 0;
+  a38=(a30+a38);
+  a07=(a05+a07);
+  a07=(2.*a07);
+  a07=(a17*a07);
+  a39=(a05*a07);
+  a38=(a38+a39);
+  a07=(a04*a07);
+  a39=(a01*a07);
+  a39=(a39+a27);
+  a38=(a38+a39);
+  a13=(a05+a13);
+  a13=(2.*a13);
+  a13=(a11*a13);
+  a39=(a05*a13);
+  a38=(a38+a39);
+  a13=(a19*a13);
+  a39=(a01*a13);
+  a39=(a39+a37);
+  a38=(a38+a39);
+  a39=arg[3]? arg[3][2] : 0;
+  a37=arg[3]? arg[3][4] : 0;
+  a27=(a10*a37);
+  a40=(2.*a39);
+  a27=(a27*a40);
+  a27=(a39*a27);
+  a38=(a38+a27);
+  a27=(a38*a12);
+  a29=(a05*a29);
+  a30=(a30+a29);
+  a30=(a30+a06);
+  a32=(a05*a32);
+  a30=(a30+a32);
+  a30=(a30+a34);
+  a34=casadi_sq(a30);
+  a27=(a27-a34);
+  a12=(a12/a27);
+  a34=arg[2]? arg[2][0] : 0;
+  a16=(a16-a00);
+  a25=(a16+a25);
+  a25=cos(a25);
+  a00=arg[3]? arg[3][10] : 0;
+  a21=(a21*a00);
+  a32=(a04*a21);
+  a14=(a14*a00);
+  a06=(a19*a14);
+  a32=(a32+a06);
+  a25=(a25*a32);
+  a16=cos(a16);
+  a21=(a21+a14);
+  a21=(a05*a21);
+  a37=(a37*a00);
+  a39=(a39*a37);
+  a21=(a21+a39);
+  a16=(a16*a21);
+  a16=(a25+a16);
+  a08=(-a08);
+  a08=(2.*a08);
+  a17=(a17*a08);
+  a08=(a05*a17);
+  a04=(a04*a17);
+  a04=(a01*a04);
+  a07=(a07*a23);
+  a07=(a04-a07);
+  a22=(a22*a01);
+  a17=(a23*a15);
+  a22=(a22+a17);
+  a07=(a07+a22);
+  a07=(a08+a07);
+  a35=(-a35);
+  a35=(2.*a35);
+  a11=(a11*a35);
+  a05=(a05*a11);
+  a07=(a07+a05);
+  a19=(a19*a11);
+  a19=(a01*a19);
+  a13=(a13*a23);
+  a13=(a19-a13);
+  a36=(a36*a01);
+  a01=(a23*a33);
+  a36=(a36+a01);
+  a13=(a13+a36);
+  a07=(a07+a13);
+  a07=(a10*a07);
+  a09=(a09+a03);
+  a03=(a07*a09);
+  a18=(a18-a02);
+  a03=(a03*a18);
+  a07=(a07*a18);
+  a15=(a15*a23);
+  a04=(a04-a15);
+  a04=(a04+a22);
+  a08=(a08+a04);
+  a08=(a08+a05);
+  a33=(a33*a23);
+  a19=(a19-a33);
+  a19=(a19+a36);
+  a08=(a08+a19);
+  a08=(a08*a09);
+  a08=(a07-a08);
+  a08=(a08*a09);
+  a03=(a03+a08);
+  a16=(a16-a03);
+  a03=arg[3]? arg[3][8] : 0;
+  a03=(a03*a18);
+  a16=(a16+a03);
+  a34=(a34-a16);
+  a12=(a12*a34);
+  a30=(a30/a27);
+  a16=arg[2]? arg[2][1] : 0;
+  a07=(a07*a18);
+  a04=(a04+a19);
+  a10=(a10*a04);
+  a10=(a10*a09);
+  a10=(a10*a09);
+  a07=(a07-a10);
+  a25=(a25-a07);
+  a07=arg[3]? arg[3][9] : 0;
+  a07=(a07*a09);
+  a25=(a25-a07);
+  a16=(a16-a25);
+  a25=(a30*a16);
+  a12=(a12-a25);
+  a28=(a28-a12);
+  if (res[0]!=0) res[0][4]=a28;
+  a20=(a20*a31);
+  a26=(a26*a24);
+  a20=(a20+a26);
+  a38=(a38/a27);
+  a38=(a38*a16);
+  a30=(a30*a34);
+  a38=(a38-a30);
+  a20=(a20+a38);
+  a20=(-a20);
+  if (res[0]!=0) res[0][5]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f37(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_none_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_none_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_none_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_none_rhs_jac_x:(t,x[6],u[2],p[24])->(A[6x6]) */
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[3]? arg[3][7] : 0;
+  a03=arg[3]? arg[3][15] : 0;
+  a04=arg[3]? arg[3][16] : 0;
+  a05=arg[3]? arg[3][11] : 0;
+  a06=arg[3]? arg[3][12] : 0;
+  a07=arg[3]? arg[3][13] : 0;
+  a08=arg[0]? arg[0][0] : 0;
+  a07=(a07*a08);
+  a09=arg[3]? arg[3][14] : 0;
+  a07=(a07+a09);
+  a07=sin(a07);
+  a06=(a06*a07);
+  a05=(a05+a06);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a02=(a02+a03);
+  a03=arg[3]? arg[3][0] : 0;
+  a04=5.0000000000000000e-01;
+  a06=(a04*a05);
+  a07=arg[3]? arg[3][1] : 0;
+  a09=arg[3]? arg[3][18] : 0;
+  a10=(a08<a00);
+  a10=(!a10);
+  a11=arg[3]? arg[3][22] : 0;
+  a12=(a08<a11);
+  a13=arg[3]? arg[3][21] : 0;
+  a14=(a13-a11);
+  a15=(1./a14);
+  a16=(a15/a11);
+  a17=(a04*a16);
+  a18=casadi_sq(a08);
+  a18=(a17*a18);
+  a18=(a12?a18:0);
+  a19=(!a12);
+  a20=(a08<a14);
+  a11=(a04*a11);
+  a11=(a08-a11);
+  a11=(a11/a14);
+  a11=(a20?a11:0);
+  a14=(!a20);
+  a21=(a08<=a13);
+  a13=(a13-a08);
+  a22=casadi_sq(a13);
+  a17=(a17*a22);
+  a17=(a01-a17);
+  a17=(a21?a17:0);
+  a22=(!a21);
+  a22=(a22?a01:0);
+  a17=(a17+a22);
+  a17=(a14?a17:0);
+  a11=(a11+a17);
+  a11=(a19?a11:0);
+  a18=(a18+a11);
+  a11=arg[3]? arg[3][20] : 0;
+  a11=(a11-a09);
+  a17=(a18*a11);
+  a17=(a10?a17:0);
+  a09=(a09+a17);
+  a17=arg[3]? arg[3][17] : 0;
+  a22=arg[3]? arg[3][19] : 0;
+  a22=(a22-a17);
+  a18=(a18*a22);
+  a18=(a10?a18:0);
+  a17=(a17+a18);
+  a18=atan2(a09,a17);
+  a23=arg[3]? arg[3][23] : 0;
+  a24=-1.;
+  a17=casadi_sq(a17);
+  a09=casadi_sq(a09);
+  a17=(a17+a09);
+  a09=(a03-a07);
+  a25=(a03+a07);
+  a09=(a09*a25);
+  a25=(a17-a09);
+  a26=(2.*a07);
+  a25=(a25/a26);
+  a26=sqrt(a17);
+  a25=(a25/a26);
+  a25=casadi_fmax(a24,a25);
+  a25=casadi_fmin(a01,a25);
+  a25=acos(a25);
+  a25=(a23*a25);
+  a25=(a18-a25);
+  a17=(a17+a09);
+  a09=(2.*a03);
+  a17=(a17/a09);
+  a17=(a17/a26);
+  a24=casadi_fmax(a24,a17);
+  a24=casadi_fmin(a01,a24);
+  a24=acos(a24);
+  a23=(a23*a24);
+  a18=(a18+a23);
+  a23=(a25-a18);
+  a24=arg[1]? arg[1][3] : 0;
+  a23=(a23-a24);
+  a24=cos(a23);
+  a17=(a07*a24);
+  a26=(2.*a17);
+  a26=(a06*a26);
+  a09=(a03*a26);
+  a27=(a02+a09);
+  a26=(a07*a26);
+  a28=(a24*a26);
+  a29=sin(a23);
+  a30=(a07*a29);
+  a31=(2.*a30);
+  a31=(a06*a31);
+  a32=(a07*a31);
+  a33=(a29*a32);
+  a34=(a28+a33);
+  a27=(a27+a34);
+  a35=arg[3]? arg[3][5] : 0;
+  a36=(a04*a35);
+  a37=arg[3]? arg[3][3] : 0;
+  a38=(a37*a24);
+  a39=(2.*a38);
+  a39=(a36*a39);
+  a40=(a03*a39);
+  a27=(a27+a40);
+  a39=(a37*a39);
+  a41=(a24*a39);
+  a42=(a37*a29);
+  a43=(2.*a42);
+  a43=(a36*a43);
+  a44=(a37*a43);
+  a45=(a29*a44);
+  a46=(a41+a45);
+  a27=(a27+a46);
+  a47=arg[3]? arg[3][6] : 0;
+  a47=(a02+a47);
+  a48=(a03+a17);
+  a48=(2.*a48);
+  a48=(a06*a48);
+  a49=(a03*a48);
+  a47=(a47+a49);
+  a48=(a07*a48);
+  a49=(a24*a48);
+  a49=(a49+a33);
+  a47=(a47+a49);
+  a49=(a03+a38);
+  a49=(2.*a49);
+  a49=(a36*a49);
+  a50=(a03*a49);
+  a47=(a47+a50);
+  a49=(a37*a49);
+  a50=(a24*a49);
+  a50=(a50+a45);
+  a47=(a47+a50);
+  a50=arg[3]? arg[3][2] : 0;
+  a51=arg[3]? arg[3][4] : 0;
+  a52=(a04*a51);
+  a53=(2.*a50);
+  a52=(a52*a53);
+  a52=(a50*a52);
+  a47=(a47+a52);
+  a02=(a02+a34);
+  a02=(a02+a46);
+  a46=(a47*a02);
+  a34=casadi_sq(a27);
+  a46=(a46-a34);
+  a34=(a27/a46);
+  a52=arg[3]? arg[3][10] : 0;
+  a05=(a05*a52);
+  a53=(a07*a05);
+  a35=(a35*a52);
+  a54=(a37*a35);
+  a53=(a53+a54);
+  a54=arg[1]? arg[1][2] : 0;
+  a54=(a18-a54);
+  a23=(a54+a23);
+  a55=sin(a23);
+  a55=(a53*a55);
+  a56=(a34*a55);
+  a57=(a02/a46);
+  a05=(a05+a35);
+  a05=(a03*a05);
+  a51=(a51*a52);
+  a50=(a50*a51);
+  a05=(a05+a50);
+  a50=sin(a54);
+  a50=(a05*a50);
+  a50=(a55+a50);
+  a51=(a57*a50);
+  a56=(a56-a51);
+  a56=(-a56);
+  if (res[0]!=0) res[0][16]=a56;
+  a50=(a34*a50);
+  a56=(a47/a46);
+  a51=(a56*a55);
+  a50=(a50-a51);
+  a50=(-a50);
+  if (res[0]!=0) res[0][17]=a50;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a50=arg[2]? arg[2][0] : 0;
+  a23=cos(a23);
+  a23=(a23*a53);
+  a54=cos(a54);
+  a54=(a54*a05);
+  a54=(a23+a54);
+  a30=(-a30);
+  a30=(2.*a30);
+  a30=(a06*a30);
+  a05=(a03*a30);
+  a30=(a07*a30);
+  a53=(a24*a30);
+  a51=(a48*a29);
+  a52=(a53-a51);
+  a35=(a32*a24);
+  a58=(a29*a26);
+  a58=(a35+a58);
+  a52=(a52+a58);
+  a52=(a05+a52);
+  a42=(-a42);
+  a42=(2.*a42);
+  a42=(a36*a42);
+  a59=(a03*a42);
+  a52=(a52+a59);
+  a42=(a37*a42);
+  a60=(a24*a42);
+  a61=(a49*a29);
+  a62=(a60-a61);
+  a63=(a44*a24);
+  a64=(a29*a39);
+  a64=(a63+a64);
+  a62=(a62+a64);
+  a52=(a52+a62);
+  a52=(a04*a52);
+  a62=cos(a18);
+  a62=(a03*a62);
+  a65=cos(a25);
+  a65=(a07*a65);
+  a62=(a62+a65);
+  a25=sin(a25);
+  a25=(a07*a25);
+  a66=(a25*a62);
+  a18=sin(a18);
+  a18=(a03*a18);
+  a18=(a18+a25);
+  a67=(a18*a65);
+  a66=(a66-a67);
+  a62=(a62/a66);
+  a08=(a16*a08);
+  a12=(a12?a08:0);
+  a20=(a20?a15:0);
+  a16=(a16*a13);
+  a21=(a21?a16:0);
+  a14=(a14?a21:0);
+  a20=(a20+a14);
+  a19=(a19?a20:0);
+  a12=(a12+a19);
+  a22=(a12*a22);
+  a62=(a62*a22);
+  a18=(a18/a66);
+  a12=(a12*a11);
+  a18=(a18*a12);
+  a62=(a62+a18);
+  a62=(a10?a62:0);
+  a18=arg[1]? arg[1][5] : 0;
+  a62=(a62+a18);
+  a18=(a52*a62);
+  a65=(a65/a66);
+  a65=(a65*a22);
+  a25=(a25/a66);
+  a25=(a25*a12);
+  a65=(a65+a25);
+  a10=(a10?a65:0);
+  a65=arg[1]? arg[1][4] : 0;
+  a10=(a10-a65);
+  a65=(a18*a10);
+  a25=(a52*a10);
+  a12=(a26*a29);
+  a53=(a53-a12);
+  a53=(a53+a58);
+  a05=(a05+a53);
+  a05=(a05+a59);
+  a59=(a39*a29);
+  a60=(a60-a59);
+  a60=(a60+a64);
+  a05=(a05+a60);
+  a64=(a05*a62);
+  a64=(a25-a64);
+  a58=(a64*a62);
+  a65=(a65+a58);
+  a54=(a54-a65);
+  a65=arg[3]? arg[3][8] : 0;
+  a58=(a65*a10);
+  a54=(a54+a58);
+  a50=(a50-a54);
+  a54=(a24*a32);
+  a12=(a12+a54);
+  a17=(-a17);
+  a17=(2.*a17);
+  a06=(a06*a17);
+  a07=(a07*a06);
+  a06=(a29*a07);
+  a06=(a06-a35);
+  a12=(a12+a06);
+  a35=(a24*a44);
+  a59=(a59+a35);
+  a38=(-a38);
+  a38=(2.*a38);
+  a36=(a36*a38);
+  a37=(a37*a36);
+  a36=(a29*a37);
+  a36=(a36-a63);
+  a59=(a59+a36);
+  a63=(a12+a59);
+  a38=(a63/a46);
+  a17=(a57/a46);
+  a31=(a03*a31);
+  a51=(a51+a54);
+  a51=(a51+a06);
+  a51=(a31+a51);
+  a03=(a03*a43);
+  a51=(a51+a03);
+  a61=(a61+a35);
+  a61=(a61+a36);
+  a51=(a51+a61);
+  a02=(a02*a51);
+  a47=(a47*a63);
+  a02=(a02+a47);
+  a27=(2.*a27);
+  a31=(a31+a12);
+  a31=(a31+a03);
+  a31=(a31+a59);
+  a27=(a27*a31);
+  a02=(a02-a27);
+  a17=(a17*a02);
+  a38=(a38-a17);
+  a38=(a50*a38);
+  a30=(a30*a29);
+  a30=(a30+a28);
+  a48=(a48*a24);
+  a48=(a33-a48);
+  a48=(a30-a48);
+  a07=(a24*a07);
+  a32=(a32*a29);
+  a07=(a07+a32);
+  a26=(a26*a24);
+  a33=(a33-a26);
+  a07=(a07+a33);
+  a48=(a48+a07);
+  a48=(a09+a48);
+  a48=(a48+a40);
+  a42=(a42*a29);
+  a42=(a42+a41);
+  a49=(a49*a24);
+  a49=(a45-a49);
+  a49=(a42-a49);
+  a37=(a24*a37);
+  a44=(a44*a29);
+  a37=(a37+a44);
+  a39=(a39*a24);
+  a45=(a45-a39);
+  a37=(a37+a45);
+  a49=(a49+a37);
+  a48=(a48+a49);
+  a48=(a04*a48);
+  a49=(a62*a48);
+  a49=(a10*a49);
+  a48=(a10*a48);
+  a30=(a30-a33);
+  a30=(a30+a07);
+  a09=(a09+a30);
+  a09=(a09+a40);
+  a42=(a42-a45);
+  a42=(a42+a37);
+  a09=(a09+a42);
+  a09=(a62*a09);
+  a09=(a48-a09);
+  a09=(a62*a09);
+  a49=(a49+a09);
+  a49=(a55-a49);
+  a09=(a57*a49);
+  a38=(a38-a09);
+  a09=arg[2]? arg[2][1] : 0;
+  a25=(a25*a10);
+  a53=(a53+a60);
+  a53=(a04*a53);
+  a53=(a53*a62);
+  a60=(a53*a62);
+  a25=(a25-a60);
+  a23=(a23-a25);
+  a25=arg[3]? arg[3][9] : 0;
+  a60=(a25*a62);
+  a23=(a23-a60);
+  a09=(a09-a23);
+  a31=(a31/a46);
+  a23=(a34/a46);
+  a23=(a23*a02);
+  a31=(a31-a23);
+  a23=(a09*a31);
+  a48=(a10*a48);
+  a30=(a30+a42);
+  a04=(a04*a30);
+  a04=(a62*a04);
+  a04=(a62*a04);
+  a48=(a48-a04);
+  a55=(a55-a48);
+  a48=(a34*a55);
+  a23=(a23-a48);
+  a38=(a38-a23);
+  a38=(-a38);
+  if (res[0]!=0) res[0][22]=a38;
+  a51=(a51/a46);
+  a46=(a56/a46);
+  a46=(a46*a02);
+  a51=(a51-a46);
+  a09=(a09*a51);
+  a55=(a56*a55);
+  a09=(a09-a55);
+  a50=(a50*a31);
+  a49=(a34*a49);
+  a50=(a50-a49);
+  a09=(a09-a50);
+  a09=(-a09);
+  if (res[0]!=0) res[0][23]=a09;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a10=(a10*a52);
+  a52=(2.*a10);
+  a09=(a34*a52);
+  a18=(2.*a18);
+  a18=(a18-a65);
+  a65=(a57*a18);
+  a09=(a09-a65);
+  a09=(-a09);
+  if (res[0]!=0) res[0][28]=a09;
+  a18=(a34*a18);
+  a52=(a56*a52);
+  a18=(a18-a52);
+  a18=(-a18);
+  if (res[0]!=0) res[0][29]=a18;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a62=(a62*a05);
+  a64=(a64-a62);
+  a10=(a10+a64);
+  a57=(a57*a10);
+  a53=(2.*a53);
+  a25=(a25-a53);
+  a53=(a34*a25);
+  a57=(a57-a53);
+  a57=(-a57);
+  if (res[0]!=0) res[0][34]=a57;
+  a56=(a56*a25);
+  a34=(a34*a10);
+  a56=(a56-a34);
+  a56=(-a56);
+  if (res[0]!=0) res[0][35]=a56;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f38(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_none_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_none_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_none_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_none_outputs:(t,x[6],u[2],p[24])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26;
+  a00=arg[3]? arg[3][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a03=(a01<a02);
+  a03=(!a03);
+  a04=arg[3]? arg[3][22] : 0;
+  a05=(a01<a04);
+  a06=5.0000000000000000e-01;
+  a07=arg[3]? arg[3][21] : 0;
+  a08=(a07-a04);
+  a09=(1./a08);
+  a10=(a09/a04);
+  a11=(a06*a10);
+  a12=casadi_sq(a01);
+  a12=(a11*a12);
+  a12=(a05?a12:0);
+  a13=(!a05);
+  a14=(a01<a08);
+  a06=(a06*a04);
+  a06=(a01-a06);
+  a06=(a06/a08);
+  a06=(a14?a06:0);
+  a08=(!a14);
+  a04=(a01<=a07);
+  a15=1.;
+  a07=(a07-a01);
+  a16=casadi_sq(a07);
+  a11=(a11*a16);
+  a11=(a15-a11);
+  a11=(a04?a11:0);
+  a16=(!a04);
+  a16=(a16?a15:0);
+  a11=(a11+a16);
+  a11=(a08?a11:0);
+  a06=(a06+a11);
+  a06=(a13?a06:0);
+  a12=(a12+a06);
+  a06=arg[3]? arg[3][20] : 0;
+  a06=(a06-a00);
+  a11=(a12*a06);
+  a11=(a03?a11:0);
+  a00=(a00+a11);
+  a11=arg[3]? arg[3][17] : 0;
+  a16=arg[3]? arg[3][19] : 0;
+  a16=(a16-a11);
+  a12=(a12*a16);
+  a12=(a03?a12:0);
+  a11=(a11+a12);
+  a12=atan2(a00,a11);
+  a17=arg[3]? arg[3][23] : 0;
+  a18=-1.;
+  a19=casadi_sq(a11);
+  a20=casadi_sq(a00);
+  a19=(a19+a20);
+  a20=arg[3]? arg[3][0] : 0;
+  a21=arg[3]? arg[3][1] : 0;
+  a22=(a20-a21);
+  a23=(a20+a21);
+  a22=(a22*a23);
+  a23=(a19+a22);
+  a24=(2.*a20);
+  a23=(a23/a24);
+  a24=sqrt(a19);
+  a23=(a23/a24);
+  a23=casadi_fmax(a18,a23);
+  a23=casadi_fmin(a15,a23);
+  a23=acos(a23);
+  a23=(a17*a23);
+  a23=(a12+a23);
+  a25=arg[1]? arg[1][2] : 0;
+  a25=(a23-a25);
+  if (res[0]!=0) res[0][0]=a25;
+  a19=(a19-a22);
+  a22=(2.*a21);
+  a19=(a19/a22);
+  a19=(a19/a24);
+  a18=casadi_fmax(a18,a19);
+  a15=casadi_fmin(a15,a18);
+  a15=acos(a15);
+  a17=(a17*a15);
+  a12=(a12-a17);
+  a17=(a12-a23);
+  a15=arg[1]? arg[1][3] : 0;
+  a15=(a17-a15);
+  if (res[0]!=0) res[0][1]=a15;
+  a18=cos(a12);
+  a18=(a21*a18);
+  a12=sin(a12);
+  a12=(a21*a12);
+  a19=cos(a23);
+  a19=(a20*a19);
+  a19=(a19+a18);
+  a24=(a12*a19);
+  a22=sin(a23);
+  a22=(a20*a22);
+  a22=(a22+a12);
+  a26=(a22*a18);
+  a24=(a24-a26);
+  a18=(a18/a24);
+  a26=(a10*a01);
+  a05=(a05?a26:0);
+  a14=(a14?a09:0);
+  a10=(a10*a07);
+  a04=(a04?a10:0);
+  a08=(a08?a04:0);
+  a14=(a14+a08);
+  a13=(a13?a14:0);
+  a05=(a05+a13);
+  a16=(a05*a16);
+  a18=(a18*a16);
+  a12=(a12/a24);
+  a05=(a05*a06);
+  a12=(a12*a05);
+  a18=(a18+a12);
+  a18=(a03?a18:0);
+  a12=arg[1]? arg[1][4] : 0;
+  a12=(a18-a12);
+  if (res[1]!=0) res[1][0]=a12;
+  a19=(a19/a24);
+  a19=(a19*a16);
+  a22=(a22/a24);
+  a22=(a22*a05);
+  a19=(a19+a22);
+  a03=(a03?a19:0);
+  a19=arg[1]? arg[1][5] : 0;
+  a19=(a03+a19);
+  a19=(-a19);
+  if (res[1]!=0) res[1][1]=a19;
+  if (res[2]!=0) res[2][0]=a02;
+  if (res[2]!=0) res[2][1]=a02;
+  if (res[3]!=0) res[3][0]=a23;
+  if (res[3]!=0) res[3][1]=a17;
+  if (res[4]!=0) res[4][0]=a18;
+  a03=(-a03);
+  if (res[4]!=0) res[4][1]=a03;
+  a03=cos(a25);
+  a03=(a20*a03);
+  a15=(a25+a15);
+  a18=cos(a15);
+  a18=(a21*a18);
+  a03=(a03+a18);
+  if (res[5]!=0) res[5][0]=a03;
+  a25=sin(a25);
+  a20=(a20*a25);
+  a15=sin(a15);
+  a21=(a21*a15);
+  a20=(a20+a21);
+  if (res[5]!=0) res[5][1]=a20;
+  if (res[6]!=0) res[6][0]=a11;
+  if (res[6]!=0) res[6][1]=a00;
+  a00=arg[3]? arg[3][11] : 0;
+  a11=arg[3]? arg[3][12] : 0;
+  a20=arg[3]? arg[3][13] : 0;
+  a20=(a20*a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a20=(a20+a01);
+  a20=sin(a20);
+  a11=(a11*a20);
+  a00=(a00+a11);
+  if (res[7]!=0) res[7][0]=a00;
+  a11=arg[3]? arg[3][15] : 0;
+  a20=arg[3]? arg[3][16] : 0;
+  a20=(a20*a00);
+  a11=(a11+a20);
+  if (res[7]!=0) res[7][1]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f39(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_none_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_none_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_none_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_none_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_drive_pid_rhs:(t,x[6],u[2],p[35])->(xdot[6]) */
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[3]? arg[3][25] : 0;
+  a02=casadi_sq(a02);
+  a03=arg[3]? arg[3][34] : 0;
+  a04=arg[3]? arg[3][7] : 0;
+  a05=arg[3]? arg[3][15] : 0;
+  a06=arg[3]? arg[3][16] : 0;
+  a07=arg[3]? arg[3][11] : 0;
+  a08=arg[3]? arg[3][12] : 0;
+  a09=arg[3]? arg[3][13] : 0;
+  a10=arg[0]? arg[0][0] : 0;
+  a09=(a09*a10);
+  a11=arg[3]? arg[3][14] : 0;
+  a09=(a09+a11);
+  a09=sin(a09);
+  a08=(a08*a09);
+  a07=(a07+a08);
+  a06=(a06*a07);
+  a05=(a05+a06);
+  a04=(a04+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a06=5.0000000000000000e-01;
+  a08=(a06*a07);
+  a09=arg[3]? arg[3][1] : 0;
+  a11=arg[1]? arg[1][1] : 0;
+  a12=cos(a11);
+  a13=(a09*a12);
+  a14=(2.*a13);
+  a14=(a08*a14);
+  a15=(a05*a14);
+  a15=(a04+a15);
+  a14=(a09*a14);
+  a14=(a12*a14);
+  a16=sin(a11);
+  a17=(a09*a16);
+  a17=(2.*a17);
+  a17=(a08*a17);
+  a17=(a09*a17);
+  a17=(a16*a17);
+  a14=(a14+a17);
+  a15=(a15+a14);
+  a18=arg[3]? arg[3][5] : 0;
+  a19=(a06*a18);
+  a20=arg[3]? arg[3][3] : 0;
+  a21=(a20*a12);
+  a22=(2.*a21);
+  a22=(a19*a22);
+  a23=(a05*a22);
+  a15=(a15+a23);
+  a22=(a20*a22);
+  a22=(a12*a22);
+  a23=(a20*a16);
+  a23=(2.*a23);
+  a23=(a19*a23);
+  a23=(a20*a23);
+  a23=(a16*a23);
+  a22=(a22+a23);
+  a15=(a15+a22);
+  a15=(a03*a15);
+  a15=(a02*a15);
+  a24=arg[3]? arg[3][24] : 0;
+  a25=arg[3]? arg[3][6] : 0;
+  a25=(a04+a25);
+  a13=(a05+a13);
+  a13=(2.*a13);
+  a13=(a08*a13);
+  a26=(a05*a13);
+  a25=(a25+a26);
+  a13=(a09*a13);
+  a13=(a12*a13);
+  a13=(a13+a17);
+  a25=(a25+a13);
+  a21=(a05+a21);
+  a21=(2.*a21);
+  a21=(a19*a21);
+  a13=(a05*a21);
+  a25=(a25+a13);
+  a21=(a20*a21);
+  a21=(a12*a21);
+  a21=(a21+a23);
+  a25=(a25+a21);
+  a21=arg[3]? arg[3][2] : 0;
+  a23=arg[3]? arg[3][4] : 0;
+  a13=(a06*a23);
+  a17=(2.*a21);
+  a13=(a13*a17);
+  a13=(a21*a13);
+  a25=(a25+a13);
+  a25=(a02*a25);
+  a25=(a24+a25);
+  a04=(a04+a14);
+  a04=(a04+a22);
+  a04=(a02*a04);
+  a24=(a24+a04);
+  a04=(a25*a24);
+  a22=casadi_sq(a15);
+  a04=(a04-a22);
+  a15=(a15/a04);
+  a22=arg[3]? arg[3][27] : 0;
+  a14=arg[3]? arg[3][9] : 0;
+  a14=(a02*a14);
+  a22=(a22+a14);
+  a22=(a22*a01);
+  a14=(a00+a01);
+  a13=(a16*a01);
+  a17=(a14*a13);
+  a26=(a09*a17);
+  a26=(-a26);
+  a26=(2.*a26);
+  a26=(a08*a26);
+  a27=(a09*a26);
+  a27=(a12*a27);
+  a28=(a05*a00);
+  a29=(a12*a14);
+  a30=(a09*a29);
+  a30=(a28+a30);
+  a30=(2.*a30);
+  a30=(a30*a08);
+  a30=(a09*a30);
+  a31=(a30*a13);
+  a27=(a27-a31);
+  a31=(a16*a14);
+  a32=(a09*a31);
+  a32=(2.*a32);
+  a32=(a32*a08);
+  a32=(a09*a32);
+  a33=(a12*a01);
+  a34=(a32*a33);
+  a35=(a14*a33);
+  a36=(a09*a35);
+  a36=(2.*a36);
+  a08=(a08*a36);
+  a08=(a09*a08);
+  a08=(a16*a08);
+  a34=(a34+a08);
+  a27=(a27+a34);
+  a17=(a20*a17);
+  a17=(-a17);
+  a17=(2.*a17);
+  a17=(a19*a17);
+  a34=(a20*a17);
+  a34=(a12*a34);
+  a29=(a20*a29);
+  a28=(a28+a29);
+  a28=(2.*a28);
+  a28=(a28*a19);
+  a28=(a20*a28);
+  a13=(a28*a13);
+  a34=(a34-a13);
+  a31=(a20*a31);
+  a31=(2.*a31);
+  a31=(a31*a19);
+  a31=(a20*a31);
+  a33=(a31*a33);
+  a35=(a20*a35);
+  a35=(2.*a35);
+  a19=(a19*a35);
+  a19=(a20*a19);
+  a19=(a16*a19);
+  a33=(a33+a19);
+  a34=(a34+a33);
+  a33=(a27+a34);
+  a32=(a14*a32);
+  a32=(a12*a32);
+  a30=(a14*a30);
+  a30=(a16*a30);
+  a32=(a32-a30);
+  a28=(a14*a28);
+  a16=(a16*a28);
+  a32=(a32-a16);
+  a14=(a14*a31);
+  a12=(a12*a14);
+  a32=(a32+a12);
+  a33=(a33-a32);
+  a33=(a03*a33);
+  a32=arg[1]? arg[1][0] : 0;
+  a12=(a32+a11);
+  a12=cos(a12);
+  a14=arg[3]? arg[3][10] : 0;
+  a07=(a07*a14);
+  a31=(a09*a07);
+  a18=(a18*a14);
+  a20=(a20*a18);
+  a31=(a31+a20);
+  a12=(a12*a31);
+  a33=(a33+a12);
+  a31=arg[2]? arg[2][1] : 0;
+  a33=(a33-a31);
+  a33=(a02*a33);
+  a22=(a22+a33);
+  a33=arg[3]? arg[3][29] : 0;
+  a31=arg[3]? arg[3][18] : 0;
+  a20=0.;
+  a20=(a10<a20);
+  a20=(!a20);
+  a16=arg[3]? arg[3][22] : 0;
+  a28=(a10<a16);
+  a30=arg[3]? arg[3][21] : 0;
+  a19=(a30-a16);
+  a35=(1./a19);
+  a13=(a35/a16);
+  a29=(a06*a13);
+  a08=casadi_sq(a10);
+  a08=(a29*a08);
+  a08=(a28?a08:0);
+  a36=(!a28);
+  a37=(a10<a19);
+  a06=(a06*a16);
+  a06=(a10-a06);
+  a06=(a06/a19);
+  a06=(a37?a06:0);
+  a19=(!a37);
+  a16=(a10<=a30);
+  a38=1.;
+  a30=(a30-a10);
+  a39=casadi_sq(a30);
+  a29=(a29*a39);
+  a29=(a38-a29);
+  a29=(a16?a29:0);
+  a39=(!a16);
+  a39=(a39?a38:0);
+  a29=(a29+a39);
+  a29=(a19?a29:0);
+  a06=(a06+a29);
+  a06=(a36?a06:0);
+  a08=(a08+a06);
+  a06=arg[3]? arg[3][20] : 0;
+  a06=(a06-a31);
+  a29=(a08*a06);
+  a29=(a20?a29:0);
+  a31=(a31+a29);
+  a29=arg[3]? arg[3][17] : 0;
+  a39=arg[3]? arg[3][19] : 0;
+  a39=(a39-a29);
+  a08=(a08*a39);
+  a08=(a20?a08:0);
+  a29=(a29+a08);
+  a08=atan2(a31,a29);
+  a40=arg[3]? arg[3][23] : 0;
+  a41=-1.;
+  a29=casadi_sq(a29);
+  a31=casadi_sq(a31);
+  a29=(a29+a31);
+  a31=(a05-a09);
+  a42=(a05+a09);
+  a31=(a31*a42);
+  a42=(a29-a31);
+  a43=(2.*a09);
+  a42=(a42/a43);
+  a43=sqrt(a29);
+  a42=(a42/a43);
+  a42=casadi_fmax(a41,a42);
+  a42=casadi_fmin(a38,a42);
+  a42=acos(a42);
+  a42=(a40*a42);
+  a42=(a08-a42);
+  a29=(a29+a31);
+  a31=(2.*a05);
+  a29=(a29/a31);
+  a29=(a29/a43);
+  a41=casadi_fmax(a41,a29);
+  a38=casadi_fmin(a38,a41);
+  a38=acos(a38);
+  a40=(a40*a38);
+  a08=(a08+a40);
+  a40=(a42-a08);
+  a40=(a40-a11);
+  a33=(a33*a40);
+  a11=arg[3]? arg[3][33] : 0;
+  a38=cos(a08);
+  a38=(a05*a38);
+  a41=cos(a42);
+  a41=(a09*a41);
+  a38=(a38+a41);
+  a42=sin(a42);
+  a09=(a09*a42);
+  a42=(a09*a38);
+  a29=sin(a08);
+  a29=(a05*a29);
+  a29=(a29+a09);
+  a43=(a29*a41);
+  a42=(a42-a43);
+  a38=(a38/a42);
+  a10=(a13*a10);
+  a28=(a28?a10:0);
+  a37=(a37?a35:0);
+  a13=(a13*a30);
+  a16=(a16?a13:0);
+  a19=(a19?a16:0);
+  a37=(a37+a19);
+  a36=(a36?a37:0);
+  a28=(a28+a36);
+  a39=(a28*a39);
+  a38=(a38*a39);
+  a29=(a29/a42);
+  a28=(a28*a06);
+  a29=(a29*a28);
+  a38=(a38+a29);
+  a38=(a20?a38:0);
+  a38=(a38+a01);
+  a11=(a11*a38);
+  a33=(a33-a11);
+  a11=arg[3]? arg[3][31] : 0;
+  a38=arg[1]? arg[1][5] : 0;
+  a11=(a11*a38);
+  a33=(a33+a11);
+  a22=(a22-a33);
+  a33=(a15*a22);
+  a24=(a24/a04);
+  a11=arg[3]? arg[3][26] : 0;
+  a38=arg[3]? arg[3][8] : 0;
+  a38=(a02*a38);
+  a11=(a11+a38);
+  a11=(a11*a00);
+  a26=(a05*a26);
+  a26=(a26+a27);
+  a17=(a05*a17);
+  a26=(a26+a17);
+  a26=(a26+a34);
+  a03=(a03*a26);
+  a26=cos(a32);
+  a07=(a07+a18);
+  a05=(a05*a07);
+  a23=(a23*a14);
+  a21=(a21*a23);
+  a05=(a05+a21);
+  a26=(a26*a05);
+  a12=(a12+a26);
+  a03=(a03+a12);
+  a12=arg[2]? arg[2][0] : 0;
+  a03=(a03-a12);
+  a02=(a02*a03);
+  a11=(a11+a02);
+  a02=arg[3]? arg[3][28] : 0;
+  a08=(a08-a32);
+  a02=(a02*a08);
+  a32=arg[3]? arg[3][32] : 0;
+  a41=(a41/a42);
+  a41=(a41*a39);
+  a09=(a09/a42);
+  a09=(a09*a28);
+  a41=(a41+a09);
+  a20=(a20?a41:0);
+  a20=(a20-a00);
+  a32=(a32*a20);
+  a02=(a02+a32);
+  a32=arg[3]? arg[3][30] : 0;
+  a20=arg[1]? arg[1][4] : 0;
+  a32=(a32*a20);
+  a02=(a02+a32);
+  a11=(a11-a02);
+  a24=(a24*a11);
+  a33=(a33-a24);
+  if (res[0]!=0) res[0][2]=a33;
+  a15=(a15*a11);
+  a25=(a25/a04);
+  a25=(a25*a22);
+  a15=(a15-a25);
+  if (res[0]!=0) res[0][3]=a15;
+  if (res[0]!=0) res[0][4]=a08;
+  if (res[0]!=0) res[0][5]=a40;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f40(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_drive_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_drive_pid_rhs_jac_x:(t,x[6],u[2],p[35])->(A[6x6]) */
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  a01=arg[3]? arg[3][25] : 0;
+  a01=casadi_sq(a01);
+  a02=arg[3]? arg[3][34] : 0;
+  a03=arg[3]? arg[3][7] : 0;
+  a04=arg[3]? arg[3][15] : 0;
+  a05=arg[3]? arg[3][16] : 0;
+  a06=arg[3]? arg[3][11] : 0;
+  a07=arg[3]? arg[3][12] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=arg[0]? arg[0][0] : 0;
+  a08=(a08*a09);
+  a10=arg[3]? arg[3][14] : 0;
+  a08=(a08+a10);
+  a08=sin(a08);
+  a07=(a07*a08);
+  a06=(a06+a07);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a03=(a03+a04);
+  a04=arg[3]? arg[3][0] : 0;
+  a05=5.0000000000000000e-01;
+  a07=(a05*a06);
+  a08=arg[3]? arg[3][1] : 0;
+  a10=arg[1]? arg[1][1] : 0;
+  a11=cos(a10);
+  a12=(a08*a11);
+  a13=(2.*a12);
+  a13=(a07*a13);
+  a14=(a04*a13);
+  a14=(a03+a14);
+  a13=(a08*a13);
+  a15=(a11*a13);
+  a16=sin(a10);
+  a17=(a08*a16);
+  a18=(2.*a17);
+  a18=(a07*a18);
+  a18=(a08*a18);
+  a19=(a16*a18);
+  a15=(a15+a19);
+  a14=(a14+a15);
+  a20=arg[3]? arg[3][5] : 0;
+  a21=(a05*a20);
+  a22=arg[3]? arg[3][3] : 0;
+  a23=(a22*a11);
+  a24=(2.*a23);
+  a24=(a21*a24);
+  a25=(a04*a24);
+  a14=(a14+a25);
+  a24=(a22*a24);
+  a25=(a11*a24);
+  a26=(a22*a16);
+  a27=(2.*a26);
+  a27=(a21*a27);
+  a27=(a22*a27);
+  a28=(a16*a27);
+  a25=(a25+a28);
+  a14=(a14+a25);
+  a14=(a02*a14);
+  a14=(a01*a14);
+  a29=arg[3]? arg[3][24] : 0;
+  a30=arg[3]? arg[3][6] : 0;
+  a30=(a03+a30);
+  a12=(a04+a12);
+  a12=(2.*a12);
+  a12=(a07*a12);
+  a31=(a04*a12);
+  a30=(a30+a31);
+  a12=(a08*a12);
+  a31=(a11*a12);
+  a31=(a31+a19);
+  a30=(a30+a31);
+  a23=(a04+a23);
+  a23=(2.*a23);
+  a23=(a21*a23);
+  a31=(a04*a23);
+  a30=(a30+a31);
+  a23=(a22*a23);
+  a31=(a11*a23);
+  a31=(a31+a28);
+  a30=(a30+a31);
+  a31=arg[3]? arg[3][2] : 0;
+  a28=arg[3]? arg[3][4] : 0;
+  a19=(a05*a28);
+  a32=(2.*a31);
+  a19=(a19*a32);
+  a19=(a31*a19);
+  a30=(a30+a19);
+  a30=(a01*a30);
+  a30=(a29+a30);
+  a03=(a03+a15);
+  a03=(a03+a25);
+  a03=(a01*a03);
+  a29=(a29+a03);
+  a03=(a30*a29);
+  a25=casadi_sq(a14);
+  a03=(a03-a25);
+  a25=(a14/a03);
+  a15=arg[3]? arg[3][10] : 0;
+  a06=(a06*a15);
+  a19=(a08*a06);
+  a20=(a20*a15);
+  a32=(a22*a20);
+  a19=(a19+a32);
+  a32=arg[1]? arg[1][0] : 0;
+  a33=(a32+a10);
+  a34=sin(a33);
+  a34=(a19*a34);
+  a35=(a01*a34);
+  a36=(a25*a35);
+  a37=(a29/a03);
+  a38=arg[3]? arg[3][28] : 0;
+  a06=(a06+a20);
+  a06=(a04*a06);
+  a28=(a28*a15);
+  a31=(a31*a28);
+  a06=(a06+a31);
+  a31=sin(a32);
+  a31=(a06*a31);
+  a31=(a34+a31);
+  a31=(a01*a31);
+  a31=(a38-a31);
+  a28=(a37*a31);
+  a36=(a36+a28);
+  a36=(-a36);
+  if (res[0]!=0) res[0][2]=a36;
+  a31=(a25*a31);
+  a36=(a30/a03);
+  a35=(a36*a35);
+  a31=(a31+a35);
+  if (res[0]!=0) res[0][3]=a31;
+  a31=-1.;
+  if (res[0]!=0) res[0][4]=a31;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  a35=arg[3]? arg[3][27] : 0;
+  a28=arg[3]? arg[3][9] : 0;
+  a28=(a01*a28);
+  a35=(a35+a28);
+  a28=arg[1]? arg[1][3] : 0;
+  a15=(a35*a28);
+  a20=arg[1]? arg[1][2] : 0;
+  a39=(a20+a28);
+  a40=(a16*a28);
+  a41=(a39*a40);
+  a42=(a08*a41);
+  a42=(-a42);
+  a42=(2.*a42);
+  a42=(a07*a42);
+  a43=(a08*a42);
+  a44=(a11*a43);
+  a45=(a04*a20);
+  a46=(a11*a39);
+  a47=(a08*a46);
+  a47=(a45+a47);
+  a47=(2.*a47);
+  a47=(a47*a07);
+  a47=(a08*a47);
+  a48=(a47*a40);
+  a44=(a44-a48);
+  a48=(a16*a39);
+  a49=(a08*a48);
+  a49=(2.*a49);
+  a49=(a49*a07);
+  a49=(a08*a49);
+  a50=(a11*a28);
+  a51=(a49*a50);
+  a52=(a39*a50);
+  a53=(a08*a52);
+  a53=(2.*a53);
+  a53=(a07*a53);
+  a53=(a08*a53);
+  a54=(a16*a53);
+  a51=(a51+a54);
+  a44=(a44+a51);
+  a41=(a22*a41);
+  a41=(-a41);
+  a41=(2.*a41);
+  a41=(a21*a41);
+  a51=(a22*a41);
+  a54=(a11*a51);
+  a46=(a22*a46);
+  a45=(a45+a46);
+  a45=(2.*a45);
+  a45=(a45*a21);
+  a45=(a22*a45);
+  a46=(a45*a40);
+  a54=(a54-a46);
+  a48=(a22*a48);
+  a48=(2.*a48);
+  a48=(a48*a21);
+  a48=(a22*a48);
+  a46=(a48*a50);
+  a52=(a22*a52);
+  a52=(2.*a52);
+  a52=(a21*a52);
+  a52=(a22*a52);
+  a55=(a16*a52);
+  a46=(a46+a55);
+  a54=(a54+a46);
+  a46=(a44+a54);
+  a55=(a39*a49);
+  a56=(a11*a55);
+  a57=(a39*a47);
+  a58=(a16*a57);
+  a56=(a56-a58);
+  a58=(a39*a45);
+  a59=(a16*a58);
+  a56=(a56-a59);
+  a59=(a39*a48);
+  a60=(a11*a59);
+  a56=(a56+a60);
+  a46=(a46-a56);
+  a46=(a02*a46);
+  a33=cos(a33);
+  a33=(a33*a19);
+  a46=(a46+a33);
+  a19=arg[2]? arg[2][1] : 0;
+  a46=(a46-a19);
+  a46=(a01*a46);
+  a15=(a15+a46);
+  a46=arg[3]? arg[3][29] : 0;
+  a19=arg[3]? arg[3][18] : 0;
+  a56=(a09<a00);
+  a56=(!a56);
+  a60=arg[3]? arg[3][22] : 0;
+  a61=(a09<a60);
+  a62=arg[3]? arg[3][21] : 0;
+  a63=(a62-a60);
+  a64=(1./a63);
+  a65=(a64/a60);
+  a66=(a05*a65);
+  a67=casadi_sq(a09);
+  a67=(a66*a67);
+  a67=(a61?a67:0);
+  a68=(!a61);
+  a69=(a09<a63);
+  a05=(a05*a60);
+  a05=(a09-a05);
+  a05=(a05/a63);
+  a05=(a69?a05:0);
+  a63=(!a69);
+  a60=(a09<=a62);
+  a70=1.;
+  a62=(a62-a09);
+  a71=casadi_sq(a62);
+  a66=(a66*a71);
+  a66=(a70-a66);
+  a66=(a60?a66:0);
+  a71=(!a60);
+  a71=(a71?a70:0);
+  a66=(a66+a71);
+  a66=(a63?a66:0);
+  a05=(a05+a66);
+  a05=(a68?a05:0);
+  a67=(a67+a05);
+  a05=arg[3]? arg[3][20] : 0;
+  a05=(a05-a19);
+  a66=(a67*a05);
+  a66=(a56?a66:0);
+  a19=(a19+a66);
+  a66=arg[3]? arg[3][17] : 0;
+  a71=arg[3]? arg[3][19] : 0;
+  a71=(a71-a66);
+  a67=(a67*a71);
+  a67=(a56?a67:0);
+  a66=(a66+a67);
+  a67=atan2(a19,a66);
+  a72=arg[3]? arg[3][23] : 0;
+  a66=casadi_sq(a66);
+  a19=casadi_sq(a19);
+  a66=(a66+a19);
+  a19=(a04-a08);
+  a73=(a04+a08);
+  a19=(a19*a73);
+  a73=(a66-a19);
+  a74=(2.*a08);
+  a73=(a73/a74);
+  a74=sqrt(a66);
+  a73=(a73/a74);
+  a73=casadi_fmax(a31,a73);
+  a73=casadi_fmin(a70,a73);
+  a73=acos(a73);
+  a73=(a72*a73);
+  a73=(a67-a73);
+  a66=(a66+a19);
+  a19=(2.*a04);
+  a66=(a66/a19);
+  a66=(a66/a74);
+  a66=casadi_fmax(a31,a66);
+  a66=casadi_fmin(a70,a66);
+  a66=acos(a66);
+  a72=(a72*a66);
+  a67=(a67+a72);
+  a72=(a73-a67);
+  a72=(a72-a10);
+  a72=(a46*a72);
+  a10=arg[3]? arg[3][33] : 0;
+  a66=cos(a67);
+  a66=(a04*a66);
+  a74=cos(a73);
+  a74=(a08*a74);
+  a66=(a66+a74);
+  a73=sin(a73);
+  a73=(a08*a73);
+  a19=(a73*a66);
+  a75=sin(a67);
+  a75=(a04*a75);
+  a75=(a75+a73);
+  a76=(a75*a74);
+  a19=(a19-a76);
+  a66=(a66/a19);
+  a09=(a65*a09);
+  a61=(a61?a09:0);
+  a69=(a69?a64:0);
+  a65=(a65*a62);
+  a60=(a60?a65:0);
+  a63=(a63?a60:0);
+  a69=(a69+a63);
+  a68=(a68?a69:0);
+  a61=(a61+a68);
+  a71=(a61*a71);
+  a66=(a66*a71);
+  a75=(a75/a19);
+  a61=(a61*a05);
+  a75=(a75*a61);
+  a66=(a66+a75);
+  a66=(a56?a66:0);
+  a66=(a66+a28);
+  a66=(a10*a66);
+  a72=(a72-a66);
+  a66=arg[3]? arg[3][31] : 0;
+  a75=arg[1]? arg[1][5] : 0;
+  a75=(a66*a75);
+  a72=(a72+a75);
+  a15=(a15-a72);
+  a17=(-a17);
+  a17=(2.*a17);
+  a17=(a07*a17);
+  a72=(a04*a17);
+  a17=(a08*a17);
+  a17=(a11*a17);
+  a75=(a13*a16);
+  a75=(a17-a75);
+  a05=(a18*a11);
+  a68=(a16*a13);
+  a05=(a05+a68);
+  a75=(a75+a05);
+  a68=(a72+a75);
+  a26=(-a26);
+  a26=(2.*a26);
+  a26=(a21*a26);
+  a69=(a04*a26);
+  a68=(a68+a69);
+  a26=(a22*a26);
+  a26=(a11*a26);
+  a63=(a24*a16);
+  a63=(a26-a63);
+  a60=(a27*a11);
+  a65=(a16*a24);
+  a60=(a60+a65);
+  a63=(a63+a60);
+  a68=(a68+a63);
+  a68=(a02*a68);
+  a68=(a01*a68);
+  a65=(a68/a03);
+  a62=(a25/a03);
+  a64=(a12*a16);
+  a17=(a17-a64);
+  a17=(a17+a05);
+  a72=(a72+a17);
+  a72=(a72+a69);
+  a69=(a23*a16);
+  a26=(a26-a69);
+  a26=(a26+a60);
+  a72=(a72+a26);
+  a72=(a01*a72);
+  a29=(a29*a72);
+  a75=(a75+a63);
+  a75=(a01*a75);
+  a30=(a30*a75);
+  a29=(a29+a30);
+  a14=(a14*a68);
+  a14=(2.*a14);
+  a29=(a29-a14);
+  a62=(a62*a29);
+  a65=(a65-a62);
+  a62=(a15*a65);
+  a14=(a28*a11);
+  a68=(a39*a14);
+  a30=(a08*a68);
+  a30=(-a30);
+  a30=(2.*a30);
+  a30=(a07*a30);
+  a63=(a08*a30);
+  a63=(a11*a63);
+  a43=(a43*a16);
+  a63=(a63-a43);
+  a43=(a39*a16);
+  a26=(a08*a43);
+  a26=(-a26);
+  a26=(2.*a26);
+  a26=(a07*a26);
+  a26=(a08*a26);
+  a60=(a40*a26);
+  a69=(a47*a14);
+  a60=(a60+a69);
+  a63=(a63-a60);
+  a60=(a39*a11);
+  a69=(a08*a60);
+  a69=(2.*a69);
+  a69=(a07*a69);
+  a69=(a08*a69);
+  a17=(a50*a69);
+  a28=(a28*a16);
+  a05=(a49*a28);
+  a17=(a17-a05);
+  a53=(a53*a11);
+  a05=(a39*a28);
+  a64=(a08*a05);
+  a64=(-a64);
+  a64=(2.*a64);
+  a64=(a07*a64);
+  a64=(a08*a64);
+  a64=(a16*a64);
+  a53=(a53+a64);
+  a17=(a17+a53);
+  a63=(a63+a17);
+  a68=(a22*a68);
+  a68=(-a68);
+  a68=(2.*a68);
+  a68=(a21*a68);
+  a17=(a22*a68);
+  a17=(a11*a17);
+  a51=(a51*a16);
+  a17=(a17-a51);
+  a51=(a22*a43);
+  a51=(-a51);
+  a51=(2.*a51);
+  a51=(a21*a51);
+  a51=(a22*a51);
+  a53=(a40*a51);
+  a14=(a45*a14);
+  a53=(a53+a14);
+  a17=(a17-a53);
+  a53=(a22*a60);
+  a53=(2.*a53);
+  a53=(a21*a53);
+  a53=(a22*a53);
+  a14=(a50*a53);
+  a28=(a48*a28);
+  a14=(a14-a28);
+  a52=(a52*a11);
+  a05=(a22*a05);
+  a05=(-a05);
+  a05=(2.*a05);
+  a05=(a21*a05);
+  a05=(a22*a05);
+  a05=(a16*a05);
+  a52=(a52+a05);
+  a14=(a14+a52);
+  a17=(a17+a14);
+  a14=(a63+a17);
+  a69=(a39*a69);
+  a69=(a11*a69);
+  a55=(a55*a16);
+  a69=(a69-a55);
+  a57=(a57*a11);
+  a26=(a39*a26);
+  a26=(a16*a26);
+  a57=(a57+a26);
+  a69=(a69-a57);
+  a58=(a58*a11);
+  a51=(a39*a51);
+  a51=(a16*a51);
+  a58=(a58+a51);
+  a69=(a69-a58);
+  a53=(a39*a53);
+  a53=(a11*a53);
+  a59=(a59*a16);
+  a53=(a53-a59);
+  a69=(a69+a53);
+  a14=(a14-a69);
+  a14=(a02*a14);
+  a14=(a14-a34);
+  a14=(a01*a14);
+  a14=(a14+a46);
+  a46=(a25*a14);
+  a62=(a62+a46);
+  a46=arg[3]? arg[3][26] : 0;
+  a69=arg[3]? arg[3][8] : 0;
+  a69=(a01*a69);
+  a46=(a46+a69);
+  a69=(a46*a20);
+  a42=(a04*a42);
+  a42=(a42+a44);
+  a41=(a04*a41);
+  a42=(a42+a41);
+  a42=(a42+a54);
+  a42=(a02*a42);
+  a54=cos(a32);
+  a54=(a54*a06);
+  a33=(a33+a54);
+  a42=(a42+a33);
+  a33=arg[2]? arg[2][0] : 0;
+  a42=(a42-a33);
+  a42=(a01*a42);
+  a69=(a69+a42);
+  a67=(a67-a32);
+  a38=(a38*a67);
+  a67=arg[3]? arg[3][32] : 0;
+  a74=(a74/a19);
+  a74=(a74*a71);
+  a73=(a73/a19);
+  a73=(a73*a61);
+  a74=(a74+a73);
+  a56=(a56?a74:0);
+  a56=(a56-a20);
+  a56=(a67*a56);
+  a38=(a38+a56);
+  a56=arg[3]? arg[3][30] : 0;
+  a20=arg[1]? arg[1][4] : 0;
+  a20=(a56*a20);
+  a38=(a38+a20);
+  a69=(a69-a38);
+  a75=(a75/a03);
+  a38=(a37/a03);
+  a38=(a38*a29);
+  a75=(a75-a38);
+  a75=(a69*a75);
+  a30=(a04*a30);
+  a30=(a30+a63);
+  a68=(a04*a68);
+  a30=(a30+a68);
+  a30=(a30+a17);
+  a30=(a02*a30);
+  a30=(a30-a34);
+  a30=(a01*a30);
+  a34=(a37*a30);
+  a75=(a75+a34);
+  a62=(a62-a75);
+  if (res[0]!=0) res[0][8]=a62;
+  a69=(a69*a65);
+  a30=(a25*a30);
+  a69=(a69+a30);
+  a72=(a72/a03);
+  a03=(a36/a03);
+  a03=(a03*a29);
+  a72=(a72-a03);
+  a15=(a15*a72);
+  a14=(a36*a14);
+  a15=(a15+a14);
+  a69=(a69-a15);
+  if (res[0]!=0) res[0][9]=a69;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a31;
+  if (res[0]!=0) res[0][12]=a70;
+  if (res[0]!=0) res[0][13]=a00;
+  a31=(a08*a40);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a07*a31);
+  a69=(a08*a31);
+  a69=(a11*a69);
+  a15=(a40*a12);
+  a69=(a69-a15);
+  a15=(a50*a18);
+  a14=(a08*a50);
+  a14=(2.*a14);
+  a14=(a07*a14);
+  a14=(a08*a14);
+  a14=(a16*a14);
+  a14=(a15+a14);
+  a69=(a69+a14);
+  a14=(a22*a40);
+  a14=(-a14);
+  a14=(2.*a14);
+  a14=(a21*a14);
+  a72=(a22*a14);
+  a72=(a11*a72);
+  a03=(a40*a23);
+  a72=(a72-a03);
+  a03=(a50*a27);
+  a29=(a22*a50);
+  a29=(2.*a29);
+  a29=(a21*a29);
+  a29=(a22*a29);
+  a29=(a16*a29);
+  a29=(a03+a29);
+  a72=(a72+a29);
+  a29=(a69+a72);
+  a18=(a39*a18);
+  a18=(a49+a18);
+  a18=(a11*a18);
+  a12=(a39*a12);
+  a12=(a47+a12);
+  a12=(a16*a12);
+  a12=(a18-a12);
+  a23=(a39*a23);
+  a23=(a45+a23);
+  a23=(a16*a23);
+  a12=(a12-a23);
+  a27=(a39*a27);
+  a27=(a48+a27);
+  a27=(a11*a27);
+  a12=(a12+a27);
+  a29=(a29-a12);
+  a29=(a02*a29);
+  a29=(a01*a29);
+  a12=(a25*a29);
+  a31=(a04*a31);
+  a31=(a31+a69);
+  a14=(a04*a14);
+  a31=(a31+a14);
+  a31=(a31+a72);
+  a31=(a02*a31);
+  a31=(a01*a31);
+  a46=(a46+a31);
+  a46=(a46+a67);
+  a67=(a37*a46);
+  a12=(a12-a67);
+  if (res[0]!=0) res[0][14]=a12;
+  a46=(a25*a46);
+  a29=(a36*a29);
+  a46=(a46-a29);
+  if (res[0]!=0) res[0][15]=a46;
+  if (res[0]!=0) res[0][16]=a00;
+  if (res[0]!=0) res[0][17]=a00;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a70;
+  a43=(a40+a43);
+  a70=(a08*a43);
+  a70=(-a70);
+  a70=(2.*a70);
+  a70=(a07*a70);
+  a46=(a08*a70);
+  a46=(a11*a46);
+  a29=(a40*a13);
+  a12=(a47*a16);
+  a29=(a29+a12);
+  a46=(a46-a29);
+  a49=(a49*a11);
+  a15=(a15+a49);
+  a50=(a50+a60);
+  a60=(a08*a50);
+  a60=(2.*a60);
+  a07=(a07*a60);
+  a08=(a08*a07);
+  a08=(a16*a08);
+  a15=(a15+a08);
+  a46=(a46+a15);
+  a43=(a22*a43);
+  a43=(-a43);
+  a43=(2.*a43);
+  a43=(a21*a43);
+  a15=(a22*a43);
+  a15=(a11*a15);
+  a40=(a40*a24);
+  a08=(a45*a16);
+  a40=(a40+a08);
+  a15=(a15-a40);
+  a48=(a48*a11);
+  a03=(a03+a48);
+  a50=(a22*a50);
+  a50=(2.*a50);
+  a21=(a21*a50);
+  a22=(a22*a21);
+  a22=(a16*a22);
+  a03=(a03+a22);
+  a15=(a15+a03);
+  a03=(a46+a15);
+  a13=(a39*a13);
+  a47=(a47+a13);
+  a47=(a16*a47);
+  a18=(a18-a47);
+  a39=(a39*a24);
+  a45=(a45+a39);
+  a16=(a16*a45);
+  a18=(a18-a16);
+  a18=(a18+a27);
+  a03=(a03-a18);
+  a03=(a02*a03);
+  a03=(a01*a03);
+  a35=(a35+a03);
+  a35=(a35+a10);
+  a10=(a25*a35);
+  a70=(a04*a70);
+  a70=(a70+a46);
+  a04=(a04*a43);
+  a70=(a70+a04);
+  a70=(a70+a15);
+  a02=(a02*a70);
+  a01=(a01*a02);
+  a02=(a37*a01);
+  a10=(a10-a02);
+  if (res[0]!=0) res[0][20]=a10;
+  a01=(a25*a01);
+  a35=(a36*a35);
+  a01=(a01-a35);
+  if (res[0]!=0) res[0][21]=a01;
+  if (res[0]!=0) res[0][22]=a00;
+  if (res[0]!=0) res[0][23]=a00;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  a37=(a37*a56);
+  if (res[0]!=0) res[0][26]=a37;
+  a56=(a25*a56);
+  a56=(-a56);
+  if (res[0]!=0) res[0][27]=a56;
+  if (res[0]!=0) res[0][28]=a00;
+  if (res[0]!=0) res[0][29]=a00;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  a25=(a25*a66);
+  a25=(-a25);
+  if (res[0]!=0) res[0][32]=a25;
+  a36=(a36*a66);
+  if (res[0]!=0) res[0][33]=a36;
+  if (res[0]!=0) res[0][34]=a00;
+  if (res[0]!=0) res[0][35]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f41(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_drive_pid_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_drive_pid_outputs:(t,x[6],u[2],p[35])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][2] : 0;
+  if (res[1]!=0) res[1][0]=a02;
+  a03=arg[1]? arg[1][3] : 0;
+  if (res[1]!=0) res[1][1]=a03;
+  a04=arg[3]? arg[3][28] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a10=(a10*a08);
+  a10=(a06-a10);
+  a10=(a10/a12);
+  a10=(a18?a10:0);
+  a12=(!a18);
+  a08=(a06<=a11);
+  a19=1.;
+  a11=(a11-a06);
+  a20=casadi_sq(a11);
+  a15=(a15*a20);
+  a15=(a19-a15);
+  a15=(a08?a15:0);
+  a20=(!a08);
+  a20=(a20?a19:0);
+  a15=(a15+a20);
+  a15=(a12?a15:0);
+  a10=(a10+a15);
+  a10=(a17?a10:0);
+  a16=(a16+a10);
+  a10=arg[3]? arg[3][20] : 0;
+  a10=(a10-a05);
+  a15=(a16*a10);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a20=arg[3]? arg[3][19] : 0;
+  a20=(a20-a15);
+  a16=(a16*a20);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a21=arg[3]? arg[3][23] : 0;
+  a22=-1.;
+  a23=casadi_sq(a15);
+  a24=casadi_sq(a05);
+  a23=(a23+a24);
+  a24=arg[3]? arg[3][0] : 0;
+  a25=arg[3]? arg[3][1] : 0;
+  a26=(a24-a25);
+  a27=(a24+a25);
+  a26=(a26*a27);
+  a27=(a23+a26);
+  a28=(2.*a24);
+  a27=(a27/a28);
+  a28=sqrt(a23);
+  a27=(a27/a28);
+  a27=casadi_fmax(a22,a27);
+  a27=casadi_fmin(a19,a27);
+  a27=acos(a27);
+  a27=(a21*a27);
+  a27=(a16+a27);
+  a29=(a27-a00);
+  a04=(a04*a29);
+  a29=arg[3]? arg[3][32] : 0;
+  a23=(a23-a26);
+  a26=(2.*a25);
+  a23=(a23/a26);
+  a23=(a23/a28);
+  a22=casadi_fmax(a22,a23);
+  a19=casadi_fmin(a19,a22);
+  a19=acos(a19);
+  a21=(a21*a19);
+  a16=(a16-a21);
+  a21=cos(a16);
+  a21=(a25*a21);
+  a19=sin(a16);
+  a19=(a25*a19);
+  a22=cos(a27);
+  a22=(a24*a22);
+  a22=(a22+a21);
+  a23=(a19*a22);
+  a28=sin(a27);
+  a28=(a24*a28);
+  a28=(a28+a19);
+  a26=(a28*a21);
+  a23=(a23-a26);
+  a21=(a21/a23);
+  a26=(a14*a06);
+  a09=(a09?a26:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a08=(a08?a14:0);
+  a12=(a12?a08:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a20=(a09*a20);
+  a21=(a21*a20);
+  a19=(a19/a23);
+  a09=(a09*a10);
+  a19=(a19*a09);
+  a21=(a21+a19);
+  a21=(a07?a21:0);
+  a02=(a21-a02);
+  a29=(a29*a02);
+  a04=(a04+a29);
+  a29=arg[3]? arg[3][30] : 0;
+  a02=arg[1]? arg[1][4] : 0;
+  a29=(a29*a02);
+  a04=(a04+a29);
+  a29=arg[3]? arg[3][25] : 0;
+  a04=(a04/a29);
+  if (res[2]!=0) res[2][0]=a04;
+  a04=arg[3]? arg[3][29] : 0;
+  a16=(a16-a27);
+  a02=(a16-a01);
+  a04=(a04*a02);
+  a02=arg[3]? arg[3][33] : 0;
+  a22=(a22/a23);
+  a22=(a22*a20);
+  a28=(a28/a23);
+  a28=(a28*a09);
+  a22=(a22+a28);
+  a07=(a07?a22:0);
+  a03=(a07+a03);
+  a02=(a02*a03);
+  a04=(a04-a02);
+  a02=arg[3]? arg[3][31] : 0;
+  a03=arg[1]? arg[1][5] : 0;
+  a02=(a02*a03);
+  a04=(a04+a02);
+  a04=(a04/a29);
+  if (res[2]!=0) res[2][1]=a04;
+  if (res[3]!=0) res[3][0]=a27;
+  if (res[3]!=0) res[3][1]=a16;
+  if (res[4]!=0) res[4][0]=a21;
+  a07=(-a07);
+  if (res[4]!=0) res[4][1]=a07;
+  a07=cos(a00);
+  a07=(a24*a07);
+  a01=(a00+a01);
+  a21=cos(a01);
+  a21=(a25*a21);
+  a07=(a07+a21);
+  if (res[5]!=0) res[5][0]=a07;
+  a00=sin(a00);
+  a24=(a24*a00);
+  a01=sin(a01);
+  a25=(a25*a01);
+  a24=(a24+a25);
+  if (res[5]!=0) res[5][1]=a24;
+  if (res[6]!=0) res[6][0]=a15;
+  if (res[6]!=0) res[6][1]=a05;
+  a05=arg[3]? arg[3][11] : 0;
+  a15=arg[3]? arg[3][12] : 0;
+  a24=arg[3]? arg[3][13] : 0;
+  a24=(a24*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a24=(a24+a06);
+  a24=sin(a24);
+  a15=(a15*a24);
+  a05=(a05+a15);
+  if (res[7]!=0) res[7][0]=a05;
+  a15=arg[3]? arg[3][15] : 0;
+  a24=arg[3]? arg[3][16] : 0;
+  a24=(a24*a05);
+  a15=(a15+a24);
+  if (res[7]!=0) res[7][1]=a15;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f42(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_drive_pid_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_drive_pid_tracking_state:(t,u[2],p[35])->(x[6]) */
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42;
+  a00=arg[2]? arg[2][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[2]? arg[2][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[2]? arg[2][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a03=(a05*a03);
+  a03=(a01-a03);
+  a03=(a03/a07);
+  a03=(a13?a03:0);
+  a07=(!a13);
+  a14=(a01<=a06);
+  a15=1.;
+  a06=(a06-a01);
+  a16=casadi_sq(a06);
+  a10=(a10*a16);
+  a10=(a15-a10);
+  a10=(a14?a10:0);
+  a16=(!a14);
+  a16=(a16?a15:0);
+  a10=(a10+a16);
+  a10=(a07?a10:0);
+  a03=(a03+a10);
+  a03=(a12?a03:0);
+  a11=(a11+a03);
+  a03=arg[2]? arg[2][20] : 0;
+  a03=(a03-a00);
+  a10=(a11*a03);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[2]? arg[2][17] : 0;
+  a16=arg[2]? arg[2][19] : 0;
+  a16=(a16-a10);
+  a11=(a11*a16);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a17=arg[2]? arg[2][23] : 0;
+  a18=-1.;
+  a10=casadi_sq(a10);
+  a00=casadi_sq(a00);
+  a10=(a10+a00);
+  a00=arg[2]? arg[2][0] : 0;
+  a19=arg[2]? arg[2][1] : 0;
+  a20=(a00-a19);
+  a21=(a00+a19);
+  a20=(a20*a21);
+  a21=(a10+a20);
+  a22=(2.*a00);
+  a21=(a21/a22);
+  a22=sqrt(a10);
+  a21=(a21/a22);
+  a21=casadi_fmax(a18,a21);
+  a21=casadi_fmin(a15,a21);
+  a21=acos(a21);
+  a21=(a17*a21);
+  a21=(a11+a21);
+  if (res[0]!=0) res[0][0]=a21;
+  a10=(a10-a20);
+  a20=(2.*a19);
+  a10=(a10/a20);
+  a10=(a10/a22);
+  a18=casadi_fmax(a18,a10);
+  a15=casadi_fmin(a15,a18);
+  a15=acos(a15);
+  a17=(a17*a15);
+  a11=(a11-a17);
+  a17=(a11-a21);
+  if (res[0]!=0) res[0][1]=a17;
+  a15=cos(a11);
+  a18=(a19*a15);
+  a11=sin(a11);
+  a10=(a19*a11);
+  a22=cos(a21);
+  a20=(a00*a22);
+  a20=(a20+a18);
+  a23=(a10*a20);
+  a21=sin(a21);
+  a24=(a00*a21);
+  a24=(a24+a10);
+  a25=(a24*a18);
+  a23=(a23-a25);
+  a18=(a18/a23);
+  a25=(a09*a01);
+  a25=(a04?a25:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a14?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a25=(a25+a13);
+  a13=(a25*a16);
+  a06=(a18*a13);
+  a10=(a10/a23);
+  a25=(a25*a03);
+  a08=(a10*a25);
+  a06=(a06+a08);
+  a08=(a02?a06:0);
+  if (res[0]!=0) res[0][2]=a08;
+  a20=(a20/a23);
+  a13=(a20*a13);
+  a24=(a24/a23);
+  a25=(a24*a25);
+  a13=(a13+a25);
+  a25=(a02?a13:0);
+  a23=(-a25);
+  if (res[0]!=0) res[0][3]=a23;
+  a23=arg[2]? arg[2][24] : 0;
+  a26=arg[2]? arg[2][25] : 0;
+  a26=casadi_sq(a26);
+  a27=arg[2]? arg[2][7] : 0;
+  a28=arg[2]? arg[2][15] : 0;
+  a29=arg[2]? arg[2][16] : 0;
+  a30=arg[2]? arg[2][11] : 0;
+  a31=arg[2]? arg[2][12] : 0;
+  a32=arg[2]? arg[2][13] : 0;
+  a32=(a32*a01);
+  a01=arg[2]? arg[2][14] : 0;
+  a32=(a32+a01);
+  a32=sin(a32);
+  a31=(a31*a32);
+  a30=(a30+a31);
+  a29=(a29*a30);
+  a28=(a28+a29);
+  a27=(a27+a28);
+  a28=arg[2]? arg[2][6] : 0;
+  a28=(a27+a28);
+  a29=(a05*a30);
+  a31=cos(a17);
+  a32=(a19*a31);
+  a01=(a00+a32);
+  a01=(2.*a01);
+  a01=(a29*a01);
+  a33=(a00*a01);
+  a28=(a28+a33);
+  a01=(a19*a01);
+  a01=(a31*a01);
+  a17=sin(a17);
+  a33=(a19*a17);
+  a33=(2.*a33);
+  a33=(a29*a33);
+  a33=(a19*a33);
+  a33=(a17*a33);
+  a01=(a01+a33);
+  a28=(a28+a01);
+  a01=arg[2]? arg[2][5] : 0;
+  a34=(a05*a01);
+  a35=arg[2]? arg[2][3] : 0;
+  a36=(a35*a31);
+  a37=(a00+a36);
+  a37=(2.*a37);
+  a37=(a34*a37);
+  a38=(a00*a37);
+  a28=(a28+a38);
+  a37=(a35*a37);
+  a37=(a31*a37);
+  a38=(a35*a17);
+  a38=(2.*a38);
+  a38=(a34*a38);
+  a38=(a35*a38);
+  a38=(a17*a38);
+  a37=(a37+a38);
+  a28=(a28+a37);
+  a37=arg[2]? arg[2][2] : 0;
+  a39=arg[2]? arg[2][4] : 0;
+  a05=(a05*a39);
+  a40=(2.*a37);
+  a05=(a05*a40);
+  a05=(a37*a05);
+  a28=(a28+a05);
+  a28=(a26*a28);
+  a28=(a23+a28);
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a14=(a14?a09:0);
+  a07=(a07?a14:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a16=(a04*a16);
+  a16=(a02?a16:0);
+  a12=(a22*a06);
+  a12=(a00*a12);
+  a12=(a02?a12:0);
+  a08=(a08-a25);
+  a25=(a15*a08);
+  a25=(a19*a25);
+  a12=(a12+a25);
+  a12=(a06*a12);
+  a12=(a02?a12:0);
+  a25=(a13*a25);
+  a25=(a02?a25:0);
+  a12=(a12-a25);
+  a16=(a16+a12);
+  a18=(a18*a16);
+  a04=(a04*a03);
+  a04=(a02?a04:0);
+  a21=(a21*a06);
+  a21=(a00*a21);
+  a21=(a02?a21:0);
+  a11=(a11*a08);
+  a11=(a19*a11);
+  a21=(a21+a11);
+  a21=(a06*a21);
+  a21=(a02?a21:0);
+  a11=(a13*a11);
+  a11=(a02?a11:0);
+  a21=(a21-a11);
+  a04=(a04+a21);
+  a10=(a10*a04);
+  a18=(a18+a10);
+  a28=(a28*a18);
+  a10=arg[2]? arg[2][26] : 0;
+  a21=arg[2]? arg[2][8] : 0;
+  a21=(a26*a21);
+  a10=(a10+a21);
+  a10=(a10*a06);
+  a10=(a02?a10:0);
+  a28=(a28+a10);
+  a10=arg[2]? arg[2][34] : 0;
+  a21=(a17*a13);
+  a11=(a08*a21);
+  a03=(a19*a11);
+  a03=(2.*a03);
+  a03=(a29*a03);
+  a12=(a00*a03);
+  a12=(a02?a12:0);
+  a03=(a19*a03);
+  a03=(a31*a03);
+  a06=(a00*a06);
+  a06=(a02?a06:0);
+  a25=(a31*a08);
+  a07=(a19*a25);
+  a07=(a06+a07);
+  a07=(2.*a07);
+  a07=(a07*a29);
+  a07=(a19*a07);
+  a14=(a07*a21);
+  a03=(a03+a14);
+  a03=(a02?a03:0);
+  a14=(a31*a13);
+  a09=(a08*a14);
+  a05=(a19*a09);
+  a05=(a02?a05:0);
+  a05=(-a05);
+  a05=(2.*a05);
+  a05=(a29*a05);
+  a05=(a19*a05);
+  a05=(a17*a05);
+  a40=(a17*a08);
+  a41=(a19*a40);
+  a41=(2.*a41);
+  a41=(a41*a29);
+  a41=(a19*a41);
+  a42=(a41*a14);
+  a42=(a02?a42:0);
+  a05=(a05-a42);
+  a03=(a03+a05);
+  a12=(a12+a03);
+  a11=(a35*a11);
+  a11=(2.*a11);
+  a11=(a34*a11);
+  a05=(a00*a11);
+  a05=(a02?a05:0);
+  a12=(a12+a05);
+  a11=(a35*a11);
+  a11=(a31*a11);
+  a25=(a35*a25);
+  a06=(a06+a25);
+  a06=(2.*a06);
+  a06=(a06*a34);
+  a06=(a35*a06);
+  a21=(a06*a21);
+  a11=(a11+a21);
+  a11=(a02?a11:0);
+  a09=(a35*a09);
+  a09=(a02?a09:0);
+  a09=(-a09);
+  a09=(2.*a09);
+  a09=(a34*a09);
+  a09=(a35*a09);
+  a09=(a17*a09);
+  a40=(a35*a40);
+  a40=(2.*a40);
+  a40=(a40*a34);
+  a40=(a35*a40);
+  a14=(a40*a14);
+  a14=(a02?a14:0);
+  a09=(a09-a14);
+  a11=(a11+a09);
+  a12=(a12+a11);
+  a32=(2.*a32);
+  a29=(a29*a32);
+  a32=(a00*a29);
+  a32=(a27+a32);
+  a29=(a19*a29);
+  a29=(a31*a29);
+  a29=(a29+a33);
+  a32=(a32+a29);
+  a36=(2.*a36);
+  a34=(a34*a36);
+  a36=(a00*a34);
+  a32=(a32+a36);
+  a34=(a35*a34);
+  a34=(a31*a34);
+  a34=(a34+a38);
+  a32=(a32+a34);
+  a20=(a20*a16);
+  a24=(a24*a04);
+  a20=(a20+a24);
+  a24=(a32*a20);
+  a12=(a12-a24);
+  a12=(a10*a12);
+  a24=arg[2]? arg[2][10] : 0;
+  a30=(a30*a24);
+  a19=(a19*a30);
+  a01=(a01*a24);
+  a35=(a35*a01);
+  a19=(a19+a35);
+  a15=(a15*a19);
+  a30=(a30+a01);
+  a00=(a00*a30);
+  a39=(a39*a24);
+  a37=(a37*a39);
+  a00=(a00+a37);
+  a22=(a22*a00);
+  a22=(a15+a22);
+  a12=(a12+a22);
+  a22=arg[1]? arg[1][0] : 0;
+  a12=(a12-a22);
+  a12=(a26*a12);
+  a28=(a28+a12);
+  a12=arg[2]? arg[2][30] : 0;
+  a28=(a28/a12);
+  if (res[0]!=0) res[0][4]=a28;
+  a32=(a32*a18);
+  a03=(a03+a11);
+  a41=(a08*a41);
+  a41=(a31*a41);
+  a07=(a08*a07);
+  a07=(a17*a07);
+  a41=(a41-a07);
+  a06=(a08*a06);
+  a17=(a17*a06);
+  a41=(a41-a17);
+  a08=(a08*a40);
+  a31=(a31*a08);
+  a41=(a41+a31);
+  a03=(a03-a41);
+  a32=(a32+a03);
+  a10=(a10*a32);
+  a10=(a10+a15);
+  a15=arg[1]? arg[1][1] : 0;
+  a10=(a10-a15);
+  a10=(a26*a10);
+  a27=(a27+a29);
+  a27=(a27+a34);
+  a27=(a26*a27);
+  a23=(a23+a27);
+  a23=(a23*a20);
+  a20=arg[2]? arg[2][27] : 0;
+  a27=arg[2]? arg[2][9] : 0;
+  a26=(a26*a27);
+  a20=(a20+a26);
+  a20=(a20*a13);
+  a02=(a02?a20:0);
+  a23=(a23+a02);
+  a10=(a10-a23);
+  a23=arg[2]? arg[2][31] : 0;
+  a10=(a10/a23);
+  if (res[0]!=0) res[0][5]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f43(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_drive_pid_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_drive_pid_x3_rhs:(t,x[6],u[2],p[35])->(xdot[6]) */
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][25] : 0;
+  a04=casadi_sq(a04);
+  a05=arg[3]? arg[3][34] : 0;
+  a06=arg[3]? arg[3][7] : 0;
+  a07=arg[3]? arg[3][15] : 0;
+  a08=arg[3]? arg[3][16] : 0;
+  a09=arg[3]? arg[3][11] : 0;
+  a10=arg[3]? arg[3][12] : 0;
+  a11=arg[3]? arg[3][13] : 0;
+  a12=arg[0]? arg[0][0] : 0;
+  a13=(a11*a12);
+  a14=arg[3]? arg[3][14] : 0;
+  a13=(a13+a14);
+  a14=sin(a13);
+  a14=(a10*a14);
+  a09=(a09+a14);
+  a14=(a08*a09);
+  a07=(a07+a14);
+  a06=(a06+a07);
+  a07=arg[3]? arg[3][0] : 0;
+  a14=5.0000000000000000e-01;
+  a15=(a14*a09);
+  a16=arg[3]? arg[3][1] : 0;
+  a17=arg[1]? arg[1][1] : 0;
+  a18=cos(a17);
+  a19=(a16*a18);
+  a20=(2.*a19);
+  a21=(a15*a20);
+  a22=(a07*a21);
+  a22=(a06+a22);
+  a21=(a16*a21);
+  a23=(a18*a21);
+  a24=sin(a17);
+  a25=(a16*a24);
+  a25=(2.*a25);
+  a26=(a15*a25);
+  a26=(a16*a26);
+  a27=(a24*a26);
+  a23=(a23+a27);
+  a22=(a22+a23);
+  a28=arg[3]? arg[3][5] : 0;
+  a29=(a14*a28);
+  a30=arg[3]? arg[3][3] : 0;
+  a31=(a30*a18);
+  a32=(2.*a31);
+  a32=(a29*a32);
+  a33=(a07*a32);
+  a22=(a22+a33);
+  a32=(a30*a32);
+  a33=(a18*a32);
+  a34=(a30*a24);
+  a34=(2.*a34);
+  a34=(a29*a34);
+  a34=(a30*a34);
+  a35=(a24*a34);
+  a33=(a33+a35);
+  a22=(a22+a33);
+  a22=(a05*a22);
+  a22=(a04*a22);
+  a36=arg[3]? arg[3][24] : 0;
+  a37=arg[3]? arg[3][6] : 0;
+  a37=(a06+a37);
+  a19=(a07+a19);
+  a19=(2.*a19);
+  a38=(a15*a19);
+  a39=(a07*a38);
+  a37=(a37+a39);
+  a38=(a16*a38);
+  a39=(a18*a38);
+  a39=(a39+a27);
+  a37=(a37+a39);
+  a31=(a07+a31);
+  a31=(2.*a31);
+  a31=(a29*a31);
+  a39=(a07*a31);
+  a37=(a37+a39);
+  a31=(a30*a31);
+  a39=(a18*a31);
+  a39=(a39+a35);
+  a37=(a37+a39);
+  a39=arg[3]? arg[3][2] : 0;
+  a35=arg[3]? arg[3][4] : 0;
+  a27=(a14*a35);
+  a40=(2.*a39);
+  a27=(a27*a40);
+  a27=(a39*a27);
+  a37=(a37+a27);
+  a37=(a04*a37);
+  a37=(a36+a37);
+  a06=(a06+a23);
+  a06=(a06+a33);
+  a06=(a04*a06);
+  a36=(a36+a06);
+  a06=(a37*a36);
+  a33=casadi_sq(a22);
+  a06=(a06-a33);
+  a22=(a22/a06);
+  a13=cos(a13);
+  a13=(a13*a11);
+  a10=(a10*a13);
+  a08=(a08*a10);
+  a13=(a14*a10);
+  a20=(a20*a13);
+  a11=(a24*a01);
+  a33=(a16*a11);
+  a33=(-a33);
+  a33=(2.*a33);
+  a33=(a15*a33);
+  a20=(a20+a33);
+  a23=(a16*a20);
+  a23=(a18*a23);
+  a21=(a21*a11);
+  a23=(a23-a21);
+  a21=(a18*a01);
+  a26=(a26*a21);
+  a25=(a25*a13);
+  a27=(a16*a21);
+  a27=(2.*a27);
+  a27=(a15*a27);
+  a25=(a25+a27);
+  a25=(a16*a25);
+  a25=(a24*a25);
+  a26=(a26+a25);
+  a23=(a23+a26);
+  a25=(a08+a23);
+  a27=(a30*a11);
+  a27=(-a27);
+  a27=(2.*a27);
+  a27=(a29*a27);
+  a40=(a30*a27);
+  a40=(a18*a40);
+  a32=(a32*a11);
+  a32=(a40-a32);
+  a34=(a34*a21);
+  a41=(a30*a21);
+  a41=(2.*a41);
+  a41=(a29*a41);
+  a41=(a30*a41);
+  a41=(a24*a41);
+  a34=(a34+a41);
+  a32=(a32+a34);
+  a25=(a25+a32);
+  a25=(a04*a25);
+  a25=(a03*a25);
+  a41=arg[3]? arg[3][27] : 0;
+  a42=arg[3]? arg[3][9] : 0;
+  a42=(a04*a42);
+  a41=(a41+a42);
+  a41=(a41*a03);
+  a25=(a25+a41);
+  a20=(a07*a20);
+  a20=(a08+a20);
+  a20=(a20+a23);
+  a27=(a07*a27);
+  a20=(a20+a27);
+  a20=(a20+a32);
+  a32=(a02*a20);
+  a23=(a00+a01);
+  a41=(a23*a11);
+  a42=(a16*a41);
+  a42=(-a42);
+  a42=(2.*a42);
+  a43=(a42*a13);
+  a44=(a02+a03);
+  a45=(a11*a44);
+  a46=(a01*a21);
+  a47=(a24*a03);
+  a46=(a46+a47);
+  a47=(a23*a46);
+  a45=(a45+a47);
+  a47=(a16*a45);
+  a47=(-a47);
+  a47=(2.*a47);
+  a47=(a15*a47);
+  a43=(a43+a47);
+  a47=(a16*a43);
+  a47=(a18*a47);
+  a42=(a15*a42);
+  a42=(a16*a42);
+  a42=(a42*a11);
+  a47=(a47-a42);
+  a42=(a07*a02);
+  a48=(a18*a44);
+  a48=(a48-a41);
+  a49=(a16*a48);
+  a49=(a42+a49);
+  a49=(2.*a49);
+  a49=(a15*a49);
+  a50=(a07*a00);
+  a51=(a18*a23);
+  a52=(a16*a51);
+  a52=(a50+a52);
+  a52=(2.*a52);
+  a53=(a52*a13);
+  a49=(a49+a53);
+  a49=(a16*a49);
+  a53=(a11*a49);
+  a52=(a52*a15);
+  a52=(a16*a52);
+  a54=(a52*a46);
+  a53=(a53+a54);
+  a47=(a47-a53);
+  a53=(a23*a21);
+  a54=(a24*a44);
+  a54=(a53+a54);
+  a55=(a16*a54);
+  a55=(2.*a55);
+  a55=(a15*a55);
+  a56=(a24*a23);
+  a57=(a16*a56);
+  a57=(2.*a57);
+  a58=(a57*a13);
+  a55=(a55+a58);
+  a55=(a16*a55);
+  a58=(a21*a55);
+  a57=(a57*a15);
+  a57=(a16*a57);
+  a59=(a18*a03);
+  a60=(a01*a11);
+  a59=(a59-a60);
+  a60=(a57*a59);
+  a58=(a58+a60);
+  a60=(a16*a53);
+  a60=(2.*a60);
+  a61=(a15*a60);
+  a61=(a16*a61);
+  a61=(a61*a21);
+  a60=(a60*a13);
+  a62=(a21*a44);
+  a63=(a23*a59);
+  a62=(a62+a63);
+  a63=(a16*a62);
+  a63=(2.*a63);
+  a15=(a15*a63);
+  a60=(a60+a15);
+  a60=(a16*a60);
+  a60=(a24*a60);
+  a61=(a61+a60);
+  a58=(a58+a61);
+  a47=(a47+a58);
+  a45=(a30*a45);
+  a45=(-a45);
+  a45=(2.*a45);
+  a45=(a29*a45);
+  a58=(a30*a45);
+  a58=(a18*a58);
+  a41=(a30*a41);
+  a41=(-a41);
+  a41=(2.*a41);
+  a41=(a29*a41);
+  a41=(a30*a41);
+  a41=(a41*a11);
+  a58=(a58-a41);
+  a48=(a30*a48);
+  a42=(a42+a48);
+  a42=(2.*a42);
+  a42=(a29*a42);
+  a42=(a30*a42);
+  a48=(a11*a42);
+  a51=(a30*a51);
+  a50=(a50+a51);
+  a50=(2.*a50);
+  a50=(a50*a29);
+  a50=(a30*a50);
+  a46=(a50*a46);
+  a48=(a48+a46);
+  a58=(a58-a48);
+  a54=(a30*a54);
+  a54=(2.*a54);
+  a54=(a29*a54);
+  a54=(a30*a54);
+  a48=(a21*a54);
+  a56=(a30*a56);
+  a56=(2.*a56);
+  a56=(a56*a29);
+  a56=(a30*a56);
+  a59=(a56*a59);
+  a48=(a48+a59);
+  a53=(a30*a53);
+  a53=(2.*a53);
+  a53=(a29*a53);
+  a53=(a30*a53);
+  a53=(a53*a21);
+  a62=(a30*a62);
+  a62=(2.*a62);
+  a29=(a29*a62);
+  a29=(a30*a29);
+  a29=(a24*a29);
+  a53=(a53+a29);
+  a48=(a48+a53);
+  a58=(a58+a48);
+  a48=(a47+a58);
+  a53=(a57*a44);
+  a55=(a23*a55);
+  a53=(a53+a55);
+  a53=(a18*a53);
+  a57=(a23*a57);
+  a57=(a57*a11);
+  a53=(a53-a57);
+  a57=(a23*a52);
+  a57=(a57*a21);
+  a52=(a52*a44);
+  a49=(a23*a49);
+  a52=(a52+a49);
+  a52=(a24*a52);
+  a57=(a57+a52);
+  a53=(a53-a57);
+  a57=(a23*a50);
+  a57=(a57*a21);
+  a50=(a50*a44);
+  a42=(a23*a42);
+  a50=(a50+a42);
+  a24=(a24*a50);
+  a57=(a57+a24);
+  a53=(a53-a57);
+  a44=(a56*a44);
+  a54=(a23*a54);
+  a44=(a44+a54);
+  a44=(a18*a44);
+  a56=(a23*a56);
+  a56=(a56*a11);
+  a44=(a44-a56);
+  a53=(a53+a44);
+  a48=(a48-a53);
+  a32=(a32+a48);
+  a32=(a05*a32);
+  a48=arg[1]? arg[1][0] : 0;
+  a53=(a48+a17);
+  a44=cos(a53);
+  a56=arg[3]? arg[3][10] : 0;
+  a10=(a56*a10);
+  a54=(a16*a10);
+  a44=(a44*a54);
+  a09=(a09*a56);
+  a54=(a16*a09);
+  a28=(a28*a56);
+  a30=(a30*a28);
+  a54=(a54+a30);
+  a53=sin(a53);
+  a53=(a53*a23);
+  a54=(a54*a53);
+  a44=(a44-a54);
+  a32=(a32+a44);
+  a32=(a04*a32);
+  a25=(a25+a32);
+  a32=arg[3]? arg[3][29] : 0;
+  a54=0.;
+  a54=(a12<a54);
+  a54=(!a54);
+  a53=arg[3]? arg[3][17] : 0;
+  a23=arg[3]? arg[3][22] : 0;
+  a30=(a12<a23);
+  a57=arg[3]? arg[3][21] : 0;
+  a24=(a57-a23);
+  a50=(1./a24);
+  a42=(a50/a23);
+  a21=(a14*a42);
+  a52=casadi_sq(a12);
+  a52=(a21*a52);
+  a52=(a30?a52:0);
+  a49=(!a30);
+  a55=(a12<a24);
+  a14=(a14*a23);
+  a14=(a12-a14);
+  a14=(a14/a24);
+  a14=(a55?a14:0);
+  a24=(!a55);
+  a23=(a12<=a57);
+  a29=1.;
+  a57=(a57-a12);
+  a62=casadi_sq(a57);
+  a62=(a21*a62);
+  a62=(a29-a62);
+  a62=(a23?a62:0);
+  a59=(!a23);
+  a59=(a59?a29:0);
+  a62=(a62+a59);
+  a62=(a24?a62:0);
+  a14=(a14+a62);
+  a14=(a49?a14:0);
+  a52=(a52+a14);
+  a14=arg[3]? arg[3][19] : 0;
+  a14=(a14-a53);
+  a62=(a52*a14);
+  a62=(a54?a62:0);
+  a53=(a53+a62);
+  a62=arg[3]? arg[3][18] : 0;
+  a59=arg[3]? arg[3][20] : 0;
+  a59=(a59-a62);
+  a52=(a52*a59);
+  a52=(a54?a52:0);
+  a62=(a62+a52);
+  a52=casadi_sq(a62);
+  a46=casadi_sq(a53);
+  a51=(a52+a46);
+  a41=(a53/a51);
+  a61=(2.*a12);
+  a61=(a21*a61);
+  a61=(a30?a61:0);
+  a55=(a55?a50:0);
+  a50=(2.*a57);
+  a21=(a21*a50);
+  a21=(a23?a21:0);
+  a21=(a24?a21:0);
+  a21=(a55+a21);
+  a21=(a49?a21:0);
+  a61=(a61+a21);
+  a21=(a59*a61);
+  a41=(a41*a21);
+  a51=(a62/a51);
+  a61=(a14*a61);
+  a51=(a51*a61);
+  a41=(a41-a51);
+  a51=arg[3]? arg[3][23] : 0;
+  a50=-1.;
+  a46=(a46+a52);
+  a52=(a07-a16);
+  a60=(a07+a16);
+  a52=(a52*a60);
+  a60=(a46-a52);
+  a15=(2.*a16);
+  a60=(a60/a15);
+  a63=sqrt(a46);
+  a60=(a60/a63);
+  a64=casadi_fmax(a50,a60);
+  a65=casadi_fmin(a29,a64);
+  a66=casadi_sq(a65);
+  a66=(a29-a66);
+  a66=sqrt(a66);
+  a66=(a50/a66);
+  a67=(a64<=a29);
+  a64=(a29<=a64);
+  a64=(a64+a67);
+  a67=(a67/a64);
+  a64=(a50<=a60);
+  a68=(a60<=a50);
+  a68=(a68+a64);
+  a64=(a64/a68);
+  a68=(2.*a53);
+  a68=(a68*a61);
+  a61=(2.*a62);
+  a61=(a61*a21);
+  a68=(a68+a61);
+  a15=(a68/a15);
+  a15=(a15/a63);
+  a60=(a60/a63);
+  a61=(2.*a63);
+  a61=(a68/a61);
+  a60=(a60*a61);
+  a15=(a15-a60);
+  a64=(a64*a15);
+  a67=(a67*a64);
+  a66=(a66*a67);
+  a66=(a51*a66);
+  a66=(a41-a66);
+  a46=(a46+a52);
+  a52=(2.*a07);
+  a46=(a46/a52);
+  a46=(a46/a63);
+  a67=casadi_fmax(a50,a46);
+  a64=casadi_fmin(a29,a67);
+  a15=casadi_sq(a64);
+  a15=(a29-a15);
+  a15=sqrt(a15);
+  a15=(a50/a15);
+  a60=(a67<=a29);
+  a29=(a29<=a67);
+  a29=(a29+a60);
+  a60=(a60/a29);
+  a29=(a50<=a46);
+  a50=(a46<=a50);
+  a50=(a50+a29);
+  a29=(a29/a50);
+  a68=(a68/a52);
+  a68=(a68/a63);
+  a46=(a46/a63);
+  a46=(a46*a61);
+  a68=(a68-a46);
+  a29=(a29*a68);
+  a60=(a60*a29);
+  a15=(a15*a60);
+  a15=(a51*a15);
+  a41=(a41+a15);
+  a15=(a66-a41);
+  a15=(a54?a15:0);
+  a15=(a15-a01);
+  a32=(a32*a15);
+  a15=arg[3]? arg[3][33] : 0;
+  a12=(a42*a12);
+  a12=(a30?a12:0);
+  a57=(a42*a57);
+  a57=(a23?a57:0);
+  a57=(a24?a57:0);
+  a55=(a55+a57);
+  a55=(a49?a55:0);
+  a12=(a12+a55);
+  a55=(a12*a14);
+  a62=atan2(a62,a53);
+  a64=acos(a64);
+  a64=(a51*a64);
+  a64=(a62+a64);
+  a53=sin(a64);
+  a57=(a53*a41);
+  a57=(a07*a57);
+  a65=acos(a65);
+  a51=(a51*a65);
+  a62=(a62-a51);
+  a51=sin(a62);
+  a65=(a51*a66);
+  a65=(a16*a65);
+  a57=(a57+a65);
+  a51=(a16*a51);
+  a01=cos(a64);
+  a60=(a07*a01);
+  a29=cos(a62);
+  a68=(a16*a29);
+  a60=(a60+a68);
+  a46=(a51*a60);
+  a53=(a07*a53);
+  a53=(a53+a51);
+  a61=(a53*a68);
+  a46=(a46-a61);
+  a61=(a57/a46);
+  a63=(a60/a46);
+  a52=(a63/a46);
+  a29=(a29*a66);
+  a29=(a16*a29);
+  a60=(a60*a29);
+  a57=(a51*a57);
+  a60=(a60-a57);
+  a01=(a01*a41);
+  a01=(a07*a01);
+  a01=(a01+a29);
+  a57=(a68*a01);
+  a66=(a53*a65);
+  a57=(a57-a66);
+  a60=(a60-a57);
+  a52=(a52*a60);
+  a61=(a61+a52);
+  a61=(a55*a61);
+  a61=(-a61);
+  a61=(a54?a61:0);
+  a30=(a30?a42:0);
+  a42=(-a42);
+  a23=(a23?a42:0);
+  a24=(a24?a23:0);
+  a49=(a49?a24:0);
+  a30=(a30+a49);
+  a14=(a14*a30);
+  a63=(a63*a14);
+  a61=(a61+a63);
+  a12=(a12*a59);
+  a01=(a01/a46);
+  a53=(a53/a46);
+  a63=(a53/a46);
+  a63=(a63*a60);
+  a01=(a01-a63);
+  a01=(a12*a01);
+  a01=(a54?a01:0);
+  a59=(a59*a30);
+  a53=(a53*a59);
+  a01=(a01+a53);
+  a61=(a61+a01);
+  a61=(a54?a61:0);
+  a61=(a61+a03);
+  a15=(a15*a61);
+  a32=(a32-a15);
+  a15=arg[3]? arg[3][31] : 0;
+  a62=(a62-a64);
+  a62=(a62-a17);
+  a15=(a15*a62);
+  a32=(a32+a15);
+  a25=(a25-a32);
+  a32=(a22*a25);
+  a36=(a36/a06);
+  a19=(a19*a13);
+  a19=(a19+a33);
+  a33=(a07*a19);
+  a08=(a08+a33);
+  a16=(a16*a19);
+  a18=(a18*a16);
+  a38=(a38*a11);
+  a18=(a18-a38);
+  a18=(a18+a26);
+  a08=(a08+a18);
+  a08=(a08+a27);
+  a31=(a31*a11);
+  a40=(a40-a31);
+  a40=(a40+a34);
+  a08=(a08+a40);
+  a08=(a04*a08);
+  a08=(a02*a08);
+  a40=arg[3]? arg[3][26] : 0;
+  a34=arg[3]? arg[3][8] : 0;
+  a34=(a04*a34);
+  a40=(a40+a34);
+  a40=(a40*a02);
+  a08=(a08+a40);
+  a03=(a03*a20);
+  a43=(a07*a43);
+  a43=(a43+a47);
+  a45=(a07*a45);
+  a43=(a43+a45);
+  a43=(a43+a58);
+  a03=(a03+a43);
+  a05=(a05*a03);
+  a03=cos(a48);
+  a10=(a07*a10);
+  a03=(a03*a10);
+  a09=(a09+a28);
+  a07=(a07*a09);
+  a35=(a35*a56);
+  a39=(a39*a35);
+  a07=(a07+a39);
+  a39=sin(a48);
+  a39=(a39*a00);
+  a07=(a07*a39);
+  a03=(a03-a07);
+  a44=(a44+a03);
+  a05=(a05+a44);
+  a04=(a04*a05);
+  a08=(a08+a04);
+  a04=arg[3]? arg[3][28] : 0;
+  a41=(a54?a41:0);
+  a41=(a41-a00);
+  a04=(a04*a41);
+  a41=arg[3]? arg[3][32] : 0;
+  a65=(a65/a46);
+  a68=(a68/a46);
+  a00=(a68/a46);
+  a00=(a00*a60);
+  a65=(a65+a00);
+  a55=(a55*a65);
+  a55=(-a55);
+  a55=(a54?a55:0);
+  a68=(a68*a14);
+  a55=(a55+a68);
+  a29=(a29/a46);
+  a51=(a51/a46);
+  a46=(a51/a46);
+  a46=(a46*a60);
+  a29=(a29-a46);
+  a12=(a12*a29);
+  a12=(a54?a12:0);
+  a51=(a51*a59);
+  a12=(a12+a51);
+  a55=(a55+a12);
+  a54=(a54?a55:0);
+  a54=(a54-a02);
+  a41=(a41*a54);
+  a04=(a04+a41);
+  a41=arg[3]? arg[3][30] : 0;
+  a64=(a64-a48);
+  a41=(a41*a64);
+  a04=(a04+a41);
+  a08=(a08-a04);
+  a36=(a36*a08);
+  a32=(a32-a36);
+  if (res[0]!=0) res[0][4]=a32;
+  a22=(a22*a08);
+  a37=(a37/a06);
+  a37=(a37*a25);
+  a22=(a22-a37);
+  if (res[0]!=0) res[0][5]=a22;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f44(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_x3_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_x3_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_drive_pid_x3_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_drive_pid_x3_rhs_jac_x:(t,x[6],u[2],p[35])->(A[6x6]) */
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  a000=0.;
+  if (res[0]!=0) res[0][0]=a000;
+  if (res[0]!=0) res[0][1]=a000;
+  if (res[0]!=0) res[0][2]=a000;
+  if (res[0]!=0) res[0][3]=a000;
+  a001=arg[3]? arg[3][25] : 0;
+  a001=casadi_sq(a001);
+  a002=arg[3]? arg[3][34] : 0;
+  a003=arg[3]? arg[3][7] : 0;
+  a004=arg[3]? arg[3][15] : 0;
+  a005=arg[3]? arg[3][16] : 0;
+  a006=arg[3]? arg[3][11] : 0;
+  a007=arg[3]? arg[3][12] : 0;
+  a008=arg[3]? arg[3][13] : 0;
+  a009=arg[0]? arg[0][0] : 0;
+  a010=(a008*a009);
+  a011=arg[3]? arg[3][14] : 0;
+  a010=(a010+a011);
+  a011=sin(a010);
+  a011=(a007*a011);
+  a006=(a006+a011);
+  a011=(a005*a006);
+  a004=(a004+a011);
+  a003=(a003+a004);
+  a004=arg[3]? arg[3][0] : 0;
+  a011=5.0000000000000000e-01;
+  a012=(a011*a006);
+  a013=arg[3]? arg[3][1] : 0;
+  a014=arg[1]? arg[1][1] : 0;
+  a015=cos(a014);
+  a016=(a013*a015);
+  a017=(2.*a016);
+  a018=(a012*a017);
+  a019=(a004*a018);
+  a019=(a003+a019);
+  a018=(a013*a018);
+  a020=(a015*a018);
+  a021=sin(a014);
+  a022=(a013*a021);
+  a023=(2.*a022);
+  a024=(a012*a023);
+  a024=(a013*a024);
+  a025=(a021*a024);
+  a020=(a020+a025);
+  a019=(a019+a020);
+  a026=arg[3]? arg[3][5] : 0;
+  a027=(a011*a026);
+  a028=arg[3]? arg[3][3] : 0;
+  a029=(a028*a015);
+  a030=(2.*a029);
+  a030=(a027*a030);
+  a031=(a004*a030);
+  a019=(a019+a031);
+  a030=(a028*a030);
+  a031=(a015*a030);
+  a032=(a028*a021);
+  a033=(2.*a032);
+  a033=(a027*a033);
+  a033=(a028*a033);
+  a034=(a021*a033);
+  a031=(a031+a034);
+  a019=(a019+a031);
+  a019=(a002*a019);
+  a019=(a001*a019);
+  a035=arg[3]? arg[3][24] : 0;
+  a036=arg[3]? arg[3][6] : 0;
+  a036=(a003+a036);
+  a016=(a004+a016);
+  a016=(2.*a016);
+  a037=(a012*a016);
+  a038=(a004*a037);
+  a036=(a036+a038);
+  a037=(a013*a037);
+  a038=(a015*a037);
+  a038=(a038+a025);
+  a036=(a036+a038);
+  a029=(a004+a029);
+  a029=(2.*a029);
+  a029=(a027*a029);
+  a038=(a004*a029);
+  a036=(a036+a038);
+  a029=(a028*a029);
+  a038=(a015*a029);
+  a038=(a038+a034);
+  a036=(a036+a038);
+  a038=arg[3]? arg[3][2] : 0;
+  a034=arg[3]? arg[3][4] : 0;
+  a025=(a011*a034);
+  a039=(2.*a038);
+  a025=(a025*a039);
+  a025=(a038*a025);
+  a036=(a036+a025);
+  a036=(a001*a036);
+  a036=(a035+a036);
+  a003=(a003+a020);
+  a003=(a003+a031);
+  a003=(a001*a003);
+  a035=(a035+a003);
+  a003=(a036*a035);
+  a031=casadi_sq(a019);
+  a003=(a003-a031);
+  a031=(a019/a003);
+  a020=arg[3]? arg[3][10] : 0;
+  a010=cos(a010);
+  a010=(a010*a008);
+  a007=(a007*a010);
+  a010=(a020*a007);
+  a008=(a013*a010);
+  a025=arg[1]? arg[1][0] : 0;
+  a039=(a025+a014);
+  a040=sin(a039);
+  a041=(a008*a040);
+  a006=(a006*a020);
+  a042=(a013*a006);
+  a026=(a026*a020);
+  a043=(a028*a026);
+  a042=(a042+a043);
+  a043=arg[1]? arg[1][2] : 0;
+  a044=arg[1]? arg[1][3] : 0;
+  a045=(a043+a044);
+  a039=cos(a039);
+  a046=(a045*a039);
+  a046=(a042*a046);
+  a041=(a041+a046);
+  a046=(a001*a041);
+  a047=(a031*a046);
+  a048=(a035/a003);
+  a049=arg[3]? arg[3][30] : 0;
+  a010=(a004*a010);
+  a050=sin(a025);
+  a051=(a010*a050);
+  a006=(a006+a026);
+  a006=(a004*a006);
+  a034=(a034*a020);
+  a038=(a038*a034);
+  a006=(a006+a038);
+  a038=cos(a025);
+  a034=(a043*a038);
+  a034=(a006*a034);
+  a051=(a051+a034);
+  a051=(a041+a051);
+  a051=(a001*a051);
+  a051=(a049-a051);
+  a034=(a048*a051);
+  a047=(a047+a034);
+  a047=(-a047);
+  if (res[0]!=0) res[0][4]=a047;
+  a051=(a031*a051);
+  a047=(a036/a003);
+  a046=(a047*a046);
+  a051=(a051+a046);
+  if (res[0]!=0) res[0][5]=a051;
+  if (res[0]!=0) res[0][6]=a000;
+  if (res[0]!=0) res[0][7]=a000;
+  if (res[0]!=0) res[0][8]=a000;
+  if (res[0]!=0) res[0][9]=a000;
+  a051=arg[1]? arg[1][5] : 0;
+  a005=(a005*a007);
+  a007=(a011*a007);
+  a046=(a017*a007);
+  a034=(a021*a044);
+  a020=(a013*a034);
+  a020=(-a020);
+  a020=(2.*a020);
+  a026=(a012*a020);
+  a046=(a046+a026);
+  a052=(a013*a046);
+  a053=(a015*a052);
+  a054=(a018*a034);
+  a053=(a053-a054);
+  a054=(a015*a044);
+  a055=(a024*a054);
+  a056=(a023*a007);
+  a057=(a013*a054);
+  a057=(2.*a057);
+  a058=(a012*a057);
+  a056=(a056+a058);
+  a056=(a013*a056);
+  a059=(a021*a056);
+  a055=(a055+a059);
+  a053=(a053+a055);
+  a059=(a005+a053);
+  a060=(a028*a034);
+  a060=(-a060);
+  a060=(2.*a060);
+  a060=(a027*a060);
+  a061=(a028*a060);
+  a062=(a015*a061);
+  a063=(a030*a034);
+  a063=(a062-a063);
+  a064=(a033*a054);
+  a065=(a028*a054);
+  a065=(2.*a065);
+  a065=(a027*a065);
+  a065=(a028*a065);
+  a066=(a021*a065);
+  a064=(a064+a066);
+  a063=(a063+a064);
+  a059=(a059+a063);
+  a059=(a001*a059);
+  a067=(a051*a059);
+  a068=arg[3]? arg[3][27] : 0;
+  a069=arg[3]? arg[3][9] : 0;
+  a069=(a001*a069);
+  a068=(a068+a069);
+  a069=(a068*a051);
+  a067=(a067+a069);
+  a069=arg[1]? arg[1][4] : 0;
+  a046=(a004*a046);
+  a046=(a005+a046);
+  a046=(a046+a053);
+  a060=(a004*a060);
+  a046=(a046+a060);
+  a046=(a046+a063);
+  a063=(a069*a046);
+  a053=(a045*a034);
+  a070=(a013*a053);
+  a070=(-a070);
+  a070=(2.*a070);
+  a071=(a070*a007);
+  a072=(a069+a051);
+  a073=(a034*a072);
+  a074=(a044*a054);
+  a075=(a021*a051);
+  a074=(a074+a075);
+  a075=(a045*a074);
+  a073=(a073+a075);
+  a075=(a013*a073);
+  a075=(-a075);
+  a075=(2.*a075);
+  a075=(a012*a075);
+  a071=(a071+a075);
+  a075=(a013*a071);
+  a076=(a015*a075);
+  a070=(a012*a070);
+  a070=(a013*a070);
+  a077=(a070*a034);
+  a076=(a076-a077);
+  a077=(a004*a069);
+  a078=(a015*a072);
+  a078=(a078-a053);
+  a079=(a013*a078);
+  a079=(a077+a079);
+  a079=(2.*a079);
+  a079=(a012*a079);
+  a080=(a004*a043);
+  a081=(a015*a045);
+  a082=(a013*a081);
+  a082=(a080+a082);
+  a082=(2.*a082);
+  a083=(a082*a007);
+  a079=(a079+a083);
+  a079=(a013*a079);
+  a083=(a034*a079);
+  a082=(a082*a012);
+  a082=(a013*a082);
+  a084=(a082*a074);
+  a083=(a083+a084);
+  a076=(a076-a083);
+  a083=(a045*a054);
+  a084=(a021*a072);
+  a084=(a083+a084);
+  a085=(a013*a084);
+  a085=(2.*a085);
+  a085=(a012*a085);
+  a086=(a021*a045);
+  a087=(a013*a086);
+  a087=(2.*a087);
+  a088=(a087*a007);
+  a085=(a085+a088);
+  a085=(a013*a085);
+  a088=(a054*a085);
+  a087=(a087*a012);
+  a087=(a013*a087);
+  a089=(a015*a051);
+  a090=(a044*a034);
+  a089=(a089-a090);
+  a090=(a087*a089);
+  a088=(a088+a090);
+  a090=(a013*a083);
+  a090=(2.*a090);
+  a091=(a012*a090);
+  a091=(a013*a091);
+  a092=(a091*a054);
+  a090=(a090*a007);
+  a093=(a054*a072);
+  a094=(a045*a089);
+  a093=(a093+a094);
+  a094=(a013*a093);
+  a094=(2.*a094);
+  a094=(a012*a094);
+  a090=(a090+a094);
+  a090=(a013*a090);
+  a094=(a021*a090);
+  a092=(a092+a094);
+  a088=(a088+a092);
+  a076=(a076+a088);
+  a073=(a028*a073);
+  a073=(-a073);
+  a073=(2.*a073);
+  a073=(a027*a073);
+  a088=(a028*a073);
+  a092=(a015*a088);
+  a053=(a028*a053);
+  a053=(-a053);
+  a053=(2.*a053);
+  a053=(a027*a053);
+  a053=(a028*a053);
+  a094=(a053*a034);
+  a092=(a092-a094);
+  a078=(a028*a078);
+  a077=(a077+a078);
+  a077=(2.*a077);
+  a077=(a027*a077);
+  a077=(a028*a077);
+  a078=(a034*a077);
+  a081=(a028*a081);
+  a080=(a080+a081);
+  a080=(2.*a080);
+  a080=(a080*a027);
+  a080=(a028*a080);
+  a081=(a080*a074);
+  a078=(a078+a081);
+  a092=(a092-a078);
+  a084=(a028*a084);
+  a084=(2.*a084);
+  a084=(a027*a084);
+  a084=(a028*a084);
+  a078=(a054*a084);
+  a086=(a028*a086);
+  a086=(2.*a086);
+  a086=(a086*a027);
+  a086=(a028*a086);
+  a081=(a086*a089);
+  a078=(a078+a081);
+  a083=(a028*a083);
+  a083=(2.*a083);
+  a083=(a027*a083);
+  a083=(a028*a083);
+  a081=(a083*a054);
+  a093=(a028*a093);
+  a093=(2.*a093);
+  a093=(a027*a093);
+  a093=(a028*a093);
+  a094=(a021*a093);
+  a081=(a081+a094);
+  a078=(a078+a081);
+  a092=(a092+a078);
+  a078=(a076+a092);
+  a081=(a087*a072);
+  a094=(a045*a085);
+  a081=(a081+a094);
+  a094=(a015*a081);
+  a095=(a045*a087);
+  a096=(a095*a034);
+  a094=(a094-a096);
+  a096=(a045*a082);
+  a097=(a096*a054);
+  a098=(a082*a072);
+  a099=(a045*a079);
+  a098=(a098+a099);
+  a099=(a021*a098);
+  a097=(a097+a099);
+  a094=(a094-a097);
+  a097=(a045*a080);
+  a099=(a097*a054);
+  a100=(a080*a072);
+  a101=(a045*a077);
+  a100=(a100+a101);
+  a101=(a021*a100);
+  a099=(a099+a101);
+  a094=(a094-a099);
+  a099=(a086*a072);
+  a101=(a045*a084);
+  a099=(a099+a101);
+  a101=(a015*a099);
+  a102=(a045*a086);
+  a103=(a102*a034);
+  a101=(a101-a103);
+  a094=(a094+a101);
+  a078=(a078-a094);
+  a063=(a063+a078);
+  a063=(a002*a063);
+  a039=(a039*a008);
+  a008=(a040*a045);
+  a008=(a042*a008);
+  a039=(a039-a008);
+  a063=(a063+a039);
+  a063=(a001*a063);
+  a067=(a067+a063);
+  a063=arg[3]? arg[3][29] : 0;
+  a008=(a009<a000);
+  a008=(!a008);
+  a078=arg[3]? arg[3][17] : 0;
+  a094=arg[3]? arg[3][22] : 0;
+  a101=(a009<a094);
+  a103=arg[3]? arg[3][21] : 0;
+  a104=(a103-a094);
+  a105=(1./a104);
+  a106=(a105/a094);
+  a107=(a011*a106);
+  a108=casadi_sq(a009);
+  a108=(a107*a108);
+  a108=(a101?a108:0);
+  a109=(!a101);
+  a110=(a009<a104);
+  a011=(a011*a094);
+  a011=(a009-a011);
+  a011=(a011/a104);
+  a011=(a110?a011:0);
+  a104=(!a110);
+  a094=(a009<=a103);
+  a111=1.;
+  a103=(a103-a009);
+  a112=casadi_sq(a103);
+  a112=(a107*a112);
+  a112=(a111-a112);
+  a112=(a094?a112:0);
+  a113=(!a094);
+  a113=(a113?a111:0);
+  a112=(a112+a113);
+  a112=(a104?a112:0);
+  a011=(a011+a112);
+  a011=(a109?a011:0);
+  a108=(a108+a011);
+  a011=arg[3]? arg[3][19] : 0;
+  a011=(a011-a078);
+  a112=(a108*a011);
+  a112=(a008?a112:0);
+  a078=(a078+a112);
+  a112=arg[3]? arg[3][18] : 0;
+  a113=arg[3]? arg[3][20] : 0;
+  a113=(a113-a112);
+  a108=(a108*a113);
+  a108=(a008?a108:0);
+  a112=(a112+a108);
+  a108=casadi_sq(a112);
+  a114=casadi_sq(a078);
+  a115=(a108+a114);
+  a116=(a078/a115);
+  a117=(2.*a009);
+  a117=(a107*a117);
+  a117=(a101?a117:0);
+  a110=(a110?a105:0);
+  a105=(2.*a103);
+  a107=(a107*a105);
+  a107=(a094?a107:0);
+  a107=(a104?a107:0);
+  a107=(a110+a107);
+  a107=(a109?a107:0);
+  a117=(a117+a107);
+  a107=(a113*a117);
+  a116=(a116*a107);
+  a115=(a112/a115);
+  a117=(a011*a117);
+  a115=(a115*a117);
+  a116=(a116-a115);
+  a115=arg[3]? arg[3][23] : 0;
+  a105=-1.;
+  a114=(a114+a108);
+  a108=(a004-a013);
+  a118=(a004+a013);
+  a108=(a108*a118);
+  a118=(a114-a108);
+  a119=(2.*a013);
+  a118=(a118/a119);
+  a120=sqrt(a114);
+  a118=(a118/a120);
+  a121=casadi_fmax(a105,a118);
+  a122=casadi_fmin(a111,a121);
+  a123=casadi_sq(a122);
+  a123=(a111-a123);
+  a123=sqrt(a123);
+  a123=(a105/a123);
+  a124=(a121<=a111);
+  a121=(a111<=a121);
+  a121=(a121+a124);
+  a124=(a124/a121);
+  a121=(a105<=a118);
+  a125=(a118<=a105);
+  a125=(a125+a121);
+  a121=(a121/a125);
+  a125=(2.*a078);
+  a125=(a125*a117);
+  a117=(2.*a112);
+  a117=(a117*a107);
+  a125=(a125+a117);
+  a119=(a125/a119);
+  a119=(a119/a120);
+  a118=(a118/a120);
+  a117=(2.*a120);
+  a117=(a125/a117);
+  a118=(a118*a117);
+  a119=(a119-a118);
+  a121=(a121*a119);
+  a124=(a124*a121);
+  a123=(a123*a124);
+  a123=(a115*a123);
+  a123=(a116-a123);
+  a114=(a114+a108);
+  a108=(2.*a004);
+  a114=(a114/a108);
+  a114=(a114/a120);
+  a124=casadi_fmax(a105,a114);
+  a121=casadi_fmin(a111,a124);
+  a119=casadi_sq(a121);
+  a119=(a111-a119);
+  a119=sqrt(a119);
+  a119=(a105/a119);
+  a118=(a124<=a111);
+  a124=(a111<=a124);
+  a124=(a124+a118);
+  a118=(a118/a124);
+  a124=(a105<=a114);
+  a105=(a114<=a105);
+  a105=(a105+a124);
+  a124=(a124/a105);
+  a125=(a125/a108);
+  a125=(a125/a120);
+  a114=(a114/a120);
+  a114=(a114*a117);
+  a125=(a125-a114);
+  a124=(a124*a125);
+  a118=(a118*a124);
+  a119=(a119*a118);
+  a119=(a115*a119);
+  a116=(a116+a119);
+  a119=(a123-a116);
+  a119=(a008?a119:0);
+  a119=(a119-a044);
+  a119=(a063*a119);
+  a118=arg[3]? arg[3][33] : 0;
+  a009=(a106*a009);
+  a009=(a101?a009:0);
+  a103=(a106*a103);
+  a103=(a094?a103:0);
+  a103=(a104?a103:0);
+  a110=(a110+a103);
+  a110=(a109?a110:0);
+  a009=(a009+a110);
+  a110=(a009*a011);
+  a112=atan2(a112,a078);
+  a121=acos(a121);
+  a121=(a115*a121);
+  a121=(a112+a121);
+  a078=sin(a121);
+  a103=(a078*a116);
+  a103=(a004*a103);
+  a122=acos(a122);
+  a115=(a115*a122);
+  a112=(a112-a115);
+  a115=sin(a112);
+  a122=(a115*a123);
+  a122=(a013*a122);
+  a103=(a103+a122);
+  a115=(a013*a115);
+  a124=cos(a121);
+  a125=(a004*a124);
+  a114=cos(a112);
+  a117=(a013*a114);
+  a125=(a125+a117);
+  a120=(a115*a125);
+  a078=(a004*a078);
+  a078=(a078+a115);
+  a108=(a078*a117);
+  a120=(a120-a108);
+  a108=(a103/a120);
+  a105=(a125/a120);
+  a107=(a105/a120);
+  a114=(a114*a123);
+  a114=(a013*a114);
+  a125=(a125*a114);
+  a103=(a115*a103);
+  a125=(a125-a103);
+  a124=(a124*a116);
+  a124=(a004*a124);
+  a124=(a124+a114);
+  a103=(a117*a124);
+  a123=(a078*a122);
+  a103=(a103-a123);
+  a125=(a125-a103);
+  a107=(a107*a125);
+  a108=(a108+a107);
+  a108=(a110*a108);
+  a108=(-a108);
+  a108=(a008?a108:0);
+  a101=(a101?a106:0);
+  a106=(-a106);
+  a094=(a094?a106:0);
+  a104=(a104?a094:0);
+  a109=(a109?a104:0);
+  a101=(a101+a109);
+  a011=(a011*a101);
+  a105=(a105*a011);
+  a108=(a108+a105);
+  a009=(a009*a113);
+  a124=(a124/a120);
+  a078=(a078/a120);
+  a105=(a078/a120);
+  a105=(a105*a125);
+  a124=(a124-a105);
+  a124=(a009*a124);
+  a124=(a008?a124:0);
+  a113=(a113*a101);
+  a078=(a078*a113);
+  a124=(a124+a078);
+  a108=(a108+a124);
+  a108=(a008?a108:0);
+  a108=(a108+a051);
+  a108=(a118*a108);
+  a119=(a119-a108);
+  a108=arg[3]? arg[3][31] : 0;
+  a112=(a112-a121);
+  a112=(a112-a014);
+  a112=(a108*a112);
+  a119=(a119+a112);
+  a067=(a067-a119);
+  a022=(-a022);
+  a022=(2.*a022);
+  a119=(a012*a022);
+  a112=(a004*a119);
+  a119=(a013*a119);
+  a014=(a015*a119);
+  a124=(a018*a021);
+  a124=(a014-a124);
+  a078=(a024*a015);
+  a101=(a021*a018);
+  a078=(a078+a101);
+  a124=(a124+a078);
+  a101=(a112+a124);
+  a032=(-a032);
+  a032=(2.*a032);
+  a032=(a027*a032);
+  a105=(a004*a032);
+  a101=(a101+a105);
+  a032=(a028*a032);
+  a109=(a015*a032);
+  a104=(a030*a021);
+  a104=(a109-a104);
+  a094=(a033*a015);
+  a106=(a021*a030);
+  a094=(a094+a106);
+  a104=(a104+a094);
+  a101=(a101+a104);
+  a106=(a002*a101);
+  a106=(a001*a106);
+  a107=(a106/a003);
+  a103=(a031/a003);
+  a123=(a037*a021);
+  a014=(a014-a123);
+  a014=(a014+a078);
+  a112=(a112+a014);
+  a112=(a112+a105);
+  a105=(a029*a021);
+  a109=(a109-a105);
+  a109=(a109+a094);
+  a112=(a112+a109);
+  a112=(a001*a112);
+  a035=(a035*a112);
+  a124=(a124+a104);
+  a124=(a001*a124);
+  a036=(a036*a124);
+  a035=(a035+a036);
+  a019=(a019*a106);
+  a019=(2.*a019);
+  a035=(a035-a019);
+  a103=(a103*a035);
+  a107=(a107-a103);
+  a103=(a067*a107);
+  a022=(a007*a022);
+  a019=(a044*a015);
+  a106=(a013*a019);
+  a106=(-a106);
+  a106=(2.*a106);
+  a106=(a012*a106);
+  a022=(a022+a106);
+  a106=(a013*a022);
+  a106=(a015*a106);
+  a052=(a052*a021);
+  a052=(a106-a052);
+  a119=(a034*a119);
+  a036=(a018*a019);
+  a036=(a119+a036);
+  a052=(a052-a036);
+  a036=(a054*a018);
+  a104=(a044*a021);
+  a109=(a024*a104);
+  a036=(a036-a109);
+  a056=(a056*a015);
+  a017=(a007*a017);
+  a109=(a013*a104);
+  a109=(-a109);
+  a109=(2.*a109);
+  a109=(a012*a109);
+  a109=(a017+a109);
+  a109=(a013*a109);
+  a109=(a021*a109);
+  a056=(a056+a109);
+  a036=(a036+a056);
+  a052=(a052+a036);
+  a056=(a028*a019);
+  a056=(-a056);
+  a056=(2.*a056);
+  a056=(a027*a056);
+  a109=(a028*a056);
+  a109=(a015*a109);
+  a094=(a061*a021);
+  a109=(a109-a094);
+  a032=(a034*a032);
+  a094=(a030*a019);
+  a094=(a032+a094);
+  a094=(a109-a094);
+  a105=(a054*a030);
+  a014=(a033*a104);
+  a105=(a105-a014);
+  a014=(a065*a015);
+  a078=(a028*a104);
+  a078=(-a078);
+  a078=(2.*a078);
+  a078=(a027*a078);
+  a078=(a028*a078);
+  a078=(a021*a078);
+  a014=(a014+a078);
+  a105=(a105+a014);
+  a094=(a094+a105);
+  a014=(a052+a094);
+  a014=(a001*a014);
+  a014=(a051*a014);
+  a022=(a004*a022);
+  a052=(a022+a052);
+  a056=(a004*a056);
+  a052=(a052+a056);
+  a052=(a052+a094);
+  a094=(a069*a052);
+  a078=(a045*a019);
+  a123=(a013*a078);
+  a123=(-a123);
+  a123=(2.*a123);
+  a126=(a007*a123);
+  a127=(a072*a019);
+  a128=(a051*a015);
+  a129=(a044*a104);
+  a128=(a128-a129);
+  a129=(a045*a128);
+  a127=(a127+a129);
+  a129=(a013*a127);
+  a129=(-a129);
+  a129=(2.*a129);
+  a129=(a012*a129);
+  a126=(a126+a129);
+  a129=(a013*a126);
+  a129=(a015*a129);
+  a075=(a075*a021);
+  a129=(a129-a075);
+  a123=(a012*a123);
+  a123=(a013*a123);
+  a123=(a034*a123);
+  a075=(a070*a019);
+  a123=(a123+a075);
+  a129=(a129-a123);
+  a123=(a079*a019);
+  a075=(a072*a021);
+  a130=(a075+a078);
+  a131=(a013*a130);
+  a131=(-a131);
+  a131=(2.*a131);
+  a131=(a012*a131);
+  a132=(a045*a021);
+  a133=(a013*a132);
+  a133=(-a133);
+  a133=(2.*a133);
+  a134=(a007*a133);
+  a131=(a131+a134);
+  a131=(a013*a131);
+  a134=(a034*a131);
+  a123=(a123+a134);
+  a133=(a012*a133);
+  a133=(a013*a133);
+  a134=(a074*a133);
+  a135=(a082*a128);
+  a134=(a134+a135);
+  a123=(a123+a134);
+  a129=(a129-a123);
+  a123=(a072*a015);
+  a134=(a045*a104);
+  a135=(a123-a134);
+  a136=(a013*a135);
+  a136=(2.*a136);
+  a136=(a012*a136);
+  a137=(a045*a015);
+  a138=(a013*a137);
+  a138=(2.*a138);
+  a139=(a007*a138);
+  a136=(a136+a139);
+  a136=(a013*a136);
+  a139=(a054*a136);
+  a140=(a085*a104);
+  a139=(a139-a140);
+  a138=(a012*a138);
+  a138=(a013*a138);
+  a140=(a089*a138);
+  a141=(a051*a021);
+  a044=(a044*a019);
+  a141=(a141+a044);
+  a044=(a087*a141);
+  a140=(a140-a044);
+  a139=(a139+a140);
+  a140=(a013*a134);
+  a140=(-a140);
+  a140=(2.*a140);
+  a044=(a012*a140);
+  a044=(a013*a044);
+  a044=(a054*a044);
+  a142=(a091*a104);
+  a044=(a044-a142);
+  a090=(a090*a015);
+  a140=(a007*a140);
+  a142=(a072*a104);
+  a143=(a045*a141);
+  a142=(a142+a143);
+  a143=(a013*a142);
+  a143=(-a143);
+  a143=(2.*a143);
+  a143=(a012*a143);
+  a140=(a140+a143);
+  a140=(a013*a140);
+  a140=(a021*a140);
+  a090=(a090+a140);
+  a044=(a044+a090);
+  a139=(a139+a044);
+  a129=(a129+a139);
+  a127=(a028*a127);
+  a127=(-a127);
+  a127=(2.*a127);
+  a127=(a027*a127);
+  a139=(a028*a127);
+  a139=(a015*a139);
+  a088=(a088*a021);
+  a139=(a139-a088);
+  a078=(a028*a078);
+  a078=(-a078);
+  a078=(2.*a078);
+  a078=(a027*a078);
+  a078=(a028*a078);
+  a078=(a034*a078);
+  a088=(a053*a019);
+  a078=(a078+a088);
+  a139=(a139-a078);
+  a078=(a077*a019);
+  a130=(a028*a130);
+  a130=(-a130);
+  a130=(2.*a130);
+  a130=(a027*a130);
+  a130=(a028*a130);
+  a088=(a034*a130);
+  a078=(a078+a088);
+  a088=(a028*a132);
+  a088=(-a088);
+  a088=(2.*a088);
+  a088=(a027*a088);
+  a088=(a028*a088);
+  a044=(a074*a088);
+  a128=(a080*a128);
+  a044=(a044+a128);
+  a078=(a078+a044);
+  a139=(a139-a078);
+  a135=(a028*a135);
+  a135=(2.*a135);
+  a135=(a027*a135);
+  a135=(a028*a135);
+  a078=(a054*a135);
+  a044=(a084*a104);
+  a078=(a078-a044);
+  a044=(a028*a137);
+  a044=(2.*a044);
+  a044=(a027*a044);
+  a044=(a028*a044);
+  a128=(a089*a044);
+  a141=(a086*a141);
+  a128=(a128-a141);
+  a078=(a078+a128);
+  a134=(a028*a134);
+  a134=(-a134);
+  a134=(2.*a134);
+  a134=(a027*a134);
+  a134=(a028*a134);
+  a134=(a054*a134);
+  a128=(a083*a104);
+  a134=(a134-a128);
+  a093=(a093*a015);
+  a142=(a028*a142);
+  a142=(-a142);
+  a142=(2.*a142);
+  a142=(a027*a142);
+  a142=(a028*a142);
+  a142=(a021*a142);
+  a093=(a093+a142);
+  a134=(a134+a093);
+  a078=(a078+a134);
+  a139=(a139+a078);
+  a078=(a129+a139);
+  a134=(a072*a138);
+  a136=(a045*a136);
+  a134=(a134+a136);
+  a134=(a015*a134);
+  a081=(a081*a021);
+  a134=(a134-a081);
+  a138=(a045*a138);
+  a138=(a034*a138);
+  a081=(a095*a019);
+  a138=(a138+a081);
+  a134=(a134-a138);
+  a138=(a045*a133);
+  a138=(a054*a138);
+  a081=(a096*a104);
+  a138=(a138-a081);
+  a098=(a098*a015);
+  a133=(a072*a133);
+  a131=(a045*a131);
+  a133=(a133+a131);
+  a133=(a021*a133);
+  a098=(a098+a133);
+  a138=(a138+a098);
+  a134=(a134-a138);
+  a138=(a045*a088);
+  a138=(a054*a138);
+  a104=(a097*a104);
+  a138=(a138-a104);
+  a100=(a100*a015);
+  a088=(a072*a088);
+  a130=(a045*a130);
+  a088=(a088+a130);
+  a088=(a021*a088);
+  a100=(a100+a088);
+  a138=(a138+a100);
+  a134=(a134-a138);
+  a138=(a072*a044);
+  a135=(a045*a135);
+  a138=(a138+a135);
+  a138=(a015*a138);
+  a099=(a099*a021);
+  a138=(a138-a099);
+  a044=(a045*a044);
+  a044=(a034*a044);
+  a099=(a102*a019);
+  a044=(a044+a099);
+  a138=(a138-a044);
+  a134=(a134+a138);
+  a078=(a078-a134);
+  a094=(a094+a078);
+  a094=(a002*a094);
+  a094=(a094-a041);
+  a094=(a001*a094);
+  a014=(a014+a094);
+  a014=(a014+a108);
+  a108=(a031*a014);
+  a103=(a103+a108);
+  a108=(a016*a007);
+  a108=(a108+a026);
+  a094=(a004*a108);
+  a005=(a005+a094);
+  a108=(a013*a108);
+  a094=(a015*a108);
+  a078=(a037*a034);
+  a094=(a094-a078);
+  a094=(a094+a055);
+  a005=(a005+a094);
+  a005=(a005+a060);
+  a094=(a029*a034);
+  a094=(a062-a094);
+  a094=(a094+a064);
+  a005=(a005+a094);
+  a005=(a001*a005);
+  a094=(a069*a005);
+  a064=arg[3]? arg[3][26] : 0;
+  a055=arg[3]? arg[3][8] : 0;
+  a055=(a001*a055);
+  a064=(a064+a055);
+  a055=(a064*a069);
+  a094=(a094+a055);
+  a055=(a051*a046);
+  a071=(a004*a071);
+  a071=(a071+a076);
+  a073=(a004*a073);
+  a071=(a071+a073);
+  a071=(a071+a092);
+  a055=(a055+a071);
+  a055=(a002*a055);
+  a038=(a038*a010);
+  a010=(a050*a043);
+  a010=(a006*a010);
+  a038=(a038-a010);
+  a039=(a039+a038);
+  a055=(a055+a039);
+  a055=(a001*a055);
+  a094=(a094+a055);
+  a055=arg[3]? arg[3][28] : 0;
+  a116=(a008?a116:0);
+  a116=(a116-a043);
+  a116=(a055*a116);
+  a043=arg[3]? arg[3][32] : 0;
+  a122=(a122/a120);
+  a117=(a117/a120);
+  a039=(a117/a120);
+  a039=(a039*a125);
+  a122=(a122+a039);
+  a110=(a110*a122);
+  a110=(-a110);
+  a110=(a008?a110:0);
+  a117=(a117*a011);
+  a110=(a110+a117);
+  a114=(a114/a120);
+  a115=(a115/a120);
+  a120=(a115/a120);
+  a120=(a120*a125);
+  a114=(a114-a120);
+  a009=(a009*a114);
+  a009=(a008?a009:0);
+  a115=(a115*a113);
+  a009=(a009+a115);
+  a110=(a110+a009);
+  a008=(a008?a110:0);
+  a008=(a008-a069);
+  a008=(a043*a008);
+  a116=(a116+a008);
+  a121=(a121-a025);
+  a049=(a049*a121);
+  a116=(a116+a049);
+  a094=(a094-a116);
+  a116=(a124/a003);
+  a049=(a048/a003);
+  a049=(a049*a035);
+  a116=(a116-a049);
+  a116=(a094*a116);
+  a108=(a108*a021);
+  a106=(a106-a108);
+  a108=(a037*a019);
+  a119=(a119+a108);
+  a106=(a106-a119);
+  a106=(a106+a036);
+  a022=(a022+a106);
+  a022=(a022+a056);
+  a019=(a029*a019);
+  a032=(a032+a019);
+  a109=(a109-a032);
+  a109=(a109+a105);
+  a022=(a022+a109);
+  a022=(a001*a022);
+  a022=(a069*a022);
+  a052=(a051*a052);
+  a126=(a004*a126);
+  a126=(a126+a129);
+  a127=(a004*a127);
+  a126=(a126+a127);
+  a126=(a126+a139);
+  a052=(a052+a126);
+  a052=(a002*a052);
+  a052=(a052-a041);
+  a052=(a001*a052);
+  a022=(a022+a052);
+  a052=(a048*a022);
+  a116=(a116+a052);
+  a103=(a103-a116);
+  if (res[0]!=0) res[0][10]=a103;
+  a094=(a094*a107);
+  a022=(a031*a022);
+  a094=(a094+a022);
+  a022=(a112/a003);
+  a003=(a047/a003);
+  a003=(a003*a035);
+  a022=(a022-a003);
+  a067=(a067*a022);
+  a014=(a047*a014);
+  a067=(a067+a014);
+  a094=(a094-a067);
+  if (res[0]!=0) res[0][11]=a094;
+  if (res[0]!=0) res[0][12]=a111;
+  if (res[0]!=0) res[0][13]=a000;
+  if (res[0]!=0) res[0][14]=a000;
+  if (res[0]!=0) res[0][15]=a000;
+  a020=(a007*a020);
+  a094=(a013*a074);
+  a094=(-a094);
+  a094=(2.*a094);
+  a094=(a012*a094);
+  a020=(a020+a094);
+  a094=(a013*a020);
+  a094=(a015*a094);
+  a067=(a013*a026);
+  a014=(a034*a067);
+  a094=(a094-a014);
+  a016=(a007*a016);
+  a016=(a026+a016);
+  a016=(a013*a016);
+  a014=(a034*a016);
+  a022=(a074*a037);
+  a014=(a014+a022);
+  a094=(a094-a014);
+  a023=(a007*a023);
+  a014=(a058+a023);
+  a014=(a013*a014);
+  a022=(a054*a014);
+  a003=(a089*a024);
+  a022=(a022+a003);
+  a058=(a013*a058);
+  a035=(a054*a058);
+  a057=(a007*a057);
+  a107=(a013*a089);
+  a107=(2.*a107);
+  a107=(a012*a107);
+  a057=(a057+a107);
+  a057=(a013*a057);
+  a057=(a021*a057);
+  a035=(a035+a057);
+  a022=(a022+a035);
+  a094=(a094+a022);
+  a022=(a028*a074);
+  a022=(-a022);
+  a022=(2.*a022);
+  a022=(a027*a022);
+  a035=(a028*a022);
+  a035=(a015*a035);
+  a057=(a034*a061);
+  a035=(a035-a057);
+  a107=(a074*a029);
+  a057=(a057+a107);
+  a035=(a035-a057);
+  a057=(a054*a065);
+  a107=(a089*a033);
+  a103=(a057+a107);
+  a116=(a028*a089);
+  a116=(2.*a116);
+  a116=(a027*a116);
+  a116=(a028*a116);
+  a116=(a021*a116);
+  a057=(a057+a116);
+  a103=(a103+a057);
+  a035=(a035+a103);
+  a103=(a094+a035);
+  a057=(a072*a024);
+  a014=(a045*a014);
+  a014=(a085+a014);
+  a014=(a057+a014);
+  a014=(a015*a014);
+  a116=(a045*a024);
+  a116=(a087+a116);
+  a052=(a034*a116);
+  a014=(a014-a052);
+  a041=(a045*a037);
+  a041=(a082+a041);
+  a126=(a054*a041);
+  a139=(a072*a037);
+  a016=(a045*a016);
+  a016=(a079+a016);
+  a139=(a139+a016);
+  a139=(a021*a139);
+  a126=(a126+a139);
+  a014=(a014-a126);
+  a126=(a045*a029);
+  a126=(a080+a126);
+  a139=(a054*a126);
+  a016=(a072*a029);
+  a061=(a045*a061);
+  a061=(a077+a061);
+  a016=(a016+a061);
+  a016=(a021*a016);
+  a139=(a139+a016);
+  a014=(a014-a139);
+  a139=(a072*a033);
+  a065=(a045*a065);
+  a065=(a084+a065);
+  a065=(a139+a065);
+  a065=(a015*a065);
+  a016=(a045*a033);
+  a016=(a086+a016);
+  a061=(a034*a016);
+  a065=(a065-a061);
+  a014=(a014+a065);
+  a103=(a103-a014);
+  a103=(a002*a103);
+  a042=(a042*a040);
+  a103=(a103-a042);
+  a103=(a001*a103);
+  a040=(a031*a103);
+  a020=(a004*a020);
+  a020=(a020+a094);
+  a022=(a004*a022);
+  a020=(a020+a022);
+  a020=(a020+a035);
+  a020=(a002*a020);
+  a006=(a006*a050);
+  a006=(a042+a006);
+  a020=(a020-a006);
+  a020=(a001*a020);
+  a020=(a020+a055);
+  a055=(a048*a020);
+  a040=(a040-a055);
+  if (res[0]!=0) res[0][16]=a040;
+  a020=(a031*a020);
+  a103=(a047*a103);
+  a020=(a020-a103);
+  if (res[0]!=0) res[0][17]=a020;
+  if (res[0]!=0) res[0][18]=a000;
+  if (res[0]!=0) res[0][19]=a111;
+  if (res[0]!=0) res[0][20]=a000;
+  if (res[0]!=0) res[0][21]=a000;
+  a124=(a051*a124);
+  a020=(a069*a101);
+  a132=(a034+a132);
+  a103=(a013*a132);
+  a103=(-a103);
+  a103=(2.*a103);
+  a040=(a007*a103);
+  a055=(2.*a054);
+  a006=(a045*a055);
+  a006=(a074+a006);
+  a075=(a075+a006);
+  a006=(a013*a075);
+  a006=(-a006);
+  a006=(2.*a006);
+  a006=(a012*a006);
+  a040=(a040+a006);
+  a006=(a013*a040);
+  a006=(a015*a006);
+  a103=(a012*a103);
+  a050=(a013*a103);
+  a035=(a034*a050);
+  a070=(a070*a021);
+  a035=(a035+a070);
+  a006=(a006-a035);
+  a035=(a079*a021);
+  a017=(a103+a017);
+  a017=(a013*a017);
+  a070=(a034*a017);
+  a035=(a035+a070);
+  a070=(a074*a018);
+  a022=(a082*a055);
+  a070=(a070+a022);
+  a035=(a035+a070);
+  a006=(a006-a035);
+  a035=(a085*a015);
+  a137=(a054+a137);
+  a070=(a013*a137);
+  a070=(2.*a070);
+  a022=(a012*a070);
+  a023=(a022+a023);
+  a023=(a013*a023);
+  a094=(a054*a023);
+  a035=(a035+a094);
+  a094=(2.*a034);
+  a014=(a087*a094);
+  a003=(a003-a014);
+  a035=(a035+a003);
+  a022=(a013*a022);
+  a003=(a054*a022);
+  a091=(a091*a015);
+  a003=(a003+a091);
+  a007=(a007*a070);
+  a070=(a045*a094);
+  a089=(a089-a070);
+  a123=(a123+a089);
+  a089=(a013*a123);
+  a089=(2.*a089);
+  a012=(a012*a089);
+  a007=(a007+a012);
+  a013=(a013*a007);
+  a013=(a021*a013);
+  a003=(a003+a013);
+  a035=(a035+a003);
+  a006=(a006+a035);
+  a075=(a028*a075);
+  a075=(-a075);
+  a075=(2.*a075);
+  a075=(a027*a075);
+  a035=(a028*a075);
+  a035=(a015*a035);
+  a132=(a028*a132);
+  a132=(-a132);
+  a132=(2.*a132);
+  a132=(a027*a132);
+  a003=(a028*a132);
+  a013=(a034*a003);
+  a053=(a053*a021);
+  a053=(a013+a053);
+  a035=(a035-a053);
+  a053=(a077*a021);
+  a053=(a053+a013);
+  a074=(a074*a030);
+  a055=(a080*a055);
+  a074=(a074+a055);
+  a053=(a053+a074);
+  a035=(a035-a053);
+  a053=(a084*a015);
+  a137=(a028*a137);
+  a137=(2.*a137);
+  a137=(a027*a137);
+  a137=(a028*a137);
+  a074=(a054*a137);
+  a053=(a053+a074);
+  a094=(a086*a094);
+  a107=(a107-a094);
+  a053=(a053+a107);
+  a083=(a083*a015);
+  a074=(a074+a083);
+  a123=(a028*a123);
+  a123=(2.*a123);
+  a027=(a027*a123);
+  a028=(a028*a027);
+  a028=(a021*a028);
+  a074=(a074+a028);
+  a053=(a053+a074);
+  a035=(a035+a053);
+  a053=(a006+a035);
+  a023=(a045*a023);
+  a085=(a085+a023);
+  a057=(a057+a085);
+  a057=(a015*a057);
+  a095=(a095*a021);
+  a052=(a052+a095);
+  a057=(a057-a052);
+  a052=(a045*a018);
+  a052=(a082+a052);
+  a095=(a054*a052);
+  a096=(a096*a015);
+  a095=(a095+a096);
+  a096=(a072*a018);
+  a017=(a045*a017);
+  a079=(a079+a017);
+  a096=(a096+a079);
+  a096=(a021*a096);
+  a095=(a095+a096);
+  a057=(a057-a095);
+  a095=(a045*a030);
+  a095=(a080+a095);
+  a096=(a054*a095);
+  a097=(a097*a015);
+  a096=(a096+a097);
+  a072=(a072*a030);
+  a097=(a045*a003);
+  a077=(a077+a097);
+  a072=(a072+a077);
+  a072=(a021*a072);
+  a096=(a096+a072);
+  a057=(a057-a096);
+  a045=(a045*a137);
+  a084=(a084+a045);
+  a139=(a139+a084);
+  a139=(a015*a139);
+  a102=(a102*a021);
+  a061=(a061+a102);
+  a139=(a139-a061);
+  a057=(a057+a139);
+  a053=(a053-a057);
+  a020=(a020+a053);
+  a020=(a002*a020);
+  a020=(a020-a042);
+  a020=(a001*a020);
+  a124=(a124+a020);
+  a124=(a124+a063);
+  a063=(a031*a124);
+  a069=(a069*a112);
+  a051=(a051*a101);
+  a040=(a004*a040);
+  a040=(a040+a006);
+  a075=(a004*a075);
+  a040=(a040+a075);
+  a040=(a040+a035);
+  a051=(a051+a040);
+  a051=(a002*a051);
+  a051=(a051-a042);
+  a051=(a001*a051);
+  a069=(a069+a051);
+  a051=(a048*a069);
+  a063=(a063-a051);
+  if (res[0]!=0) res[0][22]=a063;
+  a069=(a031*a069);
+  a124=(a047*a124);
+  a069=(a069-a124);
+  if (res[0]!=0) res[0][23]=a069;
+  if (res[0]!=0) res[0][24]=a000;
+  if (res[0]!=0) res[0][25]=a000;
+  if (res[0]!=0) res[0][26]=a111;
+  if (res[0]!=0) res[0][27]=a000;
+  a067=(a015*a067);
+  a037=(a034*a037);
+  a067=(a067-a037);
+  a024=(a054*a024);
+  a058=(a021*a058);
+  a058=(a024+a058);
+  a067=(a067+a058);
+  a029=(a034*a029);
+  a062=(a062-a029);
+  a054=(a054*a033);
+  a066=(a054+a066);
+  a062=(a062+a066);
+  a066=(a067+a062);
+  a116=(a015*a116);
+  a041=(a021*a041);
+  a041=(a116-a041);
+  a126=(a021*a126);
+  a041=(a041-a126);
+  a016=(a015*a016);
+  a041=(a041+a016);
+  a066=(a066-a041);
+  a066=(a046+a066);
+  a066=(a002*a066);
+  a066=(a001*a066);
+  a041=(a031*a066);
+  a005=(a005+a064);
+  a026=(a004*a026);
+  a026=(a026+a067);
+  a026=(a026+a060);
+  a026=(a026+a062);
+  a026=(a002*a026);
+  a026=(a001*a026);
+  a005=(a005+a026);
+  a005=(a005+a043);
+  a043=(a048*a005);
+  a041=(a041-a043);
+  if (res[0]!=0) res[0][28]=a041;
+  a005=(a031*a005);
+  a066=(a047*a066);
+  a005=(a005-a066);
+  if (res[0]!=0) res[0][29]=a005;
+  if (res[0]!=0) res[0][30]=a000;
+  if (res[0]!=0) res[0][31]=a000;
+  if (res[0]!=0) res[0][32]=a000;
+  if (res[0]!=0) res[0][33]=a111;
+  a059=(a059+a068);
+  a050=(a015*a050);
+  a018=(a034*a018);
+  a082=(a082*a021);
+  a018=(a018+a082);
+  a050=(a050-a018);
+  a087=(a087*a015);
+  a024=(a024+a087);
+  a022=(a021*a022);
+  a024=(a024+a022);
+  a050=(a050+a024);
+  a003=(a015*a003);
+  a034=(a034*a030);
+  a080=(a080*a021);
+  a034=(a034+a080);
+  a003=(a003-a034);
+  a086=(a086*a015);
+  a054=(a054+a086);
+  a137=(a021*a137);
+  a054=(a054+a137);
+  a003=(a003+a054);
+  a054=(a050+a003);
+  a052=(a021*a052);
+  a116=(a116-a052);
+  a021=(a021*a095);
+  a116=(a116-a021);
+  a116=(a116+a016);
+  a054=(a054-a116);
+  a054=(a002*a054);
+  a054=(a001*a054);
+  a059=(a059+a054);
+  a059=(a059+a118);
+  a118=(a031*a059);
+  a103=(a004*a103);
+  a103=(a103+a050);
+  a004=(a004*a132);
+  a103=(a103+a004);
+  a103=(a103+a003);
+  a046=(a046+a103);
+  a002=(a002*a046);
+  a001=(a001*a002);
+  a048=(a048*a001);
+  a118=(a118-a048);
+  if (res[0]!=0) res[0][34]=a118;
+  a031=(a031*a001);
+  a047=(a047*a059);
+  a031=(a031-a047);
+  if (res[0]!=0) res[0][35]=a031;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f45(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_x3_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_x3_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_drive_pid_x3_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_drive_pid_x3_outputs:(t,x[6],u[2],p[35])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55;
+  a00=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][2] : 0;
+  if (res[1]!=0) res[1][0]=a02;
+  a03=arg[1]? arg[1][3] : 0;
+  if (res[1]!=0) res[1][1]=a03;
+  a04=arg[3]? arg[3][24] : 0;
+  a05=arg[3]? arg[3][25] : 0;
+  a06=casadi_sq(a05);
+  a07=arg[3]? arg[3][7] : 0;
+  a08=arg[3]? arg[3][15] : 0;
+  a09=arg[3]? arg[3][16] : 0;
+  a10=arg[3]? arg[3][11] : 0;
+  a11=arg[3]? arg[3][12] : 0;
+  a12=arg[3]? arg[3][13] : 0;
+  a13=arg[0]? arg[0][0] : 0;
+  a12=(a12*a13);
+  a14=arg[3]? arg[3][14] : 0;
+  a12=(a12+a14);
+  a12=sin(a12);
+  a11=(a11*a12);
+  a10=(a10+a11);
+  a09=(a09*a10);
+  a08=(a08+a09);
+  a07=(a07+a08);
+  a09=arg[3]? arg[3][6] : 0;
+  a09=(a07+a09);
+  a11=arg[3]? arg[3][0] : 0;
+  a12=5.0000000000000000e-01;
+  a14=(a12*a10);
+  a15=arg[3]? arg[3][1] : 0;
+  a16=cos(a01);
+  a17=(a15*a16);
+  a18=(a11+a17);
+  a18=(2.*a18);
+  a18=(a14*a18);
+  a19=(a11*a18);
+  a09=(a09+a19);
+  a18=(a15*a18);
+  a18=(a16*a18);
+  a19=sin(a01);
+  a20=(a15*a19);
+  a20=(2.*a20);
+  a20=(a14*a20);
+  a20=(a15*a20);
+  a20=(a19*a20);
+  a18=(a18+a20);
+  a09=(a09+a18);
+  a18=arg[3]? arg[3][5] : 0;
+  a21=(a12*a18);
+  a22=arg[3]? arg[3][3] : 0;
+  a23=(a22*a16);
+  a24=(a11+a23);
+  a24=(2.*a24);
+  a24=(a21*a24);
+  a25=(a11*a24);
+  a09=(a09+a25);
+  a24=(a22*a24);
+  a24=(a16*a24);
+  a25=(a22*a19);
+  a25=(2.*a25);
+  a25=(a21*a25);
+  a25=(a22*a25);
+  a25=(a19*a25);
+  a24=(a24+a25);
+  a09=(a09+a24);
+  a24=arg[3]? arg[3][2] : 0;
+  a26=arg[3]? arg[3][4] : 0;
+  a27=(a12*a26);
+  a28=(2.*a24);
+  a27=(a27*a28);
+  a27=(a24*a27);
+  a09=(a09+a27);
+  a09=(a06*a09);
+  a09=(a04+a09);
+  a27=arg[1]? arg[1][4] : 0;
+  a09=(a09*a27);
+  a28=arg[3]? arg[3][26] : 0;
+  a29=arg[3]? arg[3][8] : 0;
+  a29=(a06*a29);
+  a28=(a28+a29);
+  a28=(a28*a02);
+  a09=(a09+a28);
+  a28=arg[3]? arg[3][34] : 0;
+  a17=(2.*a17);
+  a17=(a14*a17);
+  a29=(a11*a17);
+  a29=(a07+a29);
+  a17=(a15*a17);
+  a17=(a16*a17);
+  a17=(a17+a20);
+  a29=(a29+a17);
+  a23=(2.*a23);
+  a23=(a21*a23);
+  a20=(a11*a23);
+  a29=(a29+a20);
+  a23=(a22*a23);
+  a23=(a16*a23);
+  a23=(a23+a25);
+  a29=(a29+a23);
+  a25=arg[1]? arg[1][5] : 0;
+  a20=(a29*a25);
+  a30=(a02+a03);
+  a31=(a19*a03);
+  a32=(a30*a31);
+  a33=(a15*a32);
+  a33=(-a33);
+  a33=(2.*a33);
+  a33=(a14*a33);
+  a34=(a11*a33);
+  a33=(a15*a33);
+  a33=(a16*a33);
+  a35=(a11*a02);
+  a36=(a16*a30);
+  a37=(a15*a36);
+  a37=(a35+a37);
+  a37=(2.*a37);
+  a37=(a37*a14);
+  a37=(a15*a37);
+  a38=(a37*a31);
+  a33=(a33-a38);
+  a38=(a19*a30);
+  a39=(a15*a38);
+  a39=(2.*a39);
+  a39=(a39*a14);
+  a39=(a15*a39);
+  a40=(a16*a03);
+  a41=(a39*a40);
+  a42=(a30*a40);
+  a43=(a15*a42);
+  a43=(2.*a43);
+  a14=(a14*a43);
+  a14=(a15*a14);
+  a14=(a19*a14);
+  a41=(a41+a14);
+  a33=(a33+a41);
+  a34=(a34+a33);
+  a32=(a22*a32);
+  a32=(-a32);
+  a32=(2.*a32);
+  a32=(a21*a32);
+  a41=(a11*a32);
+  a34=(a34+a41);
+  a32=(a22*a32);
+  a32=(a16*a32);
+  a36=(a22*a36);
+  a35=(a35+a36);
+  a35=(2.*a35);
+  a35=(a35*a21);
+  a35=(a22*a35);
+  a31=(a35*a31);
+  a32=(a32-a31);
+  a38=(a22*a38);
+  a38=(2.*a38);
+  a38=(a38*a21);
+  a38=(a22*a38);
+  a40=(a38*a40);
+  a42=(a22*a42);
+  a42=(2.*a42);
+  a21=(a21*a42);
+  a21=(a22*a21);
+  a21=(a19*a21);
+  a40=(a40+a21);
+  a32=(a32+a40);
+  a34=(a34+a32);
+  a20=(a20+a34);
+  a20=(a28*a20);
+  a34=(a00+a01);
+  a40=cos(a34);
+  a21=arg[3]? arg[3][10] : 0;
+  a42=(a10*a21);
+  a31=(a15*a42);
+  a18=(a18*a21);
+  a22=(a22*a18);
+  a31=(a31+a22);
+  a31=(a40*a31);
+  a22=cos(a00);
+  a42=(a42+a18);
+  a42=(a11*a42);
+  a26=(a26*a21);
+  a24=(a24*a26);
+  a42=(a42+a24);
+  a42=(a22*a42);
+  a42=(a31+a42);
+  a20=(a20+a42);
+  a42=arg[2]? arg[2][0] : 0;
+  a20=(a20-a42);
+  a20=(a06*a20);
+  a09=(a09+a20);
+  a20=arg[3]? arg[3][28] : 0;
+  a42=arg[3]? arg[3][18] : 0;
+  a24=0.;
+  a24=(a13<a24);
+  a24=(!a24);
+  a26=arg[3]? arg[3][22] : 0;
+  a21=(a13<a26);
+  a18=arg[3]? arg[3][21] : 0;
+  a36=(a18-a26);
+  a41=(1./a36);
+  a14=(a41/a26);
+  a43=(a12*a14);
+  a44=casadi_sq(a13);
+  a44=(a43*a44);
+  a44=(a21?a44:0);
+  a45=(!a21);
+  a46=(a13<a36);
+  a12=(a12*a26);
+  a12=(a13-a12);
+  a12=(a12/a36);
+  a12=(a46?a12:0);
+  a36=(!a46);
+  a26=(a13<=a18);
+  a47=1.;
+  a18=(a18-a13);
+  a48=casadi_sq(a18);
+  a43=(a43*a48);
+  a43=(a47-a43);
+  a43=(a26?a43:0);
+  a48=(!a26);
+  a48=(a48?a47:0);
+  a43=(a43+a48);
+  a43=(a36?a43:0);
+  a12=(a12+a43);
+  a12=(a45?a12:0);
+  a44=(a44+a12);
+  a12=arg[3]? arg[3][20] : 0;
+  a12=(a12-a42);
+  a43=(a44*a12);
+  a43=(a24?a43:0);
+  a42=(a42+a43);
+  a43=arg[3]? arg[3][17] : 0;
+  a48=arg[3]? arg[3][19] : 0;
+  a48=(a48-a43);
+  a44=(a44*a48);
+  a44=(a24?a44:0);
+  a43=(a43+a44);
+  a44=atan2(a42,a43);
+  a49=arg[3]? arg[3][23] : 0;
+  a50=-1.;
+  a51=casadi_sq(a43);
+  a52=casadi_sq(a42);
+  a51=(a51+a52);
+  a52=(a11-a15);
+  a53=(a11+a15);
+  a52=(a52*a53);
+  a53=(a51+a52);
+  a54=(2.*a11);
+  a53=(a53/a54);
+  a54=sqrt(a51);
+  a53=(a53/a54);
+  a53=casadi_fmax(a50,a53);
+  a53=casadi_fmin(a47,a53);
+  a53=acos(a53);
+  a53=(a49*a53);
+  a53=(a44+a53);
+  a55=(a53-a00);
+  a20=(a20*a55);
+  a55=arg[3]? arg[3][32] : 0;
+  a51=(a51-a52);
+  a52=(2.*a15);
+  a51=(a51/a52);
+  a51=(a51/a54);
+  a50=casadi_fmax(a50,a51);
+  a47=casadi_fmin(a47,a50);
+  a47=acos(a47);
+  a49=(a49*a47);
+  a44=(a44-a49);
+  a49=cos(a44);
+  a49=(a15*a49);
+  a47=sin(a44);
+  a47=(a15*a47);
+  a50=cos(a53);
+  a50=(a11*a50);
+  a50=(a50+a49);
+  a51=(a47*a50);
+  a54=sin(a53);
+  a54=(a11*a54);
+  a54=(a54+a47);
+  a52=(a54*a49);
+  a51=(a51-a52);
+  a49=(a49/a51);
+  a13=(a14*a13);
+  a21=(a21?a13:0);
+  a46=(a46?a41:0);
+  a14=(a14*a18);
+  a26=(a26?a14:0);
+  a36=(a36?a26:0);
+  a46=(a46+a36);
+  a45=(a45?a46:0);
+  a21=(a21+a45);
+  a48=(a21*a48);
+  a49=(a49*a48);
+  a47=(a47/a51);
+  a21=(a21*a12);
+  a47=(a47*a21);
+  a49=(a49+a47);
+  a49=(a24?a49:0);
+  a02=(a49-a02);
+  a55=(a55*a02);
+  a02=(a20+a55);
+  a09=(a09-a02);
+  a09=(a09+a20);
+  a09=(a09+a55);
+  a09=(a09/a05);
+  if (res[2]!=0) res[2][0]=a09;
+  a07=(a07+a17);
+  a07=(a07+a23);
+  a07=(a06*a07);
+  a04=(a04+a07);
+  a04=(a04*a25);
+  a25=arg[3]? arg[3][27] : 0;
+  a07=arg[3]? arg[3][9] : 0;
+  a07=(a06*a07);
+  a25=(a25+a07);
+  a25=(a25*a03);
+  a04=(a04+a25);
+  a29=(a29*a27);
+  a33=(a33+a32);
+  a39=(a30*a39);
+  a39=(a16*a39);
+  a37=(a30*a37);
+  a37=(a19*a37);
+  a39=(a39-a37);
+  a35=(a30*a35);
+  a19=(a19*a35);
+  a39=(a39-a19);
+  a30=(a30*a38);
+  a16=(a16*a30);
+  a39=(a39+a16);
+  a33=(a33-a39);
+  a29=(a29+a33);
+  a28=(a28*a29);
+  a28=(a28+a31);
+  a31=arg[2]? arg[2][1] : 0;
+  a28=(a28-a31);
+  a06=(a06*a28);
+  a04=(a04+a06);
+  a06=arg[3]? arg[3][29] : 0;
+  a44=(a44-a53);
+  a01=(a44-a01);
+  a06=(a06*a01);
+  a01=arg[3]? arg[3][33] : 0;
+  a50=(a50/a51);
+  a50=(a50*a48);
+  a54=(a54/a51);
+  a54=(a54*a21);
+  a50=(a50+a54);
+  a24=(a24?a50:0);
+  a03=(a24+a03);
+  a01=(a01*a03);
+  a03=(a06-a01);
+  a04=(a04-a03);
+  a04=(a04+a06);
+  a04=(a04-a01);
+  a04=(a04/a05);
+  if (res[2]!=0) res[2][1]=a04;
+  if (res[3]!=0) res[3][0]=a53;
+  if (res[3]!=0) res[3][1]=a44;
+  if (res[4]!=0) res[4][0]=a49;
+  a24=(-a24);
+  if (res[4]!=0) res[4][1]=a24;
+  a22=(a11*a22);
+  a40=(a15*a40);
+  a22=(a22+a40);
+  if (res[5]!=0) res[5][0]=a22;
+  a00=sin(a00);
+  a11=(a11*a00);
+  a34=sin(a34);
+  a15=(a15*a34);
+  a11=(a11+a15);
+  if (res[5]!=0) res[5][1]=a11;
+  if (res[6]!=0) res[6][0]=a43;
+  if (res[6]!=0) res[6][1]=a42;
+  if (res[7]!=0) res[7][0]=a10;
+  if (res[7]!=0) res[7][1]=a08;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f46(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_x3_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_x3_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_drive_pid_x3_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_lspb_drive_pid_x3_tracking_state:(t,u[2],p[35])->(x[6]) */
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  a00=arg[2]? arg[2][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[2]? arg[2][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[2]? arg[2][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a13?a05:0);
+  a07=(!a13);
+  a03=(a01<=a06);
+  a14=1.;
+  a06=(a06-a01);
+  a15=casadi_sq(a06);
+  a10=(a10*a15);
+  a10=(a14-a10);
+  a10=(a03?a10:0);
+  a15=(!a03);
+  a15=(a15?a14:0);
+  a10=(a10+a15);
+  a10=(a07?a10:0);
+  a05=(a05+a10);
+  a05=(a12?a05:0);
+  a11=(a11+a05);
+  a05=arg[2]? arg[2][20] : 0;
+  a05=(a05-a00);
+  a10=(a11*a05);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[2]? arg[2][17] : 0;
+  a15=arg[2]? arg[2][19] : 0;
+  a15=(a15-a10);
+  a11=(a11*a15);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a16=arg[2]? arg[2][23] : 0;
+  a17=-1.;
+  a10=casadi_sq(a10);
+  a00=casadi_sq(a00);
+  a10=(a10+a00);
+  a00=arg[2]? arg[2][0] : 0;
+  a18=arg[2]? arg[2][1] : 0;
+  a19=(a00-a18);
+  a20=(a00+a18);
+  a19=(a19*a20);
+  a20=(a10+a19);
+  a21=(2.*a00);
+  a20=(a20/a21);
+  a21=sqrt(a10);
+  a20=(a20/a21);
+  a20=casadi_fmax(a17,a20);
+  a20=casadi_fmin(a14,a20);
+  a20=acos(a20);
+  a20=(a16*a20);
+  a20=(a11+a20);
+  if (res[0]!=0) res[0][0]=a20;
+  a10=(a10-a19);
+  a19=(2.*a18);
+  a10=(a10/a19);
+  a10=(a10/a21);
+  a17=casadi_fmax(a17,a10);
+  a14=casadi_fmin(a14,a17);
+  a14=acos(a14);
+  a16=(a16*a14);
+  a11=(a11-a16);
+  a16=(a11-a20);
+  if (res[0]!=0) res[0][1]=a16;
+  a16=cos(a11);
+  a14=(a18*a16);
+  a11=sin(a11);
+  a17=(a18*a11);
+  a10=cos(a20);
+  a21=(a00*a10);
+  a21=(a21+a14);
+  a19=(a17*a21);
+  a20=sin(a20);
+  a22=(a00*a20);
+  a22=(a22+a17);
+  a23=(a22*a14);
+  a19=(a19-a23);
+  a14=(a14/a19);
+  a01=(a09*a01);
+  a01=(a04?a01:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a03?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a01=(a01+a13);
+  a13=(a01*a15);
+  a06=(a14*a13);
+  a17=(a17/a19);
+  a01=(a01*a05);
+  a08=(a17*a01);
+  a06=(a06+a08);
+  a08=(a02?a06:0);
+  if (res[0]!=0) res[0][2]=a08;
+  a21=(a21/a19);
+  a13=(a21*a13);
+  a22=(a22/a19);
+  a01=(a22*a01);
+  a13=(a13+a01);
+  a01=(a02?a13:0);
+  a19=(-a01);
+  if (res[0]!=0) res[0][3]=a19;
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a03=(a03?a09:0);
+  a07=(a07?a03:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a15=(a04*a15);
+  a15=(a02?a15:0);
+  a10=(a10*a06);
+  a10=(a00*a10);
+  a10=(a02?a10:0);
+  a08=(a08-a01);
+  a16=(a16*a08);
+  a16=(a18*a16);
+  a10=(a10+a16);
+  a10=(a06*a10);
+  a10=(a02?a10:0);
+  a16=(a13*a16);
+  a16=(a02?a16:0);
+  a10=(a10-a16);
+  a15=(a15+a10);
+  a14=(a14*a15);
+  a04=(a04*a05);
+  a04=(a02?a04:0);
+  a20=(a20*a06);
+  a00=(a00*a20);
+  a00=(a02?a00:0);
+  a11=(a11*a08);
+  a18=(a18*a11);
+  a00=(a00+a18);
+  a06=(a06*a00);
+  a06=(a02?a06:0);
+  a13=(a13*a18);
+  a02=(a02?a13:0);
+  a06=(a06-a02);
+  a04=(a04+a06);
+  a17=(a17*a04);
+  a14=(a14+a17);
+  if (res[0]!=0) res[0][4]=a14;
+  a21=(a21*a15);
+  a22=(a22*a04);
+  a21=(a21+a22);
+  a21=(-a21);
+  if (res[0]!=0) res[0][5]=a21;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f47(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_lspb_drive_pid_x3_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_x3_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_lspb_drive_pid_x3_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_lspb_drive_pid_x3_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s18;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_reference:(t,p[19])->(P[2],P_dot[2],P_ddot[2],q_d[2],q_d_dot[2],q_d_ddot[2]) */
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  a00=arg[1]? arg[1][0] : 0;
+  a01=arg[1]? arg[1][11] : 0;
+  a02=arg[1]? arg[1][13] : 0;
+  a03=arg[1]? arg[1][15] : 0;
+  a04=arg[0]? arg[0][0] : 0;
+  a05=(a03*a04);
+  a06=arg[1]? arg[1][17] : 0;
+  a05=(a05+a06);
+  a06=sin(a05);
+  a07=(a02*a06);
+  a01=(a01+a07);
+  a07=cos(a01);
+  a08=(a00*a07);
+  a09=arg[1]? arg[1][1] : 0;
+  a10=arg[1]? arg[1][12] : 0;
+  a11=arg[1]? arg[1][14] : 0;
+  a12=arg[1]? arg[1][16] : 0;
+  a04=(a12*a04);
+  a13=arg[1]? arg[1][18] : 0;
+  a04=(a04+a13);
+  a13=sin(a04);
+  a14=(a11*a13);
+  a10=(a10+a14);
+  a14=(a01+a10);
+  a15=cos(a14);
+  a16=(a09*a15);
+  a08=(a08+a16);
+  if (res[0]!=0) res[0][0]=a08;
+  a17=sin(a01);
+  a18=(a00*a17);
+  a14=sin(a14);
+  a19=(a09*a14);
+  a18=(a18+a19);
+  if (res[0]!=0) res[0][1]=a18;
+  a02=(a02*a03);
+  a05=cos(a05);
+  a05=(a02*a05);
+  a20=(a18*a05);
+  a11=(a11*a12);
+  a04=cos(a04);
+  a04=(a11*a04);
+  a21=(a19*a04);
+  a20=(a20+a21);
+  a20=(-a20);
+  if (res[1]!=0) res[1][0]=a20;
+  a20=(a08*a05);
+  a21=(a16*a04);
+  a20=(a20+a21);
+  if (res[1]!=0) res[1][1]=a20;
+  a07=(a07*a05);
+  a07=(a00*a07);
+  a20=(a05+a04);
+  a15=(a15*a20);
+  a15=(a09*a15);
+  a07=(a07+a15);
+  a07=(a05*a07);
+  a15=(a04*a15);
+  a07=(a07+a15);
+  a02=(a02*a03);
+  a02=(a02*a06);
+  a18=(a18*a02);
+  a11=(a11*a12);
+  a11=(a11*a13);
+  a19=(a19*a11);
+  a18=(a18+a19);
+  a07=(a07-a18);
+  a07=(-a07);
+  if (res[2]!=0) res[2][0]=a07;
+  a08=(a08*a02);
+  a16=(a16*a11);
+  a08=(a08+a16);
+  a17=(a17*a05);
+  a00=(a00*a17);
+  a14=(a14*a20);
+  a09=(a09*a14);
+  a00=(a00+a09);
+  a00=(a05*a00);
+  a09=(a04*a09);
+  a00=(a00+a09);
+  a08=(a08+a00);
+  a08=(-a08);
+  if (res[2]!=0) res[2][1]=a08;
+  if (res[3]!=0) res[3][0]=a01;
+  if (res[3]!=0) res[3][1]=a10;
+  if (res[4]!=0) res[4][0]=a05;
+  if (res[4]!=0) res[4][1]=a04;
+  a02=(-a02);
+  if (res[5]!=0) res[5][0]=a02;
+  a11=(-a11);
+  if (res[5]!=0) res[5][1]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f48(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_reference_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_reference_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_reference_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_reference_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_reference_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_reference_n_out(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_reference_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_reference_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_reference_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "P";
+    case 1: return "P_dot";
+    case 2: return "P_ddot";
+    case 3: return "q_d";
+    case 4: return "q_d_dot";
+    case 5: return "q_d_ddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_reference_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s19;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_reference_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 6;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 6*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_pid_rhs:(t,x[6],u[2],p[37])->(xdot[6]) */
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][19] : 0;
+  a05=arg[3]? arg[3][21] : 0;
+  a06=(a04*a05);
+  a07=(a06*a05);
+  a08=arg[0]? arg[0][0] : 0;
+  a05=(a05*a08);
+  a09=arg[3]? arg[3][23] : 0;
+  a05=(a05+a09);
+  a09=sin(a05);
+  a07=(a07*a09);
+  a10=arg[3]? arg[3][7] : 0;
+  a11=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a13=arg[3]? arg[3][11] : 0;
+  a14=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a08);
+  a16=arg[3]? arg[3][14] : 0;
+  a15=(a15+a16);
+  a15=sin(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a12=(a12*a13);
+  a11=(a11+a12);
+  a10=(a10+a11);
+  a11=arg[3]? arg[3][18] : 0;
+  a12=arg[3]? arg[3][20] : 0;
+  a14=arg[3]? arg[3][22] : 0;
+  a08=(a14*a08);
+  a15=arg[3]? arg[3][24] : 0;
+  a08=(a08+a15);
+  a15=sin(a08);
+  a16=(a12*a15);
+  a11=(a11+a16);
+  a11=(a11-a01);
+  a16=cos(a11);
+  a17=arg[3]? arg[3][1] : 0;
+  a18=5.0000000000000000e-01;
+  a19=(a18*a13);
+  a20=(a17*a16);
+  a21=(2.*a20);
+  a21=(a19*a21);
+  a22=(a17*a21);
+  a23=(a16*a22);
+  a24=sin(a11);
+  a25=(a17*a24);
+  a26=(2.*a25);
+  a26=(a19*a26);
+  a26=(a17*a26);
+  a27=(a24*a26);
+  a23=(a23+a27);
+  a28=(a10+a23);
+  a29=arg[3]? arg[3][3] : 0;
+  a30=arg[3]? arg[3][5] : 0;
+  a31=(a18*a30);
+  a32=(a29*a16);
+  a33=(2.*a32);
+  a33=(a31*a33);
+  a34=(a29*a33);
+  a35=(a16*a34);
+  a36=(a29*a24);
+  a37=(2.*a36);
+  a37=(a31*a37);
+  a37=(a29*a37);
+  a38=(a24*a37);
+  a35=(a35+a38);
+  a28=(a28+a35);
+  a39=arg[3]? arg[3][6] : 0;
+  a39=(a10+a39);
+  a40=arg[3]? arg[3][0] : 0;
+  a20=(a40+a20);
+  a20=(2.*a20);
+  a20=(a19*a20);
+  a41=(a40*a20);
+  a39=(a39+a41);
+  a20=(a17*a20);
+  a41=(a16*a20);
+  a41=(a41+a27);
+  a39=(a39+a41);
+  a32=(a40+a32);
+  a32=(2.*a32);
+  a32=(a31*a32);
+  a41=(a40*a32);
+  a39=(a39+a41);
+  a32=(a29*a32);
+  a41=(a16*a32);
+  a41=(a41+a38);
+  a39=(a39+a41);
+  a41=arg[3]? arg[3][2] : 0;
+  a38=arg[3]? arg[3][4] : 0;
+  a27=(a18*a38);
+  a42=(2.*a41);
+  a27=(a27*a42);
+  a27=(a41*a27);
+  a39=(a39+a27);
+  a27=(a39*a28);
+  a21=(a40*a21);
+  a10=(a10+a21);
+  a10=(a10+a23);
+  a33=(a40*a33);
+  a10=(a10+a33);
+  a10=(a10+a35);
+  a35=casadi_sq(a10);
+  a27=(a27-a35);
+  a28=(a28/a27);
+  a35=arg[2]? arg[2][0] : 0;
+  a33=arg[3]? arg[3][25] : 0;
+  a23=arg[1]? arg[1][0] : 0;
+  a33=(a33*a23);
+  a21=arg[3]? arg[3][26] : 0;
+  a42=arg[1]? arg[1][1] : 0;
+  a21=(a21*a42);
+  a33=(a33+a21);
+  a21=arg[3]? arg[3][27] : 0;
+  a21=(a21*a00);
+  a33=(a33+a21);
+  a21=arg[3]? arg[3][28] : 0;
+  a21=(a21*a01);
+  a33=(a33+a21);
+  a21=arg[3]? arg[3][29] : 0;
+  a21=(a21*a02);
+  a33=(a33+a21);
+  a21=arg[3]? arg[3][30] : 0;
+  a21=(a21*a03);
+  a33=(a33+a21);
+  a35=(a35-a33);
+  a25=(-a25);
+  a25=(2.*a25);
+  a19=(a19*a25);
+  a25=(a40*a19);
+  a19=(a17*a19);
+  a19=(a16*a19);
+  a20=(a20*a24);
+  a20=(a19-a20);
+  a26=(a26*a16);
+  a33=(a24*a22);
+  a26=(a26+a33);
+  a20=(a20+a26);
+  a20=(a25+a20);
+  a36=(-a36);
+  a36=(2.*a36);
+  a31=(a31*a36);
+  a36=(a40*a31);
+  a20=(a20+a36);
+  a31=(a29*a31);
+  a31=(a16*a31);
+  a32=(a32*a24);
+  a32=(a31-a32);
+  a37=(a37*a16);
+  a16=(a24*a34);
+  a37=(a37+a16);
+  a32=(a32+a37);
+  a20=(a20+a32);
+  a20=(a18*a20);
+  a12=(a12*a14);
+  a08=cos(a08);
+  a08=(a12*a08);
+  a08=(a08-a03);
+  a32=(a20*a08);
+  a05=cos(a05);
+  a06=(a06*a05);
+  a06=(a06-a02);
+  a32=(a32*a06);
+  a20=(a20*a06);
+  a22=(a22*a24);
+  a19=(a19-a22);
+  a19=(a19+a26);
+  a25=(a25+a19);
+  a25=(a25+a36);
+  a34=(a34*a24);
+  a31=(a31-a34);
+  a31=(a31+a37);
+  a25=(a25+a31);
+  a25=(a25*a08);
+  a25=(a20+a25);
+  a25=(a25*a08);
+  a32=(a32+a25);
+  a25=arg[3]? arg[3][17] : 0;
+  a04=(a04*a09);
+  a25=(a25+a04);
+  a25=(a25-a00);
+  a11=(a25+a11);
+  a11=cos(a11);
+  a04=arg[3]? arg[3][10] : 0;
+  a13=(a13*a04);
+  a17=(a17*a13);
+  a30=(a30*a04);
+  a29=(a29*a30);
+  a17=(a17+a29);
+  a11=(a11*a17);
+  a25=cos(a25);
+  a13=(a13+a30);
+  a40=(a40*a13);
+  a38=(a38*a04);
+  a41=(a41*a38);
+  a40=(a40+a41);
+  a25=(a25*a40);
+  a25=(a11+a25);
+  a32=(a32+a25);
+  a25=arg[3]? arg[3][8] : 0;
+  a25=(a25*a06);
+  a32=(a32+a25);
+  a35=(a35-a32);
+  a28=(a28*a35);
+  a10=(a10/a27);
+  a32=arg[2]? arg[2][1] : 0;
+  a25=arg[3]? arg[3][31] : 0;
+  a25=(a25*a23);
+  a23=arg[3]? arg[3][32] : 0;
+  a23=(a23*a42);
+  a25=(a25+a23);
+  a23=arg[3]? arg[3][33] : 0;
+  a23=(a23*a00);
+  a25=(a25+a23);
+  a23=arg[3]? arg[3][34] : 0;
+  a23=(a23*a01);
+  a25=(a25+a23);
+  a23=arg[3]? arg[3][35] : 0;
+  a23=(a23*a02);
+  a25=(a25+a23);
+  a23=arg[3]? arg[3][36] : 0;
+  a23=(a23*a03);
+  a25=(a25+a23);
+  a32=(a32-a25);
+  a19=(a19+a31);
+  a18=(a18*a19);
+  a18=(a18*a08);
+  a18=(a18*a08);
+  a20=(a20*a06);
+  a18=(a18-a20);
+  a18=(a18+a11);
+  a11=arg[3]? arg[3][9] : 0;
+  a11=(a11*a08);
+  a18=(a18+a11);
+  a32=(a32-a18);
+  a18=(a10*a32);
+  a28=(a28-a18);
+  a07=(a07+a28);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a12=(a12*a14);
+  a12=(a12*a15);
+  a39=(a39/a27);
+  a39=(a39*a32);
+  a10=(a10*a35);
+  a39=(a39-a10);
+  a12=(a12+a39);
+  a12=(-a12);
+  if (res[0]!=0) res[0][5]=a12;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f49(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s20;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_pid_rhs_jac_x:(t,x[6],u[2],p[37])->(A[6x6]) */
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a01=arg[3]? arg[3][7] : 0;
+  a02=arg[3]? arg[3][15] : 0;
+  a03=arg[3]? arg[3][16] : 0;
+  a04=arg[3]? arg[3][11] : 0;
+  a05=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a06=(a06*a07);
+  a08=arg[3]? arg[3][14] : 0;
+  a06=(a06+a08);
+  a06=sin(a06);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a03=(a03*a04);
+  a02=(a02+a03);
+  a01=(a01+a02);
+  a02=arg[3]? arg[3][0] : 0;
+  a03=5.0000000000000000e-01;
+  a05=(a03*a04);
+  a06=arg[3]? arg[3][1] : 0;
+  a08=arg[3]? arg[3][18] : 0;
+  a09=arg[3]? arg[3][20] : 0;
+  a10=arg[3]? arg[3][22] : 0;
+  a11=(a10*a07);
+  a12=arg[3]? arg[3][24] : 0;
+  a11=(a11+a12);
+  a12=sin(a11);
+  a12=(a09*a12);
+  a08=(a08+a12);
+  a12=arg[1]? arg[1][3] : 0;
+  a08=(a08-a12);
+  a13=cos(a08);
+  a14=(a06*a13);
+  a15=(2.*a14);
+  a15=(a05*a15);
+  a16=(a02*a15);
+  a17=(a01+a16);
+  a15=(a06*a15);
+  a18=(a13*a15);
+  a19=sin(a08);
+  a20=(a06*a19);
+  a21=(2.*a20);
+  a21=(a05*a21);
+  a22=(a06*a21);
+  a23=(a19*a22);
+  a24=(a18+a23);
+  a17=(a17+a24);
+  a25=arg[3]? arg[3][5] : 0;
+  a26=(a03*a25);
+  a27=arg[3]? arg[3][3] : 0;
+  a28=(a27*a13);
+  a29=(2.*a28);
+  a29=(a26*a29);
+  a30=(a02*a29);
+  a17=(a17+a30);
+  a29=(a27*a29);
+  a31=(a13*a29);
+  a32=(a27*a19);
+  a33=(2.*a32);
+  a33=(a26*a33);
+  a34=(a27*a33);
+  a35=(a19*a34);
+  a36=(a31+a35);
+  a17=(a17+a36);
+  a37=arg[3]? arg[3][6] : 0;
+  a37=(a01+a37);
+  a38=(a02+a14);
+  a38=(2.*a38);
+  a38=(a05*a38);
+  a39=(a02*a38);
+  a37=(a37+a39);
+  a38=(a06*a38);
+  a39=(a13*a38);
+  a39=(a39+a23);
+  a37=(a37+a39);
+  a39=(a02+a28);
+  a39=(2.*a39);
+  a39=(a26*a39);
+  a40=(a02*a39);
+  a37=(a37+a40);
+  a39=(a27*a39);
+  a40=(a13*a39);
+  a40=(a40+a35);
+  a37=(a37+a40);
+  a40=arg[3]? arg[3][2] : 0;
+  a41=arg[3]? arg[3][4] : 0;
+  a42=(a03*a41);
+  a43=(2.*a40);
+  a42=(a42*a43);
+  a42=(a40*a42);
+  a37=(a37+a42);
+  a01=(a01+a24);
+  a01=(a01+a36);
+  a36=(a37*a01);
+  a24=casadi_sq(a17);
+  a36=(a36-a24);
+  a24=(a17/a36);
+  a42=arg[3]? arg[3][31] : 0;
+  a43=(a24*a42);
+  a44=(a01/a36);
+  a45=arg[3]? arg[3][25] : 0;
+  a46=(a44*a45);
+  a43=(a43-a46);
+  a43=(-a43);
+  if (res[0]!=0) res[0][4]=a43;
+  a43=(a24*a45);
+  a46=(a37/a36);
+  a47=(a46*a42);
+  a43=(a43-a47);
+  a43=(-a43);
+  if (res[0]!=0) res[0][5]=a43;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  a43=arg[3]? arg[3][32] : 0;
+  a47=(a24*a43);
+  a48=arg[3]? arg[3][26] : 0;
+  a49=(a44*a48);
+  a47=(a47-a49);
+  a47=(-a47);
+  if (res[0]!=0) res[0][10]=a47;
+  a47=(a24*a48);
+  a49=(a46*a43);
+  a47=(a47-a49);
+  a47=(-a47);
+  if (res[0]!=0) res[0][11]=a47;
+  a47=1.;
+  if (res[0]!=0) res[0][12]=a47;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a49=arg[3]? arg[3][33] : 0;
+  a50=arg[3]? arg[3][10] : 0;
+  a04=(a04*a50);
+  a51=(a06*a04);
+  a25=(a25*a50);
+  a52=(a27*a25);
+  a51=(a51+a52);
+  a52=arg[3]? arg[3][17] : 0;
+  a53=arg[3]? arg[3][19] : 0;
+  a54=arg[3]? arg[3][21] : 0;
+  a07=(a54*a07);
+  a55=arg[3]? arg[3][23] : 0;
+  a07=(a07+a55);
+  a55=sin(a07);
+  a55=(a53*a55);
+  a52=(a52+a55);
+  a55=arg[1]? arg[1][2] : 0;
+  a52=(a52-a55);
+  a08=(a52+a08);
+  a56=sin(a08);
+  a56=(a51*a56);
+  a57=(a49+a56);
+  a58=(a24*a57);
+  a59=arg[3]? arg[3][27] : 0;
+  a04=(a04+a25);
+  a04=(a02*a04);
+  a41=(a41*a50);
+  a40=(a40*a41);
+  a04=(a04+a40);
+  a40=sin(a52);
+  a40=(a04*a40);
+  a40=(a56+a40);
+  a40=(a59+a40);
+  a41=(a44*a40);
+  a58=(a58-a41);
+  a58=(-a58);
+  if (res[0]!=0) res[0][16]=a58;
+  a40=(a24*a40);
+  a57=(a46*a57);
+  a40=(a40-a57);
+  a40=(-a40);
+  if (res[0]!=0) res[0][17]=a40;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a47;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a40=arg[2]? arg[2][0] : 0;
+  a57=arg[1]? arg[1][0] : 0;
+  a45=(a45*a57);
+  a58=arg[1]? arg[1][1] : 0;
+  a48=(a48*a58);
+  a45=(a45+a48);
+  a59=(a59*a55);
+  a45=(a45+a59);
+  a59=arg[3]? arg[3][28] : 0;
+  a48=(a59*a12);
+  a45=(a45+a48);
+  a48=arg[3]? arg[3][29] : 0;
+  a41=arg[1]? arg[1][4] : 0;
+  a50=(a48*a41);
+  a45=(a45+a50);
+  a50=arg[3]? arg[3][30] : 0;
+  a25=arg[1]? arg[1][5] : 0;
+  a60=(a50*a25);
+  a45=(a45+a60);
+  a40=(a40-a45);
+  a20=(-a20);
+  a20=(2.*a20);
+  a20=(a05*a20);
+  a45=(a02*a20);
+  a20=(a06*a20);
+  a60=(a13*a20);
+  a61=(a38*a19);
+  a62=(a60-a61);
+  a63=(a22*a13);
+  a64=(a19*a15);
+  a64=(a63+a64);
+  a62=(a62+a64);
+  a62=(a45+a62);
+  a32=(-a32);
+  a32=(2.*a32);
+  a32=(a26*a32);
+  a65=(a02*a32);
+  a62=(a62+a65);
+  a32=(a27*a32);
+  a66=(a13*a32);
+  a67=(a39*a19);
+  a68=(a66-a67);
+  a69=(a34*a13);
+  a70=(a19*a29);
+  a70=(a69+a70);
+  a68=(a68+a70);
+  a62=(a62+a68);
+  a62=(a03*a62);
+  a09=(a09*a10);
+  a11=cos(a11);
+  a09=(a09*a11);
+  a09=(a09-a25);
+  a11=(a62*a09);
+  a53=(a53*a54);
+  a07=cos(a07);
+  a53=(a53*a07);
+  a53=(a53-a41);
+  a07=(a11*a53);
+  a54=(a62*a53);
+  a10=(a15*a19);
+  a60=(a60-a10);
+  a60=(a60+a64);
+  a45=(a45+a60);
+  a45=(a45+a65);
+  a65=(a29*a19);
+  a66=(a66-a65);
+  a66=(a66+a70);
+  a45=(a45+a66);
+  a70=(a45*a09);
+  a70=(a54+a70);
+  a64=(a70*a09);
+  a07=(a07+a64);
+  a08=cos(a08);
+  a08=(a08*a51);
+  a52=cos(a52);
+  a52=(a52*a04);
+  a52=(a08+a52);
+  a07=(a07+a52);
+  a52=arg[3]? arg[3][8] : 0;
+  a04=(a52*a53);
+  a07=(a07+a04);
+  a40=(a40-a07);
+  a07=(a13*a22);
+  a10=(a10+a07);
+  a14=(-a14);
+  a14=(2.*a14);
+  a05=(a05*a14);
+  a06=(a06*a05);
+  a05=(a19*a06);
+  a05=(a05-a63);
+  a10=(a10+a05);
+  a63=(a13*a34);
+  a65=(a65+a63);
+  a28=(-a28);
+  a28=(2.*a28);
+  a26=(a26*a28);
+  a27=(a27*a26);
+  a26=(a19*a27);
+  a26=(a26-a69);
+  a65=(a65+a26);
+  a69=(a10+a65);
+  a28=(a69/a36);
+  a14=(a44/a36);
+  a21=(a02*a21);
+  a61=(a61+a07);
+  a61=(a61+a05);
+  a61=(a21+a61);
+  a02=(a02*a33);
+  a61=(a61+a02);
+  a67=(a67+a63);
+  a67=(a67+a26);
+  a61=(a61+a67);
+  a01=(a01*a61);
+  a37=(a37*a69);
+  a01=(a01+a37);
+  a17=(2.*a17);
+  a21=(a21+a10);
+  a21=(a21+a02);
+  a21=(a21+a65);
+  a17=(a17*a21);
+  a01=(a01-a17);
+  a14=(a14*a01);
+  a28=(a28-a14);
+  a28=(a40*a28);
+  a20=(a20*a19);
+  a20=(a20+a18);
+  a38=(a38*a13);
+  a38=(a23-a38);
+  a38=(a20-a38);
+  a06=(a13*a06);
+  a22=(a22*a19);
+  a06=(a06+a22);
+  a15=(a15*a13);
+  a23=(a23-a15);
+  a06=(a06+a23);
+  a38=(a38+a06);
+  a38=(a16+a38);
+  a38=(a38+a30);
+  a32=(a32*a19);
+  a32=(a32+a31);
+  a39=(a39*a13);
+  a39=(a35-a39);
+  a39=(a32-a39);
+  a27=(a13*a27);
+  a34=(a34*a19);
+  a27=(a27+a34);
+  a29=(a29*a13);
+  a35=(a35-a29);
+  a27=(a27+a35);
+  a39=(a39+a27);
+  a38=(a38+a39);
+  a38=(a03*a38);
+  a39=(a09*a38);
+  a39=(a53*a39);
+  a38=(a53*a38);
+  a20=(a20-a23);
+  a20=(a20+a06);
+  a16=(a16+a20);
+  a16=(a16+a30);
+  a32=(a32-a35);
+  a32=(a32+a27);
+  a16=(a16+a32);
+  a16=(a09*a16);
+  a16=(a38+a16);
+  a16=(a09*a16);
+  a39=(a39+a16);
+  a39=(a39+a56);
+  a59=(a59+a39);
+  a39=(a44*a59);
+  a28=(a28-a39);
+  a39=arg[2]? arg[2][1] : 0;
+  a42=(a42*a57);
+  a43=(a43*a58);
+  a42=(a42+a43);
+  a49=(a49*a55);
+  a42=(a42+a49);
+  a49=arg[3]? arg[3][34] : 0;
+  a12=(a49*a12);
+  a42=(a42+a12);
+  a12=arg[3]? arg[3][35] : 0;
+  a41=(a12*a41);
+  a42=(a42+a41);
+  a41=arg[3]? arg[3][36] : 0;
+  a25=(a41*a25);
+  a42=(a42+a25);
+  a39=(a39-a42);
+  a60=(a60+a66);
+  a60=(a03*a60);
+  a66=(a60*a09);
+  a66=(a66*a09);
+  a54=(a54*a53);
+  a66=(a66-a54);
+  a66=(a66+a08);
+  a08=arg[3]? arg[3][9] : 0;
+  a54=(a08*a09);
+  a66=(a66+a54);
+  a39=(a39-a66);
+  a21=(a21/a36);
+  a66=(a24/a36);
+  a66=(a66*a01);
+  a21=(a21-a66);
+  a66=(a39*a21);
+  a20=(a20+a32);
+  a03=(a03*a20);
+  a03=(a09*a03);
+  a03=(a09*a03);
+  a38=(a53*a38);
+  a03=(a03-a38);
+  a03=(a03+a56);
+  a49=(a49+a03);
+  a03=(a24*a49);
+  a66=(a66-a03);
+  a28=(a28-a66);
+  a28=(-a28);
+  if (res[0]!=0) res[0][22]=a28;
+  a61=(a61/a36);
+  a36=(a46/a36);
+  a36=(a36*a01);
+  a61=(a61-a36);
+  a39=(a39*a61);
+  a49=(a46*a49);
+  a39=(a39-a49);
+  a40=(a40*a21);
+  a59=(a24*a59);
+  a40=(a40-a59);
+  a39=(a39-a40);
+  a39=(-a39);
+  if (res[0]!=0) res[0][23]=a39;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a47;
+  if (res[0]!=0) res[0][27]=a00;
+  a11=(2.*a11);
+  a11=(a11+a52);
+  a11=(a11-a48);
+  a48=(a44*a11);
+  a53=(a53*a62);
+  a62=(2.*a53);
+  a12=(a12+a62);
+  a62=(a24*a12);
+  a48=(a48+a62);
+  a48=(-a48);
+  if (res[0]!=0) res[0][28]=a48;
+  a12=(a46*a12);
+  a11=(a24*a11);
+  a12=(a12+a11);
+  if (res[0]!=0) res[0][29]=a12;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a47;
+  a45=(a09*a45);
+  a45=(a45+a70);
+  a53=(a53+a45);
+  a53=(a53-a50);
+  a44=(a44*a53);
+  a09=(a09*a60);
+  a09=(2.*a09);
+  a09=(a09+a08);
+  a09=(a09-a41);
+  a41=(a24*a09);
+  a44=(a44-a41);
+  a44=(-a44);
+  if (res[0]!=0) res[0][34]=a44;
+  a46=(a46*a09);
+  a24=(a24*a53);
+  a46=(a46-a24);
+  a46=(-a46);
+  if (res[0]!=0) res[0][35]=a46;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f50(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_pid_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_pid_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_pid_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s20;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_pid_outputs:(t,x[6],u[2],p[37])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14;
+  a00=arg[3]? arg[3][17] : 0;
+  a01=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a05=arg[1]? arg[1][2] : 0;
+  a06=(a00-a05);
+  if (res[0]!=0) res[0][0]=a06;
+  a07=arg[3]? arg[3][18] : 0;
+  a08=arg[3]? arg[3][20] : 0;
+  a09=arg[3]? arg[3][22] : 0;
+  a10=(a09*a03);
+  a11=arg[3]? arg[3][24] : 0;
+  a10=(a10+a11);
+  a11=sin(a10);
+  a11=(a08*a11);
+  a07=(a07+a11);
+  a11=arg[1]? arg[1][3] : 0;
+  a12=(a07-a11);
+  if (res[0]!=0) res[0][1]=a12;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a01=(a01*a04);
+  a04=arg[1]? arg[1][4] : 0;
+  a02=(a01-a04);
+  if (res[1]!=0) res[1][0]=a02;
+  a08=(a08*a09);
+  a10=cos(a10);
+  a08=(a08*a10);
+  a10=arg[1]? arg[1][5] : 0;
+  a09=(a08-a10);
+  if (res[1]!=0) res[1][1]=a09;
+  a09=arg[3]? arg[3][25] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a09=(a09*a02);
+  a13=arg[3]? arg[3][26] : 0;
+  a14=arg[1]? arg[1][1] : 0;
+  a13=(a13*a14);
+  a09=(a09+a13);
+  a13=arg[3]? arg[3][27] : 0;
+  a13=(a13*a05);
+  a09=(a09+a13);
+  a13=arg[3]? arg[3][28] : 0;
+  a13=(a13*a11);
+  a09=(a09+a13);
+  a13=arg[3]? arg[3][29] : 0;
+  a13=(a13*a04);
+  a09=(a09+a13);
+  a13=arg[3]? arg[3][30] : 0;
+  a13=(a13*a10);
+  a09=(a09+a13);
+  a09=(-a09);
+  if (res[2]!=0) res[2][0]=a09;
+  a09=arg[3]? arg[3][31] : 0;
+  a09=(a09*a02);
+  a02=arg[3]? arg[3][32] : 0;
+  a02=(a02*a14);
+  a09=(a09+a02);
+  a02=arg[3]? arg[3][33] : 0;
+  a02=(a02*a05);
+  a09=(a09+a02);
+  a02=arg[3]? arg[3][34] : 0;
+  a02=(a02*a11);
+  a09=(a09+a02);
+  a02=arg[3]? arg[3][35] : 0;
+  a02=(a02*a04);
+  a09=(a09+a02);
+  a02=arg[3]? arg[3][36] : 0;
+  a02=(a02*a10);
+  a09=(a09+a02);
+  a09=(-a09);
+  if (res[2]!=0) res[2][1]=a09;
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a07;
+  if (res[4]!=0) res[4][0]=a01;
+  if (res[4]!=0) res[4][1]=a08;
+  a08=arg[3]? arg[3][0] : 0;
+  a01=cos(a06);
+  a01=(a08*a01);
+  a09=arg[3]? arg[3][1] : 0;
+  a12=(a06+a12);
+  a02=cos(a12);
+  a02=(a09*a02);
+  a01=(a01+a02);
+  if (res[5]!=0) res[5][0]=a01;
+  a06=sin(a06);
+  a06=(a08*a06);
+  a12=sin(a12);
+  a12=(a09*a12);
+  a06=(a06+a12);
+  if (res[5]!=0) res[5][1]=a06;
+  a06=cos(a00);
+  a06=(a08*a06);
+  a07=(a00+a07);
+  a12=cos(a07);
+  a12=(a09*a12);
+  a06=(a06+a12);
+  if (res[6]!=0) res[6][0]=a06;
+  a00=sin(a00);
+  a08=(a08*a00);
+  a07=sin(a07);
+  a09=(a09*a07);
+  a08=(a08+a09);
+  if (res[6]!=0) res[6][1]=a08;
+  a08=arg[3]? arg[3][11] : 0;
+  a09=arg[3]? arg[3][12] : 0;
+  a07=arg[3]? arg[3][13] : 0;
+  a07=(a07*a03);
+  a03=arg[3]? arg[3][14] : 0;
+  a07=(a07+a03);
+  a07=sin(a07);
+  a09=(a09*a07);
+  a08=(a08+a09);
+  if (res[7]!=0) res[7][0]=a08;
+  a09=arg[3]? arg[3][15] : 0;
+  a07=arg[3]? arg[3][16] : 0;
+  a07=(a07*a08);
+  a09=(a09+a07);
+  if (res[7]!=0) res[7][1]=a09;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f51(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_pid_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_pid_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_pid_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s20;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_pid_tracking_state:(t,u[2],p[37])->(x[6]) */
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36;
+  a00=arg[2]? arg[2][7] : 0;
+  a01=arg[2]? arg[2][15] : 0;
+  a02=arg[2]? arg[2][16] : 0;
+  a03=arg[2]? arg[2][11] : 0;
+  a04=arg[2]? arg[2][12] : 0;
+  a05=arg[2]? arg[2][13] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a05=(a05*a06);
+  a07=arg[2]? arg[2][14] : 0;
+  a05=(a05+a07);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a02=(a02*a03);
+  a01=(a01+a02);
+  a00=(a00+a01);
+  a01=arg[2]? arg[2][0] : 0;
+  a02=5.0000000000000000e-01;
+  a04=(a02*a03);
+  a05=arg[2]? arg[2][1] : 0;
+  a07=arg[2]? arg[2][18] : 0;
+  a08=arg[2]? arg[2][20] : 0;
+  a09=arg[2]? arg[2][22] : 0;
+  a10=(a09*a06);
+  a11=arg[2]? arg[2][24] : 0;
+  a10=(a10+a11);
+  a11=sin(a10);
+  a12=(a08*a11);
+  a07=(a07+a12);
+  a12=cos(a07);
+  a13=(a05*a12);
+  a14=(2.*a13);
+  a14=(a04*a14);
+  a15=(a01*a14);
+  a15=(a00+a15);
+  a14=(a05*a14);
+  a16=(a12*a14);
+  a17=sin(a07);
+  a18=(a05*a17);
+  a19=(2.*a18);
+  a19=(a04*a19);
+  a19=(a05*a19);
+  a20=(a17*a19);
+  a16=(a16+a20);
+  a15=(a15+a16);
+  a21=arg[2]? arg[2][5] : 0;
+  a22=(a02*a21);
+  a23=arg[2]? arg[2][3] : 0;
+  a24=(a23*a12);
+  a25=(2.*a24);
+  a25=(a22*a25);
+  a26=(a01*a25);
+  a15=(a15+a26);
+  a25=(a23*a25);
+  a26=(a12*a25);
+  a27=(a23*a17);
+  a28=(2.*a27);
+  a28=(a22*a28);
+  a28=(a23*a28);
+  a29=(a17*a28);
+  a26=(a26+a29);
+  a15=(a15+a26);
+  a30=arg[2]? arg[2][6] : 0;
+  a30=(a00+a30);
+  a13=(a01+a13);
+  a13=(2.*a13);
+  a13=(a04*a13);
+  a31=(a01*a13);
+  a30=(a30+a31);
+  a13=(a05*a13);
+  a31=(a12*a13);
+  a31=(a31+a20);
+  a30=(a30+a31);
+  a24=(a01+a24);
+  a24=(2.*a24);
+  a24=(a22*a24);
+  a31=(a01*a24);
+  a30=(a30+a31);
+  a24=(a23*a24);
+  a31=(a12*a24);
+  a31=(a31+a29);
+  a30=(a30+a31);
+  a31=arg[2]? arg[2][2] : 0;
+  a29=arg[2]? arg[2][4] : 0;
+  a20=(a02*a29);
+  a32=(2.*a31);
+  a20=(a20*a32);
+  a20=(a31*a20);
+  a30=(a30+a20);
+  a00=(a00+a16);
+  a00=(a00+a26);
+  a26=(a30*a00);
+  a16=casadi_sq(a15);
+  a26=(a26-a16);
+  a15=(a15/a26);
+  a16=arg[2]? arg[2][32] : 0;
+  a20=(a15*a16);
+  a00=(a00/a26);
+  a32=arg[2]? arg[2][26] : 0;
+  a33=(a00*a32);
+  a20=(a20-a33);
+  a33=arg[2]? arg[2][31] : 0;
+  a34=(a15*a33);
+  a35=arg[2]? arg[2][25] : 0;
+  a36=(a00*a35);
+  a34=(a34-a36);
+  a32=(a15*a32);
+  a30=(a30/a26);
+  a16=(a30*a16);
+  a32=(a32-a16);
+  a16=(a34*a32);
+  a35=(a15*a35);
+  a33=(a30*a33);
+  a35=(a35-a33);
+  a33=(a20*a35);
+  a16=(a16-a33);
+  a20=(a20/a16);
+  a08=(a08*a09);
+  a09=(a08*a09);
+  a09=(a09*a11);
+  a11=arg[1]? arg[1][1] : 0;
+  a18=(-a18);
+  a18=(2.*a18);
+  a04=(a04*a18);
+  a18=(a05*a04);
+  a18=(a12*a18);
+  a33=(a14*a17);
+  a33=(a18-a33);
+  a19=(a19*a12);
+  a14=(a17*a14);
+  a19=(a19+a14);
+  a33=(a33+a19);
+  a27=(-a27);
+  a27=(2.*a27);
+  a22=(a22*a27);
+  a27=(a23*a22);
+  a27=(a12*a27);
+  a14=(a25*a17);
+  a14=(a27-a14);
+  a28=(a28*a12);
+  a25=(a17*a25);
+  a28=(a28+a25);
+  a14=(a14+a28);
+  a25=(a33+a14);
+  a25=(a02*a25);
+  a10=cos(a10);
+  a08=(a08*a10);
+  a25=(a25*a08);
+  a25=(a25*a08);
+  a04=(a01*a04);
+  a13=(a13*a17);
+  a18=(a18-a13);
+  a18=(a18+a19);
+  a18=(a04+a18);
+  a22=(a01*a22);
+  a18=(a18+a22);
+  a24=(a24*a17);
+  a27=(a27-a24);
+  a27=(a27+a28);
+  a18=(a18+a27);
+  a02=(a02*a18);
+  a18=arg[2]? arg[2][19] : 0;
+  a27=arg[2]? arg[2][21] : 0;
+  a28=(a18*a27);
+  a06=(a27*a06);
+  a24=arg[2]? arg[2][23] : 0;
+  a06=(a06+a24);
+  a24=cos(a06);
+  a24=(a28*a24);
+  a17=(a02*a24);
+  a19=(a17*a24);
+  a25=(a25-a19);
+  a19=arg[2]? arg[2][17] : 0;
+  a06=sin(a06);
+  a18=(a18*a06);
+  a19=(a19+a18);
+  a07=(a19+a07);
+  a07=cos(a07);
+  a18=arg[2]? arg[2][10] : 0;
+  a03=(a03*a18);
+  a05=(a05*a03);
+  a21=(a21*a18);
+  a23=(a23*a21);
+  a05=(a05+a23);
+  a07=(a07*a05);
+  a25=(a25+a07);
+  a05=arg[2]? arg[2][9] : 0;
+  a05=(a05*a08);
+  a25=(a25+a05);
+  a11=(a11-a25);
+  a30=(a30*a11);
+  a25=arg[1]? arg[1][0] : 0;
+  a02=(a02*a08);
+  a02=(a02*a24);
+  a04=(a04+a33);
+  a04=(a04+a22);
+  a04=(a04+a14);
+  a04=(a04*a08);
+  a17=(a17+a04);
+  a17=(a17*a08);
+  a02=(a02+a17);
+  a19=cos(a19);
+  a03=(a03+a21);
+  a01=(a01*a03);
+  a29=(a29*a18);
+  a31=(a31*a29);
+  a01=(a01+a31);
+  a19=(a19*a01);
+  a07=(a07+a19);
+  a02=(a02+a07);
+  a07=arg[2]? arg[2][8] : 0;
+  a07=(a07*a24);
+  a02=(a02+a07);
+  a25=(a25-a02);
+  a02=(a15*a25);
+  a30=(a30-a02);
+  a09=(a09+a30);
+  a20=(a20*a09);
+  a32=(a32/a16);
+  a28=(a28*a27);
+  a28=(a28*a06);
+  a00=(a00*a25);
+  a15=(a15*a11);
+  a00=(a00-a15);
+  a28=(a28+a00);
+  a32=(a32*a28);
+  a20=(a20-a32);
+  if (res[0]!=0) res[0][0]=a20;
+  a35=(a35/a16);
+  a35=(a35*a28);
+  a34=(a34/a16);
+  a34=(a34*a09);
+  a35=(a35-a34);
+  if (res[0]!=0) res[0][1]=a35;
+  a35=0.;
+  if (res[0]!=0) res[0][2]=a35;
+  if (res[0]!=0) res[0][3]=a35;
+  if (res[0]!=0) res[0][4]=a35;
+  if (res[0]!=0) res[0][5]=a35;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f52(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_pid_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_pid_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_pid_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_pid_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s20;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_smc_rhs:(t,x[6],u[2],p[32])->(xdot[6]) */
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][19] : 0;
+  a05=arg[3]? arg[3][21] : 0;
+  a06=(a04*a05);
+  a07=(a06*a05);
+  a08=arg[0]? arg[0][0] : 0;
+  a05=(a05*a08);
+  a09=arg[3]? arg[3][23] : 0;
+  a05=(a05+a09);
+  a09=sin(a05);
+  a07=(a07*a09);
+  a10=arg[3]? arg[3][7] : 0;
+  a11=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a13=arg[3]? arg[3][11] : 0;
+  a14=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a08);
+  a16=arg[3]? arg[3][14] : 0;
+  a15=(a15+a16);
+  a15=sin(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a14=(a12*a13);
+  a14=(a11+a14);
+  a14=(a10+a14);
+  a15=arg[3]? arg[3][18] : 0;
+  a16=arg[3]? arg[3][20] : 0;
+  a17=arg[3]? arg[3][22] : 0;
+  a08=(a17*a08);
+  a18=arg[3]? arg[3][24] : 0;
+  a08=(a08+a18);
+  a18=sin(a08);
+  a19=(a16*a18);
+  a15=(a15+a19);
+  a15=(a15-a01);
+  a19=cos(a15);
+  a20=arg[3]? arg[3][1] : 0;
+  a21=5.0000000000000000e-01;
+  a22=(a21*a13);
+  a23=(a20*a19);
+  a24=(2.*a23);
+  a25=(a22*a24);
+  a26=(a20*a25);
+  a27=(a19*a26);
+  a28=sin(a15);
+  a29=(a20*a28);
+  a30=(2.*a29);
+  a31=(a22*a30);
+  a31=(a20*a31);
+  a32=(a28*a31);
+  a27=(a27+a32);
+  a33=(a14+a27);
+  a34=arg[3]? arg[3][3] : 0;
+  a35=arg[3]? arg[3][5] : 0;
+  a36=(a21*a35);
+  a37=(a34*a19);
+  a38=(2.*a37);
+  a38=(a36*a38);
+  a39=(a34*a38);
+  a40=(a19*a39);
+  a41=(a34*a28);
+  a42=(2.*a41);
+  a42=(a36*a42);
+  a42=(a34*a42);
+  a43=(a28*a42);
+  a40=(a40+a43);
+  a33=(a33+a40);
+  a44=arg[3]? arg[3][6] : 0;
+  a45=(a14+a44);
+  a46=arg[3]? arg[3][0] : 0;
+  a23=(a46+a23);
+  a23=(2.*a23);
+  a47=(a22*a23);
+  a48=(a46*a47);
+  a45=(a45+a48);
+  a47=(a20*a47);
+  a48=(a19*a47);
+  a48=(a48+a32);
+  a45=(a45+a48);
+  a37=(a46+a37);
+  a37=(2.*a37);
+  a37=(a36*a37);
+  a48=(a46*a37);
+  a45=(a45+a48);
+  a37=(a34*a37);
+  a32=(a19*a37);
+  a32=(a32+a43);
+  a45=(a45+a32);
+  a43=arg[3]? arg[3][2] : 0;
+  a49=arg[3]? arg[3][4] : 0;
+  a50=(a21*a49);
+  a51=(2.*a43);
+  a50=(a50*a51);
+  a50=(a43*a50);
+  a45=(a45+a50);
+  a51=(a45*a33);
+  a25=(a46*a25);
+  a14=(a14+a25);
+  a14=(a14+a27);
+  a38=(a46*a38);
+  a14=(a14+a38);
+  a14=(a14+a40);
+  a27=casadi_sq(a14);
+  a51=(a51-a27);
+  a33=(a33/a51);
+  a27=arg[3]? arg[3][25] : 0;
+  a25=(a27*a13);
+  a52=1.;
+  a27=(a52-a27);
+  a53=arg[3]? arg[3][26] : 0;
+  a27=(a27*a53);
+  a25=(a25+a27);
+  a12=(a12*a25);
+  a11=(a11+a12);
+  a10=(a10+a11);
+  a44=(a10+a44);
+  a11=(a21*a25);
+  a23=(a11*a23);
+  a12=(a46*a23);
+  a44=(a44+a12);
+  a23=(a20*a23);
+  a12=(a19*a23);
+  a30=(a11*a30);
+  a30=(a20*a30);
+  a27=(a28*a30);
+  a12=(a12+a27);
+  a44=(a44+a12);
+  a44=(a44+a48);
+  a44=(a44+a32);
+  a44=(a44+a50);
+  a50=arg[3]? arg[3][27] : 0;
+  a32=(a50*a02);
+  a32=(a32-a07);
+  a48=arg[3]? arg[3][29] : 0;
+  a12=-1.;
+  a50=(a50*a00);
+  a50=(a02+a50);
+  a53=arg[3]? arg[3][31] : 0;
+  a50=(a50/a53);
+  a50=casadi_fmax(a12,a50);
+  a50=casadi_fmin(a52,a50);
+  a48=(a48*a50);
+  a32=(a32+a48);
+  a44=(a44*a32);
+  a24=(a11*a24);
+  a48=(a46*a24);
+  a48=(a10+a48);
+  a24=(a20*a24);
+  a50=(a19*a24);
+  a50=(a50+a27);
+  a48=(a48+a50);
+  a48=(a48+a38);
+  a48=(a48+a40);
+  a38=arg[3]? arg[3][28] : 0;
+  a27=(a38*a03);
+  a16=(a16*a17);
+  a17=(a16*a17);
+  a17=(a17*a18);
+  a27=(a27-a17);
+  a18=arg[3]? arg[3][30] : 0;
+  a38=(a38*a01);
+  a38=(a03+a38);
+  a38=(a38/a53);
+  a12=casadi_fmax(a12,a38);
+  a52=casadi_fmin(a52,a12);
+  a18=(a18*a52);
+  a27=(a27+a18);
+  a18=(a48*a27);
+  a44=(a44+a18);
+  a29=(-a29);
+  a29=(2.*a29);
+  a11=(a11*a29);
+  a18=(a46*a11);
+  a11=(a20*a11);
+  a11=(a19*a11);
+  a23=(a23*a28);
+  a23=(a11-a23);
+  a30=(a30*a19);
+  a52=(a28*a24);
+  a30=(a30+a52);
+  a23=(a23+a30);
+  a23=(a18+a23);
+  a41=(-a41);
+  a41=(2.*a41);
+  a36=(a36*a41);
+  a41=(a46*a36);
+  a23=(a23+a41);
+  a36=(a34*a36);
+  a36=(a19*a36);
+  a37=(a37*a28);
+  a37=(a36-a37);
+  a42=(a42*a19);
+  a52=(a28*a39);
+  a42=(a42+a52);
+  a37=(a37+a42);
+  a23=(a23+a37);
+  a23=(a21*a23);
+  a08=cos(a08);
+  a16=(a16*a08);
+  a16=(a16-a03);
+  a03=(a23*a16);
+  a05=cos(a05);
+  a06=(a06*a05);
+  a06=(a06-a02);
+  a03=(a03*a06);
+  a23=(a23*a06);
+  a24=(a24*a28);
+  a11=(a11-a24);
+  a11=(a11+a30);
+  a18=(a18+a11);
+  a18=(a18+a41);
+  a39=(a39*a28);
+  a36=(a36-a39);
+  a36=(a36+a42);
+  a18=(a18+a36);
+  a18=(a18*a16);
+  a18=(a23+a18);
+  a18=(a18*a16);
+  a03=(a03+a18);
+  a18=arg[3]? arg[3][17] : 0;
+  a04=(a04*a09);
+  a18=(a18+a04);
+  a18=(a18-a00);
+  a15=(a18+a15);
+  a15=cos(a15);
+  a00=arg[3]? arg[3][10] : 0;
+  a25=(a25*a00);
+  a04=(a20*a25);
+  a35=(a35*a00);
+  a34=(a34*a35);
+  a04=(a04+a34);
+  a04=(a15*a04);
+  a18=cos(a18);
+  a25=(a25+a35);
+  a25=(a46*a25);
+  a49=(a49*a00);
+  a43=(a43*a49);
+  a25=(a25+a43);
+  a25=(a18*a25);
+  a25=(a04+a25);
+  a03=(a03+a25);
+  a25=arg[3]? arg[3][8] : 0;
+  a25=(a25*a06);
+  a03=(a03+a25);
+  a44=(a44+a03);
+  a03=arg[2]? arg[2][0] : 0;
+  a44=(a44+a03);
+  a22=(a22*a29);
+  a29=(a46*a22);
+  a22=(a20*a22);
+  a22=(a19*a22);
+  a47=(a47*a28);
+  a47=(a22-a47);
+  a31=(a31*a19);
+  a19=(a28*a26);
+  a31=(a31+a19);
+  a47=(a47+a31);
+  a47=(a29+a47);
+  a47=(a47+a41);
+  a47=(a47+a37);
+  a47=(a21*a47);
+  a37=(a47*a16);
+  a37=(a37*a06);
+  a47=(a47*a06);
+  a26=(a26*a28);
+  a22=(a22-a26);
+  a22=(a22+a31);
+  a29=(a29+a22);
+  a29=(a29+a41);
+  a29=(a29+a36);
+  a29=(a29*a16);
+  a29=(a47+a29);
+  a29=(a29*a16);
+  a37=(a37+a29);
+  a13=(a13*a00);
+  a20=(a20*a13);
+  a20=(a20+a34);
+  a15=(a15*a20);
+  a13=(a13+a35);
+  a46=(a46*a13);
+  a46=(a46+a43);
+  a18=(a18*a46);
+  a18=(a15+a18);
+  a37=(a37+a18);
+  a37=(a37+a25);
+  a44=(a44-a37);
+  a33=(a33*a44);
+  a14=(a14/a51);
+  a48=(a48*a32);
+  a10=(a10+a50);
+  a10=(a10+a40);
+  a10=(a10*a27);
+  a48=(a48+a10);
+  a11=(a11+a36);
+  a11=(a21*a11);
+  a11=(a11*a16);
+  a11=(a11*a16);
+  a23=(a23*a06);
+  a11=(a11-a23);
+  a11=(a11+a04);
+  a04=arg[3]? arg[3][9] : 0;
+  a04=(a04*a16);
+  a11=(a11+a04);
+  a48=(a48+a11);
+  a11=arg[2]? arg[2][1] : 0;
+  a48=(a48+a11);
+  a22=(a22+a36);
+  a21=(a21*a22);
+  a21=(a21*a16);
+  a21=(a21*a16);
+  a47=(a47*a06);
+  a21=(a21-a47);
+  a21=(a21+a15);
+  a21=(a21+a04);
+  a48=(a48-a21);
+  a21=(a14*a48);
+  a33=(a33-a21);
+  a07=(a07+a33);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a45=(a45/a51);
+  a45=(a45*a48);
+  a14=(a14*a44);
+  a45=(a45-a14);
+  a17=(a17+a45);
+  a17=(-a17);
+  if (res[0]!=0) res[0][5]=a17;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f53(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_smc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_smc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_smc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_smc_rhs_jac_x:(t,x[6],u[2],p[32])->(A[6x6]) */
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89, a90, a91, a92, a93, a94, a95;
+  casadi_real a96;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[3]? arg[3][7] : 0;
+  a03=arg[3]? arg[3][15] : 0;
+  a04=arg[3]? arg[3][16] : 0;
+  a05=arg[3]? arg[3][11] : 0;
+  a06=arg[3]? arg[3][12] : 0;
+  a07=arg[3]? arg[3][13] : 0;
+  a08=arg[0]? arg[0][0] : 0;
+  a07=(a07*a08);
+  a09=arg[3]? arg[3][14] : 0;
+  a07=(a07+a09);
+  a07=sin(a07);
+  a06=(a06*a07);
+  a05=(a05+a06);
+  a06=(a04*a05);
+  a06=(a03+a06);
+  a06=(a02+a06);
+  a07=arg[3]? arg[3][18] : 0;
+  a09=arg[3]? arg[3][20] : 0;
+  a10=arg[3]? arg[3][22] : 0;
+  a11=(a10*a08);
+  a12=arg[3]? arg[3][24] : 0;
+  a11=(a11+a12);
+  a12=sin(a11);
+  a13=(a09*a12);
+  a07=(a07+a13);
+  a13=arg[1]? arg[1][3] : 0;
+  a07=(a07-a13);
+  a14=cos(a07);
+  a15=arg[3]? arg[3][1] : 0;
+  a16=5.0000000000000000e-01;
+  a17=(a16*a05);
+  a18=(a15*a14);
+  a19=(2.*a18);
+  a20=(a17*a19);
+  a21=(a15*a20);
+  a22=(a14*a21);
+  a23=sin(a07);
+  a24=(a15*a23);
+  a25=(2.*a24);
+  a26=(a17*a25);
+  a27=(a15*a26);
+  a28=(a23*a27);
+  a29=(a22+a28);
+  a30=(a06+a29);
+  a31=arg[3]? arg[3][3] : 0;
+  a32=arg[3]? arg[3][5] : 0;
+  a33=(a16*a32);
+  a34=(a31*a14);
+  a35=(2.*a34);
+  a35=(a33*a35);
+  a36=(a31*a35);
+  a37=(a14*a36);
+  a38=(a31*a23);
+  a39=(2.*a38);
+  a39=(a33*a39);
+  a40=(a31*a39);
+  a41=(a23*a40);
+  a42=(a37+a41);
+  a30=(a30+a42);
+  a43=arg[3]? arg[3][6] : 0;
+  a44=(a06+a43);
+  a45=arg[3]? arg[3][0] : 0;
+  a46=(a45+a18);
+  a46=(2.*a46);
+  a47=(a17*a46);
+  a48=(a45*a47);
+  a44=(a44+a48);
+  a47=(a15*a47);
+  a48=(a14*a47);
+  a48=(a48+a28);
+  a44=(a44+a48);
+  a48=(a45+a34);
+  a48=(2.*a48);
+  a48=(a33*a48);
+  a49=(a45*a48);
+  a44=(a44+a49);
+  a48=(a31*a48);
+  a50=(a14*a48);
+  a50=(a50+a41);
+  a44=(a44+a50);
+  a51=arg[3]? arg[3][2] : 0;
+  a52=arg[3]? arg[3][4] : 0;
+  a53=(a16*a52);
+  a54=(2.*a51);
+  a53=(a53*a54);
+  a53=(a51*a53);
+  a44=(a44+a53);
+  a54=(a44*a30);
+  a20=(a45*a20);
+  a06=(a06+a20);
+  a06=(a06+a29);
+  a35=(a45*a35);
+  a06=(a06+a35);
+  a06=(a06+a42);
+  a29=casadi_sq(a06);
+  a54=(a54-a29);
+  a29=(a30/a54);
+  a55=arg[3]? arg[3][25] : 0;
+  a56=(a55*a05);
+  a55=(a01-a55);
+  a57=arg[3]? arg[3][26] : 0;
+  a55=(a55*a57);
+  a56=(a56+a55);
+  a04=(a04*a56);
+  a03=(a03+a04);
+  a02=(a02+a03);
+  a43=(a02+a43);
+  a03=(a16*a56);
+  a46=(a03*a46);
+  a04=(a45*a46);
+  a43=(a43+a04);
+  a46=(a15*a46);
+  a04=(a14*a46);
+  a25=(a03*a25);
+  a55=(a15*a25);
+  a57=(a23*a55);
+  a04=(a04+a57);
+  a43=(a43+a04);
+  a43=(a43+a49);
+  a43=(a43+a50);
+  a43=(a43+a53);
+  a53=arg[3]? arg[3][29] : 0;
+  a50=-1.;
+  a49=arg[1]? arg[1][4] : 0;
+  a04=arg[3]? arg[3][27] : 0;
+  a58=arg[1]? arg[1][2] : 0;
+  a59=(a04*a58);
+  a59=(a49+a59);
+  a60=arg[3]? arg[3][31] : 0;
+  a59=(a59/a60);
+  a61=casadi_fmax(a50,a59);
+  a62=(a61<=a01);
+  a63=(a01<=a61);
+  a63=(a63+a62);
+  a62=(a62/a63);
+  a63=(a50<=a59);
+  a59=(a59<=a50);
+  a59=(a59+a63);
+  a63=(a63/a59);
+  a59=(a04/a60);
+  a59=(a63*a59);
+  a59=(a62*a59);
+  a59=(a53*a59);
+  a64=(a43*a59);
+  a65=arg[3]? arg[3][10] : 0;
+  a56=(a56*a65);
+  a66=(a15*a56);
+  a32=(a32*a65);
+  a67=(a31*a32);
+  a66=(a66+a67);
+  a68=arg[3]? arg[3][17] : 0;
+  a69=arg[3]? arg[3][19] : 0;
+  a70=arg[3]? arg[3][21] : 0;
+  a08=(a70*a08);
+  a71=arg[3]? arg[3][23] : 0;
+  a08=(a08+a71);
+  a71=sin(a08);
+  a72=(a69*a71);
+  a68=(a68+a72);
+  a68=(a68-a58);
+  a07=(a68+a07);
+  a58=sin(a07);
+  a72=(a66*a58);
+  a56=(a56+a32);
+  a56=(a45*a56);
+  a52=(a52*a65);
+  a51=(a51*a52);
+  a56=(a56+a51);
+  a52=sin(a68);
+  a73=(a56*a52);
+  a73=(a72+a73);
+  a64=(a64+a73);
+  a05=(a05*a65);
+  a65=(a15*a05);
+  a65=(a65+a67);
+  a58=(a65*a58);
+  a05=(a05+a32);
+  a05=(a45*a05);
+  a05=(a05+a51);
+  a52=(a05*a52);
+  a52=(a58+a52);
+  a64=(a64-a52);
+  a52=(a29*a64);
+  a51=(a06/a54);
+  a19=(a03*a19);
+  a32=(a45*a19);
+  a67=(a02+a32);
+  a19=(a15*a19);
+  a73=(a14*a19);
+  a74=(a73+a57);
+  a67=(a67+a74);
+  a67=(a67+a35);
+  a67=(a67+a42);
+  a59=(a67*a59);
+  a59=(a59+a72);
+  a59=(a59-a58);
+  a75=(a51*a59);
+  a52=(a52-a75);
+  a52=(-a52);
+  if (res[0]!=0) res[0][16]=a52;
+  a52=(a44/a54);
+  a59=(a52*a59);
+  a64=(a51*a64);
+  a59=(a59-a64);
+  a59=(-a59);
+  if (res[0]!=0) res[0][17]=a59;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a59=(a04*a49);
+  a69=(a69*a70);
+  a70=(a69*a70);
+  a70=(a70*a71);
+  a59=(a59-a70);
+  a61=casadi_fmin(a01,a61);
+  a61=(a53*a61);
+  a59=(a59+a61);
+  a61=(a43*a59);
+  a70=arg[3]? arg[3][28] : 0;
+  a71=arg[1]? arg[1][5] : 0;
+  a64=(a70*a71);
+  a09=(a09*a10);
+  a10=(a09*a10);
+  a10=(a10*a12);
+  a64=(a64-a10);
+  a10=arg[3]? arg[3][30] : 0;
+  a13=(a70*a13);
+  a13=(a71+a13);
+  a13=(a13/a60);
+  a12=casadi_fmax(a50,a13);
+  a75=casadi_fmin(a01,a12);
+  a75=(a10*a75);
+  a64=(a64+a75);
+  a75=(a67*a64);
+  a61=(a61+a75);
+  a24=(-a24);
+  a24=(2.*a24);
+  a75=(a03*a24);
+  a76=(a45*a75);
+  a75=(a15*a75);
+  a77=(a14*a75);
+  a78=(a46*a23);
+  a79=(a77-a78);
+  a80=(a55*a14);
+  a81=(a23*a19);
+  a81=(a80+a81);
+  a79=(a79+a81);
+  a79=(a76+a79);
+  a38=(-a38);
+  a38=(2.*a38);
+  a38=(a33*a38);
+  a82=(a45*a38);
+  a79=(a79+a82);
+  a38=(a31*a38);
+  a83=(a14*a38);
+  a84=(a48*a23);
+  a85=(a83-a84);
+  a86=(a40*a14);
+  a87=(a23*a36);
+  a87=(a86+a87);
+  a85=(a85+a87);
+  a79=(a79+a85);
+  a79=(a16*a79);
+  a11=cos(a11);
+  a09=(a09*a11);
+  a09=(a09-a71);
+  a71=(a79*a09);
+  a08=cos(a08);
+  a69=(a69*a08);
+  a69=(a69-a49);
+  a49=(a71*a69);
+  a08=(a79*a69);
+  a11=(a19*a23);
+  a77=(a77-a11);
+  a77=(a77+a81);
+  a76=(a76+a77);
+  a76=(a76+a82);
+  a81=(a36*a23);
+  a83=(a83-a81);
+  a83=(a83+a87);
+  a76=(a76+a83);
+  a87=(a76*a09);
+  a87=(a08+a87);
+  a88=(a87*a09);
+  a49=(a49+a88);
+  a07=cos(a07);
+  a66=(a07*a66);
+  a68=cos(a68);
+  a56=(a68*a56);
+  a56=(a66+a56);
+  a49=(a49+a56);
+  a56=arg[3]? arg[3][8] : 0;
+  a88=(a56*a69);
+  a49=(a49+a88);
+  a61=(a61+a49);
+  a49=arg[2]? arg[2][0] : 0;
+  a61=(a61+a49);
+  a24=(a17*a24);
+  a49=(a45*a24);
+  a24=(a15*a24);
+  a89=(a14*a24);
+  a90=(a47*a23);
+  a91=(a89-a90);
+  a92=(a27*a14);
+  a93=(a23*a21);
+  a93=(a92+a93);
+  a91=(a91+a93);
+  a91=(a49+a91);
+  a91=(a91+a82);
+  a91=(a91+a85);
+  a91=(a16*a91);
+  a85=(a91*a09);
+  a94=(a85*a69);
+  a95=(a91*a69);
+  a96=(a21*a23);
+  a89=(a89-a96);
+  a89=(a89+a93);
+  a49=(a49+a89);
+  a49=(a49+a82);
+  a49=(a49+a83);
+  a82=(a49*a09);
+  a82=(a95+a82);
+  a93=(a82*a09);
+  a94=(a94+a93);
+  a07=(a07*a65);
+  a68=(a68*a05);
+  a68=(a07+a68);
+  a94=(a94+a68);
+  a94=(a94+a88);
+  a61=(a61-a94);
+  a94=(a14*a27);
+  a96=(a96+a94);
+  a18=(-a18);
+  a18=(2.*a18);
+  a17=(a17*a18);
+  a17=(a15*a17);
+  a88=(a23*a17);
+  a88=(a88-a92);
+  a96=(a96+a88);
+  a92=(a14*a40);
+  a81=(a81+a92);
+  a34=(-a34);
+  a34=(2.*a34);
+  a33=(a33*a34);
+  a31=(a31*a33);
+  a33=(a23*a31);
+  a33=(a33-a86);
+  a81=(a81+a33);
+  a86=(a96+a81);
+  a34=(a86/a54);
+  a68=(a29/a54);
+  a26=(a45*a26);
+  a90=(a90+a94);
+  a90=(a90+a88);
+  a90=(a26+a90);
+  a39=(a45*a39);
+  a90=(a90+a39);
+  a84=(a84+a92);
+  a84=(a84+a33);
+  a90=(a90+a84);
+  a30=(a30*a90);
+  a44=(a44*a86);
+  a30=(a30+a44);
+  a06=(2.*a06);
+  a26=(a26+a96);
+  a26=(a26+a39);
+  a26=(a26+a81);
+  a06=(a06*a26);
+  a30=(a30-a06);
+  a68=(a68*a30);
+  a34=(a34-a68);
+  a34=(a61*a34);
+  a45=(a45*a25);
+  a25=(a14*a55);
+  a78=(a78+a25);
+  a03=(a03*a18);
+  a15=(a15*a03);
+  a03=(a23*a15);
+  a03=(a03-a80);
+  a78=(a78+a03);
+  a78=(a45+a78);
+  a78=(a78+a39);
+  a78=(a78+a84);
+  a78=(a59*a78);
+  a11=(a11+a25);
+  a11=(a11+a03);
+  a45=(a45+a11);
+  a45=(a45+a39);
+  a45=(a45+a81);
+  a39=(a64*a45);
+  a03=(a12<=a01);
+  a12=(a01<=a12);
+  a12=(a12+a03);
+  a03=(a03/a12);
+  a12=(a50<=a13);
+  a13=(a13<=a50);
+  a13=(a13+a12);
+  a12=(a12/a13);
+  a13=(a70/a60);
+  a13=(a12*a13);
+  a13=(a03*a13);
+  a13=(a10*a13);
+  a50=(a67*a13);
+  a39=(a39+a50);
+  a78=(a78+a39);
+  a75=(a75*a23);
+  a75=(a75+a73);
+  a46=(a46*a14);
+  a46=(a57-a46);
+  a46=(a75-a46);
+  a15=(a14*a15);
+  a55=(a55*a23);
+  a15=(a15+a55);
+  a19=(a19*a14);
+  a57=(a57-a19);
+  a15=(a15+a57);
+  a46=(a46+a15);
+  a46=(a32+a46);
+  a46=(a46+a35);
+  a38=(a38*a23);
+  a38=(a38+a37);
+  a48=(a48*a14);
+  a48=(a41-a48);
+  a48=(a38-a48);
+  a31=(a14*a31);
+  a40=(a40*a23);
+  a31=(a31+a40);
+  a36=(a36*a14);
+  a41=(a41-a36);
+  a31=(a31+a41);
+  a48=(a48+a31);
+  a46=(a46+a48);
+  a46=(a16*a46);
+  a36=(a09*a46);
+  a36=(a69*a36);
+  a46=(a69*a46);
+  a75=(a75-a57);
+  a75=(a75+a15);
+  a32=(a32+a75);
+  a32=(a32+a35);
+  a38=(a38-a41);
+  a38=(a38+a31);
+  a32=(a32+a38);
+  a32=(a09*a32);
+  a32=(a46+a32);
+  a32=(a09*a32);
+  a36=(a36+a32);
+  a36=(a36+a72);
+  a78=(a78+a36);
+  a24=(a24*a23);
+  a24=(a24+a22);
+  a47=(a47*a14);
+  a47=(a28-a47);
+  a47=(a24-a47);
+  a17=(a14*a17);
+  a27=(a27*a23);
+  a17=(a17+a27);
+  a21=(a21*a14);
+  a28=(a28-a21);
+  a17=(a17+a28);
+  a47=(a47+a17);
+  a47=(a20+a47);
+  a47=(a47+a35);
+  a47=(a47+a48);
+  a47=(a16*a47);
+  a48=(a09*a47);
+  a48=(a69*a48);
+  a47=(a69*a47);
+  a24=(a24-a28);
+  a24=(a24+a17);
+  a20=(a20+a24);
+  a20=(a20+a35);
+  a20=(a20+a38);
+  a20=(a09*a20);
+  a20=(a47+a20);
+  a20=(a09*a20);
+  a48=(a48+a20);
+  a48=(a48+a58);
+  a78=(a78-a48);
+  a48=(a29*a78);
+  a34=(a34+a48);
+  a48=(a67*a59);
+  a02=(a02+a74);
+  a02=(a02+a42);
+  a42=(a02*a64);
+  a48=(a48+a42);
+  a77=(a77+a83);
+  a77=(a16*a77);
+  a42=(a77*a09);
+  a42=(a42*a09);
+  a08=(a08*a69);
+  a42=(a42-a08);
+  a42=(a42+a66);
+  a66=arg[3]? arg[3][9] : 0;
+  a08=(a66*a09);
+  a42=(a42+a08);
+  a48=(a48+a42);
+  a42=arg[2]? arg[2][1] : 0;
+  a48=(a48+a42);
+  a89=(a89+a83);
+  a89=(a16*a89);
+  a83=(a89*a09);
+  a83=(a83*a09);
+  a95=(a95*a69);
+  a83=(a83-a95);
+  a83=(a83+a07);
+  a83=(a83+a08);
+  a48=(a48-a83);
+  a26=(a26/a54);
+  a83=(a51/a54);
+  a83=(a83*a30);
+  a26=(a26-a83);
+  a83=(a48*a26);
+  a59=(a59*a45);
+  a11=(a11+a81);
+  a64=(a64*a11);
+  a13=(a02*a13);
+  a64=(a64+a13);
+  a59=(a59+a64);
+  a75=(a75+a38);
+  a75=(a16*a75);
+  a75=(a09*a75);
+  a75=(a09*a75);
+  a46=(a69*a46);
+  a75=(a75-a46);
+  a75=(a75+a72);
+  a59=(a59+a75);
+  a24=(a24+a38);
+  a16=(a16*a24);
+  a16=(a09*a16);
+  a16=(a09*a16);
+  a47=(a69*a47);
+  a16=(a16-a47);
+  a16=(a16+a58);
+  a59=(a59-a16);
+  a16=(a51*a59);
+  a83=(a83+a16);
+  a34=(a34-a83);
+  a34=(-a34);
+  if (res[0]!=0) res[0][22]=a34;
+  a90=(a90/a54);
+  a54=(a52/a54);
+  a54=(a54*a30);
+  a90=(a90-a54);
+  a48=(a48*a90);
+  a59=(a52*a59);
+  a48=(a48+a59);
+  a61=(a61*a26);
+  a78=(a51*a78);
+  a61=(a61+a78);
+  a48=(a48-a61);
+  a48=(-a48);
+  if (res[0]!=0) res[0][23]=a48;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a63=(a63/a60);
+  a62=(a62*a63);
+  a53=(a53*a62);
+  a04=(a04+a53);
+  a43=(a43*a04);
+  a71=(2.*a71);
+  a71=(a71+a56);
+  a43=(a43-a71);
+  a85=(2.*a85);
+  a85=(a85+a56);
+  a43=(a43+a85);
+  a85=(a29*a43);
+  a04=(a67*a04);
+  a79=(a69*a79);
+  a56=(2.*a79);
+  a04=(a04+a56);
+  a69=(a69*a91);
+  a91=(2.*a69);
+  a04=(a04-a91);
+  a91=(a51*a04);
+  a85=(a85-a91);
+  a85=(-a85);
+  if (res[0]!=0) res[0][28]=a85;
+  a04=(a52*a04);
+  a43=(a51*a43);
+  a04=(a04-a43);
+  a04=(-a04);
+  if (res[0]!=0) res[0][29]=a04;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a12=(a12/a60);
+  a03=(a03*a12);
+  a10=(a10*a03);
+  a70=(a70+a10);
+  a67=(a67*a70);
+  a76=(a09*a76);
+  a76=(a76+a87);
+  a79=(a79+a76);
+  a67=(a67-a79);
+  a49=(a09*a49);
+  a49=(a49+a82);
+  a69=(a69+a49);
+  a67=(a67+a69);
+  a29=(a29*a67);
+  a02=(a02*a70);
+  a77=(a09*a77);
+  a77=(2.*a77);
+  a77=(a77+a66);
+  a02=(a02-a77);
+  a09=(a09*a89);
+  a09=(2.*a09);
+  a09=(a09+a66);
+  a02=(a02+a09);
+  a09=(a51*a02);
+  a29=(a29-a09);
+  a29=(-a29);
+  if (res[0]!=0) res[0][34]=a29;
+  a52=(a52*a02);
+  a51=(a51*a67);
+  a52=(a52-a51);
+  a52=(-a52);
+  if (res[0]!=0) res[0][35]=a52;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f54(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_smc_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_smc_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_smc_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_smc_outputs:(t,x[6],u[2],p[32])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  a00=arg[3]? arg[3][17] : 0;
+  a01=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a06=(a01*a05);
+  a00=(a00+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=(a00-a06);
+  if (res[0]!=0) res[0][0]=a07;
+  a08=arg[3]? arg[3][18] : 0;
+  a09=arg[3]? arg[3][20] : 0;
+  a10=arg[3]? arg[3][22] : 0;
+  a11=(a10*a03);
+  a12=arg[3]? arg[3][24] : 0;
+  a11=(a11+a12);
+  a12=sin(a11);
+  a13=(a09*a12);
+  a08=(a08+a13);
+  a13=arg[1]? arg[1][3] : 0;
+  a14=(a08-a13);
+  if (res[0]!=0) res[0][1]=a14;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a04=(a01*a04);
+  a15=arg[1]? arg[1][4] : 0;
+  a16=(a04-a15);
+  if (res[1]!=0) res[1][0]=a16;
+  a09=(a09*a10);
+  a11=cos(a11);
+  a11=(a09*a11);
+  a17=arg[1]? arg[1][5] : 0;
+  a18=(a11-a17);
+  if (res[1]!=0) res[1][1]=a18;
+  a19=arg[3]? arg[3][7] : 0;
+  a20=arg[3]? arg[3][15] : 0;
+  a21=arg[3]? arg[3][16] : 0;
+  a22=arg[3]? arg[3][25] : 0;
+  a23=arg[3]? arg[3][11] : 0;
+  a24=arg[3]? arg[3][12] : 0;
+  a25=arg[3]? arg[3][13] : 0;
+  a25=(a25*a03);
+  a03=arg[3]? arg[3][14] : 0;
+  a25=(a25+a03);
+  a25=sin(a25);
+  a24=(a24*a25);
+  a23=(a23+a24);
+  a24=(a22*a23);
+  a25=1.;
+  a22=(a25-a22);
+  a03=arg[3]? arg[3][26] : 0;
+  a22=(a22*a03);
+  a24=(a24+a22);
+  a22=(a21*a24);
+  a22=(a20+a22);
+  a19=(a19+a22);
+  a22=arg[3]? arg[3][6] : 0;
+  a22=(a19+a22);
+  a03=arg[3]? arg[3][0] : 0;
+  a26=5.0000000000000000e-01;
+  a27=(a26*a24);
+  a28=arg[3]? arg[3][1] : 0;
+  a29=cos(a14);
+  a30=(a28*a29);
+  a31=(a03+a30);
+  a31=(2.*a31);
+  a31=(a27*a31);
+  a32=(a03*a31);
+  a22=(a22+a32);
+  a31=(a28*a31);
+  a32=(a29*a31);
+  a33=sin(a14);
+  a34=(a28*a33);
+  a35=(2.*a34);
+  a35=(a27*a35);
+  a35=(a28*a35);
+  a36=(a33*a35);
+  a32=(a32+a36);
+  a22=(a22+a32);
+  a32=arg[3]? arg[3][5] : 0;
+  a37=(a26*a32);
+  a38=arg[3]? arg[3][3] : 0;
+  a39=(a38*a29);
+  a40=(a03+a39);
+  a40=(2.*a40);
+  a40=(a37*a40);
+  a41=(a03*a40);
+  a22=(a22+a41);
+  a40=(a38*a40);
+  a41=(a29*a40);
+  a42=(a38*a33);
+  a43=(2.*a42);
+  a43=(a37*a43);
+  a43=(a38*a43);
+  a44=(a33*a43);
+  a41=(a41+a44);
+  a22=(a22+a41);
+  a41=arg[3]? arg[3][2] : 0;
+  a45=arg[3]? arg[3][4] : 0;
+  a46=(a26*a45);
+  a47=(2.*a41);
+  a46=(a46*a47);
+  a46=(a41*a46);
+  a22=(a22+a46);
+  a46=arg[3]? arg[3][27] : 0;
+  a47=(a46*a15);
+  a01=(a01*a02);
+  a01=(a01*a05);
+  a47=(a47-a01);
+  a01=arg[3]? arg[3][29] : 0;
+  a05=-1.;
+  a46=(a46*a06);
+  a15=(a15+a46);
+  a46=arg[3]? arg[3][31] : 0;
+  a15=(a15/a46);
+  a15=casadi_fmax(a05,a15);
+  a15=casadi_fmin(a25,a15);
+  a01=(a01*a15);
+  a47=(a47+a01);
+  a22=(a22*a47);
+  a30=(2.*a30);
+  a30=(a27*a30);
+  a01=(a03*a30);
+  a01=(a19+a01);
+  a30=(a28*a30);
+  a15=(a29*a30);
+  a15=(a15+a36);
+  a01=(a01+a15);
+  a39=(2.*a39);
+  a39=(a37*a39);
+  a36=(a03*a39);
+  a01=(a01+a36);
+  a39=(a38*a39);
+  a36=(a29*a39);
+  a36=(a36+a44);
+  a01=(a01+a36);
+  a44=arg[3]? arg[3][28] : 0;
+  a06=(a44*a17);
+  a09=(a09*a10);
+  a09=(a09*a12);
+  a06=(a06-a09);
+  a09=arg[3]? arg[3][30] : 0;
+  a44=(a44*a13);
+  a17=(a17+a44);
+  a17=(a17/a46);
+  a05=casadi_fmax(a05,a17);
+  a25=casadi_fmin(a25,a05);
+  a09=(a09*a25);
+  a06=(a06+a09);
+  a09=(a01*a06);
+  a22=(a22+a09);
+  a34=(-a34);
+  a34=(2.*a34);
+  a27=(a27*a34);
+  a34=(a03*a27);
+  a27=(a28*a27);
+  a27=(a29*a27);
+  a31=(a31*a33);
+  a31=(a27-a31);
+  a35=(a35*a29);
+  a09=(a33*a30);
+  a35=(a35+a09);
+  a31=(a31+a35);
+  a31=(a34+a31);
+  a42=(-a42);
+  a42=(2.*a42);
+  a37=(a37*a42);
+  a42=(a03*a37);
+  a31=(a31+a42);
+  a37=(a38*a37);
+  a37=(a29*a37);
+  a40=(a40*a33);
+  a40=(a37-a40);
+  a43=(a43*a29);
+  a29=(a33*a39);
+  a43=(a43+a29);
+  a40=(a40+a43);
+  a31=(a31+a40);
+  a31=(a26*a31);
+  a40=(a31*a18);
+  a40=(a40*a16);
+  a31=(a31*a16);
+  a30=(a30*a33);
+  a27=(a27-a30);
+  a27=(a27+a35);
+  a34=(a34+a27);
+  a34=(a34+a42);
+  a39=(a39*a33);
+  a37=(a37-a39);
+  a37=(a37+a43);
+  a34=(a34+a37);
+  a34=(a34*a18);
+  a34=(a31+a34);
+  a34=(a34*a18);
+  a40=(a40+a34);
+  a14=(a07+a14);
+  a34=cos(a14);
+  a43=arg[3]? arg[3][10] : 0;
+  a24=(a24*a43);
+  a39=(a28*a24);
+  a32=(a32*a43);
+  a38=(a38*a32);
+  a39=(a39+a38);
+  a39=(a34*a39);
+  a38=cos(a07);
+  a24=(a24+a32);
+  a24=(a03*a24);
+  a45=(a45*a43);
+  a41=(a41*a45);
+  a24=(a24+a41);
+  a24=(a38*a24);
+  a24=(a39+a24);
+  a40=(a40+a24);
+  a24=arg[3]? arg[3][8] : 0;
+  a24=(a24*a16);
+  a40=(a40+a24);
+  a22=(a22+a40);
+  if (res[2]!=0) res[2][0]=a22;
+  a01=(a01*a47);
+  a19=(a19+a15);
+  a19=(a19+a36);
+  a19=(a19*a06);
+  a01=(a01+a19);
+  a27=(a27+a37);
+  a26=(a26*a27);
+  a26=(a26*a18);
+  a26=(a26*a18);
+  a31=(a31*a16);
+  a26=(a26-a31);
+  a26=(a26+a39);
+  a39=arg[3]? arg[3][9] : 0;
+  a39=(a39*a18);
+  a26=(a26+a39);
+  a01=(a01+a26);
+  if (res[2]!=0) res[2][1]=a01;
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a08;
+  if (res[4]!=0) res[4][0]=a04;
+  if (res[4]!=0) res[4][1]=a11;
+  a38=(a03*a38);
+  a34=(a28*a34);
+  a38=(a38+a34);
+  if (res[5]!=0) res[5][0]=a38;
+  a07=sin(a07);
+  a07=(a03*a07);
+  a14=sin(a14);
+  a14=(a28*a14);
+  a07=(a07+a14);
+  if (res[5]!=0) res[5][1]=a07;
+  a07=cos(a00);
+  a07=(a03*a07);
+  a08=(a00+a08);
+  a14=cos(a08);
+  a14=(a28*a14);
+  a07=(a07+a14);
+  if (res[6]!=0) res[6][0]=a07;
+  a00=sin(a00);
+  a03=(a03*a00);
+  a08=sin(a08);
+  a28=(a28*a08);
+  a03=(a03+a28);
+  if (res[6]!=0) res[6][1]=a03;
+  if (res[7]!=0) res[7][0]=a23;
+  a21=(a21*a23);
+  a20=(a20+a21);
+  if (res[7]!=0) res[7][1]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f55(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_smc_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_smc_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_smc_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_smc_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_ctc_rhs:(t,x[6],u[2],p[33])->(xdot[6]) */
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][19] : 0;
+  a05=arg[3]? arg[3][21] : 0;
+  a06=(a04*a05);
+  a07=(a06*a05);
+  a08=arg[0]? arg[0][0] : 0;
+  a05=(a05*a08);
+  a09=arg[3]? arg[3][23] : 0;
+  a05=(a05+a09);
+  a09=sin(a05);
+  a07=(a07*a09);
+  a10=arg[3]? arg[3][7] : 0;
+  a11=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a13=arg[3]? arg[3][11] : 0;
+  a14=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a08);
+  a16=arg[3]? arg[3][14] : 0;
+  a15=(a15+a16);
+  a15=sin(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a14=(a12*a13);
+  a14=(a11+a14);
+  a14=(a10+a14);
+  a15=arg[3]? arg[3][18] : 0;
+  a16=arg[3]? arg[3][20] : 0;
+  a17=arg[3]? arg[3][22] : 0;
+  a08=(a17*a08);
+  a18=arg[3]? arg[3][24] : 0;
+  a08=(a08+a18);
+  a18=sin(a08);
+  a19=(a16*a18);
+  a15=(a15+a19);
+  a15=(a15-a01);
+  a19=cos(a15);
+  a20=arg[3]? arg[3][1] : 0;
+  a21=5.0000000000000000e-01;
+  a22=(a21*a13);
+  a23=(a20*a19);
+  a24=(2.*a23);
+  a25=(a22*a24);
+  a26=(a20*a25);
+  a27=(a19*a26);
+  a28=sin(a15);
+  a29=(a20*a28);
+  a30=(2.*a29);
+  a31=(a22*a30);
+  a31=(a20*a31);
+  a32=(a28*a31);
+  a27=(a27+a32);
+  a33=(a14+a27);
+  a34=arg[3]? arg[3][3] : 0;
+  a35=arg[3]? arg[3][5] : 0;
+  a36=(a21*a35);
+  a37=(a34*a19);
+  a38=(2.*a37);
+  a38=(a36*a38);
+  a39=(a34*a38);
+  a40=(a19*a39);
+  a41=(a34*a28);
+  a42=(2.*a41);
+  a42=(a36*a42);
+  a42=(a34*a42);
+  a43=(a28*a42);
+  a40=(a40+a43);
+  a33=(a33+a40);
+  a44=arg[3]? arg[3][6] : 0;
+  a45=(a14+a44);
+  a46=arg[3]? arg[3][0] : 0;
+  a23=(a46+a23);
+  a23=(2.*a23);
+  a47=(a22*a23);
+  a48=(a46*a47);
+  a45=(a45+a48);
+  a47=(a20*a47);
+  a48=(a19*a47);
+  a48=(a48+a32);
+  a45=(a45+a48);
+  a37=(a46+a37);
+  a37=(2.*a37);
+  a37=(a36*a37);
+  a48=(a46*a37);
+  a45=(a45+a48);
+  a37=(a34*a37);
+  a32=(a19*a37);
+  a32=(a32+a43);
+  a45=(a45+a32);
+  a43=arg[3]? arg[3][2] : 0;
+  a49=arg[3]? arg[3][4] : 0;
+  a50=(a21*a49);
+  a51=(2.*a43);
+  a50=(a50*a51);
+  a50=(a43*a50);
+  a45=(a45+a50);
+  a51=(a45*a33);
+  a25=(a46*a25);
+  a14=(a14+a25);
+  a14=(a14+a27);
+  a38=(a46*a38);
+  a14=(a14+a38);
+  a14=(a14+a40);
+  a27=casadi_sq(a14);
+  a51=(a51-a27);
+  a33=(a33/a51);
+  a27=arg[3]? arg[3][25] : 0;
+  a25=(a27*a13);
+  a52=1.;
+  a52=(a52-a27);
+  a27=arg[3]? arg[3][26] : 0;
+  a52=(a52*a27);
+  a25=(a25+a52);
+  a12=(a12*a25);
+  a11=(a11+a12);
+  a10=(a10+a11);
+  a44=(a10+a44);
+  a11=(a21*a25);
+  a23=(a11*a23);
+  a12=(a46*a23);
+  a44=(a44+a12);
+  a23=(a20*a23);
+  a12=(a19*a23);
+  a30=(a11*a30);
+  a30=(a20*a30);
+  a52=(a28*a30);
+  a12=(a12+a52);
+  a44=(a44+a12);
+  a44=(a44+a48);
+  a44=(a44+a32);
+  a44=(a44+a50);
+  a50=arg[3]? arg[3][29] : 0;
+  a50=(a50*a02);
+  a50=(a50-a07);
+  a32=arg[3]? arg[3][27] : 0;
+  a32=(a32*a00);
+  a50=(a50+a32);
+  a32=arg[3]? arg[3][31] : 0;
+  a48=arg[1]? arg[1][0] : 0;
+  a32=(a32*a48);
+  a50=(a50+a32);
+  a44=(a44*a50);
+  a24=(a11*a24);
+  a32=(a46*a24);
+  a32=(a10+a32);
+  a24=(a20*a24);
+  a48=(a19*a24);
+  a48=(a48+a52);
+  a32=(a32+a48);
+  a32=(a32+a38);
+  a32=(a32+a40);
+  a38=arg[3]? arg[3][30] : 0;
+  a38=(a38*a03);
+  a16=(a16*a17);
+  a17=(a16*a17);
+  a17=(a17*a18);
+  a38=(a38-a17);
+  a18=arg[3]? arg[3][28] : 0;
+  a18=(a18*a01);
+  a38=(a38+a18);
+  a18=arg[3]? arg[3][32] : 0;
+  a01=arg[1]? arg[1][1] : 0;
+  a18=(a18*a01);
+  a38=(a38+a18);
+  a18=(a32*a38);
+  a44=(a44+a18);
+  a29=(-a29);
+  a29=(2.*a29);
+  a11=(a11*a29);
+  a18=(a46*a11);
+  a11=(a20*a11);
+  a11=(a19*a11);
+  a23=(a23*a28);
+  a23=(a11-a23);
+  a30=(a30*a19);
+  a01=(a28*a24);
+  a30=(a30+a01);
+  a23=(a23+a30);
+  a23=(a18+a23);
+  a41=(-a41);
+  a41=(2.*a41);
+  a36=(a36*a41);
+  a41=(a46*a36);
+  a23=(a23+a41);
+  a36=(a34*a36);
+  a36=(a19*a36);
+  a37=(a37*a28);
+  a37=(a36-a37);
+  a42=(a42*a19);
+  a01=(a28*a39);
+  a42=(a42+a01);
+  a37=(a37+a42);
+  a23=(a23+a37);
+  a23=(a21*a23);
+  a08=cos(a08);
+  a16=(a16*a08);
+  a16=(a16-a03);
+  a03=(a23*a16);
+  a05=cos(a05);
+  a06=(a06*a05);
+  a06=(a06-a02);
+  a03=(a03*a06);
+  a23=(a23*a06);
+  a24=(a24*a28);
+  a11=(a11-a24);
+  a11=(a11+a30);
+  a18=(a18+a11);
+  a18=(a18+a41);
+  a39=(a39*a28);
+  a36=(a36-a39);
+  a36=(a36+a42);
+  a18=(a18+a36);
+  a18=(a18*a16);
+  a18=(a23+a18);
+  a18=(a18*a16);
+  a03=(a03+a18);
+  a18=arg[3]? arg[3][17] : 0;
+  a04=(a04*a09);
+  a18=(a18+a04);
+  a18=(a18-a00);
+  a15=(a18+a15);
+  a15=cos(a15);
+  a00=arg[3]? arg[3][10] : 0;
+  a25=(a25*a00);
+  a04=(a20*a25);
+  a35=(a35*a00);
+  a34=(a34*a35);
+  a04=(a04+a34);
+  a04=(a15*a04);
+  a18=cos(a18);
+  a25=(a25+a35);
+  a25=(a46*a25);
+  a49=(a49*a00);
+  a43=(a43*a49);
+  a25=(a25+a43);
+  a25=(a18*a25);
+  a25=(a04+a25);
+  a03=(a03+a25);
+  a25=arg[3]? arg[3][8] : 0;
+  a25=(a25*a06);
+  a03=(a03+a25);
+  a44=(a44+a03);
+  a03=arg[2]? arg[2][0] : 0;
+  a44=(a44+a03);
+  a22=(a22*a29);
+  a29=(a46*a22);
+  a22=(a20*a22);
+  a22=(a19*a22);
+  a47=(a47*a28);
+  a47=(a22-a47);
+  a31=(a31*a19);
+  a19=(a28*a26);
+  a31=(a31+a19);
+  a47=(a47+a31);
+  a47=(a29+a47);
+  a47=(a47+a41);
+  a47=(a47+a37);
+  a47=(a21*a47);
+  a37=(a47*a16);
+  a37=(a37*a06);
+  a47=(a47*a06);
+  a26=(a26*a28);
+  a22=(a22-a26);
+  a22=(a22+a31);
+  a29=(a29+a22);
+  a29=(a29+a41);
+  a29=(a29+a36);
+  a29=(a29*a16);
+  a29=(a47+a29);
+  a29=(a29*a16);
+  a37=(a37+a29);
+  a13=(a13*a00);
+  a20=(a20*a13);
+  a20=(a20+a34);
+  a15=(a15*a20);
+  a13=(a13+a35);
+  a46=(a46*a13);
+  a46=(a46+a43);
+  a18=(a18*a46);
+  a18=(a15+a18);
+  a37=(a37+a18);
+  a37=(a37+a25);
+  a44=(a44-a37);
+  a33=(a33*a44);
+  a14=(a14/a51);
+  a32=(a32*a50);
+  a10=(a10+a48);
+  a10=(a10+a40);
+  a10=(a10*a38);
+  a32=(a32+a10);
+  a11=(a11+a36);
+  a11=(a21*a11);
+  a11=(a11*a16);
+  a11=(a11*a16);
+  a23=(a23*a06);
+  a11=(a11-a23);
+  a11=(a11+a04);
+  a04=arg[3]? arg[3][9] : 0;
+  a04=(a04*a16);
+  a11=(a11+a04);
+  a32=(a32+a11);
+  a11=arg[2]? arg[2][1] : 0;
+  a32=(a32+a11);
+  a22=(a22+a36);
+  a21=(a21*a22);
+  a21=(a21*a16);
+  a21=(a21*a16);
+  a47=(a47*a06);
+  a21=(a21-a47);
+  a21=(a21+a15);
+  a21=(a21+a04);
+  a32=(a32-a21);
+  a21=(a14*a32);
+  a33=(a33-a21);
+  a07=(a07+a33);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a45=(a45/a51);
+  a45=(a45*a32);
+  a14=(a14*a44);
+  a45=(a45-a14);
+  a17=(a17+a45);
+  a17=(-a17);
+  if (res[0]!=0) res[0][5]=a17;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f56(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_ctc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_ctc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_ctc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s21;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_ctc_rhs_jac_x:(t,x[6],u[2],p[33])->(A[6x6]) */
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a01=arg[3]? arg[3][7] : 0;
+  a02=arg[3]? arg[3][15] : 0;
+  a03=arg[3]? arg[3][16] : 0;
+  a04=arg[3]? arg[3][11] : 0;
+  a05=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a06=(a06*a07);
+  a08=arg[3]? arg[3][14] : 0;
+  a06=(a06+a08);
+  a06=sin(a06);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a05=(a03*a04);
+  a05=(a02+a05);
+  a05=(a01+a05);
+  a06=arg[3]? arg[3][18] : 0;
+  a08=arg[3]? arg[3][20] : 0;
+  a09=arg[3]? arg[3][22] : 0;
+  a10=(a09*a07);
+  a11=arg[3]? arg[3][24] : 0;
+  a10=(a10+a11);
+  a11=sin(a10);
+  a12=(a08*a11);
+  a06=(a06+a12);
+  a12=arg[1]? arg[1][3] : 0;
+  a06=(a06-a12);
+  a13=cos(a06);
+  a14=arg[3]? arg[3][1] : 0;
+  a15=5.0000000000000000e-01;
+  a16=(a15*a04);
+  a17=(a14*a13);
+  a18=(2.*a17);
+  a19=(a16*a18);
+  a20=(a14*a19);
+  a21=(a13*a20);
+  a22=sin(a06);
+  a23=(a14*a22);
+  a24=(2.*a23);
+  a25=(a16*a24);
+  a26=(a14*a25);
+  a27=(a22*a26);
+  a28=(a21+a27);
+  a29=(a05+a28);
+  a30=arg[3]? arg[3][3] : 0;
+  a31=arg[3]? arg[3][5] : 0;
+  a32=(a15*a31);
+  a33=(a30*a13);
+  a34=(2.*a33);
+  a34=(a32*a34);
+  a35=(a30*a34);
+  a36=(a13*a35);
+  a37=(a30*a22);
+  a38=(2.*a37);
+  a38=(a32*a38);
+  a39=(a30*a38);
+  a40=(a22*a39);
+  a41=(a36+a40);
+  a29=(a29+a41);
+  a42=arg[3]? arg[3][6] : 0;
+  a43=(a05+a42);
+  a44=arg[3]? arg[3][0] : 0;
+  a45=(a44+a17);
+  a45=(2.*a45);
+  a46=(a16*a45);
+  a47=(a44*a46);
+  a43=(a43+a47);
+  a46=(a14*a46);
+  a47=(a13*a46);
+  a47=(a47+a27);
+  a43=(a43+a47);
+  a47=(a44+a33);
+  a47=(2.*a47);
+  a47=(a32*a47);
+  a48=(a44*a47);
+  a43=(a43+a48);
+  a47=(a30*a47);
+  a49=(a13*a47);
+  a49=(a49+a40);
+  a43=(a43+a49);
+  a50=arg[3]? arg[3][2] : 0;
+  a51=arg[3]? arg[3][4] : 0;
+  a52=(a15*a51);
+  a53=(2.*a50);
+  a52=(a52*a53);
+  a52=(a50*a52);
+  a43=(a43+a52);
+  a53=(a43*a29);
+  a19=(a44*a19);
+  a05=(a05+a19);
+  a05=(a05+a28);
+  a34=(a44*a34);
+  a05=(a05+a34);
+  a05=(a05+a41);
+  a28=casadi_sq(a05);
+  a53=(a53-a28);
+  a28=(a29/a53);
+  a54=arg[3]? arg[3][25] : 0;
+  a55=(a54*a04);
+  a56=1.;
+  a54=(a56-a54);
+  a57=arg[3]? arg[3][26] : 0;
+  a54=(a54*a57);
+  a55=(a55+a54);
+  a03=(a03*a55);
+  a02=(a02+a03);
+  a01=(a01+a02);
+  a42=(a01+a42);
+  a02=(a15*a55);
+  a45=(a02*a45);
+  a03=(a44*a45);
+  a42=(a42+a03);
+  a45=(a14*a45);
+  a03=(a13*a45);
+  a24=(a02*a24);
+  a54=(a14*a24);
+  a57=(a22*a54);
+  a03=(a03+a57);
+  a42=(a42+a03);
+  a42=(a42+a48);
+  a42=(a42+a49);
+  a42=(a42+a52);
+  a52=arg[3]? arg[3][31] : 0;
+  a49=(a42*a52);
+  a48=(a28*a49);
+  a03=(a05/a53);
+  a18=(a02*a18);
+  a58=(a44*a18);
+  a59=(a01+a58);
+  a18=(a14*a18);
+  a60=(a13*a18);
+  a61=(a60+a57);
+  a59=(a59+a61);
+  a59=(a59+a34);
+  a59=(a59+a41);
+  a62=(a59*a52);
+  a63=(a03*a62);
+  a48=(a48-a63);
+  a48=(-a48);
+  if (res[0]!=0) res[0][4]=a48;
+  a48=(a43/a53);
+  a62=(a48*a62);
+  a49=(a03*a49);
+  a62=(a62-a49);
+  a62=(-a62);
+  if (res[0]!=0) res[0][5]=a62;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  a62=arg[3]? arg[3][32] : 0;
+  a49=(a59*a62);
+  a63=(a28*a49);
+  a01=(a01+a61);
+  a01=(a01+a41);
+  a41=(a01*a62);
+  a61=(a03*a41);
+  a63=(a63-a61);
+  a63=(-a63);
+  if (res[0]!=0) res[0][10]=a63;
+  a41=(a48*a41);
+  a49=(a03*a49);
+  a41=(a41-a49);
+  a41=(-a41);
+  if (res[0]!=0) res[0][11]=a41;
+  if (res[0]!=0) res[0][12]=a56;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a41=arg[3]? arg[3][27] : 0;
+  a49=(a42*a41);
+  a63=arg[3]? arg[3][10] : 0;
+  a55=(a55*a63);
+  a61=(a14*a55);
+  a31=(a31*a63);
+  a64=(a30*a31);
+  a61=(a61+a64);
+  a65=arg[3]? arg[3][17] : 0;
+  a66=arg[3]? arg[3][19] : 0;
+  a67=arg[3]? arg[3][21] : 0;
+  a07=(a67*a07);
+  a68=arg[3]? arg[3][23] : 0;
+  a07=(a07+a68);
+  a68=sin(a07);
+  a69=(a66*a68);
+  a65=(a65+a69);
+  a69=arg[1]? arg[1][2] : 0;
+  a65=(a65-a69);
+  a06=(a65+a06);
+  a70=sin(a06);
+  a71=(a61*a70);
+  a55=(a55+a31);
+  a55=(a44*a55);
+  a51=(a51*a63);
+  a50=(a50*a51);
+  a55=(a55+a50);
+  a51=sin(a65);
+  a72=(a55*a51);
+  a72=(a71+a72);
+  a49=(a49+a72);
+  a04=(a04*a63);
+  a63=(a14*a04);
+  a63=(a63+a64);
+  a70=(a63*a70);
+  a04=(a04+a31);
+  a04=(a44*a04);
+  a04=(a04+a50);
+  a51=(a04*a51);
+  a51=(a70+a51);
+  a49=(a49-a51);
+  a51=(a28*a49);
+  a50=(a59*a41);
+  a50=(a50+a71);
+  a50=(a50-a70);
+  a31=(a03*a50);
+  a51=(a51-a31);
+  a51=(-a51);
+  if (res[0]!=0) res[0][16]=a51;
+  a50=(a48*a50);
+  a49=(a03*a49);
+  a50=(a50-a49);
+  a50=(-a50);
+  if (res[0]!=0) res[0][17]=a50;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a56;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a50=arg[3]? arg[3][29] : 0;
+  a49=arg[1]? arg[1][4] : 0;
+  a51=(a50*a49);
+  a66=(a66*a67);
+  a67=(a66*a67);
+  a67=(a67*a68);
+  a51=(a51-a67);
+  a41=(a41*a69);
+  a51=(a51+a41);
+  a41=arg[1]? arg[1][0] : 0;
+  a52=(a52*a41);
+  a51=(a51+a52);
+  a52=(a42*a51);
+  a41=arg[3]? arg[3][30] : 0;
+  a69=arg[1]? arg[1][5] : 0;
+  a67=(a41*a69);
+  a08=(a08*a09);
+  a09=(a08*a09);
+  a09=(a09*a11);
+  a67=(a67-a09);
+  a09=arg[3]? arg[3][28] : 0;
+  a12=(a09*a12);
+  a67=(a67+a12);
+  a12=arg[1]? arg[1][1] : 0;
+  a62=(a62*a12);
+  a67=(a67+a62);
+  a62=(a59*a67);
+  a52=(a52+a62);
+  a23=(-a23);
+  a23=(2.*a23);
+  a62=(a02*a23);
+  a12=(a44*a62);
+  a62=(a14*a62);
+  a11=(a13*a62);
+  a68=(a45*a22);
+  a31=(a11-a68);
+  a64=(a54*a13);
+  a72=(a22*a18);
+  a72=(a64+a72);
+  a31=(a31+a72);
+  a31=(a12+a31);
+  a37=(-a37);
+  a37=(2.*a37);
+  a37=(a32*a37);
+  a73=(a44*a37);
+  a31=(a31+a73);
+  a37=(a30*a37);
+  a74=(a13*a37);
+  a75=(a47*a22);
+  a76=(a74-a75);
+  a77=(a39*a13);
+  a78=(a22*a35);
+  a78=(a77+a78);
+  a76=(a76+a78);
+  a31=(a31+a76);
+  a31=(a15*a31);
+  a10=cos(a10);
+  a08=(a08*a10);
+  a08=(a08-a69);
+  a69=(a31*a08);
+  a07=cos(a07);
+  a66=(a66*a07);
+  a66=(a66-a49);
+  a49=(a69*a66);
+  a07=(a31*a66);
+  a10=(a18*a22);
+  a11=(a11-a10);
+  a11=(a11+a72);
+  a12=(a12+a11);
+  a12=(a12+a73);
+  a72=(a35*a22);
+  a74=(a74-a72);
+  a74=(a74+a78);
+  a12=(a12+a74);
+  a78=(a12*a08);
+  a78=(a07+a78);
+  a79=(a78*a08);
+  a49=(a49+a79);
+  a06=cos(a06);
+  a61=(a06*a61);
+  a65=cos(a65);
+  a55=(a65*a55);
+  a55=(a61+a55);
+  a49=(a49+a55);
+  a55=arg[3]? arg[3][8] : 0;
+  a79=(a55*a66);
+  a49=(a49+a79);
+  a52=(a52+a49);
+  a49=arg[2]? arg[2][0] : 0;
+  a52=(a52+a49);
+  a23=(a16*a23);
+  a49=(a44*a23);
+  a23=(a14*a23);
+  a80=(a13*a23);
+  a81=(a46*a22);
+  a82=(a80-a81);
+  a83=(a26*a13);
+  a84=(a22*a20);
+  a84=(a83+a84);
+  a82=(a82+a84);
+  a82=(a49+a82);
+  a82=(a82+a73);
+  a82=(a82+a76);
+  a82=(a15*a82);
+  a76=(a82*a08);
+  a85=(a76*a66);
+  a86=(a82*a66);
+  a87=(a20*a22);
+  a80=(a80-a87);
+  a80=(a80+a84);
+  a49=(a49+a80);
+  a49=(a49+a73);
+  a49=(a49+a74);
+  a73=(a49*a08);
+  a73=(a86+a73);
+  a84=(a73*a08);
+  a85=(a85+a84);
+  a06=(a06*a63);
+  a65=(a65*a04);
+  a65=(a06+a65);
+  a85=(a85+a65);
+  a85=(a85+a79);
+  a52=(a52-a85);
+  a85=(a13*a26);
+  a87=(a87+a85);
+  a17=(-a17);
+  a17=(2.*a17);
+  a16=(a16*a17);
+  a16=(a14*a16);
+  a79=(a22*a16);
+  a79=(a79-a83);
+  a87=(a87+a79);
+  a83=(a13*a39);
+  a72=(a72+a83);
+  a33=(-a33);
+  a33=(2.*a33);
+  a32=(a32*a33);
+  a30=(a30*a32);
+  a32=(a22*a30);
+  a32=(a32-a77);
+  a72=(a72+a32);
+  a77=(a87+a72);
+  a33=(a77/a53);
+  a65=(a28/a53);
+  a25=(a44*a25);
+  a81=(a81+a85);
+  a81=(a81+a79);
+  a81=(a25+a81);
+  a38=(a44*a38);
+  a81=(a81+a38);
+  a75=(a75+a83);
+  a75=(a75+a32);
+  a81=(a81+a75);
+  a29=(a29*a81);
+  a43=(a43*a77);
+  a29=(a29+a43);
+  a05=(2.*a05);
+  a25=(a25+a87);
+  a25=(a25+a38);
+  a25=(a25+a72);
+  a05=(a05*a25);
+  a29=(a29-a05);
+  a65=(a65*a29);
+  a33=(a33-a65);
+  a33=(a52*a33);
+  a44=(a44*a24);
+  a24=(a13*a54);
+  a68=(a68+a24);
+  a02=(a02*a17);
+  a14=(a14*a02);
+  a02=(a22*a14);
+  a02=(a02-a64);
+  a68=(a68+a02);
+  a68=(a44+a68);
+  a68=(a68+a38);
+  a68=(a68+a75);
+  a68=(a51*a68);
+  a10=(a10+a24);
+  a10=(a10+a02);
+  a44=(a44+a10);
+  a44=(a44+a38);
+  a44=(a44+a72);
+  a38=(a67*a44);
+  a02=(a59*a09);
+  a38=(a38+a02);
+  a68=(a68+a38);
+  a62=(a62*a22);
+  a62=(a62+a60);
+  a45=(a45*a13);
+  a45=(a57-a45);
+  a45=(a62-a45);
+  a14=(a13*a14);
+  a54=(a54*a22);
+  a14=(a14+a54);
+  a18=(a18*a13);
+  a57=(a57-a18);
+  a14=(a14+a57);
+  a45=(a45+a14);
+  a45=(a58+a45);
+  a45=(a45+a34);
+  a37=(a37*a22);
+  a37=(a37+a36);
+  a47=(a47*a13);
+  a47=(a40-a47);
+  a47=(a37-a47);
+  a30=(a13*a30);
+  a39=(a39*a22);
+  a30=(a30+a39);
+  a35=(a35*a13);
+  a40=(a40-a35);
+  a30=(a30+a40);
+  a47=(a47+a30);
+  a45=(a45+a47);
+  a45=(a15*a45);
+  a35=(a08*a45);
+  a35=(a66*a35);
+  a45=(a66*a45);
+  a62=(a62-a57);
+  a62=(a62+a14);
+  a58=(a58+a62);
+  a58=(a58+a34);
+  a37=(a37-a40);
+  a37=(a37+a30);
+  a58=(a58+a37);
+  a58=(a08*a58);
+  a58=(a45+a58);
+  a58=(a08*a58);
+  a35=(a35+a58);
+  a35=(a35+a71);
+  a68=(a68+a35);
+  a23=(a23*a22);
+  a23=(a23+a21);
+  a46=(a46*a13);
+  a46=(a27-a46);
+  a46=(a23-a46);
+  a16=(a13*a16);
+  a26=(a26*a22);
+  a16=(a16+a26);
+  a20=(a20*a13);
+  a27=(a27-a20);
+  a16=(a16+a27);
+  a46=(a46+a16);
+  a46=(a19+a46);
+  a46=(a46+a34);
+  a46=(a46+a47);
+  a46=(a15*a46);
+  a47=(a08*a46);
+  a47=(a66*a47);
+  a46=(a66*a46);
+  a23=(a23-a27);
+  a23=(a23+a16);
+  a19=(a19+a23);
+  a19=(a19+a34);
+  a19=(a19+a37);
+  a19=(a08*a19);
+  a19=(a46+a19);
+  a19=(a08*a19);
+  a47=(a47+a19);
+  a47=(a47+a70);
+  a68=(a68-a47);
+  a47=(a28*a68);
+  a33=(a33+a47);
+  a47=(a59*a51);
+  a19=(a01*a67);
+  a47=(a47+a19);
+  a11=(a11+a74);
+  a11=(a15*a11);
+  a19=(a11*a08);
+  a19=(a19*a08);
+  a07=(a07*a66);
+  a19=(a19-a07);
+  a19=(a19+a61);
+  a61=arg[3]? arg[3][9] : 0;
+  a07=(a61*a08);
+  a19=(a19+a07);
+  a47=(a47+a19);
+  a19=arg[2]? arg[2][1] : 0;
+  a47=(a47+a19);
+  a80=(a80+a74);
+  a80=(a15*a80);
+  a74=(a80*a08);
+  a74=(a74*a08);
+  a86=(a86*a66);
+  a74=(a74-a86);
+  a74=(a74+a06);
+  a74=(a74+a07);
+  a47=(a47-a74);
+  a25=(a25/a53);
+  a74=(a03/a53);
+  a74=(a74*a29);
+  a25=(a25-a74);
+  a74=(a47*a25);
+  a51=(a51*a44);
+  a10=(a10+a72);
+  a67=(a67*a10);
+  a09=(a01*a09);
+  a67=(a67+a09);
+  a51=(a51+a67);
+  a62=(a62+a37);
+  a62=(a15*a62);
+  a62=(a08*a62);
+  a62=(a08*a62);
+  a45=(a66*a45);
+  a62=(a62-a45);
+  a62=(a62+a71);
+  a51=(a51+a62);
+  a23=(a23+a37);
+  a15=(a15*a23);
+  a15=(a08*a15);
+  a15=(a08*a15);
+  a46=(a66*a46);
+  a15=(a15-a46);
+  a15=(a15+a70);
+  a51=(a51-a15);
+  a15=(a03*a51);
+  a74=(a74+a15);
+  a33=(a33-a74);
+  a33=(-a33);
+  if (res[0]!=0) res[0][22]=a33;
+  a81=(a81/a53);
+  a53=(a48/a53);
+  a53=(a53*a29);
+  a81=(a81-a53);
+  a47=(a47*a81);
+  a51=(a48*a51);
+  a47=(a47+a51);
+  a52=(a52*a25);
+  a68=(a03*a68);
+  a52=(a52+a68);
+  a47=(a47-a52);
+  a47=(-a47);
+  if (res[0]!=0) res[0][23]=a47;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a56;
+  if (res[0]!=0) res[0][27]=a00;
+  a42=(a42*a50);
+  a69=(2.*a69);
+  a69=(a69+a55);
+  a42=(a42-a69);
+  a76=(2.*a76);
+  a76=(a76+a55);
+  a42=(a42+a76);
+  a76=(a28*a42);
+  a50=(a59*a50);
+  a31=(a66*a31);
+  a55=(2.*a31);
+  a50=(a50+a55);
+  a66=(a66*a82);
+  a82=(2.*a66);
+  a50=(a50-a82);
+  a82=(a03*a50);
+  a76=(a76-a82);
+  a76=(-a76);
+  if (res[0]!=0) res[0][28]=a76;
+  a50=(a48*a50);
+  a42=(a03*a42);
+  a50=(a50-a42);
+  a50=(-a50);
+  if (res[0]!=0) res[0][29]=a50;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a56;
+  a59=(a59*a41);
+  a12=(a08*a12);
+  a12=(a12+a78);
+  a31=(a31+a12);
+  a59=(a59-a31);
+  a49=(a08*a49);
+  a49=(a49+a73);
+  a66=(a66+a49);
+  a59=(a59+a66);
+  a28=(a28*a59);
+  a01=(a01*a41);
+  a11=(a08*a11);
+  a11=(2.*a11);
+  a11=(a11+a61);
+  a01=(a01-a11);
+  a08=(a08*a80);
+  a08=(2.*a08);
+  a08=(a08+a61);
+  a01=(a01+a08);
+  a08=(a03*a01);
+  a28=(a28-a08);
+  a28=(-a28);
+  if (res[0]!=0) res[0][34]=a28;
+  a48=(a48*a01);
+  a03=(a03*a59);
+  a48=(a48-a03);
+  a48=(-a48);
+  if (res[0]!=0) res[0][35]=a48;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f57(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_ctc_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_ctc_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_ctc_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s21;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_ctc_outputs:(t,x[6],u[2],p[33])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46;
+  a00=arg[3]? arg[3][17] : 0;
+  a01=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a06=(a01*a05);
+  a00=(a00+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=(a00-a06);
+  if (res[0]!=0) res[0][0]=a07;
+  a08=arg[3]? arg[3][18] : 0;
+  a09=arg[3]? arg[3][20] : 0;
+  a10=arg[3]? arg[3][22] : 0;
+  a11=(a10*a03);
+  a12=arg[3]? arg[3][24] : 0;
+  a11=(a11+a12);
+  a12=sin(a11);
+  a13=(a09*a12);
+  a08=(a08+a13);
+  a13=arg[1]? arg[1][3] : 0;
+  a14=(a08-a13);
+  if (res[0]!=0) res[0][1]=a14;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a04=(a01*a04);
+  a15=arg[1]? arg[1][4] : 0;
+  a16=(a04-a15);
+  if (res[1]!=0) res[1][0]=a16;
+  a09=(a09*a10);
+  a11=cos(a11);
+  a11=(a09*a11);
+  a17=arg[1]? arg[1][5] : 0;
+  a18=(a11-a17);
+  if (res[1]!=0) res[1][1]=a18;
+  a19=arg[3]? arg[3][7] : 0;
+  a20=arg[3]? arg[3][15] : 0;
+  a21=arg[3]? arg[3][16] : 0;
+  a22=arg[3]? arg[3][25] : 0;
+  a23=arg[3]? arg[3][11] : 0;
+  a24=arg[3]? arg[3][12] : 0;
+  a25=arg[3]? arg[3][13] : 0;
+  a25=(a25*a03);
+  a03=arg[3]? arg[3][14] : 0;
+  a25=(a25+a03);
+  a25=sin(a25);
+  a24=(a24*a25);
+  a23=(a23+a24);
+  a24=(a22*a23);
+  a25=1.;
+  a25=(a25-a22);
+  a22=arg[3]? arg[3][26] : 0;
+  a25=(a25*a22);
+  a24=(a24+a25);
+  a25=(a21*a24);
+  a25=(a20+a25);
+  a19=(a19+a25);
+  a25=arg[3]? arg[3][6] : 0;
+  a25=(a19+a25);
+  a22=arg[3]? arg[3][0] : 0;
+  a03=5.0000000000000000e-01;
+  a26=(a03*a24);
+  a27=arg[3]? arg[3][1] : 0;
+  a28=cos(a14);
+  a29=(a27*a28);
+  a30=(a22+a29);
+  a30=(2.*a30);
+  a30=(a26*a30);
+  a31=(a22*a30);
+  a25=(a25+a31);
+  a30=(a27*a30);
+  a31=(a28*a30);
+  a32=sin(a14);
+  a33=(a27*a32);
+  a34=(2.*a33);
+  a34=(a26*a34);
+  a34=(a27*a34);
+  a35=(a32*a34);
+  a31=(a31+a35);
+  a25=(a25+a31);
+  a31=arg[3]? arg[3][5] : 0;
+  a36=(a03*a31);
+  a37=arg[3]? arg[3][3] : 0;
+  a38=(a37*a28);
+  a39=(a22+a38);
+  a39=(2.*a39);
+  a39=(a36*a39);
+  a40=(a22*a39);
+  a25=(a25+a40);
+  a39=(a37*a39);
+  a40=(a28*a39);
+  a41=(a37*a32);
+  a42=(2.*a41);
+  a42=(a36*a42);
+  a42=(a37*a42);
+  a43=(a32*a42);
+  a40=(a40+a43);
+  a25=(a25+a40);
+  a40=arg[3]? arg[3][2] : 0;
+  a44=arg[3]? arg[3][4] : 0;
+  a45=(a03*a44);
+  a46=(2.*a40);
+  a45=(a45*a46);
+  a45=(a40*a45);
+  a25=(a25+a45);
+  a45=arg[3]? arg[3][29] : 0;
+  a45=(a45*a15);
+  a01=(a01*a02);
+  a01=(a01*a05);
+  a45=(a45-a01);
+  a01=arg[3]? arg[3][27] : 0;
+  a01=(a01*a06);
+  a45=(a45+a01);
+  a01=arg[3]? arg[3][31] : 0;
+  a06=arg[1]? arg[1][0] : 0;
+  a01=(a01*a06);
+  a45=(a45+a01);
+  a25=(a25*a45);
+  a29=(2.*a29);
+  a29=(a26*a29);
+  a01=(a22*a29);
+  a01=(a19+a01);
+  a29=(a27*a29);
+  a06=(a28*a29);
+  a06=(a06+a35);
+  a01=(a01+a06);
+  a38=(2.*a38);
+  a38=(a36*a38);
+  a35=(a22*a38);
+  a01=(a01+a35);
+  a38=(a37*a38);
+  a35=(a28*a38);
+  a35=(a35+a43);
+  a01=(a01+a35);
+  a43=arg[3]? arg[3][30] : 0;
+  a43=(a43*a17);
+  a09=(a09*a10);
+  a09=(a09*a12);
+  a43=(a43-a09);
+  a09=arg[3]? arg[3][28] : 0;
+  a09=(a09*a13);
+  a43=(a43+a09);
+  a09=arg[3]? arg[3][32] : 0;
+  a13=arg[1]? arg[1][1] : 0;
+  a09=(a09*a13);
+  a43=(a43+a09);
+  a09=(a01*a43);
+  a25=(a25+a09);
+  a33=(-a33);
+  a33=(2.*a33);
+  a26=(a26*a33);
+  a33=(a22*a26);
+  a26=(a27*a26);
+  a26=(a28*a26);
+  a30=(a30*a32);
+  a30=(a26-a30);
+  a34=(a34*a28);
+  a09=(a32*a29);
+  a34=(a34+a09);
+  a30=(a30+a34);
+  a30=(a33+a30);
+  a41=(-a41);
+  a41=(2.*a41);
+  a36=(a36*a41);
+  a41=(a22*a36);
+  a30=(a30+a41);
+  a36=(a37*a36);
+  a36=(a28*a36);
+  a39=(a39*a32);
+  a39=(a36-a39);
+  a42=(a42*a28);
+  a28=(a32*a38);
+  a42=(a42+a28);
+  a39=(a39+a42);
+  a30=(a30+a39);
+  a30=(a03*a30);
+  a39=(a30*a18);
+  a39=(a39*a16);
+  a30=(a30*a16);
+  a29=(a29*a32);
+  a26=(a26-a29);
+  a26=(a26+a34);
+  a33=(a33+a26);
+  a33=(a33+a41);
+  a38=(a38*a32);
+  a36=(a36-a38);
+  a36=(a36+a42);
+  a33=(a33+a36);
+  a33=(a33*a18);
+  a33=(a30+a33);
+  a33=(a33*a18);
+  a39=(a39+a33);
+  a14=(a07+a14);
+  a33=cos(a14);
+  a42=arg[3]? arg[3][10] : 0;
+  a24=(a24*a42);
+  a38=(a27*a24);
+  a31=(a31*a42);
+  a37=(a37*a31);
+  a38=(a38+a37);
+  a38=(a33*a38);
+  a37=cos(a07);
+  a24=(a24+a31);
+  a24=(a22*a24);
+  a44=(a44*a42);
+  a40=(a40*a44);
+  a24=(a24+a40);
+  a24=(a37*a24);
+  a24=(a38+a24);
+  a39=(a39+a24);
+  a24=arg[3]? arg[3][8] : 0;
+  a24=(a24*a16);
+  a39=(a39+a24);
+  a25=(a25+a39);
+  if (res[2]!=0) res[2][0]=a25;
+  a01=(a01*a45);
+  a19=(a19+a06);
+  a19=(a19+a35);
+  a19=(a19*a43);
+  a01=(a01+a19);
+  a26=(a26+a36);
+  a03=(a03*a26);
+  a03=(a03*a18);
+  a03=(a03*a18);
+  a30=(a30*a16);
+  a03=(a03-a30);
+  a03=(a03+a38);
+  a38=arg[3]? arg[3][9] : 0;
+  a38=(a38*a18);
+  a03=(a03+a38);
+  a01=(a01+a03);
+  if (res[2]!=0) res[2][1]=a01;
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a08;
+  if (res[4]!=0) res[4][0]=a04;
+  if (res[4]!=0) res[4][1]=a11;
+  a37=(a22*a37);
+  a33=(a27*a33);
+  a37=(a37+a33);
+  if (res[5]!=0) res[5][0]=a37;
+  a07=sin(a07);
+  a07=(a22*a07);
+  a14=sin(a14);
+  a14=(a27*a14);
+  a07=(a07+a14);
+  if (res[5]!=0) res[5][1]=a07;
+  a07=cos(a00);
+  a07=(a22*a07);
+  a08=(a00+a08);
+  a14=cos(a08);
+  a14=(a27*a14);
+  a07=(a07+a14);
+  if (res[6]!=0) res[6][0]=a07;
+  a00=sin(a00);
+  a22=(a22*a00);
+  a08=sin(a08);
+  a27=(a27*a08);
+  a22=(a22+a27);
+  if (res[6]!=0) res[6][1]=a22;
+  if (res[7]!=0) res[7][0]=a23;
+  a21=(a21*a23);
+  a20=(a20+a21);
+  if (res[7]!=0) res[7][1]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f58(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_ctc_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_ctc_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_ctc_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s21;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_ctc_tracking_state:(t,u[2],p[33])->(x[6]) */
+static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46;
+  a00=arg[2]? arg[2][7] : 0;
+  a01=arg[2]? arg[2][15] : 0;
+  a02=arg[2]? arg[2][16] : 0;
+  a03=arg[2]? arg[2][11] : 0;
+  a04=arg[2]? arg[2][12] : 0;
+  a05=arg[2]? arg[2][13] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a05=(a05*a06);
+  a07=arg[2]? arg[2][14] : 0;
+  a05=(a05+a07);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a04=(a02*a03);
+  a04=(a01+a04);
+  a04=(a00+a04);
+  a05=arg[2]? arg[2][18] : 0;
+  a07=arg[2]? arg[2][20] : 0;
+  a08=arg[2]? arg[2][22] : 0;
+  a09=(a08*a06);
+  a10=arg[2]? arg[2][24] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a11=(a07*a10);
+  a05=(a05+a11);
+  a11=cos(a05);
+  a12=arg[2]? arg[2][1] : 0;
+  a13=5.0000000000000000e-01;
+  a14=(a13*a03);
+  a15=(a12*a11);
+  a16=(2.*a15);
+  a17=(a14*a16);
+  a18=(a12*a17);
+  a19=(a11*a18);
+  a20=sin(a05);
+  a21=(a12*a20);
+  a22=(2.*a21);
+  a23=(a14*a22);
+  a23=(a12*a23);
+  a24=(a20*a23);
+  a19=(a19+a24);
+  a25=(a04+a19);
+  a26=arg[2]? arg[2][3] : 0;
+  a27=arg[2]? arg[2][5] : 0;
+  a28=(a13*a27);
+  a29=(a26*a11);
+  a30=(2.*a29);
+  a30=(a28*a30);
+  a31=(a26*a30);
+  a32=(a11*a31);
+  a33=(a26*a20);
+  a34=(2.*a33);
+  a34=(a28*a34);
+  a34=(a26*a34);
+  a35=(a20*a34);
+  a32=(a32+a35);
+  a25=(a25+a32);
+  a36=arg[2]? arg[2][6] : 0;
+  a37=(a04+a36);
+  a38=arg[2]? arg[2][0] : 0;
+  a15=(a38+a15);
+  a15=(2.*a15);
+  a39=(a14*a15);
+  a40=(a38*a39);
+  a37=(a37+a40);
+  a39=(a12*a39);
+  a40=(a11*a39);
+  a40=(a40+a24);
+  a37=(a37+a40);
+  a29=(a38+a29);
+  a29=(2.*a29);
+  a29=(a28*a29);
+  a40=(a38*a29);
+  a37=(a37+a40);
+  a29=(a26*a29);
+  a24=(a11*a29);
+  a24=(a24+a35);
+  a37=(a37+a24);
+  a35=arg[2]? arg[2][2] : 0;
+  a41=arg[2]? arg[2][4] : 0;
+  a42=(a13*a41);
+  a43=(2.*a35);
+  a42=(a42*a43);
+  a42=(a35*a42);
+  a37=(a37+a42);
+  a43=(a37*a25);
+  a17=(a38*a17);
+  a04=(a04+a17);
+  a04=(a04+a19);
+  a30=(a38*a30);
+  a04=(a04+a30);
+  a04=(a04+a32);
+  a19=casadi_sq(a04);
+  a43=(a43-a19);
+  a25=(a25/a43);
+  a19=arg[2]? arg[2][25] : 0;
+  a17=(a19*a03);
+  a44=1.;
+  a44=(a44-a19);
+  a19=arg[2]? arg[2][26] : 0;
+  a44=(a44*a19);
+  a17=(a17+a44);
+  a02=(a02*a17);
+  a01=(a01+a02);
+  a00=(a00+a01);
+  a01=(a13*a17);
+  a16=(a01*a16);
+  a02=(a38*a16);
+  a02=(a00+a02);
+  a16=(a12*a16);
+  a44=(a11*a16);
+  a22=(a01*a22);
+  a22=(a12*a22);
+  a19=(a20*a22);
+  a44=(a44+a19);
+  a02=(a02+a44);
+  a02=(a02+a30);
+  a02=(a02+a32);
+  a30=arg[2]? arg[2][32] : 0;
+  a45=(a02*a30);
+  a46=(a25*a45);
+  a04=(a04/a43);
+  a44=(a00+a44);
+  a44=(a44+a32);
+  a30=(a44*a30);
+  a32=(a04*a30);
+  a46=(a46-a32);
+  a00=(a00+a36);
+  a15=(a01*a15);
+  a36=(a38*a15);
+  a00=(a00+a36);
+  a15=(a12*a15);
+  a36=(a11*a15);
+  a36=(a36+a19);
+  a00=(a00+a36);
+  a00=(a00+a40);
+  a00=(a00+a24);
+  a00=(a00+a42);
+  a42=arg[2]? arg[2][31] : 0;
+  a24=(a00*a42);
+  a40=(a25*a24);
+  a42=(a02*a42);
+  a36=(a04*a42);
+  a40=(a40-a36);
+  a37=(a37/a43);
+  a30=(a37*a30);
+  a45=(a04*a45);
+  a30=(a30-a45);
+  a45=(a40*a30);
+  a42=(a37*a42);
+  a24=(a04*a24);
+  a42=(a42-a24);
+  a24=(a46*a42);
+  a45=(a45-a24);
+  a46=(a46/a45);
+  a07=(a07*a08);
+  a08=(a07*a08);
+  a08=(a08*a10);
+  a21=(-a21);
+  a21=(2.*a21);
+  a01=(a01*a21);
+  a10=(a12*a01);
+  a10=(a11*a10);
+  a24=(a16*a20);
+  a24=(a10-a24);
+  a22=(a22*a11);
+  a16=(a20*a16);
+  a22=(a22+a16);
+  a24=(a24+a22);
+  a33=(-a33);
+  a33=(2.*a33);
+  a28=(a28*a33);
+  a33=(a26*a28);
+  a33=(a11*a33);
+  a16=(a31*a20);
+  a16=(a33-a16);
+  a34=(a34*a11);
+  a31=(a20*a31);
+  a34=(a34+a31);
+  a16=(a16+a34);
+  a31=(a24+a16);
+  a31=(a13*a31);
+  a09=cos(a09);
+  a07=(a07*a09);
+  a31=(a31*a07);
+  a31=(a31*a07);
+  a01=(a38*a01);
+  a15=(a15*a20);
+  a10=(a10-a15);
+  a10=(a10+a22);
+  a10=(a01+a10);
+  a28=(a38*a28);
+  a10=(a10+a28);
+  a29=(a29*a20);
+  a33=(a33-a29);
+  a33=(a33+a34);
+  a10=(a10+a33);
+  a10=(a13*a10);
+  a34=arg[2]? arg[2][19] : 0;
+  a29=arg[2]? arg[2][21] : 0;
+  a22=(a34*a29);
+  a06=(a29*a06);
+  a15=arg[2]? arg[2][23] : 0;
+  a06=(a06+a15);
+  a15=cos(a06);
+  a15=(a22*a15);
+  a09=(a10*a15);
+  a43=(a09*a15);
+  a31=(a31-a43);
+  a43=arg[2]? arg[2][17] : 0;
+  a06=sin(a06);
+  a34=(a34*a06);
+  a43=(a43+a34);
+  a05=(a43+a05);
+  a05=cos(a05);
+  a34=arg[2]? arg[2][10] : 0;
+  a17=(a17*a34);
+  a36=(a12*a17);
+  a27=(a27*a34);
+  a26=(a26*a27);
+  a36=(a36+a26);
+  a36=(a05*a36);
+  a31=(a31+a36);
+  a19=arg[2]? arg[2][9] : 0;
+  a19=(a19*a07);
+  a31=(a31+a19);
+  a22=(a22*a29);
+  a22=(a22*a06);
+  a06=(a02*a22);
+  a44=(a44*a08);
+  a06=(a06+a44);
+  a31=(a31-a06);
+  a06=arg[1]? arg[1][1] : 0;
+  a31=(a31+a06);
+  a14=(a14*a21);
+  a21=(a12*a14);
+  a21=(a11*a21);
+  a06=(a18*a20);
+  a06=(a21-a06);
+  a23=(a23*a11);
+  a18=(a20*a18);
+  a23=(a23+a18);
+  a06=(a06+a23);
+  a18=(a06+a16);
+  a18=(a13*a18);
+  a18=(a18*a07);
+  a18=(a18*a07);
+  a14=(a38*a14);
+  a39=(a39*a20);
+  a21=(a21-a39);
+  a21=(a21+a23);
+  a21=(a14+a21);
+  a21=(a21+a28);
+  a21=(a21+a33);
+  a13=(a13*a21);
+  a21=(a13*a15);
+  a33=(a21*a15);
+  a18=(a18-a33);
+  a03=(a03*a34);
+  a12=(a12*a03);
+  a12=(a12+a26);
+  a05=(a05*a12);
+  a18=(a18+a05);
+  a18=(a18+a19);
+  a31=(a31-a18);
+  a37=(a37*a31);
+  a10=(a10*a07);
+  a10=(a10*a15);
+  a01=(a01+a24);
+  a01=(a01+a28);
+  a01=(a01+a16);
+  a01=(a01*a07);
+  a09=(a09+a01);
+  a09=(a09*a07);
+  a10=(a10+a09);
+  a43=cos(a43);
+  a17=(a17+a27);
+  a17=(a38*a17);
+  a41=(a41*a34);
+  a35=(a35*a41);
+  a17=(a17+a35);
+  a17=(a43*a17);
+  a36=(a36+a17);
+  a10=(a10+a36);
+  a36=arg[2]? arg[2][8] : 0;
+  a36=(a36*a15);
+  a10=(a10+a36);
+  a00=(a00*a22);
+  a02=(a02*a08);
+  a00=(a00+a02);
+  a10=(a10-a00);
+  a00=arg[1]? arg[1][0] : 0;
+  a10=(a10+a00);
+  a13=(a13*a07);
+  a13=(a13*a15);
+  a14=(a14+a06);
+  a14=(a14+a28);
+  a14=(a14+a16);
+  a14=(a14*a07);
+  a21=(a21+a14);
+  a21=(a21*a07);
+  a13=(a13+a21);
+  a03=(a03+a27);
+  a38=(a38*a03);
+  a38=(a38+a35);
+  a43=(a43*a38);
+  a05=(a05+a43);
+  a13=(a13+a05);
+  a13=(a13+a36);
+  a10=(a10-a13);
+  a13=(a04*a10);
+  a37=(a37-a13);
+  a08=(a08+a37);
+  a46=(a46*a08);
+  a30=(a30/a45);
+  a25=(a25*a10);
+  a04=(a04*a31);
+  a25=(a25-a04);
+  a22=(a22+a25);
+  a30=(a30*a22);
+  a46=(a46-a30);
+  if (res[0]!=0) res[0][0]=a46;
+  a42=(a42/a45);
+  a42=(a42*a22);
+  a40=(a40/a45);
+  a40=(a40*a08);
+  a42=(a42-a40);
+  if (res[0]!=0) res[0][1]=a42;
+  a42=0.;
+  if (res[0]!=0) res[0][2]=a42;
+  if (res[0]!=0) res[0][3]=a42;
+  if (res[0]!=0) res[0][4]=a42;
+  if (res[0]!=0) res[0][5]=a42;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f59(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_ctc_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_ctc_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_ctc_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_ctc_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s21;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_none_rhs:(t,x[6],u[2],p[25])->(xdot[6]) */
+static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][19] : 0;
+  a05=arg[3]? arg[3][21] : 0;
+  a06=(a04*a05);
+  a07=(a06*a05);
+  a08=arg[0]? arg[0][0] : 0;
+  a05=(a05*a08);
+  a09=arg[3]? arg[3][23] : 0;
+  a05=(a05+a09);
+  a09=sin(a05);
+  a07=(a07*a09);
+  a10=arg[3]? arg[3][7] : 0;
+  a11=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a13=arg[3]? arg[3][11] : 0;
+  a14=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a08);
+  a16=arg[3]? arg[3][14] : 0;
+  a15=(a15+a16);
+  a15=sin(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a12=(a12*a13);
+  a11=(a11+a12);
+  a10=(a10+a11);
+  a11=arg[3]? arg[3][18] : 0;
+  a12=arg[3]? arg[3][20] : 0;
+  a14=arg[3]? arg[3][22] : 0;
+  a08=(a14*a08);
+  a15=arg[3]? arg[3][24] : 0;
+  a08=(a08+a15);
+  a15=sin(a08);
+  a16=(a12*a15);
+  a11=(a11+a16);
+  a11=(a11-a01);
+  a01=cos(a11);
+  a16=arg[3]? arg[3][1] : 0;
+  a17=5.0000000000000000e-01;
+  a18=(a17*a13);
+  a19=(a16*a01);
+  a20=(2.*a19);
+  a20=(a18*a20);
+  a21=(a16*a20);
+  a22=(a01*a21);
+  a23=sin(a11);
+  a24=(a16*a23);
+  a25=(2.*a24);
+  a25=(a18*a25);
+  a25=(a16*a25);
+  a26=(a23*a25);
+  a22=(a22+a26);
+  a27=(a10+a22);
+  a28=arg[3]? arg[3][3] : 0;
+  a29=arg[3]? arg[3][5] : 0;
+  a30=(a17*a29);
+  a31=(a28*a01);
+  a32=(2.*a31);
+  a32=(a30*a32);
+  a33=(a28*a32);
+  a34=(a01*a33);
+  a35=(a28*a23);
+  a36=(2.*a35);
+  a36=(a30*a36);
+  a36=(a28*a36);
+  a37=(a23*a36);
+  a34=(a34+a37);
+  a27=(a27+a34);
+  a38=arg[3]? arg[3][6] : 0;
+  a38=(a10+a38);
+  a39=arg[3]? arg[3][0] : 0;
+  a19=(a39+a19);
+  a19=(2.*a19);
+  a19=(a18*a19);
+  a40=(a39*a19);
+  a38=(a38+a40);
+  a19=(a16*a19);
+  a40=(a01*a19);
+  a40=(a40+a26);
+  a38=(a38+a40);
+  a31=(a39+a31);
+  a31=(2.*a31);
+  a31=(a30*a31);
+  a40=(a39*a31);
+  a38=(a38+a40);
+  a31=(a28*a31);
+  a40=(a01*a31);
+  a40=(a40+a37);
+  a38=(a38+a40);
+  a40=arg[3]? arg[3][2] : 0;
+  a37=arg[3]? arg[3][4] : 0;
+  a26=(a17*a37);
+  a41=(2.*a40);
+  a26=(a26*a41);
+  a26=(a40*a26);
+  a38=(a38+a26);
+  a26=(a38*a27);
+  a20=(a39*a20);
+  a10=(a10+a20);
+  a10=(a10+a22);
+  a32=(a39*a32);
+  a10=(a10+a32);
+  a10=(a10+a34);
+  a34=casadi_sq(a10);
+  a26=(a26-a34);
+  a27=(a27/a26);
+  a34=arg[2]? arg[2][0] : 0;
+  a24=(-a24);
+  a24=(2.*a24);
+  a18=(a18*a24);
+  a24=(a39*a18);
+  a18=(a16*a18);
+  a18=(a01*a18);
+  a19=(a19*a23);
+  a19=(a18-a19);
+  a25=(a25*a01);
+  a32=(a23*a21);
+  a25=(a25+a32);
+  a19=(a19+a25);
+  a19=(a24+a19);
+  a35=(-a35);
+  a35=(2.*a35);
+  a30=(a30*a35);
+  a35=(a39*a30);
+  a19=(a19+a35);
+  a30=(a28*a30);
+  a30=(a01*a30);
+  a31=(a31*a23);
+  a31=(a30-a31);
+  a36=(a36*a01);
+  a01=(a23*a33);
+  a36=(a36+a01);
+  a31=(a31+a36);
+  a19=(a19+a31);
+  a19=(a17*a19);
+  a12=(a12*a14);
+  a08=cos(a08);
+  a08=(a12*a08);
+  a08=(a08-a03);
+  a03=(a19*a08);
+  a05=cos(a05);
+  a06=(a06*a05);
+  a06=(a06-a02);
+  a03=(a03*a06);
+  a19=(a19*a06);
+  a21=(a21*a23);
+  a18=(a18-a21);
+  a18=(a18+a25);
+  a24=(a24+a18);
+  a24=(a24+a35);
+  a33=(a33*a23);
+  a30=(a30-a33);
+  a30=(a30+a36);
+  a24=(a24+a30);
+  a24=(a24*a08);
+  a24=(a19+a24);
+  a24=(a24*a08);
+  a03=(a03+a24);
+  a24=arg[3]? arg[3][17] : 0;
+  a04=(a04*a09);
+  a24=(a24+a04);
+  a24=(a24-a00);
+  a11=(a24+a11);
+  a11=cos(a11);
+  a00=arg[3]? arg[3][10] : 0;
+  a13=(a13*a00);
+  a16=(a16*a13);
+  a29=(a29*a00);
+  a28=(a28*a29);
+  a16=(a16+a28);
+  a11=(a11*a16);
+  a24=cos(a24);
+  a13=(a13+a29);
+  a39=(a39*a13);
+  a37=(a37*a00);
+  a40=(a40*a37);
+  a39=(a39+a40);
+  a24=(a24*a39);
+  a24=(a11+a24);
+  a03=(a03+a24);
+  a24=arg[3]? arg[3][8] : 0;
+  a24=(a24*a06);
+  a03=(a03+a24);
+  a34=(a34-a03);
+  a27=(a27*a34);
+  a10=(a10/a26);
+  a03=arg[2]? arg[2][1] : 0;
+  a18=(a18+a30);
+  a17=(a17*a18);
+  a17=(a17*a08);
+  a17=(a17*a08);
+  a19=(a19*a06);
+  a17=(a17-a19);
+  a17=(a17+a11);
+  a11=arg[3]? arg[3][9] : 0;
+  a11=(a11*a08);
+  a17=(a17+a11);
+  a03=(a03-a17);
+  a17=(a10*a03);
+  a27=(a27-a17);
+  a07=(a07+a27);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a12=(a12*a14);
+  a12=(a12*a15);
+  a38=(a38/a26);
+  a38=(a38*a03);
+  a10=(a10*a34);
+  a38=(a38-a10);
+  a12=(a12+a38);
+  a12=(-a12);
+  if (res[0]!=0) res[0][5]=a12;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f60(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_none_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_none_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_none_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_none_rhs_jac_x:(t,x[6],u[2],p[25])->(A[6x6]) */
+static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[3]? arg[3][7] : 0;
+  a03=arg[3]? arg[3][15] : 0;
+  a04=arg[3]? arg[3][16] : 0;
+  a05=arg[3]? arg[3][11] : 0;
+  a06=arg[3]? arg[3][12] : 0;
+  a07=arg[3]? arg[3][13] : 0;
+  a08=arg[0]? arg[0][0] : 0;
+  a07=(a07*a08);
+  a09=arg[3]? arg[3][14] : 0;
+  a07=(a07+a09);
+  a07=sin(a07);
+  a06=(a06*a07);
+  a05=(a05+a06);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a02=(a02+a03);
+  a03=arg[3]? arg[3][0] : 0;
+  a04=5.0000000000000000e-01;
+  a06=(a04*a05);
+  a07=arg[3]? arg[3][1] : 0;
+  a09=arg[3]? arg[3][18] : 0;
+  a10=arg[3]? arg[3][20] : 0;
+  a11=arg[3]? arg[3][22] : 0;
+  a12=(a11*a08);
+  a13=arg[3]? arg[3][24] : 0;
+  a12=(a12+a13);
+  a13=sin(a12);
+  a13=(a10*a13);
+  a09=(a09+a13);
+  a13=arg[1]? arg[1][3] : 0;
+  a09=(a09-a13);
+  a13=cos(a09);
+  a14=(a07*a13);
+  a15=(2.*a14);
+  a15=(a06*a15);
+  a16=(a03*a15);
+  a17=(a02+a16);
+  a15=(a07*a15);
+  a18=(a13*a15);
+  a19=sin(a09);
+  a20=(a07*a19);
+  a21=(2.*a20);
+  a21=(a06*a21);
+  a22=(a07*a21);
+  a23=(a19*a22);
+  a24=(a18+a23);
+  a17=(a17+a24);
+  a25=arg[3]? arg[3][5] : 0;
+  a26=(a04*a25);
+  a27=arg[3]? arg[3][3] : 0;
+  a28=(a27*a13);
+  a29=(2.*a28);
+  a29=(a26*a29);
+  a30=(a03*a29);
+  a17=(a17+a30);
+  a29=(a27*a29);
+  a31=(a13*a29);
+  a32=(a27*a19);
+  a33=(2.*a32);
+  a33=(a26*a33);
+  a34=(a27*a33);
+  a35=(a19*a34);
+  a36=(a31+a35);
+  a17=(a17+a36);
+  a37=arg[3]? arg[3][6] : 0;
+  a37=(a02+a37);
+  a38=(a03+a14);
+  a38=(2.*a38);
+  a38=(a06*a38);
+  a39=(a03*a38);
+  a37=(a37+a39);
+  a38=(a07*a38);
+  a39=(a13*a38);
+  a39=(a39+a23);
+  a37=(a37+a39);
+  a39=(a03+a28);
+  a39=(2.*a39);
+  a39=(a26*a39);
+  a40=(a03*a39);
+  a37=(a37+a40);
+  a39=(a27*a39);
+  a40=(a13*a39);
+  a40=(a40+a35);
+  a37=(a37+a40);
+  a40=arg[3]? arg[3][2] : 0;
+  a41=arg[3]? arg[3][4] : 0;
+  a42=(a04*a41);
+  a43=(2.*a40);
+  a42=(a42*a43);
+  a42=(a40*a42);
+  a37=(a37+a42);
+  a02=(a02+a24);
+  a02=(a02+a36);
+  a36=(a37*a02);
+  a24=casadi_sq(a17);
+  a36=(a36-a24);
+  a24=(a17/a36);
+  a42=arg[3]? arg[3][10] : 0;
+  a05=(a05*a42);
+  a43=(a07*a05);
+  a25=(a25*a42);
+  a44=(a27*a25);
+  a43=(a43+a44);
+  a44=arg[3]? arg[3][17] : 0;
+  a45=arg[3]? arg[3][19] : 0;
+  a46=arg[3]? arg[3][21] : 0;
+  a08=(a46*a08);
+  a47=arg[3]? arg[3][23] : 0;
+  a08=(a08+a47);
+  a47=sin(a08);
+  a47=(a45*a47);
+  a44=(a44+a47);
+  a47=arg[1]? arg[1][2] : 0;
+  a44=(a44-a47);
+  a09=(a44+a09);
+  a47=sin(a09);
+  a47=(a43*a47);
+  a48=(a24*a47);
+  a49=(a02/a36);
+  a05=(a05+a25);
+  a05=(a03*a05);
+  a41=(a41*a42);
+  a40=(a40*a41);
+  a05=(a05+a40);
+  a40=sin(a44);
+  a40=(a05*a40);
+  a40=(a47+a40);
+  a41=(a49*a40);
+  a48=(a48-a41);
+  a48=(-a48);
+  if (res[0]!=0) res[0][16]=a48;
+  a40=(a24*a40);
+  a48=(a37/a36);
+  a41=(a48*a47);
+  a40=(a40-a41);
+  a40=(-a40);
+  if (res[0]!=0) res[0][17]=a40;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a40=arg[2]? arg[2][0] : 0;
+  a20=(-a20);
+  a20=(2.*a20);
+  a20=(a06*a20);
+  a41=(a03*a20);
+  a20=(a07*a20);
+  a42=(a13*a20);
+  a25=(a38*a19);
+  a50=(a42-a25);
+  a51=(a22*a13);
+  a52=(a19*a15);
+  a52=(a51+a52);
+  a50=(a50+a52);
+  a50=(a41+a50);
+  a32=(-a32);
+  a32=(2.*a32);
+  a32=(a26*a32);
+  a53=(a03*a32);
+  a50=(a50+a53);
+  a32=(a27*a32);
+  a54=(a13*a32);
+  a55=(a39*a19);
+  a56=(a54-a55);
+  a57=(a34*a13);
+  a58=(a19*a29);
+  a58=(a57+a58);
+  a56=(a56+a58);
+  a50=(a50+a56);
+  a50=(a04*a50);
+  a10=(a10*a11);
+  a12=cos(a12);
+  a10=(a10*a12);
+  a12=arg[1]? arg[1][5] : 0;
+  a10=(a10-a12);
+  a12=(a50*a10);
+  a45=(a45*a46);
+  a08=cos(a08);
+  a45=(a45*a08);
+  a08=arg[1]? arg[1][4] : 0;
+  a45=(a45-a08);
+  a08=(a12*a45);
+  a46=(a50*a45);
+  a11=(a15*a19);
+  a42=(a42-a11);
+  a42=(a42+a52);
+  a41=(a41+a42);
+  a41=(a41+a53);
+  a53=(a29*a19);
+  a54=(a54-a53);
+  a54=(a54+a58);
+  a41=(a41+a54);
+  a58=(a41*a10);
+  a58=(a46+a58);
+  a52=(a58*a10);
+  a08=(a08+a52);
+  a09=cos(a09);
+  a09=(a09*a43);
+  a44=cos(a44);
+  a44=(a44*a05);
+  a44=(a09+a44);
+  a08=(a08+a44);
+  a44=arg[3]? arg[3][8] : 0;
+  a05=(a44*a45);
+  a08=(a08+a05);
+  a40=(a40-a08);
+  a08=(a13*a22);
+  a11=(a11+a08);
+  a14=(-a14);
+  a14=(2.*a14);
+  a06=(a06*a14);
+  a07=(a07*a06);
+  a06=(a19*a07);
+  a06=(a06-a51);
+  a11=(a11+a06);
+  a51=(a13*a34);
+  a53=(a53+a51);
+  a28=(-a28);
+  a28=(2.*a28);
+  a26=(a26*a28);
+  a27=(a27*a26);
+  a26=(a19*a27);
+  a26=(a26-a57);
+  a53=(a53+a26);
+  a57=(a11+a53);
+  a28=(a57/a36);
+  a14=(a49/a36);
+  a21=(a03*a21);
+  a25=(a25+a08);
+  a25=(a25+a06);
+  a25=(a21+a25);
+  a03=(a03*a33);
+  a25=(a25+a03);
+  a55=(a55+a51);
+  a55=(a55+a26);
+  a25=(a25+a55);
+  a02=(a02*a25);
+  a37=(a37*a57);
+  a02=(a02+a37);
+  a17=(2.*a17);
+  a21=(a21+a11);
+  a21=(a21+a03);
+  a21=(a21+a53);
+  a17=(a17*a21);
+  a02=(a02-a17);
+  a14=(a14*a02);
+  a28=(a28-a14);
+  a28=(a40*a28);
+  a20=(a20*a19);
+  a20=(a20+a18);
+  a38=(a38*a13);
+  a38=(a23-a38);
+  a38=(a20-a38);
+  a07=(a13*a07);
+  a22=(a22*a19);
+  a07=(a07+a22);
+  a15=(a15*a13);
+  a23=(a23-a15);
+  a07=(a07+a23);
+  a38=(a38+a07);
+  a38=(a16+a38);
+  a38=(a38+a30);
+  a32=(a32*a19);
+  a32=(a32+a31);
+  a39=(a39*a13);
+  a39=(a35-a39);
+  a39=(a32-a39);
+  a27=(a13*a27);
+  a34=(a34*a19);
+  a27=(a27+a34);
+  a29=(a29*a13);
+  a35=(a35-a29);
+  a27=(a27+a35);
+  a39=(a39+a27);
+  a38=(a38+a39);
+  a38=(a04*a38);
+  a39=(a10*a38);
+  a39=(a45*a39);
+  a38=(a45*a38);
+  a20=(a20-a23);
+  a20=(a20+a07);
+  a16=(a16+a20);
+  a16=(a16+a30);
+  a32=(a32-a35);
+  a32=(a32+a27);
+  a16=(a16+a32);
+  a16=(a10*a16);
+  a16=(a38+a16);
+  a16=(a10*a16);
+  a39=(a39+a16);
+  a39=(a39+a47);
+  a16=(a49*a39);
+  a28=(a28-a16);
+  a16=arg[2]? arg[2][1] : 0;
+  a42=(a42+a54);
+  a42=(a04*a42);
+  a54=(a42*a10);
+  a54=(a54*a10);
+  a46=(a46*a45);
+  a54=(a54-a46);
+  a54=(a54+a09);
+  a09=arg[3]? arg[3][9] : 0;
+  a46=(a09*a10);
+  a54=(a54+a46);
+  a16=(a16-a54);
+  a21=(a21/a36);
+  a54=(a24/a36);
+  a54=(a54*a02);
+  a21=(a21-a54);
+  a54=(a16*a21);
+  a20=(a20+a32);
+  a04=(a04*a20);
+  a04=(a10*a04);
+  a04=(a10*a04);
+  a38=(a45*a38);
+  a04=(a04-a38);
+  a04=(a04+a47);
+  a47=(a24*a04);
+  a54=(a54-a47);
+  a28=(a28-a54);
+  a28=(-a28);
+  if (res[0]!=0) res[0][22]=a28;
+  a25=(a25/a36);
+  a36=(a48/a36);
+  a36=(a36*a02);
+  a25=(a25-a36);
+  a16=(a16*a25);
+  a04=(a48*a04);
+  a16=(a16-a04);
+  a40=(a40*a21);
+  a39=(a24*a39);
+  a40=(a40-a39);
+  a16=(a16-a40);
+  a16=(-a16);
+  if (res[0]!=0) res[0][23]=a16;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a12=(2.*a12);
+  a12=(a12+a44);
+  a44=(a49*a12);
+  a45=(a45*a50);
+  a50=(2.*a45);
+  a16=(a24*a50);
+  a44=(a44+a16);
+  a44=(-a44);
+  if (res[0]!=0) res[0][28]=a44;
+  a50=(a48*a50);
+  a12=(a24*a12);
+  a50=(a50+a12);
+  if (res[0]!=0) res[0][29]=a50;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a41=(a10*a41);
+  a41=(a41+a58);
+  a45=(a45+a41);
+  a49=(a49*a45);
+  a10=(a10*a42);
+  a10=(2.*a10);
+  a10=(a10+a09);
+  a09=(a24*a10);
+  a49=(a49-a09);
+  a49=(-a49);
+  if (res[0]!=0) res[0][34]=a49;
+  a48=(a48*a10);
+  a24=(a24*a45);
+  a48=(a48-a24);
+  a48=(-a48);
+  if (res[0]!=0) res[0][35]=a48;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f61(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_none_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_none_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_none_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_none_outputs:(t,x[6],u[2],p[25])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[3]? arg[3][17] : 0;
+  a01=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a05=arg[1]? arg[1][2] : 0;
+  a05=(a00-a05);
+  if (res[0]!=0) res[0][0]=a05;
+  a06=arg[3]? arg[3][18] : 0;
+  a07=arg[3]? arg[3][20] : 0;
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a08*a03);
+  a10=arg[3]? arg[3][24] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a10=(a07*a10);
+  a06=(a06+a10);
+  a10=arg[1]? arg[1][3] : 0;
+  a10=(a06-a10);
+  if (res[0]!=0) res[0][1]=a10;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a01=(a01*a04);
+  a04=arg[1]? arg[1][4] : 0;
+  a04=(a01-a04);
+  if (res[1]!=0) res[1][0]=a04;
+  a07=(a07*a08);
+  a09=cos(a09);
+  a07=(a07*a09);
+  a09=arg[1]? arg[1][5] : 0;
+  a09=(a07-a09);
+  if (res[1]!=0) res[1][1]=a09;
+  a09=0.;
+  if (res[2]!=0) res[2][0]=a09;
+  if (res[2]!=0) res[2][1]=a09;
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a06;
+  if (res[4]!=0) res[4][0]=a01;
+  if (res[4]!=0) res[4][1]=a07;
+  a07=arg[3]? arg[3][0] : 0;
+  a01=cos(a05);
+  a01=(a07*a01);
+  a09=arg[3]? arg[3][1] : 0;
+  a10=(a05+a10);
+  a08=cos(a10);
+  a08=(a09*a08);
+  a01=(a01+a08);
+  if (res[5]!=0) res[5][0]=a01;
+  a05=sin(a05);
+  a05=(a07*a05);
+  a10=sin(a10);
+  a10=(a09*a10);
+  a05=(a05+a10);
+  if (res[5]!=0) res[5][1]=a05;
+  a05=cos(a00);
+  a05=(a07*a05);
+  a06=(a00+a06);
+  a10=cos(a06);
+  a10=(a09*a10);
+  a05=(a05+a10);
+  if (res[6]!=0) res[6][0]=a05;
+  a00=sin(a00);
+  a07=(a07*a00);
+  a06=sin(a06);
+  a09=(a09*a06);
+  a07=(a07+a09);
+  if (res[6]!=0) res[6][1]=a07;
+  a07=arg[3]? arg[3][11] : 0;
+  a09=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a06=(a06*a03);
+  a03=arg[3]? arg[3][14] : 0;
+  a06=(a06+a03);
+  a06=sin(a06);
+  a09=(a09*a06);
+  a07=(a07+a09);
+  if (res[7]!=0) res[7][0]=a07;
+  a09=arg[3]? arg[3][15] : 0;
+  a06=arg[3]? arg[3][16] : 0;
+  a06=(a06*a07);
+  a09=(a09+a06);
+  if (res[7]!=0) res[7][1]=a09;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f62(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_none_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_none_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_none_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_none_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s22;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_drive_pid_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
+static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[3]? arg[3][26] : 0;
+  a02=casadi_sq(a02);
+  a03=arg[3]? arg[3][35] : 0;
+  a04=arg[3]? arg[3][7] : 0;
+  a05=arg[3]? arg[3][15] : 0;
+  a06=arg[3]? arg[3][16] : 0;
+  a07=arg[3]? arg[3][11] : 0;
+  a08=arg[3]? arg[3][12] : 0;
+  a09=arg[3]? arg[3][13] : 0;
+  a10=arg[0]? arg[0][0] : 0;
+  a09=(a09*a10);
+  a11=arg[3]? arg[3][14] : 0;
+  a09=(a09+a11);
+  a09=sin(a09);
+  a08=(a08*a09);
+  a07=(a07+a08);
+  a06=(a06*a07);
+  a05=(a05+a06);
+  a04=(a04+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a06=5.0000000000000000e-01;
+  a08=(a06*a07);
+  a09=arg[3]? arg[3][1] : 0;
+  a11=arg[1]? arg[1][1] : 0;
+  a12=cos(a11);
+  a13=(a09*a12);
+  a14=(2.*a13);
+  a14=(a08*a14);
+  a15=(a05*a14);
+  a15=(a04+a15);
+  a14=(a09*a14);
+  a14=(a12*a14);
+  a16=sin(a11);
+  a17=(a09*a16);
+  a17=(2.*a17);
+  a17=(a08*a17);
+  a17=(a09*a17);
+  a17=(a16*a17);
+  a14=(a14+a17);
+  a15=(a15+a14);
+  a18=arg[3]? arg[3][5] : 0;
+  a19=(a06*a18);
+  a20=arg[3]? arg[3][3] : 0;
+  a21=(a20*a12);
+  a22=(2.*a21);
+  a22=(a19*a22);
+  a23=(a05*a22);
+  a15=(a15+a23);
+  a22=(a20*a22);
+  a22=(a12*a22);
+  a23=(a20*a16);
+  a23=(2.*a23);
+  a23=(a19*a23);
+  a23=(a20*a23);
+  a23=(a16*a23);
+  a22=(a22+a23);
+  a15=(a15+a22);
+  a15=(a03*a15);
+  a15=(a02*a15);
+  a24=arg[3]? arg[3][25] : 0;
+  a25=arg[3]? arg[3][6] : 0;
+  a25=(a04+a25);
+  a13=(a05+a13);
+  a13=(2.*a13);
+  a13=(a08*a13);
+  a26=(a05*a13);
+  a25=(a25+a26);
+  a13=(a09*a13);
+  a13=(a12*a13);
+  a13=(a13+a17);
+  a25=(a25+a13);
+  a21=(a05+a21);
+  a21=(2.*a21);
+  a21=(a19*a21);
+  a13=(a05*a21);
+  a25=(a25+a13);
+  a21=(a20*a21);
+  a21=(a12*a21);
+  a21=(a21+a23);
+  a25=(a25+a21);
+  a21=arg[3]? arg[3][2] : 0;
+  a23=arg[3]? arg[3][4] : 0;
+  a06=(a06*a23);
+  a13=(2.*a21);
+  a06=(a06*a13);
+  a06=(a21*a06);
+  a25=(a25+a06);
+  a25=(a02*a25);
+  a25=(a24+a25);
+  a04=(a04+a14);
+  a04=(a04+a22);
+  a04=(a02*a04);
+  a24=(a24+a04);
+  a04=(a25*a24);
+  a22=casadi_sq(a15);
+  a04=(a04-a22);
+  a15=(a15/a04);
+  a22=arg[3]? arg[3][28] : 0;
+  a14=arg[3]? arg[3][9] : 0;
+  a14=(a02*a14);
+  a22=(a22+a14);
+  a22=(a22*a01);
+  a14=(a00+a01);
+  a06=(a16*a01);
+  a13=(a14*a06);
+  a17=(a09*a13);
+  a17=(-a17);
+  a17=(2.*a17);
+  a17=(a08*a17);
+  a26=(a09*a17);
+  a26=(a12*a26);
+  a27=(a05*a00);
+  a28=(a12*a14);
+  a29=(a09*a28);
+  a29=(a27+a29);
+  a29=(2.*a29);
+  a29=(a29*a08);
+  a29=(a09*a29);
+  a30=(a29*a06);
+  a26=(a26-a30);
+  a30=(a16*a14);
+  a31=(a09*a30);
+  a31=(2.*a31);
+  a31=(a31*a08);
+  a31=(a09*a31);
+  a32=(a12*a01);
+  a33=(a31*a32);
+  a34=(a14*a32);
+  a35=(a09*a34);
+  a35=(2.*a35);
+  a08=(a08*a35);
+  a08=(a09*a08);
+  a08=(a16*a08);
+  a33=(a33+a08);
+  a26=(a26+a33);
+  a13=(a20*a13);
+  a13=(-a13);
+  a13=(2.*a13);
+  a13=(a19*a13);
+  a33=(a20*a13);
+  a33=(a12*a33);
+  a28=(a20*a28);
+  a27=(a27+a28);
+  a27=(2.*a27);
+  a27=(a27*a19);
+  a27=(a20*a27);
+  a06=(a27*a06);
+  a33=(a33-a06);
+  a30=(a20*a30);
+  a30=(2.*a30);
+  a30=(a30*a19);
+  a30=(a20*a30);
+  a32=(a30*a32);
+  a34=(a20*a34);
+  a34=(2.*a34);
+  a19=(a19*a34);
+  a19=(a20*a19);
+  a19=(a16*a19);
+  a32=(a32+a19);
+  a33=(a33+a32);
+  a32=(a26+a33);
+  a31=(a14*a31);
+  a31=(a12*a31);
+  a29=(a14*a29);
+  a29=(a16*a29);
+  a31=(a31-a29);
+  a27=(a14*a27);
+  a16=(a16*a27);
+  a31=(a31-a16);
+  a14=(a14*a30);
+  a12=(a12*a14);
+  a31=(a31+a12);
+  a32=(a32-a31);
+  a32=(a03*a32);
+  a31=arg[1]? arg[1][0] : 0;
+  a12=(a31+a11);
+  a12=cos(a12);
+  a14=arg[3]? arg[3][10] : 0;
+  a07=(a07*a14);
+  a09=(a09*a07);
+  a18=(a18*a14);
+  a20=(a20*a18);
+  a09=(a09+a20);
+  a12=(a12*a09);
+  a32=(a32+a12);
+  a09=arg[2]? arg[2][1] : 0;
+  a32=(a32-a09);
+  a32=(a02*a32);
+  a22=(a22+a32);
+  a32=arg[3]? arg[3][30] : 0;
+  a09=arg[3]? arg[3][18] : 0;
+  a20=arg[3]? arg[3][20] : 0;
+  a30=arg[3]? arg[3][22] : 0;
+  a16=(a30*a10);
+  a27=arg[3]? arg[3][24] : 0;
+  a16=(a16+a27);
+  a27=sin(a16);
+  a27=(a20*a27);
+  a09=(a09+a27);
+  a09=(a09-a11);
+  a32=(a32*a09);
+  a11=arg[3]? arg[3][34] : 0;
+  a20=(a20*a30);
+  a16=cos(a16);
+  a20=(a20*a16);
+  a20=(a20-a01);
+  a11=(a11*a20);
+  a32=(a32+a11);
+  a11=arg[3]? arg[3][32] : 0;
+  a20=arg[1]? arg[1][5] : 0;
+  a11=(a11*a20);
+  a32=(a32+a11);
+  a22=(a22-a32);
+  a32=(a15*a22);
+  a24=(a24/a04);
+  a11=arg[3]? arg[3][27] : 0;
+  a20=arg[3]? arg[3][8] : 0;
+  a20=(a02*a20);
+  a11=(a11+a20);
+  a11=(a11*a00);
+  a17=(a05*a17);
+  a17=(a17+a26);
+  a13=(a05*a13);
+  a17=(a17+a13);
+  a17=(a17+a33);
+  a03=(a03*a17);
+  a17=cos(a31);
+  a07=(a07+a18);
+  a05=(a05*a07);
+  a23=(a23*a14);
+  a21=(a21*a23);
+  a05=(a05+a21);
+  a17=(a17*a05);
+  a12=(a12+a17);
+  a03=(a03+a12);
+  a12=arg[2]? arg[2][0] : 0;
+  a03=(a03-a12);
+  a02=(a02*a03);
+  a11=(a11+a02);
+  a02=arg[3]? arg[3][29] : 0;
+  a03=arg[3]? arg[3][17] : 0;
+  a12=arg[3]? arg[3][19] : 0;
+  a17=arg[3]? arg[3][21] : 0;
+  a10=(a17*a10);
+  a05=arg[3]? arg[3][23] : 0;
+  a10=(a10+a05);
+  a05=sin(a10);
+  a05=(a12*a05);
+  a03=(a03+a05);
+  a03=(a03-a31);
+  a02=(a02*a03);
+  a31=arg[3]? arg[3][33] : 0;
+  a12=(a12*a17);
+  a10=cos(a10);
+  a12=(a12*a10);
+  a12=(a12-a00);
+  a31=(a31*a12);
+  a02=(a02+a31);
+  a31=arg[3]? arg[3][31] : 0;
+  a12=arg[1]? arg[1][4] : 0;
+  a31=(a31*a12);
+  a02=(a02+a31);
+  a11=(a11-a02);
+  a24=(a24*a11);
+  a32=(a32-a24);
+  if (res[0]!=0) res[0][2]=a32;
+  a15=(a15*a11);
+  a25=(a25/a04);
+  a25=(a25*a22);
+  a15=(a15-a25);
+  if (res[0]!=0) res[0][3]=a15;
+  if (res[0]!=0) res[0][4]=a03;
+  if (res[0]!=0) res[0][5]=a09;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f63(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_drive_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_drive_pid_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
+static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  a01=arg[3]? arg[3][26] : 0;
+  a01=casadi_sq(a01);
+  a02=arg[3]? arg[3][35] : 0;
+  a03=arg[3]? arg[3][7] : 0;
+  a04=arg[3]? arg[3][15] : 0;
+  a05=arg[3]? arg[3][16] : 0;
+  a06=arg[3]? arg[3][11] : 0;
+  a07=arg[3]? arg[3][12] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=arg[0]? arg[0][0] : 0;
+  a08=(a08*a09);
+  a10=arg[3]? arg[3][14] : 0;
+  a08=(a08+a10);
+  a08=sin(a08);
+  a07=(a07*a08);
+  a06=(a06+a07);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a03=(a03+a04);
+  a04=arg[3]? arg[3][0] : 0;
+  a05=5.0000000000000000e-01;
+  a07=(a05*a06);
+  a08=arg[3]? arg[3][1] : 0;
+  a10=arg[1]? arg[1][1] : 0;
+  a11=cos(a10);
+  a12=(a08*a11);
+  a13=(2.*a12);
+  a13=(a07*a13);
+  a14=(a04*a13);
+  a14=(a03+a14);
+  a13=(a08*a13);
+  a15=(a11*a13);
+  a16=sin(a10);
+  a17=(a08*a16);
+  a18=(2.*a17);
+  a18=(a07*a18);
+  a18=(a08*a18);
+  a19=(a16*a18);
+  a15=(a15+a19);
+  a14=(a14+a15);
+  a20=arg[3]? arg[3][5] : 0;
+  a21=(a05*a20);
+  a22=arg[3]? arg[3][3] : 0;
+  a23=(a22*a11);
+  a24=(2.*a23);
+  a24=(a21*a24);
+  a25=(a04*a24);
+  a14=(a14+a25);
+  a24=(a22*a24);
+  a25=(a11*a24);
+  a26=(a22*a16);
+  a27=(2.*a26);
+  a27=(a21*a27);
+  a27=(a22*a27);
+  a28=(a16*a27);
+  a25=(a25+a28);
+  a14=(a14+a25);
+  a14=(a02*a14);
+  a14=(a01*a14);
+  a29=arg[3]? arg[3][25] : 0;
+  a30=arg[3]? arg[3][6] : 0;
+  a30=(a03+a30);
+  a12=(a04+a12);
+  a12=(2.*a12);
+  a12=(a07*a12);
+  a31=(a04*a12);
+  a30=(a30+a31);
+  a12=(a08*a12);
+  a31=(a11*a12);
+  a31=(a31+a19);
+  a30=(a30+a31);
+  a23=(a04+a23);
+  a23=(2.*a23);
+  a23=(a21*a23);
+  a31=(a04*a23);
+  a30=(a30+a31);
+  a23=(a22*a23);
+  a31=(a11*a23);
+  a31=(a31+a28);
+  a30=(a30+a31);
+  a31=arg[3]? arg[3][2] : 0;
+  a28=arg[3]? arg[3][4] : 0;
+  a05=(a05*a28);
+  a19=(2.*a31);
+  a05=(a05*a19);
+  a05=(a31*a05);
+  a30=(a30+a05);
+  a30=(a01*a30);
+  a30=(a29+a30);
+  a03=(a03+a15);
+  a03=(a03+a25);
+  a03=(a01*a03);
+  a29=(a29+a03);
+  a03=(a30*a29);
+  a25=casadi_sq(a14);
+  a03=(a03-a25);
+  a25=(a14/a03);
+  a15=arg[3]? arg[3][10] : 0;
+  a06=(a06*a15);
+  a05=(a08*a06);
+  a20=(a20*a15);
+  a19=(a22*a20);
+  a05=(a05+a19);
+  a19=arg[1]? arg[1][0] : 0;
+  a32=(a19+a10);
+  a33=sin(a32);
+  a33=(a05*a33);
+  a34=(a01*a33);
+  a35=(a25*a34);
+  a36=(a29/a03);
+  a37=arg[3]? arg[3][29] : 0;
+  a06=(a06+a20);
+  a06=(a04*a06);
+  a28=(a28*a15);
+  a31=(a31*a28);
+  a06=(a06+a31);
+  a31=sin(a19);
+  a31=(a06*a31);
+  a31=(a33+a31);
+  a31=(a01*a31);
+  a31=(a37-a31);
+  a28=(a36*a31);
+  a35=(a35+a28);
+  a35=(-a35);
+  if (res[0]!=0) res[0][2]=a35;
+  a31=(a25*a31);
+  a35=(a30/a03);
+  a34=(a35*a34);
+  a31=(a31+a34);
+  if (res[0]!=0) res[0][3]=a31;
+  a31=-1.;
+  if (res[0]!=0) res[0][4]=a31;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  a34=arg[3]? arg[3][28] : 0;
+  a28=arg[3]? arg[3][9] : 0;
+  a28=(a01*a28);
+  a34=(a34+a28);
+  a28=arg[1]? arg[1][3] : 0;
+  a15=(a34*a28);
+  a20=arg[1]? arg[1][2] : 0;
+  a38=(a20+a28);
+  a39=(a16*a28);
+  a40=(a38*a39);
+  a41=(a08*a40);
+  a41=(-a41);
+  a41=(2.*a41);
+  a41=(a07*a41);
+  a42=(a08*a41);
+  a43=(a11*a42);
+  a44=(a04*a20);
+  a45=(a11*a38);
+  a46=(a08*a45);
+  a46=(a44+a46);
+  a46=(2.*a46);
+  a46=(a46*a07);
+  a46=(a08*a46);
+  a47=(a46*a39);
+  a43=(a43-a47);
+  a47=(a16*a38);
+  a48=(a08*a47);
+  a48=(2.*a48);
+  a48=(a48*a07);
+  a48=(a08*a48);
+  a49=(a11*a28);
+  a50=(a48*a49);
+  a51=(a38*a49);
+  a52=(a08*a51);
+  a52=(2.*a52);
+  a52=(a07*a52);
+  a52=(a08*a52);
+  a53=(a16*a52);
+  a50=(a50+a53);
+  a43=(a43+a50);
+  a40=(a22*a40);
+  a40=(-a40);
+  a40=(2.*a40);
+  a40=(a21*a40);
+  a50=(a22*a40);
+  a53=(a11*a50);
+  a45=(a22*a45);
+  a44=(a44+a45);
+  a44=(2.*a44);
+  a44=(a44*a21);
+  a44=(a22*a44);
+  a45=(a44*a39);
+  a53=(a53-a45);
+  a47=(a22*a47);
+  a47=(2.*a47);
+  a47=(a47*a21);
+  a47=(a22*a47);
+  a45=(a47*a49);
+  a51=(a22*a51);
+  a51=(2.*a51);
+  a51=(a21*a51);
+  a51=(a22*a51);
+  a54=(a16*a51);
+  a45=(a45+a54);
+  a53=(a53+a45);
+  a45=(a43+a53);
+  a54=(a38*a48);
+  a55=(a11*a54);
+  a56=(a38*a46);
+  a57=(a16*a56);
+  a55=(a55-a57);
+  a57=(a38*a44);
+  a58=(a16*a57);
+  a55=(a55-a58);
+  a58=(a38*a47);
+  a59=(a11*a58);
+  a55=(a55+a59);
+  a45=(a45-a55);
+  a45=(a02*a45);
+  a32=cos(a32);
+  a32=(a32*a05);
+  a45=(a45+a32);
+  a05=arg[2]? arg[2][1] : 0;
+  a45=(a45-a05);
+  a45=(a01*a45);
+  a15=(a15+a45);
+  a45=arg[3]? arg[3][30] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a55=arg[3]? arg[3][20] : 0;
+  a59=arg[3]? arg[3][22] : 0;
+  a60=(a59*a09);
+  a61=arg[3]? arg[3][24] : 0;
+  a60=(a60+a61);
+  a61=sin(a60);
+  a61=(a55*a61);
+  a05=(a05+a61);
+  a05=(a05-a10);
+  a05=(a45*a05);
+  a10=arg[3]? arg[3][34] : 0;
+  a55=(a55*a59);
+  a60=cos(a60);
+  a55=(a55*a60);
+  a55=(a55-a28);
+  a55=(a10*a55);
+  a05=(a05+a55);
+  a55=arg[3]? arg[3][32] : 0;
+  a60=arg[1]? arg[1][5] : 0;
+  a60=(a55*a60);
+  a05=(a05+a60);
+  a15=(a15-a05);
+  a17=(-a17);
+  a17=(2.*a17);
+  a17=(a07*a17);
+  a05=(a04*a17);
+  a17=(a08*a17);
+  a17=(a11*a17);
+  a60=(a13*a16);
+  a60=(a17-a60);
+  a59=(a18*a11);
+  a61=(a16*a13);
+  a59=(a59+a61);
+  a60=(a60+a59);
+  a61=(a05+a60);
+  a26=(-a26);
+  a26=(2.*a26);
+  a26=(a21*a26);
+  a62=(a04*a26);
+  a61=(a61+a62);
+  a26=(a22*a26);
+  a26=(a11*a26);
+  a63=(a24*a16);
+  a63=(a26-a63);
+  a64=(a27*a11);
+  a65=(a16*a24);
+  a64=(a64+a65);
+  a63=(a63+a64);
+  a61=(a61+a63);
+  a61=(a02*a61);
+  a61=(a01*a61);
+  a65=(a61/a03);
+  a66=(a25/a03);
+  a67=(a12*a16);
+  a17=(a17-a67);
+  a17=(a17+a59);
+  a05=(a05+a17);
+  a05=(a05+a62);
+  a62=(a23*a16);
+  a26=(a26-a62);
+  a26=(a26+a64);
+  a05=(a05+a26);
+  a05=(a01*a05);
+  a29=(a29*a05);
+  a60=(a60+a63);
+  a60=(a01*a60);
+  a30=(a30*a60);
+  a29=(a29+a30);
+  a14=(a14*a61);
+  a14=(2.*a14);
+  a29=(a29-a14);
+  a66=(a66*a29);
+  a65=(a65-a66);
+  a66=(a15*a65);
+  a14=(a28*a11);
+  a61=(a38*a14);
+  a30=(a08*a61);
+  a30=(-a30);
+  a30=(2.*a30);
+  a30=(a07*a30);
+  a63=(a08*a30);
+  a63=(a11*a63);
+  a42=(a42*a16);
+  a63=(a63-a42);
+  a42=(a38*a16);
+  a26=(a08*a42);
+  a26=(-a26);
+  a26=(2.*a26);
+  a26=(a07*a26);
+  a26=(a08*a26);
+  a64=(a39*a26);
+  a62=(a46*a14);
+  a64=(a64+a62);
+  a63=(a63-a64);
+  a64=(a38*a11);
+  a62=(a08*a64);
+  a62=(2.*a62);
+  a62=(a07*a62);
+  a62=(a08*a62);
+  a17=(a49*a62);
+  a28=(a28*a16);
+  a59=(a48*a28);
+  a17=(a17-a59);
+  a52=(a52*a11);
+  a59=(a38*a28);
+  a67=(a08*a59);
+  a67=(-a67);
+  a67=(2.*a67);
+  a67=(a07*a67);
+  a67=(a08*a67);
+  a67=(a16*a67);
+  a52=(a52+a67);
+  a17=(a17+a52);
+  a63=(a63+a17);
+  a61=(a22*a61);
+  a61=(-a61);
+  a61=(2.*a61);
+  a61=(a21*a61);
+  a17=(a22*a61);
+  a17=(a11*a17);
+  a50=(a50*a16);
+  a17=(a17-a50);
+  a50=(a22*a42);
+  a50=(-a50);
+  a50=(2.*a50);
+  a50=(a21*a50);
+  a50=(a22*a50);
+  a52=(a39*a50);
+  a14=(a44*a14);
+  a52=(a52+a14);
+  a17=(a17-a52);
+  a52=(a22*a64);
+  a52=(2.*a52);
+  a52=(a21*a52);
+  a52=(a22*a52);
+  a14=(a49*a52);
+  a28=(a47*a28);
+  a14=(a14-a28);
+  a51=(a51*a11);
+  a59=(a22*a59);
+  a59=(-a59);
+  a59=(2.*a59);
+  a59=(a21*a59);
+  a59=(a22*a59);
+  a59=(a16*a59);
+  a51=(a51+a59);
+  a14=(a14+a51);
+  a17=(a17+a14);
+  a14=(a63+a17);
+  a62=(a38*a62);
+  a62=(a11*a62);
+  a54=(a54*a16);
+  a62=(a62-a54);
+  a56=(a56*a11);
+  a26=(a38*a26);
+  a26=(a16*a26);
+  a56=(a56+a26);
+  a62=(a62-a56);
+  a57=(a57*a11);
+  a50=(a38*a50);
+  a50=(a16*a50);
+  a57=(a57+a50);
+  a62=(a62-a57);
+  a52=(a38*a52);
+  a52=(a11*a52);
+  a58=(a58*a16);
+  a52=(a52-a58);
+  a62=(a62+a52);
+  a14=(a14-a62);
+  a14=(a02*a14);
+  a14=(a14-a33);
+  a14=(a01*a14);
+  a14=(a14+a45);
+  a45=(a25*a14);
+  a66=(a66+a45);
+  a45=arg[3]? arg[3][27] : 0;
+  a62=arg[3]? arg[3][8] : 0;
+  a62=(a01*a62);
+  a45=(a45+a62);
+  a62=(a45*a20);
+  a41=(a04*a41);
+  a41=(a41+a43);
+  a40=(a04*a40);
+  a41=(a41+a40);
+  a41=(a41+a53);
+  a41=(a02*a41);
+  a53=cos(a19);
+  a53=(a53*a06);
+  a32=(a32+a53);
+  a41=(a41+a32);
+  a32=arg[2]? arg[2][0] : 0;
+  a41=(a41-a32);
+  a41=(a01*a41);
+  a62=(a62+a41);
+  a41=arg[3]? arg[3][17] : 0;
+  a32=arg[3]? arg[3][19] : 0;
+  a53=arg[3]? arg[3][21] : 0;
+  a09=(a53*a09);
+  a06=arg[3]? arg[3][23] : 0;
+  a09=(a09+a06);
+  a06=sin(a09);
+  a06=(a32*a06);
+  a41=(a41+a06);
+  a41=(a41-a19);
+  a37=(a37*a41);
+  a41=arg[3]? arg[3][33] : 0;
+  a32=(a32*a53);
+  a09=cos(a09);
+  a32=(a32*a09);
+  a32=(a32-a20);
+  a32=(a41*a32);
+  a37=(a37+a32);
+  a32=arg[3]? arg[3][31] : 0;
+  a20=arg[1]? arg[1][4] : 0;
+  a20=(a32*a20);
+  a37=(a37+a20);
+  a62=(a62-a37);
+  a60=(a60/a03);
+  a37=(a36/a03);
+  a37=(a37*a29);
+  a60=(a60-a37);
+  a60=(a62*a60);
+  a30=(a04*a30);
+  a30=(a30+a63);
+  a61=(a04*a61);
+  a30=(a30+a61);
+  a30=(a30+a17);
+  a30=(a02*a30);
+  a30=(a30-a33);
+  a30=(a01*a30);
+  a33=(a36*a30);
+  a60=(a60+a33);
+  a66=(a66-a60);
+  if (res[0]!=0) res[0][8]=a66;
+  a62=(a62*a65);
+  a30=(a25*a30);
+  a62=(a62+a30);
+  a05=(a05/a03);
+  a03=(a35/a03);
+  a03=(a03*a29);
+  a05=(a05-a03);
+  a15=(a15*a05);
+  a14=(a35*a14);
+  a15=(a15+a14);
+  a62=(a62-a15);
+  if (res[0]!=0) res[0][9]=a62;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a31;
+  a31=1.;
+  if (res[0]!=0) res[0][12]=a31;
+  if (res[0]!=0) res[0][13]=a00;
+  a62=(a08*a39);
+  a62=(-a62);
+  a62=(2.*a62);
+  a62=(a07*a62);
+  a15=(a08*a62);
+  a15=(a11*a15);
+  a14=(a39*a12);
+  a15=(a15-a14);
+  a14=(a49*a18);
+  a05=(a08*a49);
+  a05=(2.*a05);
+  a05=(a07*a05);
+  a05=(a08*a05);
+  a05=(a16*a05);
+  a05=(a14+a05);
+  a15=(a15+a05);
+  a05=(a22*a39);
+  a05=(-a05);
+  a05=(2.*a05);
+  a05=(a21*a05);
+  a03=(a22*a05);
+  a03=(a11*a03);
+  a29=(a39*a23);
+  a03=(a03-a29);
+  a29=(a49*a27);
+  a30=(a22*a49);
+  a30=(2.*a30);
+  a30=(a21*a30);
+  a30=(a22*a30);
+  a30=(a16*a30);
+  a30=(a29+a30);
+  a03=(a03+a30);
+  a30=(a15+a03);
+  a18=(a38*a18);
+  a18=(a48+a18);
+  a18=(a11*a18);
+  a12=(a38*a12);
+  a12=(a46+a12);
+  a12=(a16*a12);
+  a12=(a18-a12);
+  a23=(a38*a23);
+  a23=(a44+a23);
+  a23=(a16*a23);
+  a12=(a12-a23);
+  a27=(a38*a27);
+  a27=(a47+a27);
+  a27=(a11*a27);
+  a12=(a12+a27);
+  a30=(a30-a12);
+  a30=(a02*a30);
+  a30=(a01*a30);
+  a12=(a25*a30);
+  a62=(a04*a62);
+  a62=(a62+a15);
+  a05=(a04*a05);
+  a62=(a62+a05);
+  a62=(a62+a03);
+  a62=(a02*a62);
+  a62=(a01*a62);
+  a45=(a45+a62);
+  a45=(a45+a41);
+  a41=(a36*a45);
+  a12=(a12-a41);
+  if (res[0]!=0) res[0][14]=a12;
+  a45=(a25*a45);
+  a30=(a35*a30);
+  a45=(a45-a30);
+  if (res[0]!=0) res[0][15]=a45;
+  if (res[0]!=0) res[0][16]=a00;
+  if (res[0]!=0) res[0][17]=a00;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a31;
+  a42=(a39+a42);
+  a31=(a08*a42);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a07*a31);
+  a45=(a08*a31);
+  a45=(a11*a45);
+  a30=(a39*a13);
+  a12=(a46*a16);
+  a30=(a30+a12);
+  a45=(a45-a30);
+  a48=(a48*a11);
+  a14=(a14+a48);
+  a49=(a49+a64);
+  a64=(a08*a49);
+  a64=(2.*a64);
+  a07=(a07*a64);
+  a08=(a08*a07);
+  a08=(a16*a08);
+  a14=(a14+a08);
+  a45=(a45+a14);
+  a42=(a22*a42);
+  a42=(-a42);
+  a42=(2.*a42);
+  a42=(a21*a42);
+  a14=(a22*a42);
+  a14=(a11*a14);
+  a39=(a39*a24);
+  a08=(a44*a16);
+  a39=(a39+a08);
+  a14=(a14-a39);
+  a47=(a47*a11);
+  a29=(a29+a47);
+  a49=(a22*a49);
+  a49=(2.*a49);
+  a21=(a21*a49);
+  a22=(a22*a21);
+  a22=(a16*a22);
+  a29=(a29+a22);
+  a14=(a14+a29);
+  a29=(a45+a14);
+  a13=(a38*a13);
+  a46=(a46+a13);
+  a46=(a16*a46);
+  a18=(a18-a46);
+  a38=(a38*a24);
+  a44=(a44+a38);
+  a16=(a16*a44);
+  a18=(a18-a16);
+  a18=(a18+a27);
+  a29=(a29-a18);
+  a29=(a02*a29);
+  a29=(a01*a29);
+  a34=(a34+a29);
+  a34=(a34+a10);
+  a10=(a25*a34);
+  a31=(a04*a31);
+  a31=(a31+a45);
+  a04=(a04*a42);
+  a31=(a31+a04);
+  a31=(a31+a14);
+  a02=(a02*a31);
+  a01=(a01*a02);
+  a02=(a36*a01);
+  a10=(a10-a02);
+  if (res[0]!=0) res[0][20]=a10;
+  a01=(a25*a01);
+  a34=(a35*a34);
+  a01=(a01-a34);
+  if (res[0]!=0) res[0][21]=a01;
+  if (res[0]!=0) res[0][22]=a00;
+  if (res[0]!=0) res[0][23]=a00;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  a36=(a36*a32);
+  if (res[0]!=0) res[0][26]=a36;
+  a32=(a25*a32);
+  a32=(-a32);
+  if (res[0]!=0) res[0][27]=a32;
+  if (res[0]!=0) res[0][28]=a00;
+  if (res[0]!=0) res[0][29]=a00;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  a25=(a25*a55);
+  a25=(-a25);
+  if (res[0]!=0) res[0][32]=a25;
+  a35=(a35*a55);
+  if (res[0]!=0) res[0][33]=a35;
+  if (res[0]!=0) res[0][34]=a00;
+  if (res[0]!=0) res[0][35]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f64(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_drive_pid_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_drive_pid_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12;
+  a00=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][2] : 0;
+  if (res[1]!=0) res[1][0]=a02;
+  a03=arg[1]? arg[1][3] : 0;
+  if (res[1]!=0) res[1][1]=a03;
+  a04=arg[3]? arg[3][29] : 0;
+  a05=arg[3]? arg[3][17] : 0;
+  a06=arg[3]? arg[3][19] : 0;
+  a07=arg[3]? arg[3][21] : 0;
+  a08=arg[0]? arg[0][0] : 0;
+  a09=(a07*a08);
+  a10=arg[3]? arg[3][23] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a10=(a06*a10);
+  a05=(a05+a10);
+  a10=(a05-a00);
+  a04=(a04*a10);
+  a10=arg[3]? arg[3][33] : 0;
+  a06=(a06*a07);
+  a09=cos(a09);
+  a06=(a06*a09);
+  a02=(a06-a02);
+  a10=(a10*a02);
+  a04=(a04+a10);
+  a10=arg[3]? arg[3][31] : 0;
+  a02=arg[1]? arg[1][4] : 0;
+  a10=(a10*a02);
+  a04=(a04+a10);
+  a10=arg[3]? arg[3][26] : 0;
+  a04=(a04/a10);
+  if (res[2]!=0) res[2][0]=a04;
+  a04=arg[3]? arg[3][30] : 0;
+  a02=arg[3]? arg[3][18] : 0;
+  a09=arg[3]? arg[3][20] : 0;
+  a07=arg[3]? arg[3][22] : 0;
+  a11=(a07*a08);
+  a12=arg[3]? arg[3][24] : 0;
+  a11=(a11+a12);
+  a12=sin(a11);
+  a12=(a09*a12);
+  a02=(a02+a12);
+  a12=(a02-a01);
+  a04=(a04*a12);
+  a12=arg[3]? arg[3][34] : 0;
+  a09=(a09*a07);
+  a11=cos(a11);
+  a09=(a09*a11);
+  a03=(a09-a03);
+  a12=(a12*a03);
+  a04=(a04+a12);
+  a12=arg[3]? arg[3][32] : 0;
+  a03=arg[1]? arg[1][5] : 0;
+  a12=(a12*a03);
+  a04=(a04+a12);
+  a04=(a04/a10);
+  if (res[2]!=0) res[2][1]=a04;
+  if (res[3]!=0) res[3][0]=a05;
+  if (res[3]!=0) res[3][1]=a02;
+  if (res[4]!=0) res[4][0]=a06;
+  if (res[4]!=0) res[4][1]=a09;
+  a09=arg[3]? arg[3][0] : 0;
+  a06=cos(a00);
+  a06=(a09*a06);
+  a04=arg[3]? arg[3][1] : 0;
+  a01=(a00+a01);
+  a10=cos(a01);
+  a10=(a04*a10);
+  a06=(a06+a10);
+  if (res[5]!=0) res[5][0]=a06;
+  a00=sin(a00);
+  a00=(a09*a00);
+  a01=sin(a01);
+  a01=(a04*a01);
+  a00=(a00+a01);
+  if (res[5]!=0) res[5][1]=a00;
+  a00=cos(a05);
+  a00=(a09*a00);
+  a02=(a05+a02);
+  a01=cos(a02);
+  a01=(a04*a01);
+  a00=(a00+a01);
+  if (res[6]!=0) res[6][0]=a00;
+  a05=sin(a05);
+  a09=(a09*a05);
+  a02=sin(a02);
+  a04=(a04*a02);
+  a09=(a09+a04);
+  if (res[6]!=0) res[6][1]=a09;
+  a09=arg[3]? arg[3][11] : 0;
+  a04=arg[3]? arg[3][12] : 0;
+  a02=arg[3]? arg[3][13] : 0;
+  a02=(a02*a08);
+  a08=arg[3]? arg[3][14] : 0;
+  a02=(a02+a08);
+  a02=sin(a02);
+  a04=(a04*a02);
+  a09=(a09+a04);
+  if (res[7]!=0) res[7][0]=a09;
+  a04=arg[3]? arg[3][15] : 0;
+  a02=arg[3]? arg[3][16] : 0;
+  a02=(a02*a09);
+  a04=(a04+a02);
+  if (res[7]!=0) res[7][1]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f65(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_drive_pid_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_drive_pid_tracking_state:(t,u[2],p[36])->(x[6]) */
+static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=arg[2]? arg[2][17] : 0;
+  a01=arg[2]? arg[2][19] : 0;
+  a02=arg[2]? arg[2][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[2]? arg[2][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a06=(a01*a05);
+  a00=(a00+a06);
+  if (res[0]!=0) res[0][0]=a00;
+  a06=arg[2]? arg[2][18] : 0;
+  a07=arg[2]? arg[2][20] : 0;
+  a08=arg[2]? arg[2][22] : 0;
+  a09=(a08*a03);
+  a10=arg[2]? arg[2][24] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a11=(a07*a10);
+  a06=(a06+a11);
+  if (res[0]!=0) res[0][1]=a06;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a04=(a01*a04);
+  if (res[0]!=0) res[0][2]=a04;
+  a07=(a07*a08);
+  a09=cos(a09);
+  a09=(a07*a09);
+  if (res[0]!=0) res[0][3]=a09;
+  a11=arg[2]? arg[2][27] : 0;
+  a12=arg[2]? arg[2][26] : 0;
+  a12=casadi_sq(a12);
+  a13=arg[2]? arg[2][8] : 0;
+  a13=(a12*a13);
+  a11=(a11+a13);
+  a11=(a11*a04);
+  a13=arg[2]? arg[2][25] : 0;
+  a14=arg[2]? arg[2][7] : 0;
+  a15=arg[2]? arg[2][15] : 0;
+  a16=arg[2]? arg[2][16] : 0;
+  a17=arg[2]? arg[2][11] : 0;
+  a18=arg[2]? arg[2][12] : 0;
+  a19=arg[2]? arg[2][13] : 0;
+  a19=(a19*a03);
+  a03=arg[2]? arg[2][14] : 0;
+  a19=(a19+a03);
+  a19=sin(a19);
+  a18=(a18*a19);
+  a17=(a17+a18);
+  a16=(a16*a17);
+  a15=(a15+a16);
+  a14=(a14+a15);
+  a15=arg[2]? arg[2][6] : 0;
+  a15=(a14+a15);
+  a16=arg[2]? arg[2][0] : 0;
+  a18=5.0000000000000000e-01;
+  a19=(a18*a17);
+  a03=arg[2]? arg[2][1] : 0;
+  a20=cos(a06);
+  a21=(a03*a20);
+  a22=(a16+a21);
+  a22=(2.*a22);
+  a22=(a19*a22);
+  a23=(a16*a22);
+  a15=(a15+a23);
+  a22=(a03*a22);
+  a22=(a20*a22);
+  a23=sin(a06);
+  a24=(a03*a23);
+  a24=(2.*a24);
+  a24=(a19*a24);
+  a24=(a03*a24);
+  a24=(a23*a24);
+  a22=(a22+a24);
+  a15=(a15+a22);
+  a22=arg[2]? arg[2][5] : 0;
+  a25=(a18*a22);
+  a26=arg[2]? arg[2][3] : 0;
+  a27=(a26*a20);
+  a28=(a16+a27);
+  a28=(2.*a28);
+  a28=(a25*a28);
+  a29=(a16*a28);
+  a15=(a15+a29);
+  a28=(a26*a28);
+  a28=(a20*a28);
+  a29=(a26*a23);
+  a29=(2.*a29);
+  a29=(a25*a29);
+  a29=(a26*a29);
+  a29=(a23*a29);
+  a28=(a28+a29);
+  a15=(a15+a28);
+  a28=arg[2]? arg[2][2] : 0;
+  a30=arg[2]? arg[2][4] : 0;
+  a18=(a18*a30);
+  a31=(2.*a28);
+  a18=(a18*a31);
+  a18=(a28*a18);
+  a15=(a15+a18);
+  a15=(a12*a15);
+  a15=(a13+a15);
+  a01=(a01*a02);
+  a01=(a01*a05);
+  a15=(a15*a01);
+  a11=(a11-a15);
+  a15=arg[2]? arg[2][35] : 0;
+  a05=(a04+a09);
+  a02=(a23*a09);
+  a18=(a05*a02);
+  a31=(a03*a18);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a19*a31);
+  a32=(a16*a31);
+  a31=(a03*a31);
+  a31=(a20*a31);
+  a04=(a16*a04);
+  a33=(a20*a05);
+  a34=(a03*a33);
+  a34=(a04+a34);
+  a34=(2.*a34);
+  a34=(a34*a19);
+  a34=(a03*a34);
+  a35=(a34*a02);
+  a31=(a31-a35);
+  a35=(a23*a05);
+  a36=(a03*a35);
+  a36=(2.*a36);
+  a36=(a36*a19);
+  a36=(a03*a36);
+  a37=(a20*a09);
+  a38=(a36*a37);
+  a39=(a05*a37);
+  a40=(a03*a39);
+  a40=(2.*a40);
+  a40=(a19*a40);
+  a40=(a03*a40);
+  a40=(a23*a40);
+  a38=(a38+a40);
+  a31=(a31+a38);
+  a32=(a32+a31);
+  a18=(a26*a18);
+  a18=(-a18);
+  a18=(2.*a18);
+  a18=(a25*a18);
+  a38=(a16*a18);
+  a32=(a32+a38);
+  a18=(a26*a18);
+  a18=(a20*a18);
+  a33=(a26*a33);
+  a04=(a04+a33);
+  a04=(2.*a04);
+  a04=(a04*a25);
+  a04=(a26*a04);
+  a02=(a04*a02);
+  a18=(a18-a02);
+  a35=(a26*a35);
+  a35=(2.*a35);
+  a35=(a35*a25);
+  a35=(a26*a35);
+  a37=(a35*a37);
+  a39=(a26*a39);
+  a39=(2.*a39);
+  a39=(a25*a39);
+  a39=(a26*a39);
+  a39=(a23*a39);
+  a37=(a37+a39);
+  a18=(a18+a37);
+  a32=(a32+a18);
+  a21=(2.*a21);
+  a19=(a19*a21);
+  a21=(a16*a19);
+  a21=(a14+a21);
+  a19=(a03*a19);
+  a19=(a20*a19);
+  a19=(a19+a24);
+  a21=(a21+a19);
+  a27=(2.*a27);
+  a25=(a25*a27);
+  a27=(a16*a25);
+  a21=(a21+a27);
+  a25=(a26*a25);
+  a25=(a20*a25);
+  a25=(a25+a29);
+  a21=(a21+a25);
+  a07=(a07*a08);
+  a07=(a07*a10);
+  a10=(a21*a07);
+  a32=(a32-a10);
+  a32=(a15*a32);
+  a06=(a00+a06);
+  a06=cos(a06);
+  a10=arg[2]? arg[2][10] : 0;
+  a17=(a17*a10);
+  a03=(a03*a17);
+  a22=(a22*a10);
+  a26=(a26*a22);
+  a03=(a03+a26);
+  a06=(a06*a03);
+  a00=cos(a00);
+  a17=(a17+a22);
+  a16=(a16*a17);
+  a30=(a30*a10);
+  a28=(a28*a30);
+  a16=(a16+a28);
+  a00=(a00*a16);
+  a00=(a06+a00);
+  a32=(a32+a00);
+  a00=arg[1]? arg[1][0] : 0;
+  a32=(a32-a00);
+  a32=(a12*a32);
+  a11=(a11+a32);
+  a32=arg[2]? arg[2][31] : 0;
+  a11=(a11/a32);
+  if (res[0]!=0) res[0][4]=a11;
+  a11=arg[2]? arg[2][28] : 0;
+  a32=arg[2]? arg[2][9] : 0;
+  a32=(a12*a32);
+  a11=(a11+a32);
+  a11=(a11*a09);
+  a14=(a14+a19);
+  a14=(a14+a25);
+  a14=(a12*a14);
+  a13=(a13+a14);
+  a13=(a13*a07);
+  a11=(a11-a13);
+  a31=(a31+a18);
+  a36=(a05*a36);
+  a36=(a20*a36);
+  a34=(a05*a34);
+  a34=(a23*a34);
+  a36=(a36-a34);
+  a04=(a05*a04);
+  a23=(a23*a04);
+  a36=(a36-a23);
+  a05=(a05*a35);
+  a20=(a20*a05);
+  a36=(a36+a20);
+  a31=(a31-a36);
+  a21=(a21*a01);
+  a31=(a31-a21);
+  a15=(a15*a31);
+  a15=(a15+a06);
+  a06=arg[1]? arg[1][1] : 0;
+  a15=(a15-a06);
+  a12=(a12*a15);
+  a11=(a11+a12);
+  a12=arg[2]? arg[2][32] : 0;
+  a11=(a11/a12);
+  if (res[0]!=0) res[0][5]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f66(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_drive_pid_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_drive_pid_x3_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
+static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][26] : 0;
+  a04=casadi_sq(a04);
+  a05=arg[3]? arg[3][35] : 0;
+  a06=arg[3]? arg[3][7] : 0;
+  a07=arg[3]? arg[3][15] : 0;
+  a08=arg[3]? arg[3][16] : 0;
+  a09=arg[3]? arg[3][11] : 0;
+  a10=arg[3]? arg[3][12] : 0;
+  a11=arg[3]? arg[3][13] : 0;
+  a12=arg[0]? arg[0][0] : 0;
+  a13=(a11*a12);
+  a14=arg[3]? arg[3][14] : 0;
+  a13=(a13+a14);
+  a14=sin(a13);
+  a14=(a10*a14);
+  a09=(a09+a14);
+  a14=(a08*a09);
+  a07=(a07+a14);
+  a06=(a06+a07);
+  a07=arg[3]? arg[3][0] : 0;
+  a14=5.0000000000000000e-01;
+  a15=(a14*a09);
+  a16=arg[3]? arg[3][1] : 0;
+  a17=arg[1]? arg[1][1] : 0;
+  a18=cos(a17);
+  a19=(a16*a18);
+  a20=(2.*a19);
+  a21=(a15*a20);
+  a22=(a07*a21);
+  a22=(a06+a22);
+  a21=(a16*a21);
+  a23=(a18*a21);
+  a24=sin(a17);
+  a25=(a16*a24);
+  a25=(2.*a25);
+  a26=(a15*a25);
+  a26=(a16*a26);
+  a27=(a24*a26);
+  a23=(a23+a27);
+  a22=(a22+a23);
+  a28=arg[3]? arg[3][5] : 0;
+  a29=(a14*a28);
+  a30=arg[3]? arg[3][3] : 0;
+  a31=(a30*a18);
+  a32=(2.*a31);
+  a32=(a29*a32);
+  a33=(a07*a32);
+  a22=(a22+a33);
+  a32=(a30*a32);
+  a33=(a18*a32);
+  a34=(a30*a24);
+  a34=(2.*a34);
+  a34=(a29*a34);
+  a34=(a30*a34);
+  a35=(a24*a34);
+  a33=(a33+a35);
+  a22=(a22+a33);
+  a22=(a05*a22);
+  a22=(a04*a22);
+  a36=arg[3]? arg[3][25] : 0;
+  a37=arg[3]? arg[3][6] : 0;
+  a37=(a06+a37);
+  a19=(a07+a19);
+  a19=(2.*a19);
+  a38=(a15*a19);
+  a39=(a07*a38);
+  a37=(a37+a39);
+  a38=(a16*a38);
+  a39=(a18*a38);
+  a39=(a39+a27);
+  a37=(a37+a39);
+  a31=(a07+a31);
+  a31=(2.*a31);
+  a31=(a29*a31);
+  a39=(a07*a31);
+  a37=(a37+a39);
+  a31=(a30*a31);
+  a39=(a18*a31);
+  a39=(a39+a35);
+  a37=(a37+a39);
+  a39=arg[3]? arg[3][2] : 0;
+  a35=arg[3]? arg[3][4] : 0;
+  a27=(a14*a35);
+  a40=(2.*a39);
+  a27=(a27*a40);
+  a27=(a39*a27);
+  a37=(a37+a27);
+  a37=(a04*a37);
+  a37=(a36+a37);
+  a06=(a06+a23);
+  a06=(a06+a33);
+  a06=(a04*a06);
+  a36=(a36+a06);
+  a06=(a37*a36);
+  a33=casadi_sq(a22);
+  a06=(a06-a33);
+  a22=(a22/a06);
+  a13=cos(a13);
+  a13=(a13*a11);
+  a10=(a10*a13);
+  a08=(a08*a10);
+  a14=(a14*a10);
+  a20=(a20*a14);
+  a13=(a24*a01);
+  a11=(a16*a13);
+  a11=(-a11);
+  a11=(2.*a11);
+  a11=(a15*a11);
+  a20=(a20+a11);
+  a33=(a16*a20);
+  a33=(a18*a33);
+  a21=(a21*a13);
+  a33=(a33-a21);
+  a21=(a18*a01);
+  a26=(a26*a21);
+  a25=(a25*a14);
+  a23=(a16*a21);
+  a23=(2.*a23);
+  a23=(a15*a23);
+  a25=(a25+a23);
+  a25=(a16*a25);
+  a25=(a24*a25);
+  a26=(a26+a25);
+  a33=(a33+a26);
+  a25=(a08+a33);
+  a23=(a30*a13);
+  a23=(-a23);
+  a23=(2.*a23);
+  a23=(a29*a23);
+  a27=(a30*a23);
+  a27=(a18*a27);
+  a32=(a32*a13);
+  a32=(a27-a32);
+  a34=(a34*a21);
+  a40=(a30*a21);
+  a40=(2.*a40);
+  a40=(a29*a40);
+  a40=(a30*a40);
+  a40=(a24*a40);
+  a34=(a34+a40);
+  a32=(a32+a34);
+  a25=(a25+a32);
+  a25=(a04*a25);
+  a25=(a03*a25);
+  a40=arg[3]? arg[3][28] : 0;
+  a41=arg[3]? arg[3][9] : 0;
+  a41=(a04*a41);
+  a40=(a40+a41);
+  a40=(a40*a03);
+  a25=(a25+a40);
+  a20=(a07*a20);
+  a20=(a08+a20);
+  a20=(a20+a33);
+  a23=(a07*a23);
+  a20=(a20+a23);
+  a20=(a20+a32);
+  a32=(a02*a20);
+  a33=(a00+a01);
+  a40=(a33*a13);
+  a41=(a16*a40);
+  a41=(-a41);
+  a41=(2.*a41);
+  a42=(a41*a14);
+  a43=(a02+a03);
+  a44=(a13*a43);
+  a45=(a01*a21);
+  a46=(a24*a03);
+  a45=(a45+a46);
+  a46=(a33*a45);
+  a44=(a44+a46);
+  a46=(a16*a44);
+  a46=(-a46);
+  a46=(2.*a46);
+  a46=(a15*a46);
+  a42=(a42+a46);
+  a46=(a16*a42);
+  a46=(a18*a46);
+  a41=(a15*a41);
+  a41=(a16*a41);
+  a41=(a41*a13);
+  a46=(a46-a41);
+  a41=(a07*a02);
+  a47=(a18*a43);
+  a47=(a47-a40);
+  a48=(a16*a47);
+  a48=(a41+a48);
+  a48=(2.*a48);
+  a48=(a15*a48);
+  a49=(a07*a00);
+  a50=(a18*a33);
+  a51=(a16*a50);
+  a51=(a49+a51);
+  a51=(2.*a51);
+  a52=(a51*a14);
+  a48=(a48+a52);
+  a48=(a16*a48);
+  a52=(a13*a48);
+  a51=(a51*a15);
+  a51=(a16*a51);
+  a53=(a51*a45);
+  a52=(a52+a53);
+  a46=(a46-a52);
+  a52=(a33*a21);
+  a53=(a24*a43);
+  a53=(a52+a53);
+  a54=(a16*a53);
+  a54=(2.*a54);
+  a54=(a15*a54);
+  a55=(a24*a33);
+  a56=(a16*a55);
+  a56=(2.*a56);
+  a57=(a56*a14);
+  a54=(a54+a57);
+  a54=(a16*a54);
+  a57=(a21*a54);
+  a56=(a56*a15);
+  a56=(a16*a56);
+  a58=(a18*a03);
+  a59=(a01*a13);
+  a58=(a58-a59);
+  a59=(a56*a58);
+  a57=(a57+a59);
+  a59=(a16*a52);
+  a59=(2.*a59);
+  a60=(a15*a59);
+  a60=(a16*a60);
+  a60=(a60*a21);
+  a59=(a59*a14);
+  a61=(a21*a43);
+  a62=(a33*a58);
+  a61=(a61+a62);
+  a62=(a16*a61);
+  a62=(2.*a62);
+  a15=(a15*a62);
+  a59=(a59+a15);
+  a59=(a16*a59);
+  a59=(a24*a59);
+  a60=(a60+a59);
+  a57=(a57+a60);
+  a46=(a46+a57);
+  a44=(a30*a44);
+  a44=(-a44);
+  a44=(2.*a44);
+  a44=(a29*a44);
+  a57=(a30*a44);
+  a57=(a18*a57);
+  a40=(a30*a40);
+  a40=(-a40);
+  a40=(2.*a40);
+  a40=(a29*a40);
+  a40=(a30*a40);
+  a40=(a40*a13);
+  a57=(a57-a40);
+  a47=(a30*a47);
+  a41=(a41+a47);
+  a41=(2.*a41);
+  a41=(a29*a41);
+  a41=(a30*a41);
+  a47=(a13*a41);
+  a50=(a30*a50);
+  a49=(a49+a50);
+  a49=(2.*a49);
+  a49=(a49*a29);
+  a49=(a30*a49);
+  a45=(a49*a45);
+  a47=(a47+a45);
+  a57=(a57-a47);
+  a53=(a30*a53);
+  a53=(2.*a53);
+  a53=(a29*a53);
+  a53=(a30*a53);
+  a47=(a21*a53);
+  a55=(a30*a55);
+  a55=(2.*a55);
+  a55=(a55*a29);
+  a55=(a30*a55);
+  a58=(a55*a58);
+  a47=(a47+a58);
+  a52=(a30*a52);
+  a52=(2.*a52);
+  a52=(a29*a52);
+  a52=(a30*a52);
+  a52=(a52*a21);
+  a61=(a30*a61);
+  a61=(2.*a61);
+  a29=(a29*a61);
+  a29=(a30*a29);
+  a29=(a24*a29);
+  a52=(a52+a29);
+  a47=(a47+a52);
+  a57=(a57+a47);
+  a47=(a46+a57);
+  a52=(a56*a43);
+  a54=(a33*a54);
+  a52=(a52+a54);
+  a52=(a18*a52);
+  a56=(a33*a56);
+  a56=(a56*a13);
+  a52=(a52-a56);
+  a56=(a33*a51);
+  a56=(a56*a21);
+  a51=(a51*a43);
+  a48=(a33*a48);
+  a51=(a51+a48);
+  a51=(a24*a51);
+  a56=(a56+a51);
+  a52=(a52-a56);
+  a56=(a33*a49);
+  a56=(a56*a21);
+  a49=(a49*a43);
+  a41=(a33*a41);
+  a49=(a49+a41);
+  a24=(a24*a49);
+  a56=(a56+a24);
+  a52=(a52-a56);
+  a43=(a55*a43);
+  a53=(a33*a53);
+  a43=(a43+a53);
+  a43=(a18*a43);
+  a55=(a33*a55);
+  a55=(a55*a13);
+  a43=(a43-a55);
+  a52=(a52+a43);
+  a47=(a47-a52);
+  a32=(a32+a47);
+  a32=(a05*a32);
+  a47=arg[1]? arg[1][0] : 0;
+  a52=(a47+a17);
+  a43=cos(a52);
+  a55=arg[3]? arg[3][10] : 0;
+  a10=(a55*a10);
+  a53=(a16*a10);
+  a43=(a43*a53);
+  a09=(a09*a55);
+  a53=(a16*a09);
+  a28=(a28*a55);
+  a30=(a30*a28);
+  a53=(a53+a30);
+  a52=sin(a52);
+  a52=(a52*a33);
+  a53=(a53*a52);
+  a43=(a43-a53);
+  a32=(a32+a43);
+  a32=(a04*a32);
+  a25=(a25+a32);
+  a32=arg[3]? arg[3][30] : 0;
+  a53=arg[3]? arg[3][20] : 0;
+  a52=arg[3]? arg[3][22] : 0;
+  a33=(a52*a12);
+  a30=arg[3]? arg[3][24] : 0;
+  a33=(a33+a30);
+  a30=cos(a33);
+  a30=(a30*a52);
+  a30=(a53*a30);
+  a30=(a30-a01);
+  a32=(a32*a30);
+  a30=arg[3]? arg[3][34] : 0;
+  a01=(a53*a52);
+  a33=sin(a33);
+  a52=(a33*a52);
+  a01=(a01*a52);
+  a01=(a01+a03);
+  a30=(a30*a01);
+  a32=(a32-a30);
+  a30=arg[3]? arg[3][32] : 0;
+  a01=arg[3]? arg[3][18] : 0;
+  a53=(a53*a33);
+  a01=(a01+a53);
+  a01=(a01-a17);
+  a30=(a30*a01);
+  a32=(a32+a30);
+  a25=(a25-a32);
+  a32=(a22*a25);
+  a36=(a36/a06);
+  a19=(a19*a14);
+  a19=(a19+a11);
+  a11=(a07*a19);
+  a08=(a08+a11);
+  a16=(a16*a19);
+  a18=(a18*a16);
+  a38=(a38*a13);
+  a18=(a18-a38);
+  a18=(a18+a26);
+  a08=(a08+a18);
+  a08=(a08+a23);
+  a31=(a31*a13);
+  a27=(a27-a31);
+  a27=(a27+a34);
+  a08=(a08+a27);
+  a08=(a04*a08);
+  a08=(a02*a08);
+  a27=arg[3]? arg[3][27] : 0;
+  a34=arg[3]? arg[3][8] : 0;
+  a34=(a04*a34);
+  a27=(a27+a34);
+  a27=(a27*a02);
+  a08=(a08+a27);
+  a03=(a03*a20);
+  a42=(a07*a42);
+  a42=(a42+a46);
+  a44=(a07*a44);
+  a42=(a42+a44);
+  a42=(a42+a57);
+  a03=(a03+a42);
+  a05=(a05*a03);
+  a03=cos(a47);
+  a10=(a07*a10);
+  a03=(a03*a10);
+  a09=(a09+a28);
+  a07=(a07*a09);
+  a35=(a35*a55);
+  a39=(a39*a35);
+  a07=(a07+a39);
+  a39=sin(a47);
+  a39=(a39*a00);
+  a07=(a07*a39);
+  a03=(a03-a07);
+  a43=(a43+a03);
+  a05=(a05+a43);
+  a04=(a04*a05);
+  a08=(a08+a04);
+  a04=arg[3]? arg[3][29] : 0;
+  a05=arg[3]? arg[3][19] : 0;
+  a43=arg[3]? arg[3][21] : 0;
+  a12=(a43*a12);
+  a03=arg[3]? arg[3][23] : 0;
+  a12=(a12+a03);
+  a03=cos(a12);
+  a03=(a03*a43);
+  a03=(a05*a03);
+  a03=(a03-a00);
+  a04=(a04*a03);
+  a03=arg[3]? arg[3][33] : 0;
+  a00=(a05*a43);
+  a12=sin(a12);
+  a43=(a12*a43);
+  a00=(a00*a43);
+  a00=(a00+a02);
+  a03=(a03*a00);
+  a04=(a04-a03);
+  a03=arg[3]? arg[3][31] : 0;
+  a00=arg[3]? arg[3][17] : 0;
+  a05=(a05*a12);
+  a00=(a00+a05);
+  a00=(a00-a47);
+  a03=(a03*a00);
+  a04=(a04+a03);
+  a08=(a08-a04);
+  a36=(a36*a08);
+  a32=(a32-a36);
+  if (res[0]!=0) res[0][4]=a32;
+  a22=(a22*a08);
+  a37=(a37/a06);
+  a37=(a37*a25);
+  a22=(a22-a37);
+  if (res[0]!=0) res[0][5]=a22;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f67(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_x3_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_x3_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_drive_pid_x3_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
+static int casadi_f68(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130;
+  a000=0.;
+  if (res[0]!=0) res[0][0]=a000;
+  if (res[0]!=0) res[0][1]=a000;
+  if (res[0]!=0) res[0][2]=a000;
+  if (res[0]!=0) res[0][3]=a000;
+  a001=arg[3]? arg[3][26] : 0;
+  a001=casadi_sq(a001);
+  a002=arg[3]? arg[3][35] : 0;
+  a003=arg[3]? arg[3][7] : 0;
+  a004=arg[3]? arg[3][15] : 0;
+  a005=arg[3]? arg[3][16] : 0;
+  a006=arg[3]? arg[3][11] : 0;
+  a007=arg[3]? arg[3][12] : 0;
+  a008=arg[3]? arg[3][13] : 0;
+  a009=arg[0]? arg[0][0] : 0;
+  a010=(a008*a009);
+  a011=arg[3]? arg[3][14] : 0;
+  a010=(a010+a011);
+  a011=sin(a010);
+  a011=(a007*a011);
+  a006=(a006+a011);
+  a011=(a005*a006);
+  a004=(a004+a011);
+  a003=(a003+a004);
+  a004=arg[3]? arg[3][0] : 0;
+  a011=5.0000000000000000e-01;
+  a012=(a011*a006);
+  a013=arg[3]? arg[3][1] : 0;
+  a014=arg[1]? arg[1][1] : 0;
+  a015=cos(a014);
+  a016=(a013*a015);
+  a017=(2.*a016);
+  a018=(a012*a017);
+  a019=(a004*a018);
+  a019=(a003+a019);
+  a018=(a013*a018);
+  a020=(a015*a018);
+  a021=sin(a014);
+  a022=(a013*a021);
+  a023=(2.*a022);
+  a024=(a012*a023);
+  a024=(a013*a024);
+  a025=(a021*a024);
+  a020=(a020+a025);
+  a019=(a019+a020);
+  a026=arg[3]? arg[3][5] : 0;
+  a027=(a011*a026);
+  a028=arg[3]? arg[3][3] : 0;
+  a029=(a028*a015);
+  a030=(2.*a029);
+  a030=(a027*a030);
+  a031=(a004*a030);
+  a019=(a019+a031);
+  a030=(a028*a030);
+  a031=(a015*a030);
+  a032=(a028*a021);
+  a033=(2.*a032);
+  a033=(a027*a033);
+  a033=(a028*a033);
+  a034=(a021*a033);
+  a031=(a031+a034);
+  a019=(a019+a031);
+  a019=(a002*a019);
+  a019=(a001*a019);
+  a035=arg[3]? arg[3][25] : 0;
+  a036=arg[3]? arg[3][6] : 0;
+  a036=(a003+a036);
+  a016=(a004+a016);
+  a016=(2.*a016);
+  a037=(a012*a016);
+  a038=(a004*a037);
+  a036=(a036+a038);
+  a037=(a013*a037);
+  a038=(a015*a037);
+  a038=(a038+a025);
+  a036=(a036+a038);
+  a029=(a004+a029);
+  a029=(2.*a029);
+  a029=(a027*a029);
+  a038=(a004*a029);
+  a036=(a036+a038);
+  a029=(a028*a029);
+  a038=(a015*a029);
+  a038=(a038+a034);
+  a036=(a036+a038);
+  a038=arg[3]? arg[3][2] : 0;
+  a034=arg[3]? arg[3][4] : 0;
+  a025=(a011*a034);
+  a039=(2.*a038);
+  a025=(a025*a039);
+  a025=(a038*a025);
+  a036=(a036+a025);
+  a036=(a001*a036);
+  a036=(a035+a036);
+  a003=(a003+a020);
+  a003=(a003+a031);
+  a003=(a001*a003);
+  a035=(a035+a003);
+  a003=(a036*a035);
+  a031=casadi_sq(a019);
+  a003=(a003-a031);
+  a031=(a019/a003);
+  a020=arg[3]? arg[3][10] : 0;
+  a010=cos(a010);
+  a010=(a010*a008);
+  a007=(a007*a010);
+  a010=(a020*a007);
+  a008=(a013*a010);
+  a025=arg[1]? arg[1][0] : 0;
+  a039=(a025+a014);
+  a040=sin(a039);
+  a041=(a008*a040);
+  a006=(a006*a020);
+  a042=(a013*a006);
+  a026=(a026*a020);
+  a043=(a028*a026);
+  a042=(a042+a043);
+  a043=arg[1]? arg[1][2] : 0;
+  a044=arg[1]? arg[1][3] : 0;
+  a045=(a043+a044);
+  a039=cos(a039);
+  a046=(a045*a039);
+  a046=(a042*a046);
+  a041=(a041+a046);
+  a046=(a001*a041);
+  a047=(a031*a046);
+  a048=(a035/a003);
+  a049=arg[3]? arg[3][31] : 0;
+  a010=(a004*a010);
+  a050=sin(a025);
+  a051=(a010*a050);
+  a006=(a006+a026);
+  a006=(a004*a006);
+  a034=(a034*a020);
+  a038=(a038*a034);
+  a006=(a006+a038);
+  a038=cos(a025);
+  a034=(a043*a038);
+  a034=(a006*a034);
+  a051=(a051+a034);
+  a051=(a041+a051);
+  a051=(a001*a051);
+  a051=(a049-a051);
+  a034=(a048*a051);
+  a047=(a047+a034);
+  a047=(-a047);
+  if (res[0]!=0) res[0][4]=a047;
+  a051=(a031*a051);
+  a047=(a036/a003);
+  a046=(a047*a046);
+  a051=(a051+a046);
+  if (res[0]!=0) res[0][5]=a051;
+  if (res[0]!=0) res[0][6]=a000;
+  if (res[0]!=0) res[0][7]=a000;
+  if (res[0]!=0) res[0][8]=a000;
+  if (res[0]!=0) res[0][9]=a000;
+  a051=arg[1]? arg[1][5] : 0;
+  a005=(a005*a007);
+  a011=(a011*a007);
+  a007=(a017*a011);
+  a046=(a021*a044);
+  a034=(a013*a046);
+  a034=(-a034);
+  a034=(2.*a034);
+  a020=(a012*a034);
+  a007=(a007+a020);
+  a026=(a013*a007);
+  a052=(a015*a026);
+  a053=(a018*a046);
+  a052=(a052-a053);
+  a053=(a015*a044);
+  a054=(a024*a053);
+  a055=(a023*a011);
+  a056=(a013*a053);
+  a056=(2.*a056);
+  a057=(a012*a056);
+  a055=(a055+a057);
+  a055=(a013*a055);
+  a058=(a021*a055);
+  a054=(a054+a058);
+  a052=(a052+a054);
+  a058=(a005+a052);
+  a059=(a028*a046);
+  a059=(-a059);
+  a059=(2.*a059);
+  a059=(a027*a059);
+  a060=(a028*a059);
+  a061=(a015*a060);
+  a062=(a030*a046);
+  a062=(a061-a062);
+  a063=(a033*a053);
+  a064=(a028*a053);
+  a064=(2.*a064);
+  a064=(a027*a064);
+  a064=(a028*a064);
+  a065=(a021*a064);
+  a063=(a063+a065);
+  a062=(a062+a063);
+  a058=(a058+a062);
+  a058=(a001*a058);
+  a066=(a051*a058);
+  a067=arg[3]? arg[3][28] : 0;
+  a068=arg[3]? arg[3][9] : 0;
+  a068=(a001*a068);
+  a067=(a067+a068);
+  a068=(a067*a051);
+  a066=(a066+a068);
+  a068=arg[1]? arg[1][4] : 0;
+  a007=(a004*a007);
+  a007=(a005+a007);
+  a007=(a007+a052);
+  a059=(a004*a059);
+  a007=(a007+a059);
+  a007=(a007+a062);
+  a062=(a068*a007);
+  a052=(a045*a046);
+  a069=(a013*a052);
+  a069=(-a069);
+  a069=(2.*a069);
+  a070=(a069*a011);
+  a071=(a068+a051);
+  a072=(a046*a071);
+  a073=(a044*a053);
+  a074=(a021*a051);
+  a073=(a073+a074);
+  a074=(a045*a073);
+  a072=(a072+a074);
+  a074=(a013*a072);
+  a074=(-a074);
+  a074=(2.*a074);
+  a074=(a012*a074);
+  a070=(a070+a074);
+  a074=(a013*a070);
+  a075=(a015*a074);
+  a069=(a012*a069);
+  a069=(a013*a069);
+  a076=(a069*a046);
+  a075=(a075-a076);
+  a076=(a004*a068);
+  a077=(a015*a071);
+  a077=(a077-a052);
+  a078=(a013*a077);
+  a078=(a076+a078);
+  a078=(2.*a078);
+  a078=(a012*a078);
+  a079=(a004*a043);
+  a080=(a015*a045);
+  a081=(a013*a080);
+  a081=(a079+a081);
+  a081=(2.*a081);
+  a082=(a081*a011);
+  a078=(a078+a082);
+  a078=(a013*a078);
+  a082=(a046*a078);
+  a081=(a081*a012);
+  a081=(a013*a081);
+  a083=(a081*a073);
+  a082=(a082+a083);
+  a075=(a075-a082);
+  a082=(a045*a053);
+  a083=(a021*a071);
+  a083=(a082+a083);
+  a084=(a013*a083);
+  a084=(2.*a084);
+  a084=(a012*a084);
+  a085=(a021*a045);
+  a086=(a013*a085);
+  a086=(2.*a086);
+  a087=(a086*a011);
+  a084=(a084+a087);
+  a084=(a013*a084);
+  a087=(a053*a084);
+  a086=(a086*a012);
+  a086=(a013*a086);
+  a088=(a015*a051);
+  a089=(a044*a046);
+  a088=(a088-a089);
+  a089=(a086*a088);
+  a087=(a087+a089);
+  a089=(a013*a082);
+  a089=(2.*a089);
+  a090=(a012*a089);
+  a090=(a013*a090);
+  a091=(a090*a053);
+  a089=(a089*a011);
+  a092=(a053*a071);
+  a093=(a045*a088);
+  a092=(a092+a093);
+  a093=(a013*a092);
+  a093=(2.*a093);
+  a093=(a012*a093);
+  a089=(a089+a093);
+  a089=(a013*a089);
+  a093=(a021*a089);
+  a091=(a091+a093);
+  a087=(a087+a091);
+  a075=(a075+a087);
+  a072=(a028*a072);
+  a072=(-a072);
+  a072=(2.*a072);
+  a072=(a027*a072);
+  a087=(a028*a072);
+  a091=(a015*a087);
+  a052=(a028*a052);
+  a052=(-a052);
+  a052=(2.*a052);
+  a052=(a027*a052);
+  a052=(a028*a052);
+  a093=(a052*a046);
+  a091=(a091-a093);
+  a077=(a028*a077);
+  a076=(a076+a077);
+  a076=(2.*a076);
+  a076=(a027*a076);
+  a076=(a028*a076);
+  a077=(a046*a076);
+  a080=(a028*a080);
+  a079=(a079+a080);
+  a079=(2.*a079);
+  a079=(a079*a027);
+  a079=(a028*a079);
+  a080=(a079*a073);
+  a077=(a077+a080);
+  a091=(a091-a077);
+  a083=(a028*a083);
+  a083=(2.*a083);
+  a083=(a027*a083);
+  a083=(a028*a083);
+  a077=(a053*a083);
+  a085=(a028*a085);
+  a085=(2.*a085);
+  a085=(a085*a027);
+  a085=(a028*a085);
+  a080=(a085*a088);
+  a077=(a077+a080);
+  a082=(a028*a082);
+  a082=(2.*a082);
+  a082=(a027*a082);
+  a082=(a028*a082);
+  a080=(a082*a053);
+  a092=(a028*a092);
+  a092=(2.*a092);
+  a092=(a027*a092);
+  a092=(a028*a092);
+  a093=(a021*a092);
+  a080=(a080+a093);
+  a077=(a077+a080);
+  a091=(a091+a077);
+  a077=(a075+a091);
+  a080=(a086*a071);
+  a093=(a045*a084);
+  a080=(a080+a093);
+  a093=(a015*a080);
+  a094=(a045*a086);
+  a095=(a094*a046);
+  a093=(a093-a095);
+  a095=(a045*a081);
+  a096=(a095*a053);
+  a097=(a081*a071);
+  a098=(a045*a078);
+  a097=(a097+a098);
+  a098=(a021*a097);
+  a096=(a096+a098);
+  a093=(a093-a096);
+  a096=(a045*a079);
+  a098=(a096*a053);
+  a099=(a079*a071);
+  a100=(a045*a076);
+  a099=(a099+a100);
+  a100=(a021*a099);
+  a098=(a098+a100);
+  a093=(a093-a098);
+  a098=(a085*a071);
+  a100=(a045*a083);
+  a098=(a098+a100);
+  a100=(a015*a098);
+  a101=(a045*a085);
+  a102=(a101*a046);
+  a100=(a100-a102);
+  a093=(a093+a100);
+  a077=(a077-a093);
+  a062=(a062+a077);
+  a062=(a002*a062);
+  a039=(a039*a008);
+  a008=(a040*a045);
+  a008=(a042*a008);
+  a039=(a039-a008);
+  a062=(a062+a039);
+  a062=(a001*a062);
+  a066=(a066+a062);
+  a062=arg[3]? arg[3][30] : 0;
+  a008=arg[3]? arg[3][20] : 0;
+  a077=arg[3]? arg[3][22] : 0;
+  a093=(a077*a009);
+  a100=arg[3]? arg[3][24] : 0;
+  a093=(a093+a100);
+  a100=cos(a093);
+  a100=(a100*a077);
+  a100=(a008*a100);
+  a100=(a100-a044);
+  a100=(a062*a100);
+  a102=arg[3]? arg[3][34] : 0;
+  a103=(a008*a077);
+  a093=sin(a093);
+  a077=(a093*a077);
+  a103=(a103*a077);
+  a103=(a103+a051);
+  a103=(a102*a103);
+  a100=(a100-a103);
+  a103=arg[3]? arg[3][32] : 0;
+  a077=arg[3]? arg[3][18] : 0;
+  a008=(a008*a093);
+  a077=(a077+a008);
+  a077=(a077-a014);
+  a077=(a103*a077);
+  a100=(a100+a077);
+  a066=(a066-a100);
+  a022=(-a022);
+  a022=(2.*a022);
+  a100=(a012*a022);
+  a077=(a004*a100);
+  a100=(a013*a100);
+  a014=(a015*a100);
+  a008=(a018*a021);
+  a008=(a014-a008);
+  a093=(a024*a015);
+  a104=(a021*a018);
+  a093=(a093+a104);
+  a008=(a008+a093);
+  a104=(a077+a008);
+  a032=(-a032);
+  a032=(2.*a032);
+  a032=(a027*a032);
+  a105=(a004*a032);
+  a104=(a104+a105);
+  a032=(a028*a032);
+  a106=(a015*a032);
+  a107=(a030*a021);
+  a107=(a106-a107);
+  a108=(a033*a015);
+  a109=(a021*a030);
+  a108=(a108+a109);
+  a107=(a107+a108);
+  a104=(a104+a107);
+  a109=(a002*a104);
+  a109=(a001*a109);
+  a110=(a109/a003);
+  a111=(a031/a003);
+  a112=(a037*a021);
+  a014=(a014-a112);
+  a014=(a014+a093);
+  a077=(a077+a014);
+  a077=(a077+a105);
+  a105=(a029*a021);
+  a106=(a106-a105);
+  a106=(a106+a108);
+  a077=(a077+a106);
+  a077=(a001*a077);
+  a035=(a035*a077);
+  a008=(a008+a107);
+  a008=(a001*a008);
+  a036=(a036*a008);
+  a035=(a035+a036);
+  a019=(a019*a109);
+  a019=(2.*a019);
+  a035=(a035-a019);
+  a111=(a111*a035);
+  a110=(a110-a111);
+  a111=(a066*a110);
+  a022=(a011*a022);
+  a019=(a044*a015);
+  a109=(a013*a019);
+  a109=(-a109);
+  a109=(2.*a109);
+  a109=(a012*a109);
+  a022=(a022+a109);
+  a109=(a013*a022);
+  a109=(a015*a109);
+  a026=(a026*a021);
+  a026=(a109-a026);
+  a100=(a046*a100);
+  a036=(a018*a019);
+  a036=(a100+a036);
+  a026=(a026-a036);
+  a036=(a053*a018);
+  a107=(a044*a021);
+  a106=(a024*a107);
+  a036=(a036-a106);
+  a055=(a055*a015);
+  a017=(a011*a017);
+  a106=(a013*a107);
+  a106=(-a106);
+  a106=(2.*a106);
+  a106=(a012*a106);
+  a106=(a017+a106);
+  a106=(a013*a106);
+  a106=(a021*a106);
+  a055=(a055+a106);
+  a036=(a036+a055);
+  a026=(a026+a036);
+  a055=(a028*a019);
+  a055=(-a055);
+  a055=(2.*a055);
+  a055=(a027*a055);
+  a106=(a028*a055);
+  a106=(a015*a106);
+  a108=(a060*a021);
+  a106=(a106-a108);
+  a032=(a046*a032);
+  a108=(a030*a019);
+  a108=(a032+a108);
+  a108=(a106-a108);
+  a105=(a053*a030);
+  a014=(a033*a107);
+  a105=(a105-a014);
+  a014=(a064*a015);
+  a093=(a028*a107);
+  a093=(-a093);
+  a093=(2.*a093);
+  a093=(a027*a093);
+  a093=(a028*a093);
+  a093=(a021*a093);
+  a014=(a014+a093);
+  a105=(a105+a014);
+  a108=(a108+a105);
+  a014=(a026+a108);
+  a014=(a001*a014);
+  a014=(a051*a014);
+  a022=(a004*a022);
+  a026=(a022+a026);
+  a055=(a004*a055);
+  a026=(a026+a055);
+  a026=(a026+a108);
+  a108=(a068*a026);
+  a093=(a045*a019);
+  a112=(a013*a093);
+  a112=(-a112);
+  a112=(2.*a112);
+  a113=(a011*a112);
+  a114=(a071*a019);
+  a115=(a051*a015);
+  a116=(a044*a107);
+  a115=(a115-a116);
+  a116=(a045*a115);
+  a114=(a114+a116);
+  a116=(a013*a114);
+  a116=(-a116);
+  a116=(2.*a116);
+  a116=(a012*a116);
+  a113=(a113+a116);
+  a116=(a013*a113);
+  a116=(a015*a116);
+  a074=(a074*a021);
+  a116=(a116-a074);
+  a112=(a012*a112);
+  a112=(a013*a112);
+  a112=(a046*a112);
+  a074=(a069*a019);
+  a112=(a112+a074);
+  a116=(a116-a112);
+  a112=(a078*a019);
+  a074=(a071*a021);
+  a117=(a074+a093);
+  a118=(a013*a117);
+  a118=(-a118);
+  a118=(2.*a118);
+  a118=(a012*a118);
+  a119=(a045*a021);
+  a120=(a013*a119);
+  a120=(-a120);
+  a120=(2.*a120);
+  a121=(a011*a120);
+  a118=(a118+a121);
+  a118=(a013*a118);
+  a121=(a046*a118);
+  a112=(a112+a121);
+  a120=(a012*a120);
+  a120=(a013*a120);
+  a121=(a073*a120);
+  a122=(a081*a115);
+  a121=(a121+a122);
+  a112=(a112+a121);
+  a116=(a116-a112);
+  a112=(a071*a015);
+  a121=(a045*a107);
+  a122=(a112-a121);
+  a123=(a013*a122);
+  a123=(2.*a123);
+  a123=(a012*a123);
+  a124=(a045*a015);
+  a125=(a013*a124);
+  a125=(2.*a125);
+  a126=(a011*a125);
+  a123=(a123+a126);
+  a123=(a013*a123);
+  a126=(a053*a123);
+  a127=(a084*a107);
+  a126=(a126-a127);
+  a125=(a012*a125);
+  a125=(a013*a125);
+  a127=(a088*a125);
+  a128=(a051*a021);
+  a044=(a044*a019);
+  a128=(a128+a044);
+  a044=(a086*a128);
+  a127=(a127-a044);
+  a126=(a126+a127);
+  a127=(a013*a121);
+  a127=(-a127);
+  a127=(2.*a127);
+  a044=(a012*a127);
+  a044=(a013*a044);
+  a044=(a053*a044);
+  a129=(a090*a107);
+  a044=(a044-a129);
+  a089=(a089*a015);
+  a127=(a011*a127);
+  a129=(a071*a107);
+  a130=(a045*a128);
+  a129=(a129+a130);
+  a130=(a013*a129);
+  a130=(-a130);
+  a130=(2.*a130);
+  a130=(a012*a130);
+  a127=(a127+a130);
+  a127=(a013*a127);
+  a127=(a021*a127);
+  a089=(a089+a127);
+  a044=(a044+a089);
+  a126=(a126+a044);
+  a116=(a116+a126);
+  a114=(a028*a114);
+  a114=(-a114);
+  a114=(2.*a114);
+  a114=(a027*a114);
+  a126=(a028*a114);
+  a126=(a015*a126);
+  a087=(a087*a021);
+  a126=(a126-a087);
+  a093=(a028*a093);
+  a093=(-a093);
+  a093=(2.*a093);
+  a093=(a027*a093);
+  a093=(a028*a093);
+  a093=(a046*a093);
+  a087=(a052*a019);
+  a093=(a093+a087);
+  a126=(a126-a093);
+  a093=(a076*a019);
+  a117=(a028*a117);
+  a117=(-a117);
+  a117=(2.*a117);
+  a117=(a027*a117);
+  a117=(a028*a117);
+  a087=(a046*a117);
+  a093=(a093+a087);
+  a087=(a028*a119);
+  a087=(-a087);
+  a087=(2.*a087);
+  a087=(a027*a087);
+  a087=(a028*a087);
+  a044=(a073*a087);
+  a115=(a079*a115);
+  a044=(a044+a115);
+  a093=(a093+a044);
+  a126=(a126-a093);
+  a122=(a028*a122);
+  a122=(2.*a122);
+  a122=(a027*a122);
+  a122=(a028*a122);
+  a093=(a053*a122);
+  a044=(a083*a107);
+  a093=(a093-a044);
+  a044=(a028*a124);
+  a044=(2.*a044);
+  a044=(a027*a044);
+  a044=(a028*a044);
+  a115=(a088*a044);
+  a128=(a085*a128);
+  a115=(a115-a128);
+  a093=(a093+a115);
+  a121=(a028*a121);
+  a121=(-a121);
+  a121=(2.*a121);
+  a121=(a027*a121);
+  a121=(a028*a121);
+  a121=(a053*a121);
+  a115=(a082*a107);
+  a121=(a121-a115);
+  a092=(a092*a015);
+  a129=(a028*a129);
+  a129=(-a129);
+  a129=(2.*a129);
+  a129=(a027*a129);
+  a129=(a028*a129);
+  a129=(a021*a129);
+  a092=(a092+a129);
+  a121=(a121+a092);
+  a093=(a093+a121);
+  a126=(a126+a093);
+  a093=(a116+a126);
+  a121=(a071*a125);
+  a123=(a045*a123);
+  a121=(a121+a123);
+  a121=(a015*a121);
+  a080=(a080*a021);
+  a121=(a121-a080);
+  a125=(a045*a125);
+  a125=(a046*a125);
+  a080=(a094*a019);
+  a125=(a125+a080);
+  a121=(a121-a125);
+  a125=(a045*a120);
+  a125=(a053*a125);
+  a080=(a095*a107);
+  a125=(a125-a080);
+  a097=(a097*a015);
+  a120=(a071*a120);
+  a118=(a045*a118);
+  a120=(a120+a118);
+  a120=(a021*a120);
+  a097=(a097+a120);
+  a125=(a125+a097);
+  a121=(a121-a125);
+  a125=(a045*a087);
+  a125=(a053*a125);
+  a107=(a096*a107);
+  a125=(a125-a107);
+  a099=(a099*a015);
+  a087=(a071*a087);
+  a117=(a045*a117);
+  a087=(a087+a117);
+  a087=(a021*a087);
+  a099=(a099+a087);
+  a125=(a125+a099);
+  a121=(a121-a125);
+  a125=(a071*a044);
+  a122=(a045*a122);
+  a125=(a125+a122);
+  a125=(a015*a125);
+  a098=(a098*a021);
+  a125=(a125-a098);
+  a044=(a045*a044);
+  a044=(a046*a044);
+  a098=(a101*a019);
+  a044=(a044+a098);
+  a125=(a125-a044);
+  a121=(a121+a125);
+  a093=(a093-a121);
+  a108=(a108+a093);
+  a108=(a002*a108);
+  a108=(a108-a041);
+  a108=(a001*a108);
+  a014=(a014+a108);
+  a014=(a014+a103);
+  a103=(a031*a014);
+  a111=(a111+a103);
+  a103=(a016*a011);
+  a103=(a103+a020);
+  a108=(a004*a103);
+  a005=(a005+a108);
+  a103=(a013*a103);
+  a108=(a015*a103);
+  a093=(a037*a046);
+  a108=(a108-a093);
+  a108=(a108+a054);
+  a005=(a005+a108);
+  a005=(a005+a059);
+  a108=(a029*a046);
+  a108=(a061-a108);
+  a108=(a108+a063);
+  a005=(a005+a108);
+  a005=(a001*a005);
+  a108=(a068*a005);
+  a063=arg[3]? arg[3][27] : 0;
+  a054=arg[3]? arg[3][8] : 0;
+  a054=(a001*a054);
+  a063=(a063+a054);
+  a054=(a063*a068);
+  a108=(a108+a054);
+  a054=(a051*a007);
+  a070=(a004*a070);
+  a070=(a070+a075);
+  a072=(a004*a072);
+  a070=(a070+a072);
+  a070=(a070+a091);
+  a054=(a054+a070);
+  a054=(a002*a054);
+  a038=(a038*a010);
+  a010=(a050*a043);
+  a010=(a006*a010);
+  a038=(a038-a010);
+  a039=(a039+a038);
+  a054=(a054+a039);
+  a054=(a001*a054);
+  a108=(a108+a054);
+  a054=arg[3]? arg[3][29] : 0;
+  a039=arg[3]? arg[3][19] : 0;
+  a038=arg[3]? arg[3][21] : 0;
+  a009=(a038*a009);
+  a010=arg[3]? arg[3][23] : 0;
+  a009=(a009+a010);
+  a010=cos(a009);
+  a010=(a010*a038);
+  a010=(a039*a010);
+  a010=(a010-a043);
+  a010=(a054*a010);
+  a043=arg[3]? arg[3][33] : 0;
+  a070=(a039*a038);
+  a009=sin(a009);
+  a038=(a009*a038);
+  a070=(a070*a038);
+  a070=(a070+a068);
+  a070=(a043*a070);
+  a010=(a010-a070);
+  a070=arg[3]? arg[3][17] : 0;
+  a039=(a039*a009);
+  a070=(a070+a039);
+  a070=(a070-a025);
+  a049=(a049*a070);
+  a010=(a010+a049);
+  a108=(a108-a010);
+  a010=(a008/a003);
+  a049=(a048/a003);
+  a049=(a049*a035);
+  a010=(a010-a049);
+  a010=(a108*a010);
+  a103=(a103*a021);
+  a109=(a109-a103);
+  a103=(a037*a019);
+  a100=(a100+a103);
+  a109=(a109-a100);
+  a109=(a109+a036);
+  a022=(a022+a109);
+  a022=(a022+a055);
+  a019=(a029*a019);
+  a032=(a032+a019);
+  a106=(a106-a032);
+  a106=(a106+a105);
+  a022=(a022+a106);
+  a022=(a001*a022);
+  a022=(a068*a022);
+  a026=(a051*a026);
+  a113=(a004*a113);
+  a113=(a113+a116);
+  a114=(a004*a114);
+  a113=(a113+a114);
+  a113=(a113+a126);
+  a026=(a026+a113);
+  a026=(a002*a026);
+  a026=(a026-a041);
+  a026=(a001*a026);
+  a022=(a022+a026);
+  a026=(a048*a022);
+  a010=(a010+a026);
+  a111=(a111-a010);
+  if (res[0]!=0) res[0][10]=a111;
+  a108=(a108*a110);
+  a022=(a031*a022);
+  a108=(a108+a022);
+  a022=(a077/a003);
+  a003=(a047/a003);
+  a003=(a003*a035);
+  a022=(a022-a003);
+  a066=(a066*a022);
+  a014=(a047*a014);
+  a066=(a066+a014);
+  a108=(a108-a066);
+  if (res[0]!=0) res[0][11]=a108;
+  a108=1.;
+  if (res[0]!=0) res[0][12]=a108;
+  if (res[0]!=0) res[0][13]=a000;
+  if (res[0]!=0) res[0][14]=a000;
+  if (res[0]!=0) res[0][15]=a000;
+  a034=(a011*a034);
+  a066=(a013*a073);
+  a066=(-a066);
+  a066=(2.*a066);
+  a066=(a012*a066);
+  a034=(a034+a066);
+  a066=(a013*a034);
+  a066=(a015*a066);
+  a014=(a013*a020);
+  a022=(a046*a014);
+  a066=(a066-a022);
+  a016=(a011*a016);
+  a016=(a020+a016);
+  a016=(a013*a016);
+  a022=(a046*a016);
+  a003=(a073*a037);
+  a022=(a022+a003);
+  a066=(a066-a022);
+  a023=(a011*a023);
+  a022=(a057+a023);
+  a022=(a013*a022);
+  a003=(a053*a022);
+  a035=(a088*a024);
+  a003=(a003+a035);
+  a057=(a013*a057);
+  a110=(a053*a057);
+  a056=(a011*a056);
+  a111=(a013*a088);
+  a111=(2.*a111);
+  a111=(a012*a111);
+  a056=(a056+a111);
+  a056=(a013*a056);
+  a056=(a021*a056);
+  a110=(a110+a056);
+  a003=(a003+a110);
+  a066=(a066+a003);
+  a003=(a028*a073);
+  a003=(-a003);
+  a003=(2.*a003);
+  a003=(a027*a003);
+  a110=(a028*a003);
+  a110=(a015*a110);
+  a056=(a046*a060);
+  a110=(a110-a056);
+  a111=(a073*a029);
+  a056=(a056+a111);
+  a110=(a110-a056);
+  a056=(a053*a064);
+  a111=(a088*a033);
+  a010=(a056+a111);
+  a026=(a028*a088);
+  a026=(2.*a026);
+  a026=(a027*a026);
+  a026=(a028*a026);
+  a026=(a021*a026);
+  a056=(a056+a026);
+  a010=(a010+a056);
+  a110=(a110+a010);
+  a010=(a066+a110);
+  a056=(a071*a024);
+  a022=(a045*a022);
+  a022=(a084+a022);
+  a022=(a056+a022);
+  a022=(a015*a022);
+  a026=(a045*a024);
+  a026=(a086+a026);
+  a041=(a046*a026);
+  a022=(a022-a041);
+  a113=(a045*a037);
+  a113=(a081+a113);
+  a126=(a053*a113);
+  a114=(a071*a037);
+  a016=(a045*a016);
+  a016=(a078+a016);
+  a114=(a114+a016);
+  a114=(a021*a114);
+  a126=(a126+a114);
+  a022=(a022-a126);
+  a126=(a045*a029);
+  a126=(a079+a126);
+  a114=(a053*a126);
+  a016=(a071*a029);
+  a060=(a045*a060);
+  a060=(a076+a060);
+  a016=(a016+a060);
+  a016=(a021*a016);
+  a114=(a114+a016);
+  a022=(a022-a114);
+  a114=(a071*a033);
+  a064=(a045*a064);
+  a064=(a083+a064);
+  a064=(a114+a064);
+  a064=(a015*a064);
+  a016=(a045*a033);
+  a016=(a085+a016);
+  a060=(a046*a016);
+  a064=(a064-a060);
+  a022=(a022+a064);
+  a010=(a010-a022);
+  a010=(a002*a010);
+  a042=(a042*a040);
+  a010=(a010-a042);
+  a010=(a001*a010);
+  a040=(a031*a010);
+  a034=(a004*a034);
+  a034=(a034+a066);
+  a003=(a004*a003);
+  a034=(a034+a003);
+  a034=(a034+a110);
+  a034=(a002*a034);
+  a006=(a006*a050);
+  a006=(a042+a006);
+  a034=(a034-a006);
+  a034=(a001*a034);
+  a034=(a034+a054);
+  a054=(a048*a034);
+  a040=(a040-a054);
+  if (res[0]!=0) res[0][16]=a040;
+  a034=(a031*a034);
+  a010=(a047*a010);
+  a034=(a034-a010);
+  if (res[0]!=0) res[0][17]=a034;
+  if (res[0]!=0) res[0][18]=a000;
+  if (res[0]!=0) res[0][19]=a108;
+  if (res[0]!=0) res[0][20]=a000;
+  if (res[0]!=0) res[0][21]=a000;
+  a008=(a051*a008);
+  a034=(a068*a104);
+  a119=(a046+a119);
+  a010=(a013*a119);
+  a010=(-a010);
+  a010=(2.*a010);
+  a040=(a011*a010);
+  a054=(2.*a053);
+  a006=(a045*a054);
+  a006=(a073+a006);
+  a074=(a074+a006);
+  a006=(a013*a074);
+  a006=(-a006);
+  a006=(2.*a006);
+  a006=(a012*a006);
+  a040=(a040+a006);
+  a006=(a013*a040);
+  a006=(a015*a006);
+  a010=(a012*a010);
+  a050=(a013*a010);
+  a110=(a046*a050);
+  a069=(a069*a021);
+  a110=(a110+a069);
+  a006=(a006-a110);
+  a110=(a078*a021);
+  a017=(a010+a017);
+  a017=(a013*a017);
+  a069=(a046*a017);
+  a110=(a110+a069);
+  a069=(a073*a018);
+  a003=(a081*a054);
+  a069=(a069+a003);
+  a110=(a110+a069);
+  a006=(a006-a110);
+  a110=(a084*a015);
+  a124=(a053+a124);
+  a069=(a013*a124);
+  a069=(2.*a069);
+  a003=(a012*a069);
+  a023=(a003+a023);
+  a023=(a013*a023);
+  a066=(a053*a023);
+  a110=(a110+a066);
+  a066=(2.*a046);
+  a022=(a086*a066);
+  a035=(a035-a022);
+  a110=(a110+a035);
+  a003=(a013*a003);
+  a035=(a053*a003);
+  a090=(a090*a015);
+  a035=(a035+a090);
+  a011=(a011*a069);
+  a069=(a045*a066);
+  a088=(a088-a069);
+  a112=(a112+a088);
+  a088=(a013*a112);
+  a088=(2.*a088);
+  a012=(a012*a088);
+  a011=(a011+a012);
+  a013=(a013*a011);
+  a013=(a021*a013);
+  a035=(a035+a013);
+  a110=(a110+a035);
+  a006=(a006+a110);
+  a074=(a028*a074);
+  a074=(-a074);
+  a074=(2.*a074);
+  a074=(a027*a074);
+  a110=(a028*a074);
+  a110=(a015*a110);
+  a119=(a028*a119);
+  a119=(-a119);
+  a119=(2.*a119);
+  a119=(a027*a119);
+  a035=(a028*a119);
+  a013=(a046*a035);
+  a052=(a052*a021);
+  a052=(a013+a052);
+  a110=(a110-a052);
+  a052=(a076*a021);
+  a052=(a052+a013);
+  a073=(a073*a030);
+  a054=(a079*a054);
+  a073=(a073+a054);
+  a052=(a052+a073);
+  a110=(a110-a052);
+  a052=(a083*a015);
+  a124=(a028*a124);
+  a124=(2.*a124);
+  a124=(a027*a124);
+  a124=(a028*a124);
+  a073=(a053*a124);
+  a052=(a052+a073);
+  a066=(a085*a066);
+  a111=(a111-a066);
+  a052=(a052+a111);
+  a082=(a082*a015);
+  a073=(a073+a082);
+  a112=(a028*a112);
+  a112=(2.*a112);
+  a027=(a027*a112);
+  a028=(a028*a027);
+  a028=(a021*a028);
+  a073=(a073+a028);
+  a052=(a052+a073);
+  a110=(a110+a052);
+  a052=(a006+a110);
+  a023=(a045*a023);
+  a084=(a084+a023);
+  a056=(a056+a084);
+  a056=(a015*a056);
+  a094=(a094*a021);
+  a041=(a041+a094);
+  a056=(a056-a041);
+  a041=(a045*a018);
+  a041=(a081+a041);
+  a094=(a053*a041);
+  a095=(a095*a015);
+  a094=(a094+a095);
+  a095=(a071*a018);
+  a017=(a045*a017);
+  a078=(a078+a017);
+  a095=(a095+a078);
+  a095=(a021*a095);
+  a094=(a094+a095);
+  a056=(a056-a094);
+  a094=(a045*a030);
+  a094=(a079+a094);
+  a095=(a053*a094);
+  a096=(a096*a015);
+  a095=(a095+a096);
+  a071=(a071*a030);
+  a096=(a045*a035);
+  a076=(a076+a096);
+  a071=(a071+a076);
+  a071=(a021*a071);
+  a095=(a095+a071);
+  a056=(a056-a095);
+  a045=(a045*a124);
+  a083=(a083+a045);
+  a114=(a114+a083);
+  a114=(a015*a114);
+  a101=(a101*a021);
+  a060=(a060+a101);
+  a114=(a114-a060);
+  a056=(a056+a114);
+  a052=(a052-a056);
+  a034=(a034+a052);
+  a034=(a002*a034);
+  a034=(a034-a042);
+  a034=(a001*a034);
+  a008=(a008+a034);
+  a008=(a008+a062);
+  a062=(a031*a008);
+  a068=(a068*a077);
+  a051=(a051*a104);
+  a040=(a004*a040);
+  a040=(a040+a006);
+  a074=(a004*a074);
+  a040=(a040+a074);
+  a040=(a040+a110);
+  a051=(a051+a040);
+  a051=(a002*a051);
+  a051=(a051-a042);
+  a051=(a001*a051);
+  a068=(a068+a051);
+  a051=(a048*a068);
+  a062=(a062-a051);
+  if (res[0]!=0) res[0][22]=a062;
+  a068=(a031*a068);
+  a008=(a047*a008);
+  a068=(a068-a008);
+  if (res[0]!=0) res[0][23]=a068;
+  if (res[0]!=0) res[0][24]=a000;
+  if (res[0]!=0) res[0][25]=a000;
+  if (res[0]!=0) res[0][26]=a108;
+  if (res[0]!=0) res[0][27]=a000;
+  a014=(a015*a014);
+  a037=(a046*a037);
+  a014=(a014-a037);
+  a024=(a053*a024);
+  a057=(a021*a057);
+  a057=(a024+a057);
+  a014=(a014+a057);
+  a029=(a046*a029);
+  a061=(a061-a029);
+  a053=(a053*a033);
+  a065=(a053+a065);
+  a061=(a061+a065);
+  a065=(a014+a061);
+  a026=(a015*a026);
+  a113=(a021*a113);
+  a113=(a026-a113);
+  a126=(a021*a126);
+  a113=(a113-a126);
+  a016=(a015*a016);
+  a113=(a113+a016);
+  a065=(a065-a113);
+  a065=(a007+a065);
+  a065=(a002*a065);
+  a065=(a001*a065);
+  a113=(a031*a065);
+  a005=(a005+a063);
+  a020=(a004*a020);
+  a020=(a020+a014);
+  a020=(a020+a059);
+  a020=(a020+a061);
+  a020=(a002*a020);
+  a020=(a001*a020);
+  a005=(a005+a020);
+  a005=(a005+a043);
+  a043=(a048*a005);
+  a113=(a113-a043);
+  if (res[0]!=0) res[0][28]=a113;
+  a005=(a031*a005);
+  a065=(a047*a065);
+  a005=(a005-a065);
+  if (res[0]!=0) res[0][29]=a005;
+  if (res[0]!=0) res[0][30]=a000;
+  if (res[0]!=0) res[0][31]=a000;
+  if (res[0]!=0) res[0][32]=a000;
+  if (res[0]!=0) res[0][33]=a108;
+  a058=(a058+a067);
+  a050=(a015*a050);
+  a018=(a046*a018);
+  a081=(a081*a021);
+  a018=(a018+a081);
+  a050=(a050-a018);
+  a086=(a086*a015);
+  a024=(a024+a086);
+  a003=(a021*a003);
+  a024=(a024+a003);
+  a050=(a050+a024);
+  a035=(a015*a035);
+  a046=(a046*a030);
+  a079=(a079*a021);
+  a046=(a046+a079);
+  a035=(a035-a046);
+  a085=(a085*a015);
+  a053=(a053+a085);
+  a124=(a021*a124);
+  a053=(a053+a124);
+  a035=(a035+a053);
+  a053=(a050+a035);
+  a041=(a021*a041);
+  a026=(a026-a041);
+  a021=(a021*a094);
+  a026=(a026-a021);
+  a026=(a026+a016);
+  a053=(a053-a026);
+  a053=(a002*a053);
+  a053=(a001*a053);
+  a058=(a058+a053);
+  a058=(a058+a102);
+  a102=(a031*a058);
+  a010=(a004*a010);
+  a010=(a010+a050);
+  a004=(a004*a119);
+  a010=(a010+a004);
+  a010=(a010+a035);
+  a007=(a007+a010);
+  a002=(a002*a007);
+  a001=(a001*a002);
+  a048=(a048*a001);
+  a102=(a102-a048);
+  if (res[0]!=0) res[0][34]=a102;
+  a031=(a031*a001);
+  a047=(a047*a058);
+  a031=(a031-a047);
+  if (res[0]!=0) res[0][35]=a031;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f68(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_drive_pid_x3_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f69(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42;
+  a00=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][2] : 0;
+  if (res[1]!=0) res[1][0]=a02;
+  a03=arg[1]? arg[1][3] : 0;
+  if (res[1]!=0) res[1][1]=a03;
+  a04=arg[3]? arg[3][25] : 0;
+  a05=arg[3]? arg[3][26] : 0;
+  a06=casadi_sq(a05);
+  a07=arg[3]? arg[3][7] : 0;
+  a08=arg[3]? arg[3][15] : 0;
+  a09=arg[3]? arg[3][16] : 0;
+  a10=arg[3]? arg[3][11] : 0;
+  a11=arg[3]? arg[3][12] : 0;
+  a12=arg[3]? arg[3][13] : 0;
+  a13=arg[0]? arg[0][0] : 0;
+  a12=(a12*a13);
+  a14=arg[3]? arg[3][14] : 0;
+  a12=(a12+a14);
+  a12=sin(a12);
+  a11=(a11*a12);
+  a10=(a10+a11);
+  a09=(a09*a10);
+  a08=(a08+a09);
+  a07=(a07+a08);
+  a09=arg[3]? arg[3][6] : 0;
+  a09=(a07+a09);
+  a11=arg[3]? arg[3][0] : 0;
+  a12=5.0000000000000000e-01;
+  a14=(a12*a10);
+  a15=arg[3]? arg[3][1] : 0;
+  a16=cos(a01);
+  a17=(a15*a16);
+  a18=(a11+a17);
+  a18=(2.*a18);
+  a18=(a14*a18);
+  a19=(a11*a18);
+  a09=(a09+a19);
+  a18=(a15*a18);
+  a18=(a16*a18);
+  a19=sin(a01);
+  a20=(a15*a19);
+  a20=(2.*a20);
+  a20=(a14*a20);
+  a20=(a15*a20);
+  a20=(a19*a20);
+  a18=(a18+a20);
+  a09=(a09+a18);
+  a18=arg[3]? arg[3][5] : 0;
+  a21=(a12*a18);
+  a22=arg[3]? arg[3][3] : 0;
+  a23=(a22*a16);
+  a24=(a11+a23);
+  a24=(2.*a24);
+  a24=(a21*a24);
+  a25=(a11*a24);
+  a09=(a09+a25);
+  a24=(a22*a24);
+  a24=(a16*a24);
+  a25=(a22*a19);
+  a25=(2.*a25);
+  a25=(a21*a25);
+  a25=(a22*a25);
+  a25=(a19*a25);
+  a24=(a24+a25);
+  a09=(a09+a24);
+  a24=arg[3]? arg[3][2] : 0;
+  a26=arg[3]? arg[3][4] : 0;
+  a12=(a12*a26);
+  a27=(2.*a24);
+  a12=(a12*a27);
+  a12=(a24*a12);
+  a09=(a09+a12);
+  a09=(a06*a09);
+  a09=(a04+a09);
+  a12=arg[1]? arg[1][4] : 0;
+  a09=(a09*a12);
+  a27=arg[3]? arg[3][27] : 0;
+  a28=arg[3]? arg[3][8] : 0;
+  a28=(a06*a28);
+  a27=(a27+a28);
+  a27=(a27*a02);
+  a09=(a09+a27);
+  a27=arg[3]? arg[3][35] : 0;
+  a17=(2.*a17);
+  a17=(a14*a17);
+  a28=(a11*a17);
+  a28=(a07+a28);
+  a17=(a15*a17);
+  a17=(a16*a17);
+  a17=(a17+a20);
+  a28=(a28+a17);
+  a23=(2.*a23);
+  a23=(a21*a23);
+  a20=(a11*a23);
+  a28=(a28+a20);
+  a23=(a22*a23);
+  a23=(a16*a23);
+  a23=(a23+a25);
+  a28=(a28+a23);
+  a25=arg[1]? arg[1][5] : 0;
+  a20=(a28*a25);
+  a29=(a02+a03);
+  a30=(a19*a03);
+  a31=(a29*a30);
+  a32=(a15*a31);
+  a32=(-a32);
+  a32=(2.*a32);
+  a32=(a14*a32);
+  a33=(a11*a32);
+  a32=(a15*a32);
+  a32=(a16*a32);
+  a34=(a11*a02);
+  a35=(a16*a29);
+  a36=(a15*a35);
+  a36=(a34+a36);
+  a36=(2.*a36);
+  a36=(a36*a14);
+  a36=(a15*a36);
+  a37=(a36*a30);
+  a32=(a32-a37);
+  a37=(a19*a29);
+  a38=(a15*a37);
+  a38=(2.*a38);
+  a38=(a38*a14);
+  a38=(a15*a38);
+  a39=(a16*a03);
+  a40=(a38*a39);
+  a41=(a29*a39);
+  a42=(a15*a41);
+  a42=(2.*a42);
+  a14=(a14*a42);
+  a14=(a15*a14);
+  a14=(a19*a14);
+  a40=(a40+a14);
+  a32=(a32+a40);
+  a33=(a33+a32);
+  a31=(a22*a31);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a21*a31);
+  a40=(a11*a31);
+  a33=(a33+a40);
+  a31=(a22*a31);
+  a31=(a16*a31);
+  a35=(a22*a35);
+  a34=(a34+a35);
+  a34=(2.*a34);
+  a34=(a34*a21);
+  a34=(a22*a34);
+  a30=(a34*a30);
+  a31=(a31-a30);
+  a37=(a22*a37);
+  a37=(2.*a37);
+  a37=(a37*a21);
+  a37=(a22*a37);
+  a39=(a37*a39);
+  a41=(a22*a41);
+  a41=(2.*a41);
+  a21=(a21*a41);
+  a21=(a22*a21);
+  a21=(a19*a21);
+  a39=(a39+a21);
+  a31=(a31+a39);
+  a33=(a33+a31);
+  a20=(a20+a33);
+  a20=(a27*a20);
+  a33=(a00+a01);
+  a39=cos(a33);
+  a21=arg[3]? arg[3][10] : 0;
+  a41=(a10*a21);
+  a30=(a15*a41);
+  a18=(a18*a21);
+  a22=(a22*a18);
+  a30=(a30+a22);
+  a30=(a39*a30);
+  a22=cos(a00);
+  a41=(a41+a18);
+  a41=(a11*a41);
+  a26=(a26*a21);
+  a24=(a24*a26);
+  a41=(a41+a24);
+  a41=(a22*a41);
+  a41=(a30+a41);
+  a20=(a20+a41);
+  a41=arg[2]? arg[2][0] : 0;
+  a20=(a20-a41);
+  a20=(a06*a20);
+  a09=(a09+a20);
+  a20=arg[3]? arg[3][29] : 0;
+  a41=arg[3]? arg[3][17] : 0;
+  a24=arg[3]? arg[3][19] : 0;
+  a26=arg[3]? arg[3][21] : 0;
+  a21=(a26*a13);
+  a18=arg[3]? arg[3][23] : 0;
+  a21=(a21+a18);
+  a18=sin(a21);
+  a18=(a24*a18);
+  a41=(a41+a18);
+  a18=(a41-a00);
+  a20=(a20*a18);
+  a18=arg[3]? arg[3][33] : 0;
+  a24=(a24*a26);
+  a21=cos(a21);
+  a24=(a24*a21);
+  a02=(a24-a02);
+  a18=(a18*a02);
+  a02=(a20+a18);
+  a09=(a09-a02);
+  a09=(a09+a20);
+  a09=(a09+a18);
+  a09=(a09/a05);
+  if (res[2]!=0) res[2][0]=a09;
+  a07=(a07+a17);
+  a07=(a07+a23);
+  a07=(a06*a07);
+  a04=(a04+a07);
+  a04=(a04*a25);
+  a25=arg[3]? arg[3][28] : 0;
+  a07=arg[3]? arg[3][9] : 0;
+  a07=(a06*a07);
+  a25=(a25+a07);
+  a25=(a25*a03);
+  a04=(a04+a25);
+  a28=(a28*a12);
+  a32=(a32+a31);
+  a38=(a29*a38);
+  a38=(a16*a38);
+  a36=(a29*a36);
+  a36=(a19*a36);
+  a38=(a38-a36);
+  a34=(a29*a34);
+  a19=(a19*a34);
+  a38=(a38-a19);
+  a29=(a29*a37);
+  a16=(a16*a29);
+  a38=(a38+a16);
+  a32=(a32-a38);
+  a28=(a28+a32);
+  a27=(a27*a28);
+  a27=(a27+a30);
+  a30=arg[2]? arg[2][1] : 0;
+  a27=(a27-a30);
+  a06=(a06*a27);
+  a04=(a04+a06);
+  a06=arg[3]? arg[3][30] : 0;
+  a27=arg[3]? arg[3][18] : 0;
+  a30=arg[3]? arg[3][20] : 0;
+  a28=arg[3]? arg[3][22] : 0;
+  a13=(a28*a13);
+  a32=arg[3]? arg[3][24] : 0;
+  a13=(a13+a32);
+  a32=sin(a13);
+  a32=(a30*a32);
+  a27=(a27+a32);
+  a01=(a27-a01);
+  a06=(a06*a01);
+  a01=arg[3]? arg[3][34] : 0;
+  a30=(a30*a28);
+  a13=cos(a13);
+  a30=(a30*a13);
+  a03=(a30-a03);
+  a01=(a01*a03);
+  a03=(a06+a01);
+  a04=(a04-a03);
+  a04=(a04+a06);
+  a04=(a04+a01);
+  a04=(a04/a05);
+  if (res[2]!=0) res[2][1]=a04;
+  if (res[3]!=0) res[3][0]=a41;
+  if (res[3]!=0) res[3][1]=a27;
+  if (res[4]!=0) res[4][0]=a24;
+  if (res[4]!=0) res[4][1]=a30;
+  a22=(a11*a22);
+  a39=(a15*a39);
+  a22=(a22+a39);
+  if (res[5]!=0) res[5][0]=a22;
+  a00=sin(a00);
+  a00=(a11*a00);
+  a33=sin(a33);
+  a33=(a15*a33);
+  a00=(a00+a33);
+  if (res[5]!=0) res[5][1]=a00;
+  a00=cos(a41);
+  a00=(a11*a00);
+  a27=(a41+a27);
+  a33=cos(a27);
+  a33=(a15*a33);
+  a00=(a00+a33);
+  if (res[6]!=0) res[6][0]=a00;
+  a41=sin(a41);
+  a11=(a11*a41);
+  a27=sin(a27);
+  a15=(a15*a27);
+  a11=(a11+a15);
+  if (res[6]!=0) res[6][1]=a11;
+  if (res[7]!=0) res[7][0]=a10;
+  if (res[7]!=0) res[7][1]=a08;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f69(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_x3_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_x3_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_drive_pid_x3_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s9;
+    case 2: return casadi_s0;
+    case 3: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_sinusoid_drive_pid_x3_tracking_state:(t,u[2],p[36])->(x[6]) */
+static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
+  a0=arg[2]? arg[2][17] : 0;
+  a1=arg[2]? arg[2][19] : 0;
+  a2=arg[2]? arg[2][21] : 0;
+  a3=arg[0]? arg[0][0] : 0;
+  a4=(a2*a3);
+  a5=arg[2]? arg[2][23] : 0;
+  a4=(a4+a5);
+  a5=sin(a4);
+  a6=(a1*a5);
+  a0=(a0+a6);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[2]? arg[2][18] : 0;
+  a6=arg[2]? arg[2][20] : 0;
+  a7=arg[2]? arg[2][22] : 0;
+  a3=(a7*a3);
+  a8=arg[2]? arg[2][24] : 0;
+  a3=(a3+a8);
+  a8=sin(a3);
+  a9=(a6*a8);
+  a0=(a0+a9);
+  if (res[0]!=0) res[0][1]=a0;
+  a1=(a1*a2);
+  a4=cos(a4);
+  a4=(a1*a4);
+  if (res[0]!=0) res[0][2]=a4;
+  a6=(a6*a7);
+  a3=cos(a3);
+  a3=(a6*a3);
+  if (res[0]!=0) res[0][3]=a3;
+  a1=(a1*a2);
+  a1=(a1*a5);
+  a1=(-a1);
+  if (res[0]!=0) res[0][4]=a1;
+  a6=(a6*a7);
+  a6=(a6*a8);
+  a6=(-a6);
+  if (res[0]!=0) res[0][5]=a6;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f70(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_sinusoid_drive_pid_x3_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_x3_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_sinusoid_drive_pid_x3_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_sinusoid_drive_pid_x3_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);

@@ -46,6 +46,98 @@ static const int zhang_closed_loop_jac_shape_in[] = {1, 1, 6, 1, 32, 1};
 static const int zhang_closed_loop_jac_shape_out[] = {6, 6};
 static const int zhang_coupling_torque_shape_in[] = {2, 1, 2, 1, 2, 1, 32, 1};
 static const int zhang_coupling_torque_shape_out[] = {2, 1};
+static const int zhang_lspb_reference_shape_in[] = {1, 1, 18, 1};
+static const int zhang_lspb_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_lspb_pid_rhs_shape_out[] = {6, 1};
+static const int zhang_lspb_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_lspb_pid_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_lspb_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_lspb_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int zhang_lspb_pid_tracking_state_shape_out[] = {6, 1};
+static const int zhang_lspb_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int zhang_lspb_smc_rhs_shape_out[] = {6, 1};
+static const int zhang_lspb_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int zhang_lspb_smc_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_lspb_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int zhang_lspb_smc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_lspb_ctc_rhs_shape_out[] = {6, 1};
+static const int zhang_lspb_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_lspb_ctc_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_lspb_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_lspb_ctc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 32, 1};
+static const int zhang_lspb_ctc_tracking_state_shape_out[] = {6, 1};
+static const int zhang_lspb_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int zhang_lspb_none_rhs_shape_out[] = {6, 1};
+static const int zhang_lspb_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int zhang_lspb_none_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_lspb_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int zhang_lspb_none_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_rhs_shape_out[] = {6, 1};
+static const int zhang_lspb_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_lspb_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_tracking_state_shape_out[] = {6, 1};
+static const int zhang_lspb_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_x3_rhs_shape_out[] = {6, 1};
+static const int zhang_lspb_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_x3_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_lspb_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_x3_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_x3_tracking_state_shape_out[] = {6, 1};
+static const int zhang_sinusoid_reference_shape_in[] = {1, 1, 19, 1};
+static const int zhang_sinusoid_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int zhang_sinusoid_pid_rhs_shape_out[] = {6, 1};
+static const int zhang_sinusoid_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int zhang_sinusoid_pid_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_sinusoid_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int zhang_sinusoid_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 37, 1};
+static const int zhang_sinusoid_pid_tracking_state_shape_out[] = {6, 1};
+static const int zhang_sinusoid_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_sinusoid_smc_rhs_shape_out[] = {6, 1};
+static const int zhang_sinusoid_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_sinusoid_smc_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_sinusoid_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_sinusoid_smc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int zhang_sinusoid_ctc_rhs_shape_out[] = {6, 1};
+static const int zhang_sinusoid_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int zhang_sinusoid_ctc_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_sinusoid_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int zhang_sinusoid_ctc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 33, 1};
+static const int zhang_sinusoid_ctc_tracking_state_shape_out[] = {6, 1};
+static const int zhang_sinusoid_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int zhang_sinusoid_none_rhs_shape_out[] = {6, 1};
+static const int zhang_sinusoid_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int zhang_sinusoid_none_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_sinusoid_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int zhang_sinusoid_none_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_rhs_shape_out[] = {6, 1};
+static const int zhang_sinusoid_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_sinusoid_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_tracking_state_shape_out[] = {6, 1};
+static const int zhang_sinusoid_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_x3_rhs_shape_out[] = {6, 1};
+static const int zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_out[] = {6, 6};
+static const int zhang_sinusoid_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_x3_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_x3_tracking_state_shape_out[] = {6, 1};
 static const int ngamsom_mass_matrix_shape_in[] = {2, 1, 13, 1};
 static const int ngamsom_mass_matrix_shape_out[] = {2, 2};
 static const int ngamsom_coriolis_matrix_shape_in[] = {2, 1, 2, 1, 13, 1};
@@ -96,6 +188,98 @@ static const int ngamsom_ctc_torque_shape_in[] = {1, 1, 6, 1, 22, 1};
 static const int ngamsom_ctc_torque_shape_out[] = {2, 1};
 static const int ngamsom_floquet_rhs_shape_in[] = {1, 1, 36, 1, 27, 1};
 static const int ngamsom_floquet_rhs_shape_out[] = {36, 1};
+static const int ngamsom_lspb_reference_shape_in[] = {1, 1, 18, 1};
+static const int ngamsom_lspb_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_lspb_pid_rhs_shape_out[] = {6, 1};
+static const int ngamsom_lspb_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_lspb_pid_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_lspb_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_lspb_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int ngamsom_lspb_pid_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_lspb_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int ngamsom_lspb_smc_rhs_shape_out[] = {6, 1};
+static const int ngamsom_lspb_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int ngamsom_lspb_smc_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_lspb_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int ngamsom_lspb_smc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_lspb_ctc_rhs_shape_out[] = {6, 1};
+static const int ngamsom_lspb_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_lspb_ctc_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_lspb_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_lspb_ctc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 32, 1};
+static const int ngamsom_lspb_ctc_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_lspb_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int ngamsom_lspb_none_rhs_shape_out[] = {6, 1};
+static const int ngamsom_lspb_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int ngamsom_lspb_none_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_lspb_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int ngamsom_lspb_none_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_rhs_shape_out[] = {6, 1};
+static const int ngamsom_lspb_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_lspb_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_lspb_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_x3_rhs_shape_out[] = {6, 1};
+static const int ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_lspb_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_x3_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_x3_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_reference_shape_in[] = {1, 1, 19, 1};
+static const int ngamsom_sinusoid_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int ngamsom_sinusoid_pid_rhs_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int ngamsom_sinusoid_pid_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_sinusoid_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int ngamsom_sinusoid_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 37, 1};
+static const int ngamsom_sinusoid_pid_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_sinusoid_smc_rhs_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_sinusoid_smc_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_sinusoid_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_sinusoid_smc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int ngamsom_sinusoid_ctc_rhs_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int ngamsom_sinusoid_ctc_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_sinusoid_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int ngamsom_sinusoid_ctc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 33, 1};
+static const int ngamsom_sinusoid_ctc_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int ngamsom_sinusoid_none_rhs_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int ngamsom_sinusoid_none_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_sinusoid_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int ngamsom_sinusoid_none_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_rhs_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_sinusoid_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_rhs_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_out[] = {6, 6};
+static const int ngamsom_sinusoid_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_out[] = {6, 1};
 const scarapid_fn scarapid_functions[] = {
   {"zhang_mass_matrix", zhang_mass_matrix, zhang_mass_matrix_work, 2, 1, zhang_mass_matrix_shape_in, zhang_mass_matrix_shape_out},
   {"zhang_coriolis_matrix", zhang_coriolis_matrix, zhang_coriolis_matrix_work, 3, 1, zhang_coriolis_matrix_shape_in, zhang_coriolis_matrix_shape_out},
@@ -119,6 +303,52 @@ const scarapid_fn scarapid_functions[] = {
   {"zhang_tracking_error", zhang_tracking_error, zhang_tracking_error_work, 3, 1, zhang_tracking_error_shape_in, zhang_tracking_error_shape_out},
   {"zhang_closed_loop_jac", zhang_closed_loop_jac, zhang_closed_loop_jac_work, 3, 1, zhang_closed_loop_jac_shape_in, zhang_closed_loop_jac_shape_out},
   {"zhang_coupling_torque", zhang_coupling_torque, zhang_coupling_torque_work, 4, 1, zhang_coupling_torque_shape_in, zhang_coupling_torque_shape_out},
+  {"zhang_lspb_reference", zhang_lspb_reference, zhang_lspb_reference_work, 2, 6, zhang_lspb_reference_shape_in, zhang_lspb_reference_shape_out},
+  {"zhang_lspb_pid_rhs", zhang_lspb_pid_rhs, zhang_lspb_pid_rhs_work, 4, 1, zhang_lspb_pid_rhs_shape_in, zhang_lspb_pid_rhs_shape_out},
+  {"zhang_lspb_pid_rhs_jac_x", zhang_lspb_pid_rhs_jac_x, zhang_lspb_pid_rhs_jac_x_work, 4, 1, zhang_lspb_pid_rhs_jac_x_shape_in, zhang_lspb_pid_rhs_jac_x_shape_out},
+  {"zhang_lspb_pid_outputs", zhang_lspb_pid_outputs, zhang_lspb_pid_outputs_work, 4, 8, zhang_lspb_pid_outputs_shape_in, zhang_lspb_pid_outputs_shape_out},
+  {"zhang_lspb_pid_tracking_state", zhang_lspb_pid_tracking_state, zhang_lspb_pid_tracking_state_work, 3, 1, zhang_lspb_pid_tracking_state_shape_in, zhang_lspb_pid_tracking_state_shape_out},
+  {"zhang_lspb_smc_rhs", zhang_lspb_smc_rhs, zhang_lspb_smc_rhs_work, 4, 1, zhang_lspb_smc_rhs_shape_in, zhang_lspb_smc_rhs_shape_out},
+  {"zhang_lspb_smc_rhs_jac_x", zhang_lspb_smc_rhs_jac_x, zhang_lspb_smc_rhs_jac_x_work, 4, 1, zhang_lspb_smc_rhs_jac_x_shape_in, zhang_lspb_smc_rhs_jac_x_shape_out},
+  {"zhang_lspb_smc_outputs", zhang_lspb_smc_outputs, zhang_lspb_smc_outputs_work, 4, 8, zhang_lspb_smc_outputs_shape_in, zhang_lspb_smc_outputs_shape_out},
+  {"zhang_lspb_ctc_rhs", zhang_lspb_ctc_rhs, zhang_lspb_ctc_rhs_work, 4, 1, zhang_lspb_ctc_rhs_shape_in, zhang_lspb_ctc_rhs_shape_out},
+  {"zhang_lspb_ctc_rhs_jac_x", zhang_lspb_ctc_rhs_jac_x, zhang_lspb_ctc_rhs_jac_x_work, 4, 1, zhang_lspb_ctc_rhs_jac_x_shape_in, zhang_lspb_ctc_rhs_jac_x_shape_out},
+  {"zhang_lspb_ctc_outputs", zhang_lspb_ctc_outputs, zhang_lspb_ctc_outputs_work, 4, 8, zhang_lspb_ctc_outputs_shape_in, zhang_lspb_ctc_outputs_shape_out},
+  {"zhang_lspb_ctc_tracking_state", zhang_lspb_ctc_tracking_state, zhang_lspb_ctc_tracking_state_work, 3, 1, zhang_lspb_ctc_tracking_state_shape_in, zhang_lspb_ctc_tracking_state_shape_out},
+  {"zhang_lspb_none_rhs", zhang_lspb_none_rhs, zhang_lspb_none_rhs_work, 4, 1, zhang_lspb_none_rhs_shape_in, zhang_lspb_none_rhs_shape_out},
+  {"zhang_lspb_none_rhs_jac_x", zhang_lspb_none_rhs_jac_x, zhang_lspb_none_rhs_jac_x_work, 4, 1, zhang_lspb_none_rhs_jac_x_shape_in, zhang_lspb_none_rhs_jac_x_shape_out},
+  {"zhang_lspb_none_outputs", zhang_lspb_none_outputs, zhang_lspb_none_outputs_work, 4, 8, zhang_lspb_none_outputs_shape_in, zhang_lspb_none_outputs_shape_out},
+  {"zhang_lspb_drive_pid_rhs", zhang_lspb_drive_pid_rhs, zhang_lspb_drive_pid_rhs_work, 4, 1, zhang_lspb_drive_pid_rhs_shape_in, zhang_lspb_drive_pid_rhs_shape_out},
+  {"zhang_lspb_drive_pid_rhs_jac_x", zhang_lspb_drive_pid_rhs_jac_x, zhang_lspb_drive_pid_rhs_jac_x_work, 4, 1, zhang_lspb_drive_pid_rhs_jac_x_shape_in, zhang_lspb_drive_pid_rhs_jac_x_shape_out},
+  {"zhang_lspb_drive_pid_outputs", zhang_lspb_drive_pid_outputs, zhang_lspb_drive_pid_outputs_work, 4, 8, zhang_lspb_drive_pid_outputs_shape_in, zhang_lspb_drive_pid_outputs_shape_out},
+  {"zhang_lspb_drive_pid_tracking_state", zhang_lspb_drive_pid_tracking_state, zhang_lspb_drive_pid_tracking_state_work, 3, 1, zhang_lspb_drive_pid_tracking_state_shape_in, zhang_lspb_drive_pid_tracking_state_shape_out},
+  {"zhang_lspb_drive_pid_x3_rhs", zhang_lspb_drive_pid_x3_rhs, zhang_lspb_drive_pid_x3_rhs_work, 4, 1, zhang_lspb_drive_pid_x3_rhs_shape_in, zhang_lspb_drive_pid_x3_rhs_shape_out},
+  {"zhang_lspb_drive_pid_x3_rhs_jac_x", zhang_lspb_drive_pid_x3_rhs_jac_x, zhang_lspb_drive_pid_x3_rhs_jac_x_work, 4, 1, zhang_lspb_drive_pid_x3_rhs_jac_x_shape_in, zhang_lspb_drive_pid_x3_rhs_jac_x_shape_out},
+  {"zhang_lspb_drive_pid_x3_outputs", zhang_lspb_drive_pid_x3_outputs, zhang_lspb_drive_pid_x3_outputs_work, 4, 8, zhang_lspb_drive_pid_x3_outputs_shape_in, zhang_lspb_drive_pid_x3_outputs_shape_out},
+  {"zhang_lspb_drive_pid_x3_tracking_state", zhang_lspb_drive_pid_x3_tracking_state, zhang_lspb_drive_pid_x3_tracking_state_work, 3, 1, zhang_lspb_drive_pid_x3_tracking_state_shape_in, zhang_lspb_drive_pid_x3_tracking_state_shape_out},
+  {"zhang_sinusoid_reference", zhang_sinusoid_reference, zhang_sinusoid_reference_work, 2, 6, zhang_sinusoid_reference_shape_in, zhang_sinusoid_reference_shape_out},
+  {"zhang_sinusoid_pid_rhs", zhang_sinusoid_pid_rhs, zhang_sinusoid_pid_rhs_work, 4, 1, zhang_sinusoid_pid_rhs_shape_in, zhang_sinusoid_pid_rhs_shape_out},
+  {"zhang_sinusoid_pid_rhs_jac_x", zhang_sinusoid_pid_rhs_jac_x, zhang_sinusoid_pid_rhs_jac_x_work, 4, 1, zhang_sinusoid_pid_rhs_jac_x_shape_in, zhang_sinusoid_pid_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_pid_outputs", zhang_sinusoid_pid_outputs, zhang_sinusoid_pid_outputs_work, 4, 8, zhang_sinusoid_pid_outputs_shape_in, zhang_sinusoid_pid_outputs_shape_out},
+  {"zhang_sinusoid_pid_tracking_state", zhang_sinusoid_pid_tracking_state, zhang_sinusoid_pid_tracking_state_work, 3, 1, zhang_sinusoid_pid_tracking_state_shape_in, zhang_sinusoid_pid_tracking_state_shape_out},
+  {"zhang_sinusoid_smc_rhs", zhang_sinusoid_smc_rhs, zhang_sinusoid_smc_rhs_work, 4, 1, zhang_sinusoid_smc_rhs_shape_in, zhang_sinusoid_smc_rhs_shape_out},
+  {"zhang_sinusoid_smc_rhs_jac_x", zhang_sinusoid_smc_rhs_jac_x, zhang_sinusoid_smc_rhs_jac_x_work, 4, 1, zhang_sinusoid_smc_rhs_jac_x_shape_in, zhang_sinusoid_smc_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_smc_outputs", zhang_sinusoid_smc_outputs, zhang_sinusoid_smc_outputs_work, 4, 8, zhang_sinusoid_smc_outputs_shape_in, zhang_sinusoid_smc_outputs_shape_out},
+  {"zhang_sinusoid_ctc_rhs", zhang_sinusoid_ctc_rhs, zhang_sinusoid_ctc_rhs_work, 4, 1, zhang_sinusoid_ctc_rhs_shape_in, zhang_sinusoid_ctc_rhs_shape_out},
+  {"zhang_sinusoid_ctc_rhs_jac_x", zhang_sinusoid_ctc_rhs_jac_x, zhang_sinusoid_ctc_rhs_jac_x_work, 4, 1, zhang_sinusoid_ctc_rhs_jac_x_shape_in, zhang_sinusoid_ctc_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_ctc_outputs", zhang_sinusoid_ctc_outputs, zhang_sinusoid_ctc_outputs_work, 4, 8, zhang_sinusoid_ctc_outputs_shape_in, zhang_sinusoid_ctc_outputs_shape_out},
+  {"zhang_sinusoid_ctc_tracking_state", zhang_sinusoid_ctc_tracking_state, zhang_sinusoid_ctc_tracking_state_work, 3, 1, zhang_sinusoid_ctc_tracking_state_shape_in, zhang_sinusoid_ctc_tracking_state_shape_out},
+  {"zhang_sinusoid_none_rhs", zhang_sinusoid_none_rhs, zhang_sinusoid_none_rhs_work, 4, 1, zhang_sinusoid_none_rhs_shape_in, zhang_sinusoid_none_rhs_shape_out},
+  {"zhang_sinusoid_none_rhs_jac_x", zhang_sinusoid_none_rhs_jac_x, zhang_sinusoid_none_rhs_jac_x_work, 4, 1, zhang_sinusoid_none_rhs_jac_x_shape_in, zhang_sinusoid_none_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_none_outputs", zhang_sinusoid_none_outputs, zhang_sinusoid_none_outputs_work, 4, 8, zhang_sinusoid_none_outputs_shape_in, zhang_sinusoid_none_outputs_shape_out},
+  {"zhang_sinusoid_drive_pid_rhs", zhang_sinusoid_drive_pid_rhs, zhang_sinusoid_drive_pid_rhs_work, 4, 1, zhang_sinusoid_drive_pid_rhs_shape_in, zhang_sinusoid_drive_pid_rhs_shape_out},
+  {"zhang_sinusoid_drive_pid_rhs_jac_x", zhang_sinusoid_drive_pid_rhs_jac_x, zhang_sinusoid_drive_pid_rhs_jac_x_work, 4, 1, zhang_sinusoid_drive_pid_rhs_jac_x_shape_in, zhang_sinusoid_drive_pid_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_drive_pid_outputs", zhang_sinusoid_drive_pid_outputs, zhang_sinusoid_drive_pid_outputs_work, 4, 8, zhang_sinusoid_drive_pid_outputs_shape_in, zhang_sinusoid_drive_pid_outputs_shape_out},
+  {"zhang_sinusoid_drive_pid_tracking_state", zhang_sinusoid_drive_pid_tracking_state, zhang_sinusoid_drive_pid_tracking_state_work, 3, 1, zhang_sinusoid_drive_pid_tracking_state_shape_in, zhang_sinusoid_drive_pid_tracking_state_shape_out},
+  {"zhang_sinusoid_drive_pid_x3_rhs", zhang_sinusoid_drive_pid_x3_rhs, zhang_sinusoid_drive_pid_x3_rhs_work, 4, 1, zhang_sinusoid_drive_pid_x3_rhs_shape_in, zhang_sinusoid_drive_pid_x3_rhs_shape_out},
+  {"zhang_sinusoid_drive_pid_x3_rhs_jac_x", zhang_sinusoid_drive_pid_x3_rhs_jac_x, zhang_sinusoid_drive_pid_x3_rhs_jac_x_work, 4, 1, zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_in, zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_drive_pid_x3_outputs", zhang_sinusoid_drive_pid_x3_outputs, zhang_sinusoid_drive_pid_x3_outputs_work, 4, 8, zhang_sinusoid_drive_pid_x3_outputs_shape_in, zhang_sinusoid_drive_pid_x3_outputs_shape_out},
+  {"zhang_sinusoid_drive_pid_x3_tracking_state", zhang_sinusoid_drive_pid_x3_tracking_state, zhang_sinusoid_drive_pid_x3_tracking_state_work, 3, 1, zhang_sinusoid_drive_pid_x3_tracking_state_shape_in, zhang_sinusoid_drive_pid_x3_tracking_state_shape_out},
   {"ngamsom_mass_matrix", ngamsom_mass_matrix, ngamsom_mass_matrix_work, 2, 1, ngamsom_mass_matrix_shape_in, ngamsom_mass_matrix_shape_out},
   {"ngamsom_coriolis_matrix", ngamsom_coriolis_matrix, ngamsom_coriolis_matrix_work, 3, 1, ngamsom_coriolis_matrix_shape_in, ngamsom_coriolis_matrix_shape_out},
   {"ngamsom_gravity", ngamsom_gravity, ngamsom_gravity_work, 2, 1, ngamsom_gravity_shape_in, ngamsom_gravity_shape_out},
@@ -144,5 +374,51 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_ctc_rhs", ngamsom_ctc_rhs, ngamsom_ctc_rhs_work, 4, 1, ngamsom_ctc_rhs_shape_in, ngamsom_ctc_rhs_shape_out},
   {"ngamsom_ctc_torque", ngamsom_ctc_torque, ngamsom_ctc_torque_work, 3, 1, ngamsom_ctc_torque_shape_in, ngamsom_ctc_torque_shape_out},
   {"ngamsom_floquet_rhs", ngamsom_floquet_rhs, ngamsom_floquet_rhs_work, 3, 1, ngamsom_floquet_rhs_shape_in, ngamsom_floquet_rhs_shape_out},
+  {"ngamsom_lspb_reference", ngamsom_lspb_reference, ngamsom_lspb_reference_work, 2, 6, ngamsom_lspb_reference_shape_in, ngamsom_lspb_reference_shape_out},
+  {"ngamsom_lspb_pid_rhs", ngamsom_lspb_pid_rhs, ngamsom_lspb_pid_rhs_work, 4, 1, ngamsom_lspb_pid_rhs_shape_in, ngamsom_lspb_pid_rhs_shape_out},
+  {"ngamsom_lspb_pid_rhs_jac_x", ngamsom_lspb_pid_rhs_jac_x, ngamsom_lspb_pid_rhs_jac_x_work, 4, 1, ngamsom_lspb_pid_rhs_jac_x_shape_in, ngamsom_lspb_pid_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_pid_outputs", ngamsom_lspb_pid_outputs, ngamsom_lspb_pid_outputs_work, 4, 8, ngamsom_lspb_pid_outputs_shape_in, ngamsom_lspb_pid_outputs_shape_out},
+  {"ngamsom_lspb_pid_tracking_state", ngamsom_lspb_pid_tracking_state, ngamsom_lspb_pid_tracking_state_work, 3, 1, ngamsom_lspb_pid_tracking_state_shape_in, ngamsom_lspb_pid_tracking_state_shape_out},
+  {"ngamsom_lspb_smc_rhs", ngamsom_lspb_smc_rhs, ngamsom_lspb_smc_rhs_work, 4, 1, ngamsom_lspb_smc_rhs_shape_in, ngamsom_lspb_smc_rhs_shape_out},
+  {"ngamsom_lspb_smc_rhs_jac_x", ngamsom_lspb_smc_rhs_jac_x, ngamsom_lspb_smc_rhs_jac_x_work, 4, 1, ngamsom_lspb_smc_rhs_jac_x_shape_in, ngamsom_lspb_smc_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_smc_outputs", ngamsom_lspb_smc_outputs, ngamsom_lspb_smc_outputs_work, 4, 8, ngamsom_lspb_smc_outputs_shape_in, ngamsom_lspb_smc_outputs_shape_out},
+  {"ngamsom_lspb_ctc_rhs", ngamsom_lspb_ctc_rhs, ngamsom_lspb_ctc_rhs_work, 4, 1, ngamsom_lspb_ctc_rhs_shape_in, ngamsom_lspb_ctc_rhs_shape_out},
+  {"ngamsom_lspb_ctc_rhs_jac_x", ngamsom_lspb_ctc_rhs_jac_x, ngamsom_lspb_ctc_rhs_jac_x_work, 4, 1, ngamsom_lspb_ctc_rhs_jac_x_shape_in, ngamsom_lspb_ctc_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_ctc_outputs", ngamsom_lspb_ctc_outputs, ngamsom_lspb_ctc_outputs_work, 4, 8, ngamsom_lspb_ctc_outputs_shape_in, ngamsom_lspb_ctc_outputs_shape_out},
+  {"ngamsom_lspb_ctc_tracking_state", ngamsom_lspb_ctc_tracking_state, ngamsom_lspb_ctc_tracking_state_work, 3, 1, ngamsom_lspb_ctc_tracking_state_shape_in, ngamsom_lspb_ctc_tracking_state_shape_out},
+  {"ngamsom_lspb_none_rhs", ngamsom_lspb_none_rhs, ngamsom_lspb_none_rhs_work, 4, 1, ngamsom_lspb_none_rhs_shape_in, ngamsom_lspb_none_rhs_shape_out},
+  {"ngamsom_lspb_none_rhs_jac_x", ngamsom_lspb_none_rhs_jac_x, ngamsom_lspb_none_rhs_jac_x_work, 4, 1, ngamsom_lspb_none_rhs_jac_x_shape_in, ngamsom_lspb_none_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_none_outputs", ngamsom_lspb_none_outputs, ngamsom_lspb_none_outputs_work, 4, 8, ngamsom_lspb_none_outputs_shape_in, ngamsom_lspb_none_outputs_shape_out},
+  {"ngamsom_lspb_drive_pid_rhs", ngamsom_lspb_drive_pid_rhs, ngamsom_lspb_drive_pid_rhs_work, 4, 1, ngamsom_lspb_drive_pid_rhs_shape_in, ngamsom_lspb_drive_pid_rhs_shape_out},
+  {"ngamsom_lspb_drive_pid_rhs_jac_x", ngamsom_lspb_drive_pid_rhs_jac_x, ngamsom_lspb_drive_pid_rhs_jac_x_work, 4, 1, ngamsom_lspb_drive_pid_rhs_jac_x_shape_in, ngamsom_lspb_drive_pid_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_drive_pid_outputs", ngamsom_lspb_drive_pid_outputs, ngamsom_lspb_drive_pid_outputs_work, 4, 8, ngamsom_lspb_drive_pid_outputs_shape_in, ngamsom_lspb_drive_pid_outputs_shape_out},
+  {"ngamsom_lspb_drive_pid_tracking_state", ngamsom_lspb_drive_pid_tracking_state, ngamsom_lspb_drive_pid_tracking_state_work, 3, 1, ngamsom_lspb_drive_pid_tracking_state_shape_in, ngamsom_lspb_drive_pid_tracking_state_shape_out},
+  {"ngamsom_lspb_drive_pid_x3_rhs", ngamsom_lspb_drive_pid_x3_rhs, ngamsom_lspb_drive_pid_x3_rhs_work, 4, 1, ngamsom_lspb_drive_pid_x3_rhs_shape_in, ngamsom_lspb_drive_pid_x3_rhs_shape_out},
+  {"ngamsom_lspb_drive_pid_x3_rhs_jac_x", ngamsom_lspb_drive_pid_x3_rhs_jac_x, ngamsom_lspb_drive_pid_x3_rhs_jac_x_work, 4, 1, ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_in, ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_drive_pid_x3_outputs", ngamsom_lspb_drive_pid_x3_outputs, ngamsom_lspb_drive_pid_x3_outputs_work, 4, 8, ngamsom_lspb_drive_pid_x3_outputs_shape_in, ngamsom_lspb_drive_pid_x3_outputs_shape_out},
+  {"ngamsom_lspb_drive_pid_x3_tracking_state", ngamsom_lspb_drive_pid_x3_tracking_state, ngamsom_lspb_drive_pid_x3_tracking_state_work, 3, 1, ngamsom_lspb_drive_pid_x3_tracking_state_shape_in, ngamsom_lspb_drive_pid_x3_tracking_state_shape_out},
+  {"ngamsom_sinusoid_reference", ngamsom_sinusoid_reference, ngamsom_sinusoid_reference_work, 2, 6, ngamsom_sinusoid_reference_shape_in, ngamsom_sinusoid_reference_shape_out},
+  {"ngamsom_sinusoid_pid_rhs", ngamsom_sinusoid_pid_rhs, ngamsom_sinusoid_pid_rhs_work, 4, 1, ngamsom_sinusoid_pid_rhs_shape_in, ngamsom_sinusoid_pid_rhs_shape_out},
+  {"ngamsom_sinusoid_pid_rhs_jac_x", ngamsom_sinusoid_pid_rhs_jac_x, ngamsom_sinusoid_pid_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_pid_rhs_jac_x_shape_in, ngamsom_sinusoid_pid_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_pid_outputs", ngamsom_sinusoid_pid_outputs, ngamsom_sinusoid_pid_outputs_work, 4, 8, ngamsom_sinusoid_pid_outputs_shape_in, ngamsom_sinusoid_pid_outputs_shape_out},
+  {"ngamsom_sinusoid_pid_tracking_state", ngamsom_sinusoid_pid_tracking_state, ngamsom_sinusoid_pid_tracking_state_work, 3, 1, ngamsom_sinusoid_pid_tracking_state_shape_in, ngamsom_sinusoid_pid_tracking_state_shape_out},
+  {"ngamsom_sinusoid_smc_rhs", ngamsom_sinusoid_smc_rhs, ngamsom_sinusoid_smc_rhs_work, 4, 1, ngamsom_sinusoid_smc_rhs_shape_in, ngamsom_sinusoid_smc_rhs_shape_out},
+  {"ngamsom_sinusoid_smc_rhs_jac_x", ngamsom_sinusoid_smc_rhs_jac_x, ngamsom_sinusoid_smc_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_smc_rhs_jac_x_shape_in, ngamsom_sinusoid_smc_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_smc_outputs", ngamsom_sinusoid_smc_outputs, ngamsom_sinusoid_smc_outputs_work, 4, 8, ngamsom_sinusoid_smc_outputs_shape_in, ngamsom_sinusoid_smc_outputs_shape_out},
+  {"ngamsom_sinusoid_ctc_rhs", ngamsom_sinusoid_ctc_rhs, ngamsom_sinusoid_ctc_rhs_work, 4, 1, ngamsom_sinusoid_ctc_rhs_shape_in, ngamsom_sinusoid_ctc_rhs_shape_out},
+  {"ngamsom_sinusoid_ctc_rhs_jac_x", ngamsom_sinusoid_ctc_rhs_jac_x, ngamsom_sinusoid_ctc_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_ctc_rhs_jac_x_shape_in, ngamsom_sinusoid_ctc_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_ctc_outputs", ngamsom_sinusoid_ctc_outputs, ngamsom_sinusoid_ctc_outputs_work, 4, 8, ngamsom_sinusoid_ctc_outputs_shape_in, ngamsom_sinusoid_ctc_outputs_shape_out},
+  {"ngamsom_sinusoid_ctc_tracking_state", ngamsom_sinusoid_ctc_tracking_state, ngamsom_sinusoid_ctc_tracking_state_work, 3, 1, ngamsom_sinusoid_ctc_tracking_state_shape_in, ngamsom_sinusoid_ctc_tracking_state_shape_out},
+  {"ngamsom_sinusoid_none_rhs", ngamsom_sinusoid_none_rhs, ngamsom_sinusoid_none_rhs_work, 4, 1, ngamsom_sinusoid_none_rhs_shape_in, ngamsom_sinusoid_none_rhs_shape_out},
+  {"ngamsom_sinusoid_none_rhs_jac_x", ngamsom_sinusoid_none_rhs_jac_x, ngamsom_sinusoid_none_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_none_rhs_jac_x_shape_in, ngamsom_sinusoid_none_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_none_outputs", ngamsom_sinusoid_none_outputs, ngamsom_sinusoid_none_outputs_work, 4, 8, ngamsom_sinusoid_none_outputs_shape_in, ngamsom_sinusoid_none_outputs_shape_out},
+  {"ngamsom_sinusoid_drive_pid_rhs", ngamsom_sinusoid_drive_pid_rhs, ngamsom_sinusoid_drive_pid_rhs_work, 4, 1, ngamsom_sinusoid_drive_pid_rhs_shape_in, ngamsom_sinusoid_drive_pid_rhs_shape_out},
+  {"ngamsom_sinusoid_drive_pid_rhs_jac_x", ngamsom_sinusoid_drive_pid_rhs_jac_x, ngamsom_sinusoid_drive_pid_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_in, ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_drive_pid_outputs", ngamsom_sinusoid_drive_pid_outputs, ngamsom_sinusoid_drive_pid_outputs_work, 4, 8, ngamsom_sinusoid_drive_pid_outputs_shape_in, ngamsom_sinusoid_drive_pid_outputs_shape_out},
+  {"ngamsom_sinusoid_drive_pid_tracking_state", ngamsom_sinusoid_drive_pid_tracking_state, ngamsom_sinusoid_drive_pid_tracking_state_work, 3, 1, ngamsom_sinusoid_drive_pid_tracking_state_shape_in, ngamsom_sinusoid_drive_pid_tracking_state_shape_out},
+  {"ngamsom_sinusoid_drive_pid_x3_rhs", ngamsom_sinusoid_drive_pid_x3_rhs, ngamsom_sinusoid_drive_pid_x3_rhs_work, 4, 1, ngamsom_sinusoid_drive_pid_x3_rhs_shape_in, ngamsom_sinusoid_drive_pid_x3_rhs_shape_out},
+  {"ngamsom_sinusoid_drive_pid_x3_rhs_jac_x", ngamsom_sinusoid_drive_pid_x3_rhs_jac_x, ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_in, ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_drive_pid_x3_outputs", ngamsom_sinusoid_drive_pid_x3_outputs, ngamsom_sinusoid_drive_pid_x3_outputs_work, 4, 8, ngamsom_sinusoid_drive_pid_x3_outputs_shape_in, ngamsom_sinusoid_drive_pid_x3_outputs_shape_out},
+  {"ngamsom_sinusoid_drive_pid_x3_tracking_state", ngamsom_sinusoid_drive_pid_x3_tracking_state, ngamsom_sinusoid_drive_pid_x3_tracking_state_work, 3, 1, ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_in, ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_out},
 };
-const int scarapid_n_functions = 47;
+const int scarapid_n_functions = 139;

@@ -44,10 +44,56 @@ extern "C" {
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f20 CASADI_PREFIX(f20)
 #define casadi_f21 CASADI_PREFIX(f21)
+#define casadi_f22 CASADI_PREFIX(f22)
+#define casadi_f23 CASADI_PREFIX(f23)
+#define casadi_f24 CASADI_PREFIX(f24)
+#define casadi_f25 CASADI_PREFIX(f25)
+#define casadi_f26 CASADI_PREFIX(f26)
+#define casadi_f27 CASADI_PREFIX(f27)
+#define casadi_f28 CASADI_PREFIX(f28)
+#define casadi_f29 CASADI_PREFIX(f29)
 #define casadi_f3 CASADI_PREFIX(f3)
+#define casadi_f30 CASADI_PREFIX(f30)
+#define casadi_f31 CASADI_PREFIX(f31)
+#define casadi_f32 CASADI_PREFIX(f32)
+#define casadi_f33 CASADI_PREFIX(f33)
+#define casadi_f34 CASADI_PREFIX(f34)
+#define casadi_f35 CASADI_PREFIX(f35)
+#define casadi_f36 CASADI_PREFIX(f36)
+#define casadi_f37 CASADI_PREFIX(f37)
+#define casadi_f38 CASADI_PREFIX(f38)
+#define casadi_f39 CASADI_PREFIX(f39)
 #define casadi_f4 CASADI_PREFIX(f4)
+#define casadi_f40 CASADI_PREFIX(f40)
+#define casadi_f41 CASADI_PREFIX(f41)
+#define casadi_f42 CASADI_PREFIX(f42)
+#define casadi_f43 CASADI_PREFIX(f43)
+#define casadi_f44 CASADI_PREFIX(f44)
+#define casadi_f45 CASADI_PREFIX(f45)
+#define casadi_f46 CASADI_PREFIX(f46)
+#define casadi_f47 CASADI_PREFIX(f47)
+#define casadi_f48 CASADI_PREFIX(f48)
+#define casadi_f49 CASADI_PREFIX(f49)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f50 CASADI_PREFIX(f50)
+#define casadi_f51 CASADI_PREFIX(f51)
+#define casadi_f52 CASADI_PREFIX(f52)
+#define casadi_f53 CASADI_PREFIX(f53)
+#define casadi_f54 CASADI_PREFIX(f54)
+#define casadi_f55 CASADI_PREFIX(f55)
+#define casadi_f56 CASADI_PREFIX(f56)
+#define casadi_f57 CASADI_PREFIX(f57)
+#define casadi_f58 CASADI_PREFIX(f58)
+#define casadi_f59 CASADI_PREFIX(f59)
 #define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f60 CASADI_PREFIX(f60)
+#define casadi_f61 CASADI_PREFIX(f61)
+#define casadi_f62 CASADI_PREFIX(f62)
+#define casadi_f63 CASADI_PREFIX(f63)
+#define casadi_f64 CASADI_PREFIX(f64)
+#define casadi_f65 CASADI_PREFIX(f65)
+#define casadi_f66 CASADI_PREFIX(f66)
+#define casadi_f67 CASADI_PREFIX(f67)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
@@ -55,12 +101,21 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
+#define casadi_s11 CASADI_PREFIX(s11)
+#define casadi_s12 CASADI_PREFIX(s12)
+#define casadi_s13 CASADI_PREFIX(s13)
+#define casadi_s14 CASADI_PREFIX(s14)
+#define casadi_s15 CASADI_PREFIX(s15)
+#define casadi_s16 CASADI_PREFIX(s16)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
 #define casadi_s6 CASADI_PREFIX(s6)
 #define casadi_s7 CASADI_PREFIX(s7)
+#define casadi_s8 CASADI_PREFIX(s8)
+#define casadi_s9 CASADI_PREFIX(s9)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -115,6 +170,15 @@ static const casadi_int casadi_s4[3] = {4, 1, 1};
 static const casadi_int casadi_s5[3] = {32, 1, 1};
 static const casadi_int casadi_s6[3] = {6, 1, 1};
 static const casadi_int casadi_s7[3] = {6, 6, 1};
+static const casadi_int casadi_s8[3] = {18, 1, 1};
+static const casadi_int casadi_s9[3] = {36, 1, 1};
+static const casadi_int casadi_s10[3] = {31, 1, 1};
+static const casadi_int casadi_s11[3] = {24, 1, 1};
+static const casadi_int casadi_s12[3] = {35, 1, 1};
+static const casadi_int casadi_s13[3] = {19, 1, 1};
+static const casadi_int casadi_s14[3] = {37, 1, 1};
+static const casadi_int casadi_s15[3] = {33, 1, 1};
+static const casadi_int casadi_s16[3] = {25, 1, 1};
 
 /* zhang_mass_matrix:(q[2],p[13])->(M[2x2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -4883,6 +4947,23296 @@ CASADI_SYMBOL_EXPORT int zhang_coupling_torque_work(casadi_int *sz_arg, casadi_i
 
 CASADI_SYMBOL_EXPORT int zhang_coupling_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_reference:(t,p[18])->(P[2],P_dot[2],P_ddot[2],q_d[2],q_d_dot[2],q_d_ddot[2]) */
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=arg[1]? arg[1][11] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[1]? arg[1][16] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[1]? arg[1][15] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a13?a05:0);
+  a07=(!a13);
+  a03=(a01<=a06);
+  a14=1.;
+  a06=(a06-a01);
+  a15=casadi_sq(a06);
+  a10=(a10*a15);
+  a10=(a14-a10);
+  a10=(a03?a10:0);
+  a15=(!a03);
+  a15=(a15?a14:0);
+  a10=(a10+a15);
+  a10=(a07?a10:0);
+  a05=(a05+a10);
+  a05=(a12?a05:0);
+  a11=(a11+a05);
+  a05=arg[1]? arg[1][13] : 0;
+  a05=(a05-a00);
+  a10=(a11*a05);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  if (res[0]!=0) res[0][0]=a00;
+  a10=arg[1]? arg[1][12] : 0;
+  a15=arg[1]? arg[1][14] : 0;
+  a15=(a15-a10);
+  a11=(a11*a15);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  if (res[0]!=0) res[0][1]=a10;
+  a01=(a09*a01);
+  a01=(a04?a01:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a03?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a01=(a01+a13);
+  a13=(a01*a05);
+  a06=(a02?a13:0);
+  if (res[1]!=0) res[1][0]=a06;
+  a01=(a01*a15);
+  a06=(a02?a01:0);
+  if (res[1]!=0) res[1][1]=a06;
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a03=(a03?a09:0);
+  a07=(a07?a03:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a05=(a04*a05);
+  a05=(a02?a05:0);
+  if (res[2]!=0) res[2][0]=a05;
+  a04=(a04*a15);
+  a04=(a02?a04:0);
+  if (res[2]!=0) res[2][1]=a04;
+  a15=atan2(a10,a00);
+  a12=arg[1]? arg[1][17] : 0;
+  a07=-1.;
+  a00=casadi_sq(a00);
+  a10=casadi_sq(a10);
+  a00=(a00+a10);
+  a10=arg[1]? arg[1][0] : 0;
+  a03=arg[1]? arg[1][1] : 0;
+  a09=(a10-a03);
+  a06=(a10+a03);
+  a09=(a09*a06);
+  a06=(a00+a09);
+  a08=(2.*a10);
+  a06=(a06/a08);
+  a08=sqrt(a00);
+  a06=(a06/a08);
+  a06=casadi_fmax(a07,a06);
+  a06=casadi_fmin(a14,a06);
+  a06=acos(a06);
+  a06=(a12*a06);
+  a06=(a15+a06);
+  if (res[3]!=0) res[3][0]=a06;
+  a00=(a00-a09);
+  a09=(2.*a03);
+  a00=(a00/a09);
+  a00=(a00/a08);
+  a07=casadi_fmax(a07,a00);
+  a14=casadi_fmin(a14,a07);
+  a14=acos(a14);
+  a12=(a12*a14);
+  a15=(a15-a12);
+  if (res[3]!=0) res[3][1]=a15;
+  a12=cos(a15);
+  a14=(a03*a12);
+  a15=sin(a15);
+  a07=(a03*a15);
+  a00=cos(a06);
+  a08=(a10*a00);
+  a09=(a07*a08);
+  a06=sin(a06);
+  a11=(a10*a06);
+  a16=(a11*a14);
+  a09=(a09-a16);
+  a14=(a14/a09);
+  a16=(a14*a13);
+  a07=(a07/a09);
+  a17=(a07*a01);
+  a16=(a16+a17);
+  a17=(a02?a16:0);
+  if (res[4]!=0) res[4][0]=a17;
+  a08=(a08/a09);
+  a13=(a08*a13);
+  a11=(a11/a09);
+  a01=(a11*a01);
+  a13=(a13+a01);
+  a01=(a02?a13:0);
+  a01=(-a01);
+  if (res[4]!=0) res[4][1]=a01;
+  a00=(a00*a16);
+  a00=(a10*a00);
+  a00=(a16*a00);
+  a00=(a02?a00:0);
+  a00=(a02?a00:0);
+  a12=(a12*a13);
+  a12=(a03*a12);
+  a12=(a13*a12);
+  a12=(a02?a12:0);
+  a12=(-a12);
+  a12=(a02?a12:0);
+  a00=(a00-a12);
+  a05=(a05+a00);
+  a14=(a14*a05);
+  a06=(a06*a16);
+  a10=(a10*a06);
+  a16=(a16*a10);
+  a16=(a02?a16:0);
+  a16=(a02?a16:0);
+  a15=(a15*a13);
+  a03=(a03*a15);
+  a13=(a13*a03);
+  a13=(a02?a13:0);
+  a13=(-a13);
+  a02=(a02?a13:0);
+  a16=(a16-a02);
+  a04=(a04+a16);
+  a07=(a07*a04);
+  a14=(a14+a07);
+  if (res[5]!=0) res[5][0]=a14;
+  a08=(a08*a05);
+  a11=(a11*a04);
+  a08=(a08+a11);
+  a08=(-a08);
+  if (res[5]!=0) res[5][1]=a08;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f22(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_reference_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_reference_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_reference_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_reference_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_reference_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_reference_n_out(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_reference_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_reference_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_reference_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "P";
+    case 1: return "P_dot";
+    case 2: return "P_ddot";
+    case 3: return "q_d";
+    case 4: return "q_d_dot";
+    case 5: return "q_d_ddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_reference_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s8;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_reference_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 6;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 6*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_pid_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][1] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a08=(a10*a08);
+  a08=(a06-a08);
+  a08=(a08/a12);
+  a08=(a18?a08:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a08=(a08+a15);
+  a08=(a17?a08:0);
+  a16=(a16+a08);
+  a08=arg[3]? arg[3][20] : 0;
+  a08=(a08-a05);
+  a15=(a16*a08);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a05=casadi_sq(a05);
+  a15=(a15+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a24=(a05-a04);
+  a25=(a05+a04);
+  a24=(a24*a25);
+  a25=(a15-a24);
+  a26=(2.*a04);
+  a25=(a25/a26);
+  a26=sqrt(a15);
+  a25=(a25/a26);
+  a25=casadi_fmax(a23,a25);
+  a25=casadi_fmin(a20,a25);
+  a25=acos(a25);
+  a25=(a22*a25);
+  a25=(a16-a25);
+  a27=cos(a25);
+  a28=(a04*a27);
+  a29=sin(a25);
+  a30=(a04*a29);
+  a15=(a15+a24);
+  a24=(2.*a05);
+  a15=(a15/a24);
+  a15=(a15/a26);
+  a23=casadi_fmax(a23,a15);
+  a20=casadi_fmin(a20,a23);
+  a20=acos(a20);
+  a22=(a22*a20);
+  a16=(a16+a22);
+  a22=cos(a16);
+  a20=(a05*a22);
+  a23=(a30*a20);
+  a15=sin(a16);
+  a26=(a05*a15);
+  a31=(a26*a28);
+  a23=(a23-a31);
+  a28=(a28/a23);
+  a31=(a09?a14:0);
+  a32=(-a14);
+  a32=(a19?a32:0);
+  a32=(a12?a32:0);
+  a32=(a17?a32:0);
+  a31=(a31+a32);
+  a32=(a31*a21);
+  a32=(a07?a32:0);
+  a33=(a14*a06);
+  a09=(a09?a33:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a21=(a09*a21);
+  a17=(a28*a21);
+  a30=(a30/a23);
+  a09=(a09*a08);
+  a18=(a30*a09);
+  a17=(a17+a18);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a17*a22);
+  a22=(a07?a22:0);
+  a22=(a07?a22:0);
+  a20=(a20/a23);
+  a21=(a20*a21);
+  a26=(a26/a23);
+  a09=(a26*a09);
+  a21=(a21+a09);
+  a27=(a27*a21);
+  a27=(a04*a27);
+  a27=(a21*a27);
+  a27=(a07?a27:0);
+  a27=(-a27);
+  a27=(a07?a27:0);
+  a22=(a22-a27);
+  a32=(a32+a22);
+  a28=(a28*a32);
+  a31=(a31*a08);
+  a31=(a07?a31:0);
+  a15=(a15*a17);
+  a15=(a05*a15);
+  a15=(a17*a15);
+  a15=(a07?a15:0);
+  a15=(a07?a15:0);
+  a29=(a29*a21);
+  a29=(a04*a29);
+  a29=(a21*a29);
+  a29=(a07?a29:0);
+  a29=(-a29);
+  a29=(a07?a29:0);
+  a15=(a15-a29);
+  a31=(a31+a15);
+  a30=(a30*a31);
+  a28=(a28+a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a15=arg[3]? arg[3][15] : 0;
+  a29=arg[3]? arg[3][16] : 0;
+  a08=arg[3]? arg[3][11] : 0;
+  a22=arg[3]? arg[3][12] : 0;
+  a27=arg[3]? arg[3][13] : 0;
+  a27=(a27*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a27=(a27+a06);
+  a27=sin(a27);
+  a22=(a22*a27);
+  a08=(a08+a22);
+  a29=(a29*a08);
+  a15=(a15+a29);
+  a30=(a30+a15);
+  a25=(a25-a01);
+  a16=(a16-a00);
+  a15=(a25-a16);
+  a29=cos(a15);
+  a22=(a10*a08);
+  a27=(a04*a29);
+  a06=(2.*a27);
+  a06=(a22*a06);
+  a09=(a04*a06);
+  a23=(a29*a09);
+  a30=(a30+a23);
+  a15=sin(a15);
+  a23=(a04*a15);
+  a18=(2.*a23);
+  a18=(a22*a18);
+  a12=(a04*a18);
+  a19=(a15*a12);
+  a30=(a30+a19);
+  a19=arg[3]? arg[3][3] : 0;
+  a14=arg[3]? arg[3][5] : 0;
+  a11=(a10*a14);
+  a13=(a19*a29);
+  a33=(2.*a13);
+  a33=(a11*a33);
+  a34=(a19*a33);
+  a35=(a29*a34);
+  a30=(a30+a35);
+  a35=(a19*a15);
+  a36=(2.*a35);
+  a36=(a11*a36);
+  a37=(a19*a36);
+  a38=(a15*a37);
+  a30=(a30+a38);
+  a38=arg[3]? arg[3][6] : 0;
+  a39=(a22*a24);
+  a39=(a05*a39);
+  a38=(a38+a39);
+  a24=(a11*a24);
+  a24=(a05*a24);
+  a38=(a38+a24);
+  a24=arg[3]? arg[3][2] : 0;
+  a39=arg[3]? arg[3][4] : 0;
+  a40=(a10*a39);
+  a41=(2.*a24);
+  a40=(a40*a41);
+  a40=(a24*a40);
+  a38=(a38+a40);
+  a40=(a38*a30);
+  a06=(a05*a06);
+  a33=(a05*a33);
+  a06=(a06+a33);
+  a33=casadi_sq(a06);
+  a40=(a40-a33);
+  a30=(a30/a40);
+  a33=arg[2]? arg[2][0] : 0;
+  a41=arg[3]? arg[3][24] : 0;
+  a42=arg[1]? arg[1][0] : 0;
+  a41=(a41*a42);
+  a43=arg[3]? arg[3][25] : 0;
+  a44=arg[1]? arg[1][1] : 0;
+  a43=(a43*a44);
+  a41=(a41+a43);
+  a43=arg[3]? arg[3][26] : 0;
+  a43=(a43*a00);
+  a41=(a41+a43);
+  a43=arg[3]? arg[3][27] : 0;
+  a43=(a43*a01);
+  a41=(a41+a43);
+  a43=arg[3]? arg[3][28] : 0;
+  a43=(a43*a02);
+  a41=(a41+a43);
+  a43=arg[3]? arg[3][29] : 0;
+  a43=(a43*a03);
+  a41=(a41+a43);
+  a33=(a33-a41);
+  a23=(-a23);
+  a23=(2.*a23);
+  a23=(a22*a23);
+  a41=(a05*a23);
+  a35=(-a35);
+  a35=(2.*a35);
+  a35=(a11*a35);
+  a43=(a05*a35);
+  a41=(a41+a43);
+  a41=(2.*a41);
+  a43=(a09*a15);
+  a45=(a29*a12);
+  a45=(a43+a45);
+  a27=(-a27);
+  a27=(2.*a27);
+  a22=(a22*a27);
+  a22=(a04*a22);
+  a22=(a15*a22);
+  a12=(a12*a29);
+  a22=(a22-a12);
+  a45=(a45+a22);
+  a22=(a34*a15);
+  a27=(a29*a37);
+  a27=(a22+a27);
+  a45=(a45+a27);
+  a13=(-a13);
+  a13=(2.*a13);
+  a11=(a11*a13);
+  a11=(a19*a11);
+  a11=(a15*a11);
+  a37=(a37*a29);
+  a11=(a11-a37);
+  a45=(a45+a11);
+  a41=(a41-a45);
+  a41=(a10*a41);
+  a21=(a07?a21:0);
+  a21=(a21+a03);
+  a41=(a41*a21);
+  a41=(a41*a21);
+  a16=cos(a16);
+  a11=arg[3]? arg[3][10] : 0;
+  a08=(a08*a11);
+  a14=(a14*a11);
+  a13=(a08+a14);
+  a13=(a05*a13);
+  a39=(a39*a11);
+  a24=(a24*a39);
+  a13=(a13+a24);
+  a16=(a16*a13);
+  a41=(a41+a16);
+  a16=arg[3]? arg[3][8] : 0;
+  a07=(a07?a17:0);
+  a07=(a07-a02);
+  a16=(a16*a07);
+  a41=(a41+a16);
+  a33=(a33-a41);
+  a30=(a30*a33);
+  a06=(a06/a40);
+  a41=arg[2]? arg[2][1] : 0;
+  a16=arg[3]? arg[3][30] : 0;
+  a16=(a16*a42);
+  a42=arg[3]? arg[3][31] : 0;
+  a42=(a42*a44);
+  a16=(a16+a42);
+  a42=arg[3]? arg[3][32] : 0;
+  a42=(a42*a00);
+  a16=(a16+a42);
+  a42=arg[3]? arg[3][33] : 0;
+  a42=(a42*a01);
+  a16=(a16+a42);
+  a42=arg[3]? arg[3][34] : 0;
+  a42=(a42*a02);
+  a16=(a16+a42);
+  a42=arg[3]? arg[3][35] : 0;
+  a42=(a42*a03);
+  a16=(a16+a42);
+  a41=(a41-a16);
+  a18=(a05*a18);
+  a05=(a05*a36);
+  a18=(a18+a05);
+  a18=(a18*a07);
+  a45=(a10*a45);
+  a05=(a45*a21);
+  a18=(a18-a05);
+  a18=(a18*a07);
+  a45=(a45*a07);
+  a23=(a04*a23);
+  a23=(a29*a23);
+  a23=(a23-a43);
+  a09=(a15*a09);
+  a12=(a12+a09);
+  a23=(a23+a12);
+  a35=(a19*a35);
+  a29=(a29*a35);
+  a29=(a29-a22);
+  a23=(a23+a29);
+  a15=(a15*a34);
+  a37=(a37+a15);
+  a23=(a23+a37);
+  a10=(a10*a23);
+  a10=(a10*a21);
+  a45=(a45-a10);
+  a45=(a45*a21);
+  a18=(a18-a45);
+  a25=cos(a25);
+  a04=(a04*a08);
+  a19=(a19*a14);
+  a04=(a04+a19);
+  a25=(a25*a04);
+  a18=(a18+a25);
+  a25=arg[3]? arg[3][9] : 0;
+  a25=(a25*a21);
+  a18=(a18-a25);
+  a41=(a41-a18);
+  a18=(a06*a41);
+  a30=(a30-a18);
+  a28=(a28-a30);
+  if (res[0]!=0) res[0][4]=a28;
+  a20=(a20*a32);
+  a26=(a26*a31);
+  a20=(a20+a26);
+  a38=(a38/a40);
+  a38=(a38*a41);
+  a06=(a06*a33);
+  a38=(a38-a06);
+  a20=(a20+a38);
+  a20=(-a20);
+  if (res[0]!=0) res[0][5]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f23(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_pid_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a01=arg[3]? arg[3][0] : 0;
+  a02=5.0000000000000000e-01;
+  a03=arg[3]? arg[3][11] : 0;
+  a04=arg[3]? arg[3][12] : 0;
+  a05=arg[3]? arg[3][13] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a05=(a05*a06);
+  a07=arg[3]? arg[3][14] : 0;
+  a05=(a05+a07);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][1] : 0;
+  a07=arg[3]? arg[3][18] : 0;
+  a08=(a06<a00);
+  a08=(!a08);
+  a09=arg[3]? arg[3][22] : 0;
+  a10=(a06<a09);
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a09);
+  a13=(1./a12);
+  a14=(a13/a09);
+  a15=(a02*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a10?a16:0);
+  a17=(!a10);
+  a18=(a06<a12);
+  a09=(a02*a09);
+  a09=(a06-a09);
+  a09=(a09/a12);
+  a09=(a18?a09:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a09=(a09+a15);
+  a09=(a17?a09:0);
+  a16=(a16+a09);
+  a09=arg[3]? arg[3][20] : 0;
+  a09=(a09-a07);
+  a15=(a16*a09);
+  a15=(a08?a15:0);
+  a07=(a07+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a08?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a07,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a07=casadi_sq(a07);
+  a15=(a15+a07);
+  a07=(a01-a05);
+  a24=(a01+a05);
+  a07=(a07*a24);
+  a24=(a15-a07);
+  a25=(2.*a05);
+  a24=(a24/a25);
+  a25=sqrt(a15);
+  a24=(a24/a25);
+  a24=casadi_fmax(a23,a24);
+  a24=casadi_fmin(a20,a24);
+  a24=acos(a24);
+  a24=(a22*a24);
+  a24=(a16-a24);
+  a26=arg[1]? arg[1][3] : 0;
+  a27=(a24-a26);
+  a15=(a15+a07);
+  a07=(2.*a01);
+  a15=(a15/a07);
+  a15=(a15/a25);
+  a23=casadi_fmax(a23,a15);
+  a23=casadi_fmin(a20,a23);
+  a23=acos(a23);
+  a22=(a22*a23);
+  a16=(a16+a22);
+  a22=arg[1]? arg[1][2] : 0;
+  a23=(a16-a22);
+  a15=(a27-a23);
+  a25=cos(a15);
+  a28=(a05*a25);
+  a29=(2.*a28);
+  a29=(a04*a29);
+  a30=(a01*a29);
+  a31=arg[3]? arg[3][5] : 0;
+  a32=(a02*a31);
+  a33=arg[3]? arg[3][3] : 0;
+  a34=(a33*a25);
+  a35=(2.*a34);
+  a35=(a32*a35);
+  a36=(a01*a35);
+  a30=(a30+a36);
+  a36=arg[3]? arg[3][6] : 0;
+  a37=(a04*a07);
+  a37=(a01*a37);
+  a36=(a36+a37);
+  a07=(a32*a07);
+  a07=(a01*a07);
+  a36=(a36+a07);
+  a07=arg[3]? arg[3][2] : 0;
+  a37=arg[3]? arg[3][4] : 0;
+  a38=(a02*a37);
+  a39=(2.*a07);
+  a38=(a38*a39);
+  a38=(a07*a38);
+  a36=(a36+a38);
+  a38=arg[3]? arg[3][7] : 0;
+  a39=arg[3]? arg[3][15] : 0;
+  a40=arg[3]? arg[3][16] : 0;
+  a40=(a40*a03);
+  a39=(a39+a40);
+  a38=(a38+a39);
+  a29=(a05*a29);
+  a39=(a25*a29);
+  a38=(a38+a39);
+  a15=sin(a15);
+  a40=(a05*a15);
+  a41=(2.*a40);
+  a41=(a04*a41);
+  a42=(a05*a41);
+  a43=(a15*a42);
+  a38=(a38+a43);
+  a35=(a33*a35);
+  a44=(a25*a35);
+  a38=(a38+a44);
+  a45=(a33*a15);
+  a46=(2.*a45);
+  a46=(a32*a46);
+  a47=(a33*a46);
+  a48=(a15*a47);
+  a38=(a38+a48);
+  a49=(a36*a38);
+  a50=casadi_sq(a30);
+  a49=(a49-a50);
+  a50=(a30/a49);
+  a51=arg[3]? arg[3][30] : 0;
+  a52=(a50*a51);
+  a38=(a38/a49);
+  a53=arg[3]? arg[3][24] : 0;
+  a54=(a38*a53);
+  a52=(a52-a54);
+  a52=(-a52);
+  if (res[0]!=0) res[0][4]=a52;
+  a52=(a50*a53);
+  a54=(a36/a49);
+  a55=(a54*a51);
+  a52=(a52-a55);
+  a52=(-a52);
+  if (res[0]!=0) res[0][5]=a52;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  a52=arg[3]? arg[3][31] : 0;
+  a55=(a50*a52);
+  a56=arg[3]? arg[3][25] : 0;
+  a57=(a38*a56);
+  a55=(a55-a57);
+  a55=(-a55);
+  if (res[0]!=0) res[0][10]=a55;
+  a55=(a50*a56);
+  a57=(a54*a52);
+  a55=(a55-a57);
+  a55=(-a55);
+  if (res[0]!=0) res[0][11]=a55;
+  if (res[0]!=0) res[0][12]=a20;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a55=arg[2]? arg[2][0] : 0;
+  a57=arg[1]? arg[1][0] : 0;
+  a53=(a53*a57);
+  a58=arg[1]? arg[1][1] : 0;
+  a56=(a56*a58);
+  a53=(a53+a56);
+  a56=arg[3]? arg[3][26] : 0;
+  a59=(a56*a22);
+  a53=(a53+a59);
+  a59=arg[3]? arg[3][27] : 0;
+  a60=(a59*a26);
+  a53=(a53+a60);
+  a60=arg[3]? arg[3][28] : 0;
+  a61=arg[1]? arg[1][4] : 0;
+  a62=(a60*a61);
+  a53=(a53+a62);
+  a62=arg[3]? arg[3][29] : 0;
+  a63=arg[1]? arg[1][5] : 0;
+  a64=(a62*a63);
+  a53=(a53+a64);
+  a55=(a55-a53);
+  a40=(-a40);
+  a40=(2.*a40);
+  a40=(a04*a40);
+  a53=(a01*a40);
+  a45=(-a45);
+  a45=(2.*a45);
+  a45=(a32*a45);
+  a64=(a01*a45);
+  a53=(a53+a64);
+  a64=(2.*a53);
+  a65=(a29*a15);
+  a66=(a25*a42);
+  a66=(a65+a66);
+  a28=(-a28);
+  a28=(2.*a28);
+  a04=(a04*a28);
+  a28=(a05*a04);
+  a67=(a15*a28);
+  a68=(a42*a25);
+  a67=(a67-a68);
+  a66=(a66+a67);
+  a67=(a35*a15);
+  a69=(a25*a47);
+  a69=(a67+a69);
+  a66=(a66+a69);
+  a34=(-a34);
+  a34=(2.*a34);
+  a32=(a32*a34);
+  a34=(a33*a32);
+  a69=(a15*a34);
+  a70=(a47*a25);
+  a69=(a69-a70);
+  a66=(a66+a69);
+  a64=(a64-a66);
+  a64=(a02*a64);
+  a69=cos(a16);
+  a69=(a01*a69);
+  a71=sin(a24);
+  a71=(a05*a71);
+  a72=(a71*a69);
+  a16=sin(a16);
+  a16=(a01*a16);
+  a24=cos(a24);
+  a24=(a05*a24);
+  a73=(a16*a24);
+  a72=(a72-a73);
+  a69=(a69/a72);
+  a06=(a14*a06);
+  a10=(a10?a06:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a10=(a10+a17);
+  a21=(a10*a21);
+  a69=(a69*a21);
+  a16=(a16/a72);
+  a10=(a10*a09);
+  a16=(a16*a10);
+  a69=(a69+a16);
+  a69=(a08?a69:0);
+  a69=(a69+a63);
+  a16=(a64*a69);
+  a16=(a16*a69);
+  a09=cos(a23);
+  a17=arg[3]? arg[3][10] : 0;
+  a03=(a03*a17);
+  a31=(a31*a17);
+  a18=(a03+a31);
+  a18=(a01*a18);
+  a37=(a37*a17);
+  a07=(a07*a37);
+  a18=(a18+a07);
+  a09=(a09*a18);
+  a16=(a16+a09);
+  a09=arg[3]? arg[3][8] : 0;
+  a24=(a24/a72);
+  a24=(a24*a21);
+  a71=(a71/a72);
+  a71=(a71*a10);
+  a24=(a24+a71);
+  a08=(a08?a24:0);
+  a08=(a08-a61);
+  a24=(a09*a08);
+  a16=(a16+a24);
+  a55=(a55-a16);
+  a40=(a05*a40);
+  a16=(a25*a40);
+  a16=(a16-a65);
+  a65=(a15*a29);
+  a68=(a68+a65);
+  a16=(a16+a68);
+  a45=(a33*a45);
+  a68=(a25*a45);
+  a68=(a68-a67);
+  a16=(a16+a68);
+  a68=(a15*a35);
+  a70=(a70+a68);
+  a16=(a16+a70);
+  a70=(a16/a49);
+  a68=(a38/a49);
+  a67=(a36*a16);
+  a65=(2.*a30);
+  a24=(a65*a53);
+  a67=(a67-a24);
+  a24=(a68*a67);
+  a70=(a70-a24);
+  a70=(a55*a70);
+  a04=(a01*a04);
+  a32=(a01*a32);
+  a04=(a04+a32);
+  a32=(2.*a04);
+  a24=(a15*a40);
+  a29=(a29*a25);
+  a71=(a24+a29);
+  a42=(a42*a15);
+  a10=(a39-a42);
+  a72=(a71+a10);
+  a21=(a28*a25);
+  a07=(a21+a43);
+  a07=(a07-a10);
+  a72=(a72+a07);
+  a07=(a15*a45);
+  a35=(a35*a25);
+  a37=(a07+a35);
+  a47=(a47*a15);
+  a17=(a44-a47);
+  a12=(a37+a17);
+  a72=(a72+a12);
+  a12=(a34*a25);
+  a19=(a12+a48);
+  a19=(a19-a17);
+  a72=(a72+a19);
+  a32=(a32-a72);
+  a32=(a02*a32);
+  a32=(a69*a32);
+  a32=(a69*a32);
+  a23=sin(a23);
+  a18=(a18*a23);
+  a32=(a32+a18);
+  a56=(a56+a32);
+  a32=(a38*a56);
+  a70=(a70-a32);
+  a32=arg[2]? arg[2][1] : 0;
+  a51=(a51*a57);
+  a52=(a52*a58);
+  a51=(a51+a52);
+  a52=arg[3]? arg[3][32] : 0;
+  a22=(a52*a22);
+  a51=(a51+a22);
+  a22=arg[3]? arg[3][33] : 0;
+  a26=(a22*a26);
+  a51=(a51+a26);
+  a26=arg[3]? arg[3][34] : 0;
+  a61=(a26*a61);
+  a51=(a51+a61);
+  a61=arg[3]? arg[3][35] : 0;
+  a63=(a61*a63);
+  a51=(a51+a63);
+  a32=(a32-a51);
+  a41=(a01*a41);
+  a01=(a01*a46);
+  a41=(a41+a01);
+  a01=(a41*a08);
+  a46=(a02*a66);
+  a51=(a46*a69);
+  a01=(a01-a51);
+  a51=(a01*a08);
+  a63=(a46*a08);
+  a16=(a02*a16);
+  a58=(a16*a69);
+  a63=(a63-a58);
+  a58=(a63*a69);
+  a51=(a51-a58);
+  a58=cos(a27);
+  a05=(a05*a03);
+  a33=(a33*a31);
+  a05=(a05+a33);
+  a58=(a58*a05);
+  a51=(a51+a58);
+  a58=arg[3]? arg[3][9] : 0;
+  a33=(a58*a69);
+  a51=(a51-a33);
+  a32=(a32-a51);
+  a53=(a53/a49);
+  a51=(a50/a49);
+  a33=(a51*a67);
+  a53=(a53-a33);
+  a33=(a32*a53);
+  a30=(a08*a30);
+  a72=(a02*a72);
+  a31=(a69*a72);
+  a30=(a30-a31);
+  a30=(a08*a30);
+  a72=(a08*a72);
+  a28=(a25*a28);
+  a40=(a40*a15);
+  a31=(a28-a40);
+  a31=(a31-a71);
+  a71=(a29+a24);
+  a10=(a10+a71);
+  a31=(a31+a10);
+  a25=(a25*a34);
+  a45=(a45*a15);
+  a15=(a25-a45);
+  a15=(a15-a37);
+  a31=(a31+a15);
+  a15=(a35+a07);
+  a17=(a17+a15);
+  a31=(a31+a17);
+  a31=(a02*a31);
+  a31=(a69*a31);
+  a72=(a72-a31);
+  a72=(a69*a72);
+  a30=(a30-a72);
+  a52=(a52+a30);
+  a30=(a50*a52);
+  a33=(a33-a30);
+  a70=(a70-a33);
+  a70=(-a70);
+  if (res[0]!=0) res[0][16]=a70;
+  a70=(a54/a49);
+  a67=(a70*a67);
+  a67=(a32*a67);
+  a52=(a54*a52);
+  a67=(a67+a52);
+  a53=(a55*a53);
+  a56=(a50*a56);
+  a53=(a53-a56);
+  a67=(a67+a53);
+  if (res[0]!=0) res[0][17]=a67;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a20;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a67=(a66/a49);
+  a36=(a36*a66);
+  a66=(a65*a41);
+  a36=(a36-a66);
+  a68=(a68*a36);
+  a67=(a67-a68);
+  a67=(a55*a67);
+  a43=(a43-a29);
+  a29=(a42+a28);
+  a29=(a43+a29);
+  a24=(a24-a21);
+  a28=(a28+a42);
+  a24=(a24-a28);
+  a29=(a29+a24);
+  a48=(a48-a35);
+  a35=(a47+a25);
+  a35=(a48+a35);
+  a29=(a29+a35);
+  a07=(a07-a12);
+  a25=(a25+a47);
+  a07=(a07-a25);
+  a29=(a29+a07);
+  a65=(a65-a29);
+  a65=(a02*a65);
+  a65=(a69*a65);
+  a65=(a69*a65);
+  a59=(a59+a65);
+  a65=(a38*a59);
+  a67=(a67-a65);
+  a49=(a41/a49);
+  a51=(a51*a36);
+  a49=(a49-a51);
+  a51=(a32*a49);
+  a04=(a08*a04);
+  a29=(a02*a29);
+  a65=(a69*a29);
+  a04=(a04-a65);
+  a04=(a08*a04);
+  a29=(a08*a29);
+  a40=(a40+a39);
+  a40=(a40-a43);
+  a28=(a28+a43);
+  a40=(a40+a28);
+  a45=(a45+a44);
+  a45=(a45-a48);
+  a40=(a40+a45);
+  a25=(a25+a48);
+  a40=(a40+a25);
+  a02=(a02*a40);
+  a02=(a69*a02);
+  a29=(a29-a02);
+  a29=(a69*a29);
+  a04=(a04-a29);
+  a27=sin(a27);
+  a05=(a05*a27);
+  a04=(a04+a05);
+  a22=(a22+a04);
+  a04=(a50*a22);
+  a51=(a51-a04);
+  a67=(a67-a51);
+  a67=(-a67);
+  if (res[0]!=0) res[0][22]=a67;
+  a70=(a70*a36);
+  a32=(a32*a70);
+  a22=(a54*a22);
+  a32=(a32+a22);
+  a55=(a55*a49);
+  a59=(a50*a59);
+  a55=(a55-a59);
+  a32=(a32+a55);
+  if (res[0]!=0) res[0][23]=a32;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a20;
+  if (res[0]!=0) res[0][27]=a00;
+  a32=(a69*a46);
+  a41=(a08*a41);
+  a41=(a41+a01);
+  a32=(a32-a41);
+  a26=(a26+a32);
+  a32=(a50*a26);
+  a60=(a60-a09);
+  a09=(a38*a60);
+  a32=(a32-a09);
+  a32=(-a32);
+  if (res[0]!=0) res[0][28]=a32;
+  a60=(a50*a60);
+  a26=(a54*a26);
+  a60=(a60-a26);
+  a60=(-a60);
+  if (res[0]!=0) res[0][29]=a60;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a20;
+  a64=(a69*a64);
+  a64=(2.*a64);
+  a62=(a62+a64);
+  a38=(a38*a62);
+  a08=(a08*a46);
+  a69=(a69*a16);
+  a63=(a63-a69);
+  a08=(a08+a63);
+  a08=(a08+a58);
+  a08=(a08-a61);
+  a61=(a50*a08);
+  a38=(a38+a61);
+  if (res[0]!=0) res[0][34]=a38;
+  a54=(a54*a08);
+  a50=(a50*a62);
+  a54=(a54+a50);
+  a54=(-a54);
+  if (res[0]!=0) res[0][35]=a54;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f24(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_pid_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_pid_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_pid_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_pid_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27;
+  a00=arg[3]? arg[3][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[3]? arg[3][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a13?a05:0);
+  a07=(!a13);
+  a03=(a01<=a06);
+  a14=1.;
+  a06=(a06-a01);
+  a15=casadi_sq(a06);
+  a10=(a10*a15);
+  a10=(a14-a10);
+  a10=(a03?a10:0);
+  a15=(!a03);
+  a15=(a15?a14:0);
+  a10=(a10+a15);
+  a10=(a07?a10:0);
+  a05=(a05+a10);
+  a05=(a12?a05:0);
+  a11=(a11+a05);
+  a05=arg[3]? arg[3][20] : 0;
+  a05=(a05-a00);
+  a10=(a11*a05);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[3]? arg[3][17] : 0;
+  a15=arg[3]? arg[3][19] : 0;
+  a15=(a15-a10);
+  a11=(a11*a15);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a16=arg[3]? arg[3][23] : 0;
+  a17=-1.;
+  a18=casadi_sq(a10);
+  a19=casadi_sq(a00);
+  a18=(a18+a19);
+  a19=arg[3]? arg[3][0] : 0;
+  a20=arg[3]? arg[3][1] : 0;
+  a21=(a19-a20);
+  a22=(a19+a20);
+  a21=(a21*a22);
+  a22=(a18+a21);
+  a23=(2.*a19);
+  a22=(a22/a23);
+  a23=sqrt(a18);
+  a22=(a22/a23);
+  a22=casadi_fmax(a17,a22);
+  a22=casadi_fmin(a14,a22);
+  a22=acos(a22);
+  a22=(a16*a22);
+  a22=(a11+a22);
+  a24=arg[1]? arg[1][2] : 0;
+  a25=(a22-a24);
+  if (res[0]!=0) res[0][0]=a25;
+  a18=(a18-a21);
+  a21=(2.*a20);
+  a18=(a18/a21);
+  a18=(a18/a23);
+  a17=casadi_fmax(a17,a18);
+  a14=casadi_fmin(a14,a17);
+  a14=acos(a14);
+  a16=(a16*a14);
+  a11=(a11-a16);
+  a16=arg[1]? arg[1][3] : 0;
+  a14=(a11-a16);
+  if (res[0]!=0) res[0][1]=a14;
+  a17=cos(a11);
+  a17=(a20*a17);
+  a18=sin(a11);
+  a18=(a20*a18);
+  a23=cos(a22);
+  a23=(a19*a23);
+  a21=(a18*a23);
+  a26=sin(a22);
+  a26=(a19*a26);
+  a27=(a26*a17);
+  a21=(a21-a27);
+  a17=(a17/a21);
+  a27=(a09*a01);
+  a04=(a04?a27:0);
+  a13=(a13?a08:0);
+  a09=(a09*a06);
+  a03=(a03?a09:0);
+  a07=(a07?a03:0);
+  a13=(a13+a07);
+  a12=(a12?a13:0);
+  a04=(a04+a12);
+  a15=(a04*a15);
+  a17=(a17*a15);
+  a18=(a18/a21);
+  a04=(a04*a05);
+  a18=(a18*a04);
+  a17=(a17+a18);
+  a17=(a02?a17:0);
+  a18=arg[1]? arg[1][4] : 0;
+  a05=(a17-a18);
+  if (res[1]!=0) res[1][0]=a05;
+  a23=(a23/a21);
+  a23=(a23*a15);
+  a26=(a26/a21);
+  a26=(a26*a04);
+  a23=(a23+a26);
+  a02=(a02?a23:0);
+  a23=arg[1]? arg[1][5] : 0;
+  a26=(a02+a23);
+  a26=(-a26);
+  if (res[1]!=0) res[1][1]=a26;
+  a26=arg[3]? arg[3][24] : 0;
+  a04=arg[1]? arg[1][0] : 0;
+  a26=(a26*a04);
+  a21=arg[3]? arg[3][25] : 0;
+  a15=arg[1]? arg[1][1] : 0;
+  a21=(a21*a15);
+  a26=(a26+a21);
+  a21=arg[3]? arg[3][26] : 0;
+  a21=(a21*a24);
+  a26=(a26+a21);
+  a21=arg[3]? arg[3][27] : 0;
+  a21=(a21*a16);
+  a26=(a26+a21);
+  a21=arg[3]? arg[3][28] : 0;
+  a21=(a21*a18);
+  a26=(a26+a21);
+  a21=arg[3]? arg[3][29] : 0;
+  a21=(a21*a23);
+  a26=(a26+a21);
+  a26=(-a26);
+  if (res[2]!=0) res[2][0]=a26;
+  a26=arg[3]? arg[3][30] : 0;
+  a26=(a26*a04);
+  a04=arg[3]? arg[3][31] : 0;
+  a04=(a04*a15);
+  a26=(a26+a04);
+  a04=arg[3]? arg[3][32] : 0;
+  a04=(a04*a24);
+  a26=(a26+a04);
+  a04=arg[3]? arg[3][33] : 0;
+  a04=(a04*a16);
+  a26=(a26+a04);
+  a04=arg[3]? arg[3][34] : 0;
+  a04=(a04*a18);
+  a26=(a26+a04);
+  a04=arg[3]? arg[3][35] : 0;
+  a04=(a04*a23);
+  a26=(a26+a04);
+  a26=(-a26);
+  if (res[2]!=0) res[2][1]=a26;
+  if (res[3]!=0) res[3][0]=a22;
+  if (res[3]!=0) res[3][1]=a11;
+  if (res[4]!=0) res[4][0]=a17;
+  a02=(-a02);
+  if (res[4]!=0) res[4][1]=a02;
+  a02=cos(a25);
+  a02=(a19*a02);
+  a17=cos(a14);
+  a17=(a20*a17);
+  a02=(a02+a17);
+  if (res[5]!=0) res[5][0]=a02;
+  a25=sin(a25);
+  a19=(a19*a25);
+  a14=sin(a14);
+  a20=(a20*a14);
+  a19=(a19+a20);
+  if (res[5]!=0) res[5][1]=a19;
+  if (res[6]!=0) res[6][0]=a10;
+  if (res[6]!=0) res[6][1]=a00;
+  a00=arg[3]? arg[3][11] : 0;
+  a10=arg[3]? arg[3][12] : 0;
+  a19=arg[3]? arg[3][13] : 0;
+  a19=(a19*a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a19=(a19+a01);
+  a19=sin(a19);
+  a10=(a10*a19);
+  a00=(a00+a10);
+  if (res[7]!=0) res[7][0]=a00;
+  a10=arg[3]? arg[3][15] : 0;
+  a19=arg[3]? arg[3][16] : 0;
+  a19=(a19*a00);
+  a10=(a10+a19);
+  if (res[7]!=0) res[7][1]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f25(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_pid_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_pid_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_pid_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_pid_tracking_state:(t,u[2],p[36])->(x[6]) */
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=arg[2]? arg[2][11] : 0;
+  a03=arg[2]? arg[2][12] : 0;
+  a04=arg[2]? arg[2][13] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a04=(a04*a05);
+  a06=arg[2]? arg[2][14] : 0;
+  a04=(a04+a06);
+  a04=sin(a04);
+  a03=(a03*a04);
+  a02=(a02+a03);
+  a03=(a01*a02);
+  a04=arg[2]? arg[2][1] : 0;
+  a06=arg[2]? arg[2][18] : 0;
+  a07=0.;
+  a08=(a05<a07);
+  a08=(!a08);
+  a09=arg[2]? arg[2][22] : 0;
+  a10=(a05<a09);
+  a11=arg[2]? arg[2][21] : 0;
+  a12=(a11-a09);
+  a13=(1./a12);
+  a14=(a13/a09);
+  a15=(a01*a14);
+  a16=casadi_sq(a05);
+  a16=(a15*a16);
+  a16=(a10?a16:0);
+  a17=(!a10);
+  a18=(a05<a12);
+  a09=(a01*a09);
+  a09=(a05-a09);
+  a09=(a09/a12);
+  a09=(a18?a09:0);
+  a12=(!a18);
+  a19=(a05<=a11);
+  a20=1.;
+  a11=(a11-a05);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a09=(a09+a15);
+  a09=(a17?a09:0);
+  a16=(a16+a09);
+  a09=arg[2]? arg[2][20] : 0;
+  a09=(a09-a06);
+  a15=(a16*a09);
+  a15=(a08?a15:0);
+  a06=(a06+a15);
+  a15=arg[2]? arg[2][17] : 0;
+  a21=arg[2]? arg[2][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a08?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a06,a15);
+  a22=arg[2]? arg[2][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a06=casadi_sq(a06);
+  a15=(a15+a06);
+  a06=(a00-a04);
+  a24=(a00+a04);
+  a06=(a06*a24);
+  a24=(a15-a06);
+  a25=(2.*a04);
+  a24=(a24/a25);
+  a25=sqrt(a15);
+  a24=(a24/a25);
+  a24=casadi_fmax(a23,a24);
+  a24=casadi_fmin(a20,a24);
+  a24=acos(a24);
+  a24=(a22*a24);
+  a24=(a16-a24);
+  a15=(a15+a06);
+  a06=(2.*a00);
+  a15=(a15/a06);
+  a15=(a15/a25);
+  a23=casadi_fmax(a23,a15);
+  a20=casadi_fmin(a20,a23);
+  a20=acos(a20);
+  a22=(a22*a20);
+  a16=(a16+a22);
+  a22=(a24-a16);
+  a20=cos(a22);
+  a23=(a04*a20);
+  a15=(2.*a23);
+  a15=(a03*a15);
+  a25=(a00*a15);
+  a26=arg[2]? arg[2][5] : 0;
+  a27=(a01*a26);
+  a28=arg[2]? arg[2][3] : 0;
+  a29=(a28*a20);
+  a30=(2.*a29);
+  a30=(a27*a30);
+  a31=(a00*a30);
+  a25=(a25+a31);
+  a31=arg[2]? arg[2][6] : 0;
+  a32=(a03*a06);
+  a32=(a00*a32);
+  a31=(a31+a32);
+  a06=(a27*a06);
+  a06=(a00*a06);
+  a31=(a31+a06);
+  a06=arg[2]? arg[2][2] : 0;
+  a32=arg[2]? arg[2][4] : 0;
+  a33=(a01*a32);
+  a34=(2.*a06);
+  a33=(a33*a34);
+  a33=(a06*a33);
+  a31=(a31+a33);
+  a33=arg[2]? arg[2][7] : 0;
+  a34=arg[2]? arg[2][15] : 0;
+  a35=arg[2]? arg[2][16] : 0;
+  a35=(a35*a02);
+  a34=(a34+a35);
+  a33=(a33+a34);
+  a15=(a04*a15);
+  a34=(a20*a15);
+  a33=(a33+a34);
+  a22=sin(a22);
+  a34=(a04*a22);
+  a35=(2.*a34);
+  a35=(a03*a35);
+  a36=(a04*a35);
+  a37=(a22*a36);
+  a33=(a33+a37);
+  a30=(a28*a30);
+  a37=(a20*a30);
+  a33=(a33+a37);
+  a37=(a28*a22);
+  a38=(2.*a37);
+  a38=(a27*a38);
+  a39=(a28*a38);
+  a40=(a22*a39);
+  a33=(a33+a40);
+  a40=(a31*a33);
+  a41=casadi_sq(a25);
+  a40=(a40-a41);
+  a25=(a25/a40);
+  a41=arg[2]? arg[2][25] : 0;
+  a42=(a25*a41);
+  a31=(a31/a40);
+  a43=arg[2]? arg[2][31] : 0;
+  a44=(a31*a43);
+  a42=(a42-a44);
+  a44=arg[2]? arg[2][30] : 0;
+  a45=(a25*a44);
+  a33=(a33/a40);
+  a40=arg[2]? arg[2][24] : 0;
+  a46=(a33*a40);
+  a45=(a45-a46);
+  a46=(a45*a42);
+  a43=(a25*a43);
+  a41=(a33*a41);
+  a43=(a43-a41);
+  a40=(a25*a40);
+  a44=(a31*a44);
+  a40=(a40-a44);
+  a44=(a43*a40);
+  a46=(a46-a44);
+  a42=(a42/a46);
+  a44=cos(a24);
+  a41=(a04*a44);
+  a24=sin(a24);
+  a47=(a04*a24);
+  a48=cos(a16);
+  a49=(a00*a48);
+  a50=(a47*a49);
+  a16=sin(a16);
+  a51=(a00*a16);
+  a52=(a51*a41);
+  a50=(a50-a52);
+  a41=(a41/a50);
+  a52=(a10?a14:0);
+  a53=(-a14);
+  a53=(a19?a53:0);
+  a53=(a12?a53:0);
+  a53=(a17?a53:0);
+  a52=(a52+a53);
+  a53=(a52*a21);
+  a53=(a08?a53:0);
+  a05=(a14*a05);
+  a10=(a10?a05:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a10=(a10+a17);
+  a21=(a10*a21);
+  a17=(a41*a21);
+  a47=(a47/a50);
+  a10=(a10*a09);
+  a18=(a47*a10);
+  a17=(a17+a18);
+  a18=(a48*a17);
+  a18=(a00*a18);
+  a18=(a17*a18);
+  a18=(a08?a18:0);
+  a18=(a08?a18:0);
+  a49=(a49/a50);
+  a21=(a49*a21);
+  a51=(a51/a50);
+  a10=(a51*a10);
+  a21=(a21+a10);
+  a10=(a44*a21);
+  a10=(a04*a10);
+  a10=(a21*a10);
+  a10=(a08?a10:0);
+  a10=(-a10);
+  a10=(a08?a10:0);
+  a18=(a18-a10);
+  a53=(a53+a18);
+  a41=(a41*a53);
+  a52=(a52*a09);
+  a52=(a08?a52:0);
+  a16=(a16*a17);
+  a16=(a00*a16);
+  a16=(a17*a16);
+  a16=(a08?a16:0);
+  a16=(a08?a16:0);
+  a24=(a24*a21);
+  a24=(a04*a24);
+  a24=(a21*a24);
+  a24=(a08?a24:0);
+  a24=(-a24);
+  a24=(a08?a24:0);
+  a16=(a16-a24);
+  a52=(a52+a16);
+  a47=(a47*a52);
+  a41=(a41+a47);
+  a47=arg[1]? arg[1][0] : 0;
+  a16=arg[2]? arg[2][10] : 0;
+  a02=(a02*a16);
+  a26=(a26*a16);
+  a24=(a02+a26);
+  a24=(a00*a24);
+  a32=(a32*a16);
+  a06=(a06*a32);
+  a24=(a24+a06);
+  a48=(a48*a24);
+  a34=(-a34);
+  a34=(2.*a34);
+  a34=(a03*a34);
+  a24=(a00*a34);
+  a37=(-a37);
+  a37=(2.*a37);
+  a37=(a27*a37);
+  a06=(a00*a37);
+  a24=(a24+a06);
+  a24=(2.*a24);
+  a06=(a15*a22);
+  a32=(a20*a36);
+  a32=(a06+a32);
+  a23=(-a23);
+  a23=(2.*a23);
+  a03=(a03*a23);
+  a03=(a04*a03);
+  a03=(a22*a03);
+  a36=(a36*a20);
+  a03=(a03-a36);
+  a32=(a32+a03);
+  a03=(a30*a22);
+  a23=(a20*a39);
+  a23=(a03+a23);
+  a32=(a32+a23);
+  a29=(-a29);
+  a29=(2.*a29);
+  a27=(a27*a29);
+  a27=(a28*a27);
+  a27=(a22*a27);
+  a39=(a39*a20);
+  a27=(a27-a39);
+  a32=(a32+a27);
+  a24=(a24-a32);
+  a24=(a01*a24);
+  a24=(a24*a21);
+  a24=(a24*a21);
+  a24=(a08?a24:0);
+  a24=(-a24);
+  a24=(a08?a24:0);
+  a48=(a48-a24);
+  a24=arg[2]? arg[2][8] : 0;
+  a24=(a24*a17);
+  a24=(a08?a24:0);
+  a48=(a48+a24);
+  a47=(a47-a48);
+  a33=(a33*a47);
+  a48=arg[1]? arg[1][1] : 0;
+  a35=(a00*a35);
+  a00=(a00*a38);
+  a35=(a35+a00);
+  a35=(a35*a17);
+  a35=(a08?a35:0);
+  a32=(a01*a32);
+  a00=(a32*a21);
+  a00=(a08?a00:0);
+  a35=(a35-a00);
+  a35=(a35*a17);
+  a35=(a08?a35:0);
+  a32=(a32*a17);
+  a32=(a08?a32:0);
+  a34=(a04*a34);
+  a34=(a20*a34);
+  a34=(a34-a06);
+  a15=(a22*a15);
+  a36=(a36+a15);
+  a34=(a34+a36);
+  a37=(a28*a37);
+  a20=(a20*a37);
+  a20=(a20-a03);
+  a34=(a34+a20);
+  a22=(a22*a30);
+  a39=(a39+a22);
+  a34=(a34+a39);
+  a01=(a01*a34);
+  a01=(a01*a21);
+  a01=(a08?a01:0);
+  a32=(a32-a01);
+  a32=(a32*a21);
+  a32=(a08?a32:0);
+  a35=(a35-a32);
+  a04=(a04*a02);
+  a28=(a28*a26);
+  a04=(a04+a28);
+  a44=(a44*a04);
+  a35=(a35+a44);
+  a44=arg[2]? arg[2][9] : 0;
+  a44=(a44*a21);
+  a08=(a08?a44:0);
+  a35=(a35-a08);
+  a48=(a48-a35);
+  a35=(a25*a48);
+  a33=(a33-a35);
+  a41=(a41-a33);
+  a42=(a42*a41);
+  a43=(a43/a46);
+  a49=(a49*a53);
+  a51=(a51*a52);
+  a49=(a49+a51);
+  a31=(a31*a48);
+  a25=(a25*a47);
+  a31=(a31-a25);
+  a49=(a49+a31);
+  a43=(a43*a49);
+  a42=(a42+a43);
+  if (res[0]!=0) res[0][0]=a42;
+  a40=(a40/a46);
+  a40=(a40*a41);
+  a45=(a45/a46);
+  a45=(a45*a49);
+  a40=(a40+a45);
+  a40=(-a40);
+  if (res[0]!=0) res[0][1]=a40;
+  if (res[0]!=0) res[0][2]=a07;
+  if (res[0]!=0) res[0][3]=a07;
+  if (res[0]!=0) res[0][4]=a07;
+  if (res[0]!=0) res[0][5]=a07;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f26(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_pid_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_pid_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_pid_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_pid_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_smc_rhs:(t,x[6],u[2],p[31])->(xdot[6]) */
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][1] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a08=(a10*a08);
+  a08=(a06-a08);
+  a08=(a08/a12);
+  a08=(a18?a08:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a08=(a08+a15);
+  a08=(a17?a08:0);
+  a16=(a16+a08);
+  a08=arg[3]? arg[3][20] : 0;
+  a08=(a08-a05);
+  a15=(a16*a08);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a05=casadi_sq(a05);
+  a15=(a15+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a24=(a05-a04);
+  a25=(a05+a04);
+  a24=(a24*a25);
+  a25=(a15-a24);
+  a26=(2.*a04);
+  a25=(a25/a26);
+  a26=sqrt(a15);
+  a25=(a25/a26);
+  a25=casadi_fmax(a23,a25);
+  a25=casadi_fmin(a20,a25);
+  a25=acos(a25);
+  a25=(a22*a25);
+  a25=(a16-a25);
+  a27=cos(a25);
+  a28=(a04*a27);
+  a29=sin(a25);
+  a30=(a04*a29);
+  a15=(a15+a24);
+  a24=(2.*a05);
+  a15=(a15/a24);
+  a15=(a15/a26);
+  a15=casadi_fmax(a23,a15);
+  a15=casadi_fmin(a20,a15);
+  a15=acos(a15);
+  a22=(a22*a15);
+  a16=(a16+a22);
+  a22=cos(a16);
+  a15=(a05*a22);
+  a26=(a30*a15);
+  a31=sin(a16);
+  a32=(a05*a31);
+  a33=(a32*a28);
+  a26=(a26-a33);
+  a28=(a28/a26);
+  a33=(a09?a14:0);
+  a34=(-a14);
+  a34=(a19?a34:0);
+  a34=(a12?a34:0);
+  a34=(a17?a34:0);
+  a33=(a33+a34);
+  a34=(a33*a21);
+  a34=(a07?a34:0);
+  a35=(a14*a06);
+  a09=(a09?a35:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a21=(a09*a21);
+  a17=(a28*a21);
+  a30=(a30/a26);
+  a09=(a09*a08);
+  a18=(a30*a09);
+  a17=(a17+a18);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a17*a22);
+  a22=(a07?a22:0);
+  a22=(a07?a22:0);
+  a15=(a15/a26);
+  a21=(a15*a21);
+  a32=(a32/a26);
+  a09=(a32*a09);
+  a21=(a21+a09);
+  a27=(a27*a21);
+  a27=(a04*a27);
+  a27=(a21*a27);
+  a27=(a07?a27:0);
+  a27=(-a27);
+  a27=(a07?a27:0);
+  a22=(a22-a27);
+  a34=(a34+a22);
+  a28=(a28*a34);
+  a33=(a33*a08);
+  a33=(a07?a33:0);
+  a31=(a31*a17);
+  a31=(a05*a31);
+  a31=(a17*a31);
+  a31=(a07?a31:0);
+  a31=(a07?a31:0);
+  a29=(a29*a21);
+  a29=(a04*a29);
+  a29=(a21*a29);
+  a29=(a07?a29:0);
+  a29=(-a29);
+  a29=(a07?a29:0);
+  a31=(a31-a29);
+  a33=(a33+a31);
+  a30=(a30*a33);
+  a28=(a28+a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a31=arg[3]? arg[3][15] : 0;
+  a29=arg[3]? arg[3][16] : 0;
+  a08=arg[3]? arg[3][11] : 0;
+  a22=arg[3]? arg[3][12] : 0;
+  a27=arg[3]? arg[3][13] : 0;
+  a27=(a27*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a27=(a27+a06);
+  a27=sin(a27);
+  a22=(a22*a27);
+  a08=(a08+a22);
+  a22=(a29*a08);
+  a22=(a31+a22);
+  a22=(a30+a22);
+  a25=(a25-a01);
+  a16=(a16-a00);
+  a27=(a25-a16);
+  a06=cos(a27);
+  a09=(a10*a08);
+  a26=(a04*a06);
+  a18=(2.*a26);
+  a12=(a09*a18);
+  a19=(a04*a12);
+  a14=(a06*a19);
+  a22=(a22+a14);
+  a27=sin(a27);
+  a14=(a04*a27);
+  a11=(2.*a14);
+  a13=(a09*a11);
+  a35=(a04*a13);
+  a36=(a27*a35);
+  a22=(a22+a36);
+  a36=arg[3]? arg[3][3] : 0;
+  a37=arg[3]? arg[3][5] : 0;
+  a38=(a10*a37);
+  a39=(a36*a06);
+  a40=(2.*a39);
+  a40=(a38*a40);
+  a41=(a36*a40);
+  a42=(a06*a41);
+  a22=(a22+a42);
+  a43=(a36*a27);
+  a44=(2.*a43);
+  a44=(a38*a44);
+  a45=(a36*a44);
+  a46=(a27*a45);
+  a22=(a22+a46);
+  a47=arg[3]? arg[3][6] : 0;
+  a48=(a09*a24);
+  a48=(a05*a48);
+  a48=(a47+a48);
+  a49=(a38*a24);
+  a49=(a05*a49);
+  a48=(a48+a49);
+  a50=arg[3]? arg[3][2] : 0;
+  a51=arg[3]? arg[3][4] : 0;
+  a52=(a10*a51);
+  a53=(2.*a50);
+  a52=(a52*a53);
+  a52=(a50*a52);
+  a48=(a48+a52);
+  a53=(a48*a22);
+  a12=(a05*a12);
+  a40=(a05*a40);
+  a12=(a12+a40);
+  a54=casadi_sq(a12);
+  a53=(a53-a54);
+  a22=(a22/a53);
+  a54=arg[3]? arg[3][24] : 0;
+  a55=(a54*a08);
+  a54=(a20-a54);
+  a56=arg[3]? arg[3][25] : 0;
+  a54=(a54*a56);
+  a55=(a55+a54);
+  a54=(a10*a55);
+  a24=(a54*a24);
+  a24=(a05*a24);
+  a47=(a47+a24);
+  a47=(a47+a49);
+  a47=(a47+a52);
+  a52=arg[3]? arg[3][26] : 0;
+  a49=(a52*a02);
+  a49=(a28+a49);
+  a24=arg[3]? arg[3][28] : 0;
+  a52=(a52*a00);
+  a52=(a02+a52);
+  a00=arg[3]? arg[3][30] : 0;
+  a52=(a52/a00);
+  a52=casadi_fmax(a23,a52);
+  a52=casadi_fmin(a20,a52);
+  a24=(a24*a52);
+  a49=(a49+a24);
+  a47=(a47*a49);
+  a18=(a54*a18);
+  a24=(a05*a18);
+  a24=(a24+a40);
+  a40=arg[3]? arg[3][27] : 0;
+  a52=(a40*a03);
+  a15=(a15*a34);
+  a32=(a32*a33);
+  a15=(a15+a32);
+  a52=(a52-a15);
+  a32=arg[3]? arg[3][29] : 0;
+  a40=(a40*a01);
+  a40=(a03+a40);
+  a40=(a40/a00);
+  a23=casadi_fmax(a23,a40);
+  a20=casadi_fmin(a20,a23);
+  a32=(a32*a20);
+  a52=(a52+a32);
+  a32=(a24*a52);
+  a47=(a47+a32);
+  a14=(-a14);
+  a14=(2.*a14);
+  a32=(a54*a14);
+  a20=(a05*a32);
+  a43=(-a43);
+  a43=(2.*a43);
+  a43=(a38*a43);
+  a23=(a05*a43);
+  a20=(a20+a23);
+  a20=(2.*a20);
+  a18=(a04*a18);
+  a40=(a18*a27);
+  a11=(a54*a11);
+  a00=(a04*a11);
+  a01=(a06*a00);
+  a01=(a40+a01);
+  a26=(-a26);
+  a26=(2.*a26);
+  a54=(a54*a26);
+  a54=(a04*a54);
+  a54=(a27*a54);
+  a33=(a00*a06);
+  a54=(a54-a33);
+  a01=(a01+a54);
+  a54=(a41*a27);
+  a34=(a06*a45);
+  a34=(a54+a34);
+  a01=(a01+a34);
+  a39=(-a39);
+  a39=(2.*a39);
+  a38=(a38*a39);
+  a38=(a36*a38);
+  a38=(a27*a38);
+  a45=(a45*a06);
+  a38=(a38-a45);
+  a01=(a01+a38);
+  a20=(a20-a01);
+  a20=(a10*a20);
+  a21=(a07?a21:0);
+  a21=(a21+a03);
+  a20=(a20*a21);
+  a20=(a20*a21);
+  a16=cos(a16);
+  a03=arg[3]? arg[3][10] : 0;
+  a39=(a55*a03);
+  a37=(a37*a03);
+  a56=(a39+a37);
+  a56=(a05*a56);
+  a51=(a51*a03);
+  a50=(a50*a51);
+  a56=(a56+a50);
+  a56=(a16*a56);
+  a20=(a20+a56);
+  a56=arg[3]? arg[3][8] : 0;
+  a07=(a07?a17:0);
+  a07=(a07-a02);
+  a56=(a56*a07);
+  a20=(a20+a56);
+  a47=(a47+a20);
+  a20=arg[2]? arg[2][0] : 0;
+  a47=(a47+a20);
+  a14=(a09*a14);
+  a20=(a05*a14);
+  a20=(a20+a23);
+  a20=(2.*a20);
+  a23=(a19*a27);
+  a02=(a06*a35);
+  a02=(a23+a02);
+  a09=(a09*a26);
+  a09=(a04*a09);
+  a09=(a27*a09);
+  a35=(a35*a06);
+  a09=(a09-a35);
+  a02=(a02+a09);
+  a02=(a02+a34);
+  a02=(a02+a38);
+  a20=(a20-a02);
+  a20=(a10*a20);
+  a20=(a20*a21);
+  a20=(a20*a21);
+  a08=(a08*a03);
+  a03=(a08+a37);
+  a03=(a05*a03);
+  a03=(a03+a50);
+  a16=(a16*a03);
+  a20=(a20+a16);
+  a20=(a20+a56);
+  a47=(a47-a20);
+  a22=(a22*a47);
+  a12=(a12/a53);
+  a24=(a24*a49);
+  a29=(a29*a55);
+  a31=(a31+a29);
+  a30=(a30+a31);
+  a31=(a06*a18);
+  a30=(a30+a31);
+  a00=(a27*a00);
+  a30=(a30+a00);
+  a30=(a30+a42);
+  a30=(a30+a46);
+  a30=(a30*a52);
+  a24=(a24+a30);
+  a11=(a05*a11);
+  a44=(a05*a44);
+  a11=(a11+a44);
+  a11=(a11*a07);
+  a01=(a10*a01);
+  a30=(a01*a21);
+  a11=(a11-a30);
+  a11=(a11*a07);
+  a01=(a01*a07);
+  a32=(a04*a32);
+  a32=(a06*a32);
+  a32=(a32-a40);
+  a18=(a27*a18);
+  a33=(a33+a18);
+  a32=(a32+a33);
+  a43=(a36*a43);
+  a43=(a06*a43);
+  a43=(a43-a54);
+  a32=(a32+a43);
+  a41=(a27*a41);
+  a45=(a45+a41);
+  a32=(a32+a45);
+  a32=(a10*a32);
+  a32=(a32*a21);
+  a01=(a01-a32);
+  a01=(a01*a21);
+  a11=(a11-a01);
+  a25=cos(a25);
+  a39=(a04*a39);
+  a36=(a36*a37);
+  a39=(a39+a36);
+  a39=(a25*a39);
+  a11=(a11+a39);
+  a39=arg[3]? arg[3][9] : 0;
+  a39=(a39*a21);
+  a11=(a11-a39);
+  a24=(a24+a11);
+  a11=arg[2]? arg[2][1] : 0;
+  a24=(a24+a11);
+  a05=(a05*a13);
+  a05=(a05+a44);
+  a05=(a05*a07);
+  a02=(a10*a02);
+  a44=(a02*a21);
+  a05=(a05-a44);
+  a05=(a05*a07);
+  a02=(a02*a07);
+  a14=(a04*a14);
+  a06=(a06*a14);
+  a06=(a06-a23);
+  a27=(a27*a19);
+  a35=(a35+a27);
+  a06=(a06+a35);
+  a06=(a06+a43);
+  a06=(a06+a45);
+  a10=(a10*a06);
+  a10=(a10*a21);
+  a02=(a02-a10);
+  a02=(a02*a21);
+  a05=(a05-a02);
+  a04=(a04*a08);
+  a04=(a04+a36);
+  a25=(a25*a04);
+  a05=(a05+a25);
+  a05=(a05-a39);
+  a24=(a24-a05);
+  a05=(a12*a24);
+  a22=(a22-a05);
+  a28=(a28-a22);
+  if (res[0]!=0) res[0][4]=a28;
+  a48=(a48/a53);
+  a48=(a48*a24);
+  a12=(a12*a47);
+  a48=(a48-a12);
+  a15=(a15+a48);
+  a15=(-a15);
+  if (res[0]!=0) res[0][5]=a15;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f27(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_smc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_smc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_smc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_smc_rhs_jac_x:(t,x[6],u[2],p[31])->(A[6x6]) */
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89, a90, a91, a92, a93, a94, a95;
+  casadi_real a96, a97;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[3]? arg[3][6] : 0;
+  a03=arg[3]? arg[3][0] : 0;
+  a04=5.0000000000000000e-01;
+  a05=arg[3]? arg[3][24] : 0;
+  a06=arg[3]? arg[3][11] : 0;
+  a07=arg[3]? arg[3][12] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=arg[0]? arg[0][0] : 0;
+  a08=(a08*a09);
+  a10=arg[3]? arg[3][14] : 0;
+  a08=(a08+a10);
+  a08=sin(a08);
+  a07=(a07*a08);
+  a06=(a06+a07);
+  a07=(a05*a06);
+  a05=(a01-a05);
+  a08=arg[3]? arg[3][25] : 0;
+  a05=(a05*a08);
+  a07=(a07+a05);
+  a05=(a04*a07);
+  a08=(2.*a03);
+  a10=(a05*a08);
+  a10=(a03*a10);
+  a10=(a02+a10);
+  a11=arg[3]? arg[3][5] : 0;
+  a12=(a04*a11);
+  a13=(a12*a08);
+  a13=(a03*a13);
+  a10=(a10+a13);
+  a14=arg[3]? arg[3][2] : 0;
+  a15=arg[3]? arg[3][4] : 0;
+  a16=(a04*a15);
+  a17=(2.*a14);
+  a16=(a16*a17);
+  a16=(a14*a16);
+  a10=(a10+a16);
+  a17=arg[3]? arg[3][1] : 0;
+  a18=arg[3]? arg[3][18] : 0;
+  a19=(a09<a00);
+  a19=(!a19);
+  a20=arg[3]? arg[3][22] : 0;
+  a21=(a09<a20);
+  a22=arg[3]? arg[3][21] : 0;
+  a23=(a22-a20);
+  a24=(1./a23);
+  a25=(a24/a20);
+  a26=(a04*a25);
+  a27=casadi_sq(a09);
+  a27=(a26*a27);
+  a27=(a21?a27:0);
+  a28=(!a21);
+  a29=(a09<a23);
+  a20=(a04*a20);
+  a20=(a09-a20);
+  a20=(a20/a23);
+  a20=(a29?a20:0);
+  a23=(!a29);
+  a30=(a09<=a22);
+  a22=(a22-a09);
+  a31=casadi_sq(a22);
+  a26=(a26*a31);
+  a26=(a01-a26);
+  a26=(a30?a26:0);
+  a31=(!a30);
+  a31=(a31?a01:0);
+  a26=(a26+a31);
+  a26=(a23?a26:0);
+  a20=(a20+a26);
+  a20=(a28?a20:0);
+  a27=(a27+a20);
+  a20=arg[3]? arg[3][20] : 0;
+  a20=(a20-a18);
+  a26=(a27*a20);
+  a26=(a19?a26:0);
+  a18=(a18+a26);
+  a26=arg[3]? arg[3][17] : 0;
+  a31=arg[3]? arg[3][19] : 0;
+  a31=(a31-a26);
+  a27=(a27*a31);
+  a27=(a19?a27:0);
+  a26=(a26+a27);
+  a27=atan2(a18,a26);
+  a32=arg[3]? arg[3][23] : 0;
+  a33=-1.;
+  a26=casadi_sq(a26);
+  a18=casadi_sq(a18);
+  a26=(a26+a18);
+  a18=(a03-a17);
+  a34=(a03+a17);
+  a18=(a18*a34);
+  a34=(a26-a18);
+  a35=(2.*a17);
+  a34=(a34/a35);
+  a35=sqrt(a26);
+  a34=(a34/a35);
+  a34=casadi_fmax(a33,a34);
+  a34=casadi_fmin(a01,a34);
+  a34=acos(a34);
+  a34=(a32*a34);
+  a34=(a27-a34);
+  a36=cos(a34);
+  a37=(a17*a36);
+  a38=sin(a34);
+  a39=(a17*a38);
+  a26=(a26+a18);
+  a26=(a26/a08);
+  a26=(a26/a35);
+  a26=casadi_fmax(a33,a26);
+  a26=casadi_fmin(a01,a26);
+  a26=acos(a26);
+  a32=(a32*a26);
+  a27=(a27+a32);
+  a32=cos(a27);
+  a26=(a03*a32);
+  a35=(a39*a26);
+  a18=sin(a27);
+  a40=(a03*a18);
+  a41=(a40*a37);
+  a35=(a35-a41);
+  a37=(a37/a35);
+  a41=(a21?a25:0);
+  a42=(-a25);
+  a42=(a30?a42:0);
+  a42=(a23?a42:0);
+  a42=(a28?a42:0);
+  a41=(a41+a42);
+  a42=(a41*a31);
+  a42=(a19?a42:0);
+  a09=(a25*a09);
+  a21=(a21?a09:0);
+  a29=(a29?a24:0);
+  a25=(a25*a22);
+  a30=(a30?a25:0);
+  a23=(a23?a30:0);
+  a29=(a29+a23);
+  a28=(a28?a29:0);
+  a21=(a21+a28);
+  a31=(a21*a31);
+  a28=(a37*a31);
+  a39=(a39/a35);
+  a21=(a21*a20);
+  a29=(a39*a21);
+  a28=(a28+a29);
+  a32=(a32*a28);
+  a32=(a03*a32);
+  a32=(a28*a32);
+  a32=(a19?a32:0);
+  a32=(a19?a32:0);
+  a26=(a26/a35);
+  a31=(a26*a31);
+  a40=(a40/a35);
+  a21=(a40*a21);
+  a31=(a31+a21);
+  a36=(a36*a31);
+  a36=(a17*a36);
+  a36=(a31*a36);
+  a36=(a19?a36:0);
+  a36=(-a36);
+  a36=(a19?a36:0);
+  a32=(a32-a36);
+  a42=(a42+a32);
+  a37=(a37*a42);
+  a41=(a41*a20);
+  a41=(a19?a41:0);
+  a18=(a18*a28);
+  a18=(a03*a18);
+  a18=(a28*a18);
+  a18=(a19?a18:0);
+  a18=(a19?a18:0);
+  a38=(a38*a31);
+  a38=(a17*a38);
+  a38=(a31*a38);
+  a38=(a19?a38:0);
+  a38=(-a38);
+  a38=(a19?a38:0);
+  a18=(a18-a38);
+  a41=(a41+a18);
+  a39=(a39*a41);
+  a37=(a37+a39);
+  a39=arg[3]? arg[3][26] : 0;
+  a18=arg[1]? arg[1][4] : 0;
+  a38=(a39*a18);
+  a37=(a37+a38);
+  a38=arg[3]? arg[3][28] : 0;
+  a20=arg[1]? arg[1][2] : 0;
+  a32=(a39*a20);
+  a32=(a18+a32);
+  a36=arg[3]? arg[3][30] : 0;
+  a32=(a32/a36);
+  a21=casadi_fmax(a33,a32);
+  a35=casadi_fmin(a01,a21);
+  a35=(a38*a35);
+  a37=(a37+a35);
+  a35=(a10*a37);
+  a29=arg[1]? arg[1][3] : 0;
+  a34=(a34-a29);
+  a27=(a27-a20);
+  a20=(a34-a27);
+  a23=cos(a20);
+  a30=(a17*a23);
+  a25=(2.*a30);
+  a22=(a05*a25);
+  a24=(a03*a22);
+  a09=arg[3]? arg[3][3] : 0;
+  a43=(a09*a23);
+  a44=(2.*a43);
+  a44=(a12*a44);
+  a45=(a03*a44);
+  a24=(a24+a45);
+  a46=arg[3]? arg[3][27] : 0;
+  a47=arg[1]? arg[1][5] : 0;
+  a48=(a46*a47);
+  a26=(a26*a42);
+  a40=(a40*a41);
+  a26=(a26+a40);
+  a48=(a48-a26);
+  a26=arg[3]? arg[3][29] : 0;
+  a29=(a46*a29);
+  a29=(a47+a29);
+  a29=(a29/a36);
+  a40=casadi_fmax(a33,a29);
+  a41=casadi_fmin(a01,a40);
+  a41=(a26*a41);
+  a48=(a48+a41);
+  a41=(a24*a48);
+  a35=(a35+a41);
+  a20=sin(a20);
+  a41=(a17*a20);
+  a42=(-a41);
+  a42=(2.*a42);
+  a49=(a05*a42);
+  a50=(a03*a49);
+  a51=(a09*a20);
+  a52=(-a51);
+  a52=(2.*a52);
+  a52=(a12*a52);
+  a53=(a03*a52);
+  a50=(a50+a53);
+  a54=(2.*a50);
+  a22=(a17*a22);
+  a55=(a22*a20);
+  a41=(2.*a41);
+  a56=(a05*a41);
+  a57=(a17*a56);
+  a58=(a23*a57);
+  a58=(a55+a58);
+  a30=(-a30);
+  a30=(2.*a30);
+  a05=(a05*a30);
+  a59=(a17*a05);
+  a60=(a20*a59);
+  a61=(a57*a23);
+  a60=(a60-a61);
+  a58=(a58+a60);
+  a44=(a09*a44);
+  a60=(a44*a20);
+  a51=(2.*a51);
+  a51=(a12*a51);
+  a62=(a09*a51);
+  a63=(a23*a62);
+  a63=(a60+a63);
+  a58=(a58+a63);
+  a43=(-a43);
+  a43=(2.*a43);
+  a12=(a12*a43);
+  a43=(a09*a12);
+  a64=(a20*a43);
+  a65=(a62*a23);
+  a64=(a64-a65);
+  a58=(a58+a64);
+  a54=(a54-a58);
+  a54=(a04*a54);
+  a31=(a19?a31:0);
+  a31=(a31+a47);
+  a47=(a54*a31);
+  a47=(a47*a31);
+  a66=cos(a27);
+  a67=arg[3]? arg[3][10] : 0;
+  a68=(a07*a67);
+  a11=(a11*a67);
+  a69=(a68+a11);
+  a69=(a03*a69);
+  a15=(a15*a67);
+  a14=(a14*a15);
+  a69=(a69+a14);
+  a15=(a66*a69);
+  a47=(a47+a15);
+  a15=arg[3]? arg[3][8] : 0;
+  a19=(a19?a28:0);
+  a19=(a19-a18);
+  a15=(a15*a19);
+  a47=(a47+a15);
+  a35=(a35+a47);
+  a47=arg[2]? arg[2][0] : 0;
+  a35=(a35+a47);
+  a47=(a04*a06);
+  a42=(a47*a42);
+  a18=(a03*a42);
+  a18=(a18+a53);
+  a53=(2.*a18);
+  a25=(a47*a25);
+  a28=(a17*a25);
+  a70=(a28*a20);
+  a41=(a47*a41);
+  a71=(a17*a41);
+  a72=(a23*a71);
+  a72=(a70+a72);
+  a30=(a47*a30);
+  a73=(a17*a30);
+  a74=(a20*a73);
+  a75=(a71*a23);
+  a74=(a74-a75);
+  a72=(a72+a74);
+  a72=(a72+a63);
+  a72=(a72+a64);
+  a53=(a53-a72);
+  a53=(a04*a53);
+  a64=(a53*a31);
+  a64=(a64*a31);
+  a67=(a06*a67);
+  a63=(a67+a11);
+  a63=(a03*a63);
+  a63=(a63+a14);
+  a66=(a66*a63);
+  a64=(a64+a66);
+  a64=(a64+a15);
+  a35=(a35-a64);
+  a42=(a17*a42);
+  a64=(a23*a42);
+  a64=(a64-a70);
+  a70=(a20*a28);
+  a75=(a75+a70);
+  a64=(a64+a75);
+  a52=(a09*a52);
+  a75=(a23*a52);
+  a75=(a75-a60);
+  a64=(a64+a75);
+  a60=(a20*a44);
+  a65=(a65+a60);
+  a64=(a64+a65);
+  a47=(a47*a08);
+  a47=(a03*a47);
+  a02=(a02+a47);
+  a02=(a02+a13);
+  a02=(a02+a16);
+  a16=arg[3]? arg[3][7] : 0;
+  a13=arg[3]? arg[3][15] : 0;
+  a47=arg[3]? arg[3][16] : 0;
+  a06=(a47*a06);
+  a06=(a13+a06);
+  a06=(a16+a06);
+  a08=(a23*a28);
+  a06=(a06+a08);
+  a60=(a20*a71);
+  a06=(a06+a60);
+  a70=(a23*a44);
+  a06=(a06+a70);
+  a15=(a20*a62);
+  a06=(a06+a15);
+  a66=(a02*a06);
+  a25=(a03*a25);
+  a25=(a25+a45);
+  a45=casadi_sq(a25);
+  a66=(a66-a45);
+  a45=(a64/a66);
+  a06=(a06/a66);
+  a14=(a06/a66);
+  a74=(a02*a64);
+  a76=(2.*a25);
+  a77=(a76*a18);
+  a74=(a74-a77);
+  a77=(a14*a74);
+  a45=(a45-a77);
+  a45=(a35*a45);
+  a77=(a21<=a01);
+  a21=(a01<=a21);
+  a21=(a21+a77);
+  a77=(a77/a21);
+  a21=(a33<=a32);
+  a32=(a32<=a33);
+  a32=(a32+a21);
+  a21=(a21/a32);
+  a32=(a39/a36);
+  a32=(a21*a32);
+  a32=(a77*a32);
+  a32=(a38*a32);
+  a78=(a10*a32);
+  a79=(a48*a50);
+  a78=(a78+a79);
+  a05=(a03*a05);
+  a12=(a03*a12);
+  a05=(a05+a12);
+  a79=(2.*a05);
+  a49=(a17*a49);
+  a80=(a20*a49);
+  a81=(a22*a23);
+  a82=(a80+a81);
+  a83=(a23*a22);
+  a84=(a57*a20);
+  a85=(a83-a84);
+  a86=(a82+a85);
+  a87=(a59*a23);
+  a57=(a20*a57);
+  a88=(a87+a57);
+  a88=(a88-a85);
+  a86=(a86+a88);
+  a88=(a20*a52);
+  a44=(a44*a23);
+  a89=(a88+a44);
+  a62=(a62*a20);
+  a90=(a70-a62);
+  a91=(a89+a90);
+  a86=(a86+a91);
+  a92=(a43*a23);
+  a93=(a92+a15);
+  a93=(a93-a90);
+  a86=(a86+a93);
+  a79=(a79-a86);
+  a79=(a04*a79);
+  a79=(a31*a79);
+  a79=(a31*a79);
+  a27=sin(a27);
+  a69=(a69*a27);
+  a79=(a79+a69);
+  a78=(a78+a79);
+  a30=(a03*a30);
+  a30=(a30+a12);
+  a12=(2.*a30);
+  a79=(a20*a42);
+  a28=(a28*a23);
+  a69=(a79+a28);
+  a71=(a71*a20);
+  a94=(a08-a71);
+  a95=(a69+a94);
+  a96=(a73*a23);
+  a97=(a96+a60);
+  a97=(a97-a94);
+  a95=(a95+a97);
+  a95=(a95+a91);
+  a95=(a95+a93);
+  a12=(a12-a95);
+  a12=(a04*a12);
+  a12=(a31*a12);
+  a12=(a31*a12);
+  a63=(a63*a27);
+  a12=(a12+a63);
+  a78=(a78-a12);
+  a12=(a06*a78);
+  a45=(a45+a12);
+  a12=(a24*a37);
+  a47=(a47*a07);
+  a13=(a13+a47);
+  a16=(a16+a13);
+  a16=(a16+a83);
+  a16=(a16+a57);
+  a16=(a16+a70);
+  a16=(a16+a15);
+  a13=(a16*a48);
+  a12=(a12+a13);
+  a56=(a03*a56);
+  a51=(a03*a51);
+  a56=(a56+a51);
+  a13=(a56*a19);
+  a47=(a04*a58);
+  a07=(a47*a31);
+  a13=(a13-a07);
+  a07=(a13*a19);
+  a63=(a47*a19);
+  a27=(a23*a49);
+  a27=(a27-a55);
+  a22=(a20*a22);
+  a61=(a61+a22);
+  a27=(a27+a61);
+  a27=(a27+a75);
+  a27=(a27+a65);
+  a65=(a04*a27);
+  a75=(a65*a31);
+  a63=(a63-a75);
+  a75=(a63*a31);
+  a07=(a07-a75);
+  a75=cos(a34);
+  a68=(a17*a68);
+  a09=(a09*a11);
+  a68=(a68+a09);
+  a11=(a75*a68);
+  a07=(a07+a11);
+  a11=arg[3]? arg[3][9] : 0;
+  a61=(a11*a31);
+  a07=(a07-a61);
+  a12=(a12+a07);
+  a07=arg[2]? arg[2][1] : 0;
+  a12=(a12+a07);
+  a03=(a03*a41);
+  a03=(a03+a51);
+  a51=(a03*a19);
+  a41=(a04*a72);
+  a07=(a41*a31);
+  a51=(a51-a07);
+  a07=(a51*a19);
+  a22=(a41*a19);
+  a64=(a04*a64);
+  a55=(a64*a31);
+  a22=(a22-a55);
+  a55=(a22*a31);
+  a07=(a07-a55);
+  a17=(a17*a67);
+  a17=(a17+a09);
+  a75=(a75*a17);
+  a07=(a07+a75);
+  a07=(a07-a61);
+  a12=(a12-a07);
+  a18=(a18/a66);
+  a07=(a25/a66);
+  a61=(a07/a66);
+  a75=(a61*a74);
+  a18=(a18-a75);
+  a75=(a12*a18);
+  a50=(a37*a50);
+  a32=(a24*a32);
+  a50=(a50+a32);
+  a27=(a48*a27);
+  a50=(a50+a27);
+  a27=(a19*a24);
+  a86=(a04*a86);
+  a32=(a31*a86);
+  a27=(a27-a32);
+  a27=(a19*a27);
+  a86=(a19*a86);
+  a59=(a23*a59);
+  a49=(a49*a20);
+  a32=(a59-a49);
+  a32=(a32-a82);
+  a82=(a81+a80);
+  a85=(a85+a82);
+  a32=(a32+a85);
+  a43=(a23*a43);
+  a52=(a52*a20);
+  a85=(a43-a52);
+  a85=(a85-a89);
+  a32=(a32+a85);
+  a89=(a44+a88);
+  a90=(a90+a89);
+  a32=(a32+a90);
+  a32=(a04*a32);
+  a32=(a31*a32);
+  a86=(a86-a32);
+  a86=(a31*a86);
+  a27=(a27-a86);
+  a50=(a50+a27);
+  a25=(a19*a25);
+  a95=(a04*a95);
+  a27=(a31*a95);
+  a25=(a25-a27);
+  a25=(a19*a25);
+  a95=(a19*a95);
+  a23=(a23*a73);
+  a42=(a42*a20);
+  a20=(a23-a42);
+  a20=(a20-a69);
+  a69=(a28+a79);
+  a94=(a94+a69);
+  a20=(a20+a94);
+  a20=(a20+a85);
+  a20=(a20+a90);
+  a20=(a04*a20);
+  a20=(a31*a20);
+  a95=(a95-a20);
+  a95=(a31*a95);
+  a25=(a25-a95);
+  a50=(a50-a25);
+  a25=(a07*a50);
+  a75=(a75+a25);
+  a45=(a45-a75);
+  a45=(-a45);
+  if (res[0]!=0) res[0][16]=a45;
+  a45=(a02/a66);
+  a50=(a45*a50);
+  a75=(a45/a66);
+  a74=(a75*a74);
+  a74=(a12*a74);
+  a50=(a50-a74);
+  a18=(a35*a18);
+  a78=(a07*a78);
+  a18=(a18+a78);
+  a50=(a50-a18);
+  a50=(-a50);
+  if (res[0]!=0) res[0][17]=a50;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a50=(a72/a66);
+  a02=(a02*a72);
+  a72=(a76*a03);
+  a02=(a02-a72);
+  a14=(a14*a02);
+  a50=(a50-a14);
+  a50=(a35*a50);
+  a14=(a48*a56);
+  a72=(a40<=a01);
+  a40=(a01<=a40);
+  a40=(a40+a72);
+  a72=(a72/a40);
+  a40=(a33<=a29);
+  a29=(a29<=a33);
+  a29=(a29+a40);
+  a40=(a40/a29);
+  a29=(a46/a36);
+  a29=(a40*a29);
+  a29=(a72*a29);
+  a29=(a26*a29);
+  a33=(a24*a29);
+  a14=(a14+a33);
+  a33=(2.*a24);
+  a57=(a57-a81);
+  a81=(a84+a59);
+  a81=(a57+a81);
+  a80=(a80-a87);
+  a59=(a59+a84);
+  a80=(a80-a59);
+  a81=(a81+a80);
+  a15=(a15-a44);
+  a44=(a62+a43);
+  a44=(a15+a44);
+  a81=(a81+a44);
+  a88=(a88-a92);
+  a43=(a43+a62);
+  a88=(a88-a43);
+  a81=(a81+a88);
+  a33=(a33-a81);
+  a33=(a04*a33);
+  a33=(a31*a33);
+  a33=(a31*a33);
+  a14=(a14+a33);
+  a60=(a60-a28);
+  a28=(a71+a23);
+  a28=(a60+a28);
+  a79=(a79-a96);
+  a23=(a23+a71);
+  a79=(a79-a23);
+  a28=(a28+a79);
+  a28=(a28+a44);
+  a28=(a28+a88);
+  a76=(a76-a28);
+  a76=(a04*a76);
+  a76=(a31*a76);
+  a76=(a31*a76);
+  a14=(a14-a76);
+  a76=(a06*a14);
+  a50=(a50+a76);
+  a66=(a03/a66);
+  a61=(a61*a02);
+  a66=(a66-a61);
+  a61=(a12*a66);
+  a37=(a37*a56);
+  a48=(a48*a58);
+  a29=(a16*a29);
+  a48=(a48+a29);
+  a37=(a37+a48);
+  a05=(a19*a05);
+  a81=(a04*a81);
+  a48=(a31*a81);
+  a05=(a05-a48);
+  a05=(a19*a05);
+  a81=(a19*a81);
+  a49=(a49+a83);
+  a49=(a49-a57);
+  a59=(a59+a57);
+  a49=(a49+a59);
+  a52=(a52+a70);
+  a52=(a52-a15);
+  a49=(a49+a52);
+  a43=(a43+a15);
+  a49=(a49+a43);
+  a49=(a04*a49);
+  a49=(a31*a49);
+  a81=(a81-a49);
+  a81=(a31*a81);
+  a05=(a05-a81);
+  a34=sin(a34);
+  a68=(a68*a34);
+  a05=(a05+a68);
+  a37=(a37+a05);
+  a30=(a19*a30);
+  a28=(a04*a28);
+  a05=(a31*a28);
+  a30=(a30-a05);
+  a30=(a19*a30);
+  a28=(a19*a28);
+  a42=(a42+a08);
+  a42=(a42-a60);
+  a23=(a23+a60);
+  a42=(a42+a23);
+  a42=(a42+a52);
+  a42=(a42+a43);
+  a04=(a04*a42);
+  a04=(a31*a04);
+  a28=(a28-a04);
+  a28=(a31*a28);
+  a30=(a30-a28);
+  a17=(a17*a34);
+  a30=(a30+a17);
+  a37=(a37-a30);
+  a30=(a07*a37);
+  a61=(a61+a30);
+  a50=(a50-a61);
+  a50=(-a50);
+  if (res[0]!=0) res[0][22]=a50;
+  a37=(a45*a37);
+  a75=(a75*a02);
+  a12=(a12*a75);
+  a37=(a37-a12);
+  a35=(a35*a66);
+  a14=(a07*a14);
+  a35=(a35+a14);
+  a37=(a37-a35);
+  a37=(-a37);
+  if (res[0]!=0) res[0][23]=a37;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a21=(a21/a36);
+  a77=(a77*a21);
+  a38=(a38*a77);
+  a39=(a39+a38);
+  a10=(a10*a39);
+  a38=(a06*a10);
+  a39=(a24*a39);
+  a77=(a31*a47);
+  a56=(a19*a56);
+  a56=(a56+a13);
+  a77=(a77-a56);
+  a39=(a39+a77);
+  a77=(a31*a41);
+  a03=(a19*a03);
+  a03=(a03+a51);
+  a77=(a77-a03);
+  a39=(a39-a77);
+  a77=(a07*a39);
+  a38=(a38-a77);
+  a38=(-a38);
+  if (res[0]!=0) res[0][28]=a38;
+  a39=(a45*a39);
+  a10=(a07*a10);
+  a39=(a39-a10);
+  a39=(-a39);
+  if (res[0]!=0) res[0][29]=a39;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a40=(a40/a36);
+  a72=(a72*a40);
+  a26=(a26*a72);
+  a46=(a46+a26);
+  a24=(a24*a46);
+  a54=(a31*a54);
+  a54=(2.*a54);
+  a24=(a24+a54);
+  a53=(a31*a53);
+  a53=(2.*a53);
+  a24=(a24-a53);
+  a06=(a06*a24);
+  a16=(a16*a46);
+  a47=(a19*a47);
+  a65=(a31*a65);
+  a63=(a63-a65);
+  a47=(a47+a63);
+  a47=(a47+a11);
+  a16=(a16-a47);
+  a19=(a19*a41);
+  a31=(a31*a64);
+  a22=(a22-a31);
+  a19=(a19+a22);
+  a19=(a19+a11);
+  a16=(a16+a19);
+  a19=(a07*a16);
+  a06=(a06-a19);
+  a06=(-a06);
+  if (res[0]!=0) res[0][34]=a06;
+  a45=(a45*a16);
+  a07=(a07*a24);
+  a45=(a45-a07);
+  a45=(-a45);
+  if (res[0]!=0) res[0][35]=a45;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f28(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_smc_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_smc_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_smc_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_smc_outputs:(t,x[6],u[2],p[31])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46;
+  a00=arg[3]? arg[3][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[3]? arg[3][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a03=(a05*a03);
+  a03=(a01-a03);
+  a03=(a03/a07);
+  a03=(a13?a03:0);
+  a07=(!a13);
+  a14=(a01<=a06);
+  a15=1.;
+  a06=(a06-a01);
+  a16=casadi_sq(a06);
+  a10=(a10*a16);
+  a10=(a15-a10);
+  a10=(a14?a10:0);
+  a16=(!a14);
+  a16=(a16?a15:0);
+  a10=(a10+a16);
+  a10=(a07?a10:0);
+  a03=(a03+a10);
+  a03=(a12?a03:0);
+  a11=(a11+a03);
+  a03=arg[3]? arg[3][20] : 0;
+  a03=(a03-a00);
+  a10=(a11*a03);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[3]? arg[3][17] : 0;
+  a16=arg[3]? arg[3][19] : 0;
+  a16=(a16-a10);
+  a11=(a11*a16);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a17=arg[3]? arg[3][23] : 0;
+  a18=-1.;
+  a19=casadi_sq(a10);
+  a20=casadi_sq(a00);
+  a19=(a19+a20);
+  a20=arg[3]? arg[3][0] : 0;
+  a21=arg[3]? arg[3][1] : 0;
+  a22=(a20-a21);
+  a23=(a20+a21);
+  a22=(a22*a23);
+  a23=(a19+a22);
+  a24=(2.*a20);
+  a23=(a23/a24);
+  a25=sqrt(a19);
+  a23=(a23/a25);
+  a23=casadi_fmax(a18,a23);
+  a23=casadi_fmin(a15,a23);
+  a23=acos(a23);
+  a23=(a17*a23);
+  a23=(a11+a23);
+  a26=arg[1]? arg[1][2] : 0;
+  a27=(a23-a26);
+  if (res[0]!=0) res[0][0]=a27;
+  a19=(a19-a22);
+  a22=(2.*a21);
+  a19=(a19/a22);
+  a19=(a19/a25);
+  a19=casadi_fmax(a18,a19);
+  a19=casadi_fmin(a15,a19);
+  a19=acos(a19);
+  a17=(a17*a19);
+  a11=(a11-a17);
+  a17=arg[1]? arg[1][3] : 0;
+  a19=(a11-a17);
+  if (res[0]!=0) res[0][1]=a19;
+  a25=cos(a11);
+  a22=(a21*a25);
+  a28=sin(a11);
+  a29=(a21*a28);
+  a30=cos(a23);
+  a31=(a20*a30);
+  a32=(a29*a31);
+  a33=sin(a23);
+  a34=(a20*a33);
+  a35=(a34*a22);
+  a32=(a32-a35);
+  a22=(a22/a32);
+  a35=(a09*a01);
+  a35=(a04?a35:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a14?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a35=(a35+a13);
+  a13=(a35*a16);
+  a06=(a22*a13);
+  a29=(a29/a32);
+  a35=(a35*a03);
+  a08=(a29*a35);
+  a06=(a06+a08);
+  a08=(a02?a06:0);
+  a36=arg[1]? arg[1][4] : 0;
+  a37=(a08-a36);
+  if (res[1]!=0) res[1][0]=a37;
+  a31=(a31/a32);
+  a13=(a31*a13);
+  a34=(a34/a32);
+  a35=(a34*a35);
+  a13=(a13+a35);
+  a35=(a02?a13:0);
+  a32=arg[1]? arg[1][5] : 0;
+  a38=(a35+a32);
+  a39=(-a38);
+  if (res[1]!=0) res[1][1]=a39;
+  a39=arg[3]? arg[3][6] : 0;
+  a40=arg[3]? arg[3][24] : 0;
+  a41=arg[3]? arg[3][11] : 0;
+  a42=arg[3]? arg[3][12] : 0;
+  a43=arg[3]? arg[3][13] : 0;
+  a43=(a43*a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a43=(a43+a01);
+  a43=sin(a43);
+  a42=(a42*a43);
+  a41=(a41+a42);
+  a42=(a40*a41);
+  a40=(a15-a40);
+  a43=arg[3]? arg[3][25] : 0;
+  a40=(a40*a43);
+  a42=(a42+a40);
+  a40=(a05*a42);
+  a43=(a40*a24);
+  a43=(a20*a43);
+  a39=(a39+a43);
+  a43=arg[3]? arg[3][5] : 0;
+  a01=(a05*a43);
+  a24=(a01*a24);
+  a24=(a20*a24);
+  a39=(a39+a24);
+  a24=arg[3]? arg[3][2] : 0;
+  a44=arg[3]? arg[3][4] : 0;
+  a45=(a05*a44);
+  a46=(2.*a24);
+  a45=(a45*a46);
+  a45=(a24*a45);
+  a39=(a39+a45);
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a14=(a14?a09:0);
+  a07=(a07?a14:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a16=(a04*a16);
+  a16=(a02?a16:0);
+  a30=(a30*a06);
+  a30=(a20*a30);
+  a30=(a06*a30);
+  a30=(a02?a30:0);
+  a30=(a02?a30:0);
+  a25=(a25*a13);
+  a25=(a21*a25);
+  a25=(a13*a25);
+  a25=(a02?a25:0);
+  a25=(-a25);
+  a25=(a02?a25:0);
+  a30=(a30-a25);
+  a16=(a16+a30);
+  a22=(a22*a16);
+  a04=(a04*a03);
+  a04=(a02?a04:0);
+  a33=(a33*a06);
+  a33=(a20*a33);
+  a06=(a06*a33);
+  a06=(a02?a06:0);
+  a06=(a02?a06:0);
+  a28=(a28*a13);
+  a28=(a21*a28);
+  a13=(a13*a28);
+  a13=(a02?a13:0);
+  a13=(-a13);
+  a02=(a02?a13:0);
+  a06=(a06-a02);
+  a04=(a04+a06);
+  a29=(a29*a04);
+  a22=(a22+a29);
+  a29=arg[3]? arg[3][26] : 0;
+  a06=(a29*a36);
+  a22=(a22+a06);
+  a06=arg[3]? arg[3][28] : 0;
+  a29=(a29*a26);
+  a36=(a36+a29);
+  a29=arg[3]? arg[3][30] : 0;
+  a36=(a36/a29);
+  a36=casadi_fmax(a18,a36);
+  a36=casadi_fmin(a15,a36);
+  a06=(a06*a36);
+  a22=(a22+a06);
+  a39=(a39*a22);
+  a06=(a19-a27);
+  a36=cos(a06);
+  a26=(a21*a36);
+  a02=(2.*a26);
+  a02=(a40*a02);
+  a13=(a20*a02);
+  a28=arg[3]? arg[3][3] : 0;
+  a33=(a28*a36);
+  a03=(2.*a33);
+  a03=(a01*a03);
+  a30=(a20*a03);
+  a13=(a13+a30);
+  a30=arg[3]? arg[3][27] : 0;
+  a25=(a30*a32);
+  a31=(a31*a16);
+  a34=(a34*a04);
+  a31=(a31+a34);
+  a25=(a25-a31);
+  a31=arg[3]? arg[3][29] : 0;
+  a30=(a30*a17);
+  a32=(a32+a30);
+  a32=(a32/a29);
+  a18=casadi_fmax(a18,a32);
+  a15=casadi_fmin(a15,a18);
+  a31=(a31*a15);
+  a25=(a25+a31);
+  a31=(a13*a25);
+  a39=(a39+a31);
+  a06=sin(a06);
+  a31=(a21*a06);
+  a15=(-a31);
+  a15=(2.*a15);
+  a15=(a40*a15);
+  a18=(a20*a15);
+  a32=(a28*a06);
+  a29=(-a32);
+  a29=(2.*a29);
+  a29=(a01*a29);
+  a30=(a20*a29);
+  a18=(a18+a30);
+  a18=(2.*a18);
+  a02=(a21*a02);
+  a30=(a02*a06);
+  a31=(2.*a31);
+  a31=(a40*a31);
+  a17=(a21*a31);
+  a34=(a36*a17);
+  a34=(a30+a34);
+  a26=(-a26);
+  a26=(2.*a26);
+  a40=(a40*a26);
+  a40=(a21*a40);
+  a40=(a06*a40);
+  a26=(a17*a36);
+  a40=(a40-a26);
+  a34=(a34+a40);
+  a03=(a28*a03);
+  a40=(a03*a06);
+  a32=(2.*a32);
+  a32=(a01*a32);
+  a04=(a28*a32);
+  a16=(a36*a04);
+  a16=(a40+a16);
+  a34=(a34+a16);
+  a33=(-a33);
+  a33=(2.*a33);
+  a01=(a01*a33);
+  a01=(a28*a01);
+  a01=(a06*a01);
+  a33=(a04*a36);
+  a01=(a01-a33);
+  a34=(a34+a01);
+  a18=(a18-a34);
+  a18=(a05*a18);
+  a18=(a18*a38);
+  a18=(a18*a38);
+  a01=cos(a27);
+  a16=arg[3]? arg[3][10] : 0;
+  a12=(a42*a16);
+  a43=(a43*a16);
+  a07=(a12+a43);
+  a07=(a20*a07);
+  a44=(a44*a16);
+  a24=(a24*a44);
+  a07=(a07+a24);
+  a07=(a01*a07);
+  a18=(a18+a07);
+  a07=arg[3]? arg[3][8] : 0;
+  a07=(a07*a37);
+  a18=(a18+a07);
+  a39=(a39+a18);
+  if (res[2]!=0) res[2][0]=a39;
+  a13=(a13*a22);
+  a22=arg[3]? arg[3][7] : 0;
+  a39=arg[3]? arg[3][15] : 0;
+  a18=arg[3]? arg[3][16] : 0;
+  a42=(a18*a42);
+  a42=(a39+a42);
+  a22=(a22+a42);
+  a42=(a36*a02);
+  a22=(a22+a42);
+  a17=(a06*a17);
+  a22=(a22+a17);
+  a17=(a36*a03);
+  a22=(a22+a17);
+  a04=(a06*a04);
+  a22=(a22+a04);
+  a22=(a22*a25);
+  a13=(a13+a22);
+  a31=(a20*a31);
+  a32=(a20*a32);
+  a31=(a31+a32);
+  a31=(a31*a37);
+  a34=(a05*a34);
+  a32=(a34*a38);
+  a31=(a31-a32);
+  a31=(a31*a37);
+  a34=(a34*a37);
+  a15=(a21*a15);
+  a15=(a36*a15);
+  a15=(a15-a30);
+  a02=(a06*a02);
+  a26=(a26+a02);
+  a15=(a15+a26);
+  a29=(a28*a29);
+  a36=(a36*a29);
+  a36=(a36-a40);
+  a15=(a15+a36);
+  a06=(a06*a03);
+  a33=(a33+a06);
+  a15=(a15+a33);
+  a05=(a05*a15);
+  a05=(a05*a38);
+  a34=(a34-a05);
+  a34=(a34*a38);
+  a31=(a31-a34);
+  a34=cos(a19);
+  a12=(a21*a12);
+  a28=(a28*a43);
+  a12=(a12+a28);
+  a12=(a34*a12);
+  a31=(a31+a12);
+  a12=arg[3]? arg[3][9] : 0;
+  a12=(a12*a38);
+  a31=(a31-a12);
+  a13=(a13+a31);
+  if (res[2]!=0) res[2][1]=a13;
+  if (res[3]!=0) res[3][0]=a23;
+  if (res[3]!=0) res[3][1]=a11;
+  if (res[4]!=0) res[4][0]=a08;
+  a35=(-a35);
+  if (res[4]!=0) res[4][1]=a35;
+  a01=(a20*a01);
+  a34=(a21*a34);
+  a01=(a01+a34);
+  if (res[5]!=0) res[5][0]=a01;
+  a27=sin(a27);
+  a20=(a20*a27);
+  a19=sin(a19);
+  a21=(a21*a19);
+  a20=(a20+a21);
+  if (res[5]!=0) res[5][1]=a20;
+  if (res[6]!=0) res[6][0]=a10;
+  if (res[6]!=0) res[6][1]=a00;
+  if (res[7]!=0) res[7][0]=a41;
+  a18=(a18*a41);
+  a39=(a39+a18);
+  if (res[7]!=0) res[7][1]=a39;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f29(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_smc_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_smc_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_smc_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_smc_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_ctc_rhs:(t,x[6],u[2],p[32])->(xdot[6]) */
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][1] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a08=(a10*a08);
+  a08=(a06-a08);
+  a08=(a08/a12);
+  a08=(a18?a08:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a08=(a08+a15);
+  a08=(a17?a08:0);
+  a16=(a16+a08);
+  a08=arg[3]? arg[3][20] : 0;
+  a08=(a08-a05);
+  a15=(a16*a08);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a05=casadi_sq(a05);
+  a15=(a15+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a24=(a05-a04);
+  a25=(a05+a04);
+  a24=(a24*a25);
+  a25=(a15-a24);
+  a26=(2.*a04);
+  a25=(a25/a26);
+  a26=sqrt(a15);
+  a25=(a25/a26);
+  a25=casadi_fmax(a23,a25);
+  a25=casadi_fmin(a20,a25);
+  a25=acos(a25);
+  a25=(a22*a25);
+  a25=(a16-a25);
+  a27=cos(a25);
+  a28=(a04*a27);
+  a29=sin(a25);
+  a30=(a04*a29);
+  a15=(a15+a24);
+  a24=(2.*a05);
+  a15=(a15/a24);
+  a15=(a15/a26);
+  a23=casadi_fmax(a23,a15);
+  a23=casadi_fmin(a20,a23);
+  a23=acos(a23);
+  a22=(a22*a23);
+  a16=(a16+a22);
+  a22=cos(a16);
+  a23=(a05*a22);
+  a15=(a30*a23);
+  a26=sin(a16);
+  a31=(a05*a26);
+  a32=(a31*a28);
+  a15=(a15-a32);
+  a28=(a28/a15);
+  a32=(a09?a14:0);
+  a33=(-a14);
+  a33=(a19?a33:0);
+  a33=(a12?a33:0);
+  a33=(a17?a33:0);
+  a32=(a32+a33);
+  a33=(a32*a21);
+  a33=(a07?a33:0);
+  a34=(a14*a06);
+  a09=(a09?a34:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a21=(a09*a21);
+  a17=(a28*a21);
+  a30=(a30/a15);
+  a09=(a09*a08);
+  a18=(a30*a09);
+  a17=(a17+a18);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a17*a22);
+  a22=(a07?a22:0);
+  a22=(a07?a22:0);
+  a23=(a23/a15);
+  a21=(a23*a21);
+  a31=(a31/a15);
+  a09=(a31*a09);
+  a21=(a21+a09);
+  a27=(a27*a21);
+  a27=(a04*a27);
+  a27=(a21*a27);
+  a27=(a07?a27:0);
+  a27=(-a27);
+  a27=(a07?a27:0);
+  a22=(a22-a27);
+  a33=(a33+a22);
+  a28=(a28*a33);
+  a32=(a32*a08);
+  a32=(a07?a32:0);
+  a26=(a26*a17);
+  a26=(a05*a26);
+  a26=(a17*a26);
+  a26=(a07?a26:0);
+  a26=(a07?a26:0);
+  a29=(a29*a21);
+  a29=(a04*a29);
+  a29=(a21*a29);
+  a29=(a07?a29:0);
+  a29=(-a29);
+  a29=(a07?a29:0);
+  a26=(a26-a29);
+  a32=(a32+a26);
+  a30=(a30*a32);
+  a28=(a28+a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a26=arg[3]? arg[3][15] : 0;
+  a29=arg[3]? arg[3][16] : 0;
+  a08=arg[3]? arg[3][11] : 0;
+  a22=arg[3]? arg[3][12] : 0;
+  a27=arg[3]? arg[3][13] : 0;
+  a27=(a27*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a27=(a27+a06);
+  a27=sin(a27);
+  a22=(a22*a27);
+  a08=(a08+a22);
+  a22=(a29*a08);
+  a22=(a26+a22);
+  a22=(a30+a22);
+  a25=(a25-a01);
+  a16=(a16-a00);
+  a27=(a25-a16);
+  a06=cos(a27);
+  a09=(a10*a08);
+  a15=(a04*a06);
+  a18=(2.*a15);
+  a12=(a09*a18);
+  a19=(a04*a12);
+  a14=(a06*a19);
+  a22=(a22+a14);
+  a27=sin(a27);
+  a14=(a04*a27);
+  a11=(2.*a14);
+  a13=(a09*a11);
+  a34=(a04*a13);
+  a35=(a27*a34);
+  a22=(a22+a35);
+  a35=arg[3]? arg[3][3] : 0;
+  a36=arg[3]? arg[3][5] : 0;
+  a37=(a10*a36);
+  a38=(a35*a06);
+  a39=(2.*a38);
+  a39=(a37*a39);
+  a40=(a35*a39);
+  a41=(a06*a40);
+  a22=(a22+a41);
+  a42=(a35*a27);
+  a43=(2.*a42);
+  a43=(a37*a43);
+  a44=(a35*a43);
+  a45=(a27*a44);
+  a22=(a22+a45);
+  a46=arg[3]? arg[3][6] : 0;
+  a47=(a09*a24);
+  a47=(a05*a47);
+  a47=(a46+a47);
+  a48=(a37*a24);
+  a48=(a05*a48);
+  a47=(a47+a48);
+  a49=arg[3]? arg[3][2] : 0;
+  a50=arg[3]? arg[3][4] : 0;
+  a51=(a10*a50);
+  a52=(2.*a49);
+  a51=(a51*a52);
+  a51=(a49*a51);
+  a47=(a47+a51);
+  a52=(a47*a22);
+  a12=(a05*a12);
+  a39=(a05*a39);
+  a12=(a12+a39);
+  a53=casadi_sq(a12);
+  a52=(a52-a53);
+  a22=(a22/a52);
+  a53=arg[3]? arg[3][24] : 0;
+  a54=(a53*a08);
+  a20=(a20-a53);
+  a53=arg[3]? arg[3][25] : 0;
+  a20=(a20*a53);
+  a54=(a54+a20);
+  a20=(a10*a54);
+  a24=(a20*a24);
+  a24=(a05*a24);
+  a46=(a46+a24);
+  a46=(a46+a48);
+  a46=(a46+a51);
+  a51=arg[3]? arg[3][28] : 0;
+  a51=(a51*a02);
+  a51=(a28+a51);
+  a48=arg[3]? arg[3][26] : 0;
+  a48=(a48*a00);
+  a51=(a51+a48);
+  a48=arg[3]? arg[3][30] : 0;
+  a00=arg[1]? arg[1][0] : 0;
+  a48=(a48*a00);
+  a51=(a51+a48);
+  a46=(a46*a51);
+  a18=(a20*a18);
+  a48=(a05*a18);
+  a48=(a48+a39);
+  a39=arg[3]? arg[3][29] : 0;
+  a39=(a39*a03);
+  a23=(a23*a33);
+  a31=(a31*a32);
+  a23=(a23+a31);
+  a39=(a39-a23);
+  a31=arg[3]? arg[3][27] : 0;
+  a31=(a31*a01);
+  a39=(a39+a31);
+  a31=arg[3]? arg[3][31] : 0;
+  a01=arg[1]? arg[1][1] : 0;
+  a31=(a31*a01);
+  a39=(a39+a31);
+  a31=(a48*a39);
+  a46=(a46+a31);
+  a14=(-a14);
+  a14=(2.*a14);
+  a31=(a20*a14);
+  a01=(a05*a31);
+  a42=(-a42);
+  a42=(2.*a42);
+  a42=(a37*a42);
+  a32=(a05*a42);
+  a01=(a01+a32);
+  a01=(2.*a01);
+  a18=(a04*a18);
+  a33=(a18*a27);
+  a11=(a20*a11);
+  a00=(a04*a11);
+  a24=(a06*a00);
+  a24=(a33+a24);
+  a15=(-a15);
+  a15=(2.*a15);
+  a20=(a20*a15);
+  a20=(a04*a20);
+  a20=(a27*a20);
+  a53=(a00*a06);
+  a20=(a20-a53);
+  a24=(a24+a20);
+  a20=(a40*a27);
+  a55=(a06*a44);
+  a55=(a20+a55);
+  a24=(a24+a55);
+  a38=(-a38);
+  a38=(2.*a38);
+  a37=(a37*a38);
+  a37=(a35*a37);
+  a37=(a27*a37);
+  a44=(a44*a06);
+  a37=(a37-a44);
+  a24=(a24+a37);
+  a01=(a01-a24);
+  a01=(a10*a01);
+  a21=(a07?a21:0);
+  a21=(a21+a03);
+  a01=(a01*a21);
+  a01=(a01*a21);
+  a16=cos(a16);
+  a03=arg[3]? arg[3][10] : 0;
+  a38=(a54*a03);
+  a36=(a36*a03);
+  a56=(a38+a36);
+  a56=(a05*a56);
+  a50=(a50*a03);
+  a49=(a49*a50);
+  a56=(a56+a49);
+  a56=(a16*a56);
+  a01=(a01+a56);
+  a56=arg[3]? arg[3][8] : 0;
+  a07=(a07?a17:0);
+  a07=(a07-a02);
+  a56=(a56*a07);
+  a01=(a01+a56);
+  a46=(a46+a01);
+  a01=arg[2]? arg[2][0] : 0;
+  a46=(a46+a01);
+  a14=(a09*a14);
+  a01=(a05*a14);
+  a01=(a01+a32);
+  a01=(2.*a01);
+  a32=(a19*a27);
+  a02=(a06*a34);
+  a02=(a32+a02);
+  a09=(a09*a15);
+  a09=(a04*a09);
+  a09=(a27*a09);
+  a34=(a34*a06);
+  a09=(a09-a34);
+  a02=(a02+a09);
+  a02=(a02+a55);
+  a02=(a02+a37);
+  a01=(a01-a02);
+  a01=(a10*a01);
+  a01=(a01*a21);
+  a01=(a01*a21);
+  a08=(a08*a03);
+  a03=(a08+a36);
+  a03=(a05*a03);
+  a03=(a03+a49);
+  a16=(a16*a03);
+  a01=(a01+a16);
+  a01=(a01+a56);
+  a46=(a46-a01);
+  a22=(a22*a46);
+  a12=(a12/a52);
+  a48=(a48*a51);
+  a29=(a29*a54);
+  a26=(a26+a29);
+  a30=(a30+a26);
+  a26=(a06*a18);
+  a30=(a30+a26);
+  a00=(a27*a00);
+  a30=(a30+a00);
+  a30=(a30+a41);
+  a30=(a30+a45);
+  a30=(a30*a39);
+  a48=(a48+a30);
+  a11=(a05*a11);
+  a43=(a05*a43);
+  a11=(a11+a43);
+  a11=(a11*a07);
+  a24=(a10*a24);
+  a30=(a24*a21);
+  a11=(a11-a30);
+  a11=(a11*a07);
+  a24=(a24*a07);
+  a31=(a04*a31);
+  a31=(a06*a31);
+  a31=(a31-a33);
+  a18=(a27*a18);
+  a53=(a53+a18);
+  a31=(a31+a53);
+  a42=(a35*a42);
+  a42=(a06*a42);
+  a42=(a42-a20);
+  a31=(a31+a42);
+  a40=(a27*a40);
+  a44=(a44+a40);
+  a31=(a31+a44);
+  a31=(a10*a31);
+  a31=(a31*a21);
+  a24=(a24-a31);
+  a24=(a24*a21);
+  a11=(a11-a24);
+  a25=cos(a25);
+  a38=(a04*a38);
+  a35=(a35*a36);
+  a38=(a38+a35);
+  a38=(a25*a38);
+  a11=(a11+a38);
+  a38=arg[3]? arg[3][9] : 0;
+  a38=(a38*a21);
+  a11=(a11-a38);
+  a48=(a48+a11);
+  a11=arg[2]? arg[2][1] : 0;
+  a48=(a48+a11);
+  a05=(a05*a13);
+  a05=(a05+a43);
+  a05=(a05*a07);
+  a02=(a10*a02);
+  a43=(a02*a21);
+  a05=(a05-a43);
+  a05=(a05*a07);
+  a02=(a02*a07);
+  a14=(a04*a14);
+  a06=(a06*a14);
+  a06=(a06-a32);
+  a27=(a27*a19);
+  a34=(a34+a27);
+  a06=(a06+a34);
+  a06=(a06+a42);
+  a06=(a06+a44);
+  a10=(a10*a06);
+  a10=(a10*a21);
+  a02=(a02-a10);
+  a02=(a02*a21);
+  a05=(a05-a02);
+  a04=(a04*a08);
+  a04=(a04+a35);
+  a25=(a25*a04);
+  a05=(a05+a25);
+  a05=(a05-a38);
+  a48=(a48-a05);
+  a05=(a12*a48);
+  a22=(a22-a05);
+  a28=(a28-a22);
+  if (res[0]!=0) res[0][4]=a28;
+  a47=(a47/a52);
+  a47=(a47*a48);
+  a12=(a12*a46);
+  a47=(a47-a12);
+  a23=(a23+a47);
+  a23=(-a23);
+  if (res[0]!=0) res[0][5]=a23;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f30(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_ctc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_ctc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_ctc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_ctc_rhs_jac_x:(t,x[6],u[2],p[32])->(A[6x6]) */
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a01=arg[3]? arg[3][7] : 0;
+  a02=arg[3]? arg[3][15] : 0;
+  a03=arg[3]? arg[3][16] : 0;
+  a04=arg[3]? arg[3][11] : 0;
+  a05=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a06=(a06*a07);
+  a08=arg[3]? arg[3][14] : 0;
+  a06=(a06+a08);
+  a06=sin(a06);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a05=(a03*a04);
+  a05=(a02+a05);
+  a05=(a01+a05);
+  a06=arg[3]? arg[3][18] : 0;
+  a08=(a07<a00);
+  a08=(!a08);
+  a09=arg[3]? arg[3][22] : 0;
+  a10=(a07<a09);
+  a11=5.0000000000000000e-01;
+  a12=arg[3]? arg[3][21] : 0;
+  a13=(a12-a09);
+  a14=(1./a13);
+  a15=(a14/a09);
+  a16=(a11*a15);
+  a17=casadi_sq(a07);
+  a17=(a16*a17);
+  a17=(a10?a17:0);
+  a18=(!a10);
+  a19=(a07<a13);
+  a09=(a11*a09);
+  a09=(a07-a09);
+  a09=(a09/a13);
+  a09=(a19?a09:0);
+  a13=(!a19);
+  a20=(a07<=a12);
+  a21=1.;
+  a12=(a12-a07);
+  a22=casadi_sq(a12);
+  a16=(a16*a22);
+  a16=(a21-a16);
+  a16=(a20?a16:0);
+  a22=(!a20);
+  a22=(a22?a21:0);
+  a16=(a16+a22);
+  a16=(a13?a16:0);
+  a09=(a09+a16);
+  a09=(a18?a09:0);
+  a17=(a17+a09);
+  a09=arg[3]? arg[3][20] : 0;
+  a09=(a09-a06);
+  a16=(a17*a09);
+  a16=(a08?a16:0);
+  a06=(a06+a16);
+  a16=arg[3]? arg[3][17] : 0;
+  a22=arg[3]? arg[3][19] : 0;
+  a22=(a22-a16);
+  a17=(a17*a22);
+  a17=(a08?a17:0);
+  a16=(a16+a17);
+  a17=atan2(a06,a16);
+  a23=arg[3]? arg[3][23] : 0;
+  a24=-1.;
+  a16=casadi_sq(a16);
+  a06=casadi_sq(a06);
+  a16=(a16+a06);
+  a06=arg[3]? arg[3][0] : 0;
+  a25=arg[3]? arg[3][1] : 0;
+  a26=(a06-a25);
+  a27=(a06+a25);
+  a26=(a26*a27);
+  a27=(a16-a26);
+  a28=(2.*a25);
+  a27=(a27/a28);
+  a28=sqrt(a16);
+  a27=(a27/a28);
+  a27=casadi_fmax(a24,a27);
+  a27=casadi_fmin(a21,a27);
+  a27=acos(a27);
+  a27=(a23*a27);
+  a27=(a17-a27);
+  a29=arg[1]? arg[1][3] : 0;
+  a30=(a27-a29);
+  a16=(a16+a26);
+  a26=(2.*a06);
+  a16=(a16/a26);
+  a16=(a16/a28);
+  a24=casadi_fmax(a24,a16);
+  a24=casadi_fmin(a21,a24);
+  a24=acos(a24);
+  a23=(a23*a24);
+  a17=(a17+a23);
+  a23=arg[1]? arg[1][2] : 0;
+  a24=(a17-a23);
+  a16=(a30-a24);
+  a28=cos(a16);
+  a31=(a11*a04);
+  a32=(a25*a28);
+  a33=(2.*a32);
+  a34=(a31*a33);
+  a35=(a25*a34);
+  a36=(a28*a35);
+  a05=(a05+a36);
+  a16=sin(a16);
+  a37=(a25*a16);
+  a38=(2.*a37);
+  a39=(a31*a38);
+  a40=(a25*a39);
+  a41=(a16*a40);
+  a05=(a05+a41);
+  a42=arg[3]? arg[3][3] : 0;
+  a43=arg[3]? arg[3][5] : 0;
+  a44=(a11*a43);
+  a45=(a42*a28);
+  a46=(2.*a45);
+  a46=(a44*a46);
+  a47=(a42*a46);
+  a48=(a28*a47);
+  a05=(a05+a48);
+  a49=(a42*a16);
+  a50=(2.*a49);
+  a50=(a44*a50);
+  a51=(a42*a50);
+  a52=(a16*a51);
+  a05=(a05+a52);
+  a53=arg[3]? arg[3][6] : 0;
+  a54=(a31*a26);
+  a54=(a06*a54);
+  a54=(a53+a54);
+  a55=(a44*a26);
+  a55=(a06*a55);
+  a54=(a54+a55);
+  a56=arg[3]? arg[3][2] : 0;
+  a57=arg[3]? arg[3][4] : 0;
+  a58=(a11*a57);
+  a59=(2.*a56);
+  a58=(a58*a59);
+  a58=(a56*a58);
+  a54=(a54+a58);
+  a59=(a54*a05);
+  a34=(a06*a34);
+  a46=(a06*a46);
+  a34=(a34+a46);
+  a60=casadi_sq(a34);
+  a59=(a59-a60);
+  a05=(a05/a59);
+  a60=arg[3]? arg[3][24] : 0;
+  a61=(a60*a04);
+  a60=(a21-a60);
+  a62=arg[3]? arg[3][25] : 0;
+  a60=(a60*a62);
+  a61=(a61+a60);
+  a60=(a11*a61);
+  a26=(a60*a26);
+  a26=(a06*a26);
+  a53=(a53+a26);
+  a53=(a53+a55);
+  a53=(a53+a58);
+  a58=arg[3]? arg[3][30] : 0;
+  a55=(a53*a58);
+  a26=(a05*a55);
+  a62=(a34/a59);
+  a33=(a60*a33);
+  a63=(a06*a33);
+  a63=(a63+a46);
+  a46=(a63*a58);
+  a64=(a62*a46);
+  a26=(a26-a64);
+  a26=(-a26);
+  if (res[0]!=0) res[0][4]=a26;
+  a26=(a54/a59);
+  a46=(a26*a46);
+  a55=(a62*a55);
+  a46=(a46-a55);
+  a46=(-a46);
+  if (res[0]!=0) res[0][5]=a46;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  a46=arg[3]? arg[3][31] : 0;
+  a55=(a63*a46);
+  a64=(a05*a55);
+  a03=(a03*a61);
+  a02=(a02+a03);
+  a01=(a01+a02);
+  a33=(a25*a33);
+  a02=(a28*a33);
+  a01=(a01+a02);
+  a38=(a60*a38);
+  a03=(a25*a38);
+  a65=(a16*a03);
+  a01=(a01+a65);
+  a01=(a01+a48);
+  a01=(a01+a52);
+  a66=(a01*a46);
+  a67=(a62*a66);
+  a64=(a64-a67);
+  a64=(-a64);
+  if (res[0]!=0) res[0][10]=a64;
+  a66=(a26*a66);
+  a55=(a62*a55);
+  a66=(a66-a55);
+  a66=(-a66);
+  if (res[0]!=0) res[0][11]=a66;
+  if (res[0]!=0) res[0][12]=a21;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a66=cos(a27);
+  a55=(a25*a66);
+  a27=sin(a27);
+  a64=(a25*a27);
+  a67=cos(a17);
+  a68=(a06*a67);
+  a69=(a64*a68);
+  a17=sin(a17);
+  a70=(a06*a17);
+  a71=(a70*a55);
+  a69=(a69-a71);
+  a55=(a55/a69);
+  a71=(a10?a15:0);
+  a72=(-a15);
+  a72=(a20?a72:0);
+  a72=(a13?a72:0);
+  a72=(a18?a72:0);
+  a71=(a71+a72);
+  a72=(a71*a22);
+  a72=(a08?a72:0);
+  a07=(a15*a07);
+  a10=(a10?a07:0);
+  a19=(a19?a14:0);
+  a15=(a15*a12);
+  a20=(a20?a15:0);
+  a13=(a13?a20:0);
+  a19=(a19+a13);
+  a18=(a18?a19:0);
+  a10=(a10+a18);
+  a22=(a10*a22);
+  a18=(a55*a22);
+  a64=(a64/a69);
+  a10=(a10*a09);
+  a19=(a64*a10);
+  a18=(a18+a19);
+  a67=(a67*a18);
+  a67=(a06*a67);
+  a67=(a18*a67);
+  a67=(a08?a67:0);
+  a67=(a08?a67:0);
+  a68=(a68/a69);
+  a22=(a68*a22);
+  a70=(a70/a69);
+  a10=(a70*a10);
+  a22=(a22+a10);
+  a66=(a66*a22);
+  a66=(a25*a66);
+  a66=(a22*a66);
+  a66=(a08?a66:0);
+  a66=(-a66);
+  a66=(a08?a66:0);
+  a67=(a67-a66);
+  a72=(a72+a67);
+  a55=(a55*a72);
+  a71=(a71*a09);
+  a71=(a08?a71:0);
+  a17=(a17*a18);
+  a17=(a06*a17);
+  a17=(a18*a17);
+  a17=(a08?a17:0);
+  a17=(a08?a17:0);
+  a27=(a27*a22);
+  a27=(a25*a27);
+  a27=(a22*a27);
+  a27=(a08?a27:0);
+  a27=(-a27);
+  a27=(a08?a27:0);
+  a17=(a17-a27);
+  a71=(a71+a17);
+  a64=(a64*a71);
+  a55=(a55+a64);
+  a64=arg[3]? arg[3][28] : 0;
+  a17=arg[1]? arg[1][4] : 0;
+  a27=(a64*a17);
+  a55=(a55+a27);
+  a27=arg[3]? arg[3][26] : 0;
+  a23=(a27*a23);
+  a55=(a55+a23);
+  a23=arg[1]? arg[1][0] : 0;
+  a58=(a58*a23);
+  a55=(a55+a58);
+  a58=(a53*a55);
+  a23=arg[3]? arg[3][29] : 0;
+  a09=arg[1]? arg[1][5] : 0;
+  a67=(a23*a09);
+  a68=(a68*a72);
+  a70=(a70*a71);
+  a68=(a68+a70);
+  a67=(a67-a68);
+  a68=arg[3]? arg[3][27] : 0;
+  a29=(a68*a29);
+  a67=(a67+a29);
+  a29=arg[1]? arg[1][1] : 0;
+  a46=(a46*a29);
+  a67=(a67+a46);
+  a46=(a63*a67);
+  a58=(a58+a46);
+  a37=(-a37);
+  a37=(2.*a37);
+  a46=(a60*a37);
+  a29=(a06*a46);
+  a49=(-a49);
+  a49=(2.*a49);
+  a49=(a44*a49);
+  a70=(a06*a49);
+  a29=(a29+a70);
+  a71=(2.*a29);
+  a72=(a33*a16);
+  a66=(a28*a03);
+  a66=(a72+a66);
+  a32=(-a32);
+  a32=(2.*a32);
+  a60=(a60*a32);
+  a10=(a25*a60);
+  a69=(a16*a10);
+  a19=(a03*a28);
+  a69=(a69-a19);
+  a66=(a66+a69);
+  a69=(a47*a16);
+  a13=(a28*a51);
+  a13=(a69+a13);
+  a66=(a66+a13);
+  a45=(-a45);
+  a45=(2.*a45);
+  a44=(a44*a45);
+  a45=(a42*a44);
+  a20=(a16*a45);
+  a15=(a51*a28);
+  a20=(a20-a15);
+  a66=(a66+a20);
+  a71=(a71-a66);
+  a71=(a11*a71);
+  a22=(a08?a22:0);
+  a22=(a22+a09);
+  a09=(a71*a22);
+  a09=(a09*a22);
+  a12=cos(a24);
+  a14=arg[3]? arg[3][10] : 0;
+  a61=(a61*a14);
+  a43=(a43*a14);
+  a07=(a61+a43);
+  a07=(a06*a07);
+  a57=(a57*a14);
+  a56=(a56*a57);
+  a07=(a07+a56);
+  a57=(a12*a07);
+  a09=(a09+a57);
+  a57=arg[3]? arg[3][8] : 0;
+  a08=(a08?a18:0);
+  a08=(a08-a17);
+  a57=(a57*a08);
+  a09=(a09+a57);
+  a58=(a58+a09);
+  a09=arg[2]? arg[2][0] : 0;
+  a58=(a58+a09);
+  a37=(a31*a37);
+  a09=(a06*a37);
+  a09=(a09+a70);
+  a70=(2.*a09);
+  a17=(a35*a16);
+  a18=(a28*a40);
+  a18=(a17+a18);
+  a31=(a31*a32);
+  a32=(a25*a31);
+  a73=(a16*a32);
+  a74=(a40*a28);
+  a73=(a73-a74);
+  a18=(a18+a73);
+  a18=(a18+a13);
+  a18=(a18+a20);
+  a70=(a70-a18);
+  a70=(a11*a70);
+  a20=(a70*a22);
+  a20=(a20*a22);
+  a04=(a04*a14);
+  a14=(a04+a43);
+  a14=(a06*a14);
+  a14=(a14+a56);
+  a12=(a12*a14);
+  a20=(a20+a12);
+  a20=(a20+a57);
+  a58=(a58-a20);
+  a37=(a25*a37);
+  a20=(a28*a37);
+  a20=(a20-a17);
+  a17=(a16*a35);
+  a74=(a74+a17);
+  a20=(a20+a74);
+  a49=(a42*a49);
+  a74=(a28*a49);
+  a74=(a74-a69);
+  a20=(a20+a74);
+  a69=(a16*a47);
+  a15=(a15+a69);
+  a20=(a20+a15);
+  a69=(a20/a59);
+  a17=(a05/a59);
+  a57=(a54*a20);
+  a12=(2.*a34);
+  a56=(a12*a09);
+  a57=(a57-a56);
+  a56=(a17*a57);
+  a69=(a69-a56);
+  a69=(a58*a69);
+  a56=(a53*a27);
+  a13=(a67*a29);
+  a56=(a56+a13);
+  a60=(a06*a60);
+  a44=(a06*a44);
+  a60=(a60+a44);
+  a13=(2.*a60);
+  a46=(a25*a46);
+  a73=(a16*a46);
+  a75=(a33*a28);
+  a76=(a73+a75);
+  a03=(a03*a16);
+  a77=(a02-a03);
+  a78=(a76+a77);
+  a79=(a10*a28);
+  a80=(a79+a65);
+  a80=(a80-a77);
+  a78=(a78+a80);
+  a80=(a16*a49);
+  a47=(a47*a28);
+  a81=(a80+a47);
+  a51=(a51*a16);
+  a82=(a48-a51);
+  a83=(a81+a82);
+  a78=(a78+a83);
+  a84=(a45*a28);
+  a85=(a84+a52);
+  a85=(a85-a82);
+  a78=(a78+a85);
+  a13=(a13-a78);
+  a13=(a11*a13);
+  a13=(a22*a13);
+  a13=(a22*a13);
+  a24=sin(a24);
+  a07=(a07*a24);
+  a13=(a13+a07);
+  a56=(a56+a13);
+  a31=(a06*a31);
+  a31=(a31+a44);
+  a44=(2.*a31);
+  a13=(a16*a37);
+  a35=(a35*a28);
+  a07=(a13+a35);
+  a40=(a40*a16);
+  a86=(a36-a40);
+  a87=(a07+a86);
+  a88=(a32*a28);
+  a89=(a88+a41);
+  a89=(a89-a86);
+  a87=(a87+a89);
+  a87=(a87+a83);
+  a87=(a87+a85);
+  a44=(a44-a87);
+  a44=(a11*a44);
+  a44=(a22*a44);
+  a44=(a22*a44);
+  a14=(a14*a24);
+  a44=(a44+a14);
+  a56=(a56-a44);
+  a44=(a05*a56);
+  a69=(a69+a44);
+  a44=(a63*a55);
+  a14=(a01*a67);
+  a44=(a44+a14);
+  a38=(a06*a38);
+  a50=(a06*a50);
+  a38=(a38+a50);
+  a14=(a38*a08);
+  a24=(a11*a66);
+  a85=(a24*a22);
+  a14=(a14-a85);
+  a85=(a14*a08);
+  a83=(a24*a08);
+  a89=(a28*a46);
+  a89=(a89-a72);
+  a33=(a16*a33);
+  a19=(a19+a33);
+  a89=(a89+a19);
+  a89=(a89+a74);
+  a89=(a89+a15);
+  a15=(a11*a89);
+  a74=(a15*a22);
+  a83=(a83-a74);
+  a74=(a83*a22);
+  a85=(a85-a74);
+  a74=cos(a30);
+  a61=(a25*a61);
+  a42=(a42*a43);
+  a61=(a61+a42);
+  a43=(a74*a61);
+  a85=(a85+a43);
+  a43=arg[3]? arg[3][9] : 0;
+  a19=(a43*a22);
+  a85=(a85-a19);
+  a44=(a44+a85);
+  a85=arg[2]? arg[2][1] : 0;
+  a44=(a44+a85);
+  a06=(a06*a39);
+  a06=(a06+a50);
+  a50=(a06*a08);
+  a39=(a11*a18);
+  a85=(a39*a22);
+  a50=(a50-a85);
+  a85=(a50*a08);
+  a33=(a39*a08);
+  a20=(a11*a20);
+  a72=(a20*a22);
+  a33=(a33-a72);
+  a72=(a33*a22);
+  a85=(a85-a72);
+  a25=(a25*a04);
+  a25=(a25+a42);
+  a74=(a74*a25);
+  a85=(a85+a74);
+  a85=(a85-a19);
+  a44=(a44-a85);
+  a09=(a09/a59);
+  a85=(a62/a59);
+  a19=(a85*a57);
+  a09=(a09-a19);
+  a19=(a44*a09);
+  a29=(a55*a29);
+  a27=(a63*a27);
+  a29=(a29+a27);
+  a89=(a67*a89);
+  a29=(a29+a89);
+  a89=(a08*a63);
+  a78=(a11*a78);
+  a27=(a22*a78);
+  a89=(a89-a27);
+  a89=(a08*a89);
+  a78=(a08*a78);
+  a10=(a28*a10);
+  a46=(a46*a16);
+  a27=(a10-a46);
+  a27=(a27-a76);
+  a76=(a75+a73);
+  a77=(a77+a76);
+  a27=(a27+a77);
+  a45=(a28*a45);
+  a49=(a49*a16);
+  a77=(a45-a49);
+  a77=(a77-a81);
+  a27=(a27+a77);
+  a81=(a47+a80);
+  a82=(a82+a81);
+  a27=(a27+a82);
+  a27=(a11*a27);
+  a27=(a22*a27);
+  a78=(a78-a27);
+  a78=(a22*a78);
+  a89=(a89-a78);
+  a29=(a29+a89);
+  a34=(a08*a34);
+  a87=(a11*a87);
+  a89=(a22*a87);
+  a34=(a34-a89);
+  a34=(a08*a34);
+  a87=(a08*a87);
+  a28=(a28*a32);
+  a37=(a37*a16);
+  a16=(a28-a37);
+  a16=(a16-a07);
+  a07=(a35+a13);
+  a86=(a86+a07);
+  a16=(a16+a86);
+  a16=(a16+a77);
+  a16=(a16+a82);
+  a16=(a11*a16);
+  a16=(a22*a16);
+  a87=(a87-a16);
+  a87=(a22*a87);
+  a34=(a34-a87);
+  a29=(a29-a34);
+  a34=(a62*a29);
+  a19=(a19+a34);
+  a69=(a69-a19);
+  a69=(-a69);
+  if (res[0]!=0) res[0][16]=a69;
+  a29=(a26*a29);
+  a69=(a26/a59);
+  a57=(a69*a57);
+  a57=(a44*a57);
+  a29=(a29-a57);
+  a09=(a58*a09);
+  a56=(a62*a56);
+  a09=(a09+a56);
+  a29=(a29-a09);
+  a29=(-a29);
+  if (res[0]!=0) res[0][17]=a29;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a21;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a29=(a18/a59);
+  a54=(a54*a18);
+  a18=(a12*a06);
+  a54=(a54-a18);
+  a17=(a17*a54);
+  a29=(a29-a17);
+  a29=(a58*a29);
+  a17=(a67*a38);
+  a18=(a63*a68);
+  a17=(a17+a18);
+  a18=(2.*a63);
+  a65=(a65-a75);
+  a75=(a03+a10);
+  a75=(a65+a75);
+  a73=(a73-a79);
+  a10=(a10+a03);
+  a73=(a73-a10);
+  a75=(a75+a73);
+  a52=(a52-a47);
+  a47=(a51+a45);
+  a47=(a52+a47);
+  a75=(a75+a47);
+  a80=(a80-a84);
+  a45=(a45+a51);
+  a80=(a80-a45);
+  a75=(a75+a80);
+  a18=(a18-a75);
+  a18=(a11*a18);
+  a18=(a22*a18);
+  a18=(a22*a18);
+  a17=(a17+a18);
+  a41=(a41-a35);
+  a35=(a40+a28);
+  a35=(a41+a35);
+  a13=(a13-a88);
+  a28=(a28+a40);
+  a13=(a13-a28);
+  a35=(a35+a13);
+  a35=(a35+a47);
+  a35=(a35+a80);
+  a12=(a12-a35);
+  a12=(a11*a12);
+  a12=(a22*a12);
+  a12=(a22*a12);
+  a17=(a17-a12);
+  a12=(a05*a17);
+  a29=(a29+a12);
+  a59=(a06/a59);
+  a85=(a85*a54);
+  a59=(a59-a85);
+  a85=(a44*a59);
+  a55=(a55*a38);
+  a67=(a67*a66);
+  a68=(a01*a68);
+  a67=(a67+a68);
+  a55=(a55+a67);
+  a60=(a08*a60);
+  a75=(a11*a75);
+  a67=(a22*a75);
+  a60=(a60-a67);
+  a60=(a08*a60);
+  a75=(a08*a75);
+  a46=(a46+a02);
+  a46=(a46-a65);
+  a10=(a10+a65);
+  a46=(a46+a10);
+  a49=(a49+a48);
+  a49=(a49-a52);
+  a46=(a46+a49);
+  a45=(a45+a52);
+  a46=(a46+a45);
+  a46=(a11*a46);
+  a46=(a22*a46);
+  a75=(a75-a46);
+  a75=(a22*a75);
+  a60=(a60-a75);
+  a30=sin(a30);
+  a61=(a61*a30);
+  a60=(a60+a61);
+  a55=(a55+a60);
+  a31=(a08*a31);
+  a35=(a11*a35);
+  a60=(a22*a35);
+  a31=(a31-a60);
+  a31=(a08*a31);
+  a35=(a08*a35);
+  a37=(a37+a36);
+  a37=(a37-a41);
+  a28=(a28+a41);
+  a37=(a37+a28);
+  a37=(a37+a49);
+  a37=(a37+a45);
+  a11=(a11*a37);
+  a11=(a22*a11);
+  a35=(a35-a11);
+  a35=(a22*a35);
+  a31=(a31-a35);
+  a25=(a25*a30);
+  a31=(a31+a25);
+  a55=(a55-a31);
+  a31=(a62*a55);
+  a85=(a85+a31);
+  a29=(a29-a85);
+  a29=(-a29);
+  if (res[0]!=0) res[0][22]=a29;
+  a55=(a26*a55);
+  a69=(a69*a54);
+  a44=(a44*a69);
+  a55=(a55-a44);
+  a58=(a58*a59);
+  a17=(a62*a17);
+  a58=(a58+a17);
+  a55=(a55-a58);
+  a55=(-a55);
+  if (res[0]!=0) res[0][23]=a55;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a21;
+  if (res[0]!=0) res[0][27]=a00;
+  a53=(a53*a64);
+  a55=(a05*a53);
+  a64=(a63*a64);
+  a58=(a22*a24);
+  a38=(a08*a38);
+  a38=(a38+a14);
+  a58=(a58-a38);
+  a64=(a64+a58);
+  a58=(a22*a39);
+  a06=(a08*a06);
+  a06=(a06+a50);
+  a58=(a58-a06);
+  a64=(a64-a58);
+  a58=(a62*a64);
+  a55=(a55-a58);
+  a55=(-a55);
+  if (res[0]!=0) res[0][28]=a55;
+  a64=(a26*a64);
+  a53=(a62*a53);
+  a64=(a64-a53);
+  a64=(-a64);
+  if (res[0]!=0) res[0][29]=a64;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a21;
+  a63=(a63*a23);
+  a71=(a22*a71);
+  a71=(2.*a71);
+  a63=(a63+a71);
+  a70=(a22*a70);
+  a70=(2.*a70);
+  a63=(a63-a70);
+  a05=(a05*a63);
+  a01=(a01*a23);
+  a24=(a08*a24);
+  a15=(a22*a15);
+  a83=(a83-a15);
+  a24=(a24+a83);
+  a24=(a24+a43);
+  a01=(a01-a24);
+  a08=(a08*a39);
+  a22=(a22*a20);
+  a33=(a33-a22);
+  a08=(a08+a33);
+  a08=(a08+a43);
+  a01=(a01+a08);
+  a08=(a62*a01);
+  a05=(a05-a08);
+  a05=(-a05);
+  if (res[0]!=0) res[0][34]=a05;
+  a26=(a26*a01);
+  a62=(a62*a63);
+  a26=(a26-a62);
+  a26=(-a26);
+  if (res[0]!=0) res[0][35]=a26;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f31(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_ctc_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_ctc_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_ctc_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_ctc_outputs:(t,x[6],u[2],p[32])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44;
+  a00=arg[3]? arg[3][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[3]? arg[3][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a03=(a05*a03);
+  a03=(a01-a03);
+  a03=(a03/a07);
+  a03=(a13?a03:0);
+  a07=(!a13);
+  a14=(a01<=a06);
+  a15=1.;
+  a06=(a06-a01);
+  a16=casadi_sq(a06);
+  a10=(a10*a16);
+  a10=(a15-a10);
+  a10=(a14?a10:0);
+  a16=(!a14);
+  a16=(a16?a15:0);
+  a10=(a10+a16);
+  a10=(a07?a10:0);
+  a03=(a03+a10);
+  a03=(a12?a03:0);
+  a11=(a11+a03);
+  a03=arg[3]? arg[3][20] : 0;
+  a03=(a03-a00);
+  a10=(a11*a03);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[3]? arg[3][17] : 0;
+  a16=arg[3]? arg[3][19] : 0;
+  a16=(a16-a10);
+  a11=(a11*a16);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a17=arg[3]? arg[3][23] : 0;
+  a18=-1.;
+  a19=casadi_sq(a10);
+  a20=casadi_sq(a00);
+  a19=(a19+a20);
+  a20=arg[3]? arg[3][0] : 0;
+  a21=arg[3]? arg[3][1] : 0;
+  a22=(a20-a21);
+  a23=(a20+a21);
+  a22=(a22*a23);
+  a23=(a19+a22);
+  a24=(2.*a20);
+  a23=(a23/a24);
+  a25=sqrt(a19);
+  a23=(a23/a25);
+  a23=casadi_fmax(a18,a23);
+  a23=casadi_fmin(a15,a23);
+  a23=acos(a23);
+  a23=(a17*a23);
+  a23=(a11+a23);
+  a26=arg[1]? arg[1][2] : 0;
+  a27=(a23-a26);
+  if (res[0]!=0) res[0][0]=a27;
+  a19=(a19-a22);
+  a22=(2.*a21);
+  a19=(a19/a22);
+  a19=(a19/a25);
+  a18=casadi_fmax(a18,a19);
+  a18=casadi_fmin(a15,a18);
+  a18=acos(a18);
+  a17=(a17*a18);
+  a11=(a11-a17);
+  a17=arg[1]? arg[1][3] : 0;
+  a18=(a11-a17);
+  if (res[0]!=0) res[0][1]=a18;
+  a19=cos(a11);
+  a25=(a21*a19);
+  a22=sin(a11);
+  a28=(a21*a22);
+  a29=cos(a23);
+  a30=(a20*a29);
+  a31=(a28*a30);
+  a32=sin(a23);
+  a33=(a20*a32);
+  a34=(a33*a25);
+  a31=(a31-a34);
+  a25=(a25/a31);
+  a34=(a09*a01);
+  a34=(a04?a34:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a14?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a34=(a34+a13);
+  a13=(a34*a16);
+  a06=(a25*a13);
+  a28=(a28/a31);
+  a34=(a34*a03);
+  a08=(a28*a34);
+  a06=(a06+a08);
+  a08=(a02?a06:0);
+  a35=arg[1]? arg[1][4] : 0;
+  a36=(a08-a35);
+  if (res[1]!=0) res[1][0]=a36;
+  a30=(a30/a31);
+  a13=(a30*a13);
+  a33=(a33/a31);
+  a34=(a33*a34);
+  a13=(a13+a34);
+  a34=(a02?a13:0);
+  a31=arg[1]? arg[1][5] : 0;
+  a37=(a34+a31);
+  a38=(-a37);
+  if (res[1]!=0) res[1][1]=a38;
+  a38=arg[3]? arg[3][6] : 0;
+  a39=arg[3]? arg[3][24] : 0;
+  a40=arg[3]? arg[3][11] : 0;
+  a41=arg[3]? arg[3][12] : 0;
+  a42=arg[3]? arg[3][13] : 0;
+  a42=(a42*a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a42=(a42+a01);
+  a42=sin(a42);
+  a41=(a41*a42);
+  a40=(a40+a41);
+  a41=(a39*a40);
+  a15=(a15-a39);
+  a39=arg[3]? arg[3][25] : 0;
+  a15=(a15*a39);
+  a41=(a41+a15);
+  a15=(a05*a41);
+  a39=(a15*a24);
+  a39=(a20*a39);
+  a38=(a38+a39);
+  a39=arg[3]? arg[3][5] : 0;
+  a42=(a05*a39);
+  a24=(a42*a24);
+  a24=(a20*a24);
+  a38=(a38+a24);
+  a24=arg[3]? arg[3][2] : 0;
+  a01=arg[3]? arg[3][4] : 0;
+  a43=(a05*a01);
+  a44=(2.*a24);
+  a43=(a43*a44);
+  a43=(a24*a43);
+  a38=(a38+a43);
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a14=(a14?a09:0);
+  a07=(a07?a14:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a16=(a04*a16);
+  a16=(a02?a16:0);
+  a29=(a29*a06);
+  a29=(a20*a29);
+  a29=(a06*a29);
+  a29=(a02?a29:0);
+  a29=(a02?a29:0);
+  a19=(a19*a13);
+  a19=(a21*a19);
+  a19=(a13*a19);
+  a19=(a02?a19:0);
+  a19=(-a19);
+  a19=(a02?a19:0);
+  a29=(a29-a19);
+  a16=(a16+a29);
+  a25=(a25*a16);
+  a04=(a04*a03);
+  a04=(a02?a04:0);
+  a32=(a32*a06);
+  a32=(a20*a32);
+  a06=(a06*a32);
+  a06=(a02?a06:0);
+  a06=(a02?a06:0);
+  a22=(a22*a13);
+  a22=(a21*a22);
+  a13=(a13*a22);
+  a13=(a02?a13:0);
+  a13=(-a13);
+  a02=(a02?a13:0);
+  a06=(a06-a02);
+  a04=(a04+a06);
+  a28=(a28*a04);
+  a25=(a25+a28);
+  a28=arg[3]? arg[3][28] : 0;
+  a28=(a28*a35);
+  a25=(a25+a28);
+  a28=arg[3]? arg[3][26] : 0;
+  a28=(a28*a26);
+  a25=(a25+a28);
+  a28=arg[3]? arg[3][30] : 0;
+  a26=arg[1]? arg[1][0] : 0;
+  a28=(a28*a26);
+  a25=(a25+a28);
+  a38=(a38*a25);
+  a28=(a18-a27);
+  a26=cos(a28);
+  a35=(a21*a26);
+  a06=(2.*a35);
+  a06=(a15*a06);
+  a02=(a20*a06);
+  a13=arg[3]? arg[3][3] : 0;
+  a22=(a13*a26);
+  a32=(2.*a22);
+  a32=(a42*a32);
+  a03=(a20*a32);
+  a02=(a02+a03);
+  a03=arg[3]? arg[3][29] : 0;
+  a03=(a03*a31);
+  a30=(a30*a16);
+  a33=(a33*a04);
+  a30=(a30+a33);
+  a03=(a03-a30);
+  a30=arg[3]? arg[3][27] : 0;
+  a30=(a30*a17);
+  a03=(a03+a30);
+  a30=arg[3]? arg[3][31] : 0;
+  a17=arg[1]? arg[1][1] : 0;
+  a30=(a30*a17);
+  a03=(a03+a30);
+  a30=(a02*a03);
+  a38=(a38+a30);
+  a28=sin(a28);
+  a30=(a21*a28);
+  a17=(-a30);
+  a17=(2.*a17);
+  a17=(a15*a17);
+  a33=(a20*a17);
+  a04=(a13*a28);
+  a16=(-a04);
+  a16=(2.*a16);
+  a16=(a42*a16);
+  a31=(a20*a16);
+  a33=(a33+a31);
+  a33=(2.*a33);
+  a06=(a21*a06);
+  a31=(a06*a28);
+  a30=(2.*a30);
+  a30=(a15*a30);
+  a29=(a21*a30);
+  a19=(a26*a29);
+  a19=(a31+a19);
+  a35=(-a35);
+  a35=(2.*a35);
+  a15=(a15*a35);
+  a15=(a21*a15);
+  a15=(a28*a15);
+  a35=(a29*a26);
+  a15=(a15-a35);
+  a19=(a19+a15);
+  a32=(a13*a32);
+  a15=(a32*a28);
+  a04=(2.*a04);
+  a04=(a42*a04);
+  a12=(a13*a04);
+  a07=(a26*a12);
+  a07=(a15+a07);
+  a19=(a19+a07);
+  a22=(-a22);
+  a22=(2.*a22);
+  a42=(a42*a22);
+  a42=(a13*a42);
+  a42=(a28*a42);
+  a22=(a12*a26);
+  a42=(a42-a22);
+  a19=(a19+a42);
+  a33=(a33-a19);
+  a33=(a05*a33);
+  a33=(a33*a37);
+  a33=(a33*a37);
+  a42=cos(a27);
+  a07=arg[3]? arg[3][10] : 0;
+  a14=(a41*a07);
+  a39=(a39*a07);
+  a09=(a14+a39);
+  a09=(a20*a09);
+  a01=(a01*a07);
+  a24=(a24*a01);
+  a09=(a09+a24);
+  a09=(a42*a09);
+  a33=(a33+a09);
+  a09=arg[3]? arg[3][8] : 0;
+  a09=(a09*a36);
+  a33=(a33+a09);
+  a38=(a38+a33);
+  if (res[2]!=0) res[2][0]=a38;
+  a02=(a02*a25);
+  a25=arg[3]? arg[3][7] : 0;
+  a38=arg[3]? arg[3][15] : 0;
+  a33=arg[3]? arg[3][16] : 0;
+  a41=(a33*a41);
+  a41=(a38+a41);
+  a25=(a25+a41);
+  a41=(a26*a06);
+  a25=(a25+a41);
+  a29=(a28*a29);
+  a25=(a25+a29);
+  a29=(a26*a32);
+  a25=(a25+a29);
+  a12=(a28*a12);
+  a25=(a25+a12);
+  a25=(a25*a03);
+  a02=(a02+a25);
+  a30=(a20*a30);
+  a04=(a20*a04);
+  a30=(a30+a04);
+  a30=(a30*a36);
+  a19=(a05*a19);
+  a04=(a19*a37);
+  a30=(a30-a04);
+  a30=(a30*a36);
+  a19=(a19*a36);
+  a17=(a21*a17);
+  a17=(a26*a17);
+  a17=(a17-a31);
+  a06=(a28*a06);
+  a35=(a35+a06);
+  a17=(a17+a35);
+  a16=(a13*a16);
+  a26=(a26*a16);
+  a26=(a26-a15);
+  a17=(a17+a26);
+  a28=(a28*a32);
+  a22=(a22+a28);
+  a17=(a17+a22);
+  a05=(a05*a17);
+  a05=(a05*a37);
+  a19=(a19-a05);
+  a19=(a19*a37);
+  a30=(a30-a19);
+  a19=cos(a18);
+  a14=(a21*a14);
+  a13=(a13*a39);
+  a14=(a14+a13);
+  a14=(a19*a14);
+  a30=(a30+a14);
+  a14=arg[3]? arg[3][9] : 0;
+  a14=(a14*a37);
+  a30=(a30-a14);
+  a02=(a02+a30);
+  if (res[2]!=0) res[2][1]=a02;
+  if (res[3]!=0) res[3][0]=a23;
+  if (res[3]!=0) res[3][1]=a11;
+  if (res[4]!=0) res[4][0]=a08;
+  a34=(-a34);
+  if (res[4]!=0) res[4][1]=a34;
+  a42=(a20*a42);
+  a19=(a21*a19);
+  a42=(a42+a19);
+  if (res[5]!=0) res[5][0]=a42;
+  a27=sin(a27);
+  a20=(a20*a27);
+  a18=sin(a18);
+  a21=(a21*a18);
+  a20=(a20+a21);
+  if (res[5]!=0) res[5][1]=a20;
+  if (res[6]!=0) res[6][0]=a10;
+  if (res[6]!=0) res[6][1]=a00;
+  if (res[7]!=0) res[7][0]=a40;
+  a33=(a33*a40);
+  a38=(a38+a33);
+  if (res[7]!=0) res[7][1]=a38;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f32(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_ctc_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_ctc_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_ctc_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_ctc_tracking_state:(t,u[2],p[32])->(x[6]) */
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61;
+  a00=arg[2]? arg[2][6] : 0;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=5.0000000000000000e-01;
+  a03=arg[2]? arg[2][11] : 0;
+  a04=arg[2]? arg[2][12] : 0;
+  a05=arg[2]? arg[2][13] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a05=(a05*a06);
+  a07=arg[2]? arg[2][14] : 0;
+  a05=(a05+a07);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a04=(a02*a03);
+  a05=(2.*a01);
+  a07=(a04*a05);
+  a07=(a01*a07);
+  a07=(a00+a07);
+  a08=arg[2]? arg[2][5] : 0;
+  a09=(a02*a08);
+  a10=(a09*a05);
+  a10=(a01*a10);
+  a07=(a07+a10);
+  a11=arg[2]? arg[2][2] : 0;
+  a12=arg[2]? arg[2][4] : 0;
+  a13=(a02*a12);
+  a14=(2.*a11);
+  a13=(a13*a14);
+  a13=(a11*a13);
+  a07=(a07+a13);
+  a14=arg[2]? arg[2][7] : 0;
+  a15=arg[2]? arg[2][15] : 0;
+  a16=arg[2]? arg[2][16] : 0;
+  a17=(a16*a03);
+  a17=(a15+a17);
+  a17=(a14+a17);
+  a18=arg[2]? arg[2][18] : 0;
+  a19=0.;
+  a20=(a06<a19);
+  a20=(!a20);
+  a21=arg[2]? arg[2][22] : 0;
+  a22=(a06<a21);
+  a23=arg[2]? arg[2][21] : 0;
+  a24=(a23-a21);
+  a25=(1./a24);
+  a26=(a25/a21);
+  a27=(a02*a26);
+  a28=casadi_sq(a06);
+  a28=(a27*a28);
+  a28=(a22?a28:0);
+  a29=(!a22);
+  a30=(a06<a24);
+  a21=(a02*a21);
+  a21=(a06-a21);
+  a21=(a21/a24);
+  a21=(a30?a21:0);
+  a24=(!a30);
+  a31=(a06<=a23);
+  a32=1.;
+  a23=(a23-a06);
+  a33=casadi_sq(a23);
+  a27=(a27*a33);
+  a27=(a32-a27);
+  a27=(a31?a27:0);
+  a33=(!a31);
+  a33=(a33?a32:0);
+  a27=(a27+a33);
+  a27=(a24?a27:0);
+  a21=(a21+a27);
+  a21=(a29?a21:0);
+  a28=(a28+a21);
+  a21=arg[2]? arg[2][20] : 0;
+  a21=(a21-a18);
+  a27=(a28*a21);
+  a27=(a20?a27:0);
+  a18=(a18+a27);
+  a27=arg[2]? arg[2][17] : 0;
+  a33=arg[2]? arg[2][19] : 0;
+  a33=(a33-a27);
+  a28=(a28*a33);
+  a28=(a20?a28:0);
+  a27=(a27+a28);
+  a28=atan2(a18,a27);
+  a34=arg[2]? arg[2][23] : 0;
+  a35=-1.;
+  a27=casadi_sq(a27);
+  a18=casadi_sq(a18);
+  a27=(a27+a18);
+  a18=arg[2]? arg[2][1] : 0;
+  a36=(a01-a18);
+  a37=(a01+a18);
+  a36=(a36*a37);
+  a37=(a27-a36);
+  a38=(2.*a18);
+  a37=(a37/a38);
+  a38=sqrt(a27);
+  a37=(a37/a38);
+  a37=casadi_fmax(a35,a37);
+  a37=casadi_fmin(a32,a37);
+  a37=acos(a37);
+  a37=(a34*a37);
+  a37=(a28-a37);
+  a27=(a27+a36);
+  a27=(a27/a05);
+  a27=(a27/a38);
+  a35=casadi_fmax(a35,a27);
+  a35=casadi_fmin(a32,a35);
+  a35=acos(a35);
+  a34=(a34*a35);
+  a28=(a28+a34);
+  a34=(a37-a28);
+  a35=cos(a34);
+  a27=(a18*a35);
+  a38=(2.*a27);
+  a36=(a04*a38);
+  a39=(a18*a36);
+  a40=(a35*a39);
+  a17=(a17+a40);
+  a34=sin(a34);
+  a40=(a18*a34);
+  a41=(2.*a40);
+  a42=(a04*a41);
+  a43=(a18*a42);
+  a44=(a34*a43);
+  a17=(a17+a44);
+  a44=arg[2]? arg[2][3] : 0;
+  a45=(a44*a35);
+  a46=(2.*a45);
+  a46=(a09*a46);
+  a47=(a44*a46);
+  a48=(a35*a47);
+  a17=(a17+a48);
+  a49=(a44*a34);
+  a50=(2.*a49);
+  a50=(a09*a50);
+  a51=(a44*a50);
+  a52=(a34*a51);
+  a17=(a17+a52);
+  a53=(a07*a17);
+  a36=(a01*a36);
+  a46=(a01*a46);
+  a36=(a36+a46);
+  a54=casadi_sq(a36);
+  a53=(a53-a54);
+  a07=(a07/a53);
+  a54=arg[2]? arg[2][24] : 0;
+  a55=(a54*a03);
+  a32=(a32-a54);
+  a54=arg[2]? arg[2][25] : 0;
+  a32=(a32*a54);
+  a55=(a55+a32);
+  a16=(a16*a55);
+  a15=(a15+a16);
+  a14=(a14+a15);
+  a15=(a02*a55);
+  a38=(a15*a38);
+  a16=(a18*a38);
+  a32=(a35*a16);
+  a14=(a14+a32);
+  a41=(a15*a41);
+  a32=(a18*a41);
+  a54=(a34*a32);
+  a14=(a14+a54);
+  a14=(a14+a48);
+  a14=(a14+a52);
+  a52=arg[2]? arg[2][31] : 0;
+  a48=(a14*a52);
+  a54=(a07*a48);
+  a36=(a36/a53);
+  a38=(a01*a38);
+  a38=(a38+a46);
+  a52=(a38*a52);
+  a46=(a36*a52);
+  a54=(a54-a46);
+  a17=(a17/a53);
+  a05=(a15*a05);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a00=(a00+a10);
+  a00=(a00+a13);
+  a13=arg[2]? arg[2][30] : 0;
+  a10=(a00*a13);
+  a05=(a17*a10);
+  a13=(a38*a13);
+  a53=(a36*a13);
+  a05=(a05-a53);
+  a53=(a05*a54);
+  a52=(a17*a52);
+  a48=(a36*a48);
+  a52=(a52-a48);
+  a13=(a07*a13);
+  a10=(a36*a10);
+  a13=(a13-a10);
+  a10=(a52*a13);
+  a53=(a53-a10);
+  a54=(a54/a53);
+  a10=cos(a37);
+  a48=(a18*a10);
+  a37=sin(a37);
+  a46=(a18*a37);
+  a56=cos(a28);
+  a57=(a01*a56);
+  a58=(a46*a57);
+  a28=sin(a28);
+  a59=(a01*a28);
+  a60=(a59*a48);
+  a58=(a58-a60);
+  a48=(a48/a58);
+  a60=(a22?a26:0);
+  a61=(-a26);
+  a61=(a31?a61:0);
+  a61=(a24?a61:0);
+  a61=(a29?a61:0);
+  a60=(a60+a61);
+  a61=(a60*a33);
+  a61=(a20?a61:0);
+  a06=(a26*a06);
+  a22=(a22?a06:0);
+  a30=(a30?a25:0);
+  a26=(a26*a23);
+  a31=(a31?a26:0);
+  a24=(a24?a31:0);
+  a30=(a30+a24);
+  a29=(a29?a30:0);
+  a22=(a22+a29);
+  a33=(a22*a33);
+  a29=(a48*a33);
+  a46=(a46/a58);
+  a22=(a22*a21);
+  a30=(a46*a22);
+  a29=(a29+a30);
+  a30=(a56*a29);
+  a30=(a01*a30);
+  a30=(a29*a30);
+  a30=(a20?a30:0);
+  a30=(a20?a30:0);
+  a57=(a57/a58);
+  a33=(a57*a33);
+  a59=(a59/a58);
+  a22=(a59*a22);
+  a33=(a33+a22);
+  a22=(a10*a33);
+  a22=(a18*a22);
+  a22=(a33*a22);
+  a22=(a20?a22:0);
+  a22=(-a22);
+  a22=(a20?a22:0);
+  a30=(a30-a22);
+  a61=(a61+a30);
+  a48=(a48*a61);
+  a60=(a60*a21);
+  a60=(a20?a60:0);
+  a28=(a28*a29);
+  a28=(a01*a28);
+  a28=(a29*a28);
+  a28=(a20?a28:0);
+  a28=(a20?a28:0);
+  a37=(a37*a33);
+  a37=(a18*a37);
+  a37=(a33*a37);
+  a37=(a20?a37:0);
+  a37=(-a37);
+  a37=(a20?a37:0);
+  a28=(a28-a37);
+  a60=(a60+a28);
+  a46=(a46*a60);
+  a48=(a48+a46);
+  a00=(a00*a48);
+  a57=(a57*a61);
+  a59=(a59*a60);
+  a57=(a57+a59);
+  a59=(a38*a57);
+  a00=(a00-a59);
+  a59=arg[2]? arg[2][10] : 0;
+  a55=(a55*a59);
+  a08=(a08*a59);
+  a60=(a55+a08);
+  a60=(a01*a60);
+  a12=(a12*a59);
+  a11=(a11*a12);
+  a60=(a60+a11);
+  a60=(a56*a60);
+  a40=(-a40);
+  a40=(2.*a40);
+  a12=(a15*a40);
+  a61=(a01*a12);
+  a49=(-a49);
+  a49=(2.*a49);
+  a49=(a09*a49);
+  a46=(a01*a49);
+  a61=(a61+a46);
+  a61=(2.*a61);
+  a28=(a16*a34);
+  a37=(a35*a32);
+  a37=(a28+a37);
+  a27=(-a27);
+  a27=(2.*a27);
+  a15=(a15*a27);
+  a15=(a18*a15);
+  a15=(a34*a15);
+  a32=(a32*a35);
+  a15=(a15-a32);
+  a37=(a37+a15);
+  a15=(a47*a34);
+  a21=(a35*a51);
+  a21=(a15+a21);
+  a37=(a37+a21);
+  a45=(-a45);
+  a45=(2.*a45);
+  a09=(a09*a45);
+  a09=(a44*a09);
+  a09=(a34*a09);
+  a51=(a51*a35);
+  a09=(a09-a51);
+  a37=(a37+a09);
+  a61=(a61-a37);
+  a61=(a02*a61);
+  a61=(a61*a33);
+  a61=(a61*a33);
+  a61=(a20?a61:0);
+  a61=(-a61);
+  a61=(a20?a61:0);
+  a60=(a60-a61);
+  a61=arg[2]? arg[2][8] : 0;
+  a61=(a61*a29);
+  a61=(a20?a61:0);
+  a60=(a60+a61);
+  a00=(a00+a60);
+  a60=arg[1]? arg[1][0] : 0;
+  a00=(a00+a60);
+  a03=(a03*a59);
+  a59=(a03+a08);
+  a59=(a01*a59);
+  a59=(a59+a11);
+  a56=(a56*a59);
+  a40=(a04*a40);
+  a59=(a01*a40);
+  a59=(a59+a46);
+  a59=(2.*a59);
+  a46=(a39*a34);
+  a11=(a35*a43);
+  a11=(a46+a11);
+  a04=(a04*a27);
+  a04=(a18*a04);
+  a04=(a34*a04);
+  a43=(a43*a35);
+  a04=(a04-a43);
+  a11=(a11+a04);
+  a11=(a11+a21);
+  a11=(a11+a09);
+  a59=(a59-a11);
+  a59=(a02*a59);
+  a59=(a59*a33);
+  a59=(a59*a33);
+  a59=(a20?a59:0);
+  a59=(-a59);
+  a59=(a20?a59:0);
+  a56=(a56-a59);
+  a56=(a56+a61);
+  a00=(a00-a56);
+  a17=(a17*a00);
+  a38=(a38*a48);
+  a14=(a14*a57);
+  a38=(a38-a14);
+  a41=(a01*a41);
+  a50=(a01*a50);
+  a41=(a41+a50);
+  a41=(a41*a29);
+  a41=(a20?a41:0);
+  a37=(a02*a37);
+  a14=(a37*a33);
+  a14=(a20?a14:0);
+  a41=(a41-a14);
+  a41=(a41*a29);
+  a41=(a20?a41:0);
+  a37=(a37*a29);
+  a37=(a20?a37:0);
+  a12=(a18*a12);
+  a12=(a35*a12);
+  a12=(a12-a28);
+  a16=(a34*a16);
+  a32=(a32+a16);
+  a12=(a12+a32);
+  a49=(a44*a49);
+  a49=(a35*a49);
+  a49=(a49-a15);
+  a12=(a12+a49);
+  a47=(a34*a47);
+  a51=(a51+a47);
+  a12=(a12+a51);
+  a12=(a02*a12);
+  a12=(a12*a33);
+  a12=(a20?a12:0);
+  a37=(a37-a12);
+  a37=(a37*a33);
+  a37=(a20?a37:0);
+  a41=(a41-a37);
+  a55=(a18*a55);
+  a44=(a44*a08);
+  a55=(a55+a44);
+  a55=(a10*a55);
+  a41=(a41+a55);
+  a55=arg[2]? arg[2][9] : 0;
+  a55=(a55*a33);
+  a55=(a20?a55:0);
+  a41=(a41-a55);
+  a38=(a38+a41);
+  a41=arg[1]? arg[1][1] : 0;
+  a38=(a38+a41);
+  a01=(a01*a42);
+  a01=(a01+a50);
+  a01=(a01*a29);
+  a01=(a20?a01:0);
+  a11=(a02*a11);
+  a50=(a11*a33);
+  a50=(a20?a50:0);
+  a01=(a01-a50);
+  a01=(a01*a29);
+  a01=(a20?a01:0);
+  a11=(a11*a29);
+  a11=(a20?a11:0);
+  a40=(a18*a40);
+  a35=(a35*a40);
+  a35=(a35-a46);
+  a34=(a34*a39);
+  a43=(a43+a34);
+  a35=(a35+a43);
+  a35=(a35+a49);
+  a35=(a35+a51);
+  a02=(a02*a35);
+  a02=(a02*a33);
+  a02=(a20?a02:0);
+  a11=(a11-a02);
+  a11=(a11*a33);
+  a20=(a20?a11:0);
+  a01=(a01-a20);
+  a18=(a18*a03);
+  a18=(a18+a44);
+  a10=(a10*a18);
+  a01=(a01+a10);
+  a01=(a01-a55);
+  a38=(a38-a01);
+  a01=(a36*a38);
+  a17=(a17-a01);
+  a48=(a48-a17);
+  a54=(a54*a48);
+  a52=(a52/a53);
+  a07=(a07*a38);
+  a36=(a36*a00);
+  a07=(a07-a36);
+  a57=(a57+a07);
+  a52=(a52*a57);
+  a54=(a54+a52);
+  if (res[0]!=0) res[0][0]=a54;
+  a13=(a13/a53);
+  a13=(a13*a48);
+  a05=(a05/a53);
+  a05=(a05*a57);
+  a13=(a13+a05);
+  a13=(-a13);
+  if (res[0]!=0) res[0][1]=a13;
+  if (res[0]!=0) res[0][2]=a19;
+  if (res[0]!=0) res[0][3]=a19;
+  if (res[0]!=0) res[0][4]=a19;
+  if (res[0]!=0) res[0][5]=a19;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f33(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_ctc_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_ctc_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_ctc_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_ctc_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_none_rhs:(t,x[6],u[2],p[24])->(xdot[6]) */
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][1] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a08=(a10*a08);
+  a08=(a06-a08);
+  a08=(a08/a12);
+  a08=(a18?a08:0);
+  a12=(!a18);
+  a19=(a06<=a11);
+  a20=1.;
+  a11=(a11-a06);
+  a21=casadi_sq(a11);
+  a15=(a15*a21);
+  a15=(a20-a15);
+  a15=(a19?a15:0);
+  a21=(!a19);
+  a21=(a21?a20:0);
+  a15=(a15+a21);
+  a15=(a12?a15:0);
+  a08=(a08+a15);
+  a08=(a17?a08:0);
+  a16=(a16+a08);
+  a08=arg[3]? arg[3][20] : 0;
+  a08=(a08-a05);
+  a15=(a16*a08);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a21=arg[3]? arg[3][19] : 0;
+  a21=(a21-a15);
+  a16=(a16*a21);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a22=arg[3]? arg[3][23] : 0;
+  a23=-1.;
+  a15=casadi_sq(a15);
+  a05=casadi_sq(a05);
+  a15=(a15+a05);
+  a05=arg[3]? arg[3][0] : 0;
+  a24=(a05-a04);
+  a25=(a05+a04);
+  a24=(a24*a25);
+  a25=(a15-a24);
+  a26=(2.*a04);
+  a25=(a25/a26);
+  a26=sqrt(a15);
+  a25=(a25/a26);
+  a25=casadi_fmax(a23,a25);
+  a25=casadi_fmin(a20,a25);
+  a25=acos(a25);
+  a25=(a22*a25);
+  a25=(a16-a25);
+  a27=cos(a25);
+  a28=(a04*a27);
+  a29=sin(a25);
+  a30=(a04*a29);
+  a15=(a15+a24);
+  a24=(2.*a05);
+  a15=(a15/a24);
+  a15=(a15/a26);
+  a23=casadi_fmax(a23,a15);
+  a20=casadi_fmin(a20,a23);
+  a20=acos(a20);
+  a22=(a22*a20);
+  a16=(a16+a22);
+  a22=cos(a16);
+  a20=(a05*a22);
+  a23=(a30*a20);
+  a15=sin(a16);
+  a26=(a05*a15);
+  a31=(a26*a28);
+  a23=(a23-a31);
+  a28=(a28/a23);
+  a31=(a09?a14:0);
+  a32=(-a14);
+  a32=(a19?a32:0);
+  a32=(a12?a32:0);
+  a32=(a17?a32:0);
+  a31=(a31+a32);
+  a32=(a31*a21);
+  a32=(a07?a32:0);
+  a33=(a14*a06);
+  a09=(a09?a33:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a19=(a19?a14:0);
+  a12=(a12?a19:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a21=(a09*a21);
+  a17=(a28*a21);
+  a30=(a30/a23);
+  a09=(a09*a08);
+  a18=(a30*a09);
+  a17=(a17+a18);
+  a22=(a22*a17);
+  a22=(a05*a22);
+  a22=(a17*a22);
+  a22=(a07?a22:0);
+  a22=(a07?a22:0);
+  a20=(a20/a23);
+  a21=(a20*a21);
+  a26=(a26/a23);
+  a09=(a26*a09);
+  a21=(a21+a09);
+  a27=(a27*a21);
+  a27=(a04*a27);
+  a27=(a21*a27);
+  a27=(a07?a27:0);
+  a27=(-a27);
+  a27=(a07?a27:0);
+  a22=(a22-a27);
+  a32=(a32+a22);
+  a28=(a28*a32);
+  a31=(a31*a08);
+  a31=(a07?a31:0);
+  a15=(a15*a17);
+  a15=(a05*a15);
+  a15=(a17*a15);
+  a15=(a07?a15:0);
+  a15=(a07?a15:0);
+  a29=(a29*a21);
+  a29=(a04*a29);
+  a29=(a21*a29);
+  a29=(a07?a29:0);
+  a29=(-a29);
+  a29=(a07?a29:0);
+  a15=(a15-a29);
+  a31=(a31+a15);
+  a30=(a30*a31);
+  a28=(a28+a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a15=arg[3]? arg[3][15] : 0;
+  a29=arg[3]? arg[3][16] : 0;
+  a08=arg[3]? arg[3][11] : 0;
+  a22=arg[3]? arg[3][12] : 0;
+  a27=arg[3]? arg[3][13] : 0;
+  a27=(a27*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a27=(a27+a06);
+  a27=sin(a27);
+  a22=(a22*a27);
+  a08=(a08+a22);
+  a29=(a29*a08);
+  a15=(a15+a29);
+  a30=(a30+a15);
+  a25=(a25-a01);
+  a16=(a16-a00);
+  a00=(a25-a16);
+  a01=cos(a00);
+  a15=(a10*a08);
+  a29=(a04*a01);
+  a22=(2.*a29);
+  a22=(a15*a22);
+  a27=(a04*a22);
+  a06=(a01*a27);
+  a30=(a30+a06);
+  a00=sin(a00);
+  a06=(a04*a00);
+  a09=(2.*a06);
+  a09=(a15*a09);
+  a23=(a04*a09);
+  a18=(a00*a23);
+  a30=(a30+a18);
+  a18=arg[3]? arg[3][3] : 0;
+  a12=arg[3]? arg[3][5] : 0;
+  a19=(a10*a12);
+  a14=(a18*a01);
+  a11=(2.*a14);
+  a11=(a19*a11);
+  a13=(a18*a11);
+  a33=(a01*a13);
+  a30=(a30+a33);
+  a33=(a18*a00);
+  a34=(2.*a33);
+  a34=(a19*a34);
+  a35=(a18*a34);
+  a36=(a00*a35);
+  a30=(a30+a36);
+  a36=arg[3]? arg[3][6] : 0;
+  a37=(a15*a24);
+  a37=(a05*a37);
+  a36=(a36+a37);
+  a24=(a19*a24);
+  a24=(a05*a24);
+  a36=(a36+a24);
+  a24=arg[3]? arg[3][2] : 0;
+  a37=arg[3]? arg[3][4] : 0;
+  a38=(a10*a37);
+  a39=(2.*a24);
+  a38=(a38*a39);
+  a38=(a24*a38);
+  a36=(a36+a38);
+  a38=(a36*a30);
+  a22=(a05*a22);
+  a11=(a05*a11);
+  a22=(a22+a11);
+  a11=casadi_sq(a22);
+  a38=(a38-a11);
+  a30=(a30/a38);
+  a11=arg[2]? arg[2][0] : 0;
+  a06=(-a06);
+  a06=(2.*a06);
+  a06=(a15*a06);
+  a39=(a05*a06);
+  a33=(-a33);
+  a33=(2.*a33);
+  a33=(a19*a33);
+  a40=(a05*a33);
+  a39=(a39+a40);
+  a39=(2.*a39);
+  a40=(a27*a00);
+  a41=(a01*a23);
+  a41=(a40+a41);
+  a29=(-a29);
+  a29=(2.*a29);
+  a15=(a15*a29);
+  a15=(a04*a15);
+  a15=(a00*a15);
+  a23=(a23*a01);
+  a15=(a15-a23);
+  a41=(a41+a15);
+  a15=(a13*a00);
+  a29=(a01*a35);
+  a29=(a15+a29);
+  a41=(a41+a29);
+  a14=(-a14);
+  a14=(2.*a14);
+  a19=(a19*a14);
+  a19=(a18*a19);
+  a19=(a00*a19);
+  a35=(a35*a01);
+  a19=(a19-a35);
+  a41=(a41+a19);
+  a39=(a39-a41);
+  a39=(a10*a39);
+  a21=(a07?a21:0);
+  a21=(a21+a03);
+  a39=(a39*a21);
+  a39=(a39*a21);
+  a16=cos(a16);
+  a03=arg[3]? arg[3][10] : 0;
+  a08=(a08*a03);
+  a12=(a12*a03);
+  a19=(a08+a12);
+  a19=(a05*a19);
+  a37=(a37*a03);
+  a24=(a24*a37);
+  a19=(a19+a24);
+  a16=(a16*a19);
+  a39=(a39+a16);
+  a16=arg[3]? arg[3][8] : 0;
+  a07=(a07?a17:0);
+  a07=(a07-a02);
+  a16=(a16*a07);
+  a39=(a39+a16);
+  a11=(a11-a39);
+  a30=(a30*a11);
+  a22=(a22/a38);
+  a39=arg[2]? arg[2][1] : 0;
+  a09=(a05*a09);
+  a05=(a05*a34);
+  a09=(a09+a05);
+  a09=(a09*a07);
+  a41=(a10*a41);
+  a05=(a41*a21);
+  a09=(a09-a05);
+  a09=(a09*a07);
+  a41=(a41*a07);
+  a06=(a04*a06);
+  a06=(a01*a06);
+  a06=(a06-a40);
+  a27=(a00*a27);
+  a23=(a23+a27);
+  a06=(a06+a23);
+  a33=(a18*a33);
+  a01=(a01*a33);
+  a01=(a01-a15);
+  a06=(a06+a01);
+  a00=(a00*a13);
+  a35=(a35+a00);
+  a06=(a06+a35);
+  a10=(a10*a06);
+  a10=(a10*a21);
+  a41=(a41-a10);
+  a41=(a41*a21);
+  a09=(a09-a41);
+  a25=cos(a25);
+  a04=(a04*a08);
+  a18=(a18*a12);
+  a04=(a04+a18);
+  a25=(a25*a04);
+  a09=(a09+a25);
+  a25=arg[3]? arg[3][9] : 0;
+  a25=(a25*a21);
+  a09=(a09-a25);
+  a39=(a39-a09);
+  a09=(a22*a39);
+  a30=(a30-a09);
+  a28=(a28-a30);
+  if (res[0]!=0) res[0][4]=a28;
+  a20=(a20*a32);
+  a26=(a26*a31);
+  a20=(a20+a26);
+  a36=(a36/a38);
+  a36=(a36*a39);
+  a22=(a22*a11);
+  a36=(a36-a22);
+  a20=(a20+a36);
+  a20=(-a20);
+  if (res[0]!=0) res[0][5]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f34(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_none_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_none_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_none_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_none_rhs_jac_x:(t,x[6],u[2],p[24])->(A[6x6]) */
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=5.0000000000000000e-01;
+  a04=arg[3]? arg[3][0] : 0;
+  a05=arg[3]? arg[3][11] : 0;
+  a06=arg[3]? arg[3][12] : 0;
+  a07=arg[3]? arg[3][13] : 0;
+  a08=arg[0]? arg[0][0] : 0;
+  a07=(a07*a08);
+  a09=arg[3]? arg[3][14] : 0;
+  a07=(a07+a09);
+  a07=sin(a07);
+  a06=(a06*a07);
+  a05=(a05+a06);
+  a06=(a03*a05);
+  a07=arg[3]? arg[3][1] : 0;
+  a09=arg[3]? arg[3][18] : 0;
+  a10=(a08<a00);
+  a10=(!a10);
+  a11=arg[3]? arg[3][22] : 0;
+  a12=(a08<a11);
+  a13=arg[3]? arg[3][21] : 0;
+  a14=(a13-a11);
+  a15=(1./a14);
+  a16=(a15/a11);
+  a17=(a03*a16);
+  a18=casadi_sq(a08);
+  a18=(a17*a18);
+  a18=(a12?a18:0);
+  a19=(!a12);
+  a20=(a08<a14);
+  a11=(a03*a11);
+  a11=(a08-a11);
+  a11=(a11/a14);
+  a11=(a20?a11:0);
+  a14=(!a20);
+  a21=(a08<=a13);
+  a13=(a13-a08);
+  a22=casadi_sq(a13);
+  a17=(a17*a22);
+  a17=(a01-a17);
+  a17=(a21?a17:0);
+  a22=(!a21);
+  a22=(a22?a01:0);
+  a17=(a17+a22);
+  a17=(a14?a17:0);
+  a11=(a11+a17);
+  a11=(a19?a11:0);
+  a18=(a18+a11);
+  a11=arg[3]? arg[3][20] : 0;
+  a11=(a11-a09);
+  a17=(a18*a11);
+  a17=(a10?a17:0);
+  a09=(a09+a17);
+  a17=arg[3]? arg[3][17] : 0;
+  a22=arg[3]? arg[3][19] : 0;
+  a22=(a22-a17);
+  a18=(a18*a22);
+  a18=(a10?a18:0);
+  a17=(a17+a18);
+  a18=atan2(a09,a17);
+  a23=arg[3]? arg[3][23] : 0;
+  a24=-1.;
+  a17=casadi_sq(a17);
+  a09=casadi_sq(a09);
+  a17=(a17+a09);
+  a09=(a04-a07);
+  a25=(a04+a07);
+  a09=(a09*a25);
+  a25=(a17-a09);
+  a26=(2.*a07);
+  a25=(a25/a26);
+  a26=sqrt(a17);
+  a25=(a25/a26);
+  a25=casadi_fmax(a24,a25);
+  a25=casadi_fmin(a01,a25);
+  a25=acos(a25);
+  a25=(a23*a25);
+  a25=(a18-a25);
+  a27=arg[1]? arg[1][3] : 0;
+  a27=(a25-a27);
+  a17=(a17+a09);
+  a09=(2.*a04);
+  a17=(a17/a09);
+  a17=(a17/a26);
+  a24=casadi_fmax(a24,a17);
+  a24=casadi_fmin(a01,a24);
+  a24=acos(a24);
+  a23=(a23*a24);
+  a18=(a18+a23);
+  a23=arg[1]? arg[1][2] : 0;
+  a23=(a18-a23);
+  a24=(a27-a23);
+  a17=sin(a24);
+  a26=(a07*a17);
+  a28=(-a26);
+  a28=(2.*a28);
+  a28=(a06*a28);
+  a29=(a04*a28);
+  a30=arg[3]? arg[3][5] : 0;
+  a31=(a03*a30);
+  a32=arg[3]? arg[3][3] : 0;
+  a33=(a32*a17);
+  a34=(-a33);
+  a34=(2.*a34);
+  a34=(a31*a34);
+  a35=(a04*a34);
+  a29=(a29+a35);
+  a35=(2.*a29);
+  a24=cos(a24);
+  a36=(a07*a24);
+  a37=(2.*a36);
+  a37=(a06*a37);
+  a38=(a07*a37);
+  a39=(a38*a17);
+  a26=(2.*a26);
+  a26=(a06*a26);
+  a40=(a07*a26);
+  a41=(a24*a40);
+  a41=(a39+a41);
+  a36=(-a36);
+  a36=(2.*a36);
+  a36=(a06*a36);
+  a42=(a07*a36);
+  a43=(a17*a42);
+  a44=(a40*a24);
+  a43=(a43-a44);
+  a41=(a41+a43);
+  a43=(a32*a24);
+  a45=(2.*a43);
+  a45=(a31*a45);
+  a46=(a32*a45);
+  a47=(a46*a17);
+  a33=(2.*a33);
+  a33=(a31*a33);
+  a48=(a32*a33);
+  a49=(a24*a48);
+  a49=(a47+a49);
+  a41=(a41+a49);
+  a43=(-a43);
+  a43=(2.*a43);
+  a43=(a31*a43);
+  a49=(a32*a43);
+  a50=(a17*a49);
+  a51=(a48*a24);
+  a50=(a50-a51);
+  a41=(a41+a50);
+  a35=(a35-a41);
+  a35=(a03*a35);
+  a50=cos(a18);
+  a50=(a04*a50);
+  a52=sin(a25);
+  a52=(a07*a52);
+  a53=(a52*a50);
+  a18=sin(a18);
+  a18=(a04*a18);
+  a25=cos(a25);
+  a25=(a07*a25);
+  a54=(a18*a25);
+  a53=(a53-a54);
+  a50=(a50/a53);
+  a08=(a16*a08);
+  a12=(a12?a08:0);
+  a20=(a20?a15:0);
+  a16=(a16*a13);
+  a21=(a21?a16:0);
+  a14=(a14?a21:0);
+  a20=(a20+a14);
+  a19=(a19?a20:0);
+  a12=(a12+a19);
+  a22=(a12*a22);
+  a50=(a50*a22);
+  a18=(a18/a53);
+  a12=(a12*a11);
+  a18=(a18*a12);
+  a50=(a50+a18);
+  a50=(a10?a50:0);
+  a18=arg[1]? arg[1][5] : 0;
+  a50=(a50+a18);
+  a18=(a35*a50);
+  a18=(a18*a50);
+  a11=cos(a23);
+  a19=arg[3]? arg[3][10] : 0;
+  a20=(a05*a19);
+  a30=(a30*a19);
+  a14=(a20+a30);
+  a14=(a04*a14);
+  a21=arg[3]? arg[3][2] : 0;
+  a16=arg[3]? arg[3][4] : 0;
+  a19=(a16*a19);
+  a19=(a21*a19);
+  a14=(a14+a19);
+  a11=(a11*a14);
+  a18=(a18+a11);
+  a11=arg[3]? arg[3][8] : 0;
+  a25=(a25/a53);
+  a25=(a25*a22);
+  a52=(a52/a53);
+  a52=(a52*a12);
+  a25=(a25+a52);
+  a10=(a10?a25:0);
+  a25=arg[1]? arg[1][4] : 0;
+  a10=(a10-a25);
+  a25=(a11*a10);
+  a18=(a18+a25);
+  a02=(a02-a18);
+  a28=(a07*a28);
+  a18=(a24*a28);
+  a18=(a18-a39);
+  a39=(a17*a38);
+  a44=(a44+a39);
+  a18=(a18+a44);
+  a34=(a32*a34);
+  a44=(a24*a34);
+  a44=(a44-a47);
+  a18=(a18+a44);
+  a44=(a17*a46);
+  a51=(a51+a44);
+  a18=(a18+a51);
+  a51=arg[3]? arg[3][6] : 0;
+  a06=(a06*a09);
+  a06=(a04*a06);
+  a51=(a51+a06);
+  a31=(a31*a09);
+  a31=(a04*a31);
+  a51=(a51+a31);
+  a16=(a03*a16);
+  a31=(2.*a21);
+  a16=(a16*a31);
+  a21=(a21*a16);
+  a51=(a51+a21);
+  a21=arg[3]? arg[3][7] : 0;
+  a16=arg[3]? arg[3][15] : 0;
+  a31=arg[3]? arg[3][16] : 0;
+  a31=(a31*a05);
+  a16=(a16+a31);
+  a21=(a21+a16);
+  a16=(a24*a38);
+  a21=(a21+a16);
+  a31=(a17*a40);
+  a21=(a21+a31);
+  a05=(a24*a46);
+  a21=(a21+a05);
+  a09=(a17*a48);
+  a21=(a21+a09);
+  a06=(a51*a21);
+  a37=(a04*a37);
+  a45=(a04*a45);
+  a37=(a37+a45);
+  a45=casadi_sq(a37);
+  a06=(a06-a45);
+  a45=(a18/a06);
+  a21=(a21/a06);
+  a44=(a21/a06);
+  a47=(a51*a18);
+  a39=(2.*a37);
+  a25=(a39*a29);
+  a47=(a47-a25);
+  a25=(a44*a47);
+  a45=(a45-a25);
+  a45=(a02*a45);
+  a36=(a04*a36);
+  a43=(a04*a43);
+  a36=(a36+a43);
+  a43=(2.*a36);
+  a25=(a17*a28);
+  a38=(a38*a24);
+  a52=(a25+a38);
+  a40=(a40*a17);
+  a12=(a16-a40);
+  a53=(a52+a12);
+  a22=(a42*a24);
+  a19=(a22+a31);
+  a19=(a19-a12);
+  a53=(a53+a19);
+  a19=(a17*a34);
+  a46=(a46*a24);
+  a13=(a19+a46);
+  a48=(a48*a17);
+  a15=(a05-a48);
+  a08=(a13+a15);
+  a53=(a53+a08);
+  a08=(a49*a24);
+  a54=(a08+a09);
+  a54=(a54-a15);
+  a53=(a53+a54);
+  a43=(a43-a53);
+  a43=(a03*a43);
+  a43=(a50*a43);
+  a43=(a50*a43);
+  a23=sin(a23);
+  a14=(a14*a23);
+  a43=(a43+a14);
+  a14=(a21*a43);
+  a45=(a45-a14);
+  a14=arg[2]? arg[2][1] : 0;
+  a26=(a04*a26);
+  a04=(a04*a33);
+  a26=(a26+a04);
+  a04=(a26*a10);
+  a33=(a03*a41);
+  a23=(a33*a50);
+  a04=(a04-a23);
+  a23=(a04*a10);
+  a54=(a33*a10);
+  a18=(a03*a18);
+  a55=(a18*a50);
+  a54=(a54-a55);
+  a55=(a54*a50);
+  a23=(a23-a55);
+  a55=cos(a27);
+  a07=(a07*a20);
+  a32=(a32*a30);
+  a07=(a07+a32);
+  a55=(a55*a07);
+  a23=(a23+a55);
+  a55=arg[3]? arg[3][9] : 0;
+  a32=(a55*a50);
+  a23=(a23-a32);
+  a14=(a14-a23);
+  a29=(a29/a06);
+  a23=(a37/a06);
+  a32=(a23/a06);
+  a30=(a32*a47);
+  a29=(a29-a30);
+  a30=(a14*a29);
+  a37=(a10*a37);
+  a53=(a03*a53);
+  a20=(a50*a53);
+  a37=(a37-a20);
+  a37=(a10*a37);
+  a53=(a10*a53);
+  a42=(a24*a42);
+  a28=(a28*a17);
+  a20=(a42-a28);
+  a20=(a20-a52);
+  a52=(a38+a25);
+  a12=(a12+a52);
+  a20=(a20+a12);
+  a24=(a24*a49);
+  a34=(a34*a17);
+  a17=(a24-a34);
+  a17=(a17-a13);
+  a20=(a20+a17);
+  a17=(a46+a19);
+  a15=(a15+a17);
+  a20=(a20+a15);
+  a20=(a03*a20);
+  a20=(a50*a20);
+  a53=(a53-a20);
+  a53=(a50*a53);
+  a37=(a37-a53);
+  a53=(a23*a37);
+  a30=(a30-a53);
+  a45=(a45-a30);
+  a45=(-a45);
+  if (res[0]!=0) res[0][16]=a45;
+  a45=(a51/a06);
+  a30=(a45/a06);
+  a47=(a30*a47);
+  a47=(a14*a47);
+  a37=(a45*a37);
+  a47=(a47+a37);
+  a29=(a02*a29);
+  a43=(a23*a43);
+  a29=(a29-a43);
+  a47=(a47+a29);
+  if (res[0]!=0) res[0][17]=a47;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a47=(a41/a06);
+  a51=(a51*a41);
+  a41=(a39*a26);
+  a51=(a51-a41);
+  a44=(a44*a51);
+  a47=(a47-a44);
+  a47=(a02*a47);
+  a31=(a31-a38);
+  a38=(a40+a42);
+  a38=(a31+a38);
+  a25=(a25-a22);
+  a42=(a42+a40);
+  a25=(a25-a42);
+  a38=(a38+a25);
+  a09=(a09-a46);
+  a46=(a48+a24);
+  a46=(a09+a46);
+  a38=(a38+a46);
+  a19=(a19-a08);
+  a24=(a24+a48);
+  a19=(a19-a24);
+  a38=(a38+a19);
+  a39=(a39-a38);
+  a39=(a03*a39);
+  a39=(a50*a39);
+  a39=(a50*a39);
+  a19=(a21*a39);
+  a47=(a47-a19);
+  a06=(a26/a06);
+  a32=(a32*a51);
+  a06=(a06-a32);
+  a32=(a14*a06);
+  a36=(a10*a36);
+  a38=(a03*a38);
+  a19=(a50*a38);
+  a36=(a36-a19);
+  a36=(a10*a36);
+  a38=(a10*a38);
+  a28=(a28+a16);
+  a28=(a28-a31);
+  a42=(a42+a31);
+  a28=(a28+a42);
+  a34=(a34+a05);
+  a34=(a34-a09);
+  a28=(a28+a34);
+  a24=(a24+a09);
+  a28=(a28+a24);
+  a03=(a03*a28);
+  a03=(a50*a03);
+  a38=(a38-a03);
+  a38=(a50*a38);
+  a36=(a36-a38);
+  a27=sin(a27);
+  a07=(a07*a27);
+  a36=(a36+a07);
+  a07=(a23*a36);
+  a32=(a32-a07);
+  a47=(a47-a32);
+  a47=(-a47);
+  if (res[0]!=0) res[0][22]=a47;
+  a30=(a30*a51);
+  a14=(a14*a30);
+  a36=(a45*a36);
+  a14=(a14+a36);
+  a02=(a02*a06);
+  a39=(a23*a39);
+  a02=(a02-a39);
+  a14=(a14+a02);
+  if (res[0]!=0) res[0][23]=a14;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a14=(a50*a33);
+  a26=(a10*a26);
+  a26=(a26+a04);
+  a14=(a14-a26);
+  a26=(a23*a14);
+  a04=(a21*a11);
+  a26=(a26+a04);
+  a26=(-a26);
+  if (res[0]!=0) res[0][28]=a26;
+  a11=(a23*a11);
+  a14=(a45*a14);
+  a11=(a11+a14);
+  if (res[0]!=0) res[0][29]=a11;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a35=(a50*a35);
+  a35=(2.*a35);
+  a21=(a21*a35);
+  a10=(a10*a33);
+  a50=(a50*a18);
+  a54=(a54-a50);
+  a10=(a10+a54);
+  a10=(a10+a55);
+  a55=(a23*a10);
+  a21=(a21+a55);
+  if (res[0]!=0) res[0][34]=a21;
+  a45=(a45*a10);
+  a23=(a23*a35);
+  a45=(a45+a23);
+  a45=(-a45);
+  if (res[0]!=0) res[0][35]=a45;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f35(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_none_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_none_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_none_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_none_outputs:(t,x[6],u[2],p[24])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26;
+  a00=arg[3]? arg[3][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a03=(a01<a02);
+  a03=(!a03);
+  a04=arg[3]? arg[3][22] : 0;
+  a05=(a01<a04);
+  a06=5.0000000000000000e-01;
+  a07=arg[3]? arg[3][21] : 0;
+  a08=(a07-a04);
+  a09=(1./a08);
+  a10=(a09/a04);
+  a11=(a06*a10);
+  a12=casadi_sq(a01);
+  a12=(a11*a12);
+  a12=(a05?a12:0);
+  a13=(!a05);
+  a14=(a01<a08);
+  a06=(a06*a04);
+  a06=(a01-a06);
+  a06=(a06/a08);
+  a06=(a14?a06:0);
+  a08=(!a14);
+  a04=(a01<=a07);
+  a15=1.;
+  a07=(a07-a01);
+  a16=casadi_sq(a07);
+  a11=(a11*a16);
+  a11=(a15-a11);
+  a11=(a04?a11:0);
+  a16=(!a04);
+  a16=(a16?a15:0);
+  a11=(a11+a16);
+  a11=(a08?a11:0);
+  a06=(a06+a11);
+  a06=(a13?a06:0);
+  a12=(a12+a06);
+  a06=arg[3]? arg[3][20] : 0;
+  a06=(a06-a00);
+  a11=(a12*a06);
+  a11=(a03?a11:0);
+  a00=(a00+a11);
+  a11=arg[3]? arg[3][17] : 0;
+  a16=arg[3]? arg[3][19] : 0;
+  a16=(a16-a11);
+  a12=(a12*a16);
+  a12=(a03?a12:0);
+  a11=(a11+a12);
+  a12=atan2(a00,a11);
+  a17=arg[3]? arg[3][23] : 0;
+  a18=-1.;
+  a19=casadi_sq(a11);
+  a20=casadi_sq(a00);
+  a19=(a19+a20);
+  a20=arg[3]? arg[3][0] : 0;
+  a21=arg[3]? arg[3][1] : 0;
+  a22=(a20-a21);
+  a23=(a20+a21);
+  a22=(a22*a23);
+  a23=(a19+a22);
+  a24=(2.*a20);
+  a23=(a23/a24);
+  a24=sqrt(a19);
+  a23=(a23/a24);
+  a23=casadi_fmax(a18,a23);
+  a23=casadi_fmin(a15,a23);
+  a23=acos(a23);
+  a23=(a17*a23);
+  a23=(a12+a23);
+  a25=arg[1]? arg[1][2] : 0;
+  a25=(a23-a25);
+  if (res[0]!=0) res[0][0]=a25;
+  a19=(a19-a22);
+  a22=(2.*a21);
+  a19=(a19/a22);
+  a19=(a19/a24);
+  a18=casadi_fmax(a18,a19);
+  a15=casadi_fmin(a15,a18);
+  a15=acos(a15);
+  a17=(a17*a15);
+  a12=(a12-a17);
+  a17=arg[1]? arg[1][3] : 0;
+  a17=(a12-a17);
+  if (res[0]!=0) res[0][1]=a17;
+  a15=cos(a12);
+  a15=(a21*a15);
+  a18=sin(a12);
+  a18=(a21*a18);
+  a19=cos(a23);
+  a19=(a20*a19);
+  a24=(a18*a19);
+  a22=sin(a23);
+  a22=(a20*a22);
+  a26=(a22*a15);
+  a24=(a24-a26);
+  a15=(a15/a24);
+  a26=(a10*a01);
+  a05=(a05?a26:0);
+  a14=(a14?a09:0);
+  a10=(a10*a07);
+  a04=(a04?a10:0);
+  a08=(a08?a04:0);
+  a14=(a14+a08);
+  a13=(a13?a14:0);
+  a05=(a05+a13);
+  a16=(a05*a16);
+  a15=(a15*a16);
+  a18=(a18/a24);
+  a05=(a05*a06);
+  a18=(a18*a05);
+  a15=(a15+a18);
+  a15=(a03?a15:0);
+  a18=arg[1]? arg[1][4] : 0;
+  a18=(a15-a18);
+  if (res[1]!=0) res[1][0]=a18;
+  a19=(a19/a24);
+  a19=(a19*a16);
+  a22=(a22/a24);
+  a22=(a22*a05);
+  a19=(a19+a22);
+  a03=(a03?a19:0);
+  a19=arg[1]? arg[1][5] : 0;
+  a19=(a03+a19);
+  a19=(-a19);
+  if (res[1]!=0) res[1][1]=a19;
+  if (res[2]!=0) res[2][0]=a02;
+  if (res[2]!=0) res[2][1]=a02;
+  if (res[3]!=0) res[3][0]=a23;
+  if (res[3]!=0) res[3][1]=a12;
+  if (res[4]!=0) res[4][0]=a15;
+  a03=(-a03);
+  if (res[4]!=0) res[4][1]=a03;
+  a03=cos(a25);
+  a03=(a20*a03);
+  a15=cos(a17);
+  a15=(a21*a15);
+  a03=(a03+a15);
+  if (res[5]!=0) res[5][0]=a03;
+  a25=sin(a25);
+  a20=(a20*a25);
+  a17=sin(a17);
+  a21=(a21*a17);
+  a20=(a20+a21);
+  if (res[5]!=0) res[5][1]=a20;
+  if (res[6]!=0) res[6][0]=a11;
+  if (res[6]!=0) res[6][1]=a00;
+  a00=arg[3]? arg[3][11] : 0;
+  a11=arg[3]? arg[3][12] : 0;
+  a20=arg[3]? arg[3][13] : 0;
+  a20=(a20*a01);
+  a01=arg[3]? arg[3][14] : 0;
+  a20=(a20+a01);
+  a20=sin(a20);
+  a11=(a11*a20);
+  a00=(a00+a11);
+  if (res[7]!=0) res[7][0]=a00;
+  a11=arg[3]? arg[3][15] : 0;
+  a20=arg[3]? arg[3][16] : 0;
+  a20=(a20*a00);
+  a11=(a11+a20);
+  if (res[7]!=0) res[7][1]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f36(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_none_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_none_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_none_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_none_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_none_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_drive_pid_rhs:(t,x[6],u[2],p[35])->(xdot[6]) */
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[3]? arg[3][25] : 0;
+  a02=casadi_sq(a02);
+  a03=arg[3]? arg[3][34] : 0;
+  a04=arg[3]? arg[3][0] : 0;
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][11] : 0;
+  a07=arg[3]? arg[3][12] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=arg[0]? arg[0][0] : 0;
+  a08=(a08*a09);
+  a10=arg[3]? arg[3][14] : 0;
+  a08=(a08+a10);
+  a08=sin(a08);
+  a07=(a07*a08);
+  a06=(a06+a07);
+  a07=(a05*a06);
+  a08=arg[3]? arg[3][1] : 0;
+  a10=arg[1]? arg[1][1] : 0;
+  a11=arg[1]? arg[1][0] : 0;
+  a12=(a10-a11);
+  a13=cos(a12);
+  a14=(a08*a13);
+  a14=(2.*a14);
+  a14=(a07*a14);
+  a15=(a04*a14);
+  a16=arg[3]? arg[3][5] : 0;
+  a17=(a05*a16);
+  a18=arg[3]? arg[3][3] : 0;
+  a19=(a18*a13);
+  a19=(2.*a19);
+  a19=(a17*a19);
+  a20=(a04*a19);
+  a15=(a15+a20);
+  a15=(a03*a15);
+  a15=(a02*a15);
+  a20=arg[3]? arg[3][24] : 0;
+  a21=arg[3]? arg[3][6] : 0;
+  a22=(2.*a04);
+  a23=(a07*a22);
+  a23=(a04*a23);
+  a21=(a21+a23);
+  a23=(a17*a22);
+  a23=(a04*a23);
+  a21=(a21+a23);
+  a23=arg[3]? arg[3][2] : 0;
+  a24=arg[3]? arg[3][4] : 0;
+  a25=(a05*a24);
+  a26=(2.*a23);
+  a25=(a25*a26);
+  a25=(a23*a25);
+  a21=(a21+a25);
+  a21=(a02*a21);
+  a21=(a20+a21);
+  a25=arg[3]? arg[3][7] : 0;
+  a26=arg[3]? arg[3][15] : 0;
+  a27=arg[3]? arg[3][16] : 0;
+  a27=(a27*a06);
+  a26=(a26+a27);
+  a25=(a25+a26);
+  a14=(a08*a14);
+  a14=(a13*a14);
+  a25=(a25+a14);
+  a12=sin(a12);
+  a14=(a08*a12);
+  a14=(2.*a14);
+  a14=(a07*a14);
+  a14=(a08*a14);
+  a14=(a12*a14);
+  a25=(a25+a14);
+  a19=(a18*a19);
+  a19=(a13*a19);
+  a25=(a25+a19);
+  a19=(a18*a12);
+  a19=(2.*a19);
+  a19=(a17*a19);
+  a19=(a18*a19);
+  a19=(a12*a19);
+  a25=(a25+a19);
+  a25=(a02*a25);
+  a20=(a20+a25);
+  a25=(a21*a20);
+  a19=casadi_sq(a15);
+  a25=(a25-a19);
+  a15=(a15/a25);
+  a19=arg[3]? arg[3][27] : 0;
+  a14=arg[3]? arg[3][9] : 0;
+  a14=(a02*a14);
+  a19=(a19+a14);
+  a19=(a19*a01);
+  a14=(a01-a00);
+  a26=(a12*a14);
+  a27=(a01*a26);
+  a28=(a08*a27);
+  a28=(-a28);
+  a28=(2.*a28);
+  a28=(a07*a28);
+  a29=(a08*a28);
+  a29=(a13*a29);
+  a30=(a04*a00);
+  a31=(a13*a01);
+  a32=(a08*a31);
+  a32=(a30+a32);
+  a32=(2.*a32);
+  a32=(a32*a07);
+  a32=(a08*a32);
+  a33=(a32*a26);
+  a29=(a29-a33);
+  a33=(a12*a01);
+  a34=(a08*a33);
+  a34=(2.*a34);
+  a34=(a34*a07);
+  a34=(a08*a34);
+  a14=(a13*a14);
+  a35=(a34*a14);
+  a36=(a01*a14);
+  a37=(a08*a36);
+  a37=(2.*a37);
+  a07=(a07*a37);
+  a07=(a08*a07);
+  a07=(a12*a07);
+  a35=(a35+a07);
+  a29=(a29+a35);
+  a27=(a18*a27);
+  a27=(-a27);
+  a27=(2.*a27);
+  a27=(a17*a27);
+  a35=(a18*a27);
+  a35=(a13*a35);
+  a31=(a18*a31);
+  a30=(a30+a31);
+  a30=(2.*a30);
+  a30=(a30*a17);
+  a30=(a18*a30);
+  a26=(a30*a26);
+  a35=(a35-a26);
+  a29=(a29+a35);
+  a33=(a18*a33);
+  a33=(2.*a33);
+  a33=(a33*a17);
+  a33=(a18*a33);
+  a14=(a33*a14);
+  a36=(a18*a36);
+  a36=(2.*a36);
+  a17=(a17*a36);
+  a17=(a18*a17);
+  a17=(a12*a17);
+  a14=(a14+a17);
+  a29=(a29+a14);
+  a34=(a01*a34);
+  a34=(a13*a34);
+  a32=(a01*a32);
+  a32=(a12*a32);
+  a34=(a34-a32);
+  a30=(a01*a30);
+  a12=(a12*a30);
+  a34=(a34-a12);
+  a33=(a01*a33);
+  a13=(a13*a33);
+  a34=(a34+a13);
+  a29=(a29-a34);
+  a29=(a03*a29);
+  a13=cos(a10);
+  a33=arg[3]? arg[3][10] : 0;
+  a06=(a06*a33);
+  a12=(a08*a06);
+  a16=(a16*a33);
+  a18=(a18*a16);
+  a12=(a12+a18);
+  a13=(a13*a12);
+  a29=(a29+a13);
+  a13=arg[2]? arg[2][1] : 0;
+  a29=(a29-a13);
+  a29=(a02*a29);
+  a19=(a19+a29);
+  a29=arg[3]? arg[3][29] : 0;
+  a13=arg[3]? arg[3][18] : 0;
+  a12=0.;
+  a12=(a09<a12);
+  a12=(!a12);
+  a18=arg[3]? arg[3][22] : 0;
+  a30=(a09<a18);
+  a32=arg[3]? arg[3][21] : 0;
+  a14=(a32-a18);
+  a17=(1./a14);
+  a36=(a17/a18);
+  a35=(a05*a36);
+  a26=casadi_sq(a09);
+  a26=(a35*a26);
+  a26=(a30?a26:0);
+  a31=(!a30);
+  a07=(a09<a14);
+  a05=(a05*a18);
+  a05=(a09-a05);
+  a05=(a05/a14);
+  a05=(a07?a05:0);
+  a14=(!a07);
+  a18=(a09<=a32);
+  a37=1.;
+  a32=(a32-a09);
+  a38=casadi_sq(a32);
+  a35=(a35*a38);
+  a35=(a37-a35);
+  a35=(a18?a35:0);
+  a38=(!a18);
+  a38=(a38?a37:0);
+  a35=(a35+a38);
+  a35=(a14?a35:0);
+  a05=(a05+a35);
+  a05=(a31?a05:0);
+  a26=(a26+a05);
+  a05=arg[3]? arg[3][20] : 0;
+  a05=(a05-a13);
+  a35=(a26*a05);
+  a35=(a12?a35:0);
+  a13=(a13+a35);
+  a35=arg[3]? arg[3][17] : 0;
+  a38=arg[3]? arg[3][19] : 0;
+  a38=(a38-a35);
+  a26=(a26*a38);
+  a26=(a12?a26:0);
+  a35=(a35+a26);
+  a26=atan2(a13,a35);
+  a39=arg[3]? arg[3][23] : 0;
+  a40=-1.;
+  a35=casadi_sq(a35);
+  a13=casadi_sq(a13);
+  a35=(a35+a13);
+  a13=(a04-a08);
+  a41=(a04+a08);
+  a13=(a13*a41);
+  a41=(a35-a13);
+  a42=(2.*a08);
+  a41=(a41/a42);
+  a42=sqrt(a35);
+  a41=(a41/a42);
+  a41=casadi_fmax(a40,a41);
+  a41=casadi_fmin(a37,a41);
+  a41=acos(a41);
+  a41=(a39*a41);
+  a41=(a26-a41);
+  a10=(a41-a10);
+  a29=(a29*a10);
+  a43=arg[3]? arg[3][33] : 0;
+  a35=(a35+a13);
+  a35=(a35/a22);
+  a35=(a35/a42);
+  a40=casadi_fmax(a40,a35);
+  a37=casadi_fmin(a37,a40);
+  a37=acos(a37);
+  a39=(a39*a37);
+  a26=(a26+a39);
+  a39=cos(a26);
+  a39=(a04*a39);
+  a37=sin(a41);
+  a37=(a08*a37);
+  a40=(a37*a39);
+  a35=sin(a26);
+  a35=(a04*a35);
+  a41=cos(a41);
+  a08=(a08*a41);
+  a41=(a35*a08);
+  a40=(a40-a41);
+  a39=(a39/a40);
+  a09=(a36*a09);
+  a30=(a30?a09:0);
+  a07=(a07?a17:0);
+  a36=(a36*a32);
+  a18=(a18?a36:0);
+  a14=(a14?a18:0);
+  a07=(a07+a14);
+  a31=(a31?a07:0);
+  a30=(a30+a31);
+  a38=(a30*a38);
+  a39=(a39*a38);
+  a35=(a35/a40);
+  a30=(a30*a05);
+  a35=(a35*a30);
+  a39=(a39+a35);
+  a39=(a12?a39:0);
+  a39=(a39+a01);
+  a43=(a43*a39);
+  a29=(a29-a43);
+  a43=arg[3]? arg[3][31] : 0;
+  a39=arg[1]? arg[1][5] : 0;
+  a43=(a43*a39);
+  a29=(a29+a43);
+  a19=(a19-a29);
+  a29=(a15*a19);
+  a20=(a20/a25);
+  a43=arg[3]? arg[3][26] : 0;
+  a39=arg[3]? arg[3][8] : 0;
+  a39=(a02*a39);
+  a43=(a43+a39);
+  a43=(a43*a00);
+  a28=(a04*a28);
+  a27=(a04*a27);
+  a28=(a28+a27);
+  a28=(a28+a34);
+  a03=(a03*a28);
+  a28=cos(a11);
+  a06=(a06+a16);
+  a04=(a04*a06);
+  a24=(a24*a33);
+  a23=(a23*a24);
+  a04=(a04+a23);
+  a28=(a28*a04);
+  a03=(a03+a28);
+  a28=arg[2]? arg[2][0] : 0;
+  a03=(a03-a28);
+  a02=(a02*a03);
+  a43=(a43+a02);
+  a02=arg[3]? arg[3][28] : 0;
+  a26=(a26-a11);
+  a02=(a02*a26);
+  a11=arg[3]? arg[3][32] : 0;
+  a08=(a08/a40);
+  a08=(a08*a38);
+  a37=(a37/a40);
+  a37=(a37*a30);
+  a08=(a08+a37);
+  a12=(a12?a08:0);
+  a12=(a12-a00);
+  a11=(a11*a12);
+  a02=(a02+a11);
+  a11=arg[3]? arg[3][30] : 0;
+  a12=arg[1]? arg[1][4] : 0;
+  a11=(a11*a12);
+  a02=(a02+a11);
+  a43=(a43-a02);
+  a20=(a20*a43);
+  a29=(a29-a20);
+  if (res[0]!=0) res[0][2]=a29;
+  a15=(a15*a43);
+  a21=(a21/a25);
+  a21=(a21*a19);
+  a15=(a15-a21);
+  if (res[0]!=0) res[0][3]=a15;
+  if (res[0]!=0) res[0][4]=a26;
+  if (res[0]!=0) res[0][5]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f37(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_drive_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_drive_pid_rhs_jac_x:(t,x[6],u[2],p[35])->(A[6x6]) */
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89, a90, a91, a92, a93, a94, a95;
+  casadi_real a96, a97, a98;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  a01=arg[3]? arg[3][27] : 0;
+  a02=arg[3]? arg[3][25] : 0;
+  a02=casadi_sq(a02);
+  a03=arg[3]? arg[3][9] : 0;
+  a03=(a02*a03);
+  a01=(a01+a03);
+  a03=arg[1]? arg[1][3] : 0;
+  a04=(a01*a03);
+  a05=arg[3]? arg[3][34] : 0;
+  a06=arg[1]? arg[1][1] : 0;
+  a07=arg[1]? arg[1][0] : 0;
+  a08=(a06-a07);
+  a09=cos(a08);
+  a10=arg[3]? arg[3][1] : 0;
+  a11=5.0000000000000000e-01;
+  a12=arg[3]? arg[3][11] : 0;
+  a13=arg[3]? arg[3][12] : 0;
+  a14=arg[3]? arg[3][13] : 0;
+  a15=arg[0]? arg[0][0] : 0;
+  a14=(a14*a15);
+  a16=arg[3]? arg[3][14] : 0;
+  a14=(a14+a16);
+  a14=sin(a14);
+  a13=(a13*a14);
+  a12=(a12+a13);
+  a13=(a11*a12);
+  a08=sin(a08);
+  a14=arg[1]? arg[1][2] : 0;
+  a16=(a03-a14);
+  a17=(a08*a16);
+  a18=(a03*a17);
+  a19=(a10*a18);
+  a19=(-a19);
+  a19=(2.*a19);
+  a19=(a13*a19);
+  a20=(a10*a19);
+  a21=(a09*a20);
+  a22=arg[3]? arg[3][0] : 0;
+  a23=(a22*a14);
+  a24=(a09*a03);
+  a25=(a10*a24);
+  a25=(a23+a25);
+  a25=(2.*a25);
+  a25=(a25*a13);
+  a25=(a10*a25);
+  a26=(a25*a17);
+  a21=(a21-a26);
+  a26=(a08*a03);
+  a27=(a10*a26);
+  a27=(2.*a27);
+  a27=(a27*a13);
+  a27=(a10*a27);
+  a28=(a09*a16);
+  a29=(a27*a28);
+  a30=(a03*a28);
+  a31=(a10*a30);
+  a31=(2.*a31);
+  a31=(a13*a31);
+  a31=(a10*a31);
+  a32=(a08*a31);
+  a29=(a29+a32);
+  a21=(a21+a29);
+  a29=arg[3]? arg[3][3] : 0;
+  a32=arg[3]? arg[3][5] : 0;
+  a33=(a11*a32);
+  a18=(a29*a18);
+  a18=(-a18);
+  a18=(2.*a18);
+  a18=(a33*a18);
+  a34=(a29*a18);
+  a35=(a09*a34);
+  a24=(a29*a24);
+  a23=(a23+a24);
+  a23=(2.*a23);
+  a23=(a23*a33);
+  a23=(a29*a23);
+  a24=(a23*a17);
+  a35=(a35-a24);
+  a21=(a21+a35);
+  a26=(a29*a26);
+  a26=(2.*a26);
+  a26=(a26*a33);
+  a26=(a29*a26);
+  a35=(a26*a28);
+  a30=(a29*a30);
+  a30=(2.*a30);
+  a30=(a33*a30);
+  a30=(a29*a30);
+  a24=(a08*a30);
+  a35=(a35+a24);
+  a21=(a21+a35);
+  a35=(a03*a27);
+  a24=(a09*a35);
+  a36=(a03*a25);
+  a37=(a08*a36);
+  a24=(a24-a37);
+  a37=(a03*a23);
+  a38=(a08*a37);
+  a24=(a24-a38);
+  a38=(a03*a26);
+  a39=(a09*a38);
+  a24=(a24+a39);
+  a21=(a21-a24);
+  a21=(a05*a21);
+  a39=cos(a06);
+  a40=arg[3]? arg[3][10] : 0;
+  a41=(a12*a40);
+  a42=(a10*a41);
+  a32=(a32*a40);
+  a43=(a29*a32);
+  a42=(a42+a43);
+  a39=(a39*a42);
+  a21=(a21+a39);
+  a39=arg[2]? arg[2][1] : 0;
+  a21=(a21-a39);
+  a21=(a02*a21);
+  a04=(a04+a21);
+  a21=arg[3]? arg[3][29] : 0;
+  a39=arg[3]? arg[3][18] : 0;
+  a43=(a15<a00);
+  a43=(!a43);
+  a44=arg[3]? arg[3][22] : 0;
+  a45=(a15<a44);
+  a46=arg[3]? arg[3][21] : 0;
+  a47=(a46-a44);
+  a48=(1./a47);
+  a49=(a48/a44);
+  a50=(a11*a49);
+  a51=casadi_sq(a15);
+  a51=(a50*a51);
+  a51=(a45?a51:0);
+  a52=(!a45);
+  a53=(a15<a47);
+  a44=(a11*a44);
+  a44=(a15-a44);
+  a44=(a44/a47);
+  a44=(a53?a44:0);
+  a47=(!a53);
+  a54=(a15<=a46);
+  a55=1.;
+  a46=(a46-a15);
+  a56=casadi_sq(a46);
+  a50=(a50*a56);
+  a50=(a55-a50);
+  a50=(a54?a50:0);
+  a56=(!a54);
+  a56=(a56?a55:0);
+  a50=(a50+a56);
+  a50=(a47?a50:0);
+  a44=(a44+a50);
+  a44=(a52?a44:0);
+  a51=(a51+a44);
+  a44=arg[3]? arg[3][20] : 0;
+  a44=(a44-a39);
+  a50=(a51*a44);
+  a50=(a43?a50:0);
+  a39=(a39+a50);
+  a50=arg[3]? arg[3][17] : 0;
+  a56=arg[3]? arg[3][19] : 0;
+  a56=(a56-a50);
+  a51=(a51*a56);
+  a51=(a43?a51:0);
+  a50=(a50+a51);
+  a51=atan2(a39,a50);
+  a57=arg[3]? arg[3][23] : 0;
+  a58=-1.;
+  a50=casadi_sq(a50);
+  a39=casadi_sq(a39);
+  a50=(a50+a39);
+  a39=(a22-a10);
+  a59=(a22+a10);
+  a39=(a39*a59);
+  a59=(a50-a39);
+  a60=(2.*a10);
+  a59=(a59/a60);
+  a60=sqrt(a50);
+  a59=(a59/a60);
+  a59=casadi_fmax(a58,a59);
+  a59=casadi_fmin(a55,a59);
+  a59=acos(a59);
+  a59=(a57*a59);
+  a59=(a51-a59);
+  a61=(a59-a06);
+  a61=(a21*a61);
+  a62=arg[3]? arg[3][33] : 0;
+  a50=(a50+a39);
+  a39=(2.*a22);
+  a50=(a50/a39);
+  a50=(a50/a60);
+  a50=casadi_fmax(a58,a50);
+  a50=casadi_fmin(a55,a50);
+  a50=acos(a50);
+  a57=(a57*a50);
+  a51=(a51+a57);
+  a57=cos(a51);
+  a57=(a22*a57);
+  a50=sin(a59);
+  a50=(a10*a50);
+  a60=(a50*a57);
+  a63=sin(a51);
+  a63=(a22*a63);
+  a59=cos(a59);
+  a59=(a10*a59);
+  a64=(a63*a59);
+  a60=(a60-a64);
+  a57=(a57/a60);
+  a15=(a49*a15);
+  a45=(a45?a15:0);
+  a53=(a53?a48:0);
+  a49=(a49*a46);
+  a54=(a54?a49:0);
+  a47=(a47?a54:0);
+  a53=(a53+a47);
+  a52=(a52?a53:0);
+  a45=(a45+a52);
+  a56=(a45*a56);
+  a57=(a57*a56);
+  a63=(a63/a60);
+  a45=(a45*a44);
+  a63=(a63*a45);
+  a57=(a57+a63);
+  a57=(a43?a57:0);
+  a57=(a57+a03);
+  a57=(a62*a57);
+  a61=(a61-a57);
+  a57=arg[3]? arg[3][31] : 0;
+  a63=arg[1]? arg[1][5] : 0;
+  a63=(a57*a63);
+  a61=(a61+a63);
+  a04=(a04-a61);
+  a61=(a10*a08);
+  a63=(2.*a61);
+  a63=(a13*a63);
+  a44=(a22*a63);
+  a52=(a29*a08);
+  a53=(2.*a52);
+  a53=(a33*a53);
+  a47=(a22*a53);
+  a44=(a44+a47);
+  a44=(a05*a44);
+  a44=(a02*a44);
+  a47=arg[3]? arg[3][24] : 0;
+  a54=arg[3]? arg[3][6] : 0;
+  a49=(a13*a39);
+  a46=(a22*a49);
+  a54=(a54+a46);
+  a39=(a33*a39);
+  a46=(a22*a39);
+  a54=(a54+a46);
+  a46=arg[3]? arg[3][2] : 0;
+  a48=arg[3]? arg[3][4] : 0;
+  a11=(a11*a48);
+  a15=(2.*a46);
+  a11=(a11*a15);
+  a11=(a46*a11);
+  a54=(a54+a11);
+  a54=(a02*a54);
+  a54=(a47+a54);
+  a11=arg[3]? arg[3][7] : 0;
+  a15=arg[3]? arg[3][15] : 0;
+  a64=arg[3]? arg[3][16] : 0;
+  a64=(a64*a12);
+  a15=(a15+a64);
+  a11=(a11+a15);
+  a15=(a10*a09);
+  a64=(2.*a15);
+  a64=(a13*a64);
+  a12=(a10*a64);
+  a65=(a09*a12);
+  a11=(a11+a65);
+  a63=(a10*a63);
+  a65=(a08*a63);
+  a11=(a11+a65);
+  a65=(a29*a09);
+  a66=(2.*a65);
+  a66=(a33*a66);
+  a67=(a29*a66);
+  a68=(a09*a67);
+  a11=(a11+a68);
+  a53=(a29*a53);
+  a68=(a08*a53);
+  a11=(a11+a68);
+  a11=(a02*a11);
+  a47=(a47+a11);
+  a11=(a54*a47);
+  a64=(a22*a64);
+  a66=(a22*a66);
+  a64=(a64+a66);
+  a64=(a05*a64);
+  a64=(a02*a64);
+  a66=casadi_sq(a64);
+  a11=(a11-a66);
+  a66=(a44/a11);
+  a68=(a64/a11);
+  a69=(a68/a11);
+  a70=(a12*a08);
+  a71=(a09*a63);
+  a71=(a70+a71);
+  a15=(-a15);
+  a15=(2.*a15);
+  a15=(a13*a15);
+  a15=(a10*a15);
+  a15=(a08*a15);
+  a72=(a63*a09);
+  a15=(a15-a72);
+  a71=(a71+a15);
+  a15=(a67*a08);
+  a73=(a09*a53);
+  a73=(a15+a73);
+  a71=(a71+a73);
+  a65=(-a65);
+  a65=(2.*a65);
+  a65=(a33*a65);
+  a65=(a29*a65);
+  a65=(a08*a65);
+  a73=(a53*a09);
+  a65=(a65-a73);
+  a71=(a71+a65);
+  a71=(a02*a71);
+  a65=(a54*a71);
+  a44=(a64*a44);
+  a44=(2.*a44);
+  a65=(a65-a44);
+  a44=(a69*a65);
+  a66=(a66-a44);
+  a44=(a04*a66);
+  a20=(a20*a08);
+  a74=(a16*a09);
+  a75=(a03*a74);
+  a76=(a10*a75);
+  a77=(2.*a76);
+  a77=(a13*a77);
+  a78=(a10*a77);
+  a78=(a09*a78);
+  a78=(a20+a78);
+  a79=(a03*a08);
+  a80=(a10*a79);
+  a81=(2.*a80);
+  a81=(a13*a81);
+  a82=(a10*a81);
+  a83=(a17*a82);
+  a84=(a25*a74);
+  a83=(a83-a84);
+  a78=(a78-a83);
+  a83=(a03*a09);
+  a85=(a10*a83);
+  a86=(-a85);
+  a86=(2.*a86);
+  a86=(a13*a86);
+  a86=(a10*a86);
+  a87=(a28*a86);
+  a16=(a16*a08);
+  a88=(a27*a16);
+  a87=(a87+a88);
+  a89=(a03*a16);
+  a90=(a10*a89);
+  a91=(2.*a90);
+  a91=(a13*a91);
+  a91=(a10*a91);
+  a91=(a08*a91);
+  a31=(a31*a09);
+  a91=(a91-a31);
+  a87=(a87+a91);
+  a78=(a78+a87);
+  a34=(a34*a08);
+  a75=(a29*a75);
+  a87=(2.*a75);
+  a87=(a33*a87);
+  a91=(a29*a87);
+  a91=(a09*a91);
+  a91=(a34+a91);
+  a92=(a29*a79);
+  a93=(2.*a92);
+  a93=(a33*a93);
+  a94=(a29*a93);
+  a95=(a17*a94);
+  a74=(a23*a74);
+  a95=(a95-a74);
+  a91=(a91-a95);
+  a78=(a78+a91);
+  a91=(a29*a83);
+  a95=(-a91);
+  a95=(2.*a95);
+  a95=(a33*a95);
+  a95=(a29*a95);
+  a96=(a28*a95);
+  a16=(a26*a16);
+  a96=(a96+a16);
+  a89=(a29*a89);
+  a97=(2.*a89);
+  a97=(a33*a97);
+  a97=(a29*a97);
+  a97=(a08*a97);
+  a30=(a30*a09);
+  a97=(a97-a30);
+  a96=(a96+a97);
+  a78=(a78+a96);
+  a35=(a35*a08);
+  a96=(a03*a86);
+  a96=(a09*a96);
+  a96=(a35+a96);
+  a97=(a03*a82);
+  a97=(a08*a97);
+  a36=(a36*a09);
+  a97=(a97-a36);
+  a96=(a96-a97);
+  a97=(a03*a94);
+  a97=(a08*a97);
+  a37=(a37*a09);
+  a97=(a97-a37);
+  a96=(a96-a97);
+  a38=(a38*a08);
+  a97=(a03*a95);
+  a97=(a09*a97);
+  a97=(a38+a97);
+  a96=(a96+a97);
+  a78=(a78-a96);
+  a78=(a05*a78);
+  a78=(a02*a78);
+  a97=(a68*a78);
+  a44=(a44+a97);
+  a97=arg[3]? arg[3][26] : 0;
+  a98=arg[3]? arg[3][8] : 0;
+  a98=(a02*a98);
+  a97=(a97+a98);
+  a98=(a97*a14);
+  a19=(a22*a19);
+  a18=(a22*a18);
+  a19=(a19+a18);
+  a19=(a19+a24);
+  a19=(a05*a19);
+  a24=cos(a07);
+  a41=(a41+a32);
+  a41=(a22*a41);
+  a48=(a48*a40);
+  a46=(a46*a48);
+  a41=(a41+a46);
+  a24=(a24*a41);
+  a19=(a19+a24);
+  a24=arg[2]? arg[2][0] : 0;
+  a19=(a19-a24);
+  a19=(a02*a19);
+  a98=(a98+a19);
+  a19=arg[3]? arg[3][28] : 0;
+  a51=(a51-a07);
+  a51=(a19*a51);
+  a24=arg[3]? arg[3][32] : 0;
+  a59=(a59/a60);
+  a59=(a59*a56);
+  a50=(a50/a60);
+  a50=(a50*a45);
+  a59=(a59+a50);
+  a43=(a43?a59:0);
+  a43=(a43-a14);
+  a43=(a24*a43);
+  a51=(a51+a43);
+  a43=arg[3]? arg[3][30] : 0;
+  a14=arg[1]? arg[1][4] : 0;
+  a14=(a43*a14);
+  a51=(a51+a14);
+  a98=(a98-a51);
+  a71=(a71/a11);
+  a47=(a47/a11);
+  a51=(a47/a11);
+  a14=(a51*a65);
+  a71=(a71-a14);
+  a71=(a98*a71);
+  a77=(a22*a77);
+  a87=(a22*a87);
+  a77=(a77+a87);
+  a77=(a77+a96);
+  a77=(a05*a77);
+  a07=sin(a07);
+  a41=(a41*a07);
+  a77=(a77-a41);
+  a77=(a02*a77);
+  a77=(a77+a19);
+  a19=(a47*a77);
+  a71=(a71+a19);
+  a44=(a44-a71);
+  if (res[0]!=0) res[0][2]=a44;
+  a66=(a98*a66);
+  a77=(a68*a77);
+  a66=(a66+a77);
+  a77=(a54/a11);
+  a78=(a77*a78);
+  a44=(a77/a11);
+  a65=(a44*a65);
+  a65=(a04*a65);
+  a78=(a78-a65);
+  a66=(a66-a78);
+  if (res[0]!=0) res[0][3]=a66;
+  if (res[0]!=0) res[0][4]=a58;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  a61=(-a61);
+  a61=(2.*a61);
+  a61=(a13*a61);
+  a66=(a22*a61);
+  a52=(-a52);
+  a52=(2.*a52);
+  a52=(a33*a52);
+  a78=(a22*a52);
+  a66=(a66+a78);
+  a66=(a05*a66);
+  a66=(a02*a66);
+  a78=(a66/a11);
+  a61=(a10*a61);
+  a61=(a09*a61);
+  a61=(a61-a70);
+  a70=(a08*a12);
+  a72=(a72+a70);
+  a61=(a61+a72);
+  a52=(a29*a52);
+  a52=(a09*a52);
+  a52=(a52-a15);
+  a61=(a61+a52);
+  a52=(a08*a67);
+  a73=(a73+a52);
+  a61=(a61+a73);
+  a61=(a02*a61);
+  a54=(a54*a61);
+  a64=(a64*a66);
+  a64=(2.*a64);
+  a54=(a54-a64);
+  a69=(a69*a54);
+  a78=(a78-a69);
+  a69=(a04*a78);
+  a76=(-a76);
+  a76=(2.*a76);
+  a76=(a13*a76);
+  a64=(a10*a76);
+  a64=(a09*a64);
+  a64=(a64-a20);
+  a80=(-a80);
+  a80=(2.*a80);
+  a80=(a13*a80);
+  a80=(a10*a80);
+  a20=(a17*a80);
+  a20=(a20+a84);
+  a64=(a64-a20);
+  a85=(2.*a85);
+  a85=(a13*a85);
+  a85=(a10*a85);
+  a20=(a28*a85);
+  a20=(a20-a88);
+  a90=(-a90);
+  a90=(2.*a90);
+  a90=(a13*a90);
+  a90=(a10*a90);
+  a90=(a08*a90);
+  a31=(a31+a90);
+  a20=(a20+a31);
+  a64=(a64+a20);
+  a75=(-a75);
+  a75=(2.*a75);
+  a75=(a33*a75);
+  a20=(a29*a75);
+  a20=(a09*a20);
+  a20=(a20-a34);
+  a92=(-a92);
+  a92=(2.*a92);
+  a92=(a33*a92);
+  a92=(a29*a92);
+  a34=(a17*a92);
+  a34=(a34+a74);
+  a20=(a20-a34);
+  a64=(a64+a20);
+  a91=(2.*a91);
+  a91=(a33*a91);
+  a91=(a29*a91);
+  a20=(a28*a91);
+  a20=(a20-a16);
+  a89=(-a89);
+  a89=(2.*a89);
+  a89=(a33*a89);
+  a89=(a29*a89);
+  a89=(a08*a89);
+  a30=(a30+a89);
+  a20=(a20+a30);
+  a64=(a64+a20);
+  a85=(a03*a85);
+  a85=(a09*a85);
+  a85=(a85-a35);
+  a80=(a03*a80);
+  a80=(a08*a80);
+  a36=(a36+a80);
+  a85=(a85-a36);
+  a92=(a03*a92);
+  a92=(a08*a92);
+  a37=(a37+a92);
+  a85=(a85-a37);
+  a91=(a03*a91);
+  a91=(a09*a91);
+  a91=(a91-a38);
+  a85=(a85+a91);
+  a64=(a64-a85);
+  a64=(a05*a64);
+  a06=sin(a06);
+  a42=(a42*a06);
+  a64=(a64-a42);
+  a64=(a02*a64);
+  a64=(a64+a21);
+  a21=(a68*a64);
+  a69=(a69+a21);
+  a61=(a61/a11);
+  a51=(a51*a54);
+  a61=(a61-a51);
+  a61=(a98*a61);
+  a76=(a22*a76);
+  a75=(a22*a75);
+  a76=(a76+a75);
+  a76=(a76+a85);
+  a76=(a05*a76);
+  a76=(a02*a76);
+  a85=(a47*a76);
+  a61=(a61+a85);
+  a69=(a69-a61);
+  if (res[0]!=0) res[0][8]=a69;
+  a98=(a98*a78);
+  a76=(a68*a76);
+  a98=(a98+a76);
+  a64=(a77*a64);
+  a44=(a44*a54);
+  a04=(a04*a44);
+  a64=(a64-a04);
+  a98=(a98-a64);
+  if (res[0]!=0) res[0][9]=a98;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a58;
+  if (res[0]!=0) res[0][12]=a55;
+  if (res[0]!=0) res[0][13]=a00;
+  a82=(a09*a82);
+  a49=(a10*a49);
+  a58=(a17*a49);
+  a98=(a25*a08);
+  a58=(a58-a98);
+  a82=(a82-a58);
+  a86=(a08*a86);
+  a58=(a27*a09);
+  a86=(a86-a58);
+  a82=(a82+a86);
+  a94=(a09*a94);
+  a39=(a29*a39);
+  a86=(a17*a39);
+  a64=(a23*a08);
+  a86=(a86-a64);
+  a94=(a94-a86);
+  a82=(a82+a94);
+  a95=(a08*a95);
+  a94=(a26*a09);
+  a95=(a95-a94);
+  a82=(a82+a95);
+  a49=(a03*a49);
+  a49=(a08*a49);
+  a39=(a03*a39);
+  a39=(a08*a39);
+  a49=(a49+a39);
+  a82=(a82+a49);
+  a82=(a05*a82);
+  a82=(a02*a82);
+  a39=(a68*a82);
+  a81=(a22*a81);
+  a93=(a22*a93);
+  a81=(a81+a93);
+  a81=(a81-a49);
+  a81=(a05*a81);
+  a81=(a02*a81);
+  a97=(a97+a81);
+  a97=(a97+a24);
+  a24=(a47*a97);
+  a39=(a39-a24);
+  if (res[0]!=0) res[0][14]=a39;
+  a97=(a68*a97);
+  a82=(a77*a82);
+  a97=(a97-a82);
+  if (res[0]!=0) res[0][15]=a97;
+  if (res[0]!=0) res[0][16]=a00;
+  if (res[0]!=0) res[0][17]=a00;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a55;
+  a79=(a17+a79);
+  a55=(a10*a79);
+  a55=(-a55);
+  a55=(2.*a55);
+  a55=(a13*a55);
+  a97=(a10*a55);
+  a97=(a09*a97);
+  a82=(a17*a12);
+  a82=(a82+a98);
+  a97=(a97-a82);
+  a82=(a28*a63);
+  a82=(a82+a58);
+  a83=(a28+a83);
+  a58=(a10*a83);
+  a58=(2.*a58);
+  a13=(a13*a58);
+  a10=(a10*a13);
+  a10=(a08*a10);
+  a82=(a82+a10);
+  a97=(a97+a82);
+  a79=(a29*a79);
+  a79=(-a79);
+  a79=(2.*a79);
+  a79=(a33*a79);
+  a82=(a29*a79);
+  a82=(a09*a82);
+  a17=(a17*a67);
+  a17=(a17+a64);
+  a82=(a82-a17);
+  a97=(a97+a82);
+  a28=(a28*a53);
+  a28=(a28+a94);
+  a83=(a29*a83);
+  a83=(2.*a83);
+  a33=(a33*a83);
+  a29=(a29*a33);
+  a29=(a08*a29);
+  a28=(a28+a29);
+  a97=(a97+a28);
+  a63=(a03*a63);
+  a27=(a27+a63);
+  a27=(a09*a27);
+  a12=(a03*a12);
+  a25=(a25+a12);
+  a25=(a08*a25);
+  a27=(a27-a25);
+  a67=(a03*a67);
+  a23=(a23+a67);
+  a08=(a08*a23);
+  a27=(a27-a08);
+  a03=(a03*a53);
+  a26=(a26+a03);
+  a09=(a09*a26);
+  a27=(a27+a09);
+  a97=(a97-a27);
+  a97=(a05*a97);
+  a97=(a02*a97);
+  a01=(a01+a97);
+  a01=(a01+a62);
+  a62=(a68*a01);
+  a55=(a22*a55);
+  a22=(a22*a79);
+  a55=(a55+a22);
+  a55=(a55+a27);
+  a05=(a05*a55);
+  a02=(a02*a05);
+  a05=(a47*a02);
+  a62=(a62-a05);
+  if (res[0]!=0) res[0][20]=a62;
+  a02=(a68*a02);
+  a01=(a77*a01);
+  a02=(a02-a01);
+  if (res[0]!=0) res[0][21]=a02;
+  if (res[0]!=0) res[0][22]=a00;
+  if (res[0]!=0) res[0][23]=a00;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  a47=(a47*a43);
+  if (res[0]!=0) res[0][26]=a47;
+  a43=(a68*a43);
+  a43=(-a43);
+  if (res[0]!=0) res[0][27]=a43;
+  if (res[0]!=0) res[0][28]=a00;
+  if (res[0]!=0) res[0][29]=a00;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  a68=(a68*a57);
+  a68=(-a68);
+  if (res[0]!=0) res[0][32]=a68;
+  a77=(a77*a57);
+  if (res[0]!=0) res[0][33]=a77;
+  if (res[0]!=0) res[0][34]=a00;
+  if (res[0]!=0) res[0][35]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f38(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_drive_pid_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_drive_pid_outputs:(t,x[6],u[2],p[35])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][2] : 0;
+  if (res[1]!=0) res[1][0]=a02;
+  a03=arg[1]? arg[1][3] : 0;
+  if (res[1]!=0) res[1][1]=a03;
+  a04=arg[3]? arg[3][28] : 0;
+  a05=arg[3]? arg[3][18] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a07=(a06<a07);
+  a07=(!a07);
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a06<a08);
+  a10=5.0000000000000000e-01;
+  a11=arg[3]? arg[3][21] : 0;
+  a12=(a11-a08);
+  a13=(1./a12);
+  a14=(a13/a08);
+  a15=(a10*a14);
+  a16=casadi_sq(a06);
+  a16=(a15*a16);
+  a16=(a09?a16:0);
+  a17=(!a09);
+  a18=(a06<a12);
+  a10=(a10*a08);
+  a10=(a06-a10);
+  a10=(a10/a12);
+  a10=(a18?a10:0);
+  a12=(!a18);
+  a08=(a06<=a11);
+  a19=1.;
+  a11=(a11-a06);
+  a20=casadi_sq(a11);
+  a15=(a15*a20);
+  a15=(a19-a15);
+  a15=(a08?a15:0);
+  a20=(!a08);
+  a20=(a20?a19:0);
+  a15=(a15+a20);
+  a15=(a12?a15:0);
+  a10=(a10+a15);
+  a10=(a17?a10:0);
+  a16=(a16+a10);
+  a10=arg[3]? arg[3][20] : 0;
+  a10=(a10-a05);
+  a15=(a16*a10);
+  a15=(a07?a15:0);
+  a05=(a05+a15);
+  a15=arg[3]? arg[3][17] : 0;
+  a20=arg[3]? arg[3][19] : 0;
+  a20=(a20-a15);
+  a16=(a16*a20);
+  a16=(a07?a16:0);
+  a15=(a15+a16);
+  a16=atan2(a05,a15);
+  a21=arg[3]? arg[3][23] : 0;
+  a22=-1.;
+  a23=casadi_sq(a15);
+  a24=casadi_sq(a05);
+  a23=(a23+a24);
+  a24=arg[3]? arg[3][0] : 0;
+  a25=arg[3]? arg[3][1] : 0;
+  a26=(a24-a25);
+  a27=(a24+a25);
+  a26=(a26*a27);
+  a27=(a23+a26);
+  a28=(2.*a24);
+  a27=(a27/a28);
+  a28=sqrt(a23);
+  a27=(a27/a28);
+  a27=casadi_fmax(a22,a27);
+  a27=casadi_fmin(a19,a27);
+  a27=acos(a27);
+  a27=(a21*a27);
+  a27=(a16+a27);
+  a29=(a27-a00);
+  a04=(a04*a29);
+  a29=arg[3]? arg[3][32] : 0;
+  a23=(a23-a26);
+  a26=(2.*a25);
+  a23=(a23/a26);
+  a23=(a23/a28);
+  a22=casadi_fmax(a22,a23);
+  a19=casadi_fmin(a19,a22);
+  a19=acos(a19);
+  a21=(a21*a19);
+  a16=(a16-a21);
+  a21=cos(a16);
+  a21=(a25*a21);
+  a19=sin(a16);
+  a19=(a25*a19);
+  a22=cos(a27);
+  a22=(a24*a22);
+  a23=(a19*a22);
+  a28=sin(a27);
+  a28=(a24*a28);
+  a26=(a28*a21);
+  a23=(a23-a26);
+  a21=(a21/a23);
+  a26=(a14*a06);
+  a09=(a09?a26:0);
+  a18=(a18?a13:0);
+  a14=(a14*a11);
+  a08=(a08?a14:0);
+  a12=(a12?a08:0);
+  a18=(a18+a12);
+  a17=(a17?a18:0);
+  a09=(a09+a17);
+  a20=(a09*a20);
+  a21=(a21*a20);
+  a19=(a19/a23);
+  a09=(a09*a10);
+  a19=(a19*a09);
+  a21=(a21+a19);
+  a21=(a07?a21:0);
+  a02=(a21-a02);
+  a29=(a29*a02);
+  a04=(a04+a29);
+  a29=arg[3]? arg[3][30] : 0;
+  a02=arg[1]? arg[1][4] : 0;
+  a29=(a29*a02);
+  a04=(a04+a29);
+  a29=arg[3]? arg[3][25] : 0;
+  a04=(a04/a29);
+  if (res[2]!=0) res[2][0]=a04;
+  a04=arg[3]? arg[3][29] : 0;
+  a02=(a16-a01);
+  a04=(a04*a02);
+  a02=arg[3]? arg[3][33] : 0;
+  a22=(a22/a23);
+  a22=(a22*a20);
+  a28=(a28/a23);
+  a28=(a28*a09);
+  a22=(a22+a28);
+  a07=(a07?a22:0);
+  a03=(a07+a03);
+  a02=(a02*a03);
+  a04=(a04-a02);
+  a02=arg[3]? arg[3][31] : 0;
+  a03=arg[1]? arg[1][5] : 0;
+  a02=(a02*a03);
+  a04=(a04+a02);
+  a04=(a04/a29);
+  if (res[2]!=0) res[2][1]=a04;
+  if (res[3]!=0) res[3][0]=a27;
+  if (res[3]!=0) res[3][1]=a16;
+  if (res[4]!=0) res[4][0]=a21;
+  a07=(-a07);
+  if (res[4]!=0) res[4][1]=a07;
+  a07=cos(a00);
+  a07=(a24*a07);
+  a21=cos(a01);
+  a21=(a25*a21);
+  a07=(a07+a21);
+  if (res[5]!=0) res[5][0]=a07;
+  a00=sin(a00);
+  a24=(a24*a00);
+  a01=sin(a01);
+  a25=(a25*a01);
+  a24=(a24+a25);
+  if (res[5]!=0) res[5][1]=a24;
+  if (res[6]!=0) res[6][0]=a15;
+  if (res[6]!=0) res[6][1]=a05;
+  a05=arg[3]? arg[3][11] : 0;
+  a15=arg[3]? arg[3][12] : 0;
+  a24=arg[3]? arg[3][13] : 0;
+  a24=(a24*a06);
+  a06=arg[3]? arg[3][14] : 0;
+  a24=(a24+a06);
+  a24=sin(a24);
+  a15=(a15*a24);
+  a05=(a05+a15);
+  if (res[7]!=0) res[7][0]=a05;
+  a15=arg[3]? arg[3][15] : 0;
+  a24=arg[3]? arg[3][16] : 0;
+  a24=(a24*a05);
+  a15=(a15+a24);
+  if (res[7]!=0) res[7][1]=a15;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f39(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_drive_pid_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_drive_pid_tracking_state:(t,u[2],p[35])->(x[6]) */
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37;
+  a00=arg[2]? arg[2][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[2]? arg[2][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[2]? arg[2][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a03=(a05*a03);
+  a03=(a01-a03);
+  a03=(a03/a07);
+  a03=(a13?a03:0);
+  a07=(!a13);
+  a14=(a01<=a06);
+  a15=1.;
+  a06=(a06-a01);
+  a16=casadi_sq(a06);
+  a10=(a10*a16);
+  a10=(a15-a10);
+  a10=(a14?a10:0);
+  a16=(!a14);
+  a16=(a16?a15:0);
+  a10=(a10+a16);
+  a10=(a07?a10:0);
+  a03=(a03+a10);
+  a03=(a12?a03:0);
+  a11=(a11+a03);
+  a03=arg[2]? arg[2][20] : 0;
+  a03=(a03-a00);
+  a10=(a11*a03);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[2]? arg[2][17] : 0;
+  a16=arg[2]? arg[2][19] : 0;
+  a16=(a16-a10);
+  a11=(a11*a16);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a17=arg[2]? arg[2][23] : 0;
+  a18=-1.;
+  a10=casadi_sq(a10);
+  a00=casadi_sq(a00);
+  a10=(a10+a00);
+  a00=arg[2]? arg[2][0] : 0;
+  a19=arg[2]? arg[2][1] : 0;
+  a20=(a00-a19);
+  a21=(a00+a19);
+  a20=(a20*a21);
+  a21=(a10+a20);
+  a22=(2.*a00);
+  a21=(a21/a22);
+  a23=sqrt(a10);
+  a21=(a21/a23);
+  a21=casadi_fmax(a18,a21);
+  a21=casadi_fmin(a15,a21);
+  a21=acos(a21);
+  a21=(a17*a21);
+  a21=(a11+a21);
+  if (res[0]!=0) res[0][0]=a21;
+  a10=(a10-a20);
+  a20=(2.*a19);
+  a10=(a10/a20);
+  a10=(a10/a23);
+  a18=casadi_fmax(a18,a10);
+  a15=casadi_fmin(a15,a18);
+  a15=acos(a15);
+  a17=(a17*a15);
+  a11=(a11-a17);
+  if (res[0]!=0) res[0][1]=a11;
+  a17=cos(a11);
+  a15=(a19*a17);
+  a18=sin(a11);
+  a10=(a19*a18);
+  a23=cos(a21);
+  a20=(a00*a23);
+  a24=(a10*a20);
+  a25=sin(a21);
+  a26=(a00*a25);
+  a27=(a26*a15);
+  a24=(a24-a27);
+  a15=(a15/a24);
+  a27=(a09*a01);
+  a27=(a04?a27:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a14?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a27=(a27+a13);
+  a13=(a27*a16);
+  a06=(a15*a13);
+  a10=(a10/a24);
+  a27=(a27*a03);
+  a08=(a10*a27);
+  a06=(a06+a08);
+  a08=(a02?a06:0);
+  if (res[0]!=0) res[0][2]=a08;
+  a20=(a20/a24);
+  a13=(a20*a13);
+  a26=(a26/a24);
+  a27=(a26*a27);
+  a13=(a13+a27);
+  a27=(a02?a13:0);
+  a27=(-a27);
+  if (res[0]!=0) res[0][3]=a27;
+  a27=arg[2]? arg[2][24] : 0;
+  a24=arg[2]? arg[2][25] : 0;
+  a24=casadi_sq(a24);
+  a08=arg[2]? arg[2][6] : 0;
+  a28=arg[2]? arg[2][11] : 0;
+  a29=arg[2]? arg[2][12] : 0;
+  a30=arg[2]? arg[2][13] : 0;
+  a30=(a30*a01);
+  a01=arg[2]? arg[2][14] : 0;
+  a30=(a30+a01);
+  a30=sin(a30);
+  a29=(a29*a30);
+  a28=(a28+a29);
+  a29=(a05*a28);
+  a30=(a29*a22);
+  a30=(a00*a30);
+  a08=(a08+a30);
+  a30=arg[2]? arg[2][5] : 0;
+  a01=(a05*a30);
+  a22=(a01*a22);
+  a22=(a00*a22);
+  a08=(a08+a22);
+  a22=arg[2]? arg[2][2] : 0;
+  a31=arg[2]? arg[2][4] : 0;
+  a05=(a05*a31);
+  a32=(2.*a22);
+  a05=(a05*a32);
+  a05=(a22*a05);
+  a08=(a08+a05);
+  a08=(a24*a08);
+  a08=(a27+a08);
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a14=(a14?a09:0);
+  a07=(a07?a14:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a16=(a04*a16);
+  a16=(a02?a16:0);
+  a12=(a23*a06);
+  a12=(a00*a12);
+  a12=(a06*a12);
+  a12=(a02?a12:0);
+  a12=(a02?a12:0);
+  a07=(a17*a13);
+  a07=(a19*a07);
+  a07=(a13*a07);
+  a07=(a02?a07:0);
+  a07=(-a07);
+  a07=(a02?a07:0);
+  a12=(a12-a07);
+  a16=(a16+a12);
+  a15=(a15*a16);
+  a04=(a04*a03);
+  a04=(a02?a04:0);
+  a25=(a25*a06);
+  a25=(a00*a25);
+  a25=(a06*a25);
+  a25=(a02?a25:0);
+  a25=(a02?a25:0);
+  a18=(a18*a13);
+  a18=(a19*a18);
+  a18=(a13*a18);
+  a18=(a02?a18:0);
+  a18=(-a18);
+  a18=(a02?a18:0);
+  a25=(a25-a18);
+  a04=(a04+a25);
+  a10=(a10*a04);
+  a15=(a15+a10);
+  a08=(a08*a15);
+  a10=arg[2]? arg[2][26] : 0;
+  a25=arg[2]? arg[2][8] : 0;
+  a25=(a24*a25);
+  a10=(a10+a25);
+  a10=(a10*a06);
+  a10=(a02?a10:0);
+  a08=(a08+a10);
+  a10=arg[2]? arg[2][34] : 0;
+  a11=(a11-a21);
+  a21=sin(a11);
+  a25=(a13+a06);
+  a18=(a21*a25);
+  a03=(a13*a18);
+  a12=(a19*a03);
+  a12=(a02?a12:0);
+  a12=(-a12);
+  a12=(2.*a12);
+  a12=(a29*a12);
+  a07=(a00*a12);
+  a14=arg[2]? arg[2][3] : 0;
+  a03=(a14*a03);
+  a03=(a02?a03:0);
+  a03=(-a03);
+  a03=(2.*a03);
+  a03=(a01*a03);
+  a09=(a00*a03);
+  a07=(a07+a09);
+  a07=(a02?a07:0);
+  a06=(a00*a06);
+  a06=(a02?a06:0);
+  a11=cos(a11);
+  a09=(a11*a13);
+  a05=(a19*a09);
+  a05=(a02?a05:0);
+  a05=(a06-a05);
+  a05=(2.*a05);
+  a05=(a05*a29);
+  a05=(a19*a05);
+  a32=(a13*a05);
+  a32=(a21*a32);
+  a32=(a02?a32:0);
+  a33=(a21*a13);
+  a34=(a19*a33);
+  a34=(a02?a34:0);
+  a34=(-a34);
+  a34=(2.*a34);
+  a34=(a34*a29);
+  a34=(a19*a34);
+  a35=(a13*a34);
+  a35=(a11*a35);
+  a35=(a02?a35:0);
+  a32=(a32-a35);
+  a09=(a14*a09);
+  a09=(a02?a09:0);
+  a06=(a06-a09);
+  a06=(2.*a06);
+  a06=(a06*a01);
+  a06=(a14*a06);
+  a09=(a13*a06);
+  a09=(a21*a09);
+  a09=(a02?a09:0);
+  a32=(a32+a09);
+  a33=(a14*a33);
+  a33=(a02?a33:0);
+  a33=(-a33);
+  a33=(2.*a33);
+  a33=(a33*a01);
+  a33=(a14*a33);
+  a09=(a13*a33);
+  a09=(a11*a09);
+  a09=(a02?a09:0);
+  a32=(a32-a09);
+  a07=(a07+a32);
+  a09=(a19*a11);
+  a09=(2.*a09);
+  a09=(a29*a09);
+  a35=(a00*a09);
+  a36=(a14*a11);
+  a36=(2.*a36);
+  a36=(a01*a36);
+  a37=(a00*a36);
+  a35=(a35+a37);
+  a20=(a20*a16);
+  a26=(a26*a04);
+  a20=(a20+a26);
+  a26=(a35*a20);
+  a07=(a07-a26);
+  a07=(a10*a07);
+  a26=arg[2]? arg[2][10] : 0;
+  a04=(a28*a26);
+  a30=(a30*a26);
+  a16=(a04+a30);
+  a00=(a00*a16);
+  a31=(a31*a26);
+  a22=(a22*a31);
+  a00=(a00+a22);
+  a23=(a23*a00);
+  a07=(a07+a23);
+  a23=arg[1]? arg[1][0] : 0;
+  a07=(a07-a23);
+  a07=(a24*a07);
+  a08=(a08+a07);
+  a07=arg[2]? arg[2][30] : 0;
+  a08=(a08/a07);
+  if (res[0]!=0) res[0][4]=a08;
+  a35=(a35*a15);
+  a12=(a19*a12);
+  a12=(a11*a12);
+  a05=(a05*a18);
+  a12=(a12+a05);
+  a12=(a02?a12:0);
+  a25=(a11*a25);
+  a05=(a13*a25);
+  a15=(a19*a05);
+  a15=(a02?a15:0);
+  a15=(-a15);
+  a15=(a02?a15:0);
+  a15=(-a15);
+  a15=(2.*a15);
+  a15=(a29*a15);
+  a15=(a19*a15);
+  a15=(a21*a15);
+  a34=(a34*a25);
+  a34=(a02?a34:0);
+  a15=(a15-a34);
+  a12=(a12+a15);
+  a03=(a14*a03);
+  a03=(a11*a03);
+  a06=(a06*a18);
+  a03=(a03+a06);
+  a03=(a02?a03:0);
+  a12=(a12+a03);
+  a05=(a14*a05);
+  a05=(a02?a05:0);
+  a05=(-a05);
+  a05=(a02?a05:0);
+  a05=(-a05);
+  a05=(2.*a05);
+  a05=(a01*a05);
+  a05=(a14*a05);
+  a05=(a21*a05);
+  a33=(a33*a25);
+  a33=(a02?a33:0);
+  a05=(a05-a33);
+  a12=(a12+a05);
+  a12=(a12-a32);
+  a35=(a35+a12);
+  a10=(a10*a35);
+  a04=(a19*a04);
+  a30=(a14*a30);
+  a04=(a04+a30);
+  a17=(a17*a04);
+  a10=(a10+a17);
+  a17=arg[1]? arg[1][1] : 0;
+  a10=(a10-a17);
+  a10=(a24*a10);
+  a17=arg[2]? arg[2][7] : 0;
+  a04=arg[2]? arg[2][15] : 0;
+  a30=arg[2]? arg[2][16] : 0;
+  a30=(a30*a28);
+  a04=(a04+a30);
+  a17=(a17+a04);
+  a09=(a19*a09);
+  a09=(a11*a09);
+  a17=(a17+a09);
+  a09=(a19*a21);
+  a09=(2.*a09);
+  a29=(a29*a09);
+  a19=(a19*a29);
+  a19=(a21*a19);
+  a17=(a17+a19);
+  a36=(a14*a36);
+  a11=(a11*a36);
+  a17=(a17+a11);
+  a11=(a14*a21);
+  a11=(2.*a11);
+  a01=(a01*a11);
+  a14=(a14*a01);
+  a21=(a21*a14);
+  a17=(a17+a21);
+  a17=(a24*a17);
+  a27=(a27+a17);
+  a27=(a27*a20);
+  a20=arg[2]? arg[2][27] : 0;
+  a17=arg[2]? arg[2][9] : 0;
+  a24=(a24*a17);
+  a20=(a20+a24);
+  a20=(a20*a13);
+  a02=(a02?a20:0);
+  a27=(a27+a02);
+  a10=(a10-a27);
+  a27=arg[2]? arg[2][31] : 0;
+  a10=(a10/a27);
+  if (res[0]!=0) res[0][5]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f40(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_drive_pid_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_drive_pid_x3_rhs:(t,x[6],u[2],p[35])->(xdot[6]) */
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][25] : 0;
+  a04=casadi_sq(a04);
+  a05=arg[3]? arg[3][34] : 0;
+  a06=arg[3]? arg[3][0] : 0;
+  a07=5.0000000000000000e-01;
+  a08=arg[3]? arg[3][11] : 0;
+  a09=arg[3]? arg[3][12] : 0;
+  a10=arg[3]? arg[3][13] : 0;
+  a11=arg[0]? arg[0][0] : 0;
+  a12=(a10*a11);
+  a13=arg[3]? arg[3][14] : 0;
+  a12=(a12+a13);
+  a13=sin(a12);
+  a13=(a09*a13);
+  a08=(a08+a13);
+  a13=(a07*a08);
+  a14=arg[3]? arg[3][1] : 0;
+  a15=arg[1]? arg[1][1] : 0;
+  a16=arg[1]? arg[1][0] : 0;
+  a17=(a15-a16);
+  a18=cos(a17);
+  a19=(a14*a18);
+  a19=(2.*a19);
+  a20=(a13*a19);
+  a21=(a06*a20);
+  a22=arg[3]? arg[3][5] : 0;
+  a23=(a07*a22);
+  a24=arg[3]? arg[3][3] : 0;
+  a25=(a24*a18);
+  a25=(2.*a25);
+  a25=(a23*a25);
+  a26=(a06*a25);
+  a21=(a21+a26);
+  a21=(a05*a21);
+  a21=(a04*a21);
+  a26=arg[3]? arg[3][24] : 0;
+  a27=arg[3]? arg[3][6] : 0;
+  a28=(2.*a06);
+  a29=(a13*a28);
+  a29=(a06*a29);
+  a27=(a27+a29);
+  a29=(a23*a28);
+  a29=(a06*a29);
+  a27=(a27+a29);
+  a29=arg[3]? arg[3][2] : 0;
+  a30=arg[3]? arg[3][4] : 0;
+  a31=(a07*a30);
+  a32=(2.*a29);
+  a31=(a31*a32);
+  a31=(a29*a31);
+  a27=(a27+a31);
+  a27=(a04*a27);
+  a27=(a26+a27);
+  a31=arg[3]? arg[3][7] : 0;
+  a32=arg[3]? arg[3][15] : 0;
+  a33=arg[3]? arg[3][16] : 0;
+  a34=(a33*a08);
+  a32=(a32+a34);
+  a31=(a31+a32);
+  a20=(a14*a20);
+  a32=(a18*a20);
+  a31=(a31+a32);
+  a17=sin(a17);
+  a32=(a14*a17);
+  a32=(2.*a32);
+  a34=(a13*a32);
+  a34=(a14*a34);
+  a35=(a17*a34);
+  a31=(a31+a35);
+  a25=(a24*a25);
+  a35=(a18*a25);
+  a31=(a31+a35);
+  a35=(a24*a17);
+  a35=(2.*a35);
+  a35=(a23*a35);
+  a35=(a24*a35);
+  a36=(a17*a35);
+  a31=(a31+a36);
+  a31=(a04*a31);
+  a26=(a26+a31);
+  a31=(a27*a26);
+  a36=casadi_sq(a21);
+  a31=(a31-a36);
+  a21=(a21/a31);
+  a12=cos(a12);
+  a12=(a12*a10);
+  a09=(a09*a12);
+  a33=(a33*a09);
+  a12=(a07*a09);
+  a19=(a19*a12);
+  a10=(a01-a00);
+  a36=(a17*a10);
+  a37=(a14*a36);
+  a37=(-a37);
+  a37=(2.*a37);
+  a37=(a13*a37);
+  a19=(a19+a37);
+  a37=(a14*a19);
+  a37=(a18*a37);
+  a20=(a20*a36);
+  a37=(a37-a20);
+  a33=(a33+a37);
+  a37=(a18*a10);
+  a34=(a34*a37);
+  a32=(a32*a12);
+  a20=(a14*a37);
+  a20=(2.*a20);
+  a20=(a13*a20);
+  a32=(a32+a20);
+  a32=(a14*a32);
+  a32=(a17*a32);
+  a34=(a34+a32);
+  a33=(a33+a34);
+  a34=(a24*a36);
+  a34=(-a34);
+  a34=(2.*a34);
+  a34=(a23*a34);
+  a32=(a24*a34);
+  a32=(a18*a32);
+  a25=(a25*a36);
+  a32=(a32-a25);
+  a33=(a33+a32);
+  a35=(a35*a37);
+  a32=(a24*a37);
+  a32=(2.*a32);
+  a32=(a23*a32);
+  a32=(a24*a32);
+  a32=(a17*a32);
+  a35=(a35+a32);
+  a33=(a33+a35);
+  a33=(a04*a33);
+  a33=(a03*a33);
+  a35=arg[3]? arg[3][27] : 0;
+  a32=arg[3]? arg[3][9] : 0;
+  a32=(a04*a32);
+  a35=(a35+a32);
+  a35=(a35*a03);
+  a33=(a33+a35);
+  a19=(a06*a19);
+  a34=(a06*a34);
+  a19=(a19+a34);
+  a34=(a02*a19);
+  a35=(a01*a36);
+  a32=(a14*a35);
+  a32=(-a32);
+  a32=(2.*a32);
+  a25=(a32*a12);
+  a20=(a36*a03);
+  a38=(a10*a37);
+  a39=(a03-a02);
+  a40=(a17*a39);
+  a38=(a38+a40);
+  a40=(a01*a38);
+  a20=(a20+a40);
+  a40=(a14*a20);
+  a40=(-a40);
+  a40=(2.*a40);
+  a40=(a13*a40);
+  a25=(a25+a40);
+  a40=(a14*a25);
+  a40=(a18*a40);
+  a32=(a13*a32);
+  a32=(a14*a32);
+  a32=(a32*a36);
+  a40=(a40-a32);
+  a32=(a06*a02);
+  a41=(a18*a03);
+  a41=(a41-a35);
+  a42=(a14*a41);
+  a42=(a32+a42);
+  a42=(2.*a42);
+  a42=(a13*a42);
+  a43=(a06*a00);
+  a44=(a18*a01);
+  a45=(a14*a44);
+  a45=(a43+a45);
+  a45=(2.*a45);
+  a46=(a45*a12);
+  a42=(a42+a46);
+  a42=(a14*a42);
+  a46=(a36*a42);
+  a45=(a45*a13);
+  a45=(a14*a45);
+  a47=(a45*a38);
+  a46=(a46+a47);
+  a40=(a40-a46);
+  a46=(a01*a37);
+  a47=(a17*a03);
+  a47=(a46+a47);
+  a48=(a14*a47);
+  a48=(2.*a48);
+  a48=(a13*a48);
+  a49=(a17*a01);
+  a50=(a14*a49);
+  a50=(2.*a50);
+  a51=(a50*a12);
+  a48=(a48+a51);
+  a48=(a14*a48);
+  a51=(a37*a48);
+  a50=(a50*a13);
+  a50=(a14*a50);
+  a39=(a18*a39);
+  a10=(a10*a36);
+  a39=(a39-a10);
+  a10=(a50*a39);
+  a51=(a51+a10);
+  a10=(a14*a46);
+  a10=(2.*a10);
+  a52=(a13*a10);
+  a52=(a14*a52);
+  a52=(a52*a37);
+  a10=(a10*a12);
+  a53=(a37*a03);
+  a54=(a01*a39);
+  a53=(a53+a54);
+  a54=(a14*a53);
+  a54=(2.*a54);
+  a13=(a13*a54);
+  a10=(a10+a13);
+  a10=(a14*a10);
+  a10=(a17*a10);
+  a52=(a52+a10);
+  a51=(a51+a52);
+  a40=(a40+a51);
+  a20=(a24*a20);
+  a20=(-a20);
+  a20=(2.*a20);
+  a20=(a23*a20);
+  a51=(a24*a20);
+  a51=(a18*a51);
+  a35=(a24*a35);
+  a35=(-a35);
+  a35=(2.*a35);
+  a35=(a23*a35);
+  a35=(a24*a35);
+  a35=(a35*a36);
+  a51=(a51-a35);
+  a41=(a24*a41);
+  a32=(a32+a41);
+  a32=(2.*a32);
+  a32=(a23*a32);
+  a32=(a24*a32);
+  a41=(a36*a32);
+  a44=(a24*a44);
+  a43=(a43+a44);
+  a43=(2.*a43);
+  a43=(a43*a23);
+  a43=(a24*a43);
+  a38=(a43*a38);
+  a41=(a41+a38);
+  a51=(a51-a41);
+  a40=(a40+a51);
+  a47=(a24*a47);
+  a47=(2.*a47);
+  a47=(a23*a47);
+  a47=(a24*a47);
+  a51=(a37*a47);
+  a49=(a24*a49);
+  a49=(2.*a49);
+  a49=(a49*a23);
+  a49=(a24*a49);
+  a39=(a49*a39);
+  a51=(a51+a39);
+  a46=(a24*a46);
+  a46=(2.*a46);
+  a46=(a23*a46);
+  a46=(a24*a46);
+  a46=(a46*a37);
+  a53=(a24*a53);
+  a53=(2.*a53);
+  a23=(a23*a53);
+  a23=(a24*a23);
+  a23=(a17*a23);
+  a46=(a46+a23);
+  a51=(a51+a46);
+  a40=(a40+a51);
+  a51=(a50*a03);
+  a48=(a01*a48);
+  a51=(a51+a48);
+  a51=(a18*a51);
+  a50=(a01*a50);
+  a50=(a50*a36);
+  a51=(a51-a50);
+  a50=(a01*a45);
+  a50=(a50*a37);
+  a45=(a45*a03);
+  a42=(a01*a42);
+  a45=(a45+a42);
+  a45=(a17*a45);
+  a50=(a50+a45);
+  a51=(a51-a50);
+  a50=(a01*a43);
+  a50=(a50*a37);
+  a43=(a43*a03);
+  a32=(a01*a32);
+  a43=(a43+a32);
+  a17=(a17*a43);
+  a50=(a50+a17);
+  a51=(a51-a50);
+  a50=(a49*a03);
+  a47=(a01*a47);
+  a50=(a50+a47);
+  a18=(a18*a50);
+  a49=(a01*a49);
+  a49=(a49*a36);
+  a18=(a18-a49);
+  a51=(a51+a18);
+  a40=(a40-a51);
+  a34=(a34+a40);
+  a34=(a05*a34);
+  a40=cos(a15);
+  a18=arg[3]? arg[3][10] : 0;
+  a09=(a18*a09);
+  a49=(a14*a09);
+  a40=(a40*a49);
+  a08=(a08*a18);
+  a49=(a14*a08);
+  a22=(a22*a18);
+  a24=(a24*a22);
+  a49=(a49+a24);
+  a24=sin(a15);
+  a24=(a24*a01);
+  a49=(a49*a24);
+  a40=(a40-a49);
+  a34=(a34+a40);
+  a34=(a04*a34);
+  a33=(a33+a34);
+  a34=arg[3]? arg[3][29] : 0;
+  a40=0.;
+  a40=(a11<a40);
+  a40=(!a40);
+  a49=arg[3]? arg[3][17] : 0;
+  a24=arg[3]? arg[3][22] : 0;
+  a36=(a11<a24);
+  a50=arg[3]? arg[3][21] : 0;
+  a47=(a50-a24);
+  a17=(1./a47);
+  a43=(a17/a24);
+  a32=(a07*a43);
+  a37=casadi_sq(a11);
+  a37=(a32*a37);
+  a37=(a36?a37:0);
+  a45=(!a36);
+  a42=(a11<a47);
+  a07=(a07*a24);
+  a07=(a11-a07);
+  a07=(a07/a47);
+  a07=(a42?a07:0);
+  a47=(!a42);
+  a24=(a11<=a50);
+  a48=1.;
+  a50=(a50-a11);
+  a46=casadi_sq(a50);
+  a46=(a32*a46);
+  a46=(a48-a46);
+  a46=(a24?a46:0);
+  a23=(!a24);
+  a23=(a23?a48:0);
+  a46=(a46+a23);
+  a46=(a47?a46:0);
+  a07=(a07+a46);
+  a07=(a45?a07:0);
+  a37=(a37+a07);
+  a07=arg[3]? arg[3][19] : 0;
+  a07=(a07-a49);
+  a46=(a37*a07);
+  a46=(a40?a46:0);
+  a49=(a49+a46);
+  a46=arg[3]? arg[3][18] : 0;
+  a23=arg[3]? arg[3][20] : 0;
+  a23=(a23-a46);
+  a37=(a37*a23);
+  a37=(a40?a37:0);
+  a46=(a46+a37);
+  a37=casadi_sq(a46);
+  a53=casadi_sq(a49);
+  a39=(a37+a53);
+  a41=(a49/a39);
+  a38=(2.*a11);
+  a38=(a32*a38);
+  a38=(a36?a38:0);
+  a42=(a42?a17:0);
+  a17=(2.*a50);
+  a32=(a32*a17);
+  a32=(a24?a32:0);
+  a32=(a47?a32:0);
+  a32=(a42+a32);
+  a32=(a45?a32:0);
+  a38=(a38+a32);
+  a32=(a23*a38);
+  a41=(a41*a32);
+  a39=(a46/a39);
+  a38=(a07*a38);
+  a39=(a39*a38);
+  a41=(a41-a39);
+  a39=arg[3]? arg[3][23] : 0;
+  a17=-1.;
+  a53=(a53+a37);
+  a37=(a06-a14);
+  a44=(a06+a14);
+  a37=(a37*a44);
+  a44=(a53-a37);
+  a35=(2.*a14);
+  a44=(a44/a35);
+  a52=sqrt(a53);
+  a44=(a44/a52);
+  a10=casadi_fmax(a17,a44);
+  a13=casadi_fmin(a48,a10);
+  a54=casadi_sq(a13);
+  a54=(a48-a54);
+  a54=sqrt(a54);
+  a54=(a17/a54);
+  a55=(a10<=a48);
+  a10=(a48<=a10);
+  a10=(a10+a55);
+  a55=(a55/a10);
+  a10=(a17<=a44);
+  a56=(a44<=a17);
+  a56=(a56+a10);
+  a10=(a10/a56);
+  a56=(2.*a49);
+  a56=(a56*a38);
+  a38=(2.*a46);
+  a38=(a38*a32);
+  a56=(a56+a38);
+  a35=(a56/a35);
+  a35=(a35/a52);
+  a44=(a44/a52);
+  a38=(2.*a52);
+  a38=(a56/a38);
+  a44=(a44*a38);
+  a35=(a35-a44);
+  a10=(a10*a35);
+  a55=(a55*a10);
+  a54=(a54*a55);
+  a54=(a39*a54);
+  a54=(a41-a54);
+  a55=(a40?a54:0);
+  a55=(a55-a01);
+  a34=(a34*a55);
+  a55=arg[3]? arg[3][33] : 0;
+  a11=(a43*a11);
+  a11=(a36?a11:0);
+  a50=(a43*a50);
+  a50=(a24?a50:0);
+  a50=(a47?a50:0);
+  a42=(a42+a50);
+  a42=(a45?a42:0);
+  a11=(a11+a42);
+  a42=(a11*a07);
+  a46=atan2(a46,a49);
+  a53=(a53+a37);
+  a53=(a53/a28);
+  a53=(a53/a52);
+  a37=casadi_fmax(a17,a53);
+  a49=casadi_fmin(a48,a37);
+  a50=acos(a49);
+  a50=(a39*a50);
+  a50=(a46+a50);
+  a01=sin(a50);
+  a49=casadi_sq(a49);
+  a49=(a48-a49);
+  a49=sqrt(a49);
+  a49=(a17/a49);
+  a10=(a37<=a48);
+  a48=(a48<=a37);
+  a48=(a48+a10);
+  a10=(a10/a48);
+  a48=(a17<=a53);
+  a17=(a53<=a17);
+  a17=(a17+a48);
+  a48=(a48/a17);
+  a56=(a56/a28);
+  a56=(a56/a52);
+  a53=(a53/a52);
+  a53=(a53*a38);
+  a56=(a56-a53);
+  a48=(a48*a56);
+  a10=(a10*a48);
+  a49=(a49*a10);
+  a49=(a39*a49);
+  a41=(a41+a49);
+  a49=(a01*a41);
+  a49=(a06*a49);
+  a13=acos(a13);
+  a39=(a39*a13);
+  a46=(a46-a39);
+  a39=sin(a46);
+  a13=(a14*a39);
+  a10=cos(a50);
+  a48=(a06*a10);
+  a56=(a13*a48);
+  a01=(a06*a01);
+  a53=cos(a46);
+  a38=(a14*a53);
+  a52=(a01*a38);
+  a56=(a56-a52);
+  a52=(a49/a56);
+  a17=(a48/a56);
+  a37=(a17/a56);
+  a53=(a53*a54);
+  a53=(a14*a53);
+  a48=(a48*a53);
+  a49=(a13*a49);
+  a48=(a48-a49);
+  a10=(a10*a41);
+  a10=(a06*a10);
+  a49=(a38*a10);
+  a39=(a39*a54);
+  a14=(a14*a39);
+  a39=(a01*a14);
+  a49=(a49-a39);
+  a48=(a48-a49);
+  a37=(a37*a48);
+  a52=(a52+a37);
+  a52=(a42*a52);
+  a52=(-a52);
+  a52=(a40?a52:0);
+  a36=(a36?a43:0);
+  a43=(-a43);
+  a24=(a24?a43:0);
+  a47=(a47?a24:0);
+  a45=(a45?a47:0);
+  a36=(a36+a45);
+  a07=(a07*a36);
+  a17=(a17*a07);
+  a52=(a52+a17);
+  a11=(a11*a23);
+  a10=(a10/a56);
+  a01=(a01/a56);
+  a17=(a01/a56);
+  a17=(a17*a48);
+  a10=(a10-a17);
+  a10=(a11*a10);
+  a10=(a40?a10:0);
+  a23=(a23*a36);
+  a01=(a01*a23);
+  a10=(a10+a01);
+  a52=(a52+a10);
+  a52=(a40?a52:0);
+  a52=(a52+a03);
+  a55=(a55*a52);
+  a34=(a34-a55);
+  a55=arg[3]? arg[3][31] : 0;
+  a46=(a46-a15);
+  a55=(a55*a46);
+  a34=(a34+a55);
+  a33=(a33-a34);
+  a34=(a21*a33);
+  a26=(a26/a31);
+  a28=(a28*a12);
+  a28=(a06*a28);
+  a28=(a04*a28);
+  a28=(a02*a28);
+  a12=arg[3]? arg[3][26] : 0;
+  a55=arg[3]? arg[3][8] : 0;
+  a55=(a04*a55);
+  a12=(a12+a55);
+  a12=(a12*a02);
+  a28=(a28+a12);
+  a03=(a03*a19);
+  a25=(a06*a25);
+  a20=(a06*a20);
+  a25=(a25+a20);
+  a25=(a25+a51);
+  a03=(a03+a25);
+  a05=(a05*a03);
+  a03=cos(a16);
+  a09=(a06*a09);
+  a03=(a03*a09);
+  a08=(a08+a22);
+  a06=(a06*a08);
+  a30=(a30*a18);
+  a29=(a29*a30);
+  a06=(a06+a29);
+  a29=sin(a16);
+  a29=(a29*a00);
+  a06=(a06*a29);
+  a03=(a03-a06);
+  a05=(a05+a03);
+  a04=(a04*a05);
+  a28=(a28+a04);
+  a04=arg[3]? arg[3][28] : 0;
+  a41=(a40?a41:0);
+  a41=(a41-a00);
+  a04=(a04*a41);
+  a41=arg[3]? arg[3][32] : 0;
+  a14=(a14/a56);
+  a38=(a38/a56);
+  a00=(a38/a56);
+  a00=(a00*a48);
+  a14=(a14+a00);
+  a42=(a42*a14);
+  a42=(-a42);
+  a42=(a40?a42:0);
+  a38=(a38*a07);
+  a42=(a42+a38);
+  a53=(a53/a56);
+  a13=(a13/a56);
+  a56=(a13/a56);
+  a56=(a56*a48);
+  a53=(a53-a56);
+  a11=(a11*a53);
+  a11=(a40?a11:0);
+  a13=(a13*a23);
+  a11=(a11+a13);
+  a42=(a42+a11);
+  a40=(a40?a42:0);
+  a40=(a40-a02);
+  a41=(a41*a40);
+  a04=(a04+a41);
+  a41=arg[3]? arg[3][30] : 0;
+  a50=(a50-a16);
+  a41=(a41*a50);
+  a04=(a04+a41);
+  a28=(a28-a04);
+  a26=(a26*a28);
+  a34=(a34-a26);
+  if (res[0]!=0) res[0][4]=a34;
+  a21=(a21*a28);
+  a27=(a27/a31);
+  a27=(a27*a33);
+  a21=(a21-a27);
+  if (res[0]!=0) res[0][5]=a21;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f41(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_x3_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_x3_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_drive_pid_x3_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_drive_pid_x3_rhs_jac_x:(t,x[6],u[2],p[35])->(A[6x6]) */
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  casadi_real a144, a145, a146, a147, a148, a149, a150, a151, a152, a153, a154, a155;
+  casadi_real a156, a157, a158, a159, a160, a161, a162, a163, a164, a165, a166, a167;
+  casadi_real a168, a169, a170, a171, a172, a173, a174;
+  a000=0.;
+  if (res[0]!=0) res[0][0]=a000;
+  if (res[0]!=0) res[0][1]=a000;
+  if (res[0]!=0) res[0][2]=a000;
+  if (res[0]!=0) res[0][3]=a000;
+  a001=arg[1]? arg[1][5] : 0;
+  a002=arg[3]? arg[3][25] : 0;
+  a002=casadi_sq(a002);
+  a003=arg[3]? arg[3][16] : 0;
+  a004=arg[3]? arg[3][12] : 0;
+  a005=arg[3]? arg[3][13] : 0;
+  a006=arg[0]? arg[0][0] : 0;
+  a007=(a005*a006);
+  a008=arg[3]? arg[3][14] : 0;
+  a007=(a007+a008);
+  a008=cos(a007);
+  a008=(a008*a005);
+  a008=(a004*a008);
+  a005=(a003*a008);
+  a009=arg[1]? arg[1][1] : 0;
+  a010=arg[1]? arg[1][0] : 0;
+  a011=(a009-a010);
+  a012=cos(a011);
+  a013=arg[3]? arg[3][1] : 0;
+  a014=(a013*a012);
+  a015=(2.*a014);
+  a016=5.0000000000000000e-01;
+  a017=(a016*a008);
+  a018=(a015*a017);
+  a019=arg[3]? arg[3][11] : 0;
+  a007=sin(a007);
+  a004=(a004*a007);
+  a019=(a019+a004);
+  a004=(a016*a019);
+  a011=sin(a011);
+  a007=arg[1]? arg[1][3] : 0;
+  a020=arg[1]? arg[1][2] : 0;
+  a021=(a007-a020);
+  a022=(a011*a021);
+  a023=(a013*a022);
+  a023=(-a023);
+  a023=(2.*a023);
+  a023=(a004*a023);
+  a018=(a018+a023);
+  a023=(a013*a018);
+  a024=(a012*a023);
+  a025=(a004*a015);
+  a026=(a013*a025);
+  a027=(a026*a022);
+  a024=(a024-a027);
+  a005=(a005+a024);
+  a024=(a013*a011);
+  a027=(2.*a024);
+  a028=(a004*a027);
+  a029=(a013*a028);
+  a030=(a012*a021);
+  a031=(a029*a030);
+  a032=(a027*a017);
+  a033=(a013*a030);
+  a033=(2.*a033);
+  a033=(a004*a033);
+  a032=(a032+a033);
+  a032=(a013*a032);
+  a033=(a011*a032);
+  a031=(a031+a033);
+  a005=(a005+a031);
+  a031=arg[3]? arg[3][3] : 0;
+  a033=arg[3]? arg[3][5] : 0;
+  a034=(a016*a033);
+  a035=(a031*a022);
+  a035=(-a035);
+  a035=(2.*a035);
+  a035=(a034*a035);
+  a036=(a031*a035);
+  a037=(a012*a036);
+  a038=(a031*a012);
+  a039=(2.*a038);
+  a039=(a034*a039);
+  a040=(a031*a039);
+  a041=(a040*a022);
+  a037=(a037-a041);
+  a005=(a005+a037);
+  a037=(a031*a011);
+  a041=(2.*a037);
+  a041=(a034*a041);
+  a042=(a031*a041);
+  a043=(a042*a030);
+  a044=(a031*a030);
+  a044=(2.*a044);
+  a044=(a034*a044);
+  a044=(a031*a044);
+  a045=(a011*a044);
+  a043=(a043+a045);
+  a005=(a005+a043);
+  a005=(a002*a005);
+  a043=(a001*a005);
+  a045=arg[3]? arg[3][27] : 0;
+  a046=arg[3]? arg[3][9] : 0;
+  a046=(a002*a046);
+  a045=(a045+a046);
+  a046=(a045*a001);
+  a043=(a043+a046);
+  a046=arg[3]? arg[3][34] : 0;
+  a047=arg[1]? arg[1][4] : 0;
+  a048=arg[3]? arg[3][0] : 0;
+  a018=(a048*a018);
+  a035=(a048*a035);
+  a018=(a018+a035);
+  a035=(a047*a018);
+  a049=(a007*a022);
+  a050=(a013*a049);
+  a050=(-a050);
+  a050=(2.*a050);
+  a051=(a050*a017);
+  a052=(a022*a001);
+  a053=(a021*a030);
+  a054=(a001-a047);
+  a055=(a011*a054);
+  a053=(a053+a055);
+  a055=(a007*a053);
+  a052=(a052+a055);
+  a055=(a013*a052);
+  a055=(-a055);
+  a055=(2.*a055);
+  a055=(a004*a055);
+  a051=(a051+a055);
+  a055=(a013*a051);
+  a056=(a012*a055);
+  a050=(a004*a050);
+  a050=(a013*a050);
+  a057=(a050*a022);
+  a056=(a056-a057);
+  a057=(a048*a047);
+  a058=(a012*a001);
+  a058=(a058-a049);
+  a059=(a013*a058);
+  a059=(a057+a059);
+  a059=(2.*a059);
+  a059=(a004*a059);
+  a060=(a048*a020);
+  a061=(a012*a007);
+  a062=(a013*a061);
+  a062=(a060+a062);
+  a062=(2.*a062);
+  a063=(a062*a017);
+  a059=(a059+a063);
+  a059=(a013*a059);
+  a063=(a022*a059);
+  a062=(a062*a004);
+  a062=(a013*a062);
+  a064=(a062*a053);
+  a063=(a063+a064);
+  a056=(a056-a063);
+  a063=(a007*a030);
+  a064=(a011*a001);
+  a064=(a063+a064);
+  a065=(a013*a064);
+  a065=(2.*a065);
+  a065=(a004*a065);
+  a066=(a011*a007);
+  a067=(a013*a066);
+  a067=(2.*a067);
+  a068=(a067*a017);
+  a065=(a065+a068);
+  a065=(a013*a065);
+  a068=(a030*a065);
+  a067=(a067*a004);
+  a067=(a013*a067);
+  a069=(a012*a054);
+  a070=(a021*a022);
+  a069=(a069-a070);
+  a070=(a067*a069);
+  a068=(a068+a070);
+  a070=(a013*a063);
+  a070=(2.*a070);
+  a071=(a004*a070);
+  a071=(a013*a071);
+  a072=(a071*a030);
+  a070=(a070*a017);
+  a073=(a030*a001);
+  a074=(a007*a069);
+  a073=(a073+a074);
+  a074=(a013*a073);
+  a074=(2.*a074);
+  a074=(a004*a074);
+  a070=(a070+a074);
+  a070=(a013*a070);
+  a074=(a011*a070);
+  a072=(a072+a074);
+  a068=(a068+a072);
+  a056=(a056+a068);
+  a052=(a031*a052);
+  a052=(-a052);
+  a052=(2.*a052);
+  a052=(a034*a052);
+  a068=(a031*a052);
+  a072=(a012*a068);
+  a049=(a031*a049);
+  a049=(-a049);
+  a049=(2.*a049);
+  a049=(a034*a049);
+  a049=(a031*a049);
+  a074=(a049*a022);
+  a072=(a072-a074);
+  a058=(a031*a058);
+  a057=(a057+a058);
+  a057=(2.*a057);
+  a057=(a034*a057);
+  a057=(a031*a057);
+  a058=(a022*a057);
+  a061=(a031*a061);
+  a060=(a060+a061);
+  a060=(2.*a060);
+  a060=(a060*a034);
+  a060=(a031*a060);
+  a061=(a060*a053);
+  a058=(a058+a061);
+  a072=(a072-a058);
+  a056=(a056+a072);
+  a064=(a031*a064);
+  a064=(2.*a064);
+  a064=(a034*a064);
+  a064=(a031*a064);
+  a072=(a030*a064);
+  a066=(a031*a066);
+  a066=(2.*a066);
+  a066=(a066*a034);
+  a066=(a031*a066);
+  a058=(a066*a069);
+  a072=(a072+a058);
+  a063=(a031*a063);
+  a063=(2.*a063);
+  a063=(a034*a063);
+  a063=(a031*a063);
+  a058=(a063*a030);
+  a073=(a031*a073);
+  a073=(2.*a073);
+  a073=(a034*a073);
+  a073=(a031*a073);
+  a061=(a011*a073);
+  a058=(a058+a061);
+  a072=(a072+a058);
+  a056=(a056+a072);
+  a072=(a067*a001);
+  a058=(a007*a065);
+  a072=(a072+a058);
+  a058=(a012*a072);
+  a061=(a007*a067);
+  a074=(a061*a022);
+  a058=(a058-a074);
+  a074=(a007*a062);
+  a075=(a074*a030);
+  a076=(a062*a001);
+  a077=(a007*a059);
+  a076=(a076+a077);
+  a077=(a011*a076);
+  a075=(a075+a077);
+  a058=(a058-a075);
+  a075=(a007*a060);
+  a077=(a075*a030);
+  a078=(a060*a001);
+  a079=(a007*a057);
+  a078=(a078+a079);
+  a079=(a011*a078);
+  a077=(a077+a079);
+  a058=(a058-a077);
+  a077=(a066*a001);
+  a079=(a007*a064);
+  a077=(a077+a079);
+  a079=(a012*a077);
+  a080=(a007*a066);
+  a081=(a080*a022);
+  a079=(a079-a081);
+  a058=(a058+a079);
+  a056=(a056-a058);
+  a035=(a035+a056);
+  a035=(a046*a035);
+  a056=cos(a009);
+  a079=arg[3]? arg[3][10] : 0;
+  a008=(a079*a008);
+  a081=(a013*a008);
+  a082=(a056*a081);
+  a083=(a019*a079);
+  a084=(a013*a083);
+  a033=(a033*a079);
+  a085=(a031*a033);
+  a084=(a084+a085);
+  a085=sin(a009);
+  a086=(a085*a007);
+  a086=(a084*a086);
+  a082=(a082-a086);
+  a035=(a035+a082);
+  a035=(a002*a035);
+  a043=(a043+a035);
+  a035=arg[3]? arg[3][29] : 0;
+  a082=(a006<a000);
+  a082=(!a082);
+  a086=arg[3]? arg[3][17] : 0;
+  a087=arg[3]? arg[3][22] : 0;
+  a088=(a006<a087);
+  a089=arg[3]? arg[3][21] : 0;
+  a090=(a089-a087);
+  a091=(1./a090);
+  a092=(a091/a087);
+  a093=(a016*a092);
+  a094=casadi_sq(a006);
+  a094=(a093*a094);
+  a094=(a088?a094:0);
+  a095=(!a088);
+  a096=(a006<a090);
+  a087=(a016*a087);
+  a087=(a006-a087);
+  a087=(a087/a090);
+  a087=(a096?a087:0);
+  a090=(!a096);
+  a097=(a006<=a089);
+  a098=1.;
+  a089=(a089-a006);
+  a099=casadi_sq(a089);
+  a099=(a093*a099);
+  a099=(a098-a099);
+  a099=(a097?a099:0);
+  a100=(!a097);
+  a100=(a100?a098:0);
+  a099=(a099+a100);
+  a099=(a090?a099:0);
+  a087=(a087+a099);
+  a087=(a095?a087:0);
+  a094=(a094+a087);
+  a087=arg[3]? arg[3][19] : 0;
+  a087=(a087-a086);
+  a099=(a094*a087);
+  a099=(a082?a099:0);
+  a086=(a086+a099);
+  a099=arg[3]? arg[3][18] : 0;
+  a100=arg[3]? arg[3][20] : 0;
+  a100=(a100-a099);
+  a094=(a094*a100);
+  a094=(a082?a094:0);
+  a099=(a099+a094);
+  a094=casadi_sq(a099);
+  a101=casadi_sq(a086);
+  a102=(a094+a101);
+  a103=(a086/a102);
+  a104=(2.*a006);
+  a104=(a093*a104);
+  a104=(a088?a104:0);
+  a096=(a096?a091:0);
+  a091=(2.*a089);
+  a093=(a093*a091);
+  a093=(a097?a093:0);
+  a093=(a090?a093:0);
+  a093=(a096+a093);
+  a093=(a095?a093:0);
+  a104=(a104+a093);
+  a093=(a100*a104);
+  a103=(a103*a093);
+  a102=(a099/a102);
+  a104=(a087*a104);
+  a102=(a102*a104);
+  a103=(a103-a102);
+  a102=arg[3]? arg[3][23] : 0;
+  a091=-1.;
+  a101=(a101+a094);
+  a094=(a048-a013);
+  a105=(a048+a013);
+  a094=(a094*a105);
+  a105=(a101-a094);
+  a106=(2.*a013);
+  a105=(a105/a106);
+  a107=sqrt(a101);
+  a105=(a105/a107);
+  a108=casadi_fmax(a091,a105);
+  a109=casadi_fmin(a098,a108);
+  a110=casadi_sq(a109);
+  a110=(a098-a110);
+  a110=sqrt(a110);
+  a110=(a091/a110);
+  a111=(a108<=a098);
+  a108=(a098<=a108);
+  a108=(a108+a111);
+  a111=(a111/a108);
+  a108=(a091<=a105);
+  a112=(a105<=a091);
+  a112=(a112+a108);
+  a108=(a108/a112);
+  a112=(2.*a086);
+  a112=(a112*a104);
+  a104=(2.*a099);
+  a104=(a104*a093);
+  a112=(a112+a104);
+  a106=(a112/a106);
+  a106=(a106/a107);
+  a105=(a105/a107);
+  a104=(2.*a107);
+  a104=(a112/a104);
+  a105=(a105*a104);
+  a106=(a106-a105);
+  a108=(a108*a106);
+  a111=(a111*a108);
+  a110=(a110*a111);
+  a110=(a102*a110);
+  a110=(a103-a110);
+  a111=(a082?a110:0);
+  a111=(a111-a007);
+  a111=(a035*a111);
+  a108=arg[3]? arg[3][33] : 0;
+  a006=(a092*a006);
+  a006=(a088?a006:0);
+  a089=(a092*a089);
+  a089=(a097?a089:0);
+  a089=(a090?a089:0);
+  a096=(a096+a089);
+  a096=(a095?a096:0);
+  a006=(a006+a096);
+  a096=(a006*a087);
+  a099=atan2(a099,a086);
+  a101=(a101+a094);
+  a094=(2.*a048);
+  a101=(a101/a094);
+  a101=(a101/a107);
+  a086=casadi_fmax(a091,a101);
+  a089=casadi_fmin(a098,a086);
+  a106=acos(a089);
+  a106=(a102*a106);
+  a106=(a099+a106);
+  a105=sin(a106);
+  a089=casadi_sq(a089);
+  a089=(a098-a089);
+  a089=sqrt(a089);
+  a089=(a091/a089);
+  a093=(a086<=a098);
+  a086=(a098<=a086);
+  a086=(a086+a093);
+  a093=(a093/a086);
+  a086=(a091<=a101);
+  a091=(a101<=a091);
+  a091=(a091+a086);
+  a086=(a086/a091);
+  a112=(a112/a094);
+  a112=(a112/a107);
+  a101=(a101/a107);
+  a101=(a101*a104);
+  a112=(a112-a101);
+  a086=(a086*a112);
+  a093=(a093*a086);
+  a089=(a089*a093);
+  a089=(a102*a089);
+  a103=(a103+a089);
+  a089=(a105*a103);
+  a089=(a048*a089);
+  a109=acos(a109);
+  a102=(a102*a109);
+  a099=(a099-a102);
+  a102=sin(a099);
+  a109=(a013*a102);
+  a093=cos(a106);
+  a086=(a048*a093);
+  a112=(a109*a086);
+  a105=(a048*a105);
+  a101=cos(a099);
+  a104=(a013*a101);
+  a107=(a105*a104);
+  a112=(a112-a107);
+  a107=(a089/a112);
+  a091=(a086/a112);
+  a113=(a091/a112);
+  a101=(a101*a110);
+  a101=(a013*a101);
+  a086=(a086*a101);
+  a089=(a109*a089);
+  a086=(a086-a089);
+  a093=(a093*a103);
+  a093=(a048*a093);
+  a089=(a104*a093);
+  a102=(a102*a110);
+  a102=(a013*a102);
+  a110=(a105*a102);
+  a089=(a089-a110);
+  a086=(a086-a089);
+  a113=(a113*a086);
+  a107=(a107+a113);
+  a107=(a096*a107);
+  a107=(-a107);
+  a107=(a082?a107:0);
+  a088=(a088?a092:0);
+  a092=(-a092);
+  a097=(a097?a092:0);
+  a090=(a090?a097:0);
+  a095=(a095?a090:0);
+  a088=(a088+a095);
+  a087=(a087*a088);
+  a091=(a091*a087);
+  a107=(a107+a091);
+  a006=(a006*a100);
+  a093=(a093/a112);
+  a105=(a105/a112);
+  a091=(a105/a112);
+  a091=(a091*a086);
+  a093=(a093-a091);
+  a093=(a006*a093);
+  a093=(a082?a093:0);
+  a100=(a100*a088);
+  a105=(a105*a100);
+  a093=(a093+a105);
+  a107=(a107+a093);
+  a107=(a082?a107:0);
+  a107=(a107+a001);
+  a107=(a108*a107);
+  a111=(a111-a107);
+  a107=arg[3]? arg[3][31] : 0;
+  a099=(a099-a009);
+  a099=(a107*a099);
+  a111=(a111+a099);
+  a043=(a043-a111);
+  a028=(a048*a028);
+  a041=(a048*a041);
+  a028=(a028+a041);
+  a041=(a046*a028);
+  a041=(a002*a041);
+  a111=arg[3]? arg[3][24] : 0;
+  a099=arg[3]? arg[3][6] : 0;
+  a009=(a004*a094);
+  a093=(a048*a009);
+  a099=(a099+a093);
+  a093=(a034*a094);
+  a105=(a048*a093);
+  a099=(a099+a105);
+  a105=arg[3]? arg[3][2] : 0;
+  a088=arg[3]? arg[3][4] : 0;
+  a016=(a016*a088);
+  a091=(2.*a105);
+  a016=(a016*a091);
+  a016=(a105*a016);
+  a099=(a099+a016);
+  a099=(a002*a099);
+  a099=(a111+a099);
+  a016=arg[3]? arg[3][7] : 0;
+  a091=arg[3]? arg[3][15] : 0;
+  a003=(a003*a019);
+  a091=(a091+a003);
+  a016=(a016+a091);
+  a091=(a012*a026);
+  a016=(a016+a091);
+  a091=(a011*a029);
+  a016=(a016+a091);
+  a091=(a012*a040);
+  a016=(a016+a091);
+  a091=(a011*a042);
+  a016=(a016+a091);
+  a016=(a002*a016);
+  a111=(a111+a016);
+  a016=(a099*a111);
+  a025=(a048*a025);
+  a039=(a048*a039);
+  a025=(a025+a039);
+  a025=(a046*a025);
+  a025=(a002*a025);
+  a039=casadi_sq(a025);
+  a016=(a016-a039);
+  a039=(a041/a016);
+  a091=(a025/a016);
+  a003=(a091/a016);
+  a019=(a026*a011);
+  a095=(a012*a029);
+  a090=(a019+a095);
+  a014=(-a014);
+  a014=(2.*a014);
+  a097=(a004*a014);
+  a097=(a013*a097);
+  a092=(a011*a097);
+  a113=(a029*a012);
+  a092=(a092-a113);
+  a090=(a090+a092);
+  a089=(a040*a011);
+  a110=(a012*a042);
+  a114=(a089+a110);
+  a090=(a090+a114);
+  a038=(-a038);
+  a038=(2.*a038);
+  a038=(a034*a038);
+  a038=(a031*a038);
+  a114=(a011*a038);
+  a115=(a042*a012);
+  a114=(a114-a115);
+  a090=(a090+a114);
+  a090=(a002*a090);
+  a116=(a099*a090);
+  a041=(a025*a041);
+  a041=(2.*a041);
+  a116=(a116-a041);
+  a041=(a003*a116);
+  a039=(a039-a041);
+  a041=(a043*a039);
+  a023=(a023*a011);
+  a027=(a017*a027);
+  a117=(a021*a012);
+  a118=(a013*a117);
+  a119=(2.*a118);
+  a119=(a004*a119);
+  a119=(a027+a119);
+  a120=(a013*a119);
+  a120=(a012*a120);
+  a120=(a023+a120);
+  a121=(a022*a029);
+  a122=(a026*a117);
+  a121=(a121-a122);
+  a120=(a120-a121);
+  a097=(a030*a097);
+  a121=(a021*a011);
+  a123=(a029*a121);
+  a097=(a097+a123);
+  a014=(a017*a014);
+  a124=(a013*a121);
+  a125=(2.*a124);
+  a125=(a004*a125);
+  a014=(a014+a125);
+  a014=(a013*a014);
+  a014=(a011*a014);
+  a032=(a032*a012);
+  a014=(a014-a032);
+  a097=(a097+a014);
+  a120=(a120+a097);
+  a036=(a036*a011);
+  a097=(a031*a117);
+  a014=(2.*a097);
+  a014=(a034*a014);
+  a125=(a031*a014);
+  a125=(a012*a125);
+  a125=(a036+a125);
+  a126=(a022*a042);
+  a127=(a040*a117);
+  a126=(a126-a127);
+  a125=(a125-a126);
+  a120=(a120+a125);
+  a038=(a030*a038);
+  a125=(a042*a121);
+  a038=(a038+a125);
+  a126=(a031*a121);
+  a128=(2.*a126);
+  a128=(a034*a128);
+  a128=(a031*a128);
+  a128=(a011*a128);
+  a044=(a044*a012);
+  a128=(a128-a044);
+  a038=(a038+a128);
+  a120=(a120+a038);
+  a120=(a002*a120);
+  a120=(a001*a120);
+  a119=(a048*a119);
+  a014=(a048*a014);
+  a119=(a119+a014);
+  a014=(a047*a119);
+  a055=(a055*a011);
+  a038=(a007*a117);
+  a128=(a013*a038);
+  a129=(2.*a128);
+  a130=(a017*a129);
+  a131=(a021*a121);
+  a132=(a054*a012);
+  a133=(a131-a132);
+  a134=(a007*a133);
+  a135=(a001*a117);
+  a134=(a134-a135);
+  a136=(a013*a134);
+  a136=(-a136);
+  a136=(2.*a136);
+  a136=(a004*a136);
+  a130=(a130+a136);
+  a136=(a013*a130);
+  a136=(a012*a136);
+  a136=(a055+a136);
+  a129=(a004*a129);
+  a129=(a013*a129);
+  a129=(a022*a129);
+  a137=(a050*a117);
+  a129=(a129-a137);
+  a136=(a136-a129);
+  a129=(a001*a011);
+  a138=(a129+a038);
+  a139=(a013*a138);
+  a140=(2.*a139);
+  a140=(a004*a140);
+  a141=(a007*a011);
+  a142=(a013*a141);
+  a143=(2.*a142);
+  a144=(a017*a143);
+  a140=(a140+a144);
+  a140=(a013*a140);
+  a145=(a022*a140);
+  a146=(a059*a117);
+  a145=(a145-a146);
+  a143=(a004*a143);
+  a147=(a013*a143);
+  a148=(a053*a147);
+  a149=(a062*a133);
+  a148=(a148+a149);
+  a145=(a145+a148);
+  a136=(a136-a145);
+  a145=(a065*a121);
+  a148=(a007*a121);
+  a149=(a001*a012);
+  a150=(a148-a149);
+  a151=(a013*a150);
+  a151=(2.*a151);
+  a151=(a004*a151);
+  a152=(a007*a012);
+  a153=(a013*a152);
+  a154=(-a153);
+  a154=(2.*a154);
+  a155=(a017*a154);
+  a151=(a151+a155);
+  a151=(a013*a151);
+  a156=(a030*a151);
+  a156=(a145+a156);
+  a154=(a004*a154);
+  a154=(a013*a154);
+  a157=(a069*a154);
+  a054=(a054*a011);
+  a021=(a021*a117);
+  a054=(a054+a021);
+  a021=(a067*a054);
+  a157=(a157+a021);
+  a156=(a156+a157);
+  a157=(a013*a148);
+  a158=(2.*a157);
+  a159=(a004*a158);
+  a159=(a013*a159);
+  a159=(a030*a159);
+  a160=(a071*a121);
+  a159=(a159+a160);
+  a158=(a017*a158);
+  a161=(a001*a121);
+  a162=(a007*a054);
+  a161=(a161+a162);
+  a162=(a013*a161);
+  a163=(2.*a162);
+  a163=(a004*a163);
+  a158=(a158+a163);
+  a158=(a013*a158);
+  a158=(a011*a158);
+  a070=(a070*a012);
+  a158=(a158-a070);
+  a159=(a159+a158);
+  a156=(a156+a159);
+  a136=(a136+a156);
+  a068=(a068*a011);
+  a134=(a031*a134);
+  a134=(-a134);
+  a134=(2.*a134);
+  a134=(a034*a134);
+  a156=(a031*a134);
+  a156=(a012*a156);
+  a156=(a068+a156);
+  a038=(a031*a038);
+  a159=(2.*a038);
+  a159=(a034*a159);
+  a159=(a031*a159);
+  a159=(a022*a159);
+  a158=(a049*a117);
+  a159=(a159-a158);
+  a156=(a156-a159);
+  a138=(a031*a138);
+  a159=(2.*a138);
+  a159=(a034*a159);
+  a159=(a031*a159);
+  a163=(a022*a159);
+  a164=(a057*a117);
+  a163=(a163-a164);
+  a165=(a031*a141);
+  a166=(2.*a165);
+  a166=(a034*a166);
+  a167=(a031*a166);
+  a168=(a053*a167);
+  a133=(a060*a133);
+  a168=(a168+a133);
+  a163=(a163+a168);
+  a156=(a156-a163);
+  a136=(a136+a156);
+  a156=(a064*a121);
+  a150=(a031*a150);
+  a150=(2.*a150);
+  a150=(a034*a150);
+  a150=(a031*a150);
+  a163=(a030*a150);
+  a163=(a156+a163);
+  a168=(a031*a152);
+  a133=(-a168);
+  a133=(2.*a133);
+  a133=(a034*a133);
+  a133=(a031*a133);
+  a169=(a069*a133);
+  a054=(a066*a054);
+  a169=(a169+a054);
+  a163=(a163+a169);
+  a169=(a031*a148);
+  a170=(2.*a169);
+  a170=(a034*a170);
+  a170=(a031*a170);
+  a170=(a030*a170);
+  a171=(a063*a121);
+  a170=(a170+a171);
+  a161=(a031*a161);
+  a172=(2.*a161);
+  a172=(a034*a172);
+  a172=(a031*a172);
+  a172=(a011*a172);
+  a073=(a073*a012);
+  a172=(a172-a073);
+  a170=(a170+a172);
+  a163=(a163+a170);
+  a136=(a136+a163);
+  a072=(a072*a011);
+  a163=(a001*a154);
+  a151=(a007*a151);
+  a163=(a163+a151);
+  a163=(a012*a163);
+  a163=(a072+a163);
+  a151=(a007*a154);
+  a170=(a022*a151);
+  a172=(a061*a117);
+  a170=(a170-a172);
+  a163=(a163-a170);
+  a170=(a007*a147);
+  a170=(a030*a170);
+  a173=(a074*a121);
+  a170=(a170+a173);
+  a174=(a001*a147);
+  a140=(a007*a140);
+  a174=(a174+a140);
+  a174=(a011*a174);
+  a076=(a076*a012);
+  a174=(a174-a076);
+  a170=(a170+a174);
+  a163=(a163-a170);
+  a170=(a007*a167);
+  a174=(a030*a170);
+  a121=(a075*a121);
+  a174=(a174+a121);
+  a140=(a001*a167);
+  a159=(a007*a159);
+  a140=(a140+a159);
+  a140=(a011*a140);
+  a078=(a078*a012);
+  a140=(a140-a078);
+  a174=(a174+a140);
+  a163=(a163-a174);
+  a077=(a077*a011);
+  a174=(a001*a133);
+  a150=(a007*a150);
+  a174=(a174+a150);
+  a174=(a012*a174);
+  a174=(a077+a174);
+  a150=(a007*a133);
+  a140=(a022*a150);
+  a117=(a080*a117);
+  a140=(a140-a117);
+  a174=(a174-a140);
+  a163=(a163+a174);
+  a136=(a136-a163);
+  a014=(a014+a136);
+  a014=(a046*a014);
+  a014=(a002*a014);
+  a120=(a120+a014);
+  a014=(a091*a120);
+  a041=(a041+a014);
+  a014=(a094*a017);
+  a014=(a048*a014);
+  a014=(a002*a014);
+  a136=(a047*a014);
+  a174=arg[3]? arg[3][26] : 0;
+  a140=arg[3]? arg[3][8] : 0;
+  a140=(a002*a140);
+  a174=(a174+a140);
+  a140=(a174*a047);
+  a136=(a136+a140);
+  a140=(a001*a018);
+  a051=(a048*a051);
+  a052=(a048*a052);
+  a051=(a051+a052);
+  a051=(a051+a058);
+  a140=(a140+a051);
+  a140=(a046*a140);
+  a051=cos(a010);
+  a008=(a048*a008);
+  a058=(a051*a008);
+  a083=(a083+a033);
+  a083=(a048*a083);
+  a088=(a088*a079);
+  a105=(a105*a088);
+  a083=(a083+a105);
+  a105=sin(a010);
+  a088=(a105*a020);
+  a088=(a083*a088);
+  a058=(a058-a088);
+  a140=(a140+a058);
+  a140=(a002*a140);
+  a136=(a136+a140);
+  a140=arg[3]? arg[3][28] : 0;
+  a103=(a082?a103:0);
+  a103=(a103-a020);
+  a103=(a140*a103);
+  a058=arg[3]? arg[3][32] : 0;
+  a102=(a102/a112);
+  a104=(a104/a112);
+  a088=(a104/a112);
+  a088=(a088*a086);
+  a102=(a102+a088);
+  a096=(a096*a102);
+  a096=(-a096);
+  a096=(a082?a096:0);
+  a104=(a104*a087);
+  a096=(a096+a104);
+  a101=(a101/a112);
+  a109=(a109/a112);
+  a112=(a109/a112);
+  a112=(a112*a086);
+  a101=(a101-a112);
+  a006=(a006*a101);
+  a006=(a082?a006:0);
+  a109=(a109*a100);
+  a006=(a006+a109);
+  a096=(a096+a006);
+  a082=(a082?a096:0);
+  a082=(a082-a047);
+  a082=(a058*a082);
+  a103=(a103+a082);
+  a082=arg[3]? arg[3][30] : 0;
+  a106=(a106-a010);
+  a106=(a082*a106);
+  a103=(a103+a106);
+  a136=(a136-a103);
+  a090=(a090/a016);
+  a111=(a111/a016);
+  a103=(a111/a016);
+  a106=(a103*a116);
+  a090=(a090-a106);
+  a090=(a136*a090);
+  a119=(a001*a119);
+  a130=(a048*a130);
+  a134=(a048*a134);
+  a130=(a130+a134);
+  a130=(a130+a163);
+  a119=(a119+a130);
+  a119=(a046*a119);
+  a008=(a008*a105);
+  a020=(a020*a051);
+  a020=(a083*a020);
+  a008=(a008+a020);
+  a119=(a119-a008);
+  a119=(a002*a119);
+  a119=(a119+a082);
+  a082=(a111*a119);
+  a090=(a090+a082);
+  a041=(a041-a090);
+  if (res[0]!=0) res[0][4]=a041;
+  a039=(a136*a039);
+  a119=(a091*a119);
+  a039=(a039+a119);
+  a119=(a099/a016);
+  a120=(a119*a120);
+  a041=(a119/a016);
+  a116=(a041*a116);
+  a116=(a043*a116);
+  a120=(a120-a116);
+  a039=(a039-a120);
+  if (res[0]!=0) res[0][5]=a039;
+  if (res[0]!=0) res[0][6]=a000;
+  if (res[0]!=0) res[0][7]=a000;
+  if (res[0]!=0) res[0][8]=a000;
+  if (res[0]!=0) res[0][9]=a000;
+  a024=(-a024);
+  a024=(2.*a024);
+  a039=(a004*a024);
+  a120=(a048*a039);
+  a037=(-a037);
+  a037=(2.*a037);
+  a037=(a034*a037);
+  a116=(a048*a037);
+  a120=(a120+a116);
+  a116=(a046*a120);
+  a116=(a002*a116);
+  a090=(a116/a016);
+  a039=(a013*a039);
+  a082=(a012*a039);
+  a082=(a082-a019);
+  a008=(a011*a026);
+  a113=(a113+a008);
+  a082=(a082+a113);
+  a037=(a031*a037);
+  a113=(a012*a037);
+  a113=(a113-a089);
+  a082=(a082+a113);
+  a113=(a011*a040);
+  a115=(a115+a113);
+  a082=(a082+a115);
+  a082=(a002*a082);
+  a099=(a099*a082);
+  a025=(a025*a116);
+  a025=(2.*a025);
+  a099=(a099-a025);
+  a003=(a003*a099);
+  a090=(a090-a003);
+  a003=(a043*a090);
+  a024=(a017*a024);
+  a118=(-a118);
+  a118=(2.*a118);
+  a118=(a004*a118);
+  a024=(a024+a118);
+  a118=(a013*a024);
+  a118=(a012*a118);
+  a118=(a118-a023);
+  a039=(a022*a039);
+  a039=(a039+a122);
+  a118=(a118-a039);
+  a039=(a030*a026);
+  a039=(a039-a123);
+  a015=(a017*a015);
+  a124=(-a124);
+  a124=(2.*a124);
+  a124=(a004*a124);
+  a124=(a015+a124);
+  a124=(a013*a124);
+  a124=(a011*a124);
+  a032=(a032+a124);
+  a039=(a039+a032);
+  a118=(a118+a039);
+  a097=(-a097);
+  a097=(2.*a097);
+  a097=(a034*a097);
+  a039=(a031*a097);
+  a039=(a012*a039);
+  a039=(a039-a036);
+  a037=(a022*a037);
+  a037=(a037+a127);
+  a039=(a039-a037);
+  a118=(a118+a039);
+  a039=(a030*a040);
+  a039=(a039-a125);
+  a126=(-a126);
+  a126=(2.*a126);
+  a126=(a034*a126);
+  a126=(a031*a126);
+  a126=(a011*a126);
+  a044=(a044+a126);
+  a039=(a039+a044);
+  a118=(a118+a039);
+  a118=(a002*a118);
+  a118=(a001*a118);
+  a024=(a048*a024);
+  a097=(a048*a097);
+  a024=(a024+a097);
+  a097=(a047*a024);
+  a128=(-a128);
+  a128=(2.*a128);
+  a039=(a017*a128);
+  a132=(a132-a131);
+  a131=(a007*a132);
+  a135=(a135+a131);
+  a131=(a013*a135);
+  a131=(-a131);
+  a131=(2.*a131);
+  a131=(a004*a131);
+  a039=(a039+a131);
+  a131=(a013*a039);
+  a131=(a012*a131);
+  a131=(a131-a055);
+  a128=(a004*a128);
+  a128=(a013*a128);
+  a128=(a022*a128);
+  a128=(a128+a137);
+  a131=(a131-a128);
+  a139=(-a139);
+  a139=(2.*a139);
+  a139=(a004*a139);
+  a142=(-a142);
+  a142=(2.*a142);
+  a128=(a017*a142);
+  a139=(a139+a128);
+  a139=(a013*a139);
+  a128=(a022*a139);
+  a146=(a146+a128);
+  a142=(a004*a142);
+  a142=(a013*a142);
+  a128=(a053*a142);
+  a137=(a062*a132);
+  a128=(a128+a137);
+  a146=(a146+a128);
+  a131=(a131-a146);
+  a148=(a149-a148);
+  a146=(a013*a148);
+  a146=(2.*a146);
+  a146=(a004*a146);
+  a153=(2.*a153);
+  a128=(a017*a153);
+  a146=(a146+a128);
+  a146=(a013*a146);
+  a128=(a030*a146);
+  a128=(a128-a145);
+  a153=(a004*a153);
+  a153=(a013*a153);
+  a145=(a069*a153);
+  a145=(a145-a021);
+  a128=(a128+a145);
+  a157=(-a157);
+  a157=(2.*a157);
+  a145=(a004*a157);
+  a145=(a013*a145);
+  a145=(a030*a145);
+  a145=(a145-a160);
+  a157=(a017*a157);
+  a162=(-a162);
+  a162=(2.*a162);
+  a162=(a004*a162);
+  a157=(a157+a162);
+  a157=(a013*a157);
+  a157=(a011*a157);
+  a070=(a070+a157);
+  a145=(a145+a070);
+  a128=(a128+a145);
+  a131=(a131+a128);
+  a135=(a031*a135);
+  a135=(-a135);
+  a135=(2.*a135);
+  a135=(a034*a135);
+  a128=(a031*a135);
+  a128=(a012*a128);
+  a128=(a128-a068);
+  a038=(-a038);
+  a038=(2.*a038);
+  a038=(a034*a038);
+  a038=(a031*a038);
+  a038=(a022*a038);
+  a038=(a038+a158);
+  a128=(a128-a038);
+  a138=(-a138);
+  a138=(2.*a138);
+  a138=(a034*a138);
+  a138=(a031*a138);
+  a038=(a022*a138);
+  a164=(a164+a038);
+  a165=(-a165);
+  a165=(2.*a165);
+  a165=(a034*a165);
+  a165=(a031*a165);
+  a038=(a053*a165);
+  a132=(a060*a132);
+  a038=(a038+a132);
+  a164=(a164+a038);
+  a128=(a128-a164);
+  a131=(a131+a128);
+  a148=(a031*a148);
+  a148=(2.*a148);
+  a148=(a034*a148);
+  a148=(a031*a148);
+  a128=(a030*a148);
+  a128=(a128-a156);
+  a168=(2.*a168);
+  a168=(a034*a168);
+  a168=(a031*a168);
+  a156=(a069*a168);
+  a156=(a156-a054);
+  a128=(a128+a156);
+  a169=(-a169);
+  a169=(2.*a169);
+  a169=(a034*a169);
+  a169=(a031*a169);
+  a169=(a030*a169);
+  a169=(a169-a171);
+  a161=(-a161);
+  a161=(2.*a161);
+  a161=(a034*a161);
+  a161=(a031*a161);
+  a161=(a011*a161);
+  a073=(a073+a161);
+  a169=(a169+a073);
+  a128=(a128+a169);
+  a131=(a131+a128);
+  a128=(a001*a153);
+  a146=(a007*a146);
+  a128=(a128+a146);
+  a128=(a012*a128);
+  a128=(a128-a072);
+  a153=(a007*a153);
+  a153=(a022*a153);
+  a153=(a153+a172);
+  a128=(a128-a153);
+  a153=(a007*a142);
+  a153=(a030*a153);
+  a153=(a153-a173);
+  a142=(a001*a142);
+  a139=(a007*a139);
+  a142=(a142+a139);
+  a142=(a011*a142);
+  a076=(a076+a142);
+  a153=(a153+a076);
+  a128=(a128-a153);
+  a153=(a007*a165);
+  a153=(a030*a153);
+  a153=(a153-a121);
+  a165=(a001*a165);
+  a138=(a007*a138);
+  a165=(a165+a138);
+  a165=(a011*a165);
+  a078=(a078+a165);
+  a153=(a153+a078);
+  a128=(a128-a153);
+  a153=(a001*a168);
+  a148=(a007*a148);
+  a153=(a153+a148);
+  a153=(a012*a153);
+  a153=(a153-a077);
+  a168=(a007*a168);
+  a168=(a022*a168);
+  a168=(a168+a117);
+  a153=(a153-a168);
+  a128=(a128+a153);
+  a131=(a131-a128);
+  a097=(a097+a131);
+  a097=(a046*a097);
+  a081=(a081*a085);
+  a056=(a007*a056);
+  a056=(a084*a056);
+  a081=(a081+a056);
+  a097=(a097-a081);
+  a097=(a002*a097);
+  a118=(a118+a097);
+  a118=(a118+a107);
+  a107=(a091*a118);
+  a003=(a003+a107);
+  a016=(a082/a016);
+  a103=(a103*a099);
+  a016=(a016-a103);
+  a016=(a136*a016);
+  a024=(a001*a024);
+  a039=(a048*a039);
+  a135=(a048*a135);
+  a039=(a039+a135);
+  a039=(a039+a128);
+  a024=(a024+a039);
+  a024=(a046*a024);
+  a024=(a002*a024);
+  a039=(a111*a024);
+  a016=(a016+a039);
+  a003=(a003-a016);
+  if (res[0]!=0) res[0][10]=a003;
+  a136=(a136*a090);
+  a024=(a091*a024);
+  a136=(a136+a024);
+  a118=(a119*a118);
+  a041=(a041*a099);
+  a043=(a043*a041);
+  a118=(a118-a043);
+  a136=(a136-a118);
+  if (res[0]!=0) res[0][11]=a136;
+  if (res[0]!=0) res[0][12]=a098;
+  if (res[0]!=0) res[0][13]=a000;
+  if (res[0]!=0) res[0][14]=a000;
+  if (res[0]!=0) res[0][15]=a000;
+  a095=(a095+a019);
+  a095=(a095+a092);
+  a110=(a110+a089);
+  a095=(a095+a110);
+  a095=(a095+a114);
+  a095=(a002*a095);
+  a095=(a001*a095);
+  a114=(a047*a028);
+  a110=(2.*a030);
+  a089=(a007*a110);
+  a092=(a129+a089);
+  a019=(a013*a092);
+  a019=(2.*a019);
+  a019=(a004*a019);
+  a144=(a144+a019);
+  a019=(a013*a144);
+  a019=(a012*a019);
+  a136=(a022*a147);
+  a050=(a050*a011);
+  a136=(a136-a050);
+  a019=(a019-a136);
+  a094=(a017*a094);
+  a094=(a143+a094);
+  a094=(a013*a094);
+  a136=(a022*a094);
+  a118=(a059*a011);
+  a136=(a136-a118);
+  a009=(a013*a009);
+  a043=(a053*a009);
+  a041=(a062*a110);
+  a043=(a043-a041);
+  a136=(a136+a043);
+  a019=(a019-a136);
+  a136=(a030*a154);
+  a043=(a065*a012);
+  a099=(a136-a043);
+  a024=(2.*a022);
+  a090=(a067*a024);
+  a099=(a099+a090);
+  a071=(a071*a012);
+  a136=(a136-a071);
+  a003=(a007*a024);
+  a016=(a003-a149);
+  a039=(a013*a016);
+  a039=(2.*a039);
+  a039=(a004*a039);
+  a155=(a155+a039);
+  a155=(a013*a155);
+  a155=(a011*a155);
+  a136=(a136+a155);
+  a099=(a099+a136);
+  a019=(a019+a099);
+  a092=(a031*a092);
+  a092=(2.*a092);
+  a092=(a034*a092);
+  a099=(a031*a092);
+  a099=(a012*a099);
+  a136=(a022*a167);
+  a049=(a049*a011);
+  a155=(a136-a049);
+  a099=(a099-a155);
+  a155=(a057*a011);
+  a136=(a136-a155);
+  a093=(a031*a093);
+  a039=(a053*a093);
+  a110=(a060*a110);
+  a039=(a039-a110);
+  a136=(a136+a039);
+  a099=(a099-a136);
+  a019=(a019+a099);
+  a099=(a030*a133);
+  a136=(a064*a012);
+  a039=(a099-a136);
+  a024=(a066*a024);
+  a039=(a039+a024);
+  a063=(a063*a012);
+  a099=(a099-a063);
+  a016=(a031*a016);
+  a016=(2.*a016);
+  a016=(a034*a016);
+  a016=(a031*a016);
+  a016=(a011*a016);
+  a099=(a099+a016);
+  a039=(a039+a099);
+  a019=(a019+a039);
+  a151=(a012*a151);
+  a061=(a061*a011);
+  a151=(a151+a061);
+  a039=(a007*a009);
+  a099=(a030*a039);
+  a074=(a074*a012);
+  a099=(a099-a074);
+  a016=(a001*a009);
+  a094=(a007*a094);
+  a016=(a016+a094);
+  a016=(a011*a016);
+  a099=(a099+a016);
+  a151=(a151-a099);
+  a099=(a007*a093);
+  a016=(a030*a099);
+  a075=(a075*a012);
+  a016=(a016-a075);
+  a094=(a001*a093);
+  a094=(a094+a170);
+  a094=(a011*a094);
+  a016=(a016+a094);
+  a151=(a151-a016);
+  a150=(a012*a150);
+  a080=(a080*a011);
+  a150=(a150+a080);
+  a151=(a151+a150);
+  a019=(a019-a151);
+  a114=(a114+a019);
+  a114=(a046*a114);
+  a114=(a002*a114);
+  a095=(a095+a114);
+  a114=(a091*a095);
+  a028=(a001*a028);
+  a144=(a048*a144);
+  a092=(a048*a092);
+  a144=(a144+a092);
+  a144=(a144+a151);
+  a028=(a028+a144);
+  a028=(a046*a028);
+  a083=(a083*a105);
+  a028=(a028-a083);
+  a028=(a002*a028);
+  a028=(a028+a140);
+  a140=(a111*a028);
+  a114=(a114-a140);
+  if (res[0]!=0) res[0][16]=a114;
+  a028=(a091*a028);
+  a095=(a119*a095);
+  a028=(a028-a095);
+  if (res[0]!=0) res[0][17]=a028;
+  if (res[0]!=0) res[0][18]=a000;
+  if (res[0]!=0) res[0][19]=a098;
+  if (res[0]!=0) res[0][20]=a000;
+  if (res[0]!=0) res[0][21]=a000;
+  a082=(a001*a082);
+  a047=(a047*a120);
+  a141=(a022+a141);
+  a028=(a013*a141);
+  a028=(-a028);
+  a028=(2.*a028);
+  a095=(a017*a028);
+  a089=(a053+a089);
+  a129=(a129+a089);
+  a089=(a013*a129);
+  a089=(-a089);
+  a089=(2.*a089);
+  a089=(a004*a089);
+  a095=(a095+a089);
+  a089=(a013*a095);
+  a089=(a012*a089);
+  a028=(a004*a028);
+  a114=(a013*a028);
+  a140=(a022*a114);
+  a140=(a140+a050);
+  a089=(a089-a140);
+  a015=(a028+a015);
+  a015=(a013*a015);
+  a140=(a022*a015);
+  a118=(a118+a140);
+  a140=(a053*a026);
+  a140=(a140+a041);
+  a118=(a118+a140);
+  a089=(a089-a118);
+  a152=(a030+a152);
+  a118=(a013*a152);
+  a118=(2.*a118);
+  a140=(a004*a118);
+  a027=(a140+a027);
+  a027=(a013*a027);
+  a041=(a030*a027);
+  a043=(a043+a041);
+  a041=(a069*a029);
+  a041=(a041-a090);
+  a043=(a043+a041);
+  a140=(a013*a140);
+  a041=(a030*a140);
+  a041=(a041+a071);
+  a017=(a017*a118);
+  a003=(a069-a003);
+  a149=(a149+a003);
+  a003=(a013*a149);
+  a003=(2.*a003);
+  a004=(a004*a003);
+  a017=(a017+a004);
+  a013=(a013*a017);
+  a013=(a011*a013);
+  a041=(a041+a013);
+  a043=(a043+a041);
+  a089=(a089+a043);
+  a129=(a031*a129);
+  a129=(-a129);
+  a129=(2.*a129);
+  a129=(a034*a129);
+  a043=(a031*a129);
+  a043=(a012*a043);
+  a141=(a031*a141);
+  a141=(-a141);
+  a141=(2.*a141);
+  a141=(a034*a141);
+  a041=(a031*a141);
+  a013=(a022*a041);
+  a049=(a013+a049);
+  a043=(a043-a049);
+  a155=(a155+a013);
+  a053=(a053*a040);
+  a053=(a053+a110);
+  a155=(a155+a053);
+  a043=(a043-a155);
+  a089=(a089+a043);
+  a152=(a031*a152);
+  a152=(2.*a152);
+  a152=(a034*a152);
+  a152=(a031*a152);
+  a043=(a030*a152);
+  a136=(a136+a043);
+  a069=(a069*a042);
+  a069=(a069-a024);
+  a136=(a136+a069);
+  a043=(a043+a063);
+  a149=(a031*a149);
+  a149=(2.*a149);
+  a034=(a034*a149);
+  a031=(a031*a034);
+  a031=(a011*a031);
+  a043=(a043+a031);
+  a136=(a136+a043);
+  a089=(a089+a136);
+  a136=(a001*a029);
+  a027=(a007*a027);
+  a065=(a065+a027);
+  a136=(a136+a065);
+  a136=(a012*a136);
+  a065=(a007*a029);
+  a065=(a067+a065);
+  a027=(a022*a065);
+  a027=(a027+a061);
+  a136=(a136-a027);
+  a027=(a007*a026);
+  a027=(a062+a027);
+  a061=(a030*a027);
+  a061=(a061+a074);
+  a074=(a001*a026);
+  a015=(a007*a015);
+  a059=(a059+a015);
+  a074=(a074+a059);
+  a074=(a011*a074);
+  a061=(a061+a074);
+  a136=(a136-a061);
+  a061=(a007*a040);
+  a061=(a060+a061);
+  a074=(a030*a061);
+  a074=(a074+a075);
+  a075=(a001*a040);
+  a059=(a007*a041);
+  a057=(a057+a059);
+  a075=(a075+a057);
+  a075=(a011*a075);
+  a074=(a074+a075);
+  a136=(a136-a074);
+  a074=(a001*a042);
+  a075=(a007*a152);
+  a064=(a064+a075);
+  a074=(a074+a064);
+  a074=(a012*a074);
+  a007=(a007*a042);
+  a007=(a066+a007);
+  a064=(a022*a007);
+  a064=(a064+a080);
+  a074=(a074-a064);
+  a136=(a136+a074);
+  a089=(a089-a136);
+  a047=(a047+a089);
+  a047=(a046*a047);
+  a084=(a084*a085);
+  a047=(a047-a084);
+  a047=(a002*a047);
+  a082=(a082+a047);
+  a082=(a082+a035);
+  a035=(a091*a082);
+  a001=(a001*a120);
+  a095=(a048*a095);
+  a129=(a048*a129);
+  a095=(a095+a129);
+  a095=(a095+a136);
+  a001=(a001+a095);
+  a001=(a046*a001);
+  a001=(a002*a001);
+  a095=(a111*a001);
+  a035=(a035-a095);
+  if (res[0]!=0) res[0][22]=a035;
+  a001=(a091*a001);
+  a082=(a119*a082);
+  a001=(a001-a082);
+  if (res[0]!=0) res[0][23]=a001;
+  if (res[0]!=0) res[0][24]=a000;
+  if (res[0]!=0) res[0][25]=a000;
+  if (res[0]!=0) res[0][26]=a098;
+  if (res[0]!=0) res[0][27]=a000;
+  a147=(a012*a147);
+  a009=(a022*a009);
+  a062=(a062*a011);
+  a009=(a009-a062);
+  a147=(a147-a009);
+  a154=(a011*a154);
+  a067=(a067*a012);
+  a154=(a154-a067);
+  a147=(a147+a154);
+  a167=(a012*a167);
+  a093=(a022*a093);
+  a060=(a060*a011);
+  a093=(a093-a060);
+  a167=(a167-a093);
+  a147=(a147+a167);
+  a133=(a011*a133);
+  a066=(a066*a012);
+  a133=(a133-a066);
+  a147=(a147+a133);
+  a039=(a011*a039);
+  a099=(a011*a099);
+  a039=(a039+a099);
+  a147=(a147+a039);
+  a147=(a018+a147);
+  a147=(a046*a147);
+  a147=(a002*a147);
+  a099=(a091*a147);
+  a014=(a014+a174);
+  a143=(a048*a143);
+  a166=(a048*a166);
+  a143=(a143+a166);
+  a143=(a143-a039);
+  a143=(a046*a143);
+  a143=(a002*a143);
+  a014=(a014+a143);
+  a014=(a014+a058);
+  a058=(a111*a014);
+  a099=(a099-a058);
+  if (res[0]!=0) res[0][28]=a099;
+  a014=(a091*a014);
+  a147=(a119*a147);
+  a014=(a014-a147);
+  if (res[0]!=0) res[0][29]=a014;
+  if (res[0]!=0) res[0][30]=a000;
+  if (res[0]!=0) res[0][31]=a000;
+  if (res[0]!=0) res[0][32]=a000;
+  if (res[0]!=0) res[0][33]=a098;
+  a005=(a005+a045);
+  a114=(a012*a114);
+  a026=(a022*a026);
+  a026=(a026+a062);
+  a114=(a114-a026);
+  a029=(a030*a029);
+  a029=(a029+a067);
+  a140=(a011*a140);
+  a029=(a029+a140);
+  a114=(a114+a029);
+  a041=(a012*a041);
+  a022=(a022*a040);
+  a022=(a022+a060);
+  a041=(a041-a022);
+  a114=(a114+a041);
+  a030=(a030*a042);
+  a030=(a030+a066);
+  a152=(a011*a152);
+  a030=(a030+a152);
+  a114=(a114+a030);
+  a065=(a012*a065);
+  a027=(a011*a027);
+  a065=(a065-a027);
+  a011=(a011*a061);
+  a065=(a065-a011);
+  a012=(a012*a007);
+  a065=(a065+a012);
+  a114=(a114-a065);
+  a114=(a046*a114);
+  a114=(a002*a114);
+  a005=(a005+a114);
+  a005=(a005+a108);
+  a108=(a091*a005);
+  a028=(a048*a028);
+  a048=(a048*a141);
+  a028=(a028+a048);
+  a028=(a028+a065);
+  a018=(a018+a028);
+  a046=(a046*a018);
+  a002=(a002*a046);
+  a111=(a111*a002);
+  a108=(a108-a111);
+  if (res[0]!=0) res[0][34]=a108;
+  a091=(a091*a002);
+  a119=(a119*a005);
+  a091=(a091-a119);
+  if (res[0]!=0) res[0][35]=a091;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f42(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_x3_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_x3_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_drive_pid_x3_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_drive_pid_x3_outputs:(t,x[6],u[2],p[35])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57;
+  a00=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][2] : 0;
+  if (res[1]!=0) res[1][0]=a02;
+  a03=arg[1]? arg[1][3] : 0;
+  if (res[1]!=0) res[1][1]=a03;
+  a04=arg[3]? arg[3][24] : 0;
+  a05=arg[3]? arg[3][25] : 0;
+  a06=casadi_sq(a05);
+  a07=arg[3]? arg[3][6] : 0;
+  a08=arg[3]? arg[3][0] : 0;
+  a09=5.0000000000000000e-01;
+  a10=arg[3]? arg[3][11] : 0;
+  a11=arg[3]? arg[3][12] : 0;
+  a12=arg[3]? arg[3][13] : 0;
+  a13=arg[0]? arg[0][0] : 0;
+  a12=(a12*a13);
+  a14=arg[3]? arg[3][14] : 0;
+  a12=(a12+a14);
+  a12=sin(a12);
+  a11=(a11*a12);
+  a10=(a10+a11);
+  a11=(a09*a10);
+  a12=(2.*a08);
+  a14=(a11*a12);
+  a14=(a08*a14);
+  a07=(a07+a14);
+  a14=arg[3]? arg[3][5] : 0;
+  a15=(a09*a14);
+  a16=(a15*a12);
+  a16=(a08*a16);
+  a07=(a07+a16);
+  a16=arg[3]? arg[3][2] : 0;
+  a17=arg[3]? arg[3][4] : 0;
+  a18=(a09*a17);
+  a19=(2.*a16);
+  a18=(a18*a19);
+  a18=(a16*a18);
+  a07=(a07+a18);
+  a07=(a06*a07);
+  a07=(a04+a07);
+  a18=arg[1]? arg[1][4] : 0;
+  a07=(a07*a18);
+  a19=arg[3]? arg[3][26] : 0;
+  a20=arg[3]? arg[3][8] : 0;
+  a20=(a06*a20);
+  a19=(a19+a20);
+  a19=(a19*a02);
+  a07=(a07+a19);
+  a19=arg[3]? arg[3][34] : 0;
+  a20=arg[3]? arg[3][1] : 0;
+  a21=(a01-a00);
+  a22=cos(a21);
+  a23=(a20*a22);
+  a23=(2.*a23);
+  a23=(a11*a23);
+  a24=(a08*a23);
+  a25=arg[3]? arg[3][3] : 0;
+  a26=(a25*a22);
+  a26=(2.*a26);
+  a26=(a15*a26);
+  a27=(a08*a26);
+  a24=(a24+a27);
+  a27=arg[1]? arg[1][5] : 0;
+  a28=(a24*a27);
+  a21=sin(a21);
+  a29=(a03-a02);
+  a30=(a21*a29);
+  a31=(a03*a30);
+  a32=(a20*a31);
+  a32=(-a32);
+  a32=(2.*a32);
+  a32=(a11*a32);
+  a33=(a08*a32);
+  a31=(a25*a31);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a15*a31);
+  a34=(a08*a31);
+  a33=(a33+a34);
+  a34=(a21*a03);
+  a35=(a20*a34);
+  a35=(2.*a35);
+  a35=(a35*a11);
+  a35=(a20*a35);
+  a36=(a03*a35);
+  a36=(a22*a36);
+  a37=(a08*a02);
+  a38=(a22*a03);
+  a39=(a20*a38);
+  a39=(a37+a39);
+  a39=(2.*a39);
+  a39=(a39*a11);
+  a39=(a20*a39);
+  a40=(a03*a39);
+  a40=(a21*a40);
+  a36=(a36-a40);
+  a38=(a25*a38);
+  a37=(a37+a38);
+  a37=(2.*a37);
+  a37=(a37*a15);
+  a37=(a25*a37);
+  a38=(a03*a37);
+  a38=(a21*a38);
+  a36=(a36-a38);
+  a34=(a25*a34);
+  a34=(2.*a34);
+  a34=(a34*a15);
+  a34=(a25*a34);
+  a38=(a03*a34);
+  a38=(a22*a38);
+  a36=(a36+a38);
+  a33=(a33+a36);
+  a28=(a28+a33);
+  a28=(a19*a28);
+  a33=cos(a00);
+  a38=arg[3]? arg[3][10] : 0;
+  a40=(a10*a38);
+  a14=(a14*a38);
+  a41=(a40+a14);
+  a41=(a08*a41);
+  a17=(a17*a38);
+  a16=(a16*a17);
+  a41=(a41+a16);
+  a41=(a33*a41);
+  a28=(a28+a41);
+  a41=arg[2]? arg[2][0] : 0;
+  a28=(a28-a41);
+  a28=(a06*a28);
+  a07=(a07+a28);
+  a28=arg[3]? arg[3][28] : 0;
+  a41=arg[3]? arg[3][18] : 0;
+  a16=0.;
+  a16=(a13<a16);
+  a16=(!a16);
+  a17=arg[3]? arg[3][22] : 0;
+  a38=(a13<a17);
+  a42=arg[3]? arg[3][21] : 0;
+  a43=(a42-a17);
+  a44=(1./a43);
+  a45=(a44/a17);
+  a46=(a09*a45);
+  a47=casadi_sq(a13);
+  a47=(a46*a47);
+  a47=(a38?a47:0);
+  a48=(!a38);
+  a49=(a13<a43);
+  a09=(a09*a17);
+  a09=(a13-a09);
+  a09=(a09/a43);
+  a09=(a49?a09:0);
+  a43=(!a49);
+  a17=(a13<=a42);
+  a50=1.;
+  a42=(a42-a13);
+  a51=casadi_sq(a42);
+  a46=(a46*a51);
+  a46=(a50-a46);
+  a46=(a17?a46:0);
+  a51=(!a17);
+  a51=(a51?a50:0);
+  a46=(a46+a51);
+  a46=(a43?a46:0);
+  a09=(a09+a46);
+  a09=(a48?a09:0);
+  a47=(a47+a09);
+  a09=arg[3]? arg[3][20] : 0;
+  a09=(a09-a41);
+  a46=(a47*a09);
+  a46=(a16?a46:0);
+  a41=(a41+a46);
+  a46=arg[3]? arg[3][17] : 0;
+  a51=arg[3]? arg[3][19] : 0;
+  a51=(a51-a46);
+  a47=(a47*a51);
+  a47=(a16?a47:0);
+  a46=(a46+a47);
+  a47=atan2(a41,a46);
+  a52=arg[3]? arg[3][23] : 0;
+  a53=-1.;
+  a54=casadi_sq(a46);
+  a55=casadi_sq(a41);
+  a54=(a54+a55);
+  a55=(a08-a20);
+  a56=(a08+a20);
+  a55=(a55*a56);
+  a56=(a54+a55);
+  a56=(a56/a12);
+  a12=sqrt(a54);
+  a56=(a56/a12);
+  a56=casadi_fmax(a53,a56);
+  a56=casadi_fmin(a50,a56);
+  a56=acos(a56);
+  a56=(a52*a56);
+  a56=(a47+a56);
+  a57=(a56-a00);
+  a28=(a28*a57);
+  a57=arg[3]? arg[3][32] : 0;
+  a54=(a54-a55);
+  a55=(2.*a20);
+  a54=(a54/a55);
+  a54=(a54/a12);
+  a53=casadi_fmax(a53,a54);
+  a50=casadi_fmin(a50,a53);
+  a50=acos(a50);
+  a52=(a52*a50);
+  a47=(a47-a52);
+  a52=cos(a47);
+  a52=(a20*a52);
+  a50=sin(a47);
+  a50=(a20*a50);
+  a53=cos(a56);
+  a53=(a08*a53);
+  a54=(a50*a53);
+  a12=sin(a56);
+  a12=(a08*a12);
+  a55=(a12*a52);
+  a54=(a54-a55);
+  a52=(a52/a54);
+  a13=(a45*a13);
+  a38=(a38?a13:0);
+  a49=(a49?a44:0);
+  a45=(a45*a42);
+  a17=(a17?a45:0);
+  a43=(a43?a17:0);
+  a49=(a49+a43);
+  a48=(a48?a49:0);
+  a38=(a38+a48);
+  a51=(a38*a51);
+  a52=(a52*a51);
+  a50=(a50/a54);
+  a38=(a38*a09);
+  a50=(a50*a38);
+  a52=(a52+a50);
+  a52=(a16?a52:0);
+  a02=(a52-a02);
+  a57=(a57*a02);
+  a02=(a28+a57);
+  a07=(a07-a02);
+  a07=(a07+a28);
+  a07=(a07+a57);
+  a07=(a07/a05);
+  if (res[2]!=0) res[2][0]=a07;
+  a07=arg[3]? arg[3][7] : 0;
+  a57=arg[3]? arg[3][15] : 0;
+  a28=arg[3]? arg[3][16] : 0;
+  a28=(a28*a10);
+  a57=(a57+a28);
+  a07=(a07+a57);
+  a23=(a20*a23);
+  a23=(a22*a23);
+  a07=(a07+a23);
+  a23=(a20*a21);
+  a23=(2.*a23);
+  a23=(a11*a23);
+  a23=(a20*a23);
+  a23=(a21*a23);
+  a07=(a07+a23);
+  a26=(a25*a26);
+  a26=(a22*a26);
+  a07=(a07+a26);
+  a26=(a25*a21);
+  a26=(2.*a26);
+  a26=(a15*a26);
+  a26=(a25*a26);
+  a26=(a21*a26);
+  a07=(a07+a26);
+  a07=(a06*a07);
+  a04=(a04+a07);
+  a04=(a04*a27);
+  a27=arg[3]? arg[3][27] : 0;
+  a07=arg[3]? arg[3][9] : 0;
+  a07=(a06*a07);
+  a27=(a27+a07);
+  a27=(a27*a03);
+  a04=(a04+a27);
+  a24=(a24*a18);
+  a32=(a20*a32);
+  a32=(a22*a32);
+  a39=(a39*a30);
+  a32=(a32-a39);
+  a29=(a22*a29);
+  a35=(a35*a29);
+  a39=(a03*a29);
+  a18=(a20*a39);
+  a18=(2.*a18);
+  a11=(a11*a18);
+  a11=(a20*a11);
+  a11=(a21*a11);
+  a35=(a35+a11);
+  a32=(a32+a35);
+  a31=(a25*a31);
+  a22=(a22*a31);
+  a37=(a37*a30);
+  a22=(a22-a37);
+  a32=(a32+a22);
+  a34=(a34*a29);
+  a39=(a25*a39);
+  a39=(2.*a39);
+  a15=(a15*a39);
+  a15=(a25*a15);
+  a21=(a21*a15);
+  a34=(a34+a21);
+  a32=(a32+a34);
+  a32=(a32-a36);
+  a24=(a24+a32);
+  a19=(a19*a24);
+  a24=cos(a01);
+  a40=(a20*a40);
+  a25=(a25*a14);
+  a40=(a40+a25);
+  a40=(a24*a40);
+  a19=(a19+a40);
+  a40=arg[2]? arg[2][1] : 0;
+  a19=(a19-a40);
+  a06=(a06*a19);
+  a04=(a04+a06);
+  a06=arg[3]? arg[3][29] : 0;
+  a19=(a47-a01);
+  a06=(a06*a19);
+  a19=arg[3]? arg[3][33] : 0;
+  a53=(a53/a54);
+  a53=(a53*a51);
+  a12=(a12/a54);
+  a12=(a12*a38);
+  a53=(a53+a12);
+  a16=(a16?a53:0);
+  a03=(a16+a03);
+  a19=(a19*a03);
+  a03=(a06-a19);
+  a04=(a04-a03);
+  a04=(a04+a06);
+  a04=(a04-a19);
+  a04=(a04/a05);
+  if (res[2]!=0) res[2][1]=a04;
+  if (res[3]!=0) res[3][0]=a56;
+  if (res[3]!=0) res[3][1]=a47;
+  if (res[4]!=0) res[4][0]=a52;
+  a16=(-a16);
+  if (res[4]!=0) res[4][1]=a16;
+  a33=(a08*a33);
+  a24=(a20*a24);
+  a33=(a33+a24);
+  if (res[5]!=0) res[5][0]=a33;
+  a00=sin(a00);
+  a08=(a08*a00);
+  a01=sin(a01);
+  a20=(a20*a01);
+  a08=(a08+a20);
+  if (res[5]!=0) res[5][1]=a08;
+  if (res[6]!=0) res[6][0]=a46;
+  if (res[6]!=0) res[6][1]=a41;
+  if (res[7]!=0) res[7][0]=a10;
+  if (res[7]!=0) res[7][1]=a57;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f43(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_x3_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_x3_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_drive_pid_x3_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_lspb_drive_pid_x3_tracking_state:(t,u[2],p[35])->(x[6]) */
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  a00=arg[2]? arg[2][18] : 0;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=0.;
+  a02=(a01<a02);
+  a02=(!a02);
+  a03=arg[2]? arg[2][22] : 0;
+  a04=(a01<a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[2]? arg[2][21] : 0;
+  a07=(a06-a03);
+  a08=(1./a07);
+  a09=(a08/a03);
+  a10=(a05*a09);
+  a11=casadi_sq(a01);
+  a11=(a10*a11);
+  a11=(a04?a11:0);
+  a12=(!a04);
+  a13=(a01<a07);
+  a05=(a05*a03);
+  a05=(a01-a05);
+  a05=(a05/a07);
+  a05=(a13?a05:0);
+  a07=(!a13);
+  a03=(a01<=a06);
+  a14=1.;
+  a06=(a06-a01);
+  a15=casadi_sq(a06);
+  a10=(a10*a15);
+  a10=(a14-a10);
+  a10=(a03?a10:0);
+  a15=(!a03);
+  a15=(a15?a14:0);
+  a10=(a10+a15);
+  a10=(a07?a10:0);
+  a05=(a05+a10);
+  a05=(a12?a05:0);
+  a11=(a11+a05);
+  a05=arg[2]? arg[2][20] : 0;
+  a05=(a05-a00);
+  a10=(a11*a05);
+  a10=(a02?a10:0);
+  a00=(a00+a10);
+  a10=arg[2]? arg[2][17] : 0;
+  a15=arg[2]? arg[2][19] : 0;
+  a15=(a15-a10);
+  a11=(a11*a15);
+  a11=(a02?a11:0);
+  a10=(a10+a11);
+  a11=atan2(a00,a10);
+  a16=arg[2]? arg[2][23] : 0;
+  a17=-1.;
+  a10=casadi_sq(a10);
+  a00=casadi_sq(a00);
+  a10=(a10+a00);
+  a00=arg[2]? arg[2][0] : 0;
+  a18=arg[2]? arg[2][1] : 0;
+  a19=(a00-a18);
+  a20=(a00+a18);
+  a19=(a19*a20);
+  a20=(a10+a19);
+  a21=(2.*a00);
+  a20=(a20/a21);
+  a21=sqrt(a10);
+  a20=(a20/a21);
+  a20=casadi_fmax(a17,a20);
+  a20=casadi_fmin(a14,a20);
+  a20=acos(a20);
+  a20=(a16*a20);
+  a20=(a11+a20);
+  if (res[0]!=0) res[0][0]=a20;
+  a10=(a10-a19);
+  a19=(2.*a18);
+  a10=(a10/a19);
+  a10=(a10/a21);
+  a17=casadi_fmax(a17,a10);
+  a14=casadi_fmin(a14,a17);
+  a14=acos(a14);
+  a16=(a16*a14);
+  a11=(a11-a16);
+  if (res[0]!=0) res[0][1]=a11;
+  a16=cos(a11);
+  a14=(a18*a16);
+  a11=sin(a11);
+  a17=(a18*a11);
+  a10=cos(a20);
+  a21=(a00*a10);
+  a19=(a17*a21);
+  a20=sin(a20);
+  a22=(a00*a20);
+  a23=(a22*a14);
+  a19=(a19-a23);
+  a14=(a14/a19);
+  a01=(a09*a01);
+  a01=(a04?a01:0);
+  a13=(a13?a08:0);
+  a06=(a09*a06);
+  a06=(a03?a06:0);
+  a06=(a07?a06:0);
+  a13=(a13+a06);
+  a13=(a12?a13:0);
+  a01=(a01+a13);
+  a13=(a01*a15);
+  a06=(a14*a13);
+  a17=(a17/a19);
+  a01=(a01*a05);
+  a08=(a17*a01);
+  a06=(a06+a08);
+  a08=(a02?a06:0);
+  if (res[0]!=0) res[0][2]=a08;
+  a21=(a21/a19);
+  a13=(a21*a13);
+  a22=(a22/a19);
+  a01=(a22*a01);
+  a13=(a13+a01);
+  a01=(a02?a13:0);
+  a01=(-a01);
+  if (res[0]!=0) res[0][3]=a01;
+  a04=(a04?a09:0);
+  a09=(-a09);
+  a03=(a03?a09:0);
+  a07=(a07?a03:0);
+  a12=(a12?a07:0);
+  a04=(a04+a12);
+  a15=(a04*a15);
+  a15=(a02?a15:0);
+  a10=(a10*a06);
+  a10=(a00*a10);
+  a10=(a06*a10);
+  a10=(a02?a10:0);
+  a10=(a02?a10:0);
+  a16=(a16*a13);
+  a16=(a18*a16);
+  a16=(a13*a16);
+  a16=(a02?a16:0);
+  a16=(-a16);
+  a16=(a02?a16:0);
+  a10=(a10-a16);
+  a15=(a15+a10);
+  a14=(a14*a15);
+  a04=(a04*a05);
+  a04=(a02?a04:0);
+  a20=(a20*a06);
+  a00=(a00*a20);
+  a06=(a06*a00);
+  a06=(a02?a06:0);
+  a06=(a02?a06:0);
+  a11=(a11*a13);
+  a18=(a18*a11);
+  a13=(a13*a18);
+  a13=(a02?a13:0);
+  a13=(-a13);
+  a02=(a02?a13:0);
+  a06=(a06-a02);
+  a04=(a04+a06);
+  a17=(a17*a04);
+  a14=(a14+a17);
+  if (res[0]!=0) res[0][4]=a14;
+  a21=(a21*a15);
+  a22=(a22*a04);
+  a21=(a21+a22);
+  a21=(-a21);
+  if (res[0]!=0) res[0][5]=a21;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f44(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_lspb_drive_pid_x3_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_x3_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_lspb_drive_pid_x3_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_lspb_drive_pid_x3_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_reference:(t,p[19])->(P[2],P_dot[2],P_ddot[2],q_d[2],q_d_dot[2],q_d_ddot[2]) */
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  a00=arg[1]? arg[1][0] : 0;
+  a01=arg[1]? arg[1][11] : 0;
+  a02=arg[1]? arg[1][13] : 0;
+  a03=arg[1]? arg[1][15] : 0;
+  a04=arg[0]? arg[0][0] : 0;
+  a05=(a03*a04);
+  a06=arg[1]? arg[1][17] : 0;
+  a05=(a05+a06);
+  a06=sin(a05);
+  a07=(a02*a06);
+  a01=(a01+a07);
+  a07=cos(a01);
+  a08=(a00*a07);
+  a09=arg[1]? arg[1][1] : 0;
+  a10=arg[1]? arg[1][12] : 0;
+  a11=arg[1]? arg[1][14] : 0;
+  a12=arg[1]? arg[1][16] : 0;
+  a04=(a12*a04);
+  a13=arg[1]? arg[1][18] : 0;
+  a04=(a04+a13);
+  a13=sin(a04);
+  a14=(a11*a13);
+  a10=(a10+a14);
+  a14=cos(a10);
+  a15=(a09*a14);
+  a16=(a08+a15);
+  if (res[0]!=0) res[0][0]=a16;
+  a16=sin(a01);
+  a17=(a00*a16);
+  a18=sin(a10);
+  a19=(a09*a18);
+  a20=(a17+a19);
+  if (res[0]!=0) res[0][1]=a20;
+  a02=(a02*a03);
+  a05=cos(a05);
+  a05=(a02*a05);
+  a20=(a17*a05);
+  a11=(a11*a12);
+  a04=cos(a04);
+  a04=(a11*a04);
+  a21=(a19*a04);
+  a20=(a20+a21);
+  a20=(-a20);
+  if (res[1]!=0) res[1][0]=a20;
+  a20=(a08*a05);
+  a21=(a15*a04);
+  a20=(a20+a21);
+  if (res[1]!=0) res[1][1]=a20;
+  a07=(a07*a05);
+  a07=(a00*a07);
+  a07=(a05*a07);
+  a14=(a14*a04);
+  a14=(a09*a14);
+  a14=(a04*a14);
+  a07=(a07+a14);
+  a02=(a02*a03);
+  a02=(a02*a06);
+  a17=(a17*a02);
+  a11=(a11*a12);
+  a11=(a11*a13);
+  a19=(a19*a11);
+  a17=(a17+a19);
+  a07=(a07-a17);
+  a07=(-a07);
+  if (res[2]!=0) res[2][0]=a07;
+  a08=(a08*a02);
+  a15=(a15*a11);
+  a08=(a08+a15);
+  a16=(a16*a05);
+  a00=(a00*a16);
+  a00=(a05*a00);
+  a18=(a18*a04);
+  a09=(a09*a18);
+  a09=(a04*a09);
+  a00=(a00+a09);
+  a08=(a08+a00);
+  a08=(-a08);
+  if (res[2]!=0) res[2][1]=a08;
+  if (res[3]!=0) res[3][0]=a01;
+  if (res[3]!=0) res[3][1]=a10;
+  if (res[4]!=0) res[4][0]=a05;
+  if (res[4]!=0) res[4][1]=a04;
+  a02=(-a02);
+  if (res[5]!=0) res[5][0]=a02;
+  a11=(-a11);
+  if (res[5]!=0) res[5][1]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f45(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_reference_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_reference_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_reference_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_reference_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_reference_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_reference_n_out(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_reference_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_reference_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_reference_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "P";
+    case 1: return "P_dot";
+    case 2: return "P_ddot";
+    case 3: return "q_d";
+    case 4: return "q_d_dot";
+    case 5: return "q_d_ddot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_reference_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_reference_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 6;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 6*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_pid_rhs:(t,x[6],u[2],p[37])->(xdot[6]) */
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][19] : 0;
+  a05=arg[3]? arg[3][21] : 0;
+  a06=(a04*a05);
+  a07=(a06*a05);
+  a08=arg[0]? arg[0][0] : 0;
+  a05=(a05*a08);
+  a09=arg[3]? arg[3][23] : 0;
+  a05=(a05+a09);
+  a09=sin(a05);
+  a07=(a07*a09);
+  a10=arg[3]? arg[3][7] : 0;
+  a11=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a13=arg[3]? arg[3][11] : 0;
+  a14=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a08);
+  a16=arg[3]? arg[3][14] : 0;
+  a15=(a15+a16);
+  a15=sin(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a12=(a12*a13);
+  a11=(a11+a12);
+  a10=(a10+a11);
+  a11=arg[3]? arg[3][18] : 0;
+  a12=arg[3]? arg[3][20] : 0;
+  a14=arg[3]? arg[3][22] : 0;
+  a08=(a14*a08);
+  a15=arg[3]? arg[3][24] : 0;
+  a08=(a08+a15);
+  a15=sin(a08);
+  a16=(a12*a15);
+  a11=(a11+a16);
+  a11=(a11-a01);
+  a16=arg[3]? arg[3][17] : 0;
+  a04=(a04*a09);
+  a16=(a16+a04);
+  a16=(a16-a00);
+  a04=(a11-a16);
+  a09=cos(a04);
+  a17=arg[3]? arg[3][1] : 0;
+  a18=5.0000000000000000e-01;
+  a19=(a18*a13);
+  a20=(a17*a09);
+  a21=(2.*a20);
+  a21=(a19*a21);
+  a22=(a17*a21);
+  a23=(a09*a22);
+  a10=(a10+a23);
+  a04=sin(a04);
+  a23=(a17*a04);
+  a24=(2.*a23);
+  a24=(a19*a24);
+  a25=(a17*a24);
+  a26=(a04*a25);
+  a10=(a10+a26);
+  a26=arg[3]? arg[3][3] : 0;
+  a27=arg[3]? arg[3][5] : 0;
+  a28=(a18*a27);
+  a29=(a26*a09);
+  a30=(2.*a29);
+  a30=(a28*a30);
+  a31=(a26*a30);
+  a32=(a09*a31);
+  a10=(a10+a32);
+  a32=(a26*a04);
+  a33=(2.*a32);
+  a33=(a28*a33);
+  a34=(a26*a33);
+  a35=(a04*a34);
+  a10=(a10+a35);
+  a35=arg[3]? arg[3][6] : 0;
+  a36=arg[3]? arg[3][0] : 0;
+  a37=(2.*a36);
+  a38=(a19*a37);
+  a38=(a36*a38);
+  a35=(a35+a38);
+  a37=(a28*a37);
+  a37=(a36*a37);
+  a35=(a35+a37);
+  a37=arg[3]? arg[3][2] : 0;
+  a38=arg[3]? arg[3][4] : 0;
+  a39=(a18*a38);
+  a40=(2.*a37);
+  a39=(a39*a40);
+  a39=(a37*a39);
+  a35=(a35+a39);
+  a39=(a35*a10);
+  a21=(a36*a21);
+  a30=(a36*a30);
+  a21=(a21+a30);
+  a30=casadi_sq(a21);
+  a39=(a39-a30);
+  a10=(a10/a39);
+  a30=arg[2]? arg[2][0] : 0;
+  a40=arg[3]? arg[3][25] : 0;
+  a41=arg[1]? arg[1][0] : 0;
+  a40=(a40*a41);
+  a42=arg[3]? arg[3][26] : 0;
+  a43=arg[1]? arg[1][1] : 0;
+  a42=(a42*a43);
+  a40=(a40+a42);
+  a42=arg[3]? arg[3][27] : 0;
+  a42=(a42*a00);
+  a40=(a40+a42);
+  a42=arg[3]? arg[3][28] : 0;
+  a42=(a42*a01);
+  a40=(a40+a42);
+  a42=arg[3]? arg[3][29] : 0;
+  a42=(a42*a02);
+  a40=(a40+a42);
+  a42=arg[3]? arg[3][30] : 0;
+  a42=(a42*a03);
+  a40=(a40+a42);
+  a30=(a30-a40);
+  a23=(-a23);
+  a23=(2.*a23);
+  a23=(a19*a23);
+  a40=(a36*a23);
+  a32=(-a32);
+  a32=(2.*a32);
+  a32=(a28*a32);
+  a42=(a36*a32);
+  a40=(a40+a42);
+  a40=(2.*a40);
+  a42=(a22*a04);
+  a44=(a09*a25);
+  a44=(a42+a44);
+  a20=(-a20);
+  a20=(2.*a20);
+  a19=(a19*a20);
+  a19=(a17*a19);
+  a19=(a04*a19);
+  a25=(a25*a09);
+  a19=(a19-a25);
+  a44=(a44+a19);
+  a19=(a31*a04);
+  a20=(a09*a34);
+  a20=(a19+a20);
+  a44=(a44+a20);
+  a29=(-a29);
+  a29=(2.*a29);
+  a28=(a28*a29);
+  a28=(a26*a28);
+  a28=(a04*a28);
+  a34=(a34*a09);
+  a28=(a28-a34);
+  a44=(a44+a28);
+  a40=(a40-a44);
+  a40=(a18*a40);
+  a12=(a12*a14);
+  a08=cos(a08);
+  a08=(a12*a08);
+  a08=(a08-a03);
+  a40=(a40*a08);
+  a40=(a40*a08);
+  a16=cos(a16);
+  a28=arg[3]? arg[3][10] : 0;
+  a13=(a13*a28);
+  a27=(a27*a28);
+  a29=(a13+a27);
+  a29=(a36*a29);
+  a38=(a38*a28);
+  a37=(a37*a38);
+  a29=(a29+a37);
+  a16=(a16*a29);
+  a40=(a40+a16);
+  a16=arg[3]? arg[3][8] : 0;
+  a05=cos(a05);
+  a06=(a06*a05);
+  a06=(a06-a02);
+  a16=(a16*a06);
+  a40=(a40+a16);
+  a30=(a30-a40);
+  a10=(a10*a30);
+  a21=(a21/a39);
+  a40=arg[2]? arg[2][1] : 0;
+  a16=arg[3]? arg[3][31] : 0;
+  a16=(a16*a41);
+  a41=arg[3]? arg[3][32] : 0;
+  a41=(a41*a43);
+  a16=(a16+a41);
+  a41=arg[3]? arg[3][33] : 0;
+  a41=(a41*a00);
+  a16=(a16+a41);
+  a41=arg[3]? arg[3][34] : 0;
+  a41=(a41*a01);
+  a16=(a16+a41);
+  a41=arg[3]? arg[3][35] : 0;
+  a41=(a41*a02);
+  a16=(a16+a41);
+  a41=arg[3]? arg[3][36] : 0;
+  a41=(a41*a03);
+  a16=(a16+a41);
+  a40=(a40-a16);
+  a24=(a36*a24);
+  a36=(a36*a33);
+  a24=(a24+a36);
+  a24=(a24*a06);
+  a44=(a18*a44);
+  a36=(a44*a08);
+  a24=(a24+a36);
+  a24=(a24*a06);
+  a44=(a44*a06);
+  a23=(a17*a23);
+  a23=(a09*a23);
+  a23=(a23-a42);
+  a22=(a04*a22);
+  a25=(a25+a22);
+  a23=(a23+a25);
+  a32=(a26*a32);
+  a09=(a09*a32);
+  a09=(a09-a19);
+  a23=(a23+a09);
+  a04=(a04*a31);
+  a34=(a34+a04);
+  a23=(a23+a34);
+  a18=(a18*a23);
+  a18=(a18*a08);
+  a44=(a44+a18);
+  a44=(a44*a08);
+  a24=(a24+a44);
+  a11=cos(a11);
+  a17=(a17*a13);
+  a26=(a26*a27);
+  a17=(a17+a26);
+  a11=(a11*a17);
+  a24=(a24+a11);
+  a11=arg[3]? arg[3][9] : 0;
+  a11=(a11*a08);
+  a24=(a24+a11);
+  a40=(a40-a24);
+  a24=(a21*a40);
+  a10=(a10-a24);
+  a07=(a07+a10);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a12=(a12*a14);
+  a12=(a12*a15);
+  a35=(a35/a39);
+  a35=(a35*a40);
+  a21=(a21*a30);
+  a35=(a35-a21);
+  a12=(a12+a35);
+  a12=(-a12);
+  if (res[0]!=0) res[0][5]=a12;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f46(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_pid_rhs_jac_x:(t,x[6],u[2],p[37])->(A[6x6]) */
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a01=arg[3]? arg[3][0] : 0;
+  a02=5.0000000000000000e-01;
+  a03=arg[3]? arg[3][11] : 0;
+  a04=arg[3]? arg[3][12] : 0;
+  a05=arg[3]? arg[3][13] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a05=(a05*a06);
+  a07=arg[3]? arg[3][14] : 0;
+  a05=(a05+a07);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][1] : 0;
+  a07=arg[3]? arg[3][18] : 0;
+  a08=arg[3]? arg[3][20] : 0;
+  a09=arg[3]? arg[3][22] : 0;
+  a10=(a09*a06);
+  a11=arg[3]? arg[3][24] : 0;
+  a10=(a10+a11);
+  a11=sin(a10);
+  a11=(a08*a11);
+  a07=(a07+a11);
+  a11=arg[1]? arg[1][3] : 0;
+  a07=(a07-a11);
+  a12=arg[3]? arg[3][17] : 0;
+  a13=arg[3]? arg[3][19] : 0;
+  a14=arg[3]? arg[3][21] : 0;
+  a06=(a14*a06);
+  a15=arg[3]? arg[3][23] : 0;
+  a06=(a06+a15);
+  a15=sin(a06);
+  a15=(a13*a15);
+  a12=(a12+a15);
+  a15=arg[1]? arg[1][2] : 0;
+  a12=(a12-a15);
+  a16=(a07-a12);
+  a17=cos(a16);
+  a18=(a05*a17);
+  a19=(2.*a18);
+  a19=(a04*a19);
+  a20=(a01*a19);
+  a21=arg[3]? arg[3][5] : 0;
+  a22=(a02*a21);
+  a23=arg[3]? arg[3][3] : 0;
+  a24=(a23*a17);
+  a25=(2.*a24);
+  a25=(a22*a25);
+  a26=(a01*a25);
+  a20=(a20+a26);
+  a26=arg[3]? arg[3][6] : 0;
+  a27=(2.*a01);
+  a28=(a04*a27);
+  a28=(a01*a28);
+  a26=(a26+a28);
+  a27=(a22*a27);
+  a27=(a01*a27);
+  a26=(a26+a27);
+  a27=arg[3]? arg[3][2] : 0;
+  a28=arg[3]? arg[3][4] : 0;
+  a29=(a02*a28);
+  a30=(2.*a27);
+  a29=(a29*a30);
+  a29=(a27*a29);
+  a26=(a26+a29);
+  a29=arg[3]? arg[3][7] : 0;
+  a30=arg[3]? arg[3][15] : 0;
+  a31=arg[3]? arg[3][16] : 0;
+  a31=(a31*a03);
+  a30=(a30+a31);
+  a29=(a29+a30);
+  a19=(a05*a19);
+  a30=(a17*a19);
+  a29=(a29+a30);
+  a16=sin(a16);
+  a31=(a05*a16);
+  a32=(2.*a31);
+  a32=(a04*a32);
+  a33=(a05*a32);
+  a34=(a16*a33);
+  a29=(a29+a34);
+  a25=(a23*a25);
+  a35=(a17*a25);
+  a29=(a29+a35);
+  a36=(a23*a16);
+  a37=(2.*a36);
+  a37=(a22*a37);
+  a38=(a23*a37);
+  a39=(a16*a38);
+  a29=(a29+a39);
+  a40=(a26*a29);
+  a41=casadi_sq(a20);
+  a40=(a40-a41);
+  a41=(a20/a40);
+  a42=arg[3]? arg[3][31] : 0;
+  a43=(a41*a42);
+  a29=(a29/a40);
+  a44=arg[3]? arg[3][25] : 0;
+  a45=(a29*a44);
+  a43=(a43-a45);
+  a43=(-a43);
+  if (res[0]!=0) res[0][4]=a43;
+  a43=(a41*a44);
+  a45=(a26/a40);
+  a46=(a45*a42);
+  a43=(a43-a46);
+  a43=(-a43);
+  if (res[0]!=0) res[0][5]=a43;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  a43=arg[3]? arg[3][32] : 0;
+  a46=(a41*a43);
+  a47=arg[3]? arg[3][26] : 0;
+  a48=(a29*a47);
+  a46=(a46-a48);
+  a46=(-a46);
+  if (res[0]!=0) res[0][10]=a46;
+  a46=(a41*a47);
+  a48=(a45*a43);
+  a46=(a46-a48);
+  a46=(-a46);
+  if (res[0]!=0) res[0][11]=a46;
+  a46=1.;
+  if (res[0]!=0) res[0][12]=a46;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a48=arg[2]? arg[2][0] : 0;
+  a49=arg[1]? arg[1][0] : 0;
+  a44=(a44*a49);
+  a50=arg[1]? arg[1][1] : 0;
+  a47=(a47*a50);
+  a44=(a44+a47);
+  a47=arg[3]? arg[3][27] : 0;
+  a51=(a47*a15);
+  a44=(a44+a51);
+  a51=arg[3]? arg[3][28] : 0;
+  a52=(a51*a11);
+  a44=(a44+a52);
+  a52=arg[3]? arg[3][29] : 0;
+  a53=arg[1]? arg[1][4] : 0;
+  a54=(a52*a53);
+  a44=(a44+a54);
+  a54=arg[3]? arg[3][30] : 0;
+  a55=arg[1]? arg[1][5] : 0;
+  a56=(a54*a55);
+  a44=(a44+a56);
+  a48=(a48-a44);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a04*a31);
+  a44=(a01*a31);
+  a36=(-a36);
+  a36=(2.*a36);
+  a36=(a22*a36);
+  a56=(a01*a36);
+  a44=(a44+a56);
+  a56=(2.*a44);
+  a57=(a19*a16);
+  a58=(a17*a33);
+  a58=(a57+a58);
+  a18=(-a18);
+  a18=(2.*a18);
+  a04=(a04*a18);
+  a18=(a05*a04);
+  a59=(a16*a18);
+  a60=(a33*a17);
+  a59=(a59-a60);
+  a58=(a58+a59);
+  a59=(a25*a16);
+  a61=(a17*a38);
+  a61=(a59+a61);
+  a58=(a58+a61);
+  a24=(-a24);
+  a24=(2.*a24);
+  a22=(a22*a24);
+  a24=(a23*a22);
+  a61=(a16*a24);
+  a62=(a38*a17);
+  a61=(a61-a62);
+  a58=(a58+a61);
+  a56=(a56-a58);
+  a56=(a02*a56);
+  a08=(a08*a09);
+  a10=cos(a10);
+  a08=(a08*a10);
+  a08=(a08-a55);
+  a10=(a56*a08);
+  a10=(a10*a08);
+  a09=cos(a12);
+  a61=arg[3]? arg[3][10] : 0;
+  a03=(a03*a61);
+  a21=(a21*a61);
+  a63=(a03+a21);
+  a63=(a01*a63);
+  a28=(a28*a61);
+  a27=(a27*a28);
+  a63=(a63+a27);
+  a09=(a09*a63);
+  a10=(a10+a09);
+  a09=arg[3]? arg[3][8] : 0;
+  a13=(a13*a14);
+  a06=cos(a06);
+  a13=(a13*a06);
+  a13=(a13-a53);
+  a06=(a09*a13);
+  a10=(a10+a06);
+  a48=(a48-a10);
+  a31=(a05*a31);
+  a10=(a17*a31);
+  a10=(a10-a57);
+  a57=(a16*a19);
+  a60=(a60+a57);
+  a10=(a10+a60);
+  a36=(a23*a36);
+  a60=(a17*a36);
+  a60=(a60-a59);
+  a10=(a10+a60);
+  a60=(a16*a25);
+  a62=(a62+a60);
+  a10=(a10+a62);
+  a62=(a10/a40);
+  a60=(a29/a40);
+  a59=(a26*a10);
+  a57=(2.*a20);
+  a06=(a57*a44);
+  a59=(a59-a06);
+  a06=(a60*a59);
+  a62=(a62-a06);
+  a62=(a48*a62);
+  a04=(a01*a04);
+  a22=(a01*a22);
+  a04=(a04+a22);
+  a22=(2.*a04);
+  a06=(a16*a31);
+  a19=(a19*a17);
+  a14=(a06+a19);
+  a33=(a33*a16);
+  a27=(a30-a33);
+  a28=(a14+a27);
+  a61=(a18*a17);
+  a64=(a61+a34);
+  a64=(a64-a27);
+  a28=(a28+a64);
+  a64=(a16*a36);
+  a25=(a25*a17);
+  a65=(a64+a25);
+  a38=(a38*a16);
+  a66=(a35-a38);
+  a67=(a65+a66);
+  a28=(a28+a67);
+  a67=(a24*a17);
+  a68=(a67+a39);
+  a68=(a68-a66);
+  a28=(a28+a68);
+  a22=(a22-a28);
+  a22=(a02*a22);
+  a22=(a08*a22);
+  a22=(a08*a22);
+  a12=sin(a12);
+  a63=(a63*a12);
+  a22=(a22+a63);
+  a47=(a47+a22);
+  a22=(a29*a47);
+  a62=(a62-a22);
+  a22=arg[2]? arg[2][1] : 0;
+  a42=(a42*a49);
+  a43=(a43*a50);
+  a42=(a42+a43);
+  a43=arg[3]? arg[3][33] : 0;
+  a15=(a43*a15);
+  a42=(a42+a15);
+  a15=arg[3]? arg[3][34] : 0;
+  a11=(a15*a11);
+  a42=(a42+a11);
+  a11=arg[3]? arg[3][35] : 0;
+  a53=(a11*a53);
+  a42=(a42+a53);
+  a53=arg[3]? arg[3][36] : 0;
+  a55=(a53*a55);
+  a42=(a42+a55);
+  a22=(a22-a42);
+  a32=(a01*a32);
+  a01=(a01*a37);
+  a32=(a32+a01);
+  a01=(a32*a13);
+  a37=(a02*a58);
+  a42=(a37*a08);
+  a01=(a01+a42);
+  a42=(a01*a13);
+  a55=(a37*a13);
+  a10=(a02*a10);
+  a50=(a10*a08);
+  a55=(a55+a50);
+  a50=(a55*a08);
+  a42=(a42+a50);
+  a50=cos(a07);
+  a05=(a05*a03);
+  a23=(a23*a21);
+  a05=(a05+a23);
+  a50=(a50*a05);
+  a42=(a42+a50);
+  a50=arg[3]? arg[3][9] : 0;
+  a23=(a50*a08);
+  a42=(a42+a23);
+  a22=(a22-a42);
+  a44=(a44/a40);
+  a42=(a41/a40);
+  a23=(a42*a59);
+  a44=(a44-a23);
+  a23=(a22*a44);
+  a20=(a13*a20);
+  a28=(a02*a28);
+  a21=(a08*a28);
+  a20=(a20+a21);
+  a20=(a13*a20);
+  a28=(a13*a28);
+  a18=(a17*a18);
+  a31=(a31*a16);
+  a21=(a18-a31);
+  a21=(a21-a14);
+  a14=(a19+a06);
+  a27=(a27+a14);
+  a21=(a21+a27);
+  a17=(a17*a24);
+  a36=(a36*a16);
+  a16=(a17-a36);
+  a16=(a16-a65);
+  a21=(a21+a16);
+  a16=(a25+a64);
+  a66=(a66+a16);
+  a21=(a21+a66);
+  a21=(a02*a21);
+  a21=(a08*a21);
+  a28=(a28+a21);
+  a28=(a08*a28);
+  a20=(a20+a28);
+  a43=(a43+a20);
+  a20=(a41*a43);
+  a23=(a23-a20);
+  a62=(a62-a23);
+  a62=(-a62);
+  if (res[0]!=0) res[0][16]=a62;
+  a62=(a45/a40);
+  a59=(a62*a59);
+  a59=(a22*a59);
+  a43=(a45*a43);
+  a59=(a59+a43);
+  a44=(a48*a44);
+  a47=(a41*a47);
+  a44=(a44-a47);
+  a59=(a59+a44);
+  if (res[0]!=0) res[0][17]=a59;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a46;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a59=(a58/a40);
+  a26=(a26*a58);
+  a58=(a57*a32);
+  a26=(a26-a58);
+  a60=(a60*a26);
+  a59=(a59-a60);
+  a59=(a48*a59);
+  a34=(a34-a19);
+  a19=(a33+a18);
+  a19=(a34+a19);
+  a06=(a06-a61);
+  a18=(a18+a33);
+  a06=(a06-a18);
+  a19=(a19+a06);
+  a39=(a39-a25);
+  a25=(a38+a17);
+  a25=(a39+a25);
+  a19=(a19+a25);
+  a64=(a64-a67);
+  a17=(a17+a38);
+  a64=(a64-a17);
+  a19=(a19+a64);
+  a57=(a57-a19);
+  a57=(a02*a57);
+  a57=(a08*a57);
+  a57=(a08*a57);
+  a51=(a51+a57);
+  a57=(a29*a51);
+  a59=(a59-a57);
+  a40=(a32/a40);
+  a42=(a42*a26);
+  a40=(a40-a42);
+  a42=(a22*a40);
+  a04=(a13*a04);
+  a19=(a02*a19);
+  a57=(a08*a19);
+  a04=(a04+a57);
+  a04=(a13*a04);
+  a19=(a13*a19);
+  a31=(a31+a30);
+  a31=(a31-a34);
+  a18=(a18+a34);
+  a31=(a31+a18);
+  a36=(a36+a35);
+  a36=(a36-a39);
+  a31=(a31+a36);
+  a17=(a17+a39);
+  a31=(a31+a17);
+  a02=(a02*a31);
+  a02=(a08*a02);
+  a19=(a19+a02);
+  a19=(a08*a19);
+  a04=(a04+a19);
+  a07=sin(a07);
+  a05=(a05*a07);
+  a04=(a04+a05);
+  a15=(a15+a04);
+  a04=(a41*a15);
+  a42=(a42-a04);
+  a59=(a59-a42);
+  a59=(-a59);
+  if (res[0]!=0) res[0][22]=a59;
+  a62=(a62*a26);
+  a22=(a22*a62);
+  a15=(a45*a15);
+  a22=(a22+a15);
+  a48=(a48*a40);
+  a51=(a41*a51);
+  a48=(a48-a51);
+  a22=(a22+a48);
+  if (res[0]!=0) res[0][23]=a22;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a46;
+  if (res[0]!=0) res[0][27]=a00;
+  a09=(a09-a52);
+  a52=(a29*a09);
+  a32=(a13*a32);
+  a32=(a32+a01);
+  a01=(a08*a37);
+  a32=(a32+a01);
+  a32=(a32-a11);
+  a11=(a41*a32);
+  a52=(a52-a11);
+  a52=(-a52);
+  if (res[0]!=0) res[0][28]=a52;
+  a32=(a45*a32);
+  a09=(a41*a09);
+  a32=(a32-a09);
+  a32=(-a32);
+  if (res[0]!=0) res[0][29]=a32;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a46;
+  a56=(a08*a56);
+  a56=(2.*a56);
+  a56=(a56-a54);
+  a29=(a29*a56);
+  a13=(a13*a37);
+  a08=(a08*a10);
+  a08=(a08+a55);
+  a13=(a13+a08);
+  a13=(a13+a50);
+  a13=(a13-a53);
+  a53=(a41*a13);
+  a29=(a29-a53);
+  a29=(-a29);
+  if (res[0]!=0) res[0][34]=a29;
+  a45=(a45*a13);
+  a41=(a41*a56);
+  a45=(a45-a41);
+  a45=(-a45);
+  if (res[0]!=0) res[0][35]=a45;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f47(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_pid_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_pid_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_pid_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_pid_outputs:(t,x[6],u[2],p[37])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14;
+  a00=arg[3]? arg[3][17] : 0;
+  a01=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a05=arg[1]? arg[1][2] : 0;
+  a06=(a00-a05);
+  if (res[0]!=0) res[0][0]=a06;
+  a07=arg[3]? arg[3][18] : 0;
+  a08=arg[3]? arg[3][20] : 0;
+  a09=arg[3]? arg[3][22] : 0;
+  a10=(a09*a03);
+  a11=arg[3]? arg[3][24] : 0;
+  a10=(a10+a11);
+  a11=sin(a10);
+  a11=(a08*a11);
+  a07=(a07+a11);
+  a11=arg[1]? arg[1][3] : 0;
+  a12=(a07-a11);
+  if (res[0]!=0) res[0][1]=a12;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a01=(a01*a04);
+  a04=arg[1]? arg[1][4] : 0;
+  a02=(a01-a04);
+  if (res[1]!=0) res[1][0]=a02;
+  a08=(a08*a09);
+  a10=cos(a10);
+  a08=(a08*a10);
+  a10=arg[1]? arg[1][5] : 0;
+  a09=(a08-a10);
+  if (res[1]!=0) res[1][1]=a09;
+  a09=arg[3]? arg[3][25] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a09=(a09*a02);
+  a13=arg[3]? arg[3][26] : 0;
+  a14=arg[1]? arg[1][1] : 0;
+  a13=(a13*a14);
+  a09=(a09+a13);
+  a13=arg[3]? arg[3][27] : 0;
+  a13=(a13*a05);
+  a09=(a09+a13);
+  a13=arg[3]? arg[3][28] : 0;
+  a13=(a13*a11);
+  a09=(a09+a13);
+  a13=arg[3]? arg[3][29] : 0;
+  a13=(a13*a04);
+  a09=(a09+a13);
+  a13=arg[3]? arg[3][30] : 0;
+  a13=(a13*a10);
+  a09=(a09+a13);
+  a09=(-a09);
+  if (res[2]!=0) res[2][0]=a09;
+  a09=arg[3]? arg[3][31] : 0;
+  a09=(a09*a02);
+  a02=arg[3]? arg[3][32] : 0;
+  a02=(a02*a14);
+  a09=(a09+a02);
+  a02=arg[3]? arg[3][33] : 0;
+  a02=(a02*a05);
+  a09=(a09+a02);
+  a02=arg[3]? arg[3][34] : 0;
+  a02=(a02*a11);
+  a09=(a09+a02);
+  a02=arg[3]? arg[3][35] : 0;
+  a02=(a02*a04);
+  a09=(a09+a02);
+  a02=arg[3]? arg[3][36] : 0;
+  a02=(a02*a10);
+  a09=(a09+a02);
+  a09=(-a09);
+  if (res[2]!=0) res[2][1]=a09;
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a07;
+  if (res[4]!=0) res[4][0]=a01;
+  if (res[4]!=0) res[4][1]=a08;
+  a08=arg[3]? arg[3][0] : 0;
+  a01=cos(a06);
+  a01=(a08*a01);
+  a09=arg[3]? arg[3][1] : 0;
+  a02=cos(a12);
+  a02=(a09*a02);
+  a01=(a01+a02);
+  if (res[5]!=0) res[5][0]=a01;
+  a06=sin(a06);
+  a06=(a08*a06);
+  a12=sin(a12);
+  a12=(a09*a12);
+  a06=(a06+a12);
+  if (res[5]!=0) res[5][1]=a06;
+  a06=cos(a00);
+  a06=(a08*a06);
+  a12=cos(a07);
+  a12=(a09*a12);
+  a06=(a06+a12);
+  if (res[6]!=0) res[6][0]=a06;
+  a00=sin(a00);
+  a08=(a08*a00);
+  a07=sin(a07);
+  a09=(a09*a07);
+  a08=(a08+a09);
+  if (res[6]!=0) res[6][1]=a08;
+  a08=arg[3]? arg[3][11] : 0;
+  a09=arg[3]? arg[3][12] : 0;
+  a07=arg[3]? arg[3][13] : 0;
+  a07=(a07*a03);
+  a03=arg[3]? arg[3][14] : 0;
+  a07=(a07+a03);
+  a07=sin(a07);
+  a09=(a09*a07);
+  a08=(a08+a09);
+  if (res[7]!=0) res[7][0]=a08;
+  a09=arg[3]? arg[3][15] : 0;
+  a07=arg[3]? arg[3][16] : 0;
+  a07=(a07*a08);
+  a09=(a09+a07);
+  if (res[7]!=0) res[7][1]=a09;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f48(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_pid_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_pid_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_pid_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_pid_tracking_state:(t,u[2],p[37])->(x[6]) */
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=arg[2]? arg[2][11] : 0;
+  a03=arg[2]? arg[2][12] : 0;
+  a04=arg[2]? arg[2][13] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a04=(a04*a05);
+  a06=arg[2]? arg[2][14] : 0;
+  a04=(a04+a06);
+  a04=sin(a04);
+  a03=(a03*a04);
+  a02=(a02+a03);
+  a03=(a01*a02);
+  a04=arg[2]? arg[2][1] : 0;
+  a06=arg[2]? arg[2][18] : 0;
+  a07=arg[2]? arg[2][20] : 0;
+  a08=arg[2]? arg[2][22] : 0;
+  a09=(a08*a05);
+  a10=arg[2]? arg[2][24] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a11=(a07*a10);
+  a06=(a06+a11);
+  a11=arg[2]? arg[2][17] : 0;
+  a12=arg[2]? arg[2][19] : 0;
+  a13=arg[2]? arg[2][21] : 0;
+  a05=(a13*a05);
+  a14=arg[2]? arg[2][23] : 0;
+  a05=(a05+a14);
+  a14=sin(a05);
+  a15=(a12*a14);
+  a11=(a11+a15);
+  a15=(a06-a11);
+  a16=cos(a15);
+  a17=(a04*a16);
+  a18=(2.*a17);
+  a18=(a03*a18);
+  a19=(a00*a18);
+  a20=arg[2]? arg[2][5] : 0;
+  a21=(a01*a20);
+  a22=arg[2]? arg[2][3] : 0;
+  a23=(a22*a16);
+  a24=(2.*a23);
+  a24=(a21*a24);
+  a25=(a00*a24);
+  a19=(a19+a25);
+  a25=arg[2]? arg[2][6] : 0;
+  a26=(2.*a00);
+  a27=(a03*a26);
+  a27=(a00*a27);
+  a25=(a25+a27);
+  a26=(a21*a26);
+  a26=(a00*a26);
+  a25=(a25+a26);
+  a26=arg[2]? arg[2][2] : 0;
+  a27=arg[2]? arg[2][4] : 0;
+  a28=(a01*a27);
+  a29=(2.*a26);
+  a28=(a28*a29);
+  a28=(a26*a28);
+  a25=(a25+a28);
+  a28=arg[2]? arg[2][7] : 0;
+  a29=arg[2]? arg[2][15] : 0;
+  a30=arg[2]? arg[2][16] : 0;
+  a30=(a30*a02);
+  a29=(a29+a30);
+  a28=(a28+a29);
+  a18=(a04*a18);
+  a29=(a16*a18);
+  a28=(a28+a29);
+  a15=sin(a15);
+  a29=(a04*a15);
+  a30=(2.*a29);
+  a30=(a03*a30);
+  a31=(a04*a30);
+  a32=(a15*a31);
+  a28=(a28+a32);
+  a24=(a22*a24);
+  a32=(a16*a24);
+  a28=(a28+a32);
+  a32=(a22*a15);
+  a33=(2.*a32);
+  a33=(a21*a33);
+  a34=(a22*a33);
+  a35=(a15*a34);
+  a28=(a28+a35);
+  a35=(a25*a28);
+  a36=casadi_sq(a19);
+  a35=(a35-a36);
+  a19=(a19/a35);
+  a36=arg[2]? arg[2][32] : 0;
+  a37=(a19*a36);
+  a28=(a28/a35);
+  a38=arg[2]? arg[2][26] : 0;
+  a39=(a28*a38);
+  a37=(a37-a39);
+  a39=arg[2]? arg[2][31] : 0;
+  a40=(a19*a39);
+  a41=arg[2]? arg[2][25] : 0;
+  a42=(a28*a41);
+  a40=(a40-a42);
+  a38=(a19*a38);
+  a25=(a25/a35);
+  a36=(a25*a36);
+  a38=(a38-a36);
+  a36=(a40*a38);
+  a41=(a19*a41);
+  a39=(a25*a39);
+  a41=(a41-a39);
+  a39=(a37*a41);
+  a36=(a36-a39);
+  a37=(a37/a36);
+  a07=(a07*a08);
+  a08=(a07*a08);
+  a08=(a08*a10);
+  a10=arg[1]? arg[1][1] : 0;
+  a30=(a00*a30);
+  a33=(a00*a33);
+  a30=(a30+a33);
+  a12=(a12*a13);
+  a05=cos(a05);
+  a05=(a12*a05);
+  a30=(a30*a05);
+  a33=(a18*a15);
+  a39=(a16*a31);
+  a39=(a33+a39);
+  a17=(-a17);
+  a17=(2.*a17);
+  a17=(a03*a17);
+  a17=(a04*a17);
+  a17=(a15*a17);
+  a31=(a31*a16);
+  a17=(a17-a31);
+  a39=(a39+a17);
+  a17=(a24*a15);
+  a35=(a16*a34);
+  a35=(a17+a35);
+  a39=(a39+a35);
+  a23=(-a23);
+  a23=(2.*a23);
+  a23=(a21*a23);
+  a23=(a22*a23);
+  a23=(a15*a23);
+  a34=(a34*a16);
+  a23=(a23-a34);
+  a39=(a39+a23);
+  a23=(a01*a39);
+  a09=cos(a09);
+  a07=(a07*a09);
+  a09=(a23*a07);
+  a30=(a30+a09);
+  a30=(a30*a05);
+  a23=(a23*a05);
+  a29=(-a29);
+  a29=(2.*a29);
+  a03=(a03*a29);
+  a29=(a04*a03);
+  a29=(a16*a29);
+  a29=(a29-a33);
+  a18=(a15*a18);
+  a31=(a31+a18);
+  a29=(a29+a31);
+  a32=(-a32);
+  a32=(2.*a32);
+  a21=(a21*a32);
+  a32=(a22*a21);
+  a16=(a16*a32);
+  a16=(a16-a17);
+  a29=(a29+a16);
+  a15=(a15*a24);
+  a34=(a34+a15);
+  a29=(a29+a34);
+  a29=(a01*a29);
+  a29=(a29*a07);
+  a23=(a23+a29);
+  a23=(a23*a07);
+  a30=(a30+a23);
+  a06=cos(a06);
+  a23=arg[2]? arg[2][10] : 0;
+  a02=(a02*a23);
+  a04=(a04*a02);
+  a20=(a20*a23);
+  a22=(a22*a20);
+  a04=(a04+a22);
+  a06=(a06*a04);
+  a30=(a30+a06);
+  a06=arg[2]? arg[2][9] : 0;
+  a06=(a06*a07);
+  a30=(a30+a06);
+  a10=(a10-a30);
+  a25=(a25*a10);
+  a30=arg[1]? arg[1][0] : 0;
+  a03=(a00*a03);
+  a21=(a00*a21);
+  a03=(a03+a21);
+  a03=(2.*a03);
+  a03=(a03-a39);
+  a01=(a01*a03);
+  a01=(a01*a07);
+  a01=(a01*a07);
+  a11=cos(a11);
+  a02=(a02+a20);
+  a00=(a00*a02);
+  a27=(a27*a23);
+  a26=(a26*a27);
+  a00=(a00+a26);
+  a11=(a11*a00);
+  a01=(a01+a11);
+  a11=arg[2]? arg[2][8] : 0;
+  a11=(a11*a05);
+  a01=(a01+a11);
+  a30=(a30-a01);
+  a01=(a19*a30);
+  a25=(a25-a01);
+  a08=(a08+a25);
+  a37=(a37*a08);
+  a38=(a38/a36);
+  a12=(a12*a13);
+  a12=(a12*a14);
+  a28=(a28*a30);
+  a19=(a19*a10);
+  a28=(a28-a19);
+  a12=(a12+a28);
+  a38=(a38*a12);
+  a37=(a37-a38);
+  if (res[0]!=0) res[0][0]=a37;
+  a41=(a41/a36);
+  a41=(a41*a12);
+  a40=(a40/a36);
+  a40=(a40*a08);
+  a41=(a41-a40);
+  if (res[0]!=0) res[0][1]=a41;
+  a41=0.;
+  if (res[0]!=0) res[0][2]=a41;
+  if (res[0]!=0) res[0][3]=a41;
+  if (res[0]!=0) res[0][4]=a41;
+  if (res[0]!=0) res[0][5]=a41;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f49(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_pid_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_pid_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_pid_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_pid_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_smc_rhs:(t,x[6],u[2],p[32])->(xdot[6]) */
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][19] : 0;
+  a05=arg[3]? arg[3][21] : 0;
+  a06=(a04*a05);
+  a07=(a06*a05);
+  a08=arg[0]? arg[0][0] : 0;
+  a05=(a05*a08);
+  a09=arg[3]? arg[3][23] : 0;
+  a05=(a05+a09);
+  a09=sin(a05);
+  a07=(a07*a09);
+  a10=arg[3]? arg[3][7] : 0;
+  a11=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a13=arg[3]? arg[3][11] : 0;
+  a14=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a08);
+  a16=arg[3]? arg[3][14] : 0;
+  a15=(a15+a16);
+  a15=sin(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a14=(a12*a13);
+  a14=(a11+a14);
+  a14=(a10+a14);
+  a15=arg[3]? arg[3][18] : 0;
+  a16=arg[3]? arg[3][20] : 0;
+  a17=arg[3]? arg[3][22] : 0;
+  a08=(a17*a08);
+  a18=arg[3]? arg[3][24] : 0;
+  a08=(a08+a18);
+  a18=sin(a08);
+  a19=(a16*a18);
+  a15=(a15+a19);
+  a15=(a15-a01);
+  a19=arg[3]? arg[3][17] : 0;
+  a04=(a04*a09);
+  a19=(a19+a04);
+  a19=(a19-a00);
+  a04=(a15-a19);
+  a09=cos(a04);
+  a20=arg[3]? arg[3][1] : 0;
+  a21=5.0000000000000000e-01;
+  a22=(a21*a13);
+  a23=(a20*a09);
+  a24=(2.*a23);
+  a25=(a22*a24);
+  a26=(a20*a25);
+  a27=(a09*a26);
+  a14=(a14+a27);
+  a04=sin(a04);
+  a27=(a20*a04);
+  a28=(2.*a27);
+  a29=(a22*a28);
+  a30=(a20*a29);
+  a31=(a04*a30);
+  a14=(a14+a31);
+  a31=arg[3]? arg[3][3] : 0;
+  a32=arg[3]? arg[3][5] : 0;
+  a33=(a21*a32);
+  a34=(a31*a09);
+  a35=(2.*a34);
+  a35=(a33*a35);
+  a36=(a31*a35);
+  a37=(a09*a36);
+  a14=(a14+a37);
+  a38=(a31*a04);
+  a39=(2.*a38);
+  a39=(a33*a39);
+  a40=(a31*a39);
+  a41=(a04*a40);
+  a14=(a14+a41);
+  a42=arg[3]? arg[3][6] : 0;
+  a43=arg[3]? arg[3][0] : 0;
+  a44=(2.*a43);
+  a45=(a22*a44);
+  a45=(a43*a45);
+  a45=(a42+a45);
+  a46=(a33*a44);
+  a46=(a43*a46);
+  a45=(a45+a46);
+  a47=arg[3]? arg[3][2] : 0;
+  a48=arg[3]? arg[3][4] : 0;
+  a49=(a21*a48);
+  a50=(2.*a47);
+  a49=(a49*a50);
+  a49=(a47*a49);
+  a45=(a45+a49);
+  a50=(a45*a14);
+  a25=(a43*a25);
+  a35=(a43*a35);
+  a25=(a25+a35);
+  a51=casadi_sq(a25);
+  a50=(a50-a51);
+  a14=(a14/a50);
+  a51=arg[3]? arg[3][25] : 0;
+  a52=(a51*a13);
+  a53=1.;
+  a51=(a53-a51);
+  a54=arg[3]? arg[3][26] : 0;
+  a51=(a51*a54);
+  a52=(a52+a51);
+  a51=(a21*a52);
+  a44=(a51*a44);
+  a44=(a43*a44);
+  a42=(a42+a44);
+  a42=(a42+a46);
+  a42=(a42+a49);
+  a49=arg[3]? arg[3][27] : 0;
+  a46=(a49*a02);
+  a46=(a46-a07);
+  a44=arg[3]? arg[3][29] : 0;
+  a54=-1.;
+  a49=(a49*a00);
+  a49=(a02+a49);
+  a00=arg[3]? arg[3][31] : 0;
+  a49=(a49/a00);
+  a49=casadi_fmax(a54,a49);
+  a49=casadi_fmin(a53,a49);
+  a44=(a44*a49);
+  a46=(a46+a44);
+  a42=(a42*a46);
+  a24=(a51*a24);
+  a44=(a43*a24);
+  a44=(a44+a35);
+  a35=arg[3]? arg[3][28] : 0;
+  a49=(a35*a03);
+  a16=(a16*a17);
+  a17=(a16*a17);
+  a17=(a17*a18);
+  a49=(a49-a17);
+  a18=arg[3]? arg[3][30] : 0;
+  a35=(a35*a01);
+  a35=(a03+a35);
+  a35=(a35/a00);
+  a54=casadi_fmax(a54,a35);
+  a53=casadi_fmin(a53,a54);
+  a18=(a18*a53);
+  a49=(a49+a18);
+  a18=(a44*a49);
+  a42=(a42+a18);
+  a27=(-a27);
+  a27=(2.*a27);
+  a18=(a51*a27);
+  a53=(a43*a18);
+  a38=(-a38);
+  a38=(2.*a38);
+  a38=(a33*a38);
+  a54=(a43*a38);
+  a53=(a53+a54);
+  a53=(2.*a53);
+  a24=(a20*a24);
+  a35=(a24*a04);
+  a28=(a51*a28);
+  a00=(a20*a28);
+  a01=(a09*a00);
+  a01=(a35+a01);
+  a23=(-a23);
+  a23=(2.*a23);
+  a51=(a51*a23);
+  a51=(a20*a51);
+  a51=(a04*a51);
+  a55=(a00*a09);
+  a51=(a51-a55);
+  a01=(a01+a51);
+  a51=(a36*a04);
+  a56=(a09*a40);
+  a56=(a51+a56);
+  a01=(a01+a56);
+  a34=(-a34);
+  a34=(2.*a34);
+  a33=(a33*a34);
+  a33=(a31*a33);
+  a33=(a04*a33);
+  a40=(a40*a09);
+  a33=(a33-a40);
+  a01=(a01+a33);
+  a53=(a53-a01);
+  a53=(a21*a53);
+  a08=cos(a08);
+  a16=(a16*a08);
+  a16=(a16-a03);
+  a53=(a53*a16);
+  a53=(a53*a16);
+  a19=cos(a19);
+  a03=arg[3]? arg[3][10] : 0;
+  a08=(a52*a03);
+  a32=(a32*a03);
+  a34=(a08+a32);
+  a34=(a43*a34);
+  a48=(a48*a03);
+  a47=(a47*a48);
+  a34=(a34+a47);
+  a34=(a19*a34);
+  a53=(a53+a34);
+  a34=arg[3]? arg[3][8] : 0;
+  a05=cos(a05);
+  a06=(a06*a05);
+  a06=(a06-a02);
+  a34=(a34*a06);
+  a53=(a53+a34);
+  a42=(a42+a53);
+  a53=arg[2]? arg[2][0] : 0;
+  a42=(a42+a53);
+  a27=(a22*a27);
+  a53=(a43*a27);
+  a53=(a53+a54);
+  a53=(2.*a53);
+  a54=(a26*a04);
+  a02=(a09*a30);
+  a02=(a54+a02);
+  a22=(a22*a23);
+  a22=(a20*a22);
+  a22=(a04*a22);
+  a30=(a30*a09);
+  a22=(a22-a30);
+  a02=(a02+a22);
+  a02=(a02+a56);
+  a02=(a02+a33);
+  a53=(a53-a02);
+  a53=(a21*a53);
+  a53=(a53*a16);
+  a53=(a53*a16);
+  a13=(a13*a03);
+  a03=(a13+a32);
+  a03=(a43*a03);
+  a03=(a03+a47);
+  a19=(a19*a03);
+  a53=(a53+a19);
+  a53=(a53+a34);
+  a42=(a42-a53);
+  a14=(a14*a42);
+  a25=(a25/a50);
+  a44=(a44*a46);
+  a12=(a12*a52);
+  a11=(a11+a12);
+  a10=(a10+a11);
+  a11=(a09*a24);
+  a10=(a10+a11);
+  a00=(a04*a00);
+  a10=(a10+a00);
+  a10=(a10+a37);
+  a10=(a10+a41);
+  a10=(a10*a49);
+  a44=(a44+a10);
+  a28=(a43*a28);
+  a39=(a43*a39);
+  a28=(a28+a39);
+  a28=(a28*a06);
+  a01=(a21*a01);
+  a10=(a01*a16);
+  a28=(a28+a10);
+  a28=(a28*a06);
+  a01=(a01*a06);
+  a18=(a20*a18);
+  a18=(a09*a18);
+  a18=(a18-a35);
+  a24=(a04*a24);
+  a55=(a55+a24);
+  a18=(a18+a55);
+  a38=(a31*a38);
+  a38=(a09*a38);
+  a38=(a38-a51);
+  a18=(a18+a38);
+  a36=(a04*a36);
+  a40=(a40+a36);
+  a18=(a18+a40);
+  a18=(a21*a18);
+  a18=(a18*a16);
+  a01=(a01+a18);
+  a01=(a01*a16);
+  a28=(a28+a01);
+  a15=cos(a15);
+  a08=(a20*a08);
+  a31=(a31*a32);
+  a08=(a08+a31);
+  a08=(a15*a08);
+  a28=(a28+a08);
+  a08=arg[3]? arg[3][9] : 0;
+  a08=(a08*a16);
+  a28=(a28+a08);
+  a44=(a44+a28);
+  a28=arg[2]? arg[2][1] : 0;
+  a44=(a44+a28);
+  a43=(a43*a29);
+  a43=(a43+a39);
+  a43=(a43*a06);
+  a02=(a21*a02);
+  a39=(a02*a16);
+  a43=(a43+a39);
+  a43=(a43*a06);
+  a02=(a02*a06);
+  a27=(a20*a27);
+  a09=(a09*a27);
+  a09=(a09-a54);
+  a04=(a04*a26);
+  a30=(a30+a04);
+  a09=(a09+a30);
+  a09=(a09+a38);
+  a09=(a09+a40);
+  a21=(a21*a09);
+  a21=(a21*a16);
+  a02=(a02+a21);
+  a02=(a02*a16);
+  a43=(a43+a02);
+  a20=(a20*a13);
+  a20=(a20+a31);
+  a15=(a15*a20);
+  a43=(a43+a15);
+  a43=(a43+a08);
+  a44=(a44-a43);
+  a43=(a25*a44);
+  a14=(a14-a43);
+  a07=(a07+a14);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a45=(a45/a50);
+  a45=(a45*a44);
+  a25=(a25*a42);
+  a45=(a45-a25);
+  a17=(a17+a45);
+  a17=(-a17);
+  if (res[0]!=0) res[0][5]=a17;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f50(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_smc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_smc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_smc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_smc_rhs_jac_x:(t,x[6],u[2],p[32])->(A[6x6]) */
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89, a90, a91, a92, a93, a94, a95;
+  casadi_real a96, a97;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[3]? arg[3][6] : 0;
+  a03=arg[3]? arg[3][0] : 0;
+  a04=5.0000000000000000e-01;
+  a05=arg[3]? arg[3][25] : 0;
+  a06=arg[3]? arg[3][11] : 0;
+  a07=arg[3]? arg[3][12] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=arg[0]? arg[0][0] : 0;
+  a08=(a08*a09);
+  a10=arg[3]? arg[3][14] : 0;
+  a08=(a08+a10);
+  a08=sin(a08);
+  a07=(a07*a08);
+  a06=(a06+a07);
+  a07=(a05*a06);
+  a05=(a01-a05);
+  a08=arg[3]? arg[3][26] : 0;
+  a05=(a05*a08);
+  a07=(a07+a05);
+  a05=(a04*a07);
+  a08=(2.*a03);
+  a10=(a05*a08);
+  a10=(a03*a10);
+  a10=(a02+a10);
+  a11=arg[3]? arg[3][5] : 0;
+  a12=(a04*a11);
+  a13=(a12*a08);
+  a13=(a03*a13);
+  a10=(a10+a13);
+  a14=arg[3]? arg[3][2] : 0;
+  a15=arg[3]? arg[3][4] : 0;
+  a16=(a04*a15);
+  a17=(2.*a14);
+  a16=(a16*a17);
+  a16=(a14*a16);
+  a10=(a10+a16);
+  a17=arg[3]? arg[3][27] : 0;
+  a18=arg[1]? arg[1][4] : 0;
+  a19=(a17*a18);
+  a20=arg[3]? arg[3][19] : 0;
+  a21=arg[3]? arg[3][21] : 0;
+  a22=(a20*a21);
+  a23=(a22*a21);
+  a21=(a21*a09);
+  a24=arg[3]? arg[3][23] : 0;
+  a21=(a21+a24);
+  a24=sin(a21);
+  a23=(a23*a24);
+  a19=(a19-a23);
+  a23=arg[3]? arg[3][29] : 0;
+  a25=-1.;
+  a26=arg[1]? arg[1][2] : 0;
+  a27=(a17*a26);
+  a27=(a18+a27);
+  a28=arg[3]? arg[3][31] : 0;
+  a27=(a27/a28);
+  a29=casadi_fmax(a25,a27);
+  a30=casadi_fmin(a01,a29);
+  a30=(a23*a30);
+  a19=(a19+a30);
+  a30=(a10*a19);
+  a31=arg[3]? arg[3][1] : 0;
+  a32=arg[3]? arg[3][18] : 0;
+  a33=arg[3]? arg[3][20] : 0;
+  a34=arg[3]? arg[3][22] : 0;
+  a09=(a34*a09);
+  a35=arg[3]? arg[3][24] : 0;
+  a09=(a09+a35);
+  a35=sin(a09);
+  a36=(a33*a35);
+  a32=(a32+a36);
+  a36=arg[1]? arg[1][3] : 0;
+  a32=(a32-a36);
+  a37=arg[3]? arg[3][17] : 0;
+  a20=(a20*a24);
+  a37=(a37+a20);
+  a37=(a37-a26);
+  a26=(a32-a37);
+  a20=cos(a26);
+  a24=(a31*a20);
+  a38=(2.*a24);
+  a39=(a05*a38);
+  a40=(a03*a39);
+  a41=arg[3]? arg[3][3] : 0;
+  a42=(a41*a20);
+  a43=(2.*a42);
+  a43=(a12*a43);
+  a44=(a03*a43);
+  a40=(a40+a44);
+  a45=arg[3]? arg[3][28] : 0;
+  a46=arg[1]? arg[1][5] : 0;
+  a47=(a45*a46);
+  a33=(a33*a34);
+  a34=(a33*a34);
+  a34=(a34*a35);
+  a47=(a47-a34);
+  a34=arg[3]? arg[3][30] : 0;
+  a36=(a45*a36);
+  a36=(a46+a36);
+  a36=(a36/a28);
+  a35=casadi_fmax(a25,a36);
+  a48=casadi_fmin(a01,a35);
+  a48=(a34*a48);
+  a47=(a47+a48);
+  a48=(a40*a47);
+  a30=(a30+a48);
+  a26=sin(a26);
+  a48=(a31*a26);
+  a49=(-a48);
+  a49=(2.*a49);
+  a50=(a05*a49);
+  a51=(a03*a50);
+  a52=(a41*a26);
+  a53=(-a52);
+  a53=(2.*a53);
+  a53=(a12*a53);
+  a54=(a03*a53);
+  a51=(a51+a54);
+  a55=(2.*a51);
+  a39=(a31*a39);
+  a56=(a39*a26);
+  a48=(2.*a48);
+  a57=(a05*a48);
+  a58=(a31*a57);
+  a59=(a20*a58);
+  a59=(a56+a59);
+  a24=(-a24);
+  a24=(2.*a24);
+  a05=(a05*a24);
+  a60=(a31*a05);
+  a61=(a26*a60);
+  a62=(a58*a20);
+  a61=(a61-a62);
+  a59=(a59+a61);
+  a43=(a41*a43);
+  a61=(a43*a26);
+  a52=(2.*a52);
+  a52=(a12*a52);
+  a63=(a41*a52);
+  a64=(a20*a63);
+  a64=(a61+a64);
+  a59=(a59+a64);
+  a42=(-a42);
+  a42=(2.*a42);
+  a12=(a12*a42);
+  a42=(a41*a12);
+  a65=(a26*a42);
+  a66=(a63*a20);
+  a65=(a65-a66);
+  a59=(a59+a65);
+  a55=(a55-a59);
+  a55=(a04*a55);
+  a09=cos(a09);
+  a33=(a33*a09);
+  a33=(a33-a46);
+  a46=(a55*a33);
+  a46=(a46*a33);
+  a09=cos(a37);
+  a67=arg[3]? arg[3][10] : 0;
+  a68=(a07*a67);
+  a11=(a11*a67);
+  a69=(a68+a11);
+  a69=(a03*a69);
+  a15=(a15*a67);
+  a14=(a14*a15);
+  a69=(a69+a14);
+  a15=(a09*a69);
+  a46=(a46+a15);
+  a15=arg[3]? arg[3][8] : 0;
+  a21=cos(a21);
+  a22=(a22*a21);
+  a22=(a22-a18);
+  a15=(a15*a22);
+  a46=(a46+a15);
+  a30=(a30+a46);
+  a46=arg[2]? arg[2][0] : 0;
+  a30=(a30+a46);
+  a46=(a04*a06);
+  a49=(a46*a49);
+  a18=(a03*a49);
+  a18=(a18+a54);
+  a54=(2.*a18);
+  a38=(a46*a38);
+  a21=(a31*a38);
+  a70=(a21*a26);
+  a48=(a46*a48);
+  a71=(a31*a48);
+  a72=(a20*a71);
+  a72=(a70+a72);
+  a24=(a46*a24);
+  a73=(a31*a24);
+  a74=(a26*a73);
+  a75=(a71*a20);
+  a74=(a74-a75);
+  a72=(a72+a74);
+  a72=(a72+a64);
+  a72=(a72+a65);
+  a54=(a54-a72);
+  a54=(a04*a54);
+  a65=(a54*a33);
+  a65=(a65*a33);
+  a67=(a06*a67);
+  a64=(a67+a11);
+  a64=(a03*a64);
+  a64=(a64+a14);
+  a09=(a09*a64);
+  a65=(a65+a09);
+  a65=(a65+a15);
+  a30=(a30-a65);
+  a49=(a31*a49);
+  a65=(a20*a49);
+  a65=(a65-a70);
+  a70=(a26*a21);
+  a75=(a75+a70);
+  a65=(a65+a75);
+  a53=(a41*a53);
+  a75=(a20*a53);
+  a75=(a75-a61);
+  a65=(a65+a75);
+  a61=(a26*a43);
+  a66=(a66+a61);
+  a65=(a65+a66);
+  a46=(a46*a08);
+  a46=(a03*a46);
+  a02=(a02+a46);
+  a02=(a02+a13);
+  a02=(a02+a16);
+  a16=arg[3]? arg[3][7] : 0;
+  a13=arg[3]? arg[3][15] : 0;
+  a46=arg[3]? arg[3][16] : 0;
+  a06=(a46*a06);
+  a06=(a13+a06);
+  a06=(a16+a06);
+  a08=(a20*a21);
+  a06=(a06+a08);
+  a61=(a26*a71);
+  a06=(a06+a61);
+  a70=(a20*a43);
+  a06=(a06+a70);
+  a15=(a26*a63);
+  a06=(a06+a15);
+  a09=(a02*a06);
+  a38=(a03*a38);
+  a38=(a38+a44);
+  a44=casadi_sq(a38);
+  a09=(a09-a44);
+  a44=(a65/a09);
+  a06=(a06/a09);
+  a14=(a06/a09);
+  a74=(a02*a65);
+  a76=(2.*a38);
+  a77=(a76*a18);
+  a74=(a74-a77);
+  a77=(a14*a74);
+  a44=(a44-a77);
+  a44=(a30*a44);
+  a77=(a29<=a01);
+  a29=(a01<=a29);
+  a29=(a29+a77);
+  a77=(a77/a29);
+  a29=(a25<=a27);
+  a27=(a27<=a25);
+  a27=(a27+a29);
+  a29=(a29/a27);
+  a27=(a17/a28);
+  a27=(a29*a27);
+  a27=(a77*a27);
+  a27=(a23*a27);
+  a78=(a10*a27);
+  a79=(a47*a51);
+  a78=(a78+a79);
+  a05=(a03*a05);
+  a12=(a03*a12);
+  a05=(a05+a12);
+  a79=(2.*a05);
+  a50=(a31*a50);
+  a80=(a26*a50);
+  a81=(a39*a20);
+  a82=(a80+a81);
+  a83=(a20*a39);
+  a84=(a58*a26);
+  a85=(a83-a84);
+  a86=(a82+a85);
+  a87=(a60*a20);
+  a58=(a26*a58);
+  a88=(a87+a58);
+  a88=(a88-a85);
+  a86=(a86+a88);
+  a88=(a26*a53);
+  a43=(a43*a20);
+  a89=(a88+a43);
+  a63=(a63*a26);
+  a90=(a70-a63);
+  a91=(a89+a90);
+  a86=(a86+a91);
+  a92=(a42*a20);
+  a93=(a92+a15);
+  a93=(a93-a90);
+  a86=(a86+a93);
+  a79=(a79-a86);
+  a79=(a04*a79);
+  a79=(a33*a79);
+  a79=(a33*a79);
+  a37=sin(a37);
+  a69=(a69*a37);
+  a79=(a79+a69);
+  a78=(a78+a79);
+  a24=(a03*a24);
+  a24=(a24+a12);
+  a12=(2.*a24);
+  a79=(a26*a49);
+  a21=(a21*a20);
+  a69=(a79+a21);
+  a71=(a71*a26);
+  a94=(a08-a71);
+  a95=(a69+a94);
+  a96=(a73*a20);
+  a97=(a96+a61);
+  a97=(a97-a94);
+  a95=(a95+a97);
+  a95=(a95+a91);
+  a95=(a95+a93);
+  a12=(a12-a95);
+  a12=(a04*a12);
+  a12=(a33*a12);
+  a12=(a33*a12);
+  a64=(a64*a37);
+  a12=(a12+a64);
+  a78=(a78-a12);
+  a12=(a06*a78);
+  a44=(a44+a12);
+  a12=(a40*a19);
+  a46=(a46*a07);
+  a13=(a13+a46);
+  a16=(a16+a13);
+  a16=(a16+a83);
+  a16=(a16+a58);
+  a16=(a16+a70);
+  a16=(a16+a15);
+  a13=(a16*a47);
+  a12=(a12+a13);
+  a57=(a03*a57);
+  a52=(a03*a52);
+  a57=(a57+a52);
+  a13=(a57*a22);
+  a46=(a04*a59);
+  a07=(a46*a33);
+  a13=(a13+a07);
+  a07=(a13*a22);
+  a64=(a46*a22);
+  a37=(a20*a50);
+  a37=(a37-a56);
+  a39=(a26*a39);
+  a62=(a62+a39);
+  a37=(a37+a62);
+  a37=(a37+a75);
+  a37=(a37+a66);
+  a66=(a04*a37);
+  a75=(a66*a33);
+  a64=(a64+a75);
+  a75=(a64*a33);
+  a07=(a07+a75);
+  a75=cos(a32);
+  a68=(a31*a68);
+  a41=(a41*a11);
+  a68=(a68+a41);
+  a11=(a75*a68);
+  a07=(a07+a11);
+  a11=arg[3]? arg[3][9] : 0;
+  a62=(a11*a33);
+  a07=(a07+a62);
+  a12=(a12+a07);
+  a07=arg[2]? arg[2][1] : 0;
+  a12=(a12+a07);
+  a03=(a03*a48);
+  a03=(a03+a52);
+  a52=(a03*a22);
+  a48=(a04*a72);
+  a07=(a48*a33);
+  a52=(a52+a07);
+  a07=(a52*a22);
+  a39=(a48*a22);
+  a65=(a04*a65);
+  a56=(a65*a33);
+  a39=(a39+a56);
+  a56=(a39*a33);
+  a07=(a07+a56);
+  a31=(a31*a67);
+  a31=(a31+a41);
+  a75=(a75*a31);
+  a07=(a07+a75);
+  a07=(a07+a62);
+  a12=(a12-a07);
+  a18=(a18/a09);
+  a07=(a38/a09);
+  a62=(a07/a09);
+  a75=(a62*a74);
+  a18=(a18-a75);
+  a75=(a12*a18);
+  a51=(a19*a51);
+  a27=(a40*a27);
+  a51=(a51+a27);
+  a37=(a47*a37);
+  a51=(a51+a37);
+  a37=(a22*a40);
+  a86=(a04*a86);
+  a27=(a33*a86);
+  a37=(a37+a27);
+  a37=(a22*a37);
+  a86=(a22*a86);
+  a60=(a20*a60);
+  a50=(a50*a26);
+  a27=(a60-a50);
+  a27=(a27-a82);
+  a82=(a81+a80);
+  a85=(a85+a82);
+  a27=(a27+a85);
+  a42=(a20*a42);
+  a53=(a53*a26);
+  a85=(a42-a53);
+  a85=(a85-a89);
+  a27=(a27+a85);
+  a89=(a43+a88);
+  a90=(a90+a89);
+  a27=(a27+a90);
+  a27=(a04*a27);
+  a27=(a33*a27);
+  a86=(a86+a27);
+  a86=(a33*a86);
+  a37=(a37+a86);
+  a51=(a51+a37);
+  a38=(a22*a38);
+  a95=(a04*a95);
+  a37=(a33*a95);
+  a38=(a38+a37);
+  a38=(a22*a38);
+  a95=(a22*a95);
+  a20=(a20*a73);
+  a49=(a49*a26);
+  a26=(a20-a49);
+  a26=(a26-a69);
+  a69=(a21+a79);
+  a94=(a94+a69);
+  a26=(a26+a94);
+  a26=(a26+a85);
+  a26=(a26+a90);
+  a26=(a04*a26);
+  a26=(a33*a26);
+  a95=(a95+a26);
+  a95=(a33*a95);
+  a38=(a38+a95);
+  a51=(a51-a38);
+  a38=(a07*a51);
+  a75=(a75+a38);
+  a44=(a44-a75);
+  a44=(-a44);
+  if (res[0]!=0) res[0][16]=a44;
+  a44=(a02/a09);
+  a51=(a44*a51);
+  a75=(a44/a09);
+  a74=(a75*a74);
+  a74=(a12*a74);
+  a51=(a51-a74);
+  a18=(a30*a18);
+  a78=(a07*a78);
+  a18=(a18+a78);
+  a51=(a51-a18);
+  a51=(-a51);
+  if (res[0]!=0) res[0][17]=a51;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a51=(a72/a09);
+  a02=(a02*a72);
+  a72=(a76*a03);
+  a02=(a02-a72);
+  a14=(a14*a02);
+  a51=(a51-a14);
+  a51=(a30*a51);
+  a14=(a47*a57);
+  a72=(a35<=a01);
+  a35=(a01<=a35);
+  a35=(a35+a72);
+  a72=(a72/a35);
+  a35=(a25<=a36);
+  a36=(a36<=a25);
+  a36=(a36+a35);
+  a35=(a35/a36);
+  a36=(a45/a28);
+  a36=(a35*a36);
+  a36=(a72*a36);
+  a36=(a34*a36);
+  a25=(a40*a36);
+  a14=(a14+a25);
+  a25=(2.*a40);
+  a58=(a58-a81);
+  a81=(a84+a60);
+  a81=(a58+a81);
+  a80=(a80-a87);
+  a60=(a60+a84);
+  a80=(a80-a60);
+  a81=(a81+a80);
+  a15=(a15-a43);
+  a43=(a63+a42);
+  a43=(a15+a43);
+  a81=(a81+a43);
+  a88=(a88-a92);
+  a42=(a42+a63);
+  a88=(a88-a42);
+  a81=(a81+a88);
+  a25=(a25-a81);
+  a25=(a04*a25);
+  a25=(a33*a25);
+  a25=(a33*a25);
+  a14=(a14+a25);
+  a61=(a61-a21);
+  a21=(a71+a20);
+  a21=(a61+a21);
+  a79=(a79-a96);
+  a20=(a20+a71);
+  a79=(a79-a20);
+  a21=(a21+a79);
+  a21=(a21+a43);
+  a21=(a21+a88);
+  a76=(a76-a21);
+  a76=(a04*a76);
+  a76=(a33*a76);
+  a76=(a33*a76);
+  a14=(a14-a76);
+  a76=(a06*a14);
+  a51=(a51+a76);
+  a09=(a03/a09);
+  a62=(a62*a02);
+  a09=(a09-a62);
+  a62=(a12*a09);
+  a19=(a19*a57);
+  a47=(a47*a59);
+  a36=(a16*a36);
+  a47=(a47+a36);
+  a19=(a19+a47);
+  a05=(a22*a05);
+  a81=(a04*a81);
+  a47=(a33*a81);
+  a05=(a05+a47);
+  a05=(a22*a05);
+  a81=(a22*a81);
+  a50=(a50+a83);
+  a50=(a50-a58);
+  a60=(a60+a58);
+  a50=(a50+a60);
+  a53=(a53+a70);
+  a53=(a53-a15);
+  a50=(a50+a53);
+  a42=(a42+a15);
+  a50=(a50+a42);
+  a50=(a04*a50);
+  a50=(a33*a50);
+  a81=(a81+a50);
+  a81=(a33*a81);
+  a05=(a05+a81);
+  a32=sin(a32);
+  a68=(a68*a32);
+  a05=(a05+a68);
+  a19=(a19+a05);
+  a24=(a22*a24);
+  a21=(a04*a21);
+  a05=(a33*a21);
+  a24=(a24+a05);
+  a24=(a22*a24);
+  a21=(a22*a21);
+  a49=(a49+a08);
+  a49=(a49-a61);
+  a20=(a20+a61);
+  a49=(a49+a20);
+  a49=(a49+a53);
+  a49=(a49+a42);
+  a04=(a04*a49);
+  a04=(a33*a04);
+  a21=(a21+a04);
+  a21=(a33*a21);
+  a24=(a24+a21);
+  a31=(a31*a32);
+  a24=(a24+a31);
+  a19=(a19-a24);
+  a24=(a07*a19);
+  a62=(a62+a24);
+  a51=(a51-a62);
+  a51=(-a51);
+  if (res[0]!=0) res[0][22]=a51;
+  a19=(a44*a19);
+  a75=(a75*a02);
+  a12=(a12*a75);
+  a19=(a19-a12);
+  a30=(a30*a09);
+  a14=(a07*a14);
+  a30=(a30+a14);
+  a19=(a19-a30);
+  a19=(-a19);
+  if (res[0]!=0) res[0][23]=a19;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a29=(a29/a28);
+  a77=(a77*a29);
+  a23=(a23*a77);
+  a17=(a17+a23);
+  a10=(a10*a17);
+  a23=(a06*a10);
+  a17=(a40*a17);
+  a57=(a22*a57);
+  a57=(a57+a13);
+  a13=(a33*a46);
+  a57=(a57+a13);
+  a17=(a17-a57);
+  a03=(a22*a03);
+  a03=(a03+a52);
+  a52=(a33*a48);
+  a03=(a03+a52);
+  a17=(a17+a03);
+  a03=(a07*a17);
+  a23=(a23-a03);
+  a23=(-a23);
+  if (res[0]!=0) res[0][28]=a23;
+  a17=(a44*a17);
+  a10=(a07*a10);
+  a17=(a17-a10);
+  a17=(-a17);
+  if (res[0]!=0) res[0][29]=a17;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a35=(a35/a28);
+  a72=(a72*a35);
+  a34=(a34*a72);
+  a45=(a45+a34);
+  a40=(a40*a45);
+  a55=(a33*a55);
+  a55=(2.*a55);
+  a40=(a40-a55);
+  a54=(a33*a54);
+  a54=(2.*a54);
+  a40=(a40+a54);
+  a06=(a06*a40);
+  a16=(a16*a45);
+  a46=(a22*a46);
+  a66=(a33*a66);
+  a66=(a66+a64);
+  a46=(a46+a66);
+  a46=(a46+a11);
+  a16=(a16-a46);
+  a22=(a22*a48);
+  a33=(a33*a65);
+  a33=(a33+a39);
+  a22=(a22+a33);
+  a22=(a22+a11);
+  a16=(a16+a22);
+  a22=(a07*a16);
+  a06=(a06-a22);
+  a06=(-a06);
+  if (res[0]!=0) res[0][34]=a06;
+  a44=(a44*a16);
+  a07=(a07*a40);
+  a44=(a44-a07);
+  a44=(-a44);
+  if (res[0]!=0) res[0][35]=a44;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f51(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_smc_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_smc_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_smc_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_smc_outputs:(t,x[6],u[2],p[32])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=arg[3]? arg[3][17] : 0;
+  a01=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a06=(a01*a05);
+  a00=(a00+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=(a00-a06);
+  if (res[0]!=0) res[0][0]=a07;
+  a08=arg[3]? arg[3][18] : 0;
+  a09=arg[3]? arg[3][20] : 0;
+  a10=arg[3]? arg[3][22] : 0;
+  a11=(a10*a03);
+  a12=arg[3]? arg[3][24] : 0;
+  a11=(a11+a12);
+  a12=sin(a11);
+  a13=(a09*a12);
+  a08=(a08+a13);
+  a13=arg[1]? arg[1][3] : 0;
+  a14=(a08-a13);
+  if (res[0]!=0) res[0][1]=a14;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a04=(a01*a04);
+  a15=arg[1]? arg[1][4] : 0;
+  a16=(a04-a15);
+  if (res[1]!=0) res[1][0]=a16;
+  a09=(a09*a10);
+  a11=cos(a11);
+  a11=(a09*a11);
+  a17=arg[1]? arg[1][5] : 0;
+  a18=(a11-a17);
+  if (res[1]!=0) res[1][1]=a18;
+  a19=arg[3]? arg[3][6] : 0;
+  a20=arg[3]? arg[3][0] : 0;
+  a21=5.0000000000000000e-01;
+  a22=arg[3]? arg[3][25] : 0;
+  a23=arg[3]? arg[3][11] : 0;
+  a24=arg[3]? arg[3][12] : 0;
+  a25=arg[3]? arg[3][13] : 0;
+  a25=(a25*a03);
+  a03=arg[3]? arg[3][14] : 0;
+  a25=(a25+a03);
+  a25=sin(a25);
+  a24=(a24*a25);
+  a23=(a23+a24);
+  a24=(a22*a23);
+  a25=1.;
+  a22=(a25-a22);
+  a03=arg[3]? arg[3][26] : 0;
+  a22=(a22*a03);
+  a24=(a24+a22);
+  a22=(a21*a24);
+  a03=(2.*a20);
+  a26=(a22*a03);
+  a26=(a20*a26);
+  a19=(a19+a26);
+  a26=arg[3]? arg[3][5] : 0;
+  a27=(a21*a26);
+  a03=(a27*a03);
+  a03=(a20*a03);
+  a19=(a19+a03);
+  a03=arg[3]? arg[3][2] : 0;
+  a28=arg[3]? arg[3][4] : 0;
+  a29=(a21*a28);
+  a30=(2.*a03);
+  a29=(a29*a30);
+  a29=(a03*a29);
+  a19=(a19+a29);
+  a29=arg[3]? arg[3][27] : 0;
+  a30=(a29*a15);
+  a01=(a01*a02);
+  a01=(a01*a05);
+  a30=(a30-a01);
+  a01=arg[3]? arg[3][29] : 0;
+  a05=-1.;
+  a29=(a29*a06);
+  a15=(a15+a29);
+  a29=arg[3]? arg[3][31] : 0;
+  a15=(a15/a29);
+  a15=casadi_fmax(a05,a15);
+  a15=casadi_fmin(a25,a15);
+  a01=(a01*a15);
+  a30=(a30+a01);
+  a19=(a19*a30);
+  a01=arg[3]? arg[3][1] : 0;
+  a15=(a14-a07);
+  a06=cos(a15);
+  a02=(a01*a06);
+  a31=(2.*a02);
+  a31=(a22*a31);
+  a32=(a20*a31);
+  a33=arg[3]? arg[3][3] : 0;
+  a34=(a33*a06);
+  a35=(2.*a34);
+  a35=(a27*a35);
+  a36=(a20*a35);
+  a32=(a32+a36);
+  a36=arg[3]? arg[3][28] : 0;
+  a37=(a36*a17);
+  a09=(a09*a10);
+  a09=(a09*a12);
+  a37=(a37-a09);
+  a09=arg[3]? arg[3][30] : 0;
+  a36=(a36*a13);
+  a17=(a17+a36);
+  a17=(a17/a29);
+  a05=casadi_fmax(a05,a17);
+  a25=casadi_fmin(a25,a05);
+  a09=(a09*a25);
+  a37=(a37+a09);
+  a09=(a32*a37);
+  a19=(a19+a09);
+  a15=sin(a15);
+  a09=(a01*a15);
+  a25=(-a09);
+  a25=(2.*a25);
+  a25=(a22*a25);
+  a05=(a20*a25);
+  a17=(a33*a15);
+  a29=(-a17);
+  a29=(2.*a29);
+  a29=(a27*a29);
+  a36=(a20*a29);
+  a05=(a05+a36);
+  a05=(2.*a05);
+  a31=(a01*a31);
+  a36=(a31*a15);
+  a09=(2.*a09);
+  a09=(a22*a09);
+  a13=(a01*a09);
+  a12=(a06*a13);
+  a12=(a36+a12);
+  a02=(-a02);
+  a02=(2.*a02);
+  a22=(a22*a02);
+  a22=(a01*a22);
+  a22=(a15*a22);
+  a02=(a13*a06);
+  a22=(a22-a02);
+  a12=(a12+a22);
+  a35=(a33*a35);
+  a22=(a35*a15);
+  a17=(2.*a17);
+  a17=(a27*a17);
+  a10=(a33*a17);
+  a38=(a06*a10);
+  a38=(a22+a38);
+  a12=(a12+a38);
+  a34=(-a34);
+  a34=(2.*a34);
+  a27=(a27*a34);
+  a27=(a33*a27);
+  a27=(a15*a27);
+  a34=(a10*a06);
+  a27=(a27-a34);
+  a12=(a12+a27);
+  a05=(a05-a12);
+  a05=(a21*a05);
+  a05=(a05*a18);
+  a05=(a05*a18);
+  a27=cos(a07);
+  a38=arg[3]? arg[3][10] : 0;
+  a39=(a24*a38);
+  a26=(a26*a38);
+  a40=(a39+a26);
+  a40=(a20*a40);
+  a28=(a28*a38);
+  a03=(a03*a28);
+  a40=(a40+a03);
+  a40=(a27*a40);
+  a05=(a05+a40);
+  a40=arg[3]? arg[3][8] : 0;
+  a40=(a40*a16);
+  a05=(a05+a40);
+  a19=(a19+a05);
+  if (res[2]!=0) res[2][0]=a19;
+  a32=(a32*a30);
+  a30=arg[3]? arg[3][7] : 0;
+  a19=arg[3]? arg[3][15] : 0;
+  a05=arg[3]? arg[3][16] : 0;
+  a24=(a05*a24);
+  a24=(a19+a24);
+  a30=(a30+a24);
+  a24=(a06*a31);
+  a30=(a30+a24);
+  a13=(a15*a13);
+  a30=(a30+a13);
+  a13=(a06*a35);
+  a30=(a30+a13);
+  a10=(a15*a10);
+  a30=(a30+a10);
+  a30=(a30*a37);
+  a32=(a32+a30);
+  a09=(a20*a09);
+  a17=(a20*a17);
+  a09=(a09+a17);
+  a09=(a09*a16);
+  a12=(a21*a12);
+  a17=(a12*a18);
+  a09=(a09+a17);
+  a09=(a09*a16);
+  a12=(a12*a16);
+  a25=(a01*a25);
+  a25=(a06*a25);
+  a25=(a25-a36);
+  a31=(a15*a31);
+  a02=(a02+a31);
+  a25=(a25+a02);
+  a29=(a33*a29);
+  a06=(a06*a29);
+  a06=(a06-a22);
+  a25=(a25+a06);
+  a15=(a15*a35);
+  a34=(a34+a15);
+  a25=(a25+a34);
+  a21=(a21*a25);
+  a21=(a21*a18);
+  a12=(a12+a21);
+  a12=(a12*a18);
+  a09=(a09+a12);
+  a12=cos(a14);
+  a39=(a01*a39);
+  a33=(a33*a26);
+  a39=(a39+a33);
+  a39=(a12*a39);
+  a09=(a09+a39);
+  a39=arg[3]? arg[3][9] : 0;
+  a39=(a39*a18);
+  a09=(a09+a39);
+  a32=(a32+a09);
+  if (res[2]!=0) res[2][1]=a32;
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a08;
+  if (res[4]!=0) res[4][0]=a04;
+  if (res[4]!=0) res[4][1]=a11;
+  a27=(a20*a27);
+  a12=(a01*a12);
+  a27=(a27+a12);
+  if (res[5]!=0) res[5][0]=a27;
+  a07=sin(a07);
+  a07=(a20*a07);
+  a14=sin(a14);
+  a14=(a01*a14);
+  a07=(a07+a14);
+  if (res[5]!=0) res[5][1]=a07;
+  a07=cos(a00);
+  a07=(a20*a07);
+  a14=cos(a08);
+  a14=(a01*a14);
+  a07=(a07+a14);
+  if (res[6]!=0) res[6][0]=a07;
+  a00=sin(a00);
+  a20=(a20*a00);
+  a08=sin(a08);
+  a01=(a01*a08);
+  a20=(a20+a01);
+  if (res[6]!=0) res[6][1]=a20;
+  if (res[7]!=0) res[7][0]=a23;
+  a05=(a05*a23);
+  a19=(a19+a05);
+  if (res[7]!=0) res[7][1]=a19;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f52(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_smc_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_smc_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_smc_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_smc_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_ctc_rhs:(t,x[6],u[2],p[33])->(xdot[6]) */
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][19] : 0;
+  a05=arg[3]? arg[3][21] : 0;
+  a06=(a04*a05);
+  a07=(a06*a05);
+  a08=arg[0]? arg[0][0] : 0;
+  a05=(a05*a08);
+  a09=arg[3]? arg[3][23] : 0;
+  a05=(a05+a09);
+  a09=sin(a05);
+  a07=(a07*a09);
+  a10=arg[3]? arg[3][7] : 0;
+  a11=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a13=arg[3]? arg[3][11] : 0;
+  a14=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a08);
+  a16=arg[3]? arg[3][14] : 0;
+  a15=(a15+a16);
+  a15=sin(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a14=(a12*a13);
+  a14=(a11+a14);
+  a14=(a10+a14);
+  a15=arg[3]? arg[3][18] : 0;
+  a16=arg[3]? arg[3][20] : 0;
+  a17=arg[3]? arg[3][22] : 0;
+  a08=(a17*a08);
+  a18=arg[3]? arg[3][24] : 0;
+  a08=(a08+a18);
+  a18=sin(a08);
+  a19=(a16*a18);
+  a15=(a15+a19);
+  a15=(a15-a01);
+  a19=arg[3]? arg[3][17] : 0;
+  a04=(a04*a09);
+  a19=(a19+a04);
+  a19=(a19-a00);
+  a04=(a15-a19);
+  a09=cos(a04);
+  a20=arg[3]? arg[3][1] : 0;
+  a21=5.0000000000000000e-01;
+  a22=(a21*a13);
+  a23=(a20*a09);
+  a24=(2.*a23);
+  a25=(a22*a24);
+  a26=(a20*a25);
+  a27=(a09*a26);
+  a14=(a14+a27);
+  a04=sin(a04);
+  a27=(a20*a04);
+  a28=(2.*a27);
+  a29=(a22*a28);
+  a30=(a20*a29);
+  a31=(a04*a30);
+  a14=(a14+a31);
+  a31=arg[3]? arg[3][3] : 0;
+  a32=arg[3]? arg[3][5] : 0;
+  a33=(a21*a32);
+  a34=(a31*a09);
+  a35=(2.*a34);
+  a35=(a33*a35);
+  a36=(a31*a35);
+  a37=(a09*a36);
+  a14=(a14+a37);
+  a38=(a31*a04);
+  a39=(2.*a38);
+  a39=(a33*a39);
+  a40=(a31*a39);
+  a41=(a04*a40);
+  a14=(a14+a41);
+  a42=arg[3]? arg[3][6] : 0;
+  a43=arg[3]? arg[3][0] : 0;
+  a44=(2.*a43);
+  a45=(a22*a44);
+  a45=(a43*a45);
+  a45=(a42+a45);
+  a46=(a33*a44);
+  a46=(a43*a46);
+  a45=(a45+a46);
+  a47=arg[3]? arg[3][2] : 0;
+  a48=arg[3]? arg[3][4] : 0;
+  a49=(a21*a48);
+  a50=(2.*a47);
+  a49=(a49*a50);
+  a49=(a47*a49);
+  a45=(a45+a49);
+  a50=(a45*a14);
+  a25=(a43*a25);
+  a35=(a43*a35);
+  a25=(a25+a35);
+  a51=casadi_sq(a25);
+  a50=(a50-a51);
+  a14=(a14/a50);
+  a51=arg[3]? arg[3][25] : 0;
+  a52=(a51*a13);
+  a53=1.;
+  a53=(a53-a51);
+  a51=arg[3]? arg[3][26] : 0;
+  a53=(a53*a51);
+  a52=(a52+a53);
+  a53=(a21*a52);
+  a44=(a53*a44);
+  a44=(a43*a44);
+  a42=(a42+a44);
+  a42=(a42+a46);
+  a42=(a42+a49);
+  a49=arg[3]? arg[3][29] : 0;
+  a49=(a49*a02);
+  a49=(a49-a07);
+  a46=arg[3]? arg[3][27] : 0;
+  a46=(a46*a00);
+  a49=(a49+a46);
+  a46=arg[3]? arg[3][31] : 0;
+  a00=arg[1]? arg[1][0] : 0;
+  a46=(a46*a00);
+  a49=(a49+a46);
+  a42=(a42*a49);
+  a24=(a53*a24);
+  a46=(a43*a24);
+  a46=(a46+a35);
+  a35=arg[3]? arg[3][30] : 0;
+  a35=(a35*a03);
+  a16=(a16*a17);
+  a17=(a16*a17);
+  a17=(a17*a18);
+  a35=(a35-a17);
+  a18=arg[3]? arg[3][28] : 0;
+  a18=(a18*a01);
+  a35=(a35+a18);
+  a18=arg[3]? arg[3][32] : 0;
+  a01=arg[1]? arg[1][1] : 0;
+  a18=(a18*a01);
+  a35=(a35+a18);
+  a18=(a46*a35);
+  a42=(a42+a18);
+  a27=(-a27);
+  a27=(2.*a27);
+  a18=(a53*a27);
+  a01=(a43*a18);
+  a38=(-a38);
+  a38=(2.*a38);
+  a38=(a33*a38);
+  a00=(a43*a38);
+  a01=(a01+a00);
+  a01=(2.*a01);
+  a24=(a20*a24);
+  a44=(a24*a04);
+  a28=(a53*a28);
+  a51=(a20*a28);
+  a54=(a09*a51);
+  a54=(a44+a54);
+  a23=(-a23);
+  a23=(2.*a23);
+  a53=(a53*a23);
+  a53=(a20*a53);
+  a53=(a04*a53);
+  a55=(a51*a09);
+  a53=(a53-a55);
+  a54=(a54+a53);
+  a53=(a36*a04);
+  a56=(a09*a40);
+  a56=(a53+a56);
+  a54=(a54+a56);
+  a34=(-a34);
+  a34=(2.*a34);
+  a33=(a33*a34);
+  a33=(a31*a33);
+  a33=(a04*a33);
+  a40=(a40*a09);
+  a33=(a33-a40);
+  a54=(a54+a33);
+  a01=(a01-a54);
+  a01=(a21*a01);
+  a08=cos(a08);
+  a16=(a16*a08);
+  a16=(a16-a03);
+  a01=(a01*a16);
+  a01=(a01*a16);
+  a19=cos(a19);
+  a03=arg[3]? arg[3][10] : 0;
+  a08=(a52*a03);
+  a32=(a32*a03);
+  a34=(a08+a32);
+  a34=(a43*a34);
+  a48=(a48*a03);
+  a47=(a47*a48);
+  a34=(a34+a47);
+  a34=(a19*a34);
+  a01=(a01+a34);
+  a34=arg[3]? arg[3][8] : 0;
+  a05=cos(a05);
+  a06=(a06*a05);
+  a06=(a06-a02);
+  a34=(a34*a06);
+  a01=(a01+a34);
+  a42=(a42+a01);
+  a01=arg[2]? arg[2][0] : 0;
+  a42=(a42+a01);
+  a27=(a22*a27);
+  a01=(a43*a27);
+  a01=(a01+a00);
+  a01=(2.*a01);
+  a00=(a26*a04);
+  a02=(a09*a30);
+  a02=(a00+a02);
+  a22=(a22*a23);
+  a22=(a20*a22);
+  a22=(a04*a22);
+  a30=(a30*a09);
+  a22=(a22-a30);
+  a02=(a02+a22);
+  a02=(a02+a56);
+  a02=(a02+a33);
+  a01=(a01-a02);
+  a01=(a21*a01);
+  a01=(a01*a16);
+  a01=(a01*a16);
+  a13=(a13*a03);
+  a03=(a13+a32);
+  a03=(a43*a03);
+  a03=(a03+a47);
+  a19=(a19*a03);
+  a01=(a01+a19);
+  a01=(a01+a34);
+  a42=(a42-a01);
+  a14=(a14*a42);
+  a25=(a25/a50);
+  a46=(a46*a49);
+  a12=(a12*a52);
+  a11=(a11+a12);
+  a10=(a10+a11);
+  a11=(a09*a24);
+  a10=(a10+a11);
+  a51=(a04*a51);
+  a10=(a10+a51);
+  a10=(a10+a37);
+  a10=(a10+a41);
+  a10=(a10*a35);
+  a46=(a46+a10);
+  a28=(a43*a28);
+  a39=(a43*a39);
+  a28=(a28+a39);
+  a28=(a28*a06);
+  a54=(a21*a54);
+  a10=(a54*a16);
+  a28=(a28+a10);
+  a28=(a28*a06);
+  a54=(a54*a06);
+  a18=(a20*a18);
+  a18=(a09*a18);
+  a18=(a18-a44);
+  a24=(a04*a24);
+  a55=(a55+a24);
+  a18=(a18+a55);
+  a38=(a31*a38);
+  a38=(a09*a38);
+  a38=(a38-a53);
+  a18=(a18+a38);
+  a36=(a04*a36);
+  a40=(a40+a36);
+  a18=(a18+a40);
+  a18=(a21*a18);
+  a18=(a18*a16);
+  a54=(a54+a18);
+  a54=(a54*a16);
+  a28=(a28+a54);
+  a15=cos(a15);
+  a08=(a20*a08);
+  a31=(a31*a32);
+  a08=(a08+a31);
+  a08=(a15*a08);
+  a28=(a28+a08);
+  a08=arg[3]? arg[3][9] : 0;
+  a08=(a08*a16);
+  a28=(a28+a08);
+  a46=(a46+a28);
+  a28=arg[2]? arg[2][1] : 0;
+  a46=(a46+a28);
+  a43=(a43*a29);
+  a43=(a43+a39);
+  a43=(a43*a06);
+  a02=(a21*a02);
+  a39=(a02*a16);
+  a43=(a43+a39);
+  a43=(a43*a06);
+  a02=(a02*a06);
+  a27=(a20*a27);
+  a09=(a09*a27);
+  a09=(a09-a00);
+  a04=(a04*a26);
+  a30=(a30+a04);
+  a09=(a09+a30);
+  a09=(a09+a38);
+  a09=(a09+a40);
+  a21=(a21*a09);
+  a21=(a21*a16);
+  a02=(a02+a21);
+  a02=(a02*a16);
+  a43=(a43+a02);
+  a20=(a20*a13);
+  a20=(a20+a31);
+  a15=(a15*a20);
+  a43=(a43+a15);
+  a43=(a43+a08);
+  a46=(a46-a43);
+  a43=(a25*a46);
+  a14=(a14-a43);
+  a07=(a07+a14);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a45=(a45/a50);
+  a45=(a45*a46);
+  a25=(a25*a42);
+  a45=(a45-a25);
+  a17=(a17+a45);
+  a17=(-a17);
+  if (res[0]!=0) res[0][5]=a17;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f53(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_ctc_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_ctc_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_ctc_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s15;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_ctc_rhs_jac_x:(t,x[6],u[2],p[33])->(A[6x6]) */
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  a01=arg[3]? arg[3][7] : 0;
+  a02=arg[3]? arg[3][15] : 0;
+  a03=arg[3]? arg[3][16] : 0;
+  a04=arg[3]? arg[3][11] : 0;
+  a05=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a06=(a06*a07);
+  a08=arg[3]? arg[3][14] : 0;
+  a06=(a06+a08);
+  a06=sin(a06);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a05=(a03*a04);
+  a05=(a02+a05);
+  a05=(a01+a05);
+  a06=arg[3]? arg[3][18] : 0;
+  a08=arg[3]? arg[3][20] : 0;
+  a09=arg[3]? arg[3][22] : 0;
+  a10=(a09*a07);
+  a11=arg[3]? arg[3][24] : 0;
+  a10=(a10+a11);
+  a11=sin(a10);
+  a12=(a08*a11);
+  a06=(a06+a12);
+  a12=arg[1]? arg[1][3] : 0;
+  a06=(a06-a12);
+  a13=arg[3]? arg[3][17] : 0;
+  a14=arg[3]? arg[3][19] : 0;
+  a15=arg[3]? arg[3][21] : 0;
+  a07=(a15*a07);
+  a16=arg[3]? arg[3][23] : 0;
+  a07=(a07+a16);
+  a16=sin(a07);
+  a17=(a14*a16);
+  a13=(a13+a17);
+  a17=arg[1]? arg[1][2] : 0;
+  a13=(a13-a17);
+  a18=(a06-a13);
+  a19=cos(a18);
+  a20=arg[3]? arg[3][1] : 0;
+  a21=5.0000000000000000e-01;
+  a22=(a21*a04);
+  a23=(a20*a19);
+  a24=(2.*a23);
+  a25=(a22*a24);
+  a26=(a20*a25);
+  a27=(a19*a26);
+  a05=(a05+a27);
+  a18=sin(a18);
+  a28=(a20*a18);
+  a29=(2.*a28);
+  a30=(a22*a29);
+  a31=(a20*a30);
+  a32=(a18*a31);
+  a05=(a05+a32);
+  a33=arg[3]? arg[3][3] : 0;
+  a34=arg[3]? arg[3][5] : 0;
+  a35=(a21*a34);
+  a36=(a33*a19);
+  a37=(2.*a36);
+  a37=(a35*a37);
+  a38=(a33*a37);
+  a39=(a19*a38);
+  a05=(a05+a39);
+  a40=(a33*a18);
+  a41=(2.*a40);
+  a41=(a35*a41);
+  a42=(a33*a41);
+  a43=(a18*a42);
+  a05=(a05+a43);
+  a44=arg[3]? arg[3][6] : 0;
+  a45=arg[3]? arg[3][0] : 0;
+  a46=(2.*a45);
+  a47=(a22*a46);
+  a47=(a45*a47);
+  a47=(a44+a47);
+  a48=(a35*a46);
+  a48=(a45*a48);
+  a47=(a47+a48);
+  a49=arg[3]? arg[3][2] : 0;
+  a50=arg[3]? arg[3][4] : 0;
+  a51=(a21*a50);
+  a52=(2.*a49);
+  a51=(a51*a52);
+  a51=(a49*a51);
+  a47=(a47+a51);
+  a52=(a47*a05);
+  a25=(a45*a25);
+  a37=(a45*a37);
+  a25=(a25+a37);
+  a53=casadi_sq(a25);
+  a52=(a52-a53);
+  a05=(a05/a52);
+  a53=arg[3]? arg[3][25] : 0;
+  a54=(a53*a04);
+  a55=1.;
+  a53=(a55-a53);
+  a56=arg[3]? arg[3][26] : 0;
+  a53=(a53*a56);
+  a54=(a54+a53);
+  a53=(a21*a54);
+  a46=(a53*a46);
+  a46=(a45*a46);
+  a44=(a44+a46);
+  a44=(a44+a48);
+  a44=(a44+a51);
+  a51=arg[3]? arg[3][31] : 0;
+  a48=(a44*a51);
+  a46=(a05*a48);
+  a56=(a25/a52);
+  a24=(a53*a24);
+  a57=(a45*a24);
+  a57=(a57+a37);
+  a37=(a57*a51);
+  a58=(a56*a37);
+  a46=(a46-a58);
+  a46=(-a46);
+  if (res[0]!=0) res[0][4]=a46;
+  a46=(a47/a52);
+  a37=(a46*a37);
+  a48=(a56*a48);
+  a37=(a37-a48);
+  a37=(-a37);
+  if (res[0]!=0) res[0][5]=a37;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  a37=arg[3]? arg[3][32] : 0;
+  a48=(a57*a37);
+  a58=(a05*a48);
+  a03=(a03*a54);
+  a02=(a02+a03);
+  a01=(a01+a02);
+  a24=(a20*a24);
+  a02=(a19*a24);
+  a01=(a01+a02);
+  a29=(a53*a29);
+  a03=(a20*a29);
+  a59=(a18*a03);
+  a01=(a01+a59);
+  a01=(a01+a39);
+  a01=(a01+a43);
+  a60=(a01*a37);
+  a61=(a56*a60);
+  a58=(a58-a61);
+  a58=(-a58);
+  if (res[0]!=0) res[0][10]=a58;
+  a60=(a46*a60);
+  a48=(a56*a48);
+  a60=(a60-a48);
+  a60=(-a60);
+  if (res[0]!=0) res[0][11]=a60;
+  if (res[0]!=0) res[0][12]=a55;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a60=arg[3]? arg[3][29] : 0;
+  a48=arg[1]? arg[1][4] : 0;
+  a58=(a60*a48);
+  a14=(a14*a15);
+  a15=(a14*a15);
+  a15=(a15*a16);
+  a58=(a58-a15);
+  a15=arg[3]? arg[3][27] : 0;
+  a17=(a15*a17);
+  a58=(a58+a17);
+  a17=arg[1]? arg[1][0] : 0;
+  a51=(a51*a17);
+  a58=(a58+a51);
+  a51=(a44*a58);
+  a17=arg[3]? arg[3][30] : 0;
+  a16=arg[1]? arg[1][5] : 0;
+  a61=(a17*a16);
+  a08=(a08*a09);
+  a09=(a08*a09);
+  a09=(a09*a11);
+  a61=(a61-a09);
+  a09=arg[3]? arg[3][28] : 0;
+  a12=(a09*a12);
+  a61=(a61+a12);
+  a12=arg[1]? arg[1][1] : 0;
+  a37=(a37*a12);
+  a61=(a61+a37);
+  a37=(a57*a61);
+  a51=(a51+a37);
+  a28=(-a28);
+  a28=(2.*a28);
+  a37=(a53*a28);
+  a12=(a45*a37);
+  a40=(-a40);
+  a40=(2.*a40);
+  a40=(a35*a40);
+  a11=(a45*a40);
+  a12=(a12+a11);
+  a62=(2.*a12);
+  a63=(a24*a18);
+  a64=(a19*a03);
+  a64=(a63+a64);
+  a23=(-a23);
+  a23=(2.*a23);
+  a53=(a53*a23);
+  a65=(a20*a53);
+  a66=(a18*a65);
+  a67=(a03*a19);
+  a66=(a66-a67);
+  a64=(a64+a66);
+  a66=(a38*a18);
+  a68=(a19*a42);
+  a68=(a66+a68);
+  a64=(a64+a68);
+  a36=(-a36);
+  a36=(2.*a36);
+  a35=(a35*a36);
+  a36=(a33*a35);
+  a69=(a18*a36);
+  a70=(a42*a19);
+  a69=(a69-a70);
+  a64=(a64+a69);
+  a62=(a62-a64);
+  a62=(a21*a62);
+  a10=cos(a10);
+  a08=(a08*a10);
+  a08=(a08-a16);
+  a16=(a62*a08);
+  a16=(a16*a08);
+  a10=cos(a13);
+  a71=arg[3]? arg[3][10] : 0;
+  a54=(a54*a71);
+  a34=(a34*a71);
+  a72=(a54+a34);
+  a72=(a45*a72);
+  a50=(a50*a71);
+  a49=(a49*a50);
+  a72=(a72+a49);
+  a50=(a10*a72);
+  a16=(a16+a50);
+  a50=arg[3]? arg[3][8] : 0;
+  a07=cos(a07);
+  a14=(a14*a07);
+  a14=(a14-a48);
+  a50=(a50*a14);
+  a16=(a16+a50);
+  a51=(a51+a16);
+  a16=arg[2]? arg[2][0] : 0;
+  a51=(a51+a16);
+  a28=(a22*a28);
+  a16=(a45*a28);
+  a16=(a16+a11);
+  a11=(2.*a16);
+  a48=(a26*a18);
+  a07=(a19*a31);
+  a07=(a48+a07);
+  a22=(a22*a23);
+  a23=(a20*a22);
+  a73=(a18*a23);
+  a74=(a31*a19);
+  a73=(a73-a74);
+  a07=(a07+a73);
+  a07=(a07+a68);
+  a07=(a07+a69);
+  a11=(a11-a07);
+  a11=(a21*a11);
+  a69=(a11*a08);
+  a69=(a69*a08);
+  a04=(a04*a71);
+  a71=(a04+a34);
+  a71=(a45*a71);
+  a71=(a71+a49);
+  a10=(a10*a71);
+  a69=(a69+a10);
+  a69=(a69+a50);
+  a51=(a51-a69);
+  a28=(a20*a28);
+  a69=(a19*a28);
+  a69=(a69-a48);
+  a48=(a18*a26);
+  a74=(a74+a48);
+  a69=(a69+a74);
+  a40=(a33*a40);
+  a74=(a19*a40);
+  a74=(a74-a66);
+  a69=(a69+a74);
+  a66=(a18*a38);
+  a70=(a70+a66);
+  a69=(a69+a70);
+  a66=(a69/a52);
+  a48=(a05/a52);
+  a50=(a47*a69);
+  a10=(2.*a25);
+  a49=(a10*a16);
+  a50=(a50-a49);
+  a49=(a48*a50);
+  a66=(a66-a49);
+  a66=(a51*a66);
+  a49=(a44*a15);
+  a68=(a61*a12);
+  a49=(a49+a68);
+  a53=(a45*a53);
+  a35=(a45*a35);
+  a53=(a53+a35);
+  a68=(2.*a53);
+  a37=(a20*a37);
+  a73=(a18*a37);
+  a75=(a24*a19);
+  a76=(a73+a75);
+  a03=(a03*a18);
+  a77=(a02-a03);
+  a78=(a76+a77);
+  a79=(a65*a19);
+  a80=(a79+a59);
+  a80=(a80-a77);
+  a78=(a78+a80);
+  a80=(a18*a40);
+  a38=(a38*a19);
+  a81=(a80+a38);
+  a42=(a42*a18);
+  a82=(a39-a42);
+  a83=(a81+a82);
+  a78=(a78+a83);
+  a84=(a36*a19);
+  a85=(a84+a43);
+  a85=(a85-a82);
+  a78=(a78+a85);
+  a68=(a68-a78);
+  a68=(a21*a68);
+  a68=(a08*a68);
+  a68=(a08*a68);
+  a13=sin(a13);
+  a72=(a72*a13);
+  a68=(a68+a72);
+  a49=(a49+a68);
+  a22=(a45*a22);
+  a22=(a22+a35);
+  a35=(2.*a22);
+  a68=(a18*a28);
+  a26=(a26*a19);
+  a72=(a68+a26);
+  a31=(a31*a18);
+  a86=(a27-a31);
+  a87=(a72+a86);
+  a88=(a23*a19);
+  a89=(a88+a32);
+  a89=(a89-a86);
+  a87=(a87+a89);
+  a87=(a87+a83);
+  a87=(a87+a85);
+  a35=(a35-a87);
+  a35=(a21*a35);
+  a35=(a08*a35);
+  a35=(a08*a35);
+  a71=(a71*a13);
+  a35=(a35+a71);
+  a49=(a49-a35);
+  a35=(a05*a49);
+  a66=(a66+a35);
+  a35=(a57*a58);
+  a71=(a01*a61);
+  a35=(a35+a71);
+  a29=(a45*a29);
+  a41=(a45*a41);
+  a29=(a29+a41);
+  a71=(a29*a14);
+  a13=(a21*a64);
+  a85=(a13*a08);
+  a71=(a71+a85);
+  a85=(a71*a14);
+  a83=(a13*a14);
+  a89=(a19*a37);
+  a89=(a89-a63);
+  a24=(a18*a24);
+  a67=(a67+a24);
+  a89=(a89+a67);
+  a89=(a89+a74);
+  a89=(a89+a70);
+  a70=(a21*a89);
+  a74=(a70*a08);
+  a83=(a83+a74);
+  a74=(a83*a08);
+  a85=(a85+a74);
+  a74=cos(a06);
+  a54=(a20*a54);
+  a33=(a33*a34);
+  a54=(a54+a33);
+  a34=(a74*a54);
+  a85=(a85+a34);
+  a34=arg[3]? arg[3][9] : 0;
+  a67=(a34*a08);
+  a85=(a85+a67);
+  a35=(a35+a85);
+  a85=arg[2]? arg[2][1] : 0;
+  a35=(a35+a85);
+  a45=(a45*a30);
+  a45=(a45+a41);
+  a41=(a45*a14);
+  a30=(a21*a07);
+  a85=(a30*a08);
+  a41=(a41+a85);
+  a85=(a41*a14);
+  a24=(a30*a14);
+  a69=(a21*a69);
+  a63=(a69*a08);
+  a24=(a24+a63);
+  a63=(a24*a08);
+  a85=(a85+a63);
+  a20=(a20*a04);
+  a20=(a20+a33);
+  a74=(a74*a20);
+  a85=(a85+a74);
+  a85=(a85+a67);
+  a35=(a35-a85);
+  a16=(a16/a52);
+  a85=(a56/a52);
+  a67=(a85*a50);
+  a16=(a16-a67);
+  a67=(a35*a16);
+  a12=(a58*a12);
+  a15=(a57*a15);
+  a12=(a12+a15);
+  a89=(a61*a89);
+  a12=(a12+a89);
+  a89=(a14*a57);
+  a78=(a21*a78);
+  a15=(a08*a78);
+  a89=(a89+a15);
+  a89=(a14*a89);
+  a78=(a14*a78);
+  a65=(a19*a65);
+  a37=(a37*a18);
+  a15=(a65-a37);
+  a15=(a15-a76);
+  a76=(a75+a73);
+  a77=(a77+a76);
+  a15=(a15+a77);
+  a36=(a19*a36);
+  a40=(a40*a18);
+  a77=(a36-a40);
+  a77=(a77-a81);
+  a15=(a15+a77);
+  a81=(a38+a80);
+  a82=(a82+a81);
+  a15=(a15+a82);
+  a15=(a21*a15);
+  a15=(a08*a15);
+  a78=(a78+a15);
+  a78=(a08*a78);
+  a89=(a89+a78);
+  a12=(a12+a89);
+  a25=(a14*a25);
+  a87=(a21*a87);
+  a89=(a08*a87);
+  a25=(a25+a89);
+  a25=(a14*a25);
+  a87=(a14*a87);
+  a19=(a19*a23);
+  a28=(a28*a18);
+  a18=(a19-a28);
+  a18=(a18-a72);
+  a72=(a26+a68);
+  a86=(a86+a72);
+  a18=(a18+a86);
+  a18=(a18+a77);
+  a18=(a18+a82);
+  a18=(a21*a18);
+  a18=(a08*a18);
+  a87=(a87+a18);
+  a87=(a08*a87);
+  a25=(a25+a87);
+  a12=(a12-a25);
+  a25=(a56*a12);
+  a67=(a67+a25);
+  a66=(a66-a67);
+  a66=(-a66);
+  if (res[0]!=0) res[0][16]=a66;
+  a12=(a46*a12);
+  a66=(a46/a52);
+  a50=(a66*a50);
+  a50=(a35*a50);
+  a12=(a12-a50);
+  a16=(a51*a16);
+  a49=(a56*a49);
+  a16=(a16+a49);
+  a12=(a12-a16);
+  a12=(-a12);
+  if (res[0]!=0) res[0][17]=a12;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a55;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a12=(a07/a52);
+  a47=(a47*a07);
+  a07=(a10*a45);
+  a47=(a47-a07);
+  a48=(a48*a47);
+  a12=(a12-a48);
+  a12=(a51*a12);
+  a48=(a61*a29);
+  a07=(a57*a09);
+  a48=(a48+a07);
+  a07=(2.*a57);
+  a59=(a59-a75);
+  a75=(a03+a65);
+  a75=(a59+a75);
+  a73=(a73-a79);
+  a65=(a65+a03);
+  a73=(a73-a65);
+  a75=(a75+a73);
+  a43=(a43-a38);
+  a38=(a42+a36);
+  a38=(a43+a38);
+  a75=(a75+a38);
+  a80=(a80-a84);
+  a36=(a36+a42);
+  a80=(a80-a36);
+  a75=(a75+a80);
+  a07=(a07-a75);
+  a07=(a21*a07);
+  a07=(a08*a07);
+  a07=(a08*a07);
+  a48=(a48+a07);
+  a32=(a32-a26);
+  a26=(a31+a19);
+  a26=(a32+a26);
+  a68=(a68-a88);
+  a19=(a19+a31);
+  a68=(a68-a19);
+  a26=(a26+a68);
+  a26=(a26+a38);
+  a26=(a26+a80);
+  a10=(a10-a26);
+  a10=(a21*a10);
+  a10=(a08*a10);
+  a10=(a08*a10);
+  a48=(a48-a10);
+  a10=(a05*a48);
+  a12=(a12+a10);
+  a52=(a45/a52);
+  a85=(a85*a47);
+  a52=(a52-a85);
+  a85=(a35*a52);
+  a58=(a58*a29);
+  a61=(a61*a64);
+  a09=(a01*a09);
+  a61=(a61+a09);
+  a58=(a58+a61);
+  a53=(a14*a53);
+  a75=(a21*a75);
+  a61=(a08*a75);
+  a53=(a53+a61);
+  a53=(a14*a53);
+  a75=(a14*a75);
+  a37=(a37+a02);
+  a37=(a37-a59);
+  a65=(a65+a59);
+  a37=(a37+a65);
+  a40=(a40+a39);
+  a40=(a40-a43);
+  a37=(a37+a40);
+  a36=(a36+a43);
+  a37=(a37+a36);
+  a37=(a21*a37);
+  a37=(a08*a37);
+  a75=(a75+a37);
+  a75=(a08*a75);
+  a53=(a53+a75);
+  a06=sin(a06);
+  a54=(a54*a06);
+  a53=(a53+a54);
+  a58=(a58+a53);
+  a22=(a14*a22);
+  a26=(a21*a26);
+  a53=(a08*a26);
+  a22=(a22+a53);
+  a22=(a14*a22);
+  a26=(a14*a26);
+  a28=(a28+a27);
+  a28=(a28-a32);
+  a19=(a19+a32);
+  a28=(a28+a19);
+  a28=(a28+a40);
+  a28=(a28+a36);
+  a21=(a21*a28);
+  a21=(a08*a21);
+  a26=(a26+a21);
+  a26=(a08*a26);
+  a22=(a22+a26);
+  a20=(a20*a06);
+  a22=(a22+a20);
+  a58=(a58-a22);
+  a22=(a56*a58);
+  a85=(a85+a22);
+  a12=(a12-a85);
+  a12=(-a12);
+  if (res[0]!=0) res[0][22]=a12;
+  a58=(a46*a58);
+  a66=(a66*a47);
+  a35=(a35*a66);
+  a58=(a58-a35);
+  a51=(a51*a52);
+  a48=(a56*a48);
+  a51=(a51+a48);
+  a58=(a58-a51);
+  a58=(-a58);
+  if (res[0]!=0) res[0][23]=a58;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a55;
+  if (res[0]!=0) res[0][27]=a00;
+  a44=(a44*a60);
+  a58=(a05*a44);
+  a60=(a57*a60);
+  a29=(a14*a29);
+  a29=(a29+a71);
+  a71=(a08*a13);
+  a29=(a29+a71);
+  a60=(a60-a29);
+  a45=(a14*a45);
+  a45=(a45+a41);
+  a41=(a08*a30);
+  a45=(a45+a41);
+  a60=(a60+a45);
+  a45=(a56*a60);
+  a58=(a58-a45);
+  a58=(-a58);
+  if (res[0]!=0) res[0][28]=a58;
+  a60=(a46*a60);
+  a44=(a56*a44);
+  a60=(a60-a44);
+  a60=(-a60);
+  if (res[0]!=0) res[0][29]=a60;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a55;
+  a57=(a57*a17);
+  a62=(a08*a62);
+  a62=(2.*a62);
+  a57=(a57-a62);
+  a11=(a08*a11);
+  a11=(2.*a11);
+  a57=(a57+a11);
+  a05=(a05*a57);
+  a01=(a01*a17);
+  a13=(a14*a13);
+  a70=(a08*a70);
+  a70=(a70+a83);
+  a13=(a13+a70);
+  a13=(a13+a34);
+  a01=(a01-a13);
+  a14=(a14*a30);
+  a08=(a08*a69);
+  a08=(a08+a24);
+  a14=(a14+a08);
+  a14=(a14+a34);
+  a01=(a01+a14);
+  a14=(a56*a01);
+  a05=(a05-a14);
+  a05=(-a05);
+  if (res[0]!=0) res[0][34]=a05;
+  a46=(a46*a01);
+  a56=(a56*a57);
+  a46=(a46-a56);
+  a46=(-a46);
+  if (res[0]!=0) res[0][35]=a46;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f54(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_ctc_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_ctc_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_ctc_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s15;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_ctc_outputs:(t,x[6],u[2],p[33])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=arg[3]? arg[3][17] : 0;
+  a01=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a06=(a01*a05);
+  a00=(a00+a06);
+  a06=arg[1]? arg[1][2] : 0;
+  a07=(a00-a06);
+  if (res[0]!=0) res[0][0]=a07;
+  a08=arg[3]? arg[3][18] : 0;
+  a09=arg[3]? arg[3][20] : 0;
+  a10=arg[3]? arg[3][22] : 0;
+  a11=(a10*a03);
+  a12=arg[3]? arg[3][24] : 0;
+  a11=(a11+a12);
+  a12=sin(a11);
+  a13=(a09*a12);
+  a08=(a08+a13);
+  a13=arg[1]? arg[1][3] : 0;
+  a14=(a08-a13);
+  if (res[0]!=0) res[0][1]=a14;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a04=(a01*a04);
+  a15=arg[1]? arg[1][4] : 0;
+  a16=(a04-a15);
+  if (res[1]!=0) res[1][0]=a16;
+  a09=(a09*a10);
+  a11=cos(a11);
+  a11=(a09*a11);
+  a17=arg[1]? arg[1][5] : 0;
+  a18=(a11-a17);
+  if (res[1]!=0) res[1][1]=a18;
+  a19=arg[3]? arg[3][6] : 0;
+  a20=arg[3]? arg[3][0] : 0;
+  a21=5.0000000000000000e-01;
+  a22=arg[3]? arg[3][25] : 0;
+  a23=arg[3]? arg[3][11] : 0;
+  a24=arg[3]? arg[3][12] : 0;
+  a25=arg[3]? arg[3][13] : 0;
+  a25=(a25*a03);
+  a03=arg[3]? arg[3][14] : 0;
+  a25=(a25+a03);
+  a25=sin(a25);
+  a24=(a24*a25);
+  a23=(a23+a24);
+  a24=(a22*a23);
+  a25=1.;
+  a25=(a25-a22);
+  a22=arg[3]? arg[3][26] : 0;
+  a25=(a25*a22);
+  a24=(a24+a25);
+  a25=(a21*a24);
+  a22=(2.*a20);
+  a03=(a25*a22);
+  a03=(a20*a03);
+  a19=(a19+a03);
+  a03=arg[3]? arg[3][5] : 0;
+  a26=(a21*a03);
+  a22=(a26*a22);
+  a22=(a20*a22);
+  a19=(a19+a22);
+  a22=arg[3]? arg[3][2] : 0;
+  a27=arg[3]? arg[3][4] : 0;
+  a28=(a21*a27);
+  a29=(2.*a22);
+  a28=(a28*a29);
+  a28=(a22*a28);
+  a19=(a19+a28);
+  a28=arg[3]? arg[3][29] : 0;
+  a28=(a28*a15);
+  a01=(a01*a02);
+  a01=(a01*a05);
+  a28=(a28-a01);
+  a01=arg[3]? arg[3][27] : 0;
+  a01=(a01*a06);
+  a28=(a28+a01);
+  a01=arg[3]? arg[3][31] : 0;
+  a06=arg[1]? arg[1][0] : 0;
+  a01=(a01*a06);
+  a28=(a28+a01);
+  a19=(a19*a28);
+  a01=arg[3]? arg[3][1] : 0;
+  a06=(a14-a07);
+  a05=cos(a06);
+  a02=(a01*a05);
+  a15=(2.*a02);
+  a15=(a25*a15);
+  a29=(a20*a15);
+  a30=arg[3]? arg[3][3] : 0;
+  a31=(a30*a05);
+  a32=(2.*a31);
+  a32=(a26*a32);
+  a33=(a20*a32);
+  a29=(a29+a33);
+  a33=arg[3]? arg[3][30] : 0;
+  a33=(a33*a17);
+  a09=(a09*a10);
+  a09=(a09*a12);
+  a33=(a33-a09);
+  a09=arg[3]? arg[3][28] : 0;
+  a09=(a09*a13);
+  a33=(a33+a09);
+  a09=arg[3]? arg[3][32] : 0;
+  a13=arg[1]? arg[1][1] : 0;
+  a09=(a09*a13);
+  a33=(a33+a09);
+  a09=(a29*a33);
+  a19=(a19+a09);
+  a06=sin(a06);
+  a09=(a01*a06);
+  a13=(-a09);
+  a13=(2.*a13);
+  a13=(a25*a13);
+  a12=(a20*a13);
+  a10=(a30*a06);
+  a17=(-a10);
+  a17=(2.*a17);
+  a17=(a26*a17);
+  a34=(a20*a17);
+  a12=(a12+a34);
+  a12=(2.*a12);
+  a15=(a01*a15);
+  a34=(a15*a06);
+  a09=(2.*a09);
+  a09=(a25*a09);
+  a35=(a01*a09);
+  a36=(a05*a35);
+  a36=(a34+a36);
+  a02=(-a02);
+  a02=(2.*a02);
+  a25=(a25*a02);
+  a25=(a01*a25);
+  a25=(a06*a25);
+  a02=(a35*a05);
+  a25=(a25-a02);
+  a36=(a36+a25);
+  a32=(a30*a32);
+  a25=(a32*a06);
+  a10=(2.*a10);
+  a10=(a26*a10);
+  a37=(a30*a10);
+  a38=(a05*a37);
+  a38=(a25+a38);
+  a36=(a36+a38);
+  a31=(-a31);
+  a31=(2.*a31);
+  a26=(a26*a31);
+  a26=(a30*a26);
+  a26=(a06*a26);
+  a31=(a37*a05);
+  a26=(a26-a31);
+  a36=(a36+a26);
+  a12=(a12-a36);
+  a12=(a21*a12);
+  a12=(a12*a18);
+  a12=(a12*a18);
+  a26=cos(a07);
+  a38=arg[3]? arg[3][10] : 0;
+  a39=(a24*a38);
+  a03=(a03*a38);
+  a40=(a39+a03);
+  a40=(a20*a40);
+  a27=(a27*a38);
+  a22=(a22*a27);
+  a40=(a40+a22);
+  a40=(a26*a40);
+  a12=(a12+a40);
+  a40=arg[3]? arg[3][8] : 0;
+  a40=(a40*a16);
+  a12=(a12+a40);
+  a19=(a19+a12);
+  if (res[2]!=0) res[2][0]=a19;
+  a29=(a29*a28);
+  a28=arg[3]? arg[3][7] : 0;
+  a19=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a24=(a12*a24);
+  a24=(a19+a24);
+  a28=(a28+a24);
+  a24=(a05*a15);
+  a28=(a28+a24);
+  a35=(a06*a35);
+  a28=(a28+a35);
+  a35=(a05*a32);
+  a28=(a28+a35);
+  a37=(a06*a37);
+  a28=(a28+a37);
+  a28=(a28*a33);
+  a29=(a29+a28);
+  a09=(a20*a09);
+  a10=(a20*a10);
+  a09=(a09+a10);
+  a09=(a09*a16);
+  a36=(a21*a36);
+  a10=(a36*a18);
+  a09=(a09+a10);
+  a09=(a09*a16);
+  a36=(a36*a16);
+  a13=(a01*a13);
+  a13=(a05*a13);
+  a13=(a13-a34);
+  a15=(a06*a15);
+  a02=(a02+a15);
+  a13=(a13+a02);
+  a17=(a30*a17);
+  a05=(a05*a17);
+  a05=(a05-a25);
+  a13=(a13+a05);
+  a06=(a06*a32);
+  a31=(a31+a06);
+  a13=(a13+a31);
+  a21=(a21*a13);
+  a21=(a21*a18);
+  a36=(a36+a21);
+  a36=(a36*a18);
+  a09=(a09+a36);
+  a36=cos(a14);
+  a39=(a01*a39);
+  a30=(a30*a03);
+  a39=(a39+a30);
+  a39=(a36*a39);
+  a09=(a09+a39);
+  a39=arg[3]? arg[3][9] : 0;
+  a39=(a39*a18);
+  a09=(a09+a39);
+  a29=(a29+a09);
+  if (res[2]!=0) res[2][1]=a29;
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a08;
+  if (res[4]!=0) res[4][0]=a04;
+  if (res[4]!=0) res[4][1]=a11;
+  a26=(a20*a26);
+  a36=(a01*a36);
+  a26=(a26+a36);
+  if (res[5]!=0) res[5][0]=a26;
+  a07=sin(a07);
+  a07=(a20*a07);
+  a14=sin(a14);
+  a14=(a01*a14);
+  a07=(a07+a14);
+  if (res[5]!=0) res[5][1]=a07;
+  a07=cos(a00);
+  a07=(a20*a07);
+  a14=cos(a08);
+  a14=(a01*a14);
+  a07=(a07+a14);
+  if (res[6]!=0) res[6][0]=a07;
+  a00=sin(a00);
+  a20=(a20*a00);
+  a08=sin(a08);
+  a01=(a01*a08);
+  a20=(a20+a01);
+  if (res[6]!=0) res[6][1]=a20;
+  if (res[7]!=0) res[7][0]=a23;
+  a12=(a12*a23);
+  a19=(a19+a12);
+  if (res[7]!=0) res[7][1]=a19;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f55(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_ctc_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_ctc_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_ctc_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s15;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_ctc_tracking_state:(t,u[2],p[33])->(x[6]) */
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52;
+  a00=arg[2]? arg[2][7] : 0;
+  a01=arg[2]? arg[2][15] : 0;
+  a02=arg[2]? arg[2][16] : 0;
+  a03=arg[2]? arg[2][11] : 0;
+  a04=arg[2]? arg[2][12] : 0;
+  a05=arg[2]? arg[2][13] : 0;
+  a06=arg[0]? arg[0][0] : 0;
+  a05=(a05*a06);
+  a07=arg[2]? arg[2][14] : 0;
+  a05=(a05+a07);
+  a05=sin(a05);
+  a04=(a04*a05);
+  a03=(a03+a04);
+  a04=(a02*a03);
+  a04=(a01+a04);
+  a04=(a00+a04);
+  a05=arg[2]? arg[2][18] : 0;
+  a07=arg[2]? arg[2][20] : 0;
+  a08=arg[2]? arg[2][22] : 0;
+  a09=(a08*a06);
+  a10=arg[2]? arg[2][24] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a11=(a07*a10);
+  a05=(a05+a11);
+  a11=arg[2]? arg[2][17] : 0;
+  a12=arg[2]? arg[2][19] : 0;
+  a13=arg[2]? arg[2][21] : 0;
+  a06=(a13*a06);
+  a14=arg[2]? arg[2][23] : 0;
+  a06=(a06+a14);
+  a14=sin(a06);
+  a15=(a12*a14);
+  a11=(a11+a15);
+  a15=(a05-a11);
+  a16=cos(a15);
+  a17=arg[2]? arg[2][1] : 0;
+  a18=5.0000000000000000e-01;
+  a19=(a18*a03);
+  a20=(a17*a16);
+  a21=(2.*a20);
+  a22=(a19*a21);
+  a23=(a17*a22);
+  a24=(a16*a23);
+  a04=(a04+a24);
+  a15=sin(a15);
+  a24=(a17*a15);
+  a25=(2.*a24);
+  a26=(a19*a25);
+  a27=(a17*a26);
+  a28=(a15*a27);
+  a04=(a04+a28);
+  a28=arg[2]? arg[2][3] : 0;
+  a29=arg[2]? arg[2][5] : 0;
+  a30=(a18*a29);
+  a31=(a28*a16);
+  a32=(2.*a31);
+  a32=(a30*a32);
+  a33=(a28*a32);
+  a34=(a16*a33);
+  a04=(a04+a34);
+  a35=(a28*a15);
+  a36=(2.*a35);
+  a36=(a30*a36);
+  a37=(a28*a36);
+  a38=(a15*a37);
+  a04=(a04+a38);
+  a39=arg[2]? arg[2][6] : 0;
+  a40=arg[2]? arg[2][0] : 0;
+  a41=(2.*a40);
+  a42=(a19*a41);
+  a42=(a40*a42);
+  a42=(a39+a42);
+  a43=(a30*a41);
+  a43=(a40*a43);
+  a42=(a42+a43);
+  a44=arg[2]? arg[2][2] : 0;
+  a45=arg[2]? arg[2][4] : 0;
+  a46=(a18*a45);
+  a47=(2.*a44);
+  a46=(a46*a47);
+  a46=(a44*a46);
+  a42=(a42+a46);
+  a47=(a42*a04);
+  a22=(a40*a22);
+  a32=(a40*a32);
+  a22=(a22+a32);
+  a48=casadi_sq(a22);
+  a47=(a47-a48);
+  a04=(a04/a47);
+  a48=arg[2]? arg[2][25] : 0;
+  a49=(a48*a03);
+  a50=1.;
+  a50=(a50-a48);
+  a48=arg[2]? arg[2][26] : 0;
+  a50=(a50*a48);
+  a49=(a49+a50);
+  a50=(a18*a49);
+  a21=(a50*a21);
+  a48=(a40*a21);
+  a48=(a48+a32);
+  a32=arg[2]? arg[2][32] : 0;
+  a51=(a48*a32);
+  a52=(a04*a51);
+  a22=(a22/a47);
+  a02=(a02*a49);
+  a01=(a01+a02);
+  a00=(a00+a01);
+  a21=(a17*a21);
+  a01=(a16*a21);
+  a00=(a00+a01);
+  a25=(a50*a25);
+  a01=(a17*a25);
+  a02=(a15*a01);
+  a00=(a00+a02);
+  a00=(a00+a34);
+  a00=(a00+a38);
+  a32=(a00*a32);
+  a38=(a22*a32);
+  a52=(a52-a38);
+  a41=(a50*a41);
+  a41=(a40*a41);
+  a39=(a39+a41);
+  a39=(a39+a43);
+  a39=(a39+a46);
+  a46=arg[2]? arg[2][31] : 0;
+  a43=(a39*a46);
+  a41=(a04*a43);
+  a46=(a48*a46);
+  a38=(a22*a46);
+  a41=(a41-a38);
+  a42=(a42/a47);
+  a32=(a42*a32);
+  a51=(a22*a51);
+  a32=(a32-a51);
+  a51=(a41*a32);
+  a46=(a42*a46);
+  a43=(a22*a43);
+  a46=(a46-a43);
+  a43=(a52*a46);
+  a51=(a51-a43);
+  a52=(a52/a51);
+  a07=(a07*a08);
+  a08=(a07*a08);
+  a08=(a08*a10);
+  a25=(a40*a25);
+  a36=(a40*a36);
+  a25=(a25+a36);
+  a12=(a12*a13);
+  a06=cos(a06);
+  a06=(a12*a06);
+  a25=(a25*a06);
+  a10=(a21*a15);
+  a43=(a16*a01);
+  a43=(a10+a43);
+  a20=(-a20);
+  a20=(2.*a20);
+  a47=(a50*a20);
+  a47=(a17*a47);
+  a47=(a15*a47);
+  a01=(a01*a16);
+  a47=(a47-a01);
+  a43=(a43+a47);
+  a47=(a33*a15);
+  a38=(a16*a37);
+  a38=(a47+a38);
+  a43=(a43+a38);
+  a31=(-a31);
+  a31=(2.*a31);
+  a31=(a30*a31);
+  a31=(a28*a31);
+  a31=(a15*a31);
+  a37=(a37*a16);
+  a31=(a31-a37);
+  a43=(a43+a31);
+  a34=(a18*a43);
+  a09=cos(a09);
+  a07=(a07*a09);
+  a09=(a34*a07);
+  a25=(a25+a09);
+  a25=(a25*a06);
+  a34=(a34*a06);
+  a24=(-a24);
+  a24=(2.*a24);
+  a50=(a50*a24);
+  a09=(a17*a50);
+  a09=(a16*a09);
+  a09=(a09-a10);
+  a21=(a15*a21);
+  a01=(a01+a21);
+  a09=(a09+a01);
+  a35=(-a35);
+  a35=(2.*a35);
+  a30=(a30*a35);
+  a35=(a28*a30);
+  a35=(a16*a35);
+  a35=(a35-a47);
+  a09=(a09+a35);
+  a33=(a15*a33);
+  a37=(a37+a33);
+  a09=(a09+a37);
+  a09=(a18*a09);
+  a09=(a09*a07);
+  a34=(a34+a09);
+  a34=(a34*a07);
+  a25=(a25+a34);
+  a05=cos(a05);
+  a34=arg[2]? arg[2][10] : 0;
+  a49=(a49*a34);
+  a09=(a17*a49);
+  a29=(a29*a34);
+  a28=(a28*a29);
+  a09=(a09+a28);
+  a09=(a05*a09);
+  a25=(a25+a09);
+  a09=arg[2]? arg[2][9] : 0;
+  a09=(a09*a07);
+  a25=(a25+a09);
+  a12=(a12*a13);
+  a12=(a12*a14);
+  a14=(a48*a12);
+  a00=(a00*a08);
+  a14=(a14+a00);
+  a25=(a25-a14);
+  a14=arg[1]? arg[1][1] : 0;
+  a25=(a25+a14);
+  a26=(a40*a26);
+  a26=(a26+a36);
+  a26=(a26*a06);
+  a36=(a23*a15);
+  a14=(a16*a27);
+  a14=(a36+a14);
+  a20=(a19*a20);
+  a20=(a17*a20);
+  a20=(a15*a20);
+  a27=(a27*a16);
+  a20=(a20-a27);
+  a14=(a14+a20);
+  a14=(a14+a38);
+  a14=(a14+a31);
+  a31=(a18*a14);
+  a38=(a31*a07);
+  a26=(a26+a38);
+  a26=(a26*a06);
+  a31=(a31*a06);
+  a19=(a19*a24);
+  a24=(a17*a19);
+  a16=(a16*a24);
+  a16=(a16-a36);
+  a15=(a15*a23);
+  a27=(a27+a15);
+  a16=(a16+a27);
+  a16=(a16+a35);
+  a16=(a16+a37);
+  a16=(a18*a16);
+  a16=(a16*a07);
+  a31=(a31+a16);
+  a31=(a31*a07);
+  a26=(a26+a31);
+  a03=(a03*a34);
+  a17=(a17*a03);
+  a17=(a17+a28);
+  a05=(a05*a17);
+  a26=(a26+a05);
+  a26=(a26+a09);
+  a25=(a25-a26);
+  a42=(a42*a25);
+  a50=(a40*a50);
+  a30=(a40*a30);
+  a50=(a50+a30);
+  a50=(2.*a50);
+  a50=(a50-a43);
+  a50=(a18*a50);
+  a50=(a50*a07);
+  a50=(a50*a07);
+  a11=cos(a11);
+  a49=(a49+a29);
+  a49=(a40*a49);
+  a45=(a45*a34);
+  a44=(a44*a45);
+  a49=(a49+a44);
+  a49=(a11*a49);
+  a50=(a50+a49);
+  a49=arg[2]? arg[2][8] : 0;
+  a49=(a49*a06);
+  a50=(a50+a49);
+  a39=(a39*a12);
+  a48=(a48*a08);
+  a39=(a39+a48);
+  a50=(a50-a39);
+  a39=arg[1]? arg[1][0] : 0;
+  a50=(a50+a39);
+  a19=(a40*a19);
+  a19=(a19+a30);
+  a19=(2.*a19);
+  a19=(a19-a14);
+  a18=(a18*a19);
+  a18=(a18*a07);
+  a18=(a18*a07);
+  a03=(a03+a29);
+  a40=(a40*a03);
+  a40=(a40+a44);
+  a11=(a11*a40);
+  a18=(a18+a11);
+  a18=(a18+a49);
+  a50=(a50-a18);
+  a18=(a22*a50);
+  a42=(a42-a18);
+  a08=(a08+a42);
+  a52=(a52*a08);
+  a32=(a32/a51);
+  a04=(a04*a50);
+  a22=(a22*a25);
+  a04=(a04-a22);
+  a12=(a12+a04);
+  a32=(a32*a12);
+  a52=(a52-a32);
+  if (res[0]!=0) res[0][0]=a52;
+  a46=(a46/a51);
+  a46=(a46*a12);
+  a41=(a41/a51);
+  a41=(a41*a08);
+  a46=(a46-a41);
+  if (res[0]!=0) res[0][1]=a46;
+  a46=0.;
+  if (res[0]!=0) res[0][2]=a46;
+  if (res[0]!=0) res[0][3]=a46;
+  if (res[0]!=0) res[0][4]=a46;
+  if (res[0]!=0) res[0][5]=a46;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f56(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_ctc_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_ctc_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_ctc_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_ctc_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s15;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_none_rhs:(t,x[6],u[2],p[25])->(xdot[6]) */
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][19] : 0;
+  a05=arg[3]? arg[3][21] : 0;
+  a06=(a04*a05);
+  a07=(a06*a05);
+  a08=arg[0]? arg[0][0] : 0;
+  a05=(a05*a08);
+  a09=arg[3]? arg[3][23] : 0;
+  a05=(a05+a09);
+  a09=sin(a05);
+  a07=(a07*a09);
+  a10=arg[3]? arg[3][7] : 0;
+  a11=arg[3]? arg[3][15] : 0;
+  a12=arg[3]? arg[3][16] : 0;
+  a13=arg[3]? arg[3][11] : 0;
+  a14=arg[3]? arg[3][12] : 0;
+  a15=arg[3]? arg[3][13] : 0;
+  a15=(a15*a08);
+  a16=arg[3]? arg[3][14] : 0;
+  a15=(a15+a16);
+  a15=sin(a15);
+  a14=(a14*a15);
+  a13=(a13+a14);
+  a12=(a12*a13);
+  a11=(a11+a12);
+  a10=(a10+a11);
+  a11=arg[3]? arg[3][18] : 0;
+  a12=arg[3]? arg[3][20] : 0;
+  a14=arg[3]? arg[3][22] : 0;
+  a08=(a14*a08);
+  a15=arg[3]? arg[3][24] : 0;
+  a08=(a08+a15);
+  a15=sin(a08);
+  a16=(a12*a15);
+  a11=(a11+a16);
+  a11=(a11-a01);
+  a01=arg[3]? arg[3][17] : 0;
+  a04=(a04*a09);
+  a01=(a01+a04);
+  a01=(a01-a00);
+  a00=(a11-a01);
+  a04=cos(a00);
+  a09=arg[3]? arg[3][1] : 0;
+  a16=5.0000000000000000e-01;
+  a17=(a16*a13);
+  a18=(a09*a04);
+  a19=(2.*a18);
+  a19=(a17*a19);
+  a20=(a09*a19);
+  a21=(a04*a20);
+  a10=(a10+a21);
+  a00=sin(a00);
+  a21=(a09*a00);
+  a22=(2.*a21);
+  a22=(a17*a22);
+  a23=(a09*a22);
+  a24=(a00*a23);
+  a10=(a10+a24);
+  a24=arg[3]? arg[3][3] : 0;
+  a25=arg[3]? arg[3][5] : 0;
+  a26=(a16*a25);
+  a27=(a24*a04);
+  a28=(2.*a27);
+  a28=(a26*a28);
+  a29=(a24*a28);
+  a30=(a04*a29);
+  a10=(a10+a30);
+  a30=(a24*a00);
+  a31=(2.*a30);
+  a31=(a26*a31);
+  a32=(a24*a31);
+  a33=(a00*a32);
+  a10=(a10+a33);
+  a33=arg[3]? arg[3][6] : 0;
+  a34=arg[3]? arg[3][0] : 0;
+  a35=(2.*a34);
+  a36=(a17*a35);
+  a36=(a34*a36);
+  a33=(a33+a36);
+  a35=(a26*a35);
+  a35=(a34*a35);
+  a33=(a33+a35);
+  a35=arg[3]? arg[3][2] : 0;
+  a36=arg[3]? arg[3][4] : 0;
+  a37=(a16*a36);
+  a38=(2.*a35);
+  a37=(a37*a38);
+  a37=(a35*a37);
+  a33=(a33+a37);
+  a37=(a33*a10);
+  a19=(a34*a19);
+  a28=(a34*a28);
+  a19=(a19+a28);
+  a28=casadi_sq(a19);
+  a37=(a37-a28);
+  a10=(a10/a37);
+  a28=arg[2]? arg[2][0] : 0;
+  a21=(-a21);
+  a21=(2.*a21);
+  a21=(a17*a21);
+  a38=(a34*a21);
+  a30=(-a30);
+  a30=(2.*a30);
+  a30=(a26*a30);
+  a39=(a34*a30);
+  a38=(a38+a39);
+  a38=(2.*a38);
+  a39=(a20*a00);
+  a40=(a04*a23);
+  a40=(a39+a40);
+  a18=(-a18);
+  a18=(2.*a18);
+  a17=(a17*a18);
+  a17=(a09*a17);
+  a17=(a00*a17);
+  a23=(a23*a04);
+  a17=(a17-a23);
+  a40=(a40+a17);
+  a17=(a29*a00);
+  a18=(a04*a32);
+  a18=(a17+a18);
+  a40=(a40+a18);
+  a27=(-a27);
+  a27=(2.*a27);
+  a26=(a26*a27);
+  a26=(a24*a26);
+  a26=(a00*a26);
+  a32=(a32*a04);
+  a26=(a26-a32);
+  a40=(a40+a26);
+  a38=(a38-a40);
+  a38=(a16*a38);
+  a12=(a12*a14);
+  a08=cos(a08);
+  a08=(a12*a08);
+  a08=(a08-a03);
+  a38=(a38*a08);
+  a38=(a38*a08);
+  a01=cos(a01);
+  a03=arg[3]? arg[3][10] : 0;
+  a13=(a13*a03);
+  a25=(a25*a03);
+  a26=(a13+a25);
+  a26=(a34*a26);
+  a36=(a36*a03);
+  a35=(a35*a36);
+  a26=(a26+a35);
+  a01=(a01*a26);
+  a38=(a38+a01);
+  a01=arg[3]? arg[3][8] : 0;
+  a05=cos(a05);
+  a06=(a06*a05);
+  a06=(a06-a02);
+  a01=(a01*a06);
+  a38=(a38+a01);
+  a28=(a28-a38);
+  a10=(a10*a28);
+  a19=(a19/a37);
+  a38=arg[2]? arg[2][1] : 0;
+  a22=(a34*a22);
+  a34=(a34*a31);
+  a22=(a22+a34);
+  a22=(a22*a06);
+  a40=(a16*a40);
+  a34=(a40*a08);
+  a22=(a22+a34);
+  a22=(a22*a06);
+  a40=(a40*a06);
+  a21=(a09*a21);
+  a21=(a04*a21);
+  a21=(a21-a39);
+  a20=(a00*a20);
+  a23=(a23+a20);
+  a21=(a21+a23);
+  a30=(a24*a30);
+  a04=(a04*a30);
+  a04=(a04-a17);
+  a21=(a21+a04);
+  a00=(a00*a29);
+  a32=(a32+a00);
+  a21=(a21+a32);
+  a16=(a16*a21);
+  a16=(a16*a08);
+  a40=(a40+a16);
+  a40=(a40*a08);
+  a22=(a22+a40);
+  a11=cos(a11);
+  a09=(a09*a13);
+  a24=(a24*a25);
+  a09=(a09+a24);
+  a11=(a11*a09);
+  a22=(a22+a11);
+  a11=arg[3]? arg[3][9] : 0;
+  a11=(a11*a08);
+  a22=(a22+a11);
+  a38=(a38-a22);
+  a22=(a19*a38);
+  a10=(a10-a22);
+  a07=(a07+a10);
+  a07=(-a07);
+  if (res[0]!=0) res[0][4]=a07;
+  a12=(a12*a14);
+  a12=(a12*a15);
+  a33=(a33/a37);
+  a33=(a33*a38);
+  a19=(a19*a28);
+  a33=(a33-a19);
+  a12=(a12+a33);
+  a12=(-a12);
+  if (res[0]!=0) res[0][5]=a12;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f57(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_none_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_none_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_none_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_none_rhs_jac_x:(t,x[6],u[2],p[25])->(A[6x6]) */
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a00;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][12]=a01;
+  if (res[0]!=0) res[0][13]=a00;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  a02=arg[2]? arg[2][0] : 0;
+  a03=5.0000000000000000e-01;
+  a04=arg[3]? arg[3][0] : 0;
+  a05=arg[3]? arg[3][11] : 0;
+  a06=arg[3]? arg[3][12] : 0;
+  a07=arg[3]? arg[3][13] : 0;
+  a08=arg[0]? arg[0][0] : 0;
+  a07=(a07*a08);
+  a09=arg[3]? arg[3][14] : 0;
+  a07=(a07+a09);
+  a07=sin(a07);
+  a06=(a06*a07);
+  a05=(a05+a06);
+  a06=(a03*a05);
+  a07=arg[3]? arg[3][1] : 0;
+  a09=arg[3]? arg[3][18] : 0;
+  a10=arg[3]? arg[3][20] : 0;
+  a11=arg[3]? arg[3][22] : 0;
+  a12=(a11*a08);
+  a13=arg[3]? arg[3][24] : 0;
+  a12=(a12+a13);
+  a13=sin(a12);
+  a13=(a10*a13);
+  a09=(a09+a13);
+  a13=arg[1]? arg[1][3] : 0;
+  a09=(a09-a13);
+  a13=arg[3]? arg[3][17] : 0;
+  a14=arg[3]? arg[3][19] : 0;
+  a15=arg[3]? arg[3][21] : 0;
+  a08=(a15*a08);
+  a16=arg[3]? arg[3][23] : 0;
+  a08=(a08+a16);
+  a16=sin(a08);
+  a16=(a14*a16);
+  a13=(a13+a16);
+  a16=arg[1]? arg[1][2] : 0;
+  a13=(a13-a16);
+  a16=(a09-a13);
+  a17=sin(a16);
+  a18=(a07*a17);
+  a19=(-a18);
+  a19=(2.*a19);
+  a19=(a06*a19);
+  a20=(a04*a19);
+  a21=arg[3]? arg[3][5] : 0;
+  a22=(a03*a21);
+  a23=arg[3]? arg[3][3] : 0;
+  a24=(a23*a17);
+  a25=(-a24);
+  a25=(2.*a25);
+  a25=(a22*a25);
+  a26=(a04*a25);
+  a20=(a20+a26);
+  a26=(2.*a20);
+  a16=cos(a16);
+  a27=(a07*a16);
+  a28=(2.*a27);
+  a28=(a06*a28);
+  a29=(a07*a28);
+  a30=(a29*a17);
+  a18=(2.*a18);
+  a18=(a06*a18);
+  a31=(a07*a18);
+  a32=(a16*a31);
+  a32=(a30+a32);
+  a27=(-a27);
+  a27=(2.*a27);
+  a27=(a06*a27);
+  a33=(a07*a27);
+  a34=(a17*a33);
+  a35=(a31*a16);
+  a34=(a34-a35);
+  a32=(a32+a34);
+  a34=(a23*a16);
+  a36=(2.*a34);
+  a36=(a22*a36);
+  a37=(a23*a36);
+  a38=(a37*a17);
+  a24=(2.*a24);
+  a24=(a22*a24);
+  a39=(a23*a24);
+  a40=(a16*a39);
+  a40=(a38+a40);
+  a32=(a32+a40);
+  a34=(-a34);
+  a34=(2.*a34);
+  a34=(a22*a34);
+  a40=(a23*a34);
+  a41=(a17*a40);
+  a42=(a39*a16);
+  a41=(a41-a42);
+  a32=(a32+a41);
+  a26=(a26-a32);
+  a26=(a03*a26);
+  a10=(a10*a11);
+  a12=cos(a12);
+  a10=(a10*a12);
+  a12=arg[1]? arg[1][5] : 0;
+  a10=(a10-a12);
+  a12=(a26*a10);
+  a12=(a12*a10);
+  a11=cos(a13);
+  a41=arg[3]? arg[3][10] : 0;
+  a43=(a05*a41);
+  a21=(a21*a41);
+  a44=(a43+a21);
+  a44=(a04*a44);
+  a45=arg[3]? arg[3][2] : 0;
+  a46=arg[3]? arg[3][4] : 0;
+  a41=(a46*a41);
+  a41=(a45*a41);
+  a44=(a44+a41);
+  a11=(a11*a44);
+  a12=(a12+a11);
+  a11=arg[3]? arg[3][8] : 0;
+  a14=(a14*a15);
+  a08=cos(a08);
+  a14=(a14*a08);
+  a08=arg[1]? arg[1][4] : 0;
+  a14=(a14-a08);
+  a08=(a11*a14);
+  a12=(a12+a08);
+  a02=(a02-a12);
+  a19=(a07*a19);
+  a12=(a16*a19);
+  a12=(a12-a30);
+  a30=(a17*a29);
+  a35=(a35+a30);
+  a12=(a12+a35);
+  a25=(a23*a25);
+  a35=(a16*a25);
+  a35=(a35-a38);
+  a12=(a12+a35);
+  a35=(a17*a37);
+  a42=(a42+a35);
+  a12=(a12+a42);
+  a42=arg[3]? arg[3][6] : 0;
+  a35=(2.*a04);
+  a06=(a06*a35);
+  a06=(a04*a06);
+  a42=(a42+a06);
+  a22=(a22*a35);
+  a22=(a04*a22);
+  a42=(a42+a22);
+  a46=(a03*a46);
+  a22=(2.*a45);
+  a46=(a46*a22);
+  a45=(a45*a46);
+  a42=(a42+a45);
+  a45=arg[3]? arg[3][7] : 0;
+  a46=arg[3]? arg[3][15] : 0;
+  a22=arg[3]? arg[3][16] : 0;
+  a22=(a22*a05);
+  a46=(a46+a22);
+  a45=(a45+a46);
+  a46=(a16*a29);
+  a45=(a45+a46);
+  a22=(a17*a31);
+  a45=(a45+a22);
+  a05=(a16*a37);
+  a45=(a45+a05);
+  a35=(a17*a39);
+  a45=(a45+a35);
+  a06=(a42*a45);
+  a28=(a04*a28);
+  a36=(a04*a36);
+  a28=(a28+a36);
+  a36=casadi_sq(a28);
+  a06=(a06-a36);
+  a36=(a12/a06);
+  a45=(a45/a06);
+  a38=(a45/a06);
+  a30=(a42*a12);
+  a08=(2.*a28);
+  a15=(a08*a20);
+  a30=(a30-a15);
+  a15=(a38*a30);
+  a36=(a36-a15);
+  a36=(a02*a36);
+  a27=(a04*a27);
+  a34=(a04*a34);
+  a27=(a27+a34);
+  a34=(2.*a27);
+  a15=(a17*a19);
+  a29=(a29*a16);
+  a41=(a15+a29);
+  a31=(a31*a17);
+  a47=(a46-a31);
+  a48=(a41+a47);
+  a49=(a33*a16);
+  a50=(a49+a22);
+  a50=(a50-a47);
+  a48=(a48+a50);
+  a50=(a17*a25);
+  a37=(a37*a16);
+  a51=(a50+a37);
+  a39=(a39*a17);
+  a52=(a05-a39);
+  a53=(a51+a52);
+  a48=(a48+a53);
+  a53=(a40*a16);
+  a54=(a53+a35);
+  a54=(a54-a52);
+  a48=(a48+a54);
+  a34=(a34-a48);
+  a34=(a03*a34);
+  a34=(a10*a34);
+  a34=(a10*a34);
+  a13=sin(a13);
+  a44=(a44*a13);
+  a34=(a34+a44);
+  a44=(a45*a34);
+  a36=(a36-a44);
+  a44=arg[2]? arg[2][1] : 0;
+  a18=(a04*a18);
+  a04=(a04*a24);
+  a18=(a18+a04);
+  a04=(a18*a14);
+  a24=(a03*a32);
+  a13=(a24*a10);
+  a04=(a04+a13);
+  a13=(a04*a14);
+  a54=(a24*a14);
+  a12=(a03*a12);
+  a55=(a12*a10);
+  a54=(a54+a55);
+  a55=(a54*a10);
+  a13=(a13+a55);
+  a55=cos(a09);
+  a07=(a07*a43);
+  a23=(a23*a21);
+  a07=(a07+a23);
+  a55=(a55*a07);
+  a13=(a13+a55);
+  a55=arg[3]? arg[3][9] : 0;
+  a23=(a55*a10);
+  a13=(a13+a23);
+  a44=(a44-a13);
+  a20=(a20/a06);
+  a13=(a28/a06);
+  a23=(a13/a06);
+  a21=(a23*a30);
+  a20=(a20-a21);
+  a21=(a44*a20);
+  a28=(a14*a28);
+  a48=(a03*a48);
+  a43=(a10*a48);
+  a28=(a28+a43);
+  a28=(a14*a28);
+  a48=(a14*a48);
+  a33=(a16*a33);
+  a19=(a19*a17);
+  a43=(a33-a19);
+  a43=(a43-a41);
+  a41=(a29+a15);
+  a47=(a47+a41);
+  a43=(a43+a47);
+  a16=(a16*a40);
+  a25=(a25*a17);
+  a17=(a16-a25);
+  a17=(a17-a51);
+  a43=(a43+a17);
+  a17=(a37+a50);
+  a52=(a52+a17);
+  a43=(a43+a52);
+  a43=(a03*a43);
+  a43=(a10*a43);
+  a48=(a48+a43);
+  a48=(a10*a48);
+  a28=(a28+a48);
+  a48=(a13*a28);
+  a21=(a21-a48);
+  a36=(a36-a21);
+  a36=(-a36);
+  if (res[0]!=0) res[0][16]=a36;
+  a36=(a42/a06);
+  a21=(a36/a06);
+  a30=(a21*a30);
+  a30=(a44*a30);
+  a28=(a36*a28);
+  a30=(a30+a28);
+  a20=(a02*a20);
+  a34=(a13*a34);
+  a20=(a20-a34);
+  a30=(a30+a20);
+  if (res[0]!=0) res[0][17]=a30;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a01;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  a30=(a32/a06);
+  a42=(a42*a32);
+  a32=(a08*a18);
+  a42=(a42-a32);
+  a38=(a38*a42);
+  a30=(a30-a38);
+  a30=(a02*a30);
+  a22=(a22-a29);
+  a29=(a31+a33);
+  a29=(a22+a29);
+  a15=(a15-a49);
+  a33=(a33+a31);
+  a15=(a15-a33);
+  a29=(a29+a15);
+  a35=(a35-a37);
+  a37=(a39+a16);
+  a37=(a35+a37);
+  a29=(a29+a37);
+  a50=(a50-a53);
+  a16=(a16+a39);
+  a50=(a50-a16);
+  a29=(a29+a50);
+  a08=(a08-a29);
+  a08=(a03*a08);
+  a08=(a10*a08);
+  a08=(a10*a08);
+  a50=(a45*a08);
+  a30=(a30-a50);
+  a06=(a18/a06);
+  a23=(a23*a42);
+  a06=(a06-a23);
+  a23=(a44*a06);
+  a27=(a14*a27);
+  a29=(a03*a29);
+  a50=(a10*a29);
+  a27=(a27+a50);
+  a27=(a14*a27);
+  a29=(a14*a29);
+  a19=(a19+a46);
+  a19=(a19-a22);
+  a33=(a33+a22);
+  a19=(a19+a33);
+  a25=(a25+a05);
+  a25=(a25-a35);
+  a19=(a19+a25);
+  a16=(a16+a35);
+  a19=(a19+a16);
+  a03=(a03*a19);
+  a03=(a10*a03);
+  a29=(a29+a03);
+  a29=(a10*a29);
+  a27=(a27+a29);
+  a09=sin(a09);
+  a07=(a07*a09);
+  a27=(a27+a07);
+  a07=(a13*a27);
+  a23=(a23-a07);
+  a30=(a30-a23);
+  a30=(-a30);
+  if (res[0]!=0) res[0][22]=a30;
+  a21=(a21*a42);
+  a44=(a44*a21);
+  a27=(a36*a27);
+  a44=(a44+a27);
+  a02=(a02*a06);
+  a08=(a13*a08);
+  a02=(a02-a08);
+  a44=(a44+a02);
+  if (res[0]!=0) res[0][23]=a44;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a01;
+  if (res[0]!=0) res[0][27]=a00;
+  a44=(a45*a11);
+  a18=(a14*a18);
+  a18=(a18+a04);
+  a04=(a10*a24);
+  a18=(a18+a04);
+  a04=(a13*a18);
+  a44=(a44-a04);
+  a44=(-a44);
+  if (res[0]!=0) res[0][28]=a44;
+  a18=(a36*a18);
+  a11=(a13*a11);
+  a18=(a18-a11);
+  a18=(-a18);
+  if (res[0]!=0) res[0][29]=a18;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  if (res[0]!=0) res[0][32]=a00;
+  if (res[0]!=0) res[0][33]=a01;
+  a26=(a10*a26);
+  a26=(2.*a26);
+  a45=(a45*a26);
+  a14=(a14*a24);
+  a10=(a10*a12);
+  a10=(a10+a54);
+  a14=(a14+a10);
+  a14=(a14+a55);
+  a55=(a13*a14);
+  a45=(a45-a55);
+  a45=(-a45);
+  if (res[0]!=0) res[0][34]=a45;
+  a36=(a36*a14);
+  a13=(a13*a26);
+  a36=(a36-a13);
+  a36=(-a36);
+  if (res[0]!=0) res[0][35]=a36;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f58(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_none_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_none_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_none_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_none_outputs:(t,x[6],u[2],p[25])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[3]? arg[3][17] : 0;
+  a01=arg[3]? arg[3][19] : 0;
+  a02=arg[3]? arg[3][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[3]? arg[3][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a05=(a01*a05);
+  a00=(a00+a05);
+  a05=arg[1]? arg[1][2] : 0;
+  a05=(a00-a05);
+  if (res[0]!=0) res[0][0]=a05;
+  a06=arg[3]? arg[3][18] : 0;
+  a07=arg[3]? arg[3][20] : 0;
+  a08=arg[3]? arg[3][22] : 0;
+  a09=(a08*a03);
+  a10=arg[3]? arg[3][24] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a10=(a07*a10);
+  a06=(a06+a10);
+  a10=arg[1]? arg[1][3] : 0;
+  a10=(a06-a10);
+  if (res[0]!=0) res[0][1]=a10;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a01=(a01*a04);
+  a04=arg[1]? arg[1][4] : 0;
+  a04=(a01-a04);
+  if (res[1]!=0) res[1][0]=a04;
+  a07=(a07*a08);
+  a09=cos(a09);
+  a07=(a07*a09);
+  a09=arg[1]? arg[1][5] : 0;
+  a09=(a07-a09);
+  if (res[1]!=0) res[1][1]=a09;
+  a09=0.;
+  if (res[2]!=0) res[2][0]=a09;
+  if (res[2]!=0) res[2][1]=a09;
+  if (res[3]!=0) res[3][0]=a00;
+  if (res[3]!=0) res[3][1]=a06;
+  if (res[4]!=0) res[4][0]=a01;
+  if (res[4]!=0) res[4][1]=a07;
+  a07=arg[3]? arg[3][0] : 0;
+  a01=cos(a05);
+  a01=(a07*a01);
+  a09=arg[3]? arg[3][1] : 0;
+  a08=cos(a10);
+  a08=(a09*a08);
+  a01=(a01+a08);
+  if (res[5]!=0) res[5][0]=a01;
+  a05=sin(a05);
+  a05=(a07*a05);
+  a10=sin(a10);
+  a10=(a09*a10);
+  a05=(a05+a10);
+  if (res[5]!=0) res[5][1]=a05;
+  a05=cos(a00);
+  a05=(a07*a05);
+  a10=cos(a06);
+  a10=(a09*a10);
+  a05=(a05+a10);
+  if (res[6]!=0) res[6][0]=a05;
+  a00=sin(a00);
+  a07=(a07*a00);
+  a06=sin(a06);
+  a09=(a09*a06);
+  a07=(a07+a09);
+  if (res[6]!=0) res[6][1]=a07;
+  a07=arg[3]? arg[3][11] : 0;
+  a09=arg[3]? arg[3][12] : 0;
+  a06=arg[3]? arg[3][13] : 0;
+  a06=(a06*a03);
+  a03=arg[3]? arg[3][14] : 0;
+  a06=(a06+a03);
+  a06=sin(a06);
+  a09=(a09*a06);
+  a07=(a07+a09);
+  if (res[7]!=0) res[7][0]=a07;
+  a09=arg[3]? arg[3][15] : 0;
+  a06=arg[3]? arg[3][16] : 0;
+  a06=(a06*a07);
+  a09=(a09+a06);
+  if (res[7]!=0) res[7][1]=a09;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f59(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_none_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_none_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_none_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_none_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s16;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_drive_pid_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
+static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[3]? arg[3][26] : 0;
+  a02=casadi_sq(a02);
+  a03=arg[3]? arg[3][35] : 0;
+  a04=arg[3]? arg[3][0] : 0;
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][11] : 0;
+  a07=arg[3]? arg[3][12] : 0;
+  a08=arg[3]? arg[3][13] : 0;
+  a09=arg[0]? arg[0][0] : 0;
+  a08=(a08*a09);
+  a10=arg[3]? arg[3][14] : 0;
+  a08=(a08+a10);
+  a08=sin(a08);
+  a07=(a07*a08);
+  a06=(a06+a07);
+  a07=(a05*a06);
+  a08=arg[3]? arg[3][1] : 0;
+  a10=arg[1]? arg[1][1] : 0;
+  a11=arg[1]? arg[1][0] : 0;
+  a12=(a10-a11);
+  a13=cos(a12);
+  a14=(a08*a13);
+  a14=(2.*a14);
+  a14=(a07*a14);
+  a15=(a04*a14);
+  a16=arg[3]? arg[3][5] : 0;
+  a17=(a05*a16);
+  a18=arg[3]? arg[3][3] : 0;
+  a19=(a18*a13);
+  a19=(2.*a19);
+  a19=(a17*a19);
+  a20=(a04*a19);
+  a15=(a15+a20);
+  a15=(a03*a15);
+  a15=(a02*a15);
+  a20=arg[3]? arg[3][25] : 0;
+  a21=arg[3]? arg[3][6] : 0;
+  a22=(2.*a04);
+  a23=(a07*a22);
+  a23=(a04*a23);
+  a21=(a21+a23);
+  a22=(a17*a22);
+  a22=(a04*a22);
+  a21=(a21+a22);
+  a22=arg[3]? arg[3][2] : 0;
+  a23=arg[3]? arg[3][4] : 0;
+  a05=(a05*a23);
+  a24=(2.*a22);
+  a05=(a05*a24);
+  a05=(a22*a05);
+  a21=(a21+a05);
+  a21=(a02*a21);
+  a21=(a20+a21);
+  a05=arg[3]? arg[3][7] : 0;
+  a24=arg[3]? arg[3][15] : 0;
+  a25=arg[3]? arg[3][16] : 0;
+  a25=(a25*a06);
+  a24=(a24+a25);
+  a05=(a05+a24);
+  a14=(a08*a14);
+  a14=(a13*a14);
+  a05=(a05+a14);
+  a12=sin(a12);
+  a14=(a08*a12);
+  a14=(2.*a14);
+  a14=(a07*a14);
+  a14=(a08*a14);
+  a14=(a12*a14);
+  a05=(a05+a14);
+  a19=(a18*a19);
+  a19=(a13*a19);
+  a05=(a05+a19);
+  a19=(a18*a12);
+  a19=(2.*a19);
+  a19=(a17*a19);
+  a19=(a18*a19);
+  a19=(a12*a19);
+  a05=(a05+a19);
+  a05=(a02*a05);
+  a20=(a20+a05);
+  a05=(a21*a20);
+  a19=casadi_sq(a15);
+  a05=(a05-a19);
+  a15=(a15/a05);
+  a19=arg[3]? arg[3][28] : 0;
+  a14=arg[3]? arg[3][9] : 0;
+  a14=(a02*a14);
+  a19=(a19+a14);
+  a19=(a19*a01);
+  a14=(a01-a00);
+  a24=(a12*a14);
+  a25=(a01*a24);
+  a26=(a08*a25);
+  a26=(-a26);
+  a26=(2.*a26);
+  a26=(a07*a26);
+  a27=(a08*a26);
+  a27=(a13*a27);
+  a28=(a04*a00);
+  a29=(a13*a01);
+  a30=(a08*a29);
+  a30=(a28+a30);
+  a30=(2.*a30);
+  a30=(a30*a07);
+  a30=(a08*a30);
+  a31=(a30*a24);
+  a27=(a27-a31);
+  a31=(a12*a01);
+  a32=(a08*a31);
+  a32=(2.*a32);
+  a32=(a32*a07);
+  a32=(a08*a32);
+  a14=(a13*a14);
+  a33=(a32*a14);
+  a34=(a01*a14);
+  a35=(a08*a34);
+  a35=(2.*a35);
+  a07=(a07*a35);
+  a07=(a08*a07);
+  a07=(a12*a07);
+  a33=(a33+a07);
+  a27=(a27+a33);
+  a25=(a18*a25);
+  a25=(-a25);
+  a25=(2.*a25);
+  a25=(a17*a25);
+  a33=(a18*a25);
+  a33=(a13*a33);
+  a29=(a18*a29);
+  a28=(a28+a29);
+  a28=(2.*a28);
+  a28=(a28*a17);
+  a28=(a18*a28);
+  a24=(a28*a24);
+  a33=(a33-a24);
+  a27=(a27+a33);
+  a31=(a18*a31);
+  a31=(2.*a31);
+  a31=(a31*a17);
+  a31=(a18*a31);
+  a14=(a31*a14);
+  a34=(a18*a34);
+  a34=(2.*a34);
+  a17=(a17*a34);
+  a17=(a18*a17);
+  a17=(a12*a17);
+  a14=(a14+a17);
+  a27=(a27+a14);
+  a32=(a01*a32);
+  a32=(a13*a32);
+  a30=(a01*a30);
+  a30=(a12*a30);
+  a32=(a32-a30);
+  a28=(a01*a28);
+  a12=(a12*a28);
+  a32=(a32-a12);
+  a31=(a01*a31);
+  a13=(a13*a31);
+  a32=(a32+a13);
+  a27=(a27-a32);
+  a27=(a03*a27);
+  a13=cos(a10);
+  a31=arg[3]? arg[3][10] : 0;
+  a06=(a06*a31);
+  a08=(a08*a06);
+  a16=(a16*a31);
+  a18=(a18*a16);
+  a08=(a08+a18);
+  a13=(a13*a08);
+  a27=(a27+a13);
+  a13=arg[2]? arg[2][1] : 0;
+  a27=(a27-a13);
+  a27=(a02*a27);
+  a19=(a19+a27);
+  a27=arg[3]? arg[3][30] : 0;
+  a13=arg[3]? arg[3][18] : 0;
+  a08=arg[3]? arg[3][20] : 0;
+  a18=arg[3]? arg[3][22] : 0;
+  a12=(a18*a09);
+  a28=arg[3]? arg[3][24] : 0;
+  a12=(a12+a28);
+  a28=sin(a12);
+  a28=(a08*a28);
+  a13=(a13+a28);
+  a13=(a13-a10);
+  a27=(a27*a13);
+  a10=arg[3]? arg[3][34] : 0;
+  a08=(a08*a18);
+  a12=cos(a12);
+  a08=(a08*a12);
+  a08=(a08-a01);
+  a10=(a10*a08);
+  a27=(a27+a10);
+  a10=arg[3]? arg[3][32] : 0;
+  a08=arg[1]? arg[1][5] : 0;
+  a10=(a10*a08);
+  a27=(a27+a10);
+  a19=(a19-a27);
+  a27=(a15*a19);
+  a20=(a20/a05);
+  a10=arg[3]? arg[3][27] : 0;
+  a08=arg[3]? arg[3][8] : 0;
+  a08=(a02*a08);
+  a10=(a10+a08);
+  a10=(a10*a00);
+  a26=(a04*a26);
+  a25=(a04*a25);
+  a26=(a26+a25);
+  a26=(a26+a32);
+  a03=(a03*a26);
+  a26=cos(a11);
+  a06=(a06+a16);
+  a04=(a04*a06);
+  a23=(a23*a31);
+  a22=(a22*a23);
+  a04=(a04+a22);
+  a26=(a26*a04);
+  a03=(a03+a26);
+  a26=arg[2]? arg[2][0] : 0;
+  a03=(a03-a26);
+  a02=(a02*a03);
+  a10=(a10+a02);
+  a02=arg[3]? arg[3][29] : 0;
+  a03=arg[3]? arg[3][17] : 0;
+  a26=arg[3]? arg[3][19] : 0;
+  a04=arg[3]? arg[3][21] : 0;
+  a09=(a04*a09);
+  a22=arg[3]? arg[3][23] : 0;
+  a09=(a09+a22);
+  a22=sin(a09);
+  a22=(a26*a22);
+  a03=(a03+a22);
+  a03=(a03-a11);
+  a02=(a02*a03);
+  a11=arg[3]? arg[3][33] : 0;
+  a26=(a26*a04);
+  a09=cos(a09);
+  a26=(a26*a09);
+  a26=(a26-a00);
+  a11=(a11*a26);
+  a02=(a02+a11);
+  a11=arg[3]? arg[3][31] : 0;
+  a26=arg[1]? arg[1][4] : 0;
+  a11=(a11*a26);
+  a02=(a02+a11);
+  a10=(a10-a02);
+  a20=(a20*a10);
+  a27=(a27-a20);
+  if (res[0]!=0) res[0][2]=a27;
+  a15=(a15*a10);
+  a21=(a21/a05);
+  a21=(a21*a19);
+  a15=(a15-a21);
+  if (res[0]!=0) res[0][3]=a15;
+  if (res[0]!=0) res[0][4]=a03;
+  if (res[0]!=0) res[0][5]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f60(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_drive_pid_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_drive_pid_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
+static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
+  casadi_real a84, a85, a86, a87, a88, a89, a90;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  a01=arg[3]? arg[3][28] : 0;
+  a02=arg[3]? arg[3][26] : 0;
+  a02=casadi_sq(a02);
+  a03=arg[3]? arg[3][9] : 0;
+  a03=(a02*a03);
+  a01=(a01+a03);
+  a03=arg[1]? arg[1][3] : 0;
+  a04=(a01*a03);
+  a05=arg[3]? arg[3][35] : 0;
+  a06=arg[1]? arg[1][1] : 0;
+  a07=arg[1]? arg[1][0] : 0;
+  a08=(a06-a07);
+  a09=cos(a08);
+  a10=arg[3]? arg[3][1] : 0;
+  a11=5.0000000000000000e-01;
+  a12=arg[3]? arg[3][11] : 0;
+  a13=arg[3]? arg[3][12] : 0;
+  a14=arg[3]? arg[3][13] : 0;
+  a15=arg[0]? arg[0][0] : 0;
+  a14=(a14*a15);
+  a16=arg[3]? arg[3][14] : 0;
+  a14=(a14+a16);
+  a14=sin(a14);
+  a13=(a13*a14);
+  a12=(a12+a13);
+  a13=(a11*a12);
+  a08=sin(a08);
+  a14=arg[1]? arg[1][2] : 0;
+  a16=(a03-a14);
+  a17=(a08*a16);
+  a18=(a03*a17);
+  a19=(a10*a18);
+  a19=(-a19);
+  a19=(2.*a19);
+  a19=(a13*a19);
+  a20=(a10*a19);
+  a21=(a09*a20);
+  a22=arg[3]? arg[3][0] : 0;
+  a23=(a22*a14);
+  a24=(a09*a03);
+  a25=(a10*a24);
+  a25=(a23+a25);
+  a25=(2.*a25);
+  a25=(a25*a13);
+  a25=(a10*a25);
+  a26=(a25*a17);
+  a21=(a21-a26);
+  a26=(a08*a03);
+  a27=(a10*a26);
+  a27=(2.*a27);
+  a27=(a27*a13);
+  a27=(a10*a27);
+  a28=(a09*a16);
+  a29=(a27*a28);
+  a30=(a03*a28);
+  a31=(a10*a30);
+  a31=(2.*a31);
+  a31=(a13*a31);
+  a31=(a10*a31);
+  a32=(a08*a31);
+  a29=(a29+a32);
+  a21=(a21+a29);
+  a29=arg[3]? arg[3][3] : 0;
+  a32=arg[3]? arg[3][5] : 0;
+  a33=(a11*a32);
+  a18=(a29*a18);
+  a18=(-a18);
+  a18=(2.*a18);
+  a18=(a33*a18);
+  a34=(a29*a18);
+  a35=(a09*a34);
+  a24=(a29*a24);
+  a23=(a23+a24);
+  a23=(2.*a23);
+  a23=(a23*a33);
+  a23=(a29*a23);
+  a24=(a23*a17);
+  a35=(a35-a24);
+  a21=(a21+a35);
+  a26=(a29*a26);
+  a26=(2.*a26);
+  a26=(a26*a33);
+  a26=(a29*a26);
+  a35=(a26*a28);
+  a30=(a29*a30);
+  a30=(2.*a30);
+  a30=(a33*a30);
+  a30=(a29*a30);
+  a24=(a08*a30);
+  a35=(a35+a24);
+  a21=(a21+a35);
+  a35=(a03*a27);
+  a24=(a09*a35);
+  a36=(a03*a25);
+  a37=(a08*a36);
+  a24=(a24-a37);
+  a37=(a03*a23);
+  a38=(a08*a37);
+  a24=(a24-a38);
+  a38=(a03*a26);
+  a39=(a09*a38);
+  a24=(a24+a39);
+  a21=(a21-a24);
+  a21=(a05*a21);
+  a39=cos(a06);
+  a40=arg[3]? arg[3][10] : 0;
+  a41=(a12*a40);
+  a42=(a10*a41);
+  a32=(a32*a40);
+  a43=(a29*a32);
+  a42=(a42+a43);
+  a39=(a39*a42);
+  a21=(a21+a39);
+  a39=arg[2]? arg[2][1] : 0;
+  a21=(a21-a39);
+  a21=(a02*a21);
+  a04=(a04+a21);
+  a21=arg[3]? arg[3][30] : 0;
+  a39=arg[3]? arg[3][18] : 0;
+  a43=arg[3]? arg[3][20] : 0;
+  a44=arg[3]? arg[3][22] : 0;
+  a45=(a44*a15);
+  a46=arg[3]? arg[3][24] : 0;
+  a45=(a45+a46);
+  a46=sin(a45);
+  a46=(a43*a46);
+  a39=(a39+a46);
+  a39=(a39-a06);
+  a39=(a21*a39);
+  a46=arg[3]? arg[3][34] : 0;
+  a43=(a43*a44);
+  a45=cos(a45);
+  a43=(a43*a45);
+  a43=(a43-a03);
+  a43=(a46*a43);
+  a39=(a39+a43);
+  a43=arg[3]? arg[3][32] : 0;
+  a45=arg[1]? arg[1][5] : 0;
+  a45=(a43*a45);
+  a39=(a39+a45);
+  a04=(a04-a39);
+  a39=(a10*a08);
+  a45=(2.*a39);
+  a45=(a13*a45);
+  a44=(a22*a45);
+  a47=(a29*a08);
+  a48=(2.*a47);
+  a48=(a33*a48);
+  a49=(a22*a48);
+  a44=(a44+a49);
+  a44=(a05*a44);
+  a44=(a02*a44);
+  a49=arg[3]? arg[3][25] : 0;
+  a50=arg[3]? arg[3][6] : 0;
+  a51=(2.*a22);
+  a52=(a13*a51);
+  a53=(a22*a52);
+  a50=(a50+a53);
+  a51=(a33*a51);
+  a53=(a22*a51);
+  a50=(a50+a53);
+  a53=arg[3]? arg[3][2] : 0;
+  a54=arg[3]? arg[3][4] : 0;
+  a11=(a11*a54);
+  a55=(2.*a53);
+  a11=(a11*a55);
+  a11=(a53*a11);
+  a50=(a50+a11);
+  a50=(a02*a50);
+  a50=(a49+a50);
+  a11=arg[3]? arg[3][7] : 0;
+  a55=arg[3]? arg[3][15] : 0;
+  a56=arg[3]? arg[3][16] : 0;
+  a56=(a56*a12);
+  a55=(a55+a56);
+  a11=(a11+a55);
+  a55=(a10*a09);
+  a56=(2.*a55);
+  a56=(a13*a56);
+  a12=(a10*a56);
+  a57=(a09*a12);
+  a11=(a11+a57);
+  a45=(a10*a45);
+  a57=(a08*a45);
+  a11=(a11+a57);
+  a57=(a29*a09);
+  a58=(2.*a57);
+  a58=(a33*a58);
+  a59=(a29*a58);
+  a60=(a09*a59);
+  a11=(a11+a60);
+  a48=(a29*a48);
+  a60=(a08*a48);
+  a11=(a11+a60);
+  a11=(a02*a11);
+  a49=(a49+a11);
+  a11=(a50*a49);
+  a56=(a22*a56);
+  a58=(a22*a58);
+  a56=(a56+a58);
+  a56=(a05*a56);
+  a56=(a02*a56);
+  a58=casadi_sq(a56);
+  a11=(a11-a58);
+  a58=(a44/a11);
+  a60=(a56/a11);
+  a61=(a60/a11);
+  a62=(a12*a08);
+  a63=(a09*a45);
+  a63=(a62+a63);
+  a55=(-a55);
+  a55=(2.*a55);
+  a55=(a13*a55);
+  a55=(a10*a55);
+  a55=(a08*a55);
+  a64=(a45*a09);
+  a55=(a55-a64);
+  a63=(a63+a55);
+  a55=(a59*a08);
+  a65=(a09*a48);
+  a65=(a55+a65);
+  a63=(a63+a65);
+  a57=(-a57);
+  a57=(2.*a57);
+  a57=(a33*a57);
+  a57=(a29*a57);
+  a57=(a08*a57);
+  a65=(a48*a09);
+  a57=(a57-a65);
+  a63=(a63+a57);
+  a63=(a02*a63);
+  a57=(a50*a63);
+  a44=(a56*a44);
+  a44=(2.*a44);
+  a57=(a57-a44);
+  a44=(a61*a57);
+  a58=(a58-a44);
+  a44=(a04*a58);
+  a20=(a20*a08);
+  a66=(a16*a09);
+  a67=(a03*a66);
+  a68=(a10*a67);
+  a69=(2.*a68);
+  a69=(a13*a69);
+  a70=(a10*a69);
+  a70=(a09*a70);
+  a70=(a20+a70);
+  a71=(a03*a08);
+  a72=(a10*a71);
+  a73=(2.*a72);
+  a73=(a13*a73);
+  a74=(a10*a73);
+  a75=(a17*a74);
+  a76=(a25*a66);
+  a75=(a75-a76);
+  a70=(a70-a75);
+  a75=(a03*a09);
+  a77=(a10*a75);
+  a78=(-a77);
+  a78=(2.*a78);
+  a78=(a13*a78);
+  a78=(a10*a78);
+  a79=(a28*a78);
+  a16=(a16*a08);
+  a80=(a27*a16);
+  a79=(a79+a80);
+  a81=(a03*a16);
+  a82=(a10*a81);
+  a83=(2.*a82);
+  a83=(a13*a83);
+  a83=(a10*a83);
+  a83=(a08*a83);
+  a31=(a31*a09);
+  a83=(a83-a31);
+  a79=(a79+a83);
+  a70=(a70+a79);
+  a34=(a34*a08);
+  a67=(a29*a67);
+  a79=(2.*a67);
+  a79=(a33*a79);
+  a83=(a29*a79);
+  a83=(a09*a83);
+  a83=(a34+a83);
+  a84=(a29*a71);
+  a85=(2.*a84);
+  a85=(a33*a85);
+  a86=(a29*a85);
+  a87=(a17*a86);
+  a66=(a23*a66);
+  a87=(a87-a66);
+  a83=(a83-a87);
+  a70=(a70+a83);
+  a83=(a29*a75);
+  a87=(-a83);
+  a87=(2.*a87);
+  a87=(a33*a87);
+  a87=(a29*a87);
+  a88=(a28*a87);
+  a16=(a26*a16);
+  a88=(a88+a16);
+  a81=(a29*a81);
+  a89=(2.*a81);
+  a89=(a33*a89);
+  a89=(a29*a89);
+  a89=(a08*a89);
+  a30=(a30*a09);
+  a89=(a89-a30);
+  a88=(a88+a89);
+  a70=(a70+a88);
+  a35=(a35*a08);
+  a88=(a03*a78);
+  a88=(a09*a88);
+  a88=(a35+a88);
+  a89=(a03*a74);
+  a89=(a08*a89);
+  a36=(a36*a09);
+  a89=(a89-a36);
+  a88=(a88-a89);
+  a89=(a03*a86);
+  a89=(a08*a89);
+  a37=(a37*a09);
+  a89=(a89-a37);
+  a88=(a88-a89);
+  a38=(a38*a08);
+  a89=(a03*a87);
+  a89=(a09*a89);
+  a89=(a38+a89);
+  a88=(a88+a89);
+  a70=(a70-a88);
+  a70=(a05*a70);
+  a70=(a02*a70);
+  a89=(a60*a70);
+  a44=(a44+a89);
+  a89=arg[3]? arg[3][27] : 0;
+  a90=arg[3]? arg[3][8] : 0;
+  a90=(a02*a90);
+  a89=(a89+a90);
+  a90=(a89*a14);
+  a19=(a22*a19);
+  a18=(a22*a18);
+  a19=(a19+a18);
+  a19=(a19+a24);
+  a19=(a05*a19);
+  a24=cos(a07);
+  a41=(a41+a32);
+  a41=(a22*a41);
+  a54=(a54*a40);
+  a53=(a53*a54);
+  a41=(a41+a53);
+  a24=(a24*a41);
+  a19=(a19+a24);
+  a24=arg[2]? arg[2][0] : 0;
+  a19=(a19-a24);
+  a19=(a02*a19);
+  a90=(a90+a19);
+  a19=arg[3]? arg[3][29] : 0;
+  a24=arg[3]? arg[3][17] : 0;
+  a53=arg[3]? arg[3][19] : 0;
+  a54=arg[3]? arg[3][21] : 0;
+  a15=(a54*a15);
+  a40=arg[3]? arg[3][23] : 0;
+  a15=(a15+a40);
+  a40=sin(a15);
+  a40=(a53*a40);
+  a24=(a24+a40);
+  a24=(a24-a07);
+  a24=(a19*a24);
+  a40=arg[3]? arg[3][33] : 0;
+  a53=(a53*a54);
+  a15=cos(a15);
+  a53=(a53*a15);
+  a53=(a53-a14);
+  a53=(a40*a53);
+  a24=(a24+a53);
+  a53=arg[3]? arg[3][31] : 0;
+  a14=arg[1]? arg[1][4] : 0;
+  a14=(a53*a14);
+  a24=(a24+a14);
+  a90=(a90-a24);
+  a63=(a63/a11);
+  a49=(a49/a11);
+  a24=(a49/a11);
+  a14=(a24*a57);
+  a63=(a63-a14);
+  a63=(a90*a63);
+  a69=(a22*a69);
+  a79=(a22*a79);
+  a69=(a69+a79);
+  a69=(a69+a88);
+  a69=(a05*a69);
+  a07=sin(a07);
+  a41=(a41*a07);
+  a69=(a69-a41);
+  a69=(a02*a69);
+  a69=(a69+a19);
+  a19=(a49*a69);
+  a63=(a63+a19);
+  a44=(a44-a63);
+  if (res[0]!=0) res[0][2]=a44;
+  a58=(a90*a58);
+  a69=(a60*a69);
+  a58=(a58+a69);
+  a69=(a50/a11);
+  a70=(a69*a70);
+  a44=(a69/a11);
+  a57=(a44*a57);
+  a57=(a04*a57);
+  a70=(a70-a57);
+  a58=(a58-a70);
+  if (res[0]!=0) res[0][3]=a58;
+  a58=-1.;
+  if (res[0]!=0) res[0][4]=a58;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  if (res[0]!=0) res[0][7]=a00;
+  a39=(-a39);
+  a39=(2.*a39);
+  a39=(a13*a39);
+  a70=(a22*a39);
+  a47=(-a47);
+  a47=(2.*a47);
+  a47=(a33*a47);
+  a57=(a22*a47);
+  a70=(a70+a57);
+  a70=(a05*a70);
+  a70=(a02*a70);
+  a57=(a70/a11);
+  a39=(a10*a39);
+  a39=(a09*a39);
+  a39=(a39-a62);
+  a62=(a08*a12);
+  a64=(a64+a62);
+  a39=(a39+a64);
+  a47=(a29*a47);
+  a47=(a09*a47);
+  a47=(a47-a55);
+  a39=(a39+a47);
+  a47=(a08*a59);
+  a65=(a65+a47);
+  a39=(a39+a65);
+  a39=(a02*a39);
+  a50=(a50*a39);
+  a56=(a56*a70);
+  a56=(2.*a56);
+  a50=(a50-a56);
+  a61=(a61*a50);
+  a57=(a57-a61);
+  a61=(a04*a57);
+  a68=(-a68);
+  a68=(2.*a68);
+  a68=(a13*a68);
+  a56=(a10*a68);
+  a56=(a09*a56);
+  a56=(a56-a20);
+  a72=(-a72);
+  a72=(2.*a72);
+  a72=(a13*a72);
+  a72=(a10*a72);
+  a20=(a17*a72);
+  a20=(a20+a76);
+  a56=(a56-a20);
+  a77=(2.*a77);
+  a77=(a13*a77);
+  a77=(a10*a77);
+  a20=(a28*a77);
+  a20=(a20-a80);
+  a82=(-a82);
+  a82=(2.*a82);
+  a82=(a13*a82);
+  a82=(a10*a82);
+  a82=(a08*a82);
+  a31=(a31+a82);
+  a20=(a20+a31);
+  a56=(a56+a20);
+  a67=(-a67);
+  a67=(2.*a67);
+  a67=(a33*a67);
+  a20=(a29*a67);
+  a20=(a09*a20);
+  a20=(a20-a34);
+  a84=(-a84);
+  a84=(2.*a84);
+  a84=(a33*a84);
+  a84=(a29*a84);
+  a34=(a17*a84);
+  a34=(a34+a66);
+  a20=(a20-a34);
+  a56=(a56+a20);
+  a83=(2.*a83);
+  a83=(a33*a83);
+  a83=(a29*a83);
+  a20=(a28*a83);
+  a20=(a20-a16);
+  a81=(-a81);
+  a81=(2.*a81);
+  a81=(a33*a81);
+  a81=(a29*a81);
+  a81=(a08*a81);
+  a30=(a30+a81);
+  a20=(a20+a30);
+  a56=(a56+a20);
+  a77=(a03*a77);
+  a77=(a09*a77);
+  a77=(a77-a35);
+  a72=(a03*a72);
+  a72=(a08*a72);
+  a36=(a36+a72);
+  a77=(a77-a36);
+  a84=(a03*a84);
+  a84=(a08*a84);
+  a37=(a37+a84);
+  a77=(a77-a37);
+  a83=(a03*a83);
+  a83=(a09*a83);
+  a83=(a83-a38);
+  a77=(a77+a83);
+  a56=(a56-a77);
+  a56=(a05*a56);
+  a06=sin(a06);
+  a42=(a42*a06);
+  a56=(a56-a42);
+  a56=(a02*a56);
+  a56=(a56+a21);
+  a21=(a60*a56);
+  a61=(a61+a21);
+  a39=(a39/a11);
+  a24=(a24*a50);
+  a39=(a39-a24);
+  a39=(a90*a39);
+  a68=(a22*a68);
+  a67=(a22*a67);
+  a68=(a68+a67);
+  a68=(a68+a77);
+  a68=(a05*a68);
+  a68=(a02*a68);
+  a77=(a49*a68);
+  a39=(a39+a77);
+  a61=(a61-a39);
+  if (res[0]!=0) res[0][8]=a61;
+  a90=(a90*a57);
+  a68=(a60*a68);
+  a90=(a90+a68);
+  a56=(a69*a56);
+  a44=(a44*a50);
+  a04=(a04*a44);
+  a56=(a56-a04);
+  a90=(a90-a56);
+  if (res[0]!=0) res[0][9]=a90;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a58;
+  a58=1.;
+  if (res[0]!=0) res[0][12]=a58;
+  if (res[0]!=0) res[0][13]=a00;
+  a74=(a09*a74);
+  a52=(a10*a52);
+  a90=(a17*a52);
+  a56=(a25*a08);
+  a90=(a90-a56);
+  a74=(a74-a90);
+  a78=(a08*a78);
+  a90=(a27*a09);
+  a78=(a78-a90);
+  a74=(a74+a78);
+  a86=(a09*a86);
+  a51=(a29*a51);
+  a78=(a17*a51);
+  a04=(a23*a08);
+  a78=(a78-a04);
+  a86=(a86-a78);
+  a74=(a74+a86);
+  a87=(a08*a87);
+  a86=(a26*a09);
+  a87=(a87-a86);
+  a74=(a74+a87);
+  a52=(a03*a52);
+  a52=(a08*a52);
+  a51=(a03*a51);
+  a51=(a08*a51);
+  a52=(a52+a51);
+  a74=(a74+a52);
+  a74=(a05*a74);
+  a74=(a02*a74);
+  a51=(a60*a74);
+  a73=(a22*a73);
+  a85=(a22*a85);
+  a73=(a73+a85);
+  a73=(a73-a52);
+  a73=(a05*a73);
+  a73=(a02*a73);
+  a89=(a89+a73);
+  a89=(a89+a40);
+  a40=(a49*a89);
+  a51=(a51-a40);
+  if (res[0]!=0) res[0][14]=a51;
+  a89=(a60*a89);
+  a74=(a69*a74);
+  a89=(a89-a74);
+  if (res[0]!=0) res[0][15]=a89;
+  if (res[0]!=0) res[0][16]=a00;
+  if (res[0]!=0) res[0][17]=a00;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a58;
+  a71=(a17+a71);
+  a58=(a10*a71);
+  a58=(-a58);
+  a58=(2.*a58);
+  a58=(a13*a58);
+  a89=(a10*a58);
+  a89=(a09*a89);
+  a74=(a17*a12);
+  a74=(a74+a56);
+  a89=(a89-a74);
+  a74=(a28*a45);
+  a74=(a74+a90);
+  a75=(a28+a75);
+  a90=(a10*a75);
+  a90=(2.*a90);
+  a13=(a13*a90);
+  a10=(a10*a13);
+  a10=(a08*a10);
+  a74=(a74+a10);
+  a89=(a89+a74);
+  a71=(a29*a71);
+  a71=(-a71);
+  a71=(2.*a71);
+  a71=(a33*a71);
+  a74=(a29*a71);
+  a74=(a09*a74);
+  a17=(a17*a59);
+  a17=(a17+a04);
+  a74=(a74-a17);
+  a89=(a89+a74);
+  a28=(a28*a48);
+  a28=(a28+a86);
+  a75=(a29*a75);
+  a75=(2.*a75);
+  a33=(a33*a75);
+  a29=(a29*a33);
+  a29=(a08*a29);
+  a28=(a28+a29);
+  a89=(a89+a28);
+  a45=(a03*a45);
+  a27=(a27+a45);
+  a27=(a09*a27);
+  a12=(a03*a12);
+  a25=(a25+a12);
+  a25=(a08*a25);
+  a27=(a27-a25);
+  a59=(a03*a59);
+  a23=(a23+a59);
+  a08=(a08*a23);
+  a27=(a27-a08);
+  a03=(a03*a48);
+  a26=(a26+a03);
+  a09=(a09*a26);
+  a27=(a27+a09);
+  a89=(a89-a27);
+  a89=(a05*a89);
+  a89=(a02*a89);
+  a01=(a01+a89);
+  a01=(a01+a46);
+  a46=(a60*a01);
+  a58=(a22*a58);
+  a22=(a22*a71);
+  a58=(a58+a22);
+  a58=(a58+a27);
+  a05=(a05*a58);
+  a02=(a02*a05);
+  a05=(a49*a02);
+  a46=(a46-a05);
+  if (res[0]!=0) res[0][20]=a46;
+  a02=(a60*a02);
+  a01=(a69*a01);
+  a02=(a02-a01);
+  if (res[0]!=0) res[0][21]=a02;
+  if (res[0]!=0) res[0][22]=a00;
+  if (res[0]!=0) res[0][23]=a00;
+  if (res[0]!=0) res[0][24]=a00;
+  if (res[0]!=0) res[0][25]=a00;
+  a49=(a49*a53);
+  if (res[0]!=0) res[0][26]=a49;
+  a53=(a60*a53);
+  a53=(-a53);
+  if (res[0]!=0) res[0][27]=a53;
+  if (res[0]!=0) res[0][28]=a00;
+  if (res[0]!=0) res[0][29]=a00;
+  if (res[0]!=0) res[0][30]=a00;
+  if (res[0]!=0) res[0][31]=a00;
+  a60=(a60*a43);
+  a60=(-a60);
+  if (res[0]!=0) res[0][32]=a60;
+  a69=(a69*a43);
+  if (res[0]!=0) res[0][33]=a69;
+  if (res[0]!=0) res[0][34]=a00;
+  if (res[0]!=0) res[0][35]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f61(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_drive_pid_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_drive_pid_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12;
+  a00=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][2] : 0;
+  if (res[1]!=0) res[1][0]=a02;
+  a03=arg[1]? arg[1][3] : 0;
+  if (res[1]!=0) res[1][1]=a03;
+  a04=arg[3]? arg[3][29] : 0;
+  a05=arg[3]? arg[3][17] : 0;
+  a06=arg[3]? arg[3][19] : 0;
+  a07=arg[3]? arg[3][21] : 0;
+  a08=arg[0]? arg[0][0] : 0;
+  a09=(a07*a08);
+  a10=arg[3]? arg[3][23] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a10=(a06*a10);
+  a05=(a05+a10);
+  a10=(a05-a00);
+  a04=(a04*a10);
+  a10=arg[3]? arg[3][33] : 0;
+  a06=(a06*a07);
+  a09=cos(a09);
+  a06=(a06*a09);
+  a02=(a06-a02);
+  a10=(a10*a02);
+  a04=(a04+a10);
+  a10=arg[3]? arg[3][31] : 0;
+  a02=arg[1]? arg[1][4] : 0;
+  a10=(a10*a02);
+  a04=(a04+a10);
+  a10=arg[3]? arg[3][26] : 0;
+  a04=(a04/a10);
+  if (res[2]!=0) res[2][0]=a04;
+  a04=arg[3]? arg[3][30] : 0;
+  a02=arg[3]? arg[3][18] : 0;
+  a09=arg[3]? arg[3][20] : 0;
+  a07=arg[3]? arg[3][22] : 0;
+  a11=(a07*a08);
+  a12=arg[3]? arg[3][24] : 0;
+  a11=(a11+a12);
+  a12=sin(a11);
+  a12=(a09*a12);
+  a02=(a02+a12);
+  a12=(a02-a01);
+  a04=(a04*a12);
+  a12=arg[3]? arg[3][34] : 0;
+  a09=(a09*a07);
+  a11=cos(a11);
+  a09=(a09*a11);
+  a03=(a09-a03);
+  a12=(a12*a03);
+  a04=(a04+a12);
+  a12=arg[3]? arg[3][32] : 0;
+  a03=arg[1]? arg[1][5] : 0;
+  a12=(a12*a03);
+  a04=(a04+a12);
+  a04=(a04/a10);
+  if (res[2]!=0) res[2][1]=a04;
+  if (res[3]!=0) res[3][0]=a05;
+  if (res[3]!=0) res[3][1]=a02;
+  if (res[4]!=0) res[4][0]=a06;
+  if (res[4]!=0) res[4][1]=a09;
+  a09=arg[3]? arg[3][0] : 0;
+  a06=cos(a00);
+  a06=(a09*a06);
+  a04=arg[3]? arg[3][1] : 0;
+  a10=cos(a01);
+  a10=(a04*a10);
+  a06=(a06+a10);
+  if (res[5]!=0) res[5][0]=a06;
+  a00=sin(a00);
+  a00=(a09*a00);
+  a01=sin(a01);
+  a01=(a04*a01);
+  a00=(a00+a01);
+  if (res[5]!=0) res[5][1]=a00;
+  a00=cos(a05);
+  a00=(a09*a00);
+  a01=cos(a02);
+  a01=(a04*a01);
+  a00=(a00+a01);
+  if (res[6]!=0) res[6][0]=a00;
+  a05=sin(a05);
+  a09=(a09*a05);
+  a02=sin(a02);
+  a04=(a04*a02);
+  a09=(a09+a04);
+  if (res[6]!=0) res[6][1]=a09;
+  a09=arg[3]? arg[3][11] : 0;
+  a04=arg[3]? arg[3][12] : 0;
+  a02=arg[3]? arg[3][13] : 0;
+  a02=(a02*a08);
+  a08=arg[3]? arg[3][14] : 0;
+  a02=(a02+a08);
+  a02=sin(a02);
+  a04=(a04*a02);
+  a09=(a09+a04);
+  if (res[7]!=0) res[7][0]=a09;
+  a04=arg[3]? arg[3][15] : 0;
+  a02=arg[3]? arg[3][16] : 0;
+  a02=(a02*a09);
+  a04=(a04+a02);
+  if (res[7]!=0) res[7][1]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f62(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_drive_pid_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_drive_pid_tracking_state:(t,u[2],p[36])->(x[6]) */
+static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  a00=arg[2]? arg[2][17] : 0;
+  a01=arg[2]? arg[2][19] : 0;
+  a02=arg[2]? arg[2][21] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02*a03);
+  a05=arg[2]? arg[2][23] : 0;
+  a04=(a04+a05);
+  a05=sin(a04);
+  a06=(a01*a05);
+  a00=(a00+a06);
+  if (res[0]!=0) res[0][0]=a00;
+  a06=arg[2]? arg[2][18] : 0;
+  a07=arg[2]? arg[2][20] : 0;
+  a08=arg[2]? arg[2][22] : 0;
+  a09=(a08*a03);
+  a10=arg[2]? arg[2][24] : 0;
+  a09=(a09+a10);
+  a10=sin(a09);
+  a11=(a07*a10);
+  a06=(a06+a11);
+  if (res[0]!=0) res[0][1]=a06;
+  a01=(a01*a02);
+  a04=cos(a04);
+  a04=(a01*a04);
+  if (res[0]!=0) res[0][2]=a04;
+  a07=(a07*a08);
+  a09=cos(a09);
+  a09=(a07*a09);
+  if (res[0]!=0) res[0][3]=a09;
+  a11=arg[2]? arg[2][27] : 0;
+  a12=arg[2]? arg[2][26] : 0;
+  a12=casadi_sq(a12);
+  a13=arg[2]? arg[2][8] : 0;
+  a13=(a12*a13);
+  a11=(a11+a13);
+  a11=(a11*a04);
+  a13=arg[2]? arg[2][25] : 0;
+  a14=arg[2]? arg[2][6] : 0;
+  a15=arg[2]? arg[2][0] : 0;
+  a16=5.0000000000000000e-01;
+  a17=arg[2]? arg[2][11] : 0;
+  a18=arg[2]? arg[2][12] : 0;
+  a19=arg[2]? arg[2][13] : 0;
+  a19=(a19*a03);
+  a03=arg[2]? arg[2][14] : 0;
+  a19=(a19+a03);
+  a19=sin(a19);
+  a18=(a18*a19);
+  a17=(a17+a18);
+  a18=(a16*a17);
+  a19=(2.*a15);
+  a03=(a18*a19);
+  a03=(a15*a03);
+  a14=(a14+a03);
+  a03=arg[2]? arg[2][5] : 0;
+  a20=(a16*a03);
+  a19=(a20*a19);
+  a19=(a15*a19);
+  a14=(a14+a19);
+  a19=arg[2]? arg[2][2] : 0;
+  a21=arg[2]? arg[2][4] : 0;
+  a16=(a16*a21);
+  a22=(2.*a19);
+  a16=(a16*a22);
+  a16=(a19*a16);
+  a14=(a14+a16);
+  a14=(a12*a14);
+  a14=(a13+a14);
+  a01=(a01*a02);
+  a01=(a01*a05);
+  a14=(a14*a01);
+  a11=(a11-a14);
+  a14=arg[2]? arg[2][35] : 0;
+  a05=arg[2]? arg[2][1] : 0;
+  a02=(a06-a00);
+  a16=sin(a02);
+  a22=(a09-a04);
+  a23=(a16*a22);
+  a24=(a09*a23);
+  a25=(a05*a24);
+  a25=(-a25);
+  a25=(2.*a25);
+  a25=(a18*a25);
+  a26=(a15*a25);
+  a27=arg[2]? arg[2][3] : 0;
+  a24=(a27*a24);
+  a24=(-a24);
+  a24=(2.*a24);
+  a24=(a20*a24);
+  a28=(a15*a24);
+  a26=(a26+a28);
+  a02=cos(a02);
+  a28=(a16*a09);
+  a29=(a05*a28);
+  a29=(2.*a29);
+  a29=(a29*a18);
+  a29=(a05*a29);
+  a30=(a09*a29);
+  a30=(a02*a30);
+  a04=(a15*a04);
+  a31=(a02*a09);
+  a32=(a05*a31);
+  a32=(a04+a32);
+  a32=(2.*a32);
+  a32=(a32*a18);
+  a32=(a05*a32);
+  a33=(a09*a32);
+  a33=(a16*a33);
+  a30=(a30-a33);
+  a31=(a27*a31);
+  a04=(a04+a31);
+  a04=(2.*a04);
+  a04=(a04*a20);
+  a04=(a27*a04);
+  a31=(a09*a04);
+  a31=(a16*a31);
+  a30=(a30-a31);
+  a28=(a27*a28);
+  a28=(2.*a28);
+  a28=(a28*a20);
+  a28=(a27*a28);
+  a31=(a09*a28);
+  a31=(a02*a31);
+  a30=(a30+a31);
+  a26=(a26+a30);
+  a31=(a05*a02);
+  a31=(2.*a31);
+  a31=(a18*a31);
+  a33=(a15*a31);
+  a34=(a27*a02);
+  a34=(2.*a34);
+  a34=(a20*a34);
+  a35=(a15*a34);
+  a33=(a33+a35);
+  a07=(a07*a08);
+  a07=(a07*a10);
+  a10=(a33*a07);
+  a26=(a26-a10);
+  a26=(a14*a26);
+  a00=cos(a00);
+  a10=arg[2]? arg[2][10] : 0;
+  a08=(a17*a10);
+  a03=(a03*a10);
+  a35=(a08+a03);
+  a15=(a15*a35);
+  a21=(a21*a10);
+  a19=(a19*a21);
+  a15=(a15+a19);
+  a00=(a00*a15);
+  a26=(a26+a00);
+  a00=arg[1]? arg[1][0] : 0;
+  a26=(a26-a00);
+  a26=(a12*a26);
+  a11=(a11+a26);
+  a26=arg[2]? arg[2][31] : 0;
+  a11=(a11/a26);
+  if (res[0]!=0) res[0][4]=a11;
+  a11=arg[2]? arg[2][28] : 0;
+  a26=arg[2]? arg[2][9] : 0;
+  a26=(a12*a26);
+  a11=(a11+a26);
+  a11=(a11*a09);
+  a26=arg[2]? arg[2][7] : 0;
+  a00=arg[2]? arg[2][15] : 0;
+  a15=arg[2]? arg[2][16] : 0;
+  a15=(a15*a17);
+  a00=(a00+a15);
+  a26=(a26+a00);
+  a31=(a05*a31);
+  a31=(a02*a31);
+  a26=(a26+a31);
+  a31=(a05*a16);
+  a31=(2.*a31);
+  a31=(a18*a31);
+  a31=(a05*a31);
+  a31=(a16*a31);
+  a26=(a26+a31);
+  a34=(a27*a34);
+  a34=(a02*a34);
+  a26=(a26+a34);
+  a34=(a27*a16);
+  a34=(2.*a34);
+  a34=(a20*a34);
+  a34=(a27*a34);
+  a34=(a16*a34);
+  a26=(a26+a34);
+  a26=(a12*a26);
+  a13=(a13+a26);
+  a13=(a13*a07);
+  a11=(a11-a13);
+  a25=(a05*a25);
+  a25=(a02*a25);
+  a32=(a32*a23);
+  a25=(a25-a32);
+  a22=(a02*a22);
+  a29=(a29*a22);
+  a09=(a09*a22);
+  a32=(a05*a09);
+  a32=(2.*a32);
+  a18=(a18*a32);
+  a18=(a05*a18);
+  a18=(a16*a18);
+  a29=(a29+a18);
+  a25=(a25+a29);
+  a24=(a27*a24);
+  a02=(a02*a24);
+  a04=(a04*a23);
+  a02=(a02-a04);
+  a25=(a25+a02);
+  a28=(a28*a22);
+  a09=(a27*a09);
+  a09=(2.*a09);
+  a20=(a20*a09);
+  a20=(a27*a20);
+  a16=(a16*a20);
+  a28=(a28+a16);
+  a25=(a25+a28);
+  a25=(a25-a30);
+  a33=(a33*a01);
+  a25=(a25-a33);
+  a14=(a14*a25);
+  a06=cos(a06);
+  a05=(a05*a08);
+  a27=(a27*a03);
+  a05=(a05+a27);
+  a06=(a06*a05);
+  a14=(a14+a06);
+  a06=arg[1]? arg[1][1] : 0;
+  a14=(a14-a06);
+  a12=(a12*a14);
+  a11=(a11+a12);
+  a12=arg[2]? arg[2][32] : 0;
+  a11=(a11/a12);
+  if (res[0]!=0) res[0][5]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f63(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_drive_pid_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_drive_pid_x3_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
+static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53;
+  a00=arg[1]? arg[1][2] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][3] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][4] : 0;
+  if (res[0]!=0) res[0][2]=a02;
+  a03=arg[1]? arg[1][5] : 0;
+  if (res[0]!=0) res[0][3]=a03;
+  a04=arg[3]? arg[3][26] : 0;
+  a04=casadi_sq(a04);
+  a05=arg[3]? arg[3][35] : 0;
+  a06=arg[3]? arg[3][0] : 0;
+  a07=5.0000000000000000e-01;
+  a08=arg[3]? arg[3][11] : 0;
+  a09=arg[3]? arg[3][12] : 0;
+  a10=arg[3]? arg[3][13] : 0;
+  a11=arg[0]? arg[0][0] : 0;
+  a12=(a10*a11);
+  a13=arg[3]? arg[3][14] : 0;
+  a12=(a12+a13);
+  a13=sin(a12);
+  a13=(a09*a13);
+  a08=(a08+a13);
+  a13=(a07*a08);
+  a14=arg[3]? arg[3][1] : 0;
+  a15=arg[1]? arg[1][1] : 0;
+  a16=arg[1]? arg[1][0] : 0;
+  a17=(a15-a16);
+  a18=cos(a17);
+  a19=(a14*a18);
+  a19=(2.*a19);
+  a20=(a13*a19);
+  a21=(a06*a20);
+  a22=arg[3]? arg[3][5] : 0;
+  a23=(a07*a22);
+  a24=arg[3]? arg[3][3] : 0;
+  a25=(a24*a18);
+  a25=(2.*a25);
+  a25=(a23*a25);
+  a26=(a06*a25);
+  a21=(a21+a26);
+  a21=(a05*a21);
+  a21=(a04*a21);
+  a26=arg[3]? arg[3][25] : 0;
+  a27=arg[3]? arg[3][6] : 0;
+  a28=(2.*a06);
+  a29=(a13*a28);
+  a29=(a06*a29);
+  a27=(a27+a29);
+  a29=(a23*a28);
+  a29=(a06*a29);
+  a27=(a27+a29);
+  a29=arg[3]? arg[3][2] : 0;
+  a30=arg[3]? arg[3][4] : 0;
+  a31=(a07*a30);
+  a32=(2.*a29);
+  a31=(a31*a32);
+  a31=(a29*a31);
+  a27=(a27+a31);
+  a27=(a04*a27);
+  a27=(a26+a27);
+  a31=arg[3]? arg[3][7] : 0;
+  a32=arg[3]? arg[3][15] : 0;
+  a33=arg[3]? arg[3][16] : 0;
+  a34=(a33*a08);
+  a32=(a32+a34);
+  a31=(a31+a32);
+  a20=(a14*a20);
+  a32=(a18*a20);
+  a31=(a31+a32);
+  a17=sin(a17);
+  a32=(a14*a17);
+  a32=(2.*a32);
+  a34=(a13*a32);
+  a34=(a14*a34);
+  a35=(a17*a34);
+  a31=(a31+a35);
+  a25=(a24*a25);
+  a35=(a18*a25);
+  a31=(a31+a35);
+  a35=(a24*a17);
+  a35=(2.*a35);
+  a35=(a23*a35);
+  a35=(a24*a35);
+  a36=(a17*a35);
+  a31=(a31+a36);
+  a31=(a04*a31);
+  a26=(a26+a31);
+  a31=(a27*a26);
+  a36=casadi_sq(a21);
+  a31=(a31-a36);
+  a21=(a21/a31);
+  a12=cos(a12);
+  a12=(a12*a10);
+  a09=(a09*a12);
+  a33=(a33*a09);
+  a07=(a07*a09);
+  a19=(a19*a07);
+  a12=(a01-a00);
+  a10=(a17*a12);
+  a36=(a14*a10);
+  a36=(-a36);
+  a36=(2.*a36);
+  a36=(a13*a36);
+  a19=(a19+a36);
+  a36=(a14*a19);
+  a36=(a18*a36);
+  a20=(a20*a10);
+  a36=(a36-a20);
+  a33=(a33+a36);
+  a36=(a18*a12);
+  a34=(a34*a36);
+  a32=(a32*a07);
+  a20=(a14*a36);
+  a20=(2.*a20);
+  a20=(a13*a20);
+  a32=(a32+a20);
+  a32=(a14*a32);
+  a32=(a17*a32);
+  a34=(a34+a32);
+  a33=(a33+a34);
+  a34=(a24*a10);
+  a34=(-a34);
+  a34=(2.*a34);
+  a34=(a23*a34);
+  a32=(a24*a34);
+  a32=(a18*a32);
+  a25=(a25*a10);
+  a32=(a32-a25);
+  a33=(a33+a32);
+  a35=(a35*a36);
+  a32=(a24*a36);
+  a32=(2.*a32);
+  a32=(a23*a32);
+  a32=(a24*a32);
+  a32=(a17*a32);
+  a35=(a35+a32);
+  a33=(a33+a35);
+  a33=(a04*a33);
+  a33=(a03*a33);
+  a35=arg[3]? arg[3][28] : 0;
+  a32=arg[3]? arg[3][9] : 0;
+  a32=(a04*a32);
+  a35=(a35+a32);
+  a35=(a35*a03);
+  a33=(a33+a35);
+  a19=(a06*a19);
+  a34=(a06*a34);
+  a19=(a19+a34);
+  a34=(a02*a19);
+  a35=(a01*a10);
+  a32=(a14*a35);
+  a32=(-a32);
+  a32=(2.*a32);
+  a25=(a32*a07);
+  a20=(a10*a03);
+  a37=(a12*a36);
+  a38=(a03-a02);
+  a39=(a17*a38);
+  a37=(a37+a39);
+  a39=(a01*a37);
+  a20=(a20+a39);
+  a39=(a14*a20);
+  a39=(-a39);
+  a39=(2.*a39);
+  a39=(a13*a39);
+  a25=(a25+a39);
+  a39=(a14*a25);
+  a39=(a18*a39);
+  a32=(a13*a32);
+  a32=(a14*a32);
+  a32=(a32*a10);
+  a39=(a39-a32);
+  a32=(a06*a02);
+  a40=(a18*a03);
+  a40=(a40-a35);
+  a41=(a14*a40);
+  a41=(a32+a41);
+  a41=(2.*a41);
+  a41=(a13*a41);
+  a42=(a06*a00);
+  a43=(a18*a01);
+  a44=(a14*a43);
+  a44=(a42+a44);
+  a44=(2.*a44);
+  a45=(a44*a07);
+  a41=(a41+a45);
+  a41=(a14*a41);
+  a45=(a10*a41);
+  a44=(a44*a13);
+  a44=(a14*a44);
+  a46=(a44*a37);
+  a45=(a45+a46);
+  a39=(a39-a45);
+  a45=(a01*a36);
+  a46=(a17*a03);
+  a46=(a45+a46);
+  a47=(a14*a46);
+  a47=(2.*a47);
+  a47=(a13*a47);
+  a48=(a17*a01);
+  a49=(a14*a48);
+  a49=(2.*a49);
+  a50=(a49*a07);
+  a47=(a47+a50);
+  a47=(a14*a47);
+  a50=(a36*a47);
+  a49=(a49*a13);
+  a49=(a14*a49);
+  a38=(a18*a38);
+  a12=(a12*a10);
+  a38=(a38-a12);
+  a12=(a49*a38);
+  a50=(a50+a12);
+  a12=(a14*a45);
+  a12=(2.*a12);
+  a51=(a13*a12);
+  a51=(a14*a51);
+  a51=(a51*a36);
+  a12=(a12*a07);
+  a52=(a36*a03);
+  a53=(a01*a38);
+  a52=(a52+a53);
+  a53=(a14*a52);
+  a53=(2.*a53);
+  a13=(a13*a53);
+  a12=(a12+a13);
+  a12=(a14*a12);
+  a12=(a17*a12);
+  a51=(a51+a12);
+  a50=(a50+a51);
+  a39=(a39+a50);
+  a20=(a24*a20);
+  a20=(-a20);
+  a20=(2.*a20);
+  a20=(a23*a20);
+  a50=(a24*a20);
+  a50=(a18*a50);
+  a35=(a24*a35);
+  a35=(-a35);
+  a35=(2.*a35);
+  a35=(a23*a35);
+  a35=(a24*a35);
+  a35=(a35*a10);
+  a50=(a50-a35);
+  a40=(a24*a40);
+  a32=(a32+a40);
+  a32=(2.*a32);
+  a32=(a23*a32);
+  a32=(a24*a32);
+  a40=(a10*a32);
+  a43=(a24*a43);
+  a42=(a42+a43);
+  a42=(2.*a42);
+  a42=(a42*a23);
+  a42=(a24*a42);
+  a37=(a42*a37);
+  a40=(a40+a37);
+  a50=(a50-a40);
+  a39=(a39+a50);
+  a46=(a24*a46);
+  a46=(2.*a46);
+  a46=(a23*a46);
+  a46=(a24*a46);
+  a50=(a36*a46);
+  a48=(a24*a48);
+  a48=(2.*a48);
+  a48=(a48*a23);
+  a48=(a24*a48);
+  a38=(a48*a38);
+  a50=(a50+a38);
+  a45=(a24*a45);
+  a45=(2.*a45);
+  a45=(a23*a45);
+  a45=(a24*a45);
+  a45=(a45*a36);
+  a52=(a24*a52);
+  a52=(2.*a52);
+  a23=(a23*a52);
+  a23=(a24*a23);
+  a23=(a17*a23);
+  a45=(a45+a23);
+  a50=(a50+a45);
+  a39=(a39+a50);
+  a50=(a49*a03);
+  a47=(a01*a47);
+  a50=(a50+a47);
+  a50=(a18*a50);
+  a49=(a01*a49);
+  a49=(a49*a10);
+  a50=(a50-a49);
+  a49=(a01*a44);
+  a49=(a49*a36);
+  a44=(a44*a03);
+  a41=(a01*a41);
+  a44=(a44+a41);
+  a44=(a17*a44);
+  a49=(a49+a44);
+  a50=(a50-a49);
+  a49=(a01*a42);
+  a49=(a49*a36);
+  a42=(a42*a03);
+  a32=(a01*a32);
+  a42=(a42+a32);
+  a17=(a17*a42);
+  a49=(a49+a17);
+  a50=(a50-a49);
+  a49=(a48*a03);
+  a46=(a01*a46);
+  a49=(a49+a46);
+  a18=(a18*a49);
+  a48=(a01*a48);
+  a48=(a48*a10);
+  a18=(a18-a48);
+  a50=(a50+a18);
+  a39=(a39-a50);
+  a34=(a34+a39);
+  a34=(a05*a34);
+  a39=cos(a15);
+  a18=arg[3]? arg[3][10] : 0;
+  a09=(a18*a09);
+  a48=(a14*a09);
+  a39=(a39*a48);
+  a08=(a08*a18);
+  a14=(a14*a08);
+  a22=(a22*a18);
+  a24=(a24*a22);
+  a14=(a14+a24);
+  a24=sin(a15);
+  a24=(a24*a01);
+  a14=(a14*a24);
+  a39=(a39-a14);
+  a34=(a34+a39);
+  a34=(a04*a34);
+  a33=(a33+a34);
+  a34=arg[3]? arg[3][30] : 0;
+  a39=arg[3]? arg[3][20] : 0;
+  a14=arg[3]? arg[3][22] : 0;
+  a24=(a14*a11);
+  a48=arg[3]? arg[3][24] : 0;
+  a24=(a24+a48);
+  a48=cos(a24);
+  a48=(a48*a14);
+  a48=(a39*a48);
+  a48=(a48-a01);
+  a34=(a34*a48);
+  a48=arg[3]? arg[3][34] : 0;
+  a01=(a39*a14);
+  a24=sin(a24);
+  a14=(a24*a14);
+  a01=(a01*a14);
+  a01=(a01+a03);
+  a48=(a48*a01);
+  a34=(a34-a48);
+  a48=arg[3]? arg[3][32] : 0;
+  a01=arg[3]? arg[3][18] : 0;
+  a39=(a39*a24);
+  a01=(a01+a39);
+  a01=(a01-a15);
+  a48=(a48*a01);
+  a34=(a34+a48);
+  a33=(a33-a34);
+  a34=(a21*a33);
+  a26=(a26/a31);
+  a28=(a28*a07);
+  a28=(a06*a28);
+  a28=(a04*a28);
+  a28=(a02*a28);
+  a07=arg[3]? arg[3][27] : 0;
+  a48=arg[3]? arg[3][8] : 0;
+  a48=(a04*a48);
+  a07=(a07+a48);
+  a07=(a07*a02);
+  a28=(a28+a07);
+  a03=(a03*a19);
+  a25=(a06*a25);
+  a20=(a06*a20);
+  a25=(a25+a20);
+  a25=(a25+a50);
+  a03=(a03+a25);
+  a05=(a05*a03);
+  a03=cos(a16);
+  a09=(a06*a09);
+  a03=(a03*a09);
+  a08=(a08+a22);
+  a06=(a06*a08);
+  a30=(a30*a18);
+  a29=(a29*a30);
+  a06=(a06+a29);
+  a29=sin(a16);
+  a29=(a29*a00);
+  a06=(a06*a29);
+  a03=(a03-a06);
+  a05=(a05+a03);
+  a04=(a04*a05);
+  a28=(a28+a04);
+  a04=arg[3]? arg[3][29] : 0;
+  a05=arg[3]? arg[3][19] : 0;
+  a03=arg[3]? arg[3][21] : 0;
+  a11=(a03*a11);
+  a06=arg[3]? arg[3][23] : 0;
+  a11=(a11+a06);
+  a06=cos(a11);
+  a06=(a06*a03);
+  a06=(a05*a06);
+  a06=(a06-a00);
+  a04=(a04*a06);
+  a06=arg[3]? arg[3][33] : 0;
+  a00=(a05*a03);
+  a11=sin(a11);
+  a03=(a11*a03);
+  a00=(a00*a03);
+  a00=(a00+a02);
+  a06=(a06*a00);
+  a04=(a04-a06);
+  a06=arg[3]? arg[3][31] : 0;
+  a00=arg[3]? arg[3][17] : 0;
+  a05=(a05*a11);
+  a00=(a00+a05);
+  a00=(a00-a16);
+  a06=(a06*a00);
+  a04=(a04+a06);
+  a28=(a28-a04);
+  a26=(a26*a28);
+  a34=(a34-a26);
+  if (res[0]!=0) res[0][4]=a34;
+  a21=(a21*a28);
+  a27=(a27/a31);
+  a27=(a27*a33);
+  a21=(a21-a27);
+  if (res[0]!=0) res[0][5]=a21;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f64(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_rhs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_rhs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_rhs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_x3_rhs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_x3_rhs_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_drive_pid_x3_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_drive_pid_x3_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
+static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  casadi_real a144, a145, a146, a147, a148, a149, a150, a151, a152, a153, a154, a155;
+  casadi_real a156, a157, a158, a159, a160, a161;
+  a000=0.;
+  if (res[0]!=0) res[0][0]=a000;
+  if (res[0]!=0) res[0][1]=a000;
+  if (res[0]!=0) res[0][2]=a000;
+  if (res[0]!=0) res[0][3]=a000;
+  a001=arg[1]? arg[1][5] : 0;
+  a002=arg[3]? arg[3][26] : 0;
+  a002=casadi_sq(a002);
+  a003=arg[3]? arg[3][16] : 0;
+  a004=arg[3]? arg[3][12] : 0;
+  a005=arg[3]? arg[3][13] : 0;
+  a006=arg[0]? arg[0][0] : 0;
+  a007=(a005*a006);
+  a008=arg[3]? arg[3][14] : 0;
+  a007=(a007+a008);
+  a008=cos(a007);
+  a008=(a008*a005);
+  a008=(a004*a008);
+  a005=(a003*a008);
+  a009=arg[1]? arg[1][1] : 0;
+  a010=arg[1]? arg[1][0] : 0;
+  a011=(a009-a010);
+  a012=cos(a011);
+  a013=arg[3]? arg[3][1] : 0;
+  a014=(a013*a012);
+  a015=(2.*a014);
+  a016=5.0000000000000000e-01;
+  a017=(a016*a008);
+  a018=(a015*a017);
+  a019=arg[3]? arg[3][11] : 0;
+  a007=sin(a007);
+  a004=(a004*a007);
+  a019=(a019+a004);
+  a004=(a016*a019);
+  a011=sin(a011);
+  a007=arg[1]? arg[1][3] : 0;
+  a020=arg[1]? arg[1][2] : 0;
+  a021=(a007-a020);
+  a022=(a011*a021);
+  a023=(a013*a022);
+  a023=(-a023);
+  a023=(2.*a023);
+  a023=(a004*a023);
+  a018=(a018+a023);
+  a023=(a013*a018);
+  a024=(a012*a023);
+  a025=(a004*a015);
+  a026=(a013*a025);
+  a027=(a026*a022);
+  a024=(a024-a027);
+  a005=(a005+a024);
+  a024=(a013*a011);
+  a027=(2.*a024);
+  a028=(a004*a027);
+  a029=(a013*a028);
+  a030=(a012*a021);
+  a031=(a029*a030);
+  a032=(a027*a017);
+  a033=(a013*a030);
+  a033=(2.*a033);
+  a033=(a004*a033);
+  a032=(a032+a033);
+  a032=(a013*a032);
+  a033=(a011*a032);
+  a031=(a031+a033);
+  a005=(a005+a031);
+  a031=arg[3]? arg[3][3] : 0;
+  a033=arg[3]? arg[3][5] : 0;
+  a034=(a016*a033);
+  a035=(a031*a022);
+  a035=(-a035);
+  a035=(2.*a035);
+  a035=(a034*a035);
+  a036=(a031*a035);
+  a037=(a012*a036);
+  a038=(a031*a012);
+  a039=(2.*a038);
+  a039=(a034*a039);
+  a040=(a031*a039);
+  a041=(a040*a022);
+  a037=(a037-a041);
+  a005=(a005+a037);
+  a037=(a031*a011);
+  a041=(2.*a037);
+  a041=(a034*a041);
+  a042=(a031*a041);
+  a043=(a042*a030);
+  a044=(a031*a030);
+  a044=(2.*a044);
+  a044=(a034*a044);
+  a044=(a031*a044);
+  a045=(a011*a044);
+  a043=(a043+a045);
+  a005=(a005+a043);
+  a005=(a002*a005);
+  a043=(a001*a005);
+  a045=arg[3]? arg[3][28] : 0;
+  a046=arg[3]? arg[3][9] : 0;
+  a046=(a002*a046);
+  a045=(a045+a046);
+  a046=(a045*a001);
+  a043=(a043+a046);
+  a046=arg[3]? arg[3][35] : 0;
+  a047=arg[1]? arg[1][4] : 0;
+  a048=arg[3]? arg[3][0] : 0;
+  a018=(a048*a018);
+  a035=(a048*a035);
+  a018=(a018+a035);
+  a035=(a047*a018);
+  a049=(a007*a022);
+  a050=(a013*a049);
+  a050=(-a050);
+  a050=(2.*a050);
+  a051=(a050*a017);
+  a052=(a022*a001);
+  a053=(a021*a030);
+  a054=(a001-a047);
+  a055=(a011*a054);
+  a053=(a053+a055);
+  a055=(a007*a053);
+  a052=(a052+a055);
+  a055=(a013*a052);
+  a055=(-a055);
+  a055=(2.*a055);
+  a055=(a004*a055);
+  a051=(a051+a055);
+  a055=(a013*a051);
+  a056=(a012*a055);
+  a050=(a004*a050);
+  a050=(a013*a050);
+  a057=(a050*a022);
+  a056=(a056-a057);
+  a057=(a048*a047);
+  a058=(a012*a001);
+  a058=(a058-a049);
+  a059=(a013*a058);
+  a059=(a057+a059);
+  a059=(2.*a059);
+  a059=(a004*a059);
+  a060=(a048*a020);
+  a061=(a012*a007);
+  a062=(a013*a061);
+  a062=(a060+a062);
+  a062=(2.*a062);
+  a063=(a062*a017);
+  a059=(a059+a063);
+  a059=(a013*a059);
+  a063=(a022*a059);
+  a062=(a062*a004);
+  a062=(a013*a062);
+  a064=(a062*a053);
+  a063=(a063+a064);
+  a056=(a056-a063);
+  a063=(a007*a030);
+  a064=(a011*a001);
+  a064=(a063+a064);
+  a065=(a013*a064);
+  a065=(2.*a065);
+  a065=(a004*a065);
+  a066=(a011*a007);
+  a067=(a013*a066);
+  a067=(2.*a067);
+  a068=(a067*a017);
+  a065=(a065+a068);
+  a065=(a013*a065);
+  a068=(a030*a065);
+  a067=(a067*a004);
+  a067=(a013*a067);
+  a069=(a012*a054);
+  a070=(a021*a022);
+  a069=(a069-a070);
+  a070=(a067*a069);
+  a068=(a068+a070);
+  a070=(a013*a063);
+  a070=(2.*a070);
+  a071=(a004*a070);
+  a071=(a013*a071);
+  a072=(a071*a030);
+  a070=(a070*a017);
+  a073=(a030*a001);
+  a074=(a007*a069);
+  a073=(a073+a074);
+  a074=(a013*a073);
+  a074=(2.*a074);
+  a074=(a004*a074);
+  a070=(a070+a074);
+  a070=(a013*a070);
+  a074=(a011*a070);
+  a072=(a072+a074);
+  a068=(a068+a072);
+  a056=(a056+a068);
+  a052=(a031*a052);
+  a052=(-a052);
+  a052=(2.*a052);
+  a052=(a034*a052);
+  a068=(a031*a052);
+  a072=(a012*a068);
+  a049=(a031*a049);
+  a049=(-a049);
+  a049=(2.*a049);
+  a049=(a034*a049);
+  a049=(a031*a049);
+  a074=(a049*a022);
+  a072=(a072-a074);
+  a058=(a031*a058);
+  a057=(a057+a058);
+  a057=(2.*a057);
+  a057=(a034*a057);
+  a057=(a031*a057);
+  a058=(a022*a057);
+  a061=(a031*a061);
+  a060=(a060+a061);
+  a060=(2.*a060);
+  a060=(a060*a034);
+  a060=(a031*a060);
+  a061=(a060*a053);
+  a058=(a058+a061);
+  a072=(a072-a058);
+  a056=(a056+a072);
+  a064=(a031*a064);
+  a064=(2.*a064);
+  a064=(a034*a064);
+  a064=(a031*a064);
+  a072=(a030*a064);
+  a066=(a031*a066);
+  a066=(2.*a066);
+  a066=(a066*a034);
+  a066=(a031*a066);
+  a058=(a066*a069);
+  a072=(a072+a058);
+  a063=(a031*a063);
+  a063=(2.*a063);
+  a063=(a034*a063);
+  a063=(a031*a063);
+  a058=(a063*a030);
+  a073=(a031*a073);
+  a073=(2.*a073);
+  a073=(a034*a073);
+  a073=(a031*a073);
+  a061=(a011*a073);
+  a058=(a058+a061);
+  a072=(a072+a058);
+  a056=(a056+a072);
+  a072=(a067*a001);
+  a058=(a007*a065);
+  a072=(a072+a058);
+  a058=(a012*a072);
+  a061=(a007*a067);
+  a074=(a061*a022);
+  a058=(a058-a074);
+  a074=(a007*a062);
+  a075=(a074*a030);
+  a076=(a062*a001);
+  a077=(a007*a059);
+  a076=(a076+a077);
+  a077=(a011*a076);
+  a075=(a075+a077);
+  a058=(a058-a075);
+  a075=(a007*a060);
+  a077=(a075*a030);
+  a078=(a060*a001);
+  a079=(a007*a057);
+  a078=(a078+a079);
+  a079=(a011*a078);
+  a077=(a077+a079);
+  a058=(a058-a077);
+  a077=(a066*a001);
+  a079=(a007*a064);
+  a077=(a077+a079);
+  a079=(a012*a077);
+  a080=(a007*a066);
+  a081=(a080*a022);
+  a079=(a079-a081);
+  a058=(a058+a079);
+  a056=(a056-a058);
+  a035=(a035+a056);
+  a035=(a046*a035);
+  a056=cos(a009);
+  a079=arg[3]? arg[3][10] : 0;
+  a008=(a079*a008);
+  a081=(a013*a008);
+  a082=(a056*a081);
+  a083=(a019*a079);
+  a084=(a013*a083);
+  a033=(a033*a079);
+  a085=(a031*a033);
+  a084=(a084+a085);
+  a085=sin(a009);
+  a086=(a085*a007);
+  a086=(a084*a086);
+  a082=(a082-a086);
+  a035=(a035+a082);
+  a035=(a002*a035);
+  a043=(a043+a035);
+  a035=arg[3]? arg[3][30] : 0;
+  a082=arg[3]? arg[3][20] : 0;
+  a086=arg[3]? arg[3][22] : 0;
+  a087=(a086*a006);
+  a088=arg[3]? arg[3][24] : 0;
+  a087=(a087+a088);
+  a088=cos(a087);
+  a088=(a088*a086);
+  a088=(a082*a088);
+  a088=(a088-a007);
+  a088=(a035*a088);
+  a089=arg[3]? arg[3][34] : 0;
+  a090=(a082*a086);
+  a087=sin(a087);
+  a086=(a087*a086);
+  a090=(a090*a086);
+  a090=(a090+a001);
+  a090=(a089*a090);
+  a088=(a088-a090);
+  a090=arg[3]? arg[3][32] : 0;
+  a086=arg[3]? arg[3][18] : 0;
+  a082=(a082*a087);
+  a086=(a086+a082);
+  a086=(a086-a009);
+  a086=(a090*a086);
+  a088=(a088+a086);
+  a043=(a043-a088);
+  a028=(a048*a028);
+  a041=(a048*a041);
+  a028=(a028+a041);
+  a041=(a046*a028);
+  a041=(a002*a041);
+  a088=arg[3]? arg[3][25] : 0;
+  a086=arg[3]? arg[3][6] : 0;
+  a009=(2.*a048);
+  a082=(a004*a009);
+  a087=(a048*a082);
+  a086=(a086+a087);
+  a087=(a034*a009);
+  a091=(a048*a087);
+  a086=(a086+a091);
+  a091=arg[3]? arg[3][2] : 0;
+  a092=arg[3]? arg[3][4] : 0;
+  a016=(a016*a092);
+  a093=(2.*a091);
+  a016=(a016*a093);
+  a016=(a091*a016);
+  a086=(a086+a016);
+  a086=(a002*a086);
+  a086=(a088+a086);
+  a016=arg[3]? arg[3][7] : 0;
+  a093=arg[3]? arg[3][15] : 0;
+  a003=(a003*a019);
+  a093=(a093+a003);
+  a016=(a016+a093);
+  a093=(a012*a026);
+  a016=(a016+a093);
+  a093=(a011*a029);
+  a016=(a016+a093);
+  a093=(a012*a040);
+  a016=(a016+a093);
+  a093=(a011*a042);
+  a016=(a016+a093);
+  a016=(a002*a016);
+  a088=(a088+a016);
+  a016=(a086*a088);
+  a025=(a048*a025);
+  a039=(a048*a039);
+  a025=(a025+a039);
+  a025=(a046*a025);
+  a025=(a002*a025);
+  a039=casadi_sq(a025);
+  a016=(a016-a039);
+  a039=(a041/a016);
+  a093=(a025/a016);
+  a003=(a093/a016);
+  a019=(a026*a011);
+  a094=(a012*a029);
+  a095=(a019+a094);
+  a014=(-a014);
+  a014=(2.*a014);
+  a096=(a004*a014);
+  a096=(a013*a096);
+  a097=(a011*a096);
+  a098=(a029*a012);
+  a097=(a097-a098);
+  a095=(a095+a097);
+  a099=(a040*a011);
+  a100=(a012*a042);
+  a101=(a099+a100);
+  a095=(a095+a101);
+  a038=(-a038);
+  a038=(2.*a038);
+  a038=(a034*a038);
+  a038=(a031*a038);
+  a101=(a011*a038);
+  a102=(a042*a012);
+  a101=(a101-a102);
+  a095=(a095+a101);
+  a095=(a002*a095);
+  a103=(a086*a095);
+  a041=(a025*a041);
+  a041=(2.*a041);
+  a103=(a103-a041);
+  a041=(a003*a103);
+  a039=(a039-a041);
+  a041=(a043*a039);
+  a023=(a023*a011);
+  a027=(a017*a027);
+  a104=(a021*a012);
+  a105=(a013*a104);
+  a106=(2.*a105);
+  a106=(a004*a106);
+  a106=(a027+a106);
+  a107=(a013*a106);
+  a107=(a012*a107);
+  a107=(a023+a107);
+  a108=(a022*a029);
+  a109=(a026*a104);
+  a108=(a108-a109);
+  a107=(a107-a108);
+  a096=(a030*a096);
+  a108=(a021*a011);
+  a110=(a029*a108);
+  a096=(a096+a110);
+  a014=(a017*a014);
+  a111=(a013*a108);
+  a112=(2.*a111);
+  a112=(a004*a112);
+  a014=(a014+a112);
+  a014=(a013*a014);
+  a014=(a011*a014);
+  a032=(a032*a012);
+  a014=(a014-a032);
+  a096=(a096+a014);
+  a107=(a107+a096);
+  a036=(a036*a011);
+  a096=(a031*a104);
+  a014=(2.*a096);
+  a014=(a034*a014);
+  a112=(a031*a014);
+  a112=(a012*a112);
+  a112=(a036+a112);
+  a113=(a022*a042);
+  a114=(a040*a104);
+  a113=(a113-a114);
+  a112=(a112-a113);
+  a107=(a107+a112);
+  a038=(a030*a038);
+  a112=(a042*a108);
+  a038=(a038+a112);
+  a113=(a031*a108);
+  a115=(2.*a113);
+  a115=(a034*a115);
+  a115=(a031*a115);
+  a115=(a011*a115);
+  a044=(a044*a012);
+  a115=(a115-a044);
+  a038=(a038+a115);
+  a107=(a107+a038);
+  a107=(a002*a107);
+  a107=(a001*a107);
+  a106=(a048*a106);
+  a014=(a048*a014);
+  a106=(a106+a014);
+  a014=(a047*a106);
+  a055=(a055*a011);
+  a038=(a007*a104);
+  a115=(a013*a038);
+  a116=(2.*a115);
+  a117=(a017*a116);
+  a118=(a021*a108);
+  a119=(a054*a012);
+  a120=(a118-a119);
+  a121=(a007*a120);
+  a122=(a001*a104);
+  a121=(a121-a122);
+  a123=(a013*a121);
+  a123=(-a123);
+  a123=(2.*a123);
+  a123=(a004*a123);
+  a117=(a117+a123);
+  a123=(a013*a117);
+  a123=(a012*a123);
+  a123=(a055+a123);
+  a116=(a004*a116);
+  a116=(a013*a116);
+  a116=(a022*a116);
+  a124=(a050*a104);
+  a116=(a116-a124);
+  a123=(a123-a116);
+  a116=(a001*a011);
+  a125=(a116+a038);
+  a126=(a013*a125);
+  a127=(2.*a126);
+  a127=(a004*a127);
+  a128=(a007*a011);
+  a129=(a013*a128);
+  a130=(2.*a129);
+  a131=(a017*a130);
+  a127=(a127+a131);
+  a127=(a013*a127);
+  a132=(a022*a127);
+  a133=(a059*a104);
+  a132=(a132-a133);
+  a130=(a004*a130);
+  a134=(a013*a130);
+  a135=(a053*a134);
+  a136=(a062*a120);
+  a135=(a135+a136);
+  a132=(a132+a135);
+  a123=(a123-a132);
+  a132=(a065*a108);
+  a135=(a007*a108);
+  a136=(a001*a012);
+  a137=(a135-a136);
+  a138=(a013*a137);
+  a138=(2.*a138);
+  a138=(a004*a138);
+  a139=(a007*a012);
+  a140=(a013*a139);
+  a141=(-a140);
+  a141=(2.*a141);
+  a142=(a017*a141);
+  a138=(a138+a142);
+  a138=(a013*a138);
+  a143=(a030*a138);
+  a143=(a132+a143);
+  a141=(a004*a141);
+  a141=(a013*a141);
+  a144=(a069*a141);
+  a054=(a054*a011);
+  a021=(a021*a104);
+  a054=(a054+a021);
+  a021=(a067*a054);
+  a144=(a144+a021);
+  a143=(a143+a144);
+  a144=(a013*a135);
+  a145=(2.*a144);
+  a146=(a004*a145);
+  a146=(a013*a146);
+  a146=(a030*a146);
+  a147=(a071*a108);
+  a146=(a146+a147);
+  a145=(a017*a145);
+  a148=(a001*a108);
+  a149=(a007*a054);
+  a148=(a148+a149);
+  a149=(a013*a148);
+  a150=(2.*a149);
+  a150=(a004*a150);
+  a145=(a145+a150);
+  a145=(a013*a145);
+  a145=(a011*a145);
+  a070=(a070*a012);
+  a145=(a145-a070);
+  a146=(a146+a145);
+  a143=(a143+a146);
+  a123=(a123+a143);
+  a068=(a068*a011);
+  a121=(a031*a121);
+  a121=(-a121);
+  a121=(2.*a121);
+  a121=(a034*a121);
+  a143=(a031*a121);
+  a143=(a012*a143);
+  a143=(a068+a143);
+  a038=(a031*a038);
+  a146=(2.*a038);
+  a146=(a034*a146);
+  a146=(a031*a146);
+  a146=(a022*a146);
+  a145=(a049*a104);
+  a146=(a146-a145);
+  a143=(a143-a146);
+  a125=(a031*a125);
+  a146=(2.*a125);
+  a146=(a034*a146);
+  a146=(a031*a146);
+  a150=(a022*a146);
+  a151=(a057*a104);
+  a150=(a150-a151);
+  a152=(a031*a128);
+  a153=(2.*a152);
+  a153=(a034*a153);
+  a154=(a031*a153);
+  a155=(a053*a154);
+  a120=(a060*a120);
+  a155=(a155+a120);
+  a150=(a150+a155);
+  a143=(a143-a150);
+  a123=(a123+a143);
+  a143=(a064*a108);
+  a137=(a031*a137);
+  a137=(2.*a137);
+  a137=(a034*a137);
+  a137=(a031*a137);
+  a150=(a030*a137);
+  a150=(a143+a150);
+  a155=(a031*a139);
+  a120=(-a155);
+  a120=(2.*a120);
+  a120=(a034*a120);
+  a120=(a031*a120);
+  a156=(a069*a120);
+  a054=(a066*a054);
+  a156=(a156+a054);
+  a150=(a150+a156);
+  a156=(a031*a135);
+  a157=(2.*a156);
+  a157=(a034*a157);
+  a157=(a031*a157);
+  a157=(a030*a157);
+  a158=(a063*a108);
+  a157=(a157+a158);
+  a148=(a031*a148);
+  a159=(2.*a148);
+  a159=(a034*a159);
+  a159=(a031*a159);
+  a159=(a011*a159);
+  a073=(a073*a012);
+  a159=(a159-a073);
+  a157=(a157+a159);
+  a150=(a150+a157);
+  a123=(a123+a150);
+  a072=(a072*a011);
+  a150=(a001*a141);
+  a138=(a007*a138);
+  a150=(a150+a138);
+  a150=(a012*a150);
+  a150=(a072+a150);
+  a138=(a007*a141);
+  a157=(a022*a138);
+  a159=(a061*a104);
+  a157=(a157-a159);
+  a150=(a150-a157);
+  a157=(a007*a134);
+  a157=(a030*a157);
+  a160=(a074*a108);
+  a157=(a157+a160);
+  a161=(a001*a134);
+  a127=(a007*a127);
+  a161=(a161+a127);
+  a161=(a011*a161);
+  a076=(a076*a012);
+  a161=(a161-a076);
+  a157=(a157+a161);
+  a150=(a150-a157);
+  a157=(a007*a154);
+  a161=(a030*a157);
+  a108=(a075*a108);
+  a161=(a161+a108);
+  a127=(a001*a154);
+  a146=(a007*a146);
+  a127=(a127+a146);
+  a127=(a011*a127);
+  a078=(a078*a012);
+  a127=(a127-a078);
+  a161=(a161+a127);
+  a150=(a150-a161);
+  a077=(a077*a011);
+  a161=(a001*a120);
+  a137=(a007*a137);
+  a161=(a161+a137);
+  a161=(a012*a161);
+  a161=(a077+a161);
+  a137=(a007*a120);
+  a127=(a022*a137);
+  a104=(a080*a104);
+  a127=(a127-a104);
+  a161=(a161-a127);
+  a150=(a150+a161);
+  a123=(a123-a150);
+  a014=(a014+a123);
+  a014=(a046*a014);
+  a014=(a002*a014);
+  a107=(a107+a014);
+  a014=(a093*a107);
+  a041=(a041+a014);
+  a014=(a009*a017);
+  a014=(a048*a014);
+  a014=(a002*a014);
+  a123=(a047*a014);
+  a161=arg[3]? arg[3][27] : 0;
+  a127=arg[3]? arg[3][8] : 0;
+  a127=(a002*a127);
+  a161=(a161+a127);
+  a127=(a161*a047);
+  a123=(a123+a127);
+  a127=(a001*a018);
+  a051=(a048*a051);
+  a052=(a048*a052);
+  a051=(a051+a052);
+  a051=(a051+a058);
+  a127=(a127+a051);
+  a127=(a046*a127);
+  a051=cos(a010);
+  a008=(a048*a008);
+  a058=(a051*a008);
+  a083=(a083+a033);
+  a083=(a048*a083);
+  a092=(a092*a079);
+  a091=(a091*a092);
+  a083=(a083+a091);
+  a091=sin(a010);
+  a092=(a091*a020);
+  a092=(a083*a092);
+  a058=(a058-a092);
+  a127=(a127+a058);
+  a127=(a002*a127);
+  a123=(a123+a127);
+  a127=arg[3]? arg[3][29] : 0;
+  a058=arg[3]? arg[3][19] : 0;
+  a092=arg[3]? arg[3][21] : 0;
+  a006=(a092*a006);
+  a079=arg[3]? arg[3][23] : 0;
+  a006=(a006+a079);
+  a079=cos(a006);
+  a079=(a079*a092);
+  a079=(a058*a079);
+  a079=(a079-a020);
+  a079=(a127*a079);
+  a033=arg[3]? arg[3][33] : 0;
+  a052=(a058*a092);
+  a006=sin(a006);
+  a092=(a006*a092);
+  a052=(a052*a092);
+  a052=(a052+a047);
+  a052=(a033*a052);
+  a079=(a079-a052);
+  a052=arg[3]? arg[3][31] : 0;
+  a092=arg[3]? arg[3][17] : 0;
+  a058=(a058*a006);
+  a092=(a092+a058);
+  a092=(a092-a010);
+  a092=(a052*a092);
+  a079=(a079+a092);
+  a123=(a123-a079);
+  a095=(a095/a016);
+  a088=(a088/a016);
+  a079=(a088/a016);
+  a092=(a079*a103);
+  a095=(a095-a092);
+  a095=(a123*a095);
+  a106=(a001*a106);
+  a117=(a048*a117);
+  a121=(a048*a121);
+  a117=(a117+a121);
+  a117=(a117+a150);
+  a106=(a106+a117);
+  a106=(a046*a106);
+  a008=(a008*a091);
+  a020=(a020*a051);
+  a020=(a083*a020);
+  a008=(a008+a020);
+  a106=(a106-a008);
+  a106=(a002*a106);
+  a106=(a106+a052);
+  a052=(a088*a106);
+  a095=(a095+a052);
+  a041=(a041-a095);
+  if (res[0]!=0) res[0][4]=a041;
+  a039=(a123*a039);
+  a106=(a093*a106);
+  a039=(a039+a106);
+  a106=(a086/a016);
+  a107=(a106*a107);
+  a041=(a106/a016);
+  a103=(a041*a103);
+  a103=(a043*a103);
+  a107=(a107-a103);
+  a039=(a039-a107);
+  if (res[0]!=0) res[0][5]=a039;
+  if (res[0]!=0) res[0][6]=a000;
+  if (res[0]!=0) res[0][7]=a000;
+  if (res[0]!=0) res[0][8]=a000;
+  if (res[0]!=0) res[0][9]=a000;
+  a024=(-a024);
+  a024=(2.*a024);
+  a039=(a004*a024);
+  a107=(a048*a039);
+  a037=(-a037);
+  a037=(2.*a037);
+  a037=(a034*a037);
+  a103=(a048*a037);
+  a107=(a107+a103);
+  a103=(a046*a107);
+  a103=(a002*a103);
+  a095=(a103/a016);
+  a039=(a013*a039);
+  a052=(a012*a039);
+  a052=(a052-a019);
+  a008=(a011*a026);
+  a098=(a098+a008);
+  a052=(a052+a098);
+  a037=(a031*a037);
+  a098=(a012*a037);
+  a098=(a098-a099);
+  a052=(a052+a098);
+  a098=(a011*a040);
+  a102=(a102+a098);
+  a052=(a052+a102);
+  a052=(a002*a052);
+  a086=(a086*a052);
+  a025=(a025*a103);
+  a025=(2.*a025);
+  a086=(a086-a025);
+  a003=(a003*a086);
+  a095=(a095-a003);
+  a003=(a043*a095);
+  a024=(a017*a024);
+  a105=(-a105);
+  a105=(2.*a105);
+  a105=(a004*a105);
+  a024=(a024+a105);
+  a105=(a013*a024);
+  a105=(a012*a105);
+  a105=(a105-a023);
+  a039=(a022*a039);
+  a039=(a039+a109);
+  a105=(a105-a039);
+  a039=(a030*a026);
+  a039=(a039-a110);
+  a015=(a017*a015);
+  a111=(-a111);
+  a111=(2.*a111);
+  a111=(a004*a111);
+  a111=(a015+a111);
+  a111=(a013*a111);
+  a111=(a011*a111);
+  a032=(a032+a111);
+  a039=(a039+a032);
+  a105=(a105+a039);
+  a096=(-a096);
+  a096=(2.*a096);
+  a096=(a034*a096);
+  a039=(a031*a096);
+  a039=(a012*a039);
+  a039=(a039-a036);
+  a037=(a022*a037);
+  a037=(a037+a114);
+  a039=(a039-a037);
+  a105=(a105+a039);
+  a039=(a030*a040);
+  a039=(a039-a112);
+  a113=(-a113);
+  a113=(2.*a113);
+  a113=(a034*a113);
+  a113=(a031*a113);
+  a113=(a011*a113);
+  a044=(a044+a113);
+  a039=(a039+a044);
+  a105=(a105+a039);
+  a105=(a002*a105);
+  a105=(a001*a105);
+  a024=(a048*a024);
+  a096=(a048*a096);
+  a024=(a024+a096);
+  a096=(a047*a024);
+  a115=(-a115);
+  a115=(2.*a115);
+  a039=(a017*a115);
+  a119=(a119-a118);
+  a118=(a007*a119);
+  a122=(a122+a118);
+  a118=(a013*a122);
+  a118=(-a118);
+  a118=(2.*a118);
+  a118=(a004*a118);
+  a039=(a039+a118);
+  a118=(a013*a039);
+  a118=(a012*a118);
+  a118=(a118-a055);
+  a115=(a004*a115);
+  a115=(a013*a115);
+  a115=(a022*a115);
+  a115=(a115+a124);
+  a118=(a118-a115);
+  a126=(-a126);
+  a126=(2.*a126);
+  a126=(a004*a126);
+  a129=(-a129);
+  a129=(2.*a129);
+  a115=(a017*a129);
+  a126=(a126+a115);
+  a126=(a013*a126);
+  a115=(a022*a126);
+  a133=(a133+a115);
+  a129=(a004*a129);
+  a129=(a013*a129);
+  a115=(a053*a129);
+  a124=(a062*a119);
+  a115=(a115+a124);
+  a133=(a133+a115);
+  a118=(a118-a133);
+  a135=(a136-a135);
+  a133=(a013*a135);
+  a133=(2.*a133);
+  a133=(a004*a133);
+  a140=(2.*a140);
+  a115=(a017*a140);
+  a133=(a133+a115);
+  a133=(a013*a133);
+  a115=(a030*a133);
+  a115=(a115-a132);
+  a140=(a004*a140);
+  a140=(a013*a140);
+  a132=(a069*a140);
+  a132=(a132-a021);
+  a115=(a115+a132);
+  a144=(-a144);
+  a144=(2.*a144);
+  a132=(a004*a144);
+  a132=(a013*a132);
+  a132=(a030*a132);
+  a132=(a132-a147);
+  a144=(a017*a144);
+  a149=(-a149);
+  a149=(2.*a149);
+  a149=(a004*a149);
+  a144=(a144+a149);
+  a144=(a013*a144);
+  a144=(a011*a144);
+  a070=(a070+a144);
+  a132=(a132+a070);
+  a115=(a115+a132);
+  a118=(a118+a115);
+  a122=(a031*a122);
+  a122=(-a122);
+  a122=(2.*a122);
+  a122=(a034*a122);
+  a115=(a031*a122);
+  a115=(a012*a115);
+  a115=(a115-a068);
+  a038=(-a038);
+  a038=(2.*a038);
+  a038=(a034*a038);
+  a038=(a031*a038);
+  a038=(a022*a038);
+  a038=(a038+a145);
+  a115=(a115-a038);
+  a125=(-a125);
+  a125=(2.*a125);
+  a125=(a034*a125);
+  a125=(a031*a125);
+  a038=(a022*a125);
+  a151=(a151+a038);
+  a152=(-a152);
+  a152=(2.*a152);
+  a152=(a034*a152);
+  a152=(a031*a152);
+  a038=(a053*a152);
+  a119=(a060*a119);
+  a038=(a038+a119);
+  a151=(a151+a038);
+  a115=(a115-a151);
+  a118=(a118+a115);
+  a135=(a031*a135);
+  a135=(2.*a135);
+  a135=(a034*a135);
+  a135=(a031*a135);
+  a115=(a030*a135);
+  a115=(a115-a143);
+  a155=(2.*a155);
+  a155=(a034*a155);
+  a155=(a031*a155);
+  a143=(a069*a155);
+  a143=(a143-a054);
+  a115=(a115+a143);
+  a156=(-a156);
+  a156=(2.*a156);
+  a156=(a034*a156);
+  a156=(a031*a156);
+  a156=(a030*a156);
+  a156=(a156-a158);
+  a148=(-a148);
+  a148=(2.*a148);
+  a148=(a034*a148);
+  a148=(a031*a148);
+  a148=(a011*a148);
+  a073=(a073+a148);
+  a156=(a156+a073);
+  a115=(a115+a156);
+  a118=(a118+a115);
+  a115=(a001*a140);
+  a133=(a007*a133);
+  a115=(a115+a133);
+  a115=(a012*a115);
+  a115=(a115-a072);
+  a140=(a007*a140);
+  a140=(a022*a140);
+  a140=(a140+a159);
+  a115=(a115-a140);
+  a140=(a007*a129);
+  a140=(a030*a140);
+  a140=(a140-a160);
+  a129=(a001*a129);
+  a126=(a007*a126);
+  a129=(a129+a126);
+  a129=(a011*a129);
+  a076=(a076+a129);
+  a140=(a140+a076);
+  a115=(a115-a140);
+  a140=(a007*a152);
+  a140=(a030*a140);
+  a140=(a140-a108);
+  a152=(a001*a152);
+  a125=(a007*a125);
+  a152=(a152+a125);
+  a152=(a011*a152);
+  a078=(a078+a152);
+  a140=(a140+a078);
+  a115=(a115-a140);
+  a140=(a001*a155);
+  a135=(a007*a135);
+  a140=(a140+a135);
+  a140=(a012*a140);
+  a140=(a140-a077);
+  a155=(a007*a155);
+  a155=(a022*a155);
+  a155=(a155+a104);
+  a140=(a140-a155);
+  a115=(a115+a140);
+  a118=(a118-a115);
+  a096=(a096+a118);
+  a096=(a046*a096);
+  a081=(a081*a085);
+  a056=(a007*a056);
+  a056=(a084*a056);
+  a081=(a081+a056);
+  a096=(a096-a081);
+  a096=(a002*a096);
+  a105=(a105+a096);
+  a105=(a105+a090);
+  a090=(a093*a105);
+  a003=(a003+a090);
+  a016=(a052/a016);
+  a079=(a079*a086);
+  a016=(a016-a079);
+  a016=(a123*a016);
+  a024=(a001*a024);
+  a039=(a048*a039);
+  a122=(a048*a122);
+  a039=(a039+a122);
+  a039=(a039+a115);
+  a024=(a024+a039);
+  a024=(a046*a024);
+  a024=(a002*a024);
+  a039=(a088*a024);
+  a016=(a016+a039);
+  a003=(a003-a016);
+  if (res[0]!=0) res[0][10]=a003;
+  a123=(a123*a095);
+  a024=(a093*a024);
+  a123=(a123+a024);
+  a105=(a106*a105);
+  a041=(a041*a086);
+  a043=(a043*a041);
+  a105=(a105-a043);
+  a123=(a123-a105);
+  if (res[0]!=0) res[0][11]=a123;
+  a123=1.;
+  if (res[0]!=0) res[0][12]=a123;
+  if (res[0]!=0) res[0][13]=a000;
+  if (res[0]!=0) res[0][14]=a000;
+  if (res[0]!=0) res[0][15]=a000;
+  a094=(a094+a019);
+  a094=(a094+a097);
+  a100=(a100+a099);
+  a094=(a094+a100);
+  a094=(a094+a101);
+  a094=(a002*a094);
+  a094=(a001*a094);
+  a101=(a047*a028);
+  a100=(2.*a030);
+  a099=(a007*a100);
+  a097=(a116+a099);
+  a019=(a013*a097);
+  a019=(2.*a019);
+  a019=(a004*a019);
+  a131=(a131+a019);
+  a019=(a013*a131);
+  a019=(a012*a019);
+  a105=(a022*a134);
+  a050=(a050*a011);
+  a105=(a105-a050);
+  a019=(a019-a105);
+  a009=(a017*a009);
+  a009=(a130+a009);
+  a009=(a013*a009);
+  a105=(a022*a009);
+  a043=(a059*a011);
+  a105=(a105-a043);
+  a082=(a013*a082);
+  a041=(a053*a082);
+  a086=(a062*a100);
+  a041=(a041-a086);
+  a105=(a105+a041);
+  a019=(a019-a105);
+  a105=(a030*a141);
+  a041=(a065*a012);
+  a024=(a105-a041);
+  a095=(2.*a022);
+  a003=(a067*a095);
+  a024=(a024+a003);
+  a071=(a071*a012);
+  a105=(a105-a071);
+  a016=(a007*a095);
+  a039=(a016-a136);
+  a115=(a013*a039);
+  a115=(2.*a115);
+  a115=(a004*a115);
+  a142=(a142+a115);
+  a142=(a013*a142);
+  a142=(a011*a142);
+  a105=(a105+a142);
+  a024=(a024+a105);
+  a019=(a019+a024);
+  a097=(a031*a097);
+  a097=(2.*a097);
+  a097=(a034*a097);
+  a024=(a031*a097);
+  a024=(a012*a024);
+  a105=(a022*a154);
+  a049=(a049*a011);
+  a142=(a105-a049);
+  a024=(a024-a142);
+  a142=(a057*a011);
+  a105=(a105-a142);
+  a087=(a031*a087);
+  a115=(a053*a087);
+  a100=(a060*a100);
+  a115=(a115-a100);
+  a105=(a105+a115);
+  a024=(a024-a105);
+  a019=(a019+a024);
+  a024=(a030*a120);
+  a105=(a064*a012);
+  a115=(a024-a105);
+  a095=(a066*a095);
+  a115=(a115+a095);
+  a063=(a063*a012);
+  a024=(a024-a063);
+  a039=(a031*a039);
+  a039=(2.*a039);
+  a039=(a034*a039);
+  a039=(a031*a039);
+  a039=(a011*a039);
+  a024=(a024+a039);
+  a115=(a115+a024);
+  a019=(a019+a115);
+  a138=(a012*a138);
+  a061=(a061*a011);
+  a138=(a138+a061);
+  a115=(a007*a082);
+  a024=(a030*a115);
+  a074=(a074*a012);
+  a024=(a024-a074);
+  a039=(a001*a082);
+  a009=(a007*a009);
+  a039=(a039+a009);
+  a039=(a011*a039);
+  a024=(a024+a039);
+  a138=(a138-a024);
+  a024=(a007*a087);
+  a039=(a030*a024);
+  a075=(a075*a012);
+  a039=(a039-a075);
+  a009=(a001*a087);
+  a009=(a009+a157);
+  a009=(a011*a009);
+  a039=(a039+a009);
+  a138=(a138-a039);
+  a137=(a012*a137);
+  a080=(a080*a011);
+  a137=(a137+a080);
+  a138=(a138+a137);
+  a019=(a019-a138);
+  a101=(a101+a019);
+  a101=(a046*a101);
+  a101=(a002*a101);
+  a094=(a094+a101);
+  a101=(a093*a094);
+  a028=(a001*a028);
+  a131=(a048*a131);
+  a097=(a048*a097);
+  a131=(a131+a097);
+  a131=(a131+a138);
+  a028=(a028+a131);
+  a028=(a046*a028);
+  a083=(a083*a091);
+  a028=(a028-a083);
+  a028=(a002*a028);
+  a028=(a028+a127);
+  a127=(a088*a028);
+  a101=(a101-a127);
+  if (res[0]!=0) res[0][16]=a101;
+  a028=(a093*a028);
+  a094=(a106*a094);
+  a028=(a028-a094);
+  if (res[0]!=0) res[0][17]=a028;
+  if (res[0]!=0) res[0][18]=a000;
+  if (res[0]!=0) res[0][19]=a123;
+  if (res[0]!=0) res[0][20]=a000;
+  if (res[0]!=0) res[0][21]=a000;
+  a052=(a001*a052);
+  a047=(a047*a107);
+  a128=(a022+a128);
+  a028=(a013*a128);
+  a028=(-a028);
+  a028=(2.*a028);
+  a094=(a017*a028);
+  a099=(a053+a099);
+  a116=(a116+a099);
+  a099=(a013*a116);
+  a099=(-a099);
+  a099=(2.*a099);
+  a099=(a004*a099);
+  a094=(a094+a099);
+  a099=(a013*a094);
+  a099=(a012*a099);
+  a028=(a004*a028);
+  a101=(a013*a028);
+  a127=(a022*a101);
+  a127=(a127+a050);
+  a099=(a099-a127);
+  a015=(a028+a015);
+  a015=(a013*a015);
+  a127=(a022*a015);
+  a043=(a043+a127);
+  a127=(a053*a026);
+  a127=(a127+a086);
+  a043=(a043+a127);
+  a099=(a099-a043);
+  a139=(a030+a139);
+  a043=(a013*a139);
+  a043=(2.*a043);
+  a127=(a004*a043);
+  a027=(a127+a027);
+  a027=(a013*a027);
+  a086=(a030*a027);
+  a041=(a041+a086);
+  a086=(a069*a029);
+  a086=(a086-a003);
+  a041=(a041+a086);
+  a127=(a013*a127);
+  a086=(a030*a127);
+  a086=(a086+a071);
+  a017=(a017*a043);
+  a016=(a069-a016);
+  a136=(a136+a016);
+  a016=(a013*a136);
+  a016=(2.*a016);
+  a004=(a004*a016);
+  a017=(a017+a004);
+  a013=(a013*a017);
+  a013=(a011*a013);
+  a086=(a086+a013);
+  a041=(a041+a086);
+  a099=(a099+a041);
+  a116=(a031*a116);
+  a116=(-a116);
+  a116=(2.*a116);
+  a116=(a034*a116);
+  a041=(a031*a116);
+  a041=(a012*a041);
+  a128=(a031*a128);
+  a128=(-a128);
+  a128=(2.*a128);
+  a128=(a034*a128);
+  a086=(a031*a128);
+  a013=(a022*a086);
+  a049=(a013+a049);
+  a041=(a041-a049);
+  a142=(a142+a013);
+  a053=(a053*a040);
+  a053=(a053+a100);
+  a142=(a142+a053);
+  a041=(a041-a142);
+  a099=(a099+a041);
+  a139=(a031*a139);
+  a139=(2.*a139);
+  a139=(a034*a139);
+  a139=(a031*a139);
+  a041=(a030*a139);
+  a105=(a105+a041);
+  a069=(a069*a042);
+  a069=(a069-a095);
+  a105=(a105+a069);
+  a041=(a041+a063);
+  a136=(a031*a136);
+  a136=(2.*a136);
+  a034=(a034*a136);
+  a031=(a031*a034);
+  a031=(a011*a031);
+  a041=(a041+a031);
+  a105=(a105+a041);
+  a099=(a099+a105);
+  a105=(a001*a029);
+  a027=(a007*a027);
+  a065=(a065+a027);
+  a105=(a105+a065);
+  a105=(a012*a105);
+  a065=(a007*a029);
+  a065=(a067+a065);
+  a027=(a022*a065);
+  a027=(a027+a061);
+  a105=(a105-a027);
+  a027=(a007*a026);
+  a027=(a062+a027);
+  a061=(a030*a027);
+  a061=(a061+a074);
+  a074=(a001*a026);
+  a015=(a007*a015);
+  a059=(a059+a015);
+  a074=(a074+a059);
+  a074=(a011*a074);
+  a061=(a061+a074);
+  a105=(a105-a061);
+  a061=(a007*a040);
+  a061=(a060+a061);
+  a074=(a030*a061);
+  a074=(a074+a075);
+  a075=(a001*a040);
+  a059=(a007*a086);
+  a057=(a057+a059);
+  a075=(a075+a057);
+  a075=(a011*a075);
+  a074=(a074+a075);
+  a105=(a105-a074);
+  a074=(a001*a042);
+  a075=(a007*a139);
+  a064=(a064+a075);
+  a074=(a074+a064);
+  a074=(a012*a074);
+  a007=(a007*a042);
+  a007=(a066+a007);
+  a064=(a022*a007);
+  a064=(a064+a080);
+  a074=(a074-a064);
+  a105=(a105+a074);
+  a099=(a099-a105);
+  a047=(a047+a099);
+  a047=(a046*a047);
+  a084=(a084*a085);
+  a047=(a047-a084);
+  a047=(a002*a047);
+  a052=(a052+a047);
+  a052=(a052+a035);
+  a035=(a093*a052);
+  a001=(a001*a107);
+  a094=(a048*a094);
+  a116=(a048*a116);
+  a094=(a094+a116);
+  a094=(a094+a105);
+  a001=(a001+a094);
+  a001=(a046*a001);
+  a001=(a002*a001);
+  a094=(a088*a001);
+  a035=(a035-a094);
+  if (res[0]!=0) res[0][22]=a035;
+  a001=(a093*a001);
+  a052=(a106*a052);
+  a001=(a001-a052);
+  if (res[0]!=0) res[0][23]=a001;
+  if (res[0]!=0) res[0][24]=a000;
+  if (res[0]!=0) res[0][25]=a000;
+  if (res[0]!=0) res[0][26]=a123;
+  if (res[0]!=0) res[0][27]=a000;
+  a134=(a012*a134);
+  a082=(a022*a082);
+  a062=(a062*a011);
+  a082=(a082-a062);
+  a134=(a134-a082);
+  a141=(a011*a141);
+  a067=(a067*a012);
+  a141=(a141-a067);
+  a134=(a134+a141);
+  a154=(a012*a154);
+  a087=(a022*a087);
+  a060=(a060*a011);
+  a087=(a087-a060);
+  a154=(a154-a087);
+  a134=(a134+a154);
+  a120=(a011*a120);
+  a066=(a066*a012);
+  a120=(a120-a066);
+  a134=(a134+a120);
+  a115=(a011*a115);
+  a024=(a011*a024);
+  a115=(a115+a024);
+  a134=(a134+a115);
+  a134=(a018+a134);
+  a134=(a046*a134);
+  a134=(a002*a134);
+  a024=(a093*a134);
+  a014=(a014+a161);
+  a130=(a048*a130);
+  a153=(a048*a153);
+  a130=(a130+a153);
+  a130=(a130-a115);
+  a130=(a046*a130);
+  a130=(a002*a130);
+  a014=(a014+a130);
+  a014=(a014+a033);
+  a033=(a088*a014);
+  a024=(a024-a033);
+  if (res[0]!=0) res[0][28]=a024;
+  a014=(a093*a014);
+  a134=(a106*a134);
+  a014=(a014-a134);
+  if (res[0]!=0) res[0][29]=a014;
+  if (res[0]!=0) res[0][30]=a000;
+  if (res[0]!=0) res[0][31]=a000;
+  if (res[0]!=0) res[0][32]=a000;
+  if (res[0]!=0) res[0][33]=a123;
+  a005=(a005+a045);
+  a101=(a012*a101);
+  a026=(a022*a026);
+  a026=(a026+a062);
+  a101=(a101-a026);
+  a029=(a030*a029);
+  a029=(a029+a067);
+  a127=(a011*a127);
+  a029=(a029+a127);
+  a101=(a101+a029);
+  a086=(a012*a086);
+  a022=(a022*a040);
+  a022=(a022+a060);
+  a086=(a086-a022);
+  a101=(a101+a086);
+  a030=(a030*a042);
+  a030=(a030+a066);
+  a139=(a011*a139);
+  a030=(a030+a139);
+  a101=(a101+a030);
+  a065=(a012*a065);
+  a027=(a011*a027);
+  a065=(a065-a027);
+  a011=(a011*a061);
+  a065=(a065-a011);
+  a012=(a012*a007);
+  a065=(a065+a012);
+  a101=(a101-a065);
+  a101=(a046*a101);
+  a101=(a002*a101);
+  a005=(a005+a101);
+  a005=(a005+a089);
+  a089=(a093*a005);
+  a028=(a048*a028);
+  a048=(a048*a128);
+  a028=(a028+a048);
+  a028=(a028+a065);
+  a018=(a018+a028);
+  a046=(a046*a018);
+  a002=(a002*a046);
+  a088=(a088*a002);
+  a089=(a089-a088);
+  if (res[0]!=0) res[0][34]=a089;
+  a093=(a093*a002);
+  a106=(a106*a005);
+  a093=(a093-a106);
+  if (res[0]!=0) res[0][35]=a093;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f65(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_x3_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_x3_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_drive_pid_x3_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_drive_pid_x3_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
+static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[1]? arg[1][1] : 0;
+  if (res[0]!=0) res[0][1]=a01;
+  a02=arg[1]? arg[1][2] : 0;
+  if (res[1]!=0) res[1][0]=a02;
+  a03=arg[1]? arg[1][3] : 0;
+  if (res[1]!=0) res[1][1]=a03;
+  a04=arg[3]? arg[3][25] : 0;
+  a05=arg[3]? arg[3][26] : 0;
+  a06=casadi_sq(a05);
+  a07=arg[3]? arg[3][6] : 0;
+  a08=arg[3]? arg[3][0] : 0;
+  a09=5.0000000000000000e-01;
+  a10=arg[3]? arg[3][11] : 0;
+  a11=arg[3]? arg[3][12] : 0;
+  a12=arg[3]? arg[3][13] : 0;
+  a13=arg[0]? arg[0][0] : 0;
+  a12=(a12*a13);
+  a14=arg[3]? arg[3][14] : 0;
+  a12=(a12+a14);
+  a12=sin(a12);
+  a11=(a11*a12);
+  a10=(a10+a11);
+  a11=(a09*a10);
+  a12=(2.*a08);
+  a14=(a11*a12);
+  a14=(a08*a14);
+  a07=(a07+a14);
+  a14=arg[3]? arg[3][5] : 0;
+  a15=(a09*a14);
+  a12=(a15*a12);
+  a12=(a08*a12);
+  a07=(a07+a12);
+  a12=arg[3]? arg[3][2] : 0;
+  a16=arg[3]? arg[3][4] : 0;
+  a09=(a09*a16);
+  a17=(2.*a12);
+  a09=(a09*a17);
+  a09=(a12*a09);
+  a07=(a07+a09);
+  a07=(a06*a07);
+  a07=(a04+a07);
+  a09=arg[1]? arg[1][4] : 0;
+  a07=(a07*a09);
+  a17=arg[3]? arg[3][27] : 0;
+  a18=arg[3]? arg[3][8] : 0;
+  a18=(a06*a18);
+  a17=(a17+a18);
+  a17=(a17*a02);
+  a07=(a07+a17);
+  a17=arg[3]? arg[3][35] : 0;
+  a18=arg[3]? arg[3][1] : 0;
+  a19=(a01-a00);
+  a20=cos(a19);
+  a21=(a18*a20);
+  a21=(2.*a21);
+  a21=(a11*a21);
+  a22=(a08*a21);
+  a23=arg[3]? arg[3][3] : 0;
+  a24=(a23*a20);
+  a24=(2.*a24);
+  a24=(a15*a24);
+  a25=(a08*a24);
+  a22=(a22+a25);
+  a25=arg[1]? arg[1][5] : 0;
+  a26=(a22*a25);
+  a19=sin(a19);
+  a27=(a03-a02);
+  a28=(a19*a27);
+  a29=(a03*a28);
+  a30=(a18*a29);
+  a30=(-a30);
+  a30=(2.*a30);
+  a30=(a11*a30);
+  a31=(a08*a30);
+  a29=(a23*a29);
+  a29=(-a29);
+  a29=(2.*a29);
+  a29=(a15*a29);
+  a32=(a08*a29);
+  a31=(a31+a32);
+  a32=(a19*a03);
+  a33=(a18*a32);
+  a33=(2.*a33);
+  a33=(a33*a11);
+  a33=(a18*a33);
+  a34=(a03*a33);
+  a34=(a20*a34);
+  a35=(a08*a02);
+  a36=(a20*a03);
+  a37=(a18*a36);
+  a37=(a35+a37);
+  a37=(2.*a37);
+  a37=(a37*a11);
+  a37=(a18*a37);
+  a38=(a03*a37);
+  a38=(a19*a38);
+  a34=(a34-a38);
+  a36=(a23*a36);
+  a35=(a35+a36);
+  a35=(2.*a35);
+  a35=(a35*a15);
+  a35=(a23*a35);
+  a36=(a03*a35);
+  a36=(a19*a36);
+  a34=(a34-a36);
+  a32=(a23*a32);
+  a32=(2.*a32);
+  a32=(a32*a15);
+  a32=(a23*a32);
+  a36=(a03*a32);
+  a36=(a20*a36);
+  a34=(a34+a36);
+  a31=(a31+a34);
+  a26=(a26+a31);
+  a26=(a17*a26);
+  a31=cos(a00);
+  a36=arg[3]? arg[3][10] : 0;
+  a38=(a10*a36);
+  a14=(a14*a36);
+  a39=(a38+a14);
+  a39=(a08*a39);
+  a16=(a16*a36);
+  a12=(a12*a16);
+  a39=(a39+a12);
+  a39=(a31*a39);
+  a26=(a26+a39);
+  a39=arg[2]? arg[2][0] : 0;
+  a26=(a26-a39);
+  a26=(a06*a26);
+  a07=(a07+a26);
+  a26=arg[3]? arg[3][29] : 0;
+  a39=arg[3]? arg[3][17] : 0;
+  a12=arg[3]? arg[3][19] : 0;
+  a16=arg[3]? arg[3][21] : 0;
+  a36=(a16*a13);
+  a40=arg[3]? arg[3][23] : 0;
+  a36=(a36+a40);
+  a40=sin(a36);
+  a40=(a12*a40);
+  a39=(a39+a40);
+  a40=(a39-a00);
+  a26=(a26*a40);
+  a40=arg[3]? arg[3][33] : 0;
+  a12=(a12*a16);
+  a36=cos(a36);
+  a12=(a12*a36);
+  a02=(a12-a02);
+  a40=(a40*a02);
+  a02=(a26+a40);
+  a07=(a07-a02);
+  a07=(a07+a26);
+  a07=(a07+a40);
+  a07=(a07/a05);
+  if (res[2]!=0) res[2][0]=a07;
+  a07=arg[3]? arg[3][7] : 0;
+  a40=arg[3]? arg[3][15] : 0;
+  a26=arg[3]? arg[3][16] : 0;
+  a26=(a26*a10);
+  a40=(a40+a26);
+  a07=(a07+a40);
+  a21=(a18*a21);
+  a21=(a20*a21);
+  a07=(a07+a21);
+  a21=(a18*a19);
+  a21=(2.*a21);
+  a21=(a11*a21);
+  a21=(a18*a21);
+  a21=(a19*a21);
+  a07=(a07+a21);
+  a24=(a23*a24);
+  a24=(a20*a24);
+  a07=(a07+a24);
+  a24=(a23*a19);
+  a24=(2.*a24);
+  a24=(a15*a24);
+  a24=(a23*a24);
+  a24=(a19*a24);
+  a07=(a07+a24);
+  a07=(a06*a07);
+  a04=(a04+a07);
+  a04=(a04*a25);
+  a25=arg[3]? arg[3][28] : 0;
+  a07=arg[3]? arg[3][9] : 0;
+  a07=(a06*a07);
+  a25=(a25+a07);
+  a25=(a25*a03);
+  a04=(a04+a25);
+  a22=(a22*a09);
+  a30=(a18*a30);
+  a30=(a20*a30);
+  a37=(a37*a28);
+  a30=(a30-a37);
+  a27=(a20*a27);
+  a33=(a33*a27);
+  a37=(a03*a27);
+  a09=(a18*a37);
+  a09=(2.*a09);
+  a11=(a11*a09);
+  a11=(a18*a11);
+  a11=(a19*a11);
+  a33=(a33+a11);
+  a30=(a30+a33);
+  a29=(a23*a29);
+  a20=(a20*a29);
+  a35=(a35*a28);
+  a20=(a20-a35);
+  a30=(a30+a20);
+  a32=(a32*a27);
+  a37=(a23*a37);
+  a37=(2.*a37);
+  a15=(a15*a37);
+  a15=(a23*a15);
+  a19=(a19*a15);
+  a32=(a32+a19);
+  a30=(a30+a32);
+  a30=(a30-a34);
+  a22=(a22+a30);
+  a17=(a17*a22);
+  a22=cos(a01);
+  a38=(a18*a38);
+  a23=(a23*a14);
+  a38=(a38+a23);
+  a38=(a22*a38);
+  a17=(a17+a38);
+  a38=arg[2]? arg[2][1] : 0;
+  a17=(a17-a38);
+  a06=(a06*a17);
+  a04=(a04+a06);
+  a06=arg[3]? arg[3][30] : 0;
+  a17=arg[3]? arg[3][18] : 0;
+  a38=arg[3]? arg[3][20] : 0;
+  a23=arg[3]? arg[3][22] : 0;
+  a13=(a23*a13);
+  a14=arg[3]? arg[3][24] : 0;
+  a13=(a13+a14);
+  a14=sin(a13);
+  a14=(a38*a14);
+  a17=(a17+a14);
+  a14=(a17-a01);
+  a06=(a06*a14);
+  a14=arg[3]? arg[3][34] : 0;
+  a38=(a38*a23);
+  a13=cos(a13);
+  a38=(a38*a13);
+  a03=(a38-a03);
+  a14=(a14*a03);
+  a03=(a06+a14);
+  a04=(a04-a03);
+  a04=(a04+a06);
+  a04=(a04+a14);
+  a04=(a04/a05);
+  if (res[2]!=0) res[2][1]=a04;
+  if (res[3]!=0) res[3][0]=a39;
+  if (res[3]!=0) res[3][1]=a17;
+  if (res[4]!=0) res[4][0]=a12;
+  if (res[4]!=0) res[4][1]=a38;
+  a31=(a08*a31);
+  a22=(a18*a22);
+  a31=(a31+a22);
+  if (res[5]!=0) res[5][0]=a31;
+  a00=sin(a00);
+  a00=(a08*a00);
+  a01=sin(a01);
+  a01=(a18*a01);
+  a00=(a00+a01);
+  if (res[5]!=0) res[5][1]=a00;
+  a00=cos(a39);
+  a00=(a08*a00);
+  a01=cos(a17);
+  a01=(a18*a01);
+  a00=(a00+a01);
+  if (res[6]!=0) res[6][0]=a00;
+  a39=sin(a39);
+  a08=(a08*a39);
+  a17=sin(a17);
+  a18=(a18*a17);
+  a08=(a08+a18);
+  if (res[6]!=0) res[6][1]=a08;
+  if (res[7]!=0) res[7][0]=a10;
+  if (res[7]!=0) res[7][1]=a40;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f66(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_outputs_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_outputs_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_outputs_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_outputs_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_x3_outputs_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_x3_outputs_n_out(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_drive_pid_x3_outputs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_outputs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_outputs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "q_ref";
+    case 4: return "qd_ref";
+    case 5: return "tip";
+    case 6: return "tip_ref";
+    case 7: return "payload";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_outputs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s6;
+    case 2: return casadi_s0;
+    case 3: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_outputs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 8*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_sinusoid_drive_pid_x3_tracking_state:(t,u[2],p[36])->(x[6]) */
+static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
+  a0=arg[2]? arg[2][17] : 0;
+  a1=arg[2]? arg[2][19] : 0;
+  a2=arg[2]? arg[2][21] : 0;
+  a3=arg[0]? arg[0][0] : 0;
+  a4=(a2*a3);
+  a5=arg[2]? arg[2][23] : 0;
+  a4=(a4+a5);
+  a5=sin(a4);
+  a6=(a1*a5);
+  a0=(a0+a6);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[2]? arg[2][18] : 0;
+  a6=arg[2]? arg[2][20] : 0;
+  a7=arg[2]? arg[2][22] : 0;
+  a3=(a7*a3);
+  a8=arg[2]? arg[2][24] : 0;
+  a3=(a3+a8);
+  a8=sin(a3);
+  a9=(a6*a8);
+  a0=(a0+a9);
+  if (res[0]!=0) res[0][1]=a0;
+  a1=(a1*a2);
+  a4=cos(a4);
+  a4=(a1*a4);
+  if (res[0]!=0) res[0][2]=a4;
+  a6=(a6*a7);
+  a3=cos(a3);
+  a3=(a6*a3);
+  if (res[0]!=0) res[0][3]=a3;
+  a1=(a1*a2);
+  a1=(a1*a5);
+  a1=(-a1);
+  if (res[0]!=0) res[0][4]=a1;
+  a6=(a6*a7);
+  a6=(a6*a8);
+  a6=(-a6);
+  if (res[0]!=0) res[0][5]=a6;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f67(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_tracking_state_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_tracking_state_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_tracking_state_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_sinusoid_drive_pid_x3_tracking_state_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_x3_tracking_state_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_sinusoid_drive_pid_x3_tracking_state_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_sinusoid_drive_pid_x3_tracking_state_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_tracking_state_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "u";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_tracking_state_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_tracking_state_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_tracking_state_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);

@@ -413,6 +413,834 @@ int zhang_coupling_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 #define zhang_coupling_torque_SZ_RES 1
 #define zhang_coupling_torque_SZ_IW 0
 #define zhang_coupling_torque_SZ_W 0
+int zhang_lspb_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_reference_checkout(void);
+void zhang_lspb_reference_release(int mem);
+void zhang_lspb_reference_incref(void);
+void zhang_lspb_reference_decref(void);
+casadi_int zhang_lspb_reference_n_in(void);
+casadi_int zhang_lspb_reference_n_out(void);
+casadi_real zhang_lspb_reference_default_in(casadi_int i);
+const char* zhang_lspb_reference_name_in(casadi_int i);
+const char* zhang_lspb_reference_name_out(casadi_int i);
+const casadi_int* zhang_lspb_reference_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_reference_sparsity_out(casadi_int i);
+int zhang_lspb_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_reference_SZ_ARG 2
+#define zhang_lspb_reference_SZ_RES 6
+#define zhang_lspb_reference_SZ_IW 0
+#define zhang_lspb_reference_SZ_W 0
+int zhang_lspb_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_rhs_checkout(void);
+void zhang_lspb_pid_rhs_release(int mem);
+void zhang_lspb_pid_rhs_incref(void);
+void zhang_lspb_pid_rhs_decref(void);
+casadi_int zhang_lspb_pid_rhs_n_in(void);
+casadi_int zhang_lspb_pid_rhs_n_out(void);
+casadi_real zhang_lspb_pid_rhs_default_in(casadi_int i);
+const char* zhang_lspb_pid_rhs_name_in(casadi_int i);
+const char* zhang_lspb_pid_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_rhs_SZ_ARG 4
+#define zhang_lspb_pid_rhs_SZ_RES 1
+#define zhang_lspb_pid_rhs_SZ_IW 0
+#define zhang_lspb_pid_rhs_SZ_W 0
+int zhang_lspb_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_rhs_jac_x_checkout(void);
+void zhang_lspb_pid_rhs_jac_x_release(int mem);
+void zhang_lspb_pid_rhs_jac_x_incref(void);
+void zhang_lspb_pid_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_pid_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_pid_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_pid_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_pid_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_pid_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_pid_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_pid_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_pid_rhs_jac_x_SZ_W 0
+int zhang_lspb_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_outputs_checkout(void);
+void zhang_lspb_pid_outputs_release(int mem);
+void zhang_lspb_pid_outputs_incref(void);
+void zhang_lspb_pid_outputs_decref(void);
+casadi_int zhang_lspb_pid_outputs_n_in(void);
+casadi_int zhang_lspb_pid_outputs_n_out(void);
+casadi_real zhang_lspb_pid_outputs_default_in(casadi_int i);
+const char* zhang_lspb_pid_outputs_name_in(casadi_int i);
+const char* zhang_lspb_pid_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_outputs_SZ_ARG 4
+#define zhang_lspb_pid_outputs_SZ_RES 8
+#define zhang_lspb_pid_outputs_SZ_IW 0
+#define zhang_lspb_pid_outputs_SZ_W 0
+int zhang_lspb_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_tracking_state_checkout(void);
+void zhang_lspb_pid_tracking_state_release(int mem);
+void zhang_lspb_pid_tracking_state_incref(void);
+void zhang_lspb_pid_tracking_state_decref(void);
+casadi_int zhang_lspb_pid_tracking_state_n_in(void);
+casadi_int zhang_lspb_pid_tracking_state_n_out(void);
+casadi_real zhang_lspb_pid_tracking_state_default_in(casadi_int i);
+const char* zhang_lspb_pid_tracking_state_name_in(casadi_int i);
+const char* zhang_lspb_pid_tracking_state_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_tracking_state_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_tracking_state_sparsity_out(casadi_int i);
+int zhang_lspb_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_tracking_state_SZ_ARG 3
+#define zhang_lspb_pid_tracking_state_SZ_RES 1
+#define zhang_lspb_pid_tracking_state_SZ_IW 0
+#define zhang_lspb_pid_tracking_state_SZ_W 0
+int zhang_lspb_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_smc_rhs_checkout(void);
+void zhang_lspb_smc_rhs_release(int mem);
+void zhang_lspb_smc_rhs_incref(void);
+void zhang_lspb_smc_rhs_decref(void);
+casadi_int zhang_lspb_smc_rhs_n_in(void);
+casadi_int zhang_lspb_smc_rhs_n_out(void);
+casadi_real zhang_lspb_smc_rhs_default_in(casadi_int i);
+const char* zhang_lspb_smc_rhs_name_in(casadi_int i);
+const char* zhang_lspb_smc_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_smc_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_smc_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_smc_rhs_SZ_ARG 4
+#define zhang_lspb_smc_rhs_SZ_RES 1
+#define zhang_lspb_smc_rhs_SZ_IW 0
+#define zhang_lspb_smc_rhs_SZ_W 0
+int zhang_lspb_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_smc_rhs_jac_x_checkout(void);
+void zhang_lspb_smc_rhs_jac_x_release(int mem);
+void zhang_lspb_smc_rhs_jac_x_incref(void);
+void zhang_lspb_smc_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_smc_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_smc_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_smc_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_smc_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_smc_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_smc_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_smc_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_smc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_smc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_smc_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_smc_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_smc_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_smc_rhs_jac_x_SZ_W 0
+int zhang_lspb_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_smc_outputs_checkout(void);
+void zhang_lspb_smc_outputs_release(int mem);
+void zhang_lspb_smc_outputs_incref(void);
+void zhang_lspb_smc_outputs_decref(void);
+casadi_int zhang_lspb_smc_outputs_n_in(void);
+casadi_int zhang_lspb_smc_outputs_n_out(void);
+casadi_real zhang_lspb_smc_outputs_default_in(casadi_int i);
+const char* zhang_lspb_smc_outputs_name_in(casadi_int i);
+const char* zhang_lspb_smc_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_smc_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_smc_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_smc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_smc_outputs_SZ_ARG 4
+#define zhang_lspb_smc_outputs_SZ_RES 8
+#define zhang_lspb_smc_outputs_SZ_IW 0
+#define zhang_lspb_smc_outputs_SZ_W 0
+int zhang_lspb_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_rhs_checkout(void);
+void zhang_lspb_ctc_rhs_release(int mem);
+void zhang_lspb_ctc_rhs_incref(void);
+void zhang_lspb_ctc_rhs_decref(void);
+casadi_int zhang_lspb_ctc_rhs_n_in(void);
+casadi_int zhang_lspb_ctc_rhs_n_out(void);
+casadi_real zhang_lspb_ctc_rhs_default_in(casadi_int i);
+const char* zhang_lspb_ctc_rhs_name_in(casadi_int i);
+const char* zhang_lspb_ctc_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_rhs_SZ_ARG 4
+#define zhang_lspb_ctc_rhs_SZ_RES 1
+#define zhang_lspb_ctc_rhs_SZ_IW 0
+#define zhang_lspb_ctc_rhs_SZ_W 0
+int zhang_lspb_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_rhs_jac_x_checkout(void);
+void zhang_lspb_ctc_rhs_jac_x_release(int mem);
+void zhang_lspb_ctc_rhs_jac_x_incref(void);
+void zhang_lspb_ctc_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_ctc_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_ctc_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_ctc_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_ctc_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_ctc_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_ctc_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_ctc_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_ctc_rhs_jac_x_SZ_W 0
+int zhang_lspb_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_outputs_checkout(void);
+void zhang_lspb_ctc_outputs_release(int mem);
+void zhang_lspb_ctc_outputs_incref(void);
+void zhang_lspb_ctc_outputs_decref(void);
+casadi_int zhang_lspb_ctc_outputs_n_in(void);
+casadi_int zhang_lspb_ctc_outputs_n_out(void);
+casadi_real zhang_lspb_ctc_outputs_default_in(casadi_int i);
+const char* zhang_lspb_ctc_outputs_name_in(casadi_int i);
+const char* zhang_lspb_ctc_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_outputs_SZ_ARG 4
+#define zhang_lspb_ctc_outputs_SZ_RES 8
+#define zhang_lspb_ctc_outputs_SZ_IW 0
+#define zhang_lspb_ctc_outputs_SZ_W 0
+int zhang_lspb_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_tracking_state_checkout(void);
+void zhang_lspb_ctc_tracking_state_release(int mem);
+void zhang_lspb_ctc_tracking_state_incref(void);
+void zhang_lspb_ctc_tracking_state_decref(void);
+casadi_int zhang_lspb_ctc_tracking_state_n_in(void);
+casadi_int zhang_lspb_ctc_tracking_state_n_out(void);
+casadi_real zhang_lspb_ctc_tracking_state_default_in(casadi_int i);
+const char* zhang_lspb_ctc_tracking_state_name_in(casadi_int i);
+const char* zhang_lspb_ctc_tracking_state_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_tracking_state_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_tracking_state_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_tracking_state_SZ_ARG 3
+#define zhang_lspb_ctc_tracking_state_SZ_RES 1
+#define zhang_lspb_ctc_tracking_state_SZ_IW 0
+#define zhang_lspb_ctc_tracking_state_SZ_W 0
+int zhang_lspb_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_none_rhs_checkout(void);
+void zhang_lspb_none_rhs_release(int mem);
+void zhang_lspb_none_rhs_incref(void);
+void zhang_lspb_none_rhs_decref(void);
+casadi_int zhang_lspb_none_rhs_n_in(void);
+casadi_int zhang_lspb_none_rhs_n_out(void);
+casadi_real zhang_lspb_none_rhs_default_in(casadi_int i);
+const char* zhang_lspb_none_rhs_name_in(casadi_int i);
+const char* zhang_lspb_none_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_none_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_none_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_none_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_none_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_none_rhs_SZ_ARG 4
+#define zhang_lspb_none_rhs_SZ_RES 1
+#define zhang_lspb_none_rhs_SZ_IW 0
+#define zhang_lspb_none_rhs_SZ_W 0
+int zhang_lspb_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_none_rhs_jac_x_checkout(void);
+void zhang_lspb_none_rhs_jac_x_release(int mem);
+void zhang_lspb_none_rhs_jac_x_incref(void);
+void zhang_lspb_none_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_none_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_none_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_none_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_none_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_none_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_none_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_none_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_none_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_none_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_none_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_none_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_none_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_none_rhs_jac_x_SZ_W 0
+int zhang_lspb_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_none_outputs_checkout(void);
+void zhang_lspb_none_outputs_release(int mem);
+void zhang_lspb_none_outputs_incref(void);
+void zhang_lspb_none_outputs_decref(void);
+casadi_int zhang_lspb_none_outputs_n_in(void);
+casadi_int zhang_lspb_none_outputs_n_out(void);
+casadi_real zhang_lspb_none_outputs_default_in(casadi_int i);
+const char* zhang_lspb_none_outputs_name_in(casadi_int i);
+const char* zhang_lspb_none_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_none_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_none_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_none_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_none_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_none_outputs_SZ_ARG 4
+#define zhang_lspb_none_outputs_SZ_RES 8
+#define zhang_lspb_none_outputs_SZ_IW 0
+#define zhang_lspb_none_outputs_SZ_W 0
+int zhang_lspb_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_rhs_checkout(void);
+void zhang_lspb_drive_pid_rhs_release(int mem);
+void zhang_lspb_drive_pid_rhs_incref(void);
+void zhang_lspb_drive_pid_rhs_decref(void);
+casadi_int zhang_lspb_drive_pid_rhs_n_in(void);
+casadi_int zhang_lspb_drive_pid_rhs_n_out(void);
+casadi_real zhang_lspb_drive_pid_rhs_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_rhs_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_rhs_SZ_ARG 4
+#define zhang_lspb_drive_pid_rhs_SZ_RES 1
+#define zhang_lspb_drive_pid_rhs_SZ_IW 0
+#define zhang_lspb_drive_pid_rhs_SZ_W 0
+int zhang_lspb_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_rhs_jac_x_checkout(void);
+void zhang_lspb_drive_pid_rhs_jac_x_release(int mem);
+void zhang_lspb_drive_pid_rhs_jac_x_incref(void);
+void zhang_lspb_drive_pid_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_drive_pid_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_drive_pid_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_drive_pid_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_drive_pid_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_drive_pid_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_drive_pid_rhs_jac_x_SZ_W 0
+int zhang_lspb_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_outputs_checkout(void);
+void zhang_lspb_drive_pid_outputs_release(int mem);
+void zhang_lspb_drive_pid_outputs_incref(void);
+void zhang_lspb_drive_pid_outputs_decref(void);
+casadi_int zhang_lspb_drive_pid_outputs_n_in(void);
+casadi_int zhang_lspb_drive_pid_outputs_n_out(void);
+casadi_real zhang_lspb_drive_pid_outputs_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_outputs_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_outputs_SZ_ARG 4
+#define zhang_lspb_drive_pid_outputs_SZ_RES 8
+#define zhang_lspb_drive_pid_outputs_SZ_IW 0
+#define zhang_lspb_drive_pid_outputs_SZ_W 0
+int zhang_lspb_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_tracking_state_checkout(void);
+void zhang_lspb_drive_pid_tracking_state_release(int mem);
+void zhang_lspb_drive_pid_tracking_state_incref(void);
+void zhang_lspb_drive_pid_tracking_state_decref(void);
+casadi_int zhang_lspb_drive_pid_tracking_state_n_in(void);
+casadi_int zhang_lspb_drive_pid_tracking_state_n_out(void);
+casadi_real zhang_lspb_drive_pid_tracking_state_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_tracking_state_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_tracking_state_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_tracking_state_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_tracking_state_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_tracking_state_SZ_ARG 3
+#define zhang_lspb_drive_pid_tracking_state_SZ_RES 1
+#define zhang_lspb_drive_pid_tracking_state_SZ_IW 0
+#define zhang_lspb_drive_pid_tracking_state_SZ_W 0
+int zhang_lspb_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_x3_rhs_checkout(void);
+void zhang_lspb_drive_pid_x3_rhs_release(int mem);
+void zhang_lspb_drive_pid_x3_rhs_incref(void);
+void zhang_lspb_drive_pid_x3_rhs_decref(void);
+casadi_int zhang_lspb_drive_pid_x3_rhs_n_in(void);
+casadi_int zhang_lspb_drive_pid_x3_rhs_n_out(void);
+casadi_real zhang_lspb_drive_pid_x3_rhs_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_x3_rhs_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_x3_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_x3_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_x3_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_x3_rhs_SZ_ARG 4
+#define zhang_lspb_drive_pid_x3_rhs_SZ_RES 1
+#define zhang_lspb_drive_pid_x3_rhs_SZ_IW 0
+#define zhang_lspb_drive_pid_x3_rhs_SZ_W 0
+int zhang_lspb_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_x3_rhs_jac_x_checkout(void);
+void zhang_lspb_drive_pid_x3_rhs_jac_x_release(int mem);
+void zhang_lspb_drive_pid_x3_rhs_jac_x_incref(void);
+void zhang_lspb_drive_pid_x3_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_drive_pid_x3_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_drive_pid_x3_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_drive_pid_x3_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_x3_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_x3_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_x3_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_x3_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_x3_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_drive_pid_x3_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_drive_pid_x3_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_drive_pid_x3_rhs_jac_x_SZ_W 0
+int zhang_lspb_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_x3_outputs_checkout(void);
+void zhang_lspb_drive_pid_x3_outputs_release(int mem);
+void zhang_lspb_drive_pid_x3_outputs_incref(void);
+void zhang_lspb_drive_pid_x3_outputs_decref(void);
+casadi_int zhang_lspb_drive_pid_x3_outputs_n_in(void);
+casadi_int zhang_lspb_drive_pid_x3_outputs_n_out(void);
+casadi_real zhang_lspb_drive_pid_x3_outputs_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_x3_outputs_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_x3_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_x3_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_x3_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_x3_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_x3_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_x3_outputs_SZ_ARG 4
+#define zhang_lspb_drive_pid_x3_outputs_SZ_RES 8
+#define zhang_lspb_drive_pid_x3_outputs_SZ_IW 0
+#define zhang_lspb_drive_pid_x3_outputs_SZ_W 0
+int zhang_lspb_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_x3_tracking_state_checkout(void);
+void zhang_lspb_drive_pid_x3_tracking_state_release(int mem);
+void zhang_lspb_drive_pid_x3_tracking_state_incref(void);
+void zhang_lspb_drive_pid_x3_tracking_state_decref(void);
+casadi_int zhang_lspb_drive_pid_x3_tracking_state_n_in(void);
+casadi_int zhang_lspb_drive_pid_x3_tracking_state_n_out(void);
+casadi_real zhang_lspb_drive_pid_x3_tracking_state_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_x3_tracking_state_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_x3_tracking_state_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_x3_tracking_state_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_x3_tracking_state_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_x3_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_x3_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_x3_tracking_state_SZ_ARG 3
+#define zhang_lspb_drive_pid_x3_tracking_state_SZ_RES 1
+#define zhang_lspb_drive_pid_x3_tracking_state_SZ_IW 0
+#define zhang_lspb_drive_pid_x3_tracking_state_SZ_W 0
+int zhang_sinusoid_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_reference_checkout(void);
+void zhang_sinusoid_reference_release(int mem);
+void zhang_sinusoid_reference_incref(void);
+void zhang_sinusoid_reference_decref(void);
+casadi_int zhang_sinusoid_reference_n_in(void);
+casadi_int zhang_sinusoid_reference_n_out(void);
+casadi_real zhang_sinusoid_reference_default_in(casadi_int i);
+const char* zhang_sinusoid_reference_name_in(casadi_int i);
+const char* zhang_sinusoid_reference_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_reference_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_reference_sparsity_out(casadi_int i);
+int zhang_sinusoid_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_reference_SZ_ARG 2
+#define zhang_sinusoid_reference_SZ_RES 6
+#define zhang_sinusoid_reference_SZ_IW 0
+#define zhang_sinusoid_reference_SZ_W 0
+int zhang_sinusoid_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_rhs_checkout(void);
+void zhang_sinusoid_pid_rhs_release(int mem);
+void zhang_sinusoid_pid_rhs_incref(void);
+void zhang_sinusoid_pid_rhs_decref(void);
+casadi_int zhang_sinusoid_pid_rhs_n_in(void);
+casadi_int zhang_sinusoid_pid_rhs_n_out(void);
+casadi_real zhang_sinusoid_pid_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_rhs_SZ_ARG 4
+#define zhang_sinusoid_pid_rhs_SZ_RES 1
+#define zhang_sinusoid_pid_rhs_SZ_IW 0
+#define zhang_sinusoid_pid_rhs_SZ_W 0
+int zhang_sinusoid_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_rhs_jac_x_checkout(void);
+void zhang_sinusoid_pid_rhs_jac_x_release(int mem);
+void zhang_sinusoid_pid_rhs_jac_x_incref(void);
+void zhang_sinusoid_pid_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_pid_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_pid_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_pid_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_pid_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_pid_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_pid_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_outputs_checkout(void);
+void zhang_sinusoid_pid_outputs_release(int mem);
+void zhang_sinusoid_pid_outputs_incref(void);
+void zhang_sinusoid_pid_outputs_decref(void);
+casadi_int zhang_sinusoid_pid_outputs_n_in(void);
+casadi_int zhang_sinusoid_pid_outputs_n_out(void);
+casadi_real zhang_sinusoid_pid_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_outputs_SZ_ARG 4
+#define zhang_sinusoid_pid_outputs_SZ_RES 8
+#define zhang_sinusoid_pid_outputs_SZ_IW 0
+#define zhang_sinusoid_pid_outputs_SZ_W 0
+int zhang_sinusoid_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_tracking_state_checkout(void);
+void zhang_sinusoid_pid_tracking_state_release(int mem);
+void zhang_sinusoid_pid_tracking_state_incref(void);
+void zhang_sinusoid_pid_tracking_state_decref(void);
+casadi_int zhang_sinusoid_pid_tracking_state_n_in(void);
+casadi_int zhang_sinusoid_pid_tracking_state_n_out(void);
+casadi_real zhang_sinusoid_pid_tracking_state_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_tracking_state_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_tracking_state_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_tracking_state_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_tracking_state_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_tracking_state_SZ_ARG 3
+#define zhang_sinusoid_pid_tracking_state_SZ_RES 1
+#define zhang_sinusoid_pid_tracking_state_SZ_IW 0
+#define zhang_sinusoid_pid_tracking_state_SZ_W 0
+int zhang_sinusoid_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_smc_rhs_checkout(void);
+void zhang_sinusoid_smc_rhs_release(int mem);
+void zhang_sinusoid_smc_rhs_incref(void);
+void zhang_sinusoid_smc_rhs_decref(void);
+casadi_int zhang_sinusoid_smc_rhs_n_in(void);
+casadi_int zhang_sinusoid_smc_rhs_n_out(void);
+casadi_real zhang_sinusoid_smc_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_smc_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_smc_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_smc_rhs_SZ_ARG 4
+#define zhang_sinusoid_smc_rhs_SZ_RES 1
+#define zhang_sinusoid_smc_rhs_SZ_IW 0
+#define zhang_sinusoid_smc_rhs_SZ_W 0
+int zhang_sinusoid_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_smc_rhs_jac_x_checkout(void);
+void zhang_sinusoid_smc_rhs_jac_x_release(int mem);
+void zhang_sinusoid_smc_rhs_jac_x_incref(void);
+void zhang_sinusoid_smc_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_smc_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_smc_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_smc_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_smc_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_smc_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_smc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_smc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_smc_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_smc_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_smc_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_smc_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_smc_outputs_checkout(void);
+void zhang_sinusoid_smc_outputs_release(int mem);
+void zhang_sinusoid_smc_outputs_incref(void);
+void zhang_sinusoid_smc_outputs_decref(void);
+casadi_int zhang_sinusoid_smc_outputs_n_in(void);
+casadi_int zhang_sinusoid_smc_outputs_n_out(void);
+casadi_real zhang_sinusoid_smc_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_smc_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_smc_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_smc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_smc_outputs_SZ_ARG 4
+#define zhang_sinusoid_smc_outputs_SZ_RES 8
+#define zhang_sinusoid_smc_outputs_SZ_IW 0
+#define zhang_sinusoid_smc_outputs_SZ_W 0
+int zhang_sinusoid_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_rhs_checkout(void);
+void zhang_sinusoid_ctc_rhs_release(int mem);
+void zhang_sinusoid_ctc_rhs_incref(void);
+void zhang_sinusoid_ctc_rhs_decref(void);
+casadi_int zhang_sinusoid_ctc_rhs_n_in(void);
+casadi_int zhang_sinusoid_ctc_rhs_n_out(void);
+casadi_real zhang_sinusoid_ctc_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_rhs_SZ_ARG 4
+#define zhang_sinusoid_ctc_rhs_SZ_RES 1
+#define zhang_sinusoid_ctc_rhs_SZ_IW 0
+#define zhang_sinusoid_ctc_rhs_SZ_W 0
+int zhang_sinusoid_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_rhs_jac_x_checkout(void);
+void zhang_sinusoid_ctc_rhs_jac_x_release(int mem);
+void zhang_sinusoid_ctc_rhs_jac_x_incref(void);
+void zhang_sinusoid_ctc_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_ctc_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_ctc_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_ctc_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_ctc_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_ctc_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_ctc_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_outputs_checkout(void);
+void zhang_sinusoid_ctc_outputs_release(int mem);
+void zhang_sinusoid_ctc_outputs_incref(void);
+void zhang_sinusoid_ctc_outputs_decref(void);
+casadi_int zhang_sinusoid_ctc_outputs_n_in(void);
+casadi_int zhang_sinusoid_ctc_outputs_n_out(void);
+casadi_real zhang_sinusoid_ctc_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_outputs_SZ_ARG 4
+#define zhang_sinusoid_ctc_outputs_SZ_RES 8
+#define zhang_sinusoid_ctc_outputs_SZ_IW 0
+#define zhang_sinusoid_ctc_outputs_SZ_W 0
+int zhang_sinusoid_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_tracking_state_checkout(void);
+void zhang_sinusoid_ctc_tracking_state_release(int mem);
+void zhang_sinusoid_ctc_tracking_state_incref(void);
+void zhang_sinusoid_ctc_tracking_state_decref(void);
+casadi_int zhang_sinusoid_ctc_tracking_state_n_in(void);
+casadi_int zhang_sinusoid_ctc_tracking_state_n_out(void);
+casadi_real zhang_sinusoid_ctc_tracking_state_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_tracking_state_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_tracking_state_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_tracking_state_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_tracking_state_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_tracking_state_SZ_ARG 3
+#define zhang_sinusoid_ctc_tracking_state_SZ_RES 1
+#define zhang_sinusoid_ctc_tracking_state_SZ_IW 0
+#define zhang_sinusoid_ctc_tracking_state_SZ_W 0
+int zhang_sinusoid_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_none_rhs_checkout(void);
+void zhang_sinusoid_none_rhs_release(int mem);
+void zhang_sinusoid_none_rhs_incref(void);
+void zhang_sinusoid_none_rhs_decref(void);
+casadi_int zhang_sinusoid_none_rhs_n_in(void);
+casadi_int zhang_sinusoid_none_rhs_n_out(void);
+casadi_real zhang_sinusoid_none_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_none_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_none_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_none_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_none_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_none_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_none_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_none_rhs_SZ_ARG 4
+#define zhang_sinusoid_none_rhs_SZ_RES 1
+#define zhang_sinusoid_none_rhs_SZ_IW 0
+#define zhang_sinusoid_none_rhs_SZ_W 0
+int zhang_sinusoid_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_none_rhs_jac_x_checkout(void);
+void zhang_sinusoid_none_rhs_jac_x_release(int mem);
+void zhang_sinusoid_none_rhs_jac_x_incref(void);
+void zhang_sinusoid_none_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_none_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_none_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_none_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_none_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_none_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_none_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_none_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_none_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_none_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_none_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_none_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_none_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_none_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_none_outputs_checkout(void);
+void zhang_sinusoid_none_outputs_release(int mem);
+void zhang_sinusoid_none_outputs_incref(void);
+void zhang_sinusoid_none_outputs_decref(void);
+casadi_int zhang_sinusoid_none_outputs_n_in(void);
+casadi_int zhang_sinusoid_none_outputs_n_out(void);
+casadi_real zhang_sinusoid_none_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_none_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_none_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_none_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_none_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_none_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_none_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_none_outputs_SZ_ARG 4
+#define zhang_sinusoid_none_outputs_SZ_RES 8
+#define zhang_sinusoid_none_outputs_SZ_IW 0
+#define zhang_sinusoid_none_outputs_SZ_W 0
+int zhang_sinusoid_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_rhs_checkout(void);
+void zhang_sinusoid_drive_pid_rhs_release(int mem);
+void zhang_sinusoid_drive_pid_rhs_incref(void);
+void zhang_sinusoid_drive_pid_rhs_decref(void);
+casadi_int zhang_sinusoid_drive_pid_rhs_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_rhs_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_rhs_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_rhs_SZ_RES 1
+#define zhang_sinusoid_drive_pid_rhs_SZ_IW 0
+#define zhang_sinusoid_drive_pid_rhs_SZ_W 0
+int zhang_sinusoid_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_rhs_jac_x_checkout(void);
+void zhang_sinusoid_drive_pid_rhs_jac_x_release(int mem);
+void zhang_sinusoid_drive_pid_rhs_jac_x_incref(void);
+void zhang_sinusoid_drive_pid_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_drive_pid_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_drive_pid_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_drive_pid_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_outputs_checkout(void);
+void zhang_sinusoid_drive_pid_outputs_release(int mem);
+void zhang_sinusoid_drive_pid_outputs_incref(void);
+void zhang_sinusoid_drive_pid_outputs_decref(void);
+casadi_int zhang_sinusoid_drive_pid_outputs_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_outputs_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_outputs_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_outputs_SZ_RES 8
+#define zhang_sinusoid_drive_pid_outputs_SZ_IW 0
+#define zhang_sinusoid_drive_pid_outputs_SZ_W 0
+int zhang_sinusoid_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_tracking_state_checkout(void);
+void zhang_sinusoid_drive_pid_tracking_state_release(int mem);
+void zhang_sinusoid_drive_pid_tracking_state_incref(void);
+void zhang_sinusoid_drive_pid_tracking_state_decref(void);
+casadi_int zhang_sinusoid_drive_pid_tracking_state_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_tracking_state_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_tracking_state_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_tracking_state_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_tracking_state_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_tracking_state_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_tracking_state_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_tracking_state_SZ_ARG 3
+#define zhang_sinusoid_drive_pid_tracking_state_SZ_RES 1
+#define zhang_sinusoid_drive_pid_tracking_state_SZ_IW 0
+#define zhang_sinusoid_drive_pid_tracking_state_SZ_W 0
+int zhang_sinusoid_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_x3_rhs_checkout(void);
+void zhang_sinusoid_drive_pid_x3_rhs_release(int mem);
+void zhang_sinusoid_drive_pid_x3_rhs_incref(void);
+void zhang_sinusoid_drive_pid_x3_rhs_decref(void);
+casadi_int zhang_sinusoid_drive_pid_x3_rhs_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_x3_rhs_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_x3_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_x3_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_x3_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_x3_rhs_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_x3_rhs_SZ_RES 1
+#define zhang_sinusoid_drive_pid_x3_rhs_SZ_IW 0
+#define zhang_sinusoid_drive_pid_x3_rhs_SZ_W 0
+int zhang_sinusoid_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_x3_rhs_jac_x_checkout(void);
+void zhang_sinusoid_drive_pid_x3_rhs_jac_x_release(int mem);
+void zhang_sinusoid_drive_pid_x3_rhs_jac_x_incref(void);
+void zhang_sinusoid_drive_pid_x3_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_drive_pid_x3_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_x3_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_x3_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_x3_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_x3_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_x3_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_x3_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_x3_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_x3_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_drive_pid_x3_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_drive_pid_x3_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_x3_outputs_checkout(void);
+void zhang_sinusoid_drive_pid_x3_outputs_release(int mem);
+void zhang_sinusoid_drive_pid_x3_outputs_incref(void);
+void zhang_sinusoid_drive_pid_x3_outputs_decref(void);
+casadi_int zhang_sinusoid_drive_pid_x3_outputs_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_x3_outputs_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_x3_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_x3_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_x3_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_x3_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_x3_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_x3_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_x3_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_x3_outputs_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_x3_outputs_SZ_RES 8
+#define zhang_sinusoid_drive_pid_x3_outputs_SZ_IW 0
+#define zhang_sinusoid_drive_pid_x3_outputs_SZ_W 0
+int zhang_sinusoid_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_x3_tracking_state_checkout(void);
+void zhang_sinusoid_drive_pid_x3_tracking_state_release(int mem);
+void zhang_sinusoid_drive_pid_x3_tracking_state_incref(void);
+void zhang_sinusoid_drive_pid_x3_tracking_state_decref(void);
+casadi_int zhang_sinusoid_drive_pid_x3_tracking_state_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_x3_tracking_state_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_x3_tracking_state_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_x3_tracking_state_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_x3_tracking_state_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_x3_tracking_state_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_x3_tracking_state_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_x3_tracking_state_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_x3_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_x3_tracking_state_SZ_ARG 3
+#define zhang_sinusoid_drive_pid_x3_tracking_state_SZ_RES 1
+#define zhang_sinusoid_drive_pid_x3_tracking_state_SZ_IW 0
+#define zhang_sinusoid_drive_pid_x3_tracking_state_SZ_W 0
 void zhang_casadi_version(int* major, int* minor, int* patch);
 int zhang_casadi_int_size(void);
 int zhang_casadi_real_size(void);

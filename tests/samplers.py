@@ -122,12 +122,72 @@ def ngamsom_sampler(rng, sig, n):
     return _draw(rng, sig, n, p, special, (-1.0, 1.0))
 
 
+#: ranges of the scenario closed loops' parameters, by name (the rest: see ``scenario_sampler``)
+SCENARIO_RANGES = {
+    "mp_mean": (0.0, 3.0), "mp_amp": (-1.0, 1.0), "mp_w": (0.0, 3.0), "mp_phi": (-np.pi, np.pi),
+    "Ip_offset": (0.0, 0.02), "Ip_factor": (0.0, 0.01),
+    "r_off1": (-1.0, 1.0), "r_off2": (0.5, 2.0), "r_amp1": (-1.0, 1.0), "r_amp2": (-0.4, 0.4),
+    "r_w1": (0.0, 3.0), "r_w2": (0.0, 3.0), "r_phi1": (-np.pi, np.pi), "r_phi2": (-np.pi, np.pi),
+    "est_exact": (0.0, 1.0), "mp_hat": (0.0, 3.0), "lam1": (1.0, 20.0), "lam2": (1.0, 20.0),
+    "ksm1": (0.0, 50.0), "ksm2": (0.0, 50.0), "phi": (0.01, 0.5),
+    "J_m": (0.0, 0.01), "r": (0.02, 0.2), "B_m1": (0.0, 0.5), "B_m2": (0.0, 0.5),
+    "KP1": (1.0, 20.0), "KP2": (1.0, 20.0), "KI1": (1.0, 100.0), "KI2": (1.0, 100.0),
+    "KD1": (0.05, 1.0), "KD2": (0.05, 1.0), "coupling": (0.0, 1.0),
+}  # fmt: skip
+
+
+def scenario_sampler(rng, sig, n):
+    """Scenario closed loops and references: arm, payload law, reference and controller parameters.
+
+    The LSPB path is the Zhang preset's straight move (inside both arms' workspaces,
+    away from the base) with its end points shifted by up to 20 mm; states are
+    moderate tracking errors or joint states of whole turns.
+    """
+    names = list(sig.params)
+    arm = dict(zip(ARM_NAMES, arm_params(rng, sig.model, n).T))
+    path = {"x_o": 0.42, "y_o": 0.254, "x_f": 0.127, "y_f": 0.254}
+    p = np.empty((n, len(names)))
+    for j, name in enumerate(names):
+        if name in arm:
+            p[:, j] = arm[name]
+        elif name in path:
+            p[:, j] = path[name] + rng.uniform(-0.02, 0.02, n)
+        elif name in SCENARIO_RANGES:
+            p[:, j] = rng.uniform(*SCENARIO_RANGES[name], n)
+        elif name == "t_f":
+            p[:, j] = rng.uniform(0.5, 2.0, n)
+        elif name == "t_b":
+            p[:, j] = p[:, names.index("t_f")] * rng.uniform(0.1, 0.5, n)
+        elif name == "branch":
+            p[:, j] = rng.choice([-1.0, 1.0], n)
+        else:  # PID and computed-torque gains of either sign
+            p[:, j] = rng.uniform(-300.0, 300.0, n)
+    for i in (1, 2):  # the arm must reach the path: stretch L1, L2 to the Zhang geometry or beyond
+        if f"L{i}" in names:
+            j = names.index(f"L{i}")
+            p[:, j] = (0.300 if i == 1 else 0.250) * rng.uniform(1.0, 1.3, n)
+            p[:, names.index(f"Lc{i}")] = p[:, j] * rng.uniform(0.05, 0.95, n)
+    t_hi = p[:, names.index("t_f")] * 1.2 if "t_f" in names else np.full(n, 2 * np.pi)
+    layout = "joint" if "drive_pid" in sig.name else "error"
+
+    def state(size):
+        if layout == "error":
+            return rng.uniform(-0.3, 0.3, (n, size))
+        return _angles_then_rates(rng, n)(size)
+
+    special = {"t": lambda size: rng.uniform(-0.1, 1.0, (n, 1)) * t_hi[:, None], "x": state,
+               "u": lambda size: rng.uniform(-5.0, 5.0, (n, size))}  # fmt: skip
+    return _draw(rng, sig, n, p, special, (-1.0, 1.0))
+
+
 def sampler_for(sig):
     """The sampler for a generated function, or None if it has none."""
     if sig.params == ARM_NAMES:
         return arm_sampler
-    if sig.model == "zhang" and "coupling" in sig.params:
+    if sig.model == "zhang" and "J_eff1" in sig.params:
         return zhang_closed_loop_sampler
+    if "mp_mean" in sig.params or "x_o" in sig.params or "r_off1" in sig.params:
+        return scenario_sampler
     if sig.model == "ngamsom" and sig.params[:13] == ARM_NAMES:
         return ngamsom_sampler
     return None

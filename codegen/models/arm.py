@@ -208,6 +208,48 @@ class TwoLinkArm:
         return ca.horzcat(ca.jacobian(J[:, 0], q)[:, 0], ca.jacobian(J[:, 1], q)[:, 1])
 
 
+class ArmFunctions:
+    """The arm's symbolic methods as ``casadi.Function`` calls, so they accept expressions.
+
+    ``TwoLinkArm`` differentiates with respect to its q argument, which must
+    therefore be a pure symbol; wrapping each method in a ``casadi.Function``
+    and calling it on expressions inlines the same graph. Every method takes a
+    parameter mapping ``prm`` whose arm entries may be expressions (a payload
+    law m_p(t), for example).
+    """
+
+    def __init__(self, model: TwoLinkArm):
+        p, prm = param_symbols()
+        q, qd, qdd, v, a, tau = (ca.SX.sym(n, 2) for n in ("q", "qd", "qdd", "v", "a", "tau"))
+        pos, branch = ca.SX.sym("pos", 2), ca.SX.sym("branch")
+        self.model = model
+        self._f = {
+            "ik": ca.Function("ik", [pos, branch, p], [model.ik(pos, branch, prm)]),
+            "ik_vel": ca.Function("ik_vel", [q, v, p], [model.ik_vel(q, v, prm)]),
+            "ik_acc": ca.Function("ik_acc", [q, qd, a, p], [model.ik_acc(q, qd, a, prm)]),
+            "fk": ca.Function("fk", [q, p], [model.fk(q, prm)]),
+            "fk_vel": ca.Function("fk_vel", [q, qd, p], [model.fk_vel(q, qd, prm)]),
+            "fk_acc": ca.Function("fk_acc", [q, qd, qdd, p], [model.fk_acc(q, qd, qdd, prm)]),
+            "mass_matrix": ca.Function("M", [q, p], [model.mass_matrix(q, prm)]),
+            "coriolis_vector": ca.Function("c", [q, qd, p], [model.coriolis_vector(q, qd, prm)]),
+            "gravity": ca.Function("g", [q, p], [model.gravity(q, prm)]),
+            "bias": ca.Function("h", [q, qd, p], [model.bias(q, qd, prm)]),
+            "forward_dynamics": ca.Function("fd", [q, qd, tau, p], [model.forward_dynamics(q, qd, tau, prm)]),
+        }
+
+    def __getattr__(self, name):
+        try:
+            f = self._f[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+        def call(*args):
+            *xs, prm = args
+            return f(*xs, ca.vertcat(*[prm[n] for n in NAMES]))
+
+        return call
+
+
 def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> list[GenFunction]:
     """The arm's dynamics and kinematics as generated functions ``<prefix>_<quantity>``."""
     p, prm = param_symbols()

@@ -31,7 +31,9 @@ from __future__ import annotations
 import casadi as ca
 
 from codegen.models import arm
-from codegen.models.spec import GenFunction, ModelSpec
+from codegen.models.closed_loop import PARAMS as CL_EXTRA_PARAMS
+from codegen.models.closed_loop import closed_loop_functions
+from codegen.models.spec import Derived, GenFunction, ModelSpec, Param
 
 CP = 0.005  # m^2, payload shape factor I_p = CP * m_p
 
@@ -202,15 +204,24 @@ def error_functions() -> list[GenFunction]:
     return out
 
 
+COORDINATES = (("q1", "rad"), ("q2", "rad"))
+
+
 def build():
-    return arm.arm_functions("ngamsom", arm.TwoLinkArm("relative")) + error_functions()
+    relative = arm.TwoLinkArm("relative")
+    return (
+        arm.arm_functions("ngamsom", relative)
+        + error_functions()
+        + closed_loop_functions("ngamsom", relative, tuple(c for c, _ in COORDINATES))
+    )
 
 
 MODEL = ModelSpec(
     name="ngamsom",
     doc="load-varying SCARA, relative joint angles q (Ngamsom)",
     source=__file__,
-    coordinates=(("q1", "rad"), ("q2", "rad")),
+    angles="relative",
+    coordinates=COORDINATES,
     params=arm.PARAMS,
     presets={
         "default": {
@@ -229,5 +240,11 @@ MODEL = ModelSpec(
             "g_plane": 0.0,
         }
     },
+    derived={"default": (Derived("I_p", CP, ("m_p",), "payload shape factor c_p = 0.005 m^2 (Ngamsom §4)"),)},
     build=build,
+    extra_params=CL_EXTRA_PARAMS
+    + (
+        Param("k_mp", "kg", "payload law m_p(t) = k_mp (sin t + 1) of the error dynamics", "nonnegative"),
+        Param("c_p", "m^2", "payload shape factor, I_p = c_p m_p", "nonnegative"),
+    ),
 )

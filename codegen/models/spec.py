@@ -1,4 +1,4 @@
-"""Declarations shared by every model: parameters, presets, function lists."""
+"""Declarations shared by every model: parameters, presets, derived defaults, function lists."""
 
 from __future__ import annotations
 
@@ -20,6 +20,20 @@ class Param:
 
 
 @dataclass(frozen=True)
+class Derived:
+    """A default that follows from other parameters: ``name = factor * prod(of)``.
+
+    Applied only when ``name`` is not given explicitly (uniform-rod inertia,
+    centre of mass at mid-link, payload inertia proportional to its mass).
+    """
+
+    name: str
+    factor: float
+    of: tuple[str, ...]
+    doc: str
+
+
+@dataclass(frozen=True)
 class GenFunction:
     """A CasADi function to emit, with the parameter names of its ``p`` input."""
 
@@ -27,6 +41,8 @@ class GenFunction:
     #: names of the entries of the input called "p", in order
     params: tuple[str, ...]
     doc: str
+    #: extra facts recorded in the manifest (e.g. the state layout of a closed loop)
+    meta: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -37,10 +53,16 @@ class ModelSpec:
     doc: str
     #: module file that defines the model (hashed into the manifest)
     source: str
+    #: "absolute" (q = link angles beta) or "relative" (q = joint angles, beta = (q1, q1 + q2))
+    angles: str
     #: generalized coordinate names and units
     coordinates: tuple[tuple[str, str], ...]
     params: tuple[Param, ...]
-    #: preset name -> {parameter name: default value}
+    #: preset name -> {parameter name: default value}; the first preset is the default convention
     presets: dict[str, dict[str, float]]
+    #: preset name -> defaults derived from other parameters unless given
+    derived: dict[str, tuple[Derived, ...]]
     #: builds the list of functions (called once by ``derive``)
     build: Callable[[], list[GenFunction]] = field(repr=False)
+    #: parameters of the generated functions beyond the arm's (name -> Param), for validation
+    extra_params: tuple[Param, ...] = ()

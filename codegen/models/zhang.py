@@ -28,7 +28,9 @@ from __future__ import annotations
 import casadi as ca
 
 from codegen.models import arm
-from codegen.models.spec import GenFunction, ModelSpec
+from codegen.models.closed_loop import PARAMS as CL_EXTRA_PARAMS
+from codegen.models.closed_loop import closed_loop_functions
+from codegen.models.spec import Derived, GenFunction, ModelSpec
 
 L1, L2 = 0.300, 0.250
 M1, M2, M3 = 10.0, 5.0, 2.0  # assumed: the paper prints no masses
@@ -159,7 +161,7 @@ def _function(name, ins, outs, names_in, names_out):
     return ca.Function(name, ins, ca.cse(list(outs)), names_in, names_out)
 
 
-def closed_loop_functions(absolute: arm.TwoLinkArm) -> list[GenFunction]:
+def old_closed_loop_functions(absolute: arm.TwoLinkArm) -> list[GenFunction]:
     model = _Arm(absolute)
     p = ca.SX.sym("p", len(CL_PARAMS))
     prm = {n: p[i] for i, n in enumerate(CL_PARAMS)}
@@ -207,17 +209,42 @@ def closed_loop_functions(absolute: arm.TwoLinkArm) -> list[GenFunction]:
     ]
 
 
+COORDINATES = (("beta1", "rad"), ("beta2", "rad"))
+
+
 def build():
     absolute = arm.TwoLinkArm("absolute")
-    return arm.arm_functions("zhang", absolute, with_jv=True) + closed_loop_functions(absolute)
+    return (
+        arm.arm_functions("zhang", absolute, with_jv=True)
+        + old_closed_loop_functions(absolute)
+        + closed_loop_functions("zhang", absolute, tuple(c for c, _ in COORDINATES))
+    )
+
+
+def _rods(factor: float, name: str) -> tuple[Derived, ...]:
+    """Uniform rods: L_ci = L_i / 2 and I_i = factor m_i L_i^2 unless given."""
+    return tuple(
+        d
+        for i in (1, 2)
+        for d in (
+            Derived(f"Lc{i}", 0.5, (f"L{i}",), "centre of mass at mid-link"),
+            Derived(f"I{i}", factor, (f"m{i}", f"L{i}", f"L{i}"), f"uniform rod, {name}"),
+        )
+    )
 
 
 MODEL = ModelSpec(
     name="zhang",
     doc="Adept 550 two-link arm, absolute link angles beta (Zhang 2010)",
     source=__file__,
-    coordinates=(("beta1", "rad"), ("beta2", "rad")),
+    angles="absolute",
+    coordinates=COORDINATES,
     params=arm.PARAMS,
     presets={"physical": _preset(1.0 / 12.0, 0.0), "paper": _preset(1.0 / 3.0, 9.81)},
+    derived={
+        "physical": _rods(1.0 / 12.0, "I = m L^2 / 12"),
+        "paper": _rods(1.0 / 3.0, "the paper's 7/12 coefficient, I = m L^2 / 3"),
+    },
     build=build,
+    extra_params=CL_EXTRA_PARAMS,
 )

@@ -1,0 +1,135 @@
+"""Control laws for the scenario closed loops, as symbolic blocks.
+
+Two state layouts, declared per controller and recorded in the manifest:
+
+- ``error``: x = (int e, e, e_dot) with e = q_d - q (Ngamsom's Eq. 2-4); the
+  law gives the joint torque T_c and the arm is M(q, m_p(t)) q_ddot + h = T_c + T_d.
+- ``joint``: x = (q, q_dot, z), z = int e (Zhang's formulation I), or
+  ``joint_accel``: x = (q, q_dot, q_ddot) (formulation II, Eq. 36). Only the
+  drive-level PID uses them; its plant is the arm behind a gear (see
+  :class:`DrivePid`).
+
+The internal model of sliding mode and computed torque uses the arm's own
+link parameters with an estimated payload
+m_hat(t) = est_exact m_p(t) + (1 - est_exact) mp_hat (est_exact is 1 for the
+plant's own payload, 0 for a constant estimate mp_hat, which is 0 for the
+payload-free nominal model).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from codegen.models.spec import Param
+
+#: the PID gain K (2 x 6) as p entries, row-major: K11..K16, K21..K26 (T_c = -K x)
+K_NAMES = tuple(f"K{i}{j}" for i in (1, 2) for j in range(1, 7))
+
+ESTIMATE_PARAMS = (
+    Param("est_exact", "1", "1: the internal model uses the plant's payload m_p(t); 0: the constant mp_hat"),
+    Param("mp_hat", "kg", "payload mass of the internal model when est_exact = 0", "nonnegative"),
+)
+
+
+class Controller:
+    """A control law on the error layout: ``torque(ctx)`` -> T_c (2,)."""
+
+    name: str
+    params: tuple[Param, ...]
+    #: the layout of the closed-loop state (see the module docstring)
+    state: str = "error"
+    #: True when the integral state enters the torque (an exact-tracking state exists)
+    integral: bool = True
+    doc: str
+
+    def torque(self, ctx):
+        raise NotImplementedError
+
+
+class Pid(Controller):
+    name = "pid"
+    params = tuple(Param(n, "N*m/rad (per state unit)", f"PID gain entry {n} of K (T_c = -K x)") for n in K_NAMES)
+    doc = "PID with a full 2 x 6 gain, T_c = -K (int e, e, e_dot)"
+
+    def torque(self, ctx):
+        K = ca.reshape(ca.vertcat(*[ctx.prm[n] for n in K_NAMES]), 6, 2).T
+        return -ca.mtimes(K, ctx.x)
+
+
+class SlidingMode(Controller):
+    name = "smc"
+    params = ESTIMATE_PARAMS + (
+        Param("lam1", "1/s", "sliding surface slope, joint 1", "positive"),
+        Param("lam2", "1/s", "sliding surface slope, joint 2", "positive"),
+        Param("ksm1", "rad/s^2", "switching gain, joint 1", "nonnegative"),
+        Param("ksm2", "rad/s^2", "switching gain, joint 2", "nonnegative"),
+        Param("phi", "rad/s", "boundary-layer width", "positive"),
+    )
+    integral = False
+    doc = "sliding mode, s = e_dot + lambda e, boundary layer phi, model-based equivalent control"
+
+    def torque(self, ctx):
+        p = ctx.prm
+        lam = ca.vertcat(p["lam1"], p["lam2"])
+        ks = ca.vertcat(p["ksm1"], p["ksm2"])
+        s = ctx.ed + lam * ctx.e
+        sat = ca.fmin(1, ca.fmax(-1, s / p["phi"]))
+        v = ctx.qdd_d + lam * ctx.ed + ks * sat
+        return ctx.inverse_model(v)
+
+
+class ComputedTorque(Controller):
+    name = "ctc"
+    params = ESTIMATE_PARAMS + tuple(
+        Param(f"{g}{k}", unit, f"{doc}, joint {k}")
+        for g, unit, doc in (("kp", "1/s^2", "outer-loop P gain"), ("kd", "1/s", "outer-loop D gain"),
+                             ("ki", "1/s^3", "outer-loop I gain"))
+        for k in (1, 2)
+    )  # fmt: skip
+    doc = "computed torque with a PID outer loop, T_c = M_hat (q_d_ddot + Kd e_dot + Kp e + Ki int e) + h_hat"
+
+    def torque(self, ctx):
+        p = ctx.prm
+        g = {k: ca.vertcat(p[k + "1"], p[k + "2"]) for k in ("kp", "kd", "ki")}
+        v = ctx.qdd_d + g["kd"] * ctx.ed + g["kp"] * ctx.e + g["ki"] * ctx.xi
+        return ctx.inverse_model(v)
+
+
+class NoControl(Controller):
+    name = "none"
+    params = ()
+    integral = False
+    doc = "no control, T_c = 0"
+
+    def torque(self, ctx):
+        return ca.SX.zeros(2)
+
+
+class DrivePid(Controller):
+    """Zhang's drive-level PID (SPEC §4, Eq. 24-28) on the arm behind a gear.
+
+    Per joint, in the arm's coordinates: J_eff,k(q) q_ddot_k + B_eff,k q_dot_k
+    + r^2 (d_k - T_d,k) = K_P e + K_D e_dot + K_I z with J_eff,k = J_m + r^2 M_kk(q)
+    (constant in absolute link angles), B_eff,k = B_m,k + r^2 C_k and d_k the
+    coupling torque: the arm's inverse dynamics without its own M_kk q_ddot_k
+    and without damping, whose inertial and velocity terms are scaled by
+    ``coupling``. The motor torque is V = u / r.
+    """
+
+    name = "drive_pid"
+    params = (
+        Param("J_m", "kg*m^2", "rotor inertia of the (shared) motor", "nonnegative"),
+        Param("r", "1", "gear ratio, q = r theta_motor", "positive"),
+        Param("B_m1", "N*m*s/rad", "drive damping joint 1 (motor side, link-scaled)", "nonnegative"),
+        Param("B_m2", "N*m*s/rad", "drive damping joint 2 (motor side, link-scaled)", "nonnegative"),
+        *(Param(f"{g}{k}", unit, f"PID gain {g}, joint {k}")
+          for g, unit in (("KP", "N*m/rad"), ("KI", "N*m/(rad*s)"), ("KD", "N*m*s/rad")) for k in (1, 2)),
+        Param("coupling", "1", "1: coupled links; 0: the coupling torques' inertial and velocity terms off"),
+    )  # fmt: skip
+    state = "joint"
+    doc = "drive-level PID (Zhang Eq. 24-28), J_eff q_ddot + B_eff q_dot + r^2 d = K_P e + K_D e_dot + K_I z"
+
+
+CONTROLLERS: dict[str, Controller] = {
+    c.name: c for c in (Pid(), SlidingMode(), ComputedTorque(), NoControl(), DrivePid())
+}

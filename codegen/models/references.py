@@ -1,0 +1,116 @@
+"""Reference motions for the scenario closed loops, as symbolic blocks.
+
+Every reference gives the desired joint motion q_d(t), q_d_dot, q_d_ddot in the
+arm's own coordinates and the planned tip position P(t), P_dot, P_ddot:
+
+- ``lspb``: a straight Cartesian move with linear segments and parabolic
+  blends (SPEC §4, corrected Eq. 33-34), all axes sharing t_f and t_b, at rest
+  before 0 and after t_f; the joint motion through the arm's symbolic inverse
+  kinematics and its velocity/acceleration maps (Eq. 35).
+- ``sinusoid``: per joint q_d,k(t) = off_k + amp_k sin(w_k t + phi_k) in the
+  model's own coordinates (Ngamsom's r(t) = (sin t, cos t) is off = 0,
+  amp = 1, w = 1, phi = (0, pi/2)); the tip path is FK(q_d). A pose held
+  still is the case amp = 0.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from codegen.models.arm import ArmFunctions
+from codegen.models.spec import Param
+
+LSPB_PARAMS = (
+    Param("x_o", "m", "start of the tip path, x"),
+    Param("y_o", "m", "start of the tip path, y"),
+    Param("x_f", "m", "end of the tip path, x"),
+    Param("y_f", "m", "end of the tip path, y"),
+    Param("t_f", "s", "move time", "positive"),
+    Param("t_b", "s", "blend time (0 < t_b <= t_f/2)", "positive"),
+    Param("branch", "1", "elbow branch of the inverse kinematics, +1 or -1"),
+)
+
+SINUSOID_PARAMS = tuple(
+    Param(f"{n}{k}", unit, f"{doc}, joint {k}")
+    for n, unit, doc in (
+        ("r_off", "rad", "reference offset"),
+        ("r_amp", "rad", "reference amplitude"),
+        ("r_w", "rad/s", "reference angular frequency"),
+        ("r_phi", "rad", "reference phase"),
+    )
+    for k in (1, 2)
+)
+
+
+def path_profile(t, t_f, t_b):
+    """Normalised blend profile s(t), s_dot, s_ddot: 0 -> 1 over [0, t_f].
+
+    Per axis the SPEC §4 position is x_o + (x_f - x_o) s(t) with cruise speed
+    v = |x_f - x_o| / (t_f - t_b) and blend acceleration a = v / t_b.
+    """
+    v = 1.0 / (t_f - t_b)
+    a = v / t_b
+    tr = t_f - t
+    s = ca.if_else(t < 0, 0,
+        ca.if_else(t < t_b, 0.5 * a * t**2,
+        ca.if_else(t < t_f - t_b, v * (t - 0.5 * t_b),
+        ca.if_else(t <= t_f, 1 - 0.5 * a * tr**2, 1))))  # fmt: skip
+    sd = ca.if_else(t < 0, 0,
+         ca.if_else(t < t_b, a * t,
+         ca.if_else(t < t_f - t_b, v,
+         ca.if_else(t <= t_f, a * tr, 0))))  # fmt: skip
+    sdd = ca.if_else(t < 0, 0,
+          ca.if_else(t < t_b, a,
+          ca.if_else(t < t_f - t_b, 0,
+          ca.if_else(t <= t_f, -a, 0))))  # fmt: skip
+    return s, sd, sdd
+
+
+class Reference:
+    """A reference kind: its parameters and its symbolic motion."""
+
+    name: str
+    params: tuple[Param, ...]
+    #: True when the reference is planned in Cartesian space (tip error is a tracking metric)
+    cartesian: bool
+
+    def motion(self, t, prm: dict, armf: ArmFunctions):
+        """(P, P_dot, P_ddot, q_d, q_d_dot, q_d_ddot) at time t."""
+        raise NotImplementedError
+
+
+class Lspb(Reference):
+    name = "lspb"
+    params = LSPB_PARAMS
+    cartesian = True
+
+    def motion(self, t, prm, armf):
+        po = ca.vertcat(prm["x_o"], prm["y_o"])
+        d = ca.vertcat(prm["x_f"], prm["y_f"]) - po
+        s, sd, sdd = path_profile(t, prm["t_f"], prm["t_b"])
+        P, Pd, Pdd = po + s * d, sd * d, sdd * d
+        qd = armf.ik(P, prm["branch"], prm)
+        qdd = armf.ik_vel(qd, Pd, prm)
+        qddd = armf.ik_acc(qd, qdd, Pdd, prm)
+        return P, Pd, Pdd, qd, qdd, qddd
+
+
+class Sinusoid(Reference):
+    name = "sinusoid"
+    params = SINUSOID_PARAMS
+    cartesian = False
+
+    def motion(self, t, prm, armf):
+        off, amp, w, phi = (ca.vertcat(prm[f"{n}1"], prm[f"{n}2"]) for n in ("r_off", "r_amp", "r_w", "r_phi"))
+        arg = w * t + phi
+        s, c = ca.sin(arg), ca.cos(arg)
+        q = off + amp * s
+        qd = amp * w * c
+        qdd = -(amp * w * w) * s
+        P = armf.fk(q, prm)
+        Pd = armf.fk_vel(q, qd, prm)
+        Pdd = armf.fk_acc(q, qd, qdd, prm)  # J qdd + Jdot qd
+        return P, Pd, Pdd, q, qd, qdd
+
+
+REFERENCES: dict[str, Reference] = {r.name: r for r in (Lspb(), Sinusoid())}
