@@ -142,3 +142,59 @@ def test_results_are_never_silent_nan(arm, rng):
     q = rng.uniform(-np.pi, np.pi, (1000, 2))
     for out in (arm.mass_matrix(q), arm.fk(q), arm.bias(q, q)):
         assert np.all(np.isfinite(out))
+
+
+def test_arm_parameters_are_read_only(arm):
+    with pytest.raises(ValueError, match="read-only"):
+        arm.p *= -1
+    with pytest.raises(TypeError):
+        arm.params["m1"] = -1.0
+    assert arm.params["m1"] == 10.0 and arm.p[0, 4] == 10.0
+
+
+def test_with_params_follows_the_derived_defaults_of_model(arm):
+    changed = arm.with_params(m1=20)
+    fresh = scarapid.model("zhang", m1=20)
+    assert dict(changed.params) == dict(fresh.params)
+    assert changed.params["I1"] == pytest.approx(20 * 0.3**2 / 12, rel=1e-15)  # the rod rule, not the old 0.075
+    explicit = scarapid.model("zhang", I1=0.2).with_params(m1=20)
+    assert explicit.params["I1"] == 0.2  # a value given explicitly stays
+
+
+def test_raw_parameter_mappings_are_checked_like_model(arm):
+    t = np.linspace(0, 0.1, 3)
+    bad = {**arm.params, "m1": -10.0, "I1": -0.5}
+    with pytest.raises(ParameterError, match=r"m1 .* must be > 0 kg"):
+        scarapid.simulate("zhang_rhs", t, [0.5, 1.0, 0, 0], bad, u=[0, 0])
+    rows = np.tile(arm.p, (3, 1))
+    rows[2, 6] = -0.5  # I1
+    with pytest.raises(ParameterError, match=r"params\[2\]: I1 .* must be > 0"):
+        scarapid.simulate_batch("zhang_rhs", t, [0.5, 1.0, 0, 0], rows, u=[0, 0])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"n_threads": 0}, "n_threads must be > 0"),
+        ({"n_threads": -5}, "n_threads must be > 0"),
+        ({"n_threads": 2**40}, "n_threads must be <= 1024"),
+        ({"n_threads": 1.5}, "n_threads must be a positive integer"),
+        ({"max_steps": 0.5}, "max_steps must be a positive integer"),
+        ({"method": "rk4", "dt": 1e-9}, r"1000000000 steps .* exceed max_steps = 10000000"),
+    ],
+)
+def test_scalar_simulation_options_name_the_argument(arm, kwargs, match):
+    t = np.linspace(0, 1, 11)
+    with pytest.raises(ParameterError, match=match):
+        scarapid.simulate_batch("zhang_rhs", t, [0.5, 1.0, 0, 0], arm, u=[0, 0], **kwargs)
+
+
+def test_sim_options_object_and_keywords_are_exclusive(arm):
+    t = np.linspace(0, 0.1, 11)
+    opts = scarapid.SimOptions(method="rk4", dt=0.01)
+    a = arm.simulate(t, [0.5, 1.0, 0, 0], options=opts)
+    b = arm.simulate(t, [0.5, 1.0, 0, 0], method="rk4", dt=0.01)
+    np.testing.assert_array_equal(a.x, b.x)
+    with pytest.raises(ParameterError, match="not both"):
+        arm.simulate(t, [0.5, 1.0, 0, 0], options=opts, method="rk4")
+    assert set(scarapid.METHODS) == {"rk4", "ab4", "dopri5"}

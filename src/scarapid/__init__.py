@@ -23,7 +23,7 @@ from scarapid.errors import (
 )
 from scarapid.kernels import evaluate, signature, signatures
 from scarapid.model import Arm, model, model_names
-from scarapid.simulate import BatchResult, SimulationResult, simulate, simulate_batch
+from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
 
 try:
     __version__ = version("scarapid")
@@ -32,12 +32,14 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "DIGEST",
+    "METHODS",
     "Arm",
     "BatchResult",
     "DesignError",
     "IntegrationError",
     "ParameterError",
     "ScarapidError",
+    "SimOptions",
     "SimulationResult",
     "SingularityError",
     "StaleBuildError",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numbers
+import os
 
 import numpy as np
 
@@ -66,3 +67,35 @@ def out_buffer(out, shape: tuple[int, ...], name: str = "out") -> np.ndarray:
     if not out.flags.c_contiguous or not out.flags.writeable:
         raise ParameterError(f"{name} must be C-contiguous and writeable")
     return out
+
+
+def count(value, name: str, *, maximum: int | None = None) -> int:
+    """A positive integer (an int, or a float with an integral value), optionally <= ``maximum``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
+        raise ParameterError(f"{name} must be a positive integer, got {value!r}")
+    v = float(value)
+    if not np.isfinite(v) or v != np.floor(v):
+        raise ParameterError(f"{name} must be a positive integer, got {value!r}")
+    if not v > 0:
+        raise ParameterError(f"{name} must be > 0 and an integer, got {value!r}")
+    if maximum is not None and v > maximum:
+        raise ParameterError(f"{name} must be <= {maximum}, got {value!r}")
+    return int(v)
+
+
+def physical_memory() -> int:
+    """Bytes of physical memory of this machine (0 if unknown)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        return 0
+
+
+def check_allocation(n_bytes: float, what: str) -> None:
+    """Refuse an allocation of more than half the physical memory, before it is attempted."""
+    total = physical_memory()
+    if total and n_bytes > total / 2:
+        raise ParameterError(
+            f"{what} would need {n_bytes / 2**30:.3g} GiB, more than half of the {total / 2**30:.3g} GiB of "
+            "physical memory; use fewer output times, a larger step or smaller batches"
+        )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
 
@@ -47,6 +48,93 @@ def signatures() -> dict[str, Signature]:
                 tuple(f["params"]),
             )
     return out
+
+
+@cache
+def declarations(model: str) -> dict[str, dict]:
+    """Every declared parameter of ``model`` (arm and closed-loop): name -> {unit, doc, domain}."""
+    spec = manifest()["models"][model]
+    return {p["name"]: p for p in (*spec["params"], *spec.get("extra_params", ()))}
+
+
+_DOMAIN_TEST = {"positive": (lambda v: v > 0, "> 0"), "nonnegative": (lambda v: v >= 0, ">= 0")}
+
+
+def check_params(model: str, values: Mapping[str, float], derived=()) -> None:
+    """Refuse values outside their declared domains (and a centre of mass outside its link).
+
+    ``values`` maps parameter names of ``model`` to floats; names without a
+    declaration are only checked for finiteness. ``derived`` names the values
+    that were computed from others (for the message).
+    """
+    decl = declarations(model)
+    order = [n for n in decl if n in values] + [n for n in values if n not in decl]  # declared order first
+    for name in order:
+        v, d = values[name], decl.get(name)
+        what = f"{name} ({d['doc']})" if d else name
+        if not np.isfinite(v):
+            how = " (derived from the values given)" if name in derived else ""
+            raise ParameterError(f"{what} = {v} is not finite{how}")
+        if d and d["domain"] in _DOMAIN_TEST:
+            ok, text = _DOMAIN_TEST[d["domain"]]
+            if not ok(v):
+                raise ParameterError(f"{what} must be {text} {d['unit']}, got {v}")
+    for i in (1, 2):
+        L, Lc = values.get(f"L{i}"), values.get(f"Lc{i}")
+        if L is not None and Lc is not None and Lc > L:
+            raise ParameterError(
+                f"Lc{i} = {Lc} m puts the centre of mass outside link {i} (0 <= Lc{i} <= L{i} = {L} m)"
+            )
+
+
+def pack_params(sig: Signature, params) -> np.ndarray:
+    """The parameter vector (n_params,) of ``sig`` from a mapping, an array or an :class:`~scarapid.Arm`.
+
+    Strict: a mapping must name every parameter exactly once (unknown and
+    missing names are errors; no silent defaults) and an array must have
+    the declared length. Every value must be a finite real inside its
+    declared domain (masses and lengths positive, inertias nonnegative, ...),
+    checked as :func:`scarapid.model` checks them.
+    """
+    names = sig.params
+    values = getattr(params, "params", params)  # an Arm carries its values as ``params``
+    if isinstance(values, Mapping):
+        unknown = sorted(set(values) - set(names))
+        missing = [n for n in names if n not in values]
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {unknown}; {sig.name} takes {', '.join(names)}")
+        if missing:
+            raise ParameterError(f"missing parameter(s) {missing} of {sig.name} (no silent defaults)")
+        vec = np.array([V.scalar(values[n], n) for n in names], dtype=float)
+    else:
+        vec = V.real_array(values, "params")
+        if vec.shape != (len(names),):
+            raise ParameterError(
+                f"params must have shape ({len(names)},) in the order {', '.join(names)}, got {vec.shape}"
+            )
+    check_params(sig.model, dict(zip(names, vec.tolist())))
+    return vec
+
+
+def check_param_rows(sig: Signature, rows: np.ndarray) -> None:
+    """:func:`check_params` for every row of an (n, n_params) array, vectorised."""
+    decl = declarations(sig.model)
+    for j, name in enumerate(sig.params):
+        d = decl.get(name)
+        if d and d["domain"] in _DOMAIN_TEST:
+            ok, text = _DOMAIN_TEST[d["domain"]]
+            bad = np.flatnonzero(~ok(rows[:, j]))
+            if bad.size:
+                i = int(bad[0])
+                raise ParameterError(
+                    f"params[{i}]: {name} ({d['doc']}) must be {text} {d['unit']}, got {rows[i, j]}"
+                )
+    idx = {n: j for j, n in enumerate(sig.params)}
+    for i in (1, 2):
+        if f"L{i}" in idx and f"Lc{i}" in idx:
+            bad = np.flatnonzero(rows[:, idx[f"Lc{i}"]] > rows[:, idx[f"L{i}"]])
+            if bad.size:
+                raise ParameterError(f"params[{int(bad[0])}]: Lc{i} puts the centre of mass outside link {i}")
 
 
 def signature(name: str) -> Signature:

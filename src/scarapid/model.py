@@ -1,24 +1,26 @@
-"""The two-link arm models: validated parameters and batched mechanics."""
+"""The two-link arm models: validated parameters and batched mechanics.
+
+Everything model-specific comes from the manifest written by ``codegen``: the
+coordinate convention (absolute link angles or relative joint angles), the
+parameter declarations with their domains, the presets (conventions) and the
+rules for derived defaults (uniform rods, payload inertia).
+"""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from types import MappingProxyType
 
 import numpy as np
 
 from scarapid import _validate as V
 from scarapid._build import manifest
 from scarapid.errors import ParameterError, SingularityError, WorkspaceError
-from scarapid.kernels import _evaluate, as_matrix, signature
+from scarapid.kernels import _evaluate, as_matrix, check_params, signature, signatures
 
 #: |sin(beta2 - beta1)| below this is a singular configuration
 SINGULAR_TOL = 1e-6
 #: relative slack on the workspace radii (rounding only)
 REACH_TOL = 1e-12
-
-_CONVENTIONS = {"zhang": ("physical", "paper"), "ngamsom": ("default",)}
-_ROD_FACTOR = {"physical": 1.0 / 12.0, "paper": 1.0 / 3.0}
-NGAMSOM_CP = 0.005  # m^2: I_p = c_p m_p (Ngamsom §4)
 
 
 def model_names() -> tuple[str, ...]:
@@ -34,15 +36,23 @@ class Arm:
     with the same leading shape. SI units throughout (m, kg, s, rad, N*m).
     """
 
-    def __init__(self, name: str, params: dict[str, float], convention: str):
+    def __init__(self, name: str, params: dict[str, float], convention: str, given: dict[str, float] | None = None):
         self.name = name
         self.convention = convention
         self._spec = manifest()["models"][name]
+        #: "absolute" (q = link angles beta) or "relative" (q = joint angles, beta = (q1, q1 + q2))
+        self.angles: str = self._spec["angles"]
         self.param_names = tuple(p["name"] for p in self._spec["params"])
         self.units = {p["name"]: p["unit"] for p in self._spec["params"]}
         self.coordinates = tuple(c["name"] for c in self._spec["coordinates"])
-        self.params = {n: float(params[n]) for n in self.param_names}
-        self.p = np.array([self.params[n] for n in self.param_names], dtype=float).reshape(1, -1)
+        #: parameter values by name (read-only; use :meth:`with_params` for a changed copy)
+        self.params = MappingProxyType({n: float(params[n]) for n in self.param_names})
+        #: the values given explicitly (the rest are preset values or derived defaults)
+        self.given = MappingProxyType(dict(given or {}))
+        p = np.array([self.params[n] for n in self.param_names], dtype=float).reshape(1, -1)
+        p.setflags(write=False)
+        #: parameter row (1, n_params) in declared order (read-only)
+        self.p = p
 
     def __repr__(self) -> str:
         body = ", ".join(f"{k}={v:g}" for k, v in self.params.items())
@@ -51,12 +61,16 @@ class Arm:
     def with_params(self, **changes) -> Arm:
         """A copy with some parameters changed (validated again).
 
+        Derived defaults follow the changed values exactly as in
+        :func:`scarapid.model`: ``model("zhang").with_params(m1=20)`` equals
+        ``model("zhang", m1=20)``.
+
         Parameters
         ----------
         **changes : float
             New parameter values by name (SI units).
         """
-        return model(self.name, convention=self.convention, **{**self.params, **changes})
+        return model(self.name, convention=self.convention, **{**self.given, **changes})
 
     @property
     def reach(self) -> tuple[float, float]:
@@ -85,7 +99,7 @@ class Arm:
         return shaped[0] if len(shaped) == 1 else tuple(shaped)
 
     def _relative_elbow(self, q: np.ndarray) -> np.ndarray:
-        return q[:, 1] - q[:, 0] if self.name == "zhang" else q[:, 1]
+        return q[:, 1] - q[:, 0] if self.angles == "absolute" else q[:, 1]
 
     def check_regular(self, q, name: str = "q") -> None:
         """Refuse singular configurations (arm stretched or folded).
@@ -199,8 +213,10 @@ class Arm:
 
         Exists only in absolute link angles (the "zhang" model).
         """
-        if self.name != "zhang":
-            raise ParameterError("J_v exists only in absolute link angles (the 'zhang' model)")
+        if f"{self.name}_jv" not in signatures():
+            raise ParameterError(
+                f"J_v exists only in absolute link angles; model {self.name!r} uses {self.angles} angles"
+            )
         return self._call("jv", (q, "q"))
 
     def fk_vel(self, q, qd):
@@ -258,21 +274,23 @@ class Arm:
         return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=names, **options)
 
 
-def _check_domain(spec: dict, params: dict[str, float]) -> None:
-    for p in spec["params"]:
-        v = params[p["name"]]
-        if not np.isfinite(v):
-            raise ParameterError(f"{p['name']} ({p['doc']}) = {v} is not finite (derived from the values given)")
-        if p["domain"] == "positive" and not v > 0:
-            raise ParameterError(f"{p['name']} ({p['doc']}) must be > 0 {p['unit']}, got {v}")
-        if p["domain"] == "nonnegative" and not v >= 0:
-            raise ParameterError(f"{p['name']} ({p['doc']}) must be >= 0 {p['unit']}, got {v}")
-    for i in (1, 2):
-        L, Lc = params[f"L{i}"], params[f"Lc{i}"]
-        if Lc > L:
-            raise ParameterError(
-                f"Lc{i} = {Lc} m puts the centre of mass outside link {i} (0 <= Lc{i} <= L{i} = {L} m)"
-            )
+def conventions(name: str) -> tuple[str, ...]:
+    """The conventions (presets) of model ``name``; the first is the default."""
+    return tuple(manifest()["models"][name]["conventions"])
+
+
+def resolve_params(name: str, convention: str, given: dict[str, float]) -> dict[str, float]:
+    """Preset values, then the derived defaults of ``convention``, then ``given``."""
+    spec = manifest()["models"][name]
+    values = dict(spec["presets"][convention])
+    values.update(given)
+    for rule in spec["derived"].get(convention, ()):
+        if rule["name"] not in given:
+            v = rule["factor"]
+            for n in rule["of"]:
+                v *= values[n]
+            values[rule["name"]] = v
+    return values
 
 
 def model(name: str, convention: str | None = None, **params) -> Arm:
@@ -283,20 +301,21 @@ def model(name: str, convention: str | None = None, **params) -> Arm:
     name : str
         Model name (C prefix of its generated functions).
     convention : str, optional
-        For ``"zhang"``: ``"physical"`` (uniform rods I = mL^2/12, no gravity;
-        default) or ``"paper"`` (the paper's 7/12 coefficient, I = mL^2/3, and
-        in-plane gravity 9.81 m/s^2).
+        A preset of the model; for ``"zhang"``: ``"physical"`` (uniform rods
+        I = mL^2/12, no gravity; default) or ``"paper"`` (the paper's 7/12
+        coefficient, I = mL^2/3, and in-plane gravity 9.81 m/s^2).
     **params : float
         Overrides of the declared parameters (SI units). Unknown names are
-        rejected. For ``"zhang"`` unspecified Lc_i and I_i follow the uniform
-        rod rule from L_i and m_i; for ``"ngamsom"`` an unspecified I_p is
-        0.005 m^2 times m_p.
+        rejected. Unspecified parameters with a derived default follow it
+        (for ``"zhang"``: Lc_i = L_i/2 and the rod rule for I_i; for
+        ``"ngamsom"``: I_p = 0.005 m^2 times m_p); ``scarapid info`` lists the
+        rules.
     """
     names = model_names()
-    if name not in names:
+    if not isinstance(name, str) or name not in names:
         raise ParameterError(f"unknown model {name!r}; available: {', '.join(names)}")
     spec = manifest()["models"][name]
-    valid = _CONVENTIONS[name]
+    valid = conventions(name)
     convention = valid[0] if convention is None else convention
     if convention not in valid:
         raise ParameterError(f"model {name!r} has conventions {valid}, not {convention!r}")
@@ -305,53 +324,27 @@ def model(name: str, convention: str | None = None, **params) -> Arm:
     if unknown:
         raise ParameterError(f"unknown parameter(s) {unknown} for model {name!r}; valid: {', '.join(declared)}")
     given = {k: V.scalar(v, k) for k, v in params.items()}
-    values = dict(spec["presets"][convention])
-    values.update(given)
-    if name == "zhang":  # uniform rods unless told otherwise
-        k = _ROD_FACTOR[convention]
-        for i in (1, 2):
-            if f"Lc{i}" not in given:
-                values[f"Lc{i}"] = values[f"L{i}"] / 2
-            if f"I{i}" not in given:
-                values[f"I{i}"] = k * values[f"m{i}"] * values[f"L{i}"] * values[f"L{i}"]
-    elif "I_p" not in given:
-        values["I_p"] = NGAMSOM_CP * values["m_p"]
-    _check_domain(spec, values)
-    arm = Arm(name, values, convention)
+    values = resolve_params(name, convention, given)
+    check_params(name, values, derived=sorted(set(values) - set(given)))
+    arm = Arm(name, values, convention, given)
     _check_numerics(arm)
     return arm
 
 
 def _check_numerics(arm: Arm) -> None:
     """Refuse parameter sets whose mass matrix overflows or is numerically singular."""
-    q = np.array([[0.0, 0.0], [0.0, np.pi / 2], [0.0, np.pi]])
-    if arm.name == "zhang":
+    q = np.array([[0.0, 0.0], [0.0, np.pi / 2], [0.0, np.pi]])  # elbow straight, bent, folded
+    if arm.angles == "absolute":
         q[:, 1] += q[:, 0]
     try:
         M = arm.mass_matrix(q)
     except ParameterError:
-        raise ParameterError(f"parameters {arm.params} overflow the mass matrix; use magnitudes in SI units") from None
+        raise ParameterError(
+            f"parameters {dict(arm.params)} overflow the mass matrix; use magnitudes in SI units"
+        ) from None
     eig = np.linalg.eigvalsh(M)
     if not np.all(eig[:, 0] > 1e-14 * eig[:, 1]):
         raise ParameterError(
             f"parameters give a numerically singular mass matrix (smallest/largest eigenvalue "
-            f"{np.min(eig[:, 0] / eig[:, 1]):.3g}); check the inertias and masses {arm.params}"
+            f"{np.min(eig[:, 0] / eig[:, 1]):.3g}); check the inertias and masses {dict(arm.params)}"
         )
-
-
-def param_vector(names: tuple[str, ...], params, *, model_name: str | None = None) -> np.ndarray:
-    """Pack ``params`` (Arm, mapping or array) into the flat vector for ``names``."""
-    if isinstance(params, Arm):
-        params = params.params
-    if isinstance(params, Mapping):
-        unknown = sorted(set(params) - set(names))
-        missing = [n for n in names if n not in params]
-        if unknown:
-            raise ParameterError(f"unknown parameter(s) {unknown}; this function takes {', '.join(names)}")
-        if missing:
-            raise ParameterError(f"missing parameter(s) {missing} (no silent defaults)")
-        return np.array([V.scalar(params[n], n) for n in names], dtype=float)
-    arr = V.real_array(params, "params")
-    if arr.shape != (len(names),):
-        raise ParameterError(f"params must have shape ({len(names)},) in the order {', '.join(names)}, got {arr.shape}")
-    return arr

@@ -1,27 +1,133 @@
 """Simulation of any generated right-hand side f(t, x, [u], p) in compiled code.
 
-Conventions (as in python-control): ``timepts`` are the output times, the
-state has shape (n_times, n_states), batches add a leading axis. The input u
-is piecewise constant: one value, or one row per segment between
-``breakpoints``; every breakpoint restarts the integrator.
+Conventions: ``timepts`` are the output times, the state has shape
+(n_times, n_states) (the transpose of python-control's (n_states, n_times)),
+batches add a leading axis. The input u is piecewise constant: one value, or
+one row per segment between ``breakpoints``; every breakpoint restarts the
+integrator.
+
+:class:`SimOptions` is the one place that knows the integration methods and
+validates every option; :data:`METHODS` lists them.
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
 from scarapid import _validate as V
 from scarapid._build import DIGEST, core
 from scarapid.errors import IntegrationError, ParameterError
-from scarapid.kernels import signature
-from scarapid.model import param_vector
+from scarapid.kernels import check_param_rows, pack_params, signature
 
-METHODS = ("rk4", "ab4", "dopri5")
 _STATUS = {1: "diverged", 2: "hit the step limit", 3: "step size underflowed", 4: "kernel evaluation failed"}
 _GRID_TOL = 1e-9
+#: upper limit of ``n_threads`` (a larger value is a mistake, not a request)
+MAX_THREADS = 1024
+
+
+@dataclass(frozen=True)
+class Method:
+    """One integration method: its name, its code in the compiled core and its kind."""
+
+    name: str
+    code: int
+    fixed_step: bool
+    doc: str
+
+
+#: every integration method, by name (the compiled core knows them by ``code``)
+METHODS: dict[str, Method] = {
+    m.name: m
+    for m in (
+        Method("rk4", 0, True, "classical Runge-Kutta 4, fixed step dt"),
+        Method("ab4", 1, True, "Adams-Bashforth 4, started with RK4 and restarted at every breakpoint"),
+        Method("dopri5", 2, False, "Dormand-Prince 5(4), Hairer's step control, 4th-order dense output"),
+    )
+}
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    """Integration options, validated on construction.
+
+    Attributes
+    ----------
+    method : str
+        A key of :data:`METHODS`: ``"rk4"``, ``"ab4"`` (fixed step ``dt``) or
+        ``"dopri5"`` (adaptive, ``rtol``/``atol``).
+    dt : float or None
+        Step of the fixed-step methods, s (required by them, refused by the others).
+    rtol, atol : float
+        Relative and absolute tolerances of the adaptive method.
+    h0, hmax : float or None
+        First and largest adaptive step, s (default: automatic, unbounded).
+    max_steps : int
+        Limit on the number of steps of every method (fixed-step runs that
+        would need more are refused before they start).
+    divergence_bound : float
+        A state beyond this magnitude (or non-finite) stops the run.
+    """
+
+    method: str = "dopri5"
+    dt: float | None = None
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    h0: float | None = None
+    hmax: float | None = None
+    max_steps: int = 10_000_000
+    divergence_bound: float = 1e8
+
+    def __post_init__(self):
+        if not isinstance(self.method, str) or self.method not in METHODS:
+            raise ParameterError(f"method must be one of {tuple(METHODS)}, got {self.method!r}")
+        fixed = METHODS[self.method].fixed_step
+        if fixed and self.dt is None:
+            raise ParameterError(f"method {self.method!r} needs a step dt (s)")
+        if not fixed and self.dt is not None:
+            raise ParameterError(f"dt applies to fixed-step methods; {self.method} uses rtol/atol")
+        set_ = object.__setattr__
+        if self.dt is not None:
+            set_(self, "dt", V.scalar(self.dt, "dt", positive=True))
+        for name in ("rtol", "atol", "divergence_bound"):
+            set_(self, name, V.scalar(getattr(self, name), name, positive=True))
+        for name in ("h0", "hmax"):
+            if getattr(self, name) is not None:
+                set_(self, name, V.scalar(getattr(self, name), name, positive=True))
+        set_(self, "max_steps", V.count(self.max_steps, "max_steps"))
+
+    @property
+    def fixed_step(self) -> bool:
+        """True for the fixed-step methods."""
+        return METHODS[self.method].fixed_step
+
+    def with_(self, **changes) -> SimOptions:
+        """A copy with some options changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            New values of the fields of :class:`SimOptions`.
+        """
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """The options as a JSON-safe dict."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def resolve_options(options: SimOptions | None, **keywords) -> SimOptions:
+    """``options``, or the options the keyword arguments describe (not both)."""
+    given = {k: v for k, v in keywords.items() if v is not None}
+    if options is None:
+        return SimOptions(**given)
+    if not isinstance(options, SimOptions):
+        raise ParameterError(f"options must be a scarapid.SimOptions, got {type(options).__name__}")
+    if given:
+        raise ParameterError(f"give the options either as options= or as keywords, not both ({', '.join(given)})")
+    return options
 
 
 @dataclass
@@ -33,11 +139,11 @@ class SimulationResult:
     t : ndarray, shape (n_times,)
         Output times, s.
     x : ndarray, shape (n_times, n_states)
-        States at the output times.
+        States at the output times (time along the first axis).
     rhs : str
         Generated right-hand side that was integrated.
     method : str
-        Integrator ("rk4", "ab4" or "dopri5").
+        Integrator (a key of :data:`METHODS`).
     params : dict
         Parameter values by name.
     state_names : list of str
@@ -61,7 +167,15 @@ class SimulationResult:
     digest: str = DIGEST
 
     def plot(self, ax=None, states=None):
-        """Plot states against time; returns the matplotlib Axes."""
+        """Plot states against time; returns the matplotlib Axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+        states : list of str, optional
+            Names of the states to draw (default: all).
+        """
         from scarapid.plot import time_response_plot
 
         return time_response_plot(self, ax=ax, states=states)
@@ -87,6 +201,7 @@ class BatchResult:
 
     @property
     def ok(self) -> np.ndarray:
+        """True for every run that succeeded."""
         return self.status == 0
 
 
@@ -96,20 +211,18 @@ class _Plan:
     nx: int
     nu: int
     np_: int
-    method: str
+    options: SimOptions
     timepts: np.ndarray
     breaks: np.ndarray
     fixed: tuple | None  # (t0, h, n_steps, out_every, switch_steps)
 
 
-def _plan(rhs, timepts, method, dt, breakpoints) -> _Plan:
+def _plan(rhs, timepts, options: SimOptions, breakpoints) -> _Plan:
     sig = signature(rhs)
     names = [n for n, _ in sig.inputs]
     if names[0] != "t" or names[1] != "x" or len(names) not in (3, 4):
         raise ParameterError(f"{rhs} is not a right-hand side f(t, x, [u], p): inputs {names}")
     nx, nu = sig.size_in(1), (sig.size_in(2) if len(names) == 4 else 0)
-    if method not in METHODS:
-        raise ParameterError(f"method must be one of {METHODS}, got {method!r}")
     t = V.real_array(timepts, "timepts")
     if t.ndim != 1 or t.size < 2 or not np.all(np.diff(t) > 0):
         raise ParameterError("timepts must be a 1-D strictly increasing array of at least two times (s)")
@@ -119,29 +232,30 @@ def _plan(rhs, timepts, method, dt, breakpoints) -> _Plan:
             f"breakpoints must increase strictly and lie inside ({t[0]:g}, {t[-1]:g}) s, got {b.tolist()}"
         )
     fixed = None
-    if method in ("rk4", "ab4"):
-        if dt is None:
-            raise ParameterError(f"method {method!r} needs a step dt (s)")
-        dt = V.scalar(dt, "dt", positive=True)
+    if options.fixed_step:
+        dt, method = options.dt, options.method
         intervals = np.diff(t)
         k = intervals[0] / dt
-        out_every = max(1, int(round(k)))
-        if abs(k - out_every) > _GRID_TOL * out_every or not np.allclose(
+        out_every = max(1, int(round(k))) if np.isfinite(k) else 0
+        if out_every < 1 or abs(k - out_every) > _GRID_TOL * out_every or not np.allclose(
             intervals, intervals[0], rtol=_GRID_TOL, atol=0
         ):
             raise ParameterError(
                 f"fixed-step {method}: timepts must be uniformly spaced by an integer multiple of dt = {dt:g} s"
             )
         n_steps = out_every * (t.size - 1)
+        if n_steps > options.max_steps:
+            raise ParameterError(
+                f"fixed-step {method}: {n_steps} steps of dt = {dt:g} s over [{t[0]:g}, {t[-1]:g}] s exceed "
+                f"max_steps = {options.max_steps}; raise max_steps or the step"
+            )
         h = (t[-1] - t[0]) / n_steps
         steps = (b - t[0]) / h
         switch = np.round(steps).astype(np.int64)
         if b.size and np.max(np.abs(steps - switch)) > 1e-7:
             raise ParameterError(f"fixed-step {method}: breakpoints must fall on the step grid t0 + k*{h:g} s")
         fixed = (float(t[0]), h, n_steps, out_every, np.ascontiguousarray(switch))
-    elif dt is not None:
-        raise ParameterError("dt applies to fixed-step methods; dopri5 uses rtol/atol")
-    return _Plan(rhs, nx, nu, sig.size_in(len(names) - 1), method, t, b, fixed)
+    return _Plan(rhs, nx, nu, sig.size_in(len(names) - 1), options, t, b, fixed)
 
 
 def _inputs(plan: _Plan, u, batch: int | None) -> np.ndarray:
@@ -167,28 +281,19 @@ def _inputs(plan: _Plan, u, batch: int | None) -> np.ndarray:
     )
 
 
-def _run(plan, x0, u, p, *, rtol, atol, h0, hmax, max_steps, divergence_bound, n_threads, out=None):
+def _run(plan: _Plan, x0, u, p, n_threads: int, out=None):
     B = max(x0.shape[0], p.shape[0], u.shape[0])
     nt = plan.timepts.size
+    if out is None:
+        V.check_allocation(B * nt * plan.nx * 8, f"the states of {B} run(s) x {nt} output times x {plan.nx} states")
     X = V.out_buffer(out, (B, nt, plan.nx))
     stats = np.zeros((B, core.STATS_WIDTH))
+    o = plan.options
+    code = METHODS[o.method].code
     if plan.fixed is not None:
         t0, h, n_steps, out_every, switch = plan.fixed
         core.simulate_fixed(
-            plan.rhs,
-            METHODS.index(plan.method),
-            t0,
-            h,
-            n_steps,
-            out_every,
-            switch,
-            x0,
-            u,
-            p,
-            divergence_bound,
-            n_threads,
-            X,
-            stats,
+            plan.rhs, code, t0, h, n_steps, out_every, switch, x0, u, p, o.divergence_bound, n_threads, X, stats
         )
     else:
         core.simulate_dopri5(
@@ -198,12 +303,12 @@ def _run(plan, x0, u, p, *, rtol, atol, h0, hmax, max_steps, divergence_bound, n
             x0,
             u,
             p,
-            rtol,
-            atol,
-            h0,
-            hmax,
-            max_steps,
-            divergence_bound,
+            o.rtol,
+            o.atol,
+            0.0 if o.h0 is None else o.h0,
+            np.inf if o.hmax is None else o.hmax,
+            o.max_steps,
+            o.divergence_bound,
             n_threads,
             X,
             stats,
@@ -211,27 +316,17 @@ def _run(plan, x0, u, p, *, rtol, atol, h0, hmax, max_steps, divergence_bound, n
     return X, stats
 
 
-def _message(plan: _Plan, row: np.ndarray, divergence_bound: float) -> str:
+def _message(plan: _Plan, row: np.ndarray) -> str:
     status, step, t = int(row[0]), int(row[4]), row[5]
-    msg = f"{plan.rhs} ({plan.method}): {_STATUS.get(status, f'status {status}')} at step {step} (t = {t:.6g} s)"
+    o = plan.options
+    msg = f"{plan.rhs} ({o.method}): {_STATUS.get(status, f'status {status}')} at step {step} (t = {t:.6g} s)"
     if status == 1:
-        msg += f": a state became non-finite or exceeded {divergence_bound:g} in magnitude"
+        msg += f": a state became non-finite or exceeded {o.divergence_bound:g} in magnitude"
         if plan.fixed is not None:
             msg += f"; the step dt = {plan.fixed[1]:g} s is likely beyond the method's stability limit"
     elif status == 3:
         msg += ": the solution is too stiff or diverging for the requested tolerances"
     return msg
-
-
-def _options(rtol, atol, h0, hmax, max_steps, divergence_bound):
-    return dict(
-        rtol=V.scalar(rtol, "rtol", positive=True),
-        atol=V.scalar(atol, "atol", positive=True),
-        h0=0.0 if h0 is None else V.scalar(h0, "h0", positive=True),
-        hmax=np.inf if hmax is None else V.scalar(hmax, "hmax", positive=True),
-        max_steps=int(V.scalar(max_steps, "max_steps", positive=True)),
-        divergence_bound=V.scalar(divergence_bound, "divergence_bound", positive=True),
-    )
 
 
 def simulate(
@@ -241,16 +336,17 @@ def simulate(
     params,
     *,
     u=None,
-    method: str = "dopri5",
+    method: str | None = None,
     dt=None,
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
+    rtol: float | None = None,
+    atol: float | None = None,
     breakpoints=None,
     h0=None,
     hmax=None,
-    max_steps: int = 10_000_000,
-    divergence_bound: float = 1e8,
+    max_steps: int | None = None,
+    divergence_bound: float | None = None,
     state_names=None,
+    options: SimOptions | None = None,
 ) -> SimulationResult:
     """Integrate a generated right-hand side over ``timepts``.
 
@@ -264,27 +360,30 @@ def simulate(
     x0 : array_like
         Initial state.
     params : Arm, mapping or array_like
-        Values of the function's parameters (all of them; no silent defaults).
+        Values of the function's parameters (all of them; no silent defaults;
+        each inside its declared domain).
     u : array_like, optional
         Input: one value (nu,) or one row per segment (n_breakpoints + 1, nu).
-    method : {"rk4", "ab4", "dopri5"}
+    method : {"rk4", "ab4", "dopri5"}, optional
         Fixed-step RK4, Adams-Bashforth 4 (RK4-started) or adaptive
-        Dormand-Prince 5(4).
+        Dormand-Prince 5(4) (the default).
     dt : float, optional
         Step of the fixed-step methods, s.
-    rtol, atol : float
-        Tolerances of dopri5.
+    rtol, atol : float, optional
+        Tolerances of dopri5 (default 1e-8, 1e-10).
     breakpoints : array_like, optional
         Times (s) where u may jump or the rhs is not smooth; the integrator
         restarts there.
     h0, hmax : float, optional
         First and largest dopri5 step, s (default: automatic, unbounded).
-    max_steps : int
-        Limit on dopri5 steps.
-    divergence_bound : float
-        A state beyond this magnitude (or non-finite) stops the run.
+    max_steps : int, optional
+        Limit on the steps of every method (default 10^7).
+    divergence_bound : float, optional
+        A state beyond this magnitude (or non-finite) stops the run (default 1e8).
     state_names : list of str, optional
         Labels for the states.
+    options : SimOptions, optional
+        All integration options at once, instead of the keywords above.
 
     Returns
     -------
@@ -295,23 +394,26 @@ def simulate(
     IntegrationError
         If the run diverges, underflows its step or exceeds ``max_steps``.
     """
-    plan = _plan(rhs, timepts, method, dt, breakpoints)
+    opts = resolve_options(
+        options, method=method, dt=dt, rtol=rtol, atol=atol, h0=h0, hmax=hmax, max_steps=max_steps,
+        divergence_bound=divergence_bound,
+    )  # fmt: skip
+    plan = _plan(rhs, timepts, opts, breakpoints)
     sig = signature(rhs)
     x, _ = V.points(x0, plan.nx, "x0")
     if x.shape[0] != 1:
         raise ParameterError(f"x0 must have shape ({plan.nx},); use simulate_batch for many")
-    p = param_vector(sig.params, params).reshape(1, -1)
+    p = pack_params(sig, params).reshape(1, -1)
     uu = _inputs(plan, u, None)
-    opts = _options(rtol, atol, h0, hmax, max_steps, divergence_bound)
-    X, stats = _run(plan, x, uu, p, n_threads=1, **opts)
+    X, stats = _run(plan, x, uu, p, n_threads=1)
     if stats[0, 0] != 0:
-        raise IntegrationError(_message(plan, stats[0], opts["divergence_bound"]))
+        raise IntegrationError(_message(plan, stats[0]))
     names = list(state_names) if state_names is not None else [f"x{i}" for i in range(plan.nx)]
     return SimulationResult(
         t=plan.timepts,
         x=X[0],
         rhs=rhs,
-        method=method,
+        method=opts.method,
         params=dict(zip(sig.params, p[0].tolist())),
         state_names=names,
         stats={"n_steps": int(stats[0, 1]), "n_rejected": int(stats[0, 2]), "n_feval": int(stats[0, 3])},
@@ -325,54 +427,77 @@ def simulate_batch(
     params,
     *,
     u=None,
-    method: str = "dopri5",
+    method: str | None = None,
     dt=None,
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
+    rtol: float | None = None,
+    atol: float | None = None,
     breakpoints=None,
     h0=None,
     hmax=None,
-    max_steps: int = 10_000_000,
-    divergence_bound: float = 1e8,
+    max_steps: int | None = None,
+    divergence_bound: float | None = None,
     n_threads: int | None = None,
     on_failure: str = "raise",
     out: np.ndarray | None = None,
+    options: SimOptions | None = None,
 ) -> BatchResult:
     """Many simulations of one rhs in compiled code, over threads.
 
-    ``timepts``, ``method``, ``dt``, ``rtol``, ``atol``, ``breakpoints``, ``h0``,
-    ``hmax``, ``max_steps`` and ``divergence_bound`` mean what they mean in
-    :func:`simulate`; the GIL is released for the whole batch.
+    Parameters
+    ----------
+    rhs : str
+        Name of a generated function with inputs (t, x, [u], p).
+    timepts : array_like
+        Output times shared by every run, s.
+    x0 : array_like
+        (nx,) for every run or (n, nx).
+    params : mapping or array_like
+        (np,) or (n, np) in the function's parameter order, or a mapping.
+    u : array_like, optional
+        As in :func:`simulate`, or (n, n_segments, nu) per run.
+    method, dt, rtol, atol, breakpoints, h0, hmax, max_steps, divergence_bound
+        As in :func:`simulate`.
+    n_threads : int, optional
+        Threads sharing the batch (default: all cores); results are bitwise
+        identical for any number.
+    on_failure : {"raise", "flag"}
+        Raise on the first failed run, or return the failures marked in
+        ``status`` and ``failures`` with NaN states.
+    out : ndarray, optional
+        A float64 C-contiguous (n, n_times, nx) array that receives the
+        states without a new allocation (the result's ``x`` is then it).
+    options : SimOptions, optional
+        All integration options at once, instead of the keywords.
 
-    ``x0`` is (nx,) or (n, nx); ``params`` an array (np,) or (n, np) in the
-    function's parameter order, or a mapping; ``u`` as in :func:`simulate` or
-    (n, n_segments, nu). Results are bitwise identical for any ``n_threads``.
-    ``on_failure="raise"`` raises on the first failed run; ``"flag"`` returns
-    them marked in ``status`` and ``failures`` with NaN states. ``out``, a
-    float64 C-contiguous (n, n_times, nx) array, receives the states without a
-    new allocation (the result's ``x`` is then that array).
+    Returns
+    -------
+    BatchResult
     """
     if on_failure not in ("raise", "flag"):
         raise ParameterError(f"on_failure must be 'raise' or 'flag', got {on_failure!r}")
-    plan = _plan(rhs, timepts, method, dt, breakpoints)
+    opts = resolve_options(
+        options, method=method, dt=dt, rtol=rtol, atol=atol, h0=h0, hmax=hmax, max_steps=max_steps,
+        divergence_bound=divergence_bound,
+    )  # fmt: skip
+    plan = _plan(rhs, timepts, opts, breakpoints)
     sig = signature(rhs)
     x, _ = V.points(x0, plan.nx, "x0")
     if isinstance(params, np.ndarray) and params.ndim == 2:
         p = V.real_array(params, "params")
         if p.shape[1] != plan.np_ or p.shape[0] == 0:
             raise ParameterError(f"params must have shape (n, {plan.np_}), got {p.shape}")
+        check_param_rows(sig, p)
     else:
-        p = param_vector(sig.params, params).reshape(1, -1)
+        p = pack_params(sig, params).reshape(1, -1)
     B = V.same_batch((x, "x0"), (p, "params"))
     uu = _inputs(plan, u, B)
     V.same_batch((x, "x0"), (p, "params"), (uu, "u"))
-    threads = (os.cpu_count() or 1) if n_threads is None else int(V.scalar(n_threads, "n_threads", positive=True))
-    opts = _options(rtol, atol, h0, hmax, max_steps, divergence_bound)
-    X, stats = _run(plan, x, uu, p, n_threads=threads, out=out, **opts)
+    threads = (os.cpu_count() or 1) if n_threads is None else V.count(n_threads, "n_threads", maximum=MAX_THREADS)
+    X, stats = _run(plan, x, uu, p, n_threads=threads, out=out)
     status = stats[:, 0].astype(int)
-    failures = {int(i): _message(plan, stats[i], opts["divergence_bound"]) for i in np.flatnonzero(status)}
+    failures = {int(i): _message(plan, stats[i]) for i in np.flatnonzero(status)}
     if failures and on_failure == "raise":
         i = next(iter(failures))
         raise IntegrationError(f"run {i} of {X.shape[0]}: {failures[i]}")
     X[status != 0] = np.nan
-    return BatchResult(t=plan.timepts, x=X, rhs=rhs, method=method, status=status, failures=failures, stats=stats)
+    return BatchResult(t=plan.timepts, x=X, rhs=rhs, method=opts.method, status=status, failures=failures, stats=stats)
