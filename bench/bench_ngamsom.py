@@ -102,14 +102,13 @@ def _sim_entries() -> dict:
     from codegen.models import ngamsom as cg
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.error_dynamics import arm
-    from scarapid.ngamsom.simulate import controller_params, disturbance, initial_state
+    from scarapid.scenario import load_scenario
     from scarapid.simulate import simulate
 
     T = 20.0
-    x0 = initial_state(1)
-    breaks, u = disturbance("++", T)
+    plan = load_scenario("ngamsom-case1").plan
+    rhs, x0, breaks, u, p = plan.rhs, plan.x0, plan.breaks, plan.u, plan.p
     edges = np.concatenate([[0.0], breaks, [T]])
-    p = controller_params("pid")[0]
     prm = arm().params
     k_mp = 0.3 * prm["m2"]
 
@@ -141,13 +140,13 @@ def _sim_entries() -> dict:
 
     rt_ours, x_ours = loosest(
         lambda rt: simulate(
-            "ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt, atol=rt * 1e-2
+            rhs, [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt, atol=rt * 1e-2
         ).x[-1]
     )
 
     def ours_run():
         return simulate(
-            "ngamsom_pid_rhs", [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt_ours, atol=rt_ours * 1e-2
+            rhs, [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt_ours, atol=rt_ours * 1e-2
         ).x[-1]
 
     t_ours = median_of(ours_run, 7)
@@ -156,7 +155,7 @@ def _sim_entries() -> dict:
 
     # CVODES does not restart at CasADi's output grid, so integrate segment by
     # segment: tau in [0, len], t = t0 + tau, with t0 and u as parameters.
-    f = {g.function.name(): g.function for g in cg.build()}["ngamsom_pid_rhs"]
+    f = {g.function.name(): g.function for g in cg.build()}[rhs]
     xs, us, tau, t0s = ca.SX.sym("x", 6), ca.SX.sym("u", 2), ca.SX.sym("tau"), ca.SX.sym("t0")
     ps = ca.SX.sym("p", p.size)
     dae = {"x": xs, "p": ca.vertcat(t0s, us, ps), "t": tau, "ode": f(t0s + tau, xs, us, ps)}

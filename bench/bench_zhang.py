@@ -18,21 +18,22 @@ from scipy.integrate import solve_ivp
 
 import scarapid
 from bench._timing import median_of
-from scarapid.zhang import closed_loop as cl
-from scarapid.zhang import config
+from scarapid.zhang.drive import J_eff_of, drive_of, gains_of
 
 
-def numpy_rhs(s: cl.Setup):
+def numpy_rhs(s):
     """The closed loop (I) in plain NumPy: blended path, closed-form IK, J^-1 maps, SPEC §4 coupling."""
     P = s.arm.params
-    L1, L2, m2, m3 = P["L1"], P["L2"], P["m2"], P["m_p"]
+    L1, L2, m2, m3 = P["L1"], P["L2"], P["m2"], s.payload.mass_kg
     c = (m2 / 2 + m3) * L1 * L2
-    xo, xf = s.path.start, s.path.end
-    tf, tb = s.path.t_f, s.path.t_b
+    path = s.reference.path()
+    xo, xf = path.start, path.end
+    tf, tb = path.t_f, path.t_b
     v = 1 / (tf - tb)
     a = v / tb
-    J, B, r2 = s.J_eff, s.drive.B_eff, s.drive.r**2
-    KP, KI, KD = s.gains.KP, s.gains.KI, s.gains.KD
+    J, B, r2 = J_eff_of(s), drive_of(s).B_eff, drive_of(s).r ** 2
+    g = gains_of(s)
+    KP, KI, KD = g.KP, g.KI, g.KD
 
     def ref(t):
         if t < tb:
@@ -72,25 +73,24 @@ def numpy_rhs(s: cl.Setup):
 
 
 def run() -> dict:
-    setup, req, _, _ = config.build(config.load())
-    ours = median_of(lambda: cl.simulate(setup, check_path=False, requirement=req), 30)
-    p1, x1 = setup.p(), cl.initial_state(setup.p(), "I")
+    setup = scarapid.load_scenario("zhang")
+    ours = median_of(setup.run, 30)
+    plan = setup.plan
+    rhs, p1, x1, u = plan.rhs, plan.p, plan.x0, plan.u[0]
     tt = np.linspace(0, 1, 1001)
     sim_only = median_of(
-        lambda: scarapid.simulate(cl.RHS["I"], tt, x1, p1, method="ab4", dt=1e-3, divergence_bound=1e3), 30
+        lambda: scarapid.simulate(rhs, tt, x1, p1, u=u, method="ab4", dt=1e-3, divergence_bound=1e3), 30
     )
 
     B = 2000
-    p = np.repeat(setup.p().reshape(1, -1), B, axis=0)
-    idx = scarapid.signature(cl.RHS["I"]).params.index("KP1")
+    p = np.repeat(p1.reshape(1, -1), B, axis=0)
+    idx = scarapid.signature(rhs).params.index("KP1")
     p[:, idx] *= np.linspace(0.9, 1.1, B)
-    x0 = cl.initial_state(setup.p(), "I")
+    x0 = x1
     t = np.linspace(0, 1, 1001)
 
     def batch():
-        scarapid.simulate_batch(
-            cl.RHS["I"], t, x0, p, method="ab4", dt=1e-3, divergence_bound=1e3, n_threads=1
-        )
+        scarapid.simulate_batch(rhs, t, x0, p, u=u, method="ab4", dt=1e-3, divergence_bound=1e3, n_threads=1)
 
     batch()
     tb = median_of(batch, 5)
@@ -104,8 +104,9 @@ def run() -> dict:
     sol = scipy_run()
     ts = median_of(scipy_run, 3)
     # sanity: the baseline solves the same problem (tip error at t_f within 1e-3 mm of ours)
-    e_ref = cl.simulate(setup, method="dopri5", requirement=req).metrics["e_tf_mm"]
-    e_sc = np.linalg.norm(cl.tracking_error_mm(setup.p(), tk[-1:], sol.y[:, -1:].T.copy()))
+    e_ref = setup.with_({"simulation.method": "dopri5"}).run().metrics["e_tf_mm"]
+    tip = setup.arm.with_params(m_p=setup.payload.mass_kg).fk(sol.y[:2, -1])
+    e_sc = 1e3 * np.linalg.norm(setup.reference_at([1.0])["P"][0] - tip)
     assert abs(e_sc - e_ref) < 1e-3, (e_sc, e_ref)
     return {
         "zhang_sim_1s_ab4": {

@@ -92,12 +92,7 @@ extern "C" {
 #define casadi_f63 CASADI_PREFIX(f63)
 #define casadi_f64 CASADI_PREFIX(f64)
 #define casadi_f65 CASADI_PREFIX(f65)
-#define casadi_f66 CASADI_PREFIX(f66)
-#define casadi_f67 CASADI_PREFIX(f67)
-#define casadi_f68 CASADI_PREFIX(f68)
-#define casadi_f69 CASADI_PREFIX(f69)
 #define casadi_f7 CASADI_PREFIX(f7)
-#define casadi_f70 CASADI_PREFIX(f70)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
 #define casadi_fmax CASADI_PREFIX(fmax)
@@ -117,7 +112,6 @@ extern "C" {
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s20 CASADI_PREFIX(s20)
 #define casadi_s21 CASADI_PREFIX(s21)
-#define casadi_s22 CASADI_PREFIX(s22)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
@@ -176,24 +170,23 @@ static const casadi_int casadi_s1[3] = {13, 1, 1};
 static const casadi_int casadi_s2[3] = {2, 2, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 static const casadi_int casadi_s4[3] = {4, 1, 1};
-static const casadi_int casadi_s5[3] = {14, 1, 1};
-static const casadi_int casadi_s6[3] = {6, 6, 1};
-static const casadi_int casadi_s7[3] = {6, 2, 1};
-static const casadi_int casadi_s8[3] = {15, 1, 1};
-static const casadi_int casadi_s9[3] = {6, 1, 1};
-static const casadi_int casadi_s10[3] = {27, 1, 1};
-static const casadi_int casadi_s11[3] = {21, 1, 1};
-static const casadi_int casadi_s12[3] = {22, 1, 1};
-static const casadi_int casadi_s13[3] = {36, 1, 1};
-static const casadi_int casadi_s14[3] = {18, 1, 1};
-static const casadi_int casadi_s15[3] = {31, 1, 1};
-static const casadi_int casadi_s16[3] = {32, 1, 1};
-static const casadi_int casadi_s17[3] = {24, 1, 1};
-static const casadi_int casadi_s18[3] = {35, 1, 1};
-static const casadi_int casadi_s19[3] = {19, 1, 1};
-static const casadi_int casadi_s20[3] = {37, 1, 1};
-static const casadi_int casadi_s21[3] = {33, 1, 1};
-static const casadi_int casadi_s22[3] = {25, 1, 1};
+static const casadi_int casadi_s5[3] = {4, 4, 1};
+static const casadi_int casadi_s6[3] = {14, 1, 1};
+static const casadi_int casadi_s7[3] = {6, 6, 1};
+static const casadi_int casadi_s8[3] = {6, 2, 1};
+static const casadi_int casadi_s9[3] = {15, 1, 1};
+static const casadi_int casadi_s10[3] = {6, 1, 1};
+static const casadi_int casadi_s11[3] = {36, 1, 1};
+static const casadi_int casadi_s12[3] = {27, 1, 1};
+static const casadi_int casadi_s13[3] = {18, 1, 1};
+static const casadi_int casadi_s14[3] = {31, 1, 1};
+static const casadi_int casadi_s15[3] = {32, 1, 1};
+static const casadi_int casadi_s16[3] = {24, 1, 1};
+static const casadi_int casadi_s17[3] = {35, 1, 1};
+static const casadi_int casadi_s18[3] = {19, 1, 1};
+static const casadi_int casadi_s19[3] = {37, 1, 1};
+static const casadi_int casadi_s20[3] = {33, 1, 1};
+static const casadi_int casadi_s21[3] = {25, 1, 1};
 
 /* ngamsom_mass_matrix:(q[2],p[13])->(M[2x2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -1322,8 +1315,400 @@ CASADI_SYMBOL_EXPORT int ngamsom_inverse_dynamics_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* ngamsom_energy:(q[2],qd[2],p[13])->(T,V) */
+/* ngamsom_forward_dynamics_jac:(q[2],qd[2],tau[2],p[13])->(dqdd_dq[2x2],dqdd_dqd[2x2],dqdd_dtau[2x2]) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46;
+  a00=arg[3]? arg[3][7] : 0;
+  a01=arg[3]? arg[3][9] : 0;
+  a00=(a00+a01);
+  a01=arg[0]? arg[0][1] : 0;
+  a02=cos(a01);
+  a03=arg[3]? arg[3][1] : 0;
+  a04=5.0000000000000000e-01;
+  a05=arg[3]? arg[3][8] : 0;
+  a06=(a04*a05);
+  a07=(a03*a02);
+  a08=(2.*a07);
+  a08=(a06*a08);
+  a09=(a03*a08);
+  a10=(a02*a09);
+  a11=sin(a01);
+  a12=(a03*a11);
+  a13=(2.*a12);
+  a13=(a06*a13);
+  a13=(a03*a13);
+  a14=(a11*a13);
+  a15=(a10+a14);
+  a16=(a00+a15);
+  a17=arg[3]? arg[3][3] : 0;
+  a18=arg[3]? arg[3][5] : 0;
+  a19=(a04*a18);
+  a20=(a17*a02);
+  a21=(2.*a20);
+  a21=(a19*a21);
+  a22=(a17*a21);
+  a23=(a02*a22);
+  a24=(a17*a11);
+  a25=(2.*a24);
+  a25=(a19*a25);
+  a25=(a17*a25);
+  a26=(a11*a25);
+  a27=(a23+a26);
+  a16=(a16+a27);
+  a28=arg[3]? arg[3][6] : 0;
+  a28=(a00+a28);
+  a29=arg[3]? arg[3][0] : 0;
+  a30=(a29+a07);
+  a30=(2.*a30);
+  a30=(a06*a30);
+  a31=(a29*a30);
+  a28=(a28+a31);
+  a30=(a03*a30);
+  a31=(a02*a30);
+  a31=(a31+a14);
+  a28=(a28+a31);
+  a31=(a29+a20);
+  a31=(2.*a31);
+  a31=(a19*a31);
+  a14=(a29*a31);
+  a28=(a28+a14);
+  a31=(a17*a31);
+  a14=(a02*a31);
+  a14=(a14+a26);
+  a28=(a28+a14);
+  a14=arg[3]? arg[3][2] : 0;
+  a26=arg[3]? arg[3][4] : 0;
+  a32=(a04*a26);
+  a33=(2.*a14);
+  a32=(a32*a33);
+  a32=(a14*a32);
+  a28=(a28+a32);
+  a32=(a28*a16);
+  a08=(a29*a08);
+  a00=(a00+a08);
+  a00=(a00+a15);
+  a21=(a29*a21);
+  a00=(a00+a21);
+  a00=(a00+a27);
+  a27=casadi_sq(a00);
+  a32=(a32-a27);
+  a27=(a16/a32);
+  a21=arg[3]? arg[3][12] : 0;
+  a05=(a05*a21);
+  a15=(a03*a05);
+  a18=(a18*a21);
+  a08=(a17*a18);
+  a15=(a15+a08);
+  a08=arg[0]? arg[0][0] : 0;
+  a01=(a08+a01);
+  a33=sin(a01);
+  a33=(a15*a33);
+  a05=(a05+a18);
+  a05=(a29*a05);
+  a26=(a26*a21);
+  a14=(a14*a26);
+  a05=(a05+a14);
+  a14=sin(a08);
+  a14=(a05*a14);
+  a14=(a33+a14);
+  a26=(a27*a14);
+  a21=(a00/a32);
+  a18=(a21*a33);
+  a26=(a26-a18);
+  if (res[0]!=0) res[0][0]=a26;
+  a26=(a28/a32);
+  a18=(a26*a33);
+  a14=(a21*a14);
+  a18=(a18-a14);
+  if (res[0]!=0) res[0][1]=a18;
+  a18=arg[2]? arg[2][0] : 0;
+  a12=(-a12);
+  a12=(2.*a12);
+  a12=(a06*a12);
+  a14=(a29*a12);
+  a12=(a03*a12);
+  a34=(a02*a12);
+  a35=(a30*a11);
+  a35=(a34-a35);
+  a36=(a13*a02);
+  a37=(a11*a09);
+  a36=(a36+a37);
+  a35=(a35+a36);
+  a35=(a14+a35);
+  a24=(-a24);
+  a24=(2.*a24);
+  a24=(a19*a24);
+  a37=(a29*a24);
+  a35=(a35+a37);
+  a24=(a17*a24);
+  a38=(a02*a24);
+  a39=(a31*a11);
+  a39=(a38-a39);
+  a40=(a25*a02);
+  a41=(a11*a22);
+  a40=(a40+a41);
+  a39=(a39+a40);
+  a35=(a35+a39);
+  a39=(a04*a35);
+  a41=arg[1]? arg[1][1] : 0;
+  a42=(a39*a41);
+  a43=arg[1]? arg[1][0] : 0;
+  a44=(a42*a43);
+  a45=(a39*a43);
+  a46=(a09*a11);
+  a34=(a34-a46);
+  a34=(a34+a36);
+  a14=(a14+a34);
+  a14=(a14+a37);
+  a37=(a22*a11);
+  a38=(a38-a37);
+  a38=(a38+a40);
+  a14=(a14+a38);
+  a40=(a14*a41);
+  a40=(a45+a40);
+  a37=(a40*a41);
+  a44=(a44+a37);
+  a01=cos(a01);
+  a01=(a01*a15);
+  a08=cos(a08);
+  a08=(a08*a05);
+  a08=(a01+a08);
+  a44=(a44+a08);
+  a08=arg[3]? arg[3][10] : 0;
+  a05=(a08*a43);
+  a44=(a44+a05);
+  a18=(a18-a44);
+  a34=(a34+a38);
+  a38=(a34/a32);
+  a44=(a27/a32);
+  a16=(a16*a35);
+  a28=(a28*a34);
+  a16=(a16+a28);
+  a00=(2.*a00);
+  a00=(a00*a14);
+  a16=(a16-a00);
+  a44=(a44*a16);
+  a38=(a38-a44);
+  a38=(a18*a38);
+  a07=(-a07);
+  a07=(2.*a07);
+  a06=(a06*a07);
+  a07=(a29*a06);
+  a03=(a03*a06);
+  a03=(a02*a03);
+  a06=(a12*a11);
+  a03=(a03-a06);
+  a12=(a11*a12);
+  a30=(a30*a02);
+  a30=(a12+a30);
+  a30=(a03-a30);
+  a13=(a13*a11);
+  a10=(a10-a13);
+  a09=(a09*a02);
+  a13=(a09+a12);
+  a10=(a10+a13);
+  a30=(a30+a10);
+  a30=(a07+a30);
+  a20=(-a20);
+  a20=(2.*a20);
+  a19=(a19*a20);
+  a29=(a29*a19);
+  a30=(a30+a29);
+  a17=(a17*a19);
+  a17=(a02*a17);
+  a19=(a24*a11);
+  a17=(a17-a19);
+  a24=(a11*a24);
+  a31=(a31*a02);
+  a31=(a24+a31);
+  a31=(a17-a31);
+  a25=(a25*a11);
+  a23=(a23-a25);
+  a22=(a22*a02);
+  a02=(a22+a24);
+  a23=(a23+a02);
+  a31=(a31+a23);
+  a30=(a30+a31);
+  a30=(a04*a30);
+  a31=(a41*a30);
+  a31=(a43*a31);
+  a30=(a43*a30);
+  a12=(a12+a09);
+  a03=(a03-a12);
+  a03=(a03+a10);
+  a07=(a07+a03);
+  a07=(a07+a29);
+  a24=(a24+a22);
+  a17=(a17-a24);
+  a17=(a17+a23);
+  a07=(a07+a17);
+  a07=(a41*a07);
+  a07=(a30+a07);
+  a07=(a41*a07);
+  a31=(a31+a07);
+  a31=(a31-a33);
+  a07=(a27*a31);
+  a38=(a38-a07);
+  a07=arg[2]? arg[2][1] : 0;
+  a34=(a04*a34);
+  a23=(a34*a41);
+  a23=(a23*a41);
+  a45=(a45*a43);
+  a23=(a23-a45);
+  a23=(a23+a01);
+  a01=arg[3]? arg[3][11] : 0;
+  a45=(a01*a41);
+  a23=(a23+a45);
+  a07=(a07-a23);
+  a23=(a14/a32);
+  a45=(a21/a32);
+  a45=(a45*a16);
+  a23=(a23-a45);
+  a45=(a07*a23);
+  a03=(a03+a17);
+  a04=(a04*a03);
+  a04=(a41*a04);
+  a04=(a41*a04);
+  a30=(a43*a30);
+  a04=(a04-a30);
+  a04=(a04-a33);
+  a33=(a21*a04);
+  a45=(a45-a33);
+  a38=(a38-a45);
+  if (res[0]!=0) res[0][2]=a38;
+  a35=(a35/a32);
+  a32=(a26/a32);
+  a32=(a32*a16);
+  a35=(a35-a32);
+  a07=(a07*a35);
+  a04=(a26*a04);
+  a07=(a07-a04);
+  a18=(a18*a23);
+  a31=(a21*a31);
+  a18=(a18-a31);
+  a07=(a07-a18);
+  if (res[0]!=0) res[0][3]=a07;
+  a43=(a43*a39);
+  a39=(2.*a43);
+  a07=(a21*a39);
+  a42=(2.*a42);
+  a42=(a42+a08);
+  a08=(a27*a42);
+  a07=(a07+a08);
+  a07=(-a07);
+  if (res[1]!=0) res[1][0]=a07;
+  a42=(a21*a42);
+  a39=(a26*a39);
+  a42=(a42+a39);
+  if (res[1]!=0) res[1][1]=a42;
+  a34=(a41*a34);
+  a34=(2.*a34);
+  a34=(a34+a01);
+  a01=(a21*a34);
+  a41=(a41*a14);
+  a41=(a41+a40);
+  a43=(a43+a41);
+  a41=(a27*a43);
+  a01=(a01-a41);
+  if (res[1]!=0) res[1][2]=a01;
+  a43=(a21*a43);
+  a34=(a26*a34);
+  a43=(a43-a34);
+  if (res[1]!=0) res[1][3]=a43;
+  if (res[2]!=0) res[2][0]=a27;
+  a21=(-a21);
+  if (res[2]!=0) res[2][1]=a21;
+  if (res[2]!=0) res[2][2]=a21;
+  if (res[2]!=0) res[2][3]=a26;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_forward_dynamics_jac(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_forward_dynamics_jac_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_forward_dynamics_jac_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_forward_dynamics_jac_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_forward_dynamics_jac_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_forward_dynamics_jac_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_forward_dynamics_jac_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_forward_dynamics_jac_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_forward_dynamics_jac_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_forward_dynamics_jac_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "dqdd_dq";
+    case 1: return "dqdd_dqd";
+    case 2: return "dqdd_dtau";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_forward_dynamics_jac_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_forward_dynamics_jac_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s2;
+    case 2: return casadi_s2;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_forward_dynamics_jac_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_forward_dynamics_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* ngamsom_energy:(q[2],qd[2],p[13])->(T,V) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=5.0000000000000000e-01;
@@ -1396,7 +1781,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_energy_checkout(void) {
@@ -1473,7 +1858,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_energy_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* ngamsom_rhs:(t,x[4],u[2],p[13])->(xdot[4]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31;
@@ -1650,7 +2035,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_rhs_checkout(void) {
@@ -1726,8 +2111,401 @@ CASADI_SYMBOL_EXPORT int ngamsom_rhs_work_bytes(casadi_int *sz_arg, casadi_int* 
   return 0;
 }
 
+/* ngamsom_rhs_jac_x:(t,x[4],u[2],p[13])->(A[4x4]) */
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  a01=arg[3]? arg[3][7] : 0;
+  a02=arg[3]? arg[3][9] : 0;
+  a01=(a01+a02);
+  a02=arg[1]? arg[1][1] : 0;
+  a03=cos(a02);
+  a04=arg[3]? arg[3][1] : 0;
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][8] : 0;
+  a07=(a05*a06);
+  a08=(a04*a03);
+  a09=(2.*a08);
+  a09=(a07*a09);
+  a10=(a04*a09);
+  a11=(a03*a10);
+  a12=sin(a02);
+  a13=(a04*a12);
+  a14=(2.*a13);
+  a14=(a07*a14);
+  a14=(a04*a14);
+  a15=(a12*a14);
+  a16=(a11+a15);
+  a17=(a01+a16);
+  a18=arg[3]? arg[3][3] : 0;
+  a19=arg[3]? arg[3][5] : 0;
+  a20=(a05*a19);
+  a21=(a18*a03);
+  a22=(2.*a21);
+  a22=(a20*a22);
+  a23=(a18*a22);
+  a24=(a03*a23);
+  a25=(a18*a12);
+  a26=(2.*a25);
+  a26=(a20*a26);
+  a26=(a18*a26);
+  a27=(a12*a26);
+  a28=(a24+a27);
+  a17=(a17+a28);
+  a29=arg[3]? arg[3][6] : 0;
+  a29=(a01+a29);
+  a30=arg[3]? arg[3][0] : 0;
+  a31=(a30+a08);
+  a31=(2.*a31);
+  a31=(a07*a31);
+  a32=(a30*a31);
+  a29=(a29+a32);
+  a31=(a04*a31);
+  a32=(a03*a31);
+  a32=(a32+a15);
+  a29=(a29+a32);
+  a32=(a30+a21);
+  a32=(2.*a32);
+  a32=(a20*a32);
+  a15=(a30*a32);
+  a29=(a29+a15);
+  a32=(a18*a32);
+  a15=(a03*a32);
+  a15=(a15+a27);
+  a29=(a29+a15);
+  a15=arg[3]? arg[3][2] : 0;
+  a27=arg[3]? arg[3][4] : 0;
+  a33=(a05*a27);
+  a34=(2.*a15);
+  a33=(a33*a34);
+  a33=(a15*a33);
+  a29=(a29+a33);
+  a33=(a29*a17);
+  a09=(a30*a09);
+  a01=(a01+a09);
+  a01=(a01+a16);
+  a22=(a30*a22);
+  a01=(a01+a22);
+  a01=(a01+a28);
+  a28=casadi_sq(a01);
+  a33=(a33-a28);
+  a28=(a17/a33);
+  a22=arg[3]? arg[3][12] : 0;
+  a06=(a06*a22);
+  a16=(a04*a06);
+  a19=(a19*a22);
+  a09=(a18*a19);
+  a16=(a16+a09);
+  a09=arg[1]? arg[1][0] : 0;
+  a02=(a09+a02);
+  a34=sin(a02);
+  a34=(a16*a34);
+  a06=(a06+a19);
+  a06=(a30*a06);
+  a27=(a27*a22);
+  a15=(a15*a27);
+  a06=(a06+a15);
+  a15=sin(a09);
+  a15=(a06*a15);
+  a15=(a34+a15);
+  a27=(a28*a15);
+  a22=(a01/a33);
+  a19=(a22*a34);
+  a27=(a27-a19);
+  if (res[0]!=0) res[0][2]=a27;
+  a27=(a29/a33);
+  a19=(a27*a34);
+  a15=(a22*a15);
+  a19=(a19-a15);
+  if (res[0]!=0) res[0][3]=a19;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  a19=arg[2]? arg[2][0] : 0;
+  a13=(-a13);
+  a13=(2.*a13);
+  a13=(a07*a13);
+  a15=(a30*a13);
+  a13=(a04*a13);
+  a35=(a03*a13);
+  a36=(a31*a12);
+  a36=(a35-a36);
+  a37=(a14*a03);
+  a38=(a12*a10);
+  a37=(a37+a38);
+  a36=(a36+a37);
+  a36=(a15+a36);
+  a25=(-a25);
+  a25=(2.*a25);
+  a25=(a20*a25);
+  a38=(a30*a25);
+  a36=(a36+a38);
+  a25=(a18*a25);
+  a39=(a03*a25);
+  a40=(a32*a12);
+  a40=(a39-a40);
+  a41=(a26*a03);
+  a42=(a12*a23);
+  a41=(a41+a42);
+  a40=(a40+a41);
+  a36=(a36+a40);
+  a40=(a05*a36);
+  a42=arg[1]? arg[1][3] : 0;
+  a43=(a40*a42);
+  a44=arg[1]? arg[1][2] : 0;
+  a45=(a43*a44);
+  a46=(a40*a44);
+  a47=(a10*a12);
+  a35=(a35-a47);
+  a35=(a35+a37);
+  a15=(a15+a35);
+  a15=(a15+a38);
+  a38=(a23*a12);
+  a39=(a39-a38);
+  a39=(a39+a41);
+  a15=(a15+a39);
+  a41=(a15*a42);
+  a41=(a46+a41);
+  a38=(a41*a42);
+  a45=(a45+a38);
+  a02=cos(a02);
+  a02=(a02*a16);
+  a09=cos(a09);
+  a09=(a09*a06);
+  a09=(a02+a09);
+  a45=(a45+a09);
+  a09=arg[3]? arg[3][10] : 0;
+  a06=(a09*a44);
+  a45=(a45+a06);
+  a19=(a19-a45);
+  a35=(a35+a39);
+  a39=(a35/a33);
+  a45=(a28/a33);
+  a17=(a17*a36);
+  a29=(a29*a35);
+  a17=(a17+a29);
+  a01=(2.*a01);
+  a01=(a01*a15);
+  a17=(a17-a01);
+  a45=(a45*a17);
+  a39=(a39-a45);
+  a39=(a19*a39);
+  a08=(-a08);
+  a08=(2.*a08);
+  a07=(a07*a08);
+  a08=(a30*a07);
+  a04=(a04*a07);
+  a04=(a03*a04);
+  a07=(a13*a12);
+  a04=(a04-a07);
+  a13=(a12*a13);
+  a31=(a31*a03);
+  a31=(a13+a31);
+  a31=(a04-a31);
+  a14=(a14*a12);
+  a11=(a11-a14);
+  a10=(a10*a03);
+  a14=(a10+a13);
+  a11=(a11+a14);
+  a31=(a31+a11);
+  a31=(a08+a31);
+  a21=(-a21);
+  a21=(2.*a21);
+  a20=(a20*a21);
+  a30=(a30*a20);
+  a31=(a31+a30);
+  a18=(a18*a20);
+  a18=(a03*a18);
+  a20=(a25*a12);
+  a18=(a18-a20);
+  a25=(a12*a25);
+  a32=(a32*a03);
+  a32=(a25+a32);
+  a32=(a18-a32);
+  a26=(a26*a12);
+  a24=(a24-a26);
+  a23=(a23*a03);
+  a03=(a23+a25);
+  a24=(a24+a03);
+  a32=(a32+a24);
+  a31=(a31+a32);
+  a31=(a05*a31);
+  a32=(a42*a31);
+  a32=(a44*a32);
+  a31=(a44*a31);
+  a13=(a13+a10);
+  a04=(a04-a13);
+  a04=(a04+a11);
+  a08=(a08+a04);
+  a08=(a08+a30);
+  a25=(a25+a23);
+  a18=(a18-a25);
+  a18=(a18+a24);
+  a08=(a08+a18);
+  a08=(a42*a08);
+  a08=(a31+a08);
+  a08=(a42*a08);
+  a32=(a32+a08);
+  a32=(a32-a34);
+  a08=(a28*a32);
+  a39=(a39-a08);
+  a08=arg[2]? arg[2][1] : 0;
+  a35=(a05*a35);
+  a24=(a35*a42);
+  a24=(a24*a42);
+  a46=(a46*a44);
+  a24=(a24-a46);
+  a24=(a24+a02);
+  a02=arg[3]? arg[3][11] : 0;
+  a46=(a02*a42);
+  a24=(a24+a46);
+  a08=(a08-a24);
+  a24=(a15/a33);
+  a46=(a22/a33);
+  a46=(a46*a17);
+  a24=(a24-a46);
+  a46=(a08*a24);
+  a04=(a04+a18);
+  a05=(a05*a04);
+  a05=(a42*a05);
+  a05=(a42*a05);
+  a31=(a44*a31);
+  a05=(a05-a31);
+  a05=(a05-a34);
+  a34=(a22*a05);
+  a46=(a46-a34);
+  a39=(a39-a46);
+  if (res[0]!=0) res[0][6]=a39;
+  a36=(a36/a33);
+  a33=(a27/a33);
+  a33=(a33*a17);
+  a36=(a36-a33);
+  a08=(a08*a36);
+  a05=(a27*a05);
+  a08=(a08-a05);
+  a19=(a19*a24);
+  a32=(a22*a32);
+  a19=(a19-a32);
+  a08=(a08-a19);
+  if (res[0]!=0) res[0][7]=a08;
+  a08=1.;
+  if (res[0]!=0) res[0][8]=a08;
+  if (res[0]!=0) res[0][9]=a00;
+  a44=(a44*a40);
+  a40=(2.*a44);
+  a19=(a22*a40);
+  a43=(2.*a43);
+  a43=(a43+a09);
+  a09=(a28*a43);
+  a19=(a19+a09);
+  a19=(-a19);
+  if (res[0]!=0) res[0][10]=a19;
+  a43=(a22*a43);
+  a40=(a27*a40);
+  a43=(a43+a40);
+  if (res[0]!=0) res[0][11]=a43;
+  if (res[0]!=0) res[0][12]=a00;
+  if (res[0]!=0) res[0][13]=a08;
+  a35=(a42*a35);
+  a35=(2.*a35);
+  a35=(a35+a02);
+  a02=(a22*a35);
+  a42=(a42*a15);
+  a42=(a42+a41);
+  a44=(a44+a42);
+  a28=(a28*a44);
+  a02=(a02-a28);
+  if (res[0]!=0) res[0][14]=a02;
+  a22=(a22*a44);
+  a27=(a27*a35);
+  a22=(a22-a27);
+  if (res[0]!=0) res[0][15]=a22;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f9(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void ngamsom_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int ngamsom_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real ngamsom_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* ngamsom_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s4;
+    case 2: return casadi_s0;
+    case 3: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int ngamsom_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* ngamsom_fk:(q[2],p[13])->(pos[2]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -1750,7 +2528,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_fk(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f10(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_fk_checkout(void) {
@@ -1823,7 +2601,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_fk_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* ngamsom_jacobian:(q[2],p[13])->(J[2x2]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -1850,7 +2628,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_jacobian_checkout(void) {
@@ -1923,7 +2701,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_jacobian_work_bytes(casadi_int *sz_arg, casadi_
 }
 
 /* ngamsom_fk_vel:(q[2],qd[2],p[13])->(v[2]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
   a0=arg[2]? arg[2][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -1955,7 +2733,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_fk_vel(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_fk_vel_checkout(void) {
@@ -2030,7 +2808,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_fk_vel_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* ngamsom_fk_acc:(q[2],qd[2],qdd[2],p[13])->(a[2]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=arg[3]? arg[3][0] : 0;
@@ -2084,7 +2862,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_fk_acc(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_fk_acc_checkout(void) {
@@ -2161,7 +2939,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_fk_acc_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* ngamsom_ik:(pos[2],branch,p[13])->(q[2]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][1] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -2203,7 +2981,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_ik(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_ik_checkout(void) {
@@ -2278,7 +3056,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_ik_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* ngamsom_ik_vel:(q[2],v[2],p[13])->(qd[2]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][1] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -2317,7 +3095,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_ik_vel(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_ik_vel_checkout(void) {
@@ -2392,7 +3170,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_ik_vel_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* ngamsom_ik_acc:(q[2],qd[2],a[2],p[13])->(qdd[2]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=arg[3]? arg[3][1] : 0;
@@ -2453,7 +3231,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_ik_acc(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_ik_acc_checkout(void) {
@@ -2530,7 +3308,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_ik_acc_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* ngamsom_error_lin:(t,mp,p[14])->(A[6x6],B[6x2]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -3347,7 +4125,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_error_lin(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_error_lin_checkout(void) {
@@ -3394,15 +4172,15 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_error_lin_sparsity_in(casadi_int 
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s3;
-    case 2: return casadi_s5;
+    case 2: return casadi_s6;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_error_lin_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
-    case 1: return casadi_s7;
+    case 0: return casadi_s7;
+    case 1: return casadi_s8;
     default: return 0;
   }
 }
@@ -3424,7 +4202,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_error_lin_work_bytes(casadi_int *sz_arg, casadi
 }
 
 /* ngamsom_perturbation:(t,u[2],p[15])->(w[6]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30;
@@ -3611,7 +4389,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_perturbation(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_perturbation_checkout(void) {
@@ -3657,14 +4435,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_perturbation_sparsity_in(casadi_i
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s8;
+    case 2: return casadi_s9;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_perturbation_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -3685,1836 +4463,8 @@ CASADI_SYMBOL_EXPORT int ngamsom_perturbation_work_bytes(casadi_int *sz_arg, cas
   return 0;
 }
 
-/* ngamsom_payload:(t,p[15])->(mp_Ip[2]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a0, a1, a2;
-  a0=arg[1]? arg[1][13] : 0;
-  a1=arg[0]? arg[0][0] : 0;
-  a1=sin(a1);
-  a2=1.;
-  a1=(a1+a2);
-  a0=(a0*a1);
-  if (res[0]!=0) res[0][0]=a0;
-  a1=arg[1]? arg[1][14] : 0;
-  a1=(a1*a0);
-  if (res[0]!=0) res[0][1]=a1;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_payload(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f17(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_payload_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_payload_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_payload_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_payload_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_payload_n_in(void) { return 2;}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_payload_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real ngamsom_payload_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_payload_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_payload_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "mp_Ip";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_payload_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s8;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_payload_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_payload_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 2;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_payload_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* ngamsom_pid_rhs:(t,x[6],u[2],p[27])->(xdot[6]) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37;
-  a00=arg[1]? arg[1][2] : 0;
-  if (res[0]!=0) res[0][0]=a00;
-  a01=arg[1]? arg[1][3] : 0;
-  if (res[0]!=0) res[0][1]=a01;
-  a02=arg[1]? arg[1][4] : 0;
-  if (res[0]!=0) res[0][2]=a02;
-  a03=arg[1]? arg[1][5] : 0;
-  if (res[0]!=0) res[0][3]=a03;
-  a04=arg[0]? arg[0][0] : 0;
-  a05=sin(a04);
-  a06=arg[3]? arg[3][7] : 0;
-  a07=arg[3]? arg[3][14] : 0;
-  a08=arg[3]? arg[3][13] : 0;
-  a09=1.;
-  a09=(a05+a09);
-  a08=(a08*a09);
-  a07=(a07*a08);
-  a06=(a06+a07);
-  a04=cos(a04);
-  a07=(a04-a01);
-  a09=cos(a07);
-  a10=arg[3]? arg[3][1] : 0;
-  a11=5.0000000000000000e-01;
-  a12=(a11*a08);
-  a13=(a10*a09);
-  a14=(2.*a13);
-  a14=(a12*a14);
-  a15=(a10*a14);
-  a16=(a09*a15);
-  a17=sin(a07);
-  a18=(a10*a17);
-  a19=(2.*a18);
-  a19=(a12*a19);
-  a19=(a10*a19);
-  a20=(a17*a19);
-  a16=(a16+a20);
-  a21=(a06+a16);
-  a22=arg[3]? arg[3][3] : 0;
-  a23=arg[3]? arg[3][5] : 0;
-  a24=(a11*a23);
-  a25=(a22*a09);
-  a26=(2.*a25);
-  a26=(a24*a26);
-  a27=(a22*a26);
-  a28=(a09*a27);
-  a29=(a22*a17);
-  a30=(2.*a29);
-  a30=(a24*a30);
-  a30=(a22*a30);
-  a31=(a17*a30);
-  a28=(a28+a31);
-  a21=(a21+a28);
-  a32=arg[3]? arg[3][6] : 0;
-  a32=(a06+a32);
-  a33=arg[3]? arg[3][0] : 0;
-  a13=(a33+a13);
-  a13=(2.*a13);
-  a13=(a12*a13);
-  a34=(a33*a13);
-  a32=(a32+a34);
-  a13=(a10*a13);
-  a34=(a09*a13);
-  a34=(a34+a20);
-  a32=(a32+a34);
-  a25=(a33+a25);
-  a25=(2.*a25);
-  a25=(a24*a25);
-  a34=(a33*a25);
-  a32=(a32+a34);
-  a25=(a22*a25);
-  a34=(a09*a25);
-  a34=(a34+a31);
-  a32=(a32+a34);
-  a34=arg[3]? arg[3][2] : 0;
-  a31=arg[3]? arg[3][4] : 0;
-  a20=(a11*a31);
-  a35=(2.*a34);
-  a20=(a20*a35);
-  a20=(a34*a20);
-  a32=(a32+a20);
-  a20=(a32*a21);
-  a14=(a33*a14);
-  a06=(a06+a14);
-  a06=(a06+a16);
-  a26=(a33*a26);
-  a06=(a06+a26);
-  a06=(a06+a28);
-  a28=casadi_sq(a06);
-  a20=(a20-a28);
-  a21=(a21/a20);
-  a28=arg[2]? arg[2][0] : 0;
-  a26=arg[3]? arg[3][15] : 0;
-  a16=arg[1]? arg[1][0] : 0;
-  a26=(a26*a16);
-  a14=arg[3]? arg[3][16] : 0;
-  a35=arg[1]? arg[1][1] : 0;
-  a14=(a14*a35);
-  a26=(a26+a14);
-  a14=arg[3]? arg[3][17] : 0;
-  a14=(a14*a00);
-  a26=(a26+a14);
-  a14=arg[3]? arg[3][18] : 0;
-  a14=(a14*a01);
-  a26=(a26+a14);
-  a14=arg[3]? arg[3][19] : 0;
-  a14=(a14*a02);
-  a26=(a26+a14);
-  a14=arg[3]? arg[3][20] : 0;
-  a14=(a14*a03);
-  a26=(a26+a14);
-  a28=(a28-a26);
-  a26=(a05-a00);
-  a07=(a26+a07);
-  a07=cos(a07);
-  a14=arg[3]? arg[3][12] : 0;
-  a08=(a08*a14);
-  a36=(a10*a08);
-  a23=(a23*a14);
-  a37=(a22*a23);
-  a36=(a36+a37);
-  a07=(a07*a36);
-  a26=cos(a26);
-  a08=(a08+a23);
-  a08=(a33*a08);
-  a31=(a31*a14);
-  a34=(a34*a31);
-  a08=(a08+a34);
-  a26=(a26*a08);
-  a26=(a07+a26);
-  a18=(-a18);
-  a18=(2.*a18);
-  a12=(a12*a18);
-  a18=(a33*a12);
-  a10=(a10*a12);
-  a10=(a09*a10);
-  a13=(a13*a17);
-  a13=(a10-a13);
-  a19=(a19*a09);
-  a12=(a17*a15);
-  a19=(a19+a12);
-  a13=(a13+a19);
-  a13=(a18+a13);
-  a29=(-a29);
-  a29=(2.*a29);
-  a24=(a24*a29);
-  a33=(a33*a24);
-  a13=(a13+a33);
-  a22=(a22*a24);
-  a22=(a09*a22);
-  a25=(a25*a17);
-  a25=(a22-a25);
-  a30=(a30*a09);
-  a09=(a17*a27);
-  a30=(a30+a09);
-  a25=(a25+a30);
-  a13=(a13+a25);
-  a13=(a11*a13);
-  a25=(a05+a03);
-  a09=(a13*a25);
-  a24=(a04-a02);
-  a09=(a09*a24);
-  a13=(a13*a24);
-  a15=(a15*a17);
-  a10=(a10-a15);
-  a10=(a10+a19);
-  a18=(a18+a10);
-  a18=(a18+a33);
-  a27=(a27*a17);
-  a22=(a22-a27);
-  a22=(a22+a30);
-  a18=(a18+a22);
-  a18=(a18*a25);
-  a18=(a13-a18);
-  a18=(a18*a25);
-  a09=(a09+a18);
-  a26=(a26-a09);
-  a09=arg[3]? arg[3][10] : 0;
-  a09=(a09*a24);
-  a26=(a26+a09);
-  a28=(a28-a26);
-  a21=(a21*a28);
-  a06=(a06/a20);
-  a26=arg[2]? arg[2][1] : 0;
-  a09=arg[3]? arg[3][21] : 0;
-  a09=(a09*a16);
-  a16=arg[3]? arg[3][22] : 0;
-  a16=(a16*a35);
-  a09=(a09+a16);
-  a16=arg[3]? arg[3][23] : 0;
-  a16=(a16*a00);
-  a09=(a09+a16);
-  a16=arg[3]? arg[3][24] : 0;
-  a16=(a16*a01);
-  a09=(a09+a16);
-  a16=arg[3]? arg[3][25] : 0;
-  a16=(a16*a02);
-  a09=(a09+a16);
-  a16=arg[3]? arg[3][26] : 0;
-  a16=(a16*a03);
-  a09=(a09+a16);
-  a26=(a26-a09);
-  a13=(a13*a24);
-  a10=(a10+a22);
-  a11=(a11*a10);
-  a11=(a11*a25);
-  a11=(a11*a25);
-  a13=(a13-a11);
-  a07=(a07-a13);
-  a13=arg[3]? arg[3][11] : 0;
-  a13=(a13*a25);
-  a07=(a07-a13);
-  a26=(a26-a07);
-  a07=(a06*a26);
-  a21=(a21-a07);
-  a05=(a05+a21);
-  a05=(-a05);
-  if (res[0]!=0) res[0][4]=a05;
-  a32=(a32/a20);
-  a32=(a32*a26);
-  a06=(a06*a28);
-  a32=(a32-a06);
-  a04=(a04+a32);
-  a04=(-a04);
-  if (res[0]!=0) res[0][5]=a04;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f18(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_pid_rhs_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_pid_rhs_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_pid_rhs_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_pid_rhs_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_pid_rhs_n_in(void) { return 4;}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_pid_rhs_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real ngamsom_pid_rhs_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_pid_rhs_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "u";
-    case 3: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_pid_rhs_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "xdot";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_pid_rhs_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s9;
-    case 2: return casadi_s0;
-    case 3: return casadi_s10;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_pid_rhs_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s9;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 4;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* ngamsom_pid_torque:(t,x[6],p[27])->(Tc[2]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
-  a0=arg[2]? arg[2][15] : 0;
-  a1=arg[1]? arg[1][0] : 0;
-  a0=(a0*a1);
-  a2=arg[2]? arg[2][16] : 0;
-  a3=arg[1]? arg[1][1] : 0;
-  a2=(a2*a3);
-  a0=(a0+a2);
-  a2=arg[2]? arg[2][17] : 0;
-  a4=arg[1]? arg[1][2] : 0;
-  a2=(a2*a4);
-  a0=(a0+a2);
-  a2=arg[2]? arg[2][18] : 0;
-  a5=arg[1]? arg[1][3] : 0;
-  a2=(a2*a5);
-  a0=(a0+a2);
-  a2=arg[2]? arg[2][19] : 0;
-  a6=arg[1]? arg[1][4] : 0;
-  a2=(a2*a6);
-  a0=(a0+a2);
-  a2=arg[2]? arg[2][20] : 0;
-  a7=arg[1]? arg[1][5] : 0;
-  a2=(a2*a7);
-  a0=(a0+a2);
-  a0=(-a0);
-  if (res[0]!=0) res[0][0]=a0;
-  a0=arg[2]? arg[2][21] : 0;
-  a0=(a0*a1);
-  a1=arg[2]? arg[2][22] : 0;
-  a1=(a1*a3);
-  a0=(a0+a1);
-  a1=arg[2]? arg[2][23] : 0;
-  a1=(a1*a4);
-  a0=(a0+a1);
-  a1=arg[2]? arg[2][24] : 0;
-  a1=(a1*a5);
-  a0=(a0+a1);
-  a1=arg[2]? arg[2][25] : 0;
-  a1=(a1*a6);
-  a0=(a0+a1);
-  a1=arg[2]? arg[2][26] : 0;
-  a1=(a1*a7);
-  a0=(a0+a1);
-  a0=(-a0);
-  if (res[0]!=0) res[0][1]=a0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_pid_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f19(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_pid_torque_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_pid_torque_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_pid_torque_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_pid_torque_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_pid_torque_n_in(void) { return 3;}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_pid_torque_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real ngamsom_pid_torque_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_pid_torque_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_pid_torque_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "Tc";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_pid_torque_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s9;
-    case 2: return casadi_s10;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_pid_torque_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_pid_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_pid_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* ngamsom_smc_rhs:(t,x[6],u[2],p[21])->(xdot[6]) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
-  a00=arg[1]? arg[1][2] : 0;
-  if (res[0]!=0) res[0][0]=a00;
-  a01=arg[1]? arg[1][3] : 0;
-  if (res[0]!=0) res[0][1]=a01;
-  a02=arg[1]? arg[1][4] : 0;
-  if (res[0]!=0) res[0][2]=a02;
-  a03=arg[1]? arg[1][5] : 0;
-  if (res[0]!=0) res[0][3]=a03;
-  a04=arg[0]? arg[0][0] : 0;
-  a05=sin(a04);
-  a06=arg[3]? arg[3][7] : 0;
-  a07=arg[3]? arg[3][14] : 0;
-  a08=arg[3]? arg[3][13] : 0;
-  a09=1.;
-  a10=(a05+a09);
-  a08=(a08*a10);
-  a10=(a07*a08);
-  a10=(a06+a10);
-  a04=cos(a04);
-  a11=(a04-a01);
-  a12=cos(a11);
-  a13=arg[3]? arg[3][1] : 0;
-  a14=5.0000000000000000e-01;
-  a15=(a14*a08);
-  a16=(a13*a12);
-  a17=(2.*a16);
-  a18=(a15*a17);
-  a19=(a13*a18);
-  a20=(a12*a19);
-  a21=sin(a11);
-  a22=(a13*a21);
-  a23=(2.*a22);
-  a24=(a15*a23);
-  a24=(a13*a24);
-  a25=(a21*a24);
-  a20=(a20+a25);
-  a26=(a10+a20);
-  a27=arg[3]? arg[3][3] : 0;
-  a28=arg[3]? arg[3][5] : 0;
-  a29=(a14*a28);
-  a30=(a27*a12);
-  a31=(2.*a30);
-  a31=(a29*a31);
-  a32=(a27*a31);
-  a33=(a12*a32);
-  a34=(a27*a21);
-  a35=(2.*a34);
-  a35=(a29*a35);
-  a35=(a27*a35);
-  a36=(a21*a35);
-  a33=(a33+a36);
-  a26=(a26+a33);
-  a37=arg[3]? arg[3][6] : 0;
-  a38=(a10+a37);
-  a39=arg[3]? arg[3][0] : 0;
-  a16=(a39+a16);
-  a16=(2.*a16);
-  a40=(a15*a16);
-  a41=(a39*a40);
-  a38=(a38+a41);
-  a40=(a13*a40);
-  a41=(a12*a40);
-  a41=(a41+a25);
-  a38=(a38+a41);
-  a30=(a39+a30);
-  a30=(2.*a30);
-  a30=(a29*a30);
-  a41=(a39*a30);
-  a38=(a38+a41);
-  a30=(a27*a30);
-  a25=(a12*a30);
-  a25=(a25+a36);
-  a38=(a38+a25);
-  a36=arg[3]? arg[3][2] : 0;
-  a42=arg[3]? arg[3][4] : 0;
-  a43=(a14*a42);
-  a44=(2.*a36);
-  a43=(a43*a44);
-  a43=(a36*a43);
-  a38=(a38+a43);
-  a44=(a38*a26);
-  a18=(a39*a18);
-  a10=(a10+a18);
-  a10=(a10+a20);
-  a31=(a39*a31);
-  a10=(a10+a31);
-  a10=(a10+a33);
-  a20=casadi_sq(a10);
-  a44=(a44-a20);
-  a26=(a26/a44);
-  a20=arg[3]? arg[3][15] : 0;
-  a07=(a07*a20);
-  a06=(a06+a07);
-  a37=(a06+a37);
-  a07=(a14*a20);
-  a16=(a07*a16);
-  a18=(a39*a16);
-  a37=(a37+a18);
-  a16=(a13*a16);
-  a18=(a12*a16);
-  a23=(a07*a23);
-  a23=(a13*a23);
-  a45=(a21*a23);
-  a18=(a18+a45);
-  a37=(a37+a18);
-  a37=(a37+a41);
-  a37=(a37+a25);
-  a37=(a37+a43);
-  a43=arg[3]? arg[3][16] : 0;
-  a25=(a43*a02);
-  a25=(a25-a05);
-  a41=arg[3]? arg[3][18] : 0;
-  a18=-1.;
-  a43=(a43*a00);
-  a43=(a02+a43);
-  a46=arg[3]? arg[3][20] : 0;
-  a43=(a43/a46);
-  a43=casadi_fmax(a18,a43);
-  a43=casadi_fmin(a09,a43);
-  a41=(a41*a43);
-  a25=(a25+a41);
-  a37=(a37*a25);
-  a17=(a07*a17);
-  a41=(a39*a17);
-  a41=(a06+a41);
-  a17=(a13*a17);
-  a43=(a12*a17);
-  a43=(a43+a45);
-  a41=(a41+a43);
-  a41=(a41+a31);
-  a41=(a41+a33);
-  a31=arg[3]? arg[3][17] : 0;
-  a45=(a31*a03);
-  a45=(a45-a04);
-  a47=arg[3]? arg[3][19] : 0;
-  a31=(a31*a01);
-  a31=(a03+a31);
-  a31=(a31/a46);
-  a18=casadi_fmax(a18,a31);
-  a09=casadi_fmin(a09,a18);
-  a47=(a47*a09);
-  a45=(a45+a47);
-  a47=(a41*a45);
-  a37=(a37+a47);
-  a00=(a05-a00);
-  a11=(a00+a11);
-  a11=cos(a11);
-  a47=arg[3]? arg[3][12] : 0;
-  a20=(a20*a47);
-  a09=(a13*a20);
-  a28=(a28*a47);
-  a18=(a27*a28);
-  a09=(a09+a18);
-  a09=(a11*a09);
-  a00=cos(a00);
-  a20=(a20+a28);
-  a20=(a39*a20);
-  a42=(a42*a47);
-  a36=(a36*a42);
-  a20=(a20+a36);
-  a20=(a00*a20);
-  a20=(a09+a20);
-  a22=(-a22);
-  a22=(2.*a22);
-  a07=(a07*a22);
-  a42=(a39*a07);
-  a07=(a13*a07);
-  a07=(a12*a07);
-  a16=(a16*a21);
-  a16=(a07-a16);
-  a23=(a23*a12);
-  a31=(a21*a17);
-  a23=(a23+a31);
-  a16=(a16+a23);
-  a16=(a42+a16);
-  a34=(-a34);
-  a34=(2.*a34);
-  a29=(a29*a34);
-  a34=(a39*a29);
-  a16=(a16+a34);
-  a27=(a27*a29);
-  a27=(a12*a27);
-  a30=(a30*a21);
-  a30=(a27-a30);
-  a35=(a35*a12);
-  a29=(a21*a32);
-  a35=(a35+a29);
-  a30=(a30+a35);
-  a16=(a16+a30);
-  a16=(a14*a16);
-  a03=(a05+a03);
-  a29=(a16*a03);
-  a02=(a04-a02);
-  a29=(a29*a02);
-  a16=(a16*a02);
-  a17=(a17*a21);
-  a07=(a07-a17);
-  a07=(a07+a23);
-  a42=(a42+a07);
-  a42=(a42+a34);
-  a32=(a32*a21);
-  a27=(a27-a32);
-  a27=(a27+a35);
-  a42=(a42+a27);
-  a42=(a42*a03);
-  a42=(a16-a42);
-  a42=(a42*a03);
-  a29=(a29+a42);
-  a20=(a20-a29);
-  a29=arg[3]? arg[3][10] : 0;
-  a29=(a29*a02);
-  a20=(a20+a29);
-  a37=(a37+a20);
-  a20=arg[2]? arg[2][0] : 0;
-  a37=(a37+a20);
-  a08=(a08*a47);
-  a47=(a13*a08);
-  a47=(a47+a18);
-  a11=(a11*a47);
-  a08=(a08+a28);
-  a08=(a39*a08);
-  a08=(a08+a36);
-  a00=(a00*a08);
-  a00=(a11+a00);
-  a15=(a15*a22);
-  a39=(a39*a15);
-  a13=(a13*a15);
-  a13=(a12*a13);
-  a40=(a40*a21);
-  a40=(a13-a40);
-  a24=(a24*a12);
-  a12=(a21*a19);
-  a24=(a24+a12);
-  a40=(a40+a24);
-  a40=(a39+a40);
-  a40=(a40+a34);
-  a40=(a40+a30);
-  a40=(a14*a40);
-  a30=(a40*a03);
-  a30=(a30*a02);
-  a40=(a40*a02);
-  a19=(a19*a21);
-  a13=(a13-a19);
-  a13=(a13+a24);
-  a39=(a39+a13);
-  a39=(a39+a34);
-  a39=(a39+a27);
-  a39=(a39*a03);
-  a39=(a40-a39);
-  a39=(a39*a03);
-  a30=(a30+a39);
-  a00=(a00-a30);
-  a00=(a00+a29);
-  a37=(a37-a00);
-  a26=(a26*a37);
-  a10=(a10/a44);
-  a41=(a41*a25);
-  a06=(a06+a43);
-  a06=(a06+a33);
-  a06=(a06*a45);
-  a41=(a41+a06);
-  a16=(a16*a02);
-  a07=(a07+a27);
-  a07=(a14*a07);
-  a07=(a07*a03);
-  a07=(a07*a03);
-  a16=(a16-a07);
-  a09=(a09-a16);
-  a16=arg[3]? arg[3][11] : 0;
-  a16=(a16*a03);
-  a09=(a09-a16);
-  a41=(a41+a09);
-  a09=arg[2]? arg[2][1] : 0;
-  a41=(a41+a09);
-  a40=(a40*a02);
-  a13=(a13+a27);
-  a14=(a14*a13);
-  a14=(a14*a03);
-  a14=(a14*a03);
-  a40=(a40-a14);
-  a11=(a11-a40);
-  a11=(a11-a16);
-  a41=(a41-a11);
-  a11=(a10*a41);
-  a26=(a26-a11);
-  a05=(a05+a26);
-  a05=(-a05);
-  if (res[0]!=0) res[0][4]=a05;
-  a38=(a38/a44);
-  a38=(a38*a41);
-  a10=(a10*a37);
-  a38=(a38-a10);
-  a04=(a04+a38);
-  a04=(-a04);
-  if (res[0]!=0) res[0][5]=a04;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f20(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_smc_rhs_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_smc_rhs_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_smc_rhs_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_smc_rhs_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_smc_rhs_n_in(void) { return 4;}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_smc_rhs_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real ngamsom_smc_rhs_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_smc_rhs_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "u";
-    case 3: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_smc_rhs_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "xdot";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_smc_rhs_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s9;
-    case 2: return casadi_s0;
-    case 3: return casadi_s11;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_smc_rhs_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s9;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 4;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* ngamsom_smc_torque:(t,x[6],p[21])->(Tc[2]) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38;
-  a00=arg[2]? arg[2][7] : 0;
-  a01=arg[2]? arg[2][14] : 0;
-  a02=arg[2]? arg[2][15] : 0;
-  a01=(a01*a02);
-  a00=(a00+a01);
-  a01=arg[2]? arg[2][6] : 0;
-  a01=(a00+a01);
-  a03=arg[2]? arg[2][0] : 0;
-  a04=5.0000000000000000e-01;
-  a05=(a04*a02);
-  a06=arg[2]? arg[2][1] : 0;
-  a07=arg[0]? arg[0][0] : 0;
-  a08=cos(a07);
-  a09=arg[1]? arg[1][3] : 0;
-  a10=(a08-a09);
-  a11=cos(a10);
-  a12=(a06*a11);
-  a13=(a03+a12);
-  a13=(2.*a13);
-  a13=(a05*a13);
-  a14=(a03*a13);
-  a01=(a01+a14);
-  a13=(a06*a13);
-  a14=(a11*a13);
-  a15=sin(a10);
-  a16=(a06*a15);
-  a17=(2.*a16);
-  a17=(a05*a17);
-  a17=(a06*a17);
-  a18=(a15*a17);
-  a14=(a14+a18);
-  a01=(a01+a14);
-  a14=arg[2]? arg[2][5] : 0;
-  a19=(a04*a14);
-  a20=arg[2]? arg[2][3] : 0;
-  a21=(a20*a11);
-  a22=(a03+a21);
-  a22=(2.*a22);
-  a22=(a19*a22);
-  a23=(a03*a22);
-  a01=(a01+a23);
-  a22=(a20*a22);
-  a23=(a11*a22);
-  a24=(a20*a15);
-  a25=(2.*a24);
-  a25=(a19*a25);
-  a25=(a20*a25);
-  a26=(a15*a25);
-  a23=(a23+a26);
-  a01=(a01+a23);
-  a23=arg[2]? arg[2][2] : 0;
-  a27=arg[2]? arg[2][4] : 0;
-  a28=(a04*a27);
-  a29=(2.*a23);
-  a28=(a28*a29);
-  a28=(a23*a28);
-  a01=(a01+a28);
-  a28=arg[2]? arg[2][16] : 0;
-  a29=arg[1]? arg[1][4] : 0;
-  a30=(a28*a29);
-  a07=sin(a07);
-  a30=(a30-a07);
-  a31=arg[2]? arg[2][18] : 0;
-  a32=1.;
-  a33=-1.;
-  a34=arg[1]? arg[1][2] : 0;
-  a28=(a28*a34);
-  a28=(a29+a28);
-  a35=arg[2]? arg[2][20] : 0;
-  a28=(a28/a35);
-  a28=casadi_fmax(a33,a28);
-  a28=casadi_fmin(a32,a28);
-  a31=(a31*a28);
-  a30=(a30+a31);
-  a01=(a01*a30);
-  a12=(2.*a12);
-  a12=(a05*a12);
-  a31=(a03*a12);
-  a31=(a00+a31);
-  a12=(a06*a12);
-  a28=(a11*a12);
-  a28=(a28+a18);
-  a31=(a31+a28);
-  a21=(2.*a21);
-  a21=(a19*a21);
-  a18=(a03*a21);
-  a31=(a31+a18);
-  a21=(a20*a21);
-  a18=(a11*a21);
-  a18=(a18+a26);
-  a31=(a31+a18);
-  a26=arg[2]? arg[2][17] : 0;
-  a36=arg[1]? arg[1][5] : 0;
-  a37=(a26*a36);
-  a37=(a37-a08);
-  a38=arg[2]? arg[2][19] : 0;
-  a26=(a26*a09);
-  a26=(a36+a26);
-  a26=(a26/a35);
-  a33=casadi_fmax(a33,a26);
-  a32=casadi_fmin(a32,a33);
-  a38=(a38*a32);
-  a37=(a37+a38);
-  a38=(a31*a37);
-  a01=(a01+a38);
-  a34=(a07-a34);
-  a10=(a34+a10);
-  a10=cos(a10);
-  a38=arg[2]? arg[2][12] : 0;
-  a02=(a02*a38);
-  a32=(a06*a02);
-  a14=(a14*a38);
-  a33=(a20*a14);
-  a32=(a32+a33);
-  a10=(a10*a32);
-  a34=cos(a34);
-  a02=(a02+a14);
-  a02=(a03*a02);
-  a27=(a27*a38);
-  a23=(a23*a27);
-  a02=(a02+a23);
-  a34=(a34*a02);
-  a34=(a10+a34);
-  a16=(-a16);
-  a16=(2.*a16);
-  a05=(a05*a16);
-  a16=(a03*a05);
-  a06=(a06*a05);
-  a06=(a11*a06);
-  a13=(a13*a15);
-  a13=(a06-a13);
-  a17=(a17*a11);
-  a05=(a15*a12);
-  a17=(a17+a05);
-  a13=(a13+a17);
-  a13=(a16+a13);
-  a24=(-a24);
-  a24=(2.*a24);
-  a19=(a19*a24);
-  a03=(a03*a19);
-  a13=(a13+a03);
-  a20=(a20*a19);
-  a20=(a11*a20);
-  a22=(a22*a15);
-  a22=(a20-a22);
-  a25=(a25*a11);
-  a11=(a15*a21);
-  a25=(a25+a11);
-  a22=(a22+a25);
-  a13=(a13+a22);
-  a13=(a04*a13);
-  a07=(a07+a36);
-  a36=(a13*a07);
-  a08=(a08-a29);
-  a36=(a36*a08);
-  a13=(a13*a08);
-  a12=(a12*a15);
-  a06=(a06-a12);
-  a06=(a06+a17);
-  a16=(a16+a06);
-  a16=(a16+a03);
-  a21=(a21*a15);
-  a20=(a20-a21);
-  a20=(a20+a25);
-  a16=(a16+a20);
-  a16=(a16*a07);
-  a16=(a13-a16);
-  a16=(a16*a07);
-  a36=(a36+a16);
-  a34=(a34-a36);
-  a36=arg[2]? arg[2][10] : 0;
-  a36=(a36*a08);
-  a34=(a34+a36);
-  a01=(a01+a34);
-  if (res[0]!=0) res[0][0]=a01;
-  a31=(a31*a30);
-  a00=(a00+a28);
-  a00=(a00+a18);
-  a00=(a00*a37);
-  a31=(a31+a00);
-  a13=(a13*a08);
-  a06=(a06+a20);
-  a04=(a04*a06);
-  a04=(a04*a07);
-  a04=(a04*a07);
-  a13=(a13-a04);
-  a10=(a10-a13);
-  a13=arg[2]? arg[2][11] : 0;
-  a13=(a13*a07);
-  a10=(a10-a13);
-  a31=(a31+a10);
-  if (res[0]!=0) res[0][1]=a31;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_smc_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f21(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_smc_torque_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_smc_torque_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_smc_torque_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_smc_torque_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_smc_torque_n_in(void) { return 3;}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_smc_torque_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real ngamsom_smc_torque_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_smc_torque_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_smc_torque_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "Tc";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_smc_torque_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s9;
-    case 2: return casadi_s11;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_smc_torque_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_smc_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_smc_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* ngamsom_ctc_rhs:(t,x[6],u[2],p[22])->(xdot[6]) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45;
-  a00=arg[1]? arg[1][2] : 0;
-  if (res[0]!=0) res[0][0]=a00;
-  a01=arg[1]? arg[1][3] : 0;
-  if (res[0]!=0) res[0][1]=a01;
-  a02=arg[1]? arg[1][4] : 0;
-  if (res[0]!=0) res[0][2]=a02;
-  a03=arg[1]? arg[1][5] : 0;
-  if (res[0]!=0) res[0][3]=a03;
-  a04=arg[0]? arg[0][0] : 0;
-  a05=sin(a04);
-  a06=arg[3]? arg[3][7] : 0;
-  a07=arg[3]? arg[3][14] : 0;
-  a08=arg[3]? arg[3][13] : 0;
-  a09=1.;
-  a09=(a05+a09);
-  a08=(a08*a09);
-  a09=(a07*a08);
-  a09=(a06+a09);
-  a04=cos(a04);
-  a10=(a04-a01);
-  a11=cos(a10);
-  a12=arg[3]? arg[3][1] : 0;
-  a13=5.0000000000000000e-01;
-  a14=(a13*a08);
-  a15=(a12*a11);
-  a16=(2.*a15);
-  a17=(a14*a16);
-  a18=(a12*a17);
-  a19=(a11*a18);
-  a20=sin(a10);
-  a21=(a12*a20);
-  a22=(2.*a21);
-  a23=(a14*a22);
-  a23=(a12*a23);
-  a24=(a20*a23);
-  a19=(a19+a24);
-  a25=(a09+a19);
-  a26=arg[3]? arg[3][3] : 0;
-  a27=arg[3]? arg[3][5] : 0;
-  a28=(a13*a27);
-  a29=(a26*a11);
-  a30=(2.*a29);
-  a30=(a28*a30);
-  a31=(a26*a30);
-  a32=(a11*a31);
-  a33=(a26*a20);
-  a34=(2.*a33);
-  a34=(a28*a34);
-  a34=(a26*a34);
-  a35=(a20*a34);
-  a32=(a32+a35);
-  a25=(a25+a32);
-  a36=arg[3]? arg[3][6] : 0;
-  a37=(a09+a36);
-  a38=arg[3]? arg[3][0] : 0;
-  a15=(a38+a15);
-  a15=(2.*a15);
-  a39=(a14*a15);
-  a40=(a38*a39);
-  a37=(a37+a40);
-  a39=(a12*a39);
-  a40=(a11*a39);
-  a40=(a40+a24);
-  a37=(a37+a40);
-  a29=(a38+a29);
-  a29=(2.*a29);
-  a29=(a28*a29);
-  a40=(a38*a29);
-  a37=(a37+a40);
-  a29=(a26*a29);
-  a24=(a11*a29);
-  a24=(a24+a35);
-  a37=(a37+a24);
-  a35=arg[3]? arg[3][2] : 0;
-  a41=arg[3]? arg[3][4] : 0;
-  a42=(a13*a41);
-  a43=(2.*a35);
-  a42=(a42*a43);
-  a42=(a35*a42);
-  a37=(a37+a42);
-  a43=(a37*a25);
-  a17=(a38*a17);
-  a09=(a09+a17);
-  a09=(a09+a19);
-  a30=(a38*a30);
-  a09=(a09+a30);
-  a09=(a09+a32);
-  a19=casadi_sq(a09);
-  a43=(a43-a19);
-  a25=(a25/a43);
-  a19=arg[3]? arg[3][15] : 0;
-  a07=(a07*a19);
-  a06=(a06+a07);
-  a36=(a06+a36);
-  a07=(a13*a19);
-  a15=(a07*a15);
-  a17=(a38*a15);
-  a36=(a36+a17);
-  a15=(a12*a15);
-  a17=(a11*a15);
-  a22=(a07*a22);
-  a22=(a12*a22);
-  a44=(a20*a22);
-  a17=(a17+a44);
-  a36=(a36+a17);
-  a36=(a36+a40);
-  a36=(a36+a24);
-  a36=(a36+a42);
-  a42=arg[3]? arg[3][18] : 0;
-  a42=(a42*a02);
-  a42=(a42-a05);
-  a24=arg[3]? arg[3][16] : 0;
-  a24=(a24*a00);
-  a42=(a42+a24);
-  a24=arg[3]? arg[3][20] : 0;
-  a40=arg[1]? arg[1][0] : 0;
-  a24=(a24*a40);
-  a42=(a42+a24);
-  a36=(a36*a42);
-  a16=(a07*a16);
-  a24=(a38*a16);
-  a24=(a06+a24);
-  a16=(a12*a16);
-  a40=(a11*a16);
-  a40=(a40+a44);
-  a24=(a24+a40);
-  a24=(a24+a30);
-  a24=(a24+a32);
-  a30=arg[3]? arg[3][19] : 0;
-  a30=(a30*a03);
-  a30=(a30-a04);
-  a44=arg[3]? arg[3][17] : 0;
-  a44=(a44*a01);
-  a30=(a30+a44);
-  a44=arg[3]? arg[3][21] : 0;
-  a01=arg[1]? arg[1][1] : 0;
-  a44=(a44*a01);
-  a30=(a30+a44);
-  a44=(a24*a30);
-  a36=(a36+a44);
-  a00=(a05-a00);
-  a10=(a00+a10);
-  a10=cos(a10);
-  a44=arg[3]? arg[3][12] : 0;
-  a19=(a19*a44);
-  a01=(a12*a19);
-  a27=(a27*a44);
-  a17=(a26*a27);
-  a01=(a01+a17);
-  a01=(a10*a01);
-  a00=cos(a00);
-  a19=(a19+a27);
-  a19=(a38*a19);
-  a41=(a41*a44);
-  a35=(a35*a41);
-  a19=(a19+a35);
-  a19=(a00*a19);
-  a19=(a01+a19);
-  a21=(-a21);
-  a21=(2.*a21);
-  a07=(a07*a21);
-  a41=(a38*a07);
-  a07=(a12*a07);
-  a07=(a11*a07);
-  a15=(a15*a20);
-  a15=(a07-a15);
-  a22=(a22*a11);
-  a45=(a20*a16);
-  a22=(a22+a45);
-  a15=(a15+a22);
-  a15=(a41+a15);
-  a33=(-a33);
-  a33=(2.*a33);
-  a28=(a28*a33);
-  a33=(a38*a28);
-  a15=(a15+a33);
-  a26=(a26*a28);
-  a26=(a11*a26);
-  a29=(a29*a20);
-  a29=(a26-a29);
-  a34=(a34*a11);
-  a28=(a20*a31);
-  a34=(a34+a28);
-  a29=(a29+a34);
-  a15=(a15+a29);
-  a15=(a13*a15);
-  a03=(a05+a03);
-  a28=(a15*a03);
-  a02=(a04-a02);
-  a28=(a28*a02);
-  a15=(a15*a02);
-  a16=(a16*a20);
-  a07=(a07-a16);
-  a07=(a07+a22);
-  a41=(a41+a07);
-  a41=(a41+a33);
-  a31=(a31*a20);
-  a26=(a26-a31);
-  a26=(a26+a34);
-  a41=(a41+a26);
-  a41=(a41*a03);
-  a41=(a15-a41);
-  a41=(a41*a03);
-  a28=(a28+a41);
-  a19=(a19-a28);
-  a28=arg[3]? arg[3][10] : 0;
-  a28=(a28*a02);
-  a19=(a19+a28);
-  a36=(a36+a19);
-  a19=arg[2]? arg[2][0] : 0;
-  a36=(a36+a19);
-  a08=(a08*a44);
-  a44=(a12*a08);
-  a44=(a44+a17);
-  a10=(a10*a44);
-  a08=(a08+a27);
-  a08=(a38*a08);
-  a08=(a08+a35);
-  a00=(a00*a08);
-  a00=(a10+a00);
-  a14=(a14*a21);
-  a38=(a38*a14);
-  a12=(a12*a14);
-  a12=(a11*a12);
-  a39=(a39*a20);
-  a39=(a12-a39);
-  a23=(a23*a11);
-  a11=(a20*a18);
-  a23=(a23+a11);
-  a39=(a39+a23);
-  a39=(a38+a39);
-  a39=(a39+a33);
-  a39=(a39+a29);
-  a39=(a13*a39);
-  a29=(a39*a03);
-  a29=(a29*a02);
-  a39=(a39*a02);
-  a18=(a18*a20);
-  a12=(a12-a18);
-  a12=(a12+a23);
-  a38=(a38+a12);
-  a38=(a38+a33);
-  a38=(a38+a26);
-  a38=(a38*a03);
-  a38=(a39-a38);
-  a38=(a38*a03);
-  a29=(a29+a38);
-  a00=(a00-a29);
-  a00=(a00+a28);
-  a36=(a36-a00);
-  a25=(a25*a36);
-  a09=(a09/a43);
-  a24=(a24*a42);
-  a06=(a06+a40);
-  a06=(a06+a32);
-  a06=(a06*a30);
-  a24=(a24+a06);
-  a15=(a15*a02);
-  a07=(a07+a26);
-  a07=(a13*a07);
-  a07=(a07*a03);
-  a07=(a07*a03);
-  a15=(a15-a07);
-  a01=(a01-a15);
-  a15=arg[3]? arg[3][11] : 0;
-  a15=(a15*a03);
-  a01=(a01-a15);
-  a24=(a24+a01);
-  a01=arg[2]? arg[2][1] : 0;
-  a24=(a24+a01);
-  a39=(a39*a02);
-  a12=(a12+a26);
-  a13=(a13*a12);
-  a13=(a13*a03);
-  a13=(a13*a03);
-  a39=(a39-a13);
-  a10=(a10-a39);
-  a10=(a10-a15);
-  a24=(a24-a10);
-  a10=(a09*a24);
-  a25=(a25-a10);
-  a05=(a05+a25);
-  a05=(-a05);
-  if (res[0]!=0) res[0][4]=a05;
-  a37=(a37/a43);
-  a37=(a37*a24);
-  a09=(a09*a36);
-  a37=(a37-a09);
-  a04=(a04+a37);
-  a04=(-a04);
-  if (res[0]!=0) res[0][5]=a04;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f22(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_ctc_rhs_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_ctc_rhs_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_ctc_rhs_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_ctc_rhs_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_ctc_rhs_n_in(void) { return 4;}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_ctc_rhs_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real ngamsom_ctc_rhs_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_ctc_rhs_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "u";
-    case 3: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_ctc_rhs_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "xdot";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_ctc_rhs_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s9;
-    case 2: return casadi_s0;
-    case 3: return casadi_s12;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_ctc_rhs_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s9;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 4;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* ngamsom_ctc_torque:(t,x[6],p[22])->(Tc[2]) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  a00=arg[2]? arg[2][7] : 0;
-  a01=arg[2]? arg[2][14] : 0;
-  a02=arg[2]? arg[2][15] : 0;
-  a01=(a01*a02);
-  a00=(a00+a01);
-  a01=arg[2]? arg[2][6] : 0;
-  a01=(a00+a01);
-  a03=arg[2]? arg[2][0] : 0;
-  a04=5.0000000000000000e-01;
-  a05=(a04*a02);
-  a06=arg[2]? arg[2][1] : 0;
-  a07=arg[0]? arg[0][0] : 0;
-  a08=cos(a07);
-  a09=arg[1]? arg[1][3] : 0;
-  a10=(a08-a09);
-  a11=cos(a10);
-  a12=(a06*a11);
-  a13=(a03+a12);
-  a13=(2.*a13);
-  a13=(a05*a13);
-  a14=(a03*a13);
-  a01=(a01+a14);
-  a13=(a06*a13);
-  a14=(a11*a13);
-  a15=sin(a10);
-  a16=(a06*a15);
-  a17=(2.*a16);
-  a17=(a05*a17);
-  a17=(a06*a17);
-  a18=(a15*a17);
-  a14=(a14+a18);
-  a01=(a01+a14);
-  a14=arg[2]? arg[2][5] : 0;
-  a19=(a04*a14);
-  a20=arg[2]? arg[2][3] : 0;
-  a21=(a20*a11);
-  a22=(a03+a21);
-  a22=(2.*a22);
-  a22=(a19*a22);
-  a23=(a03*a22);
-  a01=(a01+a23);
-  a22=(a20*a22);
-  a23=(a11*a22);
-  a24=(a20*a15);
-  a25=(2.*a24);
-  a25=(a19*a25);
-  a25=(a20*a25);
-  a26=(a15*a25);
-  a23=(a23+a26);
-  a01=(a01+a23);
-  a23=arg[2]? arg[2][2] : 0;
-  a27=arg[2]? arg[2][4] : 0;
-  a28=(a04*a27);
-  a29=(2.*a23);
-  a28=(a28*a29);
-  a28=(a23*a28);
-  a01=(a01+a28);
-  a28=arg[2]? arg[2][18] : 0;
-  a29=arg[1]? arg[1][4] : 0;
-  a28=(a28*a29);
-  a07=sin(a07);
-  a28=(a28-a07);
-  a30=arg[2]? arg[2][16] : 0;
-  a31=arg[1]? arg[1][2] : 0;
-  a30=(a30*a31);
-  a28=(a28+a30);
-  a30=arg[2]? arg[2][20] : 0;
-  a32=arg[1]? arg[1][0] : 0;
-  a30=(a30*a32);
-  a28=(a28+a30);
-  a01=(a01*a28);
-  a12=(2.*a12);
-  a12=(a05*a12);
-  a30=(a03*a12);
-  a30=(a00+a30);
-  a12=(a06*a12);
-  a32=(a11*a12);
-  a32=(a32+a18);
-  a30=(a30+a32);
-  a21=(2.*a21);
-  a21=(a19*a21);
-  a18=(a03*a21);
-  a30=(a30+a18);
-  a21=(a20*a21);
-  a18=(a11*a21);
-  a18=(a18+a26);
-  a30=(a30+a18);
-  a26=arg[2]? arg[2][19] : 0;
-  a33=arg[1]? arg[1][5] : 0;
-  a26=(a26*a33);
-  a26=(a26-a08);
-  a34=arg[2]? arg[2][17] : 0;
-  a34=(a34*a09);
-  a26=(a26+a34);
-  a34=arg[2]? arg[2][21] : 0;
-  a09=arg[1]? arg[1][1] : 0;
-  a34=(a34*a09);
-  a26=(a26+a34);
-  a34=(a30*a26);
-  a01=(a01+a34);
-  a31=(a07-a31);
-  a10=(a31+a10);
-  a10=cos(a10);
-  a34=arg[2]? arg[2][12] : 0;
-  a02=(a02*a34);
-  a09=(a06*a02);
-  a14=(a14*a34);
-  a35=(a20*a14);
-  a09=(a09+a35);
-  a10=(a10*a09);
-  a31=cos(a31);
-  a02=(a02+a14);
-  a02=(a03*a02);
-  a27=(a27*a34);
-  a23=(a23*a27);
-  a02=(a02+a23);
-  a31=(a31*a02);
-  a31=(a10+a31);
-  a16=(-a16);
-  a16=(2.*a16);
-  a05=(a05*a16);
-  a16=(a03*a05);
-  a06=(a06*a05);
-  a06=(a11*a06);
-  a13=(a13*a15);
-  a13=(a06-a13);
-  a17=(a17*a11);
-  a05=(a15*a12);
-  a17=(a17+a05);
-  a13=(a13+a17);
-  a13=(a16+a13);
-  a24=(-a24);
-  a24=(2.*a24);
-  a19=(a19*a24);
-  a03=(a03*a19);
-  a13=(a13+a03);
-  a20=(a20*a19);
-  a20=(a11*a20);
-  a22=(a22*a15);
-  a22=(a20-a22);
-  a25=(a25*a11);
-  a11=(a15*a21);
-  a25=(a25+a11);
-  a22=(a22+a25);
-  a13=(a13+a22);
-  a13=(a04*a13);
-  a07=(a07+a33);
-  a33=(a13*a07);
-  a08=(a08-a29);
-  a33=(a33*a08);
-  a13=(a13*a08);
-  a12=(a12*a15);
-  a06=(a06-a12);
-  a06=(a06+a17);
-  a16=(a16+a06);
-  a16=(a16+a03);
-  a21=(a21*a15);
-  a20=(a20-a21);
-  a20=(a20+a25);
-  a16=(a16+a20);
-  a16=(a16*a07);
-  a16=(a13-a16);
-  a16=(a16*a07);
-  a33=(a33+a16);
-  a31=(a31-a33);
-  a33=arg[2]? arg[2][10] : 0;
-  a33=(a33*a08);
-  a31=(a31+a33);
-  a01=(a01+a31);
-  if (res[0]!=0) res[0][0]=a01;
-  a30=(a30*a28);
-  a00=(a00+a32);
-  a00=(a00+a18);
-  a00=(a00*a26);
-  a30=(a30+a00);
-  a13=(a13*a08);
-  a06=(a06+a20);
-  a04=(a04*a06);
-  a04=(a04*a07);
-  a04=(a04*a07);
-  a13=(a13-a04);
-  a10=(a10-a13);
-  a13=arg[2]? arg[2][11] : 0;
-  a13=(a13*a07);
-  a10=(a10-a13);
-  a30=(a30+a10);
-  if (res[0]!=0) res[0][1]=a30;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_ctc_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f23(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_ctc_torque_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_ctc_torque_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_ctc_torque_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void ngamsom_ctc_torque_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_ctc_torque_n_in(void) { return 3;}
-
-CASADI_SYMBOL_EXPORT casadi_int ngamsom_ctc_torque_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real ngamsom_ctc_torque_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_ctc_torque_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* ngamsom_ctc_torque_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "Tc";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_ctc_torque_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s9;
-    case 2: return casadi_s12;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_ctc_torque_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_ctc_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int ngamsom_ctc_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
 /* ngamsom_floquet_rhs:(t,x[36],p[27])->(Phi_dot[36]) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -6538,7 +5488,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f24(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs_checkout(void) {
@@ -6583,15 +5533,15 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_floquet_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_floquet_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s13;
-    case 2: return casadi_s10;
+    case 1: return casadi_s11;
+    case 2: return casadi_s12;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_floquet_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s13;
+    case 0: return casadi_s11;
     default: return 0;
   }
 }
@@ -6613,7 +5563,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_floquet_rhs_work_bytes(casadi_int *sz_arg, casa
 }
 
 /* ngamsom_lspb_reference:(t,p[18])->(P[2],P_dot[2],P_ddot[2],q_d[2],q_d_dot[2],q_d_ddot[2]) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=arg[1]? arg[1][11] : 0;
@@ -6792,7 +5742,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f25(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_reference_checkout(void) {
@@ -6841,7 +5791,7 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_reference_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_reference_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s14;
+    case 1: return casadi_s13;
     default: return 0;
   }
 }
@@ -6875,7 +5825,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_reference_work_bytes(casadi_int *sz_arg, c
 }
 
 /* ngamsom_lspb_pid_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -7264,7 +6214,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f26(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_checkout(void) {
@@ -7310,16 +6260,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -7341,7 +6291,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* ngamsom_lspb_pid_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
-static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -7890,7 +6840,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f27(arg, res, iw, w, mem);
+  return casadi_f22(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_jac_x_checkout(void) {
@@ -7936,16 +6886,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_rhs_jac_x_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -7967,7 +6917,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_rhs_jac_x_work_bytes(casadi_int *sz_ar
 }
 
 /* ngamsom_lspb_pid_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -8178,7 +7128,7 @@ static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f28(arg, res, iw, w, mem);
+  return casadi_f23(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_outputs_checkout(void) {
@@ -8231,9 +7181,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_pid_outputs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
@@ -8269,7 +7219,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_outputs_work_bytes(casadi_int *sz_arg,
 }
 
 /* ngamsom_lspb_pid_tracking_state:(t,u[2],p[36])->(x[6]) */
-static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -8650,7 +7600,7 @@ static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f29(arg, res, iw, w, mem);
+  return casadi_f24(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_tracking_state_checkout(void) {
@@ -8696,14 +7646,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_tracking_state_sparsity_
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s13;
+    case 2: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_pid_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -8725,7 +7675,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_pid_tracking_state_work_bytes(casadi_int *
 }
 
 /* ngamsom_lspb_smc_rhs:(t,x[6],u[2],p[31])->(xdot[6]) */
-static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -9191,7 +8141,7 @@ static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f30(arg, res, iw, w, mem);
+  return casadi_f25(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_checkout(void) {
@@ -9237,16 +8187,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s15;
+    case 3: return casadi_s14;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -9268,7 +8218,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* ngamsom_lspb_smc_rhs_jac_x:(t,x[6],u[2],p[31])->(A[6x6]) */
-static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -10040,7 +8990,7 @@ static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f31(arg, res, iw, w, mem);
+  return casadi_f26(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_jac_x_checkout(void) {
@@ -10086,16 +9036,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_rhs_jac_x_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s15;
+    case 3: return casadi_s14;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -10117,7 +9067,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_rhs_jac_x_work_bytes(casadi_int *sz_ar
 }
 
 /* ngamsom_lspb_smc_outputs:(t,x[6],u[2],p[31])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -10510,7 +9460,7 @@ static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f32(arg, res, iw, w, mem);
+  return casadi_f27(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_outputs_checkout(void) {
@@ -10563,9 +9513,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_smc_outputs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_smc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s15;
+    case 3: return casadi_s14;
     default: return 0;
   }
 }
@@ -10601,7 +9551,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_smc_outputs_work_bytes(casadi_int *sz_arg,
 }
 
 /* ngamsom_lspb_ctc_rhs:(t,x[6],u[2],p[32])->(xdot[6]) */
-static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -11064,7 +10014,7 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f33(arg, res, iw, w, mem);
+  return casadi_f28(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_checkout(void) {
@@ -11110,16 +10060,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -11141,7 +10091,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* ngamsom_lspb_ctc_rhs_jac_x:(t,x[6],u[2],p[32])->(A[6x6]) */
-static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -11898,7 +10848,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f34(arg, res, iw, w, mem);
+  return casadi_f29(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_jac_x_checkout(void) {
@@ -11944,16 +10894,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_rhs_jac_x_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -11975,7 +10925,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_rhs_jac_x_work_bytes(casadi_int *sz_ar
 }
 
 /* ngamsom_lspb_ctc_outputs:(t,x[6],u[2],p[32])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -12365,7 +11315,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f35(arg, res, iw, w, mem);
+  return casadi_f30(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_outputs_checkout(void) {
@@ -12418,9 +11368,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_ctc_outputs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
@@ -12456,7 +11406,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_outputs_work_bytes(casadi_int *sz_arg,
 }
 
 /* ngamsom_lspb_ctc_tracking_state:(t,u[2],p[32])->(x[6]) */
-static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -12939,7 +11889,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f36(arg, res, iw, w, mem);
+  return casadi_f31(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_tracking_state_checkout(void) {
@@ -12985,14 +11935,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_tracking_state_sparsity_
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s16;
+    case 2: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_ctc_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -13014,7 +11964,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_ctc_tracking_state_work_bytes(casadi_int *
 }
 
 /* ngamsom_lspb_none_rhs:(t,x[6],u[2],p[24])->(xdot[6]) */
-static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -13365,7 +12315,7 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f37(arg, res, iw, w, mem);
+  return casadi_f32(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_checkout(void) {
@@ -13411,16 +12361,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s17;
+    case 3: return casadi_s16;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -13442,7 +12392,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_work_bytes(casadi_int *sz_arg, ca
 }
 
 /* ngamsom_lspb_none_rhs_jac_x:(t,x[6],u[2],p[24])->(A[6x6]) */
-static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -13928,7 +12878,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f38(arg, res, iw, w, mem);
+  return casadi_f33(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_jac_x_checkout(void) {
@@ -13974,16 +12924,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_rhs_jac_x_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s17;
+    case 3: return casadi_s16;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -14005,7 +12955,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_rhs_jac_x_work_bytes(casadi_int *sz_a
 }
 
 /* ngamsom_lspb_none_outputs:(t,x[6],u[2],p[24])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26;
@@ -14178,7 +13128,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f39(arg, res, iw, w, mem);
+  return casadi_f34(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_outputs_checkout(void) {
@@ -14231,9 +13181,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_none_outputs_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_none_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s17;
+    case 3: return casadi_s16;
     default: return 0;
   }
 }
@@ -14269,7 +13219,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_none_outputs_work_bytes(casadi_int *sz_arg
 }
 
 /* ngamsom_lspb_drive_pid_rhs:(t,x[6],u[2],p[35])->(xdot[6]) */
-static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -14642,7 +13592,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f40(arg, res, iw, w, mem);
+  return casadi_f35(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_checkout(void) {
@@ -14688,16 +13638,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_rhs_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s18;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -14719,7 +13669,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_work_bytes(casadi_int *sz_ar
 }
 
 /* ngamsom_lspb_drive_pid_rhs_jac_x:(t,x[6],u[2],p[35])->(A[6x6]) */
-static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -15454,7 +14404,7 @@ static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f41(arg, res, iw, w, mem);
+  return casadi_f36(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_jac_x_checkout(void) {
@@ -15500,16 +14450,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_rhs_jac_x_name_out(casad
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s18;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -15531,7 +14481,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_rhs_jac_x_work_bytes(casadi_int 
 }
 
 /* ngamsom_lspb_drive_pid_outputs:(t,x[6],u[2],p[35])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29;
@@ -15724,7 +14674,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f42(arg, res, iw, w, mem);
+  return casadi_f37(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_outputs_checkout(void) {
@@ -15777,9 +14727,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_outputs_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s18;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
@@ -15815,7 +14765,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_outputs_work_bytes(casadi_int *s
 }
 
 /* ngamsom_lspb_drive_pid_tracking_state:(t,u[2],p[35])->(x[6]) */
-static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -16207,7 +15157,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f43(arg, res, iw, w, mem);
+  return casadi_f38(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_tracking_state_checkout(void) {
@@ -16253,14 +15203,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_tracking_state_spa
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s18;
+    case 2: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -16282,7 +15232,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_tracking_state_work_bytes(casadi
 }
 
 /* ngamsom_lspb_drive_pid_x3_rhs:(t,x[6],u[2],p[35])->(xdot[6]) */
-static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -16965,7 +15915,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f44(arg, res, iw, w, mem);
+  return casadi_f39(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_checkout(void) {
@@ -17011,16 +15961,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_rhs_name_out(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s18;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -17042,7 +15992,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_work_bytes(casadi_int *sz
 }
 
 /* ngamsom_lspb_drive_pid_x3_rhs_jac_x:(t,x[6],u[2],p[35])->(A[6x6]) */
-static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -18535,7 +17485,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f45(arg, res, iw, w, mem);
+  return casadi_f40(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_jac_x_checkout(void) {
@@ -18581,16 +17531,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_rhs_jac_x_name_out(ca
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s18;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -18612,7 +17562,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_rhs_jac_x_work_bytes(casadi_i
 }
 
 /* ngamsom_lspb_drive_pid_x3_outputs:(t,x[6],u[2],p[35])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18999,7 +17949,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f46(arg, res, iw, w, mem);
+  return casadi_f41(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_outputs_checkout(void) {
@@ -19052,9 +18002,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_lspb_drive_pid_x3_outputs_name_out(casa
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s18;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
@@ -19090,7 +18040,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_outputs_work_bytes(casadi_int
 }
 
 /* ngamsom_lspb_drive_pid_x3_tracking_state:(t,u[2],p[35])->(x[6]) */
-static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   a00=arg[2]? arg[2][18] : 0;
@@ -19261,7 +18211,7 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f47(arg, res, iw, w, mem);
+  return casadi_f42(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_tracking_state_checkout(void) {
@@ -19307,14 +18257,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_tracking_state_
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s18;
+    case 2: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_lspb_drive_pid_x3_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -19336,7 +18286,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_lspb_drive_pid_x3_tracking_state_work_bytes(cas
 }
 
 /* ngamsom_sinusoid_reference:(t,p[19])->(P[2],P_dot[2],P_ddot[2],q_d[2],q_d_dot[2],q_d_ddot[2]) */
-static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[1]? arg[1][0] : 0;
@@ -19433,7 +18383,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f48(arg, res, iw, w, mem);
+  return casadi_f43(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_reference_checkout(void) {
@@ -19482,7 +18432,7 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_reference_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_reference_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s19;
+    case 1: return casadi_s18;
     default: return 0;
   }
 }
@@ -19516,7 +18466,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_reference_work_bytes(casadi_int *sz_ar
 }
 
 /* ngamsom_sinusoid_pid_rhs:(t,x[6],u[2],p[37])->(xdot[6]) */
-static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -19782,7 +18732,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f49(arg, res, iw, w, mem);
+  return casadi_f44(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_checkout(void) {
@@ -19828,16 +18778,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_rhs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s20;
+    case 3: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -19859,7 +18809,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_work_bytes(casadi_int *sz_arg,
 }
 
 /* ngamsom_sinusoid_pid_rhs_jac_x:(t,x[6],u[2],p[37])->(A[6x6]) */
-static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -20322,7 +19272,7 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f50(arg, res, iw, w, mem);
+  return casadi_f45(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_jac_x_checkout(void) {
@@ -20368,16 +19318,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_rhs_jac_x_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s20;
+    case 3: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -20399,7 +19349,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_rhs_jac_x_work_bytes(casadi_int *s
 }
 
 /* ngamsom_sinusoid_pid_outputs:(t,x[6],u[2],p[37])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=arg[3]? arg[3][17] : 0;
@@ -20530,7 +19480,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f51(arg, res, iw, w, mem);
+  return casadi_f46(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_outputs_checkout(void) {
@@ -20583,9 +19533,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_pid_outputs_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s20;
+    case 3: return casadi_s19;
     default: return 0;
   }
 }
@@ -20621,7 +19571,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_outputs_work_bytes(casadi_int *sz_
 }
 
 /* ngamsom_sinusoid_pid_tracking_state:(t,u[2],p[37])->(x[6]) */
-static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -20869,7 +19819,7 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f52(arg, res, iw, w, mem);
+  return casadi_f47(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_tracking_state_checkout(void) {
@@ -20915,14 +19865,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_tracking_state_spars
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s20;
+    case 2: return casadi_s19;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_pid_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -20944,7 +19894,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_pid_tracking_state_work_bytes(casadi_i
 }
 
 /* ngamsom_sinusoid_smc_rhs:(t,x[6],u[2],p[32])->(xdot[6]) */
-static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -21289,7 +20239,7 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f53(arg, res, iw, w, mem);
+  return casadi_f48(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_checkout(void) {
@@ -21335,16 +20285,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_rhs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -21366,7 +20316,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_work_bytes(casadi_int *sz_arg,
 }
 
 /* ngamsom_sinusoid_smc_rhs_jac_x:(t,x[6],u[2],p[32])->(A[6x6]) */
-static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -22020,7 +20970,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f54(arg, res, iw, w, mem);
+  return casadi_f49(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_jac_x_checkout(void) {
@@ -22066,16 +21016,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_rhs_jac_x_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -22097,7 +21047,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_rhs_jac_x_work_bytes(casadi_int *s
 }
 
 /* ngamsom_sinusoid_smc_outputs:(t,x[6],u[2],p[32])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -22375,7 +21325,7 @@ static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f55(arg, res, iw, w, mem);
+  return casadi_f50(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_outputs_checkout(void) {
@@ -22428,9 +21378,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_smc_outputs_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_smc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
@@ -22466,7 +21416,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_smc_outputs_work_bytes(casadi_int *sz_
 }
 
 /* ngamsom_sinusoid_ctc_rhs:(t,x[6],u[2],p[33])->(xdot[6]) */
-static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -22807,7 +21757,7 @@ static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f56(arg, res, iw, w, mem);
+  return casadi_f51(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_checkout(void) {
@@ -22853,16 +21803,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_rhs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s21;
+    case 3: return casadi_s20;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -22884,7 +21834,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_work_bytes(casadi_int *sz_arg,
 }
 
 /* ngamsom_sinusoid_ctc_rhs_jac_x:(t,x[6],u[2],p[33])->(A[6x6]) */
-static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -23521,7 +22471,7 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f57(arg, res, iw, w, mem);
+  return casadi_f52(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_jac_x_checkout(void) {
@@ -23567,16 +22517,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_rhs_jac_x_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s21;
+    case 3: return casadi_s20;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -23598,7 +22548,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_rhs_jac_x_work_bytes(casadi_int *s
 }
 
 /* ngamsom_sinusoid_ctc_outputs:(t,x[6],u[2],p[33])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -23872,7 +22822,7 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f58(arg, res, iw, w, mem);
+  return casadi_f53(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_outputs_checkout(void) {
@@ -23925,9 +22875,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_ctc_outputs_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s21;
+    case 3: return casadi_s20;
     default: return 0;
   }
 }
@@ -23963,7 +22913,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_outputs_work_bytes(casadi_int *sz_
 }
 
 /* ngamsom_sinusoid_ctc_tracking_state:(t,u[2],p[33])->(x[6]) */
-static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -24305,7 +23255,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f59(arg, res, iw, w, mem);
+  return casadi_f54(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_tracking_state_checkout(void) {
@@ -24351,14 +23301,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_tracking_state_spars
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s21;
+    case 2: return casadi_s20;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_ctc_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -24380,7 +23330,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_ctc_tracking_state_work_bytes(casadi_i
 }
 
 /* ngamsom_sinusoid_none_rhs:(t,x[6],u[2],p[25])->(xdot[6]) */
-static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -24608,7 +23558,7 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f60(arg, res, iw, w, mem);
+  return casadi_f55(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_checkout(void) {
@@ -24654,16 +23604,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_rhs_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s22;
+    case 3: return casadi_s21;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -24685,7 +23635,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_work_bytes(casadi_int *sz_arg
 }
 
 /* ngamsom_sinusoid_none_rhs_jac_x:(t,x[6],u[2],p[25])->(A[6x6]) */
-static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -25085,7 +24035,7 @@ static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f61(arg, res, iw, w, mem);
+  return casadi_f56(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_jac_x_checkout(void) {
@@ -25131,16 +24081,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_rhs_jac_x_name_out(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s22;
+    case 3: return casadi_s21;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -25162,7 +24112,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_rhs_jac_x_work_bytes(casadi_int *
 }
 
 /* ngamsom_sinusoid_none_outputs:(t,x[6],u[2],p[25])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=arg[3]? arg[3][17] : 0;
   a01=arg[3]? arg[3][19] : 0;
@@ -25255,7 +24205,7 @@ static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f62(arg, res, iw, w, mem);
+  return casadi_f57(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_outputs_checkout(void) {
@@ -25308,9 +24258,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_none_outputs_name_out(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_none_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s22;
+    case 3: return casadi_s21;
     default: return 0;
   }
 }
@@ -25346,7 +24296,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_none_outputs_work_bytes(casadi_int *sz
 }
 
 /* ngamsom_sinusoid_drive_pid_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
-static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -25631,7 +24581,7 @@ static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f63(arg, res, iw, w, mem);
+  return casadi_f58(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_checkout(void) {
@@ -25677,16 +24627,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_rhs_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -25708,7 +24658,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_work_bytes(casadi_int *s
 }
 
 /* ngamsom_sinusoid_drive_pid_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
-static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -26358,7 +25308,7 @@ static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f64(arg, res, iw, w, mem);
+  return casadi_f59(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_jac_x_checkout(void) {
@@ -26404,16 +25354,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_rhs_jac_x_name_out(c
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -26435,7 +25385,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_rhs_jac_x_work_bytes(casadi_
 }
 
 /* ngamsom_sinusoid_drive_pid_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
   a00=arg[1]? arg[1][0] : 0;
@@ -26549,7 +25499,7 @@ static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f65(arg, res, iw, w, mem);
+  return casadi_f60(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_outputs_checkout(void) {
@@ -26602,9 +25552,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_outputs_name_out(cas
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
@@ -26640,7 +25590,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_outputs_work_bytes(casadi_in
 }
 
 /* ngamsom_sinusoid_drive_pid_tracking_state:(t,u[2],p[36])->(x[6]) */
-static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -26900,7 +25850,7 @@ static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f66(arg, res, iw, w, mem);
+  return casadi_f61(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_tracking_state_checkout(void) {
@@ -26946,14 +25896,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_tracking_state
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s13;
+    case 2: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -26975,7 +25925,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_tracking_state_work_bytes(ca
 }
 
 /* ngamsom_sinusoid_drive_pid_x3_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
-static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -27450,7 +26400,7 @@ static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f67(arg, res, iw, w, mem);
+  return casadi_f62(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_checkout(void) {
@@ -27496,16 +26446,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_rhs_name_out(casa
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }
@@ -27527,7 +26477,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_work_bytes(casadi_int
 }
 
 /* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
-static int casadi_f68(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -28813,7 +27763,7 @@ static int casadi_f68(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f68(arg, res, iw, w, mem);
+  return casadi_f63(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_checkout(void) {
@@ -28859,16 +27809,16 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_name_ou
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -28890,7 +27840,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_work_bytes(casa
 }
 
 /* ngamsom_sinusoid_drive_pid_x3_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f69(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -29199,7 +28149,7 @@ static int casadi_f69(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f69(arg, res, iw, w, mem);
+  return casadi_f64(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_outputs_checkout(void) {
@@ -29252,9 +28202,9 @@ CASADI_SYMBOL_EXPORT const char* ngamsom_sinusoid_drive_pid_x3_outputs_name_out(
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s10;
     case 2: return casadi_s0;
-    case 3: return casadi_s13;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
@@ -29290,7 +28240,7 @@ CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_outputs_work_bytes(casadi
 }
 
 /* ngamsom_sinusoid_drive_pid_x3_tracking_state:(t,u[2],p[36])->(x[6]) */
-static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
   a0=arg[2]? arg[2][17] : 0;
   a1=arg[2]? arg[2][19] : 0;
@@ -29333,7 +28283,7 @@ static int casadi_f70(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f70(arg, res, iw, w, mem);
+  return casadi_f65(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int ngamsom_sinusoid_drive_pid_x3_tracking_state_checkout(void) {
@@ -29379,14 +28329,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_tracking_st
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s13;
+    case 2: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* ngamsom_sinusoid_drive_pid_x3_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s10;
     default: return 0;
   }
 }

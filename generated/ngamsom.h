@@ -125,6 +125,24 @@ int ngamsom_inverse_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define ngamsom_inverse_dynamics_SZ_RES 1
 #define ngamsom_inverse_dynamics_SZ_IW 0
 #define ngamsom_inverse_dynamics_SZ_W 0
+int ngamsom_forward_dynamics_jac(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_forward_dynamics_jac_checkout(void);
+void ngamsom_forward_dynamics_jac_release(int mem);
+void ngamsom_forward_dynamics_jac_incref(void);
+void ngamsom_forward_dynamics_jac_decref(void);
+casadi_int ngamsom_forward_dynamics_jac_n_in(void);
+casadi_int ngamsom_forward_dynamics_jac_n_out(void);
+casadi_real ngamsom_forward_dynamics_jac_default_in(casadi_int i);
+const char* ngamsom_forward_dynamics_jac_name_in(casadi_int i);
+const char* ngamsom_forward_dynamics_jac_name_out(casadi_int i);
+const casadi_int* ngamsom_forward_dynamics_jac_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_forward_dynamics_jac_sparsity_out(casadi_int i);
+int ngamsom_forward_dynamics_jac_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_forward_dynamics_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_forward_dynamics_jac_SZ_ARG 4
+#define ngamsom_forward_dynamics_jac_SZ_RES 3
+#define ngamsom_forward_dynamics_jac_SZ_IW 0
+#define ngamsom_forward_dynamics_jac_SZ_W 0
 int ngamsom_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int ngamsom_energy_checkout(void);
 void ngamsom_energy_release(int mem);
@@ -161,6 +179,24 @@ int ngamsom_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *s
 #define ngamsom_rhs_SZ_RES 1
 #define ngamsom_rhs_SZ_IW 0
 #define ngamsom_rhs_SZ_W 0
+int ngamsom_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int ngamsom_rhs_jac_x_checkout(void);
+void ngamsom_rhs_jac_x_release(int mem);
+void ngamsom_rhs_jac_x_incref(void);
+void ngamsom_rhs_jac_x_decref(void);
+casadi_int ngamsom_rhs_jac_x_n_in(void);
+casadi_int ngamsom_rhs_jac_x_n_out(void);
+casadi_real ngamsom_rhs_jac_x_default_in(casadi_int i);
+const char* ngamsom_rhs_jac_x_name_in(casadi_int i);
+const char* ngamsom_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* ngamsom_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* ngamsom_rhs_jac_x_sparsity_out(casadi_int i);
+int ngamsom_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ngamsom_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define ngamsom_rhs_jac_x_SZ_ARG 4
+#define ngamsom_rhs_jac_x_SZ_RES 1
+#define ngamsom_rhs_jac_x_SZ_IW 0
+#define ngamsom_rhs_jac_x_SZ_W 0
 int ngamsom_fk(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int ngamsom_fk_checkout(void);
 void ngamsom_fk_release(int mem);
@@ -323,132 +359,6 @@ int ngamsom_perturbation_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casa
 #define ngamsom_perturbation_SZ_RES 1
 #define ngamsom_perturbation_SZ_IW 0
 #define ngamsom_perturbation_SZ_W 0
-int ngamsom_payload(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int ngamsom_payload_checkout(void);
-void ngamsom_payload_release(int mem);
-void ngamsom_payload_incref(void);
-void ngamsom_payload_decref(void);
-casadi_int ngamsom_payload_n_in(void);
-casadi_int ngamsom_payload_n_out(void);
-casadi_real ngamsom_payload_default_in(casadi_int i);
-const char* ngamsom_payload_name_in(casadi_int i);
-const char* ngamsom_payload_name_out(casadi_int i);
-const casadi_int* ngamsom_payload_sparsity_in(casadi_int i);
-const casadi_int* ngamsom_payload_sparsity_out(casadi_int i);
-int ngamsom_payload_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int ngamsom_payload_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define ngamsom_payload_SZ_ARG 2
-#define ngamsom_payload_SZ_RES 1
-#define ngamsom_payload_SZ_IW 0
-#define ngamsom_payload_SZ_W 0
-int ngamsom_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int ngamsom_pid_rhs_checkout(void);
-void ngamsom_pid_rhs_release(int mem);
-void ngamsom_pid_rhs_incref(void);
-void ngamsom_pid_rhs_decref(void);
-casadi_int ngamsom_pid_rhs_n_in(void);
-casadi_int ngamsom_pid_rhs_n_out(void);
-casadi_real ngamsom_pid_rhs_default_in(casadi_int i);
-const char* ngamsom_pid_rhs_name_in(casadi_int i);
-const char* ngamsom_pid_rhs_name_out(casadi_int i);
-const casadi_int* ngamsom_pid_rhs_sparsity_in(casadi_int i);
-const casadi_int* ngamsom_pid_rhs_sparsity_out(casadi_int i);
-int ngamsom_pid_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int ngamsom_pid_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define ngamsom_pid_rhs_SZ_ARG 4
-#define ngamsom_pid_rhs_SZ_RES 1
-#define ngamsom_pid_rhs_SZ_IW 0
-#define ngamsom_pid_rhs_SZ_W 0
-int ngamsom_pid_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int ngamsom_pid_torque_checkout(void);
-void ngamsom_pid_torque_release(int mem);
-void ngamsom_pid_torque_incref(void);
-void ngamsom_pid_torque_decref(void);
-casadi_int ngamsom_pid_torque_n_in(void);
-casadi_int ngamsom_pid_torque_n_out(void);
-casadi_real ngamsom_pid_torque_default_in(casadi_int i);
-const char* ngamsom_pid_torque_name_in(casadi_int i);
-const char* ngamsom_pid_torque_name_out(casadi_int i);
-const casadi_int* ngamsom_pid_torque_sparsity_in(casadi_int i);
-const casadi_int* ngamsom_pid_torque_sparsity_out(casadi_int i);
-int ngamsom_pid_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int ngamsom_pid_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define ngamsom_pid_torque_SZ_ARG 3
-#define ngamsom_pid_torque_SZ_RES 1
-#define ngamsom_pid_torque_SZ_IW 0
-#define ngamsom_pid_torque_SZ_W 0
-int ngamsom_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int ngamsom_smc_rhs_checkout(void);
-void ngamsom_smc_rhs_release(int mem);
-void ngamsom_smc_rhs_incref(void);
-void ngamsom_smc_rhs_decref(void);
-casadi_int ngamsom_smc_rhs_n_in(void);
-casadi_int ngamsom_smc_rhs_n_out(void);
-casadi_real ngamsom_smc_rhs_default_in(casadi_int i);
-const char* ngamsom_smc_rhs_name_in(casadi_int i);
-const char* ngamsom_smc_rhs_name_out(casadi_int i);
-const casadi_int* ngamsom_smc_rhs_sparsity_in(casadi_int i);
-const casadi_int* ngamsom_smc_rhs_sparsity_out(casadi_int i);
-int ngamsom_smc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int ngamsom_smc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define ngamsom_smc_rhs_SZ_ARG 4
-#define ngamsom_smc_rhs_SZ_RES 1
-#define ngamsom_smc_rhs_SZ_IW 0
-#define ngamsom_smc_rhs_SZ_W 0
-int ngamsom_smc_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int ngamsom_smc_torque_checkout(void);
-void ngamsom_smc_torque_release(int mem);
-void ngamsom_smc_torque_incref(void);
-void ngamsom_smc_torque_decref(void);
-casadi_int ngamsom_smc_torque_n_in(void);
-casadi_int ngamsom_smc_torque_n_out(void);
-casadi_real ngamsom_smc_torque_default_in(casadi_int i);
-const char* ngamsom_smc_torque_name_in(casadi_int i);
-const char* ngamsom_smc_torque_name_out(casadi_int i);
-const casadi_int* ngamsom_smc_torque_sparsity_in(casadi_int i);
-const casadi_int* ngamsom_smc_torque_sparsity_out(casadi_int i);
-int ngamsom_smc_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int ngamsom_smc_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define ngamsom_smc_torque_SZ_ARG 3
-#define ngamsom_smc_torque_SZ_RES 1
-#define ngamsom_smc_torque_SZ_IW 0
-#define ngamsom_smc_torque_SZ_W 0
-int ngamsom_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int ngamsom_ctc_rhs_checkout(void);
-void ngamsom_ctc_rhs_release(int mem);
-void ngamsom_ctc_rhs_incref(void);
-void ngamsom_ctc_rhs_decref(void);
-casadi_int ngamsom_ctc_rhs_n_in(void);
-casadi_int ngamsom_ctc_rhs_n_out(void);
-casadi_real ngamsom_ctc_rhs_default_in(casadi_int i);
-const char* ngamsom_ctc_rhs_name_in(casadi_int i);
-const char* ngamsom_ctc_rhs_name_out(casadi_int i);
-const casadi_int* ngamsom_ctc_rhs_sparsity_in(casadi_int i);
-const casadi_int* ngamsom_ctc_rhs_sparsity_out(casadi_int i);
-int ngamsom_ctc_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int ngamsom_ctc_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define ngamsom_ctc_rhs_SZ_ARG 4
-#define ngamsom_ctc_rhs_SZ_RES 1
-#define ngamsom_ctc_rhs_SZ_IW 0
-#define ngamsom_ctc_rhs_SZ_W 0
-int ngamsom_ctc_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int ngamsom_ctc_torque_checkout(void);
-void ngamsom_ctc_torque_release(int mem);
-void ngamsom_ctc_torque_incref(void);
-void ngamsom_ctc_torque_decref(void);
-casadi_int ngamsom_ctc_torque_n_in(void);
-casadi_int ngamsom_ctc_torque_n_out(void);
-casadi_real ngamsom_ctc_torque_default_in(casadi_int i);
-const char* ngamsom_ctc_torque_name_in(casadi_int i);
-const char* ngamsom_ctc_torque_name_out(casadi_int i);
-const casadi_int* ngamsom_ctc_torque_sparsity_in(casadi_int i);
-const casadi_int* ngamsom_ctc_torque_sparsity_out(casadi_int i);
-int ngamsom_ctc_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int ngamsom_ctc_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define ngamsom_ctc_torque_SZ_ARG 3
-#define ngamsom_ctc_torque_SZ_RES 1
-#define ngamsom_ctc_torque_SZ_IW 0
-#define ngamsom_ctc_torque_SZ_W 0
 int ngamsom_floquet_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int ngamsom_floquet_rhs_checkout(void);
 void ngamsom_floquet_rhs_release(int mem);

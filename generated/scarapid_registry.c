@@ -14,10 +14,14 @@ static const int zhang_forward_dynamics_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
 static const int zhang_forward_dynamics_shape_out[] = {2, 1};
 static const int zhang_inverse_dynamics_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
 static const int zhang_inverse_dynamics_shape_out[] = {2, 1};
+static const int zhang_forward_dynamics_jac_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int zhang_forward_dynamics_jac_shape_out[] = {2, 2, 2, 2, 2, 2};
 static const int zhang_energy_shape_in[] = {2, 1, 2, 1, 13, 1};
 static const int zhang_energy_shape_out[] = {1, 1, 1, 1};
 static const int zhang_rhs_shape_in[] = {1, 1, 4, 1, 2, 1, 13, 1};
 static const int zhang_rhs_shape_out[] = {4, 1};
+static const int zhang_rhs_jac_x_shape_in[] = {1, 1, 4, 1, 2, 1, 13, 1};
+static const int zhang_rhs_jac_x_shape_out[] = {4, 4};
 static const int zhang_fk_shape_in[] = {2, 1, 13, 1};
 static const int zhang_fk_shape_out[] = {2, 1};
 static const int zhang_jacobian_shape_in[] = {2, 1, 13, 1};
@@ -34,18 +38,6 @@ static const int zhang_ik_acc_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
 static const int zhang_ik_acc_shape_out[] = {2, 1};
 static const int zhang_jv_shape_in[] = {2, 1, 13, 1};
 static const int zhang_jv_shape_out[] = {2, 2};
-static const int zhang_reference_shape_in[] = {1, 1, 32, 1};
-static const int zhang_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_closed_loop_rhs_shape_in[] = {1, 1, 6, 1, 32, 1};
-static const int zhang_closed_loop_rhs_shape_out[] = {6, 1};
-static const int zhang_closed_loop_x3_rhs_shape_in[] = {1, 1, 6, 1, 32, 1};
-static const int zhang_closed_loop_x3_rhs_shape_out[] = {6, 1};
-static const int zhang_tracking_error_shape_in[] = {1, 1, 6, 1, 32, 1};
-static const int zhang_tracking_error_shape_out[] = {2, 1};
-static const int zhang_closed_loop_jac_shape_in[] = {1, 1, 6, 1, 32, 1};
-static const int zhang_closed_loop_jac_shape_out[] = {6, 6};
-static const int zhang_coupling_torque_shape_in[] = {2, 1, 2, 1, 2, 1, 32, 1};
-static const int zhang_coupling_torque_shape_out[] = {2, 1};
 static const int zhang_lspb_reference_shape_in[] = {1, 1, 18, 1};
 static const int zhang_lspb_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
 static const int zhang_lspb_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
@@ -150,10 +142,14 @@ static const int ngamsom_forward_dynamics_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1}
 static const int ngamsom_forward_dynamics_shape_out[] = {2, 1};
 static const int ngamsom_inverse_dynamics_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
 static const int ngamsom_inverse_dynamics_shape_out[] = {2, 1};
+static const int ngamsom_forward_dynamics_jac_shape_in[] = {2, 1, 2, 1, 2, 1, 13, 1};
+static const int ngamsom_forward_dynamics_jac_shape_out[] = {2, 2, 2, 2, 2, 2};
 static const int ngamsom_energy_shape_in[] = {2, 1, 2, 1, 13, 1};
 static const int ngamsom_energy_shape_out[] = {1, 1, 1, 1};
 static const int ngamsom_rhs_shape_in[] = {1, 1, 4, 1, 2, 1, 13, 1};
 static const int ngamsom_rhs_shape_out[] = {4, 1};
+static const int ngamsom_rhs_jac_x_shape_in[] = {1, 1, 4, 1, 2, 1, 13, 1};
+static const int ngamsom_rhs_jac_x_shape_out[] = {4, 4};
 static const int ngamsom_fk_shape_in[] = {2, 1, 13, 1};
 static const int ngamsom_fk_shape_out[] = {2, 1};
 static const int ngamsom_jacobian_shape_in[] = {2, 1, 13, 1};
@@ -172,20 +168,6 @@ static const int ngamsom_error_lin_shape_in[] = {1, 1, 1, 1, 14, 1};
 static const int ngamsom_error_lin_shape_out[] = {6, 6, 6, 2};
 static const int ngamsom_perturbation_shape_in[] = {1, 1, 2, 1, 15, 1};
 static const int ngamsom_perturbation_shape_out[] = {6, 1};
-static const int ngamsom_payload_shape_in[] = {1, 1, 15, 1};
-static const int ngamsom_payload_shape_out[] = {2, 1};
-static const int ngamsom_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 27, 1};
-static const int ngamsom_pid_rhs_shape_out[] = {6, 1};
-static const int ngamsom_pid_torque_shape_in[] = {1, 1, 6, 1, 27, 1};
-static const int ngamsom_pid_torque_shape_out[] = {2, 1};
-static const int ngamsom_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 21, 1};
-static const int ngamsom_smc_rhs_shape_out[] = {6, 1};
-static const int ngamsom_smc_torque_shape_in[] = {1, 1, 6, 1, 21, 1};
-static const int ngamsom_smc_torque_shape_out[] = {2, 1};
-static const int ngamsom_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 22, 1};
-static const int ngamsom_ctc_rhs_shape_out[] = {6, 1};
-static const int ngamsom_ctc_torque_shape_in[] = {1, 1, 6, 1, 22, 1};
-static const int ngamsom_ctc_torque_shape_out[] = {2, 1};
 static const int ngamsom_floquet_rhs_shape_in[] = {1, 1, 36, 1, 27, 1};
 static const int ngamsom_floquet_rhs_shape_out[] = {36, 1};
 static const int ngamsom_lspb_reference_shape_in[] = {1, 1, 18, 1};
@@ -287,8 +269,10 @@ const scarapid_fn scarapid_functions[] = {
   {"zhang_bias", zhang_bias, zhang_bias_work, 3, 1, zhang_bias_shape_in, zhang_bias_shape_out},
   {"zhang_forward_dynamics", zhang_forward_dynamics, zhang_forward_dynamics_work, 4, 1, zhang_forward_dynamics_shape_in, zhang_forward_dynamics_shape_out},
   {"zhang_inverse_dynamics", zhang_inverse_dynamics, zhang_inverse_dynamics_work, 4, 1, zhang_inverse_dynamics_shape_in, zhang_inverse_dynamics_shape_out},
+  {"zhang_forward_dynamics_jac", zhang_forward_dynamics_jac, zhang_forward_dynamics_jac_work, 4, 3, zhang_forward_dynamics_jac_shape_in, zhang_forward_dynamics_jac_shape_out},
   {"zhang_energy", zhang_energy, zhang_energy_work, 3, 2, zhang_energy_shape_in, zhang_energy_shape_out},
   {"zhang_rhs", zhang_rhs, zhang_rhs_work, 4, 1, zhang_rhs_shape_in, zhang_rhs_shape_out},
+  {"zhang_rhs_jac_x", zhang_rhs_jac_x, zhang_rhs_jac_x_work, 4, 1, zhang_rhs_jac_x_shape_in, zhang_rhs_jac_x_shape_out},
   {"zhang_fk", zhang_fk, zhang_fk_work, 2, 1, zhang_fk_shape_in, zhang_fk_shape_out},
   {"zhang_jacobian", zhang_jacobian, zhang_jacobian_work, 2, 1, zhang_jacobian_shape_in, zhang_jacobian_shape_out},
   {"zhang_fk_vel", zhang_fk_vel, zhang_fk_vel_work, 3, 1, zhang_fk_vel_shape_in, zhang_fk_vel_shape_out},
@@ -297,12 +281,6 @@ const scarapid_fn scarapid_functions[] = {
   {"zhang_ik_vel", zhang_ik_vel, zhang_ik_vel_work, 3, 1, zhang_ik_vel_shape_in, zhang_ik_vel_shape_out},
   {"zhang_ik_acc", zhang_ik_acc, zhang_ik_acc_work, 4, 1, zhang_ik_acc_shape_in, zhang_ik_acc_shape_out},
   {"zhang_jv", zhang_jv, zhang_jv_work, 2, 1, zhang_jv_shape_in, zhang_jv_shape_out},
-  {"zhang_reference", zhang_reference, zhang_reference_work, 2, 6, zhang_reference_shape_in, zhang_reference_shape_out},
-  {"zhang_closed_loop_rhs", zhang_closed_loop_rhs, zhang_closed_loop_rhs_work, 3, 1, zhang_closed_loop_rhs_shape_in, zhang_closed_loop_rhs_shape_out},
-  {"zhang_closed_loop_x3_rhs", zhang_closed_loop_x3_rhs, zhang_closed_loop_x3_rhs_work, 3, 1, zhang_closed_loop_x3_rhs_shape_in, zhang_closed_loop_x3_rhs_shape_out},
-  {"zhang_tracking_error", zhang_tracking_error, zhang_tracking_error_work, 3, 1, zhang_tracking_error_shape_in, zhang_tracking_error_shape_out},
-  {"zhang_closed_loop_jac", zhang_closed_loop_jac, zhang_closed_loop_jac_work, 3, 1, zhang_closed_loop_jac_shape_in, zhang_closed_loop_jac_shape_out},
-  {"zhang_coupling_torque", zhang_coupling_torque, zhang_coupling_torque_work, 4, 1, zhang_coupling_torque_shape_in, zhang_coupling_torque_shape_out},
   {"zhang_lspb_reference", zhang_lspb_reference, zhang_lspb_reference_work, 2, 6, zhang_lspb_reference_shape_in, zhang_lspb_reference_shape_out},
   {"zhang_lspb_pid_rhs", zhang_lspb_pid_rhs, zhang_lspb_pid_rhs_work, 4, 1, zhang_lspb_pid_rhs_shape_in, zhang_lspb_pid_rhs_shape_out},
   {"zhang_lspb_pid_rhs_jac_x", zhang_lspb_pid_rhs_jac_x, zhang_lspb_pid_rhs_jac_x_work, 4, 1, zhang_lspb_pid_rhs_jac_x_shape_in, zhang_lspb_pid_rhs_jac_x_shape_out},
@@ -355,8 +333,10 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_bias", ngamsom_bias, ngamsom_bias_work, 3, 1, ngamsom_bias_shape_in, ngamsom_bias_shape_out},
   {"ngamsom_forward_dynamics", ngamsom_forward_dynamics, ngamsom_forward_dynamics_work, 4, 1, ngamsom_forward_dynamics_shape_in, ngamsom_forward_dynamics_shape_out},
   {"ngamsom_inverse_dynamics", ngamsom_inverse_dynamics, ngamsom_inverse_dynamics_work, 4, 1, ngamsom_inverse_dynamics_shape_in, ngamsom_inverse_dynamics_shape_out},
+  {"ngamsom_forward_dynamics_jac", ngamsom_forward_dynamics_jac, ngamsom_forward_dynamics_jac_work, 4, 3, ngamsom_forward_dynamics_jac_shape_in, ngamsom_forward_dynamics_jac_shape_out},
   {"ngamsom_energy", ngamsom_energy, ngamsom_energy_work, 3, 2, ngamsom_energy_shape_in, ngamsom_energy_shape_out},
   {"ngamsom_rhs", ngamsom_rhs, ngamsom_rhs_work, 4, 1, ngamsom_rhs_shape_in, ngamsom_rhs_shape_out},
+  {"ngamsom_rhs_jac_x", ngamsom_rhs_jac_x, ngamsom_rhs_jac_x_work, 4, 1, ngamsom_rhs_jac_x_shape_in, ngamsom_rhs_jac_x_shape_out},
   {"ngamsom_fk", ngamsom_fk, ngamsom_fk_work, 2, 1, ngamsom_fk_shape_in, ngamsom_fk_shape_out},
   {"ngamsom_jacobian", ngamsom_jacobian, ngamsom_jacobian_work, 2, 1, ngamsom_jacobian_shape_in, ngamsom_jacobian_shape_out},
   {"ngamsom_fk_vel", ngamsom_fk_vel, ngamsom_fk_vel_work, 3, 1, ngamsom_fk_vel_shape_in, ngamsom_fk_vel_shape_out},
@@ -366,13 +346,6 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_ik_acc", ngamsom_ik_acc, ngamsom_ik_acc_work, 4, 1, ngamsom_ik_acc_shape_in, ngamsom_ik_acc_shape_out},
   {"ngamsom_error_lin", ngamsom_error_lin, ngamsom_error_lin_work, 3, 2, ngamsom_error_lin_shape_in, ngamsom_error_lin_shape_out},
   {"ngamsom_perturbation", ngamsom_perturbation, ngamsom_perturbation_work, 3, 1, ngamsom_perturbation_shape_in, ngamsom_perturbation_shape_out},
-  {"ngamsom_payload", ngamsom_payload, ngamsom_payload_work, 2, 1, ngamsom_payload_shape_in, ngamsom_payload_shape_out},
-  {"ngamsom_pid_rhs", ngamsom_pid_rhs, ngamsom_pid_rhs_work, 4, 1, ngamsom_pid_rhs_shape_in, ngamsom_pid_rhs_shape_out},
-  {"ngamsom_pid_torque", ngamsom_pid_torque, ngamsom_pid_torque_work, 3, 1, ngamsom_pid_torque_shape_in, ngamsom_pid_torque_shape_out},
-  {"ngamsom_smc_rhs", ngamsom_smc_rhs, ngamsom_smc_rhs_work, 4, 1, ngamsom_smc_rhs_shape_in, ngamsom_smc_rhs_shape_out},
-  {"ngamsom_smc_torque", ngamsom_smc_torque, ngamsom_smc_torque_work, 3, 1, ngamsom_smc_torque_shape_in, ngamsom_smc_torque_shape_out},
-  {"ngamsom_ctc_rhs", ngamsom_ctc_rhs, ngamsom_ctc_rhs_work, 4, 1, ngamsom_ctc_rhs_shape_in, ngamsom_ctc_rhs_shape_out},
-  {"ngamsom_ctc_torque", ngamsom_ctc_torque, ngamsom_ctc_torque_work, 3, 1, ngamsom_ctc_torque_shape_in, ngamsom_ctc_torque_shape_out},
   {"ngamsom_floquet_rhs", ngamsom_floquet_rhs, ngamsom_floquet_rhs_work, 3, 1, ngamsom_floquet_rhs_shape_in, ngamsom_floquet_rhs_shape_out},
   {"ngamsom_lspb_reference", ngamsom_lspb_reference, ngamsom_lspb_reference_work, 2, 6, ngamsom_lspb_reference_shape_in, ngamsom_lspb_reference_shape_out},
   {"ngamsom_lspb_pid_rhs", ngamsom_lspb_pid_rhs, ngamsom_lspb_pid_rhs_work, 4, 1, ngamsom_lspb_pid_rhs_shape_in, ngamsom_lspb_pid_rhs_shape_out},
@@ -421,4 +394,4 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_sinusoid_drive_pid_x3_outputs", ngamsom_sinusoid_drive_pid_x3_outputs, ngamsom_sinusoid_drive_pid_x3_outputs_work, 4, 8, ngamsom_sinusoid_drive_pid_x3_outputs_shape_in, ngamsom_sinusoid_drive_pid_x3_outputs_shape_out},
   {"ngamsom_sinusoid_drive_pid_x3_tracking_state", ngamsom_sinusoid_drive_pid_x3_tracking_state, ngamsom_sinusoid_drive_pid_x3_tracking_state_work, 3, 1, ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_in, ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_out},
 };
-const int scarapid_n_functions = 139;
+const int scarapid_n_functions = 130;

@@ -90,10 +90,6 @@ extern "C" {
 #define casadi_f61 CASADI_PREFIX(f61)
 #define casadi_f62 CASADI_PREFIX(f62)
 #define casadi_f63 CASADI_PREFIX(f63)
-#define casadi_f64 CASADI_PREFIX(f64)
-#define casadi_f65 CASADI_PREFIX(f65)
-#define casadi_f66 CASADI_PREFIX(f66)
-#define casadi_f67 CASADI_PREFIX(f67)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
@@ -108,6 +104,7 @@ extern "C" {
 #define casadi_s14 CASADI_PREFIX(s14)
 #define casadi_s15 CASADI_PREFIX(s15)
 #define casadi_s16 CASADI_PREFIX(s16)
+#define casadi_s17 CASADI_PREFIX(s17)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -167,18 +164,19 @@ static const casadi_int casadi_s1[3] = {13, 1, 1};
 static const casadi_int casadi_s2[3] = {2, 2, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 static const casadi_int casadi_s4[3] = {4, 1, 1};
-static const casadi_int casadi_s5[3] = {32, 1, 1};
-static const casadi_int casadi_s6[3] = {6, 1, 1};
-static const casadi_int casadi_s7[3] = {6, 6, 1};
-static const casadi_int casadi_s8[3] = {18, 1, 1};
-static const casadi_int casadi_s9[3] = {36, 1, 1};
+static const casadi_int casadi_s5[3] = {4, 4, 1};
+static const casadi_int casadi_s6[3] = {18, 1, 1};
+static const casadi_int casadi_s7[3] = {6, 1, 1};
+static const casadi_int casadi_s8[3] = {36, 1, 1};
+static const casadi_int casadi_s9[3] = {6, 6, 1};
 static const casadi_int casadi_s10[3] = {31, 1, 1};
-static const casadi_int casadi_s11[3] = {24, 1, 1};
-static const casadi_int casadi_s12[3] = {35, 1, 1};
-static const casadi_int casadi_s13[3] = {19, 1, 1};
-static const casadi_int casadi_s14[3] = {37, 1, 1};
-static const casadi_int casadi_s15[3] = {33, 1, 1};
-static const casadi_int casadi_s16[3] = {25, 1, 1};
+static const casadi_int casadi_s11[3] = {32, 1, 1};
+static const casadi_int casadi_s12[3] = {24, 1, 1};
+static const casadi_int casadi_s13[3] = {35, 1, 1};
+static const casadi_int casadi_s14[3] = {19, 1, 1};
+static const casadi_int casadi_s15[3] = {37, 1, 1};
+static const casadi_int casadi_s16[3] = {33, 1, 1};
+static const casadi_int casadi_s17[3] = {25, 1, 1};
 
 /* zhang_mass_matrix:(q[2],p[13])->(M[2x2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -1303,8 +1301,446 @@ CASADI_SYMBOL_EXPORT int zhang_inverse_dynamics_work_bytes(casadi_int *sz_arg, c
   return 0;
 }
 
-/* zhang_energy:(q[2],qd[2],p[13])->(T,V) */
+/* zhang_forward_dynamics_jac:(q[2],qd[2],tau[2],p[13])->(dqdd_dq[2x2],dqdd_dqd[2x2],dqdd_dtau[2x2]) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=arg[3]? arg[3][0] : 0;
+  a03=arg[3]? arg[3][8] : 0;
+  a04=(a01*a03);
+  a05=arg[3]? arg[3][1] : 0;
+  a06=arg[0]? arg[0][1] : 0;
+  a07=arg[0]? arg[0][0] : 0;
+  a08=(a06-a07);
+  a09=sin(a08);
+  a10=(a05*a09);
+  a11=(-a10);
+  a11=(2.*a11);
+  a11=(a04*a11);
+  a12=(a02*a11);
+  a13=arg[3]? arg[3][5] : 0;
+  a14=(a01*a13);
+  a15=arg[3]? arg[3][3] : 0;
+  a16=(a15*a09);
+  a17=(-a16);
+  a17=(2.*a17);
+  a17=(a14*a17);
+  a18=(a02*a17);
+  a12=(a12+a18);
+  a18=(2.*a12);
+  a08=cos(a08);
+  a19=(a05*a08);
+  a20=(2.*a19);
+  a20=(a04*a20);
+  a21=(a05*a20);
+  a22=(a21*a09);
+  a10=(2.*a10);
+  a10=(a04*a10);
+  a23=(a05*a10);
+  a24=(a08*a23);
+  a24=(a22+a24);
+  a19=(-a19);
+  a19=(2.*a19);
+  a19=(a04*a19);
+  a25=(a05*a19);
+  a26=(a09*a25);
+  a27=(a23*a08);
+  a26=(a26-a27);
+  a24=(a24+a26);
+  a26=(a15*a08);
+  a28=(2.*a26);
+  a28=(a14*a28);
+  a29=(a15*a28);
+  a30=(a29*a09);
+  a16=(2.*a16);
+  a16=(a14*a16);
+  a31=(a15*a16);
+  a32=(a08*a31);
+  a32=(a30+a32);
+  a24=(a24+a32);
+  a26=(-a26);
+  a26=(2.*a26);
+  a26=(a14*a26);
+  a32=(a15*a26);
+  a33=(a09*a32);
+  a34=(a31*a08);
+  a33=(a33-a34);
+  a24=(a24+a33);
+  a18=(a18-a24);
+  a18=(a01*a18);
+  a33=arg[1]? arg[1][1] : 0;
+  a35=(a18*a33);
+  a35=(a35*a33);
+  a36=cos(a07);
+  a37=arg[3]? arg[3][12] : 0;
+  a03=(a03*a37);
+  a13=(a13*a37);
+  a38=(a03+a13);
+  a38=(a02*a38);
+  a39=arg[3]? arg[3][2] : 0;
+  a40=arg[3]? arg[3][4] : 0;
+  a37=(a40*a37);
+  a37=(a39*a37);
+  a38=(a38+a37);
+  a36=(a36*a38);
+  a35=(a35+a36);
+  a36=arg[3]? arg[3][10] : 0;
+  a37=arg[1]? arg[1][0] : 0;
+  a41=(a36*a37);
+  a35=(a35+a41);
+  a00=(a00-a35);
+  a35=arg[3]? arg[3][6] : 0;
+  a41=(2.*a02);
+  a04=(a04*a41);
+  a04=(a02*a04);
+  a35=(a35+a04);
+  a14=(a14*a41);
+  a14=(a02*a14);
+  a35=(a35+a14);
+  a40=(a01*a40);
+  a14=(2.*a39);
+  a40=(a40*a14);
+  a39=(a39*a40);
+  a35=(a35+a39);
+  a39=arg[3]? arg[3][7] : 0;
+  a40=arg[3]? arg[3][9] : 0;
+  a39=(a39+a40);
+  a40=(a08*a21);
+  a39=(a39+a40);
+  a14=(a09*a23);
+  a39=(a39+a14);
+  a41=(a08*a29);
+  a39=(a39+a41);
+  a04=(a09*a31);
+  a39=(a39+a04);
+  a42=(a35*a39);
+  a20=(a02*a20);
+  a28=(a02*a28);
+  a20=(a20+a28);
+  a28=casadi_sq(a20);
+  a42=(a42-a28);
+  a28=(a24/a42);
+  a39=(a39/a42);
+  a43=(a39/a42);
+  a44=(a35*a24);
+  a45=(2.*a20);
+  a10=(a02*a10);
+  a16=(a02*a16);
+  a10=(a10+a16);
+  a16=(a45*a10);
+  a44=(a44-a16);
+  a16=(a43*a44);
+  a28=(a28-a16);
+  a28=(a00*a28);
+  a16=(a21*a08);
+  a46=(a14-a16);
+  a23=(a23*a09);
+  a47=(a08*a25);
+  a48=(a23+a47);
+  a48=(a46+a48);
+  a11=(a05*a11);
+  a49=(a09*a11);
+  a25=(a25*a08);
+  a50=(a49-a25);
+  a51=(a47+a23);
+  a50=(a50-a51);
+  a48=(a48+a50);
+  a50=(a29*a08);
+  a52=(a04-a50);
+  a31=(a31*a09);
+  a53=(a08*a32);
+  a54=(a31+a53);
+  a54=(a52+a54);
+  a48=(a48+a54);
+  a17=(a15*a17);
+  a54=(a09*a17);
+  a32=(a32*a08);
+  a55=(a54-a32);
+  a56=(a53+a31);
+  a55=(a55-a56);
+  a48=(a48+a55);
+  a55=(a45-a48);
+  a55=(a01*a55);
+  a55=(a33*a55);
+  a55=(a33*a55);
+  a07=sin(a07);
+  a38=(a38*a07);
+  a55=(a55-a38);
+  a38=(a39*a55);
+  a28=(a28-a38);
+  a38=arg[2]? arg[2][1] : 0;
+  a07=(a10*a37);
+  a24=(a01*a24);
+  a57=(a24*a33);
+  a07=(a07+a57);
+  a57=(a07*a37);
+  a58=(a24*a37);
+  a59=(a08*a11);
+  a59=(a59-a22);
+  a21=(a09*a21);
+  a27=(a27+a21);
+  a59=(a59+a27);
+  a08=(a08*a17);
+  a08=(a08-a30);
+  a59=(a59+a08);
+  a29=(a09*a29);
+  a34=(a34+a29);
+  a59=(a59+a34);
+  a34=(a01*a59);
+  a29=(a34*a33);
+  a58=(a58+a29);
+  a29=(a58*a33);
+  a57=(a57+a29);
+  a29=cos(a06);
+  a05=(a05*a03);
+  a15=(a15*a13);
+  a05=(a05+a15);
+  a29=(a29*a05);
+  a57=(a57+a29);
+  a29=arg[3]? arg[3][11] : 0;
+  a15=(a29*a33);
+  a57=(a57+a15);
+  a38=(a38-a57);
+  a57=(a10/a42);
+  a15=(a20/a42);
+  a13=(a15/a42);
+  a03=(a13*a44);
+  a57=(a57-a03);
+  a03=(a38*a57);
+  a19=(a02*a19);
+  a02=(a02*a26);
+  a19=(a19+a02);
+  a02=(a37*a19);
+  a48=(a01*a48);
+  a26=(a33*a48);
+  a02=(a02+a26);
+  a02=(a37*a02);
+  a48=(a37*a48);
+  a11=(a11*a09);
+  a26=(a11+a40);
+  a26=(a26-a46);
+  a51=(a51+a46);
+  a26=(a26+a51);
+  a17=(a17*a09);
+  a09=(a17+a41);
+  a09=(a09-a52);
+  a26=(a26+a09);
+  a56=(a56+a52);
+  a26=(a26+a56);
+  a26=(a01*a26);
+  a26=(a33*a26);
+  a48=(a48+a26);
+  a48=(a33*a48);
+  a02=(a02+a48);
+  a48=(a15*a02);
+  a03=(a03-a48);
+  a28=(a28-a03);
+  if (res[0]!=0) res[0][0]=a28;
+  a28=(a35/a42);
+  a03=(a28/a42);
+  a44=(a03*a44);
+  a44=(a38*a44);
+  a02=(a28*a02);
+  a44=(a44+a02);
+  a57=(a00*a57);
+  a55=(a15*a55);
+  a57=(a57-a55);
+  a44=(a44+a57);
+  a44=(-a44);
+  if (res[0]!=0) res[0][1]=a44;
+  a44=(a59/a42);
+  a35=(a35*a59);
+  a45=(a45*a12);
+  a35=(a35-a45);
+  a43=(a43*a35);
+  a44=(a44-a43);
+  a44=(a00*a44);
+  a19=(2.*a19);
+  a43=(a49+a16);
+  a40=(a40-a23);
+  a23=(a43+a40);
+  a25=(a25+a14);
+  a25=(a25-a40);
+  a23=(a23+a25);
+  a25=(a54+a50);
+  a41=(a41-a31);
+  a31=(a25+a41);
+  a23=(a23+a31);
+  a32=(a32+a04);
+  a32=(a32-a41);
+  a23=(a23+a32);
+  a19=(a19-a23);
+  a19=(a01*a19);
+  a19=(a33*a19);
+  a19=(a33*a19);
+  a32=(a39*a19);
+  a44=(a44-a32);
+  a12=(a12/a42);
+  a13=(a13*a35);
+  a12=(a12-a13);
+  a13=(a38*a12);
+  a20=(a37*a20);
+  a23=(a01*a23);
+  a42=(a33*a23);
+  a20=(a20+a42);
+  a20=(a37*a20);
+  a23=(a37*a23);
+  a47=(a47-a11);
+  a47=(a47-a43);
+  a16=(a16+a49);
+  a40=(a40+a16);
+  a47=(a47+a40);
+  a53=(a53-a17);
+  a53=(a53-a25);
+  a47=(a47+a53);
+  a50=(a50+a54);
+  a41=(a41+a50);
+  a47=(a47+a41);
+  a01=(a01*a47);
+  a01=(a33*a01);
+  a23=(a23+a01);
+  a23=(a33*a23);
+  a20=(a20+a23);
+  a06=sin(a06);
+  a05=(a05*a06);
+  a20=(a20-a05);
+  a05=(a15*a20);
+  a13=(a13-a05);
+  a44=(a44-a13);
+  if (res[0]!=0) res[0][2]=a44;
+  a03=(a03*a35);
+  a38=(a38*a03);
+  a20=(a28*a20);
+  a38=(a38+a20);
+  a00=(a00*a12);
+  a19=(a15*a19);
+  a00=(a00-a19);
+  a38=(a38+a00);
+  a38=(-a38);
+  if (res[0]!=0) res[0][3]=a38;
+  a10=(a37*a10);
+  a10=(a10+a07);
+  a07=(a33*a24);
+  a10=(a10+a07);
+  a07=(a15*a10);
+  a38=(a39*a36);
+  a07=(a07-a38);
+  if (res[1]!=0) res[1][0]=a07;
+  a36=(a15*a36);
+  a10=(a28*a10);
+  a36=(a36-a10);
+  if (res[1]!=0) res[1][1]=a36;
+  a37=(a37*a24);
+  a34=(a33*a34);
+  a34=(a34+a58);
+  a37=(a37+a34);
+  a37=(a37+a29);
+  a29=(a15*a37);
+  a33=(a33*a18);
+  a33=(2.*a33);
+  a18=(a39*a33);
+  a29=(a29-a18);
+  if (res[1]!=0) res[1][2]=a29;
+  a33=(a15*a33);
+  a37=(a28*a37);
+  a33=(a33-a37);
+  if (res[1]!=0) res[1][3]=a33;
+  if (res[2]!=0) res[2][0]=a39;
+  a15=(-a15);
+  if (res[2]!=0) res[2][1]=a15;
+  if (res[2]!=0) res[2][2]=a15;
+  if (res[2]!=0) res[2][3]=a28;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_forward_dynamics_jac(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_forward_dynamics_jac_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_forward_dynamics_jac_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_forward_dynamics_jac_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_forward_dynamics_jac_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_forward_dynamics_jac_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_forward_dynamics_jac_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_forward_dynamics_jac_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_forward_dynamics_jac_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "tau";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_forward_dynamics_jac_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "dqdd_dq";
+    case 1: return "dqdd_dqd";
+    case 2: return "dqdd_dtau";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_forward_dynamics_jac_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_forward_dynamics_jac_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s2;
+    case 2: return casadi_s2;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_forward_dynamics_jac_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_forward_dynamics_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* zhang_energy:(q[2],qd[2],p[13])->(T,V) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15;
   a00=5.0000000000000000e-01;
@@ -1376,7 +1812,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int zhang_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_energy_checkout(void) {
@@ -1453,7 +1889,7 @@ CASADI_SYMBOL_EXPORT int zhang_energy_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* zhang_rhs:(t,x[4],u[2],p[13])->(xdot[4]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33;
@@ -1628,7 +2064,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int zhang_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_rhs_checkout(void) {
@@ -1704,8 +2140,448 @@ CASADI_SYMBOL_EXPORT int zhang_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz
   return 0;
 }
 
+/* zhang_rhs_jac_x:(t,x[4],u[2],p[13])->(A[4x4]) */
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a00;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=5.0000000000000000e-01;
+  a03=arg[3]? arg[3][0] : 0;
+  a04=arg[3]? arg[3][8] : 0;
+  a05=(a02*a04);
+  a06=arg[3]? arg[3][1] : 0;
+  a07=arg[1]? arg[1][1] : 0;
+  a08=arg[1]? arg[1][0] : 0;
+  a09=(a07-a08);
+  a10=sin(a09);
+  a11=(a06*a10);
+  a12=(-a11);
+  a12=(2.*a12);
+  a12=(a05*a12);
+  a13=(a03*a12);
+  a14=arg[3]? arg[3][5] : 0;
+  a15=(a02*a14);
+  a16=arg[3]? arg[3][3] : 0;
+  a17=(a16*a10);
+  a18=(-a17);
+  a18=(2.*a18);
+  a18=(a15*a18);
+  a19=(a03*a18);
+  a13=(a13+a19);
+  a19=(2.*a13);
+  a09=cos(a09);
+  a20=(a06*a09);
+  a21=(2.*a20);
+  a21=(a05*a21);
+  a22=(a06*a21);
+  a23=(a22*a10);
+  a11=(2.*a11);
+  a11=(a05*a11);
+  a24=(a06*a11);
+  a25=(a09*a24);
+  a25=(a23+a25);
+  a20=(-a20);
+  a20=(2.*a20);
+  a20=(a05*a20);
+  a26=(a06*a20);
+  a27=(a10*a26);
+  a28=(a24*a09);
+  a27=(a27-a28);
+  a25=(a25+a27);
+  a27=(a16*a09);
+  a29=(2.*a27);
+  a29=(a15*a29);
+  a30=(a16*a29);
+  a31=(a30*a10);
+  a17=(2.*a17);
+  a17=(a15*a17);
+  a32=(a16*a17);
+  a33=(a09*a32);
+  a33=(a31+a33);
+  a25=(a25+a33);
+  a27=(-a27);
+  a27=(2.*a27);
+  a27=(a15*a27);
+  a33=(a16*a27);
+  a34=(a10*a33);
+  a35=(a32*a09);
+  a34=(a34-a35);
+  a25=(a25+a34);
+  a19=(a19-a25);
+  a19=(a02*a19);
+  a34=arg[1]? arg[1][3] : 0;
+  a36=(a19*a34);
+  a36=(a36*a34);
+  a37=cos(a08);
+  a38=arg[3]? arg[3][12] : 0;
+  a04=(a04*a38);
+  a14=(a14*a38);
+  a39=(a04+a14);
+  a39=(a03*a39);
+  a40=arg[3]? arg[3][2] : 0;
+  a41=arg[3]? arg[3][4] : 0;
+  a38=(a41*a38);
+  a38=(a40*a38);
+  a39=(a39+a38);
+  a37=(a37*a39);
+  a36=(a36+a37);
+  a37=arg[3]? arg[3][10] : 0;
+  a38=arg[1]? arg[1][2] : 0;
+  a42=(a37*a38);
+  a36=(a36+a42);
+  a01=(a01-a36);
+  a36=arg[3]? arg[3][6] : 0;
+  a42=(2.*a03);
+  a05=(a05*a42);
+  a05=(a03*a05);
+  a36=(a36+a05);
+  a15=(a15*a42);
+  a15=(a03*a15);
+  a36=(a36+a15);
+  a41=(a02*a41);
+  a15=(2.*a40);
+  a41=(a41*a15);
+  a40=(a40*a41);
+  a36=(a36+a40);
+  a40=arg[3]? arg[3][7] : 0;
+  a41=arg[3]? arg[3][9] : 0;
+  a40=(a40+a41);
+  a41=(a09*a22);
+  a40=(a40+a41);
+  a15=(a10*a24);
+  a40=(a40+a15);
+  a42=(a09*a30);
+  a40=(a40+a42);
+  a05=(a10*a32);
+  a40=(a40+a05);
+  a43=(a36*a40);
+  a21=(a03*a21);
+  a29=(a03*a29);
+  a21=(a21+a29);
+  a29=casadi_sq(a21);
+  a43=(a43-a29);
+  a29=(a25/a43);
+  a40=(a40/a43);
+  a44=(a40/a43);
+  a45=(a36*a25);
+  a46=(2.*a21);
+  a11=(a03*a11);
+  a17=(a03*a17);
+  a11=(a11+a17);
+  a17=(a46*a11);
+  a45=(a45-a17);
+  a17=(a44*a45);
+  a29=(a29-a17);
+  a29=(a01*a29);
+  a17=(a22*a09);
+  a47=(a15-a17);
+  a24=(a24*a10);
+  a48=(a09*a26);
+  a49=(a24+a48);
+  a49=(a47+a49);
+  a12=(a06*a12);
+  a50=(a10*a12);
+  a26=(a26*a09);
+  a51=(a50-a26);
+  a52=(a48+a24);
+  a51=(a51-a52);
+  a49=(a49+a51);
+  a51=(a30*a09);
+  a53=(a05-a51);
+  a32=(a32*a10);
+  a54=(a09*a33);
+  a55=(a32+a54);
+  a55=(a53+a55);
+  a49=(a49+a55);
+  a18=(a16*a18);
+  a55=(a10*a18);
+  a33=(a33*a09);
+  a56=(a55-a33);
+  a57=(a54+a32);
+  a56=(a56-a57);
+  a49=(a49+a56);
+  a56=(a46-a49);
+  a56=(a02*a56);
+  a56=(a34*a56);
+  a56=(a34*a56);
+  a08=sin(a08);
+  a39=(a39*a08);
+  a56=(a56-a39);
+  a39=(a40*a56);
+  a29=(a29-a39);
+  a39=arg[2]? arg[2][1] : 0;
+  a08=(a11*a38);
+  a25=(a02*a25);
+  a58=(a25*a34);
+  a08=(a08+a58);
+  a58=(a08*a38);
+  a59=(a25*a38);
+  a60=(a09*a12);
+  a60=(a60-a23);
+  a22=(a10*a22);
+  a28=(a28+a22);
+  a60=(a60+a28);
+  a09=(a09*a18);
+  a09=(a09-a31);
+  a60=(a60+a09);
+  a30=(a10*a30);
+  a35=(a35+a30);
+  a60=(a60+a35);
+  a35=(a02*a60);
+  a30=(a35*a34);
+  a59=(a59+a30);
+  a30=(a59*a34);
+  a58=(a58+a30);
+  a30=cos(a07);
+  a06=(a06*a04);
+  a16=(a16*a14);
+  a06=(a06+a16);
+  a30=(a30*a06);
+  a58=(a58+a30);
+  a30=arg[3]? arg[3][11] : 0;
+  a16=(a30*a34);
+  a58=(a58+a16);
+  a39=(a39-a58);
+  a58=(a11/a43);
+  a16=(a21/a43);
+  a14=(a16/a43);
+  a04=(a14*a45);
+  a58=(a58-a04);
+  a04=(a39*a58);
+  a20=(a03*a20);
+  a03=(a03*a27);
+  a20=(a20+a03);
+  a03=(a38*a20);
+  a49=(a02*a49);
+  a27=(a34*a49);
+  a03=(a03+a27);
+  a03=(a38*a03);
+  a49=(a38*a49);
+  a12=(a12*a10);
+  a27=(a12+a41);
+  a27=(a27-a47);
+  a52=(a52+a47);
+  a27=(a27+a52);
+  a18=(a18*a10);
+  a10=(a18+a42);
+  a10=(a10-a53);
+  a27=(a27+a10);
+  a57=(a57+a53);
+  a27=(a27+a57);
+  a27=(a02*a27);
+  a27=(a34*a27);
+  a49=(a49+a27);
+  a49=(a34*a49);
+  a03=(a03+a49);
+  a49=(a16*a03);
+  a04=(a04-a49);
+  a29=(a29-a04);
+  if (res[0]!=0) res[0][2]=a29;
+  a29=(a36/a43);
+  a04=(a29/a43);
+  a45=(a04*a45);
+  a45=(a39*a45);
+  a03=(a29*a03);
+  a45=(a45+a03);
+  a58=(a01*a58);
+  a56=(a16*a56);
+  a58=(a58-a56);
+  a45=(a45+a58);
+  a45=(-a45);
+  if (res[0]!=0) res[0][3]=a45;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  a45=(a60/a43);
+  a36=(a36*a60);
+  a46=(a46*a13);
+  a36=(a36-a46);
+  a44=(a44*a36);
+  a45=(a45-a44);
+  a45=(a01*a45);
+  a20=(2.*a20);
+  a44=(a50+a17);
+  a41=(a41-a24);
+  a24=(a44+a41);
+  a26=(a26+a15);
+  a26=(a26-a41);
+  a24=(a24+a26);
+  a26=(a55+a51);
+  a42=(a42-a32);
+  a32=(a26+a42);
+  a24=(a24+a32);
+  a33=(a33+a05);
+  a33=(a33-a42);
+  a24=(a24+a33);
+  a20=(a20-a24);
+  a20=(a02*a20);
+  a20=(a34*a20);
+  a20=(a34*a20);
+  a33=(a40*a20);
+  a45=(a45-a33);
+  a13=(a13/a43);
+  a14=(a14*a36);
+  a13=(a13-a14);
+  a14=(a39*a13);
+  a21=(a38*a21);
+  a24=(a02*a24);
+  a43=(a34*a24);
+  a21=(a21+a43);
+  a21=(a38*a21);
+  a24=(a38*a24);
+  a48=(a48-a12);
+  a48=(a48-a44);
+  a17=(a17+a50);
+  a41=(a41+a17);
+  a48=(a48+a41);
+  a54=(a54-a18);
+  a54=(a54-a26);
+  a48=(a48+a54);
+  a51=(a51+a55);
+  a42=(a42+a51);
+  a48=(a48+a42);
+  a02=(a02*a48);
+  a02=(a34*a02);
+  a24=(a24+a02);
+  a24=(a34*a24);
+  a21=(a21+a24);
+  a07=sin(a07);
+  a06=(a06*a07);
+  a21=(a21-a06);
+  a06=(a16*a21);
+  a14=(a14-a06);
+  a45=(a45-a14);
+  if (res[0]!=0) res[0][6]=a45;
+  a04=(a04*a36);
+  a39=(a39*a04);
+  a21=(a29*a21);
+  a39=(a39+a21);
+  a01=(a01*a13);
+  a20=(a16*a20);
+  a01=(a01-a20);
+  a39=(a39+a01);
+  a39=(-a39);
+  if (res[0]!=0) res[0][7]=a39;
+  a39=1.;
+  if (res[0]!=0) res[0][8]=a39;
+  if (res[0]!=0) res[0][9]=a00;
+  a11=(a38*a11);
+  a11=(a11+a08);
+  a08=(a34*a25);
+  a11=(a11+a08);
+  a08=(a16*a11);
+  a01=(a40*a37);
+  a08=(a08-a01);
+  if (res[0]!=0) res[0][10]=a08;
+  a37=(a16*a37);
+  a11=(a29*a11);
+  a37=(a37-a11);
+  if (res[0]!=0) res[0][11]=a37;
+  if (res[0]!=0) res[0][12]=a00;
+  if (res[0]!=0) res[0][13]=a39;
+  a38=(a38*a25);
+  a35=(a34*a35);
+  a35=(a35+a59);
+  a38=(a38+a35);
+  a38=(a38+a30);
+  a30=(a16*a38);
+  a34=(a34*a19);
+  a34=(2.*a34);
+  a40=(a40*a34);
+  a30=(a30-a40);
+  if (res[0]!=0) res[0][14]=a30;
+  a16=(a16*a34);
+  a29=(a29*a38);
+  a16=(a16-a29);
+  if (res[0]!=0) res[0][15]=a16;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f9(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int zhang_rhs_jac_x_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void zhang_rhs_jac_x_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_rhs_jac_x_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void zhang_rhs_jac_x_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_rhs_jac_x_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int zhang_rhs_jac_x_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real zhang_rhs_jac_x_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_rhs_jac_x_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "t";
+    case 1: return "x";
+    case 2: return "u";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* zhang_rhs_jac_x_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "A";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_rhs_jac_x_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s4;
+    case 2: return casadi_s0;
+    case 3: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* zhang_rhs_jac_x_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int zhang_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int zhang_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* zhang_fk:(q[2],p[13])->(pos[2]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -1727,7 +2603,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int zhang_fk(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f10(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_fk_checkout(void) {
@@ -1800,7 +2676,7 @@ CASADI_SYMBOL_EXPORT int zhang_fk_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 }
 
 /* zhang_jacobian:(q[2],p[13])->(J[2x2]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -1824,7 +2700,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int zhang_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_jacobian_checkout(void) {
@@ -1897,7 +2773,7 @@ CASADI_SYMBOL_EXPORT int zhang_jacobian_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* zhang_fk_vel:(q[2],qd[2],p[13])->(v[2]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
   a0=arg[2]? arg[2][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -1926,7 +2802,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_fk_vel(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_fk_vel_checkout(void) {
@@ -2001,7 +2877,7 @@ CASADI_SYMBOL_EXPORT int zhang_fk_vel_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* zhang_fk_acc:(q[2],qd[2],qdd[2],p[13])->(a[2]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
   a00=arg[3]? arg[3][0] : 0;
@@ -2049,7 +2925,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_fk_acc(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_fk_acc_checkout(void) {
@@ -2126,7 +3002,7 @@ CASADI_SYMBOL_EXPORT int zhang_fk_acc_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* zhang_ik:(pos[2],branch,p[13])->(q[2]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[0]? arg[0][1] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -2167,7 +3043,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_ik(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_ik_checkout(void) {
@@ -2242,7 +3118,7 @@ CASADI_SYMBOL_EXPORT int zhang_ik_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 }
 
 /* zhang_ik_vel:(q[2],v[2],p[13])->(qd[2]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][1] : 0;
   a1=arg[0]? arg[0][1] : 0;
@@ -2278,7 +3154,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_ik_vel(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_ik_vel_checkout(void) {
@@ -2353,7 +3229,7 @@ CASADI_SYMBOL_EXPORT int zhang_ik_vel_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* zhang_ik_acc:(q[2],qd[2],a[2],p[13])->(qdd[2]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=arg[3]? arg[3][1] : 0;
@@ -2408,7 +3284,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_ik_acc(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_ik_acc_checkout(void) {
@@ -2485,7 +3361,7 @@ CASADI_SYMBOL_EXPORT int zhang_ik_acc_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* zhang_jv:(q[2],p[13])->(Jv[2x2]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2;
   a0=arg[1]? arg[1][0] : 0;
   a1=arg[0]? arg[0][0] : 0;
@@ -2511,7 +3387,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_jv(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_jv_checkout(void) {
@@ -2583,2378 +3459,8 @@ CASADI_SYMBOL_EXPORT int zhang_jv_work_bytes(casadi_int *sz_arg, casadi_int* sz_
   return 0;
 }
 
-/* zhang_reference:(t,p[32])->(P[2],P_dot[2],P_ddot[2],beta_d[2],beta_d_dot[2],beta_d_ddot[2]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17;
-  a00=arg[1]? arg[1][24] : 0;
-  a01=arg[0]? arg[0][0] : 0;
-  a02=0.;
-  a02=(a01<a02);
-  a02=(!a02);
-  a03=arg[1]? arg[1][29] : 0;
-  a04=(a01<a03);
-  a05=5.0000000000000000e-01;
-  a06=arg[1]? arg[1][28] : 0;
-  a07=(a06-a03);
-  a08=(1./a07);
-  a09=(a08/a03);
-  a10=(a05*a09);
-  a11=casadi_sq(a01);
-  a11=(a10*a11);
-  a11=(a04?a11:0);
-  a12=(!a04);
-  a13=(a01<a07);
-  a05=(a05*a03);
-  a05=(a01-a05);
-  a05=(a05/a07);
-  a05=(a13?a05:0);
-  a07=(!a13);
-  a03=(a01<=a06);
-  a14=1.;
-  a06=(a06-a01);
-  a15=casadi_sq(a06);
-  a10=(a10*a15);
-  a10=(a14-a10);
-  a10=(a03?a10:0);
-  a15=(!a03);
-  a15=(a15?a14:0);
-  a10=(a10+a15);
-  a10=(a07?a10:0);
-  a05=(a05+a10);
-  a05=(a12?a05:0);
-  a11=(a11+a05);
-  a05=arg[1]? arg[1][26] : 0;
-  a05=(a05-a00);
-  a10=(a11*a05);
-  a10=(a02?a10:0);
-  a00=(a00+a10);
-  if (res[0]!=0) res[0][0]=a00;
-  a10=arg[1]? arg[1][25] : 0;
-  a15=arg[1]? arg[1][27] : 0;
-  a15=(a15-a10);
-  a11=(a11*a15);
-  a11=(a02?a11:0);
-  a10=(a10+a11);
-  if (res[0]!=0) res[0][1]=a10;
-  a01=(a09*a01);
-  a01=(a04?a01:0);
-  a13=(a13?a08:0);
-  a06=(a09*a06);
-  a06=(a03?a06:0);
-  a06=(a07?a06:0);
-  a13=(a13+a06);
-  a13=(a12?a13:0);
-  a01=(a01+a13);
-  a13=(a01*a05);
-  a06=(a02?a13:0);
-  if (res[1]!=0) res[1][0]=a06;
-  a01=(a01*a15);
-  a06=(a02?a01:0);
-  if (res[1]!=0) res[1][1]=a06;
-  a04=(a04?a09:0);
-  a09=(-a09);
-  a03=(a03?a09:0);
-  a07=(a07?a03:0);
-  a12=(a12?a07:0);
-  a04=(a04+a12);
-  a05=(a04*a05);
-  a05=(a02?a05:0);
-  if (res[2]!=0) res[2][0]=a05;
-  a04=(a04*a15);
-  a04=(a02?a04:0);
-  if (res[2]!=0) res[2][1]=a04;
-  a15=atan2(a10,a00);
-  a12=arg[1]? arg[1][30] : 0;
-  a07=-1.;
-  a00=casadi_sq(a00);
-  a10=casadi_sq(a10);
-  a00=(a00+a10);
-  a10=arg[1]? arg[1][0] : 0;
-  a03=arg[1]? arg[1][1] : 0;
-  a09=(a10-a03);
-  a06=(a10+a03);
-  a09=(a09*a06);
-  a06=(a00+a09);
-  a08=(2.*a10);
-  a06=(a06/a08);
-  a08=sqrt(a00);
-  a06=(a06/a08);
-  a06=casadi_fmax(a07,a06);
-  a06=casadi_fmin(a14,a06);
-  a06=acos(a06);
-  a06=(a12*a06);
-  a06=(a15+a06);
-  if (res[3]!=0) res[3][0]=a06;
-  a00=(a00-a09);
-  a09=(2.*a03);
-  a00=(a00/a09);
-  a00=(a00/a08);
-  a07=casadi_fmax(a07,a00);
-  a14=casadi_fmin(a14,a07);
-  a14=acos(a14);
-  a12=(a12*a14);
-  a15=(a15-a12);
-  if (res[3]!=0) res[3][1]=a15;
-  a12=cos(a15);
-  a14=(a03*a12);
-  a15=sin(a15);
-  a07=(a03*a15);
-  a00=cos(a06);
-  a08=(a10*a00);
-  a09=(a07*a08);
-  a06=sin(a06);
-  a11=(a10*a06);
-  a16=(a11*a14);
-  a09=(a09-a16);
-  a14=(a14/a09);
-  a16=(a14*a13);
-  a07=(a07/a09);
-  a17=(a07*a01);
-  a16=(a16+a17);
-  a17=(a02?a16:0);
-  if (res[4]!=0) res[4][0]=a17;
-  a08=(a08/a09);
-  a13=(a08*a13);
-  a11=(a11/a09);
-  a01=(a11*a01);
-  a13=(a13+a01);
-  a01=(a02?a13:0);
-  a01=(-a01);
-  if (res[4]!=0) res[4][1]=a01;
-  a00=(a00*a16);
-  a00=(a10*a00);
-  a00=(a16*a00);
-  a00=(a02?a00:0);
-  a00=(a02?a00:0);
-  a12=(a12*a13);
-  a12=(a03*a12);
-  a12=(a13*a12);
-  a12=(a02?a12:0);
-  a12=(-a12);
-  a12=(a02?a12:0);
-  a00=(a00-a12);
-  a05=(a05+a00);
-  a14=(a14*a05);
-  a06=(a06*a16);
-  a10=(a10*a06);
-  a16=(a16*a10);
-  a16=(a02?a16:0);
-  a16=(a02?a16:0);
-  a15=(a15*a13);
-  a03=(a03*a15);
-  a13=(a13*a03);
-  a13=(a02?a13:0);
-  a13=(-a13);
-  a02=(a02?a13:0);
-  a16=(a16-a02);
-  a04=(a04+a16);
-  a07=(a07*a04);
-  a14=(a14+a07);
-  if (res[5]!=0) res[5][0]=a14;
-  a08=(a08*a05);
-  a11=(a11*a04);
-  a08=(a08+a11);
-  a08=(-a08);
-  if (res[5]!=0) res[5][1]=a08;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int zhang_reference_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void zhang_reference_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_reference_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_reference_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_reference_n_in(void) { return 2;}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_reference_n_out(void) { return 6;}
-
-CASADI_SYMBOL_EXPORT casadi_real zhang_reference_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_reference_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_reference_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "P";
-    case 1: return "P_dot";
-    case 2: return "P_ddot";
-    case 3: return "beta_d";
-    case 4: return "beta_d_dot";
-    case 5: return "beta_d_ddot";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_reference_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s5;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_reference_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s0;
-    case 5: return casadi_s0;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int zhang_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 2;
-  if (sz_res) *sz_res = 6;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 6*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* zhang_closed_loop_rhs:(t,x[6],p[32])->(xdot[6]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40;
-  a00=arg[1]? arg[1][2] : 0;
-  if (res[0]!=0) res[0][0]=a00;
-  a01=arg[1]? arg[1][3] : 0;
-  if (res[0]!=0) res[0][1]=a01;
-  a02=arg[2]? arg[2][17] : 0;
-  a02=casadi_sq(a02);
-  a03=arg[2]? arg[2][31] : 0;
-  a04=arg[2]? arg[2][0] : 0;
-  a05=5.0000000000000000e-01;
-  a06=arg[2]? arg[2][8] : 0;
-  a07=(a05*a06);
-  a08=arg[2]? arg[2][1] : 0;
-  a09=arg[1]? arg[1][1] : 0;
-  a10=arg[1]? arg[1][0] : 0;
-  a11=(a09-a10);
-  a12=cos(a11);
-  a13=(a08*a12);
-  a13=(2.*a13);
-  a13=(a07*a13);
-  a13=(a04*a13);
-  a14=arg[2]? arg[2][5] : 0;
-  a15=(a05*a14);
-  a16=arg[2]? arg[2][3] : 0;
-  a17=(a16*a12);
-  a17=(2.*a17);
-  a17=(a15*a17);
-  a17=(a04*a17);
-  a13=(a13+a17);
-  a13=(a03*a13);
-  a13=(a02*a13);
-  a17=arg[2]? arg[2][13] : 0;
-  a18=arg[2]? arg[2][14] : 0;
-  a19=(a17*a18);
-  a20=casadi_sq(a13);
-  a19=(a19-a20);
-  a13=(a13/a19);
-  a20=arg[2]? arg[2][16] : 0;
-  a20=(a20*a01);
-  a11=sin(a11);
-  a21=(a01-a00);
-  a22=(a11*a21);
-  a23=(a01*a22);
-  a24=(a08*a23);
-  a24=(-a24);
-  a24=(2.*a24);
-  a24=(a07*a24);
-  a25=(a08*a24);
-  a25=(a12*a25);
-  a26=(a04*a00);
-  a27=(a12*a01);
-  a28=(a08*a27);
-  a28=(a26+a28);
-  a28=(2.*a28);
-  a28=(a28*a07);
-  a28=(a08*a28);
-  a29=(a28*a22);
-  a25=(a25-a29);
-  a29=(a11*a01);
-  a30=(a08*a29);
-  a30=(2.*a30);
-  a30=(a30*a07);
-  a30=(a08*a30);
-  a21=(a12*a21);
-  a31=(a30*a21);
-  a32=(a01*a21);
-  a33=(a08*a32);
-  a33=(2.*a33);
-  a07=(a07*a33);
-  a07=(a08*a07);
-  a07=(a11*a07);
-  a31=(a31+a07);
-  a25=(a25+a31);
-  a23=(a16*a23);
-  a23=(-a23);
-  a23=(2.*a23);
-  a23=(a15*a23);
-  a31=(a16*a23);
-  a31=(a12*a31);
-  a27=(a16*a27);
-  a26=(a26+a27);
-  a26=(2.*a26);
-  a26=(a26*a15);
-  a26=(a16*a26);
-  a22=(a26*a22);
-  a31=(a31-a22);
-  a25=(a25+a31);
-  a29=(a16*a29);
-  a29=(2.*a29);
-  a29=(a29*a15);
-  a29=(a16*a29);
-  a21=(a29*a21);
-  a32=(a16*a32);
-  a32=(2.*a32);
-  a15=(a15*a32);
-  a15=(a16*a15);
-  a15=(a11*a15);
-  a21=(a21+a15);
-  a25=(a25+a21);
-  a30=(a01*a30);
-  a30=(a12*a30);
-  a28=(a01*a28);
-  a28=(a11*a28);
-  a30=(a30-a28);
-  a26=(a01*a26);
-  a11=(a11*a26);
-  a30=(a30-a11);
-  a29=(a01*a29);
-  a12=(a12*a29);
-  a30=(a30+a12);
-  a25=(a25-a30);
-  a25=(a03*a25);
-  a12=cos(a09);
-  a29=arg[2]? arg[2][12] : 0;
-  a06=(a06*a29);
-  a11=(a08*a06);
-  a14=(a14*a29);
-  a16=(a16*a14);
-  a11=(a11+a16);
-  a12=(a12*a11);
-  a25=(a25+a12);
-  a25=(a02*a25);
-  a20=(a20+a25);
-  a25=arg[2]? arg[2][19] : 0;
-  a12=arg[2]? arg[2][25] : 0;
-  a11=arg[0]? arg[0][0] : 0;
-  a16=0.;
-  a16=(a11<a16);
-  a16=(!a16);
-  a26=arg[2]? arg[2][29] : 0;
-  a28=(a11<a26);
-  a21=arg[2]? arg[2][28] : 0;
-  a15=(a21-a26);
-  a32=(1./a15);
-  a31=(a32/a26);
-  a22=(a05*a31);
-  a27=casadi_sq(a11);
-  a27=(a22*a27);
-  a27=(a28?a27:0);
-  a07=(!a28);
-  a33=(a11<a15);
-  a05=(a05*a26);
-  a05=(a11-a05);
-  a05=(a05/a15);
-  a05=(a33?a05:0);
-  a15=(!a33);
-  a26=(a11<=a21);
-  a34=1.;
-  a21=(a21-a11);
-  a35=casadi_sq(a21);
-  a22=(a22*a35);
-  a22=(a34-a22);
-  a22=(a26?a22:0);
-  a35=(!a26);
-  a35=(a35?a34:0);
-  a22=(a22+a35);
-  a22=(a15?a22:0);
-  a05=(a05+a22);
-  a05=(a07?a05:0);
-  a27=(a27+a05);
-  a05=arg[2]? arg[2][27] : 0;
-  a05=(a05-a12);
-  a22=(a27*a05);
-  a22=(a16?a22:0);
-  a12=(a12+a22);
-  a22=arg[2]? arg[2][24] : 0;
-  a35=arg[2]? arg[2][26] : 0;
-  a35=(a35-a22);
-  a27=(a27*a35);
-  a27=(a16?a27:0);
-  a22=(a22+a27);
-  a27=atan2(a12,a22);
-  a36=arg[2]? arg[2][30] : 0;
-  a37=-1.;
-  a22=casadi_sq(a22);
-  a12=casadi_sq(a12);
-  a22=(a22+a12);
-  a12=(a04-a08);
-  a38=(a04+a08);
-  a12=(a12*a38);
-  a38=(a22-a12);
-  a39=(2.*a08);
-  a38=(a38/a39);
-  a39=sqrt(a22);
-  a38=(a38/a39);
-  a38=casadi_fmax(a37,a38);
-  a38=casadi_fmin(a34,a38);
-  a38=acos(a38);
-  a38=(a36*a38);
-  a38=(a27-a38);
-  a09=(a38-a09);
-  a25=(a25*a09);
-  a40=arg[2]? arg[2][23] : 0;
-  a22=(a22+a12);
-  a12=(2.*a04);
-  a22=(a22/a12);
-  a22=(a22/a39);
-  a37=casadi_fmax(a37,a22);
-  a34=casadi_fmin(a34,a37);
-  a34=acos(a34);
-  a36=(a36*a34);
-  a27=(a27+a36);
-  a36=cos(a27);
-  a36=(a04*a36);
-  a34=sin(a38);
-  a34=(a08*a34);
-  a37=(a34*a36);
-  a22=sin(a27);
-  a22=(a04*a22);
-  a38=cos(a38);
-  a08=(a08*a38);
-  a38=(a22*a08);
-  a37=(a37-a38);
-  a36=(a36/a37);
-  a11=(a31*a11);
-  a28=(a28?a11:0);
-  a33=(a33?a32:0);
-  a31=(a31*a21);
-  a26=(a26?a31:0);
-  a15=(a15?a26:0);
-  a33=(a33+a15);
-  a07=(a07?a33:0);
-  a28=(a28+a07);
-  a35=(a28*a35);
-  a36=(a36*a35);
-  a22=(a22/a37);
-  a28=(a28*a05);
-  a22=(a22*a28);
-  a36=(a36+a22);
-  a36=(a16?a36:0);
-  a36=(a36+a01);
-  a40=(a40*a36);
-  a25=(a25-a40);
-  a40=arg[2]? arg[2][21] : 0;
-  a36=arg[1]? arg[1][5] : 0;
-  a40=(a40*a36);
-  a25=(a25+a40);
-  a20=(a20-a25);
-  a25=(a13*a20);
-  a18=(a18/a19);
-  a40=arg[2]? arg[2][15] : 0;
-  a40=(a40*a00);
-  a24=(a04*a24);
-  a23=(a04*a23);
-  a24=(a24+a23);
-  a24=(a24+a30);
-  a03=(a03*a24);
-  a24=cos(a10);
-  a06=(a06+a14);
-  a04=(a04*a06);
-  a06=arg[2]? arg[2][2] : 0;
-  a14=arg[2]? arg[2][4] : 0;
-  a14=(a14*a29);
-  a06=(a06*a14);
-  a04=(a04+a06);
-  a24=(a24*a04);
-  a03=(a03+a24);
-  a02=(a02*a03);
-  a40=(a40+a02);
-  a02=arg[2]? arg[2][18] : 0;
-  a27=(a27-a10);
-  a02=(a02*a27);
-  a10=arg[2]? arg[2][22] : 0;
-  a08=(a08/a37);
-  a08=(a08*a35);
-  a34=(a34/a37);
-  a34=(a34*a28);
-  a08=(a08+a34);
-  a16=(a16?a08:0);
-  a16=(a16-a00);
-  a10=(a10*a16);
-  a02=(a02+a10);
-  a10=arg[2]? arg[2][20] : 0;
-  a16=arg[1]? arg[1][4] : 0;
-  a10=(a10*a16);
-  a02=(a02+a10);
-  a40=(a40-a02);
-  a18=(a18*a40);
-  a25=(a25-a18);
-  if (res[0]!=0) res[0][2]=a25;
-  a13=(a13*a40);
-  a17=(a17/a19);
-  a17=(a17*a20);
-  a13=(a13-a17);
-  if (res[0]!=0) res[0][3]=a13;
-  if (res[0]!=0) res[0][4]=a27;
-  if (res[0]!=0) res[0][5]=a09;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f17(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_rhs_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_rhs_n_in(void) { return 3;}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_rhs_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_rhs_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_rhs_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_rhs_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "xdot";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_rhs_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s6;
-    case 2: return casadi_s5;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_rhs_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s6;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* zhang_closed_loop_x3_rhs:(t,x[6],p[32])->(xdot[6]) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
-  casadi_real a48, a49, a50, a51;
-  a00=arg[1]? arg[1][2] : 0;
-  if (res[0]!=0) res[0][0]=a00;
-  a01=arg[1]? arg[1][3] : 0;
-  if (res[0]!=0) res[0][1]=a01;
-  a02=arg[1]? arg[1][4] : 0;
-  if (res[0]!=0) res[0][2]=a02;
-  a03=arg[1]? arg[1][5] : 0;
-  if (res[0]!=0) res[0][3]=a03;
-  a04=arg[2]? arg[2][17] : 0;
-  a04=casadi_sq(a04);
-  a05=arg[2]? arg[2][31] : 0;
-  a06=arg[2]? arg[2][0] : 0;
-  a07=5.0000000000000000e-01;
-  a08=arg[2]? arg[2][8] : 0;
-  a09=(a07*a08);
-  a10=arg[2]? arg[2][1] : 0;
-  a11=arg[1]? arg[1][1] : 0;
-  a12=arg[1]? arg[1][0] : 0;
-  a13=(a11-a12);
-  a14=cos(a13);
-  a15=(a10*a14);
-  a15=(2.*a15);
-  a15=(a09*a15);
-  a15=(a06*a15);
-  a16=arg[2]? arg[2][5] : 0;
-  a17=(a07*a16);
-  a18=arg[2]? arg[2][3] : 0;
-  a19=(a18*a14);
-  a19=(2.*a19);
-  a19=(a17*a19);
-  a19=(a06*a19);
-  a15=(a15+a19);
-  a15=(a05*a15);
-  a15=(a04*a15);
-  a19=arg[2]? arg[2][13] : 0;
-  a20=arg[2]? arg[2][14] : 0;
-  a21=(a19*a20);
-  a22=casadi_sq(a15);
-  a21=(a21-a22);
-  a15=(a15/a21);
-  a22=arg[2]? arg[2][16] : 0;
-  a22=(a22*a03);
-  a13=sin(a13);
-  a23=(a01-a00);
-  a24=(a13*a23);
-  a25=(a10*a24);
-  a25=(-a25);
-  a25=(2.*a25);
-  a25=(a09*a25);
-  a25=(a06*a25);
-  a26=(a18*a24);
-  a26=(-a26);
-  a26=(2.*a26);
-  a26=(a17*a26);
-  a26=(a06*a26);
-  a25=(a25+a26);
-  a26=(a02*a25);
-  a27=(a24*a03);
-  a28=(a14*a23);
-  a29=(a23*a28);
-  a30=(a03-a02);
-  a31=(a13*a30);
-  a29=(a29+a31);
-  a31=(a01*a29);
-  a27=(a27+a31);
-  a31=(a10*a27);
-  a31=(-a31);
-  a31=(2.*a31);
-  a31=(a09*a31);
-  a32=(a10*a31);
-  a32=(a14*a32);
-  a33=(a01*a24);
-  a34=(a10*a33);
-  a34=(-a34);
-  a34=(2.*a34);
-  a34=(a09*a34);
-  a34=(a10*a34);
-  a34=(a34*a24);
-  a32=(a32-a34);
-  a34=(a06*a02);
-  a35=(a14*a03);
-  a35=(a35-a33);
-  a36=(a10*a35);
-  a36=(a34+a36);
-  a36=(2.*a36);
-  a36=(a09*a36);
-  a36=(a10*a36);
-  a37=(a24*a36);
-  a38=(a06*a00);
-  a39=(a14*a01);
-  a40=(a10*a39);
-  a40=(a38+a40);
-  a40=(2.*a40);
-  a40=(a40*a09);
-  a40=(a10*a40);
-  a41=(a40*a29);
-  a37=(a37+a41);
-  a32=(a32-a37);
-  a37=(a01*a28);
-  a41=(a13*a03);
-  a41=(a37+a41);
-  a42=(a10*a41);
-  a42=(2.*a42);
-  a42=(a09*a42);
-  a42=(a10*a42);
-  a43=(a28*a42);
-  a44=(a13*a01);
-  a45=(a10*a44);
-  a45=(2.*a45);
-  a45=(a45*a09);
-  a45=(a10*a45);
-  a30=(a14*a30);
-  a23=(a23*a24);
-  a30=(a30-a23);
-  a23=(a45*a30);
-  a43=(a43+a23);
-  a23=(a10*a37);
-  a23=(2.*a23);
-  a23=(a09*a23);
-  a23=(a10*a23);
-  a23=(a23*a28);
-  a46=(a28*a03);
-  a47=(a01*a30);
-  a46=(a46+a47);
-  a47=(a10*a46);
-  a47=(2.*a47);
-  a09=(a09*a47);
-  a09=(a10*a09);
-  a09=(a13*a09);
-  a23=(a23+a09);
-  a43=(a43+a23);
-  a32=(a32+a43);
-  a27=(a18*a27);
-  a27=(-a27);
-  a27=(2.*a27);
-  a27=(a17*a27);
-  a43=(a18*a27);
-  a43=(a14*a43);
-  a33=(a18*a33);
-  a33=(-a33);
-  a33=(2.*a33);
-  a33=(a17*a33);
-  a33=(a18*a33);
-  a33=(a33*a24);
-  a43=(a43-a33);
-  a35=(a18*a35);
-  a34=(a34+a35);
-  a34=(2.*a34);
-  a34=(a17*a34);
-  a34=(a18*a34);
-  a35=(a24*a34);
-  a39=(a18*a39);
-  a38=(a38+a39);
-  a38=(2.*a38);
-  a38=(a38*a17);
-  a38=(a18*a38);
-  a29=(a38*a29);
-  a35=(a35+a29);
-  a43=(a43-a35);
-  a32=(a32+a43);
-  a41=(a18*a41);
-  a41=(2.*a41);
-  a41=(a17*a41);
-  a41=(a18*a41);
-  a43=(a28*a41);
-  a44=(a18*a44);
-  a44=(2.*a44);
-  a44=(a44*a17);
-  a44=(a18*a44);
-  a30=(a44*a30);
-  a43=(a43+a30);
-  a37=(a18*a37);
-  a37=(2.*a37);
-  a37=(a17*a37);
-  a37=(a18*a37);
-  a37=(a37*a28);
-  a46=(a18*a46);
-  a46=(2.*a46);
-  a17=(a17*a46);
-  a17=(a18*a17);
-  a17=(a13*a17);
-  a37=(a37+a17);
-  a43=(a43+a37);
-  a32=(a32+a43);
-  a43=(a45*a03);
-  a42=(a01*a42);
-  a43=(a43+a42);
-  a43=(a14*a43);
-  a45=(a01*a45);
-  a45=(a45*a24);
-  a43=(a43-a45);
-  a45=(a01*a40);
-  a45=(a45*a28);
-  a40=(a40*a03);
-  a36=(a01*a36);
-  a40=(a40+a36);
-  a40=(a13*a40);
-  a45=(a45+a40);
-  a43=(a43-a45);
-  a45=(a01*a38);
-  a45=(a45*a28);
-  a38=(a38*a03);
-  a34=(a01*a34);
-  a38=(a38+a34);
-  a13=(a13*a38);
-  a45=(a45+a13);
-  a43=(a43-a45);
-  a45=(a44*a03);
-  a41=(a01*a41);
-  a45=(a45+a41);
-  a14=(a14*a45);
-  a44=(a01*a44);
-  a44=(a44*a24);
-  a14=(a14-a44);
-  a43=(a43+a14);
-  a32=(a32-a43);
-  a26=(a26+a32);
-  a26=(a05*a26);
-  a32=arg[2]? arg[2][12] : 0;
-  a08=(a08*a32);
-  a14=(a10*a08);
-  a16=(a16*a32);
-  a18=(a18*a16);
-  a14=(a14+a18);
-  a18=sin(a11);
-  a18=(a18*a01);
-  a14=(a14*a18);
-  a26=(a26-a14);
-  a26=(a04*a26);
-  a22=(a22+a26);
-  a26=arg[2]? arg[2][19] : 0;
-  a14=arg[0]? arg[0][0] : 0;
-  a18=0.;
-  a18=(a14<a18);
-  a18=(!a18);
-  a44=arg[2]? arg[2][24] : 0;
-  a24=arg[2]? arg[2][29] : 0;
-  a45=(a14<a24);
-  a41=arg[2]? arg[2][28] : 0;
-  a13=(a41-a24);
-  a38=(1./a13);
-  a34=(a38/a24);
-  a28=(a07*a34);
-  a40=casadi_sq(a14);
-  a40=(a28*a40);
-  a40=(a45?a40:0);
-  a36=(!a45);
-  a42=(a14<a13);
-  a07=(a07*a24);
-  a07=(a14-a07);
-  a07=(a07/a13);
-  a07=(a42?a07:0);
-  a13=(!a42);
-  a24=(a14<=a41);
-  a37=1.;
-  a41=(a41-a14);
-  a17=casadi_sq(a41);
-  a17=(a28*a17);
-  a17=(a37-a17);
-  a17=(a24?a17:0);
-  a46=(!a24);
-  a46=(a46?a37:0);
-  a17=(a17+a46);
-  a17=(a13?a17:0);
-  a07=(a07+a17);
-  a07=(a36?a07:0);
-  a40=(a40+a07);
-  a07=arg[2]? arg[2][26] : 0;
-  a07=(a07-a44);
-  a17=(a40*a07);
-  a17=(a18?a17:0);
-  a44=(a44+a17);
-  a17=arg[2]? arg[2][25] : 0;
-  a46=arg[2]? arg[2][27] : 0;
-  a46=(a46-a17);
-  a40=(a40*a46);
-  a40=(a18?a40:0);
-  a17=(a17+a40);
-  a40=casadi_sq(a17);
-  a30=casadi_sq(a44);
-  a35=(a40+a30);
-  a29=(a44/a35);
-  a39=(2.*a14);
-  a39=(a28*a39);
-  a39=(a45?a39:0);
-  a42=(a42?a38:0);
-  a38=(2.*a41);
-  a28=(a28*a38);
-  a28=(a24?a28:0);
-  a28=(a13?a28:0);
-  a28=(a42+a28);
-  a28=(a36?a28:0);
-  a39=(a39+a28);
-  a28=(a46*a39);
-  a29=(a29*a28);
-  a35=(a17/a35);
-  a39=(a07*a39);
-  a35=(a35*a39);
-  a29=(a29-a35);
-  a35=arg[2]? arg[2][30] : 0;
-  a38=-1.;
-  a30=(a30+a40);
-  a40=(a06-a10);
-  a33=(a06+a10);
-  a40=(a40*a33);
-  a33=(a30-a40);
-  a23=(2.*a10);
-  a33=(a33/a23);
-  a09=sqrt(a30);
-  a33=(a33/a09);
-  a47=casadi_fmax(a38,a33);
-  a48=casadi_fmin(a37,a47);
-  a49=casadi_sq(a48);
-  a49=(a37-a49);
-  a49=sqrt(a49);
-  a49=(a38/a49);
-  a50=(a47<=a37);
-  a47=(a37<=a47);
-  a47=(a47+a50);
-  a50=(a50/a47);
-  a47=(a38<=a33);
-  a51=(a33<=a38);
-  a51=(a51+a47);
-  a47=(a47/a51);
-  a51=(2.*a44);
-  a51=(a51*a39);
-  a39=(2.*a17);
-  a39=(a39*a28);
-  a51=(a51+a39);
-  a23=(a51/a23);
-  a23=(a23/a09);
-  a33=(a33/a09);
-  a39=(2.*a09);
-  a39=(a51/a39);
-  a33=(a33*a39);
-  a23=(a23-a33);
-  a47=(a47*a23);
-  a50=(a50*a47);
-  a49=(a49*a50);
-  a49=(a35*a49);
-  a49=(a29-a49);
-  a50=(a18?a49:0);
-  a50=(a50-a01);
-  a26=(a26*a50);
-  a50=arg[2]? arg[2][23] : 0;
-  a14=(a34*a14);
-  a14=(a45?a14:0);
-  a41=(a34*a41);
-  a41=(a24?a41:0);
-  a41=(a13?a41:0);
-  a42=(a42+a41);
-  a42=(a36?a42:0);
-  a14=(a14+a42);
-  a42=(a14*a07);
-  a17=atan2(a17,a44);
-  a30=(a30+a40);
-  a40=(2.*a06);
-  a30=(a30/a40);
-  a30=(a30/a09);
-  a44=casadi_fmax(a38,a30);
-  a41=casadi_fmin(a37,a44);
-  a01=acos(a41);
-  a01=(a35*a01);
-  a01=(a17+a01);
-  a47=sin(a01);
-  a41=casadi_sq(a41);
-  a41=(a37-a41);
-  a41=sqrt(a41);
-  a41=(a38/a41);
-  a23=(a44<=a37);
-  a37=(a37<=a44);
-  a37=(a37+a23);
-  a23=(a23/a37);
-  a37=(a38<=a30);
-  a38=(a30<=a38);
-  a38=(a38+a37);
-  a37=(a37/a38);
-  a51=(a51/a40);
-  a51=(a51/a09);
-  a30=(a30/a09);
-  a30=(a30*a39);
-  a51=(a51-a30);
-  a37=(a37*a51);
-  a23=(a23*a37);
-  a41=(a41*a23);
-  a41=(a35*a41);
-  a29=(a29+a41);
-  a41=(a47*a29);
-  a41=(a06*a41);
-  a48=acos(a48);
-  a35=(a35*a48);
-  a17=(a17-a35);
-  a35=sin(a17);
-  a48=(a10*a35);
-  a23=cos(a01);
-  a37=(a06*a23);
-  a51=(a48*a37);
-  a47=(a06*a47);
-  a30=cos(a17);
-  a39=(a10*a30);
-  a09=(a47*a39);
-  a51=(a51-a09);
-  a09=(a41/a51);
-  a40=(a37/a51);
-  a38=(a40/a51);
-  a30=(a30*a49);
-  a30=(a10*a30);
-  a37=(a37*a30);
-  a41=(a48*a41);
-  a37=(a37-a41);
-  a23=(a23*a29);
-  a23=(a06*a23);
-  a41=(a39*a23);
-  a35=(a35*a49);
-  a10=(a10*a35);
-  a35=(a47*a10);
-  a41=(a41-a35);
-  a37=(a37-a41);
-  a38=(a38*a37);
-  a09=(a09+a38);
-  a09=(a42*a09);
-  a09=(-a09);
-  a09=(a18?a09:0);
-  a45=(a45?a34:0);
-  a34=(-a34);
-  a24=(a24?a34:0);
-  a13=(a13?a24:0);
-  a36=(a36?a13:0);
-  a45=(a45+a36);
-  a07=(a07*a45);
-  a40=(a40*a07);
-  a09=(a09+a40);
-  a14=(a14*a46);
-  a23=(a23/a51);
-  a47=(a47/a51);
-  a40=(a47/a51);
-  a40=(a40*a37);
-  a23=(a23-a40);
-  a23=(a14*a23);
-  a23=(a18?a23:0);
-  a46=(a46*a45);
-  a47=(a47*a46);
-  a23=(a23+a47);
-  a09=(a09+a23);
-  a09=(a18?a09:0);
-  a09=(a09+a03);
-  a50=(a50*a09);
-  a26=(a26-a50);
-  a50=arg[2]? arg[2][21] : 0;
-  a17=(a17-a11);
-  a50=(a50*a17);
-  a26=(a26+a50);
-  a22=(a22-a26);
-  a26=(a15*a22);
-  a20=(a20/a21);
-  a50=arg[2]? arg[2][15] : 0;
-  a50=(a50*a02);
-  a03=(a03*a25);
-  a31=(a06*a31);
-  a27=(a06*a27);
-  a31=(a31+a27);
-  a31=(a31+a43);
-  a03=(a03+a31);
-  a05=(a05*a03);
-  a08=(a08+a16);
-  a06=(a06*a08);
-  a08=arg[2]? arg[2][2] : 0;
-  a16=arg[2]? arg[2][4] : 0;
-  a16=(a16*a32);
-  a08=(a08*a16);
-  a06=(a06+a08);
-  a08=sin(a12);
-  a08=(a08*a00);
-  a06=(a06*a08);
-  a05=(a05-a06);
-  a04=(a04*a05);
-  a50=(a50+a04);
-  a04=arg[2]? arg[2][18] : 0;
-  a29=(a18?a29:0);
-  a29=(a29-a00);
-  a04=(a04*a29);
-  a29=arg[2]? arg[2][22] : 0;
-  a10=(a10/a51);
-  a39=(a39/a51);
-  a00=(a39/a51);
-  a00=(a00*a37);
-  a10=(a10+a00);
-  a42=(a42*a10);
-  a42=(-a42);
-  a42=(a18?a42:0);
-  a39=(a39*a07);
-  a42=(a42+a39);
-  a30=(a30/a51);
-  a48=(a48/a51);
-  a51=(a48/a51);
-  a51=(a51*a37);
-  a30=(a30-a51);
-  a14=(a14*a30);
-  a14=(a18?a14:0);
-  a48=(a48*a46);
-  a14=(a14+a48);
-  a42=(a42+a14);
-  a18=(a18?a42:0);
-  a18=(a18-a02);
-  a29=(a29*a18);
-  a04=(a04+a29);
-  a29=arg[2]? arg[2][20] : 0;
-  a01=(a01-a12);
-  a29=(a29*a01);
-  a04=(a04+a29);
-  a50=(a50-a04);
-  a20=(a20*a50);
-  a26=(a26-a20);
-  if (res[0]!=0) res[0][4]=a26;
-  a15=(a15*a50);
-  a19=(a19/a21);
-  a19=(a19*a22);
-  a15=(a15-a19);
-  if (res[0]!=0) res[0][5]=a15;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f18(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_x3_rhs_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_x3_rhs_n_in(void) { return 3;}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_x3_rhs_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_x3_rhs_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_x3_rhs_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_x3_rhs_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "xdot";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_x3_rhs_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s6;
-    case 2: return casadi_s5;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_x3_rhs_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s6;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* zhang_tracking_error:(t,x[6],p[32])->(e[2]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
-  a00=arg[2]? arg[2][24] : 0;
-  a01=arg[0]? arg[0][0] : 0;
-  a02=0.;
-  a02=(a01<a02);
-  a02=(!a02);
-  a03=arg[2]? arg[2][29] : 0;
-  a04=(a01<a03);
-  a05=5.0000000000000000e-01;
-  a06=arg[2]? arg[2][28] : 0;
-  a07=(a06-a03);
-  a08=(1./a07);
-  a08=(a08/a03);
-  a08=(a05*a08);
-  a09=casadi_sq(a01);
-  a09=(a08*a09);
-  a09=(a04?a09:0);
-  a04=(!a04);
-  a10=(a01<a07);
-  a05=(a05*a03);
-  a05=(a01-a05);
-  a05=(a05/a07);
-  a05=(a10?a05:0);
-  a10=(!a10);
-  a07=(a01<=a06);
-  a03=1.;
-  a06=(a06-a01);
-  a06=casadi_sq(a06);
-  a08=(a08*a06);
-  a08=(a03-a08);
-  a08=(a07?a08:0);
-  a07=(!a07);
-  a07=(a07?a03:0);
-  a08=(a08+a07);
-  a10=(a10?a08:0);
-  a05=(a05+a10);
-  a04=(a04?a05:0);
-  a09=(a09+a04);
-  a04=arg[2]? arg[2][26] : 0;
-  a04=(a04-a00);
-  a04=(a09*a04);
-  a04=(a02?a04:0);
-  a00=(a00+a04);
-  a04=arg[2]? arg[2][0] : 0;
-  a05=arg[1]? arg[1][0] : 0;
-  a10=cos(a05);
-  a10=(a04*a10);
-  a08=arg[2]? arg[2][1] : 0;
-  a07=arg[1]? arg[1][1] : 0;
-  a03=cos(a07);
-  a03=(a08*a03);
-  a10=(a10+a03);
-  a00=(a00-a10);
-  if (res[0]!=0) res[0][0]=a00;
-  a00=arg[2]? arg[2][25] : 0;
-  a10=arg[2]? arg[2][27] : 0;
-  a10=(a10-a00);
-  a09=(a09*a10);
-  a02=(a02?a09:0);
-  a00=(a00+a02);
-  a05=sin(a05);
-  a04=(a04*a05);
-  a07=sin(a07);
-  a08=(a08*a07);
-  a04=(a04+a08);
-  a00=(a00-a04);
-  if (res[0]!=0) res[0][1]=a00;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_tracking_error(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f19(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int zhang_tracking_error_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void zhang_tracking_error_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_tracking_error_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_tracking_error_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_tracking_error_n_in(void) { return 3;}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_tracking_error_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real zhang_tracking_error_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_tracking_error_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_tracking_error_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "e";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_tracking_error_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s6;
-    case 2: return casadi_s5;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_tracking_error_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int zhang_tracking_error_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_tracking_error_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* zhang_closed_loop_jac:(t,x[6],p[32])->(A[6x6]) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
-  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
-  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
-  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
-  casadi_real a84, a85, a86, a87, a88, a89, a90;
-  a00=0.;
-  if (res[0]!=0) res[0][0]=a00;
-  if (res[0]!=0) res[0][1]=a00;
-  a01=arg[2]? arg[2][16] : 0;
-  a02=arg[1]? arg[1][3] : 0;
-  a03=(a01*a02);
-  a04=arg[2]? arg[2][17] : 0;
-  a04=casadi_sq(a04);
-  a05=arg[2]? arg[2][31] : 0;
-  a06=arg[1]? arg[1][1] : 0;
-  a07=arg[1]? arg[1][0] : 0;
-  a08=(a06-a07);
-  a09=cos(a08);
-  a10=arg[2]? arg[2][1] : 0;
-  a11=5.0000000000000000e-01;
-  a12=arg[2]? arg[2][8] : 0;
-  a13=(a11*a12);
-  a08=sin(a08);
-  a14=arg[1]? arg[1][2] : 0;
-  a15=(a02-a14);
-  a16=(a08*a15);
-  a17=(a02*a16);
-  a18=(a10*a17);
-  a18=(-a18);
-  a18=(2.*a18);
-  a18=(a13*a18);
-  a19=(a10*a18);
-  a20=(a09*a19);
-  a21=arg[2]? arg[2][0] : 0;
-  a22=(a21*a14);
-  a23=(a09*a02);
-  a24=(a10*a23);
-  a24=(a22+a24);
-  a24=(2.*a24);
-  a24=(a24*a13);
-  a24=(a10*a24);
-  a25=(a24*a16);
-  a20=(a20-a25);
-  a25=(a08*a02);
-  a26=(a10*a25);
-  a26=(2.*a26);
-  a26=(a26*a13);
-  a26=(a10*a26);
-  a27=(a09*a15);
-  a28=(a26*a27);
-  a29=(a02*a27);
-  a30=(a10*a29);
-  a30=(2.*a30);
-  a30=(a13*a30);
-  a30=(a10*a30);
-  a31=(a08*a30);
-  a28=(a28+a31);
-  a20=(a20+a28);
-  a28=arg[2]? arg[2][3] : 0;
-  a31=arg[2]? arg[2][5] : 0;
-  a32=(a11*a31);
-  a17=(a28*a17);
-  a17=(-a17);
-  a17=(2.*a17);
-  a17=(a32*a17);
-  a33=(a28*a17);
-  a34=(a09*a33);
-  a23=(a28*a23);
-  a22=(a22+a23);
-  a22=(2.*a22);
-  a22=(a22*a32);
-  a22=(a28*a22);
-  a23=(a22*a16);
-  a34=(a34-a23);
-  a20=(a20+a34);
-  a25=(a28*a25);
-  a25=(2.*a25);
-  a25=(a25*a32);
-  a25=(a28*a25);
-  a34=(a25*a27);
-  a29=(a28*a29);
-  a29=(2.*a29);
-  a29=(a32*a29);
-  a29=(a28*a29);
-  a23=(a08*a29);
-  a34=(a34+a23);
-  a20=(a20+a34);
-  a34=(a02*a26);
-  a23=(a09*a34);
-  a35=(a02*a24);
-  a36=(a08*a35);
-  a23=(a23-a36);
-  a36=(a02*a22);
-  a37=(a08*a36);
-  a23=(a23-a37);
-  a37=(a02*a25);
-  a38=(a09*a37);
-  a23=(a23+a38);
-  a20=(a20-a23);
-  a20=(a05*a20);
-  a38=cos(a06);
-  a39=arg[2]? arg[2][12] : 0;
-  a12=(a12*a39);
-  a40=(a10*a12);
-  a31=(a31*a39);
-  a41=(a28*a31);
-  a40=(a40+a41);
-  a38=(a38*a40);
-  a20=(a20+a38);
-  a20=(a04*a20);
-  a03=(a03+a20);
-  a20=arg[2]? arg[2][19] : 0;
-  a38=arg[2]? arg[2][25] : 0;
-  a41=arg[0]? arg[0][0] : 0;
-  a42=(a41<a00);
-  a42=(!a42);
-  a43=arg[2]? arg[2][29] : 0;
-  a44=(a41<a43);
-  a45=arg[2]? arg[2][28] : 0;
-  a46=(a45-a43);
-  a47=(1./a46);
-  a48=(a47/a43);
-  a49=(a11*a48);
-  a50=casadi_sq(a41);
-  a50=(a49*a50);
-  a50=(a44?a50:0);
-  a51=(!a44);
-  a52=(a41<a46);
-  a11=(a11*a43);
-  a11=(a41-a11);
-  a11=(a11/a46);
-  a11=(a52?a11:0);
-  a46=(!a52);
-  a43=(a41<=a45);
-  a53=1.;
-  a45=(a45-a41);
-  a54=casadi_sq(a45);
-  a49=(a49*a54);
-  a49=(a53-a49);
-  a49=(a43?a49:0);
-  a54=(!a43);
-  a54=(a54?a53:0);
-  a49=(a49+a54);
-  a49=(a46?a49:0);
-  a11=(a11+a49);
-  a11=(a51?a11:0);
-  a50=(a50+a11);
-  a11=arg[2]? arg[2][27] : 0;
-  a11=(a11-a38);
-  a49=(a50*a11);
-  a49=(a42?a49:0);
-  a38=(a38+a49);
-  a49=arg[2]? arg[2][24] : 0;
-  a54=arg[2]? arg[2][26] : 0;
-  a54=(a54-a49);
-  a50=(a50*a54);
-  a50=(a42?a50:0);
-  a49=(a49+a50);
-  a50=atan2(a38,a49);
-  a55=arg[2]? arg[2][30] : 0;
-  a56=-1.;
-  a49=casadi_sq(a49);
-  a38=casadi_sq(a38);
-  a49=(a49+a38);
-  a38=(a21-a10);
-  a57=(a21+a10);
-  a38=(a38*a57);
-  a57=(a49-a38);
-  a58=(2.*a10);
-  a57=(a57/a58);
-  a58=sqrt(a49);
-  a57=(a57/a58);
-  a57=casadi_fmax(a56,a57);
-  a57=casadi_fmin(a53,a57);
-  a57=acos(a57);
-  a57=(a55*a57);
-  a57=(a50-a57);
-  a59=(a57-a06);
-  a59=(a20*a59);
-  a60=arg[2]? arg[2][23] : 0;
-  a49=(a49+a38);
-  a38=(2.*a21);
-  a49=(a49/a38);
-  a49=(a49/a58);
-  a49=casadi_fmax(a56,a49);
-  a49=casadi_fmin(a53,a49);
-  a49=acos(a49);
-  a55=(a55*a49);
-  a50=(a50+a55);
-  a55=cos(a50);
-  a55=(a21*a55);
-  a49=sin(a57);
-  a49=(a10*a49);
-  a58=(a49*a55);
-  a61=sin(a50);
-  a61=(a21*a61);
-  a57=cos(a57);
-  a57=(a10*a57);
-  a62=(a61*a57);
-  a58=(a58-a62);
-  a55=(a55/a58);
-  a41=(a48*a41);
-  a44=(a44?a41:0);
-  a52=(a52?a47:0);
-  a48=(a48*a45);
-  a43=(a43?a48:0);
-  a46=(a46?a43:0);
-  a52=(a52+a46);
-  a51=(a51?a52:0);
-  a44=(a44+a51);
-  a54=(a44*a54);
-  a55=(a55*a54);
-  a61=(a61/a58);
-  a44=(a44*a11);
-  a61=(a61*a44);
-  a55=(a55+a61);
-  a55=(a42?a55:0);
-  a55=(a55+a02);
-  a55=(a60*a55);
-  a59=(a59-a55);
-  a55=arg[2]? arg[2][21] : 0;
-  a61=arg[1]? arg[1][5] : 0;
-  a61=(a55*a61);
-  a59=(a59+a61);
-  a03=(a03-a59);
-  a59=(a10*a08);
-  a61=(2.*a59);
-  a61=(a13*a61);
-  a11=(a21*a61);
-  a51=(a28*a08);
-  a52=(2.*a51);
-  a52=(a32*a52);
-  a46=(a21*a52);
-  a11=(a11+a46);
-  a11=(a05*a11);
-  a11=(a04*a11);
-  a46=arg[2]? arg[2][13] : 0;
-  a43=arg[2]? arg[2][14] : 0;
-  a48=(a46*a43);
-  a45=(a10*a09);
-  a45=(2.*a45);
-  a45=(a13*a45);
-  a47=(a21*a45);
-  a41=(a28*a09);
-  a41=(2.*a41);
-  a41=(a32*a41);
-  a62=(a21*a41);
-  a47=(a47+a62);
-  a47=(a05*a47);
-  a47=(a04*a47);
-  a62=casadi_sq(a47);
-  a48=(a48-a62);
-  a62=(a11/a48);
-  a63=(a47/a48);
-  a64=(a63/a48);
-  a11=(a47*a11);
-  a11=(2.*a11);
-  a65=(a64*a11);
-  a62=(a62+a65);
-  a65=(a03*a62);
-  a19=(a19*a08);
-  a66=(a15*a09);
-  a67=(a02*a66);
-  a68=(a10*a67);
-  a69=(2.*a68);
-  a69=(a13*a69);
-  a70=(a10*a69);
-  a70=(a09*a70);
-  a70=(a19+a70);
-  a71=(a02*a08);
-  a72=(a10*a71);
-  a73=(2.*a72);
-  a73=(a13*a73);
-  a74=(a10*a73);
-  a75=(a16*a74);
-  a76=(a24*a66);
-  a75=(a75-a76);
-  a70=(a70-a75);
-  a75=(a02*a09);
-  a77=(a10*a75);
-  a78=(-a77);
-  a78=(2.*a78);
-  a78=(a13*a78);
-  a78=(a10*a78);
-  a79=(a27*a78);
-  a15=(a15*a08);
-  a80=(a26*a15);
-  a79=(a79+a80);
-  a81=(a02*a15);
-  a82=(a10*a81);
-  a83=(2.*a82);
-  a83=(a13*a83);
-  a83=(a10*a83);
-  a83=(a08*a83);
-  a30=(a30*a09);
-  a83=(a83-a30);
-  a79=(a79+a83);
-  a70=(a70+a79);
-  a33=(a33*a08);
-  a67=(a28*a67);
-  a79=(2.*a67);
-  a79=(a32*a79);
-  a83=(a28*a79);
-  a83=(a09*a83);
-  a83=(a33+a83);
-  a84=(a28*a71);
-  a85=(2.*a84);
-  a85=(a32*a85);
-  a86=(a28*a85);
-  a87=(a16*a86);
-  a66=(a22*a66);
-  a87=(a87-a66);
-  a83=(a83-a87);
-  a70=(a70+a83);
-  a83=(a28*a75);
-  a87=(-a83);
-  a87=(2.*a87);
-  a87=(a32*a87);
-  a87=(a28*a87);
-  a88=(a27*a87);
-  a15=(a25*a15);
-  a88=(a88+a15);
-  a81=(a28*a81);
-  a89=(2.*a81);
-  a89=(a32*a89);
-  a89=(a28*a89);
-  a89=(a08*a89);
-  a29=(a29*a09);
-  a89=(a89-a29);
-  a88=(a88+a89);
-  a70=(a70+a88);
-  a34=(a34*a08);
-  a88=(a02*a78);
-  a88=(a09*a88);
-  a88=(a34+a88);
-  a89=(a02*a74);
-  a89=(a08*a89);
-  a35=(a35*a09);
-  a89=(a89-a35);
-  a88=(a88-a89);
-  a89=(a02*a86);
-  a89=(a08*a89);
-  a36=(a36*a09);
-  a89=(a89-a36);
-  a88=(a88-a89);
-  a37=(a37*a08);
-  a89=(a02*a87);
-  a89=(a09*a89);
-  a89=(a37+a89);
-  a88=(a88+a89);
-  a70=(a70-a88);
-  a70=(a05*a70);
-  a70=(a04*a70);
-  a89=(a63*a70);
-  a65=(a65+a89);
-  a89=arg[2]? arg[2][15] : 0;
-  a90=(a89*a14);
-  a18=(a21*a18);
-  a17=(a21*a17);
-  a18=(a18+a17);
-  a18=(a18+a23);
-  a18=(a05*a18);
-  a23=cos(a07);
-  a12=(a12+a31);
-  a12=(a21*a12);
-  a31=arg[2]? arg[2][2] : 0;
-  a17=arg[2]? arg[2][4] : 0;
-  a17=(a17*a39);
-  a31=(a31*a17);
-  a12=(a12+a31);
-  a23=(a23*a12);
-  a18=(a18+a23);
-  a18=(a04*a18);
-  a90=(a90+a18);
-  a18=arg[2]? arg[2][18] : 0;
-  a50=(a50-a07);
-  a50=(a18*a50);
-  a23=arg[2]? arg[2][22] : 0;
-  a57=(a57/a58);
-  a57=(a57*a54);
-  a49=(a49/a58);
-  a49=(a49*a44);
-  a57=(a57+a49);
-  a42=(a42?a57:0);
-  a42=(a42-a14);
-  a42=(a23*a42);
-  a50=(a50+a42);
-  a42=arg[2]? arg[2][20] : 0;
-  a14=arg[1]? arg[1][4] : 0;
-  a14=(a42*a14);
-  a50=(a50+a14);
-  a90=(a90-a50);
-  a43=(a43/a48);
-  a50=(a43/a48);
-  a14=(a50*a11);
-  a14=(a90*a14);
-  a69=(a21*a69);
-  a79=(a21*a79);
-  a69=(a69+a79);
-  a69=(a69+a88);
-  a69=(a05*a69);
-  a07=sin(a07);
-  a12=(a12*a07);
-  a69=(a69-a12);
-  a69=(a04*a69);
-  a69=(a69+a18);
-  a18=(a43*a69);
-  a14=(a14+a18);
-  a65=(a65-a14);
-  if (res[0]!=0) res[0][2]=a65;
-  a62=(a90*a62);
-  a69=(a63*a69);
-  a62=(a62+a69);
-  a46=(a46/a48);
-  a69=(a46/a48);
-  a11=(a69*a11);
-  a11=(a03*a11);
-  a70=(a46*a70);
-  a11=(a11+a70);
-  a62=(a62-a11);
-  if (res[0]!=0) res[0][3]=a62;
-  if (res[0]!=0) res[0][4]=a56;
-  if (res[0]!=0) res[0][5]=a00;
-  if (res[0]!=0) res[0][6]=a00;
-  if (res[0]!=0) res[0][7]=a00;
-  a59=(-a59);
-  a59=(2.*a59);
-  a59=(a13*a59);
-  a59=(a21*a59);
-  a51=(-a51);
-  a51=(2.*a51);
-  a51=(a32*a51);
-  a51=(a21*a51);
-  a59=(a59+a51);
-  a59=(a05*a59);
-  a59=(a04*a59);
-  a48=(a59/a48);
-  a47=(a47*a59);
-  a47=(2.*a47);
-  a64=(a64*a47);
-  a48=(a48+a64);
-  a64=(a03*a48);
-  a68=(-a68);
-  a68=(2.*a68);
-  a68=(a13*a68);
-  a59=(a10*a68);
-  a59=(a09*a59);
-  a59=(a59-a19);
-  a72=(-a72);
-  a72=(2.*a72);
-  a72=(a13*a72);
-  a72=(a10*a72);
-  a19=(a16*a72);
-  a19=(a19+a76);
-  a59=(a59-a19);
-  a77=(2.*a77);
-  a77=(a13*a77);
-  a77=(a10*a77);
-  a19=(a27*a77);
-  a19=(a19-a80);
-  a82=(-a82);
-  a82=(2.*a82);
-  a82=(a13*a82);
-  a82=(a10*a82);
-  a82=(a08*a82);
-  a30=(a30+a82);
-  a19=(a19+a30);
-  a59=(a59+a19);
-  a67=(-a67);
-  a67=(2.*a67);
-  a67=(a32*a67);
-  a19=(a28*a67);
-  a19=(a09*a19);
-  a19=(a19-a33);
-  a84=(-a84);
-  a84=(2.*a84);
-  a84=(a32*a84);
-  a84=(a28*a84);
-  a33=(a16*a84);
-  a33=(a33+a66);
-  a19=(a19-a33);
-  a59=(a59+a19);
-  a83=(2.*a83);
-  a83=(a32*a83);
-  a83=(a28*a83);
-  a19=(a27*a83);
-  a19=(a19-a15);
-  a81=(-a81);
-  a81=(2.*a81);
-  a81=(a32*a81);
-  a81=(a28*a81);
-  a81=(a08*a81);
-  a29=(a29+a81);
-  a19=(a19+a29);
-  a59=(a59+a19);
-  a77=(a02*a77);
-  a77=(a09*a77);
-  a77=(a77-a34);
-  a72=(a02*a72);
-  a72=(a08*a72);
-  a35=(a35+a72);
-  a77=(a77-a35);
-  a84=(a02*a84);
-  a84=(a08*a84);
-  a36=(a36+a84);
-  a77=(a77-a36);
-  a83=(a02*a83);
-  a83=(a09*a83);
-  a83=(a83-a37);
-  a77=(a77+a83);
-  a59=(a59-a77);
-  a59=(a05*a59);
-  a06=sin(a06);
-  a40=(a40*a06);
-  a59=(a59-a40);
-  a59=(a04*a59);
-  a59=(a59+a20);
-  a20=(a63*a59);
-  a64=(a64+a20);
-  a50=(a50*a47);
-  a50=(a90*a50);
-  a68=(a21*a68);
-  a67=(a21*a67);
-  a68=(a68+a67);
-  a68=(a68+a77);
-  a68=(a05*a68);
-  a68=(a04*a68);
-  a77=(a43*a68);
-  a50=(a50+a77);
-  a64=(a64-a50);
-  if (res[0]!=0) res[0][8]=a64;
-  a90=(a90*a48);
-  a68=(a63*a68);
-  a90=(a90+a68);
-  a69=(a69*a47);
-  a03=(a03*a69);
-  a59=(a46*a59);
-  a03=(a03+a59);
-  a90=(a90-a03);
-  if (res[0]!=0) res[0][9]=a90;
-  if (res[0]!=0) res[0][10]=a00;
-  if (res[0]!=0) res[0][11]=a56;
-  if (res[0]!=0) res[0][12]=a53;
-  if (res[0]!=0) res[0][13]=a00;
-  a74=(a09*a74);
-  a56=(a13*a38);
-  a56=(a10*a56);
-  a90=(a16*a56);
-  a03=(a24*a08);
-  a90=(a90-a03);
-  a74=(a74-a90);
-  a78=(a08*a78);
-  a90=(a26*a09);
-  a78=(a78-a90);
-  a74=(a74+a78);
-  a86=(a09*a86);
-  a38=(a32*a38);
-  a38=(a28*a38);
-  a78=(a16*a38);
-  a59=(a22*a08);
-  a78=(a78-a59);
-  a86=(a86-a78);
-  a74=(a74+a86);
-  a87=(a08*a87);
-  a86=(a25*a09);
-  a87=(a87-a86);
-  a74=(a74+a87);
-  a56=(a02*a56);
-  a56=(a08*a56);
-  a38=(a02*a38);
-  a38=(a08*a38);
-  a56=(a56+a38);
-  a74=(a74+a56);
-  a74=(a05*a74);
-  a74=(a04*a74);
-  a38=(a63*a74);
-  a73=(a21*a73);
-  a85=(a21*a85);
-  a73=(a73+a85);
-  a73=(a73-a56);
-  a73=(a05*a73);
-  a73=(a04*a73);
-  a89=(a89+a73);
-  a89=(a89+a23);
-  a23=(a43*a89);
-  a38=(a38-a23);
-  if (res[0]!=0) res[0][14]=a38;
-  a89=(a63*a89);
-  a74=(a46*a74);
-  a89=(a89-a74);
-  if (res[0]!=0) res[0][15]=a89;
-  if (res[0]!=0) res[0][16]=a00;
-  if (res[0]!=0) res[0][17]=a00;
-  if (res[0]!=0) res[0][18]=a00;
-  if (res[0]!=0) res[0][19]=a53;
-  a71=(a16+a71);
-  a53=(a10*a71);
-  a53=(-a53);
-  a53=(2.*a53);
-  a53=(a13*a53);
-  a89=(a10*a53);
-  a89=(a09*a89);
-  a45=(a10*a45);
-  a74=(a16*a45);
-  a74=(a74+a03);
-  a89=(a89-a74);
-  a61=(a10*a61);
-  a74=(a27*a61);
-  a74=(a74+a90);
-  a75=(a27+a75);
-  a90=(a10*a75);
-  a90=(2.*a90);
-  a13=(a13*a90);
-  a10=(a10*a13);
-  a10=(a08*a10);
-  a74=(a74+a10);
-  a89=(a89+a74);
-  a71=(a28*a71);
-  a71=(-a71);
-  a71=(2.*a71);
-  a71=(a32*a71);
-  a74=(a28*a71);
-  a74=(a09*a74);
-  a41=(a28*a41);
-  a16=(a16*a41);
-  a16=(a16+a59);
-  a74=(a74-a16);
-  a89=(a89+a74);
-  a52=(a28*a52);
-  a27=(a27*a52);
-  a27=(a27+a86);
-  a75=(a28*a75);
-  a75=(2.*a75);
-  a32=(a32*a75);
-  a28=(a28*a32);
-  a28=(a08*a28);
-  a27=(a27+a28);
-  a89=(a89+a27);
-  a61=(a02*a61);
-  a26=(a26+a61);
-  a26=(a09*a26);
-  a45=(a02*a45);
-  a24=(a24+a45);
-  a24=(a08*a24);
-  a26=(a26-a24);
-  a41=(a02*a41);
-  a22=(a22+a41);
-  a08=(a08*a22);
-  a26=(a26-a08);
-  a02=(a02*a52);
-  a25=(a25+a02);
-  a09=(a09*a25);
-  a26=(a26+a09);
-  a89=(a89-a26);
-  a89=(a05*a89);
-  a89=(a04*a89);
-  a01=(a01+a89);
-  a01=(a01+a60);
-  a60=(a63*a01);
-  a53=(a21*a53);
-  a21=(a21*a71);
-  a53=(a53+a21);
-  a53=(a53+a26);
-  a05=(a05*a53);
-  a04=(a04*a05);
-  a05=(a43*a04);
-  a60=(a60-a05);
-  if (res[0]!=0) res[0][20]=a60;
-  a04=(a63*a04);
-  a01=(a46*a01);
-  a04=(a04-a01);
-  if (res[0]!=0) res[0][21]=a04;
-  if (res[0]!=0) res[0][22]=a00;
-  if (res[0]!=0) res[0][23]=a00;
-  if (res[0]!=0) res[0][24]=a00;
-  if (res[0]!=0) res[0][25]=a00;
-  a43=(a43*a42);
-  if (res[0]!=0) res[0][26]=a43;
-  a42=(a63*a42);
-  a42=(-a42);
-  if (res[0]!=0) res[0][27]=a42;
-  if (res[0]!=0) res[0][28]=a00;
-  if (res[0]!=0) res[0][29]=a00;
-  if (res[0]!=0) res[0][30]=a00;
-  if (res[0]!=0) res[0][31]=a00;
-  a63=(a63*a55);
-  a63=(-a63);
-  if (res[0]!=0) res[0][32]=a63;
-  a46=(a46*a55);
-  if (res[0]!=0) res[0][33]=a46;
-  if (res[0]!=0) res[0][34]=a00;
-  if (res[0]!=0) res[0][35]=a00;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f20(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_closed_loop_jac_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_jac_n_in(void) { return 3;}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_closed_loop_jac_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real zhang_closed_loop_jac_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_jac_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "t";
-    case 1: return "x";
-    case 2: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_closed_loop_jac_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "A";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_jac_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s6;
-    case 2: return casadi_s5;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_closed_loop_jac_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s7;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_closed_loop_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* zhang_coupling_torque:(q[2],qd[2],qdd[2],p[32])->(d[2]) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26;
-  a00=arg[3]? arg[3][31] : 0;
-  a01=arg[3]? arg[3][0] : 0;
-  a02=5.0000000000000000e-01;
-  a03=arg[3]? arg[3][8] : 0;
-  a04=(a02*a03);
-  a05=arg[3]? arg[3][1] : 0;
-  a06=arg[0]? arg[0][1] : 0;
-  a07=arg[0]? arg[0][0] : 0;
-  a08=(a06-a07);
-  a09=cos(a08);
-  a10=(a05*a09);
-  a10=(2.*a10);
-  a10=(a04*a10);
-  a10=(a01*a10);
-  a11=arg[3]? arg[3][5] : 0;
-  a02=(a02*a11);
-  a12=arg[3]? arg[3][3] : 0;
-  a13=(a12*a09);
-  a13=(2.*a13);
-  a13=(a02*a13);
-  a13=(a01*a13);
-  a10=(a10+a13);
-  a13=arg[2]? arg[2][1] : 0;
-  a13=(a10*a13);
-  a14=arg[1]? arg[1][1] : 0;
-  a08=sin(a08);
-  a15=arg[1]? arg[1][0] : 0;
-  a16=(a14-a15);
-  a17=(a08*a16);
-  a18=(a14*a17);
-  a19=(a05*a18);
-  a19=(-a19);
-  a19=(2.*a19);
-  a19=(a04*a19);
-  a20=(a01*a19);
-  a18=(a12*a18);
-  a18=(-a18);
-  a18=(2.*a18);
-  a18=(a02*a18);
-  a21=(a01*a18);
-  a20=(a20+a21);
-  a21=(a08*a14);
-  a22=(a05*a21);
-  a22=(2.*a22);
-  a22=(a22*a04);
-  a22=(a05*a22);
-  a23=(a14*a22);
-  a23=(a09*a23);
-  a15=(a01*a15);
-  a24=(a09*a14);
-  a25=(a05*a24);
-  a25=(a15+a25);
-  a25=(2.*a25);
-  a25=(a25*a04);
-  a25=(a05*a25);
-  a26=(a14*a25);
-  a26=(a08*a26);
-  a23=(a23-a26);
-  a24=(a12*a24);
-  a15=(a15+a24);
-  a15=(2.*a15);
-  a15=(a15*a02);
-  a15=(a12*a15);
-  a24=(a14*a15);
-  a24=(a08*a24);
-  a23=(a23-a24);
-  a21=(a12*a21);
-  a21=(2.*a21);
-  a21=(a21*a02);
-  a21=(a12*a21);
-  a24=(a14*a21);
-  a24=(a09*a24);
-  a23=(a23+a24);
-  a20=(a20+a23);
-  a13=(a13+a20);
-  a13=(a00*a13);
-  a07=cos(a07);
-  a20=arg[3]? arg[3][12] : 0;
-  a03=(a03*a20);
-  a11=(a11*a20);
-  a24=(a03+a11);
-  a01=(a01*a24);
-  a24=arg[3]? arg[3][2] : 0;
-  a26=arg[3]? arg[3][4] : 0;
-  a26=(a26*a20);
-  a24=(a24*a26);
-  a01=(a01+a24);
-  a07=(a07*a01);
-  a13=(a13+a07);
-  if (res[0]!=0) res[0][0]=a13;
-  a13=arg[2]? arg[2][0] : 0;
-  a10=(a10*a13);
-  a19=(a05*a19);
-  a19=(a09*a19);
-  a25=(a25*a17);
-  a19=(a19-a25);
-  a16=(a09*a16);
-  a22=(a22*a16);
-  a14=(a14*a16);
-  a25=(a05*a14);
-  a25=(2.*a25);
-  a04=(a04*a25);
-  a04=(a05*a04);
-  a04=(a08*a04);
-  a22=(a22+a04);
-  a19=(a19+a22);
-  a18=(a12*a18);
-  a09=(a09*a18);
-  a15=(a15*a17);
-  a09=(a09-a15);
-  a19=(a19+a09);
-  a21=(a21*a16);
-  a14=(a12*a14);
-  a14=(2.*a14);
-  a02=(a02*a14);
-  a02=(a12*a02);
-  a08=(a08*a02);
-  a21=(a21+a08);
-  a19=(a19+a21);
-  a19=(a19-a23);
-  a10=(a10+a19);
-  a00=(a00*a10);
-  a06=cos(a06);
-  a05=(a05*a03);
-  a12=(a12*a11);
-  a05=(a05+a12);
-  a06=(a06*a05);
-  a00=(a00+a06);
-  if (res[0]!=0) res[0][1]=a00;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_coupling_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f21(arg, res, iw, w, mem);
-}
-
-CASADI_SYMBOL_EXPORT int zhang_coupling_torque_checkout(void) {
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT void zhang_coupling_torque_release(int mem) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_coupling_torque_incref(void) {
-}
-
-CASADI_SYMBOL_EXPORT void zhang_coupling_torque_decref(void) {
-}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_coupling_torque_n_in(void) { return 4;}
-
-CASADI_SYMBOL_EXPORT casadi_int zhang_coupling_torque_n_out(void) { return 1;}
-
-CASADI_SYMBOL_EXPORT casadi_real zhang_coupling_torque_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_coupling_torque_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "q";
-    case 1: return "qd";
-    case 2: return "qdd";
-    case 3: return "p";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const char* zhang_coupling_torque_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "d";
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_coupling_torque_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s5;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT const casadi_int* zhang_coupling_torque_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    default: return 0;
-  }
-}
-
-CASADI_SYMBOL_EXPORT int zhang_coupling_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 4;
-  if (sz_res) *sz_res = 1;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-CASADI_SYMBOL_EXPORT int zhang_coupling_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
 /* zhang_lspb_reference:(t,p[18])->(P[2],P_dot[2],P_ddot[2],q_d[2],q_d_dot[2],q_d_ddot[2]) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
   a00=arg[1]? arg[1][11] : 0;
@@ -5131,7 +3637,7 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f22(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_reference_checkout(void) {
@@ -5180,7 +3686,7 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_reference_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_reference_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s8;
+    case 1: return casadi_s6;
     default: return 0;
   }
 }
@@ -5214,7 +3720,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_reference_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* zhang_lspb_pid_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -5598,7 +4104,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f23(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_checkout(void) {
@@ -5644,16 +4150,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -5675,7 +4181,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_work_bytes(casadi_int *sz_arg, casad
 }
 
 /* zhang_lspb_pid_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -6245,7 +4751,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f24(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_jac_x_checkout(void) {
@@ -6291,16 +4797,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_rhs_jac_x_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -6322,7 +4828,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_pid_rhs_jac_x_work_bytes(casadi_int *sz_arg,
 }
 
 /* zhang_lspb_pid_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27;
@@ -6529,7 +5035,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f25(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_pid_outputs_checkout(void) {
@@ -6582,9 +5088,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_pid_outputs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
@@ -6620,7 +5126,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_pid_outputs_work_bytes(casadi_int *sz_arg, c
 }
 
 /* zhang_lspb_pid_tracking_state:(t,u[2],p[36])->(x[6]) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -6995,7 +5501,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f26(arg, res, iw, w, mem);
+  return casadi_f22(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_pid_tracking_state_checkout(void) {
@@ -7041,14 +5547,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_tracking_state_sparsity_in
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s9;
+    case 2: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_pid_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -7070,7 +5576,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_pid_tracking_state_work_bytes(casadi_int *sz
 }
 
 /* zhang_lspb_smc_rhs:(t,x[6],u[2],p[31])->(xdot[6]) */
-static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -7529,7 +6035,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f27(arg, res, iw, w, mem);
+  return casadi_f23(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_checkout(void) {
@@ -7575,7 +6081,7 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
     case 3: return casadi_s10;
     default: return 0;
@@ -7584,7 +6090,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_sparsity_in(casadi_int
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -7606,7 +6112,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_work_bytes(casadi_int *sz_arg, casad
 }
 
 /* zhang_lspb_smc_rhs_jac_x:(t,x[6],u[2],p[31])->(A[6x6]) */
-static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -8424,7 +6930,7 @@ static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f28(arg, res, iw, w, mem);
+  return casadi_f24(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_jac_x_checkout(void) {
@@ -8470,7 +6976,7 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_rhs_jac_x_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
     case 3: return casadi_s10;
     default: return 0;
@@ -8479,7 +6985,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_jac_x_sparsity_in(casa
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -8501,7 +7007,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_smc_rhs_jac_x_work_bytes(casadi_int *sz_arg,
 }
 
 /* zhang_lspb_smc_outputs:(t,x[6],u[2],p[31])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -8887,7 +7393,7 @@ static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f29(arg, res, iw, w, mem);
+  return casadi_f25(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_smc_outputs_checkout(void) {
@@ -8940,7 +7446,7 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_smc_outputs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_smc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
     case 3: return casadi_s10;
     default: return 0;
@@ -8978,7 +7484,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_smc_outputs_work_bytes(casadi_int *sz_arg, c
 }
 
 /* zhang_lspb_ctc_rhs:(t,x[6],u[2],p[32])->(xdot[6]) */
-static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -9434,7 +7940,7 @@ static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f30(arg, res, iw, w, mem);
+  return casadi_f26(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_checkout(void) {
@@ -9480,16 +7986,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s5;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -9511,7 +8017,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_work_bytes(casadi_int *sz_arg, casad
 }
 
 /* zhang_lspb_ctc_rhs_jac_x:(t,x[6],u[2],p[32])->(A[6x6]) */
-static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -10313,7 +8819,7 @@ static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f31(arg, res, iw, w, mem);
+  return casadi_f27(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_jac_x_checkout(void) {
@@ -10359,16 +8865,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_rhs_jac_x_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s5;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -10390,7 +8896,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_rhs_jac_x_work_bytes(casadi_int *sz_arg,
 }
 
 /* zhang_lspb_ctc_outputs:(t,x[6],u[2],p[32])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -10773,7 +9279,7 @@ static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f32(arg, res, iw, w, mem);
+  return casadi_f28(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_outputs_checkout(void) {
@@ -10826,9 +9332,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_ctc_outputs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s5;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
@@ -10864,7 +9370,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_outputs_work_bytes(casadi_int *sz_arg, c
 }
 
 /* zhang_lspb_ctc_tracking_state:(t,u[2],p[32])->(x[6]) */
-static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -11340,7 +9846,7 @@ static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f33(arg, res, iw, w, mem);
+  return casadi_f29(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_tracking_state_checkout(void) {
@@ -11386,14 +9892,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_tracking_state_sparsity_in
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s5;
+    case 2: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_ctc_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -11415,7 +9921,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_ctc_tracking_state_work_bytes(casadi_int *sz
 }
 
 /* zhang_lspb_none_rhs:(t,x[6],u[2],p[24])->(xdot[6]) */
-static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -11761,7 +10267,7 @@ static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f34(arg, res, iw, w, mem);
+  return casadi_f30(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_checkout(void) {
@@ -11807,16 +10313,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -11838,7 +10344,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_work_bytes(casadi_int *sz_arg, casa
 }
 
 /* zhang_lspb_none_rhs_jac_x:(t,x[6],u[2],p[24])->(A[6x6]) */
-static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -12343,7 +10849,7 @@ static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f35(arg, res, iw, w, mem);
+  return casadi_f31(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_jac_x_checkout(void) {
@@ -12389,16 +10895,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_rhs_jac_x_name_out(casadi_int i
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -12420,7 +10926,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_none_rhs_jac_x_work_bytes(casadi_int *sz_arg
 }
 
 /* zhang_lspb_none_outputs:(t,x[6],u[2],p[24])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26;
@@ -12589,7 +11095,7 @@ static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f36(arg, res, iw, w, mem);
+  return casadi_f32(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_none_outputs_checkout(void) {
@@ -12642,9 +11148,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_none_outputs_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_none_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s11;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }
@@ -12680,7 +11186,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_none_outputs_work_bytes(casadi_int *sz_arg, 
 }
 
 /* zhang_lspb_drive_pid_rhs:(t,x[6],u[2],p[35])->(xdot[6]) */
-static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -13032,7 +11538,7 @@ static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f37(arg, res, iw, w, mem);
+  return casadi_f33(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_checkout(void) {
@@ -13078,16 +11584,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_rhs_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -13109,7 +11615,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_work_bytes(casadi_int *sz_arg,
 }
 
 /* zhang_lspb_drive_pid_rhs_jac_x:(t,x[6],u[2],p[35])->(A[6x6]) */
-static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -13901,7 +12407,7 @@ static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f38(arg, res, iw, w, mem);
+  return casadi_f34(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_jac_x_checkout(void) {
@@ -13947,16 +12453,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_rhs_jac_x_name_out(casadi_
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -13978,7 +12484,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_rhs_jac_x_work_bytes(casadi_int *s
 }
 
 /* zhang_lspb_drive_pid_outputs:(t,x[6],u[2],p[35])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29;
@@ -14167,7 +12673,7 @@ static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f39(arg, res, iw, w, mem);
+  return casadi_f35(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_outputs_checkout(void) {
@@ -14220,9 +12726,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_outputs_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -14258,7 +12764,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_outputs_work_bytes(casadi_int *sz_
 }
 
 /* zhang_lspb_drive_pid_tracking_state:(t,u[2],p[35])->(x[6]) */
-static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -14649,7 +13155,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f40(arg, res, iw, w, mem);
+  return casadi_f36(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_tracking_state_checkout(void) {
@@ -14695,14 +13201,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_tracking_state_spars
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -14724,7 +13230,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_tracking_state_work_bytes(casadi_i
 }
 
 /* zhang_lspb_drive_pid_x3_rhs:(t,x[6],u[2],p[35])->(xdot[6]) */
-static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -15366,7 +13872,7 @@ static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f41(arg, res, iw, w, mem);
+  return casadi_f37(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_checkout(void) {
@@ -15412,16 +13918,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_rhs_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -15443,7 +13949,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_work_bytes(casadi_int *sz_a
 }
 
 /* zhang_lspb_drive_pid_x3_rhs_jac_x:(t,x[6],u[2],p[35])->(A[6x6]) */
-static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -17119,7 +15625,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f42(arg, res, iw, w, mem);
+  return casadi_f38(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_jac_x_checkout(void) {
@@ -17165,16 +15671,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_rhs_jac_x_name_out(casa
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -17196,7 +15702,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_rhs_jac_x_work_bytes(casadi_int
 }
 
 /* zhang_lspb_drive_pid_x3_outputs:(t,x[6],u[2],p[35])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -17562,7 +16068,7 @@ static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f43(arg, res, iw, w, mem);
+  return casadi_f39(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_outputs_checkout(void) {
@@ -17615,9 +16121,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_lspb_drive_pid_x3_outputs_name_out(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s12;
+    case 3: return casadi_s13;
     default: return 0;
   }
 }
@@ -17653,7 +16159,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_outputs_work_bytes(casadi_int *
 }
 
 /* zhang_lspb_drive_pid_x3_tracking_state:(t,u[2],p[35])->(x[6]) */
-static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   a00=arg[2]? arg[2][18] : 0;
@@ -17822,7 +16328,7 @@ static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f44(arg, res, iw, w, mem);
+  return casadi_f40(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_tracking_state_checkout(void) {
@@ -17868,14 +16374,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_tracking_state_sp
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_lspb_drive_pid_x3_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -17897,7 +16403,7 @@ CASADI_SYMBOL_EXPORT int zhang_lspb_drive_pid_x3_tracking_state_work_bytes(casad
 }
 
 /* zhang_sinusoid_reference:(t,p[19])->(P[2],P_dot[2],P_ddot[2],q_d[2],q_d_dot[2],q_d_ddot[2]) */
-static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=arg[1]? arg[1][0] : 0;
@@ -17990,7 +16496,7 @@ static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f45(arg, res, iw, w, mem);
+  return casadi_f41(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_reference_checkout(void) {
@@ -18039,7 +16545,7 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_reference_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_reference_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s13;
+    case 1: return casadi_s14;
     default: return 0;
   }
 }
@@ -18073,7 +16579,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_reference_work_bytes(casadi_int *sz_arg,
 }
 
 /* zhang_sinusoid_pid_rhs:(t,x[6],u[2],p[37])->(xdot[6]) */
-static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18337,7 +16843,7 @@ static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f46(arg, res, iw, w, mem);
+  return casadi_f42(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_checkout(void) {
@@ -18383,16 +16889,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s14;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -18414,7 +16920,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_work_bytes(casadi_int *sz_arg, c
 }
 
 /* zhang_sinusoid_pid_rhs_jac_x:(t,x[6],u[2],p[37])->(A[6x6]) */
-static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -18903,7 +17409,7 @@ static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f47(arg, res, iw, w, mem);
+  return casadi_f43(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_jac_x_checkout(void) {
@@ -18949,16 +17455,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_rhs_jac_x_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s14;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -18980,7 +17486,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_rhs_jac_x_work_bytes(casadi_int *sz_
 }
 
 /* zhang_sinusoid_pid_outputs:(t,x[6],u[2],p[37])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=arg[3]? arg[3][17] : 0;
@@ -19109,7 +17615,7 @@ static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f48(arg, res, iw, w, mem);
+  return casadi_f44(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_outputs_checkout(void) {
@@ -19162,9 +17668,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_pid_outputs_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s14;
+    case 3: return casadi_s15;
     default: return 0;
   }
 }
@@ -19200,7 +17706,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_outputs_work_bytes(casadi_int *sz_ar
 }
 
 /* zhang_sinusoid_pid_tracking_state:(t,u[2],p[37])->(x[6]) */
-static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -19446,7 +17952,7 @@ static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f49(arg, res, iw, w, mem);
+  return casadi_f45(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_tracking_state_checkout(void) {
@@ -19492,14 +17998,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_tracking_state_sparsit
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s14;
+    case 2: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_pid_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -19521,7 +18027,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_pid_tracking_state_work_bytes(casadi_int
 }
 
 /* zhang_sinusoid_smc_rhs:(t,x[6],u[2],p[32])->(xdot[6]) */
-static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -19862,7 +18368,7 @@ static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f50(arg, res, iw, w, mem);
+  return casadi_f46(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_checkout(void) {
@@ -19908,16 +18414,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s5;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -19939,7 +18445,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_work_bytes(casadi_int *sz_arg, c
 }
 
 /* zhang_sinusoid_smc_rhs_jac_x:(t,x[6],u[2],p[32])->(A[6x6]) */
-static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -20639,7 +19145,7 @@ static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f51(arg, res, iw, w, mem);
+  return casadi_f47(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_jac_x_checkout(void) {
@@ -20685,16 +19191,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_rhs_jac_x_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s5;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -20716,7 +19222,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_rhs_jac_x_work_bytes(casadi_int *sz_
 }
 
 /* zhang_sinusoid_smc_outputs:(t,x[6],u[2],p[32])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -20991,7 +19497,7 @@ static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f52(arg, res, iw, w, mem);
+  return casadi_f48(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_outputs_checkout(void) {
@@ -21044,9 +19550,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_smc_outputs_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_smc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s5;
+    case 3: return casadi_s11;
     default: return 0;
   }
 }
@@ -21082,7 +19588,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_smc_outputs_work_bytes(casadi_int *sz_ar
 }
 
 /* zhang_sinusoid_ctc_rhs:(t,x[6],u[2],p[33])->(xdot[6]) */
-static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -21419,7 +19925,7 @@ static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f53(arg, res, iw, w, mem);
+  return casadi_f49(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_checkout(void) {
@@ -21465,16 +19971,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_rhs_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s15;
+    case 3: return casadi_s16;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -21496,7 +20002,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_work_bytes(casadi_int *sz_arg, c
 }
 
 /* zhang_sinusoid_ctc_rhs_jac_x:(t,x[6],u[2],p[33])->(A[6x6]) */
-static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -22179,7 +20685,7 @@ static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f54(arg, res, iw, w, mem);
+  return casadi_f50(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_jac_x_checkout(void) {
@@ -22225,16 +20731,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_rhs_jac_x_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s15;
+    case 3: return casadi_s16;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -22256,7 +20762,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_rhs_jac_x_work_bytes(casadi_int *sz_
 }
 
 /* zhang_sinusoid_ctc_outputs:(t,x[6],u[2],p[33])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -22527,7 +21033,7 @@ static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f55(arg, res, iw, w, mem);
+  return casadi_f51(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_outputs_checkout(void) {
@@ -22580,9 +21086,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_ctc_outputs_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s15;
+    case 3: return casadi_s16;
     default: return 0;
   }
 }
@@ -22618,7 +21124,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_outputs_work_bytes(casadi_int *sz_ar
 }
 
 /* zhang_sinusoid_ctc_tracking_state:(t,u[2],p[33])->(x[6]) */
-static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -22957,7 +21463,7 @@ static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f56(arg, res, iw, w, mem);
+  return casadi_f52(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_tracking_state_checkout(void) {
@@ -23003,14 +21509,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_tracking_state_sparsit
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s15;
+    case 2: return casadi_s16;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_ctc_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -23032,7 +21538,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_ctc_tracking_state_work_bytes(casadi_int
 }
 
 /* zhang_sinusoid_none_rhs:(t,x[6],u[2],p[25])->(xdot[6]) */
-static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -23258,7 +21764,7 @@ static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f57(arg, res, iw, w, mem);
+  return casadi_f53(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_checkout(void) {
@@ -23304,16 +21810,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_rhs_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -23335,7 +21841,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_work_bytes(casadi_int *sz_arg, 
 }
 
 /* zhang_sinusoid_none_rhs_jac_x:(t,x[6],u[2],p[25])->(A[6x6]) */
-static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -23761,7 +22267,7 @@ static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f58(arg, res, iw, w, mem);
+  return casadi_f54(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_jac_x_checkout(void) {
@@ -23807,16 +22313,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_rhs_jac_x_name_out(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -23838,7 +22344,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_rhs_jac_x_work_bytes(casadi_int *sz
 }
 
 /* zhang_sinusoid_none_outputs:(t,x[6],u[2],p[25])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=arg[3]? arg[3][17] : 0;
   a01=arg[3]? arg[3][19] : 0;
@@ -23929,7 +22435,7 @@ static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f59(arg, res, iw, w, mem);
+  return casadi_f55(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_outputs_checkout(void) {
@@ -23982,9 +22488,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_none_outputs_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_none_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s16;
+    case 3: return casadi_s17;
     default: return 0;
   }
 }
@@ -24020,7 +22526,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_none_outputs_work_bytes(casadi_int *sz_a
 }
 
 /* zhang_sinusoid_drive_pid_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
-static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -24288,7 +22794,7 @@ static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f60(arg, res, iw, w, mem);
+  return casadi_f56(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_checkout(void) {
@@ -24334,16 +22840,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_rhs_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -24365,7 +22871,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_work_bytes(casadi_int *sz_
 }
 
 /* zhang_sinusoid_drive_pid_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
-static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -25076,7 +23582,7 @@ static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f61(arg, res, iw, w, mem);
+  return casadi_f57(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_jac_x_checkout(void) {
@@ -25122,16 +23628,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_rhs_jac_x_name_out(cas
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -25153,7 +23659,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_rhs_jac_x_work_bytes(casadi_in
 }
 
 /* zhang_sinusoid_drive_pid_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
   a00=arg[1]? arg[1][0] : 0;
@@ -25265,7 +23771,7 @@ static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f62(arg, res, iw, w, mem);
+  return casadi_f58(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_outputs_checkout(void) {
@@ -25318,9 +23824,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_outputs_name_out(casad
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
@@ -25356,7 +23862,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_outputs_work_bytes(casadi_int 
 }
 
 /* zhang_sinusoid_drive_pid_tracking_state:(t,u[2],p[36])->(x[6]) */
-static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -25598,7 +24104,7 @@ static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f63(arg, res, iw, w, mem);
+  return casadi_f59(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_tracking_state_checkout(void) {
@@ -25644,14 +24150,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_tracking_state_s
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s9;
+    case 2: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -25673,7 +24179,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_tracking_state_work_bytes(casa
 }
 
 /* zhang_sinusoid_drive_pid_x3_rhs:(t,x[6],u[2],p[36])->(xdot[6]) */
-static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -26114,7 +24620,7 @@ static int casadi_f64(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f64(arg, res, iw, w, mem);
+  return casadi_f60(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_checkout(void) {
@@ -26160,16 +24666,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_rhs_name_out(casadi
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }
@@ -26191,7 +24697,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_work_bytes(casadi_int *
 }
 
 /* zhang_sinusoid_drive_pid_x3_rhs_jac_x:(t,x[6],u[2],p[36])->(A[6x6]) */
-static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -27667,7 +26173,7 @@ static int casadi_f65(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f65(arg, res, iw, w, mem);
+  return casadi_f61(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_jac_x_checkout(void) {
@@ -27713,16 +26219,16 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_rhs_jac_x_name_out(
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_rhs_jac_x_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
+    case 0: return casadi_s9;
     default: return 0;
   }
 }
@@ -27744,7 +26250,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_rhs_jac_x_work_bytes(casadi
 }
 
 /* zhang_sinusoid_drive_pid_x3_outputs:(t,x[6],u[2],p[36])->(q[2],qd[2],tau[2],q_ref[2],qd_ref[2],tip[2],tip_ref[2],payload[2]) */
-static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -28035,7 +26541,7 @@ static int casadi_f66(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f66(arg, res, iw, w, mem);
+  return casadi_f62(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_outputs_checkout(void) {
@@ -28088,9 +26594,9 @@ CASADI_SYMBOL_EXPORT const char* zhang_sinusoid_drive_pid_x3_outputs_name_out(ca
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_outputs_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s6;
+    case 1: return casadi_s7;
     case 2: return casadi_s0;
-    case 3: return casadi_s9;
+    case 3: return casadi_s8;
     default: return 0;
   }
 }
@@ -28126,7 +26632,7 @@ CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_outputs_work_bytes(casadi_i
 }
 
 /* zhang_sinusoid_drive_pid_x3_tracking_state:(t,u[2],p[36])->(x[6]) */
-static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
   a0=arg[2]? arg[2][17] : 0;
   a1=arg[2]? arg[2][19] : 0;
@@ -28169,7 +26675,7 @@ static int casadi_f67(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_tracking_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f67(arg, res, iw, w, mem);
+  return casadi_f63(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int zhang_sinusoid_drive_pid_x3_tracking_state_checkout(void) {
@@ -28215,14 +26721,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_tracking_stat
   switch (i) {
     case 0: return casadi_s3;
     case 1: return casadi_s0;
-    case 2: return casadi_s9;
+    case 2: return casadi_s8;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* zhang_sinusoid_drive_pid_x3_tracking_state_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s6;
+    case 0: return casadi_s7;
     default: return 0;
   }
 }

@@ -125,6 +125,24 @@ int zhang_inverse_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define zhang_inverse_dynamics_SZ_RES 1
 #define zhang_inverse_dynamics_SZ_IW 0
 #define zhang_inverse_dynamics_SZ_W 0
+int zhang_forward_dynamics_jac(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_forward_dynamics_jac_checkout(void);
+void zhang_forward_dynamics_jac_release(int mem);
+void zhang_forward_dynamics_jac_incref(void);
+void zhang_forward_dynamics_jac_decref(void);
+casadi_int zhang_forward_dynamics_jac_n_in(void);
+casadi_int zhang_forward_dynamics_jac_n_out(void);
+casadi_real zhang_forward_dynamics_jac_default_in(casadi_int i);
+const char* zhang_forward_dynamics_jac_name_in(casadi_int i);
+const char* zhang_forward_dynamics_jac_name_out(casadi_int i);
+const casadi_int* zhang_forward_dynamics_jac_sparsity_in(casadi_int i);
+const casadi_int* zhang_forward_dynamics_jac_sparsity_out(casadi_int i);
+int zhang_forward_dynamics_jac_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_forward_dynamics_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_forward_dynamics_jac_SZ_ARG 4
+#define zhang_forward_dynamics_jac_SZ_RES 3
+#define zhang_forward_dynamics_jac_SZ_IW 0
+#define zhang_forward_dynamics_jac_SZ_W 0
 int zhang_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_energy_checkout(void);
 void zhang_energy_release(int mem);
@@ -161,6 +179,24 @@ int zhang_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_
 #define zhang_rhs_SZ_RES 1
 #define zhang_rhs_SZ_IW 0
 #define zhang_rhs_SZ_W 0
+int zhang_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_rhs_jac_x_checkout(void);
+void zhang_rhs_jac_x_release(int mem);
+void zhang_rhs_jac_x_incref(void);
+void zhang_rhs_jac_x_decref(void);
+casadi_int zhang_rhs_jac_x_n_in(void);
+casadi_int zhang_rhs_jac_x_n_out(void);
+casadi_real zhang_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_rhs_jac_x_SZ_ARG 4
+#define zhang_rhs_jac_x_SZ_RES 1
+#define zhang_rhs_jac_x_SZ_IW 0
+#define zhang_rhs_jac_x_SZ_W 0
 int zhang_fk(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_fk_checkout(void);
 void zhang_fk_release(int mem);
@@ -305,114 +341,6 @@ int zhang_jv_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_i
 #define zhang_jv_SZ_RES 1
 #define zhang_jv_SZ_IW 0
 #define zhang_jv_SZ_W 0
-int zhang_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int zhang_reference_checkout(void);
-void zhang_reference_release(int mem);
-void zhang_reference_incref(void);
-void zhang_reference_decref(void);
-casadi_int zhang_reference_n_in(void);
-casadi_int zhang_reference_n_out(void);
-casadi_real zhang_reference_default_in(casadi_int i);
-const char* zhang_reference_name_in(casadi_int i);
-const char* zhang_reference_name_out(casadi_int i);
-const casadi_int* zhang_reference_sparsity_in(casadi_int i);
-const casadi_int* zhang_reference_sparsity_out(casadi_int i);
-int zhang_reference_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int zhang_reference_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define zhang_reference_SZ_ARG 2
-#define zhang_reference_SZ_RES 6
-#define zhang_reference_SZ_IW 0
-#define zhang_reference_SZ_W 0
-int zhang_closed_loop_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int zhang_closed_loop_rhs_checkout(void);
-void zhang_closed_loop_rhs_release(int mem);
-void zhang_closed_loop_rhs_incref(void);
-void zhang_closed_loop_rhs_decref(void);
-casadi_int zhang_closed_loop_rhs_n_in(void);
-casadi_int zhang_closed_loop_rhs_n_out(void);
-casadi_real zhang_closed_loop_rhs_default_in(casadi_int i);
-const char* zhang_closed_loop_rhs_name_in(casadi_int i);
-const char* zhang_closed_loop_rhs_name_out(casadi_int i);
-const casadi_int* zhang_closed_loop_rhs_sparsity_in(casadi_int i);
-const casadi_int* zhang_closed_loop_rhs_sparsity_out(casadi_int i);
-int zhang_closed_loop_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int zhang_closed_loop_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define zhang_closed_loop_rhs_SZ_ARG 3
-#define zhang_closed_loop_rhs_SZ_RES 1
-#define zhang_closed_loop_rhs_SZ_IW 0
-#define zhang_closed_loop_rhs_SZ_W 0
-int zhang_closed_loop_x3_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int zhang_closed_loop_x3_rhs_checkout(void);
-void zhang_closed_loop_x3_rhs_release(int mem);
-void zhang_closed_loop_x3_rhs_incref(void);
-void zhang_closed_loop_x3_rhs_decref(void);
-casadi_int zhang_closed_loop_x3_rhs_n_in(void);
-casadi_int zhang_closed_loop_x3_rhs_n_out(void);
-casadi_real zhang_closed_loop_x3_rhs_default_in(casadi_int i);
-const char* zhang_closed_loop_x3_rhs_name_in(casadi_int i);
-const char* zhang_closed_loop_x3_rhs_name_out(casadi_int i);
-const casadi_int* zhang_closed_loop_x3_rhs_sparsity_in(casadi_int i);
-const casadi_int* zhang_closed_loop_x3_rhs_sparsity_out(casadi_int i);
-int zhang_closed_loop_x3_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int zhang_closed_loop_x3_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define zhang_closed_loop_x3_rhs_SZ_ARG 3
-#define zhang_closed_loop_x3_rhs_SZ_RES 1
-#define zhang_closed_loop_x3_rhs_SZ_IW 0
-#define zhang_closed_loop_x3_rhs_SZ_W 0
-int zhang_tracking_error(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int zhang_tracking_error_checkout(void);
-void zhang_tracking_error_release(int mem);
-void zhang_tracking_error_incref(void);
-void zhang_tracking_error_decref(void);
-casadi_int zhang_tracking_error_n_in(void);
-casadi_int zhang_tracking_error_n_out(void);
-casadi_real zhang_tracking_error_default_in(casadi_int i);
-const char* zhang_tracking_error_name_in(casadi_int i);
-const char* zhang_tracking_error_name_out(casadi_int i);
-const casadi_int* zhang_tracking_error_sparsity_in(casadi_int i);
-const casadi_int* zhang_tracking_error_sparsity_out(casadi_int i);
-int zhang_tracking_error_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int zhang_tracking_error_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define zhang_tracking_error_SZ_ARG 3
-#define zhang_tracking_error_SZ_RES 1
-#define zhang_tracking_error_SZ_IW 0
-#define zhang_tracking_error_SZ_W 0
-int zhang_closed_loop_jac(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int zhang_closed_loop_jac_checkout(void);
-void zhang_closed_loop_jac_release(int mem);
-void zhang_closed_loop_jac_incref(void);
-void zhang_closed_loop_jac_decref(void);
-casadi_int zhang_closed_loop_jac_n_in(void);
-casadi_int zhang_closed_loop_jac_n_out(void);
-casadi_real zhang_closed_loop_jac_default_in(casadi_int i);
-const char* zhang_closed_loop_jac_name_in(casadi_int i);
-const char* zhang_closed_loop_jac_name_out(casadi_int i);
-const casadi_int* zhang_closed_loop_jac_sparsity_in(casadi_int i);
-const casadi_int* zhang_closed_loop_jac_sparsity_out(casadi_int i);
-int zhang_closed_loop_jac_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int zhang_closed_loop_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define zhang_closed_loop_jac_SZ_ARG 3
-#define zhang_closed_loop_jac_SZ_RES 1
-#define zhang_closed_loop_jac_SZ_IW 0
-#define zhang_closed_loop_jac_SZ_W 0
-int zhang_coupling_torque(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int zhang_coupling_torque_checkout(void);
-void zhang_coupling_torque_release(int mem);
-void zhang_coupling_torque_incref(void);
-void zhang_coupling_torque_decref(void);
-casadi_int zhang_coupling_torque_n_in(void);
-casadi_int zhang_coupling_torque_n_out(void);
-casadi_real zhang_coupling_torque_default_in(casadi_int i);
-const char* zhang_coupling_torque_name_in(casadi_int i);
-const char* zhang_coupling_torque_name_out(casadi_int i);
-const casadi_int* zhang_coupling_torque_sparsity_in(casadi_int i);
-const casadi_int* zhang_coupling_torque_sparsity_out(casadi_int i);
-int zhang_coupling_torque_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int zhang_coupling_torque_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define zhang_coupling_torque_SZ_ARG 4
-#define zhang_coupling_torque_SZ_RES 1
-#define zhang_coupling_torque_SZ_IW 0
-#define zhang_coupling_torque_SZ_W 0
 int zhang_lspb_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_lspb_reference_checkout(void);
 void zhang_lspb_reference_release(int mem);

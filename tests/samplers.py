@@ -75,32 +75,6 @@ def arm_sampler(rng, sig, n):
     return _draw(rng, sig, n, p, special, (-3, 3))
 
 
-def _perturbed(rng, base: np.ndarray, names, n: int, keys, spread: float = 0.2) -> np.ndarray:
-    p = np.tile(base, (n, 1))
-    for k in keys:
-        p[:, names.index(k)] *= rng.uniform(1 - spread, 1 + spread, n)
-    return p
-
-
-def zhang_closed_loop_sampler(rng, sig, n):
-    """Closed-loop functions: the preset setup with masses, drive and gains varied +-20 %.
-
-    The geometry and the path stay as in the preset, so the reference (IK
-    along the path) is always defined; states range over whole turns.
-    """
-    from scarapid.zhang import config
-
-    setup = config.build(config.load())[0]
-    names = list(sig.params)
-    keys = ("m1", "m2", "m_p", "J_eff1", "J_eff2", "B_eff1", "B_eff2", "KP1", "KP2", "KI1", "KI2", "KD1", "KD2")
-    p = _perturbed(rng, setup.p(), names, n, keys)
-    p[:, names.index("coupling")] = rng.choice([0.0, 1.0], n)
-    t_f = setup.p()[names.index("t_f")]
-    special = {"t": lambda size: rng.uniform(0.0, t_f, (n, 1)), "x": _angles_then_rates(rng, n),
-               "q": _angles_then_rates(rng, n)}
-    return _draw(rng, sig, n, p, special, (-3, 3))
-
-
 #: ranges of the extra parameters of the Ngamsom closed loops (payload law, gains, sliding mode)
 NGAMSOM_EXTRA = {"k_mp": (0.0, 2.0), "c_p": (0.0, 0.01), "mp_hat": (0.0, 3.0), "phi": (0.01, 0.5),
                  "lam1": (1.0, 20.0), "lam2": (1.0, 20.0), "ksm1": (0.0, 50.0), "ksm2": (0.0, 50.0)}
@@ -184,8 +158,6 @@ def sampler_for(sig):
     """The sampler for a generated function, or None if it has none."""
     if sig.params == ARM_NAMES:
         return arm_sampler
-    if sig.model == "zhang" and "J_eff1" in sig.params:
-        return zhang_closed_loop_sampler
     if "mp_mean" in sig.params or "x_o" in sig.params or "r_off1" in sig.params:
         return scenario_sampler
     if sig.model == "ngamsom" and sig.params[:13] == ARM_NAMES:

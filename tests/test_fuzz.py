@@ -148,7 +148,7 @@ def test_extreme_magnitudes(scale):
 def zhang_setup():
     from scarapid.zhang import config
 
-    return config.build(config.load())[0]
+    return config.scenario(config.load())
 
 
 WORKSPACE_BOX = hnp.arrays(float, 2, elements=st.floats(-0.6, 0.6))
@@ -158,18 +158,13 @@ WORKSPACE_BOX = hnp.arrays(float, 2, elements=st.floats(-0.6, 0.6))
        branch=st.sampled_from([1, -1]))
 def test_zhang_paths_raise_or_simulate_finite(zhang_setup, start, end, t_f, blend, branch):
     """Random straight moves: a clear error (timing, reach, singularity, divergence) or finite metrics."""
-    from dataclasses import replace
-
-    from scarapid.zhang import closed_loop as cl
-    from scarapid.zhang.trajectory import Path
-
     count("zhang paths")
     try:
-        path = Path.make(start, end, t_f, t_b=blend * t_f, branch=branch)
-        run = cl.simulate(replace(zhang_setup, path=path))
+        reference = {"start_m": start, "end_m": end, "t_f_s": t_f, "t_b_s": blend * t_f, "branch": branch}
+        run = zhang_setup.with_(reference=reference, simulation={"t_end": t_f}).run()
     except scarapid.ScarapidError:
         return
-    assert all(np.isfinite(v) for v in run.metrics.values())
+    assert all(np.isfinite(run.metrics[k]) for k in ("e_tf_mm", "J_mm2", "max_e_mm"))
     assert np.all(np.isfinite(run.x))
 
 
@@ -214,14 +209,14 @@ def test_huge_link_length_is_refused_not_infinite():
 
 
 def test_subnormal_blend_time_is_refused():
-    from scarapid.zhang.trajectory import Path
+    from scarapid.trajectory import Path
 
     with pytest.raises(scarapid.TrajectoryError, match="too short"):
         Path.make([0.0, 0.0], [0.5, 0.5], 0.5, t_b=1.1125369292536007e-308 * 0.5)
 
 
 def test_vanishing_move_is_checked_without_dividing_by_zero():
-    from scarapid.zhang.trajectory import Path
+    from scarapid.trajectory import Path
 
     path = Path.make([0.3, 0.2], [0.3 + 7e-193, 0.2 + 7e-193], 1.0, t_b=0.5)
     path.check(scarapid.model("zhang"))  # no warning (warnings are errors here), no exception

@@ -142,5 +142,5 @@ def test_preset_is_package_data_and_overridable(tmp_path):
     f.write_text("[trajectory]\nv = 0.5\n")
     c = config.load(f)
     assert "t_b" not in c["trajectory"] and c["trajectory"]["v"] == 0.5
-    setup = config.build(c)[0]
-    assert setup.path.t_b == pytest.approx(1.0 - 0.353 / 0.5)
+    setup = config.scenario(c)
+    assert setup.reference.path().t_b == pytest.approx(1.0 - 0.353 / 0.5)

@@ -1,38 +1,35 @@
 """Load study (critical m3) and the tuner (SPEC §4, issue items 5-6)."""
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
 from scarapid.kernels import evaluate
-from scarapid.zhang import closed_loop as cl
 from scarapid.zhang import config, study
 from scarapid.zhang import load_study as LS
 from scarapid.zhang import tune as TU
+from scarapid.zhang.drive import J_eff_of, drive_of, gains_of
 
 
 @pytest.fixture(scope="module")
 def preset():
-    return config.build(config.load())
+    return config.scenario(config.load())
 
 
 def test_routh_limit_is_where_the_joint_polynomial_loses_stability(preset):
-    s = preset[0]
+    s = preset
     crit = LS.routh_critical_m3(s)
     for k in range(2):
         for m, stable in ((crit[k] * (1 - 1e-6), True), (crit[k] * (1 + 1e-6), False)):
-            sk = s.with_m3(m)
-            roots = np.roots(
-                [sk.J_eff[k], sk.drive.B_eff[k] + sk.gains.KD[k], sk.gains.KP[k], sk.gains.KI[k]]
-            )
+            sk = LS.with_m3(s, m)
+            J, dr, g = J_eff_of(sk), drive_of(sk), gains_of(sk)
+            roots = np.roots([J[k], dr.B_eff[k] + g.KD[k], g.KP[k], g.KI[k]])
             assert (np.max(roots.real) < 0) == stable
     # J_eff(m3) = J_m + r^2 D_kk(m3) reproduces the preset at m3 = 2 kg
-    np.testing.assert_allclose(s.with_m3(2.0).J_eff, [0.0060831, 0.0026601], rtol=1e-12)
+    np.testing.assert_allclose(J_eff_of(LS.with_m3(s, 2.0)), [0.0060831, 0.0026601], rtol=1e-12)
 
 
 def test_decoupled_linearisation_limit_equals_routh(preset):
-    s = replace(preset[0], coupling=0.0)
+    s = preset.with_({"controller.coupling": 0.0})
     t = LS.path_samples(s, 5)
     lin = LS.linear_critical_m3(s, t, 150.0)
     np.testing.assert_allclose(lin, np.min(LS.routh_critical_m3(s)), rtol=1e-8)
@@ -42,22 +39,22 @@ def test_reference_state_is_exact_tracking():
     # at rest after the move (gravity on) the linearisation point is an equilibrium of the loop, and
     # along the move its rates equal the reference's, so linearising there is consistent
     for conv in ("physical", "paper"):
-        s = config.build(config.load(overrides={"arm": {"convention": conv}}))[0]
-        p = s.p().reshape(1, -1)
+        s = config.scenario(config.load(overrides={"arm": {"convention": conv}}))
+        p = s.plan.p.reshape(1, -1)
         t = np.array([0.1, 0.5, 0.9, LS.rest_time(s)])
         x = LS.reference_state(s, t)
-        f = evaluate("zhang_closed_loop_rhs", t.reshape(-1, 1), x, p)[0]
-        ref = cl.reference(s.p(), t)
-        np.testing.assert_allclose(f[:, 0:2], ref["beta_d_dot"], rtol=0, atol=1e-15)
-        np.testing.assert_allclose(f[:, 2:4], ref["beta_d_ddot"], rtol=1e-10, atol=1e-10)
+        f = evaluate(s.rhs, t.reshape(-1, 1), x, np.zeros((1, 2)), p)[0]
+        ref = s.reference_at(t)
+        np.testing.assert_allclose(f[:, 0:2], ref["q_d_dot"], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(f[:, 2:4], ref["q_d_ddot"], rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(f[:, 4:6], 0.0, atol=1e-15)
         np.testing.assert_allclose(f[-1], 0.0, atol=1e-12)
 
 
 def test_nonlinear_bisection_brackets_the_linear_estimate(preset):
-    s = preset[0]
+    s = preset
     # decoupled (and no gravity): the loop is linear, so the bracket must contain the Routh value
-    s0 = replace(s, coupling=0.0)
+    s0 = s.with_({"controller.coupling": 0.0})
     nl = LS.nonlinear_critical_m3(s0, 150.0, hold=6.0, tol=0.05, n_threads=2)
     routh = np.min(LS.routh_critical_m3(s0))
     assert nl["stable_kg"] <= routh <= nl["unstable_kg"]
@@ -67,7 +64,7 @@ def test_nonlinear_bisection_brackets_the_linear_estimate(preset):
 
 @pytest.mark.parametrize("convention", ["physical", "paper"])
 def test_coupled_nonlinear_limit_is_near_the_rest_linearisation(convention):
-    s = config.build(config.load(overrides={"arm": {"convention": convention}}))[0]
+    s = config.scenario(config.load(overrides={"arm": {"convention": convention}}))
     lin = LS.linear_critical_m3(s, np.array([LS.rest_time(s)]), 150.0)[0]
     nl = LS.nonlinear_critical_m3(s, 150.0, hold=6.0, tol=0.05, n_threads=2)
     # the move leaves a finite (about 0.02-0.05 rad) oscillation, so the nonlinear limit sits a little
@@ -78,13 +75,13 @@ def test_coupled_nonlinear_limit_is_near_the_rest_linearisation(convention):
 
 
 def test_tuner_design_meets_requirements_in_independent_resimulation(preset):
-    s, req = preset[0], preset[1]
+    s = preset
     cfg = config.load()
     b = study.bounds_from(cfg)
-    r = TU.tune(s, req, b, popsize=6, maxiter=8, seed=1, n_threads=2, robust_n=5)
+    r = TU.tune(s, b, popsize=6, maxiter=8, seed=1, n_threads=2, robust_n=5)
     d, g = r["design"], r["gains"]
     # gains are Eq. 29 of the returned design and inside the bounds
-    KP, KI, KD = TU.gains_of(np.concatenate([d.p, d.zeta, d.omega_n]).reshape(1, -1), s.J_eff, s.drive.B_eff)
+    KP, KI, KD = TU.gains_of(np.concatenate([d.p, d.zeta, d.omega_n]).reshape(1, -1), J_eff_of(s), drive_of(s).B_eff)
     np.testing.assert_allclose(g.KP, KP[0], rtol=1e-14)
     assert (
         np.all(g.KP <= b.KP_max)
@@ -93,13 +90,13 @@ def test_tuner_design_meets_requirements_in_independent_resimulation(preset):
         and np.all(g.KD <= b.KD_max)
     )
     # independent re-simulation: formulation II, adaptive, tight tolerances
-    chk = cl.simulate(
-        s.with_gains(g), formulation="II", method="dopri5", rtol=1e-11, atol=1e-13, requirement=req
-    )
+    chk = TU.with_gains(s, g).with_(
+        controller={"formulation": "II"}, simulation={"method": "dopri5", "rtol": 1e-11, "atol": 1e-13}
+    ).run()
     assert chk.metrics["e_tf_mm"] <= 2.5 and chk.metrics["J_mm2"] <= 2.5
     margin = min(1 - chk.metrics["e_tf_mm"] / 2.5, 1 - chk.metrics["J_mm2"] / 2.5)
     assert margin == pytest.approx(r["margin"], abs=1e-4)
     # better than the printed gains on the same plant
-    base = cl.simulate(s, requirement=req)
+    base = s.run()
     assert margin > min(1 - base.metrics["e_tf_mm"] / 2.5, 1 - base.metrics["J_mm2"] / 2.5)
     assert len(r["robustness"]["m3_kg"]) == 5 and r["robustness"]["m3_kg"][-1] == pytest.approx(4.0)

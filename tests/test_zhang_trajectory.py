@@ -5,14 +5,19 @@ import pytest
 
 import scarapid
 from scarapid.errors import TrajectoryError
+from scarapid.trajectory import Path
 from scarapid.zhang import config
-from scarapid.zhang.closed_loop import reference
-from scarapid.zhang.trajectory import Path
 
 
 @pytest.fixture(scope="module")
 def setup():
-    return config.build(config.load())[0]
+    return config.scenario(config.load())
+
+
+def reference(sc, t):
+    """The generated reference, with the old key names (beta_d for q_d in absolute angles)."""
+    r = sc.reference_at(t)
+    return {**r, "beta_d": r["q_d"], "beta_d_dot": r["q_d_dot"], "beta_d_ddot": r["q_d_ddot"]}
 
 
 def spec_axis(t, xo, xf, tf, tb):
@@ -29,8 +34,8 @@ def spec_axis(t, xo, xf, tf, tb):
 
 
 def test_generated_path_matches_spec_formulas(setup):
-    p = setup.p()
-    path = setup.path
+    p = setup
+    path = setup.reference.path()
     t = np.concatenate([np.linspace(0, path.t_f, 997), path.breakpoints])
     ref = reference(p, t)
     for ax in range(2):
@@ -40,7 +45,7 @@ def test_generated_path_matches_spec_formulas(setup):
 
 
 def test_continuity_at_both_joins_and_exact_endpoints(setup):
-    p, path = setup.p(), setup.path
+    p, path = setup, setup.reference.path()
     eps = 1e-9
     for tj in path.breakpoints:
         a, b = reference(p, [tj - eps]), reference(p, [tj + eps])
@@ -59,9 +64,9 @@ def test_continuity_at_both_joins_and_exact_endpoints(setup):
 
 
 def test_desired_joint_motion_is_ik_and_its_derivatives(setup):
-    p, arm = setup.p(), setup.arm
+    p, arm = setup, setup.arm
     t = np.linspace(0.01, 0.99, 40)
-    t = t[np.min(np.abs(t[:, None] - np.array(setup.path.breakpoints)[None, :]), axis=1) > 1e-3]
+    t = t[np.min(np.abs(t[:, None] - np.array(setup.reference.path().breakpoints)[None, :]), axis=1) > 1e-3]
     ref = reference(p, t)
     np.testing.assert_allclose(ref["beta_d"], arm.ik(ref["P"]), rtol=0, atol=1e-13)
     np.testing.assert_allclose(arm.fk(ref["beta_d"]), ref["P"], rtol=0, atol=1e-13)

@@ -258,6 +258,7 @@ def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> lis
     branch, t, x = ca.SX.sym("branch"), ca.SX.sym("t"), ca.SX.sym("x", 4)
     T, V = arm.kinetic_energy(q, qd, prm), arm.potential_energy(q, prm)
     xdot = ca.vertcat(x[2:], arm.forward_dynamics(x[:2], x[2:], tau, prm))
+    fd = arm.forward_dynamics(q, qd, tau, prm)
 
     table = [
         ("mass_matrix", [q, p], [arm.mass_matrix(q, prm)], ["M"], "M(q), kg*m^2"),
@@ -278,8 +279,16 @@ def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> lis
             "qdd = M^-1 (tau - h), rad/s^2",
         ),
         ("inverse_dynamics", [q, qd, qdd, p], [arm.inverse_dynamics(q, qd, qdd, prm)], ["tau"], "tau = M qdd + h, N*m"),
+        (
+            "forward_dynamics_jac",
+            [q, qd, tau, p],
+            [ca.jacobian(fd, q), ca.jacobian(fd, qd), ca.jacobian(fd, tau)],
+            ["dqdd_dq", "dqdd_dqd", "dqdd_dtau"],
+            "Jacobians of the forward dynamics: d qdd / d q (1/s^2), d qdd / d qd (1/s), d qdd / d tau = M^-1",
+        ),
         ("energy", [q, qd, p], [T, V], ["T", "V"], "kinetic and potential energy, J"),
         ("rhs", [t, x, tau, p], [xdot], ["xdot"], "arm state derivative, x = (q, qd), u = joint torque"),
+        ("rhs_jac_x", [t, x, tau, p], [ca.jacobian(xdot, x)], ["A"], "state Jacobian d xdot / d x of the arm rhs"),
         ("fk", [q, p], [arm.fk(q, prm)], ["pos"], "tip position, m"),
         ("jacobian", [q, p], [arm.jacobian(q, prm)], ["J"], "J_a = d fk / dq, m/rad"),
         ("fk_vel", [q, qd, p], [arm.fk_vel(q, qd, prm)], ["v"], "tip velocity, m/s"),
@@ -319,7 +328,7 @@ def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> lis
     out = []
     for quantity, ins, outs, onames, doc in table:
         inames = [names_in[id(s)] for s in ins]
-        if quantity == "rhs":
+        if quantity in ("rhs", "rhs_jac_x"):
             inames = ["t", "x", "u", "p"]
         f = ca.Function(f"{prefix}_{quantity}", ins, outs, inames, onames)
         out.append(GenFunction(f, NAMES, doc))

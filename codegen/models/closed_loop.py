@@ -158,10 +158,25 @@ class _Builder:
                 "reference_function": f"{self.prefix}_{ref.name}_reference",
             }
         }
-        self.add(f"{stem}_rhs", [t, x, u, p], [xdot], io, ["xdot"], names,
-                 f"closed loop: {doc}; reference '{ref.name}'; u = T_d (N*m)", meta)
-        self.add(f"{stem}_rhs_jac_x", [t, x, u, p], [ca.jacobian(xdot, x)], io, ["A"], names,
-                 f"state Jacobian d xdot / d x of {self.prefix}_{stem}_rhs")
+        self.add(
+            f"{stem}_rhs",
+            [t, x, u, p],
+            [xdot],
+            io,
+            ["xdot"],
+            names,
+            f"closed loop: {doc}; reference '{ref.name}'; u = T_d (N*m)",
+            meta,
+        )
+        self.add(
+            f"{stem}_rhs_jac_x",
+            [t, x, u, p],
+            [ca.jacobian(xdot, x)],
+            io,
+            ["A"],
+            names,
+            f"state Jacobian d xdot / d x of {self.prefix}_{stem}_rhs",
+        )
         self.add(f"{stem}_outputs", [t, x, u, p], list(outputs), io,
                  ["q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref", "payload"], names,
                  f"signals of {self.prefix}_{stem}_rhs: q (rad), q_dot (rad/s), actuator torque (N*m), "

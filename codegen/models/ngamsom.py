@@ -13,11 +13,12 @@ m_p(t) = k_mp (sin t + 1), I_p = c_p m_p substituted symbolically:
   the Jacobian of the error acceleration at e = e_dot = 0, T = 0, with t and
   the payload mass as independent inputs (the bounds vary them separately);
 * ``ngamsom_perturbation(t, u, p)``: w(t) = f_bar + g_bar T_d (u = T_d);
-* closed loops on the full nonlinear model (u = T_d, piecewise constant):
-  the PID T_c = -K x, a boundary-layer sliding-mode law and a computed-torque
-  PID, with their control torques as separate functions;
 * ``ngamsom_floquet_rhs``: the state-transition matrix of the linearised loop
   x_dot = (A(t, m_p(t)) - B(t, m_p(t)) K) x, for the monodromy matrix.
+
+The nonlinear closed loops (PID T_c = -K x, sliding mode, computed torque) are
+the scenario closed loops of :mod:`codegen.models.closed_loop`
+(``ngamsom_sinusoid_<controller>_rhs``), which the ``ngamsom-case1/2`` presets use.
 
 As in the paper (Eq. 1) the payload's time variation enters M(q, m_p(t)) and
 C only; the momentum term dm_p/dt is not modelled.
@@ -40,8 +41,6 @@ CP = 0.005  # m^2, payload shape factor I_p = CP * m_p
 #: the PID gain K (2 x 6) as p entries, row-major: K11..K16, K21..K26
 K_NAMES = tuple(f"K{i}{j}" for i in (1, 2) for j in range(1, 7))
 LOAD_NAMES = ("k_mp", "c_p")
-SMC_NAMES = ("mp_hat", "lam1", "lam2", "ksm1", "ksm2", "phi")
-CTC_NAMES = ("mp_hat", "kp1", "kp2", "kd1", "kd2", "ki1", "ki2")
 
 
 def reference(t):
@@ -78,8 +77,7 @@ def error_functions() -> list[GenFunction]:
     a = arm.TwoLinkArm("relative")
     p_arm, prm_arm = arm.param_symbols()
     t, mp = ca.SX.sym("t"), ca.SX.sym("mp")
-    x, u = ca.SX.sym("x", 6), ca.SX.sym("u", 2)
-    e, ed = x[2:4], x[4:6]
+    u = ca.SX.sym("u", 2)
     out = []
 
     def fn(name, ins, outs, onames, extra, doc, prm_extra):
@@ -123,68 +121,8 @@ def error_functions() -> list[GenFunction]:
         "w(t) = f_bar + g_bar T_d at the origin, m_p(t) = k_mp (sin t + 1); u = T_d",
         load,
     )
-    fn(
-        "payload",
-        {"t": t},
-        [ca.vertcat(_payload_law(t, prm_l), load[1] * _payload_law(t, prm_l))],
-        ["mp_Ip"],
-        LOAD_NAMES,
-        "payload mass (kg) and inertia (kg*m^2) at time t",
-        load,
-    )
-
-    def closed_loop(name, tc, extra_syms, extra_names, doc):
-        xdot = ca.vertcat(x[2:4], ed, error_accel(a, t, e, ed, tc + u, prm_c))
-        fn(
-            f"{name}_rhs",
-            {"t": t, "x": x, "u": u},
-            [xdot],
-            ["xdot"],
-            LOAD_NAMES + extra_names,
-            f"closed loop, {doc}; x = (int e, e, e_dot), u = T_d (N*m)",
-            ca.vertcat(load, extra_syms),
-        )
-        fn(
-            f"{name}_torque",
-            {"t": t, "x": x},
-            [tc],
-            ["Tc"],
-            LOAD_NAMES + extra_names,
-            f"control torque T_c (N*m) of the {doc}",
-            ca.vertcat(load, extra_syms),
-        )
-
-    prm_c = prm_t
-    r, rd, rdd = reference(t)
-    q, qd = r - e, rd - ed
-
-    # ---- PID: T_c = -K x -------------------------------------------------------
     k = ca.SX.sym("K", 12)
     K = ca.reshape(k, 6, 2).T  # row-major entries -> 2 x 6
-    closed_loop("pid", -ca.mtimes(K, x), k, K_NAMES, "PID T_c = -K x")
-
-    # ---- sliding mode with a boundary layer ------------------------------------
-    s_syms = ca.SX.sym("smc", len(SMC_NAMES))
-    sp = dict(zip(SMC_NAMES, ca.vertsplit(s_syms), strict=True))
-    prm_hat = with_payload(prm_l, sp["mp_hat"], load[1])
-    lam = ca.vertcat(sp["lam1"], sp["lam2"])
-    ks = ca.vertcat(sp["ksm1"], sp["ksm2"])
-    s = ed + lam * e
-    sat = ca.fmin(1, ca.fmax(-1, s / sp["phi"]))
-    v = rdd + lam * ed + ks * sat
-    tc_smc = at(lambda qs, qds: ca.mtimes(a.mass_matrix(qs, prm_hat), v) + a.bias(qs, qds, prm_hat), q, qd)
-    closed_loop(
-        "smc", tc_smc, s_syms, SMC_NAMES, "sliding-mode controller, s = e_dot + lambda e, boundary layer phi"
-    )
-
-    # ---- computed torque with PID outer loop -------------------------------------
-    c_syms = ca.SX.sym("ctc", len(CTC_NAMES))
-    cpar = dict(zip(CTC_NAMES, ca.vertsplit(c_syms), strict=True))
-    prm_hat = with_payload(prm_l, cpar["mp_hat"], load[1])
-    gains = {k_: ca.vertcat(cpar[k_ + "1"], cpar[k_ + "2"]) for k_ in ("kp", "kd", "ki")}
-    v = rdd + gains["kd"] * ed + gains["kp"] * e + gains["ki"] * x[0:2]
-    tc_ctc = at(lambda qs, qds: ca.mtimes(a.mass_matrix(qs, prm_hat), v) + a.bias(qs, qds, prm_hat), q, qd)
-    closed_loop("ctc", tc_ctc, c_syms, CTC_NAMES, "computed-torque PID controller (nominal payload mp_hat)")
 
     # ---- Floquet: state-transition matrix of the linearised PID loop ------------
     phi = ca.SX.sym("Phi", 36)

@@ -23,6 +23,8 @@ from scarapid.errors import (
 )
 from scarapid.kernels import evaluate, signature, signatures
 from scarapid.model import Arm, model, model_names
+from scarapid.scenario import BatchScenarioResult, Scenario, ScenarioResult, load_scenario, run_batch
+from scarapid.scenario.presets import describe as presets
 from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
 
 try:
@@ -35,10 +37,13 @@ __all__ = [
     "METHODS",
     "Arm",
     "BatchResult",
+    "BatchScenarioResult",
     "DesignError",
     "IntegrationError",
     "ParameterError",
     "ScarapidError",
+    "Scenario",
+    "ScenarioResult",
     "SimOptions",
     "SimulationResult",
     "SingularityError",
@@ -47,9 +52,12 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "evaluate",
+    "load_scenario",
     "manifest",
     "model",
     "model_names",
+    "presets",
+    "run_batch",
     "signature",
     "signatures",
     "simulate",

@@ -1,8 +1,10 @@
 """The ``scarapid`` command line. Parses arguments and calls the public API; no numerics here.
 
-Every command accepts ``--json`` and returns a payload (a dict) that is printed
-either as JSON or as text. A :class:`~scarapid.errors.ScarapidError` becomes a
-one-line message and exit code 2 (a traceback only with ``--debug``).
+Every command returns a :class:`~scarapid._io.CommandResult`, printed as JSON
+(``--json``) or as text, whose files are written into ``--out`` all or
+nothing, after every computation succeeded. A :class:`~scarapid.errors.ScarapidError`
+becomes a one-line message and exit code 2 (a traceback only with ``--debug``);
+``--out`` is checked before anything is computed.
 """
 
 from __future__ import annotations
@@ -11,24 +13,15 @@ import argparse
 import importlib
 import json
 import sys
-from dataclasses import dataclass, field
 
+from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, jsonable, write_outputs
 from scarapid.errors import ScarapidError
 
 #: modules that add a command group with ``register(subparsers, common)``
 GROUPS: tuple[str, ...] = ("scarapid.zhang.cli", "scarapid.ngamsom.cli")
 
 
-@dataclass
-class Output:
-    """What a command returns: machine-readable data and its human rendering."""
-
-    data: dict
-    text: str = ""
-    files: list = field(default_factory=list)
-
-
-def _info(args) -> Output:
+def _info(args) -> CommandResult:
     from scarapid import __version__
     from scarapid._build import DIGEST, manifest
 
@@ -71,27 +64,66 @@ def _info(args) -> Output:
             }
             for fname, f in model["functions"].items()
         }
-        data["models"][name] = {"doc": model["doc"], "params": params, "functions": funcs}
-        lines.append(f"\nmodel {name}: {model['doc']}")
+        data["models"][name] = {"doc": model["doc"], "angles": model["angles"], "params": params,
+                                "derived": model["derived"], "functions": funcs}  # fmt: skip
+        lines.append(f"\nmodel {name}: {model['doc']} ({model['angles']} angles)")
         lines.append("  parameters (" + ", ".join(f"default {k}" for k in presets) + "):")
         for p in params:
             vals = "  ".join(f"{v:>10.6g}" for v in p["defaults"].values())
             lines.append(f"    {p['name']:<8} {vals}  {p['unit']:<10} {p['doc']}")
+        for conv, rules in model["derived"].items():
+            for r in rules:
+                lines.append(
+                    f"  derived ({conv}): {r['name']} = {r['factor']:.6g} * {' * '.join(r['of'])} ({r['doc']})"
+                )
         lines.append(f"  functions ({len(funcs)}):")
         for fname, f in funcs.items():
             sig = ", ".join(f"{k}{tuple(v)}" for k, v in f["inputs"].items())
             lines.append(f"    {fname}({sig}): {f['doc']}")
-    return Output(data, "\n".join(lines))
+    return CommandResult(data, "\n".join(lines))
 
 
-def _report(args) -> Output:
-    from scarapid.report import write_report
+def _report(args) -> CommandResult:
+    from scarapid.report import build_report
 
-    path, metrics = write_report(args.out, sections=args.only)
-    return Output({"report": str(path), "metrics": metrics}, f"wrote {path}", files=[str(path)])
+    return build_report(sections=args.only)
+
+
+def _overrides(assignments) -> dict:
+    from scarapid import config
+
+    return dict(config.parse_assignment(a) for a in assignments or [])
+
+
+def _run(args) -> CommandResult:
+    from scarapid.errors import ParameterError
+    from scarapid.scenario import load_scenario
+
+    if (args.scenario is None) == (args.preset is None):
+        raise ParameterError("give a scenario file or --preset NAME (see `scarapid presets`)")
+    if args.scenario is not None and not str(args.scenario).endswith(".toml"):
+        raise ParameterError(f"{args.scenario}: a scenario file ends in .toml (use --preset for a preset)")
+    sc = load_scenario(args.preset if args.preset is not None else args.scenario, _overrides(args.set))
+    res = sc.run()
+    full = res.to_dict()
+    data = {"metrics": full["metrics"], "scenario": full["scenario"], "digest": full["digest"]}
+    name = sc.name or "scenario"
+    text = f"{res!r}\n" + "\n".join(f"  {k}: {v}" for k, v in jsonable(res.metrics).items())
+    files = {f"{name}.json": json_writer({**data, "stats": full["stats"], "rhs": full["rhs"]}),
+             f"{name}.png": figure_writer(res.plot)}  # fmt: skip
+    return CommandResult(data, text, files)
+
+
+def _presets(args) -> CommandResult:
+    from scarapid.scenario.presets import describe
+
+    d = describe()
+    width = max(map(len, d), default=0)
+    return CommandResult({"presets": d}, "\n".join(f"{k:<{width}}  {v}" for k, v in d.items()))
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``scarapid`` with every command group."""
     from scarapid import __version__
 
     common = argparse.ArgumentParser(add_help=False)
@@ -107,12 +139,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results", help="output directory (default: results)")
     p.add_argument("--only", nargs="*", default=None, help="section names to include (default: all)")
     p.set_defaults(func=_report)
+    p = sub.add_parser("run", parents=[common], help="run a scenario (TOML file or --preset) in compiled code")
+    p.add_argument("scenario", nargs="?", help="scenario file (.toml)")
+    p.add_argument("--preset", help="a shipped preset instead of a file (see `scarapid presets`)")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="override one key (TOML value), e.g. --set payload.mass_kg=3.0")  # fmt: skip
+    p.add_argument("--out", default=None, help="directory for the result (JSON) and its figure")
+    p.set_defaults(func=_run)
+    p = sub.add_parser("presets", parents=[common], help="list the shipped scenario presets")
+    p.set_defaults(func=_presets)
     for mod in GROUPS:
         importlib.import_module(mod).register(sub, common)
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
     for mod in GROUPS:  # groups may rewrite option values that argparse would misread
@@ -121,16 +163,22 @@ def main(argv: list[str] | None = None) -> int:
     try:
         ap = build_parser()
         args = ap.parse_args(argv)
-        out = args.func(args)
+        out = getattr(args, "out", None)
+        if out is not None:
+            out = check_out_dir(out)  # before any computation
+        result = args.func(args)
+        written = write_outputs(out, result.files) if out is not None and result.files else []
     except ScarapidError as exc:
         if debug:
             raise
         print(f"scarapid: error: {exc}", file=sys.stderr)
         return 2
     if getattr(args, "json", False):
-        print(json.dumps(out.data, indent=2, sort_keys=False, allow_nan=False))
-    elif out.text:
-        print(out.text)
+        print(json.dumps(jsonable(result.data), indent=2, sort_keys=False, allow_nan=False))
+    else:
+        text = result.text + "".join(f"\nwrote {f}" for f in written)
+        if text:
+            print(text)
     return 0
 
 

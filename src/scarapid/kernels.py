@@ -98,6 +98,15 @@ def pack_params(sig: Signature, params) -> np.ndarray:
     """
     names = sig.params
     values = getattr(params, "params", params)  # an Arm carries its values as ``params``
+    if isinstance(values, Mapping) and len(values) == len(names):
+        try:  # fast path: exactly the names, plain numbers, all in their domains
+            vals = [values[n] for n in names]
+        except KeyError:
+            vals = None
+        if vals is not None and all(type(v) is float or type(v) is int for v in vals):
+            vec = np.array(vals, dtype=float)
+            if _in_domains(sig, vec):
+                return vec
     if isinstance(values, Mapping):
         unknown = sorted(set(values) - set(names))
         missing = [n for n in names if n not in values]
@@ -114,6 +123,27 @@ def pack_params(sig: Signature, params) -> np.ndarray:
             )
     check_params(sig.model, dict(zip(names, vec.tolist())))
     return vec
+
+
+@cache
+def _domain_masks(sig: Signature) -> tuple[np.ndarray, np.ndarray, list[tuple[int, int]]]:
+    decl = declarations(sig.model)
+    pos = np.array([decl.get(n, {}).get("domain") == "positive" for n in sig.params])
+    nonneg = np.array([decl.get(n, {}).get("domain") == "nonnegative" for n in sig.params])
+    idx = {n: j for j, n in enumerate(sig.params)}
+    links = [(idx[f"Lc{i}"], idx[f"L{i}"]) for i in (1, 2) if f"L{i}" in idx and f"Lc{i}" in idx]
+    return pos, nonneg, links
+
+
+def _in_domains(sig: Signature, vec: np.ndarray) -> bool:
+    """True if every entry is finite and inside its declared domain (no message; see check_params)."""
+    pos, nonneg, links = _domain_masks(sig)
+    return bool(
+        np.all(np.isfinite(vec))
+        and np.all(vec[pos] > 0)
+        and np.all(vec[nonneg] >= 0)
+        and all(vec[c] <= vec[L] for c, L in links)
+    )
 
 
 def check_param_rows(sig: Signature, rows: np.ndarray) -> None:

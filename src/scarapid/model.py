@@ -153,12 +153,12 @@ class Arm:
             pt = f"({1e3 * arr[i, 0]:.2f}, {1e3 * arr[i, 1]:.2f}) mm"
             if over[i] > 0:
                 raise WorkspaceError(
-                    f"{name} {pt} lies {1e3 * (rho[i] - r_out):.2f} mm beyond reach "
+                    f"{name} {pt} lies {_mm(rho[i] - r_out)} mm beyond reach "
                     f"(outer radius L1 + L2 = {1e3 * r_out:.2f} mm)"
                 )
             if under[i] > 0:
                 raise WorkspaceError(
-                    f"{name} {pt} lies {1e3 * (r_in - rho[i]):.2f} mm inside the inner limit "
+                    f"{name} {pt} lies {_mm(r_in - rho[i])} mm inside the inner limit "
                     f"(|L1 - L2| = {1e3 * r_in:.2f} mm)"
                 )
             if rho[i] < 1e-12:
@@ -272,6 +272,12 @@ class Arm:
 
         names = [*self.coordinates, *(f"{c}_dot" for c in self.coordinates)]
         return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=names, **options)
+
+
+def _mm(d: float) -> str:
+    """A distance in m as mm with enough digits to be nonzero (17.96, 0.0031, 2.2e-06)."""
+    mm = 1e3 * d
+    return f"{mm:.2f}" if abs(mm) >= 0.01 else f"{mm:.2g}"
 
 
 def conventions(name: str) -> tuple[str, ...]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 
 def _axes(ax):
     if ax is None:
@@ -23,3 +25,32 @@ def time_response_plot(result, ax=None, states=None):
     ax.grid(True, alpha=0.3)
     ax.legend()
     return ax
+
+
+def scenario_plot(result, axes=None):
+    """Tracking error and actuator torque of a ScenarioResult against time; returns the two Axes."""
+    import matplotlib.pyplot as plt
+
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True, layout="constrained")
+    ax_e, ax_t = axes
+    if result.tip_error is not None:
+        e_mm = 1e3 * result.tip_error
+        for k, lab in enumerate(("e_x", "e_y")):
+            ax_e.plot(result.t, e_mm[:, k], label=lab)
+        ax_e.plot(result.t, np.linalg.norm(e_mm, axis=1), "k", label="|e|")
+        ax_e.set_ylabel("tip error [mm]")
+    else:
+        for k in range(2):
+            ax_e.plot(result.t, result.e[:, k], label=f"e{k + 1}")
+        ax_e.set_ylabel("joint error [rad]")
+    for k in range(2):
+        ax_t.plot(result.t, result.tau[:, k], label=f"tau{k + 1}")
+    ax_t.set_ylabel("actuator torque [N m]")
+    for ax in axes:
+        ax.set_xlabel("time t [s]")
+    ax_e.set_title(f"{result.scenario.name or 'scenario'} ({result.rhs})")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    return axes

@@ -1,15 +1,16 @@
 """``make demo``: reproduce the designs into results/report.md, PNG figures and metrics.json.
 
-A section is a module with ``TITLE`` and ``section(out: Path) -> (markdown, metrics)``;
-it writes its figures into ``out`` and refers to them by file name.
+A section is a module with ``TITLE`` and ``section() -> (markdown, metrics, files)``;
+``files`` maps file names to writers (see :mod:`scarapid._io`), and the markdown
+refers to the figures by file name. Everything is computed first; the command
+line then writes every file into ``--out`` all or nothing.
 """
 
 from __future__ import annotations
 
 import importlib
-import json
-from pathlib import Path
 
+from scarapid._io import CommandResult, json_writer
 from scarapid.errors import ParameterError
 
 #: report sections in order: short name -> module
@@ -20,8 +21,14 @@ SECTIONS: dict[str, str] = {
 }
 
 
-def write_report(out, sections=None) -> tuple[Path, dict]:
-    """Run the sections and write report.md and metrics.json into ``out``."""
+def build_report(sections=None) -> CommandResult:
+    """Run the sections; the result's files are report.md, metrics.json and every figure.
+
+    Parameters
+    ----------
+    sections : list of str, optional
+        Names of the sections to include (default: all of :data:`SECTIONS`).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -33,8 +40,6 @@ def write_report(out, sections=None) -> tuple[Path, dict]:
     if unknown:
         raise ParameterError(f"unknown report section(s) {unknown}; available: {', '.join(SECTIONS)}")
     modules = [importlib.import_module(SECTIONS[n]) for n in names]
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     parts = [
         "# scarapid report",
         "",
@@ -43,11 +48,14 @@ def write_report(out, sections=None) -> tuple[Path, dict]:
         "in this run; the papers' printed values are quoted beside ours where they exist.",
     ]
     metrics = {"manifest_digest": DIGEST, "version": __version__}
+    files: dict = {}
     for name, mod in zip(names, modules):
-        md, m = mod.section(out)
+        md, m, f = mod.section()
         parts += ["", f"## {mod.TITLE}", "", md.strip()]
         metrics[name] = m
-    path = out / "report.md"
-    path.write_text("\n".join(parts) + "\n")
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True, allow_nan=False) + "\n")
-    return path, metrics
+        files.update(f)
+    text = "\n".join(parts) + "\n"
+    files["report.md"] = lambda path: path.write_text(text)
+    files["metrics.json"] = json_writer(metrics)
+    return CommandResult({"report": "report.md", "metrics": metrics}, f"report with sections {', '.join(names)}",
+                         files)  # fmt: skip

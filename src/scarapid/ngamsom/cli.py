@@ -6,18 +6,10 @@ computation done) before anything is written to ``--out``.
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 
+from scarapid._io import CommandResult, figure_writer, json_writer
 from scarapid.errors import ParameterError
-
-
-def _cli():
-    from scarapid import cli
-
-    return cli
 
 
 def _common(p):
@@ -47,18 +39,11 @@ def _check(args):
     return _mp_max(args)
 
 
-def _write(args, name: str, data: dict, figures=()):
-    """Write data (and figures: (file name, callable(path))) into --out; returns the file list."""
-    if not args.out:
-        return []
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    files = [out / f"{name}.json"]
-    files[0].write_text(json.dumps(data, indent=2, allow_nan=False) + "\n")
-    for fname, draw in figures:
-        draw(out / fname)
-        files.append(out / fname)
-    return [str(f) for f in files]
+def _result(name: str, data: dict, text: str, figures=()) -> CommandResult:
+    """The command's result: its JSON as ``name.json`` and its figures ((file name, draw() -> Axes or Figure))."""
+    files = {f"{name}.json": json_writer(data)}
+    files.update({fname: figure_writer(draw) for fname, draw in figures})
+    return CommandResult(data, text, files)
 
 
 def _fmt(M) -> str:
@@ -78,8 +63,7 @@ def _bounds(args):
         f"Delta A* widths (Table 1):\n{_fmt(b.A_width)}\nDelta B* widths (Table 2):\n{_fmt(b.B_width)}\n"
         f"largest refinement: {max(np.max(data['refinement_min']), np.max(data['refinement_max'])):.3g}"
     )
-    files = _write(args, "ngamsom_bounds", data)
-    return _cli().Output(data, text, files)
+    return _result("ngamsom_bounds", data, text)
 
 
 def _axis(lo, hi, n, name):
@@ -110,18 +94,8 @@ def _grid(args):
         f"{g.n_negative} of {g.max_eig.size} points certified (max eig Z < 0)"
     )
 
-    def draw(path):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        ax = surface_plot(g, mark=(r, e, g.minimum))
-        ax.figure.savefig(path, dpi=110)
-        plt.close(ax.figure)
-
-    files = _write(args, "ngamsom_grid", data, [("ngamsom_surface.png", draw)])
-    return _cli().Output(data, text, files)
+    draw = lambda: surface_plot(g, mark=(r, e, g.minimum))  # noqa: E731
+    return _result("ngamsom_grid", data, text, [("ngamsom_surface.png", draw)])
 
 
 def _design(args):
@@ -135,8 +109,7 @@ def _design(args):
         f"max eig Z = {d.max_eig_Z:.6g}; A_bar Hurwitz: {d.abar_hurwitz} "
         f"(eigenvalue real parts in [{data['abar_min_real_eig']:.4g}, {data['abar_max_real_eig']:.4g}] 1/s)"
     )
-    files = _write(args, "ngamsom_design", data)
-    return _cli().Output(data, text, files)
+    return _result("ngamsom_design", data, text)
 
 
 def _gain(args, mp):
@@ -193,8 +166,7 @@ def _certify(args):
     lines.append(
         f"  Floquet: max |multiplier| over 2 pi = {fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})"
     )
-    files = _write(args, "ngamsom_certify", data)
-    return _cli().Output(data, "\n".join(lines), files)
+    return _result("ngamsom_certify", data, "\n".join(lines))
 
 
 def _sim_args(args):
@@ -262,19 +234,7 @@ def _simulate(args):
         f"{np.round(data['max_Tc_after_6s_Nm'], 3).tolist()} N*m"
     )
 
-    def draw(path):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        axes = response_plot(r)
-        axes[0].figure.tight_layout()
-        axes[0].figure.savefig(path, dpi=110)
-        plt.close(axes[0].figure)
-
-    files = _write(args, f"ngamsom_sim_case{case}", data, [(f"ngamsom_sim_case{case}.png", draw)])
-    return _cli().Output(data, text, files)
+    return _result(f"ngamsom_sim_case{case}", data, text, [(f"ngamsom_sim_case{case}.png", lambda: response_plot(r))])
 
 
 def _compare(args):
@@ -295,8 +255,7 @@ def _compare(args):
                 f"{np.round(m['max_Tc_after_0p5s_Nm'], 3).tolist()}  "
                 f"{np.round(m['Tc_total_variation_Nm'], 1).tolist()}"
             )
-    files = _write(args, f"ngamsom_compare_case{case}", data)
-    return _cli().Output(data, "\n".join(lines), files)
+    return _result(f"ngamsom_compare_case{case}", data, "\n".join(lines))
 
 
 def register(subparsers, common) -> None:

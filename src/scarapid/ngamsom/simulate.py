@@ -1,13 +1,16 @@
-"""Nonlinear closed-loop simulation of Ngamsom's example (SPEC §5, item 5).
+"""Nonlinear closed-loop simulation of Ngamsom's example (SPEC §5, item 5), over the scenario presets.
 
-The full model M(q, m_p(t)) q_ddot + C = T_c + T_d with r = (sin t, cos t),
+The presets ``ngamsom-case1`` and ``ngamsom-case2`` hold the full model
+M(q, m_p(t)) q_ddot + C = T_c + T_d with r = (sin t, cos t),
 m_p(t) = k_mp (sin t + 1), I_p = c_p m_p, in error coordinates
-x = (int e, e, e_dot), integrated in compiled code. T_d are square waves of
-+-5 N*m with period pi/5 on both joints; the starting sign of each joint's
-wave is the phase string ("+-": joint 1 starts at +5, joint 2 at -5). Every
-switch (k pi/10 s) is an integrator breakpoint for dopri5; for RK4 the step
-divides pi/10 exactly and the horizon is 64 half-periods (20.1 s), the
-metrics using t <= 20 s only.
+x = (int e, e, e_dot), and square waves T_d of +-5 N*m with period pi/5 on
+both joints; the starting sign of each joint's wave is the phase string
+("+-": joint 1 starts at +5, joint 2 at -5). Every switch (k pi/10 s) is an
+integrator breakpoint for dopri5; for RK4 the step divides pi/10 exactly and
+the horizon is a whole number of half-periods (64 for 20 s: 20.1 s), the
+metrics using t <= 20 s only. This module turns the paper's options (case,
+phase, controller, gain, payload amplitude) into scenario overrides and
+computes the paper's metrics.
 """
 
 from __future__ import annotations
@@ -17,11 +20,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from scarapid import _validate as V
-from scarapid.errors import ParameterError
-from scarapid.kernels import evaluate
+from scarapid.errors import IntegrationError, ParameterError
 from scarapid.ngamsom import paper
-from scarapid.ngamsom.error_dynamics import gain_params, params_for
-from scarapid.simulate import simulate as _simulate
+from scarapid.scenario import Scenario, load_scenario
+from scarapid.scenario.components import CONTROLLERS as CONTROLLER_KINDS
+from scarapid.scenario.components import SquareDisturbance
 
 PHASES = ("++", "+-", "-+", "--")
 CASES = (1, 2)
@@ -29,25 +32,38 @@ T_END = 20.0
 HALF_PERIOD = np.pi / 10  # s: the disturbance switches every half period pi/10
 TD_AMPLITUDE = 5.0  # N*m
 BAND = paper.ERROR_BAND_RAD
+CONTROLLERS = ("pid", "smc", "ctc")
+#: the comparison controllers' parameters by their short names -> (scenario key, joint index or None)
+_SHORT = {
+    "smc": {"lam1": ("lambda_per_s", 0), "lam2": ("lambda_per_s", 1), "ksm1": ("gain_rad_s2", 0),
+            "ksm2": ("gain_rad_s2", 1), "phi": ("boundary_layer_rad_s", None)},
+    "ctc": {"kp1": ("kp_per_s2", 0), "kp2": ("kp_per_s2", 1), "kd1": ("kd_per_s", 0), "kd2": ("kd_per_s", 1),
+            "ki1": ("ki_per_s3", 0), "ki2": ("ki_per_s3", 1)},
+}  # fmt: skip
 
 
 def check_phase(phase: str) -> tuple[float, float]:
     """Starting signs (joint 1, joint 2) of a phase string."""
     if not isinstance(phase, str) or phase not in PHASES:
         raise ParameterError(
-            f"phase must be one of {PHASES} (starting sign of joint 1's, then joint 2's "
-            f"disturbance), got {phase!r}"
+            f"phase must be one of {PHASES} (starting sign of joint 1's, then joint 2's disturbance), got {phase!r}"
         )
     return tuple(1.0 if c == "+" else -1.0 for c in phase)
 
 
+def check_case(case) -> int:
+    """The case number 1 or 2, else ParameterError."""
+    if case not in CASES or isinstance(case, bool):
+        raise ParameterError(f"case must be 1 or 2, got {case!r}")
+    return int(case)
+
+
 def initial_state(case: int) -> np.ndarray:
-    """Initial state x(0) of case 1 or case 2 (SPEC §5).
+    """Initial state x(0) = (int e, e, e_dot) of case 1 or case 2 (SPEC §5).
 
     Case 1: q(0) = (1.5, -1.5) rad, q_dot(0) = 0; case 2: e(0) = (0.05, 0.05) rad.
     """
-    if case not in CASES:
-        raise ParameterError(f"case must be 1 or 2, got {case!r}")
+    check_case(case)
     if case == 1:
         r0, rd0 = np.array([0.0, 1.0]), np.array([1.0, 0.0])
         return np.concatenate([[0.0, 0.0], r0 - np.array([1.5, -1.5]), rd0])
@@ -56,23 +72,83 @@ def initial_state(case: int) -> np.ndarray:
 
 def disturbance(phase: str, t_end: float = T_END) -> tuple[np.ndarray, np.ndarray]:
     """Switch times (s) and per-segment torques T_d (N*m)."""
-    s = np.array(check_phase(phase))
-    n = int(np.floor(t_end / HALF_PERIOD - 1e-12))
-    breaks = HALF_PERIOD * np.arange(1, n + 1)
-    breaks = breaks[breaks < t_end]
-    seg = np.arange(breaks.size + 1)
-    u = TD_AMPLITUDE * np.outer((-1.0) ** seg, s)
-    return breaks, u
+    s = check_phase(phase)
+    wave = SquareDisturbance((TD_AMPLITUDE, TD_AMPLITUDE), (2 * HALF_PERIOD, 2 * HALF_PERIOD), s)
+    return wave.schedule(t_end)
 
 
-CONTROLLERS = ("pid", "smc", "ctc")
+def _controller(controller: str, K, smc, ctc, k_mp) -> dict:
+    if controller not in CONTROLLERS:
+        raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+    if controller == "pid":
+        return {"controller.K": np.asarray(paper.K if K is None else K, dtype=float).tolist()}
+    given = (smc if controller == "smc" else ctc) or {}
+    out = {"controller.kind": controller}
+    defaults = CONTROLLER_KINDS[controller]()
+    for name, value in given.items():
+        if name == "mp_hat":
+            out.update({"controller.estimate": "constant", "controller.payload_estimate_kg": value})
+            continue
+        if name not in _SHORT[controller]:
+            raise ParameterError(
+                f"unknown {controller} parameter {name!r}; valid: {', '.join([*_SHORT[controller], 'mp_hat'])}"
+            )
+        key, j = _SHORT[controller][name]
+        if j is None:
+            out[f"controller.{key}"] = value
+        else:
+            pair = list(out.get(f"controller.{key}", getattr(defaults, key)))
+            pair[j] = value
+            out[f"controller.{key}"] = pair
+    return out
+
+
+def scenario(
+    case: int = 1,
+    phase: str = "++",
+    *,
+    controller: str = "pid",
+    K=None,
+    k_mp=None,
+    smc=None,
+    ctc=None,
+    method: str = "dopri5",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    dt_out: float = 1e-4,
+    substeps: int = 200,
+    t_end: float = T_END,
+) -> Scenario:
+    """The scenario of one case, phase and controller (the options of :func:`run`)."""
+    check_case(case)
+    t_end = V.scalar(t_end, "t_end (s)", positive=True)
+    o = {"disturbance.initial_sign": [int(s) for s in check_phase(phase)]}
+    if k_mp is not None:
+        k = V.scalar(k_mp, "k_mp (kg)")
+        if k < 0:
+            raise ParameterError(f"k_mp (kg) must be >= 0, got {k:g}")
+        o.update({"payload.mean_kg": k, "payload.amplitude_kg": k})
+    o.update(_controller(controller, K, smc, ctc, k_mp))
+    if method == "dopri5":
+        dt_out = V.scalar(dt_out, "dt_out (s)", positive=True)
+        o.update({"simulation.rtol": rtol, "simulation.atol": atol, "simulation.t_end": t_end,
+                  "simulation.output_dt": t_end / int(round(t_end / dt_out))})  # fmt: skip
+    elif method == "rk4":
+        sub = V.count(substeps, "substeps")
+        n_half = int(np.ceil(t_end / HALF_PERIOD - 1e-12))
+        h = HALF_PERIOD / sub
+        o.update({"simulation.method": "rk4", "simulation.dt": h, "simulation.output_dt": h,
+                  "simulation.t_end": h * (n_half * sub)})  # fmt: skip
+    else:
+        raise ParameterError(f"method must be 'dopri5' or 'rk4', got {method!r}")
+    return load_scenario(f"ngamsom-case{case}", o)
 
 
 @dataclass
 class ClosedLoop:
-    """One closed-loop run: states, torques and payload.
+    """One closed-loop run with the paper's metrics: states, torques and payload.
 
-    t (s), x, T_c and T_d (N*m), m_p (kg) on the output grid.
+    t (s), x = (int e, e, e_dot), T_c and T_d (N*m), m_p (kg) on the output grid.
     """
 
     controller: str
@@ -85,14 +161,29 @@ class ClosedLoop:
     mp: np.ndarray
     method: str
     stats: dict
+    t_end: float = T_END
+
+    @classmethod
+    def of(cls, result, case: int, phase: str, t_end: float = T_END) -> ClosedLoop:
+        """The paper's view of a scenario result."""
+        sc = result.scenario
+        tau = result.tau
+        if sc.controller.kind == "pid":  # the paper's T_c = -K x, evaluated as the paper writes it
+            tau = -result.x @ sc.controller.gain(sc).T
+        return cls(sc.controller.kind, case, phase, result.t, result.x, tau, result.disturbance,
+                   result.payload, sc.simulation.method, result.stats, t_end)  # fmt: skip
 
     @property
     def e(self) -> np.ndarray:
+        """Tracking error e = r - q, rad."""
         return self.x[:, 2:4]
 
-    def metrics(self, t_end: float = T_END) -> dict:
-        """The issue's metrics on t <= t_end (s)."""
+    def metrics(self, t_end: float | None = None) -> dict:
+        """The paper's metrics on t <= t_end (s; default: the run's horizon)."""
+        t_end = self.t_end if t_end is None else t_end
         m = self.t <= t_end + 1e-12
+        if np.count_nonzero(self.t[m] > 6.0) == 0:
+            raise ParameterError(f"the paper's metrics need a horizon beyond 6 s, got t_end = {t_end:g} s")
         t, e, Tc = self.t[m], np.abs(self.e[m]), np.abs(self.Tc[m])
         out_band = np.flatnonzero(np.max(e, axis=1) > BAND)
         if out_band.size == 0:
@@ -104,9 +195,7 @@ class ClosedLoop:
         per_joint = []
         for j in range(2):
             ob = np.flatnonzero(e[:, j] > BAND)
-            per_joint.append(
-                0.0 if ob.size == 0 else (None if ob[-1] == t.size - 1 else float(t[ob[-1] + 1]))
-            )
+            per_joint.append(0.0 if ob.size == 0 else (None if ob[-1] == t.size - 1 else float(t[ob[-1] + 1])))
         a6, a05 = t > 6.0, t > 0.5
         dTc = np.abs(np.diff(self.Tc[m], axis=0)).sum(0)
         return {
@@ -124,41 +213,7 @@ class ClosedLoop:
         }
 
 
-def controller_params(controller: str, *, K=None, k_mp=None, smc=None, ctc=None) -> np.ndarray:
-    """Parameter row of ``ngamsom_<controller>_rhs``."""
-    from scarapid.ngamsom.compare import CTC_DEFAULT, SMC_DEFAULT
-
-    if controller not in CONTROLLERS:
-        raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
-    if controller == "pid":
-        extra = gain_params(paper.K if K is None else K)
-    elif controller == "smc":
-        extra = dict(SMC_DEFAULT, **(smc or {}))
-    else:
-        extra = dict(CTC_DEFAULT, **(ctc or {}))
-    if controller != "pid" and "mp_hat" not in extra:
-        from scarapid.ngamsom.error_dynamics import default_k_mp
-
-        extra["mp_hat"] = default_k_mp() if k_mp is None else k_mp
-    return params_for(f"ngamsom_{controller}_rhs", k_mp=k_mp, **extra)
-
-
-def run(
-    case: int = 1,
-    phase: str = "++",
-    *,
-    controller: str = "pid",
-    K=None,
-    k_mp=None,
-    smc=None,
-    ctc=None,
-    method: str = "dopri5",
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    dt_out: float = 1e-4,
-    substeps: int = 200,
-    t_end: float = T_END,
-) -> ClosedLoop:
+def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options) -> ClosedLoop:
     """Simulate one case/phase of the nonlinear closed loop.
 
     Parameters
@@ -167,67 +222,34 @@ def run(
         Initial condition of SPEC §5.
     phase : {"++", "+-", "-+", "--"}
         Starting signs of joint 1's and joint 2's disturbance.
-    controller : {"pid", "smc", "ctc"}
-        PID T_c = -K x, sliding mode, or computed torque.
-    K : array_like, optional
-        2 x 6 PID gain (default: the printed K).
-    k_mp : float, optional
-        Payload amplitude, kg (default 0.3 m2).
-    smc, ctc : dict, optional
-        Overrides of the comparison controllers' parameters.
-    method : {"dopri5", "rk4"}
-        Adaptive with breakpoints at every switch, or RK4 with pi/10/substeps steps.
-    rtol, atol : float
-        dopri5 tolerances.
-    dt_out : float
-        Output spacing for dopri5, s.
-    substeps : int
-        RK4 steps per half period pi/10.
     t_end : float
         Metrics horizon, s.
+    **options
+        ``controller`` ("pid", "smc", "ctc"), ``K`` (2 x 6 PID gain, default
+        the printed K), ``k_mp`` (payload amplitude, kg, default 0.3 m2),
+        ``smc`` / ``ctc`` (the comparison controllers' parameters by their
+        short names, strictly), ``method`` ("dopri5" with breakpoints at
+        every switch, or "rk4" with pi/10/``substeps`` steps), ``rtol``,
+        ``atol``, ``dt_out`` (output spacing of dopri5, s), ``substeps``.
 
     Returns
     -------
     ClosedLoop
     """
-    x0 = initial_state(case)
-    t_end = V.scalar(t_end, "t_end (s)", positive=True)
-    p = controller_params(controller, K=K, k_mp=k_mp, smc=smc, ctc=ctc)
-    rhs = f"ngamsom_{controller}_rhs"
-    if method == "dopri5":
-        n = int(round(t_end / V.scalar(dt_out, "dt_out (s)", positive=True)))
-        timepts = np.linspace(0.0, t_end, n + 1)
-        breaks, u = disturbance(phase, t_end)
-        res = _simulate(
-            rhs, timepts, x0, p[0], u=u, breakpoints=breaks, method="dopri5", rtol=rtol, atol=atol
-        )
-    elif method == "rk4":
-        sub = int(V.scalar(substeps, "substeps", positive=True))
-        n_half = int(np.ceil(t_end / HALF_PERIOD - 1e-12))
-        h = HALF_PERIOD / sub
-        timepts = h * np.arange(n_half * sub + 1)
-        breaks, u = disturbance(phase, timepts[-1])
-        res = _simulate(rhs, timepts, x0, p[0], u=u, breakpoints=breaks, method="rk4", dt=h)
-    else:
-        raise ParameterError(f"method must be 'dopri5' or 'rk4', got {method!r}")
-    t, x = res.t, res.x
-    seg = np.searchsorted(breaks, t, side="right")  # segment holding each output time
-    Td = u[seg]
-    if controller == "pid":
-        Kg = np.asarray(paper.K if K is None else K, dtype=float)
-        Tc = -x @ Kg.T
-    else:
-        Tc = evaluate(
-            f"ngamsom_{controller}_torque",
-            t.reshape(-1, 1),
-            np.ascontiguousarray(x),
-            params_for(f"ngamsom_{controller}_torque", **_named(p, rhs)),
-        )[0]
-    mp = evaluate("ngamsom_payload", t.reshape(-1, 1), params_for("ngamsom_payload", k_mp=k_mp))[0][:, 0]
-    return ClosedLoop(controller, case, phase, t, x, Tc, Td, mp, method, res.stats)
+    sc = scenario(case, phase, t_end=t_end, **options)
+    return ClosedLoop.of(sc.run(), case, phase, t_end)
 
 
-def _named(p: np.ndarray, rhs: str) -> dict:
-    from scarapid.kernels import signature
+def run_phases(case: int, phases=PHASES, *, t_end: float = T_END, **options) -> dict[str, ClosedLoop]:
+    """Every phase of one case and controller in one compiled batch."""
+    from scarapid.scenario import run_batch
 
-    return dict(zip(signature(rhs).params, p[0].tolist(), strict=True))
+    base = scenario(case, "++", t_end=t_end, **options)
+    variations = [{"disturbance.initial_sign": [int(s) for s in check_phase(ph)]} for ph in phases]
+    res = run_batch(base, variations)
+    out = {}
+    for ph, r in zip(phases, res.results, strict=True):
+        if not r.ok:
+            raise IntegrationError(f"case {case}, phase {ph}: {res.failures[phases.index(ph)]}")
+        out[ph] = ClosedLoop.of(r, case, ph, t_end)
+    return out

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 import scarapid
+from scarapid._io import figure_writer
 
 TITLE = "Open-loop free response of the Adept 550 model"
 
@@ -28,12 +27,9 @@ def free_response(arm, method="dopri5", **opts):
     return res, drift
 
 
-def section(out: Path):
-    import matplotlib.pyplot as plt
-
-    rows, metrics = [], {}
-    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True, layout="constrained")
-    for col, conv in enumerate(("physical", "paper")):
+def section():
+    rows, metrics, runs = [], {}, {}
+    for conv in ("physical", "paper"):
         arm = scarapid.model("zhang", convention=conv)
         ref, drift_ref = free_response(arm, rtol=1e-10, atol=1e-12)
         ab4, drift_ab4 = free_response(arm, method="ab4", dt=1e-3)
@@ -48,18 +44,7 @@ def section(out: Path):
             f"| {conv} | {arm.params['I1']:.4f}, {arm.params['I2']:.4f} | {arm.params['g_plane']:g} | "
             f"{drift_ref:.2e} | {drift_ab4:.2e} | {err:.2e} |"
         )
-        for k, lab in enumerate(("beta1", "beta2")):
-            axes[0, col].plot(ref.t, ref.x[:, k], label=lab)
-            axes[1, col].plot(ref.t, ref.x[:, 2 + k], label=f"{lab} rate")
-        axes[0, col].set_title(f"convention={conv}")
-        axes[0, col].set_ylabel("link angle [rad]")
-        axes[1, col].set_ylabel("angular velocity [rad/s]")
-        axes[1, col].set_xlabel("time t [s]")
-        for ax in axes[:, col]:
-            ax.grid(True, alpha=0.3)
-            ax.legend()
-    fig.savefig(out / "free_response.png", dpi=110)
-    plt.close(fig)
+        runs[conv] = ref
     md = f"""
 Free, undamped motion of the Zhang arm (m1 = 10 kg, m2 = 5 kg, m3 = 2 kg: assumed masses) from the
 gripper position ({1e3 * START[0]:.0f}, {1e3 * START[1]:.0f}) mm (elbow branch +1) with link rates
@@ -76,4 +61,22 @@ rod coefficient and in-plane gravity (g = 9.81 m/s^2), so the arm swings.
 
 Energy drift is max |E(t) - E(0)| / |E(0)| over the run; DP5 is the adaptive Dormand-Prince 5(4) method.
 """
-    return md, metrics
+    return md, metrics, {"free_response.png": figure_writer(lambda: _figure(runs))}
+
+
+def _figure(runs):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True, layout="constrained")
+    for col, (conv, ref) in enumerate(runs.items()):
+        for k, lab in enumerate(("beta1", "beta2")):
+            axes[0, col].plot(ref.t, ref.x[:, k], label=lab)
+            axes[1, col].plot(ref.t, ref.x[:, 2 + k], label=f"{lab} rate")
+        axes[0, col].set_title(f"convention={conv}")
+        axes[0, col].set_ylabel("link angle [rad]")
+        axes[1, col].set_ylabel("angular velocity [rad/s]")
+        axes[1, col].set_xlabel("time t [s]")
+        for ax in axes[:, col]:
+            ax.grid(True, alpha=0.3)
+            ax.legend()
+    return fig

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
+
+from scarapid._io import figure_writer
 
 TITLE = "Ngamsom: graphical robust PID for a load-varying SCARA (SPEC §5)"
 
@@ -17,15 +17,6 @@ def _bounds_md(metrics):
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.bounds import compute_bounds, default_mp_max
 
-    lines = [
-        "### Bounds of the ten time-varying elements",
-        "",
-        "Dense sampling of the generated A(t, m_p), B(t, m_p) over t in [0, 2 pi] s x m_p in [0, m_p,max] "
-        "(721 x 41 points), each extremum refined by L-BFGS-B. Nominal = minimum, width = max - min.",
-        "",
-        "| quantity | paper | ours, m_p,max = 0.6 m2 = 2.07 kg (stated) | ours, m_p,max = 1.2 m2 = 4.14 kg |",
-        "| --- | --- | --- | --- |",
-    ]
     bs = {}
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
         b = compute_bounds(mp)
@@ -41,6 +32,19 @@ def _bounds_md(metrics):
             ),
             **b.paper_comparison(),
         }
+    stated, doubled = bs["0p6m2"], bs["1p2m2"]
+    f = paper.MP_FACTOR
+    lines = [
+        "### Bounds of the ten time-varying elements",
+        "",
+        "Dense sampling of the generated A(t, m_p), B(t, m_p) over t in [0, 2 pi] s x m_p in [0, m_p,max] "
+        f"({stated.n_t} x {stated.n_mp} points), each extremum refined by L-BFGS-B. Nominal = minimum, "
+        "width = max - min.",
+        "",
+        f"| quantity | paper | ours, m_p,max = {2 * f:g} m2 = {stated.mp_max:.2f} kg (stated) | ours, m_p,max = "
+        f"{4 * f:g} m2 = {doubled.mp_max:.2f} kg |",
+        "| --- | --- | --- | --- |",
+    ]
     for name, pv, attr in (
         ("A* (rows 5-6, cols 4-6), 1/s^2 and 1/s", paper.A_STAR, "A_nominal"),
         ("B* (rows 5-6), 1/(kg m^2)", paper.B_STAR, "B_nominal"),
@@ -55,18 +59,17 @@ def _bounds_md(metrics):
     worst = max(np.max(np.abs(v)) for v in d.values())
     lines += [
         "",
-        f"With 1.2 m2 every printed entry is matched within {worst:.3f} (the printed values are rounded "
-        "to 0.01 and presumably from a coarser sampling); with the stated 0.6 m2 the widths are visibly "
-        "smaller (Table 2 (2,2): 4.19 vs 5.08). Largest move of an extremum by the local refinement: "
-        f"{metrics['bounds_0p6m2']['max_refinement']:.2g} (0.6 m2), "
-        f"{metrics['bounds_1p2m2']['max_refinement']:.2g} (1.2 m2).",
+        f"With {4 * f:g} m2 every printed entry is matched within {worst:.3f} (the printed values are rounded "
+        f"to 0.01 and presumably from a coarser sampling); with the stated {2 * f:g} m2 the widths are visibly "
+        f"smaller (Table 2 (2,2): {stated.B_width[1, 1]:.2f} vs {paper.TABLE2[1, 1]:.2f}). Largest move of an "
+        "extremum by the local refinement: "
+        f"{metrics['bounds_0p6m2']['max_refinement']:.2g} ({2 * f:g} m2), "
+        f"{metrics['bounds_1p2m2']['max_refinement']:.2g} ({4 * f:g} m2).",
     ]
     return "\n".join(lines), bs
 
 
-def _surface_md(out, metrics):
-    import matplotlib.pyplot as plt
-
+def _surface_md(files, metrics):
     from scarapid.ngamsom import design as D
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.plots import surface_plot
@@ -96,10 +99,8 @@ def _surface_md(out, metrics):
             f"| {data} | {sign} | {g.minimum:.4g} | ({g.argmin[0]:.3g}, {g.argmin[1]:.3g}) | "
             f"{g.n_negative} / {g.max_eig.size} | {d.max_eig_Z:.4g} |"
         )
-        ax = surface_plot(g, mark=(3.0, 90.0, d.max_eig_Z))
         fname = f"ngamsom_surface_{data}_{sign}.png"
-        ax.figure.savefig(out / fname, dpi=100)
-        plt.close(ax.figure)
+        files[fname] = figure_writer(lambda g=g, d=d: surface_plot(g, mark=(3.0, 90.0, d.max_eig_Z)), dpi=100)
         figs.append(fname)
     roots = D.match_printed_max_eig()
     metrics["printed_minus_0p04"] = {"rho_with_paper_sign_at_eta_90": roots}
@@ -193,13 +194,11 @@ def _certify_md(metrics):
     return "\n".join(lines)
 
 
-def _sim_md(out, metrics):
-    import matplotlib.pyplot as plt
-
+def _sim_md(files, metrics):
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.compare import compare
     from scarapid.ngamsom.plots import response_plot
-    from scarapid.ngamsom.simulate import PHASES, run
+    from scarapid.ngamsom.simulate import PHASES, initial_state, run, run_phases
 
     lines = [
         "### Nonlinear simulations with the printed K (dopri5, breakpoints at every switch)",
@@ -210,8 +209,8 @@ def _sim_md(out, metrics):
     ]
     sims = {}
     for case in (1, 2):
-        for ph in PHASES:
-            r = run(case, ph)
+        runs = run_phases(case, PHASES)
+        for ph, r in runs.items():
             m = r.metrics()
             sims[f"case{case}_{ph}"] = m
             te = "never" if m["t_enter_band_s"] is None else f"{m['t_enter_band_s']:.3f}"
@@ -221,10 +220,7 @@ def _sim_md(out, metrics):
                 f"{_m([m['max_Tc_after_6s_Nm']], '{:.2f}')} |"
             )
             if ph == "++":
-                axes = response_plot(r)
-                axes[0].figure.tight_layout()
-                axes[0].figure.savefig(out / f"ngamsom_case{case}.png", dpi=100)
-                plt.close(axes[0].figure)
+                files[f"ngamsom_case{case}.png"] = figure_writer(lambda r=r: _tight(response_plot(r)), dpi=100)
     metrics["simulations"] = sims
     e6 = max(max(m["max_e_after_6s_rad"]) for m in sims.values())
     t6 = max(max(m["max_Tc_after_6s_Nm"]) for m in sims.values())
@@ -249,7 +245,7 @@ def _sim_md(out, metrics):
         f"| torque after the transient (6 s) | +-{paper.TORQUE_AFTER_TRANSIENT_NM} N m | {t6:.2f} N m | "
         "both cases |",
         f"| case 2 initial torque | +-{paper.CASE2_INITIAL_TORQUE_NM} N m | {c2:.2f} N m "
-        f"(after 0.5 s: {t05:.2f} N m) | -K x(0) alone is 14.98 N m on joint 1 |",
+        f"(after 0.5 s: {t05:.2f} N m) | -K x(0) alone is {abs(paper.K @ initial_state(2))[0]:.2f} N m on joint 1 |",
     ]
     lines += [
         "",
@@ -274,9 +270,22 @@ def _sim_md(out, metrics):
                 f"{_m([w('Tc_total_variation_Nm')], '{:.0f}')} |"
             )
     metrics["comparison"] = comp
+    short = {ctrl: run(2, "++", controller=ctrl, dt_out=1e-4, t_end=3.0) for ctrl in ("pid", "smc", "ctc")}
+    files["ngamsom_compare.png"] = figure_writer(lambda: _comparison_figure(short), dpi=100)
+    lines += ["", "![comparison](ngamsom_compare.png)"]
+    return "\n".join(lines)
+
+
+def _tight(axes):
+    axes[0].figure.tight_layout()
+    return axes[0].figure
+
+
+def _comparison_figure(runs):
+    import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for ctrl, style in (("pid", "-"), ("smc", "--"), ("ctc", ":")):
-        r = run(2, "++", controller=ctrl, dt_out=1e-4, t_end=3.0)
+    for (ctrl, r), style in zip(runs.items(), ("-", "--", ":"), strict=True):
         axes[0].plot(r.t, r.e[:, 1], style, label=f"{ctrl.upper()} e2")
         axes[1].plot(r.t, r.Tc[:, 1], style, label=f"{ctrl.upper()} T_c2")
     axes[0].set_ylabel("e2 (rad)")
@@ -287,18 +296,13 @@ def _sim_md(out, metrics):
         a.legend(fontsize=8, loc="upper right")
     axes[0].set_title("case 2, phase ++: PID (printed K) vs sliding mode vs computed torque, joint 2")
     fig.tight_layout()
-    fig.savefig(out / "ngamsom_compare.png", dpi=100)
-    plt.close(fig)
-    lines += ["", "![comparison](ngamsom_compare.png)"]
-    return "\n".join(lines)
+    return fig
 
 
-def section(out: Path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    out = Path(out)
+def section():
+    """The Ngamsom section: (markdown, metrics, files)."""
     metrics: dict = {}
+    files: dict = {}
     parts = [
         "Error dynamics, A(t, m_p), B(t, m_p), w(t) and the closed loops are derived in CasADi and "
         "compiled; the grid, the Riccati solves and the simulations run in C++. Details and commands: "
@@ -307,7 +311,7 @@ def section(out: Path):
     bmd, _ = _bounds_md(metrics)
     parts.append(bmd)
     parts.append(_design_md(metrics))
-    parts.append(_surface_md(out, metrics))
+    parts.append(_surface_md(files, metrics))
     parts.append(_certify_md(metrics))
-    parts.append(_sim_md(out, metrics))
-    return "\n\n".join(parts), metrics
+    parts.append(_sim_md(files, metrics))
+    return "\n\n".join(parts), metrics, files

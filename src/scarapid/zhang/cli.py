@@ -1,11 +1,35 @@
-"""``scarapid zhang design | simulate | load-study | tune``: argument parsing only."""
+"""``scarapid zhang design | simulate | load-study | tune``: argument parsing only.
+
+Each command offers only the options it uses; every option maps onto a key of
+the configuration (``--set SECTION.KEY=VALUE`` reaches all of them).
+"""
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from scarapid.cli import Output
-from scarapid.errors import ParameterError
+#: the options of each command: those that shape the path, the integration, the arm, the evaluation, threads
+_PATH = ("start", "end", "t_f", "t_b", "v", "branch")
+OPTIONS = {
+    "design": ("convention", "m3"),
+    "simulate": (*_PATH, "method", "dt", "formulation", "convention", "m3", "N"),
+    "load-study": (*_PATH, "dt", "convention", "m3", "N", "threads"),
+    "tune": (*_PATH, "dt", "convention", "m3", "N", "threads"),
+}
+#: option -> (config section, key)
+TARGETS = {
+    "start": ("trajectory", "start"),
+    "end": ("trajectory", "end"),
+    "t_f": ("trajectory", "t_f"),
+    "t_b": ("trajectory", "t_b"),
+    "v": ("trajectory", "v"),
+    "branch": ("trajectory", "branch"),
+    "method": ("simulation", "method"),
+    "dt": ("simulation", "dt"),
+    "formulation": ("simulation", "formulation"),
+    "convention": ("arm", "convention"),
+    "m3": ("arm", "m3"),
+    "N": ("evaluation", "N"),
+    "threads": ("tuner", "n_threads"),
+}
 
 
 def _overrides(args) -> dict:
@@ -14,72 +38,52 @@ def _overrides(args) -> dict:
     o: dict = {}
     for text in args.set or []:
         deep_update(o, parse_assignment(text))
-    tr = {}
-    if args.start is not None:
-        tr["start"] = list(args.start)
-    if args.end is not None:
-        tr["end"] = list(args.end)
-    if args.t_f is not None:
-        tr["t_f"] = args.t_f
-    if args.t_b is not None:
-        tr["t_b"] = args.t_b
-    if args.v is not None:
-        tr["v"] = args.v
-    if args.branch is not None:
-        tr["branch"] = args.branch
-    if tr:
-        deep_update(o, {"trajectory": tr})
-    sim = {k: getattr(args, k) for k in ("method", "dt", "formulation") if getattr(args, k) is not None}
-    if sim:
-        deep_update(o, {"simulation": sim})
-    arm = {}
-    if args.convention is not None:
-        arm["convention"] = args.convention
-    if args.m3 is not None:
-        arm["m3"] = args.m3
-    if arm:
-        deep_update(o, {"arm": arm})
-    if args.N is not None:
-        deep_update(o, {"evaluation": {"N": args.N}})
-    if args.threads is not None:
-        deep_update(o, {"tuner": {"n_threads": args.threads}})
+    for name in OPTIONS[args.zhang_command]:
+        value = getattr(args, name, None)
+        if value is not None:
+            section, key = TARGETS[name]
+            deep_update(o, {section: {key: list(value) if isinstance(value, list) else value}})
     return o
 
 
-def _prepare_out(out):
-    if out is None:
-        return None
-    p = Path(out)
-    if p.exists() and not p.is_dir():
-        raise ParameterError(f"--out {p} exists and is not a directory")
-    return p
-
-
 def _runner(which):
-    def run(args) -> Output:
+    def run(args):
         from scarapid.zhang import config, study
 
-        out = _prepare_out(args.out)
         cfg = config.load(args.config, _overrides(args))
-        res = {
+        return {
             "design": study.design,
             "simulate": study.simulate_cmd,
             "load-study": study.load_study_cmd,
             "tune": study.tune_cmd,
         }[which](cfg)
-        files = []
-        if out is not None:  # only after everything succeeded
-            out.mkdir(parents=True, exist_ok=True)
-            files = [str(f) for f in res.write(out)]
-        text = res.text + ("".join(f"\nwrote {f}" for f in files))
-        return Output(res.data, text, files=files)
 
     return run
 
 
+def _add_option(p, name: str) -> None:
+    spec = {
+        "start": dict(nargs=2, type=float, metavar=("X", "Y"), help="path start, m"),
+        "end": dict(nargs=2, type=float, metavar=("X", "Y"), help="path end, m"),
+        "t_f": dict(flag="--t-f", type=float, help="move time, s"),
+        "t_b": dict(flag="--t-b", type=float, help="blend time, s"),
+        "v": dict(type=float, help="cruise speed along the path, m/s (instead of --t-b)"),
+        "branch": dict(type=int, choices=(1, -1), help="elbow branch +1 or -1"),
+        "method": dict(choices=("ab4", "rk4", "dopri5"), help="integration method"),
+        "dt": dict(type=float, help="fixed step, s"),
+        "formulation": dict(choices=("I", "II"), help="I (beta, beta_dot, z) or II (Eq. 36)"),
+        "convention": dict(choices=("physical", "paper"), help="model convention"),
+        "m3": dict(type=float, help="tip mass, kg"),
+        "N": dict(type=int, help="evaluation points of J"),
+        "threads": dict(type=int, help="threads for batch simulations"),
+    }[name]
+    flag = spec.pop("flag", f"--{name}")
+    p.add_argument(flag, dest=name, **spec)
+
+
 def register(subparsers, common) -> None:
     """Add ``zhang`` with its four commands."""
-    z = subparsers.add_parser("zhang", help="Zhang's model-based PID for the Adept 550 (SPEC §4)")
+    z = subparsers.add_parser("zhang", help="Zhang's model-based PID for the Adept 550 (Zhang 2010)")
     zs = z.add_subparsers(dest="zhang_command", required=True)
     helps = {
         "design": "Eq. 29 gains, back-out, transfer functions, step metrics, root locus",
@@ -97,17 +101,6 @@ def register(subparsers, common) -> None:
             help="override one config field (TOML value), e.g. --set pid.KP=[9,4]",
         )
         p.add_argument("--out", help="directory for figures and JSON (written only on success)")
-        p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"), help="path start, m")
-        p.add_argument("--end", nargs=2, type=float, metavar=("X", "Y"), help="path end, m")
-        p.add_argument("--t-f", dest="t_f", type=float, help="move time, s")
-        p.add_argument("--t-b", dest="t_b", type=float, help="blend time, s")
-        p.add_argument("--v", type=float, help="cruise speed along the path, m/s (instead of --t-b)")
-        p.add_argument("--branch", type=int, help="elbow branch +1 or -1")
-        p.add_argument("--method", help="ab4, rk4 or dopri5")
-        p.add_argument("--dt", type=float, help="fixed step, s")
-        p.add_argument("--formulation", help="I (beta, beta_dot, z) or II (Eq. 36)")
-        p.add_argument("--convention", help="physical or paper")
-        p.add_argument("--m3", type=float, help="tip mass, kg")
-        p.add_argument("--N", type=int, help="evaluation points of J")
-        p.add_argument("--threads", type=int, help="threads for batch simulations")
+        for opt in OPTIONS[name]:
+            _add_option(p, opt)
         p.set_defaults(func=_runner(name))

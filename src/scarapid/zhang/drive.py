@@ -90,19 +90,10 @@ def design_gains(J_eff, B_eff, design: PoleDesign) -> Gains:
     DesignError
         If the poles ask for K_D <= 0 (B_eff alone is more damping than they need).
     """
+    from scarapid.scenario.designs import pole_placement
+
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
-    p, z, w = design.p, design.zeta, design.omega_n
-    KP = (w**2 + 2 * z * w * p) * J
-    KI = w**2 * p * J
-    KD = (2 * z * w + p) * J - B
-    if not np.all(KD > 0):
-        k = int(np.flatnonzero(KD <= 0)[0])
-        raise DesignError(
-            f"joint {k + 1}: the poles need K_D = (2 zeta omega_n + p) J_eff - B_eff "
-            f"= {KD[k]:.4g} N*m*s/rad <= 0; "
-            f"the drive damping B_eff = {B[k]:g} already exceeds what the poles ask for: place them faster"
-        )
-    return Gains(KP, KI, KD)
+    return Gains(*pole_placement(J, B, design.p, design.zeta, design.omega_n))
 
 
 def characteristic(J_eff, B_eff, gains: Gains, k: int) -> np.ndarray:
@@ -190,6 +181,11 @@ def mass_diagonal(arm) -> np.ndarray:
     return np.array([M[0, 0], M[1, 1]])
 
 
+def check_drive(J_eff, B_eff) -> tuple[np.ndarray, np.ndarray]:
+    """J_eff (kg*m^2) and B_eff (N*m*s/rad) per joint, each > 0 on both joints."""
+    return _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
+
+
 def solve_drive(J_eff, B_eff, arm) -> Drive:
     """Motor inertia J_m and gear ratio r from both joints' J_eff.
 
@@ -213,24 +209,27 @@ def solve_drive(J_eff, B_eff, arm) -> Drive:
     DesignError
         If the solution is non-physical (r^2 <= 0 or J_m <= 0).
     """
-    J = _pair(J_eff, "J_eff [kg*m^2]")
-    B = _pair(B_eff, "B_eff [N*m*s/rad]")
-    D = mass_diagonal(arm)
-    if abs(D[0] - D[1]) < 1e-12 * max(D):
-        raise DesignError(f"D_11 = D_22 = {D[0]:.6g} kg*m^2: J_m and r cannot be told apart")
-    r2 = (J[0] - J[1]) / (D[0] - D[1])
-    if not r2 > 0:
-        raise DesignError(
-            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs r^2 = {r2:.4g} <= 0: "
-            "no common motor and gear ratio produce these effective inertias"
-        )
-    Jm = J[1] - r2 * D[1]
-    if not Jm > 0:
-        raise DesignError(
-            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs J_m = {Jm:.4g} kg*m^2 <= 0 "
-            f"(r = {np.sqrt(r2):.4g}): non-physical motor inertia"
-        )
-    return Drive(float(Jm), float(np.sqrt(r2)), B)
+    from scarapid.scenario.components import motor_from_inertias
+
+    J, B = check_drive(J_eff, B_eff)
+    Jm, r = motor_from_inertias(mass_diagonal(arm), J)
+    return Drive(Jm, r, B)
+
+
+def drive_of(sc) -> Drive:
+    """The drive (J_m, r, B_eff) of a scenario with the drive-level PID."""
+    J_m, r = sc.controller.motor(sc)
+    return Drive(J_m, r, np.array(sc.controller.motor_damping_Nm_s_rad) + r**2 * sc.joint_damping())
+
+
+def gains_of(sc) -> Gains:
+    """The PID gains of a scenario with the drive-level PID."""
+    return Gains(*sc.controller.gains(sc))
+
+
+def J_eff_of(sc) -> np.ndarray:
+    """J_eff,k = J_m + r^2 D_kk at the scenario's own tip mass, kg*m^2."""
+    return drive_of(sc).J_eff(mass_diagonal(sc.arm.with_params(m_p=sc.payload.law(sc)[0])))
 
 
 # ---- python-control views (Eq. 27 corrected) --------------------------------
@@ -286,8 +285,8 @@ def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
     return out
 
 
-def root_locus_figure(J_eff, B_eff, gains: Gains, path):
-    """Root-locus figure of both joints (Fig. 9), written to ``path``.
+def root_locus_figure(J_eff, B_eff, gains: Gains):
+    """Root-locus figure of both joints (Fig. 9); returns the figure.
 
     The locus runs over a gain factor on the PID; factor 1 is marked.
     """
@@ -315,5 +314,4 @@ def root_locus_figure(J_eff, B_eff, gains: Gains, path):
         ax.set_title(f"{'inner' if k == 0 else 'outer'} link (joint {k + 1})")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="upper left")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig

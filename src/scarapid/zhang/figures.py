@@ -1,12 +1,8 @@
-"""Figures of the Zhang study; every function writes one PNG and returns its path."""
+"""Figures of the Zhang study; every function draws one figure and returns it."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
-
-from scarapid.zhang.closed_loop import Run, reference
 
 
 def _plt():
@@ -18,14 +14,17 @@ def _plt():
     return plt
 
 
-def tracking(run: Run, out: Path, stem: str = "zhang") -> list[Path]:
-    """Path in the plane, error vs time, joint angles and drive torques, x(t) (Fig. 10-11)."""
+def tracking(run) -> dict:
+    """Path in the plane, error vs time, joint angles and drive torques, x(t) (Fig. 10-11).
+
+    ``run`` is the :class:`~scarapid.ScenarioResult` of a drive-level PID scenario;
+    returns {file stem suffix: figure}.
+    """
     plt = _plt()
-    p = run.setup.p()
-    ref = reference(p, run.t)
-    P = ref["P"]
-    actual = P - 1e-3 * run.e_mm
-    paths = []
+    P, actual, e_mm = run.tip_ref, run.tip, 1e3 * run.tip_error
+    req = run.scenario.requirement
+    cl = run.scenario.controller
+    figs = {}
 
     fig, ax = plt.subplots(figsize=(6.5, 4.5), layout="constrained")
     ax.plot(1e3 * P[:, 0], 1e3 * P[:, 1], "k--", label="planned")
@@ -35,39 +34,33 @@ def tracking(run: Run, out: Path, stem: str = "zhang") -> list[Path]:
     ax.set_title("tip path in the arm plane")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    paths.append(out / f"{stem}_path.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    figs["path"] = fig
 
     fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
-    ax.plot(run.t, run.e_mm[:, 0], label="e_x")
-    ax.plot(run.t, run.e_mm[:, 1], label="e_y")
-    ax.plot(run.t, np.linalg.norm(run.e_mm, axis=1), "k", label="|e|")
-    ax.axhline(2.5, color="r", ls=":", label="2.5 mm requirement at t_f")
+    ax.plot(run.t, e_mm[:, 0], label="e_x")
+    ax.plot(run.t, e_mm[:, 1], label="e_y")
+    ax.plot(run.t, np.linalg.norm(e_mm, axis=1), "k", label="|e|")
+    if req.e_tf_max_mm is not None:
+        ax.axhline(req.e_tf_max_mm, color="r", ls=":", label=f"{req.e_tf_max_mm:g} mm requirement at t_f")
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("position error [mm]")
-    ax.set_title(f"tracking error ({run.method}, formulation {run.formulation})")
+    ax.set_title(f"tracking error ({run.scenario.simulation.method}, formulation {cl.formulation})")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    paths.append(out / f"{stem}_error.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    figs["error"] = fig
 
-    V = run.torques()
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True, layout="constrained")
     for k in range(2):
-        axes[0].plot(run.t, run.x[:, k], label=f"beta{k + 1}")
-        axes[0].plot(run.t, ref["beta_d"][:, k], "--", label=f"beta{k + 1} desired")
-        axes[1].plot(run.t, V[:, k], label=f"V{k + 1}")
+        axes[0].plot(run.t, run.q[:, k], label=f"beta{k + 1}")
+        axes[0].plot(run.t, run.q_ref[:, k], "--", label=f"beta{k + 1} desired")
+        axes[1].plot(run.t, run.tau[:, k], label=f"V{k + 1}")
     axes[0].set_ylabel("link angle [rad]")
     axes[1].set_ylabel("motor drive torque V [N m]")
     axes[1].set_xlabel("time t [s]")
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
-    paths.append(out / f"{stem}_joints.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    figs["joints"] = fig
 
     fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
     ax.plot(run.t, 1e3 * P[:, 0], "k--", label="planned P_x (Fig. 10)")
@@ -77,14 +70,12 @@ def tracking(run: Run, out: Path, stem: str = "zhang") -> list[Path]:
     ax.set_title("Cartesian trajectory in x")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    paths.append(out / f"{stem}_x.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
-    return paths
+    figs["x"] = fig
+    return figs
 
 
-def load_study(scan: dict, crit: dict, out: Path, stem: str = "zhang") -> Path:
-    """Settling time and largest eigenvalue real part vs m3, with J on a second panel."""
+def load_study(scan: dict, crit: dict, requirement):
+    """Settling time and largest eigenvalue real part vs m3, with J on a second panel; returns the figure."""
     plt = _plt()
     m3 = np.asarray(scan["m3_kg"])
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
@@ -104,14 +95,12 @@ def load_study(scan: dict, crit: dict, out: Path, stem: str = "zhang") -> Path:
     ax = axes[1]
     ax.semilogy(m3, scan["J_mm2"], label="J (AB4, 1 ms)")
     ax.semilogy(m3, scan["e_tf_mm"], label="|e(t_f)| [mm]")
-    ax.axhline(2.5, color="r", ls=":", label="requirement 2.5")
+    if requirement.J_max_mm2 is not None:
+        ax.axhline(requirement.J_max_mm2, color="r", ls=":", label=f"requirement {requirement.J_max_mm2:g}")
     for k, v in enumerate(crit["routh"]):
         ax.axvline(v, color=f"C{k + 2}", ls="--", label=f"Routh critical m3, joint {k + 1}")
     ax.set_xlabel("tip mass m3 [kg]")
     ax.set_ylabel("J [mm^2] and |e(t_f)| [mm]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    path = out / f"{stem}_load.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig

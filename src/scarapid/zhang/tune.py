@@ -1,9 +1,9 @@
 """Tuner: search the pole design (p, zeta, omega_n per joint) with the compiled loop in the loop.
 
-Eq. 29 turns each candidate into gains on the given drive; differential
+Eq. 29 turns each candidate into gains on the scenario's drive; differential
 evolution (scipy, fixed seed) evaluates a whole population per generation
-through one ``simulate_batch`` call (AB4, the paper's step, C++ threads
-without the GIL) and maximises the smallest requirement margin
+through one :func:`scarapid.run_batch` call (AB4, the paper's step, C++
+threads without the GIL) and maximises the smallest requirement margin
 min(1 - |e(t_f)|/e_max, 1 - J/J_max). Candidates with gains outside the bounds
 or with a failed simulation score below every feasible one.
 """
@@ -16,11 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import differential_evolution
 
-import scarapid
 from scarapid.errors import DesignError, ParameterError
-from scarapid.zhang.closed_loop import RHS, Requirement, Setup, initial_state, metrics_from_error, simulate
-from scarapid.zhang.drive import Gains, PoleDesign
-from scarapid.zhang.load_study import _errors
+from scarapid.scenario import Scenario, run_batch
+from scarapid.zhang.drive import Gains, J_eff_of, PoleDesign, drive_of
 
 _NAMES = ("p", "zeta", "omega_n")
 
@@ -46,6 +44,7 @@ class Bounds:
                 raise ParameterError(f"tuner {n} must be > 0, got {getattr(self, n)}")
 
     def box(self) -> list[tuple[float, float]]:
+        """The search box of (p1, p2, zeta1, zeta2, omega_n1, omega_n2)."""
         return [self.p, self.p, self.zeta, self.zeta, self.omega_n, self.omega_n]
 
 
@@ -58,24 +57,25 @@ def gains_of(X: np.ndarray, J: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, n
     return (w**2 + 2 * z * w * p) * J, w**2 * p * J, (2 * z * w + p) * J - B
 
 
+def margin(metrics: dict, sc: Scenario) -> float:
+    """The smallest requirement margin min(1 - |e(t_f)|/e_max, 1 - J/J_max)."""
+    req = sc.requirement
+    return min(1 - metrics["e_tf_mm"] / req.e_tf_max_mm, 1 - metrics["J_mm2"] / req.J_max_mm2)
+
+
 class _Objective:
-    def __init__(self, setup: Setup, req: Requirement, bounds: Bounds, dt: float, n_threads: int):
-        self.setup, self.req, self.bounds, self.dt, self.n_threads = setup, req, bounds, dt, n_threads
-        self.base = setup.p()
-        self.names = scarapid.signature(RHS["I"]).params
-        self.idx = {n: self.names.index(n) for n in ("KP1", "KP2", "KI1", "KI2", "KD1", "KD2")}
-        self.x0 = initial_state(self.base, "I")
-        n = setup.path.t_f / dt
-        if abs(n - round(n)) > 1e-9 * n or int(round(n)) % req.N:
-            raise ParameterError(f"tuner: t_f/dt = {n:g} must be a whole multiple of N = {req.N}")
-        self.n_steps = int(round(n))
+    def __init__(self, sc: Scenario, bounds: Bounds, n_threads: int):
+        if sc.simulation.method != "ab4":
+            sc = sc.with_({"simulation.method": "ab4"})
+        self.sc = sc.with_({"simulation.divergence_bound": 1e3})
+        self.bounds, self.n_threads = bounds, n_threads
+        self.J, self.B = J_eff_of(sc), drive_of(sc).B_eff
         self.n_sims = 0
         self.sim_time = 0.0
         self.obj_time = 0.0
 
     def margins(self, X: np.ndarray):
-        J, B = self.setup.J_eff, self.setup.drive.B_eff
-        KP, KI, KD = gains_of(X, J, B)
+        KP, KI, KD = gains_of(X, self.J, self.B)
         b = self.bounds
         viol = (
             np.maximum(0, -KD).sum(1)
@@ -87,32 +87,14 @@ class _Objective:
         score = -10.0 - viol
         metrics = {k: np.full(X.shape[0], np.nan) for k in ("e_tf_mm", "J_mm2", "max_e_mm")}
         if ok.any():
-            P = np.repeat(self.base.reshape(1, -1), ok.sum(), axis=0)
-            for k in range(2):
-                P[:, self.idx[f"KP{k + 1}"]] = KP[ok, k]
-                P[:, self.idx[f"KI{k + 1}"]] = KI[ok, k]
-                P[:, self.idx[f"KD{k + 1}"]] = KD[ok, k]
-            t = np.linspace(0.0, self.setup.path.t_f, self.req.N + 1)
-            t0 = time.perf_counter()
-            res = scarapid.simulate_batch(
-                RHS["I"],
-                t,
-                self.x0,
-                P,
-                method="ab4",
-                dt=self.dt,
-                divergence_bound=1e3,
-                n_threads=self.n_threads,
-                on_failure="flag",
-            )
-            self.sim_time += time.perf_counter() - t0
-            self.n_sims += P.shape[0]
-            m = metrics_from_error(_errors(P, t, res.x), self.req)
-            s = np.minimum(1 - m["e_tf_mm"] / self.req.e_tf_max_mm, 1 - m["J_mm2"] / self.req.J_max_mm2)
-            s = np.where(res.ok, s, -5.0)
+            res = run_batch(self.sc, {"controller.KP": KP[ok], "controller.KI": KI[ok], "controller.KD": KD[ok]},
+                            n_threads=self.n_threads, signals=False)  # fmt: skip
+            self.sim_time += res.timing["simulate_s"]
+            self.n_sims += len(res)
+            s = np.array([margin(r.metrics, self.sc) if r.ok else -5.0 for r in res])
             score[ok] = s
             for k in metrics:
-                metrics[k][ok] = np.where(res.ok, m[k], np.nan)
+                metrics[k][ok] = [r.metrics[k] if r.ok else np.nan for r in res]
         return score, metrics
 
     def __call__(self, Xcols: np.ndarray) -> np.ndarray:
@@ -124,11 +106,9 @@ class _Objective:
 
 
 def tune(
-    setup: Setup,
-    req: Requirement,
+    sc: Scenario,
     bounds: Bounds,
     *,
-    dt: float = 1e-3,
     popsize: int = 12,
     maxiter: int = 40,
     seed: int = 2026,
@@ -139,14 +119,11 @@ def tune(
 
     Parameters
     ----------
-    setup : Setup
-        Arm, drive and path (its gains are replaced).
-    req : Requirement
-        Limits and N.
+    sc : Scenario
+        A scenario with the drive-level PID (its gains are replaced); its step
+        ``dt`` is the AB4 step of the search.
     bounds : Bounds
         Search box and gain limits.
-    dt : float
-        AB4 step, s.
     popsize, maxiter, seed : int
         Differential evolution settings.
     n_threads : int
@@ -160,7 +137,7 @@ def tune(
         design, gains, margin, AB4 metrics, the Dormand-Prince check,
         robustness and throughput.
     """
-    obj = _Objective(setup, req, bounds, dt, n_threads)
+    obj = _Objective(sc, bounds, n_threads)
     t0 = time.perf_counter()
     res = differential_evolution(
         obj,
@@ -178,54 +155,53 @@ def tune(
     X = res.x.reshape(1, -1)
     score, m = obj.margins(X)
     if not score[0] > -5:
-        raise DesignError(
-            "the tuner found no design with admissible gains and a stable simulation; widen the bounds"
-        )
+        raise DesignError("the tuner found no design with admissible gains and a stable simulation; widen the bounds")
     design = PoleDesign.of(X[0, 0:2], X[0, 2:4], X[0, 4:6])
-    KP, KI, KD = gains_of(X, setup.J_eff, setup.drive.B_eff)
+    KP, KI, KD = gains_of(X, obj.J, obj.B)
     gains = Gains.of(KP[0], KI[0], KD[0])
-    tuned = setup.with_gains(gains)
+    tuned = with_gains(sc, gains)
     # independent check: adaptive Dormand-Prince with restarts at the corners
-    check = simulate(tuned, method="dopri5", requirement=req, check_path=False)
-    robust = robustness(tuned, req, robust_n, dt, n_threads)
+    check = tuned.with_({"simulation.method": "dopri5"}).run()
     return {
         "design": design,
         "gains": gains,
         "margin": float(score[0]),
         "metrics_ab4": {k: float(v[0]) for k, v in m.items()},
         "verify_dopri5": check.metrics,
-        "robustness": robust,
+        "robustness": robustness(tuned, robust_n, n_threads),
         "n_sims": obj.n_sims,
         "sim_time_s": obj.sim_time,
         "wall_s": wall,
         "sims_per_s": obj.n_sims / obj.sim_time if obj.sim_time > 0 else float("nan"),
-        # including Eq. 29, packing and the evaluation of |e(t_f)| and J of every candidate
+        # including Eq. 29, the scenario variations and the evaluation of |e(t_f)| and J of every candidate
         "sims_per_s_objective": obj.n_sims / obj.obj_time if obj.obj_time > 0 else float("nan"),
         "n_generations": int(res.nit),
-        "setup": tuned,
+        "scenario": tuned,
     }
 
 
-def robustness(setup: Setup, req: Requirement, n: int, dt: float, n_threads: int) -> dict:
-    """Requirement over m3 in [0, 2 m3] with the gains fixed."""
-    m0 = setup.arm.params["m_p"]
+def with_gains(sc: Scenario, gains: Gains) -> Scenario:
+    """The scenario with PID gains ``gains``."""
+    return sc.with_({"controller.KP": gains.KP.tolist(), "controller.KI": gains.KI.tolist(),
+                     "controller.KD": gains.KD.tolist()})  # fmt: skip
+
+
+def robustness(sc: Scenario, n: int, n_threads: int) -> dict:
+    """Requirement over m3 in [0, 2 m3] with the gains fixed (AB4 at the scenario's step)."""
+    m0 = sc.payload.law(sc)[0]
     m3 = np.linspace(0.0, 2 * m0, n)
-    P = np.array([setup.with_m3(m).p() for m in m3])
-    x0 = np.array([initial_state(p, "I") for p in P])
-    t = np.linspace(0.0, setup.path.t_f, req.N + 1)
-    res = scarapid.simulate_batch(
-        RHS["I"], t, x0, P, method="ab4", dt=dt, divergence_bound=1e3, n_threads=n_threads, on_failure="flag"
-    )
-    m = metrics_from_error(_errors(P, t, res.x), req)
-    e_tf = np.where(res.ok, m["e_tf_mm"], np.nan)
-    J = np.where(res.ok, m["J_mm2"], np.nan)
+    ab4 = sc.with_({"simulation.method": "ab4", "simulation.divergence_bound": 1e3})
+    res = run_batch(ab4, {"payload.mass_kg": m3}, n_threads=n_threads, signals=False)
+    e_tf = np.array([r.metrics["e_tf_mm"] if r.ok else np.nan for r in res])
+    J = np.array([r.metrics["J_mm2"] if r.ok else np.nan for r in res])
+    req = sc.requirement
     met = res.ok & (e_tf <= req.e_tf_max_mm) & (J <= req.J_max_mm2)
-    margin = np.minimum(1 - e_tf / req.e_tf_max_mm, 1 - J / req.J_max_mm2)
+    marg = np.minimum(1 - e_tf / req.e_tf_max_mm, 1 - J / req.J_max_mm2)
     return {
         "m3_kg": m3.tolist(),
         "e_tf_mm": e_tf.tolist(),
         "J_mm2": J.tolist(),
         "met": met.tolist(),
         "all_met": bool(met.all()),
-        "worst_margin": float(np.nanmin(margin)) if res.ok.any() else None,
+        "worst_margin": float(np.nanmin(marg)) if res.ok.any() else None,
     }

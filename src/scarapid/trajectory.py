@@ -2,9 +2,9 @@
 
 Each axis moves on linear segments with parabolic blends; all axes share t_f
 and the blend time t_b, so the tip travels along the straight line from the
-start to the end. The generated ``zhang_reference`` evaluates the same path
-symbolically (with the IK and Eq. 35); the NumPy form below follows SPEC §4's
-per-axis formulas and serves as an independent check.
+start to the end. The generated ``<model>_lspb_reference`` evaluates the same
+path symbolically (with the IK and Eq. 35); the NumPy form below follows
+SPEC §4's per-axis formulas and serves as an independent check.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ class Path:
     branch: int = 1
 
     @classmethod
-    def make(cls, start, end, t_f, *, t_b=None, v=None, branch=1) -> Path:
+    def make(cls, start, end, t_f, *, t_b=None, v=None, branch=1, names=None) -> Path:
         """A validated path from its timing (t_b or v).
 
         Parameters
@@ -50,27 +50,30 @@ class Path:
             Cruise speed along the path, m/s.
         branch : {1, -1}
             Elbow branch of the inverse kinematics.
+        names : dict, optional
+            How the caller calls t_f, t_b and v (e.g. ``"[reference] t_f_s"``), for the messages.
 
         Notes
         -----
         For a move of length D = |end - start|: t_b = t_f - D / v with
         D/t_f < v <= 2 D/t_f, i.e. 0 < t_b <= t_f / 2.
         """
+        n = {"t_f": "t_f", "t_b": "t_b", "v": "v", **(names or {})}
         s, e = V.real_array(start, "start"), V.real_array(end, "end")
         if s.shape != (2,) or e.shape != (2,):
             raise ParameterError(f"start and end must be points (x, y) in m, got shapes {s.shape}, {e.shape}")
-        t_f = V.scalar(t_f, "t_f")
+        t_f = V.scalar(t_f, n["t_f"])
         if not t_f > 0:
-            raise TrajectoryError(f"the move time t_f must be > 0 s, got {t_f:g} s")
+            raise TrajectoryError(f"the move time {n['t_f']} must be > 0 s, got {t_f:g} s")
         if branch not in (1, -1) or isinstance(branch, bool):
             raise ParameterError(f"branch must be +1 or -1, got {branch!r}")
         D = float(np.hypot(*(e - s)))
         if (t_b is None) == (v is None):
             raise TrajectoryError(
-                "give either the blend time t_b (s) or the cruise speed v (m/s), not both or neither"
+                f"give either the blend time {n['t_b']} (s) or the cruise speed {n['v']} (m/s), not both or neither"
             )
         if v is not None:
-            v = V.scalar(v, "v")
+            v = V.scalar(v, n["v"])
             if D == 0.0:
                 raise TrajectoryError(
                     "start and end coincide: a cruise speed v is meaningless; give t_b instead"
@@ -78,21 +81,26 @@ class Path:
             lo, hi = D / t_f, 2 * D / t_f
             if not (lo < v <= hi):
                 raise TrajectoryError(
-                    f"cruise speed v = {v:.6g} m/s is not admissible for a {1e3 * D:.2f} mm "
+                    f"cruise speed {n['v']} = {v:.6g} m/s is not admissible for a {1e3 * D:.2f} mm "
                     f"move in t_f = {t_f:g} s: "
                     f"need D/t_f = {lo:.6g} < v <= 2D/t_f = {hi:.6g} m/s"
                 )
             t_b = t_f - D / v
-        t_b = V.scalar(t_b, "t_b")
+        t_b = V.scalar(t_b, n["t_b"])
         if not (0 < t_b <= t_f / 2):
             raise TrajectoryError(
-                f"blend time t_b = {t_b:.6g} s is not admissible: need 0 < t_b <= t_f/2 = {t_f / 2:.6g} s "
+                f"blend time {n['t_b']} = {t_b:.6g} s is not admissible: need 0 < t_b <= t_f/2 = {t_f / 2:.6g} s "
                 "(equivalently D/t_f < v <= 2D/t_f)"
+            )
+        if t_f - t_b == t_f:
+            raise TrajectoryError(
+                f"blend time {n['t_b']} = {t_b:.6g} s is too short to resolve in a {t_f:g} s move "
+                "(t_f - t_b rounds to t_f): lengthen the blend"
             )
         accel = D / (t_b * (t_f - t_b))  # blend acceleration along the path, m/s^2
         if not np.isfinite(accel) or not np.isfinite(D / t_b):
             raise TrajectoryError(
-                f"blend time t_b = {t_b:.6g} s is too short for a {1e3 * D:.2f} mm move: "
+                f"blend time {n['t_b']} = {t_b:.6g} s is too short for a {1e3 * D:.2f} mm move: "
                 "the blend acceleration overflows"
             )
         return cls(s, e, t_f, t_b, int(branch))
@@ -113,13 +121,14 @@ class Path:
         return [a] if abs(a - b) <= 1e-12 * self.t_f else [a, b]
 
     def params(self) -> dict[str, float]:
+        """The path's entries of a generated function's parameter vector (SI units)."""
         return {
-            "x_o": self.start[0],
-            "y_o": self.start[1],
-            "x_f": self.end[0],
-            "y_f": self.end[1],
-            "t_f": self.t_f,
-            "t_b": self.t_b,
+            "x_o": float(self.start[0]),
+            "y_o": float(self.start[1]),
+            "x_f": float(self.end[0]),
+            "y_f": float(self.end[1]),
+            "t_f": float(self.t_f),
+            "t_b": float(self.t_b),
             "branch": float(self.branch),
         }
 

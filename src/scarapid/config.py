@@ -1,0 +1,309 @@
+"""One strict loader for every TOML input: scenarios, the Zhang configuration, sweeps.
+
+A section of a file is read into a frozen dataclass whose fields declare the
+valid keys: the field's type annotation says what a value must be (a number,
+an integer, a string, a pair of numbers, a 2 x 6 matrix, optionally absent)
+and its metadata gives the unit, a one-line description, the allowed choices
+and a range check. Unknown sections or keys, wrong types and out-of-range
+values raise :class:`~scarapid.errors.ParameterError` naming the key, before
+anything is computed.
+
+Overrides use the syntax of ``--set SECTION.KEY=VALUE`` (the value in TOML
+syntax, a bare word read as a string); ``KEY[i]`` and ``KEY[i][j]`` address one
+entry of a list or matrix.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import functools
+import math
+import re
+import tomllib
+import types
+import typing
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+from scarapid.errors import ParameterError
+
+#: a pair of numbers, one per joint
+Pair = tuple[float, float]
+#: a pair of signs (+1 or -1), one per joint
+Signs = tuple[int, int]
+#: a 2 x 6 matrix (rows = joints), as a TOML list of two lists of six numbers
+Matrix26 = tuple[tuple[float, float, float, float, float, float], tuple[float, float, float, float, float, float]]
+
+_MISSING = dataclasses.MISSING
+
+
+def key(
+    default=_MISSING,
+    *,
+    unit: str = "",
+    doc: str = "",
+    choices: tuple | None = None,
+    check: Callable[[object], str | None] | None = None,
+):
+    """A dataclass field that is a TOML key: its default, unit, description, choices and range check.
+
+    Parameters
+    ----------
+    default : object, optional
+        The value when the key is absent (no default: the key is required).
+    unit : str
+        SI unit of the value (shown in errors and in the documentation).
+    doc : str
+        One line saying what the key means.
+    choices : tuple, optional
+        The allowed values (for strings).
+    check : callable, optional
+        ``check(value) -> None or message``: a range check on the converted value.
+    """
+    meta = {"unit": unit, "doc": doc, "choices": choices, "check": check}
+    return dataclasses.field(default=default, metadata=meta)
+
+
+# ---- range checks ---------------------------------------------------------------
+def positive(v) -> str | None:
+    """Every entry > 0."""
+    return None if all(x > 0 for x in _flat(v)) else "must be > 0"
+
+
+def nonnegative(v) -> str | None:
+    """Every entry >= 0."""
+    return None if all(x >= 0 for x in _flat(v)) else "must be >= 0"
+
+
+def signs(v) -> str | None:
+    """Every entry +1 or -1."""
+    return None if all(x in (1, -1) for x in _flat(v)) else "must be +1 or -1"
+
+
+def at_least(lo: float) -> Callable[[object], str | None]:
+    """Every entry >= lo."""
+    return lambda v: None if all(x >= lo for x in _flat(v)) else f"must be >= {lo:g}"
+
+
+def _flat(v):
+    if isinstance(v, tuple | list):
+        for x in v:
+            yield from _flat(x)
+    else:
+        yield v
+
+
+# ---- value conversion --------------------------------------------------------------
+def _describe(hint) -> str:
+    if hint is float:
+        return "a number"
+    if hint is int:
+        return "an integer"
+    if hint is str:
+        return "a string"
+    if hint is bool:
+        return "true or false"
+    if hint in (Pair, Signs):
+        return "a list of 2 numbers (one per joint)"
+    if hint is Matrix26:
+        return "a 2 x 6 matrix (a list of two lists of six numbers)"
+    return str(hint)
+
+
+def _number(v, where: str, integer: bool = False):
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ParameterError(f"{where} must be {'an integer' if integer else 'a number'}, got {v!r}")
+    if not math.isfinite(v):
+        raise ParameterError(f"{where} must be finite, got {v}")
+    if integer:
+        if float(v) != int(v):
+            raise ParameterError(f"{where} must be an integer, got {v!r}")
+        return int(v)
+    return float(v)
+
+
+def convert(hint, value, where: str):
+    """``value`` (from TOML or Python) as the type ``hint``, or ParameterError naming ``where``."""
+    args = typing.get_args(hint)
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        (inner,) = [a for a in args if a is not type(None)]
+        return convert(inner, value, where)
+    if hint is float or hint is int:
+        return _number(value, where, integer=hint is int)
+    if hint is str:
+        if not isinstance(value, str):
+            raise ParameterError(f"{where} must be a string, got {value!r}")
+        return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ParameterError(f"{where} must be true or false, got {value!r}")
+        return value
+    if typing.get_origin(hint) is tuple:
+        if hasattr(value, "tolist"):  # numpy arrays from run_batch variations
+            value = value.tolist()
+        if not isinstance(value, list | tuple):
+            raise ParameterError(f"{where} must be {_describe(hint)}, got {value!r}")
+        if len(value) != len(args):
+            raise ParameterError(f"{where} must be {_describe(hint)}: needs {len(args)} entries, got {len(value)}")
+        return tuple(convert(a, v, f"{where}[{i}]") for i, (a, v) in enumerate(zip(args, value)))
+    raise TypeError(f"unsupported key type {hint!r}")  # pragma: no cover - a declaration error
+
+
+@functools.cache
+def fields_of(cls) -> dict[str, tuple[object, dataclasses.Field]]:
+    """TOML keys of a section class: name -> (type, field)."""
+    hints = typing.get_type_hints(cls)
+    return {f.name: (hints[f.name], f) for f in dataclasses.fields(cls) if not f.name.startswith("_")}
+
+
+def build(cls, table: Mapping, where: str, *, skip: tuple[str, ...] = (), what: str = "key"):
+    """An instance of the section class ``cls`` from ``table``, strictly.
+
+    Parameters
+    ----------
+    cls : type
+        A frozen dataclass whose fields are made with :func:`key`.
+    table : mapping
+        The section's keys and values.
+    where : str
+        The section's name for messages, e.g. ``"[controller] (kind = 'pid')"``.
+    skip : tuple of str
+        Keys of ``table`` handled by the caller (e.g. ``kind``).
+    what : str
+        What a key is called in messages ("key", "config key").
+    """
+    if not isinstance(table, Mapping):
+        raise ParameterError(f"{where} must be a table, got {table!r}")
+    spec = fields_of(cls)
+    unknown = [k for k in table if k not in spec and k not in skip]
+    if unknown:
+        raise ParameterError(f"{where}: unknown {what} {unknown[0]!r}; valid: {', '.join(sorted(spec)) or '(none)'}")
+    values = {}
+    for name, (hint, f) in spec.items():
+        label = f"{where} {name}"
+        if name not in table:
+            if f.default is _MISSING:
+                raise ParameterError(f"{where}: missing {what} {name!r} ({f.metadata.get('doc', '')})")
+            continue
+        v = convert(hint, table[name], label)
+        meta = f.metadata
+        if v is not None and meta.get("choices") and v not in meta["choices"]:
+            raise ParameterError(f"{label} must be one of {meta['choices']}, got {v!r}")
+        if v is not None and meta.get("check"):
+            problem = meta["check"](v)
+            if problem:
+                unit = f" {meta['unit']}" if meta.get("unit") else ""
+                raise ParameterError(f"{label} {problem}{unit}, got {_show(v)}")
+        values[name] = v
+    return cls(**values)
+
+
+def _show(v) -> str:
+    return repr(list(v)) if isinstance(v, tuple) else repr(v)
+
+
+def to_table(obj) -> dict:
+    """The TOML table of a section instance (absent optional keys omitted)."""
+    out = {}
+    for name in fields_of(type(obj)):
+        v = getattr(obj, name)
+        if v is not None:
+            out[name] = _plain(v)
+    return out
+
+
+def _plain(v):
+    if isinstance(v, tuple):
+        return [_plain(x) for x in v]
+    return v
+
+
+# ---- files and overrides -------------------------------------------------------------
+def read_toml(path) -> dict:
+    """The TOML file at ``path`` as a dict; ParameterError for a missing, unreadable or invalid file."""
+    p = Path(path)
+    if p.is_dir():
+        raise ParameterError(f"{p} is a directory, not a TOML file")
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ParameterError(f"file {p} does not exist") from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"file {p} is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise ParameterError(f"file {p} cannot be read: {exc.strerror}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"file {p} is not valid TOML: {exc}") from None
+
+
+_PATH = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\.([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
+
+
+def parse_path(text: str) -> tuple[str, str, tuple[int, ...]]:
+    """``"section.key[i][j]"`` -> (section, key, (i, j))."""
+    m = _PATH.match(text.strip())
+    if not m:
+        raise ParameterError(f"expected SECTION.KEY or SECTION.KEY[i], got {text!r}")
+    index = tuple(int(i) for i in re.findall(r"\[(\d+)\]", m.group(3)))
+    return m.group(1), m.group(2), index
+
+
+def parse_assignment(text: str) -> tuple[str, object]:
+    """``"section.key=value"`` (value in TOML syntax) -> ("section.key", value)."""
+    if "=" not in text:
+        raise ParameterError(f"--set needs SECTION.KEY=VALUE, got {text!r}")
+    lhs, rhs = text.split("=", 1)
+    parse_path(lhs)
+    rhs = rhs.strip()
+    try:
+        value = tomllib.loads(f"v = {rhs}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = rhs  # a bare word is a string
+    return lhs.strip(), value
+
+
+def apply(document: Mapping, overrides: Mapping, source: str = "override") -> dict:
+    """A deep copy of ``document`` with ``overrides`` applied.
+
+    ``overrides`` maps ``"section.key"`` (or ``"section.key[i]"``) to values,
+    or a section name to a table of keys. Setting ``kind`` of a section
+    replaces the section (keys of another kind do not carry over).
+    """
+    doc = copy.deepcopy(dict(document))
+    items: list[tuple[str, object]] = []
+    for k, v in overrides.items():
+        if "." not in k and isinstance(v, Mapping):
+            items += [(f"{k}.{kk}", vv) for kk, vv in v.items()]
+        else:
+            items.append((k, v))
+    kinds = {p: v for p, v in items if p.endswith(".kind")}
+    for path, v in kinds.items():
+        section = path.split(".", 1)[0]
+        if doc.get(section, {}).get("kind") != v:
+            doc[section] = {"kind": v}
+    for path, v in items:
+        section, name, index = parse_path(path)
+        table = doc.setdefault(section, {})
+        if not isinstance(table, dict):
+            raise ParameterError(f"{source}: [{section}] is not a table")
+        if hasattr(v, "tolist"):
+            v = v.tolist()
+        if not index:
+            table[name] = v
+            continue
+        if name not in table:
+            raise ParameterError(f"{source}: {path}: [{section}] {name} has no value to index")
+        target = table[name] = copy.deepcopy(table[name])
+        for depth, i in enumerate(index):
+            if not isinstance(target, list) or not 0 <= i < len(target):
+                raise ParameterError(f"{source}: {path}: index {i} is out of range")
+            if depth == len(index) - 1:
+                target[i] = v
+            else:
+                target = target[i]
+    return doc

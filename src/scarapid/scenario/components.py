@@ -1,0 +1,746 @@
+"""The components of a scenario, each a small declared family.
+
+A component is a frozen dataclass whose fields are its TOML keys (see
+:mod:`scarapid.config`); sections with several kinds pick one with ``kind``.
+Each component contributes named entries to the parameter vector of the
+generated closed loop (:meth:`params`), and the disturbance and reference
+contribute the times where the integrator must restart.
+
+Sections and kinds:
+
+- ``[arm]``: ``model`` and ``convention`` and any declared parameter by name;
+- ``[reference]``: ``lspb`` (a Cartesian straight move), ``sinusoid`` (joint
+  space), ``hold`` (a pose held still);
+- ``[controller]``: ``pid`` (full 2 x 6 gain, per-joint gains or a design),
+  ``drive_pid`` (Zhang's drive-level PID), ``smc`` (sliding mode), ``ctc``
+  (computed torque), ``none``;
+- ``[payload]``: ``constant`` or ``sinusoid``;
+- ``[disturbance]``: ``none``, ``constant`` or ``square``;
+- ``[initial]``: the initial state (default: on the reference);
+- ``[simulation]``: integration options and the horizon;
+- ``[requirement]``: the criteria a run is judged by.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, ClassVar, Protocol
+
+import numpy as np
+
+from scarapid._build import manifest
+from scarapid.config import Matrix26, Pair, Signs, at_least, key, nonnegative, positive, signs
+from scarapid.errors import ParameterError
+from scarapid.model import Arm, conventions, model, model_names
+from scarapid.simulate import METHODS, SimOptions
+
+
+class Scenario(Protocol):
+    """What a component may ask of the scenario it belongs to (:class:`scarapid.Scenario`)."""
+
+    arm_spec: ArmSpec
+    reference: Any
+    payload: Any
+    controller: Any
+
+    @property
+    def arm(self) -> Arm: ...
+
+    def joint_inertia(self, payload_kg: float | None = None) -> np.ndarray: ...
+
+    def joint_damping(self) -> np.ndarray: ...
+
+    def riccati_design(self, rho: float, eta: float) -> Any: ...
+
+#: the model's declared parameters that a scenario's [arm] may set, besides model and convention
+ARM_FIXED_KEYS = ("model", "convention")
+
+
+@lru_cache(maxsize=256)
+def _arm(name: str, convention: str | None, items: tuple) -> Arm:
+    return model(name, convention, **dict(items))
+
+
+@dataclass(frozen=True)
+class ArmSpec:
+    """``[arm]``: the model, its convention and parameter overrides (SI units, declared names)."""
+
+    model: str = "zhang"
+    convention: str | None = None
+    params: tuple[tuple[str, float], ...] = ()
+
+    section: ClassVar[str] = "arm"
+
+    @classmethod
+    def from_table(cls, table) -> ArmSpec:
+        """The arm section from its TOML table (parameters checked by :func:`scarapid.model`)."""
+        if not isinstance(table, dict):
+            raise ParameterError(f"[arm] must be a table, got {table!r}")
+        name = table.get("model", "zhang")
+        if not isinstance(name, str) or name not in model_names():
+            raise ParameterError(f"[arm] model must be one of {model_names()}, got {name!r}")
+        conv = table.get("convention")
+        if conv is not None and conv not in conventions(name):
+            raise ParameterError(f"[arm] convention must be one of {conventions(name)}, got {conv!r}")
+        declared = [p["name"] for p in manifest()["models"][name]["params"]]
+        params = []
+        for k, v in table.items():
+            if k in ARM_FIXED_KEYS:
+                continue
+            if k not in declared:
+                raise ParameterError(f"[arm]: unknown key {k!r}; valid keys: {', '.join([*ARM_FIXED_KEYS, *declared])}")
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise ParameterError(f"[arm] {k} must be a number, got {v!r}")
+            params.append((k, float(v)))
+        spec = cls(name, conv, tuple(params))
+        try:
+            spec.arm()
+        except ParameterError as exc:
+            raise ParameterError(f"[arm]: {exc}") from None
+        return spec
+
+    def arm(self) -> Arm:
+        """The validated :class:`~scarapid.Arm` (cached)."""
+        return _arm(self.model, self.convention, self.params)
+
+    def to_table(self) -> dict:
+        """The TOML table of this section."""
+        out = {"model": self.model, "convention": self.arm().convention}
+        out.update(dict(self.params))
+        return out
+
+
+# ---- references ------------------------------------------------------------------
+@dataclass(frozen=True)
+class Lspb:
+    """A straight Cartesian move with linear segments and parabolic blends (SPEC §4, Eq. 33-34)."""
+
+    start_m: Pair = key(unit="m", doc="tip position at t = 0 (x, y)")
+    end_m: Pair = key(unit="m", doc="tip position at t = t_f (x, y)")
+    t_f_s: float = key(unit="s", check=positive, doc="move time t_f")
+    t_b_s: float | None = key(None, unit="s", check=positive, doc="blend time t_b (give it or speed_m_s)")
+    speed_m_s: float | None = key(None, unit="m/s", check=positive, doc="cruise speed v along the path")
+    branch: int = key(1, check=signs, doc="elbow branch of the inverse kinematics (+1 or -1)")
+
+    section: ClassVar[str] = "reference"
+    kind: ClassVar[str] = "lspb"
+    family: ClassVar[str] = "lspb"
+    cartesian: ClassVar[bool] = True
+
+    def path(self):
+        """The validated :class:`~scarapid.trajectory.Path`."""
+        from scarapid.trajectory import Path
+
+        return Path.make(
+            self.start_m, self.end_m, self.t_f_s, t_b=self.t_b_s, v=self.speed_m_s, branch=self.branch,
+            names={"t_f": "[reference] t_f_s", "t_b": "[reference] t_b_s", "v": "[reference] speed_m_s"},
+        )  # fmt: skip
+
+    def params(self, sc: Scenario) -> dict:
+        return self.path().params()
+
+    def kinks(self, sc: Scenario) -> list[float]:
+        """Times where the planned acceleration jumps (the blend corners and the end of the move)."""
+        path = self.path()
+        return [*path.breakpoints, path.t_f]
+
+    def horizon(self) -> float:
+        """The natural end time of the reference, s."""
+        return self.t_f_s
+
+    def design_window(self, t_end: float) -> tuple[float, float]:
+        """The time window of the operating set of a Riccati design: the move."""
+        return (0.0, self.t_f_s)
+
+
+@dataclass(frozen=True)
+class Sinusoid:
+    """Per joint q_d,k(t) = offset_k + amplitude_k sin(frequency_k t + phase_k), in the model's coordinates."""
+
+    amplitude_rad: Pair = key(unit="rad", doc="amplitude per joint")
+    frequency_rad_s: Pair = key(unit="rad/s", check=nonnegative, doc="angular frequency per joint")
+    offset_rad: Pair = key((0.0, 0.0), unit="rad", doc="offset per joint")
+    phase_rad: Pair = key((0.0, 0.0), unit="rad", doc="phase per joint")
+
+    section: ClassVar[str] = "reference"
+    kind: ClassVar[str] = "sinusoid"
+    family: ClassVar[str] = "sinusoid"
+    cartesian: ClassVar[bool] = False
+
+    def params(self, sc: Scenario) -> dict:
+        out = {}
+        for k in (0, 1):
+            j = k + 1
+            out[f"r_off{j}"], out[f"r_amp{j}"] = self.offset_rad[k], self.amplitude_rad[k]
+            out[f"r_w{j}"], out[f"r_phi{j}"] = self.frequency_rad_s[k], self.phase_rad[k]
+        return out
+
+    def kinks(self, sc: Scenario) -> list[float]:
+        return []
+
+    def horizon(self) -> None:
+        return None
+
+    def design_window(self, t_end: float) -> tuple[float, float]:
+        """One common period if both joints share the frequency, else the whole horizon."""
+        w = set(self.frequency_rad_s) - {0.0}
+        if len(w) == 1:
+            return (0.0, 2 * math.pi / w.pop())
+        return (0.0, 0.0) if not w else (0.0, t_end)
+
+
+@dataclass(frozen=True)
+class Hold:
+    """A pose held still: joint angles, or a tip position through the inverse kinematics."""
+
+    q_rad: Pair | None = key(None, unit="rad", doc="joint angles to hold (give them or position_m)")
+    position_m: Pair | None = key(None, unit="m", doc="tip position to hold (x, y)")
+    branch: int = key(1, check=signs, doc="elbow branch for position_m (+1 or -1)")
+
+    section: ClassVar[str] = "reference"
+    kind: ClassVar[str] = "hold"
+    family: ClassVar[str] = "sinusoid"
+    cartesian: ClassVar[bool] = False
+
+    def pose(self, sc: Scenario) -> tuple[float, float]:
+        if (self.q_rad is None) == (self.position_m is None):
+            raise ParameterError("[reference] (kind = 'hold') needs exactly one of q_rad and position_m")
+        if self.q_rad is not None:
+            return self.q_rad
+        try:
+            q = sc.arm.ik(self.position_m, branch=self.branch)
+        except ParameterError as exc:
+            raise type(exc)(f"[reference] position_m: {exc}") from None
+        return float(q[0]), float(q[1])
+
+    def params(self, sc: Scenario) -> dict:
+        q = self.pose(sc)
+        return Sinusoid((0.0, 0.0), (0.0, 0.0), q, (0.0, 0.0)).params(sc)
+
+    def kinks(self, sc: Scenario) -> list[float]:
+        return []
+
+    def horizon(self) -> None:
+        return None
+
+    def design_window(self, t_end: float) -> tuple[float, float]:
+        return (0.0, 0.0)
+
+
+REFERENCES = {c.kind: c for c in (Lspb, Sinusoid, Hold)}
+
+
+# ---- payload -----------------------------------------------------------------------
+def _inertia_rule(sc: Scenario) -> tuple[float, float]:
+    """(I_p offset, I_p factor) when the payload's inertia is not given: the model's declared rule."""
+    arm = sc.arm
+    rules = manifest()["models"][arm.name]["derived"].get(arm.convention, [])
+    rule = next((r for r in rules if r["name"] == "I_p" and r["of"] == ["m_p"]), None)
+    if rule is not None and "I_p" not in arm.given:
+        return 0.0, float(rule["factor"])
+    return float(arm.params["I_p"]), 0.0
+
+
+@dataclass(frozen=True)
+class ConstantPayload:
+    """A constant payload at the tip (default: the arm's own m_p and I_p)."""
+
+    mass_kg: float | None = key(None, unit="kg", check=nonnegative, doc="payload mass (default: the arm's m_p)")
+    inertia_kg_m2: float | None = key(
+        None, unit="kg*m^2", check=nonnegative, doc="payload inertia (default: the model's rule, else the arm's I_p)"
+    )
+
+    section: ClassVar[str] = "payload"
+    kind: ClassVar[str] = "constant"
+
+    def law(self, sc: Scenario) -> tuple[float, float, float, float]:
+        """(a, b, omega, phi) of m_p(t) = a + b sin(omega t + phi)."""
+        return (sc.arm.params["m_p"] if self.mass_kg is None else self.mass_kg), 0.0, 0.0, 0.0
+
+    def inertia(self, sc: Scenario) -> tuple[float, float]:
+        if self.inertia_kg_m2 is not None:
+            return self.inertia_kg_m2, 0.0
+        return _inertia_rule(sc)
+
+    def params(self, sc: Scenario) -> dict:
+        return _payload_params(self.law(sc), self.inertia(sc))
+
+    def mass_range(self, sc: Scenario) -> tuple[float, float]:
+        a = self.law(sc)[0]
+        return a, a
+
+
+@dataclass(frozen=True)
+class SinusoidPayload:
+    """m_p(t) = mean_kg + amplitude_kg sin(frequency_rad_s t + phase_rad) (Ngamsom: 0.3 m2 (sin t + 1))."""
+
+    mean_kg: float = key(unit="kg", check=nonnegative, doc="constant part a")
+    amplitude_kg: float = key(unit="kg", doc="amplitude b (|b| <= a keeps the mass nonnegative)")
+    frequency_rad_s: float = key(unit="rad/s", check=nonnegative, doc="angular frequency")
+    phase_rad: float = key(0.0, unit="rad", doc="phase")
+    inertia_kg_m2: float | None = key(None, unit="kg*m^2", check=nonnegative, doc="constant payload inertia")
+    inertia_factor_m2: float | None = key(
+        None, unit="m^2", check=nonnegative, doc="I_p = factor m_p(t) (default: the model's rule)"
+    )
+
+    section: ClassVar[str] = "payload"
+    kind: ClassVar[str] = "sinusoid"
+
+    def __post_init__(self):
+        if abs(self.amplitude_kg) > self.mean_kg:
+            raise ParameterError(
+                f"[payload] amplitude_kg = {self.amplitude_kg:g} kg exceeds mean_kg = {self.mean_kg:g} kg: "
+                "the payload mass would become negative"
+            )
+        if self.inertia_kg_m2 is not None and self.inertia_factor_m2 is not None:
+            raise ParameterError("[payload] give inertia_kg_m2 or inertia_factor_m2, not both")
+
+    def law(self, sc: Scenario) -> tuple[float, float, float, float]:
+        return self.mean_kg, self.amplitude_kg, self.frequency_rad_s, self.phase_rad
+
+    def inertia(self, sc: Scenario) -> tuple[float, float]:
+        if self.inertia_kg_m2 is not None:
+            return self.inertia_kg_m2, 0.0
+        if self.inertia_factor_m2 is not None:
+            return 0.0, self.inertia_factor_m2
+        return _inertia_rule(sc)
+
+    def params(self, sc: Scenario) -> dict:
+        return _payload_params(self.law(sc), self.inertia(sc))
+
+    def mass_range(self, sc: Scenario) -> tuple[float, float]:
+        b = abs(self.amplitude_kg) if self.frequency_rad_s > 0 else 0.0
+        return self.mean_kg - b, self.mean_kg + b
+
+
+def _payload_params(law, inertia) -> dict:
+    a, b, w, phi = law
+    return {"mp_mean": a, "mp_amp": b, "mp_w": w, "mp_phi": phi, "Ip_offset": inertia[0], "Ip_factor": inertia[1]}
+
+
+PAYLOADS = {c.kind: c for c in (ConstantPayload, SinusoidPayload)}
+
+
+# ---- disturbance ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class NoDisturbance:
+    """No disturbance torque."""
+
+    section: ClassVar[str] = "disturbance"
+    kind: ClassVar[str] = "none"
+
+    def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+        """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment."""
+        return np.zeros(0), np.zeros((1, 2))
+
+
+@dataclass(frozen=True)
+class ConstantDisturbance:
+    """A constant joint disturbance torque."""
+
+    torque_Nm: Pair = key(unit="N*m", doc="disturbance torque per joint")
+
+    section: ClassVar[str] = "disturbance"
+    kind: ClassVar[str] = "constant"
+
+    def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros(0), np.array([self.torque_Nm], dtype=float)
+
+
+@dataclass(frozen=True)
+class SquareDisturbance:
+    """Square waves per joint: +-amplitude, switching every half period, starting with ``initial_sign``.
+
+    Every switch is an integrator breakpoint (a restart).
+    """
+
+    amplitude_Nm: Pair = key(unit="N*m", check=nonnegative, doc="amplitude per joint")
+    period_s: Pair = key(unit="s", check=positive, doc="period per joint (a switch every half period)")
+    initial_sign: Signs = key((1, 1), check=signs, doc="sign of each joint's wave at t = 0 (+1 or -1)")
+
+    section: ClassVar[str] = "disturbance"
+    kind: ClassVar[str] = "square"
+
+    def switches(self, j: int, t_end: float) -> np.ndarray:
+        half = self.period_s[j] / 2
+        n = int(np.floor(t_end / half - 1e-12))
+        t = half * np.arange(1, n + 1)
+        return t[t < t_end]
+
+    def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+        per_joint = [self.switches(j, t_end) for j in (0, 1)]
+        if per_joint[0].size == per_joint[1].size and np.array_equal(per_joint[0], per_joint[1]):
+            breaks = per_joint[0]
+        else:
+            breaks = np.unique(np.concatenate(per_joint))
+        starts = np.concatenate([[-np.inf], breaks])
+        u = np.empty((starts.size, 2))
+        for j in (0, 1):
+            flips = np.searchsorted(per_joint[j], starts, side="right")  # switches of joint j up to each segment
+            u[:, j] = self.amplitude_Nm[j] * ((-1.0) ** flips * self.initial_sign[j])
+        return breaks, u
+
+
+DISTURBANCES = {c.kind: c for c in (NoDisturbance, ConstantDisturbance, SquareDisturbance)}
+
+
+# ---- controllers -------------------------------------------------------------------------
+ESTIMATES = ("exact", "nominal", "mean", "constant")
+
+
+def _estimate(kind: str, payload_kg: float | None, sc: Scenario) -> dict:
+    """est_exact and mp_hat of the internal model for an estimate kind."""
+    if kind == "constant":
+        if payload_kg is None:
+            raise ParameterError("[controller] estimate = 'constant' needs payload_estimate_kg")
+        return {"est_exact": 0.0, "mp_hat": payload_kg}
+    if payload_kg is not None:
+        raise ParameterError(f"[controller] payload_estimate_kg applies to estimate = 'constant', not {kind!r}")
+    if kind == "exact":
+        return {"est_exact": 1.0, "mp_hat": 0.0}
+    if kind == "nominal":
+        return {"est_exact": 0.0, "mp_hat": 0.0}
+    return {"est_exact": 0.0, "mp_hat": sc.payload.law(sc)[0]}  # mean
+
+
+@dataclass(frozen=True)
+class Pid:
+    """PID on (int e, e, e_dot), T_c = -K x: a full 2 x 6 gain, per-joint gains, or a design.
+
+    Exactly one of: ``K`` (python-control's convention u = -K x); ``KP``, ``KI``,
+    ``KD`` per joint (T_c = K_P e + K_I int e + K_D e_dot, the diagonal case);
+    ``design = "pole_placement"`` (Zhang's Eq. 29 with ``p_per_s``, ``zeta``,
+    ``omega_n_rad_s``, on J_eff,k = M_kk at the reference's start and the
+    design payload, B_eff,k = C_k); ``design = "riccati"`` (Ngamsom's design at
+    ``rho``, ``eta`` over the scenario's operating set).
+    """
+
+    K: Matrix26 | None = key(None, unit="N*m per state unit", doc="2 x 6 gain, T_c = -K (int e, e, e_dot)")
+    KP: Pair | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
+    KI: Pair | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
+    KD: Pair | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
+    design: str | None = key(None, choices=("pole_placement", "riccati"), doc="design the gains instead")
+    p_per_s: Pair | None = key(None, unit="1/s", check=positive, doc="pole placement: real pole p")
+    zeta: Pair | None = key(None, check=positive, doc="pole placement: damping ratio")
+    omega_n_rad_s: Pair | None = key(None, unit="rad/s", check=positive, doc="pole placement: natural frequency")
+    design_payload_kg: float | None = key(
+        None, unit="kg", check=nonnegative, doc="pole placement: payload of the design model (default: mean)"
+    )
+    rho: float | None = key(None, check=positive, doc="Riccati design: weight rho > 0")
+    eta: float | None = key(None, check=at_least(1.0), doc="Riccati design: gain multiplier eta >= 1")
+
+    section: ClassVar[str] = "controller"
+    kind: ClassVar[str] = "pid"
+    layout: ClassVar[str] = "error"
+
+    def __post_init__(self):
+        given = [n for n, v in (("K", self.K), ("KP/KI/KD", self.KP or self.KI or self.KD),
+                                ("design", self.design)) if v]  # fmt: skip
+        if len(given) != 1:
+            raise ParameterError(
+                "[controller] (kind = 'pid') needs exactly one of K, KP/KI/KD or design; got "
+                + (", ".join(given) or "none")
+            )
+        if given == ["KP/KI/KD"] and None in (self.KP, self.KI, self.KD):
+            raise ParameterError("[controller] (kind = 'pid') needs all of KP, KI and KD")
+        pp = (self.p_per_s, self.zeta, self.omega_n_rad_s)
+        if self.design == "pole_placement" and None in pp:
+            raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
+        if self.design == "riccati" and None in (self.rho, self.eta):
+            raise ParameterError("[controller] design = 'riccati' needs rho and eta")
+
+    def gain(self, sc: Scenario) -> np.ndarray:
+        """The 2 x 6 gain K of T_c = -K (int e, e, e_dot)."""
+        if self.K is not None:
+            return np.array(self.K, dtype=float)
+        if self.design is None:
+            KP, KI, KD = (np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD))
+        elif self.design == "pole_placement":
+            from scarapid.scenario.designs import pole_placement
+
+            J, B = sc.joint_inertia(self.design_payload_kg), sc.joint_damping()
+            KP, KI, KD = pole_placement(J, B, self.p_per_s, self.zeta, self.omega_n_rad_s)
+        else:
+            return sc.riccati_design(self.rho, self.eta).K
+        return -np.hstack([np.diag(KI), np.diag(KP), np.diag(KD)])
+
+    def params(self, sc: Scenario) -> dict:
+        K = self.gain(sc)
+        return {f"K{i + 1}{j + 1}": float(K[i, j]) for i in range(2) for j in range(6)}
+
+
+@dataclass(frozen=True)
+class DrivePid:
+    """Zhang's drive-level PID (Eq. 24-28): the arm behind a gear with one motor type on both joints.
+
+    The motor is given by ``J_m_kg_m2`` and ``gear_ratio``, or by the effective
+    inertias ``J_eff_kg_m2`` at the tip mass ``J_eff_payload_kg`` (both joints;
+    J_eff,k = J_m + r^2 M_kk solved for J_m and r). Gains ``KP``, ``KI``, ``KD``
+    per joint, or ``design = "pole_placement"`` on the drive's J_eff and B_eff.
+    """
+
+    motor_damping_Nm_s_rad: Pair = key((0.0, 0.0), unit="N*m*s/rad", check=nonnegative,
+                                       doc="drive damping B_m per joint (B_eff = B_m + r^2 C_k)")  # fmt: skip
+    J_eff_kg_m2: Pair | None = key(None, unit="kg*m^2", check=positive, doc="effective inertia per joint")
+    J_eff_payload_kg: float | None = key(None, unit="kg", check=nonnegative, doc="tip mass at which J_eff holds")
+    J_m_kg_m2: float | None = key(None, unit="kg*m^2", check=nonnegative, doc="rotor inertia")
+    gear_ratio: float | None = key(None, check=positive, doc="gear ratio r, q = r theta_motor")
+    KP: Pair | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
+    KI: Pair | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
+    KD: Pair | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
+    design: str | None = key(None, choices=("pole_placement",), doc="design the gains instead")
+    p_per_s: Pair | None = key(None, unit="1/s", check=positive, doc="pole placement: real pole p")
+    zeta: Pair | None = key(None, check=positive, doc="pole placement: damping ratio")
+    omega_n_rad_s: Pair | None = key(None, unit="rad/s", check=positive, doc="pole placement: natural frequency")
+    formulation: str = key("I", choices=("I", "II"), doc="I: (q, q_dot, z); II: Eq. 36, (q, q_dot, q_ddot)")
+    coupling: float = key(1.0, check=lambda v: None if 0 <= v <= 1 else "must be in [0, 1]",
+                          doc="1: coupled links; 0: the coupling torques' inertial and velocity terms off")  # fmt: skip
+
+    section: ClassVar[str] = "controller"
+    kind: ClassVar[str] = "drive_pid"
+
+    @property
+    def layout(self) -> str:
+        return "joint" if self.formulation == "I" else "joint_accel"
+
+    def __post_init__(self):
+        by_eff = self.J_eff_kg_m2 is not None
+        by_motor = self.J_m_kg_m2 is not None or self.gear_ratio is not None
+        if by_eff == by_motor:
+            raise ParameterError(
+                "[controller] (kind = 'drive_pid') needs the motor as J_eff_kg_m2 (with J_eff_payload_kg) "
+                "or as J_m_kg_m2 and gear_ratio"
+            )
+        if by_eff and self.J_eff_payload_kg is None:
+            raise ParameterError("[controller] J_eff_kg_m2 needs J_eff_payload_kg, the tip mass at which it holds")
+        if by_motor and None in (self.J_m_kg_m2, self.gear_ratio):
+            raise ParameterError("[controller] give both J_m_kg_m2 and gear_ratio")
+        gains = None not in (self.KP, self.KI, self.KD)
+        if gains == (self.design is not None) or (not gains and (self.KP or self.KI or self.KD)):
+            raise ParameterError("[controller] (kind = 'drive_pid') needs KP, KI and KD, or design")
+        if self.design and None in (self.p_per_s, self.zeta, self.omega_n_rad_s):
+            raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
+
+    def motor(self, sc: Scenario) -> tuple[float, float]:
+        """(J_m in kg*m^2, r) of the drive."""
+        if self.J_m_kg_m2 is not None:
+            return self.J_m_kg_m2, self.gear_ratio
+        return _solve_drive(sc.arm_spec, self.J_eff_kg_m2, self.J_eff_payload_kg)
+
+    def drive(self, sc: Scenario, payload_kg: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """J_eff and B_eff per joint (kg*m^2, N*m*s/rad) with tip mass ``payload_kg`` (default: the mean)."""
+        J_m, r = self.motor(sc)
+        D = sc.joint_inertia(payload_kg)
+        return J_m + r**2 * D, np.array(self.motor_damping_Nm_s_rad) + r**2 * sc.joint_damping()
+
+    def gains(self, sc: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(K_P, K_I, K_D) per joint."""
+        if self.design is None:
+            return tuple(np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD))
+        from scarapid.scenario.designs import pole_placement
+
+        J, B = self.drive(sc, self.J_eff_payload_kg)
+        return pole_placement(J, B, self.p_per_s, self.zeta, self.omega_n_rad_s)
+
+    def params(self, sc: Scenario) -> dict:
+        J_m, r = self.motor(sc)
+        KP, KI, KD = self.gains(sc)
+        out = {"J_m": J_m, "r": r, "B_m1": self.motor_damping_Nm_s_rad[0], "B_m2": self.motor_damping_Nm_s_rad[1],
+               "coupling": self.coupling}  # fmt: skip
+        for k in (0, 1):
+            out[f"KP{k + 1}"], out[f"KI{k + 1}"], out[f"KD{k + 1}"] = KP[k], KI[k], KD[k]
+        return out
+
+
+@lru_cache(maxsize=64)
+def _solve_drive(arm_spec: ArmSpec, J_eff: tuple, payload_kg: float) -> tuple[float, float]:
+    """J_m and r from both joints' J_eff,k = J_m + r^2 D_kk at tip mass ``payload_kg``."""
+    arm = arm_spec.arm().with_params(m_p=payload_kg)
+    return motor_from_inertias(np.diag(arm.mass_matrix([0.3, 1.1])), J_eff)
+
+
+def motor_from_inertias(D, J_eff) -> tuple[float, float]:
+    """J_m (kg*m^2) and r of one motor type on both joints, from J_eff,k = J_m + r^2 D_kk.
+
+    Raises
+    ------
+    DesignError
+        If no physical motor fits (r^2 <= 0 or J_m <= 0, or D_11 = D_22).
+    """
+    from scarapid.errors import DesignError
+
+    D = np.asarray(D, dtype=float)
+    J = np.asarray(J_eff, dtype=float)
+    if abs(D[0] - D[1]) < 1e-12 * max(D):
+        raise DesignError(f"D_11 = D_22 = {D[0]:.6g} kg*m^2: J_m and r cannot be told apart")
+    r2 = (J[0] - J[1]) / (D[0] - D[1])
+    if not r2 > 0:
+        raise DesignError(
+            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs r^2 = {r2:.4g} <= 0: "
+            "no common motor and gear ratio produce these effective inertias"
+        )
+    Jm = J[1] - r2 * D[1]
+    if not Jm > 0:
+        raise DesignError(
+            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs J_m = {Jm:.4g} kg*m^2 <= 0 "
+            f"(r = {np.sqrt(r2):.4g}): non-physical motor inertia"
+        )
+    return float(Jm), float(np.sqrt(r2))
+
+
+@dataclass(frozen=True)
+class SlidingMode:
+    """Sliding mode with a boundary layer, s = e_dot + lambda e.
+
+    T_c = M_hat (q_d_ddot + lambda e_dot + k sat(s/phi)) + h_hat with the estimated payload.
+
+    The defaults are the comparison design for Ngamsom's example (k above |M^-1 T_d| for 5 N*m).
+    """
+
+    lambda_per_s: Pair = key((10.0, 10.0), unit="1/s", check=positive, doc="sliding-surface slope per joint")
+    gain_rad_s2: Pair = key((30.0, 80.0), unit="rad/s^2", check=nonnegative, doc="switching gain k per joint")
+    boundary_layer_rad_s: float = key(0.05, unit="rad/s", check=positive, doc="boundary-layer width phi")
+    estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
+    payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
+
+    section: ClassVar[str] = "controller"
+    kind: ClassVar[str] = "smc"
+    layout: ClassVar[str] = "error"
+
+    def params(self, sc: Scenario) -> dict:
+        return {"lam1": self.lambda_per_s[0], "lam2": self.lambda_per_s[1], "ksm1": self.gain_rad_s2[0],
+                "ksm2": self.gain_rad_s2[1], "phi": self.boundary_layer_rad_s,
+                **_estimate(self.estimate, self.payload_estimate_kg, sc)}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ComputedTorque:
+    """Computed torque with a PID outer loop, T_c = M_hat (q_d_ddot + Kd e_dot + Kp e + Ki int e) + h_hat.
+
+    The default gains place (s + 40)^3 per joint (Kp = 4800, Kd = 120, Ki = 64000).
+    """
+
+    kp_per_s2: Pair = key((4800.0, 4800.0), unit="1/s^2", doc="outer-loop P gain per joint")
+    kd_per_s: Pair = key((120.0, 120.0), unit="1/s", doc="outer-loop D gain per joint")
+    ki_per_s3: Pair = key((64000.0, 64000.0), unit="1/s^3", doc="outer-loop I gain per joint")
+    estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
+    payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
+
+    section: ClassVar[str] = "controller"
+    kind: ClassVar[str] = "ctc"
+    layout: ClassVar[str] = "error"
+
+    def params(self, sc: Scenario) -> dict:
+        out = _estimate(self.estimate, self.payload_estimate_kg, sc)
+        for k in (0, 1):
+            out[f"kp{k + 1}"], out[f"kd{k + 1}"], out[f"ki{k + 1}"] = (
+                self.kp_per_s2[k], self.kd_per_s[k], self.ki_per_s3[k])  # fmt: skip
+        return out
+
+
+@dataclass(frozen=True)
+class NoControl:
+    """No control: T_c = 0 (free motion under the disturbance)."""
+
+    section: ClassVar[str] = "controller"
+    kind: ClassVar[str] = "none"
+    layout: ClassVar[str] = "error"
+
+    def params(self, sc: Scenario) -> dict:
+        return {}
+
+
+CONTROLLERS = {c.kind: c for c in (Pid, DrivePid, SlidingMode, ComputedTorque, NoControl)}
+
+
+# ---- initial state, simulation, requirement ------------------------------------------------
+@dataclass(frozen=True)
+class Initial:
+    """``[initial]``: the state at t = 0; absent keys mean "on the reference" (zero error, at its velocity)."""
+
+    q_rad: Pair | None = key(None, unit="rad", doc="joint angles (give them or error_rad)")
+    qd_rad_s: Pair | None = key(None, unit="rad/s", doc="joint rates (with q_rad; default: 0)")
+    error_rad: Pair | None = key(None, unit="rad", doc="tracking error e = q_d - q at t = 0")
+    error_rate_rad_s: Pair | None = key(None, unit="rad/s", doc="e_dot at t = 0 (with error_rad; default: 0)")
+    integral_rad_s: Pair = key((0.0, 0.0), unit="rad*s", doc="integral of the error at t = 0")
+
+    section: ClassVar[str] = "initial"
+
+    def __post_init__(self):
+        if self.q_rad is not None and self.error_rad is not None:
+            raise ParameterError("[initial] give q_rad or error_rad, not both")
+        if self.qd_rad_s is not None and self.q_rad is None:
+            raise ParameterError("[initial] qd_rad_s needs q_rad")
+        if self.error_rate_rad_s is not None and self.error_rad is None:
+            raise ParameterError("[initial] error_rate_rad_s needs error_rad")
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """``[simulation]``: the integrator, its options and the horizon.
+
+    ``dt`` is the step of the fixed-step methods and ``rtol``/``atol`` the
+    tolerances of the adaptive ones; each method uses its own.
+    """
+
+    method: str = key("dopri5", choices=tuple(METHODS), doc="integration method")
+    dt: float | None = key(None, unit="s", check=positive, doc="step of the fixed-step methods")
+    rtol: float = key(1e-8, check=positive, doc="relative tolerance of the adaptive methods")
+    atol: float = key(1e-10, check=positive, doc="absolute tolerance of the adaptive methods")
+    t_end: float | None = key(None, unit="s", check=positive, doc="horizon (default: the reference's move time)")
+    output_dt: float | None = key(
+        None, unit="s", check=positive, doc="output spacing (default: dt, or t_end / 1000 for adaptive methods)"
+    )
+    divergence_bound: float = key(1e8, check=positive, doc="a state beyond this magnitude is divergence")
+    max_steps: int = key(10_000_000, check=positive, doc="limit on the integrator's steps")
+    h0: float | None = key(None, unit="s", check=positive, doc="first adaptive step (default: automatic)")
+    hmax: float | None = key(None, unit="s", check=positive, doc="largest adaptive step (default: unbounded)")
+
+    section: ClassVar[str] = "simulation"
+
+    def options(self) -> SimOptions:
+        """The :class:`~scarapid.SimOptions` of this section."""
+        fixed = METHODS[self.method].fixed_step
+        if fixed and self.dt is None:
+            raise ParameterError(f"[simulation] method = {self.method!r} needs dt (s)")
+        return SimOptions(
+            method=self.method, dt=self.dt if fixed else None, rtol=self.rtol, atol=self.atol, h0=self.h0,
+            hmax=self.hmax, max_steps=self.max_steps, divergence_bound=self.divergence_bound,
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """``[requirement]``: criteria a run is judged by (each optional; all given must hold).
+
+    ``e_tf_max_mm`` and ``J_max_mm2`` apply to Cartesian references: the tip
+    error at the end of the move and J = (1/2N) sum_k e(t_k)^T e(t_k) over
+    t_k = k t_f / N, N = ``J_samples``. ``band_rad`` bounds every joint error
+    after ``band_after_s``; ``torque_max_Nm`` bounds every actuator torque.
+    """
+
+    e_tf_max_mm: float | None = key(None, unit="mm", check=positive, doc="largest tip error at t_f")
+    J_max_mm2: float | None = key(None, unit="mm^2", check=positive, doc="largest mean-square cost J")
+    J_samples: int = key(1000, check=positive, doc="N, the evaluation points of J and e(t_f)")
+    band_rad: float | None = key(None, unit="rad", check=positive, doc="error band for every joint")
+    band_after_s: float = key(0.0, unit="s", check=nonnegative, doc="time after which the band must hold")
+    torque_max_Nm: float | None = key(None, unit="N*m", check=positive, doc="bound on every actuator torque")
+
+    section: ClassVar[str] = "requirement"
+
+
+#: the sections of a scenario file, in order, with the component families they hold
+SECTIONS: dict[str, dict | type] = {
+    "arm": ArmSpec,
+    "reference": REFERENCES,
+    "controller": CONTROLLERS,
+    "payload": PAYLOADS,
+    "disturbance": DISTURBANCES,
+    "initial": Initial,
+    "simulation": Simulation,
+    "requirement": Requirement,
+}
+#: default kinds of the sections with several kinds
+DEFAULT_KINDS = {"payload": "constant", "disturbance": "none", "controller": "none"}

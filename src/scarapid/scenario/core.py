@@ -1,0 +1,522 @@
+"""A scenario: everything one closed-loop study needs, declared once, and how it runs.
+
+``Scenario.from_mapping`` builds one strictly from a TOML-shaped mapping;
+:meth:`Scenario.plan` resolves it into the compiled closed loop to integrate
+(chosen from the manifest by model, reference family and controller), its
+parameter vector (packed strictly by name), the initial state in the loop's
+own state layout, the output times, the breakpoints and the disturbance on
+every segment. :func:`execute` runs any number of plans as compiled batches
+(one per group of plans sharing a kernel, time grid and options) and is the
+one path behind both :meth:`Scenario.run` and :func:`scarapid.run_batch`.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from functools import cached_property, lru_cache
+
+import numpy as np
+
+from scarapid import _validate as V
+from scarapid import config
+from scarapid.errors import ParameterError
+from scarapid.kernels import evaluate, pack_params, signature
+from scarapid.scenario import components as C
+from scarapid.scenario.loops import closed_loop_entry, closed_loops
+from scarapid.simulate import SimOptions, simulate_batch
+
+#: relative tolerance for times that must fall on a grid
+_GRID_TOL = 1e-9
+
+
+#: the Scenario field of a section, where the two differ
+_FIELD = {"arm": "arm_spec"}
+
+
+def _section(section: str, table):
+    """The component of one section from its TOML table, strictly."""
+    family = C.SECTIONS[section]
+    if not isinstance(table, Mapping):
+        raise ParameterError(f"[{section}] must be a table, got {table!r}")
+    table = dict(table)
+    if family is C.ArmSpec:
+        return C.ArmSpec.from_table(table)
+    if isinstance(family, dict):
+        kind = table.get("kind", C.DEFAULT_KINDS.get(section))
+        if kind is None:
+            raise ParameterError(f"[{section}] needs kind, one of {tuple(family)}")
+        if kind not in family:
+            raise ParameterError(f"[{section}] kind must be one of {tuple(family)}, got {kind!r}")
+        return config.build(family[kind], table, f"[{section}]", skip=("kind",))
+    return config.build(family, table, f"[{section}]")
+
+
+@dataclass(frozen=True)
+class Plan:
+    """One run, resolved: what the compiled batch needs, and what the result needs to be read."""
+
+    rhs: str
+    timepts: np.ndarray
+    breaks: np.ndarray
+    u: np.ndarray  # (n_segments, 2) disturbance torque per segment, N*m
+    x0: np.ndarray
+    p: np.ndarray
+    options: SimOptions
+    t_move: float | None  # end of a Cartesian move (for e(t_f) and J), s
+
+    def group_key(self) -> tuple:
+        """Plans with equal keys run in one compiled batch."""
+        return (self.rhs, self.timepts.tobytes(), self.breaks.tobytes(), self.options)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A closed-loop study: arm, reference, controller, payload, disturbance, initial state, options, requirement.
+
+    Build one with :func:`scarapid.load_scenario` (TOML file, preset or mapping)
+    or :meth:`from_mapping`; change it with :meth:`with_`; run it with
+    :meth:`run` or many variations at once with :func:`scarapid.run_batch`.
+    """
+
+    arm_spec: C.ArmSpec
+    reference: object
+    controller: object
+    payload: object
+    disturbance: object
+    initial: C.Initial
+    simulation: C.Simulation
+    requirement: C.Requirement
+    name: str = ""
+    description: str = ""
+
+    # ---- construction --------------------------------------------------------------
+    @classmethod
+    def from_mapping(cls, document: Mapping, *, name: str = "", description: str | None = None) -> Scenario:
+        """A validated scenario from a TOML-shaped mapping ({section: {key: value}}).
+
+        Parameters
+        ----------
+        document : mapping
+            Sections ``arm``, ``reference``, ``controller``, ``payload``,
+            ``disturbance``, ``initial``, ``simulation``, ``requirement`` (and an
+            optional top-level ``description`` string).
+        name : str
+            A short name (the preset's or the file's).
+        description : str, optional
+            One line saying what the scenario is (default: the document's).
+
+        Raises
+        ------
+        ParameterError
+            For an unknown section or key, a wrong type or an out-of-range
+            value (the message names the key), or components that do not fit
+            together (an unreachable path, a design with no solution, ...).
+        """
+        if not isinstance(document, Mapping):
+            raise ParameterError(f"a scenario must be a mapping of sections, got {type(document).__name__}")
+        unknown = [k for k in document if k not in C.SECTIONS and k != "description"]
+        if unknown:
+            raise ParameterError(
+                f"unknown scenario section [{unknown[0]}]; valid: {', '.join(C.SECTIONS)} (and description)"
+            )
+        desc = document.get("description", "") if description is None else description
+        if not isinstance(desc, str):
+            raise ParameterError(f"description must be a string, got {desc!r}")
+        parts = {_FIELD.get(section, section): _section(section, document.get(section, {})) for section in C.SECTIONS}
+        sc = cls(**parts, name=name, description=desc)
+        sc.plan  # noqa: B018 - resolve everything now, so a bad scenario fails before it runs
+        return sc
+
+    def to_mapping(self) -> dict:
+        """The fully resolved scenario as a TOML-shaped mapping (every key, defaults included)."""
+        out: dict = {"description": self.description} if self.description else {}
+        out["arm"] = self.arm_spec.to_table()
+        for section in ("reference", "controller", "payload", "disturbance"):
+            comp = getattr(self, section)
+            out[section] = {"kind": comp.kind, **config.to_table(comp)}
+        for section in ("initial", "simulation", "requirement"):
+            out[section] = config.to_table(getattr(self, section))
+        return out
+
+    def with_(self, overrides: Mapping | None = None, /, **sections) -> Scenario:
+        """A copy with some keys changed, validated again.
+
+        Parameters
+        ----------
+        overrides : mapping, optional
+            ``{"section.key": value}`` (``"section.key[i]"`` for one entry), or
+            ``{"section": {key: value}}``. Setting a section's ``kind`` replaces
+            the section.
+        **sections : mapping
+            Sections as keyword arguments, e.g. ``with_(payload={"mass_kg": 3})``.
+        """
+        changes = {**(overrides or {}), **sections}
+        touched = {k.split(".", 1)[0].split("[", 1)[0] for k in changes}
+        unknown = [t for t in touched if t not in C.SECTIONS]
+        if unknown:
+            raise ParameterError(f"unknown scenario section [{unknown[0]}]; valid: {', '.join(C.SECTIONS)}")
+        document = config.apply({t: self._tables[t] for t in touched}, changes)
+        parts = {_FIELD.get(t, t): _section(t, document[t]) for t in touched}
+        sc = replace(self, **parts)
+        sc.plan  # noqa: B018 - validate the combination now
+        return sc
+
+    @cached_property
+    def _tables(self) -> dict:
+        """The resolved sections (TOML tables), for :meth:`with_`."""
+        return self.to_mapping()
+
+    # ---- what the components ask of the scenario ------------------------------------
+    @property
+    def arm(self):
+        """The :class:`~scarapid.Arm` of the scenario."""
+        return self.arm_spec.arm()
+
+    def reference_at(self, t) -> dict[str, np.ndarray]:
+        """The planned motion at times ``t`` (s): P, P_dot, P_ddot (m, m/s, m/s^2), q_d, q_d_dot, q_d_ddot."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if t.size <= 4:  # the start state, the design pose: cached
+            return _reference_at(self.arm_spec, self.reference, tuple(t.tolist()))
+        return _reference_at.__wrapped__(self.arm_spec, self.reference, tuple(t.tolist()))
+
+    def joint_inertia(self, payload_kg: float | None = None) -> np.ndarray:
+        """M_kk at the reference's start pose with tip mass ``payload_kg`` (default: the payload's mean), kg*m^2."""
+        a = self.payload.law(self)[0] if payload_kg is None else payload_kg
+        ip, k = self.payload.inertia(self)
+        arm = self.arm.with_params(m_p=a, I_p=ip + k * a)
+        q0 = self.reference_at([0.0])["q_d"][0]
+        return np.diag(arm.mass_matrix(q0))
+
+    def joint_damping(self) -> np.ndarray:
+        """The arm's viscous joint damping (C1, C2), N*m*s/rad."""
+        return np.array([self.arm.params["C1"], self.arm.params["C2"]])
+
+    def riccati_design(self, rho: float, eta: float):
+        """Ngamsom's Riccati design on this scenario's operating set (cached)."""
+        return _riccati(self.arm_spec, self.reference, self.payload, self.t_end, rho, eta)
+
+    # ---- resolution ---------------------------------------------------------------------
+    @property
+    def t_end(self) -> float:
+        """The horizon, s."""
+        t = self.simulation.t_end if self.simulation.t_end is not None else self.reference.horizon()
+        if t is None:
+            raise ParameterError(f"[simulation] t_end is needed with a {self.reference.kind!r} reference")
+        return t
+
+    @property
+    def rhs(self) -> str:
+        """The generated closed loop this scenario integrates."""
+        formulation = getattr(self.controller, "formulation", None)
+        key = (self.arm.name, self.reference.family, self.controller.kind, formulation)
+        try:
+            return closed_loops()[key]
+        except KeyError:
+            raise ParameterError(f"no generated closed loop for {key}; run `make generate`") from None
+
+    def params(self) -> dict[str, float]:
+        """The named entries of the closed loop's parameter vector."""
+        prm = {k: v for k, v in self.arm.params.items() if k not in ("m_p", "I_p")}
+        for comp in (self.payload, self.reference, self.controller):
+            prm.update(comp.params(self))
+        return prm
+
+    @cached_property
+    def plan(self) -> Plan:
+        """The resolved run (kernel, parameters, initial state, grids, disturbance); validates everything."""
+        if isinstance(self.reference, C.Lspb):
+            _check_path(self.reference, self.arm_spec)
+        rhs = self.rhs
+        p = pack_params(signature(rhs), self.params())
+        opts = self.simulation.options()
+        t_end = self.t_end
+        timepts = self._timepts(t_end, opts)
+        switches, u_dist = self.disturbance.schedule(t_end)
+        kinks = [] if opts.fixed_step else [k for k in self.reference.kinks(self) if 0 < k < t_end]
+        breaks, u = _merge(np.asarray(switches, dtype=float), u_dist, kinks, t_end)
+        x0 = self._initial_state(rhs, p, u[0])
+        t_move = self.reference.t_f_s if self.reference.cartesian else None
+        if t_move is not None:
+            self._check_samples(t_move, timepts)
+        return Plan(rhs, timepts, breaks, u, x0, p, opts, t_move)
+
+    def _timepts(self, t_end: float, opts: SimOptions) -> np.ndarray:
+        s = self.simulation
+        dt_out = s.output_dt if s.output_dt is not None else (opts.dt if opts.fixed_step else t_end / 1000)
+        n = t_end / dt_out
+        where = "[simulation] output_dt" if s.output_dt is not None else "[simulation] dt"
+        if abs(n - round(n)) > _GRID_TOL * max(1.0, n) or round(n) < 1:
+            raise ParameterError(f"[simulation] t_end = {t_end:g} s must be a whole number of {where} = {dt_out:g} s")
+        n = int(round(n))
+        if opts.fixed_step:
+            steps = t_end / opts.dt
+            if steps > opts.max_steps:
+                raise ParameterError(
+                    f"[simulation] t_end = {t_end:g} s with dt = {opts.dt:g} s needs {steps:.4g} steps, more than "
+                    f"[simulation] max_steps = {opts.max_steps}; use a larger dt or raise max_steps"
+                )
+        V.check_allocation(
+            (n + 1) * 6 * 8 * 3, f"{where} = {dt_out:g} s over t_end = {t_end:g} s ({n + 1} output times)"
+        )
+        return np.linspace(0.0, t_end, n + 1)
+
+    def _check_samples(self, t_move: float, timepts: np.ndarray) -> None:
+        N = self.requirement.J_samples
+        if t_move > timepts[-1] * (1 + _GRID_TOL):
+            raise ParameterError(
+                f"[simulation] t_end = {timepts[-1]:g} s ends before the move ([reference] t_f_s = {t_move:g} s)"
+            )
+        step = timepts[1] - timepts[0]
+        k = (t_move / N) / step
+        if abs(k - round(k)) > 1e-6 * max(1.0, k) or round(k) < 1:
+            raise ParameterError(
+                f"the J evaluation times t_k = k t_f/N ([requirement] J_samples = {N}) are not on the output grid "
+                f"of {step:g} s; choose J_samples dividing t_f / output spacing = {t_move / step:.6g}"
+            )
+
+    def _initial_state(self, rhs: str, p: np.ndarray, u0: np.ndarray) -> np.ndarray:
+        ini = self.initial
+        ref = self.reference_at([0.0])
+        qd0, qdd0 = ref["q_d"][0], ref["q_d_dot"][0]
+        if ini.error_rad is not None:
+            e = np.array(ini.error_rad)
+            ed = np.array(ini.error_rate_rad_s or (0.0, 0.0))
+        elif ini.q_rad is not None:
+            e = qd0 - np.array(ini.q_rad)
+            ed = qdd0 - np.array(ini.qd_rad_s or (0.0, 0.0))
+        else:
+            e, ed = np.zeros(2), np.zeros(2)
+        xi = np.array(ini.integral_rad_s, dtype=float)
+        layout = closed_loop_entry(rhs)["state"]
+        if layout == "error":
+            return np.concatenate([xi, e, ed])
+        q, qd = (qd0 - e, qdd0 - ed) if (ini.error_rad is not None or ini.q_rad is None) else (
+            np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0)))  # fmt: skip
+        x = np.concatenate([q, qd, xi])
+        if layout == "joint_accel":  # q_ddot(0) of formulation I at that state (same parameters)
+            rhs_i = closed_loops()[(self.arm.name, self.reference.family, self.controller.kind, "I")]
+            f = evaluate(rhs_i, np.zeros((1, 1)), x.reshape(1, -1), u0.reshape(1, -1), p.reshape(1, -1))[0][0]
+            x[4:] = f[2:4]
+        return x
+
+    # ---- running ------------------------------------------------------------------------------
+    def run(self):
+        """Simulate the scenario; returns a :class:`~scarapid.scenario.results.ScenarioResult`.
+
+        Raises
+        ------
+        IntegrationError
+            If the run diverges, underflows its step or hits the step limit.
+        """
+        from scarapid.errors import IntegrationError
+
+        res = execute([self], n_threads=1, on_failure="flag")
+        if res.failures:
+            raise IntegrationError(res.failures[0])
+        return res.results[0]
+
+    def __repr__(self) -> str:
+        c = self.controller
+        return (
+            f"Scenario({self.name or 'unnamed'!r}: arm {self.arm.name} ({self.arm.convention}), reference "
+            f"{self.reference.kind}, controller {c.kind}, payload {self.payload.kind}, disturbance "
+            f"{self.disturbance.kind}, {self.simulation.method} over {self.t_end:g} s)"
+        )
+
+
+@lru_cache(maxsize=1024)
+def _reference_at(arm_spec: C.ArmSpec, reference, t: tuple) -> dict[str, np.ndarray]:
+    arm = arm_spec.arm()
+    name = f"{arm.name}_{reference.family}_reference"
+    sig = signature(name)
+    prm = {**arm.params, **reference.params(_Probe(arm_spec, reference, None))}
+    p = np.array([[prm[n] for n in sig.params]])
+    out = evaluate(name, np.array(t, dtype=float).reshape(-1, 1), p)
+    for a in out:
+        a.setflags(write=False)
+    return dict(zip((n for n, _ in sig.outputs), out, strict=True))
+
+
+@lru_cache(maxsize=256)
+def _check_path(reference: C.Lspb, arm_spec: C.ArmSpec) -> None:
+    from scarapid.errors import TrajectoryError
+
+    try:
+        reference.path().check(arm_spec.arm())
+    except TrajectoryError as exc:
+        raise TrajectoryError(f"[reference]: {exc}") from None
+
+
+@lru_cache(maxsize=32)
+def _riccati(arm_spec, reference, payload, t_end, rho, eta):
+    from scarapid.scenario.designs import ErrorLinearization, riccati
+
+    sc = _Probe(arm_spec, reference, payload)
+    name = f"{sc.arm.name}_{reference.family}_reference"
+    prm = {**sc.arm.params, **reference.params(sc)}
+    ref_p = np.array([[prm[n] for n in signature(name).params]])
+    lin = ErrorLinearization(sc.arm.name, sc.arm.params, (name, ref_p), payload.inertia(sc))
+    return riccati(lin, reference.design_window(t_end), payload.mass_range(sc), rho, eta)
+
+
+@dataclass(frozen=True)
+class _Probe:
+    """The parts of a scenario a design needs (before the controller exists)."""
+
+    arm_spec: C.ArmSpec
+    reference: object
+    payload: object
+
+    @property
+    def arm(self):
+        return self.arm_spec.arm()
+
+
+def _merge(switches: np.ndarray, u_dist: np.ndarray, kinks, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+    """Breakpoints (disturbance switches and reference kinks) and the disturbance on every segment."""
+    tol = 1e-12 * t_end
+    extra = [k for k in kinks if switches.size == 0 or np.min(np.abs(switches - k)) > tol]
+    if not extra:
+        return switches, u_dist
+    breaks = np.unique(np.concatenate([switches, extra]))
+    starts = np.concatenate([[-np.inf], breaks])
+    return breaks, u_dist[np.searchsorted(switches, starts, side="right")]
+
+
+def load_scenario(source, overrides: Mapping | None = None) -> Scenario:
+    """A scenario from a TOML file, a preset name or a mapping, strictly.
+
+    Parameters
+    ----------
+    source : str, path or mapping
+        A path to a ``.toml`` file, the name of a shipped preset (see
+        :func:`scarapid.presets`) or a mapping of sections.
+    overrides : mapping, optional
+        ``{"section.key": value}`` changes applied before validation (as
+        ``scarapid run --set section.key=value``).
+
+    Raises
+    ------
+    ParameterError
+        For a missing or invalid file, an unknown preset, and every invalid
+        section, key, type or value (the message names the key).
+    """
+    from scarapid.scenario import presets
+
+    if isinstance(source, Mapping):
+        document, name = copy.deepcopy(dict(source)), ""
+    elif isinstance(source, str) and source in presets.names():
+        document, name = presets.document(source), source
+    else:
+        from pathlib import Path
+
+        path = Path(source)
+        if path.suffix != ".toml" and not path.exists():
+            raise ParameterError(
+                f"{source!r} is neither a scenario file nor a preset; presets: {', '.join(presets.names())}"
+            )
+        document, name = config.read_toml(path), path.stem
+    if overrides:
+        document = config.apply(document, overrides, "override")
+    return Scenario.from_mapping(document, name=name)
+
+
+# ---- execution ------------------------------------------------------------------------------
+def execute(scenarios, *, n_threads: int | None, on_failure: str, signals: bool = True, prepare_s: float = 0.0):
+    """Run scenarios as compiled batches (one per group sharing kernel, grid and options).
+
+    Returns a :class:`~scarapid.scenario.results.BatchScenarioResult` in the
+    order of ``scenarios``.
+    """
+    import time
+
+    from scarapid.scenario.results import BatchScenarioResult, read_runs
+
+    t0 = time.perf_counter()
+    plans = [s.plan for s in scenarios]
+    groups: dict[tuple, list[int]] = {}
+    for i, pl in enumerate(plans):
+        groups.setdefault(pl.group_key(), []).append(i)
+    results: list = [None] * len(plans)
+    status = np.zeros(len(plans), dtype=int)
+    failures: dict[int, str] = {}
+    timing = {"prepare_s": prepare_s + time.perf_counter() - t0, "simulate_s": 0.0, "evaluate_s": 0.0}
+    for idx in groups.values():
+        first = plans[idx[0]]
+        t1 = time.perf_counter()
+        res = simulate_batch(
+            first.rhs,
+            first.timepts,
+            np.array([plans[i].x0 for i in idx]),
+            np.array([plans[i].p for i in idx]),
+            u=np.array([plans[i].u for i in idx]),
+            breakpoints=first.breaks,
+            options=first.options,
+            n_threads=n_threads,
+            on_failure=on_failure,
+        )
+        t2 = time.perf_counter()
+        fails = {j: res.failures[j] for j in range(len(idx)) if res.status[j]}
+        runs = read_runs([scenarios[i] for i in idx], [plans[i] for i in idx], res.x, res.stats, fails,
+                         keep_signals=signals)  # fmt: skip
+        for j, i in enumerate(idx):
+            status[i] = res.status[j]
+            if j in fails:
+                failures[i] = fails[j]
+            results[i] = runs[j]
+        timing["simulate_s"] += t2 - t1
+        timing["evaluate_s"] += time.perf_counter() - t2
+    return BatchScenarioResult(list(scenarios), results, status, failures, timing)
+
+
+def run_batch(scenario: Scenario, variations, *, n_threads: int | None = None, signals: bool = True):
+    """Many variations of one scenario in compiled batches; failures flagged per run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario.
+    variations : list of mappings, or mapping of arrays
+        Either one override mapping per run (``[{"payload.mass_kg": 3.0}, ...]``,
+        keys as in :meth:`Scenario.with_`), or ``{"section.key": values}``
+        with one value per run for every key (all of the same length; a
+        value may itself be a list, e.g. an array of shape (n, 2) for a pair).
+    n_threads : int, optional
+        Threads of the compiled batches (default: all cores); the results do
+        not depend on it.
+    signals : bool
+        Keep every run's signals (default); ``False`` keeps the metrics only.
+
+    Returns
+    -------
+    BatchScenarioResult
+        Per-run results (``result[i]``), ``status`` (0 = ok), ``failures``
+        (index -> message) and the metrics as columns (``metrics``).
+    """
+    import time
+
+    t0 = time.perf_counter()
+    rows = _variation_rows(variations)
+    scenarios = [scenario.with_(row) if row else scenario for row in rows]
+    return execute(scenarios, n_threads=n_threads, on_failure="flag", signals=signals,
+                   prepare_s=time.perf_counter() - t0)  # fmt: skip
+
+
+def _variation_rows(variations) -> list[dict]:
+    if isinstance(variations, Mapping):
+        cols = {k: (v.tolist() if hasattr(v, "tolist") else list(v)) for k, v in variations.items()}
+        lengths = {k: len(v) for k, v in cols.items()}
+        if len(set(lengths.values())) > 1:
+            raise ParameterError(f"variations: every key needs the same number of values, got {lengths}")
+        n = next(iter(lengths.values()), 0)
+        rows = [{k: v[i] for k, v in cols.items()} for i in range(n)]
+    else:
+        rows = [dict(r) for r in variations]
+        for i, r in enumerate(rows):
+            if not all(isinstance(k, str) for k in r):
+                raise ParameterError(f"variations[{i}]: keys must be 'section.key' strings")
+    if not rows:
+        raise ParameterError("variations is empty: give at least one run")
+    return rows

@@ -1,0 +1,25 @@
+"""The generated closed loops of the scenarios, found through the manifest."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from scarapid._build import manifest
+from scarapid.kernels import signature
+
+
+@lru_cache(maxsize=1)
+def closed_loops() -> dict[tuple, str]:
+    """(model, reference family, controller, formulation) -> rhs name, from the manifest."""
+    out = {}
+    for name, sig_entry in ((n, f) for m in manifest()["models"].values() for n, f in m["functions"].items()):
+        cl = sig_entry.get("closed_loop")
+        if cl:
+            out[(signature(name).model, cl["reference"], cl["controller"], cl["formulation"])] = name
+    return out
+
+
+def closed_loop_entry(rhs: str) -> dict:
+    """The manifest's description of a closed loop (state layout, companion functions)."""
+    model = signature(rhs).model
+    return manifest()["models"][model]["functions"][rhs]["closed_loop"]

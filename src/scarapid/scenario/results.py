@@ -1,0 +1,283 @@
+"""What a scenario run returns: its signals, its metrics and how it is judged.
+
+Signals have time along the first axis (n_times, ...); SI units: rad, rad/s,
+N*m, m, kg. Metrics use unit-suffixed keys (``e_tf_mm``, ``J_mm2``,
+``max_abs_tau_Nm``, ...) and are JSON-safe.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from scarapid._build import DIGEST
+from scarapid.kernels import _evaluate, signature
+from scarapid.scenario.loops import closed_loop_entry
+
+#: the output signals of every closed loop, in the order of the generated ``*_outputs`` function
+OUTPUTS = ("q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref", "payload")
+
+
+def _band_entry(e_abs: np.ndarray, t: np.ndarray, band: float):
+    """The time after which ``e_abs`` (n,) stays within ``band`` (0 if always, None if never by the end)."""
+    out = np.flatnonzero(e_abs > band)
+    if out.size == 0:
+        return 0.0
+    if out[-1] == t.size - 1:
+        return None
+    return float(t[out[-1] + 1])
+
+
+def compute_metrics(t, e, tau, tip_error, t_move, req) -> list[dict]:
+    """Metrics of a set of runs on one time grid, from their signals.
+
+    Parameters
+    ----------
+    t : ndarray (n,)
+        Output times, s.
+    e : ndarray (B, n, 2)
+        Joint tracking error q_ref - q, rad.
+    tau : ndarray (B, n, 2)
+        Actuator torque, N*m.
+    tip_error : ndarray (B, n, 2) or None
+        Planned minus actual tip position, m (Cartesian references).
+    t_move : float or None
+        End of the Cartesian move, s.
+    req : Requirement
+        The criteria.
+
+    Returns
+    -------
+    list of dict
+        One dict per run (the same values whatever B is).
+    """
+    B = e.shape[0]
+    cols: dict = {}
+    if tip_error is not None:
+        N = req.J_samples
+        stride = int(round((t_move / N) / (t[1] - t[0])))
+        e_mm = 1e3 * tip_error[:, : stride * N + 1 : stride]
+        ek = e_mm[:, 1:]
+        cols["e_tf_mm"] = np.linalg.norm(e_mm[:, -1], axis=-1)
+        cols["J_mm2"] = np.sum(ek * ek, axis=(1, 2)) / (2 * N)
+        cols["max_e_mm"] = np.max(np.linalg.norm(e_mm, axis=-1), axis=1)
+    ea, ta = np.abs(e), np.abs(tau)
+    cols["max_abs_e_rad"] = ea.max(1)
+    cols["max_abs_tau_Nm"] = ta.max(1)
+    cols["rms_tau_Nm"] = np.sqrt(np.mean(tau * tau, axis=1))
+    after = t > req.band_after_s
+    out = []
+    for b in range(B):
+        m = {k: (v[b].tolist() if v.ndim > 1 else float(v[b])) for k, v in cols.items()}
+        checks: dict = {}
+        if req.e_tf_max_mm is not None and "e_tf_mm" in m:
+            checks["e_tf"] = m["e_tf_mm"] <= req.e_tf_max_mm
+        if req.J_max_mm2 is not None and "J_mm2" in m:
+            checks["J"] = m["J_mm2"] <= req.J_max_mm2
+        if req.band_rad is not None:
+            m["t_enter_band_s"] = _band_entry(ea[b].max(1), t, req.band_rad)
+            m["t_enter_band_per_joint_s"] = [_band_entry(ea[b, :, j], t, req.band_rad) for j in (0, 1)]
+            m["max_abs_e_after_rad"] = ea[b, after].max(0).tolist() if after.any() else None
+            checks["band"] = bool(after.any() and np.all(ea[b, after] <= req.band_rad))
+        if req.torque_max_Nm is not None:
+            checks["torque"] = bool(np.all(ta[b] <= req.torque_max_Nm))
+        m["requirement"] = {k: bool(v) for k, v in checks.items()}
+        m["requirement_met"] = bool(all(checks.values())) if checks else None
+        out.append(m)
+    return out
+
+
+def failed_metrics(reason: str) -> dict:
+    """The metrics of a run that failed (its reason, and the requirement not met)."""
+    return {"failed": reason, "requirement_met": False}
+
+
+@dataclass
+class ScenarioResult:
+    """Signals and metrics of one scenario run (time along the first axis, SI units).
+
+    Attributes
+    ----------
+    scenario : Scenario
+        What was run.
+    t : ndarray (n,)
+        Output times, s.
+    x : ndarray (n, 6)
+        The closed loop's own state (``state_names``).
+    q, qd : ndarray (n, 2)
+        Joint angles (rad) and rates (rad/s) in the model's coordinates.
+    q_ref, qd_ref : ndarray (n, 2)
+        The reference, rad and rad/s.
+    e : ndarray (n, 2)
+        Joint tracking error q_ref - q, rad.
+    tau : ndarray (n, 2)
+        Actuator torque, N*m (joint torque; the motor torque V for the drive-level PID).
+    tip, tip_ref : ndarray (n, 2)
+        Actual and planned tip position, m.
+    tip_error : ndarray (n, 2) or None
+        tip_ref - tip, m, for Cartesian references.
+    payload : ndarray (n,)
+        Payload mass m_p(t), kg.
+    disturbance : ndarray (n, 2)
+        Disturbance torque T_d(t), N*m.
+    metrics : dict
+        See :func:`compute_metrics`.
+    stats : dict
+        Integrator steps, rejected steps and right-hand-side evaluations.
+    rhs : str
+        The generated closed loop that was integrated.
+    digest : str
+        Manifest digest of the generated code.
+    """
+
+    scenario: object
+    t: np.ndarray
+    x: np.ndarray
+    state_names: list
+    metrics: dict
+    stats: dict
+    rhs: str
+    signals: dict = field(default_factory=dict)
+    digest: str = DIGEST
+
+    def __getattr__(self, name):
+        signals = self.__dict__.get("signals", {})
+        if name in signals:
+            return signals[name]
+        raise AttributeError(f"ScenarioResult has no attribute {name!r}")
+
+    @property
+    def ok(self) -> bool:
+        """False if the run failed (its signals are NaN)."""
+        return "failed" not in self.metrics
+
+    def __repr__(self) -> str:
+        m = self.metrics
+        if not self.ok:
+            return f"<ScenarioResult {self.scenario.name or 'unnamed'}: failed: {m['failed']}>"
+        parts = []
+        if "e_tf_mm" in m:
+            parts.append(f"|e(t_f)| = {m['e_tf_mm']:.4g} mm, J = {m['J_mm2']:.4g} mm^2")
+        parts.append(f"max|e| = {max(m['max_abs_e_rad']):.4g} rad, max|tau| = {max(m['max_abs_tau_Nm']):.4g} N*m")
+        if m.get("requirement_met") is not None:
+            parts.append(f"requirement {'met' if m['requirement_met'] else 'not met'}")
+        return (
+            f"<ScenarioResult {self.scenario.name or 'unnamed'} ({self.t.size} times, {self.rhs}): {'; '.join(parts)}>"
+        )
+
+    def to_dict(self, signals: bool = False) -> dict:
+        """JSON-safe: the metrics, the resolved scenario, the digest and (optionally) the signals.
+
+        Parameters
+        ----------
+        signals : bool
+            Include every signal as lists (large).
+        """
+        from scarapid._io import jsonable
+
+        out = {"metrics": self.metrics, "scenario": self.scenario.to_mapping(), "digest": self.digest,
+               "rhs": self.rhs, "stats": self.stats}  # fmt: skip
+        if signals:
+            out["signals"] = {"t_s": self.t, **{k: v for k, v in self.signals.items() if v is not None}}
+        return jsonable(out)
+
+    def plot(self, axes=None):
+        """Tracking error (mm for Cartesian references, else rad) and torque against time; returns the Axes.
+
+        Parameters
+        ----------
+        axes : sequence of two matplotlib Axes, optional
+            Where to draw (default: a new figure with two panels).
+        """
+        from scarapid.plot import scenario_plot
+
+        return scenario_plot(self, axes)
+
+
+#: runs whose outputs are evaluated in one compiled call (bounds the memory of the stacked inputs)
+CHUNK = 64
+
+
+def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict, *, keep_signals: bool,
+              ) -> list[ScenarioResult]:  # fmt: skip
+    """:class:`ScenarioResult` of runs of one group (one kernel, one time grid) from their states."""
+    first = plans[0]
+    cl = closed_loop_entry(first.rhs)
+    t, nt = first.timepts, first.timepts.size
+    seg = np.searchsorted(first.breaks, t, side="right")
+    names = [n for n, _ in signature(cl["outputs"]).outputs]
+    req = scenarios[0].requirement
+    out: list = [None] * len(plans)
+    ok = [i for i in range(len(plans)) if i not in failures]
+    for i in failures:
+        row = stats[i]
+        st = {"n_steps": int(row[1]), "n_rejected": int(row[2]), "n_feval": int(row[3])}
+        out[i] = ScenarioResult(scenarios[i], t, X[i], cl["state_names"], failed_metrics(failures[i]), st, first.rhs)
+    osig = signature(cl["outputs"])
+    tcol = np.ascontiguousarray(t.reshape(-1, 1))
+    for c0 in range(0, len(ok), CHUNK):
+        idx = ok[c0 : c0 + CHUNK]
+        B = len(idx)
+        U = np.stack([plans[i].u[seg] for i in idx])  # (B, nt, 2)
+        flat = [np.empty((B, nt, osig.size_out(j))) for j in range(len(names))]
+        for b, i in enumerate(idx):  # the states of a successful run are finite: no further checks needed
+            _evaluate(osig, [tcol, X[i], U[b], plans[i].p.reshape(1, -1)], [f[b] for f in flat])
+        sig = dict(zip(names, flat, strict=True))
+        e = sig["q_ref"] - sig["q"]
+        tip_error = sig["tip_ref"] - sig["tip"] if cl["cartesian"] else None
+        metrics = compute_metrics(t, e, sig["tau"], tip_error, first.t_move, req)
+        for b, i in enumerate(idx):
+            row = stats[i]
+            st = {"n_steps": int(row[1]), "n_rejected": int(row[2]), "n_feval": int(row[3])}
+            signals = {}
+            if keep_signals:
+                signals = {k: sig[k][b] for k in ("q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref")}
+                signals.update(e=e[b], tip_error=None if tip_error is None else tip_error[b],
+                               payload=sig["payload"][b, :, 0], payload_inertia=sig["payload"][b, :, 1],
+                               disturbance=U[b])  # fmt: skip
+            out[i] = ScenarioResult(scenarios[i], t, X[i] if keep_signals else None, cl["state_names"], metrics[b],
+                                    st, first.rhs, signals)  # fmt: skip
+    return out
+
+
+@dataclass
+class BatchScenarioResult:
+    """Many scenario runs: per-run results, their status and the metrics as columns.
+
+    ``timing`` holds the wall-clock seconds spent preparing the runs (building
+    and packing the variations), in the compiled batches, and evaluating the
+    signals and metrics.
+    """
+
+    scenarios: list
+    results: list
+    status: np.ndarray
+    failures: dict
+    timing: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    def __getitem__(self, i: int) -> ScenarioResult:
+        return self.results[i]
+
+    @property
+    def ok(self) -> np.ndarray:
+        """True for every run that succeeded."""
+        return self.status == 0
+
+    @property
+    def metrics(self) -> dict:
+        """Every scalar or per-joint metric as a column: key -> list over runs (None where it failed)."""
+        keys: list[str] = []
+        for r in self.results:
+            keys += [k for k, v in r.metrics.items() if k not in keys and not isinstance(v, dict)]
+        return {k: [r.metrics.get(k) for r in self.results] for k in keys}
+
+    def to_dict(self) -> dict:
+        """JSON-safe: metrics per run, status and failures."""
+        from scarapid._io import jsonable
+
+        return jsonable({"metrics": [r.metrics for r in self.results], "status": self.status,
+                         "failures": {str(k): v for k, v in self.failures.items()}})  # fmt: skip
