@@ -76,6 +76,19 @@ def _simulate_batch_call(arm, a, n):
     return scarapid.simulate_batch("ngamsom_rhs", T_SIM, [0.1, 0.2, 0, 0], arm.p[0], u=a, n_threads=1).x
 
 
+def _scenario_key_call(how, key, a, n):
+    """A pair-valued scenario key set to ``a`` through the loader, with_ or run_batch; returns what it feeds."""
+    if how == "load_scenario":
+        return scarapid.load_scenario("ngamsom-case1", {key: a}).plan.x0
+    if how == "with_":
+        return scarapid.load_scenario("zhang").with_({key: a}).plan.p
+    short = scarapid.load_scenario("ngamsom-case2", {"simulation.t_end": 0.01, "simulation.output_dt": 0.001})
+    res = scarapid.run_batch(short, [{key: a}])
+    if res.failures:  # a flagged run is the batch's way of refusing
+        raise scarapid.IntegrationError(res.failures[0])
+    return res.results[0].x
+
+
 def _arm_calls():
     """(entry point, call(first_arg, batch length of the others), valid first argument)."""
     calls = []
@@ -93,6 +106,12 @@ def _arm_calls():
     calls.append(("scarapid.evaluate", partial(_evaluate_call, zhang.p), Q))
     calls.append(("scarapid.simulate (u)", partial(_simulate_call, ngamsom), Q))
     calls.append(("scarapid.simulate_batch (u)", partial(_simulate_batch_call, ngamsom), Q))
+    calls.append(("scarapid.load_scenario [initial] q_rad", partial(_scenario_key_call, "load_scenario",
+                                                                    "initial.q_rad"), Q))  # fmt: skip
+    calls.append(("Scenario.with_ [reference] start_m", partial(_scenario_key_call, "with_", "reference.start_m"),
+                  np.array([0.48, 0.254])))  # fmt: skip
+    calls.append(("scarapid.run_batch [initial] integral_rad_s", partial(_scenario_key_call, "run_batch",
+                                                                         "initial.integral_rad_s"), QD * 1e-3))  # fmt: skip
     return calls
 
 
@@ -107,13 +126,18 @@ def _batch_len(value):
 @pytest.mark.parametrize("label,transform,expected", CASES, ids=[c[0] for c in CASES])
 @pytest.mark.parametrize("entry,call,valid", CALLS, ids=[c[0] for c in CALLS])
 def test_bad_input(entry, call, valid, label, transform, expected):
+    key = "]" in entry  # a scenario key: one value per joint, never a batch
     if transform is None:  # mismatched batches need a second batched argument
-        if entry.endswith(("mass_matrix", "gravity", ".fk", "jacobian", ".ik", "jv", "(u)")):
+        if key or entry.endswith(("mass_matrix", "gravity", ".fk", "jacobian", ".ik", "jv", "(u)")):
             pytest.skip("single-argument entry point")
         with pytest.raises(scarapid.ParameterError, match="batch lengths differ"):
             call(np.tile(valid, (3, 1)), 2)
         return
     value = transform(valid)
+    if key and np.ndim(value) == 2 and np.shape(value)[0] == 5:
+        pytest.skip("a scenario key holds one value per joint, not a batch")
+    if key and label.startswith("int64"):
+        pytest.skip("integer-valued angles or positions of the same pair are a different scenario")
     if entry.endswith("(u)") and np.ndim(value) == 2 and np.shape(value)[0] == 5:
         pytest.skip("u takes one row per segment, not a batch of points")
     if entry == "scarapid.simulate_batch (u)" and np.ndim(value) == 3:

@@ -142,7 +142,9 @@ def convert(hint, value, where: str):
             raise ParameterError(f"{where} must be true or false, got {value!r}")
         return value
     if typing.get_origin(hint) is tuple:
-        if hasattr(value, "tolist"):  # numpy arrays from run_batch variations
+        if hasattr(value, "dtype") and hasattr(value, "tolist"):  # numpy arrays from run_batch variations
+            if value.dtype.kind not in "iuf":
+                raise ParameterError(f"{where} must be {_describe(hint)}, got an array of dtype {value.dtype}")
             value = value.tolist()
         if not isinstance(value, list | tuple):
             raise ParameterError(f"{where} must be {_describe(hint)}, got {value!r}")
@@ -291,8 +293,6 @@ def apply(document: Mapping, overrides: Mapping, source: str = "override") -> di
         table = doc.setdefault(section, {})
         if not isinstance(table, dict):
             raise ParameterError(f"{source}: [{section}] is not a table")
-        if hasattr(v, "tolist"):
-            v = v.tolist()
         if not index:
             table[name] = v
             continue

@@ -8,6 +8,7 @@ rules for derived defaults (uniform rods, payload inertia).
 
 from __future__ import annotations
 
+import numbers
 from types import MappingProxyType
 
 import numpy as np
@@ -150,7 +151,7 @@ class Arm:
         over = rho - r_out * (1 + REACH_TOL)
         under = r_in * (1 - REACH_TOL) - rho
         for i in range(arr.shape[0]):
-            pt = f"({1e3 * arr[i, 0]:.2f}, {1e3 * arr[i, 1]:.2f}) mm"
+            pt = f"({_mm(arr[i, 0])}, {_mm(arr[i, 1])}) mm"
             if over[i] > 0:
                 raise WorkspaceError(
                     f"{name} {pt} lies {_mm(rho[i] - r_out)} mm beyond reach "
@@ -232,8 +233,8 @@ class Arm:
 
     def ik(self, pos, branch: int = +1):
         """Joint angles reaching tip position ``pos`` (m) on elbow branch +1 or -1, rad."""
-        if branch not in (1, -1) or isinstance(branch, bool):
-            raise ParameterError(f"branch must be +1 or -1, got {branch!r}")
+        if isinstance(branch, bool) or not isinstance(branch, numbers.Real) or branch not in (1, -1):
+            raise ParameterError(f"branch must be +1 or -1 (a number, not an array), got {branch!r}")
         self.check_reach(pos)
         return self._call("ik", (pos, "pos"), ([float(branch)], "branch"))
 
@@ -277,7 +278,9 @@ class Arm:
 def _mm(d: float) -> str:
     """A distance in m as mm with enough digits to be nonzero (17.96, 0.0031, 2.2e-06)."""
     mm = 1e3 * d
-    return f"{mm:.2f}" if abs(mm) >= 0.01 else f"{mm:.2g}"
+    if mm == 0 or 0.01 <= abs(mm) < 1e9:
+        return f"{mm:.2f}"
+    return f"{mm:.3g}"
 
 
 def conventions(name: str) -> tuple[str, ...]:

@@ -325,7 +325,16 @@ def _message(plan: _Plan, row: np.ndarray) -> str:
         if plan.fixed is not None:
             msg += f"; the step dt = {plan.fixed[1]:g} s is likely beyond the method's stability limit"
     elif status == 3:
-        msg += ": the solution is too stiff or diverging for the requested tolerances"
+        resolution = 16 * np.finfo(float).eps * max(1.0, abs(t))
+        if step == 0 and o.h0 is not None and o.h0 < resolution:
+            msg += f": the first step h0 = {o.h0:g} s is below the time resolution {resolution:.3g} s at t = {t:g} s"
+        elif step == 0 and resolution * 1e6 > plan.timepts[-1] - plan.timepts[0]:
+            msg += (
+                f": at t = {t:g} s the time resolution ({resolution:.3g} s) is too coarse for the span "
+                f"{plan.timepts[-1] - plan.timepts[0]:g} s; shift the time axis toward 0"
+            )
+        else:
+            msg += ": the solution is too stiff or diverging for the requested tolerances"
     return msg
 
 

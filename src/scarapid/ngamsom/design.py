@@ -243,7 +243,10 @@ def design(
     rho, eta, s = check_rho(rho), check_eta(eta), check_sign(sign)
     bx = box(data, mp_max) if bx is None else bx
     P = care(bx.A, bx.B, rho)
-    K = eta * rho * bx.B.T @ P
+    with np.errstate(over="ignore", invalid="ignore"):
+        K = eta * rho * bx.B.T @ P
+    if not np.all(np.isfinite(K)):
+        raise DesignError(f"K = eta rho B'P overflows at (rho, eta) = ({rho:g}, {eta:g}); choose a smaller eta")
     Z = theorem1_z(bx, P, K, s)
     return DesignPoint(
         rho,
