@@ -110,8 +110,8 @@ def _arm_calls():
                                                                     "initial.q_rad"), Q))  # fmt: skip
     calls.append(("Scenario.with_ [reference] start_m", partial(_scenario_key_call, "with_", "reference.start_m"),
                   np.array([0.48, 0.254])))  # fmt: skip
-    calls.append(("scarapid.run_batch [initial] integral_rad_s", partial(_scenario_key_call, "run_batch",
-                                                                         "initial.integral_rad_s"), QD * 1e-3))  # fmt: skip
+    batch_key = partial(_scenario_key_call, "run_batch", "initial.integral_rad_s")
+    calls.append(("scarapid.run_batch [initial] integral_rad_s", batch_key, QD * 1e-3))
     return calls
 
 

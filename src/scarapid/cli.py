@@ -122,14 +122,21 @@ def _presets(args) -> CommandResult:
     return CommandResult({"presets": d}, "\n".join(f"{k:<{width}}  {v}" for k, v in d.items()))
 
 
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (the package's error contract), exit code 2."""
+
+    def error(self, message):
+        self.exit(2, f"scarapid: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``scarapid`` with every command group."""
     from scarapid import __version__
 
-    common = argparse.ArgumentParser(add_help=False)
+    common = Parser(add_help=False)
     common.add_argument("--json", action="store_true", help="print the result as JSON")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
-    ap = argparse.ArgumentParser(prog="scarapid", description="SCARA mechanics and PID design from compiled kernels")
+    ap = Parser(prog="scarapid", description="SCARA mechanics and PID design from compiled kernels")
     ap.add_argument("--version", action="version", version=f"scarapid {__version__}")
     ap.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = ap.add_subparsers(dest="command", required=True)

@@ -96,6 +96,9 @@ def _flat(v):
 
 # ---- value conversion --------------------------------------------------------------
 def _describe(hint) -> str:
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        (inner,) = [a for a in typing.get_args(hint) if a is not type(None)]
+        return _describe(inner)
     if hint is float:
         return "a number"
     if hint is int:

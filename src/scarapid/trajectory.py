@@ -175,16 +175,12 @@ class Path:
         Samples N_CHECK times plus the corners and the point nearest the base
         (the path is a straight segment), and names the first bad time and point.
         """
-        for t_end, point, kind in ((0.0, self.start, "starts"), (self.t_f, self.end, "ends")):
-            try:  # the ends first: a far-off point is named at once, without arithmetic on it
-                arm.check_reach(point, name="path point")
-            except (WorkspaceError, SingularityError) as exc:
-                raise TrajectoryError(f"the path {kind} at t = {t_end:.4f} s: {exc}") from None
         t = np.unique(np.concatenate([np.linspace(0, self.t_f, N_CHECK), self.breakpoints]))
         P, _, _ = self.evaluate(t)
         d = self.end - self.start
-        dd = float(np.dot(d, d))
-        if dd > 0:  # closest approach to the base axis along the segment (dd may underflow to 0)
+        with np.errstate(over="ignore", invalid="ignore"):  # far-off points are refused below, by name
+            dd = float(np.dot(d, d))
+        if 0 < dd < np.inf:  # closest approach to the base axis along the segment (dd may underflow to 0)
             s = float(np.clip(-np.dot(self.start, d) / dd, 0, 1))
             # time at which the blended profile reaches fraction s
             tt = np.linspace(0, self.t_f, 20001)

@@ -81,8 +81,8 @@ class ArmSpec:
         name = table.get("model", "zhang")
         if not isinstance(name, str) or name not in model_names():
             raise ParameterError(f"[arm] model must be one of {model_names()}, got {name!r}")
-        conv = table.get("convention")
-        if conv is not None and conv not in conventions(name):
+        conv = table.get("convention", conventions(name)[0])
+        if conv not in conventions(name):
             raise ParameterError(f"[arm] convention must be one of {conventions(name)}, got {conv!r}")
         declared = [p["name"] for p in manifest()["models"][name]["params"]]
         params = []
@@ -744,3 +744,42 @@ SECTIONS: dict[str, dict | type] = {
 }
 #: default kinds of the sections with several kinds
 DEFAULT_KINDS = {"payload": "constant", "disturbance": "none", "controller": "none"}
+
+
+def format_table() -> str:
+    """The scenario file format as a markdown table: every section, kind and key with its unit and default."""
+    from scarapid import config
+
+    def row(section, kind, name, hint, f):
+        default = "required" if f.default is config._MISSING else ("absent" if f.default is None else f.default)
+        if isinstance(default, tuple):
+            default = list(config._plain(default))
+        meta = f.metadata
+        choices = f" ({', '.join(map(str, meta['choices']))})" if meta.get("choices") else ""
+        typ = config._describe(hint).replace("a list of 2 numbers (one per joint)", "2 numbers")
+        typ = typ.replace("a 2 x 6 matrix (a list of two lists of six numbers)", "2 x 6 numbers")
+        typ = typ.replace("a number", "number").replace("an integer", "integer").replace("a string", "string")
+        unit, doc = meta.get("unit") or "-", meta.get("doc", "")
+        return f"| `[{section}]` | {kind} | `{name}` | {typ} | {unit} | {default} | {doc}{choices} |"
+
+    lines = [
+        "| section | kind | key | value | unit | default | meaning |",
+        "|---|---|---|---|---|---|---|",
+        "| `[arm]` | - | `model` | a string | - | zhang "
+        "| zhang (absolute link angles) or ngamsom (relative joint angles) |",
+        "| `[arm]` | - | `convention` | a string | - | the model's first "
+        "| a preset of the model (zhang: physical, paper) |",
+        "| `[arm]` | - | any declared parameter | a number | SI (`scarapid info`) | the convention's "
+        "| L1, L2, Lc1, Lc2, m1, m2, I1, I2, m_p, I_p, C1, C2, g_plane |",
+    ]
+    for section, family in SECTIONS.items():
+        if family is ArmSpec:
+            continue
+        kinds = family.items() if isinstance(family, dict) else [("-", family)]
+        for kind, cls in kinds:
+            fields = config.fields_of(cls)
+            if not fields:
+                lines.append(f"| `[{section}]` | {kind} | - | - | - | - | {cls.__doc__.splitlines()[0]} |")
+            for name, (hint, f) in fields.items():
+                lines.append(row(section, kind, name, hint, f))
+    return "\n".join(lines) + "\n"

@@ -75,6 +75,7 @@ def compute_metrics(t, e, tau, tip_error, t_move, req) -> list[dict]:
             checks["e_tf"] = m["e_tf_mm"] <= req.e_tf_max_mm
         if req.J_max_mm2 is not None and "J_mm2" in m:
             checks["J"] = m["J_mm2"] <= req.J_max_mm2
+        m["t_enter_band_s"] = None  # when the requirement has no band
         if req.band_rad is not None:
             m["t_enter_band_s"] = _band_entry(ea[b].max(1), t, req.band_rad)
             m["t_enter_band_per_joint_s"] = [_band_entry(ea[b, :, j], t, req.band_rad) for j in (0, 1)]

@@ -20,7 +20,7 @@ from importlib import resources
 
 from scarapid import config as C
 from scarapid.config import Pair, at_least, key, nonnegative, positive
-from scarapid.errors import ParameterError
+from scarapid.errors import ParameterError, ScarapidError
 from scarapid.scenario import Scenario, load_scenario
 from scarapid.simulate import METHODS
 
@@ -255,7 +255,7 @@ def scenario(cfg: dict) -> Scenario:
     DR.check_drive(cfg["drive"]["J_eff"], cfg["drive"]["B_eff"])
     try:
         return load_scenario(scenario_document(cfg))
-    except ParameterError as exc:
+    except ScarapidError as exc:
         raise type(exc)(to_zhang_names(str(exc))) from None
 
 
@@ -263,4 +263,4 @@ def to_zhang_names(message: str) -> str:
     """A scenario message with its ``[section] key`` names replaced by the zhang configuration's."""
     for (zs, zk), (ss, sk) in TO_SCENARIO.items():
         message = message.replace(f"[{ss}] {sk}", f"[{zs}] {zk}")
-    return message.replace("[simulation] t_end", "[trajectory] t_f")
+    return message.replace("[simulation] t_end", "[trajectory] t_f").replace("[reference]:", "[trajectory]:")
