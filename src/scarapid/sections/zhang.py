@@ -181,7 +181,12 @@ def _simulations(cfg, metrics, files) -> list[str]:
         "![joints](zhang_joints.png) ![x](zhang_x.png)",
         "",
     ]
-    # ---- sensitivity to the unknown cruise speed ------------------------------------
+    return md + _blend_sweep(sc, metrics)
+
+
+def _blend_sweep(sc, metrics) -> list[str]:
+    """Sensitivity to the cruise speed the paper does not give."""
+    ref = sc.reference
     rows = []
     metrics["blend_time_sweep"] = {}
     blends = (0.2, 0.25, 1 / 3, 0.4, 0.5)
@@ -193,7 +198,7 @@ def _simulations(cfg, metrics, files) -> list[str]:
             f"| {tb:.4f} | {r.scenario.reference.path().speed:.4f} | {m['e_tf_mm']:.4f} | {m['J_mm2']:.4f} | "
             f"{m['max_e_mm']:.4f} |"
         )
-    md += [
+    return [
         "The paper gives no cruise speed; the blend time t_b (equivalently v) changes the result:",
         "",
         "| t_b [s] | cruise speed v [m/s] | abs e(t_f) [mm] | J [mm^2] | max abs e [mm] |",
@@ -204,7 +209,6 @@ def _simulations(cfg, metrics, files) -> list[str]:
         f"gains; the preset is t_b = {_ratio(ref.t_b_s, ref.t_f_s)}.)",
         "",
     ]
-    return md
 
 
 def _load_study(cfg, metrics, files) -> list[str]:
