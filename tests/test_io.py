@@ -170,3 +170,10 @@ def test_python_api_errors_name_the_argument():
         ngamsom_run(1, "++", controller="smc", smc={"lamda1": 99})
     with pytest.raises(scarapid.WorkspaceError, match=r"lies 0\.0003 mm beyond reach"):
         scarapid.model("zhang").ik([0.5500003, 0.0])
+
+
+def test_a_missing_optional_package_is_a_one_line_error(capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "control", None)  # import control now raises ImportError
+    code, _, err = run(capsys, "zhang", "design")
+    assert code == 2 and "the package 'control' is not installed" in err
+    assert "pip install control" in err and len(err.strip().splitlines()) == 1

@@ -14,6 +14,7 @@ from scarapid._build import DIGEST, manifest
 from scarapid.errors import (
     DesignError,
     IntegrationError,
+    MissingDependencyError,
     ParameterError,
     ScarapidError,
     SingularityError,
@@ -39,6 +40,7 @@ __all__ = [
     "BatchResult",
     "BatchScenarioResult",
     "DesignError",
+    "MissingDependencyError",
     "IntegrationError",
     "ParameterError",
     "ScarapidError",

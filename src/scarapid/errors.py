@@ -36,3 +36,7 @@ class DesignError(ScarapidError, ValueError):
 
 class StaleBuildError(ScarapidError, ImportError):
     """The compiled extension does not match the shipped generated/ manifest."""
+
+
+class MissingDependencyError(ScarapidError, ImportError):
+    """An optional package a feature needs is not installed (the message names it and its extra)."""

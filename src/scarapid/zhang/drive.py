@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scarapid import _validate as V
+from scarapid._optional import require
 from scarapid.errors import DesignError, ParameterError
 
 
@@ -242,7 +243,7 @@ def transfer_functions(J_eff, B_eff, gains: Gains, r: float, k: int):
     Theta_m = [(K_D s^2 + K_P s + K_I) Theta^d - r s D(s)] / [J s^3 + (B + K_D) s^2 + K_P s + K_I]
     (motor-side angles; the same ratio holds for beta = r theta_m).
     """
-    import control
+    control = require("control")
 
     den = characteristic(J_eff, B_eff, gains, k)
     ref = control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], den)
@@ -255,7 +256,7 @@ def loop_transfer(J_eff, B_eff, gains: Gains, k: int):
 
     C(s) G(s) = (K_D s^2 + K_P s + K_I) / (s^2 (J s + B)).
     """
-    import control
+    control = require("control")
 
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
     return control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], [J[k], B[k], 0.0, 0.0])
@@ -266,7 +267,7 @@ def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
 
     Step metrics are ``control.step_info`` with a 2 % settling band.
     """
-    import control
+    control = require("control")
 
     out = []
     for k in range(2):
@@ -290,7 +291,7 @@ def root_locus_figure(J_eff, B_eff, gains: Gains):
 
     The locus runs over a gain factor on the PID; factor 1 is marked.
     """
-    import control
+    control = require("control")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), layout="constrained")

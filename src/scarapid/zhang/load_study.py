@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
+from scarapid._optional import require
 from scarapid.errors import ParameterError
 from scarapid.kernels import as_matrix, evaluate
 from scarapid.scenario import Scenario, run_batch
@@ -175,7 +176,7 @@ def scan(sc: Scenario, m3: np.ndarray, t_samples: np.ndarray, n_threads: int = 1
     Settling times are the per-joint linear models'; J and |e(t_f)| come from
     nonlinear AB4 runs with the scenario's step ``dt``.
     """
-    import control
+    control = require("control")
 
     settle = np.full((m3.size, 2), np.nan)
     for i, m in enumerate(m3):
