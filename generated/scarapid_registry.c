@@ -40,96 +40,196 @@ static const int zhang_jv_shape_in[] = {2, 1, 13, 1};
 static const int zhang_jv_shape_out[] = {2, 2};
 static const int zhang_lspb_reference_shape_in[] = {1, 1, 18, 1};
 static const int zhang_lspb_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_lspb_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_lspb_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_lspb_pid_rhs_shape_out[] = {6, 1};
-static const int zhang_lspb_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_lspb_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_lspb_pid_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_lspb_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_lspb_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_lspb_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_lspb_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int zhang_lspb_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 46, 1};
 static const int zhang_lspb_pid_tracking_state_shape_out[] = {6, 1};
-static const int zhang_lspb_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int zhang_lspb_pid_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 55, 1};
+static const int zhang_lspb_pid_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_lspb_pid_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int zhang_lspb_pid_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_lspb_pid_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int zhang_lspb_pid_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_lspb_pid_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int zhang_lspb_pid_digital_jump_shape_out[] = {16, 1};
+static const int zhang_lspb_pid_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int zhang_lspb_pid_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 41, 1};
 static const int zhang_lspb_smc_rhs_shape_out[] = {6, 1};
-static const int zhang_lspb_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int zhang_lspb_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 41, 1};
 static const int zhang_lspb_smc_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_lspb_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int zhang_lspb_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 41, 1};
 static const int zhang_lspb_smc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_lspb_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_lspb_smc_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 50, 1};
+static const int zhang_lspb_smc_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_lspb_smc_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 50, 1};
+static const int zhang_lspb_smc_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_lspb_smc_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 50, 1};
+static const int zhang_lspb_smc_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_lspb_smc_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 50, 1};
+static const int zhang_lspb_smc_digital_jump_shape_out[] = {16, 1};
+static const int zhang_lspb_smc_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 50, 1};
+static const int zhang_lspb_smc_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int zhang_lspb_ctc_rhs_shape_out[] = {6, 1};
-static const int zhang_lspb_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_lspb_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int zhang_lspb_ctc_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_lspb_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_lspb_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int zhang_lspb_ctc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_lspb_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 32, 1};
+static const int zhang_lspb_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 42, 1};
 static const int zhang_lspb_ctc_tracking_state_shape_out[] = {6, 1};
-static const int zhang_lspb_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int zhang_lspb_ctc_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 51, 1};
+static const int zhang_lspb_ctc_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_lspb_ctc_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int zhang_lspb_ctc_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_lspb_ctc_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int zhang_lspb_ctc_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_lspb_ctc_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int zhang_lspb_ctc_digital_jump_shape_out[] = {16, 1};
+static const int zhang_lspb_ctc_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int zhang_lspb_ctc_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 34, 1};
 static const int zhang_lspb_none_rhs_shape_out[] = {6, 1};
-static const int zhang_lspb_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int zhang_lspb_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 34, 1};
 static const int zhang_lspb_none_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_lspb_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int zhang_lspb_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 34, 1};
 static const int zhang_lspb_none_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_lspb_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_none_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 43, 1};
+static const int zhang_lspb_none_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_lspb_none_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 43, 1};
+static const int zhang_lspb_none_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_lspb_none_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 43, 1};
+static const int zhang_lspb_none_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_lspb_none_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 43, 1};
+static const int zhang_lspb_none_digital_jump_shape_out[] = {16, 1};
+static const int zhang_lspb_none_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 43, 1};
+static const int zhang_lspb_none_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_lspb_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int zhang_lspb_drive_pid_rhs_shape_out[] = {6, 1};
-static const int zhang_lspb_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int zhang_lspb_drive_pid_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_lspb_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int zhang_lspb_drive_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_lspb_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 45, 1};
 static const int zhang_lspb_drive_pid_tracking_state_shape_out[] = {6, 1};
-static const int zhang_lspb_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int zhang_lspb_drive_pid_x3_rhs_shape_out[] = {6, 1};
-static const int zhang_lspb_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int zhang_lspb_drive_pid_x3_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_lspb_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int zhang_lspb_drive_pid_x3_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_lspb_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 35, 1};
+static const int zhang_lspb_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 45, 1};
 static const int zhang_lspb_drive_pid_x3_tracking_state_shape_out[] = {6, 1};
+static const int zhang_lspb_drive_pid_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 54, 1};
+static const int zhang_lspb_drive_pid_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_lspb_drive_pid_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 54, 1};
+static const int zhang_lspb_drive_pid_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_lspb_drive_pid_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 54, 1};
+static const int zhang_lspb_drive_pid_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_lspb_drive_pid_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 54, 1};
+static const int zhang_lspb_drive_pid_digital_jump_shape_out[] = {16, 1};
+static const int zhang_lspb_drive_pid_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 54, 1};
+static const int zhang_lspb_drive_pid_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
 static const int zhang_sinusoid_reference_shape_in[] = {1, 1, 19, 1};
 static const int zhang_sinusoid_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_sinusoid_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int zhang_sinusoid_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 47, 1};
 static const int zhang_sinusoid_pid_rhs_shape_out[] = {6, 1};
-static const int zhang_sinusoid_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int zhang_sinusoid_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 47, 1};
 static const int zhang_sinusoid_pid_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_sinusoid_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int zhang_sinusoid_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 47, 1};
 static const int zhang_sinusoid_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_sinusoid_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 37, 1};
+static const int zhang_sinusoid_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 47, 1};
 static const int zhang_sinusoid_pid_tracking_state_shape_out[] = {6, 1};
-static const int zhang_sinusoid_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_sinusoid_pid_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 56, 1};
+static const int zhang_sinusoid_pid_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_sinusoid_pid_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 56, 1};
+static const int zhang_sinusoid_pid_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_sinusoid_pid_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 56, 1};
+static const int zhang_sinusoid_pid_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_sinusoid_pid_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 56, 1};
+static const int zhang_sinusoid_pid_digital_jump_shape_out[] = {16, 1};
+static const int zhang_sinusoid_pid_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 56, 1};
+static const int zhang_sinusoid_pid_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int zhang_sinusoid_smc_rhs_shape_out[] = {6, 1};
-static const int zhang_sinusoid_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_sinusoid_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int zhang_sinusoid_smc_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_sinusoid_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int zhang_sinusoid_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int zhang_sinusoid_smc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_sinusoid_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int zhang_sinusoid_smc_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 51, 1};
+static const int zhang_sinusoid_smc_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_sinusoid_smc_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int zhang_sinusoid_smc_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_sinusoid_smc_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int zhang_sinusoid_smc_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_sinusoid_smc_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int zhang_sinusoid_smc_digital_jump_shape_out[] = {16, 1};
+static const int zhang_sinusoid_smc_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int zhang_sinusoid_smc_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 43, 1};
 static const int zhang_sinusoid_ctc_rhs_shape_out[] = {6, 1};
-static const int zhang_sinusoid_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int zhang_sinusoid_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 43, 1};
 static const int zhang_sinusoid_ctc_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_sinusoid_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int zhang_sinusoid_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 43, 1};
 static const int zhang_sinusoid_ctc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_sinusoid_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 33, 1};
+static const int zhang_sinusoid_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 43, 1};
 static const int zhang_sinusoid_ctc_tracking_state_shape_out[] = {6, 1};
-static const int zhang_sinusoid_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int zhang_sinusoid_ctc_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 52, 1};
+static const int zhang_sinusoid_ctc_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_sinusoid_ctc_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 52, 1};
+static const int zhang_sinusoid_ctc_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_sinusoid_ctc_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 52, 1};
+static const int zhang_sinusoid_ctc_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_sinusoid_ctc_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 52, 1};
+static const int zhang_sinusoid_ctc_digital_jump_shape_out[] = {16, 1};
+static const int zhang_sinusoid_ctc_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 52, 1};
+static const int zhang_sinusoid_ctc_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
 static const int zhang_sinusoid_none_rhs_shape_out[] = {6, 1};
-static const int zhang_sinusoid_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int zhang_sinusoid_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
 static const int zhang_sinusoid_none_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_sinusoid_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int zhang_sinusoid_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
 static const int zhang_sinusoid_none_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_sinusoid_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_none_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 44, 1};
+static const int zhang_sinusoid_none_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_sinusoid_none_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 44, 1};
+static const int zhang_sinusoid_none_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_sinusoid_none_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 44, 1};
+static const int zhang_sinusoid_none_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_sinusoid_none_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 44, 1};
+static const int zhang_sinusoid_none_digital_jump_shape_out[] = {16, 1};
+static const int zhang_sinusoid_none_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 44, 1};
+static const int zhang_sinusoid_none_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int zhang_sinusoid_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_sinusoid_drive_pid_rhs_shape_out[] = {6, 1};
-static const int zhang_sinusoid_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_sinusoid_drive_pid_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_sinusoid_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_sinusoid_drive_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_sinusoid_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 46, 1};
 static const int zhang_sinusoid_drive_pid_tracking_state_shape_out[] = {6, 1};
-static const int zhang_sinusoid_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_sinusoid_drive_pid_x3_rhs_shape_out[] = {6, 1};
-static const int zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_out[] = {6, 6};
-static const int zhang_sinusoid_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int zhang_sinusoid_drive_pid_x3_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int zhang_sinusoid_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int zhang_sinusoid_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 46, 1};
 static const int zhang_sinusoid_drive_pid_x3_tracking_state_shape_out[] = {6, 1};
+static const int zhang_sinusoid_drive_pid_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 55, 1};
+static const int zhang_sinusoid_drive_pid_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int zhang_sinusoid_drive_pid_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int zhang_sinusoid_drive_pid_digital_rhs_shape_out[] = {16, 1};
+static const int zhang_sinusoid_drive_pid_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int zhang_sinusoid_drive_pid_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int zhang_sinusoid_drive_pid_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int zhang_sinusoid_drive_pid_digital_jump_shape_out[] = {16, 1};
+static const int zhang_sinusoid_drive_pid_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int zhang_sinusoid_drive_pid_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
 static const int ngamsom_mass_matrix_shape_in[] = {2, 1, 13, 1};
 static const int ngamsom_mass_matrix_shape_out[] = {2, 2};
 static const int ngamsom_coriolis_matrix_shape_in[] = {2, 1, 2, 1, 13, 1};
@@ -172,96 +272,196 @@ static const int ngamsom_floquet_rhs_shape_in[] = {1, 1, 36, 1, 27, 1};
 static const int ngamsom_floquet_rhs_shape_out[] = {36, 1};
 static const int ngamsom_lspb_reference_shape_in[] = {1, 1, 18, 1};
 static const int ngamsom_lspb_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_lspb_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_lspb_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_lspb_pid_rhs_shape_out[] = {6, 1};
-static const int ngamsom_lspb_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_lspb_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_lspb_pid_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_lspb_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_lspb_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_lspb_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_lspb_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int ngamsom_lspb_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 46, 1};
 static const int ngamsom_lspb_pid_tracking_state_shape_out[] = {6, 1};
-static const int ngamsom_lspb_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int ngamsom_lspb_pid_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 55, 1};
+static const int ngamsom_lspb_pid_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_lspb_pid_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int ngamsom_lspb_pid_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_lspb_pid_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int ngamsom_lspb_pid_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_lspb_pid_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int ngamsom_lspb_pid_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_lspb_pid_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int ngamsom_lspb_pid_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 41, 1};
 static const int ngamsom_lspb_smc_rhs_shape_out[] = {6, 1};
-static const int ngamsom_lspb_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int ngamsom_lspb_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 41, 1};
 static const int ngamsom_lspb_smc_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_lspb_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 31, 1};
+static const int ngamsom_lspb_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 41, 1};
 static const int ngamsom_lspb_smc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_lspb_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_lspb_smc_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 50, 1};
+static const int ngamsom_lspb_smc_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_lspb_smc_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 50, 1};
+static const int ngamsom_lspb_smc_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_lspb_smc_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 50, 1};
+static const int ngamsom_lspb_smc_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_lspb_smc_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 50, 1};
+static const int ngamsom_lspb_smc_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_lspb_smc_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 50, 1};
+static const int ngamsom_lspb_smc_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int ngamsom_lspb_ctc_rhs_shape_out[] = {6, 1};
-static const int ngamsom_lspb_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_lspb_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int ngamsom_lspb_ctc_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_lspb_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_lspb_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int ngamsom_lspb_ctc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_lspb_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 32, 1};
+static const int ngamsom_lspb_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 42, 1};
 static const int ngamsom_lspb_ctc_tracking_state_shape_out[] = {6, 1};
-static const int ngamsom_lspb_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int ngamsom_lspb_ctc_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 51, 1};
+static const int ngamsom_lspb_ctc_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_lspb_ctc_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int ngamsom_lspb_ctc_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_lspb_ctc_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int ngamsom_lspb_ctc_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_lspb_ctc_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int ngamsom_lspb_ctc_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_lspb_ctc_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int ngamsom_lspb_ctc_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 34, 1};
 static const int ngamsom_lspb_none_rhs_shape_out[] = {6, 1};
-static const int ngamsom_lspb_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int ngamsom_lspb_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 34, 1};
 static const int ngamsom_lspb_none_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_lspb_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 24, 1};
+static const int ngamsom_lspb_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 34, 1};
 static const int ngamsom_lspb_none_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_lspb_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_none_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 43, 1};
+static const int ngamsom_lspb_none_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_lspb_none_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 43, 1};
+static const int ngamsom_lspb_none_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_lspb_none_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 43, 1};
+static const int ngamsom_lspb_none_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_lspb_none_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 43, 1};
+static const int ngamsom_lspb_none_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_lspb_none_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 43, 1};
+static const int ngamsom_lspb_none_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_lspb_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int ngamsom_lspb_drive_pid_rhs_shape_out[] = {6, 1};
-static const int ngamsom_lspb_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int ngamsom_lspb_drive_pid_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_lspb_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int ngamsom_lspb_drive_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_lspb_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 45, 1};
 static const int ngamsom_lspb_drive_pid_tracking_state_shape_out[] = {6, 1};
-static const int ngamsom_lspb_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int ngamsom_lspb_drive_pid_x3_rhs_shape_out[] = {6, 1};
-static const int ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_lspb_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 45, 1};
 static const int ngamsom_lspb_drive_pid_x3_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_lspb_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 35, 1};
+static const int ngamsom_lspb_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 45, 1};
 static const int ngamsom_lspb_drive_pid_x3_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_lspb_drive_pid_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 54, 1};
+static const int ngamsom_lspb_drive_pid_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_lspb_drive_pid_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 54, 1};
+static const int ngamsom_lspb_drive_pid_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_lspb_drive_pid_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 54, 1};
+static const int ngamsom_lspb_drive_pid_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_lspb_drive_pid_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 54, 1};
+static const int ngamsom_lspb_drive_pid_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_lspb_drive_pid_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 54, 1};
+static const int ngamsom_lspb_drive_pid_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
 static const int ngamsom_sinusoid_reference_shape_in[] = {1, 1, 19, 1};
 static const int ngamsom_sinusoid_reference_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_sinusoid_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int ngamsom_sinusoid_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 47, 1};
 static const int ngamsom_sinusoid_pid_rhs_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int ngamsom_sinusoid_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 47, 1};
 static const int ngamsom_sinusoid_pid_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_sinusoid_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 37, 1};
+static const int ngamsom_sinusoid_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 47, 1};
 static const int ngamsom_sinusoid_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_sinusoid_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 37, 1};
+static const int ngamsom_sinusoid_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 47, 1};
 static const int ngamsom_sinusoid_pid_tracking_state_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_sinusoid_pid_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 56, 1};
+static const int ngamsom_sinusoid_pid_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_sinusoid_pid_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 56, 1};
+static const int ngamsom_sinusoid_pid_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_pid_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 56, 1};
+static const int ngamsom_sinusoid_pid_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_sinusoid_pid_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 56, 1};
+static const int ngamsom_sinusoid_pid_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_pid_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 56, 1};
+static const int ngamsom_sinusoid_pid_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_smc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int ngamsom_sinusoid_smc_rhs_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_sinusoid_smc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int ngamsom_sinusoid_smc_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_sinusoid_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 32, 1};
+static const int ngamsom_sinusoid_smc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 42, 1};
 static const int ngamsom_sinusoid_smc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_sinusoid_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int ngamsom_sinusoid_smc_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 51, 1};
+static const int ngamsom_sinusoid_smc_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_sinusoid_smc_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int ngamsom_sinusoid_smc_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_smc_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int ngamsom_sinusoid_smc_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_sinusoid_smc_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int ngamsom_sinusoid_smc_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_smc_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 51, 1};
+static const int ngamsom_sinusoid_smc_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_ctc_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 43, 1};
 static const int ngamsom_sinusoid_ctc_rhs_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int ngamsom_sinusoid_ctc_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 43, 1};
 static const int ngamsom_sinusoid_ctc_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_sinusoid_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 33, 1};
+static const int ngamsom_sinusoid_ctc_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 43, 1};
 static const int ngamsom_sinusoid_ctc_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_sinusoid_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 33, 1};
+static const int ngamsom_sinusoid_ctc_tracking_state_shape_in[] = {1, 1, 2, 1, 43, 1};
 static const int ngamsom_sinusoid_ctc_tracking_state_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int ngamsom_sinusoid_ctc_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 52, 1};
+static const int ngamsom_sinusoid_ctc_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_sinusoid_ctc_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 52, 1};
+static const int ngamsom_sinusoid_ctc_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_ctc_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 52, 1};
+static const int ngamsom_sinusoid_ctc_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_sinusoid_ctc_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 52, 1};
+static const int ngamsom_sinusoid_ctc_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_ctc_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 52, 1};
+static const int ngamsom_sinusoid_ctc_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_none_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
 static const int ngamsom_sinusoid_none_rhs_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int ngamsom_sinusoid_none_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
 static const int ngamsom_sinusoid_none_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_sinusoid_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 25, 1};
+static const int ngamsom_sinusoid_none_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 35, 1};
 static const int ngamsom_sinusoid_none_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_sinusoid_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_none_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 44, 1};
+static const int ngamsom_sinusoid_none_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_sinusoid_none_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 44, 1};
+static const int ngamsom_sinusoid_none_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_none_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 44, 1};
+static const int ngamsom_sinusoid_none_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_sinusoid_none_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 44, 1};
+static const int ngamsom_sinusoid_none_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_none_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 44, 1};
+static const int ngamsom_sinusoid_none_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
+static const int ngamsom_sinusoid_drive_pid_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_sinusoid_drive_pid_rhs_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_sinusoid_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_sinusoid_drive_pid_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_sinusoid_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_tracking_state_shape_in[] = {1, 1, 2, 1, 46, 1};
 static const int ngamsom_sinusoid_drive_pid_tracking_state_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_rhs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_sinusoid_drive_pid_x3_rhs_shape_out[] = {6, 1};
-static const int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_out[] = {6, 6};
-static const int ngamsom_sinusoid_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_outputs_shape_in[] = {1, 1, 6, 1, 2, 1, 46, 1};
 static const int ngamsom_sinusoid_drive_pid_x3_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
-static const int ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 36, 1};
+static const int ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_in[] = {1, 1, 2, 1, 46, 1};
 static const int ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_out[] = {6, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_step_shape_in[] = {1, 1, 2, 1, 12, 1, 55, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_step_shape_out[] = {2, 1, 12, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_rhs_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_rhs_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_rhs_jac_x_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_rhs_jac_x_shape_out[] = {16, 16};
+static const int ngamsom_sinusoid_drive_pid_digital_jump_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_jump_shape_out[] = {16, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_outputs_shape_in[] = {1, 1, 16, 1, 5, 1, 55, 1};
+static const int ngamsom_sinusoid_drive_pid_digital_outputs_shape_out[] = {2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1};
 const scarapid_fn scarapid_functions[] = {
   {"zhang_mass_matrix", zhang_mass_matrix, zhang_mass_matrix_work, 2, 1, zhang_mass_matrix_shape_in, zhang_mass_matrix_shape_out},
   {"zhang_coriolis_matrix", zhang_coriolis_matrix, zhang_coriolis_matrix_work, 3, 1, zhang_coriolis_matrix_shape_in, zhang_coriolis_matrix_shape_out},
@@ -286,16 +486,36 @@ const scarapid_fn scarapid_functions[] = {
   {"zhang_lspb_pid_rhs_jac_x", zhang_lspb_pid_rhs_jac_x, zhang_lspb_pid_rhs_jac_x_work, 4, 1, zhang_lspb_pid_rhs_jac_x_shape_in, zhang_lspb_pid_rhs_jac_x_shape_out},
   {"zhang_lspb_pid_outputs", zhang_lspb_pid_outputs, zhang_lspb_pid_outputs_work, 4, 8, zhang_lspb_pid_outputs_shape_in, zhang_lspb_pid_outputs_shape_out},
   {"zhang_lspb_pid_tracking_state", zhang_lspb_pid_tracking_state, zhang_lspb_pid_tracking_state_work, 3, 1, zhang_lspb_pid_tracking_state_shape_in, zhang_lspb_pid_tracking_state_shape_out},
+  {"zhang_lspb_pid_digital_step", zhang_lspb_pid_digital_step, zhang_lspb_pid_digital_step_work, 4, 2, zhang_lspb_pid_digital_step_shape_in, zhang_lspb_pid_digital_step_shape_out},
+  {"zhang_lspb_pid_digital_rhs", zhang_lspb_pid_digital_rhs, zhang_lspb_pid_digital_rhs_work, 4, 1, zhang_lspb_pid_digital_rhs_shape_in, zhang_lspb_pid_digital_rhs_shape_out},
+  {"zhang_lspb_pid_digital_rhs_jac_x", zhang_lspb_pid_digital_rhs_jac_x, zhang_lspb_pid_digital_rhs_jac_x_work, 4, 1, zhang_lspb_pid_digital_rhs_jac_x_shape_in, zhang_lspb_pid_digital_rhs_jac_x_shape_out},
+  {"zhang_lspb_pid_digital_jump", zhang_lspb_pid_digital_jump, zhang_lspb_pid_digital_jump_work, 4, 1, zhang_lspb_pid_digital_jump_shape_in, zhang_lspb_pid_digital_jump_shape_out},
+  {"zhang_lspb_pid_digital_outputs", zhang_lspb_pid_digital_outputs, zhang_lspb_pid_digital_outputs_work, 4, 9, zhang_lspb_pid_digital_outputs_shape_in, zhang_lspb_pid_digital_outputs_shape_out},
   {"zhang_lspb_smc_rhs", zhang_lspb_smc_rhs, zhang_lspb_smc_rhs_work, 4, 1, zhang_lspb_smc_rhs_shape_in, zhang_lspb_smc_rhs_shape_out},
   {"zhang_lspb_smc_rhs_jac_x", zhang_lspb_smc_rhs_jac_x, zhang_lspb_smc_rhs_jac_x_work, 4, 1, zhang_lspb_smc_rhs_jac_x_shape_in, zhang_lspb_smc_rhs_jac_x_shape_out},
   {"zhang_lspb_smc_outputs", zhang_lspb_smc_outputs, zhang_lspb_smc_outputs_work, 4, 8, zhang_lspb_smc_outputs_shape_in, zhang_lspb_smc_outputs_shape_out},
+  {"zhang_lspb_smc_digital_step", zhang_lspb_smc_digital_step, zhang_lspb_smc_digital_step_work, 4, 2, zhang_lspb_smc_digital_step_shape_in, zhang_lspb_smc_digital_step_shape_out},
+  {"zhang_lspb_smc_digital_rhs", zhang_lspb_smc_digital_rhs, zhang_lspb_smc_digital_rhs_work, 4, 1, zhang_lspb_smc_digital_rhs_shape_in, zhang_lspb_smc_digital_rhs_shape_out},
+  {"zhang_lspb_smc_digital_rhs_jac_x", zhang_lspb_smc_digital_rhs_jac_x, zhang_lspb_smc_digital_rhs_jac_x_work, 4, 1, zhang_lspb_smc_digital_rhs_jac_x_shape_in, zhang_lspb_smc_digital_rhs_jac_x_shape_out},
+  {"zhang_lspb_smc_digital_jump", zhang_lspb_smc_digital_jump, zhang_lspb_smc_digital_jump_work, 4, 1, zhang_lspb_smc_digital_jump_shape_in, zhang_lspb_smc_digital_jump_shape_out},
+  {"zhang_lspb_smc_digital_outputs", zhang_lspb_smc_digital_outputs, zhang_lspb_smc_digital_outputs_work, 4, 9, zhang_lspb_smc_digital_outputs_shape_in, zhang_lspb_smc_digital_outputs_shape_out},
   {"zhang_lspb_ctc_rhs", zhang_lspb_ctc_rhs, zhang_lspb_ctc_rhs_work, 4, 1, zhang_lspb_ctc_rhs_shape_in, zhang_lspb_ctc_rhs_shape_out},
   {"zhang_lspb_ctc_rhs_jac_x", zhang_lspb_ctc_rhs_jac_x, zhang_lspb_ctc_rhs_jac_x_work, 4, 1, zhang_lspb_ctc_rhs_jac_x_shape_in, zhang_lspb_ctc_rhs_jac_x_shape_out},
   {"zhang_lspb_ctc_outputs", zhang_lspb_ctc_outputs, zhang_lspb_ctc_outputs_work, 4, 8, zhang_lspb_ctc_outputs_shape_in, zhang_lspb_ctc_outputs_shape_out},
   {"zhang_lspb_ctc_tracking_state", zhang_lspb_ctc_tracking_state, zhang_lspb_ctc_tracking_state_work, 3, 1, zhang_lspb_ctc_tracking_state_shape_in, zhang_lspb_ctc_tracking_state_shape_out},
+  {"zhang_lspb_ctc_digital_step", zhang_lspb_ctc_digital_step, zhang_lspb_ctc_digital_step_work, 4, 2, zhang_lspb_ctc_digital_step_shape_in, zhang_lspb_ctc_digital_step_shape_out},
+  {"zhang_lspb_ctc_digital_rhs", zhang_lspb_ctc_digital_rhs, zhang_lspb_ctc_digital_rhs_work, 4, 1, zhang_lspb_ctc_digital_rhs_shape_in, zhang_lspb_ctc_digital_rhs_shape_out},
+  {"zhang_lspb_ctc_digital_rhs_jac_x", zhang_lspb_ctc_digital_rhs_jac_x, zhang_lspb_ctc_digital_rhs_jac_x_work, 4, 1, zhang_lspb_ctc_digital_rhs_jac_x_shape_in, zhang_lspb_ctc_digital_rhs_jac_x_shape_out},
+  {"zhang_lspb_ctc_digital_jump", zhang_lspb_ctc_digital_jump, zhang_lspb_ctc_digital_jump_work, 4, 1, zhang_lspb_ctc_digital_jump_shape_in, zhang_lspb_ctc_digital_jump_shape_out},
+  {"zhang_lspb_ctc_digital_outputs", zhang_lspb_ctc_digital_outputs, zhang_lspb_ctc_digital_outputs_work, 4, 9, zhang_lspb_ctc_digital_outputs_shape_in, zhang_lspb_ctc_digital_outputs_shape_out},
   {"zhang_lspb_none_rhs", zhang_lspb_none_rhs, zhang_lspb_none_rhs_work, 4, 1, zhang_lspb_none_rhs_shape_in, zhang_lspb_none_rhs_shape_out},
   {"zhang_lspb_none_rhs_jac_x", zhang_lspb_none_rhs_jac_x, zhang_lspb_none_rhs_jac_x_work, 4, 1, zhang_lspb_none_rhs_jac_x_shape_in, zhang_lspb_none_rhs_jac_x_shape_out},
   {"zhang_lspb_none_outputs", zhang_lspb_none_outputs, zhang_lspb_none_outputs_work, 4, 8, zhang_lspb_none_outputs_shape_in, zhang_lspb_none_outputs_shape_out},
+  {"zhang_lspb_none_digital_step", zhang_lspb_none_digital_step, zhang_lspb_none_digital_step_work, 4, 2, zhang_lspb_none_digital_step_shape_in, zhang_lspb_none_digital_step_shape_out},
+  {"zhang_lspb_none_digital_rhs", zhang_lspb_none_digital_rhs, zhang_lspb_none_digital_rhs_work, 4, 1, zhang_lspb_none_digital_rhs_shape_in, zhang_lspb_none_digital_rhs_shape_out},
+  {"zhang_lspb_none_digital_rhs_jac_x", zhang_lspb_none_digital_rhs_jac_x, zhang_lspb_none_digital_rhs_jac_x_work, 4, 1, zhang_lspb_none_digital_rhs_jac_x_shape_in, zhang_lspb_none_digital_rhs_jac_x_shape_out},
+  {"zhang_lspb_none_digital_jump", zhang_lspb_none_digital_jump, zhang_lspb_none_digital_jump_work, 4, 1, zhang_lspb_none_digital_jump_shape_in, zhang_lspb_none_digital_jump_shape_out},
+  {"zhang_lspb_none_digital_outputs", zhang_lspb_none_digital_outputs, zhang_lspb_none_digital_outputs_work, 4, 9, zhang_lspb_none_digital_outputs_shape_in, zhang_lspb_none_digital_outputs_shape_out},
   {"zhang_lspb_drive_pid_rhs", zhang_lspb_drive_pid_rhs, zhang_lspb_drive_pid_rhs_work, 4, 1, zhang_lspb_drive_pid_rhs_shape_in, zhang_lspb_drive_pid_rhs_shape_out},
   {"zhang_lspb_drive_pid_rhs_jac_x", zhang_lspb_drive_pid_rhs_jac_x, zhang_lspb_drive_pid_rhs_jac_x_work, 4, 1, zhang_lspb_drive_pid_rhs_jac_x_shape_in, zhang_lspb_drive_pid_rhs_jac_x_shape_out},
   {"zhang_lspb_drive_pid_outputs", zhang_lspb_drive_pid_outputs, zhang_lspb_drive_pid_outputs_work, 4, 8, zhang_lspb_drive_pid_outputs_shape_in, zhang_lspb_drive_pid_outputs_shape_out},
@@ -304,21 +524,46 @@ const scarapid_fn scarapid_functions[] = {
   {"zhang_lspb_drive_pid_x3_rhs_jac_x", zhang_lspb_drive_pid_x3_rhs_jac_x, zhang_lspb_drive_pid_x3_rhs_jac_x_work, 4, 1, zhang_lspb_drive_pid_x3_rhs_jac_x_shape_in, zhang_lspb_drive_pid_x3_rhs_jac_x_shape_out},
   {"zhang_lspb_drive_pid_x3_outputs", zhang_lspb_drive_pid_x3_outputs, zhang_lspb_drive_pid_x3_outputs_work, 4, 8, zhang_lspb_drive_pid_x3_outputs_shape_in, zhang_lspb_drive_pid_x3_outputs_shape_out},
   {"zhang_lspb_drive_pid_x3_tracking_state", zhang_lspb_drive_pid_x3_tracking_state, zhang_lspb_drive_pid_x3_tracking_state_work, 3, 1, zhang_lspb_drive_pid_x3_tracking_state_shape_in, zhang_lspb_drive_pid_x3_tracking_state_shape_out},
+  {"zhang_lspb_drive_pid_digital_step", zhang_lspb_drive_pid_digital_step, zhang_lspb_drive_pid_digital_step_work, 4, 2, zhang_lspb_drive_pid_digital_step_shape_in, zhang_lspb_drive_pid_digital_step_shape_out},
+  {"zhang_lspb_drive_pid_digital_rhs", zhang_lspb_drive_pid_digital_rhs, zhang_lspb_drive_pid_digital_rhs_work, 4, 1, zhang_lspb_drive_pid_digital_rhs_shape_in, zhang_lspb_drive_pid_digital_rhs_shape_out},
+  {"zhang_lspb_drive_pid_digital_rhs_jac_x", zhang_lspb_drive_pid_digital_rhs_jac_x, zhang_lspb_drive_pid_digital_rhs_jac_x_work, 4, 1, zhang_lspb_drive_pid_digital_rhs_jac_x_shape_in, zhang_lspb_drive_pid_digital_rhs_jac_x_shape_out},
+  {"zhang_lspb_drive_pid_digital_jump", zhang_lspb_drive_pid_digital_jump, zhang_lspb_drive_pid_digital_jump_work, 4, 1, zhang_lspb_drive_pid_digital_jump_shape_in, zhang_lspb_drive_pid_digital_jump_shape_out},
+  {"zhang_lspb_drive_pid_digital_outputs", zhang_lspb_drive_pid_digital_outputs, zhang_lspb_drive_pid_digital_outputs_work, 4, 9, zhang_lspb_drive_pid_digital_outputs_shape_in, zhang_lspb_drive_pid_digital_outputs_shape_out},
   {"zhang_sinusoid_reference", zhang_sinusoid_reference, zhang_sinusoid_reference_work, 2, 6, zhang_sinusoid_reference_shape_in, zhang_sinusoid_reference_shape_out},
   {"zhang_sinusoid_pid_rhs", zhang_sinusoid_pid_rhs, zhang_sinusoid_pid_rhs_work, 4, 1, zhang_sinusoid_pid_rhs_shape_in, zhang_sinusoid_pid_rhs_shape_out},
   {"zhang_sinusoid_pid_rhs_jac_x", zhang_sinusoid_pid_rhs_jac_x, zhang_sinusoid_pid_rhs_jac_x_work, 4, 1, zhang_sinusoid_pid_rhs_jac_x_shape_in, zhang_sinusoid_pid_rhs_jac_x_shape_out},
   {"zhang_sinusoid_pid_outputs", zhang_sinusoid_pid_outputs, zhang_sinusoid_pid_outputs_work, 4, 8, zhang_sinusoid_pid_outputs_shape_in, zhang_sinusoid_pid_outputs_shape_out},
   {"zhang_sinusoid_pid_tracking_state", zhang_sinusoid_pid_tracking_state, zhang_sinusoid_pid_tracking_state_work, 3, 1, zhang_sinusoid_pid_tracking_state_shape_in, zhang_sinusoid_pid_tracking_state_shape_out},
+  {"zhang_sinusoid_pid_digital_step", zhang_sinusoid_pid_digital_step, zhang_sinusoid_pid_digital_step_work, 4, 2, zhang_sinusoid_pid_digital_step_shape_in, zhang_sinusoid_pid_digital_step_shape_out},
+  {"zhang_sinusoid_pid_digital_rhs", zhang_sinusoid_pid_digital_rhs, zhang_sinusoid_pid_digital_rhs_work, 4, 1, zhang_sinusoid_pid_digital_rhs_shape_in, zhang_sinusoid_pid_digital_rhs_shape_out},
+  {"zhang_sinusoid_pid_digital_rhs_jac_x", zhang_sinusoid_pid_digital_rhs_jac_x, zhang_sinusoid_pid_digital_rhs_jac_x_work, 4, 1, zhang_sinusoid_pid_digital_rhs_jac_x_shape_in, zhang_sinusoid_pid_digital_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_pid_digital_jump", zhang_sinusoid_pid_digital_jump, zhang_sinusoid_pid_digital_jump_work, 4, 1, zhang_sinusoid_pid_digital_jump_shape_in, zhang_sinusoid_pid_digital_jump_shape_out},
+  {"zhang_sinusoid_pid_digital_outputs", zhang_sinusoid_pid_digital_outputs, zhang_sinusoid_pid_digital_outputs_work, 4, 9, zhang_sinusoid_pid_digital_outputs_shape_in, zhang_sinusoid_pid_digital_outputs_shape_out},
   {"zhang_sinusoid_smc_rhs", zhang_sinusoid_smc_rhs, zhang_sinusoid_smc_rhs_work, 4, 1, zhang_sinusoid_smc_rhs_shape_in, zhang_sinusoid_smc_rhs_shape_out},
   {"zhang_sinusoid_smc_rhs_jac_x", zhang_sinusoid_smc_rhs_jac_x, zhang_sinusoid_smc_rhs_jac_x_work, 4, 1, zhang_sinusoid_smc_rhs_jac_x_shape_in, zhang_sinusoid_smc_rhs_jac_x_shape_out},
   {"zhang_sinusoid_smc_outputs", zhang_sinusoid_smc_outputs, zhang_sinusoid_smc_outputs_work, 4, 8, zhang_sinusoid_smc_outputs_shape_in, zhang_sinusoid_smc_outputs_shape_out},
+  {"zhang_sinusoid_smc_digital_step", zhang_sinusoid_smc_digital_step, zhang_sinusoid_smc_digital_step_work, 4, 2, zhang_sinusoid_smc_digital_step_shape_in, zhang_sinusoid_smc_digital_step_shape_out},
+  {"zhang_sinusoid_smc_digital_rhs", zhang_sinusoid_smc_digital_rhs, zhang_sinusoid_smc_digital_rhs_work, 4, 1, zhang_sinusoid_smc_digital_rhs_shape_in, zhang_sinusoid_smc_digital_rhs_shape_out},
+  {"zhang_sinusoid_smc_digital_rhs_jac_x", zhang_sinusoid_smc_digital_rhs_jac_x, zhang_sinusoid_smc_digital_rhs_jac_x_work, 4, 1, zhang_sinusoid_smc_digital_rhs_jac_x_shape_in, zhang_sinusoid_smc_digital_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_smc_digital_jump", zhang_sinusoid_smc_digital_jump, zhang_sinusoid_smc_digital_jump_work, 4, 1, zhang_sinusoid_smc_digital_jump_shape_in, zhang_sinusoid_smc_digital_jump_shape_out},
+  {"zhang_sinusoid_smc_digital_outputs", zhang_sinusoid_smc_digital_outputs, zhang_sinusoid_smc_digital_outputs_work, 4, 9, zhang_sinusoid_smc_digital_outputs_shape_in, zhang_sinusoid_smc_digital_outputs_shape_out},
   {"zhang_sinusoid_ctc_rhs", zhang_sinusoid_ctc_rhs, zhang_sinusoid_ctc_rhs_work, 4, 1, zhang_sinusoid_ctc_rhs_shape_in, zhang_sinusoid_ctc_rhs_shape_out},
   {"zhang_sinusoid_ctc_rhs_jac_x", zhang_sinusoid_ctc_rhs_jac_x, zhang_sinusoid_ctc_rhs_jac_x_work, 4, 1, zhang_sinusoid_ctc_rhs_jac_x_shape_in, zhang_sinusoid_ctc_rhs_jac_x_shape_out},
   {"zhang_sinusoid_ctc_outputs", zhang_sinusoid_ctc_outputs, zhang_sinusoid_ctc_outputs_work, 4, 8, zhang_sinusoid_ctc_outputs_shape_in, zhang_sinusoid_ctc_outputs_shape_out},
   {"zhang_sinusoid_ctc_tracking_state", zhang_sinusoid_ctc_tracking_state, zhang_sinusoid_ctc_tracking_state_work, 3, 1, zhang_sinusoid_ctc_tracking_state_shape_in, zhang_sinusoid_ctc_tracking_state_shape_out},
+  {"zhang_sinusoid_ctc_digital_step", zhang_sinusoid_ctc_digital_step, zhang_sinusoid_ctc_digital_step_work, 4, 2, zhang_sinusoid_ctc_digital_step_shape_in, zhang_sinusoid_ctc_digital_step_shape_out},
+  {"zhang_sinusoid_ctc_digital_rhs", zhang_sinusoid_ctc_digital_rhs, zhang_sinusoid_ctc_digital_rhs_work, 4, 1, zhang_sinusoid_ctc_digital_rhs_shape_in, zhang_sinusoid_ctc_digital_rhs_shape_out},
+  {"zhang_sinusoid_ctc_digital_rhs_jac_x", zhang_sinusoid_ctc_digital_rhs_jac_x, zhang_sinusoid_ctc_digital_rhs_jac_x_work, 4, 1, zhang_sinusoid_ctc_digital_rhs_jac_x_shape_in, zhang_sinusoid_ctc_digital_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_ctc_digital_jump", zhang_sinusoid_ctc_digital_jump, zhang_sinusoid_ctc_digital_jump_work, 4, 1, zhang_sinusoid_ctc_digital_jump_shape_in, zhang_sinusoid_ctc_digital_jump_shape_out},
+  {"zhang_sinusoid_ctc_digital_outputs", zhang_sinusoid_ctc_digital_outputs, zhang_sinusoid_ctc_digital_outputs_work, 4, 9, zhang_sinusoid_ctc_digital_outputs_shape_in, zhang_sinusoid_ctc_digital_outputs_shape_out},
   {"zhang_sinusoid_none_rhs", zhang_sinusoid_none_rhs, zhang_sinusoid_none_rhs_work, 4, 1, zhang_sinusoid_none_rhs_shape_in, zhang_sinusoid_none_rhs_shape_out},
   {"zhang_sinusoid_none_rhs_jac_x", zhang_sinusoid_none_rhs_jac_x, zhang_sinusoid_none_rhs_jac_x_work, 4, 1, zhang_sinusoid_none_rhs_jac_x_shape_in, zhang_sinusoid_none_rhs_jac_x_shape_out},
   {"zhang_sinusoid_none_outputs", zhang_sinusoid_none_outputs, zhang_sinusoid_none_outputs_work, 4, 8, zhang_sinusoid_none_outputs_shape_in, zhang_sinusoid_none_outputs_shape_out},
+  {"zhang_sinusoid_none_digital_step", zhang_sinusoid_none_digital_step, zhang_sinusoid_none_digital_step_work, 4, 2, zhang_sinusoid_none_digital_step_shape_in, zhang_sinusoid_none_digital_step_shape_out},
+  {"zhang_sinusoid_none_digital_rhs", zhang_sinusoid_none_digital_rhs, zhang_sinusoid_none_digital_rhs_work, 4, 1, zhang_sinusoid_none_digital_rhs_shape_in, zhang_sinusoid_none_digital_rhs_shape_out},
+  {"zhang_sinusoid_none_digital_rhs_jac_x", zhang_sinusoid_none_digital_rhs_jac_x, zhang_sinusoid_none_digital_rhs_jac_x_work, 4, 1, zhang_sinusoid_none_digital_rhs_jac_x_shape_in, zhang_sinusoid_none_digital_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_none_digital_jump", zhang_sinusoid_none_digital_jump, zhang_sinusoid_none_digital_jump_work, 4, 1, zhang_sinusoid_none_digital_jump_shape_in, zhang_sinusoid_none_digital_jump_shape_out},
+  {"zhang_sinusoid_none_digital_outputs", zhang_sinusoid_none_digital_outputs, zhang_sinusoid_none_digital_outputs_work, 4, 9, zhang_sinusoid_none_digital_outputs_shape_in, zhang_sinusoid_none_digital_outputs_shape_out},
   {"zhang_sinusoid_drive_pid_rhs", zhang_sinusoid_drive_pid_rhs, zhang_sinusoid_drive_pid_rhs_work, 4, 1, zhang_sinusoid_drive_pid_rhs_shape_in, zhang_sinusoid_drive_pid_rhs_shape_out},
   {"zhang_sinusoid_drive_pid_rhs_jac_x", zhang_sinusoid_drive_pid_rhs_jac_x, zhang_sinusoid_drive_pid_rhs_jac_x_work, 4, 1, zhang_sinusoid_drive_pid_rhs_jac_x_shape_in, zhang_sinusoid_drive_pid_rhs_jac_x_shape_out},
   {"zhang_sinusoid_drive_pid_outputs", zhang_sinusoid_drive_pid_outputs, zhang_sinusoid_drive_pid_outputs_work, 4, 8, zhang_sinusoid_drive_pid_outputs_shape_in, zhang_sinusoid_drive_pid_outputs_shape_out},
@@ -327,6 +572,11 @@ const scarapid_fn scarapid_functions[] = {
   {"zhang_sinusoid_drive_pid_x3_rhs_jac_x", zhang_sinusoid_drive_pid_x3_rhs_jac_x, zhang_sinusoid_drive_pid_x3_rhs_jac_x_work, 4, 1, zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_in, zhang_sinusoid_drive_pid_x3_rhs_jac_x_shape_out},
   {"zhang_sinusoid_drive_pid_x3_outputs", zhang_sinusoid_drive_pid_x3_outputs, zhang_sinusoid_drive_pid_x3_outputs_work, 4, 8, zhang_sinusoid_drive_pid_x3_outputs_shape_in, zhang_sinusoid_drive_pid_x3_outputs_shape_out},
   {"zhang_sinusoid_drive_pid_x3_tracking_state", zhang_sinusoid_drive_pid_x3_tracking_state, zhang_sinusoid_drive_pid_x3_tracking_state_work, 3, 1, zhang_sinusoid_drive_pid_x3_tracking_state_shape_in, zhang_sinusoid_drive_pid_x3_tracking_state_shape_out},
+  {"zhang_sinusoid_drive_pid_digital_step", zhang_sinusoid_drive_pid_digital_step, zhang_sinusoid_drive_pid_digital_step_work, 4, 2, zhang_sinusoid_drive_pid_digital_step_shape_in, zhang_sinusoid_drive_pid_digital_step_shape_out},
+  {"zhang_sinusoid_drive_pid_digital_rhs", zhang_sinusoid_drive_pid_digital_rhs, zhang_sinusoid_drive_pid_digital_rhs_work, 4, 1, zhang_sinusoid_drive_pid_digital_rhs_shape_in, zhang_sinusoid_drive_pid_digital_rhs_shape_out},
+  {"zhang_sinusoid_drive_pid_digital_rhs_jac_x", zhang_sinusoid_drive_pid_digital_rhs_jac_x, zhang_sinusoid_drive_pid_digital_rhs_jac_x_work, 4, 1, zhang_sinusoid_drive_pid_digital_rhs_jac_x_shape_in, zhang_sinusoid_drive_pid_digital_rhs_jac_x_shape_out},
+  {"zhang_sinusoid_drive_pid_digital_jump", zhang_sinusoid_drive_pid_digital_jump, zhang_sinusoid_drive_pid_digital_jump_work, 4, 1, zhang_sinusoid_drive_pid_digital_jump_shape_in, zhang_sinusoid_drive_pid_digital_jump_shape_out},
+  {"zhang_sinusoid_drive_pid_digital_outputs", zhang_sinusoid_drive_pid_digital_outputs, zhang_sinusoid_drive_pid_digital_outputs_work, 4, 9, zhang_sinusoid_drive_pid_digital_outputs_shape_in, zhang_sinusoid_drive_pid_digital_outputs_shape_out},
   {"ngamsom_mass_matrix", ngamsom_mass_matrix, ngamsom_mass_matrix_work, 2, 1, ngamsom_mass_matrix_shape_in, ngamsom_mass_matrix_shape_out},
   {"ngamsom_coriolis_matrix", ngamsom_coriolis_matrix, ngamsom_coriolis_matrix_work, 3, 1, ngamsom_coriolis_matrix_shape_in, ngamsom_coriolis_matrix_shape_out},
   {"ngamsom_gravity", ngamsom_gravity, ngamsom_gravity_work, 2, 1, ngamsom_gravity_shape_in, ngamsom_gravity_shape_out},
@@ -352,16 +602,36 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_lspb_pid_rhs_jac_x", ngamsom_lspb_pid_rhs_jac_x, ngamsom_lspb_pid_rhs_jac_x_work, 4, 1, ngamsom_lspb_pid_rhs_jac_x_shape_in, ngamsom_lspb_pid_rhs_jac_x_shape_out},
   {"ngamsom_lspb_pid_outputs", ngamsom_lspb_pid_outputs, ngamsom_lspb_pid_outputs_work, 4, 8, ngamsom_lspb_pid_outputs_shape_in, ngamsom_lspb_pid_outputs_shape_out},
   {"ngamsom_lspb_pid_tracking_state", ngamsom_lspb_pid_tracking_state, ngamsom_lspb_pid_tracking_state_work, 3, 1, ngamsom_lspb_pid_tracking_state_shape_in, ngamsom_lspb_pid_tracking_state_shape_out},
+  {"ngamsom_lspb_pid_digital_step", ngamsom_lspb_pid_digital_step, ngamsom_lspb_pid_digital_step_work, 4, 2, ngamsom_lspb_pid_digital_step_shape_in, ngamsom_lspb_pid_digital_step_shape_out},
+  {"ngamsom_lspb_pid_digital_rhs", ngamsom_lspb_pid_digital_rhs, ngamsom_lspb_pid_digital_rhs_work, 4, 1, ngamsom_lspb_pid_digital_rhs_shape_in, ngamsom_lspb_pid_digital_rhs_shape_out},
+  {"ngamsom_lspb_pid_digital_rhs_jac_x", ngamsom_lspb_pid_digital_rhs_jac_x, ngamsom_lspb_pid_digital_rhs_jac_x_work, 4, 1, ngamsom_lspb_pid_digital_rhs_jac_x_shape_in, ngamsom_lspb_pid_digital_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_pid_digital_jump", ngamsom_lspb_pid_digital_jump, ngamsom_lspb_pid_digital_jump_work, 4, 1, ngamsom_lspb_pid_digital_jump_shape_in, ngamsom_lspb_pid_digital_jump_shape_out},
+  {"ngamsom_lspb_pid_digital_outputs", ngamsom_lspb_pid_digital_outputs, ngamsom_lspb_pid_digital_outputs_work, 4, 9, ngamsom_lspb_pid_digital_outputs_shape_in, ngamsom_lspb_pid_digital_outputs_shape_out},
   {"ngamsom_lspb_smc_rhs", ngamsom_lspb_smc_rhs, ngamsom_lspb_smc_rhs_work, 4, 1, ngamsom_lspb_smc_rhs_shape_in, ngamsom_lspb_smc_rhs_shape_out},
   {"ngamsom_lspb_smc_rhs_jac_x", ngamsom_lspb_smc_rhs_jac_x, ngamsom_lspb_smc_rhs_jac_x_work, 4, 1, ngamsom_lspb_smc_rhs_jac_x_shape_in, ngamsom_lspb_smc_rhs_jac_x_shape_out},
   {"ngamsom_lspb_smc_outputs", ngamsom_lspb_smc_outputs, ngamsom_lspb_smc_outputs_work, 4, 8, ngamsom_lspb_smc_outputs_shape_in, ngamsom_lspb_smc_outputs_shape_out},
+  {"ngamsom_lspb_smc_digital_step", ngamsom_lspb_smc_digital_step, ngamsom_lspb_smc_digital_step_work, 4, 2, ngamsom_lspb_smc_digital_step_shape_in, ngamsom_lspb_smc_digital_step_shape_out},
+  {"ngamsom_lspb_smc_digital_rhs", ngamsom_lspb_smc_digital_rhs, ngamsom_lspb_smc_digital_rhs_work, 4, 1, ngamsom_lspb_smc_digital_rhs_shape_in, ngamsom_lspb_smc_digital_rhs_shape_out},
+  {"ngamsom_lspb_smc_digital_rhs_jac_x", ngamsom_lspb_smc_digital_rhs_jac_x, ngamsom_lspb_smc_digital_rhs_jac_x_work, 4, 1, ngamsom_lspb_smc_digital_rhs_jac_x_shape_in, ngamsom_lspb_smc_digital_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_smc_digital_jump", ngamsom_lspb_smc_digital_jump, ngamsom_lspb_smc_digital_jump_work, 4, 1, ngamsom_lspb_smc_digital_jump_shape_in, ngamsom_lspb_smc_digital_jump_shape_out},
+  {"ngamsom_lspb_smc_digital_outputs", ngamsom_lspb_smc_digital_outputs, ngamsom_lspb_smc_digital_outputs_work, 4, 9, ngamsom_lspb_smc_digital_outputs_shape_in, ngamsom_lspb_smc_digital_outputs_shape_out},
   {"ngamsom_lspb_ctc_rhs", ngamsom_lspb_ctc_rhs, ngamsom_lspb_ctc_rhs_work, 4, 1, ngamsom_lspb_ctc_rhs_shape_in, ngamsom_lspb_ctc_rhs_shape_out},
   {"ngamsom_lspb_ctc_rhs_jac_x", ngamsom_lspb_ctc_rhs_jac_x, ngamsom_lspb_ctc_rhs_jac_x_work, 4, 1, ngamsom_lspb_ctc_rhs_jac_x_shape_in, ngamsom_lspb_ctc_rhs_jac_x_shape_out},
   {"ngamsom_lspb_ctc_outputs", ngamsom_lspb_ctc_outputs, ngamsom_lspb_ctc_outputs_work, 4, 8, ngamsom_lspb_ctc_outputs_shape_in, ngamsom_lspb_ctc_outputs_shape_out},
   {"ngamsom_lspb_ctc_tracking_state", ngamsom_lspb_ctc_tracking_state, ngamsom_lspb_ctc_tracking_state_work, 3, 1, ngamsom_lspb_ctc_tracking_state_shape_in, ngamsom_lspb_ctc_tracking_state_shape_out},
+  {"ngamsom_lspb_ctc_digital_step", ngamsom_lspb_ctc_digital_step, ngamsom_lspb_ctc_digital_step_work, 4, 2, ngamsom_lspb_ctc_digital_step_shape_in, ngamsom_lspb_ctc_digital_step_shape_out},
+  {"ngamsom_lspb_ctc_digital_rhs", ngamsom_lspb_ctc_digital_rhs, ngamsom_lspb_ctc_digital_rhs_work, 4, 1, ngamsom_lspb_ctc_digital_rhs_shape_in, ngamsom_lspb_ctc_digital_rhs_shape_out},
+  {"ngamsom_lspb_ctc_digital_rhs_jac_x", ngamsom_lspb_ctc_digital_rhs_jac_x, ngamsom_lspb_ctc_digital_rhs_jac_x_work, 4, 1, ngamsom_lspb_ctc_digital_rhs_jac_x_shape_in, ngamsom_lspb_ctc_digital_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_ctc_digital_jump", ngamsom_lspb_ctc_digital_jump, ngamsom_lspb_ctc_digital_jump_work, 4, 1, ngamsom_lspb_ctc_digital_jump_shape_in, ngamsom_lspb_ctc_digital_jump_shape_out},
+  {"ngamsom_lspb_ctc_digital_outputs", ngamsom_lspb_ctc_digital_outputs, ngamsom_lspb_ctc_digital_outputs_work, 4, 9, ngamsom_lspb_ctc_digital_outputs_shape_in, ngamsom_lspb_ctc_digital_outputs_shape_out},
   {"ngamsom_lspb_none_rhs", ngamsom_lspb_none_rhs, ngamsom_lspb_none_rhs_work, 4, 1, ngamsom_lspb_none_rhs_shape_in, ngamsom_lspb_none_rhs_shape_out},
   {"ngamsom_lspb_none_rhs_jac_x", ngamsom_lspb_none_rhs_jac_x, ngamsom_lspb_none_rhs_jac_x_work, 4, 1, ngamsom_lspb_none_rhs_jac_x_shape_in, ngamsom_lspb_none_rhs_jac_x_shape_out},
   {"ngamsom_lspb_none_outputs", ngamsom_lspb_none_outputs, ngamsom_lspb_none_outputs_work, 4, 8, ngamsom_lspb_none_outputs_shape_in, ngamsom_lspb_none_outputs_shape_out},
+  {"ngamsom_lspb_none_digital_step", ngamsom_lspb_none_digital_step, ngamsom_lspb_none_digital_step_work, 4, 2, ngamsom_lspb_none_digital_step_shape_in, ngamsom_lspb_none_digital_step_shape_out},
+  {"ngamsom_lspb_none_digital_rhs", ngamsom_lspb_none_digital_rhs, ngamsom_lspb_none_digital_rhs_work, 4, 1, ngamsom_lspb_none_digital_rhs_shape_in, ngamsom_lspb_none_digital_rhs_shape_out},
+  {"ngamsom_lspb_none_digital_rhs_jac_x", ngamsom_lspb_none_digital_rhs_jac_x, ngamsom_lspb_none_digital_rhs_jac_x_work, 4, 1, ngamsom_lspb_none_digital_rhs_jac_x_shape_in, ngamsom_lspb_none_digital_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_none_digital_jump", ngamsom_lspb_none_digital_jump, ngamsom_lspb_none_digital_jump_work, 4, 1, ngamsom_lspb_none_digital_jump_shape_in, ngamsom_lspb_none_digital_jump_shape_out},
+  {"ngamsom_lspb_none_digital_outputs", ngamsom_lspb_none_digital_outputs, ngamsom_lspb_none_digital_outputs_work, 4, 9, ngamsom_lspb_none_digital_outputs_shape_in, ngamsom_lspb_none_digital_outputs_shape_out},
   {"ngamsom_lspb_drive_pid_rhs", ngamsom_lspb_drive_pid_rhs, ngamsom_lspb_drive_pid_rhs_work, 4, 1, ngamsom_lspb_drive_pid_rhs_shape_in, ngamsom_lspb_drive_pid_rhs_shape_out},
   {"ngamsom_lspb_drive_pid_rhs_jac_x", ngamsom_lspb_drive_pid_rhs_jac_x, ngamsom_lspb_drive_pid_rhs_jac_x_work, 4, 1, ngamsom_lspb_drive_pid_rhs_jac_x_shape_in, ngamsom_lspb_drive_pid_rhs_jac_x_shape_out},
   {"ngamsom_lspb_drive_pid_outputs", ngamsom_lspb_drive_pid_outputs, ngamsom_lspb_drive_pid_outputs_work, 4, 8, ngamsom_lspb_drive_pid_outputs_shape_in, ngamsom_lspb_drive_pid_outputs_shape_out},
@@ -370,21 +640,46 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_lspb_drive_pid_x3_rhs_jac_x", ngamsom_lspb_drive_pid_x3_rhs_jac_x, ngamsom_lspb_drive_pid_x3_rhs_jac_x_work, 4, 1, ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_in, ngamsom_lspb_drive_pid_x3_rhs_jac_x_shape_out},
   {"ngamsom_lspb_drive_pid_x3_outputs", ngamsom_lspb_drive_pid_x3_outputs, ngamsom_lspb_drive_pid_x3_outputs_work, 4, 8, ngamsom_lspb_drive_pid_x3_outputs_shape_in, ngamsom_lspb_drive_pid_x3_outputs_shape_out},
   {"ngamsom_lspb_drive_pid_x3_tracking_state", ngamsom_lspb_drive_pid_x3_tracking_state, ngamsom_lspb_drive_pid_x3_tracking_state_work, 3, 1, ngamsom_lspb_drive_pid_x3_tracking_state_shape_in, ngamsom_lspb_drive_pid_x3_tracking_state_shape_out},
+  {"ngamsom_lspb_drive_pid_digital_step", ngamsom_lspb_drive_pid_digital_step, ngamsom_lspb_drive_pid_digital_step_work, 4, 2, ngamsom_lspb_drive_pid_digital_step_shape_in, ngamsom_lspb_drive_pid_digital_step_shape_out},
+  {"ngamsom_lspb_drive_pid_digital_rhs", ngamsom_lspb_drive_pid_digital_rhs, ngamsom_lspb_drive_pid_digital_rhs_work, 4, 1, ngamsom_lspb_drive_pid_digital_rhs_shape_in, ngamsom_lspb_drive_pid_digital_rhs_shape_out},
+  {"ngamsom_lspb_drive_pid_digital_rhs_jac_x", ngamsom_lspb_drive_pid_digital_rhs_jac_x, ngamsom_lspb_drive_pid_digital_rhs_jac_x_work, 4, 1, ngamsom_lspb_drive_pid_digital_rhs_jac_x_shape_in, ngamsom_lspb_drive_pid_digital_rhs_jac_x_shape_out},
+  {"ngamsom_lspb_drive_pid_digital_jump", ngamsom_lspb_drive_pid_digital_jump, ngamsom_lspb_drive_pid_digital_jump_work, 4, 1, ngamsom_lspb_drive_pid_digital_jump_shape_in, ngamsom_lspb_drive_pid_digital_jump_shape_out},
+  {"ngamsom_lspb_drive_pid_digital_outputs", ngamsom_lspb_drive_pid_digital_outputs, ngamsom_lspb_drive_pid_digital_outputs_work, 4, 9, ngamsom_lspb_drive_pid_digital_outputs_shape_in, ngamsom_lspb_drive_pid_digital_outputs_shape_out},
   {"ngamsom_sinusoid_reference", ngamsom_sinusoid_reference, ngamsom_sinusoid_reference_work, 2, 6, ngamsom_sinusoid_reference_shape_in, ngamsom_sinusoid_reference_shape_out},
   {"ngamsom_sinusoid_pid_rhs", ngamsom_sinusoid_pid_rhs, ngamsom_sinusoid_pid_rhs_work, 4, 1, ngamsom_sinusoid_pid_rhs_shape_in, ngamsom_sinusoid_pid_rhs_shape_out},
   {"ngamsom_sinusoid_pid_rhs_jac_x", ngamsom_sinusoid_pid_rhs_jac_x, ngamsom_sinusoid_pid_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_pid_rhs_jac_x_shape_in, ngamsom_sinusoid_pid_rhs_jac_x_shape_out},
   {"ngamsom_sinusoid_pid_outputs", ngamsom_sinusoid_pid_outputs, ngamsom_sinusoid_pid_outputs_work, 4, 8, ngamsom_sinusoid_pid_outputs_shape_in, ngamsom_sinusoid_pid_outputs_shape_out},
   {"ngamsom_sinusoid_pid_tracking_state", ngamsom_sinusoid_pid_tracking_state, ngamsom_sinusoid_pid_tracking_state_work, 3, 1, ngamsom_sinusoid_pid_tracking_state_shape_in, ngamsom_sinusoid_pid_tracking_state_shape_out},
+  {"ngamsom_sinusoid_pid_digital_step", ngamsom_sinusoid_pid_digital_step, ngamsom_sinusoid_pid_digital_step_work, 4, 2, ngamsom_sinusoid_pid_digital_step_shape_in, ngamsom_sinusoid_pid_digital_step_shape_out},
+  {"ngamsom_sinusoid_pid_digital_rhs", ngamsom_sinusoid_pid_digital_rhs, ngamsom_sinusoid_pid_digital_rhs_work, 4, 1, ngamsom_sinusoid_pid_digital_rhs_shape_in, ngamsom_sinusoid_pid_digital_rhs_shape_out},
+  {"ngamsom_sinusoid_pid_digital_rhs_jac_x", ngamsom_sinusoid_pid_digital_rhs_jac_x, ngamsom_sinusoid_pid_digital_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_pid_digital_rhs_jac_x_shape_in, ngamsom_sinusoid_pid_digital_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_pid_digital_jump", ngamsom_sinusoid_pid_digital_jump, ngamsom_sinusoid_pid_digital_jump_work, 4, 1, ngamsom_sinusoid_pid_digital_jump_shape_in, ngamsom_sinusoid_pid_digital_jump_shape_out},
+  {"ngamsom_sinusoid_pid_digital_outputs", ngamsom_sinusoid_pid_digital_outputs, ngamsom_sinusoid_pid_digital_outputs_work, 4, 9, ngamsom_sinusoid_pid_digital_outputs_shape_in, ngamsom_sinusoid_pid_digital_outputs_shape_out},
   {"ngamsom_sinusoid_smc_rhs", ngamsom_sinusoid_smc_rhs, ngamsom_sinusoid_smc_rhs_work, 4, 1, ngamsom_sinusoid_smc_rhs_shape_in, ngamsom_sinusoid_smc_rhs_shape_out},
   {"ngamsom_sinusoid_smc_rhs_jac_x", ngamsom_sinusoid_smc_rhs_jac_x, ngamsom_sinusoid_smc_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_smc_rhs_jac_x_shape_in, ngamsom_sinusoid_smc_rhs_jac_x_shape_out},
   {"ngamsom_sinusoid_smc_outputs", ngamsom_sinusoid_smc_outputs, ngamsom_sinusoid_smc_outputs_work, 4, 8, ngamsom_sinusoid_smc_outputs_shape_in, ngamsom_sinusoid_smc_outputs_shape_out},
+  {"ngamsom_sinusoid_smc_digital_step", ngamsom_sinusoid_smc_digital_step, ngamsom_sinusoid_smc_digital_step_work, 4, 2, ngamsom_sinusoid_smc_digital_step_shape_in, ngamsom_sinusoid_smc_digital_step_shape_out},
+  {"ngamsom_sinusoid_smc_digital_rhs", ngamsom_sinusoid_smc_digital_rhs, ngamsom_sinusoid_smc_digital_rhs_work, 4, 1, ngamsom_sinusoid_smc_digital_rhs_shape_in, ngamsom_sinusoid_smc_digital_rhs_shape_out},
+  {"ngamsom_sinusoid_smc_digital_rhs_jac_x", ngamsom_sinusoid_smc_digital_rhs_jac_x, ngamsom_sinusoid_smc_digital_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_smc_digital_rhs_jac_x_shape_in, ngamsom_sinusoid_smc_digital_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_smc_digital_jump", ngamsom_sinusoid_smc_digital_jump, ngamsom_sinusoid_smc_digital_jump_work, 4, 1, ngamsom_sinusoid_smc_digital_jump_shape_in, ngamsom_sinusoid_smc_digital_jump_shape_out},
+  {"ngamsom_sinusoid_smc_digital_outputs", ngamsom_sinusoid_smc_digital_outputs, ngamsom_sinusoid_smc_digital_outputs_work, 4, 9, ngamsom_sinusoid_smc_digital_outputs_shape_in, ngamsom_sinusoid_smc_digital_outputs_shape_out},
   {"ngamsom_sinusoid_ctc_rhs", ngamsom_sinusoid_ctc_rhs, ngamsom_sinusoid_ctc_rhs_work, 4, 1, ngamsom_sinusoid_ctc_rhs_shape_in, ngamsom_sinusoid_ctc_rhs_shape_out},
   {"ngamsom_sinusoid_ctc_rhs_jac_x", ngamsom_sinusoid_ctc_rhs_jac_x, ngamsom_sinusoid_ctc_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_ctc_rhs_jac_x_shape_in, ngamsom_sinusoid_ctc_rhs_jac_x_shape_out},
   {"ngamsom_sinusoid_ctc_outputs", ngamsom_sinusoid_ctc_outputs, ngamsom_sinusoid_ctc_outputs_work, 4, 8, ngamsom_sinusoid_ctc_outputs_shape_in, ngamsom_sinusoid_ctc_outputs_shape_out},
   {"ngamsom_sinusoid_ctc_tracking_state", ngamsom_sinusoid_ctc_tracking_state, ngamsom_sinusoid_ctc_tracking_state_work, 3, 1, ngamsom_sinusoid_ctc_tracking_state_shape_in, ngamsom_sinusoid_ctc_tracking_state_shape_out},
+  {"ngamsom_sinusoid_ctc_digital_step", ngamsom_sinusoid_ctc_digital_step, ngamsom_sinusoid_ctc_digital_step_work, 4, 2, ngamsom_sinusoid_ctc_digital_step_shape_in, ngamsom_sinusoid_ctc_digital_step_shape_out},
+  {"ngamsom_sinusoid_ctc_digital_rhs", ngamsom_sinusoid_ctc_digital_rhs, ngamsom_sinusoid_ctc_digital_rhs_work, 4, 1, ngamsom_sinusoid_ctc_digital_rhs_shape_in, ngamsom_sinusoid_ctc_digital_rhs_shape_out},
+  {"ngamsom_sinusoid_ctc_digital_rhs_jac_x", ngamsom_sinusoid_ctc_digital_rhs_jac_x, ngamsom_sinusoid_ctc_digital_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_ctc_digital_rhs_jac_x_shape_in, ngamsom_sinusoid_ctc_digital_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_ctc_digital_jump", ngamsom_sinusoid_ctc_digital_jump, ngamsom_sinusoid_ctc_digital_jump_work, 4, 1, ngamsom_sinusoid_ctc_digital_jump_shape_in, ngamsom_sinusoid_ctc_digital_jump_shape_out},
+  {"ngamsom_sinusoid_ctc_digital_outputs", ngamsom_sinusoid_ctc_digital_outputs, ngamsom_sinusoid_ctc_digital_outputs_work, 4, 9, ngamsom_sinusoid_ctc_digital_outputs_shape_in, ngamsom_sinusoid_ctc_digital_outputs_shape_out},
   {"ngamsom_sinusoid_none_rhs", ngamsom_sinusoid_none_rhs, ngamsom_sinusoid_none_rhs_work, 4, 1, ngamsom_sinusoid_none_rhs_shape_in, ngamsom_sinusoid_none_rhs_shape_out},
   {"ngamsom_sinusoid_none_rhs_jac_x", ngamsom_sinusoid_none_rhs_jac_x, ngamsom_sinusoid_none_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_none_rhs_jac_x_shape_in, ngamsom_sinusoid_none_rhs_jac_x_shape_out},
   {"ngamsom_sinusoid_none_outputs", ngamsom_sinusoid_none_outputs, ngamsom_sinusoid_none_outputs_work, 4, 8, ngamsom_sinusoid_none_outputs_shape_in, ngamsom_sinusoid_none_outputs_shape_out},
+  {"ngamsom_sinusoid_none_digital_step", ngamsom_sinusoid_none_digital_step, ngamsom_sinusoid_none_digital_step_work, 4, 2, ngamsom_sinusoid_none_digital_step_shape_in, ngamsom_sinusoid_none_digital_step_shape_out},
+  {"ngamsom_sinusoid_none_digital_rhs", ngamsom_sinusoid_none_digital_rhs, ngamsom_sinusoid_none_digital_rhs_work, 4, 1, ngamsom_sinusoid_none_digital_rhs_shape_in, ngamsom_sinusoid_none_digital_rhs_shape_out},
+  {"ngamsom_sinusoid_none_digital_rhs_jac_x", ngamsom_sinusoid_none_digital_rhs_jac_x, ngamsom_sinusoid_none_digital_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_none_digital_rhs_jac_x_shape_in, ngamsom_sinusoid_none_digital_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_none_digital_jump", ngamsom_sinusoid_none_digital_jump, ngamsom_sinusoid_none_digital_jump_work, 4, 1, ngamsom_sinusoid_none_digital_jump_shape_in, ngamsom_sinusoid_none_digital_jump_shape_out},
+  {"ngamsom_sinusoid_none_digital_outputs", ngamsom_sinusoid_none_digital_outputs, ngamsom_sinusoid_none_digital_outputs_work, 4, 9, ngamsom_sinusoid_none_digital_outputs_shape_in, ngamsom_sinusoid_none_digital_outputs_shape_out},
   {"ngamsom_sinusoid_drive_pid_rhs", ngamsom_sinusoid_drive_pid_rhs, ngamsom_sinusoid_drive_pid_rhs_work, 4, 1, ngamsom_sinusoid_drive_pid_rhs_shape_in, ngamsom_sinusoid_drive_pid_rhs_shape_out},
   {"ngamsom_sinusoid_drive_pid_rhs_jac_x", ngamsom_sinusoid_drive_pid_rhs_jac_x, ngamsom_sinusoid_drive_pid_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_in, ngamsom_sinusoid_drive_pid_rhs_jac_x_shape_out},
   {"ngamsom_sinusoid_drive_pid_outputs", ngamsom_sinusoid_drive_pid_outputs, ngamsom_sinusoid_drive_pid_outputs_work, 4, 8, ngamsom_sinusoid_drive_pid_outputs_shape_in, ngamsom_sinusoid_drive_pid_outputs_shape_out},
@@ -393,5 +688,10 @@ const scarapid_fn scarapid_functions[] = {
   {"ngamsom_sinusoid_drive_pid_x3_rhs_jac_x", ngamsom_sinusoid_drive_pid_x3_rhs_jac_x, ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_in, ngamsom_sinusoid_drive_pid_x3_rhs_jac_x_shape_out},
   {"ngamsom_sinusoid_drive_pid_x3_outputs", ngamsom_sinusoid_drive_pid_x3_outputs, ngamsom_sinusoid_drive_pid_x3_outputs_work, 4, 8, ngamsom_sinusoid_drive_pid_x3_outputs_shape_in, ngamsom_sinusoid_drive_pid_x3_outputs_shape_out},
   {"ngamsom_sinusoid_drive_pid_x3_tracking_state", ngamsom_sinusoid_drive_pid_x3_tracking_state, ngamsom_sinusoid_drive_pid_x3_tracking_state_work, 3, 1, ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_in, ngamsom_sinusoid_drive_pid_x3_tracking_state_shape_out},
+  {"ngamsom_sinusoid_drive_pid_digital_step", ngamsom_sinusoid_drive_pid_digital_step, ngamsom_sinusoid_drive_pid_digital_step_work, 4, 2, ngamsom_sinusoid_drive_pid_digital_step_shape_in, ngamsom_sinusoid_drive_pid_digital_step_shape_out},
+  {"ngamsom_sinusoid_drive_pid_digital_rhs", ngamsom_sinusoid_drive_pid_digital_rhs, ngamsom_sinusoid_drive_pid_digital_rhs_work, 4, 1, ngamsom_sinusoid_drive_pid_digital_rhs_shape_in, ngamsom_sinusoid_drive_pid_digital_rhs_shape_out},
+  {"ngamsom_sinusoid_drive_pid_digital_rhs_jac_x", ngamsom_sinusoid_drive_pid_digital_rhs_jac_x, ngamsom_sinusoid_drive_pid_digital_rhs_jac_x_work, 4, 1, ngamsom_sinusoid_drive_pid_digital_rhs_jac_x_shape_in, ngamsom_sinusoid_drive_pid_digital_rhs_jac_x_shape_out},
+  {"ngamsom_sinusoid_drive_pid_digital_jump", ngamsom_sinusoid_drive_pid_digital_jump, ngamsom_sinusoid_drive_pid_digital_jump_work, 4, 1, ngamsom_sinusoid_drive_pid_digital_jump_shape_in, ngamsom_sinusoid_drive_pid_digital_jump_shape_out},
+  {"ngamsom_sinusoid_drive_pid_digital_outputs", ngamsom_sinusoid_drive_pid_digital_outputs, ngamsom_sinusoid_drive_pid_digital_outputs_work, 4, 9, ngamsom_sinusoid_drive_pid_digital_outputs_shape_in, ngamsom_sinusoid_drive_pid_digital_outputs_shape_out},
 };
-const int scarapid_n_functions = 130;
+const int scarapid_n_functions = 230;

@@ -431,6 +431,96 @@ int zhang_lspb_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 #define zhang_lspb_pid_tracking_state_SZ_RES 1
 #define zhang_lspb_pid_tracking_state_SZ_IW 0
 #define zhang_lspb_pid_tracking_state_SZ_W 0
+int zhang_lspb_pid_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_digital_step_checkout(void);
+void zhang_lspb_pid_digital_step_release(int mem);
+void zhang_lspb_pid_digital_step_incref(void);
+void zhang_lspb_pid_digital_step_decref(void);
+casadi_int zhang_lspb_pid_digital_step_n_in(void);
+casadi_int zhang_lspb_pid_digital_step_n_out(void);
+casadi_real zhang_lspb_pid_digital_step_default_in(casadi_int i);
+const char* zhang_lspb_pid_digital_step_name_in(casadi_int i);
+const char* zhang_lspb_pid_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_step_sparsity_out(casadi_int i);
+int zhang_lspb_pid_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_digital_step_SZ_ARG 4
+#define zhang_lspb_pid_digital_step_SZ_RES 2
+#define zhang_lspb_pid_digital_step_SZ_IW 0
+#define zhang_lspb_pid_digital_step_SZ_W 0
+int zhang_lspb_pid_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_digital_rhs_checkout(void);
+void zhang_lspb_pid_digital_rhs_release(int mem);
+void zhang_lspb_pid_digital_rhs_incref(void);
+void zhang_lspb_pid_digital_rhs_decref(void);
+casadi_int zhang_lspb_pid_digital_rhs_n_in(void);
+casadi_int zhang_lspb_pid_digital_rhs_n_out(void);
+casadi_real zhang_lspb_pid_digital_rhs_default_in(casadi_int i);
+const char* zhang_lspb_pid_digital_rhs_name_in(casadi_int i);
+const char* zhang_lspb_pid_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_pid_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_digital_rhs_SZ_ARG 4
+#define zhang_lspb_pid_digital_rhs_SZ_RES 1
+#define zhang_lspb_pid_digital_rhs_SZ_IW 0
+#define zhang_lspb_pid_digital_rhs_SZ_W 0
+int zhang_lspb_pid_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_digital_rhs_jac_x_checkout(void);
+void zhang_lspb_pid_digital_rhs_jac_x_release(int mem);
+void zhang_lspb_pid_digital_rhs_jac_x_incref(void);
+void zhang_lspb_pid_digital_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_pid_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_pid_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_pid_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_pid_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_pid_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_pid_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_pid_digital_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_pid_digital_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_pid_digital_rhs_jac_x_SZ_W 0
+int zhang_lspb_pid_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_digital_jump_checkout(void);
+void zhang_lspb_pid_digital_jump_release(int mem);
+void zhang_lspb_pid_digital_jump_incref(void);
+void zhang_lspb_pid_digital_jump_decref(void);
+casadi_int zhang_lspb_pid_digital_jump_n_in(void);
+casadi_int zhang_lspb_pid_digital_jump_n_out(void);
+casadi_real zhang_lspb_pid_digital_jump_default_in(casadi_int i);
+const char* zhang_lspb_pid_digital_jump_name_in(casadi_int i);
+const char* zhang_lspb_pid_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_jump_sparsity_out(casadi_int i);
+int zhang_lspb_pid_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_digital_jump_SZ_ARG 4
+#define zhang_lspb_pid_digital_jump_SZ_RES 1
+#define zhang_lspb_pid_digital_jump_SZ_IW 0
+#define zhang_lspb_pid_digital_jump_SZ_W 0
+int zhang_lspb_pid_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_pid_digital_outputs_checkout(void);
+void zhang_lspb_pid_digital_outputs_release(int mem);
+void zhang_lspb_pid_digital_outputs_incref(void);
+void zhang_lspb_pid_digital_outputs_decref(void);
+casadi_int zhang_lspb_pid_digital_outputs_n_in(void);
+casadi_int zhang_lspb_pid_digital_outputs_n_out(void);
+casadi_real zhang_lspb_pid_digital_outputs_default_in(casadi_int i);
+const char* zhang_lspb_pid_digital_outputs_name_in(casadi_int i);
+const char* zhang_lspb_pid_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_pid_digital_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_pid_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_pid_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_pid_digital_outputs_SZ_ARG 4
+#define zhang_lspb_pid_digital_outputs_SZ_RES 9
+#define zhang_lspb_pid_digital_outputs_SZ_IW 0
+#define zhang_lspb_pid_digital_outputs_SZ_W 0
 int zhang_lspb_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_lspb_smc_rhs_checkout(void);
 void zhang_lspb_smc_rhs_release(int mem);
@@ -485,6 +575,96 @@ int zhang_lspb_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define zhang_lspb_smc_outputs_SZ_RES 8
 #define zhang_lspb_smc_outputs_SZ_IW 0
 #define zhang_lspb_smc_outputs_SZ_W 0
+int zhang_lspb_smc_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_smc_digital_step_checkout(void);
+void zhang_lspb_smc_digital_step_release(int mem);
+void zhang_lspb_smc_digital_step_incref(void);
+void zhang_lspb_smc_digital_step_decref(void);
+casadi_int zhang_lspb_smc_digital_step_n_in(void);
+casadi_int zhang_lspb_smc_digital_step_n_out(void);
+casadi_real zhang_lspb_smc_digital_step_default_in(casadi_int i);
+const char* zhang_lspb_smc_digital_step_name_in(casadi_int i);
+const char* zhang_lspb_smc_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_step_sparsity_out(casadi_int i);
+int zhang_lspb_smc_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_smc_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_smc_digital_step_SZ_ARG 4
+#define zhang_lspb_smc_digital_step_SZ_RES 2
+#define zhang_lspb_smc_digital_step_SZ_IW 0
+#define zhang_lspb_smc_digital_step_SZ_W 0
+int zhang_lspb_smc_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_smc_digital_rhs_checkout(void);
+void zhang_lspb_smc_digital_rhs_release(int mem);
+void zhang_lspb_smc_digital_rhs_incref(void);
+void zhang_lspb_smc_digital_rhs_decref(void);
+casadi_int zhang_lspb_smc_digital_rhs_n_in(void);
+casadi_int zhang_lspb_smc_digital_rhs_n_out(void);
+casadi_real zhang_lspb_smc_digital_rhs_default_in(casadi_int i);
+const char* zhang_lspb_smc_digital_rhs_name_in(casadi_int i);
+const char* zhang_lspb_smc_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_smc_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_smc_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_smc_digital_rhs_SZ_ARG 4
+#define zhang_lspb_smc_digital_rhs_SZ_RES 1
+#define zhang_lspb_smc_digital_rhs_SZ_IW 0
+#define zhang_lspb_smc_digital_rhs_SZ_W 0
+int zhang_lspb_smc_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_smc_digital_rhs_jac_x_checkout(void);
+void zhang_lspb_smc_digital_rhs_jac_x_release(int mem);
+void zhang_lspb_smc_digital_rhs_jac_x_incref(void);
+void zhang_lspb_smc_digital_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_smc_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_smc_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_smc_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_smc_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_smc_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_smc_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_smc_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_smc_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_smc_digital_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_smc_digital_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_smc_digital_rhs_jac_x_SZ_W 0
+int zhang_lspb_smc_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_smc_digital_jump_checkout(void);
+void zhang_lspb_smc_digital_jump_release(int mem);
+void zhang_lspb_smc_digital_jump_incref(void);
+void zhang_lspb_smc_digital_jump_decref(void);
+casadi_int zhang_lspb_smc_digital_jump_n_in(void);
+casadi_int zhang_lspb_smc_digital_jump_n_out(void);
+casadi_real zhang_lspb_smc_digital_jump_default_in(casadi_int i);
+const char* zhang_lspb_smc_digital_jump_name_in(casadi_int i);
+const char* zhang_lspb_smc_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_jump_sparsity_out(casadi_int i);
+int zhang_lspb_smc_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_smc_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_smc_digital_jump_SZ_ARG 4
+#define zhang_lspb_smc_digital_jump_SZ_RES 1
+#define zhang_lspb_smc_digital_jump_SZ_IW 0
+#define zhang_lspb_smc_digital_jump_SZ_W 0
+int zhang_lspb_smc_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_smc_digital_outputs_checkout(void);
+void zhang_lspb_smc_digital_outputs_release(int mem);
+void zhang_lspb_smc_digital_outputs_incref(void);
+void zhang_lspb_smc_digital_outputs_decref(void);
+casadi_int zhang_lspb_smc_digital_outputs_n_in(void);
+casadi_int zhang_lspb_smc_digital_outputs_n_out(void);
+casadi_real zhang_lspb_smc_digital_outputs_default_in(casadi_int i);
+const char* zhang_lspb_smc_digital_outputs_name_in(casadi_int i);
+const char* zhang_lspb_smc_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_smc_digital_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_smc_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_smc_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_smc_digital_outputs_SZ_ARG 4
+#define zhang_lspb_smc_digital_outputs_SZ_RES 9
+#define zhang_lspb_smc_digital_outputs_SZ_IW 0
+#define zhang_lspb_smc_digital_outputs_SZ_W 0
 int zhang_lspb_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_lspb_ctc_rhs_checkout(void);
 void zhang_lspb_ctc_rhs_release(int mem);
@@ -557,6 +737,96 @@ int zhang_lspb_ctc_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 #define zhang_lspb_ctc_tracking_state_SZ_RES 1
 #define zhang_lspb_ctc_tracking_state_SZ_IW 0
 #define zhang_lspb_ctc_tracking_state_SZ_W 0
+int zhang_lspb_ctc_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_digital_step_checkout(void);
+void zhang_lspb_ctc_digital_step_release(int mem);
+void zhang_lspb_ctc_digital_step_incref(void);
+void zhang_lspb_ctc_digital_step_decref(void);
+casadi_int zhang_lspb_ctc_digital_step_n_in(void);
+casadi_int zhang_lspb_ctc_digital_step_n_out(void);
+casadi_real zhang_lspb_ctc_digital_step_default_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_step_name_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_step_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_digital_step_SZ_ARG 4
+#define zhang_lspb_ctc_digital_step_SZ_RES 2
+#define zhang_lspb_ctc_digital_step_SZ_IW 0
+#define zhang_lspb_ctc_digital_step_SZ_W 0
+int zhang_lspb_ctc_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_digital_rhs_checkout(void);
+void zhang_lspb_ctc_digital_rhs_release(int mem);
+void zhang_lspb_ctc_digital_rhs_incref(void);
+void zhang_lspb_ctc_digital_rhs_decref(void);
+casadi_int zhang_lspb_ctc_digital_rhs_n_in(void);
+casadi_int zhang_lspb_ctc_digital_rhs_n_out(void);
+casadi_real zhang_lspb_ctc_digital_rhs_default_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_rhs_name_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_digital_rhs_SZ_ARG 4
+#define zhang_lspb_ctc_digital_rhs_SZ_RES 1
+#define zhang_lspb_ctc_digital_rhs_SZ_IW 0
+#define zhang_lspb_ctc_digital_rhs_SZ_W 0
+int zhang_lspb_ctc_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_digital_rhs_jac_x_checkout(void);
+void zhang_lspb_ctc_digital_rhs_jac_x_release(int mem);
+void zhang_lspb_ctc_digital_rhs_jac_x_incref(void);
+void zhang_lspb_ctc_digital_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_ctc_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_ctc_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_ctc_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_ctc_digital_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_ctc_digital_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_ctc_digital_rhs_jac_x_SZ_W 0
+int zhang_lspb_ctc_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_digital_jump_checkout(void);
+void zhang_lspb_ctc_digital_jump_release(int mem);
+void zhang_lspb_ctc_digital_jump_incref(void);
+void zhang_lspb_ctc_digital_jump_decref(void);
+casadi_int zhang_lspb_ctc_digital_jump_n_in(void);
+casadi_int zhang_lspb_ctc_digital_jump_n_out(void);
+casadi_real zhang_lspb_ctc_digital_jump_default_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_jump_name_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_jump_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_digital_jump_SZ_ARG 4
+#define zhang_lspb_ctc_digital_jump_SZ_RES 1
+#define zhang_lspb_ctc_digital_jump_SZ_IW 0
+#define zhang_lspb_ctc_digital_jump_SZ_W 0
+int zhang_lspb_ctc_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_ctc_digital_outputs_checkout(void);
+void zhang_lspb_ctc_digital_outputs_release(int mem);
+void zhang_lspb_ctc_digital_outputs_incref(void);
+void zhang_lspb_ctc_digital_outputs_decref(void);
+casadi_int zhang_lspb_ctc_digital_outputs_n_in(void);
+casadi_int zhang_lspb_ctc_digital_outputs_n_out(void);
+casadi_real zhang_lspb_ctc_digital_outputs_default_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_outputs_name_in(casadi_int i);
+const char* zhang_lspb_ctc_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_ctc_digital_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_ctc_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_ctc_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_ctc_digital_outputs_SZ_ARG 4
+#define zhang_lspb_ctc_digital_outputs_SZ_RES 9
+#define zhang_lspb_ctc_digital_outputs_SZ_IW 0
+#define zhang_lspb_ctc_digital_outputs_SZ_W 0
 int zhang_lspb_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_lspb_none_rhs_checkout(void);
 void zhang_lspb_none_rhs_release(int mem);
@@ -611,6 +881,96 @@ int zhang_lspb_none_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define zhang_lspb_none_outputs_SZ_RES 8
 #define zhang_lspb_none_outputs_SZ_IW 0
 #define zhang_lspb_none_outputs_SZ_W 0
+int zhang_lspb_none_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_none_digital_step_checkout(void);
+void zhang_lspb_none_digital_step_release(int mem);
+void zhang_lspb_none_digital_step_incref(void);
+void zhang_lspb_none_digital_step_decref(void);
+casadi_int zhang_lspb_none_digital_step_n_in(void);
+casadi_int zhang_lspb_none_digital_step_n_out(void);
+casadi_real zhang_lspb_none_digital_step_default_in(casadi_int i);
+const char* zhang_lspb_none_digital_step_name_in(casadi_int i);
+const char* zhang_lspb_none_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_step_sparsity_out(casadi_int i);
+int zhang_lspb_none_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_none_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_none_digital_step_SZ_ARG 4
+#define zhang_lspb_none_digital_step_SZ_RES 2
+#define zhang_lspb_none_digital_step_SZ_IW 0
+#define zhang_lspb_none_digital_step_SZ_W 0
+int zhang_lspb_none_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_none_digital_rhs_checkout(void);
+void zhang_lspb_none_digital_rhs_release(int mem);
+void zhang_lspb_none_digital_rhs_incref(void);
+void zhang_lspb_none_digital_rhs_decref(void);
+casadi_int zhang_lspb_none_digital_rhs_n_in(void);
+casadi_int zhang_lspb_none_digital_rhs_n_out(void);
+casadi_real zhang_lspb_none_digital_rhs_default_in(casadi_int i);
+const char* zhang_lspb_none_digital_rhs_name_in(casadi_int i);
+const char* zhang_lspb_none_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_none_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_none_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_none_digital_rhs_SZ_ARG 4
+#define zhang_lspb_none_digital_rhs_SZ_RES 1
+#define zhang_lspb_none_digital_rhs_SZ_IW 0
+#define zhang_lspb_none_digital_rhs_SZ_W 0
+int zhang_lspb_none_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_none_digital_rhs_jac_x_checkout(void);
+void zhang_lspb_none_digital_rhs_jac_x_release(int mem);
+void zhang_lspb_none_digital_rhs_jac_x_incref(void);
+void zhang_lspb_none_digital_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_none_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_none_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_none_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_none_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_none_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_none_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_none_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_none_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_none_digital_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_none_digital_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_none_digital_rhs_jac_x_SZ_W 0
+int zhang_lspb_none_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_none_digital_jump_checkout(void);
+void zhang_lspb_none_digital_jump_release(int mem);
+void zhang_lspb_none_digital_jump_incref(void);
+void zhang_lspb_none_digital_jump_decref(void);
+casadi_int zhang_lspb_none_digital_jump_n_in(void);
+casadi_int zhang_lspb_none_digital_jump_n_out(void);
+casadi_real zhang_lspb_none_digital_jump_default_in(casadi_int i);
+const char* zhang_lspb_none_digital_jump_name_in(casadi_int i);
+const char* zhang_lspb_none_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_jump_sparsity_out(casadi_int i);
+int zhang_lspb_none_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_none_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_none_digital_jump_SZ_ARG 4
+#define zhang_lspb_none_digital_jump_SZ_RES 1
+#define zhang_lspb_none_digital_jump_SZ_IW 0
+#define zhang_lspb_none_digital_jump_SZ_W 0
+int zhang_lspb_none_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_none_digital_outputs_checkout(void);
+void zhang_lspb_none_digital_outputs_release(int mem);
+void zhang_lspb_none_digital_outputs_incref(void);
+void zhang_lspb_none_digital_outputs_decref(void);
+casadi_int zhang_lspb_none_digital_outputs_n_in(void);
+casadi_int zhang_lspb_none_digital_outputs_n_out(void);
+casadi_real zhang_lspb_none_digital_outputs_default_in(casadi_int i);
+const char* zhang_lspb_none_digital_outputs_name_in(casadi_int i);
+const char* zhang_lspb_none_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_none_digital_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_none_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_none_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_none_digital_outputs_SZ_ARG 4
+#define zhang_lspb_none_digital_outputs_SZ_RES 9
+#define zhang_lspb_none_digital_outputs_SZ_IW 0
+#define zhang_lspb_none_digital_outputs_SZ_W 0
 int zhang_lspb_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_lspb_drive_pid_rhs_checkout(void);
 void zhang_lspb_drive_pid_rhs_release(int mem);
@@ -755,6 +1115,96 @@ int zhang_lspb_drive_pid_x3_tracking_state_work_bytes(casadi_int *sz_arg, casadi
 #define zhang_lspb_drive_pid_x3_tracking_state_SZ_RES 1
 #define zhang_lspb_drive_pid_x3_tracking_state_SZ_IW 0
 #define zhang_lspb_drive_pid_x3_tracking_state_SZ_W 0
+int zhang_lspb_drive_pid_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_digital_step_checkout(void);
+void zhang_lspb_drive_pid_digital_step_release(int mem);
+void zhang_lspb_drive_pid_digital_step_incref(void);
+void zhang_lspb_drive_pid_digital_step_decref(void);
+casadi_int zhang_lspb_drive_pid_digital_step_n_in(void);
+casadi_int zhang_lspb_drive_pid_digital_step_n_out(void);
+casadi_real zhang_lspb_drive_pid_digital_step_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_step_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_step_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_digital_step_SZ_ARG 4
+#define zhang_lspb_drive_pid_digital_step_SZ_RES 2
+#define zhang_lspb_drive_pid_digital_step_SZ_IW 0
+#define zhang_lspb_drive_pid_digital_step_SZ_W 0
+int zhang_lspb_drive_pid_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_digital_rhs_checkout(void);
+void zhang_lspb_drive_pid_digital_rhs_release(int mem);
+void zhang_lspb_drive_pid_digital_rhs_incref(void);
+void zhang_lspb_drive_pid_digital_rhs_decref(void);
+casadi_int zhang_lspb_drive_pid_digital_rhs_n_in(void);
+casadi_int zhang_lspb_drive_pid_digital_rhs_n_out(void);
+casadi_real zhang_lspb_drive_pid_digital_rhs_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_rhs_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_rhs_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_digital_rhs_SZ_ARG 4
+#define zhang_lspb_drive_pid_digital_rhs_SZ_RES 1
+#define zhang_lspb_drive_pid_digital_rhs_SZ_IW 0
+#define zhang_lspb_drive_pid_digital_rhs_SZ_W 0
+int zhang_lspb_drive_pid_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_digital_rhs_jac_x_checkout(void);
+void zhang_lspb_drive_pid_digital_rhs_jac_x_release(int mem);
+void zhang_lspb_drive_pid_digital_rhs_jac_x_incref(void);
+void zhang_lspb_drive_pid_digital_rhs_jac_x_decref(void);
+casadi_int zhang_lspb_drive_pid_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_lspb_drive_pid_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_lspb_drive_pid_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_lspb_drive_pid_digital_rhs_jac_x_SZ_RES 1
+#define zhang_lspb_drive_pid_digital_rhs_jac_x_SZ_IW 0
+#define zhang_lspb_drive_pid_digital_rhs_jac_x_SZ_W 0
+int zhang_lspb_drive_pid_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_digital_jump_checkout(void);
+void zhang_lspb_drive_pid_digital_jump_release(int mem);
+void zhang_lspb_drive_pid_digital_jump_incref(void);
+void zhang_lspb_drive_pid_digital_jump_decref(void);
+casadi_int zhang_lspb_drive_pid_digital_jump_n_in(void);
+casadi_int zhang_lspb_drive_pid_digital_jump_n_out(void);
+casadi_real zhang_lspb_drive_pid_digital_jump_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_jump_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_jump_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_digital_jump_SZ_ARG 4
+#define zhang_lspb_drive_pid_digital_jump_SZ_RES 1
+#define zhang_lspb_drive_pid_digital_jump_SZ_IW 0
+#define zhang_lspb_drive_pid_digital_jump_SZ_W 0
+int zhang_lspb_drive_pid_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_lspb_drive_pid_digital_outputs_checkout(void);
+void zhang_lspb_drive_pid_digital_outputs_release(int mem);
+void zhang_lspb_drive_pid_digital_outputs_incref(void);
+void zhang_lspb_drive_pid_digital_outputs_decref(void);
+casadi_int zhang_lspb_drive_pid_digital_outputs_n_in(void);
+casadi_int zhang_lspb_drive_pid_digital_outputs_n_out(void);
+casadi_real zhang_lspb_drive_pid_digital_outputs_default_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_outputs_name_in(casadi_int i);
+const char* zhang_lspb_drive_pid_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_lspb_drive_pid_digital_outputs_sparsity_out(casadi_int i);
+int zhang_lspb_drive_pid_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_lspb_drive_pid_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_lspb_drive_pid_digital_outputs_SZ_ARG 4
+#define zhang_lspb_drive_pid_digital_outputs_SZ_RES 9
+#define zhang_lspb_drive_pid_digital_outputs_SZ_IW 0
+#define zhang_lspb_drive_pid_digital_outputs_SZ_W 0
 int zhang_sinusoid_reference(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_sinusoid_reference_checkout(void);
 void zhang_sinusoid_reference_release(int mem);
@@ -845,6 +1295,96 @@ int zhang_sinusoid_pid_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int*
 #define zhang_sinusoid_pid_tracking_state_SZ_RES 1
 #define zhang_sinusoid_pid_tracking_state_SZ_IW 0
 #define zhang_sinusoid_pid_tracking_state_SZ_W 0
+int zhang_sinusoid_pid_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_digital_step_checkout(void);
+void zhang_sinusoid_pid_digital_step_release(int mem);
+void zhang_sinusoid_pid_digital_step_incref(void);
+void zhang_sinusoid_pid_digital_step_decref(void);
+casadi_int zhang_sinusoid_pid_digital_step_n_in(void);
+casadi_int zhang_sinusoid_pid_digital_step_n_out(void);
+casadi_real zhang_sinusoid_pid_digital_step_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_step_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_step_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_digital_step_SZ_ARG 4
+#define zhang_sinusoid_pid_digital_step_SZ_RES 2
+#define zhang_sinusoid_pid_digital_step_SZ_IW 0
+#define zhang_sinusoid_pid_digital_step_SZ_W 0
+int zhang_sinusoid_pid_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_digital_rhs_checkout(void);
+void zhang_sinusoid_pid_digital_rhs_release(int mem);
+void zhang_sinusoid_pid_digital_rhs_incref(void);
+void zhang_sinusoid_pid_digital_rhs_decref(void);
+casadi_int zhang_sinusoid_pid_digital_rhs_n_in(void);
+casadi_int zhang_sinusoid_pid_digital_rhs_n_out(void);
+casadi_real zhang_sinusoid_pid_digital_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_digital_rhs_SZ_ARG 4
+#define zhang_sinusoid_pid_digital_rhs_SZ_RES 1
+#define zhang_sinusoid_pid_digital_rhs_SZ_IW 0
+#define zhang_sinusoid_pid_digital_rhs_SZ_W 0
+int zhang_sinusoid_pid_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_digital_rhs_jac_x_checkout(void);
+void zhang_sinusoid_pid_digital_rhs_jac_x_release(int mem);
+void zhang_sinusoid_pid_digital_rhs_jac_x_incref(void);
+void zhang_sinusoid_pid_digital_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_pid_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_pid_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_pid_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_pid_digital_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_pid_digital_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_pid_digital_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_pid_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_digital_jump_checkout(void);
+void zhang_sinusoid_pid_digital_jump_release(int mem);
+void zhang_sinusoid_pid_digital_jump_incref(void);
+void zhang_sinusoid_pid_digital_jump_decref(void);
+casadi_int zhang_sinusoid_pid_digital_jump_n_in(void);
+casadi_int zhang_sinusoid_pid_digital_jump_n_out(void);
+casadi_real zhang_sinusoid_pid_digital_jump_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_jump_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_jump_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_digital_jump_SZ_ARG 4
+#define zhang_sinusoid_pid_digital_jump_SZ_RES 1
+#define zhang_sinusoid_pid_digital_jump_SZ_IW 0
+#define zhang_sinusoid_pid_digital_jump_SZ_W 0
+int zhang_sinusoid_pid_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_pid_digital_outputs_checkout(void);
+void zhang_sinusoid_pid_digital_outputs_release(int mem);
+void zhang_sinusoid_pid_digital_outputs_incref(void);
+void zhang_sinusoid_pid_digital_outputs_decref(void);
+casadi_int zhang_sinusoid_pid_digital_outputs_n_in(void);
+casadi_int zhang_sinusoid_pid_digital_outputs_n_out(void);
+casadi_real zhang_sinusoid_pid_digital_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_pid_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_pid_digital_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_pid_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_pid_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_pid_digital_outputs_SZ_ARG 4
+#define zhang_sinusoid_pid_digital_outputs_SZ_RES 9
+#define zhang_sinusoid_pid_digital_outputs_SZ_IW 0
+#define zhang_sinusoid_pid_digital_outputs_SZ_W 0
 int zhang_sinusoid_smc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_sinusoid_smc_rhs_checkout(void);
 void zhang_sinusoid_smc_rhs_release(int mem);
@@ -899,6 +1439,96 @@ int zhang_sinusoid_smc_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define zhang_sinusoid_smc_outputs_SZ_RES 8
 #define zhang_sinusoid_smc_outputs_SZ_IW 0
 #define zhang_sinusoid_smc_outputs_SZ_W 0
+int zhang_sinusoid_smc_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_smc_digital_step_checkout(void);
+void zhang_sinusoid_smc_digital_step_release(int mem);
+void zhang_sinusoid_smc_digital_step_incref(void);
+void zhang_sinusoid_smc_digital_step_decref(void);
+casadi_int zhang_sinusoid_smc_digital_step_n_in(void);
+casadi_int zhang_sinusoid_smc_digital_step_n_out(void);
+casadi_real zhang_sinusoid_smc_digital_step_default_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_step_name_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_step_sparsity_out(casadi_int i);
+int zhang_sinusoid_smc_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_smc_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_smc_digital_step_SZ_ARG 4
+#define zhang_sinusoid_smc_digital_step_SZ_RES 2
+#define zhang_sinusoid_smc_digital_step_SZ_IW 0
+#define zhang_sinusoid_smc_digital_step_SZ_W 0
+int zhang_sinusoid_smc_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_smc_digital_rhs_checkout(void);
+void zhang_sinusoid_smc_digital_rhs_release(int mem);
+void zhang_sinusoid_smc_digital_rhs_incref(void);
+void zhang_sinusoid_smc_digital_rhs_decref(void);
+casadi_int zhang_sinusoid_smc_digital_rhs_n_in(void);
+casadi_int zhang_sinusoid_smc_digital_rhs_n_out(void);
+casadi_real zhang_sinusoid_smc_digital_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_smc_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_smc_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_smc_digital_rhs_SZ_ARG 4
+#define zhang_sinusoid_smc_digital_rhs_SZ_RES 1
+#define zhang_sinusoid_smc_digital_rhs_SZ_IW 0
+#define zhang_sinusoid_smc_digital_rhs_SZ_W 0
+int zhang_sinusoid_smc_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_smc_digital_rhs_jac_x_checkout(void);
+void zhang_sinusoid_smc_digital_rhs_jac_x_release(int mem);
+void zhang_sinusoid_smc_digital_rhs_jac_x_incref(void);
+void zhang_sinusoid_smc_digital_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_smc_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_smc_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_smc_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_smc_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_smc_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_smc_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_smc_digital_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_smc_digital_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_smc_digital_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_smc_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_smc_digital_jump_checkout(void);
+void zhang_sinusoid_smc_digital_jump_release(int mem);
+void zhang_sinusoid_smc_digital_jump_incref(void);
+void zhang_sinusoid_smc_digital_jump_decref(void);
+casadi_int zhang_sinusoid_smc_digital_jump_n_in(void);
+casadi_int zhang_sinusoid_smc_digital_jump_n_out(void);
+casadi_real zhang_sinusoid_smc_digital_jump_default_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_jump_name_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_jump_sparsity_out(casadi_int i);
+int zhang_sinusoid_smc_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_smc_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_smc_digital_jump_SZ_ARG 4
+#define zhang_sinusoid_smc_digital_jump_SZ_RES 1
+#define zhang_sinusoid_smc_digital_jump_SZ_IW 0
+#define zhang_sinusoid_smc_digital_jump_SZ_W 0
+int zhang_sinusoid_smc_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_smc_digital_outputs_checkout(void);
+void zhang_sinusoid_smc_digital_outputs_release(int mem);
+void zhang_sinusoid_smc_digital_outputs_incref(void);
+void zhang_sinusoid_smc_digital_outputs_decref(void);
+casadi_int zhang_sinusoid_smc_digital_outputs_n_in(void);
+casadi_int zhang_sinusoid_smc_digital_outputs_n_out(void);
+casadi_real zhang_sinusoid_smc_digital_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_smc_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_smc_digital_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_smc_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_smc_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_smc_digital_outputs_SZ_ARG 4
+#define zhang_sinusoid_smc_digital_outputs_SZ_RES 9
+#define zhang_sinusoid_smc_digital_outputs_SZ_IW 0
+#define zhang_sinusoid_smc_digital_outputs_SZ_W 0
 int zhang_sinusoid_ctc_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_sinusoid_ctc_rhs_checkout(void);
 void zhang_sinusoid_ctc_rhs_release(int mem);
@@ -971,6 +1601,96 @@ int zhang_sinusoid_ctc_tracking_state_work_bytes(casadi_int *sz_arg, casadi_int*
 #define zhang_sinusoid_ctc_tracking_state_SZ_RES 1
 #define zhang_sinusoid_ctc_tracking_state_SZ_IW 0
 #define zhang_sinusoid_ctc_tracking_state_SZ_W 0
+int zhang_sinusoid_ctc_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_digital_step_checkout(void);
+void zhang_sinusoid_ctc_digital_step_release(int mem);
+void zhang_sinusoid_ctc_digital_step_incref(void);
+void zhang_sinusoid_ctc_digital_step_decref(void);
+casadi_int zhang_sinusoid_ctc_digital_step_n_in(void);
+casadi_int zhang_sinusoid_ctc_digital_step_n_out(void);
+casadi_real zhang_sinusoid_ctc_digital_step_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_step_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_step_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_digital_step_SZ_ARG 4
+#define zhang_sinusoid_ctc_digital_step_SZ_RES 2
+#define zhang_sinusoid_ctc_digital_step_SZ_IW 0
+#define zhang_sinusoid_ctc_digital_step_SZ_W 0
+int zhang_sinusoid_ctc_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_digital_rhs_checkout(void);
+void zhang_sinusoid_ctc_digital_rhs_release(int mem);
+void zhang_sinusoid_ctc_digital_rhs_incref(void);
+void zhang_sinusoid_ctc_digital_rhs_decref(void);
+casadi_int zhang_sinusoid_ctc_digital_rhs_n_in(void);
+casadi_int zhang_sinusoid_ctc_digital_rhs_n_out(void);
+casadi_real zhang_sinusoid_ctc_digital_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_digital_rhs_SZ_ARG 4
+#define zhang_sinusoid_ctc_digital_rhs_SZ_RES 1
+#define zhang_sinusoid_ctc_digital_rhs_SZ_IW 0
+#define zhang_sinusoid_ctc_digital_rhs_SZ_W 0
+int zhang_sinusoid_ctc_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_digital_rhs_jac_x_checkout(void);
+void zhang_sinusoid_ctc_digital_rhs_jac_x_release(int mem);
+void zhang_sinusoid_ctc_digital_rhs_jac_x_incref(void);
+void zhang_sinusoid_ctc_digital_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_ctc_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_ctc_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_ctc_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_ctc_digital_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_ctc_digital_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_ctc_digital_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_ctc_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_digital_jump_checkout(void);
+void zhang_sinusoid_ctc_digital_jump_release(int mem);
+void zhang_sinusoid_ctc_digital_jump_incref(void);
+void zhang_sinusoid_ctc_digital_jump_decref(void);
+casadi_int zhang_sinusoid_ctc_digital_jump_n_in(void);
+casadi_int zhang_sinusoid_ctc_digital_jump_n_out(void);
+casadi_real zhang_sinusoid_ctc_digital_jump_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_jump_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_jump_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_digital_jump_SZ_ARG 4
+#define zhang_sinusoid_ctc_digital_jump_SZ_RES 1
+#define zhang_sinusoid_ctc_digital_jump_SZ_IW 0
+#define zhang_sinusoid_ctc_digital_jump_SZ_W 0
+int zhang_sinusoid_ctc_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_ctc_digital_outputs_checkout(void);
+void zhang_sinusoid_ctc_digital_outputs_release(int mem);
+void zhang_sinusoid_ctc_digital_outputs_incref(void);
+void zhang_sinusoid_ctc_digital_outputs_decref(void);
+casadi_int zhang_sinusoid_ctc_digital_outputs_n_in(void);
+casadi_int zhang_sinusoid_ctc_digital_outputs_n_out(void);
+casadi_real zhang_sinusoid_ctc_digital_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_ctc_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_ctc_digital_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_ctc_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_ctc_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_ctc_digital_outputs_SZ_ARG 4
+#define zhang_sinusoid_ctc_digital_outputs_SZ_RES 9
+#define zhang_sinusoid_ctc_digital_outputs_SZ_IW 0
+#define zhang_sinusoid_ctc_digital_outputs_SZ_W 0
 int zhang_sinusoid_none_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_sinusoid_none_rhs_checkout(void);
 void zhang_sinusoid_none_rhs_release(int mem);
@@ -1025,6 +1745,96 @@ int zhang_sinusoid_none_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_re
 #define zhang_sinusoid_none_outputs_SZ_RES 8
 #define zhang_sinusoid_none_outputs_SZ_IW 0
 #define zhang_sinusoid_none_outputs_SZ_W 0
+int zhang_sinusoid_none_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_none_digital_step_checkout(void);
+void zhang_sinusoid_none_digital_step_release(int mem);
+void zhang_sinusoid_none_digital_step_incref(void);
+void zhang_sinusoid_none_digital_step_decref(void);
+casadi_int zhang_sinusoid_none_digital_step_n_in(void);
+casadi_int zhang_sinusoid_none_digital_step_n_out(void);
+casadi_real zhang_sinusoid_none_digital_step_default_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_step_name_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_step_sparsity_out(casadi_int i);
+int zhang_sinusoid_none_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_none_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_none_digital_step_SZ_ARG 4
+#define zhang_sinusoid_none_digital_step_SZ_RES 2
+#define zhang_sinusoid_none_digital_step_SZ_IW 0
+#define zhang_sinusoid_none_digital_step_SZ_W 0
+int zhang_sinusoid_none_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_none_digital_rhs_checkout(void);
+void zhang_sinusoid_none_digital_rhs_release(int mem);
+void zhang_sinusoid_none_digital_rhs_incref(void);
+void zhang_sinusoid_none_digital_rhs_decref(void);
+casadi_int zhang_sinusoid_none_digital_rhs_n_in(void);
+casadi_int zhang_sinusoid_none_digital_rhs_n_out(void);
+casadi_real zhang_sinusoid_none_digital_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_none_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_none_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_none_digital_rhs_SZ_ARG 4
+#define zhang_sinusoid_none_digital_rhs_SZ_RES 1
+#define zhang_sinusoid_none_digital_rhs_SZ_IW 0
+#define zhang_sinusoid_none_digital_rhs_SZ_W 0
+int zhang_sinusoid_none_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_none_digital_rhs_jac_x_checkout(void);
+void zhang_sinusoid_none_digital_rhs_jac_x_release(int mem);
+void zhang_sinusoid_none_digital_rhs_jac_x_incref(void);
+void zhang_sinusoid_none_digital_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_none_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_none_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_none_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_none_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_none_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_none_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_none_digital_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_none_digital_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_none_digital_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_none_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_none_digital_jump_checkout(void);
+void zhang_sinusoid_none_digital_jump_release(int mem);
+void zhang_sinusoid_none_digital_jump_incref(void);
+void zhang_sinusoid_none_digital_jump_decref(void);
+casadi_int zhang_sinusoid_none_digital_jump_n_in(void);
+casadi_int zhang_sinusoid_none_digital_jump_n_out(void);
+casadi_real zhang_sinusoid_none_digital_jump_default_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_jump_name_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_jump_sparsity_out(casadi_int i);
+int zhang_sinusoid_none_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_none_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_none_digital_jump_SZ_ARG 4
+#define zhang_sinusoid_none_digital_jump_SZ_RES 1
+#define zhang_sinusoid_none_digital_jump_SZ_IW 0
+#define zhang_sinusoid_none_digital_jump_SZ_W 0
+int zhang_sinusoid_none_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_none_digital_outputs_checkout(void);
+void zhang_sinusoid_none_digital_outputs_release(int mem);
+void zhang_sinusoid_none_digital_outputs_incref(void);
+void zhang_sinusoid_none_digital_outputs_decref(void);
+casadi_int zhang_sinusoid_none_digital_outputs_n_in(void);
+casadi_int zhang_sinusoid_none_digital_outputs_n_out(void);
+casadi_real zhang_sinusoid_none_digital_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_none_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_none_digital_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_none_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_none_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_none_digital_outputs_SZ_ARG 4
+#define zhang_sinusoid_none_digital_outputs_SZ_RES 9
+#define zhang_sinusoid_none_digital_outputs_SZ_IW 0
+#define zhang_sinusoid_none_digital_outputs_SZ_W 0
 int zhang_sinusoid_drive_pid_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int zhang_sinusoid_drive_pid_rhs_checkout(void);
 void zhang_sinusoid_drive_pid_rhs_release(int mem);
@@ -1169,6 +1979,96 @@ int zhang_sinusoid_drive_pid_x3_tracking_state_work_bytes(casadi_int *sz_arg, ca
 #define zhang_sinusoid_drive_pid_x3_tracking_state_SZ_RES 1
 #define zhang_sinusoid_drive_pid_x3_tracking_state_SZ_IW 0
 #define zhang_sinusoid_drive_pid_x3_tracking_state_SZ_W 0
+int zhang_sinusoid_drive_pid_digital_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_digital_step_checkout(void);
+void zhang_sinusoid_drive_pid_digital_step_release(int mem);
+void zhang_sinusoid_drive_pid_digital_step_incref(void);
+void zhang_sinusoid_drive_pid_digital_step_decref(void);
+casadi_int zhang_sinusoid_drive_pid_digital_step_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_digital_step_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_digital_step_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_step_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_step_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_step_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_step_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_digital_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_digital_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_digital_step_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_digital_step_SZ_RES 2
+#define zhang_sinusoid_drive_pid_digital_step_SZ_IW 0
+#define zhang_sinusoid_drive_pid_digital_step_SZ_W 0
+int zhang_sinusoid_drive_pid_digital_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_digital_rhs_checkout(void);
+void zhang_sinusoid_drive_pid_digital_rhs_release(int mem);
+void zhang_sinusoid_drive_pid_digital_rhs_incref(void);
+void zhang_sinusoid_drive_pid_digital_rhs_decref(void);
+casadi_int zhang_sinusoid_drive_pid_digital_rhs_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_digital_rhs_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_digital_rhs_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_rhs_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_rhs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_rhs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_rhs_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_digital_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_digital_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_digital_rhs_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_digital_rhs_SZ_RES 1
+#define zhang_sinusoid_drive_pid_digital_rhs_SZ_IW 0
+#define zhang_sinusoid_drive_pid_digital_rhs_SZ_W 0
+int zhang_sinusoid_drive_pid_digital_rhs_jac_x(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_digital_rhs_jac_x_checkout(void);
+void zhang_sinusoid_drive_pid_digital_rhs_jac_x_release(int mem);
+void zhang_sinusoid_drive_pid_digital_rhs_jac_x_incref(void);
+void zhang_sinusoid_drive_pid_digital_rhs_jac_x_decref(void);
+casadi_int zhang_sinusoid_drive_pid_digital_rhs_jac_x_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_digital_rhs_jac_x_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_digital_rhs_jac_x_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_rhs_jac_x_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_rhs_jac_x_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_rhs_jac_x_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_rhs_jac_x_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_digital_rhs_jac_x_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_digital_rhs_jac_x_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_digital_rhs_jac_x_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_digital_rhs_jac_x_SZ_RES 1
+#define zhang_sinusoid_drive_pid_digital_rhs_jac_x_SZ_IW 0
+#define zhang_sinusoid_drive_pid_digital_rhs_jac_x_SZ_W 0
+int zhang_sinusoid_drive_pid_digital_jump(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_digital_jump_checkout(void);
+void zhang_sinusoid_drive_pid_digital_jump_release(int mem);
+void zhang_sinusoid_drive_pid_digital_jump_incref(void);
+void zhang_sinusoid_drive_pid_digital_jump_decref(void);
+casadi_int zhang_sinusoid_drive_pid_digital_jump_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_digital_jump_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_digital_jump_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_jump_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_jump_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_jump_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_jump_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_digital_jump_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_digital_jump_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_digital_jump_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_digital_jump_SZ_RES 1
+#define zhang_sinusoid_drive_pid_digital_jump_SZ_IW 0
+#define zhang_sinusoid_drive_pid_digital_jump_SZ_W 0
+int zhang_sinusoid_drive_pid_digital_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int zhang_sinusoid_drive_pid_digital_outputs_checkout(void);
+void zhang_sinusoid_drive_pid_digital_outputs_release(int mem);
+void zhang_sinusoid_drive_pid_digital_outputs_incref(void);
+void zhang_sinusoid_drive_pid_digital_outputs_decref(void);
+casadi_int zhang_sinusoid_drive_pid_digital_outputs_n_in(void);
+casadi_int zhang_sinusoid_drive_pid_digital_outputs_n_out(void);
+casadi_real zhang_sinusoid_drive_pid_digital_outputs_default_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_outputs_name_in(casadi_int i);
+const char* zhang_sinusoid_drive_pid_digital_outputs_name_out(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_outputs_sparsity_in(casadi_int i);
+const casadi_int* zhang_sinusoid_drive_pid_digital_outputs_sparsity_out(casadi_int i);
+int zhang_sinusoid_drive_pid_digital_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int zhang_sinusoid_drive_pid_digital_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define zhang_sinusoid_drive_pid_digital_outputs_SZ_ARG 4
+#define zhang_sinusoid_drive_pid_digital_outputs_SZ_RES 9
+#define zhang_sinusoid_drive_pid_digital_outputs_SZ_IW 0
+#define zhang_sinusoid_drive_pid_digital_outputs_SZ_W 0
 void zhang_casadi_version(int* major, int* minor, int* patch);
 int zhang_casadi_int_size(void);
 int zhang_casadi_real_size(void);

@@ -107,7 +107,14 @@ SCENARIO_RANGES = {
     "J_m": (0.0, 0.01), "r": (0.02, 0.2), "B_m1": (0.0, 0.5), "B_m2": (0.0, 0.5),
     "KP1": (1.0, 20.0), "KP2": (1.0, 20.0), "KI1": (1.0, 100.0), "KI2": (1.0, 100.0),
     "KD1": (0.05, 1.0), "KD2": (0.05, 1.0), "coupling": (0.0, 1.0),
+    "tau_lim1": (0.0, 20.0), "tau_lim2": (0.0, 20.0), "aw_gain": (0.0, 10.0),
+    "Fc1": (0.0, 2.0), "Fc2": (0.0, 2.0), "Fs1": (0.0, 1.0), "Fs2": (0.0, 1.0), "v_s": (0.05, 1.0),
+    "eps_f": (1e-3, 0.1), "Ts": (1e-4, 1e-2), "Tf": (0.0, 0.01), "sigma_n": (0.0, 1e-3),
+    "rate_lim1": (0.0, 1000.0), "rate_lim2": (0.0, 1000.0),
 }  # fmt: skip
+#: parameters that take one of a few values
+SCENARIO_CHOICES = {"aw_mode": (0.0, 1.0, 2.0), "delay": (0.0, 1.0), "disc": (0.0, 1.0, 2.0),
+                    "enc1": (0.0, 4096.0), "enc2": (0.0, 1024.0)}  # fmt: skip
 
 
 def scenario_sampler(rng, sig, n):
@@ -128,6 +135,8 @@ def scenario_sampler(rng, sig, n):
             p[:, j] = path[name] + rng.uniform(-0.02, 0.02, n)
         elif name in SCENARIO_RANGES:
             p[:, j] = rng.uniform(*SCENARIO_RANGES[name], n)
+        elif name in SCENARIO_CHOICES:
+            p[:, j] = rng.choice(SCENARIO_CHOICES[name], n)
         elif name == "t_f":
             p[:, j] = rng.uniform(0.5, 2.0, n)
         elif name == "t_b":
@@ -142,15 +151,27 @@ def scenario_sampler(rng, sig, n):
             p[:, j] = (0.300 if i == 1 else 0.250) * rng.uniform(1.0, 1.3, n)
             p[:, names.index(f"Lc{i}")] = p[:, j] * rng.uniform(0.05, 0.95, n)
     t_hi = p[:, names.index("t_f")] * 1.2 if "t_f" in names else np.full(n, 2 * np.pi)
-    layout = "joint" if "drive_pid" in sig.name else "error"
+    layout = "digital" if "digital" in sig.name else "joint" if "drive_pid" in sig.name else "error"
 
     def state(size):
         if layout == "error":
             return rng.uniform(-0.3, 0.3, (n, size))
         return _angles_then_rates(rng, n)(size)
 
-    special = {"t": lambda size: rng.uniform(-0.1, 1.0, (n, 1)) * t_hi[:, None], "x": state,
-               "u": lambda size: rng.uniform(-5.0, 5.0, (n, size))}  # fmt: skip
+    def inputs(size):
+        u = rng.uniform(-5.0, 5.0, (n, size))
+        if size == 5:  # digital: disturbance, noise draws, sample flag
+            u[:, 2:4] = rng.standard_normal((n, 2))
+            u[:, 4] = rng.choice([0.0, 1.0], n)
+        return u
+
+    def memory(size):  # held torque, integral, last angles, last velocity, last error, queued torque
+        m = rng.uniform(-1.0, 1.0, (n, size))
+        m[:, 4:6] = rng.uniform(-np.pi, np.pi, (n, 2))
+        return m
+
+    special = {"t": lambda size: rng.uniform(-0.1, 1.0, (n, 1)) * t_hi[:, None], "x": state, "u": inputs,
+               "y": lambda size: rng.uniform(-np.pi, np.pi, (n, size)), "m": memory}  # fmt: skip
     return _draw(rng, sig, n, p, special, (-1.0, 1.0))
 
 

@@ -43,11 +43,82 @@ PAYLOAD_PARAMS = (
 )  # fmt: skip
 PAYLOAD_NAMES = tuple(p.name for p in PAYLOAD_PARAMS)
 
+#: the actuator: a symmetric torque limit (0 = none) and anti-windup of the integral state
+ACTUATOR_PARAMS = (
+    Param("tau_lim1", "N*m", "torque limit joint 1 (0: none); the motor torque for the drive-level PID",
+          "nonnegative"),
+    Param("tau_lim2", "N*m", "torque limit joint 2 (0: none)", "nonnegative"),
+    Param("aw_mode", "1", "anti-windup: 0 none, 1 clamp (conditional integration), 2 back-calculation"),
+    Param("aw_gain", "1/s", "back-calculation gain", "nonnegative"),
+)  # fmt: skip
+#: joint friction in the plant: T_f = -(F_c + F_s exp(-(qd/v_s)^2)) tanh(qd/eps_f)
+FRICTION_PARAMS = (
+    Param("Fc1", "N*m", "Coulomb friction joint 1", "nonnegative"),
+    Param("Fc2", "N*m", "Coulomb friction joint 2", "nonnegative"),
+    Param("Fs1", "N*m", "Stribeck friction above Coulomb at rest, joint 1", "nonnegative"),
+    Param("Fs2", "N*m", "Stribeck friction above Coulomb at rest, joint 2", "nonnegative"),
+    Param("v_s", "rad/s", "Stribeck velocity", "positive"),
+    Param("eps_f", "rad/s", "width of the smooth sign tanh(qd/eps_f)", "positive"),
+)
+#: the digital controller: sampling, delay, discretisation, sensor and rate limit
+DIGITAL_PARAMS = (
+    Param("Ts", "s", "sample time", "positive"),
+    Param("delay", "1", "0: torque applied at its sample; 1: at the next sample"),
+    Param("disc", "1", "discretisation of the integral and derivative: 0 forward Euler, 1 backward Euler, 2 Tustin"),
+    Param("Tf", "s", "derivative filter time constant (0: none)", "nonnegative"),
+    Param("enc1", "1", "encoder counts per revolution joint 1 (0: no quantisation)", "nonnegative"),
+    Param("enc2", "1", "encoder counts per revolution joint 2 (0: no quantisation)", "nonnegative"),
+    Param("sigma_n", "rad", "standard deviation of the angle measurement noise", "nonnegative"),
+    Param("rate_lim1", "N*m/s", "torque rate limit joint 1 (0: none)", "nonnegative"),
+    Param("rate_lim2", "N*m/s", "torque rate limit joint 2 (0: none)", "nonnegative"),
+)
+ACTUATOR_NAMES = tuple(p.name for p in ACTUATOR_PARAMS)
+FRICTION_NAMES = tuple(p.name for p in FRICTION_PARAMS)
+DIGITAL_NAMES = tuple(p.name for p in DIGITAL_PARAMS)
+
 #: every parameter the closed loops add to the arm's (for validation and documentation)
 PARAMS: tuple[Param, ...] = tuple(
     {p.name: p for p in (*PAYLOAD_PARAMS, *(q for r in REFERENCES.values() for q in r.params),
-                         *(q for c in CONTROLLERS.values() for q in c.params))}.values()
+                         *(q for c in CONTROLLERS.values() for q in c.params), *ACTUATOR_PARAMS,
+                         *FRICTION_PARAMS, *DIGITAL_PARAMS)}.values()
 )  # fmt: skip
+#: the memory of a digital controller: held torque, integral, last measurement, last velocity estimate,
+#: last error, the command waiting for the next sample (delay = 1)
+MEMORY = ("tau", "xi", "y_prev", "v_prev", "e_prev", "tau_next")
+
+
+def friction(qd, prm):
+    """Joint friction torque (N*m): smooth Coulomb plus Stribeck, opposing the joint rates."""
+    Fc = ca.vertcat(prm["Fc1"], prm["Fc2"])
+    Fs = ca.vertcat(prm["Fs1"], prm["Fs2"])
+    return -(Fc + Fs * ca.exp(-((qd / prm["v_s"]) ** 2))) * ca.tanh(qd / prm["eps_f"])
+
+
+def saturate(tau, prm):
+    """(tau limited to +-tau_lim where tau_lim > 0, saturation flags); exactly +-tau_lim when saturated."""
+    lim = ca.vertcat(prm["tau_lim1"], prm["tau_lim2"])
+    sat = ca.logic_and(lim > 0, ca.fabs(tau) > lim)
+    return ca.if_else(sat, ca.sign(tau) * lim, tau), sat
+
+
+def anti_windup(rate, tau_cmd, tau, sat, d, prm):
+    """The integral's rate with anti-windup: ``rate`` is its plain rate, d = d tau_cmd / d xi per joint.
+
+    Clamp: no integration on a joint saturated in the direction the integral pushes; back-calculation:
+    rate + k_b (tau - tau_cmd) / d.
+    """
+    clamp = ca.if_else(ca.logic_and(sat, d * rate * tau_cmd > 0), 0, rate)
+    back = ca.if_else(d != 0, rate + prm["aw_gain"] * (tau - tau_cmd) / d, rate)
+    return ca.if_else(prm["aw_mode"] == 1, clamp, ca.if_else(prm["aw_mode"] == 2, back, rate))
+
+
+def _diag_jacobian(f, x):
+    return ca.diag(ca.jacobian(f, x))
+
+
+def tau_next_limit(tau_prev, tau, step):
+    """tau moved from tau_prev by at most +-step (a rate limit over one sample)."""
+    return tau_prev + ca.fmin(step, ca.fmax(-step, tau - tau_prev))
 
 
 def payload_law(t, prm):
@@ -134,12 +205,136 @@ class _Builder:
                  "(rad, rad/s, rad/s^2)")  # fmt: skip
 
     def loop(self, ref: Reference, ctrl: Controller):
-        names = ARM_NAMES + PAYLOAD_NAMES + tuple(q.name for q in ref.params) + tuple(q.name for q in ctrl.params)
+        names = (ARM_NAMES + PAYLOAD_NAMES + tuple(q.name for q in ref.params) + tuple(q.name for q in ctrl.params)
+                 + ACTUATOR_NAMES + FRICTION_NAMES)  # fmt: skip
         p, prm = self.symbols(names)
         if isinstance(ctrl, DrivePid):
             self._drive(ref, ctrl, p, prm, names)
         else:
             self._error_layout(ref, ctrl, p, prm, names)
+        names = names + DIGITAL_NAMES
+        p, prm = self.symbols(names)
+        self._digital(ref, ctrl, p, prm, names)
+
+    # ---- digital controllers ---------------------------------------------------------------------
+    def _digital(self, ref, ctrl, p, prm, names):
+        """The sampled loop: the plant's ODE between samples, the controller's update at each sample.
+
+        State X = (q, q_dot, memory): between samples only the plant moves (the torque is held);
+        at a sample instant the jump map measures (noise, quantisation), runs the controller step
+        and holds the new torque. u = (T_d (2), angle noise in standard deviations (2), 1 at a
+        sample instant and 0 at other breakpoints).
+        """
+        t, A = self.t, self.armf
+        X, u = ca.SX.sym("X", 16), ca.SX.sym("u", 5)
+        q, qd, mem = X[0:2], X[2:4], X[4:16]
+        mp, Ip = payload_law(t, prm)
+        plant = _with_payload(prm, mp, Ip)
+        drive = isinstance(ctrl, DrivePid)
+
+        # plant between samples: the held torque (the motor torque for the drive-level PID)
+        tau_held, Td = mem[0:2], u[0:2]
+        if drive:
+            r = prm["r"]
+            M = A.mass_matrix(q, plant)
+            J = prm["J_m"] + r**2 * ca.diag(M)
+            B = ca.vertcat(prm["B_m1"], prm["B_m2"]) + r**2 * ca.vertcat(prm["C1"], prm["C2"])
+            w = ca.SX.sym("w", 2)
+            off = M - ca.diag(ca.diag(M))
+            d = prm["coupling"] * (ca.mtimes(off, w) + A.coriolis_vector(q, qd, plant)) + A.gravity(q, plant)
+            F = J * w + B * qd + r**2 * (d - Td - friction(qd, prm)) - r * tau_held
+            qdd = _solve_affine(F, w)
+        else:
+            qdd = A.forward_dynamics(q, qd, tau_held + Td + friction(qd, prm), plant)
+        Xdot = ca.vertcat(qd, qdd, ca.SX.zeros(12))
+
+        # the controller step: (t, y, memory, p) -> (held torque, memory)
+        y_in, m_in = ca.SX.sym("y", 2), ca.SX.sym("m", 12)
+        tau_out, m_out = self._step(ref, ctrl, t, y_in, m_in, prm)
+        stem = f"{ref.name}_{ctrl.name}_digital"
+        self.add(f"{stem}_step", [t, y_in, m_in, p], [tau_out, m_out], ["t", "y", "m", "p"], ["tau", "m_next"], names,
+                 f"digital controller '{ctrl.name}' on reference '{ref.name}': one sample; y = measured angles "
+                 "(rad), m = (held torque, integral, last measurement, last velocity estimate, last error, "
+                 "delayed torque); returns the torque to hold (N*m) and the new memory")  # fmt: skip
+
+        # the jump map at a sample instant: measure, step; identity at other breakpoints
+        two_pi = 2 * ca.pi
+        enc = ca.vertcat(prm["enc1"], prm["enc2"])
+        noisy = q + prm["sigma_n"] * u[2:4]
+        y = ca.if_else(enc > 0, ca.floor(noisy * enc / two_pi + 0.5) * (two_pi / ca.fmax(enc, 1)), noisy)
+        _, m_new = self._step(ref, ctrl, t, y, mem, prm)
+        X_plus = ca.if_else(u[4] > 0, ca.vertcat(q, qd, m_new), X)
+
+        P, _, _, q_d, qd_d, _ = ref.motion(t, _kinematics(prm), A)
+        outputs = (q, qd, tau_held, q_d, qd_d, A.fk(q, plant), P, ca.vertcat(mp, Ip), mem[4:6])
+        state_names = [*self.coords, *(f"{c}_dot" for c in self.coords)] + [
+            f"{m}{k}" for m in MEMORY for k in (1, 2)
+        ]
+        io = ["t", "x", "u", "p"]
+        meta = {
+            "closed_loop": {
+                "reference": ref.name,
+                "controller": ctrl.name,
+                "formulation": "I" if drive else None,
+                "digital": True,
+                "state": "digital",
+                "state_names": state_names,
+                "cartesian": ref.cartesian,
+                "jac_x": f"{self.prefix}_{stem}_rhs_jac_x",
+                "outputs": f"{self.prefix}_{stem}_outputs",
+                "jump": f"{self.prefix}_{stem}_jump",
+                "step": f"{self.prefix}_{stem}_step",
+                "tracking_state": None,
+                "reference_function": f"{self.prefix}_{ref.name}_reference",
+            }
+        }
+        self.add(f"{stem}_rhs", [t, X, u, p], [Xdot], io, ["xdot"], names,
+                 f"sampled closed loop ({ctrl.doc}, digital) between samples: the plant with the held torque; "
+                 "u = (T_d (N*m), noise (2), sample flag)", meta)  # fmt: skip
+        self.add(f"{stem}_rhs_jac_x", [t, X, u, p], [ca.jacobian(Xdot, X)], io, ["A"], names,
+                 f"state Jacobian of {self.prefix}_{stem}_rhs")  # fmt: skip
+        self.add(f"{stem}_jump", [t, X, u, p], [X_plus], io, ["x_plus"], names,
+                 f"state after the sample instant t of {self.prefix}_{stem}_rhs (measurement and controller step)")
+        self.add(f"{stem}_outputs", [t, X, u, p], list(outputs), io,
+                 ["q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref", "payload", "q_meas"], names,
+                 f"signals of {self.prefix}_{stem}_rhs (as the continuous loop's, and the last measured angles)")
+
+    def _step(self, ref, ctrl, t, y, m, prm):
+        """One sample of the digital controller: measured angles y and memory m -> (held torque, memory)."""
+        A = self.armf
+        tau_prev, xi, y_prev, v_prev, e_prev, tau_next = (m[2 * i : 2 * i + 2] for i in range(6))
+        Ts, Tf, disc = prm["Ts"], prm["Tf"], prm["disc"]
+        _, _, _, q_d, qd_d, _ = ref.motion(t, _kinematics(prm), A)
+        e = q_d - y
+        dy = y - y_prev
+        # the velocity estimate: s/(Tf s + 1) discretised; Tf = 0 is the plain difference
+        v = ca.if_else(disc == 0, (1 - Ts / ca.fmax(Tf, Ts)) * v_prev + dy / ca.fmax(Tf, Ts),
+              ca.if_else(disc == 1, (Tf * v_prev + dy) / (Tf + Ts),
+                         ((2 * Tf - Ts) * v_prev + 2 * dy) / (2 * Tf + Ts)))  # fmt: skip
+        ed = qd_d - v
+        # the integral of e: 1/s discretised
+        step = ca.if_else(disc == 0, Ts * e_prev, ca.if_else(disc == 1, Ts * e, Ts * (e + e_prev) / 2))
+        xi_s = ca.SX.sym("xi_s", 2)
+        if isinstance(ctrl, DrivePid):
+            KP, KI, KD = (ca.vertcat(prm[g + "1"], prm[g + "2"]) for g in ("KP", "KI", "KD"))
+            law = (KP * e + KD * ed + KI * xi_s) / prm["r"]
+        else:
+            c = Context(t, ca.vertcat(xi_s, e, ed), ca.SX.zeros(2), prm, A, ref)
+            law = ctrl.torque(c)
+        tau_cmd = ca.substitute(law, xi_s, xi + step)
+        d = ca.substitute(_diag_jacobian(law, xi_s), xi_s, xi + step)
+        tau_sat, sat = saturate(tau_cmd, prm)
+        clamp = ca.logic_and(sat, d * step * tau_cmd > 0)
+        back = ca.if_else(d != 0, prm["aw_gain"] * Ts * (tau_sat - tau_cmd) / d, 0)
+        xi_new = ca.if_else(prm["aw_mode"] == 1, ca.if_else(clamp, xi, xi + step),
+                            ca.if_else(prm["aw_mode"] == 2, xi + step + back, xi + step))  # fmt: skip
+        tau_cmd = ca.substitute(law, xi_s, xi_new)  # the torque of the integral kept
+        tau_sat, _ = saturate(tau_cmd, prm)
+        rate = ca.vertcat(prm["rate_lim1"], prm["rate_lim2"]) * Ts
+        limited = ca.if_else(rate > 0, tau_next_limit(tau_prev, tau_sat, rate), tau_sat)
+        held = ca.if_else(prm["delay"] > 0, tau_next, limited)
+        queued = ca.if_else(prm["delay"] > 0, limited, ca.SX.zeros(2))
+        return held, ca.vertcat(held, xi_new, y, v, e, queued)
 
     def _emit(self, stem, ref, ctrl, layout, formulation, p, names, xdot, outputs, tracking, doc):
         t, x, u = self.t, self.x, self.u
@@ -188,9 +383,11 @@ class _Builder:
     def _error_layout(self, ref, ctrl, p, prm, names):
         t, x, u, A = self.t, self.x, self.u, self.armf
         c = Context(t, x, u, prm, A, ref)
-        tau = ctrl.torque(c)
-        qdd = A.forward_dynamics(c.q, c.qd, tau + u, c.plant)
-        xdot = ca.vertcat(x[2:4], c.ed, c.qdd_d - qdd)
+        tau_cmd = ctrl.torque(c)
+        tau, sat = saturate(tau_cmd, prm)
+        qdd = A.forward_dynamics(c.q, c.qd, tau + u + friction(c.qd, prm), c.plant)
+        xi_dot = anti_windup(x[2:4], tau_cmd, tau, sat, _diag_jacobian(tau_cmd, x[0:2]), prm)
+        xdot = ca.vertcat(xi_dot, c.ed, c.qdd_d - qdd)
         outputs = (c.q, c.qd, tau, c.q_d, c.qd_d, A.fk(c.q, c.plant), c.P, ca.vertcat(c.mp, c.Ip))
         tracking = None
         if ctrl.integral:
@@ -214,32 +411,40 @@ class _Builder:
             inertial = ca.mtimes(off, qdd) + A.coriolis_vector(q, qd, plant)
             return prm["coupling"] * inertial + A.gravity(q, plant)
 
-        def residual(q, qd, qdd, z):
-            """J_eff q_ddot + B_eff q_dot + r^2 (d - T_d) - (K_P e + K_D e_dot + K_I z)."""
+        def command(q, qd, z):
+            """The PID's output u = K_P e + K_D e_dot + K_I z and its value after the motor's torque limit."""
+            u_cmd = KP * (q_d - q) + KD * (qd_d - qd) + KI * z
+            V, sat = saturate(u_cmd / r, prm)
+            return u_cmd, ca.if_else(sat, r * V, u_cmd), sat
+
+        def residual(q, qd, qdd, z, limited=True):
+            """J_eff q_ddot + B_eff q_dot + r^2 (d - T_d - T_f) - u with u the (limited) PID output."""
             J = prm["J_m"] + r**2 * ca.diag(A.mass_matrix(q, plant))
             B = ca.vertcat(prm["B_m1"], prm["B_m2"]) + r**2 * ca.vertcat(prm["C1"], prm["C2"])
-            e, ed = q_d - q, qd_d - qd
             d = coupling_torque(q, qd, qdd)
-            return J * qdd + B * qd + r**2 * (d - u) - (KP * e + KD * ed + KI * z)
+            u_cmd, u_sat, _ = command(q, qd, z)
+            return J * qdd + B * qd + r**2 * (d - u - friction(qd, prm)) - (u_sat if limited else u_cmd)
 
         b, bd, third = x[0:2], x[2:4], x[4:6]
         w = ca.SX.sym("w", 2)
         tip = A.fk(b, plant)
         payload = ca.vertcat(mp, Ip)
 
-        # formulation I: x = (q, q_dot, z), z_dot = e
+        # formulation I: x = (q, q_dot, z), z_dot = e (with anti-windup)
         bdd = _solve_affine(residual(b, bd, w, third), w)
-        f1 = ca.vertcat(bd, bdd, q_d - b)
-        V1 = (KP * (q_d - b) + KD * (qd_d - bd) + KI * third) / r
+        u_cmd, u_sat, sat = command(b, bd, third)
+        z_dot = anti_windup(q_d - b, u_cmd / r, ca.if_else(sat, u_sat / r, u_cmd / r), sat, KI / r, prm)
+        f1 = ca.vertcat(bd, bdd, z_dot)
+        V1 = ca.if_else(sat, u_sat / r, u_cmd / r)
         zs = ca.SX.sym("z", 2)
-        z_star = _solve_affine(residual(q_d, qd_d, qdd_d, zs), zs)
+        z_star = _solve_affine(residual(q_d, qd_d, qdd_d, zs, limited=False), zs)
         self._emit(f"{ref.name}_drive_pid", ref, ctrl, "joint", "I", p, names, f1,
                    (b, bd, V1, q_d, qd_d, tip, P, payload), ca.vertcat(q_d, qd_d, z_star), ctrl.doc)  # fmt: skip
 
         # formulation II (Eq. 36): the total time derivative of the residual along the motion,
         # x = (q, q_dot, q_ddot); z enters only as -K_I z, so its rate -K_I e replaces it.
         jerk = ca.SX.sym("jerk", 2)
-        F = residual(b, bd, third, zs)
+        F = residual(b, bd, third, zs, limited=False)  # formulation II differentiates the law: no limit
         y = ca.vertcat(t, b, bd, third, zs)
         ydot = ca.vertcat(1, bd, third, jerk, q_d - b)
         Fdot = ca.jtimes(F, y, ydot)
@@ -247,7 +452,7 @@ class _Builder:
             raise RuntimeError("formulation II must not depend on the integral state")
         f2 = ca.vertcat(bd, third, _solve_affine(Fdot, jerk))
         # motor torque from the residual: r V = K_P e + K_D e_dot + K_I z = J q_ddot + B q_dot + r^2 (d - T_d)
-        V2 = (residual(b, bd, third, ca.SX.zeros(2)) + KP * (q_d - b) + KD * (qd_d - bd)) / r
+        V2 = (residual(b, bd, third, ca.SX.zeros(2), limited=False) + KP * (q_d - b) + KD * (qd_d - bd)) / r
         self._emit(f"{ref.name}_drive_pid_x3", ref, ctrl, "joint_accel", "II", p, names, f2,
                    (b, bd, V2, q_d, qd_d, tip, P, payload), ca.vertcat(q_d, qd_d, qdd_d),
                    ctrl.doc + " (formulation II, Eq. 36)")  # fmt: skip

@@ -7,6 +7,7 @@
 #include <nanobind/stl/vector.h>
 #include <nanobind/stl/tuple.h>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -97,38 +98,53 @@ BatchArgs check_batch(const Kernel& k, const In2& x0, const In2& u, const In2& p
 // Run integrate(rhs, x0_i, u_i, p_i, X_i) for every simulation i of a batch on
 // n_threads threads, without the GIL; each thread has its own right-hand side.
 template <class Integrate>
-void run_batch(const Kernel& k, const BatchArgs& a, const In2& x0, const In2& u, const In2& p, Out3& X,
-               Out2& stats, int n_threads, Integrate integrate) {
+void run_batch(const Kernel& k, const Kernel* jk, const BatchArgs& a, const In2& x0, const In2& u, const In2& p,
+               Out3& X, Out2& stats, int n_threads, Integrate integrate) {
   const double *px0 = x0.data(), *pu = u.data(), *pp = p.data();
   double *pX = X.data(), *pS = stats.data();
   const std::size_t row = X.shape(1) * X.shape(2);
   nb::gil_scoped_release release;
   parallel_for(a.B, n_threads, [&](std::size_t b, std::size_t e) {
     Rhs f(k);
+    std::unique_ptr<Jump> jump;
+    if (jk) jump = std::make_unique<Jump>(*jk, f.nx(), f.nu(), f.np());
     for (std::size_t i = b; i < e; ++i)
-      integrate(f, px0 + i * a.sx0, pu + i * a.su, pp + i * a.sp, pX + i * row).write(pS + i * Stats::width);
+      integrate(f, jump.get(), px0 + i * a.sx0, pu + i * a.su, pp + i * a.sp, pX + i * row)
+          .write(pS + i * Stats::width);
   });
+}
+
+// The jump map named ``jump`` (empty: none), checked against the right-hand side's sizes.
+const Kernel* jump_kernel(const Kernel& k, const std::string& jump) {
+  if (jump.empty()) return nullptr;
+  const Kernel& jk = kernel(jump);
+  int nx, nu, np;
+  check_rhs_signature(k, &nx, &nu, &np);
+  Jump probe(jk, nx, nu, np);  // throws if the sizes differ
+  return &jk;
 }
 
 void simulate_fixed(const std::string& name, int method, double t0, double h, long n_steps, long out_every,
                     InL1 switch_steps, In2 x0, In2 u, In2 p, double div_bound, int n_threads, Out3 X,
-                    Out2 stats) {
+                    Out2 stats, const std::string& jump) {
   const Kernel& k = kernel(name);
+  const Kernel* jk = jump_kernel(k, jump);
   require(method == 0 || method == 1, "method must be 0 (rk4) or 1 (ab4)");
   require(h > 0 && n_steps >= 0 && out_every >= 1 && n_steps % out_every == 0, "bad step grid");
   FixedStepProblem pb{method, t0, h, n_steps, out_every, {}, div_bound};
   for (std::size_t i = 0; i < switch_steps.shape(0); ++i) pb.switch_steps.push_back(switch_steps(i));
   BatchArgs a = check_batch(k, x0, u, p, X, stats, n_steps / out_every + 1, pb.switch_steps.size() + 1);
-  run_batch(k, a, x0, u, p, X, stats, n_threads,
-            [&pb](Rhs& f, const double* x, const double* uu, const double* pp, double* out) {
-              return integrate_fixed(f, pb, x, uu, pp, out);
+  run_batch(k, jk, a, x0, u, p, X, stats, n_threads,
+            [&pb](Rhs& f, Jump* jmp, const double* x, const double* uu, const double* pp, double* out) {
+              return integrate_fixed(f, pb, x, uu, pp, out, jmp);
             });
 }
 
 void simulate_dopri5(const std::string& name, In1 timepts, In1 breaks, In2 x0, In2 u, In2 p, double rtol,
                      double atol, double h0, double hmax, long max_steps, double div_bound, int n_threads,
-                     Out3 X, Out2 stats) {
+                     Out3 X, Out2 stats, const std::string& jump) {
   const Kernel& k = kernel(name);
+  const Kernel* jk = jump_kernel(k, jump);
   AdaptiveProblem pb;
   pb.timepts.assign(timepts.data(), timepts.data() + timepts.shape(0));
   pb.breaks.assign(breaks.data(), breaks.data() + breaks.shape(0));
@@ -141,9 +157,9 @@ void simulate_dopri5(const std::string& name, In1 timepts, In1 breaks, In2 x0, I
   pb.max_steps = max_steps;
   pb.div_bound = div_bound;
   BatchArgs a = check_batch(k, x0, u, p, X, stats, pb.timepts.size(), pb.breaks.size() + 1);
-  run_batch(k, a, x0, u, p, X, stats, n_threads,
-            [&pb](Rhs& f, const double* x, const double* uu, const double* pp, double* out) {
-              return integrate_dopri5(f, pb, x, uu, pp, out);
+  run_batch(k, jk, a, x0, u, p, X, stats, n_threads,
+            [&pb](Rhs& f, Jump* jmp, const double* x, const double* uu, const double* pp, double* out) {
+              return integrate_dopri5(f, pb, x, uu, pp, out, jmp);
             });
 }
 

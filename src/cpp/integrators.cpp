@@ -50,6 +50,26 @@ bool Rhs::operator()(double t, const double* x, const double* u, const double* p
   return w_.call() == 0;
 }
 
+Jump::Jump(const Kernel& k, int nx, int nu, int np) : w_(k), out_(nx) {
+  const scarapid_fn* f = k.fn;
+  std::string name = f->name;
+  if (f->n_in != 4 || k.nnz_in[0] != 1 || k.nnz_in[1] != nx || k.nnz_in[2] != nu || k.nnz_in[3] != np ||
+      f->n_out != 1 || k.nnz_out[0] != nx)
+    throw std::invalid_argument(name + " is not a jump map g(t, x, u, p) -> x of the right-hand side's sizes");
+  w_.arg[0] = &t_;
+  w_.res[0] = out_.data();
+}
+
+bool Jump::operator()(double t, double* x, const double* u, const double* p) {
+  t_ = t;
+  w_.arg[1] = x;
+  w_.arg[2] = u;
+  w_.arg[3] = p;
+  if (w_.call() != 0) return false;
+  std::copy(out_.begin(), out_.end(), x);
+  return true;
+}
+
 namespace {
 
 bool bounded(const double* x, int n, double bound) {
@@ -61,23 +81,33 @@ bool bounded(const double* x, int n, double bound) {
 }  // namespace
 
 Stats integrate_fixed(Rhs& f, const FixedStepProblem& pb, const double* x0, const double* u_seg,
-                      const double* p, double* x_out) {
+                      const double* p, double* x_out, Jump* jump) {
   const int nx = f.nx(), nu = f.nu();
   const double h = pb.h;
   Stats st;
   std::vector<double> x(x0, x0 + nx), xt(nx), k2(nx), k3(nx), k4(nx);
   std::vector<double> hist(4 * nx);  // ring buffer of f values for AB4
   int nh = 0, head = 0;
-  std::copy(x.begin(), x.end(), x_out);
-  long out_row = 1;
   std::size_t seg = 0;
   const double* u = u_seg;
   const long f0 = f.n_feval;
+  auto jump_failed = [&](double t) {
+    st.status = EVAL_FAILED;
+    st.fail_step = st.n_steps;
+    st.fail_time = t;
+    st.n_feval = f.n_feval - f0;
+    return st;
+  };
+  if (jump && !(*jump)(pb.t0, x.data(), u, p)) return jump_failed(pb.t0);
+  std::copy(x.begin(), x.end(), x_out);
+  long out_row = 1;
   for (long i = 0; i < pb.n_steps; ++i) {
     while (seg < pb.switch_steps.size() && pb.switch_steps[seg] == i) {
       ++seg;
       u = u_seg + seg * nu;
       nh = 0;  // u jumps: restart the multistep history
+      const double ts = pb.t0 + double(i) * h;
+      if (jump && !(*jump)(ts, x.data(), u, p)) return jump_failed(ts);
     }
     const double t = pb.t0 + double(i) * h;
     double* k1 = hist.data() + head * nx;
@@ -134,14 +164,13 @@ constexpr double d1 = -12715105075.0 / 11282082432, d3 = 87487479700.0 / 3270041
 }  // namespace
 
 Stats integrate_dopri5(Rhs& f, const AdaptiveProblem& pb, const double* x0, const double* u_seg,
-                       const double* p, double* x_out) {
+                       const double* p, double* x_out, Jump* jump) {
   const int nx = f.nx(), nu = f.nu();
   Stats st;
   const long f0 = f.n_feval;
   std::vector<double> x(x0, x0 + nx), y(nx), xt(nx), k1(nx), k2(nx), k3(nx), k4(nx), k5(nx),
       k6(nx), k7(nx), r2(nx), r3(nx), r4(nx), r5(nx);
   const auto& tp = pb.timepts;
-  std::copy(x.begin(), x.end(), x_out);
   std::size_t next_out = 1;
   const double t_end = tp.back();
   double t = tp.front();
@@ -152,6 +181,8 @@ Stats integrate_dopri5(Rhs& f, const AdaptiveProblem& pb, const double* x0, cons
     st.n_feval = f.n_feval - f0;
     return st;
   };
+  if (jump && !(*jump)(t, x.data(), u_seg, p)) return fail(EVAL_FAILED);
+  std::copy(x.begin(), x.end(), x_out);
   auto norm = [&](const std::vector<double>& v, const std::vector<double>& ref) {
     double s = 0.0;
     for (int j = 0; j < nx; ++j) {
@@ -164,6 +195,7 @@ Stats integrate_dopri5(Rhs& f, const AdaptiveProblem& pb, const double* x0, cons
   for (std::size_t seg = 0; seg <= pb.breaks.size(); ++seg) {
     const double seg_end = seg < pb.breaks.size() ? pb.breaks[seg] : t_end;
     const double* u = u_seg + seg * nu;
+    if (seg > 0 && jump && !(*jump)(t, x.data(), u, p)) return fail(EVAL_FAILED);
     if (!f(t, x.data(), u, p, k1.data())) return fail(EVAL_FAILED);
     const double span = seg_end - t;
     if (span <= 0.0) continue;

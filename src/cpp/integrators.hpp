@@ -43,6 +43,19 @@ class Rhs {
 // Signature check shared with the bindings: throws std::invalid_argument.
 void check_rhs_signature(const Kernel& k, int* nx, int* nu, int* np);
 
+// The jump map x+ = g(t, x-, u, p) of a hybrid system (a digital controller's sample update),
+// applied at the start of every segment (t0 and each breakpoint), before integration resumes.
+class Jump {
+ public:
+  Jump(const Kernel& k, int nx, int nu, int np);
+  bool operator()(double t, double* x, const double* u, const double* p);
+
+ private:
+  Work w_;
+  std::vector<double> out_;
+  double t_ = 0.0;
+};
+
 struct FixedStepProblem {
   int method;  // 0 = RK4, 1 = AB4 (RK4 start, restarted at every segment)
   double t0, h;
@@ -51,9 +64,10 @@ struct FixedStepProblem {
   double div_bound;
 };
 
-// x_out holds (n_steps / out_every + 1) rows of nx values.
+// x_out holds (n_steps / out_every + 1) rows of nx values. ``jump`` (may be null) is applied at
+// the start of every segment; the first output row is the state after the jump at t0.
 Stats integrate_fixed(Rhs& f, const FixedStepProblem& pb, const double* x0, const double* u_seg,
-                      const double* p, double* x_out);
+                      const double* p, double* x_out, Jump* jump = nullptr);
 
 struct AdaptiveProblem {
   std::vector<double> timepts;  // output times, increasing; integration spans [front, back]
@@ -63,8 +77,8 @@ struct AdaptiveProblem {
   double div_bound;
 };
 
-// Dormand-Prince 5(4) with Hairer's step control and 4th-order dense output.
+// Dormand-Prince 5(4) with Hairer's step control and 4th-order dense output; ``jump`` as above.
 Stats integrate_dopri5(Rhs& f, const AdaptiveProblem& pb, const double* x0, const double* u_seg,
-                       const double* p, double* x_out);
+                       const double* p, double* x_out, Jump* jump = nullptr);
 
 }  // namespace scarapid

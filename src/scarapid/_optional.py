@@ -20,4 +20,5 @@ def require(module: str):
         return importlib.import_module(module)
     except ImportError as exc:
         what, how = PACKAGES.get(module, ("this feature", f"pip install {module}"))
-        raise MissingDependencyError(f"the package {module!r} is not installed; it is needed for {what}: {how}") from exc
+        msg = f"the package {module!r} is not installed; it is needed for {what}: {how}"
+        raise MissingDependencyError(msg) from exc

@@ -281,7 +281,7 @@ def _inputs(plan: _Plan, u, batch: int | None) -> np.ndarray:
     )
 
 
-def _run(plan: _Plan, x0, u, p, n_threads: int, out=None):
+def _run(plan: _Plan, x0, u, p, n_threads: int, out=None, jump: str | None = None):
     B = max(x0.shape[0], p.shape[0], u.shape[0])
     nt = plan.timepts.size
     if out is None:
@@ -293,7 +293,8 @@ def _run(plan: _Plan, x0, u, p, n_threads: int, out=None):
     if plan.fixed is not None:
         t0, h, n_steps, out_every, switch = plan.fixed
         core.simulate_fixed(
-            plan.rhs, code, t0, h, n_steps, out_every, switch, x0, u, p, o.divergence_bound, n_threads, X, stats
+            plan.rhs, code, t0, h, n_steps, out_every, switch, x0, u, p, o.divergence_bound, n_threads, X, stats,
+            jump or "",
         )
     else:
         core.simulate_dopri5(
@@ -312,6 +313,7 @@ def _run(plan: _Plan, x0, u, p, n_threads: int, out=None):
             n_threads,
             X,
             stats,
+            jump or "",
         )
     return X, stats
 
@@ -356,6 +358,7 @@ def simulate(
     divergence_bound: float | None = None,
     state_names=None,
     options: SimOptions | None = None,
+    jump: str | None = None,
 ) -> SimulationResult:
     """Integrate a generated right-hand side over ``timepts``.
 
@@ -393,6 +396,9 @@ def simulate(
         Labels for the states.
     options : SimOptions, optional
         All integration options at once, instead of the keywords above.
+    jump : str, optional
+        A generated jump map g(t, x, u, p) -> x applied at t0 and at every breakpoint (the sample
+        update of a digital controller).
 
     Returns
     -------
@@ -414,7 +420,7 @@ def simulate(
         raise ParameterError(f"x0 must have shape ({plan.nx},); use simulate_batch for many")
     p = pack_params(sig, params).reshape(1, -1)
     uu = _inputs(plan, u, None)
-    X, stats = _run(plan, x, uu, p, n_threads=1)
+    X, stats = _run(plan, x, uu, p, n_threads=1, jump=jump)
     if stats[0, 0] != 0:
         raise IntegrationError(_message(plan, stats[0]))
     names = list(state_names) if state_names is not None else [f"x{i}" for i in range(plan.nx)]
@@ -449,6 +455,7 @@ def simulate_batch(
     on_failure: str = "raise",
     out: np.ndarray | None = None,
     options: SimOptions | None = None,
+    jump: str | None = None,
 ) -> BatchResult:
     """Many simulations of one rhs in compiled code, over threads.
 
@@ -477,6 +484,8 @@ def simulate_batch(
         states without a new allocation (the result's ``x`` is then it).
     options : SimOptions, optional
         All integration options at once, instead of the keywords.
+    jump : str, optional
+        As in :func:`simulate`.
 
     Returns
     -------
@@ -502,7 +511,7 @@ def simulate_batch(
     uu = _inputs(plan, u, B)
     V.same_batch((x, "x0"), (p, "params"), (uu, "u"))
     threads = (os.cpu_count() or 1) if n_threads is None else V.count(n_threads, "n_threads", maximum=MAX_THREADS)
-    X, stats = _run(plan, x, uu, p, n_threads=threads, out=out)
+    X, stats = _run(plan, x, uu, p, n_threads=threads, out=out, jump=jump)
     status = stats[:, 0].astype(int)
     failures = {int(i): _message(plan, stats[i]) for i in np.flatnonzero(status)}
     if failures and on_failure == "raise":

@@ -405,8 +405,50 @@ def _estimate(kind: str, payload_kg: float | None, sc: Scenario) -> dict:
     return {"est_exact": 0.0, "mp_hat": sc.payload.law(sc)[0]}  # mean
 
 
+DISCRETIZATIONS = ("forward_euler", "backward_euler", "tustin")
+
+
 @dataclass(frozen=True)
-class Pid:
+class Sampling:
+    """The keys every controller has: absent ``sample_time_s`` means a continuous controller.
+
+    A digital controller samples the measured angles every ``sample_time_s``, updates its state
+    by the generated discrete step (integral and derivative discretised by ``discretization``,
+    the derivative with an optional first-order filter) and holds the torque until the next
+    sample (zero-order hold), or, with ``delay_samples = 1``, applies it one sample later.
+    """
+
+    sample_time_s: float | None = key(None, unit="s", check=positive, doc="sample time of a digital controller")
+    delay_samples: int = key(0, choices=(0, 1), doc="computation delay in samples (needs sample_time_s)")
+    discretization: str = key("backward_euler", choices=DISCRETIZATIONS, doc="of the integral and the derivative")
+    derivative_filter_s: float = key(0.0, unit="s", check=nonnegative,
+                                     doc="time constant of the derivative's first-order filter (0: none)")  # fmt: skip
+
+    def digital_params(self, sc: Scenario) -> dict:
+        """The digital controller's entries of the parameter vector (empty for a continuous one)."""
+        if self.sample_time_s is None:
+            return {}
+        return {"Ts": self.sample_time_s, "delay": float(self.delay_samples),
+                "disc": float(DISCRETIZATIONS.index(self.discretization)), "Tf": self.derivative_filter_s}  # fmt: skip
+
+    def check_sampling(self) -> None:
+        """Refuse the digital keys on a continuous controller."""
+        if self.sample_time_s is None:
+            if self.delay_samples:
+                raise ParameterError("[controller] delay_samples needs a digital controller (sample_time_s)")
+            if self.derivative_filter_s or self.discretization != "backward_euler":
+                raise ParameterError(
+                    "[controller] discretization and derivative_filter_s need a digital controller (sample_time_s)"
+                )
+        elif self.discretization == "forward_euler" and self.derivative_filter_s == 0.0:
+            raise ParameterError(
+                "[controller] discretization = 'forward_euler' needs derivative_filter_s > 0 (a forward-Euler "
+                "derivative without a filter is not causal)"
+            )
+
+
+@dataclass(frozen=True)
+class Pid(Sampling):
     """PID on (int e, e, e_dot), T_c = -K x: a full 2 x 6 gain, per-joint gains, or a design.
 
     Exactly one of: ``K`` (python-control's convention u = -K x); ``KP``, ``KI``,
@@ -472,7 +514,7 @@ class Pid:
 
 
 @dataclass(frozen=True)
-class DrivePid:
+class DrivePid(Sampling):
     """Zhang's drive-level PID (Eq. 24-28): the arm behind a gear with one motor type on both joints.
 
     The motor is given by ``J_m_kg_m2`` and ``gear_ratio``, or by the effective
@@ -591,7 +633,7 @@ def motor_from_inertias(D, J_eff) -> tuple[float, float]:
 
 
 @dataclass(frozen=True)
-class SlidingMode:
+class SlidingMode(Sampling):
     """Sliding mode with a boundary layer, s = e_dot + lambda e.
 
     T_c = M_hat (q_d_ddot + lambda e_dot + k sat(s/phi)) + h_hat with the estimated payload.
@@ -616,7 +658,7 @@ class SlidingMode:
 
 
 @dataclass(frozen=True)
-class ComputedTorque:
+class ComputedTorque(Sampling):
     """Computed torque with a PID outer loop, T_c = M_hat (q_d_ddot + Kd e_dot + Kp e + Ki int e) + h_hat.
 
     The default gains place (s + 40)^3 per joint (Kp = 4800, Kd = 120, Ki = 64000).
@@ -641,7 +683,7 @@ class ComputedTorque:
 
 
 @dataclass(frozen=True)
-class NoControl:
+class NoControl(Sampling):
     """No control: T_c = 0 (free motion under the disturbance)."""
 
     section: ClassVar[str] = "controller"
@@ -653,6 +695,106 @@ class NoControl:
 
 
 CONTROLLERS = {c.kind: c for c in (Pid, DrivePid, SlidingMode, ComputedTorque, NoControl)}
+
+
+# ---- actuator, friction, sensor -------------------------------------------------------------------
+ANTI_WINDUP = ("none", "clamp", "back_calculation")
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """``[actuator]``: symmetric torque saturation, a rate limit (digital controllers) and anti-windup.
+
+    The limit applies to the controller's torque (the motor torque V for the drive-level PID);
+    anti-windup acts on the integral state: ``clamp`` stops integrating a joint while it is
+    saturated in the direction the integral pushes, ``back_calculation`` feeds
+    ``back_calculation_gain`` (tau_sat - tau_cmd) back into the integral.
+    """
+
+    torque_limit_Nm: Pair | None = key(None, unit="N*m", check=positive, doc="saturation +-limit per joint")
+    rate_limit_Nm_per_s: Pair | None = key(None, unit="N*m/s", check=positive,
+                                           doc="torque rate limit per joint (digital controllers)")  # fmt: skip
+    anti_windup: str = key("none", choices=ANTI_WINDUP, doc="anti-windup of the integral state")
+    back_calculation_gain: float = key(1.0, unit="1/s", check=positive, doc="gain of the back-calculation")
+
+    section: ClassVar[str] = "actuator"
+
+    def params(self, sc: Scenario) -> dict:
+        lim = self.torque_limit_Nm or (0.0, 0.0)
+        out = {"tau_lim1": lim[0], "tau_lim2": lim[1], "aw_mode": float(ANTI_WINDUP.index(self.anti_windup)),
+               "aw_gain": self.back_calculation_gain}  # fmt: skip
+        if sc.controller.sample_time_s is not None:
+            rate = self.rate_limit_Nm_per_s or (0.0, 0.0)
+            out.update(rate_lim1=rate[0], rate_lim2=rate[1])
+        elif self.rate_limit_Nm_per_s is not None:
+            raise ParameterError(
+                "[actuator] rate_limit_Nm_per_s needs a digital controller ([controller] sample_time_s): a "
+                "continuous rate limit would need an actuator model"
+            )
+        return out
+
+    def limits(self) -> np.ndarray:
+        """The torque limits per joint (inf where there is none), N*m."""
+        return np.array(self.torque_limit_Nm) if self.torque_limit_Nm else np.full(2, np.inf)
+
+
+@dataclass(frozen=True)
+class Friction:
+    """``[friction]``: joint friction in the plant, T_f = -(F_c + F_s exp(-(qd/v_s)^2)) tanh(qd/eps).
+
+    The smooth sign tanh(qd/eps) with ``smoothing_rad_s`` = eps regularises the Coulomb
+    discontinuity; a small eps makes the closed loop stiff (use ``method = "rodas"``).
+    """
+
+    coulomb_Nm: Pair = key((0.0, 0.0), unit="N*m", check=nonnegative, doc="Coulomb friction per joint")
+    stribeck_Nm: Pair = key((0.0, 0.0), unit="N*m", check=nonnegative,
+                            doc="static friction above Coulomb at rest (Stribeck), per joint")  # fmt: skip
+    stribeck_velocity_rad_s: float = key(0.1, unit="rad/s", check=positive, doc="Stribeck velocity v_s")
+    smoothing_rad_s: float = key(1e-3, unit="rad/s", check=positive, doc="regularisation width eps of the sign")
+
+    section: ClassVar[str] = "friction"
+
+    def params(self, sc: Scenario) -> dict:
+        (Fc1, Fc2), (Fs1, Fs2) = self.coulomb_Nm, self.stribeck_Nm
+        return {"Fc1": Fc1, "Fc2": Fc2, "Fs1": Fs1, "Fs2": Fs2, "v_s": self.stribeck_velocity_rad_s,
+                "eps_f": self.smoothing_rad_s}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """``[sensor]``: the angle measurement of a digital controller: encoder quantisation and noise.
+
+    The noise is white, one standard-normal draw per joint and sample from numpy's
+    counter-based Philox generator keyed by ``seed``, so a run's noise depends only on the seed
+    and the sample index (not on threads or batch order).
+    """
+
+    encoder_counts_per_rev: Pair | None = key(
+        None, check=at_least(1), doc="encoder counts per revolution per joint (absent: exact)"
+    )
+    noise_std_rad: float = key(0.0, unit="rad", check=nonnegative, doc="standard deviation of the angle noise")
+    seed: int = key(0, check=nonnegative, doc="seed of the noise")
+
+    section: ClassVar[str] = "sensor"
+
+    def params(self, sc: Scenario) -> dict:
+        if sc.controller.sample_time_s is None:
+            if self.encoder_counts_per_rev is not None or self.noise_std_rad:
+                raise ParameterError(
+                    "[sensor] quantisation and noise need a digital controller ([controller] sample_time_s); "
+                    "a continuous controller measures the state exactly"
+                )
+            return {}
+        enc = self.encoder_counts_per_rev or (0.0, 0.0)
+        if any(c != int(c) for c in enc):
+            raise ParameterError(f"[sensor] encoder_counts_per_rev must be whole counts, got {list(enc)}")
+        return {"enc1": float(enc[0]), "enc2": float(enc[1]), "sigma_n": self.noise_std_rad}
+
+    def noise(self, n: int) -> np.ndarray:
+        """The (n, 2) standard-normal draws of the first n samples."""
+        if not self.noise_std_rad:
+            return np.zeros((n, 2))
+        return np.random.Generator(np.random.Philox(key=self.seed)).standard_normal((n, 2))
 
 
 # ---- initial state, simulation, requirement ------------------------------------------------
@@ -738,6 +880,9 @@ SECTIONS: dict[str, dict | type] = {
     "controller": CONTROLLERS,
     "payload": PAYLOADS,
     "disturbance": DISTURBANCES,
+    "actuator": Actuator,
+    "friction": Friction,
+    "sensor": Sensor,
     "initial": Initial,
     "simulation": Simulation,
     "requirement": Requirement,
@@ -775,11 +920,18 @@ def format_table() -> str:
     for section, family in SECTIONS.items():
         if family is ArmSpec:
             continue
-        kinds = family.items() if isinstance(family, dict) else [("-", family)]
-        for kind, cls in kinds:
-            fields = config.fields_of(cls)
-            if not fields:
+        kinds = list(family.items()) if isinstance(family, dict) else [("-", family)]
+        per_kind = [config.fields_of(cls) for _, cls in kinds]
+        # keys every kind shares (one base class) are listed once
+        common = [n for n, (_, f) in per_kind[0].items()
+                  if len(kinds) > 1 and all(n in fs and fs[n][1].metadata == f.metadata for fs in per_kind[1:])
+                  ]  # fmt: skip
+        for name in common:
+            lines.append(row(section, "every kind", name, *per_kind[0][name]))
+        for (kind, cls), fields in zip(kinds, per_kind):
+            own = {n: v for n, v in fields.items() if n not in common}
+            if not own:
                 lines.append(f"| `[{section}]` | {kind} | - | - | - | - | {cls.__doc__.splitlines()[0]} |")
-            for name, (hint, f) in fields.items():
+            for name, (hint, f) in own.items():
                 lines.append(row(section, kind, name, hint, f))
     return "\n".join(lines) + "\n"

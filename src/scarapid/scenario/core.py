@@ -85,6 +85,9 @@ class Scenario:
     controller: object
     payload: object
     disturbance: object
+    actuator: C.Actuator
+    friction: C.Friction
+    sensor: C.Sensor
     initial: C.Initial
     simulation: C.Simulation
     requirement: C.Requirement
@@ -136,7 +139,7 @@ class Scenario:
         for section in ("reference", "controller", "payload", "disturbance"):
             comp = getattr(self, section)
             out[section] = {"kind": comp.kind, **config.to_table(comp)}
-        for section in ("initial", "simulation", "requirement"):
+        for section in ("actuator", "friction", "sensor", "initial", "simulation", "requirement"):
             out[section] = config.to_table(getattr(self, section))
         return out
 
@@ -207,10 +210,18 @@ class Scenario:
         return t
 
     @property
+    def digital(self) -> bool:
+        """True for a digital (sampled) controller."""
+        return self.controller.sample_time_s is not None
+
+    @property
     def rhs(self) -> str:
         """The generated closed loop this scenario integrates."""
         formulation = getattr(self.controller, "formulation", None)
-        key = (self.arm.name, self.reference.family, self.controller.kind, formulation)
+        key = (self.arm.name, self.reference.family, self.controller.kind, formulation, self.digital)
+        if self.digital and formulation == "II":
+            raise ParameterError("[controller] formulation = 'II' differentiates the control law: a digital "
+                                 "controller needs formulation 'I'")  # fmt: skip
         try:
             return closed_loops()[key]
         except KeyError:
@@ -219,8 +230,9 @@ class Scenario:
     def params(self) -> dict[str, float]:
         """The named entries of the closed loop's parameter vector."""
         prm = {k: v for k, v in self.arm.params.items() if k not in ("m_p", "I_p")}
-        for comp in (self.payload, self.reference, self.controller):
+        for comp in (self.payload, self.reference, self.controller, self.actuator, self.friction, self.sensor):
             prm.update(comp.params(self))
+        prm.update(self.controller.digital_params(self))
         return prm
 
     @cached_property
@@ -228,6 +240,12 @@ class Scenario:
         """The resolved run (kernel, parameters, initial state, grids, disturbance); validates everything."""
         if isinstance(self.reference, C.Lspb):
             _check_path(self.reference, self.arm_spec)
+        self.controller.check_sampling()
+        if getattr(self.controller, "formulation", None) == "II" and self.actuator.torque_limit_Nm is not None:
+            raise ParameterError(
+                "[actuator] torque_limit_Nm: formulation 'II' differentiates the control law, which a saturation "
+                "makes non-smooth; use formulation 'I'"
+            )
         rhs = self.rhs
         p = pack_params(signature(rhs), self.params())
         opts = self.simulation.options()
@@ -235,8 +253,11 @@ class Scenario:
         timepts = self._timepts(t_end, opts)
         switches, u_dist = self.disturbance.schedule(t_end)
         kinks = [] if opts.fixed_step else [k for k in self.reference.kinks(self) if 0 < k < t_end]
-        breaks, u = _merge(np.asarray(switches, dtype=float), u_dist, kinks, t_end)
-        x0 = self._initial_state(rhs, p, u[0])
+        if self.digital:
+            breaks, u = self._samples(np.asarray(switches, dtype=float), u_dist, kinks, t_end, opts)
+        else:
+            breaks, u = _merge(np.asarray(switches, dtype=float), u_dist, kinks, t_end)
+        x0 = self._initial_state(rhs, p, u[0, :2])
         t_move = self.reference.t_f_s if self.reference.cartesian else None
         if t_move is not None:
             self._check_samples(t_move, timepts)
@@ -261,6 +282,37 @@ class Scenario:
             (n + 1) * 6 * 8 * 3, f"{where} = {dt_out:g} s over t_end = {t_end:g} s ({n + 1} output times)"
         )
         return np.linspace(0.0, t_end, n + 1)
+
+    def _samples(self, switches, u_dist, kinks, t_end, opts):
+        """Breakpoints and per-segment inputs of a digital loop: the samples join the switches and kinks.
+
+        u = (T_d (2), the sample's noise draws (2), 1 if the segment starts at a sample else 0).
+        """
+        Ts = self.controller.sample_time_s
+        if Ts > t_end:
+            raise ParameterError(
+                f"[controller] sample_time_s = {Ts:g} s is longer than the horizon [simulation] t_end = {t_end:g} s"
+            )
+        n = int(np.floor(t_end / Ts * (1 + 1e-12)))
+        samples = Ts * np.arange(n + 1)
+        if opts.fixed_step and abs(Ts / opts.dt - round(Ts / opts.dt)) > 1e-9 * Ts / opts.dt:
+            raise ParameterError(
+                f"[controller] sample_time_s = {Ts:g} s must be a whole number of [simulation] dt = {opts.dt:g} s"
+            )
+        V.check_allocation(samples.size * 5 * 8 * 4, f"[controller] sample_time_s = {Ts:g} s over {t_end:g} s")
+        tol = 1e-9 * Ts
+        inside = samples[(samples > tol) & (samples < t_end - tol)]
+        extra = [b for b in (*switches, *kinks) if np.min(np.abs(inside - b), initial=np.inf) > tol]
+        breaks = np.unique(np.concatenate([inside, np.asarray(extra, dtype=float)]))
+        starts = np.concatenate([[0.0], breaks])
+        u = np.zeros((starts.size, 5))
+        u[:, :2] = u_dist[np.searchsorted(switches, starts + tol, side="right")]
+        k = np.rint(starts / Ts)
+        at_sample = np.abs(starts - k * Ts) <= tol
+        noise = self.sensor.noise(n + 1)
+        u[at_sample, 2:4] = noise[k[at_sample].astype(int)]
+        u[:, 4] = at_sample
+        return breaks, u
 
     def _check_samples(self, t_move: float, timepts: np.ndarray) -> None:
         N = self.requirement.J_samples
@@ -290,13 +342,20 @@ class Scenario:
             e, ed = np.zeros(2), np.zeros(2)
         xi = np.array(ini.integral_rad_s, dtype=float)
         layout = closed_loop_entry(rhs)["state"]
+        if layout == "digital":
+            # (q, q_dot, memory): no torque held yet, the integral, and the memory of a controller that has
+            # been sampling the arm moving at q_dot(0) (so the first velocity estimate is q_dot(0), no kick)
+            q, qd = (qd0 - e, qdd0 - ed) if ini.q_rad is None else (
+                np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0)))  # fmt: skip
+            Ts = self.controller.sample_time_s
+            return np.concatenate([q, qd, np.zeros(2), xi, q - Ts * qd, qd, np.zeros(4)])
         if layout == "error":
             return np.concatenate([xi, e, ed])
         q, qd = (qd0 - e, qdd0 - ed) if (ini.error_rad is not None or ini.q_rad is None) else (
             np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0)))  # fmt: skip
         x = np.concatenate([q, qd, xi])
         if layout == "joint_accel":  # q_ddot(0) of formulation I at that state (same parameters)
-            rhs_i = closed_loops()[(self.arm.name, self.reference.family, self.controller.kind, "I")]
+            rhs_i = closed_loops()[(self.arm.name, self.reference.family, self.controller.kind, "I", False)]
             f = evaluate(rhs_i, np.zeros((1, 1)), x.reshape(1, -1), u0.reshape(1, -1), p.reshape(1, -1))[0][0]
             x[4:] = f[2:4]
         return x
@@ -456,6 +515,7 @@ def execute(scenarios, *, n_threads: int | None, on_failure: str, signals: bool 
             options=first.options,
             n_threads=n_threads,
             on_failure=on_failure,
+            jump=closed_loop_entry(first.rhs).get("jump"),
         )
         t2 = time.perf_counter()
         fails = {j: res.failures[j] for j in range(len(idx)) if res.status[j]}

@@ -10,12 +10,14 @@ from scarapid.kernels import signature
 
 @lru_cache(maxsize=1)
 def closed_loops() -> dict[tuple, str]:
-    """(model, reference family, controller, formulation) -> rhs name, from the manifest."""
+    """(model, reference family, controller, formulation, digital) -> rhs name, from the manifest."""
     out = {}
     for name, sig_entry in ((n, f) for m in manifest()["models"].values() for n, f in m["functions"].items()):
         cl = sig_entry.get("closed_loop")
         if cl:
-            out[(signature(name).model, cl["reference"], cl["controller"], cl["formulation"])] = name
+            digital = cl.get("digital", False)
+            key = (signature(name).model, cl["reference"], cl["controller"], cl["formulation"], digital)
+            out[key] = name
     return out
 
 

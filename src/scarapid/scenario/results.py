@@ -29,7 +29,7 @@ def _band_entry(e_abs: np.ndarray, t: np.ndarray, band: float):
     return float(t[out[-1] + 1])
 
 
-def compute_metrics(t, e, tau, tip_error, t_move, req) -> list[dict]:
+def compute_metrics(t, e, tau, tip_error, t_move, req, limits=None) -> list[dict]:
     """Metrics of a set of runs on one time grid, from their signals.
 
     Parameters
@@ -46,6 +46,8 @@ def compute_metrics(t, e, tau, tip_error, t_move, req) -> list[dict]:
         End of the Cartesian move, s.
     req : Requirement
         The criteria.
+    limits : ndarray (2,), optional
+        The actuator's torque limits, N*m (inf: none), for the saturated fraction.
 
     Returns
     -------
@@ -66,6 +68,8 @@ def compute_metrics(t, e, tau, tip_error, t_move, req) -> list[dict]:
     cols["max_abs_e_rad"] = ea.max(1)
     cols["max_abs_tau_Nm"] = ta.max(1)
     cols["rms_tau_Nm"] = np.sqrt(np.mean(tau * tau, axis=1))
+    lim = np.full(2, np.inf) if limits is None else np.asarray(limits, dtype=float)
+    cols["saturated_fraction"] = np.mean(ta >= lim, axis=1)  # the limit is held exactly when saturated
     after = t > req.band_after_s
     out = []
     for b in range(B):
@@ -227,16 +231,18 @@ def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict
         sig = dict(zip(names, flat, strict=True))
         e = sig["q_ref"] - sig["q"]
         tip_error = sig["tip_ref"] - sig["tip"] if cl["cartesian"] else None
-        metrics = compute_metrics(t, e, sig["tau"], tip_error, first.t_move, req)
+        metrics = compute_metrics(t, e, sig["tau"], tip_error, first.t_move, req, scenarios[0].actuator.limits())
         for b, i in enumerate(idx):
             row = stats[i]
             st = {"n_steps": int(row[1]), "n_rejected": int(row[2]), "n_feval": int(row[3])}
             signals = {}
             if keep_signals:
                 signals = {k: sig[k][b] for k in ("q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref")}
+                if "q_meas" in sig:
+                    signals["q_meas"] = sig["q_meas"][b]
                 signals.update(e=e[b], tip_error=None if tip_error is None else tip_error[b],
                                payload=sig["payload"][b, :, 0], payload_inertia=sig["payload"][b, :, 1],
-                               disturbance=U[b])  # fmt: skip
+                               disturbance=U[b][:, :2])  # fmt: skip
             out[i] = ScenarioResult(scenarios[i], t, X[i] if keep_signals else None, cl["state_names"], metrics[b],
                                     st, first.rhs, signals)  # fmt: skip
     return out
