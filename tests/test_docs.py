@@ -78,3 +78,16 @@ def test_readme_result_tables_match_the_run(report):
     quoted.append(f"| {c2:.2f} N·m (−K x(0) alone: ")
     missing = [q for q in quoted if q not in readme]
     assert not missing, missing
+
+
+def test_readme_digital_findings_match_a_fresh_run():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from scarapid.report import build_report
+    from scarapid.sections.digital import findings
+
+    metrics = build_report(sections=["digital"]).data["metrics"]["digital"]
+    readme = (ROOT / "README.md").read_text()
+    block = readme[readme.index("<!-- digital findings -->\n") + 26 : readme.index("<!-- /digital findings -->")]
+    assert block == findings(metrics), "regenerate with scarapid.sections.digital.findings"

@@ -18,7 +18,7 @@ from scarapid._io import CommandResult, check_out_dir, figure_writer, json_write
 from scarapid.errors import ScarapidError
 
 #: modules that add a command group with ``register(subparsers, common)``
-GROUPS: tuple[str, ...] = ("scarapid.zhang.cli", "scarapid.ngamsom.cli")
+GROUPS: tuple[str, ...] = ("scarapid.zhang.cli", "scarapid.ngamsom.cli", "scarapid.studies.cli")
 
 
 def _info(args) -> CommandResult:
@@ -95,7 +95,17 @@ def _overrides(assignments) -> dict:
     return dict(config.parse_assignment(a) for a in assignments or [])
 
 
-def _run(args) -> CommandResult:
+def add_scenario_args(p) -> None:
+    """The arguments of a command that takes one scenario: a file or ``--preset``, ``--set``, ``--out``."""
+    p.add_argument("scenario", nargs="?", help="scenario file (.toml)")
+    p.add_argument("--preset", help="a shipped preset instead of a file (see `scarapid presets`)")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="override one key (TOML value), e.g. --set payload.mass_kg=3.0")  # fmt: skip
+    p.add_argument("--out", default=None, help="directory for the results (JSON) and figures")
+
+
+def load_scenario_args(args):
+    """The scenario that :func:`add_scenario_args`' arguments name, overrides applied."""
     from scarapid.errors import ParameterError
     from scarapid.scenario import load_scenario
 
@@ -103,7 +113,11 @@ def _run(args) -> CommandResult:
         raise ParameterError("give a scenario file or --preset NAME (see `scarapid presets`)")
     if args.scenario is not None and not str(args.scenario).endswith(".toml"):
         raise ParameterError(f"{args.scenario}: a scenario file ends in .toml (use --preset for a preset)")
-    sc = load_scenario(args.preset if args.preset is not None else args.scenario, _overrides(args.set))
+    return load_scenario(args.preset if args.preset is not None else args.scenario, _overrides(args.set))
+
+
+def _run(args) -> CommandResult:
+    sc = load_scenario_args(args)
     res = sc.run()
     full = res.to_dict()
     data = {"metrics": full["metrics"], "scenario": full["scenario"], "digest": full["digest"]}
@@ -147,11 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", nargs="*", default=None, help="section names to include (default: all)")
     p.set_defaults(func=_report)
     p = sub.add_parser("run", parents=[common], help="run a scenario (TOML file or --preset) in compiled code")
-    p.add_argument("scenario", nargs="?", help="scenario file (.toml)")
-    p.add_argument("--preset", help="a shipped preset instead of a file (see `scarapid presets`)")
-    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
-                   help="override one key (TOML value), e.g. --set payload.mass_kg=3.0")  # fmt: skip
-    p.add_argument("--out", default=None, help="directory for the result (JSON) and its figure")
+    add_scenario_args(p)
     p.set_defaults(func=_run)
     p = sub.add_parser("presets", parents=[common], help="list the shipped scenario presets")
     p.set_defaults(func=_presets)

@@ -18,6 +18,7 @@ SECTIONS: dict[str, str] = {
     "foundation": "scarapid.sections.foundation",
     "zhang": "scarapid.sections.zhang",
     "ngamsom": "scarapid.sections.ngamsom",
+    "digital": "scarapid.sections.digital",
 }
 
 

@@ -212,7 +212,6 @@ def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict
     t, nt = first.timepts, first.timepts.size
     seg = np.searchsorted(first.breaks, t, side="right")
     names = [n for n, _ in signature(cl["outputs"]).outputs]
-    req = scenarios[0].requirement
     out: list = [None] * len(plans)
     ok = [i for i in range(len(plans)) if i not in failures]
     for i in failures:
@@ -231,7 +230,16 @@ def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict
         sig = dict(zip(names, flat, strict=True))
         e = sig["q_ref"] - sig["q"]
         tip_error = sig["tip_ref"] - sig["tip"] if cl["cartesian"] else None
-        metrics = compute_metrics(t, e, sig["tau"], tip_error, first.t_move, req, scenarios[0].actuator.limits())
+        metrics: list = [None] * B
+        judged: dict = {}  # runs of one batch may differ in what they are judged by
+        for b, i in enumerate(idx):
+            sc = scenarios[i]
+            judged.setdefault((plans[i].t_move, sc.requirement, tuple(sc.actuator.limits())), []).append(b)
+        for (t_move, req, limits), bs in judged.items():
+            sub = compute_metrics(t, e[bs], sig["tau"][bs], None if tip_error is None else tip_error[bs], t_move,
+                                  req, np.array(limits))  # fmt: skip
+            for b, m in zip(bs, sub):
+                metrics[b] = m
         for b, i in enumerate(idx):
             row = stats[i]
             st = {"n_steps": int(row[1]), "n_rejected": int(row[2]), "n_feval": int(row[3])}
