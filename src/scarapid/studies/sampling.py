@@ -374,8 +374,6 @@ def sampling_study(scenario, *, sample_times_s=DEFAULT_SAMPLE_TIMES_S, delays=(0
     -------
     SamplingStudy
     """
-    from scarapid.scenario import run_batch
-
     ts = _check_sweep(sample_times_s, "sample_times_s")
     if np.any(np.diff(ts) <= 0):
         raise ParameterError(f"sample_times_s must increase, got {sample_times_s!r}")
@@ -386,49 +384,83 @@ def sampling_study(scenario, *, sample_times_s=DEFAULT_SAMPLE_TIMES_S, delays=(0
     bad = [a for a in anti_windup if a not in ANTI_WINDUP]
     if bad or not anti_windup:
         raise ParameterError(f"anti_windup must be a non-empty list of {ANTI_WINDUP}, got {anti_windup!r}")
-    base = scenario.with_(dict(ACCURATE if accurate is None else accurate))
+    runner = _Runner(scenario.with_(dict(ACCURATE if accurate is None else accurate)), n_threads)
+    base = runner.base
     gain = base.actuator.back_calculation_gain if back_calculation_gain is None else float(back_calculation_gain)
     if not (np.isfinite(gain) and gain > 0):
         raise ParameterError(f"back_calculation_gain must be a positive number of 1/s, got {back_calculation_gain!r}")
-    n_runs = 0
 
-    def batch(variations, q_ref=None):
-        """Metrics of the runs and, given the continuous loop's angles q_ref, each run's largest deviation."""
-        nonlocal n_runs
-        n_runs += len(variations)
-        if q_ref is None:
-            return [r.metrics for r in run_batch(base, variations, n_threads=n_threads, signals=False).results]
+    (cont,) = runner.results([{"controller.sample_time_s": None}], signals=True)
+    if not cont.ok:
+        raise ParameterError(f"the continuous loop of the scenario fails: {cont.metrics['failed']}")
+    # the sample-time sweep and its thresholds
+    grid = [{"controller.sample_time_s": float(t), "controller.delay_samples": d} for d in delays for t in ts]
+    runs, dev = runner.with_deviation(grid, cont.q)
+    by_ts = {d: runs[i * ts.size : (i + 1) * ts.size] for i, d in enumerate(delays)}
+    deviation = {d: np.array(dev[i * ts.size : (i + 1) * ts.size]) for i, d in enumerate(delays)}
+    thresholds, brackets = _thresholds(by_ts, ts, list(cont.metrics.get("requirement", {})))
+    if refine:
+        _refine(runner, brackets)
+    for k, (lo, hi) in brackets.items():
+        thresholds[k].update(holds_up_to_s=lo, fails_from_s=hi)
+    # the torque-limit sweep, scaled by the unlimited loop's peak torque
+    torque_base = {} if torque_sample_time_s is None else {"controller.sample_time_s": float(torque_sample_time_s)}
+    (unlimited,) = runner.metrics([{**torque_base, "actuator.torque_limit_Nm": None,
+                                    "actuator.rate_limit_Nm_per_s": None}])  # fmt: skip
+    peak = np.asarray(unlimited["max_abs_tau_Nm"], dtype=float) if "failed" not in unlimited else None
+    if peak is None or not np.all(peak > 0):
+        raise ParameterError(
+            f"the scenario without torque limit has no positive peak torque to scale the limits by: {unlimited}"
+        )
+    limits = fr[:, None] * peak[None, :]
+    aw_runs = [{**torque_base, "actuator.torque_limit_Nm": lim.tolist(), "actuator.anti_windup": aw,
+                "actuator.back_calculation_gain": gain} for aw in anti_windup for lim in limits]  # fmt: skip
+    runs = runner.metrics(aw_runs)
+    by_tl = {aw: runs[i * fr.size : (i + 1) * fr.size] for i, aw in enumerate(anti_windup)}
+    return SamplingStudy(base, cont.metrics, ts, by_ts, deviation, thresholds, limits, fr, by_tl, gain,
+                         torque_base.get("controller.sample_time_s", base.controller.sample_time_s), runner.n_runs,
+                         _shown(base))  # fmt: skip
+
+
+class _Runner:
+    """Variations of one base scenario as compiled batches, counted."""
+
+    def __init__(self, base, n_threads):
+        self.base, self.n_threads, self.n_runs = base, n_threads, 0
+
+    def results(self, variations, signals=False):
+        from scarapid.scenario import run_batch
+
+        self.n_runs += len(variations)
+        return run_batch(self.base, variations, n_threads=self.n_threads, signals=signals).results
+
+    def metrics(self, variations) -> list[dict]:
+        return [r.metrics for r in self.results(variations)]
+
+    def with_deviation(self, variations, q_ref) -> tuple[list[dict], list[float]]:
+        """Metrics and each run's largest |q - q_ref| (NaN if it failed), the signals of a few runs at a time."""
         metrics, dev = [], []
-        for c in range(0, len(variations), SIGNAL_CHUNK):  # signals of a few runs at a time
-            for r in run_batch(base, variations[c : c + SIGNAL_CHUNK], n_threads=n_threads).results:
+        for c in range(0, len(variations), SIGNAL_CHUNK):
+            for r in self.results(variations[c : c + SIGNAL_CHUNK], signals=True):
                 metrics.append(r.metrics)
                 dev.append(float(np.max(np.abs(r.q - q_ref))) if r.ok else float("nan"))
         return metrics, dev
 
-    n_runs += 1
-    cont = run_batch(base, [{"controller.sample_time_s": None}], n_threads=n_threads).results[0]
-    if not cont.ok:
-        raise ParameterError(f"the continuous loop of the scenario fails: {cont.metrics['failed']}")
-    continuous = cont.metrics
-    torque_base = {} if torque_sample_time_s is None else {"controller.sample_time_s": float(torque_sample_time_s)}
-    (unlimited,) = batch([{**torque_base, "actuator.torque_limit_Nm": None, "actuator.rate_limit_Nm_per_s": None}])
-    # the sample-time sweep
-    grid = [{"controller.sample_time_s": float(t), "controller.delay_samples": d} for d in delays for t in ts]
-    runs, dev = batch(grid, q_ref=cont.q)
-    by_ts = {d: runs[i * ts.size : (i + 1) * ts.size] for i, d in enumerate(delays)}
-    deviation = {d: np.array(dev[i * ts.size : (i + 1) * ts.size]) for i, d in enumerate(delays)}
-    checks = list(continuous.get("requirement", {}))
-    checks += ["all"] if len(checks) > 1 else []
 
-    def holds(m, check):
-        return bool(m.get("requirement_met")) if check == "all" else _holds(m, check)
+def _meets(m: dict, check: str) -> bool:
+    return bool(m.get("requirement_met")) if check == "all" else _holds(m, check)
 
-    thresholds = {}
-    brackets = {}
+
+def _thresholds(by_ts: dict, ts: np.ndarray, checks: list[str]) -> tuple[dict, dict]:
+    """Per (check, delay): the sweep's last sample time that meets the check and the first that does not.
+
+    Returns the thresholds and the brackets [holds, fails] that bisection may refine.
+    """
+    checks = checks + (["all"] if len(checks) > 1 else [])
+    thresholds, brackets = {}, {}
     for check in checks:
-        for d in delays:
-            ok = [holds(m, check) for m in by_ts[d]]
-            first_fail = next((i for i, v in enumerate(ok) if not v), None)
+        for d, runs in by_ts.items():
+            first_fail = next((i for i, m in enumerate(runs) if not _meets(m, check)), None)
             th = {"holds_up_to_s": None, "fails_from_s": None, "grid_holds_up_to_s": None, "grid_fails_from_s": None}
             if first_fail is None:
                 th["holds_up_to_s"] = th["grid_holds_up_to_s"] = float(ts[-1])
@@ -439,27 +471,15 @@ def sampling_study(scenario, *, sample_times_s=DEFAULT_SAMPLE_TIMES_S, delays=(0
             else:
                 th["fails_from_s"] = th["grid_fails_from_s"] = float(ts[0])
             thresholds[(check, d)] = th
-    for _ in range(REFINE_STEPS if refine else 0):
-        if not brackets:
-            break
+    return thresholds, brackets
+
+
+def _refine(runner: _Runner, brackets: dict) -> None:
+    """Bisect every bracket on log(T_s), all brackets in one batch per step."""
+    for _ in range(REFINE_STEPS if brackets else 0):
         keys = list(brackets)
         mids = [float(np.sqrt(brackets[k][0] * brackets[k][1])) for k in keys]
-        res = batch([{"controller.sample_time_s": m, "controller.delay_samples": k[1]} for k, m in zip(keys, mids)])
-        for k, mid, m in zip(keys, mids, res):
-            brackets[k][0 if holds(m, k[0]) else 1] = mid
-    for k, (lo, hi) in brackets.items():
-        thresholds[k].update(holds_up_to_s=lo, fails_from_s=hi)
-    # the torque-limit sweep
-    peak = np.asarray(unlimited["max_abs_tau_Nm"], dtype=float) if "failed" not in unlimited else None
-    if peak is None or not np.all(peak > 0):
-        raise ParameterError(
-            f"the scenario without torque limit has no positive peak torque to scale the limits by: {unlimited}"
-        )
-    limits = fr[:, None] * peak[None, :]
-    tl = [{**torque_base, "actuator.torque_limit_Nm": lim.tolist(), "actuator.anti_windup": aw,
-           "actuator.back_calculation_gain": gain} for aw in anti_windup for lim in limits]  # fmt: skip
-    runs = batch(tl)
-    by_tl = {aw: runs[i * fr.size : (i + 1) * fr.size] for i, aw in enumerate(anti_windup)}
-    return SamplingStudy(base, continuous, ts, by_ts, deviation, thresholds, limits, fr, by_tl, gain,
-                         torque_base.get("controller.sample_time_s", base.controller.sample_time_s), n_runs,
-                         _shown(base))  # fmt: skip
+        runs = runner.metrics([{"controller.sample_time_s": m, "controller.delay_samples": k[1]}
+                               for k, m in zip(keys, mids)])  # fmt: skip
+        for k, mid, m in zip(keys, mids, runs):
+            brackets[k][0 if _meets(m, k[0]) else 1] = mid
