@@ -87,6 +87,10 @@ def check_params(model: str, values: Mapping[str, float], derived=()) -> None:
             )
 
 
+#: value types the packer's fast path takes as they are (anything else goes through the full checks)
+_PLAIN = (float, int, np.float64)
+
+
 def pack_params(sig: Signature, params) -> np.ndarray:
     """The parameter vector (n_params,) of ``sig`` from a mapping, an array or an :class:`~scarapid.Arm`.
 
@@ -103,7 +107,7 @@ def pack_params(sig: Signature, params) -> np.ndarray:
             vals = [values[n] for n in names]
         except KeyError:
             vals = None
-        if vals is not None and all(type(v) is float or type(v) is int for v in vals):
+        if vals is not None and all(type(v) in _PLAIN for v in vals):
             vec = np.array(vals, dtype=float)
             if _in_domains(sig, vec):
                 return vec
