@@ -38,3 +38,5 @@ target_compile_definitions(_core PRIVATE SCARAPID_MANIFEST_DIGEST="${SCARAPID_DI
 
 install(TARGETS _core LIBRARY DESTINATION scarapid)
 install(FILES generated/MANIFEST.json DESTINATION scarapid)
+# instruction tapes for the interval enclosures (scarapid.ngamsom.intervals)
+install(FILES generated/ngamsom_tapes.json DESTINATION scarapid)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from codegen import tapes
 from codegen.derive import FUNCTION_OPTIONS, derive
 from codegen.models.spec import ModelSpec
 
@@ -122,6 +123,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
             "functions": {n: _function_entry(g) for n, g in derived[m.name].items()},
         }
     files[REGISTRY] = _render_registry(derived)
+    files.update(tapes.render(derived))
     manifest = {
         "schema": SCHEMA,
         "casadi_version": ca.__version__,
