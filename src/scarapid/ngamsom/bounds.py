@@ -166,3 +166,249 @@ def compute_bounds(mp_max: float | None = None, *, n_t: int = 721, n_mp: int = 4
             rv[j] = sgn * res_f
             av[j] = res_x
     return Bounds(mp_max, n_t, n_mp, smin, smax, rmin, rmax, amin, amax)
+
+
+# ---- guaranteed (outer) bounds by adaptive bisection -----------------------------------
+
+#: default tolerance of the outer bounds: outer - attained extremum, in the table's units
+#: (1/s^2 and 1/s for A, 1/(kg m^2) for B)
+TOLERANCE = 1e-3
+
+
+def _element_values(lo_hi_A, lo_hi_B) -> tuple[np.ndarray, np.ndarray]:
+    (Al, Ah), (Bl, Bh) = lo_hi_A, lo_hi_B
+    return _values(Al, Bl), _values(Ah, Bh)
+
+
+@dataclass
+class OuterBounds:
+    """Guaranteed enclosure of the ten elements over t in [0, 2 pi] x m_p in [0, mp_max].
+
+    ``lower``/``upper`` (10,): every value of each element lies inside.
+    ``attained_min``/``attained_max`` (10,): guaranteed values of the
+    element at the points ``argmin``/``argmax`` (t s, m_p kg), so the true
+    minimum lies in [lower, attained_min] and the true maximum in
+    [attained_max, upper]. ``cells``: leaf cells of the subdivision;
+    ``evaluated``: cells enclosed in total; ``converged``: every leaf met
+    the tolerance (else the cell budget ran out first).
+    """
+
+    mp_max: float
+    tolerance: float
+    lower: np.ndarray
+    upper: np.ndarray
+    attained_min: np.ndarray
+    attained_max: np.ndarray
+    argmin: np.ndarray
+    argmax: np.ndarray
+    cells: int
+    evaluated: int
+    converged: bool
+
+    @property
+    def gap(self) -> np.ndarray:
+        """(20,) outer minus attained: minima then maxima."""
+        return np.concatenate([self.attained_min - self.lower, self.upper - self.attained_max])
+
+
+def outer_bounds(
+    mp_max: float | None = None,
+    *,
+    tolerance: float = TOLERANCE,
+    seed: Bounds | None = None,
+    max_cells: int = 200_000,
+    n_t0: int = 32,
+) -> OuterBounds:
+    """Guaranteed bounds of the ten elements by adaptive bisection.
+
+    Each cell of [0, 2 pi] x [0, mp_max] is enclosed by the natural and the
+    centred (Taylor model) forms of the taped ``ngamsom_error_lin``
+    (``scarapid.ngamsom.intervals``), and its centre by a point enclosure.
+    A cell is split (across the direction that contributes most to the
+    offending elements' Taylor models) while some element's enclosure
+    reaches more than 0.9 ``tolerance`` beyond the best value attained so
+    far; the remaining cells' enclosures form the outer bounds.
+
+    Parameters
+    ----------
+    mp_max : float, optional
+        Largest payload mass, kg (default 0.6 m2).
+    tolerance : float
+        Target of outer minus attained extremum, in the elements' units.
+    seed : Bounds, optional
+        Sampled/refined bounds whose extremes (and their points) start the
+        search for attained values.
+    max_cells : int
+        Budget of enclosed cells; when it runs out the bounds are still
+        guaranteed but ``converged`` is False.
+    n_t0 : int
+        Cells along t of the initial grid.
+
+    Returns
+    -------
+    OuterBounds
+    """
+    from scarapid.ngamsom import intervals as I
+
+    mp_max = default_mp_max() if mp_max is None else check_mp_max(mp_max)
+    tol = V.scalar(tolerance, "tolerance", positive=True)
+    max_cells = int(V.scalar(max_cells, "max_cells", positive=True))
+    n_t0 = int(V.scalar(n_t0, "n_t0", positive=True))
+    edges = np.linspace(0.0, 2 * np.pi, n_t0 + 1)
+    cells = np.column_stack([edges[:-1], edges[1:], np.zeros(n_t0), np.full(n_t0, mp_max)])
+    best_min, best_max = np.full(10, np.inf), np.full(10, -np.inf)
+    arg_min, arg_max = np.zeros((10, 2)), np.zeros((10, 2))
+    if seed is not None:
+        pts = np.concatenate([seed.argmin, seed.argmax])
+        pts[:, 1] = np.clip(pts[:, 1], 0.0, mp_max)
+        lo, hi = _element_values(*I.error_lin_enclosure(np.column_stack([pts[:, 0], pts[:, 0], pts[:, 1], pts[:, 1]])))
+        for j in range(10):
+            best_min[j], arg_min[j] = hi[j, j], pts[j]
+            best_max[j], arg_max[j] = lo[10 + j, j], pts[10 + j]
+    lower, upper = np.full(10, np.inf), np.full(10, -np.inf)
+    leaves = evaluated = 0
+    converged = True
+    prog = I.error_lin_program(paper.CP)
+    min_width = np.array([1e-9 * 2 * np.pi, 1e-9 * max(mp_max, 1e-300)])
+    while cells.shape[0]:
+        n = cells.shape[0]
+        evaluated += n
+        centres = np.column_stack([cells[:, :2].mean(1), cells[:, 2:].mean(1)])
+        t_lo, t_hi = np.concatenate([cells[:, 0], centres[:, 0]]), np.concatenate([cells[:, 1], centres[:, 0]])
+        m_lo, m_hi = np.concatenate([cells[:, 2], centres[:, 1]]), np.concatenate([cells[:, 3], centres[:, 1]])
+        nat = prog.intervals((t_lo, t_hi), (m_lo, m_hi))
+        tmA, tmB = prog.taylor((cells[:, 0], cells[:, 1]), (cells[:, 2], cells[:, 3]))
+        lo_n, hi_n = _element_values(*nat)
+        lo_t, hi_t = _element_values(tmA.range(), tmB.range())
+        lo, hi = np.maximum(lo_n[:n], lo_t), np.minimum(hi_n[:n], hi_t)
+        pl, ph = lo_n[n:], hi_n[n:]  # centre values, guaranteed
+        i, j = np.argmax(pl, axis=0), np.argmin(ph, axis=0)
+        better = pl[i, range(10)] > best_max
+        best_max[better], arg_max[better] = pl[i, range(10)][better], centres[i[better]]
+        better = ph[j, range(10)] < best_min
+        best_min[better], arg_min[better] = ph[j, range(10)][better], centres[j[better]]
+        flag = (hi > best_max + 0.9 * tol) | (lo < best_min - 0.9 * tol)  # (n, 10)
+        need = flag.any(axis=1)
+        # direction: largest |g| over the offending elements (g is the half-width times the slope)
+        g = np.abs(np.concatenate([_values(tmA.g[:, d], tmB.g[:, d])[:, None] for d in range(2)], axis=1))
+        with np.errstate(invalid="ignore"):
+            weight = np.einsum("nj,ndj->nd", flag.astype(float), g)
+        width = np.column_stack([cells[:, 1] - cells[:, 0], cells[:, 3] - cells[:, 2]])
+        wild = ~np.all(np.isfinite(weight), axis=1)  # unbounded enclosure: halve the relatively widest side
+        weight[wild] = width[wild] / np.array([2 * np.pi, max(mp_max, 1e-300)])
+        weight[width <= min_width] = -1.0
+        stuck = need & (weight.max(axis=1) < 0)
+        over = evaluated >= max_cells
+        keep = ~need | stuck | over
+        if np.any(stuck | (need & over)):
+            converged = False
+        if np.any(keep):
+            lower = np.minimum(lower, lo[keep].min(axis=0))
+            upper = np.maximum(upper, hi[keep].max(axis=0))
+            leaves += int(np.count_nonzero(keep))
+        split = ~keep
+        d = np.argmax(weight[split], axis=1)
+        c = cells[split]
+        mid_t, mid_m = c[:, :2].mean(1), c[:, 2:].mean(1)
+        first, second = c.copy(), c.copy()
+        first[d == 0, 1] = mid_t[d == 0]
+        second[d == 0, 0] = mid_t[d == 0]
+        first[d == 1, 3] = mid_m[d == 1]
+        second[d == 1, 2] = mid_m[d == 1]
+        cells = np.concatenate([first, second])
+    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+        raise ParameterError("the enclosure of some element is unbounded over the operating set")
+    return OuterBounds(mp_max, tol, lower, upper, best_min, best_max, arg_min, arg_max, leaves, evaluated, converged)
+
+
+def check_inner(inner: Bounds, outer: OuterBounds) -> dict:
+    """Compare the sampled/refined (inner) bounds with the guaranteed (outer) ones.
+
+    An inner extremum outside the outer box is a bug and raises
+    AssertionError (beyond 1e-12 relative: the inner values are compiled
+    evaluations, the outer ones enclose exact values). An inner extremum
+    more than the tolerance inside the outer one is reported: the sampling
+    missed part of the range.
+
+    Parameters
+    ----------
+    inner : Bounds
+        Sampled and refined bounds.
+    outer : OuterBounds
+        Guaranteed bounds for the same m_p,max.
+
+    Returns
+    -------
+    dict
+        ``gap_min``, ``gap_max`` (10,) outer minus inner, ``max_gap``, and
+        ``narrower_than_outer``: labels of the bounds whose gap exceeds the
+        tolerance.
+    """
+    if inner.mp_max != outer.mp_max:
+        raise ParameterError(f"inner bounds for m_p,max = {inner.mp_max:g} kg, outer for {outer.mp_max:g} kg")
+    slack = 1e-12 * (1 + np.maximum(np.abs(inner.minimum), np.abs(inner.maximum)))
+    lab = [element_label(*e) for e in ELEMENTS]
+    out_lo = inner.minimum < outer.lower - slack
+    out_hi = inner.maximum > outer.upper + slack
+    if np.any(out_lo | out_hi):
+        bad = [lab[j] for j in np.flatnonzero(out_lo | out_hi)]
+        raise AssertionError(f"inner extrema outside the guaranteed outer bounds for {bad}: a bug")
+    gap_min, gap_max = inner.minimum - outer.lower, outer.upper - inner.maximum
+    narrow = [f"min {lab[j]}" for j in np.flatnonzero(gap_min > outer.tolerance)]
+    narrow += [f"max {lab[j]}" for j in np.flatnonzero(gap_max > outer.tolerance)]
+    return {
+        "gap_min": gap_min.tolist(),
+        "gap_max": gap_max.tolist(),
+        "max_gap": float(max(gap_min.max(), gap_max.max())),
+        "narrower_than_outer": narrow,
+    }
+
+
+def rigorous_dict(inner: Bounds, outer: OuterBounds) -> dict:
+    """The keys ``bounds --rigorous`` adds beside the inner ones."""
+    chk = check_inner(inner, outer)
+    return {
+        "A_lower_outer": outer.lower[:6].reshape(2, 3).tolist(),
+        "A_upper_outer": outer.upper[:6].reshape(2, 3).tolist(),
+        "B_lower_outer": outer.lower[6:].reshape(2, 2).tolist(),
+        "B_upper_outer": outer.upper[6:].reshape(2, 2).tolist(),
+        "max_gap": chk["max_gap"],
+        "cells": outer.cells,
+        "tolerance": outer.tolerance,
+        "rigorous": {
+            "converged": outer.converged,
+            "cells_evaluated": outer.evaluated,
+            "gap_min": chk["gap_min"],
+            "gap_max": chk["gap_max"],
+            "narrower_than_outer": chk["narrower_than_outer"],
+            "attained_min": outer.attained_min.tolist(),
+            "attained_max": outer.attained_max.tolist(),
+            "attained_argmin_t_s_mp_kg": outer.argmin.tolist(),
+            "attained_argmax_t_s_mp_kg": outer.argmax.tolist(),
+        },
+    }
+
+
+def outer_box(mp_max: float | None = None, *, tolerance: float = TOLERANCE):
+    """The uncertain model from the guaranteed bounds: nominal = outer lower, width = outer upper - lower.
+
+    Parameters
+    ----------
+    mp_max : float, optional
+        Largest payload mass, kg (default 0.6 m2).
+    tolerance : float
+        Tolerance of the outer bounds (elements' units).
+
+    Returns
+    -------
+    design.Box
+        ``source`` is "outer"; ``bounds`` holds the OuterBounds.
+    """
+    from scarapid.ngamsom.design import make_box
+
+    ob = outer_bounds(mp_max, tolerance=tolerance, seed=compute_bounds(mp_max))
+    lo, hi = ob.lower, ob.upper
+    return make_box(
+        lo[:6].reshape(2, 3), lo[6:].reshape(2, 2), (hi - lo)[:6].reshape(2, 3), (hi - lo)[6:].reshape(2, 2),
+        "outer", ob.mp_max, ob,
+    )

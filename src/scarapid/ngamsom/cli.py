@@ -69,6 +69,7 @@ def _bounds(args):
     from scarapid.ngamsom.bounds import compute_bounds
 
     mp = _check(args)
+    tol = _tolerance(args)
     b = compute_bounds(mp)
     data = b.to_dict()
     data["paper_diff"] = b.paper_comparison()
@@ -78,8 +79,55 @@ def _bounds(args):
         f"Delta A* widths (Table 1):\n{_fmt(b.A_width)}\nDelta B* widths (Table 2):\n{_fmt(b.B_width)}\n"
         f"largest refinement: {max(np.max(data['refinement_min']), np.max(data['refinement_max'])):.3g}"
     )
+    if args.rigorous:
+        text += "\n" + _rigorous_bounds(b, tol, data)
     files = _write(args, "ngamsom_bounds", data)
     return _cli().Output(data, text, files)
+
+
+def _tolerance(args):
+    from scarapid import _validate as V
+
+    if getattr(args, "tolerance", None) is None:
+        return None
+    return V.scalar(args.tolerance, "--tolerance", positive=True)
+
+
+def _rigorous_bounds(b, tol, data) -> str:
+    """Add the guaranteed (outer) bounds to ``data``; the text lines."""
+    from scarapid.ngamsom.bounds import TOLERANCE, outer_bounds, rigorous_dict
+
+    ob = outer_bounds(b.mp_max, tolerance=TOLERANCE if tol is None else tol, seed=b)
+    extra = rigorous_dict(b, ob)
+    data.update(extra)
+    units = "1/s^2 and 1/s for A, 1/(kg m^2) for B"
+    lines = [
+        f"guaranteed bounds ({ob.cells} cells, tolerance {ob.tolerance:g} {units}; "
+        f"{'converged' if ob.converged else 'cell budget exhausted'}):",
+        f"A lower (rows 5-6, cols 4-6):\n{_fmt(extra['A_lower_outer'])}\nA upper:\n{_fmt(extra['A_upper_outer'])}",
+        f"B lower:\n{_fmt(extra['B_lower_outer'])}\nB upper:\n{_fmt(extra['B_upper_outer'])}",
+        f"largest outer - inner gap: {extra['max_gap']:.3g} ({units})",
+    ]
+    narrow = extra["rigorous"]["narrower_than_outer"]
+    if narrow:
+        lines.append(f"inner bounds narrower than the guaranteed ones by more than the tolerance: {', '.join(narrow)}")
+    return "\n".join(lines)
+
+
+def _box(args, mp):
+    """The uncertain model for --data and --box."""
+    from scarapid.ngamsom import design as D
+
+    which = getattr(args, "box", "inner")
+    if which not in ("inner", "outer"):
+        raise ParameterError(f"--box must be 'inner' or 'outer', got {which!r}")
+    if which == "inner":
+        return D.box(args.data, mp)
+    if args.data != "derived":
+        raise ParameterError("--box outer needs --data derived (the printed box has no guaranteed bounds)")
+    from scarapid.ngamsom.bounds import outer_box
+
+    return outer_box(mp)
 
 
 def _axis(lo, hi, n, name):
@@ -99,7 +147,7 @@ def _grid(args):
     mp = _check(args)
     rho = _axis(args.rho_min, args.rho_max, args.n_rho, "rho")
     eta = _axis(args.eta_min, args.eta_max, args.n_eta, "eta")
-    bx = D.box(args.data, mp)
+    bx = _box(args, mp)
     g = D.zgrid(rho, eta, bx=bx, sign=args.sign, progress=args.progress)
     data = g.to_dict(surface=True)
     r, e = g.argmin
@@ -128,7 +176,7 @@ def _design(args):
     from scarapid.ngamsom import design as D
 
     mp = _check(args)
-    d = D.design(args.rho, args.eta, data=args.data, sign=args.sign, mp_max=mp)
+    d = D.design(args.rho, args.eta, sign=args.sign, bx=_box(args, mp))
     data = d.to_dict()
     text = (
         f"design (rho, eta) = ({d.rho:g}, {d.eta:g}), data={d.data}, sign={d.sign}\nK =\n{_fmt(d.K)}\n"
@@ -156,8 +204,8 @@ def _certify(args):
     from scarapid.ngamsom import design as D
 
     mp = _check(args)
-    d = D.design(args.rho, args.eta, data=args.data, sign=args.sign, mp_max=mp)
-    bx = D.box(args.data, mp)
+    bx = _box(args, mp)
+    d = D.design(args.rho, args.eta, sign=args.sign, bx=bx)
     data = {
         "design": {
             "rho": d.rho,
@@ -306,6 +354,10 @@ def register(subparsers, common) -> None:
 
     p = sub.add_parser("bounds", parents=[common], help="bounds of the ten time-varying elements")
     _common(p)
+    p.add_argument("--rigorous", action="store_true", help="add guaranteed (outer) bounds by interval bisection")
+    p.add_argument(
+        "--tolerance", type=float, default=None, help="outer minus attained extremum, table units (default 1e-3)"
+    )
     p.set_defaults(func=_bounds)
 
     p = sub.add_parser("grid", parents=[common], help="max eig Z over a (rho, eta) grid (compiled)")
@@ -317,6 +369,7 @@ def register(subparsers, common) -> None:
     p.add_argument("--eta-max", type=float, default=200.0)
     p.add_argument("--n-eta", type=int, default=100)
     p.add_argument("--progress", action="store_true", help="progress line on stderr")
+    p.add_argument("--box", default="inner", help="inner (sampled, default) or outer (guaranteed; --data derived)")
     p.set_defaults(func=_grid)
 
     for name, func, hlp in (
@@ -327,6 +380,7 @@ def register(subparsers, common) -> None:
         _common(p)
         p.add_argument("--rho", type=float, default=3.0)
         p.add_argument("--eta", type=float, default=90.0)
+        p.add_argument("--box", default="inner", help="inner (sampled, default) or outer (guaranteed; --data derived)")
         if name == "certify":
             p.add_argument("--no-lmi", action="store_true", help="skip the LMI (cvxpy)")
         p.set_defaults(func=func)
