@@ -150,21 +150,54 @@ def lmi(
     -------
     LmiResult
     """
+    mp_max = V.scalar(mp_max, "m_p,max (kg)", nonnegative=True)
+    Acl = sampled_closed_loops(K, mp_max, n_t, n_mp if mp_max > 0 else 1)
+    alpha, best, status = max_decay_lyapunov(Acl, bisections=bisections, solver=solver)
+    if best is None:
+        return LmiResult(None, None, None, len(Acl), 0, solver, status)
+    Av = sampled_closed_loops(K, mp_max, n_verify, 1, rng=np.random.default_rng(seed))
+    alpha_v = float(decay_rate(best, Av).min())
+    return LmiResult(alpha, best, alpha_v, len(Acl), len(Av), solver, "ok")
+
+
+def max_decay_lyapunov(
+    Acl, *, bisections: int = 12, solver: str = "CLARABEL"
+) -> tuple[float | None, np.ndarray | None, str]:
+    """P >= I with A_i' P + P A_i + 2 alpha P <= 0 for every A_i, alpha maximised.
+
+    Bisection on alpha between 0 and the slowest sampled eigenvalue, each
+    step a feasibility SDP (cvxpy); a solution counts only if an eigenvalue
+    check on the given matrices confirms it. The LMI is homogeneous in A, so
+    it is solved for A / max|A| and the rate scaled back.
+
+    Parameters
+    ----------
+    Acl : array_like
+        (m, n, n) closed-loop matrices.
+    bisections : int
+        Bisection steps on alpha.
+    solver : str
+        cvxpy solver name ("CLARABEL" or "SCS").
+
+    Returns
+    -------
+    (alpha 1/s or None, P or None, status)
+    """
     try:
         import cvxpy as cp
     except ImportError as exc:  # pragma: no cover - the lmi extra is in the test extra
         raise DesignError(
             "the LMI certificate needs cvxpy and clarabel: pip install 'scarapid[lmi]'"
         ) from exc
-    mp_max = V.scalar(mp_max, "m_p,max (kg)", nonnegative=True)
-    Acl = sampled_closed_loops(K, mp_max, n_t, n_mp if mp_max > 0 else 1)
+    Acl = np.asarray(Acl, dtype=float)
     # The LMI is homogeneous in A: solve it for A / scale (entries <= 1) and
     # scale the decay rate back.
     scale = float(np.abs(Acl).max())
     An = Acl / scale
-    P = cp.Variable((6, 6), symmetric=True)
+    n = An.shape[1]
+    P = cp.Variable((n, n), symmetric=True)
     a = cp.Parameter(nonneg=True)
-    cons = [P >> np.eye(6)] + [Ai.T @ P + P @ Ai + 2 * a * P << 0 for Ai in An]
+    cons = [P >> np.eye(n)] + [Ai.T @ P + P @ Ai + 2 * a * P << 0 for Ai in An]
     prob = cp.Problem(cp.Minimize(0), cons)
 
     def feasible(alpha):
@@ -185,11 +218,11 @@ def lmi(
 
     hi = float(-np.linalg.eigvals(An).real.max(axis=1).min())
     if hi <= 0:
-        return LmiResult(None, None, None, len(An), 0, solver, "a sampled closed loop is unstable")
+        return None, None, "a sampled closed loop is unstable"
     lo = 1e-6 * hi
     best = feasible(lo)
     if best is None:
-        return LmiResult(None, None, None, len(An), 0, solver, "no common quadratic Lyapunov function found")
+        return None, None, "no common quadratic Lyapunov function found"
     for _ in range(bisections):
         mid = 0.5 * (lo + hi)
         Pm = feasible(mid)
@@ -197,10 +230,7 @@ def lmi(
             hi = mid
         else:
             best, lo = Pm, mid
-    alpha = float(decay_rate(best, An).min() * scale)
-    Av = sampled_closed_loops(K, mp_max, n_verify, 1, rng=np.random.default_rng(seed))
-    alpha_v = float(decay_rate(best, Av).min())
-    return LmiResult(alpha, best, alpha_v, len(An), len(Av), solver, "ok")
+    return float(decay_rate(best, An).min() * scale), best, "ok"
 
 
 def floquet(K, *, k_mp: float | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> dict:

@@ -241,8 +241,35 @@ def _certify(args):
     lines.append(
         f"  Floquet: max |multiplier| over 2 pi = {fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})"
     )
+    if args.continuum:
+        lines.append(_continuum(args, d, mp, data))
     files = _write(args, "ngamsom_certify", data)
     return _cli().Output(data, "\n".join(lines), files)
+
+
+def _continuum(args, d, mp, data) -> str:
+    """Add the continuum certificate to ``data``; its text line."""
+    from scarapid import _validate as V
+    from scarapid.ngamsom import paper
+    from scarapid.ngamsom.continuum import certify_continuum
+
+    if args.gain not in ("printed", "design"):
+        raise ParameterError(f"--gain must be 'printed' or 'design', got {args.gain!r}")
+    K = paper.K if args.gain == "printed" else d.K
+    c = certify_continuum(K, mp, rate_tol=V.scalar(args.rate_tol, "--rate-tol", positive=True))
+    data["continuum"] = {**c.to_dict(), "gain": args.gain, "K": np.asarray(K).tolist()}
+    head = f"  continuum (every t in [0, 2 pi] s, m_p in [0, {mp:.4g}] kg, {args.gain} K): "
+    if c.certified:
+        return (
+            f"{head}certified decay rate {c.decay_rate:.4f} 1/s over {c.cells} cells "
+            f"(sampled-hull SDP rate {c.sampled_rate:.4f} 1/s)"
+        )
+    f = c.failing_cell or {}
+    where = ""
+    if "t_s" in f:
+        (t0, t1), (m0, m1) = f["t_s"], f["mp_kg"]
+        where = f"cell t in [{t0:.4g}, {t1:.4g}] s, m_p in [{m0:.4g}, {m1:.4g}] kg: "
+    return f"{head}not certified; {where}{f.get('reason', '')}"
 
 
 def _sim_args(args):
@@ -383,6 +410,13 @@ def register(subparsers, common) -> None:
         p.add_argument("--box", default="inner", help="inner (sampled, default) or outer (guaranteed; --data derived)")
         if name == "certify":
             p.add_argument("--no-lmi", action="store_true", help="skip the LMI (cvxpy)")
+            p.add_argument(
+                "--continuum", action="store_true", help="certificate for every t and m_p, verified rigorously"
+            )
+            p.add_argument("--gain", default="design", help="K of the continuum certificate: design or printed")
+            p.add_argument(
+                "--rate-tol", type=float, default=1e-3, help="continuum: decay-rate tolerance, 1/s (default 1e-3)"
+            )
         p.set_defaults(func=func)
 
     for name, func, hlp in (
