@@ -8,6 +8,12 @@ Entries (ratios = baseline time / our time, measured in this run):
                            each of ours/cvodes at the loosest rtol (1e-6..1e-11, atol = rtol/100)
                            whose final state is within 1e-8 of a DOP853 rtol 1e-13 reference
   ngamsom_sim_vs_cvodes    the same vs CasADi integrator("cvodes")
+  rigorous_bounds_s        `bounds --rigorous` at the stated m_p,max: sampled/refined bounds, then the
+                           guaranteed ones (interval bisection to 1e-3), median of 3 (target <= 10 s)
+  continuum_certificate_s  `certify --continuum` for the printed K at 2.07 kg (SDP + rigorous check over
+                           every t and m_p), median of 3 (target <= 60 s); the 4.14 kg run once beside it
+  interval_tape_vs_mpmath  natural interval enclosure of A, B over one box: our vectorised tape (batch of
+                           4096 boxes, per box) vs mpmath.iv walking the same tape (per box)
 """
 
 from __future__ import annotations
@@ -205,9 +211,144 @@ def _sim_entries() -> dict:
     }
 
 
+def _rigorous_entries() -> dict:
+    from scarapid.ngamsom import paper
+    from scarapid.ngamsom.bounds import compute_bounds, default_mp_max, outer_bounds, rigorous_dict
+    from scarapid.ngamsom.continuum import certify_continuum
+
+    out = {}
+    runs = {}
+
+    def bounds_run(mp):
+        b = compute_bounds(mp)
+        ob = outer_bounds(mp, seed=b)
+        runs[mp] = (ob, rigorous_dict(b, ob))
+
+    mp = default_mp_max()
+    t_b = median_of(lambda: bounds_run(mp), 3)
+    t_b2 = median_of(lambda: bounds_run(2 * mp), 1)
+    out["rigorous_bounds_s"] = {
+        "median_s": t_b,
+        "ratio": None,
+        "baseline": "",
+        "n": 3,
+        "target_s": 10.0,
+        "cells": runs[mp][0].cells,
+        "cells_evaluated": runs[mp][0].evaluated,
+        "max_gap": runs[mp][1]["max_gap"],
+        "at_1p2m2_s": t_b2,
+        "at_1p2m2_cells": runs[2 * mp][0].cells,
+        "at_1p2m2_max_gap": runs[2 * mp][1]["max_gap"],
+    }
+    certs = {}
+
+    def cert_run(m):
+        certs[m] = certify_continuum(paper.K, m)
+
+    t_c = median_of(lambda: cert_run(mp), 3)
+    t_c2 = median_of(lambda: cert_run(2 * mp), 1)
+    out["continuum_certificate_s"] = {
+        "median_s": t_c,
+        "ratio": None,
+        "baseline": "",
+        "n": 3,
+        "target_s": 60.0,
+        "certified": certs[mp].certified,
+        "decay_rate_per_s": certs[mp].decay_rate,
+        "sampled_rate_per_s": certs[mp].sampled_rate,
+        "cells": certs[mp].cells,
+        "at_1p2m2_s": t_c2,
+        "at_1p2m2_certified": certs[2 * mp].certified,
+        "at_1p2m2_decay_rate_per_s": certs[2 * mp].decay_rate,
+        "at_1p2m2_sampled_rate_per_s": certs[2 * mp].sampled_rate,
+        "at_1p2m2_cells": certs[2 * mp].cells,
+    }
+    return out
+
+
+def _mpmath_tape(tape, p, t, m, ball=None):
+    """Natural interval evaluation of a tape with mpmath.iv (or python-flint arb balls), one box."""
+    from mpmath import iv
+
+    if ball is None:
+        num, sin, cos = iv.mpf, iv.sin, iv.cos
+    else:  # arb(mid, rad) at the default 53 bits
+        def num(v):
+            return ball(v) if not isinstance(v, list) else ball((v[0] + v[1]) / 2, (v[1] - v[0]) / 2)
+
+        def sin(a):
+            return a.sin()
+
+        def cos(a):
+            return a.cos()
+
+    ops = {
+        "add": lambda a, b: a + b,
+        "sub": lambda a, b: a - b,
+        "mul": lambda a, b: a * b,
+        "div": lambda a, b: a / b,
+        "neg": lambda a, b: -a,
+        "twice": lambda a, b: 2 * a,
+        "sq": lambda a, b: a * a,
+        "inv": lambda a, b: 1 / a,
+        "sin": lambda a, b: sin(a),
+        "cos": lambda a, b: cos(a),
+    }
+    inputs = [[num(t)], [num(m)], [num(float(v)) for v in p]]
+    w = [None] * tape.n_work
+    out = [[None] * (r * c) for _, (r, c) in tape.outputs]
+    for op, (dst, a, b) in zip(tape.ops, tape.rows.tolist()):
+        if op == "input":
+            w[dst] = inputs[a][b]
+        elif op == "output":
+            out[dst][a] = w[b]
+        elif op == "const":
+            w[dst] = num(float(tape.constants[a]))
+        else:
+            w[dst] = ops[op](w[a], None if b < 0 else w[b])
+    return out
+
+
+def _tape_entries() -> dict:
+    from scarapid.ngamsom import intervals as I
+    from scarapid.ngamsom.error_dynamics import params_for
+
+    tape = I.tapes()["ngamsom_error_lin"]
+    prog = I.error_lin_program(0.005)
+    p = params_for("ngamsom_error_lin")[0]
+    rng = np.random.default_rng(1)
+    n = 4096
+    t = rng.uniform(0, 6, n)
+    m = rng.uniform(0, 2, n)
+    box = ((t, t + 0.01), (m, m + 0.01))
+    ours = median_of(lambda: prog.intervals(*box), 5) / n
+    ours_tm = median_of(lambda: prog.taylor(*box), 5) / n
+    base = median_of(lambda: _mpmath_tape(tape, p, [t[0], t[0] + 0.01], [m[0], m[0] + 0.01]), 5)
+    try:  # python-flint's arb balls, when installed (not a dependency)
+        from flint import arb
+
+        flint_s = median_of(lambda: _mpmath_tape(tape, p, [t[0], t[0] + 0.01], [m[0], m[0] + 0.01], arb), 5)
+    except ImportError:
+        flint_s = None
+    return {
+        "interval_tape_vs_mpmath": {
+            "median_s": ours,
+            "ratio": base / ours,
+            "baseline_s": base,
+            "baseline": "mpmath.iv (53 bits, outward rounding) walking the same tape, one box per call",
+            "n": 5,
+            "taylor_model_per_box_s": ours_tm,
+            "python_flint_arb_per_box_s": flint_s,
+            "what": "per box; ours evaluated on a batch of 4096 boxes",
+        }
+    }
+
+
 def run() -> dict:
     out = _grid_entries()
     out.update(_sim_entries())
+    out.update(_tape_entries())
+    out.update(_rigorous_entries())
     return out
 
 
