@@ -302,11 +302,10 @@ def test_shipped_tape_is_checked_against_the_manifest(monkeypatch):
 
 
 def test_unknown_operation_is_refused():
-    from codegen.tapes import OPCODES
-
+    opcodes = json.loads(I._read_tapes())["opcodes"]
     doc = {"inputs": [{"name": "x", "nnz": 1}], "outputs": [], "n_work": 1, "constants": [], "tape": [[99, 0, 0, 0]]}
     with pytest.raises(StaleBuildError, match="without interval rules"):
-        I.Tape.from_dict("bad", doc, OPCODES)
+        I.Tape.from_dict("bad", doc, opcodes)
 
 
 @pytest.mark.codegen
