@@ -193,6 +193,61 @@ def _certify_md(metrics):
     return "\n".join(lines)
 
 
+def _rigorous_md(metrics):
+    """Guaranteed (outer) bounds beside the sampled ones, and the continuum certificate."""
+    from scarapid.ngamsom import paper
+    from scarapid.ngamsom.bounds import compute_bounds, default_mp_max, outer_bounds, rigorous_dict
+    from scarapid.ngamsom.continuum import certify_continuum
+
+    lines = [
+        "### Guaranteed bounds and a certificate for every t and every payload",
+        "",
+        "Outer bounds: interval bisection of t in [0, 2 pi] s x m_p in [0, m_p,max] with the natural and "
+        "Taylor-model enclosures of the taped A(t, m_p), B(t, m_p) (outward rounding), until every bound is "
+        "within the tolerance of a value attained at a point. Every value of every element lies inside them; "
+        "the sampled/refined bounds above are values at points.",
+        "",
+        "| m_p,max | cells | tolerance | largest outer - inner gap | Table 1 from the outer box | "
+        "Table 2 from the outer box |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
+        b = compute_bounds(mp)
+        ob = outer_bounds(mp, seed=b)
+        d = rigorous_dict(b, ob)
+        metrics[f"outer_bounds_{key}"] = {k: v for k, v in d.items() if k != "rigorous"}
+        metrics[f"outer_bounds_{key}"]["narrower_than_outer"] = d["rigorous"]["narrower_than_outer"]
+        w = ob.upper - ob.lower
+        lines.append(
+            f"| {mp:.3f} kg | {ob.cells} | {ob.tolerance:g} | {d['max_gap']:.2g} | "
+            f"{_m(w[:6].reshape(2, 3))} | {_m(w[6:].reshape(2, 2))} |"
+        )
+    lines += [
+        "",
+        "(A elements in 1/s^2 (column 4) and 1/s (columns 5-6), B in 1/(kg m^2).) Continuum certificate for "
+        "the printed K: P from the SDP over the 48 sampled closed loops, then a rigorous check on every "
+        "cell (Taylor-model polytopes, interval Cholesky), which trusts no solver tolerance.",
+        "",
+        "| m_p,max | certified | decay rate over the continuum | sampled-hull rate of the same SDP | cells |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
+        c = certify_continuum(paper.K, mp)
+        d = c.to_dict()
+        d["verification"].pop("P")
+        metrics[f"continuum_{key}"] = d
+        rate = "none" if c.decay_rate is None else f"{c.decay_rate:.4f} 1/s"
+        sampled = "-" if c.sampled_rate is None else f"{c.sampled_rate:.4f} 1/s"
+        note = "" if c.failing_cell is None else f" (failing cell: {c.failing_cell['reason']})"
+        lines.append(f"| {mp:.3f} kg | {'yes' if c.certified else 'no'}{note} | {rate} | {sampled} | {c.cells} |")
+    lines += [
+        "",
+        "The continuum rate is a guaranteed lower bound for every frozen (t, m_p) and, since P is common, for "
+        "every payload history inside the interval; it cannot exceed the sampled one.",
+    ]
+    return "\n".join(lines)
+
+
 def _sim_md(out, metrics):
     import matplotlib.pyplot as plt
 
@@ -309,5 +364,6 @@ def section(out: Path):
     parts.append(_design_md(metrics))
     parts.append(_surface_md(out, metrics))
     parts.append(_certify_md(metrics))
+    parts.append(_rigorous_md(metrics))
     parts.append(_sim_md(out, metrics))
     return "\n\n".join(parts), metrics
