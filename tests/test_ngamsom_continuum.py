@@ -189,6 +189,7 @@ def test_certify_continuum_json(capsys):
     [
         (["--continuum", "--rate-tol", "-1"], "--rate-tol must be > 0"),
         (["--continuum", "--gain", "other"], "--gain must be"),
+        (["--continuum", "--mp-max", "0"], "--continuum needs --mp-max > 0 kg"),
     ],
 )
 def test_certify_continuum_bad_cli(capsys, argv, message):

@@ -204,6 +204,8 @@ def _certify(args):
     from scarapid.ngamsom import design as D
 
     mp = _check(args)
+    if args.continuum:
+        _continuum_args(args, mp)  # validate before any computation
     bx = _box(args, mp)
     d = D.design(args.rho, args.eta, sign=args.sign, bx=bx)
     data = {
@@ -247,16 +249,24 @@ def _certify(args):
     return _cli().Output(data, "\n".join(lines), files)
 
 
-def _continuum(args, d, mp, data) -> str:
-    """Add the continuum certificate to ``data``; its text line."""
+def _continuum_args(args, mp) -> float:
     from scarapid import _validate as V
-    from scarapid.ngamsom import paper
-    from scarapid.ngamsom.continuum import certify_continuum
 
     if args.gain not in ("printed", "design"):
         raise ParameterError(f"--gain must be 'printed' or 'design', got {args.gain!r}")
+    if not mp > 0:
+        raise ParameterError("--continuum needs --mp-max > 0 kg")
+    return V.scalar(args.rate_tol, "--rate-tol", positive=True)
+
+
+def _continuum(args, d, mp, data) -> str:
+    """Add the continuum certificate to ``data``; its text line."""
+    from scarapid.ngamsom import paper
+    from scarapid.ngamsom.continuum import certify_continuum
+
+    rate_tol = _continuum_args(args, mp)
     K = paper.K if args.gain == "printed" else d.K
-    c = certify_continuum(K, mp, rate_tol=V.scalar(args.rate_tol, "--rate-tol", positive=True))
+    c = certify_continuum(K, mp, rate_tol=rate_tol)
     data["continuum"] = {**c.to_dict(), "gain": args.gain, "K": np.asarray(K).tolist()}
     head = f"  continuum (every t in [0, 2 pi] s, m_p in [0, {mp:.4g}] kg, {args.gain} K): "
     if c.certified:
