@@ -195,6 +195,8 @@ def _certify_md(metrics):
 
 def _rigorous_md(metrics):
     """Guaranteed (outer) bounds beside the sampled ones, and the continuum certificate."""
+    from scarapid.ngamsom import certify as C
+    from scarapid.ngamsom import design as D
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.bounds import compute_bounds, default_mp_max, outer_bounds, rigorous_dict
     from scarapid.ngamsom.continuum import certify_continuum
@@ -211,10 +213,17 @@ def _rigorous_md(metrics):
         "Table 2 from the outer box |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
+    boxes = {}
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
         b = compute_bounds(mp)
         ob = outer_bounds(mp, seed=b)
         d = rigorous_dict(b, ob)
+        lo, hi = ob.lower, ob.upper
+        boxes[key] = (
+            D.make_box(b.A_nominal, b.B_nominal, b.A_width, b.B_width, "derived", mp, b),
+            D.make_box(lo[:6].reshape(2, 3), lo[6:].reshape(2, 2), (hi - lo)[:6].reshape(2, 3),
+                       (hi - lo)[6:].reshape(2, 2), "outer", mp, ob),
+        )
         metrics[f"outer_bounds_{key}"] = {k: v for k, v in d.items() if k != "rigorous"}
         metrics[f"outer_bounds_{key}"]["narrower_than_outer"] = d["rigorous"]["narrower_than_outer"]
         w = ob.upper - ob.lower
@@ -224,7 +233,25 @@ def _rigorous_md(metrics):
         )
     lines += [
         "",
-        "(A elements in 1/s^2 (column 4) and 1/s (columns 5-6), B in 1/(kg m^2).) Continuum certificate for "
+        "(A elements in 1/s^2 (column 4) and 1/s (columns 5-6), B in 1/(kg m^2).) Theorem 1 and the vertex "
+        "test at (rho, eta) = (3, 90), correct sign, on the sampled (inner) and the guaranteed (outer) box:",
+        "",
+        "| m_p,max | box | max eig Z | vertex test (2^10 corners) | unstable frozen corners |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
+        for bx in boxes[key]:
+            dp = D.design(3, 90, bx=bx)
+            v, f = C.vertex_test(bx, dp), C.frozen_corners(bx, dp.K)
+            name = "inner" if bx.source == "derived" else "outer"
+            metrics[f"certify_{name}_{key}"] = {"max_eig_Z": dp.max_eig_Z, **v, **f}
+            lines.append(
+                f"| {mp:.3f} kg | {name} | {dp.max_eig_Z:.4g} | {v['vertex_max_eig']:.4g} | "
+                f"{f['n_unstable']} of {f['n_corners']} (max Re {f['max_real_eig']:.4g} 1/s) |"
+            )
+    lines += [
+        "",
+        "Continuum certificate for "
         "the printed K: P from the SDP over the 48 sampled closed loops, then a rigorous check on every "
         "cell (Taylor-model polytopes, interval Cholesky), which trusts no solver tolerance.",
         "",
