@@ -86,7 +86,7 @@ def test_claimed_rate_above_the_true_one_is_refused(cert):
 
 
 def test_no_certificate_for_a_gain_that_destabilises_frozen_loops(cert):
-    """Derivative gains cut to 1 %: some frozen loops (t, m_p) are unstable, others not."""
+    """Derivative gains cut to 1 %: the frozen loops at heavy payloads (m_p >= 1.66 kg) turn unstable."""
     Kd = paper.K * np.array([1, 1, 1, 1, 0.01, 0.01])
     t, m = np.meshgrid(np.linspace(0, 2 * np.pi, 73), np.linspace(0, MP, 11), indexing="ij")
     re = np.linalg.eigvals(_true_loops(Kd, t.ravel(), m.ravel())).real.max(axis=1)
