@@ -208,6 +208,48 @@ class TwoLinkArm:
         return ca.horzcat(ca.jacobian(J[:, 0], q)[:, 0], ca.jacobian(J[:, 1], q)[:, 1])
 
 
+class ArmFunctions:
+    """The arm's symbolic methods as ``casadi.Function`` calls, so they accept expressions.
+
+    ``TwoLinkArm`` differentiates with respect to its q argument, which must
+    therefore be a pure symbol; wrapping each method in a ``casadi.Function``
+    and calling it on expressions inlines the same graph. Every method takes a
+    parameter mapping ``prm`` whose arm entries may be expressions (a payload
+    law m_p(t), for example).
+    """
+
+    def __init__(self, model: TwoLinkArm):
+        p, prm = param_symbols()
+        q, qd, qdd, v, a, tau = (ca.SX.sym(n, 2) for n in ("q", "qd", "qdd", "v", "a", "tau"))
+        pos, branch = ca.SX.sym("pos", 2), ca.SX.sym("branch")
+        self.model = model
+        self._f = {
+            "ik": ca.Function("ik", [pos, branch, p], [model.ik(pos, branch, prm)]),
+            "ik_vel": ca.Function("ik_vel", [q, v, p], [model.ik_vel(q, v, prm)]),
+            "ik_acc": ca.Function("ik_acc", [q, qd, a, p], [model.ik_acc(q, qd, a, prm)]),
+            "fk": ca.Function("fk", [q, p], [model.fk(q, prm)]),
+            "fk_vel": ca.Function("fk_vel", [q, qd, p], [model.fk_vel(q, qd, prm)]),
+            "fk_acc": ca.Function("fk_acc", [q, qd, qdd, p], [model.fk_acc(q, qd, qdd, prm)]),
+            "mass_matrix": ca.Function("M", [q, p], [model.mass_matrix(q, prm)]),
+            "coriolis_vector": ca.Function("c", [q, qd, p], [model.coriolis_vector(q, qd, prm)]),
+            "gravity": ca.Function("g", [q, p], [model.gravity(q, prm)]),
+            "bias": ca.Function("h", [q, qd, p], [model.bias(q, qd, prm)]),
+            "forward_dynamics": ca.Function("fd", [q, qd, tau, p], [model.forward_dynamics(q, qd, tau, prm)]),
+        }
+
+    def __getattr__(self, name):
+        try:
+            f = self._f[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+        def call(*args):
+            *xs, prm = args
+            return f(*xs, ca.vertcat(*[prm[n] for n in NAMES]))
+
+        return call
+
+
 def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> list[GenFunction]:
     """The arm's dynamics and kinematics as generated functions ``<prefix>_<quantity>``."""
     p, prm = param_symbols()
@@ -216,6 +258,7 @@ def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> lis
     branch, t, x = ca.SX.sym("branch"), ca.SX.sym("t"), ca.SX.sym("x", 4)
     T, V = arm.kinetic_energy(q, qd, prm), arm.potential_energy(q, prm)
     xdot = ca.vertcat(x[2:], arm.forward_dynamics(x[:2], x[2:], tau, prm))
+    fd = arm.forward_dynamics(q, qd, tau, prm)
 
     table = [
         ("mass_matrix", [q, p], [arm.mass_matrix(q, prm)], ["M"], "M(q), kg*m^2"),
@@ -236,8 +279,16 @@ def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> lis
             "qdd = M^-1 (tau - h), rad/s^2",
         ),
         ("inverse_dynamics", [q, qd, qdd, p], [arm.inverse_dynamics(q, qd, qdd, prm)], ["tau"], "tau = M qdd + h, N*m"),
+        (
+            "forward_dynamics_jac",
+            [q, qd, tau, p],
+            [ca.jacobian(fd, q), ca.jacobian(fd, qd), ca.jacobian(fd, tau)],
+            ["dqdd_dq", "dqdd_dqd", "dqdd_dtau"],
+            "Jacobians of the forward dynamics: d qdd / d q (1/s^2), d qdd / d qd (1/s), d qdd / d tau = M^-1",
+        ),
         ("energy", [q, qd, p], [T, V], ["T", "V"], "kinetic and potential energy, J"),
         ("rhs", [t, x, tau, p], [xdot], ["xdot"], "arm state derivative, x = (q, qd), u = joint torque"),
+        ("rhs_jac_x", [t, x, tau, p], [ca.jacobian(xdot, x)], ["A"], "state Jacobian d xdot / d x of the arm rhs"),
         ("fk", [q, p], [arm.fk(q, prm)], ["pos"], "tip position, m"),
         ("jacobian", [q, p], [arm.jacobian(q, prm)], ["J"], "J_a = d fk / dq, m/rad"),
         ("fk_vel", [q, qd, p], [arm.fk_vel(q, qd, prm)], ["v"], "tip velocity, m/s"),
@@ -277,7 +328,7 @@ def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> lis
     out = []
     for quantity, ins, outs, onames, doc in table:
         inames = [names_in[id(s)] for s in ins]
-        if quantity == "rhs":
+        if quantity in ("rhs", "rhs_jac_x"):
             inames = ["t", "x", "u", "p"]
         f = ca.Function(f"{prefix}_{quantity}", ins, outs, inames, onames)
         out.append(GenFunction(f, NAMES, doc))

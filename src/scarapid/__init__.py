@@ -14,6 +14,7 @@ from scarapid._build import DIGEST, manifest
 from scarapid.errors import (
     DesignError,
     IntegrationError,
+    MissingDependencyError,
     ParameterError,
     ScarapidError,
     SingularityError,
@@ -23,7 +24,9 @@ from scarapid.errors import (
 )
 from scarapid.kernels import evaluate, signature, signatures
 from scarapid.model import Arm, model, model_names
-from scarapid.simulate import BatchResult, SimulationResult, simulate, simulate_batch
+from scarapid.scenario import BatchScenarioResult, Scenario, ScenarioResult, load_scenario, run_batch
+from scarapid.scenario.presets import describe as presets
+from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
 
 try:
     __version__ = version("scarapid")
@@ -32,12 +35,18 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "DIGEST",
+    "METHODS",
     "Arm",
     "BatchResult",
+    "BatchScenarioResult",
     "DesignError",
+    "MissingDependencyError",
     "IntegrationError",
     "ParameterError",
     "ScarapidError",
+    "Scenario",
+    "ScenarioResult",
+    "SimOptions",
     "SimulationResult",
     "SingularityError",
     "StaleBuildError",
@@ -45,9 +54,12 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "evaluate",
+    "load_scenario",
     "manifest",
     "model",
     "model_names",
+    "presets",
+    "run_batch",
     "signature",
     "signatures",
     "simulate",
