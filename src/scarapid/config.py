@@ -108,6 +108,8 @@ def _describe(hint) -> str:
         return "a list of 2 numbers (one per joint)"
     if hint is Matrix26:
         return "a 2 x 6 matrix (a list of two lists of six numbers)"
+    if typing.get_origin(hint) is tuple and typing.get_args(hint)[1:] == (Ellipsis,):
+        return f"a list of {_describe(typing.get_args(hint)[0]).removeprefix('a ').removeprefix('an ')}s"
     return str(hint)
 
 
@@ -141,11 +143,15 @@ def convert(hint, value, where: str):
         if not isinstance(value, bool):
             raise ParameterError(f"{where} must be true or false, got {value!r}")
         return value
+    if hint is typing.Any:  # any TOML value; its consumer validates it
+        return value
     if typing.get_origin(hint) is tuple:
         if hasattr(value, "tolist"):  # numpy arrays from run_batch variations
             value = value.tolist()
         if not isinstance(value, list | tuple):
             raise ParameterError(f"{where} must be {_describe(hint)}, got {value!r}")
+        if len(args) == 2 and args[1] is Ellipsis:  # a list of any length
+            return tuple(convert(args[0], v, f"{where}[{i}]") for i, v in enumerate(value))
         if len(value) != len(args):
             raise ParameterError(f"{where} must be {_describe(hint)}: needs {len(args)} entries, got {len(value)}")
         return tuple(convert(a, v, f"{where}[{i}]") for i, (a, v) in enumerate(zip(args, value)))
