@@ -1,0 +1,439 @@
+"""Running a sweep: chunks of compiled batches as Dask tasks, each finished chunk one Parquet file.
+
+The client (this process) validates the spec, runs the base scenario once to
+learn the metric and signal layout, writes ``sweep.json``, and submits the
+chunks not yet on disk to a Dask distributed cluster: a ``LocalCluster`` of
+worker processes sized to the machine by default, or an existing scheduler.
+Each task (:func:`run_chunk`) builds its runs from the base scenario and
+their overrides and runs them through the same compiled batch as
+:func:`scarapid.run_batch`, so every row equals a serial ``run_batch`` of the
+same point bit for bit. The client writes each finished chunk atomically
+(workers need no shared filesystem); an interrupted sweep keeps every chunk
+written so far, and running it again computes only the rest.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import signal
+import sys
+import time
+from functools import lru_cache
+from pathlib import Path
+
+from scarapid._io import check_out_dir
+from scarapid.errors import ParameterError, ScarapidError
+from scarapid.sweeps import store
+
+#: seconds to wait for a scheduler given with ``scheduler=`` (or ``--scheduler``)
+CONNECT_TIMEOUT_S = 10.0
+
+
+class Interrupted(KeyboardInterrupt):
+    """A sweep stopped by SIGINT or SIGTERM; ``status`` tells what is on disk."""
+
+    def __init__(self, out: Path, status: dict):
+        super().__init__(f"interrupted: {status['chunks_done']} of {status['n_chunks']} chunks "
+                         f"({status['runs_done']} of {status['n_runs']} runs) are in {out}; "
+                         "run the same command again to resume")  # fmt: skip
+        self.status = status
+
+
+# ---- the column layout ------------------------------------------------------------------
+def _flat(name: str, value) -> list[tuple[str, object]]:
+    """(column, scalar) pairs of a value: ``name`` for a scalar, ``name[i]`` (recursively) for lists."""
+    if isinstance(value, list | tuple):
+        out = []
+        for i, v in enumerate(value):
+            out += _flat(f"{name}[{i}]", v)
+        return out
+    return [(name, value)]
+
+
+def _kind(values) -> str:
+    vals = [v for v in values if v is not None]
+    if vals and all(isinstance(v, bool) for v in vals):
+        return "bool"
+    if vals and all(isinstance(v, str) for v in vals):
+        return "string"
+    if vals and all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
+        return "int64"
+    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in vals):
+        return "float64"
+    raise ParameterError(f"values {vals[:3]!r}... mix numbers, strings and booleans")
+
+
+def layout(spec, probe) -> dict:
+    """The columns of the sweep's table: coordinates, metrics, failure reason and signals.
+
+    ``probe`` is a successful result of the base scenario (it fixes which
+    metrics and signals exist). Returns {"coordinates": [...], "metrics":
+    [...], "signals": [...]}, each entry {name, type, path}.
+    """
+    coords = []
+    for a in spec.axes:
+        for j, k in enumerate(a.names):
+            cols: dict[str, list] = {}
+            for pt in a.points:
+                for name, v in _flat(k, pt[j]):
+                    cols.setdefault(name, []).append(v)
+            for name, vals in cols.items():
+                try:
+                    kind = _kind(vals)
+                except ParameterError as exc:
+                    raise ParameterError(f"{a.where} {name}: {exc}") from None
+                coords.append({"name": name, "type": kind, "path": [k, *_index(name, k)]})
+    metrics = []
+    available = [k for k in probe.metrics if k != "failed"]
+    wanted = spec.outputs.metrics if spec.outputs.metrics is not None else tuple(available)
+    unknown = [m for m in wanted if m not in available]
+    if unknown:
+        raise ParameterError(f"sweep spec [outputs] metrics: unknown metric {unknown[0]!r}; "
+                             f"this scenario has {', '.join(available)}")  # fmt: skip
+    for m in wanted:
+        v = probe.metrics[m]
+        if isinstance(v, dict):
+            metrics += [{"name": f"{m}.{c}", "type": "bool", "path": [m, c]} for c in v]
+        elif isinstance(v, list | tuple):
+            metrics += [{"name": f"{m}[{i}]", "type": "float64", "path": [m, i]} for i in range(len(v))]
+        else:
+            metrics.append({"name": m, "type": "bool" if isinstance(v, bool) else "float64", "path": [m]})
+    signals = []
+    have = {k: v for k, v in probe.signals.items() if v is not None}
+    for s in spec.outputs.signals:
+        if s not in have:
+            raise ParameterError(f"sweep spec [outputs] signals: unknown signal {s!r}; this scenario has "
+                                 f"{', '.join(have)}")  # fmt: skip
+        width = 1 if have[s].ndim == 1 else have[s].shape[1]
+        signals += [{"name": s if have[s].ndim == 1 else f"{s}[{i}]", "type": "list<float64>", "path": [s, i]}
+                    for i in range(width)]  # fmt: skip
+    if signals:
+        signals.insert(0, {"name": "t_s", "type": "list<float64>", "path": ["t"]})
+    return {"coordinates": coords, "metrics": metrics, "signals": signals}
+
+
+def _index(name: str, key: str) -> list[int]:
+    import re
+
+    return [int(i) for i in re.findall(r"\[(\d+)\]", name[len(key) :])]
+
+
+def schema_of(columns: dict):
+    """The pyarrow schema of a layout (see :func:`layout`)."""
+    import pyarrow as pa
+
+    types = {"float64": pa.float64(), "int64": pa.int64(), "bool": pa.bool_(), "string": pa.string(),
+             "list<float64>": pa.list_(pa.float64())}  # fmt: skip
+    fields = [pa.field("run", pa.int64(), nullable=False)]
+    fields += [pa.field(c["name"], types[c["type"]]) for c in columns["coordinates"] + columns["metrics"]]
+    fields.append(pa.field("failed", pa.string()))
+    fields += [pa.field(c["name"], types[c["type"]]) for c in columns["signals"]]
+    return pa.schema(fields)
+
+
+def _get(value, path):
+    for p in path:
+        if value is None:
+            return None
+        if isinstance(value, dict):
+            value = value.get(p)
+        elif isinstance(value, list | tuple):
+            value = value[p] if p < len(value) else None
+        else:
+            return None
+    return value
+
+
+# ---- one chunk, on a worker ------------------------------------------------------------------
+@lru_cache(maxsize=4)
+def _base(doc_json: str):
+    from scarapid.scenario import Scenario
+
+    return Scenario.from_mapping(json.loads(doc_json))
+
+
+def run_chunk(base_json: str, first_run: int, rows: list[dict], columns: dict, n_threads: int, digest: str,
+              signal_every: int = 1):  # fmt: skip
+    """Run one chunk of a sweep (on a worker); returns (pyarrow Table, seconds spent).
+
+    Parameters
+    ----------
+    base_json : str
+        The resolved base scenario as JSON (``Scenario.to_mapping``).
+    first_run : int
+        Index of the chunk's first run in the sweep.
+    rows : list of dict
+        The overrides of each run.
+    columns : dict
+        The column layout (:func:`layout`).
+    n_threads : int
+        Threads of the compiled batch.
+    digest : str
+        The client's generated-code digest; a worker with other compiled code refuses.
+    signal_every : int
+        Keep every k-th output time of the signals.
+    """
+    import numpy as np
+    import pyarrow as pa
+
+    from scarapid._build import DIGEST
+    from scarapid.scenario.core import execute
+    from scarapid.scenario.results import failed_metrics
+
+    t0 = time.perf_counter()
+    if digest != DIGEST:
+        raise ScarapidError(
+            f"this worker's scarapid has generated code {DIGEST[:12]}..., the client's {digest[:12]}..."
+        )
+    base = _base(base_json)
+    scenarios, where, metrics = [], [], [None] * len(rows)
+    for i, row in enumerate(rows):
+        try:
+            scenarios.append(base.with_(row))
+            where.append(i)
+        except ScarapidError as exc:  # an invalid combination of values: a failed run, not a failed sweep
+            metrics[i] = failed_metrics(str(exc))
+    results = [None] * len(rows)
+    if scenarios:
+        res = execute(scenarios, n_threads=n_threads, on_failure="flag", signals=bool(columns["signals"]))
+        for i, r in zip(where, res.results):
+            results[i], metrics[i] = r, r.metrics
+    arrays = {"run": np.arange(first_run, first_run + len(rows), dtype=np.int64)}
+    for c in columns["coordinates"]:
+        arrays[c["name"]] = [_get(row, c["path"]) for row in rows]
+    for c in columns["metrics"]:
+        arrays[c["name"]] = [_get(m, c["path"]) for m in metrics]
+    arrays["failed"] = [m.get("failed") for m in metrics]
+    for c in columns["signals"]:
+        col = []
+        for r in results:
+            if r is None or not r.ok:
+                col.append(None)
+            elif c["path"] == ["t"]:
+                col.append(r.t[::signal_every])
+            else:
+                s = r.signals[c["path"][0]]
+                col.append((s if s.ndim == 1 else s[:, c["path"][1]])[::signal_every])
+        arrays[c["name"]] = col
+    schema = schema_of(columns)
+    table = pa.table([pa.array(arrays[f.name], type=f.type) for f in schema], schema=schema)
+    return table, time.perf_counter() - t0
+
+
+# ---- the client ------------------------------------------------------------------------------
+def _probe(spec):
+    """A successful run of the base scenario (or of the first runs of the sweep) for the layout."""
+    from scarapid.scenario.core import execute
+
+    candidates = [spec.base] + [spec.base.with_(r) for r in spec.rows(0, min(8, spec.n_runs))]
+    for sc in candidates:
+        r = execute([sc], n_threads=1, on_failure="flag", signals=True).results[0]
+        if r.ok:
+            return r
+    raise ParameterError(f"the base scenario and the first runs of the sweep all fail ({r.metrics['failed']}): "
+                         "no metrics to lay out")  # fmt: skip
+
+
+def _connect(workers: int | None, scheduler: str | None, timeout_s: float):
+    """(client, cluster or None, compiled threads per task)."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        if workers is not None:
+            raise ParameterError("give --workers or --scheduler, not both (an existing cluster has its own workers)")
+        try:
+            client = Client(scheduler, timeout=f"{timeout_s}s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ParameterError(f"--scheduler {scheduler}: cannot connect within {timeout_s:g} s ({exc})") from None
+        return client, None, 1
+    cores = os.cpu_count() or 1
+    n = cores if workers is None else workers
+    if n < 1:
+        raise ParameterError(f"--workers must be >= 1, got {n}")
+    handler = signal.getsignal(signal.SIGINT)
+    try:  # worker processes inherit an ignored SIGINT: Ctrl-C stops the client, which shuts them down
+        _set_signal(signal.SIGINT, signal.SIG_IGN)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.CRITICAL)  # fmt: skip
+    finally:
+        _set_signal(signal.SIGINT, handler)
+    return Client(cluster), cluster, max(1, cores // n)
+
+
+def _set_signal(sig, handler) -> None:
+    import threading
+
+    if threading.current_thread() is threading.main_thread() and handler is not None:
+        signal.signal(sig, handler)
+
+
+def run(spec, out, *, workers: int | None = None, scheduler: str | None = None,
+        timeout_s: float = CONNECT_TIMEOUT_S, n_threads: int | None = None, force: bool = False,
+        progress: bool | None = None, on_chunk=None, log=None) -> dict:  # fmt: skip
+    """Run a sweep into the results directory ``out``, skipping the chunks already there.
+
+    Parameters
+    ----------
+    spec : Spec
+        The sweep (:func:`scarapid.sweeps.read_spec`).
+    out : str or path
+        The results directory (created; an existing one of the same sweep is resumed).
+    workers : int, optional
+        Worker processes of the local cluster (default: one per core).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``) instead of a local cluster.
+    timeout_s : float
+        Seconds to wait for that scheduler.
+    n_threads : int, optional
+        Threads of each chunk's compiled batch (default: cores / workers on a
+        local cluster, 1 on an existing one, whose workers run tasks in parallel).
+    force : bool
+        Discard the results of another sweep in ``out`` instead of refusing.
+    progress : bool, optional
+        Show a progress bar on stderr (default: when stderr is a terminal).
+    on_chunk : callable, optional
+        ``on_chunk(chunk_id)`` after each chunk file is written.
+    log : callable, optional
+        ``log(message)`` for notes such as recomputed damaged chunks (default: stderr).
+
+    Returns
+    -------
+    dict
+        Runs, chunks computed and skipped, recomputed damaged chunks, failed
+        runs, elapsed seconds, runs per second and per-chunk timings.
+
+    Raises
+    ------
+    ParameterError
+        For an unusable ``out``, a different sweep in ``out`` (without
+        ``force``), an unreachable scheduler; nothing is written then.
+    Interrupted
+        On SIGINT or SIGTERM: the finished chunks stay on disk.
+    """
+    log = log or (lambda msg: print(f"scarapid: {msg}", file=sys.stderr))
+    out = check_out_dir(out)
+    t_start = time.perf_counter()
+    columns = layout(spec, _probe(spec))
+    new = store.manifest(spec, columns)
+    old = store.read_manifest(out) if out.exists() else None
+    if old is not None and not force:
+        store.check_compatible(old, new, out)
+    replace = old is not None and (old.get("spec_digest"), old.get("scenario_digest")) != (
+        new["spec_digest"], new["scenario_digest"])  # only with force: checked above  # fmt: skip
+    todo, damaged = (list(new["chunks"]), {}) if replace or not out.exists() else _todo(out, new)
+    stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
+    client = cluster = None
+    threads = n_threads or 1
+    term = signal.getsignal(signal.SIGTERM)
+    try:
+        if todo:
+            client, cluster, threads = _connect(workers, scheduler, timeout_s)
+            threads = n_threads if n_threads is not None else threads
+        _set_signal(signal.SIGTERM, signal.default_int_handler)  # SIGTERM stops a sweep as Ctrl-C does
+        out.mkdir(parents=True, exist_ok=True)
+        store.remove_partials(out)
+        if replace:
+            store.discard(out)
+        if old is None or replace:
+            store.write_manifest(out, new)
+        for i, problem in damaged.items():
+            c = new["chunks"][i]
+            log(f"{out / c['file']} is damaged ({problem}); computing it again")
+            (out / c["file"]).unlink()
+        if todo:
+            stats = _submit(client, spec, out, new, todo, threads, progress, on_chunk)
+    except KeyboardInterrupt:
+        done = store.status(out) if (out / store.MANIFEST).exists() else {
+            "n_chunks": spec.n_chunks, "chunks_done": 0, "n_runs": spec.n_runs, "runs_done": 0}  # fmt: skip
+        raise Interrupted(out, done) from None
+    finally:
+        _set_signal(signal.SIGTERM, term)
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    st = store.status(out)
+    elapsed = time.perf_counter() - t_start
+    return {"out": str(out), "n_runs": spec.n_runs, "n_chunks": spec.n_chunks, "computed": len(todo),
+            "skipped": spec.n_chunks - len(todo), "recomputed": sorted(damaged), "complete": not st["missing_chunks"],
+            "failed_runs": stats["failed_runs"], "elapsed_s": elapsed,
+            "runs_per_s": stats["runs"] / stats["wall_s"] if stats["wall_s"] > 0 else math.nan,
+            "chunk_compute_s": stats["compute_s"], "chunk_write_s": stats["write_s"],
+            "threads_per_task": threads}  # fmt: skip
+
+
+def _todo(out: Path, man: dict) -> tuple[list[dict], dict[int, str]]:
+    """The chunks to compute (missing or damaged) and the damaged ones {id: what is wrong}."""
+    todo, damaged = [], {}
+    for c in man["chunks"]:
+        problem = store.verify_chunk(out, c, man["spec_digest"]) if (out / c["file"]).exists() else "missing"
+        if problem:
+            todo.append(c)
+            if problem != "missing":
+                damaged[c["id"]] = problem
+    return todo, damaged
+
+
+def _submit(client, spec, out: Path, man: dict, todo: list[dict], threads: int, progress, on_chunk) -> dict:
+    """Submit ``todo`` with a bounded number of tasks in flight; write each chunk as it finishes."""
+    from dask.distributed import as_completed
+    from tqdm import tqdm
+
+    from scarapid._build import DIGEST
+
+    base_json = json.dumps(spec.base.to_mapping(), sort_keys=True)
+    columns, every = man["columns"], spec.outputs.signal_every
+    meta = {"spec_digest": man["spec_digest"], "scenario_digest": man["scenario_digest"]}
+    slots = max(2, 2 * sum(client.nthreads().values()))
+    show = sys.stderr.isatty() if progress is None else progress
+    done_runs = man["n_runs"] - sum(c["n_runs"] for c in todo)
+    bar = tqdm(total=man["n_runs"], initial=done_runs, unit="run", desc="sweep", file=sys.stderr, disable=not show,
+               smoothing=0.1, dynamic_ncols=True)  # fmt: skip
+    stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
+    pending = iter(todo)
+    futures = {}
+
+    def submit_next(ac=None) -> None:
+        c = next(pending, None)
+        if c is None:
+            return
+        a = c["first_run"]
+        f = client.submit(run_chunk, base_json, a, spec.rows(a, a + c["n_runs"]), columns, threads, DIGEST, every,
+                          key=f"scarapid-sweep-{man['spec_digest'][:12]}-{c['id']}", pure=False)  # fmt: skip
+        futures[f] = c
+        if ac is not None:
+            ac.add(f)
+
+    t0 = time.perf_counter()
+    try:
+        for _ in range(slots):
+            submit_next()
+        ac = as_completed(list(futures))
+        for f in ac:
+            c = futures.pop(f)
+            try:
+                table, compute_s = f.result()
+            except ScarapidError:
+                raise
+            except Exception as exc:  # a worker's error, or a chunk that killed workers repeatedly
+                raise ScarapidError(f"chunk {c['id']} (runs {c['first_run']}-{c['first_run'] + c['n_runs'] - 1}) "
+                                    f"failed: {type(exc).__name__}: {exc}") from exc  # fmt: skip
+            t1 = time.perf_counter()
+            store.write_chunk(out, c["id"], table, {**meta, "chunk": c["id"]})
+            stats["write_s"].append(time.perf_counter() - t1)
+            stats["compute_s"].append(compute_s)
+            stats["runs"] += c["n_runs"]
+            stats["failed_runs"] += table.num_rows - table.column("failed").null_count
+            bar.update(c["n_runs"])
+            if on_chunk is not None:
+                on_chunk(c["id"])
+            submit_next(ac)
+    finally:
+        stats["wall_s"] = time.perf_counter() - t0
+        bar.close()
+        if futures:
+            client.cancel(list(futures))
+    return stats

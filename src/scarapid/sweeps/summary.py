@@ -1,0 +1,263 @@
+"""Summary of a sweep: feasible fraction, best runs, a heat map over two axes, the feasibility region.
+
+Coordinates with more distinct values than ``bins`` (sampled axes) are
+grouped into equal-width bins; the axes not shown are aggregated (``agg``)
+or held at one value (``fix``).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from scarapid.errors import ParameterError
+
+#: metric name suffix -> unit
+_UNITS = {"_mm2": "mm^2", "_mm": "mm", "_rad_s": "rad/s", "_rad": "rad", "_Nm": "N*m", "_s": "s"}
+#: metrics preferred for ranking, smaller is better
+_RANK = ("J_mm2", "e_tf_mm", "t_enter_band_s", "max_e_mm")
+AGGREGATES = ("mean", "median", "min", "max")
+
+
+def metric_unit(name: str) -> str:
+    """The unit of a metric column from its suffix (``J_mm2`` -> mm^2; '' if none)."""
+    base = name.split("[", 1)[0]
+    return next((u for s, u in _UNITS.items() if base.endswith(s)), "")
+
+
+def key_unit(base, key: str) -> str:
+    """The unit of a scenario key (``payload.mass_kg`` -> kg) from the component declarations."""
+    from scarapid import config
+    from scarapid._build import manifest
+
+    section, name, _ = config.parse_path(key.split("[", 1)[0])
+    if section == "arm":
+        params = manifest()["models"][base.arm.name]["params"]
+        return next((p["unit"] for p in params if p["name"] == name), "")
+    comp = getattr(base, section, None)
+    spec = config.fields_of(type(comp)).get(name) if comp is not None else None
+    return spec[1].metadata.get("unit", "") if spec else ""
+
+
+def _label(name: str, unit: str) -> str:
+    return f"{name} ({unit})" if unit else name
+
+
+def _cells(df, col: str, bins: int):
+    """The grouping of a coordinate: its values, or equal-width bins of them (labelled by their centres)."""
+    import pandas as pd
+
+    values = df[col]
+    distinct = np.unique(values.dropna().to_numpy())
+    if values.dtype.kind in "fiu" and distinct.size > bins:
+        edges = np.linspace(distinct[0], distinct[-1], bins + 1)
+        cat = pd.cut(values, edges, include_lowest=True)
+        centers = 0.5 * (edges[:-1] + edges[1:])
+        return cat.cat.rename_categories([f"{c:.4g}" for c in centers])
+    return values
+
+
+def summarize(
+    path,
+    *,
+    by: str | None = None,
+    top: int = 5,
+    axes: tuple[str, str] | None = None,
+    value: str | None = None,
+    agg: str = "mean",
+    fix: dict | None = None,
+    bins: int = 20,
+) -> dict:
+    """Feasible fraction, best runs and the data of the heat map and feasibility figures.
+
+    Parameters
+    ----------
+    path : str or path
+        The sweep's results directory.
+    by : str, optional
+        The metric that ranks the runs, smaller first (default: J_mm2,
+        e_tf_mm or t_enter_band_s, whichever the sweep has, else its first metric).
+    top : int
+        How many best runs to list.
+    axes : pair of str, optional
+        The coordinates of the heat map, x then y (default: the first two
+        that vary); with one varying coordinate the figures are curves.
+    value : str, optional
+        The metric of the heat map (default: ``by``).
+    agg : {"mean", "median", "min", "max"}
+        How runs that share a cell are combined (the axes not shown).
+    fix : dict, optional
+        {coordinate: value}: keep only runs at these values before aggregating.
+    bins : int
+        Coordinates with more distinct values are binned into this many bins.
+
+    Returns
+    -------
+    dict
+        ``data`` (JSON-safe summary), ``text`` and ``figures`` {file name: draw()}.
+    """
+    from scarapid.scenario import Scenario
+    from scarapid.sweeps import store
+
+    if agg not in AGGREGATES:
+        raise ParameterError(f"--agg must be one of {AGGREGATES}, got {agg!r}")
+    if top < 0 or bins < 1:
+        raise ParameterError(f"--top must be >= 0 and --bins >= 1, got {top}, {bins}")
+    m = store.read_manifest(path)
+    if m is None:
+        raise ParameterError(f"{path} holds no sweep (sweep.json is missing)")
+    df = store.load(path)
+    st = store.status(path)
+    base = Scenario.from_mapping(m["scenario"])
+    coords = [c["name"] for c in m["columns"]["coordinates"]]
+    metrics = [c["name"] for c in m["columns"]["metrics"] if c["type"] == "float64"]
+    units = {c: key_unit(base, c) for c in coords} | {c: metric_unit(c) for c in metrics}
+    by = by or next((r for r in _RANK if r in metrics), metrics[0] if metrics else None)
+    for what, name in (("--by", by), ("--value", value)):
+        if name is not None and name not in metrics:
+            raise ParameterError(f"{what} {name!r} is not a numeric metric of this sweep; have {', '.join(metrics)}")
+    value = value or by
+    for k, v in (fix or {}).items():
+        if k not in coords:
+            raise ParameterError(f"--fix {k}: not a coordinate of this sweep; have {', '.join(coords)}")
+        df = df[df[k] == v]
+        if df.empty:
+            raise ParameterError(f"--fix {k}={v}: no run has this value")
+    varying = [c for c in coords if df[c].nunique() > 1]
+    if axes is None:
+        axes = tuple(varying[:2])
+    for a in axes:
+        if a not in coords:
+            raise ParameterError(f"--heatmap {a}: not a coordinate of this sweep; have {', '.join(coords)}")
+    n = len(df)
+    ok = df["failed"].isna()
+    feasible = None
+    if "requirement_met" in df.columns and df["requirement_met"].notna().any():
+        met = df["requirement_met"].fillna(False).astype(bool)
+        feasible = {"runs": int(met.sum()), "of": n, "fraction": float(met.mean()) if n else math.nan}
+        pool = df[met] if met.any() else df[ok]
+    else:
+        met, pool = None, df[ok]
+    best = pool.sort_values(by, kind="stable").head(top) if by is not None else pool.head(0)
+    data = {
+        "out": str(path),
+        "status": st,
+        "failed_runs": int((~ok).sum()),
+        "feasible": feasible,
+        "best_by": by,
+        "best_among": "feasible runs" if met is not None and met.any() else "successful runs",
+        "best": [
+            {
+                k: _py(r[k])
+                for k in ["run", *coords, *([by] if by else []), *(["requirement_met"] if met is not None else [])]
+            }
+            for _, r in best.iterrows()
+        ],  # fmt: skip
+        "heatmap": {
+            "x": axes[0] if axes else None,
+            "y": axes[1] if len(axes) > 1 else None,
+            "value": value,
+            "agg": agg,
+            "fix": fix or {},
+        },  # fmt: skip
+        "units": units,
+    }
+    figures = {}
+    if axes and value is not None and n:
+        data["heatmap"].update(_grid(df, axes, value, agg, bins))
+        figures["heatmap.png"] = lambda: _figure(data["heatmap"], axes, units, "value")
+        if met is not None:
+            data["feasibility"] = _grid(df.assign(_met=met.astype(float)), axes, "_met", "mean", bins)
+            figures["feasibility.png"] = lambda: _figure(data["feasibility"], axes, units, "feasible")
+    return {"data": data, "text": _text(data, coords, units), "figures": figures}
+
+
+def _grid(df, axes, value: str, agg: str, bins: int) -> dict:
+    """The cells over one or two coordinates: their labels and the aggregated ``value`` (NaN: no run)."""
+    x = _cells(df, axes[0], bins)
+    if len(axes) == 1:
+        g = df.groupby(x, observed=False)[value].agg(agg)
+        return {"x_values": [_py(v) for v in g.index], "values": [_py(v) for v in g.to_numpy(dtype=float)]}
+    y = _cells(df, axes[1], bins)
+    t = df.groupby([y, x], observed=False)[value].agg(agg).unstack()
+    return {"x_values": [_py(v) for v in t.columns], "y_values": [_py(v) for v in t.index],
+            "values": [[_py(v) for v in row] for row in t.to_numpy(dtype=float)]}  # fmt: skip
+
+
+def _py(v):
+    if isinstance(v, np.generic):
+        v = v.item()
+    return None if isinstance(v, float) and math.isnan(v) else v
+
+
+def _text(d: dict, coords: list[str], units: dict) -> str:
+    st = d["status"]
+    lines = [f"sweep {d['out']}: {st['runs_done']} of {st['n_runs']} runs ({st['chunks_done']} of {st['n_chunks']} "
+             f"chunks), {d['failed_runs']} failed"]  # fmt: skip
+    f = d["feasible"]
+    if f is None:
+        lines.append("feasible fraction: the scenario has no requirement")
+    else:
+        lines.append(f"feasible (requirement met): {f['runs']} of {f['of']} runs ({100 * f['fraction']:.1f} %)")
+    if d["best"]:
+        by = d["best_by"]
+        lines.append(f"best {len(d['best'])} {d['best_among']} by {_label(by, units.get(by, ''))}, smallest first:")
+        cols = ["run", *coords, by]
+        heads = [_label(c, units.get(c, "")) for c in cols]
+        cells = [[str(r["run"])] + [_fmt(r[c]) for c in cols[1:]] for r in d["best"]]
+        widths = [max(len(h), *(len(row[i]) for row in cells)) for i, h in enumerate(heads)]
+        lines.append("  " + "  ".join(h.rjust(w) for h, w in zip(heads, widths)))
+        lines += ["  " + "  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
+    return "\n".join(lines)
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
+def _tick(v) -> str:
+    return f"{v:.4g}" if isinstance(v, float | np.floating) else str(v)
+
+
+def _figure(grid: dict, axes, units: dict, what: str):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5), layout="constrained")
+    if what == "value":
+        v = grid.get("value", "")
+        vlabel = f"{_label(v, units.get(v, ''))}, {grid.get('agg', 'mean')} per cell"
+    else:
+        vlabel = "feasible fraction of the runs"
+    values = np.array(grid["values"], dtype=float)
+    xt = [_tick(v) for v in grid["x_values"]]
+    if values.ndim == 1:
+        ax.plot(np.arange(values.size), values, "o-")
+        ax.set_xticks(np.arange(values.size), xt, rotation=90 if values.size > 12 else 0)
+        ax.set_ylabel(vlabel)
+        if what != "value":
+            ax.set_ylim(-0.05, 1.05)
+    else:
+        mesh = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis" if what == "value" else "RdYlGn",
+                         vmin=None if what == "value" else 0.0, vmax=None if what == "value" else 1.0)  # fmt: skip
+        ax.set_xticks(np.arange(len(xt)), xt, rotation=90 if len(xt) > 8 else 0)
+        ax.set_yticks(np.arange(len(grid["y_values"])), [_tick(v) for v in grid["y_values"]])
+        ax.set_ylabel(_label(axes[1], units.get(axes[1], "")))
+        fig.colorbar(mesh, ax=ax, label=vlabel)
+    ax.set_xlabel(_label(axes[0], units.get(axes[0], "")))
+    if what == "value":
+        ax.set_title("Sweep: other coordinates aggregated per cell", fontsize=10)
+    else:
+        ax.set_title("Feasibility region (requirement met; failed runs count as not met)", fontsize=10)
+    return fig
+
+
+def default_out(path) -> Path:
+    """Where ``summarize`` writes its files without ``--out``: ``RESULTS/summary``."""
+    return Path(path) / "summary"

@@ -1,0 +1,164 @@
+"""Sweep specs: the runs they describe (against itertools, numpy and scipy.stats.qmc directly) and bad input.
+
+The command-line cases check the contract of every command: one line on
+stderr, exit code 2, nothing written (the --out directory is not created).
+"""
+
+from __future__ import annotations
+
+import itertools
+import socket
+
+import numpy as np
+import pytest
+from scipy.stats import qmc
+
+import scarapid
+from scarapid.cli import main
+from scarapid.errors import ParameterError
+from scarapid.sweeps import read_spec
+
+
+def spec_of(*axes, **top):
+    return {"scenario": "zhang", **top, "axis": list(axes)}
+
+
+def test_grid_product_order_and_values():
+    s = read_spec(spec_of(
+        {"key": "controller.KP[0]", "values": [8.0, 9.0]},
+        {"keys": ["payload.mass_kg", "controller.KD[1]"], "values": [[0.0, 1.0, 2.0], [0.05, 0.07, 0.09]]},
+        {"key": "controller.KI[1]", "logspace": [20.0, 40.0, 3]},
+        {"keys": ["controller.KI[0]", "controller.KD[0]"], "linspace": [0.25, 0.75, 2]},
+    ))  # fmt: skip
+    zipped = [(0.0, 0.05), (1.0, 0.07), (2.0, 0.09)]
+    expected = [
+        {"controller.KP[0]": a, "payload.mass_kg": m, "controller.KD[1]": d, "controller.KI[1]": k,
+         "controller.KI[0]": t, "controller.KD[0]": t}
+        for a, (m, d), k, t in itertools.product([8.0, 9.0], zipped, np.geomspace(20.0, 40.0, 3),
+                                                  np.linspace(0.25, 0.75, 2))
+    ]  # fmt: skip
+    assert s.n_runs == 2 * 3 * 3 * 2 == len(expected)
+    assert s.rows(0, s.n_runs) == expected
+    assert s.rows(5, 9) == expected[5:9]
+    assert expected[2]["controller.KI[1]"] == pytest.approx(np.sqrt(20.0 * 40.0), rel=1e-15)
+
+
+@pytest.mark.parametrize("method", ["random", "lhs", "sobol"])
+def test_sampled_axes_are_scipy_qmc_draws(method):
+    lo, hi = [0.0, 50.0], [4.0, 90.0]
+    s = read_spec(spec_of({"keys": ["payload.mass_kg", "controller.KI[0]"], "sample": method, "n": 16,
+                           "low": lo, "high": hi, "seed": 7}, chunk_size=5))  # fmt: skip
+    if method == "random":
+        u = np.random.default_rng(7).random((16, 2))
+    elif method == "lhs":
+        u = qmc.LatinHypercube(2, rng=7).random(16)
+    else:
+        u = qmc.Sobol(2, rng=7).random(16)
+    x = qmc.scale(u, lo, hi)
+    rows = s.rows(0, 16)
+    assert [[r["payload.mass_kg"], r["controller.KI[0]"]] for r in rows] == x.tolist()
+    assert s.n_chunks == 4 and s.chunk_range(3) == (15, 16)
+    assert read_spec(spec_of({"keys": ["payload.mass_kg", "controller.KI[0]"], "sample": method, "n": 16,
+                              "low": lo, "high": hi, "seed": 7})).rows(0, 16) == rows  # fmt: skip
+
+
+def test_digests_follow_what_decides_the_runs():
+    a = read_spec(spec_of({"key": "payload.mass_kg", "values": [0.0, 1.0]}, description="one"))
+    b = read_spec(spec_of({"key": "payload.mass_kg", "values": [0.0, 1.0]}, description="two"))
+    c = read_spec(spec_of({"key": "payload.mass_kg", "values": [0.0, 2.0]}))
+    d = read_spec({**spec_of({"key": "payload.mass_kg", "values": [0.0, 1.0]}), "set": {"arm.m1": 11.0}})
+    assert a.digest == b.digest != c.digest
+    assert a.scenario_digest == c.scenario_digest != d.scenario_digest
+
+
+BAD = [
+    ({"key": "controller.KPP[0]", "values": [1.0]}, "controller.KPP[0]: [controller] KPP has no value to index"),
+    ({"key": "controller.KPP", "values": [1.0]}, "unknown key 'KPP'"),
+    ({"key": "contoller.KP", "values": [1.0]}, "unknown scenario section [contoller]"),
+    ({"key": "payload.mass_kg", "values": []}, "values is empty"),
+    ({"key": "payload.mass_kg", "linspace": [0.0, 1.0, 0]}, "the axis is empty"),
+    ({"key": "payload.mass_kg", "linspace": [0.0, 1.0, 2.5]}, "num (the third entry) must be a whole number"),
+    ({"key": "payload.mass_kg", "logspace": [0.0, 1.0, 3]}, "logspace start and stop must be > 0"),
+    ({"key": "payload.mass_kg", "values": [-1.0]}, "mass_kg must be >= 0"),
+    ({"key": "payload.mass_kg", "sample": "sobol", "n": 100, "low": 0.0, "high": 1.0},
+     "balance properties of Sobol' points require n to be a power of 2"),
+    ({"key": "payload.mass_kg", "sample": "lhs", "n": 8, "low": 1.0, "high": 0.0}, "low must be below high"),
+    ({"key": "payload.mass_kg", "sample": "lhs", "n": 8, "low": -1.0, "high": 1.0}, "mass_kg must be >= 0"),
+    ({"keys": ["payload.mass_kg", "controller.KI[0]"], "values": [[1.0], [1.0, 2.0]]}, "the same number of values"),
+    ({"key": "payload.mass_kg", "keys": ["payload.mass_kg"], "values": [1.0]}, "exactly one of key and keys"),
+    ({"key": "payload.mass_kg", "values": [1.0], "linspace": [0, 1, 2]}, "exactly one of values, linspace"),
+    ({"key": "payload.mass_kg", "values": [1.0], "n": 3}, "n applies to a sampled axis"),
+    ({"key": "payload.mass_kg", "valeus": [1.0]}, "unknown key 'valeus'"),
+    ({"key": "payload", "values": [1.0]}, "expected SECTION.KEY"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("axis", "message"), BAD)
+def test_bad_axes_name_the_key(axis, message):
+    with pytest.raises(ParameterError) as exc:
+        read_spec(spec_of(axis))
+    assert message in str(exc.value)
+    assert "[[axis]] 1" in str(exc.value) or "expected SECTION.KEY" in str(exc.value)
+
+
+def test_bad_spec_keys():
+    with pytest.raises(ParameterError, match="unknown key 'chunksize'"):
+        read_spec({**spec_of({"key": "payload.mass_kg", "values": [1.0]}), "chunksize": 3})
+    with pytest.raises(ParameterError, match="at least one"):
+        read_spec({"scenario": "zhang"})
+    with pytest.raises(ParameterError, match="neither a scenario file nor a preset"):
+        read_spec(spec_of({"key": "payload.mass_kg", "values": [1.0]}, scenario="zang"))
+    with pytest.raises(ParameterError, match="also set by"):
+        read_spec(spec_of({"key": "payload.mass_kg", "values": [1.0]}, **{"set": {"payload.mass_kg": 2.0}}))
+    with pytest.raises(ParameterError, match=r"\[set\].*unknown key 'KQ'"):
+        read_spec(spec_of({"key": "payload.mass_kg", "values": [1.0]}, **{"set": {"controller.KQ": 2.0}}))
+    with pytest.raises(ParameterError, match="chunk_size must be > 0"):
+        read_spec(spec_of({"key": "payload.mass_kg", "values": [1.0]}, chunk_size=0))
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+CLI_BAD = {
+    "unknown key": ('[[axis]]\nkey = "controller.KPP"\nvalues = [1.0]\n', [], "unknown key 'KPP'"),
+    "empty axis": ('[[axis]]\nkey = "payload.mass_kg"\nvalues = []\n', [], "values is empty"),
+    "sobol size": ('[[axis]]\nkey = "payload.mass_kg"\nsample = "sobol"\nn = 100\nlow = 0.0\nhigh = 2.0\n', [],
+                   "power of 2"),
+    "unknown metric": ('[[axis]]\nkey = "payload.mass_kg"\nvalues = [1.0]\n[outputs]\nmetrics = ["J"]\n', [],
+                       "unknown metric 'J'"),
+    "unknown signal": ('[[axis]]\nkey = "payload.mass_kg"\nvalues = [1.0]\n[outputs]\nsignals = ["err"]\n', [],
+                       "unknown signal 'err'"),
+    "unreachable scheduler": ('[[axis]]\nkey = "payload.mass_kg"\nvalues = [1.0]\n',
+                              ["--scheduler", "tcp://127.0.0.1:{port}", "--timeout", "1"], "cannot connect within 1 s"),
+    "workers and scheduler": ('[[axis]]\nkey = "payload.mass_kg"\nvalues = [1.0]\n',
+                              ["--scheduler", "tcp://127.0.0.1:{port}", "--workers", "2"], "not both"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", list(CLI_BAD))
+def test_cli_bad_input_one_line_exit_2_nothing_written(case, tmp_path, capsys):
+    body, extra, message = CLI_BAD[case]
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "zhang"\n' + body)
+    out = tmp_path / "res"
+    port = _free_port()
+    code = main(["sweep", str(spec), "--out", str(out), *[a.format(port=port) for a in extra]])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("scarapid: error: ") and message in err
+    assert not out.exists()
+
+
+def test_cli_spec_must_be_toml(tmp_path, capsys):
+    assert main(["sweep", str(tmp_path / "s.txt"), "--out", str(tmp_path / "r")]) == 2
+    assert "a sweep spec is a .toml file" in capsys.readouterr().err
+    assert main(["sweep", "summarize", str(tmp_path)]) == 2
+    assert "holds no sweep" in capsys.readouterr().err
+
+
+def test_loaded_scenario_is_the_preset_with_set():
+    s = read_spec({**spec_of({"key": "payload.mass_kg", "values": [1.0]}), "set": {"controller.KP[1]": 5.0}})
+    assert s.base.to_mapping() == scarapid.load_scenario("zhang", {"controller.KP[1]": 5.0}).to_mapping()
