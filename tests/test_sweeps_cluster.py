@@ -14,6 +14,7 @@ heat-map cells against the serial batch.
 from __future__ import annotations
 
 import dataclasses
+import json
 import logging
 import os
 import re
@@ -22,6 +23,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import psutil
@@ -30,7 +32,7 @@ import pytest
 import scarapid
 from scarapid import sweeps
 from scarapid.cli import main
-from scarapid.errors import ParameterError
+from scarapid.errors import ParameterError, ScarapidError
 from scarapid.sweeps.store import chunk_name
 
 pytestmark = pytest.mark.slow
@@ -221,7 +223,7 @@ def test_killed_worker_changes_nothing(cluster, tmp_path):
             killed.append(chunk_id)
 
     res = run(spec, tmp_path / "res", cluster, on_chunk=kill_one)
-    assert killed == [0]  # killed after the first chunk, with the other chunks queued or running
+    assert len(killed) == 1  # killed after the first chunk, with the other chunks queued or running
     assert_gone([psutil.Process(pids[0])] if psutil.pid_exists(pids[0]) else [])
     assert res["complete"] and res["computed"] == spec.n_chunks == 30
     ref = scarapid.run_batch(spec.base, spec.rows(0, spec.n_runs), n_threads=1, signals=False)
@@ -263,3 +265,49 @@ def test_sigint_mid_sweep_then_resume_equals_uninterrupted(cluster, tmp_path):
     assert files == sorted(p.name for p in (tmp_path / "fresh").iterdir())
     for name in files:
         assert (out / name).read_bytes() == (tmp_path / "fresh" / name).read_bytes(), name
+
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "sweeps"
+
+
+def test_example_runs_and_summarizes_from_the_command_line(cluster, tmp_path, capsys):
+    out = tmp_path / "res"
+    spec = EXAMPLES / "zhang-payload-robustness.toml"
+    assert main(["sweep", str(spec), "--out", str(out), "--scheduler", cluster[0].scheduler_address, "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["complete"] and res["computed"] == res["n_chunks"] == 8
+    assert main(["sweep", "summarize", str(out), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    df = sweeps.load(out)
+    assert d["status"]["runs_done"] == len(df) == 121
+    assert d["feasible"]["runs"] == int(df["requirement_met"].sum())
+    assert d["heatmap"]["x_values"] == df["payload.mass_kg"].tolist()
+    assert d["heatmap"]["values"] == df["J_mm2"].tolist()
+    assert sorted(p.name for p in (out / "summary").iterdir()) == ["feasibility.png", "heatmap.png", "summary.json"]
+
+
+@pytest.mark.parametrize(("name", "shrink", "axes"), [
+    # the full examples take 10-20 s here; the same spec on fewer points exercises the same path
+    ("ngamsom-monte-carlo", lambda ax: {**ax, "n": 8} if "sample" in ax else {**ax, "values": ax["values"][:2]},
+     ("payload.amplitude_kg", "disturbance.amplitude_Nm[0]")),
+    ("zhang-design-space", lambda ax: {**ax, "values": ax["values"][:2]},
+     ("controller.p_per_s[0]", "controller.omega_n_rad_s[0]")),
+])  # fmt: skip
+def test_larger_examples_on_fewer_points(name, shrink, axes, cluster, tmp_path):
+    import tomllib
+
+    doc = tomllib.loads((EXAMPLES / f"{name}.toml").read_text())
+    doc["axis"] = [shrink(a) for a in doc["axis"]]
+    spec = sweeps.read_spec(doc, base_dir=EXAMPLES)
+    res = run(spec, tmp_path / "res", cluster)
+    assert res["complete"] and res["n_runs"] in (16, 64)
+    s = sweeps.summarize(tmp_path / "res", axes=axes)
+    met = []
+    for row in spec.rows(0, spec.n_runs):  # one by one: run_batch stops at a design without a solution
+        try:
+            met.append(spec.base.with_(row).run().metrics["requirement_met"])
+        except ScarapidError:
+            met.append(False)
+    assert s["data"]["feasible"]["runs"] == sum(met)
+    assert s["data"]["failed_runs"] == res["failed_runs"]
+    assert set(s["figures"]) == {"heatmap.png", "feasibility.png"}

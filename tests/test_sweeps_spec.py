@@ -7,7 +7,9 @@ stderr, exit code 2, nothing written (the --out directory is not created).
 from __future__ import annotations
 
 import itertools
+import json
 import socket
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -162,3 +164,27 @@ def test_cli_spec_must_be_toml(tmp_path, capsys):
 def test_loaded_scenario_is_the_preset_with_set():
     s = read_spec({**spec_of({"key": "payload.mass_kg", "values": [1.0]}), "set": {"controller.KP[1]": 5.0}})
     assert s.base.to_mapping() == scarapid.load_scenario("zhang", {"controller.KP[1]": 5.0}).to_mapping()
+
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "sweeps"
+
+
+def test_examples_read_and_describe_their_runs():
+    sizes = {"zhang-design-space": 5 * 5 * 3 * 5 * 5 * 3, "zhang-payload-robustness": 121, "ngamsom-monte-carlo": 256}
+    assert sorted(p.stem for p in EXAMPLES.glob("*.toml")) == sorted([*sizes, "zhang-pole-design"])
+    for name, n in sizes.items():
+        assert read_spec(EXAMPLES / f"{name}.toml").n_runs == n
+
+
+def test_design_scenario_reproduces_the_appendix_gains():
+    sc = scarapid.load_scenario(str(EXAMPLES / "zhang-pole-design.toml"))
+    KP, KI, KD = sc.controller.gains(sc)
+    # Zhang's appendix prints 3-4 digits; K_D2 is 0.57 % below the printed 0.076 (see the README)
+    np.testing.assert_allclose(np.concatenate([KP, KI, KD]), [9.003, 3.937, 72.997, 31.917, 0.302, 0.076], rtol=6e-3)
+
+
+def test_robustness_example_holds_the_tuners_gains(capsys):
+    assert main(["zhang", "tune", "--json"]) == 0
+    gains = json.loads(capsys.readouterr().out)["gains"]
+    spec = read_spec(EXAMPLES / "zhang-payload-robustness.toml")
+    assert {k: list(spec.fixed[f"controller.{k}"]) for k in ("KP", "KI", "KD")} == gains

@@ -86,5 +86,6 @@ def register(subparsers, common) -> None:
     p.add_argument("--value", help="metric of the heat map (default: --by)")
     p.add_argument("--agg", choices=AGGREGATES, default="mean", help="how runs in one cell combine (default mean)")
     p.add_argument("--fix", action="append", metavar="KEY=VALUE", help="keep only runs with this coordinate value")
-    p.add_argument("--bins", type=int, default=20, help="bins for coordinates with more distinct values (default 20)")
+    p.add_argument("--bins", type=int, help="bins per heat-map axis with more distinct values (default: about the "
+                   "square root of their number, at most 20)")  # fmt: skip
     p.set_defaults(func=_summarize)

@@ -228,13 +228,17 @@ def _probe(spec):
     """A successful run of the base scenario (or of the first runs of the sweep) for the layout."""
     from scarapid.scenario.core import execute
 
-    candidates = [spec.base] + [spec.base.with_(r) for r in spec.rows(0, min(8, spec.n_runs))]
-    for sc in candidates:
-        r = execute([sc], n_threads=1, on_failure="flag", signals=True).results[0]
+    why = ""
+    for row in [{}, *spec.rows(0, min(8, spec.n_runs))]:
+        try:
+            r = execute([spec.base.with_(row)], n_threads=1, on_failure="flag", signals=True).results[0]
+        except ScarapidError as exc:
+            why = str(exc)
+            continue
         if r.ok:
             return r
-    raise ParameterError(f"the base scenario and the first runs of the sweep all fail ({r.metrics['failed']}): "
-                         "no metrics to lay out")  # fmt: skip
+        why = r.metrics["failed"]
+    raise ParameterError(f"the base scenario and the first runs of the sweep all fail ({why}): no metrics to lay out")
 
 
 def _connect(workers: int | None, scheduler: str | None, timeout_s: float):

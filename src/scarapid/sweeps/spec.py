@@ -49,7 +49,7 @@ import numpy as np
 
 from scarapid import config
 from scarapid.config import nonnegative, positive
-from scarapid.errors import ParameterError
+from scarapid.errors import ParameterError, ScarapidError
 
 SAMPLERS = ("random", "lhs", "sobol")
 
@@ -329,7 +329,11 @@ def read_spec(source, *, base_dir=None) -> Spec:
 
 
 def _check_axes(spec: Spec) -> None:
-    """Every axis's values on the base scenario (sampled axes: both bounds), and the first run."""
+    """Every axis's values on the base scenario (sampled axes: both bounds): keys, types and ranges.
+
+    Errors that only a combination of values makes (a design without a
+    solution, an unreachable path) are left to the runs, which fail alone.
+    """
     base = spec.base
     for a in spec.axes:
         if a.sample is not None:
@@ -341,11 +345,8 @@ def _check_axes(spec: Spec) -> None:
                 base.with_(dict(zip(a.names, pt)))
             except ParameterError as exc:
                 raise type(exc)(f"{a.where} = {_show(pt)}: {exc}") from None
-    first = spec.rows(0, 1)[0]
-    try:
-        base.with_(first)
-    except ParameterError as exc:
-        raise type(exc)(f"the first run of the sweep ({first}): {exc}") from None
+            except ScarapidError:
+                pass
 
 
 def _show(pt: tuple) -> str:

@@ -1,7 +1,7 @@
 """Summary of a sweep: feasible fraction, best runs, a heat map over two axes, the feasibility region.
 
 Coordinates with more distinct values than ``bins`` (sampled axes) are
-grouped into equal-width bins; the axes not shown are aggregated (``agg``)
+grouped into equal-width bins (see :func:`summarize`); the axes not shown are aggregated (``agg``)
 or held at one value (``fix``).
 """
 
@@ -51,6 +51,8 @@ def _cells(df, col: str, bins: int):
 
     values = df[col]
     distinct = np.unique(values.dropna().to_numpy())
+    if bins is None:  # up to 20 values as they are; more (sampled): about sqrt(n) bins, at most 20
+        bins = distinct.size if distinct.size <= 20 else min(20, round(math.sqrt(distinct.size)))
     if values.dtype.kind in "fiu" and distinct.size > bins:
         edges = np.linspace(distinct[0], distinct[-1], bins + 1)
         cat = pd.cut(values, edges, include_lowest=True)
@@ -68,7 +70,7 @@ def summarize(
     value: str | None = None,
     agg: str = "mean",
     fix: dict | None = None,
-    bins: int = 20,
+    bins: int | None = None,
 ) -> dict:
     """Feasible fraction, best runs and the data of the heat map and feasibility figures.
 
@@ -90,8 +92,11 @@ def summarize(
         How runs that share a cell are combined (the axes not shown).
     fix : dict, optional
         {coordinate: value}: keep only runs at these values before aggregating.
-    bins : int
-        Coordinates with more distinct values are binned into this many bins.
+    bins : int, optional
+        Coordinates of a heat map with more distinct values are binned into
+        this many equal-width bins (default: up to 20 values are shown as
+        they are; more, as from a sampled axis, fall into about the square
+        root of their number of bins, at most 20).
 
     Returns
     -------
@@ -103,7 +108,7 @@ def summarize(
 
     if agg not in AGGREGATES:
         raise ParameterError(f"--agg must be one of {AGGREGATES}, got {agg!r}")
-    if top < 0 or bins < 1:
+    if top < 0 or (bins is not None and bins < 1):
         raise ParameterError(f"--top must be >= 0 and --bins >= 1, got {top}, {bins}")
     m = store.read_manifest(path)
     if m is None:
@@ -176,11 +181,11 @@ def summarize(
 
 def _grid(df, axes, value: str, agg: str, bins: int) -> dict:
     """The cells over one or two coordinates: their labels and the aggregated ``value`` (NaN: no run)."""
-    x = _cells(df, axes[0], bins)
-    if len(axes) == 1:
+    if len(axes) == 1:  # a curve: every value its own point unless there are very many
+        x = _cells(df, axes[0], max(bins or 0, 1000))
         g = df.groupby(x, observed=False)[value].agg(agg)
         return {"x_values": [_py(v) for v in g.index], "values": [_py(v) for v in g.to_numpy(dtype=float)]}
-    y = _cells(df, axes[1], bins)
+    x, y = _cells(df, axes[0], bins), _cells(df, axes[1], bins)
     t = df.groupby([y, x], observed=False)[value].agg(agg).unstack()
     return {"x_values": [_py(v) for v in t.columns], "y_values": [_py(v) for v in t.index],
             "values": [[_py(v) for v in row] for row in t.to_numpy(dtype=float)]}  # fmt: skip
@@ -238,8 +243,10 @@ def _figure(grid: dict, axes, units: dict, what: str):
     values = np.array(grid["values"], dtype=float)
     xt = [_tick(v) for v in grid["x_values"]]
     if values.ndim == 1:
-        ax.plot(np.arange(values.size), values, "o-")
-        ax.set_xticks(np.arange(values.size), xt, rotation=90 if values.size > 12 else 0)
+        numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in grid["x_values"])
+        ax.plot(grid["x_values"] if numeric else np.arange(values.size), values, "o-", markersize=3)
+        if not numeric:
+            ax.set_xticks(np.arange(values.size), xt, rotation=90 if values.size > 12 else 0)
         ax.set_ylabel(vlabel)
         if what != "value":
             ax.set_ylim(-0.05, 1.05)
@@ -252,7 +259,8 @@ def _figure(grid: dict, axes, units: dict, what: str):
         fig.colorbar(mesh, ax=ax, label=vlabel)
     ax.set_xlabel(_label(axes[0], units.get(axes[0], "")))
     if what == "value":
-        ax.set_title("Sweep: other coordinates aggregated per cell", fontsize=10)
+        ax.set_title(f"Sweep: runs sharing a {'cell' if values.ndim == 2 else 'value'} combined by their "
+                     f"{grid.get('agg', 'mean')}", fontsize=10)  # fmt: skip
     else:
         ax.set_title("Feasibility region (requirement met; failed runs count as not met)", fontsize=10)
     return fig
