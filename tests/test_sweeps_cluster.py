@@ -233,26 +233,41 @@ def test_killed_worker_changes_nothing(cluster, tmp_path):
     client.wait_for_workers(2, timeout=60)  # the nanny restarted it: the cluster is whole again
 
 
-def test_sigint_mid_sweep_then_resume_equals_uninterrupted(cluster, tmp_path):
+def interrupt_cli_sweep(tmp_path, sig, after_chunks: int):
+    """Run ``scarapid sweep`` with its own 2-worker cluster, send ``sig`` once ``after_chunks`` chunks are on disk.
+
+    Checks the clean exit (code 130, one line on stderr, no worker process left); returns (spec, out).
+    """
     spec_file = tmp_path / "s.toml"
     spec_file.write_text('scenario = "zhang"\nchunk_size = 25\n[[axis]]\nkey = "controller.KP[1]"\n'
                          'linspace = [3.0, 6.0, 40]\n[[axis]]\nkey = "payload.mass_kg"\nlinspace = [0.0, 4.0, 50]\n')
-    spec = sweeps.read_spec(spec_file)
     out = tmp_path / "res"
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
     cmd = [sys.executable, "-m", "scarapid.cli", "sweep", str(spec_file), "--out", str(out), "--workers", "2"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True)
     deadline = time.monotonic() + 120
-    while len(list(out.glob("chunk-*.parquet"))) < 2:
+    while len(list(out.glob("chunk-*.parquet"))) < after_chunks:
         assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
         time.sleep(0.02)
     children = worker_processes(psutil.Process(proc.pid))
     assert len(children) == 2
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
     assert stderr.strip().count("\n") == 0 and "interrupted:" in stderr and "run the same command again" in stderr
     assert_gone(children)
+    return sweeps.read_spec(spec_file), out
+
+
+def test_sigterm_stops_like_ctrl_c(tmp_path):
+    spec, out = interrupt_cli_sweep(tmp_path, signal.SIGTERM, 1)
+    st = sweeps.status(out)
+    assert 1 <= st["chunks_done"] < st["n_chunks"]
+    assert len(sweeps.load(out)) == st["runs_done"]
+
+
+def test_sigint_mid_sweep_then_resume_equals_uninterrupted(cluster, tmp_path):
+    spec, out = interrupt_cli_sweep(tmp_path, signal.SIGINT, 2)
     st = sweeps.status(out)
     assert 2 <= st["chunks_done"] < st["n_chunks"] == 80
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
