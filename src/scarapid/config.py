@@ -96,6 +96,9 @@ def _flat(v):
 
 # ---- value conversion --------------------------------------------------------------
 def _describe(hint) -> str:
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        (inner,) = [a for a in typing.get_args(hint) if a is not type(None)]
+        return _describe(inner)
     if hint is float:
         return "a number"
     if hint is int:
@@ -146,7 +149,9 @@ def convert(hint, value, where: str):
     if hint is typing.Any:  # any TOML value; its consumer validates it
         return value
     if typing.get_origin(hint) is tuple:
-        if hasattr(value, "tolist"):  # numpy arrays from run_batch variations
+        if hasattr(value, "dtype") and hasattr(value, "tolist"):  # numpy arrays from run_batch variations
+            if value.dtype.kind not in "iuf":
+                raise ParameterError(f"{where} must be {_describe(hint)}, got an array of dtype {value.dtype}")
             value = value.tolist()
         if not isinstance(value, list | tuple):
             raise ParameterError(f"{where} must be {_describe(hint)}, got {value!r}")
@@ -297,8 +302,6 @@ def apply(document: Mapping, overrides: Mapping, source: str = "override") -> di
         table = doc.setdefault(section, {})
         if not isinstance(table, dict):
             raise ParameterError(f"{source}: [{section}] is not a table")
-        if hasattr(v, "tolist"):
-            v = v.tolist()
         if not index:
             table[name] = v
             continue

@@ -178,8 +178,9 @@ class Path:
         t = np.unique(np.concatenate([np.linspace(0, self.t_f, N_CHECK), self.breakpoints]))
         P, _, _ = self.evaluate(t)
         d = self.end - self.start
-        dd = float(np.dot(d, d))
-        if dd > 0:  # closest approach to the base axis along the segment (dd may underflow to 0)
+        with np.errstate(over="ignore", invalid="ignore"):  # far-off points are refused below, by name
+            dd = float(np.dot(d, d))
+        if 0 < dd < np.inf:  # closest approach to the base axis along the segment (dd may underflow to 0)
             s = float(np.clip(-np.dot(self.start, d) / dd, 0, 1))
             # time at which the blended profile reaches fraction s
             tt = np.linspace(0, self.t_f, 20001)
