@@ -298,6 +298,9 @@ def test_example_runs_and_summarizes_from_the_command_line(cluster, tmp_path, ca
     assert d["feasible"]["runs"] == int(df["requirement_met"].sum())
     assert d["heatmap"]["x_values"] == df["payload.mass_kg"].tolist()
     assert d["heatmap"]["values"] == df["J_mm2"].tolist()
+    readme = (EXAMPLES.parent.parent / "README.md").read_text()  # the README's row for this example
+    assert df["requirement_met"].all() and "meet the requirement at every tip mass up to 60 kg" in readme
+    assert f"J grows from {df['J_mm2'].iloc[0]:.3g} mm² to {df['J_mm2'].iloc[-1]:.3g} mm²" in readme
     assert sorted(p.name for p in (out / "summary").iterdir()) == ["feasibility.png", "heatmap.png", "summary.json"]
 
 
