@@ -112,3 +112,21 @@ def test_command_line(tmp_path, capsys):
     assert json.loads((out / "zhang_sampling.json").read_text()) == data
     assert cli.main(["study", "sampling", "--preset", "zhang", "--torque-fractions", "2"]) == 2
     assert "must not exceed 1" in capsys.readouterr().err
+
+
+def test_run_batch_flags_a_variation_without_a_design_and_raises_on_a_malformed_one(zhang):
+    """Pole placement with K_D < 0 has no solution: that run fails, the others run (as the sweeps need)."""
+    from scarapid.scenario.core import NOT_BUILT
+
+    design = {"controller.design": "pole_placement", "controller.KP": None, "controller.KI": None,
+              "controller.KD": None, "controller.p_per_s": [40.0, 40.0], "controller.zeta": [1.0, 1.0]}  # fmt: skip
+    good = zhang.with_({**design, "controller.omega_n_rad_s": [40.0, 40.0]})
+    with pytest.raises(scarapid.errors.DesignError) as exc:
+        good.with_({"controller.p_per_s": [1.0, 1.0], "controller.omega_n_rad_s": [1.0, 1.0]})
+    batch = scarapid.run_batch(good, [{}, {"controller.p_per_s": [1.0, 1.0], "controller.omega_n_rad_s": [1.0, 1.0]}])
+    assert list(batch.status) == [0, NOT_BUILT] and batch.scenarios[1] is None
+    assert batch.failures == {1: f"DesignError: {exc.value}"}
+    assert batch.results[0].metrics == good.run().metrics and batch.results[1].metrics["requirement_met"] is False
+    assert "failed" in repr(batch.results[1]) and batch.to_dict()["status"] == [0, NOT_BUILT]
+    with pytest.raises(ParameterError, match="unknown"):
+        scarapid.run_batch(good, [{}, {"controller.omega": 3.0}])

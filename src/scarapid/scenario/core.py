@@ -553,15 +553,49 @@ def run_batch(scenario: Scenario, variations, *, n_threads: int | None = None, s
     -------
     BatchScenarioResult
         Per-run results (``result[i]``), ``status`` (0 = ok), ``failures``
-        (index -> message) and the metrics as columns (``metrics``).
+        (index -> message) and the metrics as columns (``metrics``). A
+        variation that cannot be built (a design without a solution, an
+        unreachable move: any :class:`~scarapid.errors.ScarapidError` but a
+        :class:`~scarapid.errors.ParameterError`) is a failed run with status
+        ``NOT_BUILT``; a malformed variation (unknown key, wrong type, value
+        out of its range) raises ``ParameterError``.
     """
     import time
 
+    from scarapid.errors import ScarapidError
+    from scarapid.scenario.results import BatchScenarioResult, ScenarioResult, failed_metrics
+
     t0 = time.perf_counter()
     rows = _variation_rows(variations)
-    scenarios = [scenario.with_(row) if row else scenario for row in rows]
-    return execute(scenarios, n_threads=n_threads, on_failure="flag", signals=signals,
-                   prepare_s=time.perf_counter() - t0)  # fmt: skip
+    built, not_built = {}, {}
+    for i, row in enumerate(rows):
+        try:
+            built[i] = scenario.with_(row) if row else scenario
+        except ParameterError:
+            raise
+        except ScarapidError as exc:  # the combination has no solution: a failed run
+            not_built[i] = f"{type(exc).__name__}: {exc}"
+    res = execute(list(built.values()), n_threads=n_threads, on_failure="flag", signals=signals,
+                  prepare_s=time.perf_counter() - t0)  # fmt: skip
+    if not not_built:
+        return res
+    order = dict(zip(built, range(len(built))))
+    results, status, failures = [], np.empty(len(rows), dtype=int), {}
+    for i in range(len(rows)):
+        if i in not_built:
+            results.append(ScenarioResult(None, np.empty(0), None, [], failed_metrics(not_built[i]), {}, ""))
+            status[i], failures[i] = NOT_BUILT, not_built[i]
+        else:
+            j = order[i]
+            results.append(res.results[j])
+            status[i] = res.status[j]
+            if j in res.failures:
+                failures[i] = res.failures[j]
+    return BatchScenarioResult([built.get(i) for i in range(len(rows))], results, status, failures, res.timing)
+
+
+#: ``status`` of a :func:`run_batch` variation that could not be built (its scenario is None)
+NOT_BUILT = -1
 
 
 def _variation_rows(variations) -> list[dict]:

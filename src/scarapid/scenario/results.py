@@ -104,8 +104,8 @@ class ScenarioResult:
 
     Attributes
     ----------
-    scenario : Scenario
-        What was run.
+    scenario : Scenario or None
+        What was run (None for a run_batch variation that could not be built).
     t : ndarray (n,)
         Output times, s.
     x : ndarray (n, 6)
@@ -159,17 +159,16 @@ class ScenarioResult:
 
     def __repr__(self) -> str:
         m = self.metrics
+        name = "unnamed" if self.scenario is None else self.scenario.name or "unnamed"
         if not self.ok:
-            return f"<ScenarioResult {self.scenario.name or 'unnamed'}: failed: {m['failed']}>"
+            return f"<ScenarioResult {name}: failed: {m['failed']}>"
         parts = []
         if "e_tf_mm" in m:
             parts.append(f"|e(t_f)| = {m['e_tf_mm']:.4g} mm, J = {m['J_mm2']:.4g} mm^2")
         parts.append(f"max|e| = {max(m['max_abs_e_rad']):.4g} rad, max|tau| = {max(m['max_abs_tau_Nm']):.4g} N*m")
         if m.get("requirement_met") is not None:
             parts.append(f"requirement {'met' if m['requirement_met'] else 'not met'}")
-        return (
-            f"<ScenarioResult {self.scenario.name or 'unnamed'} ({self.t.size} times, {self.rhs}): {'; '.join(parts)}>"
-        )
+        return f"<ScenarioResult {name} ({self.t.size} times, {self.rhs}): {'; '.join(parts)}>"
 
     def to_dict(self, signals: bool = False) -> dict:
         """JSON-safe: the metrics, the resolved scenario, the digest and (optionally) the signals.
@@ -181,7 +180,8 @@ class ScenarioResult:
         """
         from scarapid._io import jsonable
 
-        out = {"metrics": self.metrics, "scenario": self.scenario.to_mapping(), "digest": self.digest,
+        scenario = None if self.scenario is None else self.scenario.to_mapping()
+        out = {"metrics": self.metrics, "scenario": scenario, "digest": self.digest,
                "rhs": self.rhs, "stats": self.stats}  # fmt: skip
         if signals:
             out["signals"] = {"t_s": self.t, **{k: v for k, v in self.signals.items() if v is not None}}
