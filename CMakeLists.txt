@@ -38,3 +38,5 @@ target_compile_definitions(_core PRIVATE SCARAPID_MANIFEST_DIGEST="${SCARAPID_DI
 
 install(TARGETS _core LIBRARY DESTINATION scarapid)
 install(FILES generated/MANIFEST.json DESTINATION scarapid)
+# the controller kernels that `scarapid export` copies into a standalone C package
+install(DIRECTORY generated/export/ DESTINATION scarapid/export/kernels)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from codegen import export
 from codegen.derive import FUNCTION_OPTIONS, derive
 from codegen.models.spec import ModelSpec
 
@@ -134,6 +135,8 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
             "functions": {n: _function_entry(g) for n, g in derived[m.name].items()},
         }
     files[REGISTRY] = _render_registry(derived)
+    export_files, export_section = export.render(derived, sha256)
+    files.update(export_files)
     manifest = {
         "schema": SCHEMA,
         "casadi_version": ca.__version__,
@@ -141,6 +144,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
         "function_options": FUNCTION_OPTIONS,
         "codegen_sources": _codegen_sources(),
         "models": manifest_models,
+        "export": export_section,
         "outputs": {name: sha256(text) for name, text in sorted(files.items())},
     }
     manifest["digest"] = manifest_digest(manifest)
@@ -152,6 +156,7 @@ def write_if_changed(path: Path, text: str) -> bool:
     """Atomically replace ``path`` with ``text`` if it differs; True if written."""
     if path.exists() and path.read_text() == text:
         return False
+    path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     os.chmod(tmp, 0o644)
     with os.fdopen(fd, "w", newline="\n") as fh:
@@ -161,8 +166,9 @@ def write_if_changed(path: Path, text: str) -> bool:
 
 
 def stale(files: dict[str, str], directory: Path = GENERATED) -> list[str]:
-    """Names of files in ``directory`` that differ from, lack, or are not in ``files``."""
+    """Names of files in ``directory`` (and its subdirectories) that differ from, lack, or are not in ``files``."""
     bad = [n for n, t in sorted(files.items()) if not (directory / n).exists() or (directory / n).read_text() != t]
     if directory.exists():
-        bad += sorted(p.name for p in directory.iterdir() if p.is_file() and p.name not in files)
+        present = sorted(p.relative_to(directory).as_posix() for p in directory.rglob("*") if p.is_file())
+        bad += [n for n in present if n not in files]
     return bad
