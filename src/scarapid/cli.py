@@ -18,7 +18,7 @@ from scarapid._io import CommandResult, check_out_dir, figure_writer, json_write
 from scarapid.errors import ScarapidError
 
 #: modules that add a command group with ``register(subparsers, common)``
-GROUPS: tuple[str, ...] = ("scarapid.zhang.cli", "scarapid.ngamsom.cli", "scarapid.studies.cli")
+GROUPS: tuple[str, ...] = ("scarapid.zhang.cli", "scarapid.ngamsom.cli", "scarapid.studies.cli", "scarapid.export.cli")
 
 
 def _info(args) -> CommandResult:

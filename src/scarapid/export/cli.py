@@ -1,0 +1,51 @@
+"""``scarapid export SCENARIO.toml | --preset NAME --out DIR``: argument parsing only."""
+
+from __future__ import annotations
+
+
+def _export(args):
+    from scarapid._build import DIGEST
+    from scarapid._io import CommandResult
+    from scarapid.cli import load_scenario_args
+    from scarapid.errors import ParameterError
+    from scarapid.export.package import check_export_dir, export_controller
+
+    if args.out is None:
+        raise ParameterError("export needs --out DIR, the directory of the C package")
+    check_export_dir(args.out, args.force)  # before any computation
+    sc = load_scenario_args(args)
+    pkg = export_controller(sc, name=args.name, precision="float" if args.float else "double",
+                            measure=not args.no_measure)  # fmt: skip
+    m = pkg.measured
+    data = {"name": pkg.name, "family": pkg.family, "precision": pkg.precision, "params": pkg.params,
+            "initial": pkg.initial, "samples": int(pkg.record.shape[0]), "files": sorted(pkg.files),
+            "measured": m, "digest": DIGEST}  # fmt: skip
+    lines = [f"{pkg.name}: the {pkg.precision} digital controller of {sc.name or 'the scenario'} ({pkg.family}), "
+             f"{len(pkg.params)} parameters, a record of {pkg.record.shape[0]} samples"]  # fmt: skip
+    if m is None:
+        lines.append("not built here (no C compiler, or --no-measure): run `make -C DIR check`")
+    else:
+        rel = ", ".join(f"{r:.2g}" for r in m["max_rel_diff"])
+        lines.append(f"built and checked here: torque difference {rel} of the peak; {pkg.name}_step "
+                     f"{m['step_ns_median']:.0f} ns per call")  # fmt: skip
+        if m["instructions_per_step"] is not None:
+            lines[-1] += f", {m['instructions_per_step']:.0f} instructions"
+    return CommandResult(data, "\n".join(lines), pkg.writers())
+
+
+def register(subparsers, common) -> None:
+    """Add ``export``."""
+    from scarapid.cli import add_scenario_args
+
+    hlp = "write a scenario's digital controller as a standalone C99 package (library, test, README)"
+    p = subparsers.add_parser("export", parents=[common], help=hlp, description=hlp)
+    add_scenario_args(p)
+    p.add_argument("--name", help="C prefix of the package's symbols (default: the scenario's name)")
+    p.add_argument("--float", action="store_true", help="single precision (default: double)")
+    p.add_argument("--force", action="store_true", help="write into an existing non-empty --out directory")
+    p.add_argument(
+        "--no-measure",
+        action="store_true",
+        help="do not build, check and time the package here (it is built when a C compiler is found)",
+    )
+    p.set_defaults(func=_export)

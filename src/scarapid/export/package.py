@@ -1,0 +1,551 @@
+"""A scenario's digital controller as a standalone C99 package (``scarapid export``).
+
+The package is built from files shipped with scarapid, without CasADi: the family's kernel
+(``generated/export/<family>_kernel.c``, installed as ``scarapid/export/kernels/``, its sha256
+checked against the manifest) with its symbol prefix renamed to the controller's name, and the
+templates beside this module filled with the scenario's parameters. The package holds a
+recording of scarapid's own simulation for its test program: the measured angles at every
+sample and the torque scarapid's controller held from it.
+
+When a C compiler is found, :func:`export_controller` builds the package in a scratch directory
+with the strict flags, runs its check (which also times the step) and, with valgrind, counts the
+step's instructions; the numbers go into the package's README, and a package that fails its own
+check is never returned.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import re
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from scarapid import _io
+from scarapid._build import DIGEST, manifest
+from scarapid.errors import ParameterError, ScarapidError, StaleBuildError
+
+#: the check's tolerance per precision: the largest torque difference from scarapid's over the
+#: record, per joint, relative to the joint's peak torque (see ``FLOAT_TOLERANCE`` for float)
+DOUBLE_TOLERANCE = 1e-12
+#: Single precision cannot reach 1e-5 of the peak on these loops: the torque is a gain times
+#: the difference of O(1 rad) angles that a float resolves to 6e-8 rad, and rounding only the
+#: measured angles of the Zhang and Ngamsom records to float moves the double controller's
+#: torque by 1.7e-4 and 1.5e-3 of the peak. The float check therefore replays float-representable
+#: inputs (so both sides see the same measurements) and allows 1e-4 of the peak; measured on
+#: both presets at 1 ms: 3.9e-5 and 2.5e-5 (README.md, "Embedded export").
+FLOAT_TOLERANCE = 1e-4
+PRECISIONS = {"double": DOUBLE_TOLERANCE, "float": FLOAT_TOLERANCE}
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+_C_KEYWORDS = frozenset(
+    "auto break case char const continue default do double else enum extern float for goto if inline int long "
+    "register restrict return short signed sizeof static struct switch typedef union unsigned void volatile while "
+    "_Bool _Complex _Imaginary".split()
+)
+_CONTROLLER_TEXT = {
+    "pid": "the PID T_c = -K (int e, e, e_dot) with a full 2 x 6 gain",
+    "drive_pid": "Zhang's drive-level PID (Eq. 24-28), whose output is the motor torque V = u / r",
+    "smc": "sliding mode with a boundary layer and a model-based equivalent control",
+    "ctc": "computed torque with a PID outer loop",
+}
+_REFERENCE_TEXT = {
+    "lspb": "the LSPB straight-line Cartesian move through the arm's inverse kinematics",
+    "sinusoid": "the joint sinusoid reference",
+}
+
+
+class ExportError(ScarapidError, RuntimeError):
+    """An exported package failed to build or to pass its own check on this machine."""
+
+
+@dataclass(frozen=True)
+class ControllerPackage:
+    """A scenario's digital controller as the files of a C99 package.
+
+    Attributes
+    ----------
+    name : str
+        The C prefix of every symbol (``<name>_step``, ``<name>_params``, ...).
+    family : str
+        The closed-loop family ``<model>_<reference>_<controller>`` of the kernel.
+    precision : str
+        ``"double"`` or ``"float"``.
+    params : dict
+        The controller's parameters in the package (name -> value, in the kernel's order).
+    initial : dict
+        ``q0`` (rad), ``qd0`` (rad/s) and ``xi0``: the pose the controller starts from.
+    record : ndarray, shape (n, 5)
+        The check's samples: t (s), measured angles (rad), scarapid's torques (N*m).
+    files : dict
+        File name -> text of every file of the package.
+    measured : dict or None
+        What building and checking the package on this machine gave (None if not measured).
+    """
+
+    name: str
+    family: str
+    precision: str
+    params: dict
+    initial: dict
+    record: np.ndarray = field(repr=False)
+    files: dict = field(repr=False)
+    measured: dict | None = None
+
+    def writers(self) -> dict:
+        """File name -> writer, for :func:`scarapid._io.write_outputs`."""
+        return {n: _bytes_writer(text.encode()) for n, text in self.files.items()}
+
+    def write(self, out, *, force: bool = False) -> list[Path]:
+        """Write the package into directory ``out``, all or nothing.
+
+        Parameters
+        ----------
+        out : str or path
+            The directory (created if absent).
+        force : bool
+            Also write into an existing non-empty directory (the package's files are replaced,
+            other files kept); refused otherwise.
+        """
+        out = check_export_dir(out, force)
+        return _io.write_outputs(out, self.writers())
+
+
+def _bytes_writer(data: bytes):
+    return lambda path: path.write_bytes(data)
+
+
+def check_export_dir(out, force: bool, flag: str = "--out") -> Path:
+    """``out`` as a directory the package may be written to, or ParameterError (nothing is created)."""
+    p = _io.check_out_dir(out, flag)
+    if p.exists() and any(p.iterdir()) and not force:
+        raise ParameterError(
+            f"{flag} {p} exists and is not empty; give --force to write the package into it (its files are "
+            "replaced, other files kept)"
+        )
+    return p
+
+
+def _c_name(name: str | None, scenario) -> str:
+    if name is None:
+        name = re.sub(r"\W", "_", scenario.name or "controller").strip("_") or "controller"
+        name = name if name[0].isalpha() else f"c_{name}"
+    if not isinstance(name, str) or not _NAME.fullmatch(name) or len(name) > 40 or name in _C_KEYWORDS:
+        raise ParameterError(
+            f"name {name!r} must be a C identifier of at most 40 characters that starts with a letter (not a "
+            "C keyword), e.g. 'arm1'"
+        )
+    return name
+
+
+def _kernel(family: str) -> tuple[dict, str]:
+    """The manifest entry and the text of the family's shipped kernel, checked against the manifest."""
+    m = manifest()
+    entry = m.get("export", {}).get("kernels", {}).get(family)
+    if entry is None:
+        raise StaleBuildError(f"this build has no exported kernel for {family}; rebuild (`make build`)")
+    res = resources.files("scarapid.export").joinpath("kernels", Path(entry["file"]).name)
+    try:
+        text = res.read_bytes()
+    except FileNotFoundError as exc:
+        raise StaleBuildError(f"scarapid/export/kernels/{Path(entry['file']).name} is missing; rebuild") from exc
+    if hashlib.sha256(text).hexdigest() != m["outputs"][entry["file"]]:
+        raise StaleBuildError(f"the shipped kernel {entry['file']} differs from the manifest; rebuild")
+    return entry, text.decode()
+
+
+def _param_docs(model: str) -> dict[str, dict]:
+    mm = manifest()["models"][model]
+    return {p["name"]: p for p in (*mm["params"], *mm["extra_params"])}
+
+
+def _literal(v: float, precision: str) -> str:
+    """A C constant equal to ``v`` in the package's precision."""
+    if precision == "float":
+        return np.format_float_scientific(np.float32(v), unique=True, exp_digits=2) + "f"
+    text = repr(float(v))
+    return text if any(c in text for c in ".e") else text + ".0"
+
+
+def _round(a, precision: str) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    return a.astype(np.float32).astype(float) if precision == "float" else a
+
+
+def _initial_memory(q0, qd0, xi0, Ts, precision: str) -> np.ndarray:
+    """The memory ``<name>_init`` starts from, in the package's arithmetic."""
+    dt = np.float32 if precision == "float" else np.float64
+    q0, qd0, xi0, Ts = (np.asarray(v, dtype=dt) for v in (q0, qd0, xi0, Ts))
+    z = np.zeros(2, dtype=dt)
+    return np.concatenate([z, xi0, q0 - Ts * qd0, qd0, z, z]).astype(float)
+
+
+def _simulated_record(sc, entry_cl) -> np.ndarray:
+    """(t_k, measured angles, held torque) at every sample of the scenario's digital simulation."""
+    from scarapid.simulate import simulate
+
+    pl = sc.plan
+    Ts = sc.controller.sample_time_s
+    n = int(np.floor(sc.t_end / Ts * (1 + 1e-12)))
+    t = Ts * np.arange(n + 1)
+    keep = int(np.searchsorted(pl.breaks, t[-1] - 1e-9 * Ts))  # breakpoints inside (0, t_n)
+    r = simulate(pl.rhs, t, pl.x0, pl.p, u=pl.u[: keep + 1], breakpoints=pl.breaks[:keep], options=pl.options,
+                 jump=entry_cl["jump"])  # fmt: skip
+    mem = r.x[1:, 4:16]  # the memory is constant between samples: row k+1 holds sample k's
+    return np.column_stack([t[:-1], mem[:, 4:6], mem[:, 0:2]])
+
+
+def _float_record(sc, entry_cl, simulated: np.ndarray, p32: np.ndarray, m0: np.ndarray) -> np.ndarray:
+    """The simulation's times and measurements rounded to float, with the double step's torques on them."""
+    from scarapid.kernels import evaluate
+
+    step = entry_cl["step"]
+    t, y = _round(simulated[:, 0], "float"), _round(simulated[:, 1:3], "float")
+    m, p = m0.reshape(1, -1), p32.reshape(1, -1)
+    tau = np.empty((t.size, 2))
+    for k in range(t.size):
+        out, m = evaluate(step, t[k : k + 1].reshape(1, 1), y[k : k + 1], m, p)
+        tau[k] = out[0]
+    return np.column_stack([t, y, tau])
+
+
+def _toml(mapping: dict) -> str:
+    """``mapping`` (a resolved scenario) as TOML; checked to read back equal."""
+    import tomllib
+
+    def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, int | float):
+            return repr(v)
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, list | tuple):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        raise TypeError(f"cannot write {v!r} as TOML")
+
+    lines = [f"description = {value(mapping['description'])}"] if "description" in mapping else []
+    for section, table in mapping.items():
+        if section == "description":
+            continue
+        lines += ["", f"[{section}]"] + [f"{k} = {value(v)}" for k, v in table.items()]
+    text = "\n".join(lines) + "\n"
+    if tomllib.loads(text) != json.loads(json.dumps(mapping)):
+        raise RuntimeError("the resolved scenario does not survive a TOML round trip")
+    return text
+
+
+def _fill(template: str, values: dict[str, str]) -> str:
+    def sub(m):
+        return values[m.group(1)]
+
+    text = re.sub(r"@([A-Z0-9_]+)@", sub, template)
+    return text
+
+
+def _template(name: str) -> str:
+    return resources.files("scarapid.export").joinpath("templates", name).read_text()
+
+
+def _unit(unit: str) -> str:
+    return "-" if unit == "1" else unit
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.6g}"
+
+
+def export_controller(scenario, *, name: str | None = None, precision: str = "double",
+                      measure: bool = True) -> ControllerPackage:  # fmt: skip
+    """A scenario's digital controller as a standalone C99 package.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A scenario with a digital controller (``[controller] sample_time_s``).
+    name : str, optional
+        The C prefix of the package's symbols (default: the scenario's name, e.g. ``ngamsom_case2``).
+    precision : {"double", "float"}
+        The floating-point type of the package.
+    measure : bool
+        Build and check the package here when a C compiler is found, and put the step's measured
+        cost (and, with valgrind, its instruction count) into its README (default True).
+
+    Returns
+    -------
+    ControllerPackage
+
+    Raises
+    ------
+    ParameterError
+        For a continuous controller, a controller with nothing to export, a bad name or precision.
+    ExportError
+        If the package does not build or fails its check on this machine (``measure``).
+    """
+    from scarapid import __version__
+    from scarapid.kernels import signature
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.loops import closed_loop_entry
+
+    if not isinstance(scenario, Scenario):
+        raise ParameterError(f"scenario must be a scarapid.Scenario (see load_scenario), got {type(scenario).__name__}")
+    if precision not in PRECISIONS:
+        raise ParameterError(f"precision must be one of {tuple(PRECISIONS)}, got {precision!r}")
+    if not scenario.digital:
+        raise ParameterError(
+            "[controller] has no sample_time_s: a continuous controller has no sampled step to export; give "
+            "the sample time, e.g. --set controller.sample_time_s=0.001"
+        )
+    kind = scenario.controller.kind
+    if kind not in _CONTROLLER_TEXT:
+        raise ParameterError(f"[controller] kind = {kind!r} applies no control: there is nothing to export")
+    cname = _c_name(name, scenario)
+    pl = scenario.plan
+    cl = closed_loop_entry(pl.rhs)
+    family = cl["step"].removesuffix("_digital_step")
+    entry, kernel_text = _kernel(family)
+    model = signature(pl.rhs).model
+    values = dict(zip(signature(cl["step"]).params, pl.p.tolist()))
+    params = {n: values[n] for n in entry["params"]}
+    Ts = params["Ts"]
+    q0, qd0, xi0 = pl.x0[0:2], pl.x0[2:4], pl.x0[6:8]
+    if not np.array_equal(_initial_memory(q0, qd0, xi0, Ts, "double"), pl.x0[4:16]):
+        raise RuntimeError("the scenario's initial controller memory no longer has the exported layout")
+
+    simulated = _simulated_record(scenario, cl)
+    tol = PRECISIONS[precision]
+    if precision == "float":
+        full32 = _round(pl.p, "float")
+        p32 = {n: float(v) for n, v in zip(signature(cl["step"]).params, full32)}
+        params = {n: p32[n] for n in entry["params"]}
+        q0, qd0, xi0 = (_round(v, "float") for v in (q0, qd0, xi0))
+        m0 = _initial_memory(q0, qd0, xi0, params["Ts"], "float")
+        record = _float_record(scenario, cl, simulated, full32, m0)
+    else:
+        record = simulated
+    initial = {"q0": np.array(q0), "qd0": np.array(qd0), "xi0": np.array(xi0)}
+
+    docs = _param_docs(model)
+    real = "float" if precision == "float" else "double"
+    width = max(map(len, params))
+    upper = cname.upper()
+    peak = np.max(np.abs(record[:, 3:5]), axis=0)
+    mm = manifest()
+    angles = mm["models"][model]["angles"]
+    coords = [c["name"] for c in mm["models"][model]["coordinates"]]
+    sub = {
+        "NAME": cname,
+        "UPPER": upper,
+        "GUARD": f"{upper}_CONTROLLER_H",
+        "SCENARIO": scenario.name or "unnamed",
+        "DESCRIPTION": scenario.description or "no description",
+        "VERSION": __version__,
+        "FAMILY": family,
+        "CONTROLLER_DOC": _CONTROLLER_TEXT[kind],
+        "PRECISION": real,
+        "REAL": real,
+        "CASADI": mm["casadi_version"],
+        "DIGEST": DIGEST,
+        "KERNEL_FILE": entry["file"],
+        "KERNEL_FUNCTION": entry["function"],
+        "KERNEL_SHA": mm["outputs"][entry["file"]],
+        "N_PARAMS": str(len(params)),
+        "N_MEMORY": str(len(entry["memory"])),
+        "TAU_NOTE": "; the motor torque V = u / r" if kind == "drive_pid" else "; the joint torque",
+        "MATH_INCLUDE": "#include <tgmath.h> /* every math function in its float version */"
+        if precision == "float" else "",
+        "SZ_ARG": str(entry["work"]["sz_arg"]),
+        "SZ_RES": str(entry["work"]["sz_res"]),
+        "TOL": f"{tol:.0e}",
+        "TOL_TEXT": f"{tol:.0e}",
+    }  # fmt: skip
+    iw, w = entry["work"]["sz_iw"], entry["work"]["sz_w"]
+    decl = (f"  casadi_int iw[{iw}];\n" if iw else "") + (f"  {cname}_real w[{w}];\n" if w else "")
+    sub["WORK_DECL"] = decl
+    sub["WORK_ARGS"] = f"{'iw' if iw else '0'}, {'w' if w else '0'}"
+    sub["PARAM_FIELDS"] = "\n".join(
+        f"  {cname}_real {n};{' ' * (width - len(n))}  /* {_unit(docs[n]['unit'])}: {docs[n]['doc']} */" for n in params
+    )
+    sub["PARAM_VALUES"] = "\n".join(f"  {_literal(v, precision)},  /* {n} */" for n, v in params.items())
+    sub["PARAM_COPY"] = "\n".join(f"  p[{i}] = prm->{n};" for i, n in enumerate(params))
+    for key, v in (("Q0", q0), ("QD0", qd0), ("XI0", xi0)):
+        sub[key] = ", ".join(_literal(x, precision) for x in v)
+
+    kernel = kernel_text.replace(entry["function"], f"{cname}_kernel")
+    files = {
+        f"{cname}_controller.h": _fill(_template("controller.h.in"), sub),
+        f"{cname}_controller.c": _fill(_template("controller.c.in"), sub),
+        f"{cname}_kernel.c": kernel,
+        "check.c": _fill(_template("check.c.in"), sub),
+        "Makefile": _fill(_template("Makefile.in"), sub),
+        "CMakeLists.txt": _fill(_template("CMakeLists.txt.in"), sub),
+        f"{cname}_record.txt": _record_text(record, scenario, precision),
+        "scenario.toml": _toml(scenario.to_mapping()),
+    }
+    measured = _measure(files, cname, precision) if measure else None
+
+    readme = dict(sub)
+    readme.update({
+        "FAMILY_TEXT": f"{_CONTROLLER_TEXT[kind]} on {_REFERENCE_TEXT[cl['reference']]} (family `{family}`)",
+        "TS_TEXT": f"{_fmt(Ts * 1e3)} ms",
+        "MATH_NOTE": " (the float package includes `<tgmath.h>`, C99's type-generic macros over `<math.h>`, so "
+                     "that every math call is its float version)" if precision == "float" else "",
+        "WORK_TEXT": "the arrays of pointers to its arguments and results" if not (iw or w)
+                     else f"{iw} integers and {w} reals",
+        "ANGLES": f"the model `{model}`'s {angles} angles ({', '.join(coords)})",
+        "TAU_TEXT": "the motor torque V = u / r per joint (the drive-level PID's output)" if kind == "drive_pid"
+                    else "the joint torque per joint",
+        "PARAM_TABLE": "\n".join(f"| `{n}` | {_fmt(v)} | {_unit(docs[n]['unit'])} | {docs[n]['doc']} |"
+                                 for n, v in params.items())
+                       + "\n" + "\n".join(f"| `{k}` | {', '.join(_fmt(x) for x in initial[k])} | {u} | {d} |"
+                                          for k, u, d in (("q0", "rad", "angles at the first sample"),
+                                                          ("qd0", "rad/s", "joint rates at the first sample"),
+                                                          ("xi0", "rad*s", "integral state at the first sample"))),
+        "N_SAMPLES": str(record.shape[0]),
+        "RECORD_TEXT": _record_source(precision, sc_t=record[-1, 0]),
+        "PEAK_TEXT": ", ".join(f"{_fmt(v)} N·m" for v in peak),
+        "FLOAT_NOTE": "" if precision == "double" else (
+            " In single precision the torques cannot match to 1e-5: a float resolves an angle of 1 rad to "
+            "6e-8 rad, and the torque is a gain times the difference of such angles; the record therefore "
+            "holds float-representable times and angles (both sides see the same measurements), and the "
+            "tolerance is 1e-4 of the peak."),
+        "MEASURED": _measured_text(measured, cname),
+    })  # fmt: skip
+    files["README.md"] = _fill(_template("README.md.in"), readme)
+    return ControllerPackage(cname, family, precision, params, initial, record, files, measured)
+
+
+def _record_source(precision: str, sc_t: float) -> str:
+    if precision == "double":
+        return (f"t = 0 to {_fmt(sc_t)} s: the measured angles and held torques of scarapid's digital simulation "
+                "of the scenario, sample by sample")  # fmt: skip
+    return (f"t = 0 to {_fmt(sc_t)} s: the times and measured angles of scarapid's digital simulation rounded to "
+            "float, and the torques scarapid's compiled double-precision step gives on them from the "
+            "float-rounded parameters and initial memory")  # fmt: skip
+
+
+def _record_text(record: np.ndarray, scenario, precision: str) -> str:
+    head = [
+        f"# scarapid export of scenario '{scenario.name or 'unnamed'}' ({precision}); manifest digest {DIGEST}",
+        "# one row per sample k: t_s q1_rad q2_rad tau1_Nm tau2_Nm (the torque held from sample k)",
+    ]
+    rows = [" ".join(repr(float(v)) for v in row) for row in record]
+    return "\n".join(head + rows) + "\n"
+
+
+def _compiler() -> list[str] | None:
+    cc = os.environ.get("CC")
+    if cc:
+        return cc.split()
+    for c in ("cc", "gcc", "clang"):
+        if shutil.which(c):
+            return [c]
+    return None
+
+
+def _env() -> dict:
+    """The environment of the compiler and the check: the interpreter's, without a preloaded runtime
+    (a sanitizer build of scarapid runs under one; the compiler and the check program must not)."""
+    return {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "ASAN_OPTIONS", "UBSAN_OPTIONS")}
+
+
+def _run(cmd, cwd, what: str, timeout: float) -> str:
+    try:
+        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=_env())
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise ExportError(f"{what}: {exc}") from None
+    if proc.returncode != 0:
+        raise ExportError(f"{what} failed (exit {proc.returncode}): {(proc.stdout + proc.stderr).strip()[-2000:]}")
+    return proc.stdout
+
+
+STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
+
+
+def _measure(files: dict[str, str], name: str, precision: str) -> dict | None:
+    """Build the package with the strict flags, run its check and time it; None without a compiler."""
+    cc = _compiler()
+    if cc is None:
+        return None
+    with tempfile.TemporaryDirectory(prefix="scarapid-export-") as tmp:
+        d = Path(tmp)
+        for n, text in files.items():
+            (d / n).write_bytes(text.encode())
+        exe = f"./{name}_check"
+        _run([*cc, *STRICT_FLAGS, f"{name}_controller.c", "check.c", "-lm", "-o", exe], d,
+             f"building {name} with {' '.join(cc)}", 300)  # fmt: skip
+        try:
+            out = _run([exe, f"{name}_record.txt"], d, f"{name}_check", 600)
+        except ExportError as exc:
+            found = [float(x) for x in re.findall(r"= (\S+) of the peak", str(exc))]
+            if precision != "float" or len(found) != 2:
+                raise
+            raise ExportError(
+                f"--float: the single-precision controller's torques differ from scarapid's by up to "
+                f"{max(found):.2g} of the peak torque on this scenario, beyond the check's {FLOAT_TOLERANCE:.0e} "
+                "(its gains amplify float rounding); export it in double precision"
+            ) from None
+        rel = [float(x) for x in re.findall(r"= (\S+) of the peak", out)]
+        cost = re.search(r"median (\S+) ns per call \(min (\S+) ns; (\d+) repeats of (\d+) calls", out)
+        if len(rel) != 2 or cost is None:
+            raise ExportError(f"{name}_check printed an unexpected report: {out[-2000:]}")
+        version = _run([*cc, "--version"], d, "the compiler's version", 60).splitlines()
+        measured = {
+            "compiler": version[0] if version else " ".join(cc),
+            "flags": " ".join(STRICT_FLAGS),
+            "machine": _machine(),
+            "max_rel_diff": rel,
+            "step_ns_median": float(cost.group(1)),
+            "step_ns_min": float(cost.group(2)),
+            "repeats": int(cost.group(3)),
+            "calls_per_repeat": int(cost.group(4)),
+            "instructions_per_step": None,
+        }
+        if shutil.which("valgrind"):
+            _run(["valgrind", "-q", "--tool=callgrind", "--callgrind-out-file=callgrind.out",
+                  f"--toggle-collect={name}_step", exe, "--no-timing", f"{name}_record.txt"], d,
+                 "valgrind", 600)  # fmt: skip
+            m = re.search(r"^(?:summary|totals): (\d+)", (d / "callgrind.out").read_text(), re.M)
+            n = sum(1 for line in files[f"{name}_record.txt"].splitlines() if not line.startswith("#"))
+            if m:
+                measured["instructions_per_step"] = int(m.group(1)) / n
+        return measured
+
+
+def _machine() -> str:
+    model = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{platform.system()} {platform.machine()}" + (f", {model}" if model else "") + f", {os.cpu_count()} cores"
+
+
+def _measured_text(measured: dict | None, name: str) -> str:
+    if measured is None:
+        return (f"Not measured (no C compiler was found at export, or it was skipped). `make check` prints "
+                f"`{name}_step`'s cost per call and `make instructions` its instruction count.")  # fmt: skip
+    rel = ", ".join(f"{r:.2g}" for r in measured["max_rel_diff"])
+    lines = [
+        f"On {measured['machine']}, {measured['compiler']}, `{measured['flags']}`:",
+        "",
+        f"- `check` passed: the largest torque difference from scarapid's is {rel} of the peak (joints 1, 2).",
+        f"- `{name}_step` costs **{measured['step_ns_median']:.0f} ns** per call (median of {measured['repeats']} "
+        f"repeats of {measured['calls_per_repeat']} calls, processor time; fastest repeat "
+        f"{measured['step_ns_min']:.0f} ns).",
+    ]
+    if measured["instructions_per_step"] is not None:
+        lines.append(f"- {measured['instructions_per_step']:.0f} instructions per call (valgrind's callgrind, "
+                     "the step and everything it calls).")  # fmt: skip
+    lines += ["", "`make check` measures the cost again on the machine it runs on."]
+    return "\n".join(lines)

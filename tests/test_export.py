@@ -1,0 +1,474 @@
+"""The exported C controller against scarapid's own digital simulation.
+
+Independent facts used: the package's C compiled with the strict flags replays scarapid's
+recorded torques; the exported step, called through ctypes as the controller of scarapid's
+compiled plant (the measurement written here from the sensor model's definition), reproduces
+the built-in digital simulation; every parameter of the C struct reaches the kernel input of
+the same name (random parameters against the compiled step); the sanitizers; a float package
+against its double twin; two packages of one family in one program.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import scarapid
+from scarapid import ParameterError
+from scarapid.cli import main
+from scarapid.export import DOUBLE_TOLERANCE, FLOAT_TOLERANCE, export_controller
+from scarapid.export.package import _compiler
+from scarapid.kernels import evaluate
+from scarapid.scenario.loops import closed_loop_entry
+from scarapid.simulate import simulate
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+CC = _compiler()
+needs_cc = pytest.mark.skipif(
+    CC is None or shutil.which("make") is None, reason="no C compiler or make here: the exported C cannot be built"
+)
+#: the presets of the issue, as `scarapid export` arguments
+PRESETS = {"zhang": ["--preset", "zhang", "--set", "controller.sample_time_s=0.001"],
+           "ngamsom-case2": ["--preset", "ngamsom-case2", "--set", "controller.sample_time_s=0.001"]}  # fmt: skip
+
+
+def _env():
+    """The environment for the C tools: without the sanitizer runtime a sanitizer run preloads."""
+    return {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "ASAN_OPTIONS", "UBSAN_OPTIONS")}
+
+
+def make(d, *targets, check=True):
+    proc = subprocess.run(["make", "-C", str(d), *targets], capture_output=True, text=True, env=_env(), timeout=600)
+    if check:
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc
+
+
+def cli(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def report(stdout: str) -> list[float]:
+    """The check's relative difference per joint."""
+    rel = [float(x) for x in re.findall(r"= (\S+) of the peak", stdout)]
+    assert len(rel) == 2, stdout
+    return rel
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    """{preset: directory} of both presets exported by the command line, in double precision."""
+    out = {}
+    for name, args in PRESETS.items():
+        d = tmp_path_factory.mktemp("export") / name
+        assert main(["export", *args, "--out", str(d), "--no-measure"]) == 0
+        out[name] = d
+    return out
+
+
+# ---- the package builds with the strict flags and replays scarapid's torques ---------------------
+@needs_cc
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_make_check_replays_scarapids_torques(exported, preset):
+    d = exported[preset]
+    proc = make(d, "check")
+    assert "-std=c99 -Wall -Wextra -Werror -pedantic" in proc.stdout
+    rel = report(proc.stdout)
+    assert max(rel) <= DOUBLE_TOLERANCE and "PASS" in proc.stdout
+    assert re.search(r"step cost: median \S+ ns per call", proc.stdout)
+    record = np.loadtxt(next(d.glob("*_record.txt")))
+    sc = scarapid.load_scenario(preset, {"controller.sample_time_s": 0.001})
+    assert record.shape == (round(sc.t_end / 1e-3), 5)
+    # the recorded torques are the torques the built-in simulation holds after each sample: read
+    # between samples where the output grid is finer (at a sample instant an adaptive run's output
+    # may fall on either side of the jump), else at the next sample (a fixed-step output precedes it)
+    res = sc.run()
+    every = round(1e-3 / (res.t[1] - res.t[0]))
+    held = res.tau[every // 2 :: every] if every > 1 else res.tau[1:]
+    np.testing.assert_array_equal(record[:, 3:5], held[: record.shape[0]])
+
+
+@needs_cc
+def test_the_check_fails_on_a_torque_one_part_in_1e9_off_and_on_a_bad_record(exported, tmp_path):
+    d = tmp_path / "pkg"
+    shutil.copytree(exported["zhang"], d)
+    rec = d / "zhang_record.txt"
+    lines = rec.read_text().splitlines()
+    k = len(lines) // 2
+    cols = lines[k].split()
+    cols[3] = repr(float(cols[3]) * (1 + 1e-9))
+    rec.write_text("\n".join(lines[:k] + [" ".join(cols)] + lines[k + 1 :]) + "\n")
+    proc = make(d, "check", check=False)
+    assert proc.returncode != 0 and "FAILED" in proc.stdout
+    assert 1e-10 < report(proc.stdout)[0] < 1e-8
+    rec.write_text("0.0 1.0 2.0\n")
+    proc = subprocess.run(["./zhang_check", "zhang_record.txt"], cwd=d, capture_output=True, text=True, env=_env())
+    assert proc.returncode == 2 and "is not 't q1 q2 tau1 tau2'" in proc.stderr
+
+
+def _sanitizers_work() -> bool:
+    if CC is None:
+        return False
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / "a.c"
+        src.write_text("int main(void) { return 0; }\n")
+        proc = subprocess.run([*CC, "-fsanitize=address,undefined", str(src), "-o", str(Path(tmp) / "a")],
+                              capture_output=True, env=_env())  # fmt: skip
+        return proc.returncode == 0
+
+
+@needs_cc
+@pytest.mark.skipif(not _sanitizers_work(), reason="the C compiler cannot build with -fsanitize=address,undefined")
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_the_replay_is_clean_under_asan_and_ubsan(exported, preset):
+    proc = make(exported[preset], "sanitize")
+    assert "-fsanitize=address,undefined" in proc.stdout and "PASS" in proc.stdout
+    assert "runtime error" not in proc.stdout + proc.stderr and "AddressSanitizer" not in proc.stderr
+
+
+@needs_cc
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="no cmake on this machine")
+def test_the_cmake_build_runs_the_same_check(exported, tmp_path):
+    d, b = exported["zhang"], tmp_path / "build"
+    for cmd in (["cmake", "-S", str(d), "-B", str(b)], ["cmake", "--build", str(b)],
+                ["ctest", "--test-dir", str(b), "--output-on-failure"]):  # fmt: skip
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=_env(), timeout=600)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert (b / "libzhang_controller.a").exists()
+
+
+# ---- ctypes: the exported step as the controller of scarapid's plant -----------------------------
+class Binding:
+    """The package's shared library through ctypes (structs laid out as in its header)."""
+
+    def __init__(self, pkg, d: Path):
+        make(d, "shared")
+        self.lib = ctypes.CDLL(str(d / f"lib{pkg.name}_controller.so"))
+        real = ctypes.c_float if pkg.precision == "float" else ctypes.c_double
+        self.real = real
+        fields = [(n, real) for n in pkg.params] + [(k, real * 2) for k in ("q0", "qd0", "xi0")]
+        self.Params = type("Params", (ctypes.Structure,), {"_fields_": fields})
+        self.State = type("State", (ctypes.Structure,),
+                          {"_fields_": [("prm", ctypes.POINTER(self.Params)), ("m", real * 12)]})  # fmt: skip
+        self.init = getattr(self.lib, f"{pkg.name}_init")
+        self.init.argtypes = [ctypes.POINTER(self.State), ctypes.POINTER(self.Params)]
+        self.init.restype = None
+        self.step_fn = getattr(self.lib, f"{pkg.name}_step")
+        self.step_fn.argtypes = [ctypes.POINTER(self.State), real, ctypes.POINTER(real), ctypes.POINTER(real),
+                                 ctypes.POINTER(real)]  # fmt: skip
+        self.step_fn.restype = ctypes.c_int
+        self.scenario_params = self.Params.in_dll(self.lib, f"{pkg.name}_scenario_params")
+
+    def params(self, values: dict, initial: dict):
+        p = self.Params()
+        for n, v in values.items():
+            setattr(p, n, v)
+        for k, v in initial.items():
+            getattr(p, k)[:] = list(v)
+        return p
+
+    def step(self, state, t: float, q) -> np.ndarray:
+        y, tau = (self.real * 2)(*q), (self.real * 2)()
+        assert self.step_fn(ctypes.byref(state), t, y, None, tau) == 0
+        return np.array(tau[:])
+
+
+def _package(tmp_path, sc, name, precision="double"):
+    pkg = export_controller(sc, name=name, precision=precision, measure=False)
+    d = tmp_path / name
+    pkg.write(d)
+    return pkg, d
+
+
+def _measure(q, sc, u_sample):
+    """The sensor model: noise sigma n_k, then rounding to whole encoder counts (README, [sensor])."""
+    prm = sc.params()
+    y = q + prm["sigma_n"] * u_sample[2:4]
+    enc = np.array([prm["enc1"], prm["enc2"]])
+    return np.where(enc > 0, np.floor(y * enc / (2 * np.pi) + 0.5) * (2 * np.pi / np.maximum(enc, 1)), y)
+
+
+def closed_loop(sc, binding) -> tuple[np.ndarray, np.ndarray]:
+    """q, q_dot at every sample with the C step as the controller of the scenario's plant.
+
+    The plant is the scenario's own compiled loop between samples (the arm, or the arm behind its
+    drive, with friction), integrated sample by sample over the scenario's breakpoints with its
+    integrator and without its jump (so scarapid's controller never runs): at each sample the
+    torque of the C step is put into the held-torque slot the plant reads.
+    """
+    pl = sc.plan
+    Ts = sc.controller.sample_time_s
+    n = round(sc.t_end / Ts)
+    starts = np.concatenate([[0.0], pl.breaks])
+    at_sample = np.flatnonzero(pl.u[:, 4] > 0)
+    assert at_sample.size == n
+    state = binding.State()
+    prm = binding.scenario_params
+    binding.init(ctypes.byref(state), ctypes.byref(prm))
+    np.testing.assert_array_equal(np.array(state.m[:]), pl.x0[4:16])  # the scenario's initial memory
+    x = pl.x0.copy()
+    q, qd = np.empty((n + 1, 2)), np.empty((n + 1, 2))
+    for k in range(n):
+        q[k], qd[k] = x[0:2], x[2:4]
+        row = at_sample[k]
+        x[4:6] = binding.step(state, starts[row], _measure(x[0:2], sc, pl.u[row]))
+        end = at_sample[k + 1] if k + 1 < n else starts.size
+        t1 = starts[end] if end < starts.size else sc.t_end
+        x = simulate(pl.rhs, [starts[row], t1], x, pl.p, u=pl.u[row:end], breakpoints=starts[row + 1 : end],
+                     options=pl.options).x[-1]  # fmt: skip
+    q[n], qd[n] = x[0:2], x[2:4]
+    return q, qd
+
+
+CLOSED_LOOPS = {
+    "zhang": ("zhang", {"controller.sample_time_s": 1e-3}),
+    "ngamsom-case2": ("ngamsom-case2", {"controller.sample_time_s": 1e-3, "simulation.t_end": 4.0}),
+    "every effect": (str(EXAMPLES / "digital_pid_on_zhang_move.toml"), {}),
+}
+
+
+@needs_cc
+@pytest.mark.parametrize("case", list(CLOSED_LOOPS))
+def test_the_exported_step_in_the_loop_equals_the_builtin_digital_simulation(tmp_path, case):
+    """Zhang's drive-level PID (AB4), Ngamsom case 2 (Dormand-Prince across square-wave switches) and
+    the digital example (delay, Tustin, filter, encoders, noise, saturation, clamp, friction; RK4)."""
+    source, overrides = CLOSED_LOOPS[case]
+    sc = scarapid.load_scenario(source, overrides)
+    pkg, d = _package(tmp_path, sc, "arm")
+    q, qd = closed_loop(sc, Binding(pkg, d))
+    res = sc.run()
+    Ts = sc.controller.sample_time_s
+    idx = np.rint(Ts * np.arange(q.shape[0]) / (res.t[1] - res.t[0])).astype(int)
+    assert np.max(np.abs(q - res.q[idx])) <= 1e-9
+    assert np.max(np.abs(qd - res.qd[idx])) <= 1e-9 * max(1.0, np.max(np.abs(res.qd)))
+    assert np.max(np.abs(q[-1] - q[0])) > 0.1  # the arm moved
+
+
+FAMILIES = {
+    "zhang_lspb_drive_pid": ("zhang", {}),
+    "ngamsom_sinusoid_pid": ("ngamsom-case2", {}),
+    "zhang_lspb_ctc": (str(EXAMPLES / "computed_torque_on_zhang_move.toml"), {}),
+    "zhang_lspb_smc": (str(EXAMPLES / "sliding_mode_on_zhang_move.toml"), {}),
+    "ngamsom_sinusoid_ctc": ("ngamsom-case2", {"controller": {"kind": "ctc", "kp_per_s2": [400.0, 400.0],
+                                                              "kd_per_s": [40.0, 40.0], "ki_per_s3": [800, 800]}}),
+}  # fmt: skip
+
+
+@needs_cc
+@pytest.mark.parametrize("family", list(FAMILIES))
+def test_every_parameter_reaches_its_kernel_input(tmp_path, family, rng):
+    """Random parameters, times, angles and memories: the C step equals scarapid's compiled step."""
+    source, overrides = FAMILIES[family]
+    sc = scarapid.load_scenario(source, {"controller.sample_time_s": 1e-3, **overrides})
+    pkg, d = _package(tmp_path, sc, "c")
+    assert pkg.family == family
+    b = Binding(pkg, d)
+    step = closed_loop_entry(sc.plan.rhs)["step"]
+    names = scarapid.signature(step).params
+    flags = {"branch", "aw_mode", "delay", "disc", "est_exact"}
+    # the path's geometry by a little (the move must stay inside the workspace), the rest by up to 25 %
+    path = set(scarapid.signature(closed_loop_entry(sc.plan.rhs)["reference_function"]).params)
+    for _ in range(40):
+        values = dict(zip(names, sc.plan.p))
+        for n in pkg.params:
+            if n not in flags:
+                f = rng.uniform(0.995, 1.005) if n in path else rng.uniform(0.8, 1.25)
+                values[n] = values[n] * f + (0.1 * rng.uniform() if values[n] == 0 else 0)
+        values.update({"aw_mode": float(rng.integers(3)), "delay": float(rng.integers(2)),
+                       "disc": float(rng.integers(3)), "branch": float(rng.choice([-1, 1]))})  # fmt: skip
+        if "est_exact" in values:
+            values["est_exact"] = float(rng.integers(2))
+        prm = b.params({n: values[n] for n in pkg.params}, pkg.initial)
+        state = b.State()
+        b.init(ctypes.byref(state), ctypes.byref(prm))
+        m = rng.normal(size=12) * 0.1
+        m[4:6] += sc.plan.x0[0:2]
+        state.m[:] = list(m)
+        t = rng.uniform(0, sc.t_end)
+        q = sc.reference_at([t])["q_d"][0] + rng.normal(size=2) * 0.01
+        tau = b.step(state, t, q)
+        p = np.array([values[n] for n in names])
+        want, m_next = evaluate(step, np.array([[t]]), q.reshape(1, 2), m.reshape(1, -1), p.reshape(1, -1))
+        np.testing.assert_allclose(tau, want[0], rtol=1e-12, atol=1e-12 * np.max(np.abs(want)))
+        np.testing.assert_allclose(state.m[:], m_next[0], rtol=1e-12, atol=1e-12 * np.max(np.abs(m_next)))
+
+
+# ---- float -----------------------------------------------------------------------------------------
+@needs_cc
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_float_package_within_its_documented_tolerance(capsys, tmp_path, preset):
+    d = tmp_path / "f"
+    code, out, err = cli(capsys, "export", *PRESETS[preset], "--out", str(d), "--float", "--no-measure")
+    assert code == 0, err
+    header = next(d.glob("*_controller.h")).read_text()
+    assert "_real;" in header and "typedef float" in header
+    assert "#include <tgmath.h>" in next(d.glob("*_controller.c")).read_text()
+    proc = make(d, "check")
+    rel = report(proc.stdout)
+    assert max(rel) <= FLOAT_TOLERANCE and "tolerance 1e-04" in proc.stdout
+    assert min(rel) > 1e-9  # single precision, not double under another name
+
+
+# ---- several controllers, one program --------------------------------------------------------------
+@needs_cc
+def test_two_packages_of_one_family_link_into_one_program(tmp_path):
+    sc = scarapid.load_scenario("zhang", {"controller.sample_time_s": 1e-3})
+    for name, scen in (("left", sc), ("right", sc.with_({"controller.KP": [5.0, 2.0]}))):
+        export_controller(scen, name=name, measure=False).write(tmp_path / name)
+    main_c = tmp_path / "main.c"
+    main_c.write_text(
+        '#include <stdio.h>\n#include "left_controller.h"\n#include "right_controller.h"\n'
+        "int main(void) {\n  left_state a; right_state b; double q[2] = {0.6, 0.3}, ta[2], tb[2];\n"
+        "  left_init(&a, &left_scenario_params); right_init(&b, &right_scenario_params);\n"
+        "  left_step(&a, 0.1, q, NULL, ta); right_step(&b, 0.1, q, NULL, tb);\n"
+        '  printf("%.17g %.17g\\n", ta[0], tb[0]);\n  return 0;\n}\n'
+    )
+    exe = tmp_path / "both"
+    cmd = [*CC, "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I", str(tmp_path / "left"), "-I",
+           str(tmp_path / "right"), str(main_c), str(tmp_path / "left/left_controller.c"),
+           str(tmp_path / "right/right_controller.c"), "-lm", "-o", str(exe)]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=_env())
+    assert proc.returncode == 0, proc.stderr
+    ta, tb = map(float, subprocess.run([str(exe)], capture_output=True, text=True, env=_env()).stdout.split())
+    assert ta != tb  # each its own gains
+
+
+# ---- the command line: measurement, provenance, bad input -------------------------------------------
+@needs_cc
+def test_export_measures_the_step_and_writes_it_into_the_readme(capsys, tmp_path):
+    d = tmp_path / "z"
+    code, out, err = cli(capsys, "export", *PRESETS["zhang"], "--out", str(d), "--json")
+    assert code == 0, err
+    import json
+
+    data = json.loads(out)
+    m = data["measured"]
+    assert data["family"] == "zhang_lspb_drive_pid" and data["precision"] == "double"
+    assert m["max_rel_diff"] == [0.0, 0.0] and 0 < m["step_ns_median"] < 1e5
+    readme = (d / "README.md").read_text()
+    assert f"costs **{m['step_ns_median']:.0f} ns** per call" in readme
+    assert scarapid.DIGEST in readme and "zhang_step" in readme
+    if shutil.which("valgrind"):
+        assert m["instructions_per_step"] > 100 and f"{m['instructions_per_step']:.0f} instructions" in readme
+
+
+def test_the_exported_scenario_file_rebuilds_the_same_package(tmp_path, exported):
+    d = exported["zhang"]
+    again = export_controller(scarapid.load_scenario(str(d / "scenario.toml")), name="zhang", measure=False)
+    for name in ("zhang_controller.h", "zhang_controller.c", "zhang_kernel.c", "zhang_record.txt", "Makefile"):
+        text = (d / name).read_text()
+        assert again.files[name] == text.replace("scenario 'zhang'", "scenario 'scenario'"), name
+
+
+def test_the_kernel_is_the_shipped_one_with_its_prefix_renamed(exported):
+    from importlib import resources
+
+    entry = scarapid.manifest()["export"]["kernels"]["zhang_lspb_drive_pid"]
+    shipped = resources.files("scarapid.export").joinpath("kernels", Path(entry["file"]).name).read_text()
+    assert (exported["zhang"] / "zhang_kernel.c").read_text() == shipped.replace(entry["function"], "zhang_kernel")
+    assert entry["function"] not in (exported["zhang"] / "zhang_kernel.c").read_text()
+    header = (exported["zhang"] / "zhang_controller.h").read_text()
+    block = header[header.index("typedef struct {") : header.index("} zhang_params;")]
+    fields = re.findall(r"^  zhang_real (\w+)(?:\[2\])?;", block, re.M)
+    assert fields == [*entry["params"], "q0", "qd0", "xi0"]
+
+
+def test_a_tampered_kernel_is_refused(monkeypatch):
+    import copy
+
+    from scarapid.export import package
+
+    m = copy.deepcopy(scarapid.manifest())
+    m["outputs"]["export/zhang_lspb_drive_pid_kernel.c"] = "0" * 64
+    monkeypatch.setattr(package, "manifest", lambda: m)
+    with pytest.raises(scarapid.StaleBuildError, match="differs from the manifest"):
+        export_controller(scarapid.load_scenario("zhang", {"controller.sample_time_s": 1e-3}), measure=False)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--preset", "zhang"], "continuous controller has no sampled step to export"),
+        (["--preset", "zhang", "--set", "controller.kind='none'", "--set", "controller.sample_time_s=0.001"],
+         "applies no control"),
+        ([*PRESETS["zhang"], "--name", "2fast"], "must be a C identifier"),
+        ([*PRESETS["zhang"], "--name", "static"], "must be a C identifier"),
+    ],
+)  # fmt: skip
+def test_bad_exports_exit_2_with_one_line_and_write_nothing(capsys, tmp_path, argv, message):
+    d = tmp_path / "out"
+    code, out, err = cli(capsys, "export", *argv, "--out", str(d))
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+    assert not d.exists()
+
+
+def test_export_needs_out_and_an_empty_directory_unless_forced(capsys, tmp_path):
+    code, _, err = cli(capsys, "export", *PRESETS["zhang"])
+    assert code == 2 and "export needs --out DIR" in err
+    d = tmp_path / "busy"
+    d.mkdir()
+    (d / "mine.txt").write_text("keep me")
+    code, _, err = cli(capsys, "export", *PRESETS["zhang"], "--out", str(d), "--no-measure")
+    assert code == 2 and "exists and is not empty; give --force" in err
+    assert sorted(p.name for p in d.iterdir()) == ["mine.txt"]
+    code, _, err = cli(capsys, "export", *PRESETS["zhang"], "--out", str(d), "--no-measure", "--force")
+    assert code == 0, err
+    assert (d / "mine.txt").read_text() == "keep me" and (d / "zhang_controller.c").exists()
+
+
+@needs_cc
+def test_float_is_refused_where_its_rounding_exceeds_the_tolerance(capsys, tmp_path):
+    """Computed torque at k_p = 4800 1/s^2 and 0.5 ms amplifies float rounding beyond 1e-4 of the peak."""
+    d = tmp_path / "ctc"
+    code, _, err = cli(capsys, "export", str(EXAMPLES / "computed_torque_on_zhang_move.toml"), "--set",
+                       "controller.sample_time_s=0.0005", "--float", "--out", str(d))  # fmt: skip
+    assert code == 2 and "export it in double precision" in err
+    found = float(re.search(r"by up to (\S+) of the peak", err).group(1))
+    assert FLOAT_TOLERANCE < found < 1e-2 and not d.exists()
+
+
+def test_a_package_that_does_not_build_is_not_written(capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("CC", "false")  # a compiler that always fails
+    d = tmp_path / "out"
+    code, _, err = cli(capsys, "export", *PRESETS["zhang"], "--out", str(d))
+    assert code == 2 and "building zhang with false failed" in err
+    assert not d.exists() and list(tmp_path.iterdir()) == []
+    with pytest.raises(ParameterError, match="precision must be one of"):
+        export_controller(scarapid.load_scenario("zhang", {"controller.sample_time_s": 1e-3}), precision="half")
+    with pytest.raises(ParameterError, match="must be a scarapid.Scenario"):
+        export_controller("zhang")
+
+
+@needs_cc
+def test_the_readme_export_example_runs(tmp_path, monkeypatch):
+    text = (ROOT / "README.md").read_text()
+    start = text.index("```python\n", text.index("### Embedded export")) + len("```python\n")
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {}
+    exec(compile(text[start : text.index("```", start)], "README.md", "exec"), namespace)
+    assert namespace["pkg"].measured["max_rel_diff"] == [0.0, 0.0]
+    assert (tmp_path / "ngamsom_c" / "ngamsom_case2_controller.h").exists()
+
+
+def test_the_export_api_documents_every_parameter():
+    import inspect
+
+    from scarapid.export import ControllerPackage
+
+    for func in (export_controller, ControllerPackage.write):
+        doc = inspect.getdoc(func)
+        assert len(doc.splitlines()[0]) < 80
+        missing = [p for p in inspect.signature(func).parameters if p != "self" and not re.search(rf"\b{p}\b", doc)]
+        assert not missing, (func.__name__, missing)
