@@ -21,7 +21,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-BENCHES = ("bench.bench_core", "bench.bench_zhang", "bench.bench_ngamsom", "bench.bench_digital")
+BENCHES = ("bench.bench_core", "bench.bench_zhang", "bench.bench_ngamsom", "bench.bench_digital", "bench.bench_export")
 
 
 def main() -> int:
