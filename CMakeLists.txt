@@ -40,3 +40,5 @@ install(TARGETS _core LIBRARY DESTINATION scarapid)
 install(FILES generated/MANIFEST.json DESTINATION scarapid)
 # instruction tapes for the interval enclosures (scarapid.ngamsom.intervals)
 install(FILES generated/ngamsom_tapes.json DESTINATION scarapid)
+# the controller kernels that `scarapid export` copies into a standalone C package
+install(DIRECTORY generated/export/ DESTINATION scarapid/export/kernels)
