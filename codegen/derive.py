@@ -8,6 +8,18 @@ from codegen.models.spec import GenFunction, ModelSpec
 
 #: options of every emitted casadi.Function (recorded in the manifest)
 FUNCTION_OPTIONS = {"cse": True}
+#: casadi.CodeGenerator options of every generated C file (recorded in the manifest)
+CODEGEN_OPTIONS = {
+    "casadi_int": "int",
+    "casadi_real": "double",
+    "cpp": False,
+    "indent": 2,
+    "main": False,
+    "mex": False,
+    "verbose": False,
+    "with_header": True,
+    "with_mem": False,
+}
 
 
 class DerivationError(RuntimeError):

@@ -16,23 +16,12 @@ from pathlib import Path
 import casadi as ca
 
 from codegen import export, tapes
-from codegen.derive import FUNCTION_OPTIONS, derive
+from codegen.derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, derive
 from codegen.models.spec import ModelSpec
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 SCHEMA = 1
-CODEGEN_OPTIONS = {
-    "casadi_int": "int",
-    "casadi_real": "double",
-    "cpp": False,
-    "indent": 2,
-    "main": False,
-    "mex": False,
-    "verbose": False,
-    "with_header": True,
-    "with_mem": False,
-}
 REGISTRY = "scarapid_registry.c"
 
 

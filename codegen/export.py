@@ -24,23 +24,12 @@ from pathlib import Path
 
 import casadi as ca
 
-from codegen.derive import FUNCTION_OPTIONS, DerivationError
+from codegen.derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, DerivationError
 from codegen.models.closed_loop import MEMORY
 
 #: the code generator's options for the kernels: the project's, without a header (the exported
 #: controller's own header declares what a user calls) and without the DLL-export block
-EXPORT_OPTIONS = {
-    "casadi_int": "int",
-    "casadi_real": "double",
-    "cpp": False,
-    "indent": 2,
-    "main": False,
-    "mex": False,
-    "verbose": False,
-    "with_export": False,
-    "with_header": False,
-    "with_mem": False,
-}
+EXPORT_OPTIONS = {**CODEGEN_OPTIONS, "with_export": False, "with_header": False}
 DIRECTORY = "export"
 #: controllers with nothing to run on a controller board
 NOT_EXPORTED = ("none",)
