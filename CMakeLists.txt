@@ -9,11 +9,39 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
                 OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
 find_package(nanobind CONFIG REQUIRED)
 
-# The manifest digest is compiled into the module; import compares it with the
-# shipped manifest, so a build from another generated/ refuses to load.
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/generated/MANIFEST.json")
+# Integrity: the sha256 of every generated/ file compiled here must equal the
+# one MANIFEST.json records, or the build stops (a hand edit, a partial copy or
+# a stale manifest). The digest and the computed hashes are compiled in, and
+# import compares them with the shipped manifest as well.
+file(GLOB SCARAPID_GENERATED CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/generated/*")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SCARAPID_GENERATED})
 file(READ "${CMAKE_SOURCE_DIR}/generated/MANIFEST.json" SCARAPID_MANIFEST)
 string(JSON SCARAPID_DIGEST GET "${SCARAPID_MANIFEST}" digest)
+string(JSON SCARAPID_N_OUTPUTS LENGTH "${SCARAPID_MANIFEST}" outputs)
+set(SCARAPID_SOURCE_HASHES "")
+set(SCARAPID_LISTED "")
+math(EXPR _last "${SCARAPID_N_OUTPUTS} - 1")
+foreach(i RANGE ${_last})
+  string(JSON _name MEMBER "${SCARAPID_MANIFEST}" outputs ${i})
+  string(JSON _want GET "${SCARAPID_MANIFEST}" outputs "${_name}")
+  set(_path "${CMAKE_SOURCE_DIR}/generated/${_name}")
+  if(NOT EXISTS "${_path}")
+    message(FATAL_ERROR "generated/${_name} is listed in generated/MANIFEST.json but missing; run `make generate`")
+  endif()
+  file(SHA256 "${_path}" _got)
+  if(NOT _got STREQUAL _want)
+    message(FATAL_ERROR "generated/${_name} has sha256 ${_got}, but generated/MANIFEST.json records ${_want}: "
+                        "the file was edited by hand or the manifest is stale; run `make generate`")
+  endif()
+  string(APPEND SCARAPID_SOURCE_HASHES "${_name}=${_got},")
+  list(APPEND SCARAPID_LISTED "${_path}")
+endforeach()
+foreach(_path ${SCARAPID_GENERATED})
+  get_filename_component(_name "${_path}" NAME)
+  if(NOT _name STREQUAL "MANIFEST.json" AND NOT _path IN_LIST SCARAPID_LISTED)
+    message(FATAL_ERROR "generated/${_name} is not recorded in generated/MANIFEST.json; run `make generate`")
+  endif()
+endforeach()
 
 # Sanitizer builds (.ci/sanitize.sh): e.g. "-fsanitize=address,undefined -fno-omit-frame-pointer".
 set(SCARAPID_SANITIZER_FLAGS "" CACHE STRING "compile and link flags of a sanitizer build")
@@ -23,18 +51,34 @@ if(SCARAPID_SANITIZER_FLAGS)
   add_link_options(${_san_flags})
 endif()
 
-# generated/ (CasADi output) and src/cpp (hand-written loops) form one static library.
+# Every kernel is evaluated through its lane template (generated/<m>_lanes.hpp),
+# instantiated once per instruction set in isa_*.cpp and chosen at run time by
+# CPU. Contraction into FMA is off everywhere, so every table gives the same
+# bits (SIMD lanes equal the scalar path) on every CPU.
+execute_process(COMMAND "${Python_EXECUTABLE}" -c "import numpy; print(numpy.get_include())"
+                OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE SCARAPID_NUMPY_INCLUDE)
 file(GLOB SCARAPID_GENERATED_C CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/generated/*.c")
-add_library(scarapid_kernels STATIC ${SCARAPID_GENERATED_C} src/cpp/kernel.cpp src/cpp/integrators.cpp
-            src/cpp/zgrid.cpp)
+set(SCARAPID_ISA_SOURCES src/cpp/isa_scalar.cpp src/cpp/isa_sse2.cpp)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64|i.86")
+  list(APPEND SCARAPID_ISA_SOURCES src/cpp/isa_avx2.cpp src/cpp/isa_avx512.cpp)
+  set_source_files_properties(src/cpp/isa_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(src/cpp/isa_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
+endif()
+add_library(scarapid_kernels STATIC ${SCARAPID_GENERATED_C} src/cpp/kernel.cpp src/cpp/core.cpp
+            src/cpp/zgrid.cpp ${SCARAPID_ISA_SOURCES})
 target_include_directories(scarapid_kernels PUBLIC src/cpp generated)
+# (no loop-to-memcpy: the lane copies are a few doubles, a libc call per group costs more)
+target_compile_options(scarapid_kernels PRIVATE
+                       $<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off -fno-math-errno -fno-tree-loop-distribute-patterns>)
 set_target_properties(scarapid_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 find_package(Threads REQUIRED)
 target_link_libraries(scarapid_kernels PUBLIC Threads::Threads)
 
 nanobind_add_module(_core NB_STATIC src/cpp/bindings.cpp)
 target_link_libraries(_core PRIVATE scarapid_kernels)
-target_compile_definitions(_core PRIVATE SCARAPID_MANIFEST_DIGEST="${SCARAPID_DIGEST}")
+target_include_directories(_core PRIVATE "${SCARAPID_NUMPY_INCLUDE}")
+target_compile_definitions(_core PRIVATE SCARAPID_MANIFEST_DIGEST="${SCARAPID_DIGEST}"
+                           SCARAPID_SOURCE_HASHES="${SCARAPID_SOURCE_HASHES}")
 
 install(TARGETS _core LIBRARY DESTINATION scarapid)
 install(FILES generated/MANIFEST.json DESTINATION scarapid)

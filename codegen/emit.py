@@ -15,6 +15,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from codegen import lanes
 from codegen.derive import FUNCTION_OPTIONS, derive
 from codegen.models.spec import ModelSpec
 
@@ -134,6 +135,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
             "functions": {n: _function_entry(g) for n, g in derived[m.name].items()},
         }
     files[REGISTRY] = _render_registry(derived)
+    files.update(lanes.render(derived))
     manifest = {
         "schema": SCHEMA,
         "casadi_version": ca.__version__,
@@ -141,6 +143,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
         "function_options": FUNCTION_OPTIONS,
         "codegen_sources": _codegen_sources(),
         "models": manifest_models,
+        "lanes": lanes.manifest_entry(),
         "outputs": {name: sha256(text) for name, text in sorted(files.items())},
     }
     manifest["digest"] = manifest_digest(manifest)

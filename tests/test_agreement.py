@@ -1,7 +1,11 @@
 """Compiled kernels equal the CasADi functions they were generated from.
 
-At >= 1000 seeded random points per function, relative 1e-12 (with an
-absolute floor of 1e-12 times the output's scale for entries that cancel).
+At >= 1000 seeded random points per function: every entry within 1e-12
+relative, or within 2e-13 of its output's scale (the largest entry of that
+output at that point). The floor is there because the lane kernels compute
+sin and cos with their own polynomials, within one ulp of the C library's
+(tests/test_lanes.py), and entries that cancel amplify a one-ulp difference;
+measured: at most 1.1e-13 of the scale over every function.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from tests.samplers import sampler_for
 
 N_POINTS = 1000
 RTOL = 1e-12
+SCALE_TOL = 2e-13
 
 
 def all_functions():
@@ -21,7 +26,7 @@ def all_functions():
 
 
 def test_every_compiled_function_is_in_the_manifest_and_vice_versa():
-    compiled = {name for name, _, _ in scarapid._build.core.functions()}
+    compiled = {name for name, *_ in scarapid._build.core.functions()}
     assert compiled == set(scarapid.signatures())
 
 
@@ -41,5 +46,5 @@ def test_compiled_equals_casadi(name, derived, rng):
         want = want.transpose(2, 1, 0).reshape(N_POINTS, rows * cols)  # -> column-major per point
         assert np.all(np.isfinite(want)), f"{name}: the sampler produced points outside the domain"
         scale = np.max(np.abs(want), axis=1, keepdims=True)
-        err = np.abs(got - want) / np.maximum(np.abs(want), 1e-12 * np.maximum(scale, 1e-300))
-        assert np.max(err) <= RTOL, f"{name} output {sig.outputs[j][0]}: max relative error {np.max(err):.3g}"
+        err = np.abs(got - want) / np.maximum(RTOL * np.abs(want), SCALE_TOL * np.maximum(scale, 1e-300))
+        assert np.max(err) <= 1.0, f"{name} output {sig.outputs[j][0]}: error {np.max(err):.3g} x the tolerance"

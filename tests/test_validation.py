@@ -197,4 +197,4 @@ def test_sim_options_object_and_keywords_are_exclusive(arm):
     np.testing.assert_array_equal(a.x, b.x)
     with pytest.raises(ParameterError, match="not both"):
         arm.simulate(t, [0.5, 1.0, 0, 0], options=opts, method="rk4")
-    assert set(scarapid.METHODS) == {"rk4", "ab4", "dopri5"}
+    assert set(scarapid.METHODS) == {"rk4", "ab4", "dopri5", "rodas4"}

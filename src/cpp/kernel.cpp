@@ -1,6 +1,5 @@
 #include "kernel.hpp"
 
-#include <atomic>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -41,28 +40,5 @@ Work::Work(const Kernel& kern)
     : k(&kern), arg(kern.sz_arg > kern.fn->n_in ? kern.sz_arg : kern.fn->n_in, nullptr),
       res(kern.sz_res > kern.fn->n_out ? kern.sz_res : kern.fn->n_out, nullptr),
       iw(kern.sz_iw > 0 ? kern.sz_iw : 1), w(kern.sz_w > 0 ? kern.sz_w : 1) {}
-
-int resolve_threads(int n_threads, std::size_t n) {
-  int nt = n_threads > 0 ? n_threads : int(std::thread::hardware_concurrency());
-  if (nt < 1) nt = 1;
-  if (std::size_t(nt) > n) nt = int(n > 0 ? n : 1);
-  return nt;
-}
-
-long eval_batch(const Kernel& k, std::size_t n, const std::vector<Operand>& in,
-                const std::vector<double*>& out, int n_threads) {
-  std::atomic<long> failures{0};
-  parallel_for(n, n_threads, [&](std::size_t b, std::size_t e) {
-    Work w(k);
-    long bad = 0;
-    for (std::size_t i = b; i < e; ++i) {
-      for (std::size_t j = 0; j < in.size(); ++j) w.arg[j] = in[j].ptr + i * in[j].stride;
-      for (std::size_t j = 0; j < out.size(); ++j) w.res[j] = out[j] + i * k.nnz_out[j];
-      if (w.call() != 0) ++bad;
-    }
-    failures += bad;
-  });
-  return failures.load();
-}
 
 }  // namespace scarapid

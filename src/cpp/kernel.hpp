@@ -1,6 +1,6 @@
-// Generic access to generated functions: per-call scratch space and batched
-// evaluation. Callers (the bindings) validate shapes; nothing here touches
-// Python, so every loop can run without the GIL.
+// CasADi's own generated C, reached through generated/scarapid_registry.c:
+// per-call scratch space. The compiled core evaluates the lane kernels
+// (core.hpp); this is the reference they are tested against.
 #pragma once
 
 #include <cstddef>
@@ -34,43 +34,4 @@ struct Work {
   int call() { return k->fn->eval(arg.data(), res.data(), iw.data(), w.data(), 0); }
 };
 
-// One strided operand of a batched call: element i starts at ptr + i*stride
-// (stride 0 broadcasts a single value to every point).
-struct Operand {
-  const double* ptr;
-  std::size_t stride;
-};
-
-// Evaluate n points; outputs are dense column-major blocks of nnz_out[j]
-// doubles at out[j] + i*nnz_out[j]. Returns the number of failed calls.
-long eval_batch(const Kernel& k, std::size_t n, const std::vector<Operand>& in,
-                const std::vector<double*>& out, int n_threads);
-
-// Run body(begin, end) over [0, n) split into contiguous chunks on up to
-// n_threads threads (n_threads <= 0: hardware concurrency).
-template <class F>
-void parallel_for(std::size_t n, int n_threads, F&& body);
-
-int resolve_threads(int n_threads, std::size_t n);
-
 }  // namespace scarapid
-
-#include <thread>
-
-template <class F>
-void scarapid::parallel_for(std::size_t n, int n_threads, F&& body) {
-  int nt = resolve_threads(n_threads, n);
-  if (nt <= 1) {
-    body(std::size_t(0), n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  pool.reserve(nt);
-  std::size_t chunk = (n + nt - 1) / nt;
-  for (int t = 0; t < nt; ++t) {
-    std::size_t b = t * chunk, e = b + chunk < n ? b + chunk : n;
-    if (b >= e) break;
-    pool.emplace_back([&body, b, e] { body(b, e); });
-  }
-  for (auto& th : pool) th.join();
-}

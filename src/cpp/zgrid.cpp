@@ -4,7 +4,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "kernel.hpp"
+#include <atomic>
+#include <mutex>
 
 namespace scarapid {
 namespace {
@@ -271,9 +272,10 @@ void theorem1_z01(const ZGridProblem& pb, const double* P, double rho, double* Z
 }
 
 long zgrid(const ZGridProblem& pb, const double* rho, std::size_t n_rho, const double* eta, std::size_t n_eta,
-           const double* P0, int n_threads, double* maxeig, double* P, int* status) {
+           const double* P0, int n_threads, Control& ctl, double* maxeig, double* P, int* status) {
   const double* prev = P0;
   for (std::size_t r = 0; r < n_rho; ++r) {
+    if (ctl.poll(true)) return 0;
     double* Pr = P + 36 * r;
     bool ok = false;
     if (r >= 2) {
@@ -298,9 +300,12 @@ long zgrid(const ZGridProblem& pb, const double* rho, std::size_t n_rho, const d
     prev = Pr;
   }
   std::vector<long> fallbacks(n_rho, 0);
-  parallel_for(n_rho, n_threads, [&](std::size_t b, std::size_t e) {
+  const int nt = int(std::min<std::size_t>(std::max(n_threads, 1), std::max<std::size_t>(n_rho, 1)));
+  run_threads(nt, ctl, [&](bool caller) {
     double Z0[36], Z1[36], Z[36], v[N], vprev[N], Zv[N];
-    for (std::size_t r = b; r < e; ++r) {
+    for (;;) {
+      const std::size_t r = ctl.take(n_rho);
+      if (r >= n_rho || ctl.poll(caller)) break;
       theorem1_z01(pb, P + 36 * r, rho[r], Z0, Z1);
       const double s0 = frob(Z0), s1 = frob(Z1);
       double* out = maxeig + r * n_eta;

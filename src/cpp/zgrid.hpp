@@ -16,6 +16,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "core.hpp"
+
 namespace scarapid {
 
 struct Uncertain {
@@ -45,7 +47,8 @@ void theorem1_z01(const ZGridProblem& pb, const double* P, double rho, double* Z
 
 // The surface: maxeig (n_rho x n_eta, row-major), P (n_rho x 36), status per rho.
 // P0 is a CARE solution at some rho' <= rho[0]. Returns the number of fallbacks to Jacobi.
+// Polls ctl (the calling thread checks for signals) and stops early when it is cancelled.
 long zgrid(const ZGridProblem& pb, const double* rho, std::size_t n_rho, const double* eta, std::size_t n_eta,
-           const double* P0, int n_threads, double* maxeig, double* P, int* status);
+           const double* P0, int n_threads, Control& ctl, double* maxeig, double* P, int* status);
 
 }  // namespace scarapid

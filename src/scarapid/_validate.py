@@ -83,6 +83,17 @@ def count(value, name: str, *, maximum: int | None = None) -> int:
     return int(v)
 
 
+#: upper limit of ``n_threads`` (a larger value is a mistake, not a request)
+MAX_THREADS = 1024
+
+
+def threads(value) -> int:
+    """``n_threads``: a positive integer up to :data:`MAX_THREADS`, or None for every core."""
+    if value is None:
+        return os.cpu_count() or 1
+    return count(value, "n_threads", maximum=MAX_THREADS)
+
+
 def physical_memory() -> int:
     """Bytes of physical memory of this machine (0 if unknown)."""
     try:

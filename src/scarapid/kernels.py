@@ -150,46 +150,23 @@ def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndar
 
     Each of ``args`` (one per input, in order) is (n_i, size) with n_i = 1
     (broadcast) or n, or (size,) for one point; ``n_threads`` threads share
-    the batch. Inputs are converted to C-contiguous float64 (copied if needed) and checked
-    for shape and finiteness. Outputs are dense column-major per point; pass
-    ``out`` (one float64 (n, size) array per output) to write into your own
-    buffers instead of allocating.
+    the batch. Inputs are used as they are when C-contiguous float64, else
+    converted (copied), and checked for shape and finiteness in compiled
+    code. Outputs are dense column-major per point; pass ``out`` (one
+    float64 C-contiguous (n, size) array per output, none overlapping
+    another or an input) to write into your own buffers instead of
+    allocating.
     """
+    names = _names(name)
+    if not (type(n_threads) is int and 1 <= n_threads <= V.MAX_THREADS):
+        n_threads = V.threads(n_threads)
+    return core.evaluate(name, args, names[0], names[1], out, n_threads)
+
+
+@cache
+def _names(name: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
     sig = signature(name)
-    if len(args) != len(sig.inputs):
-        raise ParameterError(f"{name} takes {len(sig.inputs)} inputs, got {len(args)}")
-    arrays = []
-    for (iname, _), a, j in zip(sig.inputs, args, range(len(args))):
-        arr = V.real_array(a, iname)
-        if arr.ndim == 1 and arr.shape[0] == sig.size_in(j):
-            arr = arr.reshape(1, -1)  # one point
-        if arr.ndim != 2 or arr.shape[1] != sig.size_in(j) or arr.shape[0] == 0:
-            raise ParameterError(f"{name}: input {iname} must have shape (n, {sig.size_in(j)}), got {arr.shape}")
-        arrays.append(arr)
-    n = V.same_batch(*[(a, iname) for a, (iname, _) in zip(arrays, sig.inputs)])
-    if out is not None and len(out) != len(sig.outputs):
-        raise ParameterError(f"{name} has {len(sig.outputs)} outputs, got {len(out)} buffers")
-    outs = [
-        V.out_buffer(None if out is None else out[j], (n, sig.size_out(j)), f"out[{j}]")
-        for j in range(len(sig.outputs))
-    ]
-    return _evaluate(sig, arrays, outs, n_threads)
-
-
-def _evaluate(sig: Signature, args: list[np.ndarray], outs: list[np.ndarray], n_threads: int = 1) -> list[np.ndarray]:
-    """Call the kernel on arrays already validated (C-contiguous float64, right widths)."""
-    name = sig.name
-    failed = core.eval(name, list(args), outs, n_threads)
-    if failed:
-        raise RuntimeError(f"{name}: {failed} generated calls reported an error")
-    for (oname, _), o in zip(sig.outputs, outs):
-        if not np.all(np.isfinite(o)):
-            i = int(np.argwhere(~np.isfinite(o))[0, 0])
-            raise ParameterError(
-                f"{name}: output {oname} is not finite at point {i} (overflow or a value outside the function's "
-                "domain); check the magnitudes of the inputs and parameters"
-            )
-    return outs
+    return tuple(n for n, _ in sig.inputs), tuple(n for n, _ in sig.outputs)
 
 
 def as_matrix(flat: np.ndarray, shape: tuple[int, int]) -> np.ndarray:

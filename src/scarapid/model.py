@@ -13,9 +13,9 @@ from types import MappingProxyType
 import numpy as np
 
 from scarapid import _validate as V
-from scarapid._build import manifest
+from scarapid._build import core, manifest
 from scarapid.errors import ParameterError, SingularityError, WorkspaceError
-from scarapid.kernels import _evaluate, as_matrix, check_params, signature, signatures
+from scarapid.kernels import check_params, signature, signatures
 
 #: |sin(beta2 - beta1)| below this is a singular configuration
 SINGULAR_TOL = 1e-6
@@ -79,24 +79,22 @@ class Arm:
         return abs(L1 - L2), L1 + L2
 
     # ---- plumbing ------------------------------------------------------
-    def _call(self, quantity: str, *named):
-        fname = f"{self.name}_{quantity}"
-        sig = signature(fname)
-        arrays, single = [], True
-        for (value, argname), (_, shape) in zip(named, sig.inputs[:-1]):
-            arr, one = V.points(value, shape[0] * shape[1], argname)
-            arrays.append(arr)
-            single = single and one
-        n = V.same_batch(*zip(arrays, [n for _, n in named]))
-        outs = _evaluate(sig, [*arrays, self.p], [np.empty((n, sig.size_out(j))) for j in range(len(sig.outputs))])
-        shaped = []
-        for flat, (_, shape) in zip(outs, sig.outputs):
-            if shape[1] == 1:
-                res = flat if shape[0] > 1 else flat[:, 0]
-            else:
-                res = as_matrix(flat, shape)
-            shaped.append(res[0] if single else res)
-        return shaped[0] if len(shaped) == 1 else tuple(shaped)
+    def __getattr__(self, attr: str):
+        # ``_k_<quantity>``: the compiled kernel <model>_<quantity> bound to this arm's
+        # parameters (made on first use, then found in the instance dict). It checks
+        # its arguments (dtype, finiteness, shapes, batch lengths) in compiled code.
+        if not attr.startswith("_k_"):
+            raise AttributeError(attr)
+        sig = signature(f"{self.name}_{attr[3:]}")
+        fn = core.Bound(
+            sig.name,
+            self.p[0],
+            [n for n, _ in sig.inputs[:-1]],
+            [n for n, _ in sig.outputs],
+            [tuple(s) for _, s in sig.outputs],
+        )
+        self.__dict__[attr] = fn
+        return fn
 
     def _relative_elbow(self, q: np.ndarray) -> np.ndarray:
         return q[:, 1] - q[:, 0] if self.angles == "absolute" else q[:, 1]
@@ -167,46 +165,46 @@ class Arm:
     # ---- dynamics --------------------------------------------------------
     def mass_matrix(self, q):
         """Mass matrix M(q), kg*m^2: shape (2, 2) or (n, 2, 2), for q in rad."""
-        return self._call("mass_matrix", (q, "q"))
+        return self._k_mass_matrix(q)
 
     def coriolis_matrix(self, q, qd):
         """Christoffel Coriolis matrix C(q, qd), N*m*s/rad (q in rad, qd in rad/s)."""
-        return self._call("coriolis_matrix", (q, "q"), (qd, "qd"))
+        return self._k_coriolis_matrix(q, qd)
 
     def gravity(self, q):
         """Gravity torque dV/dq at q (rad), N*m."""
-        return self._call("gravity", (q, "q"))
+        return self._k_gravity(q)
 
     def bias(self, q, qd):
         """Bias torques h(q, qd), N*m: Coriolis, gravity, damping (q rad, qd rad/s)."""
-        return self._call("bias", (q, "q"), (qd, "qd"))
+        return self._k_bias(q, qd)
 
     def forward_dynamics(self, q, qd, tau):
         """Joint accelerations qdd = M^-1 (tau - h), rad/s^2.
 
         ``q`` in rad, ``qd`` in rad/s, ``tau`` in N*m; each (2,) or (n, 2).
         """
-        return self._call("forward_dynamics", (q, "q"), (qd, "qd"), (tau, "tau"))
+        return self._k_forward_dynamics(q, qd, tau)
 
     def inverse_dynamics(self, q, qd, qdd):
         """Joint torques tau = M qdd + h, N*m.
 
         ``q`` in rad, ``qd`` in rad/s, ``qdd`` in rad/s^2; each (2,) or (n, 2).
         """
-        return self._call("inverse_dynamics", (q, "q"), (qd, "qd"), (qdd, "qdd"))
+        return self._k_inverse_dynamics(q, qd, qdd)
 
     def energy(self, q, qd):
         """Kinetic and potential energy (T, V), J, at q (rad) and qd (rad/s)."""
-        return self._call("energy", (q, "q"), (qd, "qd"))
+        return self._k_energy(q, qd)
 
     # ---- kinematics ------------------------------------------------------
     def fk(self, q):
         """Tip position (x, y), m, at joint angles q (rad)."""
-        return self._call("fk", (q, "q"))
+        return self._k_fk(q)
 
     def jacobian(self, q):
         """Jacobian J_a = d fk / dq at q (rad), m/rad: (2, 2) or (n, 2, 2)."""
-        return self._call("jacobian", (q, "q"))
+        return self._k_jacobian(q)
 
     def jv(self, q):
         """Zhang's J_v (Eq. 10) at q (rad), m: a = J qdd + J_v qd**2.
@@ -217,25 +215,25 @@ class Arm:
             raise ParameterError(
                 f"J_v exists only in absolute link angles; model {self.name!r} uses {self.angles} angles"
             )
-        return self._call("jv", (q, "q"))
+        return self._k_jv(q)
 
     def fk_vel(self, q, qd):
         """Tip velocity J(q) qd, m/s (q in rad, qd in rad/s)."""
-        return self._call("fk_vel", (q, "q"), (qd, "qd"))
+        return self._k_fk_vel(q, qd)
 
     def fk_acc(self, q, qd, qdd):
         """Tip acceleration J qdd + Jdot qd, m/s^2.
 
         ``q`` in rad, ``qd`` in rad/s, ``qdd`` in rad/s^2.
         """
-        return self._call("fk_acc", (q, "q"), (qd, "qd"), (qdd, "qdd"))
+        return self._k_fk_acc(q, qd, qdd)
 
     def ik(self, pos, branch: int = +1):
         """Joint angles reaching tip position ``pos`` (m) on elbow branch +1 or -1, rad."""
         if branch not in (1, -1) or isinstance(branch, bool):
             raise ParameterError(f"branch must be +1 or -1, got {branch!r}")
         self.check_reach(pos)
-        return self._call("ik", (pos, "pos"), ([float(branch)], "branch"))
+        return self._k_ik(pos, [float(branch)])
 
     def ik_vel(self, q, v):
         """Joint rates J(q)^-1 v, rad/s, for tip velocity v (m/s).
@@ -243,7 +241,7 @@ class Arm:
         ``q`` (rad) must be regular (SingularityError otherwise).
         """
         self.check_regular(q)
-        return self._call("ik_vel", (q, "q"), (v, "v"))
+        return self._k_ik_vel(q, v)
 
     def ik_acc(self, q, qd, a):
         """Joint accelerations J^-1 (a - Jdot qd), rad/s^2.
@@ -251,7 +249,7 @@ class Arm:
         ``q`` (rad, regular), ``qd`` (rad/s), tip acceleration ``a`` (m/s^2).
         """
         self.check_regular(q)
-        return self._call("ik_acc", (q, "q"), (qd, "qd"), (a, "a"))
+        return self._k_ik_acc(q, qd, a)
 
     # ---- simulation ----------------------------------------------------
     def simulate(self, timepts, x0, tau=(0.0, 0.0), **options):

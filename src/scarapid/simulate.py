@@ -12,7 +12,6 @@ validates every option; :data:`METHODS` lists them.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -22,10 +21,12 @@ from scarapid._build import DIGEST, core
 from scarapid.errors import IntegrationError, ParameterError
 from scarapid.kernels import check_param_rows, pack_params, signature
 
-_STATUS = {1: "diverged", 2: "hit the step limit", 3: "step size underflowed", 4: "kernel evaluation failed"}
+_STATUS = {1: "diverged", 2: "hit the step limit", 3: "step size underflowed", 4: "was interrupted"}
 _GRID_TOL = 1e-9
 #: upper limit of ``n_threads`` (a larger value is a mistake, not a request)
-MAX_THREADS = 1024
+MAX_THREADS = V.MAX_THREADS
+#: column of each statistic in the compiled core's (n_runs, width) statistics rows
+STATS = {name: i for i, name in enumerate(core.STATS_FIELDS)}
 
 
 @dataclass(frozen=True)
@@ -33,7 +34,7 @@ class Method:
     """One integration method: its name, its code in the compiled core and its kind."""
 
     name: str
-    code: int
+    code: core.Method
     fixed_step: bool
     doc: str
 
@@ -42,9 +43,18 @@ class Method:
 METHODS: dict[str, Method] = {
     m.name: m
     for m in (
-        Method("rk4", 0, True, "classical Runge-Kutta 4, fixed step dt"),
-        Method("ab4", 1, True, "Adams-Bashforth 4, started with RK4 and restarted at every breakpoint"),
-        Method("dopri5", 2, False, "Dormand-Prince 5(4), Hairer's step control, 4th-order dense output"),
+        Method("rk4", core.Method.RK4, True, "classical Runge-Kutta 4, fixed step dt"),
+        Method("ab4", core.Method.AB4, True, "Adams-Bashforth 4, started with RK4 and restarted at every breakpoint"),
+        Method(
+            "dopri5", core.Method.DOPRI5, False, "Dormand-Prince 5(4), Hairer's step control, 4th-order dense output"
+        ),
+        Method(
+            "rodas4",
+            core.Method.RODAS4,
+            False,
+            "Rosenbrock RODAS 4(3) (Hairer & Wanner), stiffly accurate and L-stable, with the generated "
+            "Jacobians df/dx and df/dt, 3rd-order dense output",
+        ),
     )
 }
 
@@ -56,8 +66,8 @@ class SimOptions:
     Attributes
     ----------
     method : str
-        A key of :data:`METHODS`: ``"rk4"``, ``"ab4"`` (fixed step ``dt``) or
-        ``"dopri5"`` (adaptive, ``rtol``/``atol``).
+        A key of :data:`METHODS`: ``"rk4"``, ``"ab4"`` (fixed step ``dt``),
+        ``"dopri5"`` or the stiff ``"rodas4"`` (adaptive, ``rtol``/``atol``).
     dt : float or None
         Step of the fixed-step methods, s (required by them, refused by the others).
     rtol, atol : float
@@ -289,35 +299,20 @@ def _run(plan: _Plan, x0, u, p, n_threads: int, out=None):
     X = V.out_buffer(out, (B, nt, plan.nx))
     stats = np.zeros((B, core.STATS_WIDTH))
     o = plan.options
-    code = METHODS[o.method].code
-    if plan.fixed is not None:
-        t0, h, n_steps, out_every, switch = plan.fixed
-        core.simulate_fixed(
-            plan.rhs, code, t0, h, n_steps, out_every, switch, x0, u, p, o.divergence_bound, n_threads, X, stats
-        )
-    else:
-        core.simulate_dopri5(
-            plan.rhs,
-            plan.timepts,
-            plan.breaks,
-            x0,
-            u,
-            p,
-            o.rtol,
-            o.atol,
-            0.0 if o.h0 is None else o.h0,
-            np.inf if o.hmax is None else o.hmax,
-            o.max_steps,
-            o.divergence_bound,
-            n_threads,
-            X,
-            stats,
-        )
+    t0, h, n_steps, out_every, switch = plan.fixed if plan.fixed is not None else (0.0, 0.0, 0, 1, _NO_SWITCH)
+    core.simulate(
+        plan.rhs, METHODS[o.method].code, t0, h, n_steps, out_every, switch, plan.timepts, plan.breaks,
+        o.rtol, o.atol, 0.0 if o.h0 is None else o.h0, np.inf if o.hmax is None else o.hmax, o.max_steps,
+        o.divergence_bound, x0, u, p, n_threads, X, stats,
+    )  # fmt: skip
     return X, stats
 
 
+_NO_SWITCH = np.zeros(0, dtype=np.int64)
+
+
 def _message(plan: _Plan, row: np.ndarray) -> str:
-    status, step, t = int(row[0]), int(row[4]), row[5]
+    status, step, t = int(row[STATS["status"]]), int(row[STATS["fail_step"]]), row[STATS["fail_time"]]
     o = plan.options
     msg = f"{plan.rhs} ({o.method}): {_STATUS.get(status, f'status {status}')} at step {step} (t = {t:.6g} s)"
     if status == 1:
@@ -364,18 +359,18 @@ def simulate(
         each inside its declared domain).
     u : array_like, optional
         Input: one value (nu,) or one row per segment (n_breakpoints + 1, nu).
-    method : {"rk4", "ab4", "dopri5"}, optional
-        Fixed-step RK4, Adams-Bashforth 4 (RK4-started) or adaptive
-        Dormand-Prince 5(4) (the default).
+    method : {"rk4", "ab4", "dopri5", "rodas4"}, optional
+        Fixed-step RK4, Adams-Bashforth 4 (RK4-started), adaptive
+        Dormand-Prince 5(4) (the default) or the stiff Rosenbrock RODAS 4(3).
     dt : float, optional
         Step of the fixed-step methods, s.
     rtol, atol : float, optional
-        Tolerances of dopri5 (default 1e-8, 1e-10).
+        Tolerances of the adaptive methods (default 1e-8, 1e-10).
     breakpoints : array_like, optional
         Times (s) where u may jump or the rhs is not smooth; the integrator
         restarts there.
     h0, hmax : float, optional
-        First and largest dopri5 step, s (default: automatic, unbounded).
+        First and largest adaptive step, s (default: automatic, unbounded).
     max_steps : int, optional
         Limit on the steps of every method (default 10^7).
     divergence_bound : float, optional
@@ -406,7 +401,7 @@ def simulate(
     p = pack_params(sig, params).reshape(1, -1)
     uu = _inputs(plan, u, None)
     X, stats = _run(plan, x, uu, p, n_threads=1)
-    if stats[0, 0] != 0:
+    if stats[0, STATS["status"]] != 0:
         raise IntegrationError(_message(plan, stats[0]))
     names = list(state_names) if state_names is not None else [f"x{i}" for i in range(plan.nx)]
     return SimulationResult(
@@ -416,7 +411,7 @@ def simulate(
         method=opts.method,
         params=dict(zip(sig.params, p[0].tolist())),
         state_names=names,
-        stats={"n_steps": int(stats[0, 1]), "n_rejected": int(stats[0, 2]), "n_feval": int(stats[0, 3])},
+        stats={k: int(stats[0, STATS[k]]) for k in ("n_steps", "n_rejected", "n_feval", "n_jac")},
     )
 
 
@@ -492,9 +487,9 @@ def simulate_batch(
     B = V.same_batch((x, "x0"), (p, "params"))
     uu = _inputs(plan, u, B)
     V.same_batch((x, "x0"), (p, "params"), (uu, "u"))
-    threads = (os.cpu_count() or 1) if n_threads is None else V.count(n_threads, "n_threads", maximum=MAX_THREADS)
+    threads = V.threads(n_threads)
     X, stats = _run(plan, x, uu, p, n_threads=threads, out=out)
-    status = stats[:, 0].astype(int)
+    status = stats[:, STATS["status"]].astype(int)
     failures = {int(i): _message(plan, stats[i]) for i in np.flatnonzero(status)}
     if failures and on_failure == "raise":
         i = next(iter(failures))

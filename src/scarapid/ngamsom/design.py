@@ -336,8 +336,12 @@ def zgrid(
     The Riccati solutions are Newton-Kleinman iterations warm-started along
     the increasing rho axis (the first from scipy), Z = Z0 + eta Z1 per rho,
     and the largest eigenvalue tracked along eta. ``progress`` prints a
-    line per chunk of ``chunk`` rho values to stderr.
+    line per chunk of ``chunk`` rho values to stderr. ``n_threads`` is a
+    positive int (or None for every core); Ctrl-C stops the compiled loop
+    within a fraction of a second.
     """
+    n_threads = V.threads(n_threads)
+    chunk = V.count(chunk, "chunk")
     r, e = _axes(rho, eta)
     s = check_sign(sign)
     bx = box(data, mp_max) if bx is None else bx
@@ -352,7 +356,7 @@ def zgrid(
     for c0 in range(0, r.size, chunk):
         c1 = min(r.size, c0 + chunk)
         fallbacks += core.zgrid_surface(
-            A, B, el, s, r[c0:c1].copy(), e, warm, int(n_threads), out[c0:c1], Ps[c0:c1], status[c0:c1]
+            A, B, el, s, r[c0:c1].copy(), e, warm, n_threads, out[c0:c1], Ps[c0:c1], status[c0:c1]
         )
         bad = np.flatnonzero(status[c0:c1])
         if bad.size:

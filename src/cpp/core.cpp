@@ -1,0 +1,143 @@
+// The kernel table, the choice of instruction set at run time, statistics and threads.
+#include "core.hpp"
+
+#include <condition_variable>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+namespace scarapid {
+
+const Isa& isa_sse2();
+#if defined(__x86_64__) || defined(__i386__)
+const Isa& isa_avx2();
+const Isa& isa_avx512();
+#endif
+
+namespace {
+std::vector<int> list(std::initializer_list<int> v) { return std::vector<int>(v); }
+
+std::vector<KernelInfo> make_table() {
+  std::vector<KernelInfo> t;
+#define SCARAPID_LANE(name, n_in, n_out, nnz_in, nnz_out) \
+  t.push_back(KernelInfo{#name, int(t.size()), n_in, n_out, list({SCARAPID_UNPACK nnz_in}), list({SCARAPID_UNPACK nnz_out})});
+#define SCARAPID_UNPACK(...) __VA_ARGS__
+#define SCARAPID_STIFF(rhs)
+#include "scarapid_lanes.inc"
+#undef SCARAPID_LANE
+#undef SCARAPID_STIFF
+  std::map<std::string, int> index;
+  for (const KernelInfo& k : t) {
+    if (k.n_in > MAX_IN || k.n_out > MAX_OUT) throw std::logic_error(k.name + " has too many inputs or outputs");
+    index[k.name] = k.index;
+  }
+#define SCARAPID_LANE(name, n_in, n_out, nnz_in, nnz_out)
+#define SCARAPID_STIFF(rhs) t[index.at(#rhs)].stiff = index.at(#rhs "_stiff");
+#include "scarapid_lanes.inc"
+#undef SCARAPID_LANE
+#undef SCARAPID_STIFF
+#undef SCARAPID_UNPACK
+  return t;
+}
+
+const std::map<std::string, const KernelInfo*>& by_name() {
+  static const auto m = [] {
+    std::map<std::string, const KernelInfo*> out;
+    for (const KernelInfo& k : kernels()) out[k.name] = &k;
+    return out;
+  }();
+  return m;
+}
+
+const Isa* initial_isa() {
+  const auto isas = supported_isas();
+  const Isa* best = isas.back();
+  if (const char* want = std::getenv("SCARAPID_ISA")) {  // for testing every table on one machine
+    for (const Isa* i : isas)
+      if (std::string(want) == i->name) best = i;
+  }
+  return best;
+}
+
+std::atomic<const Isa*>& active() {
+  static std::atomic<const Isa*> a{initial_isa()};
+  return a;
+}
+}  // namespace
+
+const std::vector<KernelInfo>& kernels() {
+  static const std::vector<KernelInfo> t = make_table();
+  return t;
+}
+
+const KernelInfo* find_kernel(const std::string& name) {
+  auto it = by_name().find(name);
+  return it == by_name().end() ? nullptr : it->second;
+}
+
+void Stats::write(double* row) const {
+  row[0] = status;
+  row[1] = double(n_steps);
+  row[2] = double(n_rejected);
+  row[3] = double(n_feval);
+  row[4] = double(n_jac);
+  row[5] = double(fail_step);
+  row[6] = fail_time;
+}
+
+std::vector<const Isa*> supported_isas() {
+  std::vector<const Isa*> out{&isa_scalar(), &isa_sse2()};
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2")) out.push_back(&isa_avx2());
+  if (__builtin_cpu_supports("avx512f")) out.push_back(&isa_avx512());
+#endif
+  return out;
+}
+
+const Isa& active_isa() { return *active().load(); }
+
+void set_active_isa(const std::string& name) {
+  std::string names;
+  for (const Isa* i : supported_isas()) {
+    if (name == i->name) {
+      active().store(i);
+      return;
+    }
+    names += std::string(names.empty() ? "" : ", ") + i->name;
+  }
+  throw std::invalid_argument("isa must be one this CPU supports (" + names + "), got '" + name + "'");
+}
+
+void run_threads(int n_threads, Control& ctl, const std::function<void(bool)>& body) {
+  if (n_threads <= 1) {
+    body(true);
+    return;
+  }
+  std::mutex mu;
+  std::condition_variable cv;
+  int running = n_threads - 1;
+  std::vector<std::thread> pool;
+  pool.reserve(n_threads - 1);
+  for (int i = 1; i < n_threads; ++i)
+    pool.emplace_back([&] {
+      body(false);
+      std::lock_guard<std::mutex> lock(mu);
+      if (--running == 0) cv.notify_one();
+    });
+  body(true);
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    while (running > 0)
+      if (!cv.wait_for(lock, Control::CHECK_INTERVAL, [&] { return running == 0; })) {
+        lock.unlock();
+        ctl.poll(true);
+        lock.lock();
+      }
+  }
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace scarapid
