@@ -8,6 +8,7 @@ rules for derived defaults (uniform rods, payload inertia).
 
 from __future__ import annotations
 
+import numbers
 from types import MappingProxyType
 
 import numpy as np
@@ -148,15 +149,15 @@ class Arm:
         over = rho - r_out * (1 + REACH_TOL)
         under = r_in * (1 - REACH_TOL) - rho
         for i in range(arr.shape[0]):
-            pt = f"({1e3 * arr[i, 0]:.2f}, {1e3 * arr[i, 1]:.2f}) mm"
+            pt = f"({_mm(arr[i, 0])}, {_mm(arr[i, 1])}) mm"
             if over[i] > 0:
                 raise WorkspaceError(
-                    f"{name} {pt} lies {1e3 * (rho[i] - r_out):.2f} mm beyond reach "
+                    f"{name} {pt} lies {_mm(rho[i] - r_out)} mm beyond reach "
                     f"(outer radius L1 + L2 = {1e3 * r_out:.2f} mm)"
                 )
             if under[i] > 0:
                 raise WorkspaceError(
-                    f"{name} {pt} lies {1e3 * (r_in - rho[i]):.2f} mm inside the inner limit "
+                    f"{name} {pt} lies {_mm(r_in - rho[i])} mm inside the inner limit "
                     f"(|L1 - L2| = {1e3 * r_in:.2f} mm)"
                 )
             if rho[i] < 1e-12:
@@ -230,8 +231,8 @@ class Arm:
 
     def ik(self, pos, branch: int = +1):
         """Joint angles reaching tip position ``pos`` (m) on elbow branch +1 or -1, rad."""
-        if branch not in (1, -1) or isinstance(branch, bool):
-            raise ParameterError(f"branch must be +1 or -1, got {branch!r}")
+        if isinstance(branch, bool) or not isinstance(branch, numbers.Real) or branch not in (1, -1):
+            raise ParameterError(f"branch must be +1 or -1 (a number, not an array), got {branch!r}")
         self.check_reach(pos)
         return self._k_ik(pos, [float(branch)])
 
@@ -270,6 +271,14 @@ class Arm:
 
         names = [*self.coordinates, *(f"{c}_dot" for c in self.coordinates)]
         return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=names, **options)
+
+
+def _mm(d: float) -> str:
+    """A distance in m as mm with enough digits to be nonzero (17.96, 0.0031, 2.2e-06)."""
+    mm = 1e3 * d
+    if mm == 0 or 0.01 <= abs(mm) < 1e9:
+        return f"{mm:.2f}"
+    return f"{mm:.3g}"
 
 
 def conventions(name: str) -> tuple[str, ...]:
