@@ -193,6 +193,12 @@ def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndar
     return core.evaluate(name, args, names[0], names[1], out, n_threads)
 
 
+def _evaluate(sig: Signature, args: list[np.ndarray], outs: list[np.ndarray], n_threads: int = 1) -> list[np.ndarray]:
+    """:func:`evaluate` into the buffers ``outs`` (one float64 (n, size) array per output)."""
+    names = _names(sig.name)
+    return core.evaluate(sig.name, tuple(args), names[0], names[1], outs, n_threads)
+
+
 @cache
 def _names(name: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
     sig = signature(name)
