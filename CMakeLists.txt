@@ -82,3 +82,12 @@ target_compile_definitions(_core PRIVATE SCARAPID_MANIFEST_DIGEST="${SCARAPID_DI
 
 install(TARGETS _core LIBRARY DESTINATION scarapid)
 install(FILES generated/MANIFEST.json DESTINATION scarapid)
+
+# The typed stub of the module (nanobind's stubgen), shipped beside it with
+# py.typed. A sanitizer build cannot import the module without its runtime
+# preloaded, so it ships none.
+if(NOT SCARAPID_SANITIZER_FLAGS)
+  nanobind_add_stub(_core_stub MODULE _core OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi"
+                    PYTHON_PATH $<TARGET_FILE_DIR:_core> DEPENDS _core)
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" DESTINATION scarapid)
+endif()

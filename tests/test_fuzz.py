@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -52,6 +52,31 @@ def test_compiled_dynamics_agree_with_casadi(derived, model, params, q, qd, tau)
         # forward dynamics divides by det(M), which the extreme ranges here can make ill-conditioned
         tol = 1e-12 if quantity != "forward_dynamics" else 1e-12 * max(1.0, np.linalg.cond(arm.mass_matrix(q)))
         assert np.max(np.abs(got - want)) <= 4 * tol * scale
+
+
+ALL_FUNCTIONS = sorted(scarapid.signatures())
+
+
+@pytest.mark.parametrize("name", ALL_FUNCTIONS)
+@settings(max_examples=max(3, settings.default.max_examples // 30))
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 19))
+def test_every_compiled_function_agrees_with_casadi(derived, name, seed, n):
+    """Every generated function (not just the three above), at random points of its sampler's domain,
+    odd batch sizes included (SIMD lane remainders), within the tolerance of tests/test_agreement.py."""
+    from tests.samplers import sampler_for
+    from tests.test_agreement import RTOL, SCALE_TOL
+
+    count("functions vs casadi")
+    sig = scarapid.signature(name)
+    inputs = sampler_for(sig)(np.random.default_rng(seed), sig, n)
+    got = scarapid.evaluate(name, *inputs)
+    ref = derived[name].function.map(n)(*[a.T for a in inputs])
+    ref = ref if isinstance(ref, tuple) else (ref,)
+    for j, (g, w) in enumerate(zip(got, ref)):
+        rows, cols = sig.outputs[j][1]
+        w = np.asarray(w).reshape(rows, cols, n, order="F").transpose(2, 1, 0).reshape(n, rows * cols)
+        scale = np.max(np.abs(w), axis=1, keepdims=True)
+        assert np.all(np.abs(g - w) <= np.maximum(RTOL * np.abs(w), SCALE_TOL * scale)), (name, j)
 
 
 ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True) | st.integers(-5, 5) | st.booleans() | st.none()

@@ -84,6 +84,51 @@ def test_check_detects_a_stale_derivation(rendered, monkeypatch):
 def test_cli_check_exit_codes(tmp_path):
     ok = subprocess.run([sys.executable, "-m", "codegen", "--check"], cwd=ROOT, capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
+    # a copy of the tree with one generated file edited: --check fails with 1 and names the file
+    for d in ("codegen", "generated"):
+        shutil.copytree(ROOT / d, tmp_path / d, ignore=shutil.ignore_patterns("__pycache__"))
+    c_file = tmp_path / "generated" / "zhang.c"
+    c_file.write_text(c_file.read_text().replace("casadi_real", "casadi_real ", 1))
+    bad = subprocess.run([sys.executable, "-m", "codegen", "--check"], cwd=tmp_path, capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(tmp_path)})  # fmt: skip
+    assert bad.returncode == 1, bad.stderr
+    assert "generated/zhang.c" in bad.stderr and "stale" in bad.stderr
+
+
+def _configure(src: Path, build: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        ["cmake", "-S", str(src), "-B", str(build), f"-DPython_EXECUTABLE={sys.executable}"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+
+
+@pytest.mark.slow
+def test_build_refuses_a_tampered_generated_source(tmp_path):
+    """CMake hashes every generated file it compiles and stops on one that differs from the manifest."""
+    if shutil.which("cmake") is None:
+        pytest.skip("needs cmake")
+    src = tmp_path / "src"
+    src.mkdir()
+    for d in ("generated", "src"):
+        shutil.copytree(ROOT / d, src / d, ignore=shutil.ignore_patterns("__pycache__", "*.so"))
+    shutil.copy(ROOT / "CMakeLists.txt", src)
+    clean = _configure(src, tmp_path / "build-clean")
+    assert clean.returncode == 0, clean.stderr
+    c_file = src / "generated" / "zhang.c"
+    c_file.write_text(c_file.read_text().replace("casadi_real a0", "casadi_real  a0", 1))
+    tampered = _configure(src, tmp_path / "build-tampered")
+    assert tampered.returncode != 0
+    assert "generated/zhang.c has sha256" in tampered.stderr and "MANIFEST.json records" in tampered.stderr
+    (src / "generated" / "stray.hpp").write_text("// not generated\n")
+    c_file.write_text((ROOT / "generated" / "zhang.c").read_text())
+    extra = _configure(src, tmp_path / "build-extra")
+    assert extra.returncode != 0 and "generated/stray.hpp is not recorded" in extra.stderr
+
+
+def test_import_checks_the_hashes_compiled_into_the_module():
+    """The module carries the sha256 of each generated file it was compiled from: the shipped outputs."""
+    compiled = scarapid._build.core.source_hashes()
+    assert compiled == scarapid.manifest()["outputs"]
 
 
 def test_installed_build_matches_repository_manifest():

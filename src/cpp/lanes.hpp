@@ -157,11 +157,16 @@ template <class R> inline R sincos(R x, bool cosine) {
   w = fn * R(PIO2_2T) - ((t - r) - w);
   const R y0 = r - w, y1 = (r - y0) - w;
   const R j = fn - R(4.0) * rint51(fn * R(0.25));  // quadrant in {-2, -1, 0, 1, 2}
-  const R s = ksin(y0, y1), c = kcos(y0, y1);
   const auto odd = eq_m(j, R(1.0)) | eq_m(j, R(-1.0));
   const auto neg = cosine ? (eq_m(j, R(1.0)) | eq_m(j, R(2.0)) | eq_m(j, R(-2.0)))
                           : (lt_m(j, R(0.0)) | eq_m(j, R(2.0)));
-  R out = cosine ? select(odd, s, c) : select(odd, c, s);
+  R out;
+  if constexpr (width<R> == 1) {  // one point: only the polynomial it needs (the same values)
+    out = (odd != cosine) ? kcos(y0, y1) : ksin(y0, y1);
+  } else {
+    const R s = ksin(y0, y1), c = kcos(y0, y1);
+    out = cosine ? select(odd, s, c) : select(odd, c, s);
+  }
   out = select(neg, -out, out);
   if (any(big)) {
     for (int i = 0; i < width<R>; ++i)

@@ -33,6 +33,15 @@ def load_core(expected_digest: str | None = None):
             f"scarapid._core was built from generated/ with digest {_core.MANIFEST_DIGEST[:12]}..., "
             f"but the shipped manifest has digest {want[:12]}...; {REBUILD}"
         )
+    # the build hashed every generated file it compiled; they must be the manifest's outputs
+    compiled, recorded = _core.source_hashes(), manifest()["outputs"]
+    names = (set(compiled) | set(recorded)) - {"MANIFEST.json"}
+    differ = sorted(n for n in names if compiled.get(n) != recorded.get(n))
+    if differ:
+        raise StaleBuildError(
+            f"scarapid._core was compiled from generated/ files whose sha256 differs from the shipped manifest "
+            f"({', '.join(differ)}); {REBUILD}"
+        )
     return _core
 
 

@@ -190,7 +190,13 @@ def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndar
     names = _names(name)
     if not (type(n_threads) is int and 1 <= n_threads <= V.MAX_THREADS):
         n_threads = V.threads(n_threads)
-    return core.evaluate(name, args, names[0], names[1], out, n_threads)
+    try:
+        return core.evaluate(name, args, names[0], names[1], out, n_threads)
+    except KeyboardInterrupt:
+        for o in out if isinstance(out, list | tuple) else ():
+            if isinstance(o, np.ndarray) and o.flags.writeable:
+                o.fill(np.nan)  # a caller's buffer keeps no partial result
+        raise
 
 
 def _evaluate(sig: Signature, args: list[np.ndarray], outs: list[np.ndarray], n_threads: int = 1) -> list[np.ndarray]:

@@ -300,11 +300,15 @@ def _run(plan: _Plan, x0, u, p, n_threads: int, out=None):
     stats = np.zeros((B, core.STATS_WIDTH))
     o = plan.options
     t0, h, n_steps, out_every, switch = plan.fixed if plan.fixed is not None else (0.0, 0.0, 0, 1, _NO_SWITCH)
-    core.simulate(
-        plan.rhs, METHODS[o.method].code, t0, h, n_steps, out_every, switch, plan.timepts, plan.breaks,
-        o.rtol, o.atol, 0.0 if o.h0 is None else o.h0, np.inf if o.hmax is None else o.hmax, o.max_steps,
-        o.divergence_bound, x0, u, p, n_threads, X, stats,
-    )  # fmt: skip
+    try:
+        core.simulate(
+            plan.rhs, METHODS[o.method].code, t0, h, n_steps, out_every, switch, plan.timepts, plan.breaks,
+            o.rtol, o.atol, 0.0 if o.h0 is None else o.h0, np.inf if o.hmax is None else o.hmax, o.max_steps,
+            o.divergence_bound, x0, u, p, n_threads, X, stats,
+        )  # fmt: skip
+    except KeyboardInterrupt:
+        X.fill(np.nan)  # a caller's buffer keeps no partial result
+        raise
     return X, stats
 
 

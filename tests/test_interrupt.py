@@ -1,0 +1,87 @@
+"""Ctrl-C: every long compiled loop raises KeyboardInterrupt within 0.5 s and leaves the process usable.
+
+Each case runs in a fresh interpreter: a timer thread sends SIGINT to the
+process 1 s into a call that takes several seconds; the script measures the
+time from the signal to KeyboardInterrupt, checks that a caller's ``out=``
+buffer holds no partial result, and runs a short call afterwards.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+PRELUDE = """
+import json, os, signal, threading, time
+import numpy as np
+import scarapid
+sent = {}
+def fire():
+    time.sleep(1.0)
+    sent["t"] = time.perf_counter()
+    os.kill(os.getpid(), signal.SIGINT)
+def interrupted(call):
+    threading.Thread(target=fire, daemon=True).start()
+    t0 = time.perf_counter()
+    try:
+        call()
+    except KeyboardInterrupt:
+        t1 = time.perf_counter()
+        return {"latency_s": t1 - sent["t"], "ran_s": t1 - t0}
+    return {"latency_s": None, "ran_s": time.perf_counter() - t0}
+"""
+
+CASES = {
+    "fixed-step run": """
+arm = scarapid.model("ngamsom")
+out = interrupted(lambda: arm.simulate([0.0, 100.0], [0.4, 1.2, 0, 0], tau=[0.5, -0.3], method="rk4", dt=1e-5))
+out["after"] = float(arm.simulate([0.0, 0.1], [0.4, 1.2, 0, 0], method="rk4", dt=1e-3).x[-1, 0])
+""",
+    "batch on two threads": """
+sc = scarapid.load_scenario("ngamsom-case1"); pl = sc.plan
+buf = np.zeros((4000, 2, 6))
+x0 = np.tile(pl.x0, (4000, 1))
+out = interrupted(lambda: scarapid.simulate_batch(pl.rhs, [0.0, 20.0], x0, pl.p, u=pl.u, breakpoints=pl.breaks,
+                                                  rtol=1e-9, atol=1e-11, n_threads=2, out=buf))
+out["buffer_all_nan"] = bool(np.all(np.isnan(buf)))
+out["after"] = float(scarapid.simulate(pl.rhs, [0.0, 0.1], pl.x0, pl.p, u=pl.u[0]).x[-1, 0])
+""",
+    "large Z grid": """
+from scarapid.ngamsom import design as D
+bx = D.box("paper")
+rho, eta = np.linspace(0.01, 10, 6000), np.linspace(1, 200, 6000)
+out = interrupted(lambda: D.zgrid(rho, eta, bx=bx, n_threads=2, chunk=6000))
+out["after"] = float(D.zgrid(rho[:5], eta[:5], bx=bx).max_eig[0, 0])
+""",
+    "batched evaluation": """
+arm = scarapid.model("zhang")
+q = np.random.default_rng(0).uniform(-3, 3, (4_000_000, 2))
+def many():
+    for _ in range(1000):
+        scarapid.evaluate("zhang_forward_dynamics", q, q, q, arm.p, n_threads=2)
+out = interrupted(many)
+out["after"] = float(arm.mass_matrix([0.1, 0.2])[0, 0])
+""",
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", list(CASES))
+def test_sigint_stops_the_loop_within_half_a_second(case):
+    script = PRELUDE + textwrap.dedent(CASES[case]) + "\nprint(json.dumps(out))\n"
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["latency_s"] is not None, f"{case}: finished after {out['ran_s']:.2f} s without being interrupted"
+    assert out["latency_s"] < 0.5, f"{case}: KeyboardInterrupt {out['latency_s']:.3f} s after SIGINT"
+    assert out.get("buffer_all_nan", True), "an interrupted batch left partial states in out="
+    assert isinstance(out["after"], float)
