@@ -26,7 +26,7 @@ demo: build
 	.venv/bin/scarapid report --out results
 
 bench: build
-	$(PY) bench/run.py --out bench/results.json
+	$(PIP) install $$($(PY) -c "import tomllib; print(*tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['bench'])") && $(PY) bench/run.py --out bench/results.json
 
 fuzz: build
 	HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -q -p no:cacheprovider tests/test_fuzz.py

@@ -7,7 +7,9 @@ Entries (ratios = baseline time / our time, measured in this run):
   ngamsom_sim_vs_solve_ivp 20-s case 1, compiled dopri5 vs scipy solve_ivp RK45 (rtol 1e-8), NumPy rhs;
                            each of ours/cvodes at the loosest rtol (1e-6..1e-11, atol = rtol/100)
                            whose final state is within 1e-8 of a DOP853 rtol 1e-13 reference
-  ngamsom_sim_vs_cvodes    the same vs CasADi integrator("cvodes")
+  ngamsom_sim_vs_cvodes    the same vs CasADi integrator("cvodes"), 9 interleaved pairs (min_ratio: the worst)
+Ours is the faster of dopri5 and rodas4, each at its loosest passing tolerance; both are recorded
+with step counts and per-step costs.
 """
 
 from __future__ import annotations
@@ -138,17 +140,24 @@ def _sim_entries() -> dict:
                 return rtol, x
         return rtol, x
 
-    rt_ours, x_ours = loosest(
-        lambda rt: simulate(
-            rhs, [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt, atol=rt * 1e-2
-        ).x[-1]
-    )
+    def make_ours(method, rt):
+        def run_once():
+            return simulate(rhs, [0.0, T], x0, p, u=u, breakpoints=breaks, method=method, rtol=rt, atol=rt * 1e-2)
 
-    def ours_run():
-        return simulate(
-            rhs, [0.0, T], x0, p, u=u, breakpoints=breaks, rtol=rt_ours, atol=rt_ours * 1e-2
-        ).x[-1]
+        return run_once
 
+    # each adaptive method at its loosest passing tolerance; ours is the faster of the two
+    methods = {}
+    for method in ("dopri5", "rodas4"):
+        rt, x = loosest(lambda rt, m=method: make_ours(m, rt)().x[-1])
+        run_once = make_ours(method, rt)
+        t = median_of(run_once, 7)
+        st = run_once().stats
+        methods[method] = {"rtol": rt, "median_s": t, "final_error": err(x), **st,
+                           "us_per_step": 1e6 * t / st["n_steps"], "ns_per_feval": 1e9 * t / st["n_feval"]}  # fmt: skip
+    best = min(methods, key=lambda m: methods[m]["median_s"])
+    rt_ours, ours_run = methods[best]["rtol"], make_ours(best, methods[best]["rtol"])
+    x_ours = ours_run().x[-1]
     t_ours = median_of(ours_run, 7)
     x_ivp = scipy_run("RK45", 1e-8, 1e-10)
     t_ivp = median_of(lambda: scipy_run("RK45", 1e-8, 1e-10), 1)
@@ -177,7 +186,14 @@ def _sim_entries() -> dict:
         return cvodes_run
 
     rt_cv, x_cv = loosest(lambda rt: make_cvodes(rt)())
-    t_cv = median_of(make_cvodes(rt_cv), 3)
+    cvodes_run = make_cvodes(rt_cv)
+    pairs = []  # interleaved: ours, then CVODES, 9 times; the target holds for every pair
+    for _ in range(9):
+        a, b = median_of(ours_run, 1), median_of(cvodes_run, 1)
+        pairs.append((a, b))
+    ratios = [b / a for a, b in pairs]
+    t_cv = float(np.median([b for _, b in pairs]))
+    common = {"method_ours": best, "rtol_ours": rt_ours, "methods": methods}
     return {
         "ngamsom_sim_vs_solve_ivp": {
             "median_s": t_ours,
@@ -187,19 +203,21 @@ def _sim_entries() -> dict:
             "baseline": "scipy solve_ivp RK45 rtol 1e-8 atol 1e-10, NumPy rhs, restarted at the 63 switches",
             "final_error_ours": err(x_ours),
             "final_error_baseline": err(x_ivp),
-            "rtol_ours": rt_ours,
+            **common,
         },
         "ngamsom_sim_vs_cvodes": {
-            "median_s": t_ours,
-            "ratio": t_cv / t_ours,
+            "median_s": float(np.median([a for a, _ in pairs])),
+            "ratio": float(np.median(ratios)),
+            "min_ratio": float(min(ratios)),
             "baseline_s": t_cv,
-            "n": 3,
-            "baseline": "CasADi integrator('cvodes'), one call per segment, "
-            "loosest reltol with error <= 1e-8",
+            "n": len(pairs),
+            "baseline": "CasADi integrator('cvodes'), one call per segment, loosest reltol with error <= 1e-8; "
+            "9 interleaved pairs",
             "final_error_ours": err(x_ours),
             "final_error_baseline": err(x_cv),
-            "rtol_ours": rt_ours,
             "rtol_baseline": rt_cv,
+            "casadi": ca.__version__,
+            **common,
         },
     }
 

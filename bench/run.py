@@ -18,10 +18,14 @@ from pathlib import Path
 # and the NumPy/SciPy baselines gain nothing from threads on these small matrices. This must be
 # set before NumPy is first imported.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+# JAX/XLA on one thread as well, and the whole process on one core, so every peer gets what we get.
+os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+if hasattr(os, "sched_setaffinity"):
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-BENCHES = ("bench.bench_core", "bench.bench_zhang", "bench.bench_ngamsom")
+BENCHES = ("bench.bench_core", "bench.bench_zhang", "bench.bench_ngamsom", "bench.bench_peers")
 
 
 def main() -> int:
