@@ -24,8 +24,14 @@ case "$kind" in
     tests=(tests -m "not codegen" -k "thread or batch or gil or concurr") ;;
   *) echo "usage: $0 address|thread" >&2; exit 2 ;;
 esac
+# Every SIMD table instantiates every kernel once more and the instrumented builds are slow, so
+# ASan takes the scalar table and the two-lane one (the lane code is one template for every
+# width); TSan, which looks at threads only, the scalar table.
+isas=sse2
+[ "$kind" = thread ] && isas=""
 $py -m pip -q --disable-pip-version-check install --no-build-isolation --no-deps --target "$site" \
   -Cbuild-dir="build/san-$kind/cmake" -Ccmake.build-type=RelWithDebInfo \
+  -Ccmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -Ccmake.define.SCARAPID_ISAS="$isas" \
   -Ccmake.define.SCARAPID_SANITIZER_FLAGS="$flags" .
 log=build/san-$kind/report.txt
 echo "sanitizer: $kind ($flags)"

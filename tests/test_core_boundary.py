@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from importlib import resources
 
 import numpy as np
@@ -27,6 +28,7 @@ def test_methods_statistics_and_step_control_are_named():
     assert _core.STEP_CONTROL["rodas4"] == (0.9, 0.2, 6.0)
 
 
+@pytest.mark.skipif("san.so" in os.environ.get("LD_PRELOAD", ""), reason="sanitizer builds cannot run stubgen")
 def test_typed_stub_and_py_typed_ship_with_the_package():
     pkg = resources.files("scarapid")
     assert pkg.joinpath("py.typed").is_file()

@@ -21,6 +21,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 PRELUDE = """
 import json, os, signal, threading, time
+# a process started in the background inherits SIGINT ignored; Ctrl-C's handler must be there
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import numpy as np
 import scarapid
 sent = {}
@@ -78,7 +80,8 @@ out["after"] = float(arm.mass_matrix([0.1, 0.2])[0, 0])
 def test_sigint_stops_the_loop_within_half_a_second(case):
     script = PRELUDE + textwrap.dedent(CASES[case]) + "\nprint(json.dumps(out))\n"
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
-                          env={**os.environ, "PYTHONPATH": str(ROOT)})  # fmt: skip
+                          env={**os.environ, "PYTHONPATH": os.pathsep.join(  # the build under test first
+                              [p for p in (os.environ.get("PYTHONPATH"), str(ROOT)) if p])})  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["latency_s"] is not None, f"{case}: finished after {out['ran_s']:.2f} s without being interrupted"

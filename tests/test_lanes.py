@@ -29,7 +29,7 @@ def isa():
 
 
 def test_cpu_dispatch_lists_the_scalar_table_first_and_picks_the_widest():
-    assert ISAS[0] == "scalar" and "sse2" in ISAS
+    assert ISAS[0] == "scalar" and len(ISAS) >= 2  # a build may hold a subset of the SIMD tables
     assert _core.isa() == ISAS[-1]
     with pytest.raises(scarapid.ParameterError, match="isa must be one this CPU supports"):
         _core.set_isa("avx1024")

@@ -98,7 +98,7 @@ def test_cli_check_exit_codes(tmp_path):
 def _configure(src: Path, build: Path) -> subprocess.CompletedProcess:
     return subprocess.run(
         ["cmake", "-S", str(src), "-B", str(build), f"-DPython_EXECUTABLE={sys.executable}"],
-        capture_output=True, text=True,
+        capture_output=True, text=True, env={k: v for k, v in os.environ.items() if k != "LD_PRELOAD"},
     )  # fmt: skip
 
 

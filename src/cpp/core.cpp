@@ -11,10 +11,8 @@
 namespace scarapid {
 
 const Isa& isa_sse2();
-#if defined(__x86_64__) || defined(__i386__)
 const Isa& isa_avx2();
 const Isa& isa_avx512();
-#endif
 
 namespace {
 std::vector<int> list(std::initializer_list<int> v) { return std::vector<int>(v); }
@@ -88,11 +86,18 @@ void Stats::write(double* row) const {
 }
 
 std::vector<const Isa*> supported_isas() {
-  std::vector<const Isa*> out{&isa_scalar(), &isa_sse2()};
+  std::vector<const Isa*> out{&isa_scalar()};
+#ifdef SCARAPID_HAVE_SSE2
+  out.push_back(&isa_sse2());
+#endif
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_cpu_init();
+#ifdef SCARAPID_HAVE_AVX2
   if (__builtin_cpu_supports("avx2")) out.push_back(&isa_avx2());
+#endif
+#ifdef SCARAPID_HAVE_AVX512
   if (__builtin_cpu_supports("avx512f")) out.push_back(&isa_avx512());
+#endif
 #endif
   return out;
 }
