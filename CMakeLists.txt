@@ -13,7 +13,7 @@ find_package(nanobind CONFIG REQUIRED)
 # one MANIFEST.json records, or the build stops (a hand edit, a partial copy or
 # a stale manifest). The digest and the computed hashes are compiled in, and
 # import compares them with the shipped manifest as well.
-file(GLOB SCARAPID_GENERATED CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/generated/*")
+file(GLOB_RECURSE SCARAPID_GENERATED LIST_DIRECTORIES false CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/generated/*")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SCARAPID_GENERATED})
 file(READ "${CMAKE_SOURCE_DIR}/generated/MANIFEST.json" SCARAPID_MANIFEST)
 string(JSON SCARAPID_DIGEST GET "${SCARAPID_MANIFEST}" digest)
@@ -37,7 +37,7 @@ foreach(i RANGE ${_last})
   list(APPEND SCARAPID_LISTED "${_path}")
 endforeach()
 foreach(_path ${SCARAPID_GENERATED})
-  get_filename_component(_name "${_path}" NAME)
+  file(RELATIVE_PATH _name "${CMAKE_SOURCE_DIR}/generated" "${_path}")
   if(NOT _name STREQUAL "MANIFEST.json" AND NOT _path IN_LIST SCARAPID_LISTED)
     message(FATAL_ERROR "generated/${_name} is not recorded in generated/MANIFEST.json; run `make generate`")
   endif()
@@ -101,3 +101,8 @@ if(NOT SCARAPID_SANITIZER_FLAGS)
                     PYTHON_PATH $<TARGET_FILE_DIR:_core> DEPENDS _core)
   install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" DESTINATION scarapid)
 endif()
+
+# instruction tapes for the interval enclosures (scarapid.ngamsom.intervals)
+install(FILES generated/ngamsom_tapes.json DESTINATION scarapid)
+# the controller kernels that `scarapid export` copies into a standalone C package
+install(DIRECTORY generated/export/ DESTINATION scarapid/export/kernels)

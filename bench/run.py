@@ -25,7 +25,15 @@ if hasattr(os, "sched_setaffinity"):
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-BENCHES = ("bench.bench_core", "bench.bench_zhang", "bench.bench_ngamsom", "bench.bench_peers")
+BENCHES = (
+    "bench.bench_core",
+    "bench.bench_zhang",
+    "bench.bench_ngamsom",
+    "bench.bench_digital",
+    "bench.bench_sweeps",
+    "bench.bench_export",
+    "bench.bench_peers",
+)
 
 
 def main() -> int:

@@ -15,6 +15,11 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def _exp(x: float, digits: int) -> str:
+    """x in the README's exponent form: 9.0e-4, 1e-3."""
+    return f"{x:.{digits}e}".replace("e-0", "e-").replace("e+0", "e+")
+
+
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     import matplotlib
@@ -76,5 +81,32 @@ def test_readme_result_tables_match_the_run(report):
     quoted.append(f"| {max(max(v['max_Tc_after_6s_Nm']) for v in sims.values()):.2f} N·m |")
     c2 = max(max(v["max_Tc_Nm"]) for k, v in sims.items() if k.startswith("case2"))
     quoted.append(f"| {c2:.2f} N·m (−K x(0) alone: ")
+    ob = [n[f"outer_bounds_{k}"] for k in ("0p6m2", "1p2m2")]
+    gap = max(o["max_gap"] for o in ob)
+    cells = " / ".join(f"{o['cells']:,}".replace(",", " ") for o in ob)
+    quoted.append(
+        f"every inner extreme within {_exp(gap, 1)} of the outer box (tolerance {_exp(ob[0]['tolerance'], 0)}), "
+        f"2.07 and 4.14 kg; {cells} cells |"
+    )
+    ct = [n[f"continuum_{k}"] for k in ("0p6m2", "1p2m2")]
+    assert all(c["certified"] for c in ct)
+    sampled = " / ".join(f"{c['verification']['sdp_sampled_rate_per_s']:.4f}" for c in ct)
+    quoted.append(
+        f"guaranteed decay rate {ct[0]['decay_rate']:.4f} 1/s (2.07 kg), {ct[1]['decay_rate']:.4f} 1/s (4.14 kg); "
+        f"sampled hull {sampled} |"
+    )
     missing = [q for q in quoted if q not in readme]
     assert not missing, missing
+
+
+def test_readme_digital_findings_match_a_fresh_run():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from scarapid.report import build_report
+    from scarapid.sections.digital import findings
+
+    metrics = build_report(sections=["digital"]).data["metrics"]["digital"]
+    readme = (ROOT / "README.md").read_text()
+    block = readme[readme.index("<!-- digital findings -->\n") + 26 : readme.index("<!-- /digital findings -->")]
+    assert block == findings(metrics), "regenerate with scarapid.sections.digital.findings"

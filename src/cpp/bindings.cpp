@@ -447,15 +447,23 @@ std::size_t batch_stride(const In2& a, std::size_t n, std::size_t width, const s
 
 void simulate(const std::string& rhs, Method method, double t0, double h, long n_steps, long out_every,
               InL1 switch_steps, In1 timepts, In1 breaks, double rtol, double atol, double h0, double hmax,
-              long max_steps, double div_bound, In2 x0, In2 u, In2 p, int n_threads, Out3 X, Out2 stats) {
+              long max_steps, double div_bound, In2 x0, In2 u, In2 p, int n_threads, Out3 X, Out2 stats,
+              const std::string& jump) {
   const KernelInfo& k = kernel_named(rhs);
   require(k.n_in == 3 || k.n_in == 4, rhs + " is not a right-hand side f(t, x, [u], p)");
   require(k.nnz_in[0] == 1 && k.nnz_out[0] == k.nnz_in[1], rhs + " is not a right-hand side f(t, x, [u], p)");
+  const KernelInfo* jk = nullptr;
+  if (!jump.empty()) {
+    jk = &kernel_named(jump);
+    require(k.n_in == 4 && jk->n_in == 4 && jk->n_out == 1 && jk->nnz_in == k.nnz_in && jk->nnz_out[0] == k.nnz_in[1],
+            jump + " is not a jump map g(t, x, u, p) -> x of the right-hand side's sizes");
+  }
   require(n_threads >= 1, "n_threads must be >= 1");
   require(max_steps >= 1, "max_steps must be >= 1");
   SimProblem pb;
   pb.method = method;
   pb.rhs = &k;
+  pb.jump = jk;
   pb.nx = k.nnz_in[1];
   pb.nu = k.n_in == 4 ? k.nnz_in[2] : 0;
   pb.np = k.nnz_in[k.n_in - 1];
@@ -671,7 +679,7 @@ NB_MODULE(_core, m) {
   m.def("simulate", &simulate, nb::arg("rhs"), nb::arg("method"), nb::arg("t0"), nb::arg("h"), nb::arg("n_steps"),
         nb::arg("out_every"), nb::arg("switch_steps"), nb::arg("timepts"), nb::arg("breaks"), nb::arg("rtol"),
         nb::arg("atol"), nb::arg("h0"), nb::arg("hmax"), nb::arg("max_steps"), nb::arg("div_bound"), nb::arg("x0"),
-        nb::arg("u"), nb::arg("p"), nb::arg("n_threads"), nb::arg("X"), nb::arg("stats"),
+        nb::arg("u"), nb::arg("p"), nb::arg("n_threads"), nb::arg("X"), nb::arg("stats"), nb::arg("jump") = "",
         "Integrate a batch of runs (lockstep SIMD lanes over threads, without the GIL).");
   m.def("zgrid_surface", &zgrid_surface, nb::arg("A"), nb::arg("B"), nb::arg("elems"), nb::arg("sign"),
         nb::arg("rho"), nb::arg("eta"), nb::arg("P0"), nb::arg("n_threads"), nb::arg("maxeig"), nb::arg("P"),

@@ -63,6 +63,9 @@ struct Stats {
 struct SimProblem {
   Method method = Method::DOPRI5;
   const KernelInfo* rhs = nullptr;
+  // the jump map x+ = g(t, x-, u, p) of a hybrid system (a digital controller's sample update),
+  // applied at the start of every segment (t0 and each breakpoint), or null
+  const KernelInfo* jump = nullptr;
   int nx = 0, nu = 0, np = 0;
   // fixed step: n_steps steps of h from t0, a row every out_every steps,
   // segment s + 1 starts at step switch_steps[s]

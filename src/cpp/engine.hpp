@@ -122,6 +122,7 @@ class Lockstep {
   Lockstep(const KFn<R>* table, const SimProblem& pb, const SimBatch& io, Control& ctl, bool caller)
       : pb_(pb), io_(io), ctl_(ctl), caller_(caller), nx_(pb.nx), nu_(pb.nu), np_(pb.np),
         f_(table[pb.rhs->index]), fs_(pb.rhs->stiff >= 0 ? table[pb.rhs->stiff] : nullptr),
+        fj_(pb.jump ? table[pb.jump->index] : nullptr),
         x_(nx_, R(0.0)), u_(std::max(nu_, 1), R(0.0)), p_(np_, R(0.0)) {
     for (int l = 0; l < W; ++l) run_[l] = -1;
   }
@@ -147,7 +148,7 @@ class Lockstep {
   Control& ctl_;
   const bool caller_;
   const int nx_, nu_, np_;
-  const KFn<R> f_, fs_;
+  const KFn<R> f_, fs_, fj_;
   std::vector<R> x_, u_, p_;
   long run_[W];
   Stats st_[W];
@@ -181,8 +182,26 @@ class Lockstep {
     for (int j = 0; j < nx_; ++j) set_lane(x_[j], l, x0[j]);
     for (int j = 0; j < np_; ++j) set_lane(p_[j], l, p[j]);
     set_segment(l, 0);
-    std::copy(x0, x0 + nx_, row(l, 0));
     return true;
+  }
+  // the jump map for the lanes in which[] at their times t (x unchanged elsewhere)
+  void jump(const bool* which, R t) {
+    if (!fj_) return;
+    bool any = false;
+    for (int l = 0; l < W; ++l) any = any || which[l];
+    if (!any) return;
+    std::vector<R> xp(nx_);
+    const R* a[4] = {&t, x_.data(), u_.data(), p_.data()};
+    R* r[1] = {xp.data()};
+    fj_(a, r);
+    const M m = lanes_where(which);
+    for (int j = 0; j < nx_; ++j) x_[j] = select(m, xp[j], x_[j]);
+  }
+  // lanes just loaded start at time t0: the jump map, then the first output row
+  void start(const bool* fresh, double t0) {
+    jump(fresh, R(t0));
+    for (int l = 0; l < W; ++l)
+      if (fresh[l]) put_row(l, 0, x_);
   }
   void finish(int l) {
     st_[l].write(io_.stats + std::size_t(run_[l]) * Stats::WIDTH);
@@ -254,11 +273,14 @@ class Lockstep {
         while (!active(l) && load(l)) {
           i[l] = 0;
           nh[l] = 0;
+          bool fresh[W] = {};
+          fresh[l] = true;
+          start(fresh, pb_.t0);
           if (pb_.n_steps == 0) finish(l);
         }
       if (!any_active() || cancelled()) return;
       R t(0.0);
-      bool use_ab[W], need_rk = false;
+      bool use_ab[W], need_rk = false, switched[W] = {};
       for (int l = 0; l < W; ++l) {
         use_ab[l] = false;
         if (!active(l)) continue;
@@ -266,12 +288,14 @@ class Lockstep {
         while (s < pb_.switch_steps.size() && pb_.switch_steps[s] == i[l]) {
           set_segment(l, int(++s));
           nh[l] = 0;  // u jumps: restart the multistep history
+          switched[l] = true;
         }
         set_lane(t, l, pb_.t0 + double(i[l]) * h);
         use_ab[l] = ab4 && nh[l] >= 3;
         need_rk = need_rk || !use_ab[l];
         st_[l].n_feval += use_ab[l] ? 1 : 4;
       }
+      jump(switched, t);
       eval(t, x_, k1);
       if (need_rk) {
         for (int j = 0; j < nx; ++j) xt[j] = x_[j] + h2 * k1[j];
@@ -337,6 +361,17 @@ class Lockstep {
     }
   }
 
+  // the jump map at the breakpoint where a lane's next segment begins
+  void segment_jumps(const bool* begin, const bool* loaded, const double* t) {
+    bool which[W] = {};
+    R tv(0.0);
+    for (int l = 0; l < W; ++l) {
+      which[l] = begin[l] && !loaded[l] && seg_[l] > 0;
+      if (active(l)) set_lane(tv, l, t[l]);
+    }
+    jump(which, tv);
+  }
+
   double seg_end(int l) const {
     return std::size_t(seg_[l]) < pb_.breaks.size() ? pb_.breaks[seg_[l]] : pb_.timepts.back();
   }
@@ -382,16 +417,19 @@ class Lockstep {
     std::size_t next_out[W] = {};
     bool begin[W] = {}, rejected[W] = {}, last[W] = {}, acc[W] = {};
     for (;;) {
-      bool any_begin = false;
+      bool any_begin = false, fresh[W] = {};
       for (int l = 0; l < W; ++l) {
         if (!active(l) && load(l)) {
           t[l] = tp.front();
           next_out[l] = 1;
           begin[l] = true;
+          fresh[l] = true;
         }
         begin[l] = begin[l] && active(l);
         any_begin = any_begin || begin[l];
       }
+      start(fresh, tp.front());
+      segment_jumps(begin, fresh, t);
       if (!any_active() || cancelled()) return;
       if (any_begin) {  // a run or a segment begins: k1 at the (re)start, then the first step
         R tv(0.0);
@@ -606,15 +644,19 @@ class Lockstep {
     std::size_t next_out[W] = {};
     bool begin[W] = {}, rejected[W] = {}, last[W] = {}, acc[W] = {}, fresh[W] = {};
     for (;;) {
+      bool loaded[W] = {};
       for (int l = 0; l < W; ++l) {
         if (!active(l) && load(l)) {
           t[l] = tp.front();
           next_out[l] = 1;
           begin[l] = true;
+          loaded[l] = true;
         }
         begin[l] = begin[l] && active(l);
         if (begin[l]) fresh[l] = false;
       }
+      start(loaded, tp.front());
+      segment_jumps(begin, loaded, t);
       if (!any_active() || cancelled()) return;
       // f, df/dx, df/dt at (t, x) where the lane moved (not after a rejection)
       R tv(0.0);

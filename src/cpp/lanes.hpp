@@ -192,6 +192,27 @@ template <class R> inline R atan2(R y, R x) {
 }
 template <class R> inline R lt(R a, R b) { return select(lt_m(a, b), R(1.0), R(0.0)); }
 template <class R> inline R le(R a, R b) { return select(le_m(a, b), R(1.0), R(0.0)); }
+template <class R> inline R eq(R a, R b) { return select(eq_m(a, b), R(1.0), R(0.0)); }
+template <class R> inline R ne(R a, R b) { return select(ne_m(a, b), R(1.0), R(0.0)); }
+template <class R> inline R land(R a, R b) {
+  return select(ne_m(a, R(0.0)) & ne_m(b, R(0.0)), R(1.0), R(0.0));
+}
+template <class R> inline R fabs(R x) {
+  return per_lane([](double a) { return __builtin_fabs(a); }, x);
+}
+// casadi_sign: -1, 1, or x itself for 0 and NaN
+template <class R> inline R sign(R x) {
+  return select(lt_m(x, R(0.0)), R(-1.0), select(lt_m(R(0.0), x), R(1.0), x));
+}
+template <class R> inline R exp(R x) {
+  return per_lane([](double a) { return std::exp(a); }, x);
+}
+template <class R> inline R tanh(R x) {
+  return per_lane([](double a) { return std::tanh(a); }, x);
+}
+template <class R> inline R floor(R x) {
+  return per_lane([](double a) { return std::floor(a); }, x);
+}
 template <class R> inline R lnot(R a) { return select(eq_m(a, R(0.0)), R(1.0), R(0.0)); }
 template <class R> inline R if_else_zero(R c, R x) { return select(ne_m(c, R(0.0)), x, R(0.0)); }
 // C99 fmin/fmax: a NaN argument yields the other one

@@ -291,7 +291,7 @@ def _inputs(plan: _Plan, u, batch: int | None) -> np.ndarray:
     )
 
 
-def _run(plan: _Plan, x0, u, p, n_threads: int, out=None):
+def _run(plan: _Plan, x0, u, p, n_threads: int, out=None, jump: str | None = None):
     B = max(x0.shape[0], p.shape[0], u.shape[0])
     nt = plan.timepts.size
     if out is None:
@@ -304,7 +304,7 @@ def _run(plan: _Plan, x0, u, p, n_threads: int, out=None):
         core.simulate(
             plan.rhs, METHODS[o.method].code, t0, h, n_steps, out_every, switch, plan.timepts, plan.breaks,
             o.rtol, o.atol, 0.0 if o.h0 is None else o.h0, np.inf if o.hmax is None else o.hmax, o.max_steps,
-            o.divergence_bound, x0, u, p, n_threads, X, stats,
+            o.divergence_bound, x0, u, p, n_threads, X, stats, jump or "",
         )  # fmt: skip
     except KeyboardInterrupt:
         X.fill(np.nan)  # a caller's buffer keeps no partial result
@@ -355,6 +355,7 @@ def simulate(
     divergence_bound: float | None = None,
     state_names=None,
     options: SimOptions | None = None,
+    jump: str | None = None,
 ) -> SimulationResult:
     """Integrate a generated right-hand side over ``timepts``.
 
@@ -392,6 +393,9 @@ def simulate(
         Labels for the states.
     options : SimOptions, optional
         All integration options at once, instead of the keywords above.
+    jump : str, optional
+        A generated jump map g(t, x, u, p) -> x applied at t0 and at every breakpoint (the sample
+        update of a digital controller).
 
     Returns
     -------
@@ -413,7 +417,7 @@ def simulate(
         raise ParameterError(f"x0 must have shape ({plan.nx},); use simulate_batch for many")
     p = pack_params(sig, params).reshape(1, -1)
     uu = _inputs(plan, u, None)
-    X, stats = _run(plan, x, uu, p, n_threads=1)
+    X, stats = _run(plan, x, uu, p, n_threads=1, jump=jump)
     if stats[0, STATS["status"]] != 0:
         raise IntegrationError(_message(plan, stats[0]))
     names = list(state_names) if state_names is not None else [f"x{i}" for i in range(plan.nx)]
@@ -448,6 +452,7 @@ def simulate_batch(
     on_failure: str = "raise",
     out: np.ndarray | None = None,
     options: SimOptions | None = None,
+    jump: str | None = None,
 ) -> BatchResult:
     """Many simulations of one rhs in compiled code, over threads.
 
@@ -476,6 +481,8 @@ def simulate_batch(
         states without a new allocation (the result's ``x`` is then it).
     options : SimOptions, optional
         All integration options at once, instead of the keywords.
+    jump : str, optional
+        As in :func:`simulate`.
 
     Returns
     -------
@@ -501,7 +508,7 @@ def simulate_batch(
     uu = _inputs(plan, u, B)
     V.same_batch((x, "x0"), (p, "params"), (uu, "u"))
     threads = V.threads(n_threads)
-    X, stats = _run(plan, x, uu, p, n_threads=threads, out=out)
+    X, stats = _run(plan, x, uu, p, n_threads=threads, out=out, jump=jump)
     status = stats[:, STATS["status"]].astype(int)
     failures = {int(i): _message(plan, stats[i]) for i in np.flatnonzero(status)}
     if failures and on_failure == "raise":

@@ -29,7 +29,7 @@ def _band_entry(e_abs: np.ndarray, t: np.ndarray, band: float):
     return float(t[out[-1] + 1])
 
 
-def compute_metrics(t, e, tau, tip_error, t_move, req) -> list[dict]:
+def compute_metrics(t, e, tau, tip_error, t_move, req, limits=None) -> list[dict]:
     """Metrics of a set of runs on one time grid, from their signals.
 
     Parameters
@@ -46,6 +46,8 @@ def compute_metrics(t, e, tau, tip_error, t_move, req) -> list[dict]:
         End of the Cartesian move, s.
     req : Requirement
         The criteria.
+    limits : ndarray (2,), optional
+        The actuator's torque limits, N*m (inf: none), for the saturated fraction.
 
     Returns
     -------
@@ -66,6 +68,8 @@ def compute_metrics(t, e, tau, tip_error, t_move, req) -> list[dict]:
     cols["max_abs_e_rad"] = ea.max(1)
     cols["max_abs_tau_Nm"] = ta.max(1)
     cols["rms_tau_Nm"] = np.sqrt(np.mean(tau * tau, axis=1))
+    lim = np.full(2, np.inf) if limits is None else np.asarray(limits, dtype=float)
+    cols["saturated_fraction"] = np.mean(ta >= lim, axis=1)  # the limit is held exactly when saturated
     after = t > req.band_after_s
     out = []
     for b in range(B):
@@ -100,8 +104,8 @@ class ScenarioResult:
 
     Attributes
     ----------
-    scenario : Scenario
-        What was run.
+    scenario : Scenario or None
+        What was run (None for a run_batch variation that could not be built).
     t : ndarray (n,)
         Output times, s.
     x : ndarray (n, 6)
@@ -155,17 +159,16 @@ class ScenarioResult:
 
     def __repr__(self) -> str:
         m = self.metrics
+        name = "unnamed" if self.scenario is None else self.scenario.name or "unnamed"
         if not self.ok:
-            return f"<ScenarioResult {self.scenario.name or 'unnamed'}: failed: {m['failed']}>"
+            return f"<ScenarioResult {name}: failed: {m['failed']}>"
         parts = []
         if "e_tf_mm" in m:
             parts.append(f"|e(t_f)| = {m['e_tf_mm']:.4g} mm, J = {m['J_mm2']:.4g} mm^2")
         parts.append(f"max|e| = {max(m['max_abs_e_rad']):.4g} rad, max|tau| = {max(m['max_abs_tau_Nm']):.4g} N*m")
         if m.get("requirement_met") is not None:
             parts.append(f"requirement {'met' if m['requirement_met'] else 'not met'}")
-        return (
-            f"<ScenarioResult {self.scenario.name or 'unnamed'} ({self.t.size} times, {self.rhs}): {'; '.join(parts)}>"
-        )
+        return f"<ScenarioResult {name} ({self.t.size} times, {self.rhs}): {'; '.join(parts)}>"
 
     def to_dict(self, signals: bool = False) -> dict:
         """JSON-safe: the metrics, the resolved scenario, the digest and (optionally) the signals.
@@ -177,7 +180,8 @@ class ScenarioResult:
         """
         from scarapid._io import jsonable
 
-        out = {"metrics": self.metrics, "scenario": self.scenario.to_mapping(), "digest": self.digest,
+        scenario = None if self.scenario is None else self.scenario.to_mapping()
+        out = {"metrics": self.metrics, "scenario": scenario, "digest": self.digest,
                "rhs": self.rhs, "stats": self.stats}  # fmt: skip
         if signals:
             out["signals"] = {"t_s": self.t, **{k: v for k, v in self.signals.items() if v is not None}}
@@ -208,7 +212,6 @@ def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict
     t, nt = first.timepts, first.timepts.size
     seg = np.searchsorted(first.breaks, t, side="right")
     names = [n for n, _ in signature(cl["outputs"]).outputs]
-    req = scenarios[0].requirement
     out: list = [None] * len(plans)
     ok = [i for i in range(len(plans)) if i not in failures]
     for i in failures:
@@ -227,16 +230,27 @@ def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict
         sig = dict(zip(names, flat, strict=True))
         e = sig["q_ref"] - sig["q"]
         tip_error = sig["tip_ref"] - sig["tip"] if cl["cartesian"] else None
-        metrics = compute_metrics(t, e, sig["tau"], tip_error, first.t_move, req)
+        metrics: list = [None] * B
+        judged: dict = {}  # runs of one batch may differ in what they are judged by
+        for b, i in enumerate(idx):
+            sc = scenarios[i]
+            judged.setdefault((plans[i].t_move, sc.requirement, tuple(sc.actuator.limits())), []).append(b)
+        for (t_move, req, limits), bs in judged.items():
+            sub = compute_metrics(t, e[bs], sig["tau"][bs], None if tip_error is None else tip_error[bs], t_move,
+                                  req, np.array(limits))  # fmt: skip
+            for b, m in zip(bs, sub):
+                metrics[b] = m
         for b, i in enumerate(idx):
             row = stats[i]
             st = {"n_steps": int(row[1]), "n_rejected": int(row[2]), "n_feval": int(row[3])}
             signals = {}
             if keep_signals:
                 signals = {k: sig[k][b] for k in ("q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref")}
+                if "q_meas" in sig:
+                    signals["q_meas"] = sig["q_meas"][b]
                 signals.update(e=e[b], tip_error=None if tip_error is None else tip_error[b],
                                payload=sig["payload"][b, :, 0], payload_inertia=sig["payload"][b, :, 1],
-                               disturbance=U[b])  # fmt: skip
+                               disturbance=U[b][:, :2])  # fmt: skip
             out[i] = ScenarioResult(scenarios[i], t, X[i] if keep_signals else None, cl["state_names"], metrics[b],
                                     st, first.rhs, signals)  # fmt: skip
     return out
