@@ -15,7 +15,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from codegen import export, tapes
+from codegen import export, lanes, tapes
 from codegen.derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, derive
 from codegen.models.spec import ModelSpec
 
@@ -124,6 +124,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
             "functions": {n: _function_entry(g) for n, g in derived[m.name].items()},
         }
     files[REGISTRY] = _render_registry(derived)
+    files.update(lanes.render(derived))
     files.update(tapes.render(derived))
     export_files, export_section = export.render(derived, sha256)
     files.update(export_files)
@@ -134,6 +135,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
         "function_options": FUNCTION_OPTIONS,
         "codegen_sources": _codegen_sources(),
         "models": manifest_models,
+        "lanes": lanes.manifest_entry(),
         "export": export_section,
         "outputs": {name: sha256(text) for name, text in sorted(files.items())},
     }

@@ -356,7 +356,9 @@ def test_export_measures_the_step_and_writes_it_into_the_readme(capsys, tmp_path
     data = json.loads(out)
     m = data["measured"]
     assert data["family"] == "zhang_lspb_drive_pid" and data["precision"] == "double"
-    assert m["max_rel_diff"] == [0.0, 0.0] and 0 < m["step_ns_median"] < 1e5
+    # the exported C uses libm's sin/cos, the compiled lane kernels their own (within one ulp):
+    # the double replay agrees to rounding (measured 1.1e-15), no longer bit for bit
+    assert max(m["max_rel_diff"]) <= 1e-13 and 0 < m["step_ns_median"] < 1e5
     readme = (d / "README.md").read_text()
     assert f"costs **{m['step_ns_median']:.0f} ns** per call" in readme
     assert scarapid.DIGEST in readme and "zhang_step" in readme
@@ -458,7 +460,7 @@ def test_the_readme_export_example_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}
     exec(compile(text[start : text.index("```", start)], "README.md", "exec"), namespace)
-    assert namespace["pkg"].measured["max_rel_diff"] == [0.0, 0.0]
+    assert max(namespace["pkg"].measured["max_rel_diff"]) <= 1e-13  # see above: rounding, not bits
     assert (tmp_path / "ngamsom_c" / "ngamsom_case2_controller.h").exists()
 
 
