@@ -2,12 +2,14 @@
 PY      := .venv/bin/python
 PIP     := $(PY) -m pip -q --disable-pip-version-check
 SOURCES := $(shell find src codegen generated -type f -not -path '*/__pycache__/*') CMakeLists.txt pyproject.toml
+# make keeps an incremental CMake cache in build/ (pip install . and python -m build use a temporary one)
+INSTALL := $(PIP) install --no-build-isolation -Cbuild-dir=build/{wheel_tag}
 
-.PHONY: venv generate check build test demo bench lint clean sanitize tsan fuzz
+.PHONY: venv generate check build test demo bench lint clean sanitize tsan fuzz docs wheel-check
 
 venv: .venv/.deps
 .venv/.deps: pyproject.toml
-	python3 -m venv .venv && $(PIP) install --upgrade pip && $(PIP) install "scikit-build-core>=0.10" "nanobind>=2.4" && $(PIP) install --no-build-isolation ".[test,codegen]" && touch $@
+	python3 -m venv .venv && $(PIP) install --upgrade pip && $(PIP) install "scikit-build-core>=0.10" "nanobind>=2.4" && $(INSTALL) ".[test,codegen,docs]" && touch $@
 
 generate: .venv/.deps
 	$(PY) -m codegen
@@ -17,7 +19,7 @@ check: .venv/.deps
 
 build: .venv/.installed
 .venv/.installed: .venv/.deps $(SOURCES)
-	$(PIP) install --no-build-isolation --no-deps . && touch $@
+	$(INSTALL) --no-deps . && touch $@
 
 test: build check
 	$(PY) -m pytest
@@ -37,8 +39,14 @@ sanitize: .venv/.deps
 tsan: .venv/.deps
 	.ci/sanitize.sh thread
 
+docs: build
+	$(PY) -m sphinx -W --keep-going -q -b html docs docs/_build/html
+
+wheel-check: .venv/.deps
+	.ci/wheel.sh
+
 lint: .venv/.deps
 	$(PY) -m ruff check codegen src tests bench
 
 clean:
-	rm -rf build results bench/results.json bench/_build .pytest_cache .hypothesis .venv/.installed
+	rm -rf build results bench/results.json bench/_build .pytest_cache .hypothesis .venv/.installed docs/_build docs/gallery

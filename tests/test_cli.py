@@ -45,10 +45,14 @@ def test_report_foundation_section(tmp_path):
 def test_errors_exit_2_with_one_line(tmp_path):
     proc = run("report", "--out", str(tmp_path / "r"), "--only", "nonsense")
     assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1 and "unknown report section" in proc.stderr
+    assert proc.stderr.count("\n") == 1 and "invalid choice: 'nonsense'" in proc.stderr
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "r").exists()  # nothing written
-    debug = run("--debug", "report", "--out", str(tmp_path / "r"), "--only", "nonsense")
+    bad = ("run", "--preset", "zhang", "--set", "payload.mass_kg=-1", "--out", str(tmp_path / "r"))
+    proc = run(*bad)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert not (tmp_path / "r").exists()
+    debug = run("--debug", *bad)
     assert debug.returncode != 0 and "Traceback" in debug.stderr
 
 

@@ -35,6 +35,8 @@ class CommandResult:
     text: str = ""
     #: file name -> function writing that file at the path it is given
     files: dict[str, Writer] = field(default_factory=dict)
+    #: what was skipped or approximated, and why (printed on stderr as "scarapid: note: ...")
+    notes: list[str] = field(default_factory=list)
 
 
 def jsonable(x):

@@ -17,6 +17,13 @@ import sys
 from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, jsonable, write_outputs
 from scarapid.errors import ScarapidError
 
+DESCRIPTION = (
+    "SCARA mechanics and PID design from compiled kernels. Reproduces H. Zhang, \"PID Controller Design for a "
+    "Nonlinear Motion Control Based on Modelling the Dynamics of Adept 550 Robot\" (2010) and P. Ngamsom, "
+    "\"A Graphical Robust PID Controller Design for Time-Varying Uncertain Systems with Applications to "
+    "Trajectory Tracking of a Load-Varying Rigid SCARA\"."
+)
+
 #: modules that add a command group with ``register(subparsers, common)``
 GROUPS: tuple[str, ...] = ("scarapid.zhang.cli", "scarapid.ngamsom.cli", "scarapid.studies.cli")
 
@@ -86,7 +93,7 @@ def _info(args) -> CommandResult:
 def _report(args) -> CommandResult:
     from scarapid.report import build_report
 
-    return build_report(sections=args.only)
+    return build_report(sections=args.only, lmi=not args.no_lmi)
 
 
 def _overrides(assignments) -> dict:
@@ -97,11 +104,16 @@ def _overrides(assignments) -> dict:
 
 def add_scenario_args(p) -> None:
     """The arguments of a command that takes one scenario: a file or ``--preset``, ``--set``, ``--out``."""
-    p.add_argument("scenario", nargs="?", help="scenario file (.toml)")
-    p.add_argument("--preset", help="a shipped preset instead of a file (see `scarapid presets`)")
+    from scarapid.scenario.presets import describe
+
+    p.add_argument("scenario", nargs="?", help="scenario file (.toml); give it or --preset")
+    p.add_argument("--preset", choices=tuple(describe()),
+                   help="a shipped preset instead of a file (see `scarapid presets`; default: none)")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
-                   help="override one key (TOML value), e.g. --set payload.mass_kg=3.0")  # fmt: skip
-    p.add_argument("--out", default=None, help="directory for the results (JSON) and figures")
+                   help="override one key (TOML value), e.g. --set payload.mass_kg=3.0; repeatable "
+                   "(default: none)")  # fmt: skip
+    p.add_argument("--out", default=None,
+                   help="directory for the results (JSON) and figures, written all or nothing (default: print only)")
 
 
 def load_scenario_args(args):
@@ -136,29 +148,73 @@ def _presets(args) -> CommandResult:
     return CommandResult({"presets": d}, "\n".join(f"{k:<{width}}  {v}" for k, v in d.items()))
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """Help that shows every option's default.
+
+    An option's help ends with its argparse default, or with the value it
+    stands for when that is computed (an action with ``default_from``, a
+    function returning the text, such as a preset's value), unless the help
+    already says what the default is.
+    """
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if not action.option_strings or "default" in text or action.help is argparse.SUPPRESS:
+            return text
+        lazy = getattr(action, "default_from", None)
+        if lazy is not None:
+            return f"{text} (default: {lazy()})".replace("%", "%%")
+        if action.default is None or action.default is False or action.default is argparse.SUPPRESS:
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line (the package's error contract), exit code 2."""
+    """An argument parser whose errors are one line (the package's error contract), exit code 2.
+
+    With ``--json`` on the command line (:attr:`json_errors`), the error is a
+    JSON object ``{"error": ..., "kind": "usage"}`` instead.
+    """
+
+    #: print errors as JSON (set by :func:`main` when ``--json`` is given)
+    json_errors = False
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
-        self.exit(2, f"scarapid: error: {message} (see {self.prog} --help)\n")
+        text = f"{message} (see {self.prog} --help)"
+        if Parser.json_errors:
+            self.exit(2, json.dumps({"error": text, "kind": "usage"}) + "\n")
+        self.exit(2, f"scarapid: error: {text}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``scarapid`` with every command group."""
     from scarapid import __version__
+    from scarapid.report import SECTIONS
 
     common = Parser(add_help=False)
-    common.add_argument("--json", action="store_true", help="print the result as JSON")
+    common.add_argument("--json", action="store_true",
+                        help="print the result as JSON on stdout, and errors as JSON on stderr")  # fmt: skip
     common.add_argument("--debug", action="store_true", help="show tracebacks")
-    ap = Parser(prog="scarapid", description="SCARA mechanics and PID design from compiled kernels")
+    common.add_argument("--quiet", action="store_true",
+                        help="no progress display (shown on stderr only when stderr is a terminal)")  # fmt: skip
+    ap = Parser(prog="scarapid", description=DESCRIPTION)
     ap.add_argument("--version", action="version", version=f"scarapid {__version__}")
     ap.add_argument("--debug", action="store_true", help="show tracebacks")
-    sub = ap.add_subparsers(dest="command", required=True)
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser("info", parents=[common], help="models, functions, parameters and the manifest digest")
     p.set_defaults(func=_info)
-    p = sub.add_parser("report", parents=[common], help="reproduce both designs into a report (make demo)")
-    p.add_argument("--out", default="results", help="output directory (default: results)")
-    p.add_argument("--only", nargs="*", default=None, help="section names to include (default: all)")
+    hlp = "reproduce both papers' designs into a report, figures and metrics.json (make demo)"
+    p = sub.add_parser("report", parents=[common], help=hlp, description=hlp)
+    p.add_argument("--out", default="results", help="output directory, written all or nothing")
+    p.add_argument("--only", nargs="*", default=None, choices=tuple(SECTIONS), metavar="SECTION",
+                   help=f"sections to include, of {', '.join(SECTIONS)} (default: all)")  # fmt: skip
+    p.add_argument("--no-lmi", action="store_true",
+                   help="skip the LMI certificate of the Ngamsom section (skipped with a note anyway when the "
+                   "lmi extra, cvxpy and clarabel, is not installed)")  # fmt: skip
     p.set_defaults(func=_report)
     p = sub.add_parser("run", parents=[common], help="run a scenario (TOML file or --preset) in compiled code")
     add_scenario_args(p)
@@ -170,16 +226,48 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _error(exc: BaseException, as_json: bool) -> int:
+    """Print ``exc`` as one line on stderr (a JSON object with ``as_json``); the exit code 2."""
+    if as_json:
+        print(json.dumps({"error": str(exc), "kind": type(exc).__name__}), file=sys.stderr)
+    else:
+        print(f"scarapid: error: {exc}", file=sys.stderr)
+    return 2
+
+
+def _stdout_gone() -> int:
+    """The reader of stdout went away (``scarapid info | head``): stop quietly, exit code 0."""
+    import os
+
+    devnull = os.open(os.devnull, os.O_WRONLY)  # later flushes (at exit) go nowhere instead of failing
+    os.dup2(devnull, sys.stdout.fileno())
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
+    """Run the command line with ``argv`` (default: ``sys.argv[1:]``); returns the exit code.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name.
+    """
+    from scarapid import _progress
+    from scarapid._optional import missing_dependency
+
     argv = sys.argv[1:] if argv is None else argv
-    debug = "--debug" in argv
-    for mod in GROUPS:  # groups may rewrite option values that argparse would misread
-        normalize = getattr(importlib.import_module(mod), "normalize_argv", None)
-        argv = normalize(argv) if normalize else argv
+    debug, as_json = "--debug" in argv, "--json" in argv
+    Parser.json_errors = as_json
     try:
+        for mod in GROUPS:  # groups may rewrite option values that argparse would misread
+            normalize = getattr(importlib.import_module(mod), "normalize_argv", None)
+            argv = normalize(argv) if normalize else argv
         ap = build_parser()
-        args = ap.parse_args(argv)
+        try:
+            args = ap.parse_args(argv)
+        except SystemExit as stop:  # usage errors (already printed, one line), --help, --version
+            return stop.code if isinstance(stop.code, int) else 2
+        _progress.configure(_progress.wanted(getattr(args, "quiet", False)))
         out = getattr(args, "out", None)
         if out is not None:
             out = check_out_dir(out)  # before any computation
@@ -188,14 +276,26 @@ def main(argv: list[str] | None = None) -> int:
     except ScarapidError as exc:
         if debug:
             raise
-        print(f"scarapid: error: {exc}", file=sys.stderr)
-        return 2
-    if getattr(args, "json", False):
-        print(json.dumps(jsonable(result.data), indent=2, sort_keys=False, allow_nan=False))
-    else:
-        text = result.text + "".join(f"\nwrote {f}" for f in written)
-        if text:
-            print(text)
+        return _error(exc, as_json)
+    except ModuleNotFoundError as exc:  # a package imported at module level (python-control, matplotlib, ...)
+        if debug:
+            raise
+        return _error(missing_dependency(exc), as_json)
+    finally:
+        Parser.json_errors = False
+    try:
+        for note in result.notes:
+            print(f"scarapid: note: {note}", file=sys.stderr)
+        if getattr(args, "json", False):
+            print(json.dumps(jsonable({**result.data, **({"notes": result.notes} if result.notes else {})}),
+                             indent=2, sort_keys=False, allow_nan=False))  # fmt: skip
+        else:
+            text = result.text + "".join(f"\nwrote {f}" for f in written)
+            if text:
+                print(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        return _stdout_gone()
     return 0
 
 

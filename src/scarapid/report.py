@@ -9,7 +9,9 @@ line then writes every file into ``--out`` all or nothing.
 from __future__ import annotations
 
 import importlib
+import inspect
 
+from scarapid import _progress
 from scarapid._io import CommandResult, json_writer
 from scarapid.errors import ParameterError
 
@@ -22,13 +24,16 @@ SECTIONS: dict[str, str] = {
 }
 
 
-def build_report(sections=None) -> CommandResult:
+def build_report(sections=None, *, lmi: bool = True) -> CommandResult:
     """Run the sections; the result's files are report.md, metrics.json and every figure.
 
     Parameters
     ----------
     sections : list of str, optional
         Names of the sections to include (default: all of :data:`SECTIONS`).
+    lmi : bool
+        Compute the LMI certificate of the Ngamsom section (it needs the
+        ``lmi`` extra; without it the line is skipped with a note).
     """
     import matplotlib
 
@@ -50,13 +55,23 @@ def build_report(sections=None) -> CommandResult:
     ]
     metrics = {"manifest_digest": DIGEST, "version": __version__}
     files: dict = {}
-    for name, mod in zip(names, modules):
-        md, m, f = mod.section()
-        parts += ["", f"## {mod.TITLE}", "", md.strip()]
-        metrics[name] = m
-        files.update(f)
+    notes: list[str] = []
+    options = {"lmi": bool(lmi)}
+    with _progress.bar(len(names), "report", unit="section") as pb:
+        for name, mod in zip(names, modules):
+            pb.set_postfix_str(name)
+            accepted = inspect.signature(mod.section).parameters
+            md, m, f = mod.section(**{k: v for k, v in options.items() if k in accepted})
+            parts += ["", f"## {mod.TITLE}", "", md.strip()]
+            notes += m.pop("notes", [])
+            metrics[name] = m
+            files.update(f)
+            pb.update(1)
+    if notes:
+        parts[3:3] = ["", *(f"> Note: {n}" for n in notes)]
+        metrics["notes"] = notes
     text = "\n".join(parts) + "\n"
     files["report.md"] = lambda path: path.write_text(text)
     files["metrics.json"] = json_writer(metrics)
     return CommandResult({"report": "report.md", "metrics": metrics}, f"report with sections {', '.join(names)}",
-                         files)  # fmt: skip
+                         files, notes)  # fmt: skip

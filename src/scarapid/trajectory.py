@@ -1,10 +1,10 @@
-"""Planned Cartesian motion (SPEC §4, corrected Eq. 33-34) and its checks.
+"""Planned Cartesian motion (Zhang's Eq. 33-34, corrected) and its checks.
 
 Each axis moves on linear segments with parabolic blends; all axes share t_f
 and the blend time t_b, so the tip travels along the straight line from the
 start to the end. The generated ``<model>_lspb_reference`` evaluates the same
 path symbolically (with the IK and Eq. 35); the NumPy form below follows
-SPEC §4's per-axis formulas and serves as an independent check.
+the corrected per-axis formulas of Zhang's Eq. 33-34 and serves as an independent check.
 """
 
 from __future__ import annotations
@@ -143,7 +143,7 @@ class Path:
         }
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, velocity, acceleration (n, 2) per SPEC §4's formulas."""
+        """Position, velocity, acceleration (n, 2) from the corrected per-axis formulas of Eq. 33-34."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         tf, tb = self.t_f, self.t_b
         P, Pd, Pdd = (np.empty((t.size, 2)) for _ in range(3))

@@ -1,4 +1,4 @@
-"""Ngamsom's graphical robust PID for a load-varying SCARA (SPEC §5).
+"""Ngamsom's graphical robust PID for a load-varying SCARA (P. Ngamsom).
 
 Modules: ``error_dynamics`` (generated A(t, m_p), B(t, m_p), w(t)),
 ``bounds`` (the ten uncertain elements), ``design`` (CARE, K, Theorem 1, the

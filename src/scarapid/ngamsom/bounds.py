@@ -1,4 +1,4 @@
-"""Bounds of the ten time-varying elements over t x m_p (SPEC §5, item 2).
+"""Bounds of the ten time-varying elements over t x m_p (Ngamsom, Tables 1-2).
 
 Dense sampling of A(t, m_p), B(t, m_p) in compiled batches over
 t in [0, 2 pi] x m_p in [0, m_p,max] (independent), then every extremum is

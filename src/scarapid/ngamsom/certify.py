@@ -1,4 +1,4 @@
-"""Certificates beyond Theorem 1 (SPEC §5, "Beyond the paper").
+"""Certificates beyond Theorem 1 (beyond Ngamsom's paper).
 
 * ``vertex_test``: for the design P, the exact maximum over the 2^N corners of
   the box of max eig(P A_c + A_c' P), A_c = A_bar + sum_j l_j E_j, l_j in
@@ -17,13 +17,16 @@
 
 from __future__ import annotations
 
+import importlib.util
+import sys
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from scarapid import _validate as V
-from scarapid.errors import DesignError, ParameterError
+from scarapid._optional import require
+from scarapid.errors import ParameterError
 from scarapid.ngamsom.design import Box, DesignPoint, check_sign, e_matrices
 from scarapid.ngamsom.error_dynamics import gain_params, linearization, params_for
 from scarapid.simulate import simulate
@@ -150,12 +153,9 @@ def lmi(
     -------
     LmiResult
     """
-    try:
-        import cvxpy as cp
-    except ImportError as exc:  # pragma: no cover - the lmi extra is in the test extra
-        raise DesignError(
-            "the LMI certificate needs cvxpy and clarabel: pip install 'scarapid[lmi]'"
-        ) from exc
+    cp = require("cvxpy")
+    if solver == "CLARABEL":
+        require("clarabel")
     mp_max = V.scalar(mp_max, "m_p,max (kg)", nonnegative=True)
     Acl = sampled_closed_loops(K, mp_max, n_t, n_mp if mp_max > 0 else 1)
     # The LMI is homogeneous in A: solve it for A / scale (entries <= 1) and
@@ -201,6 +201,34 @@ def lmi(
     Av = sampled_closed_loops(K, mp_max, n_verify, 1, rng=np.random.default_rng(seed))
     alpha_v = float(decay_rate(best, Av).min())
     return LmiResult(alpha, best, alpha_v, len(An), len(Av), solver, "ok")
+
+
+def _installed(module: str) -> bool:
+    if module in sys.modules:  # None there: imports of it are blocked
+        return sys.modules[module] is not None
+    return importlib.util.find_spec(module) is not None
+
+
+def lmi_skipped(wanted: bool = True) -> str | None:
+    """Why the LMI certificate is not computed (None: it is).
+
+    Parameters
+    ----------
+    wanted : bool
+        False if the user asked to skip it (``--no-lmi``).
+
+    Returns
+    -------
+    str or None
+        ``"--no-lmi"``, a sentence naming the missing package and the extra
+        that installs it, or None.
+    """
+    if not wanted:
+        return "--no-lmi"
+    missing = [m for m in ("cvxpy", "clarabel") if not _installed(m)]
+    if missing:
+        return f"{' and '.join(missing)} not installed; pip install 'scarapid[lmi]'"
+    return None
 
 
 def floquet(K, *, k_mp: float | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> dict:

@@ -13,14 +13,16 @@ from scarapid.errors import ParameterError
 
 
 def _common(p):
-    p.add_argument(
-        "--data", default="paper", help="uncertain model: paper (printed) or derived (default paper)"
-    )
-    p.add_argument("--sign", default="correct", help="E_j sign for Delta B: correct (default) or paper")
-    p.add_argument(
-        "--mp-max", type=float, default=None, help="largest payload m_p,max, kg (default 0.6 m2 = 2.07 kg)"
-    )
-    p.add_argument("--out", default=None, help="directory for JSON and figures")
+    from scarapid.ngamsom.design import DATA, SIGNS
+
+    p.add_argument("--data", default="paper", choices=DATA,
+                   help="uncertain model: paper (the printed A*, B* and Tables 1-2) or derived (our bounds)")
+    p.add_argument("--sign", default="correct", choices=SIGNS,
+                   help="sign of E_j for the Delta B elements: correct (E_j = -e_i K_k) or paper (+e_i K_k)")
+    p.add_argument("--mp-max", type=float, default=None, metavar="KG",
+                   help="largest payload m_p,max, kg (default: the stated 0.6 m2 = 2.07 kg)")
+    p.add_argument("--out", default=None,
+                   help="directory for JSON and figures, written all or nothing (default: print only)")
 
 
 def _mp_max(args):
@@ -143,8 +145,11 @@ def _certify(args):
         "vertex": C.vertex_test(bx, d),
         "frozen_corners": C.frozen_corners(bx, d.K, d.sign),
     }
-    if not args.no_lmi:
+    skipped = C.lmi_skipped(not args.no_lmi)
+    if skipped is None:
         data["lmi"] = C.lmi(d.K, mp).to_dict()
+    else:
+        data["lmi_skipped"] = skipped
     fl = C.floquet(d.K, k_mp=mp / 2)
     fl.pop("monodromy")
     data["floquet"] = fl
@@ -163,10 +168,15 @@ def _certify(args):
             f"decay rate {lm['lmi_alpha_per_s']} 1/s; "
             f"re-verified on {lm['n_verify_samples']} samples: {lm['lmi_alpha_verified_per_s']} 1/s"
         )
+    else:
+        lines.append(f"  LMI skipped: {skipped}")
     lines.append(
         f"  Floquet: max |multiplier| over 2 pi = {fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})"
     )
-    return _result("ngamsom_certify", data, "\n".join(lines))
+    res = _result("ngamsom_certify", data, "\n".join(lines))
+    if skipped is not None and skipped != "--no-lmi":
+        res.notes.append(f"the LMI certificate was skipped: {skipped}")
+    return res
 
 
 def _sim_args(args):
@@ -260,51 +270,68 @@ def _compare(args):
 
 def register(subparsers, common) -> None:
     """Add the ``ngamsom`` command group."""
-    g = subparsers.add_parser("ngamsom", help="Ngamsom's graphical robust PID (SPEC §5)")
-    sub = g.add_subparsers(dest="ngamsom_command", required=True)
+    from scarapid.ngamsom import paper
 
-    p = sub.add_parser("bounds", parents=[common], help="bounds of the ten time-varying elements")
+    desc = ("P. Ngamsom, \"A Graphical Robust PID Controller Design for Time-Varying Uncertain Systems with "
+            "Applications to Trajectory Tracking of a Load-Varying Rigid SCARA\": bounds, the Riccati design and "
+            "Theorem 1, the max eig Z surface, certificates, simulations and the comparison")  # fmt: skip
+    g = subparsers.add_parser("ngamsom", help="Ngamsom's graphical robust PID for a load-varying SCARA",
+                              description=desc)  # fmt: skip
+    sub = g.add_subparsers(dest="ngamsom_command", required=True, metavar="COMMAND")
+
+    def command(name, hlp):
+        return sub.add_parser(name, parents=[common], help=hlp, description=f"{hlp} (Ngamsom)")
+
+    def design_point(p):
+        p.add_argument("--rho", type=float, default=paper.RHO_STAR, help="design weight rho > 0 of the Riccati "
+                       "equation -2I = PA + A'P - 2 rho P B B' P (the paper's choice)")  # fmt: skip
+        p.add_argument("--eta", type=float, default=paper.ETA_STAR,
+                       help="gain multiplier eta >= 1, K = eta rho B' P (the paper's choice)")  # fmt: skip
+
+    p = command("bounds", "nominal values and bounds of the ten time-varying elements (Eq. 4, Tables 1-2)")
     _common(p)
     p.set_defaults(func=_bounds)
 
-    p = sub.add_parser("grid", parents=[common], help="max eig Z over a (rho, eta) grid (compiled)")
+    p = command("grid", "max eig Z(rho, eta) of Theorem 1 over a (rho, eta) grid, compiled (Fig. 2)")
     _common(p)
-    p.add_argument("--rho-min", type=float, default=0.1)
-    p.add_argument("--rho-max", type=float, default=10.0)
-    p.add_argument("--n-rho", type=int, default=100)
-    p.add_argument("--eta-min", type=float, default=1.0)
-    p.add_argument("--eta-max", type=float, default=200.0)
-    p.add_argument("--n-eta", type=int, default=100)
-    p.add_argument("--progress", action="store_true", help="progress line on stderr")
+    p.add_argument("--rho-min", type=float, default=0.1, help="smallest rho")
+    p.add_argument("--rho-max", type=float, default=10.0, help="largest rho")
+    p.add_argument("--n-rho", type=int, default=100, help="number of rho values")
+    p.add_argument("--eta-min", type=float, default=1.0, help="smallest eta")
+    p.add_argument("--eta-max", type=float, default=200.0, help="largest eta")
+    p.add_argument("--n-eta", type=int, default=100, help="number of eta values")
+    p.add_argument("--progress", action="store_true",
+                   help="show the progress bar even when stderr is not a terminal")  # fmt: skip
     p.set_defaults(func=_grid)
 
     for name, func, hlp in (
-        ("design", _design, "P, K, max eig Z at one (rho, eta)"),
-        ("certify", _certify, "vertex test, frozen corners, LMI, Floquet"),
+        ("design", _design, "P, K and max eig Z of Theorem 1 at one (rho, eta)"),
+        ("certify", _certify, "vertex test, frozen corners, LMI and Floquet multipliers at one (rho, eta)"),
     ):
-        p = sub.add_parser(name, parents=[common], help=hlp)
+        p = command(name, hlp)
         _common(p)
-        p.add_argument("--rho", type=float, default=3.0)
-        p.add_argument("--eta", type=float, default=90.0)
+        design_point(p)
         if name == "certify":
-            p.add_argument("--no-lmi", action="store_true", help="skip the LMI (cvxpy)")
+            p.add_argument("--no-lmi", action="store_true",
+                           help="skip the LMI certificate (skipped with a note anyway when the lmi extra, "
+                           "cvxpy and clarabel, is not installed)")  # fmt: skip
         p.set_defaults(func=func)
 
     for name, func, hlp in (
-        ("simulate", _simulate, "nonlinear closed-loop simulation (compiled)"),
-        ("compare", _compare, "PID vs sliding mode vs computed torque"),
+        ("simulate", _simulate, "nonlinear closed-loop simulation of case 1 or 2 (Section 4), compiled"),
+        ("compare", _compare, "PID vs sliding mode vs computed torque on case 1 or 2, all four disturbance phases"),
     ):
-        p = sub.add_parser(name, parents=[common], help=hlp)
+        p = command(name, hlp)
         _common(p)
-        p.add_argument("--case", default="1", help="1: q(0) = (1.5, -1.5) rad; 2: e(0) = (0.05, 0.05) rad")
+        p.add_argument("--case", default="1", choices=("1", "2"),
+                       help="1: q(0) = (1.5, -1.5) rad; 2: e(0) = (0.05, 0.05) rad")  # fmt: skip
         if name == "simulate":
-            p.add_argument(
-                "--phase",
-                default="++",
-                help="starting signs of T_d1, T_d2: ++, +-, -+, -- or pp, pm, mp, mm",
-            )
-            p.add_argument("--method", default="dopri5", choices=("dopri5", "rk4"))
-        p.add_argument("--gain", default="printed", help="printed (the paper's K) or design (--rho, --eta)")
-        p.add_argument("--rho", type=float, default=3.0)
-        p.add_argument("--eta", type=float, default=90.0)
+            p.add_argument("--phase", default="++", choices=("++", "+-", "-+", "--", *PHASE_WORDS),
+                           help="starting signs of the square-wave disturbances T_d1, T_d2 (the paper does not "
+                           "say): ++, +-, -+, -- or pp, pm, mp, mm")  # fmt: skip
+            p.add_argument("--method", default="dopri5", choices=("dopri5", "rk4"),
+                           help="integration method (rk4 steps align with the disturbance switches)")  # fmt: skip
+        p.add_argument("--gain", default="printed", choices=("printed", "design"),
+                       help="printed (the paper's K) or design (our design at --rho, --eta)")  # fmt: skip
+        design_point(p)
         p.set_defaults(func=func)

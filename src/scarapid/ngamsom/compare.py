@@ -1,4 +1,4 @@
-"""Comparison controllers on the same cases (SPEC §5, item 6).
+"""Comparison controllers on the same cases (Ngamsom compares with sliding mode; computed torque added).
 
 * Sliding mode with a boundary layer: s = e_dot + lambda e,
   T_c = M_hat(q) (r_ddot + lambda e_dot + k sat(s / phi)) + h_hat(q, q_dot),

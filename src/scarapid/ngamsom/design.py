@@ -1,4 +1,4 @@
-"""Riccati-based PID design and Theorem 1 (SPEC §5, item 3).
+"""Riccati-based PID design and Theorem 1 (Ngamsom, Section 3 and Theorem 1).
 
 For rho > 0, P solves -2I = PA + A'P - 2 rho P B B' P, i.e. the CARE with
 Q = 2I and R = I / (2 rho); K = eta rho B'P; Z = Phi + sum_j w_j Psi_j^+ with
@@ -11,12 +11,12 @@ and the naive per-point references.
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.linalg import LinAlgError, solve_continuous_are
 
+from scarapid import _progress
 from scarapid import _validate as V
 from scarapid._build import core
 from scarapid.errors import DesignError, ParameterError
@@ -338,8 +338,9 @@ def zgrid(
 
     The Riccati solutions are Newton-Kleinman iterations warm-started along
     the increasing rho axis (the first from scipy), Z = Z0 + eta Z1 per rho,
-    and the largest eigenvalue tracked along eta. ``progress`` prints a
-    line per chunk of ``chunk`` rho values to stderr.
+    and the largest eigenvalue tracked along eta. A progress bar on stderr
+    advances once per chunk of ``chunk`` rho values when the command line
+    shows progress (stderr a terminal, no ``--quiet``) or ``progress`` is True.
     """
     r, e = _axes(rho, eta)
     s = check_sign(sign)
@@ -352,19 +353,19 @@ def zgrid(
     status = np.zeros(r.size, dtype=np.intc)
     fallbacks = 0
     warm = np.ascontiguousarray(P0.ravel())
-    for c0 in range(0, r.size, chunk):
-        c1 = min(r.size, c0 + chunk)
-        fallbacks += core.zgrid_surface(
-            A, B, el, s, r[c0:c1].copy(), e, warm, int(n_threads), out[c0:c1], Ps[c0:c1], status[c0:c1]
-        )
-        bad = np.flatnonzero(status[c0:c1])
-        if bad.size:
-            raise DesignError(
-                f"Newton-Kleinman found no stabilising CARE solution at rho = {r[c0 + bad[0]]:g}"
+    with _progress.bar(r.size, "Z grid", unit="rho", force=progress) as pb:
+        for c0 in range(0, r.size, chunk):
+            c1 = min(r.size, c0 + chunk)
+            fallbacks += core.zgrid_surface(
+                A, B, el, s, r[c0:c1].copy(), e, warm, int(n_threads), out[c0:c1], Ps[c0:c1], status[c0:c1]
             )
-        warm = Ps[c1 - 1].copy()
-        if progress:
-            print(f"\rZ grid: {c1}/{r.size} rho values", end="" if c1 < r.size else "\n", file=sys.stderr)
+            bad = np.flatnonzero(status[c0:c1])
+            if bad.size:
+                raise DesignError(
+                    f"Newton-Kleinman found no stabilising CARE solution at rho = {r[c0 + bad[0]]:g}"
+                )
+            warm = Ps[c1 - 1].copy()
+            pb.update(c1 - c0)
     return GridResult(r, e, out, sign, bx.source, Ps.reshape(-1, 6, 6), int(fallbacks))
 
 

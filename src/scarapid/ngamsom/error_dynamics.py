@@ -1,4 +1,4 @@
-"""The generated error dynamics of SPEC §5, called in batches.
+"""The generated error dynamics of Ngamsom's Eq. 2-4, called in batches.
 
 e = r - q with r = (sin t, cos t); x = (int e1, int e2, e1, e2, e1_dot,
 e2_dot); the payload m_p(t) = k_mp (sin t + 1), I_p = c_p m_p.
@@ -20,7 +20,7 @@ B_ELEMENTS = tuple((i, k) for i in (4, 5) for k in (0, 1))
 
 
 def arm(**changes):
-    """Ngamsom's arm (SPEC §5 data), payload entries unused here."""
+    """Ngamsom's arm (the paper's data, L2 = 0.30 m), payload entries unused here."""
     return model("ngamsom", **changes)
 
 

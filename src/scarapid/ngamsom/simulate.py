@@ -1,4 +1,4 @@
-"""Nonlinear closed-loop simulation of Ngamsom's example (SPEC §5, item 5), over the scenario presets.
+"""Nonlinear closed-loop simulation of Ngamsom's example (Ngamsom, Section 4), over the scenario presets.
 
 The presets ``ngamsom-case1`` and ``ngamsom-case2`` hold the full model
 M(q, m_p(t)) q_ddot + C = T_c + T_d with r = (sin t, cos t),
@@ -59,7 +59,7 @@ def check_case(case) -> int:
 
 
 def initial_state(case: int) -> np.ndarray:
-    """Initial state x(0) = (int e, e, e_dot) of case 1 or case 2 (SPEC §5).
+    """Initial state x(0) = (int e, e, e_dot) of case 1 or case 2 (Ngamsom, Section 4).
 
     Case 1: q(0) = (1.5, -1.5) rad, q_dot(0) = 0; case 2: e(0) = (0.05, 0.05) rad.
     """
@@ -219,7 +219,7 @@ def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options) ->
     Parameters
     ----------
     case : {1, 2}
-        Initial condition of SPEC §5.
+        Initial condition of Ngamsom's case 1 or 2.
     phase : {"++", "+-", "-+", "--"}
         Starting signs of joint 1's and joint 2's disturbance.
     t_end : float

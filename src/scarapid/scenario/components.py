@@ -115,7 +115,7 @@ class ArmSpec:
 # ---- references ------------------------------------------------------------------
 @dataclass(frozen=True)
 class Lspb:
-    """A straight Cartesian move with linear segments and parabolic blends (SPEC §4, Eq. 33-34)."""
+    """A straight Cartesian move with linear segments and parabolic blends (Zhang's Eq. 33-34, corrected)."""
 
     start_m: Pair = key(unit="m", doc="tip position at t = 0 (x, y)")
     end_m: Pair = key(unit="m", doc="tip position at t = t_f (x, y)")

@@ -6,7 +6,7 @@ import numpy as np
 
 from scarapid._io import figure_writer
 
-TITLE = "Ngamsom: graphical robust PID for a load-varying SCARA (SPEC §5)"
+TITLE = "Ngamsom: graphical robust PID for a load-varying SCARA"
 
 
 def _m(M, fmt="{:.3f}") -> str:
@@ -145,7 +145,7 @@ def _design_md(metrics):
     )
 
 
-def _certify_md(metrics):
+def _certify_md(metrics, lmi: bool = True):
     from scarapid.ngamsom import certify as C
     from scarapid.ngamsom import design as D
     from scarapid.ngamsom import paper
@@ -173,23 +173,31 @@ def _certify_md(metrics):
         "corners whose input matrix is singular or has the wrong sign.",
         "",
     ]
+    skipped = C.lmi_skipped(lmi)
+    if skipped:
+        metrics.setdefault("notes", []).append(f"the LMI certificate of the Ngamsom section was skipped: {skipped}")
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
-        lm = C.lmi(paper.K, mp).to_dict()
+        lm = None if skipped else C.lmi(paper.K, mp).to_dict()
         fl = C.floquet(paper.K, k_mp=mp / 2)
         fl.pop("monodromy")
-        metrics[f"lmi_{key}"] = lm
+        if lm is not None:
+            metrics[f"lmi_{key}"] = lm
         metrics[f"floquet_{key}"] = {k: fl[k] for k in ("max_multiplier_abs", "multipliers_abs", "stable")}
+        floquet = f"Floquet: largest |multiplier| over 2 pi {fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})."
+        if lm is None:
+            lines.append(f"- m_p in [0, {mp:.3f}] kg, printed K: LMI skipped ({skipped}). {floquet}")
+            continue
         lines.append(
             f"- m_p in [0, {mp:.3f}] kg, printed K: LMI (common quadratic Lyapunov function over the "
             f"hull of {lm['n_design_samples']} sampled true closed loops, Clarabel): decay rate "
             f"{lm['lmi_alpha_per_s']:.4g} 1/s, re-verified on {lm['n_verify_samples']} random samples: "
-            f"{lm['lmi_alpha_verified_per_s']:.4g} 1/s. Floquet: largest |multiplier| over 2 pi "
-            f"{fl['max_multiplier_abs']:.4g} (stable: {fl['stable']})."
+            f"{lm['lmi_alpha_verified_per_s']:.4g} 1/s. {floquet}"
         )
+    evidence = "Floquet along m_p(t)" if skipped else "LMI over the sampled hull, Floquet along m_p(t)"
     lines += [
         "",
-        "So the printed K does stabilise the true linearised loop (LMI over the sampled hull, "
-        "Floquet along m_p(t)), although Theorem 1 with the printed box cannot show it.",
+        f"So the printed K does stabilise the true linearised loop ({evidence}), although Theorem 1 with "
+        "the printed box cannot show it.",
     ]
     return "\n".join(lines)
 
@@ -299,8 +307,15 @@ def _comparison_figure(runs):
     return fig
 
 
-def section():
-    """The Ngamsom section: (markdown, metrics, files)."""
+def section(*, lmi: bool = True):
+    """The Ngamsom section: (markdown, metrics, files).
+
+    Parameters
+    ----------
+    lmi : bool
+        Compute the LMI certificate (skipped with a note when False or when
+        the ``lmi`` extra is not installed).
+    """
     metrics: dict = {}
     files: dict = {}
     parts = [
@@ -312,6 +327,6 @@ def section():
     parts.append(bmd)
     parts.append(_design_md(metrics))
     parts.append(_surface_md(files, metrics))
-    parts.append(_certify_md(metrics))
+    parts.append(_certify_md(metrics, lmi))
     parts.append(_sim_md(files, metrics))
     return "\n\n".join(parts), metrics, files

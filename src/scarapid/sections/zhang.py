@@ -1,4 +1,4 @@
-"""Zhang section: model-based PID of the Adept 550 (SPEC §4), every number computed in this run.
+"""Zhang section: model-based PID of the Adept 550 (H. Zhang, 2010), every number computed in this run.
 
 The prose takes its numbers from the run, the scenario or :mod:`scarapid.zhang.paper`.
 """

@@ -61,30 +61,54 @@ def _runner(which):
     return run
 
 
+def _preset_value(name: str):
+    """The text of the shipped preset's value of option ``name`` (read when the help is shown)."""
+
+    def text() -> str:
+        from scarapid.zhang.config import preset
+
+        section, key = TARGETS[name]
+        value = preset()[section].get(key)
+        if value is None:
+            return "not set"
+        fmt = lambda v: f"{v:g}" if isinstance(v, float) else str(v)  # noqa: E731
+        return " ".join(map(fmt, value)) if isinstance(value, list) else fmt(value)
+
+    return text
+
+
 def _add_option(p, name: str) -> None:
+    from scarapid.simulate import METHODS
+
     spec = {
-        "start": dict(nargs=2, type=float, metavar=("X", "Y"), help="path start, m"),
-        "end": dict(nargs=2, type=float, metavar=("X", "Y"), help="path end, m"),
-        "t_f": dict(flag="--t-f", type=float, help="move time, s"),
-        "t_b": dict(flag="--t-b", type=float, help="blend time, s"),
-        "v": dict(type=float, help="cruise speed along the path, m/s (instead of --t-b)"),
-        "branch": dict(type=int, choices=(1, -1), help="elbow branch +1 or -1"),
-        "method": dict(choices=("ab4", "rk4", "dopri5"), help="integration method"),
-        "dt": dict(type=float, help="fixed step, s"),
-        "formulation": dict(choices=("I", "II"), help="I (beta, beta_dot, z) or II (Eq. 36)"),
-        "convention": dict(choices=("physical", "paper"), help="model convention"),
-        "m3": dict(type=float, help="tip mass, kg"),
-        "N": dict(type=int, help="evaluation points of J"),
-        "threads": dict(type=int, help="threads for batch simulations"),
+        "start": dict(nargs=2, type=float, metavar=("X", "Y"), help="path start (x, y), m"),
+        "end": dict(nargs=2, type=float, metavar=("X", "Y"), help="path end (x, y), m"),
+        "t_f": dict(flag="--t-f", type=float, metavar="S", help="move time t_f, s"),
+        "t_b": dict(flag="--t-b", type=float, metavar="S", help="blend time t_b of Eq. 33-34, s (or --v)"),
+        "v": dict(type=float, metavar="M_PER_S", help="cruise speed along the path, m/s (instead of --t-b)"),
+        "branch": dict(type=int, choices=(1, -1), help="elbow branch of the inverse kinematics, +1 or -1"),
+        "method": dict(choices=tuple(METHODS), help="integration method (the paper integrates with ab4)"),
+        "dt": dict(type=float, metavar="S", help="step of the fixed-step methods, s"),
+        "formulation": dict(choices=("I", "II"), help="I: states (beta, beta_dot, z); II: Eq. 36"),
+        "convention": dict(choices=("physical", "paper"),
+                           help="physical (I = mL^2/12, no gravity) or paper (Eq. 21-22: 7/12, in-plane gravity)"),
+        "m3": dict(type=float, metavar="KG", help="tip mass m3, kg"),
+        "N": dict(type=int, help="evaluation points N of J = (1/2N) sum e'e"),
+        "threads": dict(type=int, help="threads of the batch simulations"),
     }[name]
     flag = spec.pop("flag", f"--{name}")
-    p.add_argument(flag, dest=name, **spec)
+    action = p.add_argument(flag, dest=name, **spec)
+    action.default_from = _preset_value(name)
 
 
 def register(subparsers, common) -> None:
     """Add ``zhang`` with its four commands."""
-    z = subparsers.add_parser("zhang", help="Zhang's model-based PID for the Adept 550 (Zhang 2010)")
-    zs = z.add_subparsers(dest="zhang_command", required=True)
+    desc = ("H. Zhang, \"PID Controller Design for a Nonlinear Motion Control Based on Modelling the Dynamics of "
+            "Adept 550 Robot\" (2010): the Eq. 29 design, the coupled closed loop, the load study and a tuner. "
+            "Defaults are the shipped preset's (scarapid/zhang/preset.toml and the zhang scenario preset).")
+    z = subparsers.add_parser("zhang", help="Zhang's model-based PID for the Adept 550 (Zhang 2010)",
+                              description=desc)
+    zs = z.add_subparsers(dest="zhang_command", required=True, metavar="COMMAND")
     helps = {
         "design": "Eq. 29 gains, back-out, transfer functions, step metrics, root locus",
         "simulate": "simulate the coupled closed loop and evaluate it against the requirement",
@@ -92,15 +116,16 @@ def register(subparsers, common) -> None:
         "tune": "search (p, zeta, omega_n) per joint for the largest requirement margin",
     }
     for name, hlp in helps.items():
-        p = zs.add_parser(name, parents=[common], help=hlp, description=hlp)
-        p.add_argument("--config", help="TOML file overriding the shipped preset")
+        p = zs.add_parser(name, parents=[common], help=hlp, description=f"{hlp} (Zhang 2010)")
+        p.add_argument("--config", metavar="FILE",
+                       help="TOML file overriding the shipped preset (default: the shipped preset.toml)")
         p.add_argument(
             "--set",
             action="append",
             metavar="SECTION.KEY=VALUE",
-            help="override one config field (TOML value), e.g. --set pid.KP=[9,4]",
+            help="override one config field (TOML value), e.g. --set pid.KP=[9,4]; repeatable (default: none)",
         )
-        p.add_argument("--out", help="directory for figures and JSON (written only on success)")
+        p.add_argument("--out", help="directory for figures and JSON, written all or nothing (default: print only)")
         for opt in OPTIONS[name]:
             _add_option(p, opt)
         p.set_defaults(func=_runner(name))

@@ -1,4 +1,4 @@
-"""Drive and PID design per joint (SPEC §4, Eq. 24-29).
+"""Drive and PID design per joint (Zhang, Eq. 24-29).
 
 Per joint k, in link coordinates: J_eff,k beta_ddot + B_eff,k beta_dot = u_k - r^2 d_k
 with u_k = K_P e + K_D e_dot + K_I integral(e). Pole placement (Eq. 29) puts the

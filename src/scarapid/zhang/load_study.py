@@ -1,4 +1,4 @@
-"""Load study (SPEC §4): with fixed gains, how the tip mass m3 degrades and destabilises the loop.
+"""Load study: with fixed gains, how the tip mass m3 degrades and destabilises the loop (Zhang observes it).
 
 Three estimates of the critical m3, all on a scenario with the drive-level PID:
 
@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
+from scarapid import _progress
 from scarapid._optional import require
 from scarapid.errors import ParameterError
 from scarapid.kernels import as_matrix, evaluate
@@ -197,11 +198,16 @@ def scan(sc: Scenario, m3: np.ndarray, t_samples: np.ndarray, n_threads: int = 1
 def study(sc: Scenario, *, m3_max: float, n_m3: int, n_path_samples: int, hold: float, tol: float, n_threads: int = 1):
     """Everything the load study reports."""
     t_s = path_samples(sc, n_path_samples)
-    return {
-        "routh": routh_critical_m3(sc),
-        "linear_per_sample": linear_critical_m3(sc, t_s, m3_max),
-        "linear_at_rest": float(linear_critical_m3(sc, np.array([rest_time(sc)]), m3_max)[0]),
-        "t_samples": t_s,
-        "nonlinear": nonlinear_critical_m3(sc, m3_max, hold, tol, n_threads),
-        "scan": scan(sc, np.linspace(0.0, m3_max, n_m3), t_s, n_threads),
-    }
+    with _progress.bar(3, "load study", unit="part") as pb:
+        out = {"routh": routh_critical_m3(sc), "t_samples": t_s}
+        pb.set_postfix_str("coupled linearisation")
+        out["linear_per_sample"] = linear_critical_m3(sc, t_s, m3_max)
+        out["linear_at_rest"] = float(linear_critical_m3(sc, np.array([rest_time(sc)]), m3_max)[0])
+        pb.update(1)
+        pb.set_postfix_str("nonlinear bisection")
+        out["nonlinear"] = nonlinear_critical_m3(sc, m3_max, hold, tol, n_threads)
+        pb.update(1)
+        pb.set_postfix_str("scan over m3")
+        out["scan"] = scan(sc, np.linspace(0.0, m3_max, n_m3), t_s, n_threads)
+        pb.update(1)
+    return {k: out[k] for k in ("routh", "linear_per_sample", "linear_at_rest", "t_samples", "nonlinear", "scan")}

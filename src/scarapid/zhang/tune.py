@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import differential_evolution
 
+from scarapid import _progress
 from scarapid.errors import DesignError, ParameterError
 from scarapid.scenario import Scenario, run_batch
 from scarapid.zhang.drive import Gains, J_eff_of, PoleDesign, drive_of
@@ -139,18 +140,24 @@ def tune(
     """
     obj = _Objective(sc, bounds, n_threads)
     t0 = time.perf_counter()
-    res = differential_evolution(
-        obj,
-        bounds.box(),
-        vectorized=True,
-        updating="deferred",
-        seed=seed,
-        popsize=popsize,
-        maxiter=maxiter,
-        polish=False,
-        tol=0.0,
-        atol=0.0,
-    )
+    with _progress.bar(maxiter, "tuner", unit="generation") as pb:
+
+        def generation_done(intermediate_result) -> None:  # returns None: never stops the search
+            pb.update(1)
+
+        res = differential_evolution(
+            obj,
+            bounds.box(),
+            vectorized=True,
+            updating="deferred",
+            seed=seed,
+            popsize=popsize,
+            maxiter=maxiter,
+            polish=False,
+            tol=0.0,
+            atol=0.0,
+            callback=generation_done,
+        )
     wall = time.perf_counter() - t0
     X = res.x.reshape(1, -1)
     score, m = obj.margins(X)
