@@ -111,7 +111,7 @@ def test_ab4_at_10ms_is_reported_as_diverged(preset):
 
 def test_preset_uses_the_printed_gains_and_is_evaluated(preset):
     s = preset
-    assert gains_of(s).as_dict() == {"KP": [9.003, 3.937], "KI": [72.997, 31.917], "KD": [0.302, 0.076]}
+    assert gains_of(s).to_dict() == {"KP": [9.003, 3.937], "KI": [72.997, 31.917], "KD": [0.302, 0.076]}
     run = s.run()
     # J and |e(t_f)| recomputed from the error samples by hand
     e = e_mm(run)

@@ -6,6 +6,8 @@ The public API::
     arm.mass_matrix([0.1, 0.5])                   # compiled, batched kernels
     res = arm.simulate(t, x0, tau=[0, 0])         # compiled integrators
     scarapid.simulate("zhang_rhs", t, x0, arm, u=[0, 0], method="ab4", dt=1e-3)
+    res.to_control()                              # control.TimeResponseData, named signals
+    scarapid.control.arm_system(arm)              # control.NonlinearIOSystem (imported on first use)
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -27,6 +29,16 @@ from scarapid.model import Arm, model, model_names
 from scarapid.scenario import BatchScenarioResult, Scenario, ScenarioResult, load_scenario, run_batch
 from scarapid.scenario.presets import describe as presets
 from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
+
+
+def __getattr__(name: str):
+    """``scarapid.control`` is imported on first use (it needs python-control)."""
+    if name == "control":
+        import importlib
+
+        return importlib.import_module("scarapid.control")
+    raise AttributeError(f"module 'scarapid' has no attribute {name!r}")
+
 
 try:
     __version__ = version("scarapid")

@@ -272,7 +272,27 @@ class Arm:
         from scarapid.simulate import simulate
 
         names = [*self.coordinates, *(f"{c}_dot" for c in self.coordinates)]
-        return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=names, **options)
+        return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=names,
+                        input_names=["tau1", "tau2"], **options)  # fmt: skip
+
+    # ---- python-control ------------------------------------------------
+    def linearize(self, q, qd, tau=(0.0, 0.0)):
+        """The arm linearised about (q, qd, tau) as a named ``control.StateSpace``.
+
+        See :func:`scarapid.control.linearize`.
+
+        Parameters
+        ----------
+        q : array_like, shape (2,)
+            Joint angles, rad.
+        qd : array_like, shape (2,)
+            Joint rates, rad/s.
+        tau : array_like, shape (2,)
+            Joint torques, N*m (default: 0).
+        """
+        from scarapid.control import linearize
+
+        return linearize(self, q, qd, tau)
 
 
 def _mm(d: float) -> str:

@@ -1,8 +1,10 @@
 """Simulation of any generated right-hand side f(t, x, [u], p) in compiled code.
 
 Conventions: ``timepts`` are the output times, the state has shape
-(n_times, n_states) (the transpose of python-control's (n_states, n_times)),
-batches add a leading axis. The input u is piecewise constant: one value, or
+(n_times, n_states), time along the first axis, and batches add a leading
+axis. python-control orients signals the other way, (n_states, n_times):
+:meth:`SimulationResult.to_control` returns a ``control.TimeResponseData``
+in its orientation. The input u is piecewise constant: one value, or
 one row per segment between ``breakpoints``; every breakpoint restarts the
 integrator.
 
@@ -154,6 +156,11 @@ class SimulationResult:
         Derived signals computed from the states (name -> array).
     digest : str
         Manifest digest of the generated code that produced the result.
+    u : ndarray, shape (n_times, nu), or None
+        The piecewise-constant input at the output times (at a breakpoint,
+        the value of the segment that starts there).
+    input_names : list of str
+        Names of the inputs.
     """
 
     t: np.ndarray
@@ -165,6 +172,37 @@ class SimulationResult:
     stats: dict
     outputs: dict = field(default_factory=dict)
     digest: str = DIGEST
+    u: np.ndarray | None = None
+    input_names: list = field(default_factory=list)
+
+    def to_control(self):
+        """The response as ``control.TimeResponseData`` (signals first, time last; named signals).
+
+        States and outputs are the integrated state, inputs the input at the
+        output times; see :func:`scarapid.control.time_response`.
+        """
+        from scarapid.control import time_response
+
+        return time_response(self)
+
+    def to_pandas(self):
+        """The response as a ``pandas.DataFrame``: one row per output time (index ``t_s``).
+
+        Columns are the states, then the inputs; needs pandas (the ``pandas``
+        extra).
+        """
+        from scarapid._tables import simulation_frame
+
+        return simulation_frame(self)
+
+    def to_dict(self) -> dict:
+        """JSON-safe: times (s), states, inputs, names, rhs, method, parameters, stats and digest."""
+        from scarapid._io import jsonable
+
+        return jsonable({"t_s": self.t, "x": self.x, "state_names": self.state_names, "u": self.u,
+                         "input_names": self.input_names, "rhs": self.rhs, "method": self.method,
+                         "params": self.params, "stats": self.stats, "outputs": self.outputs,
+                         "digest": self.digest})  # fmt: skip
 
     def plot(self, ax=None, states=None):
         """Plot states against time; returns the matplotlib Axes.
@@ -203,6 +241,24 @@ class BatchResult:
     def ok(self) -> np.ndarray:
         """True for every run that succeeded."""
         return self.status == 0
+
+    def to_dict(self, signals: bool = True) -> dict:
+        """JSON-safe: times (s), states (NaN as null), status, failures, step statistics, rhs and digest.
+
+        Parameters
+        ----------
+        signals : bool
+            Include the states ``x`` (n_sims, n_times, n_states) as lists.
+        """
+        from scarapid._io import jsonable
+
+        out = {"t_s": self.t, "rhs": self.rhs, "method": self.method, "status": self.status,
+               "failures": {str(k): v for k, v in self.failures.items()},
+               "stats": [{"n_steps": int(r[1]), "n_rejected": int(r[2]), "n_feval": int(r[3])} for r in self.stats],
+               "digest": self.digest}  # fmt: skip
+        if signals:
+            out["x"] = self.x
+        return jsonable(out)
 
 
 @dataclass(frozen=True)
@@ -359,6 +415,7 @@ def simulate(
     state_names=None,
     options: SimOptions | None = None,
     jump: str | None = None,
+    input_names=None,
 ) -> SimulationResult:
     """Integrate a generated right-hand side over ``timepts``.
 
@@ -399,6 +456,8 @@ def simulate(
     jump : str, optional
         A generated jump map g(t, x, u, p) -> x applied at t0 and at every breakpoint (the sample
         update of a digital controller).
+    input_names : list of str, optional
+        Labels for the inputs (default: u0, u1, ...).
 
     Returns
     -------
@@ -424,6 +483,7 @@ def simulate(
     if stats[0, 0] != 0:
         raise IntegrationError(_message(plan, stats[0]))
     names = list(state_names) if state_names is not None else [f"x{i}" for i in range(plan.nx)]
+    seg = np.searchsorted(plan.breaks, plan.timepts, side="right")
     return SimulationResult(
         t=plan.timepts,
         x=X[0],
@@ -432,6 +492,8 @@ def simulate(
         params=dict(zip(sig.params, p[0].tolist())),
         state_names=names,
         stats={"n_steps": int(stats[0, 1]), "n_rejected": int(stats[0, 2]), "n_feval": int(stats[0, 3])},
+        u=uu[0].reshape(-1, plan.nu)[seg] if plan.nu else None,
+        input_names=list(input_names) if input_names is not None else [f"u{i}" for i in range(plan.nu)],
     )
 
 

@@ -132,7 +132,8 @@ class Path:
             "branch": float(self.branch),
         }
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
+        """JSON-safe: start and end (m), t_f and t_b (s), the cruise speed (m/s) and the elbow branch."""
         return {
             "start_m": self.start.tolist(),
             "end_m": self.end.tolist(),

@@ -43,6 +43,13 @@ class Box:
     mp_max: float | None = None
     bounds: object = field(default=None, repr=False)
 
+    def to_dict(self) -> dict:
+        """JSON-safe: nominal A and B of the error dynamics (SI), the uncertain elements, source, m_p,max (kg)."""
+        from scarapid._io import jsonable
+
+        return jsonable({"A": self.A, "B": self.B, "elems": self.elems, "source": self.source,
+                         "mp_max_kg": self.mp_max})  # fmt: skip
+
 
 def _structure(Astar, Bstar) -> tuple[np.ndarray, np.ndarray]:
     A = np.zeros((6, 6))

@@ -178,6 +178,22 @@ class ClosedLoop:
         """Tracking error e = r - q, rad."""
         return self.x[:, 2:4]
 
+    def to_dict(self, signals: bool = False) -> dict:
+        """JSON-safe: what was run, the paper's metrics and (optionally) the signals.
+
+        Parameters
+        ----------
+        signals : bool
+            Include t (s), x, T_c, T_d (N*m) and m_p (kg) as lists (large).
+        """
+        from scarapid._io import jsonable
+
+        out = {"controller": self.controller, "case": self.case, "phase": self.phase, "method": self.method,
+               "t_end_s": self.t_end, "stats": self.stats, "metrics": self.metrics()}  # fmt: skip
+        if signals:
+            out["signals"] = {"t_s": self.t, "x": self.x, "Tc_Nm": self.Tc, "Td_Nm": self.Td, "mp_kg": self.mp}
+        return jsonable(out)
+
     def metrics(self, t_end: float | None = None) -> dict:
         """The paper's metrics on t <= t_end (s; default: the run's horizon)."""
         t_end = self.t_end if t_end is None else t_end

@@ -376,6 +376,26 @@ class Scenario:
             raise IntegrationError(res.failures[0])
         return res.results[0]
 
+    def linearize(self, t=0.0, *, x=None, u=None):
+        """The coupled closed loop linearised about exact tracking, as a named ``control.StateSpace``.
+
+        At time ``t`` along the reference (a time after a Cartesian move: at
+        rest at its end pose), or along it for an array of times (a list of
+        systems); see :func:`scarapid.control.closed_loop_linearization`.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) along the reference, s (default: 0).
+        x : array_like, optional
+            State(s) in the loop's own layout (default: exact tracking).
+        u : array_like, optional
+            Disturbance torque (2,), N*m (default: 0).
+        """
+        from scarapid.control import closed_loop_linearization
+
+        return closed_loop_linearization(self, t, x=x, u=u)
+
     def __repr__(self) -> str:
         c = self.controller
         return (

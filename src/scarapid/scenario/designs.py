@@ -115,6 +115,13 @@ class ErrorBounds:
     maximum: np.ndarray
     refinement: float
 
+    def to_dict(self) -> dict:
+        """JSON-safe: the window (s), the payload range (kg), the extremes and the largest refinement."""
+        from scarapid._io import jsonable
+
+        return jsonable({"window_s": self.window_s, "mp_range_kg": self.mp_range_kg, "minimum": self.minimum,
+                         "maximum": self.maximum, "refinement": self.refinement})  # fmt: skip
+
     def box(self):
         """The uncertain model (nominal = minimum, width = range; zero-width elements are certain)."""
         from scarapid.ngamsom.design import Box

@@ -187,6 +187,26 @@ class ScenarioResult:
             out["signals"] = {"t_s": self.t, **{k: v for k, v in self.signals.items() if v is not None}}
         return jsonable(out)
 
+    def to_control(self):
+        """The run as ``control.TimeResponseData`` (signals first, time last; named signals).
+
+        States are the loop's own, inputs the disturbance T_d1, T_d2 (N*m),
+        outputs q, qd, q_ref, e, tau, the tip and the payload; see
+        :func:`scarapid.control.time_response`.
+        """
+        from scarapid.control import time_response
+
+        return time_response(self)
+
+    def to_pandas(self):
+        """The signals as a ``pandas.DataFrame``: one row per output time (index ``t_s``), unit-suffixed columns.
+
+        Needs pandas (the ``pandas`` extra).
+        """
+        from scarapid._tables import scenario_frame
+
+        return scenario_frame(self)
+
     def plot(self, axes=None):
         """Tracking error (mm for Cartesian references, else rad) and torque against time; returns the Axes.
 
@@ -289,6 +309,15 @@ class BatchScenarioResult:
         for r in self.results:
             keys += [k for k, v in r.metrics.items() if k not in keys and not isinstance(v, dict)]
         return {k: [r.metrics.get(k) for r in self.results] for k in keys}
+
+    def to_pandas(self):
+        """The metrics as a ``pandas.DataFrame``, one row per run (per-joint metrics split into _1, _2 columns).
+
+        Needs pandas (the ``pandas`` extra).
+        """
+        from scarapid._tables import batch_frame
+
+        return batch_frame(self)
 
     def to_dict(self) -> dict:
         """JSON-safe: metrics per run, status and failures."""

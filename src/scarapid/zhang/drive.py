@@ -43,7 +43,8 @@ class Gains:
         """Validated gains (every entry finite and > 0)."""
         return cls(_pair(KP, "K_P [N*m/rad]"), _pair(KI, "K_I [N*m/(rad*s)]"), _pair(KD, "K_D [N*m*s/rad]"))
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
+        """JSON-safe: the gains per joint (K_P N*m/rad, K_I N*m/(rad*s), K_D N*m*s/rad)."""
         return {"KP": self.KP.tolist(), "KI": self.KI.tolist(), "KD": self.KD.tolist()}
 
 
@@ -64,7 +65,8 @@ class PoleDesign:
         pair = -z * w + 1j * w * np.sqrt(complex(1 - z * z))
         return np.array([-self.p[k], pair, np.conj(pair)])
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
+        """JSON-safe: p (1/s), zeta and omega_n (rad/s) per joint."""
         return {"p": self.p.tolist(), "zeta": self.zeta.tolist(), "omega_n": self.omega_n.tolist()}
 
 
@@ -169,8 +171,18 @@ class Drive:
     B_eff: np.ndarray
 
     def J_eff(self, D_diag) -> np.ndarray:
-        """Effective inertia J_eff,k = J_m + r^2 D_kk, kg*m^2."""
+        """Effective inertia J_eff,k = J_m + r^2 D_kk, kg*m^2.
+
+        Parameters
+        ----------
+        D_diag : array_like
+            Mass-matrix diagonal D_kk, kg*m^2.
+        """
         return self.J_m + self.r**2 * np.asarray(D_diag, dtype=float)
+
+    def to_dict(self) -> dict:
+        """JSON-safe: J_m (kg*m^2), the gear ratio r and B_eff per joint (N*m*s/rad)."""
+        return {"J_m_kg_m2": float(self.J_m), "r": float(self.r), "B_eff_Nm_s_rad": np.asarray(self.B_eff).tolist()}
 
 
 def mass_diagonal(arm) -> np.ndarray:
@@ -238,28 +250,36 @@ def transfer_functions(J_eff, B_eff, gains: Gains, r: float, k: int):
     """Joint k closed loop (Eq. 27 corrected) as transfer functions.
 
     Returns (reference -> angle, disturbance -> angle), each a
-    ``control.TransferFunction``:
+    ``control.TransferFunction`` with named signals (joint k = 1, 2):
 
     Theta_m = [(K_D s^2 + K_P s + K_I) Theta^d - r s D(s)] / [J s^3 + (B + K_D) s^2 + K_P s + K_I]
-    (motor-side angles; the same ratio holds for beta = r theta_m).
+    (motor-side angles; the same ratio holds for beta = r theta_m). The
+    reference transfer function maps ``beta_d_k`` (rad) to ``beta_k`` (rad),
+    the disturbance one the coupling torque ``d_k`` (N*m) to the motor angle
+    ``theta_m_k`` (rad).
     """
     control = require("control")
 
     den = characteristic(J_eff, B_eff, gains, k)
-    ref = control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], den)
-    dist = control.tf([-r, 0.0], den)
+    j = k + 1
+    ref = control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], den, inputs=f"beta_d_{j}", outputs=f"beta_{j}",
+                     name=f"joint{j}_reference")  # fmt: skip
+    dist = control.tf([-r, 0.0], den, inputs=f"d_{j}", outputs=f"theta_m_{j}", name=f"joint{j}_disturbance")
     return ref, dist
 
 
 def loop_transfer(J_eff, B_eff, gains: Gains, k: int):
     """Open loop of the root locus (Fig. 9) for joint k.
 
-    C(s) G(s) = (K_D s^2 + K_P s + K_I) / (s^2 (J s + B)).
+    C(s) G(s) = (K_D s^2 + K_P s + K_I) / (s^2 (J s + B)), from the motor-side
+    error ``e_k`` (rad) to the motor angle ``theta_m_k`` (rad).
     """
     control = require("control")
 
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
-    return control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], [J[k], B[k], 0.0, 0.0])
+    j = k + 1
+    return control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], [J[k], B[k], 0.0, 0.0], inputs=f"e_{j}",
+                      outputs=f"theta_m_{j}", name=f"joint{j}_loop")  # fmt: skip
 
 
 def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:

@@ -20,9 +20,7 @@ from scipy.optimize import brentq
 from scarapid import _progress
 from scarapid._optional import require
 from scarapid.errors import ParameterError
-from scarapid.kernels import as_matrix, evaluate
-from scarapid.scenario import Scenario, run_batch
-from scarapid.scenario.loops import closed_loop_entry
+from scarapid.scenario import Scenario, linear, run_batch
 from scarapid.zhang.drive import J_eff_of, drive_of, gains_of, mass_diagonal, transfer_functions
 
 #: joint error (rad) still present at the end of the hold that counts as lost tracking
@@ -74,19 +72,16 @@ def reference_state(sc: Scenario, t: np.ndarray) -> np.ndarray:
     balances gravity). Linearising about a state that is not consistent with
     the loop (z = 0 under gravity) would be wrong.
     """
-    plan = sc.plan
-    t = np.ascontiguousarray(np.atleast_1d(t), dtype=float).reshape(-1, 1)
-    name = closed_loop_entry(plan.rhs)["tracking_state"]
-    return evaluate(name, t, np.zeros((1, 2)), plan.p.reshape(1, -1))[0]
+    return linear.tracking_state(sc, t)
 
 
 def max_real_eig(sc: Scenario, m3: float, t: np.ndarray) -> np.ndarray:
-    """Largest eigenvalue real part of (I) along exact tracking, 1/s."""
-    s = with_m3(sc, m3)
-    t = np.ascontiguousarray(np.atleast_1d(t), dtype=float).reshape(-1, 1)
-    x = reference_state(s, t)
-    jac = closed_loop_entry(s.plan.rhs)["jac_x"]
-    A = as_matrix(evaluate(jac, t, x, np.zeros((1, 2)), s.plan.p.reshape(1, -1))[0], (6, 6))
+    """Largest eigenvalue real part of (I) along exact tracking, 1/s.
+
+    The coupled closed-loop linearisation of :mod:`scarapid.scenario.linear`
+    (the same as ``scarapid.control.closed_loop_linearization``) at each time.
+    """
+    A, _ = linear.jacobians(with_m3(sc, m3), t, inputs=False)
     return np.max(np.linalg.eigvals(A).real, axis=1)
 
 

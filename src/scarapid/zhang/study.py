@@ -44,15 +44,15 @@ def design(cfg: dict) -> CommandResult:
     joints = DR.joint_report(J, B, g, dr.r)
     data = jsonable(
         {
-            "design": dsg.as_dict(),
+            "design": dsg.to_dict(),
             "J_eff_kg_m2": J,
             "B_eff": B,
             "J_m_kg_m2": dr.J_m,
             "r": dr.r,
-            "gains": g.as_dict(),
+            "gains": g.to_dict(),
             "printed_gains": paper.PRINTED_GAINS,
             "rel_diff_vs_printed": rel,
-            "back_out_design": back.as_dict(),
+            "back_out_design": back.to_dict(),
             "back_out_from_printed": {"J_eff_kg_m2": J_back, "B_eff": B_back, "J_eff_KP_vs_KI_mismatch": mismatch},
             "joints": joints,
         }
@@ -87,7 +87,7 @@ def run_summary(run) -> dict:
     opts = sc.simulation
     return jsonable(
         {
-            "gains": DR.gains_of(sc).as_dict(),
+            "gains": DR.gains_of(sc).to_dict(),
             "e_tf_mm": m["e_tf_mm"],
             "J_mm2": m["J_mm2"],
             "max_e_mm": m["max_e_mm"],
@@ -100,7 +100,7 @@ def run_summary(run) -> dict:
             "convention": sc.arm.convention,
             "m3_kg": sc.payload.law(sc)[0],
             **_drive_summary(sc),
-            "path": sc.reference.path().as_dict(),
+            "path": sc.reference.path().to_dict(),
             "stats": run.stats,
         }
     )
@@ -181,8 +181,8 @@ def tune_cmd(cfg: dict) -> CommandResult:
     v = r["verify_dopri5"]
     data = jsonable(
         {
-            "design": r["design"].as_dict(),
-            "gains": r["gains"].as_dict(),
+            "design": r["design"].to_dict(),
+            "gains": r["gains"].to_dict(),
             "margin": r["margin"],
             "e_tf_mm": v["e_tf_mm"],
             "J_mm2": v["J_mm2"],
