@@ -103,7 +103,13 @@ def _overrides(assignments) -> dict:
 
 
 def add_scenario_args(p) -> None:
-    """The arguments of a command that takes one scenario: a file or ``--preset``, ``--set``, ``--out``."""
+    """The arguments of a command that takes one scenario: a file or ``--preset``, ``--set``, ``--out``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    """
     from scarapid.scenario.presets import describe
 
     p.add_argument("scenario", nargs="?", help="scenario file (.toml); give it or --preset")
@@ -117,7 +123,13 @@ def add_scenario_args(p) -> None:
 
 
 def load_scenario_args(args):
-    """The scenario that :func:`add_scenario_args`' arguments name, overrides applied."""
+    """The scenario that :func:`add_scenario_args`' arguments name, overrides applied.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of a command built with :func:`add_scenario_args`.
+    """
     from scarapid.errors import ParameterError
     from scarapid.scenario import load_scenario
 

@@ -67,17 +67,35 @@ def key(
 
 # ---- range checks ---------------------------------------------------------------
 def positive(v) -> str | None:
-    """Every entry > 0."""
+    """Every entry > 0.
+
+    Parameters
+    ----------
+    v : number or list of numbers
+        The value to check.
+    """
     return None if all(x > 0 for x in _flat(v)) else "must be > 0"
 
 
 def nonnegative(v) -> str | None:
-    """Every entry >= 0."""
+    """Every entry >= 0.
+
+    Parameters
+    ----------
+    v : number or list of numbers
+        The value to check.
+    """
     return None if all(x >= 0 for x in _flat(v)) else "must be >= 0"
 
 
 def signs(v) -> str | None:
-    """Every entry +1 or -1."""
+    """Every entry +1 or -1.
+
+    Parameters
+    ----------
+    v : list of numbers
+        The value to check.
+    """
     return None if all(x in (1, -1) for x in _flat(v)) else "must be +1 or -1"
 
 
@@ -211,7 +229,13 @@ def _show(v) -> str:
 
 
 def to_table(obj) -> dict:
-    """The TOML table of a section instance (absent optional keys omitted)."""
+    """The TOML table of a section instance (absent optional keys omitted).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        A section of a configuration or scenario.
+    """
     out = {}
     for name in fields_of(type(obj)):
         v = getattr(obj, name)
@@ -250,7 +274,13 @@ _PATH = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\.([A-Za-z_][A-Za-z0-9_]*)((?:\[\d
 
 
 def parse_path(text: str) -> tuple[str, str, tuple[int, ...]]:
-    """``"section.key[i][j]"`` -> (section, key, (i, j))."""
+    """``"section.key[i][j]"`` -> (section, key, (i, j)).
+
+    Parameters
+    ----------
+    text : str
+        The address, e.g. ``"controller.K[0][1]"``.
+    """
     m = _PATH.match(text.strip())
     if not m:
         raise ParameterError(f"expected SECTION.KEY or SECTION.KEY[i], got {text!r}")
@@ -259,7 +289,13 @@ def parse_path(text: str) -> tuple[str, str, tuple[int, ...]]:
 
 
 def parse_assignment(text: str) -> tuple[str, object]:
-    """``"section.key=value"`` (value in TOML syntax) -> ("section.key", value)."""
+    """``"section.key=value"`` (value in TOML syntax) -> ("section.key", value).
+
+    Parameters
+    ----------
+    text : str
+        The assignment, e.g. ``"payload.mass_kg=3.0"``.
+    """
     if "=" not in text:
         raise ParameterError(f"--set needs SECTION.KEY=VALUE, got {text!r}")
     lhs, rhs = text.split("=", 1)
@@ -278,6 +314,11 @@ def apply(document: Mapping, overrides: Mapping, source: str = "override") -> di
     ``overrides`` maps ``"section.key"`` (or ``"section.key[i]"``) to values,
     or a section name to a table of keys. Setting ``kind`` of a section
     replaces the section (keys of another kind do not carry over).
+
+    Parameters
+    ----------
+    source : str
+        Where the overrides come from, for error messages.
     """
     doc = copy.deepcopy(dict(document))
     items: list[tuple[str, object]] = []

@@ -31,7 +31,10 @@ class IntegrationError(ScarapidError, RuntimeError):
 
 
 class DesignError(ScarapidError, ValueError):
-    """A controller design has no valid solution (e.g. no stabilising Riccati solution)."""
+    """A controller design has no valid solution.
+
+    A controller design has no valid solution (e.g. no stabilising Riccati solution).
+    """
 
 
 class StaleBuildError(ScarapidError, ImportError):
@@ -39,4 +42,7 @@ class StaleBuildError(ScarapidError, ImportError):
 
 
 class MissingDependencyError(ScarapidError, ImportError):
-    """An optional package a feature needs is not installed (the message names it and its extra)."""
+    """An optional package a feature needs is not installed.
+
+    An optional package a feature needs is not installed (the message names it and its extra).
+    """

@@ -25,10 +25,24 @@ class Signature:
     params: tuple[str, ...]
 
     def size_in(self, i: int) -> int:
+        """Number of entries of input ``i`` (rows x columns).
+
+        Parameters
+        ----------
+        i : int
+            Position of the input.
+        """
         r, c = self.inputs[i][1]
         return r * c
 
     def size_out(self, i: int) -> int:
+        """Number of entries of output ``i`` (rows x columns).
+
+        Parameters
+        ----------
+        i : int
+            Position of the output.
+        """
         r, c = self.outputs[i][1]
         return r * c
 
@@ -95,6 +109,11 @@ def pack_params(sig: Signature, params) -> np.ndarray:
     the declared length. Every value must be a finite real inside its
     declared domain (masses and lengths positive, inertias nonnegative, ...),
     checked as :func:`scarapid.model` checks them.
+
+    Parameters
+    ----------
+    params : Arm, mapping or array_like
+        The parameter values (all of them, by name or in declared order).
     """
     names = sig.params
     values = getattr(params, "params", params)  # an Arm carries its values as ``params``
@@ -147,7 +166,15 @@ def _in_domains(sig: Signature, vec: np.ndarray) -> bool:
 
 
 def check_param_rows(sig: Signature, rows: np.ndarray) -> None:
-    """:func:`check_params` for every row of an (n, n_params) array, vectorised."""
+    """:func:`check_params` for every row of an (n, n_params) array, vectorised.
+
+    Parameters
+    ----------
+    sig : Signature
+        The function's signature.
+    rows : ndarray, shape (n, n_params)
+        Parameter vectors in declared order.
+    """
     decl = declarations(sig.model)
     for j, name in enumerate(sig.params):
         d = decl.get(name)
@@ -223,6 +250,14 @@ def _evaluate(sig: Signature, args: list[np.ndarray], outs: list[np.ndarray], n_
 
 
 def as_matrix(flat: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """(n, rows*cols) column-major blocks -> (n, rows, cols) C-ordered array."""
+    """(n, rows*cols) column-major blocks -> (n, rows, cols) C-ordered array.
+
+    Parameters
+    ----------
+    flat : ndarray, shape (n, rows * cols)
+        Column-major matrices, one per row.
+    shape : tuple of int
+        (rows, cols) of one matrix.
+    """
     r, c = shape
     return np.ascontiguousarray(flat.reshape(-1, c, r).transpose(0, 2, 1))

@@ -309,7 +309,13 @@ def conventions(name: str) -> tuple[str, ...]:
 
 
 def resolve_params(name: str, convention: str, given: dict[str, float]) -> dict[str, float]:
-    """Preset values, then the derived defaults of ``convention``, then ``given``."""
+    """Preset values, then the derived defaults of ``convention``, then ``given``.
+
+    Parameters
+    ----------
+    name : str
+        The model's name (``zhang`` or ``ngamsom``).
+    """
     spec = manifest()["models"][name]
     values = dict(spec["presets"][convention])
     values.update(given)

@@ -14,7 +14,17 @@ def _axes(ax):
 
 
 def time_response_plot(result, ax=None, states=None):
-    """States of a SimulationResult against time (s)."""
+    """States of a SimulationResult against time (s).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The simulation.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    states : list of str, optional
+        Names of the states to draw (default: all).
+    """
     ax = _axes(ax)
     idx = range(result.x.shape[1]) if states is None else [result.state_names.index(s) for s in states]
     for i in idx:
@@ -28,7 +38,15 @@ def time_response_plot(result, ax=None, states=None):
 
 
 def scenario_plot(result, axes=None):
-    """Tracking error and actuator torque of a ScenarioResult against time; returns the two Axes."""
+    """Tracking error and actuator torque of a ScenarioResult against time; returns the two Axes.
+
+    Parameters
+    ----------
+    result : ScenarioResult
+        A run with its signals.
+    axes : sequence of two matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    """
     import matplotlib.pyplot as plt
 
     if axes is None:

@@ -121,7 +121,15 @@ class SimOptions:
 
 
 def resolve_options(options: SimOptions | None, **keywords) -> SimOptions:
-    """``options``, or the options the keyword arguments describe (not both)."""
+    """``options``, or the options the keyword arguments describe (not both).
+
+    Parameters
+    ----------
+    options : SimOptions or None
+        All options at once.
+    **keywords : keyword arguments
+        The options one by one (None: not given).
+    """
     given = {k: v for k, v in keywords.items() if v is not None}
     if options is None:
         return SimOptions(**given)

@@ -107,6 +107,7 @@ class Path:
 
     @property
     def length(self) -> float:
+        """Length of the straight move, m."""
         return float(np.hypot(*(self.end - self.start)))
 
     @property
@@ -144,7 +145,13 @@ class Path:
         }
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, velocity, acceleration (n, 2) from the corrected per-axis formulas of Eq. 33-34."""
+        """Position, velocity, acceleration (n, 2) from the corrected per-axis formulas of Eq. 33-34.
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s.
+        """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         tf, tb = self.t_f, self.t_b
         P, Pd, Pdd = (np.empty((t.size, 2)) for _ in range(3))
@@ -175,6 +182,11 @@ class Path:
 
         Samples N_CHECK times plus the corners and the point nearest the base
         (the path is a straight segment), and names the first bad time and point.
+
+        Parameters
+        ----------
+        arm : Arm
+            The arm that follows the path.
         """
         t = np.unique(np.concatenate([np.linspace(0, self.t_f, N_CHECK), self.breakpoints]))
         P, _, _ = self.evaluate(t)

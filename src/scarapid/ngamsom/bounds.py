@@ -23,7 +23,17 @@ ELEMENTS = tuple(("A", i, k) for i, k in A_ELEMENTS) + tuple(("B", i, k) for i, 
 
 
 def element_label(kind: str, i: int, k: int) -> str:
-    """1-based label such as "A(5,4)" of an element."""
+    """1-based label such as "A(5,4)" of an element.
+
+    Parameters
+    ----------
+    kind : str
+        "A" or "B".
+    i : int
+        Row, 0-based.
+    k : int
+        Column, 0-based.
+    """
     return f"{kind}({i + 1},{k + 1})"
 
 
@@ -52,33 +62,41 @@ class Bounds:
 
     @property
     def minimum(self):
+        """Smallest value of each of the ten elements over the operating set."""
         return np.minimum(self.sampled_min, self.refined_min)
 
     @property
     def maximum(self):
+        """Largest value of each of the ten elements over the operating set."""
         return np.maximum(self.sampled_max, self.refined_max)
 
     @property
     def width(self):
+        """Range maximum - minimum of each element (the bound h_u, with h_l = 0)."""
         return self.maximum - self.minimum
 
     @property
     def A_nominal(self):
+        """A* (rows 5-6, columns 4-6 of A): the element-wise minimum."""
         return self.minimum[:6].reshape(2, 3)
 
     @property
     def B_nominal(self):
+        """B* (rows 5-6 of B): the element-wise minimum, 1/(kg*m^2)."""
         return self.minimum[6:].reshape(2, 2)
 
     @property
     def A_width(self):
+        """The widths of Delta A* (Table 1)."""
         return self.width[:6].reshape(2, 3)
 
     @property
     def B_width(self):
+        """The widths of Delta B* (Table 2), 1/(kg*m^2)."""
         return self.width[6:].reshape(2, 2)
 
     def to_dict(self) -> dict:
+        """JSON-safe: the nominal values, widths, refinement and sample counts."""
         lab = [element_label(*e) for e in ELEMENTS]
         return {
             "mp_max_kg": self.mp_max,
@@ -114,7 +132,13 @@ def default_mp_max() -> float:
 
 
 def check_mp_max(mp_max) -> float:
-    """m_p,max (kg) as a finite float >= 0, else ParameterError."""
+    """m_p,max (kg) as a finite float >= 0, else ParameterError.
+
+    Parameters
+    ----------
+    mp_max : float
+        Largest payload, kg.
+    """
     v = V.scalar(mp_max, "m_p,max (kg)")
     if v < 0:
         raise ParameterError(f"m_p,max must be >= 0 kg, got {v:g} kg")

@@ -33,7 +33,15 @@ from scarapid.simulate import simulate
 
 
 def corner_matrices(bx: Box, K, sign: str = "correct") -> np.ndarray:
-    """(2^N, 6, 6) closed-loop corner matrices A - B K + sum_j l_j E_j."""
+    """(2^N, 6, 6) closed-loop corner matrices A - B K + sum_j l_j E_j.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    sign : str
+        Sign of E_j for the Delta B elements: "correct" (E_j = -e_i K_k) or "paper".
+    """
     s = check_sign(sign)
     E = np.array(e_matrices(bx, K, s)) * bx.elems[:, 3, None, None]
     n = len(E)
@@ -42,7 +50,15 @@ def corner_matrices(bx: Box, K, sign: str = "correct") -> np.ndarray:
 
 
 def vertex_test(bx: Box, d: DesignPoint) -> dict:
-    """Worst corner of max eig(P A_c + A_c' P) for a design."""
+    """Worst corner of max eig(P A_c + A_c' P) for a design.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    d : DesignPoint
+        The design whose P and K are tested.
+    """
     C = corner_matrices(bx, d.K, d.sign)
     L = np.einsum("ij,njk->nik", d.P, C)
     lam = np.linalg.eigvalsh(L + L.transpose(0, 2, 1))[:, -1]
@@ -57,7 +73,17 @@ def vertex_test(bx: Box, d: DesignPoint) -> dict:
 
 
 def frozen_corners(bx: Box, K, sign: str = "correct") -> dict:
-    """Largest real part of the eigenvalues of every corner matrix."""
+    """Largest real part of the eigenvalues of every corner matrix.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    K : array_like, shape (2, 6)
+        PID gain, T_c = -K (int e, e, e_dot).
+    sign : str
+        Sign of E_j for the Delta B elements: "correct" (E_j = -e_i K_k) or "paper".
+    """
     C = corner_matrices(bx, K, sign)
     re = np.linalg.eigvals(C).real.max(axis=1)
     return {
@@ -73,6 +99,11 @@ def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.
     """Sampled true closed loops A(t, m_p) - B(t, m_p) K.
 
     On a grid if ``rng`` is None, else at n_t*n_mp random points.
+
+    Parameters
+    ----------
+    mp_max : float
+        Largest payload m_p,max, kg.
     """
     if rng is None:
         T, M = np.meshgrid(
@@ -87,7 +118,13 @@ def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.
 
 
 def decay_rate(P, Acl) -> np.ndarray:
-    """Per-sample decay rate alpha with A'P + PA <= -2 alpha P."""
+    """Per-sample decay rate alpha with A'P + PA <= -2 alpha P.
+
+    Parameters
+    ----------
+    Acl : ndarray, shape (n, 6, 6)
+        Closed-loop matrices.
+    """
     w, U = np.linalg.eigh(P)
     Pmh = (U / np.sqrt(w)) @ U.T
     S = np.einsum("ij,njk->nik", P, Acl)
@@ -108,6 +145,7 @@ class LmiResult:
     status: str
 
     def to_dict(self) -> dict:
+        """JSON-safe: decay rates (1/s), P, sample counts, solver and status."""
         return {
             "lmi_alpha_per_s": self.alpha,
             "lmi_alpha_verified_per_s": self.alpha_verified,
@@ -232,7 +270,19 @@ def lmi_skipped(wanted: bool = True) -> str | None:
 
 
 def floquet(K, *, k_mp: float | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> dict:
-    """Monodromy matrix over 2 pi and its multipliers."""
+    """Monodromy matrix over 2 pi and its multipliers.
+
+    Parameters
+    ----------
+    K : array_like, shape (2, 6)
+        PID gain, T_c = -K (int e, e, e_dot).
+    k_mp : float, optional
+        Payload amplitude k of m_p(t) = k (sin t + 1), kg (default: the paper's 0.3 m2).
+    rtol : float
+        Relative tolerance of the monodromy integration.
+    atol : float
+        Absolute tolerance of the monodromy integration.
+    """
     K = V.real_array(K, "K")
     if K.shape != (2, 6):
         raise ParameterError(f"K must be 2 x 6, got {K.shape}")

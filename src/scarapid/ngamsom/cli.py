@@ -196,7 +196,13 @@ PHASE_WORDS = {"pp": "++", "pm": "+-", "mp": "-+", "mm": "--"}
 
 
 def normalize_argv(argv: list[str]) -> list[str]:
-    """Join ``--phase -+`` into ``--phase=-+``: argparse reads a separate "-+" or "--" as an option."""
+    """Join ``--phase -+`` into ``--phase=-+``: argparse reads a separate "-+" or "--" as an option.
+
+    Parameters
+    ----------
+    argv : list of str
+        The command-line arguments.
+    """
     out, i = [], 0
     while i < len(argv):
         if argv[i] == "--phase" and i + 1 < len(argv) and argv[i + 1] in ("++", "+-", "-+", "--"):
@@ -269,7 +275,15 @@ def _compare(args):
 
 
 def register(subparsers, common) -> None:
-    """Add the ``ngamsom`` command group."""
+    """Add the ``ngamsom`` command group.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The command line's subcommands, to add the group to.
+    common : argparse.ArgumentParser
+        Parent parser with the options every command takes (--json, --debug, --quiet).
+    """
     from scarapid.ngamsom import paper
 
     desc = ("P. Ngamsom, \"A Graphical Robust PID Controller Design for Time-Varying Uncertain Systems with "

@@ -21,7 +21,19 @@ from scarapid.ngamsom.simulate import CONTROLLERS, PHASES, run_phases
 
 
 def compare(case: int = 1, phases=PHASES, K=None, **options) -> dict:
-    """Metrics of PID, sliding mode and computed torque per phase."""
+    """Metrics of PID, sliding mode and computed torque per phase.
+
+    Parameters
+    ----------
+    case : int
+        Case 1 (q(0) = (1.5, -1.5) rad) or 2 (e(0) = (0.05, 0.05) rad).
+    phases : sequence of str
+        Starting signs of the two square-wave disturbances, each "++", "+-", "-+" or "--".
+    K : array_like, shape (2, 6), optional
+        PID gain, T_c = -K (int e, e, e_dot) (default: the printed K).
+    **options : keyword arguments
+        Passed to :func:`scenario` (method, tolerances, controller parameters, ...).
+    """
     out = {}
     for ctrl in CONTROLLERS:
         runs = run_phases(case, phases, controller=ctrl, K=K if ctrl == "pid" else None, **options)

@@ -64,6 +64,23 @@ def make_box(Astar, Bstar, Awidth, Bwidth, source: str, mp_max=None, bounds=None
     """A validated :class:`Box` from nominal blocks and widths.
 
     A* and the Delta A* widths are 2x3, B* and the Delta B* widths 2x2.
+
+    Parameters
+    ----------
+    Astar : array_like, shape (2, 3)
+        Nominal A* (rows 5-6, columns 4-6 of A).
+    Bstar : array_like, shape (2, 2)
+        Nominal B*, 1/(kg*m^2).
+    Awidth : array_like, shape (2, 3)
+        Widths of Delta A* (Table 1).
+    Bwidth : array_like, shape (2, 2)
+        Widths of Delta B* (Table 2).
+    source : str
+        Where the numbers come from ("paper", "derived", ...).
+    mp_max : float, optional
+        Largest payload the box covers, kg.
+    bounds : Bounds, optional
+        The computed bounds the box was made from.
     """
     arrs = {}
     for name, val, shape in (
@@ -88,7 +105,15 @@ def make_box(Astar, Bstar, Awidth, Bwidth, source: str, mp_max=None, bounds=None
 
 
 def box(data: str = "paper", mp_max: float | None = None) -> Box:
-    """The printed (Tables 1-2) or the derived uncertain model."""
+    """The printed (Tables 1-2) or the derived uncertain model.
+
+    Parameters
+    ----------
+    data : str
+        "paper" (the printed A*, B*, Tables 1-2) or "derived" (computed here).
+    mp_max : float, optional
+        Largest payload for the derived box, kg (default: the stated 0.6 m2).
+    """
     if data not in DATA:
         raise ParameterError(f"data must be one of {DATA}, got {data!r}")
     if data == "paper":
@@ -100,7 +125,13 @@ def box(data: str = "paper", mp_max: float | None = None) -> Box:
 
 
 def check_sign(sign: str) -> float:
-    """-1.0 for "correct", +1.0 for "paper"; else ParameterError."""
+    """-1.0 for "correct", +1.0 for "paper"; else ParameterError.
+
+    Parameters
+    ----------
+    sign : str
+        "correct" or "paper".
+    """
     if sign not in SIGNS:
         raise ParameterError(f"sign must be one of {SIGNS}, got {sign!r}")
     return -1.0 if sign == "correct" else 1.0
@@ -148,7 +179,15 @@ def care(A, B, rho) -> np.ndarray:
 
 
 def e_matrices(bx: Box, K: np.ndarray, sign: float) -> list[np.ndarray]:
-    """E_j of Eq. 5 for the box's elements with gain K."""
+    """E_j of Eq. 5 for the box's elements with gain K.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    sign : float
+        -1.0 for the correct sign of E_j, +1.0 for the paper's (see :func:`check_sign`).
+    """
     out = []
     for kind, i, k, _ in bx.elems:
         i, k = int(i), int(k)
@@ -162,13 +201,29 @@ def e_matrices(bx: Box, K: np.ndarray, sign: float) -> list[np.ndarray]:
 
 
 def pos_part(S: np.ndarray) -> np.ndarray:
-    """Psi^+ of Theorem 1 steps 4-6 (negative eigenvalues set to 0)."""
+    """Psi^+ of Theorem 1 steps 4-6 (negative eigenvalues set to 0).
+
+    Parameters
+    ----------
+    S : ndarray
+        A symmetric matrix.
+    """
     w, T = np.linalg.eigh(S)
     return (T * np.maximum(w, 0)) @ T.T
 
 
 def theorem1_z(bx: Box, P, K, sign: float) -> np.ndarray:
-    """Z of Theorem 1 steps 2-7 (lower bounds 0, so A1_bar = A - B K)."""
+    """Z of Theorem 1 steps 2-7 (lower bounds 0, so A1_bar = A - B K).
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    P : ndarray, shape (6, 6)
+        Solution P of the Riccati equation at rho.
+    sign : float
+        -1.0 for the correct sign of E_j, +1.0 for the paper's (see :func:`check_sign`).
+    """
     Abar = bx.A - bx.B @ K
     Z = P @ Abar + Abar.T @ P
     for E, w in zip(e_matrices(bx, K, sign), bx.elems[:, 3], strict=True):
@@ -177,7 +232,17 @@ def theorem1_z(bx: Box, P, K, sign: float) -> np.ndarray:
 
 
 def z01(bx: Box, P, rho, sign: float) -> tuple[np.ndarray, np.ndarray]:
-    """Z0(rho), Z1(rho) with Z(rho, eta) = Z0 + eta Z1."""
+    """Z0(rho), Z1(rho) with Z(rho, eta) = Z0 + eta Z1.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    P : ndarray, shape (6, 6)
+        Solution P of the Riccati equation at rho.
+    sign : float
+        -1.0 for the correct sign of E_j, +1.0 for the paper's (see :func:`check_sign`).
+    """
     K1 = rho * bx.B.T @ P
     Z0 = theorem1_z(bx, P, 0 * K1, sign)
     return Z0, theorem1_z(bx, P, K1, sign) - Z0
@@ -199,9 +264,11 @@ class DesignPoint:
 
     @property
     def abar_hurwitz(self) -> bool:
+        """True if every eigenvalue of A_bar = A - B K has a negative real part."""
         return bool(np.max(self.abar_eigs.real) < 0)
 
     def to_dict(self) -> dict:
+        """JSON-safe: rho, eta, K, P, max eig Z and the eigenvalues of A_bar (1/s)."""
         return {
             "rho": self.rho,
             "eta": self.eta,
@@ -269,7 +336,19 @@ def design(
 
 
 def theorem1_point(bx: Box, rho: float, eta: float, sign: float) -> float:
-    """Naive reference max eig Z at one point (scipy CARE)."""
+    """Naive reference max eig Z at one point (scipy CARE).
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    rho : float
+        Design weight rho > 0.
+    eta : float
+        Gain multiplier eta >= 1.
+    sign : float
+        -1.0 for the correct sign of E_j, +1.0 for the paper's (see :func:`check_sign`).
+    """
     P = care(bx.A, bx.B, rho)
     return float(np.linalg.eigvalsh(theorem1_z(bx, P, eta * rho * bx.B.T @ P, sign))[-1])
 
@@ -302,18 +381,28 @@ class GridResult:
 
     @property
     def argmin(self) -> tuple[float, float]:
+        """(rho, eta) of the smallest max eig Z on the grid."""
         i, j = np.unravel_index(np.argmin(self.max_eig), self.max_eig.shape)
         return float(self.rho[i]), float(self.eta[j])
 
     @property
     def minimum(self) -> float:
+        """The smallest max eig Z on the grid."""
         return float(np.min(self.max_eig))
 
     @property
     def n_negative(self) -> int:
+        """Number of grid points with max eig Z < 0 (certified)."""
         return int(np.count_nonzero(self.max_eig < 0))
 
     def to_dict(self, surface: bool = True) -> dict:
+        """JSON-safe: the axes, the minimum and where, the certified count and the surface.
+
+        Parameters
+        ----------
+        surface : bool
+            Include the whole surface (large).
+        """
         d = {
             "data": self.data,
             "sign": self.sign,
@@ -348,6 +437,19 @@ def zgrid(
     and the largest eigenvalue tracked along eta. A progress bar on stderr
     advances once per chunk of ``chunk`` rho values when the command line
     shows progress (stderr a terminal, no ``--quiet``) or ``progress`` is True.
+
+    Parameters
+    ----------
+    data : str
+        Uncertain model when ``bx`` is not given: "paper" or "derived".
+    sign : str
+        Sign of E_j for the Delta B elements: "correct" (E_j = -e_i K_k) or "paper".
+    bx : Box, optional
+        The uncertain model (default: ``box(data, mp_max)``).
+    mp_max : float, optional
+        Largest payload of the derived box, kg.
+    n_threads : int
+        Threads of the compiled grid.
     """
     r, e = _axes(rho, eta)
     s = check_sign(sign)
@@ -380,6 +482,15 @@ def zgrid_numpy(rho, eta, *, bx: Box, sign: str = "correct", chunk: int = 50) ->
     """Vectorised NumPy reference surface.
 
     scipy P per rho, Z0 + eta Z1, batched ``eigvalsh``.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    sign : str
+        Sign of E_j for the Delta B elements: "correct" (E_j = -e_i K_k) or "paper".
+    chunk : int
+        rho values per batched eigenvalue call.
     """
     r, e = _axes(rho, eta)
     s = check_sign(sign)
@@ -409,6 +520,17 @@ def match_printed_max_eig(
     """rho values where max eig Z(rho, eta) equals ``target``.
 
     Bracketed on a grid and refined with brentq; eta is fixed.
+
+    Parameters
+    ----------
+    bx : Box, optional
+        The uncertain model (default: the printed box).
+    sign : str
+        Sign of E_j for the Delta B elements: "correct" (E_j = -e_i K_k) or "paper".
+    rho_max : float
+        Largest rho searched.
+    n : int
+        Grid points of the bracketing search.
     """
     from scipy.optimize import brentq
 

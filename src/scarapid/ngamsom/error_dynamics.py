@@ -20,7 +20,13 @@ B_ELEMENTS = tuple((i, k) for i in (4, 5) for k in (0, 1))
 
 
 def arm(**changes):
-    """Ngamsom's arm (the paper's data, L2 = 0.30 m), payload entries unused here."""
+    """Ngamsom's arm (the paper's data, L2 = 0.30 m), payload entries unused here.
+
+    Parameters
+    ----------
+    **changes : float
+        Parameter values that differ from the paper's, by name (SI units).
+    """
     return model("ngamsom", **changes)
 
 
@@ -30,7 +36,19 @@ def default_k_mp() -> float:
 
 
 def params_for(fname: str, *, k_mp: float | None = None, c_p: float = paper.CP, **extra) -> np.ndarray:
-    """Parameter row (1, np) of a generated error-dynamics function."""
+    """Parameter row (1, np) of a generated error-dynamics function.
+
+    Parameters
+    ----------
+    fname : str
+        Name of the generated function.
+    k_mp : float, optional
+        Payload amplitude k of m_p(t) = k (sin t + 1), kg (default: the paper's 0.3 m2).
+    c_p : float
+        Payload inertia factor c_p of I_p = c_p m_p, m^2 (default: the paper's 0.005).
+    **extra : float
+        Further parameters of that function, by name.
+    """
     sig = signature(fname)
     values = dict(arm().params)
     values["k_mp"] = default_k_mp() if k_mp is None else V.scalar(k_mp, "k_mp (kg)", nonnegative=True)
@@ -54,6 +72,11 @@ def linearization(t, mp, *, c_p: float = paper.CP) -> tuple[np.ndarray, np.ndarr
     """A(t, m_p) (n, 6, 6) and B(t, m_p) (n, 6, 2), batched.
 
     ``t`` (s) and ``mp`` (kg) are matching 1-D arrays.
+
+    Parameters
+    ----------
+    c_p : float
+        Payload inertia factor c_p of I_p = c_p m_p, m^2 (default: the paper's 0.005).
     """
     t = np.atleast_1d(V.real_array(t, "t")).reshape(-1, 1)
     mp = np.atleast_1d(V.real_array(mp, "m_p")).reshape(-1, 1)
@@ -66,14 +89,36 @@ def linearization(t, mp, *, c_p: float = paper.CP) -> tuple[np.ndarray, np.ndarr
 
 
 def perturbation(t, Td, *, k_mp: float | None = None) -> np.ndarray:
-    """w(t) (n, 6) of Eq. 4 for disturbance torques Td (n, 2) N*m."""
+    """w(t) (n, 6) of Eq. 4 for disturbance torques Td (n, 2) N*m.
+
+    Parameters
+    ----------
+    k_mp : float, optional
+        Payload amplitude k of m_p(t) = k (sin t + 1), kg (default: the paper's 0.3 m2).
+    """
     t = np.atleast_1d(V.real_array(t, "t")).reshape(-1, 1)
     Td, _ = V.points(Td, 2, "Td")
     return evaluate("ngamsom_perturbation", t, Td, params_for("ngamsom_perturbation", k_mp=k_mp))[0]
 
 
 def error_accel_numpy(t, e, ed, tau, mp, c_p=paper.CP):
-    """Nonlinear e_ddot via the compiled forward dynamics (checks)."""
+    """Nonlinear e_ddot via the compiled forward dynamics (checks).
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Times, s.
+    e : ndarray, shape (n, 2)
+        Tracking error, rad.
+    ed : ndarray, shape (n, 2)
+        Its rate, rad/s.
+    tau : ndarray, shape (n, 2)
+        Joint torque, N*m.
+    mp : ndarray, shape (n,)
+        Payload mass, kg.
+    c_p : float
+        Payload inertia factor c_p of I_p = c_p m_p, m^2 (default: the paper's 0.005).
+    """
     a = arm(m_p=mp, I_p=c_p * mp)
     r = np.array([np.sin(t), np.cos(t)])
     rd = np.array([np.cos(t), -np.sin(t)])

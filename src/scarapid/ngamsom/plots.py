@@ -9,6 +9,13 @@ def surface_plot(g, mark=None, ax=None):
     """3-D surface of max eig Z(rho, eta); returns the Axes.
 
     Marks the certified region (max eig Z < 0) and ``mark`` = (rho, eta, value).
+
+    Parameters
+    ----------
+    g : GridResult
+        The surface.
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        3-D axes to draw on (default: a new figure).
     """
     import matplotlib.pyplot as plt
 
@@ -41,7 +48,15 @@ def surface_plot(g, mark=None, ax=None):
 
 
 def response_plot(run, axes=None):
-    """Errors, T_d, payload and torques, like Figs. 3 and 6."""
+    """Errors, T_d, payload and torques, like Figs. 3 and 6.
+
+    Parameters
+    ----------
+    run : ClosedLoop
+        The simulation.
+    axes : sequence of matplotlib Axes, optional
+        Where to draw (default: a new figure).
+    """
     import matplotlib.pyplot as plt
 
     if axes is None:

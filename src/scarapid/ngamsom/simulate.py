@@ -71,7 +71,15 @@ def initial_state(case: int) -> np.ndarray:
 
 
 def disturbance(phase: str, t_end: float = T_END) -> tuple[np.ndarray, np.ndarray]:
-    """Switch times (s) and per-segment torques T_d (N*m)."""
+    """Switch times (s) and per-segment torques T_d (N*m).
+
+    Parameters
+    ----------
+    phase : str
+        Starting signs of the two square waves ("++", "+-", "-+", "--").
+    t_end : float
+        Horizon, s (default: the paper's 20 s).
+    """
     s = check_phase(phase)
     wave = SquareDisturbance((TD_AMPLITUDE, TD_AMPLITUDE), (2 * HALF_PERIOD, 2 * HALF_PERIOD), s)
     return wave.schedule(t_end)
@@ -119,7 +127,31 @@ def scenario(
     substeps: int = 200,
     t_end: float = T_END,
 ) -> Scenario:
-    """The scenario of one case, phase and controller (the options of :func:`run`)."""
+    """The scenario of one case, phase and controller (the options of :func:`run`).
+
+    Parameters
+    ----------
+    K : array_like, shape (2, 6), optional
+        PID gain, T_c = -K (int e, e, e_dot) (default: the printed K).
+    k_mp : float, optional
+        Payload amplitude k of m_p(t) = k (sin t + 1), kg (default: the paper's 0.3 m2).
+    smc : dict, optional
+        Sliding-mode parameters by short name (lambda1, k1, phi, mp_hat, ...).
+    ctc : dict, optional
+        Computed-torque parameters by short name (kp1, kd1, ki1, mp_hat, ...).
+    method : str
+        "dopri5" (adaptive) or "rk4" (steps aligned with the disturbance switches).
+    rtol : float
+        Relative tolerance of dopri5.
+    atol : float
+        Absolute tolerance of dopri5.
+    dt_out : float
+        Output spacing of dopri5, s.
+    substeps : int
+        RK4 steps per half period of the disturbance.
+    t_end : float
+        Horizon, s (default: the paper's 20 s).
+    """
     check_case(case)
     t_end = V.scalar(t_end, "t_end (s)", positive=True)
     o = {"disturbance.initial_sign": [int(s) for s in check_phase(phase)]}
@@ -165,7 +197,17 @@ class ClosedLoop:
 
     @classmethod
     def of(cls, result, case: int, phase: str, t_end: float = T_END) -> ClosedLoop:
-        """The paper's view of a scenario result."""
+        """The paper's view of a scenario result.
+
+        Parameters
+        ----------
+        case : int
+            Case 1 or 2.
+        phase : str
+            Starting signs of the disturbances.
+        t_end : float
+            Horizon, s (default: the paper's 20 s).
+        """
         sc = result.scenario
         tau = result.tau
         if sc.controller.kind == "pid":  # the paper's T_c = -K x, evaluated as the paper writes it
@@ -257,7 +299,17 @@ def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options) ->
 
 
 def run_phases(case: int, phases=PHASES, *, t_end: float = T_END, **options) -> dict[str, ClosedLoop]:
-    """Every phase of one case and controller in one compiled batch."""
+    """Every phase of one case and controller in one compiled batch.
+
+    Parameters
+    ----------
+    phases : sequence of str
+        Starting signs of the two square-wave disturbances, each "++", "+-", "-+" or "--".
+    t_end : float
+        Horizon, s (default: the paper's 20 s).
+    **options : keyword arguments
+        Passed to :func:`scenario` (method, tolerances, controller parameters, ...).
+    """
     from scarapid.scenario import run_batch
 
     base = scenario(case, "++", t_end=t_end, **options)

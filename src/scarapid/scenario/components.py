@@ -46,13 +46,31 @@ class Scenario(Protocol):
     controller: Any
 
     @property
-    def arm(self) -> Arm: ...
+    def arm(self) -> Arm:
+        """The arm of the scenario (parameters validated)."""
 
-    def joint_inertia(self, payload_kg: float | None = None) -> np.ndarray: ...
+    def joint_inertia(self, payload_kg: float | None = None) -> np.ndarray:
+        """Diagonal of the mass matrix at the reference's start pose, kg*m^2.
 
-    def joint_damping(self) -> np.ndarray: ...
+        Parameters
+        ----------
+        payload_kg : float, optional
+            Tip mass, kg (default: the scenario's).
+        """
 
-    def riccati_design(self, rho: float, eta: float) -> Any: ...
+    def joint_damping(self) -> np.ndarray:
+        """Viscous joint damping C_i of the arm, N*m*s/rad."""
+
+    def riccati_design(self, rho: float, eta: float) -> Any:
+        """Ngamsom's Riccati design on the scenario's operating set.
+
+        Parameters
+        ----------
+        rho : float
+            Design weight rho > 0.
+        eta : float
+            Gain multiplier eta >= 1.
+        """
 
 #: the model's declared parameters that a scenario's [arm] may set, besides model and convention
 ARM_FIXED_KEYS = ("model", "convention")
@@ -139,10 +157,23 @@ class Lspb:
         )  # fmt: skip
 
     def params(self, sc: Scenario) -> dict:
+        """The reference's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return self.path().params()
 
     def kinks(self, sc: Scenario) -> list[float]:
-        """Times where the planned acceleration jumps (the blend corners and the end of the move)."""
+        """Times where the planned acceleration jumps (the blend corners and the end of the move).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         path = self.path()
         return [*path.breakpoints, path.t_f]
 
@@ -151,7 +182,13 @@ class Lspb:
         return self.t_f_s
 
     def design_window(self, t_end: float) -> tuple[float, float]:
-        """The time window of the operating set of a Riccati design: the move."""
+        """The time window of the operating set of a Riccati design: the move.
+
+        Parameters
+        ----------
+        t_end : float
+            Horizon of the run, s.
+        """
         return (0.0, self.t_f_s)
 
 
@@ -170,6 +207,13 @@ class Sinusoid:
     cartesian: ClassVar[bool] = False
 
     def params(self, sc: Scenario) -> dict:
+        """The reference's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         out = {}
         for k in (0, 1):
             j = k + 1
@@ -178,13 +222,27 @@ class Sinusoid:
         return out
 
     def kinks(self, sc: Scenario) -> list[float]:
+        """Times where the reference is not smooth: none.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return []
 
     def horizon(self) -> None:
+        """The natural end time of the reference: none (give simulation.t_end)."""
         return None
 
     def design_window(self, t_end: float) -> tuple[float, float]:
-        """One common period if both joints share the frequency, else the whole horizon."""
+        """One common period if both joints share the frequency, else the whole horizon.
+
+        Parameters
+        ----------
+        t_end : float
+            Horizon of the run, s.
+        """
         w = set(self.frequency_rad_s) - {0.0}
         if len(w) == 1:
             return (0.0, 2 * math.pi / w.pop())
@@ -205,6 +263,13 @@ class Hold:
     cartesian: ClassVar[bool] = False
 
     def pose(self, sc: Scenario) -> tuple[float, float]:
+        """The joint angles to hold, rad (from q_rad, or position_m by inverse kinematics).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         if (self.q_rad is None) == (self.position_m is None):
             raise ParameterError("[reference] (kind = 'hold') needs exactly one of q_rad and position_m")
         if self.q_rad is not None:
@@ -216,16 +281,38 @@ class Hold:
         return float(q[0]), float(q[1])
 
     def params(self, sc: Scenario) -> dict:
+        """The reference's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         q = self.pose(sc)
         return Sinusoid((0.0, 0.0), (0.0, 0.0), q, (0.0, 0.0)).params(sc)
 
     def kinks(self, sc: Scenario) -> list[float]:
+        """Times where the reference is not smooth: none.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return []
 
     def horizon(self) -> None:
+        """The natural end time of the reference: none (give simulation.t_end)."""
         return None
 
     def design_window(self, t_end: float) -> tuple[float, float]:
+        """The time window of a Riccati design's operating set: the instant t = 0.
+
+        Parameters
+        ----------
+        t_end : float
+            Horizon of the run, s.
+        """
         return (0.0, 0.0)
 
 
@@ -256,18 +343,45 @@ class ConstantPayload:
     kind: ClassVar[str] = "constant"
 
     def law(self, sc: Scenario) -> tuple[float, float, float, float]:
-        """(a, b, omega, phi) of m_p(t) = a + b sin(omega t + phi)."""
+        """(a, b, omega, phi) of m_p(t) = a + b sin(omega t + phi).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return (sc.arm.params["m_p"] if self.mass_kg is None else self.mass_kg), 0.0, 0.0, 0.0
 
     def inertia(self, sc: Scenario) -> tuple[float, float]:
+        """(I_p in kg*m^2, factor in m^2) of I_p = I_p + factor m_p(t).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         if self.inertia_kg_m2 is not None:
             return self.inertia_kg_m2, 0.0
         return _inertia_rule(sc)
 
     def params(self, sc: Scenario) -> dict:
+        """The payload's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return _payload_params(self.law(sc), self.inertia(sc))
 
     def mass_range(self, sc: Scenario) -> tuple[float, float]:
+        """Smallest and largest payload mass over time, kg.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         a = self.law(sc)[0]
         return a, a
 
@@ -298,9 +412,23 @@ class SinusoidPayload:
             raise ParameterError("[payload] give inertia_kg_m2 or inertia_factor_m2, not both")
 
     def law(self, sc: Scenario) -> tuple[float, float, float, float]:
+        """(a, b, omega, phi) of m_p(t) = a + b sin(omega t + phi).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return self.mean_kg, self.amplitude_kg, self.frequency_rad_s, self.phase_rad
 
     def inertia(self, sc: Scenario) -> tuple[float, float]:
+        """(I_p in kg*m^2, factor in m^2) of I_p = I_p + factor m_p(t).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         if self.inertia_kg_m2 is not None:
             return self.inertia_kg_m2, 0.0
         if self.inertia_factor_m2 is not None:
@@ -308,9 +436,23 @@ class SinusoidPayload:
         return _inertia_rule(sc)
 
     def params(self, sc: Scenario) -> dict:
+        """The payload's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return _payload_params(self.law(sc), self.inertia(sc))
 
     def mass_range(self, sc: Scenario) -> tuple[float, float]:
+        """Smallest and largest payload mass over time, kg.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         b = abs(self.amplitude_kg) if self.frequency_rad_s > 0 else 0.0
         return self.mean_kg - b, self.mean_kg + b
 
@@ -332,7 +474,13 @@ class NoDisturbance:
     kind: ClassVar[str] = "none"
 
     def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
-        """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment."""
+        """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment.
+
+        Parameters
+        ----------
+        t_end : float
+            Horizon of the run, s.
+        """
         return np.zeros(0), np.zeros((1, 2))
 
 
@@ -346,6 +494,13 @@ class ConstantDisturbance:
     kind: ClassVar[str] = "constant"
 
     def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+        """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment.
+
+        Parameters
+        ----------
+        t_end : float
+            Horizon of the run, s.
+        """
         return np.zeros(0), np.array([self.torque_Nm], dtype=float)
 
 
@@ -364,12 +519,28 @@ class SquareDisturbance:
     kind: ClassVar[str] = "square"
 
     def switches(self, j: int, t_end: float) -> np.ndarray:
+        """Switch times of joint ``j``'s wave inside (0, t_end), s.
+
+        Parameters
+        ----------
+        j : int
+            Joint, 0-based.
+        t_end : float
+            Horizon of the run, s.
+        """
         half = self.period_s[j] / 2
         n = int(np.floor(t_end / half - 1e-12))
         t = half * np.arange(1, n + 1)
         return t[t < t_end]
 
     def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+        """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment.
+
+        Parameters
+        ----------
+        t_end : float
+            Horizon of the run, s.
+        """
         per_joint = [self.switches(j, t_end) for j in (0, 1)]
         if per_joint[0].size == per_joint[1].size and np.array_equal(per_joint[0], per_joint[1]):
             breaks = per_joint[0]
@@ -425,7 +596,13 @@ class Sampling:
                                      doc="time constant of the derivative's first-order filter (0: none)")  # fmt: skip
 
     def digital_params(self, sc: Scenario) -> dict:
-        """The digital controller's entries of the parameter vector (empty for a continuous one)."""
+        """The digital controller's entries of the parameter vector (empty for a continuous one).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         if self.sample_time_s is None:
             return {}
         return {"Ts": self.sample_time_s, "delay": float(self.delay_samples),
@@ -494,7 +671,13 @@ class Pid(Sampling):
             raise ParameterError("[controller] design = 'riccati' needs rho and eta")
 
     def gain(self, sc: Scenario) -> np.ndarray:
-        """The 2 x 6 gain K of T_c = -K (int e, e, e_dot)."""
+        """The 2 x 6 gain K of T_c = -K (int e, e, e_dot).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         if self.K is not None:
             return np.array(self.K, dtype=float)
         if self.design is None:
@@ -509,6 +692,13 @@ class Pid(Sampling):
         return -np.hstack([np.diag(KI), np.diag(KP), np.diag(KD)])
 
     def params(self, sc: Scenario) -> dict:
+        """The controller's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         K = self.gain(sc)
         return {f"K{i + 1}{j + 1}": float(K[i, j]) for i in range(2) for j in range(6)}
 
@@ -545,6 +735,7 @@ class DrivePid(Sampling):
 
     @property
     def layout(self) -> str:
+        """The closed loop's state layout: joint_integral (formulation I) or joint_accel (II)."""
         return "joint" if self.formulation == "I" else "joint_accel"
 
     def __post_init__(self):
@@ -566,19 +757,37 @@ class DrivePid(Sampling):
             raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
 
     def motor(self, sc: Scenario) -> tuple[float, float]:
-        """(J_m in kg*m^2, r) of the drive."""
+        """(J_m in kg*m^2, r) of the drive.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         if self.J_m_kg_m2 is not None:
             return self.J_m_kg_m2, self.gear_ratio
         return _solve_drive(sc.arm_spec, self.J_eff_kg_m2, self.J_eff_payload_kg)
 
     def drive(self, sc: Scenario, payload_kg: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """J_eff and B_eff per joint (kg*m^2, N*m*s/rad) with tip mass ``payload_kg`` (default: the mean)."""
+        """J_eff and B_eff per joint (kg*m^2, N*m*s/rad) with tip mass ``payload_kg`` (default: the mean).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         J_m, r = self.motor(sc)
         D = sc.joint_inertia(payload_kg)
         return J_m + r**2 * D, np.array(self.motor_damping_Nm_s_rad) + r**2 * sc.joint_damping()
 
     def gains(self, sc: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(K_P, K_I, K_D) per joint."""
+        """(K_P, K_I, K_D) per joint.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         if self.design is None:
             return tuple(np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD))
         from scarapid.scenario.designs import pole_placement
@@ -587,6 +796,13 @@ class DrivePid(Sampling):
         return pole_placement(J, B, self.p_per_s, self.zeta, self.omega_n_rad_s)
 
     def params(self, sc: Scenario) -> dict:
+        """The controller's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         J_m, r = self.motor(sc)
         KP, KI, KD = self.gains(sc)
         out = {"J_m": J_m, "r": r, "B_m1": self.motor_damping_Nm_s_rad[0], "B_m2": self.motor_damping_Nm_s_rad[1],
@@ -605,6 +821,11 @@ def _solve_drive(arm_spec: ArmSpec, J_eff: tuple, payload_kg: float) -> tuple[fl
 
 def motor_from_inertias(D, J_eff) -> tuple[float, float]:
     """J_m (kg*m^2) and r of one motor type on both joints, from J_eff,k = J_m + r^2 D_kk.
+
+    Parameters
+    ----------
+    D : array_like, shape (2,)
+        Mass-matrix diagonal D_kk, kg*m^2.
 
     Raises
     ------
@@ -652,6 +873,13 @@ class SlidingMode(Sampling):
     layout: ClassVar[str] = "error"
 
     def params(self, sc: Scenario) -> dict:
+        """The controller's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return {"lam1": self.lambda_per_s[0], "lam2": self.lambda_per_s[1], "ksm1": self.gain_rad_s2[0],
                 "ksm2": self.gain_rad_s2[1], "phi": self.boundary_layer_rad_s,
                 **_estimate(self.estimate, self.payload_estimate_kg, sc)}  # fmt: skip
@@ -675,6 +903,13 @@ class ComputedTorque(Sampling):
     layout: ClassVar[str] = "error"
 
     def params(self, sc: Scenario) -> dict:
+        """The controller's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         out = _estimate(self.estimate, self.payload_estimate_kg, sc)
         for k in (0, 1):
             out[f"kp{k + 1}"], out[f"kd{k + 1}"], out[f"ki{k + 1}"] = (
@@ -691,6 +926,13 @@ class NoControl(Sampling):
     layout: ClassVar[str] = "error"
 
     def params(self, sc: Scenario) -> dict:
+        """The controller's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         return {}
 
 
@@ -720,6 +962,13 @@ class Actuator:
     section: ClassVar[str] = "actuator"
 
     def params(self, sc: Scenario) -> dict:
+        """The actuator's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         lim = self.torque_limit_Nm or (0.0, 0.0)
         out = {"tau_lim1": lim[0], "tau_lim2": lim[1], "aw_mode": float(ANTI_WINDUP.index(self.anti_windup)),
                "aw_gain": self.back_calculation_gain}  # fmt: skip
@@ -755,6 +1004,13 @@ class Friction:
     section: ClassVar[str] = "friction"
 
     def params(self, sc: Scenario) -> dict:
+        """The friction's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         (Fc1, Fc2), (Fs1, Fs2) = self.coulomb_Nm, self.stribeck_Nm
         return {"Fc1": Fc1, "Fc2": Fc2, "Fs1": Fs1, "Fs2": Fs2, "v_s": self.stribeck_velocity_rad_s,
                 "eps_f": self.smoothing_rad_s}  # fmt: skip
@@ -778,6 +1034,13 @@ class Sensor:
     section: ClassVar[str] = "sensor"
 
     def params(self, sc: Scenario) -> dict:
+        """The sensor's entries of the closed loop's parameter vector, by name.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario the component belongs to.
+        """
         if sc.controller.sample_time_s is None:
             if self.encoder_counts_per_rev is not None or self.noise_std_rad:
                 raise ParameterError(

@@ -73,7 +73,7 @@ class Plan:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A closed-loop study: arm, reference, controller, payload, disturbance, initial state, options, requirement.
+    """A closed-loop study: arm, reference, controller, payload and the rest.
 
     Build one with :func:`scarapid.load_scenario` (TOML file, preset or mapping)
     or :meth:`from_mapping`; change it with :meth:`with_`; run it with
@@ -197,7 +197,15 @@ class Scenario:
         return np.array([self.arm.params["C1"], self.arm.params["C2"]])
 
     def riccati_design(self, rho: float, eta: float):
-        """Ngamsom's Riccati design on this scenario's operating set (cached)."""
+        """Ngamsom's Riccati design on this scenario's operating set (cached).
+
+        Parameters
+        ----------
+        rho : float
+            Design weight rho > 0.
+        eta : float
+            Gain multiplier eta >= 1.
+        """
         return _riccati(self.arm_spec, self.reference, self.payload, self.t_end, rho, eta)
 
     # ---- resolution ---------------------------------------------------------------------
@@ -508,6 +516,17 @@ def execute(scenarios, *, n_threads: int | None, on_failure: str, signals: bool 
 
     Returns a :class:`~scarapid.scenario.results.BatchScenarioResult` in the
     order of ``scenarios``.
+
+    Parameters
+    ----------
+    n_threads : int or None
+        Threads of the compiled batches (None: all cores).
+    on_failure : str
+        "raise" on the first failed run or "flag" it in the result.
+    signals : bool
+        Keep every run's signals (False: metrics only, less memory).
+    prepare_s : float
+        Seconds already spent preparing the scenarios (reported in ``timing``).
     """
     import time
 

@@ -22,6 +22,12 @@ def closed_loops() -> dict[tuple, str]:
 
 
 def closed_loop_entry(rhs: str) -> dict:
-    """The manifest's description of a closed loop (state layout, companion functions)."""
+    """The manifest's description of a closed loop (state layout, companion functions).
+
+    Parameters
+    ----------
+    rhs : str
+        Name of a generated closed loop.
+    """
     model = signature(rhs).model
     return manifest()["models"][model]["functions"][rhs]["closed_loop"]

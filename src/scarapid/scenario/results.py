@@ -226,7 +226,23 @@ CHUNK = 64
 
 def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict, *, keep_signals: bool,
               ) -> list[ScenarioResult]:  # fmt: skip
-    """:class:`ScenarioResult` of runs of one group (one kernel, one time grid) from their states."""
+    """:class:`ScenarioResult` of runs of one group (one kernel, one time grid) from their states.
+
+    Parameters
+    ----------
+    scenarios : list of Scenario
+        The runs' scenarios.
+    plans : list of Plan
+        Their resolved plans (one kernel, one time grid).
+    X : ndarray, shape (n, n_times, n_states)
+        The states of every run.
+    stats : ndarray, shape (n, 4)
+        Status and step statistics per run.
+    failures : dict
+        Index -> message of the runs that failed.
+    keep_signals : bool
+        Keep every run's signals (False: metrics only).
+    """
     first = plans[0]
     cl = closed_loop_entry(first.rhs)
     t, nt = first.timepts, first.timepts.size

@@ -16,7 +16,13 @@ STUDIES = {
 
 
 def diagonal_gains(sc) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(K_P, K_I, K_D) per joint of a PID scenario (the diagonal of K for a full gain matrix)."""
+    """(K_P, K_I, K_D) per joint of a PID scenario (the diagonal of K for a full gain matrix).
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with a PID controller.
+    """
     c = sc.controller
     if c.kind == "drive_pid":
         return c.gains(sc)
@@ -25,7 +31,13 @@ def diagonal_gains(sc) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def tracking_gain(sc) -> float:
-    """Back-calculation gain 1/T_t with T_t = sqrt(T_i T_d) (Astrom & Hagglund), the slower joint's, 1/s."""
+    """Back-calculation gain 1/T_t with T_t = sqrt(T_i T_d) (Astrom & Hagglund), the slower joint's, 1/s.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with a PID controller.
+    """
     KP, KI, KD = diagonal_gains(sc)
     return float(np.min(1.0 / np.sqrt((KP / KI) * (KD / KP))))
 

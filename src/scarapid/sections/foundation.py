@@ -16,6 +16,17 @@ HORIZON = 2.0
 
 
 def free_response(arm, method="dopri5", **opts):
+    """Free motion of the arm for 2 s, the energy drift and the figure.
+
+    Parameters
+    ----------
+    arm : Arm
+        The arm.
+    method : str
+        Integration method.
+    **opts : keyword arguments
+        Passed to :meth:`scarapid.Arm.simulate`.
+    """
     q0 = arm.ik(START)
     x0 = np.concatenate([q0, QD0])
     t = np.linspace(0.0, HORIZON, 2001)
@@ -28,6 +39,7 @@ def free_response(arm, method="dopri5", **opts):
 
 
 def section():
+    """The foundation section: (markdown, metrics, files)."""
     rows, metrics, runs = [], {}, {}
     for conv in ("physical", "paper"):
         arm = scarapid.model("zhang", convention=conv)

@@ -32,7 +32,15 @@ def _ratio(t_b: float, t_f: float) -> str:
 
 
 def static_sensitivity(arm, q) -> tuple[np.ndarray, np.ndarray]:
-    """d beta_k / d tau_k of Eq. 23 from the compiled gravity (central differences) and from Eq. 23's text."""
+    """d beta_k / d tau_k of Eq. 23 from the compiled gravity (central differences) and from Eq. 23's text.
+
+    Parameters
+    ----------
+    arm : Arm
+        The Zhang arm (paper convention for in-plane gravity).
+    q : array_like, shape (2,)
+        Link angles, rad.
+    """
     h = 1e-6
     S = np.empty(2)
     for k in range(2):

@@ -31,7 +31,15 @@ def _sampling(args):
 
 
 def register(subparsers, common) -> None:
-    """Add ``study`` with its commands."""
+    """Add ``study`` with its commands.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The command line's subcommands, to add the group to.
+    common : argparse.ArgumentParser
+        Parent parser with the options every command takes (--json, --debug, --quiet).
+    """
     from scarapid.cli import add_scenario_args
 
     s = subparsers.add_parser("study", help="studies over a scenario (many compiled runs, tables and figures)")

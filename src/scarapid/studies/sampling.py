@@ -126,7 +126,15 @@ class SamplingStudy:
         return names + (["all"] if len(names) > 1 else [])
 
     def curve(self, key: str, delay: int = 0) -> np.ndarray:
-        """One metric against the sample time (NaN where a run failed)."""
+        """One metric against the sample time (NaN where a run failed).
+
+        Parameters
+        ----------
+        key : str
+            Metric name (``e_tf_mm``, ``J_mm2``, ``max_abs_e_after_rad``, ...).
+        delay : int
+            Computation delay, samples (0 or 1).
+        """
         return np.array([_value(m, key) for m in self.by_sample_time[delay]])
 
     def observed_order(self, delay: int = 0, points: int = 2) -> float:
@@ -231,6 +239,11 @@ class SamplingStudy:
         """Deviation from the continuous loop and the shown metrics against the sample time (log-log), per delay.
 
         Runs that failed are left out; the requirement's bounds are dashed.
+
+        Parameters
+        ----------
+        axes : sequence of matplotlib Axes, optional
+            Where to draw (default: a new figure).
         """
         import matplotlib.pyplot as plt
 
@@ -258,7 +271,13 @@ class SamplingStudy:
         return axes
 
     def plot_torque_limit(self, axes=None):
-        """The shown metrics against the torque limit (fraction of the unlimited peak), per anti-windup scheme."""
+        """The shown metrics against the torque limit (fraction of the unlimited peak), per anti-windup scheme.
+
+        Parameters
+        ----------
+        axes : sequence of matplotlib Axes, optional
+            Where to draw (default: a new figure).
+        """
         import matplotlib.pyplot as plt
 
         keys = [k for k in self.shown if k != "max_abs_tau_Nm"] + ["saturated_fraction"]

@@ -102,7 +102,15 @@ def _add_option(p, name: str) -> None:
 
 
 def register(subparsers, common) -> None:
-    """Add ``zhang`` with its four commands."""
+    """Add ``zhang`` with its four commands.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The command line's subcommands, to add the group to.
+    common : argparse.ArgumentParser
+        Parent parser with the options every command takes (--json, --debug, --quiet).
+    """
     desc = ("H. Zhang, \"PID Controller Design for a Nonlinear Motion Control Based on Modelling the Dynamics of "
             "Adept 550 Robot\" (2010): the Eq. 29 design, the coupled closed loop, the load study and a tuner. "
             "Defaults are the shipped preset's (scarapid/zhang/preset.toml and the zhang scenario preset).")

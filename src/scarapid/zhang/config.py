@@ -185,7 +185,13 @@ def _validate(cfg: dict, source: str) -> dict:
 
 
 def merge(base: dict, override: dict, source: str) -> dict:
-    """``base`` updated with ``override`` ({section: {key: value}}); every key must be a declared one."""
+    """``base`` updated with ``override`` ({section: {key: value}}); every key must be a declared one.
+
+    Parameters
+    ----------
+    source : str
+        Where ``override`` comes from, for error messages.
+    """
     out = copy.deepcopy(base)
     for section, body in override.items():
         if section not in SECTIONS:
@@ -215,7 +221,13 @@ def load(path=None, overrides: dict | None = None) -> dict:
 
 
 def parse_assignment(text: str) -> dict:
-    """``"section.key=value"`` (value in TOML syntax) -> {section: {key: value}}."""
+    """``"section.key=value"`` (value in TOML syntax) -> {section: {key: value}}.
+
+    Parameters
+    ----------
+    text : str
+        The assignment, e.g. ``"pid.KP=[9, 4]"``.
+    """
     path, value = C.parse_assignment(text)
     section, name, index = C.parse_path(path)
     if index:

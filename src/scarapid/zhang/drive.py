@@ -40,7 +40,17 @@ class Gains:
 
     @classmethod
     def of(cls, KP, KI, KD) -> Gains:
-        """Validated gains (every entry finite and > 0)."""
+        """Validated gains (every entry finite and > 0).
+
+        Parameters
+        ----------
+        KP : array_like, shape (2,)
+            Proportional gains, N*m/rad.
+        KI : array_like, shape (2,)
+            Integral gains, N*m/(rad*s).
+        KD : array_like, shape (2,)
+            Derivative gains, N*m*s/rad.
+        """
         return cls(_pair(KP, "K_P [N*m/rad]"), _pair(KI, "K_I [N*m/(rad*s)]"), _pair(KD, "K_D [N*m*s/rad]"))
 
     def to_dict(self) -> dict:
@@ -58,9 +68,27 @@ class PoleDesign:
 
     @classmethod
     def of(cls, p, zeta, omega_n) -> PoleDesign:
+        """Validated design poles (every entry finite and > 0).
+
+        Parameters
+        ----------
+        p : array_like, shape (2,)
+            Real pole p per joint, 1/s.
+        zeta : array_like, shape (2,)
+            Damping ratio per joint.
+        omega_n : array_like, shape (2,)
+            Natural frequency per joint, rad/s.
+        """
         return cls(_pair(p, "p [1/s]"), _pair(zeta, "zeta"), _pair(omega_n, "omega_n [rad/s]"))
 
     def poles(self, k: int) -> np.ndarray:
+        """The three closed-loop poles of joint ``k``, 1/s.
+
+        Parameters
+        ----------
+        k : int
+            Joint, 0-based.
+        """
         z, w = self.zeta[k], self.omega_n[k]
         pair = -z * w + 1j * w * np.sqrt(complex(1 - z * z))
         return np.array([-self.p[k], pair, np.conj(pair)])
@@ -103,6 +131,15 @@ def characteristic(J_eff, B_eff, gains: Gains, k: int) -> np.ndarray:
     """Characteristic polynomial coefficients of joint k (0-based).
 
     J s^3 + (B + K_D) s^2 + K_P s + K_I, highest power first.
+
+    Parameters
+    ----------
+    J_eff : array_like, shape (2,)
+        Effective inertia J_eff per joint, kg*m^2.
+    B_eff : array_like, shape (2,)
+        Effective damping B_eff per joint, N*m*s/rad.
+    gains : Gains
+        The PID gains per joint.
     """
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
     return np.array([J[k], B[k] + gains.KD[k], gains.KP[k], gains.KI[k]])
@@ -154,6 +191,11 @@ def back_out_drive(gains: Gains, design: PoleDesign) -> tuple[np.ndarray, np.nda
     J_eff follows from K_I (w^2 p J) and again from K_P ((w^2 + 2 z w p) J); the
     returned relative mismatch between the two says how consistent the gains
     are with the poles (rounding of printed gains shows up here).
+
+    Parameters
+    ----------
+    design : PoleDesign
+        The design poles.
     """
     p, z, w = design.p, design.zeta, design.omega_n
     J_i = gains.KI / (w**2 * p)
@@ -230,18 +272,36 @@ def solve_drive(J_eff, B_eff, arm) -> Drive:
 
 
 def drive_of(sc) -> Drive:
-    """The drive (J_m, r, B_eff) of a scenario with the drive-level PID."""
+    """The drive (J_m, r, B_eff) of a scenario with the drive-level PID.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    """
     J_m, r = sc.controller.motor(sc)
     return Drive(J_m, r, np.array(sc.controller.motor_damping_Nm_s_rad) + r**2 * sc.joint_damping())
 
 
 def gains_of(sc) -> Gains:
-    """The PID gains of a scenario with the drive-level PID."""
+    """The PID gains of a scenario with the drive-level PID.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    """
     return Gains(*sc.controller.gains(sc))
 
 
 def J_eff_of(sc) -> np.ndarray:
-    """J_eff,k = J_m + r^2 D_kk at the scenario's own tip mass, kg*m^2."""
+    """J_eff,k = J_m + r^2 D_kk at the scenario's own tip mass, kg*m^2.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    """
     return drive_of(sc).J_eff(mass_diagonal(sc.arm.with_params(m_p=sc.payload.law(sc)[0])))
 
 
@@ -257,6 +317,15 @@ def transfer_functions(J_eff, B_eff, gains: Gains, r: float, k: int):
     reference transfer function maps ``beta_d_k`` (rad) to ``beta_k`` (rad),
     the disturbance one the coupling torque ``d_k`` (N*m) to the motor angle
     ``theta_m_k`` (rad).
+
+    Parameters
+    ----------
+    J_eff : array_like, shape (2,)
+        Effective inertia J_eff per joint, kg*m^2.
+    B_eff : array_like, shape (2,)
+        Effective damping B_eff per joint, N*m*s/rad.
+    gains : Gains
+        The PID gains per joint.
     """
     control = require("control")
 
@@ -273,6 +342,15 @@ def loop_transfer(J_eff, B_eff, gains: Gains, k: int):
 
     C(s) G(s) = (K_D s^2 + K_P s + K_I) / (s^2 (J s + B)), from the motor-side
     error ``e_k`` (rad) to the motor angle ``theta_m_k`` (rad).
+
+    Parameters
+    ----------
+    J_eff : array_like, shape (2,)
+        Effective inertia J_eff per joint, kg*m^2.
+    B_eff : array_like, shape (2,)
+        Effective damping B_eff per joint, N*m*s/rad.
+    gains : Gains
+        The PID gains per joint.
     """
     control = require("control")
 
@@ -286,6 +364,17 @@ def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
     """Poles, zeros and step metrics of each joint's closed loop.
 
     Step metrics are ``control.step_info`` with a 2 % settling band.
+
+    Parameters
+    ----------
+    J_eff : array_like, shape (2,)
+        Effective inertia J_eff per joint, kg*m^2.
+    B_eff : array_like, shape (2,)
+        Effective damping B_eff per joint, N*m*s/rad.
+    gains : Gains
+        The PID gains per joint.
+    r : float
+        Gear ratio r (beta = r theta_m).
     """
     control = require("control")
 
@@ -310,6 +399,15 @@ def root_locus_figure(J_eff, B_eff, gains: Gains):
     """Root-locus figure of both joints (Fig. 9); returns the figure.
 
     The locus runs over a gain factor on the PID; factor 1 is marked.
+
+    Parameters
+    ----------
+    J_eff : array_like, shape (2,)
+        Effective inertia J_eff per joint, kg*m^2.
+    B_eff : array_like, shape (2,)
+        Effective damping B_eff per joint, N*m*s/rad.
+    gains : Gains
+        The PID gains per joint.
     """
     control = require("control")
     import matplotlib.pyplot as plt

@@ -75,7 +75,17 @@ def tracking(run) -> dict:
 
 
 def load_study(scan: dict, crit: dict, requirement):
-    """Settling time and largest eigenvalue real part vs m3, with J on a second panel; returns the figure."""
+    """Settling time and largest eigenvalue real part vs m3, with J on a second panel; returns the figure.
+
+    Parameters
+    ----------
+    scan : dict
+        The scan of :func:`scarapid.zhang.load_study.scan`.
+    crit : dict
+        The critical tip masses (Routh, linearisation, nonlinear), kg.
+    requirement : Requirement
+        The scenario's requirement (for the J limit).
+    """
     plt = _plt()
     m3 = np.asarray(scan["m3_kg"])
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")

@@ -30,12 +30,24 @@ MAX_ROUNDS = 60
 
 
 def with_m3(sc: Scenario, m3: float) -> Scenario:
-    """The scenario with tip mass m3 (kg); the motor is fixed, so J_eff follows D_kk(m3)."""
+    """The scenario with tip mass m3 (kg); the motor is fixed, so J_eff follows D_kk(m3).
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    """
     return sc.with_({"payload.mass_kg": float(m3)})
 
 
 def mass_diagonal_law(sc: Scenario) -> tuple[np.ndarray, np.ndarray]:
-    """D_kk(m3) = D0_k + m3 * slope_k from the compiled mass matrix."""
+    """D_kk(m3) = D0_k + m3 * slope_k from the compiled mass matrix.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    """
     D0 = mass_diagonal(sc.arm.with_params(m_p=0.0))
     D1 = mass_diagonal(sc.arm.with_params(m_p=1.0))
     return D0, D1 - D0
@@ -45,6 +57,11 @@ def routh_critical_m3(sc: Scenario) -> np.ndarray:
     """Per joint, the critical m3 (kg) from Routh.
 
     The m3 at which J_eff,k(m3) reaches (B + K_D) K_P / K_I (inf if never).
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
     """
     g, dr = gains_of(sc), drive_of(sc)
     J_crit = (dr.B_eff + g.KD) * g.KP / g.KI
@@ -55,12 +72,24 @@ def routh_critical_m3(sc: Scenario) -> np.ndarray:
 
 
 def path_samples(sc: Scenario, n: int) -> np.ndarray:
-    """n times spread over the move [0, t_f], s."""
+    """n times spread over the move [0, t_f], s.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    """
     return np.linspace(0.0, sc.reference.t_f_s, n)
 
 
 def rest_time(sc: Scenario) -> float:
-    """A time after the move, where the reference rests at the end point, s."""
+    """A time after the move, where the reference rests at the end point, s.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    """
     return sc.reference.t_f_s + 1.0
 
 
@@ -71,6 +100,11 @@ def reference_state(sc: Scenario, t: np.ndarray) -> np.ndarray:
     reference with zero error (the generated ``*_tracking_state``; at rest it
     balances gravity). Linearising about a state that is not consistent with
     the loop (z = 0 under gravity) would be wrong.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
     """
     return linear.tracking_state(sc, t)
 
@@ -80,6 +114,15 @@ def max_real_eig(sc: Scenario, m3: float, t: np.ndarray) -> np.ndarray:
 
     The coupled closed-loop linearisation of :mod:`scarapid.scenario.linear`
     (the same as ``scarapid.control.closed_loop_linearization``) at each time.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    m3 : float
+        Tip mass, kg.
+    t : array_like
+        Times along the reference, s.
     """
     A, _ = linear.jacobians(with_m3(sc, m3), t, inputs=False)
     return np.max(np.linalg.eigvals(A).real, axis=1)
@@ -90,6 +133,15 @@ def linear_critical_m3(sc: Scenario, t: np.ndarray, m3_max: float, n_grid: int =
 
     The smallest m3 in [0, m3_max] where the largest eigenvalue real part
     crosses 0 (inf if none), bracketed on a grid and refined by brentq.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    t : array_like
+        Times along the reference, s.
+    n_grid : int
+        m3 grid points of the bracketing.
     """
     grid = np.linspace(0.0, m3_max, n_grid)
     sig = np.array([max_real_eig(sc, m, t) for m in grid])  # (n_grid, n_t)
@@ -121,7 +173,19 @@ def _held(sc: Scenario, hold: float) -> Scenario:
 
 
 def nonlinear_unstable(sc: Scenario, m3: np.ndarray, hold: float, n_threads: int = 1, window: float = 2.0):
-    """True where the loop with tip mass m3 is unstable (nonlinear run)."""
+    """True where the loop with tip mass m3 is unstable (nonlinear run).
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    hold : float
+        Time the end point is held after the move, s.
+    n_threads : int
+        Threads of the compiled batches.
+    window : float
+        Length of each comparison window, s.
+    """
     if not hold >= 2 * window:
         raise ParameterError(f"hold must be >= {2 * window:g} s (two comparison windows), got {hold:g} s")
     held = _held(sc, hold)
@@ -141,7 +205,23 @@ def nonlinear_unstable(sc: Scenario, m3: np.ndarray, hold: float, n_threads: int
 
 
 def nonlinear_critical_m3(sc: Scenario, m3_max: float, hold: float, tol: float, n_threads: int = 1, per_round: int = 6):
-    """Bracket [stable, unstable] of the critical m3 (kg), nonlinear."""
+    """Bracket [stable, unstable] of the critical m3 (kg), nonlinear.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    m3_max : float
+        Largest tip mass searched, kg.
+    hold : float
+        Time the end point is held after the move, s.
+    tol : float
+        Width of the final bracket, kg.
+    n_threads : int
+        Threads of the compiled batches.
+    per_round : int
+        Simulations per bisection round.
+    """
     if not tol > 1e-12 * m3_max:
         raise ParameterError(
             f"[load_study] tol = {tol:g} kg is below what the bisection can resolve on [0, {m3_max:g}] kg "
@@ -171,6 +251,15 @@ def scan(sc: Scenario, m3: np.ndarray, t_samples: np.ndarray, n_threads: int = 1
 
     Settling times are the per-joint linear models'; J and |e(t_f)| come from
     nonlinear AB4 runs with the scenario's step ``dt``.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    t_samples : ndarray
+        Times along the reference for sigma_max, s.
+    n_threads : int
+        Threads of the compiled batches.
     """
     control = require("control")
 
@@ -191,7 +280,25 @@ def scan(sc: Scenario, m3: np.ndarray, t_samples: np.ndarray, n_threads: int = 1
 
 
 def study(sc: Scenario, *, m3_max: float, n_m3: int, n_path_samples: int, hold: float, tol: float, n_threads: int = 1):
-    """Everything the load study reports."""
+    """Everything the load study reports.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    m3_max : float
+        Largest tip mass, kg.
+    n_m3 : int
+        Tip masses of the scan.
+    n_path_samples : int
+        Frozen samples along the move.
+    hold : float
+        Hold after the move of the nonlinear test, s.
+    tol : float
+        Width of the nonlinear bracket, kg.
+    n_threads : int
+        Threads of the compiled batches.
+    """
     t_s = path_samples(sc, n_path_samples)
     with _progress.bar(3, "load study", unit="part") as pb:
         out = {"routh": routh_critical_m3(sc), "t_samples": t_s}

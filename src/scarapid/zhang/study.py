@@ -30,7 +30,13 @@ def _drive_summary(sc) -> dict:
 
 
 def design(cfg: dict) -> CommandResult:
-    """Eq. 29 gains from the design poles, compared with the appendix; back-out; transfer functions."""
+    """Eq. 29 gains from the design poles, compared with the appendix; back-out; transfer functions.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
+    """
     sc = C.scenario(cfg)
     J, B = DR.J_eff_of(sc), DR.drive_of(sc).B_eff
     d = cfg["design"]
@@ -107,7 +113,13 @@ def run_summary(run) -> dict:
 
 
 def simulate_cmd(cfg: dict) -> CommandResult:
-    """The coupled closed loop simulated and evaluated against the requirement."""
+    """The coupled closed loop simulated and evaluated against the requirement.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
+    """
     from scarapid.zhang.figures import tracking
 
     run = C.scenario(cfg).run()
@@ -127,7 +139,15 @@ def simulate_cmd(cfg: dict) -> CommandResult:
 
 
 def load_study_cmd(cfg: dict, n_threads: int | None = None) -> CommandResult:
-    """The critical tip mass from Routh, the coupled linearisation and nonlinear bisection."""
+    """The critical tip mass from Routh, the coupled linearisation and nonlinear bisection.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
+    n_threads : int, optional
+        Threads (default: the configuration's tuner.n_threads).
+    """
     from scarapid.zhang.figures import load_study
 
     sc = C.scenario(cfg)
@@ -173,7 +193,13 @@ def bounds_from(cfg: dict) -> TU.Bounds:
 
 
 def tune_cmd(cfg: dict) -> CommandResult:
-    """The (p, zeta, omega_n) search with the compiled batch in the loop."""
+    """The (p, zeta, omega_n) search with the compiled batch in the loop.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
+    """
     sc = C.scenario(cfg)
     tc = cfg["tuner"]
     r = TU.tune(sc, bounds_from(cfg), popsize=int(tc["popsize"]), maxiter=int(tc["maxiter"]), seed=int(tc["seed"]),

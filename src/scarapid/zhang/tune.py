@@ -53,13 +53,28 @@ def gains_of(X: np.ndarray, J: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, n
     """Eq. 29 for design rows X = (p1, p2, zeta1, zeta2, w1, w2).
 
     Returns (KP, KI, KD), each of shape (S, 2).
+
+    Parameters
+    ----------
+    J : ndarray, shape (2,)
+        J_eff per joint, kg*m^2.
+    B : ndarray, shape (2,)
+        B_eff per joint, N*m*s/rad.
     """
     p, z, w = X[:, 0:2], X[:, 2:4], X[:, 4:6]
     return (w**2 + 2 * z * w * p) * J, w**2 * p * J, (2 * z * w + p) * J - B
 
 
 def margin(metrics: dict, sc: Scenario) -> float:
-    """The smallest requirement margin min(1 - |e(t_f)|/e_max, 1 - J/J_max)."""
+    """The smallest requirement margin min(1 - |e(t_f)|/e_max, 1 - J/J_max).
+
+    Parameters
+    ----------
+    metrics : dict
+        A run's metrics (e_tf_mm, J_mm2).
+    sc : Scenario
+        The scenario.
+    """
     req = sc.requirement
     return min(1 - metrics["e_tf_mm"] / req.e_tf_max_mm, 1 - metrics["J_mm2"] / req.J_max_mm2)
 
@@ -188,13 +203,29 @@ def tune(
 
 
 def with_gains(sc: Scenario, gains: Gains) -> Scenario:
-    """The scenario with PID gains ``gains``."""
+    """The scenario with PID gains ``gains``.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    """
     return sc.with_({"controller.KP": gains.KP.tolist(), "controller.KI": gains.KI.tolist(),
                      "controller.KD": gains.KD.tolist()})  # fmt: skip
 
 
 def robustness(sc: Scenario, n: int, n_threads: int) -> dict:
-    """Requirement over m3 in [0, 2 m3] with the gains fixed (AB4 at the scenario's step)."""
+    """Requirement over m3 in [0, 2 m3] with the gains fixed (AB4 at the scenario's step).
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
+    n : int
+        Number of tip masses in [0, 2 m3].
+    n_threads : int
+        Threads of the compiled batches.
+    """
     m0 = sc.payload.law(sc)[0]
     m3 = np.linspace(0.0, 2 * m0, n)
     ab4 = sc.with_({"simulation.method": "ab4", "simulation.divergence_bound": 1e3})
