@@ -46,7 +46,7 @@ wheel-check: .venv/.deps
 	.ci/wheel.sh
 
 lint: .venv/.deps
-	$(PY) -m ruff check codegen src tests bench
+	$(PY) -m ruff check codegen src tests bench examples docs/conf.py
 
 clean:
 	rm -rf build results bench/results.json bench/_build .pytest_cache .hypothesis .venv/.installed docs/_build docs/gallery
