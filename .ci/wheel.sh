@@ -53,8 +53,8 @@ if "$work/user/bin/python" -c "import casadi" 2>/dev/null; then echo "wheel: Cas
 if "$work/user/bin/python" -c "import cvxpy" 2>/dev/null; then echo "wheel: cvxpy got installed" >&2; exit 1; fi
 "$work/user/bin/python" -c "import scarapid, sys; assert not scarapid.__file__.startswith('$src/'), scarapid.__file__"
 "$work/user/bin/scarapid" info > info.txt
-grep -q "generated with CasADi" info.txt
-"$work/user/bin/scarapid" info --json | "$work/user/bin/python" -c "import json, sys; d = json.load(sys.stdin); assert d['casadi_installed'] is None, d['casadi_installed']"
+grep -q "generated with CasADi" info.txt && grep -q "installed CasADi: none" info.txt
+"$work/user/bin/scarapid" info --json | "$work/user/bin/python" -c "import json, sys; d = json.load(sys.stdin); assert d['casadi_installed'] is None and d['casadi_matches'] is None, d"
 "$work/user/bin/scarapid" run --preset zhang --json > run.json
 "$work/user/bin/python" -c "import json; m = json.load(open('run.json'))['metrics']; assert m['e_tf_mm'] > 0 and m['J_mm2'] > 0; print(f\"wheel: scarapid run --preset zhang: |e(t_f)| = {m['e_tf_mm']:.4g} mm, J = {m['J_mm2']:.4g} mm^2\")"
 "$work/user/bin/scarapid" report --out "$work/results" 2> report.err > report.out

@@ -183,3 +183,22 @@ def test_progress_only_on_a_terminal_and_not_with_quiet():
     assert code == 0 and "Z grid" not in seen
     piped = run(*args)
     assert piped.returncode == 0 and piped.stderr == ""
+
+
+def test_info_without_casadi_reports_the_generator_and_no_installed_one(monkeypatch, capsys):
+    from scarapid._build import manifest
+
+    monkeypatch.setitem(sys.modules, "casadi", None)
+    assert cli.main(["info", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["casadi_version"] == manifest()["casadi_version"]
+    assert data["casadi_installed"] is None and data["casadi_matches"] is None and data["warnings"] == []
+    assert cli.main(["info"]) == 0
+    assert "installed CasADi: none" in capsys.readouterr().out
+
+
+def test_info_says_whether_the_installed_casadi_matches(capsys):
+    pytest.importorskip("casadi")
+    assert cli.main(["info", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["casadi_matches"] == (data["casadi_installed"] == data["casadi_version"])

@@ -183,5 +183,5 @@ def test_grid_threads_and_chunks_give_identical_results(capsys):
     # another chunking restarts the warm-start chain: equal to rounding
     g3 = D.zgrid(rho, eta, bx=BOX, chunk=100)
     np.testing.assert_allclose(g3.max_eig, g1.max_eig, rtol=1e-12, atol=1e-12 * np.abs(g1.max_eig).max())
-    err = capsys.readouterr().err
-    assert "Z grid: 5/23 rho values" in err and err.endswith("23/23 rho values\n")
+    err = capsys.readouterr().err  # only g2 forced its progress bar (into a non-terminal)
+    assert err.count("Z grid:") >= 1 and "0/23 [" in err and "rho/s" in err

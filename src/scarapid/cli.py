@@ -43,6 +43,13 @@ def _info(args) -> CommandResult:
     except ImportError:
         installed = None
     data["casadi_installed"] = installed
+    data["casadi_matches"] = None if installed is None else installed == m["casadi_version"]
+    lines.append(
+        "installed CasADi: none (not needed to run the compiled kernels; `make generate`/`make check` need "
+        f"casadi=={m['casadi_version']}: pip install 'scarapid[codegen]')"
+        if installed is None
+        else f"installed CasADi {installed} ({'matches' if data['casadi_matches'] else 'differs'})"
+    )
     if installed is not None and installed != m["casadi_version"]:
         warnings.append(
             f"warning: installed CasADi {installed} differs from {m['casadi_version']}, which generated the "
