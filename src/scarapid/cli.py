@@ -297,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
             raise
         return _error(exc, as_json)
     except ModuleNotFoundError as exc:  # a package imported at module level (python-control, matplotlib, ...)
-        if debug:
+        if debug or (exc.name or "").split(".")[0] == "scarapid":  # a module of ours missing is a broken install
             raise
         return _error(missing_dependency(exc), as_json)
     finally:
