@@ -16,7 +16,9 @@ case "$kind" in
     preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1:strict_string_checks=1
     export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-    tests=(tests -m "not codegen") ;;
+    # the command-line contract and the docstring walk run no compiled code of their own (the former
+    # re-spawns the interpreter per case under the preload): the plain run covers them
+    tests=(tests -m "not codegen" --ignore=tests/test_cli_contract.py --ignore=tests/test_docstrings.py) ;;
   thread)
     flags="-fsanitize=thread -fno-omit-frame-pointer"
     preload="$(gcc -print-file-name=libtsan.so)"
