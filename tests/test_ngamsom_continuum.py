@@ -188,7 +188,7 @@ def test_certify_continuum_json(capsys):
     "argv, message",
     [
         (["--continuum", "--rate-tol", "-1"], "--rate-tol must be > 0"),
-        (["--continuum", "--gain", "other"], "--gain must be"),
+        (["--continuum", "--gain", "other"], "argument --gain: invalid choice: 'other'"),
         (["--continuum", "--mp-max", "0"], "--continuum needs --mp-max > 0 kg"),
     ],
 )

@@ -118,7 +118,7 @@ def test_bounds_rigorous_json(capsys):
     [
         (["bounds", "--rigorous", "--tolerance", "0"], "--tolerance must be > 0"),
         (["certify", "--box", "outer"], "--box outer needs --data derived"),
-        (["design", "--box", "middle", "--data", "derived"], "--box must be 'inner' or 'outer'"),
+        (["design", "--box", "middle", "--data", "derived"], "argument --box: invalid choice: 'middle'"),
     ],
 )
 def test_cli_bad_box_and_tolerance(capsys, argv, message):

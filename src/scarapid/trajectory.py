@@ -1,10 +1,10 @@
-"""Planned Cartesian motion (SPEC §4, corrected Eq. 33-34) and its checks.
+"""Planned Cartesian motion (Zhang's Eq. 33-34, corrected) and its checks.
 
 Each axis moves on linear segments with parabolic blends; all axes share t_f
 and the blend time t_b, so the tip travels along the straight line from the
 start to the end. The generated ``<model>_lspb_reference`` evaluates the same
 path symbolically (with the IK and Eq. 35); the NumPy form below follows
-SPEC §4's per-axis formulas and serves as an independent check.
+the corrected per-axis formulas of Zhang's Eq. 33-34 and serves as an independent check.
 """
 
 from __future__ import annotations
@@ -107,6 +107,7 @@ class Path:
 
     @property
     def length(self) -> float:
+        """Length of the straight move, m."""
         return float(np.hypot(*(self.end - self.start)))
 
     @property
@@ -132,7 +133,8 @@ class Path:
             "branch": float(self.branch),
         }
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
+        """JSON-safe: start and end (m), t_f and t_b (s), the cruise speed (m/s) and the elbow branch."""
         return {
             "start_m": self.start.tolist(),
             "end_m": self.end.tolist(),
@@ -143,7 +145,13 @@ class Path:
         }
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, velocity, acceleration (n, 2) per SPEC §4's formulas."""
+        """Position, velocity, acceleration (n, 2) from the corrected per-axis formulas of Eq. 33-34.
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s.
+        """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         tf, tb = self.t_f, self.t_b
         P, Pd, Pdd = (np.empty((t.size, 2)) for _ in range(3))
@@ -174,6 +182,11 @@ class Path:
 
         Samples N_CHECK times plus the corners and the point nearest the base
         (the path is a straight segment), and names the first bad time and point.
+
+        Parameters
+        ----------
+        arm : Arm
+            The arm that follows the path.
         """
         t = np.unique(np.concatenate([np.linspace(0, self.t_f, N_CHECK), self.breakpoints]))
         P, _, _ = self.evaluate(t)

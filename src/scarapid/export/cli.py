@@ -34,7 +34,15 @@ def _export(args):
 
 
 def register(subparsers, common) -> None:
-    """Add ``export``."""
+    """Add ``export``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The command line's subcommands, to add the command to.
+    common : argparse.ArgumentParser
+        Parent parser with the options every command takes (--json, --debug, --quiet).
+    """
     from scarapid.cli import add_scenario_args
 
     hlp = "write a scenario's digital controller as a standalone C99 package (library, test, README)"

@@ -123,7 +123,17 @@ def _bytes_writer(data: bytes):
 
 
 def check_export_dir(out, force: bool, flag: str = "--out") -> Path:
-    """``out`` as a directory the package may be written to, or ParameterError (nothing is created)."""
+    """``out`` as a directory the package may be written to, or ParameterError (nothing is created).
+
+    Parameters
+    ----------
+    out : str or Path
+        The directory.
+    force : bool
+        Accept an existing non-empty directory (it is replaced).
+    flag : str
+        The option's name, for the message.
+    """
     p = _io.check_out_dir(out, flag)
     if p.exists() and any(p.iterdir()) and not force:
         raise ParameterError(

@@ -1,4 +1,4 @@
-"""Certificates beyond Theorem 1 (SPEC §5, "Beyond the paper").
+"""Certificates beyond Theorem 1 (beyond Ngamsom's paper).
 
 * ``vertex_test``: for the design P, the exact maximum over the 2^N corners of
   the box of max eig(P A_c + A_c' P), A_c = A_bar + sum_j l_j E_j, l_j in
@@ -17,20 +17,31 @@
 
 from __future__ import annotations
 
+import importlib.util
+import sys
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from scarapid import _validate as V
-from scarapid.errors import DesignError, ParameterError
+from scarapid._optional import require
+from scarapid.errors import ParameterError
 from scarapid.ngamsom.design import Box, DesignPoint, check_sign, e_matrices
 from scarapid.ngamsom.error_dynamics import gain_params, linearization, params_for
 from scarapid.simulate import simulate
 
 
 def corner_matrices(bx: Box, K, sign: str = "correct") -> np.ndarray:
-    """(2^N, 6, 6) closed-loop corner matrices A - B K + sum_j l_j E_j."""
+    """(2^N, 6, 6) closed-loop corner matrices A - B K + sum_j l_j E_j.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    sign : str
+        Sign of E_j for the Delta B elements: "correct" (E_j = -e_i K_k) or "paper".
+    """
     s = check_sign(sign)
     E = np.array(e_matrices(bx, K, s)) * bx.elems[:, 3, None, None]
     n = len(E)
@@ -39,7 +50,15 @@ def corner_matrices(bx: Box, K, sign: str = "correct") -> np.ndarray:
 
 
 def vertex_test(bx: Box, d: DesignPoint) -> dict:
-    """Worst corner of max eig(P A_c + A_c' P) for a design."""
+    """Worst corner of max eig(P A_c + A_c' P) for a design.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    d : DesignPoint
+        The design whose P and K are tested.
+    """
     C = corner_matrices(bx, d.K, d.sign)
     L = np.einsum("ij,njk->nik", d.P, C)
     lam = np.linalg.eigvalsh(L + L.transpose(0, 2, 1))[:, -1]
@@ -54,7 +73,17 @@ def vertex_test(bx: Box, d: DesignPoint) -> dict:
 
 
 def frozen_corners(bx: Box, K, sign: str = "correct") -> dict:
-    """Largest real part of the eigenvalues of every corner matrix."""
+    """Largest real part of the eigenvalues of every corner matrix.
+
+    Parameters
+    ----------
+    bx : Box
+        The uncertain model: nominal A, B and the bounded elements.
+    K : array_like, shape (2, 6)
+        PID gain, T_c = -K (int e, e, e_dot).
+    sign : str
+        Sign of E_j for the Delta B elements: "correct" (E_j = -e_i K_k) or "paper".
+    """
     C = corner_matrices(bx, K, sign)
     re = np.linalg.eigvals(C).real.max(axis=1)
     return {
@@ -70,6 +99,11 @@ def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.
     """Sampled true closed loops A(t, m_p) - B(t, m_p) K.
 
     On a grid if ``rng`` is None, else at n_t*n_mp random points.
+
+    Parameters
+    ----------
+    mp_max : float
+        Largest payload m_p,max, kg.
     """
     if rng is None:
         T, M = np.meshgrid(
@@ -84,7 +118,13 @@ def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.
 
 
 def decay_rate(P, Acl) -> np.ndarray:
-    """Per-sample decay rate alpha with A'P + PA <= -2 alpha P."""
+    """Per-sample decay rate alpha with A'P + PA <= -2 alpha P.
+
+    Parameters
+    ----------
+    Acl : ndarray, shape (n, 6, 6)
+        Closed-loop matrices.
+    """
     w, U = np.linalg.eigh(P)
     Pmh = (U / np.sqrt(w)) @ U.T
     S = np.einsum("ij,njk->nik", P, Acl)
@@ -105,6 +145,7 @@ class LmiResult:
     status: str
 
     def to_dict(self) -> dict:
+        """JSON-safe: decay rates (1/s), P, sample counts, solver and status."""
         return {
             "lmi_alpha_per_s": self.alpha,
             "lmi_alpha_verified_per_s": self.alpha_verified,
@@ -183,12 +224,9 @@ def max_decay_lyapunov(
     -------
     (alpha 1/s or None, P or None, status)
     """
-    try:
-        import cvxpy as cp
-    except ImportError as exc:  # pragma: no cover - the lmi extra is in the test extra
-        raise DesignError(
-            "the LMI certificate needs cvxpy and clarabel: pip install 'scarapid[lmi]'"
-        ) from exc
+    cp = require("cvxpy")
+    if solver == "CLARABEL":
+        require("clarabel")
     Acl = np.asarray(Acl, dtype=float)
     # The LMI is homogeneous in A: solve it for A / scale (entries <= 1) and
     # scale the decay rate back.
@@ -233,8 +271,48 @@ def max_decay_lyapunov(
     return float(decay_rate(best, An).min() * scale), best, "ok"
 
 
+def _installed(module: str) -> bool:
+    if module in sys.modules:  # None there: imports of it are blocked
+        return sys.modules[module] is not None
+    return importlib.util.find_spec(module) is not None
+
+
+def lmi_skipped(wanted: bool = True) -> str | None:
+    """Why the LMI certificate is not computed (None: it is).
+
+    Parameters
+    ----------
+    wanted : bool
+        False if the user asked to skip it (``--no-lmi``).
+
+    Returns
+    -------
+    str or None
+        ``"--no-lmi"``, a sentence naming the missing package and the extra
+        that installs it, or None.
+    """
+    if not wanted:
+        return "--no-lmi"
+    missing = [m for m in ("cvxpy", "clarabel") if not _installed(m)]
+    if missing:
+        return f"{' and '.join(missing)} not installed; pip install 'scarapid[lmi]'"
+    return None
+
+
 def floquet(K, *, k_mp: float | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> dict:
-    """Monodromy matrix over 2 pi and its multipliers."""
+    """Monodromy matrix over 2 pi and its multipliers.
+
+    Parameters
+    ----------
+    K : array_like, shape (2, 6)
+        PID gain, T_c = -K (int e, e, e_dot).
+    k_mp : float, optional
+        Payload amplitude k of m_p(t) = k (sin t + 1), kg (default: the paper's 0.3 m2).
+    rtol : float
+        Relative tolerance of the monodromy integration.
+    atol : float
+        Absolute tolerance of the monodromy integration.
+    """
     K = V.real_array(K, "K")
     if K.shape != (2, 6):
         raise ParameterError(f"K must be 2 x 6, got {K.shape}")

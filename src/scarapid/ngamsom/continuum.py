@@ -65,7 +65,17 @@ def mr_matmul(Am, Ar, Bm, Br):
 
 
 def mr_add(Am, Ar, Bm, Br, sign: float = 1.0):
-    """Midpoint-radius sum (sign = -1: difference)."""
+    """Midpoint-radius sum (sign = -1: difference).
+
+    Parameters
+    ----------
+    Am, Ar : ndarray
+        Midpoints and radii of the first matrices.
+    Bm, Br : ndarray
+        Midpoints and radii of the second matrices.
+    sign : float
+        +1 for A + B, -1 for A - B.
+    """
     C = Am + sign * Bm
     return C, _inflate(Ar + Br + 2 * _U * np.abs(C), 3)
 
@@ -308,6 +318,7 @@ class ContinuumCertificate:
     failing_cell: dict | None
 
     def to_dict(self) -> dict:
+        """JSON-safe: whether certified, the decay rate (1/s), the cells, the verification and a failing cell."""
         return {
             "certified": self.certified,
             "decay_rate": self.decay_rate,

@@ -70,17 +70,29 @@ def _up(x):
 
 
 def iadd(al, ah, bl, bh):
-    """[a] + [b], outward rounded."""
+    """[a] + [b], outward rounded.
+
+    ``[a] = [al, ah]`` and ``[b] = [bl, bh]`` are arrays of lower and upper ends (same shape);
+    returns the (lower, upper) ends of the result.
+    """
     return _dn(al + bl), _up(ah + bh)
 
 
 def isub(al, ah, bl, bh):
-    """[a] - [b], outward rounded."""
+    """[a] - [b], outward rounded.
+
+    ``[a] = [al, ah]`` and ``[b] = [bl, bh]`` are arrays of lower and upper ends (same shape);
+    returns the (lower, upper) ends of the result.
+    """
     return _dn(al - bh), _up(ah - bl)
 
 
 def imul(al, ah, bl, bh):
-    """[a] * [b], outward rounded."""
+    """[a] * [b], outward rounded.
+
+    ``[a] = [al, ah]`` and ``[b] = [bl, bh]`` are arrays of lower and upper ends (same shape);
+    returns the (lower, upper) ends of the result.
+    """
     p, q, r, s = al * bl, al * bh, ah * bl, ah * bh
     return (
         _dn(np.minimum(np.minimum(p, q), np.minimum(r, s))),
@@ -89,7 +101,11 @@ def imul(al, ah, bl, bh):
 
 
 def idiv(al, ah, bl, bh):
-    """[a] / [b], outward rounded; [-inf, inf] if [b] contains 0."""
+    """[a] / [b], outward rounded; [-inf, inf] if [b] contains 0.
+
+    ``[a] = [al, ah]`` and ``[b] = [bl, bh]`` are arrays of lower and upper ends (same shape);
+    returns the (lower, upper) ends of the result.
+    """
     zero = (bl <= 0) & (bh >= 0)
     p, q, r, s = al / bl, al / bh, ah / bl, ah / bh
     lo = _dn(np.minimum(np.minimum(p, q), np.minimum(r, s)))
@@ -98,24 +114,36 @@ def idiv(al, ah, bl, bh):
 
 
 def ineg(al, ah):
-    """-[a] (exact)."""
+    """-[a] (exact).
+
+    ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
+    """
     return -ah, -al
 
 
 def itwice(al, ah):
-    """2 [a] (exact)."""
+    """2 [a] (exact).
+
+    ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
+    """
     return 2 * al, 2 * ah
 
 
 def isq(al, ah):
-    """[a]^2, outward rounded, never below 0."""
+    """[a]^2, outward rounded, never below 0.
+
+    ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
+    """
     l2, h2 = al * al, ah * ah
     lo = np.where(al > 0, l2, np.where(ah < 0, h2, 0.0))
     return np.maximum(_dn(lo), 0.0), _up(np.maximum(l2, h2))
 
 
 def iinv(al, ah):
-    """1 / [a], outward rounded; [-inf, inf] if [a] contains 0."""
+    """1 / [a], outward rounded; [-inf, inf] if [a] contains 0.
+
+    ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
+    """
     return idiv(1.0, 1.0, al, ah)
 
 
@@ -141,12 +169,18 @@ def _itrig(f, max_at, min_at, al, ah):
 
 
 def isin(al, ah):
-    """sin([a]): end values widened, +-1 where an extremum may lie inside."""
+    """sin([a]): end values widened, +-1 where an extremum may lie inside.
+
+    ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
+    """
     return _itrig(np.sin, np.pi / 2, -np.pi / 2, al, ah)
 
 
 def icos(al, ah):
-    """cos([a]): end values widened, +-1 where an extremum may lie inside."""
+    """cos([a]): end values widened, +-1 where an extremum may lie inside.
+
+    ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
+    """
     return _itrig(np.cos, 0.0, np.pi, al, ah)
 
 
@@ -329,7 +363,17 @@ class Tape:
 
     @classmethod
     def from_dict(cls, name: str, doc: dict, opcodes: dict[str, int]) -> Tape:
-        """A tape from its JSON entry and the op code table."""
+        """A tape from its JSON entry and the op code table.
+
+        Parameters
+        ----------
+        name : str
+            The generated function the tape records.
+        doc : dict
+            Its entry in ``ngamsom_tapes.json``.
+        opcodes : dict
+            Op code name -> number, as the file records them.
+        """
         names = {v: k for k, v in opcodes.items()}
         rows = np.array(doc["tape"], dtype=np.int64).reshape(-1, 4)
         used = {names.get(int(c), f"code {c}") for c in rows[:, 0]}
@@ -576,7 +620,15 @@ def _read_tapes() -> bytes:
 
 
 def parse_tapes(raw: bytes, sha256: str | None) -> dict[str, Tape]:
-    """Tapes from the JSON bytes, after checking them against the expected sha256."""
+    """Tapes from the JSON bytes, after checking them against the expected sha256.
+
+    Parameters
+    ----------
+    raw : bytes
+        The contents of ``ngamsom_tapes.json``.
+    sha256 : str or None
+        Its hash in the manifest (None: not recorded, an error).
+    """
     if hashlib.sha256(raw).hexdigest() != sha256:
         raise StaleBuildError(f"scarapid/{TAPES_FILE} does not match the shipped manifest; {REBUILD}")
     doc = json.loads(raw)
@@ -601,7 +653,13 @@ def error_lin_program(c_p: float) -> Program:
 
 
 def check_cells(cells) -> np.ndarray:
-    """Cells as a validated (n, 4) array of rows (t_lo s, t_hi s, m_lo kg, m_hi kg)."""
+    """Cells as a validated (n, 4) array of rows (t_lo s, t_hi s, m_lo kg, m_hi kg).
+
+    Parameters
+    ----------
+    cells : array_like
+        (n, 4) or (4,) rows; each must be finite with lo <= hi.
+    """
     from scarapid import _validate as V
 
     c = V.real_array(cells, "cells")

@@ -1,4 +1,4 @@
-"""Nonlinear closed-loop simulation of Ngamsom's example (SPEC §5, item 5), over the scenario presets.
+"""Nonlinear closed-loop simulation of Ngamsom's example (Ngamsom, Section 4), over the scenario presets.
 
 The presets ``ngamsom-case1`` and ``ngamsom-case2`` hold the full model
 M(q, m_p(t)) q_ddot + C = T_c + T_d with r = (sin t, cos t),
@@ -59,7 +59,7 @@ def check_case(case) -> int:
 
 
 def initial_state(case: int) -> np.ndarray:
-    """Initial state x(0) = (int e, e, e_dot) of case 1 or case 2 (SPEC §5).
+    """Initial state x(0) = (int e, e, e_dot) of case 1 or case 2 (Ngamsom, Section 4).
 
     Case 1: q(0) = (1.5, -1.5) rad, q_dot(0) = 0; case 2: e(0) = (0.05, 0.05) rad.
     """
@@ -71,7 +71,15 @@ def initial_state(case: int) -> np.ndarray:
 
 
 def disturbance(phase: str, t_end: float = T_END) -> tuple[np.ndarray, np.ndarray]:
-    """Switch times (s) and per-segment torques T_d (N*m)."""
+    """Switch times (s) and per-segment torques T_d (N*m).
+
+    Parameters
+    ----------
+    phase : str
+        Starting signs of the two square waves ("++", "+-", "-+", "--").
+    t_end : float
+        Horizon, s (default: the paper's 20 s).
+    """
     s = check_phase(phase)
     wave = SquareDisturbance((TD_AMPLITUDE, TD_AMPLITUDE), (2 * HALF_PERIOD, 2 * HALF_PERIOD), s)
     return wave.schedule(t_end)
@@ -119,7 +127,31 @@ def scenario(
     substeps: int = 200,
     t_end: float = T_END,
 ) -> Scenario:
-    """The scenario of one case, phase and controller (the options of :func:`run`)."""
+    """The scenario of one case, phase and controller (the options of :func:`run`).
+
+    Parameters
+    ----------
+    K : array_like, shape (2, 6), optional
+        PID gain, T_c = -K (int e, e, e_dot) (default: the printed K).
+    k_mp : float, optional
+        Payload amplitude k of m_p(t) = k (sin t + 1), kg (default: the paper's 0.3 m2).
+    smc : dict, optional
+        Sliding-mode parameters by short name (lambda1, k1, phi, mp_hat, ...).
+    ctc : dict, optional
+        Computed-torque parameters by short name (kp1, kd1, ki1, mp_hat, ...).
+    method : str
+        "dopri5" (adaptive) or "rk4" (steps aligned with the disturbance switches).
+    rtol : float
+        Relative tolerance of dopri5.
+    atol : float
+        Absolute tolerance of dopri5.
+    dt_out : float
+        Output spacing of dopri5, s.
+    substeps : int
+        RK4 steps per half period of the disturbance.
+    t_end : float
+        Horizon, s (default: the paper's 20 s).
+    """
     check_case(case)
     t_end = V.scalar(t_end, "t_end (s)", positive=True)
     o = {"disturbance.initial_sign": [int(s) for s in check_phase(phase)]}
@@ -165,7 +197,17 @@ class ClosedLoop:
 
     @classmethod
     def of(cls, result, case: int, phase: str, t_end: float = T_END) -> ClosedLoop:
-        """The paper's view of a scenario result."""
+        """The paper's view of a scenario result.
+
+        Parameters
+        ----------
+        case : int
+            Case 1 or 2.
+        phase : str
+            Starting signs of the disturbances.
+        t_end : float
+            Horizon, s (default: the paper's 20 s).
+        """
         sc = result.scenario
         tau = result.tau
         if sc.controller.kind == "pid":  # the paper's T_c = -K x, evaluated as the paper writes it
@@ -177,6 +219,22 @@ class ClosedLoop:
     def e(self) -> np.ndarray:
         """Tracking error e = r - q, rad."""
         return self.x[:, 2:4]
+
+    def to_dict(self, signals: bool = False) -> dict:
+        """JSON-safe: what was run, the paper's metrics and (optionally) the signals.
+
+        Parameters
+        ----------
+        signals : bool
+            Include t (s), x, T_c, T_d (N*m) and m_p (kg) as lists (large).
+        """
+        from scarapid._io import jsonable
+
+        out = {"controller": self.controller, "case": self.case, "phase": self.phase, "method": self.method,
+               "t_end_s": self.t_end, "stats": self.stats, "metrics": self.metrics()}  # fmt: skip
+        if signals:
+            out["signals"] = {"t_s": self.t, "x": self.x, "Tc_Nm": self.Tc, "Td_Nm": self.Td, "mp_kg": self.mp}
+        return jsonable(out)
 
     def metrics(self, t_end: float | None = None) -> dict:
         """The paper's metrics on t <= t_end (s; default: the run's horizon)."""
@@ -219,7 +277,7 @@ def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options) ->
     Parameters
     ----------
     case : {1, 2}
-        Initial condition of SPEC §5.
+        Initial condition of Ngamsom's case 1 or 2.
     phase : {"++", "+-", "-+", "--"}
         Starting signs of joint 1's and joint 2's disturbance.
     t_end : float
@@ -241,7 +299,17 @@ def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options) ->
 
 
 def run_phases(case: int, phases=PHASES, *, t_end: float = T_END, **options) -> dict[str, ClosedLoop]:
-    """Every phase of one case and controller in one compiled batch."""
+    """Every phase of one case and controller in one compiled batch.
+
+    Parameters
+    ----------
+    phases : sequence of str
+        Starting signs of the two square-wave disturbances, each "++", "+-", "-+" or "--".
+    t_end : float
+        Horizon, s (default: the paper's 20 s).
+    **options : keyword arguments
+        Passed to :func:`scenario` (method, tolerances, controller parameters, ...).
+    """
     from scarapid.scenario import run_batch
 
     base = scenario(case, "++", t_end=t_end, **options)

@@ -187,6 +187,26 @@ class ScenarioResult:
             out["signals"] = {"t_s": self.t, **{k: v for k, v in self.signals.items() if v is not None}}
         return jsonable(out)
 
+    def to_control(self):
+        """The run as ``control.TimeResponseData`` (signals first, time last; named signals).
+
+        States are the loop's own, inputs the disturbance T_d1, T_d2 (N*m),
+        outputs q, qd, q_ref, e, tau, the tip and the payload; see
+        :func:`scarapid.control.time_response`.
+        """
+        from scarapid.control import time_response
+
+        return time_response(self)
+
+    def to_pandas(self):
+        """The signals as a ``pandas.DataFrame``: one row per output time (index ``t_s``), unit-suffixed columns.
+
+        Needs pandas (the ``pandas`` extra).
+        """
+        from scarapid._tables import scenario_frame
+
+        return scenario_frame(self)
+
     def plot(self, axes=None):
         """Tracking error (mm for Cartesian references, else rad) and torque against time; returns the Axes.
 
@@ -206,7 +226,23 @@ CHUNK = 64
 
 def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict, *, keep_signals: bool,
               ) -> list[ScenarioResult]:  # fmt: skip
-    """:class:`ScenarioResult` of runs of one group (one kernel, one time grid) from their states."""
+    """:class:`ScenarioResult` of runs of one group (one kernel, one time grid) from their states.
+
+    Parameters
+    ----------
+    scenarios : list of Scenario
+        The runs' scenarios.
+    plans : list of Plan
+        Their resolved plans (one kernel, one time grid).
+    X : ndarray, shape (n, n_times, n_states)
+        The states of every run.
+    stats : ndarray, shape (n, 4)
+        Status and step statistics per run.
+    failures : dict
+        Index -> message of the runs that failed.
+    keep_signals : bool
+        Keep every run's signals (False: metrics only).
+    """
     first = plans[0]
     cl = closed_loop_entry(first.rhs)
     t, nt = first.timepts, first.timepts.size
@@ -289,6 +325,15 @@ class BatchScenarioResult:
         for r in self.results:
             keys += [k for k, v in r.metrics.items() if k not in keys and not isinstance(v, dict)]
         return {k: [r.metrics.get(k) for r in self.results] for k in keys}
+
+    def to_pandas(self):
+        """The metrics as a ``pandas.DataFrame``, one row per run (per-joint metrics split into _1, _2 columns).
+
+        Needs pandas (the ``pandas`` extra).
+        """
+        from scarapid._tables import batch_frame
+
+        return batch_frame(self)
 
     def to_dict(self) -> dict:
         """JSON-safe: metrics per run, status and failures."""

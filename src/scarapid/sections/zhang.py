@@ -1,4 +1,4 @@
-"""Zhang section: model-based PID of the Adept 550 (SPEC §4), every number computed in this run.
+"""Zhang section: model-based PID of the Adept 550 (H. Zhang, 2010), every number computed in this run.
 
 The prose takes its numbers from the run, the scenario or :mod:`scarapid.zhang.paper`.
 """
@@ -32,7 +32,15 @@ def _ratio(t_b: float, t_f: float) -> str:
 
 
 def static_sensitivity(arm, q) -> tuple[np.ndarray, np.ndarray]:
-    """d beta_k / d tau_k of Eq. 23 from the compiled gravity (central differences) and from Eq. 23's text."""
+    """d beta_k / d tau_k of Eq. 23 from the compiled gravity (central differences) and from Eq. 23's text.
+
+    Parameters
+    ----------
+    arm : Arm
+        The Zhang arm (paper convention for in-plane gravity).
+    q : array_like, shape (2,)
+        Link angles, rad.
+    """
     h = 1e-6
     S = np.empty(2)
     for k in range(2):

@@ -10,7 +10,13 @@ COMMANDS = ("run", "summarize")
 
 
 def normalize_argv(argv: list[str]) -> list[str]:
-    """``sweep SPEC.toml ...`` is ``sweep run SPEC.toml ...`` (the spec is the common case)."""
+    """``sweep SPEC.toml ...`` is ``sweep run SPEC.toml ...`` (the spec is the common case).
+
+    Parameters
+    ----------
+    argv : list of str
+        The command line's arguments (without the program name).
+    """
     i = next((i for i, a in enumerate(argv) if not a.startswith("-")), None)
     if i is None or argv[i] != "sweep" or i + 1 >= len(argv):
         return argv
@@ -58,7 +64,15 @@ def _summarize(args) -> CommandResult:
 
 
 def register(subparsers, common) -> None:
-    """Add ``sweep`` with its commands ``run`` (the default) and ``summarize``."""
+    """Add ``sweep`` with its commands ``run`` (the default) and ``summarize``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The command line's subcommands, to add the group to.
+    common : argparse.ArgumentParser
+        Parent parser with the options every command takes (--json, --debug, --quiet).
+    """
     from scarapid.sweeps.runner import CONNECT_TIMEOUT_S
     from scarapid.sweeps.summary import AGGREGATES
 
@@ -70,7 +84,8 @@ def register(subparsers, common) -> None:
     p.add_argument("spec", help="sweep spec (.toml)")
     p.add_argument("--out", required=True, help="results directory (an existing one of the same sweep is resumed)")
     p.add_argument("--workers", type=int, help="worker processes of the local Dask cluster (default: one per core)")
-    p.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786 "
+                   "(default: a local cluster, see --workers)")  # fmt: skip
     p.add_argument("--timeout", type=float, default=CONNECT_TIMEOUT_S,
                    help=f"seconds to wait for --scheduler (default {CONNECT_TIMEOUT_S:g})")  # fmt: skip
     p.add_argument("--threads", type=int, help="threads of each chunk's compiled batch (default: cores / workers)")
@@ -82,10 +97,12 @@ def register(subparsers, common) -> None:
                    "(default: RESULTS/summary)")  # fmt: skip
     p.add_argument("--by", help="metric ranking the runs, smallest first (default: J_mm2, e_tf_mm or t_enter_band_s)")
     p.add_argument("--top", type=int, default=5, help="how many best runs to list (default 5)")
-    p.add_argument("--heatmap", nargs=2, metavar=("X", "Y"), help="two coordinates of the heat map")
+    p.add_argument("--heatmap", nargs=2, metavar=("X", "Y"), help="two coordinates of the heat map "
+                   "(default: the first two coordinates that vary)")  # fmt: skip
     p.add_argument("--value", help="metric of the heat map (default: --by)")
     p.add_argument("--agg", choices=AGGREGATES, default="mean", help="how runs in one cell combine (default mean)")
-    p.add_argument("--fix", action="append", metavar="KEY=VALUE", help="keep only runs with this coordinate value")
+    p.add_argument("--fix", action="append", metavar="KEY=VALUE",
+                   help="keep only runs with this coordinate value, repeatable (default: every run)")  # fmt: skip
     p.add_argument("--bins", type=int, help="bins per heat-map axis with more distinct values (default: about the "
                    "square root of their number, at most 20)")  # fmt: skip
     p.set_defaults(func=_summarize)

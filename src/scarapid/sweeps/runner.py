@@ -69,6 +69,7 @@ def _kind(values) -> str:
 def layout(spec, probe) -> dict:
     """The columns of the sweep's table: coordinates, metrics, failure reason and signals.
 
+    ``spec`` is the sweep's specification (its axes give the coordinates);
     ``probe`` is a successful result of the base scenario (it fixes which
     metrics and signals exist). Returns {"coordinates": [...], "metrics":
     [...], "signals": [...]}, each entry {name, type, path}.
@@ -122,7 +123,13 @@ def _index(name: str, key: str) -> list[int]:
 
 
 def schema_of(columns: dict):
-    """The pyarrow schema of a layout (see :func:`layout`)."""
+    """The pyarrow schema of a layout (see :func:`layout`).
+
+    Parameters
+    ----------
+    columns : dict
+        The layout: {"coordinates": [...], "metrics": [...], "signals": [...]}.
+    """
     import pyarrow as pa
 
     types = {"float64": pa.float64(), "int64": pa.int64(), "bool": pa.bool_(), "string": pa.string(),

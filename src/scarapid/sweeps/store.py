@@ -94,13 +94,13 @@ def atomic_write(path: Path, write) -> None:
 
 
 def write_manifest(out: Path, data: dict) -> None:
-    """Write ``sweep.json`` atomically."""
+    """Write ``data`` as ``sweep.json`` into the results directory ``out``, atomically."""
     text = json_text(data)
     atomic_write(out / MANIFEST, lambda p: Path(p).write_text(text, encoding="utf-8"))
 
 
 def write_chunk(out: Path, i: int, table, meta: dict) -> None:
-    """Write chunk ``i`` (a pyarrow Table) atomically, with ``meta`` in its key-value metadata."""
+    """Write chunk ``i`` (the pyarrow Table ``table``) into ``out`` atomically, ``meta`` in its metadata."""
     import pyarrow.parquet as pq
 
     table = table.replace_schema_metadata({META_KEY: json.dumps(meta, sort_keys=True).encode()})
@@ -108,14 +108,24 @@ def write_chunk(out: Path, i: int, table, meta: dict) -> None:
 
 
 def read_chunk(path: Path):
-    """The table of one chunk file, its page checksums verified."""
+    """The table of one chunk file (at ``path``), its page checksums verified."""
     import pyarrow.parquet as pq
 
     return pq.read_table(path, page_checksum_verification=True)
 
 
 def verify_chunk(out: Path, chunk: dict, spec_digest: str) -> str | None:
-    """None if the file of ``chunk`` is whole and belongs to this sweep, else what is wrong with it."""
+    """None if the file of ``chunk`` is whole and belongs to this sweep, else what is wrong with it.
+
+    Parameters
+    ----------
+    out : Path
+        The results directory.
+    chunk : dict
+        The chunk's entry of ``sweep.json`` (id, first run, number of runs).
+    spec_digest : str
+        The sweep's digest, which the file's metadata must carry.
+    """
     path = out / chunk["file"]
     try:
         table = read_chunk(path)
@@ -136,7 +146,7 @@ def verify_chunk(out: Path, chunk: dict, spec_digest: str) -> str | None:
 
 
 def remove_partials(out: Path) -> None:
-    """Remove temporary files that an interrupted write left behind."""
+    """Remove temporary files that an interrupted write left behind in the results directory ``out``."""
     for p in out.glob(".chunk-*.tmp-*"):
         p.unlink(missing_ok=True)
     for p in out.glob(f".{MANIFEST}.tmp-*"):

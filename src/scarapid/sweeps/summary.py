@@ -22,13 +22,21 @@ AGGREGATES = ("mean", "median", "min", "max")
 
 
 def metric_unit(name: str) -> str:
-    """The unit of a metric column from its suffix (``J_mm2`` -> mm^2; '' if none)."""
+    """The unit of the metric column ``name`` from its suffix (``J_mm2`` -> mm^2; '' if none)."""
     base = name.split("[", 1)[0]
     return next((u for s, u in _UNITS.items() if base.endswith(s)), "")
 
 
 def key_unit(base, key: str) -> str:
-    """The unit of a scenario key (``payload.mass_kg`` -> kg) from the component declarations."""
+    """The unit of a scenario key (``payload.mass_kg`` -> kg) from the component declarations.
+
+    Parameters
+    ----------
+    base : Scenario
+        The sweep's base scenario (its components declare the keys).
+    key : str
+        ``section.key``.
+    """
     from scarapid import config
     from scarapid._build import manifest
 
@@ -267,5 +275,5 @@ def _figure(grid: dict, axes, units: dict, what: str):
 
 
 def default_out(path) -> Path:
-    """Where ``summarize`` writes its files without ``--out``: ``RESULTS/summary``."""
+    """Where ``summarize`` writes its files without ``--out``: ``RESULTS/summary`` for the results ``path``."""
     return Path(path) / "summary"

@@ -30,7 +30,13 @@ def _drive_summary(sc) -> dict:
 
 
 def design(cfg: dict) -> CommandResult:
-    """Eq. 29 gains from the design poles, compared with the appendix; back-out; transfer functions."""
+    """Eq. 29 gains from the design poles, compared with the appendix; back-out; transfer functions.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
+    """
     sc = C.scenario(cfg)
     J, B = DR.J_eff_of(sc), DR.drive_of(sc).B_eff
     d = cfg["design"]
@@ -44,15 +50,15 @@ def design(cfg: dict) -> CommandResult:
     joints = DR.joint_report(J, B, g, dr.r)
     data = jsonable(
         {
-            "design": dsg.as_dict(),
+            "design": dsg.to_dict(),
             "J_eff_kg_m2": J,
             "B_eff": B,
             "J_m_kg_m2": dr.J_m,
             "r": dr.r,
-            "gains": g.as_dict(),
+            "gains": g.to_dict(),
             "printed_gains": paper.PRINTED_GAINS,
             "rel_diff_vs_printed": rel,
-            "back_out_design": back.as_dict(),
+            "back_out_design": back.to_dict(),
             "back_out_from_printed": {"J_eff_kg_m2": J_back, "B_eff": B_back, "J_eff_KP_vs_KI_mismatch": mismatch},
             "joints": joints,
         }
@@ -87,7 +93,7 @@ def run_summary(run) -> dict:
     opts = sc.simulation
     return jsonable(
         {
-            "gains": DR.gains_of(sc).as_dict(),
+            "gains": DR.gains_of(sc).to_dict(),
             "e_tf_mm": m["e_tf_mm"],
             "J_mm2": m["J_mm2"],
             "max_e_mm": m["max_e_mm"],
@@ -100,14 +106,20 @@ def run_summary(run) -> dict:
             "convention": sc.arm.convention,
             "m3_kg": sc.payload.law(sc)[0],
             **_drive_summary(sc),
-            "path": sc.reference.path().as_dict(),
+            "path": sc.reference.path().to_dict(),
             "stats": run.stats,
         }
     )
 
 
 def simulate_cmd(cfg: dict) -> CommandResult:
-    """The coupled closed loop simulated and evaluated against the requirement."""
+    """The coupled closed loop simulated and evaluated against the requirement.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
+    """
     from scarapid.zhang.figures import tracking
 
     run = C.scenario(cfg).run()
@@ -127,7 +139,15 @@ def simulate_cmd(cfg: dict) -> CommandResult:
 
 
 def load_study_cmd(cfg: dict, n_threads: int | None = None) -> CommandResult:
-    """The critical tip mass from Routh, the coupled linearisation and nonlinear bisection."""
+    """The critical tip mass from Routh, the coupled linearisation and nonlinear bisection.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
+    n_threads : int, optional
+        Threads (default: the configuration's tuner.n_threads).
+    """
     from scarapid.zhang.figures import load_study
 
     sc = C.scenario(cfg)
@@ -173,7 +193,13 @@ def bounds_from(cfg: dict) -> TU.Bounds:
 
 
 def tune_cmd(cfg: dict) -> CommandResult:
-    """The (p, zeta, omega_n) search with the compiled batch in the loop."""
+    """The (p, zeta, omega_n) search with the compiled batch in the loop.
+
+    Parameters
+    ----------
+    cfg : dict
+        The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
+    """
     sc = C.scenario(cfg)
     tc = cfg["tuner"]
     r = TU.tune(sc, bounds_from(cfg), popsize=int(tc["popsize"]), maxiter=int(tc["maxiter"]), seed=int(tc["seed"]),
@@ -181,8 +207,8 @@ def tune_cmd(cfg: dict) -> CommandResult:
     v = r["verify_dopri5"]
     data = jsonable(
         {
-            "design": r["design"].as_dict(),
-            "gains": r["gains"].as_dict(),
+            "design": r["design"].to_dict(),
+            "gains": r["gains"].to_dict(),
             "margin": r["margin"],
             "e_tf_mm": v["e_tf_mm"],
             "J_mm2": v["J_mm2"],
