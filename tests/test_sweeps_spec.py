@@ -188,3 +188,15 @@ def test_robustness_example_holds_the_tuners_gains(capsys):
     gains = json.loads(capsys.readouterr().out)["gains"]
     spec = read_spec(EXAMPLES / "zhang-payload-robustness.toml")
     assert {k: list(spec.fixed[f"controller.{k}"]) for k in ("KP", "KI", "KD")} == gains
+
+
+def test_axes_whose_keys_need_each_other_are_checked_together():
+    """A delay needs a sample time: on separate axes, each value is checked with the others' first values."""
+    s = read_spec(spec_of({"key": "controller.delay_samples", "values": [0, 1]},
+                          {"key": "controller.sample_time_s", "values": [1e-3, 2e-3]}))  # fmt: skip
+    assert s.n_runs == 4 and s.rows(3, 4) == [{"controller.delay_samples": 1, "controller.sample_time_s": 2e-3}]
+    with pytest.raises(ParameterError, match=r"\[\[axis\]\] 2 .*sample_time_s.* = -0.001"):
+        read_spec(spec_of({"key": "controller.delay_samples", "values": [0, 1]},
+                          {"key": "controller.sample_time_s", "values": [1e-3, -1e-3]}))  # fmt: skip
+    with pytest.raises(ParameterError, match="delay_samples needs a digital controller"):
+        read_spec(spec_of({"key": "controller.delay_samples", "values": [1]}))

@@ -331,18 +331,24 @@ def read_spec(source, *, base_dir=None) -> Spec:
 def _check_axes(spec: Spec) -> None:
     """Every axis's values on the base scenario (sampled axes: both bounds): keys, types and ranges.
 
-    Errors that only a combination of values makes (a design without a
-    solution, an unreachable path) are left to the runs, which fail alone.
+    Each axis's values are checked with the other axes at their first
+    values, so that keys which need each other (a delay and a sample time)
+    may be on different axes. Errors that only a combination of values makes
+    (a design without a solution, an unreachable path) are left to the runs,
+    which fail alone.
     """
-    base = spec.base
-    for a in spec.axes:
+
+    def points(a):
         if a.sample is not None:
-            pts = [tuple(np.atleast_1d(a.low).tolist()), tuple(np.atleast_1d(a.high).tolist())]
-        else:
-            pts = a.points
-        for pt in pts:
+            return [tuple(np.atleast_1d(a.low).tolist()), tuple(np.atleast_1d(a.high).tolist())]
+        return a.points
+
+    base = spec.base
+    first = {k: v for a in spec.axes for k, v in zip(a.names, points(a)[0])}
+    for a in spec.axes:
+        for pt in points(a):
             try:
-                base.with_(dict(zip(a.names, pt)))
+                base.with_({**first, **dict(zip(a.names, pt))})
             except ParameterError as exc:
                 raise type(exc)(f"{a.where} = {_show(pt)}: {exc}") from None
             except ScarapidError:
