@@ -5,7 +5,7 @@ SOURCES := $(shell find src codegen generated -type f -not -path '*/__pycache__/
 # make keeps an incremental CMake cache in build/ (pip install . and python -m build use a temporary one)
 INSTALL := $(PIP) install --no-build-isolation -Cbuild-dir=build/{wheel_tag}
 
-.PHONY: venv generate check build test demo bench lint clean sanitize tsan fuzz docs wheel-check
+.PHONY: venv generate check build test demo bench lint typecheck clean sanitize tsan fuzz docs wheel-check
 
 venv: .venv/.deps
 .venv/.deps: pyproject.toml
@@ -47,6 +47,9 @@ wheel-check: .venv/.deps
 
 lint: .venv/.deps
 	$(PY) -m ruff check codegen src tests bench examples docs/conf.py
+
+typecheck: .venv/.deps
+	$(PY) -m mypy
 
 clean:
 	rm -rf build results bench/results.json bench/_build .pytest_cache .hypothesis .venv/.installed docs/_build docs/gallery
