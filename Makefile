@@ -48,7 +48,7 @@ wheel-check: .venv/.deps
 lint: .venv/.deps
 	$(PY) -m ruff check codegen src tests bench examples docs/conf.py
 
-typecheck: .venv/.deps
+typecheck: build
 	$(PY) -m mypy
 
 clean:
