@@ -11,6 +11,7 @@ The public API::
 """
 
 from importlib.metadata import PackageNotFoundError, version
+from typing import TYPE_CHECKING
 
 from scarapid._build import DIGEST, manifest
 from scarapid.errors import (
@@ -30,8 +31,11 @@ from scarapid.scenario import BatchScenarioResult, Scenario, ScenarioResult, loa
 from scarapid.scenario.presets import describe as presets
 from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
 
+if TYPE_CHECKING:
+    from types import ModuleType
 
-def __getattr__(name: str):
+
+def __getattr__(name: str) -> "ModuleType":
     """``scarapid.control`` is imported on first use (it needs python-control)."""
     if name == "control":
         import importlib

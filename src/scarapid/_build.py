@@ -5,23 +5,27 @@ from __future__ import annotations
 import json
 from functools import lru_cache
 from importlib import resources
+from types import ModuleType
+from typing import TYPE_CHECKING
 
+from scarapid._typing import JSONDict
 from scarapid.errors import StaleBuildError
 
 REBUILD = "rebuild and reinstall the package (`make build`, or `pip install .`)"
 
 
 @lru_cache(maxsize=1)
-def manifest() -> dict:
+def manifest() -> JSONDict:
     """The MANIFEST.json of the generated/ this package was built from."""
     try:
         text = resources.files("scarapid").joinpath("MANIFEST.json").read_text()
     except FileNotFoundError as exc:
         raise StaleBuildError(f"scarapid/MANIFEST.json is missing; {REBUILD}") from exc
-    return json.loads(text)
+    data: JSONDict = json.loads(text)
+    return data
 
 
-def load_core(expected_digest: str | None = None):
+def load_core(expected_digest: str | None = None) -> ModuleType:
     """Import ``scarapid._core`` and check its compiled-in manifest digest."""
     try:
         from scarapid import _core
@@ -45,5 +49,10 @@ def load_core(expected_digest: str | None = None):
     return _core
 
 
-core = load_core()
+if TYPE_CHECKING:  # the same module, typed by its stub _core.pyi (a function cannot return a module's type)
+    from scarapid import _core
+
+    core = _core
+else:
+    core = load_core()
 DIGEST: str = core.MANIFEST_DIGEST

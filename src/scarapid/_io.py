@@ -19,19 +19,25 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import numpy as np
 
+from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
 
-Writer = Callable[[Path], None]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+#: writes one file at the path it is given (what it returns is ignored)
+Writer: TypeAlias = Callable[[Path], object]
 
 
 @dataclass
 class CommandResult:
     """Data (for ``--json``), text (for people) and the files a command writes."""
 
-    data: dict
+    data: JSONDict
     text: str = ""
     #: file name -> function writing that file at the path it is given
     files: dict[str, Writer] = field(default_factory=dict)
@@ -39,7 +45,7 @@ class CommandResult:
     notes: list[str] = field(default_factory=list)
 
 
-def jsonable(x):
+def jsonable(x: object) -> Any:
     """``x`` with numpy values as Python ones and non-finite floats as None (strict JSON)."""
     if isinstance(x, dict):
         return {str(k): jsonable(v) for k, v in x.items()}
@@ -57,12 +63,12 @@ def jsonable(x):
     return x
 
 
-def json_text(data) -> str:
+def json_text(data: object) -> str:
     """Strict JSON text of ``data`` (indented, newline-terminated)."""
     return json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n"
 
 
-def json_writer(data) -> Writer:
+def json_writer(data: object) -> Writer:
     """A writer of ``data`` as a JSON file."""
     text = json_text(data)
     return lambda path: path.write_text(text)
@@ -81,6 +87,7 @@ def figure_writer(draw: Callable[[], object], dpi: int = 110) -> Writer:
         fig = getattr(fig, "figure", fig)
         if isinstance(fig, np.ndarray):
             fig = fig.flat[0].figure
+        fig = cast("Figure", fig)  # draw() returns a Figure, an Axes or an array of Axes
         try:
             fig.savefig(path, dpi=dpi)
         finally:
@@ -89,7 +96,7 @@ def figure_writer(draw: Callable[[], object], dpi: int = 110) -> Writer:
     return write
 
 
-def check_out_dir(out, flag: str = "--out") -> Path:
+def check_out_dir(out: str | os.PathLike[str] | None, flag: str = "--out") -> Path:
     """``out`` as a Path that can become a results directory, or ParameterError (nothing is created)."""
     if out is None or (isinstance(out, str) and not out.strip()):
         raise ParameterError(f"{flag} needs a directory name, got {out!r}")
@@ -107,7 +114,7 @@ def check_out_dir(out, flag: str = "--out") -> Path:
     return p
 
 
-def write_outputs(out, files: dict[str, Writer]) -> list[Path]:
+def write_outputs(out: str | os.PathLike[str], files: dict[str, Writer]) -> list[Path]:
     """Write ``files`` into directory ``out``, all or nothing; returns the paths written.
 
     Everything is written into a temporary directory beside ``out``; files
@@ -154,7 +161,7 @@ def _carry_over(src: Path, dst: Path, written: set[str]) -> None:
             _link_or_copy(entry, dst / entry.name)
 
 
-def _link_or_copy(src, dst) -> None:
+def _link_or_copy(src: str | os.PathLike[str], dst: str | os.PathLike[str]) -> None:
     try:
         os.link(src, dst, follow_symlinks=False)
     except OSError:

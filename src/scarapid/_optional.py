@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+from types import ModuleType
 
 from scarapid.errors import MissingDependencyError
 
@@ -19,7 +20,7 @@ PACKAGES = {
 }
 
 
-def require(module: str):
+def require(module: str) -> ModuleType:
     """The module ``module``, or MissingDependencyError saying what needs it and how to install it.
 
     Parameters

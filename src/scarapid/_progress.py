@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import os
 import sys
+from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import IO, Protocol
 
 #: whether :func:`bar` shows anything (set by the command line through :func:`configure`)
 _enabled = False
@@ -28,7 +30,7 @@ def configure(enabled: bool) -> None:
     _enabled = bool(enabled)
 
 
-def wanted(quiet: bool, stream=None) -> bool:
+def wanted(quiet: bool, stream: IO[str] | None = None) -> bool:
     """True if progress should be shown: not ``quiet`` and ``stream`` (default: stderr) is a terminal.
 
     Parameters
@@ -46,6 +48,16 @@ def wanted(quiet: bool, stream=None) -> bool:
 def enabled() -> bool:
     """Whether progress is currently shown."""
     return _enabled
+
+
+class Progress(Protocol):
+    """What :func:`bar` yields: a tqdm bar or the silent stand-in."""
+
+    def update(self, n: int = 1) -> object:
+        """Advance by ``n`` steps."""
+
+    def set_postfix_str(self, s: str) -> object:
+        """Show ``s`` beside the bar."""
 
 
 class _Silent:
@@ -71,7 +83,7 @@ class _Silent:
 
 
 @contextmanager
-def bar(total: int | None, desc: str, unit: str = "step", force: bool = False):
+def bar(total: int | None, desc: str, unit: str = "step", force: bool = False) -> Iterator[Progress]:
     """A progress bar on stderr for ``total`` steps, or a silent stand-in when progress is off.
 
     Parameters

@@ -2,9 +2,19 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
 from scarapid._optional import require
+from scarapid._typing import FloatArray
+
+if TYPE_CHECKING:
+    from pandas import DataFrame
+
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.results import BatchScenarioResult, ScenarioResult
+    from scarapid.simulate import SimulationResult
 
 #: column suffix of each unit (the package's naming: ``e_tf_mm``, ``max_abs_tau_Nm``, ...)
 SUFFIX = {"rad": "rad", "rad/s": "rad_s", "N*m": "Nm", "m": "m", "kg": "kg"}
@@ -22,7 +32,7 @@ SCENARIO_OUTPUTS = (
 )
 
 
-def scenario_columns(result) -> list[tuple[str, str, np.ndarray]]:
+def scenario_columns(result: ScenarioResult) -> list[tuple[str, str, FloatArray]]:
     """The output signals of a ScenarioResult as (label, unit, values (n,)), in :data:`SCENARIO_OUTPUTS` order.
 
     Parameters
@@ -34,7 +44,7 @@ def scenario_columns(result) -> list[tuple[str, str, np.ndarray]]:
         from scarapid.errors import ParameterError
 
         raise ParameterError("this result has no signals (run_batch(..., signals=False)); run it with signals")
-    cols = []
+    cols: list[tuple[str, str, FloatArray]] = []
     for key, stem, unit in SCENARIO_OUTPUTS:
         v = result.signals.get(key)
         if v is None:
@@ -49,7 +59,7 @@ def scenario_columns(result) -> list[tuple[str, str, np.ndarray]]:
     return cols
 
 
-def simulation_frame(result):
+def simulation_frame(result: SimulationResult) -> DataFrame:
     """A SimulationResult as a DataFrame: index ``t_s``, the states, then the inputs.
 
     Parameters
@@ -61,12 +71,12 @@ def simulation_frame(result):
     data = {name: result.x[:, i] for i, name in enumerate(result.state_names)}
     if result.u is not None:
         data.update({name: result.u[:, i] for i, name in enumerate(result.input_names)})
-    df = pd.DataFrame(data, index=pd.Index(result.t, name="t_s"))
+    df: DataFrame = pd.DataFrame(data, index=pd.Index(result.t, name="t_s"))
     df.attrs.update(rhs=result.rhs, method=result.method, digest=result.digest)
     return df
 
 
-def scenario_frame(result):
+def scenario_frame(result: ScenarioResult) -> DataFrame:
     """A ScenarioResult's signals as a DataFrame: index ``t_s``, unit-suffixed columns (``q1_rad``, ``tau1_Nm``).
 
     Parameters
@@ -78,12 +88,12 @@ def scenario_frame(result):
     data = {f"{label}_{SUFFIX[unit]}": v for label, unit, v in scenario_columns(result)}
     d = np.asarray(result.signals["disturbance"])
     data.update({f"T_d{j + 1}_Nm": d[:, j] for j in range(d.shape[1])})
-    df = pd.DataFrame(data, index=pd.Index(result.t, name="t_s"))
-    df.attrs.update(scenario=result.scenario.name, rhs=result.rhs, digest=result.digest)
+    df: DataFrame = pd.DataFrame(data, index=pd.Index(result.t, name="t_s"))
+    df.attrs.update(scenario=cast("Scenario", result.scenario).name, rhs=result.rhs, digest=result.digest)
     return df
 
 
-def batch_frame(batch):
+def batch_frame(batch: BatchScenarioResult) -> DataFrame:
     """A BatchScenarioResult's metrics as a DataFrame, one row per run; per-joint lists become ``_1``, ``_2``.
 
     Parameters
@@ -92,9 +102,9 @@ def batch_frame(batch):
         The runs.
     """
     pd = require("pandas")
-    rows = []
+    rows: list[dict[str, object]] = []
     for r in batch.results:
-        row = {}
+        row: dict[str, object] = {}
         for k, v in r.metrics.items():
             if isinstance(v, dict):
                 row.update({f"{k}_{kk}": vv for kk, vv in v.items()})
@@ -103,4 +113,5 @@ def batch_frame(batch):
             else:
                 row[k] = v
         rows.append(row)
-    return pd.DataFrame(rows, index=pd.RangeIndex(len(rows), name="run"))
+    frame: DataFrame = pd.DataFrame(rows, index=pd.RangeIndex(len(rows), name="run"))
+    return frame

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import numbers
 import os
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
+from scarapid._typing import ArrayLike, FloatArray
 from scarapid.errors import ParameterError
 
 
-def real_array(value, name: str) -> np.ndarray:
+def real_array(value: ArrayLike, name: str) -> FloatArray:
     """``value`` as a float64 array (copied if needed); rejects complex, object, bool, NaN, inf."""
     arr = np.asarray(value)
     if arr.dtype.kind not in "iuf":
@@ -22,7 +25,7 @@ def real_array(value, name: str) -> np.ndarray:
     return arr
 
 
-def points(value, width: int, name: str) -> tuple[np.ndarray, bool]:
+def points(value: ArrayLike, width: int, name: str) -> tuple[FloatArray, bool]:
     """One point of shape (width,) or a batch (n, width) -> ((n, width) array, was_single)."""
     arr = real_array(value, name)
     if arr.ndim == 1 and arr.shape[0] == width:
@@ -32,16 +35,16 @@ def points(value, width: int, name: str) -> tuple[np.ndarray, bool]:
     raise ParameterError(f"{name} must have shape ({width},) or (n, {width}) with n >= 1, got {arr.shape}")
 
 
-def same_batch(*arrays_and_names) -> int:
+def same_batch(*arrays_and_names: tuple[npt.NDArray[Any], str]) -> int:
     """Common batch length of (n_i, w) arrays, where n_i is 1 or n."""
-    n = max(a.shape[0] for a, _ in arrays_and_names)
+    n: int = max(a.shape[0] for a, _ in arrays_and_names)
     if any(a.shape[0] not in (1, n) for a, _ in arrays_and_names):
         lens = ", ".join(f"{nm}: {x.shape[0]}" for x, nm in arrays_and_names)
         raise ParameterError(f"batch lengths differ ({lens}); each must be 1 or the same n")
     return n
 
 
-def scalar(value, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
+def scalar(value: object, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
     """A finite real scalar, optionally > 0 or >= 0."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
         raise ParameterError(f"{name} must be a real number, got {value!r}")
@@ -55,7 +58,7 @@ def scalar(value, name: str, *, positive: bool = False, nonnegative: bool = Fals
     return v
 
 
-def out_buffer(out, shape: tuple[int, ...], name: str = "out") -> np.ndarray:
+def out_buffer(out: object, shape: tuple[int, ...], name: str = "out") -> FloatArray:
     """A caller-provided output array: float64, C-contiguous, writeable, of exactly ``shape``."""
     if out is None:
         return np.empty(shape)
@@ -69,7 +72,7 @@ def out_buffer(out, shape: tuple[int, ...], name: str = "out") -> np.ndarray:
     return out
 
 
-def count(value, name: str, *, maximum: int | None = None) -> int:
+def count(value: object, name: str, *, maximum: int | None = None) -> int:
     """A positive integer (an int, or a float with an integral value), optionally <= ``maximum``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
         raise ParameterError(f"{name} must be a positive integer, got {value!r}")
@@ -87,7 +90,7 @@ def count(value, name: str, *, maximum: int | None = None) -> int:
 MAX_THREADS = 1024
 
 
-def threads(value) -> int:
+def threads(value: object) -> int:
     """``n_threads``: a positive integer up to :data:`MAX_THREADS`, or None for every core."""
     if value is None:
         return os.cpu_count() or 1

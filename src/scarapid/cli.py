@@ -13,9 +13,15 @@ import argparse
 import importlib
 import json
 import sys
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, jsonable, write_outputs
+from scarapid._typing import JSONDict
 from scarapid.errors import ScarapidError
+
+if TYPE_CHECKING:
+    from scarapid.scenario import Scenario
 
 DESCRIPTION = (
     "SCARA mechanics and PID design from compiled kernels. Reproduces H. Zhang, \"PID Controller Design for a "
@@ -34,18 +40,20 @@ GROUPS: tuple[str, ...] = (
 )
 
 
-def _info(args) -> CommandResult:
+def _info(args: argparse.Namespace) -> CommandResult:
     from scarapid import __version__
     from scarapid._build import DIGEST, manifest
 
     m = manifest()
-    data = {"version": __version__, "manifest_digest": DIGEST, "casadi_version": m["casadi_version"], "models": {}}
+    data: JSONDict = {"version": __version__, "manifest_digest": DIGEST, "casadi_version": m["casadi_version"],
+                      "models": {}}  # fmt: skip
     lines = [f"scarapid {__version__}", f"manifest digest {DIGEST}", f"generated with CasADi {m['casadi_version']}"]
-    warnings = []
+    warnings: list[str] = []
+    installed: str | None
     try:
         import casadi
 
-        installed = casadi.__version__
+        installed = casadi.__version__  # type: ignore[attr-defined]  # casadi's bundled stubs omit __version__
     except ImportError:
         installed = None
     data["casadi_installed"] = installed
@@ -103,19 +111,19 @@ def _info(args) -> CommandResult:
     return CommandResult(data, "\n".join(lines))
 
 
-def _report(args) -> CommandResult:
+def _report(args: argparse.Namespace) -> CommandResult:
     from scarapid.report import build_report
 
     return build_report(sections=args.only, lmi=not args.no_lmi)
 
 
-def _overrides(assignments) -> dict:
+def _overrides(assignments: Sequence[str] | None) -> JSONDict:
     from scarapid import config
 
     return dict(config.parse_assignment(a) for a in assignments or [])
 
 
-def add_scenario_args(p) -> None:
+def add_scenario_args(p: argparse.ArgumentParser) -> None:
     """The arguments of a command that takes one scenario: a file or ``--preset``, ``--set``, ``--out``.
 
     Parameters
@@ -135,7 +143,7 @@ def add_scenario_args(p) -> None:
                    help="directory for the results (JSON) and figures, written all or nothing (default: print only)")
 
 
-def load_scenario_args(args):
+def load_scenario_args(args: argparse.Namespace) -> Scenario:
     """The scenario that :func:`add_scenario_args`' arguments name, overrides applied.
 
     Parameters
@@ -153,7 +161,7 @@ def load_scenario_args(args):
     return load_scenario(args.preset if args.preset is not None else args.scenario, _overrides(args.set))
 
 
-def _run(args) -> CommandResult:
+def _run(args: argparse.Namespace) -> CommandResult:
     sc = load_scenario_args(args)
     res = sc.run()
     full = res.to_dict()
@@ -165,7 +173,7 @@ def _run(args) -> CommandResult:
     return CommandResult(data, text, files)
 
 
-def _presets(args) -> CommandResult:
+def _presets(args: argparse.Namespace) -> CommandResult:
     from scarapid.scenario.presets import describe
 
     d = describe()
@@ -182,7 +190,7 @@ class HelpFormatter(argparse.HelpFormatter):
     already says what the default is.
     """
 
-    def _get_help_string(self, action):
+    def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
         if not action.option_strings or "default" in text or action.help is argparse.SUPPRESS:
             return text
@@ -204,11 +212,11 @@ class Parser(argparse.ArgumentParser):
     #: print errors as JSON (set by :func:`main` when ``--json`` is given)
     json_errors = False
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:  # argparse.ArgumentParser's own arguments
         kwargs.setdefault("formatter_class", HelpFormatter)
         super().__init__(*args, **kwargs)
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         text = f"{message} (see {self.prog} --help)"
         if Parser.json_errors:
             self.exit(2, json.dumps({"error": text, "kind": "usage"}) + "\n")

@@ -23,10 +23,19 @@ import re
 import tomllib
 import types
 import typing
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from os import PathLike
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeAlias, TypeVar, overload
 
+from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+    # a range check of a key: the converted value (a number, a string, a tuple of them) -> None or a message
+    Check: TypeAlias = Callable[[Any], str | None]
 
 #: a pair of numbers, one per joint
 Pair = tuple[float, float]
@@ -37,15 +46,30 @@ Matrix26 = tuple[tuple[float, float, float, float, float, float], tuple[float, f
 
 _MISSING = dataclasses.MISSING
 
+_T = TypeVar("_T")
+_Section = TypeVar("_Section", bound="DataclassInstance")
+
+
+@overload
+def key(
+    default: _T, *, unit: str = "", doc: str = "", choices: tuple[object, ...] | None = None, check: Check | None = None
+) -> _T: ...
+
+
+@overload
+def key(
+    *, unit: str = "", doc: str = "", choices: tuple[object, ...] | None = None, check: Check | None = None
+) -> Any: ...
+
 
 def key(
-    default=_MISSING,
+    default: object = _MISSING,
     *,
     unit: str = "",
     doc: str = "",
-    choices: tuple | None = None,
-    check: Callable[[object], str | None] | None = None,
-):
+    choices: tuple[object, ...] | None = None,
+    check: Check | None = None,
+) -> Any:
     """A dataclass field that is a TOML key: its default, unit, description, choices and range check.
 
     Parameters
@@ -66,7 +90,7 @@ def key(
 
 
 # ---- range checks ---------------------------------------------------------------
-def positive(v) -> str | None:
+def positive(v: object) -> str | None:
     """Every entry > 0.
 
     Parameters
@@ -77,7 +101,7 @@ def positive(v) -> str | None:
     return None if all(x > 0 for x in _flat(v)) else "must be > 0"
 
 
-def nonnegative(v) -> str | None:
+def nonnegative(v: object) -> str | None:
     """Every entry >= 0.
 
     Parameters
@@ -88,7 +112,7 @@ def nonnegative(v) -> str | None:
     return None if all(x >= 0 for x in _flat(v)) else "must be >= 0"
 
 
-def signs(v) -> str | None:
+def signs(v: object) -> str | None:
     """Every entry +1 or -1.
 
     Parameters
@@ -104,7 +128,7 @@ def at_least(lo: float) -> Callable[[object], str | None]:
     return lambda v: None if all(x >= lo for x in _flat(v)) else f"must be >= {lo:g}"
 
 
-def _flat(v):
+def _flat(v: object) -> Iterator[Any]:  # the leaves of a TOML value: numbers, or anything a file holds
     if isinstance(v, tuple | list):
         for x in v:
             yield from _flat(x)
@@ -113,7 +137,7 @@ def _flat(v):
 
 
 # ---- value conversion --------------------------------------------------------------
-def _describe(hint) -> str:
+def _describe(hint: object) -> str:
     if typing.get_origin(hint) in (typing.Union, types.UnionType):
         (inner,) = [a for a in typing.get_args(hint) if a is not type(None)]
         return _describe(inner)
@@ -134,7 +158,7 @@ def _describe(hint) -> str:
     return str(hint)
 
 
-def _number(v, where: str, integer: bool = False):
+def _number(v: object, where: str, integer: bool = False) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise ParameterError(f"{where} must be {'an integer' if integer else 'a number'}, got {v!r}")
     if not math.isfinite(v):
@@ -146,7 +170,7 @@ def _number(v, where: str, integer: bool = False):
     return float(v)
 
 
-def convert(hint, value, where: str):
+def convert(hint: object, value: object, where: str) -> Any:  # a TOML value of the type ``hint`` says
     """``value`` (from TOML or Python) as the type ``hint``, or ParameterError naming ``where``."""
     args = typing.get_args(hint)
     if typing.get_origin(hint) in (typing.Union, types.UnionType):
@@ -182,13 +206,13 @@ def convert(hint, value, where: str):
 
 
 @functools.cache
-def fields_of(cls) -> dict[str, tuple[object, dataclasses.Field]]:
+def fields_of(cls: type[DataclassInstance]) -> dict[str, tuple[object, dataclasses.Field[Any]]]:
     """TOML keys of a section class: name -> (type, field)."""
     hints = typing.get_type_hints(cls)
     return {f.name: (hints[f.name], f) for f in dataclasses.fields(cls) if not f.name.startswith("_")}
 
 
-def build(cls, table: Mapping, where: str, *, skip: tuple[str, ...] = (), what: str = "key"):
+def build(cls: type[_Section], table: object, where: str, *, skip: tuple[str, ...] = (), what: str = "key") -> _Section:
     """An instance of the section class ``cls`` from ``table``, strictly.
 
     Parameters
@@ -210,7 +234,7 @@ def build(cls, table: Mapping, where: str, *, skip: tuple[str, ...] = (), what: 
     unknown = [k for k in table if k not in spec and k not in skip]
     if unknown:
         raise ParameterError(f"{where}: unknown {what} {unknown[0]!r}; valid: {', '.join(sorted(spec)) or '(none)'}")
-    values = {}
+    values: dict[str, object] = {}
     for name, (hint, f) in spec.items():
         label = f"{where} {name}"
         if name not in table:
@@ -230,11 +254,11 @@ def build(cls, table: Mapping, where: str, *, skip: tuple[str, ...] = (), what: 
     return cls(**values)
 
 
-def _show(v) -> str:
+def _show(v: object) -> str:
     return repr(list(v)) if isinstance(v, tuple) else repr(v)
 
 
-def to_table(obj) -> dict:
+def to_table(obj: DataclassInstance) -> JSONDict:
     """The TOML table of a section instance (absent optional keys omitted).
 
     Parameters
@@ -242,7 +266,7 @@ def to_table(obj) -> dict:
     obj : dataclass instance
         A section of a configuration or scenario.
     """
-    out = {}
+    out: JSONDict = {}
     for name in fields_of(type(obj)):
         v = getattr(obj, name)
         if v is not None:
@@ -250,14 +274,22 @@ def to_table(obj) -> dict:
     return out
 
 
-def _plain(v):
+@overload
+def _plain(v: tuple[object, ...]) -> list[object]: ...
+
+
+@overload
+def _plain(v: object) -> object: ...
+
+
+def _plain(v: object) -> object:
     if isinstance(v, tuple):
         return [_plain(x) for x in v]
     return v
 
 
 # ---- files and overrides -------------------------------------------------------------
-def read_toml(path) -> dict:
+def read_toml(path: str | PathLike[str]) -> JSONDict:
     """The TOML file at ``path`` as a dict; ParameterError for a missing, unreadable or invalid file."""
     p = Path(path)
     if p.is_dir():
@@ -314,7 +346,7 @@ def parse_assignment(text: str) -> tuple[str, object]:
     return lhs.strip(), value
 
 
-def apply(document: Mapping, overrides: Mapping, source: str = "override") -> dict:
+def apply(document: Mapping[str, Any], overrides: Mapping[str, object], source: str = "override") -> JSONDict:
     """A deep copy of ``document`` with ``overrides`` applied.
 
     ``overrides`` maps ``"section.key"`` (or ``"section.key[i]"``) to values,

@@ -24,22 +24,33 @@ it the import fails with a one-line :class:`~scarapid.MissingDependencyError`.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
 from scarapid._optional import require
+from scarapid._typing import ArrayLike, FloatArray
+
+if TYPE_CHECKING:
+    import control
+
+    from scarapid.model import Arm
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.results import ScenarioResult
+    from scarapid.simulate import SimulationResult
 
 ct = require("control")
 
 
-def _state_names(arm) -> list[str]:
+def _state_names(arm: Arm) -> list[str]:
     return [*arm.coordinates, *(f"{c}_dot" for c in arm.coordinates)]
 
 
-def _torque_names(arm) -> list[str]:
+def _torque_names(arm: Arm) -> list[str]:
     return [f"tau{i + 1}" for i in range(len(arm.coordinates))]
 
 
-def time_response(result, *, title: str | None = None):
+def time_response(result: SimulationResult | ScenarioResult, *, title: str | None = None) -> control.TimeResponseData:
     """A scarapid result as ``control.TimeResponseData`` with named signals.
 
     Signals run along the first axis and time along the last, as in
@@ -75,7 +86,7 @@ def time_response(result, *, title: str | None = None):
     )  # fmt: skip
 
 
-def _scenario_response(result, title):
+def _scenario_response(result: ScenarioResult, title: str | None) -> control.TimeResponseData:
     from scarapid._tables import scenario_columns
 
     cols = scenario_columns(result)
@@ -86,11 +97,13 @@ def _scenario_response(result, title):
     return ct.TimeResponseData(
         result.t, y, states=np.asarray(result.x).T, inputs=u, output_labels=[c[0] for c in cols],
         state_labels=list(result.state_names), input_labels=list(INPUT_NAMES),
-        title=title or f"{result.scenario.name or 'scenario'} ({result.rhs})", sysname=result.rhs,
+        title=title or f"{cast('Scenario', result.scenario).name or 'scenario'} ({result.rhs})", sysname=result.rhs,
     )  # fmt: skip
 
 
-def linearize(arm, q, qd, tau=(0.0, 0.0), *, name: str | None = None):
+def linearize(
+    arm: Arm, q: ArrayLike, qd: ArrayLike, tau: ArrayLike = (0.0, 0.0), *, name: str | None = None
+) -> control.StateSpace:
     """The arm linearised about (q, qd, tau) as a ``control.StateSpace``.
 
     States (q, qd) in rad and rad/s, inputs the joint torques (N*m), outputs
@@ -132,7 +145,14 @@ def linearize(arm, q, qd, tau=(0.0, 0.0), *, name: str | None = None):
                  name=name or f"{arm.name}_linearized")  # fmt: skip
 
 
-def closed_loop_linearization(scenario, t=0.0, *, x=None, u=None, name: str | None = None):
+def closed_loop_linearization(
+    scenario: Scenario,
+    t: ArrayLike = 0.0,
+    *,
+    x: ArrayLike | None = None,
+    u: ArrayLike | None = None,
+    name: str | None = None,
+) -> control.StateSpace | list[control.StateSpace]:
     """The coupled closed loop of ``scenario`` linearised about exact tracking, as ``control.StateSpace``.
 
     States are the loop's own (``ScenarioResult.state_names``), inputs the
@@ -161,6 +181,7 @@ def closed_loop_linearization(scenario, t=0.0, *, x=None, u=None, name: str | No
     from scarapid.scenario.loops import closed_loop_entry
 
     A, B = linear.jacobians(scenario, t, x, u)
+    assert B is not None  # computed: inputs=True (the default)
     states = list(closed_loop_entry(scenario.plan.rhs)["state_names"])
     nx = len(states)
     systems = [
@@ -171,7 +192,7 @@ def closed_loop_linearization(scenario, t=0.0, *, x=None, u=None, name: str | No
     return systems[0] if np.ndim(t) == 0 else systems
 
 
-def arm_system(arm, *, name: str | None = None):
+def arm_system(arm: Arm, *, name: str | None = None) -> control.NonlinearIOSystem:
     """The arm as a ``control.NonlinearIOSystem`` that calls the compiled forward dynamics.
 
     States (q, qd) named after the model's coordinates (rad, rad/s), inputs
@@ -192,7 +213,7 @@ def arm_system(arm, *, name: str | None = None):
     """
     fd = arm.forward_dynamics
 
-    def updfcn(t, x, u, params):
+    def updfcn(t: float, x: FloatArray, u: FloatArray, params: object) -> FloatArray:
         return np.concatenate([x[2:4], fd(x[0:2], x[2:4], u[0:2])])
 
     states = _state_names(arm)

@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from functools import cache
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
 from scarapid import _validate as V
 from scarapid._build import core, manifest
+from scarapid._typing import ArrayLike, BoolArray, FloatArray, JSONDict
 from scarapid.errors import ParameterError
+
+if TYPE_CHECKING:
+    from scarapid.model import Arm
 
 
 @dataclass(frozen=True)
@@ -50,7 +55,7 @@ class Signature:
 @cache
 def signatures() -> dict[str, Signature]:
     """Every generated function, keyed by its C name."""
-    out = {}
+    out: dict[str, Signature] = {}
     for mname, model in manifest()["models"].items():
         for fname, f in model["functions"].items():
             out[fname] = Signature(
@@ -65,16 +70,18 @@ def signatures() -> dict[str, Signature]:
 
 
 @cache
-def declarations(model: str) -> dict[str, dict]:
+def declarations(model: str) -> dict[str, JSONDict]:
     """Every declared parameter of ``model`` (arm and closed-loop): name -> {unit, doc, domain}."""
     spec = manifest()["models"][model]
     return {p["name"]: p for p in (*spec["params"], *spec.get("extra_params", ()))}
 
 
-_DOMAIN_TEST = {"positive": (lambda v: v > 0, "> 0"), "nonnegative": (lambda v: v >= 0, ">= 0")}
+#: a domain's test of a value or of a column of values, and its text for messages
+_DomainTest = tuple[Callable[[float | FloatArray], bool | BoolArray], str]
+_DOMAIN_TEST: dict[str, _DomainTest] = {"positive": (lambda v: v > 0, "> 0"), "nonnegative": (lambda v: v >= 0, ">= 0")}
 
 
-def check_params(model: str, values: Mapping[str, float], derived=()) -> None:
+def check_params(model: str, values: Mapping[str, float], derived: Collection[str] = ()) -> None:
     """Refuse values outside their declared domains (and a centre of mass outside its link).
 
     ``values`` maps parameter names of ``model`` to floats; names without a
@@ -105,7 +112,7 @@ def check_params(model: str, values: Mapping[str, float], derived=()) -> None:
 _PLAIN = (float, int, np.float64)
 
 
-def pack_params(sig: Signature, params) -> np.ndarray:
+def pack_params(sig: Signature, params: Arm | Mapping[str, float] | ArrayLike) -> FloatArray:
     """The parameter vector (n_params,) of ``sig`` from a mapping, an array or an :class:`~scarapid.Arm`.
 
     Strict: a mapping must name every parameter exactly once (unknown and
@@ -139,7 +146,7 @@ def pack_params(sig: Signature, params) -> np.ndarray:
             raise ParameterError(f"missing parameter(s) {missing} of {sig.name} (no silent defaults)")
         vec = np.array([V.scalar(values[n], n) for n in names], dtype=float)
     else:
-        vec = V.real_array(values, "params")
+        vec = V.real_array(cast("ArrayLike", values), "params")  # (an Arm's values are a mapping)
         if vec.shape != (len(names),):
             raise ParameterError(
                 f"params must have shape ({len(names)},) in the order {', '.join(names)}, got {vec.shape}"
@@ -149,7 +156,7 @@ def pack_params(sig: Signature, params) -> np.ndarray:
 
 
 @cache
-def _domain_masks(sig: Signature) -> tuple[np.ndarray, np.ndarray, list[tuple[int, int]]]:
+def _domain_masks(sig: Signature) -> tuple[BoolArray, BoolArray, list[tuple[int, int]]]:
     decl = declarations(sig.model)
     pos = np.array([decl.get(n, {}).get("domain") == "positive" for n in sig.params])
     nonneg = np.array([decl.get(n, {}).get("domain") == "nonnegative" for n in sig.params])
@@ -158,7 +165,7 @@ def _domain_masks(sig: Signature) -> tuple[np.ndarray, np.ndarray, list[tuple[in
     return pos, nonneg, links
 
 
-def _in_domains(sig: Signature, vec: np.ndarray) -> bool:
+def _in_domains(sig: Signature, vec: FloatArray) -> bool:
     """True if every entry is finite and inside its declared domain (no message; see check_params)."""
     pos, nonneg, links = _domain_masks(sig)
     return bool(
@@ -169,7 +176,7 @@ def _in_domains(sig: Signature, vec: np.ndarray) -> bool:
     )
 
 
-def check_param_rows(sig: Signature, rows: np.ndarray) -> None:
+def check_param_rows(sig: Signature, rows: FloatArray) -> None:
     """:func:`check_params` for every row of an (n, n_params) array, vectorised.
 
     Parameters
@@ -206,7 +213,9 @@ def signature(name: str) -> Signature:
         raise ParameterError(f"no generated function {name!r}; available: {', '.join(sorted(signatures()))}") from None
 
 
-def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndarray] | None = None) -> list[np.ndarray]:
+def evaluate(
+    name: str, *args: ArrayLike, n_threads: int = 1, out: list[FloatArray] | None = None
+) -> list[FloatArray]:
     """Evaluate the generated function ``name`` on batched arrays.
 
     Each of ``args`` (one per input, in order) is (n_i, size) with n_i = 1
@@ -230,7 +239,7 @@ def evaluate(name: str, *args: np.ndarray, n_threads: int = 1, out: list[np.ndar
         raise
 
 
-def _evaluate(sig: Signature, args: list[np.ndarray], outs: list[np.ndarray], n_threads: int = 1) -> list[np.ndarray]:
+def _evaluate(sig: Signature, args: list[FloatArray], outs: list[FloatArray], n_threads: int = 1) -> list[FloatArray]:
     """:func:`evaluate` into the buffers ``outs`` (one float64 (n, size) array per output)."""
     names = _names(sig.name)
     return core.evaluate(sig.name, tuple(args), names[0], names[1], outs, n_threads)
@@ -242,7 +251,7 @@ def _names(name: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
     return tuple(n for n, _ in sig.inputs), tuple(n for n, _ in sig.outputs)
 
 
-def as_matrix(flat: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+def as_matrix(flat: FloatArray, shape: tuple[int, int]) -> FloatArray:
     """(n, rows*cols) column-major blocks -> (n, rows, cols) C-ordered array.
 
     Parameters

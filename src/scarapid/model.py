@@ -9,14 +9,22 @@ rules for derived defaults (uniform rods, payload inertia).
 from __future__ import annotations
 
 import numbers
+from collections.abc import Callable
 from types import MappingProxyType
+from typing import TYPE_CHECKING, Unpack, cast
 
 import numpy as np
 
 from scarapid import _validate as V
 from scarapid._build import core, manifest
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError, SingularityError, WorkspaceError
 from scarapid.kernels import check_params, signature, signatures
+
+if TYPE_CHECKING:
+    import control
+
+    from scarapid.simulate import SimulationResult, _SimKeywords
 
 #: |sin(beta2 - beta1)| below this is a singular configuration
 SINGULAR_TOL = 1e-6
@@ -37,10 +45,30 @@ class Arm:
     with the same leading shape. SI units throughout (m, kg, s, rad, N*m).
     """
 
-    def __init__(self, name: str, params: dict[str, float], convention: str, given: dict[str, float] | None = None):
+    if TYPE_CHECKING:  # the compiled kernels __getattr__ binds, with the types of their results
+        _k_mass_matrix: Callable[[ArrayLike], FloatArray]
+        _k_coriolis_matrix: Callable[[ArrayLike, ArrayLike], FloatArray]
+        _k_gravity: Callable[[ArrayLike], FloatArray]
+        _k_bias: Callable[[ArrayLike, ArrayLike], FloatArray]
+        _k_forward_dynamics: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]
+        _k_forward_dynamics_jac: Callable[[ArrayLike, ArrayLike, ArrayLike], tuple[FloatArray, FloatArray, FloatArray]]
+        _k_inverse_dynamics: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]
+        _k_energy: Callable[[ArrayLike, ArrayLike], tuple[FloatArray | np.float64, FloatArray | np.float64]]
+        _k_fk: Callable[[ArrayLike], FloatArray]
+        _k_jacobian: Callable[[ArrayLike], FloatArray]
+        _k_jv: Callable[[ArrayLike], FloatArray]
+        _k_fk_vel: Callable[[ArrayLike, ArrayLike], FloatArray]
+        _k_fk_acc: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]
+        _k_ik: Callable[[ArrayLike, ArrayLike], FloatArray]
+        _k_ik_vel: Callable[[ArrayLike, ArrayLike], FloatArray]
+        _k_ik_acc: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]
+
+    def __init__(
+        self, name: str, params: dict[str, float], convention: str, given: dict[str, float] | None = None
+    ) -> None:
         self.name = name
         self.convention = convention
-        self._spec = manifest()["models"][name]
+        self._spec: JSONDict = manifest()["models"][name]
         #: "absolute" (q = link angles beta) or "relative" (q = joint angles, beta = (q1, q1 + q2))
         self.angles: str = self._spec["angles"]
         self.param_names = tuple(p["name"] for p in self._spec["params"])
@@ -59,7 +87,7 @@ class Arm:
         body = ", ".join(f"{k}={v:g}" for k, v in self.params.items())
         return f"scarapid.model({self.name!r}, convention={self.convention!r}, {body})"
 
-    def with_params(self, **changes) -> Arm:
+    def with_params(self, **changes: float) -> Arm:
         """A copy with some parameters changed (validated again).
 
         Derived defaults follow the changed values exactly as in
@@ -80,7 +108,7 @@ class Arm:
         return abs(L1 - L2), L1 + L2
 
     # ---- plumbing ------------------------------------------------------
-    def __getattr__(self, attr: str):
+    def __getattr__(self, attr: str) -> core.Bound:
         # ``_k_<quantity>``: the compiled kernel <model>_<quantity> bound to this arm's
         # parameters (made on first use, then found in the instance dict). It checks
         # its arguments (dtype, finiteness, shapes, batch lengths) in compiled code.
@@ -92,15 +120,15 @@ class Arm:
             self.p[0],
             [n for n, _ in sig.inputs[:-1]],
             [n for n, _ in sig.outputs],
-            [tuple(s) for _, s in sig.outputs],
+            [cast("tuple[int, int]", tuple(s)) for _, s in sig.outputs],
         )
         self.__dict__[attr] = fn
         return fn
 
-    def _relative_elbow(self, q: np.ndarray) -> np.ndarray:
+    def _relative_elbow(self, q: FloatArray) -> FloatArray:
         return q[:, 1] - q[:, 0] if self.angles == "absolute" else q[:, 1]
 
-    def check_regular(self, q, name: str = "q") -> None:
+    def check_regular(self, q: ArrayLike, name: str = "q") -> None:
         """Refuse singular configurations (arm stretched or folded).
 
         Parameters
@@ -126,7 +154,7 @@ class Arm:
                 "the velocity and acceleration maps need a regular configuration"
             )
 
-    def check_reach(self, pos, name: str = "pos") -> None:
+    def check_reach(self, pos: ArrayLike, name: str = "pos") -> None:
         """Refuse tip positions outside the annular workspace.
 
         Parameters
@@ -164,50 +192,50 @@ class Arm:
                 raise SingularityError(f"{name} {pt} is the base axis: inverse kinematics is not unique")
 
     # ---- dynamics --------------------------------------------------------
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """Mass matrix M(q), kg*m^2: shape (2, 2) or (n, 2, 2), for q in rad."""
         return self._k_mass_matrix(q)
 
-    def coriolis_matrix(self, q, qd):
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """Christoffel Coriolis matrix C(q, qd), N*m*s/rad (q in rad, qd in rad/s)."""
         return self._k_coriolis_matrix(q, qd)
 
-    def gravity(self, q):
+    def gravity(self, q: ArrayLike) -> FloatArray:
         """Gravity torque dV/dq at q (rad), N*m."""
         return self._k_gravity(q)
 
-    def bias(self, q, qd):
+    def bias(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """Bias torques h(q, qd), N*m: Coriolis, gravity, damping (q rad, qd rad/s)."""
         return self._k_bias(q, qd)
 
-    def forward_dynamics(self, q, qd, tau):
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
         """Joint accelerations qdd = M^-1 (tau - h), rad/s^2.
 
         ``q`` in rad, ``qd`` in rad/s, ``tau`` in N*m; each (2,) or (n, 2).
         """
         return self._k_forward_dynamics(q, qd, tau)
 
-    def inverse_dynamics(self, q, qd, qdd):
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
         """Joint torques tau = M qdd + h, N*m.
 
         ``q`` in rad, ``qd`` in rad/s, ``qdd`` in rad/s^2; each (2,) or (n, 2).
         """
         return self._k_inverse_dynamics(q, qd, qdd)
 
-    def energy(self, q, qd):
+    def energy(self, q: ArrayLike, qd: ArrayLike) -> tuple[FloatArray | np.float64, FloatArray | np.float64]:
         """Kinetic and potential energy (T, V), J, at q (rad) and qd (rad/s)."""
         return self._k_energy(q, qd)
 
     # ---- kinematics ------------------------------------------------------
-    def fk(self, q):
+    def fk(self, q: ArrayLike) -> FloatArray:
         """Tip position (x, y), m, at joint angles q (rad)."""
         return self._k_fk(q)
 
-    def jacobian(self, q):
+    def jacobian(self, q: ArrayLike) -> FloatArray:
         """Jacobian J_a = d fk / dq at q (rad), m/rad: (2, 2) or (n, 2, 2)."""
         return self._k_jacobian(q)
 
-    def jv(self, q):
+    def jv(self, q: ArrayLike) -> FloatArray:
         """Zhang's J_v (Eq. 10) at q (rad), m: a = J qdd + J_v qd**2.
 
         Exists only in absolute link angles (the "zhang" model).
@@ -218,25 +246,26 @@ class Arm:
             )
         return self._k_jv(q)
 
-    def fk_vel(self, q, qd):
+    def fk_vel(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """Tip velocity J(q) qd, m/s (q in rad, qd in rad/s)."""
         return self._k_fk_vel(q, qd)
 
-    def fk_acc(self, q, qd, qdd):
+    def fk_acc(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
         """Tip acceleration J qdd + Jdot qd, m/s^2.
 
         ``q`` in rad, ``qd`` in rad/s, ``qdd`` in rad/s^2.
         """
         return self._k_fk_acc(q, qd, qdd)
 
-    def ik(self, pos, branch: int = +1):
+    def ik(self, pos: ArrayLike, branch: int = +1) -> FloatArray:
         """Joint angles reaching tip position ``pos`` (m) on elbow branch +1 or -1, rad."""
-        if isinstance(branch, bool) or not isinstance(branch, numbers.Real) or branch not in (1, -1):
+        b: object = branch  # checked as any value (mypy cannot relate int to numbers.Real)
+        if isinstance(b, bool) or not isinstance(b, numbers.Real) or b not in (1, -1):
             raise ParameterError(f"branch must be +1 or -1 (a number, not an array), got {branch!r}")
         self.check_reach(pos)
         return self._k_ik(pos, [float(branch)])
 
-    def ik_vel(self, q, v):
+    def ik_vel(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
         """Joint rates J(q)^-1 v, rad/s, for tip velocity v (m/s).
 
         ``q`` (rad) must be regular (SingularityError otherwise).
@@ -244,7 +273,7 @@ class Arm:
         self.check_regular(q)
         return self._k_ik_vel(q, v)
 
-    def ik_acc(self, q, qd, a):
+    def ik_acc(self, q: ArrayLike, qd: ArrayLike, a: ArrayLike) -> FloatArray:
         """Joint accelerations J^-1 (a - Jdot qd), rad/s^2.
 
         ``q`` (rad, regular), ``qd`` (rad/s), tip acceleration ``a`` (m/s^2).
@@ -253,7 +282,9 @@ class Arm:
         return self._k_ik_acc(q, qd, a)
 
     # ---- simulation ----------------------------------------------------
-    def simulate(self, timepts, x0, tau=(0.0, 0.0), **options):
+    def simulate(
+        self, timepts: ArrayLike, x0: ArrayLike, tau: ArrayLike = (0.0, 0.0), **options: Unpack[_SimKeywords]
+    ) -> SimulationResult:
         """Free or constant-torque motion of the arm.
 
         Parameters
@@ -274,7 +305,7 @@ class Arm:
                         input_names=["tau1", "tau2"], **options)  # fmt: skip
 
     # ---- python-control ------------------------------------------------
-    def linearize(self, q, qd, tau=(0.0, 0.0)):
+    def linearize(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike = (0.0, 0.0)) -> control.StateSpace:
         """The arm linearised about (q, qd, tau) as a named ``control.StateSpace``.
 
         See :func:`scarapid.control.linearize`.
@@ -326,7 +357,7 @@ def resolve_params(name: str, convention: str, given: dict[str, float]) -> dict[
     return values
 
 
-def model(name: str, convention: str | None = None, **params) -> Arm:
+def model(name: str, convention: str | None = None, **params: float) -> Arm:
     """A validated arm model, "zhang" (absolute) or "ngamsom" (relative).
 
     Parameters

@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
-def _axes(ax):
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.results import ScenarioResult
+    from scarapid.simulate import SimulationResult
+
+
+def _axes(ax: Axes | None) -> Axes:
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -13,7 +23,7 @@ def _axes(ax):
     return ax
 
 
-def time_response_plot(result, ax=None, states=None):
+def time_response_plot(result: SimulationResult, ax: Axes | None = None, states: Sequence[str] | None = None) -> Axes:
     """States of a SimulationResult against time (s).
 
     Parameters
@@ -37,7 +47,7 @@ def time_response_plot(result, ax=None, states=None):
     return ax
 
 
-def scenario_plot(result, axes=None):
+def scenario_plot(result: ScenarioResult, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
     """Tracking error and actuator torque of a ScenarioResult against time; returns the two Axes.
 
     Parameters
@@ -67,7 +77,7 @@ def scenario_plot(result, axes=None):
     ax_t.set_ylabel("actuator torque [N m]")
     for ax in axes:
         ax.set_xlabel("time t [s]")
-    ax_e.set_title(f"{result.scenario.name or 'scenario'} ({result.rhs})")
+    ax_e.set_title(f"{cast('Scenario', result.scenario).name or 'scenario'} ({result.rhs})")
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)

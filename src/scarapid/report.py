@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import importlib
 import inspect
+from collections.abc import Sequence
 
 from scarapid import _progress
-from scarapid._io import CommandResult, json_writer
+from scarapid._io import CommandResult, Writer, json_writer
+from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
 
 #: report sections in order: short name -> module
@@ -24,7 +26,7 @@ SECTIONS: dict[str, str] = {
 }
 
 
-def build_report(sections=None, *, lmi: bool = True) -> CommandResult:
+def build_report(sections: Sequence[str] | None = None, *, lmi: bool = True) -> CommandResult:
     """Run the sections; the result's files are report.md, metrics.json and every figure.
 
     Parameters
@@ -53,8 +55,8 @@ def build_report(sections=None, *, lmi: bool = True) -> CommandResult:
         f"(CasADi {manifest()['casadi_version']}). Every number below was computed by the compiled kernels "
         "in this run; the papers' printed values are quoted beside ours where they exist.",
     ]
-    metrics = {"manifest_digest": DIGEST, "version": __version__}
-    files: dict = {}
+    metrics: JSONDict = {"manifest_digest": DIGEST, "version": __version__}
+    files: dict[str, Writer] = {}
     notes: list[str] = []
     options = {"lmi": bool(lmi)}
     with _progress.bar(len(names), "report", unit="section") as pb:

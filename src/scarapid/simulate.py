@@ -14,21 +14,32 @@ validates every option; :data:`METHODS` lists them.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
+from typing import TYPE_CHECKING, Any, TypedDict, Unpack
 
 import numpy as np
+import numpy.typing as npt
 
 from scarapid import _validate as V
 from scarapid._build import DIGEST, core
+from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.errors import IntegrationError, ParameterError
 from scarapid.kernels import check_param_rows, pack_params, signature
+
+if TYPE_CHECKING:
+    import control
+    from matplotlib.axes import Axes
+    from pandas import DataFrame
+
+    from scarapid.model import Arm
 
 _STATUS = {1: "diverged", 2: "hit the step limit", 3: "step size underflowed", 4: "was interrupted"}
 _GRID_TOL = 1e-9
 #: upper limit of ``n_threads`` (a larger value is a mistake, not a request)
 MAX_THREADS = V.MAX_THREADS
 #: column of each statistic in the compiled core's (n_runs, width) statistics rows
-STATS = {name: i for i, name in enumerate(core.STATS_FIELDS)}
+STATS: dict[str, int] = {name: i for i, name in enumerate(core.STATS_FIELDS)}
 
 
 @dataclass(frozen=True)
@@ -92,7 +103,7 @@ class SimOptions:
     max_steps: int = 10_000_000
     divergence_bound: float = 1e8
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.method, str) or self.method not in METHODS:
             raise ParameterError(f"method must be one of {tuple(METHODS)}, got {self.method!r}")
         fixed = METHODS[self.method].fixed_step
@@ -115,7 +126,7 @@ class SimOptions:
         """True for the fixed-step methods."""
         return METHODS[self.method].fixed_step
 
-    def with_(self, **changes) -> SimOptions:
+    def with_(self, **changes: Any) -> SimOptions:  # values of the fields' several types
         """A copy with some options changed (validated again).
 
         Parameters
@@ -125,12 +136,33 @@ class SimOptions:
         """
         return replace(self, **changes)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """The options as a JSON-safe dict."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
-def resolve_options(options: SimOptions | None, **keywords) -> SimOptions:
+class _OptionKeywords(TypedDict, total=False):
+    """The options of :class:`SimOptions` given one by one (None: not given)."""
+
+    method: str | None
+    dt: float | None
+    rtol: float | None
+    atol: float | None
+    h0: float | None
+    hmax: float | None
+    max_steps: int | None
+    divergence_bound: float | None
+
+
+class _SimKeywords(_OptionKeywords, total=False):
+    """The keyword options of :func:`simulate` that :meth:`scarapid.Arm.simulate` passes on."""
+
+    breakpoints: ArrayLike | None
+    options: SimOptions | None
+    jump: str | None
+
+
+def resolve_options(options: SimOptions | None, **keywords: Unpack[_OptionKeywords]) -> SimOptions:
     """``options``, or the options the keyword arguments describe (not both).
 
     Parameters
@@ -140,7 +172,7 @@ def resolve_options(options: SimOptions | None, **keywords) -> SimOptions:
     **keywords : keyword arguments
         The options one by one (None: not given).
     """
-    given = {k: v for k, v in keywords.items() if v is not None}
+    given: dict[str, Any] = {k: v for k, v in keywords.items() if v is not None}  # values of several types
     if options is None:
         return SimOptions(**given)
     if not isinstance(options, SimOptions):
@@ -181,19 +213,19 @@ class SimulationResult:
         Names of the inputs.
     """
 
-    t: np.ndarray
-    x: np.ndarray
+    t: FloatArray
+    x: FloatArray
     rhs: str
     method: str
-    params: dict
-    state_names: list
-    stats: dict
-    outputs: dict = field(default_factory=dict)
+    params: dict[str, float]
+    state_names: list[str]
+    stats: dict[str, int]
+    outputs: dict[str, FloatArray] = field(default_factory=dict)
     digest: str = DIGEST
-    u: np.ndarray | None = None
-    input_names: list = field(default_factory=list)
+    u: FloatArray | None = None
+    input_names: list[str] = field(default_factory=list)
 
-    def to_control(self):
+    def to_control(self) -> control.TimeResponseData:
         """The response as ``control.TimeResponseData`` (signals first, time last; named signals).
 
         States and outputs are the integrated state, inputs the input at the
@@ -203,7 +235,7 @@ class SimulationResult:
 
         return time_response(self)
 
-    def to_pandas(self):
+    def to_pandas(self) -> DataFrame:
         """The response as a ``pandas.DataFrame``: one row per output time (index ``t_s``).
 
         Columns are the states, then the inputs; needs pandas (the ``pandas``
@@ -213,16 +245,17 @@ class SimulationResult:
 
         return simulation_frame(self)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: times (s), states, inputs, names, rhs, method, parameters, stats and digest."""
         from scarapid._io import jsonable
 
-        return jsonable({"t_s": self.t, "x": self.x, "state_names": self.state_names, "u": self.u,
-                         "input_names": self.input_names, "rhs": self.rhs, "method": self.method,
-                         "params": self.params, "stats": self.stats, "outputs": self.outputs,
-                         "digest": self.digest})  # fmt: skip
+        data: JSONDict = jsonable({"t_s": self.t, "x": self.x, "state_names": self.state_names, "u": self.u,
+                                   "input_names": self.input_names, "rhs": self.rhs, "method": self.method,
+                                   "params": self.params, "stats": self.stats, "outputs": self.outputs,
+                                   "digest": self.digest})  # fmt: skip
+        return data
 
-    def plot(self, ax=None, states=None):
+    def plot(self, ax: Axes | None = None, states: Sequence[str] | None = None) -> Axes:
         """Plot states against time; returns the matplotlib Axes.
 
         Parameters
@@ -246,21 +279,22 @@ class BatchResult:
     in ``failures`` (index -> message). Nothing failed silently.
     """
 
-    t: np.ndarray
-    x: np.ndarray
+    t: FloatArray
+    x: FloatArray
     rhs: str
     method: str
-    status: np.ndarray
-    failures: dict
-    stats: np.ndarray
+    status: IntArray
+    failures: dict[int, str]
+    stats: FloatArray
     digest: str = DIGEST
 
     @property
-    def ok(self) -> np.ndarray:
+    def ok(self) -> BoolArray:
         """True for every run that succeeded."""
-        return self.status == 0
+        ok: BoolArray = self.status == 0
+        return ok
 
-    def to_dict(self, signals: bool = True) -> dict:
+    def to_dict(self, signals: bool = True) -> JSONDict:
         """JSON-safe: times (s), states (NaN as null), status, failures, step statistics, rhs and digest.
 
         Parameters
@@ -276,7 +310,8 @@ class BatchResult:
                "digest": self.digest}  # fmt: skip
         if signals:
             out["x"] = self.x
-        return jsonable(out)
+        data: JSONDict = jsonable(out)
+        return data
 
 
 @dataclass(frozen=True)
@@ -286,12 +321,12 @@ class _Plan:
     nu: int
     np_: int
     options: SimOptions
-    timepts: np.ndarray
-    breaks: np.ndarray
-    fixed: tuple | None  # (t0, h, n_steps, out_every, switch_steps)
+    timepts: FloatArray
+    breaks: FloatArray
+    fixed: tuple[float, float, int, int, npt.NDArray[np.int64]] | None  # (t0, h, n_steps, out_every, switch_steps)
 
 
-def _plan(rhs, timepts, options: SimOptions, breakpoints) -> _Plan:
+def _plan(rhs: str, timepts: ArrayLike, options: SimOptions, breakpoints: ArrayLike | None) -> _Plan:
     sig = signature(rhs)
     names = [n for n, _ in sig.inputs]
     if names[0] != "t" or names[1] != "x" or len(names) not in (3, 4):
@@ -332,7 +367,7 @@ def _plan(rhs, timepts, options: SimOptions, breakpoints) -> _Plan:
     return _Plan(rhs, nx, nu, sig.size_in(len(names) - 1), options, t, b, fixed)
 
 
-def _inputs(plan: _Plan, u, batch: int | None) -> np.ndarray:
+def _inputs(plan: _Plan, u: ArrayLike | None, batch: int | None) -> FloatArray:
     """u as (rows, n_segments*nu) with rows 1 or the batch size."""
     nseg = plan.breaks.size + 1
     if plan.nu == 0:
@@ -355,7 +390,15 @@ def _inputs(plan: _Plan, u, batch: int | None) -> np.ndarray:
     )
 
 
-def _run(plan: _Plan, x0, u, p, n_threads: int, out=None, jump: str | None = None):
+def _run(
+    plan: _Plan,
+    x0: FloatArray,
+    u: FloatArray,
+    p: FloatArray,
+    n_threads: int,
+    out: FloatArray | None = None,
+    jump: str | None = None,
+) -> tuple[FloatArray, FloatArray]:
     B = max(x0.shape[0], p.shape[0], u.shape[0])
     nt = plan.timepts.size
     if out is None:
@@ -379,7 +422,7 @@ def _run(plan: _Plan, x0, u, p, n_threads: int, out=None, jump: str | None = Non
 _NO_SWITCH = np.zeros(0, dtype=np.int64)
 
 
-def _message(plan: _Plan, row: np.ndarray) -> str:
+def _message(plan: _Plan, row: FloatArray) -> str:
     status, step, t = int(row[STATS["status"]]), int(row[STATS["fail_step"]]), row[STATS["fail_time"]]
     o = plan.options
     msg = f"{plan.rhs} ({o.method}): {_STATUS.get(status, f'status {status}')} at step {step} (t = {t:.6g} s)"
@@ -403,24 +446,24 @@ def _message(plan: _Plan, row: np.ndarray) -> str:
 
 def simulate(
     rhs: str,
-    timepts,
-    x0,
-    params,
+    timepts: ArrayLike,
+    x0: ArrayLike,
+    params: Arm | Mapping[str, float] | ArrayLike,
     *,
-    u=None,
+    u: ArrayLike | None = None,
     method: str | None = None,
-    dt=None,
+    dt: float | None = None,
     rtol: float | None = None,
     atol: float | None = None,
-    breakpoints=None,
-    h0=None,
-    hmax=None,
+    breakpoints: ArrayLike | None = None,
+    h0: float | None = None,
+    hmax: float | None = None,
     max_steps: int | None = None,
     divergence_bound: float | None = None,
-    state_names=None,
+    state_names: Iterable[str] | None = None,
     options: SimOptions | None = None,
     jump: str | None = None,
-    input_names=None,
+    input_names: Iterable[str] | None = None,
 ) -> SimulationResult:
     """Integrate a generated right-hand side over ``timepts``.
 
@@ -504,23 +547,23 @@ def simulate(
 
 def simulate_batch(
     rhs: str,
-    timepts,
-    x0,
-    params,
+    timepts: ArrayLike,
+    x0: ArrayLike,
+    params: Mapping[str, float] | ArrayLike,
     *,
-    u=None,
+    u: ArrayLike | None = None,
     method: str | None = None,
-    dt=None,
+    dt: float | None = None,
     rtol: float | None = None,
     atol: float | None = None,
-    breakpoints=None,
-    h0=None,
-    hmax=None,
+    breakpoints: ArrayLike | None = None,
+    h0: float | None = None,
+    hmax: float | None = None,
     max_steps: int | None = None,
     divergence_bound: float | None = None,
     n_threads: int | None = None,
     on_failure: str = "raise",
-    out: np.ndarray | None = None,
+    out: FloatArray | None = None,
     options: SimOptions | None = None,
     jump: str | None = None,
 ) -> BatchResult:

@@ -9,13 +9,19 @@ the corrected per-axis formulas of Zhang's Eq. 33-34 and serves as an independen
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from scarapid import _validate as V
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError, SingularityError, TrajectoryError, WorkspaceError
 from scarapid.model import SINGULAR_TOL
+
+if TYPE_CHECKING:
+    from scarapid.model import Arm
 
 #: path samples checked for reach and singularity (plus the blend corners)
 N_CHECK = 2001
@@ -28,14 +34,24 @@ class Path:
     Positions in m, move time ``t_f`` and blend time ``t_b`` in s.
     """
 
-    start: np.ndarray
-    end: np.ndarray
+    start: FloatArray
+    end: FloatArray
     t_f: float
     t_b: float
     branch: int = 1
 
     @classmethod
-    def make(cls, start, end, t_f, *, t_b=None, v=None, branch=1, names=None) -> Path:
+    def make(
+        cls,
+        start: ArrayLike,
+        end: ArrayLike,
+        t_f: float,
+        *,
+        t_b: float | None = None,
+        v: float | None = None,
+        branch: int = 1,
+        names: Mapping[str, str] | None = None,
+    ) -> Path:
         """A validated path from its timing (t_b or v).
 
         Parameters
@@ -133,7 +149,7 @@ class Path:
             "branch": float(self.branch),
         }
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: start and end (m), t_f and t_b (s), the cruise speed (m/s) and the elbow branch."""
         return {
             "start_m": self.start.tolist(),
@@ -144,7 +160,7 @@ class Path:
             "branch": self.branch,
         }
 
-    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Position, velocity, acceleration (n, 2) from the corrected per-axis formulas of Eq. 33-34.
 
         Parameters
@@ -177,7 +193,7 @@ class Path:
             Pdd[:, ax] = np.select([t < 0, c1, c2, c3 & (t <= tf)], [0.0, sg * a, 0.0, -sg * a], 0.0)
         return P, Pd, Pdd
 
-    def check(self, arm) -> None:
+    def check(self, arm: Arm) -> None:
         """Refuse a path that leaves the workspace or meets a singularity.
 
         Samples N_CHECK times plus the corners and the point nearest the base
@@ -213,8 +229,8 @@ class Path:
                 kind = "starts" if t[i] == 0 else "ends" if t[i] == self.t_f else "leaves the workspace"
                 raise TrajectoryError(f"the path {kind} at t = {t[i]:.4f} s: {exc}") from None
         q = arm.ik(P, branch=self.branch)
-        s = np.nan_to_num(np.abs(np.sin(q[:, 1] - q[:, 0])), nan=0.0)
-        bad = np.flatnonzero(s < max(SINGULAR_TOL, 1e-9))
+        sin_gap = np.nan_to_num(np.abs(np.sin(q[:, 1] - q[:, 0])), nan=0.0)
+        bad = np.flatnonzero(sin_gap < max(SINGULAR_TOL, 1e-9))
         # a point exactly on the outer or inner circle is stretched/folded: singular
         on_edge = np.flatnonzero((np.abs(rho - r_out) < 1e-9) | (np.abs(rho - r_in) < 1e-9))
         bad = np.union1d(bad, on_edge)
@@ -222,6 +238,6 @@ class Path:
             i = int(bad[0])
             raise TrajectoryError(
                 f"the path passes a singular pose at t = {t[i]:.4f} s, point ({1e3 * P[i, 0]:.2f}, "
-                f"{1e3 * P[i, 1]:.2f}) mm: |sin(beta2 - beta1)| = {s[i]:.3g} (arm stretched or folded); "
+                f"{1e3 * P[i, 1]:.2f}) mm: |sin(beta2 - beta1)| = {sin_gap[i]:.3g} (arm stretched or folded); "
                 "the joint rates there are unbounded"
             )

@@ -2,8 +2,15 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
 
-def _export(args):
+if TYPE_CHECKING:
+    import argparse
+
+    from scarapid._io import CommandResult
+
+
+def _export(args: argparse.Namespace) -> CommandResult:
     from scarapid._build import DIGEST
     from scarapid._io import CommandResult
     from scarapid.cli import load_scenario_args
@@ -33,7 +40,8 @@ def _export(args):
     return CommandResult(data, "\n".join(lines), pkg.writers())
 
 
-def register(subparsers, common) -> None:
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
+             common: argparse.ArgumentParser) -> None:  # fmt: skip
     """Add ``export``.
 
     Parameters

@@ -26,12 +26,17 @@ import tempfile
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from scarapid import _io
 from scarapid._build import DIGEST, manifest
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError, ScarapidError, StaleBuildError
+
+if TYPE_CHECKING:
+    from scarapid.scenario import Scenario
 
 #: the check's tolerance per precision: the largest torque difference from scarapid's over the
 #: record, per joint, relative to the joint's peak torque (see ``FLOAT_TOLERANCE`` for float)
@@ -93,17 +98,17 @@ class ControllerPackage:
     name: str
     family: str
     precision: str
-    params: dict
-    initial: dict
-    record: np.ndarray = field(repr=False)
-    files: dict = field(repr=False)
-    measured: dict | None = None
+    params: dict[str, float]
+    initial: dict[str, FloatArray]
+    record: FloatArray = field(repr=False)
+    files: dict[str, str] = field(repr=False)
+    measured: JSONDict | None = None
 
-    def writers(self) -> dict:
+    def writers(self) -> dict[str, _io.Writer]:
         """File name -> writer, for :func:`scarapid._io.write_outputs`."""
         return {n: _bytes_writer(text.encode()) for n, text in self.files.items()}
 
-    def write(self, out, *, force: bool = False) -> list[Path]:
+    def write(self, out: str | os.PathLike[str], *, force: bool = False) -> list[Path]:
         """Write the package into directory ``out``, all or nothing.
 
         Parameters
@@ -118,11 +123,11 @@ class ControllerPackage:
         return _io.write_outputs(out, self.writers())
 
 
-def _bytes_writer(data: bytes):
+def _bytes_writer(data: bytes) -> _io.Writer:
     return lambda path: path.write_bytes(data)
 
 
-def check_export_dir(out, force: bool, flag: str = "--out") -> Path:
+def check_export_dir(out: str | os.PathLike[str], force: bool, flag: str = "--out") -> Path:
     """``out`` as a directory the package may be written to, or ParameterError (nothing is created).
 
     Parameters
@@ -143,7 +148,7 @@ def check_export_dir(out, force: bool, flag: str = "--out") -> Path:
     return p
 
 
-def _c_name(name: str | None, scenario) -> str:
+def _c_name(name: str | None, scenario: Scenario) -> str:
     if name is None:
         name = re.sub(r"\W", "_", scenario.name or "controller").strip("_") or "controller"
         name = name if name[0].isalpha() else f"c_{name}"
@@ -155,7 +160,7 @@ def _c_name(name: str | None, scenario) -> str:
     return name
 
 
-def _kernel(family: str) -> tuple[dict, str]:
+def _kernel(family: str) -> tuple[JSONDict, str]:
     """The manifest entry and the text of the family's shipped kernel, checked against the manifest."""
     m = manifest()
     entry = m.get("export", {}).get("kernels", {}).get(family)
@@ -171,7 +176,7 @@ def _kernel(family: str) -> tuple[dict, str]:
     return entry, text.decode()
 
 
-def _param_docs(model: str) -> dict[str, dict]:
+def _param_docs(model: str) -> dict[str, JSONDict]:
     mm = manifest()["models"][model]
     return {p["name"]: p for p in (*mm["params"], *mm["extra_params"])}
 
@@ -184,25 +189,25 @@ def _literal(v: float, precision: str) -> str:
     return text if any(c in text for c in ".e") else text + ".0"
 
 
-def _round(a, precision: str) -> np.ndarray:
+def _round(a: ArrayLike, precision: str) -> FloatArray:
     a = np.asarray(a, dtype=float)
     return a.astype(np.float32).astype(float) if precision == "float" else a
 
 
-def _initial_memory(q0, qd0, xi0, Ts, precision: str) -> np.ndarray:
+def _initial_memory(q0: ArrayLike, qd0: ArrayLike, xi0: ArrayLike, Ts: ArrayLike, precision: str) -> FloatArray:
     """The memory ``<name>_init`` starts from, in the package's arithmetic."""
-    dt = np.float32 if precision == "float" else np.float64
+    dt: type[np.floating[Any]] = np.float32 if precision == "float" else np.float64
     q0, qd0, xi0, Ts = (np.asarray(v, dtype=dt) for v in (q0, qd0, xi0, Ts))
     z = np.zeros(2, dtype=dt)
     return np.concatenate([z, xi0, q0 - Ts * qd0, qd0, z, z]).astype(float)
 
 
-def _simulated_record(sc, entry_cl) -> np.ndarray:
+def _simulated_record(sc: Scenario, entry_cl: JSONDict) -> FloatArray:
     """(t_k, measured angles, held torque) at every sample of the scenario's digital simulation."""
     from scarapid.simulate import simulate
 
     pl = sc.plan
-    Ts = sc.controller.sample_time_s
+    Ts = cast(float, sc.controller.sample_time_s)  # the scenario is digital (export_controller checks)
     n = int(np.floor(sc.t_end / Ts * (1 + 1e-12)))
     t = Ts * np.arange(n + 1)
     keep = int(np.searchsorted(pl.breaks, t[-1] - 1e-9 * Ts))  # breakpoints inside (0, t_n)
@@ -212,7 +217,8 @@ def _simulated_record(sc, entry_cl) -> np.ndarray:
     return np.column_stack([t[:-1], mem[:, 4:6], mem[:, 0:2]])
 
 
-def _float_record(sc, entry_cl, simulated: np.ndarray, p32: np.ndarray, m0: np.ndarray) -> np.ndarray:
+def _float_record(sc: Scenario, entry_cl: JSONDict, simulated: FloatArray, p32: FloatArray,
+                  m0: FloatArray) -> FloatArray:  # fmt: skip
     """The simulation's times and measurements rounded to float, with the double step's torques on them."""
     from scarapid.kernels import evaluate
 
@@ -226,11 +232,11 @@ def _float_record(sc, entry_cl, simulated: np.ndarray, p32: np.ndarray, m0: np.n
     return np.column_stack([t, y, tau])
 
 
-def _toml(mapping: dict) -> str:
+def _toml(mapping: JSONDict) -> str:
     """``mapping`` (a resolved scenario) as TOML; checked to read back equal."""
     import tomllib
 
-    def value(v):
+    def value(v: object) -> str:
         if isinstance(v, bool):
             return "true" if v else "false"
         if isinstance(v, int | float):
@@ -253,7 +259,7 @@ def _toml(mapping: dict) -> str:
 
 
 def _fill(template: str, values: dict[str, str]) -> str:
-    def sub(m):
+    def sub(m: re.Match[str]) -> str:
         return values[m.group(1)]
 
     text = re.sub(r"@([A-Z0-9_]+)@", sub, template)
@@ -272,7 +278,7 @@ def _fmt(v: float) -> str:
     return f"{v:.6g}"
 
 
-def export_controller(scenario, *, name: str | None = None, precision: str = "double",
+def export_controller(scenario: Scenario, *, name: str | None = None, precision: str = "double",
                       measure: bool = True) -> ControllerPackage:  # fmt: skip
     """A scenario's digital controller as a standalone C99 package.
 
@@ -441,7 +447,7 @@ def _record_source(precision: str, sc_t: float) -> str:
             "float-rounded parameters and initial memory")  # fmt: skip
 
 
-def _record_text(record: np.ndarray, scenario, precision: str) -> str:
+def _record_text(record: FloatArray, scenario: Scenario, precision: str) -> str:
     head = [
         f"# scarapid export of scenario '{scenario.name or 'unnamed'}' ({precision}); manifest digest {DIGEST}",
         "# one row per sample k: t_s q1_rad q2_rad tau1_Nm tau2_Nm (the torque held from sample k)",
@@ -460,13 +466,13 @@ def _compiler() -> list[str] | None:
     return None
 
 
-def _env() -> dict:
+def _env() -> dict[str, str]:
     """The environment of the compiler and the check: the interpreter's, without a preloaded runtime
     (a sanitizer build of scarapid runs under one; the compiler and the check program must not)."""
     return {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "ASAN_OPTIONS", "UBSAN_OPTIONS")}
 
 
-def _run(cmd, cwd, what: str, timeout: float) -> str:
+def _run(cmd: list[str], cwd: Path, what: str, timeout: float) -> str:
     try:
         proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=_env())
     except (OSError, subprocess.TimeoutExpired) as exc:
@@ -479,7 +485,7 @@ def _run(cmd, cwd, what: str, timeout: float) -> str:
 STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
 
 
-def _measure(files: dict[str, str], name: str, precision: str) -> dict | None:
+def _measure(files: dict[str, str], name: str, precision: str) -> JSONDict | None:
     """Build the package with the strict flags, run its check and time it; None without a compiler."""
     cc = _compiler()
     if cc is None:
@@ -507,7 +513,7 @@ def _measure(files: dict[str, str], name: str, precision: str) -> dict | None:
         if len(rel) != 2 or cost is None:
             raise ExportError(f"{name}_check printed an unexpected report: {out[-2000:]}")
         version = _run([*cc, "--version"], d, "the compiler's version", 60).splitlines()
-        measured = {
+        measured: JSONDict = {
             "compiler": version[0] if version else " ".join(cc),
             "flags": " ".join(STRICT_FLAGS),
             "machine": _machine(),
@@ -523,9 +529,9 @@ def _measure(files: dict[str, str], name: str, precision: str) -> dict | None:
                   f"--toggle-collect={name}_step", exe, "--no-timing", f"{name}_record.txt"], d,
                  "valgrind", 600)  # fmt: skip
             m = re.search(r"^(?:summary|totals): (\d+)", (d / "callgrind.out").read_text(), re.M)
-            n = sum(1 for line in files[f"{name}_record.txt"].splitlines() if not line.startswith("#"))
+            n_steps = sum(1 for line in files[f"{name}_record.txt"].splitlines() if not line.startswith("#"))
             if m:
-                measured["instructions_per_step"] = int(m.group(1)) / n
+                measured["instructions_per_step"] = int(m.group(1)) / n_steps
         return measured
 
 
@@ -541,7 +547,7 @@ def _machine() -> str:
     return f"{platform.system()} {platform.machine()}" + (f", {model}" if model else "") + f", {os.cpu_count()} cores"
 
 
-def _measured_text(measured: dict | None, name: str) -> str:
+def _measured_text(measured: JSONDict | None, name: str) -> str:
     if measured is None:
         return (f"Not measured (no C compiler was found at export, or it was skipped). `make check` prints "
                 f"`{name}_step`'s cost per call and `make instructions` its instruction count.")  # fmt: skip

@@ -10,14 +10,19 @@ element-wise minimum, width = maximum - minimum, lower bounds 0.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import minimize
 
 from scarapid import _validate as V
+from scarapid._typing import FloatArray, JSONDict
 from scarapid.errors import ParameterError
 from scarapid.ngamsom import paper
 from scarapid.ngamsom.error_dynamics import A_ELEMENTS, B_ELEMENTS, arm, linearization
+
+if TYPE_CHECKING:
+    from scarapid.ngamsom.design import Box
 
 ELEMENTS = tuple(("A", i, k) for i, k in A_ELEMENTS) + tuple(("B", i, k) for i, k in B_ELEMENTS)
 
@@ -37,7 +42,7 @@ def element_label(kind: str, i: int, k: int) -> str:
     return f"{kind}({i + 1},{k + 1})"
 
 
-def _values(A, B) -> np.ndarray:
+def _values(A: FloatArray, B: FloatArray) -> FloatArray:
     """(n, 10) element values in ELEMENTS order."""
     return np.column_stack([A[:, i, k] for i, k in A_ELEMENTS] + [B[:, i, k] for i, k in B_ELEMENTS])
 
@@ -53,49 +58,49 @@ class Bounds:
     mp_max: float
     n_t: int
     n_mp: int
-    sampled_min: np.ndarray
-    sampled_max: np.ndarray
-    refined_min: np.ndarray
-    refined_max: np.ndarray
-    argmin: np.ndarray
-    argmax: np.ndarray
+    sampled_min: FloatArray
+    sampled_max: FloatArray
+    refined_min: FloatArray
+    refined_max: FloatArray
+    argmin: FloatArray
+    argmax: FloatArray
 
     @property
-    def minimum(self):
+    def minimum(self) -> FloatArray:
         """Smallest value of each of the ten elements over the operating set."""
         return np.minimum(self.sampled_min, self.refined_min)
 
     @property
-    def maximum(self):
+    def maximum(self) -> FloatArray:
         """Largest value of each of the ten elements over the operating set."""
         return np.maximum(self.sampled_max, self.refined_max)
 
     @property
-    def width(self):
+    def width(self) -> FloatArray:
         """Range maximum - minimum of each element (the bound h_u, with h_l = 0)."""
         return self.maximum - self.minimum
 
     @property
-    def A_nominal(self):
+    def A_nominal(self) -> FloatArray:
         """A* (rows 5-6, columns 4-6 of A): the element-wise minimum."""
         return self.minimum[:6].reshape(2, 3)
 
     @property
-    def B_nominal(self):
+    def B_nominal(self) -> FloatArray:
         """B* (rows 5-6 of B): the element-wise minimum, 1/(kg*m^2)."""
         return self.minimum[6:].reshape(2, 2)
 
     @property
-    def A_width(self):
+    def A_width(self) -> FloatArray:
         """The widths of Delta A* (Table 1)."""
         return self.width[:6].reshape(2, 3)
 
     @property
-    def B_width(self):
+    def B_width(self) -> FloatArray:
         """The widths of Delta B* (Table 2), 1/(kg*m^2)."""
         return self.width[6:].reshape(2, 2)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: the nominal values, widths, refinement and sample counts."""
         lab = [element_label(*e) for e in ELEMENTS]
         return {
@@ -116,7 +121,7 @@ class Bounds:
             "argmax_t_s_mp_kg": self.argmax.tolist(),
         }
 
-    def paper_comparison(self) -> dict:
+    def paper_comparison(self) -> JSONDict:
         """Ours minus the printed A*, B*, Table 1, Table 2."""
         return {
             "A_nominal_diff": (self.A_nominal - paper.A_STAR).tolist(),
@@ -131,7 +136,7 @@ def default_mp_max() -> float:
     return 2 * paper.MP_FACTOR * arm().params["m2"]
 
 
-def check_mp_max(mp_max) -> float:
+def check_mp_max(mp_max: object) -> float:
     """m_p,max (kg) as a finite float >= 0, else ParameterError.
 
     Parameters
@@ -176,8 +181,9 @@ def compute_bounds(mp_max: float | None = None, *, n_t: int = 721, n_mp: int = 4
     for j in range(10):
         for sgn, start, rv, av in ((1.0, imin[j], rmin, amin), (-1.0, imax[j], rmax, amax)):
 
-            def f(z, j=j, sgn=sgn):
-                return sgn * _values(*linearization(z[:1], z[1:]))[0, j]
+            def f(z: FloatArray, j: int = j, sgn: float = sgn) -> float:
+                value: float = sgn * _values(*linearization(z[:1], z[1:]))[0, j]
+                return value
 
             x0 = pts[start]
             if mp_max == 0.0:
@@ -199,7 +205,9 @@ def compute_bounds(mp_max: float | None = None, *, n_t: int = 721, n_mp: int = 4
 TOLERANCE = 1e-3
 
 
-def _element_values(lo_hi_A, lo_hi_B) -> tuple[np.ndarray, np.ndarray]:
+def _element_values(
+    lo_hi_A: tuple[FloatArray, FloatArray], lo_hi_B: tuple[FloatArray, FloatArray]
+) -> tuple[FloatArray, FloatArray]:
     (Al, Ah), (Bl, Bh) = lo_hi_A, lo_hi_B
     return _values(Al, Bl), _values(Ah, Bh)
 
@@ -219,18 +227,18 @@ class OuterBounds:
 
     mp_max: float
     tolerance: float
-    lower: np.ndarray
-    upper: np.ndarray
-    attained_min: np.ndarray
-    attained_max: np.ndarray
-    argmin: np.ndarray
-    argmax: np.ndarray
+    lower: FloatArray
+    upper: FloatArray
+    attained_min: FloatArray
+    attained_max: FloatArray
+    argmin: FloatArray
+    argmax: FloatArray
     cells: int
     evaluated: int
     converged: bool
 
     @property
-    def gap(self) -> np.ndarray:
+    def gap(self) -> FloatArray:
         """(20,) outer minus attained: minima then maxima."""
         return np.concatenate([self.attained_min - self.lower, self.upper - self.attained_max])
 
@@ -345,7 +353,7 @@ def outer_bounds(
     return OuterBounds(mp_max, tol, lower, upper, best_min, best_max, arg_min, arg_max, leaves, evaluated, converged)
 
 
-def check_inner(inner: Bounds, outer: OuterBounds) -> dict:
+def check_inner(inner: Bounds, outer: OuterBounds) -> JSONDict:
     """Compare the sampled/refined (inner) bounds with the guaranteed (outer) ones.
 
     An inner extremum outside the outer box is a bug and raises
@@ -388,7 +396,7 @@ def check_inner(inner: Bounds, outer: OuterBounds) -> dict:
     }
 
 
-def rigorous_dict(inner: Bounds, outer: OuterBounds) -> dict:
+def rigorous_dict(inner: Bounds, outer: OuterBounds) -> JSONDict:
     """The keys ``bounds --rigorous`` adds beside the inner ones.
 
     Parameters
@@ -421,7 +429,7 @@ def rigorous_dict(inner: Bounds, outer: OuterBounds) -> dict:
     }
 
 
-def outer_box(mp_max: float | None = None, *, tolerance: float = TOLERANCE):
+def outer_box(mp_max: float | None = None, *, tolerance: float = TOLERANCE) -> Box:
     """The uncertain model from the guaranteed bounds: nominal = outer lower, width = outer upper - lower.
 
     Parameters

@@ -26,13 +26,14 @@ import numpy as np
 
 from scarapid import _validate as V
 from scarapid._optional import require
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 from scarapid.ngamsom.design import Box, DesignPoint, check_sign, e_matrices
 from scarapid.ngamsom.error_dynamics import gain_params, linearization, params_for
 from scarapid.simulate import simulate
 
 
-def corner_matrices(bx: Box, K, sign: str = "correct") -> np.ndarray:
+def corner_matrices(bx: Box, K: FloatArray, sign: str = "correct") -> FloatArray:
     """(2^N, 6, 6) closed-loop corner matrices A - B K + sum_j l_j E_j.
 
     Parameters
@@ -46,10 +47,11 @@ def corner_matrices(bx: Box, K, sign: str = "correct") -> np.ndarray:
     E = np.array(e_matrices(bx, K, s)) * bx.elems[:, 3, None, None]
     n = len(E)
     bits = (np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1
-    return (bx.A - bx.B @ K)[None] + np.tensordot(bits.astype(float), E, axes=1)
+    corners: FloatArray = (bx.A - bx.B @ K)[None] + np.tensordot(bits.astype(float), E, axes=1)
+    return corners
 
 
-def vertex_test(bx: Box, d: DesignPoint) -> dict:
+def vertex_test(bx: Box, d: DesignPoint) -> JSONDict:
     """Worst corner of max eig(P A_c + A_c' P) for a design.
 
     Parameters
@@ -72,7 +74,7 @@ def vertex_test(bx: Box, d: DesignPoint) -> dict:
     }
 
 
-def frozen_corners(bx: Box, K, sign: str = "correct") -> dict:
+def frozen_corners(bx: Box, K: FloatArray, sign: str = "correct") -> JSONDict:
     """Largest real part of the eigenvalues of every corner matrix.
 
     Parameters
@@ -95,7 +97,9 @@ def frozen_corners(bx: Box, K, sign: str = "correct") -> dict:
     }
 
 
-def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.ndarray:
+def sampled_closed_loops(
+    K: ArrayLike, mp_max: float, n_t: int, n_mp: int, rng: np.random.Generator | None = None
+) -> FloatArray:
     """Sampled true closed loops A(t, m_p) - B(t, m_p) K.
 
     On a grid if ``rng`` is None, else at n_t*n_mp random points.
@@ -114,10 +118,11 @@ def sampled_closed_loops(K, mp_max: float, n_t: int, n_mp: int, rng=None) -> np.
         t = rng.uniform(0, 2 * np.pi, n_t * n_mp)
         m = rng.uniform(0, mp_max, n_t * n_mp)
     A, B = linearization(t, m)
-    return A - B @ np.asarray(K, dtype=float)
+    Acl: FloatArray = A - B @ np.asarray(K, dtype=float)
+    return Acl
 
 
-def decay_rate(P, Acl) -> np.ndarray:
+def decay_rate(P: FloatArray, Acl: FloatArray) -> FloatArray:
     """Per-sample decay rate alpha with A'P + PA <= -2 alpha P.
 
     Parameters
@@ -137,14 +142,14 @@ class LmiResult:
     """Common quadratic Lyapunov function for the sampled hull."""
 
     alpha: float | None  # certified decay rate on the design sample, 1/s
-    P: np.ndarray | None
+    P: FloatArray | None
     alpha_verified: float | None  # worst rate on the independent dense sample, 1/s
     n_design: int
     n_verify: int
     solver: str
     status: str
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: decay rates (1/s), P, sample counts, solver and status."""
         return {
             "lmi_alpha_per_s": self.alpha,
@@ -158,7 +163,7 @@ class LmiResult:
 
 
 def lmi(
-    K,
+    K: ArrayLike,
     mp_max: float,
     *,
     n_t: int = 16,
@@ -202,8 +207,8 @@ def lmi(
 
 
 def max_decay_lyapunov(
-    Acl, *, bisections: int = 12, solver: str = "CLARABEL"
-) -> tuple[float | None, np.ndarray | None, str]:
+    Acl: ArrayLike, *, bisections: int = 12, solver: str = "CLARABEL"
+) -> tuple[float | None, FloatArray | None, str]:
     """P >= I with A_i' P + P A_i + 2 alpha P <= 0 for every A_i, alpha maximised.
 
     Bisection on alpha between 0 and the slowest sampled eigenvalue, each
@@ -238,7 +243,7 @@ def max_decay_lyapunov(
     cons = [P >> np.eye(n)] + [Ai.T @ P + P @ Ai + 2 * a * P << 0 for Ai in An]
     prob = cp.Problem(cp.Minimize(0), cons)
 
-    def feasible(alpha):
+    def feasible(alpha: float) -> FloatArray | None:
         a.value = alpha
         try:
             with warnings.catch_warnings():  # "inaccurate" solutions are re-checked below
@@ -248,7 +253,7 @@ def max_decay_lyapunov(
             return None
         if prob.status not in ("optimal", "optimal_inaccurate") or P.value is None:
             return None
-        Pv = (P.value + P.value.T) / 2
+        Pv: FloatArray = (P.value + P.value.T) / 2  # cvxpy has no type information
         # keep only what an exact eigenvalue check confirms on the design sample
         if np.min(np.linalg.eigvalsh(Pv)) <= 0 or decay_rate(Pv, An).min() <= 0:
             return None
@@ -299,7 +304,7 @@ def lmi_skipped(wanted: bool = True) -> str | None:
     return None
 
 
-def floquet(K, *, k_mp: float | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> dict:
+def floquet(K: ArrayLike, *, k_mp: float | None = None, rtol: float = 1e-11, atol: float = 1e-13) -> JSONDict:
     """Monodromy matrix over 2 pi and its multipliers.
 
     Parameters

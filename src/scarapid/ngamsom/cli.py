@@ -6,13 +6,23 @@ computation done) before anything is written to ``--out``.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
 from scarapid._io import CommandResult, figure_writer, json_writer
 from scarapid.errors import ParameterError
 
+if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Callable, Iterable
 
-def _common(p):
+    from scarapid._typing import ArrayLike, FloatArray, JSONDict
+    from scarapid.ngamsom.bounds import Bounds
+    from scarapid.ngamsom.design import Box, DesignPoint
+
+
+def _common(p: argparse.ArgumentParser) -> None:
     from scarapid.ngamsom.design import DATA, SIGNS
 
     p.add_argument("--data", default="paper", choices=DATA,
@@ -25,13 +35,13 @@ def _common(p):
                    help="directory for JSON and figures, written all or nothing (default: print only)")
 
 
-def _mp_max(args):
+def _mp_max(args: argparse.Namespace) -> float:
     from scarapid.ngamsom.bounds import check_mp_max, default_mp_max
 
     return default_mp_max() if args.mp_max is None else check_mp_max(args.mp_max)
 
 
-def _check(args):
+def _check(args: argparse.Namespace) -> float:
     from scarapid.ngamsom.design import DATA, SIGNS
 
     if args.data not in DATA:
@@ -41,18 +51,20 @@ def _check(args):
     return _mp_max(args)
 
 
-def _result(name: str, data: dict, text: str, figures=()) -> CommandResult:
+def _result(
+    name: str, data: JSONDict, text: str, figures: Iterable[tuple[str, Callable[[], object]]] = ()
+) -> CommandResult:
     """The command's result: its JSON as ``name.json`` and its figures ((file name, draw() -> Axes or Figure))."""
     files = {f"{name}.json": json_writer(data)}
     files.update({fname: figure_writer(draw) for fname, draw in figures})
     return CommandResult(data, text, files)
 
 
-def _fmt(M) -> str:
+def _fmt(M: ArrayLike) -> str:
     return "\n".join("  " + "  ".join(f"{v:9.4f}" for v in row) for row in np.atleast_2d(M))
 
 
-def _bounds(args):
+def _bounds(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom.bounds import compute_bounds
 
     mp = _check(args)
@@ -71,7 +83,7 @@ def _bounds(args):
     return _result("ngamsom_bounds", data, text)
 
 
-def _tolerance(args):
+def _tolerance(args: argparse.Namespace) -> float | None:
     from scarapid import _validate as V
 
     if getattr(args, "tolerance", None) is None:
@@ -79,7 +91,7 @@ def _tolerance(args):
     return V.scalar(args.tolerance, "--tolerance", positive=True)
 
 
-def _rigorous_bounds(b, tol, data) -> str:
+def _rigorous_bounds(b: Bounds, tol: float | None, data: JSONDict) -> str:
     """Add the guaranteed (outer) bounds to ``data``; the text lines."""
     from scarapid.ngamsom.bounds import TOLERANCE, outer_bounds, rigorous_dict
 
@@ -100,7 +112,7 @@ def _rigorous_bounds(b, tol, data) -> str:
     return "\n".join(lines)
 
 
-def _box(args, mp):
+def _box(args: argparse.Namespace, mp: float) -> Box:
     """The uncertain model for --data and --box."""
     from scarapid.ngamsom import design as D
 
@@ -116,7 +128,7 @@ def _box(args, mp):
     return outer_box(mp)
 
 
-def _axis(lo, hi, n, name):
+def _axis(lo: object, hi: object, n: object, name: str) -> FloatArray:
     from scarapid import _validate as V
 
     n = int(V.scalar(n, f"--n-{name}", positive=True))
@@ -126,7 +138,7 @@ def _axis(lo, hi, n, name):
     return np.linspace(lo, hi, n) if n > 1 else np.array([lo])
 
 
-def _grid(args):
+def _grid(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom import design as D
     from scarapid.ngamsom.plots import surface_plot
 
@@ -148,7 +160,7 @@ def _grid(args):
     return _result("ngamsom_grid", data, text, [("ngamsom_surface.png", draw)])
 
 
-def _design(args):
+def _design(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom import design as D
 
     mp = _check(args)
@@ -162,7 +174,7 @@ def _design(args):
     return _result("ngamsom_design", data, text)
 
 
-def _gain(args, mp):
+def _gain(args: argparse.Namespace, mp: float) -> tuple[FloatArray, DesignPoint | None]:
     from scarapid.ngamsom import design as D
     from scarapid.ngamsom import paper
 
@@ -174,7 +186,7 @@ def _gain(args, mp):
     return d.K, d
 
 
-def _certify(args):
+def _certify(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom import certify as C
     from scarapid.ngamsom import design as D
 
@@ -183,7 +195,7 @@ def _certify(args):
         _continuum_args(args, mp)  # validate before any computation
     bx = _box(args, mp)
     d = D.design(args.rho, args.eta, sign=args.sign, bx=bx)
-    data = {
+    data: JSONDict = {
         "design": {
             "rho": d.rho,
             "eta": d.eta,
@@ -231,7 +243,7 @@ def _certify(args):
     return res
 
 
-def _continuum_args(args, mp) -> float:
+def _continuum_args(args: argparse.Namespace, mp: float) -> float:
     from scarapid import _validate as V
 
     if args.gain not in ("printed", "design"):
@@ -241,7 +253,7 @@ def _continuum_args(args, mp) -> float:
     return V.scalar(args.rate_tol, "--rate-tol", positive=True)
 
 
-def _continuum(args, d, mp, data) -> str:
+def _continuum(args: argparse.Namespace, d: DesignPoint, mp: float, data: JSONDict) -> str:
     """Add the continuum certificate to ``data``; its text line."""
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.continuum import certify_continuum
@@ -264,7 +276,7 @@ def _continuum(args, d, mp, data) -> str:
     return f"{head}not certified; {where}{f.get('reason', '')}"
 
 
-def _sim_args(args):
+def _sim_args(args: argparse.Namespace) -> int:
     from scarapid.ngamsom.simulate import CASES
 
     try:
@@ -299,13 +311,14 @@ def normalize_argv(argv: list[str]) -> list[str]:
     return out
 
 
-def _phase(value) -> str:
+def _phase(value: str | list[str]) -> str:
     if isinstance(value, list) and not value:  # argparse turns "--phase=--" into []
         return "--"
-    return PHASE_WORDS.get(value, value)
+    phase = cast(str, value)  # otherwise the string given
+    return PHASE_WORDS.get(phase, phase)
 
 
-def _simulate(args):
+def _simulate(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom.plots import response_plot
     from scarapid.ngamsom.simulate import check_phase, run
 
@@ -338,7 +351,7 @@ def _simulate(args):
     return _result(f"ngamsom_sim_case{case}", data, text, [(f"ngamsom_sim_case{case}.png", lambda: response_plot(r))])
 
 
-def _compare(args):
+def _compare(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom.compare import compare
 
     mp = _check(args)
@@ -359,12 +372,13 @@ def _compare(args):
     return _result(f"ngamsom_compare_case{case}", data, "\n".join(lines))
 
 
-def _box_arg(p) -> None:
+def _box_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("--box", default="inner", choices=("inner", "outer"),
                    help="uncertainty box: inner (sampled) or outer (guaranteed; needs --data derived)")  # fmt: skip
 
 
-def register(subparsers, common) -> None:
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
+             common: argparse.ArgumentParser) -> None:  # fmt: skip
     """Add the ``ngamsom`` command group.
 
     Parameters
@@ -383,10 +397,10 @@ def register(subparsers, common) -> None:
                               description=desc)  # fmt: skip
     sub = g.add_subparsers(dest="ngamsom_command", required=True, metavar="COMMAND")
 
-    def command(name, hlp):
+    def command(name: str, hlp: str) -> argparse.ArgumentParser:
         return sub.add_parser(name, parents=[common], help=hlp, description=f"{hlp} (Ngamsom)")
 
-    def design_point(p):
+    def design_point(p: argparse.ArgumentParser) -> None:
         p.add_argument("--rho", type=float, default=paper.RHO_STAR, help="design weight rho > 0 of the Riccati "
                        "equation -2I = PA + A'P - 2 rho P B B' P (the paper's choice)")  # fmt: skip
         p.add_argument("--eta", type=float, default=paper.ETA_STAR,

@@ -17,10 +17,19 @@ Each controller runs its four phases as one compiled batch.
 
 from __future__ import annotations
 
-from scarapid.ngamsom.simulate import CONTROLLERS, PHASES, run_phases
+from collections.abc import Sequence
+from typing import Unpack
+
+from scarapid._typing import ArrayLike, JSONDict
+from scarapid.ngamsom.simulate import CONTROLLERS, PHASES, _CompareOptions, run_phases
 
 
-def compare(case: int = 1, phases=PHASES, K=None, **options) -> dict:
+def compare(
+    case: int = 1,
+    phases: Sequence[str] = PHASES,
+    K: ArrayLike | None = None,
+    **options: Unpack[_CompareOptions],
+) -> dict[str, dict[str, JSONDict]]:
     """Metrics of PID, sliding mode and computed torque per phase.
 
     Parameters
@@ -34,7 +43,7 @@ def compare(case: int = 1, phases=PHASES, K=None, **options) -> dict:
     **options : keyword arguments
         Passed to :func:`scenario` (method, tolerances, controller parameters, ...).
     """
-    out = {}
+    out: dict[str, dict[str, JSONDict]] = {}
     for ctrl in CONTROLLERS:
         runs = run_phases(case, phases, controller=ctrl, K=K if ctrl == "pid" else None, **options)
         out[ctrl] = {ph: r.metrics() for ph, r in runs.items()}

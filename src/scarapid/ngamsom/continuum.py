@@ -32,11 +32,13 @@ How it is built and checked:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from scarapid import _validate as V
+from scarapid._typing import ArrayLike, BoolArray, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 from scarapid.ngamsom import intervals as I
 from scarapid.ngamsom.certify import decay_rate, max_decay_lyapunov, sampled_closed_loops
@@ -45,18 +47,18 @@ _U = 2.0**-53
 TINY = 1e-300
 
 
-def _inflate(x, k: int = 1):
+def _inflate(x: FloatArray, k: int = 1) -> FloatArray:
     """x >= 0 times 1 + (k + 2) 2^-52, + 1e-300: covers k roundings of a nonnegative float result."""
     return x * (1.0 + (k + 2) * 2.0**-52) + TINY
 
 
-def _mm(A, B):
+def _mm(A: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(float A @ B, bound of its rounding error) for point matrices (any summation order)."""
     k = A.shape[-1]
     return A @ B, _inflate(np.abs(A) @ np.abs(B), k) * ((k + 2) * _U)
 
 
-def mr_matmul(Am, Ar, Bm, Br):
+def mr_matmul(Am: FloatArray, Ar: FloatArray, Bm: FloatArray, Br: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Midpoint-radius product: every X with |X - Am| <= Ar times every Y with |Y - Bm| <= Br."""
     k = Am.shape[-1]
     C, e = _mm(Am, Bm)
@@ -64,7 +66,9 @@ def mr_matmul(Am, Ar, Bm, Br):
     return C, _inflate(_inflate(rad, k + 1) + e, 2)
 
 
-def mr_add(Am, Ar, Bm, Br, sign: float = 1.0):
+def mr_add(
+    Am: FloatArray, Ar: FloatArray, Bm: FloatArray, Br: FloatArray, sign: float = 1.0
+) -> tuple[FloatArray, FloatArray]:
     """Midpoint-radius sum (sign = -1: difference).
 
     Parameters
@@ -83,7 +87,7 @@ def mr_add(Am, Ar, Bm, Br, sign: float = 1.0):
 # ---- interval Cholesky on (lower, upper) arrays ----------------------------------------
 
 
-def interval_cholesky_pd(Nm, Nr) -> np.ndarray:
+def interval_cholesky_pd(Nm: FloatArray, Nr: FloatArray) -> BoolArray:
     """True where every symmetric matrix within Nm +- Nr is proven positive definite.
 
     Interval Cholesky (lower triangle) with outward rounding; a pivot whose
@@ -114,7 +118,8 @@ def interval_cholesky_pd(Nm, Nr) -> np.ndarray:
                 tl, th = I.isub(tl, th, pl, ph)
             ql, qh = I.idiv(tl, th, dl[..., None], dh[..., None])
             Ll[..., j + 1 :, j], Lh[..., j + 1 :, j] = ql, qh
-    return ok & np.all(np.isfinite(Ll) & np.isfinite(Lh), axis=(-1, -2))
+    proven: BoolArray = ok & np.all(np.isfinite(Ll) & np.isfinite(Lh), axis=(-1, -2))
+    return proven
 
 
 # ---- the closed loop over cells ----------------------------------------------------------
@@ -130,13 +135,13 @@ class CellPolytopes:
     through |K| |T|.
     """
 
-    cells: np.ndarray
-    C: np.ndarray  # (n, 6, 6)
-    G: np.ndarray  # (n, 2, 6, 6)
-    RA: np.ndarray  # (n, 6, 6)
-    RB: np.ndarray  # (n, 6, 2)
+    cells: FloatArray
+    C: FloatArray  # (n, 6, 6)
+    G: FloatArray  # (n, 2, 6, 6)
+    RA: FloatArray  # (n, 6, 6)
+    RB: FloatArray  # (n, 6, 2)
 
-    def vertices(self) -> tuple[np.ndarray, np.ndarray]:
+    def vertices(self) -> tuple[FloatArray, FloatArray]:
         """(n, 4, 6, 6) vertex matrices C +- G_1 +- G_2 and bounds of their rounding errors."""
         s = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
         Vm = self.C[:, None] + np.einsum("vd,ndij->nvij", s, self.G)
@@ -144,7 +149,7 @@ class CellPolytopes:
         return Vm, np.broadcast_to(err, Vm.shape)
 
 
-def closed_loop_polytopes(cells, K) -> CellPolytopes:
+def closed_loop_polytopes(cells: ArrayLike, K: ArrayLike) -> CellPolytopes:
     """Polytopes enclosing A(t, m_p) - B(t, m_p) K over each cell (Taylor models, rounding included).
 
     Parameters
@@ -170,14 +175,14 @@ def closed_loop_polytopes(cells, K) -> CellPolytopes:
     return CellPolytopes(np.asarray(cells, dtype=float), C, G, _inflate(A.r + err, 2), B.r)
 
 
-def _gain(K) -> np.ndarray:
+def _gain(K: ArrayLike) -> FloatArray:
     K = V.real_array(K, "K")
     if K.shape != (2, 6):
         raise ParameterError(f"K must be 2 x 6, got shape {K.shape}")
     return K
 
 
-def _sym_part(S):
+def _sym_part(S: FloatArray) -> FloatArray:
     return 0.5 * (S + np.swapaxes(S, -1, -2))
 
 
@@ -185,13 +190,19 @@ def _sym_part(S):
 class CellCheck:
     """Per-cell result of the rigorous check of one P."""
 
-    rate: np.ndarray  # certified decay rate (1/s); -inf where not even stability is proven
-    estimate: np.ndarray  # float decay rate at the worst vertex (not rigorous)
-    centre_rate: np.ndarray  # float decay rate at the cell centre (a true closed loop)
-    p_positive: np.ndarray  # T'PT proven positive definite
+    rate: FloatArray  # certified decay rate (1/s); -inf where not even stability is proven
+    estimate: FloatArray  # float decay rate at the worst vertex (not rigorous)
+    centre_rate: FloatArray  # float decay rate at the cell centre (a true closed loop)
+    p_positive: BoolArray  # T'PT proven positive definite
 
 
-def check_cells(P, K, cells, levels=(1e-7, 1e-5, 1e-3, 1e-2, 0.1), alpha: float | None = None) -> CellCheck:
+def check_cells(
+    P: ArrayLike,
+    K: ArrayLike,
+    cells: ArrayLike,
+    levels: Sequence[float] = (1e-7, 1e-5, 1e-3, 1e-2, 0.1),
+    alpha: float | None = None,
+) -> CellCheck:
     """Rigorous per-cell decay rates of V = x'Px for the closed loop with gain K.
 
     For each cell, alpha is tried at the float estimate lowered by each
@@ -277,11 +288,11 @@ def check_cells(P, K, cells, levels=(1e-7, 1e-5, 1e-3, 1e-2, 0.1), alpha: float 
         tries = [est * (1 - lv) - (lv * 1e-3) for lv in levels] + [np.zeros(n)]
     else:
         tries = [np.full(n, V.scalar(alpha, "alpha (1/s)", nonnegative=True))]
-    for alpha in tries:
+    for alpha_try in tries:
         todo = rate == -np.inf
         if not np.any(todo):
             break
-        a = np.where(todo, np.maximum(alpha, 0.0), 0.0)
+        a = np.where(todo, np.maximum(alpha_try, 0.0), 0.0)
         a2 = (2 * a)[:, None, None, None]
         # N = -(S + 2 alpha P'), alpha >= 0 exactly representable times P' enclosure
         Qm, Qr = mr_add(-Sm, Sr, a2 * Pv, _inflate(a2 * Pvr + 2 * _U * np.abs(a2 * Pv), 2), sign=-1.0)
@@ -293,12 +304,13 @@ def check_cells(P, K, cells, levels=(1e-7, 1e-5, 1e-3, 1e-2, 0.1), alpha: float 
     return CellCheck(rate, est, decay_rate(P, A_c), p_pos)
 
 
-def sampled_centre_loops(K, points) -> np.ndarray:
+def sampled_centre_loops(K: FloatArray, points: FloatArray) -> FloatArray:
     """True closed loops A - B K at (t, m_p) points (generated C)."""
     from scarapid.ngamsom.error_dynamics import linearization
 
     A, B = linearization(points[:, 0], points[:, 1])
-    return A - B @ K
+    loops: FloatArray = A - B @ K
+    return loops
 
 
 @dataclass
@@ -307,7 +319,7 @@ class ContinuumCertificate:
 
     certified: bool
     decay_rate: float | None  # 1/s, guaranteed over the continuum
-    P: np.ndarray | None
+    P: FloatArray | None
     cells: int
     evaluated: int
     sampled_rate: float | None  # the SDP's rate on its sample, 1/s
@@ -315,9 +327,9 @@ class ContinuumCertificate:
     n_design: int
     rate_tol: float
     mp_max: float
-    failing_cell: dict | None
+    failing_cell: JSONDict | None
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: whether certified, the decay rate (1/s), the cells, the verification and a failing cell."""
         return {
             "certified": self.certified,
@@ -339,8 +351,8 @@ class ContinuumCertificate:
         }
 
 
-def verify(P, K, mp_max: float, *, rate_tol: float = 1e-3, n_t0: int = 32, n_m0: int = 2,
-           max_cells: int = 100_000, min_width: float = 1e-6) -> dict:
+def verify(P: ArrayLike, K: ArrayLike, mp_max: float, *, rate_tol: float = 1e-3, n_t0: int = 32, n_m0: int = 2,
+           max_cells: int = 100_000, min_width: float = 1e-6) -> JSONDict:
     """Adaptive rigorous check of one P over [0, 2 pi] x [0, mp_max].
 
     Parameters
@@ -379,7 +391,8 @@ def verify(P, K, mp_max: float, *, rate_tol: float = 1e-3, n_t0: int = 32, n_m0:
     me = np.linspace(0, mp_max, n_m0 + 1)
     T0, M0 = np.meshgrid(np.arange(n_t0), np.arange(n_m0), indexing="ij")
     cells = np.column_stack([te[T0.ravel()], te[T0.ravel() + 1], me[M0.ravel()], me[M0.ravel() + 1]])
-    leaves, leaf_rates = [], []
+    leaf_cells: list[FloatArray] = []
+    leaf_cell_rates: list[FloatArray] = []
     lowest = np.inf
     evaluated = 0
     exhausted = False
@@ -393,8 +406,8 @@ def verify(P, K, mp_max: float, *, rate_tol: float = 1e-3, n_t0: int = 32, n_m0:
         over = evaluated >= max_cells
         keep = ~need | small | over
         exhausted |= bool(np.any(need & over & ~small))
-        leaves.append(cells[keep])
-        leaf_rates.append(chk.rate[keep])
+        leaf_cells.append(cells[keep])
+        leaf_cell_rates.append(chk.rate[keep])
         c = cells[~keep]
         d = np.argmax(width[~keep], axis=1)  # halve the relatively wider side
         mid = np.where(d == 0, c[:, :2].mean(1), c[:, 2:].mean(1))
@@ -402,7 +415,7 @@ def verify(P, K, mp_max: float, *, rate_tol: float = 1e-3, n_t0: int = 32, n_m0:
         first[d == 0, 1], second[d == 0, 0] = mid[d == 0], mid[d == 0]
         first[d == 1, 3], second[d == 1, 2] = mid[d == 1], mid[d == 1]
         cells = np.concatenate([first, second])
-    leaves, leaf_rates = np.concatenate(leaves), np.concatenate(leaf_rates)
+    leaves, leaf_rates = np.concatenate(leaf_cells), np.concatenate(leaf_cell_rates)
     rate = float(leaf_rates.min())
     failing = None
     if not rate > 0:
@@ -419,12 +432,12 @@ def verify(P, K, mp_max: float, *, rate_tol: float = 1e-3, n_t0: int = 32, n_m0:
     }
 
 
-def _failing_cell(cell, K, P, reason_hint: str | None = None) -> dict:
+def _failing_cell(cell: FloatArray, K: FloatArray, P: FloatArray | None, reason_hint: str | None = None) -> JSONDict:
     """Describe why a cell proves nothing: an unstable frozen loop, a P that fails there, or wide enclosures."""
     centre = np.array([[cell[:2].mean(), cell[2:].mean()]])
     Ac = sampled_centre_loops(K, centre)
     re = float(np.linalg.eigvals(Ac[0]).real.max())
-    out = {
+    out: JSONDict = {
         "t_s": [float(cell[0]), float(cell[1])],
         "mp_kg": [float(cell[2]), float(cell[3])],
         "centre_max_real_eig_per_s": re,
@@ -450,7 +463,7 @@ def _failing_cell(cell, K, P, reason_hint: str | None = None) -> dict:
 
 
 def certify_continuum(
-    K,
+    K: ArrayLike,
     mp_max: float | None = None,
     *,
     rate_tol: float = 1e-3,

@@ -19,6 +19,7 @@ from scipy.linalg import LinAlgError, solve_continuous_are
 from scarapid import _progress
 from scarapid import _validate as V
 from scarapid._build import core
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import DesignError, ParameterError
 from scarapid.ngamsom import paper
 from scarapid.ngamsom.error_dynamics import A_ELEMENTS, B_ELEMENTS
@@ -36,22 +37,23 @@ class Box:
     kind 0 is an element of Delta A, kind 1 of Delta B; rows/cols 0-based.
     """
 
-    A: np.ndarray
-    B: np.ndarray
-    elems: np.ndarray
+    A: FloatArray
+    B: FloatArray
+    elems: FloatArray
     source: str
     mp_max: float | None = None
     bounds: object = field(default=None, repr=False)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: nominal A and B of the error dynamics (SI), the uncertain elements, source, m_p,max (kg)."""
         from scarapid._io import jsonable
 
-        return jsonable({"A": self.A, "B": self.B, "elems": self.elems, "source": self.source,
-                         "mp_max_kg": self.mp_max})  # fmt: skip
+        safe: JSONDict = jsonable({"A": self.A, "B": self.B, "elems": self.elems, "source": self.source,
+                                   "mp_max_kg": self.mp_max})  # fmt: skip
+        return safe
 
 
-def _structure(Astar, Bstar) -> tuple[np.ndarray, np.ndarray]:
+def _structure(Astar: FloatArray, Bstar: FloatArray) -> tuple[FloatArray, FloatArray]:
     A = np.zeros((6, 6))
     A[0:4, 2:6] = np.eye(4)
     A[4:6, 3:6] = Astar
@@ -60,7 +62,15 @@ def _structure(Astar, Bstar) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
-def make_box(Astar, Bstar, Awidth, Bwidth, source: str, mp_max=None, bounds=None) -> Box:
+def make_box(
+    Astar: ArrayLike,
+    Bstar: ArrayLike,
+    Awidth: ArrayLike,
+    Bwidth: ArrayLike,
+    source: str,
+    mp_max: float | None = None,
+    bounds: object = None,
+) -> Box:
     """A validated :class:`Box` from nominal blocks and widths.
 
     A* and the Delta A* widths are 2x3, B* and the Delta B* widths 2x2.
@@ -82,7 +92,7 @@ def make_box(Astar, Bstar, Awidth, Bwidth, source: str, mp_max=None, bounds=None
     bounds : Bounds, optional
         The computed bounds the box was made from.
     """
-    arrs = {}
+    arrs: dict[str, FloatArray] = {}
     for name, val, shape in (
         ("A*", Astar, (2, 3)),
         ("B*", Bstar, (2, 2)),
@@ -137,7 +147,7 @@ def check_sign(sign: str) -> float:
     return -1.0 if sign == "correct" else 1.0
 
 
-def check_rho(rho) -> float:
+def check_rho(rho: object) -> float:
     """rho as a finite float > 0, else ParameterError."""
     r = V.scalar(rho, "rho")
     if not r > 0:
@@ -145,7 +155,7 @@ def check_rho(rho) -> float:
     return r
 
 
-def check_eta(eta) -> float:
+def check_eta(eta: object) -> float:
     """eta as a finite float >= 1, else ParameterError."""
     e = V.scalar(eta, "eta")
     if not e >= 1:
@@ -153,7 +163,7 @@ def check_eta(eta) -> float:
     return e
 
 
-def care(A, B, rho) -> np.ndarray:
+def care(A: FloatArray, B: FloatArray, rho: float) -> FloatArray:
     """Stabilising CARE solution P (scipy), or DesignError.
 
     Solves -2I = PA + A'P - 2 rho P B B' P.
@@ -178,7 +188,7 @@ def care(A, B, rho) -> np.ndarray:
     return (P + P.T) / 2
 
 
-def e_matrices(bx: Box, K: np.ndarray, sign: float) -> list[np.ndarray]:
+def e_matrices(bx: Box, K: FloatArray, sign: float) -> list[FloatArray]:
     """E_j of Eq. 5 for the box's elements with gain K.
 
     Parameters
@@ -200,7 +210,7 @@ def e_matrices(bx: Box, K: np.ndarray, sign: float) -> list[np.ndarray]:
     return out
 
 
-def pos_part(S: np.ndarray) -> np.ndarray:
+def pos_part(S: FloatArray) -> FloatArray:
     """Psi^+ of Theorem 1 steps 4-6 (negative eigenvalues set to 0).
 
     Parameters
@@ -209,10 +219,11 @@ def pos_part(S: np.ndarray) -> np.ndarray:
         A symmetric matrix.
     """
     w, T = np.linalg.eigh(S)
-    return (T * np.maximum(w, 0)) @ T.T
+    psi: FloatArray = (T * np.maximum(w, 0)) @ T.T
+    return psi
 
 
-def theorem1_z(bx: Box, P, K, sign: float) -> np.ndarray:
+def theorem1_z(bx: Box, P: FloatArray, K: FloatArray, sign: float) -> FloatArray:
     """Z of Theorem 1 steps 2-7 (lower bounds 0, so A1_bar = A - B K).
 
     Parameters
@@ -231,7 +242,7 @@ def theorem1_z(bx: Box, P, K, sign: float) -> np.ndarray:
     return (Z + Z.T) / 2
 
 
-def z01(bx: Box, P, rho, sign: float) -> tuple[np.ndarray, np.ndarray]:
+def z01(bx: Box, P: FloatArray, rho: float, sign: float) -> tuple[FloatArray, FloatArray]:
     """Z0(rho), Z1(rho) with Z(rho, eta) = Z0 + eta Z1.
 
     Parameters
@@ -256,9 +267,9 @@ class DesignPoint:
     eta: float
     sign: str
     data: str
-    P: np.ndarray
-    K: np.ndarray
-    Z: np.ndarray
+    P: FloatArray
+    K: FloatArray
+    Z: FloatArray
     max_eig_Z: float
     abar_eigs: np.ndarray
 
@@ -267,7 +278,7 @@ class DesignPoint:
         """True if every eigenvalue of A_bar = A - B K has a negative real part."""
         return bool(np.max(self.abar_eigs.real) < 0)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: rho, eta, K, P, max eig Z and the eigenvalues of A_bar (1/s)."""
         return {
             "rho": self.rho,
@@ -285,8 +296,8 @@ class DesignPoint:
 
 
 def design(
-    rho,
-    eta,
+    rho: float,
+    eta: float,
     *,
     data: str = "paper",
     sign: str = "correct",
@@ -353,7 +364,7 @@ def theorem1_point(bx: Box, rho: float, eta: float, sign: float) -> float:
     return float(np.linalg.eigvalsh(theorem1_z(bx, P, eta * rho * bx.B.T @ P, sign))[-1])
 
 
-def _axes(rho, eta) -> tuple[np.ndarray, np.ndarray]:
+def _axes(rho: ArrayLike, eta: ArrayLike) -> tuple[FloatArray, FloatArray]:
     r = V.real_array(rho, "rho grid").reshape(-1)
     e = V.real_array(eta, "eta grid").reshape(-1)
     if r.size == 0 or e.size == 0:
@@ -371,12 +382,12 @@ def _axes(rho, eta) -> tuple[np.ndarray, np.ndarray]:
 class GridResult:
     """max eig Z over rho x eta, its minimum and certified points."""
 
-    rho: np.ndarray
-    eta: np.ndarray
-    max_eig: np.ndarray  # (n_rho, n_eta)
+    rho: FloatArray
+    eta: FloatArray
+    max_eig: FloatArray  # (n_rho, n_eta)
     sign: str
     data: str
-    P: np.ndarray | None = None
+    P: FloatArray | None = None
     fallbacks: int = 0
 
     @property
@@ -395,7 +406,7 @@ class GridResult:
         """Number of grid points with max eig Z < 0 (certified)."""
         return int(np.count_nonzero(self.max_eig < 0))
 
-    def to_dict(self, surface: bool = True) -> dict:
+    def to_dict(self, surface: bool = True) -> JSONDict:
         """JSON-safe: the axes, the minimum and where, the certified count and the surface.
 
         Parameters
@@ -403,7 +414,7 @@ class GridResult:
         surface : bool
             Include the whole surface (large).
         """
-        d = {
+        d: JSONDict = {
             "data": self.data,
             "sign": self.sign,
             "rho": self.rho.tolist(),
@@ -419,14 +430,14 @@ class GridResult:
 
 
 def zgrid(
-    rho,
-    eta,
+    rho: ArrayLike,
+    eta: ArrayLike,
     *,
     data: str = "paper",
     sign: str = "correct",
     bx: Box | None = None,
     mp_max: float | None = None,
-    n_threads: int = 1,
+    n_threads: int | None = 1,
     progress: bool = False,
     chunk: int = 100,
 ) -> GridResult:
@@ -482,7 +493,7 @@ def zgrid(
     return GridResult(r, e, out, sign, bx.source, Ps.reshape(-1, 6, 6), int(fallbacks))
 
 
-def zgrid_numpy(rho, eta, *, bx: Box, sign: str = "correct", chunk: int = 50) -> np.ndarray:
+def zgrid_numpy(rho: ArrayLike, eta: ArrayLike, *, bx: Box, sign: str = "correct", chunk: int = 50) -> FloatArray:
     """Vectorised NumPy reference surface.
 
     scipy P per rho, Z0 + eta Z1, batched ``eigvalsh``.
@@ -499,13 +510,14 @@ def zgrid_numpy(rho, eta, *, bx: Box, sign: str = "correct", chunk: int = 50) ->
     r, e = _axes(rho, eta)
     s = check_sign(sign)
     out = np.empty((r.size, e.size))
-    Z0s, Z1s = [], []
+    Z0l: list[FloatArray] = []
+    Z1l: list[FloatArray] = []
     for rv in r:
         P = care(bx.A, bx.B, rv)
         Z0, Z1 = z01(bx, P, rv, s)
-        Z0s.append(Z0)
-        Z1s.append(Z1)
-    Z0s, Z1s = np.array(Z0s), np.array(Z1s)
+        Z0l.append(Z0)
+        Z1l.append(Z1)
+    Z0s, Z1s = np.array(Z0l), np.array(Z1l)
     for c0 in range(0, r.size, chunk):
         Z = Z0s[c0 : c0 + chunk, None] + e[None, :, None, None] * Z1s[c0 : c0 + chunk, None]
         out[c0 : c0 + chunk] = np.linalg.eigvalsh(Z)[..., -1]

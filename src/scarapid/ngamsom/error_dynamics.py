@@ -6,12 +6,15 @@ e2_dot); the payload m_p(t) = k_mp (sin t + 1), I_p = c_p m_p.
 
 from __future__ import annotations
 
+from typing import Any, cast
+
 import numpy as np
 
 from scarapid import _validate as V
+from scarapid._typing import ArrayLike, FloatArray
 from scarapid.errors import ParameterError
 from scarapid.kernels import as_matrix, evaluate, signature
-from scarapid.model import model
+from scarapid.model import Arm, model
 from scarapid.ngamsom import paper
 
 #: the ten uncertain elements (0-based row, col) of A (rows 5-6, cols 4-6) and B (rows 5-6)
@@ -19,7 +22,7 @@ A_ELEMENTS = tuple((i, k) for i in (4, 5) for k in (3, 4, 5))
 B_ELEMENTS = tuple((i, k) for i in (4, 5) for k in (0, 1))
 
 
-def arm(**changes):
+def arm(**changes: float) -> Arm:
     """Ngamsom's arm (the paper's data, L2 = 0.30 m), payload entries unused here.
 
     Parameters
@@ -27,7 +30,7 @@ def arm(**changes):
     **changes : float
         Parameter values that differ from the paper's, by name (SI units).
     """
-    return model("ngamsom", **changes)
+    return model("ngamsom", **cast(dict[str, Any], changes))  # parameter values only, never the convention
 
 
 def default_k_mp() -> float:
@@ -35,7 +38,7 @@ def default_k_mp() -> float:
     return paper.MP_FACTOR * arm().params["m2"]
 
 
-def params_for(fname: str, *, k_mp: float | None = None, c_p: float = paper.CP, **extra) -> np.ndarray:
+def params_for(fname: str, *, k_mp: float | None = None, c_p: float = paper.CP, **extra: float) -> FloatArray:
     """Parameter row (1, np) of a generated error-dynamics function.
 
     Parameters
@@ -60,7 +63,7 @@ def params_for(fname: str, *, k_mp: float | None = None, c_p: float = paper.CP, 
     return np.array([[float(values[n]) for n in sig.params]])
 
 
-def gain_params(K) -> dict:
+def gain_params(K: ArrayLike) -> dict[str, float]:
     """K (2 x 6) as the K11..K26 entries of the PID closed loop."""
     K = V.real_array(K, "K")
     if K.shape != (2, 6):
@@ -68,7 +71,7 @@ def gain_params(K) -> dict:
     return {f"K{i + 1}{j + 1}": K[i, j] for i in range(2) for j in range(6)}
 
 
-def linearization(t, mp, *, c_p: float = paper.CP) -> tuple[np.ndarray, np.ndarray]:
+def linearization(t: ArrayLike, mp: ArrayLike, *, c_p: float = paper.CP) -> tuple[FloatArray, FloatArray]:
     """A(t, m_p) (n, 6, 6) and B(t, m_p) (n, 6, 2), batched.
 
     ``t`` (s) and ``mp`` (kg) are matching 1-D arrays.
@@ -88,7 +91,7 @@ def linearization(t, mp, *, c_p: float = paper.CP) -> tuple[np.ndarray, np.ndarr
     return as_matrix(A, (6, 6)), as_matrix(B, (6, 2))
 
 
-def perturbation(t, Td, *, k_mp: float | None = None) -> np.ndarray:
+def perturbation(t: ArrayLike, Td: ArrayLike, *, k_mp: float | None = None) -> FloatArray:
     """w(t) (n, 6) of Eq. 4 for disturbance torques Td (n, 2) N*m.
 
     Parameters
@@ -101,7 +104,9 @@ def perturbation(t, Td, *, k_mp: float | None = None) -> np.ndarray:
     return evaluate("ngamsom_perturbation", t, Td, params_for("ngamsom_perturbation", k_mp=k_mp))[0]
 
 
-def error_accel_numpy(t, e, ed, tau, mp, c_p=paper.CP):
+def error_accel_numpy(
+    t: float, e: FloatArray, ed: FloatArray, tau: FloatArray, mp: float, c_p: float = paper.CP
+) -> FloatArray:
     """Nonlinear e_ddot via the compiled forward dynamics (checks).
 
     Parameters
@@ -120,6 +125,6 @@ def error_accel_numpy(t, e, ed, tau, mp, c_p=paper.CP):
         Payload inertia factor c_p of I_p = c_p m_p, m^2 (default: the paper's 0.005).
     """
     a = arm(m_p=mp, I_p=c_p * mp)
-    r = np.array([np.sin(t), np.cos(t)])
-    rd = np.array([np.cos(t), -np.sin(t)])
+    r: FloatArray = np.array([np.sin(t), np.cos(t)])
+    rd: FloatArray = np.array([np.cos(t), -np.sin(t)])
     return -r - a.forward_dynamics(r - e, rd - ed, tau)

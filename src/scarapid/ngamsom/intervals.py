@@ -35,14 +35,29 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
+from typing import TypeAlias, cast, overload
 
 import numpy as np
 
 from scarapid._build import REBUILD, manifest
+from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.errors import ParameterError, StaleBuildError
+
+#: one end of an interval or one coefficient of a Taylor model: an array over the batch, or a
+#: scalar (a float, a numpy.float64 or a 0-d array) for a value folded from the fixed inputs
+Real: TypeAlias = FloatArray | float
+#: (lower, upper) ends of intervals
+Pair: TypeAlias = tuple[Real, Real]
+#: (lower, upper) ends of a batch of intervals
+ArrayPair: TypeAlias = tuple[FloatArray, FloatArray]
+#: a first-order Taylor model (c, (g_1, ..., g_k), r): c + sum_k g_k d_k + [-r, r], |d_k| <= 1
+TaylorModel: TypeAlias = tuple[Real, tuple[Real, ...], Real]
+#: one instruction of a bound program: (op, dst, a, b), b None for unary operations
+Instruction: TypeAlias = tuple[str, int, int, int | None]
 
 TAPES_FILE = "ngamsom_tapes.json"
 #: library sin/cos values are widened by this many units in the last place
@@ -56,12 +71,20 @@ _STEP = 2.0**-50
 _TWO_PI = 2 * np.pi
 
 
-def _dn(x):
+@overload
+def _dn(x: FloatArray) -> FloatArray: ...
+@overload
+def _dn(x: Real) -> Real: ...
+def _dn(x: Real) -> Real:
     """A float <= every real that rounds (to nearest) to x: x - (2^-50 |x| + 1e-300)."""
     return x - (np.abs(x) * _STEP + TINY)
 
 
-def _up(x):
+@overload
+def _up(x: FloatArray) -> FloatArray: ...
+@overload
+def _up(x: Real) -> Real: ...
+def _up(x: Real) -> Real:
     """A float >= every real that rounds (to nearest) to x: x + (2^-50 |x| + 1e-300)."""
     return x + (np.abs(x) * _STEP + TINY)
 
@@ -69,7 +92,11 @@ def _up(x):
 # ---- natural interval rules on (lower, upper) arrays --------------------------------
 
 
-def iadd(al, ah, bl, bh):
+@overload
+def iadd(al: FloatArray, ah: FloatArray, bl: FloatArray, bh: FloatArray) -> ArrayPair: ...
+@overload
+def iadd(al: Real, ah: Real, bl: Real, bh: Real) -> Pair: ...
+def iadd(al: Real, ah: Real, bl: Real, bh: Real) -> Pair:
     """[a] + [b], outward rounded.
 
     ``[a] = [al, ah]`` and ``[b] = [bl, bh]`` are arrays of lower and upper ends (same shape);
@@ -78,7 +105,11 @@ def iadd(al, ah, bl, bh):
     return _dn(al + bl), _up(ah + bh)
 
 
-def isub(al, ah, bl, bh):
+@overload
+def isub(al: FloatArray, ah: FloatArray, bl: FloatArray, bh: FloatArray) -> ArrayPair: ...
+@overload
+def isub(al: Real, ah: Real, bl: Real, bh: Real) -> Pair: ...
+def isub(al: Real, ah: Real, bl: Real, bh: Real) -> Pair:
     """[a] - [b], outward rounded.
 
     ``[a] = [al, ah]`` and ``[b] = [bl, bh]`` are arrays of lower and upper ends (same shape);
@@ -87,7 +118,11 @@ def isub(al, ah, bl, bh):
     return _dn(al - bh), _up(ah - bl)
 
 
-def imul(al, ah, bl, bh):
+@overload
+def imul(al: FloatArray, ah: FloatArray, bl: FloatArray, bh: FloatArray) -> ArrayPair: ...
+@overload
+def imul(al: Real, ah: Real, bl: Real, bh: Real) -> Pair: ...
+def imul(al: Real, ah: Real, bl: Real, bh: Real) -> Pair:
     """[a] * [b], outward rounded.
 
     ``[a] = [al, ah]`` and ``[b] = [bl, bh]`` are arrays of lower and upper ends (same shape);
@@ -100,7 +135,11 @@ def imul(al, ah, bl, bh):
     )
 
 
-def idiv(al, ah, bl, bh):
+@overload
+def idiv(al: FloatArray, ah: FloatArray, bl: FloatArray, bh: FloatArray) -> ArrayPair: ...
+@overload
+def idiv(al: Real, ah: Real, bl: Real, bh: Real) -> Pair: ...
+def idiv(al: Real, ah: Real, bl: Real, bh: Real) -> Pair:
     """[a] / [b], outward rounded; [-inf, inf] if [b] contains 0.
 
     ``[a] = [al, ah]`` and ``[b] = [bl, bh]`` are arrays of lower and upper ends (same shape);
@@ -113,7 +152,11 @@ def idiv(al, ah, bl, bh):
     return np.where(zero, -np.inf, lo), np.where(zero, np.inf, hi)
 
 
-def ineg(al, ah):
+@overload
+def ineg(al: FloatArray, ah: FloatArray) -> ArrayPair: ...
+@overload
+def ineg(al: Real, ah: Real) -> Pair: ...
+def ineg(al: Real, ah: Real) -> Pair:
     """-[a] (exact).
 
     ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
@@ -121,7 +164,11 @@ def ineg(al, ah):
     return -ah, -al
 
 
-def itwice(al, ah):
+@overload
+def itwice(al: FloatArray, ah: FloatArray) -> ArrayPair: ...
+@overload
+def itwice(al: Real, ah: Real) -> Pair: ...
+def itwice(al: Real, ah: Real) -> Pair:
     """2 [a] (exact).
 
     ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
@@ -129,7 +176,11 @@ def itwice(al, ah):
     return 2 * al, 2 * ah
 
 
-def isq(al, ah):
+@overload
+def isq(al: FloatArray, ah: FloatArray) -> ArrayPair: ...
+@overload
+def isq(al: Real, ah: Real) -> Pair: ...
+def isq(al: Real, ah: Real) -> Pair:
     """[a]^2, outward rounded, never below 0.
 
     ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
@@ -139,7 +190,11 @@ def isq(al, ah):
     return np.maximum(_dn(lo), 0.0), _up(np.maximum(l2, h2))
 
 
-def iinv(al, ah):
+@overload
+def iinv(al: FloatArray, ah: FloatArray) -> ArrayPair: ...
+@overload
+def iinv(al: Real, ah: Real) -> Pair: ...
+def iinv(al: Real, ah: Real) -> Pair:
     """1 / [a], outward rounded; [-inf, inf] if [a] contains 0.
 
     ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
@@ -147,18 +202,18 @@ def iinv(al, ah):
     return idiv(1.0, 1.0, al, ah)
 
 
-def _trig_err(y):
+def _trig_err(y: Real) -> Real:
     return _up(TRIG_ULPS * np.spacing(np.abs(y)) + TINY)
 
 
-def _hits(al, ah, phase):
+def _hits(al: Real, ah: Real, phase: float) -> BoolArray | np.bool_:
     """True where [al, ah] may contain phase + 2 pi k for an integer k (with a margin)."""
     u, v = (al - phase) / _TWO_PI, (ah - phase) / _TWO_PI
     d = 1e-9 * (1.0 + np.abs(u) + np.abs(v))
     return np.ceil(u - d) <= np.floor(v + d)
 
 
-def _itrig(f, max_at, min_at, al, ah):
+def _itrig(f: Callable[[Real], Real], max_at: float, min_at: float, al: Real, ah: Real) -> Pair:
     ya, yb = f(al), f(ah)
     lo, hi = np.minimum(ya, yb), np.maximum(ya, yb)
     lo, hi = _dn(lo - _trig_err(lo)), _up(hi + _trig_err(hi))
@@ -168,7 +223,11 @@ def _itrig(f, max_at, min_at, al, ah):
     return np.maximum(lo, -1.0), np.minimum(hi, 1.0)
 
 
-def isin(al, ah):
+@overload
+def isin(al: FloatArray, ah: FloatArray) -> ArrayPair: ...
+@overload
+def isin(al: Real, ah: Real) -> Pair: ...
+def isin(al: Real, ah: Real) -> Pair:
     """sin([a]): end values widened, +-1 where an extremum may lie inside.
 
     ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
@@ -176,7 +235,11 @@ def isin(al, ah):
     return _itrig(np.sin, np.pi / 2, -np.pi / 2, al, ah)
 
 
-def icos(al, ah):
+@overload
+def icos(al: FloatArray, ah: FloatArray) -> ArrayPair: ...
+@overload
+def icos(al: Real, ah: Real) -> Pair: ...
+def icos(al: Real, ah: Real) -> Pair:
     """cos([a]): end values widened, +-1 where an extremum may lie inside.
 
     ``[a] = [al, ah]`` are arrays of lower and upper ends; returns the (lower, upper) ends of the result.
@@ -184,7 +247,7 @@ def icos(al, ah):
     return _itrig(np.cos, 0.0, np.pi, al, ah)
 
 
-INTERVAL_RULES = {
+INTERVAL_RULES: dict[str, Callable[..., Pair]] = {
     "add": iadd,
     "sub": isub,
     "mul": imul,
@@ -202,7 +265,7 @@ ARITY = {op: 2 if op in ("add", "sub", "mul", "div") else 1 for op in INTERVAL_R
 # ---- first-order Taylor models (c, (g_1, ..., g_k), r) ---------------------------------
 
 
-def _usum(*xs):
+def _usum(*xs: Real) -> Real:
     """Upper bound of a sum of m nonnegative terms: the float sum times 1 + (m + 1) 2^-52, + 1e-300.
 
     The float sum is at least (1 - u)^(m-1) times the exact one, and the
@@ -214,7 +277,7 @@ def _usum(*xs):
     return s * (1.0 + (len(xs) + 1) * 2.0**-52) + TINY
 
 
-def _err(*ys):
+def _err(*ys: Real) -> Real:
     """Upper bound of the summed rounding errors of operations with rounded results ys.
 
     Each is at most 2^-52 |y| (+ 1e-300 for underflow); ETA is a power of 2,
@@ -223,42 +286,42 @@ def _err(*ys):
     return ETA * _usum(*(np.abs(y) for y in ys), len(ys) * (TINY / ETA))
 
 
-def _umul(a, b):
+def _umul(a: Real, b: Real) -> Real:
     """Upper bound of a product of nonnegative terms."""
     return a * b * (1.0 + 2.0**-51) + TINY
 
 
-def _l1(g):
+def _l1(g: Iterable[Real]) -> Real:
     return _usum(*(np.abs(x) for x in g))
 
 
-def tadd(a, b):
+def tadd(a: TaylorModel, b: TaylorModel) -> TaylorModel:
     """Taylor model of a + b."""
     (ca, ga, ra), (cb, gb, rb) = a, b
     c, g = ca + cb, tuple(x + y for x, y in zip(ga, gb))
     return c, g, _usum(ra, rb, _err(c, *g))
 
 
-def tsub(a, b):
+def tsub(a: TaylorModel, b: TaylorModel) -> TaylorModel:
     """Taylor model of a - b."""
     (ca, ga, ra), (cb, gb, rb) = a, b
     c, g = ca - cb, tuple(x - y for x, y in zip(ga, gb))
     return c, g, _usum(ra, rb, _err(c, *g))
 
 
-def tneg(a):
+def tneg(a: TaylorModel) -> TaylorModel:
     """Taylor model of -a (exact)."""
     c, g, r = a
     return -c, tuple(-x for x in g), r
 
 
-def ttwice(a):
+def ttwice(a: TaylorModel) -> TaylorModel:
     """Taylor model of 2 a (exact)."""
     c, g, r = a
     return 2 * c, tuple(2 * x for x in g), 2 * r
 
 
-def tmul(a, b):
+def tmul(a: TaylorModel, b: TaylorModel) -> TaylorModel:
     """Taylor model of a * b: the product of the deviations goes into the remainder."""
     (ca, ga, ra), (cb, gb, rb) = a, b
     c = ca * cb
@@ -269,7 +332,7 @@ def tmul(a, b):
     return c, g, r
 
 
-def tscale(k, kr, a):
+def tscale(k: Real, kr: Real, a: TaylorModel) -> TaylorModel:
     """Taylor model of [k - kr, k + kr] * a for a folded scalar k (no linear part)."""
     ca, ga, ra = a
     c, g = k * ca, tuple(k * x for x in ga)
@@ -277,7 +340,7 @@ def tscale(k, kr, a):
     return c, g, r
 
 
-def tsq(a):
+def tsq(a: TaylorModel) -> TaylorModel:
     """Taylor model of a^2."""
     ca, ga, ra = a
     c = ca * ca
@@ -287,7 +350,7 @@ def tsq(a):
     return c, tuple(2 * x for x in p), r
 
 
-def tinv(b):
+def tinv(b: TaylorModel) -> TaylorModel:
     """Taylor model of 1 / b; 1/x - 1/c + (x - c)/c^2 = (x - c)^2 / (x c^2) bounds the remainder."""
     cb, gb, rb = b
     rad = _usum(_l1(gb), rb)
@@ -302,12 +365,14 @@ def tinv(b):
     return np.where(m > 0, c, np.nan), g, r
 
 
-def tdiv(a, b):
+def tdiv(a: TaylorModel, b: TaylorModel) -> TaylorModel:
     """Taylor model of a / b = a * (1 / b)."""
     return tmul(a, tinv(b))
 
 
-def _ttrig(value, slope, sign, b):
+def _ttrig(
+    value: Callable[[Real], Real], slope: Callable[[Real], Real], sign: float, b: TaylorModel
+) -> TaylorModel:
     """f(x) = f(c) + f'(c)(x - c) + R, |R| <= rad^2/2 max|f''|, with |f''| = |f| for sin and cos."""
     cb, gb, rb = b
     rad = _usum(_l1(gb), rb)
@@ -320,17 +385,17 @@ def _ttrig(value, slope, sign, b):
     return fv, g, r
 
 
-def tsin(b):
+def tsin(b: TaylorModel) -> TaylorModel:
     """Taylor model of sin(b)."""
     return _ttrig(np.sin, np.cos, 1.0, b)
 
 
-def tcos(b):
+def tcos(b: TaylorModel) -> TaylorModel:
     """Taylor model of cos(b)."""
     return _ttrig(np.cos, np.sin, -1.0, b)
 
 
-TAYLOR_RULES = {
+TAYLOR_RULES: dict[str, Callable[..., TaylorModel]] = {
     "add": tadd,
     "sub": tsub,
     "mul": tmul,
@@ -358,11 +423,11 @@ class Tape:
     params: tuple[str, ...]
     n_work: int
     ops: tuple[str, ...]
-    rows: np.ndarray  # (n_instructions, 3): dst, a, b
-    constants: np.ndarray
+    rows: IntArray  # (n_instructions, 3): dst, a, b
+    constants: FloatArray
 
     @classmethod
-    def from_dict(cls, name: str, doc: dict, opcodes: dict[str, int]) -> Tape:
+    def from_dict(cls, name: str, doc: JSONDict, opcodes: dict[str, int]) -> Tape:
         """A tape from its JSON entry and the op code table.
 
         Parameters
@@ -391,7 +456,7 @@ class Tape:
             np.array(doc["constants"], dtype=float),
         )
 
-    def bind(self, **fixed) -> Program:
+    def bind(self, **fixed: ArrayLike) -> Program:
         """Fold the fixed inputs (point values) into a program over the others.
 
         Parameters
@@ -413,12 +478,13 @@ class Tape:
         free = tuple((n, z) for n, z in self.inputs if n not in fixed)
         offset = np.cumsum([0] + [z for _, z in free])
         free_slot = {n: int(offset[i]) for i, (n, _) in enumerate(free)}
-        fixed = {names.index(k): np.asarray(v, dtype=float) for k, v in fixed.items()}
-        folded: list[tuple] = []  # (lo, hi) of folded values, kept in slots n_work + i
-        known: dict[int, tuple] = {}  # slot -> folded (lo, hi)
-        program, outputs = [], []
+        fixed_at = {names.index(k): np.asarray(v, dtype=float) for k, v in fixed.items()}
+        folded: list[Pair] = []  # (lo, hi) of folded values, kept in slots n_work + i
+        known: dict[int, Pair] = {}  # slot -> folded (lo, hi)
+        program: list[Instruction] = []
+        outputs: list[tuple[int, int, int]] = []
 
-        def ref(slot):
+        def ref(slot: int) -> int:
             if slot in known:
                 folded.append(known[slot])
                 return self.n_work + len(folded) - 1
@@ -429,8 +495,8 @@ class Tape:
                 if op == "const":
                     c = np.float64(self.constants[a])
                     known[dst] = (c, c)
-                elif op == "input" and a in fixed:
-                    v = np.float64(fixed[a][b])
+                elif op == "input" and a in fixed_at:
+                    v = np.float64(fixed_at[a][b])
                     known[dst] = (v, v)
                 elif op == "input":
                     program.append(("input", dst, free_slot[names[a]] + b, None))
@@ -448,17 +514,22 @@ class Tape:
                     if op == "mul" and (a in known) != (b in known):
                         k, other = (a, b) if a in known else (b, a)
                         program.append(("scale", dst, ref(k), other))
+                    elif len(args) == 1:
+                        program.append((op, dst, ref(a), None))
                     else:
-                        program.append((op, dst, *(ref(s) for s in args), *((None,) if len(args) == 1 else ())))
+                        program.append((op, dst, ref(a), ref(b)))
                     known.pop(dst, None)
         return Program(self, free, int(offset[-1]), tuple(program), tuple(folded), tuple(outputs))
 
 
-def _check_boxes(name, free, boxes):
+def _check_boxes(
+    name: str, free: tuple[tuple[str, int], ...], boxes: tuple[tuple[ArrayLike, ArrayLike], ...]
+) -> tuple[list[ArrayPair], int]:
     """Validated (lower, upper) inputs, each (n, nnz); returns (list of (nnz, n) pairs, n)."""
     if len(boxes) != len(free):
         raise ParameterError(f"{name}: expected boxes for {[n for n, _ in free]}, got {len(boxes)}")
-    out, n = [], None
+    out: list[ArrayPair] = []
+    n: int | None = None
     for (iname, nnz), box in zip(free, boxes, strict=True):
         lo, hi = (np.asarray(x, dtype=float) for x in box)
         lo = lo.reshape(lo.shape[0], -1) if lo.ndim else lo.reshape(1, 1)
@@ -471,7 +542,8 @@ def _check_boxes(name, free, boxes):
         if lo.shape[0] != n:
             raise ParameterError(f"{name}: boxes of different batch lengths")
         out.append((lo.T.copy(), hi.T.copy()))
-    return out, n
+    # n is None only without free inputs, and then the callers' np.concatenate raises first
+    return out, cast(int, n)
 
 
 @dataclass(frozen=True)
@@ -481,11 +553,11 @@ class Affine:
     ``c``, ``r``: (n, rows, cols); ``g``: (n, n_noise, rows, cols).
     """
 
-    c: np.ndarray
-    g: np.ndarray
-    r: np.ndarray
+    c: FloatArray
+    g: FloatArray
+    r: FloatArray
 
-    def range(self) -> tuple[np.ndarray, np.ndarray]:
+    def range(self) -> ArrayPair:
         """Guaranteed (lower, upper) of every entry."""
         with np.errstate(all="ignore"):
             rad = _usum(_l1(tuple(np.moveaxis(self.g, 1, 0))), self.r)
@@ -501,14 +573,14 @@ class Program:
     tape: Tape
     free: tuple[tuple[str, int], ...]
     n_noise: int
-    program: tuple
-    folded: tuple
-    outputs: tuple
+    program: tuple[Instruction, ...]
+    folded: tuple[Pair, ...]
+    outputs: tuple[tuple[int, int, int], ...]  # (output, nonzero, slot) of the outputs known after folding
 
-    def _shapes(self):
+    def _shapes(self) -> list[tuple[int, int]]:
         return [(r, c) for _, (r, c) in self.tape.outputs]
 
-    def intervals(self, *boxes) -> list[tuple[np.ndarray, np.ndarray]]:
+    def intervals(self, *boxes: tuple[ArrayLike, ArrayLike]) -> list[ArrayPair]:
         """Natural interval enclosure of every output over a batch of boxes.
 
         Parameters
@@ -524,8 +596,9 @@ class Program:
         inputs, n = _check_boxes(self.tape.name, self.free, boxes)
         lo_in = np.concatenate([lo for lo, _ in inputs])
         hi_in = np.concatenate([hi for _, hi in inputs])
-        wl = [None] * self.tape.n_work + [f[0] for f in self.folded]
-        wh = [None] * self.tape.n_work + [f[1] for f in self.folded]
+        # work slots are None until the program writes them (a tape writes a slot before reading it)
+        wl = cast("list[Real]", [None] * self.tape.n_work) + [f[0] for f in self.folded]
+        wh = cast("list[Real]", [None] * self.tape.n_work) + [f[1] for f in self.folded]
         out = [(np.empty((r * c, n)), np.empty((r * c, n))) for r, c in self._shapes()]
         for o, nz, slot in self.outputs:
             out[o][0][nz], out[o][1][nz] = wl[slot], wh[slot]
@@ -533,22 +606,22 @@ class Program:
             for op, dst, a, b in self.program:
                 if op == "input":
                     wl[dst], wh[dst] = lo_in[a], hi_in[a]
+                elif b is None:  # a unary operation (only they and inputs have no b)
+                    wl[dst], wh[dst] = INTERVAL_RULES[op](wl[a], wh[a])
                 elif op == "output":
                     out[dst][0][a], out[dst][1][a] = wl[b], wh[b]
                 elif op == "scale":
                     wl[dst], wh[dst] = imul(wl[a], wh[a], wl[b], wh[b])
-                elif b is None:
-                    wl[dst], wh[dst] = INTERVAL_RULES[op](wl[a], wh[a])
                 else:
                     wl[dst], wh[dst] = INTERVAL_RULES[op](wl[a], wh[a], wl[b], wh[b])
-        result = []
+        result: list[ArrayPair] = []
         for (lo, hi), (r, c) in zip(out, self._shapes(), strict=True):
             bad = np.isnan(lo) | np.isnan(hi)
             lo, hi = np.where(bad, -np.inf, lo), np.where(bad, np.inf, hi)
             result.append((lo.T.reshape(n, c, r).transpose(0, 2, 1), hi.T.reshape(n, c, r).transpose(0, 2, 1)))
         return result
 
-    def taylor(self, *boxes) -> list[Affine]:
+    def taylor(self, *boxes: tuple[ArrayLike, ArrayLike]) -> list[Affine]:
         """First-order Taylor models of every output about each box centre.
 
         The noise symbol k belongs to the k-th free scalar input (in input
@@ -571,18 +644,20 @@ class Program:
         mid = 0.5 * (lo_in + hi_in)
         half = _up(np.maximum(hi_in - mid, mid - lo_in))
         zero = np.zeros(n)
-        seeds = [(mid[i], tuple(half[i] if j == i else zero for j in range(k)), zero) for i in range(k)]
-        fold = []
+        seeds: list[TaylorModel] = [
+            (mid[i], tuple(half[i] if j == i else zero for j in range(k)), zero) for i in range(k)
+        ]
+        fold: list[TaylorModel] = []
         for lo, hi in self.folded:
             m = 0.5 * (lo + hi)
             fold.append((m, (0.0,) * k, _up(max(hi - m, m - lo))))
-        w = [None] * self.tape.n_work + fold
+        w = cast("list[TaylorModel]", [None] * self.tape.n_work) + fold  # None: not yet written
         shapes = self._shapes()
         out_c = [np.empty((r * c, n)) for r, c in shapes]
         out_g = [np.empty((k, r * c, n)) for r, c in shapes]
         out_r = [np.empty((r * c, n)) for r, c in shapes]
 
-        def store(o, nz, v):
+        def store(o: int, nz: int, v: TaylorModel) -> None:
             out_c[o][nz], out_r[o][nz] = v[0], v[2]
             for j in range(k):
                 out_g[o][j, nz] = v[1][j]
@@ -593,19 +668,19 @@ class Program:
             for op, dst, a, b in self.program:
                 if op == "input":
                     w[dst] = seeds[a]
+                elif b is None:  # a unary operation (only they and inputs have no b)
+                    w[dst] = TAYLOR_RULES[op](w[a])
                 elif op == "output":
                     store(dst, a, w[b])
                 elif op == "scale":
                     kc, _, kr = w[a]
                     w[dst] = tscale(kc, kr, w[b])
-                elif b is None:
-                    w[dst] = TAYLOR_RULES[op](w[a])
                 else:
                     w[dst] = TAYLOR_RULES[op](w[a], w[b])
-        result = []
+        result: list[Affine] = []
         for (r, c), oc, og, orr in zip(shapes, out_c, out_g, out_r, strict=True):
 
-            def shape(x, r=r, c=c):
+            def shape(x: FloatArray, r: int = r, c: int = c) -> FloatArray:
                 return np.moveaxis(x, -1, 0).reshape(*((n,) + x.shape[:-2]), c, r).swapaxes(-1, -2)
 
             result.append(Affine(shape(oc), shape(og), shape(orr)))
@@ -652,7 +727,7 @@ def error_lin_program(c_p: float) -> Program:
     return tapes()["ngamsom_error_lin"].bind(p=params_for("ngamsom_error_lin", c_p=c_p)[0])
 
 
-def check_cells(cells) -> np.ndarray:
+def check_cells(cells: ArrayLike) -> FloatArray:
     """Cells as a validated (n, 4) array of rows (t_lo s, t_hi s, m_lo kg, m_hi kg).
 
     Parameters
@@ -674,7 +749,7 @@ def check_cells(cells) -> np.ndarray:
     return c
 
 
-def error_lin_taylor(cells, c_p: float | None = None) -> tuple[Affine, Affine]:
+def error_lin_taylor(cells: ArrayLike, c_p: float | None = None) -> tuple[Affine, Affine]:
     """Taylor models of A(t, m_p) and B(t, m_p) over each cell (noise 0: t, noise 1: m_p).
 
     Parameters
@@ -693,10 +768,10 @@ def error_lin_taylor(cells, c_p: float | None = None) -> tuple[Affine, Affine]:
 
     c = check_cells(cells)
     prog = error_lin_program(paper.CP if c_p is None else float(c_p))
-    return tuple(prog.taylor((c[:, 0], c[:, 1]), (c[:, 2], c[:, 3])))
+    return cast("tuple[Affine, Affine]", tuple(prog.taylor((c[:, 0], c[:, 1]), (c[:, 2], c[:, 3]))))  # A and B
 
 
-def error_lin_enclosure(cells, c_p: float | None = None) -> tuple[tuple, tuple]:
+def error_lin_enclosure(cells: ArrayLike, c_p: float | None = None) -> tuple[ArrayPair, ArrayPair]:
     """Guaranteed element-wise (lower, upper) of A and B over each cell.
 
     The natural and the centred (Taylor model) enclosures, intersected.
@@ -719,8 +794,8 @@ def error_lin_enclosure(cells, c_p: float | None = None) -> tuple[tuple, tuple]:
     prog = error_lin_program(paper.CP if c_p is None else float(c_p))
     nat = prog.intervals((c[:, 0], c[:, 1]), (c[:, 2], c[:, 3]))
     tm = prog.taylor((c[:, 0], c[:, 1]), (c[:, 2], c[:, 3]))
-    out = []
+    out: list[ArrayPair] = []
     for (lo, hi), a in zip(nat, tm, strict=True):
         tl, th = a.range()
         out.append((np.maximum(lo, tl), np.minimum(hi, th)))
-    return tuple(out)
+    return cast("tuple[ArrayPair, ArrayPair]", tuple(out))  # A and B

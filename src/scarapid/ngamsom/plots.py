@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from mpl_toolkits.mplot3d import Axes3D  # type: ignore[import-untyped]  # mpl_toolkits ships no py.typed
 
-def surface_plot(g, mark=None, ax=None):
+    from scarapid.ngamsom.design import GridResult
+    from scarapid.ngamsom.simulate import ClosedLoop
+
+
+def surface_plot(g: GridResult, mark: tuple[float, float, float] | None = None, ax: Axes3D | None = None) -> Axes3D:
     """3-D surface of max eig Z(rho, eta); returns the Axes.
 
     Marks the certified region (max eig Z < 0) and ``mark`` = (rho, eta, value).
@@ -47,7 +57,7 @@ def surface_plot(g, mark=None, ax=None):
     return ax
 
 
-def response_plot(run, axes=None):
+def response_plot(run: ClosedLoop, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
     """Errors, T_d, payload and torques, like Figs. 3 and 6.
 
     Parameters

@@ -15,16 +15,19 @@ computes the paper's metrics.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import SupportsInt, TypedDict, Unpack, cast
 
 import numpy as np
 
 from scarapid import _validate as V
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import IntegrationError, ParameterError
 from scarapid.ngamsom import paper
-from scarapid.scenario import Scenario, load_scenario
+from scarapid.scenario import Scenario, ScenarioResult, load_scenario
 from scarapid.scenario.components import CONTROLLERS as CONTROLLER_KINDS
-from scarapid.scenario.components import SquareDisturbance
+from scarapid.scenario.components import Pid, SquareDisturbance
 
 PHASES = ("++", "+-", "-+", "--")
 CASES = (1, 2)
@@ -34,12 +37,38 @@ TD_AMPLITUDE = 5.0  # N*m
 BAND = paper.ERROR_BAND_RAD
 CONTROLLERS = ("pid", "smc", "ctc")
 #: the comparison controllers' parameters by their short names -> (scenario key, joint index or None)
-_SHORT = {
+_SHORT: dict[str, dict[str, tuple[str, int | None]]] = {
     "smc": {"lam1": ("lambda_per_s", 0), "lam2": ("lambda_per_s", 1), "ksm1": ("gain_rad_s2", 0),
             "ksm2": ("gain_rad_s2", 1), "phi": ("boundary_layer_rad_s", None)},
     "ctc": {"kp1": ("kp_per_s2", 0), "kp2": ("kp_per_s2", 1), "kd1": ("kd_per_s", 0), "kd2": ("kd_per_s", 1),
             "ki1": ("ki_per_s3", 0), "ki2": ("ki_per_s3", 1)},
 }  # fmt: skip
+
+
+class _ScenarioOptions(TypedDict, total=False):
+    """Keyword options of :func:`scenario` besides the controller, the gain and the horizon."""
+
+    k_mp: float | None
+    smc: Mapping[str, float] | None
+    ctc: Mapping[str, float] | None
+    method: str
+    rtol: float
+    atol: float
+    dt_out: float
+    substeps: int
+
+
+class _RunOptions(_ScenarioOptions, total=False):
+    """Keyword options of :func:`scenario` that :func:`run` and :func:`run_phases` pass on."""
+
+    controller: str
+    K: ArrayLike | None
+
+
+class _CompareOptions(_ScenarioOptions, total=False):
+    """Keyword options that :func:`scarapid.ngamsom.compare.compare` passes on to :func:`run_phases`."""
+
+    t_end: float
 
 
 def check_phase(phase: str) -> tuple[float, float]:
@@ -48,17 +77,17 @@ def check_phase(phase: str) -> tuple[float, float]:
         raise ParameterError(
             f"phase must be one of {PHASES} (starting sign of joint 1's, then joint 2's disturbance), got {phase!r}"
         )
-    return tuple(1.0 if c == "+" else -1.0 for c in phase)
+    return cast(tuple[float, float], tuple(1.0 if c == "+" else -1.0 for c in phase))
 
 
-def check_case(case) -> int:
+def check_case(case: object) -> int:
     """The case number 1 or 2, else ParameterError."""
     if case not in CASES or isinstance(case, bool):
         raise ParameterError(f"case must be 1 or 2, got {case!r}")
-    return int(case)
+    return int(cast(SupportsInt, case))  # equal to 1 or 2: a number
 
 
-def initial_state(case: int) -> np.ndarray:
+def initial_state(case: int) -> FloatArray:
     """Initial state x(0) = (int e, e, e_dot) of case 1 or case 2 (Ngamsom, Section 4).
 
     Case 1: q(0) = (1.5, -1.5) rad, q_dot(0) = 0; case 2: e(0) = (0.05, 0.05) rad.
@@ -70,7 +99,7 @@ def initial_state(case: int) -> np.ndarray:
     return np.array([0.0, 0.0, 0.05, 0.05, 0.0, 0.0])
 
 
-def disturbance(phase: str, t_end: float = T_END) -> tuple[np.ndarray, np.ndarray]:
+def disturbance(phase: str, t_end: float = T_END) -> tuple[FloatArray, FloatArray]:
     """Switch times (s) and per-segment torques T_d (N*m).
 
     Parameters
@@ -81,17 +110,24 @@ def disturbance(phase: str, t_end: float = T_END) -> tuple[np.ndarray, np.ndarra
         Horizon, s (default: the paper's 20 s).
     """
     s = check_phase(phase)
-    wave = SquareDisturbance((TD_AMPLITUDE, TD_AMPLITUDE), (2 * HALF_PERIOD, 2 * HALF_PERIOD), s)
+    signs = (int(s[0]), int(s[1]))  # +-1, as scenario() passes them
+    wave = SquareDisturbance((TD_AMPLITUDE, TD_AMPLITUDE), (2 * HALF_PERIOD, 2 * HALF_PERIOD), signs)
     return wave.schedule(t_end)
 
 
-def _controller(controller: str, K, smc, ctc, k_mp) -> dict:
+def _controller(
+    controller: str,
+    K: ArrayLike | None,
+    smc: Mapping[str, float] | None,
+    ctc: Mapping[str, float] | None,
+    k_mp: float | None,
+) -> JSONDict:
     if controller not in CONTROLLERS:
         raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
     if controller == "pid":
         return {"controller.K": np.asarray(paper.K if K is None else K, dtype=float).tolist()}
     given = (smc if controller == "smc" else ctc) or {}
-    out = {"controller.kind": controller}
+    out: JSONDict = {"controller.kind": controller}
     defaults = CONTROLLER_KINDS[controller]()
     for name, value in given.items():
         if name == "mp_hat":
@@ -116,10 +152,10 @@ def scenario(
     phase: str = "++",
     *,
     controller: str = "pid",
-    K=None,
-    k_mp=None,
-    smc=None,
-    ctc=None,
+    K: ArrayLike | None = None,
+    k_mp: float | None = None,
+    smc: Mapping[str, float] | None = None,
+    ctc: Mapping[str, float] | None = None,
     method: str = "dopri5",
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -154,7 +190,7 @@ def scenario(
     """
     check_case(case)
     t_end = V.scalar(t_end, "t_end (s)", positive=True)
-    o = {"disturbance.initial_sign": [int(s) for s in check_phase(phase)]}
+    o: JSONDict = {"disturbance.initial_sign": [int(s) for s in check_phase(phase)]}
     if k_mp is not None:
         k = V.scalar(k_mp, "k_mp (kg)")
         if k < 0:
@@ -186,17 +222,17 @@ class ClosedLoop:
     controller: str
     case: int
     phase: str
-    t: np.ndarray
-    x: np.ndarray
-    Tc: np.ndarray
-    Td: np.ndarray
-    mp: np.ndarray
+    t: FloatArray
+    x: FloatArray
+    Tc: FloatArray
+    Td: FloatArray
+    mp: FloatArray
     method: str
-    stats: dict
+    stats: dict[str, int]
     t_end: float = T_END
 
     @classmethod
-    def of(cls, result, case: int, phase: str, t_end: float = T_END) -> ClosedLoop:
+    def of(cls, result: ScenarioResult, case: int, phase: str, t_end: float = T_END) -> ClosedLoop:
         """The paper's view of a scenario result.
 
         Parameters
@@ -208,19 +244,21 @@ class ClosedLoop:
         t_end : float
             Horizon, s (default: the paper's 20 s).
         """
-        sc = result.scenario
-        tau = result.tau
+        sc, x = result.scenario, result.x
+        assert isinstance(sc, Scenario) and x is not None  # a run that was built, with its signals
+        tau, Td, mp = result.tau, result.disturbance, result.payload
+        assert tau is not None and Td is not None and mp is not None
         if sc.controller.kind == "pid":  # the paper's T_c = -K x, evaluated as the paper writes it
-            tau = -result.x @ sc.controller.gain(sc).T
-        return cls(sc.controller.kind, case, phase, result.t, result.x, tau, result.disturbance,
-                   result.payload, sc.simulation.method, result.stats, t_end)  # fmt: skip
+            tau = -x @ cast(Pid, sc.controller).gain(sc).T
+        return cls(sc.controller.kind, case, phase, result.t, x, tau, Td, mp, sc.simulation.method, result.stats,
+                   t_end)  # fmt: skip
 
     @property
-    def e(self) -> np.ndarray:
+    def e(self) -> FloatArray:
         """Tracking error e = r - q, rad."""
         return self.x[:, 2:4]
 
-    def to_dict(self, signals: bool = False) -> dict:
+    def to_dict(self, signals: bool = False) -> JSONDict:
         """JSON-safe: what was run, the paper's metrics and (optionally) the signals.
 
         Parameters
@@ -230,13 +268,14 @@ class ClosedLoop:
         """
         from scarapid._io import jsonable
 
-        out = {"controller": self.controller, "case": self.case, "phase": self.phase, "method": self.method,
-               "t_end_s": self.t_end, "stats": self.stats, "metrics": self.metrics()}  # fmt: skip
+        out: JSONDict = {"controller": self.controller, "case": self.case, "phase": self.phase, "method": self.method,
+                         "t_end_s": self.t_end, "stats": self.stats, "metrics": self.metrics()}  # fmt: skip
         if signals:
             out["signals"] = {"t_s": self.t, "x": self.x, "Tc_Nm": self.Tc, "Td_Nm": self.Td, "mp_kg": self.mp}
-        return jsonable(out)
+        safe: JSONDict = jsonable(out)
+        return safe
 
-    def metrics(self, t_end: float | None = None) -> dict:
+    def metrics(self, t_end: float | None = None) -> JSONDict:
         """The paper's metrics on t <= t_end (s; default: the run's horizon)."""
         t_end = self.t_end if t_end is None else t_end
         m = self.t <= t_end + 1e-12
@@ -271,7 +310,7 @@ class ClosedLoop:
         }
 
 
-def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options) -> ClosedLoop:
+def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options: Unpack[_RunOptions]) -> ClosedLoop:
     """Simulate one case/phase of the nonlinear closed loop.
 
     Parameters
@@ -298,7 +337,9 @@ def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options) ->
     return ClosedLoop.of(sc.run(), case, phase, t_end)
 
 
-def run_phases(case: int, phases=PHASES, *, t_end: float = T_END, **options) -> dict[str, ClosedLoop]:
+def run_phases(
+    case: int, phases: Sequence[str] = PHASES, *, t_end: float = T_END, **options: Unpack[_RunOptions]
+) -> dict[str, ClosedLoop]:
     """Every phase of one case and controller in one compiled batch.
 
     Parameters
@@ -315,7 +356,7 @@ def run_phases(case: int, phases=PHASES, *, t_end: float = T_END, **options) -> 
     base = scenario(case, "++", t_end=t_end, **options)
     variations = [{"disturbance.initial_sign": [int(s) for s in check_phase(ph)]} for ph in phases]
     res = run_batch(base, variations)
-    out = {}
+    out: dict[str, ClosedLoop] = {}
     for ph, r in zip(phases, res.results, strict=True):
         if not r.ok:
             raise IntegrationError(f"case {case}, phase {ph}: {res.failures[phases.index(ph)]}")

@@ -26,30 +26,58 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any, ClassVar, Protocol
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, TypeAlias, cast
 
 import numpy as np
 
 from scarapid._build import manifest
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.config import Matrix26, Pair, Signs, at_least, key, nonnegative, positive, signs
 from scarapid.errors import ParameterError
 from scarapid.model import Arm, conventions, model, model_names
 from scarapid.simulate import METHODS, SimOptions
 
+if TYPE_CHECKING:
+    from dataclasses import Field
 
-class Scenario(Protocol):
-    """What a component may ask of the scenario it belongs to (:class:`scarapid.Scenario`)."""
+    from _typeshed import DataclassInstance
 
-    arm_spec: ArmSpec
-    reference: Any
-    payload: Any
-    controller: Any
+    from scarapid.scenario.designs import RiccatiDesign
+    from scarapid.trajectory import Path
+
+
+class HasArm(Protocol):
+    """What a reference or a payload may ask of the scenario it belongs to: its arm (all a design's probe has)."""
 
     @property
     def arm(self) -> Arm:
         """The arm of the scenario (parameters validated)."""
 
-    def joint_inertia(self, payload_kg: float | None = None) -> np.ndarray:
+
+class Scenario(Protocol):
+    """What a component may ask of the scenario it belongs to (:class:`scarapid.Scenario`)."""
+
+    @property
+    def arm_spec(self) -> ArmSpec:
+        """The ``[arm]`` section."""
+
+    @property
+    def reference(self) -> Reference:
+        """The ``[reference]`` section."""
+
+    @property
+    def payload(self) -> Payload:
+        """The ``[payload]`` section."""
+
+    @property
+    def controller(self) -> Controller:
+        """The ``[controller]`` section."""
+
+    @property
+    def arm(self) -> Arm:
+        """The arm of the scenario (parameters validated)."""
+
+    def joint_inertia(self, payload_kg: float | None = None) -> FloatArray:
         """Diagonal of the mass matrix at the reference's start pose, kg*m^2.
 
         Parameters
@@ -58,10 +86,10 @@ class Scenario(Protocol):
             Tip mass, kg (default: the scenario's).
         """
 
-    def joint_damping(self) -> np.ndarray:
+    def joint_damping(self) -> FloatArray:
         """Viscous joint damping C_i of the arm, N*m*s/rad."""
 
-    def riccati_design(self, rho: float, eta: float) -> Any:
+    def riccati_design(self, rho: float, eta: float) -> RiccatiDesign:
         """Ngamsom's Riccati design on the scenario's operating set.
 
         Parameters
@@ -77,7 +105,7 @@ ARM_FIXED_KEYS = ("model", "convention")
 
 
 @lru_cache(maxsize=256)
-def _arm(name: str, convention: str | None, items: tuple) -> Arm:
+def _arm(name: str, convention: str | None, items: tuple[tuple[str, float], ...]) -> Arm:
     return model(name, convention, **dict(items))
 
 
@@ -92,7 +120,7 @@ class ArmSpec:
     section: ClassVar[str] = "arm"
 
     @classmethod
-    def from_table(cls, table) -> ArmSpec:
+    def from_table(cls, table: object) -> ArmSpec:
         """The arm section from its TOML table (parameters checked by :func:`scarapid.model`)."""
         if not isinstance(table, dict):
             raise ParameterError(f"[arm] must be a table, got {table!r}")
@@ -123,9 +151,9 @@ class ArmSpec:
         """The validated :class:`~scarapid.Arm` (cached)."""
         return _arm(self.model, self.convention, self.params)
 
-    def to_table(self) -> dict:
+    def to_table(self) -> JSONDict:
         """The TOML table of this section."""
-        out = {"model": self.model, "convention": self.arm().convention}
+        out: JSONDict = {"model": self.model, "convention": self.arm().convention}
         out.update(dict(self.params))
         return out
 
@@ -147,7 +175,7 @@ class Lspb:
     family: ClassVar[str] = "lspb"
     cartesian: ClassVar[bool] = True
 
-    def path(self):
+    def path(self) -> Path:
         """The validated :class:`~scarapid.trajectory.Path`."""
         from scarapid.trajectory import Path
 
@@ -156,7 +184,7 @@ class Lspb:
             names={"t_f": "[reference] t_f_s", "t_b": "[reference] t_b_s", "v": "[reference] speed_m_s"},
         )  # fmt: skip
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: HasArm) -> dict[str, float]:
         """The reference's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -166,7 +194,7 @@ class Lspb:
         """
         return self.path().params()
 
-    def kinks(self, sc: Scenario) -> list[float]:
+    def kinks(self, sc: HasArm) -> list[float]:
         """Times where the planned acceleration jumps (the blend corners and the end of the move).
 
         Parameters
@@ -206,7 +234,7 @@ class Sinusoid:
     family: ClassVar[str] = "sinusoid"
     cartesian: ClassVar[bool] = False
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: HasArm) -> dict[str, float]:
         """The reference's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -214,14 +242,14 @@ class Sinusoid:
         sc : Scenario
             The scenario the component belongs to.
         """
-        out = {}
+        out: dict[str, float] = {}
         for k in (0, 1):
             j = k + 1
             out[f"r_off{j}"], out[f"r_amp{j}"] = self.offset_rad[k], self.amplitude_rad[k]
             out[f"r_w{j}"], out[f"r_phi{j}"] = self.frequency_rad_s[k], self.phase_rad[k]
         return out
 
-    def kinks(self, sc: Scenario) -> list[float]:
+    def kinks(self, sc: HasArm) -> list[float]:
         """Times where the reference is not smooth: none.
 
         Parameters
@@ -262,7 +290,7 @@ class Hold:
     family: ClassVar[str] = "sinusoid"
     cartesian: ClassVar[bool] = False
 
-    def pose(self, sc: Scenario) -> tuple[float, float]:
+    def pose(self, sc: HasArm) -> tuple[float, float]:
         """The joint angles to hold, rad (from q_rad, or position_m by inverse kinematics).
 
         Parameters
@@ -275,12 +303,12 @@ class Hold:
         if self.q_rad is not None:
             return self.q_rad
         try:
-            q = sc.arm.ik(self.position_m, branch=self.branch)
+            q = sc.arm.ik(cast("Pair", self.position_m), branch=self.branch)  # given, as q_rad is not
         except ParameterError as exc:
             raise type(exc)(f"[reference] position_m: {exc}") from None
         return float(q[0]), float(q[1])
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: HasArm) -> dict[str, float]:
         """The reference's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -291,7 +319,7 @@ class Hold:
         q = self.pose(sc)
         return Sinusoid((0.0, 0.0), (0.0, 0.0), q, (0.0, 0.0)).params(sc)
 
-    def kinks(self, sc: Scenario) -> list[float]:
+    def kinks(self, sc: HasArm) -> list[float]:
         """Times where the reference is not smooth: none.
 
         Parameters
@@ -316,11 +344,11 @@ class Hold:
         return (0.0, 0.0)
 
 
-REFERENCES = {c.kind: c for c in (Lspb, Sinusoid, Hold)}
+REFERENCES: dict[str, type[Reference]] = {c.kind: c for c in (Lspb, Sinusoid, Hold)}
 
 
 # ---- payload -----------------------------------------------------------------------
-def _inertia_rule(sc: Scenario) -> tuple[float, float]:
+def _inertia_rule(sc: HasArm) -> tuple[float, float]:
     """(I_p offset, I_p factor) when the payload's inertia is not given: the model's declared rule."""
     arm = sc.arm
     rules = manifest()["models"][arm.name]["derived"].get(arm.convention, [])
@@ -342,7 +370,7 @@ class ConstantPayload:
     section: ClassVar[str] = "payload"
     kind: ClassVar[str] = "constant"
 
-    def law(self, sc: Scenario) -> tuple[float, float, float, float]:
+    def law(self, sc: HasArm) -> tuple[float, float, float, float]:
         """(a, b, omega, phi) of m_p(t) = a + b sin(omega t + phi).
 
         Parameters
@@ -352,7 +380,7 @@ class ConstantPayload:
         """
         return (sc.arm.params["m_p"] if self.mass_kg is None else self.mass_kg), 0.0, 0.0, 0.0
 
-    def inertia(self, sc: Scenario) -> tuple[float, float]:
+    def inertia(self, sc: HasArm) -> tuple[float, float]:
         """(I_p in kg*m^2, factor in m^2) of I_p = I_p + factor m_p(t).
 
         Parameters
@@ -364,7 +392,7 @@ class ConstantPayload:
             return self.inertia_kg_m2, 0.0
         return _inertia_rule(sc)
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: HasArm) -> dict[str, float]:
         """The payload's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -374,7 +402,7 @@ class ConstantPayload:
         """
         return _payload_params(self.law(sc), self.inertia(sc))
 
-    def mass_range(self, sc: Scenario) -> tuple[float, float]:
+    def mass_range(self, sc: HasArm) -> tuple[float, float]:
         """Smallest and largest payload mass over time, kg.
 
         Parameters
@@ -402,7 +430,7 @@ class SinusoidPayload:
     section: ClassVar[str] = "payload"
     kind: ClassVar[str] = "sinusoid"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if abs(self.amplitude_kg) > self.mean_kg:
             raise ParameterError(
                 f"[payload] amplitude_kg = {self.amplitude_kg:g} kg exceeds mean_kg = {self.mean_kg:g} kg: "
@@ -411,7 +439,7 @@ class SinusoidPayload:
         if self.inertia_kg_m2 is not None and self.inertia_factor_m2 is not None:
             raise ParameterError("[payload] give inertia_kg_m2 or inertia_factor_m2, not both")
 
-    def law(self, sc: Scenario) -> tuple[float, float, float, float]:
+    def law(self, sc: HasArm) -> tuple[float, float, float, float]:
         """(a, b, omega, phi) of m_p(t) = a + b sin(omega t + phi).
 
         Parameters
@@ -421,7 +449,7 @@ class SinusoidPayload:
         """
         return self.mean_kg, self.amplitude_kg, self.frequency_rad_s, self.phase_rad
 
-    def inertia(self, sc: Scenario) -> tuple[float, float]:
+    def inertia(self, sc: HasArm) -> tuple[float, float]:
         """(I_p in kg*m^2, factor in m^2) of I_p = I_p + factor m_p(t).
 
         Parameters
@@ -435,7 +463,7 @@ class SinusoidPayload:
             return 0.0, self.inertia_factor_m2
         return _inertia_rule(sc)
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: HasArm) -> dict[str, float]:
         """The payload's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -445,7 +473,7 @@ class SinusoidPayload:
         """
         return _payload_params(self.law(sc), self.inertia(sc))
 
-    def mass_range(self, sc: Scenario) -> tuple[float, float]:
+    def mass_range(self, sc: HasArm) -> tuple[float, float]:
         """Smallest and largest payload mass over time, kg.
 
         Parameters
@@ -457,12 +485,12 @@ class SinusoidPayload:
         return self.mean_kg - b, self.mean_kg + b
 
 
-def _payload_params(law, inertia) -> dict:
+def _payload_params(law: tuple[float, float, float, float], inertia: tuple[float, float]) -> dict[str, float]:
     a, b, w, phi = law
     return {"mp_mean": a, "mp_amp": b, "mp_w": w, "mp_phi": phi, "Ip_offset": inertia[0], "Ip_factor": inertia[1]}
 
 
-PAYLOADS = {c.kind: c for c in (ConstantPayload, SinusoidPayload)}
+PAYLOADS: dict[str, type[Payload]] = {c.kind: c for c in (ConstantPayload, SinusoidPayload)}
 
 
 # ---- disturbance ----------------------------------------------------------------------
@@ -473,7 +501,7 @@ class NoDisturbance:
     section: ClassVar[str] = "disturbance"
     kind: ClassVar[str] = "none"
 
-    def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+    def schedule(self, t_end: float) -> tuple[FloatArray, FloatArray]:
         """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment.
 
         Parameters
@@ -493,7 +521,7 @@ class ConstantDisturbance:
     section: ClassVar[str] = "disturbance"
     kind: ClassVar[str] = "constant"
 
-    def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+    def schedule(self, t_end: float) -> tuple[FloatArray, FloatArray]:
         """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment.
 
         Parameters
@@ -518,7 +546,7 @@ class SquareDisturbance:
     section: ClassVar[str] = "disturbance"
     kind: ClassVar[str] = "square"
 
-    def switches(self, j: int, t_end: float) -> np.ndarray:
+    def switches(self, j: int, t_end: float) -> FloatArray:
         """Switch times of joint ``j``'s wave inside (0, t_end), s.
 
         Parameters
@@ -531,9 +559,9 @@ class SquareDisturbance:
         half = self.period_s[j] / 2
         n = int(np.floor(t_end / half - 1e-12))
         t = half * np.arange(1, n + 1)
-        return t[t < t_end]
+        return cast("FloatArray", t[t < t_end])  # (float64: numpy types a float times ints as any floating)
 
-    def schedule(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+    def schedule(self, t_end: float) -> tuple[FloatArray, FloatArray]:
         """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment.
 
         Parameters
@@ -554,14 +582,16 @@ class SquareDisturbance:
         return breaks, u
 
 
-DISTURBANCES = {c.kind: c for c in (NoDisturbance, ConstantDisturbance, SquareDisturbance)}
+DISTURBANCES: dict[str, type[Disturbance]] = {
+    c.kind: c for c in (NoDisturbance, ConstantDisturbance, SquareDisturbance)
+}
 
 
 # ---- controllers -------------------------------------------------------------------------
 ESTIMATES = ("exact", "nominal", "mean", "constant")
 
 
-def _estimate(kind: str, payload_kg: float | None, sc: Scenario) -> dict:
+def _estimate(kind: str, payload_kg: float | None, sc: Scenario) -> dict[str, float]:
     """est_exact and mp_hat of the internal model for an estimate kind."""
     if kind == "constant":
         if payload_kg is None:
@@ -595,7 +625,7 @@ class Sampling:
     derivative_filter_s: float = key(0.0, unit="s", check=nonnegative,
                                      doc="time constant of the derivative's first-order filter (0: none)")  # fmt: skip
 
-    def digital_params(self, sc: Scenario) -> dict:
+    def digital_params(self, sc: Scenario) -> dict[str, float]:
         """The digital controller's entries of the parameter vector (empty for a continuous one).
 
         Parameters
@@ -654,7 +684,7 @@ class Pid(Sampling):
     kind: ClassVar[str] = "pid"
     layout: ClassVar[str] = "error"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         given = [n for n, v in (("K", self.K), ("KP/KI/KD", self.KP or self.KI or self.KD),
                                 ("design", self.design)) if v]  # fmt: skip
         if len(given) != 1:
@@ -670,7 +700,7 @@ class Pid(Sampling):
         if self.design == "riccati" and None in (self.rho, self.eta):
             raise ParameterError("[controller] design = 'riccati' needs rho and eta")
 
-    def gain(self, sc: Scenario) -> np.ndarray:
+    def gain(self, sc: Scenario) -> FloatArray:
         """The 2 x 6 gain K of T_c = -K (int e, e, e_dot).
 
         Parameters
@@ -686,12 +716,15 @@ class Pid(Sampling):
             from scarapid.scenario.designs import pole_placement
 
             J, B = sc.joint_inertia(self.design_payload_kg), sc.joint_damping()
-            KP, KI, KD = pole_placement(J, B, self.p_per_s, self.zeta, self.omega_n_rad_s)
-        else:
-            return sc.riccati_design(self.rho, self.eta).K
+            # (the pole-placement keys are given: checked on construction)
+            KP, KI, KD = pole_placement(
+                J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta), cast("Pair", self.omega_n_rad_s)
+            )
+        else:  # design = 'riccati': rho and eta are given (checked on construction)
+            return sc.riccati_design(cast(float, self.rho), cast(float, self.eta)).K
         return -np.hstack([np.diag(KI), np.diag(KP), np.diag(KD)])
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: Scenario) -> dict[str, float]:
         """The controller's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -738,7 +771,7 @@ class DrivePid(Sampling):
         """The closed loop's state layout: joint_integral (formulation I) or joint_accel (II)."""
         return "joint" if self.formulation == "I" else "joint_accel"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         by_eff = self.J_eff_kg_m2 is not None
         by_motor = self.J_m_kg_m2 is not None or self.gear_ratio is not None
         if by_eff == by_motor:
@@ -764,11 +797,12 @@ class DrivePid(Sampling):
         sc : Scenario
             The scenario the component belongs to.
         """
+        # J_m with gear_ratio, or J_eff with its payload (checked on construction)
         if self.J_m_kg_m2 is not None:
-            return self.J_m_kg_m2, self.gear_ratio
-        return _solve_drive(sc.arm_spec, self.J_eff_kg_m2, self.J_eff_payload_kg)
+            return self.J_m_kg_m2, cast(float, self.gear_ratio)
+        return _solve_drive(sc.arm_spec, cast("Pair", self.J_eff_kg_m2), cast(float, self.J_eff_payload_kg))
 
-    def drive(self, sc: Scenario, payload_kg: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def drive(self, sc: Scenario, payload_kg: float | None = None) -> tuple[FloatArray, FloatArray]:
         """J_eff and B_eff per joint (kg*m^2, N*m*s/rad) with tip mass ``payload_kg`` (default: the mean).
 
         Parameters
@@ -780,7 +814,7 @@ class DrivePid(Sampling):
         D = sc.joint_inertia(payload_kg)
         return J_m + r**2 * D, np.array(self.motor_damping_Nm_s_rad) + r**2 * sc.joint_damping()
 
-    def gains(self, sc: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def gains(self, sc: Scenario) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(K_P, K_I, K_D) per joint.
 
         Parameters
@@ -789,13 +823,18 @@ class DrivePid(Sampling):
             The scenario the component belongs to.
         """
         if self.design is None:
-            return tuple(np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD))
+            return cast(
+                "tuple[FloatArray, FloatArray, FloatArray]",
+                tuple(np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD)),
+            )
         from scarapid.scenario.designs import pole_placement
 
         J, B = self.drive(sc, self.J_eff_payload_kg)
-        return pole_placement(J, B, self.p_per_s, self.zeta, self.omega_n_rad_s)
+        return pole_placement(  # (the pole-placement keys are given: checked on construction)
+            J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta), cast("Pair", self.omega_n_rad_s)
+        )
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: Scenario) -> dict[str, float]:
         """The controller's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -813,13 +852,13 @@ class DrivePid(Sampling):
 
 
 @lru_cache(maxsize=64)
-def _solve_drive(arm_spec: ArmSpec, J_eff: tuple, payload_kg: float) -> tuple[float, float]:
+def _solve_drive(arm_spec: ArmSpec, J_eff: Pair, payload_kg: float) -> tuple[float, float]:
     """J_m and r from both joints' J_eff,k = J_m + r^2 D_kk at tip mass ``payload_kg``."""
     arm = arm_spec.arm().with_params(m_p=payload_kg)
     return motor_from_inertias(np.diag(arm.mass_matrix([0.3, 1.1])), J_eff)
 
 
-def motor_from_inertias(D, J_eff) -> tuple[float, float]:
+def motor_from_inertias(D: ArrayLike, J_eff: ArrayLike) -> tuple[float, float]:
     """J_m (kg*m^2) and r of one motor type on both joints, from J_eff,k = J_m + r^2 D_kk.
 
     Parameters
@@ -872,7 +911,7 @@ class SlidingMode(Sampling):
     kind: ClassVar[str] = "smc"
     layout: ClassVar[str] = "error"
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: Scenario) -> dict[str, float]:
         """The controller's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -902,7 +941,7 @@ class ComputedTorque(Sampling):
     kind: ClassVar[str] = "ctc"
     layout: ClassVar[str] = "error"
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: Scenario) -> dict[str, float]:
         """The controller's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -925,7 +964,7 @@ class NoControl(Sampling):
     kind: ClassVar[str] = "none"
     layout: ClassVar[str] = "error"
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: Scenario) -> dict[str, float]:
         """The controller's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -936,7 +975,7 @@ class NoControl(Sampling):
         return {}
 
 
-CONTROLLERS = {c.kind: c for c in (Pid, DrivePid, SlidingMode, ComputedTorque, NoControl)}
+CONTROLLERS: dict[str, type[Controller]] = {c.kind: c for c in (Pid, DrivePid, SlidingMode, ComputedTorque, NoControl)}
 
 
 # ---- actuator, friction, sensor -------------------------------------------------------------------
@@ -961,7 +1000,7 @@ class Actuator:
 
     section: ClassVar[str] = "actuator"
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: Scenario) -> dict[str, float]:
         """The actuator's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -982,7 +1021,7 @@ class Actuator:
             )
         return out
 
-    def limits(self) -> np.ndarray:
+    def limits(self) -> FloatArray:
         """The torque limits per joint (inf where there is none), N*m."""
         return np.array(self.torque_limit_Nm) if self.torque_limit_Nm else np.full(2, np.inf)
 
@@ -1003,7 +1042,7 @@ class Friction:
 
     section: ClassVar[str] = "friction"
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: Scenario) -> dict[str, float]:
         """The friction's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -1033,7 +1072,7 @@ class Sensor:
 
     section: ClassVar[str] = "sensor"
 
-    def params(self, sc: Scenario) -> dict:
+    def params(self, sc: Scenario) -> dict[str, float]:
         """The sensor's entries of the closed loop's parameter vector, by name.
 
         Parameters
@@ -1053,7 +1092,7 @@ class Sensor:
             raise ParameterError(f"[sensor] encoder_counts_per_rev must be whole counts, got {list(enc)}")
         return {"enc1": float(enc[0]), "enc2": float(enc[1]), "sigma_n": self.noise_std_rad}
 
-    def noise(self, n: int) -> np.ndarray:
+    def noise(self, n: int) -> FloatArray:
         """The (n, 2) standard-normal draws of the first n samples."""
         if not self.noise_std_rad:
             return np.zeros((n, 2))
@@ -1073,7 +1112,7 @@ class Initial:
 
     section: ClassVar[str] = "initial"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.q_rad is not None and self.error_rad is not None:
             raise ParameterError("[initial] give q_rad or error_rad, not both")
         if self.qd_rad_s is not None and self.q_rad is None:
@@ -1136,8 +1175,24 @@ class Requirement:
     section: ClassVar[str] = "requirement"
 
 
+if TYPE_CHECKING:  # the components by section, for annotations (no runtime objects: nothing for autodoc)
+    Reference: TypeAlias = Lspb | Sinusoid | Hold
+    Controller: TypeAlias = Pid | DrivePid | SlidingMode | ComputedTorque | NoControl
+    Payload: TypeAlias = ConstantPayload | SinusoidPayload
+    Disturbance: TypeAlias = NoDisturbance | ConstantDisturbance | SquareDisturbance
+    # the component of any section
+    Component: TypeAlias = (
+        ArmSpec | Reference | Controller | Payload | Disturbance | Actuator | Friction | Sensor | Initial | Simulation
+        | Requirement
+    )
+    # a section's component class, or the classes of its kinds by name
+    Family: TypeAlias = (
+        dict[str, type[Reference]] | dict[str, type[Controller]] | dict[str, type[Payload]]
+        | dict[str, type[Disturbance]] | type[Component]
+    )
+
 #: the sections of a scenario file, in order, with the component families they hold
-SECTIONS: dict[str, dict | type] = {
+SECTIONS: dict[str, Family] = {
     "arm": ArmSpec,
     "reference": REFERENCES,
     "controller": CONTROLLERS,
@@ -1158,7 +1213,7 @@ def format_table() -> str:
     """The scenario file format as a markdown table: every section, kind and key with its unit and default."""
     from scarapid import config
 
-    def row(section, kind, name, hint, f):
+    def row(section: str, kind: str, name: str, hint: object, f: Field[Any]) -> str:
         default = "required" if f.default is config._MISSING else ("absent" if f.default is None else f.default)
         if isinstance(default, tuple):
             default = list(config._plain(default))
@@ -1183,7 +1238,10 @@ def format_table() -> str:
     for section, family in SECTIONS.items():
         if family is ArmSpec:
             continue
-        kinds = list(family.items()) if isinstance(family, dict) else [("-", family)]
+        # (as DataclassInstance: mypy takes no dataclass's class for the Hashable argument of the cached fields_of)
+        kinds: list[tuple[str, type[DataclassInstance]]] = (
+            list(family.items()) if isinstance(family, dict) else [("-", family)]
+        )
         per_kind = [config.fields_of(cls) for _, cls in kinds]
         # keys every kind shares (one base class) are listed once
         common = [n for n, (_, f) in per_kind[0].items()
@@ -1194,7 +1252,7 @@ def format_table() -> str:
         for (kind, cls), fields in zip(kinds, per_kind):
             own = {n: v for n, v in fields.items() if n not in common}
             if not own:
-                lines.append(f"| `[{section}]` | {kind} | - | - | - | - | {cls.__doc__.splitlines()[0]} |")
+                lines.append(f"| `[{section}]` | {kind} | - | - | - | - | {cast(str, cls.__doc__).splitlines()[0]} |")
             for name, (hint, f) in own.items():
                 lines.append(row(section, kind, name, hint, f))
     return "\n".join(lines) + "\n"

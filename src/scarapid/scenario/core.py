@@ -13,19 +13,33 @@ one path behind both :meth:`Scenario.run` and :func:`scarapid.run_batch`.
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
+from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import numpy as np
 
 from scarapid import _validate as V
 from scarapid import config
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 from scarapid.kernels import evaluate, pack_params, signature
 from scarapid.scenario import components as C
 from scarapid.scenario.loops import closed_loop_entry, closed_loops
 from scarapid.simulate import SimOptions, simulate_batch
+
+if TYPE_CHECKING:
+    from os import PathLike
+
+    import control
+
+    from scarapid.model import Arm
+    from scarapid.scenario.designs import RiccatiDesign
+    from scarapid.scenario.results import BatchScenarioResult, ScenarioResult
+
+    # run_batch's variations: one override mapping per run, or the values of every key, one per run
+    _Variations: TypeAlias = Iterable[Mapping[str, object]] | Mapping[str, Iterable[object]]
 
 #: relative tolerance for times that must fall on a grid
 _GRID_TOL = 1e-9
@@ -35,7 +49,7 @@ _GRID_TOL = 1e-9
 _FIELD = {"arm": "arm_spec"}
 
 
-def _section(section: str, table):
+def _section(section: str, table: object) -> C.Component:
     """The component of one section from its TOML table, strictly."""
     family = C.SECTIONS[section]
     if not isinstance(table, Mapping):
@@ -58,15 +72,15 @@ class Plan:
     """One run, resolved: what the compiled batch needs, and what the result needs to be read."""
 
     rhs: str
-    timepts: np.ndarray
-    breaks: np.ndarray
-    u: np.ndarray  # (n_segments, 2) disturbance torque per segment, N*m
-    x0: np.ndarray
-    p: np.ndarray
+    timepts: FloatArray
+    breaks: FloatArray
+    u: FloatArray  # (n_segments, 2) disturbance torque per segment, N*m
+    x0: FloatArray
+    p: FloatArray
     options: SimOptions
     t_move: float | None  # end of a Cartesian move (for e(t_f) and J), s
 
-    def group_key(self) -> tuple:
+    def group_key(self) -> tuple[str, bytes, bytes, SimOptions]:
         """Plans with equal keys run in one compiled batch."""
         return (self.rhs, self.timepts.tobytes(), self.breaks.tobytes(), self.options)
 
@@ -81,10 +95,10 @@ class Scenario:
     """
 
     arm_spec: C.ArmSpec
-    reference: object
-    controller: object
-    payload: object
-    disturbance: object
+    reference: C.Reference
+    controller: C.Controller
+    payload: C.Payload
+    disturbance: C.Disturbance
     actuator: C.Actuator
     friction: C.Friction
     sensor: C.Sensor
@@ -96,7 +110,7 @@ class Scenario:
 
     # ---- construction --------------------------------------------------------------
     @classmethod
-    def from_mapping(cls, document: Mapping, *, name: str = "", description: str | None = None) -> Scenario:
+    def from_mapping(cls, document: object, *, name: str = "", description: str | None = None) -> Scenario:
         """A validated scenario from a TOML-shaped mapping ({section: {key: value}}).
 
         Parameters
@@ -127,14 +141,16 @@ class Scenario:
         desc = document.get("description", "") if description is None else description
         if not isinstance(desc, str):
             raise ParameterError(f"description must be a string, got {desc!r}")
-        parts = {_FIELD.get(section, section): _section(section, document.get(section, {})) for section in C.SECTIONS}
+        parts: dict[str, Any] = {  # the components, of several types
+            _FIELD.get(section, section): _section(section, document.get(section, {})) for section in C.SECTIONS
+        }
         sc = cls(**parts, name=name, description=desc)
         sc.plan  # noqa: B018 - resolve everything now, so a bad scenario fails before it runs
         return sc
 
-    def to_mapping(self) -> dict:
+    def to_mapping(self) -> JSONDict:
         """The fully resolved scenario as a TOML-shaped mapping (every key, defaults included)."""
-        out: dict = {"description": self.description} if self.description else {}
+        out: JSONDict = {"description": self.description} if self.description else {}
         out["arm"] = self.arm_spec.to_table()
         for section in ("reference", "controller", "payload", "disturbance"):
             comp = getattr(self, section)
@@ -143,7 +159,7 @@ class Scenario:
             out[section] = config.to_table(getattr(self, section))
         return out
 
-    def with_(self, overrides: Mapping | None = None, /, **sections) -> Scenario:
+    def with_(self, overrides: Mapping[str, object] | None = None, /, **sections: Mapping[str, object]) -> Scenario:
         """A copy with some keys changed, validated again.
 
         Parameters
@@ -161,30 +177,30 @@ class Scenario:
         if unknown:
             raise ParameterError(f"unknown scenario section [{unknown[0]}]; valid: {', '.join(C.SECTIONS)}")
         document = config.apply({t: self._tables[t] for t in touched}, changes)
-        parts = {_FIELD.get(t, t): _section(t, document[t]) for t in touched}
+        parts: dict[str, Any] = {_FIELD.get(t, t): _section(t, document[t]) for t in touched}  # of several types
         sc = replace(self, **parts)
         sc.plan  # noqa: B018 - validate the combination now
         return sc
 
     @cached_property
-    def _tables(self) -> dict:
+    def _tables(self) -> JSONDict:
         """The resolved sections (TOML tables), for :meth:`with_`."""
         return self.to_mapping()
 
     # ---- what the components ask of the scenario ------------------------------------
     @property
-    def arm(self):
+    def arm(self) -> Arm:
         """The :class:`~scarapid.Arm` of the scenario."""
         return self.arm_spec.arm()
 
-    def reference_at(self, t) -> dict[str, np.ndarray]:
+    def reference_at(self, t: ArrayLike) -> dict[str, FloatArray]:
         """The planned motion at times ``t`` (s): P, P_dot, P_ddot (m, m/s, m/s^2), q_d, q_d_dot, q_d_ddot."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         if t.size <= 4:  # the start state, the design pose: cached
             return _reference_at(self.arm_spec, self.reference, tuple(t.tolist()))
         return _reference_at.__wrapped__(self.arm_spec, self.reference, tuple(t.tolist()))
 
-    def joint_inertia(self, payload_kg: float | None = None) -> np.ndarray:
+    def joint_inertia(self, payload_kg: float | None = None) -> FloatArray:
         """M_kk at the reference's start pose with tip mass ``payload_kg`` (default: the payload's mean), kg*m^2."""
         a = self.payload.law(self)[0] if payload_kg is None else payload_kg
         ip, k = self.payload.inertia(self)
@@ -192,11 +208,11 @@ class Scenario:
         q0 = self.reference_at([0.0])["q_d"][0]
         return np.diag(arm.mass_matrix(q0))
 
-    def joint_damping(self) -> np.ndarray:
+    def joint_damping(self) -> FloatArray:
         """The arm's viscous joint damping (C1, C2), N*m*s/rad."""
         return np.array([self.arm.params["C1"], self.arm.params["C2"]])
 
-    def riccati_design(self, rho: float, eta: float):
+    def riccati_design(self, rho: float, eta: float) -> RiccatiDesign:
         """Ngamsom's Riccati design on this scenario's operating set (cached).
 
         Parameters
@@ -266,21 +282,22 @@ class Scenario:
         else:
             breaks, u = _merge(np.asarray(switches, dtype=float), u_dist, kinks, t_end)
         x0 = self._initial_state(rhs, p, u[0, :2])
-        t_move = self.reference.t_f_s if self.reference.cartesian else None
+        t_move = cast(C.Lspb, self.reference).t_f_s if self.reference.cartesian else None  # the Cartesian one
         if t_move is not None:
             self._check_samples(t_move, timepts)
         return Plan(rhs, timepts, breaks, u, x0, p, opts, t_move)
 
-    def _timepts(self, t_end: float, opts: SimOptions) -> np.ndarray:
+    def _timepts(self, t_end: float, opts: SimOptions) -> FloatArray:
         s = self.simulation
-        dt_out = s.output_dt if s.output_dt is not None else (opts.dt if opts.fixed_step else t_end / 1000)
+        # (opts.dt: a fixed-step method has one)
+        dt_out = s.output_dt if s.output_dt is not None else (cast(float, opts.dt) if opts.fixed_step else t_end / 1000)
         n = t_end / dt_out
         where = "[simulation] output_dt" if s.output_dt is not None else "[simulation] dt"
         if abs(n - round(n)) > _GRID_TOL * max(1.0, n) or round(n) < 1:
             raise ParameterError(f"[simulation] t_end = {t_end:g} s must be a whole number of {where} = {dt_out:g} s")
         n = int(round(n))
         if opts.fixed_step:
-            steps = t_end / opts.dt
+            steps = t_end / cast(float, opts.dt)
             if steps > opts.max_steps:
                 raise ParameterError(
                     f"[simulation] t_end = {t_end:g} s with dt = {opts.dt:g} s needs {steps:.4g} steps, more than "
@@ -291,19 +308,22 @@ class Scenario:
         )
         return np.linspace(0.0, t_end, n + 1)
 
-    def _samples(self, switches, u_dist, kinks, t_end, opts):
+    def _samples(
+        self, switches: FloatArray, u_dist: FloatArray, kinks: list[float], t_end: float, opts: SimOptions
+    ) -> tuple[FloatArray, FloatArray]:
         """Breakpoints and per-segment inputs of a digital loop: the samples join the switches and kinks.
 
         u = (T_d (2), the sample's noise draws (2), 1 if the segment starts at a sample else 0).
         """
-        Ts = self.controller.sample_time_s
+        Ts = cast(float, self.controller.sample_time_s)  # a digital controller's
         if Ts > t_end:
             raise ParameterError(
                 f"[controller] sample_time_s = {Ts:g} s is longer than the horizon [simulation] t_end = {t_end:g} s"
             )
         n = int(np.floor(t_end / Ts * (1 + 1e-12)))
         samples = Ts * np.arange(n + 1)
-        if opts.fixed_step and abs(Ts / opts.dt - round(Ts / opts.dt)) > 1e-9 * Ts / opts.dt:
+        dt = cast(float, opts.dt)  # (read with a fixed-step method, which has one)
+        if opts.fixed_step and abs(Ts / dt - round(Ts / dt)) > 1e-9 * Ts / dt:
             raise ParameterError(
                 f"[controller] sample_time_s = {Ts:g} s must be a whole number of [simulation] dt = {opts.dt:g} s"
             )
@@ -322,7 +342,7 @@ class Scenario:
         u[:, 4] = at_sample
         return breaks, u
 
-    def _check_samples(self, t_move: float, timepts: np.ndarray) -> None:
+    def _check_samples(self, t_move: float, timepts: FloatArray) -> None:
         N = self.requirement.J_samples
         if t_move > timepts[-1] * (1 + _GRID_TOL):
             raise ParameterError(
@@ -336,7 +356,7 @@ class Scenario:
                 f"of {step:g} s; choose J_samples dividing t_f / output spacing = {t_move / step:.6g}"
             )
 
-    def _initial_state(self, rhs: str, p: np.ndarray, u0: np.ndarray) -> np.ndarray:
+    def _initial_state(self, rhs: str, p: FloatArray, u0: FloatArray) -> FloatArray:
         ini = self.initial
         ref = self.reference_at([0.0])
         qd0, qdd0 = ref["q_d"][0], ref["q_d_dot"][0]
@@ -355,7 +375,7 @@ class Scenario:
             # been sampling the arm moving at q_dot(0) (so the first velocity estimate is q_dot(0), no kick)
             q, qd = (qd0 - e, qdd0 - ed) if ini.q_rad is None else (
                 np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0)))  # fmt: skip
-            Ts = self.controller.sample_time_s
+            Ts = cast(float, self.controller.sample_time_s)  # a digital controller's
             return np.concatenate([q, qd, np.zeros(2), xi, q - Ts * qd, qd, np.zeros(4)])
         if layout == "error":
             return np.concatenate([xi, e, ed])
@@ -369,7 +389,7 @@ class Scenario:
         return x
 
     # ---- running ------------------------------------------------------------------------------
-    def run(self):
+    def run(self) -> ScenarioResult:
         """Simulate the scenario; returns a :class:`~scarapid.scenario.results.ScenarioResult`.
 
         Raises
@@ -384,7 +404,9 @@ class Scenario:
             raise IntegrationError(res.failures[0])
         return res.results[0]
 
-    def linearize(self, t=0.0, *, x=None, u=None):
+    def linearize(
+        self, t: ArrayLike = 0.0, *, x: ArrayLike | None = None, u: ArrayLike | None = None
+    ) -> control.StateSpace | list[control.StateSpace]:
         """The coupled closed loop linearised about exact tracking, as a named ``control.StateSpace``.
 
         At time ``t`` along the reference (a time after a Cartesian move: at
@@ -414,7 +436,7 @@ class Scenario:
 
 
 @lru_cache(maxsize=1024)
-def _reference_at(arm_spec: C.ArmSpec, reference, t: tuple) -> dict[str, np.ndarray]:
+def _reference_at(arm_spec: C.ArmSpec, reference: C.Reference, t: tuple[float, ...]) -> dict[str, FloatArray]:
     arm = arm_spec.arm()
     name = f"{arm.name}_{reference.family}_reference"
     sig = signature(name)
@@ -437,7 +459,9 @@ def _check_path(reference: C.Lspb, arm_spec: C.ArmSpec) -> None:
 
 
 @lru_cache(maxsize=32)
-def _riccati(arm_spec, reference, payload, t_end, rho, eta):
+def _riccati(
+    arm_spec: C.ArmSpec, reference: C.Reference, payload: C.Payload, t_end: float, rho: float, eta: float
+) -> RiccatiDesign:
     from scarapid.scenario.designs import ErrorLinearization, riccati
 
     sc = _Probe(arm_spec, reference, payload)
@@ -453,15 +477,15 @@ class _Probe:
     """The parts of a scenario a design needs (before the controller exists)."""
 
     arm_spec: C.ArmSpec
-    reference: object
-    payload: object
+    reference: C.Reference
+    payload: C.Payload | None
 
     @property
-    def arm(self):
+    def arm(self) -> Arm:
         return self.arm_spec.arm()
 
 
-def _merge(switches: np.ndarray, u_dist: np.ndarray, kinks, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+def _merge(switches: FloatArray, u_dist: FloatArray, kinks: list[float], t_end: float) -> tuple[FloatArray, FloatArray]:
     """Breakpoints (disturbance switches and reference kinks) and the disturbance on every segment."""
     tol = 1e-12 * t_end
     extra = [k for k in kinks if switches.size == 0 or np.min(np.abs(switches - k)) > tol]
@@ -472,7 +496,9 @@ def _merge(switches: np.ndarray, u_dist: np.ndarray, kinks, t_end: float) -> tup
     return breaks, u_dist[np.searchsorted(switches, starts, side="right")]
 
 
-def load_scenario(source, overrides: Mapping | None = None) -> Scenario:
+def load_scenario(
+    source: str | PathLike[str] | Mapping[str, object], overrides: Mapping[str, object] | None = None
+) -> Scenario:
     """A scenario from a TOML file, a preset name or a mapping, strictly.
 
     Parameters
@@ -511,7 +537,14 @@ def load_scenario(source, overrides: Mapping | None = None) -> Scenario:
 
 
 # ---- execution ------------------------------------------------------------------------------
-def execute(scenarios, *, n_threads: int | None, on_failure: str, signals: bool = True, prepare_s: float = 0.0):
+def execute(
+    scenarios: Sequence[Scenario],
+    *,
+    n_threads: int | None,
+    on_failure: str,
+    signals: bool = True,
+    prepare_s: float = 0.0,
+) -> BatchScenarioResult:
     """Run scenarios as compiled batches (one per group sharing kernel, grid and options).
 
     Returns a :class:`~scarapid.scenario.results.BatchScenarioResult` in the
@@ -534,10 +567,10 @@ def execute(scenarios, *, n_threads: int | None, on_failure: str, signals: bool 
 
     t0 = time.perf_counter()
     plans = [s.plan for s in scenarios]
-    groups: dict[tuple, list[int]] = {}
+    groups: dict[tuple[str, bytes, bytes, SimOptions], list[int]] = {}
     for i, pl in enumerate(plans):
         groups.setdefault(pl.group_key(), []).append(i)
-    results: list = [None] * len(plans)
+    results: list[ScenarioResult | None] = [None] * len(plans)
     status = np.zeros(len(plans), dtype=int)
     failures: dict[int, str] = {}
     timing = {"prepare_s": prepare_s + time.perf_counter() - t0, "simulate_s": 0.0, "evaluate_s": 0.0}
@@ -567,10 +600,16 @@ def execute(scenarios, *, n_threads: int | None, on_failure: str, signals: bool 
             results[i] = runs[j]
         timing["simulate_s"] += t2 - t1
         timing["evaluate_s"] += time.perf_counter() - t2
-    return BatchScenarioResult(list(scenarios), results, status, failures, timing)
+    return BatchScenarioResult(list(scenarios), cast("list[ScenarioResult]", results), status, failures, timing)
 
 
-def run_batch(scenario: Scenario, variations, *, n_threads: int | None = None, signals: bool = True):
+def run_batch(
+    scenario: Scenario,
+    variations: _Variations,
+    *,
+    n_threads: int | None = None,
+    signals: bool = True,
+) -> BatchScenarioResult:
     """Many variations of one scenario in compiled batches; failures flagged per run.
 
     Parameters
@@ -637,7 +676,7 @@ def run_batch(scenario: Scenario, variations, *, n_threads: int | None = None, s
 NOT_BUILT = -1
 
 
-def _variation_rows(variations) -> list[dict]:
+def _variation_rows(variations: _Variations) -> list[dict[str, object]]:
     if isinstance(variations, Mapping):
         cols = {k: (v.tolist() if hasattr(v, "tolist") else list(v)) for k, v in variations.items()}
         lengths = {k: len(v) for k, v in cols.items()}

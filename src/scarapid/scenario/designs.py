@@ -13,16 +13,24 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import minimize
 
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import DesignError
 from scarapid.kernels import as_matrix, evaluate, signature
 
+if TYPE_CHECKING:
+    from scarapid.ngamsom.design import Box
 
-def pole_placement(J_eff, B_eff, p, zeta, omega_n) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+
+def pole_placement(
+    J_eff: ArrayLike, B_eff: ArrayLike, p: ArrayLike, zeta: ArrayLike, omega_n: ArrayLike
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """K_P, K_I, K_D per joint from Eq. 29.
 
     Parameters
@@ -72,7 +80,13 @@ class ErrorLinearization:
         (I_p offset in kg*m^2, I_p factor in m^2): I_p = offset + factor m_p.
     """
 
-    def __init__(self, model: str, arm_params, reference, inertia):
+    def __init__(
+        self,
+        model: str,
+        arm_params: Mapping[str, float],
+        reference: tuple[str, FloatArray],
+        inertia: tuple[float, float],
+    ) -> None:
         self.model = model
         self.sig = signature(f"{model}_forward_dynamics_jac")
         self.base = np.array([arm_params[n] for n in self.sig.params], dtype=float)
@@ -80,7 +94,7 @@ class ErrorLinearization:
         self.ref_name, self.ref_p = reference
         self.inertia = inertia
 
-    def __call__(self, t, mp) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(self, t: ArrayLike, mp: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """A (n, 6, 6) and B (n, 6, 2) at matching times t (s) and payload masses mp (kg)."""
         t = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1, 1))
         mp = np.atleast_1d(np.asarray(mp, dtype=float)).reshape(-1)
@@ -101,7 +115,7 @@ class ErrorLinearization:
         return A, B
 
 
-def _values(A, B) -> np.ndarray:
+def _values(A: FloatArray, B: FloatArray) -> FloatArray:
     return np.column_stack([(A if kind == "A" else B)[:, i, k] for kind, i, k in _CANDIDATES])
 
 
@@ -111,25 +125,26 @@ class ErrorBounds:
 
     window_s: tuple[float, float]
     mp_range_kg: tuple[float, float]
-    minimum: np.ndarray
-    maximum: np.ndarray
+    minimum: FloatArray
+    maximum: FloatArray
     refinement: float
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: the window (s), the payload range (kg), the extremes and the largest refinement."""
         from scarapid._io import jsonable
 
-        return jsonable({"window_s": self.window_s, "mp_range_kg": self.mp_range_kg, "minimum": self.minimum,
-                         "maximum": self.maximum, "refinement": self.refinement})  # fmt: skip
+        data: JSONDict = jsonable({"window_s": self.window_s, "mp_range_kg": self.mp_range_kg, "minimum": self.minimum,
+                                   "maximum": self.maximum, "refinement": self.refinement})  # fmt: skip
+        return data
 
-    def box(self):
+    def box(self) -> Box:
         """The uncertain model (nominal = minimum, width = range; zero-width elements are certain)."""
         from scarapid.ngamsom.design import Box
 
         A = np.zeros((6, 6))
         A[0:4, 2:6] = np.eye(4)
         B = np.zeros((6, 2))
-        elems = []
+        elems: list[tuple[int, int, int, float]] = []
         for (kind, i, k), lo, hi in zip(_CANDIDATES, self.minimum, self.maximum):
             (A if kind == "A" else B)[i, k] = lo
             if hi - lo > 0:
@@ -137,7 +152,14 @@ class ErrorBounds:
         return Box(A, B, np.array(elems, dtype=float).reshape(-1, 4), "scenario", self.mp_range_kg[1], self)
 
 
-def error_bounds(lin: ErrorLinearization, window_s, mp_range_kg, *, n_t: int = 721, n_mp: int = 41) -> ErrorBounds:
+def error_bounds(
+    lin: ErrorLinearization,
+    window_s: tuple[float, float],
+    mp_range_kg: tuple[float, float],
+    *,
+    n_t: int = 721,
+    n_mp: int = 41,
+) -> ErrorBounds:
     """Sample, then refine, the extremes of the elements of A(t, m_p), B(t, m_p).
 
     Parameters
@@ -165,8 +187,9 @@ def error_bounds(lin: ErrorLinearization, window_s, mp_range_kg, *, n_t: int = 7
             continue
         for sgn, start, target in ((1.0, vals[:, j].argmin(), rmin), (-1.0, vals[:, j].argmax(), rmax)):
 
-            def f(z, j=j, sgn=sgn):
-                return sgn * _values(*lin(z[:1], z[1:]))[0, j]
+            def f(z: FloatArray, j: int = j, sgn: float = sgn) -> float:
+                value: float = sgn * _values(*lin(z[:1], z[1:]))[0, j]
+                return value
 
             x0 = pts[start]
             res = minimize(f, x0, method="L-BFGS-B", bounds=box, options={"ftol": 1e-15, "gtol": 1e-12})
@@ -182,13 +205,13 @@ class RiccatiDesign:
 
     rho: float
     eta: float
-    K: np.ndarray
-    P: np.ndarray
+    K: FloatArray
+    P: FloatArray
     max_eig_Z: float
     abar_hurwitz: bool
     bounds: ErrorBounds
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe summary of the design."""
         return {
             "rho": self.rho,
@@ -201,7 +224,14 @@ class RiccatiDesign:
         }
 
 
-def riccati(lin: ErrorLinearization, window_s, mp_range_kg, rho: float, eta: float, sign: str = "correct"):
+def riccati(
+    lin: ErrorLinearization,
+    window_s: tuple[float, float],
+    mp_range_kg: tuple[float, float],
+    rho: float,
+    eta: float,
+    sign: str = "correct",
+) -> RiccatiDesign:
     """Ngamsom's Riccati design on the scenario's uncertain model.
 
     Parameters

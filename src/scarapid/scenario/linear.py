@@ -15,18 +15,24 @@ eigenvalues.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from scarapid import _validate as V
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 from scarapid.kernels import as_matrix, evaluate
 from scarapid.scenario.loops import closed_loop_entry
+
+if TYPE_CHECKING:
+    from scarapid.scenario.core import Plan, Scenario
 
 #: the input of every closed loop: the disturbance torque per joint, N*m
 INPUT_NAMES = ("T_d1", "T_d2")
 
 
-def _entry(sc):
+def _entry(sc: Scenario) -> tuple[Plan, JSONDict]:
     plan = sc.plan
     cl = closed_loop_entry(plan.rhs)
     if cl.get("digital"):
@@ -37,7 +43,7 @@ def _entry(sc):
     return plan, cl
 
 
-def tracking_state(sc, t, u=None) -> np.ndarray:
+def tracking_state(sc: Scenario, t: ArrayLike, u: ArrayLike | None = None) -> FloatArray:
     """States x*(t) of exact tracking of the scenario's closed loop, in its own state layout.
 
     Parameters
@@ -59,14 +65,16 @@ def tracking_state(sc, t, u=None) -> np.ndarray:
     return evaluate(cl["tracking_state"], tt, uu, plan.p.reshape(1, -1))[0]
 
 
-def _times(t) -> np.ndarray:
+def _times(t: ArrayLike) -> FloatArray:
     tt = V.real_array(np.atleast_1d(np.asarray(t, dtype=float)), "t").reshape(-1, 1)
     if tt.size == 0:
         raise ParameterError("t needs at least one time (s)")
     return np.ascontiguousarray(tt)
 
 
-def jacobians(sc, t, x=None, u=None, *, inputs: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+def jacobians(
+    sc: Scenario, t: ArrayLike, x: ArrayLike | None = None, u: ArrayLike | None = None, *, inputs: bool = True
+) -> tuple[FloatArray, FloatArray | None]:
     """A = df/dx and B = df/du of the scenario's closed loop at times ``t``.
 
     Parameters

@@ -5,13 +5,14 @@ from __future__ import annotations
 from functools import lru_cache
 
 from scarapid._build import manifest
+from scarapid._typing import JSONDict
 from scarapid.kernels import signature
 
 
 @lru_cache(maxsize=1)
-def closed_loops() -> dict[tuple, str]:
+def closed_loops() -> dict[tuple[str, str, str, str | None, bool], str]:
     """(model, reference family, controller, formulation, digital) -> rhs name, from the manifest."""
-    out = {}
+    out: dict[tuple[str, str, str, str | None, bool], str] = {}
     for name, sig_entry in ((n, f) for m in manifest()["models"].values() for n, f in m["functions"].items()):
         cl = sig_entry.get("closed_loop")
         if cl:
@@ -21,7 +22,7 @@ def closed_loops() -> dict[tuple, str]:
     return out
 
 
-def closed_loop_entry(rhs: str) -> dict:
+def closed_loop_entry(rhs: str) -> JSONDict:
     """The manifest's description of a closed loop (state layout, companion functions).
 
     Parameters
@@ -30,4 +31,5 @@ def closed_loop_entry(rhs: str) -> dict:
         Name of a generated closed loop.
     """
     model = signature(rhs).model
-    return manifest()["models"][model]["functions"][rhs]["closed_loop"]
+    entry: JSONDict = manifest()["models"][model]["functions"][rhs]["closed_loop"]
+    return entry

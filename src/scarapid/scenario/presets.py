@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 from importlib import resources
+from os import PathLike
+from typing import TYPE_CHECKING, cast
 
 from scarapid import config
+from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
 
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable
 
-def _files():
+
+def _files() -> dict[str, Traversable]:
     return {p.name[: -len(".toml")]: p for p in resources.files("scarapid.scenario").joinpath("presets").iterdir()
             if p.name.endswith(".toml")}  # fmt: skip
 
@@ -18,12 +24,12 @@ def names() -> tuple[str, ...]:
     return tuple(sorted(_files()))
 
 
-def document(name: str) -> dict:
+def document(name: str) -> JSONDict:
     """The preset ``name`` as a TOML-shaped mapping."""
     files = _files()
     if name not in files:
         raise ParameterError(f"unknown preset {name!r}; presets: {', '.join(sorted(files))}")
-    return config.read_toml(files[name])
+    return config.read_toml(cast("PathLike[str]", files[name]))  # an installed package's file: a Path
 
 
 def describe() -> dict[str, str]:

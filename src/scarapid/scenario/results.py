@@ -7,19 +7,30 @@ N*m, m, kg. Metrics use unit-suffixed keys (``e_tf_mm``, ``J_mm2``,
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from scarapid._build import DIGEST
+from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.kernels import _evaluate, signature
 from scarapid.scenario.loops import closed_loop_entry
+
+if TYPE_CHECKING:
+    import control
+    from matplotlib.axes import Axes
+    from pandas import DataFrame
+
+    from scarapid.scenario.components import Requirement
+    from scarapid.scenario.core import Plan, Scenario
 
 #: the output signals of every closed loop, in the order of the generated ``*_outputs`` function
 OUTPUTS = ("q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref", "payload")
 
 
-def _band_entry(e_abs: np.ndarray, t: np.ndarray, band: float):
+def _band_entry(e_abs: FloatArray, t: FloatArray, band: float) -> float | None:
     """The time after which ``e_abs`` (n,) stays within ``band`` (0 if always, None if never by the end)."""
     out = np.flatnonzero(e_abs > band)
     if out.size == 0:
@@ -29,7 +40,15 @@ def _band_entry(e_abs: np.ndarray, t: np.ndarray, band: float):
     return float(t[out[-1] + 1])
 
 
-def compute_metrics(t, e, tau, tip_error, t_move, req, limits=None) -> list[dict]:
+def compute_metrics(
+    t: FloatArray,
+    e: FloatArray,
+    tau: FloatArray,
+    tip_error: FloatArray | None,
+    t_move: float | None,
+    req: Requirement,
+    limits: ArrayLike | None = None,
+) -> list[JSONDict]:
     """Metrics of a set of runs on one time grid, from their signals.
 
     Parameters
@@ -55,10 +74,10 @@ def compute_metrics(t, e, tau, tip_error, t_move, req, limits=None) -> list[dict
         One dict per run (the same values whatever B is).
     """
     B = e.shape[0]
-    cols: dict = {}
+    cols: dict[str, FloatArray] = {}
     if tip_error is not None:
         N = req.J_samples
-        stride = int(round((t_move / N) / (t[1] - t[0])))
+        stride = int(round((cast(float, t_move) / N) / (t[1] - t[0])))  # (a Cartesian move's end)
         e_mm = 1e3 * tip_error[:, : stride * N + 1 : stride]
         ek = e_mm[:, 1:]
         cols["e_tf_mm"] = np.linalg.norm(e_mm[:, -1], axis=-1)
@@ -74,7 +93,7 @@ def compute_metrics(t, e, tau, tip_error, t_move, req, limits=None) -> list[dict
     out = []
     for b in range(B):
         m = {k: (v[b].tolist() if v.ndim > 1 else float(v[b])) for k, v in cols.items()}
-        checks: dict = {}
+        checks: dict[str, bool] = {}
         if req.e_tf_max_mm is not None and "e_tf_mm" in m:
             checks["e_tf"] = m["e_tf_mm"] <= req.e_tf_max_mm
         if req.J_max_mm2 is not None and "J_mm2" in m:
@@ -93,7 +112,7 @@ def compute_metrics(t, e, tau, tip_error, t_move, req, limits=None) -> list[dict
     return out
 
 
-def failed_metrics(reason: str) -> dict:
+def failed_metrics(reason: str) -> JSONDict:
     """The metrics of a run that failed (its reason, and the requirement not met)."""
     return {"failed": reason, "requirement_met": False}
 
@@ -136,18 +155,47 @@ class ScenarioResult:
         Manifest digest of the generated code.
     """
 
-    scenario: object
-    t: np.ndarray
-    x: np.ndarray
-    state_names: list
-    metrics: dict
-    stats: dict
+    scenario: Scenario | None
+    t: FloatArray
+    x: FloatArray | None
+    state_names: list[str]
+    metrics: JSONDict
+    stats: dict[str, int]
     rhs: str
-    signals: dict = field(default_factory=dict)
+    signals: dict[str, FloatArray | None] = field(default_factory=dict)
     digest: str = DIGEST
 
-    def __getattr__(self, name):
-        signals = self.__dict__.get("signals", {})
+    if TYPE_CHECKING:  # the signals __getattr__ reads from ``signals``
+
+        @property
+        def q(self) -> FloatArray: ...
+        @property
+        def qd(self) -> FloatArray: ...
+        @property
+        def tau(self) -> FloatArray: ...
+        @property
+        def q_ref(self) -> FloatArray: ...
+        @property
+        def qd_ref(self) -> FloatArray: ...
+        @property
+        def tip(self) -> FloatArray: ...
+        @property
+        def tip_ref(self) -> FloatArray: ...
+        @property
+        def q_meas(self) -> FloatArray: ...
+        @property
+        def e(self) -> FloatArray: ...
+        @property
+        def tip_error(self) -> FloatArray | None: ...
+        @property
+        def payload(self) -> FloatArray: ...
+        @property
+        def payload_inertia(self) -> FloatArray: ...
+        @property
+        def disturbance(self) -> FloatArray: ...
+
+    def __getattr__(self, name: str) -> FloatArray | None:
+        signals: dict[str, FloatArray | None] = self.__dict__.get("signals", {})
         if name in signals:
             return signals[name]
         raise AttributeError(f"ScenarioResult has no attribute {name!r}")
@@ -170,7 +218,7 @@ class ScenarioResult:
             parts.append(f"requirement {'met' if m['requirement_met'] else 'not met'}")
         return f"<ScenarioResult {name} ({self.t.size} times, {self.rhs}): {'; '.join(parts)}>"
 
-    def to_dict(self, signals: bool = False) -> dict:
+    def to_dict(self, signals: bool = False) -> JSONDict:
         """JSON-safe: the metrics, the resolved scenario, the digest and (optionally) the signals.
 
         Parameters
@@ -185,9 +233,10 @@ class ScenarioResult:
                "rhs": self.rhs, "stats": self.stats}  # fmt: skip
         if signals:
             out["signals"] = {"t_s": self.t, **{k: v for k, v in self.signals.items() if v is not None}}
-        return jsonable(out)
+        data: JSONDict = jsonable(out)
+        return data
 
-    def to_control(self):
+    def to_control(self) -> control.TimeResponseData:
         """The run as ``control.TimeResponseData`` (signals first, time last; named signals).
 
         States are the loop's own, inputs the disturbance T_d1, T_d2 (N*m),
@@ -198,7 +247,7 @@ class ScenarioResult:
 
         return time_response(self)
 
-    def to_pandas(self):
+    def to_pandas(self) -> DataFrame:
         """The signals as a ``pandas.DataFrame``: one row per output time (index ``t_s``), unit-suffixed columns.
 
         Needs pandas (the ``pandas`` extra).
@@ -207,7 +256,7 @@ class ScenarioResult:
 
         return scenario_frame(self)
 
-    def plot(self, axes=None):
+    def plot(self, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
         """Tracking error (mm for Cartesian references, else rad) and torque against time; returns the Axes.
 
         Parameters
@@ -224,8 +273,8 @@ class ScenarioResult:
 CHUNK = 64
 
 
-def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict, *, keep_signals: bool,
-              ) -> list[ScenarioResult]:  # fmt: skip
+def read_runs(scenarios: Sequence[Scenario], plans: Sequence[Plan], X: FloatArray, stats: FloatArray,
+              failures: dict[int, str], *, keep_signals: bool) -> list[ScenarioResult]:  # fmt: skip
     """:class:`ScenarioResult` of runs of one group (one kernel, one time grid) from their states.
 
     Parameters
@@ -248,7 +297,7 @@ def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict
     t, nt = first.timepts, first.timepts.size
     seg = np.searchsorted(first.breaks, t, side="right")
     names = [n for n, _ in signature(cl["outputs"]).outputs]
-    out: list = [None] * len(plans)
+    out: list[ScenarioResult | None] = [None] * len(plans)
     ok = [i for i in range(len(plans)) if i not in failures]
     for i in failures:
         row = stats[i]
@@ -266,8 +315,9 @@ def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict
         sig = dict(zip(names, flat, strict=True))
         e = sig["q_ref"] - sig["q"]
         tip_error = sig["tip_ref"] - sig["tip"] if cl["cartesian"] else None
-        metrics: list = [None] * B
-        judged: dict = {}  # runs of one batch may differ in what they are judged by
+        metrics: list[JSONDict | None] = [None] * B
+        # runs of one batch may differ in what they are judged by
+        judged: dict[tuple[float | None, Requirement, tuple[float, ...]], list[int]] = {}
         for b, i in enumerate(idx):
             sc = scenarios[i]
             judged.setdefault((plans[i].t_move, sc.requirement, tuple(sc.actuator.limits())), []).append(b)
@@ -287,9 +337,9 @@ def read_runs(scenarios, plans, X: np.ndarray, stats: np.ndarray, failures: dict
                 signals.update(e=e[b], tip_error=None if tip_error is None else tip_error[b],
                                payload=sig["payload"][b, :, 0], payload_inertia=sig["payload"][b, :, 1],
                                disturbance=U[b][:, :2])  # fmt: skip
-            out[i] = ScenarioResult(scenarios[i], t, X[i] if keep_signals else None, cl["state_names"], metrics[b],
-                                    st, first.rhs, signals)  # fmt: skip
-    return out
+            out[i] = ScenarioResult(scenarios[i], t, X[i] if keep_signals else None, cl["state_names"],
+                                    cast(JSONDict, metrics[b]), st, first.rhs, signals)  # fmt: skip
+    return cast("list[ScenarioResult]", out)  # (every run has its result now)
 
 
 @dataclass
@@ -301,32 +351,37 @@ class BatchScenarioResult:
     signals and metrics.
     """
 
-    scenarios: list
-    results: list
-    status: np.ndarray
-    failures: dict
-    timing: dict = field(default_factory=dict)
+    scenarios: list[Scenario | None]
+    results: list[ScenarioResult]
+    status: IntArray
+    failures: dict[int, str]
+    timing: dict[str, float] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.results)
+
+    if TYPE_CHECKING:  # iterable through __getitem__ (the sequence protocol), which mypy does not follow
+
+        def __iter__(self) -> Iterator[ScenarioResult]: ...
 
     def __getitem__(self, i: int) -> ScenarioResult:
         return self.results[i]
 
     @property
-    def ok(self) -> np.ndarray:
+    def ok(self) -> BoolArray:
         """True for every run that succeeded."""
-        return self.status == 0
+        ok: BoolArray = self.status == 0
+        return ok
 
     @property
-    def metrics(self) -> dict:
+    def metrics(self) -> dict[str, list[Any]]:
         """Every scalar or per-joint metric as a column: key -> list over runs (None where it failed)."""
         keys: list[str] = []
         for r in self.results:
             keys += [k for k, v in r.metrics.items() if k not in keys and not isinstance(v, dict)]
         return {k: [r.metrics.get(k) for r in self.results] for k in keys}
 
-    def to_pandas(self):
+    def to_pandas(self) -> DataFrame:
         """The metrics as a ``pandas.DataFrame``, one row per run (per-joint metrics split into _1, _2 columns).
 
         Needs pandas (the ``pandas`` extra).
@@ -335,9 +390,10 @@ class BatchScenarioResult:
 
         return batch_frame(self)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: metrics per run, status and failures."""
         from scarapid._io import jsonable
 
-        return jsonable({"metrics": [r.metrics for r in self.results], "status": self.status,
-                         "failures": {str(k): v for k, v in self.failures.items()}})  # fmt: skip
+        data: JSONDict = jsonable({"metrics": [r.metrics for r in self.results], "status": self.status,
+                                   "failures": {str(k): v for k, v in self.failures.items()}})  # fmt: skip
+        return data

@@ -2,20 +2,36 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, TypedDict, cast
+
 import numpy as np
 
 from scarapid._io import figure_writer
 
+if TYPE_CHECKING:
+    from scarapid._io import Writer
+    from scarapid._typing import FloatArray, JSONDict
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.components import DrivePid, Pid, SquareDisturbance
+    from scarapid.studies.sampling import SamplingStudy
+
 TITLE = "Digital control: sample time, computation delay, torque limits and anti-windup"
 
 #: the studies of the section: preset -> (sample time of the torque-limit sweep in s, torque fractions or None)
-STUDIES = {
+STUDIES: dict[str, tuple[float, tuple[float, ...] | None]] = {
     "zhang": (1e-3, None),  # a 1 kHz controller, the paper's 1 ms integration step
     "ngamsom-case2": (0.5e-3, (1.0, 0.5, 0.3, 0.2, 0.15, 0.1, 0.07, 0.05)),  # 2 kHz: the loop needs T_s < 1.2 ms
 }
 
 
-def diagonal_gains(sc) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+class _TorqueSweep(TypedDict, total=False):
+    """The torque-limit sweep of a study, where it differs from the default."""
+
+    torque_fractions: Sequence[float]
+
+
+def diagonal_gains(sc: Scenario) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(K_P, K_I, K_D) per joint of a PID scenario (the diagonal of K for a full gain matrix).
 
     Parameters
@@ -25,12 +41,12 @@ def diagonal_gains(sc) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     c = sc.controller
     if c.kind == "drive_pid":
-        return c.gains(sc)
-    K = -c.gain(sc)
+        return cast("DrivePid", c).gains(sc)
+    K = -cast("Pid", c).gain(sc)
     return np.diag(K[:, 2:4]), np.diag(K[:, 0:2]), np.diag(K[:, 4:6])
 
 
-def tracking_gain(sc) -> float:
+def tracking_gain(sc: Scenario) -> float:
     """Back-calculation gain 1/T_t with T_t = sqrt(T_i T_d) (Astrom & Hagglund), the slower joint's, 1/s.
 
     Parameters
@@ -42,7 +58,7 @@ def tracking_gain(sc) -> float:
     return float(np.min(1.0 / np.sqrt((KP / KI) * (KD / KP))))
 
 
-def section():
+def section() -> tuple[str, JSONDict, dict[str, Writer]]:
     """The digital-control section: (markdown, metrics, files)."""
     from scarapid.scenario import load_scenario
     from scarapid.studies.sampling import sampling_study
@@ -58,12 +74,12 @@ def section():
         "integration of the continuous loop (the paper sections above use each paper's own method). "
         "Command: `scarapid study sampling --preset NAME`."
     ]
-    metrics: dict = {}
-    files: dict = {}
+    metrics: JSONDict = {}
+    files: dict[str, Writer] = {}
     for preset, (torque_ts, fractions) in STUDIES.items():
         sc = load_scenario(preset)
         gain = tracking_gain(sc)
-        kw = {} if fractions is None else {"torque_fractions": fractions}
+        kw: _TorqueSweep = {} if fractions is None else {"torque_fractions": fractions}
         st = sampling_study(sc, torque_sample_time_s=torque_ts, back_calculation_gain=gain, **kw)
         stem = preset.replace("-", "_")
         files[f"digital_{stem}_sample_time.png"] = figure_writer(st.plot_sample_time)
@@ -86,7 +102,7 @@ def section():
     return "\n\n".join(parts), metrics, files
 
 
-def _reading(st) -> list[str]:
+def _reading(st: SamplingStudy) -> list[str]:
     """What the torque-limit table says, each sentence only where the measured values bear it out."""
     runs = st.by_torque_limit
     check = "e_tf" if "e_tf" in st.continuous.get("requirement", {}) else "band"
@@ -120,11 +136,12 @@ def _reading(st) -> list[str]:
     return out
 
 
-def findings(metrics: dict) -> str:
+def findings(metrics: JSONDict) -> str:
     """The README's summary of the section, from its metrics (a test compares it with a fresh run)."""
 
-    def th(m, check, delay):
-        return next(t for t in m["thresholds"] if t["check"] == check and t["delay_samples"] == delay)
+    def th(m: JSONDict, check: str, delay: int) -> JSONDict:
+        found: JSONDict = next(t for t in m["thresholds"] if t["check"] == check and t["delay_samples"] == delay)
+        return found
 
     z, n = metrics["zhang"], metrics["ngamsom-case2"]
     out = []
@@ -149,7 +166,7 @@ def findings(metrics: dict) -> str:
     tl = n["torque_limit"]
     from scarapid.scenario import load_scenario
 
-    dist = max(load_scenario("ngamsom-case2").disturbance.amplitude_Nm)  # N*m
+    dist = max(cast("SquareDisturbance", load_scenario("ngamsom-case2").disturbance).amplitude_Nm)  # N*m
     split = all(all(r["requirement"].get("band", False) == bool(np.all(np.array(lim) > dist))
                     for r in (runs[j] for runs in tl["runs"].values()))
                 for j, lim in enumerate(tl["limits_Nm"]))  # fmt: skip

@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, TypedDict, Unpack, cast
+
 import numpy as np
 
 import scarapid
 from scarapid._io import figure_writer
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from scarapid._io import Writer
+    from scarapid._typing import FloatArray, JSONDict
+    from scarapid.model import Arm
+    from scarapid.simulate import SimulationResult
 
 TITLE = "Open-loop free response of the Adept 550 model"
 
@@ -15,7 +25,21 @@ QD0 = (1.0, -1.0)
 HORIZON = 2.0
 
 
-def free_response(arm, method="dopri5", **opts):
+class _IntegratorOptions(TypedDict, total=False):
+    """Integrator options of :meth:`scarapid.Arm.simulate` besides the method (None: not given)."""
+
+    dt: float | None
+    rtol: float | None
+    atol: float | None
+    h0: float | None
+    hmax: float | None
+    max_steps: int | None
+    divergence_bound: float | None
+
+
+def free_response(
+    arm: Arm, method: str = "dopri5", **opts: Unpack[_IntegratorOptions]
+) -> tuple[SimulationResult, float]:
     """Free motion of the arm for 2 s, the energy drift and the figure.
 
     Parameters
@@ -32,15 +56,17 @@ def free_response(arm, method="dopri5", **opts):
     t = np.linspace(0.0, HORIZON, 2001)
     res = arm.simulate(t, x0, **opts) if method == "dopri5" else arm.simulate(t, x0, method=method, **opts)
     T, V = arm.energy(res.x[:, :2], res.x[:, 2:])
-    E = T + V
+    E = cast("FloatArray", T + V)  # a batch of states: one energy per time
     res.outputs["energy_J"] = E
     drift = float(np.max(np.abs(E - E[0])) / abs(E[0]))
     return res, drift
 
 
-def section():
+def section() -> tuple[str, JSONDict, dict[str, Writer]]:
     """The foundation section: (markdown, metrics, files)."""
-    rows, metrics, runs = [], {}, {}
+    rows: list[str] = []
+    metrics: JSONDict = {}
+    runs: dict[str, SimulationResult] = {}
     for conv in ("physical", "paper"):
         arm = scarapid.model("zhang", convention=conv)
         ref, drift_ref = free_response(arm, rtol=1e-10, atol=1e-12)
@@ -76,7 +102,7 @@ Energy drift is max |E(t) - E(0)| / |E(0)| over the run; DP5 is the adaptive Dor
     return md, metrics, {"free_response.png": figure_writer(lambda: _figure(runs))}
 
 
-def _figure(runs):
+def _figure(runs: dict[str, SimulationResult]) -> Figure:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True, layout="constrained")

@@ -2,22 +2,36 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
 from scarapid._io import figure_writer
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from scarapid._io import Writer
+    from scarapid._typing import ArrayLike, FloatArray, JSONDict
+    from scarapid.ngamsom.bounds import Bounds
+    from scarapid.ngamsom.design import Box
+    from scarapid.ngamsom.simulate import ClosedLoop
+
 TITLE = "Ngamsom: graphical robust PID for a load-varying SCARA"
 
 
-def _m(M, fmt="{:.3f}") -> str:
+def _m(M: ArrayLike, fmt: str = "{:.3f}") -> str:
     return "[" + "; ".join(", ".join(fmt.format(v) for v in row) for row in np.atleast_2d(M)) + "]"
 
 
-def _bounds_md(metrics):
+def _bounds_md(metrics: JSONDict) -> tuple[str, dict[str, Bounds]]:
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.bounds import compute_bounds, default_mp_max
 
-    bs = {}
+    bs: dict[str, Bounds] = {}
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
         b = compute_bounds(mp)
         bs[key] = b
@@ -69,7 +83,7 @@ def _bounds_md(metrics):
     return "\n".join(lines), bs
 
 
-def _surface_md(files, metrics):
+def _surface_md(files: dict[str, Writer], metrics: JSONDict) -> str:
     from scarapid.ngamsom import design as D
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.plots import surface_plot
@@ -100,7 +114,8 @@ def _surface_md(files, metrics):
             f"{g.n_negative} / {g.max_eig.size} | {d.max_eig_Z:.4g} |"
         )
         fname = f"ngamsom_surface_{data}_{sign}.png"
-        files[fname] = figure_writer(lambda g=g, d=d: surface_plot(g, mark=(3.0, 90.0, d.max_eig_Z)), dpi=100)
+        draw = lambda g=g, d=d: surface_plot(g, mark=(3.0, 90.0, d.max_eig_Z))  # noqa: E731
+        files[fname] = figure_writer(draw, dpi=100)
         figs.append(fname)
     roots = D.match_printed_max_eig()
     metrics["printed_minus_0p04"] = {"rho_with_paper_sign_at_eta_90": roots}
@@ -116,7 +131,7 @@ def _surface_md(files, metrics):
     return "\n".join(lines)
 
 
-def _design_md(metrics):
+def _design_md(metrics: JSONDict) -> str:
     from scarapid.ngamsom import design as D
     from scarapid.ngamsom import paper
 
@@ -145,7 +160,7 @@ def _design_md(metrics):
     )
 
 
-def _certify_md(metrics, lmi: bool = True):
+def _certify_md(metrics: JSONDict, lmi: bool = True) -> str:
     from scarapid.ngamsom import certify as C
     from scarapid.ngamsom import design as D
     from scarapid.ngamsom import paper
@@ -202,7 +217,7 @@ def _certify_md(metrics, lmi: bool = True):
     return "\n".join(lines)
 
 
-def _rigorous_md(metrics):
+def _rigorous_md(metrics: JSONDict) -> str:
     """Guaranteed (outer) bounds beside the sampled ones, and the continuum certificate."""
     from scarapid.ngamsom import certify as C
     from scarapid.ngamsom import design as D
@@ -222,7 +237,7 @@ def _rigorous_md(metrics):
         "Table 2 from the outer box |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
-    boxes = {}
+    boxes: dict[str, tuple[Box, Box]] = {}
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
         b = compute_bounds(mp)
         ob = outer_bounds(mp, seed=b)
@@ -284,7 +299,7 @@ def _rigorous_md(metrics):
     return "\n".join(lines)
 
 
-def _sim_md(files, metrics):
+def _sim_md(files: dict[str, Writer], metrics: JSONDict) -> str:
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.compare import compare
     from scarapid.ngamsom.plots import response_plot
@@ -297,7 +312,7 @@ def _sim_md(files, metrics):
         "after 0.5 s (N m) | after 6 s (N m) |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
-    sims = {}
+    sims: dict[str, JSONDict] = {}
     for case in (1, 2):
         runs = run_phases(case, PHASES)
         for ph, r in runs.items():
@@ -310,7 +325,8 @@ def _sim_md(files, metrics):
                 f"{_m([m['max_Tc_after_6s_Nm']], '{:.2f}')} |"
             )
             if ph == "++":
-                files[f"ngamsom_case{case}.png"] = figure_writer(lambda r=r: _tight(response_plot(r)), dpi=100)
+                draw = lambda r=r: _tight(response_plot(r))  # noqa: E731
+                files[f"ngamsom_case{case}.png"] = figure_writer(draw, dpi=100)
     metrics["simulations"] = sims
     e6 = max(max(m["max_e_after_6s_rad"]) for m in sims.values())
     t6 = max(max(m["max_Tc_after_6s_Nm"]) for m in sims.values())
@@ -348,12 +364,12 @@ def _sim_md(files, metrics):
         "total variation of T_c (N m) |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
-    comp = {}
+    comp: JSONDict = {}
     for case in (1, 2):
         c = compare(case, dt_out=1e-3)
         comp[f"case{case}"] = c
         for ctrl, per in c.items():
-            w = lambda k, per=per: np.max([m[k] for m in per.values()], axis=0)  # noqa: E731
+            w = cast("Callable[[str], FloatArray]", lambda k, per=per: np.max([m[k] for m in per.values()], axis=0))
             lines.append(
                 f"| {case} | {ctrl} | {_m([w('max_e_after_6s_rad')], '{:.4f}')} | "
                 f"{_m([w('max_Tc_Nm')], '{:.1f}')} | {_m([w('max_Tc_after_0p5s_Nm')], '{:.2f}')} | "
@@ -366,12 +382,13 @@ def _sim_md(files, metrics):
     return "\n".join(lines)
 
 
-def _tight(axes):
-    axes[0].figure.tight_layout()
-    return axes[0].figure
+def _tight(axes: Sequence[Axes]) -> Figure:
+    fig = cast("Figure", axes[0].figure)  # response_plot draws on a Figure (not a SubFigure)
+    fig.tight_layout()
+    return fig
 
 
-def _comparison_figure(runs):
+def _comparison_figure(runs: dict[str, ClosedLoop]) -> Figure:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
@@ -389,7 +406,7 @@ def _comparison_figure(runs):
     return fig
 
 
-def section(*, lmi: bool = True):
+def section(*, lmi: bool = True) -> tuple[str, JSONDict, dict[str, Writer]]:
     """The Ngamsom section: (markdown, metrics, files).
 
     Parameters
@@ -398,8 +415,8 @@ def section(*, lmi: bool = True):
         Compute the LMI certificate (skipped with a note when False or when
         the ``lmi`` extra is not installed).
     """
-    metrics: dict = {}
-    files: dict = {}
+    metrics: JSONDict = {}
+    files: dict[str, Writer] = {}
     parts = [
         "Error dynamics, A(t, m_p), B(t, m_p), w(t) and the closed loops are derived in CasADi and "
         "compiled; the grid, the Riccati solves and the simulations run in C++. Details and commands: "

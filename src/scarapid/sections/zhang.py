@@ -5,6 +5,8 @@ The prose takes its numbers from the run, the scenario or :mod:`scarapid.zhang.p
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
 import scarapid
@@ -13,10 +15,19 @@ from scarapid.sections.foundation import HORIZON, QD0, START, free_response
 from scarapid.zhang import config, study
 from scarapid.zhang import paper as P
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from scarapid._io import Writer
+    from scarapid._typing import FloatArray, JSONDict
+    from scarapid.model import Arm
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.components import Lspb
+
 TITLE = "Zhang: model-based PID for the Adept 550"
 
 
-def _fmt(v, nd=4):
+def _fmt(v: float | None, nd: int = 4) -> str:
     return "-" if v is None else f"{v:.{nd}g}"
 
 
@@ -31,7 +42,7 @@ def _ratio(t_b: float, t_f: float) -> str:
     return f"t_f/{k:.0f}" if abs(k - round(k)) < 1e-9 else f"{t_b:g} s"
 
 
-def static_sensitivity(arm, q) -> tuple[np.ndarray, np.ndarray]:
+def static_sensitivity(arm: Arm, q: FloatArray | Sequence[float]) -> tuple[FloatArray, FloatArray]:
     """d beta_k / d tau_k of Eq. 23 from the compiled gravity (central differences) and from Eq. 23's text.
 
     Parameters
@@ -54,7 +65,7 @@ def static_sensitivity(arm, q) -> tuple[np.ndarray, np.ndarray]:
     return S, eq23
 
 
-def _design(cfg, metrics, files) -> list[str]:
+def _design(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> list[str]:
     des = study.design(cfg)
     files.update(des.files)
     d = des.data
@@ -119,11 +130,12 @@ def _design(cfg, metrics, files) -> list[str]:
     return md
 
 
-def _simulations(cfg, metrics, files) -> list[str]:
+def _simulations(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> list[str]:
     sim = study.simulate_cmd(cfg)
     files.update({k: v for k, v in sim.files.items() if k.endswith(".png")})
     sc = config.scenario(cfg)
-    req, ref = sc.requirement, sc.reference
+    req, ref = sc.requirement, cast("Lspb", sc.reference)  # a Cartesian move
+    assert sc.simulation.dt is not None and ref.t_b_s is not None  # the preset's fixed step and blend time
     rows = []
     variants = [
         ("physical", "I", "ab4"),
@@ -134,7 +146,7 @@ def _simulations(cfg, metrics, files) -> list[str]:
         ("paper", "I", "ab4"),
     ]
     metrics["simulate"] = {}
-    met_by = {}
+    met_by: dict[tuple[str, str, str], JSONDict] = {}
     for conv, form, meth in variants:
         c2 = config.load(overrides={"arm": {"convention": conv}, "simulation": {"formulation": form, "method": meth}})
         r = config.scenario(c2).run()
@@ -160,7 +172,7 @@ def _simulations(cfg, metrics, files) -> list[str]:
     start, end = ref.start_m, ref.end_m
     over = np.hypot(*P.START_M) - sc.arm.reach[1]
     masses = [sc.arm.params["m1"], sc.arm.params["m2"], sc.payload.law(sc)[0]]
-    verdict = lambda ok: "meets" if ok else "misses"  # noqa: E731
+    verdict: Callable[[bool], str] = lambda ok: "meets" if ok else "misses"  # noqa: E731
     md = [
         "### Coupled closed loop and evaluation",
         "",
@@ -192,9 +204,10 @@ def _simulations(cfg, metrics, files) -> list[str]:
     return md + _blend_sweep(sc, metrics)
 
 
-def _blend_sweep(sc, metrics) -> list[str]:
+def _blend_sweep(sc: Scenario, metrics: JSONDict) -> list[str]:
     """Sensitivity to the cruise speed the paper does not give."""
-    ref = sc.reference
+    ref = cast("Lspb", sc.reference)  # a Cartesian move
+    assert sc.simulation.dt is not None and ref.t_b_s is not None  # the preset's fixed step and blend time
     rows = []
     metrics["blend_time_sweep"] = {}
     blends = (0.2, 0.25, 1 / 3, 0.4, 0.5)
@@ -202,8 +215,9 @@ def _blend_sweep(sc, metrics) -> list[str]:
     for tb, r in zip(blends, res.results, strict=True):
         m = {k: r.metrics[k] for k in ("e_tf_mm", "J_mm2", "max_e_mm")}
         metrics["blend_time_sweep"][f"{tb:.4f}"] = m
+        speed = cast("Lspb", cast("Scenario", r.scenario).reference).path().speed  # every variation was built
         rows.append(
-            f"| {tb:.4f} | {r.scenario.reference.path().speed:.4f} | {m['e_tf_mm']:.4f} | {m['J_mm2']:.4f} | "
+            f"| {tb:.4f} | {speed:.4f} | {m['e_tf_mm']:.4f} | {m['J_mm2']:.4f} | "
             f"{m['max_e_mm']:.4f} |"
         )
     return [
@@ -219,7 +233,7 @@ def _blend_sweep(sc, metrics) -> list[str]:
     ]
 
 
-def _load_study(cfg, metrics, files) -> list[str]:
+def _load_study(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> list[str]:
     ls = study.load_study_cmd(cfg, n_threads=2)
     files.update(ls.files)
     c = ls.data["critical_m3_kg"]
@@ -259,15 +273,16 @@ def _load_study(cfg, metrics, files) -> list[str]:
     ]
 
 
-def _residual_oscillation(cfg, m3: float, hold: float) -> float:
+def _residual_oscillation(cfg: JSONDict, m3: float, hold: float) -> float:
     """Largest joint error (rad) of the oscillation the move leaves during the hold, with tip mass m3."""
     from scarapid.zhang.load_study import _held
 
     r = _held(config.scenario(cfg), hold).with_({"payload.mass_kg": m3}).run()
-    return float(np.max(np.abs(r.e[r.t > r.scenario.reference.t_f_s])))
+    assert r.scenario is not None and r.e is not None  # a run with its scenario and signals
+    return float(np.max(np.abs(r.e[r.t > cast("Lspb", r.scenario.reference).t_f_s])))
 
 
-def _tuner(cfg, metrics, files) -> list[str]:
+def _tuner(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> list[str]:
     tu = study.tune_cmd(cfg)
     files.update(tu.files)
     t = tu.data
@@ -277,6 +292,7 @@ def _tuner(cfg, metrics, files) -> list[str]:
     metrics["tune"]["robust_all_met"] = t["robustness"]["all_met"]
     tc = cfg["tuner"]
     sc = config.scenario(cfg)
+    assert sc.simulation.dt is not None  # the preset's fixed step
     md = [
         "### Tuner (beyond the paper)",
         "",
@@ -317,7 +333,7 @@ def _tuner(cfg, metrics, files) -> list[str]:
     return md
 
 
-def _open_loop(metrics) -> list[str]:
+def _open_loop(metrics: JSONDict) -> list[str]:
     rows = []
     for conv in ("physical", "paper"):
         arm = scarapid.model("zhang", convention=conv)
@@ -350,11 +366,11 @@ def _open_loop(metrics) -> list[str]:
     ]
 
 
-def section():
+def section() -> tuple[str, JSONDict, dict[str, Writer]]:
     """The Zhang section: (markdown, metrics, files)."""
     cfg = config.load()
-    metrics: dict = {}
-    files: dict = {}
+    metrics: JSONDict = {}
+    files: dict[str, Writer] = {}
     md = _design(cfg, metrics, files)
     md += _simulations(cfg, metrics, files)
     md += _load_study(cfg, metrics, files)

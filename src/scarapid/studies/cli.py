@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
 
-def _sampling(args):
+if TYPE_CHECKING:
+    import argparse
+
+    from scarapid._io import CommandResult
+
+
+def _sampling(args: argparse.Namespace) -> CommandResult:
     from scarapid._io import CommandResult, figure_writer, json_writer
     from scarapid.cli import load_scenario_args
     from scarapid.studies.sampling import sampling_study
 
     sc = load_scenario_args(args)
-    kw = {}
+    kw: dict[str, Any] = {}  # keyword arguments of several types
     if args.sample_times_ms is not None:
         kw["sample_times_s"] = [1e-3 * v for v in args.sample_times_ms]
     if args.torque_fractions is not None:
@@ -30,7 +37,8 @@ def _sampling(args):
     return CommandResult(st.to_dict(), text, files)
 
 
-def register(subparsers, common) -> None:
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
+             common: argparse.ArgumentParser) -> None:  # fmt: skip
     """Add ``study`` with its commands.
 
     Parameters

@@ -20,11 +20,24 @@ failed rather than ground through. Sample times are in seconds, torques in N*m.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, TypeAlias, cast
 
 import numpy as np
+import numpy.typing as npt
 
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from scarapid.scenario import Scenario, ScenarioResult
+    from scarapid.scenario.components import Requirement
+
+    #: where a figure method draws: matplotlib Axes, a sequence or an array of them
+    _Axes: TypeAlias = Sequence[Axes] | npt.NDArray[np.object_]
 
 #: 0.25 ms to 16 ms in steps of sqrt(2), and 20 ms
 DEFAULT_SAMPLE_TIMES_S: tuple[float, ...] = (*(0.25e-3 * 2 ** (k / 2) for k in range(13)), 20e-3)
@@ -58,8 +71,13 @@ SHOWN = {
 #: metrics drawn on a log scale (they span decades when a loop degrades)
 LOG_SCALE = {"deviation", "e_tf_mm", "J_mm2", "max_abs_e_after_rad", "max_abs_tau_Nm"}
 
+#: a threshold's key: (requirement check, delay in samples)
+_Key: TypeAlias = tuple[str, int]
+#: a threshold: holds_up_to_s, fails_from_s, grid_holds_up_to_s, grid_fails_from_s (s, or None)
+_Threshold: TypeAlias = dict[str, float | None]
 
-def _value(metrics: dict, key: str) -> float:
+
+def _value(metrics: JSONDict, key: str) -> float:
     """One number of a run's metric (the larger joint for per-joint metrics; NaN if absent or failed)."""
     v = metrics.get(key)
     if v is None:
@@ -67,7 +85,7 @@ def _value(metrics: dict, key: str) -> float:
     return float(np.max(v))
 
 
-def _holds(metrics: dict, check: str) -> bool:
+def _holds(metrics: JSONDict, check: str) -> bool:
     return bool(metrics.get("requirement", {}).get(check, False))
 
 
@@ -105,19 +123,19 @@ class SamplingStudy:
         Simulations run (the bisections included).
     """
 
-    scenario: object
-    continuous: dict
-    sample_times_s: np.ndarray
-    by_sample_time: dict
-    deviation_rad: dict
-    thresholds: dict
-    torque_limits_Nm: np.ndarray
-    torque_fractions: np.ndarray
-    by_torque_limit: dict
+    scenario: Scenario
+    continuous: JSONDict
+    sample_times_s: FloatArray
+    by_sample_time: dict[int, list[JSONDict]]
+    deviation_rad: dict[int, FloatArray]
+    thresholds: dict[_Key, _Threshold]
+    torque_limits_Nm: FloatArray
+    torque_fractions: FloatArray
+    by_torque_limit: dict[str, list[JSONDict]]
     back_calculation_gain: float
     torque_sample_time_s: float | None
     n_runs: int
-    shown: list = field(default_factory=list)
+    shown: list[str] = field(default_factory=list)
 
     # ---- reading ----------------------------------------------------------------------
     def checks(self) -> list[str]:
@@ -125,7 +143,7 @@ class SamplingStudy:
         names = list(self.continuous.get("requirement", {}))
         return names + (["all"] if len(names) > 1 else [])
 
-    def curve(self, key: str, delay: int = 0) -> np.ndarray:
+    def curve(self, key: str, delay: int = 0) -> FloatArray:
         """One metric against the sample time (NaN where a run failed).
 
         Parameters
@@ -150,11 +168,11 @@ class SamplingStudy:
             return float("nan")
         return float(np.polyfit(np.log(ts[ok]), np.log(d[ok]), 1)[0])
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: every run's metrics and the thresholds (units in the key names)."""
         from scarapid._io import jsonable
 
-        return jsonable({
+        out: JSONDict = jsonable({
             "scenario": self.scenario.to_mapping(),
             "continuous": self.continuous,
             "sample_time": {
@@ -173,6 +191,7 @@ class SamplingStudy:
             },
             "n_runs": self.n_runs,
         })  # fmt: skip
+        return out
 
     def threshold_lines(self) -> list[str]:
         """One sentence per (check, delay): the sample time at which the requirement stops holding."""
@@ -194,8 +213,9 @@ class SamplingStudy:
             else:
                 out.append(
                     f"{what}, {tail}: holds up to T_s = {1e3 * th['holds_up_to_s']:.4g} ms, fails from "
-                    f"{1e3 * th['fails_from_s']:.4g} ms (sweep: holds at {1e3 * th['grid_holds_up_to_s']:.3g} ms, "
-                    f"fails at {1e3 * th['grid_fails_from_s']:.3g} ms)"
+                    f"{1e3 * th['fails_from_s']:.4g} ms (sweep: holds at "
+                    f"{1e3 * cast(float, th['grid_holds_up_to_s']):.3g} ms, "  # set with the two above
+                    f"fails at {1e3 * cast(float, th['grid_fails_from_s']):.3g} ms)"
                 )
         return out
 
@@ -235,7 +255,7 @@ class SamplingStudy:
         return "\n".join(_table(head, rows)) + "\n"
 
     # ---- figures ----------------------------------------------------------------------
-    def plot_sample_time(self, axes=None):
+    def plot_sample_time(self, axes: _Axes | None = None) -> npt.NDArray[np.object_]:
         """Deviation from the continuous loop and the shown metrics against the sample time (log-log), per delay.
 
         Runs that failed are left out; the requirement's bounds are dashed.
@@ -250,7 +270,7 @@ class SamplingStudy:
         keys = ["deviation", *self.shown]
         if axes is None:
             _, axes = plt.subplots(1, len(keys), figsize=(4.0 * len(keys), 3.8), layout="constrained")
-        axes = np.atleast_1d(axes)
+        axes = np.atleast_1d(axes)  # type: ignore[arg-type]  # numpy stubs: any object goes (Axes: an object array)
         ts_ms = 1e3 * self.sample_times_s
         for ax, key in zip(axes, keys):
             for d in self.by_sample_time:
@@ -270,7 +290,7 @@ class SamplingStudy:
         axes[0].figure.suptitle(f"{self.scenario.name or 'scenario'}: digital controller against its sample time")
         return axes
 
-    def plot_torque_limit(self, axes=None):
+    def plot_torque_limit(self, axes: _Axes | None = None) -> npt.NDArray[np.object_]:
         """The shown metrics against the torque limit (fraction of the unlimited peak), per anti-windup scheme.
 
         Parameters
@@ -283,7 +303,7 @@ class SamplingStudy:
         keys = [k for k in self.shown if k != "max_abs_tau_Nm"] + ["saturated_fraction"]
         if axes is None:
             _, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 3.8), layout="constrained")
-        axes = np.atleast_1d(axes)
+        axes = np.atleast_1d(axes)  # type: ignore[arg-type]  # numpy stubs: any object goes (Axes: an object array)
         for ax, key in zip(axes, keys):
             for aw, runs in self.by_torque_limit.items():
                 ax.plot(self.torque_fractions, [_value(m, key) for m in runs], "o-", ms=3, label=f"anti-windup {aw}")
@@ -300,7 +320,7 @@ class SamplingStudy:
         return axes
 
 
-def _requirement_line(ax, req, key: str) -> None:
+def _requirement_line(ax: Axes, req: Requirement, key: str) -> None:
     bound = _bound(req, key)
     if bound is not None:
         ax.axhline(bound, color="r", ls="--", lw=1, label="requirement")
@@ -312,13 +332,13 @@ def _label(key: str) -> str:
 
 def _table(head: list[str], rows: list[list[str]]) -> list[str]:
     """Markdown table lines (a | inside a cell escaped)."""
-    def line(cells):
+    def line(cells: list[str]) -> str:
         return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
 
     return [line(head), "|" + "---|" * len(head), *map(line, rows)]
 
 
-def _failure(m: dict) -> str | None:
+def _failure(m: JSONDict) -> str | None:
     """A short cell for a failed run (None if it succeeded)."""
     reason = m.get("failed")
     if reason is None:
@@ -330,14 +350,15 @@ def _fmt(v: float) -> str:
     return "-" if not np.isfinite(v) else f"{v:.4g}"
 
 
-def _bound(req, key: str):
+def _bound(req: Requirement, key: str) -> float | None:
     for metric, bound in CHECKS.values():
         if metric == key:
-            return getattr(req, bound)
+            value: float | None = getattr(req, bound)
+            return value
     return None
 
 
-def _shown(sc) -> list[str]:
+def _shown(sc: Scenario) -> list[str]:
     if sc.reference.cartesian:
         return ["e_tf_mm", "J_mm2", "max_abs_tau_Nm"]
     if sc.requirement.band_rad is not None:
@@ -345,7 +366,7 @@ def _shown(sc) -> list[str]:
     return ["max_abs_tau_Nm"]
 
 
-def _check_sweep(values, name: str, *, upper: float | None = None) -> np.ndarray:
+def _check_sweep(values: ArrayLike, name: str, *, upper: float | None = None) -> FloatArray:
     a = np.asarray(values, dtype=float)
     if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)) or np.any(a <= 0):
         raise ParameterError(f"{name} must be a non-empty list of positive numbers, got {values!r}")
@@ -356,10 +377,12 @@ def _check_sweep(values, name: str, *, upper: float | None = None) -> np.ndarray
     return a
 
 
-def sampling_study(scenario, *, sample_times_s=DEFAULT_SAMPLE_TIMES_S, delays=(0, 1),
-                   torque_fractions=DEFAULT_TORQUE_FRACTIONS, anti_windup=ANTI_WINDUP,
-                   back_calculation_gain: float | None = None, torque_sample_time_s: float | None = None,
-                   refine: bool = True, accurate=None, n_threads: int | None = None) -> SamplingStudy:  # fmt: skip
+def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SAMPLE_TIMES_S,
+                   delays: Sequence[int] = (0, 1), torque_fractions: ArrayLike = DEFAULT_TORQUE_FRACTIONS,
+                   anti_windup: Sequence[str] = ANTI_WINDUP, back_calculation_gain: float | None = None,
+                   torque_sample_time_s: float | None = None, refine: bool = True,
+                   accurate: Mapping[str, object] | None = None,
+                   n_threads: int | None = None) -> SamplingStudy:  # fmt: skip
     """Sweep a scenario's sample time and torque limit; locate where each requirement stops holding.
 
     Parameters
@@ -444,21 +467,23 @@ def sampling_study(scenario, *, sample_times_s=DEFAULT_SAMPLE_TIMES_S, delays=(0
 class _Runner:
     """Variations of one base scenario as compiled batches, counted."""
 
-    def __init__(self, base, n_threads):
+    def __init__(self, base: Scenario, n_threads: int | None) -> None:
         self.base, self.n_threads, self.n_runs = base, n_threads, 0
 
-    def results(self, variations, signals=False):
+    def results(self, variations: Sequence[Mapping[str, object]], signals: bool = False) -> list[ScenarioResult]:
         from scarapid.scenario import run_batch
 
         self.n_runs += len(variations)
         return run_batch(self.base, variations, n_threads=self.n_threads, signals=signals).results
 
-    def metrics(self, variations) -> list[dict]:
+    def metrics(self, variations: Sequence[Mapping[str, object]]) -> list[JSONDict]:
         return [r.metrics for r in self.results(variations)]
 
-    def with_deviation(self, variations, q_ref) -> tuple[list[dict], list[float]]:
+    def with_deviation(self, variations: Sequence[Mapping[str, object]],
+                       q_ref: FloatArray) -> tuple[list[JSONDict], list[float]]:  # fmt: skip
         """Metrics and each run's largest |q - q_ref| (NaN if it failed), the signals of a few runs at a time."""
-        metrics, dev = [], []
+        metrics: list[JSONDict] = []
+        dev: list[float] = []
         for c in range(0, len(variations), SIGNAL_CHUNK):
             for r in self.results(variations[c : c + SIGNAL_CHUNK], signals=True):
                 metrics.append(r.metrics)
@@ -466,21 +491,24 @@ class _Runner:
         return metrics, dev
 
 
-def _meets(m: dict, check: str) -> bool:
+def _meets(m: JSONDict, check: str) -> bool:
     return bool(m.get("requirement_met")) if check == "all" else _holds(m, check)
 
 
-def _thresholds(by_ts: dict, ts: np.ndarray, checks: list[str]) -> tuple[dict, dict]:
+def _thresholds(by_ts: dict[int, list[JSONDict]], ts: FloatArray,
+                checks: list[str]) -> tuple[dict[_Key, _Threshold], dict[_Key, list[float]]]:  # fmt: skip
     """Per (check, delay): the sweep's last sample time that meets the check and the first that does not.
 
     Returns the thresholds and the brackets [holds, fails] that bisection may refine.
     """
     checks = checks + (["all"] if len(checks) > 1 else [])
-    thresholds, brackets = {}, {}
+    thresholds: dict[_Key, _Threshold] = {}
+    brackets: dict[_Key, list[float]] = {}
     for check in checks:
         for d, runs in by_ts.items():
             first_fail = next((i for i, m in enumerate(runs) if not _meets(m, check)), None)
-            th = {"holds_up_to_s": None, "fails_from_s": None, "grid_holds_up_to_s": None, "grid_fails_from_s": None}
+            th: _Threshold = {"holds_up_to_s": None, "fails_from_s": None, "grid_holds_up_to_s": None,
+                              "grid_fails_from_s": None}  # fmt: skip
             if first_fail is None:
                 th["holds_up_to_s"] = th["grid_holds_up_to_s"] = float(ts[-1])
             elif first_fail > 0:
@@ -493,7 +521,7 @@ def _thresholds(by_ts: dict, ts: np.ndarray, checks: list[str]) -> tuple[dict, d
     return thresholds, brackets
 
 
-def _refine(runner: _Runner, brackets: dict) -> None:
+def _refine(runner: _Runner, brackets: dict[_Key, list[float]]) -> None:
     """Bisect every bracket on log(T_s), all brackets in one batch per step."""
     for _ in range(REFINE_STEPS if brackets else 0):
         keys = list(brackets)

@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 from scarapid._io import CommandResult
+
+if TYPE_CHECKING:
+    import argparse
 
 COMMANDS = ("run", "summarize")
 
@@ -26,7 +30,7 @@ def normalize_argv(argv: list[str]) -> list[str]:
     return [*argv[: i + 1], "run", *argv[i + 1 :]]
 
 
-def _run(args) -> CommandResult:
+def _run(args: argparse.Namespace) -> CommandResult:
     from scarapid.sweeps import Interrupted, read_spec, run
 
     spec = read_spec(args.spec)
@@ -47,7 +51,7 @@ def _run(args) -> CommandResult:
     return CommandResult(data, text)
 
 
-def _summarize(args) -> CommandResult:
+def _summarize(args: argparse.Namespace) -> CommandResult:
     from scarapid import config
     from scarapid._io import check_out_dir, write_outputs
     from scarapid.sweeps.summary import default_out, summarize
@@ -63,7 +67,8 @@ def _summarize(args) -> CommandResult:
     return CommandResult(s["data"], s["text"] + "".join(f"\nwrote {p}" for p in written))
 
 
-def register(subparsers, common) -> None:
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
+             common: argparse.ArgumentParser) -> None:  # fmt: skip
     """Add ``sweep`` with its commands ``run`` (the default) and ``summarize``.
 
     Parameters

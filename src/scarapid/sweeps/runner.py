@@ -21,12 +21,27 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING, TypeAlias, TypedDict, cast
 
 from scarapid._io import check_out_dir
+from scarapid._typing import FloatArray, JSONDict
 from scarapid.errors import ParameterError, ScarapidError
 from scarapid.sweeps import store
+
+if TYPE_CHECKING:
+    from types import FrameType
+
+    import pyarrow as pa
+    from dask.distributed import Client, Future, LocalCluster, as_completed
+
+    from scarapid.scenario import Scenario, ScenarioResult
+    from scarapid.sweeps.spec import Spec
+
+    #: what ``signal.signal`` takes and ``signal.getsignal`` gives
+    _Handler: TypeAlias = Callable[[int, FrameType | None], object] | int | signal.Handlers | None
 
 #: seconds to wait for a scheduler given with ``scheduler=`` (or ``--scheduler``)
 CONNECT_TIMEOUT_S = 10.0
@@ -35,7 +50,7 @@ CONNECT_TIMEOUT_S = 10.0
 class Interrupted(KeyboardInterrupt):
     """A sweep stopped by SIGINT or SIGTERM; ``status`` tells what is on disk."""
 
-    def __init__(self, out: Path, status: dict):
+    def __init__(self, out: Path, status: JSONDict):
         super().__init__(f"interrupted: {status['chunks_done']} of {status['n_chunks']} chunks "
                          f"({status['runs_done']} of {status['n_runs']} runs) are in {out}; "
                          "run the same command again to resume")  # fmt: skip
@@ -43,17 +58,43 @@ class Interrupted(KeyboardInterrupt):
 
 
 # ---- the column layout ------------------------------------------------------------------
-def _flat(name: str, value) -> list[tuple[str, object]]:
+class _Column(TypedDict):
+    """One column of the table: its name, its type (a key of :func:`schema_of`'s types), where its value is."""
+
+    name: str
+    type: str
+    path: list[str | int]
+
+
+class _Layout(TypedDict):
+    """The columns of a sweep's table (:func:`layout`), as ``sweep.json`` holds them."""
+
+    coordinates: list[_Column]
+    metrics: list[_Column]
+    signals: list[_Column]
+
+
+class _Stats(TypedDict):
+    """What :func:`_submit` measured."""
+
+    runs: int
+    failed_runs: int
+    compute_s: list[float]
+    write_s: list[float]
+    wall_s: float
+
+
+def _flat(name: str, value: object) -> list[tuple[str, object]]:
     """(column, scalar) pairs of a value: ``name`` for a scalar, ``name[i]`` (recursively) for lists."""
     if isinstance(value, list | tuple):
-        out = []
+        out: list[tuple[str, object]] = []
         for i, v in enumerate(value):
             out += _flat(f"{name}[{i}]", v)
         return out
     return [(name, value)]
 
 
-def _kind(values) -> str:
+def _kind(values: list[object]) -> str:
     vals = [v for v in values if v is not None]
     if vals and all(isinstance(v, bool) for v in vals):
         return "bool"
@@ -66,7 +107,7 @@ def _kind(values) -> str:
     raise ParameterError(f"values {vals[:3]!r}... mix numbers, strings and booleans")
 
 
-def layout(spec, probe) -> dict:
+def layout(spec: Spec, probe: ScenarioResult) -> _Layout:
     """The columns of the sweep's table: coordinates, metrics, failure reason and signals.
 
     ``spec`` is the sweep's specification (its axes give the coordinates);
@@ -74,10 +115,10 @@ def layout(spec, probe) -> dict:
     metrics and signals exist). Returns {"coordinates": [...], "metrics":
     [...], "signals": [...]}, each entry {name, type, path}.
     """
-    coords = []
+    coords: list[_Column] = []
     for a in spec.axes:
         for j, k in enumerate(a.names):
-            cols: dict[str, list] = {}
+            cols: dict[str, list[object]] = {}
             for pt in a.points:
                 for name, v in _flat(k, pt[j]):
                     cols.setdefault(name, []).append(v)
@@ -87,7 +128,7 @@ def layout(spec, probe) -> dict:
                 except ParameterError as exc:
                     raise ParameterError(f"{a.where} {name}: {exc}") from None
                 coords.append({"name": name, "type": kind, "path": [k, *_index(name, k)]})
-    metrics = []
+    metrics: list[_Column] = []
     available = [k for k in probe.metrics if k != "failed"]
     wanted = spec.outputs.metrics if spec.outputs.metrics is not None else tuple(available)
     unknown = [m for m in wanted if m not in available]
@@ -102,7 +143,7 @@ def layout(spec, probe) -> dict:
             metrics += [{"name": f"{m}[{i}]", "type": "float64", "path": [m, i]} for i in range(len(v))]
         else:
             metrics.append({"name": m, "type": "bool" if isinstance(v, bool) else "float64", "path": [m]})
-    signals = []
+    signals: list[_Column] = []
     have = {k: v for k, v in probe.signals.items() if v is not None}
     for s in spec.outputs.signals:
         if s not in have:
@@ -122,7 +163,7 @@ def _index(name: str, key: str) -> list[int]:
     return [int(i) for i in re.findall(r"\[(\d+)\]", name[len(key) :])]
 
 
-def schema_of(columns: dict):
+def schema_of(columns: _Layout) -> pa.Schema:
     """The pyarrow schema of a layout (see :func:`layout`).
 
     Parameters
@@ -141,14 +182,15 @@ def schema_of(columns: dict):
     return pa.schema(fields)
 
 
-def _get(value, path):
+def _get(value: object, path: Sequence[str | int]) -> object:
     for p in path:
         if value is None:
             return None
         if isinstance(value, dict):
             value = value.get(p)
         elif isinstance(value, list | tuple):
-            value = value[p] if p < len(value) else None
+            i = cast(int, p)  # the layout addresses a list's entries by index
+            value = value[i] if i < len(value) else None
         else:
             return None
     return value
@@ -156,14 +198,14 @@ def _get(value, path):
 
 # ---- one chunk, on a worker ------------------------------------------------------------------
 @lru_cache(maxsize=4)
-def _base(doc_json: str):
+def _base(doc_json: str) -> Scenario:
     from scarapid.scenario import Scenario
 
     return Scenario.from_mapping(json.loads(doc_json))
 
 
-def run_chunk(base_json: str, first_run: int, rows: list[dict], columns: dict, n_threads: int, digest: str,
-              signal_every: int = 1):  # fmt: skip
+def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], columns: _Layout, n_threads: int,
+              digest: str, signal_every: int = 1) -> tuple[pa.Table, float]:  # fmt: skip
     """Run one chunk of a sweep (on a worker); returns (pyarrow Table, seconds spent).
 
     Parameters
@@ -196,34 +238,37 @@ def run_chunk(base_json: str, first_run: int, rows: list[dict], columns: dict, n
             f"this worker's scarapid has generated code {DIGEST[:12]}..., the client's {digest[:12]}..."
         )
     base = _base(base_json)
-    scenarios, where, metrics = [], [], [None] * len(rows)
+    scenarios: list[Scenario] = []
+    where: list[int] = []
+    metrics: list[JSONDict | None] = [None] * len(rows)  # each run's, filled below
     for i, row in enumerate(rows):
         try:
             scenarios.append(base.with_(row))
             where.append(i)
         except ScarapidError as exc:  # an invalid combination of values: a failed run, not a failed sweep
             metrics[i] = failed_metrics(str(exc))
-    results = [None] * len(rows)
+    results: list[ScenarioResult | None] = [None] * len(rows)
+    r: ScenarioResult | None  # a run's result (None: not run)
     if scenarios:
         res = execute(scenarios, n_threads=n_threads, on_failure="flag", signals=bool(columns["signals"]))
         for i, r in zip(where, res.results):
             results[i], metrics[i] = r, r.metrics
-    arrays = {"run": np.arange(first_run, first_run + len(rows), dtype=np.int64)}
+    arrays: dict[str, object] = {"run": np.arange(first_run, first_run + len(rows), dtype=np.int64)}
     for c in columns["coordinates"]:
         arrays[c["name"]] = [_get(row, c["path"]) for row in rows]
     for c in columns["metrics"]:
         arrays[c["name"]] = [_get(m, c["path"]) for m in metrics]
-    arrays["failed"] = [m.get("failed") for m in metrics]
+    arrays["failed"] = [cast(JSONDict, m).get("failed") for m in metrics]  # every entry is set above
     for c in columns["signals"]:
-        col = []
+        col: list[object] = []
         for r in results:
             if r is None or not r.ok:
                 col.append(None)
             elif c["path"] == ["t"]:
                 col.append(r.t[::signal_every])
             else:
-                s = r.signals[c["path"][0]]
-                col.append((s if s.ndim == 1 else s[:, c["path"][1]])[::signal_every])
+                s = cast(FloatArray, r.signals[cast(str, c["path"][0])])  # a signal the probe run has: set
+                col.append((s if s.ndim == 1 else s[:, cast(int, c["path"][1])])[::signal_every])
         arrays[c["name"]] = col
     schema = schema_of(columns)
     table = pa.table([pa.array(arrays[f.name], type=f.type) for f in schema], schema=schema)
@@ -231,14 +276,14 @@ def run_chunk(base_json: str, first_run: int, rows: list[dict], columns: dict, n
 
 
 # ---- the client ------------------------------------------------------------------------------
-def _probe(spec):
+def _probe(spec: Spec) -> ScenarioResult:
     """A successful run of the base scenario (or of the first runs of the sweep) for the layout."""
     from scarapid.scenario.core import execute
 
     why = ""
     for row in [{}, *spec.rows(0, min(8, spec.n_runs))]:
         try:
-            r = execute([spec.base.with_(row)], n_threads=1, on_failure="flag", signals=True).results[0]
+            r: ScenarioResult = execute([spec.base.with_(row)], n_threads=1, on_failure="flag", signals=True).results[0]
         except ScarapidError as exc:
             why = str(exc)
             continue
@@ -248,7 +293,7 @@ def _probe(spec):
     raise ParameterError(f"the base scenario and the first runs of the sweep all fail ({why}): no metrics to lay out")
 
 
-def _connect(workers: int | None, scheduler: str | None, timeout_s: float):
+def _connect(workers: int | None, scheduler: str | None, timeout_s: float) -> tuple[Client, LocalCluster | None, int]:
     """(client, cluster or None, compiled threads per task)."""
     from dask.distributed import Client, LocalCluster
 
@@ -267,23 +312,25 @@ def _connect(workers: int | None, scheduler: str | None, timeout_s: float):
     handler = signal.getsignal(signal.SIGINT)
     try:  # worker processes inherit an ignored SIGINT: Ctrl-C stops the client, which shuts them down
         _set_signal(signal.SIGINT, signal.SIG_IGN)
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                               silence_logs=logging.CRITICAL)  # fmt: skip
+        cluster = LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL
+        )
     finally:
         _set_signal(signal.SIGINT, handler)
     return Client(cluster), cluster, max(1, cores // n)
 
 
-def _set_signal(sig, handler) -> None:
+def _set_signal(sig: int, handler: _Handler) -> None:
     import threading
 
     if threading.current_thread() is threading.main_thread() and handler is not None:
         signal.signal(sig, handler)
 
 
-def run(spec, out, *, workers: int | None = None, scheduler: str | None = None,
+def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, scheduler: str | None = None,
         timeout_s: float = CONNECT_TIMEOUT_S, n_threads: int | None = None, force: bool = False,
-        progress: bool | None = None, on_chunk=None, log=None) -> dict:  # fmt: skip
+        progress: bool | None = None, on_chunk: Callable[[int], object] | None = None,
+        log: Callable[[str], object] | None = None) -> JSONDict:  # fmt: skip
     """Run a sweep into the results directory ``out``, skipping the chunks already there.
 
     Parameters
@@ -335,8 +382,9 @@ def run(spec, out, *, workers: int | None = None, scheduler: str | None = None,
     replace = old is not None and (old.get("spec_digest"), old.get("scenario_digest")) != (
         new["spec_digest"], new["scenario_digest"])  # only with force: checked above  # fmt: skip
     todo, damaged = (list(new["chunks"]), {}) if replace or not out.exists() else _todo(out, new)
-    stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
-    client = cluster = None
+    stats: _Stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
+    client: Client | None = None
+    cluster: LocalCluster | None = None
     threads = n_threads or 1
     term = signal.getsignal(signal.SIGTERM)
     try:
@@ -355,7 +403,7 @@ def run(spec, out, *, workers: int | None = None, scheduler: str | None = None,
             log(f"{out / c['file']} is damaged ({problem}); computing it again")
             (out / c["file"]).unlink()
         if todo:
-            stats = _submit(client, spec, out, new, todo, threads, progress, on_chunk)
+            stats = _submit(cast("Client", client), spec, out, new, todo, threads, progress, on_chunk)
     except KeyboardInterrupt:
         done = store.status(out) if (out / store.MANIFEST).exists() else {
             "n_chunks": spec.n_chunks, "chunks_done": 0, "n_runs": spec.n_runs, "runs_done": 0}  # fmt: skip
@@ -376,9 +424,10 @@ def run(spec, out, *, workers: int | None = None, scheduler: str | None = None,
             "threads_per_task": threads}  # fmt: skip
 
 
-def _todo(out: Path, man: dict) -> tuple[list[dict], dict[int, str]]:
+def _todo(out: Path, man: JSONDict) -> tuple[list[JSONDict], dict[int, str]]:
     """The chunks to compute (missing or damaged) and the damaged ones {id: what is wrong}."""
-    todo, damaged = [], {}
+    todo: list[JSONDict] = []
+    damaged: dict[int, str] = {}
     for c in man["chunks"]:
         problem = store.verify_chunk(out, c, man["spec_digest"]) if (out / c["file"]).exists() else "missing"
         if problem:
@@ -388,7 +437,8 @@ def _todo(out: Path, man: dict) -> tuple[list[dict], dict[int, str]]:
     return todo, damaged
 
 
-def _submit(client, spec, out: Path, man: dict, todo: list[dict], threads: int, progress, on_chunk) -> dict:
+def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSONDict], threads: int,
+            progress: bool | None, on_chunk: Callable[[int], object] | None) -> _Stats:  # fmt: skip
     """Submit ``todo`` with a bounded number of tasks in flight; write each chunk as it finishes."""
     from dask.distributed import as_completed
     from tqdm import tqdm
@@ -403,11 +453,11 @@ def _submit(client, spec, out: Path, man: dict, todo: list[dict], threads: int, 
     done_runs = man["n_runs"] - sum(c["n_runs"] for c in todo)
     bar = tqdm(total=man["n_runs"], initial=done_runs, unit="run", desc="sweep", file=sys.stderr, disable=not show,
                smoothing=0.1, dynamic_ncols=True)  # fmt: skip
-    stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
+    stats: _Stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
     pending = iter(todo)
-    futures = {}
+    futures: dict[Future[tuple[pa.Table, float]], JSONDict] = {}
 
-    def submit_next(ac=None) -> None:
+    def submit_next(ac: as_completed | None = None) -> None:
         c = next(pending, None)
         if c is None:
             return

@@ -38,23 +38,31 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import numpy as np
 
 from scarapid import config
+from scarapid._typing import FloatArray, JSONDict
 from scarapid.config import nonnegative, positive
 from scarapid.errors import ParameterError, ScarapidError
+
+if TYPE_CHECKING:
+    from scarapid.scenario import Scenario
+
+#: one point of an axis: a value per key (TOML values: numbers, strings, booleans, lists)
+_Point: TypeAlias = tuple[object, ...]
 
 SAMPLERS = ("random", "lhs", "sobol")
 
 
-def _count(v) -> str | None:
+def _count(v: float) -> str | None:
     return None if float(v) == int(v) and v >= 1 else "must be a whole number >= 1"
 
 
@@ -79,7 +87,8 @@ class Axis:
     @property
     def where(self) -> str:
         """The axis's name in messages (``[[axis]] 2 (payload.mass_kg)``)."""
-        return self.__dict__.get("_where", "[[axis]]")
+        where: str = self.__dict__.get("_where", "[[axis]]")
+        return where
 
     def check(self, where: str) -> Axis:
         """Validate the axis (messages start with ``where``) and resolve its points; returns it."""
@@ -112,15 +121,16 @@ class Axis:
     @property
     def names(self) -> tuple[str, ...]:
         """The keys this axis sets."""
-        return (self.key,) if self.key is not None else self.keys
+        return (self.key,) if self.key is not None else cast(tuple[str, ...], self.keys)  # check: one of them
 
     @cached_property
-    def points(self) -> list[tuple]:
+    def points(self) -> list[_Point]:
         """The axis's points: one tuple of values (one per key) each."""
         w, names = self.where, self.names
         if self.values is not None:
             if not isinstance(self.values, list | tuple):
                 raise ParameterError(f"{w} values must be a list, got {self.values!r}")
+            cols: Sequence[Any]
             if self.key is not None:
                 cols = [list(self.values)]
             else:
@@ -137,11 +147,11 @@ class Axis:
             return list(zip(*cols))
         if self.sample is not None:
             return [tuple(row) for row in self._sample().tolist()]
-        start, stop, num = self.linspace or self.logspace
+        start, stop, num = cast(tuple[float, float, float], self.linspace or self.logspace)  # check: one source
         grid = (np.linspace if self.linspace else np.geomspace)(start, stop, int(num))
         return [(v,) * len(names) for v in grid.tolist()]
 
-    def _sample(self) -> np.ndarray:
+    def _sample(self) -> FloatArray:
         from scipy.stats import qmc
 
         w, d = self.where, len(self.names)
@@ -172,7 +182,7 @@ class Axis:
                     ) from None
         return qmc.scale(u, lo, hi)
 
-    def to_table(self) -> dict:
+    def to_table(self) -> JSONDict:
         """The TOML table of this axis (absent keys omitted)."""
         return config.to_table(self)
 
@@ -203,11 +213,11 @@ class Spec:
     the overrides of a range of them.
     """
 
-    base: object  # the Scenario, with [set] applied
+    base: Scenario  # the Scenario, with [set] applied
     source: str
     description: str
     chunk_size: int
-    fixed: dict
+    fixed: dict[str, object]
     axes: tuple[Axis, ...]
     outputs: Outputs
 
@@ -225,21 +235,21 @@ class Spec:
         """First run and end (exclusive) of chunk ``i``."""
         return i * self.chunk_size, min(self.n_runs, (i + 1) * self.chunk_size)
 
-    def rows(self, start: int, stop: int) -> list[dict]:
+    def rows(self, start: int, stop: int) -> list[dict[str, object]]:
         """The overrides {key: value} of runs ``start`` to ``stop`` (exclusive), the first axis slowest."""
         shape = [len(a.points) for a in self.axes]
         idx = np.unravel_index(np.arange(start, stop), shape)
         out = []
         for r in range(stop - start):
-            row = {}
+            row: dict[str, object] = {}
             for a, i in zip(self.axes, idx):
                 row.update(zip(a.names, a.points[int(i[r])]))
             out.append(row)
         return out
 
-    def to_mapping(self) -> dict:
+    def to_mapping(self) -> JSONDict:
         """The spec as a TOML-shaped mapping (resolved: every default written out)."""
-        out = {"scenario": self.source, "description": self.description, "chunk_size": self.chunk_size}
+        out: JSONDict = {"scenario": self.source, "description": self.description, "chunk_size": self.chunk_size}
         if self.fixed:
             out["set"] = dict(self.fixed)
         out["axis"] = [a.to_table() for a in self.axes]
@@ -262,13 +272,14 @@ class Spec:
         return _sha256({"scenario": self.base.to_mapping(), "generated_code": DIGEST})
 
 
-def _sha256(obj) -> str:
+def _sha256(obj: object) -> str:
     from scarapid._io import jsonable
 
     return hashlib.sha256(json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def read_spec(source, *, base_dir=None) -> Spec:
+def read_spec(source: str | os.PathLike[str] | Mapping[str, object], *,
+              base_dir: str | os.PathLike[str] | None = None) -> Spec:  # fmt: skip
     """A validated sweep spec from a TOML file or a mapping.
 
     Parameters
@@ -311,7 +322,7 @@ def read_spec(source, *, base_dir=None) -> Spec:
     tables = doc.get("axis", [])
     if not isinstance(tables, list) or not tables:
         raise ParameterError("sweep spec needs at least one [[axis]] table")
-    axes = []
+    axes: list[Axis] = []
     for i, t in enumerate(tables):
         name = t.get("key", t.get("keys")) if isinstance(t, Mapping) else None
         where_ax = f"[[axis]] {i + 1}" + (f" ({name})" if name else "")
@@ -338,7 +349,7 @@ def _check_axes(spec: Spec) -> None:
     which fail alone.
     """
 
-    def points(a):
+    def points(a: Axis) -> list[_Point]:
         if a.sample is not None:
             return [tuple(np.atleast_1d(a.low).tolist()), tuple(np.atleast_1d(a.high).tolist())]
         return a.points
@@ -355,5 +366,5 @@ def _check_axes(spec: Spec) -> None:
                 pass
 
 
-def _show(pt: tuple) -> str:
+def _show(pt: _Point) -> str:
     return repr(pt[0]) if len(pt) == 1 else repr(list(pt))

@@ -15,10 +15,20 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from scarapid._io import json_text
+from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
+
+if TYPE_CHECKING:
+    import pandas as pd
+    import pyarrow as pa
+
+    from scarapid.sweeps.runner import _Layout
+    from scarapid.sweeps.spec import Spec
 
 MANIFEST = "sweep.json"
 FORMAT = 1
@@ -33,7 +43,7 @@ def chunk_name(i: int) -> str:
     return f"chunk-{i:06d}.parquet"
 
 
-def manifest(spec, columns: dict) -> dict:
+def manifest(spec: Spec, columns: _Layout) -> JSONDict:
     """The contents of ``sweep.json`` for ``spec`` with the column layout ``columns``."""
     from scarapid import __version__
     from scarapid._build import DIGEST
@@ -57,18 +67,19 @@ def manifest(spec, columns: dict) -> dict:
     }
 
 
-def read_manifest(out) -> dict | None:
+def read_manifest(out: str | os.PathLike[str]) -> JSONDict | None:
     """``sweep.json`` of the directory ``out``, or None if there is none."""
     p = Path(out) / MANIFEST
     if not p.exists():
         return None
     try:
-        return json.loads(p.read_text(encoding="utf-8"))
+        data: JSONDict = json.loads(p.read_text(encoding="utf-8"))
+        return data
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ParameterError(f"{p} is not a sweep manifest ({exc}); remove it or choose another --out") from None
 
 
-def check_compatible(old: dict, new: dict, out) -> None:
+def check_compatible(old: JSONDict, new: JSONDict, out: str | os.PathLike[str]) -> None:
     """ParameterError unless the sweep in ``out`` (``old``) is the one described by ``new``."""
     for k, what in (("spec_digest", "spec"), ("scenario_digest", "base scenario (or the generated code)")):
         if old.get(k) != new[k]:
@@ -78,7 +89,7 @@ def check_compatible(old: dict, new: dict, out) -> None:
             )
 
 
-def atomic_write(path: Path, write) -> None:
+def atomic_write(path: Path, write: Callable[[str], object]) -> None:
     """Call ``write(tmp)`` on a hidden temporary file beside ``path``, flush it to disk, rename it to ``path``."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.tmp-")
     os.close(fd)
@@ -93,13 +104,13 @@ def atomic_write(path: Path, write) -> None:
         raise
 
 
-def write_manifest(out: Path, data: dict) -> None:
+def write_manifest(out: Path, data: JSONDict) -> None:
     """Write ``data`` as ``sweep.json`` into the results directory ``out``, atomically."""
     text = json_text(data)
     atomic_write(out / MANIFEST, lambda p: Path(p).write_text(text, encoding="utf-8"))
 
 
-def write_chunk(out: Path, i: int, table, meta: dict) -> None:
+def write_chunk(out: Path, i: int, table: pa.Table, meta: JSONDict) -> None:
     """Write chunk ``i`` (the pyarrow Table ``table``) into ``out`` atomically, ``meta`` in its metadata."""
     import pyarrow.parquet as pq
 
@@ -107,14 +118,14 @@ def write_chunk(out: Path, i: int, table, meta: dict) -> None:
     atomic_write(out / chunk_name(i), lambda p: pq.write_table(table, p, write_page_checksum=True))
 
 
-def read_chunk(path: Path):
+def read_chunk(path: Path) -> pa.Table:
     """The table of one chunk file (at ``path``), its page checksums verified."""
     import pyarrow.parquet as pq
 
     return pq.read_table(path, page_checksum_verification=True)
 
 
-def verify_chunk(out: Path, chunk: dict, spec_digest: str) -> str | None:
+def verify_chunk(out: Path, chunk: JSONDict, spec_digest: str) -> str | None:
     """None if the file of ``chunk`` is whole and belongs to this sweep, else what is wrong with it.
 
     Parameters
@@ -160,7 +171,7 @@ def discard(out: Path) -> None:
     (out / MANIFEST).unlink(missing_ok=True)
 
 
-def load(path, *, kind: str = "pandas"):
+def load(path: str | os.PathLike[str], *, kind: str = "pandas") -> pd.DataFrame | pa.Table:
     """The results of a sweep as one table, ordered by run.
 
     Parameters
@@ -210,7 +221,7 @@ def load(path, *, kind: str = "pandas"):
     return table if kind == "arrow" else table.to_pandas()
 
 
-def status(path) -> dict:
+def status(path: str | os.PathLike[str]) -> JSONDict:
     """Chunks and runs of the sweep in ``path``: total, on disk, missing (ids)."""
     out = Path(path)
     m = read_manifest(out)

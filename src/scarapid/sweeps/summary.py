@@ -8,11 +8,22 @@ or held at one value (``fix``).
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 
+from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from _typeshed import DataclassInstance
+    from matplotlib.figure import Figure
+
+    from scarapid.scenario import Scenario
 
 #: metric name suffix -> unit
 _UNITS = {"_mm2": "mm^2", "_mm": "mm", "_rad_s": "rad/s", "_rad": "rad", "_Nm": "N*m", "_s": "s"}
@@ -21,13 +32,21 @@ _RANK = ("J_mm2", "e_tf_mm", "t_enter_band_s", "max_e_mm")
 AGGREGATES = ("mean", "median", "min", "max")
 
 
+class _Summary(TypedDict):
+    """What :func:`summarize` returns."""
+
+    data: JSONDict
+    text: str
+    figures: dict[str, Callable[[], Figure]]
+
+
 def metric_unit(name: str) -> str:
     """The unit of the metric column ``name`` from its suffix (``J_mm2`` -> mm^2; '' if none)."""
     base = name.split("[", 1)[0]
     return next((u for s, u in _UNITS.items() if base.endswith(s)), "")
 
 
-def key_unit(base, key: str) -> str:
+def key_unit(base: Scenario, key: str) -> str:
     """The unit of a scenario key (``payload.mass_kg`` -> kg) from the component declarations.
 
     Parameters
@@ -43,17 +62,19 @@ def key_unit(base, key: str) -> str:
     section, name, _ = config.parse_path(key.split("[", 1)[0])
     if section == "arm":
         params = manifest()["models"][base.arm.name]["params"]
-        return next((p["unit"] for p in params if p["name"] == name), "")
-    comp = getattr(base, section, None)
+        unit: str = next((p["unit"] for p in params if p["name"] == name), "")
+        return unit
+    comp: DataclassInstance | None = getattr(base, section, None)  # a section of the scenario: a component
     spec = config.fields_of(type(comp)).get(name) if comp is not None else None
-    return spec[1].metadata.get("unit", "") if spec else ""
+    unit = spec[1].metadata.get("unit", "") if spec else ""
+    return unit
 
 
 def _label(name: str, unit: str) -> str:
     return f"{name} ({unit})" if unit else name
 
 
-def _cells(df, col: str, bins: int):
+def _cells(df: pd.DataFrame, col: str, bins: int | None) -> pd.Series:
     """The grouping of a coordinate: its values, or equal-width bins of them (labelled by their centres)."""
     import pandas as pd
 
@@ -63,23 +84,24 @@ def _cells(df, col: str, bins: int):
         bins = distinct.size if distinct.size <= 20 else min(20, round(math.sqrt(distinct.size)))
     if values.dtype.kind in "fiu" and distinct.size > bins:
         edges = np.linspace(distinct[0], distinct[-1], bins + 1)
-        cat = pd.cut(values, edges, include_lowest=True)
+        cat: pd.Series = pd.cut(  # type: ignore[call-overload]  # pandas-stubs reject ndarray bins, which pandas takes
+            values, edges, include_lowest=True)  # fmt: skip
         centers = 0.5 * (edges[:-1] + edges[1:])
         return cat.cat.rename_categories([f"{c:.4g}" for c in centers])
     return values
 
 
 def summarize(
-    path,
+    path: str | os.PathLike[str],
     *,
     by: str | None = None,
     top: int = 5,
     axes: tuple[str, str] | None = None,
     value: str | None = None,
     agg: str = "mean",
-    fix: dict | None = None,
+    fix: dict[str, object] | None = None,
     bins: int | None = None,
-) -> dict:
+) -> _Summary:
     """Feasible fraction, best runs and the data of the heat map and feasibility figures.
 
     Parameters
@@ -139,14 +161,14 @@ def summarize(
         if df.empty:
             raise ParameterError(f"--fix {k}={v}: no run has this value")
     varying = [c for c in coords if df[c].nunique() > 1]
-    if axes is None:
-        axes = tuple(varying[:2])
-    for a in axes:
+    xy: tuple[str, ...] = tuple(varying[:2]) if axes is None else axes  # one coordinate: curves
+    for a in xy:
         if a not in coords:
             raise ParameterError(f"--heatmap {a}: not a coordinate of this sweep; have {', '.join(coords)}")
     n = len(df)
     ok = df["failed"].isna()
-    feasible = None
+    feasible: dict[str, float] | None = None
+    met: pd.Series[bool] | None
     if "requirement_met" in df.columns and df["requirement_met"].notna().any():
         met = df["requirement_met"].fillna(False).astype(bool)
         feasible = {"runs": int(met.sum()), "of": n, "fraction": float(met.mean()) if n else math.nan}
@@ -154,7 +176,7 @@ def summarize(
     else:
         met, pool = None, df[ok]
     best = pool.sort_values(by, kind="stable").head(top) if by is not None else pool.head(0)
-    data = {
+    data: JSONDict = {
         "out": str(path),
         "status": st,
         "failed_runs": int((~ok).sum()),
@@ -169,25 +191,25 @@ def summarize(
             for _, r in best.iterrows()
         ],  # fmt: skip
         "heatmap": {
-            "x": axes[0] if axes else None,
-            "y": axes[1] if len(axes) > 1 else None,
+            "x": xy[0] if xy else None,
+            "y": xy[1] if len(xy) > 1 else None,
             "value": value,
             "agg": agg,
             "fix": fix or {},
         },  # fmt: skip
         "units": units,
     }
-    figures = {}
-    if axes and value is not None and n:
-        data["heatmap"].update(_grid(df, axes, value, agg, bins))
-        figures["heatmap.png"] = lambda: _figure(data["heatmap"], axes, units, "value")
+    figures: dict[str, Callable[[], Figure]] = {}
+    if xy and value is not None and n:
+        data["heatmap"].update(_grid(df, xy, value, agg, bins))
+        figures["heatmap.png"] = lambda: _figure(data["heatmap"], xy, units, "value")
         if met is not None:
-            data["feasibility"] = _grid(df.assign(_met=met.astype(float)), axes, "_met", "mean", bins)
-            figures["feasibility.png"] = lambda: _figure(data["feasibility"], axes, units, "feasible")
+            data["feasibility"] = _grid(df.assign(_met=met.astype(float)), xy, "_met", "mean", bins)
+            figures["feasibility.png"] = lambda: _figure(data["feasibility"], xy, units, "feasible")
     return {"data": data, "text": _text(data, coords, units), "figures": figures}
 
 
-def _grid(df, axes, value: str, agg: str, bins: int) -> dict:
+def _grid(df: pd.DataFrame, axes: tuple[str, ...], value: str, agg: str, bins: int | None) -> JSONDict:
     """The cells over one or two coordinates: their labels and the aggregated ``value`` (NaN: no run)."""
     if len(axes) == 1:  # a curve: every value its own point unless there are very many
         x = _cells(df, axes[0], max(bins or 0, 1000))
@@ -199,13 +221,13 @@ def _grid(df, axes, value: str, agg: str, bins: int) -> dict:
             "values": [[_py(v) for v in row] for row in t.to_numpy(dtype=float)]}  # fmt: skip
 
 
-def _py(v):
+def _py(v: object) -> object:
     if isinstance(v, np.generic):
         v = v.item()
     return None if isinstance(v, float) and math.isnan(v) else v
 
 
-def _text(d: dict, coords: list[str], units: dict) -> str:
+def _text(d: JSONDict, coords: list[str], units: dict[str, str]) -> str:
     st = d["status"]
     lines = [f"sweep {d['out']}: {st['runs_done']} of {st['n_runs']} runs ({st['chunks_done']} of {st['n_chunks']} "
              f"chunks), {d['failed_runs']} failed"]  # fmt: skip
@@ -226,17 +248,17 @@ def _text(d: dict, coords: list[str], units: dict) -> str:
     return "\n".join(lines)
 
 
-def _fmt(v) -> str:
+def _fmt(v: object) -> str:
     if v is None:
         return "-"
     return f"{v:.6g}" if isinstance(v, float) else str(v)
 
 
-def _tick(v) -> str:
+def _tick(v: object) -> str:
     return f"{v:.4g}" if isinstance(v, float | np.floating) else str(v)
 
 
-def _figure(grid: dict, axes, units: dict, what: str):
+def _figure(grid: JSONDict, axes: tuple[str, ...], units: dict[str, str], what: str) -> Figure:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -274,6 +296,6 @@ def _figure(grid: dict, axes, units: dict, what: str):
     return fig
 
 
-def default_out(path) -> Path:
+def default_out(path: str | os.PathLike[str]) -> Path:
     """Where ``summarize`` writes its files without ``--out``: ``RESULTS/summary`` for the results ``path``."""
     return Path(path) / "summary"

@@ -6,6 +6,21 @@ the configuration (``--set SECTION.KEY=VALUE`` reaches all of them).
 
 from __future__ import annotations
 
+import argparse
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Protocol, cast
+
+from scarapid._typing import JSONDict
+
+if TYPE_CHECKING:
+    from scarapid._io import CommandResult
+
+    class _LazyDefault(Protocol):
+        """An argparse action whose default is computed when the help is shown (read by scarapid.cli)."""
+
+        default_from: Callable[[], str]
+
+
 #: the options of each command: those that shape the path, the integration, the arm, the evaluation, threads
 _PATH = ("start", "end", "t_f", "t_b", "v", "branch")
 OPTIONS = {
@@ -32,10 +47,10 @@ TARGETS = {
 }
 
 
-def _overrides(args) -> dict:
+def _overrides(args: argparse.Namespace) -> JSONDict:
     from scarapid.zhang.config import deep_update, parse_assignment
 
-    o: dict = {}
+    o: JSONDict = {}
     for text in args.set or []:
         deep_update(o, parse_assignment(text))
     for name in OPTIONS[args.zhang_command]:
@@ -46,8 +61,8 @@ def _overrides(args) -> dict:
     return o
 
 
-def _runner(which):
-    def run(args):
+def _runner(which: str) -> Callable[[argparse.Namespace], CommandResult]:
+    def run(args: argparse.Namespace) -> CommandResult:
         from scarapid.zhang import config, study
 
         cfg = config.load(args.config, _overrides(args))
@@ -61,7 +76,7 @@ def _runner(which):
     return run
 
 
-def _preset_value(name: str):
+def _preset_value(name: str) -> Callable[[], str]:
     """The text of the shipped preset's value of option ``name`` (read when the help is shown)."""
 
     def text() -> str:
@@ -71,16 +86,16 @@ def _preset_value(name: str):
         value = preset()[section].get(key)
         if value is None:
             return "not set"
-        fmt = lambda v: f"{v:g}" if isinstance(v, float) else str(v)  # noqa: E731
+        fmt: Callable[[object], str] = lambda v: f"{v:g}" if isinstance(v, float) else str(v)  # noqa: E731
         return " ".join(map(fmt, value)) if isinstance(value, list) else fmt(value)
 
     return text
 
 
-def _add_option(p, name: str) -> None:
+def _add_option(p: argparse.ArgumentParser, name: str) -> None:
     from scarapid.simulate import METHODS
 
-    spec = {
+    specs: dict[str, dict[str, Any]] = {  # keyword arguments of add_argument
         "start": dict(nargs=2, type=float, metavar=("X", "Y"), help="path start (x, y), m"),
         "end": dict(nargs=2, type=float, metavar=("X", "Y"), help="path end (x, y), m"),
         "t_f": dict(flag="--t-f", type=float, metavar="S", help="move time t_f, s"),
@@ -95,13 +110,14 @@ def _add_option(p, name: str) -> None:
         "m3": dict(type=float, metavar="KG", help="tip mass m3, kg"),
         "N": dict(type=int, help="evaluation points N of J = (1/2N) sum e'e"),
         "threads": dict(type=int, help="threads of the batch simulations"),
-    }[name]
+    }
+    spec = specs[name]
     flag = spec.pop("flag", f"--{name}")
     action = p.add_argument(flag, dest=name, **spec)
-    action.default_from = _preset_value(name)
+    cast("_LazyDefault", action).default_from = _preset_value(name)
 
 
-def register(subparsers, common) -> None:
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser], common: argparse.ArgumentParser) -> None:
     """Add ``zhang`` with its four commands.
 
     Parameters

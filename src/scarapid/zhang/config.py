@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import copy
 import functools
+import os
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
 
 from scarapid import config as C
+from scarapid._typing import JSONDict
 from scarapid.config import Pair, at_least, key, nonnegative, positive
 from scarapid.errors import ParameterError, ScarapidError
 from scarapid.scenario import Scenario, load_scenario
@@ -155,10 +157,10 @@ SECTIONS = {
 
 
 @functools.cache
-def _preset() -> dict:
+def _preset() -> JSONDict:
     """The defaults of every section as a nested dict (the scenario preset and ``preset.toml``)."""
     sc = load_scenario(PRESET).to_mapping()  # every key, defaults included
-    cfg: dict = {s: {} for s in SECTIONS}
+    cfg: JSONDict = {s: {} for s in SECTIONS}
     for (zs, zk), (ss, sk) in TO_SCENARIO.items():
         if sk in sc.get(ss, {}):
             cfg[zs][zk] = copy.deepcopy(sc[ss][sk])
@@ -167,12 +169,12 @@ def _preset() -> dict:
     return cfg
 
 
-def preset() -> dict:
+def preset() -> JSONDict:
     """The defaults of every section as a nested dict (the scenario preset and ``preset.toml``)."""
     return copy.deepcopy(_preset())
 
 
-def _validate(cfg: dict, source: str) -> dict:
+def _validate(cfg: JSONDict, source: str) -> JSONDict:
     unknown = [s for s in cfg if s not in SECTIONS]
     if unknown:
         raise ParameterError(f"{source}: unknown config section [{unknown[0]}]; valid: {', '.join(SECTIONS)}")
@@ -184,7 +186,7 @@ def _validate(cfg: dict, source: str) -> dict:
     return cfg
 
 
-def merge(base: dict, override: dict, source: str) -> dict:
+def merge(base: JSONDict, override: JSONDict, source: str) -> JSONDict:
     """``base`` updated with ``override`` ({section: {key: value}}); every key must be a declared one.
 
     Parameters
@@ -210,7 +212,7 @@ def merge(base: dict, override: dict, source: str) -> dict:
     return _validate(out, source)
 
 
-def load(path=None, overrides: dict | None = None) -> dict:
+def load(path: str | os.PathLike[str] | None = None, overrides: JSONDict | None = None) -> JSONDict:
     """Defaults, then the TOML file at ``path``, then ``overrides`` ({section: {key: value}})."""
     cfg = _validate(preset(), "preset")
     if path is not None:
@@ -220,7 +222,7 @@ def load(path=None, overrides: dict | None = None) -> dict:
     return cfg
 
 
-def parse_assignment(text: str) -> dict:
+def parse_assignment(text: str) -> JSONDict:
     """``"section.key=value"`` (value in TOML syntax) -> {section: {key: value}}.
 
     Parameters
@@ -235,16 +237,16 @@ def parse_assignment(text: str) -> dict:
     return {section: {name: value}}
 
 
-def deep_update(a: dict, b: dict) -> dict:
+def deep_update(a: JSONDict, b: JSONDict) -> JSONDict:
     """``a`` with the sections of ``b`` merged in (in place)."""
     for s, body in b.items():
         a.setdefault(s, {}).update(body)
     return a
 
 
-def scenario_document(cfg: dict) -> dict:
+def scenario_document(cfg: JSONDict) -> JSONDict:
     """The scenario (a TOML-shaped mapping) that ``cfg`` describes."""
-    doc = {
+    doc: dict[str, JSONDict] = {
         "arm": {"model": "zhang"},
         "reference": {"kind": "lspb"},
         "controller": {"kind": "drive_pid"},
@@ -259,7 +261,7 @@ def scenario_document(cfg: dict) -> dict:
     return doc
 
 
-def scenario(cfg: dict) -> Scenario:
+def scenario(cfg: JSONDict) -> Scenario:
     """The validated :class:`~scarapid.Scenario` of ``cfg`` (errors name the zhang keys)."""
     from scarapid.zhang import drive as DR
 

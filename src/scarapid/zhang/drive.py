@@ -8,15 +8,26 @@ roots of J s^3 + (B + K_D) s^2 + K_P s + K_I at -p and -zeta omega_n +- j omega_
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from scarapid import _validate as V
 from scarapid._optional import require
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import DesignError, ParameterError
 
+if TYPE_CHECKING:
+    import control as ct
+    from matplotlib.figure import Figure
 
-def _pair(value, name: str, *, positive: bool = True) -> np.ndarray:
+    from scarapid.model import Arm
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.components import DrivePid
+
+
+def _pair(value: ArrayLike, name: str, *, positive: bool = True) -> FloatArray:
     arr = V.real_array(value, name).reshape(-1)
     if arr.shape == (1,):
         arr = np.repeat(arr, 2)
@@ -34,12 +45,12 @@ class Gains:
     K_P in N*m/rad, K_I in N*m/(rad*s), K_D in N*m*s/rad.
     """
 
-    KP: np.ndarray
-    KI: np.ndarray
-    KD: np.ndarray
+    KP: FloatArray
+    KI: FloatArray
+    KD: FloatArray
 
     @classmethod
-    def of(cls, KP, KI, KD) -> Gains:
+    def of(cls, KP: ArrayLike, KI: ArrayLike, KD: ArrayLike) -> Gains:
         """Validated gains (every entry finite and > 0).
 
         Parameters
@@ -53,7 +64,7 @@ class Gains:
         """
         return cls(_pair(KP, "K_P [N*m/rad]"), _pair(KI, "K_I [N*m/(rad*s)]"), _pair(KD, "K_D [N*m*s/rad]"))
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: the gains per joint (K_P N*m/rad, K_I N*m/(rad*s), K_D N*m*s/rad)."""
         return {"KP": self.KP.tolist(), "KI": self.KI.tolist(), "KD": self.KD.tolist()}
 
@@ -62,12 +73,12 @@ class Gains:
 class PoleDesign:
     """Design poles per joint: -p and the pair (zeta, omega_n)."""
 
-    p: np.ndarray
-    zeta: np.ndarray
-    omega_n: np.ndarray
+    p: FloatArray
+    zeta: FloatArray
+    omega_n: FloatArray
 
     @classmethod
-    def of(cls, p, zeta, omega_n) -> PoleDesign:
+    def of(cls, p: ArrayLike, zeta: ArrayLike, omega_n: ArrayLike) -> PoleDesign:
         """Validated design poles (every entry finite and > 0).
 
         Parameters
@@ -81,7 +92,7 @@ class PoleDesign:
         """
         return cls(_pair(p, "p [1/s]"), _pair(zeta, "zeta"), _pair(omega_n, "omega_n [rad/s]"))
 
-    def poles(self, k: int) -> np.ndarray:
+    def poles(self, k: int) -> npt.NDArray[np.complex128]:
         """The three closed-loop poles of joint ``k``, 1/s.
 
         Parameters
@@ -93,12 +104,12 @@ class PoleDesign:
         pair = -z * w + 1j * w * np.sqrt(complex(1 - z * z))
         return np.array([-self.p[k], pair, np.conj(pair)])
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: p (1/s), zeta and omega_n (rad/s) per joint."""
         return {"p": self.p.tolist(), "zeta": self.zeta.tolist(), "omega_n": self.omega_n.tolist()}
 
 
-def design_gains(J_eff, B_eff, design: PoleDesign) -> Gains:
+def design_gains(J_eff: ArrayLike, B_eff: ArrayLike, design: PoleDesign) -> Gains:
     """PID gains of the pole placement of Eq. 29.
 
     K_P = (w^2 + 2 z w p) J, K_I = w^2 p J, K_D = (2 z w + p) J - B.
@@ -127,7 +138,7 @@ def design_gains(J_eff, B_eff, design: PoleDesign) -> Gains:
     return Gains(*pole_placement(J, B, design.p, design.zeta, design.omega_n))
 
 
-def characteristic(J_eff, B_eff, gains: Gains, k: int) -> np.ndarray:
+def characteristic(J_eff: ArrayLike, B_eff: ArrayLike, gains: Gains, k: int) -> FloatArray:
     """Characteristic polynomial coefficients of joint k (0-based).
 
     J s^3 + (B + K_D) s^2 + K_P s + K_I, highest power first.
@@ -145,7 +156,7 @@ def characteristic(J_eff, B_eff, gains: Gains, k: int) -> np.ndarray:
     return np.array([J[k], B[k] + gains.KD[k], gains.KP[k], gains.KI[k]])
 
 
-def back_out_poles(J_eff, B_eff, gains: Gains) -> PoleDesign:
+def back_out_poles(J_eff: ArrayLike, B_eff: ArrayLike, gains: Gains) -> PoleDesign:
     """Design poles (p, zeta, omega_n) that give ``gains`` on a drive.
 
     The roots of each joint's characteristic polynomial: the real one is -p,
@@ -162,7 +173,9 @@ def back_out_poles(J_eff, B_eff, gains: Gains) -> PoleDesign:
     -------
     PoleDesign
     """
-    p, z, w = [], [], []
+    p: list[float] = []
+    z: list[float] = []
+    w: list[float] = []
     for k in range(2):
         roots = np.roots(characteristic(J_eff, B_eff, gains, k))
         real = roots[np.abs(roots.imag) <= 1e-9 * np.abs(roots)]
@@ -185,7 +198,7 @@ def back_out_poles(J_eff, B_eff, gains: Gains) -> PoleDesign:
     return PoleDesign(np.array(p), np.array(z), np.array(w))
 
 
-def back_out_drive(gains: Gains, design: PoleDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def back_out_drive(gains: Gains, design: PoleDesign) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Drive (J_eff, B_eff) that Eq. 29 needs for gains and poles.
 
     J_eff follows from K_I (w^2 p J) and again from K_P ((w^2 + 2 z w p) J); the
@@ -210,9 +223,9 @@ class Drive:
 
     J_m: float
     r: float
-    B_eff: np.ndarray
+    B_eff: FloatArray
 
-    def J_eff(self, D_diag) -> np.ndarray:
+    def J_eff(self, D_diag: ArrayLike) -> FloatArray:
         """Effective inertia J_eff,k = J_m + r^2 D_kk, kg*m^2.
 
         Parameters
@@ -220,14 +233,15 @@ class Drive:
         D_diag : array_like
             Mass-matrix diagonal D_kk, kg*m^2.
         """
-        return self.J_m + self.r**2 * np.asarray(D_diag, dtype=float)
+        J: FloatArray = self.J_m + self.r**2 * np.asarray(D_diag, dtype=float)
+        return J
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> JSONDict:
         """JSON-safe: J_m (kg*m^2), the gear ratio r and B_eff per joint (N*m*s/rad)."""
         return {"J_m_kg_m2": float(self.J_m), "r": float(self.r), "B_eff_Nm_s_rad": np.asarray(self.B_eff).tolist()}
 
 
-def mass_diagonal(arm) -> np.ndarray:
+def mass_diagonal(arm: Arm) -> FloatArray:
     """Mass-matrix diagonal D_kk in absolute angles, kg*m^2.
 
     Constant for this arm; read from the compiled mass matrix at one pose.
@@ -236,12 +250,12 @@ def mass_diagonal(arm) -> np.ndarray:
     return np.array([M[0, 0], M[1, 1]])
 
 
-def check_drive(J_eff, B_eff) -> tuple[np.ndarray, np.ndarray]:
+def check_drive(J_eff: ArrayLike, B_eff: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """J_eff (kg*m^2) and B_eff (N*m*s/rad) per joint, each > 0 on both joints."""
     return _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
 
 
-def solve_drive(J_eff, B_eff, arm) -> Drive:
+def solve_drive(J_eff: ArrayLike, B_eff: ArrayLike, arm: Arm) -> Drive:
     """Motor inertia J_m and gear ratio r from both joints' J_eff.
 
     Solves J_eff,k = J_m + r^2 D_kk for k = 1, 2 (the same motor on both).
@@ -271,7 +285,7 @@ def solve_drive(J_eff, B_eff, arm) -> Drive:
     return Drive(Jm, r, B)
 
 
-def drive_of(sc) -> Drive:
+def drive_of(sc: Scenario) -> Drive:
     """The drive (J_m, r, B_eff) of a scenario with the drive-level PID.
 
     Parameters
@@ -279,11 +293,12 @@ def drive_of(sc) -> Drive:
     sc : Scenario
         A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
     """
-    J_m, r = sc.controller.motor(sc)
-    return Drive(J_m, r, np.array(sc.controller.motor_damping_Nm_s_rad) + r**2 * sc.joint_damping())
+    controller = cast("DrivePid", sc.controller)  # a drive-level PID scenario
+    J_m, r = controller.motor(sc)
+    return Drive(J_m, r, np.array(controller.motor_damping_Nm_s_rad) + r**2 * sc.joint_damping())
 
 
-def gains_of(sc) -> Gains:
+def gains_of(sc: Scenario) -> Gains:
     """The PID gains of a scenario with the drive-level PID.
 
     Parameters
@@ -291,10 +306,10 @@ def gains_of(sc) -> Gains:
     sc : Scenario
         A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
     """
-    return Gains(*sc.controller.gains(sc))
+    return Gains(*cast("DrivePid", sc.controller).gains(sc))
 
 
-def J_eff_of(sc) -> np.ndarray:
+def J_eff_of(sc: Scenario) -> FloatArray:
     """J_eff,k = J_m + r^2 D_kk at the scenario's own tip mass, kg*m^2.
 
     Parameters
@@ -306,7 +321,9 @@ def J_eff_of(sc) -> np.ndarray:
 
 
 # ---- python-control views (Eq. 27 corrected) --------------------------------
-def transfer_functions(J_eff, B_eff, gains: Gains, r: float, k: int):
+def transfer_functions(
+    J_eff: ArrayLike, B_eff: ArrayLike, gains: Gains, r: float, k: int
+) -> tuple[ct.TransferFunction, ct.TransferFunction]:
     """Joint k closed loop (Eq. 27 corrected) as transfer functions.
 
     Returns (reference -> angle, disturbance -> angle), each a
@@ -337,7 +354,7 @@ def transfer_functions(J_eff, B_eff, gains: Gains, r: float, k: int):
     return ref, dist
 
 
-def loop_transfer(J_eff, B_eff, gains: Gains, k: int):
+def loop_transfer(J_eff: ArrayLike, B_eff: ArrayLike, gains: Gains, k: int) -> ct.TransferFunction:
     """Open loop of the root locus (Fig. 9) for joint k.
 
     C(s) G(s) = (K_D s^2 + K_P s + K_I) / (s^2 (J s + B)), from the motor-side
@@ -360,7 +377,7 @@ def loop_transfer(J_eff, B_eff, gains: Gains, k: int):
                       outputs=f"theta_m_{j}", name=f"joint{j}_loop")  # fmt: skip
 
 
-def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
+def joint_report(J_eff: ArrayLike, B_eff: ArrayLike, gains: Gains, r: float) -> list[JSONDict]:
     """Poles, zeros and step metrics of each joint's closed loop.
 
     Step metrics are ``control.step_info`` with a 2 % settling band.
@@ -378,7 +395,7 @@ def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
     """
     control = require("control")
 
-    out = []
+    out: list[JSONDict] = []
     for k in range(2):
         ref, _ = transfer_functions(J_eff, B_eff, gains, r, k)
         info = control.step_info(ref, SettlingTimeThreshold=0.02)
@@ -395,7 +412,7 @@ def joint_report(J_eff, B_eff, gains: Gains, r: float) -> list[dict]:
     return out
 
 
-def root_locus_figure(J_eff, B_eff, gains: Gains):
+def root_locus_figure(J_eff: ArrayLike, B_eff: ArrayLike, gains: Gains) -> Figure:
     """Root-locus figure of both joints (Fig. 9); returns the figure.
 
     The locus runs over a gain factor on the PID; factor 1 is marked.

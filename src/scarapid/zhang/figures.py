@@ -2,10 +2,22 @@
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
+from scarapid._typing import BoolArray, FloatArray, JSONDict
 
-def _plt():
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.components import DrivePid, Requirement
+    from scarapid.scenario.results import ScenarioResult
+
+
+def _plt() -> ModuleType:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -14,17 +26,17 @@ def _plt():
     return plt
 
 
-def tracking(run) -> dict:
+def tracking(run: ScenarioResult) -> dict[str, Figure]:
     """Path in the plane, error vs time, joint angles and drive torques, x(t) (Fig. 10-11).
 
     ``run`` is the :class:`~scarapid.ScenarioResult` of a drive-level PID scenario;
     returns {file stem suffix: figure}.
     """
     plt = _plt()
-    P, actual, e_mm = run.tip_ref, run.tip, 1e3 * run.tip_error
-    req = run.scenario.requirement
-    cl = run.scenario.controller
-    figs = {}
+    P, actual, e_mm = run.tip_ref, run.tip, 1e3 * cast("FloatArray", run.tip_error)  # a Cartesian move
+    req = cast("Scenario", run.scenario).requirement  # a run with signals has its scenario
+    cl = cast("DrivePid", cast("Scenario", run.scenario).controller)
+    figs: dict[str, Figure] = {}
 
     fig, ax = plt.subplots(figsize=(6.5, 4.5), layout="constrained")
     ax.plot(1e3 * P[:, 0], 1e3 * P[:, 1], "k--", label="planned")
@@ -44,7 +56,7 @@ def tracking(run) -> dict:
         ax.axhline(req.e_tf_max_mm, color="r", ls=":", label=f"{req.e_tf_max_mm:g} mm requirement at t_f")
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("position error [mm]")
-    ax.set_title(f"tracking error ({run.scenario.simulation.method}, formulation {cl.formulation})")
+    ax.set_title(f"tracking error ({cast('Scenario', run.scenario).simulation.method}, formulation {cl.formulation})")
     ax.grid(True, alpha=0.3)
     ax.legend()
     figs["error"] = fig
@@ -74,7 +86,7 @@ def tracking(run) -> dict:
     return figs
 
 
-def load_study(scan: dict, crit: dict, requirement):
+def load_study(scan: dict[str, FloatArray | BoolArray], crit: JSONDict, requirement: Requirement) -> Figure:
     """Settling time and largest eigenvalue real part vs m3, with J on a second panel; returns the figure.
 
     Parameters
@@ -113,4 +125,4 @@ def load_study(scan: dict, crit: dict, requirement):
     ax.set_ylabel("J [mm^2] and |e(t_f)| [mm]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    return fig
+    return cast("Figure", fig)  # plt.subplots, through the untyped module handle of _plt()

@@ -14,14 +14,20 @@ Three estimates of the critical m3, all on a scenario with the drive-level PID:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, cast
+
 import numpy as np
 from scipy.optimize import brentq
 
 from scarapid import _progress
 from scarapid._optional import require
+from scarapid._typing import BoolArray, FloatArray
 from scarapid.errors import ParameterError
 from scarapid.scenario import Scenario, linear, run_batch
 from scarapid.zhang.drive import J_eff_of, drive_of, gains_of, mass_diagonal, transfer_functions
+
+if TYPE_CHECKING:
+    from scarapid.scenario.components import Lspb
 
 #: joint error (rad) still present at the end of the hold that counts as lost tracking
 LOST_RAD = 0.1
@@ -40,7 +46,7 @@ def with_m3(sc: Scenario, m3: float) -> Scenario:
     return sc.with_({"payload.mass_kg": float(m3)})
 
 
-def mass_diagonal_law(sc: Scenario) -> tuple[np.ndarray, np.ndarray]:
+def mass_diagonal_law(sc: Scenario) -> tuple[FloatArray, FloatArray]:
     """D_kk(m3) = D0_k + m3 * slope_k from the compiled mass matrix.
 
     Parameters
@@ -53,7 +59,7 @@ def mass_diagonal_law(sc: Scenario) -> tuple[np.ndarray, np.ndarray]:
     return D0, D1 - D0
 
 
-def routh_critical_m3(sc: Scenario) -> np.ndarray:
+def routh_critical_m3(sc: Scenario) -> FloatArray:
     """Per joint, the critical m3 (kg) from Routh.
 
     The m3 at which J_eff,k(m3) reaches (B + K_D) K_P / K_I (inf if never).
@@ -71,7 +77,7 @@ def routh_critical_m3(sc: Scenario) -> np.ndarray:
     return np.where(slope > 0, m, np.inf)
 
 
-def path_samples(sc: Scenario, n: int) -> np.ndarray:
+def path_samples(sc: Scenario, n: int) -> FloatArray:
     """n times spread over the move [0, t_f], s.
 
     Parameters
@@ -79,7 +85,7 @@ def path_samples(sc: Scenario, n: int) -> np.ndarray:
     sc : Scenario
         A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
     """
-    return np.linspace(0.0, sc.reference.t_f_s, n)
+    return np.linspace(0.0, cast("Lspb", sc.reference).t_f_s, n)  # a Cartesian move
 
 
 def rest_time(sc: Scenario) -> float:
@@ -90,10 +96,10 @@ def rest_time(sc: Scenario) -> float:
     sc : Scenario
         A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
     """
-    return sc.reference.t_f_s + 1.0
+    return cast("Lspb", sc.reference).t_f_s + 1.0  # a Cartesian move
 
 
-def reference_state(sc: Scenario, t: np.ndarray) -> np.ndarray:
+def reference_state(sc: Scenario, t: FloatArray) -> FloatArray:
     """States (q_d, q_d_dot, z*) of exact tracking at times t.
 
     z* is the integral state whose torque K_I z* makes the loop follow the
@@ -109,7 +115,7 @@ def reference_state(sc: Scenario, t: np.ndarray) -> np.ndarray:
     return linear.tracking_state(sc, t)
 
 
-def max_real_eig(sc: Scenario, m3: float, t: np.ndarray) -> np.ndarray:
+def max_real_eig(sc: Scenario, m3: float, t: FloatArray) -> FloatArray:
     """Largest eigenvalue real part of (I) along exact tracking, 1/s.
 
     The coupled closed-loop linearisation of :mod:`scarapid.scenario.linear`
@@ -125,10 +131,11 @@ def max_real_eig(sc: Scenario, m3: float, t: np.ndarray) -> np.ndarray:
         Times along the reference, s.
     """
     A, _ = linear.jacobians(with_m3(sc, m3), t, inputs=False)
-    return np.max(np.linalg.eigvals(A).real, axis=1)
+    sigma: FloatArray = np.max(np.linalg.eigvals(A).real, axis=1)
+    return sigma
 
 
-def linear_critical_m3(sc: Scenario, t: np.ndarray, m3_max: float, n_grid: int = 61) -> np.ndarray:
+def linear_critical_m3(sc: Scenario, t: FloatArray, m3_max: float, n_grid: int = 61) -> FloatArray:
     """Per sample time, the critical m3 (kg) of the linearisation.
 
     The smallest m3 in [0, m3_max] where the largest eigenvalue real part
@@ -166,13 +173,15 @@ def linear_critical_m3(sc: Scenario, t: np.ndarray, m3_max: float, n_grid: int =
 
 def _held(sc: Scenario, hold: float) -> Scenario:
     """The scenario held at the end point for ``hold`` s after the move, adaptive (a stability test)."""
-    T = sc.reference.t_f_s + hold
+    T = cast("Lspb", sc.reference).t_f_s + hold  # a Cartesian move
     # fine output: the peak of a sampled oscillation is low by about (omega dt)^2/8
     changes = {"method": "dopri5", "rtol": 1e-9, "atol": 1e-12, "t_end": T, "output_dt": 1 / 2000}
     return sc.with_(simulation={**changes, "divergence_bound": 1e3})
 
 
-def nonlinear_unstable(sc: Scenario, m3: np.ndarray, hold: float, n_threads: int = 1, window: float = 2.0):
+def nonlinear_unstable(
+    sc: Scenario, m3: FloatArray, hold: float, n_threads: int = 1, window: float = 2.0
+) -> BoolArray:
     """True where the loop with tip mass m3 is unstable (nonlinear run).
 
     Parameters
@@ -204,7 +213,9 @@ def nonlinear_unstable(sc: Scenario, m3: np.ndarray, hold: float, n_threads: int
     return unstable
 
 
-def nonlinear_critical_m3(sc: Scenario, m3_max: float, hold: float, tol: float, n_threads: int = 1, per_round: int = 6):
+def nonlinear_critical_m3(
+    sc: Scenario, m3_max: float, hold: float, tol: float, n_threads: int = 1, per_round: int = 6
+) -> dict[str, float | None]:
     """Bracket [stable, unstable] of the critical m3 (kg), nonlinear.
 
     Parameters
@@ -246,7 +257,9 @@ def nonlinear_critical_m3(sc: Scenario, m3_max: float, hold: float, tol: float, 
     return {"stable_kg": float(lo), "unstable_kg": float(hi), "n_sims": n}
 
 
-def scan(sc: Scenario, m3: np.ndarray, t_samples: np.ndarray, n_threads: int = 1) -> dict:
+def scan(
+    sc: Scenario, m3: FloatArray, t_samples: FloatArray, n_threads: int = 1
+) -> dict[str, FloatArray | BoolArray]:
     """Settling time, J, |e(t_f)| and sigma_max versus m3.
 
     Settling times are the per-joint linear models'; J and |e(t_f)| come from
@@ -279,7 +292,9 @@ def scan(sc: Scenario, m3: np.ndarray, t_samples: np.ndarray, n_threads: int = 1
     return {"m3_kg": m3, "settling_s": settle, "sigma_max": sigma, **m, "ok": res.ok}
 
 
-def study(sc: Scenario, *, m3_max: float, n_m3: int, n_path_samples: int, hold: float, tol: float, n_threads: int = 1):
+def study(
+    sc: Scenario, *, m3_max: float, n_m3: int, n_path_samples: int, hold: float, tol: float, n_threads: int = 1
+) -> dict[str, Any]:
     """Everything the load study reports.
 
     Parameters
@@ -301,7 +316,7 @@ def study(sc: Scenario, *, m3_max: float, n_m3: int, n_path_samples: int, hold: 
     """
     t_s = path_samples(sc, n_path_samples)
     with _progress.bar(3, "load study", unit="part") as pb:
-        out = {"routh": routh_critical_m3(sc), "t_samples": t_s}
+        out: dict[str, Any] = {"routh": routh_critical_m3(sc), "t_samples": t_s}  # arrays, a float and dicts
         pb.set_postfix_str("coupled linearisation")
         out["linear_per_sample"] = linear_critical_m3(sc, t_s, m3_max)
         out["linear_at_rest"] = float(linear_critical_m3(sc, np.array([rest_time(sc)]), m3_max)[0])

@@ -7,29 +7,43 @@ result's files are written by the caller, all or nothing.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
-from scarapid._io import CommandResult, figure_writer, json_writer, jsonable
+from scarapid._io import CommandResult, Writer, figure_writer, json_writer, jsonable
+from scarapid._typing import JSONDict
 from scarapid.zhang import config as C
 from scarapid.zhang import drive as DR
 from scarapid.zhang import load_study as LS
 from scarapid.zhang import paper
 from scarapid.zhang import tune as TU
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-def _figures(draw_all, prefix: str) -> dict:
+    from scarapid.scenario import Scenario
+    from scarapid.scenario.components import DrivePid, Lspb
+    from scarapid.scenario.results import ScenarioResult
+
+
+def _figures(draw_all: Callable[[], dict[str, Figure]], prefix: str) -> dict[str, Writer]:
     """Writers of several figures drawn together (once) by ``draw_all() -> {suffix: figure}``."""
     drawn = functools.cache(draw_all)
-    return {f"{prefix}_{k}.png": figure_writer(lambda k=k: drawn()[k]) for k in ("path", "error", "joints", "x")}
+
+    def writer(k: str) -> Writer:
+        return figure_writer(lambda: drawn()[k])
+
+    return {f"{prefix}_{k}.png": writer(k) for k in ("path", "error", "joints", "x")}
 
 
-def _drive_summary(sc) -> dict:
+def _drive_summary(sc: Scenario) -> JSONDict:
     dr = DR.drive_of(sc)
     return {"J_eff_kg_m2": DR.J_eff_of(sc), "B_eff": dr.B_eff, "J_m_kg_m2": dr.J_m, "r": dr.r}
 
 
-def design(cfg: dict) -> CommandResult:
+def design(cfg: JSONDict) -> CommandResult:
     """Eq. 29 gains from the design poles, compared with the appendix; back-out; transfer functions.
 
     Parameters
@@ -85,13 +99,13 @@ def design(cfg: dict) -> CommandResult:
     return CommandResult(data, "\n".join(lines), files)
 
 
-def run_summary(run) -> dict:
+def run_summary(run: ScenarioResult) -> JSONDict:
     """The JSON payload of ``scarapid zhang simulate`` for a drive-level PID run."""
-    sc = run.scenario
+    sc = cast("Scenario", run.scenario)  # a run with signals has its scenario
     req = sc.requirement
     m = run.metrics
     opts = sc.simulation
-    return jsonable(
+    summary: JSONDict = jsonable(
         {
             "gains": DR.gains_of(sc).to_dict(),
             "e_tf_mm": m["e_tf_mm"],
@@ -100,19 +114,20 @@ def run_summary(run) -> dict:
             "requirement_met": m["requirement"],
             "requirement": {"e_tf_max_mm": req.e_tf_max_mm, "J_max_mm2": req.J_max_mm2, "N": req.J_samples},
             "paper": paper.RESULTS,
-            "formulation": sc.controller.formulation,
+            "formulation": cast("DrivePid", sc.controller).formulation,
             "method": opts.method,
             "dt_s": opts.dt if opts.options().fixed_step else None,
             "convention": sc.arm.convention,
             "m3_kg": sc.payload.law(sc)[0],
             **_drive_summary(sc),
-            "path": sc.reference.path().to_dict(),
+            "path": cast("Lspb", sc.reference).path().to_dict(),
             "stats": run.stats,
         }
     )
+    return summary
 
 
-def simulate_cmd(cfg: dict) -> CommandResult:
+def simulate_cmd(cfg: JSONDict) -> CommandResult:
     """The coupled closed loop simulated and evaluated against the requirement.
 
     Parameters
@@ -138,7 +153,7 @@ def simulate_cmd(cfg: dict) -> CommandResult:
                                       "zhang_simulate.json": json_writer(data)})  # fmt: skip
 
 
-def load_study_cmd(cfg: dict, n_threads: int | None = None) -> CommandResult:
+def load_study_cmd(cfg: JSONDict, n_threads: int | None = None) -> CommandResult:
     """The critical tip mass from Routh, the coupled linearisation and nonlinear bisection.
 
     Parameters
@@ -186,13 +201,13 @@ def load_study_cmd(cfg: dict, n_threads: int | None = None) -> CommandResult:
     return CommandResult(data, text, files)
 
 
-def bounds_from(cfg: dict) -> TU.Bounds:
+def bounds_from(cfg: JSONDict) -> TU.Bounds:
     """The tuner's search box from ``cfg["tuner"]``."""
     tc = cfg["tuner"]
     return TU.Bounds(tuple(tc["p"]), tuple(tc["zeta"]), tuple(tc["omega_n"]), tc["KP_max"], tc["KI_max"], tc["KD_max"])
 
 
-def tune_cmd(cfg: dict) -> CommandResult:
+def tune_cmd(cfg: JSONDict) -> CommandResult:
     """The (p, zeta, omega_n) search with the compiled batch in the loop.
 
     Parameters

@@ -12,14 +12,19 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 from scipy.optimize import differential_evolution
 
 from scarapid import _progress
+from scarapid._typing import FloatArray, JSONDict
 from scarapid.errors import DesignError, ParameterError
 from scarapid.scenario import Scenario, run_batch
 from scarapid.zhang.drive import Gains, J_eff_of, PoleDesign, drive_of
+
+if TYPE_CHECKING:
+    from scipy.optimize import OptimizeResult
 
 _NAMES = ("p", "zeta", "omega_n")
 
@@ -35,7 +40,7 @@ class Bounds:
     KI_max: float
     KD_max: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for n in _NAMES:
             lo, hi = getattr(self, n)
             if not (0 < lo < hi):
@@ -49,7 +54,7 @@ class Bounds:
         return [self.p, self.p, self.zeta, self.zeta, self.omega_n, self.omega_n]
 
 
-def gains_of(X: np.ndarray, J: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def gains_of(X: FloatArray, J: FloatArray, B: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Eq. 29 for design rows X = (p1, p2, zeta1, zeta2, w1, w2).
 
     Returns (KP, KI, KD), each of shape (S, 2).
@@ -65,7 +70,7 @@ def gains_of(X: np.ndarray, J: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, n
     return (w**2 + 2 * z * w * p) * J, w**2 * p * J, (2 * z * w + p) * J - B
 
 
-def margin(metrics: dict, sc: Scenario) -> float:
+def margin(metrics: JSONDict, sc: Scenario) -> float:
     """The smallest requirement margin min(1 - |e(t_f)|/e_max, 1 - J/J_max).
 
     Parameters
@@ -76,7 +81,33 @@ def margin(metrics: dict, sc: Scenario) -> float:
         The scenario.
     """
     req = sc.requirement
-    return min(1 - metrics["e_tf_mm"] / req.e_tf_max_mm, 1 - metrics["J_mm2"] / req.J_max_mm2)
+    m: float = min(1 - metrics["e_tf_mm"] / req.e_tf_max_mm, 1 - metrics["J_mm2"] / req.J_max_mm2)
+    return m
+
+
+class _Robustness(TypedDict):
+    m3_kg: list[float]
+    e_tf_mm: list[float]
+    J_mm2: list[float]
+    met: list[bool]
+    all_met: bool
+    worst_margin: float | None
+
+
+class _Tuned(TypedDict):
+    design: PoleDesign
+    gains: Gains
+    margin: float
+    metrics_ab4: dict[str, float]
+    verify_dopri5: JSONDict
+    robustness: _Robustness
+    n_sims: int
+    sim_time_s: float
+    wall_s: float
+    sims_per_s: float
+    sims_per_s_objective: float
+    n_generations: int
+    scenario: Scenario
 
 
 class _Objective:
@@ -90,7 +121,7 @@ class _Objective:
         self.sim_time = 0.0
         self.obj_time = 0.0
 
-    def margins(self, X: np.ndarray):
+    def margins(self, X: FloatArray) -> tuple[FloatArray, dict[str, FloatArray]]:
         KP, KI, KD = gains_of(X, self.J, self.B)
         b = self.bounds
         viol = (
@@ -113,7 +144,7 @@ class _Objective:
                 metrics[k][ok] = [r.metrics[k] if r.ok else np.nan for r in res]
         return score, metrics
 
-    def __call__(self, Xcols: np.ndarray) -> np.ndarray:
+    def __call__(self, Xcols: FloatArray) -> FloatArray:
         X = np.atleast_2d(Xcols.T) if Xcols.ndim == 2 else Xcols.reshape(1, -1)
         t0 = time.perf_counter()
         out = -self.margins(X)[0]
@@ -130,7 +161,7 @@ def tune(
     seed: int = 2026,
     n_threads: int = 1,
     robust_n: int = 21,
-) -> dict:
+) -> _Tuned:
     """Search the pole design for the largest requirement margin.
 
     Parameters
@@ -157,12 +188,12 @@ def tune(
     t0 = time.perf_counter()
     with _progress.bar(maxiter, "tuner", unit="generation") as pb:
 
-        def generation_done(intermediate_result) -> None:  # returns None: never stops the search
+        def generation_done(intermediate_result: OptimizeResult) -> None:  # returns None: never stops the search
             pb.update(1)
 
         res = differential_evolution(
-            obj,
-            bounds.box(),
+            obj,  # type: ignore[arg-type]  # scipy-stubs: func returns a scalar, not an array as with vectorized=True
+            bounds.box(),  # type: ignore[arg-type]  # scipy-stubs omit the documented sequence of (min, max) pairs
             vectorized=True,
             updating="deferred",
             seed=seed,
@@ -214,7 +245,7 @@ def with_gains(sc: Scenario, gains: Gains) -> Scenario:
                      "controller.KD": gains.KD.tolist()})  # fmt: skip
 
 
-def robustness(sc: Scenario, n: int, n_threads: int) -> dict:
+def robustness(sc: Scenario, n: int, n_threads: int) -> _Robustness:
     """Requirement over m3 in [0, 2 m3] with the gains fixed (AB4 at the scenario's step).
 
     Parameters
