@@ -57,9 +57,11 @@ grep -q "generated with CasADi" info.txt && grep -q "installed CasADi: none" inf
 "$work/user/bin/scarapid" info --json | "$work/user/bin/python" -c "import json, sys; d = json.load(sys.stdin); assert d['casadi_installed'] is None and d['casadi_matches'] is None, d"
 "$work/user/bin/scarapid" run --preset zhang --json > run.json
 "$work/user/bin/python" -c "import json; m = json.load(open('run.json'))['metrics']; assert m['e_tf_mm'] > 0 and m['J_mm2'] > 0; print(f\"wheel: scarapid run --preset zhang: |e(t_f)| = {m['e_tf_mm']:.4g} mm, J = {m['J_mm2']:.4g} mm^2\")"
-"$work/user/bin/scarapid" report --out "$work/results" 2> report.err > report.out
+"$work/user/bin/scarapid" report --out "$work/results" 2> report.err > report.out || { echo "wheel: scarapid report failed:" >&2; cat report.err report.out >&2; exit 1; }
 grep -q "scarapid: note: the LMI certificate of the Ngamsom section was skipped" report.err
+grep -q "scarapid: note: the continuum certificate of the Ngamsom section was skipped" report.err
 grep -q "LMI skipped (cvxpy and clarabel not installed" "$work/results/report.md"
+grep -q "| skipped (cvxpy and clarabel not installed" "$work/results/report.md"
 test -s "$work/results/metrics.json" && test -s "$work/results/zhang_error.png"
-echo "wheel: scarapid report --out wrote $(ls "$work/results" | wc -l) files; the LMI skipped with its note"
+echo "wheel: scarapid report --out wrote $(ls "$work/results" | wc -l) files; the LMI and the continuum certificate skipped with their notes"
 echo "wheel: all checks passed in $(( $(date +%s) - start )) s"

@@ -135,6 +135,20 @@ def test_certify_without_the_lmi_extra_skips_it_with_a_note():
     assert data["notes"] and data["floquet"]["stable"] is True
 
 
+def test_continuum_certificate_without_the_lmi_extra_is_skipped_with_a_note():
+    # its P comes from the SDP: without cvxpy the report's row says so instead of stopping the report
+    code = ("import sys, json; sys.modules['cvxpy'] = None\n"
+            "from scarapid.sections import ngamsom as S\n"
+            "m = {}; md = S._continuum_md(m); print(json.dumps({'md': md, 'metrics': m}))\n")  # fmt: skip
+    proc = run(stdin_code=code)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    md, metrics = out["md"], out["metrics"]
+    assert md.count("| skipped (cvxpy not installed; pip install 'scarapid[lmi]') | - | - | - |") == 2
+    assert metrics == {"notes": ["the continuum certificate of the Ngamsom section was skipped: "
+                                 "cvxpy not installed; pip install 'scarapid[lmi]'"]}  # fmt: skip
+
+
 def test_report_section_without_lmi_says_so():
     from scarapid.sections import ngamsom as S
 

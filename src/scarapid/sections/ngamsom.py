@@ -206,9 +206,7 @@ def _rigorous_md(metrics):
     """Guaranteed (outer) bounds beside the sampled ones, and the continuum certificate."""
     from scarapid.ngamsom import certify as C
     from scarapid.ngamsom import design as D
-    from scarapid.ngamsom import paper
     from scarapid.ngamsom.bounds import compute_bounds, default_mp_max, outer_bounds, rigorous_dict
-    from scarapid.ngamsom.continuum import certify_continuum
 
     lines = [
         "### Guaranteed bounds and a certificate for every t and every payload",
@@ -258,8 +256,18 @@ def _rigorous_md(metrics):
                 f"| {mp:.3f} kg | {name} | {dp.max_eig_Z:.4g} | {v['vertex_max_eig']:.4g} | "
                 f"{f['n_unstable']} of {f['n_corners']} (max Re {f['max_real_eig']:.4g} 1/s) |"
             )
-    lines += [
-        "",
+    lines += ["", _continuum_md(metrics)]
+    return "\n".join(lines)
+
+
+def _continuum_md(metrics):
+    """The continuum certificate of the printed K, or why it was skipped (its P comes from an SDP: cvxpy)."""
+    from scarapid.ngamsom import certify as C
+    from scarapid.ngamsom import paper
+    from scarapid.ngamsom.bounds import default_mp_max
+    from scarapid.ngamsom.continuum import certify_continuum
+
+    lines = [
         "Continuum certificate for "
         "the printed K: P from the SDP over the 48 sampled closed loops, then a rigorous check on every "
         "cell (Taylor-model polytopes, interval Cholesky), which trusts no solver tolerance.",
@@ -267,7 +275,14 @@ def _rigorous_md(metrics):
         "| m_p,max | certified | decay rate over the continuum | sampled-hull rate of the same SDP | cells |",
         "| --- | --- | --- | --- | --- |",
     ]
+    missing = C.lmi_skipped(True)  # the SDP that finds P needs the lmi extra, whatever --no-lmi says
+    if missing:
+        note = f"the continuum certificate of the Ngamsom section was skipped: {missing}"
+        metrics.setdefault("notes", []).append(note)
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
+        if missing:
+            lines.append(f"| {mp:.3f} kg | skipped ({missing}) | - | - | - |")
+            continue
         c = certify_continuum(paper.K, mp)
         d = c.to_dict()
         d["verification"].pop("P")
