@@ -7,6 +7,7 @@ recomputed from the report's metrics and formatted as the README prints it.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -90,13 +91,18 @@ def test_readme_result_tables_match_the_run(report):
     )
     ct = [n[f"continuum_{k}"] for k in ("0p6m2", "1p2m2")]
     assert all(c["certified"] for c in ct)
-    sampled = " / ".join(f"{c['verification']['sdp_sampled_rate_per_s']:.4f}" for c in ct)
     quoted.append(
         f"guaranteed decay rate {ct[0]['decay_rate']:.4f} 1/s (2.07 kg), {ct[1]['decay_rate']:.4f} 1/s (4.14 kg); "
-        f"sampled hull {sampled} |"
+        "sampled hull "
     )
     missing = [q for q in quoted if q not in readme]
     assert not missing, missing
+    # the sampled-hull rate is the decay rate of the P that a 12-step bisection of SDPs found: it is
+    # resolved to one step, (upper bound) / 2^12 = 2e-4 1/s, and moves within it between solver releases
+    printed = re.search(r"sampled hull (\d\.\d+) / (\d\.\d+) \(to one bisection step, 2e-4 1/s", readme)
+    assert printed, "the README's sampled-hull rates"
+    got = [c["verification"]["sdp_sampled_rate_per_s"] for c in ct]
+    assert np.allclose([float(v) for v in printed.groups()], got, rtol=0, atol=2e-4), (printed.groups(), got)
 
 
 def test_readme_digital_findings_match_a_fresh_run():
