@@ -275,7 +275,7 @@ def _rigorous_md(metrics: JSONDict) -> str:
     return "\n".join(lines)
 
 
-def _continuum_md(metrics):
+def _continuum_md(metrics: JSONDict) -> str:
     """The continuum certificate of the printed K, or why it was skipped (its P comes from an SDP: cvxpy)."""
     from scarapid.ngamsom import certify as C
     from scarapid.ngamsom import paper
