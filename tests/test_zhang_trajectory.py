@@ -109,3 +109,17 @@ def test_path_checks_name_time_and_point(start, end, match):
     arm = scarapid.model("zhang")
     with pytest.raises(TrajectoryError, match=match):
         Path.make(start, end, 1.0, t_b=1 / 3).check(arm)
+
+
+def test_singularity_check_uses_the_arms_angle_convention():
+    # Ngamsom's arm takes relative joint angles: q = (0.8, 0.8) rad is a bent elbow, not a stretched
+    # arm, so a path starting there is regular; a stretched pose is still refused in either convention
+    arm = scarapid.model("ngamsom")
+    assert arm.angles == "relative"
+    start, end = arm.fk([0.8, 0.8]), arm.fk([0.9, 0.7])
+    path = Path.make(start, end, 1.0, t_b=1 / 3, branch=-1)
+    path.check(arm)
+    np.testing.assert_allclose(arm.ik(start, branch=-1), [0.8, 0.8], atol=1e-12)
+    reach = arm.reach[1]
+    with pytest.raises(TrajectoryError, match="singular pose|beyond reach"):
+        Path.make((reach, 0.0), (0.3, 0.2), 1.0, t_b=1 / 3).check(arm)

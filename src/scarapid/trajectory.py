@@ -229,7 +229,8 @@ class Path:
                 kind = "starts" if t[i] == 0 else "ends" if t[i] == self.t_f else "leaves the workspace"
                 raise TrajectoryError(f"the path {kind} at t = {t[i]:.4f} s: {exc}") from None
         q = arm.ik(P, branch=self.branch)
-        sin_gap = np.nan_to_num(np.abs(np.sin(q[:, 1] - q[:, 0])), nan=0.0)
+        # the elbow angle in the arm's convention (beta2 - beta1 for absolute angles, q2 for relative ones)
+        sin_gap = np.nan_to_num(np.abs(np.sin(arm._relative_elbow(q))), nan=0.0)
         bad = np.flatnonzero(sin_gap < max(SINGULAR_TOL, 1e-9))
         # a point exactly on the outer or inner circle is stretched/folded: singular
         on_edge = np.flatnonzero((np.abs(rho - r_out) < 1e-9) | (np.abs(rho - r_in) < 1e-9))
