@@ -93,6 +93,14 @@ def test_correct_sign_certifies_no_point_of_the_printed_box():
     assert C.frozen_corners(BOX, paper.K, "correct")["no_certificate_possible"]
 
 
+def test_corner_matrices_take_a_nested_list_gain_and_check_its_shape():
+    # K is array_like, as documented: a list gives the same corners as the array
+    np.testing.assert_array_equal(C.corner_matrices(BOX, paper.K.tolist()), C.corner_matrices(BOX, paper.K))
+    assert C.frozen_corners(BOX, paper.K.tolist()) == C.frozen_corners(BOX, paper.K)
+    with pytest.raises(ParameterError, match=r"K must have shape \(2, 6\), got \(6, 2\)"):
+        C.frozen_corners(BOX, paper.K.T)
+
+
 def test_printed_minus_004_needs_the_reversed_sign_and_another_rho():
     d = D.design(3, 90, sign="paper")
     assert d.max_eig_Z < 0 and abs(d.max_eig_Z - paper.MAX_EIG_Z) > 0.5

@@ -33,17 +33,22 @@ from scarapid.ngamsom.error_dynamics import gain_params, linearization, params_f
 from scarapid.simulate import simulate
 
 
-def corner_matrices(bx: Box, K: FloatArray, sign: str = "correct") -> FloatArray:
+def corner_matrices(bx: Box, K: ArrayLike, sign: str = "correct") -> FloatArray:
     """(2^N, 6, 6) closed-loop corner matrices A - B K + sum_j l_j E_j.
 
     Parameters
     ----------
     bx : Box
         The uncertain model: nominal A, B and the bounded elements.
+    K : array_like, shape (2, 6)
+        PID gain, T_c = -K (int e, e, e_dot).
     sign : str
         Sign of E_j for the Delta B elements: "correct" (E_j = -e_i K_k) or "paper".
     """
     s = check_sign(sign)
+    K = np.asarray(K, dtype=float)
+    if K.shape != (2, 6):
+        raise ParameterError(f"K must have shape (2, 6), got {K.shape}")
     E = np.array(e_matrices(bx, K, s)) * bx.elems[:, 3, None, None]
     n = len(E)
     bits = (np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1
@@ -74,7 +79,7 @@ def vertex_test(bx: Box, d: DesignPoint) -> JSONDict:
     }
 
 
-def frozen_corners(bx: Box, K: FloatArray, sign: str = "correct") -> JSONDict:
+def frozen_corners(bx: Box, K: ArrayLike, sign: str = "correct") -> JSONDict:
     """Largest real part of the eigenvalues of every corner matrix.
 
     Parameters

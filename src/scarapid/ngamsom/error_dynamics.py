@@ -111,15 +111,15 @@ def error_accel_numpy(
 
     Parameters
     ----------
-    t : ndarray, shape (n,)
-        Times, s.
-    e : ndarray, shape (n, 2)
+    t : float
+        Time, s.
+    e : ndarray, shape (2,) or (n, 2)
         Tracking error, rad.
-    ed : ndarray, shape (n, 2)
+    ed : ndarray, shape (2,) or (n, 2)
         Its rate, rad/s.
-    tau : ndarray, shape (n, 2)
+    tau : ndarray, shape (2,) or (n, 2)
         Joint torque, N*m.
-    mp : ndarray, shape (n,)
+    mp : float
         Payload mass, kg.
     c_p : float
         Payload inertia factor c_p of I_p = c_p m_p, m^2 (default: the paper's 0.005).
