@@ -16,7 +16,7 @@ pip_install() { "$1" -m pip -q --disable-pip-version-check install "${@:2}" 2> "
 
 touch "$work/marker"
 $py -m venv "$work/tools"
-pip_install "$work/tools/bin/python" build auditwheel
+pip_install "$work/tools/bin/python" build auditwheel mypy
 "$work/tools/bin/python" -m build --outdir "$work/dist" "$src" > "$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 sdist=$(ls "$work"/dist/*.tar.gz)
 wheel=$(ls "$work"/dist/*.whl)
@@ -29,6 +29,7 @@ wheel, sdist = sys.argv[1:]
 names = zipfile.ZipFile(wheel).namelist()
 assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), "LICENSE missing from the wheel"
 assert "scarapid/MANIFEST.json" in names, "the manifest is missing from the wheel"
+assert "scarapid/py.typed" in names and "scarapid/_core.pyi" in names, "py.typed or the stub of _core is missing"
 meta = zipfile.ZipFile(wheel).read(next(n for n in names if n.endswith(".dist-info/METADATA"))).decode()
 requires = [line for line in meta.splitlines() if line.startswith("Requires-Dist:")]
 runtime = [r for r in requires if "extra ==" not in r]
@@ -57,6 +58,18 @@ grep -q "generated with CasADi" info.txt && grep -q "installed CasADi: none" inf
 "$work/user/bin/scarapid" info --json | "$work/user/bin/python" -c "import json, sys; d = json.load(sys.stdin); assert d['casadi_installed'] is None and d['casadi_matches'] is None, d"
 "$work/user/bin/scarapid" run --preset zhang --json > run.json
 "$work/user/bin/python" -c "import json; m = json.load(open('run.json'))['metrics']; assert m['e_tf_mm'] > 0 and m['J_mm2'] > 0; print(f\"wheel: scarapid run --preset zhang: |e(t_f)| = {m['e_tf_mm']:.4g} mm, J = {m['J_mm2']:.4g} mm^2\")"
+# a user's type checker sees the installed package's types (py.typed, _core.pyi), not Any
+cat > typed_use.py <<'PY'
+import scarapid
+
+arm = scarapid.model("zhang")
+reveal_type(arm.mass_matrix([0.1, 0.5]))
+reveal_type(scarapid.load_scenario({"arm": {"model": "zhang"}}).run().metrics)
+wrong: str = arm.simulate([0.0, 0.1], [0.0, 0.0, 0.0, 0.0]).t
+PY
+"$work/tools/bin/python" -m mypy --strict --no-incremental --python-executable "$work/user/bin/python" typed_use.py > mypy.txt 2>&1 && { echo "wheel: mypy accepted a wrong type" >&2; cat mypy.txt >&2; exit 1; }
+grep -q 'Revealed type is "numpy.ndarray\[.*numpy.dtype\[numpy.float64\]\]"' mypy.txt && grep -q 'typed_use.py:6: error: Incompatible types in assignment' mypy.txt && test "$(grep -c error: mypy.txt)" = 1 || { echo "wheel: mypy on a user's script did not see scarapid's types:" >&2; cat mypy.txt >&2; exit 1; }
+echo "wheel: mypy --strict on a user's script sees the installed types ($(grep -o 'Revealed type is "[^"]*"' mypy.txt | head -1 | cut -c18-))"
 "$work/user/bin/scarapid" report --out "$work/results" 2> report.err > report.out || { echo "wheel: scarapid report failed:" >&2; cat report.err report.out >&2; exit 1; }
 grep -q "scarapid: note: the LMI certificate of the Ngamsom section was skipped" report.err
 grep -q "scarapid: note: the continuum certificate of the Ngamsom section was skipped" report.err
