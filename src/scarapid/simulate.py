@@ -141,10 +141,9 @@ class SimOptions:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
-class _OptionKeywords(TypedDict, total=False):
-    """The options of :class:`SimOptions` given one by one (None: not given)."""
+class _IntegratorKeywords(TypedDict, total=False):
+    """The options of :class:`SimOptions` besides the method, given one by one (None: not given)."""
 
-    method: str | None
     dt: float | None
     rtol: float | None
     atol: float | None
@@ -152,6 +151,12 @@ class _OptionKeywords(TypedDict, total=False):
     hmax: float | None
     max_steps: int | None
     divergence_bound: float | None
+
+
+class _OptionKeywords(_IntegratorKeywords, total=False):
+    """The options of :class:`SimOptions` given one by one (None: not given)."""
+
+    method: str | None
 
 
 class _SimKeywords(_OptionKeywords, total=False):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, TypedDict, Unpack, cast
+from typing import TYPE_CHECKING, Unpack, cast
 
 import numpy as np
 
@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from scarapid._io import Writer
     from scarapid._typing import FloatArray, JSONDict
     from scarapid.model import Arm
-    from scarapid.simulate import SimulationResult
+    from scarapid.simulate import SimulationResult, _IntegratorKeywords
 
 TITLE = "Open-loop free response of the Adept 550 model"
 
@@ -25,20 +25,8 @@ QD0 = (1.0, -1.0)
 HORIZON = 2.0
 
 
-class _IntegratorOptions(TypedDict, total=False):
-    """Integrator options of :meth:`scarapid.Arm.simulate` besides the method (None: not given)."""
-
-    dt: float | None
-    rtol: float | None
-    atol: float | None
-    h0: float | None
-    hmax: float | None
-    max_steps: int | None
-    divergence_bound: float | None
-
-
 def free_response(
-    arm: Arm, method: str = "dopri5", **opts: Unpack[_IntegratorOptions]
+    arm: Arm, method: str = "dopri5", **opts: Unpack[_IntegratorKeywords]
 ) -> tuple[SimulationResult, float]:
     """Free motion of the arm for 2 s, the energy drift and the figure.
 
