@@ -22,7 +22,10 @@ case "$kind" in
   thread)
     flags="-fsanitize=thread -fno-omit-frame-pointer"
     preload="$(gcc -print-file-name=libtsan.so)"
-    export TSAN_OPTIONS="halt_on_error=1:report_signal_unsafe=0"
+    # .ci/tsan.supp names the uninstrumented third-party libraries (Arrow, OpenBLAS) whose own
+    # synchronisation TSan cannot see. The lock-order detector is off: Arrow's jemalloc takes all its
+    # arena locks at fork, more than the detector's table holds, and TSan stops with a CHECK failure.
+    export TSAN_OPTIONS="halt_on_error=1:report_signal_unsafe=0:detect_deadlocks=0:suppressions=$PWD/.ci/tsan.supp"
     tests=(tests -m "not codegen" -k "thread or batch or gil or concurr") ;;
   *) echo "usage: $0 address|thread" >&2; exit 2 ;;
 esac
@@ -36,11 +39,20 @@ $py -m pip -q --disable-pip-version-check install --no-build-isolation --no-deps
   -Ccmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -Ccmake.define.SCARAPID_ISAS="$isas" \
   -Ccmake.define.SCARAPID_SANITIZER_FLAGS="$flags" .
 log=build/san-$kind/report.txt
+# reports go to files of their own: pytest captures stderr, and a halted process loses what it captured
+reports=build/san-$kind/reports
+rm -rf "$reports" && mkdir -p "$reports"
+for var in ASAN_OPTIONS UBSAN_OPTIONS TSAN_OPTIONS; do
+  if [ -n "${!var:-}" ]; then export "$var=${!var}:log_path=$PWD/$reports/$kind"; fi
+done
 echo "sanitizer: $kind ($flags)"
+set +e  # a failing run must still reach the report check below
 LD_PRELOAD="$preload" PYTHONPATH="$PWD/$site" $py -m pytest -q -p no:cacheprovider "${tests[@]}" 2>&1 | tee "$log"
 status=${PIPESTATUS[0]}
-if grep -qE "ERROR: (AddressSanitizer|ThreadSanitizer)|runtime error:|WARNING: ThreadSanitizer" "$log"; then
-  echo "sanitizer $kind: reports found (see $log)" >&2
+set -e
+if [ -n "$(ls -A "$reports")" ] || grep -qE "ERROR: (AddressSanitizer|ThreadSanitizer)|runtime error:|WARNING: ThreadSanitizer" "$log"; then
+  cat "$reports"/* 2>/dev/null | head -200 >&2
+  echo "sanitizer $kind: reports found (see $log and $reports/)" >&2
   exit 1
 fi
 echo "sanitizer $kind: zero reports"
