@@ -17,8 +17,11 @@ case "$kind" in
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1:strict_string_checks=1
     export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
     # the command-line contract and the docstring walk run no compiled code of their own (the former
-    # re-spawns the interpreter per case under the preload): the plain run covers them
-    tests=(tests -m "not codegen" --ignore=tests/test_cli_contract.py --ignore=tests/test_docstrings.py) ;;
+    # re-spawns the interpreter per case under the preload), the interval evaluator is pure Python, and
+    # the document checks re-run the report's sections, whose compiled calls the module tests make:
+    # the plain run covers them
+    tests=(tests -m "not codegen" --ignore=tests/test_cli_contract.py --ignore=tests/test_docstrings.py
+           --ignore=tests/test_ngamsom_intervals.py --ignore=tests/test_docs.py --ignore=tests/test_readme.py) ;;
   thread)
     flags="-fsanitize=thread -fno-omit-frame-pointer"
     preload="$(gcc -print-file-name=libtsan.so)"
