@@ -10,9 +10,9 @@ The public API::
     scarapid.control.arm_system(arm)              # control.NonlinearIOSystem (imported on first use)
 """
 
-from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING
 
+from scarapid import _deprecated  # noqa: F401  (installs the finder of moved module paths)
 from scarapid._build import DIGEST, manifest
 from scarapid.errors import (
     DesignError,
@@ -29,6 +29,7 @@ from scarapid.kernels import evaluate, signature, signatures
 from scarapid.model import Arm, model, model_names
 from scarapid.scenario import BatchScenarioResult, Scenario, ScenarioResult, load_scenario, run_batch
 from scarapid.scenario.presets import describe as presets
+from scarapid._version import __version__
 from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
 
 if TYPE_CHECKING:
@@ -43,11 +44,6 @@ def __getattr__(name: str) -> "ModuleType":
         return importlib.import_module("scarapid.control")
     raise AttributeError(f"module 'scarapid' has no attribute {name!r}")
 
-
-try:
-    __version__ = version("scarapid")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0+unknown"
 
 __all__ = [
     "DIGEST",

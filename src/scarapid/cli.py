@@ -41,7 +41,7 @@ GROUPS: tuple[str, ...] = (
 
 
 def _info(args: argparse.Namespace) -> CommandResult:
-    from scarapid import __version__
+    from scarapid._version import __version__
     from scarapid._build import DIGEST, manifest
 
     m = manifest()
@@ -225,7 +225,7 @@ class Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``scarapid`` with every command group."""
-    from scarapid import __version__
+    from scarapid._version import __version__
     from scarapid.report import SECTIONS
 
     common = Parser(add_help=False)

@@ -40,7 +40,7 @@ def build_report(sections: Sequence[str] | None = None, *, lmi: bool = True) -> 
     import matplotlib
 
     matplotlib.use("Agg")
-    from scarapid import __version__
+    from scarapid._version import __version__
     from scarapid._build import DIGEST, manifest
 
     names = list(SECTIONS) if not sections else list(sections)

@@ -305,7 +305,7 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
     ExportError
         If the package does not build or fails its check on this machine (``measure``).
     """
-    from scarapid import __version__
+    from scarapid._version import __version__
     from scarapid.kernels import signature
     from scarapid.scenario import Scenario
     from scarapid.scenario.loops import closed_loop_entry

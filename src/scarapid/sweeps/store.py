@@ -45,7 +45,7 @@ def chunk_name(i: int) -> str:
 
 def manifest(spec: Spec, columns: _Layout) -> JSONDict:
     """The contents of ``sweep.json`` for ``spec`` with the column layout ``columns``."""
-    from scarapid import __version__
+    from scarapid._version import __version__
     from scarapid._build import DIGEST
 
     chunks = []
