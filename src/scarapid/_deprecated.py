@@ -33,7 +33,8 @@ class _Alias(types.ModuleType):
             module = importlib.import_module(home)
             if hasattr(module, name):
                 return getattr(module, name)
-        raise AttributeError(f"module {self.__name__!r} (moved to {', '.join(self.__homes__)}) has no attribute {name!r}")
+        homes = ", ".join(self.__homes__)
+        raise AttributeError(f"module {self.__name__!r} (moved to {homes}) has no attribute {name!r}")
 
     def __dir__(self) -> list[str]:
         names: set[str] = set()

@@ -3,28 +3,38 @@
 A command returns a :class:`CommandResult`: its data (printed with
 ``--json``), its text (printed otherwise) and the files it would write, each a
 name and a function that writes it. :func:`write_outputs` writes them
-all-or-nothing: into a temporary directory beside the target, then one rename;
+all-or-nothing (a new directory appears whole; into an existing one, every file
+goes to a temporary name first and is renamed into place once all are written);
 a failed or interrupted run leaves the previous results untouched and no
-partial file. :func:`check_out_dir` refuses an unusable target before any
-computation starts.
+partial file, and the user's directory is never renamed or deleted.
+:func:`check_out_dir` refuses an unusable target before any computation starts.
 """
 
 from __future__ import annotations
 
+import glob
 import json
 import math
 import os
+import secrets
 import shutil
-import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import ModuleType
 from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import numpy as np
 
 from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
+
+fcntl: ModuleType | None
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: writers of one directory are not serialised
+    fcntl = None
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -117,52 +127,161 @@ def check_out_dir(out: str | os.PathLike[str] | None, flag: str = "--out") -> Pa
 def write_outputs(out: str | os.PathLike[str], files: dict[str, Writer]) -> list[Path]:
     """Write ``files`` into directory ``out``, all or nothing; returns the paths written.
 
-    Everything is written into a temporary directory beside ``out``; files
-    already in ``out`` that this call does not write are carried over (as hard
-    links, or copies where links are impossible); then the temporary
-    directory replaces ``out``. If a writer fails (or the process is
-    interrupted) the previous ``out`` is left exactly as it was.
+    A new ``out`` is built as a temporary directory beside it and renamed into place, so it
+    appears whole or not at all. Into an existing ``out`` every file is first written under a
+    temporary name next to its target; only when all of them are written are they renamed over
+    their targets, one atomic rename each. If a writer fails (or the process is interrupted before
+    the renames) no file of ``out`` has changed and no temporary entry is left. The user's
+    directory is never renamed, replaced or deleted, and files this call does not write stay as
+    they are. A symlinked ``out`` writes into its target; a mount point works as a plain
+    directory; a symlink or mount point *inside* ``out`` on the way to a file is refused. Writers
+    of one ``out`` are serialised by a lock on the directory, and temporary entries left by a
+    killed writer are removed by the next one.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The results directory (created with its parents if missing; modes from the umask).
+    files : dict
+        File name (relative, ``/``-separated, no ``..``) -> writer of that file at the path it is given.
+
+    Raises
+    ------
+    ParameterError
+        If ``out`` cannot be a results directory, a file name is not a plain relative path, or a
+        file's way into ``out`` passes a symlink or a mount point, or ends at a directory.
     """
-    out = check_out_dir(out)
-    parent = out.absolute().parent
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.tmp-"))
+    given = check_out_dir(out)
+    target = given.resolve()  # a symlinked --out writes into its target; "../self" and "." name it
+    names = {name: _relative_name(name) for name in files}
+    if target.parent.is_dir():
+        _remove_stale_siblings(target)
+    if not target.exists():
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if _create_whole(target, files, names):
+            return [given / name for name in files]
+        # another writer created ``out`` meanwhile: write into it as into any existing directory
+    with _locked(target):
+        _write_into(target, files, names)
+    return [given / name for name in files]
+
+
+#: the prefix of every temporary entry of the writer (stale ones are removed by the next writer)
+_TMP = ".scarapid-tmp-"
+
+
+def _relative_name(name: str) -> tuple[str, ...]:
+    parts = tuple(name.split("/"))
+    if not name or name.startswith("/") or any(p in ("", ".", "..") or os.sep in p for p in parts):
+        raise ParameterError(f"output file name {name!r} must be a plain relative path")
+    return parts
+
+
+@contextmanager
+def _locked(directory: Path) -> Iterator[None]:
+    """An exclusive lock on ``directory`` itself for the duration (blocking: writers take turns)."""
+    if fcntl is None:  # pragma: no cover - no flock on this platform
+        yield
+        return
+    fd = os.open(directory, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _try_lock(directory: Path) -> int | None:
+    """A file descriptor holding ``directory``'s lock, or None if another process holds it."""
+    fd = os.open(directory, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    if fcntl is None:  # pragma: no cover
+        return fd
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return None
+    return fd
+
+
+def _remove_stale_siblings(target: Path) -> None:
+    """Remove the temporary directories beside ``target`` that killed writers left (nobody holds their lock)."""
+    for stale in target.parent.glob(f"{glob.escape(f'.{target.name}{_TMP}')}*"):
+        if stale.is_dir() and not stale.is_symlink() and not os.path.ismount(stale):
+            fd = _try_lock(stale)
+            if fd is not None:
+                shutil.rmtree(stale, ignore_errors=True)
+                os.close(fd)
+
+
+def _create_whole(target: Path, files: dict[str, Writer], names: dict[str, tuple[str, ...]]) -> bool:
+    """Build ``target`` as a temporary sibling, then rename it into place; False if it appeared meanwhile."""
+    tmp = target.parent / f".{target.name}{_TMP}{secrets.token_hex(6)}"
+    os.mkdir(tmp, 0o777)  # the umask sets the mode, as for any directory the user makes
+    fd = _try_lock(tmp)
     try:
         for name, write in files.items():
-            target = tmp / name
-            target.parent.mkdir(parents=True, exist_ok=True)
-            write(target)
-        if out.exists():
-            _carry_over(out, tmp, set(files))
-            old = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.old-"))
-            os.rmdir(old)
-            os.replace(out, old)
-            try:
-                os.replace(tmp, out)
-            except BaseException:
-                os.replace(old, out)
+            dest = tmp.joinpath(*names[name])
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            write(dest)
+        try:
+            os.rename(tmp, target)
+        except OSError:
+            if not target.is_dir():
                 raise
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
+            moved = {name: _mover(tmp.joinpath(*names[name])) for name in files}
+            with _locked(target):
+                _write_into(target, moved, names)
+            shutil.rmtree(tmp, ignore_errors=True)
+            return False
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return [out / name for name in files]
+    finally:
+        if fd is not None:
+            os.close(fd)
+    return True
 
 
-def _carry_over(src: Path, dst: Path, written: set[str]) -> None:
-    for entry in src.iterdir():
-        if entry.name in written or (dst / entry.name).exists():
-            continue
-        if entry.is_dir() and not entry.is_symlink():
-            shutil.copytree(entry, dst / entry.name, symlinks=True, copy_function=_link_or_copy)
-        else:
-            _link_or_copy(entry, dst / entry.name)
+def _mover(src: Path) -> Writer:
+    return lambda path: os.replace(src, path)
 
 
-def _link_or_copy(src: str | os.PathLike[str], dst: str | os.PathLike[str]) -> None:
+def _write_into(target: Path, files: dict[str, Writer], names: dict[str, tuple[str, ...]]) -> None:
+    """Write every file under a temporary name beside its target, then rename them all into place."""
+    made: list[Path] = []  # directories this call created, to remove again if it fails
+    staged: list[tuple[Path, Path]] = []
+    cleaned: set[Path] = set()
     try:
-        os.link(src, dst, follow_symlinks=False)
-    except OSError:
-        shutil.copy2(src, dst, follow_symlinks=False)
+        for name, write in files.items():
+            here = target
+            for part in names[name][:-1]:
+                here = here / part
+                if here.is_symlink() or os.path.ismount(here):
+                    kind = "a symlink" if here.is_symlink() else "a mount point"
+                    raise ParameterError(f"{target}: {here} is {kind}; scarapid does not write {name!r} through it")
+                if not here.exists():
+                    here.mkdir()
+                    made.append(here)
+                elif not here.is_dir():
+                    raise ParameterError(f"{target}: {here} exists and is not a directory (needed for {name!r})")
+            dest = here / names[name][-1]
+            if dest.is_dir() and not dest.is_symlink():
+                raise ParameterError(f"{target}: {dest} is a directory; scarapid would write the file {name!r} there")
+            if here not in cleaned:  # once per directory, before this call stages anything there
+                cleaned.add(here)
+                for stale in here.glob(f"{glob.escape(_TMP)}*"):  # a killed writer's: we hold the lock
+                    if stale.is_file() or stale.is_symlink():
+                        stale.unlink(missing_ok=True)
+            tmp = here / f"{_TMP}{secrets.token_hex(6)}-{dest.name}"  # the suffix keeps the file type
+            staged.append((tmp, dest))
+            write(tmp)
+    except BaseException:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+        for d in reversed(made):
+            with suppress(OSError):
+                d.rmdir()
+        raise
+    for tmp, dest in staged:
+        os.replace(tmp, dest)
