@@ -19,7 +19,10 @@ import copy
 import dataclasses
 import functools
 import math
+import numbers
+import os
 import re
+import stat
 import tomllib
 import types
 import typing
@@ -159,15 +162,24 @@ def _describe(hint: object) -> str:
 
 
 def _number(v: object, where: str, integer: bool = False) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float):
+    """A TOML or Python number (numpy scalars included) as a float, or an int for an integer key."""
+    if isinstance(v, bool) or not isinstance(v, numbers.Real):
         raise ParameterError(f"{where} must be {'an integer' if integer else 'a number'}, got {v!r}")
-    if not math.isfinite(v):
-        raise ParameterError(f"{where} must be finite, got {v}")
+    if isinstance(v, numbers.Integral):  # compared as an integer: 2**63 - 1 is not rounded to a float first
+        if integer:
+            return int(v)
+        try:
+            return float(v)
+        except OverflowError:
+            raise ParameterError(f"{where} must be finite, got an integer of {int(v).bit_length()} bits") from None
+    x = float(v)
+    if not math.isfinite(x):
+        raise ParameterError(f"{where} must be finite, got {x}")
     if integer:
-        if float(v) != int(v):
+        if not x.is_integer():
             raise ParameterError(f"{where} must be an integer, got {v!r}")
-        return int(v)
-    return float(v)
+        return int(x)
+    return x
 
 
 def convert(hint: object, value: object, where: str) -> Any:  # a TOML value of the type ``hint`` says
@@ -289,23 +301,48 @@ def _plain(v: object) -> object:
 
 
 # ---- files and overrides -------------------------------------------------------------
+#: the largest TOML file the loader reads, bytes (a scenario or sweep file is a few kB)
+MAX_FILE_BYTES = 1 << 20
+
+
 def read_toml(path: str | PathLike[str]) -> JSONDict:
-    """The TOML file at ``path`` as a dict; ParameterError for a missing, unreadable or invalid file."""
+    """The TOML file at ``path`` as a dict; ParameterError for a missing, unreadable or invalid file.
+
+    Only a regular file of at most :data:`MAX_FILE_BYTES` is read (not a device, a FIFO or a
+    directory); a UTF-8 byte-order mark is allowed.
+    """
     p = Path(path)
-    if p.is_dir():
-        raise ParameterError(f"{p} is a directory, not a TOML file")
     try:
-        text = p.read_bytes().decode("utf-8")
+        st = os.stat(p)  # before opening: opening a FIFO would wait for a writer
     except FileNotFoundError:
         raise ParameterError(f"file {p} does not exist") from None
-    except UnicodeDecodeError as exc:
-        raise ParameterError(f"file {p} is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except OSError as exc:
         raise ParameterError(f"file {p} cannot be read: {exc.strerror}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise ParameterError(f"{p} is a directory, not a TOML file")
+    if not stat.S_ISREG(st.st_mode):
+        raise ParameterError(f"{p} is not a regular file (a device, FIFO or socket), not a TOML file")
+    try:
+        with open(p, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ParameterError(f"file {p} cannot be read: {exc.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ParameterError(f"file {p} is larger than {MAX_FILE_BYTES} bytes; a TOML input is a few kB")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"file {p} is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    return _loads(text, f"file {p}")
+
+
+def _loads(text: str, what: str) -> JSONDict:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"file {p} is not valid TOML: {exc}") from None
+        raise ParameterError(f"{what} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ParameterError(f"{what} nests arrays or tables too deeply") from None
 
 
 _PATH = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\.([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
@@ -326,23 +363,43 @@ def parse_path(text: str) -> tuple[str, str, tuple[int, ...]]:
     return m.group(1), m.group(2), index
 
 
-def parse_assignment(text: str) -> tuple[str, object]:
+class _Remove:
+    """The value of an override that removes its key (``--set section.key=``)."""
+
+    def __repr__(self) -> str:
+        return "REMOVE"
+
+
+#: an override value that removes the key from its section, so that a default or another key applies
+REMOVE: Any = _Remove()
+
+
+def parse_assignment(text: str, *, allow_remove: bool = False) -> tuple[str, object]:
     """``"section.key=value"`` (value in TOML syntax) -> ("section.key", value).
 
     Parameters
     ----------
     text : str
         The assignment, e.g. ``"payload.mass_kg=3.0"``.
+    allow_remove : bool
+        An empty value (``"reference.t_b_s="``) gives :data:`REMOVE`, which :func:`apply` reads as
+        "remove the key"; otherwise it is the empty string.
     """
     if "=" not in text:
         raise ParameterError(f"--set needs SECTION.KEY=VALUE, got {text!r}")
     lhs, rhs = text.split("=", 1)
-    parse_path(lhs)
+    section, name, index = parse_path(lhs)
     rhs = rhs.strip()
+    if not rhs and allow_remove:
+        if index:
+            raise ParameterError(f"--set {lhs.strip()}= removes a key; it cannot remove one entry of a list")
+        return lhs.strip(), REMOVE
     try:
         value = tomllib.loads(f"v = {rhs}")["v"]
     except tomllib.TOMLDecodeError:
         value = rhs  # a bare word is a string
+    except RecursionError:
+        raise ParameterError(f"--set {lhs.strip()}: the value nests arrays too deeply") from None
     return lhs.strip(), value
 
 
@@ -351,7 +408,8 @@ def apply(document: Mapping[str, Any], overrides: Mapping[str, object], source: 
 
     ``overrides`` maps ``"section.key"`` (or ``"section.key[i]"``) to values,
     or a section name to a table of keys. Setting ``kind`` of a section
-    replaces the section (keys of another kind do not carry over).
+    replaces the section (keys of another kind do not carry over); the value :data:`REMOVE`
+    removes the key.
 
     Parameters
     ----------
@@ -375,6 +433,9 @@ def apply(document: Mapping[str, Any], overrides: Mapping[str, object], source: 
         table = doc.setdefault(section, {})
         if not isinstance(table, dict):
             raise ParameterError(f"{source}: [{section}] is not a table")
+        if v is REMOVE:
+            table.pop(name, None)
+            continue
         if not index:
             table[name] = v
             continue
