@@ -3,26 +3,27 @@
 Dense sampling of A(t, m_p), B(t, m_p) in compiled batches over
 t in [0, 2 pi] x m_p in [0, m_p,max] (independent), then every extremum is
 refined by a bounded local optimisation (L-BFGS-B) started from its best
-sample; the refinement (how far each extremum moved) is reported. Nominal =
-element-wise minimum, width = maximum - minimum, lower bounds 0.
+sample (the search of :func:`scarapid.design.operating_set.search_extrema`);
+the refinement (how far each extremum moved) is reported. Nominal =
+element-wise minimum, width = maximum - minimum, lower bounds 0
+(:func:`make_box`). The guaranteed (outer) bounds enclose the same elements
+by adaptive bisection with the interval and Taylor-model forms of the tape.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.optimize import minimize
 
 from scarapid import _validate as V
-from scarapid._typing import FloatArray, JSONDict
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
+from scarapid.design.operating_set import element_values, search_extrema
+from scarapid.design.riccati import Box
 from scarapid.errors import ParameterError
 from scarapid.ngamsom import paper
 from scarapid.ngamsom.error_dynamics import A_ELEMENTS, B_ELEMENTS, arm, linearization
-
-if TYPE_CHECKING:
-    from scarapid.ngamsom.design import Box
+from scarapid.ngamsom.intervals import error_lin_enclosure, error_lin_program
 
 ELEMENTS = tuple(("A", i, k) for i, k in A_ELEMENTS) + tuple(("B", i, k) for i, k in B_ELEMENTS)
 
@@ -44,7 +45,7 @@ def element_label(kind: str, i: int, k: int) -> str:
 
 def _values(A: FloatArray, B: FloatArray) -> FloatArray:
     """(n, 10) element values in ELEMENTS order."""
-    return np.column_stack([A[:, i, k] for i, k in A_ELEMENTS] + [B[:, i, k] for i, k in B_ELEMENTS])
+    return element_values(A, B, ELEMENTS)
 
 
 @dataclass
@@ -131,6 +132,68 @@ class Bounds:
         }
 
 
+def _structure(Astar: FloatArray, Bstar: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """A (6 x 6) and B (6 x 2) of the error dynamics with the blocks A* (rows 5-6, columns 4-6) and B*."""
+    A = np.zeros((6, 6))
+    A[0:4, 2:6] = np.eye(4)
+    A[4:6, 3:6] = Astar
+    B = np.zeros((6, 2))
+    B[4:6] = Bstar
+    return A, B
+
+
+def make_box(
+    Astar: ArrayLike,
+    Bstar: ArrayLike,
+    Awidth: ArrayLike,
+    Bwidth: ArrayLike,
+    source: str,
+    mp_max: float | None = None,
+    bounds: object = None,
+) -> Box:
+    """A validated :class:`Box` from nominal blocks and widths.
+
+    A* and the Delta A* widths are 2x3, B* and the Delta B* widths 2x2.
+
+    Parameters
+    ----------
+    Astar : array_like, shape (2, 3)
+        Nominal A* (rows 5-6, columns 4-6 of A).
+    Bstar : array_like, shape (2, 2)
+        Nominal B*, 1/(kg*m^2).
+    Awidth : array_like, shape (2, 3)
+        Widths of Delta A* (Table 1).
+    Bwidth : array_like, shape (2, 2)
+        Widths of Delta B* (Table 2).
+    source : str
+        Where the numbers come from ("paper", "derived", ...).
+    mp_max : float, optional
+        Largest payload the box covers, kg.
+    bounds : Bounds, optional
+        The computed bounds the box was made from.
+    """
+    arrs: dict[str, FloatArray] = {}
+    for name, val, shape in (
+        ("A*", Astar, (2, 3)),
+        ("B*", Bstar, (2, 2)),
+        ("Delta A* widths", Awidth, (2, 3)),
+        ("Delta B* widths", Bwidth, (2, 2)),
+    ):
+        try:
+            a = V.real_array(val, name)
+        except ParameterError as exc:
+            raise ParameterError(f"bounds: {exc}") from None
+        if a.shape != shape:
+            raise ParameterError(f"{name} must be {shape[0]}x{shape[1]}, got {a.shape}")
+        arrs[name] = a
+    if np.any(arrs["Delta A* widths"] < 0) or np.any(arrs["Delta B* widths"] < 0):
+        raise ParameterError("bound widths (h_u - h_l) must be >= 0")
+    A, B = _structure(arrs["A*"], arrs["B*"])
+    el = [(0, i, k, arrs["Delta A* widths"][i - 4, k - 3]) for i, k in A_ELEMENTS]
+    el += [(1, i, k, arrs["Delta B* widths"][i - 4, k]) for i, k in B_ELEMENTS]
+    return Box(A, B, np.array(el, dtype=float), source, mp_max, bounds)
+
+
 def default_mp_max() -> float:
     """The stated m_p,max = 0.6 m2 (kg)."""
     return 2 * paper.MP_FACTOR * arm().params["m2"]
@@ -168,34 +231,11 @@ def compute_bounds(mp_max: float | None = None, *, n_t: int = 721, n_mp: int = 4
     n_t, n_mp = int(V.scalar(n_t, "n_t", positive=True)), int(V.scalar(n_mp, "n_mp", positive=True))
     if n_t < 2 or n_mp < 2:
         raise ParameterError(f"need at least 2 samples along t and m_p, got n_t = {n_t}, n_mp = {n_mp}")
-    T, M = np.meshgrid(np.linspace(0, 2 * np.pi, n_t), np.linspace(0, mp_max, n_mp), indexing="ij")
-    vals = _values(*linearization(T.ravel(), M.ravel()))
-    if not np.all(np.isfinite(vals)):
-        raise ParameterError("non-finite element values in the sampled operating set")
-    smin, smax = vals.min(0), vals.max(0)
-    imin, imax = vals.argmin(0), vals.argmax(0)
-    pts = np.column_stack([T.ravel(), M.ravel()])
-    box = [(0.0, 2 * np.pi), (0.0, mp_max)]
-    rmin, rmax = np.empty(10), np.empty(10)
-    amin, amax = np.empty((10, 2)), np.empty((10, 2))
-    for j in range(10):
-        for sgn, start, rv, av in ((1.0, imin[j], rmin, amin), (-1.0, imax[j], rmax, amax)):
-
-            def f(z: FloatArray, j: int = j, sgn: float = sgn) -> float:
-                value: float = sgn * _values(*linearization(z[:1], z[1:]))[0, j]
-                return value
-
-            x0 = pts[start]
-            if mp_max == 0.0:
-                res_x, res_f = x0, f(x0)
-                bnds = [box[0], (0.0, 0.0)]
-            else:
-                bnds = box
-            res = minimize(f, x0, method="L-BFGS-B", bounds=bnds, options={"ftol": 1e-15, "gtol": 1e-12})
-            res_x, res_f = (res.x, res.fun) if res.fun <= f(x0) else (x0, f(x0))
-            rv[j] = sgn * res_f
-            av[j] = res_x
-    return Bounds(mp_max, n_t, n_mp, smin, smax, rmin, rmax, amin, amax)
+    ext = search_extrema(
+        lambda t, mp: _values(*linearization(t, mp)), (0.0, 2 * np.pi), (0.0, mp_max), n_t=n_t, n_mp=n_mp
+    )
+    return Bounds(mp_max, n_t, n_mp, ext.sampled_min, ext.sampled_max, ext.refined_min, ext.refined_max,
+                  ext.argmin, ext.argmax)
 
 
 # ---- guaranteed (outer) bounds by adaptive bisection -----------------------------------
@@ -255,7 +295,7 @@ def outer_bounds(
 
     Each cell of [0, 2 pi] x [0, mp_max] is enclosed by the natural and the
     centred (Taylor model) forms of the taped ``ngamsom_error_lin``
-    (``scarapid.ngamsom.intervals``), and its centre by a point enclosure.
+    (:mod:`scarapid.ngamsom.intervals`), and its centre by a point enclosure.
     A cell is split (across the direction that contributes most to the
     offending elements' Taylor models) while some element's enclosure
     reaches more than 0.9 ``tolerance`` beyond the best value attained so
@@ -280,8 +320,6 @@ def outer_bounds(
     -------
     OuterBounds
     """
-    from scarapid.ngamsom import intervals as I
-
     mp_max = default_mp_max() if mp_max is None else check_mp_max(mp_max)
     tol = V.scalar(tolerance, "tolerance", positive=True)
     max_cells = int(V.scalar(max_cells, "max_cells", positive=True))
@@ -293,14 +331,14 @@ def outer_bounds(
     if seed is not None:
         pts = np.concatenate([seed.argmin, seed.argmax])
         pts[:, 1] = np.clip(pts[:, 1], 0.0, mp_max)
-        lo, hi = _element_values(*I.error_lin_enclosure(np.column_stack([pts[:, 0], pts[:, 0], pts[:, 1], pts[:, 1]])))
+        lo, hi = _element_values(*error_lin_enclosure(np.column_stack([pts[:, 0], pts[:, 0], pts[:, 1], pts[:, 1]])))
         for j in range(10):
             best_min[j], arg_min[j] = hi[j, j], pts[j]
             best_max[j], arg_max[j] = lo[10 + j, j], pts[10 + j]
     lower, upper = np.full(10, np.inf), np.full(10, -np.inf)
     leaves = evaluated = 0
     converged = True
-    prog = I.error_lin_program(paper.CP)
+    prog = error_lin_program(paper.CP)
     min_width = np.array([1e-9 * 2 * np.pi, 1e-9 * max(mp_max, 1e-300)])
     while cells.shape[0]:
         n = cells.shape[0]
@@ -441,11 +479,9 @@ def outer_box(mp_max: float | None = None, *, tolerance: float = TOLERANCE) -> B
 
     Returns
     -------
-    design.Box
+    Box
         ``source`` is "outer"; ``bounds`` holds the OuterBounds.
     """
-    from scarapid.ngamsom.design import make_box
-
     ob = outer_bounds(mp_max, tolerance=tolerance, seed=compute_bounds(mp_max))
     lo, hi = ob.lower, ob.upper
     return make_box(

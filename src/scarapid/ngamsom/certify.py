@@ -27,8 +27,8 @@ import numpy as np
 from scarapid import _validate as V
 from scarapid._optional import require
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
+from scarapid.design.riccati import Box, DesignPoint, check_sign, e_matrices
 from scarapid.errors import ParameterError
-from scarapid.ngamsom.design import Box, DesignPoint, check_sign, e_matrices
 from scarapid.ngamsom.error_dynamics import gain_params, linearization, params_for
 from scarapid.simulate import simulate
 

@@ -39,9 +39,13 @@ import numpy as np
 
 from scarapid import _validate as V
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, JSONDict
+from scarapid.design import intervals
 from scarapid.errors import ParameterError
-from scarapid.ngamsom import intervals as I
+from scarapid.ngamsom.bounds import check_mp_max, default_mp_max
 from scarapid.ngamsom.certify import decay_rate, max_decay_lyapunov, sampled_closed_loops
+from scarapid.ngamsom.error_dynamics import linearization
+from scarapid.ngamsom.intervals import check_cells as valid_cells
+from scarapid.ngamsom.intervals import error_lin_taylor
 
 _U = 2.0**-53
 TINY = 1e-300
@@ -94,7 +98,7 @@ def interval_cholesky_pd(Nm: FloatArray, Nr: FloatArray) -> BoolArray:
     lower bound is not positive fails the matrix. Nm, Nr: (..., n, n).
     """
     lo, hi = Nm - Nr, Nm + Nr
-    lo, hi = I._dn(lo), I._up(hi)  # the subtraction/addition above rounds
+    lo, hi = intervals._dn(lo), intervals._up(hi)  # the subtraction/addition above rounds
     n = Nm.shape[-1]
     ok = np.ones(Nm.shape[:-2], dtype=bool)
     Ll = np.zeros_like(Nm)
@@ -103,20 +107,22 @@ def interval_cholesky_pd(Nm: FloatArray, Nr: FloatArray) -> BoolArray:
         for j in range(n):
             sl, sh = lo[..., j, j], hi[..., j, j]
             for k in range(j):
-                ql, qh = I.isq(Ll[..., j, k], Lh[..., j, k])
-                sl, sh = I.isub(sl, sh, ql, qh)
+                ql, qh = intervals.isq(Ll[..., j, k], Lh[..., j, k])
+                sl, sh = intervals.isub(sl, sh, ql, qh)
             ok &= sl > 0
             sl = np.where(sl > 0, sl, 1.0)  # failed entries: keep the arithmetic finite
-            dl, dh = I._dn(np.sqrt(sl)), I._up(np.sqrt(sh))
+            dl, dh = intervals._dn(np.sqrt(sl)), intervals._up(np.sqrt(sh))
             dl = np.maximum(dl, 0.0)
             Ll[..., j, j], Lh[..., j, j] = dl, dh
             if j + 1 == n:
                 break
             tl, th = lo[..., j + 1 :, j], hi[..., j + 1 :, j]
             for k in range(j):
-                pl, ph = I.imul(Ll[..., j + 1 :, k], Lh[..., j + 1 :, k], Ll[..., j, k, None], Lh[..., j, k, None])
-                tl, th = I.isub(tl, th, pl, ph)
-            ql, qh = I.idiv(tl, th, dl[..., None], dh[..., None])
+                pl, ph = intervals.imul(
+                    Ll[..., j + 1 :, k], Lh[..., j + 1 :, k], Ll[..., j, k, None], Lh[..., j, k, None]
+                )
+                tl, th = intervals.isub(tl, th, pl, ph)
+            ql, qh = intervals.idiv(tl, th, dl[..., None], dh[..., None])
             Ll[..., j + 1 :, j], Lh[..., j + 1 :, j] = ql, qh
     proven: BoolArray = ok & np.all(np.isfinite(Ll) & np.isfinite(Lh), axis=(-1, -2))
     return proven
@@ -164,7 +170,7 @@ def closed_loop_polytopes(cells: ArrayLike, K: ArrayLike) -> CellPolytopes:
     CellPolytopes
     """
     K = _gain(K)
-    A, B = I.error_lin_taylor(cells)
+    A, B = error_lin_taylor(cells)
     aK = np.abs(K)
     BK, eC = _mm(B.c, K)
     C = A.c - BK
@@ -232,7 +238,7 @@ def check_cells(
     if P.shape != (6, 6) or not np.array_equal(P, P.T):
         raise ParameterError("P must be a symmetric 6 x 6 matrix")
     K = _gain(K)
-    cells = I.check_cells(cells)
+    cells = valid_cells(cells)
     poly = closed_loop_polytopes(cells, K)
     n = cells.shape[0]
     w, U = np.linalg.eigh(P)
@@ -306,8 +312,6 @@ def check_cells(
 
 def sampled_centre_loops(K: FloatArray, points: FloatArray) -> FloatArray:
     """True closed loops A - B K at (t, m_p) points (generated C)."""
-    from scarapid.ngamsom.error_dynamics import linearization
-
     A, B = linearization(points[:, 0], points[:, 1])
     loops: FloatArray = A - B @ K
     return loops
@@ -381,8 +385,6 @@ def verify(P: ArrayLike, K: ArrayLike, mp_max: float, *, rate_tol: float = 1e-3,
         ``evaluated``, ``failing`` (a leaf that proves nothing, or None),
         ``budget_exhausted``.
     """
-    from scarapid.ngamsom.bounds import check_mp_max
-
     mp_max = check_mp_max(mp_max)
     if mp_max == 0:
         raise ParameterError("the continuum certificate needs m_p,max > 0 kg")
@@ -501,8 +503,6 @@ def certify_continuum(
     -------
     ContinuumCertificate
     """
-    from scarapid.ngamsom.bounds import check_mp_max, default_mp_max
-
     K = _gain(K)
     mp_max = default_mp_max() if mp_max is None else check_mp_max(mp_max)
     rate_tol = V.scalar(rate_tol, "rate_tol (1/s)", positive=True)
