@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 #: old module path -> the modules that hold its names now (searched in order); one entry per line
 MOVED: dict[str, tuple[str, ...]] = {
+    "scarapid.scenario.designs": ("scarapid.design.operating_set", "scarapid.design.pole_placement"),
 }
 
 

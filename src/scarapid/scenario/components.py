@@ -31,8 +31,9 @@ from typing import TYPE_CHECKING, Any, ClassVar, Protocol, TypeAlias, cast
 import numpy as np
 
 from scarapid._build import manifest
-from scarapid._typing import ArrayLike, FloatArray, JSONDict
+from scarapid._typing import FloatArray, JSONDict
 from scarapid.config import Matrix26, Pair, Signs, at_least, key, nonnegative, positive, signs
+from scarapid.design.pole_placement import motor_from_inertias
 from scarapid.errors import ParameterError
 from scarapid.model import Arm, conventions, model, model_names
 from scarapid.simulate import METHODS, SimOptions
@@ -42,7 +43,7 @@ if TYPE_CHECKING:
 
     from _typeshed import DataclassInstance
 
-    from scarapid.scenario.designs import RiccatiDesign
+    from scarapid.design.operating_set import RiccatiDesign
     from scarapid.trajectory import Path
 
 
@@ -713,7 +714,7 @@ class Pid(Sampling):
         if self.design is None:
             KP, KI, KD = (np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD))
         elif self.design == "pole_placement":
-            from scarapid.scenario.designs import pole_placement
+            from scarapid.design.pole_placement import pole_placement
 
             J, B = sc.joint_inertia(self.design_payload_kg), sc.joint_damping()
             # (the pole-placement keys are given: checked on construction)
@@ -827,7 +828,7 @@ class DrivePid(Sampling):
                 "tuple[FloatArray, FloatArray, FloatArray]",
                 tuple(np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD)),
             )
-        from scarapid.scenario.designs import pole_placement
+        from scarapid.design.pole_placement import pole_placement
 
         J, B = self.drive(sc, self.J_eff_payload_kg)
         return pole_placement(  # (the pole-placement keys are given: checked on construction)
@@ -856,40 +857,6 @@ def _solve_drive(arm_spec: ArmSpec, J_eff: Pair, payload_kg: float) -> tuple[flo
     """J_m and r from both joints' J_eff,k = J_m + r^2 D_kk at tip mass ``payload_kg``."""
     arm = arm_spec.arm().with_params(m_p=payload_kg)
     return motor_from_inertias(np.diag(arm.mass_matrix([0.3, 1.1])), J_eff)
-
-
-def motor_from_inertias(D: ArrayLike, J_eff: ArrayLike) -> tuple[float, float]:
-    """J_m (kg*m^2) and r of one motor type on both joints, from J_eff,k = J_m + r^2 D_kk.
-
-    Parameters
-    ----------
-    D : array_like, shape (2,)
-        Mass-matrix diagonal D_kk, kg*m^2.
-
-    Raises
-    ------
-    DesignError
-        If no physical motor fits (r^2 <= 0 or J_m <= 0, or D_11 = D_22).
-    """
-    from scarapid.errors import DesignError
-
-    D = np.asarray(D, dtype=float)
-    J = np.asarray(J_eff, dtype=float)
-    if abs(D[0] - D[1]) < 1e-12 * max(D):
-        raise DesignError(f"D_11 = D_22 = {D[0]:.6g} kg*m^2: J_m and r cannot be told apart")
-    r2 = (J[0] - J[1]) / (D[0] - D[1])
-    if not r2 > 0:
-        raise DesignError(
-            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs r^2 = {r2:.4g} <= 0: "
-            "no common motor and gear ratio produce these effective inertias"
-        )
-    Jm = J[1] - r2 * D[1]
-    if not Jm > 0:
-        raise DesignError(
-            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs J_m = {Jm:.4g} kg*m^2 <= 0 "
-            f"(r = {np.sqrt(r2):.4g}): non-physical motor inertia"
-        )
-    return float(Jm), float(np.sqrt(r2))
 
 
 @dataclass(frozen=True)

@@ -34,8 +34,8 @@ if TYPE_CHECKING:
 
     import control
 
+    from scarapid.design.operating_set import RiccatiDesign
     from scarapid.model import Arm
-    from scarapid.scenario.designs import RiccatiDesign
     from scarapid.scenario.results import BatchScenarioResult, ScenarioResult
 
     # run_batch's variations: one override mapping per run, or the values of every key, one per run
@@ -462,7 +462,7 @@ def _check_path(reference: C.Lspb, arm_spec: C.ArmSpec) -> None:
 def _riccati(
     arm_spec: C.ArmSpec, reference: C.Reference, payload: C.Payload, t_end: float, rho: float, eta: float
 ) -> RiccatiDesign:
-    from scarapid.scenario.designs import ErrorLinearization, riccati
+    from scarapid.design.operating_set import ErrorLinearization, riccati
 
     sc = _Probe(arm_spec, reference, payload)
     name = f"{sc.arm.name}_{reference.family}_reference"

@@ -16,6 +16,7 @@ import numpy.typing as npt
 from scarapid import _validate as V
 from scarapid._optional import require
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
+from scarapid.design.pole_placement import motor_from_inertias, pole_placement
 from scarapid.errors import DesignError, ParameterError
 
 if TYPE_CHECKING:
@@ -132,8 +133,6 @@ def design_gains(J_eff: ArrayLike, B_eff: ArrayLike, design: PoleDesign) -> Gain
     DesignError
         If the poles ask for K_D <= 0 (B_eff alone is more damping than they need).
     """
-    from scarapid.scenario.designs import pole_placement
-
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
     return Gains(*pole_placement(J, B, design.p, design.zeta, design.omega_n))
 
@@ -278,8 +277,6 @@ def solve_drive(J_eff: ArrayLike, B_eff: ArrayLike, arm: Arm) -> Drive:
     DesignError
         If the solution is non-physical (r^2 <= 0 or J_m <= 0).
     """
-    from scarapid.scenario.components import motor_from_inertias
-
     J, B = check_drive(J_eff, B_eff)
     Jm, r = motor_from_inertias(mass_diagonal(arm), J)
     return Drive(Jm, r, B)

@@ -19,6 +19,7 @@ from scipy.optimize import differential_evolution
 
 from scarapid import _progress
 from scarapid._typing import FloatArray, JSONDict
+from scarapid.design.pole_placement import pid_gains
 from scarapid.errors import DesignError, ParameterError
 from scarapid.scenario import Scenario, run_batch
 from scarapid.zhang.drive import Gains, J_eff_of, PoleDesign, drive_of
@@ -66,8 +67,7 @@ def gains_of(X: FloatArray, J: FloatArray, B: FloatArray) -> tuple[FloatArray, F
     B : ndarray, shape (2,)
         B_eff per joint, N*m*s/rad.
     """
-    p, z, w = X[:, 0:2], X[:, 2:4], X[:, 4:6]
-    return (w**2 + 2 * z * w * p) * J, w**2 * p * J, (2 * z * w + p) * J - B
+    return pid_gains(J, B, X[:, 0:2], X[:, 2:4], X[:, 4:6])
 
 
 def margin(metrics: JSONDict, sc: Scenario) -> float:
