@@ -33,7 +33,7 @@ import numpy as np
 from scarapid._build import manifest
 from scarapid._typing import FloatArray, JSONDict
 from scarapid.config import Matrix26, Pair, Signs, at_least, key, nonnegative, positive, signs
-from scarapid.design.pole_placement import motor_from_inertias
+from scarapid.design.pole_placement import motor_from_inertias, pole_placement
 from scarapid.errors import ParameterError
 from scarapid.model import Arm, conventions, model, model_names
 from scarapid.simulate import METHODS, SimOptions
@@ -714,8 +714,6 @@ class Pid(Sampling):
         if self.design is None:
             KP, KI, KD = (np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD))
         elif self.design == "pole_placement":
-            from scarapid.design.pole_placement import pole_placement
-
             J, B = sc.joint_inertia(self.design_payload_kg), sc.joint_damping()
             # (the pole-placement keys are given: checked on construction)
             KP, KI, KD = pole_placement(
@@ -828,8 +826,6 @@ class DrivePid(Sampling):
                 "tuple[FloatArray, FloatArray, FloatArray]",
                 tuple(np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD)),
             )
-        from scarapid.design.pole_placement import pole_placement
-
         J, B = self.drive(sc, self.J_eff_payload_kg)
         return pole_placement(  # (the pole-placement keys are given: checked on construction)
             J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta), cast("Pair", self.omega_n_rad_s)

@@ -462,7 +462,7 @@ def _check_path(reference: C.Lspb, arm_spec: C.ArmSpec) -> None:
 def _riccati(
     arm_spec: C.ArmSpec, reference: C.Reference, payload: C.Payload, t_end: float, rho: float, eta: float
 ) -> RiccatiDesign:
-    from scarapid.design.operating_set import ErrorLinearization, riccati
+    from scarapid.design.operating_set import ErrorLinearization, riccati  # keeps scipy out of import scarapid
 
     sc = _Probe(arm_spec, reference, payload)
     name = f"{sc.arm.name}_{reference.family}_reference"
