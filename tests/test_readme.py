@@ -19,12 +19,12 @@ def test_readme_python_example_runs():
 
 
 def test_scenario_format_table_is_current():
-    from scarapid.scenario.components import format_table
+    from scarapid.scenario.format import format_table
 
     text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
     start = text.index("<!-- scenario-format -->\n") + len("<!-- scenario-format -->\n")
     end = text.index("<!-- /scenario-format -->")
-    hint = "regenerate with: python -c 'from scarapid.scenario.components import format_table; print(format_table())'"
+    hint = "regenerate with: python -c 'from scarapid.scenario.format import format_table; print(format_table())'"
     assert text[start:end] == format_table(), hint
 
 

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 #: old module path -> the modules that hold its names now (searched in order); one entry per line
 MOVED: dict[str, tuple[str, ...]] = {
+    "scarapid.scenario.components": ("scarapid.scenario.base", "scarapid.scenario.arm", "scarapid.scenario.reference", "scarapid.scenario.payload", "scarapid.scenario.disturbance", "scarapid.scenario.controller", "scarapid.scenario.plant", "scarapid.scenario.options", "scarapid.scenario.format"),  # noqa: E501
 }
 
 

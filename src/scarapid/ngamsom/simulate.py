@@ -26,8 +26,9 @@ from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import IntegrationError, ParameterError
 from scarapid.ngamsom import paper
 from scarapid.scenario import Scenario, ScenarioResult, load_scenario
-from scarapid.scenario.components import CONTROLLERS as CONTROLLER_KINDS
-from scarapid.scenario.components import Pid, SquareDisturbance
+from scarapid.scenario.base import Controller
+from scarapid.scenario.controller import Pid
+from scarapid.scenario.disturbance import SquareDisturbance
 
 PHASES = ("++", "+-", "-+", "--")
 CASES = (1, 2)
@@ -128,7 +129,7 @@ def _controller(
         return {"controller.K": np.asarray(paper.K if K is None else K, dtype=float).tolist()}
     given = (smc if controller == "smc" else ctc) or {}
     out: JSONDict = {"controller.kind": controller}
-    defaults = CONTROLLER_KINDS[controller]()
+    defaults = Controller.kinds()[controller]()
     for name, value in given.items():
         if name == "mp_hat":
             out.update({"controller.estimate": "constant", "controller.payload_estimate_kg": value})

@@ -2,7 +2,7 @@
 
 ``Scenario.from_mapping`` builds one strictly from a TOML-shaped mapping;
 :meth:`Scenario.plan` resolves it into the compiled closed loop to integrate
-(chosen from the manifest by model, reference family and controller), its
+(chosen from the manifest by model, generated reference and controller), its
 parameter vector (packed strictly by name), the initial state in the loop's
 own state layout, the output times, the breakpoints and the disturbance on
 every segment. :func:`execute` runs any number of plans as compiled batches
@@ -13,9 +13,11 @@ one path behind both :meth:`Scenario.run` and :func:`scarapid.run_batch`.
 from __future__ import annotations
 
 import copy
+import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import numpy as np
@@ -23,10 +25,19 @@ import numpy as np
 from scarapid import _validate as V
 from scarapid import config
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
-from scarapid.errors import ParameterError
+from scarapid.errors import IntegrationError, ParameterError, ScarapidError, TrajectoryError
 from scarapid.kernels import evaluate, pack_params, signature
-from scarapid.scenario import components as C
+from scarapid.model import Arm
+from scarapid.scenario import presets
+from scarapid.scenario.arm import ArmSpec
+from scarapid.scenario.base import Controller, Disturbance, Payload, Reference
+from scarapid.scenario.format import SECTIONS, section_from_table
 from scarapid.scenario.loops import closed_loop_entry, closed_loops
+from scarapid.scenario.options import Initial, Requirement, Simulation
+from scarapid.scenario.plan import Plan
+from scarapid.scenario.plant import Actuator, Friction, Sensor
+from scarapid.scenario.reference import Lspb
+from scarapid.scenario.results import BatchScenarioResult, ScenarioResult, failed_metrics, read_runs
 from scarapid.simulate import SimOptions, simulate_batch
 
 if TYPE_CHECKING:
@@ -34,9 +45,7 @@ if TYPE_CHECKING:
 
     import control
 
-    from scarapid.model import Arm
     from scarapid.scenario.designs import RiccatiDesign
-    from scarapid.scenario.results import BatchScenarioResult, ScenarioResult
 
     # run_batch's variations: one override mapping per run, or the values of every key, one per run
     _Variations: TypeAlias = Iterable[Mapping[str, object]] | Mapping[str, Iterable[object]]
@@ -49,42 +58,6 @@ _GRID_TOL = 1e-9
 _FIELD = {"arm": "arm_spec"}
 
 
-def _section(section: str, table: object) -> C.Component:
-    """The component of one section from its TOML table, strictly."""
-    family = C.SECTIONS[section]
-    if not isinstance(table, Mapping):
-        raise ParameterError(f"[{section}] must be a table, got {table!r}")
-    table = dict(table)
-    if family is C.ArmSpec:
-        return C.ArmSpec.from_table(table)
-    if isinstance(family, dict):
-        kind = table.get("kind", C.DEFAULT_KINDS.get(section))
-        if kind is None:
-            raise ParameterError(f"[{section}] needs kind, one of {tuple(family)}")
-        if kind not in family:
-            raise ParameterError(f"[{section}] kind must be one of {tuple(family)}, got {kind!r}")
-        return config.build(family[kind], table, f"[{section}]", skip=("kind",))
-    return config.build(family, table, f"[{section}]")
-
-
-@dataclass(frozen=True)
-class Plan:
-    """One run, resolved: what the compiled batch needs, and what the result needs to be read."""
-
-    rhs: str
-    timepts: FloatArray
-    breaks: FloatArray
-    u: FloatArray  # (n_segments, 2) disturbance torque per segment, N*m
-    x0: FloatArray
-    p: FloatArray
-    options: SimOptions
-    t_move: float | None  # end of a Cartesian move (for e(t_f) and J), s
-
-    def group_key(self) -> tuple[str, bytes, bytes, SimOptions]:
-        """Plans with equal keys run in one compiled batch."""
-        return (self.rhs, self.timepts.tobytes(), self.breaks.tobytes(), self.options)
-
-
 @dataclass(frozen=True)
 class Scenario:
     """A closed-loop study: arm, reference, controller, payload and the rest.
@@ -94,17 +67,17 @@ class Scenario:
     :meth:`run` or many variations at once with :func:`scarapid.run_batch`.
     """
 
-    arm_spec: C.ArmSpec
-    reference: C.Reference
-    controller: C.Controller
-    payload: C.Payload
-    disturbance: C.Disturbance
-    actuator: C.Actuator
-    friction: C.Friction
-    sensor: C.Sensor
-    initial: C.Initial
-    simulation: C.Simulation
-    requirement: C.Requirement
+    arm_spec: ArmSpec
+    reference: Reference
+    controller: Controller
+    payload: Payload
+    disturbance: Disturbance
+    actuator: Actuator
+    friction: Friction
+    sensor: Sensor
+    initial: Initial
+    simulation: Simulation
+    requirement: Requirement
     name: str = ""
     description: str = ""
 
@@ -133,16 +106,16 @@ class Scenario:
         """
         if not isinstance(document, Mapping):
             raise ParameterError(f"a scenario must be a mapping of sections, got {type(document).__name__}")
-        unknown = [k for k in document if k not in C.SECTIONS and k != "description"]
+        unknown = [k for k in document if k not in SECTIONS and k != "description"]
         if unknown:
             raise ParameterError(
-                f"unknown scenario section [{unknown[0]}]; valid: {', '.join(C.SECTIONS)} (and description)"
+                f"unknown scenario section [{unknown[0]}]; valid: {', '.join(SECTIONS)} (and description)"
             )
         desc = document.get("description", "") if description is None else description
         if not isinstance(desc, str):
             raise ParameterError(f"description must be a string, got {desc!r}")
         parts: dict[str, Any] = {  # the components, of several types
-            _FIELD.get(section, section): _section(section, document.get(section, {})) for section in C.SECTIONS
+            _FIELD.get(section, section): section_from_table(section, document.get(section, {})) for section in SECTIONS
         }
         sc = cls(**parts, name=name, description=desc)
         sc.plan  # noqa: B018 - resolve everything now, so a bad scenario fails before it runs
@@ -173,11 +146,12 @@ class Scenario:
         """
         changes = {**(overrides or {}), **sections}
         touched = {k.split(".", 1)[0].split("[", 1)[0] for k in changes}
-        unknown = [t for t in touched if t not in C.SECTIONS]
+        unknown = [t for t in touched if t not in SECTIONS]
         if unknown:
-            raise ParameterError(f"unknown scenario section [{unknown[0]}]; valid: {', '.join(C.SECTIONS)}")
+            raise ParameterError(f"unknown scenario section [{unknown[0]}]; valid: {', '.join(SECTIONS)}")
         document = config.apply({t: self._tables[t] for t in touched}, changes)
-        parts: dict[str, Any] = {_FIELD.get(t, t): _section(t, document[t]) for t in touched}  # of several types
+        # the components, of several types
+        parts: dict[str, Any] = {_FIELD.get(t, t): section_from_table(t, document[t]) for t in touched}
         sc = replace(self, **parts)
         sc.plan  # noqa: B018 - validate the combination now
         return sc
@@ -242,10 +216,12 @@ class Scenario:
     def rhs(self) -> str:
         """The generated closed loop this scenario integrates."""
         formulation = getattr(self.controller, "formulation", None)
-        key = (self.arm.name, self.reference.family, self.controller.kind, formulation, self.digital)
+        key = (self.arm.name, self.reference.generated_reference, self.controller.kind, formulation, self.digital)
         if self.digital and formulation == "II":
-            raise ParameterError("[controller] formulation = 'II' differentiates the control law: a digital "
-                                 "controller needs formulation 'I'")  # fmt: skip
+            raise ParameterError(
+                "[controller] formulation = 'II' differentiates the control law: a digital controller needs "
+                "formulation 'I'"
+            )
         try:
             return closed_loops()[key]
         except KeyError:
@@ -262,7 +238,7 @@ class Scenario:
     @cached_property
     def plan(self) -> Plan:
         """The resolved run (kernel, parameters, initial state, grids, disturbance); validates everything."""
-        if isinstance(self.reference, C.Lspb):
+        if isinstance(self.reference, Lspb):
             _check_path(self.reference, self.arm_spec)
         self.controller.check_sampling()
         if getattr(self.controller, "formulation", None) == "II" and self.actuator.torque_limit_Nm is not None:
@@ -282,7 +258,7 @@ class Scenario:
         else:
             breaks, u = _merge(np.asarray(switches, dtype=float), u_dist, kinks, t_end)
         x0 = self._initial_state(rhs, p, u[0, :2])
-        t_move = cast(C.Lspb, self.reference).t_f_s if self.reference.cartesian else None  # the Cartesian one
+        t_move = cast(Lspb, self.reference).t_f_s if self.reference.cartesian else None  # the Cartesian one
         if t_move is not None:
             self._check_samples(t_move, timepts)
         return Plan(rhs, timepts, breaks, u, x0, p, opts, t_move)
@@ -373,17 +349,22 @@ class Scenario:
         if layout == "digital":
             # (q, q_dot, memory): no torque held yet, the integral, and the memory of a controller that has
             # been sampling the arm moving at q_dot(0) (so the first velocity estimate is q_dot(0), no kick)
-            q, qd = (qd0 - e, qdd0 - ed) if ini.q_rad is None else (
-                np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0)))  # fmt: skip
+            if ini.q_rad is None:
+                q, qd = qd0 - e, qdd0 - ed
+            else:
+                q, qd = np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0))
             Ts = cast(float, self.controller.sample_time_s)  # a digital controller's
             return np.concatenate([q, qd, np.zeros(2), xi, q - Ts * qd, qd, np.zeros(4)])
         if layout == "error":
             return np.concatenate([xi, e, ed])
-        q, qd = (qd0 - e, qdd0 - ed) if (ini.error_rad is not None or ini.q_rad is None) else (
-            np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0)))  # fmt: skip
+        if ini.error_rad is not None or ini.q_rad is None:
+            q, qd = qd0 - e, qdd0 - ed
+        else:
+            q, qd = np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0))
         x = np.concatenate([q, qd, xi])
         if layout == "joint_accel":  # q_ddot(0) of formulation I at that state (same parameters)
-            rhs_i = closed_loops()[(self.arm.name, self.reference.family, self.controller.kind, "I", False)]
+            key_i = (self.arm.name, self.reference.generated_reference, self.controller.kind, "I", False)
+            rhs_i = closed_loops()[key_i]
             f = evaluate(rhs_i, np.zeros((1, 1)), x.reshape(1, -1), u0.reshape(1, -1), p.reshape(1, -1))[0][0]
             x[4:] = f[2:4]
         return x
@@ -397,8 +378,6 @@ class Scenario:
         IntegrationError
             If the run diverges, underflows its step or hits the step limit.
         """
-        from scarapid.errors import IntegrationError
-
         res = execute([self], n_threads=1, on_failure="flag")
         if res.failures:
             raise IntegrationError(res.failures[0])
@@ -436,9 +415,9 @@ class Scenario:
 
 
 @lru_cache(maxsize=1024)
-def _reference_at(arm_spec: C.ArmSpec, reference: C.Reference, t: tuple[float, ...]) -> dict[str, FloatArray]:
+def _reference_at(arm_spec: ArmSpec, reference: Reference, t: tuple[float, ...]) -> dict[str, FloatArray]:
     arm = arm_spec.arm()
-    name = f"{arm.name}_{reference.family}_reference"
+    name = f"{arm.name}_{reference.generated_reference}_reference"
     sig = signature(name)
     prm = {**arm.params, **reference.params(_Probe(arm_spec, reference, None))}
     p = np.array([[prm[n] for n in sig.params]])
@@ -449,9 +428,7 @@ def _reference_at(arm_spec: C.ArmSpec, reference: C.Reference, t: tuple[float, .
 
 
 @lru_cache(maxsize=256)
-def _check_path(reference: C.Lspb, arm_spec: C.ArmSpec) -> None:
-    from scarapid.errors import TrajectoryError
-
+def _check_path(reference: Lspb, arm_spec: ArmSpec) -> None:
     try:
         reference.path().check(arm_spec.arm())
     except TrajectoryError as exc:
@@ -460,12 +437,12 @@ def _check_path(reference: C.Lspb, arm_spec: C.ArmSpec) -> None:
 
 @lru_cache(maxsize=32)
 def _riccati(
-    arm_spec: C.ArmSpec, reference: C.Reference, payload: C.Payload, t_end: float, rho: float, eta: float
+    arm_spec: ArmSpec, reference: Reference, payload: Payload, t_end: float, rho: float, eta: float
 ) -> RiccatiDesign:
-    from scarapid.scenario.designs import ErrorLinearization, riccati
+    from scarapid.scenario.designs import ErrorLinearization, riccati  # (keeps scipy.optimize out of `import scarapid`)
 
     sc = _Probe(arm_spec, reference, payload)
-    name = f"{sc.arm.name}_{reference.family}_reference"
+    name = f"{sc.arm.name}_{reference.generated_reference}_reference"
     prm = {**sc.arm.params, **reference.params(sc)}
     ref_p = np.array([[prm[n] for n in signature(name).params]])
     lin = ErrorLinearization(sc.arm.name, sc.arm.params, (name, ref_p), payload.inertia(sc))
@@ -474,11 +451,11 @@ def _riccati(
 
 @dataclass(frozen=True)
 class _Probe:
-    """The parts of a scenario a design needs (before the controller exists)."""
+    """The parts of a scenario a design needs before the controller exists (a ``HasArm``)."""
 
-    arm_spec: C.ArmSpec
-    reference: C.Reference
-    payload: C.Payload | None
+    arm_spec: ArmSpec
+    reference: Reference
+    payload: Payload | None
 
     @property
     def arm(self) -> Arm:
@@ -516,15 +493,11 @@ def load_scenario(
         For a missing or invalid file, an unknown preset, and every invalid
         section, key, type or value (the message names the key).
     """
-    from scarapid.scenario import presets
-
     if isinstance(source, Mapping):
         document, name = copy.deepcopy(dict(source)), ""
     elif isinstance(source, str) and source in presets.names():
         document, name = presets.document(source), source
     else:
-        from pathlib import Path
-
         path = Path(source)
         if path.suffix != ".toml" and not path.exists():
             raise ParameterError(
@@ -561,10 +534,6 @@ def execute(
     prepare_s : float
         Seconds already spent preparing the scenarios (reported in ``timing``).
     """
-    import time
-
-    from scarapid.scenario.results import BatchScenarioResult, read_runs
-
     t0 = time.perf_counter()
     plans = [s.plan for s in scenarios]
     groups: dict[tuple[str, bytes, bytes, SimOptions], list[int]] = {}
@@ -591,8 +560,9 @@ def execute(
         )
         t2 = time.perf_counter()
         fails = {j: res.failures[j] for j in range(len(idx)) if res.status[j]}
-        runs = read_runs([scenarios[i] for i in idx], [plans[i] for i in idx], res.x, res.stats, fails,
-                         keep_signals=signals)  # fmt: skip
+        runs = read_runs(
+            [scenarios[i] for i in idx], [plans[i] for i in idx], res.x, res.stats, fails, keep_signals=signals
+        )
         for j, i in enumerate(idx):
             status[i] = res.status[j]
             if j in fails:
@@ -638,11 +608,6 @@ def run_batch(
         ``NOT_BUILT``; a malformed variation (unknown key, wrong type, value
         out of its range) raises ``ParameterError``.
     """
-    import time
-
-    from scarapid.errors import ScarapidError
-    from scarapid.scenario.results import BatchScenarioResult, ScenarioResult, failed_metrics
-
     t0 = time.perf_counter()
     rows = _variation_rows(variations)
     built, not_built = {}, {}
@@ -653,8 +618,8 @@ def run_batch(
             raise
         except ScarapidError as exc:  # the combination has no solution: a failed run
             not_built[i] = f"{type(exc).__name__}: {exc}"
-    res = execute(list(built.values()), n_threads=n_threads, on_failure="flag", signals=signals,
-                  prepare_s=time.perf_counter() - t0)  # fmt: skip
+    prepare_s = time.perf_counter() - t0
+    res = execute(list(built.values()), n_threads=n_threads, on_failure="flag", signals=signals, prepare_s=prepare_s)
     if not not_built:
         return res
     order = dict(zip(built, range(len(built))))

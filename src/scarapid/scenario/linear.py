@@ -26,7 +26,8 @@ from scarapid.kernels import as_matrix, evaluate
 from scarapid.scenario.loops import closed_loop_entry
 
 if TYPE_CHECKING:
-    from scarapid.scenario.core import Plan, Scenario
+    from scarapid.scenario.core import Scenario
+    from scarapid.scenario.plan import Plan
 
 #: the input of every closed loop: the disturbance torque per joint, N*m
 INPUT_NAMES = ("T_d1", "T_d2")

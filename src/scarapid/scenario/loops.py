@@ -11,7 +11,7 @@ from scarapid.kernels import signature
 
 @lru_cache(maxsize=1)
 def closed_loops() -> dict[tuple[str, str, str, str | None, bool], str]:
-    """(model, reference family, controller, formulation, digital) -> rhs name, from the manifest."""
+    """(model, generated reference, controller, formulation, digital) -> rhs name, from the manifest."""
     out: dict[tuple[str, str, str, str | None, bool], str] = {}
     for name, sig_entry in ((n, f) for m in manifest()["models"].values() for n, f in m["functions"].items()):
         cl = sig_entry.get("closed_loop")

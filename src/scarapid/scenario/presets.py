@@ -15,8 +15,8 @@ if TYPE_CHECKING:
 
 
 def _files() -> dict[str, Traversable]:
-    return {p.name[: -len(".toml")]: p for p in resources.files("scarapid.scenario").joinpath("presets").iterdir()
-            if p.name.endswith(".toml")}  # fmt: skip
+    folder = resources.files("scarapid.scenario").joinpath("presets")
+    return {p.name[: -len(".toml")]: p for p in folder.iterdir() if p.name.endswith(".toml")}
 
 
 def names() -> tuple[str, ...]:

@@ -9,29 +9,73 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, Protocol, cast
 
 import numpy as np
 
 from scarapid._build import DIGEST
+from scarapid._io import jsonable
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.kernels import _evaluate, signature
+from scarapid.scenario.base import Disturbance, ScenarioContext
 from scarapid.scenario.loops import closed_loop_entry
+from scarapid.scenario.options import Requirement, Simulation
+from scarapid.scenario.plan import Plan
+from scarapid.scenario.plant import Actuator
 
 if TYPE_CHECKING:
     import control
     from matplotlib.axes import Axes
     from pandas import DataFrame
 
-    from scarapid.scenario.components import Requirement
-    from scarapid.scenario.core import Plan, Scenario
-
 #: the output signals of every closed loop, in the order of the generated ``*_outputs`` function
 OUTPUTS = ("q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref", "payload")
 
 
-def _band_entry(e_abs: FloatArray, t: FloatArray, band: float) -> float | None:
-    """The time after which ``e_abs`` (n,) stays within ``band`` (0 if always, None if never by the end)."""
+class RunScenario(ScenarioContext, Protocol):
+    """What a result and its readers may ask of the scenario that ran (:class:`scarapid.Scenario` is one)."""
+
+    @property
+    def name(self) -> str:
+        """A short name (the preset's or the file's)."""
+
+    @property
+    def disturbance(self) -> Disturbance:
+        """The ``[disturbance]`` section."""
+
+    @property
+    def actuator(self) -> Actuator:
+        """The ``[actuator]`` section."""
+
+    @property
+    def simulation(self) -> Simulation:
+        """The ``[simulation]`` section."""
+
+    @property
+    def requirement(self) -> Requirement:
+        """The ``[requirement]`` section."""
+
+    def to_mapping(self) -> JSONDict:
+        """The fully resolved scenario as a TOML-shaped mapping."""
+
+
+def band_entry(e_abs: FloatArray, t: FloatArray, band: float) -> float | None:
+    """The time after which an error stays within a band: 0 if always, None if never by the end.
+
+    Parameters
+    ----------
+    e_abs : ndarray, shape (n,)
+        Absolute error at the times ``t`` (rad, or any unit of ``band``).
+    t : ndarray, shape (n,)
+        Output times, increasing, s.
+    band : float
+        The band, in the unit of ``e_abs``; an error equal to it is inside.
+
+    Returns
+    -------
+    float or None
+        The first output time after the last one outside the band, s.
+    """
     out = np.flatnonzero(e_abs > band)
     if out.size == 0:
         return 0.0
@@ -100,8 +144,8 @@ def compute_metrics(
             checks["J"] = m["J_mm2"] <= req.J_max_mm2
         m["t_enter_band_s"] = None  # when the requirement has no band
         if req.band_rad is not None:
-            m["t_enter_band_s"] = _band_entry(ea[b].max(1), t, req.band_rad)
-            m["t_enter_band_per_joint_s"] = [_band_entry(ea[b, :, j], t, req.band_rad) for j in (0, 1)]
+            m["t_enter_band_s"] = band_entry(ea[b].max(1), t, req.band_rad)
+            m["t_enter_band_per_joint_s"] = [band_entry(ea[b, :, j], t, req.band_rad) for j in (0, 1)]
             m["max_abs_e_after_rad"] = ea[b, after].max(0).tolist() if after.any() else None
             checks["band"] = bool(after.any() and np.all(ea[b, after] <= req.band_rad))
         if req.torque_max_Nm is not None:
@@ -123,7 +167,7 @@ class ScenarioResult:
 
     Attributes
     ----------
-    scenario : Scenario or None
+    scenario : RunScenario or None
         What was run (None for a run_batch variation that could not be built).
     t : ndarray (n,)
         Output times, s.
@@ -155,7 +199,7 @@ class ScenarioResult:
         Manifest digest of the generated code.
     """
 
-    scenario: Scenario | None
+    scenario: RunScenario | None
     t: FloatArray
     x: FloatArray | None
     state_names: list[str]
@@ -226,11 +270,14 @@ class ScenarioResult:
         signals : bool
             Include every signal as lists (large).
         """
-        from scarapid._io import jsonable
-
         scenario = None if self.scenario is None else self.scenario.to_mapping()
-        out = {"metrics": self.metrics, "scenario": scenario, "digest": self.digest,
-               "rhs": self.rhs, "stats": self.stats}  # fmt: skip
+        out = {
+            "metrics": self.metrics,
+            "scenario": scenario,
+            "digest": self.digest,
+            "rhs": self.rhs,
+            "stats": self.stats,
+        }
         if signals:
             out["signals"] = {"t_s": self.t, **{k: v for k, v in self.signals.items() if v is not None}}
         data: JSONDict = jsonable(out)
@@ -273,13 +320,20 @@ class ScenarioResult:
 CHUNK = 64
 
 
-def read_runs(scenarios: Sequence[Scenario], plans: Sequence[Plan], X: FloatArray, stats: FloatArray,
-              failures: dict[int, str], *, keep_signals: bool) -> list[ScenarioResult]:  # fmt: skip
+def read_runs(
+    scenarios: Sequence[RunScenario],
+    plans: Sequence[Plan],
+    X: FloatArray,
+    stats: FloatArray,
+    failures: dict[int, str],
+    *,
+    keep_signals: bool,
+) -> list[ScenarioResult]:
     """:class:`ScenarioResult` of runs of one group (one kernel, one time grid) from their states.
 
     Parameters
     ----------
-    scenarios : list of Scenario
+    scenarios : list of RunScenario
         The runs' scenarios.
     plans : list of Plan
         Their resolved plans (one kernel, one time grid).
@@ -322,8 +376,9 @@ def read_runs(scenarios: Sequence[Scenario], plans: Sequence[Plan], X: FloatArra
             sc = scenarios[i]
             judged.setdefault((plans[i].t_move, sc.requirement, tuple(sc.actuator.limits())), []).append(b)
         for (t_move, req, limits), bs in judged.items():
-            sub = compute_metrics(t, e[bs], sig["tau"][bs], None if tip_error is None else tip_error[bs], t_move,
-                                  req, np.array(limits))  # fmt: skip
+            sub = compute_metrics(
+                t, e[bs], sig["tau"][bs], None if tip_error is None else tip_error[bs], t_move, req, np.array(limits)
+            )
             for b, m in zip(bs, sub):
                 metrics[b] = m
         for b, i in enumerate(idx):
@@ -334,11 +389,23 @@ def read_runs(scenarios: Sequence[Scenario], plans: Sequence[Plan], X: FloatArra
                 signals = {k: sig[k][b] for k in ("q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref")}
                 if "q_meas" in sig:
                     signals["q_meas"] = sig["q_meas"][b]
-                signals.update(e=e[b], tip_error=None if tip_error is None else tip_error[b],
-                               payload=sig["payload"][b, :, 0], payload_inertia=sig["payload"][b, :, 1],
-                               disturbance=U[b][:, :2])  # fmt: skip
-            out[i] = ScenarioResult(scenarios[i], t, X[i] if keep_signals else None, cl["state_names"],
-                                    cast(JSONDict, metrics[b]), st, first.rhs, signals)  # fmt: skip
+                signals.update(
+                    e=e[b],
+                    tip_error=None if tip_error is None else tip_error[b],
+                    payload=sig["payload"][b, :, 0],
+                    payload_inertia=sig["payload"][b, :, 1],
+                    disturbance=U[b][:, :2],
+                )
+            out[i] = ScenarioResult(
+                scenarios[i],
+                t,
+                X[i] if keep_signals else None,
+                cl["state_names"],
+                cast(JSONDict, metrics[b]),
+                st,
+                first.rhs,
+                signals,
+            )
     return cast("list[ScenarioResult]", out)  # (every run has its result now)
 
 
@@ -351,7 +418,7 @@ class BatchScenarioResult:
     signals and metrics.
     """
 
-    scenarios: list[Scenario | None]
+    scenarios: list[RunScenario | None]
     results: list[ScenarioResult]
     status: IntArray
     failures: dict[int, str]
@@ -392,8 +459,11 @@ class BatchScenarioResult:
 
     def to_dict(self) -> JSONDict:
         """JSON-safe: metrics per run, status and failures."""
-        from scarapid._io import jsonable
-
-        data: JSONDict = jsonable({"metrics": [r.metrics for r in self.results], "status": self.status,
-                                   "failures": {str(k): v for k, v in self.failures.items()}})  # fmt: skip
+        data: JSONDict = jsonable(
+            {
+                "metrics": [r.metrics for r in self.results],
+                "status": self.status,
+                "failures": {str(k): v for k, v in self.failures.items()},
+            }
+        )
         return data

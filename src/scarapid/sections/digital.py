@@ -13,7 +13,8 @@ if TYPE_CHECKING:
     from scarapid._io import Writer
     from scarapid._typing import FloatArray, JSONDict
     from scarapid.scenario import Scenario
-    from scarapid.scenario.components import DrivePid, Pid, SquareDisturbance
+    from scarapid.scenario.controller import DrivePid, Pid
+    from scarapid.scenario.disturbance import SquareDisturbance
     from scarapid.studies.sampling import SamplingStudy
 
 TITLE = "Digital control: sample time, computation delay, torque limits and anti-windup"

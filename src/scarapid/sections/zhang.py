@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from scarapid._typing import FloatArray, JSONDict
     from scarapid.model import Arm
     from scarapid.scenario import Scenario
-    from scarapid.scenario.components import Lspb
+    from scarapid.scenario.reference import Lspb
 
 TITLE = "Zhang: model-based PID for the Adept 550"
 

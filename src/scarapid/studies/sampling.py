@@ -34,7 +34,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from scarapid.scenario import Scenario, ScenarioResult
-    from scarapid.scenario.components import Requirement
+    from scarapid.scenario.options import Requirement
 
     #: where a figure method draws: matplotlib Axes, a sequence or an array of them
     _Axes: TypeAlias = Sequence[Axes] | npt.NDArray[np.object_]

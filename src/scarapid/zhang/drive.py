@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 
     from scarapid.model import Arm
     from scarapid.scenario import Scenario
-    from scarapid.scenario.components import DrivePid
+    from scarapid.scenario.controller import DrivePid
 
 
 def _pair(value: ArrayLike, name: str, *, positive: bool = True) -> FloatArray:
@@ -278,7 +278,7 @@ def solve_drive(J_eff: ArrayLike, B_eff: ArrayLike, arm: Arm) -> Drive:
     DesignError
         If the solution is non-physical (r^2 <= 0 or J_m <= 0).
     """
-    from scarapid.scenario.components import motor_from_inertias
+    from scarapid.scenario.controller import motor_from_inertias
 
     J, B = check_drive(J_eff, B_eff)
     Jm, r = motor_from_inertias(mass_diagonal(arm), J)

@@ -13,7 +13,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from scarapid.scenario import Scenario
-    from scarapid.scenario.components import DrivePid, Requirement
+    from scarapid.scenario.controller import DrivePid
+    from scarapid.scenario.options import Requirement
     from scarapid.scenario.results import ScenarioResult
 
 

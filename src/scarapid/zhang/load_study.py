@@ -27,7 +27,7 @@ from scarapid.scenario import Scenario, linear, run_batch
 from scarapid.zhang.drive import J_eff_of, drive_of, gains_of, mass_diagonal, transfer_functions
 
 if TYPE_CHECKING:
-    from scarapid.scenario.components import Lspb
+    from scarapid.scenario.reference import Lspb
 
 #: joint error (rad) still present at the end of the hold that counts as lost tracking
 LOST_RAD = 0.1

@@ -24,7 +24,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from scarapid.scenario import Scenario
-    from scarapid.scenario.components import DrivePid, Lspb
+    from scarapid.scenario.controller import DrivePid
+    from scarapid.scenario.reference import Lspb
     from scarapid.scenario.results import ScenarioResult
 
 

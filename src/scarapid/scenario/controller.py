@@ -1,0 +1,376 @@
+"""``[controller]``: the control laws (the contract is :class:`scarapid.scenario.base.Controller`).
+
+Every kind has the sampling keys of :class:`Sampling`; the computed-torque and sliding-mode laws
+share the payload estimate of their internal model (:data:`ESTIMATES`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import ClassVar, cast
+
+import numpy as np
+
+from scarapid._typing import ArrayLike, FloatArray
+from scarapid.config import Matrix26, Pair, at_least, key, nonnegative, positive
+from scarapid.errors import DesignError, ParameterError
+from scarapid.scenario.arm import ArmSpec
+from scarapid.scenario.base import Controller, ScenarioContext
+
+#: the payload of the internal model of the computed-torque and sliding-mode laws
+ESTIMATES = ("exact", "nominal", "mean", "constant")
+
+
+def _estimate(kind: str, payload_kg: float | None, sc: ScenarioContext) -> dict[str, float]:
+    """est_exact and mp_hat of the internal model for an estimate kind."""
+    if kind == "constant":
+        if payload_kg is None:
+            raise ParameterError("[controller] estimate = 'constant' needs payload_estimate_kg")
+        return {"est_exact": 0.0, "mp_hat": payload_kg}
+    if payload_kg is not None:
+        raise ParameterError(f"[controller] payload_estimate_kg applies to estimate = 'constant', not {kind!r}")
+    if kind == "exact":
+        return {"est_exact": 1.0, "mp_hat": 0.0}
+    if kind == "nominal":
+        return {"est_exact": 0.0, "mp_hat": 0.0}
+    return {"est_exact": 0.0, "mp_hat": sc.payload.law(sc)[0]}  # mean
+
+
+#: the discretisations of a digital controller's integral and derivative
+DISCRETIZATIONS = ("forward_euler", "backward_euler", "tustin")
+
+
+@dataclass(frozen=True)
+class Sampling(Controller):
+    """The keys every controller has: absent ``sample_time_s`` means a continuous controller.
+
+    A digital controller samples the measured angles every ``sample_time_s``, updates its state
+    by the generated discrete step (integral and derivative discretised by ``discretization``,
+    the derivative with an optional first-order filter) and holds the torque until the next
+    sample (zero-order hold), or, with ``delay_samples = 1``, applies it one sample later.
+    """
+
+    sample_time_s: float | None = key(None, unit="s", check=positive, doc="sample time of a digital controller")
+    delay_samples: int = key(0, choices=(0, 1), doc="computation delay in samples (needs sample_time_s)")
+    discretization: str = key("backward_euler", choices=DISCRETIZATIONS, doc="of the integral and the derivative")
+    derivative_filter_s: float = key(
+        0.0, unit="s", check=nonnegative, doc="time constant of the derivative's first-order filter (0: none)"
+    )
+
+    def digital_params(self, sc: ScenarioContext) -> dict[str, float]:
+        if self.sample_time_s is None:
+            return {}
+        return {
+            "Ts": self.sample_time_s,
+            "delay": float(self.delay_samples),
+            "disc": float(DISCRETIZATIONS.index(self.discretization)),
+            "Tf": self.derivative_filter_s,
+        }
+
+    def check_sampling(self) -> None:
+        if self.sample_time_s is None:
+            if self.delay_samples:
+                raise ParameterError("[controller] delay_samples needs a digital controller (sample_time_s)")
+            if self.derivative_filter_s or self.discretization != "backward_euler":
+                raise ParameterError(
+                    "[controller] discretization and derivative_filter_s need a digital controller (sample_time_s)"
+                )
+        elif self.discretization == "forward_euler" and self.derivative_filter_s == 0.0:
+            raise ParameterError(
+                "[controller] discretization = 'forward_euler' needs derivative_filter_s > 0 (a forward-Euler "
+                "derivative without a filter is not causal)"
+            )
+
+
+@dataclass(frozen=True)
+class Pid(Sampling):
+    """PID on (int e, e, e_dot), T_c = -K x: a full 2 x 6 gain, per-joint gains, or a design.
+
+    Exactly one of: ``K`` (python-control's convention u = -K x); ``KP``, ``KI``,
+    ``KD`` per joint (T_c = K_P e + K_I int e + K_D e_dot, the diagonal case);
+    ``design = "pole_placement"`` (Zhang's Eq. 29 with ``p_per_s``, ``zeta``,
+    ``omega_n_rad_s``, on J_eff,k = M_kk at the reference's start and the
+    design payload, B_eff,k = C_k); ``design = "riccati"`` (Ngamsom's design at
+    ``rho``, ``eta`` over the scenario's operating set).
+    """
+
+    K: Matrix26 | None = key(None, unit="N*m per state unit", doc="2 x 6 gain, T_c = -K (int e, e, e_dot)")
+    KP: Pair | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
+    KI: Pair | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
+    KD: Pair | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
+    design: str | None = key(None, choices=("pole_placement", "riccati"), doc="design the gains instead")
+    p_per_s: Pair | None = key(None, unit="1/s", check=positive, doc="pole placement: real pole p")
+    zeta: Pair | None = key(None, check=positive, doc="pole placement: damping ratio")
+    omega_n_rad_s: Pair | None = key(None, unit="rad/s", check=positive, doc="pole placement: natural frequency")
+    design_payload_kg: float | None = key(
+        None, unit="kg", check=nonnegative, doc="pole placement: payload of the design model (default: mean)"
+    )
+    rho: float | None = key(None, check=positive, doc="Riccati design: weight rho > 0")
+    eta: float | None = key(None, check=at_least(1.0), doc="Riccati design: gain multiplier eta >= 1")
+
+    kind: ClassVar[str] = "pid"
+
+    def __post_init__(self) -> None:
+        given = [
+            n
+            for n, v in (("K", self.K), ("KP/KI/KD", self.KP or self.KI or self.KD), ("design", self.design))
+            if v
+        ]
+        if len(given) != 1:
+            raise ParameterError(
+                "[controller] (kind = 'pid') needs exactly one of K, KP/KI/KD or design; got "
+                + (", ".join(given) or "none")
+            )
+        if given == ["KP/KI/KD"] and None in (self.KP, self.KI, self.KD):
+            raise ParameterError("[controller] (kind = 'pid') needs all of KP, KI and KD")
+        pp = (self.p_per_s, self.zeta, self.omega_n_rad_s)
+        if self.design == "pole_placement" and None in pp:
+            raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
+        if self.design == "riccati" and None in (self.rho, self.eta):
+            raise ParameterError("[controller] design = 'riccati' needs rho and eta")
+
+    def gain(self, sc: ScenarioContext) -> FloatArray:
+        """The 2 x 6 gain K of T_c = -K (int e, e, e_dot).
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+        """
+        if self.K is not None:
+            return np.array(self.K, dtype=float)
+        if self.design is None:
+            KP, KI, KD = (np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD))
+        elif self.design == "pole_placement":
+            from scarapid.scenario.designs import pole_placement  # (keeps scipy.optimize out of `import scarapid`)
+
+            J, B = sc.joint_inertia(self.design_payload_kg), sc.joint_damping()
+            # (the pole-placement keys are given: checked on construction)
+            KP, KI, KD = pole_placement(
+                J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta), cast("Pair", self.omega_n_rad_s)
+            )
+        else:  # design = 'riccati': rho and eta are given (checked on construction)
+            return sc.riccati_design(cast(float, self.rho), cast(float, self.eta)).K
+        return -np.hstack([np.diag(KI), np.diag(KP), np.diag(KD)])
+
+    def params(self, sc: ScenarioContext) -> dict[str, float]:
+        K = self.gain(sc)
+        return {f"K{i + 1}{j + 1}": float(K[i, j]) for i in range(2) for j in range(6)}
+
+
+@dataclass(frozen=True)
+class DrivePid(Sampling):
+    """Zhang's drive-level PID (Eq. 24-28): the arm behind a gear with one motor type on both joints.
+
+    The motor is given by ``J_m_kg_m2`` and ``gear_ratio``, or by the effective
+    inertias ``J_eff_kg_m2`` at the tip mass ``J_eff_payload_kg`` (both joints;
+    J_eff,k = J_m + r^2 M_kk solved for J_m and r). Gains ``KP``, ``KI``, ``KD``
+    per joint, or ``design = "pole_placement"`` on the drive's J_eff and B_eff.
+    Formulation I integrates (q, q_dot, z), formulation II Zhang's Eq. 36 (q, q_dot, q_ddot).
+    """
+
+    motor_damping_Nm_s_rad: Pair = key(
+        (0.0, 0.0), unit="N*m*s/rad", check=nonnegative, doc="drive damping B_m per joint (B_eff = B_m + r^2 C_k)"
+    )
+    J_eff_kg_m2: Pair | None = key(None, unit="kg*m^2", check=positive, doc="effective inertia per joint")
+    J_eff_payload_kg: float | None = key(None, unit="kg", check=nonnegative, doc="tip mass at which J_eff holds")
+    J_m_kg_m2: float | None = key(None, unit="kg*m^2", check=nonnegative, doc="rotor inertia")
+    gear_ratio: float | None = key(None, check=positive, doc="gear ratio r, q = r theta_motor")
+    KP: Pair | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
+    KI: Pair | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
+    KD: Pair | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
+    design: str | None = key(None, choices=("pole_placement",), doc="design the gains instead")
+    p_per_s: Pair | None = key(None, unit="1/s", check=positive, doc="pole placement: real pole p")
+    zeta: Pair | None = key(None, check=positive, doc="pole placement: damping ratio")
+    omega_n_rad_s: Pair | None = key(None, unit="rad/s", check=positive, doc="pole placement: natural frequency")
+    formulation: str = key("I", choices=("I", "II"), doc="I: (q, q_dot, z); II: Eq. 36, (q, q_dot, q_ddot)")
+    coupling: float = key(
+        1.0,
+        check=lambda v: None if 0 <= v <= 1 else "must be in [0, 1]",
+        doc="1: coupled links; 0: the coupling torques' inertial and velocity terms off",
+    )
+
+    kind: ClassVar[str] = "drive_pid"
+
+    def __post_init__(self) -> None:
+        by_eff = self.J_eff_kg_m2 is not None
+        by_motor = self.J_m_kg_m2 is not None or self.gear_ratio is not None
+        if by_eff == by_motor:
+            raise ParameterError(
+                "[controller] (kind = 'drive_pid') needs the motor as J_eff_kg_m2 (with J_eff_payload_kg) "
+                "or as J_m_kg_m2 and gear_ratio"
+            )
+        if by_eff and self.J_eff_payload_kg is None:
+            raise ParameterError("[controller] J_eff_kg_m2 needs J_eff_payload_kg, the tip mass at which it holds")
+        if by_motor and None in (self.J_m_kg_m2, self.gear_ratio):
+            raise ParameterError("[controller] give both J_m_kg_m2 and gear_ratio")
+        gains = None not in (self.KP, self.KI, self.KD)
+        if gains == (self.design is not None) or (not gains and (self.KP or self.KI or self.KD)):
+            raise ParameterError("[controller] (kind = 'drive_pid') needs KP, KI and KD, or design")
+        if self.design and None in (self.p_per_s, self.zeta, self.omega_n_rad_s):
+            raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
+
+    def motor(self, sc: ScenarioContext) -> tuple[float, float]:
+        """(J_m in kg*m^2, r) of the drive.
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+        """
+        # J_m with gear_ratio, or J_eff with its payload (checked on construction)
+        if self.J_m_kg_m2 is not None:
+            return self.J_m_kg_m2, cast(float, self.gear_ratio)
+        return _solve_drive(sc.arm_spec, cast("Pair", self.J_eff_kg_m2), cast(float, self.J_eff_payload_kg))
+
+    def drive(self, sc: ScenarioContext, payload_kg: float | None = None) -> tuple[FloatArray, FloatArray]:
+        """J_eff and B_eff per joint (kg*m^2, N*m*s/rad) with tip mass ``payload_kg`` (default: the mean).
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+        """
+        J_m, r = self.motor(sc)
+        D = sc.joint_inertia(payload_kg)
+        return J_m + r**2 * D, np.array(self.motor_damping_Nm_s_rad) + r**2 * sc.joint_damping()
+
+    def gains(self, sc: ScenarioContext) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(K_P, K_I, K_D) per joint.
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+        """
+        if self.design is None:
+            return cast(
+                "tuple[FloatArray, FloatArray, FloatArray]",
+                tuple(np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD)),
+            )
+        from scarapid.scenario.designs import pole_placement  # (keeps scipy.optimize out of `import scarapid`)
+
+        J, B = self.drive(sc, self.J_eff_payload_kg)
+        return pole_placement(  # (the pole-placement keys are given: checked on construction)
+            J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta), cast("Pair", self.omega_n_rad_s)
+        )
+
+    def params(self, sc: ScenarioContext) -> dict[str, float]:
+        J_m, r = self.motor(sc)
+        KP, KI, KD = self.gains(sc)
+        out = {
+            "J_m": J_m,
+            "r": r,
+            "B_m1": self.motor_damping_Nm_s_rad[0],
+            "B_m2": self.motor_damping_Nm_s_rad[1],
+            "coupling": self.coupling,
+        }
+        for k in (0, 1):
+            out[f"KP{k + 1}"], out[f"KI{k + 1}"], out[f"KD{k + 1}"] = KP[k], KI[k], KD[k]
+        return out
+
+
+# moves to scarapid.design.pole_placement
+@lru_cache(maxsize=64)
+def _solve_drive(arm_spec: ArmSpec, J_eff: Pair, payload_kg: float) -> tuple[float, float]:
+    """J_m and r from both joints' J_eff,k = J_m + r^2 D_kk at tip mass ``payload_kg``."""
+    arm = arm_spec.arm().with_params(m_p=payload_kg)
+    return motor_from_inertias(np.diag(arm.mass_matrix([0.3, 1.1])), J_eff)
+
+
+# moves to scarapid.design.pole_placement
+def motor_from_inertias(D: ArrayLike, J_eff: ArrayLike) -> tuple[float, float]:
+    """J_m (kg*m^2) and r of one motor type on both joints, from J_eff,k = J_m + r^2 D_kk.
+
+    Parameters
+    ----------
+    D : array_like, shape (2,)
+        Mass-matrix diagonal D_kk, kg*m^2.
+
+    Raises
+    ------
+    DesignError
+        If no physical motor fits (r^2 <= 0 or J_m <= 0, or D_11 = D_22).
+    """
+    D = np.asarray(D, dtype=float)
+    J = np.asarray(J_eff, dtype=float)
+    if abs(D[0] - D[1]) < 1e-12 * max(D):
+        raise DesignError(f"D_11 = D_22 = {D[0]:.6g} kg*m^2: J_m and r cannot be told apart")
+    r2 = (J[0] - J[1]) / (D[0] - D[1])
+    if not r2 > 0:
+        raise DesignError(
+            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs r^2 = {r2:.4g} <= 0: "
+            "no common motor and gear ratio produce these effective inertias"
+        )
+    Jm = J[1] - r2 * D[1]
+    if not Jm > 0:
+        raise DesignError(
+            f"J_eff = {J.tolist()} kg*m^2 with D_kk = {D.tolist()} kg*m^2 needs J_m = {Jm:.4g} kg*m^2 <= 0 "
+            f"(r = {np.sqrt(r2):.4g}): non-physical motor inertia"
+        )
+    return float(Jm), float(np.sqrt(r2))
+
+
+@dataclass(frozen=True)
+class SlidingMode(Sampling):
+    """Sliding mode with a boundary layer, s = e_dot + lambda e.
+
+    T_c = M_hat (q_d_ddot + lambda e_dot + k sat(s/phi)) + h_hat with the estimated payload.
+
+    The defaults are the comparison design for Ngamsom's example (k above |M^-1 T_d| for 5 N*m).
+    """
+
+    lambda_per_s: Pair = key((10.0, 10.0), unit="1/s", check=positive, doc="sliding-surface slope per joint")
+    gain_rad_s2: Pair = key((30.0, 80.0), unit="rad/s^2", check=nonnegative, doc="switching gain k per joint")
+    boundary_layer_rad_s: float = key(0.05, unit="rad/s", check=positive, doc="boundary-layer width phi")
+    estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
+    payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
+
+    kind: ClassVar[str] = "smc"
+
+    def params(self, sc: ScenarioContext) -> dict[str, float]:
+        return {
+            "lam1": self.lambda_per_s[0],
+            "lam2": self.lambda_per_s[1],
+            "ksm1": self.gain_rad_s2[0],
+            "ksm2": self.gain_rad_s2[1],
+            "phi": self.boundary_layer_rad_s,
+            **_estimate(self.estimate, self.payload_estimate_kg, sc),
+        }
+
+
+@dataclass(frozen=True)
+class ComputedTorque(Sampling):
+    """Computed torque with a PID outer loop, T_c = M_hat (q_d_ddot + Kd e_dot + Kp e + Ki int e) + h_hat.
+
+    The default gains place (s + 40)^3 per joint (Kp = 4800, Kd = 120, Ki = 64000).
+    """
+
+    kp_per_s2: Pair = key((4800.0, 4800.0), unit="1/s^2", doc="outer-loop P gain per joint")
+    kd_per_s: Pair = key((120.0, 120.0), unit="1/s", doc="outer-loop D gain per joint")
+    ki_per_s3: Pair = key((64000.0, 64000.0), unit="1/s^3", doc="outer-loop I gain per joint")
+    estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
+    payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
+
+    kind: ClassVar[str] = "ctc"
+
+    def params(self, sc: ScenarioContext) -> dict[str, float]:
+        out = _estimate(self.estimate, self.payload_estimate_kg, sc)
+        for k in (0, 1):
+            out[f"kp{k + 1}"], out[f"kd{k + 1}"], out[f"ki{k + 1}"] = (
+                self.kp_per_s2[k],
+                self.kd_per_s[k],
+                self.ki_per_s3[k],
+            )
+        return out
+
+
+@dataclass(frozen=True)
+class NoControl(Sampling):
+    """No control: T_c = 0 (free motion under the disturbance)."""
+
+    kind: ClassVar[str] = "none"
+
+    def params(self, sc: ScenarioContext) -> dict[str, float]:
+        return {}
