@@ -7,10 +7,13 @@ A sampler returns, for n points, one (n, size) array per input.
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 import scarapid
 from codegen.models import arm
+from scarapid.scenario.loops import closed_loop_entry, closed_loops
 
 ARM_NAMES = arm.NAMES
 
@@ -111,10 +114,29 @@ SCENARIO_RANGES = {
     "Fc1": (0.0, 2.0), "Fc2": (0.0, 2.0), "Fs1": (0.0, 1.0), "Fs2": (0.0, 1.0), "v_s": (0.05, 1.0),
     "eps_f": (1e-3, 0.1), "Ts": (1e-4, 1e-2), "Tf": (0.0, 0.01), "sigma_n": (0.0, 1e-3),
     "rate_lim1": (0.0, 1000.0), "rate_lim2": (0.0, 1000.0),
-}  # fmt: skip
+}
 #: parameters that take one of a few values
 SCENARIO_CHOICES = {"aw_mode": (0.0, 1.0, 2.0), "delay": (0.0, 1.0), "disc": (0.0, 1.0, 2.0),
-                    "enc1": (0.0, 4096.0), "enc2": (0.0, 1024.0)}  # fmt: skip
+                    "enc1": (0.0, 4096.0), "enc2": (0.0, 1024.0)}
+
+
+@cache
+def _loop_of() -> dict[str, str]:
+    """Generated function -> the closed loop it belongs to (the loop itself, or a companion the manifest names)."""
+    out = {}
+    for rhs in closed_loops().values():
+        out[rhs] = rhs
+        cl = closed_loop_entry(rhs)
+        for companion in ("jac_x", "outputs", "jump", "step", "tracking_state"):
+            if cl.get(companion):
+                out[cl[companion]] = rhs
+    return out
+
+
+def state_layout(name: str) -> str | None:
+    """The manifest's state layout of the closed loop a generated function belongs to (None: none)."""
+    rhs = _loop_of().get(name)
+    return None if rhs is None else closed_loop_entry(rhs)["state"]
 
 
 def scenario_sampler(rng, sig, n):
@@ -151,7 +173,7 @@ def scenario_sampler(rng, sig, n):
             p[:, j] = (0.300 if i == 1 else 0.250) * rng.uniform(1.0, 1.3, n)
             p[:, names.index(f"Lc{i}")] = p[:, j] * rng.uniform(0.05, 0.95, n)
     t_hi = p[:, names.index("t_f")] * 1.2 if "t_f" in names else np.full(n, 2 * np.pi)
-    layout = "digital" if "digital" in sig.name else "joint" if "drive_pid" in sig.name else "error"
+    layout = state_layout(sig.name)
 
     def state(size):
         if layout == "error":
@@ -171,7 +193,7 @@ def scenario_sampler(rng, sig, n):
         return m
 
     special = {"t": lambda size: rng.uniform(-0.1, 1.0, (n, 1)) * t_hi[:, None], "x": state, "u": inputs,
-               "y": lambda size: rng.uniform(-np.pi, np.pi, (n, size)), "m": memory}  # fmt: skip
+               "y": lambda size: rng.uniform(-np.pi, np.pi, (n, size)), "m": memory}
     return _draw(rng, sig, n, p, special, (-1.0, 1.0))
 
 

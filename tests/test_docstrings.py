@@ -70,7 +70,7 @@ def test_the_walk_covers_the_package():
     assert len(public_modules()) >= 30
     for expected in ("scarapid.zhang.tune.tune", "scarapid.control.arm_system", "scarapid.simulate.simulate",
                      "scarapid.scenario.core.Scenario.with_", "scarapid.ngamsom.certify.lmi",
-                     "scarapid.simulate.SimulationResult.to_control", "scarapid.model.Arm.linearize"):  # fmt: skip
+                     "scarapid.simulate.SimulationResult.to_control", "scarapid.model.Arm.linearize"):
         assert expected in names
 
 

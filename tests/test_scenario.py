@@ -84,7 +84,7 @@ def test_computed_torque_with_the_exact_model_tracks_any_reference_exactly():
         zhang_move(controller=ctc),
         scarapid.load_scenario("ngamsom-case2", {"controller.kind": "ctc", "controller.estimate": "exact",
                                                  "disturbance.kind": "none", "initial.error_rad": [0.0, 0.0],
-                                                 "simulation.t_end": 5.0}),  # fmt: skip
+                                                 "simulation.t_end": 5.0}),
         zhang_move(controller=ctc, reference={"kind": "hold", "position_m": [0.3, 0.3]}, arm={"model": "ngamsom"}),
     ]
     for sc in cases:
@@ -94,7 +94,7 @@ def test_computed_torque_with_the_exact_model_tracks_any_reference_exactly():
 
 def test_free_arm_without_damping_conserves_energy():
     sc = zhang_move(controller={"kind": "none"}, reference={"kind": "hold", "q_rad": [0.3, 1.1]},
-                    initial={"q_rad": [0.3, 1.1], "qd_rad_s": [2.0, -1.5]})  # fmt: skip
+                    initial={"q_rad": [0.3, 1.1], "qd_rad_s": [2.0, -1.5]})
     r = sc.run()
     arm = sc.arm.with_params(m_p=sc.payload.mass_kg)
     T, V = arm.energy(r.q, r.qd)
@@ -131,7 +131,7 @@ def test_riccati_design_on_the_ngamsom_preset_is_the_ngamsom_design_command():
     from scarapid.ngamsom import design
 
     sc = scarapid.load_scenario("ngamsom-case1", {"controller.K": None, "controller.design": "riccati",
-                                                  "controller.rho": 3.0, "controller.eta": 90.0})  # fmt: skip
+                                                  "controller.rho": 3.0, "controller.eta": 90.0})
     got = sc.controller.gain(sc)
     want = design.design(3.0, 90.0, data="derived").K
     np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9 * np.abs(want).max())
@@ -140,7 +140,7 @@ def test_riccati_design_on_the_ngamsom_preset_is_the_ngamsom_design_command():
 def test_pole_placement_is_eq29_on_the_arm_own_inertia():
     sc = scarapid.load_scenario("ngamsom-case2", {"controller.K": None, "controller.design": "pole_placement",
                                                   "controller.p_per_s": [30, 30], "controller.zeta": [0.9, 0.9],
-                                                  "controller.omega_n_rad_s": [20, 20]})  # fmt: skip
+                                                  "controller.omega_n_rad_s": [20, 20]})
     a = sc.arm.params
     mp = 1.035
     q2 = sc.reference_at([0.0])["q_d"][0][1]
@@ -245,4 +245,44 @@ def test_example_runs_from_the_command_line_and_meets_its_requirement(path, caps
 def test_the_cross_combinations_run():
     names = {p.stem for p in EXAMPLES}
     assert {"ngamsom_robust_pid_on_adept550", "zhang_pole_placement_on_ngamsom", "sliding_mode_on_zhang_move",
-            "computed_torque_on_zhang_move"} <= names  # fmt: skip
+            "computed_torque_on_zhang_move"} <= names
+
+
+def test_the_families_register_their_kinds_in_order_of_definition():
+    import inspect
+
+    from scarapid.scenario.base import Controller, Disturbance, Family, Payload, Reference
+    from scarapid.scenario.controller import Pid, Sampling
+
+    assert list(Reference.kinds()) == ["lspb", "sinusoid", "hold"]
+    assert list(Controller.kinds()) == ["pid", "drive_pid", "smc", "ctc", "none"]
+    assert list(Payload.kinds()) == ["constant", "sinusoid"]
+    assert list(Disturbance.kinds()) == ["none", "constant", "square"]
+    assert Sampling not in Controller.kinds().values()  # the shared keys are no kind
+    assert inspect.getdoc(Pid.params) == inspect.getdoc(Controller.params)  # the contract, written once
+
+    class Thing(Family):
+        section = "thing"
+
+    class One(Thing):
+        kind = "one"
+
+    assert dict(Thing.kinds()) == {"one": One} and "one" not in Controller.kinds()
+    with pytest.raises(TypeError, match="kind 'one' is defined twice"):
+
+        class Again(Thing):
+            kind = "one"
+
+
+def test_the_old_components_path_warns_and_finds_the_new_homes():
+    import importlib
+    import sys
+
+    from scarapid.scenario import format as scenario_format
+    from scarapid.scenario.controller import Pid
+    from scarapid.scenario.reference import Lspb
+
+    sys.modules.pop("scarapid.scenario.components", None)
+    with pytest.warns(DeprecationWarning, match="scarapid.scenario.components is deprecated"):
+        old = importlib.import_module("scarapid.scenario.components")
+    assert old.Pid is Pid and old.Lspb is Lspb and old.format_table is scenario_format.format_table
