@@ -6,7 +6,7 @@
   use a constant payload estimate, the mean payload k_mp (``estimate = "mean"``).
   k must exceed |M^-1 T_d|: with |T_d| = 5 N*m and the rows of B (|B| row
   sums up to about 2.9 and 11 kg^-1 m^-2) that is about 15 and 55 rad/s^2;
-  the defaults (``scarapid.scenario.components.SlidingMode``) are 30 and 80
+  the defaults (``scarapid.scenario.controller.SlidingMode``) are 30 and 80
   rad/s^2, lambda = 10 1/s and phi = 0.05 rad/s.
 * Computed-torque PID: T_c = M_hat (r_ddot + Kd e_dot + Kp e + Ki int e) + h_hat,
   with (s + 40)^3 per joint (a bandwidth well above the 10 rad/s fundamental of
