@@ -25,7 +25,7 @@ if TYPE_CHECKING:
 
     from scarapid.model import Arm
     from scarapid.scenario import Scenario
-    from scarapid.scenario.components import DrivePid
+    from scarapid.scenario.controller import DrivePid
 
 
 def _pair(value: ArrayLike, name: str, *, positive: bool = True) -> FloatArray:
