@@ -18,6 +18,8 @@ from collections.abc import Sequence
 
 #: old module path -> the modules that hold its names now (searched in order); one entry per line
 MOVED: dict[str, tuple[str, ...]] = {
+    "scarapid._tables": ("scarapid.views.tables",),
+    "scarapid.plot": ("scarapid.views.plot",),
 }
 
 

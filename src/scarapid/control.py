@@ -6,7 +6,7 @@ them (``interconnect`` by name, ``to_pandas``, ``plot``, ``step_info``):
 * :func:`time_response` turns a :class:`~scarapid.SimulationResult` or a
   :class:`~scarapid.ScenarioResult` into ``control.TimeResponseData`` in
   python-control's orientation (signals along the first axis, time along
-  the last); the results' own ``to_control()`` call it.
+  the last); the results' own ``to_control()`` make it.
 * :func:`linearize` (``Arm.linearize``): the arm about (q, qd, tau) as a
   ``control.StateSpace`` from the generated Jacobians of the forward dynamics.
 * :func:`closed_loop_linearization` (``Scenario.linearize``): the coupled
@@ -18,36 +18,30 @@ them (``interconnect`` by name, ``to_pandas``, ``plot``, ``step_info``):
   this costs a Python call and the kernel's validation, so it is much slower
   than the compiled closed loop of a scenario (docs: performance).
 
-Importing this module needs python-control (a dependency of scarapid); without
-it the import fails with a one-line :class:`~scarapid.MissingDependencyError`.
+This module is the public face of the views in :mod:`scarapid.views.control`
+and of the linearisations beside the arm and the scenario. Importing it needs
+python-control (a dependency of scarapid); without it the import fails with a
+one-line :class:`~scarapid.MissingDependencyError`.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, cast
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from scarapid._optional import require
-from scarapid._typing import ArrayLike, FloatArray
+from scarapid._typing import ArrayLike
+from scarapid.model import Arm
+from scarapid.scenario import ScenarioResult
+from scarapid.scenario.linear import closed_loop_linearization
+from scarapid.simulate import SimulationResult
+from scarapid.views.control import io_system
 
 if TYPE_CHECKING:
     import control
 
-    from scarapid.model import Arm
-    from scarapid.scenario import Scenario
-    from scarapid.scenario.results import ScenarioResult
-    from scarapid.simulate import SimulationResult
+require("control")  # the documented contract: importing this module needs python-control
 
-ct = require("control")
-
-
-def _state_names(arm: Arm) -> list[str]:
-    return [*arm.coordinates, *(f"{c}_dot" for c in arm.coordinates)]
-
-
-def _torque_names(arm: Arm) -> list[str]:
-    return [f"tau{i + 1}" for i in range(len(arm.coordinates))]
+__all__ = ["arm_system", "closed_loop_linearization", "linearize", "time_response"]
 
 
 def time_response(result: SimulationResult | ScenarioResult, *, title: str | None = None) -> control.TimeResponseData:
@@ -72,33 +66,7 @@ def time_response(result: SimulationResult | ScenarioResult, *, title: str | Non
         disturbance torque T_d (N*m), outputs = q, qd, q_ref, e (rad, rad/s),
         tau (N*m), the tip position (m) and the payload mass (kg).
     """
-    from scarapid.scenario.results import ScenarioResult
-
-    if isinstance(result, ScenarioResult):
-        return _scenario_response(result, title)
-    x = np.asarray(result.x).T
-    u = None if result.u is None or result.u.shape[1] == 0 else np.asarray(result.u).T
-    return ct.TimeResponseData(
-        result.t, x, states=x, inputs=u, output_labels=list(result.state_names),
-        state_labels=list(result.state_names), input_labels=None if u is None else list(result.input_names),
-        title=title or f"{result.rhs} ({result.method})", sysname=result.rhs, params=dict(result.params),
-        plot_inputs=u is not None,
-    )  # fmt: skip
-
-
-def _scenario_response(result: ScenarioResult, title: str | None) -> control.TimeResponseData:
-    from scarapid._tables import scenario_columns
-
-    cols = scenario_columns(result)
-    y = np.array([c[2] for c in cols])
-    u = np.asarray(result.signals["disturbance"]).T
-    from scarapid.scenario.linear import INPUT_NAMES
-
-    return ct.TimeResponseData(
-        result.t, y, states=np.asarray(result.x).T, inputs=u, output_labels=[c[0] for c in cols],
-        state_labels=list(result.state_names), input_labels=list(INPUT_NAMES),
-        title=title or f"{cast('Scenario', result.scenario).name or 'scenario'} ({result.rhs})", sysname=result.rhs,
-    )  # fmt: skip
+    return result.to_control(title=title)
 
 
 def linearize(
@@ -128,68 +96,7 @@ def linearize(
     -------
     control.StateSpace
     """
-    from scarapid import _validate as V
-    from scarapid.errors import ParameterError
-
-    parts = []
-    for v, what in ((q, "q"), (qd, "qd"), (tau, "tau")):
-        arr, _ = V.points(v, 2, what)
-        if arr.shape[0] != 1:
-            raise ParameterError(f"{what} must have shape (2,): one operating point")
-        parts.append(arr[0])
-    dq, dqd, dtau = arm._k_forward_dynamics_jac(*parts)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)], [dq, dqd]])
-    B = np.vstack([np.zeros((2, 2)), dtau])
-    states = _state_names(arm)
-    return ct.ss(A, B, np.eye(4), np.zeros((4, 2)), states=states, inputs=_torque_names(arm), outputs=states,
-                 name=name or f"{arm.name}_linearized")  # fmt: skip
-
-
-def closed_loop_linearization(
-    scenario: Scenario,
-    t: ArrayLike = 0.0,
-    *,
-    x: ArrayLike | None = None,
-    u: ArrayLike | None = None,
-    name: str | None = None,
-) -> control.StateSpace | list[control.StateSpace]:
-    """The coupled closed loop of ``scenario`` linearised about exact tracking, as ``control.StateSpace``.
-
-    States are the loop's own (``ScenarioResult.state_names``), inputs the
-    disturbance torques T_d1, T_d2 (N*m), outputs the states (C = I, D = 0).
-    A time after a Cartesian move linearises the loop at rest at the end
-    pose; an array of times linearises it along the reference.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        A scenario with a continuous controller.
-    t : float or array_like
-        Time(s) along the reference, s (default: 0).
-    x : array_like, optional
-        State(s) to linearise at (default: exact tracking at each t).
-    u : array_like, optional
-        Disturbance torque (2,), N*m (default: 0).
-    name : str, optional
-        System name (default: the closed loop's generated name).
-
-    Returns
-    -------
-    control.StateSpace, or a list of them for an array of times
-    """
-    from scarapid.scenario import linear
-    from scarapid.scenario.loops import closed_loop_entry
-
-    A, B = linear.jacobians(scenario, t, x, u)
-    assert B is not None  # computed: inputs=True (the default)
-    states = list(closed_loop_entry(scenario.plan.rhs)["state_names"])
-    nx = len(states)
-    systems = [
-        ct.ss(a, b, np.eye(nx), np.zeros((nx, 2)), states=states, inputs=list(linear.INPUT_NAMES), outputs=states,
-              name=name or (scenario.plan.rhs if A.shape[0] == 1 else f"{scenario.plan.rhs}[{i}]"))
-        for i, (a, b) in enumerate(zip(A, B))
-    ]  # fmt: skip
-    return systems[0] if np.ndim(t) == 0 else systems
+    return arm.linearize(q, qd, tau, name=name)
 
 
 def arm_system(arm: Arm, *, name: str | None = None) -> control.NonlinearIOSystem:
@@ -211,11 +118,4 @@ def arm_system(arm: Arm, *, name: str | None = None) -> control.NonlinearIOSyste
     -------
     control.NonlinearIOSystem
     """
-    fd = arm.forward_dynamics
-
-    def updfcn(t: float, x: FloatArray, u: FloatArray, params: object) -> FloatArray:
-        return np.concatenate([x[2:4], fd(x[0:2], x[2:4], u[0:2])])
-
-    states = _state_names(arm)
-    return ct.nlsys(updfcn, lambda t, x, u, params: x, states=states, inputs=_torque_names(arm), outputs=states,
-                    name=name or arm.name)  # fmt: skip
+    return io_system(arm.forward_dynamics, states=arm.state_names, inputs=arm.input_names, name=name or arm.name)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from functools import cache
-from typing import TYPE_CHECKING, cast
+from typing import Protocol, cast
 
 import numpy as np
 
@@ -14,8 +14,13 @@ from scarapid._build import core, manifest
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 
-if TYPE_CHECKING:
-    from scarapid.model import Arm
+
+class ParamSource(Protocol):
+    """Anything that carries its parameter values by name as ``params`` (an :class:`~scarapid.Arm`)."""
+
+    @property
+    def params(self) -> Mapping[str, float]:
+        """Parameter values by name, SI units."""
 
 
 @dataclass(frozen=True)
@@ -112,7 +117,7 @@ def check_params(model: str, values: Mapping[str, float], derived: Collection[st
 _PLAIN = (float, int, np.float64)
 
 
-def pack_params(sig: Signature, params: Arm | Mapping[str, float] | ArrayLike) -> FloatArray:
+def pack_params(sig: Signature, params: ParamSource | Mapping[str, float] | ArrayLike) -> FloatArray:
     """The parameter vector (n_params,) of ``sig`` from a mapping, an array or an :class:`~scarapid.Arm`.
 
     Strict: a mapping must name every parameter exactly once (unknown and
@@ -123,11 +128,11 @@ def pack_params(sig: Signature, params: Arm | Mapping[str, float] | ArrayLike) -
 
     Parameters
     ----------
-    params : Arm, mapping or array_like
+    params : Arm (any object with ``params``), mapping or array_like
         The parameter values (all of them, by name or in declared order).
     """
     names = sig.params
-    values = getattr(params, "params", params)  # an Arm carries its values as ``params``
+    values = getattr(params, "params", params)  # a ParamSource (an Arm) carries its values as ``params``
     if isinstance(values, Mapping) and len(values) == len(names):
         try:  # fast path: exactly the names, plain numbers, all in their domains
             vals = [values[n] for n in names]

@@ -20,11 +20,11 @@ from scarapid._build import core, manifest
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError, SingularityError, WorkspaceError
 from scarapid.kernels import check_params, signature, signatures
+from scarapid.simulate import SimulationResult, _SimKeywords, simulate
+from scarapid.views.control import state_space
 
 if TYPE_CHECKING:
     import control
-
-    from scarapid.simulate import SimulationResult, _SimKeywords
 
 #: |sin(beta2 - beta1)| below this is a singular configuration
 SINGULAR_TOL = 1e-6
@@ -106,6 +106,16 @@ class Arm:
         """Inner and outer workspace radius, m."""
         L1, L2 = self.params["L1"], self.params["L2"]
         return abs(L1 - L2), L1 + L2
+
+    @property
+    def state_names(self) -> list[str]:
+        """Names of the states (q, qd): the coordinates, then ``<coordinate>_dot``."""
+        return [*self.coordinates, *(f"{c}_dot" for c in self.coordinates)]
+
+    @property
+    def input_names(self) -> list[str]:
+        """Names of the inputs: the joint torques ``tau1``, ``tau2`` (N*m)."""
+        return [f"tau{i + 1}" for i in range(len(self.coordinates))]
 
     # ---- plumbing ------------------------------------------------------
     def __getattr__(self, attr: str) -> core.Bound:
@@ -298,17 +308,16 @@ class Arm:
         **options
             Passed to :func:`scarapid.simulate` (method, dt, rtol, atol, ...).
         """
-        from scarapid.simulate import simulate
+        return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=self.state_names,
+                        input_names=self.input_names, **options)
 
-        names = [*self.coordinates, *(f"{c}_dot" for c in self.coordinates)]
-        return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=names,
-                        input_names=["tau1", "tau2"], **options)  # fmt: skip
+    # ---- linearisation ------------------------------------------------
+    def jacobians(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike = (0.0, 0.0)) -> tuple[FloatArray, FloatArray]:
+        """The state and input matrices (A, B) of the arm at one point (q, qd, tau).
 
-    # ---- python-control ------------------------------------------------
-    def linearize(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike = (0.0, 0.0)) -> control.StateSpace:
-        """The arm linearised about (q, qd, tau) as a named ``control.StateSpace``.
-
-        See :func:`scarapid.control.linearize`.
+        A = d(qd, qdd)/d(q, qd) = [[0, I], [dqdd/dq, dqdd/dqd]] and
+        B = d(qd, qdd)/d tau = [[0], [M^-1]], from the generated Jacobians of
+        the forward dynamics (exact, not finite differences).
 
         Parameters
         ----------
@@ -318,10 +327,46 @@ class Arm:
             Joint rates, rad/s.
         tau : array_like, shape (2,)
             Joint torques, N*m (default: 0).
-        """
-        from scarapid.control import linearize
 
-        return linearize(self, q, qd, tau)
+        Returns
+        -------
+        A : ndarray, shape (4, 4)
+        B : ndarray, shape (4, 2)
+        """
+        parts = []
+        for v, what in ((q, "q"), (qd, "qd"), (tau, "tau")):
+            arr, _ = V.points(v, 2, what)
+            if arr.shape[0] != 1:
+                raise ParameterError(f"{what} must have shape (2,): one operating point")
+            parts.append(arr[0])
+        dq, dqd, dtau = self._k_forward_dynamics_jac(*parts)
+        A = np.block([[np.zeros((2, 2)), np.eye(2)], [dq, dqd]])
+        B = np.vstack([np.zeros((2, 2)), dtau])
+        return A, B
+
+    def linearize(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike = (0.0, 0.0), *, name: str | None = None
+    ) -> control.StateSpace:
+        """The arm linearised about (q, qd, tau) as a named ``control.StateSpace``.
+
+        States (q, qd) named as :attr:`state_names`, inputs :attr:`input_names`,
+        outputs the states: A, B from :meth:`jacobians`, C = I, D = 0. Needs
+        python-control.
+
+        Parameters
+        ----------
+        q : array_like, shape (2,)
+            Joint angles, rad.
+        qd : array_like, shape (2,)
+            Joint rates, rad/s.
+        tau : array_like, shape (2,)
+            Joint torques, N*m (default: 0).
+        name : str, optional
+            System name (default: ``<model>_linearized``).
+        """
+        A, B = self.jacobians(q, qd, tau)
+        return state_space(A, B, states=self.state_names, inputs=self.input_names,
+                           name=name or f"{self.name}_linearized")
 
 
 def _mm(d: float) -> str:

@@ -23,16 +23,18 @@ import numpy.typing as npt
 
 from scarapid import _validate as V
 from scarapid._build import DIGEST, core
+from scarapid._io import jsonable
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.errors import IntegrationError, ParameterError
-from scarapid.kernels import check_param_rows, pack_params, signature
+from scarapid.kernels import ParamSource, check_param_rows, pack_params, signature
+from scarapid.views.control import simulation_response
+from scarapid.views.plot import time_response_plot
+from scarapid.views.tables import simulation_frame
 
 if TYPE_CHECKING:
     import control
     from matplotlib.axes import Axes
     from pandas import DataFrame
-
-    from scarapid.model import Arm
 
 _STATUS = {1: "diverged", 2: "hit the step limit", 3: "step size underflowed", 4: "was interrupted"}
 _GRID_TOL = 1e-9
@@ -230,15 +232,18 @@ class SimulationResult:
     u: FloatArray | None = None
     input_names: list[str] = field(default_factory=list)
 
-    def to_control(self) -> control.TimeResponseData:
+    def to_control(self, *, title: str | None = None) -> control.TimeResponseData:
         """The response as ``control.TimeResponseData`` (signals first, time last; named signals).
 
         States and outputs are the integrated state, inputs the input at the
         output times; see :func:`scarapid.control.time_response`.
-        """
-        from scarapid.control import time_response
 
-        return time_response(self)
+        Parameters
+        ----------
+        title : str, optional
+            Title of the response (default: the rhs and the method).
+        """
+        return simulation_response(self, title=title)
 
     def to_pandas(self) -> DataFrame:
         """The response as a ``pandas.DataFrame``: one row per output time (index ``t_s``).
@@ -246,14 +251,10 @@ class SimulationResult:
         Columns are the states, then the inputs; needs pandas (the ``pandas``
         extra).
         """
-        from scarapid._tables import simulation_frame
-
         return simulation_frame(self)
 
     def to_dict(self) -> JSONDict:
         """JSON-safe: times (s), states, inputs, names, rhs, method, parameters, stats and digest."""
-        from scarapid._io import jsonable
-
         data: JSONDict = jsonable({"t_s": self.t, "x": self.x, "state_names": self.state_names, "u": self.u,
                                    "input_names": self.input_names, "rhs": self.rhs, "method": self.method,
                                    "params": self.params, "stats": self.stats, "outputs": self.outputs,
@@ -270,8 +271,6 @@ class SimulationResult:
         states : list of str, optional
             Names of the states to draw (default: all).
         """
-        from scarapid.plot import time_response_plot
-
         return time_response_plot(self, ax=ax, states=states)
 
 
@@ -307,8 +306,6 @@ class BatchResult:
         signals : bool
             Include the states ``x`` (n_sims, n_times, n_states) as lists.
         """
-        from scarapid._io import jsonable
-
         out = {"t_s": self.t, "rhs": self.rhs, "method": self.method, "status": self.status,
                "failures": {str(k): v for k, v in self.failures.items()},
                "stats": [{"n_steps": int(r[1]), "n_rejected": int(r[2]), "n_feval": int(r[3])} for r in self.stats],
@@ -453,7 +450,7 @@ def simulate(
     rhs: str,
     timepts: ArrayLike,
     x0: ArrayLike,
-    params: Arm | Mapping[str, float] | ArrayLike,
+    params: ParamSource | Mapping[str, float] | ArrayLike,
     *,
     u: ArrayLike | None = None,
     method: str | None = None,

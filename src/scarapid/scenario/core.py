@@ -26,6 +26,7 @@ from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 from scarapid.kernels import evaluate, pack_params, signature
 from scarapid.scenario import components as C
+from scarapid.scenario.linear import closed_loop_linearization
 from scarapid.scenario.loops import closed_loop_entry, closed_loops
 from scarapid.simulate import SimOptions, simulate_batch
 
@@ -422,8 +423,6 @@ class Scenario:
         u : array_like, optional
             Disturbance torque (2,), N*m (default: 0).
         """
-        from scarapid.control import closed_loop_linearization
-
         return closed_loop_linearization(self, t, x=x, u=u)
 
     def __repr__(self) -> str:

@@ -16,7 +16,11 @@ import numpy as np
 from scarapid._build import DIGEST
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.kernels import _evaluate, signature
+from scarapid.scenario.linear import INPUT_NAMES
 from scarapid.scenario.loops import closed_loop_entry
+from scarapid.views.control import scenario_response
+from scarapid.views.plot import scenario_plot
+from scarapid.views.tables import batch_frame, scenario_frame
 
 if TYPE_CHECKING:
     import control
@@ -236,24 +240,25 @@ class ScenarioResult:
         data: JSONDict = jsonable(out)
         return data
 
-    def to_control(self) -> control.TimeResponseData:
+    def to_control(self, *, title: str | None = None) -> control.TimeResponseData:
         """The run as ``control.TimeResponseData`` (signals first, time last; named signals).
 
         States are the loop's own, inputs the disturbance T_d1, T_d2 (N*m),
         outputs q, qd, q_ref, e, tau, the tip and the payload; see
         :func:`scarapid.control.time_response`.
-        """
-        from scarapid.control import time_response
 
-        return time_response(self)
+        Parameters
+        ----------
+        title : str, optional
+            Title of the response (default: the scenario's name and the rhs).
+        """
+        return scenario_response(self, input_labels=INPUT_NAMES, title=title)
 
     def to_pandas(self) -> DataFrame:
         """The signals as a ``pandas.DataFrame``: one row per output time (index ``t_s``), unit-suffixed columns.
 
         Needs pandas (the ``pandas`` extra).
         """
-        from scarapid._tables import scenario_frame
-
         return scenario_frame(self)
 
     def plot(self, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
@@ -264,8 +269,6 @@ class ScenarioResult:
         axes : sequence of two matplotlib Axes, optional
             Where to draw (default: a new figure with two panels).
         """
-        from scarapid.plot import scenario_plot
-
         return scenario_plot(self, axes)
 
 
@@ -386,8 +389,6 @@ class BatchScenarioResult:
 
         Needs pandas (the ``pandas`` extra).
         """
-        from scarapid._tables import batch_frame
-
         return batch_frame(self)
 
     def to_dict(self) -> JSONDict:

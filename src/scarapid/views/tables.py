@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
 from scarapid._optional import require
 from scarapid._typing import FloatArray
+from scarapid.errors import ParameterError
+from scarapid.views.protocols import BatchLike, Named, ScenarioRunLike, SimulationLike
 
 if TYPE_CHECKING:
     from pandas import DataFrame
-
-    from scarapid.scenario import Scenario
-    from scarapid.scenario.results import BatchScenarioResult, ScenarioResult
-    from scarapid.simulate import SimulationResult
 
 #: column suffix of each unit (the package's naming: ``e_tf_mm``, ``max_abs_tau_Nm``, ...)
 SUFFIX = {"rad": "rad", "rad/s": "rad_s", "N*m": "Nm", "m": "m", "kg": "kg"}
@@ -32,21 +31,19 @@ SCENARIO_OUTPUTS = (
 )
 
 
-def scenario_columns(result: ScenarioResult) -> list[tuple[str, str, FloatArray]]:
-    """The output signals of a ScenarioResult as (label, unit, values (n,)), in :data:`SCENARIO_OUTPUTS` order.
+def scenario_columns(signals: Mapping[str, FloatArray | None]) -> list[tuple[str, str, FloatArray]]:
+    """The output signals of a scenario run as (label, unit, values (n,)), in :data:`SCENARIO_OUTPUTS` order.
 
     Parameters
     ----------
-    result : ScenarioResult
-        A run with its signals.
+    signals : mapping
+        A run's signals by name (``ScenarioResult.signals``).
     """
-    if not result.signals:
-        from scarapid.errors import ParameterError
-
+    if not signals:
         raise ParameterError("this result has no signals (run_batch(..., signals=False)); run it with signals")
     cols: list[tuple[str, str, FloatArray]] = []
     for key, stem, unit in SCENARIO_OUTPUTS:
-        v = result.signals.get(key)
+        v = signals.get(key)
         if v is None:
             continue
         v = np.asarray(v)
@@ -59,15 +56,15 @@ def scenario_columns(result: ScenarioResult) -> list[tuple[str, str, FloatArray]
     return cols
 
 
-def simulation_frame(result: SimulationResult) -> DataFrame:
-    """A SimulationResult as a DataFrame: index ``t_s``, the states, then the inputs.
+def simulation_frame(result: SimulationLike) -> DataFrame:
+    """A simulation as a DataFrame: index ``t_s``, the states, then the inputs.
 
     Parameters
     ----------
     result : SimulationResult
         The simulation.
     """
-    pd = require("pandas")
+    pd = require("pandas")  # the optional pandas, imported on first use
     data = {name: result.x[:, i] for i, name in enumerate(result.state_names)}
     if result.u is not None:
         data.update({name: result.u[:, i] for i, name in enumerate(result.input_names)})
@@ -76,32 +73,32 @@ def simulation_frame(result: SimulationResult) -> DataFrame:
     return df
 
 
-def scenario_frame(result: ScenarioResult) -> DataFrame:
-    """A ScenarioResult's signals as a DataFrame: index ``t_s``, unit-suffixed columns (``q1_rad``, ``tau1_Nm``).
+def scenario_frame(result: ScenarioRunLike) -> DataFrame:
+    """A scenario run's signals as a DataFrame: index ``t_s``, unit-suffixed columns (``q1_rad``, ``tau1_Nm``).
 
     Parameters
     ----------
     result : ScenarioResult
         A run with its signals.
     """
-    pd = require("pandas")
-    data = {f"{label}_{SUFFIX[unit]}": v for label, unit, v in scenario_columns(result)}
+    pd = require("pandas")  # the optional pandas, imported on first use
+    data = {f"{label}_{SUFFIX[unit]}": v for label, unit, v in scenario_columns(result.signals)}
     d = np.asarray(result.signals["disturbance"])
     data.update({f"T_d{j + 1}_Nm": d[:, j] for j in range(d.shape[1])})
     df: DataFrame = pd.DataFrame(data, index=pd.Index(result.t, name="t_s"))
-    df.attrs.update(scenario=cast("Scenario", result.scenario).name, rhs=result.rhs, digest=result.digest)
+    df.attrs.update(scenario=cast(Named, result.scenario).name, rhs=result.rhs, digest=result.digest)
     return df
 
 
-def batch_frame(batch: BatchScenarioResult) -> DataFrame:
-    """A BatchScenarioResult's metrics as a DataFrame, one row per run; per-joint lists become ``_1``, ``_2``.
+def batch_frame(batch: BatchLike) -> DataFrame:
+    """Many runs' metrics as a DataFrame, one row per run; per-joint lists become ``_1``, ``_2``.
 
     Parameters
     ----------
     batch : BatchScenarioResult
         The runs.
     """
-    pd = require("pandas")
+    pd = require("pandas")  # the optional pandas, imported on first use
     rows: list[dict[str, object]] = []
     for r in batch.results:
         row: dict[str, object] = {}

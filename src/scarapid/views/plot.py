@@ -1,4 +1,4 @@
-"""Plots of results; every function returns the matplotlib Axes it drew on."""
+"""Plots of results; every function returns the matplotlib Axes it drew on (matplotlib is imported on first use)."""
 
 from __future__ import annotations
 
@@ -7,24 +7,22 @@ from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
+from scarapid.views.protocols import Named, ScenarioRunLike, SimulationLike
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
-
-    from scarapid.scenario import Scenario
-    from scarapid.scenario.results import ScenarioResult
-    from scarapid.simulate import SimulationResult
 
 
 def _axes(ax: Axes | None) -> Axes:
     if ax is None:
-        import matplotlib.pyplot as plt
+        import matplotlib.pyplot as plt  # the optional matplotlib, imported on first use
 
         _, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     return ax
 
 
-def time_response_plot(result: SimulationResult, ax: Axes | None = None, states: Sequence[str] | None = None) -> Axes:
-    """States of a SimulationResult against time (s).
+def time_response_plot(result: SimulationLike, ax: Axes | None = None, states: Sequence[str] | None = None) -> Axes:
+    """States of a simulation against time (s).
 
     Parameters
     ----------
@@ -47,8 +45,8 @@ def time_response_plot(result: SimulationResult, ax: Axes | None = None, states:
     return ax
 
 
-def scenario_plot(result: ScenarioResult, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
-    """Tracking error and actuator torque of a ScenarioResult against time; returns the two Axes.
+def scenario_plot(result: ScenarioRunLike, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
+    """Tracking error and actuator torque of a scenario run against time; returns the two Axes.
 
     Parameters
     ----------
@@ -57,7 +55,7 @@ def scenario_plot(result: ScenarioResult, axes: Sequence[Axes] | None = None) ->
     axes : sequence of two matplotlib Axes, optional
         Where to draw (default: a new figure).
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # the optional matplotlib, imported on first use
 
     if axes is None:
         _, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True, layout="constrained")
@@ -77,7 +75,7 @@ def scenario_plot(result: ScenarioResult, axes: Sequence[Axes] | None = None) ->
     ax_t.set_ylabel("actuator torque [N m]")
     for ax in axes:
         ax.set_xlabel("time t [s]")
-    ax_e.set_title(f"{cast('Scenario', result.scenario).name or 'scenario'} ({result.rhs})")
+    ax_e.set_title(f"{cast(Named, result.scenario).name or 'scenario'} ({result.rhs})")
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
