@@ -12,16 +12,21 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import sys
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import Any, NoReturn
 
+from scarapid import _progress
+from scarapid._build import DIGEST, manifest
+from scarapid._cliargs import add_scenario_args, scenario_source
 from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, jsonable, write_outputs
+from scarapid._optional import missing_dependency
 from scarapid._typing import JSONDict
+from scarapid._version import __version__
 from scarapid.errors import ScarapidError
-
-if TYPE_CHECKING:
-    from scarapid.scenario import Scenario
+from scarapid.report import SECTIONS, build_report
+from scarapid.scenario import load_scenario
+from scarapid.scenario.presets import describe
 
 DESCRIPTION = (
     "SCARA mechanics and PID design from compiled kernels. Reproduces H. Zhang, \"PID Controller Design for a "
@@ -41,9 +46,6 @@ GROUPS: tuple[str, ...] = (
 
 
 def _info(args: argparse.Namespace) -> CommandResult:
-    from scarapid._version import __version__
-    from scarapid._build import DIGEST, manifest
-
     m = manifest()
     data: JSONDict = {"version": __version__, "manifest_digest": DIGEST, "casadi_version": m["casadi_version"],
                       "models": {}}  # fmt: skip
@@ -51,7 +53,7 @@ def _info(args: argparse.Namespace) -> CommandResult:
     warnings: list[str] = []
     installed: str | None
     try:
-        import casadi
+        import casadi  # optional (the codegen extra): only its version is read
 
         installed = casadi.__version__  # type: ignore[attr-defined]  # casadi's bundled stubs omit __version__
     except ImportError:
@@ -112,57 +114,11 @@ def _info(args: argparse.Namespace) -> CommandResult:
 
 
 def _report(args: argparse.Namespace) -> CommandResult:
-    from scarapid.report import build_report
-
     return build_report(sections=args.only, lmi=not args.no_lmi)
 
 
-def _overrides(assignments: Sequence[str] | None) -> JSONDict:
-    from scarapid import config
-
-    return dict(config.parse_assignment(a) for a in assignments or [])
-
-
-def add_scenario_args(p: argparse.ArgumentParser) -> None:
-    """The arguments of a command that takes one scenario: a file or ``--preset``, ``--set``, ``--out``.
-
-    Parameters
-    ----------
-    p : argparse.ArgumentParser
-        The command's parser.
-    """
-    from scarapid.scenario.presets import describe
-
-    p.add_argument("scenario", nargs="?", help="scenario file (.toml); give it or --preset")
-    p.add_argument("--preset", choices=tuple(describe()),
-                   help="a shipped preset instead of a file (see `scarapid presets`; default: none)")
-    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
-                   help="override one key (TOML value), e.g. --set payload.mass_kg=3.0; repeatable "
-                   "(default: none)")  # fmt: skip
-    p.add_argument("--out", default=None,
-                   help="directory for the results (JSON) and figures, written all or nothing (default: print only)")
-
-
-def load_scenario_args(args: argparse.Namespace) -> Scenario:
-    """The scenario that :func:`add_scenario_args`' arguments name, overrides applied.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments of a command built with :func:`add_scenario_args`.
-    """
-    from scarapid.errors import ParameterError
-    from scarapid.scenario import load_scenario
-
-    if (args.scenario is None) == (args.preset is None):
-        raise ParameterError("give a scenario file or --preset NAME (see `scarapid presets`)")
-    if args.scenario is not None and not str(args.scenario).endswith(".toml"):
-        raise ParameterError(f"{args.scenario}: a scenario file ends in .toml (use --preset for a preset)")
-    return load_scenario(args.preset if args.preset is not None else args.scenario, _overrides(args.set))
-
-
 def _run(args: argparse.Namespace) -> CommandResult:
-    sc = load_scenario_args(args)
+    sc = load_scenario(*scenario_source(args))
     res = sc.run()
     full = res.to_dict()
     data = {"metrics": full["metrics"], "scenario": full["scenario"], "digest": full["digest"]}
@@ -174,8 +130,6 @@ def _run(args: argparse.Namespace) -> CommandResult:
 
 
 def _presets(args: argparse.Namespace) -> CommandResult:
-    from scarapid.scenario.presets import describe
-
     d = describe()
     width = max(map(len, d), default=0)
     return CommandResult({"presets": d}, "\n".join(f"{k:<{width}}  {v}" for k, v in d.items()))
@@ -225,9 +179,6 @@ class Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``scarapid`` with every command group."""
-    from scarapid._version import __version__
-    from scarapid.report import SECTIONS
-
     common = Parser(add_help=False)
     common.add_argument("--json", action="store_true",
                         help="print the result as JSON on stdout, and errors as JSON on stderr")  # fmt: skip
@@ -250,7 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "lmi extra, cvxpy and clarabel, is not installed)")  # fmt: skip
     p.set_defaults(func=_report)
     p = sub.add_parser("run", parents=[common], help="run a scenario (TOML file or --preset) in compiled code")
-    add_scenario_args(p)
+    add_scenario_args(p, describe())
     p.set_defaults(func=_run)
     p = sub.add_parser("presets", parents=[common], help="list the shipped scenario presets")
     p.set_defaults(func=_presets)
@@ -270,8 +221,6 @@ def _error(exc: BaseException, as_json: bool) -> int:
 
 def _stdout_gone() -> int:
     """The reader of stdout went away (``scarapid info | head``): stop quietly, exit code 0."""
-    import os
-
     devnull = os.open(os.devnull, os.O_WRONLY)  # later flushes (at exit) go nowhere instead of failing
     os.dup2(devnull, sys.stdout.fileno())
     return 0
@@ -285,9 +234,6 @@ def main(argv: list[str] | None = None) -> int:
     argv : list of str, optional
         The arguments after the program name.
     """
-    from scarapid import _progress
-    from scarapid._optional import missing_dependency
-
     argv = sys.argv[1:] if argv is None else argv
     debug, as_json = "--debug" in argv, "--json" in argv
     Parser.json_errors = as_json

@@ -2,25 +2,22 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import argparse
 
-if TYPE_CHECKING:
-    import argparse
-
-    from scarapid._io import CommandResult
+from scarapid._build import DIGEST
+from scarapid._cliargs import add_scenario_args, scenario_source
+from scarapid._io import CommandResult
+from scarapid.errors import ParameterError
+from scarapid.export.package import check_export_dir, export_controller
+from scarapid.scenario import load_scenario
+from scarapid.scenario.presets import describe
 
 
 def _export(args: argparse.Namespace) -> CommandResult:
-    from scarapid._build import DIGEST
-    from scarapid._io import CommandResult
-    from scarapid.cli import load_scenario_args
-    from scarapid.errors import ParameterError
-    from scarapid.export.package import check_export_dir, export_controller
-
     if args.out is None:
         raise ParameterError("export needs --out DIR, the directory of the C package")
     check_export_dir(args.out, args.force)  # before any computation
-    sc = load_scenario_args(args)
+    sc = load_scenario(*scenario_source(args))
     pkg = export_controller(sc, name=args.name, precision="float" if args.float else "double",
                             measure=not args.no_measure)  # fmt: skip
     m = pkg.measured
@@ -51,11 +48,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     common : argparse.ArgumentParser
         Parent parser with the options every command takes (--json, --debug, --quiet).
     """
-    from scarapid.cli import add_scenario_args
-
     hlp = "write a scenario's digital controller as a standalone C99 package (library, test, README)"
     p = subparsers.add_parser("export", parents=[common], help=hlp, description=hlp)
-    add_scenario_args(p)
+    add_scenario_args(p, describe())
     p.add_argument("--name", help="C prefix of the package's symbols (default: the scenario's name)")
     p.add_argument("--float", action="store_true", help="single precision (default: double)")
     p.add_argument("--force", action="store_true", help="write into an existing non-empty --out directory")

@@ -2,20 +2,18 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+import argparse
+from typing import Any
 
-if TYPE_CHECKING:
-    import argparse
-
-    from scarapid._io import CommandResult
+from scarapid._cliargs import add_scenario_args, scenario_source
+from scarapid._io import CommandResult, figure_writer, json_writer
+from scarapid.scenario import load_scenario
+from scarapid.scenario.presets import describe
+from scarapid.studies.sampling import sampling_study
 
 
 def _sampling(args: argparse.Namespace) -> CommandResult:
-    from scarapid._io import CommandResult, figure_writer, json_writer
-    from scarapid.cli import load_scenario_args
-    from scarapid.studies.sampling import sampling_study
-
-    sc = load_scenario_args(args)
+    sc = load_scenario(*scenario_source(args))
     kw: dict[str, Any] = {}  # keyword arguments of several types
     if args.sample_times_ms is not None:
         kw["sample_times_s"] = [1e-3 * v for v in args.sample_times_ms]
@@ -48,14 +46,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     common : argparse.ArgumentParser
         Parent parser with the options every command takes (--json, --debug, --quiet).
     """
-    from scarapid.cli import add_scenario_args
-
     s = subparsers.add_parser("study", help="studies over a scenario (many compiled runs, tables and figures)")
     ss = s.add_subparsers(dest="study_command", required=True)
     hlp = ("sweep the sample time (with and without a one-sample delay) and the torque limit (per anti-windup "
            "scheme); where each requirement stops holding")  # fmt: skip
     p = ss.add_parser("sampling", parents=[common], help=hlp, description=hlp)
-    add_scenario_args(p)
+    add_scenario_args(p, describe())
     p.add_argument("--sample-times-ms", type=float, nargs="+", metavar="MS",
                    help="sample times to sweep, ms, increasing (default: 0.25 to 16 ms in steps of sqrt 2, and 20)")
     p.add_argument("--delays", type=int, nargs="+", choices=(0, 1), help="computation delays, samples (default: 0 1)")
