@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
-from typing import TYPE_CHECKING
 
-from scarapid._io import CommandResult
-
-if TYPE_CHECKING:
-    import argparse
+from scarapid import config
+from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, write_outputs
+from scarapid.sweeps.runner import CONNECT_TIMEOUT_S, Interrupted, run
+from scarapid.sweeps.spec import read_spec
+from scarapid.sweeps.summary import AGGREGATES, default_out, summarize
 
 COMMANDS = ("run", "summarize")
 
@@ -31,8 +32,6 @@ def normalize_argv(argv: list[str]) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> CommandResult:
-    from scarapid.sweeps import Interrupted, read_spec, run
-
     spec = read_spec(args.spec)
     try:
         res = run(spec, args.out, workers=args.workers, scheduler=args.scheduler, timeout_s=args.timeout,
@@ -52,16 +51,10 @@ def _run(args: argparse.Namespace) -> CommandResult:
 
 
 def _summarize(args: argparse.Namespace) -> CommandResult:
-    from scarapid import config
-    from scarapid._io import check_out_dir, write_outputs
-    from scarapid.sweeps.summary import default_out, summarize
-
     out = check_out_dir(args.summary_out if args.summary_out is not None else default_out(args.results))
     fix = dict(config.parse_assignment(a) for a in args.fix or [])
     s = summarize(args.results, by=args.by, top=args.top, axes=tuple(args.heatmap) if args.heatmap else None,
                   value=args.value, agg=args.agg, fix=fix, bins=args.bins)  # fmt: skip
-    from scarapid._io import figure_writer, json_writer
-
     files = {"summary.json": json_writer(s["data"]), **{n: figure_writer(d) for n, d in s["figures"].items()}}
     written = write_outputs(out, files)
     return CommandResult(s["data"], s["text"] + "".join(f"\nwrote {p}" for p in written))
@@ -78,9 +71,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     common : argparse.ArgumentParser
         Parent parser with the options every command takes (--json, --debug, --quiet).
     """
-    from scarapid.sweeps.runner import CONNECT_TIMEOUT_S
-    from scarapid.sweeps.summary import AGGREGATES
-
     s = subparsers.add_parser("sweep", help="sweeps and Monte Carlo over scenario keys on Dask, results in Parquet",
                               description="scarapid sweep SPEC.toml --out RESULTS runs a sweep (resumable); "
                               "scarapid sweep summarize RESULTS reports on it")  # fmt: skip

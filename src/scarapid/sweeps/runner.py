@@ -20,16 +20,24 @@ import math
 import os
 import signal
 import sys
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeAlias, TypedDict, cast
 
+import numpy as np
+
+from scarapid._build import DIGEST
 from scarapid._io import check_out_dir
 from scarapid._typing import FloatArray, JSONDict
 from scarapid.errors import ParameterError, ScarapidError
+from scarapid.scenario import Scenario, ScenarioResult
+from scarapid.scenario.core import execute
+from scarapid.scenario.results import failed_metrics
 from scarapid.sweeps import store
+from scarapid.sweeps.layout import Layout, layout, schema_of, value_at
 
 if TYPE_CHECKING:
     from types import FrameType
@@ -37,7 +45,6 @@ if TYPE_CHECKING:
     import pyarrow as pa
     from dask.distributed import Client, Future, LocalCluster, as_completed
 
-    from scarapid.scenario import Scenario, ScenarioResult
     from scarapid.sweeps.spec import Spec
 
     #: what ``signal.signal`` takes and ``signal.getsignal`` gives
@@ -57,23 +64,6 @@ class Interrupted(KeyboardInterrupt):
         self.status = status
 
 
-# ---- the column layout ------------------------------------------------------------------
-class _Column(TypedDict):
-    """One column of the table: its name, its type (a key of :func:`schema_of`'s types), where its value is."""
-
-    name: str
-    type: str
-    path: list[str | int]
-
-
-class _Layout(TypedDict):
-    """The columns of a sweep's table (:func:`layout`), as ``sweep.json`` holds them."""
-
-    coordinates: list[_Column]
-    metrics: list[_Column]
-    signals: list[_Column]
-
-
 class _Stats(TypedDict):
     """What :func:`_submit` measured."""
 
@@ -84,127 +74,13 @@ class _Stats(TypedDict):
     wall_s: float
 
 
-def _flat(name: str, value: object) -> list[tuple[str, object]]:
-    """(column, scalar) pairs of a value: ``name`` for a scalar, ``name[i]`` (recursively) for lists."""
-    if isinstance(value, list | tuple):
-        out: list[tuple[str, object]] = []
-        for i, v in enumerate(value):
-            out += _flat(f"{name}[{i}]", v)
-        return out
-    return [(name, value)]
-
-
-def _kind(values: list[object]) -> str:
-    vals = [v for v in values if v is not None]
-    if vals and all(isinstance(v, bool) for v in vals):
-        return "bool"
-    if vals and all(isinstance(v, str) for v in vals):
-        return "string"
-    if vals and all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
-        return "int64"
-    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in vals):
-        return "float64"
-    raise ParameterError(f"values {vals[:3]!r}... mix numbers, strings and booleans")
-
-
-def layout(spec: Spec, probe: ScenarioResult) -> _Layout:
-    """The columns of the sweep's table: coordinates, metrics, failure reason and signals.
-
-    ``spec`` is the sweep's specification (its axes give the coordinates);
-    ``probe`` is a successful result of the base scenario (it fixes which
-    metrics and signals exist). Returns {"coordinates": [...], "metrics":
-    [...], "signals": [...]}, each entry {name, type, path}.
-    """
-    coords: list[_Column] = []
-    for a in spec.axes:
-        for j, k in enumerate(a.names):
-            cols: dict[str, list[object]] = {}
-            for pt in a.points:
-                for name, v in _flat(k, pt[j]):
-                    cols.setdefault(name, []).append(v)
-            for name, vals in cols.items():
-                try:
-                    kind = _kind(vals)
-                except ParameterError as exc:
-                    raise ParameterError(f"{a.where} {name}: {exc}") from None
-                coords.append({"name": name, "type": kind, "path": [k, *_index(name, k)]})
-    metrics: list[_Column] = []
-    available = [k for k in probe.metrics if k != "failed"]
-    wanted = spec.outputs.metrics if spec.outputs.metrics is not None else tuple(available)
-    unknown = [m for m in wanted if m not in available]
-    if unknown:
-        raise ParameterError(f"sweep spec [outputs] metrics: unknown metric {unknown[0]!r}; "
-                             f"this scenario has {', '.join(available)}")  # fmt: skip
-    for m in wanted:
-        v = probe.metrics[m]
-        if isinstance(v, dict):
-            metrics += [{"name": f"{m}.{c}", "type": "bool", "path": [m, c]} for c in v]
-        elif isinstance(v, list | tuple):
-            metrics += [{"name": f"{m}[{i}]", "type": "float64", "path": [m, i]} for i in range(len(v))]
-        else:
-            metrics.append({"name": m, "type": "bool" if isinstance(v, bool) else "float64", "path": [m]})
-    signals: list[_Column] = []
-    have = {k: v for k, v in probe.signals.items() if v is not None}
-    for s in spec.outputs.signals:
-        if s not in have:
-            raise ParameterError(f"sweep spec [outputs] signals: unknown signal {s!r}; this scenario has "
-                                 f"{', '.join(have)}")  # fmt: skip
-        width = 1 if have[s].ndim == 1 else have[s].shape[1]
-        signals += [{"name": s if have[s].ndim == 1 else f"{s}[{i}]", "type": "list<float64>", "path": [s, i]}
-                    for i in range(width)]  # fmt: skip
-    if signals:
-        signals.insert(0, {"name": "t_s", "type": "list<float64>", "path": ["t"]})
-    return {"coordinates": coords, "metrics": metrics, "signals": signals}
-
-
-def _index(name: str, key: str) -> list[int]:
-    import re
-
-    return [int(i) for i in re.findall(r"\[(\d+)\]", name[len(key) :])]
-
-
-def schema_of(columns: _Layout) -> pa.Schema:
-    """The pyarrow schema of a layout (see :func:`layout`).
-
-    Parameters
-    ----------
-    columns : dict
-        The layout: {"coordinates": [...], "metrics": [...], "signals": [...]}.
-    """
-    import pyarrow as pa
-
-    types = {"float64": pa.float64(), "int64": pa.int64(), "bool": pa.bool_(), "string": pa.string(),
-             "list<float64>": pa.list_(pa.float64())}  # fmt: skip
-    fields = [pa.field("run", pa.int64(), nullable=False)]
-    fields += [pa.field(c["name"], types[c["type"]]) for c in columns["coordinates"] + columns["metrics"]]
-    fields.append(pa.field("failed", pa.string()))
-    fields += [pa.field(c["name"], types[c["type"]]) for c in columns["signals"]]
-    return pa.schema(fields)
-
-
-def _get(value: object, path: Sequence[str | int]) -> object:
-    for p in path:
-        if value is None:
-            return None
-        if isinstance(value, dict):
-            value = value.get(p)
-        elif isinstance(value, list | tuple):
-            i = cast(int, p)  # the layout addresses a list's entries by index
-            value = value[i] if i < len(value) else None
-        else:
-            return None
-    return value
-
-
 # ---- one chunk, on a worker ------------------------------------------------------------------
 @lru_cache(maxsize=4)
 def _base(doc_json: str) -> Scenario:
-    from scarapid.scenario import Scenario
-
     return Scenario.from_mapping(json.loads(doc_json))
 
 
-def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], columns: _Layout, n_threads: int,
+def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], columns: Layout, n_threads: int,
               digest: str, signal_every: int = 1) -> tuple[pa.Table, float]:  # fmt: skip
     """Run one chunk of a sweep (on a worker); returns (pyarrow Table, seconds spent).
 
@@ -225,12 +101,7 @@ def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], col
     signal_every : int
         Keep every k-th output time of the signals.
     """
-    import numpy as np
-    import pyarrow as pa
-
-    from scarapid._build import DIGEST
-    from scarapid.scenario.core import execute
-    from scarapid.scenario.results import failed_metrics
+    import pyarrow as pa  # heavy: imported when a chunk builds its table
 
     t0 = time.perf_counter()
     if digest != DIGEST:
@@ -255,9 +126,9 @@ def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], col
             results[i], metrics[i] = r, r.metrics
     arrays: dict[str, object] = {"run": np.arange(first_run, first_run + len(rows), dtype=np.int64)}
     for c in columns["coordinates"]:
-        arrays[c["name"]] = [_get(row, c["path"]) for row in rows]
+        arrays[c["name"]] = [value_at(row, c["path"]) for row in rows]
     for c in columns["metrics"]:
-        arrays[c["name"]] = [_get(m, c["path"]) for m in metrics]
+        arrays[c["name"]] = [value_at(m, c["path"]) for m in metrics]
     arrays["failed"] = [cast(JSONDict, m).get("failed") for m in metrics]  # every entry is set above
     for c in columns["signals"]:
         col: list[object] = []
@@ -278,8 +149,6 @@ def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], col
 # ---- the client ------------------------------------------------------------------------------
 def _probe(spec: Spec) -> ScenarioResult:
     """A successful run of the base scenario (or of the first runs of the sweep) for the layout."""
-    from scarapid.scenario.core import execute
-
     why = ""
     for row in [{}, *spec.rows(0, min(8, spec.n_runs))]:
         try:
@@ -295,7 +164,7 @@ def _probe(spec: Spec) -> ScenarioResult:
 
 def _connect(workers: int | None, scheduler: str | None, timeout_s: float) -> tuple[Client, LocalCluster | None, int]:
     """(client, cluster or None, compiled threads per task)."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client, LocalCluster  # the optional dask, imported when a sweep runs
 
     if scheduler is not None:
         if workers is not None:
@@ -321,8 +190,6 @@ def _connect(workers: int | None, scheduler: str | None, timeout_s: float) -> tu
 
 
 def _set_signal(sig: int, handler: _Handler) -> None:
-    import threading
-
     if threading.current_thread() is threading.main_thread() and handler is not None:
         signal.signal(sig, handler)
 
@@ -440,10 +307,8 @@ def _todo(out: Path, man: JSONDict) -> tuple[list[JSONDict], dict[int, str]]:
 def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSONDict], threads: int,
             progress: bool | None, on_chunk: Callable[[int], object] | None) -> _Stats:  # fmt: skip
     """Submit ``todo`` with a bounded number of tasks in flight; write each chunk as it finishes."""
-    from dask.distributed import as_completed
-    from tqdm import tqdm
-
-    from scarapid._build import DIGEST
+    from dask.distributed import as_completed  # the optional dask, imported when a sweep runs
+    from tqdm import tqdm  # the progress display, imported when a sweep runs
 
     base_json = json.dumps(spec.base.to_mapping(), sort_keys=True)
     columns, every = man["columns"], spec.outputs.signal_every

@@ -44,17 +44,18 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeAlias, cast
+from typing import Any, TypeAlias, cast
 
 import numpy as np
 
 from scarapid import config
+from scarapid._build import DIGEST
+from scarapid._io import jsonable
 from scarapid._typing import FloatArray, JSONDict
 from scarapid.config import nonnegative, positive
 from scarapid.errors import ParameterError, ScarapidError
-
-if TYPE_CHECKING:
-    from scarapid.scenario import Scenario
+from scarapid.scenario import Scenario, load_scenario
+from scarapid.scenario.presets import names as preset_names
 
 #: one point of an axis: a value per key (TOML values: numbers, strings, booleans, lists)
 _Point: TypeAlias = tuple[object, ...]
@@ -152,7 +153,7 @@ class Axis:
         return [(v,) * len(names) for v in grid.tolist()]
 
     def _sample(self) -> FloatArray:
-        from scipy.stats import qmc
+        from scipy.stats import qmc  # scipy's samplers, imported when an axis samples
 
         w, d = self.where, len(self.names)
         if self.n is None or self.low is None or self.high is None:
@@ -267,14 +268,10 @@ class Spec:
     @property
     def scenario_digest(self) -> str:
         """sha256 of the fully resolved base scenario and the generated code's digest."""
-        from scarapid._build import DIGEST
-
         return _sha256({"scenario": self.base.to_mapping(), "generated_code": DIGEST})
 
 
 def _sha256(obj: object) -> str:
-    from scarapid._io import jsonable
-
     return hashlib.sha256(json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
@@ -298,9 +295,6 @@ def read_spec(source: str | os.PathLike[str] | Mapping[str, object], *,
         Sobol size that is not a power of two, and every error of the base
         scenario (each message names the key).
     """
-    from scarapid.scenario import load_scenario
-    from scarapid.scenario.presets import names as preset_names
-
     if isinstance(source, Mapping):
         doc, where = dict(source), Path(base_dir or ".")
     else:

@@ -19,15 +19,17 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from scarapid._build import DIGEST
 from scarapid._io import json_text
 from scarapid._typing import JSONDict
+from scarapid._version import __version__
 from scarapid.errors import ParameterError
+from scarapid.sweeps.layout import Layout, schema_of
 
 if TYPE_CHECKING:
     import pandas as pd
     import pyarrow as pa
 
-    from scarapid.sweeps.runner import _Layout
     from scarapid.sweeps.spec import Spec
 
 MANIFEST = "sweep.json"
@@ -43,11 +45,8 @@ def chunk_name(i: int) -> str:
     return f"chunk-{i:06d}.parquet"
 
 
-def manifest(spec: Spec, columns: _Layout) -> JSONDict:
+def manifest(spec: Spec, columns: Layout) -> JSONDict:
     """The contents of ``sweep.json`` for ``spec`` with the column layout ``columns``."""
-    from scarapid._version import __version__
-    from scarapid._build import DIGEST
-
     chunks = []
     for i in range(spec.n_chunks):
         a, b = spec.chunk_range(i)
@@ -112,7 +111,7 @@ def write_manifest(out: Path, data: JSONDict) -> None:
 
 def write_chunk(out: Path, i: int, table: pa.Table, meta: JSONDict) -> None:
     """Write chunk ``i`` (the pyarrow Table ``table``) into ``out`` atomically, ``meta`` in its metadata."""
-    import pyarrow.parquet as pq
+    import pyarrow.parquet as pq  # heavy: imported when a sweep writes or reads its table
 
     table = table.replace_schema_metadata({META_KEY: json.dumps(meta, sort_keys=True).encode()})
     atomic_write(out / chunk_name(i), lambda p: pq.write_table(table, p, write_page_checksum=True))
@@ -120,7 +119,7 @@ def write_chunk(out: Path, i: int, table: pa.Table, meta: JSONDict) -> None:
 
 def read_chunk(path: Path) -> pa.Table:
     """The table of one chunk file (at ``path``), its page checksums verified."""
-    import pyarrow.parquet as pq
+    import pyarrow.parquet as pq  # heavy: imported when a sweep writes or reads its table
 
     return pq.read_table(path, page_checksum_verification=True)
 
@@ -195,7 +194,7 @@ def load(path: str | os.PathLike[str], *, kind: str = "pandas") -> pd.DataFrame 
     ParameterError
         If ``path`` holds no sweep, or a chunk file is damaged.
     """
-    import pyarrow as pa
+    import pyarrow as pa  # heavy: imported when a sweep writes or reads its table
 
     if kind not in ("pandas", "arrow"):
         raise ParameterError(f"kind must be 'pandas' or 'arrow', got {kind!r}")
@@ -213,8 +212,6 @@ def load(path: str | os.PathLike[str], *, kind: str = "pandas") -> pd.DataFrame 
             raise ParameterError(f"{p}: {problem}; run the sweep again to recompute it")
         tables.append(read_chunk(p).replace_schema_metadata(None))
     if not tables:
-        from scarapid.sweeps.runner import schema_of
-
         table = schema_of(m["columns"]).empty_table()
     else:
         table = pa.concat_tables(tables)

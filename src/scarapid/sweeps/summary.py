@@ -15,15 +15,17 @@ from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 
+from scarapid import config
+from scarapid._build import manifest
 from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
+from scarapid.scenario import Scenario
+from scarapid.sweeps import store
 
 if TYPE_CHECKING:
     import pandas as pd
     from _typeshed import DataclassInstance
     from matplotlib.figure import Figure
-
-    from scarapid.scenario import Scenario
 
 #: metric name suffix -> unit
 _UNITS = {"_mm2": "mm^2", "_mm": "mm", "_rad_s": "rad/s", "_rad": "rad", "_Nm": "N*m", "_s": "s"}
@@ -56,9 +58,6 @@ def key_unit(base: Scenario, key: str) -> str:
     key : str
         ``section.key``.
     """
-    from scarapid import config
-    from scarapid._build import manifest
-
     section, name, _ = config.parse_path(key.split("[", 1)[0])
     if section == "arm":
         params = manifest()["models"][base.arm.name]["params"]
@@ -76,7 +75,7 @@ def _label(name: str, unit: str) -> str:
 
 def _cells(df: pd.DataFrame, col: str, bins: int | None) -> pd.Series:
     """The grouping of a coordinate: its values, or equal-width bins of them (labelled by their centres)."""
-    import pandas as pd
+    import pandas as pd  # pandas, imported when a sweep is summarised
 
     values = df[col]
     distinct = np.unique(values.dropna().to_numpy())
@@ -133,9 +132,6 @@ def summarize(
     dict
         ``data`` (JSON-safe summary), ``text`` and ``figures`` {file name: draw()}.
     """
-    from scarapid.scenario import Scenario
-    from scarapid.sweeps import store
-
     if agg not in AGGREGATES:
         raise ParameterError(f"--agg must be one of {AGGREGATES}, got {agg!r}")
     if top < 0 or (bins is not None and bins < 1):
@@ -259,7 +255,7 @@ def _tick(v: object) -> str:
 
 
 def _figure(grid: JSONDict, axes: tuple[str, ...], units: dict[str, str], what: str) -> Figure:
-    import matplotlib
+    import matplotlib  # the optional matplotlib, imported when a figure is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
