@@ -11,6 +11,7 @@ against its double twin; two packages of one family in one program.
 from __future__ import annotations
 
 import ctypes
+import inspect
 import os
 import re
 import shutil
@@ -385,6 +386,41 @@ def test_the_kernel_is_the_shipped_one_with_its_prefix_renamed(exported):
     block = header[header.index("typedef struct {") : header.index("} zhang_params;")]
     fields = re.findall(r"^  zhang_real (\w+)(?:\[2\])?;", block, re.M)
     assert fields == [*entry["params"], "q0", "qd0", "xi0"]
+
+
+def test_a_family_without_a_kernel_is_refused_naming_what_can_be_exported(monkeypatch):
+    import copy
+
+    from scarapid.export import package
+
+    m = copy.deepcopy(scarapid.manifest())
+    del m["export"]["kernels"]["zhang_lspb_drive_pid"]
+    monkeypatch.setattr(package, "manifest", lambda: m)
+    with pytest.raises(ParameterError, match="zhang_lspb_drive_pid has no exported kernel; exportable: ") as info:
+        export_controller(scarapid.load_scenario("zhang", {"controller.sample_time_s": 1e-3}), measure=False)
+    for kind in ("'pid'", "'drive_pid'", "'smc'", "'ctc'", "'lspb'", "'sinusoid'"):
+        assert kind in str(info.value)
+
+
+#: a scenario of every exportable controller, on both references
+WORDED = {"zhang": "zhang", "ngamsom-case2": "ngamsom-case2",
+          "ctc": str(EXAMPLES / "computed_torque_on_zhang_move.toml"),
+          "smc": str(EXAMPLES / "sliding_mode_on_zhang_move.toml")}
+
+
+def test_every_exportable_component_words_itself_in_its_docstring():
+    from scarapid.export.package import export_text, exportable
+
+    controllers, references = set(), set()
+    for source in WORDED.values():
+        sc = scarapid.load_scenario(source, {"controller.sample_time_s": 1e-3})
+        for component, seen in ((sc.controller, controllers), (sc.reference, references)):
+            text = export_text(component)
+            assert f"Exported as {text}." in " ".join(inspect.getdoc(type(component)).split())
+            seen.add(component.kind)
+    families = exportable().values()
+    assert controllers == {f["controller"] for f in families}
+    assert references == {f["reference"] for f in families}
 
 
 def test_a_tampered_kernel_is_refused(monkeypatch):

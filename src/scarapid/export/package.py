@@ -7,6 +7,12 @@ templates beside this module filled with the scenario's parameters. The package 
 recording of scarapid's own simulation for its test program: the measured angles at every
 sample and the torque scarapid's controller held from it.
 
+What can be exported is what the manifest lists: a family ``<model>_<reference>_<controller>``
+with a shipped kernel (``manifest()["export"]["kernels"]``, see :func:`exportable`); the
+controllers it lists as ``not_exported`` apply no control. The package's words for its controller
+and its reference come from their classes' docstrings, the paragraph that starts "Exported as"
+(:func:`export_text`), so a new controller brings its own.
+
 When a C compiler is found, :func:`export_controller` builds the package in a scratch directory
 with the strict flags, runs its check (which also times the step) and, with valgrind, counts the
 step's instructions; the numbers go into the package's README, and a package that fails its own
@@ -16,6 +22,7 @@ check is never returned.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import os
 import platform
@@ -23,20 +30,23 @@ import re
 import shutil
 import subprocess
 import tempfile
+import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
 import numpy as np
 
 from scarapid import _io
 from scarapid._build import DIGEST, manifest
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
+from scarapid._version import __version__
 from scarapid.errors import ParameterError, ScarapidError, StaleBuildError
-
-if TYPE_CHECKING:
-    from scarapid.scenario import Scenario
+from scarapid.kernels import evaluate, signature
+from scarapid.scenario import Scenario
+from scarapid.scenario.loops import closed_loop_entry
+from scarapid.simulate import simulate
 
 #: the check's tolerance per precision: the largest torque difference from scarapid's over the
 #: record, per joint, relative to the joint's peak torque (see ``FLOAT_TOLERANCE`` for float)
@@ -55,16 +65,47 @@ _C_KEYWORDS = frozenset(
     "register restrict return short signed sizeof static struct switch typedef union unsigned void volatile while "
     "_Bool _Complex _Imaginary".split()
 )
-_CONTROLLER_TEXT = {
-    "pid": "the PID T_c = -K (int e, e, e_dot) with a full 2 x 6 gain",
-    "drive_pid": "Zhang's drive-level PID (Eq. 24-28), whose output is the motor torque V = u / r",
-    "smc": "sliding mode with a boundary layer and a model-based equivalent control",
-    "ctc": "computed torque with a PID outer loop",
-}
-_REFERENCE_TEXT = {
-    "lspb": "the LSPB straight-line Cartesian move through the arm's inverse kinematics",
-    "sinusoid": "the joint sinusoid reference",
-}
+#: the paragraph of a component's docstring that words it in an exported package
+_EXPORTED_AS = "Exported as "
+
+
+def exportable() -> dict[str, JSONDict]:
+    """The families that can be exported, ``<model>_<reference>_<controller>`` -> the manifest's entry.
+
+    Each entry names its ``model``, ``reference`` and ``controller``, the shipped kernel's ``file``
+    and ``function``, its ``params`` and ``memory`` (from the manifest, the one list).
+    """
+    kernels: dict[str, JSONDict] = manifest().get("export", {}).get("kernels", {})
+    return kernels
+
+
+def _choices() -> str:
+    """What can be exported, in words, for a refusal."""
+    fams = exportable().values()
+    ctrl = sorted({f["controller"] for f in fams})
+    ref = sorted({f["reference"] for f in fams})
+    models = sorted({f["model"] for f in fams})
+    return (f"exportable: [controller] kind = {', '.join(map(repr, ctrl))} on [reference] kind = "
+            f"{', '.join(map(repr, ref))} (models {', '.join(models)})")
+
+
+def export_text(component: object) -> str:
+    """How an exported package words a controller or a reference: its docstring's "Exported as" paragraph.
+
+    The paragraph ``Exported as <text>.`` of the component class's docstring gives ``<text>``; a
+    class without one is worded by its docstring's summary line.
+
+    Parameters
+    ----------
+    component : object
+        The scenario's controller or reference (``scenario.controller``, ``scenario.reference``).
+    """
+    doc = inspect.getdoc(type(component)) or ""
+    for para in doc.split("\n\n"):
+        text = " ".join(line.strip() for line in para.splitlines())
+        if text.startswith(_EXPORTED_AS):
+            return text[len(_EXPORTED_AS) :].removesuffix(".")
+    return doc.split("\n", 1)[0].removesuffix(".")
 
 
 class ExportError(ScarapidError, RuntimeError):
@@ -165,7 +206,7 @@ def _kernel(family: str) -> tuple[JSONDict, str]:
     m = manifest()
     entry = m.get("export", {}).get("kernels", {}).get(family)
     if entry is None:
-        raise StaleBuildError(f"this build has no exported kernel for {family}; rebuild (`make build`)")
+        raise ParameterError(f"{family} has no exported kernel; {_choices()}")
     res = resources.files("scarapid.export").joinpath("kernels", Path(entry["file"]).name)
     try:
         text = res.read_bytes()
@@ -204,8 +245,6 @@ def _initial_memory(q0: ArrayLike, qd0: ArrayLike, xi0: ArrayLike, Ts: ArrayLike
 
 def _simulated_record(sc: Scenario, entry_cl: JSONDict) -> FloatArray:
     """(t_k, measured angles, held torque) at every sample of the scenario's digital simulation."""
-    from scarapid.simulate import simulate
-
     pl = sc.plan
     Ts = cast(float, sc.controller.sample_time_s)  # the scenario is digital (export_controller checks)
     n = int(np.floor(sc.t_end / Ts * (1 + 1e-12)))
@@ -220,8 +259,6 @@ def _simulated_record(sc: Scenario, entry_cl: JSONDict) -> FloatArray:
 def _float_record(sc: Scenario, entry_cl: JSONDict, simulated: FloatArray, p32: FloatArray,
                   m0: FloatArray) -> FloatArray:  # fmt: skip
     """The simulation's times and measurements rounded to float, with the double step's torques on them."""
-    from scarapid.kernels import evaluate
-
     step = entry_cl["step"]
     t, y = _round(simulated[:, 0], "float"), _round(simulated[:, 1:3], "float")
     m, p = m0.reshape(1, -1), p32.reshape(1, -1)
@@ -234,8 +271,6 @@ def _float_record(sc: Scenario, entry_cl: JSONDict, simulated: FloatArray, p32: 
 
 def _toml(mapping: JSONDict) -> str:
     """``mapping`` (a resolved scenario) as TOML; checked to read back equal."""
-    import tomllib
-
     def value(v: object) -> str:
         if isinstance(v, bool):
             return "true" if v else "false"
@@ -301,15 +336,11 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
     Raises
     ------
     ParameterError
-        For a continuous controller, a controller with nothing to export, a bad name or precision.
+        For a continuous controller, a controller with nothing to export, a family without an
+        exported kernel (the message names what can be exported), a bad name or precision.
     ExportError
         If the package does not build or fails its check on this machine (``measure``).
     """
-    from scarapid._version import __version__
-    from scarapid.kernels import signature
-    from scarapid.scenario import Scenario
-    from scarapid.scenario.loops import closed_loop_entry
-
     if not isinstance(scenario, Scenario):
         raise ParameterError(f"scenario must be a scarapid.Scenario (see load_scenario), got {type(scenario).__name__}")
     if precision not in PRECISIONS:
@@ -320,7 +351,7 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
             "the sample time, e.g. --set controller.sample_time_s=0.001"
         )
     kind = scenario.controller.kind
-    if kind not in _CONTROLLER_TEXT:
+    if kind in manifest().get("export", {}).get("not_exported", ()):
         raise ParameterError(f"[controller] kind = {kind!r} applies no control: there is nothing to export")
     cname = _c_name(name, scenario)
     pl = scenario.plan
@@ -364,7 +395,7 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
         "DESCRIPTION": scenario.description or "no description",
         "VERSION": __version__,
         "FAMILY": family,
-        "CONTROLLER_DOC": _CONTROLLER_TEXT[kind],
+        "CONTROLLER_DOC": export_text(scenario.controller),
         "PRECISION": real,
         "REAL": real,
         "CASADI": mm["casadi_version"],
@@ -409,7 +440,7 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
 
     readme = dict(sub)
     readme.update({
-        "FAMILY_TEXT": f"{_CONTROLLER_TEXT[kind]} on {_REFERENCE_TEXT[cl['reference']]} (family `{family}`)",
+        "FAMILY_TEXT": f"{export_text(scenario.controller)} on {export_text(scenario.reference)} (family `{family}`)",
         "TS_TEXT": f"{_fmt(Ts * 1e3)} ms",
         "MATH_NOTE": " (the float package includes `<tgmath.h>`, C99's type-generic macros over `<math.h>`, so "
                      "that every math call is its float version)" if precision == "float" else "",

@@ -161,7 +161,10 @@ class ArmSpec:
 # ---- references ------------------------------------------------------------------
 @dataclass(frozen=True)
 class Lspb:
-    """A straight Cartesian move with linear segments and parabolic blends (Zhang's Eq. 33-34, corrected)."""
+    """A straight Cartesian move with linear segments and parabolic blends (Zhang's Eq. 33-34, corrected).
+
+    Exported as the LSPB straight-line Cartesian move through the arm's inverse kinematics.
+    """
 
     start_m: Pair = key(unit="m", doc="tip position at t = 0 (x, y)")
     end_m: Pair = key(unit="m", doc="tip position at t = t_f (x, y)")
@@ -222,7 +225,10 @@ class Lspb:
 
 @dataclass(frozen=True)
 class Sinusoid:
-    """Per joint q_d,k(t) = offset_k + amplitude_k sin(frequency_k t + phase_k), in the model's coordinates."""
+    """Per joint q_d,k(t) = offset_k + amplitude_k sin(frequency_k t + phase_k), in the model's coordinates.
+
+    Exported as the joint sinusoid reference.
+    """
 
     amplitude_rad: Pair = key(unit="rad", doc="amplitude per joint")
     frequency_rad_s: Pair = key(unit="rad/s", check=nonnegative, doc="angular frequency per joint")
@@ -279,7 +285,10 @@ class Sinusoid:
 
 @dataclass(frozen=True)
 class Hold:
-    """A pose held still: joint angles, or a tip position through the inverse kinematics."""
+    """A pose held still: joint angles, or a tip position through the inverse kinematics.
+
+    Exported as a pose held still (the joint sinusoid reference at zero amplitude).
+    """
 
     q_rad: Pair | None = key(None, unit="rad", doc="joint angles to hold (give them or position_m)")
     position_m: Pair | None = key(None, unit="m", doc="tip position to hold (x, y)")
@@ -664,6 +673,8 @@ class Pid(Sampling):
     ``omega_n_rad_s``, on J_eff,k = M_kk at the reference's start and the
     design payload, B_eff,k = C_k); ``design = "riccati"`` (Ngamsom's design at
     ``rho``, ``eta`` over the scenario's operating set).
+
+    Exported as the PID T_c = -K (int e, e, e_dot) with a full 2 x 6 gain.
     """
 
     K: Matrix26 | None = key(None, unit="N*m per state unit", doc="2 x 6 gain, T_c = -K (int e, e, e_dot)")
@@ -744,6 +755,8 @@ class DrivePid(Sampling):
     inertias ``J_eff_kg_m2`` at the tip mass ``J_eff_payload_kg`` (both joints;
     J_eff,k = J_m + r^2 M_kk solved for J_m and r). Gains ``KP``, ``KI``, ``KD``
     per joint, or ``design = "pole_placement"`` on the drive's J_eff and B_eff.
+
+    Exported as Zhang's drive-level PID (Eq. 24-28), whose output is the motor torque V = u / r.
     """
 
     motor_damping_Nm_s_rad: Pair = key((0.0, 0.0), unit="N*m*s/rad", check=nonnegative,
@@ -899,6 +912,8 @@ class SlidingMode(Sampling):
     T_c = M_hat (q_d_ddot + lambda e_dot + k sat(s/phi)) + h_hat with the estimated payload.
 
     The defaults are the comparison design for Ngamsom's example (k above |M^-1 T_d| for 5 N*m).
+
+    Exported as sliding mode with a boundary layer and a model-based equivalent control.
     """
 
     lambda_per_s: Pair = key((10.0, 10.0), unit="1/s", check=positive, doc="sliding-surface slope per joint")
@@ -929,6 +944,8 @@ class ComputedTorque(Sampling):
     """Computed torque with a PID outer loop, T_c = M_hat (q_d_ddot + Kd e_dot + Kp e + Ki int e) + h_hat.
 
     The default gains place (s + 40)^3 per joint (Kp = 4800, Kd = 120, Ki = 64000).
+
+    Exported as computed torque with a PID outer loop.
     """
 
     kp_per_s2: Pair = key((4800.0, 4800.0), unit="1/s^2", doc="outer-loop P gain per joint")
