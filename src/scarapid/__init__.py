@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from scarapid import _deprecated  # noqa: F401  (installs the finder of moved module paths)
 from scarapid._build import DIGEST, manifest
+from scarapid._version import __version__
 from scarapid.errors import (
     DesignError,
     IntegrationError,
@@ -29,7 +30,6 @@ from scarapid.kernels import evaluate, signature, signatures
 from scarapid.model import Arm, model, model_names
 from scarapid.scenario import BatchScenarioResult, Scenario, ScenarioResult, load_scenario, run_batch
 from scarapid.scenario.presets import describe as presets
-from scarapid._version import __version__
 from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
 
 if TYPE_CHECKING:

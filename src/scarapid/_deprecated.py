@@ -24,6 +24,8 @@ MOVED: dict[str, tuple[str, ...]] = {
         "scarapid.scenario.disturbance", "scarapid.scenario.controller", "scarapid.scenario.plant",
         "scarapid.scenario.options", "scarapid.scenario.format",
     ),
+    "scarapid._tables": ("scarapid.views.tables",),
+    "scarapid.plot": ("scarapid.views.plot",),
 }
 
 

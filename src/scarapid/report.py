@@ -40,8 +40,8 @@ def build_report(sections: Sequence[str] | None = None, *, lmi: bool = True) -> 
     import matplotlib
 
     matplotlib.use("Agg")
-    from scarapid._version import __version__
     from scarapid._build import DIGEST, manifest
+    from scarapid._version import __version__
 
     names = list(SECTIONS) if not sections else list(sections)
     unknown = [n for n in names if n not in SECTIONS]

@@ -94,6 +94,8 @@ class Pid(Sampling):
     ``omega_n_rad_s``, on J_eff,k = M_kk at the reference's start and the
     design payload, B_eff,k = C_k); ``design = "riccati"`` (Ngamsom's design at
     ``rho``, ``eta`` over the scenario's operating set).
+
+    Exported as the PID T_c = -K (int e, e, e_dot) with a full 2 x 6 gain.
     """
 
     K: Matrix26 | None = key(None, unit="N*m per state unit", doc="2 x 6 gain, T_c = -K (int e, e, e_dot)")
@@ -167,6 +169,8 @@ class DrivePid(Sampling):
     J_eff,k = J_m + r^2 M_kk solved for J_m and r). Gains ``KP``, ``KI``, ``KD``
     per joint, or ``design = "pole_placement"`` on the drive's J_eff and B_eff.
     Formulation I integrates (q, q_dot, z), formulation II Zhang's Eq. 36 (q, q_dot, q_ddot).
+
+    Exported as Zhang's drive-level PID (Eq. 24-28), whose output is the motor torque V = u / r.
     """
 
     motor_damping_Nm_s_rad: Pair = key(
@@ -282,6 +286,8 @@ class SlidingMode(Sampling):
     T_c = M_hat (q_d_ddot + lambda e_dot + k sat(s/phi)) + h_hat with the estimated payload.
 
     The defaults are the comparison design for Ngamsom's example (k above |M^-1 T_d| for 5 N*m).
+
+    Exported as sliding mode with a boundary layer and a model-based equivalent control.
     """
 
     lambda_per_s: Pair = key((10.0, 10.0), unit="1/s", check=positive, doc="sliding-surface slope per joint")
@@ -308,6 +314,8 @@ class ComputedTorque(Sampling):
     """Computed torque with a PID outer loop, T_c = M_hat (q_d_ddot + Kd e_dot + Kp e + Ki int e) + h_hat.
 
     The default gains place (s + 40)^3 per joint (Kp = 4800, Kd = 120, Ki = 64000).
+
+    Exported as computed torque with a PID outer loop.
     """
 
     kp_per_s2: Pair = key((4800.0, 4800.0), unit="1/s^2", doc="outer-loop P gain per joint")

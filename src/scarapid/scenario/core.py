@@ -32,6 +32,7 @@ from scarapid.scenario import presets
 from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, Disturbance, Payload, Reference
 from scarapid.scenario.format import SECTIONS, section_from_table
+from scarapid.scenario.linear import closed_loop_linearization
 from scarapid.scenario.loops import closed_loop_entry, closed_loops
 from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
@@ -401,8 +402,6 @@ class Scenario:
         u : array_like, optional
             Disturbance torque (2,), N*m (default: 0).
         """
-        from scarapid.control import closed_loop_linearization
-
         return closed_loop_linearization(self, t, x=x, u=u)
 
     def __repr__(self) -> str:

@@ -18,6 +18,8 @@ class Lspb(Reference):
 
     Its kinks are the times where the planned acceleration jumps (the blend corners and the end
     of the move); its horizon and the window of a Riccati design are the move.
+
+    Exported as the LSPB straight-line Cartesian move through the arm's inverse kinematics.
     """
 
     start_m: Pair = key(unit="m", doc="tip position at t = 0 (x, y)")
@@ -58,6 +60,8 @@ class Sinusoid(Reference):
 
     It has no kinks and no horizon of its own (give simulation.t_end); the window of a Riccati
     design is one common period if both joints share the frequency, else the whole horizon.
+
+    Exported as the joint sinusoid reference.
     """
 
     amplitude_rad: Pair = key(unit="rad", doc="amplitude per joint")
@@ -96,6 +100,8 @@ class Hold(Reference):
 
     It runs on the generated sinusoid with zero amplitude; it has no kinks and no horizon of its
     own (give simulation.t_end); the window of a Riccati design is the instant t = 0.
+
+    Exported as a pose held still (the joint sinusoid reference at zero amplitude).
     """
 
     q_rad: Pair | None = key(None, unit="rad", doc="joint angles to hold (give them or position_m)")
