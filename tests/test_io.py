@@ -158,12 +158,13 @@ def test_python_api_errors_name_the_argument():
     import numpy as np
 
     import scarapid
+    from scarapid.ngamsom.simulate import paper_metrics
     from scarapid.ngamsom.simulate import run as ngamsom_run
 
     with pytest.raises(ParameterError, match="substeps must be a positive integer"):
         ngamsom_run(1, "++", method="rk4", substeps=0.5)
     with pytest.raises(ParameterError, match="metrics need a horizon beyond 6 s"):
-        ngamsom_run(1, "++", t_end=5.0).metrics()
+        paper_metrics(ngamsom_run(1, "++", t_end=5.0))
     with pytest.raises(ParameterError, match="branch must be"):
         scarapid.model("zhang").ik([0.4, 0.1], branch=np.array([1]))
     with pytest.raises(ParameterError, match="unknown smc parameter 'lamda1'"):

@@ -7,7 +7,15 @@ from scipy.integrate import solve_ivp
 from scarapid.errors import ParameterError
 from scarapid.ngamsom import paper
 from scarapid.ngamsom.error_dynamics import arm
-from scarapid.ngamsom.simulate import HALF_PERIOD, disturbance, initial_state, run
+from scarapid.ngamsom.simulate import (
+    HALF_PERIOD,
+    control_torque,
+    disturbance,
+    initial_state,
+    paper_metrics,
+    run,
+    tracking_error,
+)
 from tests.test_ngamsom_dynamics import printed_eq1
 
 K_MP = 0.3 * 3.45
@@ -82,7 +90,7 @@ def test_switch_times_are_honoured():
 
 def test_metrics_have_the_issue_keys_and_consistent_values():
     r = run(2, "+-", dt_out=1e-3)
-    m = r.metrics()
+    m = paper_metrics(r)
     for k in (
         "t_enter_band_s",
         "max_e_after_6s_rad",
@@ -92,10 +100,10 @@ def test_metrics_have_the_issue_keys_and_consistent_values():
     ):
         assert k in m
     # the initial torque is -K x(0) exactly
-    np.testing.assert_allclose(r.Tc[0], -paper.K @ initial_state(2))
-    assert m["max_Tc_Nm"][0] >= abs(r.Tc[0, 0])
+    np.testing.assert_allclose(control_torque(r)[0], -paper.K @ initial_state(2))
+    assert m["max_Tc_Nm"][0] >= abs(control_torque(r)[0, 0])
     after = r.t >= m["t_enter_band_s"]
-    assert np.all(np.abs(r.e[after]) <= 0.02)
+    assert np.all(np.abs(tracking_error(r)[after]) <= 0.02)
     assert max(m["max_e_after_6s_rad"]) <= 0.02
 
 

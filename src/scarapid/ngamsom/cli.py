@@ -320,7 +320,7 @@ def _phase(value: str | list[str]) -> str:
 
 def _simulate(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom.plots import response_plot
-    from scarapid.ngamsom.simulate import check_phase, run
+    from scarapid.ngamsom.simulate import check_phase, paper_metrics, run
 
     mp = _check(args)
     case = _sim_args(args)
@@ -328,7 +328,7 @@ def _simulate(args: argparse.Namespace) -> CommandResult:
     check_phase(args.phase)
     K, _ = _gain(args, mp)
     r = run(case, args.phase, K=K, k_mp=mp / 2, method=args.method)
-    data = r.metrics()
+    data = paper_metrics(r)
     data.update(
         {
             "case": case,

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from typing import Unpack
 
 from scarapid._typing import ArrayLike, JSONDict
-from scarapid.ngamsom.simulate import CONTROLLERS, PHASES, _CompareOptions, run_phases
+from scarapid.ngamsom.simulate import CONTROLLERS, PHASES, _CompareOptions, paper_metrics, run_phases
 
 
 def compare(
@@ -30,7 +30,9 @@ def compare(
     K: ArrayLike | None = None,
     **options: Unpack[_CompareOptions],
 ) -> dict[str, dict[str, JSONDict]]:
-    """Metrics of PID, sliding mode and computed torque per phase.
+    """The paper's metrics of PID, sliding mode and computed torque per phase.
+
+    Each is :func:`~scarapid.ngamsom.simulate.paper_metrics` of one run.
 
     Parameters
     ----------
@@ -44,7 +46,8 @@ def compare(
         Passed to :func:`scenario` (method, tolerances, controller parameters, ...).
     """
     out: dict[str, dict[str, JSONDict]] = {}
+    t_end = options.get("t_end")  # the metrics' horizon is the runs' (for RK4 too, whose runs may go beyond)
     for ctrl in CONTROLLERS:
         runs = run_phases(case, phases, controller=ctrl, K=K if ctrl == "pid" else None, **options)
-        out[ctrl] = {ph: r.metrics() for ph, r in runs.items()}
+        out[ctrl] = {ph: paper_metrics(r, t_end) for ph, r in runs.items()}
     return out

@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
+
+from scarapid.ngamsom.simulate import case_of, control_torque, phase_of, tracking_error
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from mpl_toolkits.mplot3d import Axes3D  # type: ignore[import-untyped]  # mpl_toolkits ships no py.typed
 
     from scarapid.ngamsom.design import GridResult
-    from scarapid.ngamsom.simulate import ClosedLoop
+    from scarapid.scenario import Scenario, ScenarioResult
 
 
 def surface_plot(g: GridResult, mark: tuple[float, float, float] | None = None, ax: Axes3D | None = None) -> Axes3D:
@@ -27,7 +29,7 @@ def surface_plot(g: GridResult, mark: tuple[float, float, float] | None = None, 
     ax : mpl_toolkits.mplot3d.Axes3D, optional
         3-D axes to draw on (default: a new figure).
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # matplotlib is optional: loaded when a figure is drawn
 
     if ax is None:
         fig = plt.figure(figsize=(7.5, 5.5))
@@ -57,37 +59,40 @@ def surface_plot(g: GridResult, mark: tuple[float, float, float] | None = None, 
     return ax
 
 
-def response_plot(run: ClosedLoop, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
+def response_plot(run: ScenarioResult, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
     """Errors, T_d, payload and torques, like Figs. 3 and 6.
 
     Parameters
     ----------
-    run : ClosedLoop
-        The simulation.
+    run : ScenarioResult
+        The simulation (:func:`scarapid.ngamsom.simulate.run`).
     axes : sequence of matplotlib Axes, optional
         Where to draw (default: a new figure).
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # matplotlib is optional: loaded when a figure is drawn
 
     if axes is None:
         _, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     a0, a1, a2 = axes
-    a0.plot(run.t, run.e[:, 0], "-.", label="e1 (rad)")
-    a0.plot(run.t, run.e[:, 1], "-", label="e2 (rad)")
+    t, e, Tc, Td = run.t, tracking_error(run), control_torque(run), run.disturbance
+    a0.plot(t, e[:, 0], "-.", label="e1 (rad)")
+    a0.plot(t, e[:, 1], "-", label="e2 (rad)")
     a0.axhspan(-0.02, 0.02, color="0.9", label="+-0.02 rad")
     a0.set_ylabel("tracking error (rad)")
     a0.legend(fontsize=8, loc="upper right")
-    a1.step(run.t, run.Td[:, 0], where="post", label="T_d1 (N*m)")
-    a1.step(run.t, run.Td[:, 1], "--", where="post", label="T_d2 (N*m)")
-    a1.plot(run.t, run.mp, label="m_p (kg)")
+    a1.step(t, Td[:, 0], where="post", label="T_d1 (N*m)")
+    a1.step(t, Td[:, 1], "--", where="post", label="T_d2 (N*m)")
+    a1.plot(t, run.payload, label="m_p (kg)")
     a1.set_ylabel("T_d (N*m), m_p (kg)")
     a1.legend(fontsize=8, loc="upper right")
-    a2.plot(run.t, run.Tc[:, 0], "-.", label="T_c1")
-    a2.plot(run.t, run.Tc[:, 1], "-", label="T_c2")
+    a2.plot(t, Tc[:, 0], "-.", label="T_c1")
+    a2.plot(t, Tc[:, 1], "-", label="T_c2")
     a2.set_ylabel("control torque (N*m)")
     a2.set_xlabel("time (s)")
-    lim = max(15.0, 1.2 * np.abs(run.Tc[run.t > 0.5]).max())
+    lim = max(15.0, 1.2 * np.abs(Tc[t > 0.5]).max())
     a2.set_ylim(-lim, lim)
     a2.legend(fontsize=8, loc="upper right")
-    a0.set_title(f"{run.controller.upper()} case {run.case}, phase {run.phase}")
+    case, phase = case_of(run), phase_of(run)
+    controller = cast("Scenario", run.scenario).controller.kind  # (case_of checked that the run has its scenario)
+    a0.set_title(f"{controller.upper()} case {case}, phase {phase}")
     return axes

@@ -3,20 +3,26 @@
 The presets ``ngamsom-case1`` and ``ngamsom-case2`` hold the full model
 M(q, m_p(t)) q_ddot + C = T_c + T_d with r = (sin t, cos t),
 m_p(t) = k_mp (sin t + 1), I_p = c_p m_p, in error coordinates
-x = (int e, e, e_dot), and square waves T_d of +-5 N*m with period pi/5 on
-both joints; the starting sign of each joint's wave is the phase string
-("+-": joint 1 starts at +5, joint 2 at -5). Every switch (k pi/10 s) is an
-integrator breakpoint for dopri5; for RK4 the step divides pi/10 exactly and
-the horizon is a whole number of half-periods (64 for 20 s: 20.1 s), the
-metrics using t <= 20 s only. This module turns the paper's options (case,
-phase, controller, gain, payload amplitude) into scenario overrides and
-computes the paper's metrics.
+x = (int e, e, e_dot), the square waves T_d on both joints (+-5 N*m, period
+pi/5), the initial states, the payload amplitude and the 20 s horizon; this
+module reads them from there. The starting sign of each joint's wave is the
+phase string ("+-": joint 1 starts at +5, joint 2 at -5). Every switch
+(k pi/10 s) is an integrator breakpoint for dopri5; for RK4 the step divides
+the half period exactly and the horizon is a whole number of half periods
+(64 for 20 s: 20.1 s), the metrics using t <= 20 s only. This module turns
+the paper's options (case, phase, controller, gain, payload amplitude) into
+scenario overrides; a run is a :class:`~scarapid.scenario.ScenarioResult`,
+and :func:`paper_metrics` computes the paper's metrics of one.
+
+``T_END`` (s), ``HALF_PERIOD`` (s) and ``TD_AMPLITUDE`` (N*m) are read from the
+case-1 preset when first asked for.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+import functools
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 from typing import SupportsInt, TypedDict, Unpack, cast
 
 import numpy as np
@@ -25,24 +31,35 @@ from scarapid import _validate as V
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import IntegrationError, ParameterError
 from scarapid.ngamsom import paper
-from scarapid.scenario import Scenario, ScenarioResult, load_scenario
+from scarapid.scenario import Scenario, ScenarioResult, load_scenario, run_batch
 from scarapid.scenario.components import CONTROLLERS as CONTROLLER_KINDS
 from scarapid.scenario.components import Pid, SquareDisturbance
+from scarapid.scenario.results import _band_entry
 
 PHASES = ("++", "+-", "-+", "--")
 CASES = (1, 2)
-T_END = 20.0
-HALF_PERIOD = np.pi / 10  # s: the disturbance switches every half period pi/10
-TD_AMPLITUDE = 5.0  # N*m
 BAND = paper.ERROR_BAND_RAD
 CONTROLLERS = ("pid", "smc", "ctc")
+#: the paper's metric windows: errors and torques after 6 s, torques after the first 0.5 s
+AFTER_S, AFTER_TRANSIENT_S = 6.0, 0.5
 #: the comparison controllers' parameters by their short names -> (scenario key, joint index or None)
 _SHORT: dict[str, dict[str, tuple[str, int | None]]] = {
-    "smc": {"lam1": ("lambda_per_s", 0), "lam2": ("lambda_per_s", 1), "ksm1": ("gain_rad_s2", 0),
-            "ksm2": ("gain_rad_s2", 1), "phi": ("boundary_layer_rad_s", None)},
-    "ctc": {"kp1": ("kp_per_s2", 0), "kp2": ("kp_per_s2", 1), "kd1": ("kd_per_s", 0), "kd2": ("kd_per_s", 1),
-            "ki1": ("ki_per_s3", 0), "ki2": ("ki_per_s3", 1)},
-}  # fmt: skip
+    "smc": {
+        "lam1": ("lambda_per_s", 0),
+        "lam2": ("lambda_per_s", 1),
+        "ksm1": ("gain_rad_s2", 0),
+        "ksm2": ("gain_rad_s2", 1),
+        "phi": ("boundary_layer_rad_s", None),
+    },
+    "ctc": {
+        "kp1": ("kp_per_s2", 0),
+        "kp2": ("kp_per_s2", 1),
+        "kd1": ("kd_per_s", 0),
+        "kd2": ("kd_per_s", 1),
+        "ki1": ("ki_per_s3", 0),
+        "ki2": ("ki_per_s3", 1),
+    },
+}
 
 
 class _ScenarioOptions(TypedDict, total=False):
@@ -87,32 +104,79 @@ def check_case(case: object) -> int:
     return int(cast(SupportsInt, case))  # equal to 1 or 2: a number
 
 
+@functools.cache
+def preset(case: int = 1) -> Scenario:
+    """The shipped scenario of case 1 or 2 (the presets ``ngamsom-case1``, ``ngamsom-case2``), unchanged.
+
+    Parameters
+    ----------
+    case : {1, 2}
+        Ngamsom's case.
+    """
+    return load_scenario(f"ngamsom-case{check_case(case)}")
+
+
+def _square(sc: Scenario) -> SquareDisturbance:
+    """The scenario's square-wave disturbance (every Ngamsom case has one)."""
+    wave = sc.disturbance
+    if not isinstance(wave, SquareDisturbance):
+        raise ParameterError(f"an Ngamsom case needs a square-wave disturbance, got {wave.kind!r}")
+    return wave
+
+
+def half_period(case: int = 1) -> float:
+    """Half period of the square waves of a case, s: the time between two switches (pi/10).
+
+    Parameters
+    ----------
+    case : {1, 2}
+        Ngamsom's case.
+    """
+    return _square(preset(case)).period_s[0] / 2
+
+
+#: the constants of the cases, read from the case-1 preset when first asked for (see ``__getattr__``)
+_FROM_PRESET: dict[str, Callable[[], float]] = {
+    "T_END": lambda: preset(1).t_end,
+    "HALF_PERIOD": half_period,
+    "TD_AMPLITUDE": lambda: _square(preset(1)).amplitude_Nm[0],
+}
+
+
+def __getattr__(name: str) -> float:
+    """``T_END`` (the horizon, s), ``HALF_PERIOD`` (s) and ``TD_AMPLITUDE`` (N*m), from the case-1 preset."""
+    if name in _FROM_PRESET:
+        return _FROM_PRESET[name]()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def initial_state(case: int) -> FloatArray:
-    """Initial state x(0) = (int e, e, e_dot) of case 1 or case 2 (Ngamsom, Section 4).
+    """Initial state x(0) = (int e, e, e_dot) of case 1 or case 2 (Ngamsom, Section 4): the preset's own.
 
     Case 1: q(0) = (1.5, -1.5) rad, q_dot(0) = 0; case 2: e(0) = (0.05, 0.05) rad.
+
+    Parameters
+    ----------
+    case : {1, 2}
+        Ngamsom's case.
     """
-    check_case(case)
-    if case == 1:
-        r0, rd0 = np.array([0.0, 1.0]), np.array([1.0, 0.0])
-        return np.concatenate([[0.0, 0.0], r0 - np.array([1.5, -1.5]), rd0])
-    return np.array([0.0, 0.0, 0.05, 0.05, 0.0, 0.0])
+    return preset(check_case(case)).plan.x0.copy()
 
 
-def disturbance(phase: str, t_end: float = T_END) -> tuple[FloatArray, FloatArray]:
+def disturbance(phase: str, t_end: float | None = None) -> tuple[FloatArray, FloatArray]:
     """Switch times (s) and per-segment torques T_d (N*m).
 
     Parameters
     ----------
     phase : str
         Starting signs of the two square waves ("++", "+-", "-+", "--").
-    t_end : float
+    t_end : float, optional
         Horizon, s (default: the paper's 20 s).
     """
     s = check_phase(phase)
-    signs = (int(s[0]), int(s[1]))  # +-1, as scenario() passes them
-    wave = SquareDisturbance((TD_AMPLITUDE, TD_AMPLITUDE), (2 * HALF_PERIOD, 2 * HALF_PERIOD), signs)
-    return wave.schedule(t_end)
+    base = preset(1)
+    wave = replace(_square(base), initial_sign=(int(s[0]), int(s[1])))  # +-1, as scenario() passes them
+    return wave.schedule(base.t_end if t_end is None else t_end)
 
 
 def _controller(
@@ -161,7 +225,7 @@ def scenario(
     atol: float = 1e-12,
     dt_out: float = 1e-4,
     substeps: int = 200,
-    t_end: float = T_END,
+    t_end: float | None = None,
 ) -> Scenario:
     """The scenario of one case, phase and controller (the options of :func:`run`).
 
@@ -170,7 +234,7 @@ def scenario(
     K : array_like, shape (2, 6), optional
         PID gain, T_c = -K (int e, e, e_dot) (default: the printed K).
     k_mp : float, optional
-        Payload amplitude k of m_p(t) = k (sin t + 1), kg (default: the paper's 0.3 m2).
+        Payload amplitude k of m_p(t) = k (sin t + 1), kg (default: the preset's, the paper's 0.3 m2).
     smc : dict, optional
         Sliding-mode parameters by short name (lambda1, k1, phi, mp_hat, ...).
     ctc : dict, optional
@@ -185,11 +249,11 @@ def scenario(
         Output spacing of dopri5, s.
     substeps : int
         RK4 steps per half period of the disturbance.
-    t_end : float
-        Horizon, s (default: the paper's 20 s).
+    t_end : float, optional
+        Horizon, s (default: the preset's, the paper's 20 s).
     """
-    check_case(case)
-    t_end = V.scalar(t_end, "t_end (s)", positive=True)
+    base = preset(check_case(case))
+    t_end = V.scalar(base.t_end if t_end is None else t_end, "t_end (s)", positive=True)
     o: JSONDict = {"disturbance.initial_sign": [int(s) for s in check_phase(phase)]}
     if k_mp is not None:
         k = V.scalar(k_mp, "k_mp (kg)")
@@ -199,118 +263,35 @@ def scenario(
     o.update(_controller(controller, K, smc, ctc, k_mp))
     if method == "dopri5":
         dt_out = V.scalar(dt_out, "dt_out (s)", positive=True)
-        o.update({"simulation.rtol": rtol, "simulation.atol": atol, "simulation.t_end": t_end,
-                  "simulation.output_dt": t_end / int(round(t_end / dt_out))})  # fmt: skip
+        o.update(
+            {
+                "simulation.rtol": rtol,
+                "simulation.atol": atol,
+                "simulation.t_end": t_end,
+                "simulation.output_dt": t_end / int(round(t_end / dt_out)),
+            }
+        )
     elif method == "rk4":
         sub = V.count(substeps, "substeps")
-        n_half = int(np.ceil(t_end / HALF_PERIOD - 1e-12))
-        h = HALF_PERIOD / sub
-        o.update({"simulation.method": "rk4", "simulation.dt": h, "simulation.output_dt": h,
-                  "simulation.t_end": h * (n_half * sub)})  # fmt: skip
+        half = half_period(case)
+        n_half = int(np.ceil(t_end / half - 1e-12))
+        h = half / sub
+        o.update(
+            {
+                "simulation.method": "rk4",
+                "simulation.dt": h,
+                "simulation.output_dt": h,
+                "simulation.t_end": h * (n_half * sub),
+            }
+        )
     else:
         raise ParameterError(f"method must be 'dopri5' or 'rk4', got {method!r}")
     return load_scenario(f"ngamsom-case{case}", o)
 
 
-@dataclass
-class ClosedLoop:
-    """One closed-loop run with the paper's metrics: states, torques and payload.
-
-    t (s), x = (int e, e, e_dot), T_c and T_d (N*m), m_p (kg) on the output grid.
-    """
-
-    controller: str
-    case: int
-    phase: str
-    t: FloatArray
-    x: FloatArray
-    Tc: FloatArray
-    Td: FloatArray
-    mp: FloatArray
-    method: str
-    stats: dict[str, int]
-    t_end: float = T_END
-
-    @classmethod
-    def of(cls, result: ScenarioResult, case: int, phase: str, t_end: float = T_END) -> ClosedLoop:
-        """The paper's view of a scenario result.
-
-        Parameters
-        ----------
-        case : int
-            Case 1 or 2.
-        phase : str
-            Starting signs of the disturbances.
-        t_end : float
-            Horizon, s (default: the paper's 20 s).
-        """
-        sc, x = result.scenario, result.x
-        assert isinstance(sc, Scenario) and x is not None  # a run that was built, with its signals
-        tau, Td, mp = result.tau, result.disturbance, result.payload
-        assert tau is not None and Td is not None and mp is not None
-        if sc.controller.kind == "pid":  # the paper's T_c = -K x, evaluated as the paper writes it
-            tau = -x @ cast(Pid, sc.controller).gain(sc).T
-        return cls(sc.controller.kind, case, phase, result.t, x, tau, Td, mp, sc.simulation.method, result.stats,
-                   t_end)  # fmt: skip
-
-    @property
-    def e(self) -> FloatArray:
-        """Tracking error e = r - q, rad."""
-        return self.x[:, 2:4]
-
-    def to_dict(self, signals: bool = False) -> JSONDict:
-        """JSON-safe: what was run, the paper's metrics and (optionally) the signals.
-
-        Parameters
-        ----------
-        signals : bool
-            Include t (s), x, T_c, T_d (N*m) and m_p (kg) as lists (large).
-        """
-        from scarapid._io import jsonable
-
-        out: JSONDict = {"controller": self.controller, "case": self.case, "phase": self.phase, "method": self.method,
-                         "t_end_s": self.t_end, "stats": self.stats, "metrics": self.metrics()}  # fmt: skip
-        if signals:
-            out["signals"] = {"t_s": self.t, "x": self.x, "Tc_Nm": self.Tc, "Td_Nm": self.Td, "mp_kg": self.mp}
-        safe: JSONDict = jsonable(out)
-        return safe
-
-    def metrics(self, t_end: float | None = None) -> JSONDict:
-        """The paper's metrics on t <= t_end (s; default: the run's horizon)."""
-        t_end = self.t_end if t_end is None else t_end
-        m = self.t <= t_end + 1e-12
-        if np.count_nonzero(self.t[m] > 6.0) == 0:
-            raise ParameterError(f"the paper's metrics need a horizon beyond 6 s, got t_end = {t_end:g} s")
-        t, e, Tc = self.t[m], np.abs(self.e[m]), np.abs(self.Tc[m])
-        out_band = np.flatnonzero(np.max(e, axis=1) > BAND)
-        if out_band.size == 0:
-            t_enter = 0.0
-        elif out_band[-1] == t.size - 1:
-            t_enter = None
-        else:
-            t_enter = float(t[out_band[-1] + 1])
-        per_joint = []
-        for j in range(2):
-            ob = np.flatnonzero(e[:, j] > BAND)
-            per_joint.append(0.0 if ob.size == 0 else (None if ob[-1] == t.size - 1 else float(t[ob[-1] + 1])))
-        a6, a05 = t > 6.0, t > 0.5
-        dTc = np.abs(np.diff(self.Tc[m], axis=0)).sum(0)
-        return {
-            "t_enter_band_s": t_enter,
-            "t_enter_band_per_joint_s": per_joint,
-            "band_rad": BAND,
-            "max_e_after_6s_rad": e[a6].max(0).tolist(),
-            "max_Tc_Nm": Tc.max(0).tolist(),
-            "max_Tc_after_0p5s_Nm": Tc[a05].max(0).tolist(),
-            "max_Tc_after_6s_Nm": Tc[a6].max(0).tolist(),
-            "Tc_total_variation_Nm": dTc.tolist(),
-            "rms_e_after_6s_rad": np.sqrt(np.mean(self.e[m][a6] ** 2, axis=0)).tolist(),
-            "t_end_s": float(t[-1]),
-            "output_step_s": float(t[1] - t[0]),
-        }
-
-
-def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options: Unpack[_RunOptions]) -> ClosedLoop:
+def run(
+    case: int = 1, phase: str = "++", *, t_end: float | None = None, **options: Unpack[_RunOptions]
+) -> ScenarioResult:
     """Simulate one case/phase of the nonlinear closed loop.
 
     Parameters
@@ -319,8 +300,8 @@ def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options: Un
         Initial condition of Ngamsom's case 1 or 2.
     phase : {"++", "+-", "-+", "--"}
         Starting signs of joint 1's and joint 2's disturbance.
-    t_end : float
-        Metrics horizon, s.
+    t_end : float, optional
+        Horizon, s (default: the paper's 20 s).
     **options
         ``controller`` ("pid", "smc", "ctc"), ``K`` (2 x 6 PID gain, default
         the printed K), ``k_mp`` (payload amplitude, kg, default 0.3 m2),
@@ -331,34 +312,153 @@ def run(case: int = 1, phase: str = "++", *, t_end: float = T_END, **options: Un
 
     Returns
     -------
-    ClosedLoop
+    ScenarioResult
+        The run; :func:`paper_metrics` gives the paper's metrics of it.
     """
-    sc = scenario(case, phase, t_end=t_end, **options)
-    return ClosedLoop.of(sc.run(), case, phase, t_end)
+    return scenario(case, phase, t_end=t_end, **options).run()
 
 
 def run_phases(
-    case: int, phases: Sequence[str] = PHASES, *, t_end: float = T_END, **options: Unpack[_RunOptions]
-) -> dict[str, ClosedLoop]:
+    case: int, phases: Sequence[str] = PHASES, *, t_end: float | None = None, **options: Unpack[_RunOptions]
+) -> dict[str, ScenarioResult]:
     """Every phase of one case and controller in one compiled batch.
 
     Parameters
     ----------
     phases : sequence of str
         Starting signs of the two square-wave disturbances, each "++", "+-", "-+" or "--".
-    t_end : float
+    t_end : float, optional
         Horizon, s (default: the paper's 20 s).
     **options : keyword arguments
         Passed to :func:`scenario` (method, tolerances, controller parameters, ...).
     """
-    from scarapid.scenario import run_batch
-
     base = scenario(case, "++", t_end=t_end, **options)
     variations = [{"disturbance.initial_sign": [int(s) for s in check_phase(ph)]} for ph in phases]
     res = run_batch(base, variations)
-    out: dict[str, ClosedLoop] = {}
+    out: dict[str, ScenarioResult] = {}
     for ph, r in zip(phases, res.results, strict=True):
         if not r.ok:
             raise IntegrationError(f"case {case}, phase {ph}: {res.failures[phases.index(ph)]}")
-        out[ph] = ClosedLoop.of(r, case, ph, t_end)
+        out[ph] = r
     return out
+
+
+# ---- the paper's view of a run --------------------------------------------------------------
+
+
+def _signals(result: ScenarioResult) -> tuple[Scenario, FloatArray]:
+    """The scenario and the state x = (int e, e, e_dot) of a run that kept its signals."""
+    sc, x = result.scenario, result.x
+    if sc is None or x is None:
+        raise ParameterError("the paper's view of a run needs its scenario and signals (signals=True)")
+    return sc, x
+
+
+def case_of(result: ScenarioResult) -> int:
+    """The case (1 or 2) of a run of an Ngamsom preset.
+
+    Parameters
+    ----------
+    result : ScenarioResult
+        A run of :func:`run` or :func:`run_phases`.
+    """
+    sc, _ = _signals(result)
+    for case in CASES:
+        if sc.name == f"ngamsom-case{case}":
+            return case
+    raise ParameterError(f"not a run of an Ngamsom case preset: {sc.name!r}")
+
+
+def phase_of(result: ScenarioResult) -> str:
+    """The phase string (starting signs of the two disturbances, e.g. "+-") of a run.
+
+    Parameters
+    ----------
+    result : ScenarioResult
+        A run of :func:`run` or :func:`run_phases`.
+    """
+    sc, _ = _signals(result)
+    return "".join("+" if s > 0 else "-" for s in _square(sc).initial_sign)
+
+
+def tracking_error(result: ScenarioResult) -> FloatArray:
+    """Tracking error e = r - q (rad), shape (n, 2): the loop's own error states.
+
+    Parameters
+    ----------
+    result : ScenarioResult
+        A run of :func:`run` or :func:`run_phases`.
+    """
+    _, x = _signals(result)
+    return x[:, 2:4]
+
+
+def control_torque(result: ScenarioResult) -> FloatArray:
+    """Control torque T_c (N*m), shape (n, 2); for the PID the paper's T_c = -K x, evaluated as the paper writes it.
+
+    Parameters
+    ----------
+    result : ScenarioResult
+        A run of :func:`run` or :func:`run_phases`.
+    """
+    sc, x = _signals(result)
+    if sc.controller.kind == "pid":
+        return -x @ cast(Pid, sc.controller).gain(sc).T
+    return result.tau
+
+
+def horizon(result: ScenarioResult) -> float:
+    """The default horizon of :func:`paper_metrics`, s: the run's.
+
+    An RK4 run's horizon is rounded up to whole half periods of the
+    disturbance; when the paper's 20 s lies in its last half period, the
+    paper's 20 s.
+
+    Parameters
+    ----------
+    result : ScenarioResult
+        A run of :func:`run` or :func:`run_phases`.
+    """
+    sc, _ = _signals(result)
+    t_end, paper_t_end = sc.t_end, preset(1).t_end
+    if sc.simulation.method == "rk4" and t_end - _square(sc).period_s[0] / 2 < paper_t_end <= t_end:
+        return paper_t_end
+    return t_end
+
+
+def paper_metrics(result: ScenarioResult, t_end: float | None = None) -> JSONDict:
+    """The paper's metrics of a run on t <= t_end: band entry, maxima after 6 s and 0.5 s, total variation, RMS.
+
+    The band entry is :func:`scarapid.scenario.results._band_entry` with the
+    paper's +-0.02 rad; T_c is :func:`control_torque`.
+
+    Parameters
+    ----------
+    result : ScenarioResult
+        A run of :func:`run` or :func:`run_phases`.
+    t_end : float, optional
+        Horizon of the metrics, s (default: :func:`horizon`).
+    """
+    t_end = horizon(result) if t_end is None else t_end
+    e_all, Tc_all = tracking_error(result), control_torque(result)
+    m = result.t <= t_end + 1e-12
+    if np.count_nonzero(result.t[m] > AFTER_S) == 0:
+        raise ParameterError(f"the paper's metrics need a horizon beyond 6 s, got t_end = {t_end:g} s")
+    t, e, Tc = result.t[m], np.abs(e_all[m]), np.abs(Tc_all[m])
+    t_enter = _band_entry(np.max(e, axis=1), t, BAND)
+    per_joint = [_band_entry(e[:, j], t, BAND) for j in range(2)]
+    a6, a05 = t > AFTER_S, t > AFTER_TRANSIENT_S
+    dTc = np.abs(np.diff(Tc_all[m], axis=0)).sum(0)
+    return {
+        "t_enter_band_s": t_enter,
+        "t_enter_band_per_joint_s": per_joint,
+        "band_rad": BAND,
+        "max_e_after_6s_rad": e[a6].max(0).tolist(),
+        "max_Tc_Nm": Tc.max(0).tolist(),
+        "max_Tc_after_0p5s_Nm": Tc[a05].max(0).tolist(),
+        "max_Tc_after_6s_Nm": Tc[a6].max(0).tolist(),
+        "Tc_total_variation_Nm": dTc.tolist(),
+        "rms_e_after_6s_rad": np.sqrt(np.mean(e_all[m][a6] ** 2, axis=0)).tolist(),
+        "t_end_s": float(t[-1]),
+        "output_step_s": float(t[1] - t[0]),
+    }

@@ -6,7 +6,22 @@ from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
-from scarapid._io import figure_writer
+from scarapid._io import Writer, figure_writer
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
+from scarapid.ngamsom import certify, design, paper
+from scarapid.ngamsom.bounds import Bounds, compute_bounds, default_mp_max, outer_bounds, rigorous_dict
+from scarapid.ngamsom.compare import compare
+from scarapid.ngamsom.continuum import certify_continuum
+from scarapid.ngamsom.plots import response_plot, surface_plot
+from scarapid.ngamsom.simulate import (
+    PHASES,
+    control_torque,
+    initial_state,
+    paper_metrics,
+    run,
+    run_phases,
+    tracking_error,
+)
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -14,11 +29,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from scarapid._io import Writer
-    from scarapid._typing import ArrayLike, FloatArray, JSONDict
-    from scarapid.ngamsom.bounds import Bounds
     from scarapid.ngamsom.design import Box
-    from scarapid.ngamsom.simulate import ClosedLoop
+    from scarapid.scenario import ScenarioResult
 
 TITLE = "Ngamsom: graphical robust PID for a load-varying SCARA"
 
@@ -28,9 +40,6 @@ def _m(M: ArrayLike, fmt: str = "{:.3f}") -> str:
 
 
 def _bounds_md(metrics: JSONDict) -> tuple[str, dict[str, Bounds]]:
-    from scarapid.ngamsom import paper
-    from scarapid.ngamsom.bounds import compute_bounds, default_mp_max
-
     bs: dict[str, Bounds] = {}
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
         b = compute_bounds(mp)
@@ -84,10 +93,6 @@ def _bounds_md(metrics: JSONDict) -> tuple[str, dict[str, Bounds]]:
 
 
 def _surface_md(files: dict[str, Writer], metrics: JSONDict) -> str:
-    from scarapid.ngamsom import design as D
-    from scarapid.ngamsom import paper
-    from scarapid.ngamsom.plots import surface_plot
-
     rho, eta = np.linspace(0.05, 10, 200), np.linspace(1, 200, 200)
     lines = [
         "### The Z surface (Fig. 2)",
@@ -100,8 +105,8 @@ def _surface_md(files: dict[str, Writer], metrics: JSONDict) -> str:
     ]
     figs = []
     for data, sign in (("paper", "correct"), ("paper", "paper"), ("derived", "correct")):
-        g = D.zgrid(rho, eta, data=data, sign=sign)
-        d = D.design(3, 90, data=data, sign=sign)
+        g = design.zgrid(rho, eta, data=data, sign=sign)
+        d = design.design(3, 90, data=data, sign=sign)
         metrics[f"grid_{data}_{sign}"] = {
             "min_max_eig_Z": g.minimum,
             "argmin_rho_eta": list(g.argmin),
@@ -117,7 +122,7 @@ def _surface_md(files: dict[str, Writer], metrics: JSONDict) -> str:
         draw = lambda g=g, d=d: surface_plot(g, mark=(3.0, 90.0, d.max_eig_Z))  # noqa: E731
         files[fname] = figure_writer(draw, dpi=100)
         figs.append(fname)
-    roots = D.match_printed_max_eig()
+    roots = design.match_printed_max_eig()
     metrics["printed_minus_0p04"] = {"rho_with_paper_sign_at_eta_90": roots}
     lines += [
         "",
@@ -132,10 +137,7 @@ def _surface_md(files: dict[str, Writer], metrics: JSONDict) -> str:
 
 
 def _design_md(metrics: JSONDict) -> str:
-    from scarapid.ngamsom import design as D
-    from scarapid.ngamsom import paper
-
-    d = D.design(3, 90)
+    d = design.design(3, 90)
     dev = np.abs(d.K - paper.K)
     metrics["design_3_90"] = {
         "K": d.K.tolist(),
@@ -161,11 +163,6 @@ def _design_md(metrics: JSONDict) -> str:
 
 
 def _certify_md(metrics: JSONDict, lmi: bool = True) -> str:
-    from scarapid.ngamsom import certify as C
-    from scarapid.ngamsom import design as D
-    from scarapid.ngamsom import paper
-    from scarapid.ngamsom.bounds import default_mp_max
-
     lines = [
         "### Certificates beyond Theorem 1",
         "",
@@ -173,9 +170,9 @@ def _certify_md(metrics: JSONDict, lmi: bool = True) -> str:
         "| --- | --- | --- | --- | --- |",
     ]
     for data, sign in (("paper", "correct"), ("paper", "paper"), ("derived", "correct")):
-        bx = D.box(data)
-        d = D.design(3, 90, bx=bx, sign=sign)
-        v, f = C.vertex_test(bx, d), C.frozen_corners(bx, d.K, sign)
+        bx = design.box(data)
+        d = design.design(3, 90, bx=bx, sign=sign)
+        v, f = certify.vertex_test(bx, d), certify.frozen_corners(bx, d.K, sign)
         metrics[f"certify_{data}_{sign}"] = {"max_eig_Z": d.max_eig_Z, **v, **f}
         lines.append(
             f"| {data} | {sign} | {d.max_eig_Z:.4g} | {v['vertex_max_eig']:.4g} | "
@@ -188,12 +185,12 @@ def _certify_md(metrics: JSONDict, lmi: bool = True) -> str:
         "corners whose input matrix is singular or has the wrong sign.",
         "",
     ]
-    skipped = C.lmi_skipped(lmi)
+    skipped = certify.lmi_skipped(lmi)
     if skipped:
         metrics.setdefault("notes", []).append(f"the LMI certificate of the Ngamsom section was skipped: {skipped}")
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
-        lm = None if skipped else C.lmi(paper.K, mp).to_dict()
-        fl = C.floquet(paper.K, k_mp=mp / 2)
+        lm = None if skipped else certify.lmi(paper.K, mp).to_dict()
+        fl = certify.floquet(paper.K, k_mp=mp / 2)
         fl.pop("monodromy")
         if lm is not None:
             metrics[f"lmi_{key}"] = lm
@@ -219,10 +216,6 @@ def _certify_md(metrics: JSONDict, lmi: bool = True) -> str:
 
 def _rigorous_md(metrics: JSONDict) -> str:
     """Guaranteed (outer) bounds beside the sampled ones, and the continuum certificate."""
-    from scarapid.ngamsom import certify as C
-    from scarapid.ngamsom import design as D
-    from scarapid.ngamsom.bounds import compute_bounds, default_mp_max, outer_bounds, rigorous_dict
-
     lines = [
         "### Guaranteed bounds and a certificate for every t and every payload",
         "",
@@ -242,9 +235,11 @@ def _rigorous_md(metrics: JSONDict) -> str:
         d = rigorous_dict(b, ob)
         lo, hi = ob.lower, ob.upper
         boxes[key] = (
-            D.make_box(b.A_nominal, b.B_nominal, b.A_width, b.B_width, "derived", mp, b),
-            D.make_box(lo[:6].reshape(2, 3), lo[6:].reshape(2, 2), (hi - lo)[:6].reshape(2, 3),
-                       (hi - lo)[6:].reshape(2, 2), "outer", mp, ob),
+            design.make_box(b.A_nominal, b.B_nominal, b.A_width, b.B_width, "derived", mp, b),
+            design.make_box(
+                lo[:6].reshape(2, 3), lo[6:].reshape(2, 2), (hi - lo)[:6].reshape(2, 3), (hi - lo)[6:].reshape(2, 2),
+                "outer", mp, ob,
+            ),
         )
         metrics[f"outer_bounds_{key}"] = {k: v for k, v in d.items() if k != "rigorous"}
         metrics[f"outer_bounds_{key}"]["narrower_than_outer"] = d["rigorous"]["narrower_than_outer"]
@@ -263,8 +258,8 @@ def _rigorous_md(metrics: JSONDict) -> str:
     ]
     for key, mp in (("0p6m2", default_mp_max()), ("1p2m2", 2 * default_mp_max())):
         for bx in boxes[key]:
-            dp = D.design(3, 90, bx=bx)
-            v, f = C.vertex_test(bx, dp), C.frozen_corners(bx, dp.K)
+            dp = design.design(3, 90, bx=bx)
+            v, f = certify.vertex_test(bx, dp), certify.frozen_corners(bx, dp.K)
             name = "inner" if bx.source == "derived" else "outer"
             metrics[f"certify_{name}_{key}"] = {"max_eig_Z": dp.max_eig_Z, **v, **f}
             lines.append(
@@ -277,11 +272,6 @@ def _rigorous_md(metrics: JSONDict) -> str:
 
 def _continuum_md(metrics: JSONDict) -> str:
     """The continuum certificate of the printed K, or why it was skipped (its P comes from an SDP: cvxpy)."""
-    from scarapid.ngamsom import certify as C
-    from scarapid.ngamsom import paper
-    from scarapid.ngamsom.bounds import default_mp_max
-    from scarapid.ngamsom.continuum import certify_continuum
-
     lines = [
         "Continuum certificate for "
         "the printed K: P from the SDP over the 48 sampled closed loops, then a rigorous check on every "
@@ -290,7 +280,7 @@ def _continuum_md(metrics: JSONDict) -> str:
         "| m_p,max | certified | decay rate over the continuum | sampled-hull rate of the same SDP | cells |",
         "| --- | --- | --- | --- | --- |",
     ]
-    missing = C.lmi_skipped(True)  # the SDP that finds P needs the lmi extra, whatever --no-lmi says
+    missing = certify.lmi_skipped(True)  # the SDP that finds P needs the lmi extra, whatever --no-lmi says
     if missing:
         note = f"the continuum certificate of the Ngamsom section was skipped: {missing}"
         metrics.setdefault("notes", []).append(note)
@@ -315,11 +305,6 @@ def _continuum_md(metrics: JSONDict) -> str:
 
 
 def _sim_md(files: dict[str, Writer], metrics: JSONDict) -> str:
-    from scarapid.ngamsom import paper
-    from scarapid.ngamsom.compare import compare
-    from scarapid.ngamsom.plots import response_plot
-    from scarapid.ngamsom.simulate import PHASES, initial_state, run, run_phases
-
     lines = [
         "### Nonlinear simulations with the printed K (dopri5, breakpoints at every switch)",
         "",
@@ -331,7 +316,7 @@ def _sim_md(files: dict[str, Writer], metrics: JSONDict) -> str:
     for case in (1, 2):
         runs = run_phases(case, PHASES)
         for ph, r in runs.items():
-            m = r.metrics()
+            m = paper_metrics(r)
             sims[f"case{case}_{ph}"] = m
             te = "never" if m["t_enter_band_s"] is None else f"{m['t_enter_band_s']:.3f}"
             lines.append(
@@ -403,13 +388,13 @@ def _tight(axes: Sequence[Axes]) -> Figure:
     return fig
 
 
-def _comparison_figure(runs: dict[str, ClosedLoop]) -> Figure:
-    import matplotlib.pyplot as plt
+def _comparison_figure(runs: dict[str, ScenarioResult]) -> Figure:
+    import matplotlib.pyplot as plt  # matplotlib is optional: loaded when the figure is drawn
 
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for (ctrl, r), style in zip(runs.items(), ("-", "--", ":"), strict=True):
-        axes[0].plot(r.t, r.e[:, 1], style, label=f"{ctrl.upper()} e2")
-        axes[1].plot(r.t, r.Tc[:, 1], style, label=f"{ctrl.upper()} T_c2")
+        axes[0].plot(r.t, tracking_error(r)[:, 1], style, label=f"{ctrl.upper()} e2")
+        axes[1].plot(r.t, control_torque(r)[:, 1], style, label=f"{ctrl.upper()} T_c2")
     axes[0].set_ylabel("e2 (rad)")
     axes[1].set_ylabel("T_c2 (N*m)")
     axes[1].set_xlabel("time (s)")
