@@ -45,8 +45,10 @@ docs: build
 wheel-check: .venv/.deps
 	.ci/wheel.sh
 
+# one formatting rule: the code is formatted by hand within ruff's checks, with no formatter markers
 lint: .venv/.deps
 	$(PY) -m ruff check codegen src tests bench examples docs/conf.py
+	@! grep -rnE "# fmt: (skip|off|on)" codegen src tests bench examples docs/conf.py || { echo "lint: formatter markers (# fmt: ...) are not used here"; exit 1; }
 
 typecheck: build
 	$(PY) -m mypy

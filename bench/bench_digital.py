@@ -66,12 +66,12 @@ def run() -> dict:
             t_digital, t_cont / t_digital,
             f"the Zhang preset continuous (AB4 1 ms, 1 s move): {t_cont:.4g} s per run; ours: the same at "
             f"T_s = {TS * 1e3:g} ms (ratio = continuous / digital, target >= 0.5)", 31, paired_ratio=ratio,
-        ),  # fmt: skip
+        ),
     }
     joint = zhang.with_({"controller": {"kind": "pid", "design": "pole_placement", "p_per_s": [40.0, 40.0],
                                         "zeta": [1.0, 1.0], "omega_n_rad_s": [40.0, 40.0],
                                         "sample_time_s": TS},
-                         "actuator.torque_limit_Nm": LIMITS, "simulation.method": "rk4"})  # fmt: skip
+                         "actuator.torque_limit_Nm": LIMITS, "simulation.method": "rk4"})
     python = _python_loop(joint)
     compiled = joint.run()
     assert np.all(np.any(np.abs(compiled.tau) == LIMITS, axis=0))  # both joints saturate
@@ -84,5 +84,5 @@ def run() -> dict:
         f"a Python PID loop around the compiled plant (one simulate call per {TS * 1e3:g} ms sample): "
         f"{base:.4g} s per run, {1e6 * base / steps:.3g} us per sample; ours {1e6 * ours / steps:.3g} us per "
         "sample", 31,
-    )  # fmt: skip
+    )
     return out

@@ -54,7 +54,7 @@ def _one(preset: str, precision: str) -> dict:
     count = f"{ir:.0f} instructions per call" if ir else "no valgrind"
     what = (f"{pkg.family} ({precision}), {pkg.record.shape[0]} recorded samples replayed "
             f"{int(m.group(4)) // pkg.record.shape[0]} times per repeat; torque difference {max(rel):.2g} of the "
-            f"peak; {count}")  # fmt: skip
+            f"peak; {count}")
     extra = {"instructions": ir, "max_rel_diff": rel, "min_s": float(m.group(2)) * 1e-9}
     if preset == "zhang" and precision == "double":
         extra["target_s"] = TARGET_S

@@ -160,7 +160,7 @@ def _sim_entries() -> dict:
         t = median_of(run_once, 7)
         st = run_once().stats
         methods[method] = {"rtol": rt, "median_s": t, "final_error": err(x), **st,
-                           "us_per_step": 1e6 * t / st["n_steps"], "ns_per_feval": 1e9 * t / st["n_feval"]}  # fmt: skip
+                           "us_per_step": 1e6 * t / st["n_steps"], "ns_per_feval": 1e9 * t / st["n_feval"]}
     best = min(methods, key=lambda m: methods[m]["median_s"])
     rt_ours, ours_run = methods[best]["rtol"], make_ours(best, methods[best]["rtol"])
     x_ours = ours_run().x[-1]

@@ -40,7 +40,7 @@ def _interleaved(ours, peer, pairs: int, inner: int) -> dict:
         tp.append((t2 - t1) / inner)
         r.append((t2 - t1) / (t1 - t0))
     return {"ours": statistics.median(to), "peer": statistics.median(tp), "ratio": statistics.median(r),
-            "min_ratio": min(r)}  # fmt: skip
+            "min_ratio": min(r)}
 
 
 def _pin_arm(arm):
@@ -51,10 +51,10 @@ def _pin_arm(arm):
     model.gravity.linear = np.array([0.0, -d["g_plane"], 0.0])
     j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "j1")
     model.appendBodyToJoint(j1, pin.Inertia(d["m1"], np.array([d["Lc1"], 0, 0]), np.diag([0, 0, d["I1"]])),
-                            pin.SE3.Identity())  # fmt: skip
+                            pin.SE3.Identity())
     j2 = model.addJoint(j1, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([d["L1"], 0, 0])), "j2")
     model.appendBodyToJoint(j2, pin.Inertia(d["m2"], np.array([d["Lc2"], 0, 0]), np.diag([0, 0, d["I2"]])),
-                            pin.SE3.Identity())  # fmt: skip
+                            pin.SE3.Identity())
     tip = pin.SE3(np.eye(3), np.array([d["L2"], 0, 0]))
     model.appendBodyToJoint(j2, pin.Inertia(d["m_p"], np.zeros(3), np.diag([0, 0, d["I_p"]])), tip)
     return pin, model, model.createData()
@@ -70,17 +70,17 @@ def _single_calls() -> dict:
     np.testing.assert_allclose(pin.aba(model, data, q, qd, tau), arm.forward_dynamics(q, qd, tau), rtol=1e-10)
     mm = _interleaved(lambda: arm.mass_matrix(q), lambda: pin.crba(model, data, q), pairs=21, inner=5000)
     fd = _interleaved(lambda: arm.forward_dynamics(q, qd, tau), lambda: pin.aba(model, data, q, qd, tau),
-                      pairs=21, inner=5000)  # fmt: skip
+                      pairs=21, inner=5000)
     common = {"n": 21, "pin": pin.__version__, "target": 0.33}
     return {
         "single_call_vs_pinocchio": {"median_s": mm["ours"], "ratio": mm["ratio"], "min_ratio": mm["min_ratio"],
                                      "baseline_s": mm["peer"], "us": mm["ours"] * 1e6, "baseline_us": mm["peer"] * 1e6,
                                      "baseline": "pinocchio.crba(model, data, q), same arm",
-                                     **common},  # fmt: skip
+                                     **common},
         "fd_single_vs_pinocchio": {"median_s": fd["ours"], "ratio": fd["ratio"], "min_ratio": fd["min_ratio"],
                                    "baseline_s": fd["peer"], "us": fd["ours"] * 1e6, "baseline_us": fd["peer"] * 1e6,
                                    "baseline": "pinocchio.aba(model, data, q, v, tau), same arm",
-                                   **common},  # fmt: skip
+                                   **common},
     }
 
 
@@ -123,13 +123,13 @@ def _fd_batch() -> dict:
     compile_s = time.perf_counter() - t0
     np.testing.assert_allclose(np.asarray(f(jq, jqd, jtau)), arm.forward_dynamics(q, qd, tau), rtol=1e-9, atol=1e-9)
     r = _interleaved(lambda: arm.forward_dynamics(q, qd, tau), lambda: f(jq, jqd, jtau).block_until_ready(),
-                     pairs=11, inner=1)  # fmt: skip
+                     pairs=11, inner=1)
     return {"fd_batch_vs_jax": {
         "median_s": r["ours"], "ratio": r["ratio"], "min_ratio": r["min_ratio"], "baseline_s": r["peer"], "n": 11,
         "points": n, "jit_compile_s": compile_s, "jax": jax.__version__, "isa": scarapid._build.core.isa(),
         "baseline": "jax.jit(jax.vmap(fd)) of the same closed form, float64 device arrays, one thread",
         "target": 1.0,
-    }}  # fmt: skip
+    }}
 
 
 def _batch_vs_diffrax() -> dict:
@@ -149,7 +149,7 @@ def _batch_vs_diffrax() -> dict:
 
     def ours():
         return scarapid.simulate_batch(plan.rhs, [0.0, T], x0, plan.p, u=plan.u, breakpoints=plan.breaks,
-                                       rtol=rtol, atol=atol, n_threads=1).x[:, -1]  # fmt: skip
+                                       rtol=rtol, atol=atol, n_threads=1).x[:, -1]
 
     prm = ngamsom_arm().params
     K = jnp.asarray(paper.K)
@@ -183,7 +183,7 @@ def _batch_vs_diffrax() -> dict:
 
     def one(y0):
         sol = diffrax.diffeqsolve(term, diffrax.Dopri5(), 0.0, T, None, y0, stepsize_controller=ctrl,
-                                  max_steps=200_000, saveat=diffrax.SaveAt(t1=True))  # fmt: skip
+                                  max_steps=200_000, saveat=diffrax.SaveAt(t1=True))
         return sol.ys[-1]
 
     batched = jax.jit(jax.vmap(one))
@@ -192,7 +192,7 @@ def _batch_vs_diffrax() -> dict:
     peer_x = np.asarray(batched(jx0).block_until_ready())
     compile_s = time.perf_counter() - t0
     ref = scarapid.simulate_batch(plan.rhs, [0.0, T], x0[:8], plan.p, u=plan.u, breakpoints=plan.breaks,
-                                  rtol=1e-12, atol=1e-14).x[:, -1]  # fmt: skip
+                                  rtol=1e-12, atol=1e-14).x[:, -1]
     ours_x = ours()
     err_ours = float(np.max(np.abs(ours_x[:8] - ref)))
     err_peer = float(np.max(np.abs(peer_x[:8] - ref)))
@@ -204,7 +204,7 @@ def _batch_vs_diffrax() -> dict:
         "jax": jax.__version__, "diffrax": diffrax.__version__, "isa": scarapid._build.core.isa(),
         "baseline": "diffrax vmap of Dopri5 + PIDController(jump_ts at the 63 switches), one thread",
         "target": 5.0,
-    }}  # fmt: skip
+    }}
 
 
 def _stiff_zhang() -> dict:
@@ -215,14 +215,14 @@ def _stiff_zhang() -> dict:
     for method in ("dopri5", "rodas4"):
         pl = sc.with_({**corner, "simulation.method": method, "simulation.rtol": 1e-8, "simulation.atol": 1e-10}).plan
         run = lambda pl=pl: scarapid.simulate(pl.rhs, pl.timepts, pl.x0, pl.p, u=pl.u,  # noqa: E731
-                                              breakpoints=pl.breaks, options=pl.options)  # fmt: skip
+                                              breakpoints=pl.breaks, options=pl.options)
         res = run()
         out[method] = {"median_s": statistics.median(_once(run) for _ in range(9)), **res.stats}
     return {"zhang_corner_rodas4_vs_dopri5": {
         "median_s": out["rodas4"]["median_s"], "ratio": out["dopri5"]["median_s"] / out["rodas4"]["median_s"],
         "baseline_s": out["dopri5"]["median_s"], "n": 9, "methods": out, "rtol": 1e-8,
         "baseline": "dopri5 on the same 1-s Zhang loop at the tuner's gain-bound corner (ratio > 1: rodas4 faster)",
-    }}  # fmt: skip
+    }}
 
 
 def _once(fn) -> float:

@@ -43,14 +43,14 @@ def _spec(chunk_size: int, n_side: int = N_SIDE):
         "chunk_size": chunk_size,
         "axis": [{"key": "controller.KP[0]", "linspace": [6.0, 12.0, n_side]},
                  {"key": "controller.KI[0]", "linspace": [50.0, 90.0, n_side]}],
-    })  # fmt: skip
+    })
 
 
 def _cluster(n: int):
     from dask.distributed import LocalCluster
 
     return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                        silence_logs=logging.CRITICAL)  # fmt: skip
+                        silence_logs=logging.CRITICAL)
 
 
 def _sweep_time(spec, **kw) -> tuple[float, dict]:
@@ -104,12 +104,12 @@ def run() -> dict:
             t_sweep, ratio, "run_batch of the same 10^4 runs in this process, 1 thread", big.n_runs,
             direct_s=t_direct, cold_s=cold, chunk_compute_s=statistics.median(res["chunk_compute_s"]),
             chunk_write_s=statistics.median(res["chunk_write_s"]), target=0.9,
-        )  # fmt: skip
+        )
         ratio, t2, t1 = _pairs(lambda: _sweep_time(small, scheduler=a2)[0],
-                               lambda: _sweep_time(small, scheduler=a1)[0], PAIRS)  # fmt: skip
+                               lambda: _sweep_time(small, scheduler=a1)[0], PAIRS)
         out["sweep_scaling_2_workers"] = entry(t2, ratio, "the same sweep on 1 worker", small.n_runs,
                                                one_worker_s=t1, runs_per_s_2_workers=small.n_runs / t2,
-                                               target=1.7)  # fmt: skip
+                                               target=1.7)
         fine, coarse = sweeps.read_spec(_doc(1, 1000)), sweeps.read_spec(_doc(1000, 1000))
         t_fine = statistics.median(_sweep_time(fine, scheduler=a1)[0] for _ in range(3))
         t_coarse = statistics.median(_sweep_time(coarse, scheduler=a1)[0] for _ in range(3))
@@ -118,7 +118,7 @@ def run() -> dict:
         out["sweep_task_overhead"] = entry(
             per_chunk, None, "extra seconds per chunk: 1000 chunks of 1 run vs 1 chunk of 1000", fine.n_chunks,
             fine_s=t_fine, coarse_s=t_coarse, noop_round_trip_s=noop_s, noop_tasks_per_s=noop_rate,
-        )  # fmt: skip
+        )
     finally:
         one.close()
         two.close()
@@ -147,4 +147,4 @@ def _noop(address: str) -> tuple[float, float]:
 
 def _doc(chunk_size: int, n_runs: int) -> dict:
     return {"scenario": "zhang", "chunk_size": chunk_size,
-            "axis": [{"key": "controller.KP[0]", "linspace": [6.0, 12.0, n_runs]}]}  # fmt: skip
+            "axis": [{"key": "controller.KP[0]", "linspace": [6.0, 12.0, n_runs]}]}

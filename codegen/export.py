@@ -35,7 +35,7 @@ DIRECTORY = "export"
 NOT_EXPORTED = ("none",)
 _WORK = re.compile(r"_work\(casadi_int \*sz_arg, casadi_int\* sz_res, casadi_int \*sz_iw, casadi_int \*sz_w\) \{\n"
                    r"  if \(sz_arg\) \*sz_arg = (\d+);\n  if \(sz_res\) \*sz_res = (\d+);\n"
-                   r"  if \(sz_iw\) \*sz_iw = (\d+);\n  if \(sz_w\) \*sz_w = (\d+);\n")  # fmt: skip
+                   r"  if \(sz_iw\) \*sz_iw = (\d+);\n  if \(sz_w\) \*sz_w = (\d+);\n")
 
 
 def _families(derived: dict[str, dict]) -> list[tuple[str, str, dict]]:
@@ -63,7 +63,7 @@ def kernel(step, params: tuple[str, ...], name: str) -> tuple[ca.Function, tuple
     for j, i in enumerate(used):
         full[i] = pc[j]
     f = ca.Function(name, [t, y, m, pc], step.call([t, y, m, full]), ["t", "y", "m", "p"],
-                    step.name_out(), dict(FUNCTION_OPTIONS))  # fmt: skip
+                    step.name_out(), dict(FUNCTION_OPTIONS))
     if f.has_free():
         raise DerivationError(f"{name}: free symbols {f.get_free()}")
     return f, tuple(params[i] for i in used)

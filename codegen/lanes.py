@@ -109,7 +109,7 @@ def companion(f: ca.Function) -> ca.Function:
     return ca.Function(
         f.name() + COMPANION, ins, [ca.densify(xdot), jx, jt], f.name_in(), ["f", "f_x", "f_t"],
         dict(FUNCTION_OPTIONS),
-    )  # fmt: skip
+    )
 
 
 def _shape(f: ca.Function, inputs: bool) -> str:

@@ -107,9 +107,9 @@ def _arm_calls():
     calls.append(("scarapid.simulate (u)", partial(_simulate_call, ngamsom), Q))
     calls.append(("scarapid.simulate_batch (u)", partial(_simulate_batch_call, ngamsom), Q))
     calls.append(("scarapid.load_scenario [initial] q_rad", partial(_scenario_key_call, "load_scenario",
-                                                                    "initial.q_rad"), Q))  # fmt: skip
+                                                                    "initial.q_rad"), Q))
     calls.append(("Scenario.with_ [reference] start_m", partial(_scenario_key_call, "with_", "reference.start_m"),
-                  np.array([0.48, 0.254])))  # fmt: skip
+                  np.array([0.48, 0.254])))
     batch_key = partial(_scenario_key_call, "run_batch", "initial.integral_rad_s")
     calls.append(("scarapid.run_batch [initial] integral_rad_s", batch_key, QD * 1e-3))
     return calls

@@ -83,7 +83,7 @@ def test_json_mode_errors_are_json_on_stderr(tmp_path):
 
 def test_a_closed_pipe_ends_quietly():
     with subprocess.Popen([sys.executable, "-m", "scarapid.cli", "info"], stdout=subprocess.PIPE,
-                          stderr=subprocess.PIPE) as proc:  # fmt: skip
+                          stderr=subprocess.PIPE) as proc:
         proc.stdout.close()  # the reader is gone before the first line is written (like `| head` after its lines)
         err = proc.stderr.read().decode()
         assert proc.wait(timeout=120) == 0
@@ -92,7 +92,7 @@ def test_a_closed_pipe_ends_quietly():
 
 def test_info_into_head_ends_cleanly():
     proc = subprocess.run(f"{sys.executable} -m scarapid.cli info --json | head -n 3", shell=True,
-                          capture_output=True, text=True, executable="/bin/bash")  # fmt: skip
+                          capture_output=True, text=True, executable="/bin/bash")
     assert proc.returncode == 0 and proc.stdout.count("\n") == 3 and proc.stderr == ""
 
 
@@ -111,7 +111,7 @@ def test_a_missing_control_at_import_of_the_interop_module_is_one_line():
             "from scarapid.cli import main, _error\n"
             "from scarapid._optional import missing_dependency\n"
             "try:\n    import scarapid.control\nexcept ImportError as exc:\n"
-            "    sys.exit(_error(exc, False))\n")  # fmt: skip
+            "    sys.exit(_error(exc, False))\n")
     proc = run(stdin_code=code)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1
     assert "'control' is not installed" in proc.stderr
@@ -139,14 +139,14 @@ def test_continuum_certificate_without_the_lmi_extra_is_skipped_with_a_note():
     # its P comes from the SDP: without cvxpy the report's row says so instead of stopping the report
     code = ("import sys, json; sys.modules['cvxpy'] = None\n"
             "from scarapid.sections import ngamsom as S\n"
-            "m = {}; md = S._continuum_md(m); print(json.dumps({'md': md, 'metrics': m}))\n")  # fmt: skip
+            "m = {}; md = S._continuum_md(m); print(json.dumps({'md': md, 'metrics': m}))\n")
     proc = run(stdin_code=code)
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     md, metrics = out["md"], out["metrics"]
     assert md.count("| skipped (cvxpy not installed; pip install 'scarapid[lmi]') | - | - | - |") == 2
     assert metrics == {"notes": ["the continuum certificate of the Ngamsom section was skipped: "
-                                 "cvxpy not installed; pip install 'scarapid[lmi]'"]}  # fmt: skip
+                                 "cvxpy not installed; pip install 'scarapid[lmi]'"]}
 
 
 def test_report_section_without_lmi_says_so():

@@ -61,7 +61,7 @@ def test_scenario_result_round_trip(zhang_run):
     n = r.t.size
     assert resp.outputs.shape == (13, n) and resp.states.shape == (6, n) and resp.inputs.shape == (2, n)
     assert resp.output_labels == ["q1", "q2", "qd1", "qd2", "q_ref1", "q_ref2", "e1", "e2", "tau1", "tau2",
-                                  "tip_x", "tip_y", "m_p"]  # fmt: skip
+                                  "tip_x", "tip_y", "m_p"]
     assert resp.input_labels == ["T_d1", "T_d2"] and resp.state_labels == r.state_names
     label = resp.output_labels
     np.testing.assert_array_equal(resp.outputs[label.index("e2")], r.e[:, 1])
@@ -105,11 +105,11 @@ def test_to_dict_everywhere_and_never_as_dict(zhang_run):
     arm = scarapid.model("zhang")
     sim = arm.simulate(np.linspace(0, 0.1, 11), [0.3, 1.1, 0, 0])
     batch = scarapid.simulate_batch("zhang_rhs", np.linspace(0, 0.1, 11), [0.3, 1.1, 0, 0],
-                                    np.repeat(arm.p, 3, axis=0), u=[0.0, 0.0], n_threads=1)  # fmt: skip
+                                    np.repeat(arm.p, 3, axis=0), u=[0.0, 0.0], n_threads=1)
     sc = scarapid.load_scenario("zhang")
     objects = [sim, batch, zhang_run, scarapid.run_batch(sc, {"payload.mass_kg": [1.0, 2.0]}, signals=False),
                ngamsom_run(2, "++", method="rk4"), DR.gains_of(sc), DR.drive_of(sc), sc.reference.path(),
-               DR.PoleDesign.of([30, 30], [0.9, 0.9], [20, 20]), D.box("paper"), D.design(3, 90)]  # fmt: skip
+               DR.PoleDesign.of([30, 30], [0.9, 0.9], [20, 20]), D.box("paper"), D.design(3, 90)]
     for obj in objects:
         d = obj.to_dict()
         assert isinstance(d, dict) and d, type(obj).__name__
@@ -165,7 +165,7 @@ def test_closed_loop_linearization_matches_finite_differences(preset):
 
         h = 1e-6 * np.maximum(1.0, np.abs(x0))
         A = np.column_stack([(f(x0 + hi * e, [0, 0]) - f(x0 - hi * e, [0, 0])) / (2 * hi)
-                             for hi, e in zip(h, np.eye(x0.size))])  # fmt: skip
+                             for hi, e in zip(h, np.eye(x0.size))])
         B = np.column_stack([(f(x0, 1e-3 * e) - f(x0, -1e-3 * e)) / 2e-3 for e in np.eye(2)])
         scale = np.abs(A).max()
         np.testing.assert_allclose(s.A, A, rtol=1e-6, atol=1e-6 * scale)
@@ -208,7 +208,7 @@ def _pid_on_arm(sc, arm):
 
     plant = arm_system(arm)
     pid = ct.nlsys(upd, out, states=["int_e1", "int_e2"], inputs=plant.output_labels, outputs=["tau1", "tau2"],
-                   name="pid")  # fmt: skip
+                   name="pid")
     return ct.interconnect([plant, pid], inputs=[], outputs=plant.output_labels)
 
 
@@ -216,7 +216,7 @@ def test_arm_system_with_a_pid_equals_the_compiled_closed_loop():
     # Ngamsom's printed PID on a constant payload, no disturbance: the plant the NonlinearIOSystem models
     sc = scarapid.load_scenario("ngamsom-case2", {"payload": {"kind": "constant", "mass_kg": 1.0},
                                                   "disturbance": {"kind": "none"}, "simulation.t_end": 1.0,
-                                                  "simulation.output_dt": 0.01})  # fmt: skip
+                                                  "simulation.output_dt": 0.01})
     arm = scarapid.model("ngamsom", m_p=1.0)
     plant = arm_system(arm)
     assert plant.input_labels == ["tau1", "tau2"] and plant.state_labels == ["q1", "q2", "q1_dot", "q2_dot"]
@@ -227,7 +227,7 @@ def test_arm_system_with_a_pid_equals_the_compiled_closed_loop():
     x0 = np.concatenate([res.q[0], res.qd[0], [0.0, 0.0]])
     t0 = time.perf_counter()
     resp = ct.input_output_response(cl, res.t, 0, x0, solve_ivp_method="RK45",
-                                    solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})  # fmt: skip
+                                    solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})
     t_python = time.perf_counter() - t0
     assert resp.success
     np.testing.assert_allclose(resp.outputs[0:2].T, res.q, rtol=0, atol=1e-8)  # rad

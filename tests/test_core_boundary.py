@@ -99,4 +99,4 @@ def test_fixed_step_runs_beyond_max_steps_are_refused_before_they_start(arm, met
 def test_outputs_that_would_not_fit_are_refused_up_front(arm):
     with pytest.raises(scarapid.ParameterError, match=r"GiB.*physical memory"):
         scarapid.simulate_batch("zhang_rhs", np.linspace(0, 1, 100_001), [0.3, 1.1, 0, 0], np.tile(arm.p, (50_000, 1)),
-                                u=[0, 0], method="rk4", dt=1e-5)  # fmt: skip
+                                u=[0, 0], method="rk4", dt=1e-5)

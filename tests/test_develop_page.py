@@ -37,8 +37,11 @@ def listed(name: str) -> list[str]:
     return re.findall(r"^- `([^`]+)`:", block, flags=re.M)
 
 
-def source_of(cls: type) -> str:
-    return Path(inspect.getsourcefile(cls) or "").resolve().relative_to(ROOT / "src").as_posix()
+def source_of(obj: object) -> str:
+    """The file in ``src/`` that defines a class or a module (the package may be installed elsewhere)."""
+    module = inspect.getmodule(obj)
+    assert module is not None and module.__file__ is not None
+    return module.__name__.replace(".", "/") + ("/__init__.py" if module.__file__.endswith("__init__.py") else ".py")
 
 
 def generated_names(path: str) -> set[str]:
@@ -93,7 +96,7 @@ def test_the_integrator_list_is_where_integrators_live():
     members = {m for m in dir(core.Method) if m.isupper()}
     assert {m.lower() for m in members} == set(simulate.METHODS)
     assert {m.code.name for m in simulate.METHODS.values()} == members
-    assert "src/" + Path(inspect.getsourcefile(simulate) or "").resolve().relative_to(ROOT / "src").as_posix() in files
+    assert "src/" + source_of(simulate) in files
     for f in files:
         if f.startswith("src/cpp/"):
             text = (ROOT / f).read_text()

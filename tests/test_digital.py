@@ -33,7 +33,7 @@ def test_sampling_converges_to_the_continuous_loop_at_first_order():
     ("discretization", "method", "Tf"),
     [("backward_euler", "backward_diff", 0.0), ("backward_euler", "backward_diff", 0.004),
      ("tustin", "tustin", 0.0), ("tustin", "tustin", 0.003), ("forward_euler", "euler", 0.005)],
-)  # fmt: skip
+)
 def test_discrete_pid_equals_python_control_sample_system(discretization, method, Tf):
     """The controller step alone, fed an error sequence, against the discretised C(s) = KP + KI/s + KD s/(Tf s+1)."""
     import control
@@ -43,7 +43,7 @@ def test_discrete_pid_equals_python_control_sample_system(discretization, method
         "reference.kind": "hold", "reference.q_rad": [0.3, 1.2], "controller.K": None, "controller.KP": [KP, KP],
         "controller.KI": [KI, KI], "controller.KD": [KD, KD], "controller.sample_time_s": Ts,
         "controller.discretization": discretization, "controller.derivative_filter_s": Tf,
-        "simulation.t_end": 0.1})  # fmt: skip
+        "simulation.t_end": 0.1})
     step = closed_loop_entry(sc.plan.rhs)["step"]
     n = 200
     rng = np.random.default_rng(3)
@@ -88,7 +88,7 @@ def test_saturation_is_exact_at_every_state_and_output():
 def test_clamp_never_integrates_into_saturation():
     sc = scarapid.load_scenario("ngamsom-case1", {"actuator.torque_limit_Nm": [20.0, 20.0],
                                                   "actuator.anti_windup": "clamp",
-                                                  "simulation.t_end": 3.0})  # fmt: skip
+                                                  "simulation.t_end": 3.0})
     r = sc.run()
     xdot = evaluate(sc.plan.rhs, r.t.reshape(-1, 1), r.x, r.disturbance, sc.plan.p.reshape(1, -1))[0]
     K = sc.controller.gain(sc)
@@ -100,7 +100,7 @@ def test_clamp_never_integrates_into_saturation():
     np.testing.assert_array_equal(xdot[:, 0:2][pushing], 0.0)  # the integral is frozen there
     np.testing.assert_array_equal(xdot[:, 0:2][~sat], r.x[:, 2:4][~sat])  # and integrates e elsewhere
     plain = scarapid.load_scenario("ngamsom-case1", {"actuator.torque_limit_Nm": [20.0, 20.0],
-                                                     "simulation.t_end": 3.0}).run()  # fmt: skip
+                                                     "simulation.t_end": 3.0}).run()
     assert np.max(np.abs(r.x[:, 0:2])) < np.max(np.abs(plain.x[:, 0:2]))  # less windup than without
 
 
@@ -109,7 +109,7 @@ def test_coulomb_friction_dissipates_energy():
         "controller.kind": "none", "reference.kind": "hold", "reference.q_rad": [0.3, 1.1],
         "initial.q_rad": [0.3, 1.1], "initial.qd_rad_s": [3.0, -2.0], "friction.coulomb_Nm": [0.8, 0.4],
         "friction.stribeck_Nm": [0.3, 0.2], "simulation.method": "dopri5", "simulation.rtol": 1e-10,
-        "simulation.atol": 1e-12, "simulation.t_end": 2.0})  # fmt: skip
+        "simulation.atol": 1e-12, "simulation.t_end": 2.0})
     r = sc.run()
     T, V = sc.arm.with_params(m_p=sc.payload.mass_kg).energy(r.q, r.qd)
     E = T + V
@@ -126,7 +126,7 @@ def test_single_joint_stops_at_the_coulomb_time():
         "reference.kind": "hold", "reference.q_rad": [0.0, 0.5], "initial.q_rad": [0.0, 0.5],
         "initial.qd_rad_s": [w0, 0.0], "friction.coulomb_Nm": [Fc, 0.0], "friction.smoothing_rad_s": eps,
         "simulation.method": "dopri5", "simulation.rtol": 1e-9, "simulation.atol": 1e-12, "simulation.t_end": 2.0,
-        "simulation.output_dt": 1e-4})  # fmt: skip
+        "simulation.output_dt": 1e-4})
     M = sc.arm.with_params(m_p=0.0).mass_matrix([0.0, 0.5])
     r = sc.run()
     np.testing.assert_allclose(r.qd[:, 0] + r.qd[:, 1], w0, atol=1e-6)  # link 2 does not turn
@@ -137,7 +137,7 @@ def test_single_joint_stops_at_the_coulomb_time():
 def test_noise_is_reproducible_and_has_its_standard_deviation():
     base = {"reference.kind": "hold", "reference.q_rad": [0.3, 1.1], "controller.sample_time_s": 1e-3,
             "sensor.noise_std_rad": 2e-4, "sensor.seed": 7, "simulation.method": "dopri5", "simulation.t_end": 100.0,
-            "simulation.output_dt": 5e-4, "requirement.e_tf_max_mm": None}  # fmt: skip
+            "simulation.output_dt": 5e-4, "requirement.e_tf_max_mm": None}
     hold = {k: v for k, v in scarapid.load_scenario("zhang").to_mapping().items() if k != "requirement"}
     sc = scarapid.load_scenario(hold, base)
     r = sc.run()
@@ -146,13 +146,13 @@ def test_noise_is_reproducible_and_has_its_standard_deviation():
     assert noise.shape[0] == 100_000
     assert np.std(noise, axis=0) == pytest.approx([2e-4, 2e-4], rel=0.05)
     batch = scarapid.run_batch(sc.with_({"simulation.t_end": 1.0}), [{"sensor.seed": s} for s in (7, 8, 7)],
-                               n_threads=2)  # fmt: skip
+                               n_threads=2)
     one = sc.with_({"simulation.t_end": 1.0}).run()
     np.testing.assert_array_equal(batch[0].x, one.x)
     np.testing.assert_array_equal(batch[2].x, one.x)
     assert not np.array_equal(batch[1].x, one.x)
     reordered = scarapid.run_batch(sc.with_({"simulation.t_end": 1.0}), [{"sensor.seed": s} for s in (8, 7)],
-                                   n_threads=1)  # fmt: skip
+                                   n_threads=1)
     np.testing.assert_array_equal(reordered[1].x, one.x)
 
 

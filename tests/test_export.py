@@ -38,7 +38,7 @@ needs_cc = pytest.mark.skipif(
 )
 #: the presets of the issue, as `scarapid export` arguments
 PRESETS = {"zhang": ["--preset", "zhang", "--set", "controller.sample_time_s=0.001"],
-           "ngamsom-case2": ["--preset", "ngamsom-case2", "--set", "controller.sample_time_s=0.001"]}  # fmt: skip
+           "ngamsom-case2": ["--preset", "ngamsom-case2", "--set", "controller.sample_time_s=0.001"]}
 
 
 def _env():
@@ -126,7 +126,7 @@ def _sanitizers_work() -> bool:
         src = Path(tmp) / "a.c"
         src.write_text("int main(void) { return 0; }\n")
         proc = subprocess.run([*CC, "-fsanitize=address,undefined", str(src), "-o", str(Path(tmp) / "a")],
-                              capture_output=True, env=_env())  # fmt: skip
+                              capture_output=True, env=_env())
         return proc.returncode == 0
 
 
@@ -144,7 +144,7 @@ def test_the_replay_is_clean_under_asan_and_ubsan(exported, preset):
 def test_the_cmake_build_runs_the_same_check(exported, tmp_path):
     d, b = exported["zhang"], tmp_path / "build"
     for cmd in (["cmake", "-S", str(d), "-B", str(b)], ["cmake", "--build", str(b)],
-                ["ctest", "--test-dir", str(b), "--output-on-failure"]):  # fmt: skip
+                ["ctest", "--test-dir", str(b), "--output-on-failure"]):
         proc = subprocess.run(cmd, capture_output=True, text=True, env=_env(), timeout=600)
         assert proc.returncode == 0, proc.stdout + proc.stderr
     assert (b / "libzhang_controller.a").exists()
@@ -162,13 +162,13 @@ class Binding:
         fields = [(n, real) for n in pkg.params] + [(k, real * 2) for k in ("q0", "qd0", "xi0")]
         self.Params = type("Params", (ctypes.Structure,), {"_fields_": fields})
         self.State = type("State", (ctypes.Structure,),
-                          {"_fields_": [("prm", ctypes.POINTER(self.Params)), ("m", real * 12)]})  # fmt: skip
+                          {"_fields_": [("prm", ctypes.POINTER(self.Params)), ("m", real * 12)]})
         self.init = getattr(self.lib, f"{pkg.name}_init")
         self.init.argtypes = [ctypes.POINTER(self.State), ctypes.POINTER(self.Params)]
         self.init.restype = None
         self.step_fn = getattr(self.lib, f"{pkg.name}_step")
         self.step_fn.argtypes = [ctypes.POINTER(self.State), real, ctypes.POINTER(real), ctypes.POINTER(real),
-                                 ctypes.POINTER(real)]  # fmt: skip
+                                 ctypes.POINTER(real)]
         self.step_fn.restype = ctypes.c_int
         self.scenario_params = self.Params.in_dll(self.lib, f"{pkg.name}_scenario_params")
 
@@ -228,7 +228,7 @@ def closed_loop(sc, binding) -> tuple[np.ndarray, np.ndarray]:
         end = at_sample[k + 1] if k + 1 < n else starts.size
         t1 = starts[end] if end < starts.size else sc.t_end
         x = simulate(pl.rhs, [starts[row], t1], x, pl.p, u=pl.u[row:end], breakpoints=starts[row + 1 : end],
-                     options=pl.options).x[-1]  # fmt: skip
+                     options=pl.options).x[-1]
     q[n], qd[n] = x[0:2], x[2:4]
     return q, qd
 
@@ -264,7 +264,7 @@ FAMILIES = {
     "zhang_lspb_smc": (str(EXAMPLES / "sliding_mode_on_zhang_move.toml"), {}),
     "ngamsom_sinusoid_ctc": ("ngamsom-case2", {"controller": {"kind": "ctc", "kp_per_s2": [400.0, 400.0],
                                                               "kd_per_s": [40.0, 40.0], "ki_per_s3": [800, 800]}}),
-}  # fmt: skip
+}
 
 
 @needs_cc
@@ -288,7 +288,7 @@ def test_every_parameter_reaches_its_kernel_input(tmp_path, family, rng):
                 f = rng.uniform(0.995, 1.005) if n in path else rng.uniform(0.8, 1.25)
                 values[n] = values[n] * f + (0.1 * rng.uniform() if values[n] == 0 else 0)
         values.update({"aw_mode": float(rng.integers(3)), "delay": float(rng.integers(2)),
-                       "disc": float(rng.integers(3)), "branch": float(rng.choice([-1, 1]))})  # fmt: skip
+                       "disc": float(rng.integers(3)), "branch": float(rng.choice([-1, 1]))})
         if "est_exact" in values:
             values["est_exact"] = float(rng.integers(2))
         prm = b.params({n: values[n] for n in pkg.params}, pkg.initial)
@@ -339,7 +339,7 @@ def test_two_packages_of_one_family_link_into_one_program(tmp_path):
     exe = tmp_path / "both"
     cmd = [*CC, "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I", str(tmp_path / "left"), "-I",
            str(tmp_path / "right"), str(main_c), str(tmp_path / "left/left_controller.c"),
-           str(tmp_path / "right/right_controller.c"), "-lm", "-o", str(exe)]  # fmt: skip
+           str(tmp_path / "right/right_controller.c"), "-lm", "-o", str(exe)]
     proc = subprocess.run(cmd, capture_output=True, text=True, env=_env())
     assert proc.returncode == 0, proc.stderr
     ta, tb = map(float, subprocess.run([str(exe)], capture_output=True, text=True, env=_env()).stdout.split())
@@ -444,7 +444,7 @@ def test_a_tampered_kernel_is_refused(monkeypatch):
         ([*PRESETS["zhang"], "--name", "2fast"], "must be a C identifier"),
         ([*PRESETS["zhang"], "--name", "static"], "must be a C identifier"),
     ],
-)  # fmt: skip
+)
 def test_bad_exports_exit_2_with_one_line_and_write_nothing(capsys, tmp_path, argv, message):
     d = tmp_path / "out"
     code, out, err = cli(capsys, "export", *argv, "--out", str(d))
@@ -471,7 +471,7 @@ def test_float_is_refused_where_its_rounding_exceeds_the_tolerance(capsys, tmp_p
     """Computed torque at k_p = 4800 1/s^2 and 0.5 ms amplifies float rounding beyond 1e-4 of the peak."""
     d = tmp_path / "ctc"
     code, _, err = cli(capsys, "export", str(EXAMPLES / "computed_torque_on_zhang_move.toml"), "--set",
-                       "controller.sample_time_s=0.0005", "--float", "--out", str(d))  # fmt: skip
+                       "controller.sample_time_s=0.0005", "--float", "--out", str(d))
     assert code == 2 and "export it in double precision" in err
     found = float(re.search(r"by up to (\S+) of the peak", err).group(1))
     assert FLOAT_TOLERANCE < found < 1e-2 and not d.exists()

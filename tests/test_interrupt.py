@@ -81,7 +81,7 @@ def test_sigint_stops_the_loop_within_half_a_second(case):
     script = PRELUDE + textwrap.dedent(CASES[case]) + "\nprint(json.dumps(out))\n"
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
                           env={**os.environ, "PYTHONPATH": os.pathsep.join(  # the build under test first
-                              [p for p in (os.environ.get("PYTHONPATH"), str(ROOT)) if p])})  # fmt: skip
+                              [p for p in (os.environ.get("PYTHONPATH"), str(ROOT)) if p])})
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["latency_s"] is not None, f"{case}: finished after {out['ran_s']:.2f} s without being interrupted"

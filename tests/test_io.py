@@ -85,7 +85,7 @@ def test_filesystem_problems_stop_before_computing(capsys, tmp_path, argv):
     os.chmod(ro, 0o500)
     try:
         for out, match in (("", "needs a directory name"), (str(afile), "is not a directory"),
-                           (str(afile / "sub"), "is not a directory"), (str(ro / "o"), "is not writable")):  # fmt: skip
+                           (str(afile / "sub"), "is not a directory"), (str(ro / "o"), "is not writable")):
             if match == "is not writable" and os.geteuid() == 0:
                 continue  # root writes anywhere
             code, _, err = run(capsys, *argv, "--out", out)
@@ -112,7 +112,7 @@ def test_run_and_presets_commands(capsys, tmp_path):
     code, out, _ = run(capsys, "presets")
     assert code == 0 and len([ln for ln in out.splitlines() if ln.startswith(("zhang", "ngamsom"))]) >= 3
     code, out, _ = run(capsys, "run", "--preset", "zhang", "--set", "payload.mass_kg=3.0", "--json",
-                       "--out", str(tmp_path / "r"))  # fmt: skip
+                       "--out", str(tmp_path / "r"))
     d = json.loads(out)
     assert code == 0 and d["scenario"]["payload"]["mass_kg"] == 3.0
     for k in ("e_tf_mm", "J_mm2", "max_abs_e_rad", "max_abs_tau_Nm", "t_enter_band_s", "requirement_met"):
@@ -149,7 +149,7 @@ def test_defects_a_new_user_hit_are_one_line_errors(argv, match):
 
 def test_out_empty_is_an_error_in_every_command(capsys):
     for argv in (["zhang", "tune"], ["ngamsom", "grid"], ["ngamsom", "simulate"], ["run", "--preset", "zhang"],
-                 ["report"]):  # fmt: skip
+                 ["report"]):
         code, _, err = run(capsys, *argv, "--out", "")
         assert code == 2 and "--out needs a directory name" in err
 

@@ -76,7 +76,7 @@ def _batch(arm, B, rng):
     "method,kw",
     [("rk4", {"dt": 1e-3}), ("ab4", {"dt": 1e-3}), ("dopri5", {"rtol": 1e-9, "atol": 1e-11}),
      ("rodas4", {"rtol": 1e-7, "atol": 1e-9})],
-)  # fmt: skip
+)
 def test_lockstep_batches_equal_serial_runs_bitwise(method, kw, isa):
     """Random runs, a batch size that leaves a lane remainder, per-run inputs and breakpoints."""
     arm = scarapid.model("ngamsom")

@@ -90,7 +90,7 @@ def test_cli_check_exit_codes(tmp_path):
     c_file = tmp_path / "generated" / "zhang.c"
     c_file.write_text(c_file.read_text().replace("casadi_real", "casadi_real ", 1))
     bad = subprocess.run([sys.executable, "-m", "codegen", "--check"], cwd=tmp_path, capture_output=True, text=True,
-                         env={**os.environ, "PYTHONPATH": str(tmp_path)})  # fmt: skip
+                         env={**os.environ, "PYTHONPATH": str(tmp_path)})
     assert bad.returncode == 1, bad.stderr
     assert "generated/zhang.c" in bad.stderr and "stale" in bad.stderr
 
@@ -99,7 +99,7 @@ def _configure(src: Path, build: Path) -> subprocess.CompletedProcess:
     return subprocess.run(
         ["cmake", "-S", str(src), "-B", str(build), f"-DPython_EXECUTABLE={sys.executable}"],
         capture_output=True, text=True, env={k: v for k, v in os.environ.items() if k != "LD_PRELOAD"},
-    )  # fmt: skip
+    )
 
 
 @pytest.mark.slow

@@ -32,10 +32,10 @@ def _pin_model(d):
     model.gravity.linear = np.array([0.0, -d["g_plane"], 0.0])
     j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "j1")
     model.appendBodyToJoint(j1, pin.Inertia(d["m1"], np.array([d["Lc1"], 0, 0]), np.diag([0, 0, d["I1"]])),
-                            pin.SE3.Identity())  # fmt: skip
+                            pin.SE3.Identity())
     j2 = model.addJoint(j1, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([d["L1"], 0, 0])), "j2")
     model.appendBodyToJoint(j2, pin.Inertia(d["m2"], np.array([d["Lc2"], 0, 0]), np.diag([0, 0, d["I2"]])),
-                            pin.SE3.Identity())  # fmt: skip
+                            pin.SE3.Identity())
     tip = pin.SE3(np.eye(3), np.array([d["L2"], 0, 0]))
     model.appendBodyToJoint(j2, pin.Inertia(d["m_p"], np.zeros(3), np.diag([0, 0, d["I_p"]])), tip)
     fid = model.addFrame(pin.Frame("tip", j2, tip, pin.FrameType.OP_FRAME))

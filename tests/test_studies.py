@@ -24,7 +24,7 @@ def study(zhang):
     # delay 1: |e(t_f)| <= 2.5 mm stops holding between 11.3 and 16 ms (a loop near its stability limit)
     return sampling_study(zhang, sample_times_s=[2e-3, 4e-3, 8e-3, 11.3e-3, 16e-3], delays=(0, 1),
                           torque_fractions=(1.0, 0.8), torque_sample_time_s=1e-3,
-                          back_calculation_gain=15.0)  # fmt: skip
+                          back_calculation_gain=15.0)
 
 
 def test_every_row_is_the_direct_run_of_that_scenario(zhang, study):
@@ -38,7 +38,7 @@ def test_every_row_is_the_direct_run_of_that_scenario(zhang, study):
     peak = base.with_({"controller.sample_time_s": 1e-3}).run().metrics["max_abs_tau_Nm"]
     np.testing.assert_array_equal(lim, 0.8 * np.array(peak))
     clamp = base.with_({"controller.sample_time_s": 1e-3, "actuator.torque_limit_Nm": lim.tolist(),
-                        "actuator.anti_windup": "clamp", "actuator.back_calculation_gain": 15.0}).run()  # fmt: skip
+                        "actuator.anti_windup": "clamp", "actuator.back_calculation_gain": 15.0}).run()
     assert study.by_torque_limit["clamp"][1] == clamp.metrics
 
 
@@ -79,7 +79,7 @@ def test_markdown_tables_are_well_formed(study):
 def test_run_batch_judges_each_run_by_its_own_limit_and_move(zhang):
     """Runs of one compiled batch may differ in torque limit and move duration (a regression)."""
     var = [{"actuator.torque_limit_Nm": [2.5, 1.6]}, {"actuator.torque_limit_Nm": [2.0, 1.2]},
-           {"reference.t_f_s": 0.9, "reference.t_b_s": 0.3, "requirement.J_samples": 900}, {}]  # fmt: skip
+           {"reference.t_f_s": 0.9, "reference.t_b_s": 0.3, "requirement.J_samples": 900}, {}]
     batch = scarapid.run_batch(zhang, var, n_threads=2)
     for v, r in zip(var, batch.results):
         assert r.metrics == zhang.with_(v).run().metrics
@@ -92,7 +92,7 @@ def test_run_batch_judges_each_run_by_its_own_limit_and_move(zhang):
      ({"torque_fractions": [np.nan]}, "positive"), ({"delays": [2]}, "delays"),
      ({"anti_windup": ["windup"]}, "anti_windup"),
      ({"back_calculation_gain": -1.0}, "back_calculation_gain"), ({"sample_times_s": [2.0]}, "horizon")],
-)  # fmt: skip
+)
 def test_bad_input_is_a_parameter_error(zhang, kwargs, match):
     with pytest.raises(ParameterError, match=match):
         sampling_study(zhang, **{"torque_fractions": (1.0,), "refine": False, **kwargs})
@@ -102,13 +102,13 @@ def test_command_line(tmp_path, capsys):
     out = tmp_path / "st"
     argv = ["study", "sampling", "--preset", "zhang", "--sample-times-ms", "1", "2", "--delays", "0",
             "--torque-fractions", "1", "0.8", "--anti-windup", "none", "clamp", "--torque-sample-time-ms", "1",
-            "--no-refine", "--out", str(out), "--json"]  # fmt: skip
+            "--no-refine", "--out", str(out), "--json"]
     assert cli.main(argv) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["sample_time"]["sample_times_s"] == [1e-3, 2e-3]
     assert set(data["torque_limit"]["runs"]) == {"none", "clamp"} and data["torque_limit"]["sample_time_s"] == 1e-3
     assert sorted(p.name for p in out.iterdir()) == ["zhang_sample_time.png", "zhang_sampling.json",
-                                                     "zhang_torque_limit.png"]  # fmt: skip
+                                                     "zhang_torque_limit.png"]
     assert json.loads((out / "zhang_sampling.json").read_text()) == data
     assert cli.main(["study", "sampling", "--preset", "zhang", "--torque-fractions", "2"]) == 2
     assert "must not exceed 1" in capsys.readouterr().err
@@ -119,7 +119,7 @@ def test_run_batch_flags_a_variation_without_a_design_and_raises_on_a_malformed_
     from scarapid.scenario.core import NOT_BUILT
 
     design = {"controller.design": "pole_placement", "controller.KP": None, "controller.KI": None,
-              "controller.KD": None, "controller.p_per_s": [40.0, 40.0], "controller.zeta": [1.0, 1.0]}  # fmt: skip
+              "controller.KD": None, "controller.p_per_s": [40.0, 40.0], "controller.zeta": [1.0, 1.0]}
     good = zhang.with_({**design, "controller.omega_n_rad_s": [40.0, 40.0]})
     with pytest.raises(scarapid.errors.DesignError) as exc:
         good.with_({"controller.p_per_s": [1.0, 1.0], "controller.omega_n_rad_s": [1.0, 1.0]})

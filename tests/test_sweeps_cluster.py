@@ -44,7 +44,7 @@ def cluster():
 
     me = psutil.Process()
     cl = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.CRITICAL)  # fmt: skip
+                      silence_logs=logging.CRITICAL)
     client = Client(cl)
     try:
         yield cl, client
@@ -163,7 +163,7 @@ def test_summary_against_serial_batch(swept, tmp_path):
             assert feas[iy][ix] == met[(kp == k) & (mass == m)].mean()
     assert "feasible (requirement met)" in s["text"] and "J_mm2 (mm^2)" in s["text"]
     code = main(["sweep", "summarize", str(out), "--out", str(tmp_path / "s"), "--agg", "max",
-                              "--heatmap", "controller.KP[0]", "payload.mass_kg"])  # fmt: skip
+                              "--heatmap", "controller.KP[0]", "payload.mass_kg"])
     assert code == 0
     assert sorted(p.name for p in (tmp_path / "s").iterdir()) == ["feasibility.png", "heatmap.png", "summary.json"]
     assert (tmp_path / "s" / "heatmap.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -213,7 +213,7 @@ def test_killed_worker_changes_nothing(cluster, tmp_path):
     cl, client = cluster
     spec = sweeps.read_spec({"scenario": "zhang", "chunk_size": 20, "axis": [
         {"key": "controller.KP[0]", "linspace": [6.0, 12.0, 20]},
-        {"key": "controller.KI[1]", "linspace": [25.0, 40.0, 30]}]})  # fmt: skip
+        {"key": "controller.KI[1]", "linspace": [25.0, 40.0, 30]}]})
     pids = list(client.run(os.getpid).values())
     killed = []
 
@@ -310,7 +310,7 @@ def test_example_runs_and_summarizes_from_the_command_line(cluster, tmp_path, ca
      ("payload.amplitude_kg", "disturbance.amplitude_Nm[0]")),
     ("zhang-design-space", lambda ax: {**ax, "values": ax["values"][:2]},
      ("controller.p_per_s[0]", "controller.omega_n_rad_s[0]")),
-])  # fmt: skip
+])
 def test_larger_examples_on_fewer_points(name, shrink, axes, cluster, tmp_path):
     import tomllib
 

@@ -31,14 +31,14 @@ def test_grid_product_order_and_values():
         {"keys": ["payload.mass_kg", "controller.KD[1]"], "values": [[0.0, 1.0, 2.0], [0.05, 0.07, 0.09]]},
         {"key": "controller.KI[1]", "logspace": [20.0, 40.0, 3]},
         {"keys": ["controller.KI[0]", "controller.KD[0]"], "linspace": [0.25, 0.75, 2]},
-    ))  # fmt: skip
+    ))
     zipped = [(0.0, 0.05), (1.0, 0.07), (2.0, 0.09)]
     expected = [
         {"controller.KP[0]": a, "payload.mass_kg": m, "controller.KD[1]": d, "controller.KI[1]": k,
          "controller.KI[0]": t, "controller.KD[0]": t}
         for a, (m, d), k, t in itertools.product([8.0, 9.0], zipped, np.geomspace(20.0, 40.0, 3),
                                                   np.linspace(0.25, 0.75, 2))
-    ]  # fmt: skip
+    ]
     assert s.n_runs == 2 * 3 * 3 * 2 == len(expected)
     assert s.rows(0, s.n_runs) == expected
     assert s.rows(5, 9) == expected[5:9]
@@ -49,7 +49,7 @@ def test_grid_product_order_and_values():
 def test_sampled_axes_are_scipy_qmc_draws(method):
     lo, hi = [0.0, 50.0], [4.0, 90.0]
     s = read_spec(spec_of({"keys": ["payload.mass_kg", "controller.KI[0]"], "sample": method, "n": 16,
-                           "low": lo, "high": hi, "seed": 7}, chunk_size=5))  # fmt: skip
+                           "low": lo, "high": hi, "seed": 7}, chunk_size=5))
     if method == "random":
         u = np.random.default_rng(7).random((16, 2))
     elif method == "lhs":
@@ -61,7 +61,7 @@ def test_sampled_axes_are_scipy_qmc_draws(method):
     assert [[r["payload.mass_kg"], r["controller.KI[0]"]] for r in rows] == x.tolist()
     assert s.n_chunks == 4 and s.chunk_range(3) == (15, 16)
     assert read_spec(spec_of({"keys": ["payload.mass_kg", "controller.KI[0]"], "sample": method, "n": 16,
-                              "low": lo, "high": hi, "seed": 7})).rows(0, 16) == rows  # fmt: skip
+                              "low": lo, "high": hi, "seed": 7})).rows(0, 16) == rows
 
 
 def test_digests_follow_what_decides_the_runs():
@@ -92,7 +92,7 @@ BAD = [
     ({"key": "payload.mass_kg", "values": [1.0], "n": 3}, "n applies to a sampled axis"),
     ({"key": "payload.mass_kg", "valeus": [1.0]}, "unknown key 'valeus'"),
     ({"key": "payload", "values": [1.0]}, "expected SECTION.KEY"),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize(("axis", "message"), BAD)
@@ -137,7 +137,7 @@ CLI_BAD = {
                               ["--scheduler", "tcp://127.0.0.1:{port}", "--timeout", "1"], "cannot connect within 1 s"),
     "workers and scheduler": ('[[axis]]\nkey = "payload.mass_kg"\nvalues = [1.0]\n',
                               ["--scheduler", "tcp://127.0.0.1:{port}", "--workers", "2"], "not both"),
-}  # fmt: skip
+}
 
 
 @pytest.mark.parametrize("case", list(CLI_BAD))
@@ -193,10 +193,10 @@ def test_robustness_example_holds_the_tuners_gains(capsys):
 def test_axes_whose_keys_need_each_other_are_checked_together():
     """A delay needs a sample time: on separate axes, each value is checked with the others' first values."""
     s = read_spec(spec_of({"key": "controller.delay_samples", "values": [0, 1]},
-                          {"key": "controller.sample_time_s", "values": [1e-3, 2e-3]}))  # fmt: skip
+                          {"key": "controller.sample_time_s", "values": [1e-3, 2e-3]}))
     assert s.n_runs == 4 and s.rows(3, 4) == [{"controller.delay_samples": 1, "controller.sample_time_s": 2e-3}]
     with pytest.raises(ParameterError, match=r"\[\[axis\]\] 2 .*sample_time_s.* = -0.001"):
         read_spec(spec_of({"key": "controller.delay_samples", "values": [0, 1]},
-                          {"key": "controller.sample_time_s", "values": [1e-3, -1e-3]}))  # fmt: skip
+                          {"key": "controller.sample_time_s", "values": [1e-3, -1e-3]}))
     with pytest.raises(ParameterError, match="delay_samples needs a digital controller"):
         read_spec(spec_of({"key": "controller.delay_samples", "values": [1]}))

@@ -40,7 +40,7 @@ PAYLOAD_PARAMS = (
     Param("mp_phi", "rad", "payload mass law: phase"),
     Param("Ip_offset", "kg*m^2", "payload inertia I_p = Ip_offset + Ip_factor m_p(t): constant part", "nonnegative"),
     Param("Ip_factor", "m^2", "payload inertia: factor on the payload mass", "nonnegative"),
-)  # fmt: skip
+)
 PAYLOAD_NAMES = tuple(p.name for p in PAYLOAD_PARAMS)
 
 #: the actuator: a symmetric torque limit (0 = none) and anti-windup of the integral state
@@ -50,7 +50,7 @@ ACTUATOR_PARAMS = (
     Param("tau_lim2", "N*m", "torque limit joint 2 (0: none)", "nonnegative"),
     Param("aw_mode", "1", "anti-windup: 0 none, 1 clamp (conditional integration), 2 back-calculation"),
     Param("aw_gain", "1/s", "back-calculation gain", "nonnegative"),
-)  # fmt: skip
+)
 #: joint friction in the plant: T_f = -(F_c + F_s exp(-(qd/v_s)^2)) tanh(qd/eps_f)
 FRICTION_PARAMS = (
     Param("Fc1", "N*m", "Coulomb friction joint 1", "nonnegative"),
@@ -81,7 +81,7 @@ PARAMS: tuple[Param, ...] = tuple(
     {p.name: p for p in (*PAYLOAD_PARAMS, *(q for r in REFERENCES.values() for q in r.params),
                          *(q for c in CONTROLLERS.values() for q in c.params), *ACTUATOR_PARAMS,
                          *FRICTION_PARAMS, *DIGITAL_PARAMS)}.values()
-)  # fmt: skip
+)
 #: the memory of a digital controller: held torque, integral, last measurement, last velocity estimate,
 #: last error, the command waiting for the next sample (delay = 1)
 MEMORY = ("tau", "xi", "y_prev", "v_prev", "e_prev", "tau_next")
@@ -202,11 +202,11 @@ class _Builder:
         self.add(f"{ref.name}_reference", [self.t, p], outs, ["t", "p"],
                  ["P", "P_dot", "P_ddot", "q_d", "q_d_dot", "q_d_ddot"], names,
                  f"planned motion '{ref.name}': tip path (m, m/s, m/s^2) and joint motion "
-                 "(rad, rad/s, rad/s^2)")  # fmt: skip
+                 "(rad, rad/s, rad/s^2)")
 
     def loop(self, ref: Reference, ctrl: Controller):
         names = (ARM_NAMES + PAYLOAD_NAMES + tuple(q.name for q in ref.params) + tuple(q.name for q in ctrl.params)
-                 + ACTUATOR_NAMES + FRICTION_NAMES)  # fmt: skip
+                 + ACTUATOR_NAMES + FRICTION_NAMES)
         p, prm = self.symbols(names)
         if isinstance(ctrl, DrivePid):
             self._drive(ref, ctrl, p, prm, names)
@@ -255,7 +255,7 @@ class _Builder:
         self.add(f"{stem}_step", [t, y_in, m_in, p], [tau_out, m_out], ["t", "y", "m", "p"], ["tau", "m_next"], names,
                  f"digital controller '{ctrl.name}' on reference '{ref.name}': one sample; y = measured angles "
                  "(rad), m = (held torque, integral, last measurement, last velocity estimate, last error, "
-                 "delayed torque); returns the torque to hold (N*m) and the new memory")  # fmt: skip
+                 "delayed torque); returns the torque to hold (N*m) and the new memory")
 
         # the jump map at a sample instant: measure, step; identity at other breakpoints
         two_pi = 2 * ca.pi
@@ -290,9 +290,9 @@ class _Builder:
         }
         self.add(f"{stem}_rhs", [t, X, u, p], [Xdot], io, ["xdot"], names,
                  f"sampled closed loop ({ctrl.doc}, digital) between samples: the plant with the held torque; "
-                 "u = (T_d (N*m), noise (2), sample flag)", meta)  # fmt: skip
+                 "u = (T_d (N*m), noise (2), sample flag)", meta)
         self.add(f"{stem}_rhs_jac_x", [t, X, u, p], [ca.jacobian(Xdot, X)], io, ["A"], names,
-                 f"state Jacobian of {self.prefix}_{stem}_rhs")  # fmt: skip
+                 f"state Jacobian of {self.prefix}_{stem}_rhs")
         self.add(f"{stem}_jump", [t, X, u, p], [X_plus], io, ["x_plus"], names,
                  f"state after the sample instant t of {self.prefix}_{stem}_rhs (measurement and controller step)")
         self.add(f"{stem}_outputs", [t, X, u, p], list(outputs), io,
@@ -310,7 +310,7 @@ class _Builder:
         # the velocity estimate: s/(Tf s + 1) discretised; Tf = 0 is the plain difference
         v = ca.if_else(disc == 0, (1 - Ts / ca.fmax(Tf, Ts)) * v_prev + dy / ca.fmax(Tf, Ts),
               ca.if_else(disc == 1, (Tf * v_prev + dy) / (Tf + Ts),
-                         ((2 * Tf - Ts) * v_prev + 2 * dy) / (2 * Tf + Ts)))  # fmt: skip
+                         ((2 * Tf - Ts) * v_prev + 2 * dy) / (2 * Tf + Ts)))
         ed = qd_d - v
         # the integral of e: 1/s discretised
         step = ca.if_else(disc == 0, Ts * e_prev, ca.if_else(disc == 1, Ts * e, Ts * (e + e_prev) / 2))
@@ -327,7 +327,7 @@ class _Builder:
         clamp = ca.logic_and(sat, d * step * tau_cmd > 0)
         back = ca.if_else(d != 0, prm["aw_gain"] * Ts * (tau_sat - tau_cmd) / d, 0)
         xi_new = ca.if_else(prm["aw_mode"] == 1, ca.if_else(clamp, xi, xi + step),
-                            ca.if_else(prm["aw_mode"] == 2, xi + step + back, xi + step))  # fmt: skip
+                            ca.if_else(prm["aw_mode"] == 2, xi + step + back, xi + step))
         tau_cmd = ca.substitute(law, xi_s, xi_new)  # the torque of the integral kept
         tau_sat, _ = saturate(tau_cmd, prm)
         rate = ca.vertcat(prm["rate_lim1"], prm["rate_lim2"]) * Ts
@@ -375,10 +375,10 @@ class _Builder:
         self.add(f"{stem}_outputs", [t, x, u, p], list(outputs), io,
                  ["q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref", "payload"], names,
                  f"signals of {self.prefix}_{stem}_rhs: q (rad), q_dot (rad/s), actuator torque (N*m), "
-                 "reference (rad, rad/s), tip and planned tip (m), payload (kg, kg*m^2)")  # fmt: skip
+                 "reference (rad, rad/s), tip and planned tip (m), payload (kg, kg*m^2)")
         if tracking is not None:
             self.add(f"{stem}_tracking_state", [t, u, p], [tracking], ["t", "u", "p"], ["x"], names,
-                     f"state of exact tracking of {self.prefix}_{stem}_rhs at t (zero error)")  # fmt: skip
+                     f"state of exact tracking of {self.prefix}_{stem}_rhs at t (zero error)")
 
     def _error_layout(self, ref, ctrl, p, prm, names):
         t, x, u, A = self.t, self.x, self.u, self.armf
@@ -439,7 +439,7 @@ class _Builder:
         zs = ca.SX.sym("z", 2)
         z_star = _solve_affine(residual(q_d, qd_d, qdd_d, zs, limited=False), zs)
         self._emit(f"{ref.name}_drive_pid", ref, ctrl, "joint", "I", p, names, f1,
-                   (b, bd, V1, q_d, qd_d, tip, P, payload), ca.vertcat(q_d, qd_d, z_star), ctrl.doc)  # fmt: skip
+                   (b, bd, V1, q_d, qd_d, tip, P, payload), ca.vertcat(q_d, qd_d, z_star), ctrl.doc)
 
         # formulation II (Eq. 36): the total time derivative of the residual along the motion,
         # x = (q, q_dot, q_ddot); z enters only as -K_I z, so its rate -K_I e replaces it.
@@ -455,7 +455,7 @@ class _Builder:
         V2 = (residual(b, bd, third, ca.SX.zeros(2), limited=False) + KP * (q_d - b) + KD * (qd_d - bd)) / r
         self._emit(f"{ref.name}_drive_pid_x3", ref, ctrl, "joint_accel", "II", p, names, f2,
                    (b, bd, V2, q_d, qd_d, tip, P, payload), ca.vertcat(q_d, qd_d, qdd_d),
-                   ctrl.doc + " (formulation II, Eq. 36)")  # fmt: skip
+                   ctrl.doc + " (formulation II, Eq. 36)")
 
 
 def closed_loop_functions(prefix: str, model: arm.TwoLinkArm, coords) -> list[GenFunction]:

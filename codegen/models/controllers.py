@@ -85,7 +85,7 @@ class ComputedTorque(Controller):
         for g, unit, doc in (("kp", "1/s^2", "outer-loop P gain"), ("kd", "1/s", "outer-loop D gain"),
                              ("ki", "1/s^3", "outer-loop I gain"))
         for k in (1, 2)
-    )  # fmt: skip
+    )
     doc = "computed torque with a PID outer loop, T_c = M_hat (q_d_ddot + Kd e_dot + Kp e + Ki int e) + h_hat"
 
     def torque(self, ctx):
@@ -125,7 +125,7 @@ class DrivePid(Controller):
         *(Param(f"{g}{k}", unit, f"PID gain {g}, joint {k}")
           for g, unit in (("KP", "N*m/rad"), ("KI", "N*m/(rad*s)"), ("KD", "N*m*s/rad")) for k in (1, 2)),
         Param("coupling", "1", "1: coupled links; 0: the coupling torques' inertial and velocity terms off"),
-    )  # fmt: skip
+    )
     state = "joint"
     doc = "drive-level PID (Zhang Eq. 24-28), J_eff q_ddot + B_eff q_dot + r^2 d = K_P e + K_D e_dot + K_I z"
 

@@ -54,15 +54,15 @@ def path_profile(t, t_f, t_b):
     s = ca.if_else(t < 0, 0,
         ca.if_else(t < t_b, 0.5 * a * t**2,
         ca.if_else(t < t_f - t_b, v * (t - 0.5 * t_b),
-        ca.if_else(t <= t_f, 1 - 0.5 * a * tr**2, 1))))  # fmt: skip
+        ca.if_else(t <= t_f, 1 - 0.5 * a * tr**2, 1))))
     sd = ca.if_else(t < 0, 0,
          ca.if_else(t < t_b, a * t,
          ca.if_else(t < t_f - t_b, v,
-         ca.if_else(t <= t_f, a * tr, 0))))  # fmt: skip
+         ca.if_else(t <= t_f, a * tr, 0))))
     sdd = ca.if_else(t < 0, 0,
           ca.if_else(t < t_b, a,
           ca.if_else(t < t_f - t_b, 0,
-          ca.if_else(t <= t_f, -a, 0))))  # fmt: skip
+          ca.if_else(t <= t_f, -a, 0))))
     return s, sd, sdd
 
 

@@ -48,7 +48,7 @@ GROUPS: tuple[str, ...] = (
 def _info(args: argparse.Namespace) -> CommandResult:
     m = manifest()
     data: JSONDict = {"version": __version__, "manifest_digest": DIGEST, "casadi_version": m["casadi_version"],
-                      "models": {}}  # fmt: skip
+                      "models": {}}
     lines = [f"scarapid {__version__}", f"manifest digest {DIGEST}", f"generated with CasADi {m['casadi_version']}"]
     warnings: list[str] = []
     installed: str | None
@@ -95,7 +95,7 @@ def _info(args: argparse.Namespace) -> CommandResult:
             for fname, f in model["functions"].items()
         }
         data["models"][name] = {"doc": model["doc"], "angles": model["angles"], "params": params,
-                                "derived": model["derived"], "functions": funcs}  # fmt: skip
+                                "derived": model["derived"], "functions": funcs}
         lines.append(f"\nmodel {name}: {model['doc']} ({model['angles']} angles)")
         lines.append("  parameters (" + ", ".join(f"default {k}" for k in presets) + "):")
         for p in params:
@@ -125,7 +125,7 @@ def _run(args: argparse.Namespace) -> CommandResult:
     name = sc.name or "scenario"
     text = f"{res!r}\n" + "\n".join(f"  {k}: {v}" for k, v in jsonable(res.metrics).items())
     files = {f"{name}.json": json_writer({**data, "stats": full["stats"], "rhs": full["rhs"]}),
-             f"{name}.png": figure_writer(res.plot)}  # fmt: skip
+             f"{name}.png": figure_writer(res.plot)}
     return CommandResult(data, text, files)
 
 
@@ -181,10 +181,10 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``scarapid`` with every command group."""
     common = Parser(add_help=False)
     common.add_argument("--json", action="store_true",
-                        help="print the result as JSON on stdout, and errors as JSON on stderr")  # fmt: skip
+                        help="print the result as JSON on stdout, and errors as JSON on stderr")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
     common.add_argument("--quiet", action="store_true",
-                        help="no progress display (shown on stderr only when stderr is a terminal)")  # fmt: skip
+                        help="no progress display (shown on stderr only when stderr is a terminal)")
     ap = Parser(prog="scarapid", description=DESCRIPTION)
     ap.add_argument("--version", action="version", version=f"scarapid {__version__}")
     ap.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -195,10 +195,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("report", parents=[common], help=hlp, description=hlp)
     p.add_argument("--out", default="results", help="output directory, written all or nothing")
     p.add_argument("--only", nargs="*", default=None, choices=tuple(SECTIONS), metavar="SECTION",
-                   help=f"sections to include, of {', '.join(SECTIONS)} (default: all)")  # fmt: skip
+                   help=f"sections to include, of {', '.join(SECTIONS)} (default: all)")
     p.add_argument("--no-lmi", action="store_true",
                    help="skip the LMI certificate of the Ngamsom section (skipped with a note anyway when the "
-                   "lmi extra, cvxpy and clarabel, is not installed)")  # fmt: skip
+                   "lmi extra, cvxpy and clarabel, is not installed)")
     p.set_defaults(func=_report)
     p = sub.add_parser("run", parents=[common], help="run a scenario (TOML file or --preset) in compiled code")
     add_scenario_args(p, describe())
@@ -267,7 +267,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"scarapid: note: {note}", file=sys.stderr)
         if getattr(args, "json", False):
             print(json.dumps(jsonable({**result.data, **({"notes": result.notes} if result.notes else {})}),
-                             indent=2, sort_keys=False, allow_nan=False))  # fmt: skip
+                             indent=2, sort_keys=False, allow_nan=False))
         else:
             text = result.text + "".join(f"\nwrote {f}" for f in written)
             if text:

@@ -13,8 +13,10 @@ import inspect
 from collections.abc import Sequence
 
 from scarapid import _progress
+from scarapid._build import DIGEST, manifest
 from scarapid._io import CommandResult, Writer, json_writer
 from scarapid._typing import JSONDict
+from scarapid._version import __version__
 from scarapid.errors import ParameterError
 
 #: report sections in order: short name -> module
@@ -40,8 +42,6 @@ def build_report(sections: Sequence[str] | None = None, *, lmi: bool = True) -> 
     import matplotlib
 
     matplotlib.use("Agg")
-    from scarapid._build import DIGEST, manifest
-    from scarapid._version import __version__
 
     names = list(SECTIONS) if not sections else list(sections)
     unknown = [n for n in names if n not in SECTIONS]
@@ -76,4 +76,4 @@ def build_report(sections: Sequence[str] | None = None, *, lmi: bool = True) -> 
     files["report.md"] = lambda path: path.write_text(text)
     files["metrics.json"] = json_writer(metrics)
     return CommandResult({"report": "report.md", "metrics": metrics}, f"report with sections {', '.join(names)}",
-                         files, notes)  # fmt: skip
+                         files, notes)

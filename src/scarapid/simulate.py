@@ -258,7 +258,7 @@ class SimulationResult:
         data: JSONDict = jsonable({"t_s": self.t, "x": self.x, "state_names": self.state_names, "u": self.u,
                                    "input_names": self.input_names, "rhs": self.rhs, "method": self.method,
                                    "params": self.params, "stats": self.stats, "outputs": self.outputs,
-                                   "digest": self.digest})  # fmt: skip
+                                   "digest": self.digest})
         return data
 
     def plot(self, ax: Axes | None = None, states: Sequence[str] | None = None) -> Axes:
@@ -309,7 +309,7 @@ class BatchResult:
         out = {"t_s": self.t, "rhs": self.rhs, "method": self.method, "status": self.status,
                "failures": {str(k): v for k, v in self.failures.items()},
                "stats": [{"n_steps": int(r[1]), "n_rejected": int(r[2]), "n_feval": int(r[3])} for r in self.stats],
-               "digest": self.digest}  # fmt: skip
+               "digest": self.digest}
         if signals:
             out["x"] = self.x
         data: JSONDict = jsonable(out)
@@ -414,7 +414,7 @@ def _run(
             plan.rhs, METHODS[o.method].code, t0, h, n_steps, out_every, switch, plan.timepts, plan.breaks,
             o.rtol, o.atol, 0.0 if o.h0 is None else o.h0, np.inf if o.hmax is None else o.hmax, o.max_steps,
             o.divergence_bound, x0, u, p, n_threads, X, stats, jump or "",
-        )  # fmt: skip
+        )
     except KeyboardInterrupt:
         X.fill(np.nan)  # a caller's buffer keeps no partial result
         raise
@@ -521,7 +521,7 @@ def simulate(
     opts = resolve_options(
         options, method=method, dt=dt, rtol=rtol, atol=atol, h0=h0, hmax=hmax, max_steps=max_steps,
         divergence_bound=divergence_bound,
-    )  # fmt: skip
+    )
     plan = _plan(rhs, timepts, opts, breakpoints)
     sig = signature(rhs)
     x, _ = V.points(x0, plan.nx, "x0")
@@ -608,7 +608,7 @@ def simulate_batch(
     opts = resolve_options(
         options, method=method, dt=dt, rtol=rtol, atol=atol, h0=h0, hmax=hmax, max_steps=max_steps,
         divergence_bound=divergence_bound,
-    )  # fmt: skip
+    )
     plan = _plan(rhs, timepts, opts, breakpoints)
     sig = signature(rhs)
     x, _ = V.points(x0, plan.nx, "x0")

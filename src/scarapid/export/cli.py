@@ -19,26 +19,26 @@ def _export(args: argparse.Namespace) -> CommandResult:
     check_export_dir(args.out, args.force)  # before any computation
     sc = load_scenario(*scenario_source(args))
     pkg = export_controller(sc, name=args.name, precision="float" if args.float else "double",
-                            measure=not args.no_measure)  # fmt: skip
+                            measure=not args.no_measure)
     m = pkg.measured
     data = {"name": pkg.name, "family": pkg.family, "precision": pkg.precision, "params": pkg.params,
             "initial": pkg.initial, "samples": int(pkg.record.shape[0]), "files": sorted(pkg.files),
-            "measured": m, "digest": DIGEST}  # fmt: skip
+            "measured": m, "digest": DIGEST}
     lines = [f"{pkg.name}: the {pkg.precision} digital controller of {sc.name or 'the scenario'} ({pkg.family}), "
-             f"{len(pkg.params)} parameters, a record of {pkg.record.shape[0]} samples"]  # fmt: skip
+             f"{len(pkg.params)} parameters, a record of {pkg.record.shape[0]} samples"]
     if m is None:
         lines.append("not built here (no C compiler, or --no-measure): run `make -C DIR check`")
     else:
         rel = ", ".join(f"{r:.2g}" for r in m["max_rel_diff"])
         lines.append(f"built and checked here: torque difference {rel} of the peak; {pkg.name}_step "
-                     f"{m['step_ns_median']:.0f} ns per call")  # fmt: skip
+                     f"{m['step_ns_median']:.0f} ns per call")
         if m["instructions_per_step"] is not None:
             lines[-1] += f", {m['instructions_per_step']:.0f} instructions"
     return CommandResult(data, "\n".join(lines), pkg.writers())
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
-             common: argparse.ArgumentParser) -> None:  # fmt: skip
+             common: argparse.ArgumentParser) -> None:
     """Add ``export``.
 
     Parameters

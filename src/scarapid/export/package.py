@@ -251,13 +251,13 @@ def _simulated_record(sc: Scenario, entry_cl: JSONDict) -> FloatArray:
     t = Ts * np.arange(n + 1)
     keep = int(np.searchsorted(pl.breaks, t[-1] - 1e-9 * Ts))  # breakpoints inside (0, t_n)
     r = simulate(pl.rhs, t, pl.x0, pl.p, u=pl.u[: keep + 1], breakpoints=pl.breaks[:keep], options=pl.options,
-                 jump=entry_cl["jump"])  # fmt: skip
+                 jump=entry_cl["jump"])
     mem = r.x[1:, 4:16]  # the memory is constant between samples: row k+1 holds sample k's
     return np.column_stack([t[:-1], mem[:, 4:6], mem[:, 0:2]])
 
 
 def _float_record(sc: Scenario, entry_cl: JSONDict, simulated: FloatArray, p32: FloatArray,
-                  m0: FloatArray) -> FloatArray:  # fmt: skip
+                  m0: FloatArray) -> FloatArray:
     """The simulation's times and measurements rounded to float, with the double step's torques on them."""
     step = entry_cl["step"]
     t, y = _round(simulated[:, 0], "float"), _round(simulated[:, 1:3], "float")
@@ -314,7 +314,7 @@ def _fmt(v: float) -> str:
 
 
 def export_controller(scenario: Scenario, *, name: str | None = None, precision: str = "double",
-                      measure: bool = True) -> ControllerPackage:  # fmt: skip
+                      measure: bool = True) -> ControllerPackage:
     """A scenario's digital controller as a standalone C99 package.
 
     Parameters
@@ -412,7 +412,7 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
         "SZ_RES": str(entry["work"]["sz_res"]),
         "TOL": f"{tol:.0e}",
         "TOL_TEXT": f"{tol:.0e}",
-    }  # fmt: skip
+    }
     iw, w = entry["work"]["sz_iw"], entry["work"]["sz_w"]
     decl = (f"  casadi_int iw[{iw}];\n" if iw else "") + (f"  {cname}_real w[{w}];\n" if w else "")
     sub["WORK_DECL"] = decl
@@ -464,7 +464,7 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
             "holds float-representable times and angles (both sides see the same measurements), and the "
             "tolerance is 1e-4 of the peak."),
         "MEASURED": _measured_text(measured, cname),
-    })  # fmt: skip
+    })
     files["README.md"] = _fill(_template("README.md.in"), readme)
     return ControllerPackage(cname, family, precision, params, initial, record, files, measured)
 
@@ -472,10 +472,10 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
 def _record_source(precision: str, sc_t: float) -> str:
     if precision == "double":
         return (f"t = 0 to {_fmt(sc_t)} s: the measured angles and held torques of scarapid's digital simulation "
-                "of the scenario, sample by sample")  # fmt: skip
+                "of the scenario, sample by sample")
     return (f"t = 0 to {_fmt(sc_t)} s: the times and measured angles of scarapid's digital simulation rounded to "
             "float, and the torques scarapid's compiled double-precision step gives on them from the "
-            "float-rounded parameters and initial memory")  # fmt: skip
+            "float-rounded parameters and initial memory")
 
 
 def _record_text(record: FloatArray, scenario: Scenario, precision: str) -> str:
@@ -527,7 +527,7 @@ def _measure(files: dict[str, str], name: str, precision: str) -> JSONDict | Non
             (d / n).write_bytes(text.encode())
         exe = f"./{name}_check"
         _run([*cc, *STRICT_FLAGS, f"{name}_controller.c", "check.c", "-lm", "-o", exe], d,
-             f"building {name} with {' '.join(cc)}", 300)  # fmt: skip
+             f"building {name} with {' '.join(cc)}", 300)
         try:
             out = _run([exe, f"{name}_record.txt"], d, f"{name}_check", 600)
         except ExportError as exc:
@@ -558,7 +558,7 @@ def _measure(files: dict[str, str], name: str, precision: str) -> JSONDict | Non
         if shutil.which("valgrind"):
             _run(["valgrind", "-q", "--tool=callgrind", "--callgrind-out-file=callgrind.out",
                   f"--toggle-collect={name}_step", exe, "--no-timing", f"{name}_record.txt"], d,
-                 "valgrind", 600)  # fmt: skip
+                 "valgrind", 600)
             m = re.search(r"^(?:summary|totals): (\d+)", (d / "callgrind.out").read_text(), re.M)
             n_steps = sum(1 for line in files[f"{name}_record.txt"].splitlines() if not line.startswith("#"))
             if m:
@@ -581,7 +581,7 @@ def _machine() -> str:
 def _measured_text(measured: JSONDict | None, name: str) -> str:
     if measured is None:
         return (f"Not measured (no C compiler was found at export, or it was skipped). `make check` prints "
-                f"`{name}_step`'s cost per call and `make instructions` its instruction count.")  # fmt: skip
+                f"`{name}_step`'s cost per call and `make instructions` its instruction count.")
     rel = ", ".join(f"{r:.2g}" for r in measured["max_rel_diff"])
     lines = [
         f"On {measured['machine']}, {measured['compiler']}, `{measured['flags']}`:",
@@ -593,6 +593,6 @@ def _measured_text(measured: JSONDict | None, name: str) -> str:
     ]
     if measured["instructions_per_step"] is not None:
         lines.append(f"- {measured['instructions_per_step']:.0f} instructions per call (valgrind's callgrind, "
-                     "the step and everything it calls).")  # fmt: skip
+                     "the step and everything it calls).")
     lines += ["", "`make check` measures the cost again on the machine it runs on."]
     return "\n".join(lines)

@@ -350,7 +350,7 @@ def run_phases(
 def _signals(result: ScenarioResult) -> tuple[Scenario, FloatArray]:
     """The scenario and the state x = (int e, e, e_dot) of a run that kept its signals."""
     sc, x = result.scenario, result.x
-    if sc is None or x is None:
+    if not isinstance(sc, Scenario) or x is None:
         raise ParameterError("the paper's view of a run needs its scenario and signals (signals=True)")
     return sc, x
 

@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING, TypedDict, cast
 import numpy as np
 
 from scarapid._io import figure_writer
+from scarapid.scenario import load_scenario
+from scarapid.studies.sampling import sampling_study
 
 if TYPE_CHECKING:
     from scarapid._io import Writer
@@ -61,9 +63,6 @@ def tracking_gain(sc: Scenario) -> float:
 
 def section() -> tuple[str, JSONDict, dict[str, Writer]]:
     """The digital-control section: (markdown, metrics, files)."""
-    from scarapid.scenario import load_scenario
-    from scarapid.studies.sampling import sampling_study
-
     parts = [
         "Each preset's continuous design runs as a digital controller: the torque is computed at the sample "
         "instants from the measured angles and held (zero-order hold) until the next, the integral and the "
@@ -114,7 +113,7 @@ def _reading(st: SamplingStudy) -> list[str]:
             if met["clamp"][i] and not met["none"][i]:
                 none, clamp = runs["none"][i], runs["clamp"][i]
                 what = ("ends {:.3g} mm off target".format if check == "e_tf" else
-                        "stays within {:.3g} rad of the reference after the band time".format)  # fmt: skip
+                        "stays within {:.3g} rad of the reference after the band time".format)
                 key = "e_tf_mm" if check == "e_tf" else "max_abs_e_after_rad"
                 out.append(
                     f"At {st.torque_fractions[i]:g} of the peak torque the loop is saturated for "
@@ -148,7 +147,7 @@ def findings(metrics: JSONDict) -> str:
     out = []
     t0, t1 = th(z, "e_tf", 0), th(z, "e_tf", 1)
     no_delay = ("holds at every swept sample time up to 20 ms" if t0["fails_from_s"] is None
-                else f"holds up to T_s = {1e3 * t0['holds_up_to_s']:.4g} ms")  # fmt: skip
+                else f"holds up to T_s = {1e3 * t0['holds_up_to_s']:.4g} ms")
     out.append(
         f"- Zhang, printed gains: |e(t_f)| <= 2.5 mm {no_delay} without delay and up to "
         f"{1e3 * t1['holds_up_to_s']:.4g} ms with a one-sample delay; J fails "
@@ -165,12 +164,10 @@ def findings(metrics: JSONDict) -> str:
     )
     b0, b1 = th(n, "band", 0), th(n, "band", 1)
     tl = n["torque_limit"]
-    from scarapid.scenario import load_scenario
-
     dist = max(cast("SquareDisturbance", load_scenario("ngamsom-case2").disturbance).amplitude_Nm)  # N*m
     split = all(all(r["requirement"].get("band", False) == bool(np.all(np.array(lim) > dist))
                     for r in (runs[j] for runs in tl["runs"].values()))
-                for j, lim in enumerate(tl["limits_Nm"]))  # fmt: skip
+                for j, lim in enumerate(tl["limits_Nm"]))
     out.append(
         f"- Ngamsom case 2, printed K: the 0.02 rad band holds up to T_s = {1e3 * b0['holds_up_to_s']:.4g} ms "
         f"without delay and {1e3 * b1['holds_up_to_s']:.4g} ms with a one-sample delay"

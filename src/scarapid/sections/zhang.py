@@ -12,8 +12,8 @@ import numpy as np
 import scarapid
 from scarapid.errors import IntegrationError
 from scarapid.sections.foundation import HORIZON, QD0, START, free_response
-from scarapid.zhang import config, study
-from scarapid.zhang import paper as P
+from scarapid.zhang import config, paper, study
+from scarapid.zhang.load_study import _held
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -74,7 +74,7 @@ def _design(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> list[
     p, z, w = dz["p"][0], dz["zeta"][0], dz["omega_n"][0]
     rel = d["rel_diff_vs_printed"]
     worst_pi = max(rel["KP"] + rel["KI"])
-    assert worst_pi <= P.GAIN_TOLERANCE, "K_P or K_I beyond the tolerance the prose states"
+    assert worst_pi <= paper.GAIN_TOLERANCE, "K_P or K_I beyond the tolerance the prose states"
     kd_gap = np.mean(np.array(d["printed_gains"]["KD"]) - np.array(d["gains"]["KD"]))
     units = {"KP": "N m/rad", "KI": "N m/(rad s)", "KD": "N m s/rad"}
     md = [
@@ -95,10 +95,10 @@ def _design(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> list[
             f"{', '.join(str(v) for v in d['printed_gains'][k])} | "
             f"{', '.join(f'{v:.2e}' for v in rel[k])} |"
         )
-    a, b, c = P.PRINTED_DENOMINATOR
+    a, b, c = paper.PRINTED_DENOMINATOR
     md += [
         "",
-        f"K_P and K_I agree within {100 * P.GAIN_TOLERANCE:g} %; K_D2 = {d['gains']['KD'][1]:.4g} is "
+        f"K_P and K_I agree within {100 * paper.GAIN_TOLERANCE:g} %; K_D2 = {d['gains']['KD'][1]:.4g} is "
         f"{100 * rel['KD'][1]:.2f} % below the printed {d['printed_gains']['KD'][1]} (both K_D sit "
         f"about {_e(kd_gap)} N m s/rad below the print). The printed denominator (s+{a:g})(s^2+{b:g}s+{c:g}) "
         f"is not what these gains give: ours is (s+{p:g})(s^2+{2 * z * w:g}s+{w * w:g}), i.e. the paper put "
@@ -170,7 +170,7 @@ def _simulations(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> 
     metrics["ab4_10ms"] = div
     phys = met_by[("physical", "I", "ab4")]
     start, end = ref.start_m, ref.end_m
-    over = np.hypot(*P.START_M) - sc.arm.reach[1]
+    over = np.hypot(*paper.START_M) - sc.arm.reach[1]
     masses = [sc.arm.params["m1"], sc.arm.params["m2"], sc.payload.law(sc)[0]]
     verdict: Callable[[bool], str] = lambda ok: "meets" if ok else "misses"  # noqa: E731
     md = [
@@ -184,14 +184,15 @@ def _simulations(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> 
         "| convention | formulation | method | abs e(t_f) [mm] | J [mm^2] | max abs e [mm] | meets e(t_f) / J |",
         "|---|---|---|---|---|---|---|",
         *rows,
-        f"| paper (printed) | Eq. 36 | AB4 | {P.RESULTS['e_tf_mm']} | {P.RESULTS['J_mm2']} | - | yes / yes |",
+        f"| paper (printed) | Eq. 36 | AB4 | {paper.RESULTS['e_tf_mm']} | {paper.RESULTS['J_mm2']} | - | yes / yes |",
         "",
         f"{div}",
         "",
         f"The physical preset {verdict(phys['e_tf'])} the final-error requirement and {verdict(phys['J'])} the J "
         "requirement with the printed gains; the paper convention adds in-plane gravity (a disturbance the "
-        f"integral has to absorb) and is worse. The paper's {P.RESULTS['e_tf_mm']} mm and {P.RESULTS['J_mm2']} "
-        f"mm^2 cannot be matched: its printed start ({1e3 * P.START_M[0]:.0f}, {1e3 * P.START_M[1]:.0f}) mm lies "
+        f"integral has to absorb) and is worse. The paper's {paper.RESULTS['e_tf_mm']} mm and {paper.RESULTS['J_mm2']} "
+        f"mm^2 cannot be matched: its printed start ({1e3 * paper.START_M[0]:.0f}, {1e3 * paper.START_M[1]:.0f}) mm "
+        "lies "
         f"{1e3 * over:.2f} mm beyond the Adept 550's reach (we start at {1e3 * start[0]:.0f} mm), it gives no "
         f"cruise speed v_x (we take t_b = {_ratio(ref.t_b_s, ref.t_f_s)}) and no masses (we assume "
         f"{masses[0]:g}, {masses[1]:g} and {masses[2]:g} kg), and it omits J_m and r.",
@@ -275,8 +276,6 @@ def _load_study(cfg: JSONDict, metrics: JSONDict, files: dict[str, Writer]) -> l
 
 def _residual_oscillation(cfg: JSONDict, m3: float, hold: float) -> float:
     """Largest joint error (rad) of the oscillation the move leaves during the hold, with tip mass m3."""
-    from scarapid.zhang.load_study import _held
-
     r = _held(config.scenario(cfg), hold).with_({"payload.mass_kg": m3}).run()
     assert r.scenario is not None and r.e is not None  # a run with its scenario and signals
     return float(np.max(np.abs(r.e[r.t > cast("Lspb", r.scenario.reference).t_f_s])))

@@ -26,17 +26,17 @@ def _sampling(args: argparse.Namespace) -> CommandResult:
     if args.torque_sample_time_ms is not None:
         kw["torque_sample_time_s"] = 1e-3 * args.torque_sample_time_ms
     st = sampling_study(sc, back_calculation_gain=args.back_calculation_gain, refine=not args.no_refine,
-                        n_threads=args.threads, **kw)  # fmt: skip
+                        n_threads=args.threads, **kw)
     name = sc.name or "scenario"
     text = f"{name}: {st.n_runs} compiled runs (dopri5, rtol 1e-9)\n" + st.markdown()
     files = {f"{name}_sampling.json": json_writer(st.to_dict()),
              f"{name}_sample_time.png": figure_writer(st.plot_sample_time),
-             f"{name}_torque_limit.png": figure_writer(st.plot_torque_limit)}  # fmt: skip
+             f"{name}_torque_limit.png": figure_writer(st.plot_torque_limit)}
     return CommandResult(st.to_dict(), text, files)
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
-             common: argparse.ArgumentParser) -> None:  # fmt: skip
+             common: argparse.ArgumentParser) -> None:
     """Add ``study`` with its commands.
 
     Parameters
@@ -49,7 +49,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     s = subparsers.add_parser("study", help="studies over a scenario (many compiled runs, tables and figures)")
     ss = s.add_subparsers(dest="study_command", required=True)
     hlp = ("sweep the sample time (with and without a one-sample delay) and the torque limit (per anti-windup "
-           "scheme); where each requirement stops holding")  # fmt: skip
+           "scheme); where each requirement stops holding")
     p = ss.add_parser("sampling", parents=[common], help=hlp, description=hlp)
     add_scenario_args(p, describe())
     p.add_argument("--sample-times-ms", type=float, nargs="+", metavar="MS",

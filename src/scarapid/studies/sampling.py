@@ -27,8 +27,10 @@ from typing import TYPE_CHECKING, TypeAlias, cast
 import numpy as np
 import numpy.typing as npt
 
+from scarapid._io import jsonable
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError
+from scarapid.scenario import run_batch
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -54,9 +56,9 @@ REFINE_STEPS = 6
 
 #: requirement check -> (the metric it judges, its bound's key in [requirement])
 CHECKS = {"e_tf": ("e_tf_mm", "e_tf_max_mm"), "J": ("J_mm2", "J_max_mm2"),
-          "band": ("max_abs_e_after_rad", "band_rad"), "torque": ("max_abs_tau_Nm", "torque_max_Nm")}  # fmt: skip
+          "band": ("max_abs_e_after_rad", "band_rad"), "torque": ("max_abs_tau_Nm", "torque_max_Nm")}
 CHECK_TEXT = {"e_tf": "|e(t_f)| <= {0:g} mm", "J": "J <= {0:g} mm^2", "band": "|e| <= {0:g} rad after {1:g} s",
-              "torque": "|tau| <= {0:g} N m"}  # fmt: skip
+              "torque": "|tau| <= {0:g} N m"}
 #: the metrics the tables and figures show: key -> (label, unit)
 SHOWN = {
     "e_tf_mm": ("|e(t_f)|", "mm"),
@@ -170,8 +172,6 @@ class SamplingStudy:
 
     def to_dict(self) -> JSONDict:
         """JSON-safe: every run's metrics and the thresholds (units in the key names)."""
-        from scarapid._io import jsonable
-
         out: JSONDict = jsonable({
             "scenario": self.scenario.to_mapping(),
             "continuous": self.continuous,
@@ -190,7 +190,7 @@ class SamplingStudy:
                 "runs": self.by_torque_limit,
             },
             "n_runs": self.n_runs,
-        })  # fmt: skip
+        })
         return out
 
     def threshold_lines(self) -> list[str]:
@@ -199,10 +199,10 @@ class SamplingStudy:
         req = self.scenario.requirement
         for (check, delay), th in self.thresholds.items():
             what = "the whole requirement" if check == "all" else CHECK_TEXT[check].format(
-                getattr(req, CHECKS[check][1]), req.band_after_s)  # fmt: skip
+                getattr(req, CHECKS[check][1]), req.band_after_s)
             tail = "no delay" if delay == 0 else f"{delay}-sample delay"
             if not (bool(self.continuous.get("requirement_met")) if check == "all" else
-                    _holds(self.continuous, check)):  # fmt: skip
+                    _holds(self.continuous, check)):
                 line = f"{what}: fails already in continuous time"
                 if line not in out:
                     out.append(line)
@@ -238,7 +238,7 @@ class SamplingStudy:
         orders = ", ".join(f"delay {d}: {self.observed_order(d):.3f}" for d in delays)
         out = [*_table(head, rows), "",
                f"- observed order p of {dev} ~ T_s^p between the two shortest sample times: {orders}",
-               *(f"- {s}" for s in self.threshold_lines())]  # fmt: skip
+               *(f"- {s}" for s in self.threshold_lines())]
         return "\n".join(out) + "\n"
 
     def torque_limit_markdown(self) -> str:
@@ -382,7 +382,7 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
                    anti_windup: Sequence[str] = ANTI_WINDUP, back_calculation_gain: float | None = None,
                    torque_sample_time_s: float | None = None, refine: bool = True,
                    accurate: Mapping[str, object] | None = None,
-                   n_threads: int | None = None) -> SamplingStudy:  # fmt: skip
+                   n_threads: int | None = None) -> SamplingStudy:
     """Sweep a scenario's sample time and torque limit; locate where each requirement stops holding.
 
     Parameters
@@ -448,7 +448,7 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
     # the torque-limit sweep, scaled by the unlimited loop's peak torque
     torque_base = {} if torque_sample_time_s is None else {"controller.sample_time_s": float(torque_sample_time_s)}
     (unlimited,) = runner.metrics([{**torque_base, "actuator.torque_limit_Nm": None,
-                                    "actuator.rate_limit_Nm_per_s": None}])  # fmt: skip
+                                    "actuator.rate_limit_Nm_per_s": None}])
     peak = np.asarray(unlimited["max_abs_tau_Nm"], dtype=float) if "failed" not in unlimited else None
     if peak is None or not np.all(peak > 0):
         raise ParameterError(
@@ -456,12 +456,12 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
         )
     limits = fr[:, None] * peak[None, :]
     aw_runs = [{**torque_base, "actuator.torque_limit_Nm": lim.tolist(), "actuator.anti_windup": aw,
-                "actuator.back_calculation_gain": gain} for aw in anti_windup for lim in limits]  # fmt: skip
+                "actuator.back_calculation_gain": gain} for aw in anti_windup for lim in limits]
     runs = runner.metrics(aw_runs)
     by_tl = {aw: runs[i * fr.size : (i + 1) * fr.size] for i, aw in enumerate(anti_windup)}
     return SamplingStudy(base, cont.metrics, ts, by_ts, deviation, thresholds, limits, fr, by_tl, gain,
                          torque_base.get("controller.sample_time_s", base.controller.sample_time_s), runner.n_runs,
-                         _shown(base))  # fmt: skip
+                         _shown(base))
 
 
 class _Runner:
@@ -471,8 +471,6 @@ class _Runner:
         self.base, self.n_threads, self.n_runs = base, n_threads, 0
 
     def results(self, variations: Sequence[Mapping[str, object]], signals: bool = False) -> list[ScenarioResult]:
-        from scarapid.scenario import run_batch
-
         self.n_runs += len(variations)
         return run_batch(self.base, variations, n_threads=self.n_threads, signals=signals).results
 
@@ -480,7 +478,7 @@ class _Runner:
         return [r.metrics for r in self.results(variations)]
 
     def with_deviation(self, variations: Sequence[Mapping[str, object]],
-                       q_ref: FloatArray) -> tuple[list[JSONDict], list[float]]:  # fmt: skip
+                       q_ref: FloatArray) -> tuple[list[JSONDict], list[float]]:
         """Metrics and each run's largest |q - q_ref| (NaN if it failed), the signals of a few runs at a time."""
         metrics: list[JSONDict] = []
         dev: list[float] = []
@@ -496,7 +494,7 @@ def _meets(m: JSONDict, check: str) -> bool:
 
 
 def _thresholds(by_ts: dict[int, list[JSONDict]], ts: FloatArray,
-                checks: list[str]) -> tuple[dict[_Key, _Threshold], dict[_Key, list[float]]]:  # fmt: skip
+                checks: list[str]) -> tuple[dict[_Key, _Threshold], dict[_Key, list[float]]]:
     """Per (check, delay): the sweep's last sample time that meets the check and the first that does not.
 
     Returns the thresholds and the brackets [holds, fails] that bisection may refine.
@@ -508,7 +506,7 @@ def _thresholds(by_ts: dict[int, list[JSONDict]], ts: FloatArray,
         for d, runs in by_ts.items():
             first_fail = next((i for i, m in enumerate(runs) if not _meets(m, check)), None)
             th: _Threshold = {"holds_up_to_s": None, "fails_from_s": None, "grid_holds_up_to_s": None,
-                              "grid_fails_from_s": None}  # fmt: skip
+                              "grid_fails_from_s": None}
             if first_fail is None:
                 th["holds_up_to_s"] = th["grid_holds_up_to_s"] = float(ts[-1])
             elif first_fail > 0:
@@ -527,6 +525,6 @@ def _refine(runner: _Runner, brackets: dict[_Key, list[float]]) -> None:
         keys = list(brackets)
         mids = [float(np.sqrt(brackets[k][0] * brackets[k][1])) for k in keys]
         runs = runner.metrics([{"controller.sample_time_s": m, "controller.delay_samples": k[1]}
-                               for k, m in zip(keys, mids)])  # fmt: skip
+                               for k, m in zip(keys, mids)])
         for k, mid, m in zip(keys, mids, runs):
             brackets[k][0 if _meets(m, k[0]) else 1] = mid

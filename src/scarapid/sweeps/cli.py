@@ -35,14 +35,14 @@ def _run(args: argparse.Namespace) -> CommandResult:
     spec = read_spec(args.spec)
     try:
         res = run(spec, args.out, workers=args.workers, scheduler=args.scheduler, timeout_s=args.timeout,
-                  n_threads=args.threads, force=args.force)  # fmt: skip
+                  n_threads=args.threads, force=args.force)
     except Interrupted as exc:
         print(f"scarapid: {exc}", file=sys.stderr)
         raise SystemExit(130) from None
     text = (f"sweep {args.spec}: {res['n_runs']} runs in {res['n_chunks']} chunks of <= {spec.chunk_size} runs; "
             f"{res['computed']} computed, {res['skipped']} already in {res['out']}"
             + (f", {len(res['recomputed'])} damaged and recomputed" if res["recomputed"] else "")
-            + f"; {res['failed_runs']} failed runs; {res['elapsed_s']:.3g} s in all")  # fmt: skip
+            + f"; {res['failed_runs']} failed runs; {res['elapsed_s']:.3g} s in all")
     if res["computed"]:
         text += f", {res['runs_per_s']:.4g} runs/s while computing"
     text += f"\nsummary: scarapid sweep summarize {res['out']}"
@@ -54,14 +54,14 @@ def _summarize(args: argparse.Namespace) -> CommandResult:
     out = check_out_dir(args.summary_out if args.summary_out is not None else default_out(args.results))
     fix = dict(config.parse_assignment(a) for a in args.fix or [])
     s = summarize(args.results, by=args.by, top=args.top, axes=tuple(args.heatmap) if args.heatmap else None,
-                  value=args.value, agg=args.agg, fix=fix, bins=args.bins)  # fmt: skip
+                  value=args.value, agg=args.agg, fix=fix, bins=args.bins)
     files = {"summary.json": json_writer(s["data"]), **{n: figure_writer(d) for n, d in s["figures"].items()}}
     written = write_outputs(out, files)
     return CommandResult(s["data"], s["text"] + "".join(f"\nwrote {p}" for p in written))
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
-             common: argparse.ArgumentParser) -> None:  # fmt: skip
+             common: argparse.ArgumentParser) -> None:
     """Add ``sweep`` with its commands ``run`` (the default) and ``summarize``.
 
     Parameters
@@ -73,31 +73,31 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     """
     s = subparsers.add_parser("sweep", help="sweeps and Monte Carlo over scenario keys on Dask, results in Parquet",
                               description="scarapid sweep SPEC.toml --out RESULTS runs a sweep (resumable); "
-                              "scarapid sweep summarize RESULTS reports on it")  # fmt: skip
+                              "scarapid sweep summarize RESULTS reports on it")
     ss = s.add_subparsers(dest="sweep_command", required=True)
     p = ss.add_parser("run", parents=[common], help="run a sweep spec (the default: `scarapid sweep SPEC.toml`)")
     p.add_argument("spec", help="sweep spec (.toml)")
     p.add_argument("--out", required=True, help="results directory (an existing one of the same sweep is resumed)")
     p.add_argument("--workers", type=int, help="worker processes of the local Dask cluster (default: one per core)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786 "
-                   "(default: a local cluster, see --workers)")  # fmt: skip
+                   "(default: a local cluster, see --workers)")
     p.add_argument("--timeout", type=float, default=CONNECT_TIMEOUT_S,
-                   help=f"seconds to wait for --scheduler (default {CONNECT_TIMEOUT_S:g})")  # fmt: skip
+                   help=f"seconds to wait for --scheduler (default {CONNECT_TIMEOUT_S:g})")
     p.add_argument("--threads", type=int, help="threads of each chunk's compiled batch (default: cores / workers)")
     p.add_argument("--force", action="store_true", help="discard the results of another sweep in --out")
     p.set_defaults(func=_run)
     p = ss.add_parser("summarize", parents=[common], help="feasible fraction, best runs, heat map, feasibility region")
     p.add_argument("results", help="a sweep's results directory")
     p.add_argument("--out", dest="summary_out", help="directory for the figures and summary.json "
-                   "(default: RESULTS/summary)")  # fmt: skip
+                   "(default: RESULTS/summary)")
     p.add_argument("--by", help="metric ranking the runs, smallest first (default: J_mm2, e_tf_mm or t_enter_band_s)")
     p.add_argument("--top", type=int, default=5, help="how many best runs to list (default 5)")
     p.add_argument("--heatmap", nargs=2, metavar=("X", "Y"), help="two coordinates of the heat map "
-                   "(default: the first two coordinates that vary)")  # fmt: skip
+                   "(default: the first two coordinates that vary)")
     p.add_argument("--value", help="metric of the heat map (default: --by)")
     p.add_argument("--agg", choices=AGGREGATES, default="mean", help="how runs in one cell combine (default mean)")
     p.add_argument("--fix", action="append", metavar="KEY=VALUE",
-                   help="keep only runs with this coordinate value, repeatable (default: every run)")  # fmt: skip
+                   help="keep only runs with this coordinate value, repeatable (default: every run)")
     p.add_argument("--bins", type=int, help="bins per heat-map axis with more distinct values (default: about the "
-                   "square root of their number, at most 20)")  # fmt: skip
+                   "square root of their number, at most 20)")
     p.set_defaults(func=_summarize)

@@ -60,7 +60,7 @@ class Interrupted(KeyboardInterrupt):
     def __init__(self, out: Path, status: JSONDict):
         super().__init__(f"interrupted: {status['chunks_done']} of {status['n_chunks']} chunks "
                          f"({status['runs_done']} of {status['n_runs']} runs) are in {out}; "
-                         "run the same command again to resume")  # fmt: skip
+                         "run the same command again to resume")
         self.status = status
 
 
@@ -81,7 +81,7 @@ def _base(doc_json: str) -> Scenario:
 
 
 def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], columns: Layout, n_threads: int,
-              digest: str, signal_every: int = 1) -> tuple[pa.Table, float]:  # fmt: skip
+              digest: str, signal_every: int = 1) -> tuple[pa.Table, float]:
     """Run one chunk of a sweep (on a worker); returns (pyarrow Table, seconds spent).
 
     Parameters
@@ -197,7 +197,7 @@ def _set_signal(sig: int, handler: _Handler) -> None:
 def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, scheduler: str | None = None,
         timeout_s: float = CONNECT_TIMEOUT_S, n_threads: int | None = None, force: bool = False,
         progress: bool | None = None, on_chunk: Callable[[int], object] | None = None,
-        log: Callable[[str], object] | None = None) -> JSONDict:  # fmt: skip
+        log: Callable[[str], object] | None = None) -> JSONDict:
     """Run a sweep into the results directory ``out``, skipping the chunks already there.
 
     Parameters
@@ -247,7 +247,7 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
     if old is not None and not force:
         store.check_compatible(old, new, out)
     replace = old is not None and (old.get("spec_digest"), old.get("scenario_digest")) != (
-        new["spec_digest"], new["scenario_digest"])  # only with force: checked above  # fmt: skip
+        new["spec_digest"], new["scenario_digest"])  # only with force: checked above
     todo, damaged = (list(new["chunks"]), {}) if replace or not out.exists() else _todo(out, new)
     stats: _Stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
     client: Client | None = None
@@ -273,7 +273,7 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
             stats = _submit(cast("Client", client), spec, out, new, todo, threads, progress, on_chunk)
     except KeyboardInterrupt:
         done = store.status(out) if (out / store.MANIFEST).exists() else {
-            "n_chunks": spec.n_chunks, "chunks_done": 0, "n_runs": spec.n_runs, "runs_done": 0}  # fmt: skip
+            "n_chunks": spec.n_chunks, "chunks_done": 0, "n_runs": spec.n_runs, "runs_done": 0}
         raise Interrupted(out, done) from None
     finally:
         _set_signal(signal.SIGTERM, term)
@@ -288,7 +288,7 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
             "failed_runs": stats["failed_runs"], "elapsed_s": elapsed,
             "runs_per_s": stats["runs"] / stats["wall_s"] if stats["wall_s"] > 0 else math.nan,
             "chunk_compute_s": stats["compute_s"], "chunk_write_s": stats["write_s"],
-            "threads_per_task": threads}  # fmt: skip
+            "threads_per_task": threads}
 
 
 def _todo(out: Path, man: JSONDict) -> tuple[list[JSONDict], dict[int, str]]:
@@ -305,7 +305,7 @@ def _todo(out: Path, man: JSONDict) -> tuple[list[JSONDict], dict[int, str]]:
 
 
 def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSONDict], threads: int,
-            progress: bool | None, on_chunk: Callable[[int], object] | None) -> _Stats:  # fmt: skip
+            progress: bool | None, on_chunk: Callable[[int], object] | None) -> _Stats:
     """Submit ``todo`` with a bounded number of tasks in flight; write each chunk as it finishes."""
     from dask.distributed import as_completed  # the optional dask, imported when a sweep runs
     from tqdm import tqdm  # the progress display, imported when a sweep runs
@@ -317,7 +317,7 @@ def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSO
     show = sys.stderr.isatty() if progress is None else progress
     done_runs = man["n_runs"] - sum(c["n_runs"] for c in todo)
     bar = tqdm(total=man["n_runs"], initial=done_runs, unit="run", desc="sweep", file=sys.stderr, disable=not show,
-               smoothing=0.1, dynamic_ncols=True)  # fmt: skip
+               smoothing=0.1, dynamic_ncols=True)
     stats: _Stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
     pending = iter(todo)
     futures: dict[Future[tuple[pa.Table, float]], JSONDict] = {}
@@ -328,7 +328,7 @@ def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSO
             return
         a = c["first_run"]
         f = client.submit(run_chunk, base_json, a, spec.rows(a, a + c["n_runs"]), columns, threads, DIGEST, every,
-                          key=f"scarapid-sweep-{man['spec_digest'][:12]}-{c['id']}", pure=False)  # fmt: skip
+                          key=f"scarapid-sweep-{man['spec_digest'][:12]}-{c['id']}", pure=False)
         futures[f] = c
         if ac is not None:
             ac.add(f)
@@ -346,7 +346,7 @@ def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSO
                 raise
             except Exception as exc:  # a worker's error, or a chunk that killed workers repeatedly
                 raise ScarapidError(f"chunk {c['id']} (runs {c['first_run']}-{c['first_run'] + c['n_runs'] - 1}) "
-                                    f"failed: {type(exc).__name__}: {exc}") from exc  # fmt: skip
+                                    f"failed: {type(exc).__name__}: {exc}") from exc
             t1 = time.perf_counter()
             store.write_chunk(out, c["id"], table, {**meta, "chunk": c["id"]})
             stats["write_s"].append(time.perf_counter() - t1)

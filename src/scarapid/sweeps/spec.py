@@ -103,7 +103,7 @@ class Axis:
         sources = [n for n in ("values", "linspace", "logspace", "sample") if getattr(self, n) is not None]
         if len(sources) != 1:
             raise ParameterError(f"{w} needs exactly one of values, linspace, logspace and sample; got "
-                                 + (", ".join(sources) or "none"))  # fmt: skip
+                                 + (", ".join(sources) or "none"))
         if self.sample is None:
             extra = [n for n in ("n", "low", "high") if getattr(self, n) is not None]
             if extra:
@@ -276,7 +276,7 @@ def _sha256(obj: object) -> str:
 
 
 def read_spec(source: str | os.PathLike[str] | Mapping[str, object], *,
-              base_dir: str | os.PathLike[str] | None = None) -> Spec:  # fmt: skip
+              base_dir: str | os.PathLike[str] | None = None) -> Spec:
     """A validated sweep spec from a TOML file or a mapping.
 
     Parameters

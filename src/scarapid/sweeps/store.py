@@ -227,4 +227,4 @@ def status(path: str | os.PathLike[str]) -> JSONDict:
     done = [c for c in m["chunks"] if (out / c["file"]).exists()]
     missing = [c["id"] for c in m["chunks"] if not (out / c["file"]).exists()]
     return {"n_chunks": len(m["chunks"]), "chunks_done": len(done), "n_runs": m["n_runs"],
-            "runs_done": sum(c["n_runs"] for c in done), "missing_chunks": missing}  # fmt: skip
+            "runs_done": sum(c["n_runs"] for c in done), "missing_chunks": missing}

@@ -84,7 +84,7 @@ def _cells(df: pd.DataFrame, col: str, bins: int | None) -> pd.Series:
     if values.dtype.kind in "fiu" and distinct.size > bins:
         edges = np.linspace(distinct[0], distinct[-1], bins + 1)
         cat: pd.Series = pd.cut(  # type: ignore[call-overload]  # pandas-stubs reject ndarray bins, which pandas takes
-            values, edges, include_lowest=True)  # fmt: skip
+            values, edges, include_lowest=True)
         centers = 0.5 * (edges[:-1] + edges[1:])
         return cat.cat.rename_categories([f"{c:.4g}" for c in centers])
     return values
@@ -185,14 +185,14 @@ def summarize(
                 for k in ["run", *coords, *([by] if by else []), *(["requirement_met"] if met is not None else [])]
             }
             for _, r in best.iterrows()
-        ],  # fmt: skip
+        ],
         "heatmap": {
             "x": xy[0] if xy else None,
             "y": xy[1] if len(xy) > 1 else None,
             "value": value,
             "agg": agg,
             "fix": fix or {},
-        },  # fmt: skip
+        },
         "units": units,
     }
     figures: dict[str, Callable[[], Figure]] = {}
@@ -214,7 +214,7 @@ def _grid(df: pd.DataFrame, axes: tuple[str, ...], value: str, agg: str, bins: i
     x, y = _cells(df, axes[0], bins), _cells(df, axes[1], bins)
     t = df.groupby([y, x], observed=False)[value].agg(agg).unstack()
     return {"x_values": [_py(v) for v in t.columns], "y_values": [_py(v) for v in t.index],
-            "values": [[_py(v) for v in row] for row in t.to_numpy(dtype=float)]}  # fmt: skip
+            "values": [[_py(v) for v in row] for row in t.to_numpy(dtype=float)]}
 
 
 def _py(v: object) -> object:
@@ -226,7 +226,7 @@ def _py(v: object) -> object:
 def _text(d: JSONDict, coords: list[str], units: dict[str, str]) -> str:
     st = d["status"]
     lines = [f"sweep {d['out']}: {st['runs_done']} of {st['n_runs']} runs ({st['chunks_done']} of {st['n_chunks']} "
-             f"chunks), {d['failed_runs']} failed"]  # fmt: skip
+             f"chunks), {d['failed_runs']} failed"]
     f = d["feasible"]
     if f is None:
         lines.append("feasible fraction: the scenario has no requirement")
@@ -278,7 +278,7 @@ def _figure(grid: JSONDict, axes: tuple[str, ...], units: dict[str, str], what: 
             ax.set_ylim(-0.05, 1.05)
     else:
         mesh = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis" if what == "value" else "RdYlGn",
-                         vmin=None if what == "value" else 0.0, vmax=None if what == "value" else 1.0)  # fmt: skip
+                         vmin=None if what == "value" else 0.0, vmax=None if what == "value" else 1.0)
         ax.set_xticks(np.arange(len(xt)), xt, rotation=90 if len(xt) > 8 else 0)
         ax.set_yticks(np.arange(len(grid["y_values"])), [_tick(v) for v in grid["y_values"]])
         ax.set_ylabel(_label(axes[1], units.get(axes[1], "")))
@@ -286,7 +286,7 @@ def _figure(grid: JSONDict, axes: tuple[str, ...], units: dict[str, str], what: 
     ax.set_xlabel(_label(axes[0], units.get(axes[0], "")))
     if what == "value":
         ax.set_title(f"Sweep: runs sharing a {'cell' if values.ndim == 2 else 'value'} combined by their "
-                     f"{grid.get('agg', 'mean')}", fontsize=10)  # fmt: skip
+                     f"{grid.get('agg', 'mean')}", fontsize=10)
     else:
         ax.set_title("Feasibility region (requirement met; failed runs count as not met)", fontsize=10)
     return fig

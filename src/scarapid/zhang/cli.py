@@ -11,6 +11,9 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, Protocol, cast
 
 from scarapid._typing import JSONDict
+from scarapid.simulate import METHODS
+from scarapid.zhang import config
+from scarapid.zhang.config import deep_update, parse_assignment
 
 if TYPE_CHECKING:
     from scarapid._io import CommandResult
@@ -48,8 +51,6 @@ TARGETS = {
 
 
 def _overrides(args: argparse.Namespace) -> JSONDict:
-    from scarapid.zhang.config import deep_update, parse_assignment
-
     o: JSONDict = {}
     for text in args.set or []:
         deep_update(o, parse_assignment(text))
@@ -63,7 +64,7 @@ def _overrides(args: argparse.Namespace) -> JSONDict:
 
 def _runner(which: str) -> Callable[[argparse.Namespace], CommandResult]:
     def run(args: argparse.Namespace) -> CommandResult:
-        from scarapid.zhang import config, study
+        from scarapid.zhang import study  # loads SciPy's optimiser and python-control: not at start-up
 
         cfg = config.load(args.config, _overrides(args))
         return {
@@ -80,10 +81,8 @@ def _preset_value(name: str) -> Callable[[], str]:
     """The text of the shipped preset's value of option ``name`` (read when the help is shown)."""
 
     def text() -> str:
-        from scarapid.zhang.config import preset
-
         section, key = TARGETS[name]
-        value = preset()[section].get(key)
+        value = config.preset()[section].get(key)
         if value is None:
             return "not set"
         fmt: Callable[[object], str] = lambda v: f"{v:g}" if isinstance(v, float) else str(v)  # noqa: E731
@@ -93,8 +92,6 @@ def _preset_value(name: str) -> Callable[[], str]:
 
 
 def _add_option(p: argparse.ArgumentParser, name: str) -> None:
-    from scarapid.simulate import METHODS
-
     specs: dict[str, dict[str, Any]] = {  # keyword arguments of add_argument
         "start": dict(nargs=2, type=float, metavar=("X", "Y"), help="path start (x, y), m"),
         "end": dict(nargs=2, type=float, metavar=("X", "Y"), help="path end (x, y), m"),

@@ -19,12 +19,13 @@ import tomllib
 from dataclasses import dataclass
 from importlib import resources
 
-from scarapid import config as C
+from scarapid import config
 from scarapid._typing import JSONDict
 from scarapid.config import Pair, at_least, key, nonnegative, positive
 from scarapid.errors import ParameterError, ScarapidError
 from scarapid.scenario import Scenario, load_scenario
 from scarapid.simulate import METHODS
+from scarapid.zhang import drive
 
 #: the scenario preset the ``zhang`` commands stand on
 PRESET = "zhang"
@@ -109,7 +110,7 @@ class SimulationSection:
     atol: float = key(check=positive, doc="dopri5 absolute tolerance")
     divergence_bound: float = key(check=positive, doc="a state beyond this is divergence")
     coupling: float = key(check=lambda v: None if v in (0.0, 1.0) else "must be 1 (on) or 0 (off)",
-                          doc="1: coupled links; 0: coupling torques off")  # fmt: skip
+                          doc="1: coupled links; 0: coupling torques off")
 
 
 @dataclass(frozen=True)
@@ -179,7 +180,7 @@ def _validate(cfg: JSONDict, source: str) -> JSONDict:
     if unknown:
         raise ParameterError(f"{source}: unknown config section [{unknown[0]}]; valid: {', '.join(SECTIONS)}")
     for section, cls in SECTIONS.items():
-        C.build(cls, cfg[section], f"config [{section}]", what="config key")
+        config.build(cls, cfg[section], f"config [{section}]", what="config key")
     tr = cfg["trajectory"]
     if "t_b" in tr and "v" in tr:
         raise ParameterError(f"{source}: give [trajectory] t_b or v, not both")
@@ -200,7 +201,7 @@ def merge(base: JSONDict, override: JSONDict, source: str) -> JSONDict:
             raise ParameterError(f"{source}: unknown config section [{section}]; valid: {', '.join(SECTIONS)}")
         if not isinstance(body, dict):
             raise ParameterError(f"{source}: [{section}] must be a table")
-        valid = C.fields_of(SECTIONS[section])
+        valid = config.fields_of(SECTIONS[section])
         for k, v in body.items():
             if k not in valid:
                 raise ParameterError(f"{source}: unknown config key [{section}] {k}; valid: {', '.join(valid)}")
@@ -216,7 +217,7 @@ def load(path: str | os.PathLike[str] | None = None, overrides: JSONDict | None 
     """Defaults, then the TOML file at ``path``, then ``overrides`` ({section: {key: value}})."""
     cfg = _validate(preset(), "preset")
     if path is not None:
-        cfg = merge(cfg, C.read_toml(path), str(path))
+        cfg = merge(cfg, config.read_toml(path), str(path))
     if overrides:
         cfg = merge(cfg, overrides, "command line")
     return cfg
@@ -230,8 +231,8 @@ def parse_assignment(text: str) -> JSONDict:
     text : str
         The assignment, e.g. ``"pid.KP=[9, 4]"``.
     """
-    path, value = C.parse_assignment(text)
-    section, name, index = C.parse_path(path)
+    path, value = config.parse_assignment(text)
+    section, name, index = config.parse_path(path)
     if index:
         raise ParameterError(f"--set {path}: address the whole list, e.g. {section}.{name}=[1, 2]")
     return {section: {name: value}}
@@ -263,10 +264,8 @@ def scenario_document(cfg: JSONDict) -> JSONDict:
 
 def scenario(cfg: JSONDict) -> Scenario:
     """The validated :class:`~scarapid.Scenario` of ``cfg`` (errors name the zhang keys)."""
-    from scarapid.zhang import drive as DR
-
-    DR.Gains.of(cfg["pid"]["KP"], cfg["pid"]["KI"], cfg["pid"]["KD"])  # messages in the paper's terms
-    DR.check_drive(cfg["drive"]["J_eff"], cfg["drive"]["B_eff"])
+    drive.Gains.of(cfg["pid"]["KP"], cfg["pid"]["KI"], cfg["pid"]["KD"])  # messages in the paper's terms
+    drive.check_drive(cfg["drive"]["J_eff"], cfg["drive"]["B_eff"])
     try:
         return load_scenario(scenario_document(cfg))
     except ScarapidError as exc:

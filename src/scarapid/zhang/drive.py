@@ -346,7 +346,7 @@ def transfer_functions(
     den = characteristic(J_eff, B_eff, gains, k)
     j = k + 1
     ref = control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], den, inputs=f"beta_d_{j}", outputs=f"beta_{j}",
-                     name=f"joint{j}_reference")  # fmt: skip
+                     name=f"joint{j}_reference")
     dist = control.tf([-r, 0.0], den, inputs=f"d_{j}", outputs=f"theta_m_{j}", name=f"joint{j}_disturbance")
     return ref, dist
 
@@ -371,7 +371,7 @@ def loop_transfer(J_eff: ArrayLike, B_eff: ArrayLike, gains: Gains, k: int) -> c
     J, B = _pair(J_eff, "J_eff [kg*m^2]"), _pair(B_eff, "B_eff [N*m*s/rad]")
     j = k + 1
     return control.tf([gains.KD[k], gains.KP[k], gains.KI[k]], [J[k], B[k], 0.0, 0.0], inputs=f"e_{j}",
-                      outputs=f"theta_m_{j}", name=f"joint{j}_loop")  # fmt: skip
+                      outputs=f"theta_m_{j}", name=f"joint{j}_loop")
 
 
 def joint_report(J_eff: ArrayLike, B_eff: ArrayLike, gains: Gains, r: float) -> list[JSONDict]:

@@ -288,7 +288,7 @@ def scan(
     ab4 = sc.with_({"simulation.method": "ab4", "simulation.divergence_bound": 1e3})
     res = run_batch(ab4, {"payload.mass_kg": m3}, n_threads=n_threads, signals=False)
     m = {k: np.array([r.metrics.get(k, np.nan) if r.ok else np.nan for r in res])
-         for k in ("e_tf_mm", "J_mm2", "max_e_mm")}  # fmt: skip
+         for k in ("e_tf_mm", "J_mm2", "max_e_mm")}
     return {"m3_kg": m3, "settling_s": settle, "sigma_max": sigma, **m, "ok": res.ok}
 
 

@@ -14,11 +14,7 @@ import numpy as np
 
 from scarapid._io import CommandResult, Writer, figure_writer, json_writer, jsonable
 from scarapid._typing import JSONDict
-from scarapid.zhang import config as C
-from scarapid.zhang import drive as DR
-from scarapid.zhang import load_study as LS
-from scarapid.zhang import paper
-from scarapid.zhang import tune as TU
+from scarapid.zhang import config, drive, figures, load_study, paper, tune
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -40,8 +36,8 @@ def _figures(draw_all: Callable[[], dict[str, Figure]], prefix: str) -> dict[str
 
 
 def _drive_summary(sc: Scenario) -> JSONDict:
-    dr = DR.drive_of(sc)
-    return {"J_eff_kg_m2": DR.J_eff_of(sc), "B_eff": dr.B_eff, "J_m_kg_m2": dr.J_m, "r": dr.r}
+    dr = drive.drive_of(sc)
+    return {"J_eff_kg_m2": drive.J_eff_of(sc), "B_eff": dr.B_eff, "J_m_kg_m2": dr.J_m, "r": dr.r}
 
 
 def design(cfg: JSONDict) -> CommandResult:
@@ -52,17 +48,17 @@ def design(cfg: JSONDict) -> CommandResult:
     cfg : dict
         The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
     """
-    sc = C.scenario(cfg)
-    J, B = DR.J_eff_of(sc), DR.drive_of(sc).B_eff
+    sc = config.scenario(cfg)
+    J, B = drive.J_eff_of(sc), drive.drive_of(sc).B_eff
     d = cfg["design"]
-    dsg = DR.PoleDesign.of(d["p"], d["zeta"], d["omega_n"])
-    g = DR.design_gains(J, B, dsg)
-    printed = DR.Gains.of(**paper.PRINTED_GAINS)
+    dsg = drive.PoleDesign.of(d["p"], d["zeta"], d["omega_n"])
+    g = drive.design_gains(J, B, dsg)
+    printed = drive.Gains.of(**paper.PRINTED_GAINS)
     rel = {k: (np.abs(getattr(g, k) - getattr(printed, k)) / getattr(printed, k)).tolist() for k in ("KP", "KI", "KD")}
-    back = DR.back_out_poles(J, B, g)
-    J_back, B_back, mismatch = DR.back_out_drive(printed, dsg)
-    dr = DR.drive_of(sc)
-    joints = DR.joint_report(J, B, g, dr.r)
+    back = drive.back_out_poles(J, B, g)
+    J_back, B_back, mismatch = drive.back_out_drive(printed, dsg)
+    dr = drive.drive_of(sc)
+    joints = drive.joint_report(J, B, g, dr.r)
     data = jsonable(
         {
             "design": dsg.to_dict(),
@@ -94,7 +90,7 @@ def design(cfg: JSONDict) -> CommandResult:
             f"{st['Overshoot']:.2f} %, rise {st['RiseTime']:.4f} s, settling (2 %) {st['SettlingTime']:.4f} s"
         )
     files = {
-        "zhang_root_locus.png": figure_writer(lambda: DR.root_locus_figure(J, B, g)),
+        "zhang_root_locus.png": figure_writer(lambda: drive.root_locus_figure(J, B, g)),
         "zhang_design.json": json_writer(data),
     }
     return CommandResult(data, "\n".join(lines), files)
@@ -108,7 +104,7 @@ def run_summary(run: ScenarioResult) -> JSONDict:
     opts = sc.simulation
     summary: JSONDict = jsonable(
         {
-            "gains": DR.gains_of(sc).to_dict(),
+            "gains": drive.gains_of(sc).to_dict(),
             "e_tf_mm": m["e_tf_mm"],
             "J_mm2": m["J_mm2"],
             "max_e_mm": m["max_e_mm"],
@@ -136,9 +132,7 @@ def simulate_cmd(cfg: JSONDict) -> CommandResult:
     cfg : dict
         The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
     """
-    from scarapid.zhang.figures import tracking
-
-    run = C.scenario(cfg).run()
+    run = config.scenario(cfg).run()
     data = run_summary(run)
     met, req = data["requirement_met"], data["requirement"]
     text = (
@@ -150,8 +144,8 @@ def simulate_cmd(cfg: JSONDict) -> CommandResult:
         f"max |e| = {data['max_e_mm']:.4f} mm; "
         f"paper: {paper.RESULTS['e_tf_mm']} mm, {paper.RESULTS['J_mm2']} mm^2"
     )
-    return CommandResult(data, text, {**_figures(lambda: tracking(run), "zhang"),
-                                      "zhang_simulate.json": json_writer(data)})  # fmt: skip
+    return CommandResult(data, text, {**_figures(lambda: figures.tracking(run), "zhang"),
+                                      "zhang_simulate.json": json_writer(data)})
 
 
 def load_study_cmd(cfg: JSONDict, n_threads: int | None = None) -> CommandResult:
@@ -164,13 +158,11 @@ def load_study_cmd(cfg: JSONDict, n_threads: int | None = None) -> CommandResult
     n_threads : int, optional
         Threads (default: the configuration's tuner.n_threads).
     """
-    from scarapid.zhang.figures import load_study
-
-    sc = C.scenario(cfg)
+    sc = config.scenario(cfg)
     ls = cfg["load_study"]
     nt = int(cfg["tuner"]["n_threads"]) if n_threads is None else n_threads
-    r = LS.study(sc, m3_max=ls["m3_max"], n_m3=ls["n_m3"], n_path_samples=ls["n_path_samples"], hold=ls["hold"],
-                 tol=ls["tol"], n_threads=nt)  # fmt: skip
+    r = load_study.study(sc, m3_max=ls["m3_max"], n_m3=ls["n_m3"], n_path_samples=ls["n_path_samples"], hold=ls["hold"],
+                 tol=ls["tol"], n_threads=nt)
     lin = r["linear_per_sample"]
     crit = {
         "routh": r["routh"],
@@ -186,7 +178,7 @@ def load_study_cmd(cfg: JSONDict, n_threads: int | None = None) -> CommandResult
             "nonlinear_sims": r["nonlinear"]["n_sims"],
             "scan": r["scan"],
             "m3_kg": sc.payload.law(sc)[0],
-            "J_eff_kg_m2": DR.J_eff_of(sc),
+            "J_eff_kg_m2": drive.J_eff_of(sc),
         }
     )
     text = (
@@ -196,16 +188,18 @@ def load_study_cmd(cfg: JSONDict, n_threads: int | None = None) -> CommandResult
         f"{crit['nonlinear_bracket'][0]} kg, unstable at {crit['nonlinear_bracket'][1]} kg"
     )
     files = {
-        "zhang_load.png": figure_writer(lambda: load_study(r["scan"], crit, sc.requirement)),
+        "zhang_load.png": figure_writer(lambda: figures.load_study(r["scan"], crit, sc.requirement)),
         "zhang_load_study.json": json_writer(data),
     }
     return CommandResult(data, text, files)
 
 
-def bounds_from(cfg: JSONDict) -> TU.Bounds:
+def bounds_from(cfg: JSONDict) -> tune.Bounds:
     """The tuner's search box from ``cfg["tuner"]``."""
     tc = cfg["tuner"]
-    return TU.Bounds(tuple(tc["p"]), tuple(tc["zeta"]), tuple(tc["omega_n"]), tc["KP_max"], tc["KI_max"], tc["KD_max"])
+    return tune.Bounds(
+        tuple(tc["p"]), tuple(tc["zeta"]), tuple(tc["omega_n"]), tc["KP_max"], tc["KI_max"], tc["KD_max"]
+    )
 
 
 def tune_cmd(cfg: JSONDict) -> CommandResult:
@@ -216,10 +210,10 @@ def tune_cmd(cfg: JSONDict) -> CommandResult:
     cfg : dict
         The configuration of the zhang commands (:func:`scarapid.zhang.config.load`).
     """
-    sc = C.scenario(cfg)
+    sc = config.scenario(cfg)
     tc = cfg["tuner"]
-    r = TU.tune(sc, bounds_from(cfg), popsize=int(tc["popsize"]), maxiter=int(tc["maxiter"]), seed=int(tc["seed"]),
-                n_threads=int(tc["n_threads"]), robust_n=int(tc["robust_n"]))  # fmt: skip
+    r = tune.tune(sc, bounds_from(cfg), popsize=int(tc["popsize"]), maxiter=int(tc["maxiter"]), seed=int(tc["seed"]),
+                n_threads=int(tc["n_threads"]), robust_n=int(tc["robust_n"]))
     v = r["verify_dopri5"]
     data = jsonable(
         {

@@ -135,7 +135,7 @@ class _Objective:
         metrics = {k: np.full(X.shape[0], np.nan) for k in ("e_tf_mm", "J_mm2", "max_e_mm")}
         if ok.any():
             res = run_batch(self.sc, {"controller.KP": KP[ok], "controller.KI": KI[ok], "controller.KD": KD[ok]},
-                            n_threads=self.n_threads, signals=False)  # fmt: skip
+                            n_threads=self.n_threads, signals=False)
             self.sim_time += res.timing["simulate_s"]
             self.n_sims += len(res)
             s = np.array([margin(r.metrics, self.sc) if r.ok else -5.0 for r in res])
@@ -242,7 +242,7 @@ def with_gains(sc: Scenario, gains: Gains) -> Scenario:
         A scenario with the drive-level PID (``controller.kind = "drive_pid"``).
     """
     return sc.with_({"controller.KP": gains.KP.tolist(), "controller.KI": gains.KI.tolist(),
-                     "controller.KD": gains.KD.tolist()})  # fmt: skip
+                     "controller.KD": gains.KD.tolist()})
 
 
 def robustness(sc: Scenario, n: int, n_threads: int) -> _Robustness:
