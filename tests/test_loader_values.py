@@ -98,3 +98,22 @@ def test_set_with_an_empty_value_removes_the_key():
     base = scarapid.load_scenario("zhang")
     sc = scarapid.load_scenario("zhang", {"reference.t_b_s": config.REMOVE, "reference.speed_m_s": 0.5})
     assert sc.reference.t_b_s is None and sc.reference.speed_m_s == 0.5 and base.reference.t_b_s is not None
+
+
+def test_presets_are_read_as_resources_from_a_zipped_install(tmp_path, monkeypatch):
+    import zipfile
+
+    from scarapid.scenario import presets
+
+    real = presets._files()
+    archive = tmp_path / "site.zip"
+    with zipfile.ZipFile(archive, "w") as z:
+        for name, res in real.items():
+            z.writestr(f"scarapid/scenario/presets/{name}.toml", res.read_bytes())
+    folder = zipfile.Path(archive, "scarapid/scenario/presets/")
+    zipped = {p.name[: -len(".toml")]: p for p in folder.iterdir()}
+    assert not any(isinstance(p, os.PathLike) for p in zipped.values())  # not files: what a zipped install gives
+    monkeypatch.setattr(presets, "_files", lambda: zipped)
+    assert presets.names() == tuple(sorted(real))
+    for name in real:
+        assert presets.document(name) == config.read_toml(real[name])

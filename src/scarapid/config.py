@@ -327,16 +327,25 @@ def read_toml(path: str | PathLike[str]) -> JSONDict:
             raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ParameterError(f"file {p} cannot be read: {exc.strerror}") from None
+    return parse_toml(raw, f"file {p}")
+
+
+def parse_toml(raw: bytes, what: str) -> JSONDict:
+    """TOML bytes (at most :data:`MAX_FILE_BYTES`, UTF-8 with an optional BOM) as a dict, strictly.
+
+    Parameters
+    ----------
+    raw : bytes
+        The document, e.g. a packaged resource's ``read_bytes()``.
+    what : str
+        What the bytes are, for messages (``"file scenario.toml"``).
+    """
     if len(raw) > MAX_FILE_BYTES:
-        raise ParameterError(f"file {p} is larger than {MAX_FILE_BYTES} bytes; a TOML input is a few kB")
+        raise ParameterError(f"{what} is larger than {MAX_FILE_BYTES} bytes; a TOML input is a few kB")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise ParameterError(f"file {p} is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    return _loads(text, f"file {p}")
-
-
-def _loads(text: str, what: str) -> JSONDict:
+        raise ParameterError(f"{what} is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

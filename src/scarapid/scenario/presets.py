@@ -1,10 +1,9 @@
-"""The shipped presets: the papers' scenarios as TOML files beside this module."""
+"""The shipped presets: the papers' scenarios as TOML resources of the package (read from any install, zipped too)."""
 
 from __future__ import annotations
 
 from importlib import resources
-from os import PathLike
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING
 
 from scarapid import config
 from scarapid._typing import JSONDict
@@ -29,7 +28,7 @@ def document(name: str) -> JSONDict:
     files = _files()
     if name not in files:
         raise ParameterError(f"unknown preset {name!r}; presets: {', '.join(sorted(files))}")
-    return config.read_toml(cast("PathLike[str]", files[name]))  # an installed package's file: a Path
+    return config.parse_toml(files[name].read_bytes(), f"preset {name}")  # a resource, not always a file
 
 
 def describe() -> dict[str, str]:
