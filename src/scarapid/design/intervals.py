@@ -18,7 +18,7 @@ A tape is evaluated vectorised over a batch of boxes in one of two forms:
   correlation (a polytope, used by the continuum certificate).
 
 Outward rounding is real, never assumed. Natural form: every rounded bound is
-moved one step outward with ``nextafter`` (+, -, *, /, x^2 are correctly
+moved one step outward with ``nextafter`` (``+``, ``-``, ``*``, ``/``, ``x^2`` are correctly
 rounded in IEEE 754, so the exact result lies within half a step). Taylor
 models: every float operation adds ``2^-52 |result| + 1e-300`` to the remainder
 (a bound on its rounding error, underflow included), and every sum or product
