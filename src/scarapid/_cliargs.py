@@ -17,12 +17,15 @@ from scarapid.errors import ParameterError
 def overrides(assignments: Sequence[str] | None) -> JSONDict:
     """``--set SECTION.KEY=VALUE`` assignments as ``{"section.key": value}`` (TOML values).
 
+    An empty value (``--set reference.t_b_s=``) removes the key, so that its default or another key
+    (``speed_m_s``) applies.
+
     Parameters
     ----------
     assignments : list of str, optional
         The assignments as given on the command line.
     """
-    return dict(config.parse_assignment(a) for a in assignments or [])
+    return dict(config.parse_assignment(a, allow_remove=True) for a in assignments or [])
 
 
 def add_scenario_args(p: argparse.ArgumentParser, presets: Iterable[str]) -> None:

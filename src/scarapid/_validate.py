@@ -76,9 +76,12 @@ def count(value: object, name: str, *, maximum: int | None = None) -> int:
     """A positive integer (an int, or a float with an integral value), optionally <= ``maximum``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
         raise ParameterError(f"{name} must be a positive integer, got {value!r}")
-    v = float(value)
-    if not np.isfinite(v) or v != np.floor(v):
-        raise ParameterError(f"{name} must be a positive integer, got {value!r}")
+    if isinstance(value, numbers.Integral | np.integer):  # compared as an integer, not through a float
+        v: int | float = int(value)
+    else:
+        v = float(value)
+        if not np.isfinite(v) or v != np.floor(v):
+            raise ParameterError(f"{name} must be a positive integer, got {value!r}")
     if not v > 0:
         raise ParameterError(f"{name} must be > 0 and an integer, got {value!r}")
     if maximum is not None and v > maximum:

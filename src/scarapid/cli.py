@@ -24,6 +24,7 @@ from scarapid._optional import missing_dependency
 from scarapid._typing import JSONDict
 from scarapid._version import __version__
 from scarapid.errors import ScarapidError
+from scarapid.kernels import declarations
 from scarapid.report import SECTIONS, build_report
 from scarapid.scenario import load_scenario
 from scarapid.scenario.presets import describe
@@ -121,10 +122,19 @@ def _run(args: argparse.Namespace) -> CommandResult:
     sc = load_scenario(*scenario_source(args))
     res = sc.run()
     full = res.to_dict()
+    decl = declarations(sc.arm.name)
+    # the gains the run used, designed (pole placement, Riccati) or given, by the law's parameter names
+    used = {n: {"value": v, "unit": decl[n]["unit"]} for n, v in sc.controller.params(sc).items()}
     data = {"metrics": full["metrics"], "scenario": full["scenario"], "digest": full["digest"]}
     name = sc.name or "scenario"
     text = f"{res!r}\n" + "\n".join(f"  {k}: {v}" for k, v in jsonable(res.metrics).items())
-    files = {f"{name}.json": json_writer({**data, "stats": full["stats"], "rhs": full["rhs"]}),
+    if used:
+        text += f"\n  controller ({sc.controller.kind}): " + ", ".join(
+            f"{n} = {u['value']:.6g}" + ("" if u["unit"] in ("", "1") else f" {u['unit']}") for n, u in used.items()
+        )
+    controller = {"kind": sc.controller.kind, "params": used}
+    record = {**data, "controller": controller, "stats": full["stats"], "rhs": full["rhs"]}
+    files = {f"{name}.json": json_writer(record),
              f"{name}.png": figure_writer(res.plot)}
     return CommandResult(data, text, files)
 
@@ -260,6 +270,16 @@ def main(argv: list[str] | None = None) -> int:
         if debug or (exc.name or "").split(".")[0] == "scarapid":  # a module of ours missing is a broken install
             raise
         return _error(missing_dependency(exc), as_json)
+    except KeyboardInterrupt:  # Ctrl-C, in Python or in a compiled loop: nothing was written
+        if debug:
+            raise
+        print("scarapid: interrupted", file=sys.stderr)
+        return 130
+    except OSError as exc:  # a full disk, a read-only or vanished output directory: one line, not a traceback
+        if debug or isinstance(exc, BrokenPipeError):
+            raise
+        where = f" ({exc.filename})" if exc.filename else ""
+        return _error(OSError(f"{exc.strerror or exc}{where}"), as_json)
     finally:
         Parser.json_errors = False
     try:

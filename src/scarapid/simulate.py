@@ -40,6 +40,8 @@ _STATUS = {1: "diverged", 2: "hit the step limit", 3: "step size underflowed", 4
 _GRID_TOL = 1e-9
 #: upper limit of ``n_threads`` (a larger value is a mistake, not a request)
 MAX_THREADS = V.MAX_THREADS
+#: the largest step budget the compiled core counts (a signed 64-bit integer)
+MAX_STEPS = 2**63 - 1
 #: column of each statistic in the compiled core's (n_runs, width) statistics rows
 STATS: dict[str, int] = {name: i for i, name in enumerate(core.STATS_FIELDS)}
 
@@ -121,7 +123,7 @@ class SimOptions:
         for name in ("h0", "hmax"):
             if getattr(self, name) is not None:
                 set_(self, name, V.scalar(getattr(self, name), name, positive=True))
-        set_(self, "max_steps", V.count(self.max_steps, "max_steps"))
+        set_(self, "max_steps", V.count(self.max_steps, "max_steps", maximum=MAX_STEPS))
 
     @property
     def fixed_step(self) -> bool:

@@ -43,7 +43,7 @@ from scarapid._build import DIGEST, manifest
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid._version import __version__
 from scarapid.errors import ParameterError, ScarapidError, StaleBuildError
-from scarapid.kernels import evaluate, signature
+from scarapid.kernels import declarations, evaluate, signature
 from scarapid.scenario import Scenario
 from scarapid.scenario.loops import closed_loop_entry
 from scarapid.simulate import simulate
@@ -217,11 +217,6 @@ def _kernel(family: str) -> tuple[JSONDict, str]:
     return entry, text.decode()
 
 
-def _param_docs(model: str) -> dict[str, JSONDict]:
-    mm = manifest()["models"][model]
-    return {p["name"]: p for p in (*mm["params"], *mm["extra_params"])}
-
-
 def _literal(v: float, precision: str) -> str:
     """A C constant equal to ``v`` in the package's precision."""
     if precision == "float":
@@ -379,7 +374,7 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
         record = simulated
     initial = {"q0": np.array(q0), "qd0": np.array(qd0), "xi0": np.array(xi0)}
 
-    docs = _param_docs(model)
+    docs = declarations(model)
     real = "float" if precision == "float" else "double"
     width = max(map(len, params))
     upper = cname.upper()

@@ -94,11 +94,15 @@ def _gain(args: argparse.Namespace) -> str:
     return cast(str, args.gain)
 
 
+#: default decay-rate tolerance of the continuum certificate, 1/s
+RATE_TOL = 1e-3
+
+
 def _continuum_args(args: argparse.Namespace, mp: float) -> float:
     _gain(args)
     if not mp > 0:
         raise ParameterError("--continuum needs --mp-max > 0 kg")
-    return V.scalar(args.rate_tol, "--rate-tol", positive=True)
+    return V.scalar(RATE_TOL if args.rate_tol is None else args.rate_tol, "--rate-tol", positive=True)
 
 
 def _case(args: argparse.Namespace) -> int:
@@ -138,7 +142,9 @@ def _certify(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom import study  # loads scipy.optimize: see the docstring
 
     mp = _check(args)
-    rate_tol = _continuum_args(args, mp) if args.continuum else args.rate_tol  # checked before any computation
+    if not args.continuum and args.rate_tol is not None:
+        raise ParameterError("--rate-tol is the continuum certificate's tolerance: it needs --continuum")
+    rate_tol = _continuum_args(args, mp) if args.continuum else RATE_TOL  # checked before any computation
     return study.certify_cmd(
         args.rho,
         args.eta,
@@ -303,7 +309,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser], co
                 choices=("design", "printed"),
                 help="K of the continuum certificate: the designed or the printed one",
             )
-            p.add_argument("--rate-tol", type=float, default=1e-3, help="continuum: decay-rate tolerance, 1/s")
+            p.add_argument("--rate-tol", type=float, default=None,
+                           help=f"continuum: decay-rate tolerance, 1/s (needs --continuum; default {RATE_TOL:g})")
         p.set_defaults(func=func)
 
     for name, func, hlp in (

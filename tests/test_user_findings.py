@@ -1,0 +1,74 @@
+"""Defects found by trying the command line as a user would, each reproduced first.
+
+Ctrl-C and a full disk are one line with their exit codes, ``--set KEY=`` removes a key, a step
+budget the compiled core cannot count and ``--rate-tol`` without ``--continuum`` are refused, and
+``scarapid run`` shows the gains the run used.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+
+import pytest
+
+import scarapid
+from scarapid import ParameterError
+from scarapid.cli import main
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_ctrl_c_is_one_line_and_exit_code_130(capsys, monkeypatch):
+    def interrupted(self):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(scarapid.Scenario, "run", interrupted)
+    code, out, err = run(capsys, "run", "--preset", "zhang")
+    assert code == 130 and err == "scarapid: interrupted\n" and out == ""
+
+
+def test_a_full_disk_is_one_line_and_exit_code_2(capsys, monkeypatch, tmp_path):
+    def full(path):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr("scarapid.cli.json_writer", lambda data: full)
+    code, _, err = run(capsys, "run", "--preset", "zhang", "--out", str(tmp_path / "o"))
+    assert code == 2 and err.startswith("scarapid: error: No space left on device (") and len(err.splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_set_with_an_empty_value_removes_the_key_on_the_command_line(capsys):
+    code, out, err = run(capsys, "run", "--preset", "zhang", "--set", "reference.t_b_s=", "--set",
+                         "reference.speed_m_s=0.5", "--json")
+    assert code == 0, err
+    ref = json.loads(out)["scenario"]["reference"]
+    assert "t_b_s" not in ref and ref["speed_m_s"] == 0.5
+
+
+def test_a_step_budget_beyond_64_bits_is_a_parameter_error():
+    assert scarapid.SimOptions(max_steps=2**63 - 1).max_steps == 2**63 - 1
+    with pytest.raises(ParameterError, match="max_steps must be <= 9223372036854775807"):
+        scarapid.SimOptions(max_steps=2**63)
+    with pytest.raises(ParameterError, match="max_steps must be <= 9223372036854775807, got 18446744073709551616"):
+        scarapid.load_scenario("zhang", {"simulation.max_steps": 2**64})
+
+
+def test_rate_tol_without_continuum_is_refused(capsys):
+    code, _, err = run(capsys, "ngamsom", "certify", "--rate-tol", "1e-4")
+    assert code == 2 and "--rate-tol is the continuum certificate's tolerance: it needs --continuum" in err
+
+
+def test_run_shows_the_gains_it_used(capsys, tmp_path):
+    code, out, _ = run(capsys, "run", "--preset", "ngamsom-case1", "--out", str(tmp_path))
+    used = json.loads((tmp_path / "ngamsom-case1.json").read_text())["controller"]
+    assert used["kind"] == "pid" and used["params"]["K11"]["unit"] == "N*m/rad (per state unit)"
+    K = scarapid.load_scenario("ngamsom-case1").controller.gain(scarapid.load_scenario("ngamsom-case1"))
+    assert used["params"]["K11"]["value"] == K[0, 0] and used["params"]["K26"]["value"] == K[1, 5]
+    code, out, _ = run(capsys, "run", "--preset", "zhang")
+    line = [ln for ln in out.splitlines() if ln.startswith("  controller (drive_pid): ")]
+    assert len(line) == 1 and "KP1 = 9.003 N*m/rad" in line[0] and "r = 0.0698869," in line[0]
