@@ -83,6 +83,10 @@ class Arm:
         #: parameter row (1, n_params) in declared order (read-only)
         self.p = p
 
+    def __reduce__(self) -> tuple[type[Arm], tuple[str, dict[str, float], str, dict[str, float]]]:
+        """Pickle as the constructor's arguments, so an arm crosses to Dask or multiprocessing workers."""
+        return (Arm, (self.name, dict(self.params), self.convention, dict(self.given)))
+
     def __repr__(self) -> str:
         body = ", ".join(f"{k}={v:g}" for k, v in self.params.items())
         return f"scarapid.model({self.name!r}, convention={self.convention!r}, {body})"
