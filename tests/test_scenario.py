@@ -238,7 +238,11 @@ def test_example_runs_from_the_command_line_and_meets_its_requirement(path, caps
 
     assert main(["run", str(path), "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert set(d) == {"metrics", "scenario", "digest"} and d["digest"] == scarapid.DIGEST
+    assert set(d) == {"metrics", "scenario", "digest", "controller"} and d["digest"] == scarapid.DIGEST
+    # the gains the run used, by the law's parameter names, each with its unit
+    sc = scarapid.load_scenario(path)
+    assert d["controller"]["kind"] == sc.controller.kind
+    assert {k: v["value"] for k, v in d["controller"]["params"].items()} == pytest.approx(sc.controller.params(sc))
     assert d["metrics"]["requirement_met"] is True, d["metrics"]["requirement"]
 
 

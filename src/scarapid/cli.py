@@ -125,15 +125,16 @@ def _run(args: argparse.Namespace) -> CommandResult:
     decl = declarations(sc.arm.name)
     # the gains the run used, designed (pole placement, Riccati) or given, by the law's parameter names
     used = {n: {"value": v, "unit": decl[n]["unit"]} for n, v in sc.controller.params(sc).items()}
-    data = {"metrics": full["metrics"], "scenario": full["scenario"], "digest": full["digest"]}
+    controller = {"kind": sc.controller.kind, "params": used}
+    data = {"metrics": full["metrics"], "scenario": full["scenario"], "digest": full["digest"],
+            "controller": controller}
     name = sc.name or "scenario"
     text = f"{res!r}\n" + "\n".join(f"  {k}: {v}" for k, v in jsonable(res.metrics).items())
     if used:
         text += f"\n  controller ({sc.controller.kind}): " + ", ".join(
             f"{n} = {u['value']:.6g}" + ("" if u["unit"] in ("", "1") else f" {u['unit']}") for n, u in used.items()
         )
-    controller = {"kind": sc.controller.kind, "params": used}
-    record = {**data, "controller": controller, "stats": full["stats"], "rhs": full["rhs"]}
+    record = {**data, "stats": full["stats"], "rhs": full["rhs"]}
     files = {f"{name}.json": json_writer(record),
              f"{name}.png": figure_writer(res.plot)}
     return CommandResult(data, text, files)
