@@ -92,3 +92,30 @@ def test_arms_scenarios_and_results_pickle_for_worker_processes():
     res, res2 = sc.run(), pickle.loads(pickle.dumps(sc.run()))
     assert res2.metrics == res.metrics and np.array_equal(res2.q, res.q)
     assert np.array_equal(sc2.run().q, res.q)
+
+
+def test_the_readme_anti_windup_figure_comes_from_the_command_beside_it(capsys):
+    """README: "2.29 mm with back-calculation" under a command that gave 16.75 mm (the gain was the report's)."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    command = re.search(r"^scarapid (study sampling --preset zhang .*) --out out/$", readme, re.M)
+    assert command is not None and "--back-calculation-gain tracking" in command.group(1)
+    printed = re.search(r"Zhang at 0\.8 of the peak motor torque: .* ([0-9.]+) mm with back-calculation", readme)
+    assert printed is not None
+
+    def at_08(*extra):
+        code, out, _ = run(capsys, *shlex.split(command.group(1)), "--no-refine", "--json", *extra)
+        tl = json.loads(out)["torque_limit"]
+        assert code == 0 and tl["fractions"][1] == 0.8
+        return tl["runs"]["back_calculation"][1]["e_tf_mm"], tl["back_calculation_gain_per_s"]
+
+    e_mm, gain = at_08()
+    assert round(e_mm, 2) == float(printed.group(1)) and gain == pytest.approx(15.547, abs=5e-4)
+    # the scenario's own gain (1/s), the study's default, gives the figure the user found
+    e_mm, gain = at_08("--back-calculation-gain", "1")
+    assert gain == 1.0 and e_mm == pytest.approx(16.75, abs=5e-3)
+    code, _, err = run(capsys, "study", "sampling", "--preset", "zhang", "--back-calculation-gain", "fast")
+    assert code == 2 and "a number of 1/s or 'tracking', got 'fast'" in err

@@ -9,13 +9,11 @@ import numpy as np
 
 from scarapid._io import figure_writer
 from scarapid.scenario import load_scenario
-from scarapid.studies.sampling import sampling_study
+from scarapid.studies.sampling import sampling_study, tracking_gain
 
 if TYPE_CHECKING:
     from scarapid._io import Writer
-    from scarapid._typing import FloatArray, JSONDict
-    from scarapid.scenario import Scenario
-    from scarapid.scenario.controller import DrivePid, Pid
+    from scarapid._typing import JSONDict
     from scarapid.scenario.disturbance import SquareDisturbance
     from scarapid.studies.sampling import SamplingStudy
 
@@ -32,33 +30,6 @@ class _TorqueSweep(TypedDict, total=False):
     """The torque-limit sweep of a study, where it differs from the default."""
 
     torque_fractions: Sequence[float]
-
-
-def diagonal_gains(sc: Scenario) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """(K_P, K_I, K_D) per joint of a PID scenario (the diagonal of K for a full gain matrix).
-
-    Parameters
-    ----------
-    sc : Scenario
-        A scenario with a PID controller.
-    """
-    c = sc.controller
-    if c.kind == "drive_pid":
-        return cast("DrivePid", c).gains(sc)
-    K = -cast("Pid", c).gain(sc)
-    return np.diag(K[:, 2:4]), np.diag(K[:, 0:2]), np.diag(K[:, 4:6])
-
-
-def tracking_gain(sc: Scenario) -> float:
-    """Back-calculation gain 1/T_t with T_t = sqrt(T_i T_d) (Astrom & Hagglund), the slower joint's, 1/s.
-
-    Parameters
-    ----------
-    sc : Scenario
-        A scenario with a PID controller.
-    """
-    KP, KI, KD = diagonal_gains(sc)
-    return float(np.min(1.0 / np.sqrt((KP / KI) * (KD / KP))))
 
 
 def section() -> tuple[str, JSONDict, dict[str, Writer]]:

@@ -12,6 +12,16 @@ from scarapid.scenario.presets import describe
 from scarapid.studies.sampling import sampling_study
 
 
+def _gain(text: str) -> float | str:
+    """``--back-calculation-gain``: a number of 1/s or ``tracking``."""
+    if text == "tracking":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a number of 1/s or 'tracking', got {text!r}") from None
+
+
 def _sampling(args: argparse.Namespace) -> CommandResult:
     sc = load_scenario(*scenario_source(args))
     kw: dict[str, Any] = {}  # keyword arguments of several types
@@ -60,8 +70,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
                    "(default: 1 0.8 0.6 0.5 0.4 0.3 0.2)")
     p.add_argument("--anti-windup", nargs="+", choices=("none", "clamp", "back_calculation"),
                    help="anti-windup schemes of the torque-limit sweep (default: all three)")
-    p.add_argument("--back-calculation-gain", type=float, metavar="PER_S",
-                   help="back-calculation gain, 1/s (default: the scenario's [actuator] back_calculation_gain)")
+    p.add_argument("--back-calculation-gain", type=_gain, metavar="PER_S",
+                   help="back-calculation gain, 1/s, or 'tracking' for 1/sqrt(T_i T_d) of the slower joint, the "
+                   "report's rule (default: the scenario's [actuator] back_calculation_gain)")
     p.add_argument("--torque-sample-time-ms", type=float, metavar="MS",
                    help="run the torque-limit sweep with a digital controller at this sample time, ms "
                    "(default: the scenario's controller; a continuous clamp chatters along the saturation)")

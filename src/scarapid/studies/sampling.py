@@ -36,6 +36,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from scarapid.scenario import Scenario, ScenarioResult
+    from scarapid.scenario.controller import DrivePid, Pid
     from scarapid.scenario.options import Requirement
 
     #: where a figure method draws: matplotlib Axes, a sequence or an array of them
@@ -377,9 +378,36 @@ def _check_sweep(values: ArrayLike, name: str, *, upper: float | None = None) ->
     return a
 
 
+def diagonal_gains(sc: Scenario) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(K_P, K_I, K_D) per joint of a PID scenario (the diagonal of K for a full gain matrix).
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with a PID controller.
+    """
+    c = sc.controller
+    if c.kind == "drive_pid":
+        return cast("DrivePid", c).gains(sc)
+    K = -cast("Pid", c).gain(sc)
+    return np.diag(K[:, 2:4]), np.diag(K[:, 0:2]), np.diag(K[:, 4:6])
+
+
+def tracking_gain(sc: Scenario) -> float:
+    """Back-calculation gain 1/T_t with T_t = sqrt(T_i T_d) (Astrom & Hagglund), the slower joint's, 1/s.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with a PID controller.
+    """
+    KP, KI, KD = diagonal_gains(sc)
+    return float(np.min(1.0 / np.sqrt((KP / KI) * (KD / KP))))
+
+
 def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SAMPLE_TIMES_S,
                    delays: Sequence[int] = (0, 1), torque_fractions: ArrayLike = DEFAULT_TORQUE_FRACTIONS,
-                   anti_windup: Sequence[str] = ANTI_WINDUP, back_calculation_gain: float | None = None,
+                   anti_windup: Sequence[str] = ANTI_WINDUP, back_calculation_gain: float | str | None = None,
                    torque_sample_time_s: float | None = None, refine: bool = True,
                    accurate: Mapping[str, object] | None = None,
                    n_threads: int | None = None) -> SamplingStudy:
@@ -398,8 +426,9 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
         decreasing, each in (0, 1].
     anti_windup : sequence of str
         Anti-windup schemes of the torque-limit sweep.
-    back_calculation_gain : float, optional
-        Back-calculation gain, 1/s (default: the scenario's).
+    back_calculation_gain : float or "tracking", optional
+        Back-calculation gain, 1/s (default: the scenario's); ``"tracking"`` is
+        :func:`tracking_gain`, the rule of the report's digital section.
     torque_sample_time_s : float, optional
         Run the torque-limit sweep with a digital controller at this sample time, s (default: the
         scenario's controller as given). A continuous ``clamp`` switches the integral on and off along
@@ -428,7 +457,16 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
         raise ParameterError(f"anti_windup must be a non-empty list of {ANTI_WINDUP}, got {anti_windup!r}")
     runner = _Runner(scenario.with_(dict(ACCURATE if accurate is None else accurate)), n_threads)
     base = runner.base
-    gain = base.actuator.back_calculation_gain if back_calculation_gain is None else float(back_calculation_gain)
+    if back_calculation_gain is None:
+        gain = base.actuator.back_calculation_gain
+    elif back_calculation_gain == "tracking":
+        gain = tracking_gain(base)
+    elif isinstance(back_calculation_gain, str):
+        raise ParameterError(
+            f'back_calculation_gain must be a number of 1/s or "tracking", got {back_calculation_gain!r}'
+        )
+    else:
+        gain = float(back_calculation_gain)
     if not (np.isfinite(gain) and gain > 0):
         raise ParameterError(f"back_calculation_gain must be a positive number of 1/s, got {back_calculation_gain!r}")
 
