@@ -39,6 +39,7 @@ needs_cc = pytest.mark.skipif(
 #: the presets of the issue, as `scarapid export` arguments
 PRESETS = {"zhang": ["--preset", "zhang", "--set", "controller.sample_time_s=0.001"],
            "ngamsom-case2": ["--preset", "ngamsom-case2", "--set", "controller.sample_time_s=0.001"]}
+FAMILY = {"zhang": "zhang_lspb_drive_pid", "ngamsom-case2": "ngamsom_sinusoid_pid"}
 
 
 def _env():
@@ -115,6 +116,139 @@ def test_the_check_fails_on_a_torque_one_part_in_1e9_off_and_on_a_bad_record(exp
     rec.write_text("0.0 1.0 2.0\n")
     proc = subprocess.run(["./zhang_check", "zhang_record.txt"], cwd=d, capture_output=True, text=True, env=_env())
     assert proc.returncode == 2 and "is not 't q1 q2 tau1 tau2'" in proc.stderr
+
+
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
+
+
+def cc(d, *args):
+    """The C compiler in directory ``d``; the finished process."""
+    return subprocess.run([*CC, *args], cwd=d, capture_output=True, text=True, env=_env(), timeout=600)
+
+
+def replay_main(name: str) -> str:
+    """A program of the package's API alone: replays the record and prints every torque and memory bit for bit."""
+    return (
+        f'#include <stdio.h>\n#include "{name}_controller.h"\n'
+        "int main(int argc, char **argv) {\n"
+        f"  {name}_state s; double t, q1, q2, a, b; int i; FILE *f = fopen(argv[argc - 1], \"r\");\n"
+        "  char line[512];\n"
+        f"  {name}_init(&s, &{name}_scenario_params);\n"
+        "  while (f && fgets(line, sizeof line, f)) {\n"
+        f"    {name}_real q[2], tau[2];\n"
+        "    if (line[0] == '#' || sscanf(line, \"%lf %lf %lf %lf %lf\", &t, &q1, &q2, &a, &b) != 5) continue;\n"
+        f"    q[0] = ({name}_real)q1; q[1] = ({name}_real)q2;\n"
+        f"    if ({name}_step(&s, ({name}_real)t, q, NULL, tau) != 0) return 1;\n"
+        '    printf("%a %a", (double)tau[0], (double)tau[1]);\n'
+        f'    for (i = 0; i < {name.upper()}_N_MEMORY; ++i) printf(" %a", (double)s.m[i]);\n'
+        '    printf("\\n");\n  }\n  return f ? 0 : 2;\n}\n'
+    )
+
+
+# ---- the package compiles the way embedded projects build ------------------------------------------
+@needs_cc
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_every_c_file_compiles_alone_with_the_strict_flags_and_no_pragma(exported, preset):
+    """An IDE compiles each .c of the folder on its own: before, the kernel failed with unused-parameter errors."""
+    d = exported[preset]
+    sources = sorted(p.name for p in d.glob("*.c"))
+    name = next(d.glob("*_controller.h")).name.removesuffix("_controller.h")
+    assert sources == sorted(["check.c", f"{name}_controller.c", f"{name}_kernel.c"])
+    for src in sources:
+        proc = cc(d, *STRICT, "-c", src, "-o", os.devnull)
+        assert proc.returncode == 0 and proc.stderr == "", (src, proc.stderr)
+    for f in [*d.glob("*.[ch]"), d / "Makefile", d / "CMakeLists.txt", d / "README.md"]:
+        text = f.read_text()
+        assert "#pragma" not in text and "__GNUC__" not in text, f.name
+        assert f'#include "{name}_kernel.c"' not in text, f.name
+
+
+@needs_cc
+@pytest.mark.skipif(shutil.which("nm") is None or shutil.which("ar") is None, reason="no nm or ar here")
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_the_folder_compiled_as_a_whole_is_the_library(exported, preset, tmp_path):
+    """Every .c at once, as an IDE builds the folder: objects with no symbol twice, no main, all prefixed;
+    a program of the user's own main links against them (objects and archive) and steps the controller
+    to the record; with <NAME>_CHECK_MAIN the same *.c is the check program, and it passes."""
+    d = tmp_path / "pkg"
+    shutil.copytree(exported[preset], d)
+    name = next(d.glob("*_controller.h")).name.removesuffix("_controller.h")
+    sources = sorted(p.name for p in d.glob("*.c"))
+    proc = cc(d, *STRICT, "-c", *sources)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    objects = sorted(p.name for p in d.glob("*.o"))
+    nm = subprocess.run(["nm", "-g", "--defined-only", *objects], cwd=d, capture_output=True, text=True, check=True)
+    symbols = [line.split()[-1] for line in nm.stdout.splitlines() if line.strip() and not line.endswith(":")]
+    assert len(symbols) == len(set(symbols)) > 20  # the kernel's API and helpers, the controller's three
+    assert {f"{name}_init", f"{name}_step", f"{name}_scenario_params", f"{name}_kernel"} <= set(symbols)
+    assert all(s.startswith(f"{name}_") for s in symbols), [s for s in symbols if not s.startswith(f"{name}_")]
+    (d / "app.c").write_text(replay_main(name))
+    record = np.loadtxt(d / f"{name}_record.txt")
+    assert subprocess.run(["ar", "rcs", f"lib{name}.a", *objects], cwd=d, env=_env()).returncode == 0
+    for inputs in (objects, [f"lib{name}.a"]):
+        proc = cc(d, *STRICT, "app.c", *inputs, "-lm", "-o", "app")
+        assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+        out = subprocess.run(["./app", f"{name}_record.txt"], cwd=d, capture_output=True, text=True, env=_env())
+        rows = [[float.fromhex(v) for v in line.split()] for line in out.stdout.splitlines()]
+        tau = np.array(rows)[:, :2]
+        assert tau.shape == (record.shape[0], 2)
+        assert np.max(np.abs(tau - record[:, 3:5])) <= DOUBLE_TOLERANCE * np.max(np.abs(record[:, 3:5]))
+    proc = cc(d, *STRICT, f"-D{name.upper()}_CHECK_MAIN", *sources, "-lm", "-o", "check_all")
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    run = subprocess.run(["./check_all", "--no-timing", f"{name}_record.txt"], cwd=d, capture_output=True, text=True,
+                         env=_env())
+    assert run.returncode == 0 and "PASS" in run.stdout
+    assert max(report(run.stdout)) <= DOUBLE_TOLERANCE
+
+
+@needs_cc
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_the_kernel_translation_unit_is_the_generated_one_bit_for_bit(exported, preset, tmp_path):
+    """The package's kernel is the shipped one (prefix renamed) under a prelude with only (void) casts added;
+    the generated text without them warns under -Wextra, and both give the same bits on the whole replay."""
+    from importlib import resources
+
+    src = exported[preset]
+    name = next(src.glob("*_controller.h")).name.removesuffix("_controller.h")
+    entry = scarapid.manifest()["export"]["kernels"][FAMILY[preset]]
+    shipped = resources.files("scarapid.export").joinpath("kernels", Path(entry["file"]).name).read_text()
+    kernel = (src / f"{name}_kernel.c").read_text()
+    casts = re.findall(r"(?: \(void\)\w+;)+", kernel)
+    assert casts == [" (void)iw; (void)w; (void)mem;", " (void)mem;"]  # casadi_f0, <name>_kernel_release
+    plain = re.sub(r"(?: \(void\)\w+;)+", "", kernel)
+    start = plain.index("/* This file was automatically generated by CasADi")
+    assert plain[start:] == shipped.replace(entry["function"], f"{name}_kernel")
+    prelude = re.sub(r"/\*.*?\*/", "", plain[:start], flags=re.S).split("\n")
+    assert [line for line in prelude if line] == [f'#include "{name}_kernel.h"', f"#define casadi_real {name}_real"]
+    outputs = {}
+    for variant, text in (("package", kernel), ("generated", plain)):
+        d = tmp_path / variant
+        shutil.copytree(src, d)
+        (d / f"{name}_kernel.c").write_text(text)
+        (d / "app.c").write_text(replay_main(name))
+        proc = cc(d, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-O2", "app.c", f"{name}_controller.c",
+                  f"{name}_kernel.c", "-lm", "-o", "app")
+        assert proc.returncode == 0, proc.stderr
+        assert ("unused parameter" in proc.stderr) == (variant == "generated"), proc.stderr
+        out = subprocess.run(["./app", f"{name}_record.txt"], cwd=d, capture_output=True, text=True, env=_env())
+        assert out.returncode == 0
+        outputs[variant] = out.stdout
+    assert outputs["package"] == outputs["generated"]
+    assert len(outputs["package"].splitlines()) == np.loadtxt(src / f"{name}_record.txt").shape[0]
+
+
+@needs_cc
+@pytest.mark.skipif(shutil.which("nm") is None, reason="no nm here")
+def test_the_kernel_header_declares_every_function_the_kernel_defines(exported, tmp_path):
+    d = exported["zhang"]
+    header = (d / "zhang_kernel.h").read_text()
+    declared = re.findall(r"\b(zhang_kernel\w*)\(", header)
+    obj = tmp_path / "k.o"
+    assert cc(d, *STRICT, "-Wmissing-prototypes", "-Wstrict-prototypes", "-c", "zhang_kernel.c", "-o", str(obj)).stderr == ""
+    nm = subprocess.run(["nm", "-g", "--defined-only", str(obj)], capture_output=True, text=True, check=True)
+    defined = sorted(line.split()[-1] for line in nm.stdout.splitlines() if line.strip())
+    assert sorted(declared) == defined and declared[0] == "zhang_kernel"
+    assert "int zhang_kernel(const zhang_real** arg, zhang_real** res, int* iw, zhang_real* w, int mem);" in header
 
 
 def _sanitizers_work() -> bool:
@@ -315,7 +449,10 @@ def test_float_package_within_its_documented_tolerance(capsys, tmp_path, preset)
     assert code == 0, err
     header = next(d.glob("*_controller.h")).read_text()
     assert "_real;" in header and "typedef float" in header
-    assert "#include <tgmath.h>" in next(d.glob("*_controller.c")).read_text()
+    assert "#include <tgmath.h>" in next(d.glob("*_kernel.c")).read_text()
+    for src in sorted(p.name for p in d.glob("*.c")):
+        proc = cc(d, *STRICT, "-c", src, "-o", os.devnull)
+        assert proc.returncode == 0 and proc.stderr == "", (src, proc.stderr)
     proc = make(d, "check")
     rel = report(proc.stdout)
     assert max(rel) <= FLOAT_TOLERANCE and "tolerance 1e-04" in proc.stdout
@@ -337,9 +474,10 @@ def test_two_packages_of_one_family_link_into_one_program(tmp_path):
         '  printf("%.17g %.17g\\n", ta[0], tb[0]);\n  return 0;\n}\n'
     )
     exe = tmp_path / "both"
+    # every .c of both folders, as a project that holds both builds them
     cmd = [*CC, "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I", str(tmp_path / "left"), "-I",
-           str(tmp_path / "right"), str(main_c), str(tmp_path / "left/left_controller.c"),
-           str(tmp_path / "right/right_controller.c"), "-lm", "-o", str(exe)]
+           str(tmp_path / "right"), str(main_c), *map(str, sorted(tmp_path.glob("*/*.c"))), "-lm", "-o", str(exe)]
+    assert len(list(tmp_path.glob("*/*.c"))) == 6
     proc = subprocess.run(cmd, capture_output=True, text=True, env=_env())
     assert proc.returncode == 0, proc.stderr
     ta, tb = map(float, subprocess.run([str(exe)], capture_output=True, text=True, env=_env()).stdout.split())
@@ -380,8 +518,10 @@ def test_the_kernel_is_the_shipped_one_with_its_prefix_renamed(exported):
 
     entry = scarapid.manifest()["export"]["kernels"]["zhang_lspb_drive_pid"]
     shipped = resources.files("scarapid.export").joinpath("kernels", Path(entry["file"]).name).read_text()
-    assert (exported["zhang"] / "zhang_kernel.c").read_text() == shipped.replace(entry["function"], "zhang_kernel")
-    assert entry["function"] not in (exported["zhang"] / "zhang_kernel.c").read_text()
+    kernel = (exported["zhang"] / "zhang_kernel.c").read_text()
+    plain = re.sub(r"(?: \(void\)\w+;)+", "", kernel)  # the casts of unused parameters (see the bit-for-bit test)
+    assert plain.endswith(shipped.replace(entry["function"], "zhang_kernel"))
+    assert entry["function"] not in kernel
     header = (exported["zhang"] / "zhang_controller.h").read_text()
     block = header[header.index("typedef struct {") : header.index("} zhang_params;")]
     fields = re.findall(r"^  zhang_real (\w+)(?:\[2\])?;", block, re.M)

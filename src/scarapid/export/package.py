@@ -217,6 +217,123 @@ def _kernel(family: str) -> tuple[JSONDict, str]:
     return entry, text.decode()
 
 
+#: a function definition at the start of a line of CasADi's C: its head (return type, name,
+#: parameters) up to the body's opening brace
+_DEFINITION = re.compile(r"^(?P<head>(?P<static>static\s+)?[A-Za-z_][\w \t*]*?\b(?P<name>\w+)\((?P<params>[^()]*)\))\s*\{",
+                         re.M)
+
+
+#: the lines of leading declarations of a body (``casadi_real a00, a01;``), each from its newline
+_DECLARATIONS = re.compile(r"(?:\n[ \t]+(?:const\s+)?(?:casadi_real|casadi_int|int|char|float|double)\b[^;{}()=\n]*;"
+                           r"[ \t]*(?=\n))*")
+
+
+def _body_end(text: str, start: int) -> tuple[int, str]:
+    """The index after the brace that closes the one at ``start``, and the body's code without
+    its comments and string literals (for finding the identifiers it uses)."""
+    depth, i, code = 0, start, []
+    while i < len(text):
+        c = text[i]
+        if text.startswith("/*", i):
+            i = text.index("*/", i) + 2
+            continue
+        if c in "\"'":
+            j = i + 1
+            while text[j] != c:
+                j += 2 if text[j] == "\\" else 1
+            i = j + 1
+            continue
+        code.append(c)
+        depth += (c == "{") - (c == "}")
+        i += 1
+        if depth == 0:
+            return i, "".join(code)
+    raise RuntimeError("the kernel's C has an unbalanced brace")
+
+
+def _param_names(params: str) -> list[str]:
+    """The names of a C definition's parameters (``void``: none)."""
+    if params.strip() in ("", "void"):
+        return []
+    return [re.findall(r"\w+", p)[-1] for p in params.split(",")]
+
+
+def kernel_unit(kernel: str, cname: str, precision: str) -> tuple[str, str]:
+    """The package's ``<name>_kernel.c`` and ``<name>_kernel.h`` from a kernel whose prefix is ``<name>_kernel``.
+
+    The kernel becomes a translation unit of its own that compiles warning-free under the strict
+    flags with any C99 compiler: a prelude gives ``casadi_real`` the package's ``<name>_real``
+    (with ``<tgmath.h>`` in float) and includes the header, and every function that does not use
+    a parameter (CasADi's calling convention passes ``iw``, ``w`` and ``mem`` whether used or
+    not) gets ``(void)<parameter>;`` at the end of the line of its leading declarations, else of
+    its opening brace (so line numbers and C90's declarations-first rule are kept). Nothing else
+    of the generated text changes. The header declares every function of external linkage the kernel
+    defines, in the package's types, derived from the definitions.
+
+    Parameters
+    ----------
+    kernel : str
+        The shipped kernel's C with its symbol prefix renamed ``<name>_kernel``.
+    cname : str
+        The package's C name.
+    precision : {"double", "float"}
+        The package's floating-point type.
+
+    Returns
+    -------
+    source, header : str
+        The texts of ``<name>_kernel.c`` and ``<name>_kernel.h``.
+    """
+    prefix = re.search(r"#else\s*\n\s*#define CASADI_PREFIX\(ID\) (\w+) ## ID", kernel)
+    int_type = re.search(r"#ifndef casadi_int\s*\n#define casadi_int ([\w ]+?)\s*\n", kernel)
+    if prefix is None or prefix.group(1) != f"{cname}_kernel_" or int_type is None:
+        raise RuntimeError("the kernel's C no longer has CasADi's layout (CASADI_PREFIX, casadi_int)")
+    aliases = {m.group(1): prefix.group(1) + m.group(2)
+               for m in re.finditer(r"^#define (casadi_\w+) CASADI_PREFIX\((\w+)\)$", kernel, re.M)}
+    types = {"casadi_real": f"{cname}_real", "casadi_int": int_type.group(1)}
+    out, declarations, pos, skip = [], [], 0, 0
+    for m in _DEFINITION.finditer(kernel):
+        if m.start() < skip:
+            continue  # inside a body already read
+        brace = m.end() - 1
+        skip, body = _body_end(kernel, brace)
+        unused = [n for n in _param_names(m.group("params")) if not re.search(rf"\b{n}\b", body[1:])]
+        decl = _DECLARATIONS.match(kernel, brace + 1)
+        at = decl.end() if decl else brace + 1  # after the leading declarations: C90 has no statement before one
+        out += [kernel[pos:at], "".join(f" (void){n};" for n in unused)]
+        pos = at
+        if not m.group("static"):
+            name = m.group("name")
+            head = m.group("head").replace(name, aliases.get(name, name), 1)
+            declarations.append(re.sub(r"\b(casadi_real|casadi_int)\b", lambda t: types[t.group(1)], head) + ";")
+    source = "".join(out) + kernel[pos:]
+    upper = cname.upper()
+    tgmath = "#include <tgmath.h> /* every math function in its float version */\n" if precision == "float" else ""
+    prelude = (
+        f"/* {cname}_kernel.c: the generated kernel as a translation unit of its own (scarapid export). Below\n"
+        f" * this prelude the text is CasADi's, its symbol prefix renamed {cname}_kernel; the only change is a\n"
+        " * (void) cast of each parameter a function does not use, at the end of the line of its leading\n"
+        " * declarations (else of its opening brace), so that it compiles warning-free with\n"
+        " * -Wall -Wextra -Werror -pedantic on any C99 compiler. */\n"
+        f'#include "{cname}_kernel.h"\n'
+        f"#define casadi_real {cname}_real\n"
+        f"{tgmath}\n"
+    )
+    header = (
+        f"/* {cname}_kernel.h: the functions of external linkage {cname}_kernel.c defines, declared from\n"
+        " * their definitions by scarapid export. The controller calls only the first; the others are\n"
+        f" * CasADi's helpers and metadata, every one prefixed {cname}_kernel. */\n"
+        f"#ifndef {upper}_KERNEL_H\n#define {upper}_KERNEL_H\n\n"
+        f'#include "{cname}_controller.h" /* {cname}_real */\n\n'
+        "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
+        f"/* arg = {{&t, q_meas, m, p}}, res = {{tau, m_next}} (N*m, the next memory); iw, w, mem unused. */\n"
+        + "\n".join(sorted(declarations, key=lambda d: not re.search(rf"\b{cname}_kernel\(", d)))
+        + "\n\n#ifdef __cplusplus\n}\n#endif\n\n"
+        f"#endif /* {upper}_KERNEL_H */\n"
+    )
+    return prelude + source, header
+
+
 def _literal(v: float, precision: str) -> str:
     """A C constant equal to ``v`` in the package's precision."""
     if precision == "float":
@@ -401,15 +518,17 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
         "N_PARAMS": str(len(params)),
         "N_MEMORY": str(len(entry["memory"])),
         "TAU_NOTE": "; the motor torque V = u / r" if kind == "drive_pid" else "; the joint torque",
-        "MATH_INCLUDE": "#include <tgmath.h> /* every math function in its float version */"
-        if precision == "float" else "",
         "SZ_ARG": str(entry["work"]["sz_arg"]),
         "SZ_RES": str(entry["work"]["sz_res"]),
         "TOL": f"{tol:.0e}",
         "TOL_TEXT": f"{tol:.0e}",
     }
+    kernel_c, kernel_h = kernel_unit(kernel_text.replace(entry["function"], f"{cname}_kernel"), cname, precision)
+    iw_type = re.search(rf"\bint {cname}_kernel\(.*?, (\w+)\* iw,", kernel_h)
+    if iw_type is None:
+        raise RuntimeError("the kernel's entry point no longer has CasADi's calling convention")
     iw, w = entry["work"]["sz_iw"], entry["work"]["sz_w"]
-    decl = (f"  casadi_int iw[{iw}];\n" if iw else "") + (f"  {cname}_real w[{w}];\n" if w else "")
+    decl = (f"  {iw_type.group(1)} iw[{iw}];\n" if iw else "") + (f"  {cname}_real w[{w}];\n" if w else "")
     sub["WORK_DECL"] = decl
     sub["WORK_ARGS"] = f"{'iw' if iw else '0'}, {'w' if w else '0'}"
     sub["PARAM_FIELDS"] = "\n".join(
@@ -420,11 +539,11 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
     for key, v in (("Q0", q0), ("QD0", qd0), ("XI0", xi0)):
         sub[key] = ", ".join(_literal(x, precision) for x in v)
 
-    kernel = kernel_text.replace(entry["function"], f"{cname}_kernel")
     files = {
         f"{cname}_controller.h": _fill(_template("controller.h.in"), sub),
         f"{cname}_controller.c": _fill(_template("controller.c.in"), sub),
-        f"{cname}_kernel.c": kernel,
+        f"{cname}_kernel.h": kernel_h,
+        f"{cname}_kernel.c": kernel_c,
         "check.c": _fill(_template("check.c.in"), sub),
         "Makefile": _fill(_template("Makefile.in"), sub),
         "CMakeLists.txt": _fill(_template("CMakeLists.txt.in"), sub),
@@ -512,7 +631,11 @@ STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
 
 
 def _measure(files: dict[str, str], name: str, precision: str) -> JSONDict | None:
-    """Build the package with the strict flags, run its check and time it; None without a compiler."""
+    """Build the package with the strict flags, run its check and time it; None without a compiler.
+
+    Every ``.c`` is compiled on its own, as a build of the package's directory compiles it (the
+    check with its ``<NAME>_CHECK_MAIN``), and the objects are linked into the check program.
+    """
     cc = _compiler()
     if cc is None:
         return None
@@ -521,8 +644,13 @@ def _measure(files: dict[str, str], name: str, precision: str) -> JSONDict | Non
         for n, text in files.items():
             (d / n).write_bytes(text.encode())
         exe = f"./{name}_check"
-        _run([*cc, *STRICT_FLAGS, f"{name}_controller.c", "check.c", "-lm", "-o", exe], d,
-             f"building {name} with {' '.join(cc)}", 300)
+        objects = []
+        for src in sorted(n for n in files if n.endswith(".c")):
+            obj = src.removesuffix(".c") + ".o"
+            main = [f"-D{name.upper()}_CHECK_MAIN"] if src == "check.c" else []
+            _run([*cc, *STRICT_FLAGS, *main, "-c", src, "-o", obj], d, f"building {name} with {' '.join(cc)}", 300)
+            objects.append(obj)
+        _run([*cc, *objects, "-lm", "-o", exe], d, f"linking {name} with {' '.join(cc)}", 300)
         try:
             out = _run([exe, f"{name}_record.txt"], d, f"{name}_check", 600)
         except ExportError as exc:
