@@ -507,10 +507,58 @@ def test_export_measures_the_step_and_writes_it_into_the_readme(capsys, tmp_path
 
 def test_the_exported_scenario_file_rebuilds_the_same_package(tmp_path, exported):
     d = exported["zhang"]
-    again = export_controller(scarapid.load_scenario(str(d / "scenario.toml")), name="zhang", measure=False)
-    for name in ("zhang_controller.h", "zhang_controller.c", "zhang_kernel.c", "zhang_record.txt", "Makefile"):
+    again = export_controller(scarapid.load_scenario(str(d / "scenario.toml")), measure=False)  # no name given
+    assert again.name == "zhang"
+    for name in ("zhang_controller.h", "zhang_controller.c", "zhang_kernel.h", "zhang_kernel.c", "zhang_record.txt",
+                 "Makefile", "scenario.toml"):
         text = (d / name).read_text()
         assert again.files[name] == text.replace("scenario 'zhang'", "scenario 'scenario'"), name
+
+
+def test_reexporting_a_packages_scenario_keeps_its_c_name(capsys, tmp_path):
+    """Before, `scarapid export PKG/scenario.toml` named the new package after the file: scenario_*.c."""
+    first, again, other = tmp_path / "first", tmp_path / "again", tmp_path / "other"
+    code, _, err = cli(capsys, "export", *PRESETS["zhang"], "--name", "arm7", "--out", str(first), "--no-measure")
+    assert code == 0, err
+    toml = (first / "scenario.toml").read_text()
+    assert toml.endswith('\n[export]\nname = "arm7"\n')
+    assert scarapid.load_scenario(str(first / "scenario.toml")).export_name == "arm7"
+    code, out, err = cli(capsys, "export", str(first / "scenario.toml"), "--out", str(again), "--no-measure", "--json")
+    assert code == 0, err
+    import json
+
+    data = json.loads(out)
+    assert data["name"] == "arm7" and "arm7_controller.c" in data["files"]
+    assert sorted(p.name for p in again.iterdir()) == sorted(p.name for p in first.iterdir())
+    for f in first.iterdir():
+        assert (again / f.name).read_text() == f.read_text().replace("'zhang'", "'scenario'").replace(
+            "**zhang**", "**scenario**"), f.name
+    # --name still decides, and the new package records its own name
+    code, _, err = cli(capsys, "export", str(first / "scenario.toml"), "--name", "arm8", "--out", str(other),
+                       "--no-measure")
+    assert code == 0, err
+    assert (other / "arm8_kernel.c").exists() and 'name = "arm8"' in (other / "scenario.toml").read_text()
+    # the package's scenario.toml still runs
+    code, _, err = cli(capsys, "run", str(first / "scenario.toml"))
+    assert code == 0, err
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [('name = 7', '[export] holds one key, name = "...", the C name of the exported package; got {\'name\': 7}'),
+     ('nam = "arm"', "[export] holds one key"),
+     ('name = "2fast"', "[export] name '2fast' must be a C identifier")],
+)
+def test_a_bad_export_table_is_refused_naming_it(capsys, tmp_path, table, message):
+    src = tmp_path / "s.toml"
+    sc = scarapid.load_scenario("zhang", {"controller.sample_time_s": 1e-3})
+    from scarapid.export.package import _toml
+
+    src.write_text(_toml(sc.to_mapping()) + f"\n[export]\n{table}\n")
+    d = tmp_path / "out"
+    code, out, err = cli(capsys, "export", str(src), "--out", str(d), "--no-measure")
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+    assert not d.exists()
 
 
 def test_the_kernel_is_the_shipped_one_with_its_prefix_renamed(exported):

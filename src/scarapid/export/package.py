@@ -190,12 +190,16 @@ def check_export_dir(out: str | os.PathLike[str], force: bool, flag: str = "--ou
 
 
 def _c_name(name: str | None, scenario: Scenario) -> str:
-    if name is None:
+    """The package's C name: ``name``, else the scenario's ``[export] name``, else its name made an identifier."""
+    what = "name"
+    if name is None and scenario.export_name:
+        name, what = scenario.export_name, "[export] name"
+    elif name is None:
         name = re.sub(r"\W", "_", scenario.name or "controller").strip("_") or "controller"
         name = name if name[0].isalpha() else f"c_{name}"
     if not isinstance(name, str) or not _NAME.fullmatch(name) or len(name) > 40 or name in _C_KEYWORDS:
         raise ParameterError(
-            f"name {name!r} must be a C identifier of at most 40 characters that starts with a letter (not a "
+            f"{what} {name!r} must be a C identifier of at most 40 characters that starts with a letter (not a "
             "C keyword), e.g. 'arm1'"
         )
     return name
@@ -434,7 +438,8 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
     scenario : Scenario
         A scenario with a digital controller (``[controller] sample_time_s``).
     name : str, optional
-        The C prefix of the package's symbols (default: the scenario's name, e.g. ``ngamsom_case2``).
+        The C prefix of the package's symbols (default: the scenario's ``[export] name``, which the
+        package's ``scenario.toml`` records, else the scenario's name, e.g. ``ngamsom_case2``).
     precision : {"double", "float"}
         The floating-point type of the package.
     measure : bool
@@ -548,7 +553,7 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
         "Makefile": _fill(_template("Makefile.in"), sub),
         "CMakeLists.txt": _fill(_template("CMakeLists.txt.in"), sub),
         f"{cname}_record.txt": _record_text(record, scenario, precision),
-        "scenario.toml": _toml(scenario.to_mapping()),
+        "scenario.toml": _toml({**scenario.to_mapping(), "export": {"name": cname}}),  # re-exported as cname
     }
     measured = _measure(files, cname, precision) if measure else None
 

@@ -81,6 +81,8 @@ class Scenario:
     requirement: Requirement
     name: str = ""
     description: str = ""
+    #: ``[export] name``: the C name of the package the scenario was exported as ("": none)
+    export_name: str = ""
 
     # ---- construction --------------------------------------------------------------
     @classmethod
@@ -92,7 +94,8 @@ class Scenario:
         document : mapping
             Sections ``arm``, ``reference``, ``controller``, ``payload``,
             ``disturbance``, ``initial``, ``simulation``, ``requirement`` (and an
-            optional top-level ``description`` string).
+            optional top-level ``description`` string and ``[export] name``, the C
+            name of an exported package, which the simulation does not use).
         name : str
             A short name (the preset's or the file's).
         description : str, optional
@@ -107,18 +110,23 @@ class Scenario:
         """
         if not isinstance(document, Mapping):
             raise ParameterError(f"a scenario must be a mapping of sections, got {type(document).__name__}")
-        unknown = [k for k in document if k not in SECTIONS and k != "description"]
+        unknown = [k for k in document if k not in SECTIONS and k not in ("description", "export")]
         if unknown:
             raise ParameterError(
-                f"unknown scenario section [{unknown[0]}]; valid: {', '.join(SECTIONS)} (and description)"
+                f"unknown scenario section [{unknown[0]}]; valid: {', '.join(SECTIONS)} (and description, export)"
             )
         desc = document.get("description", "") if description is None else description
         if not isinstance(desc, str):
             raise ParameterError(f"description must be a string, got {desc!r}")
+        export = document.get("export", {})
+        if not isinstance(export, Mapping) or set(export) - {"name"} or not isinstance(export.get("name", ""), str):
+            raise ParameterError(
+                f'[export] holds one key, name = "...", the C name of the exported package; got {export!r}'
+            )
         parts: dict[str, Any] = {  # the components, of several types
             _FIELD.get(section, section): section_from_table(section, document.get(section, {})) for section in SECTIONS
         }
-        sc = cls(**parts, name=name, description=desc)
+        sc = cls(**parts, name=name, description=desc, export_name=export.get("name", ""))
         sc.plan  # noqa: B018 - resolve everything now, so a bad scenario fails before it runs
         return sc
 
@@ -131,6 +139,8 @@ class Scenario:
             out[section] = {"kind": comp.kind, **config.to_table(comp)}
         for section in ("actuator", "friction", "sensor", "initial", "simulation", "requirement"):
             out[section] = config.to_table(getattr(self, section))
+        if self.export_name:
+            out["export"] = {"name": self.export_name}
         return out
 
     def with_(self, overrides: Mapping[str, object] | None = None, /, **sections: Mapping[str, object]) -> Scenario:
