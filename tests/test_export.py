@@ -244,7 +244,8 @@ def test_the_kernel_header_declares_every_function_the_kernel_defines(exported, 
     header = (d / "zhang_kernel.h").read_text()
     declared = re.findall(r"\b(zhang_kernel\w*)\(", header)
     obj = tmp_path / "k.o"
-    assert cc(d, *STRICT, "-Wmissing-prototypes", "-Wstrict-prototypes", "-c", "zhang_kernel.c", "-o", str(obj)).stderr == ""
+    proc = cc(d, *STRICT, "-Wmissing-prototypes", "-Wstrict-prototypes", "-c", "zhang_kernel.c", "-o", str(obj))
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
     nm = subprocess.run(["nm", "-g", "--defined-only", str(obj)], capture_output=True, text=True, check=True)
     defined = sorted(line.split()[-1] for line in nm.stdout.splitlines() if line.strip())
     assert sorted(declared) == defined and declared[0] == "zhang_kernel"

@@ -51,8 +51,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     hlp = "write a scenario's digital controller as a standalone C99 package (library, test, README)"
     p = subparsers.add_parser("export", parents=[common], help=hlp, description=hlp)
     add_scenario_args(p, describe())
-    p.add_argument("--name", help="C prefix of the package's symbols (default: the scenario file's [export] name, which "
-                   "a package's scenario.toml records, else the scenario's name)")
+    p.add_argument("--name", help="C prefix of the package's symbols (default: the scenario file's [export] "
+                   "name, which a package's scenario.toml records, else the scenario's name)")
     p.add_argument("--float", action="store_true", help="single precision (default: double)")
     p.add_argument("--force", action="store_true", help="write into an existing non-empty --out directory")
     p.add_argument(

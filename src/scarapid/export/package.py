@@ -223,8 +223,9 @@ def _kernel(family: str) -> tuple[JSONDict, str]:
 
 #: a function definition at the start of a line of CasADi's C: its head (return type, name,
 #: parameters) up to the body's opening brace
-_DEFINITION = re.compile(r"^(?P<head>(?P<static>static\s+)?[A-Za-z_][\w \t*]*?\b(?P<name>\w+)\((?P<params>[^()]*)\))\s*\{",
-                         re.M)
+_DEFINITION = re.compile(
+    r"^(?P<head>(?P<static>static\s+)?[A-Za-z_][\w \t*]*?\b(?P<name>\w+)\((?P<params>[^()]*)\))\s*\{", re.M
+)
 
 
 #: the lines of leading declarations of a body (``casadi_real a00, a01;``), each from its newline
