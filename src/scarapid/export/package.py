@@ -2,8 +2,11 @@
 
 The package is built from files shipped with scarapid, without CasADi: the family's kernel
 (``generated/export/<family>_kernel.c``, installed as ``scarapid/export/kernels/``, its sha256
-checked against the manifest) with its symbol prefix renamed to the controller's name, and the
-templates beside this module filled with the scenario's parameters. The package holds a
+checked against the manifest) with its symbol prefix renamed to the controller's name, made a
+translation unit of its own by :func:`kernel_unit`, and the templates beside this module filled
+with the scenario's parameters. Every ``.c`` of the package compiles alone with the strict flags,
+and the folder compiled as a whole is the library (``check.c`` is the test program only with
+``<NAME>_CHECK_MAIN`` defined), as IDE projects build it. The package holds a
 recording of scarapid's own simulation for its test program: the measured angles at every
 sample and the torque scarapid's controller held from it.
 
@@ -267,7 +270,7 @@ def kernel_unit(kernel: str, cname: str, precision: str) -> tuple[str, str]:
     """The package's ``<name>_kernel.c`` and ``<name>_kernel.h`` from a kernel whose prefix is ``<name>_kernel``.
 
     The kernel becomes a translation unit of its own that compiles warning-free under the strict
-    flags with any C99 compiler: a prelude gives ``casadi_real`` the package's ``<name>_real``
+    flags without a compiler-specific pragma: a prelude gives ``casadi_real`` the package's ``<name>_real``
     (with ``<tgmath.h>`` in float) and includes the header, and every function that does not use
     a parameter (CasADi's calling convention passes ``iw``, ``w`` and ``mem`` whether used or
     not) gets ``(void)<parameter>;`` at the end of the line of its leading declarations, else of
@@ -319,7 +322,7 @@ def kernel_unit(kernel: str, cname: str, precision: str) -> tuple[str, str]:
         f" * this prelude the text is CasADi's, its symbol prefix renamed {cname}_kernel; the only change is a\n"
         " * (void) cast of each parameter a function does not use, at the end of the line of its leading\n"
         " * declarations (else of its opening brace), so that it compiles warning-free with\n"
-        " * -Wall -Wextra -Werror -pedantic on any C99 compiler. */\n"
+        " * -std=c99 -Wall -Wextra -Werror -pedantic and needs no compiler-specific pragma. */\n"
         f'#include "{cname}_kernel.h"\n'
         f"#define casadi_real {cname}_real\n"
         f"{tgmath}\n"
