@@ -3,7 +3,7 @@
 A sweep spec (:func:`read_spec`) names a base scenario and the axes over its
 keys; :func:`run` computes the runs in chunks of compiled batches on a Dask
 distributed cluster and writes each finished chunk as one Parquet file
-beside ``sweep.json``; re-running resumes. :func:`load` reads the results
+beside ``_sweep.json``; re-running resumes. :func:`load` reads the results
 back as one table; :func:`summarize` reports the feasible fraction, the best
 runs and draws the heat map and the feasibility region.
 """

@@ -42,7 +42,9 @@ def _run(args: argparse.Namespace) -> CommandResult:
     text = (f"sweep {args.spec}: {res['n_runs']} runs in {res['n_chunks']} chunks of <= {spec.chunk_size} runs; "
             f"{res['computed']} computed, {res['skipped']} already in {res['out']}"
             + (f", {len(res['recomputed'])} damaged and recomputed" if res["recomputed"] else "")
-            + f"; {res['failed_runs']} failed runs; {res['elapsed_s']:.3g} s in all")
+            + f"; {res['failed_runs_total']} failed runs in {res['out']}"
+            + (f" ({res['failed_runs']} of them computed now)" if res["computed"] and res["skipped"] else "")
+            + f"; {res['elapsed_s']:.3g} s in all")
     if res["computed"]:
         text += f", {res['runs_per_s']:.4g} runs/s while computing"
     text += f"\nsummary: scarapid sweep summarize {res['out']}"
@@ -78,18 +80,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     p = ss.add_parser("run", parents=[common], help="run a sweep spec (the default: `scarapid sweep SPEC.toml`)")
     p.add_argument("spec", help="sweep spec (.toml)")
     p.add_argument("--out", required=True, help="results directory (an existing one of the same sweep is resumed)")
-    p.add_argument("--workers", type=int, help="worker processes of the local Dask cluster (default: one per core)")
+    p.add_argument("--workers", type=int, help="worker processes of the local Dask cluster (default and maximum: "
+                   "one per core and per 512 MiB of available memory)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786 "
                    "(default: a local cluster, see --workers)")
     p.add_argument("--timeout", type=float, default=CONNECT_TIMEOUT_S,
                    help=f"seconds to wait for --scheduler (default {CONNECT_TIMEOUT_S:g})")
     p.add_argument("--threads", type=int, help="threads of each chunk's compiled batch (default: cores / workers)")
-    p.add_argument("--force", action="store_true", help="discard the results of another sweep in --out")
+    p.add_argument("--force", action="store_true", help="discard the results (chunks, summary, manifest) of another "
+                   "sweep in --out")
     p.set_defaults(func=_run)
     p = ss.add_parser("summarize", parents=[common], help="feasible fraction, best runs, heat map, feasibility region")
     p.add_argument("results", help="a sweep's results directory")
     p.add_argument("--out", dest="summary_out", help="directory for the figures and summary.json "
-                   "(default: RESULTS/summary)")
+                   "(default: RESULTS/_summary)")
     p.add_argument("--by", help="metric ranking the runs, smallest first (default: J_mm2, e_tf_mm or t_enter_band_s)")
     p.add_argument("--top", type=int, default=5, help="how many best runs to list (default 5)")
     p.add_argument("--heatmap", nargs=2, metavar=("X", "Y"), help="two coordinates of the heat map "

@@ -1,6 +1,6 @@
 """The column layout of a sweep's table: coordinates, metrics, the failure reason and signals.
 
-:func:`layout` fixes the columns from the spec and a probe run of the base scenario; ``sweep.json``
+:func:`layout` fixes the columns from the spec and a probe run of the base scenario; ``_sweep.json``
 holds them (:mod:`scarapid.sweeps.store`), :func:`schema_of` gives their pyarrow schema and
 :func:`value_at` reads a column's value out of a run's coordinates or metrics.
 """
@@ -29,7 +29,7 @@ class Column(TypedDict):
 
 
 class Layout(TypedDict):
-    """The columns of a sweep's table (:func:`layout`), as ``sweep.json`` holds them."""
+    """The columns of a sweep's table (:func:`layout`), as ``_sweep.json`` holds them."""
 
     coordinates: list[Column]
     metrics: list[Column]

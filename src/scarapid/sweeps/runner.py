@@ -1,7 +1,7 @@
 """Running a sweep: chunks of compiled batches as Dask tasks, each finished chunk one Parquet file.
 
 The client (this process) validates the spec, runs the base scenario once to
-learn the metric and signal layout, writes ``sweep.json``, and submits the
+learn the metric and signal layout, writes ``_sweep.json``, and submits the
 chunks not yet on disk to a Dask distributed cluster: a ``LocalCluster`` of
 worker processes sized to the machine by default, or an existing scheduler.
 Each task (:func:`run_chunk`) builds its runs from the base scenario and
@@ -22,7 +22,8 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, suppress
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeAlias, TypedDict, cast
@@ -162,31 +163,95 @@ def _probe(spec: Spec) -> ScenarioResult:
     raise ParameterError(f"the base scenario and the first runs of the sweep all fail ({why}): no metrics to lay out")
 
 
-def _connect(workers: int | None, scheduler: str | None, timeout_s: float) -> tuple[Client, LocalCluster | None, int]:
-    """(client, cluster or None, compiled threads per task)."""
-    from dask.distributed import Client, LocalCluster  # the optional dask, imported when a sweep runs
+#: resident memory of one idle local worker process with scarapid loaded, MiB (measured: about
+#: 200), and the headroom :func:`max_workers` keeps for each, for the chunk it holds
+WORKER_MEMORY_MIB = 512
 
+
+def available_memory_mib() -> float:
+    """The memory available to new processes now, MiB (``MemAvailable``, via psutil)."""
+    import psutil  # a dependency of dask.distributed, imported when a sweep runs
+
+    return float(psutil.virtual_memory().available) / 2**20
+
+
+def max_workers() -> tuple[int, str]:
+    """The most local worker processes allowed, and the rule that sets it (for messages).
+
+    At most one per core (``os.cpu_count()``) and one per
+    :data:`WORKER_MEMORY_MIB` of the memory available now.
+    """
+    cores = os.cpu_count() or 1
+    mem = available_memory_mib()
+    by_mem = max(1, int(mem // WORKER_MEMORY_MIB))
+    if by_mem < cores:
+        return by_mem, (f"{mem:.0f} MiB of memory available allows {by_mem} (one per {WORKER_MEMORY_MIB} MiB; "
+                        f"this machine has {cores} cores)")
+    return cores, f"this machine has {cores} cores (os.cpu_count())"
+
+
+def _workers(workers: int | None, scheduler: str | None) -> int | None:
+    """The local cluster's number of workers (None with a scheduler), or ParameterError."""
     if scheduler is not None:
         if workers is not None:
             raise ParameterError("give --workers or --scheduler, not both (an existing cluster has its own workers)")
+        return None
+    limit, why = max_workers()
+    if workers is None:
+        return limit
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError(f"--workers must be a whole number >= 1, got {workers!r}")
+    if workers > limit:
+        raise ParameterError(f"--workers {workers} is more than {limit}: {why}")
+    return workers
+
+
+@contextmanager
+def _sigint_deferred() -> Iterator[None]:
+    """Block SIGINT for the duration (the process's threads and children started meanwhile inherit the mask).
+
+    A Ctrl-C meanwhile stays pending and is acted on when the mask is restored
+    (``pthread_sigmask`` raises KeyboardInterrupt then). The worker processes
+    keep SIGINT blocked: a Ctrl-C at the terminal stops the client, which shuts them down.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+
+
+#: the keyword arguments of the local cluster besides its size: the dashboard is off (it would
+#: listen on every interface), the scheduler and the workers listen on 127.0.0.1 only
+LOCAL_CLUSTER = {"threads_per_worker": 1, "processes": True, "host": "127.0.0.1", "dashboard_address": None,
+                 "silence_logs": logging.CRITICAL}
+
+
+def _connect(n: int | None, scheduler: str | None, timeout_s: float) -> tuple[Client, LocalCluster | None, int]:
+    """(client, cluster or None, compiled threads per task) for ``n`` local workers or the ``scheduler``."""
+    from dask.distributed import Client, LocalCluster  # the optional dask, imported when a sweep runs
+
+    if scheduler is not None:
         try:
             client = Client(scheduler, timeout=f"{timeout_s}s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise ParameterError(f"--scheduler {scheduler}: cannot connect within {timeout_s:g} s ({exc})") from None
         return client, None, 1
-    cores = os.cpu_count() or 1
-    n = cores if workers is None else workers
-    if n < 1:
-        raise ParameterError(f"--workers must be >= 1, got {n}")
-    handler = signal.getsignal(signal.SIGINT)
-    try:  # worker processes inherit an ignored SIGINT: Ctrl-C stops the client, which shuts them down
-        _set_signal(signal.SIGINT, signal.SIG_IGN)
-        cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL
-        )
-    finally:
-        _set_signal(signal.SIGINT, handler)
-    return Client(cluster), cluster, max(1, cores // n)
+    n = cast(int, n)  # no scheduler: _workers gave the count
+    started: list[Client | LocalCluster] = []
+    try:
+        with _sigint_deferred():  # a Ctrl-C during start-up is raised once the cluster is up, below
+            started.append(LocalCluster(n_workers=n, **LOCAL_CLUSTER))
+            started.append(Client(started[0]))
+    except BaseException:
+        for x in reversed(started):
+            x.close()
+        raise
+    client, cluster = cast("Client", started[1]), cast("LocalCluster", started[0])
+    return client, cluster, max(1, (os.cpu_count() or 1) // n)
 
 
 def _set_signal(sig: int, handler: _Handler) -> None:
@@ -207,7 +272,8 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
     out : str or path
         The results directory (created; an existing one of the same sweep is resumed).
     workers : int, optional
-        Worker processes of the local cluster (default: one per core).
+        Worker processes of the local cluster (default and maximum: one per
+        core, and one per :data:`WORKER_MEMORY_MIB` of available memory, see :func:`max_workers`).
     scheduler : str, optional
         Address of an existing Dask scheduler (``tcp://host:8786``) instead of a local cluster.
     timeout_s : float
@@ -216,7 +282,8 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
         Threads of each chunk's compiled batch (default: cores / workers on a
         local cluster, 1 on an existing one, whose workers run tasks in parallel).
     force : bool
-        Discard the results of another sweep in ``out`` instead of refusing.
+        Discard the results of another sweep in ``out`` (or an unreadable
+        manifest) instead of refusing; the old chunks and summary are removed.
     progress : bool, optional
         Show a progress bar on stderr (default: when stderr is a terminal).
     on_chunk : callable, optional
@@ -228,43 +295,69 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
     -------
     dict
         Runs, chunks computed and skipped, recomputed damaged chunks, failed
-        runs, elapsed seconds, runs per second and per-chunk timings.
+        runs (``failed_runs``: of the chunks computed by this call;
+        ``failed_runs_total``: of the whole dataset), elapsed seconds, runs
+        per second and per-chunk timings.
 
     Raises
     ------
     ParameterError
-        For an unusable ``out``, a different sweep in ``out`` (without
-        ``force``), an unreachable scheduler; nothing is written then.
+        For an unusable ``out``, another sweep running into ``out`` (its lock
+        is held), a different sweep in ``out`` (without ``force``), too many
+        ``workers``, an unreachable scheduler; nothing is written then.
     Interrupted
         On SIGINT or SIGTERM: the finished chunks stay on disk.
     """
     log = log or (lambda msg: print(f"scarapid: {msg}", file=sys.stderr))
     out = check_out_dir(out)
+    n_workers = _workers(workers, scheduler)
+    created = not out.exists()
+    try:
+        with store.lock(out):
+            return _run_locked(spec, out, n_workers, scheduler, timeout_s, n_threads, force, progress, on_chunk, log)
+    finally:
+        if created:  # a sweep refused before it wrote anything leaves no directory behind
+            with suppress(OSError):
+                out.rmdir()
+
+
+def _run_locked(spec: Spec, out: Path, n_workers: int | None, scheduler: str | None, timeout_s: float,
+                n_threads: int | None, force: bool, progress: bool | None, on_chunk: Callable[[int], object] | None,
+                log: Callable[[str], object]) -> JSONDict:
+    """:func:`run` with the directory's lock held."""
     t_start = time.perf_counter()
     columns = layout(spec, _probe(spec))
     new = store.manifest(spec, columns)
-    old = store.read_manifest(out) if out.exists() else None
+    try:
+        old = store.read_manifest(out)
+    except ParameterError:
+        if not force:
+            raise
+        old = {}  # an unreadable or malformed manifest, discarded with --force
     if old is not None and not force:
         store.check_compatible(old, new, out)
     replace = old is not None and (old.get("spec_digest"), old.get("scenario_digest")) != (
         new["spec_digest"], new["scenario_digest"])  # only with force: checked above
-    todo, damaged = (list(new["chunks"]), {}) if replace or not out.exists() else _todo(out, new)
+    todo, damaged = (list(new["chunks"]), {}) if replace else _todo(out, new)
     stats: _Stats = {"runs": 0, "failed_runs": 0, "compute_s": [], "write_s": [], "wall_s": 0.0}
     client: Client | None = None
     cluster: LocalCluster | None = None
     threads = n_threads or 1
     term = signal.getsignal(signal.SIGTERM)
+    ours = old is not None and not replace  # the manifest in ``out`` is this sweep's
     try:
-        if todo:
-            client, cluster, threads = _connect(workers, scheduler, timeout_s)
-            threads = n_threads if n_threads is not None else threads
         _set_signal(signal.SIGTERM, signal.default_int_handler)  # SIGTERM stops a sweep as Ctrl-C does
-        out.mkdir(parents=True, exist_ok=True)
+        if todo:
+            client, cluster, threads = _connect(n_workers, scheduler, timeout_s)
+            threads = n_threads if n_threads is not None else threads
         store.remove_partials(out)
         if replace:
             store.discard(out)
-        if old is None or replace:
+        else:
+            store.migrate(out)
+        if old is None or replace or store.manifest_path(out) != out / store.MANIFEST:
             store.write_manifest(out, new)
+        ours = True
         for i, problem in damaged.items():
             c = new["chunks"][i]
             log(f"{out / c['file']} is damaged ({problem}); computing it again")
@@ -272,7 +365,7 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
         if todo:
             stats = _submit(cast("Client", client), spec, out, new, todo, threads, progress, on_chunk)
     except KeyboardInterrupt:
-        done = store.status(out) if (out / store.MANIFEST).exists() else {
+        done = store.status(out) if ours else {
             "n_chunks": spec.n_chunks, "chunks_done": 0, "n_runs": spec.n_runs, "runs_done": 0}
         raise Interrupted(out, done) from None
     finally:
@@ -285,7 +378,7 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
     elapsed = time.perf_counter() - t_start
     return {"out": str(out), "n_runs": spec.n_runs, "n_chunks": spec.n_chunks, "computed": len(todo),
             "skipped": spec.n_chunks - len(todo), "recomputed": sorted(damaged), "complete": not st["missing_chunks"],
-            "failed_runs": stats["failed_runs"], "elapsed_s": elapsed,
+            "failed_runs": stats["failed_runs"], "failed_runs_total": st["failed_runs"], "elapsed_s": elapsed,
             "runs_per_s": stats["runs"] / stats["wall_s"] if stats["wall_s"] > 0 else math.nan,
             "chunk_compute_s": stats["compute_s"], "chunk_write_s": stats["write_s"],
             "threads_per_task": threads}
@@ -296,7 +389,8 @@ def _todo(out: Path, man: JSONDict) -> tuple[list[JSONDict], dict[int, str]]:
     todo: list[JSONDict] = []
     damaged: dict[int, str] = {}
     for c in man["chunks"]:
-        problem = store.verify_chunk(out, c, man["spec_digest"]) if (out / c["file"]).exists() else "missing"
+        there = (out / c["file"]).exists()
+        problem = store.verify_chunk(out, c, man["spec_digest"], man["columns"]) if there else "missing"
         if problem:
             todo.append(c)
             if problem != "missing":

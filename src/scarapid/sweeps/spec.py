@@ -62,6 +62,12 @@ _Point: TypeAlias = tuple[object, ...]
 
 SAMPLERS = ("random", "lhs", "sobol")
 
+#: the most points one axis may have (its points are held in memory), the most runs and the most
+#: chunks of a sweep (its manifest lists every chunk): larger specs are refused before anything is built
+MAX_AXIS_POINTS = 1_000_000
+MAX_RUNS = 100_000_000
+MAX_CHUNKS = 100_000
+
 
 def _count(v: float) -> str | None:
     return None if float(v) == int(v) and v >= 1 else "must be a whole number >= 1"
@@ -116,8 +122,41 @@ class Axis:
                     raise ParameterError(f"{w} {name} num (the third entry) {problem}, got {spec[2]:g}")
                 if name == "logspace" and not (spec[0] > 0 and spec[1] > 0):
                     raise ParameterError(f"{w} logspace start and stop must be > 0, got {spec[0]:g}, {spec[1]:g}")
-        self.points  # noqa: B018 - validate the values now
+        if self.values is not None:
+            self._columns()
+        if self.size > MAX_AXIS_POINTS:
+            raise ParameterError(f"{w} has {self.size:.4g} points, more than the {MAX_AXIS_POINTS:,} an axis may have")
         return self
+
+    @property
+    def size(self) -> int:
+        """Number of points, from the spec alone (nothing is built; after :meth:`check`)."""
+        if self.values is not None:
+            return len(self._columns()[0])
+        if self.sample is not None:
+            return int(cast(int, self.n))  # check: a sampled axis has n (else: refused by _sample)
+        return int(cast(tuple[float, float, float], self.linspace or self.logspace)[2])  # check: one source
+
+    def _columns(self) -> Sequence[Sequence[Any]]:
+        """The ``values`` as one column per key, or ParameterError."""
+        w, names = self.where, self.names
+        if not isinstance(self.values, list | tuple):
+            raise ParameterError(f"{w} values must be a list, got {self.values!r}")
+        cols: Sequence[Any]
+        if self.key is not None:
+            cols = [self.values]
+        else:
+            cols = self.values
+            if len(cols) != len(names) or not all(isinstance(c, list | tuple) for c in cols):
+                raise ParameterError(
+                    f"{w} values needs one list per key ({len(names)} lists) for keys {list(names)}"
+                )
+            lengths = {k: len(c) for k, c in zip(names, cols)}
+            if len(set(lengths.values())) > 1:
+                raise ParameterError(f"{w} values: every key needs the same number of values, got {lengths}")
+        if not cols[0]:
+            raise ParameterError(f"{w} values is empty: give at least one value")
+        return cols
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -127,30 +166,13 @@ class Axis:
     @cached_property
     def points(self) -> list[_Point]:
         """The axis's points: one tuple of values (one per key) each."""
-        w, names = self.where, self.names
         if self.values is not None:
-            if not isinstance(self.values, list | tuple):
-                raise ParameterError(f"{w} values must be a list, got {self.values!r}")
-            cols: Sequence[Any]
-            if self.key is not None:
-                cols = [list(self.values)]
-            else:
-                cols = self.values
-                if len(cols) != len(names) or not all(isinstance(c, list | tuple) for c in cols):
-                    raise ParameterError(
-                        f"{w} values needs one list per key ({len(names)} lists) for keys {list(names)}"
-                    )
-                lengths = {k: len(c) for k, c in zip(names, cols)}
-                if len(set(lengths.values())) > 1:
-                    raise ParameterError(f"{w} values: every key needs the same number of values, got {lengths}")
-            if not cols[0]:
-                raise ParameterError(f"{w} values is empty: give at least one value")
-            return list(zip(*cols))
+            return list(zip(*self._columns()))
         if self.sample is not None:
             return [tuple(row) for row in self._sample().tolist()]
         start, stop, num = cast(tuple[float, float, float], self.linspace or self.logspace)  # check: one source
         grid = (np.linspace if self.linspace else np.geomspace)(start, stop, int(num))
-        return [(v,) * len(names) for v in grid.tolist()]
+        return [(v,) * len(self.names) for v in grid.tolist()]
 
     def _sample(self) -> FloatArray:
         from scipy.stats import qmc  # scipy's samplers, imported when an axis samples
@@ -225,7 +247,7 @@ class Spec:
     @property
     def n_runs(self) -> int:
         """Number of runs (the product of the axes' lengths)."""
-        return math.prod(len(a.points) for a in self.axes)
+        return math.prod(a.size for a in self.axes)
 
     @property
     def n_chunks(self) -> int:
@@ -238,7 +260,7 @@ class Spec:
 
     def rows(self, start: int, stop: int) -> list[dict[str, object]]:
         """The overrides {key: value} of runs ``start`` to ``stop`` (exclusive), the first axis slowest."""
-        shape = [len(a.points) for a in self.axes]
+        shape = [a.size for a in self.axes]
         idx = np.unravel_index(np.arange(start, stop), shape)
         out = []
         for r in range(stop - start):
@@ -308,11 +330,6 @@ def read_spec(source: str | os.PathLike[str] | Mapping[str, object], *,
         raise ParameterError(f"sweep spec [set] must be a table of SECTION.KEY = value, got {fixed!r}")
     for k in fixed:
         config.parse_path(k)
-    scenario = top.scenario if top.scenario in preset_names() else str(where / top.scenario)
-    try:
-        base = load_scenario(scenario, overrides=dict(fixed))
-    except ParameterError as exc:
-        raise type(exc)(f"sweep spec scenario {top.scenario!r} with [set]: {exc}") from None
     tables = doc.get("axis", [])
     if not isinstance(tables, list) or not tables:
         raise ParameterError("sweep spec needs at least one [[axis]] table")
@@ -327,14 +344,93 @@ def read_spec(source: str | os.PathLike[str] | Mapping[str, object], *,
             if k in seen or k in fixed:
                 raise ParameterError(f"{a.where}: key {k!r} is also set by {seen.get(k, '[set]')}")
             seen[k] = a.where
+    _check_counts(axes, top.chunk_size)
+    scenario = top.scenario if top.scenario in preset_names() else str(where / top.scenario)
+    try:
+        base = load_scenario(scenario, overrides=dict(fixed))
+    except ParameterError as exc:
+        raise type(exc)(f"sweep spec scenario {top.scenario!r} with [set]: {exc}") from None
+    for a in axes:
+        a.points  # noqa: B018 - build and validate the values now
     outputs = config.build(Outputs, doc.get("outputs", {}), "sweep spec [outputs]")
     spec = Spec(base, top.scenario, top.description, top.chunk_size, dict(fixed), tuple(axes), outputs)
     _check_axes(spec)
     return spec
 
 
+def _check_counts(axes: list[Axis], chunk_size: int) -> None:
+    """ParameterError if the sweep has more runs or chunks than :data:`MAX_RUNS`, :data:`MAX_CHUNKS`."""
+    runs = math.prod(a.size for a in axes)
+    sizes = " x ".join(f"{a.size:.4g}" for a in axes)
+    if runs > MAX_RUNS:
+        raise ParameterError(f"sweep spec has {runs:.4g} runs ({sizes}), more than the {MAX_RUNS:,} a sweep may have; "
+                             "split it into several sweeps")
+    chunks = -(-runs // chunk_size)
+    if chunks > MAX_CHUNKS:
+        raise ParameterError(f"sweep spec has {chunks:.4g} chunks ({runs:.4g} runs in chunks of {chunk_size}), more "
+                             f"than the {MAX_CHUNKS:,} a sweep may have; raise chunk_size to at least "
+                             f"{-(-runs // MAX_CHUNKS)}")
+
+
+def _representatives(a: Axis) -> list[_Point]:
+    """The points of ``a`` that stand for all of them in the validation on the base scenario.
+
+    A sampled axis: its bounds. Up to 16 points: all of them. More, all
+    numeric (numbers, or lists of numbers of one shape): for each number of
+    the point, the points where it is smallest, largest, nearest zero, first
+    not finite, first not whole and first an int or a float (what range, sign
+    and type checks decide on). Otherwise each distinct point once.
+    """
+    if a.sample is not None:
+        return [tuple(np.atleast_1d(a.low).tolist()), tuple(np.atleast_1d(a.high).tolist())]
+    pts = a.points
+    if len(pts) <= 16:
+        return pts
+    flat = [_numbers(pt) for pt in pts]
+    width = len(flat[0]) if flat[0] is not None else -1
+    if width > 0 and all(f is not None and len(f) == width for f in flat):
+        rows = cast(list[list[float]], flat)
+        m = np.array(rows, dtype=float)
+        is_int = np.array([[type(v) is int for v in r] for r in rows])
+        pick = {0}
+        for j in range(width):
+            col = m[:, j]
+            finite = np.isfinite(col)
+            if not finite.all():
+                pick.add(int(np.flatnonzero(~finite)[0]))
+            if finite.any():
+                c = np.where(finite, col, np.nan)
+                pick.update(int(i) for i in (np.nanargmin(c), np.nanargmax(c), np.nanargmin(np.abs(c))))
+                frac = finite & (np.floor(np.where(finite, col, 0.0)) != col)
+                if frac.any():
+                    pick.add(int(np.flatnonzero(frac)[0]))
+            for kind in (is_int[:, j], ~is_int[:, j]):
+                if kind.any():
+                    pick.add(int(np.flatnonzero(kind)[0]))
+        return [pts[i] for i in sorted(pick)]
+    distinct: dict[str, _Point] = {}
+    for pt in pts:
+        distinct.setdefault(json.dumps(jsonable(pt), sort_keys=True), pt)
+    return list(distinct.values())
+
+
+def _numbers(value: object) -> list[object] | None:
+    """The numbers of a point (nested lists flattened), or None if it holds anything else (booleans too)."""
+    out: list[object] = []
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, list | tuple):
+            stack.extend(reversed(v))
+        elif isinstance(v, int | float) and not isinstance(v, bool):
+            out.append(v)
+        else:
+            return None
+    return out
+
+
 def _check_axes(spec: Spec) -> None:
-    """Every axis's values on the base scenario (sampled axes: both bounds): keys, types and ranges.
+    """Every axis's values on the base scenario (see :func:`_representatives`): keys, types and ranges.
 
     Each axis's values are checked with the other axes at their first
     values, so that keys which need each other (a delay and a sample time)
@@ -343,15 +439,10 @@ def _check_axes(spec: Spec) -> None:
     which fail alone.
     """
 
-    def points(a: Axis) -> list[_Point]:
-        if a.sample is not None:
-            return [tuple(np.atleast_1d(a.low).tolist()), tuple(np.atleast_1d(a.high).tolist())]
-        return a.points
-
     base = spec.base
-    first = {k: v for a in spec.axes for k, v in zip(a.names, points(a)[0])}
+    first = {k: v for a in spec.axes for k, v in zip(a.names, _representatives(a)[0])}
     for a in spec.axes:
-        for pt in points(a):
+        for pt in _representatives(a):
             try:
                 base.with_({**first, **dict(zip(a.names, pt))})
             except ParameterError as exc:

@@ -1,22 +1,35 @@
-"""The results directory of a sweep: ``sweep.json`` and one Parquet file per finished chunk.
+"""The results directory of a sweep: ``_sweep.json`` and one Parquet file per finished chunk.
 
-``sweep.json`` records the resolved spec, its digest, the base scenario and its
+The directory reads as a Parquet dataset with the standard tools as it is
+(``pandas.read_parquet``, ``dask.dataframe.read_parquet``,
+``pyarrow.dataset.dataset``): everything that is not a chunk has a name
+starting with ``_`` or ``.``, which their discovery skips. A directory of an
+earlier version (``sweep.json``, ``summary/``) is read as it is and moved to
+these names by the next sweep into it (:func:`migrate`).
+
+``_sweep.json`` records the resolved spec, its digest, the base scenario and its
 digest (with the generated code's), the package version, the columns and the
 chunk list; it is written once, atomically, when a sweep starts. A chunk file
 ``chunk-NNNNNN.parquet`` is written to a hidden temporary name beside it,
 flushed to disk and renamed: it either exists whole or not at all. Its
 key-value metadata names the sweep and the chunk, and its pages carry
 checksums, so a file damaged from outside (truncated, overwritten) is found
-by :func:`verify_chunk` and computed again on resume.
+by :func:`verify_chunk` and computed again on resume. A sweep holds an
+exclusive lock (:func:`lock`, ``_sweep.lock``) on the directory from before it
+reads the manifest until it returns: a second sweep into the same directory
+is refused at once.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, suppress
 from pathlib import Path
+from types import ModuleType
 from typing import TYPE_CHECKING
 
 from scarapid._build import DIGEST
@@ -26,13 +39,27 @@ from scarapid._version import __version__
 from scarapid.errors import ParameterError
 from scarapid.sweeps.layout import Layout, schema_of
 
+fcntl: ModuleType | None
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: sweeps into one directory are not serialised
+    fcntl = None
+
 if TYPE_CHECKING:
     import pandas as pd
     import pyarrow as pa
 
     from scarapid.sweeps.spec import Spec
 
-MANIFEST = "sweep.json"
+#: the manifest's file name (``_``: pyarrow's, pandas' and dask's dataset discovery skip it)
+MANIFEST = "_sweep.json"
+#: the manifest's name before, still read (and renamed to :data:`MANIFEST` by the next sweep)
+OLD_MANIFEST = "sweep.json"
+#: the default directory of ``sweep summarize`` inside the results, and its name before
+SUMMARY = "_summary"
+OLD_SUMMARY = "summary"
+#: the lock file a running sweep holds
+LOCK = "_sweep.lock"
 FORMAT = 1
 _UMASK = os.umask(0o022)
 os.umask(_UMASK)
@@ -46,7 +73,7 @@ def chunk_name(i: int) -> str:
 
 
 def manifest(spec: Spec, columns: Layout) -> JSONDict:
-    """The contents of ``sweep.json`` for ``spec`` with the column layout ``columns``."""
+    """The contents of ``_sweep.json`` for ``spec`` with the column layout ``columns``."""
     chunks = []
     for i in range(spec.n_chunks):
         a, b = spec.chunk_range(i)
@@ -66,16 +93,96 @@ def manifest(spec: Spec, columns: Layout) -> JSONDict:
     }
 
 
+def manifest_path(out: str | os.PathLike[str]) -> Path | None:
+    """The manifest file of the directory ``out`` (``_sweep.json``, else the older ``sweep.json``), or None."""
+    for name in (MANIFEST, OLD_MANIFEST):
+        p = Path(out) / name
+        if p.exists():
+            return p
+    return None
+
+
 def read_manifest(out: str | os.PathLike[str]) -> JSONDict | None:
-    """``sweep.json`` of the directory ``out``, or None if there is none."""
-    p = Path(out) / MANIFEST
-    if not p.exists():
+    """The manifest (``_sweep.json``, or ``sweep.json`` of an earlier version) of ``out``, or None if none.
+
+    Raises
+    ------
+    ParameterError
+        If the file is unreadable, not JSON or not a JSON object.
+    """
+    p = manifest_path(out)
+    if p is None:
         return None
     try:
         data: JSONDict = json.loads(p.read_text(encoding="utf-8"))
-        return data
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ParameterError(f"{p} is not a sweep manifest ({exc}); remove it or choose another --out") from None
+        raise ParameterError(f"{p} is not a sweep manifest ({exc}); remove it, choose another --out "
+                             "or use --force") from None
+    if not isinstance(data, dict) or not isinstance(data.get("chunks"), list) or "columns" not in data:
+        raise ParameterError(f"{p} is not a sweep manifest (not a JSON object with chunks and columns); remove it, "
+                             "choose another --out or use --force")
+    return data
+
+
+def no_sweep(out: str | os.PathLike[str]) -> ParameterError:
+    """The error for a directory without a manifest."""
+    return ParameterError(f"{out} holds no sweep ({MANIFEST} is missing)")
+
+
+@contextmanager
+def lock(out: Path) -> Iterator[None]:
+    """Hold the exclusive lock of the results directory ``out`` (created if missing) for the duration.
+
+    The lock is ``fcntl.flock`` on ``out/_sweep.lock``, taken without waiting;
+    the file holds the holder's process id and is removed on release.
+
+    Raises
+    ------
+    ParameterError
+        If another process holds the lock (another sweep into ``out`` is running).
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / LOCK
+    if fcntl is None:  # pragma: no cover - no flock on this platform
+        yield
+        return
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = ""
+            with suppress(OSError, UnicodeDecodeError):
+                holder = os.read(fd, 32).decode().strip()
+            os.close(fd)
+            pid = f" (process {holder})" if holder.isdigit() else ""
+            raise ParameterError(f"{out}: another sweep{pid} is running into this directory (it holds {path}); "
+                                 "wait for it to finish or choose another --out") from None
+        try:  # the holder before us may have removed the file between our open and our lock: take the new one
+            same = os.stat(path).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, str(os.getpid()).encode())
+        yield
+    finally:
+        path.unlink(missing_ok=True)
+        os.close(fd)  # releases the lock
+
+
+def migrate(out: Path) -> None:
+    """Move an earlier version's ``sweep.json`` and ``summary/`` in ``out`` to ``_sweep.json`` and ``_summary/``.
+
+    Call with the directory's :func:`lock` held. A name whose new one already exists is left.
+    """
+    for old, new in ((OLD_MANIFEST, MANIFEST), (OLD_SUMMARY, SUMMARY)):
+        src, dst = out / old, out / new
+        if (src.is_file() if old == OLD_MANIFEST else src.is_dir() and not src.is_symlink()) and not dst.exists():
+            os.rename(src, dst)
 
 
 def check_compatible(old: JSONDict, new: JSONDict, out: str | os.PathLike[str]) -> None:
@@ -104,7 +211,7 @@ def atomic_write(path: Path, write: Callable[[str], object]) -> None:
 
 
 def write_manifest(out: Path, data: JSONDict) -> None:
-    """Write ``data`` as ``sweep.json`` into the results directory ``out``, atomically."""
+    """Write ``data`` as ``_sweep.json`` into the results directory ``out``, atomically."""
     text = json_text(data)
     atomic_write(out / MANIFEST, lambda p: Path(p).write_text(text, encoding="utf-8"))
 
@@ -124,7 +231,36 @@ def read_chunk(path: Path) -> pa.Table:
     return pq.read_table(path, page_checksum_verification=True)
 
 
-def verify_chunk(out: Path, chunk: JSONDict, spec_digest: str) -> str | None:
+def _meta(schema: pa.Schema) -> JSONDict | str:
+    """The chunk's key-value metadata entry as a dict, or what is wrong with it."""
+    raw = (schema.metadata or {}).get(META_KEY)
+    if raw is None:
+        return f"no {META_KEY.decode()} metadata"
+    try:
+        meta = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return f"undecodable {META_KEY.decode()} metadata ({exc})"
+    return meta if isinstance(meta, dict) else f"{META_KEY.decode()} metadata is not a JSON object"
+
+
+def _check(schema: pa.Schema, rows: int, chunk: JSONDict, spec_digest: str, columns: Layout) -> str | None:
+    meta = _meta(schema)
+    if isinstance(meta, str):
+        return meta
+    if meta.get("spec_digest") != spec_digest or meta.get("chunk") != chunk["id"]:
+        return "written by another sweep or for another chunk"
+    want = schema_of(columns)
+    if not schema.remove_metadata().equals(want):
+        have, need = {f.name: f.type for f in schema}, {f.name: f.type for f in want}
+        wrong = [n for n in need if have.get(n) != need[n]] + [n for n in have if n not in need]
+        return f"its columns differ from the sweep's ({', '.join(wrong[:3]) or 'their order'})"
+    if rows != chunk["n_runs"]:
+        return f"{rows} rows instead of {chunk['n_runs']}"
+    return None
+
+
+def verify_chunk(out: Path, chunk: JSONDict, spec_digest: str, columns: Layout | None = None, *,
+                 full: bool = True) -> str | None:
     """None if the file of ``chunk`` is whole and belongs to this sweep, else what is wrong with it.
 
     Parameters
@@ -132,42 +268,73 @@ def verify_chunk(out: Path, chunk: JSONDict, spec_digest: str) -> str | None:
     out : Path
         The results directory.
     chunk : dict
-        The chunk's entry of ``sweep.json`` (id, first run, number of runs).
+        The chunk's entry of ``_sweep.json`` (id, first run, number of runs).
     spec_digest : str
         The sweep's digest, which the file's metadata must carry.
+    columns : dict, optional
+        The sweep's column layout (``_sweep.json``'s ``columns``): the file's
+        schema must be its :func:`schema_of` (default: the manifest of ``out``'s).
+    full : bool
+        Read every page and verify its checksum (default); False reads only
+        the file's footer (schema, metadata, row count).
     """
+    import pyarrow.parquet as pq  # heavy: imported when a sweep writes or reads its table
+
+    if columns is None:
+        m = read_manifest(out)
+        if m is None:
+            raise no_sweep(out)
+        columns = m["columns"]
     path = out / chunk["file"]
     try:
-        table = read_chunk(path)
-    except OSError as exc:  # pyarrow's ArrowInvalid and ArrowIOError are OSError / ValueError
+        if full:
+            table = read_chunk(path)
+            schema, rows = table.schema, table.num_rows
+        else:
+            md = pq.read_metadata(path)
+            schema, rows = md.schema.to_arrow_schema(), md.num_rows
+    except (OSError, ValueError) as exc:  # pyarrow's ArrowInvalid and ArrowIOError are OSError / ValueError
         return f"unreadable ({exc})"
-    except ValueError as exc:
-        return f"unreadable ({exc})"
-    raw = (table.schema.metadata or {}).get(META_KEY)
-    try:
-        meta = json.loads(raw) if raw else {}
-    except json.JSONDecodeError:
-        meta = {}
-    if meta.get("spec_digest") != spec_digest or meta.get("chunk") != chunk["id"]:
-        return "written by another sweep or for another chunk"
-    if table.num_rows != chunk["n_runs"]:
-        return f"{table.num_rows} rows instead of {chunk['n_runs']}"
-    return None
+    return _check(schema, rows, chunk, spec_digest, columns)
+
+
+def failed_runs(path: Path) -> int:
+    """The failed runs of a (verified) chunk file: from its footer's statistics of ``failed``, else its column."""
+    import pyarrow.parquet as pq  # heavy: imported when a sweep writes or reads its table
+
+    md = pq.read_metadata(path)
+    j = md.schema.to_arrow_schema().get_field_index("failed")
+    nulls = 0
+    for g in range(md.num_row_groups):
+        st = md.row_group(g).column(j).statistics
+        if st is None or not st.has_null_count:
+            col = pq.read_table(path, columns=["failed"]).column("failed")
+            return len(col) - col.null_count
+        nulls += st.null_count
+    return md.num_rows - nulls
 
 
 def remove_partials(out: Path) -> None:
     """Remove temporary files that an interrupted write left behind in the results directory ``out``."""
     for p in out.glob(".chunk-*.tmp-*"):
         p.unlink(missing_ok=True)
-    for p in out.glob(f".{MANIFEST}.tmp-*"):
-        p.unlink(missing_ok=True)
+    for name in (MANIFEST, OLD_MANIFEST):
+        for p in out.glob(f".{name}.tmp-*"):
+            p.unlink(missing_ok=True)
 
 
 def discard(out: Path) -> None:
-    """Remove the chunk files and the manifest of the sweep in ``out`` (for ``--force``)."""
+    """Remove the chunk files, the summary and the manifest of the sweep in ``out`` (for ``--force``)."""
     for p in out.glob("chunk-*.parquet"):
         p.unlink()
-    (out / MANIFEST).unlink(missing_ok=True)
+    for name in (SUMMARY, OLD_SUMMARY):
+        d = out / name
+        if d.is_symlink():
+            d.unlink()
+        elif d.is_dir():
+            shutil.rmtree(d)
+    for name in (MANIFEST, OLD_MANIFEST):
+        (out / name).unlink(missing_ok=True)
 
 
 def load(path: str | os.PathLike[str], *, kind: str = "pandas") -> pd.DataFrame | pa.Table:
@@ -201,13 +368,13 @@ def load(path: str | os.PathLike[str], *, kind: str = "pandas") -> pd.DataFrame 
     out = Path(path)
     m = read_manifest(out)
     if m is None:
-        raise ParameterError(f"{out} holds no sweep ({MANIFEST} is missing)")
+        raise no_sweep(out)
     tables = []
     for c in m["chunks"]:
         p = out / c["file"]
         if not p.exists():
             continue
-        problem = verify_chunk(out, c, m["spec_digest"])
+        problem = verify_chunk(out, c, m["spec_digest"], m["columns"])
         if problem:
             raise ParameterError(f"{p}: {problem}; run the sweep again to recompute it")
         tables.append(read_chunk(p).replace_schema_metadata(None))
@@ -219,12 +386,30 @@ def load(path: str | os.PathLike[str], *, kind: str = "pandas") -> pd.DataFrame 
 
 
 def status(path: str | os.PathLike[str]) -> JSONDict:
-    """Chunks and runs of the sweep in ``path``: total, on disk, missing (ids)."""
+    """Chunks and runs of the sweep in ``path``: total, done, missing and damaged (ids), failed runs.
+
+    A chunk counts as done when its file is there and its footer checks out
+    (the sweep's metadata, its columns, its row count); one that does not is
+    listed in ``damaged_chunks`` and, as the ones not on disk, in
+    ``missing_chunks`` (a resume computes them). ``failed_runs`` counts the
+    failed runs of the chunks done. The pages' checksums are verified by
+    :func:`load` and by a resume, which read every page.
+    """
     out = Path(path)
     m = read_manifest(out)
     if m is None:
-        raise ParameterError(f"{out} holds no sweep ({MANIFEST} is missing)")
-    done = [c for c in m["chunks"] if (out / c["file"]).exists()]
-    missing = [c["id"] for c in m["chunks"] if not (out / c["file"]).exists()]
+        raise no_sweep(out)
+    done, missing, damaged, failed = [], [], [], 0
+    for c in m["chunks"]:
+        p = out / c["file"]
+        if not p.exists():
+            missing.append(c["id"])
+        elif verify_chunk(out, c, m["spec_digest"], m["columns"], full=False) is not None:
+            missing.append(c["id"])
+            damaged.append(c["id"])
+        else:
+            done.append(c)
+            failed += failed_runs(p)
     return {"n_chunks": len(m["chunks"]), "chunks_done": len(done), "n_runs": m["n_runs"],
-            "runs_done": sum(c["n_runs"] for c in done), "missing_chunks": missing}
+            "runs_done": sum(c["n_runs"] for c in done), "missing_chunks": missing, "damaged_chunks": damaged,
+            "failed_runs": failed}

@@ -138,7 +138,7 @@ def summarize(
         raise ParameterError(f"--top must be >= 0 and --bins >= 1, got {top}, {bins}")
     m = store.read_manifest(path)
     if m is None:
-        raise ParameterError(f"{path} holds no sweep (sweep.json is missing)")
+        raise store.no_sweep(path)
     df = store.load(path)
     st = store.status(path)
     base = Scenario.from_mapping(m["scenario"])
@@ -293,5 +293,13 @@ def _figure(grid: JSONDict, axes: tuple[str, ...], units: dict[str, str], what: 
 
 
 def default_out(path: str | os.PathLike[str]) -> Path:
-    """Where ``summarize`` writes its files without ``--out``: ``RESULTS/summary`` for the results ``path``."""
-    return Path(path) / "summary"
+    """Where ``summarize`` writes its files without ``--out``: ``RESULTS/_summary`` for the results ``path``.
+
+    The ``_`` keeps the summary out of the Parquet dataset's way. A ``RESULTS/summary`` of an
+    earlier version is moved to ``RESULTS/_summary`` first (unless that exists).
+    """
+    out = Path(path)
+    old, new = out / store.OLD_SUMMARY, out / store.SUMMARY
+    if old.is_dir() and not old.is_symlink() and not new.exists() and store.manifest_path(out) is not None:
+        os.rename(old, new)
+    return new
