@@ -43,7 +43,7 @@ def cluster():
     from dask.distributed import Client, LocalCluster
 
     me = psutil.Process()
-    cl = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+    cl = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                       silence_logs=logging.CRITICAL)
     client = Client(cl)
     try:
@@ -204,7 +204,7 @@ def test_other_spec_into_same_directory_is_refused_unless_forced(swept, tmp_path
     assert {p.name: p.read_bytes() for p in work.iterdir()} == before
     res2 = run(other, work, cluster, force=True)
     assert res2["computed"] == other.n_chunks == 1
-    assert sorted(p.name for p in work.iterdir()) == [chunk_name(0), "sweep.json"]
+    assert sorted(p.name for p in work.iterdir()) == [chunk_name(0), "_sweep.json"]
     ref_other = scarapid.run_batch(other.base, other.rows(0, other.n_runs), n_threads=1, signals=False)
     assert sweeps.load(work, kind="arrow").column("J_mm2").to_pylist() == expected_column("J_mm2", ref_other.results)
 
@@ -301,7 +301,7 @@ def test_example_runs_and_summarizes_from_the_command_line(cluster, tmp_path, ca
     readme = (EXAMPLES.parent.parent / "README.md").read_text()  # the README's row for this example
     assert df["requirement_met"].all() and "meet the requirement at every tip mass up to 60 kg" in readme
     assert f"J grows from {df['J_mm2'].iloc[0]:.3g} mm² to {df['J_mm2'].iloc[-1]:.3g} mm²" in readme
-    assert sorted(p.name for p in (out / "summary").iterdir()) == ["feasibility.png", "heatmap.png", "summary.json"]
+    assert sorted(p.name for p in (out / "_summary").iterdir()) == ["feasibility.png", "heatmap.png", "summary.json"]
 
 
 @pytest.mark.parametrize(("name", "shrink", "axes"), [

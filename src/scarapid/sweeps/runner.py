@@ -224,9 +224,10 @@ def _sigint_deferred() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, before)
 
 
-#: the keyword arguments of the local cluster besides its size: the dashboard is off (it would
-#: listen on every interface), the scheduler and the workers listen on 127.0.0.1 only
-LOCAL_CLUSTER = {"threads_per_worker": 1, "processes": True, "host": "127.0.0.1", "dashboard_address": None,
+#: the keyword arguments of the local cluster besides its size: the scheduler, the workers and
+#: the scheduler's HTTP server (the dashboard, with bokeh installed) listen on 127.0.0.1 only, the
+#: HTTP server on a free port (``":0"`` alone would listen on every interface; None, on port 8787)
+LOCAL_CLUSTER = {"threads_per_worker": 1, "processes": True, "host": "127.0.0.1", "dashboard_address": "127.0.0.1:0",
                  "silence_logs": logging.CRITICAL}
 
 
