@@ -204,7 +204,7 @@ def test_other_spec_into_same_directory_is_refused_unless_forced(swept, tmp_path
     assert {p.name: p.read_bytes() for p in work.iterdir()} == before
     res2 = run(other, work, cluster, force=True)
     assert res2["computed"] == other.n_chunks == 1
-    assert sorted(p.name for p in work.iterdir()) == [chunk_name(0), "_sweep.json"]
+    assert sorted(p.name for p in work.iterdir()) == ["_sweep.json", chunk_name(0)]
     ref_other = scarapid.run_batch(other.base, other.rows(0, other.n_runs), n_threads=1, signals=False)
     assert sweeps.load(work, kind="arrow").column("J_mm2").to_pylist() == expected_column("J_mm2", ref_other.results)
 

@@ -200,3 +200,86 @@ def test_axes_whose_keys_need_each_other_are_checked_together():
                           {"key": "controller.sample_time_s", "values": [1e-3, -1e-3]}))
     with pytest.raises(ParameterError, match="delay_samples needs a digital controller"):
         read_spec(spec_of({"key": "controller.delay_samples", "values": [1]}))
+
+
+# ---- counts from the spec arithmetic, bounded; values validated once per axis ----------------
+HUGE = {
+    "linspace 1e12": ([{"key": "payload.mass_kg", "linspace": [0.0, 1.0, 1e12]}], {},
+                      "[[axis]] 1 (payload.mass_kg) has 1e+12 points, more than the 1,000,000 an axis may have"),
+    "logspace 1e9": ([{"key": "payload.mass_kg", "logspace": [1.0, 2.0, 1e9]}], {}, "has 1e+09 points"),
+    "sample n 1e11": ([{"key": "payload.mass_kg", "sample": "random", "n": 10**11, "low": 0.0, "high": 1.0}], {},
+                      "has 1e+11 points"),
+    "runs": ([{"key": "payload.mass_kg", "linspace": [0.0, 1.0, 10**6]},
+              {"key": "controller.KP[0]", "linspace": [6.0, 12.0, 101]}], {"chunk_size": 10**4},
+             "sweep spec has 1.01e+08 runs (1e+06 x 101), more than the 100,000,000 a sweep may have"),
+    "chunks": ([{"key": "payload.mass_kg", "linspace": [0.0, 1.0, 10**5]},
+                {"key": "controller.KP[0]", "values": [6.0, 12.0]}], {"chunk_size": 1},
+               "sweep spec has 2e+05 chunks (2e+05 runs in chunks of 1), more than the 100,000 a sweep may have; "
+               "raise chunk_size to at least 2"),
+}
+
+
+@pytest.mark.parametrize("case", list(HUGE))
+def test_too_many_runs_or_chunks_refused_before_anything_is_built(case):
+    import time
+
+    axes, top, message = HUGE[case]
+    t0 = time.perf_counter()
+    with pytest.raises(ParameterError) as exc:
+        read_spec(spec_of(*axes, **top))
+    assert message in str(exc.value)
+    assert time.perf_counter() - t0 < 1.0  # from the arithmetic: no axis built, no scenario per value
+
+
+def test_counts_at_the_bounds_are_accepted_from_the_arithmetic():
+    from scarapid.sweeps import spec as spec_mod
+
+    s = read_spec(spec_of({"key": "payload.mass_kg", "linspace": [0.0, 1.0, spec_mod.MAX_AXIS_POINTS]},
+                          {"key": "controller.KP[0]", "linspace": [6.0, 12.0, 100]}, chunk_size=1000))
+    assert s.n_runs == spec_mod.MAX_RUNS == 10**8 and s.n_chunks == spec_mod.MAX_CHUNKS
+    assert s.rows(10**8 - 1, 10**8) == [{"payload.mass_kg": 1.0, "controller.KP[0]": 12.0}]
+
+
+def test_a_large_axis_is_validated_without_a_scenario_per_value():
+    import time
+
+    n = 10**5
+    values = np.linspace(0.0, 60.0, n).tolist()
+    t0 = time.perf_counter()
+    s = read_spec(spec_of({"key": "payload.mass_kg", "values": values}))
+    assert time.perf_counter() - t0 < 5.0  # it took 41 s with a Scenario per value
+    assert s.n_runs == n
+    bad = {"negative": (-1.0, "mass_kg must be >= 0"), "nan": (float("nan"), "mass_kg must be finite"),
+           "a string": ("x", "mass_kg must be a number, got 'x'")}
+    for what, (v, message) in bad.items():
+        with pytest.raises(ParameterError, match=r"\[\[axis\]\] 1 \(payload.mass_kg\) = ") as exc:
+            read_spec(spec_of({"key": "payload.mass_kg", "values": [*values[:54321], v, *values[54321:]]}))
+        assert message in str(exc.value), what
+    seeds = list(range(n))
+    assert read_spec(spec_of({"key": "sensor.seed", "values": [*seeds[:777], 3.0, *seeds[777:]]})).n_runs == n + 1
+    with pytest.raises(ParameterError, match=r"= 2.5: \[sensor\] seed must be an integer"):
+        read_spec(spec_of({"key": "sensor.seed", "values": [*seeds[:777], 2.5, *seeds[777:]]}))
+    zipped = {"keys": ["payload.mass_kg", "controller.KI[0]"], "values": [values, values[::-1]]}
+    zipped["values"][1][600] = -3.0  # a negative integral gain is a design choice: accepted, as one by one
+    assert read_spec(spec_of(zipped)).n_runs == n
+    zipped["values"][0][99_999] = -2.0
+    with pytest.raises(ParameterError, match=r"= \[-2.0, 0.0\]: \[payload\] mass_kg must be >= 0"):
+        read_spec(spec_of(zipped))
+
+
+def test_a_value_the_validation_does_not_try_fails_its_run_alone():
+    """Beyond 16 values, the extremes stand for an axis; a value invalid in between fails as one run does."""
+    import json
+
+    from scarapid._build import DIGEST
+    from scarapid.sweeps.layout import layout
+    from scarapid.sweeps.runner import _probe, run_chunk
+
+    values = [1000] * 10 + [999] + [1] * 10  # J_samples must divide the 1000 output samples: 999 does not
+    s = read_spec(spec_of({"key": "requirement.J_samples", "values": values}))
+    columns = layout(s, _probe(s))
+    table, _ = run_chunk(json.dumps(s.base.to_mapping(), sort_keys=True), 0, s.rows(0, s.n_runs), columns, 1, DIGEST)
+    failed = table.column("failed").to_pylist()
+    assert [i for i, f in enumerate(failed) if f] == [10]
+    assert "J_samples = 999" in failed[10] and "not on the output grid" in failed[10]
+    assert table.column("J_mm2").to_pylist()[10] is None and table.column("J_mm2").null_count == 1

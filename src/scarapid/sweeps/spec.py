@@ -172,7 +172,8 @@ class Axis:
             return [tuple(row) for row in self._sample().tolist()]
         start, stop, num = cast(tuple[float, float, float], self.linspace or self.logspace)  # check: one source
         grid = (np.linspace if self.linspace else np.geomspace)(start, stop, int(num))
-        return [(v,) * len(self.names) for v in grid.tolist()]
+        d = len(self.names)
+        return [(v,) * d for v in grid.tolist()]
 
     def _sample(self) -> FloatArray:
         from scipy.stats import qmc  # scipy's samplers, imported when an axis samples
@@ -375,47 +376,64 @@ def _check_counts(axes: list[Axis], chunk_size: int) -> None:
 def _representatives(a: Axis) -> list[_Point]:
     """The points of ``a`` that stand for all of them in the validation on the base scenario.
 
-    A sampled axis: its bounds. Up to 16 points: all of them. More, all
-    numeric (numbers, or lists of numbers of one shape): for each number of
-    the point, the points where it is smallest, largest, nearest zero, first
-    not finite, first not whole and first an int or a float (what range, sign
-    and type checks decide on). Otherwise each distinct point once.
+    A sampled axis: its bounds. Up to 16 points: all of them. More: for each
+    key, of its numeric values (numbers, or lists of numbers of the first
+    one's length), for each number, the points where it is smallest, largest,
+    nearest zero, first not finite, first not whole and first an int or a
+    float (what range, sign and type checks decide on); each other value once
+    per distinct value. The first point comes first.
     """
     if a.sample is not None:
         return [tuple(np.atleast_1d(a.low).tolist()), tuple(np.atleast_1d(a.high).tolist())]
     pts = a.points
     if len(pts) <= 16:
         return pts
-    flat = [_numbers(pt) for pt in pts]
-    width = len(flat[0]) if flat[0] is not None else -1
-    if width > 0 and all(f is not None and len(f) == width for f in flat):
-        rows = cast(list[list[float]], flat)
-        m = np.array(rows, dtype=float)
-        is_int = np.array([[type(v) is int for v in r] for r in rows])
-        pick = {0}
-        for j in range(width):
-            col = m[:, j]
-            finite = np.isfinite(col)
-            if not finite.all():
-                pick.add(int(np.flatnonzero(~finite)[0]))
-            if finite.any():
-                c = np.where(finite, col, np.nan)
-                pick.update(int(i) for i in (np.nanargmin(c), np.nanargmax(c), np.nanargmin(np.abs(c))))
-                frac = finite & (np.floor(np.where(finite, col, 0.0)) != col)
-                if frac.any():
-                    pick.add(int(np.flatnonzero(frac)[0]))
-            for kind in (is_int[:, j], ~is_int[:, j]):
-                if kind.any():
-                    pick.add(int(np.flatnonzero(kind)[0]))
-        return [pts[i] for i in sorted(pick)]
-    distinct: dict[str, _Point] = {}
-    for pt in pts:
-        distinct.setdefault(json.dumps(jsonable(pt), sort_keys=True), pt)
-    return list(distinct.values())
+    pick = {0}
+    for col in zip(*pts):
+        if set(map(type, col)) <= {int, float}:  # numbers: one column
+            ints = np.array([type(v) is int for v in col])
+            pick.update(_extremes(np.array(col, dtype=float)[:, None], ints[:, None]))
+        else:
+            flat = [_numbers(v) for v in col]
+            width = next((len(f) for f in flat if f), 0)
+            numeric = [i for i, f in enumerate(flat) if f is not None and len(f) == width > 0]
+            rows = [cast(list[object], flat[i]) for i in numeric]
+            distinct: dict[str, int] = {}
+            for i in sorted(set(range(len(col))).difference(numeric)):
+                distinct.setdefault(json.dumps(jsonable(col[i]), sort_keys=True), i)
+            pick.update(distinct.values())
+            if numeric:
+                m = np.array(rows, dtype=float)
+                ints = np.array([[type(v) is int for v in r] for r in rows])
+                pick.update(numeric[i] for i in _extremes(m, ints))
+    return [pts[i] for i in sorted(pick)]
+
+
+def _extremes(m: FloatArray, is_int: np.ndarray[Any, np.dtype[np.bool_]]) -> set[int]:
+    """The rows of ``m`` where a column is smallest, largest, nearest 0, first not finite, not whole, int or float.
+
+    ``is_int`` tells which entries were Python ints.
+    """
+    at: set[int] = set()
+    for j in range(m.shape[1]):
+        col = m[:, j]
+        finite = np.isfinite(col)
+        if not finite.all():
+            at.add(int(np.flatnonzero(~finite)[0]))
+        if finite.any():
+            c = np.where(finite, col, np.nan)
+            at.update(int(i) for i in (np.nanargmin(c), np.nanargmax(c), np.nanargmin(np.abs(c))))
+            frac = finite & (np.floor(np.where(finite, col, 0.0)) != col)
+            if frac.any():
+                at.add(int(np.flatnonzero(frac)[0]))
+        for kind in (is_int[:, j], ~is_int[:, j]):
+            if kind.any():
+                at.add(int(np.flatnonzero(kind)[0]))
+    return at
 
 
 def _numbers(value: object) -> list[object] | None:
-    """The numbers of a point (nested lists flattened), or None if it holds anything else (booleans too)."""
+    """The numbers of a value (nested lists flattened), or None if it holds anything else (booleans too)."""
     out: list[object] = []
     stack = [value]
     while stack:
@@ -440,9 +458,10 @@ def _check_axes(spec: Spec) -> None:
     """
 
     base = spec.base
-    first = {k: v for a in spec.axes for k, v in zip(a.names, _representatives(a)[0])}
-    for a in spec.axes:
-        for pt in _representatives(a):
+    reps = [_representatives(a) for a in spec.axes]
+    first = {k: v for a, r in zip(spec.axes, reps) for k, v in zip(a.names, r[0])}
+    for a, r in zip(spec.axes, reps):
+        for pt in r:
             try:
                 base.with_({**first, **dict(zip(a.names, pt))})
             except ParameterError as exc:
