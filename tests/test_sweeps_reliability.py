@@ -245,9 +245,9 @@ def test_damaged_schema_or_metadata_is_recomputed(small, cluster, tmp_path, caps
     t2 = pq.read_table(work / chunk_name(2))
     rewrite(work / chunk_name(2), t2.replace_schema_metadata({store.META_KEY: b"[1, 2]"}))  # not an object
     t3 = pq.read_table(work / chunk_name(3))
-    rewrite(work / chunk_name(3), t3.cast(t3.schema.set(t3.schema.get_field_index("J_mm2"),
-                                                        pa.field("J_mm2", pa.float32())))
-            .replace_schema_metadata(meta | {store.META_KEY: meta[store.META_KEY].replace(b'"chunk": 0', b'"chunk": 3')}))
+    own = meta | {store.META_KEY: meta[store.META_KEY].replace(b'"chunk": 0', b'"chunk": 3')}
+    narrowed = t3.schema.set(t3.schema.get_field_index("J_mm2"), pa.field("J_mm2", pa.float32()))
+    rewrite(work / chunk_name(3), t3.cast(narrowed).replace_schema_metadata(own))  # a column's type changed
     st = sweeps.status(work)
     assert st["chunks_done"] == 0 and st["runs_done"] == 0
     assert st["damaged_chunks"] == st["missing_chunks"] == [0, 1, 2, 3]

@@ -169,8 +169,15 @@ WORKER_MEMORY_MIB = 512
 
 
 def available_memory_mib() -> float:
-    """The memory available to new processes now, MiB (``MemAvailable``, via psutil)."""
-    import psutil  # a dependency of dask.distributed, imported when a sweep runs
+    """The memory available to new processes now, MiB (Linux: ``MemAvailable``; else what psutil reports)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) / 1024  # kB
+    except OSError:
+        pass
+    import psutil  # type: ignore[import-untyped]  # a dependency of dask.distributed; no stubs installed
 
     return float(psutil.virtual_memory().available) / 2**20
 

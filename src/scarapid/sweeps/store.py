@@ -309,9 +309,9 @@ def failed_runs(path: Path) -> int:
         st = md.row_group(g).column(j).statistics
         if st is None or not st.has_null_count:
             col = pq.read_table(path, columns=["failed"]).column("failed")
-            return len(col) - col.null_count
-        nulls += st.null_count
-    return md.num_rows - nulls
+            return int(len(col) - col.null_count)
+        nulls += int(st.null_count)
+    return int(md.num_rows) - nulls
 
 
 def remove_partials(out: Path) -> None:
