@@ -1,7 +1,8 @@
 """Running a sweep: chunks of compiled batches as Dask tasks, each finished chunk one Parquet file.
 
-The client (this process) validates the spec, runs the base scenario once to
-learn the metric and signal layout, writes ``_sweep.json``, and submits the
+The client (this process) validates the spec, takes the results directory's
+lock, runs the base scenario once to learn the metric and signal layout,
+writes ``_sweep.json``, and submits the
 chunks not yet on disk to a Dask distributed cluster: a ``LocalCluster`` of
 worker processes sized to the machine by default, or an existing scheduler.
 Each task (:func:`run_chunk`) builds its runs from the base scenario and
@@ -163,8 +164,9 @@ def _probe(spec: Spec) -> ScenarioResult:
     raise ParameterError(f"the base scenario and the first runs of the sweep all fail ({why}): no metrics to lay out")
 
 
-#: resident memory of one idle local worker process with scarapid loaded, MiB (measured: about
-#: 200), and the headroom :func:`max_workers` keeps for each, for the chunk it holds
+#: the memory :func:`max_workers` counts per local worker process, MiB: a worker with scarapid
+#: loaded holds 62 MiB idle and 225 MiB after a chunk of 256 runs keeping three signals at every
+#: output time (measured); the rest is headroom for larger chunks
 WORKER_MEMORY_MIB = 512
 
 

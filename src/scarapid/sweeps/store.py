@@ -182,7 +182,8 @@ def migrate(out: Path) -> None:
     for old, new in ((OLD_MANIFEST, MANIFEST), (OLD_SUMMARY, SUMMARY)):
         src, dst = out / old, out / new
         if (src.is_file() if old == OLD_MANIFEST else src.is_dir() and not src.is_symlink()) and not dst.exists():
-            os.rename(src, dst)
+            with suppress(FileNotFoundError):  # ``sweep summarize`` moved the summary meanwhile
+                os.rename(src, dst)
 
 
 def check_compatible(old: JSONDict, new: JSONDict, out: str | os.PathLike[str]) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable
+from contextlib import suppress
 from pathlib import Path
 from typing import TYPE_CHECKING, TypedDict
 
@@ -301,5 +302,6 @@ def default_out(path: str | os.PathLike[str]) -> Path:
     out = Path(path)
     old, new = out / store.OLD_SUMMARY, out / store.SUMMARY
     if old.is_dir() and not old.is_symlink() and not new.exists() and store.manifest_path(out) is not None:
-        os.rename(old, new)
+        with suppress(FileNotFoundError):  # a sweep into ``out`` moved it meanwhile
+            os.rename(old, new)
     return new
