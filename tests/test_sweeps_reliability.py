@@ -272,12 +272,12 @@ def test_resume_message_counts_the_datasets_failures(small, cluster, tmp_path, c
     args = ["sweep", str(spec_file), "--out", str(work), "--scheduler", cluster.scheduler_address]
     assert main(args) == 0
     text = capsys.readouterr().out
-    assert f"1 computed, 3 already in {work}; 6 failed runs in {work} (3 of them computed now)" in text
+    assert f"1 computed, 3 already in {work}; 6 failed runs in the dataset (3 of them computed now)" in text
     assert main([*args, "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["computed"] == 0 and res["failed_runs"] == 0 and res["failed_runs_total"] == 6
     assert main(args) == 0
-    assert f"0 computed, 4 already in {work}; 6 failed runs in {work};" in capsys.readouterr().out
+    assert f"0 computed, 4 already in {work}; 6 failed runs in the dataset;" in capsys.readouterr().out
     assert sweeps.status(work)["failed_runs"] == int(sweeps.load(work)["failed"].notna().sum()) == 6
 
 

@@ -7,7 +7,7 @@ import sys
 
 from scarapid import config
 from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, write_outputs
-from scarapid.sweeps.runner import CONNECT_TIMEOUT_S, Interrupted, run
+from scarapid.sweeps.runner import CONNECT_TIMEOUT_S, WORKER_MEMORY_MIB, Interrupted, run
 from scarapid.sweeps.spec import read_spec
 from scarapid.sweeps.summary import AGGREGATES, default_out, summarize
 
@@ -42,7 +42,7 @@ def _run(args: argparse.Namespace) -> CommandResult:
     text = (f"sweep {args.spec}: {res['n_runs']} runs in {res['n_chunks']} chunks of <= {spec.chunk_size} runs; "
             f"{res['computed']} computed, {res['skipped']} already in {res['out']}"
             + (f", {len(res['recomputed'])} damaged and recomputed" if res["recomputed"] else "")
-            + f"; {res['failed_runs_total']} failed runs in {res['out']}"
+            + f"; {res['failed_runs_total']} failed runs in the dataset"
             + (f" ({res['failed_runs']} of them computed now)" if res["computed"] and res["skipped"] else "")
             + f"; {res['elapsed_s']:.3g} s in all")
     if res["computed"]:
@@ -81,7 +81,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     p.add_argument("spec", help="sweep spec (.toml)")
     p.add_argument("--out", required=True, help="results directory (an existing one of the same sweep is resumed)")
     p.add_argument("--workers", type=int, help="worker processes of the local Dask cluster (default and maximum: "
-                   "one per core and per 512 MiB of available memory)")
+                   f"one per core and per {WORKER_MEMORY_MIB} MiB of available memory)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786 "
                    "(default: a local cluster, see --workers)")
     p.add_argument("--timeout", type=float, default=CONNECT_TIMEOUT_S,
