@@ -10,39 +10,89 @@ The public API::
     scarapid.control.arm_system(arm)              # control.NonlinearIOSystem (imported on first use)
 """
 
+import importlib
+import sys
+from types import ModuleType
 from typing import TYPE_CHECKING
 
-from scarapid import _deprecated  # noqa: F401  (installs the finder of moved module paths)
-from scarapid._build import DIGEST, manifest
-from scarapid._version import __version__
-from scarapid.errors import (
-    DesignError,
-    IntegrationError,
-    MissingDependencyError,
-    ParameterError,
-    ScarapidError,
-    SingularityError,
-    StaleBuildError,
-    TrajectoryError,
-    WorkspaceError,
-)
-from scarapid.kernels import evaluate, signature, signatures
-from scarapid.model import Arm, model, model_names
-from scarapid.scenario import BatchScenarioResult, Scenario, ScenarioResult, load_scenario, run_batch
-from scarapid.scenario.presets import describe as presets
-from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
+from scarapid import _deprecated  # noqa: F401  (installs the finder of moved module paths; the standard library only)
 
-if TYPE_CHECKING:
-    from types import ModuleType
+if TYPE_CHECKING:  # the names' types for mypy; at run time each is imported on first use (start-up time)
+    from scarapid import control as control  # python-control: imported on first use
+    from scarapid._build import DIGEST, manifest
+    from scarapid._version import __version__
+    from scarapid.errors import (
+        DesignError,
+        IntegrationError,
+        MissingDependencyError,
+        ParameterError,
+        ScarapidError,
+        SingularityError,
+        StaleBuildError,
+        TrajectoryError,
+        WorkspaceError,
+    )
+    from scarapid.kernels import evaluate, signature, signatures
+    from scarapid.model import Arm, model, model_names
+    from scarapid.scenario import BatchScenarioResult, Scenario, ScenarioResult, load_scenario, run_batch
+    from scarapid.scenario.presets import describe as presets
+    from scarapid.simulate import METHODS, BatchResult, SimOptions, SimulationResult, simulate, simulate_batch
+
+#: public name -> (module, attribute): imported on first use, so that ``import scarapid`` (and the command
+#: line's start) loads neither the compiled extension nor NumPy's users (start-up time)
+_LAZY: dict[str, tuple[str, str]] = {
+    **{n: ("scarapid._build", n) for n in ("DIGEST", "manifest")},
+    "__version__": ("scarapid._version", "__version__"),
+    **{n: ("scarapid.errors", n) for n in (
+        "DesignError", "IntegrationError", "MissingDependencyError", "ParameterError", "ScarapidError",
+        "SingularityError", "StaleBuildError", "TrajectoryError", "WorkspaceError",
+    )},
+    **{n: ("scarapid.kernels", n) for n in ("evaluate", "signature", "signatures")},
+    **{n: ("scarapid.model", n) for n in ("Arm", "model", "model_names")},
+    **{n: ("scarapid.scenario", n) for n in (
+        "BatchScenarioResult", "Scenario", "ScenarioResult", "load_scenario", "run_batch",
+    )},
+    "presets": ("scarapid.scenario.presets", "describe"),
+    **{n: ("scarapid.simulate", n) for n in (
+        "METHODS", "BatchResult", "SimOptions", "SimulationResult", "simulate", "simulate_batch",
+    )},
+}
 
 
-def __getattr__(name: str) -> "ModuleType":
-    """``scarapid.control`` is imported on first use (it needs python-control)."""
+def _resolve(name: str) -> object:
+    module, attr = _LAZY[name]
+    value = getattr(importlib.import_module(module), attr)
+    globals()[name] = value  # later look-ups find it without this function
+    return value
+
+
+def __getattr__(name: str) -> object:
+    """The public names, imported on first use; ``scarapid.control`` needs python-control."""
+    if name in _LAZY:
+        return _resolve(name)
     if name == "control":
-        import importlib
-
         return importlib.import_module("scarapid.control")
     raise AttributeError(f"module 'scarapid' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY, "control"})
+
+
+class _Package(ModuleType):
+    """The package's module: ``scarapid.model`` and ``scarapid.simulate`` stay the functions.
+
+    Importing a submodule sets it as an attribute of the package; for a submodule named like one of
+    its public functions, the function is kept instead (as when the package imported it eagerly).
+    """
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if isinstance(value, ModuleType) and name in _LAZY and value.__name__ == f"{__name__}.{name}":
+            value = getattr(value, _LAZY[name][1])
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 __all__ = [

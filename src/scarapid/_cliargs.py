@@ -7,11 +7,13 @@ which overrides; the command loads it (``load_scenario(*scenario_source(args))``
 from __future__ import annotations
 
 import argparse
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from typing import TYPE_CHECKING
 
-from scarapid import config
-from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
+
+if TYPE_CHECKING:
+    from scarapid._typing import JSONDict
 
 
 def overrides(assignments: Sequence[str] | None) -> JSONDict:
@@ -25,6 +27,8 @@ def overrides(assignments: Sequence[str] | None) -> JSONDict:
     assignments : list of str, optional
         The assignments as given on the command line.
     """
+    from scarapid import config  # loads NumPy (through the type aliases): not to build the parser (start-up time)
+
     return dict(config.parse_assignment(a, allow_remove=True) for a in assignments or [])
 
 
@@ -46,6 +50,49 @@ def add_scenario_args(p: argparse.ArgumentParser, presets: Iterable[str]) -> Non
                    "(default: none)")
     p.add_argument("--out", default=None,
                    help="directory for the results (JSON) and figures, written all or nothing (default: print only)")
+
+
+class LazyChoices:
+    """An option's choices, looked up when a value is checked or the help is shown (see :func:`lazy_choices`)."""
+
+    def __init__(self, load: Callable[[], Iterable[str]]) -> None:
+        self._load = load
+        self._names: tuple[str, ...] | None = None
+
+    def _get(self) -> tuple[str, ...]:
+        if self._names is None:
+            self._names = tuple(self._load())
+        return self._names
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._get())
+
+    def __contains__(self, value: object) -> bool:
+        return value in self._get()
+
+    def __len__(self) -> int:
+        return len(self._get())
+
+    def __repr__(self) -> str:
+        return repr(self._get())
+
+
+def lazy_choices(action: argparse.Action, load: Callable[[], Iterable[str]]) -> argparse.Action:
+    """Give ``action`` the choices ``load()`` returns, called when a value is checked or the help is shown.
+
+    For choices that a module of a lower floor defines, which building the parser of every command
+    should not import (start-up time). ``add_argument`` reads its choices at once, so the action is
+    added without them and gets them here.
+
+    Parameters
+    ----------
+    action : argparse.Action
+        The option, as ``add_argument`` returned it (without ``choices``).
+    load : callable
+        Returns the choices, in the order the help lists them.
+    """
+    action.choices = LazyChoices(load)
+    return action
 
 
 def scenario_source(args: argparse.Namespace) -> tuple[str, JSONDict]:

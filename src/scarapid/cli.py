@@ -14,20 +14,18 @@ import importlib
 import json
 import os
 import sys
-from typing import Any, NoReturn
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from scarapid import _progress
-from scarapid._build import DIGEST, manifest
 from scarapid._cliargs import add_scenario_args, scenario_source
-from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, jsonable, write_outputs
 from scarapid._optional import missing_dependency
-from scarapid._typing import JSONDict
-from scarapid._version import __version__
 from scarapid.errors import ScarapidError
-from scarapid.kernels import declarations
-from scarapid.report import SECTIONS, build_report
-from scarapid.scenario import load_scenario
-from scarapid.scenario.presets import describe
+from scarapid.scenario.presets import describe, names
+
+if TYPE_CHECKING:
+    from scarapid._io import CommandResult
+    from scarapid._typing import JSONDict
 
 DESCRIPTION = (
     "SCARA mechanics and PID design from compiled kernels. Reproduces H. Zhang, \"PID Controller Design for a "
@@ -36,17 +34,25 @@ DESCRIPTION = (
     "Trajectory Tracking of a Load-Varying Rigid SCARA\"."
 )
 
-#: modules that add a command group with ``register(subparsers, common)``
-GROUPS: tuple[str, ...] = (
-    "scarapid.zhang.cli",
-    "scarapid.ngamsom.cli",
-    "scarapid.studies.cli",
-    "scarapid.sweeps.cli",
-    "scarapid.export.cli",
-)
+#: modules that add a command group with ``register(subparsers, common)``, with the commands each adds
+#: and their one-line help: ``scarapid --help`` lists them from here, and a group's module is imported
+#: only when one of its commands runs (start-up time); tests/test_cli_start.py checks that the helps agree
+GROUPS: dict[str, dict[str, str]] = {
+    "scarapid.zhang.cli": {"zhang": "Zhang's model-based PID for the Adept 550 (Zhang 2010)"},
+    "scarapid.ngamsom.cli": {"ngamsom": "Ngamsom's graphical robust PID for a load-varying SCARA"},
+    "scarapid.studies.cli": {"study": "studies over a scenario (many compiled runs, tables and figures)"},
+    "scarapid.sweeps.cli": {"sweep": "sweeps and Monte Carlo over scenario keys on Dask, results in Parquet"},
+    "scarapid.export.cli": {
+        "export": "write a scenario's digital controller as a standalone C99 package (library, test, README)"
+    },
+}
 
 
 def _info(args: argparse.Namespace) -> CommandResult:
+    from scarapid._build import DIGEST, manifest  # loads the compiled extension: not at start-up
+    from scarapid._io import CommandResult  # these load NumPy: not at start-up
+    from scarapid._version import __version__  # reads the installed metadata: not at start-up
+
     m = manifest()
     data: JSONDict = {"version": __version__, "manifest_digest": DIGEST, "casadi_version": m["casadi_version"],
                       "models": {}}
@@ -115,10 +121,16 @@ def _info(args: argparse.Namespace) -> CommandResult:
 
 
 def _report(args: argparse.Namespace) -> CommandResult:
+    from scarapid.report import build_report  # loads the compiled extension and the papers: not at start-up
+
     return build_report(sections=args.only, lmi=not args.no_lmi)
 
 
 def _run(args: argparse.Namespace) -> CommandResult:
+    from scarapid._io import CommandResult, figure_writer, json_writer, jsonable  # NumPy: not at start-up
+    from scarapid.kernels import declarations  # these load the compiled extension: not at start-up
+    from scarapid.scenario import load_scenario
+
     sc = load_scenario(*scenario_source(args))
     res = sc.run()
     full = res.to_dict()
@@ -141,6 +153,8 @@ def _run(args: argparse.Namespace) -> CommandResult:
 
 
 def _presets(args: argparse.Namespace) -> CommandResult:
+    from scarapid._io import CommandResult  # loads NumPy: not to build the parser (start-up time)
+
     d = describe()
     width = max(map(len, d), default=0)
     return CommandResult({"presets": d}, "\n".join(f"{k:<{width}}  {v}" for k, v in d.items()))
@@ -167,6 +181,17 @@ class HelpFormatter(argparse.HelpFormatter):
         return f"{text} (default: %(default)s)"
 
 
+class VersionAction(argparse._VersionAction):
+    """``--version``: the installed version, read when asked for (the package's metadata: start-up time)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: str | Sequence[Any] | None, option_string: str | None = None) -> None:
+        from scarapid._version import __version__
+
+        self.version = f"scarapid {__version__}"
+        super().__call__(parser, namespace, values, option_string)  # prints it and exits
+
+
 class Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line (the package's error contract), exit code 2.
 
@@ -188,8 +213,19 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"scarapid: error: {text}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``scarapid`` with every command group."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``scarapid`` with every command group.
+
+    Parameters
+    ----------
+    command : str, optional
+        The command that runs: every other command is listed, with its help, but gets no options, so
+        that its modules are not imported (start-up time). Default: every command complete.
+    """
+
+    def complete(name: str) -> bool:
+        return command is None or command == name
+
     common = Parser(add_help=False)
     common.add_argument("--json", action="store_true",
                         help="print the result as JSON on stdout, and errors as JSON on stderr")
@@ -197,28 +233,40 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--quiet", action="store_true",
                         help="no progress display (shown on stderr only when stderr is a terminal)")
     ap = Parser(prog="scarapid", description=DESCRIPTION)
-    ap.add_argument("--version", action="version", version=f"scarapid {__version__}")
+    ap.add_argument("--version", action=VersionAction)
     ap.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser("info", parents=[common], help="models, functions, parameters and the manifest digest")
     p.set_defaults(func=_info)
     hlp = "reproduce both papers' designs into a report, figures and metrics.json (make demo)"
     p = sub.add_parser("report", parents=[common], help=hlp, description=hlp)
-    p.add_argument("--out", default="results", help="output directory, written all or nothing")
-    p.add_argument("--only", nargs="*", default=None, choices=tuple(SECTIONS), metavar="SECTION",
-                   help=f"sections to include, of {', '.join(SECTIONS)} (default: all)")
-    p.add_argument("--no-lmi", action="store_true",
-                   help="skip the LMI certificate of the Ngamsom section (skipped with a note anyway when the "
-                   "lmi extra, cvxpy and clarabel, is not installed)")
+    if complete("report"):
+        from scarapid.report import SECTIONS  # loads the compiled extension: only for the report command
+
+        p.add_argument("--out", default="results", help="output directory, written all or nothing")
+        p.add_argument("--only", nargs="*", default=None, choices=tuple(SECTIONS), metavar="SECTION",
+                       help=f"sections to include, of {', '.join(SECTIONS)} (default: all)")
+        p.add_argument("--no-lmi", action="store_true",
+                       help="skip the LMI certificate of the Ngamsom section (skipped with a note anyway when "
+                       "the lmi extra, cvxpy and clarabel, is not installed)")
     p.set_defaults(func=_report)
     p = sub.add_parser("run", parents=[common], help="run a scenario (TOML file or --preset) in compiled code")
-    add_scenario_args(p, describe())
+    add_scenario_args(p, names())
     p.set_defaults(func=_run)
     p = sub.add_parser("presets", parents=[common], help="list the shipped scenario presets")
     p.set_defaults(func=_presets)
-    for mod in GROUPS:
-        importlib.import_module(mod).register(sub, common)
+    for mod, commands in GROUPS.items():
+        if any(complete(name) for name in commands):
+            importlib.import_module(mod).register(sub, common)
+        else:
+            for name, text in commands.items():
+                sub.add_parser(name, help=text)
     return ap
+
+
+def _command(argv: list[str]) -> str:
+    """The command ``argv`` runs: its first word that is not an option (the program's options take no value)."""
+    return next((a for a in argv if not a.startswith("-")), "")
 
 
 def _error(exc: BaseException, as_json: bool) -> int:
@@ -249,14 +297,18 @@ def main(argv: list[str] | None = None) -> int:
     debug, as_json = "--debug" in argv, "--json" in argv
     Parser.json_errors = as_json
     try:
-        for mod in GROUPS:  # groups may rewrite option values that argparse would misread
-            normalize = getattr(importlib.import_module(mod), "normalize_argv", None)
-            argv = normalize(argv) if normalize else argv
-        ap = build_parser()
+        command = _command(argv)
+        for mod, commands in GROUPS.items():  # the group that runs may rewrite values argparse would misread
+            if command in commands:
+                normalize = getattr(importlib.import_module(mod), "normalize_argv", None)
+                argv = normalize(argv) if normalize else argv
+        ap = build_parser(command)
         try:
             args = ap.parse_args(argv)
         except SystemExit as stop:  # usage errors (already printed, one line), --help, --version
             return stop.code if isinstance(stop.code, int) else 2
+        from scarapid._io import check_out_dir, jsonable, write_outputs  # loads NumPy: not for --help (start-up time)
+
         _progress.configure(_progress.wanted(getattr(args, "quiet", False)))
         out = getattr(args, "out", None)
         if out is not None:

@@ -5,12 +5,12 @@ from __future__ import annotations
 from importlib import resources
 from typing import TYPE_CHECKING
 
-from scarapid import config
-from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
 
 if TYPE_CHECKING:
     from importlib.resources.abc import Traversable
+
+    from scarapid._typing import JSONDict
 
 
 def _files() -> dict[str, Traversable]:
@@ -25,6 +25,8 @@ def names() -> tuple[str, ...]:
 
 def document(name: str) -> JSONDict:
     """The preset ``name`` as a TOML-shaped mapping."""
+    from scarapid import config  # loads NumPy (through the type aliases): not for the names (start-up time)
+
     files = _files()
     if name not in files:
         raise ParameterError(f"unknown preset {name!r}; presets: {', '.join(sorted(files))}")
