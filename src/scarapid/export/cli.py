@@ -3,17 +3,22 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from scarapid._build import DIGEST
 from scarapid._cliargs import add_scenario_args, scenario_source
-from scarapid._io import CommandResult
 from scarapid.errors import ParameterError
-from scarapid.export.package import check_export_dir, export_controller
-from scarapid.scenario import load_scenario
 from scarapid.scenario.presets import describe
+
+if TYPE_CHECKING:
+    from scarapid._io import CommandResult
 
 
 def _export(args: argparse.Namespace) -> CommandResult:
+    from scarapid._build import DIGEST  # these load the compiled core: not to build the parser (start-up time)
+    from scarapid._io import CommandResult
+    from scarapid.export.package import check_export_dir, export_controller
+    from scarapid.scenario import load_scenario
+
     if args.out is None:
         raise ParameterError("export needs --out DIR, the directory of the C package")
     check_export_dir(args.out, args.force)  # before any computation

@@ -14,30 +14,48 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 
 from scarapid import _validate as V
-from scarapid._io import CommandResult
-from scarapid._typing import FloatArray
+from scarapid._cliargs import lazy_choices
 from scarapid.errors import ParameterError
 from scarapid.ngamsom import paper
-from scarapid.ngamsom.design import DATA, SIGNS
-from scarapid.ngamsom.simulate import CASES, PHASES, check_phase
 
 if TYPE_CHECKING:
     import argparse
 
+    from scarapid._io import CommandResult
+    from scarapid._typing import FloatArray
+
+
+def _data_choices() -> tuple[str, ...]:
+    from scarapid.ngamsom.design import DATA  # loads SciPy: read when a value is checked (start-up time)
+
+    return DATA
+
+
+def _sign_choices() -> tuple[str, ...]:
+    from scarapid.ngamsom.design import SIGNS  # loads SciPy: read when a value is checked (start-up time)
+
+    return SIGNS
+
+
+def _phases() -> tuple[str, ...]:
+    from scarapid.ngamsom.simulate import PHASES  # loads the compiled core: only when a phase is read (start-up time)
+
+    return tuple(PHASES)
+
 
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
+    data = p.add_argument(
         "--data",
         default="paper",
-        choices=DATA,
         help="uncertain model: paper (the printed A*, B* and Tables 1-2) or derived (our bounds)",
     )
-    p.add_argument(
+    lazy_choices(data, _data_choices)
+    sign = p.add_argument(
         "--sign",
         default="correct",
-        choices=SIGNS,
         help="sign of E_j for the Delta B elements: correct (E_j = -e_i K_k) or paper (+e_i K_k)",
     )
+    lazy_choices(sign, _sign_choices)
     p.add_argument(
         "--mp-max",
         type=float,
@@ -57,6 +75,8 @@ def _mp_max(args: argparse.Namespace) -> float:
 
 
 def _check(args: argparse.Namespace) -> float:
+    from scarapid.ngamsom.design import DATA, SIGNS  # loads SciPy: see the docstring
+
     if args.data not in DATA:
         raise ParameterError(f"--data must be one of {DATA}, got {args.data!r}")
     if args.sign not in SIGNS:
@@ -106,6 +126,8 @@ def _continuum_args(args: argparse.Namespace, mp: float) -> float:
 
 
 def _case(args: argparse.Namespace) -> int:
+    from scarapid.ngamsom.simulate import CASES  # loads the compiled core: not to build the parser (start-up time)
+
     try:
         case = int(args.case)
     except ValueError:
@@ -171,9 +193,12 @@ def normalize_argv(argv: list[str]) -> list[str]:
     argv : list of str
         The command-line arguments.
     """
+    if "--phase" not in argv:
+        return argv
+    phases = _phases()
     out, i = [], 0
     while i < len(argv):
-        if argv[i] == "--phase" and i + 1 < len(argv) and argv[i + 1] in PHASES:
+        if argv[i] == "--phase" and i + 1 < len(argv) and argv[i + 1] in phases:
             out.append(f"--phase={argv[i + 1]}")
             i += 2
         else:
@@ -191,6 +216,7 @@ def _phase(value: str | list[str]) -> str:
 
 def _simulate(args: argparse.Namespace) -> CommandResult:
     from scarapid.ngamsom import study  # loads scipy.optimize: see the docstring
+    from scarapid.ngamsom.simulate import check_phase
 
     mp = _check(args)
     case = _case(args)
@@ -323,13 +349,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser], co
             "--case", default="1", choices=("1", "2"), help="1: q(0) = (1.5, -1.5) rad; 2: e(0) = (0.05, 0.05) rad"
         )
         if name == "simulate":
-            p.add_argument(
+            phase = p.add_argument(
                 "--phase",
                 default="++",
-                choices=(*PHASES, *PHASE_WORDS),
                 help="starting signs of the square-wave disturbances T_d1, T_d2 (the paper does not "
                 "say): ++, +-, -+, -- or pp, pm, mp, mm",
             )
+            lazy_choices(phase, lambda: (*_phases(), *PHASE_WORDS))
             p.add_argument(
                 "--method",
                 default="dopri5",

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from scarapid._cliargs import add_scenario_args, scenario_source
-from scarapid._io import CommandResult, figure_writer, json_writer
-from scarapid.scenario import load_scenario
-from scarapid.scenario.presets import describe
-from scarapid.studies.sampling import sampling_study
+from scarapid.scenario.presets import names
+
+if TYPE_CHECKING:
+    from scarapid._io import CommandResult
 
 
 def _gain(text: str) -> float | str:
@@ -23,6 +23,10 @@ def _gain(text: str) -> float | str:
 
 
 def _sampling(args: argparse.Namespace) -> CommandResult:
+    from scarapid._io import CommandResult, figure_writer, json_writer  # these load NumPy, the compiled core
+    from scarapid.scenario import load_scenario  # and SciPy: not to build the parser (start-up time)
+    from scarapid.studies.sampling import sampling_study
+
     sc = load_scenario(*scenario_source(args))
     kw: dict[str, Any] = {}  # keyword arguments of several types
     if args.sample_times_ms is not None:
@@ -61,7 +65,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     hlp = ("sweep the sample time (with and without a one-sample delay) and the torque limit (per anti-windup "
            "scheme); where each requirement stops holding")
     p = ss.add_parser("sampling", parents=[common], help=hlp, description=hlp)
-    add_scenario_args(p, describe())
+    add_scenario_args(p, names())
     p.add_argument("--sample-times-ms", type=float, nargs="+", metavar="MS",
                    help="sample times to sweep, ms, increasing (default: 0.25 to 16 ms in steps of sqrt 2, and 20)")
     p.add_argument("--delays", type=int, nargs="+", choices=(0, 1), help="computation delays, samples (default: 0 1)")

@@ -10,13 +10,11 @@ import argparse
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, Protocol, cast
 
-from scarapid._typing import JSONDict
-from scarapid.simulate import METHODS
-from scarapid.zhang import config
-from scarapid.zhang.config import deep_update, parse_assignment
+from scarapid._cliargs import lazy_choices
 
 if TYPE_CHECKING:
     from scarapid._io import CommandResult
+    from scarapid._typing import JSONDict
 
     class _LazyDefault(Protocol):
         """An argparse action whose default is computed when the help is shown (read by scarapid.cli)."""
@@ -51,6 +49,8 @@ TARGETS = {
 
 
 def _overrides(args: argparse.Namespace) -> JSONDict:
+    from scarapid.zhang.config import deep_update, parse_assignment  # loads the scenario core: see _runner
+
     o: JSONDict = {}
     for text in args.set or []:
         deep_update(o, parse_assignment(text))
@@ -64,7 +64,7 @@ def _overrides(args: argparse.Namespace) -> JSONDict:
 
 def _runner(which: str) -> Callable[[argparse.Namespace], CommandResult]:
     def run(args: argparse.Namespace) -> CommandResult:
-        from scarapid.zhang import study  # loads SciPy's optimiser and python-control: not at start-up
+        from scarapid.zhang import config, study  # SciPy, python-control, the compiled core: not at start-up
 
         cfg = config.load(args.config, _overrides(args))
         return {
@@ -81,6 +81,8 @@ def _preset_value(name: str) -> Callable[[], str]:
     """The text of the shipped preset's value of option ``name`` (read when the help is shown)."""
 
     def text() -> str:
+        from scarapid.zhang import config  # the preset is a scenario's: loaded when the help is shown (start-up time)
+
         section, key = TARGETS[name]
         value = config.preset()[section].get(key)
         if value is None:
@@ -91,6 +93,13 @@ def _preset_value(name: str) -> Callable[[], str]:
     return text
 
 
+def _methods() -> tuple[str, ...]:
+    """The integration methods (``--method``), read when a value is checked or the help is shown."""
+    from scarapid.simulate import METHODS  # loads the compiled extension: not to build the parser (start-up time)
+
+    return tuple(METHODS)
+
+
 def _add_option(p: argparse.ArgumentParser, name: str) -> None:
     specs: dict[str, dict[str, Any]] = {  # keyword arguments of add_argument
         "start": dict(nargs=2, type=float, metavar=("X", "Y"), help="path start (x, y), m"),
@@ -99,7 +108,7 @@ def _add_option(p: argparse.ArgumentParser, name: str) -> None:
         "t_b": dict(flag="--t-b", type=float, metavar="S", help="blend time t_b of Eq. 33-34, s (or --v)"),
         "v": dict(type=float, metavar="M_PER_S", help="cruise speed along the path, m/s (instead of --t-b)"),
         "branch": dict(type=int, choices=(1, -1), help="elbow branch of the inverse kinematics, +1 or -1"),
-        "method": dict(choices=tuple(METHODS), help="integration method (the paper integrates with ab4)"),
+        "method": dict(help="integration method (the paper integrates with ab4)"),  # choices: _methods
         "dt": dict(type=float, metavar="S", help="step of the fixed-step methods, s"),
         "formulation": dict(choices=("I", "II"), help="I: states (beta, beta_dot, z); II: Eq. 36"),
         "convention": dict(choices=("physical", "paper"),
@@ -111,6 +120,8 @@ def _add_option(p: argparse.ArgumentParser, name: str) -> None:
     spec = specs[name]
     flag = spec.pop("flag", f"--{name}")
     action = p.add_argument(flag, dest=name, **spec)
+    if name == "method":
+        lazy_choices(action, _methods)
     cast("_LazyDefault", action).default_from = _preset_value(name)
 
 
