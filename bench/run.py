@@ -32,6 +32,7 @@ BENCHES = (
     "bench.bench_digital",
     "bench.bench_sweeps",
     "bench.bench_export",
+    "bench.bench_cli",
     "bench.bench_peers",
 )
 
