@@ -55,9 +55,7 @@ def test_listing_commands_and_presets_loads_no_computation(argv):
     got = loaded_after(command(*argv))
     loaded = got["loaded"]
     assert isinstance(loaded, list)
-    assert [m for m in loaded if m != "numpy"] == [], f"scarapid {' '.join(argv)} loaded {loaded}"
-    if argv[0] != "presets":  # presets reads the TOML files with scarapid.config, whose type aliases need NumPy
-        assert "numpy" not in loaded
+    assert loaded == [], f"scarapid {' '.join(argv)} loaded {loaded}"
 
 
 def test_a_computing_command_still_finds_its_modules():

@@ -18,14 +18,13 @@ import math
 import os
 import secrets
 import shutil
+import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING, Any, TypeAlias, cast
-
-import numpy as np
 
 from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
@@ -57,6 +56,17 @@ class CommandResult:
 
 def jsonable(x: object) -> Any:
     """``x`` with numpy values as Python ones and non-finite floats as None (strict JSON)."""
+    # numpy values exist only once numpy is loaded: a command that never loads it (scarapid presets)
+    # does not pay for its import here
+    np = sys.modules.get("numpy")
+    if np is None:
+        if isinstance(x, dict):
+            return {str(k): jsonable(v) for k, v in x.items()}
+        if isinstance(x, list | tuple):
+            return [jsonable(v) for v in x]
+        if isinstance(x, float):
+            return x if math.isfinite(x) else None
+        return x
     if isinstance(x, dict):
         return {str(k): jsonable(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
@@ -92,6 +102,7 @@ def figure_writer(draw: Callable[[], object], dpi: int = 110) -> Writer:
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        import numpy as np
 
         fig = draw()
         fig = getattr(fig, "figure", fig)
