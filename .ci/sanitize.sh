@@ -2,11 +2,14 @@
 # Build scarapid._core with a sanitizer and run the test suite against it.
 #   .ci/sanitize.sh address   AddressSanitizer + UndefinedBehaviorSanitizer (make sanitize)
 #   .ci/sanitize.sh thread    ThreadSanitizer, on the threading tests (make tsan)
+#   .ci/sanitize.sh KIND build   only the instrumented build (its CMake tree is kept, so a later
+#                                run of KIND re-installs it without compiling anything again)
 # The interpreter is not instrumented, so the runtime is preloaded; leak checking
 # is off because CPython keeps interned objects alive until exit by design.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-address}
+only=${2:-}
 py=.venv/bin/python
 site=build/san-$kind/site
 rm -rf "$site"
@@ -37,10 +40,14 @@ esac
 # width); TSan, which looks at threads only, the scalar table.
 isas=sse2
 [ "$kind" = thread ] && isas=""
+# The engine is built at -O1; the kernel tables (straight-line generated code, most of the build)
+# at -O0, which instruments every access as well and compiles about three times faster.
 $py -m pip -q --disable-pip-version-check install --no-build-isolation --no-deps --target "$site" \
   -Cbuild-dir="build/san-$kind/cmake" -Ccmake.build-type=RelWithDebInfo \
-  -Ccmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -Ccmake.define.SCARAPID_ISAS="$isas" \
+  -Ccmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -Ccmake.define.CMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+  -Ccmake.define.SCARAPID_ISAS="$isas" -Ccmake.define.SCARAPID_TABLE_FLAGS="-O0" \
   -Ccmake.define.SCARAPID_SANITIZER_FLAGS="$flags" .
+if [ "$only" = build ]; then echo "sanitizer: $kind build in $site"; exit 0; fi
 log=build/san-$kind/report.txt
 # reports go to files of their own: pytest captures stderr, and a halted process loses what it captured
 reports=build/san-$kind/reports
