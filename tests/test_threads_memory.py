@@ -81,3 +81,119 @@ def test_long_batches_do_not_grow_resident_memory():
         rss.append(_rss_bytes())
     growth = rss[-1] - rss[2]
     assert growth < 2 * 2**20, f"resident memory grew by {growth / 2**20:.1f} MiB over 90 000 simulations"
+
+
+# ---- the memory estimate: every array a run or batch allocates, counted before any is built ----------------
+def _case1(nt, **overrides):
+    return scarapid.load_scenario("ngamsom-case1", {"simulation.output_dt": 20 / nt, **overrides})
+
+
+def _peak(fn):
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+@pytest.mark.parametrize("n_runs", [1, 20])
+def test_the_estimate_covers_what_a_run_and_a_batch_allocate(n_runs):
+    from scarapid import _validate as V
+    from scarapid.scenario.core import _group_footprint
+
+    sc = _case1(100_000)
+    plan = sc.plan
+    if n_runs == 1:
+        peak = _peak(sc.run)
+    else:
+        peak = _peak(lambda: scarapid.run_batch(sc, {"initial.integral_rad_s": [[0.0, 0.0]] * n_runs}, n_threads=2))
+    estimate = sum(_group_footprint(plan, n_runs, True).values())
+    states_only = n_runs * plan.timepts.size * plan.x0.size * 8  # what the check used to count
+    assert states_only < peak / 5  # the old count was off by more than five times
+    assert peak <= estimate <= 1.5 * peak, (peak, estimate)
+    assert V.memory_limit() == V.physical_memory() / 2
+
+
+@pytest.fixture
+def one_gib(monkeypatch):
+    """A machine with 1 GiB of memory (512 MiB allowed)."""
+    monkeypatch.setattr("scarapid._validate.physical_memory", lambda: 2**30)
+
+
+def test_a_batch_that_would_not_fit_is_refused_before_it_runs(one_gib, monkeypatch):
+    sc = _case1(100_000)  # one run: about 35 MB, 20 runs: about 700 MB (states alone: 96 MB)
+
+    def never(*a, **k):
+        raise AssertionError("simulated")
+
+    monkeypatch.setattr("scarapid.scenario.core.simulate_batch", never)
+    with pytest.raises(scarapid.ParameterError, match=(
+            r"a batch of 20 runs x 100001 output times \(\[simulation\] output_dt = 0.0002 s, \[simulation\] t_end = 20 s\)"
+            r" \(states 0.0894 GiB, sample schedule 0.00149 GiB, outputs 0.536 GiB\) would need 0.627 GiB \(\d\.\d+e\+08 bytes\), more than the 0.5 GiB allowed "
+            r"\(half of the 1 GiB of physical memory\); run fewer variations at a time, pass signals=False")):
+        scarapid.run_batch(sc, {"initial.integral_rad_s": [[0.0, 0.0]] * 20})
+    from scarapid.scenario.core import check_batch_size
+
+    short = _case1(10_000)
+    with pytest.raises(scarapid.ParameterError, match=r"a batch of 200 runs .*outputs 0.536 GiB\) would need 0.627 GiB"):
+        check_batch_size(short, 200)
+    check_batch_size(short, 200, signals=False)  # metrics only: 64 runs' outputs at a time
+    with pytest.raises(scarapid.ParameterError, match=r"a batch of 2000 runs .*states 0.895 GiB.*outputs 0.172 GiB"):
+        check_batch_size(short, 2000, signals=False)
+
+
+@pytest.mark.parametrize(("overrides", "match"), [
+    # 4e9 switches: took 92 s and 7.9 GB before the run hit its step limit
+    ({"disturbance.period_s": [2e-8, 2e-8]},
+     r"^\[disturbance\] period_s = \(2e-08, 2e-08\) s \(4000000000 switches\) over \[simulation\] t_end = 20 s "
+     r"\(.*breakpoints 477 GiB.*\) would need 477 GiB"),
+    ({"disturbance.period_s": [2e-6, 2e-6]},
+     r"^\[disturbance\] period_s = \(2e-06, 2e-06\) s \(40000000 switches\) over \[simulation\] t_end = 20 s makes "
+     r"40000001 segments between breakpoints, at least one step each: more than \[simulation\] max_steps = 10000000"),
+    # asked for 14.9 GiB
+    ({"disturbance.period_s": [1e-9, 1e-9], "simulation.max_steps": 10**12},
+     r"^\[disturbance\] period_s = \(1e-09, 1e-09\) s \(80000000000 switches\) .*breakpoints 9\.5\de\+03 GiB.* would "
+     r"need 9\.5\de\+03 GiB"),
+    # asked for 7.45 GiB
+    ({"controller.sample_time_s": 1e-9, "simulation.max_steps": 10**12},
+     r"^\[controller\] sample_time_s = 1e-09 s \(20000000000 samples\) over \[simulation\] t_end = 20 s .*would need"),
+    ({"controller.sample_time_s": 1e-6}, r"^\[controller\] sample_time_s = 1e-06 s .*more than \[simulation\] max_steps"),
+    ({"simulation.output_dt": 1e-8},
+     r"^\[simulation\] output_dt = 1e-08 s over \[simulation\] t_end = 20 s \(2000000001 output times\) .*would need"),
+])
+def test_schedules_are_counted_before_they_are_built(overrides, match):
+    import time
+
+    t0 = time.perf_counter()
+    with pytest.raises(scarapid.ParameterError, match=match):
+        scarapid.load_scenario("ngamsom-case1", overrides)
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_more_segments_than_steps_is_refused_not_run_to_the_step_limit():
+    base = {"simulation.t_end": 1.0, "simulation.output_dt": 0.01, "disturbance.period_s": [1e-3, 1e-3]}
+    # 2000 switches per joint at the same times (the union is 1999 breakpoints, the count an upper bound)
+    with pytest.raises(scarapid.ParameterError, match=r"\(3998 switches\) .* makes 3999 segments .* max_steps = 3000"):
+        scarapid.load_scenario("ngamsom-case1", {**base, "simulation.max_steps": 3000})
+    ok = scarapid.load_scenario("ngamsom-case1", {**base, "simulation.max_steps": 100_000})
+    assert ok.plan.breaks.size == 1999
+    assert ok.run().stats["n_steps"] >= 2000  # a step at least per segment, so 3000 could not have been enough
+
+
+def test_ngamsom_grid_and_load_study_hold_are_refused_up_front(capsys):
+    import time
+
+    from scarapid.cli import main
+
+    t0 = time.perf_counter()
+    assert main(["ngamsom", "grid", "--n-rho", "1000000", "--n-eta", "1000000"]) == 2
+    err = capsys.readouterr().err
+    assert "--n-rho 1000000 x --n-eta 1000000 = 1000000000000 grid points would need 4.47e+04 GiB" in err
+    assert main(["zhang", "load-study", "--set", "load_study.hold=20000"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("scarapid: error: [load_study] hold = 20000 s: [simulation] output_dt = 0.0005 s over "
+                          "[simulation] t_end = 20001 s (40002001 output times)") and "would need" in err
+    assert time.perf_counter() - t0 < 5.0

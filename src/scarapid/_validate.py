@@ -108,11 +108,75 @@ def physical_memory() -> int:
         return 0
 
 
-def check_allocation(n_bytes: float, what: str) -> None:
-    """Refuse an allocation of more than half the physical memory, before it is attempted."""
+def memory_limit() -> float:
+    """Bytes a run or batch may allocate: half the physical memory (inf if unknown)."""
+    total = physical_memory()
+    return total / 2 if total else float("inf")
+
+
+def check_allocation(n_bytes: float, what: str, hint: str = "use fewer output times, a larger step or smaller batches") -> None:
+    """Refuse an allocation of more than half the physical memory, before it is attempted.
+
+    ``what`` names the key that drives the size (e.g. ``[simulation] output_dt = 1e-06 s``).
+    """
     total = physical_memory()
     if total and n_bytes > total / 2:
         raise ParameterError(
-            f"{what} would need {n_bytes / 2**30:.3g} GiB, more than half of the {total / 2**30:.3g} GiB of "
-            "physical memory; use fewer output times, a larger step or smaller batches"
+            f"{what} would need {n_bytes / 2**30:.3g} GiB ({n_bytes:.4g} bytes), more than the "
+            f"{total / 2**31:.3g} GiB allowed (half of the {total / 2**30:.3g} GiB of physical memory); {hint}"
         )
+
+
+#: float64 columns per run and output time that reading a scenario run adds to its outputs: the
+#: disturbance on the grid and its stacked copy (4), e and the tip error (4), |e|, |tau| and tau^2
+#: for the metrics (6), and the evaluation's own temporaries (6); measured with tracemalloc
+#: (tests/test_threads_memory.py)
+READ_COLUMNS = 20
+#: bytes per segment between breakpoints while a schedule is built: the times, the merged and
+#: sorted copies, the per-segment rows and the sample flags (12 float64)
+SEGMENT_BUILD_BYTES = 12 * 8
+
+
+def footprint(
+    n_runs: int,
+    n_times: int,
+    n_states: int,
+    *,
+    n_segments: int = 1,
+    n_inputs: int = 0,
+    n_outputs: int = 0,
+    signals: bool = True,
+    chunk: int = 64,
+) -> dict[str, float]:
+    """Bytes a run or batch allocates, by array; the one estimate behind every memory check.
+
+    Parameters
+    ----------
+    n_runs, n_times, n_states : int
+        Runs, output times per run and states per run.
+    n_segments, n_inputs : int
+        Segments between breakpoints (switches, samples, kinks) and inputs per segment.
+    n_outputs : int
+        Output columns per time a scenario run evaluates (0: raw states only).
+    signals : bool
+        Every run's outputs are kept (False: ``chunk`` runs at a time).
+    """
+    f = 8.0
+    held = n_runs if signals else min(n_runs, chunk)
+    out = {
+        "states": n_runs * n_times * n_states * f + n_runs * 64 * f,  # (and the step statistics)
+        "breakpoints": n_segments * (SEGMENT_BUILD_BYTES + 2 * n_runs * max(n_inputs, 1) * f),
+        "sample schedule": n_times * 2 * f,  # the output times and their segment index
+        "outputs": held * n_times * (n_outputs + READ_COLUMNS) * f if n_outputs else 0.0,
+    }
+    return out
+
+
+def check_footprint(items: dict[str, float], keys: dict[str, str], hint: str) -> None:
+    """:func:`check_allocation` of a :func:`footprint`, naming the key behind its largest array."""
+    total = sum(items.values())
+    if total <= memory_limit():
+        return
+    big = max(items, key=lambda k: items[k])
+    parts = ", ".join(f"{k} {v / 2**30:.3g} GiB" for k, v in items.items() if v >= 2**20)
+    check_allocation(total, f"{keys.get(big, keys.get('states', 'the run'))} ({parts})", hint)

@@ -406,7 +406,10 @@ def _run(
     B = max(x0.shape[0], p.shape[0], u.shape[0])
     nt = plan.timepts.size
     if out is None:
-        V.check_allocation(B * nt * plan.nx * 8, f"the states of {B} run(s) x {nt} output times x {plan.nx} states")
+        items = V.footprint(B, nt, plan.nx, n_segments=plan.breaks.size + 1, n_inputs=plan.nu)
+        runs = f"{B} run(s) x {nt} output times (timepts) x {plan.nx} states"
+        V.check_footprint(items, {"states": runs, "breakpoints": f"{plan.breaks.size} breakpoints x {runs}"},
+                          "use fewer output times, a larger step or smaller batches")
     X = V.out_buffer(out, (B, nt, plan.nx))
     stats = np.zeros((B, core.STATS_WIDTH))
     o = plan.options

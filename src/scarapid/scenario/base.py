@@ -235,6 +235,20 @@ class Disturbance(Family):
             Horizon of the run, s.
         """
 
+    def n_switches(self, t_end: float) -> int:
+        """An upper bound on the switches inside (0, t_end), counted before any is built.
+
+        Parameters
+        ----------
+        t_end : float
+            Horizon of the run, s.
+        """
+        return 0
+
+    def switch_key(self) -> str:
+        """The key that sets how often the disturbance switches (for messages)."""
+        return f"[{self.section}]"
+
 
 class Controller(Family):
     """``[controller]``: the control law T_c, continuous or digital (``sample_time_s``).

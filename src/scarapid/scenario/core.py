@@ -251,9 +251,11 @@ class Scenario:
         p = pack_params(signature(rhs), self.params())
         opts = self.simulation.options()
         t_end = self.t_end
-        timepts = self._timepts(t_end, opts)
-        switches, u_dist = self.disturbance.schedule(t_end)
         kinks = [] if opts.fixed_step else [k for k in self.reference.kinks(self) if 0 < k < t_end]
+        n_times, where = self._n_times(t_end, opts)
+        self._check_size(rhs, t_end, n_times, where, len(kinks), opts)  # before any array is built
+        timepts = np.linspace(0.0, t_end, n_times)
+        switches, u_dist = self.disturbance.schedule(t_end)
         if self.digital:
             breaks, u = self._samples(np.asarray(switches, dtype=float), u_dist, kinks, t_end, opts)
         else:
@@ -264,7 +266,8 @@ class Scenario:
             self._check_samples(t_move, timepts)
         return Plan(rhs, timepts, breaks, u, x0, p, opts, t_move)
 
-    def _timepts(self, t_end: float, opts: SimOptions) -> FloatArray:
+    def _n_times(self, t_end: float, opts: SimOptions) -> tuple[int, str]:
+        """The number of output times and the key that sets them (as ``key = value over t_end``)."""
         s = self.simulation
         # (opts.dt: a fixed-step method has one)
         dt_out = s.output_dt if s.output_dt is not None else (cast(float, opts.dt) if opts.fixed_step else t_end / 1000)
@@ -280,10 +283,32 @@ class Scenario:
                     f"[simulation] t_end = {t_end:g} s with dt = {opts.dt:g} s needs {steps:.4g} steps, more than "
                     f"[simulation] max_steps = {opts.max_steps}; use a larger dt or raise max_steps"
                 )
-        V.check_allocation(
-            (n + 1) * 6 * 8 * 3, f"{where} = {dt_out:g} s over t_end = {t_end:g} s ({n + 1} output times)"
-        )
-        return np.linspace(0.0, t_end, n + 1)
+        return n + 1, f"{where} = {dt_out:g} s over [simulation] t_end = {t_end:g} s ({n + 1} output times)"
+
+    def _check_size(self, rhs: str, t_end: float, n_times: int, where: str, n_kinks: int, opts: SimOptions) -> None:
+        """Refuse a run whose breakpoints exceed the step budget or whose arrays would not fit, counted first."""
+        n_sw = self.disturbance.n_switches(t_end)
+        Ts = self.controller.sample_time_s
+        n_samp = 0
+        if Ts is not None:
+            n_samp = int(np.floor(t_end / Ts * (1 + 1e-12))) if Ts * 2.0**62 > t_end else 2**62
+        n_seg = n_sw + n_samp + n_kinks + 1
+        if n_samp > n_sw:
+            drive = f"[controller] sample_time_s = {Ts:g} s ({n_samp} samples)"
+        else:
+            drive = f"{self.disturbance.switch_key()} ({n_sw} switches)"
+        drive += f" over [simulation] t_end = {t_end:g} s"
+        osig = signature(closed_loop_entry(rhs)["outputs"])
+        n_out = sum(osig.size_out(j) for j in range(len(osig.outputs)))
+        items = V.footprint(1, n_times, signature(rhs).size_in(1), n_segments=n_seg, n_inputs=5 if self.digital else 2,
+                            n_outputs=n_out)
+        keys = {"states": where, "outputs": where, "sample schedule": where, "breakpoints": drive}
+        V.check_footprint(items, keys, "use fewer output times, switches or samples, or a shorter t_end")
+        if n_seg > opts.max_steps:
+            raise ParameterError(
+                f"{drive} makes {n_seg} segments between breakpoints, at least one step each: more than "
+                f"[simulation] max_steps = {opts.max_steps}; use fewer switches or samples, or raise max_steps"
+            )
 
     def _samples(
         self, switches: FloatArray, u_dist: FloatArray, kinks: list[float], t_end: float, opts: SimOptions
@@ -304,7 +329,6 @@ class Scenario:
             raise ParameterError(
                 f"[controller] sample_time_s = {Ts:g} s must be a whole number of [simulation] dt = {opts.dt:g} s"
             )
-        V.check_allocation(samples.size * 5 * 8 * 4, f"[controller] sample_time_s = {Ts:g} s over {t_end:g} s")
         tol = 1e-9 * Ts
         inside = samples[(samples > tol) & (samples < t_end - tol)]
         extra = [b for b in (*switches, *kinks) if np.min(np.abs(inside - b), initial=np.inf) > tol]
@@ -538,6 +562,7 @@ def execute(
     groups: dict[tuple[str, bytes, bytes, SimOptions], list[int]] = {}
     for i, pl in enumerate(plans):
         groups.setdefault(pl.group_key(), []).append(i)
+    _check_batch(scenarios, plans, groups, signals)
     results: list[ScenarioResult | None] = [None] * len(plans)
     status = np.zeros(len(plans), dtype=int)
     failures: dict[int, str] = {}
@@ -570,6 +595,57 @@ def execute(
         timing["simulate_s"] += t2 - t1
         timing["evaluate_s"] += time.perf_counter() - t2
     return BatchScenarioResult(list(scenarios), cast("list[ScenarioResult]", results), status, failures, timing)
+
+
+def _group_footprint(plan: Plan, n_runs: int, signals: bool) -> dict[str, float]:
+    osig = signature(closed_loop_entry(plan.rhs)["outputs"])
+    return V.footprint(
+        n_runs, plan.timepts.size, plan.x0.size, n_segments=plan.breaks.size + 1, n_inputs=plan.u.shape[1],
+        n_outputs=sum(osig.size_out(j) for j in range(len(osig.outputs))), signals=signals,
+    )
+
+
+def _check_footprint(items: dict[str, float], sc: Scenario, n_runs: int, n_times: int) -> None:
+    sim = sc.simulation
+    grid = f"[simulation] output_dt = {sim.output_dt:g} s" if sim.output_dt is not None else "the output grid"
+    what = f"a batch of {n_runs} runs x {n_times} output times ({grid}, [simulation] t_end = {sc.t_end:g} s)"
+    hint = "run fewer variations at a time, pass signals=False (metrics only) or use fewer output times"
+    V.check_footprint(items, {"states": what, "outputs": what, "sample schedule": what, "breakpoints": what}, hint)
+
+
+def _check_batch(
+    scenarios: Sequence[Scenario], plans: list[Plan], groups: dict[Any, list[int]], signals: bool
+) -> None:
+    """Refuse a batch whose arrays (states, outputs, inputs, breakpoints) would not fit, before any run."""
+    if len(plans) < 2:
+        return  # (one run: checked by its plan)
+    items: dict[str, float] = {}
+    for idx in groups.values():
+        for k, v in _group_footprint(plans[idx[0]], len(idx), signals).items():
+            items[k] = items.get(k, 0.0) + v
+    _check_footprint(items, scenarios[0], len(plans), plans[0].timepts.size)
+
+
+def check_batch_size(scenario: Scenario, n_runs: int, *, signals: bool = True) -> None:
+    """Refuse, before any run, a batch of ``n_runs`` variations of ``scenario`` that would not fit in memory.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The runs' scenario (its variations share its grids).
+    n_runs : int
+        Runs of the batch.
+    signals : bool
+        Every run's signals kept (as :func:`run_batch`).
+
+    Raises
+    ------
+    ParameterError
+        Naming the key that sets the size and the bytes needed against those allowed.
+    """
+    n = V.count(n_runs, "n_runs")
+    plan = scenario.plan
+    _check_footprint(_group_footprint(plan, n, signals), scenario, n, plan.timepts.size)
 
 
 def run_batch(

@@ -62,6 +62,14 @@ class SquareDisturbance(Disturbance):
         t = half * np.arange(1, n + 1)
         return cast("FloatArray", t[t < t_end])  # (float64: numpy types a float times ints as any floating)
 
+    def n_switches(self, t_end: float) -> int:
+        cap = 2.0**62  # (a count beyond it is refused anyway; avoids overflowing the division)
+        halves = [2 * t_end / p if p * cap > 2 * t_end else cap for p in self.period_s]
+        return sum(max(0, int(np.floor(h - 1e-12))) for h in halves)
+
+    def switch_key(self) -> str:
+        return f"[disturbance] period_s = ({self.period_s[0]:g}, {self.period_s[1]:g}) s"
+
     def schedule(self, t_end: float) -> tuple[FloatArray, FloatArray]:
         per_joint = [self.switches(j, t_end) for j in (0, 1)]
         if per_joint[0].size == per_joint[1].size and np.array_equal(per_joint[0], per_joint[1]):

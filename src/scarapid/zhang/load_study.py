@@ -24,6 +24,7 @@ from scarapid._optional import require
 from scarapid._typing import BoolArray, FloatArray
 from scarapid.errors import ParameterError
 from scarapid.scenario import Scenario, linear, run_batch
+from scarapid.scenario.core import check_batch_size
 from scarapid.zhang.drive import J_eff_of, drive_of, gains_of, mass_diagonal, transfer_functions
 
 if TYPE_CHECKING:
@@ -179,6 +180,28 @@ def _held(sc: Scenario, hold: float) -> Scenario:
     return sc.with_(simulation={**changes, "divergence_bound": 1e3})
 
 
+#: runs of one nonlinear batch: the bracket's ends, then ``per_round`` masses a round
+_ROUND = 6
+
+
+def check_hold(sc: Scenario, hold: float, n_runs: int = _ROUND) -> None:
+    """Refuse a ``hold`` whose held runs (``n_runs`` in one batch) would not fit in memory, before any runs.
+
+    Parameters
+    ----------
+    sc : Scenario
+        A scenario with the drive-level PID.
+    hold : float
+        Time the end point is held after the move, s.
+    n_runs : int
+        Runs of one batch.
+    """
+    try:
+        check_batch_size(_held(sc, hold), n_runs)
+    except ParameterError as exc:
+        raise ParameterError(f"[load_study] hold = {hold:g} s: {exc}") from None
+
+
 def nonlinear_unstable(
     sc: Scenario, m3: FloatArray, hold: float, n_threads: int = 1, window: float = 2.0
 ) -> BoolArray:
@@ -214,7 +237,7 @@ def nonlinear_unstable(
 
 
 def nonlinear_critical_m3(
-    sc: Scenario, m3_max: float, hold: float, tol: float, n_threads: int = 1, per_round: int = 6
+    sc: Scenario, m3_max: float, hold: float, tol: float, n_threads: int = 1, per_round: int = _ROUND
 ) -> dict[str, float | None]:
     """Bracket [stable, unstable] of the critical m3 (kg), nonlinear.
 
@@ -314,6 +337,7 @@ def study(
     n_threads : int
         Threads of the compiled batches.
     """
+    check_hold(sc, hold)  # before the linear parts run
     t_s = path_samples(sc, n_path_samples)
     with _progress.bar(3, "load study", unit="part") as pb:
         out: dict[str, Any] = {"routh": routh_critical_m3(sc), "t_samples": t_s}  # arrays, a float and dicts
