@@ -92,3 +92,150 @@ def test_arms_scenarios_and_results_pickle_for_worker_processes():
     res, res2 = sc.run(), pickle.loads(pickle.dumps(sc.run()))
     assert res2.metrics == res.metrics and np.array_equal(res2.q, res.q)
     assert np.array_equal(sc2.run().q, res.q)
+
+
+# ---- values: every entry point checks what it is given (issue 22, item 5) -----------------------------
+DIGITAL_NOISE = {"controller.sample_time_s": 1e-3, "sensor.noise_std_rad": 1e-4}
+
+
+@pytest.mark.parametrize(("seed", "match"), [
+    (2**64, r"\[sensor\] seed must be < 2\*\*64 \(a seed is an integer with 0 <= seed < 2\*\*64\), got 18446744073709551616"),
+    (2**200, r"\[sensor\] seed must be < 2\*\*64 .*, got 16069380442589902755419620923411626025222029937827928353013"),
+    (-1, r"\[sensor\] seed must be >= 0 \(a seed is an integer with 0 <= seed < 2\*\*64\), got -1"),
+    (1.5, r"\[sensor\] seed must be an integer, got 1.5"),
+])
+def test_the_sensor_seed_has_a_declared_range(seed, match):
+    with pytest.raises(ParameterError, match=match):  # 2**200 used to escape as a ValueError from numpy
+        scarapid.load_scenario("ngamsom-case1", {**DIGITAL_NOISE, "sensor.seed": seed})
+    top = scarapid.load_scenario("ngamsom-case1", {**DIGITAL_NOISE, "sensor.seed": 2**64 - 1})
+    assert top.sensor.seed == 2**64 - 1 and top.sensor.noise(3).shape == (3, 2)
+
+
+def test_the_tuner_seed_range_is_checked_before_scipy(capsys, monkeypatch):
+    from scarapid.zhang import tune as TU
+
+    def no_scipy(*a, **k):
+        raise AssertionError("SciPy was called")
+
+    monkeypatch.setattr(TU, "differential_evolution", no_scipy)
+    sc = scarapid.load_scenario("zhang")
+    for seed, match in ((2**32, r"^seed must be < 2\*\*32 \(a seed is an integer with 0 <= seed < 2\*\*32\), got 4294967296$"),
+                        (-3, r"^seed must be >= 0 \(a seed is an integer with 0 <= seed < 2\*\*32\), got -3$"),
+                        ("7", r"seed must be an integer with 0 <= seed < 2\*\*32, got '7'"),
+                        (True, r"seed must be an integer")):
+        with pytest.raises(ParameterError, match=match):
+            TU.tune(sc, None, seed=seed)  # (refused before the bounds are read)
+    code, _, err = run(capsys, "zhang", "tune", "--set", "tuner.seed=4294967296")
+    assert code == 2 and "config [tuner] seed must be < 2**32 (a seed is an integer with 0 <= seed < 2**32), got 4294967296" in err
+
+
+def test_a_band_after_the_end_is_not_evaluated_rather_than_failed():
+    short = scarapid.load_scenario("ngamsom-case1", {"simulation.t_end": 4.0}).run().metrics
+    # the band (|e| <= 0.02 rad after 6 s) cannot be judged on a 4 s run: it used to read as failed
+    assert short["requirement"] == {"band": None} and short["requirement_met"] is None
+    assert short["not_evaluated"] == {"band": "no output time after [requirement] band_after_s = 6 s: the run ends "
+                                               "at [simulation] t_end = 4 s"}
+    assert short["max_abs_e_after_rad"] is None and short["t_enter_band_s"] is None
+    full = scarapid.load_scenario("ngamsom-case1").run().metrics  # the preset's verdict is unchanged
+    assert full["requirement"] == {"band": False} and full["requirement_met"] is False and "not_evaluated" not in full
+    with_torque = scarapid.load_scenario("ngamsom-case1", {"simulation.t_end": 4.0, "requirement.torque_max_Nm": 1.0})
+    m = with_torque.run().metrics
+    assert m["requirement"] == {"band": None, "torque": False} and m["requirement_met"] is False  # a failure counts
+    from scarapid.studies.sampling import sampling_study
+
+    with pytest.raises(ParameterError, match=r"^the band requirement cannot be judged: no output time after "
+                                             r"\[requirement\] band_after_s = 6 s: the run ends at \[simulation\] t_end = 4 s$"):
+        sampling_study(scarapid.load_scenario("ngamsom-case1", {"simulation.t_end": 4.0}))
+
+
+def test_state_and_input_names_of_the_wrong_length_are_refused():
+    arm = scarapid.model("ngamsom")
+    t, x0 = [0.0, 0.1], [0.1, 0.2, 0.0, 0.0]
+    for names, match in ((["a", "b"], r"state_names must be a list of 4 strings \(one per state\), got \['a', 'b'\]"),
+                         (["a", "b", "c", "d", "e"], r"state_names must be a list of 4 strings"),
+                         ("abcd", r"state_names must be a list of 4 strings, got the string 'abcd'"),
+                         (["a", "a", "b", "c"], r"state_names must be distinct"),
+                         ([1, 2, 3, 4], r"state_names must be a list of 4 strings")):
+        with pytest.raises(ParameterError, match=match):
+            scarapid.simulate("ngamsom_rhs", t, x0, arm, u=[0, 0], state_names=names)
+    with pytest.raises(ParameterError, match=r"input_names must be a list of 2 strings \(one per input\)"):
+        scarapid.simulate("ngamsom_rhs", t, x0, arm, u=[0, 0], input_names=["tau"])
+    res = scarapid.simulate("ngamsom_rhs", t, x0, arm, u=[0, 0], state_names=["a", "b", "c", "d"])
+    pytest.importorskip("pandas")
+    assert list(res.to_pandas().columns[:4]) == ["a", "b", "c", "d"]
+
+
+def test_evaluate_checks_its_buffers_and_a_raw_parameter_vector():
+    import numpy as np
+
+    arm = scarapid.model("zhang")
+    q, qd = np.array([[0.3, 1.4]]), np.array([[0.5, -0.4]])
+    with pytest.raises(ParameterError, match=r"^out\[0\] must be a float64 numpy array, got ndarray float32$"):
+        scarapid.evaluate("zhang_bias", q, qd, arm.p, out=[np.empty((1, 2), np.float32)])  # was std::bad_cast
+    with pytest.raises(ParameterError, match=r"^out\[0\] must be a float64 numpy array, got list$"):
+        scarapid.evaluate("zhang_bias", q, qd, arm.p, out=[[0.0, 0.0]])
+    bad = arm.p.copy()
+    bad[0, 4] = -1.0  # m1 < 0: simulate refuses it, evaluate used to compute with it
+    with pytest.raises(ParameterError, match=r"^params\[0\]: m1 \(.*\) must be > 0 kg, got -1.0$"):
+        scarapid.evaluate("zhang_bias", q, qd, bad)
+    rows = np.tile(arm.p, (3, 1))
+    rows[2, 2] = 9.0  # Lc1 > L1
+    with pytest.raises(ParameterError, match=r"^params\[2\]: Lc1 puts the centre of mass outside link 1$"):
+        scarapid.evaluate("zhang_bias", np.tile(q, (3, 1)), np.tile(qd, (3, 1)), rows)
+    with pytest.raises(ParameterError, match="p must be finite"):
+        scarapid.evaluate("zhang_bias", q, qd, arm.p * np.nan)
+    with pytest.raises(ParameterError, match=r"input p must have shape \(n, 13\)"):
+        scarapid.evaluate("zhang_bias", q, qd, arm.p[:, :3])
+    out = [np.empty((1, 2))]
+    assert scarapid.evaluate("zhang_bias", q, qd, arm.p, out=out)[0] is out[0]
+    assert np.array_equal(out[0], scarapid.evaluate("zhang_bias", q, qd, arm.p)[0])
+
+
+def test_controller_keywords_of_another_kind_are_refused():
+    from scarapid.ngamsom.simulate import scenario
+
+    for kw, match in (({"smc": {"lam1": 12.0}}, r"^smc= sets the parameters of controller='smc', got controller='pid'$"),
+                      ({"controller": "smc", "ctc": {"kp1": 1.0}},
+                       r"^ctc= sets the parameters of controller='ctc', got controller='smc'$"),
+                      ({"controller": "ctc", "K": [[0.0] * 6] * 2}, r"^K= is the gain of controller='pid'"),
+                      ({"controller": "smc", "smc": [("lam1", 1.0)]}, r"^smc= must be a mapping")):
+        with pytest.raises(ParameterError, match=match):
+            scenario(1, "++", **kw)
+    assert scenario(1, "++", controller="smc", smc={"lam1": 12.0}).controller.lambda_per_s[0] == 12.0
+
+
+def test_jump_is_checked_for_its_kind():
+    import numpy as np
+
+    digital = scarapid.load_scenario("ngamsom-case1", {"controller.sample_time_s": 1e-3, "simulation.t_end": 0.01})
+    pl = digital.plan
+    jump = "ngamsom_sinusoid_pid_digital_jump"
+    args = (pl.rhs, pl.timepts, pl.x0, pl.p)
+    kw = {"u": pl.u, "breakpoints": pl.breaks, "options": pl.options}
+    with pytest.raises(ParameterError, match=rf"^{pl.rhs} is a digital closed loop: pass jump='{jump}'"):
+        scarapid.simulate(*args, **kw)
+    with pytest.raises(ParameterError, match=rf"^jump='ngamsom_lspb_pid_digital_jump' is not the sample update of {pl.rhs}"):
+        scarapid.simulate(*args, **kw, jump="ngamsom_lspb_pid_digital_jump")
+    with pytest.raises(ParameterError, match=r"^jump must be the name of a generated jump map, got 7$"):
+        scarapid.simulate(*args, **kw, jump=7)
+    arm = scarapid.model("ngamsom")
+    with pytest.raises(ParameterError, match=r"^jump='ngamsom_rhs': ngamsom_rhs has no sample update"):
+        scarapid.simulate("ngamsom_rhs", [0, 0.1], [0.1, 0.2, 0, 0], arm, u=[0, 0], jump="ngamsom_rhs")  # was accepted
+    assert np.array_equal(scarapid.simulate(*args, **kw, jump=jump).x, digital.run().x)
+
+
+def test_the_step_limit_message_names_max_steps():
+    with pytest.raises(scarapid.IntegrationError, match=(
+            r"hit the step limit at step \d+ \(t = [\d.]+ s\): the step budget max_steps = 500 ran out before t = 20 s; "
+            r"raise max_steps \(\[simulation\] max_steps in a scenario\)")):
+        scarapid.load_scenario("ngamsom-case1", {"simulation.max_steps": 500}).run()
+
+
+def test_j_samples_off_the_grid_is_not_demanded_without_a_j_requirement():
+    with pytest.raises(ParameterError, match=r"J_samples = 7\) are not on the output grid of 0.001 s"):
+        scarapid.load_scenario("zhang", {"requirement.J_samples": 7})  # J_max_mm2 = 2.5 needs J
+    m = scarapid.load_scenario("zhang", {"requirement.J_samples": 7, "requirement.J_max_mm2": None}).run().metrics
+    ref = scarapid.load_scenario("zhang").run().metrics
+    assert m["J_mm2"] is None and "J_samples = 7" in m["not_evaluated"]["J"]
+    assert m["e_tf_mm"] == ref["e_tf_mm"] and m["max_e_mm"] == ref["max_e_mm"]  # e(t_f) is on the grid all the same
+    assert m["requirement"] == {"e_tf": True} and m["requirement_met"] is True

@@ -89,6 +89,21 @@ def count(value: object, name: str, *, maximum: int | None = None) -> int:
     return int(v)
 
 
+def seed(value: object, name: str = "seed", *, bits: int = 64) -> int:
+    """An integer seed with 0 <= seed < 2**bits, checked as an integer (a float with an integral value too)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
+        raise ParameterError(f"{name} must be an integer with 0 <= {name} < 2**{bits}, got {value!r}")
+    if not isinstance(value, numbers.Integral | np.integer):
+        v = float(value)
+        if not (np.isfinite(v) and v.is_integer()):
+            raise ParameterError(f"{name} must be an integer with 0 <= {name} < 2**{bits}, got {value!r}")
+    n = int(value)
+    if not 0 <= n < 2**bits:
+        bound = ">= 0" if n < 0 else f"< 2**{bits}"
+        raise ParameterError(f"{name} must be {bound} (a seed is an integer with 0 <= seed < 2**{bits}), got {n}")
+    return n
+
+
 #: upper limit of ``n_threads`` (a larger value is a mistake, not a request)
 MAX_THREADS = 1024
 

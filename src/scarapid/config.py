@@ -131,6 +131,19 @@ def at_least(lo: float) -> Callable[[object], str | None]:
     return lambda v: None if all(x >= lo for x in _flat(v)) else f"must be >= {lo:g}"
 
 
+def seed_below(bits: int) -> Callable[[object], str | None]:
+    """An integer seed in [0, 2**bits) (a generator's key space); checked as an integer, not a float."""
+    def check(v: object) -> str | None:
+        xs = list(_flat(v))
+        if any(x < 0 for x in xs):
+            return f"must be >= 0 (a seed is an integer with 0 <= seed < 2**{bits})"
+        if any(x >= 2**bits for x in xs):
+            return f"must be < 2**{bits} (a seed is an integer with 0 <= seed < 2**{bits})"
+        return None
+
+    return check
+
+
 def _flat(v: object) -> Iterator[Any]:  # the leaves of a TOML value: numbers, or anything a file holds
     if isinstance(v, tuple | list):
         for x in v:

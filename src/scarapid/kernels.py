@@ -235,6 +235,10 @@ def evaluate(
     names = _names(name)
     if not (type(n_threads) is int and 1 <= n_threads <= V.MAX_THREADS):
         n_threads = V.threads(n_threads)
+    if out is not None:
+        _check_out_dtypes(out)
+    if names[0] and names[0][-1] == "p" and len(args) == len(names[0]):
+        _check_param_arg(signature(name), args[-1])
     try:
         return core.evaluate(name, args, names[0], names[1], out, n_threads)
     except KeyboardInterrupt:
@@ -242,6 +246,31 @@ def evaluate(
             if isinstance(o, np.ndarray) and o.flags.writeable:
                 o.fill(np.nan)  # a caller's buffer keeps no partial result
         raise
+
+
+def _check_out_dtypes(out: object) -> None:
+    """Every ``out`` buffer float64 (the compiled core checks shapes and overlaps, not the dtype)."""
+    for i, o in enumerate(out if isinstance(out, list | tuple) else ()):
+        if not isinstance(o, np.ndarray) or o.dtype != np.float64:
+            got = f"{type(o).__name__} {getattr(o, 'dtype', '')}".strip()
+            raise ParameterError(f"out[{i}] must be a float64 numpy array, got {got}")
+
+
+def _check_param_arg(sig: Signature, p: object) -> None:
+    """A raw parameter vector (or rows) checked as the other entry points check it: inside the declared domains.
+
+    Shape, dtype and finiteness are the compiled core's checks (its messages); this adds the domains.
+    """
+    arr = np.asarray(p)
+    n = len(sig.params)
+    if arr.dtype.kind not in "iuf" or arr.ndim not in (1, 2) or arr.shape[-1] != n or arr.size == 0:
+        return
+    rows = arr.reshape(-1, n).astype(float, copy=False)
+    if not np.all(np.isfinite(rows)):
+        return
+    if rows.shape[0] == 1 and _in_domains(sig, rows[0]):
+        return
+    check_param_rows(sig, rows)
 
 
 def _evaluate(sig: Signature, args: list[FloatArray], outs: list[FloatArray], n_threads: int = 1) -> list[FloatArray]:

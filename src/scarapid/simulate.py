@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from scarapid import _validate as V
-from scarapid._build import DIGEST, core
+from scarapid._build import DIGEST, core, manifest
 from scarapid._io import jsonable
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.errors import IntegrationError, ParameterError
@@ -437,6 +437,11 @@ def _message(plan: _Plan, row: FloatArray) -> str:
         msg += f": a state became non-finite or exceeded {o.divergence_bound:g} in magnitude"
         if plan.fixed is not None:
             msg += f"; the step dt = {plan.fixed[1]:g} s is likely beyond the method's stability limit"
+    elif status == 2:
+        msg += (
+            f": the step budget max_steps = {o.max_steps} ran out before t = {plan.timepts[-1]:g} s; raise max_steps "
+            "([simulation] max_steps in a scenario) or loosen rtol/atol"
+        )
     elif status == 3:
         resolution = 16 * np.finfo(float).eps * max(1.0, abs(t))
         if step == 0 and o.h0 is not None and o.h0 < resolution:
@@ -534,10 +539,12 @@ def simulate(
         raise ParameterError(f"x0 must have shape ({plan.nx},); use simulate_batch for many")
     p = pack_params(sig, params).reshape(1, -1)
     uu = _inputs(plan, u, None)
+    jump = _check_jump(rhs, jump)
+    names = _labels(state_names, plan.nx, "state_names", "x")
+    inputs = _labels(input_names, plan.nu, "input_names", "u")
     X, stats = _run(plan, x, uu, p, n_threads=1, jump=jump)
     if stats[0, STATS["status"]] != 0:
         raise IntegrationError(_message(plan, stats[0]))
-    names = list(state_names) if state_names is not None else [f"x{i}" for i in range(plan.nx)]
     seg = np.searchsorted(plan.breaks, plan.timepts, side="right")
     return SimulationResult(
         t=plan.timepts,
@@ -548,8 +555,41 @@ def simulate(
         state_names=names,
         stats={k: int(stats[0, STATS[k]]) for k in ("n_steps", "n_rejected", "n_feval", "n_jac")},
         u=uu[0].reshape(-1, plan.nu)[seg] if plan.nu else None,
-        input_names=list(input_names) if input_names is not None else [f"u{i}" for i in range(plan.nu)],
+        input_names=inputs,
     )
+
+
+def _check_jump(rhs: str, jump: object) -> str | None:
+    """``jump``: the sample update the manifest declares for ``rhs`` (required for a digital loop), or None."""
+    fn = manifest()["models"][signature(rhs).model]["functions"][rhs]
+    declared = (fn.get("closed_loop") or {}).get("jump")
+    if jump is None:
+        if declared:
+            raise ParameterError(f"{rhs} is a digital closed loop: pass jump={declared!r}, its sample update")
+        return None
+    if not isinstance(jump, str):
+        raise ParameterError(f"jump must be the name of a generated jump map, got {jump!r}")
+    if not declared:
+        raise ParameterError(
+            f"jump={jump!r}: {rhs} has no sample update (jump maps belong to the digital closed loops)"
+        )
+    if jump != declared:
+        raise ParameterError(f"jump={jump!r} is not the sample update of {rhs}; its jump map is {declared!r}")
+    return jump
+
+
+def _labels(value: Iterable[str] | None, n: int, name: str, prefix: str) -> list[str]:
+    """``n`` distinct string labels (default: prefix0, prefix1, ...); a label per state or input, no more, no fewer."""
+    if value is None:
+        return [f"{prefix}{i}" for i in range(n)]
+    if isinstance(value, str):
+        raise ParameterError(f"{name} must be a list of {n} strings, got the string {value!r}")
+    labels = list(value)
+    if len(labels) != n or not all(isinstance(v, str) for v in labels):
+        raise ParameterError(f"{name} must be a list of {n} strings (one per {name.split('_')[0]}), got {labels!r}")
+    if len(set(labels)) != n:
+        raise ParameterError(f"{name} must be distinct, got {labels!r}")
+    return labels
 
 
 def simulate_batch(
@@ -628,6 +668,7 @@ def simulate_batch(
     uu = _inputs(plan, u, B)
     V.same_batch((x, "x0"), (p, "params"), (uu, "u"))
     threads = V.threads(n_threads)
+    jump = _check_jump(rhs, jump)
     X, stats = _run(plan, x, uu, p, n_threads=threads, out=out, jump=jump)
     status = stats[:, STATS["status"]].astype(int)
     failures = {int(i): _message(plan, stats[i]) for i in np.flatnonzero(status)}

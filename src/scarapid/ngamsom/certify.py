@@ -202,6 +202,7 @@ def lmi(
     LmiResult
     """
     mp_max = V.scalar(mp_max, "m_p,max (kg)", nonnegative=True)
+    seed = V.seed(seed)
     Acl = sampled_closed_loops(K, mp_max, n_t, n_mp if mp_max > 0 else 1)
     alpha, best, status = max_decay_lyapunov(Acl, bisections=bisections, solver=solver)
     if best is None:

@@ -38,7 +38,14 @@ from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
 from scarapid.scenario.plant import Actuator, Friction, Sensor
 from scarapid.scenario.reference import Lspb
-from scarapid.scenario.results import BatchScenarioResult, ScenarioResult, failed_metrics, read_runs
+from scarapid.scenario.results import (
+    BatchScenarioResult,
+    ScenarioResult,
+    failed_metrics,
+    grid_stride,
+    j_off_grid,
+    read_runs,
+)
 from scarapid.simulate import SimOptions, simulate_batch
 
 if TYPE_CHECKING:
@@ -350,11 +357,15 @@ class Scenario:
                 f"[simulation] t_end = {timepts[-1]:g} s ends before the move ([reference] t_f_s = {t_move:g} s)"
             )
         step = timepts[1] - timepts[0]
-        k = (t_move / N) / step
-        if abs(k - round(k)) > 1e-6 * max(1.0, k) or round(k) < 1:
+        req = self.requirement
+        if grid_stride(t_move / N, step) is not None:
+            return
+        if req.J_max_mm2 is not None:  # without a J requirement, J is reported as not evaluated instead
+            raise ParameterError(j_off_grid(t_move, N, step))
+        if req.e_tf_max_mm is not None and grid_stride(t_move, step) is None:
             raise ParameterError(
-                f"the J evaluation times t_k = k t_f/N ([requirement] J_samples = {N}) are not on the output grid "
-                f"of {step:g} s; choose J_samples dividing t_f / output spacing = {t_move / step:.6g}"
+                f"[requirement] e_tf_max_mm needs the end of the move t_f = {t_move:g} s on the output grid of "
+                f"{step:g} s"
             )
 
     def _initial_state(self, rhs: str, p: FloatArray, u0: FloatArray) -> FloatArray:

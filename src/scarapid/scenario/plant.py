@@ -8,7 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from scarapid._typing import FloatArray
-from scarapid.config import Pair, at_least, key, nonnegative, positive
+from scarapid.config import Pair, at_least, key, nonnegative, positive, seed_below
 from scarapid.errors import ParameterError
 from scarapid.scenario.base import ScenarioContext
 
@@ -114,7 +114,7 @@ class Sensor:
         None, check=at_least(1), doc="encoder counts per revolution per joint (absent: exact)"
     )
     noise_std_rad: float = key(0.0, unit="rad", check=nonnegative, doc="standard deviation of the angle noise")
-    seed: int = key(0, check=nonnegative, doc="seed of the noise")
+    seed: int = key(0, check=seed_below(64), doc="seed of the noise")
 
     section: ClassVar[str] = "sensor"
 

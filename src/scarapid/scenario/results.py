@@ -123,14 +123,24 @@ def compute_metrics(
     """
     B = e.shape[0]
     cols: dict[str, FloatArray] = {}
+    not_evaluated: dict[str, str] = {}
     if tip_error is not None:
         N = req.J_samples
-        stride = int(round((cast(float, t_move) / N) / (t[1] - t[0])))  # (a Cartesian move's end)
-        e_mm = 1e3 * tip_error[:, : stride * N + 1 : stride]
-        ek = e_mm[:, 1:]
-        cols["e_tf_mm"] = np.linalg.norm(e_mm[:, -1], axis=-1)
-        cols["J_mm2"] = np.sum(ek * ek, axis=(1, 2)) / (2 * N)
-        cols["max_e_mm"] = np.max(np.linalg.norm(e_mm, axis=-1), axis=1)
+        step = t[1] - t[0]
+        stride = grid_stride(cast(float, t_move) / N, step)  # (a Cartesian move's end)
+        if stride is not None:
+            e_mm = 1e3 * tip_error[:, : stride * N + 1 : stride]
+            ek = e_mm[:, 1:]
+            cols["e_tf_mm"] = np.linalg.norm(e_mm[:, -1], axis=-1)
+            cols["J_mm2"] = np.sum(ek * ek, axis=(1, 2)) / (2 * N)
+            cols["max_e_mm"] = np.max(np.linalg.norm(e_mm, axis=-1), axis=1)
+        else:  # J_samples off the output grid: allowed only without a J requirement; J is not evaluated
+            not_evaluated["J"] = j_off_grid(cast(float, t_move), N, step)
+            i_f = grid_stride(cast(float, t_move), step)
+            if i_f is not None:
+                e_mm = 1e3 * tip_error[:, : i_f + 1]
+                cols["e_tf_mm"] = np.linalg.norm(e_mm[:, -1], axis=-1)
+                cols["max_e_mm"] = np.max(np.linalg.norm(e_mm, axis=-1), axis=1)
     ea, ta = np.abs(e), np.abs(tau)
     cols["max_abs_e_rad"] = ea.max(1)
     cols["max_abs_tau_Nm"] = ta.max(1)
@@ -141,7 +151,10 @@ def compute_metrics(
     out = []
     for b in range(B):
         m = {k: (v[b].tolist() if v.ndim > 1 else float(v[b])) for k, v in cols.items()}
-        checks: dict[str, bool] = {}
+        if not_evaluated:
+            m["J_mm2"] = None
+            m["not_evaluated"] = dict(not_evaluated)
+        checks: dict[str, bool | None] = {}
         if req.e_tf_max_mm is not None and "e_tf_mm" in m:
             checks["e_tf"] = m["e_tf_mm"] <= req.e_tf_max_mm
         if req.J_max_mm2 is not None and "J_mm2" in m:
@@ -151,13 +164,46 @@ def compute_metrics(
             m["t_enter_band_s"] = band_entry(ea[b].max(1), t, req.band_rad)
             m["t_enter_band_per_joint_s"] = [band_entry(ea[b, :, j], t, req.band_rad) for j in (0, 1)]
             m["max_abs_e_after_rad"] = ea[b, after].max(0).tolist() if after.any() else None
-            checks["band"] = bool(after.any() and np.all(ea[b, after] <= req.band_rad))
+            if after.any():
+                checks["band"] = bool(np.all(ea[b, after] <= req.band_rad))
+            else:  # no output time to judge: not evaluated (None), rather than failed
+                checks["band"] = None
+                m["not_evaluated"] = {**m.get("not_evaluated", {}), "band": band_not_evaluable(req.band_after_s, float(t[-1]))}
         if req.torque_max_Nm is not None:
             checks["torque"] = bool(np.all(ta[b] <= req.torque_max_Nm))
-        m["requirement"] = {k: bool(v) for k, v in checks.items()}
-        m["requirement_met"] = bool(all(checks.values())) if checks else None
+        m["requirement"] = {k: None if v is None else bool(v) for k, v in checks.items()}
+        m["requirement_met"] = _met(list(checks.values()))
         out.append(m)
     return out
+
+
+def grid_stride(dt: float, step: float) -> int | None:
+    """``dt`` as a whole number >= 1 of output steps ``step``, or None if it is not one."""
+    k = dt / step
+    if abs(k - round(k)) > 1e-6 * max(1.0, k) or round(k) < 1:
+        return None
+    return int(round(k))
+
+
+def j_off_grid(t_move: float, N: int, step: float) -> str:
+    """Why J cannot be evaluated: its times t_k = k t_f / N are not on the output grid."""
+    return (f"the J evaluation times t_k = k t_f/N ([requirement] J_samples = {N}) are not on the output grid "
+            f"of {step:g} s; choose J_samples dividing t_f / output spacing = {t_move / step:.6g}")
+
+
+def band_not_evaluable(band_after_s: float, t_end: float) -> str:
+    """Why a band requirement cannot be judged: no output time after ``band_after_s``."""
+    return (f"no output time after [requirement] band_after_s = {band_after_s:g} s: the run ends at "
+            f"[simulation] t_end = {t_end:g} s")
+
+
+def _met(checks: list[bool | None]) -> bool | None:
+    """False if a check fails, else None if one was not evaluated (or there are none), else True."""
+    if any(c is False for c in checks):
+        return False
+    if not checks or any(c is None for c in checks):
+        return None
+    return True
 
 
 def failed_metrics(reason: str) -> JSONDict:

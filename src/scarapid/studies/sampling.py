@@ -31,6 +31,7 @@ from scarapid._io import jsonable
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 from scarapid.scenario import run_batch
+from scarapid.scenario.results import band_not_evaluable
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -416,6 +417,9 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
     -------
     SamplingStudy
     """
+    req = scenario.requirement
+    if req.band_rad is not None and not req.band_after_s < scenario.t_end:  # the study judges every check
+        raise ParameterError(f"the band requirement cannot be judged: {band_not_evaluable(req.band_after_s, scenario.t_end)}")
     ts = _check_sweep(sample_times_s, "sample_times_s")
     if np.any(np.diff(ts) <= 0):
         raise ParameterError(f"sample_times_s must increase, got {sample_times_s!r}")

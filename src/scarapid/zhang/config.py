@@ -21,7 +21,7 @@ from importlib import resources
 
 from scarapid import config
 from scarapid._typing import JSONDict
-from scarapid.config import Pair, at_least, key, nonnegative, positive
+from scarapid.config import Pair, at_least, key, nonnegative, positive, seed_below
 from scarapid.errors import ParameterError, ScarapidError
 from scarapid.scenario import Scenario, load_scenario
 from scarapid.simulate import METHODS
@@ -139,7 +139,7 @@ class TunerSection:
     KD_max: float = key(unit="N*m*s/rad", doc="gain bound")
     popsize: int = key(check=at_least(1), doc="differential evolution population per dimension")
     maxiter: int = key(check=at_least(1), doc="generations")
-    seed: int = key(check=nonnegative, doc="seed of the search")
+    seed: int = key(check=seed_below(32), doc="seed of the search")
     n_threads: int = key(check=at_least(1), doc="threads of the batch simulations")
     robust_n: int = key(check=at_least(1), doc="m3 samples in [0, 2 m3] for the robustness report")
 

@@ -18,6 +18,7 @@ import numpy as np
 from scipy.optimize import differential_evolution
 
 from scarapid import _progress
+from scarapid import _validate as V
 from scarapid._typing import FloatArray, JSONDict
 from scarapid.design.pole_placement import pid_gains
 from scarapid.errors import DesignError, ParameterError
@@ -184,6 +185,7 @@ def tune(
         design, gains, margin, AB4 metrics, the Dormand-Prince check,
         robustness and throughput.
     """
+    seed = V.seed(seed, "seed", bits=32)  # SciPy's differential evolution seeds a 32-bit RandomState
     obj = _Objective(sc, bounds, n_threads)
     t0 = time.perf_counter()
     with _progress.bar(maxiter, "tuner", unit="generation") as pb:
