@@ -131,14 +131,15 @@ def test_a_batch_that_would_not_fit_is_refused_before_it_runs(one_gib, monkeypat
 
     monkeypatch.setattr("scarapid.scenario.core.simulate_batch", never)
     with pytest.raises(scarapid.ParameterError, match=(
-            r"a batch of 20 runs x 100001 output times \(\[simulation\] output_dt = 0.0002 s, \[simulation\] t_end = 20 s\)"
-            r" \(states 0.0894 GiB, sample schedule 0.00149 GiB, outputs 0.536 GiB\) would need 0.627 GiB \(\d\.\d+e\+08 bytes\), more than the 0.5 GiB allowed "
+            r"a batch of 20 runs x 100001 output times \(\[simulation\] output_dt = 0.0002 s, "
+            r"\[simulation\] t_end = 20 s\) \(states 0.0894 GiB, sample schedule 0.00149 GiB, outputs 0.536 GiB\) "
+            r"would need 0.627 GiB \(\d\.\d+e\+08 bytes\), more than the 0.5 GiB allowed "
             r"\(half of the 1 GiB of physical memory\); run fewer variations at a time, pass signals=False")):
         scarapid.run_batch(sc, {"initial.integral_rad_s": [[0.0, 0.0]] * 20})
     from scarapid.scenario.core import check_batch_size
 
     short = _case1(10_000)
-    with pytest.raises(scarapid.ParameterError, match=r"a batch of 200 runs .*outputs 0.536 GiB\) would need 0.627 GiB"):
+    with pytest.raises(scarapid.ParameterError, match=r"a batch of 200 runs .*outputs 0.536 GiB\) would need 0.627"):
         check_batch_size(short, 200)
     check_batch_size(short, 200, signals=False)  # metrics only: 64 runs' outputs at a time
     with pytest.raises(scarapid.ParameterError, match=r"a batch of 2000 runs .*states 0.895 GiB.*outputs 0.172 GiB"):
@@ -160,7 +161,8 @@ def test_a_batch_that_would_not_fit_is_refused_before_it_runs(one_gib, monkeypat
     # asked for 7.45 GiB
     ({"controller.sample_time_s": 1e-9, "simulation.max_steps": 10**12},
      r"^\[controller\] sample_time_s = 1e-09 s \(20000000000 samples\) over \[simulation\] t_end = 20 s .*would need"),
-    ({"controller.sample_time_s": 1e-6}, r"^\[controller\] sample_time_s = 1e-06 s .*more than \[simulation\] max_steps"),
+    ({"controller.sample_time_s": 1e-6},
+     r"^\[controller\] sample_time_s = 1e-06 s .*more than \[simulation\] max_steps"),
     ({"simulation.output_dt": 1e-8},
      r"^\[simulation\] output_dt = 1e-08 s over \[simulation\] t_end = 20 s \(2000000001 output times\) .*would need"),
 ])

@@ -99,7 +99,8 @@ DIGITAL_NOISE = {"controller.sample_time_s": 1e-3, "sensor.noise_std_rad": 1e-4}
 
 
 @pytest.mark.parametrize(("seed", "match"), [
-    (2**64, r"\[sensor\] seed must be < 2\*\*64 \(a seed is an integer with 0 <= seed < 2\*\*64\), got 18446744073709551616"),
+    (2**64,
+     r"\[sensor\] seed must be < 2\*\*64 \(a seed is an integer with 0 <= seed < 2\*\*64\), got 18446744073709551616"),
     (2**200, r"\[sensor\] seed must be < 2\*\*64 .*, got 16069380442589902755419620923411626025222029937827928353013"),
     (-1, r"\[sensor\] seed must be >= 0 \(a seed is an integer with 0 <= seed < 2\*\*64\), got -1"),
     (1.5, r"\[sensor\] seed must be an integer, got 1.5"),
@@ -119,14 +120,16 @@ def test_the_tuner_seed_range_is_checked_before_scipy(capsys, monkeypatch):
 
     monkeypatch.setattr(TU, "differential_evolution", no_scipy)
     sc = scarapid.load_scenario("zhang")
-    for seed, match in ((2**32, r"^seed must be < 2\*\*32 \(a seed is an integer with 0 <= seed < 2\*\*32\), got 4294967296$"),
+    for seed, match in ((2**32, r"^seed must be < 2\*\*32 \(a seed is an integer with 0 <= seed < 2\*\*32\), "
+                                r"got 4294967296$"),
                         (-3, r"^seed must be >= 0 \(a seed is an integer with 0 <= seed < 2\*\*32\), got -3$"),
                         ("7", r"seed must be an integer with 0 <= seed < 2\*\*32, got '7'"),
                         (True, r"seed must be an integer")):
         with pytest.raises(ParameterError, match=match):
             TU.tune(sc, None, seed=seed)  # (refused before the bounds are read)
     code, _, err = run(capsys, "zhang", "tune", "--set", "tuner.seed=4294967296")
-    assert code == 2 and "config [tuner] seed must be < 2**32 (a seed is an integer with 0 <= seed < 2**32), got 4294967296" in err
+    assert code == 2
+    assert "config [tuner] seed must be < 2**32 (a seed is an integer with 0 <= seed < 2**32), got 4294967296" in err
 
 
 def test_a_band_after_the_end_is_not_evaluated_rather_than_failed():
@@ -144,7 +147,8 @@ def test_a_band_after_the_end_is_not_evaluated_rather_than_failed():
     from scarapid.studies.sampling import sampling_study
 
     with pytest.raises(ParameterError, match=r"^the band requirement cannot be judged: no output time after "
-                                             r"\[requirement\] band_after_s = 6 s: the run ends at \[simulation\] t_end = 4 s$"):
+                                             r"\[requirement\] band_after_s = 6 s: the run ends at "
+                                             r"\[simulation\] t_end = 4 s$"):
         sampling_study(scarapid.load_scenario("ngamsom-case1", {"simulation.t_end": 4.0}))
 
 
@@ -194,7 +198,8 @@ def test_evaluate_checks_its_buffers_and_a_raw_parameter_vector():
 def test_controller_keywords_of_another_kind_are_refused():
     from scarapid.ngamsom.simulate import scenario
 
-    for kw, match in (({"smc": {"lam1": 12.0}}, r"^smc= sets the parameters of controller='smc', got controller='pid'$"),
+    for kw, match in (({"smc": {"lam1": 12.0}},
+                       r"^smc= sets the parameters of controller='smc', got controller='pid'$"),
                       ({"controller": "smc", "ctc": {"kp1": 1.0}},
                        r"^ctc= sets the parameters of controller='ctc', got controller='smc'$"),
                       ({"controller": "ctc", "K": [[0.0] * 6] * 2}, r"^K= is the gain of controller='pid'"),
@@ -214,7 +219,8 @@ def test_jump_is_checked_for_its_kind():
     kw = {"u": pl.u, "breakpoints": pl.breaks, "options": pl.options}
     with pytest.raises(ParameterError, match=rf"^{pl.rhs} is a digital closed loop: pass jump='{jump}'"):
         scarapid.simulate(*args, **kw)
-    with pytest.raises(ParameterError, match=rf"^jump='ngamsom_lspb_pid_digital_jump' is not the sample update of {pl.rhs}"):
+    other = "ngamsom_lspb_pid_digital_jump"
+    with pytest.raises(ParameterError, match=rf"^jump='{other}' is not the sample update of {pl.rhs}"):
         scarapid.simulate(*args, **kw, jump="ngamsom_lspb_pid_digital_jump")
     with pytest.raises(ParameterError, match=r"^jump must be the name of a generated jump map, got 7$"):
         scarapid.simulate(*args, **kw, jump=7)
@@ -226,7 +232,8 @@ def test_jump_is_checked_for_its_kind():
 
 def test_the_step_limit_message_names_max_steps():
     with pytest.raises(scarapid.IntegrationError, match=(
-            r"hit the step limit at step \d+ \(t = [\d.]+ s\): the step budget max_steps = 500 ran out before t = 20 s; "
+            r"hit the step limit at step \d+ \(t = [\d.]+ s\): the step budget max_steps = 500 ran out before "
+            r"t = 20 s; "
             r"raise max_steps \(\[simulation\] max_steps in a scenario\)")):
         scarapid.load_scenario("ngamsom-case1", {"simulation.max_steps": 500}).run()
 

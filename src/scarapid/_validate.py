@@ -93,11 +93,13 @@ def seed(value: object, name: str = "seed", *, bits: int = 64) -> int:
     """An integer seed with 0 <= seed < 2**bits, checked as an integer (a float with an integral value too)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
         raise ParameterError(f"{name} must be an integer with 0 <= {name} < 2**{bits}, got {value!r}")
-    if not isinstance(value, numbers.Integral | np.integer):
+    if isinstance(value, numbers.Integral | np.integer):  # compared as an integer, not through a float
+        n = int(value)
+    else:
         v = float(value)
         if not (np.isfinite(v) and v.is_integer()):
             raise ParameterError(f"{name} must be an integer with 0 <= {name} < 2**{bits}, got {value!r}")
-    n = int(value)
+        n = int(v)
     if not 0 <= n < 2**bits:
         bound = ">= 0" if n < 0 else f"< 2**{bits}"
         raise ParameterError(f"{name} must be {bound} (a seed is an integer with 0 <= seed < 2**{bits}), got {n}")
@@ -129,7 +131,9 @@ def memory_limit() -> float:
     return total / 2 if total else float("inf")
 
 
-def check_allocation(n_bytes: float, what: str, hint: str = "use fewer output times, a larger step or smaller batches") -> None:
+def check_allocation(
+    n_bytes: float, what: str, hint: str = "use fewer output times, a larger step or smaller batches"
+) -> None:
     """Refuse an allocation of more than half the physical memory, before it is attempted.
 
     ``what`` names the key that drives the size (e.g. ``[simulation] output_dt = 1e-06 s``).

@@ -189,11 +189,11 @@ def _controller(
 ) -> JSONDict:
     if controller not in CONTROLLERS:
         raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
-    for kind, value in (("smc", smc), ("ctc", ctc)):
-        if value is not None and controller != kind:
+    for kind, of_kind in (("smc", smc), ("ctc", ctc)):
+        if of_kind is not None and controller != kind:
             raise ParameterError(f"{kind}= sets the parameters of controller={kind!r}, got controller={controller!r}")
-        if value is not None and not isinstance(value, Mapping):
-            raise ParameterError(f"{kind}= must be a mapping of parameters by short name, got {value!r}")
+        if of_kind is not None and not isinstance(of_kind, Mapping):
+            raise ParameterError(f"{kind}= must be a mapping of parameters by short name, got {of_kind!r}")
     if K is not None and controller != "pid":
         raise ParameterError(f"K= is the gain of controller='pid', got controller={controller!r}")
     if controller == "pid":

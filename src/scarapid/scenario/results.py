@@ -151,9 +151,9 @@ def compute_metrics(
     out = []
     for b in range(B):
         m = {k: (v[b].tolist() if v.ndim > 1 else float(v[b])) for k, v in cols.items()}
-        if not_evaluated:
+        reasons = dict(not_evaluated)
+        if "J" in reasons:
             m["J_mm2"] = None
-            m["not_evaluated"] = dict(not_evaluated)
         checks: dict[str, bool | None] = {}
         if req.e_tf_max_mm is not None and "e_tf_mm" in m:
             checks["e_tf"] = m["e_tf_mm"] <= req.e_tf_max_mm
@@ -168,9 +168,11 @@ def compute_metrics(
                 checks["band"] = bool(np.all(ea[b, after] <= req.band_rad))
             else:  # no output time to judge: not evaluated (None), rather than failed
                 checks["band"] = None
-                m["not_evaluated"] = {**m.get("not_evaluated", {}), "band": band_not_evaluable(req.band_after_s, float(t[-1]))}
+                reasons["band"] = band_not_evaluable(req.band_after_s, float(t[-1]))
         if req.torque_max_Nm is not None:
             checks["torque"] = bool(np.all(ta[b] <= req.torque_max_Nm))
+        if reasons:
+            m["not_evaluated"] = reasons
         m["requirement"] = {k: None if v is None else bool(v) for k, v in checks.items()}
         m["requirement_met"] = _met(list(checks.values()))
         out.append(m)
@@ -178,7 +180,15 @@ def compute_metrics(
 
 
 def grid_stride(dt: float, step: float) -> int | None:
-    """``dt`` as a whole number >= 1 of output steps ``step``, or None if it is not one."""
+    """``dt`` as a whole number >= 1 of output steps ``step``, or None if it is not one.
+
+    Parameters
+    ----------
+    dt : float
+        A time span, s.
+    step : float
+        The output spacing, s.
+    """
     k = dt / step
     if abs(k - round(k)) > 1e-6 * max(1.0, k) or round(k) < 1:
         return None
@@ -186,13 +196,31 @@ def grid_stride(dt: float, step: float) -> int | None:
 
 
 def j_off_grid(t_move: float, N: int, step: float) -> str:
-    """Why J cannot be evaluated: its times t_k = k t_f / N are not on the output grid."""
+    """Why J cannot be evaluated: its times t_k = k t_f / N are not on the output grid.
+
+    Parameters
+    ----------
+    t_move : float
+        End of the move t_f, s.
+    N : int
+        ``[requirement] J_samples``.
+    step : float
+        The output spacing, s.
+    """
     return (f"the J evaluation times t_k = k t_f/N ([requirement] J_samples = {N}) are not on the output grid "
             f"of {step:g} s; choose J_samples dividing t_f / output spacing = {t_move / step:.6g}")
 
 
 def band_not_evaluable(band_after_s: float, t_end: float) -> str:
-    """Why a band requirement cannot be judged: no output time after ``band_after_s``."""
+    """Why a band requirement cannot be judged: no output time after ``band_after_s``.
+
+    Parameters
+    ----------
+    band_after_s : float
+        ``[requirement] band_after_s``, s.
+    t_end : float
+        The last output time, s.
+    """
     return (f"no output time after [requirement] band_after_s = {band_after_s:g} s: the run ends at "
             f"[simulation] t_end = {t_end:g} s")
 

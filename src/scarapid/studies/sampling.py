@@ -419,7 +419,8 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
     """
     req = scenario.requirement
     if req.band_rad is not None and not req.band_after_s < scenario.t_end:  # the study judges every check
-        raise ParameterError(f"the band requirement cannot be judged: {band_not_evaluable(req.band_after_s, scenario.t_end)}")
+        why = band_not_evaluable(req.band_after_s, scenario.t_end)
+        raise ParameterError(f"the band requirement cannot be judged: {why}")
     ts = _check_sweep(sample_times_s, "sample_times_s")
     if np.any(np.diff(ts) <= 0):
         raise ParameterError(f"sample_times_s must increase, got {sample_times_s!r}")
