@@ -1,4 +1,9 @@
-"""Concurrency and memory: many Python threads give the serial results; long batches do not grow RSS."""
+"""Concurrency and memory: many Python threads give the serial results; long batches do not grow RSS.
+
+The memory estimate (``scarapid._validate.footprint``) covers what a run and a batch allocate, and
+what would not fit (a batch, a square wave's switches, a digital sample schedule, an output grid, a
+grid of designs, a load study's hold) is refused before any array is built, naming its key.
+"""
 
 from __future__ import annotations
 
@@ -132,7 +137,7 @@ def test_a_batch_that_would_not_fit_is_refused_before_it_runs(one_gib, monkeypat
     monkeypatch.setattr("scarapid.scenario.core.simulate_batch", never)
     with pytest.raises(scarapid.ParameterError, match=(
             r"a batch of 20 runs x 100001 output times \(\[simulation\] output_dt = 0.0002 s, "
-            r"\[simulation\] t_end = 20 s\) \(states 0.0894 GiB, sample schedule 0.00149 GiB, outputs 0.536 GiB\) "
+            r"\[simulation\] t_end = 20 s\) \(states 0.0894 GiB, output grid 0.00149 GiB, outputs 0.536 GiB\) "
             r"would need 0.627 GiB \(\d\.\d+e\+08 bytes\), more than the 0.5 GiB allowed "
             r"\(half of the 1 GiB of physical memory\); run fewer variations at a time, pass signals=False")):
         scarapid.run_batch(sc, {"initial.integral_rad_s": [[0.0, 0.0]] * 20})

@@ -2,7 +2,9 @@
 
 Ctrl-C and a full disk are one line with their exit codes, ``--set KEY=`` removes a key, a step
 budget the compiled core cannot count and ``--rate-tol`` without ``--continuum`` are refused, and
-``scarapid run`` shows the gains the run used.
+``scarapid run`` shows the gains the run used. Values: seeds have a declared range, a band or J
+that cannot be evaluated is reported so rather than failed or demanded, and state names, ``evaluate``
+buffers and parameter vectors, controller keywords and jump maps are checked.
 """
 
 from __future__ import annotations

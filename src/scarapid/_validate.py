@@ -184,8 +184,9 @@ def footprint(
     held = n_runs if signals else min(n_runs, chunk)
     out = {
         "states": n_runs * n_times * n_states * f + n_runs * 64 * f,  # (and the step statistics)
+        # the breakpoints (switches, digital samples, kinks) and the inputs of every segment
         "breakpoints": n_segments * (SEGMENT_BUILD_BYTES + 2 * n_runs * max(n_inputs, 1) * f),
-        "sample schedule": n_times * 2 * f,  # the output times and their segment index
+        "output grid": n_times * 2 * f,  # the output times and their segment index
         "outputs": held * n_times * (n_outputs + READ_COLUMNS) * f if n_outputs else 0.0,
     }
     return out

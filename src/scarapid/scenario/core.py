@@ -309,7 +309,7 @@ class Scenario:
         n_out = sum(osig.size_out(j) for j in range(len(osig.outputs)))
         items = V.footprint(1, n_times, signature(rhs).size_in(1), n_segments=n_seg, n_inputs=5 if self.digital else 2,
                             n_outputs=n_out)
-        keys = {"states": where, "outputs": where, "sample schedule": where, "breakpoints": drive}
+        keys = {"states": where, "outputs": where, "output grid": where, "breakpoints": drive}
         V.check_footprint(items, keys, "use fewer output times, switches or samples, or a shorter t_end")
         if n_seg > opts.max_steps:
             raise ParameterError(
@@ -621,7 +621,7 @@ def _check_footprint(items: dict[str, float], sc: Scenario, n_runs: int, n_times
     grid = f"[simulation] output_dt = {sim.output_dt:g} s" if sim.output_dt is not None else "the output grid"
     what = f"a batch of {n_runs} runs x {n_times} output times ({grid}, [simulation] t_end = {sc.t_end:g} s)"
     hint = "run fewer variations at a time, pass signals=False (metrics only) or use fewer output times"
-    V.check_footprint(items, {"states": what, "outputs": what, "sample schedule": what, "breakpoints": what}, hint)
+    V.check_footprint(items, {"states": what, "outputs": what, "output grid": what, "breakpoints": what}, hint)
 
 
 def _check_batch(
