@@ -135,6 +135,10 @@ def test_a_batch_that_would_not_fit_is_refused_before_it_runs(one_gib, monkeypat
         raise AssertionError("simulated")
 
     monkeypatch.setattr("scarapid.scenario.core.simulate_batch", never)
+    with pytest.raises(scarapid.ParameterError, match=r"a batch of 20 runs .* would need 0.627 GiB"):
+        # a key that may change the grids: every variation is built, then the batch is refused
+        scarapid.run_batch(sc, {"controller.K[0][0]": [sc.controller.K[0][0]] * 20})
+    monkeypatch.setattr(scarapid.Scenario, "with_", never)  # the grids are the base's: refused before building any
     with pytest.raises(scarapid.ParameterError, match=(
             r"a batch of 20 runs x 100001 output times \(\[simulation\] output_dt = 0.0002 s, "
             r"\[simulation\] t_end = 20 s\) \(states 0.0894 GiB, output grid 0.00149 GiB, outputs 0.536 GiB\) "

@@ -696,6 +696,9 @@ def run_batch(
     """
     t0 = time.perf_counter()
     rows = _variation_rows(variations)
+    touched = {k.split(".", 1)[0].split("[", 1)[0] for r in rows for k in r}
+    if not touched & _GRID_SECTIONS:  # every run has the base's grids: refuse before building any variation
+        check_batch_size(scenario, len(rows), signals=signals)
     built, not_built = {}, {}
     for i, row in enumerate(rows):
         try:
@@ -722,6 +725,9 @@ def run_batch(
                 failures[i] = res.failures[j]
     return BatchScenarioResult([built.get(i) for i in range(len(rows))], results, status, failures, res.timing)
 
+
+#: the sections whose keys may change a run's output grid, breakpoints or samples
+_GRID_SECTIONS = frozenset({"simulation", "reference", "disturbance", "controller"})
 
 #: ``status`` of a :func:`run_batch` variation that could not be built (its scenario is None)
 NOT_BUILT = -1
