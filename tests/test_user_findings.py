@@ -219,8 +219,7 @@ def test_jump_is_checked_for_its_kind():
     jump = "ngamsom_sinusoid_pid_digital_jump"
     args = (pl.rhs, pl.timepts, pl.x0, pl.p)
     kw = {"u": pl.u, "breakpoints": pl.breaks, "options": pl.options}
-    with pytest.raises(ParameterError, match=rf"^{pl.rhs} is a digital closed loop: pass jump='{jump}'"):
-        scarapid.simulate(*args, **kw)
+    # (no jump is allowed: a controller outside the loop, e.g. an exported one, may update the memory)
     other = "ngamsom_lspb_pid_digital_jump"
     with pytest.raises(ParameterError, match=rf"^jump='{other}' is not the sample update of {pl.rhs}"):
         scarapid.simulate(*args, **kw, jump="ngamsom_lspb_pid_digital_jump")

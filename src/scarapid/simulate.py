@@ -560,13 +560,15 @@ def simulate(
 
 
 def _check_jump(rhs: str, jump: object) -> str | None:
-    """``jump``: the sample update the manifest declares for ``rhs`` (required for a digital loop), or None."""
+    """``jump``: the sample update the manifest declares for ``rhs``, or None.
+
+    None is allowed with a digital loop too: a controller outside (an exported one, in the loop)
+    then updates the loop's memory between calls.
+    """
+    if jump is None:
+        return None
     fn = manifest()["models"][signature(rhs).model]["functions"][rhs]
     declared = (fn.get("closed_loop") or {}).get("jump")
-    if jump is None:
-        if declared:
-            raise ParameterError(f"{rhs} is a digital closed loop: pass jump={declared!r}, its sample update")
-        return None
     if not isinstance(jump, str):
         raise ParameterError(f"jump must be the name of a generated jump map, got {jump!r}")
     if not declared:
