@@ -138,7 +138,11 @@ def test_installed_build_matches_repository_manifest():
 
 
 def test_import_refuses_a_mismatched_manifest(tmp_path):
-    """A package whose shipped manifest differs from the compiled digest fails to import."""
+    """A package whose shipped manifest differs from the compiled digest fails at its first compiled call.
+
+    ``import scarapid`` loads no compiled code (the command line starts without it); the check runs
+    when the extension is first loaded, by any entry point.
+    """
     pkg = Path(scarapid.__file__).parent
     fake = tmp_path / "scarapid"
     shutil.copytree(pkg, fake, ignore=shutil.ignore_patterns("__pycache__"))
@@ -146,7 +150,7 @@ def test_import_refuses_a_mismatched_manifest(tmp_path):
     manifest["digest"] = "0" * 64
     (fake / "MANIFEST.json").write_text(json.dumps(manifest))
     proc = subprocess.run(
-        [sys.executable, "-c", "import scarapid"],
+        [sys.executable, "-c", "import scarapid; scarapid.model('zhang')"],
         cwd=tmp_path,
         capture_output=True,
         text=True,

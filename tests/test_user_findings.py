@@ -38,7 +38,7 @@ def test_a_full_disk_is_one_line_and_exit_code_2(capsys, monkeypatch, tmp_path):
     def full(path):
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
 
-    monkeypatch.setattr("scarapid.cli.json_writer", lambda data: full)
+    monkeypatch.setattr("scarapid._io.json_writer", lambda data: full)  # the command imports it when it runs
     code, _, err = run(capsys, "run", "--preset", "zhang", "--out", str(tmp_path / "o"))
     assert code == 2 and err.startswith("scarapid: error: No space left on device (") and len(err.splitlines()) == 1
     assert not (tmp_path / "o").exists()

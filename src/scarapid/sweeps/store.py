@@ -125,7 +125,13 @@ def read_manifest(out: str | os.PathLike[str]) -> JSONDict | None:
 
 
 def no_sweep(out: str | os.PathLike[str]) -> ParameterError:
-    """The error for a directory without a manifest."""
+    """The error for a directory without a manifest.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The results directory that holds no sweep.
+    """
     return ParameterError(f"{out} holds no sweep ({MANIFEST} is missing)")
 
 
@@ -300,7 +306,13 @@ def verify_chunk(out: Path, chunk: JSONDict, spec_digest: str, columns: Layout |
 
 
 def failed_runs(path: Path) -> int:
-    """The failed runs of a (verified) chunk file: from its footer's statistics of ``failed``, else its column."""
+    """The failed runs of a (verified) chunk file: from its footer's statistics of ``failed``, else its column.
+
+    Parameters
+    ----------
+    path : Path
+        The chunk's Parquet file.
+    """
     import pyarrow.parquet as pq  # heavy: imported when a sweep writes or reads its table
 
     md = pq.read_metadata(path)
