@@ -203,7 +203,10 @@ def test_run_batch_equals_separate_runs_bitwise_in_one_compiled_batch(monkeypatc
 
 def test_run_batch_groups_different_kernels_and_flags_failures():
     sc = scarapid.load_scenario("ngamsom-case2", {"simulation.t_end": 7.0})
-    res = scarapid.run_batch(sc, [{}, {"controller.kind": "smc"}, {"controller.K[0][0]": 1e9}])
+    # a gain of 1e9 makes the loop stiff beyond dopri5: a step budget makes it fail at once (unbudgeted it
+    # takes 4.7e6 steps to diverge)
+    res = scarapid.run_batch(sc, [{}, {"controller.kind": "smc"},
+                                  {"controller.K[0][0]": 1e9, "simulation.max_steps": 20_000}])
     assert res.results[0].rhs != res.results[1].rhs
     assert list(res.status != 0) == [False, False, True] and 2 in res.failures
     assert not res[2].ok and res.metrics["requirement_met"][2] is False
