@@ -167,6 +167,16 @@ def test_summary_against_serial_batch(swept, tmp_path):
     assert code == 0
     assert sorted(p.name for p in (tmp_path / "s").iterdir()) == ["feasibility.png", "heatmap.png", "summary.json"]
     assert (tmp_path / "s" / "heatmap.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # --log: the same cells on a logarithmic colour scale; a metric with a zero cell is refused
+    from matplotlib.colors import LogNorm
+
+    s = sweeps.summarize(out, axes=("controller.KP[0]", "payload.mass_kg"), agg="max", log=True)
+    assert s["data"]["heatmap"]["values"] == hm["values"] and s["data"]["heatmap"]["log"] is True
+    fig = s["figures"]["heatmap.png"]()
+    assert isinstance(fig.axes[0].images[0].norm, LogNorm) and "log scale" in fig.axes[1].get_ylabel()
+    assert main(["sweep", "summarize", str(out), "--out", str(tmp_path / "slog"), "--log"]) == 0
+    with pytest.raises(ParameterError, match="--log needs a positive saturated_fraction"):
+        sweeps.summarize(out, axes=("controller.KP[0]", "payload.mass_kg"), value="saturated_fraction[0]", log=True)
 
 
 def test_damaged_chunk_is_found_and_recomputed(swept, tmp_path, cluster):

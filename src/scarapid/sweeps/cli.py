@@ -56,7 +56,7 @@ def _summarize(args: argparse.Namespace) -> CommandResult:
     out = check_out_dir(args.summary_out if args.summary_out is not None else default_out(args.results))
     fix = dict(config.parse_assignment(a) for a in args.fix or [])
     s = summarize(args.results, by=args.by, top=args.top, axes=tuple(args.heatmap) if args.heatmap else None,
-                  value=args.value, agg=args.agg, fix=fix, bins=args.bins)
+                  value=args.value, agg=args.agg, fix=fix, bins=args.bins, log=args.log)
     files = {"summary.json": json_writer(s["data"]), **{n: figure_writer(d) for n, d in s["figures"].items()}}
     written = write_outputs(out, files)
     return CommandResult(s["data"], s["text"] + "".join(f"\nwrote {p}" for p in written))
@@ -104,4 +104,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
                    help="keep only runs with this coordinate value, repeatable (default: every run)")
     p.add_argument("--bins", type=int, help="bins per heat-map axis with more distinct values (default: about the "
                    "square root of their number, at most 20)")
+    p.add_argument("--log", action="store_true",
+                   help="heat map of --value on a logarithmic scale, for metrics that span decades (default: linear)")
     p.set_defaults(func=_summarize)

@@ -101,6 +101,7 @@ def summarize(
     agg: str = "mean",
     fix: dict[str, object] | None = None,
     bins: int | None = None,
+    log: bool = False,
 ) -> _Summary:
     """Feasible fraction, best runs and the data of the heat map and feasibility figures.
 
@@ -127,6 +128,9 @@ def summarize(
         this many equal-width bins (default: up to 20 values are shown as
         they are; more, as from a sampled axis, fall into about the square
         root of their number of bins, at most 20).
+    log : bool
+        Draw the heat map's metric on a logarithmic scale (for metrics that
+        span decades); every cell with runs must then hold a positive value.
 
     Returns
     -------
@@ -199,6 +203,12 @@ def summarize(
     figures: dict[str, Callable[[], Figure]] = {}
     if xy and value is not None and n:
         data["heatmap"].update(_grid(df, xy, value, agg, bins))
+        if log:
+            cells = np.array(data["heatmap"]["values"], dtype=float)
+            if np.any(cells[np.isfinite(cells)] <= 0):
+                raise ParameterError(f"--log needs a positive {value} in every cell with runs, got a smallest "
+                                     f"cell of {np.nanmin(cells):.4g} {units.get(value, '')}".rstrip())
+        data["heatmap"]["log"] = log
         figures["heatmap.png"] = lambda: _figure(data["heatmap"], xy, units, "value")
         if met is not None:
             data["feasibility"] = _grid(df.assign(_met=met.astype(float)), xy, "_met", "mean", bins)
@@ -264,7 +274,8 @@ def _figure(grid: JSONDict, axes: tuple[str, ...], units: dict[str, str], what: 
     fig, ax = plt.subplots(figsize=(7, 5), layout="constrained")
     if what == "value":
         v = grid.get("value", "")
-        vlabel = f"{_label(v, units.get(v, ''))}, {grid.get('agg', 'mean')} per cell"
+        vlabel = f"{_label(v, units.get(v, ''))}, {grid.get('agg', 'mean')} per cell" + (
+            ", log scale" if grid.get("log") else "")
     else:
         vlabel = "feasible fraction of the runs"
     values = np.array(grid["values"], dtype=float)
@@ -275,11 +286,18 @@ def _figure(grid: JSONDict, axes: tuple[str, ...], units: dict[str, str], what: 
         if not numeric:
             ax.set_xticks(np.arange(values.size), xt, rotation=90 if values.size > 12 else 0)
         ax.set_ylabel(vlabel)
+        if what == "value" and grid.get("log"):
+            ax.set_yscale("log")
         if what != "value":
             ax.set_ylim(-0.05, 1.05)
     else:
-        mesh = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis" if what == "value" else "RdYlGn",
-                         vmin=None if what == "value" else 0.0, vmax=None if what == "value" else 1.0)
+        if what == "value" and grid.get("log"):
+            from matplotlib.colors import LogNorm
+
+            mesh = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis", norm=LogNorm())
+        else:
+            mesh = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis" if what == "value" else "RdYlGn",
+                             vmin=None if what == "value" else 0.0, vmax=None if what == "value" else 1.0)
         ax.set_xticks(np.arange(len(xt)), xt, rotation=90 if len(xt) > 8 else 0)
         ax.set_yticks(np.arange(len(grid["y_values"])), [_tick(v) for v in grid["y_values"]])
         ax.set_ylabel(_label(axes[1], units.get(axes[1], "")))
