@@ -6,6 +6,8 @@ CI runs a fixed seed and a bounded budget (profile "ci"); `make fuzz` runs the
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -193,6 +195,14 @@ def test_zhang_paths_raise_or_simulate_finite(zhang_setup, start, end, t_f, blen
     assert np.all(np.isfinite(run.x))
 
 
+@functools.cache
+def uncertain_model(data):
+    """The box of ``data``, derived once: the derivation (a search over t and m_p) is not what is fuzzed."""
+    from scarapid.ngamsom import design as D
+
+    return D.box(data)
+
+
 @given(r0=st.floats(1e-3, 20.0), r_span=st.floats(1e-3, 30.0), n_r=st.integers(1, 5),
        e0=st.floats(1.0, 300.0), e_span=st.floats(0.0, 300.0), n_e=st.integers(1, 5),
        sign=st.sampled_from(["correct", "paper"]), data=st.sampled_from(["paper", "derived"]))
@@ -203,7 +213,7 @@ def test_zgrid_ranges_agree_with_numpy(r0, r_span, n_r, e0, e_span, n_e, sign, d
     count("Z grid ranges")
     rho = r0 + np.linspace(0.0, r_span, n_r)
     eta = e0 + np.linspace(0.0, e_span, n_e)
-    bx = D.box(data)
+    bx = uncertain_model(data)
     try:
         g = D.zgrid(rho, eta, bx=bx, sign=sign)
     except scarapid.ScarapidError:
