@@ -283,3 +283,25 @@ def test_a_value_the_validation_does_not_try_fails_its_run_alone():
     assert [i for i, f in enumerate(failed) if f] == [10]
     assert "J_samples = 999" in failed[10] and "not on the output grid" in failed[10]
     assert table.column("J_mm2").to_pylist()[10] is None and table.column("J_mm2").null_count == 1
+
+
+def test_a_sweep_over_what_a_design_depends_on_says_that_the_gains_follow_it():
+    """A payload sweep of a designed controller re-designs the gains per run: the result says so."""
+    from scarapid.sweeps.cli import redesign_note
+
+    examples = Path(__file__).parents[1] / "examples" / "sweeps"
+    design = {"scenario": "zhang-pole-design.toml"}
+    over_payload = read_spec({**design, "axis": [{"key": "payload.mass_kg", "values": [0.0, 2.0]}]},
+                             base_dir=examples)
+    note = redesign_note(over_payload)
+    assert note is not None and "designed again for every run" in note and "payload.mass_kg" in note
+    # designs that do not move with the axes, and given gains, say nothing
+    over_pole = read_spec({**design, "axis": [{"key": "controller.p_per_s[0]", "values": [20.0, 30.0]}]},
+                          base_dir=examples)
+    given = read_spec(spec_of({"key": "payload.mass_kg", "values": [0.0, 2.0]}))
+    assert redesign_note(over_pole) is None and redesign_note(given) is None
+    # the Riccati design (on the Adept 550) over its payload
+    riccati = read_spec({"scenario": "ngamsom_robust_pid_on_adept550.toml",
+                         "axis": [{"key": "payload.mass_kg", "values": [0.5, 1.0]}]}, base_dir=examples.parent)
+    note = redesign_note(riccati)
+    assert note is not None and "design = 'riccati'" in note and note.endswith("give the gains to hold them")

@@ -8,7 +8,7 @@ import sys
 from scarapid import config
 from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, write_outputs
 from scarapid.sweeps.runner import CONNECT_TIMEOUT_S, WORKER_MEMORY_MIB, Interrupted, run
-from scarapid.sweeps.spec import read_spec
+from scarapid.sweeps.spec import Spec, read_spec
 from scarapid.sweeps.summary import AGGREGATES, default_out, summarize
 
 COMMANDS = ("run", "summarize")
@@ -49,7 +49,36 @@ def _run(args: argparse.Namespace) -> CommandResult:
         text += f", {res['runs_per_s']:.4g} runs/s while computing"
     text += f"\nsummary: scarapid sweep summarize {res['out']}"
     data = {k: v for k, v in res.items() if k not in ("chunk_compute_s", "chunk_write_s")}
-    return CommandResult(data, text)
+    note = redesign_note(spec)
+    return CommandResult(data, text, notes=[note] if note else [])
+
+
+def redesign_note(spec: Spec) -> str | None:
+    """What a user must know when the base scenario designs its gains and the axes change the design model.
+
+    A designed controller (``[controller] design``) is designed again for every run from the run's own
+    arm and payload, so a payload or arm sweep moves the gains with it unless they are held.
+
+    Parameters
+    ----------
+    spec : Spec
+        The sweep.
+    """
+    c = spec.base.controller
+    design = getattr(c, "design", None)
+    keys = [k for a in spec.axes for k in ((a.key,) if a.key else a.keys or ())]
+    moved = [k for k in keys if k.startswith(("payload.", "arm."))]
+    if design is None or not moved:
+        return None
+    if design == "pole_placement" and getattr(c, "design_payload_kg", None) is not None:
+        moved = [k for k in moved if not k.startswith("payload.")]  # the design payload is held
+        if not moved:
+            return None
+    by_payload = design == "pole_placement" and hasattr(c, "design_payload_kg")
+    hold = ("set [controller] design_payload_kg to design once, for one payload"
+            if by_payload and any(k.startswith("payload.") for k in moved) else "give the gains to hold them")
+    return (f"the gains are designed again for every run ([controller] design = {design!r}), so they change "
+            f"with {', '.join(moved)}; {hold}")
 
 
 def _summarize(args: argparse.Namespace) -> CommandResult:
