@@ -73,14 +73,6 @@ foreach(_isa ${SCARAPID_ISAS})
 endforeach()
 set_source_files_properties(src/cpp/isa_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
 set_source_files_properties(src/cpp/isa_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
-# Extra flags of the kernel tables only (the generated C and the lane tables, straight-line code of
-# tens of thousands of lines): a sanitizer build compiles them without optimisation, which
-# instruments every access the same and takes a third of the time, while the engine keeps -O1.
-set(SCARAPID_TABLE_FLAGS "" CACHE STRING "extra compile flags of the kernel tables (generated/*.c, isa_*.cpp)")
-if(SCARAPID_TABLE_FLAGS)
-  separate_arguments(_table_flags UNIX_COMMAND "${SCARAPID_TABLE_FLAGS}")
-  set_property(SOURCE ${SCARAPID_GENERATED_C} ${SCARAPID_ISA_SOURCES} APPEND PROPERTY COMPILE_OPTIONS ${_table_flags})
-endif()
 add_library(scarapid_kernels STATIC ${SCARAPID_GENERATED_C} src/cpp/kernel.cpp src/cpp/core.cpp
             src/cpp/zgrid.cpp ${SCARAPID_ISA_SOURCES})
 target_compile_definitions(scarapid_kernels PRIVATE ${SCARAPID_ISA_DEFS})

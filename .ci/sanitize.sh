@@ -40,12 +40,9 @@ esac
 # width); TSan, which looks at threads only, the scalar table.
 isas=sse2
 [ "$kind" = thread ] && isas=""
-# The engine is built at -O1; the kernel tables (straight-line generated code, most of the build)
-# at -O0, which instruments every access as well and compiles about three times faster.
 $py -m pip -q --disable-pip-version-check install --no-build-isolation --no-deps --target "$site" \
   -Cbuild-dir="build/san-$kind/cmake" -Ccmake.build-type=RelWithDebInfo \
-  -Ccmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -Ccmake.define.CMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -Ccmake.define.SCARAPID_ISAS="$isas" -Ccmake.define.SCARAPID_TABLE_FLAGS="-O0" \
+  -Ccmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -Ccmake.define.SCARAPID_ISAS="$isas" \
   -Ccmake.define.SCARAPID_SANITIZER_FLAGS="$flags" .
 if [ "$only" = build ]; then echo "sanitizer: $kind build in $site"; exit 0; fi
 log=build/san-$kind/report.txt
