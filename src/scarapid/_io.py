@@ -56,28 +56,23 @@ class CommandResult:
 
 def jsonable(x: object) -> Any:
     """``x`` with numpy values as Python ones and non-finite floats as None (strict JSON)."""
-    # numpy values exist only once numpy is loaded: a command that never loads it (scarapid presets)
-    # does not pay for its import here
-    np = sys.modules.get("numpy")
-    if np is None:
-        if isinstance(x, dict):
-            return {str(k): jsonable(v) for k, v in x.items()}
-        if isinstance(x, list | tuple):
-            return [jsonable(v) for v in x]
-        if isinstance(x, float):
-            return x if math.isfinite(x) else None
-        return x
     if isinstance(x, dict):
         return {str(k): jsonable(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
         return [jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return jsonable(x.tolist())
-    if isinstance(x, np.bool_ | bool):
-        return bool(x)
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, float | np.floating):
+    # numpy values exist only once numpy is loaded: a command that never loads it (scarapid presets)
+    # does not pay for its import here
+    np = sys.modules.get("numpy")
+    if np is not None:
+        if isinstance(x, np.ndarray):
+            return jsonable(x.tolist())
+        if isinstance(x, np.bool_):
+            return bool(x)
+        if isinstance(x, np.integer):
+            return int(x)
+        if isinstance(x, np.floating):
+            x = float(x)
+    if isinstance(x, float):
         x = float(x)
         return x if math.isfinite(x) else None
     return x
