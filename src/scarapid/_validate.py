@@ -72,34 +72,33 @@ def out_buffer(out: object, shape: tuple[int, ...], name: str = "out") -> FloatA
     return out
 
 
+def _integer(value: object) -> int | None:
+    """``value`` as an int if it is an integer (an int, or a finite float with an integral value), else None."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
+        return None
+    if isinstance(value, numbers.Integral | np.integer):  # compared as an integer, not through a float
+        return int(value)
+    v = float(value)
+    return int(v) if np.isfinite(v) and v.is_integer() else None
+
+
 def count(value: object, name: str, *, maximum: int | None = None) -> int:
     """A positive integer (an int, or a float with an integral value), optionally <= ``maximum``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
+    n = _integer(value)
+    if n is None:
         raise ParameterError(f"{name} must be a positive integer, got {value!r}")
-    if isinstance(value, numbers.Integral | np.integer):  # compared as an integer, not through a float
-        v: int | float = int(value)
-    else:
-        v = float(value)
-        if not np.isfinite(v) or v != np.floor(v):
-            raise ParameterError(f"{name} must be a positive integer, got {value!r}")
-    if not v > 0:
+    if not n > 0:
         raise ParameterError(f"{name} must be > 0 and an integer, got {value!r}")
-    if maximum is not None and v > maximum:
+    if maximum is not None and n > maximum:
         raise ParameterError(f"{name} must be <= {maximum}, got {value!r}")
-    return int(v)
+    return n
 
 
 def seed(value: object, name: str = "seed", *, bits: int = 64) -> int:
     """An integer seed with 0 <= seed < 2**bits, checked as an integer (a float with an integral value too)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
+    n = _integer(value)
+    if n is None:
         raise ParameterError(f"{name} must be an integer with 0 <= {name} < 2**{bits}, got {value!r}")
-    if isinstance(value, numbers.Integral | np.integer):  # compared as an integer, not through a float
-        n = int(value)
-    else:
-        v = float(value)
-        if not (np.isfinite(v) and v.is_integer()):
-            raise ParameterError(f"{name} must be an integer with 0 <= {name} < 2**{bits}, got {value!r}")
-        n = int(v)
     if not 0 <= n < 2**bits:
         bound = ">= 0" if n < 0 else f"< 2**{bits}"
         raise ParameterError(f"{name} must be {bound} (a seed is an integer with 0 <= seed < 2**{bits}), got {n}")
