@@ -36,6 +36,14 @@ def loaded_after(code: str) -> dict[str, object]:
     return out
 
 
+def passes_in_a_fresh_interpreter(code: str) -> None:
+    """Run ``code`` (assertions) in a fresh interpreter; it must exit 0 and print nothing but its own ok."""
+    proc = subprocess.run([sys.executable, "-c", code + "print('ok')\n"], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "ok"
+
+
 def command(*argv: str) -> str:
     """Code that runs ``scarapid ARGV`` as the console script does, its output discarded."""
     return (
@@ -92,11 +100,8 @@ def test_names_shared_with_submodules_stay_the_functions_in_a_fresh_interpreter(
         "assert set(__all__) <= set(ns)\n"
         "import scarapid.scenario\n"
         "assert scarapid.scenario.Scenario is sys.modules['scarapid.scenario.core'].Scenario\n"
-        "print('ok')\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == "ok"
+    passes_in_a_fresh_interpreter(code)
 
 
 def test_moved_module_paths_still_resolve_after_a_lazy_import():
@@ -110,11 +115,8 @@ def test_moved_module_paths_still_resolve_after_a_lazy_import():
         "for x in w), [str(x.message) for x in w]\n"
         "import scarapid.views.plot\n"
         "assert scarapid.plot.time_response_plot is scarapid.views.plot.time_response_plot\n"
-        "print('ok')\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == "ok"
+    passes_in_a_fresh_interpreter(code)
 
 
 def _subcommands(parser: argparse.ArgumentParser) -> list[tuple[str, str | None]]:
