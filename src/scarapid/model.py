@@ -38,11 +38,14 @@ def model_names() -> tuple[str, ...]:
 
 
 class Arm:
-    """A two-link arm with fixed, validated parameters.
+    """An arm with fixed, validated parameters.
 
     Construct with :func:`scarapid.model`. Every method accepts one point of
-    shape (2,) or a batch of shape (n, 2) per argument and returns arrays
-    with the same leading shape. SI units throughout (m, kg, s, rad, N*m).
+    shape (n_joints,) or a batch of shape (n, n_joints) per argument and
+    returns arrays with the same leading shape. SI units throughout (m, kg,
+    s, rad, N*m). The sizes come from the manifest: nothing here assumes two
+    joints, except the workspace and singularity checks of the planar
+    two-link arms (:attr:`reach`, :meth:`check_regular`, :meth:`check_reach`).
     """
 
     if TYPE_CHECKING:  # the compiled kernels __getattr__ binds, with the types of their results
@@ -74,6 +77,8 @@ class Arm:
         self.param_names = tuple(p["name"] for p in self._spec["params"])
         self.units = {p["name"]: p["unit"] for p in self._spec["params"]}
         self.coordinates = tuple(c["name"] for c in self._spec["coordinates"])
+        #: number of joints (generalized coordinates)
+        self.n_joints = len(self.coordinates)
         #: parameter values by name (read-only; use :meth:`with_params` for a changed copy)
         self.params = MappingProxyType({n: float(params[n]) for n in self.param_names})
         #: the values given explicitly (the rest are preset values or derived defaults)
@@ -106,8 +111,20 @@ class Arm:
         return model(self.name, convention=self.convention, **{**self.given, **changes})
 
     @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of the joints, base first (the generalized coordinates)."""
+        return self.coordinates
+
+    def _planar_2r(self, what: str) -> None:
+        if self.n_joints != 2 or "L1" not in self.params or "L2" not in self.params:
+            raise ParameterError(
+                f"{what} is defined for the planar two-link arms; model {self.name!r} has {self.n_joints} joints"
+            )
+
+    @property
     def reach(self) -> tuple[float, float]:
-        """Inner and outer workspace radius, m."""
+        """Inner and outer workspace radius, m (planar two-link arms)."""
+        self._planar_2r("the annular workspace")
         L1, L2 = self.params["L1"], self.params["L2"]
         return abs(L1 - L2), L1 + L2
 
@@ -118,8 +135,8 @@ class Arm:
 
     @property
     def input_names(self) -> list[str]:
-        """Names of the inputs: the joint torques ``tau1``, ``tau2`` (N*m)."""
-        return [f"tau{i + 1}" for i in range(len(self.coordinates))]
+        """Names of the inputs: the joint torques ``tau1``, ``tau2``, ... (N*m)."""
+        return [f"tau{i + 1}" for i in range(self.n_joints)]
 
     # ---- plumbing ------------------------------------------------------
     def __getattr__(self, attr: str) -> core.Bound:
@@ -157,6 +174,7 @@ class Arm:
         SingularityError
             If any configuration has |sin(beta2 - beta1)| < SINGULAR_TOL.
         """
+        self._planar_2r("the elbow singularity check")
         arr, _ = V.points(q, 2, name)
         s = np.abs(np.sin(self._relative_elbow(arr)))
         bad = np.flatnonzero(s < SINGULAR_TOL)
@@ -207,7 +225,10 @@ class Arm:
 
     # ---- dynamics --------------------------------------------------------
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
-        """Mass matrix M(q), kg*m^2: shape (2, 2) or (n, 2, 2), for q in rad."""
+        """Mass matrix M(q), kg*m^2, for q in rad.
+
+        Shape (n_joints, n_joints), or (n, n_joints, n_joints) for a batch.
+        """
         return self._k_mass_matrix(q)
 
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
@@ -225,14 +246,14 @@ class Arm:
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
         """Joint accelerations qdd = M^-1 (tau - h), rad/s^2.
 
-        ``q`` in rad, ``qd`` in rad/s, ``tau`` in N*m; each (2,) or (n, 2).
+        ``q`` in rad, ``qd`` in rad/s, ``tau`` in N*m; each (n_joints,) or (n, n_joints).
         """
         return self._k_forward_dynamics(q, qd, tau)
 
     def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
         """Joint torques tau = M qdd + h, N*m.
 
-        ``q`` in rad, ``qd`` in rad/s, ``qdd`` in rad/s^2; each (2,) or (n, 2).
+        ``q`` in rad, ``qd`` in rad/s, ``qdd`` in rad/s^2; each (n_joints,) or (n, n_joints).
         """
         return self._k_inverse_dynamics(q, qd, qdd)
 
@@ -246,7 +267,10 @@ class Arm:
         return self._k_fk(q)
 
     def jacobian(self, q: ArrayLike) -> FloatArray:
-        """Jacobian J_a = d fk / dq at q (rad), m/rad: (2, 2) or (n, 2, 2)."""
+        """Jacobian J_a = d fk / dq at q (rad), m/rad.
+
+        Shape (2, n_joints), or (n, 2, n_joints) for a batch.
+        """
         return self._k_jacobian(q)
 
     def jv(self, q: ArrayLike) -> FloatArray:
@@ -297,7 +321,7 @@ class Arm:
 
     # ---- simulation ----------------------------------------------------
     def simulate(
-        self, timepts: ArrayLike, x0: ArrayLike, tau: ArrayLike = (0.0, 0.0), **options: Unpack[_SimKeywords]
+        self, timepts: ArrayLike, x0: ArrayLike, tau: ArrayLike | None = None, **options: Unpack[_SimKeywords]
     ) -> SimulationResult:
         """Free or constant-torque motion of the arm.
 
@@ -305,18 +329,20 @@ class Arm:
         ----------
         timepts : array_like
             Output times, s.
-        x0 : array_like, shape (4,)
+        x0 : array_like, shape (2 n_joints,)
             Initial (q, qd) in rad and rad/s.
-        tau : array_like
-            Joint torque, N*m: (2,) or one row per segment between breakpoints.
+        tau : array_like, optional
+            Joint torque, N*m: (n_joints,) or one row per segment between
+            breakpoints (default: zero).
         **options
             Passed to :func:`scarapid.simulate` (method, dt, rtol, atol, ...).
         """
-        return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=tau, state_names=self.state_names,
+        u = np.zeros(self.n_joints) if tau is None else tau
+        return simulate(f"{self.name}_rhs", timepts, x0, self.params, u=u, state_names=self.state_names,
                         input_names=self.input_names, **options)
 
     # ---- linearisation ------------------------------------------------
-    def jacobians(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike = (0.0, 0.0)) -> tuple[FloatArray, FloatArray]:
+    def jacobians(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
         """The state and input matrices (A, B) of the arm at one point (q, qd, tau).
 
         A = d(qd, qdd)/d(q, qd) = [[0, I], [dqdd/dq, dqdd/dqd]] and
@@ -325,31 +351,32 @@ class Arm:
 
         Parameters
         ----------
-        q : array_like, shape (2,)
+        q : array_like, shape (n_joints,)
             Joint angles, rad.
-        qd : array_like, shape (2,)
+        qd : array_like, shape (n_joints,)
             Joint rates, rad/s.
-        tau : array_like, shape (2,)
+        tau : array_like, shape (n_joints,), optional
             Joint torques, N*m (default: 0).
 
         Returns
         -------
-        A : ndarray, shape (4, 4)
-        B : ndarray, shape (4, 2)
+        A : ndarray, shape (2 n_joints, 2 n_joints)
+        B : ndarray, shape (2 n_joints, n_joints)
         """
+        n = self.n_joints
         parts = []
-        for v, what in ((q, "q"), (qd, "qd"), (tau, "tau")):
-            arr, _ = V.points(v, 2, what)
+        for v, what in ((q, "q"), (qd, "qd"), (np.zeros(n) if tau is None else tau, "tau")):
+            arr, _ = V.points(v, n, what)
             if arr.shape[0] != 1:
-                raise ParameterError(f"{what} must have shape (2,): one operating point")
+                raise ParameterError(f"{what} must have shape ({n},): one operating point")
             parts.append(arr[0])
         dq, dqd, dtau = self._k_forward_dynamics_jac(*parts)
-        A = np.block([[np.zeros((2, 2)), np.eye(2)], [dq, dqd]])
-        B = np.vstack([np.zeros((2, 2)), dtau])
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [dq, dqd]])
+        B = np.vstack([np.zeros((n, n)), dtau])
         return A, B
 
     def linearize(
-        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike = (0.0, 0.0), *, name: str | None = None
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike | None = None, *, name: str | None = None
     ) -> control.StateSpace:
         """The arm linearised about (q, qd, tau) as a named ``control.StateSpace``.
 
@@ -359,11 +386,11 @@ class Arm:
 
         Parameters
         ----------
-        q : array_like, shape (2,)
+        q : array_like, shape (n_joints,)
             Joint angles, rad.
-        qd : array_like, shape (2,)
+        qd : array_like, shape (n_joints,)
             Joint rates, rad/s.
-        tau : array_like, shape (2,)
+        tau : array_like, shape (n_joints,), optional
             Joint torques, N*m (default: 0).
         name : str, optional
             System name (default: ``<model>_linearized``).
@@ -446,9 +473,12 @@ def model(name: str, convention: str | None = None, **params: float) -> Arm:
 
 def _check_numerics(arm: Arm) -> None:
     """Refuse parameter sets whose mass matrix overflows or is numerically singular."""
-    q = np.array([[0.0, 0.0], [0.0, np.pi / 2], [0.0, np.pi]])  # elbow straight, bent, folded
-    if arm.angles == "absolute":
-        q[:, 1] += q[:, 0]
+    if arm.n_joints == 2:
+        q = np.array([[0.0, 0.0], [0.0, np.pi / 2], [0.0, np.pi]])  # elbow straight, bent, folded
+        if arm.angles == "absolute":
+            q[:, 1] += q[:, 0]
+    else:  # the zero pose and every joint after the first at 0.5, then at 1 (rad or m)
+        q = np.array([[0.0, *([v] * (arm.n_joints - 1))] for v in (0.0, 0.5, 1.0)])
     try:
         M = arm.mass_matrix(q)
     except ParameterError:
