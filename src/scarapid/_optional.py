@@ -16,6 +16,7 @@ PACKAGES = {
     "clarabel": ("the LMI certificate (its default solver)", "pip install 'scarapid[lmi]'"),
     "pandas": ("to_pandas() tables", "pip install 'scarapid[pandas]'"),
     "tqdm": ("the progress display", "pip install tqdm"),
+    "yourdfpy": ("reading URDF files (scarapid.arms.from_urdf)", "pip install 'scarapid[urdf]'"),
     "casadi": ("regenerating the C code (make generate, make check)", "pip install 'scarapid[codegen]'"),
 }
 

@@ -1,0 +1,393 @@
+"""A serial chain of n joints, derived from its Lagrangian (the arms of ``scarapid.arms``).
+
+Input: the plain dict of ``scarapid.arms.Chain.to_dict()`` (codegen does not import scarapid).
+Output: the same arm-level family as :mod:`codegen.models.arm` (``<prefix>_mass_matrix``,
+``_coriolis_matrix``, ``_gravity``, ``_bias``, ``_forward_dynamics``, ``_inverse_dynamics``,
+``_forward_dynamics_jac``, ``_energy``, ``_rhs``, ``_rhs_jac_x``, ``_fk``, ``_jacobian``, ``_fk_vel``,
+``_fk_acc``), with the same inputs and outputs in the same order but sized n, plus ``_fk_pose``
+(tool position and rotation) and ``_geometric_jacobian`` (6 x n, linear over angular velocity,
+base axes), and ``_ik`` for the chains with a closed form (planar 2R; RRPR SCARA).
+
+The structure (n, kinds, axes, which optional parts exist, the angle convention) is baked into
+the functions; every number of the description is an entry of ``p`` (origins, inertials,
+damping, friction, drives, limits, tool point, gravity) and the payload ``m_p``, ``I_p`` closes
+it, so one compiled module serves every numeric value of a structure.
+
+Mechanics: link i's frame is T_i = T_{i-1} Origin_i(xyz, rpy) Motion_i(q_i) (Motion a rotation
+about, or a translation along, the unit axis). T = sum 1/2 m_i |v_ci|^2 + 1/2 w_i . R_i I_i R_i^T w_i
++ 1/2 J_r,i (r_i qd_i)^2 (rotors) + the payload (a point mass m_p at the tool point with I_p about
+the last moving joint's axis through it), V = -sum m_i g . c_i; M is the Hessian of T in qd,
+the Coriolis matrix the Christoffel form of M, gravity dV/dq, damping C_i qd_i on the model's own
+coordinates. With ``angles = "absolute"`` the q are q_abs = S q_rel (S lower-triangular ones) and
+everything is differentiated in them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from codegen.models.spec import GenFunction, ModelSpec, Param
+
+MOVING = ("revolute", "prismatic", "continuous")
+XYZ = ("x", "y", "z")
+RPY = ("roll", "pitch", "yaw")
+TENSOR = (("xx", 0, 0), ("xy", 0, 1), ("xz", 0, 2), ("yy", 1, 1), ("yz", 1, 2), ("zz", 2, 2))
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One entry of ``p``: its name, value, SI unit, meaning and domain."""
+
+    name: str
+    value: float
+    unit: str
+    doc: str
+    domain: str = "real"
+
+
+def _units(kind: str) -> tuple[str, str, str]:
+    """(position, force, velocity) units of a joint coordinate."""
+    return ("m", "N", "m/s") if kind == "prismatic" else ("rad", "N*m", "rad/s")
+
+
+def parameters(d: dict) -> list[Entry]:
+    """Every number of the description, then the payload, in the order of ``p``."""
+    out: list[Entry] = []
+    for i, j in enumerate(d["joints"], start=1):
+        pre, jn = f"j{i}_", j["name"]
+        pos, force, vel = _units(j["kind"])
+        for k, v in zip(XYZ, j["origin_xyz_m"]):
+            out.append(Entry(f"{pre}origin_{k}_m", v, "m", f"joint {jn!r} origin {k}"))
+        for k, v in zip(RPY, j["origin_rpy_rad"]):
+            out.append(Entry(f"{pre}origin_{k}_rad", v, "rad", f"joint {jn!r} origin {k}"))
+        inert = j["inertial"]
+        if inert is not None:
+            out.append(Entry(f"{pre}mass_kg", inert["mass_kg"], "kg", f"mass of link {j['link']!r}", "positive"))
+            for k, v in zip(XYZ, inert["com_m"]):
+                out.append(Entry(f"{pre}com_{k}_m", v, "m", f"centre of mass of link {j['link']!r}, {k}"))
+            t = inert["inertia_kg_m2"]
+            if isinstance(t, list):
+                for k, r, c in TENSOR:
+                    out.append(Entry(f"{pre}i{k}_kg_m2", t[r][c], "kg*m^2", f"inertia of link {j['link']!r}, {k}"))
+            else:
+                out.append(Entry(f"{pre}inertia_kg_m2", t, "kg*m^2",
+                                 f"inertia of link {j['link']!r} about the joint axis", "nonnegative"))
+        if j["kind"] in MOVING:
+            out.append(Entry(f"{pre}damping", j["damping"], f"{force}*s/{pos}", f"viscous damping of {jn!r}",
+                             "nonnegative"))
+        if j["friction"] is not None:
+            f = j["friction"]
+            out.append(Entry(f"{pre}coulomb", f["coulomb"], force, f"Coulomb friction of {jn!r}", "nonnegative"))
+            out.append(Entry(f"{pre}stribeck", f["stribeck"], force, f"Stribeck friction of {jn!r}", "nonnegative"))
+            out.append(Entry(f"{pre}stribeck_velocity", f["stribeck_velocity"], vel,
+                             f"Stribeck velocity of {jn!r}", "positive"))
+        if j["drive"] is not None:
+            dr = j["drive"]
+            out.append(Entry(f"{pre}rotor_inertia_kg_m2", dr["rotor_inertia_kg_m2"], "kg*m^2",
+                             f"rotor inertia of {jn!r}", "nonnegative"))
+            out.append(Entry(f"{pre}gear_ratio", dr["gear_ratio"], f"rad/{pos}", f"gear ratio of {jn!r}"))
+            if dr["motor_torque_limit_N_m"] is not None:
+                out.append(Entry(f"{pre}motor_torque_limit_N_m", dr["motor_torque_limit_N_m"], "N*m",
+                                 f"motor torque limit of {jn!r}", "positive"))
+        if j["limits"] is not None:
+            for k, unit in (("lower", pos), ("upper", pos), ("velocity", vel), ("effort", force)):
+                if j["limits"][k] is not None:
+                    out.append(Entry(f"{pre}{k}_limit", j["limits"][k], unit, f"{k} limit of {jn!r}"))
+    for k, v in zip(XYZ, d["tool_xyz_m"]):
+        out.append(Entry(f"tool_{k}_m", v, "m", f"tool point in the last link's frame, {k}"))
+    for k, v in zip(RPY, d["tool_rpy_rad"]):
+        out.append(Entry(f"tool_{k}_rad", v, "rad", f"tool frame in the last link's frame, {k}"))
+    for k, v in zip(XYZ, d["gravity_m_s2"]):
+        out.append(Entry(f"g_{k}_m_s2", v, "m/s^2", f"gravity in the base frame, {k}"))
+    out.append(Entry("m_p", 0.0, "kg", "payload mass at the tool point", "nonnegative"))
+    out.append(Entry("I_p", 0.0, "kg*m^2", "payload inertia about the last moving joint's axis", "nonnegative"))
+    return out
+
+
+def values(d: dict, m_p: float = 0.0, I_p: float = 0.0) -> np.ndarray:
+    """The numeric ``p`` of a description (with a payload)."""
+    v = np.array([e.value for e in parameters(d)], dtype=float)
+    v[-2:] = m_p, I_p
+    return v
+
+
+def structure(d: dict) -> dict:
+    """What the derived functions depend on besides ``p``: kinds, unit axes, optional parts, angles."""
+
+    def shape(j: dict) -> dict:
+        inert = j["inertial"]
+        return {
+            "kind": j["kind"],
+            "axis": [float(a) for a in _unit(j["axis"])] if j["kind"] in MOVING else None,
+            "inertial": None if inert is None else ("tensor" if isinstance(inert["inertia_kg_m2"], list) else "scalar"),
+            "friction": j["friction"] is not None,
+            "drive": None if j["drive"] is None else j["drive"]["motor_torque_limit_N_m"] is not None,
+            "limits": None if j["limits"] is None else sorted(k for k, v in j["limits"].items() if v is not None),
+        }
+
+    return {"angles": d["angles"], "joints": [shape(j) for j in d["joints"]]}
+
+
+def structure_digest(d: dict) -> str:
+    """sha256 of :func:`structure` (a compiled module's cache key besides the compiler's own)."""
+    return hashlib.sha256(json.dumps(structure(d), sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def _unit(a) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    return a / np.linalg.norm(a)
+
+
+def rpy(r, p, y):
+    """URDF roll-pitch-yaw: Rz(y) Ry(p) Rx(r)."""
+    cr, sr, cp, sp, cy, sy = ca.cos(r), ca.sin(r), ca.cos(p), ca.sin(p), ca.cos(y), ca.sin(y)
+    return ca.vertcat(
+        ca.horzcat(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+        ca.horzcat(sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+        ca.horzcat(-sp, cp * sr, cp * cr),
+    )
+
+
+def axis_angle(a: np.ndarray, th):
+    """Rotation by th about the unit axis a (Rodrigues)."""
+    K = ca.DM([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return ca.DM.eye(3) + ca.sin(th) * K + (1 - ca.cos(th)) * ca.mtimes(K, K)
+
+
+class ChainModel:
+    """Symbolic mechanics of one chain description (the dict of ``Chain.to_dict()``)."""
+
+    def __init__(self, d: dict):
+        self.d = d
+        self.entries = parameters(d)
+        self.names = tuple(e.name for e in self.entries)
+        self.moving = [j for j in d["joints"] if j["kind"] in MOVING]
+        self.n = len(self.moving)
+        self.absolute = d["angles"] == "absolute"
+
+    def prm(self, p) -> dict:
+        return {n: p[i] for i, n in enumerate(self.names)}
+
+    def relative(self, q):
+        """Joint positions q_rel of the model's coordinates (q_rel = S^-1 q_abs for absolute angles)."""
+        if not self.absolute:
+            return q
+        return ca.vertcat(q[0], *[q[i] - q[i - 1] for i in range(1, self.n)])
+
+    def kinematics(self, q, qd, P):
+        """Per link: (rotation, origin, angular velocity, unit axis in base axes, entry); then the tool."""
+        qr, qdr = self.relative(q), self.relative(qd)
+        R, o, w = ca.SX.eye(3), ca.SX.zeros(3), ca.SX.zeros(3)
+        frames, k, last_axis = [], 0, None
+        for i, j in enumerate(self.d["joints"], start=1):
+            pre = f"j{i}_"
+            o = o + ca.mtimes(R, ca.vertcat(*[P[f"{pre}origin_{c}_m"] for c in XYZ]))
+            R = ca.mtimes(R, rpy(*[P[f"{pre}origin_{c}_rad"] for c in RPY]))
+            axis = None
+            if j["kind"] in MOVING:
+                a = _unit(j["axis"])
+                axis = ca.mtimes(R, ca.DM(a))
+                if j["kind"] == "prismatic":
+                    o = o + axis * qr[k]
+                else:
+                    R = ca.mtimes(R, axis_angle(a, qr[k]))
+                    w = w + axis * qdr[k]
+                last_axis, k = axis, k + 1
+            frames.append((R, o, w, axis, j, pre))
+        tool_o = o + ca.mtimes(R, ca.vertcat(*[P[f"tool_{c}_m"] for c in XYZ]))
+        tool_R = ca.mtimes(R, rpy(*[P[f"tool_{c}_rad"] for c in RPY]))
+        return frames, (tool_R, tool_o, w, last_axis)
+
+    def energy(self, q, qd, P):
+        frames, (_, tool_o, tool_w, last_axis) = self.kinematics(q, qd, P)
+        g = ca.vertcat(*[P[f"g_{c}_m_s2"] for c in XYZ])
+        qdr = self.relative(qd)
+        T, V, k = 0, 0, 0
+        for R, o, w, axis, j, pre in frames:
+            inert = j["inertial"]
+            if inert is not None:
+                m = P[f"{pre}mass_kg"]
+                c = o + ca.mtimes(R, ca.vertcat(*[P[f"{pre}com_{x}_m"] for x in XYZ]))
+                v = ca.jtimes(c, q, qd)
+                T += 0.5 * m * ca.dot(v, v)
+                if isinstance(inert["inertia_kg_m2"], list):
+                    Ib = ca.SX.zeros(3, 3)
+                    for name, r, cc in TENSOR:
+                        Ib[r, cc] = Ib[cc, r] = P[f"{pre}i{name}_kg_m2"]
+                    wb = ca.mtimes(R.T, w)  # angular velocity in link axes
+                    T += 0.5 * ca.dot(wb, ca.mtimes(Ib, wb))
+                else:
+                    T += 0.5 * P[f"{pre}inertia_kg_m2"] * ca.dot(axis, w) ** 2
+                V -= m * ca.dot(g, c)
+            if j["kind"] in MOVING:
+                if j["drive"] is not None:
+                    T += 0.5 * P[f"{pre}rotor_inertia_kg_m2"] * (P[f"{pre}gear_ratio"] * qdr[k]) ** 2
+                k += 1
+        vt = ca.jtimes(tool_o, q, qd)
+        T += 0.5 * P["m_p"] * ca.dot(vt, vt) + 0.5 * P["I_p"] * ca.dot(last_axis, tool_w) ** 2
+        V -= P["m_p"] * ca.dot(g, tool_o)
+        return T, V
+
+    def damping(self, qd, P):
+        return ca.vertcat(*[P[f"j{i}_damping"] * qd[k] for k, i in enumerate(self._moving_index())])
+
+    def _moving_index(self):
+        return [i for i, j in enumerate(self.d["joints"], start=1) if j["kind"] in MOVING]
+
+
+def chain_functions(prefix: str, d: dict) -> list[GenFunction]:
+    """The chain's dynamics and kinematics as generated functions ``<prefix>_<quantity>``."""
+    cm = ChainModel(d)
+    n = cm.n
+    p = ca.SX.sym("p", len(cm.names))
+    P = cm.prm(p)
+    q, qd, qdd, tau = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd", "tau"))
+    t, x, u = ca.SX.sym("t"), ca.SX.sym("x", 2 * n), ca.SX.sym("u", n)
+    T, V = cm.energy(q, qd, P)
+    M = ca.hessian(T, qd)[0]
+    if ca.depends_on(M, qd):
+        raise RuntimeError("mass matrix depends on velocities: T is not quadratic")
+    dM = [ca.jacobian(M[:, jj], q) for jj in range(n)]
+    C = ca.SX.zeros(n, n)
+    for k in range(n):
+        for jj in range(n):
+            for i in range(n):
+                C[k, jj] += 0.5 * (dM[jj][k, i] + dM[i][k, jj] - dM[jj][i, k]) * qd[i]
+    g = ca.gradient(V, q)
+    h = ca.mtimes(C, qd) + g + cm.damping(qd, P)
+    fd = ca.solve(M, tau - h)
+    frames, (tool_R, tool_o, tool_w, _) = cm.kinematics(q, qd, P)
+    J = ca.jacobian(tool_o, q)
+    v = ca.mtimes(J, qd)
+    jdot_qd = ca.jtimes(v, q, qd)
+    Jw = ca.jacobian(tool_w, qd)
+    f_x = ca.Function("fd", [q, qd, tau, p], [fd])
+    xdot = ca.vertcat(x[n:], f_x(x[:n], x[n:], u, p))
+
+    table = [
+        ("mass_matrix", [q, p], ["q", "p"], [M], ["M"], "M(q), kg*m^2 (kg for prismatic rows and columns)"),
+        ("coriolis_matrix", [q, qd, p], ["q", "qd", "p"], [C], ["C"], "Christoffel Coriolis matrix C(q, qd)"),
+        ("gravity", [q, p], ["q", "p"], [g], ["g"], "gravity force dV/dq, N*m or N"),
+        ("bias", [q, qd, p], ["q", "qd", "p"], [h], ["h"], "Coriolis + gravity + damping h(q, qd)"),
+        ("forward_dynamics", [q, qd, tau, p], ["q", "qd", "tau", "p"], [fd], ["qdd"], "qdd = M^-1 (tau - h)"),
+        ("inverse_dynamics", [q, qd, qdd, p], ["q", "qd", "qdd", "p"], [ca.mtimes(M, qdd) + h], ["tau"],
+         "tau = M qdd + h"),
+        ("forward_dynamics_jac", [q, qd, tau, p], ["q", "qd", "tau", "p"],
+         [ca.jacobian(fd, q), ca.jacobian(fd, qd), ca.jacobian(fd, tau)], ["dqdd_dq", "dqdd_dqd", "dqdd_dtau"],
+         "Jacobians of the forward dynamics: d qdd / d q, d qdd / d qd, d qdd / d tau = M^-1"),
+        ("energy", [q, qd, p], ["q", "qd", "p"], [T, V], ["T", "V"], "kinetic and potential energy, J"),
+        ("rhs", [t, x, u, p], ["t", "x", "u", "p"], [xdot], ["xdot"], "arm state derivative, x = (q, qd), u = tau"),
+        ("rhs_jac_x", [t, x, u, p], ["t", "x", "u", "p"], [ca.jacobian(xdot, x)], ["A"],
+         "state Jacobian d xdot / d x of the arm rhs"),
+        ("fk", [q, p], ["q", "p"], [tool_o], ["pos"], "tool point in the base frame, m"),
+        ("jacobian", [q, p], ["q", "p"], [J], ["J"], "J = d fk / dq (3 x n)"),
+        ("fk_vel", [q, qd, p], ["q", "qd", "p"], [v], ["v"], "tool point velocity, m/s"),
+        ("fk_acc", [q, qd, qdd, p], ["q", "qd", "qdd", "p"], [ca.mtimes(J, qdd) + jdot_qd], ["a"],
+         "tool point acceleration, m/s^2"),
+        ("fk_pose", [q, p], ["q", "p"], [tool_o, tool_R], ["pos", "R"], "tool position (m) and rotation"),
+        ("geometric_jacobian", [q, p], ["q", "p"], [ca.vertcat(J, Jw)], ["J"],
+         "tool geometric Jacobian (6 x n): linear velocity over angular velocity, base axes"),
+    ]
+    ik = closed_form_ik(cm, p, P)
+    if ik is not None:
+        table.append(ik)
+    meta = {"n_joints": n, "joint_names": [j["name"] for j in cm.moving],
+            "state": [j["name"] for j in cm.moving] + [j["name"] + "_dot" for j in cm.moving],
+            "structure": structure_digest(d)}
+    return [
+        GenFunction(ca.Function(f"{prefix}_{quantity}", ins, outs, inames, onames), cm.names, doc, dict(meta))
+        for quantity, ins, inames, outs, onames, doc in table
+    ]
+
+
+def ik_kind(d: dict) -> str | None:
+    """``"planar_2r"``, ``"rrpr"`` or None: the chains with a closed-form inverse kinematics.
+
+    Planar 2R: two rotary joints about z, no rotation in any origin, the links in the x-y plane
+    (origins and tool with z = 0 where they matter). RRPR SCARA: rotary, rotary, prismatic, rotary, all
+    axes along z (the prismatic one along +-z), no rotation in the origins. Shapes only; the numbers
+    are in ``p``.
+    """
+    mv = [j for j in d["joints"] if j["kind"] in MOVING]
+    if any(j["kind"] == "fixed" for j in d["joints"]) or any(any(j["origin_rpy_rad"]) for j in d["joints"]):
+        return None
+    if any(d["tool_rpy_rad"]):
+        return None
+    z = [np.allclose(_unit(j["axis"]), [0, 0, 1], rtol=0, atol=1e-15) for j in mv]
+    kinds = tuple("P" if j["kind"] == "prismatic" else "R" for j in mv)
+    if kinds == ("R", "R") and all(z):
+        return "planar_2r"
+    if kinds == ("R", "R", "P", "R") and z[0] and z[1] and z[3] and np.allclose(
+        np.abs(_unit(mv[2]["axis"])), [0, 0, 1], rtol=0, atol=1e-15
+    ):
+        return "rrpr"
+    return None
+
+
+def closed_form_ik(cm: ChainModel, p, P):
+    """``_ik(pos, branch, p)`` for planar 2R (pos = x, y) and RRPR (pos = x, y, z, yaw), or None.
+
+    Elbow branch s = +1 or -1 picks the sign of the elbow angle; the caller checks reach. For the
+    shapes of :func:`ik_kind` the planar geometry is: joint 1 at (ox1, oy1), link 1 of length
+    L1 = |(ox2, oy2)| at the angle phi1 = atan2(oy2, ox2) from joint 1's x axis, the tool at
+    (a, b) = the sum of the later x-y offsets in link 2's frame.
+    """
+    kind = ik_kind(cm.d)
+    if kind is None:
+        return None
+    js = cm.d["joints"]
+    ox = lambda i, c: P[f"j{i}_origin_{c}_m"]  # noqa: E731
+    # joint 1 at (ox(1)); joint 2 at ox(2) in link-1 axes; the tool at the later offsets in link-2 axes
+    x1, y1 = ox(1, "x"), ox(1, "y")
+    lx, ly = ox(2, "x"), ox(2, "y")
+    ax = sum((ox(i, "x") for i in range(3, len(js) + 1)), P["tool_x_m"])
+    ay = sum((ox(i, "y") for i in range(3, len(js) + 1)), P["tool_y_m"])
+    L1, phi1 = ca.sqrt(lx**2 + ly**2), ca.atan2(ly, lx)
+    L2, phi2 = ca.sqrt(ax**2 + ay**2), ca.atan2(ay, ax)
+    width = 2 if kind == "planar_2r" else 4
+    pos, branch = ca.SX.sym("pos", width), ca.SX.sym("branch")
+    px, py = pos[0] - x1, pos[1] - y1
+    rho2 = px**2 + py**2
+    c2 = (rho2 - L1**2 - L2**2) / (2 * L1 * L2)
+    # the elbow angle of the tool arm relative to link 1; s = +1 turns it clockwise (as codegen.models.arm)
+    e = -branch * ca.acos(ca.fmin(1, ca.fmax(-1, c2)))
+    b1 = ca.atan2(py, px) - ca.atan2(L2 * ca.sin(e), L1 + L2 * ca.cos(e))
+    q1 = b1 - phi1
+    q2 = e + phi1 - phi2
+    qs = [q1, q2]
+    if kind == "rrpr":
+        a3 = _unit(js[2]["axis"])[2]  # +1 or -1
+        z0 = sum((ox(i, "z") for i in range(1, len(js) + 1)), P["tool_z_m"])
+        qs.append((pos[2] - z0) / a3)
+        qs.append(pos[3] - (q1 + q2))  # tool yaw = q1 + q2 + q4
+    q = ca.vertcat(*qs)
+    if cm.absolute:
+        q = ca.vertcat(*[sum(qs[: i + 1]) for i in range(len(qs))])
+    doc = "inverse kinematics, elbow branch s = +1 or -1: pos = (x, y) m" + (
+        "" if kind == "planar_2r" else ", z m, tool yaw rad"
+    )
+    return ("ik", [pos, branch, p], ["pos", "branch", "p"], [q], ["q"], doc)
+
+
+def chain_model(prefix: str, d: dict, doc: str | None = None) -> ModelSpec:
+    """A :class:`ModelSpec` of the chain, for ``codegen.derive`` and ``codegen.emit``."""
+    entries = parameters(d)
+    cm = ChainModel(d)
+    build: Callable[[], list[GenFunction]] = lambda: chain_functions(prefix, d)  # noqa: E731
+    return ModelSpec(
+        name=prefix,
+        doc=doc or f"serial chain {d['name']!r}, {cm.n} joints ({d['angles']} coordinates)",
+        source=__file__,
+        angles=d["angles"],
+        coordinates=tuple((j["name"], _units(j["kind"])[0]) for j in cm.moving),
+        params=tuple(Param(e.name, e.unit, e.doc, e.domain) for e in entries),
+        presets={"default": {e.name: e.value for e in entries}},
+        derived={"default": ()},
+        build=build,
+    )
