@@ -186,7 +186,9 @@ def _joint(j: Any, xj: Any, link: Any, xl: Any) -> Joint:
     lim = j.limit
     limits = None
     if lim is not None and j.type in MOVING:
-        limits = Limits(_opt(lim.lower), _opt(lim.upper), _opt(lim.velocity) or None, _opt(lim.effort) or None)
+        # URDF: a continuous joint's lower and upper are ignored; an effort or velocity of 0 is none
+        pos = (None, None) if j.type == "continuous" else (_opt(lim.lower), _opt(lim.upper))
+        limits = Limits(*pos, _opt(lim.velocity) or None, _opt(lim.effort) or None)
     dyn = j.dynamics
     damping = 0.0 if dyn is None or dyn.damping is None else float(dyn.damping)
     friction = None
