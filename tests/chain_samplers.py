@@ -35,10 +35,10 @@ def random_chain(rng, n=None, *, fixed=True) -> Chain:
         if fixed and joints and rng.uniform() < 0.2:
             massless = rng.uniform() < 0.5
             m = float(rng.uniform(0.2, 2))
-            joints.append(Joint(f"f{len(joints)}", "fixed", f"fl{len(joints)}",
-                                tuple(rng.uniform(-0.3, 0.3, 3).tolist()), tuple(rng.uniform(-np.pi, np.pi, 3).tolist()),
-                                inertial=None if massless else Inertial(m, tuple(rng.uniform(-0.2, 0.2, 3).tolist()),
-                                                                          tensor(rng, m))))
+            com = tuple(rng.uniform(-0.2, 0.2, 3).tolist())
+            xyz, rpy = tuple(rng.uniform(-0.3, 0.3, 3).tolist()), tuple(rng.uniform(-np.pi, np.pi, 3).tolist())
+            joints.append(Joint(f"f{len(joints)}", "fixed", f"fl{len(joints)}", xyz, rpy,
+                                inertial=None if massless else Inertial(m, com, tensor(rng, m))))
             continue
         kind = str(rng.choice(["revolute", "prismatic", "continuous"]))
         m = float(rng.uniform(0.5, 5))

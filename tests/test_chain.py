@@ -211,7 +211,8 @@ def edit(path, value):
 BAD_TOML = [
     ((1, "mass_kg"), 0.0, ["'elbow'", "mass_kg", "> 0"]),
     ((1, "mass_kg"), -2.0, ["'elbow'", "mass_kg", "> 0"]),
-    ((0, "inertia_kg_m2"), [[0.1, 0, 0], [0, -0.1, 0], [0, 0, 0.1]], ["'shoulder'", "inertia_kg_m2", "positive definite"]),
+    ((0, "inertia_kg_m2"), [[0.1, 0, 0], [0, -0.1, 0], [0, 0, 0.1]],
+     ["'shoulder'", "inertia_kg_m2", "positive definite"]),
     ((0, "inertia_kg_m2"), [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.05]], ["'shoulder'", "inertia_kg_m2", "triangle"]),
     ((0, "inertia_kg_m2"), [[0.1, 0.01, 0], [0, 0.1, 0], [0, 0, 0.1]], ["'shoulder'", "inertia_kg_m2", "symmetric"]),
     ((3, "axis"), [0.0, 0.0, 0.0], ["'wrist'", "axis", "nonzero"]),
@@ -336,7 +337,8 @@ def _j(name, parent, child, kind="continuous"):
 
 
 def test_urdf_tree_loop_type_and_inertial_are_refused_by_name():
-    tree = _urdf('<link name="a">INERT</link><link name="b">INERT</link>' + _j("ja", "base", "a") + _j("jb", "base", "b"))
+    two = '<link name="a">INERT</link><link name="b">INERT</link>'
+    tree = _urdf(two + _j("ja", "base", "a") + _j("jb", "base", "b"))
     with pytest.raises(ParameterError, match=r"link 'base'.*\['ja', 'jb'\].*tree"):
         arms.from_urdf(tree)
     assert arms.from_urdf(tree, tool_link="b").joint_names == ("jb",)

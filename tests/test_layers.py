@@ -24,7 +24,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
                 "scarapid._deprecated", "scarapid._cliargs")),
     ("views", ("scarapid.views",)),
     ("compiled core", ("scarapid._build", "scarapid.kernels", "scarapid.simulate")),
-    ("mechanics", ("scarapid.model", "scarapid.trajectory")),
+    ("mechanics", ("scarapid.model", "scarapid.trajectory", "scarapid.arms")),
     ("design", ("scarapid.design",)),
     ("scenario", ("scarapid.scenario",)),
     ("studies, sweeps, export", ("scarapid.studies", "scarapid.sweeps", "scarapid.export")),

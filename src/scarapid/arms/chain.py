@@ -17,15 +17,15 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from xml.sax.saxutils import escape
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
-from typing import Any
+from typing import Any, cast
+from xml.sax.saxutils import escape
 
 import numpy as np
 
 from scarapid import _validate as V
-from scarapid._typing import JSONDict
+from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 
 #: joint kinds (URDF names); ``continuous`` is a revolute joint without position limits
@@ -62,7 +62,7 @@ def unit_key(kind: str, field: str) -> str:
 
 
 def _vec3(value: object, where: str, *, nonzero: bool = False) -> Vec3:
-    arr = V.real_array(value, where) if not isinstance(value, str) else None
+    arr = V.real_array(cast(ArrayLike, value), where) if not isinstance(value, str) else None
     if arr is None or arr.shape != (3,):
         raise ParameterError(f"{where} must be 3 numbers [x, y, z], got {value!r}")
     if nonzero and not float(np.linalg.norm(arr)) > 0:
@@ -112,17 +112,17 @@ class Inertial:
             inertia = _tensor(self.inertia_kg_m2, f"{where}: inertia_kg_m2")
         return Inertial(mass, com, inertia)
 
-    def tensor(self, axis: Sequence[float]) -> np.ndarray:
+    def tensor(self, axis: Sequence[float]) -> FloatArray:
         """The 3 x 3 inertia about the centre of mass (the scalar form as I a a^T)."""
         if isinstance(self.inertia_kg_m2, float):
             a = np.asarray(axis, dtype=float)
             a = a / np.linalg.norm(a)
-            return self.inertia_kg_m2 * np.outer(a, a)
+            return np.asarray(self.inertia_kg_m2 * np.outer(a, a), dtype=float)
         return np.array(self.inertia_kg_m2, dtype=float)
 
 
 def _tensor(value: object, where: str) -> Mat3:
-    arr = V.real_array(value, where) if not isinstance(value, str) else None
+    arr = V.real_array(cast(ArrayLike, value), where) if not isinstance(value, str) else None
     if arr is None or arr.shape != (3, 3):
         raise ParameterError(f"{where} must be a number or a 3 x 3 tensor [[ixx, ixy, ixz], ...], got {value!r}")
     if not np.array_equal(arr, arr.T):
@@ -370,17 +370,17 @@ class Chain:
         """The chain of a :meth:`to_dict` form (validated again)."""
         if not isinstance(d, Mapping) or d.get("format") != FORMAT:
             raise ParameterError(f"a chain's dict must have format = {FORMAT!r}")
-        kw = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items() if k not in ("format", "joints")}
+        kw: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()
+                              if k not in ("format", "joints")}
         joints = []
         for j in d["joints"]:
-            inert = j.get("inertial")
+            inert: Any = j.get("inertial")
             if inert is not None:
-                t = inert["inertia_kg_m2"]
-                inert = Inertial(
-                    inert["mass_kg"], tuple(inert["com_m"]), t if not isinstance(t, list) else tuple(map(tuple, t))
-                )
-            parts = {k: None if j.get(k) is None else c(**j[k]) for k, c in (("friction", Friction), ("drive", Drive),
-                                                                         ("limits", Limits))}
+                t: Any = inert["inertia_kg_m2"]
+                tensor: Any = t if not isinstance(t, list) else tuple(map(tuple, t))
+                inert = Inertial(inert["mass_kg"], tuple(inert["com_m"]), tensor)
+            kinds: tuple[tuple[str, Any], ...] = (("friction", Friction), ("drive", Drive), ("limits", Limits))
+            parts: dict[str, Any] = {k: None if j.get(k) is None else c(**j[k]) for k, c in kinds}
             joints.append(
                 Joint(j["name"], j["kind"], j["link"], tuple(j["origin_xyz_m"]), tuple(j["origin_rpy_rad"]),
                       tuple(j["axis"]), inert, j["damping"], **parts)
@@ -486,7 +486,8 @@ def to_urdf(chain: Chain) -> str:
             )
         if j.drive is not None:
             d = j.drive
-            lim_attr = "" if d.motor_torque_limit_N_m is None else f' motor_torque_limit_N_m="{_num(d.motor_torque_limit_N_m)}"'
+            lim_t = d.motor_torque_limit_N_m
+            lim_attr = "" if lim_t is None else f' motor_torque_limit_N_m="{_num(lim_t)}"'
             out.append(
                 f'    <scarapid_drive rotor_inertia_kg_m2="{_num(d.rotor_inertia_kg_m2)}" '
                 f'gear_ratio="{_num(d.gear_ratio)}"{lim_attr}/>'

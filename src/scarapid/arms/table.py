@@ -62,7 +62,7 @@ def _joint(i: int, t: object) -> Joint:
         missing = [k for k in DRIVE_KEYS[:2] if k not in t]
         if missing:
             raise ParameterError(f"{where}: a drive needs {' and '.join(missing)}")
-        drive = Drive(*(t.get(k) for k in DRIVE_KEYS))
+        drive = Drive(t[DRIVE_KEYS[0]], t[DRIVE_KEYS[1]], t.get(DRIVE_KEYS[2]))
     lims = {f: val[f] for f in ("lower", "upper", "velocity", "effort") if f in val}
     return Joint(
         name,
