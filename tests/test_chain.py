@@ -422,3 +422,4 @@ def test_drive_and_limits_shapes():
         Chain((dataclasses.replace(j, limits=Limits(0.0)),))
     with pytest.raises(ParameterError, match=r"'k'.*a fixed joint has no damping"):
         Chain((j, Joint("k", "fixed", "m", damping=1.0)))
+

@@ -5,9 +5,14 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
 
 import scarapid
-from scarapid import cli
+from scarapid import arms, cli
+
+ARMS = Path(__file__).resolve().parent.parent / "examples" / "arms"
 
 
 def run(*args):
@@ -72,3 +77,36 @@ def test_phase_values_starting_with_a_dash_work_as_separate_arguments():
         proc = run("ngamsom", "simulate", "--case", "2", "--phase", phase, "--json")
         assert proc.returncode == 0, proc.stderr
         assert json.loads(proc.stdout)["phase"] == phase
+
+
+# ---- scarapid arm info | urdf -------------------------------------------------------------------
+def test_arm_cli_info_and_urdf_round_trip(tmp_path: Path) -> None:
+    """``arm info`` reports the example's four joints; ``arm urdf`` writes the committed URDF byte for byte."""
+    pytest.importorskip("yourdfpy")
+    from scarapid.cli import main
+
+    toml = ARMS / "scara4.toml"
+    out = tmp_path / "new" / "scara4.urdf"
+    assert main(["arm", "urdf", str(toml), "--out", str(out), "--quiet"]) == 0
+    assert out.read_text() == (ARMS / "scara4.urdf").read_text()
+    proc = subprocess.run([sys.executable, "-m", "scarapid.cli", "arm", "info", str(out), "--json"],
+                          capture_output=True, text=True, check=True)
+    data = json.loads(proc.stdout)
+    assert data["n_joints"] == 4 and data["kinds"] == ["revolute", "revolute", "prismatic", "revolute"]
+    assert data["units"] == ["rad", "rad", "m", "rad"]
+    assert data["digest"] == arms.load(toml).digest()
+    assert data["link_mass_kg"] == pytest.approx(sum(j.inertial.mass_kg for j in arms.load(toml).joints
+                                                     if j.inertial is not None), rel=1e-15)
+
+
+def test_arm_cli_urdf_refuses_a_directory_and_keeps_the_old_file(tmp_path: Path) -> None:
+    """``--out`` must name a .urdf file; a failing read leaves an existing file as it was."""
+    from scarapid.cli import main
+
+    assert main(["arm", "urdf", str(ARMS / "scara4.toml"), "--out", str(tmp_path)]) == 2
+    dest = tmp_path / "arm.urdf"
+    dest.write_text("old")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[arm]\n[[arm.joints]]\nname = 'j1'\nkind = 'revolute'\nmass_kg = -1.0\n")
+    assert main(["arm", "urdf", str(bad), "--out", str(dest)]) == 2
+    assert dest.read_text() == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["arm.urdf", "bad.toml"]
