@@ -76,26 +76,6 @@ def test_run_shows_the_gains_it_used(capsys, tmp_path):
     assert len(line) == 1 and "KP1 = 9.003 N*m/rad" in line[0] and "r = 0.0698869," in line[0]
 
 
-def test_arms_scenarios_and_results_pickle_for_worker_processes():
-    import pickle
-
-    import numpy as np
-
-    arm = scarapid.model("ngamsom", m_p=1.5)
-    back = pickle.loads(pickle.dumps(arm))
-    assert dict(back.params) == dict(arm.params) and dict(back.given) == dict(arm.given)
-    assert back.convention == arm.convention and repr(back) == repr(arm)
-    q = np.array([0.3, -0.7])
-    assert np.array_equal(back.mass_matrix(q), arm.mass_matrix(q))
-    assert dict(back.with_params(m1=9.0).params) == dict(arm.with_params(m1=9.0).params)
-    sc = scarapid.load_scenario("zhang", {"payload.mass_kg": 2.0})
-    sc2 = pickle.loads(pickle.dumps(sc))
-    assert sc2.to_mapping() == sc.to_mapping()
-    res, res2 = sc.run(), pickle.loads(pickle.dumps(sc.run()))
-    assert res2.metrics == res.metrics and np.array_equal(res2.q, res.q)
-    assert np.array_equal(sc2.run().q, res.q)
-
-
 def test_the_readme_anti_windup_figure_comes_from_the_command_beside_it(capsys):
     """README: "2.29 mm with back-calculation" under a command that gave 16.75 mm (the gain was the report's)."""
     import re

@@ -15,7 +15,7 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeAlias, cast
@@ -173,6 +173,10 @@ class Scenario:
         sc = replace(self, **parts)
         sc.plan  # noqa: B018 - validate the combination now
         return sc
+
+    def __reduce__(self) -> tuple[type[Scenario], tuple[object, ...]]:
+        """Pickle as the components (its configuration), not the resolved plan: small, rebuilt on first use."""
+        return (Scenario, tuple(getattr(self, f.name) for f in fields(self)))
 
     @cached_property
     def _tables(self) -> JSONDict:
