@@ -145,6 +145,33 @@ def test_lock_held_in_process_refuses_and_changes_nothing(small, cluster, tmp_pa
     assert {p.name: p.read_bytes() for p in work.iterdir()} == before
 
 
+def test_summarize_shares_the_lock_and_is_refused_while_a_sweep_runs(small, cluster, tmp_path, capsys):
+    spec, out = small
+    work = copy_of(out, tmp_path)
+    before = {p.name: p.read_bytes() for p in work.iterdir()}
+    with store.lock(work):  # a sweep running into the directory
+        assert main(["sweep", "summarize", str(work)]) == 2
+        err = capsys.readouterr().err
+        with pytest.raises(ParameterError, match="a sweep .* is running into this directory"):
+            sweeps.summarize(work)
+    assert err.count("\n") == 1 and f"a sweep (process {os.getpid()}) is running into this directory" in err
+    assert "summarize it when the sweep has finished" in err
+    assert {p.name: p.read_bytes() for p in work.iterdir()} == before  # nothing written, no summary
+    with store.lock(work, shared=True):  # a summary being written: others may read, no sweep may start
+        assert main(["sweep", "summarize", str(work), "--json"]) == 0
+        assert json.loads(capsys.readouterr().out)["status"]["chunks_done"] == 4
+        with pytest.raises(ParameterError, match=r"`scarapid sweep summarize` is reading this directory"):
+            run(spec, work, cluster)
+        assert (work / store.LOCK).exists()  # the inner summary left it to the outer holder
+    assert not (work / store.LOCK).exists()  # the last holder removed it
+    assert sorted(p.name for p in (work / store.SUMMARY).iterdir()) == ["feasibility.png", "heatmap.png",
+                                                                       "summary.json"]
+    assert run(spec, work, cluster)["skipped"] == 4  # and a sweep takes the directory again
+    with pytest.raises(ParameterError, match="holds no sweep"):
+        sweeps.summarize(tmp_path / "nowhere")
+    assert not (tmp_path / "nowhere").exists()
+
+
 # ---- 2. Ctrl-C during the local cluster's start-up --------------------------------------------
 def marked_processes(marker: str) -> list[int]:
     """The processes whose environment holds ``marker`` (the sweep, its cluster, its workers)."""
@@ -358,3 +385,17 @@ def test_earlier_layout_is_read_then_moved_out_of_the_datasets_way(small, cluste
     assert main(["sweep", "summarize", str(work2)]) == 0
     assert not (work2 / "summary").exists() and (work2 / "_summary" / "old.txt").exists()
     assert len(read_with_standard_tools(work2)[2]) == 12
+    # both an earlier summary and a new one: the new one wins and the old one goes (it used to stay)
+    (work2 / "summary").mkdir()
+    (work2 / "summary" / "summary.json").write_text("{}")
+    (work2 / "summary" / "heatmap.png").write_bytes(b"old")
+    assert main(["sweep", "summarize", str(work2)]) == 0
+    assert not (work2 / "summary").exists() and (work2 / "_summary" / "heatmap.png").read_bytes() != b"old"
+    (work / "summary").mkdir()
+    (work / "summary" / "summary.json").write_text("{}")
+    run(spec, work, cluster)  # a sweep into it does the same
+    assert not (work / "summary").exists() and (work / "_summary" / "summary.json").read_text() == "{}"
+    (work / "summary").mkdir()
+    (work / "summary" / "notes.txt").write_text("mine")  # not a summary's file: the user's, left alone
+    run(spec, work, cluster)
+    assert (work / "summary" / "notes.txt").read_text() == "mine"

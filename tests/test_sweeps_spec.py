@@ -145,13 +145,13 @@ def test_cli_bad_input_one_line_exit_2_nothing_written(case, tmp_path, capsys):
     body, extra, message = CLI_BAD[case]
     spec = tmp_path / "s.toml"
     spec.write_text('scenario = "zhang"\n' + body)
-    out = tmp_path / "res"
+    out = tmp_path / "new" / "parents" / "res"  # a refused sweep used to leave the parents it created
     port = _free_port()
     code = main(["sweep", str(spec), "--out", str(out), *[a.format(port=port) for a in extra]])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and err.startswith("scarapid: error: ") and message in err
-    assert not out.exists()
+    assert sorted(tmp_path.iterdir()) == [spec]
 
 
 def test_cli_spec_must_be_toml(tmp_path, capsys):

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from scarapid import config
 from scarapid._io import CommandResult, check_out_dir, figure_writer, json_writer, write_outputs
+from scarapid.sweeps import store
 from scarapid.sweeps.runner import CONNECT_TIMEOUT_S, WORKER_MEMORY_MIB, Interrupted, run
 from scarapid.sweeps.spec import Spec, read_spec
 from scarapid.sweeps.summary import AGGREGATES, default_out, summarize
@@ -79,12 +81,13 @@ def redesign_note(spec: Spec) -> str | None:
 
 
 def _summarize(args: argparse.Namespace) -> CommandResult:
-    out = check_out_dir(args.summary_out if args.summary_out is not None else default_out(args.results))
     fix = dict(config.parse_assignment(a) for a in args.fix or [])
-    s = summarize(args.results, by=args.by, top=args.top, axes=tuple(args.heatmap) if args.heatmap else None,
-                  value=args.value, agg=args.agg, fix=fix, bins=args.bins, log=args.log)
-    files = {"summary.json": json_writer(s["data"]), **{n: figure_writer(d) for n, d in s["figures"].items()}}
-    written = write_outputs(out, files)
+    with store.lock(Path(args.results), shared=True):  # until the summary is written: no sweep starts meanwhile
+        out = check_out_dir(args.summary_out if args.summary_out is not None else default_out(args.results))
+        s = summarize(args.results, by=args.by, top=args.top, axes=tuple(args.heatmap) if args.heatmap else None,
+                      value=args.value, agg=args.agg, fix=fix, bins=args.bins, log=args.log)
+        files = {"summary.json": json_writer(s["data"]), **{n: figure_writer(d) for n, d in s["figures"].items()}}
+        written = write_outputs(out, files)
     return CommandResult(s["data"], s["text"] + "".join(f"\nwrote {p}" for p in written))
 
 

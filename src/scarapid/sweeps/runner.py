@@ -24,7 +24,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager, suppress
+from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeAlias, TypedDict, cast
@@ -321,14 +321,20 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
     log = log or (lambda msg: print(f"scarapid: {msg}", file=sys.stderr))
     out = check_out_dir(out)
     n_workers = _workers(workers, scheduler)
-    created = not out.exists()
+    created = []  # the directories the lock creates (``out`` and its missing parents), deepest first
+    d = out.absolute()
+    while not d.exists():
+        created.append(d)
+        d = d.parent
     try:
         with store.lock(out):
             return _run_locked(spec, out, n_workers, scheduler, timeout_s, n_threads, force, progress, on_chunk, log)
     finally:
-        if created:  # a sweep refused before it wrote anything leaves no directory behind
-            with suppress(OSError):
-                out.rmdir()
+        for d in created:  # a sweep refused before it wrote anything leaves no directory behind
+            try:
+                d.rmdir()
+            except OSError:
+                break  # not empty: results, or another writer's
 
 
 def _run_locked(spec: Spec, out: Path, n_workers: int | None, scheduler: str | None, timeout_s: float,

@@ -17,11 +17,12 @@ checksums, so a file damaged from outside (truncated, overwritten) is found
 by :func:`verify_chunk` and computed again on resume. A sweep holds an
 exclusive lock (:func:`lock`, ``_sweep.lock``) on the directory from before it
 reads the manifest until it returns: a second sweep into the same directory
-is refused at once.
+is refused at once, and so is ``sweep summarize``, which holds the lock shared.
 """
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import shutil
@@ -136,60 +137,134 @@ def no_sweep(out: str | os.PathLike[str]) -> ParameterError:
 
 
 @contextmanager
-def lock(out: Path) -> Iterator[None]:
-    """Hold the exclusive lock of the results directory ``out`` (created if missing) for the duration.
+def lock(out: Path, *, shared: bool = False) -> Iterator[None]:
+    """Hold the lock of the results directory ``out`` for the duration, taken without waiting.
 
-    The lock is ``fcntl.flock`` on ``out/_sweep.lock``, taken without waiting;
-    the file holds the holder's process id and is removed on release.
+    A sweep takes it exclusive (``out`` is created if missing); ``sweep summarize`` takes it
+    shared, so summaries of one directory run side by side while no sweep can start, and none
+    reads while a sweep runs. The lock is ``fcntl.flock`` on ``out/_sweep.lock``; a sweep writes
+    its process id into the file, and the last holder removes it on release.
 
     Raises
     ------
     ParameterError
-        If another process holds the lock (another sweep into ``out`` is running).
+        If a sweep holds the lock (another sweep is running into ``out``) or, for the exclusive
+        lock, a summary holds it; for the shared lock, if ``out`` is not a directory.
     """
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / LOCK
-    if fcntl is None:  # pragma: no cover - no flock on this platform
+    if not shared:
+        out.mkdir(parents=True, exist_ok=True)
+    fd = _acquire(out, shared) if fcntl is not None else None
+    try:
+        if fd is not None and not shared:
+            os.ftruncate(fd, 0)
+            os.write(fd, str(os.getpid()).encode())
         yield
-        return
-    while True:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-        try:
+    finally:
+        if fd is not None:
+            _release(out, fd, shared)
+
+
+def _release(out: Path, fd: int, shared: bool) -> None:
+    """Release the lock held by ``fd``; the last holder (the one that can take it exclusive) removes the file."""
+    assert fcntl is not None
+    try:
+        if shared:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with suppress(OSError):  # (a reader of a directory it may not write)
+            (out / LOCK).unlink(missing_ok=True)
+    except BlockingIOError:
+        pass  # another summary still holds it
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _acquire(out: Path, shared: bool) -> int | None:
+    """A file descriptor holding ``out``'s lock, or None for a reader of a directory it may not write."""
+    assert fcntl is not None
+    path = out / LOCK
+    while True:
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        except FileNotFoundError:
+            if shared:
+                raise no_sweep(out) from None
+            raise
+        except OSError as exc:
+            if not shared or exc.errno not in (errno.EACCES, errno.EPERM, errno.EROFS):
+                raise
+            try:  # a directory this user may read, not write: share the lock of a sweep that runs there
+                fd = os.open(path, os.O_RDONLY)
+            except FileNotFoundError:
+                return None  # and no sweep runs there
+        try:
+            fcntl.flock(fd, (fcntl.LOCK_SH if shared else fcntl.LOCK_EX) | fcntl.LOCK_NB)
         except BlockingIOError:
-            holder = ""
-            with suppress(OSError, UnicodeDecodeError):
-                holder = os.read(fd, 32).decode().strip()
+            problem = _held(out, fd, shared)
             os.close(fd)
-            pid = f" (process {holder})" if holder.isdigit() else ""
-            raise ParameterError(f"{out}: another sweep{pid} is running into this directory (it holds {path}); "
-                                 "wait for it to finish or choose another --out") from None
+            raise problem from None
         try:  # the holder before us may have removed the file between our open and our lock: take the new one
             same = os.stat(path).st_ino == os.fstat(fd).st_ino
         except FileNotFoundError:
             same = False
         if same:
-            break
+            return fd
         os.close(fd)
-    try:
-        os.ftruncate(fd, 0)
-        os.write(fd, str(os.getpid()).encode())
-        yield
-    finally:
-        path.unlink(missing_ok=True)
-        os.close(fd)  # releases the lock
+
+
+def _held(out: Path, fd: int, shared: bool) -> ParameterError:
+    """The error for a lock of ``out`` that another process holds (``fd``: the lock file, not locked by us)."""
+    assert fcntl is not None
+    path = out / LOCK
+    if not shared:
+        try:  # shared holders only: summaries
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            pass
+        else:
+            return ParameterError(f"{out}: `scarapid sweep summarize` is reading this directory (it holds {path}); "
+                                  "wait for it to finish or choose another --out")
+    holder = ""
+    with suppress(OSError, UnicodeDecodeError):
+        holder = os.pread(fd, 32, 0).decode().strip()
+    pid = f" (process {holder})" if holder.isdigit() else ""
+    if shared:
+        return ParameterError(f"{out}: a sweep{pid} is running into this directory (it holds {path}); "
+                              "summarize it when the sweep has finished")
+    return ParameterError(f"{out}: another sweep{pid} is running into this directory (it holds {path}); "
+                          "wait for it to finish or choose another --out")
+
+
+#: the files ``sweep summarize`` writes into its directory
+SUMMARY_FILES = ("summary.json", "heatmap.png", "feasibility.png")
 
 
 def migrate(out: Path) -> None:
     """Move an earlier version's ``sweep.json`` and ``summary/`` in ``out`` to ``_sweep.json`` and ``_summary/``.
 
-    Call with the directory's :func:`lock` held. A name whose new one already exists is left.
+    Call with the directory's :func:`lock` held. A manifest whose new name already exists is left.
     """
-    for old, new in ((OLD_MANIFEST, MANIFEST), (OLD_SUMMARY, SUMMARY)):
-        src, dst = out / old, out / new
-        if (src.is_file() if old == OLD_MANIFEST else src.is_dir() and not src.is_symlink()) and not dst.exists():
-            with suppress(FileNotFoundError):  # ``sweep summarize`` moved the summary meanwhile
-                os.rename(src, dst)
+    src, dst = out / OLD_MANIFEST, out / MANIFEST
+    if src.is_file() and not dst.exists():
+        with suppress(FileNotFoundError):
+            os.rename(src, dst)
+    migrate_summary(out)
+
+
+def migrate_summary(out: Path) -> None:
+    """Make ``_summary/`` the one summary of ``out``: an earlier version's ``summary/`` is renamed to it.
+
+    If both exist, ``_summary/`` (written by this version) wins and ``summary/`` is removed, when it
+    holds nothing but a summary's files (:data:`SUMMARY_FILES`); a ``summary/`` holding anything
+    else is the user's and stays. Call with the directory's :func:`lock` held (shared will do).
+    """
+    old, new = out / OLD_SUMMARY, out / SUMMARY
+    if not old.is_dir() or old.is_symlink() or os.path.ismount(old):
+        return
+    with suppress(FileNotFoundError):  # another summary moved or removed it meanwhile
+        if not new.exists():
+            os.rename(old, new)
+        elif all(p.name in SUMMARY_FILES and p.is_file() and not p.is_symlink() for p in old.iterdir()):
+            shutil.rmtree(old)
 
 
 def check_compatible(old: JSONDict, new: JSONDict, out: str | os.PathLike[str]) -> None:

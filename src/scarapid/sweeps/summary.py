@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable
-from contextlib import suppress
 from pathlib import Path
 from typing import TYPE_CHECKING, TypedDict
 
@@ -141,11 +140,12 @@ def summarize(
         raise ParameterError(f"--agg must be one of {AGGREGATES}, got {agg!r}")
     if top < 0 or (bins is not None and bins < 1):
         raise ParameterError(f"--top must be >= 0 and --bins >= 1, got {top}, {bins}")
-    m = store.read_manifest(path)
-    if m is None:
-        raise store.no_sweep(path)
-    df = store.load(path)
-    st = store.status(path)
+    with store.lock(Path(path), shared=True):  # no sweep replaces the results while they are read
+        m = store.read_manifest(path)
+        if m is None:
+            raise store.no_sweep(path)
+        df = store.load(path)
+        st = store.status(path)
     base = Scenario.from_mapping(m["scenario"])
     coords = [c["name"] for c in m["columns"]["coordinates"]]
     metrics = [c["name"] for c in m["columns"]["metrics"] if c["type"] == "float64"]
@@ -315,11 +315,10 @@ def default_out(path: str | os.PathLike[str]) -> Path:
     """Where ``summarize`` writes its files without ``--out``: ``RESULTS/_summary`` for the results ``path``.
 
     The ``_`` keeps the summary out of the Parquet dataset's way. A ``RESULTS/summary`` of an
-    earlier version is moved to ``RESULTS/_summary`` first (unless that exists).
+    earlier version is moved to ``RESULTS/_summary`` first, or removed if both exist
+    (:func:`~scarapid.sweeps.store.migrate_summary`; call with the directory's lock held).
     """
     out = Path(path)
-    old, new = out / store.OLD_SUMMARY, out / store.SUMMARY
-    if old.is_dir() and not old.is_symlink() and not new.exists() and store.manifest_path(out) is not None:
-        with suppress(FileNotFoundError):  # a sweep into ``out`` moved it meanwhile
-            os.rename(old, new)
-    return new
+    if store.manifest_path(out) is not None:
+        store.migrate_summary(out)
+    return out / store.SUMMARY
