@@ -168,7 +168,7 @@ def test_raw_parameter_mappings_are_checked_like_model(arm):
         scarapid.simulate("zhang_rhs", t, [0.5, 1.0, 0, 0], bad, u=[0, 0])
     rows = np.tile(arm.p, (3, 1))
     rows[2, 6] = -0.5  # I1
-    with pytest.raises(ParameterError, match=r"params\[2\]: I1 .* must be > 0"):
+    with pytest.raises(ParameterError, match=r"^I1 \(.*\) must be > 0 kg\*m\^2, got -0.5 \(row 2 of params\)$"):
         scarapid.simulate_batch("zhang_rhs", t, [0.5, 1.0, 0, 0], rows, u=[0, 0])
 
 

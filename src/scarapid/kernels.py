@@ -181,8 +181,11 @@ def _in_domains(sig: Signature, vec: FloatArray) -> bool:
     )
 
 
-def check_param_rows(sig: Signature, rows: FloatArray) -> None:
+def check_param_rows(sig: Signature, rows: FloatArray, arg: str = "params") -> None:
     """:func:`check_params` for every row of an (n, n_params) array, vectorised.
+
+    The message is :func:`check_params`'s for the first row outside the domains (it names the
+    parameter), followed by the row and the argument it came from.
 
     Parameters
     ----------
@@ -190,24 +193,19 @@ def check_param_rows(sig: Signature, rows: FloatArray) -> None:
         The function's signature.
     rows : ndarray, shape (n, n_params)
         Parameter vectors in declared order.
+    arg : str
+        The argument's name, for the message.
     """
-    decl = declarations(sig.model)
-    for j, name in enumerate(sig.params):
-        d = decl.get(name)
-        if d and d["domain"] in _DOMAIN_TEST:
-            ok, text = _DOMAIN_TEST[d["domain"]]
-            bad = np.flatnonzero(~ok(rows[:, j]))
-            if bad.size:
-                i = int(bad[0])
-                raise ParameterError(
-                    f"params[{i}]: {name} ({d['doc']}) must be {text} {d['unit']}, got {rows[i, j]}"
-                )
-    idx = {n: j for j, n in enumerate(sig.params)}
-    for i in (1, 2):
-        if f"L{i}" in idx and f"Lc{i}" in idx:
-            bad = np.flatnonzero(rows[:, idx[f"Lc{i}"]] > rows[:, idx[f"L{i}"]])
-            if bad.size:
-                raise ParameterError(f"params[{int(bad[0])}]: Lc{i} puts the centre of mass outside link {i}")
+    pos, nonneg, links = _domain_masks(sig)
+    bad = ~np.all(rows[:, pos] > 0, axis=1) | ~np.all(rows[:, nonneg] >= 0, axis=1)
+    for c, L in links:
+        bad |= rows[:, c] > rows[:, L]
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        try:
+            check_params(sig.model, dict(zip(sig.params, rows[i].tolist(), strict=True)))
+        except ParameterError as exc:
+            raise ParameterError(f"{exc} (row {i} of {arg})") from None
 
 
 def signature(name: str) -> Signature:
@@ -270,7 +268,7 @@ def _check_param_arg(sig: Signature, p: object) -> None:
         return
     if rows.shape[0] == 1 and _in_domains(sig, rows[0]):
         return
-    check_param_rows(sig, rows)
+    check_param_rows(sig, rows, sig.inputs[-1][0])
 
 
 def _evaluate(sig: Signature, args: list[FloatArray], outs: list[FloatArray], n_threads: int = 1) -> list[FloatArray]:
