@@ -194,6 +194,24 @@ def test_more_segments_than_steps_is_refused_not_run_to_the_step_limit():
     assert ok.run().stats["n_steps"] >= 2000  # a step at least per segment, so 3000 could not have been enough
 
 
+@pytest.mark.parametrize(("n_rho", "n_eta", "out"), [(150, 200, "--json"), (300, 60, "--json"), (60, 300, "--out")])
+def test_the_estimate_covers_what_the_grid_command_allocates(n_rho, n_eta, out, tmp_path, capsys):
+    """The grid's estimate used to count 6 words a point, a quarter of the 23-24 its JSON needs."""
+    from scarapid import _validate as V
+    from scarapid.cli import main
+
+    def argv(n: int, m: int, name: str) -> list[str]:
+        return ["ngamsom", "grid", "--n-rho", str(n), "--n-eta", str(m), out,
+                *([str(tmp_path / name)] if out == "--out" else [])]
+
+    assert main(argv(3, 3, "warm")) == 0  # the modules it loads (matplotlib with --out) are not the grid's
+    capsys.readouterr()
+    peak = _peak(lambda: main(argv(n_rho, n_eta, "o")))
+    estimate = sum(V.zgrid_footprint(n_rho, n_eta, figure=out == "--out").values())
+    assert 8.0 * (6 * n_rho * n_eta + 40 * n_rho + n_eta) < peak / 3  # the old estimate
+    assert peak <= estimate <= 1.5 * peak, (peak, estimate)
+
+
 def test_ngamsom_grid_and_load_study_hold_are_refused_up_front(capsys):
     import time
 
@@ -202,7 +220,8 @@ def test_ngamsom_grid_and_load_study_hold_are_refused_up_front(capsys):
     t0 = time.perf_counter()
     assert main(["ngamsom", "grid", "--n-rho", "1000000", "--n-eta", "1000000"]) == 2
     err = capsys.readouterr().err
-    assert "--n-rho 1000000 x --n-eta 1000000 = 1000000000000 grid points would need 4.47e+04 GiB" in err
+    assert ("--n-rho 1000000 x --n-eta 1000000 = 1000000000000 grid points (surface 1.79e+05 GiB, designs 0.715 GiB, "
+            "eta axis 0.0596 GiB) would need 1.79e+05 GiB") in err
     assert main(["zhang", "load-study", "--set", "load_study.hold=20000"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("scarapid: error: [load_study] hold = 20000 s: [simulation] output_dt = 0.0005 s over "

@@ -117,6 +117,12 @@ DIGITAL_NOISE = {"controller.sample_time_s": 1e-3, "sensor.noise_std_rad": 1e-4}
 def test_the_sensor_seed_has_a_declared_range(seed, match):
     with pytest.raises(ParameterError, match=match):  # 2**200 used to escape as a ValueError from numpy
         scarapid.load_scenario("ngamsom-case1", {**DIGITAL_NOISE, "sensor.seed": seed})
+    from scarapid import _validate as V
+
+    with pytest.raises(ParameterError) as api:  # the tuner's and the certificate's check: the one wording
+        V.seed(seed)
+    assert f"[sensor] {api.value}" == str(pytest.raises(ParameterError, scarapid.load_scenario, "ngamsom-case1",
+                                                          {**DIGITAL_NOISE, "sensor.seed": seed}).value)
     top = scarapid.load_scenario("ngamsom-case1", {**DIGITAL_NOISE, "sensor.seed": 2**64 - 1})
     assert top.sensor.seed == 2**64 - 1 and top.sensor.noise(3).shape == (3, 2)
 
@@ -132,8 +138,8 @@ def test_the_tuner_seed_range_is_checked_before_scipy(capsys, monkeypatch):
     for seed, match in ((2**32, r"^seed must be < 2\*\*32 \(a seed is an integer with 0 <= seed < 2\*\*32\), "
                                 r"got 4294967296$"),
                         (-3, r"^seed must be >= 0 \(a seed is an integer with 0 <= seed < 2\*\*32\), got -3$"),
-                        ("7", r"seed must be an integer with 0 <= seed < 2\*\*32, got '7'"),
-                        (True, r"seed must be an integer")):
+                        ("7", r"^seed must be an integer, got '7'$"),  # (the wording of the loader's)
+                        (True, r"^seed must be an integer, got True$")):
         with pytest.raises(ParameterError, match=match):
             TU.tune(sc, None, seed=seed)  # (refused before the bounds are read)
     code, _, err = run(capsys, "zhang", "tune", "--set", "tuner.seed=4294967296")
@@ -189,11 +195,17 @@ def test_evaluate_checks_its_buffers_and_a_raw_parameter_vector():
         scarapid.evaluate("zhang_bias", q, qd, arm.p, out=[[0.0, 0.0]])
     bad = arm.p.copy()
     bad[0, 4] = -1.0  # m1 < 0: simulate refuses it, evaluate used to compute with it
-    with pytest.raises(ParameterError, match=r"^params\[0\]: m1 \(.*\) must be > 0 kg, got -1.0$"):
+    # the message names the parameter as model() does, then where it is (it began with "params[0]", a name
+    # evaluate's argument p does not have)
+    with pytest.raises(ParameterError, match=r"^m1 \(mass of link 1\) must be > 0 kg, got -1.0 \(row 0 of p\)$"):
         scarapid.evaluate("zhang_bias", q, qd, bad)
     rows = np.tile(arm.p, (3, 1))
     rows[2, 2] = 9.0  # Lc1 > L1
-    with pytest.raises(ParameterError, match=r"^params\[2\]: Lc1 puts the centre of mass outside link 1$"):
+    with pytest.raises(ParameterError, match=r"^Lc1 = 9.0 m puts the centre of mass outside link 1 "
+                                             r"\(0 <= Lc1 <= L1 = 0.3 m\) \(row 2 of p\)$"):
+        scarapid.evaluate("zhang_bias", np.tile(q, (3, 1)), np.tile(qd, (3, 1)), rows)
+    rows[2, 2], rows[1, 4] = arm.p[0, 2], np.inf  # the compiled core's finiteness check comes first
+    with pytest.raises(ParameterError, match="p must be finite"):
         scarapid.evaluate("zhang_bias", np.tile(q, (3, 1)), np.tile(qd, (3, 1)), rows)
     with pytest.raises(ParameterError, match="p must be finite"):
         scarapid.evaluate("zhang_bias", q, qd, arm.p * np.nan)

@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from scarapid._typing import ArrayLike, FloatArray
+from scarapid.config import seed_problem
 from scarapid.errors import ParameterError
 
 
@@ -95,13 +96,16 @@ def count(value: object, name: str, *, maximum: int | None = None) -> int:
 
 
 def seed(value: object, name: str = "seed", *, bits: int = 64) -> int:
-    """An integer seed with 0 <= seed < 2**bits, checked as an integer (a float with an integral value too)."""
+    """An integer seed with 0 <= seed < 2**bits, checked as an integer (a float with an integral value too).
+
+    The messages are the scenario loader's: of an integer key, then of a seed's range.
+    """
     n = _integer(value)
     if n is None:
-        raise ParameterError(f"{name} must be an integer with 0 <= {name} < 2**{bits}, got {value!r}")
-    if not 0 <= n < 2**bits:
-        bound = ">= 0" if n < 0 else f"< 2**{bits}"
-        raise ParameterError(f"{name} must be {bound} (a seed is an integer with 0 <= seed < 2**{bits}), got {n}")
+        raise ParameterError(f"{name} must be an integer, got {value!r}")
+    problem = seed_problem(n, bits)
+    if problem:
+        raise ParameterError(f"{name} {problem}, got {n}")
     return n
 
 
@@ -189,6 +193,27 @@ def footprint(
         "outputs": held * n_times * (n_outputs + READ_COLUMNS) * f if n_outputs else 0.0,
     }
     return out
+
+
+#: bytes ``ngamsom grid`` allocates per grid point (the max eig surface, its JSON lists and the JSON
+#: text), per rho value (one P, 6 x 6, and its lists) and per eta value; measured with tracemalloc,
+#: 23-24 float64 words a point (tests/test_threads_memory.py); and a figure's canvas (``--out``)
+ZGRID_BYTES = {"point": 24 * 8, "rho": 96 * 8, "eta": 8 * 8, "figure": 3 * 2**20}
+
+
+def zgrid_footprint(n_rho: int, n_eta: int, *, figure: bool = False) -> dict[str, float]:
+    """Bytes the ``ngamsom grid`` command allocates over an ``n_rho`` x ``n_eta`` grid, by array.
+
+    Parameters
+    ----------
+    n_rho, n_eta : int
+        Values of rho and of eta.
+    figure : bool
+        The command draws the surface (``--out``).
+    """
+    b = ZGRID_BYTES
+    return {"surface": float(n_rho * n_eta * b["point"]), "designs": float(n_rho * b["rho"]),
+            "eta axis": float(n_eta * b["eta"]), "figure": float(b["figure"] if figure else 0)}
 
 
 def check_footprint(items: dict[str, float], keys: dict[str, str], hint: str) -> None:

@@ -131,15 +131,28 @@ def at_least(lo: float) -> Callable[[object], str | None]:
     return lambda v: None if all(x >= lo for x in _flat(v)) else f"must be >= {lo:g}"
 
 
+def seed_problem(n: int, bits: int) -> str | None:
+    """What is wrong with the integer ``n`` as a seed in [0, 2**bits), or None: the one wording of a seed's range.
+
+    Parameters
+    ----------
+    n : int
+        The seed, compared as an integer (not through a float).
+    bits : int
+        The generator's key space: 0 <= seed < 2**bits.
+    """
+    rule = f"(a seed is an integer with 0 <= seed < 2**{bits})"
+    if n < 0:
+        return f"must be >= 0 {rule}"
+    if n >= 2**bits:
+        return f"must be < 2**{bits} {rule}"
+    return None
+
+
 def seed_below(bits: int) -> Callable[[object], str | None]:
     """An integer seed in [0, 2**bits) (a generator's key space); checked as an integer, not a float."""
     def check(v: object) -> str | None:
-        xs = list(_flat(v))
-        if any(x < 0 for x in xs):
-            return f"must be >= 0 (a seed is an integer with 0 <= seed < 2**{bits})"
-        if any(x >= 2**bits for x in xs):
-            return f"must be < 2**{bits} (a seed is an integer with 0 <= seed < 2**{bits})"
-        return None
+        return next((p for x in _flat(v) if (p := seed_problem(x, bits))), None)
 
     return check
 

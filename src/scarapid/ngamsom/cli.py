@@ -149,12 +149,9 @@ def _grid(args: argparse.Namespace) -> CommandResult:
 
     mp = _check(args)
     n_rho, n_eta = V.count(args.n_rho, "--n-rho"), V.count(args.n_eta, "--n-eta")
-    # the max eig Z surface, its JSON lists (about 5 words a point) and one P (6 x 6) per rho
-    V.check_allocation(
-        8.0 * (6 * n_rho * n_eta + 40 * n_rho + n_eta),
-        f"--n-rho {n_rho} x --n-eta {n_eta} = {n_rho * n_eta} grid points",
-        "use fewer --n-rho or --n-eta values",
-    )
+    items = V.zgrid_footprint(n_rho, n_eta, figure=args.out is not None)
+    what = f"--n-rho {n_rho} x --n-eta {n_eta} = {n_rho * n_eta} grid points"
+    V.check_footprint(items, dict.fromkeys(items, what), "use fewer --n-rho or --n-eta values")
     rho = _axis(args.rho_min, args.rho_max, args.n_rho, "rho")
     eta = _axis(args.eta_min, args.eta_max, args.n_eta, "eta")
     return study.grid_cmd(rho, eta, data=args.data, sign=args.sign, mp_max=mp, box=_box(args), progress=args.progress)
