@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -25,9 +27,35 @@ def derived():
     return out
 
 
-# ---- property-based testing: a fixed seed and a bounded budget unless HYPOTHESIS_PROFILE=fuzz
-import os  # noqa: E402
+@pytest.fixture
+def tmpfs():
+    """``tmpfs(at, size=None, free=None)``: a tmpfs (of ``size``, e.g. "64k") mounted at a fresh directory ``at``.
 
+    With ``free``, a file ``at/fill`` takes all but ``free`` bytes of it (a nearly full disk; remove
+    the file to free the space). Skipped where this process may not mount; unmounted after the test.
+    """
+    import subprocess
+
+    mounted = []
+
+    def mount(at, size=None, free=None):
+        at.mkdir(parents=True, exist_ok=True)
+        opts = ["-o", f"size={size}"] if size else []
+        proc = subprocess.run(["mount", "-t", "tmpfs", *opts, "tmpfs", str(at)], capture_output=True, text=True)
+        if proc.returncode != 0:
+            pytest.skip(f"cannot mount a tmpfs here: {proc.stderr.strip()}")
+        mounted.append(at)
+        if free is not None:
+            st = os.statvfs(at)
+            (at / "fill").write_bytes(b"\0" * max(st.f_bavail * st.f_frsize - free, 0))
+        return at
+
+    yield mount
+    for at in reversed(mounted):
+        subprocess.run(["umount", str(at)], check=False)
+
+
+# ---- property-based testing: a fixed seed and a bounded budget unless HYPOTHESIS_PROFILE=fuzz
 from hypothesis import HealthCheck, settings  # noqa: E402
 
 settings.register_profile(

@@ -88,3 +88,35 @@ def test_sigint_stops_the_loop_within_half_a_second(case):
     assert out["latency_s"] < 0.5, f"{case}: KeyboardInterrupt {out['latency_s']:.3f} s after SIGINT"
     assert out.get("buffer_all_nan", True), "an interrupted batch left partial states in out="
     assert isinstance(out["after"], float)
+
+
+#: commands that run for several seconds (a Ctrl-C 1.5 s in lands inside their computation)
+COMMANDS = {
+    "run": ["run", "--preset", "ngamsom-case1", "--set", "simulation.t_end=2000"],
+    "study sampling": ["study", "sampling", "--preset", "zhang"],
+    "ngamsom grid": ["ngamsom", "grid", "--n-rho", "3000", "--n-eta", "3000"],
+    "zhang tune": ["zhang", "tune"],
+    "zhang load-study": ["zhang", "load-study"],
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", list(COMMANDS))
+def test_ctrl_c_of_a_command_is_one_line_exit_130_and_writes_nothing(command, tmp_path):
+    """A real SIGINT to the command line (the in-process test replaces ``Scenario.run``): any command, any loop."""
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "scarapid.cli", *COMMANDS[command], "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+                            env={**os.environ, "PYTHONPATH": os.pathsep.join(
+                                [p for p in (os.environ.get("PYTHONPATH"), str(ROOT)) if p])},
+                            # a process started in the background inherits SIGINT ignored: give it Ctrl-C's
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(1.5)
+    assert proc.poll() is None, f"{command} finished before the signal: {proc.communicate()}"
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=30)
+    assert (proc.returncode, stderr, stdout) == (130, "scarapid: interrupted\n", "")
+    assert sorted(tmp_path.iterdir()) == []  # no --out, no temporary sibling

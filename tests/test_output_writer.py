@@ -34,24 +34,6 @@ def text(s: str):
     return lambda p: p.write_text(s)
 
 
-@pytest.fixture
-def tmpfs(tmp_path: Path):
-    """A tmpfs mounted at a fresh directory (skipped where this process may not mount)."""
-    mounted: list[Path] = []
-
-    def mount(at: Path) -> Path:
-        at.mkdir(parents=True, exist_ok=True)
-        proc = subprocess.run(["mount", "-t", "tmpfs", "tmpfs", str(at)], capture_output=True, text=True)
-        if proc.returncode != 0:
-            pytest.skip(f"cannot mount a tmpfs here: {proc.stderr.strip()}")
-        mounted.append(at)
-        return at
-
-    yield mount
-    for at in reversed(mounted):
-        subprocess.run(["umount", str(at)], check=False)
-
-
 def test_a_filesystem_mounted_inside_out_keeps_its_files(tmp_path, tmpfs):
     res = tmp_path / "res"
     disk = tmpfs(res / "disk")

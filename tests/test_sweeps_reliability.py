@@ -6,7 +6,9 @@ listening on every interface; any --workers count accepted; a chunk with
 damaged schema or metadata trusted (or crashing the resume); the resume
 message counting this call's failures only; --force stopping at a broken
 manifest and leaving the summary; the results directory unreadable by
-pandas, dask and pyarrow as a Parquet dataset.
+pandas, dask and pyarrow as a Parquet dataset; ``sweep summarize`` reading
+while a sweep runs; a full disk reported without the file; an earlier
+``summary/`` left beside the new ``_summary/``.
 """
 
 from __future__ import annotations
@@ -170,6 +172,33 @@ def test_summarize_shares_the_lock_and_is_refused_while_a_sweep_runs(small, clus
     with pytest.raises(ParameterError, match="holds no sweep"):
         sweeps.summarize(tmp_path / "nowhere")
     assert not (tmp_path / "nowhere").exists()
+
+
+SMALL_TOML = """scenario = "zhang"
+chunk_size = 3
+[[axis]]
+key = "controller.KD[1]"
+values = [0.076, -5.0]
+[[axis]]
+key = "payload.mass_kg"
+linspace = [0.0, 4.0, 6]
+"""
+
+
+def test_a_full_disk_is_one_line_and_the_sweep_resumes_once_there_is_room(small, cluster, tmp_path, tmpfs, capsys):
+    spec, ref = small
+    (tmp_path / "s.toml").write_text(SMALL_TOML)
+    disk = tmpfs(tmp_path / "disk", size="1m", free=12288)  # the lock and manifest fit (3 pages), no chunk does
+    out = disk / "res"
+    argv = ["sweep", str(tmp_path / "s.toml"), "--out", str(out), "--scheduler", cluster.scheduler_address]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"scarapid: error: No space left on device ({out}/chunk-00000")
+    assert sorted(p.name for p in out.iterdir()) == [store.MANIFEST]  # no partial chunk, no lock left
+    (disk / "fill").unlink()
+    res = run(spec, out, cluster)
+    assert res["complete"] and res["computed"] == 4
+    assert sweeps.load(out).equals(sweeps.load(ref))
 
 
 # ---- 2. Ctrl-C during the local cluster's start-up --------------------------------------------

@@ -44,6 +44,19 @@ def test_a_full_disk_is_one_line_and_exit_code_2(capsys, monkeypatch, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
+def test_a_real_full_disk_is_one_line_naming_the_file_and_leaves_nothing(capsys, tmp_path, tmpfs):
+    disk = tmpfs(tmp_path / "disk", size="64k", free=8192)  # room for the JSON, not the figure
+    for out in (disk / "new", disk / "old"):
+        if out.name == "old":
+            out.mkdir()
+            (out / "zhang.json").write_text("before")
+        code, _, err = run(capsys, "run", "--preset", "zhang", "--out", str(out))
+        assert code == 2 and err == f"scarapid: error: No space left on device ({out / 'zhang.png'})\n"
+    assert sorted(p.name for p in disk.iterdir()) == ["fill", "old"]  # no temporary entry, no half directory
+    assert [p.name for p in (disk / "old").iterdir()] == ["zhang.json"] and (disk / "old" / "zhang.json").read_text() \
+        == "before"
+
+
 def test_set_with_an_empty_value_removes_the_key_on_the_command_line(capsys):
     code, out, err = run(capsys, "run", "--preset", "zhang", "--set", "reference.t_b_s=", "--set",
                          "reference.speed_m_s=0.5", "--json")

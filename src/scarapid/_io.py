@@ -229,7 +229,7 @@ def _create_whole(target: Path, files: dict[str, Writer], names: dict[str, tuple
         for name, write in files.items():
             dest = tmp.joinpath(*names[name])
             dest.parent.mkdir(parents=True, exist_ok=True)
-            write(dest)
+            _write(write, dest, target.joinpath(*names[name]))
         try:
             os.rename(tmp, target)
         except OSError:
@@ -247,6 +247,16 @@ def _create_whole(target: Path, files: dict[str, Writer], names: dict[str, tuple
         if fd is not None:
             os.close(fd)
     return True
+
+
+def _write(write: Writer, path: Path, shown: Path) -> None:
+    """``write(path)``; an OSError that names no file (a full disk inside a library's writer) names ``shown``."""
+    try:
+        write(path)
+    except OSError as exc:
+        if exc.filename is None:
+            exc.filename = str(shown)
+        raise
 
 
 def _mover(src: Path) -> Writer:
@@ -281,7 +291,7 @@ def _write_into(target: Path, files: dict[str, Writer], names: dict[str, tuple[s
                         stale.unlink(missing_ok=True)
             tmp = here / f"{_TMP}{secrets.token_hex(6)}-{dest.name}"  # the suffix keeps the file type
             staged.append((tmp, dest))
-            write(tmp)
+            _write(write, tmp, dest)
     except BaseException:
         for tmp, _ in staged:
             tmp.unlink(missing_ok=True)

@@ -332,7 +332,8 @@ def main(argv: list[str] | None = None) -> int:
         if debug or isinstance(exc, BrokenPipeError):
             raise
         where = f" ({exc.filename})" if exc.filename else ""
-        return _error(OSError(f"{exc.strerror or exc}{where}"), as_json)
+        what = os.strerror(exc.errno) if exc.errno else exc.strerror or str(exc)  # (not a library's wrapping of it)
+        return _error(OSError(f"{what}{where}"), as_json)
     finally:
         Parser.json_errors = False
     try:

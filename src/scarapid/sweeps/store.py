@@ -287,8 +287,10 @@ def atomic_write(path: Path, write: Callable[[str], object]) -> None:
             os.fsync(f.fileno())
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError) and exc.filename is None:  # (pyarrow's write errors name no file)
+            exc.filename = str(path)
         raise
 
 
