@@ -59,6 +59,12 @@ def test_uniform_rod_rules_follow_overrides():
     assert arm.params["Lc1"] == pytest.approx(0.2)
     assert arm.params["I1"] == pytest.approx(12.0 * 0.16 / 12)
     assert scarapid.model("zhang", convention="paper", m2=6.0).params["I2"] == pytest.approx(6.0 * 0.0625 / 3)
+    # README: "model = "ngamsom" has no such rule and keeps the paper's value of every parameter you do not
+    # give, except I_p = 0.005 m^2 * m_p"
+    paper, moved = scarapid.model("ngamsom"), scarapid.model("ngamsom", L1=0.5, m1=12.0, m_p=2.0)
+    assert {k: moved.params[k] for k in ("Lc1", "I1", "Lc2", "I2")} == {k: paper.params[k] for k in
+                                                                         ("Lc1", "I1", "Lc2", "I2")}
+    assert moved.params["I_p"] == pytest.approx(0.005 * 2.0, rel=1e-15)
 
 
 @pytest.mark.parametrize(
