@@ -6,7 +6,9 @@ listening on every interface; any --workers count accepted; a chunk with
 damaged schema or metadata trusted (or crashing the resume); the resume
 message counting this call's failures only; --force stopping at a broken
 manifest and leaving the summary; the results directory unreadable by
-pandas, dask and pyarrow as a Parquet dataset.
+pandas, dask and pyarrow as a Parquet dataset; ``sweep summarize`` reading
+while a sweep runs; a full disk reported without the file; an earlier
+``summary/`` left beside the new ``_summary/``.
 """
 
 from __future__ import annotations
@@ -143,6 +145,60 @@ def test_lock_held_in_process_refuses_and_changes_nothing(small, cluster, tmp_pa
     with store.lock(work), pytest.raises(ParameterError, match="another sweep .* is running"):
         run(spec, work, cluster)
     assert {p.name: p.read_bytes() for p in work.iterdir()} == before
+
+
+def test_summarize_shares_the_lock_and_is_refused_while_a_sweep_runs(small, cluster, tmp_path, capsys):
+    spec, out = small
+    work = copy_of(out, tmp_path)
+    before = {p.name: p.read_bytes() for p in work.iterdir()}
+    with store.lock(work):  # a sweep running into the directory
+        assert main(["sweep", "summarize", str(work)]) == 2
+        err = capsys.readouterr().err
+        with pytest.raises(ParameterError, match="a sweep .* is running into this directory"):
+            sweeps.summarize(work)
+    assert err.count("\n") == 1 and f"a sweep (process {os.getpid()}) is running into this directory" in err
+    assert "summarize it when the sweep has finished" in err
+    assert {p.name: p.read_bytes() for p in work.iterdir()} == before  # nothing written, no summary
+    with store.lock(work, shared=True):  # a summary being written: others may read, no sweep may start
+        assert main(["sweep", "summarize", str(work), "--json"]) == 0
+        assert json.loads(capsys.readouterr().out)["status"]["chunks_done"] == 4
+        with pytest.raises(ParameterError, match=r"`scarapid sweep summarize` is reading this directory"):
+            run(spec, work, cluster)
+        assert (work / store.LOCK).exists()  # the inner summary left it to the outer holder
+    assert not (work / store.LOCK).exists()  # the last holder removed it
+    assert sorted(p.name for p in (work / store.SUMMARY).iterdir()) == ["feasibility.png", "heatmap.png",
+                                                                       "summary.json"]
+    assert run(spec, work, cluster)["skipped"] == 4  # and a sweep takes the directory again
+    with pytest.raises(ParameterError, match="holds no sweep"):
+        sweeps.summarize(tmp_path / "nowhere")
+    assert not (tmp_path / "nowhere").exists()
+
+
+SMALL_TOML = """scenario = "zhang"
+chunk_size = 3
+[[axis]]
+key = "controller.KD[1]"
+values = [0.076, -5.0]
+[[axis]]
+key = "payload.mass_kg"
+linspace = [0.0, 4.0, 6]
+"""
+
+
+def test_a_full_disk_is_one_line_and_the_sweep_resumes_once_there_is_room(small, cluster, tmp_path, tmpfs, capsys):
+    spec, ref = small
+    (tmp_path / "s.toml").write_text(SMALL_TOML)
+    disk = tmpfs(tmp_path / "disk", size="1m", free=12288)  # the lock and manifest fit (3 pages), no chunk does
+    out = disk / "res"
+    argv = ["sweep", str(tmp_path / "s.toml"), "--out", str(out), "--scheduler", cluster.scheduler_address]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"scarapid: error: No space left on device ({out}/chunk-00000")
+    assert sorted(p.name for p in out.iterdir()) == [store.MANIFEST]  # no partial chunk, no lock left
+    (disk / "fill").unlink()
+    res = run(spec, out, cluster)
+    assert res["complete"] and res["computed"] == 4
+    assert sweeps.load(out).equals(sweeps.load(ref))
 
 
 # ---- 2. Ctrl-C during the local cluster's start-up --------------------------------------------
@@ -358,3 +414,17 @@ def test_earlier_layout_is_read_then_moved_out_of_the_datasets_way(small, cluste
     assert main(["sweep", "summarize", str(work2)]) == 0
     assert not (work2 / "summary").exists() and (work2 / "_summary" / "old.txt").exists()
     assert len(read_with_standard_tools(work2)[2]) == 12
+    # both an earlier summary and a new one: the new one wins and the old one goes (it used to stay)
+    (work2 / "summary").mkdir()
+    (work2 / "summary" / "summary.json").write_text("{}")
+    (work2 / "summary" / "heatmap.png").write_bytes(b"old")
+    assert main(["sweep", "summarize", str(work2)]) == 0
+    assert not (work2 / "summary").exists() and (work2 / "_summary" / "heatmap.png").read_bytes() != b"old"
+    (work / "summary").mkdir()
+    (work / "summary" / "summary.json").write_text("{}")
+    run(spec, work, cluster)  # a sweep into it does the same
+    assert not (work / "summary").exists() and (work / "_summary" / "summary.json").read_text() == "{}"
+    (work / "summary").mkdir()
+    (work / "summary" / "notes.txt").write_text("mine")  # not a summary's file: the user's, left alone
+    run(spec, work, cluster)
+    assert (work / "summary" / "notes.txt").read_text() == "mine"

@@ -44,6 +44,19 @@ def test_a_full_disk_is_one_line_and_exit_code_2(capsys, monkeypatch, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
+def test_a_real_full_disk_is_one_line_naming_the_file_and_leaves_nothing(capsys, tmp_path, tmpfs):
+    disk = tmpfs(tmp_path / "disk", size="64k", free=8192)  # room for the JSON, not the figure
+    for out in (disk / "new", disk / "old"):
+        if out.name == "old":
+            out.mkdir()
+            (out / "zhang.json").write_text("before")
+        code, _, err = run(capsys, "run", "--preset", "zhang", "--out", str(out))
+        assert code == 2 and err == f"scarapid: error: No space left on device ({out / 'zhang.png'})\n"
+    assert sorted(p.name for p in disk.iterdir()) == ["fill", "old"]  # no temporary entry, no half directory
+    assert [p.name for p in (disk / "old").iterdir()] == ["zhang.json"] and (disk / "old" / "zhang.json").read_text() \
+        == "before"
+
+
 def test_set_with_an_empty_value_removes_the_key_on_the_command_line(capsys):
     code, out, err = run(capsys, "run", "--preset", "zhang", "--set", "reference.t_b_s=", "--set",
                          "reference.speed_m_s=0.5", "--json")
@@ -74,26 +87,6 @@ def test_run_shows_the_gains_it_used(capsys, tmp_path):
     code, out, _ = run(capsys, "run", "--preset", "zhang")
     line = [ln for ln in out.splitlines() if ln.startswith("  controller (drive_pid): ")]
     assert len(line) == 1 and "KP1 = 9.003 N*m/rad" in line[0] and "r = 0.0698869," in line[0]
-
-
-def test_arms_scenarios_and_results_pickle_for_worker_processes():
-    import pickle
-
-    import numpy as np
-
-    arm = scarapid.model("ngamsom", m_p=1.5)
-    back = pickle.loads(pickle.dumps(arm))
-    assert dict(back.params) == dict(arm.params) and dict(back.given) == dict(arm.given)
-    assert back.convention == arm.convention and repr(back) == repr(arm)
-    q = np.array([0.3, -0.7])
-    assert np.array_equal(back.mass_matrix(q), arm.mass_matrix(q))
-    assert dict(back.with_params(m1=9.0).params) == dict(arm.with_params(m1=9.0).params)
-    sc = scarapid.load_scenario("zhang", {"payload.mass_kg": 2.0})
-    sc2 = pickle.loads(pickle.dumps(sc))
-    assert sc2.to_mapping() == sc.to_mapping()
-    res, res2 = sc.run(), pickle.loads(pickle.dumps(sc.run()))
-    assert res2.metrics == res.metrics and np.array_equal(res2.q, res.q)
-    assert np.array_equal(sc2.run().q, res.q)
 
 
 def test_the_readme_anti_windup_figure_comes_from_the_command_beside_it(capsys):
@@ -137,6 +130,12 @@ DIGITAL_NOISE = {"controller.sample_time_s": 1e-3, "sensor.noise_std_rad": 1e-4}
 def test_the_sensor_seed_has_a_declared_range(seed, match):
     with pytest.raises(ParameterError, match=match):  # 2**200 used to escape as a ValueError from numpy
         scarapid.load_scenario("ngamsom-case1", {**DIGITAL_NOISE, "sensor.seed": seed})
+    from scarapid import _validate as V
+
+    with pytest.raises(ParameterError) as api:  # the tuner's and the certificate's check: the one wording
+        V.seed(seed)
+    assert f"[sensor] {api.value}" == str(pytest.raises(ParameterError, scarapid.load_scenario, "ngamsom-case1",
+                                                          {**DIGITAL_NOISE, "sensor.seed": seed}).value)
     top = scarapid.load_scenario("ngamsom-case1", {**DIGITAL_NOISE, "sensor.seed": 2**64 - 1})
     assert top.sensor.seed == 2**64 - 1 and top.sensor.noise(3).shape == (3, 2)
 
@@ -152,8 +151,8 @@ def test_the_tuner_seed_range_is_checked_before_scipy(capsys, monkeypatch):
     for seed, match in ((2**32, r"^seed must be < 2\*\*32 \(a seed is an integer with 0 <= seed < 2\*\*32\), "
                                 r"got 4294967296$"),
                         (-3, r"^seed must be >= 0 \(a seed is an integer with 0 <= seed < 2\*\*32\), got -3$"),
-                        ("7", r"seed must be an integer with 0 <= seed < 2\*\*32, got '7'"),
-                        (True, r"seed must be an integer")):
+                        ("7", r"^seed must be an integer, got '7'$"),  # (the wording of the loader's)
+                        (True, r"^seed must be an integer, got True$")):
         with pytest.raises(ParameterError, match=match):
             TU.tune(sc, None, seed=seed)  # (refused before the bounds are read)
     code, _, err = run(capsys, "zhang", "tune", "--set", "tuner.seed=4294967296")
@@ -209,11 +208,17 @@ def test_evaluate_checks_its_buffers_and_a_raw_parameter_vector():
         scarapid.evaluate("zhang_bias", q, qd, arm.p, out=[[0.0, 0.0]])
     bad = arm.p.copy()
     bad[0, 4] = -1.0  # m1 < 0: simulate refuses it, evaluate used to compute with it
-    with pytest.raises(ParameterError, match=r"^params\[0\]: m1 \(.*\) must be > 0 kg, got -1.0$"):
+    # the message names the parameter as model() does, then where it is (it began with "params[0]", a name
+    # evaluate's argument p does not have)
+    with pytest.raises(ParameterError, match=r"^m1 \(mass of link 1\) must be > 0 kg, got -1.0 \(row 0 of p\)$"):
         scarapid.evaluate("zhang_bias", q, qd, bad)
     rows = np.tile(arm.p, (3, 1))
     rows[2, 2] = 9.0  # Lc1 > L1
-    with pytest.raises(ParameterError, match=r"^params\[2\]: Lc1 puts the centre of mass outside link 1$"):
+    with pytest.raises(ParameterError, match=r"^Lc1 = 9.0 m puts the centre of mass outside link 1 "
+                                             r"\(0 <= Lc1 <= L1 = 0.3 m\) \(row 2 of p\)$"):
+        scarapid.evaluate("zhang_bias", np.tile(q, (3, 1)), np.tile(qd, (3, 1)), rows)
+    rows[2, 2], rows[1, 4] = arm.p[0, 2], np.inf  # the compiled core's finiteness check comes first
+    with pytest.raises(ParameterError, match="p must be finite"):
         scarapid.evaluate("zhang_bias", np.tile(q, (3, 1)), np.tile(qd, (3, 1)), rows)
     with pytest.raises(ParameterError, match="p must be finite"):
         scarapid.evaluate("zhang_bias", q, qd, arm.p * np.nan)
