@@ -42,18 +42,9 @@ def paired_ratio(ours, baseline, pairs: int = 15) -> tuple[float, float, float]:
     On a shared machine the load changes between measurements; timing the two
     back to back in each pair and taking the median of the pair ratios keeps a
     burst of load from landing on one side only. Returns (ratio, median ours s,
-    median baseline s).
+    median baseline s). The same function as ``scarapid bench --quick``'s.
     """
-    ours()
-    baseline()
-    r, to, tb = [], [], []
-    for _ in range(pairs):
-        t0 = time.perf_counter()
-        ours()
-        t1 = time.perf_counter()
-        baseline()
-        t2 = time.perf_counter()
-        to.append(t1 - t0)
-        tb.append(t2 - t1)
-        r.append((t2 - t1) / (t1 - t0))
-    return statistics.median(r), statistics.median(to), statistics.median(tb)
+    from scarapid.bench.quick import paired_ratio as paired
+
+    r = paired(ours, baseline, pairs)
+    return r["ratio"], r["ours_s"], r["baseline_s"]

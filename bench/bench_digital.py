@@ -14,47 +14,8 @@ import numpy as np
 
 import scarapid
 from bench._timing import entry, median_of, paired_ratio
-
-TS = 1e-3  # s
-LIMITS = [8.0, 1.8]  # N*m, below the unlimited peaks (10.6, 2.2) N*m: the move saturates
-
-
-def _python_loop(sc):
-    """The digital PID of ``sc`` (backward Euler, no filter, no delay, saturation) as a Python loop.
-
-    The plant is the compiled arm in joint coordinates (the uncontrolled loop of the same scenario:
-    state (q, q_dot, an idle controller memory)) driven by the controller's torque as its input
-    torque; the reference is evaluated once, vectorised.
-    """
-    plant = sc.with_({"controller": {"kind": "none", "sample_time_s": TS}, "actuator.torque_limit_Nm": None})
-    pl = plant.plan
-    K = sc.controller.gain(sc)
-    lim = np.array(LIMITS)
-    n = int(round(sc.t_end / TS))
-    t = TS * np.arange(n + 1)
-    ref = sc.reference_at(t)
-    q_d, qd_d = ref["q_d"], ref["q_d_dot"]
-
-    def run():
-        x = pl.x0.copy()
-        xi = np.zeros(2)
-        y_prev = x[0:2] - TS * x[2:4]
-        u = np.zeros(5)  # (input torque, no noise, no sample: the plant's own controller stays idle)
-        q = np.empty((n + 1, 2))
-        for k in range(n + 1):
-            y = x[0:2]  # measured angles
-            q[k] = y
-            if k == n:
-                break
-            e = q_d[k] - y
-            ed = qd_d[k] - (y - y_prev) / TS
-            xi = xi + TS * e
-            u[:2] = np.clip(-K @ np.concatenate([xi, e, ed]), -lim, lim)
-            y_prev = y
-            x = scarapid.simulate(pl.rhs, t[k : k + 2], x, pl.p, u=u, method="rk4", dt=TS).x[-1]
-        return q
-
-    return run
+from scarapid.bench.quick import LIMITS, TS, digital_joint_pid
+from scarapid.bench.quick import python_pid_loop as _python_loop  # also timed by `scarapid bench --quick`
 
 
 def run() -> dict:
@@ -68,10 +29,7 @@ def run() -> dict:
             f"T_s = {TS * 1e3:g} ms (ratio = continuous / digital, target >= 0.5)", 31, paired_ratio=ratio,
         ),
     }
-    joint = zhang.with_({"controller": {"kind": "pid", "design": "pole_placement", "p_per_s": [40.0, 40.0],
-                                        "zeta": [1.0, 1.0], "omega_n_rad_s": [40.0, 40.0],
-                                        "sample_time_s": TS},
-                         "actuator.torque_limit_Nm": LIMITS, "simulation.method": "rk4"})
+    joint = digital_joint_pid(zhang)
     python = _python_loop(joint)
     compiled = joint.run()
     assert np.all(np.any(np.abs(compiled.tau) == LIMITS, axis=0))  # both joints saturate

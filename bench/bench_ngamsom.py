@@ -27,8 +27,6 @@ from bench._timing import median_of  # bench/run.py sets OPENBLAS_NUM_THREADS=1 
 N_GRID = 1000
 
 
-
-
 def _grid_entries() -> dict:
     from scarapid.ngamsom import design as D
 
@@ -80,34 +78,12 @@ def _grid_entries() -> dict:
     }
 
 
-def _numpy_rhs(K, Td, k_mp, prm):
-    m1, m2, L1, L2, Lc1, Lc2, I1, I2 = (prm[k] for k in ("m1", "m2", "L1", "L2", "Lc1", "Lc2", "I1", "I2"))
-
-    def f(t, x):
-        mp = k_mp * (np.sin(t) + 1)
-        Ip = 0.005 * mp
-        a1 = m1 * Lc1**2 + (m2 + mp) * L1**2 + I1
-        a2 = m2 * Lc2**2 + mp * L2**2 + I2 + Ip
-        a3 = L1 * (m2 * Lc2 + mp * L2)
-        r = np.array([np.sin(t), np.cos(t)])
-        rd = np.array([np.cos(t), -np.sin(t)])
-        e, ed = x[2:4], x[4:6]
-        q2 = r[1] - e[1]
-        qd = rd - ed
-        c2, s2 = np.cos(q2), np.sin(q2)
-        M = np.array([[a1 + a2 + 2 * a3 * c2, a2 + a3 * c2], [a2 + a3 * c2, a2]])
-        C = np.array([-a3 * (2 * qd[0] * qd[1] + qd[1] ** 2) * s2, a3 * qd[0] ** 2 * s2])
-        qdd = np.linalg.solve(M, -K @ x + Td - C)
-        return np.concatenate([e, ed, -r - qdd])
-
-    return f
-
-
 def _sim_entries() -> dict:
     import casadi as ca
     from scipy.integrate import solve_ivp
 
     from codegen.models import ngamsom as cg
+    from scarapid.bench.quick import ngamsom_numpy_rhs as _numpy_rhs  # also `scarapid bench --quick`
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.error_dynamics import arm
     from scarapid.scenario import load_scenario

@@ -88,24 +88,9 @@ def _jax_fd(arm):
     """The ngamsom forward dynamics in closed form (Ngamsom Eq. 1 plus damping and gravity), for JAX."""
     import jax.numpy as jnp
 
-    d = arm.params
-    a1 = d["m1"] * d["Lc1"] ** 2 + (d["m2"] + d["m_p"]) * d["L1"] ** 2 + d["I1"]
-    a2 = d["m2"] * d["Lc2"] ** 2 + d["m_p"] * d["L2"] ** 2 + d["I2"] + d["I_p"]
-    a3 = d["L1"] * (d["m2"] * d["Lc2"] + d["m_p"] * d["L2"])
-    g1 = (d["m1"] * d["Lc1"] + (d["m2"] + d["m_p"]) * d["L1"]) * d["g_plane"]
-    g2 = (d["m2"] * d["Lc2"] + d["m_p"] * d["L2"]) * d["g_plane"]
-    C1, C2 = d["C1"], d["C2"]
+    from scarapid.bench.quick import closed_form_fd  # the same closed form `scarapid bench --quick` times in NumPy
 
-    def fd(q, qd, tau):
-        c2, s2 = jnp.cos(q[1]), jnp.sin(q[1])
-        m11, m12, m22 = a1 + a2 + 2 * a3 * c2, a2 + a3 * c2, a2
-        h1 = -a3 * (2 * qd[0] * qd[1] + qd[1] ** 2) * s2 + g1 * jnp.cos(q[0]) + g2 * jnp.cos(q[0] + q[1]) + C1 * qd[0]
-        h2 = a3 * qd[0] ** 2 * s2 + g2 * jnp.cos(q[0] + q[1]) + C2 * qd[1]
-        r1, r2 = tau[0] - h1, tau[1] - h2
-        det = m11 * m22 - m12 * m12
-        return jnp.stack([(m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det])
-
-    return fd
+    return closed_form_fd(arm, jnp)
 
 
 def _fd_batch() -> dict:

@@ -18,58 +18,7 @@ from scipy.integrate import solve_ivp
 
 import scarapid
 from bench._timing import median_of
-from scarapid.zhang.drive import J_eff_of, drive_of, gains_of
-
-
-def numpy_rhs(s):
-    """The closed loop (I) in plain NumPy: blended path, closed-form IK, J^-1 maps, SPEC §4 coupling."""
-    P = s.arm.params
-    L1, L2, m2, m3 = P["L1"], P["L2"], P["m2"], s.payload.mass_kg
-    c = (m2 / 2 + m3) * L1 * L2
-    path = s.reference.path()
-    xo, xf = path.start, path.end
-    tf, tb = path.t_f, path.t_b
-    v = 1 / (tf - tb)
-    a = v / tb
-    J, B, r2 = J_eff_of(s), drive_of(s).B_eff, drive_of(s).r ** 2
-    g = gains_of(s)
-    KP, KI, KD = g.KP, g.KI, g.KD
-
-    def ref(t):
-        if t < tb:
-            sp, sv = 0.5 * a * t * t, a * t
-        elif t < tf - tb:
-            sp, sv = v * (t - 0.5 * tb), v
-        elif t <= tf:
-            sp, sv = 1 - 0.5 * a * (tf - t) ** 2, a * (tf - t)
-        else:
-            sp, sv = 1.0, 0.0
-        pos = xo + sp * (xf - xo)
-        vel = sv * (xf - xo)
-        rho = np.hypot(*pos)
-        phi = np.arctan2(pos[1], pos[0])
-        R1 = (rho**2 + L1**2 - L2**2) / (2 * L1)
-        R2 = (rho**2 + L2**2 - L1**2) / (2 * L2)
-        b = np.array([phi + np.arccos(R1 / rho), phi - np.arccos(R2 / rho)])
-        Ja = np.array([[-L1 * np.sin(b[0]), -L2 * np.sin(b[1])], [L1 * np.cos(b[0]), L2 * np.cos(b[1])]])
-        return b, np.linalg.solve(Ja, vel)
-
-    def f(t, x):
-        bd_, bdd_ = ref(t)
-        b, bd, z = x[0:2], x[2:4], x[4:6]
-        e, ed = bd_ - b, bdd_ - bd
-        D = b[1] - b[0]
-        A = np.array([[J[0], r2 * c * np.cos(D)], [r2 * c * np.cos(D), J[1]]])
-        rhs = (
-            KP * e
-            + KD * ed
-            + KI * z
-            - B * bd
-            - r2 * np.array([-c * np.sin(D) * bd[1] ** 2, c * np.sin(D) * bd[0] ** 2])
-        )
-        return np.concatenate([bd, np.linalg.solve(A, rhs), e])
-
-    return f
+from scarapid.bench.quick import zhang_numpy_rhs as numpy_rhs  # the baseline `scarapid bench --quick` times
 
 
 def run() -> dict:

@@ -45,6 +45,9 @@ GROUPS: dict[str, dict[str, str]] = {
     "scarapid.export.cli": {
         "export": "write a scenario's digital controller as a standalone C99 package (library, test, README)"
     },
+    "scarapid.bench.cli": {
+        "bench": "measure the README's headline ratios here, beside the README's figures (--quick: SciPy only, ~1 min)"
+    },
 }
 
 
