@@ -80,12 +80,9 @@ def _grid_entries() -> dict:
 
 def _sim_entries() -> dict:
     import casadi as ca
-    from scipy.integrate import solve_ivp
 
     from codegen.models import ngamsom as cg
-    from scarapid.bench.quick import ngamsom_numpy_rhs as _numpy_rhs  # also `scarapid bench --quick`
-    from scarapid.ngamsom import paper
-    from scarapid.ngamsom.error_dynamics import arm
+    from scarapid.bench.quick import ngamsom_solve_ivp  # the baseline `scarapid bench --quick` times too
     from scarapid.scenario import load_scenario
     from scarapid.simulate import simulate
 
@@ -93,22 +90,9 @@ def _sim_entries() -> dict:
     plan = load_scenario("ngamsom-case1").plan
     rhs, x0, breaks, u, p = plan.rhs, plan.x0, plan.breaks, plan.u, plan.p
     edges = np.concatenate([[0.0], breaks, [T]])
-    prm = arm().params
-    k_mp = 0.3 * prm["m2"]
 
     def scipy_run(method, rtol, atol):
-        x = x0.copy()
-        for s in range(len(edges) - 1):
-            sol = solve_ivp(
-                _numpy_rhs(paper.K, u[s], k_mp, prm),
-                (edges[s], edges[s + 1]),
-                x,
-                method=method,
-                rtol=rtol,
-                atol=atol,
-            )
-            x = sol.y[:, -1]
-        return x
+        return ngamsom_solve_ivp(plan, T, method, rtol, atol)
 
     ref = scipy_run("DOP853", 1e-13, 1e-14)
 

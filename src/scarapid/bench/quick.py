@@ -185,7 +185,10 @@ def ngamsom_numpy_rhs(K: FloatArray, Td: FloatArray, k_mp: float,
 
 def ngamsom_solve_ivp(plan: Any, t_end: float, method: str = "RK45", rtol: float = 1e-8,
                       atol: float = 1e-10) -> FloatArray:
-    """The state at ``t_end`` (s) of the Ngamsom case-1 plan by ``solve_ivp``, restarted at every switch."""
+    """The state at ``t_end`` (s) of the Ngamsom case-1 ``plan`` by ``solve_ivp``, restarted at every switch.
+
+    ``method``, ``rtol`` and ``atol`` are solve_ivp's (``make bench``'s baseline: RK45, 1e-8, 1e-10).
+    """
     from scipy.integrate import solve_ivp
 
     from scarapid.ngamsom import paper
@@ -245,7 +248,7 @@ def python_pid_loop(sc: Any) -> Callable[[], FloatArray]:
 
 
 def digital_joint_pid(zhang: Any) -> Any:
-    """The sampled, saturated joint PID on the Zhang arm and move of ``digital_vs_python_loop`` (RK4)."""
+    """The sampled, saturated joint PID of ``digital_vs_python_loop`` (RK4) on the arm and move of ``zhang``."""
     return zhang.with_({"controller": {"kind": "pid", "design": "pole_placement", "p_per_s": [40.0, 40.0],
                                        "zeta": [1.0, 1.0], "omega_n_rad_s": [40.0, 40.0], "sample_time_s": TS},
                         "actuator.torque_limit_Nm": list(LIMITS), "simulation.method": "rk4"})
@@ -524,7 +527,7 @@ def _figure(x: float) -> str:
 
 
 def text(result: JSONDict) -> str:
-    """The quick run as a table for people: each ratio here beside the README's, then the machines."""
+    """The quick run ``result`` as a table for people: each ratio here beside the README's, then the machines."""
     m = result["machine"]
     load = "unknown" if m["load_average_1min"] is None else (
         f"{m['load_average_1min']:.2f} at the start, {m['load_average_1min_end']:.2f} at the end")
