@@ -102,6 +102,10 @@ if(NOT SCARAPID_SANITIZER_FLAGS)
   install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" DESTINATION scarapid)
 endif()
 
+# the engine's sources that a family built at run time is compiled from (scarapid._runtime)
+install(FILES src/cpp/core.hpp src/cpp/engine.hpp src/cpp/lanes.hpp src/cpp/isa_impl.hpp src/cpp/module.cpp
+              src/cpp/isa_scalar.cpp src/cpp/isa_sse2.cpp src/cpp/isa_avx2.cpp src/cpp/isa_avx512.cpp
+        DESTINATION scarapid/_cpp)
 # instruction tapes for the interval enclosures (scarapid.ngamsom.intervals)
 install(FILES generated/ngamsom_tapes.json DESTINATION scarapid)
 # the controller kernels that `scarapid export` copies into a standalone C package

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from codegen.emit import GENERATED, render, stale, write_if_changed
+from .emit import GENERATED, render, stale, write_if_changed
 
 
 def main(argv: list[str] | None = None) -> int:

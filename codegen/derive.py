@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from codegen.models.spec import GenFunction, ModelSpec
+from .models.spec import GenFunction, ModelSpec
 
 #: options of every emitted casadi.Function (recorded in the manifest)
 FUNCTION_OPTIONS = {"cse": True}

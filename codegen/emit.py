@@ -15,9 +15,9 @@ from pathlib import Path
 
 import casadi as ca
 
-from codegen import export, lanes, tapes
-from codegen.derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, derive
-from codegen.models.spec import ModelSpec
+from . import export, lanes, tapes
+from .derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, derive
+from .models.spec import ModelSpec
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
@@ -91,6 +91,27 @@ def _param_entry(p) -> dict:
     return {"name": p.name, "unit": p.unit, "doc": p.doc, "domain": p.domain}
 
 
+def model_entry(m: ModelSpec, functions: dict) -> dict:
+    """What the manifest records about model ``m`` and its derived ``functions`` (a family built at run
+    time records the same for its own)."""
+    return {
+        "doc": m.doc,
+        "source": Path(m.source).resolve().relative_to(ROOT).as_posix(),
+        "source_sha256": sha256(Path(m.source).read_bytes()),
+        "angles": m.angles,
+        "coordinates": [{"name": n, "unit": u} for n, u in m.coordinates],
+        "params": [_param_entry(p) for p in m.params],
+        "extra_params": [_param_entry(p) for p in m.extra_params],
+        "presets": m.presets,
+        "conventions": list(m.presets),
+        "derived": {
+            preset: [{"name": d.name, "factor": d.factor, "of": list(d.of), "doc": d.doc} for d in rules]
+            for preset, rules in m.derived.items()
+        },
+        "functions": {n: _function_entry(g) for n, g in functions.items()},
+    }
+
+
 def manifest_digest(manifest: dict) -> str:
     body = {k: v for k, v in manifest.items() if k != "digest"}
     return sha256(json.dumps(body, sort_keys=True, separators=(",", ":")))
@@ -99,7 +120,7 @@ def manifest_digest(manifest: dict) -> str:
 def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
     """All files of generated/, as {file name: text}."""
     if models is None:
-        from codegen.models import MODELS
+        from .models import MODELS
 
         models = MODELS
     derived = {m.name: derive(m) for m in models}
@@ -107,22 +128,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
     manifest_models = {}
     for m in models:
         files.update(_render_c(m, derived[m.name]))
-        manifest_models[m.name] = {
-            "doc": m.doc,
-            "source": Path(m.source).resolve().relative_to(ROOT).as_posix(),
-            "source_sha256": sha256(Path(m.source).read_bytes()),
-            "angles": m.angles,
-            "coordinates": [{"name": n, "unit": u} for n, u in m.coordinates],
-            "params": [_param_entry(p) for p in m.params],
-            "extra_params": [_param_entry(p) for p in m.extra_params],
-            "presets": m.presets,
-            "conventions": list(m.presets),
-            "derived": {
-                preset: [{"name": d.name, "factor": d.factor, "of": list(d.of), "doc": d.doc} for d in rules]
-                for preset, rules in m.derived.items()
-            },
-            "functions": {n: _function_entry(g) for n, g in derived[m.name].items()},
-        }
+        manifest_models[m.name] = model_entry(m, derived[m.name])
     files[REGISTRY] = _render_registry(derived)
     files.update(lanes.render(derived))
     files.update(tapes.render(derived))

@@ -24,8 +24,8 @@ from pathlib import Path
 
 import casadi as ca
 
-from codegen.derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, DerivationError
-from codegen.models.closed_loop import MEMORY
+from .derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, DerivationError
+from .models.closed_loop import MEMORY
 
 #: the code generator's options for the kernels: the project's, without a header (the exported
 #: controller's own header declares what a user calls) and without the DLL-export block

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from codegen.derive import FUNCTION_OPTIONS
+from .derive import FUNCTION_OPTIONS
 
 #: bump when the emitted form changes (recorded in the manifest)
 VERSION = 1

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from codegen.models.spec import GenFunction, Param
+from .spec import GenFunction, Param
 
 PARAMS = (
     Param("L1", "m", "length of link 1", "positive"),

@@ -24,10 +24,10 @@ from __future__ import annotations
 
 import casadi as ca
 
-from codegen.models import arm
-from codegen.models.controllers import CONTROLLERS, Controller, DrivePid
-from codegen.models.references import REFERENCES, Reference
-from codegen.models.spec import GenFunction, Param
+from . import arm
+from .controllers import CONTROLLERS, Controller, DrivePid
+from .references import REFERENCES, Reference
+from .spec import GenFunction, Param
 
 #: arm parameters of the closed loops: the payload comes from the payload law instead
 ARM_NAMES = tuple(n for n in arm.NAMES if n not in ("m_p", "I_p"))

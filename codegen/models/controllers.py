@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from codegen.models.spec import Param
+from .spec import Param
 
 #: the PID gain K (2 x 6) as p entries, row-major: K11..K16, K21..K26 (T_c = -K x)
 K_NAMES = tuple(f"K{i}{j}" for i in (1, 2) for j in range(1, 7))

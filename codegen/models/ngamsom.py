@@ -31,10 +31,10 @@ from __future__ import annotations
 
 import casadi as ca
 
-from codegen.models import arm
-from codegen.models.closed_loop import PARAMS as CL_EXTRA_PARAMS
-from codegen.models.closed_loop import closed_loop_functions
-from codegen.models.spec import Derived, GenFunction, ModelSpec, Param
+from . import arm
+from .closed_loop import PARAMS as CL_EXTRA_PARAMS
+from .closed_loop import closed_loop_functions
+from .spec import Derived, GenFunction, ModelSpec, Param
 
 CP = 0.005  # m^2, payload shape factor I_p = CP * m_p
 

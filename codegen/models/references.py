@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import casadi as ca
 
-from codegen.models.arm import ArmFunctions
-from codegen.models.spec import Param
+from .arm import ArmFunctions
+from .spec import Param
 
 LSPB_PARAMS = (
     Param("x_o", "m", "start of the tip path, x"),

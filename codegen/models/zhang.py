@@ -11,10 +11,12 @@ the drive-level PID (formulations I and II) on the LSPB reference.
 
 from __future__ import annotations
 
-from codegen.models import arm
-from codegen.models.closed_loop import PARAMS as CL_EXTRA_PARAMS
-from codegen.models.closed_loop import closed_loop_functions
-from codegen.models.spec import Derived, ModelSpec
+from functools import partial
+
+from . import arm
+from .closed_loop import PARAMS as CL_EXTRA_PARAMS
+from .closed_loop import closed_loop_functions
+from .spec import Derived, ModelSpec
 
 L1, L2 = 0.300, 0.250
 M1, M2, M3 = 10.0, 5.0, 2.0  # assumed: the paper prints no masses
@@ -30,11 +32,13 @@ def _preset(rod_factor: float, g: float) -> dict[str, float]:
 COORDINATES = (("beta1", "rad"), ("beta2", "rad"))
 
 
-def build():
+def build(name: str = "zhang"):
+    """Every function of the model, with C names that start with ``name`` (a family built at run time
+    derives the same functions under its own prefix)."""
     absolute = arm.TwoLinkArm("absolute")
     return (
-        arm.arm_functions("zhang", absolute, with_jv=True)
-        + closed_loop_functions("zhang", absolute, tuple(c for c, _ in COORDINATES))
+        arm.arm_functions(name, absolute, with_jv=True)
+        + closed_loop_functions(name, absolute, tuple(c for c, _ in COORDINATES))
     )
 
 
@@ -50,18 +54,23 @@ def _rods(factor: float, name: str) -> tuple[Derived, ...]:
     )
 
 
-MODEL = ModelSpec(
-    name="zhang",
-    doc="Adept 550 two-link arm, absolute link angles beta (Zhang 2010)",
-    source=__file__,
-    angles="absolute",
-    coordinates=COORDINATES,
-    params=arm.PARAMS,
-    presets={"physical": _preset(1.0 / 12.0, 0.0), "paper": _preset(1.0 / 3.0, 9.81)},
-    derived={
-        "physical": _rods(1.0 / 12.0, "I = m L^2 / 12"),
-        "paper": _rods(1.0 / 3.0, "the paper's 7/12 coefficient, I = m L^2 / 3"),
-    },
-    build=build,
-    extra_params=CL_EXTRA_PARAMS,
-)
+def spec(name: str = "zhang") -> ModelSpec:
+    """The model under the C prefix ``name`` (``MODEL`` is ``spec()``)."""
+    return ModelSpec(
+        name=name,
+        doc="Adept 550 two-link arm, absolute link angles beta (Zhang 2010)",
+        source=__file__,
+        angles="absolute",
+        coordinates=COORDINATES,
+        params=arm.PARAMS,
+        presets={"physical": _preset(1.0 / 12.0, 0.0), "paper": _preset(1.0 / 3.0, 9.81)},
+        derived={
+            "physical": _rods(1.0 / 12.0, "I = m L^2 / 12"),
+            "paper": _rods(1.0 / 3.0, "the paper's 7/12 coefficient, I = m L^2 / 3"),
+        },
+        build=partial(build, name),
+        extra_params=CL_EXTRA_PARAMS,
+    )
+
+
+MODEL = spec()

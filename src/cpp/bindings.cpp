@@ -223,6 +223,7 @@ struct Evaluation {
   std::vector<double*> out;       // final buffers
   std::vector<Layout> layout;     // empty: dense columns
   std::vector<std::size_t> first_bad;  // per output: first non-finite point (n if none)
+  const Isa* isa = nullptr;       // the table to use; null: the active one for batches, scalar below its width
 };
 
 // true if any of v[0..n) is inf or NaN (a branch-free pass the compiler vectorises)
@@ -239,7 +240,7 @@ bool any_nonfinite(const double* v, std::size_t n) {
 
 void run_eval(Evaluation& ev, int n_threads) {
   const KernelInfo& k = *ev.k;
-  const Isa& isa = ev.n >= std::size_t(active_isa().width) ? active_isa() : isa_scalar();
+  const Isa& isa = ev.isa ? *ev.isa : table_for(k, ev.n >= std::size_t(active_isa().width) ? active_isa() : isa_scalar());
   ev.first_bad.assign(k.n_out, ev.n);
   // row-major destinations of matrix outputs (the kernels write column-major)
   std::vector<std::vector<int>> orders(k.n_out);
@@ -369,8 +370,15 @@ class Bound {
 
 // scarapid.evaluate: inputs (n_i, size) or (size,), outputs dense (n, nnz) columns.
 nb::list evaluate(const std::string& name, nb::tuple args, std::vector<std::string> innames,
-                  std::vector<std::string> outnames, nb::object out, int n_threads) {
+                  std::vector<std::string> outnames, nb::object out, int n_threads, const std::string& isa) {
   const KernelInfo& k = kernel_named(name);
+  const Isa* table = nullptr;  // a table asked for by name (a module's check tests each of its tables)
+  if (!isa.empty()) {
+    const Isa* want = find_isa(isa);
+    require(want != nullptr, "isa must be one this CPU supports, got '" + isa + "'");
+    table = &table_for(k, *want);
+    require(std::strcmp(table->name, want->name) == 0, name + " has no " + isa + " table");
+  }
   require(int(args.size()) == k.n_in,
           name + " takes " + std::to_string(k.n_in) + " inputs, got " + std::to_string(args.size()));
   require(int(innames.size()) == k.n_in && int(outnames.size()) == k.n_out, name + ": one name per input and output");
@@ -390,7 +398,7 @@ nb::list evaluate(const std::string& name, nb::tuple args, std::vector<std::stri
     }
   }
   const npy_intp n = same_batch(rows, innames);
-  Evaluation ev{&k, {}, std::size_t(n), {}, {}, {}};
+  Evaluation ev{&k, {}, std::size_t(n), {}, {}, {}, table};
   for (int j = 0; j < k.n_in; ++j) ev.in.push_back({arr[j].data, rows[j] == 1 ? 0 : std::size_t(k.nnz_in[j])});
   nb::list result;
   if (out.is_none()) {
@@ -457,6 +465,7 @@ void simulate(const std::string& rhs, Method method, double t0, double h, long n
     jk = &kernel_named(jump);
     require(k.n_in == 4 && jk->n_in == 4 && jk->n_out == 1 && jk->nnz_in == k.nnz_in && jk->nnz_out[0] == k.nnz_in[1],
             jump + " is not a jump map g(t, x, u, p) -> x of the right-hand side's sizes");
+    require(jk->isas == k.isas, jump + " and " + rhs + " are not in the same module");
   }
   require(n_threads >= 1, "n_threads must be >= 1");
   require(max_steps >= 1, "max_steps must be >= 1");
@@ -509,7 +518,7 @@ void simulate(const std::string& rhs, Method method, double t0, double h, long n
   io.p = {p.data(), batch_stride(p, io.B, pb.np, "p")};
   io.X = X.data();
   io.stats = stats.data();
-  const Isa& isa = io.B >= 2 ? active_isa() : isa_scalar();
+  const Isa& isa = table_for(k, io.B >= 2 ? active_isa() : isa_scalar());
   const int nt = std::max(1, std::min<int>(n_threads, int((io.B + isa.width - 1) / isa.width)));
   long_call(true, nt, [&](Control& ctl, bool caller) { isa.simulate(pb, io, ctl, caller); });
 }
@@ -587,6 +596,7 @@ void eval_reference(const std::string& name, std::vector<In2> inputs, std::vecto
 nb::list describe() {
   nb::list out;
   for (const KernelInfo& k : kernels()) {
+    if (find_kernel(k.name) != &k) continue;  // removed (a module that failed its check), or replaced
     if (k.name.size() > 6 && k.name.compare(k.name.size() - 6, 6, "_stiff") == 0 &&
         find_kernel(k.name.substr(0, k.name.size() - 6)) && find_kernel(k.name.substr(0, k.name.size() - 6))->stiff == k.index)
       continue;  // a companion, not a generated function of the manifest
@@ -664,6 +674,20 @@ NB_MODULE(_core, m) {
         }
       }, nb::arg("name"), "Choose the instruction set of the batched kernels (for testing).");
   m.def("lane_width", [] { return active_isa().width; }, "Points per SIMD evaluation of the active instruction set.");
+  m.def("module_abi", [] { return module_abi(); },
+        "Layout and C++ ABI a module built at run time must be compiled for (scarapid._runtime).");
+  m.def("add_module", [](std::uintptr_t entry) {
+        auto fn = reinterpret_cast<const Module* (*)()>(entry);
+        require(fn != nullptr, "add_module: no entry point");
+        try {
+          return add_module(*fn());
+        } catch (const std::invalid_argument& e) {
+          throw ParamError(e.what());
+        }
+      }, nb::arg("entry"),
+        "Add the kernels of a module built at run time, given the address of its scarapid_module(); their names.");
+  m.def("remove_kernels", &remove_kernels, nb::arg("names"),
+        "Make kernels of a module unreachable by name (one that failed its check).");
 
   nb::class_<Bound>(m, "Bound", "A generated function bound to one parameter vector, called like an Arm method.")
       .def(nb::init<const std::string&, In1, std::vector<std::string>, std::vector<std::string>,
@@ -672,8 +696,8 @@ NB_MODULE(_core, m) {
       .def("__call__", &Bound::call, nb::arg("args"), "Evaluate at one point (w,) or a batch (n, w) per argument.")
       .def_prop_ro("name", &Bound::name);
   m.def("evaluate", &evaluate, nb::arg("name"), nb::arg("args"), nb::arg("innames"), nb::arg("outnames"),
-        nb::arg("out").none(), nb::arg("n_threads"),
-        "Evaluate a generated function on a batch; dense (n, nnz) column-major outputs.");
+        nb::arg("out").none(), nb::arg("n_threads"), nb::arg("isa") = "",
+        "Evaluate a generated function on a batch; dense (n, nnz) column-major outputs (isa: one table by name).");
   m.def("eval_reference", &eval_reference, nb::arg("name"), nb::arg("inputs"), nb::arg("outputs"),
         "CasADi's own generated C for the same function (serial; the reference of the lane kernels).");
   m.def("simulate", &simulate, nb::arg("rhs"), nb::arg("method"), nb::arg("t0"), nb::arg("h"), nb::arg("n_steps"),

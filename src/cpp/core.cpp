@@ -1,8 +1,9 @@
-// The kernel table, the choice of instruction set at run time, statistics and threads.
+// The kernel table (built in, and the modules built at run time), the choice of instruction set at run time, statistics and threads.
 #include "core.hpp"
 
 #include <condition_variable>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -17,8 +18,8 @@ const Isa& isa_avx512();
 namespace {
 std::vector<int> list(std::initializer_list<int> v) { return std::vector<int>(v); }
 
-std::vector<KernelInfo> make_table() {
-  std::vector<KernelInfo> t;
+std::deque<KernelInfo> make_table() {
+  std::deque<KernelInfo> t;
 #define SCARAPID_LANE(name, n_in, n_out, nnz_in, nnz_out) \
   t.push_back(KernelInfo{#name, int(t.size()), n_in, n_out, list({SCARAPID_UNPACK nnz_in}), list({SCARAPID_UNPACK nnz_out})});
 #define SCARAPID_UNPACK(...) __VA_ARGS__
@@ -40,10 +41,18 @@ std::vector<KernelInfo> make_table() {
   return t;
 }
 
-const std::map<std::string, const KernelInfo*>& by_name() {
-  static const auto m = [] {
+// The table and its index by name. Modules are added with the GIL held, and every lookup by name is
+// made with it held (the bindings look kernels up before a long call releases it), so neither needs a
+// lock of its own; a deque never moves the entries it holds.
+std::deque<KernelInfo>& table() {
+  static std::deque<KernelInfo> t = make_table();
+  return t;
+}
+
+std::map<std::string, const KernelInfo*>& by_name() {
+  static std::map<std::string, const KernelInfo*> m = [] {
     std::map<std::string, const KernelInfo*> out;
-    for (const KernelInfo& k : kernels()) out[k.name] = &k;
+    for (const KernelInfo& k : table()) out[k.name] = &k;
     return out;
   }();
   return m;
@@ -65,24 +74,40 @@ std::atomic<const Isa*>& active() {
 }
 }  // namespace
 
-const std::vector<KernelInfo>& kernels() {
-  static const std::vector<KernelInfo> t = make_table();
-  return t;
-}
+const std::deque<KernelInfo>& kernels() { return table(); }
 
 const KernelInfo* find_kernel(const std::string& name) {
   auto it = by_name().find(name);
   return it == by_name().end() ? nullptr : it->second;
 }
 
-void Stats::write(double* row) const {
-  row[0] = status;
-  row[1] = double(n_steps);
-  row[2] = double(n_rejected);
-  row[3] = double(n_feval);
-  row[4] = double(n_jac);
-  row[5] = double(fail_step);
-  row[6] = fail_time;
+std::vector<std::string> add_module(const Module& m) {
+  const std::string abi = module_abi();
+  if (m.abi == nullptr || abi != m.abi)
+    throw std::invalid_argument("the module was compiled for another layout or C++ ABI (" +
+                                std::string(m.abi ? m.abi : "none") + "; the core's: " + abi + ")");
+  if (m.n_isas < 1 || m.isas == nullptr || std::strcmp(m.isas[0]->name, "scalar") != 0)
+    throw std::invalid_argument("the module has no scalar table");
+  std::vector<std::string> names;
+  for (int i = 0; i < m.n_kernels; ++i) {
+    const ModuleKernel& k = m.kernels[i];
+    if (k.n_in < 1 || k.n_in > MAX_IN || k.n_out < 1 || k.n_out > MAX_OUT || k.stiff >= m.n_kernels)
+      throw std::invalid_argument(std::string(k.name) + ": malformed module entry");
+    if (by_name().count(k.name))
+      throw std::invalid_argument(std::string("a kernel named ") + k.name + " is loaded already");
+    names.push_back(k.name);
+  }
+  for (int i = 0; i < m.n_kernels; ++i) {
+    const ModuleKernel& k = m.kernels[i];
+    table().push_back(KernelInfo{k.name, i, k.n_in, k.n_out, std::vector<int>(k.nnz_in, k.nnz_in + k.n_in),
+                                 std::vector<int>(k.nnz_out, k.nnz_out + k.n_out), k.stiff, m.isas, m.n_isas});
+    by_name()[table().back().name] = &table().back();
+  }
+  return names;
+}
+
+void remove_kernels(const std::vector<std::string>& names) {
+  for (const std::string& n : names) by_name().erase(n);
 }
 
 std::vector<const Isa*> supported_isas() {
@@ -103,6 +128,19 @@ std::vector<const Isa*> supported_isas() {
 }
 
 const Isa& active_isa() { return *active().load(); }
+
+const Isa* find_isa(const std::string& name) {
+  for (const Isa* i : supported_isas())
+    if (name == i->name) return i;
+  return nullptr;
+}
+
+const Isa& table_for(const KernelInfo& k, const Isa& want) {
+  if (k.isas == nullptr) return want;
+  for (int i = 0; i < k.n_isas; ++i)
+    if (std::strcmp(k.isas[i]->name, want.name) == 0) return *k.isas[i];
+  return *k.isas[0];
+}
 
 void set_active_isa(const std::string& name) {
   std::string names;

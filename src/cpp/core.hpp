@@ -8,23 +8,30 @@
 #include <atomic>
 #include <chrono>
 #include <cstddef>
+#include <deque>
 #include <functional>
 #include <string>
 #include <vector>
 
 namespace scarapid {
 
+struct Isa;
+
 // ---- kernels ----------------------------------------------------------------
 struct KernelInfo {
   std::string name;
-  int index;  // position in generated/scarapid_lanes.inc
+  int index;  // position in its tables: generated/scarapid_lanes.inc, or its module's
   int n_in, n_out;
   std::vector<int> nnz_in, nnz_out;
   int stiff = -1;  // index of the (f, df/dx, df/dt) companion of a right-hand side
+  // the tables of the module built at run time that holds the kernel, scalar first; null: the built-in ones
+  const Isa* const* isas = nullptr;
+  int n_isas = 0;
 };
 constexpr int MAX_IN = 8, MAX_OUT = 16;
 
-const std::vector<KernelInfo>& kernels();
+// every kernel: the built-in ones, then those of the modules added since (addresses never move)
+const std::deque<KernelInfo>& kernels();
 const KernelInfo* find_kernel(const std::string& name);  // nullptr if unknown
 
 // One strided operand of a batched call: element i starts at ptr + i*stride
@@ -57,7 +64,16 @@ struct Stats {
   static constexpr int WIDTH = 7;
   static constexpr const char* FIELDS[WIDTH] = {"status",     "n_steps",   "n_rejected", "n_feval",
                                                 "n_jac",      "fail_step", "fail_time"};
-  void write(double* row) const;
+  // inline: a module built at run time writes its rows without the core's symbols
+  void write(double* row) const {
+    row[0] = status;
+    row[1] = double(n_steps);
+    row[2] = double(n_rejected);
+    row[3] = double(n_feval);
+    row[4] = double(n_jac);
+    row[5] = double(fail_step);
+    row[6] = fail_time;
+  }
 };
 
 struct SimProblem {
@@ -144,5 +160,51 @@ const Isa& isa_scalar();  // double: one point at a time
 std::vector<const Isa*> supported_isas();
 const Isa& active_isa();
 void set_active_isa(const std::string& name);  // throws std::invalid_argument
+const Isa* find_isa(const std::string& name);  // one this CPU supports, or nullptr
+// the table of kernel k for the instruction set ``want``: the built-in one, or its module's table of that
+// name (its scalar table when the module has none)
+const Isa& table_for(const KernelInfo& k, const Isa& want);
+
+// ---- modules built at run time ------------------------------------------------
+// A family compiled at run time (scarapid._runtime) is a shared library built from these same headers
+// (module.cpp, isa_impl.hpp) with the entry point ``extern "C" const scarapid::Module* scarapid_module()``:
+// its kernels, as indices into its own tables, and those tables (scalar first). Its layout and its
+// compiler's C++ ABI must be the core's: ``abi`` is module_abi() as the module was compiled, checked before
+// anything else is read.
+struct ModuleKernel {
+  const char* name;
+  int n_in, n_out;
+  const int* nnz_in;
+  const int* nnz_out;
+  int stiff;  // index of the companion (f, df/dx, df/dt), or -1
+};
+struct Module {
+  const char* abi;
+  int n_kernels;
+  const ModuleKernel* kernels;
+  int n_isas;
+  const Isa* const* isas;
+};
+// What both sides must agree on: this header's version, the structures' sizes, the C++ library's ABI.
+inline std::string module_abi() {
+  std::string s = "scarapid-module 1; sizes " + std::to_string(sizeof(KernelInfo)) + " " +
+                  std::to_string(sizeof(SimProblem)) + " " + std::to_string(sizeof(SimBatch)) + " " +
+                  std::to_string(sizeof(Control)) + " " + std::to_string(sizeof(Isa)) + " " +
+                  std::to_string(sizeof(Module));
+#if defined(_GLIBCXX_USE_CXX11_ABI)
+  s += "; libstdc++ cxx11=" + std::to_string(_GLIBCXX_USE_CXX11_ABI);
+#elif defined(_LIBCPP_VERSION)
+  s += "; libc++ " + std::to_string(_LIBCPP_ABI_VERSION);
+#endif
+#if defined(__GXX_ABI_VERSION)
+  s += "; gxx-abi " + std::to_string(__GXX_ABI_VERSION);
+#endif
+  return s;
+}
+// Add a module's kernels to the table; their names. Throws std::invalid_argument (another ABI, a name the
+// table already holds, a malformed entry) and adds nothing then.
+std::vector<std::string> add_module(const Module& m);
+// Make kernels unreachable by name (a module that failed its check); their entries stay, unused.
+void remove_kernels(const std::vector<std::string>& names);
 
 }  // namespace scarapid

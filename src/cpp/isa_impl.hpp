@@ -1,9 +1,15 @@
 // One instruction set's tables: every lane kernel instantiated for the number
 // type SCARAPID_REAL, the batched evaluation and the lockstep integrators.
-// Included once per isa_*.cpp, each compiled with its own -m flags.
+// Included once per isa_*.cpp, each compiled with its own -m flags. With SCARAPID_FAMILY the same
+// tables are those of one family built at run time (scarapid._runtime): its family_lanes.hpp and its
+// scarapid_lanes.inc, found on the include path of that build (module.cpp is its entry point).
 #include "engine.hpp"
+#ifdef SCARAPID_FAMILY
+#include "family_lanes.hpp"
+#else
 #include "ngamsom_lanes.hpp"
 #include "zhang_lanes.hpp"
+#endif
 
 #ifndef SCARAPID_REAL
 #error "define SCARAPID_REAL (the number type) and SCARAPID_ISA (the table's name) before including isa_impl.hpp"
