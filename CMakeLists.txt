@@ -106,6 +106,9 @@ endif()
 install(FILES src/cpp/core.hpp src/cpp/engine.hpp src/cpp/lanes.hpp src/cpp/isa_impl.hpp src/cpp/module.cpp
               src/cpp/isa_scalar.cpp src/cpp/isa_sse2.cpp src/cpp/isa_avx2.cpp src/cpp/isa_avx512.cpp
         DESTINATION scarapid/_cpp)
+# codegen/ ships as scarapid._codegen (its imports are relative): a family the wheel does not hold is
+# derived by it (with CasADi, the codegen extra) at first use. (wheel.packages cannot rename a package.)
+install(DIRECTORY codegen/ DESTINATION scarapid/_codegen FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 # instruction tapes for the interval enclosures (scarapid.ngamsom.intervals)
 install(FILES generated/ngamsom_tapes.json DESTINATION scarapid)
 # the controller kernels that `scarapid export` copies into a standalone C package

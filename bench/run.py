@@ -34,6 +34,7 @@ BENCHES = (
     "bench.bench_export",
     "bench.bench_cli",
     "bench.bench_peers",
+    "bench.bench_runtime",
 )
 
 

@@ -23,7 +23,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
                 "scarapid._progress", "scarapid._io", "scarapid.config", "scarapid._version",
                 "scarapid._deprecated", "scarapid._cliargs")),
     ("views", ("scarapid.views",)),
-    ("compiled core", ("scarapid._build", "scarapid.kernels", "scarapid.simulate")),
+    ("compiled core", ("scarapid._build", "scarapid.kernels", "scarapid.simulate", "scarapid._runtime")),
     ("mechanics", ("scarapid.model", "scarapid.trajectory")),
     ("design", ("scarapid.design",)),
     ("scenario", ("scarapid.scenario",)),

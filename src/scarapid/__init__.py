@@ -8,6 +8,7 @@ The public API::
     scarapid.simulate("zhang_rhs", t, x0, arm, u=[0, 0], method="ab4", dt=1e-3)
     res.to_control()                              # control.TimeResponseData, named signals
     scarapid.control.arm_system(arm)              # control.NonlinearIOSystem (imported on first use)
+    scarapid.build(scarapid.Family("models.zhang:spec"))  # a family the wheel does not ship, compiled and cached
 """
 
 import importlib
@@ -20,8 +21,10 @@ from scarapid import _deprecated  # noqa: F401  (installs the finder of moved mo
 if TYPE_CHECKING:  # the names' types for mypy; at run time each is imported on first use (start-up time)
     from scarapid import control as control  # python-control: imported on first use
     from scarapid._build import DIGEST, manifest
+    from scarapid._runtime import Family, build
     from scarapid._version import __version__
     from scarapid.errors import (
+        BuildError,
         DesignError,
         IntegrationError,
         MissingDependencyError,
@@ -42,9 +45,10 @@ if TYPE_CHECKING:  # the names' types for mypy; at run time each is imported on 
 #: line's start) loads neither the compiled extension nor NumPy's users (start-up time)
 _LAZY: dict[str, tuple[str, str]] = {
     **{n: ("scarapid._build", n) for n in ("DIGEST", "manifest")},
+    **{n: ("scarapid._runtime", n) for n in ("Family", "build")},
     "__version__": ("scarapid._version", "__version__"),
     **{n: ("scarapid.errors", n) for n in (
-        "DesignError", "IntegrationError", "MissingDependencyError", "ParameterError", "ScarapidError",
+        "BuildError", "DesignError", "IntegrationError", "MissingDependencyError", "ParameterError", "ScarapidError",
         "SingularityError", "StaleBuildError", "TrajectoryError", "WorkspaceError",
     )},
     **{n: ("scarapid.kernels", n) for n in ("evaluate", "signature", "signatures")},
@@ -101,7 +105,9 @@ __all__ = [
     "Arm",
     "BatchResult",
     "BatchScenarioResult",
+    "BuildError",
     "DesignError",
+    "Family",
     "MissingDependencyError",
     "IntegrationError",
     "ParameterError",
@@ -115,6 +121,7 @@ __all__ = [
     "TrajectoryError",
     "WorkspaceError",
     "__version__",
+    "build",
     "evaluate",
     "load_scenario",
     "manifest",

@@ -1,4 +1,4 @@
-"""Load the compiled extension and prove it matches the shipped manifest."""
+"""Load the compiled extension and prove it matches the shipped manifest; add the families built at run time."""
 
 from __future__ import annotations
 
@@ -47,6 +47,42 @@ def load_core(expected_digest: str | None = None) -> ModuleType:
             f"({', '.join(differ)}); {REBUILD}"
         )
     return _core
+
+
+#: families built at run time and loaded into this process (scarapid._runtime): model name -> manifest entry
+_FAMILIES: dict[str, JSONDict] = {}
+#: their shared modules, loaded for the life of the process (the core's table points into them)
+_MODULES: list[object] = []
+
+
+def models() -> dict[str, JSONDict]:
+    """Every model whose kernels the compiled core holds: the shipped manifest's, then the families loaded since."""
+    shipped: dict[str, JSONDict] = manifest()["models"]
+    return {**shipped, **_FAMILIES} if _FAMILIES else shipped
+
+
+def families_loaded() -> int:
+    """How many families built at run time this process has loaded (a cache of signatures follows it)."""
+    return len(_FAMILIES)
+
+
+def add_module(path: str) -> list[str]:
+    """Load the shared module of a family built at run time and add its kernels to the compiled core.
+
+    The kernels are reachable by name at once; their signatures only after :func:`publish` (a module
+    that fails its check is removed with ``core.remove_kernels``). Returns the names of the kernels.
+    """
+    import ctypes  # only for families built at run time
+
+    lib = ctypes.CDLL(path)  # RTLD_LOCAL: its symbols stay its own
+    _MODULES.append(lib)
+    entry = ctypes.cast(lib.scarapid_module, ctypes.c_void_p).value
+    return list(core.add_module(entry or 0))
+
+
+def publish(name: str, model: JSONDict) -> None:
+    """Make the functions of a loaded family visible by their signatures (``model``: its manifest entry)."""
+    _FAMILIES[name] = model
 
 
 if TYPE_CHECKING:  # the same module, typed by its stub _core.pyi (a function cannot return a module's type)

@@ -16,7 +16,8 @@ PACKAGES = {
     "clarabel": ("the LMI certificate (its default solver)", "pip install 'scarapid[lmi]'"),
     "pandas": ("to_pandas() tables", "pip install 'scarapid[pandas]'"),
     "tqdm": ("the progress display", "pip install tqdm"),
-    "casadi": ("regenerating the C code (make generate, make check)", "pip install 'scarapid[codegen]'"),
+    "casadi": ("regenerating the C code (make generate, make check) and building a family the wheel does not "
+               "ship (the codegen extra)", "pip install 'scarapid[codegen]'"),
 }
 
 

@@ -152,6 +152,62 @@ def _run(args: argparse.Namespace) -> CommandResult:
     return CommandResult(data, text, files)
 
 
+def _family_table(path: str) -> JSONDict | None:
+    """The ``[family]`` table of a file that holds only that table, else None (a scenario file).
+
+    For testing the run-time build until scenarios name such families: a family by its builder."""
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except (OSError, tomllib.TOMLDecodeError):
+        return None  # the scenario loader says what is wrong with it
+    table = data.get("family")
+    return table if set(data) == {"family"} and isinstance(table, dict) else None
+
+
+def _build(args: argparse.Namespace) -> CommandResult:
+    from scarapid import _runtime  # these load the compiled extension: not at start-up
+    from scarapid._build import core, manifest
+    from scarapid._io import CommandResult
+
+    table = _family_table(args.scenario) if args.scenario is not None and args.preset is None else None
+    if table is not None:
+        rep = _runtime.build(_runtime.Family.from_mapping(table), rebuild=args.rebuild)
+        how = f"built in {rep['build_s']:.2f} s" if rep["built"] else "loaded from the cache"
+        text = (f"{len(rep['functions'])} functions, {how} (scalar and {rep['isa']} tables), cache key "
+                f"{rep['cache_key']}, in {_runtime.cache_dir()}")
+        return CommandResult(rep, text)
+    from scarapid.scenario import load_scenario
+
+    sc = load_scenario(*scenario_source(args))
+    model = sc.arm.name
+    functions = sorted(manifest()["models"][model]["functions"]) if model in manifest()["models"] else []
+    data = {"cache_key": None, "built": False, "build_s": 0.0, "functions": functions, "isa": str(core.isa())}
+    return CommandResult(data, f"{sc.name or 'the scenario'}: its arm {model} is shipped in the wheel "
+                         f"({len(functions)} functions, {data['isa']} tables); nothing to build")
+
+
+def _cache(args: argparse.Namespace) -> CommandResult:
+    from scarapid import _runtime  # loads the compiled extension: not at start-up
+    from scarapid._io import CommandResult
+
+    where = str(_runtime.cache_dir())
+    if args.action == "clear":
+        n = _runtime.cache_clear()
+        return CommandResult({"cache_dir": where, "removed": n}, f"removed {n} entries from {where}")
+    entries = _runtime.cache_list()
+    lines = [f"{where}: {len(entries)} entries"]
+    for e in entries:
+        if e["intact"]:
+            lines.append(f"  {e['cache_key']}  {e['prefix']}  {e['family']['builder']}  {e['functions']} functions  "
+                         f"{e['isa']}  built in {e['build_s']:.2f} s  {e['bytes'] / 1e6:.2f} MB")
+        else:
+            lines.append(f"  {e['cache_key']}  damaged (rebuilt when next needed)  {e['bytes'] / 1e6:.2f} MB")
+    return CommandResult({"cache_dir": where, "entries": entries}, "\n".join(lines))
+
+
 def _presets(args: argparse.Namespace) -> CommandResult:
     from scarapid._io import CommandResult  # loads NumPy: not to build the parser (start-up time)
 
@@ -255,6 +311,18 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.set_defaults(func=_run)
     p = sub.add_parser("presets", parents=[common], help="list the shipped scenario presets")
     p.set_defaults(func=_presets)
+    hlp = "build ahead of time what a scenario needs (a family the wheel does not ship is compiled and cached)"
+    p = sub.add_parser("build", parents=[common], help=hlp, description=hlp)
+    p.add_argument("scenario", nargs="?", help="scenario file (.toml); give it or --preset")
+    p.add_argument("--preset", choices=tuple(names()), help="a shipped preset instead of a file (default: none)")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="override one key (TOML value), as for run; repeatable (default: none)")
+    p.add_argument("--rebuild", action="store_true", help="build anew even if the cache holds the entry")
+    p.set_defaults(func=_build)
+    hlp = "list or clear the cache of families built at run time (SCARAPID_CACHE, else the user cache directory)"
+    p = sub.add_parser("cache", parents=[common], help=hlp, description=hlp)
+    p.add_argument("action", choices=("list", "clear"), help="list the entries, or remove them all")
+    p.set_defaults(func=_cache)
     for mod, commands in GROUPS.items():
         if any(complete(name) for name in commands):
             importlib.import_module(mod).register(sub, common)

@@ -46,3 +46,11 @@ class MissingDependencyError(ScarapidError, ImportError):
 
     An optional package a feature needs is not installed (the message names it and its extra).
     """
+
+
+class BuildError(ScarapidError, RuntimeError):
+    """A family could not be built at run time.
+
+    No C++ compiler (the message names ``CC``), a failed compile (with the compiler's last lines), or a
+    module that disagrees with CasADi; nothing enters the cache then.
+    """

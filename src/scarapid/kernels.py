@@ -10,7 +10,7 @@ from typing import Protocol, cast
 import numpy as np
 
 from scarapid import _validate as V
-from scarapid._build import core, manifest
+from scarapid._build import core, families_loaded, models
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, JSONDict
 from scarapid.errors import ParameterError
 
@@ -57,11 +57,15 @@ class Signature:
         return r * c
 
 
-@cache
 def signatures() -> dict[str, Signature]:
-    """Every generated function, keyed by its C name."""
+    """Every generated function, keyed by its C name (the shipped ones and those of the families loaded)."""
+    return _signatures(families_loaded())
+
+
+@cache
+def _signatures(families: int) -> dict[str, Signature]:
     out: dict[str, Signature] = {}
-    for mname, model in manifest()["models"].items():
+    for mname, model in models().items():
         for fname, f in model["functions"].items():
             out[fname] = Signature(
                 fname,
@@ -77,7 +81,7 @@ def signatures() -> dict[str, Signature]:
 @cache
 def declarations(model: str) -> dict[str, JSONDict]:
     """Every declared parameter of ``model`` (arm and closed-loop): name -> {unit, doc, domain}."""
-    spec = manifest()["models"][model]
+    spec = models()[model]
     return {p["name"]: p for p in (*spec["params"], *spec.get("extra_params", ()))}
 
 

@@ -1,0 +1,94 @@
+"""Families built at run time (scarapid._runtime): build from nothing, load again, and run as fast as shipped.
+
+- ``runtime_build_s``: what the Zhang preset scenario needs (its closed loop with its Jacobian, outputs and
+  exact-tracking state, the arm's mass matrix, forward and inverse kinematics), derived, compiled and
+  checked into an empty cache by a fresh process on one core (bench/run.py pins the process; the
+  compiler inherits it). Contract: <= 30 s.
+- ``cache_load_s``: the same family loaded again by a fresh process: the ``build`` call, once the package
+  and its compiled core are imported (their import, which any use of scarapid pays, is reported beside
+  it as ``import_s``). Contract: <= 0.2 s.
+- ``runtime_vs_shipped``: a 2000-simulation batch of the preset's closed loop (payload and link length
+  varied), the family's kernel against the shipped one, timed in alternating pairs; ratio = shipped
+  time / run-time-built time. Contract: >= 0.95.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from bench._timing import entry, paired_ratio
+
+ROOT = Path(__file__).resolve().parent.parent
+FAMILY = {"builder": "models.zhang:spec",
+          "functions": ["lspb_drive_pid_rhs", "lspb_drive_pid_rhs_jac_x", "lspb_drive_pid_outputs",
+                        "lspb_drive_pid_tracking_state", "mass_matrix", "fk", "ik"]}
+SCRIPT = f"""
+import json, time
+t0 = time.perf_counter()
+import scarapid, scarapid._runtime  # the package and its compiled core, as any use of it loads them
+t1 = time.perf_counter()
+rep = scarapid.build({FAMILY!r})
+t2 = time.perf_counter()
+print(json.dumps({{**rep, "import_s": t1 - t0, "call_s": t2 - t1}}))
+"""
+
+
+def _fresh(cache: str) -> dict:
+    env = {**os.environ, "SCARAPID_CACHE": cache}
+    proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, env=env, cwd=ROOT,
+                          check=True)
+    return json.loads(proc.stdout)
+
+
+def run() -> dict:
+    import scarapid
+
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="scarapid-bench-cache-") as cache:
+        first = _fresh(cache)
+        assert first["built"], first
+        out["runtime_build_s"] = entry(first["call_s"], None, "contract: <= 30 s, one core, empty cache", 1,
+                                       functions=len(first["functions"]), isa=first["isa"],
+                                       check_and_derive_included=True)
+        loads = [_fresh(cache) for _ in range(5)]
+        assert not any(r["built"] for r in loads)
+        call = sorted(r["call_s"] for r in loads)[2]
+        out["cache_load_s"] = entry(call, None, "contract: <= 0.2 s, a fresh process (import scarapid beside it)",
+                                    len(loads), import_s=sorted(r["import_s"] for r in loads)[2])
+        os.environ["SCARAPID_CACHE"] = cache
+        try:
+            rep = scarapid.build(FAMILY)
+        finally:
+            del os.environ["SCARAPID_CACHE"]
+        pl = scarapid.load_scenario("zhang").plan
+        n = 2000
+        p = np.tile(pl.p, (n, 1))
+        rng = np.random.default_rng(7)
+        p[:, 0] *= rng.uniform(0.95, 1.05, n)  # L1
+        names = list(scarapid.signature(pl.rhs).params)
+        p[:, names.index("mp_mean")] = rng.uniform(0.0, 3.0, n)
+        rt = "rt_" + rep["cache_key"][:12] + pl.rhs.removeprefix("zhang")
+        kw = {"u": pl.u, "breakpoints": pl.breaks, "options": pl.options, "n_threads": 1}
+
+        def shipped():
+            return scarapid.simulate_batch(pl.rhs, pl.timepts, pl.x0, p, **kw)
+
+        def runtime():
+            return scarapid.simulate_batch(rt, pl.timepts, pl.x0, p, **kw)
+
+        np.testing.assert_array_equal(runtime().x, shipped().x)  # the same computation, bit for bit
+        ratio, t_rt, t_shipped = paired_ratio(runtime, shipped, pairs=9)
+        out["runtime_vs_shipped"] = entry(t_rt, ratio, "the shipped kernel of the same closed loop (contract >= 0.95)",
+                                          n, baseline_s=t_shipped, isa=rep["isa"])
+    return out
+
+
+if __name__ == "__main__":
+    print(json.dumps(run(), indent=2))
