@@ -71,8 +71,8 @@ def run() -> dict:
         n = 2000
         p = np.tile(pl.p, (n, 1))
         rng = np.random.default_rng(7)
-        p[:, 0] *= rng.uniform(0.95, 1.05, n)  # L1
         names = list(scarapid.signature(pl.rhs).params)
+        p[:, names.index("L1")] *= rng.uniform(0.99, 1.01, n)  # inside the path's workspace
         p[:, names.index("mp_mean")] = rng.uniform(0.0, 3.0, n)
         rt = "rt_" + rep["cache_key"][:12] + pl.rhs.removeprefix("zhang")
         kw = {"u": pl.u, "breakpoints": pl.breaks, "options": pl.options, "n_threads": 1}

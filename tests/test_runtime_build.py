@@ -80,7 +80,7 @@ def test_report_names_the_key_the_functions_and_the_table(family):
     assert set(rep) == {"cache_key", "built", "build_s", "functions", "isa"}
     assert rep["built"] is True and 0 < rep["build_s"] < 600
     assert re.fullmatch(r"[0-9a-f]{64}", rep["cache_key"])
-    assert rep["functions"] == [f"{_prefix(rep)}_{n}" for n in FUNCTIONS]
+    assert sorted(rep["functions"]) == sorted(f"{_prefix(rep)}_{n}" for n in FUNCTIONS)  # in derivation order
     assert rep["isa"] == scarapid._build.core.isas()[-1]
     assert [p.name for p in _entries(cache)] == [rep["cache_key"]]
     again = scarapid.build(FAMILY)  # loaded in this process already
@@ -139,7 +139,9 @@ def test_simulate_batch_of_a_scenario_equals_the_shipped_build(family, source):
     sc = scarapid.load_scenario(str(ROOT / source) if source.endswith(".toml") else source)
     pl = sc.plan
     p = np.tile(pl.p, (64, 1))
-    p[:, 0] *= np.linspace(0.9, 1.1, 64)  # L1: each run its own arm
+    names = list(scarapid.signature(pl.rhs).params)
+    p[:, names.index("L1")] *= np.linspace(0.99, 1.01, 64)  # each run its own arm and payload
+    p[:, names.index("mp_mean")] *= np.linspace(0.5, 1.5, 64)
     jump = "zhang_lspb_pid_digital_jump" if "digital" in pl.rhs else None
     kw = {"u": pl.u, "breakpoints": pl.breaks, "options": pl.options}
     want = scarapid.simulate_batch(pl.rhs, pl.timepts, pl.x0, p, jump=jump, **kw)
@@ -147,13 +149,13 @@ def test_simulate_batch_of_a_scenario_equals_the_shipped_build(family, source):
     got = scarapid.simulate_batch(rt, pl.timepts, pl.x0, p, jump=jump and _prefix(rep) + jump[5:], **kw)
     assert np.all(want.status == 0)
     np.testing.assert_array_equal(got.x, want.x)
-    np.testing.assert_array_equal(got.stats["n_steps"], want.stats["n_steps"])
+    np.testing.assert_array_equal(got.stats, want.stats)  # steps, rejections, evaluations
 
 
 def test_a_jump_map_of_another_module_is_refused(family):
     rep, _ = family
     pl = scarapid.load_scenario(str(ROOT / "examples/digital_pid_on_zhang_move.toml")).plan
-    with pytest.raises(scarapid.ParameterError, match="not in the same module"):
+    with pytest.raises(scarapid.ParameterError, match=f"its jump map is '{_prefix(rep)}_lspb_pid_digital_jump'"):
         scarapid.simulate_batch(f"{_prefix(rep)}_lspb_pid_digital_rhs", pl.timepts, pl.x0, pl.p[None], u=pl.u,
                                 breakpoints=pl.breaks, options=pl.options, jump="zhang_lspb_pid_digital_jump")
 
@@ -265,7 +267,9 @@ def test_a_module_that_disagrees_with_casadi_is_not_cached(tmp_path, monkeypatch
     with pytest.raises(BuildError, match="disagrees with CasADi: rt_\\w+_fk .* times the tolerance .* cached"):
         scarapid.build({"builder": "models.zhang:spec", "functions": ["fk"]})
     assert _entries(tmp_path / "cache") == [] and not list((tmp_path / "cache").glob(".*.tmp-*"))
-    assert not any(n.startswith("rt_") and n.endswith("_fk") for n in scarapid.signatures())
+    prefix = "rt_" + _runtime.cache_key(_runtime.Family("models.zhang:spec", functions=("fk",)))[:12]
+    assert f"{prefix}_fk" not in scarapid.signatures()  # neither visible by signature nor by name
+    assert f"{prefix}_fk" not in {name for name, *_ in scarapid._build.core.functions()}
 
 
 def test_no_compiler_names_cc(tmp_path, monkeypatch):

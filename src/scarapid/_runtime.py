@@ -544,8 +544,9 @@ def _check(spec: Any, functions: Mapping[str, Any], companions: Mapping[str, Any
     anything about the module and the shipped kernels behave alike there: outside the physical domain
     (an unreachable path, a blend longer than the move) the lane kernels can give inf or NaN where one
     of CasADi's branches hides it (a kernel not finite at more than half the points fails), and at a
-    discontinuity of the function itself (see :func:`_discontinuous`) a one-ulp difference of sin or
-    cos flips the result. Every other point must agree; at least 200 must remain.
+    discontinuity of the function itself a one-ulp difference of sin or cos flips the result (a point
+    where the kernel gives CasADi's value just beside it, see :func:`_at_a_jump`). Every other point
+    must agree; at least 200 must remain.
     """
     rng = np.random.default_rng(int.from_bytes(hashlib.sha256(b"scarapid runtime check").digest()[:8], "little"))
     worst, excluded = 0.0, 0
@@ -574,7 +575,7 @@ def _check(spec: Any, functions: Mapping[str, Any], companions: Mapping[str, Any
             got = core.evaluate(name, tuple(inputs), *names, None, 1, table)
             err = np.max(np.column_stack([_error(g, want) for g, want in zip(got, ref)]), axis=1)
             bad = np.flatnonzero(err > 1.0)
-            jumps = _discontinuous(rng, f, [a[bad] for a in inputs], [r[bad] for r in ref])
+            jumps = _at_a_jump(rng, f, [a[bad] for a in inputs], [g[bad] for g in got])
             if not np.all(jumps):
                 i = int(bad[np.flatnonzero(~jumps)[0]])
                 raise BuildError(
@@ -584,7 +585,7 @@ def _check(spec: Any, functions: Mapping[str, Any], companions: Mapping[str, Any
             keep[bad] = False
             worst = max(worst, float(np.max(err[keep], initial=0.0)))
         if keep.sum() < CHECK_POINTS:
-            raise BuildError(f"the built module cannot be checked: {name} is discontinuous at all but "
+            raise BuildError(f"the built module cannot be checked: {name} jumps at all but "
                              f"{int(keep.sum())} of {keep.size} random points; the check needs {CHECK_POINTS}")
         excluded += int(keep.size - keep.sum())
     return worst, excluded
@@ -597,21 +598,23 @@ def _error(got: FloatArray, want: FloatArray) -> FloatArray:
     return np.max(err, axis=1) if err.shape[1] else np.zeros(err.shape[0])
 
 
-def _discontinuous(rng: np.random.Generator, f: Any, inputs: Sequence[FloatArray],
-                   ref: Sequence[FloatArray], tries: int = 8) -> np.ndarray:
-    """Where CasADi's own value moves by more than the tolerance when the inputs move by 1e-15 relative.
+def _at_a_jump(rng: np.random.Generator, f: Any, inputs: Sequence[FloatArray], got: Sequence[FloatArray],
+               tries: int = 8) -> np.ndarray:
+    """Where the kernel's value is CasADi's value at a point within 1e-13 relative of the inputs.
 
-    At such a point (a quantiser, a limit, a branch right at its threshold) a one-ulp difference of
-    sin or cos, computed by the lane kernels' own polynomials, flips the result; it says nothing about
-    the module, so the check leaves the point out."""
-    jumps = np.zeros(inputs[0].shape[0] if inputs else 0, dtype=bool)
-    if not jumps.size:
-        return jumps
-    for _ in range(tries):
-        moved = [a * (1.0 + 1e-15 * rng.choice([-1.0, 1.0], a.shape)) for a in inputs]
-        again = _reference(f, moved)
-        jumps |= np.max(np.column_stack([_error(g, w) for g, w in zip(again, ref)]), axis=1) > 1.0
-    return jumps
+    At a discontinuity of the function (a quantiser, a limit, a branch right at its threshold) a one-ulp
+    difference of sin or cos, computed by the lane kernels' own polynomials, lands on the other side:
+    the kernel then gives the function's value just beside the point. A wrong kernel matches no value
+    nearby. Moves of 1e-15, 1e-14 and 1e-13 relative, each entry's sign at random, ``tries`` of each."""
+    found = np.zeros(inputs[0].shape[0] if inputs else 0, dtype=bool)
+    for size in (1e-15, 1e-14, 1e-13):
+        for _ in range(tries):
+            if found.all():
+                return found
+            moved = [a * (1.0 + size * rng.choice([-1.0, 1.0], a.shape)) for a in inputs]
+            near = _reference(f, moved)
+            found |= np.max(np.column_stack([_error(g, w) for g, w in zip(got, near)]), axis=1) <= 1.0
+    return found
 
 
 def _kernel_finite(name: str, names: tuple[list[str], list[str]], inputs: Sequence[FloatArray],

@@ -58,7 +58,10 @@ class Signature:
 
 
 def signatures() -> dict[str, Signature]:
-    """Every generated function, keyed by its C name (the shipped ones and those of the families loaded)."""
+    """Every generated function, keyed by its C name.
+
+    The shipped ones, and those of the families built at run time that this process loaded.
+    """
     return _signatures(families_loaded())
 
 

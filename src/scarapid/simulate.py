@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from scarapid import _validate as V
-from scarapid._build import DIGEST, core, manifest
+from scarapid._build import DIGEST, core, models
 from scarapid._io import jsonable
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.errors import IntegrationError, ParameterError
@@ -567,7 +567,7 @@ def _check_jump(rhs: str, jump: object) -> str | None:
     """
     if jump is None:
         return None
-    fn = manifest()["models"][signature(rhs).model]["functions"][rhs]
+    fn = models()[signature(rhs).model]["functions"][rhs]
     declared = (fn.get("closed_loop") or {}).get("jump")
     if not isinstance(jump, str):
         raise ParameterError(f"jump must be the name of a generated jump map, got {jump!r}")
