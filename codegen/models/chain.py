@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from codegen.models.spec import GenFunction, ModelSpec, Param
+from .spec import GenFunction, ModelSpec, Param
 
 MOVING = ("revolute", "prismatic", "continuous")
 XYZ = ("x", "y", "z")

@@ -17,7 +17,8 @@ PACKAGES = {
     "pandas": ("to_pandas() tables", "pip install 'scarapid[pandas]'"),
     "tqdm": ("the progress display", "pip install tqdm"),
     "yourdfpy": ("reading URDF files (scarapid.arms.from_urdf)", "pip install 'scarapid[urdf]'"),
-    "casadi": ("regenerating the C code (make generate, make check)", "pip install 'scarapid[codegen]'"),
+    "casadi": ("regenerating the C code (make generate, make check) and building a family the wheel does not "
+               "ship (the codegen extra)", "pip install 'scarapid[codegen]'"),
 }
 
 
