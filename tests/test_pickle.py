@@ -10,6 +10,7 @@ and an arm's method in a worker and returns the same bits.
 
 from __future__ import annotations
 
+import concurrent.futures
 import multiprocessing
 import pickle
 from pathlib import Path
@@ -115,8 +116,11 @@ def test_a_spawned_worker_runs_a_scenario_to_the_same_bits():
     sc = scarapid.load_scenario("zhang", {"payload.mass_kg": 2.0})
     arm = scarapid.model("ngamsom", m_p=1.5)
     q = np.array([[0.3, -0.7], [1.1, 0.4]])
-    with multiprocessing.get_context("spawn").Pool(1) as pool:  # a fresh interpreter: everything crosses by pickle
-        remote = pool.apply(scarapid.Scenario.run, (sc,))
-        M = pool.apply(scarapid.Arm.mass_matrix, (arm, q))
+    # a fresh interpreter: everything crosses by pickle. An executor, not a Pool: a worker that dies
+    # (a task it cannot unpickle) breaks the executor with an error where a Pool waits for ever
+    ctx = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=ctx) as pool:
+        remote = pool.submit(scarapid.Scenario.run, sc).result(timeout=120)
+        M = pool.submit(scarapid.Arm.mass_matrix, arm, q).result(timeout=120)
     assert_same_result(sc.run(), remote)
     assert same_bits(M, arm.mass_matrix(q))
