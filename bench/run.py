@@ -30,6 +30,7 @@ BENCHES = (
     "bench.bench_zhang",
     "bench.bench_ngamsom",
     "bench.bench_digital",
+    "bench.bench_batch",
     "bench.bench_sweeps",
     "bench.bench_export",
     "bench.bench_cli",

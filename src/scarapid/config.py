@@ -176,6 +176,10 @@ def _describe(hint: object) -> str:
 
 def _number(v: object, where: str, integer: bool = False) -> float:
     """A TOML or Python number (numpy scalars included) as a float, or an int for an integer key."""
+    if type(v) is float and not integer:  # the common case, without the abstract number classes
+        if not math.isfinite(v):
+            raise ParameterError(f"{where} must be finite, got {v}")
+        return v
     if isinstance(v, bool) or not isinstance(v, numbers.Real):
         raise ParameterError(f"{where} must be {'an integer' if integer else 'a number'}, got {v!r}")
     if isinstance(v, numbers.Integral):  # compared as an integer: 2**63 - 1 is not rounded to a float first
@@ -195,8 +199,14 @@ def _number(v: object, where: str, integer: bool = False) -> float:
     return x
 
 
+#: the annotations of an optional number
+_FLOAT_OR_NONE = (float | None, typing.Optional[float])  # noqa: UP045 - both spellings
+
+
 def convert(hint: object, value: object, where: str) -> Any:  # a TOML value of the type ``hint`` says
     """``value`` (from TOML or Python) as the type ``hint``, or ParameterError naming ``where``."""
+    if type(value) is float and (hint is float or hint in _FLOAT_OR_NONE):  # the common case, without introspection
+        return _number(value, where)
     args = typing.get_args(hint)
     if typing.get_origin(hint) in (typing.Union, types.UnionType):
         if value is None and type(None) in args:
@@ -261,22 +271,38 @@ def build(cls: type[_Section], table: object, where: str, *, skip: tuple[str, ..
         raise ParameterError(f"{where}: unknown {what} {unknown[0]!r}; valid: {', '.join(sorted(spec)) or '(none)'}")
     values: dict[str, object] = {}
     for name, (hint, f) in spec.items():
-        label = f"{where} {name}"
         if name not in table:
             if f.default is _MISSING:
                 raise ParameterError(f"{where}: missing {what} {name!r} ({f.metadata.get('doc', '')})")
             continue
-        v = convert(hint, table[name], label)
-        meta = f.metadata
-        if v is not None and meta.get("choices") and v not in meta["choices"]:
-            raise ParameterError(f"{label} must be one of {meta['choices']}, got {v!r}")
-        if v is not None and meta.get("check"):
-            problem = meta["check"](v)
-            if problem:
-                unit = f" {meta['unit']}" if meta.get("unit") else ""
-                raise ParameterError(f"{label} {problem}{unit}, got {_show(v)}")
-        values[name] = v
+        values[name] = value_of(hint, f, table[name], f"{where} {name}")
     return cls(**values)
+
+
+def value_of(hint: object, f: dataclasses.Field[Any], raw: object, label: str) -> Any:  # of the key's type
+    """One key's value from TOML or Python: converted to its type, its choices and range checked.
+
+    Parameters
+    ----------
+    hint : type
+        The key's type annotation (:func:`fields_of`).
+    f : dataclasses.Field
+        The key's field (its metadata: choices, range check, unit).
+    raw : object
+        The value given.
+    label : str
+        The key for messages, e.g. ``"[payload] mass_kg"``.
+    """
+    v = convert(hint, raw, label)
+    meta = f.metadata
+    if v is not None and meta.get("choices") and v not in meta["choices"]:
+        raise ParameterError(f"{label} must be one of {meta['choices']}, got {v!r}")
+    if v is not None and meta.get("check"):
+        problem = meta["check"](v)
+        if problem:
+            unit = f" {meta['unit']}" if meta.get("unit") else ""
+            raise ParameterError(f"{label} {problem}{unit}, got {_show(v)}")
+    return v
 
 
 def _show(v: object) -> str:

@@ -174,9 +174,9 @@ def _in_domains(sig: Signature, vec: FloatArray) -> bool:
     """True if every entry is finite and inside its declared domain (no message; see check_params)."""
     pos, nonneg, links = _domain_masks(sig)
     return bool(
-        np.all(np.isfinite(vec))
-        and np.all(vec[pos] > 0)
-        and np.all(vec[nonneg] >= 0)
+        np.isfinite(vec).all()
+        and (vec[pos] > 0).all()
+        and (vec[nonneg] >= 0).all()
         and all(vec[c] <= vec[L] for c, L in links)
     )
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
-from typing import TYPE_CHECKING, Any, TypedDict, Unpack
+from typing import TYPE_CHECKING, Any, TypedDict, Unpack, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -344,6 +344,13 @@ def _plan(rhs: str, timepts: ArrayLike, options: SimOptions, breakpoints: ArrayL
         raise ParameterError(
             f"breakpoints must increase strictly and lie inside ({t[0]:g}, {t[-1]:g}) s, got {b.tolist()}"
         )
+    return _Plan(rhs, nx, nu, sig.size_in(len(names) - 1), options, t, b, _fixed(t, b, options))
+
+
+def _fixed(
+    t: FloatArray, b: FloatArray, options: SimOptions
+) -> tuple[float, float, int, int, npt.NDArray[np.int64]] | None:
+    """The step grid of a fixed-step method (t0, h, n_steps, out_every, switch steps), or None for adaptive ones."""
     fixed = None
     if options.fixed_step:
         dt, method = options.dt, options.method
@@ -368,7 +375,7 @@ def _plan(rhs: str, timepts: ArrayLike, options: SimOptions, breakpoints: ArrayL
         if b.size and np.max(np.abs(steps - switch)) > 1e-7:
             raise ParameterError(f"fixed-step {method}: breakpoints must fall on the step grid t0 + k*{h:g} s")
         fixed = (float(t[0]), h, n_steps, out_every, np.ascontiguousarray(switch))
-    return _Plan(rhs, nx, nu, sig.size_in(len(names) - 1), options, t, b, fixed)
+    return fixed
 
 
 def _inputs(plan: _Plan, u: ArrayLike | None, batch: int | None) -> FloatArray:
@@ -615,6 +622,7 @@ def simulate_batch(
     out: FloatArray | None = None,
     options: SimOptions | None = None,
     jump: str | None = None,
+    checked: bool = False,
 ) -> BatchResult:
     """Many simulations of one rhs in compiled code, over threads.
 
@@ -645,6 +653,12 @@ def simulate_batch(
         All integration options at once, instead of the keywords.
     jump : str, optional
         As in :func:`simulate`.
+    checked : bool
+        The inputs were checked already, as a scenario's plans are (:func:`scarapid.run_batch`):
+        ``timepts`` and ``breakpoints`` float64 arrays as above, ``x0`` (n, nx), ``params`` (n,
+        n_params) finite and inside their domains, ``u`` (n, n_segments, nu), ``options`` given,
+        ``jump`` the loop's; nothing is validated again in Python (the compiled core keeps its checks
+        of shapes and memory). Default False: every input is checked.
 
     Returns
     -------
@@ -652,6 +666,12 @@ def simulate_batch(
     """
     if on_failure not in ("raise", "flag"):
         raise ParameterError(f"on_failure must be 'raise' or 'flag', got {on_failure!r}")
+    if checked:
+        plan, X, stats = _simulate_checked(
+            rhs, cast(FloatArray, timepts), cast(FloatArray, x0), cast(FloatArray, params), cast(FloatArray, u),
+            cast(FloatArray, breakpoints), cast(SimOptions, options), n_threads, jump,
+        )
+        return _batch_result(plan, X, stats, on_failure)
     opts = resolve_options(
         options, method=method, dt=dt, rtol=rtol, atol=atol, h0=h0, hmax=hmax, max_steps=max_steps,
         divergence_bound=divergence_bound,
@@ -672,10 +692,29 @@ def simulate_batch(
     threads = V.threads(n_threads)
     jump = _check_jump(rhs, jump)
     X, stats = _run(plan, x, uu, p, n_threads=threads, out=out, jump=jump)
+    return _batch_result(plan, X, stats, on_failure)
+
+
+def _batch_result(plan: _Plan, X: FloatArray, stats: FloatArray, on_failure: str) -> BatchResult:
     status = stats[:, STATS["status"]].astype(int)
     failures = {int(i): _message(plan, stats[i]) for i in np.flatnonzero(status)}
     if failures and on_failure == "raise":
         i = next(iter(failures))
         raise IntegrationError(f"run {i} of {X.shape[0]}: {failures[i]}")
     X[status != 0] = np.nan
-    return BatchResult(t=plan.timepts, x=X, rhs=rhs, method=opts.method, status=status, failures=failures, stats=stats)
+    return BatchResult(t=plan.timepts, x=X, rhs=plan.rhs, method=plan.options.method, status=status,
+                       failures=failures, stats=stats)
+
+
+
+def _simulate_checked(
+    rhs: str, timepts: FloatArray, x0: FloatArray, p: FloatArray, u: FloatArray, breaks: FloatArray,
+    options: SimOptions, n_threads: int | None, jump: str | None,
+) -> tuple[_Plan, FloatArray, FloatArray]:
+    """:func:`simulate_batch`'s run of inputs checked already: straight to the compiled core."""
+    sig = signature(rhs)
+    has_u = len(sig.inputs) == 4
+    plan = _Plan(rhs, sig.size_in(1), sig.size_in(2) if has_u else 0, sig.size_in(len(sig.inputs) - 1), options,
+                 timepts, breaks, _fixed(timepts, breaks, options))
+    X, stats = _run(plan, x0, u.reshape(u.shape[0], -1), p, n_threads=V.threads(n_threads), jump=jump)
+    return plan, X, stats

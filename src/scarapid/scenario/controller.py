@@ -14,7 +14,7 @@ import numpy as np
 
 from scarapid._typing import FloatArray
 from scarapid.config import Matrix26, Pair, at_least, key, nonnegative, positive
-from scarapid.design.pole_placement import motor_from_inertias, pole_placement
+from scarapid.design.pole_placement import motor_from_inertias, pid_gains, pole_placement
 from scarapid.errors import ParameterError
 from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, ScenarioContext
@@ -148,16 +148,79 @@ class Pid(Sampling):
         elif self.design == "pole_placement":
             J, B = sc.joint_inertia(self.design_payload_kg), sc.joint_damping()
             # (the pole-placement keys are given: checked on construction)
-            KP, KI, KD = pole_placement(
-                J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta), cast("Pair", self.omega_n_rad_s)
-            )
+            return placed_gain(J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta),
+                               cast("Pair", self.omega_n_rad_s))
         else:  # design = 'riccati': rho and eta are given (checked on construction)
             return sc.riccati_design(cast(float, self.rho), cast(float, self.eta)).K
         return -np.hstack([np.diag(KI), np.diag(KP), np.diag(KD)])
 
     def params(self, sc: ScenarioContext) -> dict[str, float]:
-        K = self.gain(sc)
-        return {f"K{i + 1}{j + 1}": float(K[i, j]) for i in range(2) for j in range(6)}
+        K = self.gain(sc).tolist()
+        return {f"K{i + 1}{j + 1}": K[i][j] for i in range(2) for j in range(6)}
+
+
+#: the 2 x 6 gains of Eq. 29 by (J_eff, B_eff, p, zeta, omega_n) of both joints (:func:`place_gains` fills it in bulk)
+_PLACED: dict[tuple[float, ...], FloatArray] = {}
+_PLACED_MAX = 4096
+
+
+def _as_gain(KP: FloatArray, KI: FloatArray, KD: FloatArray) -> FloatArray:
+    """-[diag(K_I) diag(K_P) diag(K_D)] for rows (..., 2) of per-joint gains: (..., 2, 6)."""
+    K = np.zeros((*KP.shape[:-1], 2, 6))
+    for j, G in enumerate((KI, KP, KD)):
+        K[..., 0, 2 * j], K[..., 1, 2 * j + 1] = G[..., 0], G[..., 1]
+    return -K
+
+
+def placed_gain(J: FloatArray, B: FloatArray, p: Pair, zeta: Pair, omega_n: Pair) -> FloatArray:
+    """The 2 x 6 gain K of a PID whose joints' poles Eq. 29 places (T_c = -K (int e, e, e_dot)).
+
+    Parameters
+    ----------
+    J, B : ndarray, shape (2,)
+        Effective inertia (kg*m^2) and damping (N*m*s/rad) per joint.
+    p, zeta, omega_n : pair
+        Real pole (1/s), damping ratio, natural frequency (rad/s) per joint.
+
+    Raises
+    ------
+    DesignError
+        If the poles ask for K_D <= 0.
+    """
+    key = (*J.tolist(), *B.tolist(), *p, *zeta, *omega_n)
+    hit = _PLACED.get(key)
+    if hit is not None:
+        return hit.copy()
+    K = _as_gain(*pole_placement(J, B, p, zeta, omega_n))
+    _keep(key, K)
+    return K
+
+
+def place_gains(J: FloatArray, B: FloatArray, p: FloatArray, zeta: FloatArray, omega_n: FloatArray) -> None:
+    """:func:`placed_gain` for rows (n, 2) of designs at once (Eq. 29 vectorised); the results are kept for it.
+
+    Rows whose poles ask for K_D <= 0 are left out (:func:`placed_gain` raises for them, with its message).
+
+    Parameters
+    ----------
+    J, B, p, zeta, omega_n : ndarray, shape (n, 2)
+        As :func:`placed_gain`, one row per design.
+    """
+    KP, KI, KD = pid_gains(J, B, p, zeta, omega_n)  # element-wise: each row bitwise as on its own
+    K = _as_gain(KP, KI, KD)
+    ok = np.all(KD > 0, axis=1)
+    rows = np.hstack([J, B, p, zeta, omega_n]).tolist()
+    for r, k, good in zip(rows, K, ok.tolist()):
+        if good:
+            _keep(tuple(r), k)
+
+
+def _keep(key: tuple[float, ...], K: FloatArray) -> None:
+    if len(_PLACED) >= _PLACED_MAX:
+        _PLACED.clear()
+    K = K.copy()
+    K.setflags(write=False)
+    _PLACED[key] = K
 
 
 @dataclass(frozen=True)

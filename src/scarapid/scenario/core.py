@@ -14,11 +14,11 @@ from __future__ import annotations
 
 import copy
 import time
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, fields, replace
 from functools import cached_property, lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeAlias, cast
+from typing import TYPE_CHECKING, Any, TypeAlias, TypeVar, cast
 
 import numpy as np
 
@@ -26,11 +26,12 @@ from scarapid import _validate as V
 from scarapid import config
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import IntegrationError, ParameterError, ScarapidError, TrajectoryError
-from scarapid.kernels import evaluate, pack_params, signature
+from scarapid.kernels import check_param_rows, evaluate, pack_params, signature
 from scarapid.model import Arm
 from scarapid.scenario import presets
 from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, Disturbance, Payload, Reference
+from scarapid.scenario.controller import Pid, place_gains
 from scarapid.scenario.format import SECTIONS, section_from_table
 from scarapid.scenario.linear import closed_loop_linearization
 from scarapid.scenario.loops import closed_loop_entry, closed_loops
@@ -49,9 +50,11 @@ from scarapid.scenario.results import (
 from scarapid.simulate import SimOptions, simulate_batch
 
 if TYPE_CHECKING:
+    from dataclasses import Field
     from os import PathLike
 
     import control
+    from _typeshed import DataclassInstance
 
     from scarapid.design.operating_set import RiccatiDesign
 
@@ -194,11 +197,16 @@ class Scenario:
 
     def joint_inertia(self, payload_kg: float | None = None) -> FloatArray:
         """M_kk at the reference's start pose with tip mass ``payload_kg`` (default: the payload's mean), kg*m^2."""
-        a = self.payload.law(self)[0] if payload_kg is None else payload_kg
-        ip, k = self.payload.inertia(self)
-        arm = self.arm.with_params(m_p=a, I_p=ip + k * a)
+        key = _inertia_key(self, payload_kg)
+        hit = _INERTIA.get(key)
+        if hit is not None:
+            return hit.copy()
+        arm_spec, reference, a, ip = key
+        arm = self.arm.with_params(m_p=a, I_p=ip)
         q0 = self.reference_at([0.0])["q_d"][0]
-        return np.diag(arm.mass_matrix(q0))
+        out = np.diag(arm.mass_matrix(q0))
+        _remember(key, out)
+        return out
 
     def joint_damping(self) -> FloatArray:
         """The arm's viscous joint damping (C1, C2), N*m*s/rad."""
@@ -220,10 +228,7 @@ class Scenario:
     @property
     def t_end(self) -> float:
         """The horizon, s."""
-        t = self.simulation.t_end if self.simulation.t_end is not None else self.reference.horizon()
-        if t is None:
-            raise ParameterError(f"[simulation] t_end is needed with a {self.reference.kind!r} reference")
-        return t
+        return _horizon(self.simulation, self.reference)
 
     @property
     def digital(self) -> bool:
@@ -247,11 +252,19 @@ class Scenario:
 
     def params(self) -> dict[str, float]:
         """The named entries of the closed loop's parameter vector."""
+        return self._params()[0]
+
+    def _params(self) -> tuple[dict[str, float], tuple[str, ...]]:
+        """:meth:`params` and the names of the controller's entries (its law's, not its sampling's)."""
         prm = {k: v for k, v in self.arm.params.items() if k not in ("m_p", "I_p")}
-        for comp in (self.payload, self.reference, self.controller, self.actuator, self.friction, self.sensor):
+        prm.update(self.payload.params(self))
+        prm.update(_reference_params(self.arm_spec, self.reference))
+        law = self.controller.params(self)
+        prm.update(law)
+        for comp in (self.actuator, self.friction, self.sensor):
             prm.update(comp.params(self))
         prm.update(self.controller.digital_params(self))
-        return prm
+        return prm, tuple(law)
 
     @cached_property
     def plan(self) -> Plan:
@@ -265,154 +278,25 @@ class Scenario:
                 "makes non-smooth; use formulation 'I'"
             )
         rhs = self.rhs
-        p = pack_params(signature(rhs), self.params())
-        opts = self.simulation.options()
-        t_end = self.t_end
-        kinks = [] if opts.fixed_step else [k for k in self.reference.kinks(self) if 0 < k < t_end]
-        n_times, where = self._n_times(t_end, opts)
-        self._check_size(rhs, t_end, n_times, where, len(kinks), opts)  # before any array is built
-        timepts = np.linspace(0.0, t_end, n_times)
-        switches, u_dist = self.disturbance.schedule(t_end)
-        if self.digital:
-            breaks, u = self._samples(np.asarray(switches, dtype=float), u_dist, kinks, t_end, opts)
-        else:
-            breaks, u = _merge(np.asarray(switches, dtype=float), u_dist, kinks, t_end)
-        x0 = self._initial_state(rhs, p, u[0, :2])
-        t_move = cast(Lspb, self.reference).t_f_s if self.reference.cartesian else None  # the Cartesian one
-        if t_move is not None:
-            self._check_samples(t_move, timepts)
-        return Plan(rhs, timepts, breaks, u, x0, p, opts, t_move)
-
-    def _n_times(self, t_end: float, opts: SimOptions) -> tuple[int, str]:
-        """The number of output times and the key that sets them (as ``key = value over t_end``)."""
-        s = self.simulation
-        # (opts.dt: a fixed-step method has one)
-        dt_out = s.output_dt if s.output_dt is not None else (cast(float, opts.dt) if opts.fixed_step else t_end / 1000)
-        n = t_end / dt_out
-        where = "[simulation] output_dt" if s.output_dt is not None else "[simulation] dt"
-        if abs(n - round(n)) > _GRID_TOL * max(1.0, n) or round(n) < 1:
-            raise ParameterError(f"[simulation] t_end = {t_end:g} s must be a whole number of {where} = {dt_out:g} s")
-        n = int(round(n))
-        if opts.fixed_step:
-            steps = t_end / cast(float, opts.dt)
-            if steps > opts.max_steps:
-                raise ParameterError(
-                    f"[simulation] t_end = {t_end:g} s with dt = {opts.dt:g} s needs {steps:.4g} steps, more than "
-                    f"[simulation] max_steps = {opts.max_steps}; use a larger dt or raise max_steps"
-                )
-        return n + 1, f"{where} = {dt_out:g} s over [simulation] t_end = {t_end:g} s ({n + 1} output times)"
-
-    def _check_size(self, rhs: str, t_end: float, n_times: int, where: str, n_kinks: int, opts: SimOptions) -> None:
-        """Refuse a run whose breakpoints exceed the step budget or whose arrays would not fit, counted first."""
-        n_sw = self.disturbance.n_switches(t_end)
+        prm, law = self._params()
+        p = pack_params(signature(rhs), prm)
         Ts = self.controller.sample_time_s
-        n_samp = 0
-        if Ts is not None:
-            n_samp = int(np.floor(t_end / Ts * (1 + 1e-12))) if Ts * 2.0**62 > t_end else 2**62
-        n_seg = n_sw + n_samp + n_kinks + 1
-        if n_samp > n_sw:
-            drive = f"[controller] sample_time_s = {Ts:g} s ({n_samp} samples)"
-        else:
-            drive = f"{self.disturbance.switch_key()} ({n_sw} switches)"
-        drive += f" over [simulation] t_end = {t_end:g} s"
-        osig = signature(closed_loop_entry(rhs)["outputs"])
-        n_out = sum(osig.size_out(j) for j in range(len(osig.outputs)))
-        items = V.footprint(1, n_times, signature(rhs).size_in(1), n_segments=n_seg, n_inputs=5 if self.digital else 2,
-                            n_outputs=n_out)
-        keys = {"states": where, "outputs": where, "output grid": where, "breakpoints": drive}
-        V.check_footprint(items, keys, "use fewer output times, switches or samples, or a shorter t_end")
-        if n_seg > opts.max_steps:
-            raise ParameterError(
-                f"{drive} makes {n_seg} segments between breakpoints, at least one step each: more than "
-                f"[simulation] max_steps = {opts.max_steps}; use fewer switches or samples, or raise max_steps"
-            )
-
-    def _samples(
-        self, switches: FloatArray, u_dist: FloatArray, kinks: list[float], t_end: float, opts: SimOptions
-    ) -> tuple[FloatArray, FloatArray]:
-        """Breakpoints and per-segment inputs of a digital loop: the samples join the switches and kinks.
-
-        u = (T_d (2), the sample's noise draws (2), 1 if the segment starts at a sample else 0).
-        """
-        Ts = cast(float, self.controller.sample_time_s)  # a digital controller's
-        if Ts > t_end:
-            raise ParameterError(
-                f"[controller] sample_time_s = {Ts:g} s is longer than the horizon [simulation] t_end = {t_end:g} s"
-            )
-        n = int(np.floor(t_end / Ts * (1 + 1e-12)))
-        samples = Ts * np.arange(n + 1)
-        dt = cast(float, opts.dt)  # (read with a fixed-step method, which has one)
-        if opts.fixed_step and abs(Ts / dt - round(Ts / dt)) > 1e-9 * Ts / dt:
-            raise ParameterError(
-                f"[controller] sample_time_s = {Ts:g} s must be a whole number of [simulation] dt = {opts.dt:g} s"
-            )
-        tol = 1e-9 * Ts
-        inside = samples[(samples > tol) & (samples < t_end - tol)]
-        extra = [b for b in (*switches, *kinks) if np.min(np.abs(inside - b), initial=np.inf) > tol]
-        breaks = np.unique(np.concatenate([inside, np.asarray(extra, dtype=float)]))
-        starts = np.concatenate([[0.0], breaks])
-        u = np.zeros((starts.size, 5))
-        u[:, :2] = u_dist[np.searchsorted(switches, starts + tol, side="right")]
-        k = np.rint(starts / Ts)
-        at_sample = np.abs(starts - k * Ts) <= tol
-        noise = self.sensor.noise(n + 1)
-        u[at_sample, 2:4] = noise[k[at_sample].astype(int)]
-        u[:, 4] = at_sample
-        return breaks, u
-
-    def _check_samples(self, t_move: float, timepts: FloatArray) -> None:
-        N = self.requirement.J_samples
-        if t_move > timepts[-1] * (1 + _GRID_TOL):
-            raise ParameterError(
-                f"[simulation] t_end = {timepts[-1]:g} s ends before the move ([reference] t_f_s = {t_move:g} s)"
-            )
-        step = timepts[1] - timepts[0]
-        req = self.requirement
-        if grid_stride(t_move / N, step) is not None:
-            return
-        if req.J_max_mm2 is not None:  # without a J requirement, J is reported as not evaluated instead
-            raise ParameterError(j_off_grid(t_move, N, step))
-        if req.e_tf_max_mm is not None and grid_stride(t_move, step) is None:
-            raise ParameterError(
-                f"[requirement] e_tf_max_mm needs the end of the move t_f = {t_move:g} s on the output grid of "
-                f"{step:g} s"
-            )
+        grid = _cached(_grid, (rhs, self.arm_spec, self.reference, Ts, self.disturbance,
+                               self.sensor if Ts is not None else None, self.simulation))
+        x0 = self._initial_state(rhs, p, grid.u[0, :2])
+        if grid.t_move is not None:
+            _check_samples(self.requirement, grid.t_move, grid.timepts)
+        return Plan(rhs, grid.timepts, grid.breaks, grid.u, x0, p, grid.options, grid.t_move, law, grid.key)
 
     def _initial_state(self, rhs: str, p: FloatArray, u0: FloatArray) -> FloatArray:
-        ini = self.initial
-        ref = self.reference_at([0.0])
-        qd0, qdd0 = ref["q_d"][0], ref["q_d_dot"][0]
-        if ini.error_rad is not None:
-            e = np.array(ini.error_rad)
-            ed = np.array(ini.error_rate_rad_s or (0.0, 0.0))
-        elif ini.q_rad is not None:
-            e = qd0 - np.array(ini.q_rad)
-            ed = qdd0 - np.array(ini.qd_rad_s or (0.0, 0.0))
-        else:
-            e, ed = np.zeros(2), np.zeros(2)
-        xi = np.array(ini.integral_rad_s, dtype=float)
-        layout = closed_loop_entry(rhs)["state"]
-        if layout == "digital":
-            # (q, q_dot, memory): no torque held yet, the integral, and the memory of a controller that has
-            # been sampling the arm moving at q_dot(0) (so the first velocity estimate is q_dot(0), no kick)
-            if ini.q_rad is None:
-                q, qd = qd0 - e, qdd0 - ed
-            else:
-                q, qd = np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0))
-            Ts = cast(float, self.controller.sample_time_s)  # a digital controller's
-            return np.concatenate([q, qd, np.zeros(2), xi, q - Ts * qd, qd, np.zeros(4)])
-        if layout == "error":
-            return np.concatenate([xi, e, ed])
-        if ini.error_rad is not None or ini.q_rad is None:
-            q, qd = qd0 - e, qdd0 - ed
-        else:
-            q, qd = np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0))
-        x = np.concatenate([q, qd, xi])
-        if layout == "joint_accel":  # q_ddot(0) of formulation I at that state (same parameters)
-            key_i = (self.arm.name, self.reference.generated_reference, self.controller.kind, "I", False)
-            rhs_i = closed_loops()[key_i]
-            f = evaluate(rhs_i, np.zeros((1, 1)), x.reshape(1, -1), u0.reshape(1, -1), p.reshape(1, -1))[0][0]
-            x[4:] = f[2:4]
+        x = _cached(_start, (rhs, self.initial, self.arm_spec, self.reference, self.controller.sample_time_s))
+        if closed_loop_entry(rhs)["state"] != "joint_accel":
+            return x
+        x = x.copy()  # q_ddot(0) of formulation I at that state (same parameters)
+        key_i = (self.arm.name, self.reference.generated_reference, self.controller.kind, "I", False)
+        rhs_i = closed_loops()[key_i]
+        f = evaluate(rhs_i, np.zeros((1, 1)), x.reshape(1, -1), u0.reshape(1, -1), p.reshape(1, -1))[0][0]
+        x[4:] = f[2:4]
         return x
 
     # ---- running ------------------------------------------------------------------------------
@@ -506,6 +390,304 @@ class _Probe:
         return self.arm_spec.arm()
 
 
+# ---- the resolved pieces of a plan, shared by every scenario that has the same parts ----------
+_K = TypeVar("_K", bound=Hashable)
+_R = TypeVar("_R")
+
+
+#: the last key and result of each cached piece: the variations of a batch share their parts as objects
+_LAST: dict[Callable[..., Any], tuple[tuple[object, ...], Any]] = {}
+
+
+def _cached(fn: Callable[[_K], _R], key: _K) -> _R:
+    """``fn(key)`` for a tuple ``key`` through its cache; a key that does not hash (a list inside) is computed."""
+    last = _LAST.get(fn)
+    parts = cast("tuple[object, ...]", key)
+    if last is not None and len(last[0]) == len(parts) and all(a is b for a, b in zip(last[0], parts)):
+        return cast("_R", last[1])
+    try:
+        hash(key)
+    except TypeError:
+        return cast("_R", cast(Any, fn).__wrapped__(key))  # (an lru_cache's function, uncached)
+    out = fn(key)
+    _LAST[fn] = (parts, out)
+    return out
+
+
+@lru_cache(maxsize=256)
+def _reference_params(arm_spec: ArmSpec, reference: Reference) -> dict[str, float]:
+    """The reference's entries of the parameter vector (a path validated once, not per variation)."""
+    return reference.params(_Probe(arm_spec, reference, None))
+
+
+#: M_kk at a reference's start pose by (arm, reference, tip mass, tip inertia): what a pole placement designs on
+_INERTIA: dict[tuple[ArmSpec, Reference, float, float], FloatArray] = {}
+_INERTIA_MAX = 4096
+
+
+def _inertia_key(sc: Scenario, payload_kg: float | None) -> tuple[ArmSpec, Reference, float, float]:
+    a = sc.payload.law(sc)[0] if payload_kg is None else payload_kg
+    ip, k = sc.payload.inertia(sc)
+    return sc.arm_spec, sc.reference, a, ip + k * a
+
+
+def _remember(key: tuple[ArmSpec, Reference, float, float], value: FloatArray) -> None:
+    if len(_INERTIA) >= _INERTIA_MAX:
+        _INERTIA.clear()
+    _INERTIA[key] = _frozen(value.copy())
+
+
+def _warm_designs(scenarios: Sequence[Scenario]) -> None:
+    """The inertias the pole-placement designs of ``scenarios`` ask for, computed in one compiled call per arm.
+
+    Each variation of a payload sweep designs its gains on M_kk at its own tip mass (Eq. 29 with
+    ``design_payload_kg`` absent): instead of building an arm and evaluating its mass matrix per
+    variation, the rows of the arm's parameter vector with each (m_p, I_p) go through the kernel at
+    once. Bitwise what :meth:`Scenario.joint_inertia` computes per variation (the same kernel on the
+    same inputs); a design refused later is refused there, with its message.
+    """
+    todo: dict[tuple[ArmSpec, Reference], set[tuple[float, float]]] = {}
+    pid: list[Scenario] = []
+    for sc in scenarios:
+        c = sc.controller
+        if not (isinstance(c, Pid) and c.design == "pole_placement"):
+            continue
+        try:
+            arm_spec, reference, a, ip = _inertia_key(sc, c.design_payload_kg)
+        except ScarapidError:
+            continue  # (the plan says why)
+        pid.append(sc)
+        if (arm_spec, reference, a, ip) not in _INERTIA:
+            todo.setdefault((arm_spec, reference), set()).add((a, ip))
+    for (arm_spec, reference), masses in todo.items():
+        if len(masses) < 2:
+            continue
+        arm = arm_spec.arm()
+        name = f"{arm.name}_mass_matrix"
+        sig = signature(name)
+        pairs = sorted(masses)
+        try:
+            first = arm.with_params(m_p=pairs[0][0], I_p=pairs[0][1])
+            q0 = _reference_at(arm_spec, reference, (0.0,))["q_d"]
+        except ScarapidError:
+            continue
+        im, ii = sig.params.index("m_p"), sig.params.index("I_p")
+        row = np.array([arm.params[n] for n in sig.params])
+        P = np.repeat(row[None, :], len(pairs), axis=0)
+        P[:, im], P[:, ii] = [m for m, _ in pairs], [i for _, i in pairs]
+        if not np.array_equal(P[0], [first.params[n] for n in sig.params]):
+            continue  # the arm derives another parameter from the tip mass: each variation builds its own
+        try:
+            check_param_rows(sig, P)
+        except ParameterError:
+            continue
+        M = evaluate(name, q0, P)[0]  # (n, 4): column-major 2 x 2 per row
+        for (a, ip), m in zip(pairs, M):
+            _remember((arm_spec, reference, a, ip), m[[0, 3]])
+    designs = []
+    for sc in pid:
+        c = cast(Pid, sc.controller)
+        J = _INERTIA.get(_inertia_key(sc, c.design_payload_kg))
+        if J is not None:
+            designs.append((J, sc.joint_damping(), c.p_per_s, c.zeta, c.omega_n_rad_s))
+    if len(designs) > 1:
+        place_gains(*(np.array([d[k] for d in designs], dtype=float) for k in range(5)))
+
+
+def _horizon(simulation: Simulation, reference: Reference) -> float:
+    """``[simulation] t_end``, else the reference's own horizon, s."""
+    t = simulation.t_end if simulation.t_end is not None else reference.horizon()
+    if t is None:
+        raise ParameterError(f"[simulation] t_end is needed with a {reference.kind!r} reference")
+    return t
+
+
+def _frozen(a: FloatArray) -> FloatArray:
+    a.setflags(write=False)  # shared by every plan with these parts
+    return a
+
+
+@dataclass(frozen=True)
+class _Timing:
+    """What a run's time grids depend on: its kernel, reference, sampling, disturbance, noise and options."""
+
+    rhs: str
+    arm_spec: ArmSpec
+    reference: Reference
+    Ts: float | None  # [controller] sample_time_s
+    disturbance: Disturbance
+    sensor: Sensor | None  # a digital loop's (its noise draws)
+    simulation: Simulation
+
+    @property
+    def arm(self) -> Arm:
+        return self.arm_spec.arm()
+
+    @property
+    def t_end(self) -> float:
+        return _horizon(self.simulation, self.reference)
+
+    def n_times(self, t_end: float, opts: SimOptions) -> tuple[int, str]:
+        """The number of output times and the key that sets them (as ``key = value over t_end``)."""
+        s = self.simulation
+        # (opts.dt: a fixed-step method has one)
+        dt_out = s.output_dt if s.output_dt is not None else (cast(float, opts.dt) if opts.fixed_step else t_end / 1000)
+        n = t_end / dt_out
+        where = "[simulation] output_dt" if s.output_dt is not None else "[simulation] dt"
+        if abs(n - round(n)) > _GRID_TOL * max(1.0, n) or round(n) < 1:
+            raise ParameterError(f"[simulation] t_end = {t_end:g} s must be a whole number of {where} = {dt_out:g} s")
+        n = int(round(n))
+        if opts.fixed_step:
+            steps = t_end / cast(float, opts.dt)
+            if steps > opts.max_steps:
+                raise ParameterError(
+                    f"[simulation] t_end = {t_end:g} s with dt = {opts.dt:g} s needs {steps:.4g} steps, more than "
+                    f"[simulation] max_steps = {opts.max_steps}; use a larger dt or raise max_steps"
+                )
+        return n + 1, f"{where} = {dt_out:g} s over [simulation] t_end = {t_end:g} s ({n + 1} output times)"
+
+    def check_size(self, t_end: float, n_times: int, where: str, n_kinks: int, opts: SimOptions) -> None:
+        """Refuse a run whose breakpoints exceed the step budget or whose arrays would not fit, counted first."""
+        n_sw = self.disturbance.n_switches(t_end)
+        Ts = self.Ts
+        n_samp = 0
+        if Ts is not None:
+            n_samp = int(np.floor(t_end / Ts * (1 + 1e-12))) if Ts * 2.0**62 > t_end else 2**62
+        n_seg = n_sw + n_samp + n_kinks + 1
+        if n_samp > n_sw:
+            drive = f"[controller] sample_time_s = {Ts:g} s ({n_samp} samples)"
+        else:
+            drive = f"{self.disturbance.switch_key()} ({n_sw} switches)"
+        drive += f" over [simulation] t_end = {t_end:g} s"
+        osig = signature(closed_loop_entry(self.rhs)["outputs"])
+        n_out = sum(osig.size_out(j) for j in range(len(osig.outputs)))
+        items = V.footprint(1, n_times, signature(self.rhs).size_in(1), n_segments=n_seg,
+                            n_inputs=5 if Ts is not None else 2, n_outputs=n_out)
+        keys = {"states": where, "outputs": where, "output grid": where, "breakpoints": drive}
+        V.check_footprint(items, keys, "use fewer output times, switches or samples, or a shorter t_end")
+        if n_seg > opts.max_steps:
+            raise ParameterError(
+                f"{drive} makes {n_seg} segments between breakpoints, at least one step each: more than "
+                f"[simulation] max_steps = {opts.max_steps}; use fewer switches or samples, or raise max_steps"
+            )
+
+    def samples(
+        self, switches: FloatArray, u_dist: FloatArray, kinks: list[float], t_end: float, opts: SimOptions
+    ) -> tuple[FloatArray, FloatArray]:
+        """Breakpoints and per-segment inputs of a digital loop: the samples join the switches and kinks.
+
+        u = (T_d (2), the sample's noise draws (2), 1 if the segment starts at a sample else 0).
+        """
+        Ts = cast(float, self.Ts)  # a digital controller's
+        if Ts > t_end:
+            raise ParameterError(
+                f"[controller] sample_time_s = {Ts:g} s is longer than the horizon [simulation] t_end = {t_end:g} s"
+            )
+        n = int(np.floor(t_end / Ts * (1 + 1e-12)))
+        samples = Ts * np.arange(n + 1)
+        dt = cast(float, opts.dt)  # (read with a fixed-step method, which has one)
+        if opts.fixed_step and abs(Ts / dt - round(Ts / dt)) > 1e-9 * Ts / dt:
+            raise ParameterError(
+                f"[controller] sample_time_s = {Ts:g} s must be a whole number of [simulation] dt = {opts.dt:g} s"
+            )
+        tol = 1e-9 * Ts
+        inside = samples[(samples > tol) & (samples < t_end - tol)]
+        extra = [b for b in (*switches, *kinks) if np.min(np.abs(inside - b), initial=np.inf) > tol]
+        breaks = np.unique(np.concatenate([inside, np.asarray(extra, dtype=float)]))
+        starts = np.concatenate([[0.0], breaks])
+        u = np.zeros((starts.size, 5))
+        u[:, :2] = u_dist[np.searchsorted(switches, starts + tol, side="right")]
+        k = np.rint(starts / Ts)
+        at_sample = np.abs(starts - k * Ts) <= tol
+        noise = cast(Sensor, self.sensor).noise(n + 1)  # (a digital loop's)
+        u[at_sample, 2:4] = noise[k[at_sample].astype(int)]
+        u[:, 4] = at_sample
+        return breaks, u
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """A run's time grids: options, output times, breakpoints, the input per segment, the move's end."""
+
+    options: SimOptions
+    timepts: FloatArray
+    breaks: FloatArray
+    u: FloatArray
+    t_move: float | None
+    key: tuple[str, bytes, bytes, SimOptions]  # Plan.group_key
+
+
+@lru_cache(maxsize=64)
+def _grid(key: tuple[str, ArmSpec, Reference, float | None, Disturbance, Sensor | None, Simulation]) -> _Grid:
+    """The time grids of a :class:`_Timing`, checked (size, step budget, sampling), once per distinct timing."""
+    tm = _Timing(*key)
+    opts = tm.simulation.options()
+    t_end = tm.t_end
+    kinks = [] if opts.fixed_step else [k for k in tm.reference.kinks(tm) if 0 < k < t_end]
+    n_times, where = tm.n_times(t_end, opts)
+    tm.check_size(t_end, n_times, where, len(kinks), opts)  # before any array is built
+    timepts = np.linspace(0.0, t_end, n_times)
+    switches, u_dist = tm.disturbance.schedule(t_end)
+    if tm.Ts is not None:
+        breaks, u = tm.samples(np.asarray(switches, dtype=float), u_dist, kinks, t_end, opts)
+    else:
+        breaks, u = _merge(np.asarray(switches, dtype=float), u_dist, kinks, t_end)
+    t_move = cast(Lspb, tm.reference).t_f_s if tm.reference.cartesian else None  # the Cartesian one
+    timepts, breaks, u = (_frozen(np.array(a, dtype=float)) for a in (timepts, breaks, u))
+    return _Grid(opts, timepts, breaks, u, t_move, (tm.rhs, timepts.tobytes(), breaks.tobytes(), opts))
+
+
+def _check_samples(req: Requirement, t_move: float, timepts: FloatArray) -> None:
+    N = req.J_samples
+    if t_move > timepts[-1] * (1 + _GRID_TOL):
+        raise ParameterError(
+            f"[simulation] t_end = {timepts[-1]:g} s ends before the move ([reference] t_f_s = {t_move:g} s)"
+        )
+    step = timepts[1] - timepts[0]
+    if grid_stride(t_move / N, step) is not None:
+        return
+    if req.J_max_mm2 is not None:  # without a J requirement, J is reported as not evaluated instead
+        raise ParameterError(j_off_grid(t_move, N, step))
+    if req.e_tf_max_mm is not None and grid_stride(t_move, step) is None:
+        raise ParameterError(
+            f"[requirement] e_tf_max_mm needs the end of the move t_f = {t_move:g} s on the output grid of "
+            f"{step:g} s"
+        )
+
+
+@lru_cache(maxsize=256)
+def _start(key: tuple[str, Initial, ArmSpec, Reference, float | None]) -> FloatArray:
+    """The initial state in the loop's own layout (for ``joint_accel``: q_ddot(0) still to fill)."""
+    rhs, ini, arm_spec, reference, Ts = key
+    ref = _reference_at(arm_spec, reference, (0.0,))
+    qd0, qdd0 = ref["q_d"][0], ref["q_d_dot"][0]
+    if ini.error_rad is not None:
+        e = np.array(ini.error_rad)
+        ed = np.array(ini.error_rate_rad_s or (0.0, 0.0))
+    elif ini.q_rad is not None:
+        e = qd0 - np.array(ini.q_rad)
+        ed = qdd0 - np.array(ini.qd_rad_s or (0.0, 0.0))
+    else:
+        e, ed = np.zeros(2), np.zeros(2)
+    xi = np.array(ini.integral_rad_s, dtype=float)
+    layout = closed_loop_entry(rhs)["state"]
+    if layout == "digital":
+        # (q, q_dot, memory): no torque held yet, the integral, and the memory of a controller that has
+        # been sampling the arm moving at q_dot(0) (so the first velocity estimate is q_dot(0), no kick)
+        if ini.q_rad is None:
+            q, qd = qd0 - e, qdd0 - ed
+        else:
+            q, qd = np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0))
+        return _frozen(np.concatenate([q, qd, np.zeros(2), xi, q - cast(float, Ts) * qd, qd, np.zeros(4)]))
+    if layout == "error":
+        return _frozen(np.concatenate([xi, e, ed]))
+    if ini.error_rad is not None or ini.q_rad is None:
+        q, qd = qd0 - e, qdd0 - ed
+    else:
+        q, qd = np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0))
+    return _frozen(np.concatenate([q, qd, xi]))
+
+
 def _merge(switches: FloatArray, u_dist: FloatArray, kinks: list[float], t_end: float) -> tuple[FloatArray, FloatArray]:
     """Breakpoints (disturbance switches and reference kinks) and the disturbance on every segment."""
     tol = 1e-12 * t_end
@@ -591,17 +773,10 @@ def execute(
     for idx in groups.values():
         first = plans[idx[0]]
         t1 = time.perf_counter()
-        res = simulate_batch(
-            first.rhs,
-            first.timepts,
-            np.array([plans[i].x0 for i in idx]),
-            np.array([plans[i].p for i in idx]),
-            u=np.array([plans[i].u for i in idx]),
-            breakpoints=first.breaks,
-            options=first.options,
-            n_threads=n_threads,
-            on_failure=on_failure,
-            jump=closed_loop_entry(first.rhs).get("jump"),
+        res = simulate_batch(  # the plans were checked: straight to the compiled core
+            first.rhs, first.timepts, np.array([plans[i].x0 for i in idx]), np.array([plans[i].p for i in idx]),
+            u=np.array([plans[i].u for i in idx]), breakpoints=first.breaks, options=first.options,
+            n_threads=n_threads, on_failure=on_failure, jump=closed_loop_entry(first.rhs).get("jump"), checked=True,
         )
         t2 = time.perf_counter()
         fails = {j: res.failures[j] for j in range(len(idx)) if res.status[j]}
@@ -710,13 +885,13 @@ def run_batch(
     if not touched & _GRID_SECTIONS:  # every run has the base's grids: refuse before building any variation
         check_batch_size(scenario, len(rows), signals=signals)
     built, not_built = {}, {}
-    for i, row in enumerate(rows):
-        try:
-            built[i] = scenario.with_(row) if row else scenario
-        except ParameterError:
-            raise
-        except ScarapidError as exc:  # the combination has no solution: a failed run
-            not_built[i] = f"{type(exc).__name__}: {exc}"
+    for i, made in enumerate(build_variations(scenario, rows)):
+        if isinstance(made, ParameterError):
+            raise made
+        if isinstance(made, ScarapidError):  # the combination has no solution: a failed run
+            not_built[i] = f"{type(made).__name__}: {made}"
+        else:
+            built[i] = made
     prepare_s = time.perf_counter() - t0
     res = execute(list(built.values()), n_threads=n_threads, on_failure="flag", signals=signals, prepare_s=prepare_s)
     if not not_built:
@@ -736,11 +911,123 @@ def run_batch(
     return BatchScenarioResult([built.get(i) for i in range(len(rows))], results, status, failures, res.timing)
 
 
+#: the fields of a Scenario
+_SCENARIO_FIELDS = tuple(f.name for f in fields(Scenario))
+
 #: the sections whose keys may change a run's output grid, breakpoints or samples
 _GRID_SECTIONS = frozenset({"simulation", "reference", "disturbance", "controller"})
 
 #: ``status`` of a :func:`run_batch` variation that could not be built (its scenario is None)
 NOT_BUILT = -1
+
+
+def build_variations(base: Scenario, rows: Sequence[Mapping[str, object]]) -> list[Scenario | ScarapidError]:
+    """``base.with_(row)`` for every row, or the error it raises; the same scenarios, built as data.
+
+    A row that changes only numbers of the components (``section.key`` or
+    ``section.key[i]``, no ``kind``, not ``[arm]``) keeps the base's other
+    components as they are: each new value is converted and checked as the
+    file format checks it, the component is copied with it (its own checks run
+    again), and the plan reuses what is resolved once per distinct part (the
+    time grids, the reference's path, the initial state). Any other row, and
+    any row whose value is refused, goes through :meth:`Scenario.with_`, whose
+    error is the one returned.
+
+    Parameters
+    ----------
+    base : Scenario
+        The scenario the rows change.
+    rows : sequence of mappings
+        ``{"section.key": value}`` per variation (see :meth:`Scenario.with_`).
+    """
+    quick = [_quick_variant(base, row) if row else base for row in rows]
+    _warm_designs([sc for sc in quick if sc is not None])
+    out: list[Scenario | ScarapidError] = []
+    for row, sc in zip(rows, quick):
+        if sc is not None:
+            try:
+                sc.plan  # noqa: B018 - validate the combination now
+                out.append(sc)
+                continue
+            except ScarapidError:
+                pass  # refused: the general path below gives the error (the same checks, in its order)
+        try:
+            out.append(base.with_(row))
+        except ScarapidError as exc:
+            out.append(exc)
+    return out
+
+
+def _quick_variant(base: Scenario, row: Mapping[str, object]) -> Scenario | None:
+    """The scenario of ``row`` built field by field, not yet planned; None: it needs :meth:`Scenario.with_`."""
+    changes = _field_changes(base, row)
+    if changes is None:
+        return None
+    try:
+        parts: dict[str, Any] = {  # the components, of several types
+            name: replace(getattr(base, name), **values) for name, values in changes.items()
+        }
+    except ScarapidError:
+        return None
+    return _copy_with(base, parts)
+
+
+def _copy_with(base: Scenario, parts: Mapping[str, object]) -> Scenario:
+    """``dataclasses.replace(base, **parts)`` without its per-field machinery (a Scenario checks nothing itself)."""
+    sc = object.__new__(Scenario)
+    state = {name: base.__dict__[name] for name in _SCENARIO_FIELDS}  # not what is cached on the base
+    state.update(parts)
+    sc.__dict__.update(state)
+    return sc
+
+
+def _keys_of(base: Scenario, field: str) -> dict[str, tuple[object, Field[Any]]]:
+    """The TOML keys of the base's component ``field`` (a dataclass, as every section but [arm])."""
+    return config.fields_of(cast("type[DataclassInstance]", type(getattr(base, field))))
+
+
+def _field_changes(base: Scenario, row: Mapping[str, object]) -> dict[str, dict[str, object]] | None:
+    """The new values of ``row`` by component field and key, converted and checked; None: not numbers only."""
+    items: list[tuple[str, object]] = []
+    for k, v in row.items():
+        if isinstance(k, str) and "." not in k and isinstance(v, Mapping):
+            items += [(f"{k}.{kk}", vv) for kk, vv in v.items()]
+        else:
+            items.append((k, v))
+    raw: dict[tuple[str, str], object] = {}
+    for k, v in items:
+        if not isinstance(k, str) or v is config.REMOVE:
+            return None
+        try:
+            section, name, index = config.parse_path(k)
+        except ParameterError:
+            return None
+        if section not in SECTIONS or section == "arm" or name == "kind":
+            return None
+        field = _FIELD.get(section, section)
+        if name not in _keys_of(base, field):
+            return None
+        if not index:
+            raw[field, name] = v
+            continue
+        if (field, name) not in raw:
+            raw[field, name] = config.to_table(getattr(base, field)).get(name)
+        target = raw[field, name] = copy.deepcopy(raw[field, name])
+        for depth, i in enumerate(index):
+            if not isinstance(target, list) or not 0 <= i < len(target):
+                return None
+            if depth == len(index) - 1:
+                target[i] = v
+            else:
+                target = target[i]
+    out: dict[str, dict[str, object]] = {}
+    try:
+        for (field, name), v in raw.items():
+            hint, f = _keys_of(base, field)[name]
+            out.setdefault(field, {})[name] = config.value_of(hint, f, v, f"[{field}] {name}")
+    except ParameterError:
+        return None
+    return out
 
 
 def _variation_rows(variations: _Variations) -> list[dict[str, object]]:

@@ -7,7 +7,7 @@ linearisation (:mod:`scarapid.scenario.linear`) read it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 from scarapid._typing import FloatArray
@@ -26,9 +26,15 @@ class Plan:
     p: FloatArray
     options: SimOptions
     t_move: float | None  # end of a Cartesian move (for e(t_f) and J), s
+    #: the names of the controller's entries of ``p`` (its law's, not its sampling's)
+    controller_params: tuple[str, ...] = ()
+    #: :meth:`group_key`, when the grids were resolved with it (shared by every plan on them)
+    key: tuple[str, bytes, bytes, SimOptions] | None = field(default=None, compare=False, repr=False)
 
     def group_key(self) -> tuple[str, bytes, bytes, SimOptions]:
         """Plans with equal keys run in one compiled batch."""
+        if self.key is not None:
+            return self.key
         return (self.rhs, self.timepts.tobytes(), self.breaks.tobytes(), self.options)
 
 

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol, cast
+from typing import TYPE_CHECKING, Any, Protocol, TypedDict, cast
 
 import numpy as np
 
 from scarapid._build import DIGEST
 from scarapid._io import jsonable
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
-from scarapid.kernels import _evaluate, signature
+from scarapid.kernels import _evaluate, declarations, signature
 from scarapid.scenario.base import Disturbance, ScenarioContext
 from scarapid.scenario.linear import INPUT_NAMES
 from scarapid.scenario.loops import closed_loop_entry
@@ -58,6 +58,10 @@ class RunScenario(ScenarioContext, Protocol):
     @property
     def requirement(self) -> Requirement:
         """The ``[requirement]`` section."""
+
+    @property
+    def plan(self) -> Plan:
+        """The resolved run."""
 
     def to_mapping(self) -> JSONDict:
         """The fully resolved scenario as a TOML-shaped mapping."""
@@ -131,26 +135,35 @@ def compute_metrics(
         if stride is not None:
             e_mm = 1e3 * tip_error[:, : stride * N + 1 : stride]
             ek = e_mm[:, 1:]
-            cols["e_tf_mm"] = np.linalg.norm(e_mm[:, -1], axis=-1)
+            cols["e_tf_mm"] = _norm2(e_mm[:, -1])
             cols["J_mm2"] = np.sum(ek * ek, axis=(1, 2)) / (2 * N)
-            cols["max_e_mm"] = np.max(np.linalg.norm(e_mm, axis=-1), axis=1)
+            cols["max_e_mm"] = _norm2(e_mm).max(axis=1)
         else:  # J_samples off the output grid: allowed only without a J requirement; J is not evaluated
             not_evaluated["J"] = j_off_grid(cast(float, t_move), N, step)
             i_f = grid_stride(cast(float, t_move), step)
             if i_f is not None:
                 e_mm = 1e3 * tip_error[:, : i_f + 1]
-                cols["e_tf_mm"] = np.linalg.norm(e_mm[:, -1], axis=-1)
-                cols["max_e_mm"] = np.max(np.linalg.norm(e_mm, axis=-1), axis=1)
+                cols["e_tf_mm"] = _norm2(e_mm[:, -1])
+                cols["max_e_mm"] = _norm2(e_mm).max(axis=1)
     ea, ta = np.abs(e), np.abs(tau)
-    cols["max_abs_e_rad"] = ea.max(1)
-    cols["max_abs_tau_Nm"] = ta.max(1)
+    ea_t, ta_t = _by_joint(ea), _by_joint(ta)  # (B, 2, n): reductions over time run along memory
+    cols["max_abs_e_rad"] = ea_t.max(axis=2)
+    cols["max_abs_tau_Nm"] = ta_t.max(axis=2)
     cols["rms_tau_Nm"] = np.sqrt(np.mean(tau * tau, axis=1))
     lim = np.full(2, np.inf) if limits is None else np.asarray(limits, dtype=float)
-    cols["saturated_fraction"] = np.mean(ta >= lim, axis=1)  # the limit is held exactly when saturated
+    # the limit is held exactly when saturated; a count over n times, divided by n as np.mean does
+    cols["saturated_fraction"] = np.count_nonzero(ta_t >= lim[:, None], axis=2) / t.size
     after = t > req.band_after_s
+    lists = {k: v.tolist() for k, v in cols.items()}  # read back in bulk: Python floats, per run
+    band: dict[str, list[Any]] = {}
+    if req.band_rad is not None:
+        band = _band_columns(ea_t, t, after, req.band_rad)
+    torque_ok: list[bool] | None = None
+    if req.torque_max_Nm is not None:
+        torque_ok = np.all(ta_t <= req.torque_max_Nm, axis=(1, 2)).tolist()
     out = []
     for b in range(B):
-        m = {k: (v[b].tolist() if v.ndim > 1 else float(v[b])) for k, v in cols.items()}
+        m = {k: v[b] for k, v in lists.items()}
         reasons = dict(not_evaluated)
         if "J" in reasons:
             m["J_mm2"] = None
@@ -161,22 +174,57 @@ def compute_metrics(
             checks["J"] = m["J_mm2"] <= req.J_max_mm2
         m["t_enter_band_s"] = None  # when the requirement has no band
         if req.band_rad is not None:
-            m["t_enter_band_s"] = band_entry(ea[b].max(1), t, req.band_rad)
-            m["t_enter_band_per_joint_s"] = [band_entry(ea[b, :, j], t, req.band_rad) for j in (0, 1)]
-            m["max_abs_e_after_rad"] = ea[b, after].max(0).tolist() if after.any() else None
-            if after.any():
-                checks["band"] = bool(np.all(ea[b, after] <= req.band_rad))
-            else:  # no output time to judge: not evaluated (None), rather than failed
-                checks["band"] = None
+            m["t_enter_band_s"] = band["t_enter"][b]
+            m["t_enter_band_per_joint_s"] = band["per_joint"][b]
+            m["max_abs_e_after_rad"] = band["max_after"][b]
+            checks["band"] = band["ok"][b]
+            if band["ok"][b] is None:  # no output time to judge: not evaluated (None), rather than failed
                 reasons["band"] = band_not_evaluable(req.band_after_s, float(t[-1]))
-        if req.torque_max_Nm is not None:
-            checks["torque"] = bool(np.all(ta[b] <= req.torque_max_Nm))
+        if torque_ok is not None:
+            checks["torque"] = torque_ok[b]
         if reasons:
             m["not_evaluated"] = reasons
         m["requirement"] = {k: None if v is None else bool(v) for k, v in checks.items()}
         m["requirement_met"] = _met(list(checks.values()))
         out.append(m)
     return out
+
+
+def _norm2(v: FloatArray) -> FloatArray:
+    """The Euclidean norm over the last axis (of length 2), as ``np.linalg.norm`` computes it."""
+    return np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1])
+
+
+def _by_joint(a: FloatArray) -> FloatArray:
+    """(B, n, 2) -> a C-contiguous (B, 2, n) copy."""
+    return np.ascontiguousarray(a.transpose(0, 2, 1))
+
+
+def _band_columns(ea_t: FloatArray, t: FloatArray, after: BoolArray, band: float) -> dict[str, list[Any]]:
+    """Per run: when the error enters the band (all joints, each joint), its largest value after, whether it holds.
+
+    ``ea_t`` is |e| as (B, 2, n); the entry time is :func:`band_entry`'s (the time after the last sample
+    outside the band: 0 if none is, None if the last one is).
+    """
+    B, _, n = ea_t.shape
+    outside = ea_t > band  # (B, 2, n)
+
+    def entry(o: BoolArray) -> list[float | None]:  # o: (B, n)
+        anyo = np.any(o, axis=-1)
+        last = n - 1 - np.argmax(o[..., ::-1], axis=-1)
+        return [0.0 if not a else (None if i == n - 1 else float(t[i + 1])) for a, i in zip(anyo.tolist(),
+                                                                                          last.tolist())]
+
+    t_all = entry(np.any(outside, axis=1))
+    per = [entry(outside[:, j]) for j in (0, 1)]
+    if after.any():
+        tail = ea_t[:, :, after]
+        max_after: list[Any] = tail.max(axis=2).tolist()
+        ok: list[bool | None] = np.all(tail <= band, axis=(1, 2)).tolist()
+    else:
+        max_after, ok = [None] * B, [None] * B
+    return {"t_enter": t_all, "per_joint": [[per[0][b], per[1][b]] for b in range(B)], "max_after": max_after,
+            "ok": ok}
 
 
 def grid_stride(dt: float, step: float) -> int | None:
@@ -430,9 +478,9 @@ def read_runs(
     names = [n for n, _ in signature(cl["outputs"]).outputs]
     out: list[ScenarioResult | None] = [None] * len(plans)
     ok = [i for i in range(len(plans)) if i not in failures]
+    counts = stats[:, 1:4].astype(int).tolist()  # steps, rejected steps, evaluations per run
     for i in failures:
-        row = stats[i]
-        st = {"n_steps": int(row[1]), "n_rejected": int(row[2]), "n_feval": int(row[3])}
+        st = dict(zip(("n_steps", "n_rejected", "n_feval"), counts[i]))
         out[i] = ScenarioResult(scenarios[i], t, X[i], cl["state_names"], failed_metrics(failures[i]), st, first.rhs)
     osig = signature(cl["outputs"])
     tcol = np.ascontiguousarray(t.reshape(-1, 1))
@@ -448,19 +496,21 @@ def read_runs(
         tip_error = sig["tip_ref"] - sig["tip"] if cl["cartesian"] else None
         metrics: list[JSONDict | None] = [None] * B
         # runs of one batch may differ in what they are judged by
-        judged: dict[tuple[float | None, Requirement, tuple[float, ...]], list[int]] = {}
+        judged: dict[tuple[float | None, Requirement, Actuator], list[int]] = {}
         for b, i in enumerate(idx):
             sc = scenarios[i]
-            judged.setdefault((plans[i].t_move, sc.requirement, tuple(sc.actuator.limits())), []).append(b)
-        for (t_move, req, limits), bs in judged.items():
+            judged.setdefault((plans[i].t_move, sc.requirement, sc.actuator), []).append(b)
+        for (t_move, req, actuator), bs in judged.items():
+            whole = len(bs) == B  # (the usual case: one requirement for the chunk, no copies)
             sub = compute_metrics(
-                t, e[bs], sig["tau"][bs], None if tip_error is None else tip_error[bs], t_move, req, np.array(limits)
+                t, e if whole else e[bs], sig["tau"] if whole else sig["tau"][bs],
+                None if tip_error is None else (tip_error if whole else tip_error[bs]), t_move, req,
+                actuator.limits(),
             )
             for b, m in zip(bs, sub):
                 metrics[b] = m
         for b, i in enumerate(idx):
-            row = stats[i]
-            st = {"n_steps": int(row[1]), "n_rejected": int(row[2]), "n_feval": int(row[3])}
+            st = dict(zip(("n_steps", "n_rejected", "n_feval"), counts[i]))
             signals = {}
             if keep_signals:
                 signals = {k: sig[k][b] for k in ("q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref")}
@@ -484,6 +534,39 @@ def read_runs(
                 signals,
             )
     return cast("list[ScenarioResult]", out)  # (every run has its result now)
+
+
+class ControllerParam(TypedDict):
+    """One parameter of the controller over the runs of a batch (:attr:`BatchScenarioResult.controller_params`)."""
+
+    unit: str
+    values: list[float | None]
+
+
+def controller_params(scenarios: Sequence[RunScenario | None]) -> dict[str, ControllerParam]:
+    """The controller's parameters each scenario's plan holds: name -> {"unit", "values"} (None where absent).
+
+    Parameters
+    ----------
+    scenarios : sequence of RunScenario or None
+        The runs (None: a run that could not be built).
+    """
+    groups: dict[tuple[str, tuple[str, ...]], list[int]] = {}
+    for i, sc in enumerate(scenarios):
+        if sc is not None:
+            pl = sc.plan
+            groups.setdefault((pl.rhs, pl.controller_params), []).append(i)
+    out: dict[str, ControllerParam] = {}
+    for (rhs, names), idx in groups.items():
+        sig = signature(rhs)
+        decl = declarations(sig.model)
+        cols = [sig.params.index(n) for n in names]
+        P = np.array([cast("RunScenario", scenarios[i]).plan.p[cols] for i in idx]).T.tolist()  # in bulk
+        for n, vals in zip(names, P):
+            entry = out.setdefault(n, {"unit": decl.get(n, {}).get("unit", ""), "values": [None] * len(scenarios)})
+            for i, v in zip(idx, vals):
+                entry["values"][i] = v
+    return out
 
 
 @dataclass
@@ -525,6 +608,19 @@ class BatchScenarioResult:
             keys += [k for k, v in r.metrics.items() if k not in keys and not isinstance(v, dict)]
         return {k: [r.metrics.get(k) for r in self.results] for k in keys}
 
+    @property
+    def controller_params(self) -> dict[str, ControllerParam]:
+        """The controller's parameters every run used, designed or given: name -> its unit and per-run values.
+
+        The names are those of the closed loop's parameter vector (``KP1``, ``K11``, ``J_m``, ...;
+        ``scarapid run --json``'s ``controller``), in the order of the first run that has them;
+        a value is None for a run that could not be built or whose controller has no such
+        parameter. A designed controller (``design = "pole_placement"``, ``"riccati"``) is
+        designed for each run's own scenario: a payload sweep without ``design_payload_kg``
+        designs the gains again at every payload, and these are the gains each run used.
+        """
+        return controller_params(self.scenarios)
+
     def to_pandas(self) -> DataFrame:
         """The metrics as a ``pandas.DataFrame``, one row per run (per-joint metrics split into _1, _2 columns).
 
@@ -533,10 +629,11 @@ class BatchScenarioResult:
         return batch_frame(self)
 
     def to_dict(self) -> JSONDict:
-        """JSON-safe: metrics per run, status and failures."""
+        """JSON-safe: metrics per run, the controller's parameters (:attr:`controller_params`), status and failures."""
         data: JSONDict = jsonable(
             {
                 "metrics": [r.metrics for r in self.results],
+                "controller_params": self.controller_params,
                 "status": self.status,
                 "failures": {str(k): v for k, v in self.failures.items()},
             }
