@@ -1,4 +1,4 @@
-"""The column layout of a sweep's table: coordinates, metrics, the failure reason and signals.
+"""The column layout of a sweep's table: coordinates, metrics, the failure reason, signals and the gains used.
 
 :func:`layout` fixes the columns from the spec and a probe run of the base scenario; ``_sweep.json``
 holds them (:mod:`scarapid.sweeps.store`), :func:`schema_of` gives their pyarrow schema and
@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, TypedDict, cast
+from typing import TYPE_CHECKING, NotRequired, TypedDict, cast
 
 from scarapid.errors import ParameterError
+from scarapid.scenario.results import controller_params
 
 if TYPE_CHECKING:
     import pyarrow as pa
@@ -26,6 +27,8 @@ class Column(TypedDict):
     name: str
     type: str
     path: list[str | int]
+    #: the unit of a controller parameter's column (its declaration's)
+    unit: NotRequired[str]
 
 
 class Layout(TypedDict):
@@ -34,6 +37,8 @@ class Layout(TypedDict):
     coordinates: list[Column]
     metrics: list[Column]
     signals: list[Column]
+    #: the controller's parameters each run used (absent in sweeps written before they were columns)
+    controller: NotRequired[list[Column]]
 
 
 def _flat(name: str, value: object) -> list[tuple[str, object]]:
@@ -64,8 +69,14 @@ def layout(spec: Spec, probe: ScenarioResult) -> Layout:
 
     ``spec`` is the sweep's specification (its axes give the coordinates);
     ``probe`` is a successful result of the base scenario (it fixes which
-    metrics and signals exist). Returns {"coordinates": [...], "metrics":
-    [...], "signals": [...]}, each entry {name, type, path}.
+    metrics and signals exist, and which parameters its controller has).
+    Returns {"coordinates": [...], "metrics": [...], "signals": [...],
+    "controller": [...]}, each entry {name, type, path}; the controller's
+    columns ``controller.<name>`` (``controller.KP1``, ``controller.K11``:
+    the closed loop's parameter names, which no metric has) hold the value
+    each run used, designed or given, and carry its ``unit`` (in
+    ``_sweep.json`` and in the Parquet field's metadata). An axis over a key
+    of the same name (``controller.coupling``) is that column already.
     """
     coords: list[Column] = []
     for a in spec.axes:
@@ -106,7 +117,13 @@ def layout(spec: Spec, probe: ScenarioResult) -> Layout:
                     for i in range(width)]
     if signals:
         signals.insert(0, {"name": "t_s", "type": "list<float64>", "path": ["t"]})
-    return {"coordinates": coords, "metrics": metrics, "signals": signals}
+    taken = {c["name"] for c in coords}
+    gains: list[Column] = [
+        {"name": f"controller.{n}", "type": "float64", "path": [n], "unit": p["unit"]}
+        for n, p in controller_params([probe.scenario]).items()
+        if f"controller.{n}" not in taken  # an axis over the same key holds the value used already
+    ]
+    return {"coordinates": coords, "metrics": metrics, "signals": signals, "controller": gains}
 
 
 def _index(name: str, key: str) -> list[int]:
@@ -129,6 +146,8 @@ def schema_of(columns: Layout) -> pa.Schema:
     fields += [pa.field(c["name"], types[c["type"]]) for c in columns["coordinates"] + columns["metrics"]]
     fields.append(pa.field("failed", pa.string()))
     fields += [pa.field(c["name"], types[c["type"]]) for c in columns["signals"]]
+    fields += [pa.field(c["name"], types[c["type"]], metadata={"unit": c.get("unit", "")})
+               for c in columns.get("controller", [])]
     return pa.schema(fields)
 
 

@@ -36,8 +36,8 @@ from scarapid._io import check_out_dir
 from scarapid._typing import FloatArray, JSONDict
 from scarapid.errors import ParameterError, ScarapidError
 from scarapid.scenario import Scenario, ScenarioResult
-from scarapid.scenario.core import execute
-from scarapid.scenario.results import failed_metrics
+from scarapid.scenario.core import build_variations, execute
+from scarapid.scenario.results import controller_params, failed_metrics
 from scarapid.sweeps import store
 from scarapid.sweeps.layout import Layout, layout, schema_of, value_at
 
@@ -114,23 +114,27 @@ def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], col
     scenarios: list[Scenario] = []
     where: list[int] = []
     metrics: list[JSONDict | None] = [None] * len(rows)  # each run's, filled below
-    for i, row in enumerate(rows):
-        try:
-            scenarios.append(base.with_(row))
+    for i, made in enumerate(build_variations(base, rows)):  # as run_batch builds them
+        if isinstance(made, ScarapidError):  # an invalid combination of values: a failed run, not a failed sweep
+            metrics[i] = failed_metrics(str(made))
+        else:
+            scenarios.append(made)
             where.append(i)
-        except ScarapidError as exc:  # an invalid combination of values: a failed run, not a failed sweep
-            metrics[i] = failed_metrics(str(exc))
     results: list[ScenarioResult | None] = [None] * len(rows)
+    run_scenarios: list[Scenario | None] = [None] * len(rows)
     r: ScenarioResult | None  # a run's result (None: not run)
     if scenarios:
         res = execute(scenarios, n_threads=n_threads, on_failure="flag", signals=bool(columns["signals"]))
-        for i, r in zip(where, res.results):
-            results[i], metrics[i] = r, r.metrics
+        for i, sc, r in zip(where, scenarios, res.results):
+            results[i], metrics[i], run_scenarios[i] = r, r.metrics, sc
     arrays: dict[str, object] = {"run": np.arange(first_run, first_run + len(rows), dtype=np.int64)}
     for c in columns["coordinates"]:
         arrays[c["name"]] = [value_at(row, c["path"]) for row in rows]
     for c in columns["metrics"]:
         arrays[c["name"]] = [value_at(m, c["path"]) for m in metrics]
+    gains = controller_params(run_scenarios) if columns.get("controller") else {}
+    for c in columns.get("controller", []):  # the gains each run used (None: not built, or not its controller's)
+        arrays[c["name"]] = gains.get(cast(str, c["path"][0]), {"values": [None] * len(rows)})["values"]
     arrays["failed"] = [cast(JSONDict, m).get("failed") for m in metrics]  # every entry is set above
     for c in columns["signals"]:
         col: list[object] = []
