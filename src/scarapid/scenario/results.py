@@ -145,8 +145,9 @@ def compute_metrics(
                 e_mm = 1e3 * tip_error[:, : i_f + 1]
                 cols["e_tf_mm"] = _norm2(e_mm[:, -1])
                 cols["max_e_mm"] = _norm2(e_mm).max(axis=1)
-    ea, ta = np.abs(e), np.abs(tau)
-    ea_t, ta_t = _by_joint(ea), _by_joint(ta)  # (B, 2, n): reductions over time run along memory
+    ea_t, ta_t = _by_joint(e), _by_joint(tau)  # (B, 2, n): reductions over time run along memory
+    np.abs(ea_t, out=ea_t)
+    np.abs(ta_t, out=ta_t)
     cols["max_abs_e_rad"] = ea_t.max(axis=2)
     cols["max_abs_tau_Nm"] = ta_t.max(axis=2)
     cols["rms_tau_Nm"] = np.sqrt(np.mean(tau * tau, axis=1))
