@@ -32,7 +32,8 @@ def _forget() -> None:
     core._INERTIA.clear()
     ctl._PLACED.clear()
     core._LAST.clear()
-    for fn in (core._grid, core._start, core._reference_params, core._reference_at, core._check_path):
+    for fn in (core._grid, core._start, core._reference_params, core._reference_at, core._check_path,
+               core._check_samples, core._arm_params, core._plant_params):
         fn.cache_clear()
 
 

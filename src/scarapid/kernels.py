@@ -170,14 +170,21 @@ def _domain_masks(sig: Signature) -> tuple[BoolArray, BoolArray, list[tuple[int,
     return pos, nonneg, links
 
 
+@cache
+def _domain_bounds(sig: Signature) -> tuple[FloatArray, FloatArray]:
+    """Per entry: the bound it must exceed (0 where positive, else -inf), the one it must reach (0 where nonnegative)."""
+    pos, nonneg, _ = _domain_masks(sig)
+    return np.where(pos, 0.0, -np.inf), np.where(nonneg, 0.0, -np.inf)
+
+
 def _in_domains(sig: Signature, vec: FloatArray) -> bool:
     """True if every entry is finite and inside its declared domain (no message; see check_params)."""
-    pos, nonneg, links = _domain_masks(sig)
+    above, at_least = _domain_bounds(sig)
     return bool(
         np.isfinite(vec).all()
-        and (vec[pos] > 0).all()
-        and (vec[nonneg] >= 0).all()
-        and all(vec[c] <= vec[L] for c, L in links)
+        and (vec > above).all()
+        and (vec >= at_least).all()
+        and all(vec[c] <= vec[L] for c, L in _domain_masks(sig)[2])
     )
 
 

@@ -30,7 +30,7 @@ from scarapid.kernels import check_param_rows, evaluate, pack_params, signature
 from scarapid.model import Arm
 from scarapid.scenario import presets
 from scarapid.scenario.arm import ArmSpec
-from scarapid.scenario.base import Controller, Disturbance, Payload, Reference
+from scarapid.scenario.base import Controller, Disturbance, Payload, Reference, ScenarioContext
 from scarapid.scenario.controller import Pid, place_gains
 from scarapid.scenario.format import SECTIONS, section_from_table
 from scarapid.scenario.linear import closed_loop_linearization
@@ -256,13 +256,13 @@ class Scenario:
 
     def _params(self) -> tuple[dict[str, float], tuple[str, ...]]:
         """:meth:`params` and the names of the controller's entries (its law's, not its sampling's)."""
-        prm = {k: v for k, v in self.arm.params.items() if k not in ("m_p", "I_p")}
+        prm = dict(_cached(_arm_params, (self.arm_spec,)))
         prm.update(self.payload.params(self))
         prm.update(_reference_params(self.arm_spec, self.reference))
         law = self.controller.params(self)
         prm.update(law)
-        for comp in (self.actuator, self.friction, self.sensor):
-            prm.update(comp.params(self))
+        Ts = self.controller.sample_time_s
+        prm.update(_cached(_plant_params, (self.actuator, self.friction, self.sensor, Ts)))
         prm.update(self.controller.digital_params(self))
         return prm, tuple(law)
 
@@ -285,7 +285,7 @@ class Scenario:
                                self.sensor if Ts is not None else None, self.simulation))
         x0 = self._initial_state(rhs, p, grid.u[0, :2])
         if grid.t_move is not None:
-            _check_samples(self.requirement, grid.t_move, grid.timepts)
+            _cached(_check_samples, (self.requirement, grid))
         return Plan(rhs, grid.timepts, grid.breaks, grid.u, x0, p, grid.options, grid.t_move, law, grid.key)
 
     def _initial_state(self, rhs: str, p: FloatArray, u0: FloatArray) -> FloatArray:
@@ -412,6 +412,34 @@ def _cached(fn: Callable[[_K], _R], key: _K) -> _R:
     out = fn(key)
     _LAST[fn] = (parts, out)
     return out
+
+
+@lru_cache(maxsize=64)
+def _arm_params(key: tuple[ArmSpec]) -> dict[str, float]:
+    """The arm's entries of the parameter vector (the payload's m_p and I_p are the payload's)."""
+    return {k: v for k, v in key[0].arm().params.items() if k not in ("m_p", "I_p")}
+
+
+@lru_cache(maxsize=64)
+def _plant_params(key: tuple[Actuator, Friction, Sensor, float | None]) -> dict[str, float]:
+    """The actuator's, friction's and sensor's entries of the parameter vector (they ask only for the sampling)."""
+    actuator, friction, sensor, Ts = key
+    sc = _Sampled(Ts)
+    prm: dict[str, float] = {}
+    for comp in (actuator, friction, sensor):
+        prm.update(comp.params(cast("ScenarioContext", sc)))
+    return prm
+
+
+@dataclass(frozen=True)
+class _Sampled:
+    """What the plant's components ask of the scenario: whether (and how often) its controller samples."""
+
+    sample_time_s: float | None
+
+    @property
+    def controller(self) -> _Sampled:
+        return self
 
 
 @lru_cache(maxsize=256)
@@ -605,7 +633,7 @@ class _Timing:
         return breaks, u
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # (compared and hashed as itself: one per distinct timing, from _grid)
 class _Grid:
     """A run's time grids: options, output times, breakpoints, the input per segment, the move's end."""
 
@@ -637,7 +665,11 @@ def _grid(key: tuple[str, ArmSpec, Reference, float | None, Disturbance, Sensor 
     return _Grid(opts, timepts, breaks, u, t_move, (tm.rhs, timepts.tobytes(), breaks.tobytes(), opts))
 
 
-def _check_samples(req: Requirement, t_move: float, timepts: FloatArray) -> None:
+@lru_cache(maxsize=64)
+def _check_samples(key: tuple[Requirement, _Grid]) -> None:
+    """Refuse a requirement that cannot be judged on the grid of a Cartesian move (once per pair)."""
+    req, grid = key
+    t_move, timepts = cast(float, grid.t_move), grid.timepts
     N = req.J_samples
     if t_move > timepts[-1] * (1 + _GRID_TOL):
         raise ParameterError(
@@ -981,6 +1013,18 @@ def _copy_with(base: Scenario, parts: Mapping[str, object]) -> Scenario:
     return sc
 
 
+@lru_cache(maxsize=1024)
+def _address(key: str) -> tuple[str, str, tuple[int, ...]] | None:
+    """(component field, key, index) of ``"section.key[i]"`` for a component built field by field, else None."""
+    try:
+        section, name, index = config.parse_path(key)
+    except ParameterError:
+        return None
+    if section not in SECTIONS or section == "arm" or name == "kind":
+        return None
+    return _FIELD.get(section, section), name, index
+
+
 def _keys_of(base: Scenario, field: str) -> dict[str, tuple[object, Field[Any]]]:
     """The TOML keys of the base's component ``field`` (a dataclass, as every section but [arm])."""
     return config.fields_of(cast("type[DataclassInstance]", type(getattr(base, field))))
@@ -998,13 +1042,10 @@ def _field_changes(base: Scenario, row: Mapping[str, object]) -> dict[str, dict[
     for k, v in items:
         if not isinstance(k, str) or v is config.REMOVE:
             return None
-        try:
-            section, name, index = config.parse_path(k)
-        except ParameterError:
+        where = _address(k)
+        if where is None:
             return None
-        if section not in SECTIONS or section == "arm" or name == "kind":
-            return None
-        field = _FIELD.get(section, section)
+        field, name, index = where
         if name not in _keys_of(base, field):
             return None
         if not index:
