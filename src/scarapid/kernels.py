@@ -172,7 +172,7 @@ def _domain_masks(sig: Signature) -> tuple[BoolArray, BoolArray, list[tuple[int,
 
 @cache
 def _domain_bounds(sig: Signature) -> tuple[FloatArray, FloatArray]:
-    """Per entry: the bound it must exceed (0 where positive, else -inf), the one it must reach (0 where nonnegative)."""
+    """Per entry: the bound it must exceed (0 if positive, else -inf) and the one it must reach (0 if nonnegative)."""
     pos, nonneg, _ = _domain_masks(sig)
     return np.where(pos, 0.0, -np.inf), np.where(nonneg, 0.0, -np.inf)
 

@@ -1051,9 +1051,12 @@ def _field_changes(base: Scenario, row: Mapping[str, object]) -> dict[str, dict[
         if not index:
             raw[field, name] = v
             continue
-        if (field, name) not in raw:
-            raw[field, name] = config.to_table(getattr(base, field)).get(name)
-        target = raw[field, name] = copy.deepcopy(raw[field, name])
+        if (field, name) not in raw:  # the key's value as its table holds it (lists, new ones)
+            current = getattr(getattr(base, field), name)
+            raw[field, name] = None if current is None else config._plain(current)
+        else:
+            raw[field, name] = copy.deepcopy(raw[field, name])
+        target = raw[field, name]
         for depth, i in enumerate(index):
             if not isinstance(target, list) or not 0 <= i < len(target):
                 return None
