@@ -485,10 +485,11 @@ def read_runs(
         out[i] = ScenarioResult(scenarios[i], t, X[i], cl["state_names"], failed_metrics(failures[i]), st, first.rhs)
     osig = signature(cl["outputs"])
     tcol = np.ascontiguousarray(t.reshape(-1, 1))
+    at_times: dict[int, FloatArray] = {}  # the input at the output times, once per distinct schedule
     for c0 in range(0, len(ok), CHUNK):
         idx = ok[c0 : c0 + CHUNK]
         B = len(idx)
-        U = np.stack([plans[i].u[seg] for i in idx])  # (B, nt, 2)
+        U = [_at_times(plans[i].u, seg, at_times) for i in idx]  # (nt, n_inputs) each
         flat = [np.empty((B, nt, osig.size_out(j))) for j in range(len(names))]
         for b, i in enumerate(idx):  # the states of a successful run are finite: no further checks needed
             _evaluate(osig, [tcol, X[i], U[b], plans[i].p.reshape(1, -1)], [f[b] for f in flat])
@@ -522,7 +523,7 @@ def read_runs(
                     tip_error=None if tip_error is None else tip_error[b],
                     payload=sig["payload"][b, :, 0],
                     payload_inertia=sig["payload"][b, :, 1],
-                    disturbance=U[b][:, :2],
+                    disturbance=U[b][:, :2].copy(),
                 )
             out[i] = ScenarioResult(
                 scenarios[i],
@@ -568,6 +569,14 @@ def controller_params(scenarios: Sequence[RunScenario | None]) -> dict[str, Cont
             for i, v in zip(idx, vals):
                 entry["values"][i] = v
     return out
+
+
+def _at_times(u: FloatArray, seg: IntArray, seen: dict[int, FloatArray]) -> FloatArray:
+    """``u[seg]``: a plan's input on each segment at the output times (computed once per array the plans share)."""
+    hit = seen.get(id(u))
+    if hit is None:
+        hit = seen[id(u)] = u[seg]
+    return hit
 
 
 @dataclass
