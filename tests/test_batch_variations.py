@@ -92,7 +92,12 @@ def test_every_kind_of_numeric_override_equals_its_own_run_bitwise():
     _same(batch, base, rows)
 
 
-def test_pole_placement_designs_in_bulk_as_one_at_a_time():
+@pytest.mark.parametrize("small", [False, True], ids=["one block", "blocks of 3, memos of 4"])
+def test_pole_placement_designs_in_bulk_as_one_at_a_time(monkeypatch, small):
+    if small:  # variations built in several blocks, the memos of the designs emptied between them
+        monkeypatch.setattr(core, "_BLOCK", 3)
+        monkeypatch.setattr(core, "_INERTIA_MAX", 4)
+        monkeypatch.setattr(ctl, "_PLACED_MAX", 4)
     base = scarapid.load_scenario("zhang", {**PID_DESIGN, "arm.C1": 0.5, "arm.C2": 0.5})  # B_eff = C_k
     rows: list[dict[str, object]] = [{"payload.mass_kg": m} for m in np.linspace(0.0, 6.0, 7)]
     rows += [{"controller.p_per_s[0]": 40.0}, {"controller.zeta": [0.7, 0.8], "payload.mass_kg": 3.0},

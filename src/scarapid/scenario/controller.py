@@ -208,6 +208,8 @@ def place_gains(J: FloatArray, B: FloatArray, p: FloatArray, zeta: FloatArray, o
     """
     KP, KI, KD = pid_gains(J, B, p, zeta, omega_n)  # element-wise: each row bitwise as on its own
     K = _as_gain(KP, KI, KD)
+    if len(_PLACED) + len(K) > _PLACED_MAX:
+        _PLACED.clear()  # (room for all of them: none is dropped before its design reads it)
     ok = np.all(KD > 0, axis=1)
     rows = np.hstack([J, B, p, zeta, omega_n]).tolist()
     for r, k, good in zip(rows, K, ok.tolist()):

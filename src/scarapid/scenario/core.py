@@ -487,6 +487,8 @@ def _warm_designs(scenarios: Sequence[Scenario]) -> None:
         pid.append(sc)
         if (arm_spec, reference, a, ip) not in _INERTIA:
             todo.setdefault((arm_spec, reference), set()).add((a, ip))
+    if len(_INERTIA) + sum(map(len, todo.values())) > _INERTIA_MAX:
+        _INERTIA.clear()  # (room for the whole block: none of it is dropped before its plan reads it)
     for (arm_spec, reference), masses in todo.items():
         if len(masses) < 2:
             continue
@@ -972,6 +974,17 @@ def build_variations(base: Scenario, rows: Sequence[Mapping[str, object]]) -> li
     rows : sequence of mappings
         ``{"section.key": value}`` per variation (see :meth:`Scenario.with_`).
     """
+    out: list[Scenario | ScarapidError] = []
+    for b0 in range(0, len(rows), _BLOCK):
+        out += _build_block(base, rows[b0 : b0 + _BLOCK])
+    return out
+
+
+#: variations built at once (their designs computed together; fewer than the memos of the designs hold)
+_BLOCK = 1024
+
+
+def _build_block(base: Scenario, rows: Sequence[Mapping[str, object]]) -> list[Scenario | ScarapidError]:
     quick = [_quick_variant(base, row) if row else base for row in rows]
     _warm_designs([sc for sc in quick if sc is not None])
     out: list[Scenario | ScarapidError] = []
