@@ -76,5 +76,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     i.set_defaults(func=_info)
     u = sub.add_parser("urdf", parents=[common], help="write the URDF of an arm (reading it back gives the same arm)")
     u.add_argument("file", help="a .toml file holding [arm], or a .urdf file")
-    u.add_argument("--out", dest="urdf_out", metavar="FILE.urdf", help="the URDF file to write (atomically)")
+    u.add_argument("--out", dest="urdf_out", metavar="FILE.urdf", required=True,
+                   help="the URDF file to write (atomically)")
     u.set_defaults(func=_urdf)
