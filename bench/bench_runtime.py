@@ -10,6 +10,13 @@
 - ``runtime_vs_shipped``: a 2000-simulation batch of the preset's closed loop (payload and link length
   varied), the family's kernel against the shipped one, timed in alternating pairs; ratio = shipped
   time / run-time-built time. Contract: >= 0.95.
+- ``scara4_build_s``: ``scarapid.load_arm("examples/arms/scara4.toml")`` (the 4-axis SCARA's arm-level family,
+  keyed by its structure) from an empty cache in a fresh process, as ``runtime_build_s``; ``scara4_load_s`` the
+  same call again in a fresh process (loaded from the cache; ``import_s`` beside it).
+- ``scara4_fd_single_vs_pinocchio``: one point of ``arm.forward_dynamics`` from Python against
+  ``pinocchio.aba`` on the model of the same URDF (and ``arm.mass_matrix`` against ``pinocchio.crba``,
+  ``scara4_mass_matrix_single_vs_pinocchio``), timed in alternating pairs; ratio = Pinocchio's time /
+  ours. Target: >= 0.5.
 """
 
 from __future__ import annotations
@@ -40,11 +47,59 @@ print(json.dumps({{**rep, "import_s": t1 - t0, "call_s": t2 - t1}}))
 """
 
 
-def _fresh(cache: str) -> dict:
+ARM_SCRIPT = """
+import json, time
+t0 = time.perf_counter()
+import scarapid, scarapid.arms.compiled  # the package, its compiled core and the arms' loader
+t1 = time.perf_counter()
+arm = scarapid.load_arm("examples/arms/scara4.toml")
+t2 = time.perf_counter()
+print(json.dumps({**arm.build_report, "import_s": t1 - t0, "call_s": t2 - t1}))
+"""
+
+
+def _fresh(cache: str, script: str = SCRIPT) -> dict:
     env = {**os.environ, "SCARAPID_CACHE": cache}
-    proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, env=env, cwd=ROOT,
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, cwd=ROOT,
                           check=True)
     return json.loads(proc.stdout)
+
+
+def scara4() -> dict:
+    """The 4-axis SCARA loaded as data: its build, its load, and single points against Pinocchio."""
+    import scarapid
+    from scarapid.arms.check import pinocchio_model
+
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="scarapid-bench-cache-") as cache:
+        first = _fresh(cache, ARM_SCRIPT)
+        assert first["built"], first
+        out["scara4_build_s"] = entry(first["call_s"], None, "one core, empty cache (derive, compile, check)", 1,
+                                      functions=len(first["functions"]), isa=first["isa"])
+        loads = [_fresh(cache, ARM_SCRIPT) for _ in range(5)]
+        assert not any(r["built"] for r in loads)
+        out["scara4_load_s"] = entry(sorted(r["call_s"] for r in loads)[2], None,
+                                     "a fresh process, from the cache (import scarapid beside it)", len(loads),
+                                     import_s=sorted(r["import_s"] for r in loads)[2])
+        os.environ["SCARAPID_CACHE"] = cache
+        try:
+            arm = scarapid.load_arm(ROOT / "examples" / "arms" / "scara4.toml")
+        finally:
+            del os.environ["SCARAPID_CACHE"]
+    pin, model, _ = pinocchio_model(arm.chain)
+    data = model.createData()
+    rng = np.random.default_rng(3)
+    q, qd, tau = rng.uniform(-1, 1, 4), rng.uniform(-1, 1, 4), rng.uniform(-1, 1, 4)
+    np.testing.assert_allclose(arm.forward_dynamics(q, qd * 0, tau), pin.aba(model, data, q, qd * 0, tau), rtol=1e-10)
+    for key, ours, theirs in (
+        ("scara4_fd_single_vs_pinocchio", lambda: arm.forward_dynamics(q, qd, tau),
+         lambda: pin.aba(model, data, q, qd, tau)),
+        ("scara4_mass_matrix_single_vs_pinocchio", lambda: arm.mass_matrix(q), lambda: pin.crba(model, data, q)),
+    ):
+        ratio, t_ours, t_pin = paired_ratio(ours, theirs, pairs=15)
+        out[key] = entry(t_ours, ratio, "pinocchio (aba / crba) from Python, one point (target >= 0.5)", 1,
+                         baseline_s=t_pin)
+    return out
 
 
 def run() -> dict:
@@ -87,6 +142,7 @@ def run() -> dict:
         ratio, t_rt, t_shipped = paired_ratio(runtime, shipped, pairs=9)
         out["runtime_vs_shipped"] = entry(t_rt, ratio, "the shipped kernel of the same closed loop (contract >= 0.95)",
                                           n, baseline_s=t_shipped, isa=rep["isa"])
+    out.update(scara4())
     return out
 
 

@@ -95,73 +95,26 @@ def test_paper_arms_as_chains_match_the_compiled_kernels(model, rng):
 # ---- (b) Pinocchio -------------------------------------------------------------------------
 
 
-def pinocchio_of(chain: Chain, m_p: float, I_p: float):
-    pin = pytest.importorskip("pinocchio")
-    model = pin.buildModelFromXML(chain.to_urdf())
-    model.gravity.linear = np.array(chain.gravity_m_s2)
-    arm_ = np.zeros(model.nv)
-    for k, j in enumerate(chain.moving_joints):
-        if j.drive is not None:
-            arm_[k] = j.drive.rotor_inertia_kg_m2 * j.drive.gear_ratio**2
-    model.armature = arm_
-    fid = model.getFrameId(chain.tool_link)
-    frame = model.frames[fid]
-    last = chain.moving_joints[-1]
-    a = np.asarray(last.axis) / np.linalg.norm(last.axis)
-    # the payload: a point mass at the tool point, I_p about the last moving joint's axis through it
-    model.appendBodyToJoint(frame.parentJoint, pin.Inertia(m_p, frame.placement.translation, I_p * np.outer(a, a)),
-                            pin.SE3.Identity())
-    return pin, model, fid
-
-
-def pin_q(model, q):
-    out = []
-    for jm in model.joints[1:]:
-        v = q[jm.idx_v]
-        out += [np.cos(v), np.sin(v)] if jm.nq == 2 else [v]
-    return np.array(out)
-
-
 def against_pinocchio(chain: Chain, rng, n=1000, rtol=1e-10):
-    assert chain.angles == "relative"
-    nj = chain.n_joints
-    m_p, I_p = float(rng.uniform(0, 3)), float(rng.uniform(0, 0.05))
-    pin, model, fid = pinocchio_of(chain, m_p, I_p)
-    assert model.nv == nj
-    data = model.createData()
+    """The CasADi functions of the chain against Pinocchio (scarapid.arms.check, as ``scarapid arm check``)."""
+    pytest.importorskip("pinocchio")
+    from scarapid.arms import check
+
+    m_p, I_p, q, qd, qdd, tau = check.states(rng, n, chain.n_joints)
     f = functions(chain)
     p = chain_mod.values(chain.to_dict(), m_p, I_p)
-    C = np.array([j.damping for j in chain.moving_joints])
-    q, qd = rng.uniform(-np.pi, np.pi, (n, nj)), rng.uniform(-3, 3, (n, nj))
-    qdd, tau = rng.uniform(-10, 10, (n, nj)), rng.uniform(-20, 20, (n, nj))
+    pos, R = batch(f["fk_pose"], n, q, p)
     got = {
-        "M": batch(f["mass_matrix"], n, q, p)[0],
-        "h": batch(f["bias"], n, q, qd, p)[0],
-        "fd": batch(f["forward_dynamics"], n, q, qd, tau, p)[0],
-        "id": batch(f["inverse_dynamics"], n, q, qd, qdd, p)[0],
-        "pos": batch(f["fk_pose"], n, q, p)[0],
-        "R": batch(f["fk_pose"], n, q, p)[1],
-        "J": batch(f["geometric_jacobian"], n, q, p)[0],
+        "mass_matrix": batch(f["mass_matrix"], n, q, p)[0],
+        "bias": batch(f["bias"], n, q, qd, p)[0],
+        "forward_dynamics": batch(f["forward_dynamics"], n, q, qd, tau, p)[0],
+        "inverse_dynamics": batch(f["inverse_dynamics"], n, q, qd, qdd, p)[0],
+        "tool_position": pos,
+        "tool_rotation": R,
+        "geometric_jacobian": batch(f["geometric_jacobian"], n, q, p)[0],
     }
-    want = {k: np.empty_like(v) for k, v in got.items()}
-    for i in range(n):
-        qp = pin_q(model, q[i])
-        M = pin.crba(model, data, qp).copy()
-        want["M"][i] = (np.triu(M) + np.triu(M, 1).T).reshape(want["M"][i].shape)
-        damp = C * qd[i]
-        want["h"][i] = (pin.rnea(model, data, qp, qd[i], np.zeros(nj)) + damp).reshape(want["h"][i].shape)
-        want["fd"][i] = pin.aba(model, data, qp, qd[i], tau[i] - damp).reshape(want["fd"][i].shape)
-        want["id"][i] = (pin.rnea(model, data, qp, qd[i], qdd[i]) + damp).reshape(want["id"][i].shape)
-        pin.forwardKinematics(model, data, qp)
-        pin.updateFramePlacements(model, data)
-        want["pos"][i] = data.oMf[fid].translation.reshape(want["pos"][i].shape)
-        want["R"][i] = data.oMf[fid].rotation
-        want["J"][i] = pin.computeFrameJacobian(model, data, qp, fid, pin.LOCAL_WORLD_ALIGNED)
-    scaleM = np.abs(want["M"]).max()
-    for k in got:
-        w, g = want[k], got[k].reshape(want[k].shape)
-        atol = rtol * (np.abs(w).max() + (scaleM if k in ("h", "id") else 0.0))
-        np.testing.assert_allclose(g, w, rtol=rtol, atol=atol, err_msg=f"{k} of {[j.kind for j in chain.joints]}")
+    err = check.errors(got, check.reference(chain, m_p, I_p, q, qd, qdd, tau))
+    assert max(err.values()) <= rtol, (err, [j.kind for j in chain.joints])
 
 
 @codegen

@@ -24,124 +24,27 @@ everything is differentiated in them.
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from .chain_params import (  # noqa: F401  (the numbers of a description; re-exported for codegen's users)
+    MOVING,
+    RPY,
+    TENSOR,
+    XYZ,
+    Entry,
+    _unit,
+    _units,
+    ik_kind,
+    parameters,
+    structure,
+    structure_digest,
+    template,
+    values,
+)
 from .spec import GenFunction, ModelSpec, Param
-
-MOVING = ("revolute", "prismatic", "continuous")
-XYZ = ("x", "y", "z")
-RPY = ("roll", "pitch", "yaw")
-TENSOR = (("xx", 0, 0), ("xy", 0, 1), ("xz", 0, 2), ("yy", 1, 1), ("yz", 1, 2), ("zz", 2, 2))
-
-
-@dataclass(frozen=True)
-class Entry:
-    """One entry of ``p``: its name, value, SI unit, meaning and domain."""
-
-    name: str
-    value: float
-    unit: str
-    doc: str
-    domain: str = "real"
-
-
-def _units(kind: str) -> tuple[str, str, str]:
-    """(position, force, velocity) units of a joint coordinate."""
-    return ("m", "N", "m/s") if kind == "prismatic" else ("rad", "N*m", "rad/s")
-
-
-def parameters(d: dict) -> list[Entry]:
-    """Every number of the description, then the payload, in the order of ``p``."""
-    out: list[Entry] = []
-    for i, j in enumerate(d["joints"], start=1):
-        pre, jn = f"j{i}_", j["name"]
-        pos, force, vel = _units(j["kind"])
-        for k, v in zip(XYZ, j["origin_xyz_m"]):
-            out.append(Entry(f"{pre}origin_{k}_m", v, "m", f"joint {jn!r} origin {k}"))
-        for k, v in zip(RPY, j["origin_rpy_rad"]):
-            out.append(Entry(f"{pre}origin_{k}_rad", v, "rad", f"joint {jn!r} origin {k}"))
-        inert = j["inertial"]
-        if inert is not None:
-            out.append(Entry(f"{pre}mass_kg", inert["mass_kg"], "kg", f"mass of link {j['link']!r}", "positive"))
-            for k, v in zip(XYZ, inert["com_m"]):
-                out.append(Entry(f"{pre}com_{k}_m", v, "m", f"centre of mass of link {j['link']!r}, {k}"))
-            t = inert["inertia_kg_m2"]
-            if isinstance(t, list):
-                for k, r, c in TENSOR:
-                    out.append(Entry(f"{pre}i{k}_kg_m2", t[r][c], "kg*m^2", f"inertia of link {j['link']!r}, {k}"))
-            else:
-                out.append(Entry(f"{pre}inertia_kg_m2", t, "kg*m^2",
-                                 f"inertia of link {j['link']!r} about the joint axis", "nonnegative"))
-        if j["kind"] in MOVING:
-            out.append(Entry(f"{pre}damping", j["damping"], f"{force}*s/{pos}", f"viscous damping of {jn!r}",
-                             "nonnegative"))
-        if j["friction"] is not None:
-            f = j["friction"]
-            out.append(Entry(f"{pre}coulomb", f["coulomb"], force, f"Coulomb friction of {jn!r}", "nonnegative"))
-            out.append(Entry(f"{pre}stribeck", f["stribeck"], force, f"Stribeck friction of {jn!r}", "nonnegative"))
-            out.append(Entry(f"{pre}stribeck_velocity", f["stribeck_velocity"], vel,
-                             f"Stribeck velocity of {jn!r}", "positive"))
-        if j["drive"] is not None:
-            dr = j["drive"]
-            out.append(Entry(f"{pre}rotor_inertia_kg_m2", dr["rotor_inertia_kg_m2"], "kg*m^2",
-                             f"rotor inertia of {jn!r}", "nonnegative"))
-            out.append(Entry(f"{pre}gear_ratio", dr["gear_ratio"], f"rad/{pos}", f"gear ratio of {jn!r}"))
-            if dr["motor_torque_limit_N_m"] is not None:
-                out.append(Entry(f"{pre}motor_torque_limit_N_m", dr["motor_torque_limit_N_m"], "N*m",
-                                 f"motor torque limit of {jn!r}", "positive"))
-        if j["limits"] is not None:
-            for k, unit in (("lower", pos), ("upper", pos), ("velocity", vel), ("effort", force)):
-                if j["limits"][k] is not None:
-                    out.append(Entry(f"{pre}{k}_limit", j["limits"][k], unit, f"{k} limit of {jn!r}"))
-    for k, v in zip(XYZ, d["tool_xyz_m"]):
-        out.append(Entry(f"tool_{k}_m", v, "m", f"tool point in the last link's frame, {k}"))
-    for k, v in zip(RPY, d["tool_rpy_rad"]):
-        out.append(Entry(f"tool_{k}_rad", v, "rad", f"tool frame in the last link's frame, {k}"))
-    for k, v in zip(XYZ, d["gravity_m_s2"]):
-        out.append(Entry(f"g_{k}_m_s2", v, "m/s^2", f"gravity in the base frame, {k}"))
-    out.append(Entry("m_p", 0.0, "kg", "payload mass at the tool point", "nonnegative"))
-    out.append(Entry("I_p", 0.0, "kg*m^2", "payload inertia about the last moving joint's axis", "nonnegative"))
-    return out
-
-
-def values(d: dict, m_p: float = 0.0, I_p: float = 0.0) -> np.ndarray:
-    """The numeric ``p`` of a description (with a payload)."""
-    v = np.array([e.value for e in parameters(d)], dtype=float)
-    v[-2:] = m_p, I_p
-    return v
-
-
-def structure(d: dict) -> dict:
-    """What the derived functions depend on besides ``p``: kinds, unit axes, optional parts, angles."""
-
-    def shape(j: dict) -> dict:
-        inert = j["inertial"]
-        return {
-            "kind": j["kind"],
-            "axis": [float(a) for a in _unit(j["axis"])] if j["kind"] in MOVING else None,
-            "inertial": None if inert is None else ("tensor" if isinstance(inert["inertia_kg_m2"], list) else "scalar"),
-            "friction": j["friction"] is not None,
-            "drive": None if j["drive"] is None else j["drive"]["motor_torque_limit_N_m"] is not None,
-            "limits": None if j["limits"] is None else sorted(k for k, v in j["limits"].items() if v is not None),
-        }
-
-    return {"angles": d["angles"], "joints": [shape(j) for j in d["joints"]]}
-
-
-def structure_digest(d: dict) -> str:
-    """sha256 of :func:`structure` (a compiled module's cache key besides the compiler's own)."""
-    return hashlib.sha256(json.dumps(structure(d), sort_keys=True, separators=(",", ":")).encode()).hexdigest()
-
-
-def _unit(a) -> np.ndarray:
-    a = np.asarray(a, dtype=float)
-    return a / np.linalg.norm(a)
 
 
 def rpy(r, p, y):
@@ -306,30 +209,6 @@ def chain_functions(prefix: str, d: dict) -> list[GenFunction]:
     ]
 
 
-def ik_kind(d: dict) -> str | None:
-    """``"planar_2r"``, ``"rrpr"`` or None: the chains with a closed-form inverse kinematics.
-
-    Planar 2R: two rotary joints about z, no rotation in any origin, the links in the x-y plane
-    (origins and tool with z = 0 where they matter). RRPR SCARA: rotary, rotary, prismatic, rotary, all
-    axes along z (the prismatic one along +-z), no rotation in the origins. Shapes only; the numbers
-    are in ``p``.
-    """
-    mv = [j for j in d["joints"] if j["kind"] in MOVING]
-    if any(j["kind"] == "fixed" for j in d["joints"]) or any(any(j["origin_rpy_rad"]) for j in d["joints"]):
-        return None
-    if any(d["tool_rpy_rad"]):
-        return None
-    z = [np.allclose(_unit(j["axis"]), [0, 0, 1], rtol=0, atol=1e-15) for j in mv]
-    kinds = tuple("P" if j["kind"] == "prismatic" else "R" for j in mv)
-    if kinds == ("R", "R") and all(z):
-        return "planar_2r"
-    if kinds == ("R", "R", "P", "R") and z[0] and z[1] and z[3] and np.allclose(
-        np.abs(_unit(mv[2]["axis"])), [0, 0, 1], rtol=0, atol=1e-15
-    ):
-        return "rrpr"
-    return None
-
-
 def closed_form_ik(cm: ChainModel, p, P):
     """``_ik(pos, branch, p)`` for planar 2R (pos = x, y) and RRPR (pos = x, y, z, yaw), or None.
 
@@ -391,3 +270,9 @@ def chain_model(prefix: str, d: dict, doc: str | None = None) -> ModelSpec:
         derived={"default": ()},
         build=build,
     )
+
+
+def spec(prefix: str, chain: dict) -> ModelSpec:
+    """The run-time builder (``scarapid.load_arm``): :func:`chain_model` of the description ``chain``
+    (a :func:`template`, so one build serves every description of its structure)."""
+    return chain_model(prefix, chain)

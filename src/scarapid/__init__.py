@@ -9,6 +9,7 @@ The public API::
     res.to_control()                              # control.TimeResponseData, named signals
     scarapid.control.arm_system(arm)              # control.NonlinearIOSystem (imported on first use)
     scarapid.build(scarapid.Family("models.zhang:spec"))  # a family the wheel does not ship, compiled and cached
+    arm4 = scarapid.load_arm("scara4.toml")       # an arm as data (TOML or URDF), compiled at run time
 """
 
 import importlib
@@ -23,6 +24,7 @@ if TYPE_CHECKING:  # the names' types for mypy; at run time each is imported on 
     from scarapid._build import DIGEST, manifest
     from scarapid._runtime import Family, build
     from scarapid._version import __version__
+    from scarapid.arms.compiled import load_arm
     from scarapid.errors import (
         BuildError,
         DesignError,
@@ -47,6 +49,7 @@ _LAZY: dict[str, tuple[str, str]] = {
     **{n: ("scarapid._build", n) for n in ("DIGEST", "manifest")},
     **{n: ("scarapid._runtime", n) for n in ("Family", "build")},
     "__version__": ("scarapid._version", "__version__"),
+    "load_arm": ("scarapid.arms.compiled", "load_arm"),
     **{n: ("scarapid.errors", n) for n in (
         "BuildError", "DesignError", "IntegrationError", "MissingDependencyError", "ParameterError", "ScarapidError",
         "SingularityError", "StaleBuildError", "TrajectoryError", "WorkspaceError",
@@ -123,6 +126,7 @@ __all__ = [
     "__version__",
     "build",
     "evaluate",
+    "load_arm",
     "load_scenario",
     "manifest",
     "model",

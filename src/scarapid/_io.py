@@ -52,6 +52,8 @@ class CommandResult:
     files: dict[str, Writer] = field(default_factory=dict)
     #: what was skipped or approximated, and why (printed on stderr as "scarapid: note: ...")
     notes: list[str] = field(default_factory=list)
+    #: the command line's exit code after the output (1: a check the command ran failed)
+    exit_code: int = 0
 
 
 def jsonable(x: object) -> Any:

@@ -16,6 +16,7 @@ PACKAGES = {
     "clarabel": ("the LMI certificate (its default solver)", "pip install 'scarapid[lmi]'"),
     "pandas": ("to_pandas() tables", "pip install 'scarapid[pandas]'"),
     "tqdm": ("the progress display", "pip install tqdm"),
+    "pinocchio": ("comparing an arm with Pinocchio (scarapid arm check)", "pip install pin"),
     "yourdfpy": ("reading URDF files (scarapid.arms.from_urdf)", "pip install 'scarapid[urdf]'"),
     "casadi": ("regenerating the C code (make generate, make check) and building a family the wheel does not "
                "ship (the codegen extra)", "pip install 'scarapid[codegen]'"),

@@ -421,7 +421,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout.flush()
     except BrokenPipeError:
         return _stdout_gone()
-    return 0
+    return int(result.exit_code)
 
 
 if __name__ == "__main__":

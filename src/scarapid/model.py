@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Unpack, cast
 import numpy as np
 
 from scarapid import _validate as V
-from scarapid._build import core, manifest
+from scarapid._build import core, manifest, models
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.errors import ParameterError, SingularityError, WorkspaceError
 from scarapid.kernels import check_params, signature, signatures
@@ -33,7 +33,7 @@ REACH_TOL = 1e-12
 
 
 def model_names() -> tuple[str, ...]:
-    """Names of the generated models ("zhang", "ngamsom")."""
+    """Names of the shipped models ("zhang", "ngamsom"); an arm of a chain comes from :func:`scarapid.load_arm`."""
     return tuple(manifest()["models"])
 
 
@@ -71,7 +71,7 @@ class Arm:
     ) -> None:
         self.name = name
         self.convention = convention
-        self._spec: JSONDict = manifest()["models"][name]
+        self._spec: JSONDict = models()[name]
         #: "absolute" (q = link angles beta) or "relative" (q = joint angles, beta = (q1, q1 + q2))
         self.angles: str = self._spec["angles"]
         self.param_names = tuple(p["name"] for p in self._spec["params"])
@@ -410,7 +410,7 @@ def _mm(d: float) -> str:
 
 def conventions(name: str) -> tuple[str, ...]:
     """The conventions (presets) of model ``name``; the first is the default."""
-    return tuple(manifest()["models"][name]["conventions"])
+    return tuple(models()[name]["conventions"])
 
 
 def resolve_params(name: str, convention: str, given: dict[str, float]) -> dict[str, float]:
@@ -421,7 +421,7 @@ def resolve_params(name: str, convention: str, given: dict[str, float]) -> dict[
     name : str
         The model's name (``zhang`` or ``ngamsom``).
     """
-    spec = manifest()["models"][name]
+    spec = models()[name]
     values = dict(spec["presets"][convention])
     values.update(given)
     for rule in spec["derived"].get(convention, ()):
@@ -454,7 +454,7 @@ def model(name: str, convention: str | None = None, **params: float) -> Arm:
     names = model_names()
     if not isinstance(name, str) or name not in names:
         raise ParameterError(f"unknown model {name!r}; available: {', '.join(names)}")
-    spec = manifest()["models"][name]
+    spec = models()[name]
     valid = conventions(name)
     convention = valid[0] if convention is None else convention
     if convention not in valid:
@@ -486,8 +486,8 @@ def _check_numerics(arm: Arm) -> None:
             f"parameters {dict(arm.params)} overflow the mass matrix; use magnitudes in SI units"
         ) from None
     eig = np.linalg.eigvalsh(M)
-    if not np.all(eig[:, 0] > 1e-14 * eig[:, 1]):
+    if not np.all(eig[:, 0] > 1e-14 * eig[:, -1]):
         raise ParameterError(
             f"parameters give a numerically singular mass matrix (smallest/largest eigenvalue "
-            f"{np.min(eig[:, 0] / eig[:, 1]):.3g}); check the inertias and masses {dict(arm.params)}"
+            f"{np.min(eig[:, 0] / eig[:, -1]):.3g}); check the inertias and masses {dict(arm.params)}"
         )

@@ -1,4 +1,5 @@
-"""``scarapid arm info|urdf FILE``: an arm description read, summarised and written as URDF."""
+"""``scarapid arm info|urdf|check FILE``: an arm description read, summarised, written as URDF, or compiled and
+compared with Pinocchio."""
 
 from __future__ import annotations
 
@@ -57,9 +58,30 @@ def _urdf(args: argparse.Namespace) -> CommandResult:
     return CommandResult({"out": str(dest), "bytes": len(text.encode())}, f"wrote {dest} ({len(text)} characters)")
 
 
+def _check(args: argparse.Namespace) -> CommandResult:
+    from scarapid._io import CommandResult
+    from scarapid._optional import require
+    from scarapid.arms.check import N_STATES, RTOL, check  # the compiled core and Pinocchio: not to build the parser
+    from scarapid.arms.compiled import load_arm
+
+    require("pinocchio")  # before anything is built
+    arm = load_arm(args.file)
+    data = check(arm)
+    width = max(map(len, data["max_rel_error"]))
+    rows = "\n".join(f"  {k:<{width}}  {v:.3g}{'' if v <= RTOL else '  FAILED'}"
+                     for k, v in data["max_rel_error"].items())
+    built = arm.build_report
+    how = f"built in {built['build_s']:.1f} s" if built["built"] else "loaded from the cache"
+    verdict = "passed" if data["passed"] else "FAILED"
+    text = (f"{arm.chain.name}: {arm.n_joints} joints ({', '.join(arm.joint_names)}), compiled family {how}\n"
+            f"largest relative error against Pinocchio at {N_STATES} random states (tolerance {RTOL:g}):\n"
+            f"{rows}\n{verdict}")
+    return CommandResult(data, text, exit_code=0 if data["passed"] else 1)
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
              common: argparse.ArgumentParser) -> None:
-    """Add ``arm info`` and ``arm urdf``.
+    """Add ``arm info``, ``arm urdf`` and ``arm check``.
 
     Parameters
     ----------
@@ -68,9 +90,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     common : argparse.ArgumentParser
         Parent parser with the options every command takes (--json, --debug, --quiet).
     """
-    hlp = "an arm as data: a TOML [arm] table or a URDF file, summarised or written as URDF"
+    hlp = "an arm as data: a TOML [arm] table or a URDF file, summarised, written as URDF or checked"
     p = subparsers.add_parser("arm", help=hlp, description=hlp)
-    sub = p.add_subparsers(dest="arm_command", required=True, metavar="{info,urdf}")
+    sub = p.add_subparsers(dest="arm_command", required=True, metavar="{info,urdf,check}")
     i = sub.add_parser("info", parents=[common], help="joints, their kinds and units, mass, gravity")
     i.add_argument("file", help="a .toml file holding [arm], or a .urdf file")
     i.set_defaults(func=_info)
@@ -78,3 +100,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     u.add_argument("file", help="a .toml file holding [arm], or a .urdf file")
     u.add_argument("--out", dest="urdf_out", metavar="FILE.urdf", help="the URDF file to write (atomically)")
     u.set_defaults(func=_urdf)
+    c = sub.add_parser("check", parents=[common],
+                       help="build the arm and compare it with Pinocchio at random states (exit 1 when it disagrees)")
+    c.add_argument("file", help="a .toml file holding [arm], or a .urdf file")
+    c.set_defaults(func=_check)
