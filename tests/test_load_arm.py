@@ -24,6 +24,9 @@ from scarapid.errors import MissingDependencyError, ParameterError
 from tests.chain_samplers import random_chain
 
 pytestmark = [pytest.mark.slow, pytest.mark.codegen]
+#: builds a family of three or more joints at run time: minutes of compiling on two cores (README, "Arms as
+#: data"), so `make test` leaves these out; `pytest -m heavy_build tests/test_load_arm.py` runs them
+heavy = pytest.mark.heavy_build
 
 ca = pytest.importorskip("casadi")
 pytest.importorskip("yourdfpy")
@@ -150,6 +153,7 @@ def test_bad_input_is_refused_before_anything_is_built(tmp_path, monkeypatch):
 
 
 # ---- the 4-axis SCARA --------------------------------------------------------------------------
+@heavy
 def test_scara4_equals_its_casadi_functions(scara4, rng):
     arm, chain = scara4, arms.load(SCARA_TOML)
     assert arm.n_joints == 4 and arm.joint_names == ("shoulder", "elbow", "quill", "wrist")
@@ -180,6 +184,7 @@ def test_scara4_equals_its_casadi_functions(scara4, rng):
     close(B[4:], dtau, 1e-12, "B")
 
 
+@heavy
 def test_scara4_against_pinocchio(scara4):
     res = check.check(scara4)
     assert res["passed"], res
@@ -187,6 +192,7 @@ def test_scara4_against_pinocchio(scara4):
     assert max(res["max_rel_error"].values()) <= 1e-10
 
 
+@heavy
 def test_scara4_ik_inverts_fk(scara4, rng):
     q = np.column_stack([rng.uniform(-1.5, 1.5, 100), rng.uniform(0.2, 2.5, 100), rng.uniform(0, 0.2, 100),
                          rng.uniform(-3, 3, 100)])
@@ -200,6 +206,7 @@ def test_scara4_ik_inverts_fk(scara4, rng):
         scara4.ik([0.7, 0.0, 0.2, 0.0])
 
 
+@heavy
 def test_free_arm_conserves_energy(scara4):
     """Gravity on, damping 0 (the drives' rotors included): E = T + V drifts < 1e-8 relative with rtol 1e-10."""
     free = scara4.with_params(**{f"j{i}_damping": 0.0 for i in range(1, 5)})
@@ -217,6 +224,7 @@ def test_free_arm_conserves_energy(scara4):
     assert (np.asarray(Td) + np.asarray(Vd))[-1] < E[0] - 1e-3 * scale  # damping takes energy out
 
 
+@heavy
 def test_a_second_load_with_another_mass_builds_nothing(scara4, cache, tmp_path):
     from scarapid.config import read_toml
 
@@ -232,6 +240,7 @@ def test_a_second_load_with_another_mass_builds_nothing(scara4, cache, tmp_path)
     assert len([p for p in cache.iterdir() if not p.name.startswith(".")]) >= 1
 
 
+@heavy
 def test_repr_with_params_and_pickle(scara4, cache, monkeypatch):
     assert repr(scara4) == ("scarapid.load_arm(<chain 'scara4': 4 joints shoulder, elbow, quill, wrist>)")
     heavy = scara4.with_params(m_p=2.0, j1_damping=0.5)
@@ -253,6 +262,7 @@ def test_repr_with_params_and_pickle(scara4, cache, monkeypatch):
 
 
 # ---- other arms -------------------------------------------------------------------------------
+@heavy
 def test_three_link_planar_arm(cache, rng):
     chain = planar3()
     arm = load(cache, chain)
@@ -279,9 +289,10 @@ def _has_control() -> bool:
 
 
 def test_zhang_as_a_chain_is_the_zhang_model(cache, paper_files, rng):
-    shipped = scarapid.model("zhang")
+    shipped = scarapid.model("zhang")  # its default payload (m_p, I_p at the tip) is not part of the chain file
     arm = load(cache, paper_files["zhang"][0])
-    assert arm.angles == "absolute" and arm.n_joints == 2
+    assert arm.angles == "absolute" and arm.n_joints == 2 and arm.params["m_p"] == 0.0 < shipped.params["m_p"]
+    arm = arm.with_params(m_p=shipped.params["m_p"], I_p=shipped.params["I_p"])
     q, qd, _, tau = states(rng, 500, 2)
     close(arm.mass_matrix(q), shipped.mass_matrix(q), 1e-13, "M")
     close(arm.forward_dynamics(q, qd, tau), shipped.forward_dynamics(q, qd, tau), 1e-13, "FD")
@@ -300,11 +311,13 @@ def _cli(capsys, *argv):
     return code, out.out, out.err
 
 
-@pytest.mark.parametrize("which", ["scara4.toml", "scara4.urdf", "zhang.toml", "zhang.urdf", "ngamsom.toml",
-                                   "ngamsom.urdf"])
-def test_arm_check_passes(which, scara4, cache, paper_files, capsys, monkeypatch):
+@pytest.mark.parametrize("which", [pytest.param("scara4.toml", marks=heavy), pytest.param("scara4.urdf", marks=heavy),
+                                   "zhang.toml", "zhang.urdf", "ngamsom.toml", "ngamsom.urdf"])
+def test_arm_check_passes(which, cache, paper_files, capsys, monkeypatch, request):
     monkeypatch.setenv("SCARAPID_CACHE", str(cache))
     stem, ext = which.split(".")
+    if stem == "scara4":
+        request.getfixturevalue("scara4")  # built once per session
     path = {"scara4": (SCARA_TOML, SCARA_URDF)}.get(stem) or paper_files[stem]
     code, out, err = _cli(capsys, "arm", "check", str(path[0 if ext == "toml" else 1]), "--json")
     assert code == 0, err
@@ -315,16 +328,17 @@ def test_arm_check_passes(which, scara4, cache, paper_files, capsys, monkeypatch
     assert max(data["max_rel_error"].values()) <= 1e-10
 
 
-def test_arm_check_fails_on_a_corrupted_mass_matrix(scara4, cache, capsys, monkeypatch):
+def test_arm_check_fails_on_a_corrupted_mass_matrix(cache, paper_files, capsys, monkeypatch):
     monkeypatch.setenv("SCARAPID_CACHE", str(cache))
     real = compiled.ChainArm.mass_matrix
     monkeypatch.setattr(compiled.ChainArm, "mass_matrix", lambda self, q: real(self, q) * (1 + 1e-8))
-    code, out, _ = _cli(capsys, "arm", "check", str(SCARA_TOML), "--json")
+    zhang = str(paper_files["zhang"][0])
+    code, out, _ = _cli(capsys, "arm", "check", zhang, "--json")
     assert code == 1
     data = json.loads(out)
     assert data["passed"] is False
     assert data["max_rel_error"]["mass_matrix"] > 1e-10 >= data["max_rel_error"]["forward_dynamics"]
-    code, out, _ = _cli(capsys, "arm", "check", str(SCARA_TOML))
+    code, out, _ = _cli(capsys, "arm", "check", zhang)
     assert code == 1 and "FAILED" in out and "mass_matrix" in out
 
 
