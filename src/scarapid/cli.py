@@ -42,7 +42,9 @@ GROUPS: dict[str, dict[str, str]] = {
     "scarapid.ngamsom.cli": {"ngamsom": "Ngamsom's graphical robust PID for a load-varying SCARA"},
     "scarapid.studies.cli": {"study": "studies over a scenario (many compiled runs, tables and figures)"},
     "scarapid.sweeps.cli": {"sweep": "sweeps and Monte Carlo over scenario keys on Dask, results in Parquet"},
-    "scarapid.arms.cli": {"arm": "an arm as data: a TOML [arm] table or a URDF file, summarised or written as URDF"},
+    "scarapid.arms.cli": {
+        "arm": "an arm as data: a TOML [arm] table or a URDF file, summarised, written as URDF or checked"
+    },
     "scarapid.export.cli": {
         "export": "write a scenario's digital controller as a standalone C99 package (library, test, README)"
     },

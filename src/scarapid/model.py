@@ -33,7 +33,10 @@ REACH_TOL = 1e-12
 
 
 def model_names() -> tuple[str, ...]:
-    """Names of the shipped models ("zhang", "ngamsom"); an arm of a chain comes from :func:`scarapid.load_arm`."""
+    """Names of the shipped models ("zhang", "ngamsom").
+
+    An arm of a chain comes from :func:`scarapid.load_arm`.
+    """
     return tuple(manifest()["models"])
 
 

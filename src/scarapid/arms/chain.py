@@ -57,7 +57,15 @@ UNIT_KEYS: dict[str, tuple[str, str]] = {
 
 
 def unit_key(kind: str, field: str) -> str:
-    """The TOML key of a kind-dependent quantity (``damping`` of a prismatic joint: ``damping_N_s_m``)."""
+    """The TOML key of a kind-dependent quantity (``damping`` of a prismatic joint: ``damping_N_s_m``).
+
+    Parameters
+    ----------
+    kind : str
+        The joint's kind (``revolute``, ``prismatic``, ...).
+    field : str
+        The quantity (``damping``, ``lower``, ``velocity``, ...).
+    """
     return UNIT_KEYS[field][1 if kind == "prismatic" else 0]
 
 
@@ -71,7 +79,13 @@ def _vec3(value: object, where: str, *, nonzero: bool = False) -> Vec3:
 
 
 def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """The URDF rotation of roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    """The URDF rotation of roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
+
+    Parameters
+    ----------
+    rpy : sequence of 3 floats
+        Roll, pitch and yaw, rad.
+    """
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     return np.array(
@@ -97,6 +111,15 @@ class Inertial:
     inertia_kg_m2: float | Mat3 = 0.0
 
     def check(self, where: str, scalar_allowed: bool) -> Inertial:
+        """This inertial, validated (a ParameterError naming the joint and the key otherwise).
+
+        Parameters
+        ----------
+        where : str
+            The place named in an error message (``[arm] joint 'elbow'``).
+        scalar_allowed : bool
+            Whether one number about the joint axis may stand for the tensor.
+        """
         mass = V.scalar(self.mass_kg, f"{where}: mass_kg")
         if not mass > 0:
             raise ParameterError(f"{where}: mass_kg must be > 0, got {mass}")
@@ -113,7 +136,13 @@ class Inertial:
         return Inertial(mass, com, inertia)
 
     def tensor(self, axis: Sequence[float]) -> FloatArray:
-        """The 3 x 3 inertia about the centre of mass (the scalar form as I a a^T)."""
+        """The 3 x 3 inertia about the centre of mass (the scalar form as I a a^T).
+
+        Parameters
+        ----------
+        axis : sequence of 3 floats
+            The joint axis, for the scalar form (any length but zero).
+        """
         if isinstance(self.inertia_kg_m2, float):
             a = np.asarray(axis, dtype=float)
             a = a / np.linalg.norm(a)
@@ -150,6 +179,15 @@ class Friction:
     stribeck_velocity: float = 0.1
 
     def check(self, where: str, kind: str) -> Friction:
+        """This friction, validated (a ParameterError naming the joint and the key otherwise).
+
+        Parameters
+        ----------
+        where : str
+            The place named in an error message (``[arm] joint 'elbow'``).
+        kind : str
+            The joint's kind.
+        """
         return Friction(
             V.scalar(self.coulomb, f"{where}: {unit_key(kind, 'coulomb')}", nonnegative=True),
             V.scalar(self.stribeck, f"{where}: {unit_key(kind, 'stribeck')}", nonnegative=True),
@@ -169,6 +207,13 @@ class Drive:
     motor_torque_limit_N_m: float | None = None
 
     def check(self, where: str) -> Drive:
+        """This drive, validated (a ParameterError naming the joint and the key otherwise).
+
+        Parameters
+        ----------
+        where : str
+            The place named in an error message (``[arm] joint 'elbow'``).
+        """
         ratio = V.scalar(self.gear_ratio, f"{where}: gear_ratio")
         if ratio == 0:
             raise ParameterError(f"{where}: gear_ratio must be nonzero, got 0")
@@ -190,6 +235,15 @@ class Limits:
     effort: float | None = None
 
     def check(self, where: str, kind: str) -> Limits:
+        """This limits, validated (a ParameterError naming the joint and the key otherwise).
+
+        Parameters
+        ----------
+        where : str
+            The place named in an error message (``[arm] joint 'elbow'``).
+        kind : str
+            The joint's kind.
+        """
         def get(f: str, **kw: bool) -> float | None:
             v = getattr(self, f)
             return None if v is None else V.scalar(v, f"{where}: {unit_key(kind, f)}", **kw)
@@ -211,6 +265,7 @@ class Limits:
 
     @property
     def empty(self) -> bool:
+        """Whether no limit is given."""
         return all(getattr(self, f.name) is None for f in fields(self))
 
 
@@ -237,9 +292,17 @@ class Joint:
 
     @property
     def moving(self) -> bool:
+        """Whether the joint moves (any kind but ``fixed``)."""
         return self.kind in MOVING
 
     def check(self, index: int) -> Joint:
+        """This joint, validated (a ParameterError naming the joint and the key otherwise).
+
+        Parameters
+        ----------
+        index : int
+            The joint's position in the chain, from 0 (for messages).
+        """
         if not isinstance(self.name, str) or not self.name:
             raise ParameterError(f"[arm] joints[{index}]: name must be a nonempty string, got {self.name!r}")
         where = f"[arm] joint {self.name!r}"
@@ -333,6 +396,7 @@ class Chain:
     # ---- sizes -----------------------------------------------------------------------------------
     @property
     def moving_joints(self) -> tuple[Joint, ...]:
+        """The joints that are not fixed, base first."""
         return tuple(j for j in self.joints if j.moving)
 
     @property
@@ -367,7 +431,13 @@ class Chain:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Chain:
-        """The chain of a :meth:`to_dict` form (validated again)."""
+        """The chain of a :meth:`to_dict` form (validated again).
+
+        Parameters
+        ----------
+        d : mapping
+            The form :meth:`to_dict` gives.
+        """
         if not isinstance(d, Mapping) or d.get("format") != FORMAT:
             raise ParameterError(f"a chain's dict must have format = {FORMAT!r}")
         kw: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()
@@ -393,7 +463,13 @@ class Chain:
         return hashlib.sha256(text.encode()).hexdigest()
 
     def with_(self, **changes: Any) -> Chain:
-        """A validated copy with some fields changed."""
+        """A validated copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            New values of fields of the chain, by name.
+        """
         return replace(self, **changes)
 
     def to_urdf(self) -> str:

@@ -35,7 +35,17 @@ QUANTITIES = ("mass_matrix", "bias", "forward_dynamics", "inverse_dynamics", "to
 
 
 def pinocchio_model(chain: Chain, m_p: float = 0.0, I_p: float = 0.0) -> tuple[Any, Any, int]:
-    """(pinocchio, its model of the chain with the payload, the tool frame's id); needs ``pin``."""
+    """(pinocchio, its model of the chain with the payload, the tool frame's id); needs ``pin``.
+
+    Parameters
+    ----------
+    chain : Chain
+        The arm (Pinocchio reads its URDF).
+    m_p : float
+        Payload mass at the tool point, kg.
+    I_p : float
+        Payload inertia about the last moving joint's axis, kg*m^2.
+    """
     pin = require("pinocchio")
     model = pin.buildModelFromXML(chain.to_urdf())
     model.gravity.linear = np.array(chain.gravity_m_s2)
@@ -110,8 +120,17 @@ def reference(chain: Chain, m_p: float, I_p: float, q: FloatArray, qd: FloatArra
 
 
 def errors(got: dict[str, FloatArray], want: dict[str, FloatArray]) -> dict[str, float]:
-    """The largest error of each quantity relative to the largest magnitude of its reference (for the bias and
-    the inverse dynamics, plus that of M)."""
+    """The largest error of each quantity, relative to the largest magnitude of its reference.
+
+    For the bias and the inverse dynamics the scale includes that of M.
+
+    Parameters
+    ----------
+    got : dict
+        Quantity name -> the arm's values.
+    want : dict
+        Quantity name -> the reference's values.
+    """
     scale_M = float(np.abs(want["mass_matrix"]).max())
     return {k: _max_rel(np.reshape(got[k], want[k].shape), want[k],
                         scale_M if k in ("bias", "inverse_dynamics") else 0.0) for k in QUANTITIES}
@@ -119,8 +138,20 @@ def errors(got: dict[str, FloatArray], want: dict[str, FloatArray]) -> dict[str,
 
 def states(rng: np.random.Generator, n_states: int, n: int) -> tuple[float, float, FloatArray, FloatArray,
                                                                      FloatArray, FloatArray]:
-    """(m_p, I_p, q, qd, qdd, tau) of a check: the payload in [0, 3] kg and [0, 0.05] kg m^2, q in [-pi, pi],
-    qd in [-3, 3], qdd in [-10, 10], tau in [-20, 20]."""
+    """(m_p, I_p, q, qd, qdd, tau) of a check, drawn at random.
+
+    The payload in [0, 3] kg and [0, 0.05] kg m^2, q in [-pi, pi], qd in [-3, 3], qdd in [-10, 10],
+    tau in [-20, 20] (SI units of each joint).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The source of the draws.
+    n_states : int
+        How many states.
+    n : int
+        The number of joints.
+    """
     m_p, I_p = float(rng.uniform(0, 3)), float(rng.uniform(0, 0.05))
     q, qd = rng.uniform(-np.pi, np.pi, (n_states, n)), rng.uniform(-3, 3, (n_states, n))
     qdd, tau = rng.uniform(-10, 10, (n_states, n)), rng.uniform(-20, 20, (n_states, n))

@@ -72,8 +72,10 @@ def chain_values(chain: Chain) -> dict[str, float]:
 
 
 def load_arm(source: str | PathLike[str] | Mapping[str, Any] | Chain) -> ChainArm:
-    """The compiled arm of a chain: a ``.toml`` file holding ``[arm]``, a ``.urdf`` file, an ``[arm]`` mapping
-    or a :class:`~scarapid.arms.Chain`.
+    """The compiled arm of a chain (a TOML or URDF file, a mapping or a Chain).
+
+    The source is a ``.toml`` file holding ``[arm]``, a ``.urdf`` file, an ``[arm]`` mapping or a
+    :class:`~scarapid.arms.Chain`.
 
     The chain is validated first (nothing is built for a bad one); its family is then loaded from the
     cache or derived, compiled and checked now (:func:`scarapid.build`; a build needs CasADi and a C++
@@ -164,8 +166,15 @@ class ChainArm(Arm):
         return pos, R
 
     def geometric_jacobian(self, q: ArrayLike) -> FloatArray:
-        """The tool's geometric Jacobian (6, n_joints): linear velocity (m/s) over angular velocity (rad/s)
-        per joint rate, in base axes."""
+        """The tool's geometric Jacobian (6, n_joints), in base axes.
+
+        Linear velocity (m/s) over angular velocity (rad/s) per joint rate.
+
+        Parameters
+        ----------
+        q : array_like, shape (n_joints,) or (n, n_joints)
+            Joint positions (rad, or m for a prismatic joint).
+        """
         return self._k_geometric_jacobian(q)
 
     def _ik_geometry(self) -> tuple[float, float, float, float]:

@@ -138,7 +138,13 @@ def to_table(chain: Chain) -> dict[str, Any]:
 
 
 def load(source: str | PathLike[str] | Mapping[str, Any]) -> Chain:
-    """The chain of a ``.urdf`` file, a ``.toml`` file holding ``[arm]``, or an ``[arm]`` mapping."""
+    """The chain of a ``.urdf`` file, a ``.toml`` file holding ``[arm]``, or an ``[arm]`` mapping.
+
+    Parameters
+    ----------
+    source : path or mapping
+        The file (by its suffix) or the ``[arm]`` table.
+    """
     if isinstance(source, Mapping):
         return from_table(source)
     path = Path(source)
