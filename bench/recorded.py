@@ -51,7 +51,6 @@ def render(readme: str, names: list[str]) -> dict:
 
 
 def names() -> list[str]:
-    sys.path.insert(0, str(ROOT / "src"))
     from scarapid.bench.quick import NAMES, NEEDS_MAKE_BENCH
 
     return [*NAMES, *NEEDS_MAKE_BENCH]
@@ -62,6 +61,7 @@ def text(readme: str | None = None) -> str:
                       indent=2, ensure_ascii=False) + "\n"
 
 
-if __name__ == "__main__":
+if __name__ == "__main__":  # the source tree's package, so that a checkout renders without an install
+    sys.path.insert(0, str(ROOT / "src"))
     OUT.write_text(text(), encoding="utf-8")
     print(f"wrote {OUT.relative_to(ROOT)}")
