@@ -46,6 +46,10 @@ Pair = tuple[float, float]
 Signs = tuple[int, int]
 #: a 2 x 6 matrix (rows = joints), as a TOML list of two lists of six numbers
 Matrix26 = tuple[tuple[float, float, float, float, float, float], tuple[float, float, float, float, float, float]]
+#: a TOML table of numbers by name, ``{m1 = 0.1, ...}``, held as (name, number) pairs in the table's order
+NamedNumbers = tuple[tuple[str, float], ...]
+#: a TOML table of pairs by name, ``{L1 = [0.4, 0.5], ...}``, held as (name, pair) pairs in the table's order
+NamedPairs = tuple[tuple[str, Pair], ...]
 
 _MISSING = dataclasses.MISSING
 
@@ -182,9 +186,25 @@ def _describe(hint: object) -> str:
         return "a list of 2 numbers (one per joint)"
     if hint is Matrix26:
         return "a 2 x 6 matrix (a list of two lists of six numbers)"
+    if _named(hint) is not None:
+        return "a table of numbers by name" if _named(hint) is float else "a table of [lo, hi] pairs by name"
     if typing.get_origin(hint) is tuple and typing.get_args(hint)[1:] == (Ellipsis,):
         return f"a list of {_describe(typing.get_args(hint)[0]).removeprefix('a ').removeprefix('an ')}s"
     return str(hint)
+
+
+@functools.cache
+def _named(hint: object) -> object | None:
+    """The value type of a table-by-name key (:data:`NamedNumbers`, :data:`NamedPairs`), else None."""
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        inner = [a for a in typing.get_args(hint) if a is not type(None)]
+        return _named(inner[0]) if len(inner) == 1 else None
+    args = typing.get_args(hint)
+    if typing.get_origin(hint) is tuple and len(args) == 2 and args[1] is Ellipsis:
+        item = typing.get_args(args[0])
+        if typing.get_origin(args[0]) is tuple and len(item) == 2 and item[0] is str:
+            return item[1]
+    return None
 
 
 def _number(v: object, where: str, integer: bool = False) -> float:
@@ -238,6 +258,16 @@ def convert(hint: object, value: object, where: str) -> Any:  # a TOML value of 
         return value
     if hint is typing.Any:  # any TOML value; its consumer validates it
         return value
+    item = _named(hint)
+    if item is not None:  # a table by name: (name, value) pairs in the table's order
+        if not isinstance(value, Mapping):
+            raise ParameterError(f"{where} must be {_describe(hint)}, e.g. {{name = value}}, got {value!r}")
+        out = []
+        for name, v in value.items():
+            if not isinstance(name, str):
+                raise ParameterError(f"{where}: the names must be strings, got {name!r}")
+            out.append((name, convert(item, v, f"{where}.{name}")))
+        return tuple(out)
     if typing.get_origin(hint) is tuple:
         if hasattr(value, "dtype") and hasattr(value, "tolist"):  # numpy arrays from run_batch variations
             if value.dtype.kind not in "iuf":
@@ -331,10 +361,10 @@ def to_table(obj: DataclassInstance) -> JSONDict:
         A section of a configuration or scenario.
     """
     out: JSONDict = {}
-    for name in fields_of(type(obj)):
+    for name, (hint, _) in fields_of(type(obj)).items():
         v = getattr(obj, name)
         if v is not None:
-            out[name] = _plain(v)
+            out[name] = {k: _plain(x) for k, x in v} if _named(hint) is not None else _plain(v)
     return out
 
 

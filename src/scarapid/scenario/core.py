@@ -39,6 +39,7 @@ from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
 from scarapid.scenario.plant import Actuator, Friction, Sensor
 from scarapid.scenario.reference import Lspb
+from scarapid.scenario.uncertainty import Uncertainty
 from scarapid.scenario.results import (
     BatchScenarioResult,
     ScenarioResult,
@@ -56,7 +57,7 @@ if TYPE_CHECKING:
     import control
     from _typeshed import DataclassInstance
 
-    from scarapid.design.operating_set import RiccatiDesign
+    from scarapid.design.operating_set import ErrorLinearization, RiccatiDesign
 
     # run_batch's variations: one override mapping per run, or the values of every key, one per run
     _Variations: TypeAlias = Iterable[Mapping[str, object]] | Mapping[str, Iterable[object]]
@@ -89,6 +90,8 @@ class Scenario:
     initial: Initial
     simulation: Simulation
     requirement: Requirement
+    #: ``[uncertainty]``: the operating set of designs and certificates (runs ignore it)
+    uncertainty: Uncertainty = Uncertainty()
     name: str = ""
     description: str = ""
     #: ``[export] name``: the C name of the package the scenario was exported as ("": none)
@@ -103,9 +106,10 @@ class Scenario:
         ----------
         document : mapping
             Sections ``arm``, ``reference``, ``controller``, ``payload``,
-            ``disturbance``, ``initial``, ``simulation``, ``requirement`` (and an
-            optional top-level ``description`` string and ``[export] name``, the C
-            name of an exported package, which the simulation does not use).
+            ``disturbance``, ``actuator``, ``friction``, ``sensor``, ``initial``,
+            ``simulation``, ``requirement``, ``uncertainty`` (and an optional
+            top-level ``description`` string and ``[export] name``, the C name of
+            an exported package, which the simulation does not use).
         name : str
             A short name (the preset's or the file's).
         description : str, optional
@@ -149,6 +153,8 @@ class Scenario:
             out[section] = {"kind": comp.kind, **config.to_table(comp)}
         for section in ("actuator", "friction", "sensor", "initial", "simulation", "requirement"):
             out[section] = config.to_table(getattr(self, section))
+        if self.uncertainty.declared:  # (absent: the scenario's own operating set, and its mapping as before)
+            out["uncertainty"] = config.to_table(self.uncertainty)
         if self.export_name:
             out["export"] = {"name": self.export_name}
         return out
@@ -170,7 +176,7 @@ class Scenario:
         unknown = [t for t in touched if t not in SECTIONS]
         if unknown:
             raise ParameterError(f"unknown scenario section [{unknown[0]}]; valid: {', '.join(SECTIONS)}")
-        document = config.apply({t: self._tables[t] for t in touched}, changes)
+        document = config.apply({t: self._tables.get(t, {}) for t in touched}, changes)
         # the components, of several types
         parts: dict[str, Any] = {_FIELD.get(t, t): section_from_table(t, document[t]) for t in touched}
         sc = replace(self, **parts)
@@ -226,7 +232,57 @@ class Scenario:
         eta : float
             Gain multiplier eta >= 1.
         """
-        return _riccati(self.arm_spec, self.reference, self.payload, self.t_end, rho, eta)
+        return _riccati(self.arm_spec, self.reference, self.payload, self.uncertainty, self.t_end, rho, eta)
+
+    def error_linearization(
+        self, t: ArrayLike, payload_kg: ArrayLike | None = None, params: Mapping[str, float] | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        """The tracking-error dynamics linearised along the reference: x_dot = A x + B tau (Ngamsom's Eq. 2-4).
+
+        The state is x = (int e, e, e_dot) with e = q_d - q, 3n entries for an n-joint arm;
+        about exact tracking at zero torque, A's last n rows are the Jacobians of the forward
+        dynamics in q and q_dot along q_d(t), B's the negated Jacobian in the torque. The reference
+        stays the scenario's (the planned joint motion); ``params`` changes the arm it drives.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) along the reference, s.
+        payload_kg : float or array_like, optional
+            Tip mass at each time, kg (default: the scenario's payload m_p(t)); its inertia follows
+            the payload's rule.
+        params : mapping, optional
+            Arm parameter overrides by name (SI units; derived defaults follow), e.g. ``{"m1": 9.0}``.
+
+        Returns
+        -------
+        A : ndarray, shape (3n, 3n) or (N, 3n, 3n)
+            State matrix, SI units (1/s^2, 1/s, 1).
+        B : ndarray, shape (3n, n) or (N, 3n, n)
+            Input matrix, 1/(kg*m^2) for revolute joints.
+
+        Raises
+        ------
+        ParameterError
+            For a non-finite time, a negative or non-finite payload, a name the arm does not declare
+            (or the payload's m_p, I_p: give ``payload_kg``), or a value outside its domain.
+        """
+        scalar = np.ndim(t) == 0
+        ts = np.atleast_1d(V.real_array(t, "t (s)")).reshape(-1)
+        if payload_kg is None:
+            a, b, w, phi = self.payload.law(self)
+            mp = a + b * np.sin(w * ts + phi)
+        else:
+            mp = np.atleast_1d(V.real_array(payload_kg, "payload_kg (kg)")).reshape(-1)
+            if mp.size == 1:
+                mp = np.full(ts.size, mp[0])
+            if mp.size != ts.size:
+                raise ParameterError(f"payload_kg has {mp.size} values for {ts.size} times")
+            if np.any(mp < 0):
+                raise ParameterError(f"payload_kg must be >= 0 kg, got min {mp.min():g} kg")
+        changes = _param_changes(self.arm_spec, params)
+        A, B = _error_lin(self.arm_spec, self.reference, self.payload, changes)(ts, mp)
+        return (A[0], B[0]) if scalar else (A, B)
 
     # ---- resolution ---------------------------------------------------------------------
     @property
@@ -276,6 +332,7 @@ class Scenario:
         if isinstance(self.reference, Lspb):
             _check_path(self.reference, self.arm_spec)
         self.controller.check_sampling()
+        self.uncertainty.check(self.arm_spec, self.t_end)
         if getattr(self.controller, "formulation", None) == "II" and self.actuator.torque_limit_Nm is not None:
             raise ParameterError(
                 "[actuator] torque_limit_Nm: formulation 'II' differentiates the control law, which a saturation "
@@ -369,16 +426,55 @@ def _check_path(reference: Lspb, arm_spec: ArmSpec) -> None:
 
 @lru_cache(maxsize=32)
 def _riccati(
-    arm_spec: ArmSpec, reference: Reference, payload: Payload, t_end: float, rho: float, eta: float
+    arm_spec: ArmSpec, reference: Reference, payload: Payload, uncertainty: Uncertainty, t_end: float, rho: float,
+    eta: float,
 ) -> RiccatiDesign:
-    from scarapid.design.operating_set import ErrorLinearization, riccati  # keeps scipy out of import scarapid
+    from scarapid.design.operating_set import riccati  # keeps scipy out of import scarapid
+
+    sc = _Probe(arm_spec, reference, payload)
+    lin = _error_lin(arm_spec, reference, payload, ())
+    window = uncertainty.window_s if uncertainty.window_s is not None else reference.design_window(t_end)
+    mp_range = uncertainty.payload_kg if uncertainty.payload_kg is not None else payload.mass_range(sc)
+    ranges = uncertainty.param_ranges(arm_spec) if uncertainty.varies_params else ()
+    return riccati(lin, window, mp_range, rho, eta, param_ranges=ranges)
+
+
+@lru_cache(maxsize=64)
+def _error_lin(
+    arm_spec: ArmSpec, reference: Reference, payload: Payload, changes: tuple[tuple[str, float], ...]
+) -> ErrorLinearization:
+    """The error linearisation of the arm (its parameters ``changes`` changed) along the reference."""
+    from scarapid.design.operating_set import ErrorLinearization  # keeps scipy out of import scarapid
 
     sc = _Probe(arm_spec, reference, payload)
     name = f"{sc.arm.name}_{reference.generated_reference}_reference"
     prm = {**sc.arm.params, **reference.params(sc)}
     ref_p = np.array([[prm[n] for n in signature(name).params]])
-    lin = ErrorLinearization(sc.arm.name, sc.arm.params, (name, ref_p), payload.inertia(sc))
-    return riccati(lin, reference.design_window(t_end), payload.mass_range(sc), rho, eta)
+    arm = sc.arm.with_params(**dict(changes)) if changes else sc.arm
+    return ErrorLinearization(sc.arm.name, arm.params, (name, ref_p), payload.inertia(sc), arm)
+
+
+def _param_changes(arm_spec: ArmSpec, params: Mapping[str, float] | None) -> tuple[tuple[str, float], ...]:
+    """``params`` of :meth:`Scenario.error_linearization` checked: declared names, finite numbers, the arm valid."""
+    if params is None:
+        return ()
+    if not isinstance(params, Mapping):
+        raise ParameterError(f"params must be a mapping of arm parameters by name, got {type(params).__name__}")
+    arm = arm_spec.arm()
+    valid = [n for n in arm.params if n not in ("m_p", "I_p")]
+    out = []
+    for name, v in params.items():
+        if name in ("m_p", "I_p"):
+            raise ParameterError(f"params: the payload's {name} is given by payload_kg (kg), not params")
+        if name not in valid:
+            raise ParameterError(f"params: model {arm.name!r} has no parameter {name!r}; valid: {', '.join(valid)}")
+        out.append((name, config.convert(float, v, f"params {name}")))
+    changes = tuple(out)
+    try:
+        arm.with_params(**dict(changes))
+    except ParameterError as exc:
+        raise ParameterError(f"params: {exc}") from None
+    return changes
 
 
 @dataclass(frozen=True)

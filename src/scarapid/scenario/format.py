@@ -13,7 +13,8 @@ Sections and kinds:
 - ``[actuator]``, ``[friction]``, ``[sensor]``: the plant around the control law;
 - ``[initial]``: the initial state (default: on the reference);
 - ``[simulation]``: integration options and the horizon;
-- ``[requirement]``: the criteria a run is judged by.
+- ``[requirement]``: the criteria a run is judged by;
+- ``[uncertainty]``: the operating set of designs and certificates (runs ignore it).
 
 A section with several kinds is a :class:`~scarapid.scenario.base.Family`: its kinds are the
 classes registered with it, in the order they are defined.
@@ -31,6 +32,7 @@ from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, Disturbance, Family, Payload, Reference
 from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plant import Actuator, Friction, Sensor
+from scarapid.scenario.uncertainty import Uncertainty
 
 if TYPE_CHECKING:
     from dataclasses import Field
@@ -40,7 +42,7 @@ if TYPE_CHECKING:
 #: the component of any section
 Component: TypeAlias = (
     ArmSpec | Reference | Controller | Payload | Disturbance | Actuator | Friction | Sensor | Initial | Simulation
-    | Requirement
+    | Requirement | Uncertainty
 )
 
 #: the sections of a scenario file, in order, with the component class (or family) each holds
@@ -56,6 +58,7 @@ SECTIONS: dict[str, type[Component]] = {
     "initial": Initial,
     "simulation": Simulation,
     "requirement": Requirement,
+    "uncertainty": Uncertainty,
 }
 #: default kinds of the sections with several kinds
 DEFAULT_KINDS: dict[str, str] = {
