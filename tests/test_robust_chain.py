@@ -1,0 +1,219 @@
+"""The robust chain on any scenario: its error linearisation, its declared operating set, the designs on it.
+
+``Scenario.error_linearization`` is checked against the Ngamsom paper's own generated error dynamics
+(a second CasADi formulation, Eq. 2-4 typed for that arm) and, on Zhang's arm, against central finite
+differences of the arm's forward dynamics. The ``[uncertainty]`` section is checked as every section
+is (strict loading, round trips, pickling), plus: a run ignores it bit for bit, and the Riccati design
+reads it (the box it designs on contains random samples of the declared set).
+"""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import scarapid
+from scarapid.design import operating_set
+from scarapid.errors import ParameterError
+from scarapid.ngamsom import error_dynamics
+
+
+# ---- item 1: the error linearisation -----------------------------------------------------------------
+@pytest.mark.parametrize("preset", ["ngamsom-case1", "ngamsom-case2"])
+def test_error_linearization_is_the_paper_error_dynamics_on_the_ngamsom_presets(preset):
+    sc = scarapid.load_scenario(preset)
+    t = np.linspace(0.0, 4 * np.pi, 97)
+    mp = 1.035 * (np.sin(t) + 1.0)  # the presets' payload, m_p(t) = 0.3 m2 (sin t + 1)
+    A0, B0 = error_dynamics.linearization(t, mp)
+    A, B = sc.error_linearization(t)  # the scenario's own payload at t
+    assert A.shape == (97, 6, 6) and B.shape == (97, 6, 2)
+    np.testing.assert_allclose(A, A0, rtol=1e-12, atol=1e-12 * np.abs(A0).max())
+    np.testing.assert_allclose(B, B0, rtol=1e-12, atol=1e-12 * np.abs(B0).max())
+    other = np.linspace(0.0, 5.0, t.size)  # any payload, given
+    A0, B0 = error_dynamics.linearization(t, other)
+    A, B = sc.error_linearization(t, payload_kg=other)
+    np.testing.assert_allclose(A, A0, rtol=1e-12, atol=1e-12 * np.abs(A0).max())
+    np.testing.assert_allclose(B, B0, rtol=1e-12, atol=1e-12 * np.abs(B0).max())
+    a, b = sc.error_linearization(1.25)  # a scalar time: one matrix each
+    assert a.shape == (6, 6) and b.shape == (6, 2)
+
+
+def _fd_error_dynamics(arm, sc, t, h=1e-6):
+    """A's lower block and B's by central differences of the arm's forward dynamics along q_d(t), zero torque."""
+    ref = sc.reference_at([t])
+    q, qd, tau = ref["q_d"][0], ref["q_d_dot"][0], np.zeros(2)
+    lower_q, lower_qd, b = np.zeros((2, 2)), np.zeros((2, 2)), np.zeros((2, 2))
+    for k in range(2):
+        d = np.zeros(2)
+        d[k] = h
+        lower_q[:, k] = (arm.forward_dynamics(q + d, qd, tau) - arm.forward_dynamics(q - d, qd, tau)) / (2 * h)
+        lower_qd[:, k] = (arm.forward_dynamics(q, qd + d, tau) - arm.forward_dynamics(q, qd - d, tau)) / (2 * h)
+        b[:, k] = -(arm.forward_dynamics(q, qd, tau + d) - arm.forward_dynamics(q, qd, tau - d)) / (2 * h)
+    return lower_q, lower_qd, b
+
+
+@pytest.mark.parametrize("params", [None, {"m1": 9.0, "L2": 0.33}])
+def test_error_linearization_on_zhang_is_the_finite_difference_of_the_forward_dynamics(params):
+    sc = scarapid.load_scenario("zhang")
+    mp = 2.0  # the preset's constant payload; its inertia is the arm's I_p (no rule on Zhang's arm)
+    arm = scarapid.model("zhang", m_p=mp, **(params or {}))
+    assert arm.params["I_p"] == sc.arm.params["I_p"]
+    for t in (0.05, 0.3, 0.5, 0.8):
+        A, B = sc.error_linearization(t, params=params)
+        lq, lqd, b = _fd_error_dynamics(arm, sc, t)
+        # e = q_d - q: e_ddot = q_d_ddot - f(q, q_dot, tau), so d e_ddot / d e = +df/dq
+        scale = max(np.abs(lq).max(), 1.0)
+        np.testing.assert_allclose(A[4:6, 2:4], lq, rtol=0, atol=1e-6 * scale)
+        np.testing.assert_allclose(A[4:6, 4:6], lqd, rtol=0, atol=1e-6 * max(np.abs(lqd).max(), 1.0))
+        np.testing.assert_allclose(B[4:6], b, rtol=1e-7)
+        np.testing.assert_array_equal(A[0:4, 2:6], np.eye(4))  # the integrators and e_dot
+        np.testing.assert_array_equal(A[:, 0:2], 0.0)
+        np.testing.assert_array_equal(B[0:4], 0.0)
+
+
+def test_error_linearization_refuses_bad_params_and_payloads():
+    sc = scarapid.load_scenario("zhang")
+    with pytest.raises(ParameterError, match="params: model 'zhang' has no parameter 'mass1'"):
+        sc.error_linearization(0.1, params={"mass1": 3.0})
+    with pytest.raises(ParameterError, match="payload's m_p is given by payload_kg"):
+        sc.error_linearization(0.1, params={"m_p": 3.0})
+    with pytest.raises(ParameterError, match="params: .*m1.* must be > 0"):
+        sc.error_linearization(0.1, params={"m1": -1.0})
+    with pytest.raises(ParameterError, match="params m1 must be finite"):
+        sc.error_linearization(0.1, params={"m1": float("nan")})
+    with pytest.raises(ParameterError, match="payload_kg must be >= 0 kg"):
+        sc.error_linearization([0.1, 0.2], payload_kg=[1.0, -0.5])
+    with pytest.raises(ParameterError, match="payload_kg has 3 values for 2 times"):
+        sc.error_linearization([0.1, 0.2], payload_kg=[1.0, 2.0, 3.0])
+
+
+# ---- item 2: the [uncertainty] section ----------------------------------------------------------------
+ZHANG_SET = {"payload_kg": [0.0, 4.0], "relative": {"m1": 0.1, "m2": 0.1}, "absolute": {"L2": [0.28, 0.32]},
+             "window_s": [0.0, 1.0]}
+
+
+def same_run(a, b):
+    assert a.t.tobytes() == b.t.tobytes() and a.x.tobytes() == b.x.tobytes()
+    np.testing.assert_equal(a.metrics, b.metrics)
+
+
+@pytest.mark.parametrize(("preset", "extra"), [("zhang", {}), ("ngamsom-case1", {"simulation.t_end": 3.0})])
+def test_a_run_ignores_the_uncertainty_section_bit_for_bit(preset, extra):
+    plain = scarapid.load_scenario(preset, extra)
+    declared = scarapid.load_scenario(preset, {**extra, "uncertainty": {"payload_kg": [0.0, 4.0],
+                                                                      "relative": {"m1": 0.1}}})
+    assert declared.plan.p.tobytes() == plain.plan.p.tobytes() and declared.plan.rhs == plain.plan.rhs
+    same_run(declared.run(), plain.run())
+
+
+def test_the_uncertainty_section_loads_from_toml_and_round_trips(tmp_path):
+    from importlib import resources
+
+    preset = resources.files("scarapid.scenario").joinpath("presets", "zhang.toml").read_text()
+    text = (
+        "\n[uncertainty]\npayload_kg = [0.0, 4.0]\nrelative = {m1 = 0.1, m2 = 0.1}\n"
+        "absolute = {L2 = [0.28, 0.32]}\nwindow_s = [0.0, 1.0]\n"
+    )
+    assert "uncertainty" not in scarapid.load_scenario("zhang").to_mapping()  # absent: the mapping as before
+    path = tmp_path / "robust.toml"
+    path.write_text(preset + text)
+    sc = scarapid.load_scenario(path)
+    unc = sc.uncertainty
+    assert unc.payload_kg == (0.0, 4.0) and unc.relative == (("m1", 0.1), ("m2", 0.1))
+    assert unc.absolute == (("L2", (0.28, 0.32)),) and unc.window_s == (0.0, 1.0)
+    assert sc.to_mapping()["uncertainty"] == ZHANG_SET
+    again = scarapid.Scenario.from_mapping(sc.to_mapping())
+    assert again.uncertainty == unc and again.to_mapping() == sc.to_mapping()
+    back = pickle.loads(pickle.dumps(sc))
+    assert back == sc and back.to_mapping() == sc.to_mapping()
+    changed = sc.with_({"uncertainty.relative": {"m1": 0.2}})
+    assert changed.uncertainty.relative == (("m1", 0.2),) and changed.uncertainty.payload_kg == (0.0, 4.0)
+    assert sc.with_({"payload.mass_kg": 3.0}).uncertainty == unc  # another section's change keeps it
+    dict_sc = scarapid.load_scenario("zhang", {"uncertainty": ZHANG_SET})
+    assert dict_sc.uncertainty == unc
+    batch = scarapid.run_batch(scarapid.load_scenario("zhang"), {"uncertainty.payload_kg": [[0.0, 1.0], [0.0, 2.0]]},
+                               signals=False)
+    assert [s.uncertainty.payload_kg for s in batch.scenarios] == [(0.0, 1.0), (0.0, 2.0)]
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"payload_kg": [2.0, 1.0]}, r"\[uncertainty\] payload_kg = \[2, 1\] kg is empty"),
+        ({"payload_kg": []}, r"\[uncertainty\] payload_kg must be a list of 2 numbers.*got 0"),
+        ({"payload_kg": [-1.0, 1.0]}, r"\[uncertainty\] payload_kg must be >= 0 kg"),
+        ({"payload_kg": [0.0, float("inf")]}, r"\[uncertainty\] payload_kg\[1\] must be finite"),
+        ({"relative": {"m9": 0.1}}, r"\[uncertainty\] relative.m9: model 'zhang' has no parameter 'm9'; valid: L1"),
+        ({"relative": {"m_p": 0.1}}, r"\[uncertainty\] relative.m_p: the payload's m_p is set by .* payload_kg"),
+        ({"relative": {"m1": 1.5}}, r"\[uncertainty\] relative.m1: at its lower end m1 = -5 kg: .*must be > 0"),
+        ({"relative": {"m1": -0.1}}, r"\[uncertainty\] relative.m1 = -0.1 must be >= 0"),
+        ({"relative": {"m1": float("nan")}}, r"\[uncertainty\] relative.m1 must be finite"),
+        ({"relative": [0.1]}, r"\[uncertainty\] relative must be a table of numbers by name"),
+        ({"absolute": {"m2": [-1.0, 5.0]}}, r"\[uncertainty\] absolute.m2: at its lower end m2 = -1 kg"),
+        ({"absolute": {"L1": [0.5, 0.4]}}, r"\[uncertainty\] absolute.L1 = \[0.5, 0.4\] is empty"),
+        ({"absolute": {"Lc1": [0.1, 0.9]}}, r"\[uncertainty\] absolute.Lc1: at its upper end .*outside link 1"),
+        ({"absolute": {"m1": [9.0, 11.0]}, "relative": {"m1": 0.1}}, r"\[uncertainty\] m1 is in both"),
+        ({"window_s": [0.0, 5.0]}, r"\[uncertainty\] window_s = \[0, 5\] s ends after the horizon t_end = 1 s"),
+        ({"window_s": [0.6, 0.2]}, r"\[uncertainty\] window_s = \[0.6, 0.2\] s is empty"),
+        ({"window_s": [-0.1, 0.2]}, r"\[uncertainty\] window_s must be >= 0 s"),
+        ({"spread": 1.0}, r"\[uncertainty\]: unknown key 'spread'"),
+    ],
+)
+def test_bad_uncertainty_is_refused_naming_the_key(change, message):
+    with pytest.raises(ParameterError, match=message):
+        scarapid.load_scenario("zhang", {"uncertainty": change})
+    base = scarapid.load_scenario("zhang")
+    with pytest.raises(ParameterError, match=message):
+        base.with_(uncertainty=change)
+    assert base.uncertainty == scarapid.load_scenario("zhang").uncertainty  # nothing changed
+
+
+# ---- item 6 (sampled): the Riccati design on the declared set ------------------------------------------
+def test_search_extrema_samples_and_refines_along_further_axes():
+    def values(t, mp, P):
+        return np.column_stack([np.sin(t) * (1 + mp) * P[:, 0], P[:, 1] ** 2 - 1.0])
+
+    ext = operating_set.search_extrema(values, (0.0, 6.0), (0.0, 1.0), n_t=7, n_mp=3, axes=[(-1.0, 2.0), (-1.0, 1.0)])
+    np.testing.assert_allclose([ext.minimum[0], ext.maximum[0]], [-4.0, 4.0], rtol=1e-9)  # sin t = -1, p = 2
+    np.testing.assert_allclose([ext.minimum[1], ext.maximum[1]], [-1.0, 0.0], atol=1e-9)  # p2 = 0 is a sample
+    assert ext.argmax.shape == (2, 4)
+    np.testing.assert_allclose(ext.argmax[0], [np.pi / 2, 1.0, 2.0, ext.argmax[0, 3]], atol=1e-5)
+
+
+def riccati(sc):
+    return scarapid.load_scenario(sc, {"controller": {"kind": "pid", "design": "riccati", "rho": 3.0, "eta": 90.0}})
+
+
+def test_a_declared_set_equal_to_the_default_gives_the_same_design_bit_for_bit():
+    for preset, unc in (("ngamsom-case1", {"payload_kg": [0.0, 2.07], "window_s": [0.0, 2 * np.pi]}),
+                        ("zhang", {"payload_kg": [2.0, 2.0], "window_s": [0.0, 1.0]})):
+        plain = riccati(preset) if preset != "ngamsom-case1" else scarapid.load_scenario(
+            preset, {"controller.K": None, "controller.design": "riccati", "controller.rho": 3.0, "controller.eta": 90.0})
+        declared = plain.with_(uncertainty=unc)
+        a, b = plain.riccati_design(3.0, 90.0), declared.riccati_design(3.0, 90.0)
+        assert a.bounds.mp_range_kg == b.bounds.mp_range_kg and a.bounds.window_s == b.bounds.window_s
+        assert a.K.tobytes() == b.K.tobytes() and a.max_eig_Z == b.max_eig_Z
+        assert plain.controller.gain(plain).tobytes() == declared.controller.gain(declared).tobytes()
+
+
+def test_the_riccati_design_covers_the_declared_payload_range_and_parameter_intervals(rng):
+    sc = riccati("zhang").with_(uncertainty={"payload_kg": [0.0, 4.0], "relative": {"m1": 0.1, "m2": 0.1}})
+    d = sc.riccati_design(3.0, 90.0)
+    assert d.to_dict()["mp_range_kg"] == [0.0, 4.0] and d.to_dict()["param_ranges"] == {"m1": [9.0, 11.0],
+                                                                                            "m2": [4.5, 5.5]}
+    point = riccati("zhang").riccati_design(3.0, 90.0)  # the preset's own set: m_p = 2 kg only
+    assert not np.allclose(d.K, point.K)
+    lo, hi = d.bounds.minimum, d.bounds.maximum
+    assert np.all(lo <= point.bounds.minimum) and np.all(hi >= point.bounds.maximum)  # a wider box
+    # 200 random points of the declared set: every candidate element inside the box the design used
+    elements = operating_set.CANDIDATES
+    for _ in range(200):
+        t, mp = rng.uniform(0.0, 1.0), rng.uniform(0.0, 4.0)
+        m1, m2 = rng.uniform(9.0, 11.0), rng.uniform(4.5, 5.5)
+        A, B = sc.error_linearization([t], payload_kg=[mp], params={"m1": m1, "m2": m2})
+        v = operating_set.element_values(A, B, elements)[0]
+        slack = 1e-9 * np.maximum(np.abs(lo), np.abs(hi)) + 1e-12
+        assert np.all(v >= lo - slack) and np.all(v <= hi + slack)
+    assert sc.controller.gain(sc).tobytes() == d.K.tobytes()  # the run uses that design
