@@ -217,3 +217,71 @@ def test_the_riccati_design_covers_the_declared_payload_range_and_parameter_inte
         slack = 1e-9 * np.maximum(np.abs(lo), np.abs(hi)) + 1e-12
         assert np.all(v >= lo - slack) and np.all(v <= hi + slack)
     assert sc.controller.gain(sc).tobytes() == d.K.tobytes()  # the run uses that design
+
+
+# ---- items 3 and 4: the commands -------------------------------------------------------------------------
+def cli_json(capsys, *argv):
+    import json
+
+    from scarapid import cli
+
+    assert cli.main([*argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_bounds_on_the_ngamsom_preset_are_the_paper_bounds_and_its_outer_bounds_the_tape(capsys):
+    from scarapid.ngamsom import study
+
+    got = cli_json(capsys, "bounds", "--preset", "ngamsom-case1", "--rigorous", "--tolerance", "1e-2")
+    want = study.bounds_cmd(2.07, rigorous=True, tolerance=1e-2).data  # today's `ngamsom bounds --rigorous`
+    assert got["window_s"] == [0.0, 2 * np.pi] and got["mp_range_kg"] == [0.0, 2.07]
+    A_lo, A_hi = np.array(got["A_lower"]), np.array(got["A_upper"])
+    scale = np.abs(want["A_nominal"]).max()
+    np.testing.assert_allclose(A_lo[4:6, 3:6], want["A_nominal"], rtol=0, atol=1e-9 * scale)  # (the refinement's)
+    np.testing.assert_allclose(A_hi[4:6, 3:6] - A_lo[4:6, 3:6], want["A_width"], rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(np.array(got["B_upper"])[4:6] - np.array(got["B_lower"])[4:6], want["B_width"],
+                               rtol=0, atol=1e-9 * np.abs(want["B_nominal"]).max())
+    for k in ("A_lower_outer", "A_upper_outer", "B_lower_outer", "B_upper_outer"):  # identical numbers
+        block = np.array(got[k])[4:6, 3:6] if k[0] == "A" else np.array(got[k])[4:6]
+        assert block.tolist() == want[k], k
+    assert got["max_gap"] == want["max_gap"] and got["cells"] == want["cells"]
+    np.testing.assert_array_equal(np.array(got["A_lower_outer"])[0:4, 2:6], np.eye(4))
+
+
+def test_bounds_refuse_rigorous_where_no_tape_is_generated(capsys):
+    from scarapid import cli
+
+    assert cli.main(["bounds", "--preset", "zhang", "--rigorous"]) == 2
+    assert "the interval tape of the error dynamics of arm 'zhang'" in capsys.readouterr().err
+    assert cli.main(["bounds", "--preset", "ngamsom-case1", "--rigorous", "--set",
+                     "uncertainty.relative={m1=0.1}"]) == 2
+    assert "is not generated yet" in capsys.readouterr().err
+    assert cli.main(["bounds", "--preset", "zhang", "--tolerance", "1e-2"]) == 2
+    assert "needs --rigorous" in capsys.readouterr().err
+
+
+def test_design_map_on_the_ngamsom_preset_is_the_derived_z_grid(capsys, tmp_path):
+    from scarapid.design import riccati as floor
+    from scarapid.ngamsom import design
+
+    got = cli_json(capsys, "design-map", "--preset", "ngamsom-case1", "--n", "12", "--out", str(tmp_path))
+    rho, eta = np.linspace(0.1, 10.0, 12), np.linspace(1.0, 200.0, 12)
+    assert got["rho"] == rho.tolist() and got["eta"] == eta.tolist()
+    want = design.zgrid(rho, eta, data="derived")  # `ngamsom grid --data derived` on the same box
+    np.testing.assert_allclose(got["max_eig"], want.max_eig, rtol=1e-9)
+    assert got["certified_fraction"] == want.n_negative / want.max_eig.size
+    best = got["best"]
+    assert (best["rho"], best["eta"]) == want.argmin and np.isclose(best["max_eig"], want.minimum, rtol=1e-9)
+    K = floor.design_point(design.box("derived"), best["rho"], best["eta"]).K
+    np.testing.assert_allclose(best["K"], K, rtol=1e-9, atol=1e-12 * np.abs(K).max())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ngamsom-case1_design_map.json",
+                                                          "ngamsom-case1_design_map.png"]
+
+
+def test_design_map_refuses_bad_ranges_naming_the_flag(capsys):
+    from scarapid import cli
+
+    for argv, message in ((["--rho", "5", "1"], "--rho [5, 1] is empty"), (["--eta", "0.5", "2"], "--eta must be >= 1"),
+                          (["--rho", "0", "1"], "--rho must be > 0"), (["--n", "0"], "--n")):
+        assert cli.main(["design-map", "--preset", "zhang", *argv]) == 2
+        assert message in capsys.readouterr().err

@@ -48,6 +48,10 @@ GROUPS: dict[str, dict[str, str]] = {
     "scarapid.export.cli": {
         "export": "write a scenario's digital controller as a standalone C99 package (library, test, README)"
     },
+    "scarapid.design.cli": {
+        "bounds": "element-wise bounds of a scenario's error linearisation over its operating set ([uncertainty])",
+        "design-map": "max eig Z(rho, eta) of Theorem 1 on a scenario's sampled box: the certified region, the best K",
+    },
     "scarapid.bench.cli": {
         "bench": "measure the README's headline ratios here, beside the README's figures (--quick: SciPy only, ~1 min)"
     },

@@ -57,7 +57,7 @@ if TYPE_CHECKING:
     import control
     from _typeshed import DataclassInstance
 
-    from scarapid.design.operating_set import ErrorLinearization, RiccatiDesign
+    from scarapid.design.operating_set import ErrorBounds, ErrorLinearization, RiccatiDesign
 
     # run_batch's variations: one override mapping per run, or the values of every key, one per run
     _Variations: TypeAlias = Iterable[Mapping[str, object]] | Mapping[str, Iterable[object]]
@@ -233,6 +233,22 @@ class Scenario:
             Gain multiplier eta >= 1.
         """
         return _riccati(self.arm_spec, self.reference, self.payload, self.uncertainty, self.t_end, rho, eta)
+
+    def error_bounds(self) -> ErrorBounds:
+        """The element-wise extremes of the error linearisation over the scenario's operating set, sampled.
+
+        The operating set is the ``[uncertainty]`` section's (absent keys: the payload's own range
+        over time, the reference's design window, no parameter varied): sampled on a grid, every
+        extremum refined by a bounded local search (:func:`scarapid.design.operating_set.error_bounds`).
+        ``matrices()`` gives A_lower, A_upper, B_lower, B_upper; ``box()`` the uncertain model of
+        the Riccati design.
+        """
+        from scarapid.design.operating_set import error_bounds  # keeps scipy out of import scarapid
+
+        lin, window, mp_range, ranges = _operating_set(
+            self.arm_spec, self.reference, self.payload, self.uncertainty, self.t_end
+        )
+        return error_bounds(lin, window, mp_range, param_ranges=ranges)
 
     def error_linearization(
         self, t: ArrayLike, payload_kg: ArrayLike | None = None, params: Mapping[str, float] | None = None
@@ -431,12 +447,20 @@ def _riccati(
 ) -> RiccatiDesign:
     from scarapid.design.operating_set import riccati  # keeps scipy out of import scarapid
 
+    lin, window, mp_range, ranges = _operating_set(arm_spec, reference, payload, uncertainty, t_end)
+    return riccati(lin, window, mp_range, rho, eta, param_ranges=ranges)
+
+
+def _operating_set(
+    arm_spec: ArmSpec, reference: Reference, payload: Payload, uncertainty: Uncertainty, t_end: float
+) -> tuple[ErrorLinearization, tuple[float, float], tuple[float, float], tuple[tuple[str, float, float], ...]]:
+    """The linearisation, time window (s), payload range (kg) and parameter intervals a design covers."""
     sc = _Probe(arm_spec, reference, payload)
     lin = _error_lin(arm_spec, reference, payload, ())
     window = uncertainty.window_s if uncertainty.window_s is not None else reference.design_window(t_end)
     mp_range = uncertainty.payload_kg if uncertainty.payload_kg is not None else payload.mass_range(sc)
     ranges = uncertainty.param_ranges(arm_spec) if uncertainty.varies_params else ()
-    return riccati(lin, window, mp_range, rho, eta, param_ranges=ranges)
+    return lin, window, mp_range, ranges
 
 
 @lru_cache(maxsize=64)
