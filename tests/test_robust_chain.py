@@ -189,8 +189,8 @@ def riccati(sc):
 def test_a_declared_set_equal_to_the_default_gives_the_same_design_bit_for_bit():
     for preset, unc in (("ngamsom-case1", {"payload_kg": [0.0, 2.07], "window_s": [0.0, 2 * np.pi]}),
                         ("zhang", {"payload_kg": [2.0, 2.0], "window_s": [0.0, 1.0]})):
-        plain = riccati(preset) if preset != "ngamsom-case1" else scarapid.load_scenario(
-            preset, {"controller.K": None, "controller.design": "riccati", "controller.rho": 3.0, "controller.eta": 90.0})
+        design = {"controller.K": None, "controller.design": "riccati", "controller.rho": 3.0, "controller.eta": 90.0}
+        plain = riccati(preset) if preset != "ngamsom-case1" else scarapid.load_scenario(preset, design)
         declared = plain.with_(uncertainty=unc)
         a, b = plain.riccati_design(3.0, 90.0), declared.riccati_design(3.0, 90.0)
         assert a.bounds.mp_range_kg == b.bounds.mp_range_kg and a.bounds.window_s == b.bounds.window_s

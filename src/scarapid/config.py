@@ -203,7 +203,8 @@ def _named(hint: object) -> object | None:
     if typing.get_origin(hint) is tuple and len(args) == 2 and args[1] is Ellipsis:
         item = typing.get_args(args[0])
         if typing.get_origin(args[0]) is tuple and len(item) == 2 and item[0] is str:
-            return item[1]
+            value: object = item[1]
+            return value
     return None
 
 

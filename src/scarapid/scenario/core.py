@@ -39,7 +39,6 @@ from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
 from scarapid.scenario.plant import Actuator, Friction, Sensor
 from scarapid.scenario.reference import Lspb
-from scarapid.scenario.uncertainty import Uncertainty
 from scarapid.scenario.results import (
     BatchScenarioResult,
     ScenarioResult,
@@ -48,6 +47,7 @@ from scarapid.scenario.results import (
     j_off_grid,
     read_runs,
 )
+from scarapid.scenario.uncertainty import Uncertainty
 from scarapid.simulate import SimOptions, simulate_batch
 
 if TYPE_CHECKING:
