@@ -11,7 +11,11 @@ them (``interconnect`` by name, ``to_pandas``, ``plot``, ``step_info``):
   ``control.StateSpace`` from the generated Jacobians of the forward dynamics.
 * :func:`closed_loop_linearization` (``Scenario.linearize``): the coupled
   closed loop of a scenario about exact tracking, at a time or along the
-  reference (:mod:`scarapid.scenario.linear`).
+  reference (:mod:`scarapid.scenario.linear`); a digital controller gives
+  the discrete-time system with dt = T_s, :func:`sampled_loop` its parts
+  (the plant's zero-order hold, the controller step's Jacobian) and
+  :func:`joint_margins` (``Scenario.margins``) each joint's gain and phase
+  margins.
 * :func:`arm_system`: the arm as a ``control.NonlinearIOSystem`` whose update
   function calls the compiled forward dynamics, to interconnect with your own
   controller and simulate with ``control.input_output_response``. Per step
@@ -32,7 +36,7 @@ from scarapid._optional import require
 from scarapid._typing import ArrayLike
 from scarapid.model import Arm
 from scarapid.scenario import ScenarioResult
-from scarapid.scenario.linear import closed_loop_linearization
+from scarapid.scenario.linear import closed_loop_linearization, joint_margins, sampled_loop
 from scarapid.simulate import SimulationResult
 from scarapid.views.control import io_system
 
@@ -41,7 +45,9 @@ if TYPE_CHECKING:
 
 require("control")  # the documented contract: importing this module needs python-control
 
-__all__ = ["arm_system", "closed_loop_linearization", "linearize", "time_response"]
+__all__ = [
+    "arm_system", "closed_loop_linearization", "joint_margins", "linearize", "sampled_loop", "time_response"
+]
 
 
 def time_response(result: SimulationResult | ScenarioResult, *, title: str | None = None) -> control.TimeResponseData:

@@ -33,7 +33,7 @@ from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, Disturbance, Payload, Reference, ScenarioContext
 from scarapid.scenario.controller import Pid, place_gains
 from scarapid.scenario.format import SECTIONS, section_from_table
-from scarapid.scenario.linear import closed_loop_linearization
+from scarapid.scenario.linear import closed_loop_linearization, joint_margins
 from scarapid.scenario.loops import closed_loop_entry, closed_loops
 from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
@@ -397,7 +397,9 @@ class Scenario:
 
         At time ``t`` along the reference (a time after a Cartesian move: at
         rest at its end pose), or along it for an array of times (a list of
-        systems); see :func:`scarapid.control.closed_loop_linearization`.
+        systems); see :func:`scarapid.control.closed_loop_linearization`. A
+        digital controller gives the discrete-time system (dt = T_s), with
+        z-plane ``poles()``; :meth:`margins` gives its per-joint margins.
 
         Parameters
         ----------
@@ -409,6 +411,21 @@ class Scenario:
             Disturbance torque (2,), N*m (default: 0).
         """
         return closed_loop_linearization(self, t, x=x, u=u)
+
+    def margins(self, t: float = 0.0, *, u: ArrayLike | None = None) -> list[JSONDict]:
+        """Gain and phase margins per joint of the sampled (digital) loop at time ``t``.
+
+        Each joint's loop is cut at its torque with the others closed; see
+        :func:`scarapid.control.joint_margins`.
+
+        Parameters
+        ----------
+        t : float
+            Time along the reference, s (default: 0).
+        u : array_like, optional
+            Disturbance torque (n,), N*m (default: 0).
+        """
+        return joint_margins(self, t, u=u)
 
     def __repr__(self) -> str:
         c = self.controller

@@ -94,7 +94,7 @@ def scenario_response(
 
 
 def state_space(
-    A: FloatArray, B: FloatArray, *, states: Sequence[str], inputs: Sequence[str], name: str
+    A: FloatArray, B: FloatArray, *, states: Sequence[str], inputs: Sequence[str], name: str, dt: float = 0.0
 ) -> control.StateSpace:
     """``control.StateSpace`` (A, B, C = I, D = 0) whose outputs are its states.
 
@@ -110,6 +110,8 @@ def state_space(
         Names of the m inputs.
     name : str
         System name.
+    dt : float
+        Sample time of a discrete-time system, s (default 0: continuous time).
 
     Returns
     -------
@@ -117,7 +119,7 @@ def state_space(
     """
     ct = require("control")  # python-control, imported on first use
     nx, nu = B.shape
-    return ct.ss(A, B, np.eye(nx), np.zeros((nx, nu)), states=list(states), inputs=list(inputs),
+    return ct.ss(A, B, np.eye(nx), np.zeros((nx, nu)), dt, states=list(states), inputs=list(inputs),
                  outputs=list(states), name=name)
 
 
