@@ -492,8 +492,9 @@ def joint_margins(scenario: Linearizable, t: float = 0.0, *, u: ArrayLike | None
     Returns
     -------
     list of dict
-        Per joint: ``joint`` (1-based), ``gain_margin`` (a factor; inf if the phase never crosses
-        -180 degrees), ``gain_margin_dB``, ``phase_margin_deg``, ``phase_crossover_rad_s``,
+        Per joint: ``joint`` (1-based), ``gain_margin`` (the factor nearest 1 by which the loop gain
+        may change before the loop goes unstable, python-control's choice: below 1 for a conditionally
+        stable loop, as a PID on an inertia is; inf if the phase never crosses -180 degrees), ``gain_margin_dB``, ``phase_margin_deg``, ``phase_crossover_rad_s``,
         ``gain_crossover_rad_s`` (NaN where there is none), ``stability_margin`` (the least
         distance of L_k from -1) and ``stability_margin_rad_s``.
     """
