@@ -130,3 +130,25 @@ def test_run_batch_flags_a_variation_without_a_design_and_raises_on_a_malformed_
     assert "failed" in repr(batch.results[1]) and batch.to_dict()["status"] == [0, NOT_BUILT]
     with pytest.raises(ParameterError, match="unknown"):
         scarapid.run_batch(good, [{}, {"controller.omega": 3.0}])
+
+
+def test_a_digital_scenario_keeps_its_delay_discretisation_filter_encoder_and_noise():
+    """The shipped digital example (delay, Tustin, filter, encoder, noise, clamp): each row is the direct run."""
+    sc = scarapid.load_scenario("examples/digital_pid_on_zhang_move.toml")
+    st = sampling_study(sc, sample_times_s=[1e-3, 2e-3], torque_fractions=(1.0,), anti_windup=("clamp",),
+                        refine=False)
+    base = sc.with_(ACCURATE)
+    cont = base.with_({"controller.sample_time_s": None, "controller.delay_samples": 0,
+                       "controller.discretization": "backward_euler", "controller.derivative_filter_s": 0.0,
+                       "sensor.encoder_counts_per_rev": None, "sensor.noise_std_rad": 0.0}).run()
+    assert st.continuous == cont.metrics
+    for d in (0, 1):
+        direct = base.with_({"controller.sample_time_s": 2e-3, "controller.delay_samples": d}).run()
+        assert direct.scenario.controller.discretization == "tustin" and direct.scenario.sensor.noise_std_rad
+        assert st.by_sample_time[d][1] == direct.metrics
+        assert st.deviation_rad[d][1] == np.max(np.abs(direct.q - cont.q))
+    text = st.sample_time_markdown()
+    assert ("- every sample time keeps the scenario's [controller] discretization = 'tustin', [controller] "
+            "derivative_filter_s = 0.002, [sensor] encoder_counts_per_rev = [65536, 65536], [sensor] "
+            "noise_std_rad = 1e-05; the continuous reference leaves them out") in text
+    assert set(st.to_dict()) == {"scenario", "continuous", "sample_time", "thresholds", "torque_limit", "n_runs"}

@@ -238,9 +238,15 @@ class SamplingStudy:
                 cells += [_failure(m) or _fmt(v) for v in (self.deviation_rad[d][i], *(_value(m, k) for k in keys))]
             rows.append(cells)
         orders = ", ".join(f"delay {d}: {self.observed_order(d):.3f}" for d in delays)
+        tables = self.scenario.to_mapping()
+        dropped = [f"[{sec}] {key} = {_toml(tables[sec][key])}"
+                   for sec, key in (k.split(".") for k in continuous_overrides(self.scenario))
+                   if key not in ("sample_time_s", "delay_samples")]  # (the delay is swept)
+        kept = ([f"- every sample time keeps the scenario's {', '.join(dropped)}; the continuous reference "
+                 "leaves them out"] if dropped else [])
         out = [*_table(head, rows), "",
                f"- observed order p of {dev} ~ T_s^p between the two shortest sample times: {orders}",
-               *(f"- {s}" for s in self.threshold_lines())]
+               *kept, *(f"- {s}" for s in self.threshold_lines())]
         return "\n".join(out) + "\n"
 
     def torque_limit_markdown(self) -> str:
@@ -348,6 +354,13 @@ def _failure(m: JSONDict) -> str | None:
     return "diverged" if "diverged" in reason else ("step limit" if "step limit" in reason else "failed")
 
 
+def _toml(v: object) -> str:
+    """A key's value as a scenario file writes it (numbers in %g)."""
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(map(_toml, v)) + "]"
+    return f"{v:g}" if isinstance(v, float) else repr(v)
+
+
 def _fmt(v: float) -> str:
     return "-" if not np.isfinite(v) else f"{v:.4g}"
 
@@ -406,6 +419,34 @@ def tracking_gain(sc: Scenario) -> float:
     return float(np.min(1.0 / np.sqrt((KP / KI) * (KD / KP))))
 
 
+#: the keys only a digital controller has -> their values in a continuous one (the defaults)
+DIGITAL_ONLY: dict[str, object] = {
+    "controller.delay_samples": 0, "controller.discretization": "backward_euler",
+    "controller.derivative_filter_s": 0.0, "sensor.encoder_counts_per_rev": None, "sensor.noise_std_rad": 0.0,
+    "actuator.rate_limit_Nm_per_s": None,
+}
+
+
+def continuous_overrides(sc: Scenario) -> dict[str, object]:
+    """The overrides that turn the scenario's controller into the continuous one it samples.
+
+    ``controller.sample_time_s = None``, and the digital-only keys the scenario sets (delay,
+    discretisation, derivative filter, encoder, noise, rate limit) back to their continuous values.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    """
+    now = {"controller.delay_samples": sc.controller.delay_samples,
+           "controller.discretization": sc.controller.discretization,
+           "controller.derivative_filter_s": sc.controller.derivative_filter_s,
+           "sensor.encoder_counts_per_rev": sc.sensor.encoder_counts_per_rev,
+           "sensor.noise_std_rad": sc.sensor.noise_std_rad,
+           "actuator.rate_limit_Nm_per_s": sc.actuator.rate_limit_Nm_per_s}
+    return {"controller.sample_time_s": None, **{k: v for k, v in DIGITAL_ONLY.items() if now[k] != v}}
+
+
 def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SAMPLE_TIMES_S,
                    delays: Sequence[int] = (0, 1), torque_fractions: ArrayLike = DEFAULT_TORQUE_FRACTIONS,
                    anti_windup: Sequence[str] = ANTI_WINDUP, back_calculation_gain: float | str | None = None,
@@ -417,7 +458,10 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
     Parameters
     ----------
     scenario : Scenario
-        The design to study (continuous or digital; its actuator, friction and sensor are kept).
+        The design to study (continuous or digital; its actuator, friction and sensor are kept). A digital
+        controller's delay, discretisation, derivative filter, encoder, noise and rate limit are kept at
+        every sample time of the sweep; the continuous reference leaves them out
+        (:func:`continuous_overrides`).
     sample_times_s : sequence of float
         Sample times to sweep, s, increasing (default: 0.25 ms to 20 ms).
     delays : sequence of int
@@ -475,7 +519,7 @@ def sampling_study(scenario: Scenario, *, sample_times_s: ArrayLike = DEFAULT_SA
     if not (np.isfinite(gain) and gain > 0):
         raise ParameterError(f"back_calculation_gain must be a positive number of 1/s, got {back_calculation_gain!r}")
 
-    (cont,) = runner.results([{"controller.sample_time_s": None}], signals=True)
+    (cont,) = runner.results([continuous_overrides(base)], signals=True)
     if not cont.ok:
         raise ParameterError(f"the continuous loop of the scenario fails: {cont.metrics['failed']}")
     # the sample-time sweep and its thresholds
