@@ -147,8 +147,8 @@ def test_margins_equal_the_crossovers_of_the_loop_gain(discretization, Tf, delay
     got = sc.margins(0.1)
     assert [m["joint"] for m in got] == [1, 2]
     for k, m in enumerate(got):
-        wgc = _crossings(lambda x: abs(loop(k, x)) - 1.0, w)
-        wpc = [x for x in _crossings(lambda x: loop(k, x).imag, w) if loop(k, x).real < 0]
+        wgc = _crossings(lambda x, k=k: abs(loop(k, x)) - 1.0, w)
+        wpc = [x for x in _crossings(lambda x, k=k: loop(k, x).imag, w) if loop(k, x).real < 0]
         assert len(wgc) == 1 and len(wpc) >= 1
         pm = np.degrees(np.angle(loop(k, wgc[0]))) + 180.0
         gms = [1.0 / abs(loop(k, x)) for x in wpc]

@@ -429,8 +429,8 @@ def sampled_loop(scenario: Linearizable, t: float = 0.0, *, u: ArrayLike | None 
     # stand), so the step is linearised without them: anti-windup acts only on a saturated joint.
     step_fn = cl["step"]
     p = p.copy()
-    for k in [f"{a}{j + 1}" for a in ("tau_lim", "rate_lim") for j in range(n)] + ["aw_mode"]:
-        p[0, names.index(k)] = 0.0
+    for key in [f"{a}{j + 1}" for a in ("tau_lim", "rate_lim") for j in range(n)] + ["aw_mode"]:
+        p[0, names.index(key)] = 0.0
     y = q_d.copy()
     m = np.concatenate([tau, np.zeros(n), q_d - Ts * qd_d, qd_d, np.zeros(n), tau])
     cmd = slice(5 * n, 6 * n) if delay else slice(0, n)  # where the step leaves the torque it commands now
@@ -494,7 +494,8 @@ def joint_margins(scenario: Linearizable, t: float = 0.0, *, u: ArrayLike | None
     list of dict
         Per joint: ``joint`` (1-based), ``gain_margin`` (the factor nearest 1 by which the loop gain
         may change before the loop goes unstable, python-control's choice: below 1 for a conditionally
-        stable loop, as a PID on an inertia is; inf if the phase never crosses -180 degrees), ``gain_margin_dB``, ``phase_margin_deg``, ``phase_crossover_rad_s``,
+        stable loop, as a PID on an inertia is; inf if the phase never crosses -180 degrees),
+        ``gain_margin_dB``, ``phase_margin_deg``, ``phase_crossover_rad_s``,
         ``gain_crossover_rad_s`` (NaN where there is none), ``stability_margin`` (the least
         distance of L_k from -1) and ``stability_margin_rad_s``.
     """

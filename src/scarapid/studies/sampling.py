@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from scarapid.scenario import Scenario, ScenarioResult
-    from scarapid.scenario.controller import DrivePid, Pid
+    from scarapid.scenario.controller import DrivePid, Pid, Sampling
     from scarapid.scenario.options import Requirement
 
     #: where a figure method draws: matplotlib Axes, a sequence or an array of them
@@ -438,9 +438,9 @@ def continuous_overrides(sc: Scenario) -> dict[str, object]:
     sc : Scenario
         The scenario.
     """
-    now = {"controller.delay_samples": sc.controller.delay_samples,
-           "controller.discretization": sc.controller.discretization,
-           "controller.derivative_filter_s": sc.controller.derivative_filter_s,
+    c = cast("Sampling", sc.controller)  # (every kind is one)
+    now = {"controller.delay_samples": c.delay_samples, "controller.discretization": c.discretization,
+           "controller.derivative_filter_s": c.derivative_filter_s,
            "sensor.encoder_counts_per_rev": sc.sensor.encoder_counts_per_rev,
            "sensor.noise_std_rad": sc.sensor.noise_std_rad,
            "actuator.rate_limit_Nm_per_s": sc.actuator.rate_limit_Nm_per_s}
