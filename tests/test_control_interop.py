@@ -184,10 +184,15 @@ def test_the_load_study_uses_the_closed_loop_linearization():
     assert ct.isctime(at_rest) and np.all(np.linalg.eigvals(at_rest.A).real < 0)  # stable with m3 = 2 kg
 
 
-def test_a_digital_loop_is_not_linearised():
+def test_a_digital_loop_is_linearised_in_discrete_time():
+    """Its continuous matrices are refused; Scenario.linearize gives the sampled loop (tests/test_digital_linear.py)."""
+    from scarapid.scenario.linear import jacobians
+
     sc = scarapid.load_scenario("zhang", {"controller.sample_time_s": 1e-3})
     with pytest.raises(ParameterError, match="digital"):
-        sc.linearize(0.5)
+        jacobians(sc, 0.5)
+    lin = sc.linearize(0.5)
+    assert ct.isdtime(lin, strict=True) and lin.dt == 1e-3
 
 
 def _pid_on_arm(sc, arm):
