@@ -202,6 +202,10 @@ def test_a_sampled_loop_takes_no_state_and_one_time_per_system():
     sc = pid_scenario()
     with pytest.raises(ParameterError, match=r"^x: a sampled"):
         sc.linearize(0.1, x=np.zeros(16))
+    with pytest.raises(ParameterError, match=r"^u must be the 2 disturbance torques \(N\*m\)"):
+        sc.linearize(0.1, u=[1.0, 2.0, 3.0])
+    with pytest.raises(ParameterError, match=r"^t"):
+        sc.margins(float("nan"))
     systems = sc.linearize([0.0, 0.1])
     assert [s.name for s in systems] == [f"{sc.plan.rhs}[0]", f"{sc.plan.rhs}[1]"]
     np.testing.assert_allclose(systems[0].A, systems[1].A, rtol=0, atol=1e-9)  # at rest: time-invariant

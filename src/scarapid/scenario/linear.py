@@ -387,7 +387,9 @@ def sampled_loop(scenario: Linearizable, t: float = 0.0, *, u: ArrayLike | None 
     p_ref = np.array([[prm[k] for k in signature(ref).params]])
     motion = evaluate(ref, tt, p_ref)
     q_d, qd_d, qdd_d = (motion[i][0] for i in (3, 4, 5))
-    Td = np.zeros(n) if u is None else V.real_array(u, "u").reshape(n)
+    Td = np.zeros(n) if u is None else V.real_array(u, "u").ravel()
+    if Td.size != n:
+        raise ParameterError(f"u must be the {n} disturbance torques (N*m), one per joint, got {u!r}")
     U = np.concatenate([Td, np.zeros(n + 1)]).reshape(1, -1)  # (T_d, no noise, no sample flag)
 
     # the plant: the held torque of exact tracking (it enters affinely), then its Jacobians there
