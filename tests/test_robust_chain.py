@@ -285,3 +285,132 @@ def test_design_map_refuses_bad_ranges_naming_the_flag(capsys):
                           (["--rho", "0", "1"], "--rho must be > 0"), (["--n", "0"], "--n")):
         assert cli.main(["design-map", "--preset", "zhang", *argv]) == 2
         assert message in capsys.readouterr().err
+
+
+# ---- item 5: certificates of any scenario ---------------------------------------------------------------
+ZHANG_ROBUST = {"payload_kg": [0.0, 4.0], "relative": {"m1": 0.1, "m2": 0.1}}
+
+
+def test_the_drive_loops_error_form_without_a_drive_is_the_arms_error_linearization():
+    from scarapid.design.certificate import loop_form
+
+    # J_m = 0, r = 1 and no drive damping: J_eff q_ddot + B_eff q_dot + d = u is the arm under the torque u
+    sc = scarapid.load_scenario("zhang", {"controller.J_eff_kg_m2": None, "controller.J_eff_payload_kg": None,
+                                          "controller.J_m_kg_m2": 0.0, "controller.gear_ratio": 1.0,
+                                          "controller.motor_damping_Nm_s_rad": [0.0, 0.0]})
+    form = loop_form(sc)
+    assert form.kind == "drive_pid"
+    np.testing.assert_array_equal(form.K, -np.hstack([np.diag([72.997, 31.917]), np.diag([9.003, 3.937]),
+                                                      np.diag([0.302, 0.076])]))
+    t, mp = np.linspace(0.0, 1.0, 11), np.linspace(0.0, 4.0, 11)
+    for params in (None, {"m1": 9.5, "m2": 5.4}):
+        lin = form.lin if params is None else form.lin.varied(params)
+        A, B = lin(t, mp)
+        A0, B0 = sc.error_linearization(t, payload_kg=mp, params=params)
+        np.testing.assert_allclose(A, A0, rtol=0, atol=1e-12 * np.abs(A0).max())
+        np.testing.assert_allclose(B, B0, rtol=0, atol=1e-12 * np.abs(B0).max())
+
+
+def _drive_loops_by_differences(sc, t, mp, params, h=1e-6):
+    """A - B K of the drive loop by central differences of the generated closed loop itself (gains included)."""
+    from scarapid.kernels import evaluate, signature
+
+    rhs, names = sc.plan.rhs, list(signature(sc.plan.rhs).params)
+    ref = sc.reference_at(t)
+    out = []
+    for ti, mi, pi, qd, qdd in zip(t, mp, params, ref["q_d"], ref["q_d_dot"]):
+        arm = sc.arm.with_params(**pi)
+        p = sc.plan.p.copy()
+        for n, v in arm.params.items():
+            if n in names:
+                p[names.index(n)] = v
+        p[names.index("mp_mean")], p[names.index("mp_amp")] = mi, 0.0
+        x0 = np.concatenate([qd, qdd, np.zeros(2)])
+        J = np.zeros((6, 6))
+        for k in range(6):
+            d = np.zeros(6)
+            d[k] = h
+            f = [evaluate(rhs, [[ti]], [x0 + s * d], np.zeros((1, 2)), p[None])[0][0] for s in (1, -1)]
+            J[:, k] = (f[0] - f[1]) / (2 * h)
+        S = np.zeros((6, 6))
+        S[0:2, 4:6], S[2:4, 0:2], S[4:6, 2:4] = np.eye(2), -np.eye(2), -np.eye(2)
+        out.append(S @ J @ S.T)
+    return np.array(out)
+
+
+@pytest.mark.slow
+def test_certify_on_zhang_holds_for_the_preset_gains_and_fails_for_a_destabilising_one(capsys, rng):
+    from scarapid.ngamsom.certify import decay_rate
+
+    sc = scarapid.load_scenario("zhang", {"uncertainty": ZHANG_ROBUST})
+    got = cli_json(capsys, "certify", "--preset", "zhang", "--set", "uncertainty.payload_kg=[0.0, 4.0]",
+                   "--set", "uncertainty.relative={m1 = 0.1, m2 = 0.1}")
+    assert got["controller"]["kind"] == "drive_pid" and got["box"] == "sampled"
+    assert got["mp_range_kg"] == [0.0, 4.0] and got["param_ranges"] == {"m1": [9.0, 11.0], "m2": [4.5, 5.5]}
+    lm = got["lmi"]
+    assert lm["lmi_holds_on_dense_sample"] and lm["lmi_alpha_per_s"] > 1.0 and got["certified"]["lmi_sampled"]
+    assert "floquet_skipped" in got and "not periodic" in got["floquet_skipped"]
+    # the claim where the certificate never looked: 300 random points of the set, the loops differentiated
+    # numerically from the generated closed loop (the drive, its gains and the arm)
+    n = 300
+    t, mp = rng.uniform(0.0, 1.0, n), rng.uniform(0.0, 4.0, n)
+    params = [{"m1": rng.uniform(9.0, 11.0), "m2": rng.uniform(4.5, 5.5)} for _ in range(n)]
+    loops = _drive_loops_by_differences(sc, t, mp, params)
+    rates = decay_rate(np.array(lm["P"]), loops)
+    assert rates.min() > 0.9 * lm["lmi_alpha_verified_per_s"]
+    # a destabilising gain: K_P negated on both joints
+    bad = cli_json(capsys, "certify", "--preset", "zhang", "--set", "uncertainty.payload_kg=[0.0, 4.0]",
+                   "--set", "uncertainty.relative={m1 = 0.1, m2 = 0.1}", "--set", "controller.KP=[-9.003, -3.937]")
+    assert bad["lmi"]["lmi_alpha_per_s"] is None and not bad["lmi"]["lmi_holds_on_dense_sample"]
+    assert bad["lmi"]["status"] == "a sampled closed loop is unstable" and not bad["certified"]["lmi_sampled"]
+    bad_sc = sc.with_({"controller.KP": [-9.003, -3.937]})
+    unstable = _drive_loops_by_differences(bad_sc, t[:20], mp[:20], params[:20])
+    assert np.linalg.eigvals(unstable).real.max() > 0  # independently: the frozen loops are unstable
+
+
+@pytest.mark.slow
+def test_certify_continuum_on_the_ngamsom_preset_is_ngamsom_certify_digit_for_digit(capsys):
+    got = cli_json(capsys, "certify", "--preset", "ngamsom-case1", "--continuum", "--rate-tol", "0.02")
+    want = cli_json(capsys, "ngamsom", "certify", "--continuum", "--gain", "printed", "--rate-tol", "0.02")
+    assert got["box"] == "guaranteed"
+    c, w = dict(got["continuum"]), dict(want["continuum"])
+    assert w.pop("gain") == "printed" and c["K"] == w["K"]
+    assert c == w  # certified, decay_rate, cells, verification, failing_cell: the same numbers
+    assert set(c) >= {"certified", "decay_rate", "cells", "verification", "failing_cell"}
+
+
+def test_certify_floquet_on_the_ngamsom_preset_is_the_generated_monodromy(capsys):
+    from scarapid.ngamsom import certify, paper
+
+    got = cli_json(capsys, "certify", "--preset", "ngamsom-case1", "--no-lmi")
+    want = certify.floquet(paper.K, k_mp=1.035)  # the generated variational equations, dopri5
+    assert got["floquet"]["period_s"] == 2 * np.pi
+    np.testing.assert_allclose(got["floquet"]["multipliers_abs"][:4], want["multipliers_abs"][:4], rtol=1e-8)
+    assert got["floquet"]["stable"] and "lmi_skipped" in got
+    from scarapid.ngamsom.bounds import outer_box
+
+    bx = outer_box(2.07)  # the guaranteed box: its frozen corners as `ngamsom certify --box outer` has them
+    assert got["frozen_corners"] == certify.frozen_corners(bx, paper.K)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["examples/sliding_mode_on_zhang_move.toml"], "kind = 'smc': no certificate: sliding mode switches"),
+        (["examples/computed_torque_on_zhang_move.toml"], "kind = 'ctc': no certificate: computed torque"),
+        (["examples/digital_pid_on_zhang_move.toml"], "sample_time_s: the certificates are of the continuous loop"),
+        (["--preset", "zhang", "--continuum"], "--continuum: the interval tape of the error dynamics of the "
+                                               "'drive_pid' loop is not generated yet"),
+        (["--preset", "zhang", "--set", "controller.formulation='II'"], "formulation = 'II'"),
+        (["--preset", "ngamsom-case1", "--continuum", "--set", "uncertainty.relative={m1 = 0.1}"],
+         "--continuum: the interval tape of the error dynamics of arm 'ngamsom'.* is not generated yet"),
+        (["--preset", "ngamsom-case1", "--rate-tol", "0.1"], "needs --continuum"),
+    ],
+)
+def test_certify_refuses_what_it_cannot_certify_saying_why(capsys, argv, message):
+    import re
+
+    from scarapid import cli
+
+    assert cli.main(["certify", *argv]) == 2
+    assert re.search(message, capsys.readouterr().err)

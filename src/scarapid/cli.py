@@ -51,6 +51,7 @@ GROUPS: dict[str, dict[str, str]] = {
     "scarapid.design.cli": {
         "bounds": "element-wise bounds of a scenario's error linearisation over its operating set ([uncertainty])",
         "design-map": "max eig Z(rho, eta) of Theorem 1 on a scenario's sampled box: the certified region, the best K",
+        "certify": "certificates of a scenario's loop over its operating set: Theorem 1, corners, LMI, Floquet",
     },
     "scarapid.bench.cli": {
         "bench": "measure the README's headline ratios here, beside the README's figures (--quick: SciPy only, ~1 min)"

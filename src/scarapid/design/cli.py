@@ -1,4 +1,4 @@
-"""``scarapid bounds | design-map FILE|--preset NAME``: argument parsing only.
+"""``scarapid bounds | design-map | certify FILE|--preset NAME``: argument parsing only.
 
 Each command loads the scenario and calls :mod:`scarapid.design.commands`, which computes
 everything before anything is written to ``--out``. The computation loads ``scipy.optimize``,
@@ -21,7 +21,11 @@ if TYPE_CHECKING:
 HELP = {
     "bounds": "element-wise bounds of a scenario's error linearisation over its operating set ([uncertainty])",
     "design-map": "max eig Z(rho, eta) of Theorem 1 on a scenario's sampled box: the certified region, the best K",
+    "certify": "certificates of a scenario's loop over its operating set: Theorem 1, corners, LMI, Floquet",
 }
+
+#: default decay-rate tolerance of the continuum certificate, 1/s (as ``scarapid ngamsom certify``'s)
+RATE_TOL = 1e-3
 
 
 def _bounds(args: argparse.Namespace) -> CommandResult:
@@ -41,8 +45,21 @@ def _design_map(args: argparse.Namespace) -> CommandResult:
     return design_map_cmd(sc, tuple(args.rho), tuple(args.eta), args.n, sign=args.sign)
 
 
+def _certify(args: argparse.Namespace) -> CommandResult:
+    from scarapid import _validate as V
+    from scarapid.design.certificate import certify_cmd  # loads scipy.optimize: see the docstring
+    from scarapid.errors import ParameterError
+    from scarapid.scenario import load_scenario
+
+    if not args.continuum and args.rate_tol is not None:
+        raise ParameterError("--rate-tol is the continuum certificate's tolerance: it needs --continuum")
+    rate_tol = V.scalar(RATE_TOL if args.rate_tol is None else args.rate_tol, "--rate-tol", positive=True)
+    sc = load_scenario(*scenario_source(args))
+    return certify_cmd(sc, continuum=args.continuum, lmi=not args.no_lmi, rate_tol=rate_tol)
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser], common: argparse.ArgumentParser) -> None:
-    """Add ``bounds`` and ``design-map``.
+    """Add ``bounds``, ``design-map`` and ``certify``.
 
     Parameters
     ----------
@@ -70,3 +87,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser], co
     p.add_argument("--sign", default="correct", choices=("correct", "paper"),
                    help="sign of E_j for the Delta B elements: correct (E_j = -e_i K_k) or paper (+e_i K_k)")
     p.set_defaults(func=_design_map)
+    p = subparsers.add_parser("certify", parents=[common], help=HELP["certify"], description=HELP["certify"])
+    add_scenario_args(p, describe())
+    p.add_argument("--continuum", action="store_true",
+                   help="add the certificate for every t and m_p, verified rigorously over the interval tape "
+                   "(generated for Ngamsom's arm along r(t) = (sin t, cos t) only)")
+    p.add_argument("--rate-tol", type=float, default=None,
+                   help=f"continuum: decay-rate tolerance, 1/s (needs --continuum; default {RATE_TOL:g})")
+    p.add_argument("--no-lmi", action="store_true",
+                   help="skip the LMI certificate (skipped with a note anyway when the lmi extra, cvxpy and "
+                   "clarabel, is not installed)")
+    p.set_defaults(func=_certify)

@@ -35,8 +35,18 @@ def _set_text(b: ErrorBounds) -> str:
     return text + "".join(f" x {n} in [{lo:.4g}, {hi:.4g}]" for n, lo, hi in b.param_ranges)
 
 
-def _tape_mp_max(sc: Scenario, b: ErrorBounds) -> float:
-    """m_p,max of the operating set if the shipped interval tape covers it, else ParameterError saying why not."""
+def _tape_mp_max(sc: Scenario, b: ErrorBounds, flag: str = "--rigorous") -> float:
+    """m_p,max of the operating set if the shipped interval tape covers it, else ParameterError saying why not.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    b : ErrorBounds
+        Its sampled bounds (their operating set).
+    flag : str
+        The option that needs the tape (named in the error).
+    """
     from scarapid.ngamsom import paper
     from scarapid.ngamsom.error_dynamics import arm
     from scarapid.scenario.reference import Sinusoid
@@ -54,11 +64,12 @@ def _tape_mp_max(sc: Scenario, b: ErrorBounds) -> float:
                 and sc.payload.inertia(sc) == (0.0, paper.CP))
     if same_arm and same_ref and same_set:
         return b.mp_range_kg[1]
+    what_else = {"--rigorous": "bounds", "--continuum": "certificates"}
     what = f"arm {sc.arm.name!r} along its {sc.reference.kind!r} reference over {_set_text(b)}"
     raise ParameterError(
-        f"--rigorous: the interval tape of the error dynamics of {what} is not generated yet; the shipped tape "
+        f"{flag}: the interval tape of the error dynamics of {what} is not generated yet; the shipped tape "
         "covers Ngamsom's arm along r(t) = (sin t, cos t) over t in [0, 2 pi] s, m_p from 0 kg, no parameter "
-        "intervals (the ngamsom presets); drop --rigorous for the sampled bounds"
+        f"intervals (the ngamsom presets); drop {flag} for the sampled {what_else[flag]}"
     )
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -298,6 +299,20 @@ class ErrorLinearization:
         return A, B
 
 
+class Linearization(Protocol):
+    """What :func:`error_bounds` reads of an error linearisation: its joints, its batch call, its variations."""
+
+    @property
+    def n(self) -> int:
+        """Joints (the error dynamics have 3n states)."""
+
+    def __call__(self, t: ArrayLike, mp: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """A (N, 3n, 3n) and B (N, 3n, n) at matching times (s) and payload masses (kg)."""
+
+    def varied(self, changes: Mapping[str, float]) -> Linearization:
+        """The linearisation with some arm parameters changed (SI units)."""
+
+
 @dataclass(frozen=True)
 class ErrorBounds:
     """Extremes of the candidate elements over the operating set, sampled then refined.
@@ -349,7 +364,7 @@ class ErrorBounds:
 
 
 def error_bounds(
-    lin: ErrorLinearization,
+    lin: Linearization,
     window_s: tuple[float, float],
     mp_range_kg: tuple[float, float],
     *,
@@ -361,8 +376,8 @@ def error_bounds(
 
     Parameters
     ----------
-    lin : ErrorLinearization
-        The scenario's linearisation.
+    lin : ErrorLinearization or Linearization
+        The scenario's linearisation (any with its interface: the drive loop's).
     window_s : (float, float)
         Time window of the operating set, s.
     mp_range_kg : (float, float)

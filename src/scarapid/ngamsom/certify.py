@@ -20,6 +20,7 @@ from __future__ import annotations
 import importlib.util
 import sys
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -204,12 +205,39 @@ def lmi(
     mp_max = V.scalar(mp_max, "m_p,max (kg)", nonnegative=True)
     seed = V.seed(seed)
     Acl = sampled_closed_loops(K, mp_max, n_t, n_mp if mp_max > 0 else 1)
-    alpha, best, status = max_decay_lyapunov(Acl, bisections=bisections, solver=solver)
+    return lmi_on_samples(
+        Acl, lambda: sampled_closed_loops(K, mp_max, n_verify, 1, rng=np.random.default_rng(seed)),
+        bisections=bisections, solver=solver,
+    )
+
+
+def lmi_on_samples(
+    design: FloatArray, verify: Callable[[], FloatArray], *, bisections: int = 12, solver: str = "CLARABEL"
+) -> LmiResult:
+    """The best-decay common quadratic Lyapunov function of sampled closed loops, re-verified on others.
+
+    Parameters
+    ----------
+    design : ndarray, shape (m, n, n)
+        The closed loops A_i - B_i K the SDP is solved for.
+    verify : callable
+        Returns the independent (denser) sample of closed loops the solution is re-checked on
+        (called only when the SDP found one).
+    bisections : int
+        Bisection steps on alpha.
+    solver : str
+        cvxpy solver name ("CLARABEL" or "SCS").
+
+    Returns
+    -------
+    LmiResult
+    """
+    alpha, best, status = max_decay_lyapunov(design, bisections=bisections, solver=solver)
     if best is None:
-        return LmiResult(None, None, None, len(Acl), 0, solver, status)
-    Av = sampled_closed_loops(K, mp_max, n_verify, 1, rng=np.random.default_rng(seed))
+        return LmiResult(None, None, None, len(design), 0, solver, status)
+    Av = verify()
     alpha_v = float(decay_rate(best, Av).min())
-    return LmiResult(alpha, best, alpha_v, len(Acl), len(Av), solver, "ok")
+    return LmiResult(alpha, best, alpha_v, len(design), len(Av), solver, "ok")
 
 
 def max_decay_lyapunov(
@@ -348,4 +376,67 @@ def floquet(K: ArrayLike, *, k_mp: float | None = None, rtol: float = 1e-11, ato
         "stable": bool(np.abs(mu).max() < 1),
         "n_steps": res.stats["n_steps"],
         "monodromy": M.tolist(),
+    }
+
+
+def monodromy(loops: Callable[[FloatArray], FloatArray], period: float, n_steps: int) -> FloatArray:
+    """Monodromy matrix of x_dot = A_cl(t) x over one period by classical Runge-Kutta steps (any dimension).
+
+    The stage matrices of all steps are evaluated in one batch, the step matrices multiplied by
+    pairwise reduction.
+
+    Parameters
+    ----------
+    loops : callable
+        ``loops(t)`` -> (len(t), n, n): the closed loop at 1-D times t, s.
+    period : float
+        The period, s.
+    n_steps : int
+        Equal steps over the period.
+    """
+    h = period / n_steps
+    t = np.linspace(0.0, period, 2 * n_steps + 1)  # step ends and midpoints
+    A = loops(t)
+    A1, A2, A3 = A[0:-1:2], A[1::2], A[2::2]
+    eye = np.eye(A.shape[-1])
+    k1 = A1
+    k2 = A2 @ (eye + 0.5 * h * k1)
+    k3 = A2 @ (eye + 0.5 * h * k2)
+    k4 = A3 @ (eye + h * k3)
+    M = eye + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    while M.shape[0] > 1:
+        if M.shape[0] % 2:
+            M = np.concatenate([M, eye[None]])
+        M = M[1::2] @ M[0::2]  # later steps on the left
+    out: FloatArray = M[0]
+    return out
+
+
+def floquet_of(loops: Callable[[FloatArray], FloatArray], period: float, *, step_rate: float = 0.1) -> JSONDict:
+    """Floquet multipliers of a periodic closed loop x_dot = A_cl(t) x (any dimension).
+
+    The step h keeps h max|eig A_cl| <= ``step_rate`` at 400 sampled times (at least 2000 steps).
+
+    Parameters
+    ----------
+    loops : callable
+        ``loops(t)`` -> (len(t), n, n): the closed loop at 1-D times t, s.
+    period : float
+        The period, s.
+    step_rate : float
+        Largest h |lambda| of a step.
+    """
+    probe = loops(np.linspace(0.0, period, 400, endpoint=False))
+    spread = float(np.abs(np.linalg.eigvals(probe)).max())
+    n_steps = int(min(max(2000, np.ceil(period * spread / step_rate)), 400_000))
+    M = monodromy(loops, period, n_steps)
+    mu = np.linalg.eigvals(M)
+    mu = mu[np.argsort(-np.abs(mu))]
+    return {
+        "multipliers_abs": np.abs(mu).tolist(),
+        "max_multiplier_abs": float(np.abs(mu).max()),
+        "floquet_exponents_per_s": (np.log(np.maximum(np.abs(mu), 1e-300)) / period).tolist(),
+        "stable": bool(np.abs(mu).max() < 1),
+        "period_s": period,
+        "n_steps": n_steps,
     }

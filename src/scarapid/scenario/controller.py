@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import ClassVar, cast
+from typing import TYPE_CHECKING, ClassVar, cast
 
 import numpy as np
 
@@ -18,6 +18,9 @@ from scarapid.design.pole_placement import motor_from_inertias, pid_gains, pole_
 from scarapid.errors import ParameterError
 from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, ScenarioContext
+
+if TYPE_CHECKING:
+    from scarapid.design.operating_set import RiccatiDesign
 
 #: the payload of the internal model of the computed-torque and sliding-mode laws
 ESTIMATES = ("exact", "nominal", "mean", "constant")
@@ -151,8 +154,25 @@ class Pid(Sampling):
             return placed_gain(J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta),
                                cast("Pair", self.omega_n_rad_s))
         else:  # design = 'riccati': rho and eta are given (checked on construction)
-            return sc.riccati_design(cast(float, self.rho), cast(float, self.eta)).K
+            return self.design_of(sc).K
         return -np.hstack([np.diag(KI), np.diag(KP), np.diag(KD)])
+
+    def design_of(self, sc: ScenarioContext) -> RiccatiDesign:
+        """The Riccati design behind the gain (``design = "riccati"``): K, P, max eig Z and the box's bounds.
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+
+        Raises
+        ------
+        ParameterError
+            If the gain is not a Riccati design.
+        """
+        if self.design != "riccati":
+            raise ParameterError(f"[controller] design = {self.design!r}: the gain is not a Riccati design")
+        return sc.riccati_design(cast(float, self.rho), cast(float, self.eta))
 
     def params(self, sc: ScenarioContext) -> dict[str, float]:
         K = self.gain(sc).tolist()
