@@ -414,3 +414,88 @@ def test_certify_refuses_what_it_cannot_certify_saying_why(capsys, argv, message
 
     assert cli.main(["certify", *argv]) == 2
     assert re.search(message, capsys.readouterr().err)
+
+
+# ---- item 6: design = "robust" -----------------------------------------------------------------------------
+def _zhang_design_sample(sc):
+    """A - B K's (A, B) on the robust search's design grid, built from Scenario.error_linearization alone."""
+    import itertools
+
+    T, M = np.meshgrid(np.linspace(0.0, 1.0, 16), np.linspace(0.0, 4.0, 3), indexing="ij")
+    A, B = [], []
+    for m1, m2 in itertools.product((9.0, 11.0), (4.5, 5.5)):
+        a, b = sc.error_linearization(T.ravel(), payload_kg=M.ravel(), params={"m1": m1, "m2": m2})
+        A.append(a)
+        B.append(b)
+    return np.concatenate(A), np.concatenate(B)
+
+
+@pytest.mark.slow
+def test_the_robust_design_is_certified_and_no_grid_point_has_a_larger_certified_rate(capsys, rng):
+    from scarapid.design.certificate import ROBUST_BISECTIONS
+    from scarapid.ngamsom.certify import decay_rate, max_decay_lyapunov
+
+    sc = scarapid.load_scenario("zhang", {"controller": {"kind": "pid", "design": "robust", "search_n": 3},
+                                          "uncertainty": ZHANG_ROBUST})
+    r = sc.controller.robust_of(sc)
+    d = r.to_dict()
+    assert sc.controller.gain(sc).tobytes() == r.design.K.tobytes()  # the run's gain is the design's
+    assert d["certificate"]["holds"] and d["certificate"]["decay_rate_per_s"] == r.decay_rate > 0
+    assert d["search"]["rho_range"] == [0.1, 1e4] and d["search"]["eta_range"] == [1.0, 200.0]
+    # the certificate recomputed: its P on 2000 random points of the set, from the scenario's own linearisation
+    n, groups = 2000, 20
+    t, mp = rng.uniform(0.0, 1.0, n), rng.uniform(0.0, 4.0, n)
+    loops = []
+    for g in range(groups):
+        params = {"m1": rng.uniform(9.0, 11.0), "m2": rng.uniform(4.5, 5.5)}
+        sel = slice(g * n // groups, (g + 1) * n // groups)
+        A, B = sc.error_linearization(t[sel], payload_kg=mp[sel], params=params)
+        loops.append(A - B @ r.design.K)
+    assert decay_rate(r.P, np.concatenate(loops)).min() > 0.9 * r.verified_rate > 0
+    # and by `scarapid certify`'s computation (its own SDP, 12 bisections)
+    from scarapid.design.certificate import certify_cmd
+
+    got = certify_cmd(sc).data
+    assert got["lmi"]["lmi_holds_on_dense_sample"] and got["lmi"]["lmi_alpha_per_s"] > 0.99 * r.decay_rate
+    # no grid point beats it: a point's rate is at most its slowest sampled frozen eigenvalue (Re lambda <= -alpha
+    # wherever A'P + PA + 2 alpha P <= 0), so the LMI is solved wherever that bound exceeds the design's rate
+    A, B = _zhang_design_sample(sc)
+    for rho in d["search"]["rho_grid"]:
+        for eta in d["search"]["eta_grid"]:
+            K = scarapid.load_scenario("zhang", {"controller": {"kind": "pid", "design": "riccati", "rho": rho,
+                                                                "eta": eta}, "uncertainty": ZHANG_ROBUST})
+            K = K.controller.gain(K)
+            Acl = A - B @ K
+            bound = -np.linalg.eigvals(Acl).real.max()
+            if bound > r.decay_rate:
+                alpha, _, _ = max_decay_lyapunov(Acl, bisections=ROBUST_BISECTIONS)
+                assert alpha is None or alpha <= r.decay_rate * (1 + 1e-12), (rho, eta, alpha)
+    assert len(d["search"]["points"]) >= 9
+
+
+@pytest.mark.parametrize(
+    ("controller", "message"),
+    [
+        ({"design": "robust", "rho": 3.0}, r"design = 'robust' searches rho and eta: give rho_range"),
+        ({"design": "robust", "rho_range": [5.0, 1.0]}, r"rho_range = \[5, 1\] is empty"),
+        ({"design": "robust", "rho_range": [0.0, 1.0]}, r"rho_range must be > 0"),
+        ({"design": "robust", "eta_range": [0.5, 2.0]}, r"eta_range must be >= 1"),
+        ({"design": "robust", "search_n": 0}, r"search_n must be >= 1"),
+        ({"design": "riccati", "rho": 3.0, "eta": 90.0, "rho_range": [1.0, 2.0]}, r"need design = 'robust'"),
+    ],
+)
+def test_bad_robust_designs_are_refused_naming_the_key(controller, message):
+    with pytest.raises(ParameterError, match=message):
+        scarapid.load_scenario("zhang", {"controller": {"kind": "pid", **controller}})
+
+
+@pytest.mark.slow
+def test_a_run_reports_the_robust_design_and_its_certificate(capsys):
+    got = cli_json(capsys, "run", "--preset", "ngamsom-case1", "--set", "controller.K=", "--set",
+                   "controller.design='robust'", "--set", "controller.search_n=2", "--set", "simulation.t_end=1.0")
+    design = got["controller"]["design"]
+    assert design["certificate"]["holds"] and design["certificate"]["decay_rate_per_s"] > 0
+    K = np.array(design["K"])
+    used = got["controller"]["params"]
+    assert [[used[f"K{i + 1}{j + 1}"]["value"] for j in range(6)] for i in range(2)] == K.tolist()
+    assert {p["rho"] for p in design["search"]["points"]} >= {0.1, 1e4}

@@ -149,6 +149,10 @@ def _run(args: argparse.Namespace) -> CommandResult:
     # the gains the run used, designed (pole placement, Riccati) or given, by the law's parameter names
     used = {n: {"value": v, "unit": decl[n]["unit"]} for n, v in sc.controller.params(sc).items()}
     controller = {"kind": sc.controller.kind, "params": used}
+    report = getattr(sc.controller, "design_report", None)
+    design = None if report is None else report(sc)
+    if design is not None:  # the robust design: its (rho, eta) and its certificate
+        controller["design"] = design
     data = {"metrics": full["metrics"], "scenario": full["scenario"], "digest": full["digest"],
             "controller": controller}
     name = sc.name or "scenario"
@@ -157,6 +161,11 @@ def _run(args: argparse.Namespace) -> CommandResult:
         text += f"\n  controller ({sc.controller.kind}): " + ", ".join(
             f"{n} = {u['value']:.6g}" + ("" if u["unit"] in ("", "1") else f" {u['unit']}") for n, u in used.items()
         )
+    if design is not None:
+        cert = design["certificate"]
+        text += (f"\n  robust design: (rho, eta) = ({design['rho']:.6g}, {design['eta']:.6g}); decay rate "
+                 f"{cert['decay_rate_per_s']:.6g} 1/s certified by the LMI on {cert['n_design_samples']} sampled "
+                 f"loops, {cert['verified_decay_rate_per_s']:.6g} 1/s on {cert['n_verify_samples']} random samples")
     record = {**data, "stats": full["stats"], "rhs": full["rhs"]}
     files = {f"{name}.json": json_writer(record),
              f"{name}.png": figure_writer(res.plot)}

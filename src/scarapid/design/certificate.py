@@ -141,8 +141,8 @@ class LoopForm:
     param_ranges: tuple[tuple[str, float, float], ...]
     riccati: RiccatiDesign | None = None
 
-    def loops(self, t: ArrayLike, mp: ArrayLike, params: FloatArray | None = None) -> FloatArray:
-        """Closed loops A - B K (N, 6, 6) at times t (s), masses mp (kg) and rows of the varied parameters.
+    def ab(self, t: ArrayLike, mp: ArrayLike, params: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+        """A (N, 6, 6) and B (N, 6, 2) at times t (s), masses mp (kg) and rows of the varied parameters.
 
         Parameters
         ----------
@@ -153,17 +153,28 @@ class LoopForm:
         """
         t, mp = np.asarray(t, dtype=float).reshape(-1), np.asarray(mp, dtype=float).reshape(-1)
         if params is None or not self.param_ranges:
-            A, B = self.lin(t, mp)
-            nominal: FloatArray = A - B @ self.K
-            return nominal
+            return self.lin(t, mp)
         names = [n for n, _, _ in self.param_ranges]
         rows, where = np.unique(params, axis=0, return_inverse=True)
-        out = np.empty((t.size, 6, 6))
+        A, B = np.empty((t.size, 6, 6)), np.empty((t.size, 6, 2))
         for r, row in enumerate(rows):
             sel = where.reshape(-1) == r
-            A, B = self.lin.varied(dict(zip(names, row.tolist())))(t[sel], mp[sel])
-            out[sel] = A - B @ self.K
-        return out
+            A[sel], B[sel] = self.lin.varied(dict(zip(names, row.tolist())))(t[sel], mp[sel])
+        return A, B
+
+    def loops(self, t: ArrayLike, mp: ArrayLike, params: FloatArray | None = None) -> FloatArray:
+        """Closed loops A - B K (N, 6, 6) at times t (s), masses mp (kg) and rows of the varied parameters.
+
+        Parameters
+        ----------
+        t, mp : array_like
+            Matching 1-D times (s) and payload masses (kg).
+        params : ndarray, optional
+            (N, len(param_ranges)) values of the varied parameters (default: the nominal arm).
+        """
+        A, B = self.ab(t, mp, params)
+        acl: FloatArray = A - B @ self.K
+        return acl
 
     def bounds(self) -> ErrorBounds:
         """The sampled bounds of A and B over the operating set (the design's, for a Riccati design)."""
@@ -253,8 +264,8 @@ def _periodic(sc: Scenario) -> tuple[float | None, str]:
     return period, ""
 
 
-def design_samples(form: LoopForm, periodic: bool) -> FloatArray:
-    """The LMI's design sample of closed loops: a (t, m_p) grid at every corner of the parameter box.
+def design_ab(form: LoopForm, periodic: bool) -> tuple[FloatArray, FloatArray]:
+    """(A, B) of the LMI's design sample: a (t, m_p) grid at every corner of the parameter box.
 
     Parameters
     ----------
@@ -269,14 +280,14 @@ def design_samples(form: LoopForm, periodic: bool) -> FloatArray:
                        indexing="ij")
     t, m = T.ravel(), M.ravel()
     if not form.param_ranges:
-        return form.loops(t, m)
+        return form.ab(t, m)
     corners = list(itertools.product(*[(lo, hi) if hi > lo else (lo,) for _, lo, hi in form.param_ranges]))
-    out = [form.loops(t, m, np.tile(np.array(c, dtype=float), (t.size, 1))) for c in corners]
-    return np.concatenate(out)
+    out = [form.ab(t, m, np.tile(np.array(c, dtype=float), (t.size, 1))) for c in corners]
+    return np.concatenate([a for a, _ in out]), np.concatenate([b for _, b in out])
 
 
-def verify_samples(form: LoopForm, n: int = N_VERIFY, seed: int = SEED) -> FloatArray:
-    """An independent random sample of closed loops over the operating set (uniform; parameters at 16 points).
+def verify_ab(form: LoopForm, n: int = N_VERIFY, seed: int = SEED) -> tuple[FloatArray, FloatArray]:
+    """(A, B) of an independent random sample of the operating set (uniform; parameters at 16 points).
 
     Parameters
     ----------
@@ -291,9 +302,14 @@ def verify_samples(form: LoopForm, n: int = N_VERIFY, seed: int = SEED) -> Float
     (t0, t1), (m0, m1) = form.window_s, form.mp_range_kg
     t, m = rng.uniform(t0, t1, n), rng.uniform(m0, m1, n)
     if not form.param_ranges:
-        return form.loops(t, m)
+        return form.ab(t, m)
     pts = np.column_stack([rng.uniform(lo, hi, N_VERIFY_PARAMS) for _, lo, hi in form.param_ranges])
-    return form.loops(t, m, pts[np.arange(n) % N_VERIFY_PARAMS])
+    return form.ab(t, m, pts[np.arange(n) % N_VERIFY_PARAMS])
+
+
+def _closed(ab: tuple[FloatArray, FloatArray], K: FloatArray) -> FloatArray:
+    acl: FloatArray = ab[0] - ab[1] @ K
+    return acl
 
 
 def lyapunov_p(bx: Box, K: FloatArray) -> FloatArray | None:
@@ -402,8 +418,8 @@ def certify_cmd(sc: Scenario, *, continuum: bool = False, lmi: bool = True, rate
     period, why = _periodic(sc)
     skipped = lmi_skipped(lmi)
     if skipped is None:
-        design = design_samples(form, period is not None and form.window_s == (0.0, period))
-        res = lmi_on_samples(design, lambda: verify_samples(form))
+        design = _closed(design_ab(form, period is not None and form.window_s == (0.0, period)), form.K)
+        res = lmi_on_samples(design, lambda: _closed(verify_ab(form), form.K))
         data["lmi"] = {**res.to_dict(), "P": None if res.P is None else res.P.tolist()}
     else:
         data["lmi_skipped"] = skipped
@@ -497,3 +513,142 @@ def _lines(sc: Scenario, form: LoopForm, b: ErrorBounds, data: JSONDict, box: st
         lines.append(f"  Floquet skipped: {data['floquet_skipped']}")
     return lines
 
+
+
+# ---- design = "robust": the (rho, eta) with the largest certified decay rate -------------------------------------
+#: bisection steps of the LMI in the robust design's search (its rates are compared at this one resolution)
+ROBUST_BISECTIONS = 10
+
+
+@dataclass(frozen=True)
+class RobustDesign:
+    """The Riccati design at the (rho, eta) with the largest sampled-LMI decay rate, with its certificate.
+
+    ``decay_rate`` is the LMI's rate on the design sample (1/s), ``verified_rate`` the same P's
+    worst rate on the independent random sample; ``searched`` lists every (rho, eta) looked at
+    with the upper bound of its rate (the slowest sampled frozen eigenvalue) and its rate (None
+    where the bound could not beat the best rate found, or no Lyapunov function exists).
+    """
+
+    design: RiccatiDesign
+    decay_rate: float
+    verified_rate: float
+    P: FloatArray
+    n_design: int
+    n_verify: int
+    rho_range: tuple[float, float]
+    eta_range: tuple[float, float]
+    grid: tuple[FloatArray, FloatArray]
+    searched: tuple[tuple[float, float, float, float | None], ...]
+
+    def to_dict(self) -> JSONDict:
+        """JSON-safe: the design, its certificate (decay rates in 1/s, P), the search."""
+        return {
+            **self.design.to_dict(),
+            "certificate": {
+                "method": "common quadratic Lyapunov function of the sampled closed loops A - B K (LMI, "
+                f"{ROBUST_BISECTIONS} bisections), re-verified on an independent random sample",
+                "decay_rate_per_s": self.decay_rate,
+                "verified_decay_rate_per_s": self.verified_rate,
+                "holds": bool(self.verified_rate > 0),
+                "n_design_samples": self.n_design,
+                "n_verify_samples": self.n_verify,
+                "P": self.P.tolist(),
+            },
+            "search": {
+                "rho_range": list(self.rho_range),
+                "eta_range": list(self.eta_range),
+                "rho_grid": self.grid[0].tolist(),
+                "eta_grid": self.grid[1].tolist(),
+                "points": [{"rho": r, "eta": e, "rate_bound_per_s": u, "decay_rate_per_s": a}
+                           for r, e, u, a in self.searched],
+            },
+        }
+
+
+def robust_design(
+    form: LoopForm, periodic: bool, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int
+) -> RobustDesign:
+    """The (rho, eta) whose Riccati gain has the largest decay rate certified by the LMI on the sampled set.
+
+    On a log-spaced n x n grid of (rho, eta), every gain K = eta rho B'P (the Riccati design on the
+    sampled box) gets the LMI's best decay rate over the design sample of closed loops, in
+    decreasing order of its upper bound (the slowest sampled frozen eigenvalue): a point whose
+    bound does not exceed the best rate found cannot beat it and is not solved. From the best
+    grid point a pattern search in (log rho, log eta) halves its step twice. The best design's P
+    is re-verified on the independent random sample.
+
+    Parameters
+    ----------
+    form : LoopForm
+        The loop (its gain is not used): the error linearisation and the operating set.
+    periodic : bool
+        True when the window is one period.
+    rho_range, eta_range : (float, float)
+        The search domain (rho > 0, eta >= 1).
+    n : int
+        Grid values along each axis.
+
+    Raises
+    ------
+    DesignError
+        If no searched point has a common quadratic Lyapunov function on the sample.
+    """
+    from scarapid.design.operating_set import riccati
+    from scarapid.design.riccati import care
+    from scarapid.errors import DesignError
+    from scarapid.ngamsom.certify import decay_rate, max_decay_lyapunov
+
+    bounds = form.bounds()
+    bx = bounds.box()
+    ab = design_ab(form, periodic)
+    grid = tuple(np.geomspace(lo, hi, n) if hi > lo else np.array([lo]) for lo, hi in (rho_range, eta_range))
+    seen: dict[tuple[float, float], tuple[float, float | None]] = {}
+
+    def gain(rho: float, eta: float) -> FloatArray:
+        K: FloatArray = eta * rho * bx.B.T @ care(bx.A, bx.B, rho)
+        return K
+
+    def bound(rho: float, eta: float) -> float:
+        return float(-np.linalg.eigvals(_closed(ab, gain(rho, eta))).real.max())
+
+    best_rate = -math.inf
+    best_point: tuple[float, float] | None = None
+
+    def visit(points: list[tuple[float, float]]) -> None:
+        nonlocal best_rate, best_point
+        ubs = {p: bound(*p) for p in points if p not in seen}
+        for p in sorted(ubs, key=lambda q: -ubs[q]):
+            if ubs[p] <= best_rate or ubs[p] <= 0:  # cannot beat the best rate (or unstable somewhere)
+                seen[p] = (ubs[p], None)
+                continue
+            alpha, _, _ = max_decay_lyapunov(_closed(ab, gain(*p)), bisections=ROBUST_BISECTIONS)
+            seen[p] = (ubs[p], alpha)
+            if alpha is not None and alpha > best_rate:
+                best_rate, best_point = alpha, p
+
+    visit([(float(r), float(e)) for r in grid[0] for e in grid[1]])
+    if best_point is None:
+        raise DesignError(
+            f"design = 'robust': no (rho, eta) in rho_range [{rho_range[0]:g}, {rho_range[1]:g}] x eta_range "
+            f"[{eta_range[0]:g}, {eta_range[1]:g}] has a common quadratic Lyapunov function on the sampled operating "
+            "set; widen the ranges or narrow [uncertainty]"
+        )
+    steps = [math.log(hi / lo) / max(len(g) - 1, 1) / 2 for g, (lo, hi) in zip(grid, (rho_range, eta_range))]
+    for _ in range(2):
+        r0, e0 = best_point
+        cand = []
+        for dr, de in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            r = min(max(r0 * math.exp(dr * steps[0]), rho_range[0]), rho_range[1])
+            e = min(max(e0 * math.exp(de * steps[1]), eta_range[0]), eta_range[1])
+            cand.append((r, e))
+        visit(cand)
+        steps = [s / 2 for s in steps]
+    rho, eta = best_point
+    d = riccati(form.lin, form.window_s, form.mp_range_kg, rho, eta, param_ranges=form.param_ranges, bounds=bounds)
+    alpha, P, _ = max_decay_lyapunov(_closed(ab, d.K), bisections=ROBUST_BISECTIONS)
+    assert P is not None and alpha is not None  # the same problem solved above
+    verify = _closed(verify_ab(form), d.K)
+    searched = tuple((r, e, u, a) for (r, e), (u, a) in seen.items())
+    return RobustDesign(d, alpha, float(decay_rate(P, verify).min()), P, len(ab[0]), len(verify), rho_range,
+                        eta_range, (grid[0], grid[1]), searched)

@@ -439,13 +439,14 @@ class RiccatiDesign:
 
 
 def riccati(
-    lin: ErrorLinearization,
+    lin: Linearization,
     window_s: tuple[float, float],
     mp_range_kg: tuple[float, float],
     rho: float,
     eta: float,
     sign: str = "correct",
     param_ranges: Sequence[tuple[str, float, float]] = (),
+    bounds: ErrorBounds | None = None,
 ) -> RiccatiDesign:
     """Ngamsom's Riccati design on the scenario's uncertain model.
 
@@ -463,13 +464,16 @@ def riccati(
         Sign of E_j for the Delta B elements in Theorem 1's Z (the gain does not depend on it).
     param_ranges : sequence of (str, float, float)
         (name, lo, hi) of arm parameters the operating set also covers (SI units).
+    bounds : ErrorBounds, optional
+        The bounds over this operating set, if already computed (else they are).
 
     Raises
     ------
     DesignError
         If the CARE has no stabilising solution.
     """
-    bounds = error_bounds(lin, window_s, mp_range_kg, param_ranges=param_ranges)
+    if bounds is None:
+        bounds = error_bounds(lin, window_s, mp_range_kg, param_ranges=param_ranges)
     bx = bounds.box()
     P = care(bx.A, bx.B, rho)
     K = eta * rho * bx.B.T @ P

@@ -27,6 +27,7 @@ if TYPE_CHECKING:
     from dataclasses import Field
     from typing import Self
 
+    from scarapid.design.certificate import RobustDesign
     from scarapid.design.operating_set import RiccatiDesign
     from scarapid.scenario.arm import ArmSpec
 
@@ -79,6 +80,17 @@ class ScenarioContext(HasArm, Protocol):
             Design weight rho > 0.
         eta : float
             Gain multiplier eta >= 1.
+        """
+
+    def robust_design(self, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int) -> RobustDesign:
+        """The Riccati design with the largest sampled-LMI decay rate over (rho, eta), with its certificate.
+
+        Parameters
+        ----------
+        rho_range, eta_range : (float, float)
+            The search domain.
+        n : int
+            Grid values along each axis.
         """
 
 

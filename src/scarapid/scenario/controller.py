@@ -20,7 +20,12 @@ from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, ScenarioContext
 
 if TYPE_CHECKING:
+    from scarapid._typing import JSONDict
+    from scarapid.design.certificate import RobustDesign
     from scarapid.design.operating_set import RiccatiDesign
+
+#: the robust design's default search domain: rho (Riccati weight) and eta (gain multiplier)
+ROBUST_RHO, ROBUST_ETA = (0.1, 1e4), (1.0, 200.0)
 
 #: the payload of the internal model of the computed-torque and sliding-mode laws
 ESTIMATES = ("exact", "nominal", "mean", "constant")
@@ -96,7 +101,9 @@ class Pid(Sampling):
     ``design = "pole_placement"`` (Zhang's Eq. 29 with ``p_per_s``, ``zeta``,
     ``omega_n_rad_s``, on J_eff,k = M_kk at the reference's start and the
     design payload, B_eff,k = C_k); ``design = "riccati"`` (Ngamsom's design at
-    ``rho``, ``eta`` over the scenario's operating set).
+    ``rho``, ``eta`` over the scenario's operating set); ``design = "robust"``
+    (the Riccati design whose gain has the largest decay rate certified by the
+    LMI on the sampled operating set, searched over ``rho_range`` x ``eta_range``).
 
     Exported as the PID T_c = -K (int e, e, e_dot) with a full 2 x 6 gain.
     """
@@ -105,7 +112,7 @@ class Pid(Sampling):
     KP: Pair | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
     KI: Pair | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
     KD: Pair | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
-    design: str | None = key(None, choices=("pole_placement", "riccati"), doc="design the gains instead")
+    design: str | None = key(None, choices=("pole_placement", "riccati", "robust"), doc="design the gains instead")
     p_per_s: Pair | None = key(None, unit="1/s", check=positive, doc="pole placement: real pole p")
     zeta: Pair | None = key(None, check=positive, doc="pole placement: damping ratio")
     omega_n_rad_s: Pair | None = key(None, unit="rad/s", check=positive, doc="pole placement: natural frequency")
@@ -114,6 +121,10 @@ class Pid(Sampling):
     )
     rho: float | None = key(None, check=positive, doc="Riccati design: weight rho > 0")
     eta: float | None = key(None, check=at_least(1.0), doc="Riccati design: gain multiplier eta >= 1")
+    rho_range: Pair | None = key(None, check=positive, doc="robust design: range of rho searched (default [0.1, 1e4])")
+    eta_range: Pair | None = key(None, check=at_least(1.0),
+                                 doc="robust design: range of eta searched (default [1, 200])")
+    search_n: int = key(4, check=at_least(1), doc="robust design: log-spaced grid values along rho and along eta")
 
     kind: ClassVar[str] = "pid"
 
@@ -135,6 +146,16 @@ class Pid(Sampling):
             raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
         if self.design == "riccati" and None in (self.rho, self.eta):
             raise ParameterError("[controller] design = 'riccati' needs rho and eta")
+        if self.design == "robust" and (self.rho is not None or self.eta is not None):
+            raise ParameterError("[controller] design = 'robust' searches rho and eta: give rho_range and eta_range "
+                                 "(or neither), not rho or eta")
+        if self.design != "robust" and (self.rho_range, self.eta_range, self.search_n) != (None, None, 4):
+            raise ParameterError("[controller] rho_range, eta_range and search_n are the robust design's: they need "
+                                 "design = 'robust'")
+        for name, v in (("rho_range", self.rho_range), ("eta_range", self.eta_range)):
+            if v is not None and v[0] > v[1]:
+                raise ParameterError(f"[controller] {name} = [{v[0]:g}, {v[1]:g}] is empty: its lower end exceeds "
+                                     "its upper end")
 
     def gain(self, sc: ScenarioContext) -> FloatArray:
         """The 2 x 6 gain K of T_c = -K (int e, e, e_dot).
@@ -153,7 +174,7 @@ class Pid(Sampling):
             # (the pole-placement keys are given: checked on construction)
             return placed_gain(J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta),
                                cast("Pair", self.omega_n_rad_s))
-        else:  # design = 'riccati': rho and eta are given (checked on construction)
+        else:  # design = 'riccati' (rho and eta are given: checked on construction) or 'robust'
             return self.design_of(sc).K
         return -np.hstack([np.diag(KI), np.diag(KP), np.diag(KD)])
 
@@ -170,9 +191,35 @@ class Pid(Sampling):
         ParameterError
             If the gain is not a Riccati design.
         """
+        if self.design == "robust":
+            return self.robust_of(sc).design
         if self.design != "riccati":
             raise ParameterError(f"[controller] design = {self.design!r}: the gain is not a Riccati design")
         return sc.riccati_design(cast(float, self.rho), cast(float, self.eta))
+
+    def robust_of(self, sc: ScenarioContext) -> RobustDesign:
+        """The robust design (``design = "robust"``): the Riccati design with the best certified rate, its certificate.
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+        """
+        if self.design != "robust":
+            raise ParameterError(f"[controller] design = {self.design!r}: the gain is not a robust design")
+        rho = self.rho_range if self.rho_range is not None else ROBUST_RHO
+        eta = self.eta_range if self.eta_range is not None else ROBUST_ETA
+        return sc.robust_design(rho, eta, self.search_n)
+
+    def design_report(self, sc: ScenarioContext) -> JSONDict | None:
+        """What a run reports of the design beside the gains: the robust design's (rho, eta) and certificate.
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+        """
+        return self.robust_of(sc).to_dict() if self.design == "robust" else None
 
     def params(self, sc: ScenarioContext) -> dict[str, float]:
         K = self.gain(sc).tolist()

@@ -57,6 +57,7 @@ if TYPE_CHECKING:
     import control
     from _typeshed import DataclassInstance
 
+    from scarapid.design.certificate import RobustDesign
     from scarapid.design.operating_set import ErrorBounds, ErrorLinearization, RiccatiDesign
 
     # run_batch's variations: one override mapping per run, or the values of every key, one per run
@@ -233,6 +234,26 @@ class Scenario:
             Gain multiplier eta >= 1.
         """
         return _riccati(self.arm_spec, self.reference, self.payload, self.uncertainty, self.t_end, rho, eta)
+
+    def robust_design(self, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int) -> RobustDesign:
+        """The Riccati design whose gain has the largest decay rate certified on the sampled operating set (cached).
+
+        Over a log-spaced n x n grid of (rho, eta) and a local refinement, the decay rate of each
+        gain is the LMI's (a common quadratic Lyapunov function of the sampled closed loops,
+        :func:`scarapid.design.certificate.robust_design`); the best design's P is re-verified on
+        an independent random sample. Needs the ``lmi`` extra (cvxpy, Clarabel).
+
+        Parameters
+        ----------
+        rho_range : (float, float)
+            Range of the Riccati weight rho > 0 searched.
+        eta_range : (float, float)
+            Range of the gain multiplier eta >= 1 searched.
+        n : int
+            Grid values along each axis.
+        """
+        return _robust(self.arm_spec, self.reference, self.payload, self.uncertainty, self.t_end,
+                       (rho_range[0], rho_range[1]), (eta_range[0], eta_range[1]), int(n))
 
     def error_bounds(self) -> ErrorBounds:
         """The element-wise extremes of the error linearisation over the scenario's operating set, sampled.
@@ -466,6 +487,23 @@ def _riccati(
 
     lin, window, mp_range, ranges = _operating_set(arm_spec, reference, payload, uncertainty, t_end)
     return riccati(lin, window, mp_range, rho, eta, param_ranges=ranges)
+
+
+@lru_cache(maxsize=8)
+def _robust(
+    arm_spec: ArmSpec, reference: Reference, payload: Payload, uncertainty: Uncertainty, t_end: float,
+    rho_range: tuple[float, float], eta_range: tuple[float, float], n: int,
+) -> RobustDesign:
+    from scarapid.design.certificate import LoopForm, _periodic, robust_design  # keeps scipy out of import scarapid
+    from scarapid.ngamsom.certify import lmi_skipped
+
+    skipped = lmi_skipped(True)
+    if skipped is not None:
+        raise ParameterError(f"[controller] design = 'robust' certifies each gain by the LMI: {skipped}")
+    lin, window, mp_range, ranges = _operating_set(arm_spec, reference, payload, uncertainty, t_end)
+    period, _ = _periodic(_Probe(arm_spec, reference, payload))  # type: ignore[arg-type]
+    form = LoopForm("pid", lin, np.zeros((2, 6)), window, mp_range, ranges)
+    return robust_design(form, period is not None and window == (0.0, period), rho_range, eta_range, n)
 
 
 def _operating_set(
