@@ -135,6 +135,16 @@ def test_certify_without_the_lmi_extra_skips_it_with_a_note():
     assert data["notes"] and data["floquet"]["stable"] is True
 
 
+def test_scenario_certify_without_the_lmi_extra_skips_it_with_a_note_and_refuses_what_needs_it():
+    proc = run(stdin_code=BLOCK.format(name="cvxpy", argv=["certify", "--preset", "ngamsom-case1", "--json"]))
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert "lmi" not in data and "scarapid[lmi]" in data["lmi_skipped"] and data["certified"]["lmi_sampled"] is None
+    assert "scarapid: note: the LMI certificate was skipped" in proc.stderr and data["floquet"]["stable"] is True
+    proc = run(stdin_code=BLOCK.format(name="cvxpy", argv=["certify", "--preset", "ngamsom-case1", "--continuum"]))
+    assert proc.returncode == 2 and "--continuum needs the SDP: cvxpy not installed" in proc.stderr
+
+
 def test_continuum_certificate_without_the_lmi_extra_is_skipped_with_a_note():
     # its P comes from the SDP: without cvxpy the report's row says so instead of stopping the report
     code = ("import sys, json; sys.modules['cvxpy'] = None\n"

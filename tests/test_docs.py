@@ -116,3 +116,36 @@ def test_readme_digital_findings_match_a_fresh_run():
     readme = (ROOT / "README.md").read_text()
     block = readme[readme.index("<!-- digital findings -->\n") + 26 : readme.index("<!-- /digital findings -->")]
     assert block == findings(metrics), "regenerate with scarapid.sections.digital.findings"
+
+
+def _numbers(line: str) -> list[float]:
+    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", line)]
+
+
+@pytest.mark.slow
+def test_the_robustness_guide_prints_what_its_commands_print(tmp_path, monkeypatch, capsys):
+    """Every ``console`` block of docs/guide/robust.md is its command's output (the LMI's to 1e-3: an SDP)."""
+    import shlex
+
+    from scarapid import cli
+
+    page = (ROOT / "docs" / "guide" / "robust.md").read_text()
+    blocks = re.findall(r"```console\n\$ (.*?)\n(.*?)\n```", page, flags=re.S)
+    assert len(blocks) == 6
+    example = str(ROOT / "examples" / "my_arm_uncertain.toml")
+    monkeypatch.chdir(tmp_path)  # --out out/ writes here
+    for command, shown in blocks:
+        argv = [example if a == "examples/my_arm_uncertain.toml" else a for a in shlex.split(command)[1:]]
+        code = cli.main(argv)
+        out = capsys.readouterr()
+        got = (out.out if code == 0 else out.err).rstrip().splitlines()
+        want = shown.splitlines()
+        if want[0] == "...":  # the tail of a long output
+            want, got = want[1:], got[-(len(want) - 1) :]
+        assert len(got) == len(want), (command, got)
+        for g, w in zip(got, want):
+            if "LMI" in w and g != w:
+                assert re.sub(r"[\d.]+", "#", g) == re.sub(r"[\d.]+", "#", w), (command, g, w)
+                np.testing.assert_allclose(_numbers(g), _numbers(w), rtol=1e-3)
+            else:
+                assert g == w, command
