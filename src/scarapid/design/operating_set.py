@@ -310,7 +310,7 @@ class Linearization(Protocol):
         """A (N, 3n, 3n) and B (N, 3n, n) at matching times (s) and payload masses (kg)."""
 
     def varied(self, changes: Mapping[str, float]) -> Linearization:
-        """The linearisation with some arm parameters changed (SI units)."""
+        """The linearisation with the arm parameters ``changes`` changed, by name (SI units)."""
 
 
 @dataclass(frozen=True)
