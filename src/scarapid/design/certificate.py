@@ -464,6 +464,8 @@ def _verdict(data: JSONDict) -> JSONDict:
     }
     held = [k for k, v in out.items() if v]
     out["text"] = ("holds: " + ", ".join(held)) if held else "no certificate holds"
+    if out["lmi_sampled"] is None:
+        out["text"] += " (the LMI was not computed)"
     return out
 
 
