@@ -73,6 +73,13 @@ foreach(_isa ${SCARAPID_ISAS})
 endforeach()
 set_source_files_properties(src/cpp/isa_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
 set_source_files_properties(src/cpp/isa_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
+# Extra flags of the lane tables alone (a sanitizer build lightens their instrumentation: each is a
+# few functions of tens of thousands of statements, where most of an instrumented build's time goes)
+set(SCARAPID_LANE_FLAGS "" CACHE STRING "extra compile flags of the SIMD tables (isa_*.cpp)")
+if(SCARAPID_LANE_FLAGS)
+  separate_arguments(_lane_flags UNIX_COMMAND "${SCARAPID_LANE_FLAGS}")
+  set_property(SOURCE ${SCARAPID_ISA_SOURCES} APPEND PROPERTY COMPILE_OPTIONS ${_lane_flags})
+endif()
 add_library(scarapid_kernels STATIC ${SCARAPID_GENERATED_C} src/cpp/kernel.cpp src/cpp/core.cpp
             src/cpp/zgrid.cpp ${SCARAPID_ISA_SOURCES})
 target_compile_definitions(scarapid_kernels PRIVATE ${SCARAPID_ISA_DEFS})

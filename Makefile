@@ -4,12 +4,21 @@ PIP     := $(PY) -m pip -q --disable-pip-version-check
 SOURCES := $(shell find src codegen generated -type f -not -path '*/__pycache__/*') CMakeLists.txt pyproject.toml
 # make keeps an incremental CMake cache in build/ (pip install . and python -m build use a temporary one)
 INSTALL := $(PIP) install --no-build-isolation -Cbuild-dir=build/{wheel_tag}
+# WHEEL=path/to.whl (or in the environment): install that built wheel instead of building the source
+# tree; .ci/run builds one wheel from the sdist and tests that same wheel
+WHEEL   ?=
+PKG     := $(if $(WHEEL),$(WHEEL),.)
 
-.PHONY: venv generate check build test demo bench lint typecheck clean sanitize tsan fuzz docs wheel-check
+.PHONY: venv build-tools generate check build test demo bench lint typecheck clean sanitize tsan fuzz docs wheel-check
 
 venv: .venv/.deps
-.venv/.deps: pyproject.toml
-	python3 -m venv .venv && $(PIP) install --upgrade pip && $(PY) -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))" | $(PIP) install -r /dev/stdin && $(INSTALL) ".[test,codegen,docs]" && touch $@
+# the interpreter and the build-system requirements alone: enough for the sanitizer builds (.ci/run
+# starts them on this, while the rest is installed)
+build-tools: .venv/.build-tools
+.venv/.build-tools: pyproject.toml
+	python3 -m venv .venv && $(PIP) install --upgrade pip && $(PY) -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))" | $(PIP) install -r /dev/stdin && touch $@
+.venv/.deps: pyproject.toml .venv/.build-tools
+	$(INSTALL) "$(PKG)[test,codegen,docs]" && touch $@
 
 generate: .venv/.deps
 	$(PY) -m codegen
@@ -18,8 +27,8 @@ check: .venv/.deps
 	$(PY) -m codegen --check
 
 build: .venv/.installed
-.venv/.installed: .venv/.deps $(SOURCES)
-	$(INSTALL) --no-deps . && touch $@
+.venv/.installed: .venv/.deps $(SOURCES) $(WHEEL)
+	$(INSTALL) --no-deps $(if $(WHEEL),--force-reinstall) $(PKG) && touch $@
 
 test: build check
 	$(PY) -m pytest

@@ -16,6 +16,10 @@ rm -rf "$site"
 case "$kind" in
   address)
     flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+    # The lane tables' kernels are functions of tens of thousands of statements on local temporaries,
+    # whose scope poisoning made most of the build (the two-lane table alone took 23 minutes); their
+    # arguments, results, heap and stack arrays stay checked, and the other sources keep the full set
+    lane_flags="-fno-sanitize-address-use-after-scope"
     preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1:strict_string_checks=1
     export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
@@ -27,6 +31,7 @@ case "$kind" in
            --ignore=tests/test_ngamsom_intervals.py --ignore=tests/test_docs.py --ignore=tests/test_readme.py) ;;
   thread)
     flags="-fsanitize=thread -fno-omit-frame-pointer"
+    lane_flags=""
     preload="$(gcc -print-file-name=libtsan.so)"
     # .ci/tsan.supp names the uninstrumented third-party libraries (Arrow, OpenBLAS) whose own
     # synchronisation TSan cannot see. The lock-order detector is off: Arrow's jemalloc takes all its
@@ -43,7 +48,7 @@ isas=sse2
 $py -m pip -q --disable-pip-version-check install --no-build-isolation --no-deps --target "$site" \
   -Cbuild-dir="build/san-$kind/cmake" -Ccmake.build-type=RelWithDebInfo \
   -Ccmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -Ccmake.define.SCARAPID_ISAS="$isas" \
-  -Ccmake.define.SCARAPID_SANITIZER_FLAGS="$flags" .
+  -Ccmake.define.SCARAPID_SANITIZER_FLAGS="$flags" -Ccmake.define.SCARAPID_LANE_FLAGS="$lane_flags" .
 if [ "$only" = build ]; then echo "sanitizer: $kind build in $site"; exit 0; fi
 log=build/san-$kind/report.txt
 # reports go to files of their own: pytest captures stderr, and a halted process loses what it captured
@@ -53,8 +58,12 @@ for var in ASAN_OPTIONS UBSAN_OPTIONS TSAN_OPTIONS; do
   if [ -n "${!var:-}" ]; then export "$var=${!var}:log_path=$PWD/$reports/$kind"; fi
 done
 echo "sanitizer: $kind ($flags)"
+# the instrumented suite is one process per core (pytest-xdist, whole files per worker); each
+# worker inherits the preload and writes its reports to files of its own (log_path adds the pid)
+workers=()
+if $py -c "import xdist" 2>/dev/null && [ "$(nproc)" -gt 1 ]; then workers=(-n "$(nproc)" --dist loadfile); fi
 set +e  # a failing run must still reach the report check below
-LD_PRELOAD="$preload" PYTHONPATH="$PWD/$site" $py -m pytest -q -p no:cacheprovider "${tests[@]}" 2>&1 | tee "$log"
+LD_PRELOAD="$preload" PYTHONPATH="$PWD/$site" $py -m pytest -q -p no:cacheprovider "${workers[@]}" "${tests[@]}" 2>&1 | tee "$log"
 status=${PIPESTATUS[0]}
 set -e
 if [ -n "$(ls -A "$reports")" ] || grep -qE "ERROR: (AddressSanitizer|ThreadSanitizer)|runtime error:|WARNING: ThreadSanitizer" "$log"; then

@@ -2,28 +2,37 @@
 # A plain install as a user gets it: build the sdist and a wheel from it (python -m build, isolated),
 # install the wheel into a fresh virtual environment WITHOUT CasADi (and without the lmi extra),
 # and run `scarapid info`, a scenario and `scarapid report` from outside the source tree.
-#   .ci/wheel.sh            (make wheel-check)
+#   .ci/wheel.sh             both halves in a temporary directory (make wheel-check)
+#   .ci/wheel.sh build DIR   the sdist and the wheel into DIR, with the checks of their contents
+#   .ci/wheel.sh check DIR   the plain install of DIR's wheel (.ci/run tests that wheel in between)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$PWD
+mode=${1:-all}
+case "$mode" in all|build|check) ;; *) echo "usage: $0 [build DIR | check DIR]" >&2; exit 2 ;; esac
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+if [ "$mode" = all ]; then out=$work/out; else out=${2:?"usage: $0 $mode DIR"}; mkdir -p "$out"; out=$(cd "$out" && pwd); fi
 start=$(date +%s)
 py=${PYTHON:-python3}
 
 # pip's own messages go to a file, shown only when it fails
 pip_install() { "$1" -m pip -q --disable-pip-version-check install "${@:2}" 2> "$work/pip.err" || { cat "$work/pip.err" >&2; return 1; }; }
 
+tools=$out/tools
+if [ "$mode" != check ]; then
 touch "$work/marker"
-$py -m venv "$work/tools"
-pip_install "$work/tools/bin/python" build auditwheel mypy
-"$work/tools/bin/python" -m build --outdir "$work/dist" "$src" > "$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
-sdist=$(ls "$work"/dist/*.tar.gz)
-wheel=$(ls "$work"/dist/*.whl)
+rm -rf "$out/dist" "$tools"
+$py -m venv "$tools"
+pip_install "$tools/bin/python" build auditwheel mypy
+"$tools/bin/python" -m build --outdir "$out/dist" "$src" > "$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
+sdist=$(ls "$out"/dist/*.tar.gz)
+wheel=$(ls "$out"/dist/*.whl)
 echo "wheel: built $(basename "$sdist") and $(basename "$wheel") ($(du -k "$wheel" | cut -f1) KiB) in $(( $(date +%s) - start )) s"
-written=$(find "$src" -newer "$work/marker" -not -path "$src/.git/*" -not -path "$src/.venv/*" | head -5)
+written=$(find "$src" -newer "$work/marker" -not -path "$src/.git/*" -not -path "$src/.venv/*" -not -path "$out/*" \
+           -not -path "$src/build/san-*" | head -5)
 if [ -n "$written" ]; then echo "wheel: python -m build wrote into the source tree: $written" >&2; exit 1; fi
-"$work/tools/bin/python" - "$wheel" "$sdist" <<'PY'
+"$tools/bin/python" - "$wheel" "$sdist" <<'PY'
 import sys, tarfile, zipfile
 wheel, sdist = sys.argv[1:]
 names = zipfile.ZipFile(wheel).namelist()
@@ -40,11 +49,15 @@ for need in ("LICENSE", "CHANGELOG.md", "generated/MANIFEST.json", "CMakeLists.t
     assert any(m.endswith("/" + need) for m in members), f"{need} missing from the sdist"
 print(f"wheel: metadata ok ({len(runtime)} runtime requirements, no CasADi); LICENSE in wheel and sdist")
 PY
-if "$work/tools/bin/auditwheel" show "$wheel" > "$work/auditwheel.txt" 2>&1; then
+if "$tools/bin/auditwheel" show "$wheel" > "$work/auditwheel.txt" 2>&1; then
   echo "wheel: auditwheel show: $(tr -s ' \n' ' ' < "$work/auditwheel.txt" | cut -c1-200)"
 else
   echo "wheel: auditwheel show did not run: $(head -1 "$work/auditwheel.txt")"
 fi
+[ "$mode" = build ] && { echo "wheel: $(basename "$wheel") is in $out/dist"; exit 0; }
+fi
+sdist=$(ls "$out"/dist/*.tar.gz)
+wheel=$(ls "$out"/dist/*.whl)
 
 $py -m venv "$work/user"
 pip_install "$work/user/bin/python" "$wheel"
@@ -67,7 +80,7 @@ reveal_type(arm.mass_matrix([0.1, 0.5]))
 reveal_type(scarapid.load_scenario({"arm": {"model": "zhang"}}).run().metrics)
 wrong: str = arm.simulate([0.0, 0.1], [0.0, 0.0, 0.0, 0.0]).t
 PY
-"$work/tools/bin/python" -m mypy --strict --no-incremental --python-executable "$work/user/bin/python" typed_use.py > mypy.txt 2>&1 && { echo "wheel: mypy accepted a wrong type" >&2; cat mypy.txt >&2; exit 1; }
+"$tools/bin/python" -m mypy --strict --no-incremental --python-executable "$work/user/bin/python" typed_use.py > mypy.txt 2>&1 && { echo "wheel: mypy accepted a wrong type" >&2; cat mypy.txt >&2; exit 1; }
 grep -q 'Revealed type is "numpy.ndarray\[.*numpy.dtype\[numpy.float64\]\]"' mypy.txt && grep -q 'typed_use.py:6: error: Incompatible types in assignment' mypy.txt && test "$(grep -c error: mypy.txt)" = 1 || { echo "wheel: mypy on a user's script did not see scarapid's types:" >&2; cat mypy.txt >&2; exit 1; }
 echo "wheel: mypy --strict on a user's script sees the installed types ($(grep -o 'Revealed type is "[^"]*"' mypy.txt | head -1 | cut -c18-))"
 "$work/user/bin/scarapid" report --out "$work/results" 2> report.err > report.out || { echo "wheel: scarapid report failed:" >&2; cat report.err report.out >&2; exit 1; }
