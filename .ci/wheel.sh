@@ -29,8 +29,8 @@ pip_install "$tools/bin/python" build auditwheel mypy
 sdist=$(ls "$out"/dist/*.tar.gz)
 wheel=$(ls "$out"/dist/*.whl)
 echo "wheel: built $(basename "$sdist") and $(basename "$wheel") ($(du -k "$wheel" | cut -f1) KiB) in $(( $(date +%s) - start )) s"
-written=$(find "$src" -newer "$work/marker" -not -path "$src/.git/*" -not -path "$src/.venv/*" -not -path "$out/*" \
-           -not -path "$src/build/san-*" | head -5)
+written=$(find "$src" -newer "$work/marker" -not -path "$src/.git/*" -not -path "$src/.venv/*" -not -path "$out" -not -path "$out/*" \
+           -not -path "$src/build" -not -path "$src/build/san-*" | head -5)  # (.ci/run's wheel and sanitizer builds)
 if [ -n "$written" ]; then echo "wheel: python -m build wrote into the source tree: $written" >&2; exit 1; fi
 "$tools/bin/python" - "$wheel" "$sdist" <<'PY'
 import sys, tarfile, zipfile
