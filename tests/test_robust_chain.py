@@ -499,3 +499,128 @@ def test_a_run_reports_the_robust_design_and_its_certificate(capsys):
     used = got["controller"]["params"]
     assert [[used[f"K{i + 1}{j + 1}"]["value"] for j in range(6)] for i in range(2)] == K.tolist()
     assert {p["rho"] for p in design["search"]["points"]} >= {0.1, 1e4}
+
+
+# ---- item 6: bounds = "sampled" | "guaranteed" on the Riccati and robust designs ----------------------------
+NGAMSOM_RICCATI = {"controller.K": None, "controller.design": "riccati", "controller.rho": 3.0,
+                   "controller.eta": 90.0}
+
+
+def box_matrices(bx):
+    """A_lower, A_width, B_lower, B_width of a box: its nominal, and its widths at the uncertain elements."""
+    A_w, B_w = np.zeros_like(bx.A), np.zeros_like(bx.B)
+    for kind, i, k, w in bx.elems:
+        (A_w if kind == 0 else B_w)[int(i), int(k)] = w
+    return bx.A, A_w, bx.B, B_w
+
+
+def test_the_guaranteed_riccati_design_is_on_the_rigorous_bounds_box(capsys):
+    from scarapid.ngamsom import study
+
+    sampled = scarapid.load_scenario("ngamsom-case1", NGAMSOM_RICCATI)
+    guaranteed = sampled.with_({"controller.bounds": "guaranteed"})
+    ds, dg = sampled.controller.design_of(sampled), guaranteed.controller.design_of(guaranteed)
+    assert (ds.box_bounds, dg.box_bounds) == ("sampled", "guaranteed")
+    assert ds.to_dict()["bounds"] == "sampled" and dg.to_dict()["bounds"] == "guaranteed"
+    # the box designed on is `scarapid bounds --rigorous`'s guaranteed box, number for number
+    got = cli_json(capsys, "bounds", "--preset", "ngamsom-case1", "--rigorous")
+    outer = [np.array(got[k]) for k in ("A_lower_outer", "A_upper_outer", "B_lower_outer", "B_upper_outer")]
+    box = box_matrices(dg.box())
+    want = (outer[0], outer[1] - outer[0], outer[2], outer[3] - outer[2])
+    for k, mine, w in zip(("A_lower", "A_width", "B_lower", "B_width"), box, want):
+        assert mine.tolist() == w.tolist(), k
+    # it contains the sampled box the default design is on
+    A_lo, A_hi, B_lo, B_hi = ds.bounds.matrices()
+    assert np.all(outer[0] <= A_lo) and np.all(outer[1] >= A_hi)
+    assert np.all(outer[2] <= B_lo) and np.all(outer[3] >= B_hi)
+    assert np.all(box_matrices(ds.box())[1] == A_hi - A_lo)  # (the sampled design's box is the sampled bounds')
+    # P solves the CARE -2I = PA + A'P - 2 rho P B B'P on the rigorous box's nominal (its lower bounds), K = eta rho B'P
+    A, B, P = outer[0], outer[2], dg.P
+    resid = P @ A + A.T @ P - 2 * 3.0 * P @ B @ B.T @ P + 2 * np.eye(6)
+    assert np.abs(resid).max() < 1e-9 * np.abs(P).max() ** 2 * 3.0 * np.abs(B).max() ** 2
+    np.testing.assert_allclose(dg.K, 90.0 * 3.0 * B.T @ P, rtol=1e-12, atol=1e-12 * np.abs(dg.K).max())
+    # the paper's own design on its guaranteed box: `scarapid ngamsom design --data derived --box outer`
+    paper = study.design_cmd(3.0, 90.0, data="derived", sign="correct", mp_max=2.07, box="outer").data
+    np.testing.assert_allclose(dg.K, paper["K"], rtol=1e-12, atol=1e-12 * np.abs(dg.K).max())
+    assert np.isclose(dg.max_eig_Z, paper["max_eig_Z"], rtol=1e-12)
+    # a different gain from the sampled design's (the box is wider by up to the rigorous gap)
+    assert np.abs(dg.K - ds.K).max() > 1e-3 and dg.max_eig_Z != ds.max_eig_Z
+    assert guaranteed.controller.gain(guaranteed).tobytes() == dg.K.tobytes()  # the run uses it
+    # the default is the sampled box, bit for bit
+    explicit = sampled.with_({"controller.bounds": "sampled"})
+    assert explicit == sampled and explicit.controller.gain(explicit).tobytes() == ds.K.tobytes()
+    assert sampled.riccati_design(3.0, 90.0).K.tobytes() == ds.K.tobytes()
+    assert sampled.riccati_design(3.0, 90.0, "guaranteed").K.tobytes() == dg.K.tobytes()
+
+
+def test_the_bounds_key_loads_from_toml_round_trips_and_pickles(tmp_path):
+    from importlib import resources
+
+    text = resources.files("scarapid.scenario").joinpath("presets", "ngamsom-case1.toml").read_text()
+    text = text.replace('K = [[-156.0', 'design = "riccati"\nrho = 3.0\neta = 90.0\nbounds = "guaranteed"\n# K = [[')
+    path = tmp_path / "guaranteed.toml"
+    path.write_text(text)
+    sc = scarapid.load_scenario(path)
+    assert sc.controller.bounds == "guaranteed" and sc.to_mapping()["controller"]["bounds"] == "guaranteed"
+    again = scarapid.Scenario.from_mapping(sc.to_mapping())
+    assert again.controller == sc.controller and again.to_mapping() == sc.to_mapping()
+    back = pickle.loads(pickle.dumps(sc))
+    assert back == sc and back.controller.bounds == "guaranteed"
+    assert scarapid.load_scenario("ngamsom-case1", NGAMSOM_RICCATI).to_mapping()["controller"]["bounds"] == "sampled"
+    plain = sc.with_({"controller.bounds": "sampled"})
+    assert plain.controller.bounds == "sampled" and plain.controller.rho == 3.0
+    assert plain.controller == scarapid.load_scenario("ngamsom-case1", NGAMSOM_RICCATI).controller
+    assert sc.with_({"controller.eta": 50.0}).controller.bounds == "guaranteed"  # another key's change keeps it
+
+
+@pytest.mark.parametrize(
+    ("preset", "changes", "message"),
+    [
+        ("zhang", {"controller": {"kind": "pid", "design": "riccati", "rho": 3.0, "eta": 90.0,
+                                  "bounds": "guaranteed"}},
+         r"\[controller\] bounds = 'guaranteed': the interval tape of the error dynamics of arm 'zhang' along its "
+         r"'lspb' reference over t in \[0, 1\] s x m_p in \[2, 2\] kg is not generated yet.*give bounds = 'sampled'"),
+        ("zhang", {"controller": {"kind": "pid", "design": "robust", "search_n": 2, "bounds": "guaranteed"}},
+         r"\[controller\] bounds = 'guaranteed': the interval tape of the error dynamics of arm 'zhang'"),
+        ("ngamsom-case1", {**NGAMSOM_RICCATI, "controller.bounds": "guaranteed",
+                           "uncertainty": {"relative": {"m1": 0.1}}},
+         r"\[controller\] bounds = 'guaranteed': .* x m1 in \[.*\] is not generated yet"),
+        ("zhang", {"controller": {"kind": "pid", "KP": [1.0, 1.0], "KI": [0.0, 0.0], "KD": [1.0, 1.0],
+                                  "bounds": "guaranteed"}},
+         r"\[controller\] bounds = 'guaranteed' is the box of the Riccati and robust designs: it needs design"),
+        ("zhang", {"controller": {"kind": "pid", "design": "riccati", "rho": 3.0, "eta": 90.0,
+                                  "bounds": "rigorous"}}, r"bounds"),
+    ],
+)
+def test_bad_bounds_are_refused_naming_the_key(preset, changes, message):
+    with pytest.raises(ParameterError, match=message):
+        sc = scarapid.load_scenario(preset, changes)
+        sc.controller.gain(sc)
+
+
+def test_riccati_design_refuses_an_unknown_bounds_value():
+    sc = riccati("zhang")
+    with pytest.raises(ParameterError, match=r"bounds must be one of 'sampled', 'guaranteed', got 'outer'"):
+        sc.riccati_design(3.0, 90.0, "outer")
+
+
+@pytest.mark.slow
+def test_the_guaranteed_robust_design_designs_its_gains_on_the_rigorous_box(rng):
+    from scipy.linalg import solve_continuous_are
+
+    from scarapid.ngamsom.bounds import outer_box
+    from scarapid.ngamsom.certify import decay_rate
+
+    sc = scarapid.load_scenario("ngamsom-case1", {"controller.K": None, "controller.design": "robust",
+                                                  "controller.search_n": 2, "controller.bounds": "guaranteed"})
+    r = sc.controller.robust_of(sc)
+    assert r.design.box_bounds == "guaranteed" and r.to_dict()["bounds"] == "guaranteed"
+    # its gain is the Riccati gain on the rigorous box at the (rho, eta) found: -2I = PA + A'P - 2 rho P B B'P
+    bx, rho, eta = outer_box(2.07), r.design.rho, r.design.eta
+    P = solve_continuous_are(bx.A, bx.B, 2 * np.eye(6), np.eye(2) / (2 * rho))
+    np.testing.assert_allclose(r.design.K, eta * rho * bx.B.T @ P, rtol=1e-9, atol=1e-9 * np.abs(r.design.K).max())
+    assert sc.controller.gain(sc).tobytes() == r.design.K.tobytes()
+    # its certificate holds on 2000 random points of t in [0, 2 pi] s, m_p in [0, 2.07] kg
+    t, mp = rng.uniform(0.0, 2 * np.pi, 2000), rng.uniform(0.0, 2.07, 2000)
+    A, B = sc.error_linearization(t, payload_kg=mp)
+    assert r.decay_rate > 0 and decay_rate(r.P, A - B @ r.design.K).min() > 0.9 * r.verified_rate > 0

@@ -569,7 +569,8 @@ class RobustDesign:
 
 
 def robust_design(
-    form: LoopForm, periodic: bool, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int
+    form: LoopForm, periodic: bool, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int,
+    guaranteed: Box | None = None,
 ) -> RobustDesign:
     """The (rho, eta) whose Riccati gain has the largest decay rate certified by the LMI on the sampled set.
 
@@ -590,6 +591,9 @@ def robust_design(
         The search domain (rho > 0, eta >= 1).
     n : int
         Grid values along each axis.
+    guaranteed : Box, optional
+        A guaranteed box of the operating set (the interval tape's) to design the gains on
+        instead of the sampled box (the LMI stays on the sampled closed loops).
 
     Raises
     ------
@@ -602,7 +606,7 @@ def robust_design(
     from scarapid.ngamsom.certify import decay_rate, max_decay_lyapunov
 
     bounds = form.bounds()
-    bx = bounds.box()
+    bx = bounds.box() if guaranteed is None else guaranteed
     ab = design_ab(form, periodic)
     grid = tuple(np.geomspace(lo, hi, n) if hi > lo else np.array([lo]) for lo, hi in (rho_range, eta_range))
     seen: dict[tuple[float, float], tuple[float, float | None]] = {}
@@ -647,7 +651,8 @@ def robust_design(
         visit(cand)
         steps = [s / 2 for s in steps]
     rho, eta = best_point
-    d = riccati(form.lin, form.window_s, form.mp_range_kg, rho, eta, param_ranges=form.param_ranges, bounds=bounds)
+    d = riccati(form.lin, form.window_s, form.mp_range_kg, rho, eta, param_ranges=form.param_ranges, bounds=bounds,
+                guaranteed=guaranteed)
     alpha, P, _ = max_decay_lyapunov(_closed(ab, d.K), bisections=ROBUST_BISECTIONS)
     assert P is not None and alpha is not None  # the same problem solved above
     verify = _closed(verify_ab(form), d.K)

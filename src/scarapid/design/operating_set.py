@@ -414,7 +414,11 @@ def error_bounds(
 
 @dataclass(frozen=True)
 class RiccatiDesign:
-    """K = eta rho B'P on the scenario's uncertain model, with Theorem 1's max eig Z."""
+    """K = eta rho B'P on the scenario's uncertain model, with Theorem 1's max eig Z.
+
+    ``bounds`` are the sampled bounds of the operating set; ``guaranteed`` the guaranteed box of
+    the interval tape when the design was made on it (``bounds = "guaranteed"``), else None.
+    """
 
     rho: float
     eta: float
@@ -423,6 +427,16 @@ class RiccatiDesign:
     max_eig_Z: float
     abar_hurwitz: bool
     bounds: ErrorBounds
+    guaranteed: Box | None = None
+
+    @property
+    def box_bounds(self) -> str:
+        """Which box the design is on: "guaranteed" (the interval tape's outer box) or "sampled"."""
+        return "sampled" if self.guaranteed is None else "guaranteed"
+
+    def box(self) -> Box:
+        """The uncertain model the design is on: the guaranteed box, else the sampled bounds' box."""
+        return self.bounds.box() if self.guaranteed is None else self.guaranteed
 
     def to_dict(self) -> JSONDict:
         """JSON-safe summary of the design."""
@@ -432,6 +446,7 @@ class RiccatiDesign:
             "K": self.K.tolist(),
             "max_eig_Z": self.max_eig_Z,
             "abar_hurwitz": self.abar_hurwitz,
+            "bounds": self.box_bounds,
             "window_s": list(self.bounds.window_s),
             "mp_range_kg": list(self.bounds.mp_range_kg),
             **({"param_ranges": self.bounds.to_dict()["param_ranges"]} if self.bounds.param_ranges else {}),
@@ -447,6 +462,7 @@ def riccati(
     sign: str = "correct",
     param_ranges: Sequence[tuple[str, float, float]] = (),
     bounds: ErrorBounds | None = None,
+    guaranteed: Box | None = None,
 ) -> RiccatiDesign:
     """Ngamsom's Riccati design on the scenario's uncertain model.
 
@@ -466,6 +482,9 @@ def riccati(
         (name, lo, hi) of arm parameters the operating set also covers (SI units).
     bounds : ErrorBounds, optional
         The bounds over this operating set, if already computed (else they are).
+    guaranteed : Box, optional
+        A guaranteed box of the operating set (the interval tape's) to design on instead of the
+        sampled bounds' box.
 
     Raises
     ------
@@ -474,11 +493,12 @@ def riccati(
     """
     if bounds is None:
         bounds = error_bounds(lin, window_s, mp_range_kg, param_ranges=param_ranges)
-    bx = bounds.box()
+    bx = bounds.box() if guaranteed is None else guaranteed
     P = care(bx.A, bx.B, rho)
     K = eta * rho * bx.B.T @ P
     Z = theorem1_z(bx, P, K, check_sign(sign))
     abar = np.linalg.eigvals(bx.A - bx.B @ K)
     if not np.all(np.isfinite(K)):
         raise DesignError(f"the Riccati design at rho = {rho:g}, eta = {eta:g} gives a non-finite gain")
-    return RiccatiDesign(rho, eta, K, P, float(np.linalg.eigvalsh(Z)[-1]), bool(abar.real.max() < 0), bounds)
+    return RiccatiDesign(rho, eta, K, P, float(np.linalg.eigvalsh(Z)[-1]), bool(abar.real.max() < 0), bounds,
+                         guaranteed)
