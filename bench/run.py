@@ -29,6 +29,7 @@ BENCHES = (
     "bench.bench_core",
     "bench.bench_zhang",
     "bench.bench_ngamsom",
+    "bench.bench_design",
     "bench.bench_digital",
     "bench.bench_batch",
     "bench.bench_sweeps",
