@@ -120,3 +120,45 @@ def test_ctrl_c_of_a_command_is_one_line_exit_130_and_writes_nothing(command, tm
     stdout, stderr = proc.communicate(timeout=30)
     assert (proc.returncode, stderr, stdout) == (130, "scarapid: interrupted\n", "")
     assert sorted(tmp_path.iterdir()) == []  # no --out, no temporary sibling
+
+
+def _env(*first: str) -> dict[str, str]:
+    """The environment of a command line under test: ``first`` and the build under test on PYTHONPATH."""
+    path = [*first, os.environ.get("PYTHONPATH", ""), str(ROOT)]
+    return {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in path if p)}
+
+@pytest.mark.parametrize("target", ["main thread", "another thread"])
+def test_a_deferred_ctrl_c_is_raised_after_the_step_not_inside_it(target):
+    """``_sigint.deferred`` (around the compiled core's import and a cluster's start-up): a SIGINT sent to
+    the blocked main thread, or to a thread started before that does not block it, raises nothing inside
+    and KeyboardInterrupt once the step is done; the handler and the mask are as before."""
+    script = textwrap.dedent(f"""
+        import json, signal, threading, time
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        from scarapid import _sigint
+        go, sent = threading.Event(), threading.Event()
+        def other():
+            go.wait()
+            signal.pthread_kill(threading.get_ident() if {target!r} == "another thread" else main, signal.SIGINT)
+            sent.set()
+        main = threading.get_ident()
+        threading.Thread(target=other, daemon=True).start()
+        out = {{"inside": None, "after": None}}
+        try:
+            with _sigint.deferred():
+                go.set()
+                sent.wait()
+                t0 = time.perf_counter()
+                while time.perf_counter() - t0 < 0.3:  # Python code: where a raising handler would run
+                    sum(range(100))
+                out["inside"] = "completed"
+        except KeyboardInterrupt:
+            out["after"] = "KeyboardInterrupt"
+        out["handler_restored"] = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        out["mask_restored"] = signal.pthread_sigmask(signal.SIG_BLOCK, set()) == set()
+        print(json.dumps(out))
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60, env=_env())
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout) == {"inside": "completed", "after": "KeyboardInterrupt", "handler_restored": True,
+                                       "mask_restored": True}

@@ -8,6 +8,7 @@ from importlib import resources
 from types import ModuleType
 from typing import TYPE_CHECKING
 
+from scarapid import _sigint
 from scarapid._typing import JSONDict
 from scarapid.errors import StaleBuildError
 
@@ -28,7 +29,10 @@ def manifest() -> JSONDict:
 def load_core(expected_digest: str | None = None) -> ModuleType:
     """Import ``scarapid._core`` and check its compiled-in manifest digest."""
     try:
-        from scarapid import _core
+        # nanobind aborts the process if a KeyboardInterrupt lands in the module's start-up
+        # (it creates its enums in Python): a Ctrl-C then is raised once the import is done
+        with _sigint.deferred():
+            from scarapid import _core
     except ImportError as exc:
         raise StaleBuildError(f"the compiled extension scarapid._core cannot be imported ({exc}); {REBUILD}") from exc
     want = manifest()["digest"] if expected_digest is None else expected_digest

@@ -23,14 +23,14 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeAlias, TypedDict, cast
 
 import numpy as np
 
+from scarapid import _sigint
 from scarapid._build import DIGEST
 from scarapid._io import check_out_dir
 from scarapid._typing import FloatArray, JSONDict
@@ -219,24 +219,6 @@ def _workers(workers: int | None, scheduler: str | None) -> int | None:
     return workers
 
 
-@contextmanager
-def _sigint_deferred() -> Iterator[None]:
-    """Block SIGINT for the duration (the process's threads and children started meanwhile inherit the mask).
-
-    A Ctrl-C meanwhile stays pending and is acted on when the mask is restored
-    (``pthread_sigmask`` raises KeyboardInterrupt then). The worker processes
-    keep SIGINT blocked: a Ctrl-C at the terminal stops the client, which shuts them down.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, before)
-
-
 #: the keyword arguments of the local cluster besides its size: the scheduler, the workers and
 #: the scheduler's HTTP server (the dashboard, with bokeh installed) listen on 127.0.0.1 only, the
 #: HTTP server on a free port (``":0"`` alone would listen on every interface; None, on port 8787)
@@ -257,7 +239,9 @@ def _connect(n: int | None, scheduler: str | None, timeout_s: float) -> tuple[Cl
     n = cast(int, n)  # no scheduler: _workers gave the count
     started: list[Client | LocalCluster] = []
     try:
-        with _sigint_deferred():  # a Ctrl-C during start-up is raised once the cluster is up, below
+        # a Ctrl-C during start-up is raised once the cluster is up, below; the worker processes
+        # keep SIGINT blocked: a Ctrl-C at the terminal stops the client, which shuts them down
+        with _sigint.deferred():
             started.append(LocalCluster(n_workers=n, **LOCAL_CLUSTER))
             started.append(Client(started[0]))
     except BaseException:
