@@ -90,7 +90,7 @@ def test_sigint_stops_the_loop_within_half_a_second(case):
     assert isinstance(out["after"], float)
 
 
-#: commands that run for several seconds (a Ctrl-C 1.5 s in lands inside their computation)
+#: commands that run for several seconds after they load the compiled core
 COMMANDS = {
     "run": ["run", "--preset", "ngamsom-case1", "--set", "simulation.t_end=2000"],
     "study sampling": ["study", "sampling", "--preset", "zhang"],
@@ -100,32 +100,80 @@ COMMANDS = {
 }
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("command", list(COMMANDS))
-def test_ctrl_c_of_a_command_is_one_line_exit_130_and_writes_nothing(command, tmp_path):
-    """A real SIGINT to the command line (the in-process test replaces ``Scenario.run``): any command, any loop."""
-    import signal
-    import time
-
-    out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "scarapid.cli", *COMMANDS[command], "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
-                            env={**os.environ, "PYTHONPATH": os.pathsep.join(
-                                [p for p in (os.environ.get("PYTHONPATH"), str(ROOT)) if p])},
-                            # a process started in the background inherits SIGINT ignored: give it Ctrl-C's
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(1.5)
-    assert proc.poll() is None, f"{command} finished before the signal: {proc.communicate()}"
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=30)
-    assert (proc.returncode, stderr, stdout) == (130, "scarapid: interrupted\n", "")
-    assert sorted(tmp_path.iterdir()) == []  # no --out, no temporary sibling
-
-
 def _env(*first: str) -> dict[str, str]:
     """The environment of a command line under test: ``first`` and the build under test on PYTHONPATH."""
     path = [*first, os.environ.get("PYTHONPATH", ""), str(ROOT)]
     return {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in path if p)}
+
+
+def _sigint_dfl() -> None:
+    """A process started in the background inherits SIGINT ignored: give the child Ctrl-C's default."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _wait_for_core(proc: subprocess.Popen[str], timeout_s: float = 120.0) -> None:
+    """Wait until ``proc`` has mapped the compiled core: it is then inside the command, past start-up.
+
+    The core loads only when a command runs (``main``'s handler is in place by then), so a signal
+    sent after this lands in the command however loaded the machine is; a fixed delay does not.
+    """
+    import time
+
+    maps = Path(f"/proc/{proc.pid}/maps")
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            if "scarapid/_core." in maps.read_text():
+                return
+        except OSError:  # the process ended
+            break
+        if proc.poll() is not None:
+            break
+        time.sleep(0.01)
+    pytest.fail(f"the command never loaded the compiled core: {proc.poll()=}, {proc.communicate(timeout=30)}")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/maps").exists(), reason="needs /proc to see the core load")
+@pytest.mark.parametrize("command", list(COMMANDS))
+def test_ctrl_c_of_a_command_is_one_line_exit_130_and_writes_nothing(command, tmp_path):
+    """A real SIGINT to the command line (the in-process test replaces ``Scenario.run``): any command, any loop."""
+    import signal
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "scarapid.cli", *COMMANDS[command], "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+                            env=_env(), preexec_fn=_sigint_dfl)
+    _wait_for_core(proc)
+    assert proc.poll() is None, f"{command} finished before the signal: {proc.communicate()}"
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert (proc.returncode, stderr, stdout) == (130, "scarapid: interrupted\n", ""), stderr
+    assert sorted(tmp_path.iterdir()) == []  # no --out, no temporary sibling
+
+
+def test_ctrl_c_inside_code_run_by_exec_still_exits_130(tmp_path):
+    """A Ctrl-C that lands in code run by ``exec`` of a string (``dataclasses`` and SciPy build code so
+    while modules import, after ``main`` started) exits 130, not killed by SIGINT (-2) under ``python -m``.
+
+    CPython records such an interrupt as unhandled even though ``main`` catches it; here it is raised
+    there deterministically, from a ``sitecustomize`` that replaces a step every command takes.
+    """
+    hook = tmp_path / "hook"
+    hook.mkdir()
+    (hook / "sitecustomize.py").write_text(textwrap.dedent("""
+        import scarapid._progress as P
+        P.configure = lambda enabled: exec("raise KeyboardInterrupt")
+    """))
+    argv = ["run", "--preset", "zhang", "--out", str(tmp_path / "out")]
+    proc = subprocess.run([sys.executable, "-m", "scarapid.cli", *argv],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120, env=_env(str(hook)),
+                          preexec_fn=_sigint_dfl)
+    assert (proc.returncode, proc.stderr, proc.stdout) == (130, "scarapid: interrupted\n", ""), proc.stderr
+    assert sorted(tmp_path.iterdir()) == [hook]
+
 
 @pytest.mark.parametrize("target", ["main thread", "another thread"])
 def test_a_deferred_ctrl_c_is_raised_after_the_step_not_inside_it(target):

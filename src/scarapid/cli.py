@@ -373,6 +373,18 @@ def _stdout_gone() -> int:
     return 0
 
 
+def _interrupt_handled() -> None:
+    """Clear CPython's record of a KeyboardInterrupt that left code run by ``exec`` of a string.
+
+    CPython marks such an interrupt as unhandled even when a caller catches it, and under
+    ``python -m`` the interpreter then ends by killing itself with SIGINT (exit status -2 instead
+    of the 130 returned). The standard library and SciPy build code with ``exec`` while modules
+    import (``dataclasses``, SciPy's array API layer), so a Ctrl-C that lands there is caught
+    here and still killed the process. Executing a string resets the record.
+    """
+    exec("", {})
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line with ``argv`` (default: ``sys.argv[1:]``); returns the exit code.
 
@@ -414,6 +426,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:  # Ctrl-C, in Python or in a compiled loop: nothing was written
         if debug:
             raise
+        _interrupt_handled()
         print("scarapid: interrupted", file=sys.stderr)
         return 130
     except OSError as exc:  # a full disk, a read-only or vanished output directory: one line, not a traceback
