@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -33,7 +34,7 @@ import pytest
 import scarapid
 from scarapid import sweeps
 from scarapid.cli import main
-from scarapid.errors import ParameterError
+from scarapid.errors import ParameterError, ScarapidError
 from scarapid.sweeps import runner, store
 from scarapid.sweeps.store import chunk_name
 
@@ -428,3 +429,118 @@ def test_earlier_layout_is_read_then_moved_out_of_the_datasets_way(small, cluste
     (work / "summary" / "notes.txt").write_text("mine")  # not a summary's file: the user's, left alone
     run(spec, work, cluster)
     assert (work / "summary" / "notes.txt").read_text() == "mine"
+
+
+# ---- 9. workers that die: an error naming the cause, not a wait for ever --------------------------
+class Scheduler:
+    """A Dask scheduler in its own process, and workers started beside it with their own environment."""
+
+    def __init__(self, tmp_path: Path):
+        self.tmp, self.procs, self.logs = tmp_path, [], []
+        file = tmp_path / "scheduler.json"
+        self.start("distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                   "--scheduler-file", str(file))
+        deadline = time.monotonic() + 60
+        while not file.exists() or not file.read_text():
+            assert time.monotonic() < deadline and self.procs[0].poll() is None, "the scheduler did not start"
+            time.sleep(0.05)
+        time.sleep(0.2)  # (the file is written whole before the scheduler listens: both are quick)
+        self.address: str = json.loads(file.read_text())["address"]
+
+    def start(self, module: str, *args: str, path: str = SRC) -> subprocess.Popen[bytes]:
+        env = {**os.environ, "PYTHONPATH": path, "OPENBLAS_NUM_THREADS": "1"}
+        log = open(self.tmp / f"{module.rsplit('.', 1)[1]}-{len(self.procs)}.log", "wb")
+        self.logs.append(log)
+        p = subprocess.Popen([sys.executable, "-m", module, *args], env=env, stdout=log, stderr=log)
+        self.procs.append(p)
+        return p
+
+    def worker(self, path: str = SRC, nanny: bool = False) -> subprocess.Popen[bytes]:
+        """A worker with ``path`` as its PYTHONPATH, once the scheduler knows it."""
+        from dask.distributed import Client
+
+        with Client(self.address, timeout="30s") as c:
+            before = len(c.scheduler_info(n_workers=-1)["workers"])
+            p = self.start("distributed.cli.dask_worker", self.address, "--nthreads", "1", "--no-dashboard",
+                           "--nanny" if nanny else "--no-nanny", path=path)
+            c.wait_for_workers(before + 1, timeout=60)
+        return p
+
+    def close(self) -> None:
+        for p in reversed(self.procs):
+            p.terminate()
+        for p in self.procs:
+            try:
+                p.wait(15)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        for log in self.logs:
+            log.close()
+
+
+@pytest.fixture
+def scheduler(tmp_path):
+    s = Scheduler(tmp_path)
+    try:
+        yield s
+    finally:
+        s.close()
+
+
+BROKEN = {  # what the package's __init__ does on a worker whose scarapid is broken
+    "raises": ("raise ImportError('this build of scarapid is broken')\n",
+               r"cannot import scarapid: ImportError: this build of scarapid is broken"),
+    "dies": ("import os\nos._exit(3)\n", r"died while it imported scarapid \(see its log\)"),
+}
+
+
+@pytest.mark.parametrize("how", list(BROKEN))
+@pytest.mark.parametrize("nanny", [False, True], ids=["no nanny", "nanny"])
+def test_a_worker_that_cannot_import_scarapid_is_an_error_not_a_hang(scheduler, tmp_path, how, nanny):
+    """The worker's PYTHONPATH finds a broken ``scarapid`` first. A chunk sent to it killed it while the
+    task was decoded, and the sweep then waited for ever for a worker; now the start-up check names it."""
+    broken = tmp_path / "broken" / "scarapid"
+    broken.mkdir(parents=True)
+    (broken / "__init__.py").write_text(BROKEN[how][0])
+    w = scheduler.worker(path=os.pathsep.join([str(broken.parent), SRC]), nanny=nanny)
+    spec_file, out = write_spec(tmp_path, 5), tmp_path / "res"
+    t0 = time.monotonic()
+    p = cli(str(spec_file), "--out", str(out), "--scheduler", scheduler.address)
+    try:
+        _, err = p.communicate(timeout=90)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        pytest.fail(f"the sweep still waited after 90 s: {p.communicate()}")
+    assert p.returncode == 2, err
+    assert re.fullmatch(rf"scarapid: error: Dask worker tcp://127\.0\.0\.1:\d+ {BROKEN[how][1]}\n", err), err
+    assert time.monotonic() - t0 < 60  # the import and the check, not runner.WORKER_WAIT_S
+    assert not out.exists()  # refused before anything was written
+    assert w.poll() is None or how == "dies"  # (a worker that raised is still there)
+
+
+def test_no_worker_left_mid_sweep_stops_with_the_finished_chunks_kept(scheduler, tmp_path):
+    """The only worker is killed after the first chunk: within ``worker_wait_s`` the sweep stops with an
+    error naming the chunks left, and a worker started later resumes it to the serial batch's rows."""
+    w = scheduler.worker()
+    spec = sweeps.read_spec(SMALL)
+    out = tmp_path / "res"
+
+    def kill(chunk_id: int) -> None:
+        if w.poll() is None:
+            w.kill()
+            w.wait()
+
+    t0 = time.monotonic()
+    with pytest.raises(ScarapidError, match=r"^the Dask cluster has had no worker for 3 s with 3 chunk\(s\) still to "
+                                            r"run \(1, 2, 3\): its workers died or left \(see their logs\); run the "
+                                            r"same command again to resume$"):
+        sweeps.run(spec, out, scheduler=scheduler.address, progress=False, on_chunk=kill, worker_wait_s=3.0)
+    assert 3.0 <= time.monotonic() - t0 < 60
+    assert sweeps.status(out)["chunks_done"] == 1
+    scheduler.worker()
+    res = sweeps.run(spec, out, scheduler=scheduler.address, progress=False)
+    assert res["complete"] and (res["computed"], res["skipped"]) == (3, 1)
+    ref = scarapid.run_batch(spec.base, spec.rows(0, spec.n_runs), n_threads=1)
+    t = sweeps.load(out, kind="arrow")
+    assert t.column("e_tf_mm").to_pylist() == [r.metrics.get("e_tf_mm") for r in ref.results]

@@ -45,7 +45,7 @@ if TYPE_CHECKING:
     from types import FrameType
 
     import pyarrow as pa
-    from dask.distributed import Client, Future, LocalCluster, as_completed
+    from dask.distributed import Client, Future, LocalCluster
 
     from scarapid.sweeps.spec import Spec
 
@@ -54,6 +54,11 @@ if TYPE_CHECKING:
 
 #: seconds to wait for a scheduler given with ``scheduler=`` (or ``--scheduler``)
 CONNECT_TIMEOUT_S = 10.0
+#: seconds a sweep waits for its workers: for a first one to join, for each to import scarapid
+#: (the start-up check) and, with none left in the cluster, before it stops
+WORKER_WAIT_S = 60.0
+#: seconds between two looks at the cluster while chunks run
+_POLL_S = 1.0
 
 
 class Interrupted(KeyboardInterrupt):
@@ -252,6 +257,63 @@ def _connect(n: int | None, scheduler: str | None, timeout_s: float) -> tuple[Cl
     return client, cluster, max(1, (os.cpu_count() or 1) // n)
 
 
+def _import_check() -> Callable[[], str]:
+    """The start-up check a worker runs: import scarapid's compiled core, return its generated-code digest.
+
+    A nested function travels to the worker by value: unpickling it imports
+    nothing of scarapid (a task that refers to this module would, and a worker
+    that fails to import it while it decodes a message disconnects and ends).
+    """
+
+    def check() -> str:
+        import importlib
+
+        return str(importlib.import_module("scarapid._build").DIGEST)
+
+    return check
+
+
+def _workers_now(client: Client) -> set[str]:
+    """The addresses of the workers the scheduler knows now."""
+    return set(client.scheduler_info(n_workers=-1)["workers"])
+
+
+def _check_workers(client: Client, wait_s: float) -> None:
+    """Every worker imports this scarapid before a chunk is sent, or a :class:`ScarapidError` says which does not.
+
+    A worker that cannot import scarapid dies on its first chunk, and a
+    cluster without workers would leave the sweep waiting for ever.
+    """
+    try:
+        client.wait_for_workers(1, timeout=wait_s)
+    except TimeoutError:
+        raise ScarapidError(f"the Dask cluster has no worker: none joined within {wait_s:g} s") from None
+    check = _import_check()
+    futures = {w: client.submit(check, workers=[w], allow_other_workers=False, pure=False,
+                                key=f"scarapid-import-check-{w}") for w in sorted(_workers_now(client))}
+    deadline = time.monotonic() + wait_s
+    try:
+        while True:
+            for w, f in futures.items():
+                if f.status == "error":
+                    exc = f.exception()
+                    raise ScarapidError(f"Dask worker {w} cannot import scarapid: {type(exc).__name__}: {exc}")
+                if f.status == "finished" and (digest := f.result()) != DIGEST:
+                    raise ScarapidError(f"Dask worker {w} has scarapid with generated code {digest[:12]}..., "
+                                        f"this process {DIGEST[:12]}...; install the same build on every worker")
+            waiting = [w for w, f in futures.items() if f.status != "finished"]
+            if not waiting:
+                return
+            gone = sorted(set(waiting) - _workers_now(client))
+            if gone:
+                raise ScarapidError(f"Dask worker {gone[0]} died while it imported scarapid (see its log)")
+            if time.monotonic() > deadline:
+                raise ScarapidError(f"Dask worker {waiting[0]} did not import scarapid within {wait_s:g} s")
+            time.sleep(0.1)
+    finally:
+        client.cancel([f for f in futures.values() if f.status == "pending"])
+
+
 def _set_signal(sig: int, handler: _Handler) -> None:
     if threading.current_thread() is threading.main_thread() and handler is not None:
         signal.signal(sig, handler)
@@ -260,7 +322,7 @@ def _set_signal(sig: int, handler: _Handler) -> None:
 def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, scheduler: str | None = None,
         timeout_s: float = CONNECT_TIMEOUT_S, n_threads: int | None = None, force: bool = False,
         progress: bool | None = None, on_chunk: Callable[[int], object] | None = None,
-        log: Callable[[str], object] | None = None) -> JSONDict:
+        log: Callable[[str], object] | None = None, worker_wait_s: float = WORKER_WAIT_S) -> JSONDict:
     """Run a sweep into the results directory ``out``, skipping the chunks already there.
 
     Parameters
@@ -288,6 +350,10 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
         ``on_chunk(chunk_id)`` after each chunk file is written.
     log : callable, optional
         ``log(message)`` for notes such as recomputed damaged chunks (default: stderr).
+    worker_wait_s : float
+        Seconds to wait for a first worker to join, for every worker to import
+        scarapid before any chunk is sent, and, with no worker left in the
+        cluster while chunks remain, before stopping.
 
     Returns
     -------
@@ -303,6 +369,11 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
         For an unusable ``out``, another sweep running into ``out`` (its lock
         is held), a different sweep in ``out`` (without ``force``), too many
         ``workers``, an unreachable scheduler; nothing is written then.
+    ScarapidError
+        For a cluster without workers, a worker that cannot import scarapid
+        (or has other compiled code), dies or hangs doing so, a chunk that
+        failed, or no worker left while chunks remain; the finished chunks stay
+        on disk.
     Interrupted
         On SIGINT or SIGTERM: the finished chunks stay on disk.
     """
@@ -316,7 +387,8 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
         d = d.parent
     try:
         with store.lock(out):
-            return _run_locked(spec, out, n_workers, scheduler, timeout_s, n_threads, force, progress, on_chunk, log)
+            return _run_locked(spec, out, n_workers, scheduler, timeout_s, n_threads, force, progress, on_chunk, log,
+                               worker_wait_s)
     finally:
         for d in created:  # a sweep refused before it wrote anything leaves no directory behind
             try:
@@ -327,7 +399,7 @@ def run(spec: Spec, out: str | os.PathLike[str], *, workers: int | None = None, 
 
 def _run_locked(spec: Spec, out: Path, n_workers: int | None, scheduler: str | None, timeout_s: float,
                 n_threads: int | None, force: bool, progress: bool | None, on_chunk: Callable[[int], object] | None,
-                log: Callable[[str], object]) -> JSONDict:
+                log: Callable[[str], object], worker_wait_s: float) -> JSONDict:
     """:func:`run` with the directory's lock held."""
     t_start = time.perf_counter()
     columns = layout(spec, _probe(spec))
@@ -354,6 +426,7 @@ def _run_locked(spec: Spec, out: Path, n_workers: int | None, scheduler: str | N
         if todo:
             client, cluster, threads = _connect(n_workers, scheduler, timeout_s)
             threads = n_threads if n_threads is not None else threads
+            _check_workers(client, worker_wait_s)
         store.remove_partials(out)
         if replace:
             store.discard(out)
@@ -367,7 +440,7 @@ def _run_locked(spec: Spec, out: Path, n_workers: int | None, scheduler: str | N
             log(f"{out / c['file']} is damaged ({problem}); computing it again")
             (out / c["file"]).unlink()
         if todo:
-            stats = _submit(cast("Client", client), spec, out, new, todo, threads, progress, on_chunk)
+            stats = _submit(cast("Client", client), spec, out, new, todo, threads, progress, on_chunk, worker_wait_s)
     except KeyboardInterrupt:
         done = store.status(out) if ours else {
             "n_chunks": spec.n_chunks, "chunks_done": 0, "n_runs": spec.n_runs, "runs_done": 0}
@@ -403,9 +476,13 @@ def _todo(out: Path, man: JSONDict) -> tuple[list[JSONDict], dict[int, str]]:
 
 
 def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSONDict], threads: int,
-            progress: bool | None, on_chunk: Callable[[int], object] | None) -> _Stats:
-    """Submit ``todo`` with a bounded number of tasks in flight; write each chunk as it finishes."""
-    from dask.distributed import as_completed  # the optional dask, imported when a sweep runs
+            progress: bool | None, on_chunk: Callable[[int], object] | None, wait_s: float) -> _Stats:
+    """Submit ``todo`` with a bounded number of tasks in flight; write each chunk as it finishes.
+
+    A cluster left without any worker for ``wait_s`` seconds while chunks remain
+    is an error (the scheduler would hold the chunks for ever).
+    """
+    from dask.distributed import wait  # the optional dask, imported when a sweep runs
     from tqdm import tqdm  # the progress display, imported when a sweep runs
 
     base_json = json.dumps(spec.base.to_mapping(), sort_keys=True)
@@ -420,7 +497,7 @@ def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSO
     pending = iter(todo)
     futures: dict[Future[tuple[pa.Table, float]], JSONDict] = {}
 
-    def submit_next(ac: as_completed | None = None) -> None:
+    def submit_next() -> None:
         c = next(pending, None)
         if c is None:
             return
@@ -428,33 +505,66 @@ def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSO
         f = client.submit(run_chunk, base_json, a, spec.rows(a, a + c["n_runs"]), columns, threads, DIGEST, every,
                           key=f"scarapid-sweep-{man['spec_digest'][:12]}-{c['id']}", pure=False)
         futures[f] = c
-        if ac is not None:
-            ac.add(f)
+
+    alone_since: list[float] = []  # when the cluster was first seen without a worker (empty: it has one)
+
+    def served() -> None:
+        """Called when a wait timed out: an error once the cluster has had no worker for ``wait_s``."""
+        if _workers_now(client):
+            alone_since.clear()
+            return
+        alone_since[:] = alone_since or [time.monotonic()]
+        if time.monotonic() - alone_since[0] >= wait_s:
+            left = sorted([c["id"] for c in futures.values()] + [c["id"] for c in pending])
+            ids = ", ".join(map(str, left[:5])) + (", ..." if len(left) > 5 else "")
+            raise ScarapidError(
+                f"the Dask cluster has had no worker for {wait_s:g} s with {len(left)} chunk(s) still to "
+                f"run ({ids}): its workers died or left (see their logs); run the same command again to resume"
+            )
+
+    def finished() -> list[Future[tuple[pa.Table, float]]]:
+        """The chunks done, in submission order, once there is one."""
+        while True:
+            try:
+                wait(list(futures), timeout=_POLL_S, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                served()
+                continue
+            return [f for f in futures if f.status != "pending"]
+
+    def result(f: Future[tuple[pa.Table, float]]) -> tuple[pa.Table, float]:
+        """A finished chunk's table, fetched from its worker (computed again elsewhere if that worker died)."""
+        while True:
+            try:
+                return f.result(timeout=_POLL_S)
+            except TimeoutError:
+                served()
 
     t0 = time.perf_counter()
     try:
         for _ in range(slots):
             submit_next()
-        ac = as_completed(list(futures))
-        for f in ac:
-            c = futures.pop(f)
-            try:
-                table, compute_s = f.result()
-            except ScarapidError:
-                raise
-            except Exception as exc:  # a worker's error, or a chunk that killed workers repeatedly
-                raise ScarapidError(f"chunk {c['id']} (runs {c['first_run']}-{c['first_run'] + c['n_runs'] - 1}) "
-                                    f"failed: {type(exc).__name__}: {exc}") from exc
-            t1 = time.perf_counter()
-            store.write_chunk(out, c["id"], table, {**meta, "chunk": c["id"]})
-            stats["write_s"].append(time.perf_counter() - t1)
-            stats["compute_s"].append(compute_s)
-            stats["runs"] += c["n_runs"]
-            stats["failed_runs"] += table.num_rows - table.column("failed").null_count
-            bar.update(c["n_runs"])
-            if on_chunk is not None:
-                on_chunk(c["id"])
-            submit_next(ac)
+        while futures:
+            for f in finished():
+                c = futures[f]
+                try:
+                    table, compute_s = result(f)
+                except ScarapidError:
+                    raise
+                except Exception as exc:  # a worker's error, or a chunk that killed workers repeatedly
+                    raise ScarapidError(f"chunk {c['id']} (runs {c['first_run']}-{c['first_run'] + c['n_runs'] - 1}) "
+                                        f"failed: {type(exc).__name__}: {exc}") from exc
+                t1 = time.perf_counter()
+                store.write_chunk(out, c["id"], table, {**meta, "chunk": c["id"]})
+                stats["write_s"].append(time.perf_counter() - t1)
+                stats["compute_s"].append(compute_s)
+                stats["runs"] += c["n_runs"]
+                stats["failed_runs"] += table.num_rows - table.column("failed").null_count
+                del futures[f]
+                bar.update(c["n_runs"])
+                if on_chunk is not None:
+                    on_chunk(c["id"])
+                submit_next()
     finally:
         stats["wall_s"] = time.perf_counter() - t0
         bar.close()
