@@ -179,6 +179,34 @@ def test_summary_against_serial_batch(swept, tmp_path):
         sweeps.summarize(out, axes=("controller.KP[0]", "payload.mass_kg"), value="saturated_fraction[0]", log=True)
 
 
+def test_summary_knows_the_gain_columns_and_their_units(swept):
+    """The gains each run used (``controller.<name>``) get the unit recorded with the column (in
+    ``_sweep.json`` and the Parquet field metadata), not one guessed from the name, and are a --value."""
+    import pyarrow.parquet as pq
+
+    from scarapid.sweeps import store
+
+    spec, out, res, ref = swept
+    schema = pq.read_schema(out / chunk_name(0))
+    recorded = {c["name"]: c["unit"] for c in store.read_manifest(out)["columns"]["controller"]}
+    assert {f.name: f.metadata[b"unit"].decode() for f in schema if f.name.startswith("controller.")
+            and f.metadata} == recorded
+    s = sweeps.summarize(out, axes=("controller.KP[0]", "payload.mass_kg"), value="controller.KD2", agg="max")
+    units = s["data"]["units"]
+    assert {k: units[k] for k in recorded} == recorded
+    assert (units["controller.KP1"], units["controller.KI1"], units["controller.KD2"], units["controller.J_m"]) == (
+        "N*m/rad", "N*m/(rad*s)", "N*m*s/rad", "kg*m^2")
+    # the heat map of the derivative gain of joint 2: the zipped axis gives it with the payload
+    hm = s["data"]["heatmap"]
+    kd2 = {0.0: 0.05, 2.0: 0.076, 4.0: -5.0}
+    assert hm["values"] == [[kd2[m]] * 3 for m in hm["y_values"]]
+    fig = s["figures"]["heatmap.png"]()
+    assert fig.axes[1].get_ylabel().startswith("controller.KD2 (N*m*s/rad), max per cell")
+    with pytest.raises(ParameterError, match=r"^--value 'controller.KX1' is not a numeric metric or a controller "
+                                             r"parameter of this sweep; have .*controller\.KP1"):
+        sweeps.summarize(out, value="controller.KX1")
+
+
 def test_damaged_chunk_is_found_and_recomputed(swept, tmp_path, cluster):
     spec, out, res, ref = swept
     work = tmp_path / "res"

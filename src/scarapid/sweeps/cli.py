@@ -127,7 +127,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
     p.add_argument("--top", type=int, default=5, help="how many best runs to list (default 5)")
     p.add_argument("--heatmap", nargs=2, metavar=("X", "Y"), help="two coordinates of the heat map "
                    "(default: the first two coordinates that vary)")
-    p.add_argument("--value", help="metric of the heat map (default: --by)")
+    p.add_argument("--value", help="metric or controller parameter (controller.KP1) of the heat map (default: --by)")
     p.add_argument("--agg", choices=AGGREGATES, default="mean", help="how runs in one cell combine (default mean)")
     p.add_argument("--fix", action="append", metavar="KEY=VALUE",
                    help="keep only runs with this coordinate value, repeatable (default: every run)")

@@ -117,7 +117,8 @@ def summarize(
         The coordinates of the heat map, x then y (default: the first two
         that vary); with one varying coordinate the figures are curves.
     value : str, optional
-        The metric of the heat map (default: ``by``).
+        The metric of the heat map, or a column of the gains each run used
+        (``controller.KP1``, in the unit recorded with it) (default: ``by``).
     agg : {"mean", "median", "min", "max"}
         How runs that share a cell are combined (the axes not shown).
     fix : dict, optional
@@ -149,11 +150,15 @@ def summarize(
     base = Scenario.from_mapping(m["scenario"])
     coords = [c["name"] for c in m["columns"]["coordinates"]]
     metrics = [c["name"] for c in m["columns"]["metrics"] if c["type"] == "float64"]
-    units = {c: key_unit(base, c) for c in coords} | {c: metric_unit(c) for c in metrics}
+    # the gains each run used (``controller.KP1``): their units are recorded with the columns
+    gains = {c["name"]: str(c.get("unit", "")) for c in m["columns"].get("controller", [])}
+    units = {c: key_unit(base, c) for c in coords} | {c: metric_unit(c) for c in metrics} | gains
     by = by or next((r for r in _RANK if r in metrics), metrics[0] if metrics else None)
-    for what, name in (("--by", by), ("--value", value)):
-        if name is not None and name not in metrics:
-            raise ParameterError(f"{what} {name!r} is not a numeric metric of this sweep; have {', '.join(metrics)}")
+    if by is not None and by not in metrics:
+        raise ParameterError(f"--by {by!r} is not a numeric metric of this sweep; have {', '.join(metrics)}")
+    if value is not None and value not in metrics and value not in gains:
+        raise ParameterError(f"--value {value!r} is not a numeric metric or a controller parameter of this sweep; "
+                             f"have {', '.join([*metrics, *gains])}")
     value = value or by
     for k, v in (fix or {}).items():
         if k not in coords:
