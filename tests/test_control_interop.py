@@ -91,6 +91,36 @@ def test_batch_to_pandas_one_row_per_run():
     np.testing.assert_array_equal(df["J_mm2"].to_numpy(), b.metrics["J_mm2"])
 
 
+def test_batch_to_pandas_has_the_gains_each_run_used_with_units():
+    sc = scarapid.load_scenario("zhang")
+    b = scarapid.run_batch(sc, {"controller.KP": [[5.0, 6.0], [7.0, 8.0]]}, signals=False)
+    df = b.to_pandas()
+    np.testing.assert_array_equal(df["controller.KP1"], [5.0, 7.0])  # the rows given
+    np.testing.assert_array_equal(df["controller.KP2"], [6.0, 8.0])
+    np.testing.assert_array_equal(df["controller.KI1"], [72.997, 72.997])  # the preset's
+    np.testing.assert_array_equal(df["controller.KD2"], [0.076, 0.076])
+    assert df["controller.KP1"].dtype == np.float64
+    assert {df.attrs["units"][f"controller.{k}"] for k in ("KP1", "KP2")} == {"N*m/rad"}
+    assert df.attrs["units"]["controller.KD1"] == "N*m*s/rad" and df.attrs["units"]["controller.KI2"] == "N*m/(rad*s)"
+    assert set(df.attrs["units"]) == {c for c in df if c.startswith("controller.")}
+    np.testing.assert_array_equal(df["J_mm2"].to_numpy(), b.metrics["J_mm2"])  # the metrics as before
+    # designed gains: each built run's own design; a run that could not be built has NaN
+    design = {"controller": {"kind": "pid", "design": "pole_placement", "p_per_s": [30.0, 30.0], "zeta": [1.0, 1.0],
+                             "omega_n_rad_s": [30.0, 30.0]}}
+    base = scarapid.load_scenario("zhang", {**design, "arm.C1": 0.5, "arm.C2": 0.5})  # B_eff = C_k: K_D <= 0 possible
+    rows = [{"payload.mass_kg": 0.5}, {"controller.omega_n_rad_s": [0.1, 0.1], "controller.p_per_s": [0.01, 0.01]},
+            {"payload.mass_kg": 4.0}]
+    b = scarapid.run_batch(base, rows, signals=False)
+    df = b.to_pandas()
+    assert not b.ok[1]
+    gains = [c for c in df if c.startswith("controller.")]
+    assert gains and df.loc[1, gains].isna().all()
+    for i in (0, 2):
+        run = b.scenarios[i]
+        assert {c: df.loc[i, c] for c in gains} == {f"controller.{k}": v for k, v in run.controller.params(run).items()}
+    assert df.loc[0, "controller.K11"] != df.loc[2, "controller.K11"]  # designed again at each payload
+
+
 def test_to_pandas_without_pandas_is_one_clear_error(monkeypatch, zhang_run):
     monkeypatch.setitem(sys.modules, "pandas", None)
     with pytest.raises(MissingDependencyError, match=r"'pandas' is not installed.*scarapid\[pandas\]"):

@@ -634,6 +634,8 @@ class BatchScenarioResult:
     def to_pandas(self) -> DataFrame:
         """The metrics as a ``pandas.DataFrame``, one row per run (per-joint metrics split into _1, _2 columns).
 
+        The gains each run used follow as columns ``controller.<name>`` (:attr:`controller_params`;
+        NaN where absent), named as a sweep's, with their units in ``attrs["units"]``.
         Needs pandas (the ``pandas`` extra).
         """
         return batch_frame(self)

@@ -118,3 +118,7 @@ class BatchLike(Protocol):
     @property
     def results(self) -> Sequence[HasMetrics]:
         """The runs, in order."""
+
+    @property
+    def controller_params(self) -> Mapping[str, Mapping[str, Any]]:
+        """The controller's parameters each run used: name -> {"unit", "values"} (None where absent)."""

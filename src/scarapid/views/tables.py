@@ -93,6 +93,10 @@ def scenario_frame(result: ScenarioRunLike) -> DataFrame:
 def batch_frame(batch: BatchLike) -> DataFrame:
     """Many runs' metrics as a DataFrame, one row per run; per-joint lists become ``_1``, ``_2``.
 
+    The controller's parameters each run used follow as float columns ``controller.<name>``
+    (as in a sweep's Parquet chunks; NaN for a run that was not built or whose controller
+    has no such parameter), their units in ``attrs["units"]``.
+
     Parameters
     ----------
     batch : BatchScenarioResult
@@ -111,4 +115,10 @@ def batch_frame(batch: BatchLike) -> DataFrame:
                 row[k] = v
         rows.append(row)
     frame: DataFrame = pd.DataFrame(rows, index=pd.RangeIndex(len(rows), name="run"))
+    units: dict[str, str] = {}
+    for name, p in batch.controller_params.items():
+        col = f"controller.{name}"
+        frame[col] = np.array([np.nan if v is None else v for v in p["values"]], dtype=np.float64)
+        units[col] = p["unit"]
+    frame.attrs["units"] = units
     return frame
