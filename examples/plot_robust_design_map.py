@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 import scarapid
-from scarapid.design.commands import contour_plot
 from scarapid.design.riccati import zgrid
+from scarapid.robust.commands import contour_plot
 
 # run as a script, or by sphinx-gallery (no __file__; the working directory is examples/)
 here = Path(__file__).resolve().parent if "__file__" in globals() else Path.cwd()

@@ -21,7 +21,7 @@ SRC = Path(__file__).resolve().parent.parent / "src"
 FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("leaves", ("scarapid.errors", "scarapid._typing", "scarapid._validate", "scarapid._optional",
                 "scarapid._progress", "scarapid._io", "scarapid.config", "scarapid._version",
-                "scarapid._deprecated", "scarapid._cliargs")),
+                "scarapid._deprecated", "scarapid._cliargs", "scarapid._sigint")),
     ("views", ("scarapid.views",)),
     ("compiled core", ("scarapid._build", "scarapid.kernels", "scarapid.simulate", "scarapid._runtime")),
     ("mechanics", ("scarapid.model", "scarapid.trajectory", "scarapid.arms")),
@@ -29,6 +29,7 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("scenario", ("scarapid.scenario",)),
     ("studies, sweeps, export", ("scarapid.studies", "scarapid.sweeps", "scarapid.export")),
     ("papers", ("scarapid.zhang", "scarapid.ngamsom")),
+    ("robust chain", ("scarapid.robust",)),
     ("faces", ("scarapid.cli", "scarapid.report", "scarapid.sections", "scarapid.control", "scarapid")),
 )
 

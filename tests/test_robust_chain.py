@@ -292,7 +292,7 @@ ZHANG_ROBUST = {"payload_kg": [0.0, 4.0], "relative": {"m1": 0.1, "m2": 0.1}}
 
 
 def test_the_drive_loops_error_form_without_a_drive_is_the_arms_error_linearization():
-    from scarapid.design.certificate import loop_form
+    from scarapid.robust.certificate import loop_form
 
     # J_m = 0, r = 1 and no drive damping: J_eff q_ddot + B_eff q_dot + d = u is the arm under the torque u
     sc = scarapid.load_scenario("zhang", {"controller.J_eff_kg_m2": None, "controller.J_eff_payload_kg": None,
@@ -432,7 +432,7 @@ def _zhang_design_sample(sc):
 
 @pytest.mark.slow
 def test_the_robust_design_is_certified_and_no_grid_point_has_a_larger_certified_rate(capsys, rng):
-    from scarapid.design.certificate import ROBUST_BISECTIONS
+    from scarapid.design.robust import ROBUST_BISECTIONS
     from scarapid.ngamsom.certify import decay_rate, max_decay_lyapunov
 
     sc = scarapid.load_scenario("zhang", {"controller": {"kind": "pid", "design": "robust", "search_n": 3},
@@ -453,7 +453,7 @@ def test_the_robust_design_is_certified_and_no_grid_point_has_a_larger_certified
         loops.append(A - B @ r.design.K)
     assert decay_rate(r.P, np.concatenate(loops)).min() > 0.9 * r.verified_rate > 0
     # and by `scarapid certify`'s computation (its own SDP, 12 bisections)
-    from scarapid.design.certificate import certify_cmd
+    from scarapid.robust.certificate import certify_cmd
 
     got = certify_cmd(sc).data
     assert got["lmi"]["lmi_holds_on_dense_sample"] and got["lmi"]["lmi_alpha_per_s"] > 0.99 * r.decay_rate

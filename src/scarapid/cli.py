@@ -48,7 +48,7 @@ GROUPS: dict[str, dict[str, str]] = {
     "scarapid.export.cli": {
         "export": "write a scenario's digital controller as a standalone C99 package (library, test, README)"
     },
-    "scarapid.design.cli": {
+    "scarapid.robust.cli": {
         "bounds": "element-wise bounds of a scenario's error linearisation over its operating set ([uncertainty])",
         "design-map": "max eig Z(rho, eta) of Theorem 1 on a scenario's sampled box: the certified region, the best K",
         "certify": "certificates of a scenario's loop over its operating set: Theorem 1, corners, LMI, Floquet",

@@ -27,8 +27,8 @@ if TYPE_CHECKING:
     from dataclasses import Field
     from typing import Self
 
-    from scarapid.design.certificate import RobustDesign
     from scarapid.design.operating_set import RiccatiDesign
+    from scarapid.design.robust import RobustDesign
     from scarapid.scenario.arm import ArmSpec
 
 

@@ -21,8 +21,8 @@ from scarapid.scenario.base import Controller, ScenarioContext
 
 if TYPE_CHECKING:
     from scarapid._typing import JSONDict
-    from scarapid.design.certificate import RobustDesign
     from scarapid.design.operating_set import RiccatiDesign
+    from scarapid.design.robust import RobustDesign
 
 #: the robust design's default search domain: rho (Riccati weight) and eta (gain multiplier)
 ROBUST_RHO, ROBUST_ETA = (0.1, 1e4), (1.0, 200.0)

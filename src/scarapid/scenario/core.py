@@ -13,6 +13,7 @@ one path behind both :meth:`Scenario.run` and :func:`scarapid.run_batch`.
 from __future__ import annotations
 
 import copy
+import math
 import time
 from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, fields, replace
@@ -38,7 +39,7 @@ from scarapid.scenario.loops import closed_loop_entry, closed_loops
 from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
 from scarapid.scenario.plant import Actuator, Friction, Sensor
-from scarapid.scenario.reference import Lspb
+from scarapid.scenario.reference import Lspb, Sinusoid
 from scarapid.scenario.results import (
     BatchScenarioResult,
     ScenarioResult,
@@ -57,9 +58,9 @@ if TYPE_CHECKING:
     import control
     from _typeshed import DataclassInstance
 
-    from scarapid.design.certificate import RobustDesign
     from scarapid.design.operating_set import ErrorBounds, ErrorLinearization, RiccatiDesign
     from scarapid.design.riccati import Box
+    from scarapid.design.robust import RobustDesign
 
     # run_batch's variations: one override mapping per run, or the values of every key, one per run
     _Variations: TypeAlias = Iterable[Mapping[str, object]] | Mapping[str, Iterable[object]]
@@ -252,7 +253,7 @@ class Scenario:
 
         Over a log-spaced n x n grid of (rho, eta) and a local refinement, the decay rate of each
         gain is the LMI's (a common quadratic Lyapunov function of the sampled closed loops,
-        :func:`scarapid.design.certificate.robust_design`); the best design's P is re-verified on
+        :func:`scarapid.design.robust.robust_design`); the best design's P is re-verified on
         an independent random sample. Needs the ``lmi`` extra (cvxpy, Clarabel).
 
         Parameters
@@ -503,8 +504,7 @@ def _guaranteed_box(
     mp_range: tuple[float, float], ranges: tuple[tuple[str, float, float], ...],
 ) -> Box:
     """The guaranteed box of ``scarapid bounds --rigorous`` over the operating set, else ParameterError."""
-    from scarapid.design.commands import tape_mp_max
-    from scarapid.ngamsom.bounds import outer_box
+    from scarapid.ngamsom.bounds import outer_box, tape_mp_max
 
     mp_max = tape_mp_max(_Probe(arm_spec, reference, payload), window, mp_range, ranges,
                          "[controller] bounds = 'guaranteed'")
@@ -525,13 +525,30 @@ def _riccati(
     return riccati(lin, window, mp_range, rho, eta, param_ranges=ranges, guaranteed=outer)
 
 
+def _periodic(sc: Scenario) -> tuple[float | None, str]:
+    """(period s, '') of the scenario's own loop when its reference and payload are periodic, else (None, why)."""
+    ref = sc.reference
+    if not isinstance(ref, Sinusoid):
+        return None, f"the reference {ref.kind!r} is not periodic"
+    w = set(ref.frequency_rad_s) - {0.0}
+    if len(w) != 1:
+        return None, "the joints' sinusoids have no common frequency" if w else "the reference holds still"
+    period = 2 * math.pi / w.pop()
+    _, b, wp, _ = sc.payload.law(sc)
+    if b != 0 and wp > 0:
+        cycles = period * wp / (2 * math.pi)
+        if round(cycles) < 1 or abs(cycles - round(cycles)) > 1e-9 * cycles:
+            return None, f"the payload's period {2 * math.pi / wp:.6g} s does not divide the reference's {period:.6g} s"
+    return period, ""
+
+
 @lru_cache(maxsize=8)
 def _robust(
     arm_spec: ArmSpec, reference: Reference, payload: Payload, uncertainty: Uncertainty, t_end: float,
     rho_range: tuple[float, float], eta_range: tuple[float, float], n: int, bounds: str = "sampled",
 ) -> RobustDesign:
-    from scarapid.design.certificate import LoopForm, _periodic, robust_design  # keeps scipy out of import scarapid
-    from scarapid.ngamsom.certify import lmi_skipped
+    from scarapid.design.lyapunov import lmi_skipped
+    from scarapid.design.robust import LoopForm, robust_design  # keeps scipy out of import scarapid
 
     skipped = lmi_skipped(True)
     if skipped is not None:

@@ -1,6 +1,6 @@
 """``scarapid bounds`` and ``scarapid design-map`` on any scenario, as functions returning a CommandResult.
 
-:mod:`scarapid.design.cli` parses the flags and calls these. The bounds are the element-wise
+:mod:`scarapid.robust.cli` parses the flags and calls these. The bounds are the element-wise
 extremes of the scenario's error linearisation over its operating set (the ``[uncertainty]``
 section, else the scenario's own payload range and design window), sampled and refined; with
 ``rigorous`` the guaranteed (outer) bounds of the interval tape, which is generated for
@@ -11,8 +11,6 @@ is Theorem 1's max eig Z(rho, eta) on the sampled box, on the compiled Z grid.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -21,11 +19,8 @@ from scarapid._typing import FloatArray, JSONDict
 from scarapid.design.operating_set import ErrorBounds
 from scarapid.design.riccati import GridResult, design_point, zgrid
 from scarapid.errors import ParameterError
+from scarapid.ngamsom.bounds import _set_of, tape_mp_max
 from scarapid.scenario import Scenario
-
-if TYPE_CHECKING:
-    from scarapid.model import Arm
-    from scarapid.scenario.base import Payload, Reference
 
 #: units of the entries of A (by column block) and B of the error dynamics x = (int e, e, e_dot)
 UNITS = {"A": "1/s^2 in the columns of e, 1/s in those of e_dot (1 elsewhere)", "B": "1/(kg*m^2)"}
@@ -37,35 +32,6 @@ def _fmt(M: FloatArray) -> str:
 
 def _set_text(b: ErrorBounds) -> str:
     return _set_of(b.window_s, b.mp_range_kg, b.param_ranges)
-
-
-def _set_of(
-    window_s: tuple[float, float], mp_range_kg: tuple[float, float], param_ranges: Sequence[tuple[str, float, float]]
-) -> str:
-    (t0, t1), (m0, m1) = window_s, mp_range_kg
-    text = f"t in [{t0:.4g}, {t1:.4g}] s x m_p in [{m0:.4g}, {m1:.4g}] kg"
-    return text + "".join(f" x {n} in [{lo:.4g}, {hi:.4g}]" for n, lo, hi in param_ranges)
-
-
-#: what a refusal of the interval tape offers instead, by the option or key that asked for it
-_INSTEAD = {
-    "--rigorous": "drop --rigorous for the sampled bounds",
-    "--continuum": "drop --continuum for the sampled certificates",
-    "[controller] bounds = 'guaranteed'": "give bounds = 'sampled' to design on the sampled box",
-}
-
-
-class _Parts(Protocol):
-    """What the tape's coverage reads of a scenario: its arm, its reference, its payload."""
-
-    @property
-    def arm(self) -> Arm: ...
-
-    @property
-    def reference(self) -> Reference: ...
-
-    @property
-    def payload(self) -> Payload | None: ...
 
 
 def _tape_mp_max(sc: Scenario, b: ErrorBounds, flag: str = "--rigorous") -> float:
@@ -81,55 +47,6 @@ def _tape_mp_max(sc: Scenario, b: ErrorBounds, flag: str = "--rigorous") -> floa
         The option that needs the tape (named in the error).
     """
     return tape_mp_max(sc, b.window_s, b.mp_range_kg, b.param_ranges, flag)
-
-
-def tape_mp_max(
-    sc: _Parts,
-    window_s: tuple[float, float],
-    mp_range_kg: tuple[float, float],
-    param_ranges: Sequence[tuple[str, float, float]],
-    flag: str = "--rigorous",
-) -> float:
-    """m_p,max of an operating set if the shipped interval tape covers it, else ParameterError saying why not.
-
-    The tape covers Ngamsom's arm along r(t) = (sin t, cos t) over t in [0, 2 pi] s, m_p from
-    0 kg with I_p = 0.005 m^2 m_p, no parameter intervals (the ``ngamsom-case*`` presets).
-
-    Parameters
-    ----------
-    sc : Scenario
-        The scenario (its arm, reference and payload).
-    window_s, mp_range_kg : (float, float)
-        The operating set: time window (s), payload range (kg).
-    param_ranges : sequence of (str, float, float)
-        Its parameter intervals (name, lo, hi).
-    flag : str
-        The option or key that needs the tape (named in the error).
-    """
-    from scarapid.ngamsom import paper
-    from scarapid.ngamsom.error_dynamics import arm
-    from scarapid.scenario.reference import Sinusoid
-
-    ref = sc.reference
-    tape_arm = arm().params
-    same_arm = sc.arm.name == "ngamsom" and all(
-        sc.arm.params[k] == v for k, v in tape_arm.items() if k not in ("m_p", "I_p")
-    )
-    same_ref = isinstance(ref, Sinusoid) and (ref.amplitude_rad, ref.frequency_rad_s, ref.offset_rad) == (
-        (1.0, 1.0), (1.0, 1.0), (0.0, 0.0)) and ref.phase_rad[0] == 0.0 and math.isclose(
-        ref.phase_rad[1], math.pi / 2, rel_tol=1e-15)
-    same_set = (window_s[0] == 0.0 and math.isclose(window_s[1], 2 * math.pi, rel_tol=1e-12)
-                and mp_range_kg[0] == 0.0 and not param_ranges
-                and sc.payload is not None and sc.payload.inertia(sc) == (0.0, paper.CP))
-    if same_arm and same_ref and same_set:
-        return mp_range_kg[1]
-    what = f"arm {sc.arm.name!r} along its {sc.reference.kind!r} reference over " + _set_of(
-        window_s, mp_range_kg, param_ranges)
-    raise ParameterError(
-        f"{flag}: the interval tape of the error dynamics of {what} is not generated yet; the shipped tape "
-        "covers Ngamsom's arm along r(t) = (sin t, cos t) over t in [0, 2 pi] s, m_p from 0 kg, no parameter "
-        f"intervals (the ngamsom presets); {_INSTEAD[flag]}"
-    )
 
 
 def _full(lo: FloatArray, hi: FloatArray) -> tuple[list[list[float]], ...]:

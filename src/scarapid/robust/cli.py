@@ -1,6 +1,6 @@
 """``scarapid bounds | design-map | certify FILE|--preset NAME``: argument parsing only.
 
-Each command loads the scenario and calls :mod:`scarapid.design.commands`, which computes
+Each command loads the scenario and calls :mod:`scarapid.robust.commands`, which computes
 everything before anything is written to ``--out``. The computation loads ``scipy.optimize``,
 which building the parser of every ``scarapid`` command does not need: it is imported when one
 of these commands runs.
@@ -30,7 +30,7 @@ RATE_TOL = 1e-3
 
 def _bounds(args: argparse.Namespace) -> CommandResult:
     from scarapid import _validate as V
-    from scarapid.design.commands import bounds_cmd  # loads scipy.optimize: see the docstring
+    from scarapid.robust.commands import bounds_cmd  # loads scipy.optimize: see the docstring
     from scarapid.scenario import load_scenario
 
     tol = None if args.tolerance is None else V.scalar(args.tolerance, "--tolerance", positive=True)
@@ -38,7 +38,7 @@ def _bounds(args: argparse.Namespace) -> CommandResult:
 
 
 def _design_map(args: argparse.Namespace) -> CommandResult:
-    from scarapid.design.commands import design_map_cmd  # loads scipy.optimize: see the docstring
+    from scarapid.robust.commands import design_map_cmd  # loads scipy.optimize: see the docstring
     from scarapid.scenario import load_scenario
 
     sc = load_scenario(*scenario_source(args))
@@ -47,8 +47,8 @@ def _design_map(args: argparse.Namespace) -> CommandResult:
 
 def _certify(args: argparse.Namespace) -> CommandResult:
     from scarapid import _validate as V
-    from scarapid.design.certificate import certify_cmd  # loads scipy.optimize: see the docstring
     from scarapid.errors import ParameterError
+    from scarapid.robust.certificate import certify_cmd  # loads scipy.optimize: see the docstring
     from scarapid.scenario import load_scenario
 
     if not args.continuum and args.rate_tol is not None:
