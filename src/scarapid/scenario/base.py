@@ -71,7 +71,7 @@ class ScenarioContext(HasArm, Protocol):
     def joint_damping(self) -> FloatArray:
         """Viscous joint damping C_i of the arm, N*m*s/rad."""
 
-    def riccati_design(self, rho: float, eta: float, bounds: str = "sampled") -> RiccatiDesign:
+    def riccati_design(self, rho: float, eta: float) -> RiccatiDesign:
         """Ngamsom's Riccati design on the scenario's operating set.
 
         Parameters
@@ -80,13 +80,9 @@ class ScenarioContext(HasArm, Protocol):
             Design weight rho > 0.
         eta : float
             Gain multiplier eta >= 1.
-        bounds : {"sampled", "guaranteed"}
-            The box designed on: the sampled bounds', or the interval tape's guaranteed box.
         """
 
-    def robust_design(
-        self, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int, bounds: str = "sampled"
-    ) -> RobustDesign:
+    def robust_design(self, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int) -> RobustDesign:
         """The Riccati design with the largest sampled-LMI decay rate over (rho, eta), with its certificate.
 
         Parameters
@@ -95,8 +91,6 @@ class ScenarioContext(HasArm, Protocol):
             The search domain.
         n : int
             Grid values along each axis.
-        bounds : {"sampled", "guaranteed"}
-            The box the Riccati gains are designed on.
         """
 
 

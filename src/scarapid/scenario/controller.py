@@ -27,9 +27,6 @@ if TYPE_CHECKING:
 #: the robust design's default search domain: rho (Riccati weight) and eta (gain multiplier)
 ROBUST_RHO, ROBUST_ETA = (0.1, 1e4), (1.0, 200.0)
 
-#: the box a Riccati (or robust) design is made on: the sampled bounds', or the interval tape's guaranteed one
-BOUNDS = ("sampled", "guaranteed")
-
 #: the payload of the internal model of the computed-torque and sliding-mode laws
 ESTIMATES = ("exact", "nominal", "mean", "constant")
 
@@ -107,9 +104,6 @@ class Pid(Sampling):
     ``rho``, ``eta`` over the scenario's operating set); ``design = "robust"``
     (the Riccati design whose gain has the largest decay rate certified by the
     LMI on the sampled operating set, searched over ``rho_range`` x ``eta_range``).
-    Both design on the operating set's sampled box, or with ``bounds = "guaranteed"``
-    on the guaranteed box of its interval tape (generated for the ``ngamsom-case*``
-    presets' operating set only; elsewhere refused).
 
     Exported as the PID T_c = -K (int e, e, e_dot) with a full 2 x 6 gain.
     """
@@ -131,8 +125,6 @@ class Pid(Sampling):
     eta_range: Pair | None = key(None, check=at_least(1.0),
                                  doc="robust design: range of eta searched (default [1, 200])")
     search_n: int = key(4, check=at_least(1), doc="robust design: log-spaced grid values along rho and along eta")
-    bounds: str = key("sampled", choices=BOUNDS,
-                      doc="Riccati and robust designs: the box designed on (guaranteed: the interval tape's)")
 
     kind: ClassVar[str] = "pid"
 
@@ -160,9 +152,6 @@ class Pid(Sampling):
         if self.design != "robust" and (self.rho_range, self.eta_range, self.search_n) != (None, None, 4):
             raise ParameterError("[controller] rho_range, eta_range and search_n are the robust design's: they need "
                                  "design = 'robust'")
-        if self.bounds != "sampled" and self.design not in ("riccati", "robust"):
-            raise ParameterError(f"[controller] bounds = {self.bounds!r} is the box of the Riccati and robust "
-                                 "designs: it needs design = 'riccati' or 'robust'")
         for name, v in (("rho_range", self.rho_range), ("eta_range", self.eta_range)):
             if v is not None and v[0] > v[1]:
                 raise ParameterError(f"[controller] {name} = [{v[0]:g}, {v[1]:g}] is empty: its lower end exceeds "
@@ -206,7 +195,7 @@ class Pid(Sampling):
             return self.robust_of(sc).design
         if self.design != "riccati":
             raise ParameterError(f"[controller] design = {self.design!r}: the gain is not a Riccati design")
-        return sc.riccati_design(cast(float, self.rho), cast(float, self.eta), self.bounds)
+        return sc.riccati_design(cast(float, self.rho), cast(float, self.eta))
 
     def robust_of(self, sc: ScenarioContext) -> RobustDesign:
         """The robust design (``design = "robust"``): the Riccati design with the best certified rate, its certificate.
@@ -220,7 +209,7 @@ class Pid(Sampling):
             raise ParameterError(f"[controller] design = {self.design!r}: the gain is not a robust design")
         rho = self.rho_range if self.rho_range is not None else ROBUST_RHO
         eta = self.eta_range if self.eta_range is not None else ROBUST_ETA
-        return sc.robust_design(rho, eta, self.search_n, self.bounds)
+        return sc.robust_design(rho, eta, self.search_n)
 
     def design_report(self, sc: ScenarioContext) -> JSONDict | None:
         """What a run reports of the design beside the gains: the robust design's (rho, eta) and certificate.

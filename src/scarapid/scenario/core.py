@@ -32,7 +32,7 @@ from scarapid.model import Arm
 from scarapid.scenario import presets
 from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, Disturbance, Payload, Reference, ScenarioContext
-from scarapid.scenario.controller import BOUNDS, Pid, place_gains
+from scarapid.scenario.controller import Pid, place_gains
 from scarapid.scenario.format import SECTIONS, section_from_table
 from scarapid.scenario.linear import closed_loop_linearization, joint_margins
 from scarapid.scenario.loops import closed_loop_entry, closed_loops
@@ -59,7 +59,6 @@ if TYPE_CHECKING:
     from _typeshed import DataclassInstance
 
     from scarapid.design.operating_set import ErrorBounds, ErrorLinearization, RiccatiDesign
-    from scarapid.design.riccati import Box
     from scarapid.design.robust import RobustDesign
 
     # run_batch's variations: one override mapping per run, or the values of every key, one per run
@@ -225,7 +224,7 @@ class Scenario:
         """The arm's viscous joint damping (C1, C2), N*m*s/rad."""
         return np.array([self.arm.params["C1"], self.arm.params["C2"]])
 
-    def riccati_design(self, rho: float, eta: float, bounds: str = "sampled") -> RiccatiDesign:
+    def riccati_design(self, rho: float, eta: float) -> RiccatiDesign:
         """Ngamsom's Riccati design on this scenario's operating set (cached).
 
         Parameters
@@ -234,21 +233,10 @@ class Scenario:
             Design weight rho > 0.
         eta : float
             Gain multiplier eta >= 1.
-        bounds : {"sampled", "guaranteed"}
-            The box designed on: the sampled bounds', or the guaranteed (outer) box of the interval
-            tape, which is generated for the ``ngamsom-case*`` presets only.
-
-        Raises
-        ------
-        ParameterError
-            If ``bounds = "guaranteed"`` and the operating set has no interval tape.
         """
-        return _riccati(self.arm_spec, self.reference, self.payload, self.uncertainty, self.t_end, rho, eta,
-                        _check_bounds(bounds))
+        return _riccati(self.arm_spec, self.reference, self.payload, self.uncertainty, self.t_end, rho, eta)
 
-    def robust_design(
-        self, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int, bounds: str = "sampled"
-    ) -> RobustDesign:
+    def robust_design(self, rho_range: tuple[float, float], eta_range: tuple[float, float], n: int) -> RobustDesign:
         """The Riccati design whose gain has the largest decay rate certified on the sampled operating set (cached).
 
         Over a log-spaced n x n grid of (rho, eta) and a local refinement, the decay rate of each
@@ -264,11 +252,9 @@ class Scenario:
             Range of the gain multiplier eta >= 1 searched.
         n : int
             Grid values along each axis.
-        bounds : {"sampled", "guaranteed"}
-            The box the Riccati gains are designed on (as :meth:`riccati_design`).
         """
         return _robust(self.arm_spec, self.reference, self.payload, self.uncertainty, self.t_end,
-                       (rho_range[0], rho_range[1]), (eta_range[0], eta_range[1]), int(n), _check_bounds(bounds))
+                       (rho_range[0], rho_range[1]), (eta_range[0], eta_range[1]), int(n))
 
     def error_bounds(self) -> ErrorBounds:
         """The element-wise extremes of the error linearisation over the scenario's operating set, sampled.
@@ -493,36 +479,15 @@ def _check_path(reference: Lspb, arm_spec: ArmSpec) -> None:
         raise TrajectoryError(f"[reference]: {exc}") from None
 
 
-def _check_bounds(bounds: str) -> str:
-    if bounds not in BOUNDS:
-        raise ParameterError(f"bounds must be one of {', '.join(map(repr, BOUNDS))}, got {bounds!r}")
-    return bounds
-
-
-def _guaranteed_box(
-    arm_spec: ArmSpec, reference: Reference, payload: Payload, window: tuple[float, float],
-    mp_range: tuple[float, float], ranges: tuple[tuple[str, float, float], ...],
-) -> Box:
-    """The guaranteed box of ``scarapid bounds --rigorous`` over the operating set, else ParameterError."""
-    from scarapid.ngamsom.bounds import outer_box, tape_mp_max
-
-    mp_max = tape_mp_max(_Probe(arm_spec, reference, payload), window, mp_range, ranges,
-                         "[controller] bounds = 'guaranteed'")
-    return outer_box(mp_max)
-
-
 @lru_cache(maxsize=32)
 def _riccati(
     arm_spec: ArmSpec, reference: Reference, payload: Payload, uncertainty: Uncertainty, t_end: float, rho: float,
-    eta: float, bounds: str = "sampled",
+    eta: float,
 ) -> RiccatiDesign:
     from scarapid.design.operating_set import riccati  # keeps scipy out of import scarapid
 
     lin, window, mp_range, ranges = _operating_set(arm_spec, reference, payload, uncertainty, t_end)
-    outer = None
-    if bounds == "guaranteed":  # refused before the sampled search if the tape does not cover the set
-        outer = _guaranteed_box(arm_spec, reference, payload, window, mp_range, ranges)
-    return riccati(lin, window, mp_range, rho, eta, param_ranges=ranges, guaranteed=outer)
+    return riccati(lin, window, mp_range, rho, eta, param_ranges=ranges)
 
 
 def _periodic(sc: Scenario) -> tuple[float | None, str]:
@@ -545,7 +510,7 @@ def _periodic(sc: Scenario) -> tuple[float | None, str]:
 @lru_cache(maxsize=8)
 def _robust(
     arm_spec: ArmSpec, reference: Reference, payload: Payload, uncertainty: Uncertainty, t_end: float,
-    rho_range: tuple[float, float], eta_range: tuple[float, float], n: int, bounds: str = "sampled",
+    rho_range: tuple[float, float], eta_range: tuple[float, float], n: int,
 ) -> RobustDesign:
     from scarapid.design.lyapunov import lmi_skipped
     from scarapid.design.robust import LoopForm, robust_design  # keeps scipy out of import scarapid
@@ -555,10 +520,8 @@ def _robust(
         raise ParameterError(f"[controller] design = 'robust' certifies each gain by the LMI: {skipped}")
     lin, window, mp_range, ranges = _operating_set(arm_spec, reference, payload, uncertainty, t_end)
     period, _ = _periodic(_Probe(arm_spec, reference, payload))  # type: ignore[arg-type]
-    outer = _guaranteed_box(arm_spec, reference, payload, window, mp_range, ranges) if bounds == "guaranteed" else None
     form = LoopForm("pid", lin, np.zeros((2, 6)), window, mp_range, ranges)
-    return robust_design(form, period is not None and window == (0.0, period), rho_range, eta_range, n,
-                         guaranteed=outer)
+    return robust_design(form, period is not None and window == (0.0, period), rho_range, eta_range, n)
 
 
 def _operating_set(
