@@ -139,7 +139,6 @@ def test_long_calls_release_the_gil(arm):
     """
     import time
 
-    x0 = np.tile(X0, (1500, 1))
     t = np.linspace(0, 2, 3)
     counter = {"n": 0}
     stop = threading.Event()
@@ -154,9 +153,14 @@ def test_long_calls_release_the_gil(arm):
     t0, n0 = time.perf_counter(), counter["n"]
     time.sleep(0.2)
     rate = (counter["n"] - n0) / (time.perf_counter() - t0)  # increments per second, spinning alone
-    t0, n0 = time.perf_counter(), counter["n"]
-    scarapid.simulate_batch("ngamsom_rhs", t, x0, arm.p[0], u=TAU, rtol=1e-12, atol=1e-14, n_threads=1)
-    elapsed, during = time.perf_counter() - t0, counter["n"] - n0
+    # the batch grows until one call is long against the switch interval (a fast machine needs more)
+    for n in (1500, 6000, 24000):
+        x0 = np.tile(X0, (n, 1))
+        t0, n0 = time.perf_counter(), counter["n"]
+        scarapid.simulate_batch("ngamsom_rhs", t, x0, arm.p[0], u=TAU, rtol=1e-12, atol=1e-14, n_threads=1)
+        elapsed, during = time.perf_counter() - t0, counter["n"] - n0
+        if elapsed > 0.1:
+            break
     stop.set()
     spinner.join()
     assert elapsed > 0.1, "the call must be long against the 5 ms switch interval"
