@@ -282,7 +282,9 @@ def interrupt_cli_sweep(tmp_path, sig, after_chunks: int):
     out = tmp_path / "res"
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
     cmd = [sys.executable, "-m", "scarapid.cli", "sweep", str(spec_file), "--out", str(out), "--workers", "2"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True)
+    # (a process started in the background inherits SIGINT ignored: give the command Ctrl-C's)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while len(list(out.glob("chunk-*.parquet"))) < after_chunks:
         assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()

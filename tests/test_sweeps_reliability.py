@@ -237,7 +237,9 @@ def test_sigint_during_cluster_start_up_is_acted_on(tmp_path, when):
         sys.exit(main(["sweep", {str(spec_file)!r}, "--out", {str(out)!r}, "--workers", "1"]))
     """)
     env = {**os.environ, "PYTHONPATH": SRC, "OPENBLAS_NUM_THREADS": "1", marker.split("=")[0]: marker.split("=")[1]}
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    # (a process started in the background inherits SIGINT ignored: give it Ctrl-C's)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120,
+                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr.strip().count("\n") == 0 and "interrupted: 0 of 2 chunks" in proc.stderr
     deadline = time.monotonic() + 15
