@@ -16,7 +16,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, TypeVar
 
 import numpy as np
 
@@ -218,6 +218,26 @@ def _sample_axes(
     return smin, smax, amin, amax
 
 
+_V = TypeVar("_V")
+
+
+def varied_memo(cache: dict[tuple[tuple[str, float], ...], _V], changes: Mapping[str, float],
+                build: Callable[[], _V]) -> _V:
+    """``build()`` for the parameter ``changes``, kept in ``cache`` (emptied past 4096 entries).
+
+    The one memo of the linearisations of a varied arm (:meth:`ErrorLinearization.varied` and the
+    drive loop's), so that a search over parameter rows builds each arm once.
+    """
+    key = tuple(changes.items())
+    hit = cache.get(key)
+    if hit is None:
+        hit = build()
+        if len(cache) > 4096:
+            cache.clear()
+        cache[key] = hit
+    return hit
+
+
 class ErrorLinearization:
     """A(t, m_p), B(t, m_p) of the tracking-error dynamics of one scenario (Eq. 3-4), batched.
 
@@ -265,17 +285,15 @@ class ErrorLinearization:
         changes : mapping
             New parameter values by name (SI units); derived defaults follow them.
         """
-        key = tuple(changes.items())
-        hit = self._varied.get(key)
-        if hit is None:
-            if self.arm is None:
-                raise ParameterError("this linearisation has no arm to vary the parameters of")
-            arm = self.arm.with_params(**changes)
-            hit = ErrorLinearization(self.model, arm.params, (self.ref_name, self.ref_p), self.inertia, arm)
-            if len(self._varied) > 4096:
-                self._varied.clear()
-            self._varied[key] = hit
-        return hit
+        if self.arm is None:
+            raise ParameterError("this linearisation has no arm to vary the parameters of")
+        base = self.arm
+
+        def build() -> ErrorLinearization:
+            arm = base.with_params(**changes)
+            return ErrorLinearization(self.model, arm.params, (self.ref_name, self.ref_p), self.inertia, arm)
+
+        return varied_memo(self._varied, changes, build)
 
     def __call__(self, t: ArrayLike, mp: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """A (N, 3n, 3n) and B (N, 3n, n) at matching times t (s) and payload masses mp (kg)."""

@@ -30,7 +30,7 @@ from scipy.linalg import solve_continuous_lyapunov
 from scarapid._io import CommandResult, json_writer
 from scarapid._typing import ArrayLike, FloatArray, JSONDict
 from scarapid.design.lyapunov import floquet_of, lmi_on_samples, lmi_skipped
-from scarapid.design.operating_set import ErrorBounds, Linearization
+from scarapid.design.operating_set import ErrorBounds, Linearization, varied_memo
 from scarapid.design.riccati import Box, DesignPoint, theorem1_z
 from scarapid.design.robust import LoopForm, _closed, design_ab, verify_ab
 from scarapid.errors import ParameterError
@@ -91,14 +91,8 @@ class DriveLinearization:
         changes : mapping
             New parameter values by name (SI units).
         """
-        key = tuple(changes.items())
-        hit = self._varied.get(key)
-        if hit is None:
-            hit = DriveLinearization(self.rhs, self.base, (self.ref_name, self.ref_p), self.arm.with_params(**changes))
-            if len(self._varied) > 4096:
-                self._varied.clear()
-            self._varied[key] = hit
-        return hit
+        return varied_memo(self._varied, changes, lambda: DriveLinearization(
+            self.rhs, self.base, (self.ref_name, self.ref_p), self.arm.with_params(**changes)))
 
     def __call__(self, t: ArrayLike, mp: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """A (N, 6, 6) and B (N, 6, 2) at matching times t (s) and payload masses mp (kg)."""
