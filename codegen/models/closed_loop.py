@@ -76,12 +76,40 @@ ACTUATOR_NAMES = tuple(p.name for p in ACTUATOR_PARAMS)
 FRICTION_NAMES = tuple(p.name for p in FRICTION_PARAMS)
 DIGITAL_NAMES = tuple(p.name for p in DIGITAL_PARAMS)
 
-#: every parameter the closed loops add to the arm's (for validation and documentation)
-PARAMS: tuple[Param, ...] = tuple(
-    {p.name: p for p in (*PAYLOAD_PARAMS, *(q for r in REFERENCES.values() for q in r.params),
-                         *(q for c in CONTROLLERS.values() for q in c.params), *ACTUATOR_PARAMS,
-                         *FRICTION_PARAMS, *DIGITAL_PARAMS)}.values()
-)
+
+
+def shipped_loops() -> tuple[tuple[str, str], ...]:
+    """The (reference, controller) pairs generated ahead of time: every shipped reference with every
+    shipped controller. The other kinds are derived when a scenario first needs them."""
+    return tuple((r.name, c.name) for r in REFERENCES.values() if r.shipped
+                 for c in CONTROLLERS.values() if c.shipped)
+
+
+def loop_kinds(loops=None) -> tuple[list[Reference], list[tuple[Reference, Controller]]]:
+    """The references and the (reference, controller) pairs of ``loops`` (names; default: shipped)."""
+    pairs = []
+    for r, c in (shipped_loops() if loops is None else loops):
+        if r not in REFERENCES or c not in CONTROLLERS:
+            raise ValueError(f"no reference {r!r} or controller {c!r}; references: {', '.join(REFERENCES)}, "
+                             f"controllers: {', '.join(CONTROLLERS)}")
+        pairs.append((REFERENCES[r], CONTROLLERS[c]))
+    refs = list({id(r): r for r, _ in pairs}.values())
+    return refs, pairs
+
+
+def loop_params(loops=None) -> tuple[Param, ...]:
+    """Every parameter the closed loops of ``loops`` add to the arm's (for validation and documentation)."""
+    refs, pairs = loop_kinds(loops)
+    ctrls = list({id(c): c for _, c in pairs}.values())
+    return tuple(
+        {p.name: p for p in (*PAYLOAD_PARAMS, *(q for r in refs for q in r.params),
+                             *(q for c in ctrls for q in c.params), *ACTUATOR_PARAMS,
+                             *FRICTION_PARAMS, *DIGITAL_PARAMS)}.values()
+    )
+
+
+#: every parameter the shipped closed loops add to the arm's (for validation and documentation)
+PARAMS: tuple[Param, ...] = loop_params()
 #: the memory of a digital controller: held torque, integral, last measurement, last velocity estimate,
 #: last error, the command waiting for the next sample (delay = 1)
 MEMORY = ("tau", "xi", "y_prev", "v_prev", "e_prev", "tau_next")
@@ -458,11 +486,14 @@ class _Builder:
                    ctrl.doc + " (formulation II, Eq. 36)")
 
 
-def closed_loop_functions(prefix: str, model: arm.TwoLinkArm, coords) -> list[GenFunction]:
-    """Every reference and closed loop of one model."""
+def closed_loop_functions(prefix: str, model: arm.TwoLinkArm, coords, loops=None) -> list[GenFunction]:
+    """The references and closed loops of one model: ``loops`` names the (reference, controller)
+    pairs (default: :func:`shipped_loops`)."""
     b = _Builder(prefix, model, coords)
-    for ref in REFERENCES.values():
+    refs, pairs = loop_kinds(loops)
+    for ref in refs:
         b.reference(ref)
-        for ctrl in CONTROLLERS.values():
-            b.loop(ref, ctrl)
+        for r, ctrl in pairs:
+            if r is ref:
+                b.loop(ref, ctrl)
     return b.out

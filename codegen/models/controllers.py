@@ -40,6 +40,9 @@ class Controller:
     state: str = "error"
     #: True when the integral state enters the torque (an exact-tracking state exists)
     integral: bool = True
+    #: True for the kinds generated ahead of time (``make generate``); the others are derived and
+    #: compiled when a scenario first needs them
+    shipped: bool = True
     doc: str
 
     def torque(self, ctx):

@@ -29,11 +29,12 @@ In every error-dynamics function the entries m_p and I_p of the arm block of
 
 from __future__ import annotations
 
+from functools import partial
+
 import casadi as ca
 
 from . import arm
-from .closed_loop import PARAMS as CL_EXTRA_PARAMS
-from .closed_loop import closed_loop_functions
+from .closed_loop import closed_loop_functions, loop_params
 from .spec import Derived, GenFunction, ModelSpec, Param
 
 CP = 0.005  # m^2, payload shape factor I_p = CP * m_p
@@ -145,44 +146,52 @@ def error_functions() -> list[GenFunction]:
 COORDINATES = (("q1", "rad"), ("q2", "rad"))
 
 
-def build():
+def build(prefix: str = "ngamsom", loops=None):
+    """Every function of the model (``loops`` None: the shipped closed loops and the error dynamics),
+    or, for a family built at run time under ``prefix``, the arm and the closed loops of ``loops``:
+    (reference, controller) name pairs."""
     relative = arm.TwoLinkArm("relative")
     return (
-        arm.arm_functions("ngamsom", relative)
-        + error_functions()
-        + closed_loop_functions("ngamsom", relative, tuple(c for c, _ in COORDINATES))
+        arm.arm_functions(prefix, relative)
+        + (error_functions() if loops is None else [])
+        + closed_loop_functions(prefix, relative, tuple(c for c, _ in COORDINATES), loops)
     )
 
 
-MODEL = ModelSpec(
-    name="ngamsom",
-    doc="load-varying SCARA, relative joint angles q (Ngamsom)",
-    source=__file__,
-    angles="relative",
-    coordinates=COORDINATES,
-    params=arm.PARAMS,
-    presets={
-        "default": {
-            "L1": 0.3,
-            "L2": 0.30,
-            "Lc1": 0.178,
-            "Lc2": 0.2,
-            "m1": 2.61,
-            "m2": 3.45,
-            "I1": 0.198,
-            "I2": 0.184,
-            "m_p": 0.0,
-            "I_p": 0.0,
-            "C1": 0.0,
-            "C2": 0.0,
-            "g_plane": 0.0,
-        }
-    },
-    derived={"default": (Derived("I_p", CP, ("m_p",), "payload shape factor c_p = 0.005 m^2 (Ngamsom §4)"),)},
-    build=build,
-    extra_params=CL_EXTRA_PARAMS
-    + (
-        Param("k_mp", "kg", "payload law m_p(t) = k_mp (sin t + 1) of the error dynamics", "nonnegative"),
-        Param("c_p", "m^2", "payload shape factor, I_p = c_p m_p", "nonnegative"),
-    ),
-)
+def spec(prefix: str = "ngamsom", loops=None) -> ModelSpec:
+    """The model under the C prefix ``prefix`` (``MODEL`` is ``spec()``); ``loops`` as :func:`build`."""
+    return ModelSpec(
+        name=prefix,
+        doc="load-varying SCARA, relative joint angles q (Ngamsom)",
+        source=__file__,
+        angles="relative",
+        coordinates=COORDINATES,
+        params=arm.PARAMS,
+        presets={
+            "default": {
+                "L1": 0.3,
+                "L2": 0.30,
+                "Lc1": 0.178,
+                "Lc2": 0.2,
+                "m1": 2.61,
+                "m2": 3.45,
+                "I1": 0.198,
+                "I2": 0.184,
+                "m_p": 0.0,
+                "I_p": 0.0,
+                "C1": 0.0,
+                "C2": 0.0,
+                "g_plane": 0.0,
+            }
+        },
+        derived={"default": (Derived("I_p", CP, ("m_p",), "payload shape factor c_p = 0.005 m^2 (Ngamsom §4)"),)},
+        build=partial(build, prefix, loops),
+        extra_params=loop_params(loops)
+        + (
+            Param("k_mp", "kg", "payload law m_p(t) = k_mp (sin t + 1) of the error dynamics", "nonnegative"),
+            Param("c_p", "m^2", "payload shape factor, I_p = c_p m_p", "nonnegative"),
+        ),
+    )
+
+
+MODEL = spec()

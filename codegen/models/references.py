@@ -73,6 +73,9 @@ class Reference:
     params: tuple[Param, ...]
     #: True when the reference is planned in Cartesian space (tip error is a tracking metric)
     cartesian: bool
+    #: True for the kinds generated ahead of time (``make generate``); the others are derived and
+    #: compiled when a scenario first needs them
+    shipped: bool = True
 
     def motion(self, t, prm: dict, armf: ArmFunctions):
         """(P, P_dot, P_ddot, q_d, q_d_dot, q_d_ddot) at time t."""

@@ -14,8 +14,7 @@ from __future__ import annotations
 from functools import partial
 
 from . import arm
-from .closed_loop import PARAMS as CL_EXTRA_PARAMS
-from .closed_loop import closed_loop_functions
+from .closed_loop import closed_loop_functions, loop_params
 from .spec import Derived, ModelSpec
 
 L1, L2 = 0.300, 0.250
@@ -32,13 +31,14 @@ def _preset(rod_factor: float, g: float) -> dict[str, float]:
 COORDINATES = (("beta1", "rad"), ("beta2", "rad"))
 
 
-def build(name: str = "zhang"):
+def build(name: str = "zhang", loops=None):
     """Every function of the model, with C names that start with ``name`` (a family built at run time
-    derives the same functions under its own prefix)."""
+    derives the same functions under its own prefix); ``loops``: the closed loops' (reference,
+    controller) pairs (default: the shipped ones)."""
     absolute = arm.TwoLinkArm("absolute")
     return (
         arm.arm_functions(name, absolute, with_jv=True)
-        + closed_loop_functions(name, absolute, tuple(c for c, _ in COORDINATES))
+        + closed_loop_functions(name, absolute, tuple(c for c, _ in COORDINATES), loops)
     )
 
 
@@ -54,8 +54,9 @@ def _rods(factor: float, name: str) -> tuple[Derived, ...]:
     )
 
 
-def spec(name: str = "zhang") -> ModelSpec:
-    """The model under the C prefix ``name`` (``MODEL`` is ``spec()``)."""
+def spec(name: str = "zhang", loops=None) -> ModelSpec:
+    """The model under the C prefix ``name`` (``MODEL`` is ``spec()``), with the closed loops of
+    ``loops``: (reference, controller) name pairs (default: the shipped ones)."""
     return ModelSpec(
         name=name,
         doc="Adept 550 two-link arm, absolute link angles beta (Zhang 2010)",
@@ -68,8 +69,8 @@ def spec(name: str = "zhang") -> ModelSpec:
             "physical": _rods(1.0 / 12.0, "I = m L^2 / 12"),
             "paper": _rods(1.0 / 3.0, "the paper's 7/12 coefficient, I = m L^2 / 3"),
         },
-        build=partial(build, name),
-        extra_params=CL_EXTRA_PARAMS,
+        build=partial(build, name, loops),
+        extra_params=loop_params(loops),
     )
 
 
