@@ -23,11 +23,12 @@ case "$kind" in
     preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1:strict_string_checks=1
     export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-    # the command-line contract and the docstring walk run no compiled code of their own (the former
+    # the tests marked outside_core spend their time in Python, solvers or process management; the
+    # command-line contract and the docstring walk run no compiled code of their own (the former
     # re-spawns the interpreter per case under the preload), the interval evaluator is pure Python, and
     # the document checks re-run the report's sections, whose compiled calls the module tests make:
     # the plain run covers them
-    tests=(tests -m "not codegen" --ignore=tests/test_cli_contract.py --ignore=tests/test_docstrings.py
+    tests=(tests -m "not codegen and not outside_core" --ignore=tests/test_cli_contract.py --ignore=tests/test_docstrings.py
            --ignore=tests/test_ngamsom_intervals.py --ignore=tests/test_docs.py --ignore=tests/test_readme.py) ;;
   thread)
     flags="-fsanitize=thread -fno-omit-frame-pointer"
@@ -37,7 +38,10 @@ case "$kind" in
     # synchronisation TSan cannot see. The lock-order detector is off: Arrow's jemalloc takes all its
     # arena locks at fork, more than the detector's table holds, and TSan stops with a CHECK failure.
     export TSAN_OPTIONS="halt_on_error=1:report_signal_unsafe=0:detect_deadlocks=0:suppressions=$PWD/.ci/tsan.supp"
-    tests=(tests -m "not codegen" -k "thread or batch or gil or concurr") ;;
+    # the tests that start threads (batches split over threads, the GIL released, concurrent
+    # writers); the bad-input cases and the docstring walk match "batch" by name only and run on one thread
+    tests=(tests -m "not codegen" -k "thread or batch or gil or concurr" --ignore=tests/test_bad_inputs.py
+           --ignore=tests/test_docstrings.py) ;;
   *) echo "usage: $0 address|thread" >&2; exit 2 ;;
 esac
 # Every SIMD table instantiates every kernel once more and the instrumented builds are slow, so

@@ -55,6 +55,7 @@ def test_render_reads_the_bold_figure_and_the_machine_above():
         R.render(readme.split("\n\n", 1)[1], ["zhang_vs_solve_ivp"])
 
 
+@pytest.mark.outside_core
 @pytest.mark.slow
 def test_quick_run_measures_every_entry_beside_the_readme():
     rc, data, err = scarapid_json("--quick", "--repeats", "1")

@@ -148,6 +148,7 @@ print("done")
 """
 
 
+@pytest.mark.outside_core
 def test_four_concurrent_writers_of_one_directory_never_mix_or_lose(tmp_path):
     out = tmp_path / "res"
     procs = [subprocess.Popen([sys.executable, "-c", _WRITER, str(out), tag, "300"], stdout=subprocess.PIPE,
@@ -164,6 +165,7 @@ def test_four_concurrent_writers_of_one_directory_never_mix_or_lose(tmp_path):
     assert leftovers(tmp_path) == [] and sorted(p.name for p in tmp_path.iterdir()) == ["res"]
 
 
+@pytest.mark.outside_core
 def test_writers_killed_at_random_moments_leave_whole_files_and_no_debris_after_the_next_run(tmp_path):
     rng = random.Random(20261221)
     out = tmp_path / "res"

@@ -229,6 +229,7 @@ def cli_json(capsys, *argv):
     return json.loads(capsys.readouterr().out)
 
 
+@pytest.mark.outside_core
 def test_bounds_on_the_ngamsom_preset_are_the_paper_bounds_and_its_outer_bounds_the_tape(capsys):
     from scarapid.ngamsom import study
 
@@ -338,6 +339,7 @@ def _drive_loops_by_differences(sc, t, mp, params, h=1e-6):
     return np.array(out)
 
 
+@pytest.mark.outside_core
 @pytest.mark.slow
 def test_certify_on_zhang_holds_for_the_preset_gains_and_fails_for_a_destabilising_one(capsys, rng):
     from scarapid.ngamsom.certify import decay_rate
@@ -368,6 +370,7 @@ def test_certify_on_zhang_holds_for_the_preset_gains_and_fails_for_a_destabilisi
     assert np.linalg.eigvals(unstable).real.max() > 0  # independently: the frozen loops are unstable
 
 
+@pytest.mark.outside_core
 @pytest.mark.slow
 def test_certify_continuum_on_the_ngamsom_preset_is_ngamsom_certify_digit_for_digit(capsys):
     got = cli_json(capsys, "certify", "--preset", "ngamsom-case1", "--continuum", "--rate-tol", "0.02")
@@ -379,6 +382,7 @@ def test_certify_continuum_on_the_ngamsom_preset_is_ngamsom_certify_digit_for_di
     assert set(c) >= {"certified", "decay_rate", "cells", "verification", "failing_cell"}
 
 
+@pytest.mark.outside_core
 def test_certify_floquet_on_the_ngamsom_preset_is_the_generated_monodromy(capsys):
     from scarapid.ngamsom import certify, paper
 
@@ -430,6 +434,7 @@ def _zhang_design_sample(sc):
     return np.concatenate(A), np.concatenate(B)
 
 
+@pytest.mark.outside_core
 @pytest.mark.slow
 def test_the_robust_design_is_certified_and_no_grid_point_has_a_larger_certified_rate(capsys, rng):
     from scarapid.design.robust import ROBUST_BISECTIONS

@@ -247,6 +247,7 @@ def test_other_spec_into_same_directory_is_refused_unless_forced(swept, tmp_path
     assert sweeps.load(work, kind="arrow").column("J_mm2").to_pylist() == expected_column("J_mm2", ref_other.results)
 
 
+@pytest.mark.outside_core
 def test_killed_worker_changes_nothing(cluster, tmp_path):
     cl, client = cluster
     spec = sweeps.read_spec({"scenario": "zhang", "chunk_size": 20, "axis": [
@@ -299,6 +300,7 @@ def interrupt_cli_sweep(tmp_path, sig, after_chunks: int):
     return sweeps.read_spec(spec_file), out
 
 
+@pytest.mark.outside_core
 def test_sigterm_stops_like_ctrl_c(tmp_path):
     spec, out = interrupt_cli_sweep(tmp_path, signal.SIGTERM, 1)
     st = sweeps.status(out)
@@ -306,6 +308,7 @@ def test_sigterm_stops_like_ctrl_c(tmp_path):
     assert len(sweeps.load(out)) == st["runs_done"]
 
 
+@pytest.mark.outside_core
 def test_sigint_mid_sweep_then_resume_equals_uninterrupted(cluster, tmp_path):
     spec, out = interrupt_cli_sweep(tmp_path, signal.SIGINT, 2)
     st = sweeps.status(out)

@@ -38,7 +38,7 @@ from scarapid.errors import ParameterError, ScarapidError
 from scarapid.sweeps import runner, store
 from scarapid.sweeps.store import chunk_name
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.outside_core]
 
 #: the scarapid under test, for the subprocesses
 SRC = str(Path(scarapid.__file__).resolve().parent.parent)
