@@ -8,6 +8,9 @@
   over an operating set (the one sample-then-refine search), and the Riccati design of a scenario.
 - :mod:`~scarapid.design.intervals`: guaranteed interval and Taylor-model enclosures of a
   generated function, evaluated from its instruction tape.
+- :mod:`~scarapid.design.loop_shaping`: per joint, the PID whose loop on the decoupled plant
+  1 / (J s^2 + B s), continuous or sampled, crosses 0 dB at a given frequency with a given phase
+  margin.
 
 The floor imports the leaves, the compiled core and the mechanics, never a scenario, a study or a
 paper; the papers bind it to their printed data.
