@@ -6,6 +6,7 @@ share the payload estimate of their internal model (:data:`ESTIMATES`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING, ClassVar, cast
@@ -15,12 +16,13 @@ import numpy as np
 from scarapid._typing import FloatArray
 from scarapid.config import Matrix26, Pair, at_least, key, nonnegative, positive
 from scarapid.design.pole_placement import motor_from_inertias, pid_gains, pole_placement
-from scarapid.errors import ParameterError
+from scarapid.errors import DesignError, ParameterError
 from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, ScenarioContext
 
 if TYPE_CHECKING:
     from scarapid._typing import JSONDict
+    from scarapid.design.loop_shaping import LoopShapingDesign
     from scarapid.design.operating_set import RiccatiDesign
     from scarapid.design.robust import RobustDesign
 
@@ -103,7 +105,12 @@ class Pid(Sampling):
     design payload, B_eff,k = C_k); ``design = "riccati"`` (Ngamsom's design at
     ``rho``, ``eta`` over the scenario's operating set); ``design = "robust"``
     (the Riccati design whose gain has the largest decay rate certified by the
-    LMI on the sampled operating set, searched over ``rho_range`` x ``eta_range``).
+    LMI on the sampled operating set, searched over ``rho_range`` x ``eta_range``);
+    ``design = "loop_shaping"`` (per joint, the gains whose loop on the decoupled
+    plant 1 / (M_kk s^2 + C_k s) at the reference's start pose and the design
+    payload crosses 0 dB at ``crossover_rad_s`` with ``phase_margin_deg``,
+    K_I = K_P omega_c / ``integral_ratio``; a digital controller's loop is the
+    sampled one, hold, delay, discretisation and filter included).
 
     Exported as the PID T_c = -K (int e, e, e_dot) with a full 2 x 6 gain.
     """
@@ -112,12 +119,14 @@ class Pid(Sampling):
     KP: Pair | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
     KI: Pair | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
     KD: Pair | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
-    design: str | None = key(None, choices=("pole_placement", "riccati", "robust"), doc="design the gains instead")
+    design: str | None = key(None, choices=("pole_placement", "riccati", "robust", "loop_shaping"),
+                             doc="design the gains instead")
     p_per_s: Pair | None = key(None, unit="1/s", check=positive, doc="pole placement: real pole p")
     zeta: Pair | None = key(None, check=positive, doc="pole placement: damping ratio")
     omega_n_rad_s: Pair | None = key(None, unit="rad/s", check=positive, doc="pole placement: natural frequency")
     design_payload_kg: float | None = key(
-        None, unit="kg", check=nonnegative, doc="pole placement: payload of the design model (default: mean)"
+        None, unit="kg", check=nonnegative,
+        doc="pole placement, loop shaping: payload of the design model (default: mean; loop shaping: at t = 0)"
     )
     rho: float | None = key(None, check=positive, doc="Riccati design: weight rho > 0")
     eta: float | None = key(None, check=at_least(1.0), doc="Riccati design: gain multiplier eta >= 1")
@@ -125,6 +134,12 @@ class Pid(Sampling):
     eta_range: Pair | None = key(None, check=at_least(1.0),
                                  doc="robust design: range of eta searched (default [1, 200])")
     search_n: int = key(4, check=at_least(1), doc="robust design: log-spaced grid values along rho and along eta")
+    crossover_rad_s: Pair | None = key(None, unit="rad/s", check=positive,
+                                       doc="loop shaping: gain crossover per joint")
+    phase_margin_deg: Pair | None = key(None, unit="deg", check=lambda v: _phase_margin(v),
+                                        doc="loop shaping: phase margin per joint, in (0, 180)")
+    integral_ratio: Pair | None = key(None, check=positive,
+                                      doc="loop shaping: crossover over the PI corner K_I / K_P per joint (default 5)")
 
     kind: ClassVar[str] = "pid"
 
@@ -146,6 +161,7 @@ class Pid(Sampling):
             raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
         if self.design == "riccati" and None in (self.rho, self.eta):
             raise ParameterError("[controller] design = 'riccati' needs rho and eta")
+        _check_shaping(self.design, self.crossover_rad_s, self.phase_margin_deg, self.integral_ratio)
         if self.design == "robust" and (self.rho is not None or self.eta is not None):
             raise ParameterError("[controller] design = 'robust' searches rho and eta: give rho_range and eta_range "
                                  "(or neither), not rho or eta")
@@ -174,9 +190,34 @@ class Pid(Sampling):
             # (the pole-placement keys are given: checked on construction)
             return placed_gain(J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta),
                                cast("Pair", self.omega_n_rad_s))
+        elif self.design == "loop_shaping":
+            return _as_gain(*self.loop_shaping_of(sc).gains)
         else:  # design = 'riccati' (rho and eta are given: checked on construction) or 'robust'
             return self.design_of(sc).K
         return -np.hstack([np.diag(KI), np.diag(KP), np.diag(KD)])
+
+    def loop_shaping_of(self, sc: ScenarioContext) -> LoopShapingDesign:
+        """The loop-shaping design behind the gain (``design = "loop_shaping"``): each joint's plant, PID and loop.
+
+        The plant of joint k is 1 / (M_kk s^2 + C_k s) with M_kk at the reference's start pose and the
+        payload ``design_payload_kg`` (default: the payload at t = 0, where the loop is linearised).
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+
+        Raises
+        ------
+        ParameterError
+            If the gain is not a loop-shaping design.
+        DesignError
+            If a joint's specification is out of the PID's reach (the message names the key).
+        """
+        if self.design != "loop_shaping":
+            raise ParameterError(f"[controller] design = {self.design!r}: the gain is not a loop-shaping design")
+        payload = self.design_payload_kg if self.design_payload_kg is not None else _payload_at_start(sc)
+        return _shaped(self, sc.joint_inertia(payload), sc.joint_damping())
 
     def design_of(self, sc: ScenarioContext) -> RiccatiDesign:
         """The Riccati design behind the gain (``design = "riccati"``): K, P, max eig Z and the box's bounds.
@@ -292,6 +333,39 @@ def _keep(key: tuple[float, ...], K: FloatArray) -> None:
     _PLACED[key] = K
 
 
+def _phase_margin(v: object) -> str | None:
+    return None if all(0 < x < 180 for x in cast("Pair", v)) else "must be in (0, 180)"
+
+
+def _check_shaping(design: str | None, crossover: Pair | None, margin: Pair | None, ratio: Pair | None) -> None:
+    """Refuse a loop-shaping design without its keys, and its keys without it."""
+    if design == "loop_shaping" and None in (crossover, margin):
+        raise ParameterError("[controller] design = 'loop_shaping' needs crossover_rad_s and phase_margin_deg")
+    if design != "loop_shaping" and (crossover, margin, ratio) != (None, None, None):
+        raise ParameterError("[controller] crossover_rad_s, phase_margin_deg and integral_ratio are the loop-shaping "
+                             "design's: they need design = 'loop_shaping'")
+
+
+def _payload_at_start(sc: ScenarioContext) -> float:
+    """m_p(0) = a + b sin(phi), kg: the payload where the loop is linearised at the reference's start."""
+    a, b, _, phi = sc.payload.law(sc)
+    return a + b * math.sin(phi) if b else a
+
+
+def _shaped(c: Pid | DrivePid, J: FloatArray, B: FloatArray) -> LoopShapingDesign:
+    """The loop-shaping design of ``c``'s keys on the joints' inertias J and dampings B (checked on construction)."""
+    from scarapid.design.loop_shaping import DEFAULT_INTEGRAL_RATIO, loop_shaping  # scipy: not at import
+
+    try:
+        return loop_shaping(J, B, cast("Pair", c.crossover_rad_s), cast("Pair", c.phase_margin_deg),
+                            c.integral_ratio if c.integral_ratio is not None else DEFAULT_INTEGRAL_RATIO,
+                            sample_time_s=c.sample_time_s, delay_samples=c.delay_samples,
+                            discretization=c.discretization if c.sample_time_s is not None else "backward_euler",
+                            derivative_filter_s=c.derivative_filter_s)
+    except (DesignError, ParameterError) as exc:  # (a crossover beyond the Nyquist frequency: ParameterError)
+        raise type(exc)(f"[controller] design = 'loop_shaping', {exc}") from None
+
+
 @dataclass(frozen=True)
 class DrivePid(Sampling):
     """Zhang's drive-level PID (Eq. 24-28): the arm behind a gear with one motor type on both joints.
@@ -299,7 +373,9 @@ class DrivePid(Sampling):
     The motor is given by ``J_m_kg_m2`` and ``gear_ratio``, or by the effective
     inertias ``J_eff_kg_m2`` at the tip mass ``J_eff_payload_kg`` (both joints;
     J_eff,k = J_m + r^2 M_kk solved for J_m and r). Gains ``KP``, ``KI``, ``KD``
-    per joint, or ``design = "pole_placement"`` on the drive's J_eff and B_eff.
+    per joint, or ``design = "pole_placement"`` on the drive's J_eff and B_eff, or
+    ``design = "loop_shaping"`` on 1 / (J_eff s^2 + B_eff s) with J_eff at the
+    reference's start pose and the payload at t = 0 (as the pid kind's).
     Formulation I integrates (q, q_dot, z), formulation II Zhang's Eq. 36 (q, q_dot, q_ddot).
 
     Exported as Zhang's drive-level PID (Eq. 24-28), whose output is the motor torque V = u / r.
@@ -315,10 +391,16 @@ class DrivePid(Sampling):
     KP: Pair | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
     KI: Pair | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
     KD: Pair | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
-    design: str | None = key(None, choices=("pole_placement",), doc="design the gains instead")
+    design: str | None = key(None, choices=("pole_placement", "loop_shaping"), doc="design the gains instead")
     p_per_s: Pair | None = key(None, unit="1/s", check=positive, doc="pole placement: real pole p")
     zeta: Pair | None = key(None, check=positive, doc="pole placement: damping ratio")
     omega_n_rad_s: Pair | None = key(None, unit="rad/s", check=positive, doc="pole placement: natural frequency")
+    crossover_rad_s: Pair | None = key(None, unit="rad/s", check=positive,
+                                       doc="loop shaping: gain crossover per joint")
+    phase_margin_deg: Pair | None = key(None, unit="deg", check=lambda v: _phase_margin(v),
+                                        doc="loop shaping: phase margin per joint, in (0, 180)")
+    integral_ratio: Pair | None = key(None, check=positive,
+                                      doc="loop shaping: crossover over the PI corner K_I / K_P per joint (default 5)")
     formulation: str = key("I", choices=("I", "II"), doc="I: (q, q_dot, z); II: Eq. 36, (q, q_dot, q_ddot)")
     coupling: float = key(
         1.0,
@@ -343,8 +425,9 @@ class DrivePid(Sampling):
         gains = None not in (self.KP, self.KI, self.KD)
         if gains == (self.design is not None) or (not gains and (self.KP or self.KI or self.KD)):
             raise ParameterError("[controller] (kind = 'drive_pid') needs KP, KI and KD, or design")
-        if self.design and None in (self.p_per_s, self.zeta, self.omega_n_rad_s):
+        if self.design == "pole_placement" and None in (self.p_per_s, self.zeta, self.omega_n_rad_s):
             raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
+        _check_shaping(self.design, self.crossover_rad_s, self.phase_margin_deg, self.integral_ratio)
 
     def motor(self, sc: ScenarioContext) -> tuple[float, float]:
         """(J_m in kg*m^2, r) of the drive.
@@ -384,10 +467,34 @@ class DrivePid(Sampling):
                 "tuple[FloatArray, FloatArray, FloatArray]",
                 tuple(np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD)),
             )
+        if self.design == "loop_shaping":
+            return self.loop_shaping_of(sc).gains
         J, B = self.drive(sc, self.J_eff_payload_kg)
         return pole_placement(  # (the pole-placement keys are given: checked on construction)
             J, B, cast("Pair", self.p_per_s), cast("Pair", self.zeta), cast("Pair", self.omega_n_rad_s)
         )
+
+    def loop_shaping_of(self, sc: ScenarioContext) -> LoopShapingDesign:
+        """The loop-shaping design behind the gains (``design = "loop_shaping"``): each joint's plant, PID and loop.
+
+        The plant of joint k is 1 / (J_eff,k s^2 + B_eff,k s) with J_eff at the reference's start pose and
+        the payload at t = 0 (where the loop is linearised).
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+
+        Raises
+        ------
+        ParameterError
+            If the gains are not a loop-shaping design.
+        DesignError
+            If a joint's specification is out of the PID's reach (the message names the key).
+        """
+        if self.design != "loop_shaping":
+            raise ParameterError(f"[controller] design = {self.design!r}: the gains are not a loop-shaping design")
+        return _shaped(self, *self.drive(sc, _payload_at_start(sc)))
 
     def params(self, sc: ScenarioContext) -> dict[str, float]:
         J_m, r = self.motor(sc)

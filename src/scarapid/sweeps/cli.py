@@ -68,12 +68,13 @@ def redesign_note(spec: Spec) -> str | None:
     """
     c = spec.base.controller
     design = getattr(c, "design", None)
-    payload_held = design == "pole_placement" and getattr(c, "design_payload_kg", None) is not None
+    held_by_key = design in ("pole_placement", "loop_shaping")  # (the designs that read design_payload_kg)
+    payload_held = held_by_key and getattr(c, "design_payload_kg", None) is not None
     keys = [k for a in spec.axes for k in ((a.key,) if a.key else a.keys or ())]
     moved = [k for k in keys if k.startswith("arm.") or (k.startswith("payload.") and not payload_held)]
     if design is None or not moved:
         return None
-    can_hold_payload = design == "pole_placement" and hasattr(c, "design_payload_kg")
+    can_hold_payload = held_by_key and hasattr(c, "design_payload_kg")
     hold = ("set [controller] design_payload_kg to design once, for one payload"
             if can_hold_payload and any(k.startswith("payload.") for k in moved) else "give the gains to hold them")
     return (f"the gains are designed again for every run ([controller] design = {design!r}), so they change "
