@@ -28,7 +28,7 @@ closed through 1 + L is stable, and |L| = 1 at omega_c alone on five decades aro
 sampled loop: up to the Nyquist frequency), so the crossover is the one a margin computation finds.
 
 This is what MATLAB's ``pidtune`` does for a target crossover and phase margin, with the one free
-shape parameter made explicit (``integral_ratio``) instead of chosen by a robustness heuristic.
+shape parameter made explicit (``integral_ratio``) rather than chosen by the tool.
 """
 
 from __future__ import annotations
