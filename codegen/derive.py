@@ -26,7 +26,8 @@ class DerivationError(RuntimeError):
     """A derived function would break the generated-code contract."""
 
 
-def _check(model: ModelSpec, g: GenFunction) -> GenFunction:
+def check(model: ModelSpec, g: GenFunction) -> GenFunction:
+    """``g`` checked against the generated-code contract, its outputs densified."""
     f = g.function
     name = f.name()
     if not name.startswith(model.name + "_"):
@@ -55,7 +56,7 @@ def derive(model: ModelSpec) -> dict[str, GenFunction]:
     """Build and check every function of ``model``, in declaration order."""
     out: dict[str, GenFunction] = {}
     for g in model.build():
-        g = _check(model, g)
+        g = check(model, g)
         name = g.function.name()
         if name in out:
             raise DerivationError(f"{name} is defined twice")

@@ -132,7 +132,7 @@ def render(models: tuple[ModelSpec, ...] | None = None) -> dict[str, str]:
     files[REGISTRY] = _render_registry(derived)
     files.update(lanes.render(derived))
     files.update(tapes.render(derived))
-    export_files, export_section = export.render(derived, sha256)
+    export_files, export_section = export.render(derived, sha256, models)
     files.update(export_files)
     manifest = {
         "schema": SCHEMA,

@@ -12,7 +12,14 @@ allocation (its work sizes are recorded); it is precision-generic through CasADi
 with ``<family>_kernel``, which the exporter renames to the user's controller name, so several
 exported controllers link into one program.
 
-``render(derived)`` returns the files and the manifest section; nothing here runs at export time.
+For every (model, controller) of those families the same step on a reference given as an input,
+``<model>_<ctrl>_ref_step(t, y, m, r, p)`` with r = (q_ref, qd_ref, qdd_ref) in the arm's joint
+coordinates (:meth:`codegen.models.closed_loop._Builder.reference_input_step`: the same code with
+the reference's motion replaced by r), is emitted the same way as ``<model>_<ctrl>_ref_kernel(t,
+y, m, r, p)``, recorded in the section's ``ref_kernels``; the model's own C never holds it.
+
+``render(derived, sha256, models)`` returns the files and the manifest section; nothing here runs
+at export time.
 """
 
 from __future__ import annotations
@@ -24,8 +31,9 @@ from pathlib import Path
 
 import casadi as ca
 
-from .derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, DerivationError
+from .derive import CODEGEN_OPTIONS, FUNCTION_OPTIONS, DerivationError, check
 from .models.closed_loop import MEMORY
+from .models.spec import ModelSpec
 
 #: the code generator's options for the kernels: the project's, without a header (the exported
 #: controller's own header declares what a user calls) and without the DLL-export block
@@ -50,19 +58,20 @@ def _families(derived: dict[str, dict]) -> list[tuple[str, str, dict]]:
 
 
 def kernel(step, params: tuple[str, ...], name: str) -> tuple[ca.Function, tuple[str, ...]]:
-    """``step(t, y, m, p)`` as ``name(t, y, m, p_used)``: only the entries of p it depends on.
+    """``step(..., p)`` (``(t, y, m, p)``, or ``(t, y, m, r, p)``) as ``name(..., p_used)``: only the
+    entries of its last input p it depends on.
 
-    Returns the function and the names of its p entries (in the closed loop's order).
+    Returns the function and the names of its p entries (in the step's order).
     """
-    t, y, m, p = step.sx_in()
-    outs = step.call([t, y, m, p])
+    *ins, p = step.sx_in()
+    outs = step.call([*ins, p])
     joined = ca.vertcat(*outs)
     used = [i for i in range(p.numel()) if ca.depends_on(joined, p[i])]
     pc = ca.SX.sym("p", len(used))
     full = ca.SX.zeros(p.numel())
     for j, i in enumerate(used):
         full[i] = pc[j]
-    f = ca.Function(name, [t, y, m, pc], step.call([t, y, m, full]), ["t", "y", "m", "p"],
+    f = ca.Function(name, [*ins, pc], step.call([*ins, full]), step.name_in(),
                     step.name_out(), dict(FUNCTION_OPTIONS))
     if f.has_free():
         raise DerivationError(f"{name}: free symbols {f.get_free()}")
@@ -86,30 +95,84 @@ def _work_sizes(text: str, name: str) -> dict[str, int]:
     return dict(zip(("sz_arg", "sz_res", "sz_iw", "sz_w"), map(int, found[0].groups())))
 
 
-def render(derived: dict[str, dict], sha256) -> tuple[dict[str, str], dict]:
-    """({generated/ path: text}, the manifest's ``export`` section) for every exported family."""
+#: the reference input of a ``ref_kernel``: q_ref, qd_ref, qdd_ref per joint, in the arm's joint coordinates
+REFERENCE_INPUT = ("q_ref1", "q_ref2", "qd_ref1", "qd_ref2", "qdd_ref1", "qdd_ref2")
+
+
+def _emit_kernel(f: ca.Function, stem: str, sha256) -> tuple[str, dict]:
+    """The C of kernel ``f`` (named ``<stem>_kernel``) and its manifest entry's common part."""
+    name = f.name()
+    text = _emit(f)
+    if stem in text.replace(name, ""):  # the exporter renames the kernel by this one prefix
+        raise DerivationError(f"{name}: every mention of {stem} in the kernel must start with {name}")
+    path = f"{DIRECTORY}/{name}.c"
+    return text, {"file": path, "function": name, "work": _work_sizes(text, name),
+                  "serialized_sha256": sha256(f.serialize())}
+
+
+def _used_inputs(f: ca.Function, name: str, names: tuple[str, ...]) -> list[str]:
+    """The entries of ``f``'s input ``name`` (named ``names``) its outputs depend on."""
+    ins = f.sx_in()
+    x = ins[f.index_in(name)]
+    joined = ca.vertcat(*f.call(ins))
+    return [n for i, n in enumerate(names) if ca.depends_on(joined, x[i])]
+
+
+def _reference_input_steps(model: ModelSpec, controllers: tuple[str, ...]) -> dict[str, object]:
+    """controller -> the checked ``<model>_<controller>_ref_step`` GenFunction of ``model``."""
+    if model.reference_input_steps is None:
+        raise DerivationError(f"{model.name}: exported controllers need the model's reference_input_steps")
+    out = {}
+    for c, g in zip(controllers, model.reference_input_steps(controllers), strict=True):
+        g = check(model, g)
+        if g.function.name() != f"{model.name}_{c}_ref_step" or g.function.name_in() != ["t", "y", "m", "r", "p"]:
+            raise DerivationError(f"{g.function.name()}: not {model.name}_{c}_ref_step(t, y, m, r, p)")
+        out[c] = g
+    return out
+
+
+def render(derived: dict[str, dict], sha256, models: tuple[ModelSpec, ...]) -> tuple[dict[str, str], dict]:
+    """({generated/ path: text}, the manifest's ``export`` section) for every exported family and,
+    in ``ref_kernels``, every exported (model, controller) on a reference input."""
     files: dict[str, str] = {}
     kernels = {}
+    controllers: dict[str, list[str]] = {}
     for model, family, cl in _families(derived):
         g = derived[model][cl["step"]]
-        name = f"{family}_kernel"
-        f, params = kernel(g.function, g.params, name)
-        text = _emit(f)
-        if family in text.replace(name, ""):  # the exporter renames the kernel by this one prefix
-            raise DerivationError(f"{name}: every mention of {family} in the kernel must start with {name}")
-        path = f"{DIRECTORY}/{name}.c"
-        files[path] = text
+        f, params = kernel(g.function, g.params, f"{family}_kernel")
+        text, entry = _emit_kernel(f, family, sha256)
+        files[entry["file"]] = text
         kernels[family] = {
-            "file": path,
-            "function": name,
+            **entry,
             "step": cl["step"],
             "model": model,
             "reference": cl["reference"],
             "controller": cl["controller"],
             "params": list(params),
             "memory": [f"{m}{k}" for m in MEMORY for k in (1, 2)],
-            "work": _work_sizes(text, name),
-            "serialized_sha256": sha256(f.serialize()),
         }
-    section = {"codegen_options": EXPORT_OPTIONS, "not_exported": list(NOT_EXPORTED), "kernels": kernels}
+        controllers.setdefault(model, [])
+        if cl["controller"] not in controllers[model]:
+            controllers[model].append(cl["controller"])
+    ref_kernels = {}
+    for m in models:
+        if m.name not in controllers:
+            continue
+        for c, g in _reference_input_steps(m, tuple(controllers[m.name])).items():
+            stem = f"{m.name}_{c}_ref"
+            f, params = kernel(g.function, g.params, f"{stem}_kernel")
+            text, entry = _emit_kernel(f, stem, sha256)
+            files[entry["file"]] = text
+            ref_kernels[stem] = {
+                **entry,
+                "step": g.function.name(),
+                "model": m.name,
+                "controller": c,
+                "params": list(params),
+                "memory": [f"{k}{j}" for k in MEMORY for j in (1, 2)],
+                "reference_input": list(REFERENCE_INPUT),
+                "reference_input_used": _used_inputs(f, "r", REFERENCE_INPUT),
+            }
+    section = {"codegen_options": EXPORT_OPTIONS, "not_exported": list(NOT_EXPORTED), "kernels": kernels,
+               "ref_kernels": ref_kernels}
     return files, section

@@ -26,7 +26,7 @@ import casadi as ca
 
 from . import arm
 from .controllers import CONTROLLERS, Controller, DrivePid
-from .references import REFERENCES, Reference
+from .references import REFERENCES, InputReference, Reference
 from .spec import GenFunction, Param
 
 #: arm parameters of the closed loops: the payload comes from the payload law instead
@@ -327,6 +327,24 @@ class _Builder:
                  ["q", "qd", "tau", "q_ref", "qd_ref", "tip", "tip_ref", "payload", "q_meas"], names,
                  f"signals of {self.prefix}_{stem}_rhs (as the continuous loop's, and the last measured angles)")
 
+    def reference_input_step(self, ctrl: Controller):
+        """``<prefix>_<ctrl>_ref_step(t, y, m, r, p)``: the digital controller step of :meth:`_digital`
+        on the reference given as the input r = (q_ref, qd_ref, qdd_ref) (:class:`InputReference`).
+
+        Its parameters are the digital loop's without a reference's. Not part of the model's C
+        (``codegen/export.py`` emits it as an exported kernel only).
+        """
+        names = (ARM_NAMES + PAYLOAD_NAMES + tuple(q.name for q in ctrl.params) + ACTUATOR_NAMES
+                 + FRICTION_NAMES + DIGITAL_NAMES)
+        p, prm = self.symbols(names)
+        y_in, m_in, r = ca.SX.sym("y", 2), ca.SX.sym("m", 12), ca.SX.sym("r", 6)
+        tau_out, m_out = self._step(InputReference(r), ctrl, self.t, y_in, m_in, prm)
+        self.add(f"{ctrl.name}_ref_step", [self.t, y_in, m_in, r, p], [tau_out, m_out],
+                 ["t", "y", "m", "r", "p"], ["tau", "m_next"], names,
+                 f"digital controller '{ctrl.name}' on a reference given as an input: one sample; y = measured "
+                 "angles (rad), m = the memory of the scenario's step, r = (q_ref (rad), qd_ref (rad/s), "
+                 "qdd_ref (rad/s^2)); returns the torque to hold (N*m) and the new memory")
+
     def _step(self, ref, ctrl, t, y, m, prm):
         """One sample of the digital controller: measured angles y and memory m -> (held torque, memory)."""
         A = self.armf
@@ -496,4 +514,16 @@ def closed_loop_functions(prefix: str, model: arm.TwoLinkArm, coords, loops=None
         for r, ctrl in pairs:
             if r is ref:
                 b.loop(ref, ctrl)
+    return b.out
+
+
+def reference_input_steps(prefix: str, model: arm.TwoLinkArm, coords, controllers) -> list[GenFunction]:
+    """The digital controller steps of ``controllers`` (names) on a reference given as an input,
+    ``<prefix>_<controller>_ref_step(t, y, m, r, p)`` (:meth:`_Builder.reference_input_step`): for
+    ``scarapid export``, never part of the model's C."""
+    b = _Builder(prefix, model, coords)
+    for c in controllers:
+        if c not in CONTROLLERS:
+            raise ValueError(f"no controller {c!r}; controllers: {', '.join(CONTROLLERS)}")
+        b.reference_input_step(CONTROLLERS[c])
     return b.out

@@ -34,7 +34,7 @@ from functools import partial
 import casadi as ca
 
 from . import arm
-from .closed_loop import closed_loop_functions, loop_params
+from .closed_loop import closed_loop_functions, loop_params, reference_input_steps
 from .spec import Derived, GenFunction, ModelSpec, Param
 
 CP = 0.005  # m^2, payload shape factor I_p = CP * m_p
@@ -158,6 +158,12 @@ def build(prefix: str = "ngamsom", loops=None):
     )
 
 
+def export_steps(prefix: str, controllers) -> list:
+    """The digital controller steps of ``controllers`` on a reference given as an input, in the
+    model's relative angles (for ``scarapid export``: not part of the model's C)."""
+    return reference_input_steps(prefix, arm.TwoLinkArm("relative"), tuple(c for c, _ in COORDINATES), controllers)
+
+
 def spec(prefix: str = "ngamsom", loops=None) -> ModelSpec:
     """The model under the C prefix ``prefix`` (``MODEL`` is ``spec()``); ``loops`` as :func:`build`."""
     return ModelSpec(
@@ -186,6 +192,7 @@ def spec(prefix: str = "ngamsom", loops=None) -> ModelSpec:
         },
         derived={"default": (Derived("I_p", CP, ("m_p",), "payload shape factor c_p = 0.005 m^2 (Ngamsom §4)"),)},
         build=partial(build, prefix, loops),
+        reference_input_steps=partial(export_steps, prefix),
         extra_params=loop_params(loops)
         + (
             Param("k_mp", "kg", "payload law m_p(t) = k_mp (sin t + 1) of the error dynamics", "nonnegative"),

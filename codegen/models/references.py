@@ -11,6 +11,9 @@ arm's own coordinates and the planned tip position P(t), P_dot, P_ddot:
   model's own coordinates (Ngamsom's r(t) = (sin t, cos t) is off = 0,
   amp = 1, w = 1, phi = (0, pi/2)); the tip path is FK(q_d). A pose held
   still is the case amp = 0.
+
+:class:`InputReference` is not a scenario kind (it is not in ``REFERENCES``): the joint motion
+given as an input, for the exported controller step a planner on the target drives.
 """
 
 from __future__ import annotations
@@ -117,3 +120,25 @@ class Sinusoid(Reference):
 
 
 REFERENCES: dict[str, Reference] = {r.name: r for r in (Lspb(), Sinusoid())}
+
+
+class InputReference(Reference):
+    """The joint motion as an input ``r = (q_ref (2), qd_ref (2), qdd_ref (2))``, in the arm's own
+    coordinates (rad, rad/s, rad/s^2); the tip path is FK(q_ref). Not a scenario reference (not in
+    ``REFERENCES``): the digital controller step built on it is exported beside the scenario's
+    (``codegen/export.py``)."""
+
+    name = "input"
+    params = ()
+    cartesian = False
+    shipped = False
+
+    def __init__(self, r):
+        if r.numel() != 6:
+            raise ValueError("the reference input holds q_ref, qd_ref, qdd_ref: 6 entries")
+        self.r = r
+
+    def motion(self, t, prm, armf):
+        q, qd, qdd = self.r[0:2], self.r[2:4], self.r[4:6]
+        return armf.fk(q, prm), armf.fk_vel(q, qd, prm), armf.fk_acc(q, qd, qdd, prm), q, qd, qdd
+

@@ -66,3 +66,6 @@ class ModelSpec:
     build: Callable[[], list[GenFunction]] = field(repr=False)
     #: parameters of the generated functions beyond the arm's (name -> Param), for validation
     extra_params: tuple[Param, ...] = ()
+    #: builds, for the named controllers, the digital controller step on a reference given as an
+    #: input (``codegen/export.py`` emits it for ``scarapid export``; never part of the model's C)
+    reference_input_steps: Callable[[tuple[str, ...]], list[GenFunction]] | None = field(default=None, repr=False)

@@ -14,7 +14,7 @@ from __future__ import annotations
 from functools import partial
 
 from . import arm
-from .closed_loop import closed_loop_functions, loop_params
+from .closed_loop import closed_loop_functions, loop_params, reference_input_steps
 from .spec import Derived, ModelSpec
 
 L1, L2 = 0.300, 0.250
@@ -54,6 +54,12 @@ def _rods(factor: float, name: str) -> tuple[Derived, ...]:
     )
 
 
+def export_steps(name: str, controllers) -> list:
+    """The digital controller steps of ``controllers`` on a reference given as an input, in the
+    model's absolute angles (for ``scarapid export``: not part of the model's C)."""
+    return reference_input_steps(name, arm.TwoLinkArm("absolute"), tuple(c for c, _ in COORDINATES), controllers)
+
+
 def spec(name: str = "zhang", loops=None) -> ModelSpec:
     """The model under the C prefix ``name`` (``MODEL`` is ``spec()``), with the closed loops of
     ``loops``: (reference, controller) name pairs (default: the shipped ones)."""
@@ -70,6 +76,7 @@ def spec(name: str = "zhang", loops=None) -> ModelSpec:
             "paper": _rods(1.0 / 3.0, "the paper's 7/12 coefficient, I = m L^2 / 3"),
         },
         build=partial(build, name, loops),
+        reference_input_steps=partial(export_steps, name),
         extra_params=loop_params(loops),
     )
 
