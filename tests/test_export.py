@@ -90,7 +90,7 @@ def test_make_check_replays_scarapids_torques(exported, preset):
     assert re.search(r"step cost: median \S+ ns per call", proc.stdout)
     record = np.loadtxt(next(d.glob("*_record.txt")))
     sc = scarapid.load_scenario(preset, {"controller.sample_time_s": 0.001})
-    assert record.shape == (round(sc.t_end / 1e-3), 5)
+    assert record.shape == (round(sc.t_end / 1e-3), 11)  # t, q_meas, tau, then the reference (step_ref)
     # the recorded torques are the torques the built-in simulation holds after each sample: read
     # between samples where the output grid is finer (at a sample instant an adaptive run's output
     # may fall on either side of the jump), else at the next sample (a fixed-step output precedes it)
@@ -153,7 +153,7 @@ def test_every_c_file_compiles_alone_with_the_strict_flags_and_no_pragma(exporte
     d = exported[preset]
     sources = sorted(p.name for p in d.glob("*.c"))
     name = next(d.glob("*_controller.h")).name.removesuffix("_controller.h")
-    assert sources == sorted(["check.c", f"{name}_controller.c", f"{name}_kernel.c"])
+    assert sources == sorted(["check.c", f"{name}_controller.c", f"{name}_kernel.c", f"{name}_ref_kernel.c"])
     for src in sources:
         proc = cc(d, *STRICT, "-c", src, "-o", os.devnull)
         assert proc.returncode == 0 and proc.stderr == "", (src, proc.stderr)
@@ -227,7 +227,7 @@ def test_the_kernel_translation_unit_is_the_generated_one_bit_for_bit(exported, 
         (d / f"{name}_kernel.c").write_text(text)
         (d / "app.c").write_text(replay_main(name))
         proc = cc(d, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-O2", "app.c", f"{name}_controller.c",
-                  f"{name}_kernel.c", "-lm", "-o", "app")
+                  f"{name}_kernel.c", f"{name}_ref_kernel.c", "-lm", "-o", "app")
         assert proc.returncode == 0, proc.stderr
         assert ("unused parameter" in proc.stderr) == (variant == "generated"), proc.stderr
         out = subprocess.run(["./app", f"{name}_record.txt"], cwd=d, capture_output=True, text=True, env=_env())
@@ -305,6 +305,9 @@ class Binding:
         self.step_fn.argtypes = [ctypes.POINTER(self.State), real, ctypes.POINTER(real), ctypes.POINTER(real),
                                  ctypes.POINTER(real)]
         self.step_fn.restype = ctypes.c_int
+        self.step_ref_fn = getattr(self.lib, f"{pkg.name}_step_ref")
+        self.step_ref_fn.argtypes = [ctypes.POINTER(self.State), real, *[ctypes.POINTER(real)] * 5]
+        self.step_ref_fn.restype = ctypes.c_int
         self.scenario_params = self.Params.in_dll(self.lib, f"{pkg.name}_scenario_params")
 
     def params(self, values: dict, initial: dict):
@@ -319,6 +322,18 @@ class Binding:
         y, tau = (self.real * 2)(*q), (self.real * 2)()
         assert self.step_fn(ctypes.byref(state), t, y, None, tau) == 0
         return np.array(tau[:])
+
+    def step_ref(self, state, t: float, q, q_ref, qd_ref, qdd_ref) -> np.ndarray:
+        args, tau = [(self.real * 2)(*v) for v in (q, q_ref, qd_ref, qdd_ref)], (self.real * 2)()
+        assert self.step_ref_fn(ctypes.byref(state), t, *args, tau) == 0
+        return np.array(tau[:])
+
+    def copy(self, state):
+        """A second state with the same parameters and memory."""
+        other = self.State()
+        other.prm = state.prm
+        other.m[:] = state.m[:]
+        return other
 
 
 def _package(tmp_path, sc, name, precision="double"):
@@ -460,6 +475,159 @@ def test_float_package_within_its_documented_tolerance(capsys, tmp_path, preset)
     assert min(rel) > 1e-9  # single precision, not double under another name
 
 
+# ---- <name>_step_ref: the same controller on a reference given as an input ----------------------
+def report_ref(stdout: str) -> tuple[list[float], list[float]]:
+    """The check's relative difference of ``<name>_step_ref`` per joint, and its largest difference from
+    ``<name>_step`` (N*m) per joint."""
+    rel = [float(x) for x in re.findall(r"_step_ref on the recorded reference: max \|tau - tau_scarapid\| = \S+ "
+                                        r"N\*m \((\S+) relative to the peak; tolerance \S+\): ok", stdout)]
+    between = re.search(r"_step_ref - \w+_step: max \|difference\| = (\S+), (\S+) N\*m", stdout)
+    assert len(rel) == 2 and between, stdout
+    return rel, [float(between.group(1)), float(between.group(2))]
+
+
+@needs_cc
+@pytest.mark.skipif(not _sanitizers_work(), reason="the C compiler cannot build with -fsanitize=address,undefined")
+@pytest.mark.parametrize("precision", ["double", "float"])
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_step_ref_on_the_recorded_reference_replays_as_tightly_as_step(exported, capsys, tmp_path, preset,
+                                                                        precision):
+    """Both presets, double and float: every .c alone with the strict flags, then `make check` and
+    `make sanitize` replay the record through <name>_step_ref fed the reference recorded beside it,
+    within the tolerance of <name>_step. The recorded reference is the scenario's own
+    (Scenario.reference_at, the planned motion evaluated from the scenario's reference and arm)."""
+    d = tmp_path / "pkg"
+    if precision == "double":
+        shutil.copytree(exported[preset], d)
+        make(d, "clean")  # built here from its sources alone
+    else:
+        code, _, err = cli(capsys, "export", *PRESETS[preset], "--out", str(d), "--float", "--no-measure")
+        assert code == 0, err
+    name = next(d.glob("*_controller.h")).name.removesuffix("_controller.h")
+    assert (d / f"{name}_ref_kernel.c").exists() and (d / f"{name}_ref_kernel.h").exists()
+    for src in sorted(p.name for p in d.glob("*.c")):
+        proc = cc(d, *STRICT, "-c", src, "-o", os.devnull)
+        assert proc.returncode == 0 and proc.stderr == "", (src, proc.stderr)
+    tol = DOUBLE_TOLERANCE if precision == "double" else FLOAT_TOLERANCE
+    record = np.loadtxt(d / f"{name}_record.txt")
+    peak = np.max(np.abs(record[:, 3:5]), axis=0)
+    for target in ("check", "sanitize"):
+        proc = make(d, target)
+        assert "PASS" in proc.stdout and "runtime error" not in proc.stdout + proc.stderr
+        assert max(report(proc.stdout)) <= tol
+        rel, between = report_ref(proc.stdout)
+        assert max(rel) <= tol
+        # the two functions run the same arithmetic but the reference's: double agrees to rounding
+        assert max(np.array(between) / peak) <= (1e-13 if precision == "double" else FLOAT_TOLERANCE)
+    assert "-fsanitize=address,undefined" in proc.stdout
+    sc = scarapid.load_scenario(preset, {"controller.sample_time_s": 0.001})
+    want = sc.reference_at(record[:, 0])
+    ref = np.column_stack([want["q_d"], want["q_d_dot"], want["q_d_ddot"]])
+    if precision == "double":
+        np.testing.assert_allclose(record[:, 5:11], ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
+    else:  # at float-rounded times from float-rounded parameters
+        assert np.max(np.abs(record[:, 5:7] - ref[:, 0:2])) <= 1e-5
+        assert np.max(np.abs(record[:, 5:7] - ref[:, 0:2])) > 0
+
+
+#: the PID laws of the presets: dtau / d(q_ref, qd_ref) per joint from their gains, with the
+#: integral's increment Ts * (forward: e_prev, backward: e, Tustin: (e + e_prev) / 2), i.e. a
+#: share c = 0, 1, 1/2 of the integral gain times Ts on a change of e (the README's digital loop)
+INTEGRAL_SHARE = {0: 0.0, 1: 1.0, 2: 0.5}
+
+
+def _pid_gains(pkg, disc: int) -> tuple[np.ndarray, np.ndarray]:
+    """(d tau / d q_ref, d tau / d qd_ref), 2 x 2, from the package's gains (drive-level or full PID)."""
+    prm, c = pkg.params, INTEGRAL_SHARE[disc]
+    if "KP1" in prm:  # Zhang's drive-level PID: V = (K_P e + K_D e_dot + K_I z) / r per joint
+        kp, ki, kd = (np.diag([prm[f"{g}1"], prm[f"{g}2"]]) for g in ("KP", "KI", "KD"))
+        return (kp + c * prm["Ts"] * ki) / prm["r"], kd / prm["r"]
+    K = np.array([[prm[f"K{i}{j}"] for j in range(1, 7)] for i in (1, 2)])  # T_c = -K (int e, e, e_dot)
+    return -(K[:, 2:4] + c * prm["Ts"] * K[:, 0:2]), -K[:, 4:6]
+
+
+@needs_cc
+@pytest.mark.parametrize("disc", list(INTEGRAL_SHARE))
+@pytest.mark.parametrize("preset", list(PRESETS))
+def test_a_reference_1e6_rad_off_changes_the_torque_as_the_pid_gains_say(tmp_path, preset, disc):
+    """At samples along the record (memory from stepping the package), q_ref or qd_ref of one joint
+    1e-6 off changes the torque by the PID's gains times 1e-6 (no torque or rate limit, no delay)."""
+    sc = scarapid.load_scenario(preset, {"controller.sample_time_s": 1e-3})
+    pkg, d = _package(tmp_path, sc, "arm")
+    b = Binding(pkg, d)
+    values = {**pkg.params, "tau_lim1": 0.0, "tau_lim2": 0.0, "rate_lim1": 0.0, "rate_lim2": 0.0, "delay": 0.0,
+              "disc": float(disc)}
+    prm = b.params(values, pkg.initial)
+    state = b.State()
+    b.init(ctypes.byref(state), ctypes.byref(prm))
+    dq, dqd = _pid_gains(pkg, disc)
+    delta = 1e-6
+    rec, checked = pkg.record, 0
+    for k in range(rec.shape[0]):
+        t, q, r = rec[k, 0], rec[k, 1:3], rec[k, 5:11]
+        if k % 97 == 50:
+            base = b.step_ref(b.copy(state), t, q, r[0:2], r[2:4], r[4:6])
+            for j in (0, 1):
+                e = np.eye(2)[j] * delta
+                moved = b.step_ref(b.copy(state), t, q, r[0:2] + e, r[2:4], r[4:6]) - base
+                np.testing.assert_allclose(moved, dq[:, j] * delta, rtol=1e-6, atol=1e-6 * np.max(np.abs(dq)) * delta)
+                moved = b.step_ref(b.copy(state), t, q, r[0:2], r[2:4] + e, r[4:6]) - base
+                np.testing.assert_allclose(moved, dqd[:, j] * delta, rtol=1e-6,
+                                           atol=1e-6 * np.max(np.abs(dqd)) * delta)
+                # qdd_ref does not enter a PID law
+                assert np.array_equal(b.step_ref(b.copy(state), t, q, r[0:2], r[2:4], r[4:6] + e), base)
+            checked += 1
+        b.step_ref(state, t, q, r[0:2], r[2:4], r[4:6])
+    assert checked >= 10 and np.max(np.abs(dq)) > 1.0
+
+
+@needs_cc
+@pytest.mark.parametrize("family", list(FAMILIES))
+def test_step_ref_on_the_reference_equals_the_compiled_step_and_ignores_the_scenarios(tmp_path, family, rng):
+    """Random parameters, times, angles and memories: <name>_step_ref fed the planned motion at t (the
+    compiled reference function) gives the compiled step's torque and memory, with every field of
+    the scenario's reference in its parameters scrambled (it reads none of them)."""
+    source, overrides = FAMILIES[family]
+    sc = scarapid.load_scenario(source, {"controller.sample_time_s": 1e-3, **overrides})
+    pkg, d = _package(tmp_path, sc, "c")
+    b = Binding(pkg, d)
+    cl = closed_loop_entry(sc.plan.rhs)
+    step, ref_fn = cl["step"], cl["reference_function"]
+    names, ref_names = scarapid.signature(step).params, scarapid.signature(ref_fn).params
+    model = scarapid.signature(step).model
+    arm = {p["name"] for p in scarapid.manifest()["models"][model]["params"]}
+    own = [n for n in ref_names if n not in arm]  # the reference's own parameters
+    assert own and set(own) <= set(pkg.params)
+    flags = {"branch", "aw_mode", "delay", "disc", "est_exact"}
+    for _ in range(25):
+        values = dict(zip(names, sc.plan.p))
+        for n in pkg.params:
+            if n not in flags:
+                f = rng.uniform(0.995, 1.005) if n in ref_names else rng.uniform(0.8, 1.25)
+                values[n] = values[n] * f + (0.1 * rng.uniform() if values[n] == 0 else 0)
+        values.update({"aw_mode": float(rng.integers(3)), "delay": float(rng.integers(2)),
+                       "disc": float(rng.integers(3))})
+        if "est_exact" in values:
+            values["est_exact"] = float(rng.integers(2))
+        scrambled = {n: (values[n] * 1.7 + 0.3 if n not in flags else -values[n]) if n in own else values[n]
+                     for n in pkg.params}
+        prm = b.params(scrambled, pkg.initial)
+        state = b.State()
+        b.init(ctypes.byref(state), ctypes.byref(prm))
+        m = rng.normal(size=12) * 0.1
+        m[4:6] += sc.plan.x0[0:2]
+        state.m[:] = list(m)
+        t = rng.uniform(0, sc.t_end)
+        motion = dict(zip((n for n, _ in scarapid.signature(ref_fn).outputs),
+                          evaluate(ref_fn, np.array([[t]]), np.array([[values[n] for n in ref_names]]))))
+        q = motion["q_d"][0] + rng.normal(size=2) * 0.01
+        tau = b.step_ref(state, t, q, motion["q_d"][0], motion["q_d_dot"][0], motion["q_d_ddot"][0])
+        p = np.array([values[n] for n in names])
+        want, m_next = evaluate(step, np.array([[t]]), q.reshape(1, 2), m.reshape(1, -1), p.reshape(1, -1))
+        np.testing.assert_allclose(tau, want[0], rtol=1e-12, atol=1e-12 * np.max(np.abs(want)))
+        np.testing.assert_allclose(state.m[:], m_next[0], rtol=1e-12, atol=1e-12 * np.max(np.abs(m_next)))
+
+
 # ---- several controllers, one program --------------------------------------------------------------
 @needs_cc
 def test_two_packages_of_one_family_link_into_one_program(tmp_path):
@@ -478,7 +646,7 @@ def test_two_packages_of_one_family_link_into_one_program(tmp_path):
     # every .c of both folders, as a project that holds both builds them
     cmd = [*CC, "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I", str(tmp_path / "left"), "-I",
            str(tmp_path / "right"), str(main_c), *map(str, sorted(tmp_path.glob("*/*.c"))), "-lm", "-o", str(exe)]
-    assert len(list(tmp_path.glob("*/*.c"))) == 6
+    assert len(list(tmp_path.glob("*/*.c"))) == 8
     proc = subprocess.run(cmd, capture_output=True, text=True, env=_env())
     assert proc.returncode == 0, proc.stderr
     ta, tb = map(float, subprocess.run([str(exe)], capture_output=True, text=True, env=_env()).stdout.split())

@@ -3,12 +3,14 @@
 The package is built from files shipped with scarapid, without CasADi: the family's kernel
 (``generated/export/<family>_kernel.c``, installed as ``scarapid/export/kernels/``, its sha256
 checked against the manifest) with its symbol prefix renamed to the controller's name, made a
-translation unit of its own by :func:`kernel_unit`, and the templates beside this module filled
-with the scenario's parameters. Every ``.c`` of the package compiles alone with the strict flags,
-and the folder compiled as a whole is the library (``check.c`` is the test program only with
-``<NAME>_CHECK_MAIN`` defined), as IDE projects build it. The package holds a
-recording of scarapid's own simulation for its test program: the measured angles at every
-sample and the torque scarapid's controller held from it.
+translation unit of its own by :func:`kernel_unit`, the kernel of ``<name>_step_ref`` (the same
+step on a reference given as an input, ``<model>_<controller>_ref_kernel.c``) made another the
+same way, and the templates beside this module filled with the scenario's parameters. Every
+``.c`` of the package compiles alone with the strict flags, and the folder compiled as a whole is
+the library (``check.c`` is the test program only with ``<NAME>_CHECK_MAIN`` defined), as IDE
+projects build it. The package holds a recording of scarapid's own simulation for its test
+program: the measured angles at every sample, the torque scarapid's controller held from it and
+the scenario's reference at the sample (which the check feeds to ``<name>_step_ref``).
 
 What can be exported is what the manifest lists: a family ``<model>_<reference>_<controller>``
 with a shipped kernel (``manifest()["export"]["kernels"]``, see :func:`exportable`); the
@@ -131,8 +133,9 @@ class ControllerPackage:
         The controller's parameters in the package (name -> value, in the kernel's order).
     initial : dict
         ``q0`` (rad), ``qd0`` (rad/s) and ``xi0``: the pose the controller starts from.
-    record : ndarray, shape (n, 5)
-        The check's samples: t (s), measured angles (rad), scarapid's torques (N*m).
+    record : ndarray, shape (n, 11)
+        The check's samples: t (s), measured angles (rad), scarapid's torques (N*m), and the
+        scenario's reference at t: q_ref (rad), qd_ref (rad/s), qdd_ref (rad/s^2).
     files : dict
         File name -> text of every file of the package.
     measured : dict or None
@@ -208,12 +211,17 @@ def _c_name(name: str | None, scenario: Scenario) -> str:
     return name
 
 
-def _kernel(family: str) -> tuple[JSONDict, str]:
-    """The manifest entry and the text of the family's shipped kernel, checked against the manifest."""
+def _kernel(family: str, section: str = "kernels") -> tuple[JSONDict, str]:
+    """The manifest entry and the text of a shipped kernel, checked against the manifest: the family's
+    (``section`` = ``"kernels"``), or a ``<model>_<controller>_ref`` kernel of ``<name>_step_ref``
+    (``"ref_kernels"``)."""
     m = manifest()
-    entry = m.get("export", {}).get("kernels", {}).get(family)
-    if entry is None:
+    entry = m.get("export", {}).get(section, {}).get(family)
+    if entry is None and section == "kernels":
         raise ParameterError(f"{family} has no exported kernel; {_choices()}")
+    if entry is None:
+        raise StaleBuildError(f"the manifest has no reference-input kernel {family} of the exported step_ref; "
+                              "rebuild")
     res = resources.files("scarapid.export").joinpath("kernels", Path(entry["file"]).name)
     try:
         text = res.read_bytes()
@@ -266,8 +274,12 @@ def _param_names(params: str) -> list[str]:
     return [re.findall(r"\w+", p)[-1] for p in params.split(",")]
 
 
-def kernel_unit(kernel: str, cname: str, precision: str) -> tuple[str, str]:
-    """The package's ``<name>_kernel.c`` and ``<name>_kernel.h`` from a kernel whose prefix is ``<name>_kernel``.
+#: the arguments of a kernel unit's entry point, by unit
+_UNIT_ARGS = {"kernel": "&t, q_meas, m, p", "ref_kernel": "&t, q_meas, m, r, p"}
+
+
+def kernel_unit(kernel: str, cname: str, precision: str, unit: str = "kernel") -> tuple[str, str]:
+    """The package's ``<name>_<unit>.c`` and ``<name>_<unit>.h`` from a kernel whose prefix is ``<name>_<unit>``.
 
     The kernel becomes a translation unit of its own that compiles warning-free under the strict
     flags without a compiler-specific pragma: a prelude gives ``casadi_real`` the package's ``<name>_real``
@@ -281,20 +293,26 @@ def kernel_unit(kernel: str, cname: str, precision: str) -> tuple[str, str]:
     Parameters
     ----------
     kernel : str
-        The shipped kernel's C with its symbol prefix renamed ``<name>_kernel``.
+        The shipped kernel's C with its symbol prefix renamed ``<name>_<unit>``.
     cname : str
         The package's C name.
     precision : {"double", "float"}
         The package's floating-point type.
+    unit : {"kernel", "ref_kernel"}
+        The kernel of ``<name>_step`` (``kernel``: arguments t, q_meas, m, p) or of
+        ``<name>_step_ref`` (``ref_kernel``: t, q_meas, m, r, p).
 
     Returns
     -------
     source, header : str
-        The texts of ``<name>_kernel.c`` and ``<name>_kernel.h``.
+        The texts of ``<name>_<unit>.c`` and ``<name>_<unit>.h``.
     """
+    if unit not in _UNIT_ARGS:
+        raise ValueError(f"unit must be one of {tuple(_UNIT_ARGS)}, got {unit!r}")
+    stem = f"{cname}_{unit}"
     prefix = re.search(r"#else\s*\n\s*#define CASADI_PREFIX\(ID\) (\w+) ## ID", kernel)
     int_type = re.search(r"#ifndef casadi_int\s*\n#define casadi_int ([\w ]+?)\s*\n", kernel)
-    if prefix is None or prefix.group(1) != f"{cname}_kernel_" or int_type is None:
+    if prefix is None or prefix.group(1) != f"{stem}_" or int_type is None:
         raise RuntimeError("the kernel's C no longer has CasADi's layout (CASADI_PREFIX, casadi_int)")
     aliases = {m.group(1): prefix.group(1) + m.group(2)
                for m in re.finditer(r"^#define (casadi_\w+) CASADI_PREFIX\((\w+)\)$", kernel, re.M)}
@@ -315,29 +333,29 @@ def kernel_unit(kernel: str, cname: str, precision: str) -> tuple[str, str]:
             head = m.group("head").replace(name, aliases.get(name, name), 1)
             declarations.append(re.sub(r"\b(casadi_real|casadi_int)\b", lambda t: types[t.group(1)], head) + ";")
     source = "".join(out) + kernel[pos:]
-    upper = cname.upper()
     tgmath = "#include <tgmath.h> /* every math function in its float version */\n" if precision == "float" else ""
     prelude = (
-        f"/* {cname}_kernel.c: the generated kernel as a translation unit of its own (scarapid export). Below\n"
-        f" * this prelude the text is CasADi's, its symbol prefix renamed {cname}_kernel; the only change is a\n"
+        f"/* {stem}.c: the generated kernel as a translation unit of its own (scarapid export). Below\n"
+        f" * this prelude the text is CasADi's, its symbol prefix renamed {stem}; the only change is a\n"
         " * (void) cast of each parameter a function does not use, at the end of the line of its leading\n"
         " * declarations (else of its opening brace), so that it compiles warning-free with\n"
         " * -std=c99 -Wall -Wextra -Werror -pedantic and needs no compiler-specific pragma. */\n"
-        f'#include "{cname}_kernel.h"\n'
+        f'#include "{stem}.h"\n'
         f"#define casadi_real {cname}_real\n"
         f"{tgmath}\n"
     )
+    guard = f"{stem.upper()}_H"
     header = (
-        f"/* {cname}_kernel.h: the functions of external linkage {cname}_kernel.c defines, declared from\n"
+        f"/* {stem}.h: the functions of external linkage {stem}.c defines, declared from\n"
         " * their definitions by scarapid export. The controller calls only the first; the others are\n"
-        f" * CasADi's helpers and metadata, every one prefixed {cname}_kernel. */\n"
-        f"#ifndef {upper}_KERNEL_H\n#define {upper}_KERNEL_H\n\n"
+        f" * CasADi's helpers and metadata, every one prefixed {stem}. */\n"
+        f"#ifndef {guard}\n#define {guard}\n\n"
         f'#include "{cname}_controller.h" /* {cname}_real */\n\n'
         "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
-        f"/* arg = {{&t, q_meas, m, p}}, res = {{tau, m_next}} (N*m, the next memory); iw, w, mem unused. */\n"
-        + "\n".join(sorted(declarations, key=lambda d: not re.search(rf"\b{cname}_kernel\(", d)))
+        f"/* arg = {{{_UNIT_ARGS[unit]}}}, res = {{tau, m_next}} (N*m, the next memory); iw, w, mem unused. */\n"
+        + "\n".join(sorted(declarations, key=lambda d: not re.search(rf"\b{stem}\(", d)))
         + "\n\n#ifdef __cplusplus\n}\n#endif\n\n"
-        f"#endif /* {upper}_KERNEL_H */\n"
+        f"#endif /* {guard} */\n"
     )
     return prelude + source, header
 
@@ -479,6 +497,10 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
     cl = closed_loop_entry(pl.rhs)
     family = cl["step"].removesuffix("_digital_step")
     entry, kernel_text = _kernel(family)
+    ref_entry, ref_text = _kernel(f"{entry['model']}_{entry['controller']}_ref", "ref_kernels")
+    if not set(ref_entry["params"]) <= set(entry["params"]):
+        raise RuntimeError(f"the reference-input kernel {ref_entry['function']} reads parameters the family's "
+                           f"kernel does not: {sorted(set(ref_entry['params']) - set(entry['params']))}")
     model = signature(pl.rhs).model
     values = dict(zip(signature(cl["step"]).params, pl.p.tolist()))
     params = {n: values[n] for n in entry["params"]}
@@ -496,8 +518,9 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
         q0, qd0, xi0 = (_round(v, "float") for v in (q0, qd0, xi0))
         m0 = _initial_memory(q0, qd0, xi0, params["Ts"], "float")
         record = _float_record(scenario, cl, simulated, full32, m0)
+        record = np.column_stack([record, _reference_columns(cl, record[:, 0], p32)])
     else:
-        record = simulated
+        record = np.column_stack([simulated, _reference_columns(cl, simulated[:, 0], values)])
     initial = {"q0": np.array(q0), "qd0": np.array(qd0), "xi0": np.array(xi0)}
 
     docs = declarations(model)
@@ -545,6 +568,25 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
     )
     sub["PARAM_VALUES"] = "\n".join(f"  {_literal(v, precision)},  /* {n} */" for n, v in params.items())
     sub["PARAM_COPY"] = "\n".join(f"  p[{i}] = prm->{n};" for i, n in enumerate(params))
+    ref_c, ref_h = kernel_unit(ref_text.replace(ref_entry["function"], f"{cname}_ref_kernel"), cname, precision,
+                               "ref_kernel")
+    ref_iw, ref_w = ref_entry["work"]["sz_iw"], ref_entry["work"]["sz_w"]
+    sub.update({
+        "REF_KERNEL_FILE": ref_entry["file"],
+        "REF_KERNEL_FUNCTION": ref_entry["function"],
+        "REF_KERNEL_SHA": mm["outputs"][ref_entry["file"]],
+        "REF_N_PARAMS": str(len(ref_entry["params"])),
+        "REF_SZ_ARG": str(ref_entry["work"]["sz_arg"]),
+        "REF_SZ_RES": str(ref_entry["work"]["sz_res"]),
+        "REF_WORK_DECL": (f"  {iw_type.group(1)} iw[{ref_iw}];\n" if ref_iw else "")
+                         + (f"  {cname}_real w[{ref_w}];\n" if ref_w else ""),
+        "REF_WORK_ARGS": f"{'iw' if ref_iw else '0'}, {'w' if ref_w else '0'}",
+        "REF_PARAM_COPY": "\n".join(f"  p[{i}] = prm->{n};" for i, n in enumerate(ref_entry["params"])),
+    })
+    qdd_note = ("This controller reads qdd_ref but does not use it (only the model-based laws do)."
+                if not {"qdd_ref1", "qdd_ref2"} & set(ref_entry["reference_input_used"]) else "")
+    sub["QDD_NOTE"] = f" {qdd_note}" if qdd_note else ""
+    sub["QDD_NOTE_C"] = f"\n * {qdd_note}" if qdd_note else ""
     for key, v in (("Q0", q0), ("QD0", qd0), ("XI0", xi0)):
         sub[key] = ", ".join(_literal(x, precision) for x in v)
 
@@ -553,6 +595,8 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
         f"{cname}_controller.c": _fill(_template("controller.c.in"), sub),
         f"{cname}_kernel.h": kernel_h,
         f"{cname}_kernel.c": kernel_c,
+        f"{cname}_ref_kernel.h": ref_h,
+        f"{cname}_ref_kernel.c": ref_c,
         "check.c": _fill(_template("check.c.in"), sub),
         "Makefile": _fill(_template("Makefile.in"), sub),
         "CMakeLists.txt": _fill(_template("CMakeLists.txt.in"), sub),
@@ -595,16 +639,30 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
 def _record_source(precision: str, sc_t: float) -> str:
     if precision == "double":
         return (f"t = 0 to {_fmt(sc_t)} s: the measured angles and held torques of scarapid's digital simulation "
-                "of the scenario, sample by sample")
+                "of the scenario, sample by sample, and the scenario's reference at each sample")
     return (f"t = 0 to {_fmt(sc_t)} s: the times and measured angles of scarapid's digital simulation rounded to "
-            "float, and the torques scarapid's compiled double-precision step gives on them from the "
-            "float-rounded parameters and initial memory")
+            "float, the torques scarapid's compiled double-precision step gives on them from the "
+            "float-rounded parameters and initial memory, and the scenario's reference at those times from "
+            "the float-rounded parameters")
+
+
+def _reference_columns(entry_cl: JSONDict, t: FloatArray, values: dict[str, float]) -> FloatArray:
+    """(q_ref, qd_ref, qdd_ref) at the times ``t`` (rad, rad/s, rad/s^2): the scenario's reference
+    function, compiled, on the parameter values by name (the step's ``values``)."""
+    fn = entry_cl["reference_function"]
+    sig = signature(fn)
+    p = np.array([[values[n] for n in sig.params]])
+    out = dict(zip((n for n, _ in sig.outputs), evaluate(fn, np.asarray(t, dtype=float).reshape(-1, 1), p),
+                   strict=True))
+    return np.column_stack([out["q_d"], out["q_d_dot"], out["q_d_ddot"]])
 
 
 def _record_text(record: FloatArray, scenario: Scenario, precision: str) -> str:
     head = [
         f"# scarapid export of scenario '{scenario.name or 'unnamed'}' ({precision}); manifest digest {DIGEST}",
-        "# one row per sample k: t_s q1_rad q2_rad tau1_Nm tau2_Nm (the torque held from sample k)",
+        "# one row per sample k: t_s q1_rad q2_rad tau1_Nm tau2_Nm (the torque held from sample k), then the",
+        "# scenario's reference at t_k: q_ref1_rad q_ref2_rad qd_ref1_rad_s qd_ref2_rad_s qdd_ref1_rad_s2 "
+        "qdd_ref2_rad_s2",
     ]
     rows = [" ".join(repr(float(v)) for v in row) for row in record]
     return "\n".join(head + rows) + "\n"
@@ -636,6 +694,8 @@ def _run(cmd: list[str], cwd: Path, what: str, timeout: float) -> str:
     return proc.stdout
 
 
+#: the check's line of ``<name>_step_ref`` per joint: its largest difference relative to the peak
+_REF_REL = r"_step_ref on the recorded reference: max \|tau - tau_scarapid\| = \S+ N\*m \((\S+) relative to the peak"
 STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
 
 
@@ -664,16 +724,20 @@ def _measure(files: dict[str, str], name: str, precision: str) -> JSONDict | Non
             out = _run([exe, f"{name}_record.txt"], d, f"{name}_check", 600)
         except ExportError as exc:
             found = [float(x) for x in re.findall(r"= (\S+) of the peak", str(exc))]
-            if precision != "float" or len(found) != 2:
+            found_ref = [float(x) for x in re.findall(_REF_REL, str(exc))]
+            if precision != "float" or len(found) != 2 or len(found_ref) != 2:
                 raise
             raise ExportError(
                 f"--float: the single-precision controller's torques differ from scarapid's by up to "
-                f"{max(found):.2g} of the peak torque on this scenario, beyond the check's {FLOAT_TOLERANCE:.0e} "
-                "(its gains amplify float rounding); export it in double precision"
+                f"{max(found + found_ref):.2g} of the peak torque on this scenario, beyond the check's "
+                f"{FLOAT_TOLERANCE:.0e} (its gains amplify float rounding); export it in double precision"
             ) from None
         rel = [float(x) for x in re.findall(r"= (\S+) of the peak", out)]
+        rel_ref = [float(x) for x in re.findall(_REF_REL, out)]
+        between = re.search(r"_step_ref - \w+_step: max \|difference\| = (\S+), (\S+) N\*m", out)
         cost = re.search(r"median (\S+) ns per call \(min (\S+) ns; (\d+) repeats of (\d+) calls", out)
-        if len(rel) != 2 or cost is None:
+        cost_ref = re.search(r"step_ref cost: median (\S+) ns per call \(min (\S+) ns", out)
+        if len(rel) != 2 or len(rel_ref) != 2 or between is None or cost is None or cost_ref is None:
             raise ExportError(f"{name}_check printed an unexpected report: {out[-2000:]}")
         version = _run([*cc, "--version"], d, "the compiler's version", 60).splitlines()
         measured: JSONDict = {
@@ -681,20 +745,26 @@ def _measure(files: dict[str, str], name: str, precision: str) -> JSONDict | Non
             "flags": " ".join(STRICT_FLAGS),
             "machine": _machine(),
             "max_rel_diff": rel,
+            "max_rel_diff_ref": rel_ref,
+            "step_ref_minus_step_Nm": [float(between.group(1)), float(between.group(2))],
             "step_ns_median": float(cost.group(1)),
             "step_ns_min": float(cost.group(2)),
+            "step_ref_ns_median": float(cost_ref.group(1)),
+            "step_ref_ns_min": float(cost_ref.group(2)),
             "repeats": int(cost.group(3)),
             "calls_per_repeat": int(cost.group(4)),
             "instructions_per_step": None,
+            "instructions_per_step_ref": None,
         }
         if shutil.which("valgrind"):
-            _run(["valgrind", "-q", "--tool=callgrind", "--callgrind-out-file=callgrind.out",
-                  f"--toggle-collect={name}_step", exe, "--no-timing", f"{name}_record.txt"], d,
-                 "valgrind", 600)
-            m = re.search(r"^(?:summary|totals): (\d+)", (d / "callgrind.out").read_text(), re.M)
             n_steps = sum(1 for line in files[f"{name}_record.txt"].splitlines() if not line.startswith("#"))
-            if m:
-                measured["instructions_per_step"] = int(m.group(1)) / n_steps
+            for fn, key in ((f"{name}_step", "instructions_per_step"),
+                            (f"{name}_step_ref", "instructions_per_step_ref")):
+                _run(["valgrind", "-q", "--tool=callgrind", "--callgrind-out-file=callgrind.out",
+                      f"--toggle-collect={fn}", exe, "--no-timing", f"{name}_record.txt"], d, "valgrind", 600)
+                m = re.search(r"^(?:summary|totals): (\d+)", (d / "callgrind.out").read_text(), re.M)
+                if m:
+                    measured[key] = int(m.group(1)) / n_steps
         return measured
 
 
@@ -715,16 +785,23 @@ def _measured_text(measured: JSONDict | None, name: str) -> str:
         return (f"Not measured (no C compiler was found at export, or it was skipped). `make check` prints "
                 f"`{name}_step`'s cost per call and `make instructions` its instruction count.")
     rel = ", ".join(f"{r:.2g}" for r in measured["max_rel_diff"])
+    rel_ref = ", ".join(f"{r:.2g}" for r in measured["max_rel_diff_ref"])
+    between = ", ".join(f"{r:.2g}" for r in measured["step_ref_minus_step_Nm"])
     lines = [
         f"On {measured['machine']}, {measured['compiler']}, `{measured['flags']}`:",
         "",
-        f"- `check` passed: the largest torque difference from scarapid's is {rel} of the peak (joints 1, 2).",
+        f"- `check` passed: the largest torque difference from scarapid's is {rel} of the peak (joints 1, 2); "
+        f"`{name}_step_ref` fed the recorded reference: {rel_ref} of the peak, and it differs from "
+        f"`{name}_step` by at most {between} N·m.",
         f"- `{name}_step` costs **{measured['step_ns_median']:.0f} ns** per call (median of {measured['repeats']} "
         f"repeats of {measured['calls_per_repeat']} calls, processor time; fastest repeat "
-        f"{measured['step_ns_min']:.0f} ns).",
+        f"{measured['step_ns_min']:.0f} ns); `{name}_step_ref` {measured['step_ref_ns_median']:.0f} ns "
+        f"(fastest {measured['step_ref_ns_min']:.0f} ns).",
     ]
     if measured["instructions_per_step"] is not None:
         lines.append(f"- {measured['instructions_per_step']:.0f} instructions per call (valgrind's callgrind, "
-                     "the step and everything it calls).")
+                     "the step and everything it calls)"
+                     + (f"; `{name}_step_ref` {measured['instructions_per_step_ref']:.0f}."
+                        if measured["instructions_per_step_ref"] is not None else "."))
     lines += ["", "`make check` measures the cost again on the machine it runs on."]
     return "\n".join(lines)
