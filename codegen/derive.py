@@ -48,7 +48,7 @@ def _check(model: ModelSpec, g: GenFunction) -> GenFunction:
     ins = f.sx_in()
     outs = [ca.densify(o) for o in f.call(ins)]
     dense = ca.Function(name, ins, outs, names_in, f.name_out(), dict(FUNCTION_OPTIONS))
-    return GenFunction(dense, g.params, g.doc, g.meta)
+    return GenFunction(dense, g.params, g.doc, g.meta, g.domain)
 
 
 def derive(model: ModelSpec) -> dict[str, GenFunction]:

@@ -175,6 +175,12 @@ class TwoLinkArm:
     def ik_acc(self, q, qd, a, prm):
         return ca.solve(self.jacobian(q, prm), a - self.jdot_qd(q, qd, prm))
 
+    def elbow_cos(self, pos, prm):
+        """cos of the elbow angle that puts the tip at ``pos``: in (-1, 1) where ``pos`` is reachable,
+        +-1 on the workspace boundary (the arm stretched or folded, where its Jacobian is singular)."""
+        L1, L2 = prm["L1"], prm["L2"]
+        return (pos[0] ** 2 + pos[1] ** 2 - L1**2 - L2**2) / (2 * L1 * L2)
+
     def ik(self, pos, branch, prm):
         """Robust closed form (SPEC §3): beta1 = phi + s acos(R1/rho), beta2 = phi - s acos(R2/rho).
 

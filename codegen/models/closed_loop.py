@@ -214,18 +214,25 @@ class _Builder:
         self.prefix, self.armf, self.coords = prefix, arm.ArmFunctions(model), coords
         self.t, self.x, self.u = ca.SX.sym("t"), ca.SX.sym("x", 6), ca.SX.sym("u", 2)
         self.out: list[GenFunction] = []
+        self.domain = None
 
-    def symbols(self, names):
+    def symbols(self, names, ref: Reference):
+        """The parameter vector of ``names`` and its entries; the functions added next lie in the
+        physical domain of ``ref`` over these parameters (:meth:`Reference.domain`)."""
         p = ca.SX.sym("p", len(names))
-        return p, {n: p[i] for i, n in enumerate(names)}
+        prm = {n: p[i] for i, n in enumerate(names)}
+        self.domain = ref.domain(self.t, _kinematics(prm), self.armf)
+        return p, prm
 
     def add(self, name, ins, outs, names_in, names_out, params, doc, meta=None):
         f = ca.Function(f"{self.prefix}_{name}", ins, ca.cse(list(outs)), names_in, names_out)
-        self.out.append(GenFunction(f, tuple(params), doc, meta or {}))
+        domain = None if self.domain is None else ca.Function(
+            f"{self.prefix}_{name}_domain", ins, [self.domain], names_in, ["margin"])
+        self.out.append(GenFunction(f, tuple(params), doc, meta or {}, domain))
 
     def reference(self, ref: Reference):
         names = ARM_NAMES + tuple(q.name for q in ref.params)
-        p, prm = self.symbols(names)
+        p, prm = self.symbols(names, ref)
         outs = ref.motion(self.t, _kinematics(prm), self.armf)
         self.add(f"{ref.name}_reference", [self.t, p], outs, ["t", "p"],
                  ["P", "P_dot", "P_ddot", "q_d", "q_d_dot", "q_d_ddot"], names,
@@ -235,13 +242,13 @@ class _Builder:
     def loop(self, ref: Reference, ctrl: Controller):
         names = (ARM_NAMES + PAYLOAD_NAMES + tuple(q.name for q in ref.params) + tuple(q.name for q in ctrl.params)
                  + ACTUATOR_NAMES + FRICTION_NAMES)
-        p, prm = self.symbols(names)
+        p, prm = self.symbols(names, ref)
         if isinstance(ctrl, DrivePid):
             self._drive(ref, ctrl, p, prm, names)
         else:
             self._error_layout(ref, ctrl, p, prm, names)
         names = names + DIGITAL_NAMES
-        p, prm = self.symbols(names)
+        p, prm = self.symbols(names, ref)
         self._digital(ref, ctrl, p, prm, names)
 
     # ---- digital controllers ---------------------------------------------------------------------

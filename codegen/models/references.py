@@ -42,6 +42,11 @@ SINUSOID_PARAMS = tuple(
 )
 
 
+#: the largest |cos| of the elbow angle at a planned tip inside a Cartesian move's physical domain
+#: (about 8 degrees from the stretched or folded arm, where the Jacobian's determinant is 0)
+REACH_COS = 0.99
+
+
 def path_profile(t, t_f, t_b):
     """Normalised blend profile s(t), s_dot, s_ddot: 0 -> 1 over [0, t_f].
 
@@ -81,11 +86,29 @@ class Reference:
         """(P, P_dot, P_ddot, q_d, q_d_dot, q_d_ddot) at time t."""
         raise NotImplementedError
 
+    def domain(self, t, prm: dict, armf: ArmFunctions):
+        """An expression >= 0 where the motion at t is inside its physical domain (None: everywhere).
+
+        A family built at run time is checked against CasADi at random points inside it only. A
+        Cartesian move is inside while its planned tip is reachable, away from the workspace boundary
+        (:data:`REACH_COS`): beyond it the inverse kinematics clamps to the stretched arm, whose
+        Jacobian is singular, and the joint rates are rounding noise amplified ~1e15, different in
+        every evaluation. Not emitted: the generated functions do not depend on it.
+        """
+        if not self.cartesian:
+            return None
+        P = self.motion(t, prm, armf)[0]
+        return REACH_COS - ca.fabs(armf.model.elbow_cos(P, prm))
+
 
 class Lspb(Reference):
     name = "lspb"
     params = LSPB_PARAMS
     cartesian = True
+
+    def domain(self, t, prm, armf):
+        """Reachable, as every Cartesian move, and a blend that fits the move (t_b <= t_f / 2)."""
+        return ca.fmin(super().domain(t, prm, armf), prm["t_f"] / 2 - prm["t_b"])
 
     def motion(self, t, prm, armf):
         po = ca.vertcat(prm["x_o"], prm["y_o"])

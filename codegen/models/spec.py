@@ -43,6 +43,9 @@ class GenFunction:
     doc: str
     #: extra facts recorded in the manifest (e.g. the state layout of a closed loop)
     meta: dict = field(default_factory=dict)
+    #: where its inputs are physical: a function of the same inputs, >= 0 inside (None: everywhere);
+    #: the check of a family built at run time draws its points there (not emitted)
+    domain: ca.Function | None = None
 
 
 @dataclass

@@ -15,8 +15,9 @@ sources), checked against CasADi and only then entered into the cache.
   key, so two processes that need one key build it once and an interrupted build leaves no entry.
 - Before an entry enters the cache every kernel of it (the stiff companions too) is compared with its
   CasADi function at 200 random points on every table, within 1e-12 relative or 2e-13 of the output's
-  scale (as the shipped kernels are tested; points at a discontinuity of the function, or outside its
-  physical domain where only the lane kernel is not finite, are left out: see ``_check``); the sha256
+  scale (as the shipped kernels are tested), inside the function's physical domain (points at a
+  discontinuity of the function, where it is too ill-conditioned to tell, or where only the lane kernel
+  is not finite, are left out: see ``_check``); the sha256
   of every file is recorded and checked on every load, and an entry that fails is rebuilt, never used.
 """
 
@@ -440,7 +441,10 @@ def _derive(cg: ModuleType, family: Family, prefix: str) -> tuple[Any, dict[str,
         builder = getattr(importlib.import_module(f"{cg.__name__}.{mod_name}"), fn_name)
     except (ImportError, AttributeError):
         raise ParameterError(f"family builder {family.builder!r} is not a function of the codegen package") from None
-    spec = builder(prefix, **family.options)
+    try:
+        spec = builder(prefix, **family.options)
+    except (TypeError, ValueError) as exc:  # an option it does not take, a kind codegen does not define
+        raise ParameterError(f"family {family.builder} with options {dict(family.options)}: {exc}") from None
     derived = importlib.import_module(f"{cg.__name__}.derive").derive(spec)
     if not family.functions:
         return spec, derived
@@ -540,25 +544,28 @@ def _check(spec: Any, functions: Mapping[str, Any], companions: Mapping[str, Any
     """Every kernel against CasADi on every table: the worst error as a fraction of the tolerance, and how
     many points were left out.
 
-    The points are drawn where CasADi is finite (400 of them). Two kinds are left out, as neither says
-    anything about the module and the shipped kernels behave alike there: outside the physical domain
-    (an unreachable path, a blend longer than the move) the lane kernels can give inf or NaN where one
-    of CasADi's branches hides it (a kernel not finite at more than half the points fails), and at a
-    discontinuity of the function itself a one-ulp difference of sin or cos flips the result (a point
-    where the kernel gives CasADi's value just beside it, see :func:`_at_a_jump`). Every other point
-    must agree; at least 200 must remain.
+    The points are drawn where CasADi is finite (400 of them), inside the function's physical domain
+    where it declares one (a closed loop's or reference's: a reachable path, a blend that fits the
+    move; outside it the clamped inverse kinematics gives rounding noise amplified ~1e15). Three kinds
+    are left out, as none says anything about the module and the shipped kernels behave alike there:
+    the lane kernels can give inf or NaN where one of CasADi's branches hides it (a kernel not finite
+    at more than half the points fails); at a discontinuity of the function itself a one-ulp
+    difference of sin or cos flips the result (a point where the kernel gives CasADi's value just
+    beside it, see :func:`_at_a_jump`); and where the function is so ill-conditioned that CasADi's
+    own value moves beyond the tolerance when the inputs move by 1e-15 (:func:`_ill_conditioned`).
+    Every other point must agree; at least 200 must remain.
     """
     rng = np.random.default_rng(int.from_bytes(hashlib.sha256(b"scarapid runtime check").digest()[:8], "little"))
     worst, excluded = 0.0, 0
-    todo = [(n, g.function, g.params) for n, g in functions.items()]
-    params_of = {n: g.params for n, g in functions.items()}
-    todo += [(n, f, params_of[n.removesuffix("_stiff")]) for n, f in companions.items()]
+    todo = [(n, g.function, g.params, g.domain) for n, g in functions.items()]
+    todo += [(n, f, *(lambda g: (g.params, g.domain))(functions[n.removesuffix("_stiff")]))
+             for n, f in companions.items()]
     decl = {p.name: p for p in (*spec.params, *spec.extra_params)}
     presets = list(spec.presets.values())
     nominal: dict[str, float] = dict(presets[0]) if presets else {}
-    for name, f, params in todo:
+    for name, f, params, domain in todo:
         names = (list(f.name_in()), list(f.name_out()))
-        inputs, ref = _finite_points(rng, f, params, decl, nominal, name, 2 * CHECK_POINTS)
+        inputs, ref = _finite_points(rng, f, params, decl, nominal, name, 2 * CHECK_POINTS, domain)
         mask = np.ones(inputs[0].shape[0], dtype=bool)
         for table in tables:
             mask &= _kernel_finite(name, names, inputs, table)
@@ -576,6 +583,9 @@ def _check(spec: Any, functions: Mapping[str, Any], companions: Mapping[str, Any
             err = np.max(np.column_stack([_error(g, want) for g, want in zip(got, ref)]), axis=1)
             bad = np.flatnonzero(err > 1.0)
             jumps = _at_a_jump(rng, f, [a[bad] for a in inputs], [g[bad] for g in got])
+            if not np.all(jumps):
+                rest = bad[~jumps]
+                jumps[~jumps] = _ill_conditioned(rng, f, [a[rest] for a in inputs], [r[rest] for r in ref])
             if not np.all(jumps):
                 i = int(bad[np.flatnonzero(~jumps)[0]])
                 raise BuildError(
@@ -617,6 +627,24 @@ def _at_a_jump(rng: np.random.Generator, f: Any, inputs: Sequence[FloatArray], g
     return found
 
 
+def _ill_conditioned(rng: np.random.Generator, f: Any, inputs: Sequence[FloatArray], want: Sequence[FloatArray],
+                     tries: int = 4) -> np.ndarray:
+    """Where CasADi's own value moves by more than the tolerance when the inputs move by 1e-15 relative.
+
+    There a one-ulp difference of any intermediate value (the lane kernels' own sin and cos) can move
+    the result as far: the point says nothing about the kernel. Such points are rare inside the
+    physical domain (a tracking state through a near-singular gain, a feedforward that almost cancels
+    the loop's own torque). ``tries`` moves, each entry's sign at random."""
+    found = np.zeros(inputs[0].shape[0] if inputs else 0, dtype=bool)
+    for _ in range(tries):
+        if found.all():
+            break
+        moved = [a * (1.0 + 1e-15 * rng.choice([-1.0, 1.0], a.shape)) for a in inputs]
+        near = _reference(f, moved)
+        found |= np.max(np.column_stack([_error(g, w) for g, w in zip(near, want)]), axis=1) > 1.0
+    return found
+
+
 def _kernel_finite(name: str, names: tuple[list[str], list[str]], inputs: Sequence[FloatArray],
                    table: str) -> np.ndarray:
     """Where the compiled kernel's outputs are finite (the core refuses a batch with one that is not)."""
@@ -636,13 +664,25 @@ def _kernel_finite(name: str, names: tuple[list[str], list[str]], inputs: Sequen
 
 
 def _finite_points(rng: np.random.Generator, f: Any, params: Sequence[str], decl: Mapping[str, Any],
-                   nominal: Mapping[str, float], name: str, n: int) -> tuple[list[FloatArray], list[FloatArray]]:
-    """n random points where CasADi's value is finite, and that value."""
+                   nominal: Mapping[str, float], name: str, n: int,
+                   domain: Any = None) -> tuple[list[FloatArray], list[FloatArray]]:
+    """n random points where CasADi's value is finite, and that value.
+
+    With ``domain`` (the function's physical domain, a CasADi function of the same inputs that is
+    >= 0 inside: see the codegen's ``Reference.domain``) only points inside it: ten times as many are
+    drawn per round, as that function is cheap beside most kernels.
+    """
     got_in: list[list[FloatArray]] = []
     got_ref: list[list[FloatArray]] = []
     have = 0
     for _ in range(50):
-        inputs = _sample(rng, f, params, decl, nominal, n)
+        inputs = _sample(rng, f, params, decl, nominal, n if domain is None else 10 * n)
+        if domain is not None:
+            with np.errstate(invalid="ignore"):  # a NaN margin is outside
+                inside = _reference(domain, inputs)[0][:, 0] >= 0
+            inputs = [a[inside] for a in inputs]
+            if not inside.any():
+                continue
         ref = _reference(f, inputs)
         ok = np.all(np.column_stack([np.isfinite(r).all(axis=1) for r in ref]), axis=1)
         if ok.any():
