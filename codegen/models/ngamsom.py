@@ -146,20 +146,22 @@ def error_functions() -> list[GenFunction]:
 COORDINATES = (("q1", "rad"), ("q2", "rad"))
 
 
-def build(prefix: str = "ngamsom", loops=None):
+def build(prefix: str = "ngamsom", loops=None, arm_functions: bool = True):
     """Every function of the model (``loops`` None: the shipped closed loops and the error dynamics),
     or, for a family built at run time under ``prefix``, the arm and the closed loops of ``loops``:
-    (reference, controller) name pairs."""
+    (reference, controller) name pairs; ``arm_functions`` False: the closed loops and their references
+    only (a scenario's loop built on demand)."""
     relative = arm.TwoLinkArm("relative")
     return (
-        arm.arm_functions(prefix, relative)
+        (arm.arm_functions(prefix, relative) if arm_functions else [])
         + (error_functions() if loops is None else [])
         + closed_loop_functions(prefix, relative, tuple(c for c, _ in COORDINATES), loops)
     )
 
 
-def spec(prefix: str = "ngamsom", loops=None) -> ModelSpec:
-    """The model under the C prefix ``prefix`` (``MODEL`` is ``spec()``); ``loops`` as :func:`build`."""
+def spec(prefix: str = "ngamsom", loops=None, arm_functions: bool = True) -> ModelSpec:
+    """The model under the C prefix ``prefix`` (``MODEL`` is ``spec()``); ``loops`` and ``arm_functions``
+    as :func:`build`."""
     return ModelSpec(
         name=prefix,
         doc="load-varying SCARA, relative joint angles q (Ngamsom)",
@@ -185,7 +187,7 @@ def spec(prefix: str = "ngamsom", loops=None) -> ModelSpec:
             }
         },
         derived={"default": (Derived("I_p", CP, ("m_p",), "payload shape factor c_p = 0.005 m^2 (Ngamsom §4)"),)},
-        build=partial(build, prefix, loops),
+        build=partial(build, prefix, loops, arm_functions),
         extra_params=loop_params(loops)
         + (
             Param("k_mp", "kg", "payload law m_p(t) = k_mp (sin t + 1) of the error dynamics", "nonnegative"),

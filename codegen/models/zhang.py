@@ -31,13 +31,14 @@ def _preset(rod_factor: float, g: float) -> dict[str, float]:
 COORDINATES = (("beta1", "rad"), ("beta2", "rad"))
 
 
-def build(name: str = "zhang", loops=None):
+def build(name: str = "zhang", loops=None, arm_functions: bool = True):
     """Every function of the model, with C names that start with ``name`` (a family built at run time
     derives the same functions under its own prefix); ``loops``: the closed loops' (reference,
-    controller) pairs (default: the shipped ones)."""
+    controller) pairs (default: the shipped ones); ``arm_functions`` False: the closed loops and their
+    references only (a scenario's loop built on demand)."""
     absolute = arm.TwoLinkArm("absolute")
     return (
-        arm.arm_functions(name, absolute, with_jv=True)
+        (arm.arm_functions(name, absolute, with_jv=True) if arm_functions else [])
         + closed_loop_functions(name, absolute, tuple(c for c, _ in COORDINATES), loops)
     )
 
@@ -54,9 +55,10 @@ def _rods(factor: float, name: str) -> tuple[Derived, ...]:
     )
 
 
-def spec(name: str = "zhang", loops=None) -> ModelSpec:
+def spec(name: str = "zhang", loops=None, arm_functions: bool = True) -> ModelSpec:
     """The model under the C prefix ``name`` (``MODEL`` is ``spec()``), with the closed loops of
-    ``loops``: (reference, controller) name pairs (default: the shipped ones)."""
+    ``loops``: (reference, controller) name pairs (default: the shipped ones); ``arm_functions`` as
+    :func:`build`."""
     return ModelSpec(
         name=name,
         doc="Adept 550 two-link arm, absolute link angles beta (Zhang 2010)",
@@ -69,7 +71,7 @@ def spec(name: str = "zhang", loops=None) -> ModelSpec:
             "physical": _rods(1.0 / 12.0, "I = m L^2 / 12"),
             "paper": _rods(1.0 / 3.0, "the paper's 7/12 coefficient, I = m L^2 / 3"),
         },
-        build=partial(build, name, loops),
+        build=partial(build, name, loops, arm_functions),
         extra_params=loop_params(loops),
     )
 

@@ -60,9 +60,11 @@ GROUPS: dict[str, dict[str, str]] = {
 
 
 def _info(args: argparse.Namespace) -> CommandResult:
-    from scarapid._build import DIGEST, manifest  # loads the compiled extension: not at start-up
+    from scarapid import _runtime
+    from scarapid._build import DIGEST, manifest, models  # loads the compiled extension: not at start-up
     from scarapid._io import CommandResult  # these load NumPy: not at start-up
     from scarapid._version import __version__  # reads the installed metadata: not at start-up
+    from scarapid.scenario.loops import closed_loops
 
     m = manifest()
     data: JSONDict = {"version": __version__, "manifest_digest": DIGEST, "casadi_version": m["casadi_version"],
@@ -93,7 +95,11 @@ def _info(args: argparse.Namespace) -> CommandResult:
     data["warnings"] = warnings
     for w in warnings:
         print(f"scarapid: {w}", file=sys.stderr)
-    for name, model in m["models"].items():
+    shipped = closed_loops()
+    lines.append(f"closed loops of the other reference and controller kinds: compiled on first use, cached in "
+                 f"{_runtime.cache_dir()}")
+    data["on_demand_cache_dir"] = str(_runtime.cache_dir())
+    for name, model in models().items():
         presets = model["presets"]
         params = [
             {
@@ -112,8 +118,10 @@ def _info(args: argparse.Namespace) -> CommandResult:
             }
             for fname, f in model["functions"].items()
         }
+        pairs = sorted({(k[1], k[2]) for k in shipped if k[0] == name})
         data["models"][name] = {"doc": model["doc"], "angles": model["angles"], "params": params,
-                                "derived": model["derived"], "functions": funcs}
+                                "derived": model["derived"], "functions": funcs,
+                                "closed_loops_shipped": [list(pair) for pair in pairs]}
         lines.append(f"\nmodel {name}: {model['doc']} ({model['angles']} angles)")
         lines.append("  parameters (" + ", ".join(f"default {k}" for k in presets) + "):")
         for p in params:
@@ -124,6 +132,10 @@ def _info(args: argparse.Namespace) -> CommandResult:
                 lines.append(
                     f"  derived ({conv}): {r['name']} = {r['factor']:.6g} * {' * '.join(r['of'])} ({r['doc']})"
                 )
+        if pairs:
+            refs = sorted({r for r, _ in pairs})
+            lines.append("  closed loops shipped: " + "; ".join(
+                f"{r} with {', '.join(c for rr, c in pairs if rr == r)}" for r in refs))
         lines.append(f"  functions ({len(funcs)}):")
         for fname, f in funcs.items():
             sig = ", ".join(f"{k}{tuple(v)}" for k, v in f["inputs"].items())
@@ -139,13 +151,13 @@ def _report(args: argparse.Namespace) -> CommandResult:
 
 def _run(args: argparse.Namespace) -> CommandResult:
     from scarapid._io import CommandResult, figure_writer, json_writer, jsonable  # NumPy: not at start-up
-    from scarapid.kernels import declarations  # these load the compiled extension: not at start-up
+    from scarapid.kernels import declarations, signature  # these load the compiled extension: not at start-up
     from scarapid.scenario import load_scenario
 
     sc = load_scenario(*scenario_source(args))
     res = sc.run()
     full = res.to_dict()
-    decl = declarations(sc.arm.name)
+    decl = declarations(signature(sc.plan.rhs).model)  # the loop's (a loop built on demand declares its own)
     # the gains the run used, designed (pole placement, Riccati) or given, by the law's parameter names
     used = {n: {"value": v, "unit": decl[n]["unit"]} for n, v in sc.controller.params(sc).items()}
     controller = {"kind": sc.controller.kind, "params": used}
@@ -200,8 +212,16 @@ def _build(args: argparse.Namespace) -> CommandResult:
                 f"{rep['cache_key']}, in {_runtime.cache_dir()}")
         return CommandResult(rep, text)
     from scarapid.scenario import load_scenario
+    from scarapid.scenario.loops import on_demand
 
     sc = load_scenario(*scenario_source(args))
+    rhs = sc.plan.rhs  # a closed loop that is not shipped is built (or loaded) here
+    loop = on_demand(rhs)
+    if loop is not None:
+        how = f"built in {loop['build_s']:.2f} s" if loop["built"] else "loaded from the cache"
+        return CommandResult(loop, f"{sc.name or 'the scenario'}: its closed loop {rhs} is compiled on demand: "
+                             f"{len(loop['functions'])} functions, {how} (scalar and {loop['isa']} tables), cache "
+                             f"key {loop['cache_key']}, in {_runtime.cache_dir()}")
     model = sc.arm.name
     functions = sorted(manifest()["models"][model]["functions"]) if model in manifest()["models"] else []
     data = {"cache_key": None, "built": False, "build_s": 0.0, "functions": functions, "isa": str(core.isa())}

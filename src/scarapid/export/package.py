@@ -48,7 +48,7 @@ from scarapid._version import __version__
 from scarapid.errors import ParameterError, ScarapidError, StaleBuildError
 from scarapid.kernels import declarations, evaluate, signature
 from scarapid.scenario import Scenario
-from scarapid.scenario.loops import closed_loop_entry
+from scarapid.scenario.loops import ON_DEMAND, closed_loop_entry, forced, loop_key, shipped
 from scarapid.simulate import simulate
 
 #: the check's tolerance per precision: the largest torque difference from scarapid's over the
@@ -206,6 +206,15 @@ def _c_name(name: str | None, scenario: Scenario) -> str:
             "C keyword), e.g. 'arm1'"
         )
     return name
+
+
+def _on_demand_refusal(scenario: Scenario) -> str:
+    """Why a scenario whose closed loop is compiled on demand cannot be exported."""
+    why = (f"{ON_DEMAND} is set, so its closed loop is compiled on demand; unset it to export the shipped kernel"
+           if forced() else f"its closed loop is compiled on demand (not shipped); {_choices()}")
+    return (f"[reference] kind = {scenario.reference.kind!r} with [controller] kind = {scenario.controller.kind!r}: "
+            "the C99 export packages the controller step generated ahead of time (make generate writes one per "
+            f"shipped digital loop), and {why}")
 
 
 def _kernel(family: str) -> tuple[JSONDict, str]:
@@ -458,7 +467,8 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
     ------
     ParameterError
         For a continuous controller, a controller with nothing to export, a family without an
-        exported kernel (the message names what can be exported), a bad name or precision.
+        exported kernel (the message names what can be exported), a closed loop compiled on demand
+        (a reference or controller kind that is not shipped), a bad name or precision.
     ExportError
         If the package does not build or fails its check on this machine (``measure``).
     """
@@ -474,6 +484,8 @@ def export_controller(scenario: Scenario, *, name: str | None = None, precision:
     kind = scenario.controller.kind
     if kind in manifest().get("export", {}).get("not_exported", ()):
         raise ParameterError(f"[controller] kind = {kind!r} applies no control: there is nothing to export")
+    if not shipped(loop_key(scenario)):
+        raise ParameterError(_on_demand_refusal(scenario))
     cname = _c_name(name, scenario)
     pl = scenario.plan
     cl = closed_loop_entry(pl.rhs)

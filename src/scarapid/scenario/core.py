@@ -35,7 +35,7 @@ from scarapid.scenario.base import Controller, Disturbance, Payload, Reference, 
 from scarapid.scenario.controller import Pid, place_gains
 from scarapid.scenario.format import SECTIONS, section_from_table
 from scarapid.scenario.linear import closed_loop_linearization, joint_margins
-from scarapid.scenario.loops import closed_loop_entry, closed_loops
+from scarapid.scenario.loops import closed_loop, closed_loop_entry, loop_key, reference_function
 from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
 from scarapid.scenario.plant import Actuator, Friction, Sensor
@@ -335,18 +335,15 @@ class Scenario:
 
     @property
     def rhs(self) -> str:
-        """The generated closed loop this scenario integrates."""
-        formulation = getattr(self.controller, "formulation", None)
-        key = (self.arm.name, self.reference.generated_reference, self.controller.kind, formulation, self.digital)
-        if self.digital and formulation == "II":
+        """The generated closed loop this scenario integrates (built on demand if not shipped: see
+        :mod:`scarapid.scenario.loops`)."""
+        key = loop_key(self)
+        if self.digital and key[3] == "II":
             raise ParameterError(
                 "[controller] formulation = 'II' differentiates the control law: a digital controller needs "
                 "formulation 'I'"
             )
-        try:
-            return closed_loops()[key]
-        except KeyError:
-            raise ParameterError(f"no generated closed loop for {key}; run `make generate`") from None
+        return closed_loop(key)
 
     def params(self) -> dict[str, float]:
         """The named entries of the closed loop's parameter vector."""
@@ -393,7 +390,7 @@ class Scenario:
             return x
         x = x.copy()  # q_ddot(0) of formulation I at that state (same parameters)
         key_i = (self.arm.name, self.reference.generated_reference, self.controller.kind, "I", False)
-        rhs_i = closed_loops()[key_i]
+        rhs_i = closed_loop(key_i)
         f = evaluate(rhs_i, np.zeros((1, 1)), x.reshape(1, -1), u0.reshape(1, -1), p.reshape(1, -1))[0][0]
         x[4:] = f[2:4]
         return x
@@ -461,7 +458,7 @@ class Scenario:
 @lru_cache(maxsize=1024)
 def _reference_at(arm_spec: ArmSpec, reference: Reference, t: tuple[float, ...]) -> dict[str, FloatArray]:
     arm = arm_spec.arm()
-    name = f"{arm.name}_{reference.generated_reference}_reference"
+    name = reference_function(arm.name, reference.generated_reference)
     sig = signature(name)
     prm = {**arm.params, **reference.params(_Probe(arm_spec, reference, None))}
     p = np.array([[prm[n] for n in sig.params]])
@@ -544,7 +541,7 @@ def _error_lin(
     from scarapid.design.operating_set import ErrorLinearization  # keeps scipy out of import scarapid
 
     sc = _Probe(arm_spec, reference, payload)
-    name = f"{sc.arm.name}_{reference.generated_reference}_reference"
+    name = reference_function(sc.arm.name, reference.generated_reference)
     prm = {**sc.arm.params, **reference.params(sc)}
     ref_p = np.array([[prm[n] for n in signature(name).params]])
     arm = sc.arm.with_params(**dict(changes)) if changes else sc.arm
