@@ -37,6 +37,7 @@ from scarapid._typing import FloatArray, JSONDict
 from scarapid.errors import ParameterError, ScarapidError
 from scarapid.scenario import Scenario, ScenarioResult
 from scarapid.scenario.core import build_variations, execute
+from scarapid.scenario.loops import code_digest
 from scarapid.scenario.results import controller_params, failed_metrics
 from scarapid.sweeps import store
 from scarapid.sweeps.layout import Layout, layout, schema_of, value_at
@@ -104,18 +105,28 @@ def run_chunk(base_json: str, first_run: int, rows: list[dict[str, object]], col
     n_threads : int
         Threads of the compiled batch.
     digest : str
-        The client's generated-code digest; a worker with other compiled code refuses.
+        The client's digest of the compiled code the base scenario runs (``Spec.code_digest``: the
+        generated code's, and the cache key of a closed loop built on demand); a worker with other
+        compiled code refuses.
     signal_every : int
         Keep every k-th output time of the signals.
     """
     import pyarrow as pa  # heavy: imported when a chunk builds its table
 
     t0 = time.perf_counter()
-    if digest != DIGEST:
+    if digest.partition("+")[0] != DIGEST:
         raise ScarapidError(
             f"this worker's scarapid has generated code {DIGEST[:12]}..., the client's {digest[:12]}..."
         )
     base = _base(base_json)
+    here = code_digest(base.plan.rhs)  # a closed loop built on demand: built or loaded here, from its cache
+    if here != digest:
+        short = {d: "+".join(f"{part[:12]}..." for part in d.split("+")) for d in (here, digest)}
+        raise ScarapidError(
+            f"this worker runs the closed loop with compiled code {short[here]}, the client with {short[digest]} "
+            "(after the '+': the cache key of a loop built on demand, from the codegen and engine sources, the "
+            "version and the compiler); install the same build, codegen and compiler on every worker"
+        )
     scenarios: list[Scenario] = []
     where: list[int] = []
     metrics: list[JSONDict | None] = [None] * len(rows)  # each run's, filled below
@@ -486,6 +497,7 @@ def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSO
     from tqdm import tqdm  # the progress display, imported when a sweep runs
 
     base_json = json.dumps(spec.base.to_mapping(), sort_keys=True)
+    digest = spec.code_digest
     columns, every = man["columns"], spec.outputs.signal_every
     meta = {"spec_digest": man["spec_digest"], "scenario_digest": man["scenario_digest"]}
     slots = max(2, 2 * sum(client.nthreads().values()))
@@ -502,7 +514,7 @@ def _submit(client: Client, spec: Spec, out: Path, man: JSONDict, todo: list[JSO
         if c is None:
             return
         a = c["first_run"]
-        f = client.submit(run_chunk, base_json, a, spec.rows(a, a + c["n_runs"]), columns, threads, DIGEST, every,
+        f = client.submit(run_chunk, base_json, a, spec.rows(a, a + c["n_runs"]), columns, threads, digest, every,
                           key=f"scarapid-sweep-{man['spec_digest'][:12]}-{c['id']}", pure=False)
         futures[f] = c
 

@@ -49,12 +49,12 @@ from typing import Any, TypeAlias, cast
 import numpy as np
 
 from scarapid import config
-from scarapid._build import DIGEST
 from scarapid._io import jsonable
 from scarapid._typing import FloatArray, JSONDict
 from scarapid.config import nonnegative, positive
 from scarapid.errors import ParameterError, ScarapidError
 from scarapid.scenario import Scenario, load_scenario
+from scarapid.scenario.loops import code_digest
 from scarapid.scenario.presets import names as preset_names
 
 #: one point of an axis: a value per key (TOML values: numbers, strings, booleans, lists)
@@ -289,9 +289,15 @@ class Spec:
         return _sha256(m)
 
     @property
+    def code_digest(self) -> str:
+        """The compiled code the base scenario runs (:func:`scarapid.scenario.loops.code_digest`): the
+        generated code's digest, and the cache key of a closed loop built on demand (built or loaded here)."""
+        return code_digest(self.base.plan.rhs)
+
+    @property
     def scenario_digest(self) -> str:
-        """sha256 of the fully resolved base scenario and the generated code's digest."""
-        return _sha256({"scenario": self.base.to_mapping(), "generated_code": DIGEST})
+        """sha256 of the fully resolved base scenario and the digest of the compiled code it runs."""
+        return _sha256({"scenario": self.base.to_mapping(), "generated_code": self.code_digest})
 
 
 def _sha256(obj: object) -> str:
