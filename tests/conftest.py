@@ -27,6 +27,19 @@ def derived():
     return out
 
 
+@pytest.fixture(scope="session")
+def shared_cache(tmp_path_factory):
+    """One ``SCARAPID_CACHE`` for the whole session, shared by the pytest-xdist workers: a family built on
+    demand by one test is loaded by the others (two workers that need one key build it once: the runtime's
+    file lock), so the suite compiles each such family once."""
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):  # each worker's basetemp lies in the session's
+        base = base.parent
+    cache = base / "scarapid-cache-shared"
+    cache.mkdir(exist_ok=True)
+    return cache
+
+
 @pytest.fixture
 def tmpfs():
     """``tmpfs(at, size=None, free=None)``: a tmpfs (of ``size``, e.g. "64k") mounted at a fresh directory ``at``.

@@ -6,7 +6,9 @@ shipped ``zhang_*`` function gives on the same inputs, through the same entry po
 ``simulate``, ``simulate_batch``), bit for bit on the scalar table and on the SIMD one (both are compiled
 with the extension's flags from the same sources). One family is built per session into a temporary
 ``SCARAPID_CACHE``; the tests of the cache's behaviour (two builders, a killed build, a damaged entry, no
-compiler, no CasADi) build a one-function family in fresh cache directories, in separate processes.
+compiler, no CasADi) build a one-function family in fresh cache directories, in separate processes. The
+check's sampling is tested without compiling, against the shipped kernels (the same code): its points lie
+inside the reference's physical domain, outside which the closed loops are rounding noise.
 """
 
 from __future__ import annotations
@@ -376,3 +378,85 @@ def test_cli_build_a_family_file_and_the_cache_commands(family, tmp_path):
     cleared = json.loads(_cli("cache", "clear", "--json", cache=copy).stdout)
     assert cleared == {"cache_dir": str(copy), "removed": 1}
     assert list(copy.iterdir()) == []
+
+
+# ---- the check's points: inside the physical domain -----------------------------------------------------
+@pytest.fixture(scope="module")
+def lspb_pid():
+    """The derivation of Zhang's LSPB PID loop under the shipped names: the shipped kernels are its code."""
+    from codegen.derive import derive
+    from codegen.models import zhang
+
+    spec = zhang.spec("zhang", loops=[["lspb", "pid"]])
+    return spec, derive(spec)
+
+
+def _move_params(names, **change):
+    """A closed loop's parameters from the example PID move on Zhang's arm, some changed."""
+    prm = {**scarapid.load_scenario(str(ROOT / "examples/digital_pid_on_zhang_move.toml")).params(), **change}
+    return np.array([[prm[n] for n in names]])
+
+
+def test_out_of_reach_the_tracking_state_is_rounding_noise_and_outside_the_domain(lspb_pid):
+    """Why the check failed: beyond the reach the inverse kinematics clamps to the stretched arm, whose
+    Jacobian is singular; the exact-tracking state is then ~1e44 or not finite, and another value when the
+    inputs move by 1e-15. The reference's domain says so (< 0); on the example's own move it is > 0 and the
+    state stable."""
+    _, d = lspb_pid
+    g = d["zhang_lspb_pid_tracking_state"]
+    u = np.zeros((2, 1))
+
+    def at(p, t):
+        x = np.asarray(g.function(t, u, p.T)).ravel()
+        moved = np.asarray(g.function(t * (1 + 1e-15), u, p.T * (1 + 1e-15))).ravel()
+        return x, moved, float(g.domain(t, u, p.T))
+
+    for t in (0.2, 0.5, 0.8):  # s, along the example's 1 s move, at most 0.54 m from the base with 0.55 m of reach
+        x, moved, margin = at(_move_params(g.params), np.array([[t]]))
+        assert margin > 0 and np.max(np.abs(moved - x)) <= 1e-13 * np.max(np.abs(x)) and np.max(np.abs(x)) < 1e3
+    noisy = 0
+    for x_f in (0.7, 0.9, 1.2):  # m: the same move to a point out of reach
+        for t in (0.5, 0.7, 0.9):
+            x, moved, margin = at(_move_params(g.params, x_f=x_f), np.array([[t]]))
+            assert margin < 0 and (not np.all(np.isfinite(x)) or np.max(np.abs(x)) > 1e30)
+            noisy += not np.array_equal(x, moved, equal_nan=True)
+    assert noisy >= 3
+
+
+def test_the_checks_points_lie_inside_the_domain_and_the_loop_passes(lspb_pid):
+    spec, d = lspb_pid
+    decl = {p.name: p for p in (*spec.params, *spec.extra_params)}
+    nominal = dict(next(iter(spec.presets.values())))
+    ref = d["zhang_lspb_reference"]
+
+    def inside(inputs, params):
+        """Reachable with the elbow 8 degrees or more from straight or folded, and t_b <= t_f / 2 (NumPy)."""
+        t, p = inputs[0], inputs[-1]
+        col = {n: p[:, i] for i, n in enumerate(params)}
+        P = np.asarray(ref.function.map(t.shape[0])(t.T, np.array([col[n] for n in ref.params]))[0]).T
+        c = (np.sum(P**2, axis=1) - col["L1"] ** 2 - col["L2"] ** 2) / (2 * col["L1"] * col["L2"])
+        return (np.abs(c) <= 0.99) & (col["t_b"] <= col["t_f"] / 2)
+
+    g = d["zhang_lspb_pid_tracking_state"]
+    rng = np.random.default_rng(3)
+    old, _ = _runtime._finite_points(rng, g.function, g.params, decl, nominal, "old", 400)  # no domain, as before
+    new, _ = _runtime._finite_points(rng, g.function, g.params, decl, nominal, "new", 400, g.domain)
+    assert np.mean(inside(old, g.params)) < 0.2  # most points the old check drew were outside
+    assert np.all(inside(new, g.params)) and new[0].shape[0] == 400
+    # the family that failed (its functions in derivation order), against the shipped kernels of the same code
+    kept = {n: d[n] for n in ("zhang_lspb_reference", "zhang_lspb_pid_rhs", "zhang_lspb_pid_outputs",
+                              "zhang_lspb_pid_tracking_state")}
+    worst, left_out = _runtime._check(spec, kept, {}, ["scalar", scarapid._build.core.isas()[-1]])
+    assert worst < 1.0 and left_out == 0
+
+
+def test_an_ill_conditioned_point_is_told_from_a_wrong_kernel():
+    """CasADi's own value moves beyond the tolerance when the inputs move by 1e-15: a - b with a ~ b."""
+    import casadi as ca
+
+    a, b = ca.SX.sym("a"), ca.SX.sym("b")
+    f = ca.Function("f", [a, b], [a - b])
+    inputs = [np.array([[1.0], [1.0]]), np.array([[1.0 - 1e-9], [3.0]])]
+    want = _runtime._reference(f, inputs)
+    got = _runtime._ill_conditioned(np.random.default_rng(0), f, inputs, want)
+    assert got.tolist() == [True, False]
