@@ -272,6 +272,19 @@ def test_a_module_that_disagrees_with_casadi_is_not_cached(tmp_path, monkeypatch
     assert f"{prefix}_fk" not in {name for name, *_ in scarapid._build.core.functions()}
 
 
+def test_a_move_out_of_the_domain_matches_no_value_and_warns_nothing():
+    """The check's search beside a disagreeing point: where CasADi is not finite there (an unreachable tip of a
+    closed loop's outputs), the point matches nothing, and no NaN comparison warns (warnings are errors here)."""
+    import casadi as ca
+
+    x = ca.SX.sym("x")
+    f = ca.Function("f", [x], [ca.if_else(x > 1, ca.inf, x)])  # finite at 1, infinite just above it
+    at = [np.array([[1.0]])]
+    rng = np.random.default_rng(0)
+    assert not _runtime._at_a_jump(rng, f, at, [np.array([[5.0]])]).any()  # a wrong value: nothing nearby
+    assert _runtime._at_a_jump(rng, f, at, [np.array([[1.0 - 1e-15]])]).all()  # the value just below 1
+
+
 def test_no_compiler_names_cc(tmp_path, monkeypatch):
     monkeypatch.setenv("SCARAPID_CACHE", str(tmp_path / "cache"))
     monkeypatch.setenv("CC", "/nonexistent")

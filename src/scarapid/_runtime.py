@@ -605,7 +605,8 @@ def _at_a_jump(rng: np.random.Generator, f: Any, inputs: Sequence[FloatArray], g
     At a discontinuity of the function (a quantiser, a limit, a branch right at its threshold) a one-ulp
     difference of sin or cos, computed by the lane kernels' own polynomials, lands on the other side:
     the kernel then gives the function's value just beside the point. A wrong kernel matches no value
-    nearby. Moves of 1e-15, 1e-14 and 1e-13 relative, each entry's sign at random, ``tries`` of each."""
+    nearby. Moves of 1e-15, 1e-14 and 1e-13 relative, each entry's sign at random, ``tries`` of each; a move
+    where CasADi is not finite (out of the domain: an unreachable tip) matches nothing."""
     found = np.zeros(inputs[0].shape[0] if inputs else 0, dtype=bool)
     for size in (1e-15, 1e-14, 1e-13):
         for _ in range(tries):
@@ -613,7 +614,8 @@ def _at_a_jump(rng: np.random.Generator, f: Any, inputs: Sequence[FloatArray], g
                 return found
             moved = [a * (1.0 + size * rng.choice([-1.0, 1.0], a.shape)) for a in inputs]
             near = _reference(f, moved)
-            found |= np.max(np.column_stack([_error(g, w) for g, w in zip(got, near)]), axis=1) <= 1.0
+            with np.errstate(invalid="ignore"):  # (a NaN error is no match)
+                found |= np.max(np.column_stack([_error(g, w) for g, w in zip(got, near)]), axis=1) <= 1.0
     return found
 
 
