@@ -9,8 +9,8 @@ Two state layouts, declared per controller and recorded in the manifest:
   drive-level PID uses them; its plant is the arm behind a gear (see
   :class:`DrivePid`).
 
-The internal model of sliding mode and computed torque uses the arm's own
-link parameters with an estimated payload
+The internal model of sliding mode, computed torque and the PID's model
+feed-forward uses the arm's own link parameters with an estimated payload
 m_hat(t) = est_exact m_p(t) + (1 - est_exact) mp_hat (est_exact is 1 for the
 plant's own payload, 0 for a constant estimate mp_hat, which is 0 for the
 payload-free nominal model).
@@ -98,6 +98,44 @@ class ComputedTorque(Controller):
         return ctx.inverse_model(v)
 
 
+#: the model feed-forward of ``pid_ff``: its kind and the per-joint velocity and acceleration gains
+FEEDFORWARD_PARAMS = (
+    Param("ff_id", "1", "feed-forward: 1 the inverse dynamics M_hat(q_d) q_d_ddot + h_hat(q_d, q_d_dot); 0 the "
+          "gravity g_hat(q_d) alone"),
+    *(Param(f"{g}{k}", unit, f"{doc}, joint {k}")
+      for g, unit, doc in (("kvff", "N*m*s/rad", "velocity feed-forward gain on q_d_dot"),
+                           ("kaff", "N*m*s^2/rad", "acceleration feed-forward gain on q_d_ddot"))
+      for k in (1, 2)),
+)
+
+
+class PidFeedForward(Pid):
+    """The PID of :class:`Pid` plus a feed-forward evaluated on the reference alone.
+
+    T_c = T_ff - K x with T_ff = M_hat(q_d) q_d_ddot + h_hat(q_d, q_d_dot) (``ff_id`` = 1) or
+    g_hat(q_d) (``ff_id`` = 0), plus K_v q_d_dot + K_a q_d_ddot per joint; the hats are the
+    internal model's (the estimated payload). T_ff depends on t only, so a digital controller
+    evaluates it at the sample instant, and the integral's anti-windup sees the PID's K_I.
+    """
+
+    name = "pid_ff"
+    params = Pid.params + ESTIMATE_PARAMS + FEEDFORWARD_PARAMS
+    shipped = False
+    doc = ("PID with model feed-forward, T_c = T_ff - K (int e, e, e_dot), T_ff = M_hat(q_d) q_d_ddot "
+           "+ h_hat(q_d, q_d_dot) or g_hat(q_d), plus K_v q_d_dot + K_a q_d_ddot")
+
+    def feedforward(self, ctx):
+        """T_ff (2,) of the reference at ctx.t."""
+        p, est, A = ctx.prm, ctx.estimate(), ctx.armf
+        inverse = ca.mtimes(A.mass_matrix(ctx.q_d, est), ctx.qdd_d) + A.bias(ctx.q_d, ctx.qd_d, est)
+        model = p["ff_id"] * inverse + (1 - p["ff_id"]) * A.gravity(ctx.q_d, est)
+        kv, ka = (ca.vertcat(p[g + "1"], p[g + "2"]) for g in ("kvff", "kaff"))
+        return model + kv * ctx.qd_d + ka * ctx.qdd_d
+
+    def torque(self, ctx):
+        return self.feedforward(ctx) + super().torque(ctx)
+
+
 class NoControl(Controller):
     name = "none"
     params = ()
@@ -134,5 +172,5 @@ class DrivePid(Controller):
 
 
 CONTROLLERS: dict[str, Controller] = {
-    c.name: c for c in (Pid(), SlidingMode(), ComputedTorque(), NoControl(), DrivePid())
+    c.name: c for c in (Pid(), SlidingMode(), ComputedTorque(), NoControl(), DrivePid(), PidFeedForward())
 }
