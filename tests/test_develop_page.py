@@ -19,6 +19,7 @@ import pytest
 
 import scarapid
 from scarapid._build import core, manifest
+from scarapid.scenario import format as _format  # noqa: F401 - the kinds register with their families
 from scarapid.scenario.base import Controller, Reference
 from scarapid.scenario.loops import closed_loops
 
@@ -44,16 +45,17 @@ def source_of(obj: object) -> str:
     return module.__name__.replace(".", "/") + ("/__init__.py" if module.__file__.endswith("__init__.py") else ".py")
 
 
-def generated_names(path: str) -> set[str]:
-    """The ``name = "..."`` of every class in a codegen model module (read as text: no CasADi needed)."""
+def generated_names(path: str, *, shipped: bool | None = None) -> set[str]:
+    """The ``name = "..."`` of every class in a codegen model module (read as text: no CasADi needed);
+    ``shipped``: only the classes generated ahead of time (True) or only those with ``shipped = False``."""
     tree = ast.parse((ROOT / path).read_text())
     out = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.ClassDef):
-            for stmt in node.body:
-                if (isinstance(stmt, ast.Assign) and [getattr(t, "id", None) for t in stmt.targets] == ["name"]
-                        and isinstance(stmt.value, ast.Constant)):
-                    out.add(stmt.value.value)
+            values = {t.id: stmt.value.value for stmt in node.body if isinstance(stmt, ast.Assign)
+                      and isinstance(stmt.value, ast.Constant) for t in stmt.targets if isinstance(t, ast.Name)}
+            if "name" in values and shipped in (None, values.get("shipped", True)):
+                out.add(values["name"])
     return out
 
 
@@ -71,8 +73,9 @@ def test_the_controller_list_is_where_controllers_live():
     files = listed("controller")
     kinds = Controller.kinds()
     generated = generated_names("codegen/models/controllers.py")
-    in_manifest = {key[2] for key in closed_loops()}
-    assert set(kinds) == generated == in_manifest, (set(kinds), generated, in_manifest)
+    in_manifest = {key[2] for key in closed_loops() if key[0] in manifest()["models"]}  # (shipped ones)
+    shipped = generated_names("codegen/models/controllers.py", shipped=True)
+    assert set(kinds) == generated and in_manifest == shipped, (set(kinds), generated, in_manifest, shipped)
     assert "codegen/models/controllers.py" in files
     for cls in kinds.values():
         assert "src/" + source_of(cls) in files, f"{cls.__name__} is defined outside the listed files"
@@ -82,8 +85,9 @@ def test_the_reference_list_is_where_references_live():
     files = listed("reference")
     kinds = Reference.kinds()
     generated = generated_names("codegen/models/references.py")
-    in_manifest = {key[1] for key in closed_loops()}
-    assert {cls.generated_reference for cls in kinds.values()} == generated == in_manifest
+    in_manifest = {key[1] for key in closed_loops() if key[0] in manifest()["models"]}  # (shipped ones)
+    shipped = generated_names("codegen/models/references.py", shipped=True)
+    assert {cls.generated_reference for cls in kinds.values()} == generated and in_manifest == shipped
     assert "codegen/models/references.py" in files
     for cls in kinds.values():
         assert "src/" + source_of(cls) in files, f"{cls.__name__} is defined outside the listed files"

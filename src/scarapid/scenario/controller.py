@@ -1,7 +1,7 @@
 """``[controller]``: the control laws (the contract is :class:`scarapid.scenario.base.Controller`).
 
-Every kind has the sampling keys of :class:`Sampling`; the computed-torque and sliding-mode laws
-share the payload estimate of their internal model (:data:`ESTIMATES`).
+Every kind has the sampling keys of :class:`Sampling`; the computed-torque, sliding-mode and
+feed-forward laws share the payload estimate of their internal model (:data:`ESTIMATES`).
 """
 
 from __future__ import annotations
@@ -27,18 +27,23 @@ if TYPE_CHECKING:
 #: the robust design's default search domain: rho (Riccati weight) and eta (gain multiplier)
 ROBUST_RHO, ROBUST_ETA = (0.1, 1e4), (1.0, 200.0)
 
-#: the payload of the internal model of the computed-torque and sliding-mode laws
+#: the payload of the internal model of the computed-torque, sliding-mode and feed-forward laws
 ESTIMATES = ("exact", "nominal", "mean", "constant")
+
+
+def _check_estimate(kind: str, payload_kg: float | None) -> None:
+    """Refuse payload_estimate_kg without estimate = 'constant', and 'constant' without it."""
+    if kind == "constant" and payload_kg is None:
+        raise ParameterError("[controller] estimate = 'constant' needs payload_estimate_kg")
+    if kind != "constant" and payload_kg is not None:
+        raise ParameterError(f"[controller] payload_estimate_kg applies to estimate = 'constant', not {kind!r}")
 
 
 def _estimate(kind: str, payload_kg: float | None, sc: ScenarioContext) -> dict[str, float]:
     """est_exact and mp_hat of the internal model for an estimate kind."""
+    _check_estimate(kind, payload_kg)
     if kind == "constant":
-        if payload_kg is None:
-            raise ParameterError("[controller] estimate = 'constant' needs payload_estimate_kg")
-        return {"est_exact": 0.0, "mp_hat": payload_kg}
-    if payload_kg is not None:
-        raise ParameterError(f"[controller] payload_estimate_kg applies to estimate = 'constant', not {kind!r}")
+        return {"est_exact": 0.0, "mp_hat": cast(float, payload_kg)}
     if kind == "exact":
         return {"est_exact": 1.0, "mp_hat": 0.0}
     if kind == "nominal":
@@ -136,11 +141,11 @@ class Pid(Sampling):
         ]
         if len(given) != 1:
             raise ParameterError(
-                "[controller] (kind = 'pid') needs exactly one of K, KP/KI/KD or design; got "
+                f"[controller] (kind = {self.kind!r}) needs exactly one of K, KP/KI/KD or design; got "
                 + (", ".join(given) or "none")
             )
         if given == ["KP/KI/KD"] and None in (self.KP, self.KI, self.KD):
-            raise ParameterError("[controller] (kind = 'pid') needs all of KP, KI and KD")
+            raise ParameterError(f"[controller] (kind = {self.kind!r}) needs all of KP, KI and KD")
         pp = (self.p_per_s, self.zeta, self.omega_n_rad_s)
         if self.design == "pole_placement" and None in pp:
             raise ParameterError("[controller] design = 'pole_placement' needs p_per_s, zeta and omega_n_rad_s")
@@ -477,3 +482,45 @@ class NoControl(Sampling):
 
     def params(self, sc: ScenarioContext) -> dict[str, float]:
         return {}
+
+
+#: the feed-forward of ``pid_ff``: the reference's inverse dynamics, or its gravity torque alone
+FEEDFORWARDS = ("inverse_dynamics", "gravity")
+
+
+@dataclass(frozen=True)
+class PidFeedForward(Pid):
+    """PID with model feed-forward: T_c = T_ff - K (int e, e, e_dot), T_ff on the reference alone.
+
+    The PID's gains are the ``pid`` kind's keys (``K``, ``KP``/``KI``/``KD`` or a ``design``).
+    ``feedforward = "inverse_dynamics"``: T_ff = M_hat(q_d) q_d_ddot + h_hat(q_d, q_d_dot)
+    (inertia, Coriolis, gravity and viscous damping); ``"gravity"``: T_ff = g_hat(q_d). The hats
+    are the internal model's, the arm with the payload of ``estimate`` (as ``ctc``'s); the
+    optional per-joint gains add K_v q_d_dot + K_a q_d_ddot. A digital controller evaluates T_ff
+    on the reference at each sample instant and holds it with the PID's torque.
+
+    Exported as the PID T_c = -K (int e, e, e_dot) plus the model feed-forward of the reference.
+    """
+
+    feedforward: str = key("inverse_dynamics", choices=FEEDFORWARDS,
+                           doc="T_ff = M_hat(q_d) q_d_ddot + h_hat(q_d, q_d_dot), or g_hat(q_d) alone")
+    estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
+    payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
+    velocity_ff_Nm_s_rad: Pair = key((0.0, 0.0), unit="N*m*s/rad",
+                                     doc="velocity feed-forward gain K_v per joint, on q_d_dot")
+    acceleration_ff_Nm_s2_rad: Pair = key((0.0, 0.0), unit="N*m*s^2/rad",
+                                          doc="acceleration feed-forward gain K_a per joint, on q_d_ddot")
+
+    kind: ClassVar[str] = "pid_ff"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_estimate(self.estimate, self.payload_estimate_kg)  # (before the loop is looked for)
+
+    def params(self, sc: ScenarioContext) -> dict[str, float]:
+        out = super().params(sc)
+        out.update(_estimate(self.estimate, self.payload_estimate_kg, sc))
+        out["ff_id"] = 1.0 if self.feedforward == "inverse_dynamics" else 0.0
+        for k in (0, 1):
+            out[f"kvff{k + 1}"], out[f"kaff{k + 1}"] = self.velocity_ff_Nm_s_rad[k], self.acceleration_ff_Nm_s2_rad[k]
+        return out

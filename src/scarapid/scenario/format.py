@@ -7,7 +7,7 @@ Sections and kinds:
   space), ``hold`` (a pose held still);
 - ``[controller]``: ``pid`` (full 2 x 6 gain, per-joint gains or a design),
   ``drive_pid`` (Zhang's drive-level PID), ``smc`` (sliding mode), ``ctc``
-  (computed torque), ``none``;
+  (computed torque), ``none``, ``pid_ff`` (``pid`` plus a model feed-forward);
 - ``[payload]``: ``constant`` or ``sinusoid``;
 - ``[disturbance]``: ``none``, ``constant`` or ``square``;
 - ``[actuator]``, ``[friction]``, ``[sensor]``: the plant around the control law;
@@ -131,6 +131,7 @@ def format_table() -> str:
             list(cls.kinds().items()) if issubclass(cls, Family) else [("-", cast("type[DataclassInstance]", cls))]
         )
         per_kind = [config.fields_of(k) for _, k in kinds]
+        kinds_of = dict(kinds)
         # keys every kind shares (one base class) are listed once
         common = [
             n
@@ -141,7 +142,13 @@ def format_table() -> str:
             lines.append(row(section, "every kind", name, *per_kind[0][name]))
         for (kind, k), fields in zip(kinds, per_kind):
             own = {n: v for n, v in fields.items() if n not in common}
-            if not own:
+            # a kind built on another kind (pid_ff on pid) lists the keys it shares with that one as one row
+            base = next((b for b, bk in reversed(kinds) if bk is not k and issubclass(k, bk)), None)
+            if base is not None:
+                shared = config.fields_of(kinds_of[base])
+                own = {n: v for n, v in own.items() if n not in shared}
+                lines.append(f"| `[{section}]` | {kind} | every key of {base} | - | - | - | as kind = {base!r} |")
+            if not own and base is None:
                 lines.append(f"| `[{section}]` | {kind} | - | - | - | - | {cast(str, k.__doc__).splitlines()[0]} |")
             for name, (hint, f) in own.items():
                 lines.append(row(section, kind, name, hint, f))
