@@ -11,6 +11,12 @@ arm's own coordinates and the planned tip position P(t), P_dot, P_ddot:
   model's own coordinates (Ngamsom's r(t) = (sin t, cos t) is off = 0,
   amp = 1, w = 1, phi = (0, pi/2)); the tip path is FK(q_d). A pose held
   still is the case amp = 0.
+- ``ppoly`` (joint space) and ``ppoly_tip`` (tip space, through the inverse
+  kinematics): a piecewise polynomial of up to ``PP_PIECES`` pieces of degree
+  <= 5 per axis whose breakpoints and coefficients are parameters, so that a
+  quintic, an S-curve, a path through via points or a SCARA cycle is new
+  numbers, not new code (the scenario kinds compute them). Derived on demand
+  only (``shipped = False``).
 """
 
 from __future__ import annotations
@@ -40,6 +46,67 @@ SINUSOID_PARAMS = tuple(
     )
     for k in (1, 2)
 )
+
+
+#: pieces of the piecewise-polynomial references; the last one is the pose held after the motion
+PP_PIECES = 32
+#: the degree of every piece
+PP_DEGREE = 5
+
+
+def _pp_unit(unit: str, j: int) -> str:
+    return unit if j == 0 else f"{unit}/s" if j == 1 else f"{unit}/s^{j}"
+
+
+def pp_params(axes: tuple[str, str], unit: str) -> tuple[Param, ...]:
+    """The parameters of a piecewise polynomial on ``axes``: breakpoints, repetitions, coefficients.
+
+    Piece k (0 <= k < PP_PIECES) starts at s_k (s_0 = 0, s_k = ``pp_t{k}``) and ends at
+    ``pp_t{k+1}``; on it axis a is sum_j ``pp_{a}_{k}_{j}`` (t - s_k)^j. The motion over
+    [0, T], T = ``pp_t{PP_PIECES}``, is run ``pp_cycles`` times.
+    """
+    K = PP_PIECES
+    times = tuple(Param(f"pp_t{k}", "s", f"end of piece {k - 1} of the piecewise polynomial (start of piece {k}); "
+                        "non-decreasing, unused pieces end at the last", "nonnegative") for k in range(1, K + 1))
+    cycles = (Param("pp_cycles", "1", f"times the motion over [0, pp_t{K}] is run (it returns to its start at rest "
+                    "when > 1)", "positive"),)
+    coefs = tuple(Param(f"pp_{a}_{k}_{j}", _pp_unit(unit, j),
+                        f"coefficient of (t - s_{k})^{j} of axis {a} on piece {k}")
+                  for a in axes for k in range(K) for j in range(PP_DEGREE + 1))
+    return times + cycles + coefs
+
+
+def pp_profile(t, prm: dict, axes: tuple[str, str]):
+    """Position, velocity and acceleration (2-vectors) of the piecewise polynomial at time t.
+
+    Before 0 the motion rests at its start, from ``pp_cycles * T`` on at its end (velocity and
+    acceleration exactly 0). In between, the time within the cycle tc = t - T floor(t / T) picks
+    its piece by comparisons (one-hot weights: the selection is exact), and Horner's rule
+    evaluates it at tc - s_k.
+    """
+    K = PP_PIECES
+    T = prm[f"pp_t{K}"]
+    end = prm["pp_cycles"] * T
+    moving = ca.logic_and(t >= 0, t < end)
+    tc = ca.if_else(t < 0, 0, ca.if_else(t < end, t - T * ca.floor(t / T), T))
+    ge = [tc >= prm[f"pp_t{k}"] for k in range(1, K)]  # tc >= s_k, k = 1 .. K-1
+    w = [1 - ge[0], *(ge[k - 1] - ge[k] for k in range(1, K - 1)), ge[K - 2]]
+    start = sum(w[k] * prm[f"pp_t{k}"] for k in range(1, K))
+    tau = tc - start
+    out = []
+    for a in axes:
+        c = [sum(w[k] * prm[f"pp_{a}_{k}_{j}"] for k in range(K)) for j in range(PP_DEGREE + 1)]
+        p = c[5]
+        for j in (4, 3, 2, 1, 0):
+            p = p * tau + c[j]
+        v = 5 * c[5]
+        for j in (4, 3, 2, 1):
+            v = v * tau + j * c[j]
+        acc = 20 * c[5]
+        for j in (4, 3, 2):
+            acc = acc * tau + (j * (j - 1)) * c[j]
+        out.append((p, ca.if_else(moving, v, 0), ca.if_else(moving, acc, 0)))
+    return tuple(ca.vertcat(*(o[i] for o in out)) for i in range(3))
 
 
 def path_profile(t, t_f, t_b):
@@ -116,4 +183,33 @@ class Sinusoid(Reference):
         return P, Pd, Pdd, q, qd, qdd
 
 
-REFERENCES: dict[str, Reference] = {r.name: r for r in (Lspb(), Sinusoid())}
+class Ppoly(Reference):
+    """Joint space: q_d is the piecewise polynomial (rad), the tip path FK(q_d)."""
+
+    name = "ppoly"
+    params = pp_params(("q1", "q2"), "rad")
+    cartesian = False
+    shipped = False
+
+    def motion(self, t, prm, armf):
+        q, qd, qdd = pp_profile(t, prm, ("q1", "q2"))
+        return armf.fk(q, prm), armf.fk_vel(q, qd, prm), armf.fk_acc(q, qd, qdd, prm), q, qd, qdd
+
+
+class PpolyTip(Reference):
+    """Tip space: P is the piecewise polynomial (m), q_d through the inverse kinematics on ``branch``."""
+
+    name = "ppoly_tip"
+    params = (*pp_params(("x", "y"), "m"), LSPB_PARAMS[-1])
+    cartesian = True
+    shipped = False
+
+    def motion(self, t, prm, armf):
+        P, Pd, Pdd = pp_profile(t, prm, ("x", "y"))
+        qd = armf.ik(P, prm["branch"], prm)
+        qdd = armf.ik_vel(qd, Pd, prm)
+        qddd = armf.ik_acc(qd, qdd, Pdd, prm)
+        return P, Pd, Pdd, qd, qdd, qddd
+
+
+REFERENCES: dict[str, Reference] = {r.name: r for r in (Lspb(), Sinusoid(), Ppoly(), PpolyTip())}
