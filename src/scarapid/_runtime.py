@@ -592,9 +592,15 @@ def _check(spec: Any, functions: Mapping[str, Any], companions: Mapping[str, Any
 
 
 def _error(got: FloatArray, want: FloatArray) -> FloatArray:
-    """Per point, the largest error as a fraction of the tolerance (relative, or of the output's scale)."""
+    """Per point, the largest error as a fraction of the tolerance (relative, or of the output's scale).
+
+    ``want`` may be infinite at a point moved beside one near a pole (:func:`_at_a_jump`): its error is
+    then infinite, never within the tolerance, and no floating-point warning is raised.
+    """
     scale = np.max(np.abs(want), axis=1, keepdims=True)
-    err = np.abs(got - want) / np.maximum(CHECK_RTOL * np.abs(want), CHECK_SCALE_TOL * np.maximum(scale, 1e-300))
+    with np.errstate(invalid="ignore", over="ignore"):
+        err = np.abs(got - want) / np.maximum(CHECK_RTOL * np.abs(want), CHECK_SCALE_TOL * np.maximum(scale, 1e-300))
+    err = np.where(np.isnan(err), np.inf, err)
     return np.max(err, axis=1) if err.shape[1] else np.zeros(err.shape[0])
 
 
