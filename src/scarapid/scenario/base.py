@@ -135,14 +135,23 @@ class Reference(Family):
     A kind names the generated reference it runs on (``generated_reference``, the manifest's
     closed-loop ``reference``: the closed loop is chosen by model, generated reference and
     controller) and says whether it is a Cartesian move (``cartesian``: the tip error e(t_f)
-    and the cost J apply).
+    and the cost J apply). Both are class constants of a kind, or properties of one whose keys
+    choose between joint and tip space (:class:`scarapid.scenario.reference.Planned`).
     """
 
     section: ClassVar[str] = "reference"
-    #: the generated reference of the closed loops this kind runs on
-    generated_reference: ClassVar[str]
-    #: True for a Cartesian move (judged by the tip error e(t_f) and J)
-    cartesian: ClassVar[bool]
+
+    if TYPE_CHECKING:  # class constants of most kinds (read-only, so that a kind may make them properties)
+
+        @property
+        def generated_reference(self) -> str:
+            """The generated reference of the closed loops this kind runs on."""
+            ...
+
+        @property
+        def cartesian(self) -> bool:
+            """True for a Cartesian move (judged by the tip error e(t_f) and J)."""
+            ...
 
     @abstractmethod
     def params(self, sc: HasArm) -> dict[str, float]:

@@ -39,7 +39,7 @@ from scarapid.scenario.loops import closed_loop_entry, closed_loops
 from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
 from scarapid.scenario.plant import Actuator, Friction, Sensor
-from scarapid.scenario.reference import Lspb, Sinusoid
+from scarapid.scenario.reference import Lspb, Planned, Sinusoid
 from scarapid.scenario.results import (
     BatchScenarioResult,
     ScenarioResult,
@@ -367,7 +367,7 @@ class Scenario:
     @cached_property
     def plan(self) -> Plan:
         """The resolved run (kernel, parameters, initial state, grids, disturbance); validates everything."""
-        if isinstance(self.reference, Lspb):
+        if isinstance(self.reference, Lspb | Planned):
             _check_path(self.reference, self.arm_spec)
         self.controller.check_sampling()
         self.uncertainty.check(self.arm_spec, self.t_end)
@@ -472,7 +472,7 @@ def _reference_at(arm_spec: ArmSpec, reference: Reference, t: tuple[float, ...])
 
 
 @lru_cache(maxsize=256)
-def _check_path(reference: Lspb, arm_spec: ArmSpec) -> None:
+def _check_path(reference: Lspb | Planned, arm_spec: ArmSpec) -> None:
     try:
         reference.path().check(arm_spec.arm())
     except TrajectoryError as exc:
@@ -859,7 +859,7 @@ def _grid(key: tuple[str, ArmSpec, Reference, float | None, Disturbance, Sensor 
         breaks, u = tm.samples(np.asarray(switches, dtype=float), u_dist, kinks, t_end, opts)
     else:
         breaks, u = _merge(np.asarray(switches, dtype=float), u_dist, kinks, t_end)
-    t_move = cast(Lspb, tm.reference).t_f_s if tm.reference.cartesian else None  # the Cartesian one
+    t_move = cast(float, tm.reference.horizon()) if tm.reference.cartesian else None  # a Cartesian move's end
     timepts, breaks, u = (_frozen(np.array(a, dtype=float)) for a in (timepts, breaks, u))
     return _Grid(opts, timepts, breaks, u, t_move, (tm.rhs, timepts.tobytes(), breaks.tobytes(), opts))
 
