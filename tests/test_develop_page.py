@@ -44,16 +44,19 @@ def source_of(obj: object) -> str:
     return module.__name__.replace(".", "/") + ("/__init__.py" if module.__file__.endswith("__init__.py") else ".py")
 
 
-def generated_names(path: str) -> set[str]:
-    """The ``name = "..."`` of every class in a codegen model module (read as text: no CasADi needed)."""
+def generated_names(path: str, *, shipped_only: bool = False) -> set[str]:
+    """The ``name = "..."`` of every class in a codegen model module (read as text: no CasADi needed).
+
+    ``shipped_only``: leave out the classes that set ``shipped = False`` (derived only on demand).
+    """
     tree = ast.parse((ROOT / path).read_text())
     out = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.ClassDef):
-            for stmt in node.body:
-                if (isinstance(stmt, ast.Assign) and [getattr(t, "id", None) for t in stmt.targets] == ["name"]
-                        and isinstance(stmt.value, ast.Constant)):
-                    out.add(stmt.value.value)
+            values = {getattr(t, "id", None): stmt.value.value for stmt in node.body if isinstance(stmt, ast.Assign)
+                      and isinstance(stmt.value, ast.Constant) for t in stmt.targets}
+            if "name" in values and not (shipped_only and values.get("shipped") is False):
+                out.add(values["name"])
     return out
 
 
@@ -83,7 +86,8 @@ def test_the_reference_list_is_where_references_live():
     kinds = Reference.kinds()
     generated = generated_names("codegen/models/references.py")
     in_manifest = {key[1] for key in closed_loops()}
-    assert {cls.generated_reference for cls in kinds.values()} == generated == in_manifest
+    runs_on = {r for cls in kinds.values() for r in getattr(cls, "generated_references", (cls.generated_reference,))}
+    assert runs_on == generated and generated_names("codegen/models/references.py", shipped_only=True) == in_manifest
     assert "codegen/models/references.py" in files
     for cls in kinds.values():
         assert "src/" + source_of(cls) in files, f"{cls.__name__} is defined outside the listed files"

@@ -261,7 +261,7 @@ def test_the_families_register_their_kinds_in_order_of_definition():
     from scarapid.scenario.base import Controller, Disturbance, Family, Payload, Reference
     from scarapid.scenario.controller import Pid, Sampling
 
-    assert list(Reference.kinds()) == ["lspb", "sinusoid", "hold"]
+    assert list(Reference.kinds()) == ["lspb", "sinusoid", "hold", "quintic", "scurve", "path", "adept_cycle"]
     assert list(Controller.kinds()) == ["pid", "drive_pid", "smc", "ctc", "none"]
     assert list(Payload.kinds()) == ["constant", "sinusoid"]
     assert list(Disturbance.kinds()) == ["none", "constant", "square"]
