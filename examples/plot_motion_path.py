@@ -4,7 +4,7 @@ A path through via points
 
 ``[reference] kind = "path"``: linear segments with parabolic blends at the via points
 (Craig §7.3). It stops at the first and last waypoint (and where a dwell is given) and flies
-by the others, passing |dv| t_b / 8 from each; every linear segment lies on the line between
+by the others, passing ``|dv| t_b / 8`` from each; every linear segment lies on the line between
 its waypoints. ``repeat = 2`` runs two cycles out and back.
 """
 

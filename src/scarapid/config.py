@@ -42,8 +42,6 @@ if TYPE_CHECKING:
 
 #: a pair of numbers, one per joint
 Pair = tuple[float, float]
-#: a list of pairs of numbers of any length (waypoints: [x, y] or joint angles)
-Points = tuple[Pair, ...]
 #: a pair of signs (+1 or -1), one per joint
 Signs = tuple[int, int]
 #: a 2 x 6 matrix (rows = joints), as a TOML list of two lists of six numbers
@@ -186,7 +184,7 @@ def _describe(hint: object) -> str:
         return "true or false"
     if hint in (Pair, Signs):
         return "a list of 2 numbers (one per joint)"
-    if hint == Points:
+    if hint == tuple[Pair, ...]:
         return "a list of pairs of numbers"
     if hint is Matrix26:
         return "a 2 x 6 matrix (a list of two lists of six numbers)"

@@ -851,8 +851,10 @@ def via_path(
     The path stops (at rest) at the first and the last waypoint and at every waypoint with a dwell
     > 0; between stops it flies by the via points. With ``repeat`` = N >= 1 one cycle goes out
     through the waypoints and back through them in reverse to the first, and runs N times; a
-    waypoint's dwell applies at each visit (at the first and last: at the turns). All axes share
-    the blend times, so each linear segment lies on the straight line between its waypoints.
+    waypoint's dwell applies at each visit (the last waypoint's at the turn, the first's at the end
+    of each cycle; once through, the first and last waypoints' dwells do nothing: the path starts
+    and ends at rest there). All axes share the blend times, so each linear segment lies on the
+    straight line between its waypoints.
 
     With leg durations t_d (``durations``): an interior leg runs at (p_k+1 - p_k) / t_d; a leg from
     a stop starts with a blend of t_1 = t_d - sqrt(t_d^2 - 2 D / a) (its speed D / (t_d - t_1 / 2)),

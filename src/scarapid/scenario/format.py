@@ -4,7 +4,8 @@ Sections and kinds:
 
 - ``[arm]``: ``model`` and ``convention`` and any declared parameter by name;
 - ``[reference]``: ``lspb`` (a Cartesian straight move), ``sinusoid`` (joint
-  space), ``hold`` (a pose held still);
+  space), ``hold`` (a pose held still), and the piecewise polynomials ``quintic``,
+  ``scurve``, ``path`` and ``adept_cycle`` (joint or tip space);
 - ``[controller]``: ``pid`` (full 2 x 6 gain, per-joint gains or a design),
   ``drive_pid`` (Zhang's drive-level PID), ``smc`` (sliding mode), ``ctc``
   (computed torque), ``none``;

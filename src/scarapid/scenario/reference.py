@@ -15,7 +15,7 @@ from functools import lru_cache
 from typing import ClassVar, cast
 
 from scarapid import trajectory
-from scarapid.config import Pair, Points, at_least, key, nonnegative, positive, signs
+from scarapid.config import Pair, at_least, key, nonnegative, positive, signs
 from scarapid.errors import ParameterError
 from scarapid.scenario.base import HasArm, Reference
 from scarapid.trajectory import Motion, Path
@@ -317,8 +317,8 @@ class WaypointPath(Planned):
     Exported as a path through via points with parabolic blends (a piecewise polynomial reference).
     """
 
-    waypoints_rad: Points | None = key(None, unit="rad", doc="joint angles of the waypoints (joint space)")
-    waypoints_m: Points | None = key(None, unit="m", doc="tip positions of the waypoints (x, y; tip space)")
+    waypoints_rad: tuple[Pair, ...] | None = key(None, unit="rad", doc="joint angles of the waypoints (joint space)")
+    waypoints_m: tuple[Pair, ...] | None = key(None, unit="m", doc="tip positions of the waypoints (x, y; tip space)")
     durations_s: tuple[float, ...] | None = key(None, unit="s", check=positive,
                                                 doc="duration of each leg (give them or the speed limit)")
     speed_rad_s: Pair | None = key(None, unit="rad/s", check=positive, doc="speed limit per joint (joint space)")
@@ -351,7 +351,7 @@ class WaypointPath(Planned):
         sp, ac = ("speed_m_s", "accel_m_s2") if tip else ("speed_rad_s", "accel_rad_s2")
         wp = "waypoints_m" if tip else "waypoints_rad"
         return trajectory.via_path(
-            cast("Points", getattr(self, wp)), accel=getattr(self, ac), durations=self.durations_s,
+            cast("tuple[Pair, ...]", getattr(self, wp)), accel=getattr(self, ac), durations=self.durations_s,
             speed=getattr(self, sp), dwell=self.dwell_s, repeat=self.repeat, space="tip" if tip else "joint",
             branch=self.branch, names=self._names(waypoints=wp, durations="durations_s", speed=sp, accel=ac,
                                                   dwell="dwell_s", repeat="repeat"),
