@@ -84,10 +84,12 @@ def test_the_controller_list_is_where_controllers_live():
 def test_the_reference_list_is_where_references_live():
     files = listed("reference")
     kinds = Reference.kinds()
-    generated = generated_names("codegen/models/references.py")
+    # (less the exported step's reference input, which is no scenario kind: codegen's InputReference)
+    generated = generated_names("codegen/models/references.py") - {"input"}
     in_manifest = {key[1] for key in closed_loops() if key[0] in manifest()["models"]}  # (shipped ones)
     shipped = generated_names("codegen/models/references.py", shipped=True)
-    assert {cls.generated_reference for cls in kinds.values()} == generated and in_manifest == shipped
+    runs_on = {r for cls in kinds.values() for r in getattr(cls, "generated_references", (cls.generated_reference,))}
+    assert runs_on == generated and in_manifest == shipped
     assert "codegen/models/references.py" in files
     for cls in kinds.values():
         assert "src/" + source_of(cls) in files, f"{cls.__name__} is defined outside the listed files"

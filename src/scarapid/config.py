@@ -184,6 +184,8 @@ def _describe(hint: object) -> str:
         return "true or false"
     if hint in (Pair, Signs):
         return "a list of 2 numbers (one per joint)"
+    if hint == tuple[Pair, ...]:
+        return "a list of pairs of numbers"
     if hint is Matrix26:
         return "a 2 x 6 matrix (a list of two lists of six numbers)"
     if _named(hint) is not None:
