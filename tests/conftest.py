@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,17 +28,35 @@ def derived():
     return out
 
 
+#: the SCARAPID_CACHE the session was started with (.ci/run sets one that its later stages share)
+_OUTER_CACHE = os.environ.get("SCARAPID_CACHE")
+
+
 @pytest.fixture(scope="session")
 def shared_cache(tmp_path_factory):
     """One ``SCARAPID_CACHE`` for the whole session, shared by the pytest-xdist workers: a family built on
     demand by one test is loaded by the others (two workers that need one key build it once: the runtime's
-    file lock), so the suite compiles each such family once."""
-    base = tmp_path_factory.getbasetemp()
-    if os.environ.get("PYTEST_XDIST_WORKER"):  # each worker's basetemp lies in the session's
-        base = base.parent
-    cache = base / "scarapid-cache-shared"
-    cache.mkdir(exist_ok=True)
+    file lock), so the suite compiles each such family once. It is the ``SCARAPID_CACHE`` the session was
+    started with if one was given (entries are keyed by everything they are built from and checked on
+    every load), else a directory of the session's."""
+    if _OUTER_CACHE:
+        cache = Path(_OUTER_CACHE)
+    else:
+        base = tmp_path_factory.getbasetemp()
+        if os.environ.get("PYTEST_XDIST_WORKER"):  # each worker's basetemp lies in the session's
+            base = base.parent
+        cache = base / "scarapid-cache-shared"
+    cache.mkdir(parents=True, exist_ok=True)
     return cache
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _session_cache(shared_cache):
+    """Every test runs with ``SCARAPID_CACHE`` = :func:`shared_cache` (a test may set its own): the loops a
+    scenario builds on demand never go to the user's cache directory."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SCARAPID_CACHE", str(shared_cache))
+        yield
 
 
 @pytest.fixture

@@ -16,8 +16,8 @@
 - every bad input names its key, before anything is built; a path out of the workspace names its
   time and point.
 
-The scenario runs need the closed loops of the new kinds, which are not shipped: they are skipped
-only while a scenario cannot resolve such a loop (the error that says so), and run once it can.
+The scenario runs need the closed loops of the new kinds, which are not shipped: they are built on
+demand into the session's cache on first use.
 """
 
 from __future__ import annotations
@@ -62,13 +62,8 @@ def planned(reference):
 
 
 def scenario(doc):
-    """The scenario of ``doc``; skipped while a scenario cannot find the closed loop of a non-shipped kind."""
-    try:
-        return scarapid.Scenario.from_mapping(doc)
-    except ParameterError as exc:
-        if re.match(r"no generated closed loop for \('\w+', 'ppoly(_tip)?'", str(exc)):
-            pytest.skip(f"the closed loops of the piecewise-polynomial references are built on demand: {exc}")
-        raise
+    """The scenario of ``doc`` (its closed loop, not shipped, is built on demand on first use)."""
+    return scarapid.Scenario.from_mapping(doc)
 
 
 QUINTIC_TIP = {"kind": "quintic", "start_m": [0.45, -0.15], "end_m": [0.3, 0.25], "t_f_s": 0.8}

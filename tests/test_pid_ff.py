@@ -1,21 +1,19 @@
 """``[controller] kind = "pid_ff"``: the PID with model feed-forward, T_c = T_ff - K (int e, e, e_dot).
 
 The kind is not shipped (``shipped = False``): its closed loops are derived and compiled when first
-needed. The numerical checks build them here, one family per arm into a temporary ``SCARAPID_CACHE``
-(``scarapid._runtime.build``), and run them through ``simulate_batch`` with the parameter vector the
+needed, one family per arm and reference, into the session's ``SCARAPID_CACHE``
+(``scarapid.scenario.loops``). The numerical checks run them through ``simulate_batch`` with the parameter vector the
 scenario itself packs (``Scenario.params``) on the grid of the same scenario with ``kind = "pid"``
 (same reference, breakpoints, samples and options). Every expected value is computed another way:
 the arm's own M, h and g from ``scarapid.model``, SciPy's ``solve_ivp`` on the law written in
 Python, the equilibrium of the PD law solved by root finding. The scenario-level checks (``run``,
-``run_batch``, a sweep chunk, the sampling study) resolve the loop as a user does; they are skipped,
-naming the reason, only while the scenario cannot find a loop of a kind that is not shipped.
+``run_batch``, a sweep chunk, the sampling study) resolve the loop as a user does.
 """
 
 from __future__ import annotations
 
 import math
 import pickle
-import re
 from dataclasses import replace
 
 import numpy as np
@@ -24,39 +22,29 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
 import scarapid
-from scarapid import _runtime
 from scarapid.errors import ParameterError
 from scarapid.kernels import evaluate, pack_params, signature
+from scarapid.scenario import loops
 from scarapid.scenario.format import section_from_table
 from scarapid.simulate import simulate_batch
 
 pytestmark = [pytest.mark.slow, pytest.mark.codegen]
 
 REFERENCES = ("lspb", "sinusoid")
-#: the kept functions of each arm's family (each right-hand side brings its stiff companion)
-FUNCTIONS = {
-    "zhang": tuple(f"{r}_pid_ff_{k}" for r in REFERENCES for k in (
-        "rhs", "outputs", "digital_rhs", "digital_jump", "digital_outputs", "digital_step")),
-    "ngamsom": tuple(f"{r}_pid_ff_{k}" for r in REFERENCES for k in ("rhs", "outputs")),
-}
 #: the integration of the continuous runs (the error of exact tracking is the integrator's alone)
 RTOL, ATOL = 1e-10, 1e-12
 ACCURATE = {"method": "dopri5", "rtol": RTOL, "atol": ATOL}
-#: the message of a scenario whose loop is neither shipped nor (yet) built on demand
-NOT_SHIPPED = re.compile(r"no generated closed loop for \('\w+', '\w+', 'pid_ff', ")
 
 
 @pytest.fixture(scope="module")
-def family(tmp_path_factory):
-    """{arm: the C prefix of its pid_ff family}, built into a temporary cache."""
-    cache = tmp_path_factory.mktemp("scarapid-cache")
+def family():
+    """{(arm, reference): the C prefix of its pid_ff family}, as a scenario resolves it (built on demand into
+    the session's cache, once for every test that needs it)."""
     out = {}
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("SCARAPID_CACHE", str(cache))
-        for arm, functions in FUNCTIONS.items():
-            fam = _runtime.Family(f"models.{arm}:spec", {"loops": [[r, "pid_ff"] for r in REFERENCES]}, functions)
-            rep = _runtime.build(fam)
-            out[arm] = "rt_" + rep["cache_key"][:12]
+    for arm in ("zhang", "ngamsom"):
+        for ref in REFERENCES:
+            rhs = loops.closed_loop((arm, ref, "pid_ff", None, False))
+            out[arm, ref] = rhs.removesuffix(f"_{ref}_pid_ff_rhs")
     return out
 
 
@@ -98,13 +86,8 @@ def as_ff(sc: scarapid.Scenario, **keys) -> scarapid.Scenario:
 
 
 def resolved(make):
-    """``make()``, skipped while a scenario cannot find the loop of a kind that is not shipped."""
-    try:
-        return make()
-    except ParameterError as exc:
-        if NOT_SHIPPED.match(str(exc)):
-            pytest.skip(f"the scenario does not build a loop of a kind that is not shipped yet: {exc}")
-        raise
+    """``make()``: a scenario of the kind, its loop resolved (built on demand) as a user's is."""
+    return make()
 
 
 def direct(family, ff: scarapid.Scenario, grid: scarapid.Scenario):
@@ -114,7 +97,8 @@ def direct(family, ff: scarapid.Scenario, grid: scarapid.Scenario):
     pl = grid.plan
     digital = grid.digital
     arm = grid.arm.name
-    stem = f"{family[arm]}_{grid.reference.generated_reference}_pid_ff{'_digital' if digital else ''}"
+    ref = grid.reference.generated_reference
+    stem = f"{family[arm, ref]}_{ref}_pid_ff{'_digital' if digital else ''}"
     rhs = f"{stem}_rhs"
     p = pack_params(signature(rhs), ff.params())
     res = simulate_batch(rhs, pl.timepts, pl.x0, p[None], u=pl.u, breakpoints=pl.breaks, options=pl.options,
@@ -158,7 +142,7 @@ def test_the_torque_is_the_model_feedforward_minus_K_x(family, arm, ref, rng):
     g_hat(q_d) - K x (gravity), plus K_v q_d_dot + K_a q_d_ddot, with M, h, g of scarapid.model at the
     estimated payload (the plant's m_p(t), or mp_hat); to 1e-12 of the torque's size."""
     sc = as_ff(zhang(ref) if arm == "zhang" else ngamsom(ref))
-    name = f"{family[arm]}_{ref}_pid_ff_outputs"
+    name = f"{family[arm, ref]}_{ref}_pid_ff_outputs"
     base = sc.params()
     n = 200
     t = rng.uniform(-0.1, 2.0, n)
@@ -192,7 +176,7 @@ def test_the_digital_step_holds_the_feedforward_of_the_sample_instant(family, rn
     sc = as_ff(zhang(controller={**ZHANG_PID, "sample_time_s": 1e-3}), estimate="exact")  # backward Euler
     base = sc.params()
     assert (base["disc"], base["Tf"], base["delay"], base["aw_mode"], base["tau_lim1"]) == (1.0, 0.0, 0.0, 0.0, 0.0)
-    name = f"{family['zhang']}_lspb_pid_ff_digital_step"
+    name = f"{family['zhang', 'lspb']}_lspb_pid_ff_digital_step"
     n = 200
     t = rng.uniform(0.0, 1.2, n)
     refs = _reference("zhang", "lspb", t, base)
@@ -429,7 +413,6 @@ def test_run_batch_and_a_sweep_chunk_run_pid_ff():
     estimate: each run as Scenario.run gives it."""
     import json
 
-    from scarapid._build import DIGEST
     from scarapid.sweeps.layout import layout
     from scarapid.sweeps.runner import _probe, run_chunk
 
@@ -447,7 +430,7 @@ def test_run_batch_and_a_sweep_chunk_run_pid_ff():
                       "axis": [{"key": "controller.estimate", "values": ["exact", "nominal"]}]})
     rows = spec.rows(0, spec.n_runs)
     table, _ = run_chunk(json.dumps(spec.base.to_mapping(), sort_keys=True), 0, rows, layout(spec, _probe(spec)), 1,
-                         DIGEST)
+                         loops.code_digest(spec.base.plan.rhs))  # the digest a sweep sends: the family's key with it
     want = scarapid.run_batch(spec.base, rows)
     assert table.column("e_tf_mm").to_pylist() == [r.metrics["e_tf_mm"] for r in want]
     assert table.column("e_tf_mm").to_pylist()[0] < 1e-6 < table.column("e_tf_mm").to_pylist()[1]

@@ -239,7 +239,6 @@ class PpolyTip(Reference):
 
 
 REFERENCES: dict[str, Reference] = {r.name: r for r in (Lspb(), Sinusoid(), Ppoly(), PpolyTip())}
-REFERENCES: dict[str, Reference] = {r.name: r for r in (Lspb(), Sinusoid())}
 
 
 class InputReference(Reference):

@@ -457,14 +457,29 @@ def _derive(cg: ModuleType, family: Family, prefix: str) -> tuple[Any, dict[str,
 
 
 def _run(cmd: list[str], cwd: Path, what: str) -> None:
+    _run_all([(cmd, what)], cwd)
+
+
+def _run_all(jobs: Sequence[tuple[list[str], str]], cwd: Path) -> None:
+    """Run the commands ``(command, what it does)`` side by side; BuildError naming the first that failed."""
+    procs: list[tuple[subprocess.Popen[str], list[str], str]] = []
     try:
-        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
-    except OSError as exc:
-        raise _no_compiler(cmd[:1], f"does not run ({exc})") from None
-    if proc.returncode != 0:
-        lines = (proc.stdout + proc.stderr).strip().splitlines()
-        tail = "\n".join(lines[-25:])
-        raise BuildError(f"{what} failed (exit {proc.returncode}): {' '.join(cmd)}\n{tail}")
+        for cmd, what in jobs:
+            try:
+                proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            except OSError as exc:
+                raise _no_compiler(cmd[:1], f"does not run ({exc})") from None
+            procs.append((proc, cmd, what))
+        outputs = [(proc.communicate()[0], proc.returncode, cmd, what) for proc, cmd, what in procs]
+    finally:
+        for proc, _, _ in procs:  # an error or a Ctrl-C leaves no compiler running
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    for out, code, cmd, what in outputs:
+        if code != 0:
+            tail = "\n".join(out.strip().splitlines()[-25:])
+            raise BuildError(f"{what} failed (exit {code}): {' '.join(cmd)}\n{tail}")
 
 
 def _compile(cg: ModuleType, tmp: Path, prefix: str, functions: Mapping[str, Any],
@@ -484,15 +499,14 @@ def _compile(cg: ModuleType, tmp: Path, prefix: str, functions: Mapping[str, Any
     units: list[tuple[str, str, tuple[str, ...]]] = [("scalar", "isa_scalar.cpp", ())]
     if tools.isa != "scalar":
         units.append((tools.isa, f"isa_{tools.isa}.cpp", ISA_FLAGS[tools.isa]))
-    objects = []
-    for isa, name, flags in units:
-        obj = src / f"{isa}.o"
-        _run([*common, *flags, "-c", str(engine / name), "-o", str(obj)], src, f"compiling the {isa} table")
-        objects.append(str(obj))
+    # the translation units are independent: compiled side by side (the tables take most of a build)
+    jobs = [([*common, *flags, "-c", str(engine / name), "-o", str(src / f"{isa}.o")], f"compiling the {isa} table")
+            for isa, name, flags in units]
     simd = [f"-DSCARAPID_MODULE_SIMD=isa_{tools.isa}"] if tools.isa != "scalar" else []
-    _run([*common, *simd, "-c", str(engine / "module.cpp"), "-o", str(src / "module.o")], src,
-         "compiling the module's entry point")
-    objects.append(str(src / "module.o"))
+    jobs.append(([*common, *simd, "-c", str(engine / "module.cpp"), "-o", str(src / "module.o")],
+                 "compiling the module's entry point"))
+    _run_all(jobs, src)
+    objects = [str(src / f"{isa}.o") for isa, _, _ in units] + [str(src / "module.o")]
     _run([*tools.command, "-shared", *objects, "-o", str(tmp / f"{prefix}.so"), *_LIBS], src, "linking the module")
     shutil.rmtree(src)
     return kernels, companions
