@@ -131,7 +131,11 @@ def test_ik_raises_or_round_trips(model, x, y, branch):
         rho = np.hypot(x, y)
         assert rho > r_out * (1 - 1e-9) or rho < r_in * (1 + 1e-9) or rho < 1e-9
         return
-    np.testing.assert_allclose(arm.fk(q), [x, y], atol=1e-9)
+    # on a reach boundary (the arm stretched or folded) the elbow angle is acos(c) at |c| = 1, where an
+    # error eps in c moves it by sqrt(2 eps): the tip by about L sqrt(2 eps) = 1.2e-8 m on these arms
+    r_in, r_out = arm.reach
+    edge = min(abs(np.hypot(x, y) - r_in), abs(np.hypot(x, y) - r_out)) < 1e-6 * r_out
+    np.testing.assert_allclose(arm.fk(q), [x, y], atol=1e-7 if edge else 1e-9)
 
 
 @given(method=st.sampled_from(["rk4", "ab4", "dopri5"]), n=st.integers(2, 30), horizon=st.floats(1e-3, 2.0),

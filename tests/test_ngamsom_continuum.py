@@ -15,6 +15,9 @@ from scarapid.ngamsom import paper
 from scarapid.ngamsom.certify import decay_rate, sampled_closed_loops
 from scarapid.ngamsom.error_dynamics import linearization
 
+#: (the continuum certificate: interval arithmetic in Python: the sanitizer runs leave it out)
+pytestmark = pytest.mark.outside_core
+
 MP = 2.07
 
 

@@ -15,6 +15,10 @@ from scarapid.ngamsom import design as D
 from scarapid.ngamsom.bounds import ELEMENTS, _values
 from scarapid.ngamsom.error_dynamics import linearization
 
+#: (the interval tape evaluated in Python; the generated C it samples is evaluated as every other
+#: test does: the sanitizer runs leave it out)
+pytestmark = pytest.mark.outside_core
+
 
 @pytest.fixture(scope="module", params=[2.07, 4.14], ids=["0.6m2", "1.2m2"])
 def pair(request):

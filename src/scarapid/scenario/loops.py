@@ -6,9 +6,9 @@ shipped controller) are the manifest's. A pair with a codegen kind that is not s
 (``shipped = False``) is derived, compiled and checked on first use by :func:`scarapid._runtime.build`:
 one family per arm, reference and controller with every function of that pair's loops (continuous
 and digital, the reference), cached in ``SCARAPID_CACHE`` (else the user cache directory) and
-loaded from there by every later process. A reference that is not shipped has its reference
-function built alone, as designs ask for it before a controller exists. Each family is resolved
-once per process.
+loaded from there by every later process. A reference that is not shipped takes its reference
+function from a loop family loaded before, else it is built alone (a design may ask for it before
+any loop is resolved). Each family is resolved once per process.
 
 ``SCARAPID_ON_DEMAND=1`` builds the shipped pairs and references on demand too: for testing the
 on-demand path, and for users who modify ``codegen/`` (the build runs their derivation).
@@ -129,7 +129,8 @@ def reference_function(model: str, reference: str) -> str:
     if not forced() and name in manifest()["models"][model]["functions"]:
         return name
     with _LOCK:
-        return _reference_family(model, reference)
+        loaded = _REFERENCES.get((model, reference))  # a loop's family holds its reference too
+        return loaded if loaded is not None else _reference_family(model, reference)
 
 
 def closed_loop_entry(rhs: str) -> JSONDict:
@@ -178,6 +179,9 @@ def code_digest(rhs: str) -> str:
 
 #: the reports of the families this module built or loaded, by their model name (``rt_<key12>``)
 _REPORTS: dict[str, JSONDict] = {}
+#: the reference functions of the families loaded so far, by (model, generated reference): a scenario
+#: resolves its loop before it plans, so its reference needs no family of its own
+_REFERENCES: dict[tuple[str, str], str] = {}
 #: one resolution at a time (threads of one process would otherwise load one family twice)
 _LOCK = threading.Lock()
 
@@ -206,7 +210,10 @@ def _family(model: str, reference: str, controller: str) -> tuple[JSONDict, dict
     from scarapid._runtime import Family
 
     name = _load(Family(_builder(model), {"loops": [[reference, controller]], "arm_functions": False}))
-    return _REPORTS[name], _loops_in(model, _build.models()[name]["functions"])
+    functions = _build.models()[name]["functions"]
+    if f"{name}_{reference}_reference" in functions:
+        _REFERENCES.setdefault((model, reference), f"{name}_{reference}_reference")
+    return _REPORTS[name], _loops_in(model, functions)
 
 
 @cache
