@@ -110,9 +110,10 @@ def test_the_family_holds_the_pairs_loops_and_nothing_else(side):
         assert got["state"] == layout == want["state"] and got["state_names"] == want["state_names"]
         assert {k: v.replace(prefix, "zhang") if isinstance(v, str) else v for k, v in got.items()} == want
     assert loops.code_digest(rhs) == f"{_build.DIGEST}+{rep['cache_key']}"
-    # the reference alone, its own family: the shipped kernel's values at 200 times, bit for bit
+    # the reference, from the loop's family (loaded before: no family of its own): the shipped kernel's
+    # values at 200 times, bit for bit
     ref = loops.reference_function("zhang", "lspb")
-    assert re.fullmatch(r"rt_[0-9a-f]{12}_lspb_reference", ref) and not ref.startswith(prefix)
+    assert ref == f"{prefix}_lspb_reference"
     sc = scarapid.load_scenario("zhang")
     p = sc.plan.p
     names = list(scarapid.signature(rhs).params)
@@ -174,7 +175,7 @@ def test_a_new_process_loads_the_families_from_the_cache(side, shared_cache):
                           env=_env(shared_cache, **{loops.ON_DEMAND: "1"}), timeout=300)
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
-    assert out["rhs"] == rhs and len(out["reports"]) == 2  # the loop's family and the reference's
+    assert out["rhs"] == rhs and len(out["reports"]) == 1  # the loop's family, which holds the reference too
     assert all(r["built"] is False and r["build_s"] == 0.0 for r in out["reports"].values())
     assert out["x"] == hashlib.sha256(shipped.x.tobytes()).hexdigest()
     cli = subprocess.run([sys.executable, "-m", "scarapid.cli", "build", "--preset", "zhang", "--json"],
