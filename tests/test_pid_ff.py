@@ -85,11 +85,6 @@ def as_ff(sc: scarapid.Scenario, **keys) -> scarapid.Scenario:
     return replace(sc, controller=section_from_table("controller", table))
 
 
-def resolved(make):
-    """``make()``: a scenario of the kind, its loop resolved (built on demand) as a user's is."""
-    return make()
-
-
 def direct(family, ff: scarapid.Scenario, grid: scarapid.Scenario):
     """Run ``ff``'s pid_ff loop from the family on ``grid``'s plan (the same scenario with kind = "pid").
 
@@ -381,7 +376,7 @@ def test_a_scenario_runs_its_pid_ff_loop(family):
     """Scenario.run of a pid_ff scenario is the loop run directly (continuous and digital)."""
     for pid in (zhang(), zhang(controller={**ZHANG_PID, "sample_time_s": 1e-3})):
         ff_doc = {**pid.to_mapping()["controller"], "kind": "pid_ff", "estimate": "nominal"}
-        sc = resolved(lambda doc=ff_doc, pid=pid: pid.with_(controller=doc))
+        sc = pid.with_(controller=ff_doc)
         res = sc.run()
         _, e, tau, _ = direct(family, as_ff(pid, estimate="nominal"), pid)
         np.testing.assert_allclose(res.e, e, rtol=0, atol=1e-12)
@@ -400,11 +395,11 @@ def test_limits_friction_and_sensor_apply_to_pid_ff():
            "actuator": {"torque_limit_Nm": [8.0, 1.2], "anti_windup": "clamp"},
            "friction": {"coulomb_Nm": [0.5, 0.2]},
            "sensor": {"encoder_counts_per_rev": [2**16, 2**16], "noise_std_rad": 1e-5}}
-    sc = resolved(lambda: zhang(**doc))
+    sc = zhang(**doc)
     res = sc.run()
     assert np.all(np.abs(res.tau) <= np.array([8.0, 1.2]) + 1e-12)
     assert max(res.metrics["saturated_fraction"]) > 0
-    free = resolved(lambda: zhang(controller=doc["controller"])).run()
+    free = zhang(controller=doc["controller"]).run()
     assert np.max(np.abs(res.e)) > 10 * np.max(np.abs(free.e))
 
 
@@ -417,7 +412,7 @@ def test_run_batch_and_a_sweep_chunk_run_pid_ff():
     from scarapid.sweeps.runner import _probe, run_chunk
 
     ff = {**ZHANG_PID, "kind": "pid_ff", "estimate": "exact"}
-    base = resolved(lambda: zhang(controller=ff))
+    base = zhang(controller=ff)
     batch = scarapid.run_batch(base, {"payload.mass_kg": [0.0, 2.0, 4.0]})
     assert batch.ok.all()
     for i, m in enumerate((0.0, 2.0, 4.0)):
@@ -439,7 +434,7 @@ def test_run_batch_and_a_sweep_chunk_run_pid_ff():
 def test_the_sampling_study_takes_pid_ff():
     from scarapid.studies import sampling_study
 
-    sc = resolved(lambda: zhang(controller={**ZHANG_PID, "kind": "pid_ff", "estimate": "exact"}))
+    sc = zhang(controller={**ZHANG_PID, "kind": "pid_ff", "estimate": "exact"})
     st = sampling_study(sc, sample_times_s=[5e-4, 1e-3, 2e-3], delays=[0], torque_fractions=[1.0, 0.5],
                         anti_windup=["clamp"], refine=False, back_calculation_gain="tracking")
     assert max(st.continuous["max_abs_e_rad"]) < 1e-9
