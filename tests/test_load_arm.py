@@ -24,9 +24,6 @@ from scarapid.errors import MissingDependencyError, ParameterError
 from tests.chain_samplers import random_chain
 
 pytestmark = [pytest.mark.slow, pytest.mark.codegen]
-#: builds a family of three or more joints at run time: minutes of compiling on two cores (README, "Arms as
-#: data"), so `make test` leaves these out; `pytest -m heavy_build tests/test_load_arm.py` runs them
-heavy = pytest.mark.heavy_build
 
 ca = pytest.importorskip("casadi")
 pytest.importorskip("yourdfpy")
@@ -153,7 +150,6 @@ def test_bad_input_is_refused_before_anything_is_built(tmp_path, monkeypatch):
 
 
 # ---- the 4-axis SCARA --------------------------------------------------------------------------
-@heavy
 def test_scara4_equals_its_casadi_functions(scara4, rng):
     arm, chain = scara4, arms.load(SCARA_TOML)
     assert arm.n_joints == 4 and arm.joint_names == ("shoulder", "elbow", "quill", "wrist")
@@ -184,7 +180,6 @@ def test_scara4_equals_its_casadi_functions(scara4, rng):
     close(B[4:], dtau, 1e-12, "B")
 
 
-@heavy
 def test_scara4_against_pinocchio(scara4):
     res = check.check(scara4)
     assert res["passed"], res
@@ -192,7 +187,6 @@ def test_scara4_against_pinocchio(scara4):
     assert max(res["max_rel_error"].values()) <= 1e-10
 
 
-@heavy
 def test_scara4_ik_inverts_fk(scara4, rng):
     q = np.column_stack([rng.uniform(-1.5, 1.5, 100), rng.uniform(0.2, 2.5, 100), rng.uniform(0, 0.2, 100),
                          rng.uniform(-3, 3, 100)])
@@ -206,7 +200,6 @@ def test_scara4_ik_inverts_fk(scara4, rng):
         scara4.ik([0.7, 0.0, 0.2, 0.0])
 
 
-@heavy
 def test_free_arm_conserves_energy(scara4):
     """Gravity on, damping 0 (the drives' rotors included): E = T + V drifts < 1e-8 relative with rtol 1e-10."""
     free = scara4.with_params(**{f"j{i}_damping": 0.0 for i in range(1, 5)})
@@ -224,7 +217,6 @@ def test_free_arm_conserves_energy(scara4):
     assert (np.asarray(Td) + np.asarray(Vd))[-1] < E[0] - 1e-3 * scale  # damping takes energy out
 
 
-@heavy
 def test_a_second_load_with_another_mass_builds_nothing(scara4, cache, tmp_path):
     from scarapid.config import read_toml
 
@@ -240,7 +232,6 @@ def test_a_second_load_with_another_mass_builds_nothing(scara4, cache, tmp_path)
     assert len([p for p in cache.iterdir() if not p.name.startswith(".")]) >= 1
 
 
-@heavy
 def test_repr_with_params_and_pickle(scara4, cache, monkeypatch):
     assert repr(scara4) == ("scarapid.load_arm(<chain 'scara4': 4 joints shoulder, elbow, quill, wrist>)")
     heavy = scara4.with_params(m_p=2.0, j1_damping=0.5)
@@ -262,7 +253,6 @@ def test_repr_with_params_and_pickle(scara4, cache, monkeypatch):
 
 
 # ---- other arms -------------------------------------------------------------------------------
-@heavy
 def test_three_link_planar_arm(cache, rng):
     chain = planar3()
     arm = load(cache, chain)
@@ -311,7 +301,7 @@ def _cli(capsys, *argv):
     return code, out.out, out.err
 
 
-@pytest.mark.parametrize("which", [pytest.param("scara4.toml", marks=heavy), pytest.param("scara4.urdf", marks=heavy),
+@pytest.mark.parametrize("which", [pytest.param("scara4.toml"), pytest.param("scara4.urdf"),
                                    "zhang.toml", "zhang.urdf", "ngamsom.toml", "ngamsom.urdf"])
 def test_arm_check_passes(which, cache, paper_files, capsys, monkeypatch, request):
     monkeypatch.setenv("SCARAPID_CACHE", str(cache))

@@ -91,7 +91,8 @@ class ChainModel:
         for i, j in enumerate(self.d["joints"], start=1):
             pre = f"j{i}_"
             o = o + ca.mtimes(R, ca.vertcat(*[P[f"{pre}origin_{c}_m"] for c in XYZ]))
-            R = ca.mtimes(R, rpy(*[P[f"{pre}origin_{c}_rad"] for c in RPY]))
+            if any(j["origin_rpy_rad"]):
+                R = ca.mtimes(R, rpy(*[P[f"{pre}origin_{c}_rad"] for c in RPY]))
             axis = None
             if j["kind"] in MOVING:
                 a = _unit(j["axis"])
@@ -104,7 +105,7 @@ class ChainModel:
                 last_axis, k = axis, k + 1
             frames.append((R, o, w, axis, j, pre))
         tool_o = o + ca.mtimes(R, ca.vertcat(*[P[f"tool_{c}_m"] for c in XYZ]))
-        tool_R = ca.mtimes(R, rpy(*[P[f"tool_{c}_rad"] for c in RPY]))
+        tool_R = ca.mtimes(R, rpy(*[P[f"tool_{c}_rad"] for c in RPY])) if any(self.d["tool_rpy_rad"]) else R
         return frames, (tool_R, tool_o, w, last_axis)
 
     def energy(self, q, qd, P):
@@ -156,14 +157,13 @@ def chain_functions(prefix: str, d: dict) -> list[GenFunction]:
     M = ca.hessian(T, qd)[0]
     if ca.depends_on(M, qd):
         raise RuntimeError("mass matrix depends on velocities: T is not quadratic")
-    dM = [ca.jacobian(M[:, jj], q) for jj in range(n)]
-    C = ca.SX.zeros(n, n)
-    for k in range(n):
-        for jj in range(n):
-            for i in range(n):
-                C[k, jj] += 0.5 * (dM[jj][k, i] + dM[i][k, jj] - dM[jj][i, k]) * qd[i]
+    # Coriolis and centrifugal forces c = d/dt(dT/dqd) - dT/dq at qdd = 0, by one reverse and one
+    # forward sweep of T (linear in T's size, where the Christoffel sum over dM/dq is cubic in n);
+    # C = 1/2 dc/dqd is the Christoffel matrix, since c_k = sum_ij Gamma_kij qd_i qd_j, Gamma symmetric
+    c = ca.jtimes(ca.gradient(T, qd), q, qd) - ca.gradient(T, q)
+    C = 0.5 * ca.jacobian(c, qd)
     g = ca.gradient(V, q)
-    h = ca.mtimes(C, qd) + g + cm.damping(qd, P)
+    h = c + g + cm.damping(qd, P)
     fd = ca.solve(M, tau - h)
     frames, (tool_R, tool_o, tool_w, _) = cm.kinematics(q, qd, P)
     J = ca.jacobian(tool_o, q)

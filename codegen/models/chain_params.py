@@ -50,8 +50,9 @@ def parameters(d: dict) -> list[Entry]:
         pos, force, vel = _units(j["kind"])
         for k, v in zip(XYZ, j["origin_xyz_m"]):
             out.append(Entry(f"{pre}origin_{k}_m", v, "m", f"joint {jn!r} origin {k}"))
-        for k, v in zip(RPY, j["origin_rpy_rad"]):
-            out.append(Entry(f"{pre}origin_{k}_rad", v, "rad", f"joint {jn!r} origin {k}"))
+        if any(j["origin_rpy_rad"]):  # a zero rotation is structure (see template), not an entry
+            for k, v in zip(RPY, j["origin_rpy_rad"]):
+                out.append(Entry(f"{pre}origin_{k}_rad", v, "rad", f"joint {jn!r} origin {k}"))
         inert = j["inertial"]
         if inert is not None:
             out.append(Entry(f"{pre}mass_kg", inert["mass_kg"], "kg", f"mass of the link of joint {jn!r}", "positive"))
@@ -88,8 +89,9 @@ def parameters(d: dict) -> list[Entry]:
                     out.append(Entry(f"{pre}{k}_limit", j["limits"][k], unit, f"{k} limit of {jn!r}"))
     for k, v in zip(XYZ, d["tool_xyz_m"]):
         out.append(Entry(f"tool_{k}_m", v, "m", f"tool point in the last link's frame, {k}"))
-    for k, v in zip(RPY, d["tool_rpy_rad"]):
-        out.append(Entry(f"tool_{k}_rad", v, "rad", f"tool frame in the last link's frame, {k}"))
+    if any(d["tool_rpy_rad"]):
+        for k, v in zip(RPY, d["tool_rpy_rad"]):
+            out.append(Entry(f"tool_{k}_rad", v, "rad", f"tool frame in the last link's frame, {k}"))
     for k, v in zip(XYZ, d["gravity_m_s2"]):
         out.append(Entry(f"g_{k}_m_s2", v, "m/s^2", f"gravity in the base frame, {k}"))
     out.append(Entry("m_p", 0.0, "kg", "payload mass at the tool point", "nonnegative"))
