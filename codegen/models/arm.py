@@ -224,6 +224,12 @@ class ArmFunctions:
     law m_p(t), for example).
     """
 
+    #: joints, and the arm's parameter names without the payload's (the closed loops' arm entries)
+    n = 2
+    names = NAMES
+    damping_names = ("C1", "C2")
+    arm_names = tuple(n for n in NAMES if n not in ("m_p", "I_p"))
+
     def __init__(self, model: TwoLinkArm):
         p, prm = param_symbols()
         q, qd, qdd, v, a, tau = (ca.SX.sym(n, 2) for n in ("q", "qd", "qdd", "v", "a", "tau"))
@@ -251,7 +257,7 @@ class ArmFunctions:
 
         def call(*args):
             *xs, prm = args
-            return f(*xs, ca.vertcat(*[prm[n] for n in NAMES]))
+            return f(*xs, ca.vertcat(*[prm[n] for n in self.names]))
 
         return call
 

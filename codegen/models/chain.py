@@ -29,6 +29,7 @@ from collections.abc import Callable
 import casadi as ca
 import numpy as np
 
+from .arm import ArmFunctions
 from .chain_params import (  # noqa: F401  (the numbers of a description; re-exported for codegen's users)
     MOVING,
     RPY,
@@ -44,6 +45,7 @@ from .chain_params import (  # noqa: F401  (the numbers of a description; re-exp
     template,
     values,
 )
+from .closed_loop import closed_loop_functions, loop_params
 from .spec import GenFunction, ModelSpec, Param
 
 
@@ -145,6 +147,50 @@ class ChainModel:
         return [i for i, j in enumerate(self.d["joints"], start=1) if j["kind"] in MOVING]
 
 
+def _dynamics(cm: ChainModel, q, qd, tau, P):
+    """(T, V, M, c, g, h, qdd) of the chain at (q, qd, tau): energies, mass matrix, Coriolis and
+    centrifugal forces, gravity, all bias forces (with damping) and the forward dynamics."""
+    T, V = cm.energy(q, qd, P)
+    M = ca.hessian(T, qd)[0]
+    if ca.depends_on(M, qd):
+        raise RuntimeError("mass matrix depends on velocities: T is not quadratic")
+    # Coriolis and centrifugal forces c = d/dt(dT/dqd) - dT/dq at qdd = 0, by one reverse and one
+    # forward sweep of T (linear in T's size, where the Christoffel sum over dM/dq is cubic in n)
+    c = ca.jtimes(ca.gradient(T, qd), q, qd) - ca.gradient(T, q)
+    g = ca.gradient(V, q)
+    h = c + g + cm.damping(qd, P)
+    return T, V, M, c, g, h, ca.solve(M, tau - h)
+
+
+class ChainFunctions(ArmFunctions):
+    """The chain's mechanics as ``casadi.Function`` calls for the closed loops
+    (:func:`codegen.models.closed_loop.closed_loop_functions`), as :class:`ArmFunctions` is for the
+    two-link arms: ``fk`` and its rates are the tool point's in three dimensions."""
+
+    def __init__(self, d: dict):
+        cm = ChainModel(d)
+        self.n, self.names = cm.n, cm.names
+        self.arm_names = tuple(n for n in cm.names if n not in ("m_p", "I_p"))
+        self.damping_names = tuple(f"j{i}_damping" for i in cm._moving_index())
+        p = ca.SX.sym("p", len(cm.names))
+        P = cm.prm(p)
+        q, qd, qdd, tau = (ca.SX.sym(s, cm.n) for s in ("q", "qd", "qdd", "tau"))
+        _, _, M, c, g, h, fd = _dynamics(cm, q, qd, tau, P)
+        tool_o = cm.kinematics(q, qd, P)[1][1]
+        J = ca.jacobian(tool_o, q)
+        v = ca.mtimes(J, qd)
+        self._f = {
+            "fk": ca.Function("fk", [q, p], [tool_o]),
+            "fk_vel": ca.Function("fk_vel", [q, qd, p], [v]),
+            "fk_acc": ca.Function("fk_acc", [q, qd, qdd, p], [ca.mtimes(J, qdd) + ca.jtimes(v, q, qd)]),
+            "mass_matrix": ca.Function("M", [q, p], [M]),
+            "coriolis_vector": ca.Function("c", [q, qd, p], [c]),
+            "gravity": ca.Function("g", [q, p], [g]),
+            "bias": ca.Function("h", [q, qd, p], [h]),
+            "forward_dynamics": ca.Function("fd", [q, qd, tau, p], [fd]),
+        }
+
+
 def chain_functions(prefix: str, d: dict) -> list[GenFunction]:
     """The chain's dynamics and kinematics as generated functions ``<prefix>_<quantity>``."""
     cm = ChainModel(d)
@@ -153,18 +199,9 @@ def chain_functions(prefix: str, d: dict) -> list[GenFunction]:
     P = cm.prm(p)
     q, qd, qdd, tau = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd", "tau"))
     t, x, u = ca.SX.sym("t"), ca.SX.sym("x", 2 * n), ca.SX.sym("u", n)
-    T, V = cm.energy(q, qd, P)
-    M = ca.hessian(T, qd)[0]
-    if ca.depends_on(M, qd):
-        raise RuntimeError("mass matrix depends on velocities: T is not quadratic")
-    # Coriolis and centrifugal forces c = d/dt(dT/dqd) - dT/dq at qdd = 0, by one reverse and one
-    # forward sweep of T (linear in T's size, where the Christoffel sum over dM/dq is cubic in n);
+    T, V, M, c, g, h, fd = _dynamics(cm, q, qd, tau, P)
     # C = 1/2 dc/dqd is the Christoffel matrix, since c_k = sum_ij Gamma_kij qd_i qd_j, Gamma symmetric
-    c = ca.jtimes(ca.gradient(T, qd), q, qd) - ca.gradient(T, q)
     C = 0.5 * ca.jacobian(c, qd)
-    g = ca.gradient(V, q)
-    h = c + g + cm.damping(qd, P)
-    fd = ca.solve(M, tau - h)
     frames, (tool_R, tool_o, tool_w, _) = cm.kinematics(q, qd, P)
     J = ca.jacobian(tool_o, q)
     v = ca.mtimes(J, qd)
@@ -254,11 +291,17 @@ def closed_form_ik(cm: ChainModel, p, P):
     return ("ik", [pos, branch, p], ["pos", "branch", "p"], [q], ["q"], doc)
 
 
-def chain_model(prefix: str, d: dict, doc: str | None = None) -> ModelSpec:
-    """A :class:`ModelSpec` of the chain, for ``codegen.derive`` and ``codegen.emit``."""
+def chain_model(prefix: str, d: dict, doc: str | None = None, loops=None) -> ModelSpec:
+    """A :class:`ModelSpec` of the chain, for ``codegen.derive`` and ``codegen.emit``: its arm-level
+    functions, or with ``loops`` ((reference, controller) name pairs) the closed loops of those pairs
+    and their references instead (:mod:`codegen.models.closed_loop`, sized n)."""
     entries = parameters(d)
     cm = ChainModel(d)
-    build: Callable[[], list[GenFunction]] = lambda: chain_functions(prefix, d)  # noqa: E731
+    coords = tuple(j["name"] for j in cm.moving)
+    if loops is None:
+        build: Callable[[], list[GenFunction]] = lambda: chain_functions(prefix, d)  # noqa: E731
+    else:
+        build = lambda: closed_loop_functions(prefix, ChainFunctions(d), coords, loops)  # noqa: E731
     return ModelSpec(
         name=prefix,
         doc=doc or f"serial chain {d['name']!r}, {cm.n} joints ({d['angles']} coordinates)",
@@ -269,10 +312,12 @@ def chain_model(prefix: str, d: dict, doc: str | None = None) -> ModelSpec:
         presets={"default": {e.name: e.value for e in entries}},
         derived={"default": ()},
         build=build,
+        extra_params=() if loops is None else loop_params(loops, cm.n),
     )
 
 
-def spec(prefix: str, chain: dict) -> ModelSpec:
-    """The run-time builder (``scarapid.load_arm``): :func:`chain_model` of the description ``chain``
-    (a :func:`template`, so one build serves every description of its structure)."""
-    return chain_model(prefix, chain)
+def spec(prefix: str, chain: dict, loops=None) -> ModelSpec:
+    """The run-time builder (``scarapid.load_arm``, and a scenario's closed loop on a chain):
+    :func:`chain_model` of the description ``chain`` (a :func:`template`, so one build serves every
+    description of its structure), with the closed loops of ``loops`` if given."""
+    return chain_model(prefix, chain, loops=loops)

@@ -25,11 +25,11 @@ from __future__ import annotations
 import casadi as ca
 
 from . import arm
-from .controllers import CONTROLLERS, Controller, DrivePid
-from .references import REFERENCES, InputReference, Reference
+from .controllers import Controller, DrivePid, controllers, joint_vector, per_joint
+from .references import InputReference, Reference, references
 from .spec import GenFunction, Param
 
-#: arm parameters of the closed loops: the payload comes from the payload law instead
+#: arm parameters of the closed loops (of the two-joint arms): the payload comes from the payload law instead
 ARM_NAMES = tuple(n for n in arm.NAMES if n not in ("m_p", "I_p"))
 
 PAYLOAD_PARAMS = (
@@ -43,68 +43,83 @@ PAYLOAD_PARAMS = (
 )
 PAYLOAD_NAMES = tuple(p.name for p in PAYLOAD_PARAMS)
 
-#: the actuator: a symmetric torque limit (0 = none) and anti-windup of the integral state
-ACTUATOR_PARAMS = (
-    Param("tau_lim1", "N*m", "torque limit joint 1 (0: none); the motor torque for the drive-level PID",
-          "nonnegative"),
-    Param("tau_lim2", "N*m", "torque limit joint 2 (0: none)", "nonnegative"),
-    Param("aw_mode", "1", "anti-windup: 0 none, 1 clamp (conditional integration), 2 back-calculation"),
-    Param("aw_gain", "1/s", "back-calculation gain", "nonnegative"),
-)
-#: joint friction in the plant: T_f = -(F_c + F_s exp(-(qd/v_s)^2)) tanh(qd/eps_f)
-FRICTION_PARAMS = (
-    Param("Fc1", "N*m", "Coulomb friction joint 1", "nonnegative"),
-    Param("Fc2", "N*m", "Coulomb friction joint 2", "nonnegative"),
-    Param("Fs1", "N*m", "Stribeck friction above Coulomb at rest, joint 1", "nonnegative"),
-    Param("Fs2", "N*m", "Stribeck friction above Coulomb at rest, joint 2", "nonnegative"),
-    Param("v_s", "rad/s", "Stribeck velocity", "positive"),
-    Param("eps_f", "rad/s", "width of the smooth sign tanh(qd/eps_f)", "positive"),
-)
-#: the digital controller: sampling, delay, discretisation, sensor and rate limit
-DIGITAL_PARAMS = (
-    Param("Ts", "s", "sample time", "positive"),
-    Param("delay", "1", "0: torque applied at its sample; 1: at the next sample"),
-    Param("disc", "1", "discretisation of the integral and derivative: 0 forward Euler, 1 backward Euler, 2 Tustin"),
-    Param("Tf", "s", "derivative filter time constant (0: none)", "nonnegative"),
-    Param("enc1", "1", "encoder counts per revolution joint 1 (0: no quantisation)", "nonnegative"),
-    Param("enc2", "1", "encoder counts per revolution joint 2 (0: no quantisation)", "nonnegative"),
-    Param("sigma_n", "rad", "standard deviation of the angle measurement noise", "nonnegative"),
-    Param("rate_lim1", "N*m/s", "torque rate limit joint 1 (0: none)", "nonnegative"),
-    Param("rate_lim2", "N*m/s", "torque rate limit joint 2 (0: none)", "nonnegative"),
-)
-ACTUATOR_NAMES = tuple(p.name for p in ACTUATOR_PARAMS)
-FRICTION_NAMES = tuple(p.name for p in FRICTION_PARAMS)
-DIGITAL_NAMES = tuple(p.name for p in DIGITAL_PARAMS)
 
+
+def actuator_params(n: int) -> tuple[Param, ...]:
+    """The actuator: a symmetric torque limit per joint (0 = none) and anti-windup of the integral state."""
+    return (
+        Param("tau_lim1", "N*m", "torque limit joint 1 (0: none); the motor torque for the drive-level PID",
+              "nonnegative"),
+        *(Param(f"tau_lim{k}", "N*m", f"torque limit joint {k} (0: none)", "nonnegative") for k in range(2, n + 1)),
+        Param("aw_mode", "1", "anti-windup: 0 none, 1 clamp (conditional integration), 2 back-calculation"),
+        Param("aw_gain", "1/s", "back-calculation gain", "nonnegative"),
+    )
+
+
+def friction_params(n: int) -> tuple[Param, ...]:
+    """Joint friction in the plant: T_f = -(F_c + F_s exp(-(qd/v_s)^2)) tanh(qd/eps_f)."""
+    return (
+        *(Param(f"Fc{k}", "N*m", f"Coulomb friction joint {k}", "nonnegative") for k in range(1, n + 1)),
+        *per_joint((("Fs", "N*m", "Stribeck friction above Coulomb at rest", "nonnegative"),), n),
+        Param("v_s", "rad/s", "Stribeck velocity", "positive"),
+        Param("eps_f", "rad/s", "width of the smooth sign tanh(qd/eps_f)", "positive"),
+    )
+
+
+def digital_params(n: int) -> tuple[Param, ...]:
+    """The digital controller: sampling, delay, discretisation, sensor and rate limit."""
+    return (
+        Param("Ts", "s", "sample time", "positive"),
+        Param("delay", "1", "0: torque applied at its sample; 1: at the next sample"),
+        Param("disc", "1",
+              "discretisation of the integral and derivative: 0 forward Euler, 1 backward Euler, 2 Tustin"),
+        Param("Tf", "s", "derivative filter time constant (0: none)", "nonnegative"),
+        *(Param(f"enc{k}", "1", f"encoder counts per revolution joint {k} (0: no quantisation)", "nonnegative")
+          for k in range(1, n + 1)),
+        Param("sigma_n", "rad", "standard deviation of the angle measurement noise", "nonnegative"),
+        *(Param(f"rate_lim{k}", "N*m/s", f"torque rate limit joint {k} (0: none)", "nonnegative")
+          for k in range(1, n + 1)),
+    )
+
+
+def _names(params) -> tuple[str, ...]:
+    return tuple(p.name for p in params)
+
+
+#: the actuator, friction and digital parameters of the two-joint arms
+ACTUATOR_PARAMS, FRICTION_PARAMS, DIGITAL_PARAMS = actuator_params(2), friction_params(2), digital_params(2)
+ACTUATOR_NAMES, FRICTION_NAMES, DIGITAL_NAMES = _names(ACTUATOR_PARAMS), _names(FRICTION_PARAMS), _names(DIGITAL_PARAMS)
 
 
 def shipped_loops() -> tuple[tuple[str, str], ...]:
     """The (reference, controller) pairs generated ahead of time: every shipped reference with every
     shipped controller. The other kinds are derived when a scenario first needs them."""
-    return tuple((r.name, c.name) for r in REFERENCES.values() if r.shipped
-                 for c in CONTROLLERS.values() if c.shipped)
+    return tuple((r.name, c.name) for r in references().values() if r.shipped
+                 for c in controllers().values() if c.shipped)
 
 
-def loop_kinds(loops=None) -> tuple[list[Reference], list[tuple[Reference, Controller]]]:
-    """The references and the (reference, controller) pairs of ``loops`` (names; default: shipped)."""
+def loop_kinds(loops=None, n: int = 2) -> tuple[list[Reference], list[tuple[Reference, Controller]]]:
+    """The references and the (reference, controller) pairs of ``loops`` (names; default: shipped),
+    for an arm of n joints."""
+    refs, ctrls = references(n), controllers(n)
     pairs = []
     for r, c in (shipped_loops() if loops is None else loops):
-        if r not in REFERENCES or c not in CONTROLLERS:
-            raise ValueError(f"no reference {r!r} or controller {c!r}; references: {', '.join(REFERENCES)}, "
-                             f"controllers: {', '.join(CONTROLLERS)}")
-        pairs.append((REFERENCES[r], CONTROLLERS[c]))
-    refs = list({id(r): r for r, _ in pairs}.values())
-    return refs, pairs
+        if r not in refs or c not in ctrls:
+            raise ValueError(f"no reference {r!r} or controller {c!r}; references: {', '.join(refs)}, "
+                             f"controllers: {', '.join(ctrls)}")
+        pairs.append((refs[r], ctrls[c]))
+    used = list({id(r): r for r, _ in pairs}.values())
+    return used, pairs
 
 
-def loop_params(loops=None) -> tuple[Param, ...]:
+def loop_params(loops=None, n: int = 2) -> tuple[Param, ...]:
     """Every parameter the closed loops of ``loops`` add to the arm's (for validation and documentation)."""
-    refs, pairs = loop_kinds(loops)
+    refs, pairs = loop_kinds(loops, n)
     ctrls = list({id(c): c for _, c in pairs}.values())
     return tuple(
         {p.name: p for p in (*PAYLOAD_PARAMS, *(q for r in refs for q in r.params),
-                             *(q for c in ctrls for q in c.params), *ACTUATOR_PARAMS,
-                             *FRICTION_PARAMS, *DIGITAL_PARAMS)}.values()
+                             *(q for c in ctrls for q in c.params), *actuator_params(n),
+                             *friction_params(n), *digital_params(n))}.values()
     )
 
 
@@ -117,14 +132,14 @@ MEMORY = ("tau", "xi", "y_prev", "v_prev", "e_prev", "tau_next")
 
 def friction(qd, prm):
     """Joint friction torque (N*m): smooth Coulomb plus Stribeck, opposing the joint rates."""
-    Fc = ca.vertcat(prm["Fc1"], prm["Fc2"])
-    Fs = ca.vertcat(prm["Fs1"], prm["Fs2"])
+    n = qd.numel()
+    Fc, Fs = joint_vector(prm, "Fc", n), joint_vector(prm, "Fs", n)
     return -(Fc + Fs * ca.exp(-((qd / prm["v_s"]) ** 2))) * ca.tanh(qd / prm["eps_f"])
 
 
 def saturate(tau, prm):
     """(tau limited to +-tau_lim where tau_lim > 0, saturation flags); exactly +-tau_lim when saturated."""
-    lim = ca.vertcat(prm["tau_lim1"], prm["tau_lim2"])
+    lim = joint_vector(prm, "tau_lim", tau.numel())
     sat = ca.logic_and(lim > 0, ca.fabs(tau) > lim)
     return ca.if_else(sat, ca.sign(tau) * lim, tau), sat
 
@@ -155,8 +170,8 @@ def payload_law(t, prm):
     return mp, prm["Ip_offset"] + prm["Ip_factor"] * mp
 
 
-def _with_payload(prm: dict, mp, Ip) -> dict:
-    out = {n: prm[n] for n in ARM_NAMES}
+def _with_payload(prm: dict, mp, Ip, names) -> dict:
+    out = {n: prm[n] for n in names}
     out["m_p"], out["I_p"] = mp, Ip
     return out
 
@@ -180,10 +195,11 @@ class Context:
 
     def __init__(self, t, x, u, prm, armf: arm.ArmFunctions, ref: Reference):
         self.t, self.x, self.u, self.prm, self.armf = t, x, u, prm, armf
-        self.xi, self.e, self.ed = x[0:2], x[2:4], x[4:6]
+        n = armf.n
+        self.xi, self.e, self.ed = x[0:n], x[n:2 * n], x[2 * n:3 * n]
         mp, Ip = payload_law(t, prm)
         self.mp, self.Ip = mp, Ip
-        self.plant = _with_payload(prm, mp, Ip)
+        self.plant = _with_payload(prm, mp, Ip, armf.arm_names)
         self.P, self.Pd, self.Pdd, self.q_d, self.qd_d, self.qdd_d = ref.motion(t, _kinematics(prm), armf)
         self.q, self.qd = self.q_d - self.e, self.qd_d - self.ed
 
@@ -191,7 +207,7 @@ class Context:
         """Arm parameters of the internal model (estimated payload)."""
         p = self.prm
         mp_hat = p["est_exact"] * self.mp + (1 - p["est_exact"]) * p["mp_hat"]
-        return _with_payload(p, mp_hat, p["Ip_offset"] + p["Ip_factor"] * mp_hat)
+        return _with_payload(p, mp_hat, p["Ip_offset"] + p["Ip_factor"] * mp_hat, self.armf.arm_names)
 
     def inverse_model(self, v):
         """M_hat(q) v + h_hat(q, q_dot) with the estimated payload."""
@@ -199,20 +215,26 @@ class Context:
         return ca.mtimes(self.armf.mass_matrix(self.q, est), v) + self.armf.bias(self.q, self.qd, est)
 
 
-def _state_names(coords: tuple[str, str], layout: str) -> list[str]:
-    c1, c2 = coords
+def _state_names(coords: tuple[str, ...], layout: str) -> list[str]:
+    ks = range(1, len(coords) + 1)
     if layout == "error":
-        return ["int_e1", "int_e2", "e1", "e2", "e1_dot", "e2_dot"]
-    third = ["z1", "z2"] if layout == "joint" else [f"{c1}_ddot", f"{c2}_ddot"]
-    return [c1, c2, f"{c1}_dot", f"{c2}_dot", *third]
+        return [*(f"int_e{k}" for k in ks), *(f"e{k}" for k in ks), *(f"e{k}_dot" for k in ks)]
+    third = [f"z{k}" for k in ks] if layout == "joint" else [f"{c}_ddot" for c in coords]
+    return [*coords, *(f"{c}_dot" for c in coords), *third]
 
 
 class _Builder:
     """Collects the functions of one model's closed loops."""
 
-    def __init__(self, prefix: str, model: arm.TwoLinkArm, coords):
-        self.prefix, self.armf, self.coords = prefix, arm.ArmFunctions(model), coords
-        self.t, self.x, self.u = ca.SX.sym("t"), ca.SX.sym("x", 6), ca.SX.sym("u", 2)
+    def __init__(self, prefix: str, model, coords):
+        armf = arm.ArmFunctions(model) if isinstance(model, arm.TwoLinkArm) else model
+        self.prefix, self.armf, self.coords = prefix, armf, tuple(coords)
+        self.n = n = armf.n
+        self.arm_names = armf.arm_names
+        self.actuator_names = _names(actuator_params(n))
+        self.friction_names = _names(friction_params(n))
+        self.digital_names = _names(digital_params(n))
+        self.t, self.x, self.u = ca.SX.sym("t"), ca.SX.sym("x", 3 * n), ca.SX.sym("u", n)
         self.out: list[GenFunction] = []
         self.domain = None
 
@@ -231,7 +253,7 @@ class _Builder:
         self.out.append(GenFunction(f, tuple(params), doc, meta or {}, domain))
 
     def reference(self, ref: Reference):
-        names = ARM_NAMES + tuple(q.name for q in ref.params)
+        names = self.arm_names + tuple(q.name for q in ref.params)
         p, prm = self.symbols(names, ref)
         outs = ref.motion(self.t, _kinematics(prm), self.armf)
         self.add(f"{ref.name}_reference", [self.t, p], outs, ["t", "p"],
@@ -240,14 +262,14 @@ class _Builder:
                  "(rad, rad/s, rad/s^2)")
 
     def loop(self, ref: Reference, ctrl: Controller):
-        names = (ARM_NAMES + PAYLOAD_NAMES + tuple(q.name for q in ref.params) + tuple(q.name for q in ctrl.params)
-                 + ACTUATOR_NAMES + FRICTION_NAMES)
+        names = (self.arm_names + PAYLOAD_NAMES + tuple(q.name for q in ref.params)
+                 + tuple(q.name for q in ctrl.params) + self.actuator_names + self.friction_names)
         p, prm = self.symbols(names, ref)
         if isinstance(ctrl, DrivePid):
             self._drive(ref, ctrl, p, prm, names)
         else:
             self._error_layout(ref, ctrl, p, prm, names)
-        names = names + DIGITAL_NAMES
+        names = names + self.digital_names
         p, prm = self.symbols(names, ref)
         self._digital(ref, ctrl, p, prm, names)
 
@@ -257,23 +279,24 @@ class _Builder:
 
         State X = (q, q_dot, memory): between samples only the plant moves (the torque is held);
         at a sample instant the jump map measures (noise, quantisation), runs the controller step
-        and holds the new torque. u = (T_d (2), angle noise in standard deviations (2), 1 at a
+        and holds the new torque. u = (T_d (n), angle noise in standard deviations (n), 1 at a
         sample instant and 0 at other breakpoints).
         """
-        t, A = self.t, self.armf
-        X, u = ca.SX.sym("X", 16), ca.SX.sym("u", 5)
-        q, qd, mem = X[0:2], X[2:4], X[4:16]
+        t, A, n = self.t, self.armf, self.n
+        nm = len(MEMORY) * n
+        X, u = ca.SX.sym("X", 2 * n + nm), ca.SX.sym("u", 2 * n + 1)
+        q, qd, mem = X[0:n], X[n:2 * n], X[2 * n:]
         mp, Ip = payload_law(t, prm)
-        plant = _with_payload(prm, mp, Ip)
+        plant = _with_payload(prm, mp, Ip, self.arm_names)
         drive = isinstance(ctrl, DrivePid)
 
         # plant between samples: the held torque (the motor torque for the drive-level PID)
-        tau_held, Td = mem[0:2], u[0:2]
+        tau_held, Td = mem[0:n], u[0:n]
         if drive:
             r = prm["r"]
             M = A.mass_matrix(q, plant)
             J = prm["J_m"] + r**2 * ca.diag(M)
-            B = ca.vertcat(prm["B_m1"], prm["B_m2"]) + r**2 * ca.vertcat(prm["C1"], prm["C2"])
+            B = joint_vector(prm, "B_m", 2) + r**2 * ca.vertcat(*[prm[c] for c in A.damping_names])
             w = ca.SX.sym("w", 2)
             off = M - ca.diag(ca.diag(M))
             d = prm["coupling"] * (ca.mtimes(off, w) + A.coriolis_vector(q, qd, plant)) + A.gravity(q, plant)
@@ -281,10 +304,10 @@ class _Builder:
             qdd = _solve_affine(F, w)
         else:
             qdd = A.forward_dynamics(q, qd, tau_held + Td + friction(qd, prm), plant)
-        Xdot = ca.vertcat(qd, qdd, ca.SX.zeros(12))
+        Xdot = ca.vertcat(qd, qdd, ca.SX.zeros(nm))
 
         # the controller step: (t, y, memory, p) -> (held torque, memory)
-        y_in, m_in = ca.SX.sym("y", 2), ca.SX.sym("m", 12)
+        y_in, m_in = ca.SX.sym("y", n), ca.SX.sym("m", nm)
         tau_out, m_out = self._step(ref, ctrl, t, y_in, m_in, prm)
         stem = f"{ref.name}_{ctrl.name}_digital"
         self.add(f"{stem}_step", [t, y_in, m_in, p], [tau_out, m_out], ["t", "y", "m", "p"], ["tau", "m_next"], names,
@@ -294,16 +317,16 @@ class _Builder:
 
         # the jump map at a sample instant: measure, step; identity at other breakpoints
         two_pi = 2 * ca.pi
-        enc = ca.vertcat(prm["enc1"], prm["enc2"])
-        noisy = q + prm["sigma_n"] * u[2:4]
+        enc = joint_vector(prm, "enc", n)
+        noisy = q + prm["sigma_n"] * u[n:2 * n]
         y = ca.if_else(enc > 0, ca.floor(noisy * enc / two_pi + 0.5) * (two_pi / ca.fmax(enc, 1)), noisy)
         _, m_new = self._step(ref, ctrl, t, y, mem, prm)
-        X_plus = ca.if_else(u[4] > 0, ca.vertcat(q, qd, m_new), X)
+        X_plus = ca.if_else(u[2 * n] > 0, ca.vertcat(q, qd, m_new), X)
 
         P, _, _, q_d, qd_d, _ = ref.motion(t, _kinematics(prm), A)
-        outputs = (q, qd, tau_held, q_d, qd_d, A.fk(q, plant), P, ca.vertcat(mp, Ip), mem[4:6])
+        outputs = (q, qd, tau_held, q_d, qd_d, A.fk(q, plant), P, ca.vertcat(mp, Ip), mem[2 * n:3 * n])
         state_names = [*self.coords, *(f"{c}_dot" for c in self.coords)] + [
-            f"{m}{k}" for m in MEMORY for k in (1, 2)
+            f"{m}{k}" for m in MEMORY for k in range(1, n + 1)
         ]
         io = ["t", "x", "u", "p"]
         meta = {
@@ -325,7 +348,7 @@ class _Builder:
         }
         self.add(f"{stem}_rhs", [t, X, u, p], [Xdot], io, ["xdot"], names,
                  f"sampled closed loop ({ctrl.doc}, digital) between samples: the plant with the held torque; "
-                 "u = (T_d (N*m), noise (2), sample flag)", meta)
+                 f"u = (T_d (N*m), noise ({n}), sample flag)", meta)
         self.add(f"{stem}_rhs_jac_x", [t, X, u, p], [ca.jacobian(Xdot, X)], io, ["A"], names,
                  f"state Jacobian of {self.prefix}_{stem}_rhs")
         self.add(f"{stem}_jump", [t, X, u, p], [X_plus], io, ["x_plus"], names,
@@ -341,9 +364,10 @@ class _Builder:
         Its parameters are the digital loop's without a reference's. Not part of the model's C
         (``codegen/export.py`` emits it as an exported kernel only).
         """
-        names = (ARM_NAMES + PAYLOAD_NAMES + tuple(q.name for q in ctrl.params) + ACTUATOR_NAMES
-                 + FRICTION_NAMES + DIGITAL_NAMES)
-        y_in, m_in, r = ca.SX.sym("y", 2), ca.SX.sym("m", 12), ca.SX.sym("r", 6)
+        n = self.n
+        names = (self.arm_names + PAYLOAD_NAMES + tuple(q.name for q in ctrl.params) + self.actuator_names
+                 + self.friction_names + self.digital_names)
+        y_in, m_in, r = ca.SX.sym("y", n), ca.SX.sym("m", len(MEMORY) * n), ca.SX.sym("r", 3 * n)
         ref = InputReference(r)
         p, prm = self.symbols(names, ref)
         tau_out, m_out = self._step(ref, ctrl, self.t, y_in, m_in, prm)
@@ -355,8 +379,8 @@ class _Builder:
 
     def _step(self, ref, ctrl, t, y, m, prm):
         """One sample of the digital controller: measured angles y and memory m -> (held torque, memory)."""
-        A = self.armf
-        tau_prev, xi, y_prev, v_prev, e_prev, tau_next = (m[2 * i : 2 * i + 2] for i in range(6))
+        A, n = self.armf, self.n
+        tau_prev, xi, y_prev, v_prev, e_prev, tau_next = (m[n * i : n * i + n] for i in range(len(MEMORY)))
         Ts, Tf, disc = prm["Ts"], prm["Tf"], prm["disc"]
         _, _, _, q_d, qd_d, _ = ref.motion(t, _kinematics(prm), A)
         e = q_d - y
@@ -368,12 +392,12 @@ class _Builder:
         ed = qd_d - v
         # the integral of e: 1/s discretised
         step = ca.if_else(disc == 0, Ts * e_prev, ca.if_else(disc == 1, Ts * e, Ts * (e + e_prev) / 2))
-        xi_s = ca.SX.sym("xi_s", 2)
+        xi_s = ca.SX.sym("xi_s", n)
         if isinstance(ctrl, DrivePid):
-            KP, KI, KD = (ca.vertcat(prm[g + "1"], prm[g + "2"]) for g in ("KP", "KI", "KD"))
+            KP, KI, KD = (joint_vector(prm, g, n) for g in ("KP", "KI", "KD"))
             law = (KP * e + KD * ed + KI * xi_s) / prm["r"]
         else:
-            c = Context(t, ca.vertcat(xi_s, e, ed), ca.SX.zeros(2), prm, A, ref)
+            c = Context(t, ca.vertcat(xi_s, e, ed), ca.SX.zeros(n), prm, A, ref)
             law = ctrl.torque(c)
         tau_cmd = ca.substitute(law, xi_s, xi + step)
         d = ca.substitute(_diag_jacobian(law, xi_s), xi_s, xi + step)
@@ -384,10 +408,10 @@ class _Builder:
                             ca.if_else(prm["aw_mode"] == 2, xi + step + back, xi + step))
         tau_cmd = ca.substitute(law, xi_s, xi_new)  # the torque of the integral kept
         tau_sat, _ = saturate(tau_cmd, prm)
-        rate = ca.vertcat(prm["rate_lim1"], prm["rate_lim2"]) * Ts
+        rate = joint_vector(prm, "rate_lim", n) * Ts
         limited = ca.if_else(rate > 0, tau_next_limit(tau_prev, tau_sat, rate), tau_sat)
         held = ca.if_else(prm["delay"] > 0, tau_next, limited)
-        queued = ca.if_else(prm["delay"] > 0, limited, ca.SX.zeros(2))
+        queued = ca.if_else(prm["delay"] > 0, limited, ca.SX.zeros(n))
         return held, ca.vertcat(held, xi_new, y, v, e, queued)
 
     def _emit(self, stem, ref, ctrl, layout, formulation, p, names, xdot, outputs, tracking, doc):
@@ -435,26 +459,28 @@ class _Builder:
                      f"state of exact tracking of {self.prefix}_{stem}_rhs at t (zero error)")
 
     def _error_layout(self, ref, ctrl, p, prm, names):
-        t, x, u, A = self.t, self.x, self.u, self.armf
+        t, x, u, A, n = self.t, self.x, self.u, self.armf, self.n
         c = Context(t, x, u, prm, A, ref)
         tau_cmd = ctrl.torque(c)
         tau, sat = saturate(tau_cmd, prm)
         qdd = A.forward_dynamics(c.q, c.qd, tau + u + friction(c.qd, prm), c.plant)
-        xi_dot = anti_windup(x[2:4], tau_cmd, tau, sat, _diag_jacobian(tau_cmd, x[0:2]), prm)
+        xi_dot = anti_windup(x[n:2 * n], tau_cmd, tau, sat, _diag_jacobian(tau_cmd, x[0:n]), prm)
         xdot = ca.vertcat(xi_dot, c.ed, c.qdd_d - qdd)
         outputs = (c.q, c.qd, tau, c.q_d, c.qd_d, A.fk(c.q, c.plant), c.P, ca.vertcat(c.mp, c.Ip))
         tracking = None
         if ctrl.integral:
-            xi = ca.SX.sym("xi", 2)
-            c0 = Context(t, ca.vertcat(xi, ca.SX.zeros(4)), u, prm, A, ref)
+            xi = ca.SX.sym("xi", n)
+            c0 = Context(t, ca.vertcat(xi, ca.SX.zeros(2 * n)), u, prm, A, ref)
             F = c0.qdd_d - A.forward_dynamics(c0.q, c0.qd, ctrl.torque(c0) + u, c0.plant)
-            tracking = ca.vertcat(_solve_affine(F, xi), ca.SX.zeros(4))
+            tracking = ca.vertcat(_solve_affine(F, xi), ca.SX.zeros(2 * n))
         self._emit(f"{ref.name}_{ctrl.name}", ref, ctrl, "error", None, p, names, xdot, outputs, tracking, ctrl.doc)
 
     def _drive(self, ref, ctrl, p, prm, names):
+        if self.n != 2:
+            raise ValueError("the drive-level PID is derived for the two-joint arms only")
         t, x, u, A = self.t, self.x, self.u, self.armf
         mp, Ip = payload_law(t, prm)
-        plant = _with_payload(prm, mp, Ip)
+        plant = _with_payload(prm, mp, Ip, self.arm_names)
         P, _, _, q_d, qd_d, qdd_d = ref.motion(t, _kinematics(prm), A)
         r = prm["r"]
         KP, KI, KD = (ca.vertcat(prm[g + "1"], prm[g + "2"]) for g in ("KP", "KI", "KD"))
@@ -474,7 +500,7 @@ class _Builder:
         def residual(q, qd, qdd, z, limited=True):
             """J_eff q_ddot + B_eff q_dot + r^2 (d - T_d - T_f) - u with u the (limited) PID output."""
             J = prm["J_m"] + r**2 * ca.diag(A.mass_matrix(q, plant))
-            B = ca.vertcat(prm["B_m1"], prm["B_m2"]) + r**2 * ca.vertcat(prm["C1"], prm["C2"])
+            B = joint_vector(prm, "B_m", 2) + r**2 * ca.vertcat(*[prm[c] for c in A.damping_names])
             d = coupling_torque(q, qd, qdd)
             u_cmd, u_sat, _ = command(q, qd, z)
             return J * qdd + B * qd + r**2 * (d - u - friction(qd, prm)) - (u_sat if limited else u_cmd)
@@ -512,11 +538,13 @@ class _Builder:
                    ctrl.doc + " (formulation II, Eq. 36)")
 
 
-def closed_loop_functions(prefix: str, model: arm.TwoLinkArm, coords, loops=None) -> list[GenFunction]:
-    """The references and closed loops of one model: ``loops`` names the (reference, controller)
+def closed_loop_functions(prefix: str, model, coords, loops=None) -> list[GenFunction]:
+    """The references and closed loops of one model: a two-joint ``arm.TwoLinkArm``, or the arm
+    functions of any arm (``.n``, ``.arm_names`` and the methods of :class:`arm.ArmFunctions`, as
+    :class:`codegen.models.chain.ChainFunctions`); ``loops`` names the (reference, controller)
     pairs (default: :func:`shipped_loops`)."""
     b = _Builder(prefix, model, coords)
-    refs, pairs = loop_kinds(loops)
+    refs, pairs = loop_kinds(loops, b.n)
     for ref in refs:
         b.reference(ref)
         for r, ctrl in pairs:
@@ -525,13 +553,14 @@ def closed_loop_functions(prefix: str, model: arm.TwoLinkArm, coords, loops=None
     return b.out
 
 
-def reference_input_steps(prefix: str, model: arm.TwoLinkArm, coords, controllers) -> list[GenFunction]:
+def reference_input_steps(prefix: str, model, coords, names) -> list[GenFunction]:
     """The digital controller steps of ``controllers`` (names) on a reference given as an input,
     ``<prefix>_<controller>_ref_step(t, y, m, r, p)`` (:meth:`_Builder.reference_input_step`): for
     ``scarapid export``, never part of the model's C."""
     b = _Builder(prefix, model, coords)
-    for c in controllers:
-        if c not in CONTROLLERS:
-            raise ValueError(f"no controller {c!r}; controllers: {', '.join(CONTROLLERS)}")
-        b.reference_input_step(CONTROLLERS[c])
+    laws = controllers(b.n)
+    for c in names:
+        if c not in laws:
+            raise ValueError(f"no controller {c!r}; controllers: {', '.join(laws)}")
+        b.reference_input_step(laws[c])
     return b.out

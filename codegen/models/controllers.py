@@ -22,8 +22,27 @@ import casadi as ca
 
 from .spec import Param
 
-#: the PID gain K (2 x 6) as p entries, row-major: K11..K16, K21..K26 (T_c = -K x)
-K_NAMES = tuple(f"K{i}{j}" for i in (1, 2) for j in range(1, 7))
+
+def k_names(n: int = 2) -> tuple[str, ...]:
+    """The PID gain K (n x 3n) as p entries, row-major (T_c = -K x): K11..K26 for two joints,
+    K1_1..Kn_3n beyond (the digits of two joints run together)."""
+    if n == 2:
+        return tuple(f"K{i}{j}" for i in (1, 2) for j in range(1, 7))
+    return tuple(f"K{i}_{j}" for i in range(1, n + 1) for j in range(1, 3 * n + 1))
+
+
+def per_joint(stems, n: int) -> tuple[Param, ...]:
+    """Parameters ``<stem><k>`` for k = 1..n, stem by stem: ``stems`` of (stem, unit, doc[, domain])."""
+    return tuple(Param(f"{s[0]}{k}", s[1], f"{s[2]}, joint {k}", *s[3:]) for s in stems for k in range(1, n + 1))
+
+
+def joint_vector(prm: dict, stem: str, n: int):
+    """The n-vector of the parameters ``<stem>1`` .. ``<stem>n``."""
+    return ca.vertcat(*[prm[f"{stem}{k}"] for k in range(1, n + 1)])
+
+
+#: the PID gain K (2 x 6) of the two-joint arms
+K_NAMES = k_names(2)
 
 ESTIMATE_PARAMS = (
     Param("est_exact", "1", "1: the internal model uses the plant's payload m_p(t); 0: the constant mp_hat"),
@@ -32,9 +51,10 @@ ESTIMATE_PARAMS = (
 
 
 class Controller:
-    """A control law on the error layout: ``torque(ctx)`` -> T_c (2,)."""
+    """A control law on the error layout of an arm of n joints: ``torque(ctx)`` -> T_c (n,)."""
 
     name: str
+    #: the law's parameters for its n joints (:meth:`_params`)
     params: tuple[Param, ...]
     #: the layout of the closed-loop state (see the module docstring)
     state: str = "error"
@@ -45,36 +65,44 @@ class Controller:
     shipped: bool = True
     doc: str
 
+    def __init__(self, n: int = 2):
+        self.n = n
+        self.params = self._params(n)
+        self.doc = type(self).doc.format(n=n, m=3 * n)  # the sizes a law's doc names
+
+    def _params(self, n: int) -> tuple[Param, ...]:
+        return ()
+
     def torque(self, ctx):
         raise NotImplementedError
 
 
 class Pid(Controller):
     name = "pid"
-    params = tuple(Param(n, "N*m/rad (per state unit)", f"PID gain entry {n} of K (T_c = -K x)") for n in K_NAMES)
-    doc = "PID with a full 2 x 6 gain, T_c = -K (int e, e, e_dot)"
+    doc = "PID with a full {n} x {m} gain, T_c = -K (int e, e, e_dot)"
+
+    def _params(self, n):
+        return tuple(Param(k, "N*m/rad (per state unit)", f"PID gain entry {k} of K (T_c = -K x)") for k in k_names(n))
 
     def torque(self, ctx):
-        K = ca.reshape(ca.vertcat(*[ctx.prm[n] for n in K_NAMES]), 6, 2).T
+        n = self.n
+        K = ca.reshape(ca.vertcat(*[ctx.prm[k] for k in k_names(n)]), 3 * n, n).T
         return -ca.mtimes(K, ctx.x)
 
 
 class SlidingMode(Controller):
     name = "smc"
-    params = ESTIMATE_PARAMS + (
-        Param("lam1", "1/s", "sliding surface slope, joint 1", "positive"),
-        Param("lam2", "1/s", "sliding surface slope, joint 2", "positive"),
-        Param("ksm1", "rad/s^2", "switching gain, joint 1", "nonnegative"),
-        Param("ksm2", "rad/s^2", "switching gain, joint 2", "nonnegative"),
-        Param("phi", "rad/s", "boundary-layer width", "positive"),
-    )
     integral = False
     doc = "sliding mode, s = e_dot + lambda e, boundary layer phi, model-based equivalent control"
 
+    def _params(self, n):
+        return ESTIMATE_PARAMS + per_joint((("lam", "1/s", "sliding surface slope", "positive"),
+                                            ("ksm", "rad/s^2", "switching gain", "nonnegative")), n) + (
+            Param("phi", "rad/s", "boundary-layer width", "positive"),)
+
     def torque(self, ctx):
         p = ctx.prm
-        lam = ca.vertcat(p["lam1"], p["lam2"])
-        ks = ca.vertcat(p["ksm1"], p["ksm2"])
+        lam, ks = joint_vector(p, "lam", self.n), joint_vector(p, "ksm", self.n)
         s = ctx.ed + lam * ctx.e
         sat = ca.fmin(1, ca.fmax(-1, s / p["phi"]))
         v = ctx.qdd_d + lam * ctx.ed + ks * sat
@@ -83,30 +111,26 @@ class SlidingMode(Controller):
 
 class ComputedTorque(Controller):
     name = "ctc"
-    params = ESTIMATE_PARAMS + tuple(
-        Param(f"{g}{k}", unit, f"{doc}, joint {k}")
-        for g, unit, doc in (("kp", "1/s^2", "outer-loop P gain"), ("kd", "1/s", "outer-loop D gain"),
-                             ("ki", "1/s^3", "outer-loop I gain"))
-        for k in (1, 2)
-    )
     doc = "computed torque with a PID outer loop, T_c = M_hat (q_d_ddot + Kd e_dot + Kp e + Ki int e) + h_hat"
 
+    def _params(self, n):
+        return ESTIMATE_PARAMS + per_joint((("kp", "1/s^2", "outer-loop P gain"), ("kd", "1/s", "outer-loop D gain"),
+                                            ("ki", "1/s^3", "outer-loop I gain")), n)
+
     def torque(self, ctx):
-        p = ctx.prm
-        g = {k: ca.vertcat(p[k + "1"], p[k + "2"]) for k in ("kp", "kd", "ki")}
+        g = {k: joint_vector(ctx.prm, k, self.n) for k in ("kp", "kd", "ki")}
         v = ctx.qdd_d + g["kd"] * ctx.ed + g["kp"] * ctx.e + g["ki"] * ctx.xi
         return ctx.inverse_model(v)
 
 
-#: the model feed-forward of ``pid_ff``: its kind and the per-joint velocity and acceleration gains
-FEEDFORWARD_PARAMS = (
-    Param("ff_id", "1", "feed-forward: 1 the inverse dynamics M_hat(q_d) q_d_ddot + h_hat(q_d, q_d_dot); 0 the "
-          "gravity g_hat(q_d) alone"),
-    *(Param(f"{g}{k}", unit, f"{doc}, joint {k}")
-      for g, unit, doc in (("kvff", "N*m*s/rad", "velocity feed-forward gain on q_d_dot"),
-                           ("kaff", "N*m*s^2/rad", "acceleration feed-forward gain on q_d_ddot"))
-      for k in (1, 2)),
-)
+def feedforward_params(n: int) -> tuple[Param, ...]:
+    """The model feed-forward of ``pid_ff``: its kind and the per-joint velocity and acceleration gains."""
+    return (
+        Param("ff_id", "1", "feed-forward: 1 the inverse dynamics M_hat(q_d) q_d_ddot + h_hat(q_d, q_d_dot); 0 "
+              "the gravity g_hat(q_d) alone"),
+        *per_joint((("kvff", "N*m*s/rad", "velocity feed-forward gain on q_d_dot"),
+                    ("kaff", "N*m*s^2/rad", "acceleration feed-forward gain on q_d_ddot")), n),
+    )
 
 
 class PidFeedForward(Pid):
@@ -119,17 +143,19 @@ class PidFeedForward(Pid):
     """
 
     name = "pid_ff"
-    params = Pid.params + ESTIMATE_PARAMS + FEEDFORWARD_PARAMS
     shipped = False
     doc = ("PID with model feed-forward, T_c = T_ff - K (int e, e, e_dot), T_ff = M_hat(q_d) q_d_ddot "
            "+ h_hat(q_d, q_d_dot) or g_hat(q_d), plus K_v q_d_dot + K_a q_d_ddot")
 
+    def _params(self, n):
+        return super()._params(n) + ESTIMATE_PARAMS + feedforward_params(n)
+
     def feedforward(self, ctx):
-        """T_ff (2,) of the reference at ctx.t."""
+        """T_ff (n,) of the reference at ctx.t."""
         p, est, A = ctx.prm, ctx.estimate(), ctx.armf
         inverse = ca.mtimes(A.mass_matrix(ctx.q_d, est), ctx.qdd_d) + A.bias(ctx.q_d, ctx.qd_d, est)
         model = p["ff_id"] * inverse + (1 - p["ff_id"]) * A.gravity(ctx.q_d, est)
-        kv, ka = (ca.vertcat(p[g + "1"], p[g + "2"]) for g in ("kvff", "kaff"))
+        kv, ka = (joint_vector(p, g, self.n) for g in ("kvff", "kaff"))
         return model + kv * ctx.qd_d + ka * ctx.qdd_d
 
     def torque(self, ctx):
@@ -138,12 +164,11 @@ class PidFeedForward(Pid):
 
 class NoControl(Controller):
     name = "none"
-    params = ()
     integral = False
     doc = "no control, T_c = 0"
 
     def torque(self, ctx):
-        return ca.SX.zeros(2)
+        return ca.SX.zeros(self.n)
 
 
 class DrivePid(Controller):
@@ -158,19 +183,28 @@ class DrivePid(Controller):
     """
 
     name = "drive_pid"
-    params = (
-        Param("J_m", "kg*m^2", "rotor inertia of the (shared) motor", "nonnegative"),
-        Param("r", "1", "gear ratio, q = r theta_motor", "positive"),
-        Param("B_m1", "N*m*s/rad", "drive damping joint 1 (motor side, link-scaled)", "nonnegative"),
-        Param("B_m2", "N*m*s/rad", "drive damping joint 2 (motor side, link-scaled)", "nonnegative"),
-        *(Param(f"{g}{k}", unit, f"PID gain {g}, joint {k}")
-          for g, unit in (("KP", "N*m/rad"), ("KI", "N*m/(rad*s)"), ("KD", "N*m*s/rad")) for k in (1, 2)),
-        Param("coupling", "1", "1: coupled links; 0: the coupling torques' inertial and velocity terms off"),
-    )
     state = "joint"
     doc = "drive-level PID (Zhang Eq. 24-28), J_eff q_ddot + B_eff q_dot + r^2 d = K_P e + K_D e_dot + K_I z"
 
+    def _params(self, n):
+        return (
+            Param("J_m", "kg*m^2", "rotor inertia of the (shared) motor", "nonnegative"),
+            Param("r", "1", "gear ratio, q = r theta_motor", "positive"),
+            *(Param(f"B_m{k}", "N*m*s/rad", f"drive damping joint {k} (motor side, link-scaled)", "nonnegative")
+              for k in range(1, n + 1)),
+            *per_joint((("KP", "N*m/rad", "PID gain KP"), ("KI", "N*m/(rad*s)", "PID gain KI"),
+                        ("KD", "N*m*s/rad", "PID gain KD")), n),
+            Param("coupling", "1", "1: coupled links; 0: the coupling torques' inertial and velocity terms off"),
+        )
 
-CONTROLLERS: dict[str, Controller] = {
-    c.name: c for c in (Pid(), SlidingMode(), ComputedTorque(), NoControl(), DrivePid(), PidFeedForward())
-}
+
+KINDS: tuple[type[Controller], ...] = (Pid, SlidingMode, ComputedTorque, NoControl, DrivePid, PidFeedForward)
+
+
+def controllers(n: int = 2) -> dict[str, Controller]:
+    """Every control law, for an arm of n joints, by name."""
+    return {c.name: c(n) for c in KINDS}
+
+
+#: the control laws of the two-joint arms
+CONTROLLERS: dict[str, Controller] = controllers(2)

@@ -27,6 +27,7 @@ from __future__ import annotations
 import casadi as ca
 
 from .arm import ArmFunctions
+from .controllers import joint_vector, per_joint
 from .spec import Param
 
 LSPB_PARAMS = (
@@ -39,16 +40,15 @@ LSPB_PARAMS = (
     Param("branch", "1", "elbow branch of the inverse kinematics, +1 or -1"),
 )
 
-SINUSOID_PARAMS = tuple(
-    Param(f"{n}{k}", unit, f"{doc}, joint {k}")
-    for n, unit, doc in (
-        ("r_off", "rad", "reference offset"),
-        ("r_amp", "rad", "reference amplitude"),
-        ("r_w", "rad/s", "reference angular frequency"),
-        ("r_phi", "rad", "reference phase"),
-    )
-    for k in (1, 2)
-)
+
+
+def sinusoid_params(n: int) -> tuple[Param, ...]:
+    """The joint sinusoid's offset, amplitude, angular frequency and phase, per joint."""
+    return per_joint((("r_off", "rad", "reference offset"), ("r_amp", "rad", "reference amplitude"),
+                      ("r_w", "rad/s", "reference angular frequency"), ("r_phi", "rad", "reference phase")), n)
+
+
+SINUSOID_PARAMS = sinusoid_params(2)
 
 
 #: the largest |cos| of the elbow angle at a planned tip inside a Cartesian move's physical domain
@@ -66,7 +66,7 @@ def _pp_unit(unit: str, j: int) -> str:
     return unit if j == 0 else f"{unit}/s" if j == 1 else f"{unit}/s^{j}"
 
 
-def pp_params(axes: tuple[str, str], unit: str) -> tuple[Param, ...]:
+def pp_params(axes: tuple[str, ...], unit: str) -> tuple[Param, ...]:
     """The parameters of a piecewise polynomial on ``axes``: breakpoints, repetitions, coefficients.
 
     Piece k (0 <= k < PP_PIECES) starts at s_k (s_0 = 0, s_k = ``pp_t{k}``) and ends at
@@ -84,7 +84,7 @@ def pp_params(axes: tuple[str, str], unit: str) -> tuple[Param, ...]:
     return times + cycles + coefs
 
 
-def pp_profile(t, prm: dict, axes: tuple[str, str]):
+def pp_profile(t, prm: dict, axes: tuple[str, ...]):
     """Position, velocity and acceleration (2-vectors) of the piecewise polynomial at time t.
 
     Before 0 the motion rests at its start, from ``pp_cycles * T`` on at its end (velocity and
@@ -142,15 +142,26 @@ def path_profile(t, t_f, t_b):
 
 
 class Reference:
-    """A reference kind: its parameters and its symbolic motion."""
+    """A reference kind for an arm of n joints: its parameters and its symbolic motion.
+
+    A Cartesian kind plans the tip of a two-joint planar arm (x, y) and needs its inverse kinematics.
+    """
 
     name: str
+    #: the kind's parameters for its n joints (:meth:`_params`)
     params: tuple[Param, ...]
     #: True when the reference is planned in Cartesian space (tip error is a tracking metric)
     cartesian: bool
     #: True for the kinds generated ahead of time (``make generate``); the others are derived and
     #: compiled when a scenario first needs them
     shipped: bool = True
+
+    def __init__(self, n: int = 2):
+        self.n = n
+        self.params = self._params(n)
+
+    def _params(self, n: int) -> tuple[Param, ...]:
+        raise NotImplementedError
 
     def motion(self, t, prm: dict, armf: ArmFunctions):
         """(P, P_dot, P_ddot, q_d, q_d_dot, q_d_ddot) at time t."""
@@ -173,8 +184,10 @@ class Reference:
 
 class Lspb(Reference):
     name = "lspb"
-    params = LSPB_PARAMS
     cartesian = True
+
+    def _params(self, n):
+        return LSPB_PARAMS
 
     def domain(self, t, prm, armf):
         """Reachable, as every Cartesian move, and a blend that fits the move (t_b <= t_f / 2)."""
@@ -193,11 +206,13 @@ class Lspb(Reference):
 
 class Sinusoid(Reference):
     name = "sinusoid"
-    params = SINUSOID_PARAMS
     cartesian = False
 
+    def _params(self, n):
+        return sinusoid_params(n)
+
     def motion(self, t, prm, armf):
-        off, amp, w, phi = (ca.vertcat(prm[f"{n}1"], prm[f"{n}2"]) for n in ("r_off", "r_amp", "r_w", "r_phi"))
+        off, amp, w, phi = (joint_vector(prm, n, self.n) for n in ("r_off", "r_amp", "r_w", "r_phi"))
         arg = w * t + phi
         s, c = ca.sin(arg), ca.cos(arg)
         q = off + amp * s
@@ -213,12 +228,18 @@ class Ppoly(Reference):
     """Joint space: q_d is the piecewise polynomial (rad), the tip path FK(q_d)."""
 
     name = "ppoly"
-    params = pp_params(("q1", "q2"), "rad")
     cartesian = False
     shipped = False
 
+    def _params(self, n):
+        return pp_params(self.axes(n), "rad")
+
+    @staticmethod
+    def axes(n: int) -> tuple[str, ...]:
+        return tuple(f"q{k}" for k in range(1, n + 1))
+
     def motion(self, t, prm, armf):
-        q, qd, qdd = pp_profile(t, prm, ("q1", "q2"))
+        q, qd, qdd = pp_profile(t, prm, self.axes(self.n))
         return armf.fk(q, prm), armf.fk_vel(q, qd, prm), armf.fk_acc(q, qd, qdd, prm), q, qd, qdd
 
 
@@ -226,9 +247,11 @@ class PpolyTip(Reference):
     """Tip space: P is the piecewise polynomial (m), q_d through the inverse kinematics on ``branch``."""
 
     name = "ppoly_tip"
-    params = (*pp_params(("x", "y"), "m"), LSPB_PARAMS[-1])
     cartesian = True
     shipped = False
+
+    def _params(self, n):
+        return (*pp_params(("x", "y"), "m"), LSPB_PARAMS[-1])
 
     def motion(self, t, prm, armf):
         P, Pd, Pdd = pp_profile(t, prm, ("x", "y"))
@@ -238,26 +261,39 @@ class PpolyTip(Reference):
         return P, Pd, Pdd, qd, qdd, qddd
 
 
-REFERENCES: dict[str, Reference] = {r.name: r for r in (Lspb(), Sinusoid(), Ppoly(), PpolyTip())}
+KINDS: tuple[type[Reference], ...] = (Lspb, Sinusoid, Ppoly, PpolyTip)
+
+
+def references(n: int = 2) -> dict[str, Reference]:
+    """Every reference kind, for an arm of n joints, by name."""
+    return {r.name: r(n) for r in KINDS}
+
+
+#: the reference kinds of the two-joint arms
+REFERENCES: dict[str, Reference] = references(2)
 
 
 class InputReference(Reference):
-    """The joint motion as an input ``r = (q_ref (2), qd_ref (2), qdd_ref (2))``, in the arm's own
+    """The joint motion as an input ``r = (q_ref (n), qd_ref (n), qdd_ref (n))``, in the arm's own
     coordinates (rad, rad/s, rad/s^2); the tip path is FK(q_ref). Not a scenario reference (not in
     ``REFERENCES``): the digital controller step built on it is exported beside the scenario's
     (``codegen/export.py``)."""
 
     name = "input"
-    params = ()
     cartesian = False
     shipped = False
 
     def __init__(self, r):
-        if r.numel() != 6:
-            raise ValueError("the reference input holds q_ref, qd_ref, qdd_ref: 6 entries")
+        if r.numel() % 3:
+            raise ValueError("the reference input holds q_ref, qd_ref, qdd_ref: 3 n entries")
+        super().__init__(r.numel() // 3)
         self.r = r
 
+    def _params(self, n):
+        return ()
+
     def motion(self, t, prm, armf):
-        q, qd, qdd = self.r[0:2], self.r[2:4], self.r[4:6]
+        n = self.n
+        q, qd, qdd = self.r[0:n], self.r[n:2 * n], self.r[2 * n:3 * n]
         return armf.fk(q, prm), armf.fk_vel(q, qd, prm), armf.fk_acc(q, qd, qdd, prm), q, qd, qdd
 
