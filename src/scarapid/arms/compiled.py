@@ -98,8 +98,25 @@ def load_arm(source: str | PathLike[str] | Mapping[str, Any] | Chain) -> ChainAr
     return _arm(chain, chain_values(chain), build(family(chain)))
 
 
+#: the template of each chain loaded in this process, by its model name (a scenario's closed loop on
+#: the arm is derived from the same template: ``scarapid.scenario.loops``)
+_TEMPLATES: dict[str, JSONDict] = {}
+
+
+def chain_template(model: str) -> JSONDict | None:
+    """The template (``chain_params.template``) of the chain arm ``model`` loaded in this process, else None.
+
+    Parameters
+    ----------
+    model : str
+        The arm's model name (``rt_<key>``).
+    """
+    return _TEMPLATES.get(model)
+
+
 def _arm(chain: Chain, given: Mapping[str, float], report: JSONDict) -> ChainArm:
     name = "rt_" + str(report["cache_key"])[:12]
+    _TEMPLATES.setdefault(name, chain_params().template(chain.to_dict()))
     values = resolve_params(name, CONVENTION, dict(given))
     check_params(name, values)
     arm = ChainArm(chain, name, values, dict(given), report)

@@ -958,6 +958,9 @@ def load_scenario(
                 f"{source!r} is neither a scenario file nor a preset; presets: {', '.join(presets.names())}"
             )
         document, name = config.read_toml(path), path.stem
+        arm = document.get("arm")
+        if isinstance(arm, dict) and isinstance(arm.get("urdf"), str) and not Path(arm["urdf"]).is_absolute():
+            arm["urdf"] = str(path.parent / arm["urdf"])  # a chain's URDF beside its scenario file
     if overrides:
         document = config.apply(document, overrides, "override")
     return Scenario.from_mapping(document, name=name)

@@ -65,6 +65,10 @@ def loop_key(sc: ScenarioContext) -> LoopKey:
         The scenario.
     """
     c = sc.controller
+    if sc.reference.cartesian and sc.arm.name not in BUILDERS and sc.arm.name not in manifest()["models"]:
+        raise ParameterError(f"[reference] kind {sc.reference.kind!r} plans the tip in the plane of a two-link arm; "
+                             f"on a chain arm ({sc.arm.n_joints} joints) give the motion in joint space (kind "
+                             "'sinusoid', 'hold' with q_rad, or 'quintic' with q_start_rad and q_end_rad)")
     return (sc.arm.name, sc.reference.generated_reference, c.kind, getattr(c, "formulation", None),
             c.sample_time_s is not None)
 
@@ -126,7 +130,7 @@ def reference_function(model: str, reference: str) -> str:
         The generated reference (a reference kind's ``generated_reference``).
     """
     name = f"{model}_{reference}_reference"
-    if not forced() and name in manifest()["models"][model]["functions"]:
+    if not forced() and model in manifest()["models"] and name in manifest()["models"][model]["functions"]:
         return name
     with _LOCK:
         loaded = _REFERENCES.get((model, reference))  # a loop's family holds its reference too
@@ -186,12 +190,18 @@ _REFERENCES: dict[tuple[str, str], str] = {}
 _LOCK = threading.Lock()
 
 
-def _builder(model: str) -> str:
-    try:
-        return BUILDERS[model]
-    except KeyError:
-        raise ParameterError(f"[arm] model {model!r} has no closed loops to build on demand; "
-                             f"those of {', '.join(BUILDERS)} do") from None
+def _origin(model: str) -> tuple[str, JSONDict]:
+    """The codegen builder of ``model``'s closed loops and its options besides the loops: a paper arm's
+    module, or the chain's template for an arm loaded by :func:`scarapid.load_arm`."""
+    from scarapid.arms.compiled import BUILDER, chain_template  # (as _load: only for a loop that is not shipped)
+
+    if model in BUILDERS:
+        return BUILDERS[model], {"arm_functions": False}
+    template = chain_template(model)
+    if template is None:
+        raise ParameterError(f"[arm] model {model!r} has no closed loops to build on demand; those of "
+                             f"{', '.join(BUILDERS)} and of chain arms (scarapid.load_arm) do")
+    return BUILDER, {"chain": template}
 
 
 def _load(family: Family) -> str:
@@ -209,7 +219,8 @@ def _family(model: str, reference: str, controller: str) -> tuple[JSONDict, dict
     """The family of every loop of (reference, controller) on ``model``: its build report and its loops."""
     from scarapid._runtime import Family
 
-    name = _load(Family(_builder(model), {"loops": [[reference, controller]], "arm_functions": False}))
+    builder, options = _origin(model)
+    name = _load(Family(builder, {"loops": [[reference, controller]], **options}))
     functions = _build.models()[name]["functions"]
     if f"{name}_{reference}_reference" in functions:
         _REFERENCES.setdefault((model, reference), f"{name}_{reference}_reference")
@@ -221,6 +232,6 @@ def _reference_family(model: str, reference: str) -> str:
     """The reference function of ``reference`` on ``model``, built alone (its loop with no control derived)."""
     from scarapid._runtime import Family
 
-    family = Family(_builder(model), {"loops": [[reference, "none"]], "arm_functions": False},
-                    (f"{reference}_reference",))
+    builder, options = _origin(model)
+    family = Family(builder, {"loops": [[reference, "none"]], **options}, (f"{reference}_reference",))
     return f"{_load(family)}_{reference}_reference"

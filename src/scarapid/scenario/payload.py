@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from scarapid._build import manifest
+from scarapid._build import models
 from scarapid.config import key, nonnegative
 from scarapid.errors import ParameterError
 from scarapid.scenario.base import HasArm, Payload
@@ -14,7 +14,7 @@ from scarapid.scenario.base import HasArm, Payload
 def _inertia_rule(sc: HasArm) -> tuple[float, float]:
     """(I_p offset, I_p factor) when the payload's inertia is not given: the model's declared rule."""
     arm = sc.arm
-    rules = manifest()["models"][arm.name]["derived"].get(arm.convention, [])
+    rules = models()[arm.name]["derived"].get(arm.convention, [])
     rule = next((r for r in rules if r["name"] == "I_p" and r["of"] == ["m_p"]), None)
     if rule is not None and "I_p" not in arm.given:
         return 0.0, float(rule["factor"])

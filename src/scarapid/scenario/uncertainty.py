@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING, ClassVar
 
-from scarapid._build import manifest
+from scarapid._build import models
 from scarapid.config import NamedNumbers, NamedPairs, Pair, key, nonnegative
 from scarapid.errors import ParameterError
 from scarapid.model import Arm
@@ -121,7 +121,7 @@ class Uncertainty:
 @lru_cache(maxsize=256)
 def _param_ranges(arm_spec: ArmSpec, unc: Uncertainty) -> tuple[tuple[str, float, float], ...]:
     arm = arm_spec.arm()
-    decl = {p["name"]: p for p in manifest()["models"][arm.name]["params"]}
+    decl = {p["name"]: p for p in models()[arm.name]["params"]}
     valid = [n for n in decl if n not in PAYLOAD_PARAMS]
     out: list[tuple[str, float, float, str]] = []
     for kind, items in (("relative", unc.relative), ("absolute", unc.absolute)):

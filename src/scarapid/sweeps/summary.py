@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, TypedDict
 import numpy as np
 
 from scarapid import config
-from scarapid._build import manifest
+from scarapid._build import models
 from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
 from scarapid.scenario import Scenario
@@ -60,7 +60,7 @@ def key_unit(base: Scenario, key: str) -> str:
     """
     section, name, _ = config.parse_path(key.split("[", 1)[0])
     if section == "arm":
-        params = manifest()["models"][base.arm.name]["params"]
+        params = models()[base.arm.name]["params"]
         unit: str = next((p["unit"] for p in params if p["name"] == name), "")
         return unit
     comp: DataclassInstance | None = getattr(base, section, None)  # a section of the scenario: a component
