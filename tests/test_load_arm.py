@@ -19,6 +19,7 @@ import pytest
 
 import scarapid
 from scarapid import _runtime, arms
+from scarapid._build import core
 from scarapid.arms import Chain, Inertial, Joint, check, compiled
 from scarapid.errors import MissingDependencyError, ParameterError
 from tests.chain_samplers import random_chain
@@ -230,6 +231,23 @@ def test_a_second_load_with_another_mass_builds_nothing(scara4, cache, tmp_path)
     assert not np.allclose(other.mass_matrix(q), scara4.mass_matrix(q))
     np.testing.assert_array_equal(other.mass_matrix(q), scara4.with_params(j2_mass_kg=6.5).mass_matrix(q))
     assert len([p for p in cache.iterdir() if not p.name.startswith(".")]) >= 1
+
+
+def test_methods_reach_their_kernels_through_plain_attributes(scara4):
+    """No ``__getattr__`` on an arm's classes (its hook slows every attribute read and method call of an arm):
+    each kernel is bound on first use and is the arm's own attribute from then on, for chains and the shipped arms."""
+    q = np.array([0.1, 0.7, 0.05, 0.2])
+    for arm in (scara4, scarapid.model("zhang"), scarapid.model("ngamsom")):
+        assert all("__getattr__" not in vars(cls) for cls in type(arm).__mro__[:-1]), type(arm).__mro__
+        x = q[: arm.n_joints]
+        assert "_k_bias" not in vars(arm)
+        h = arm.bias(x, 2 * x)
+        kernel = vars(arm)["_k_bias"]
+        assert isinstance(kernel, core.Bound) and arm._k_bias is kernel
+        assert arm.bias(x, 2 * x).tobytes() == h.tobytes()
+        assert type(arm)._k_bias is not kernel  # the class keeps the descriptor for the next arm
+        with pytest.raises(AttributeError, match="no_such_thing"):
+            arm.no_such_thing  # noqa: B018
 
 
 def test_repr_with_params_and_pickle(scara4, cache, monkeypatch):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numbers
 from collections.abc import Callable
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Unpack, cast
+from typing import TYPE_CHECKING, Any, Generic, TypeVar, Unpack, cast, overload
 
 import numpy as np
 
@@ -40,6 +40,35 @@ def model_names() -> tuple[str, ...]:
     return tuple(manifest()["models"])
 
 
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+class _Kernel(Generic[_F]):
+    """``Arm._k_<quantity>``: the compiled kernel ``<model>_<quantity>``, bound on first use.
+
+    A non-data descriptor: its first read on an arm binds the kernel (:meth:`Arm._bind`) and sets it
+    as the arm's own attribute of the same name, which every later read finds before the class's. The
+    arm's classes need no ``__getattr__``, whose hook would slow every attribute read and method call
+    of an arm (CPython does not specialise them on such a class): a one-point call is short enough
+    for that to show.
+    """
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+        self.quantity = name.removeprefix("_k_")
+
+    @overload
+    def __get__(self, arm: None, owner: type | None = None) -> _Kernel[_F]: ...
+    @overload
+    def __get__(self, arm: Arm, owner: type | None = None) -> _F: ...
+    def __get__(self, arm: Arm | None, owner: type | None = None) -> _Kernel[_F] | _F:
+        if arm is None:
+            return self
+        fn = arm._bind(self.quantity)
+        setattr(arm, self.name, fn)  # the arm's own attribute from now on
+        return cast(_F, fn)
+
+
 class Arm:
     """An arm with fixed, validated parameters.
 
@@ -51,23 +80,25 @@ class Arm:
     two-link arms (:attr:`reach`, :meth:`check_regular`, :meth:`check_reach`).
     """
 
-    if TYPE_CHECKING:  # the compiled kernels __getattr__ binds, with the types of their results
-        _k_mass_matrix: Callable[[ArrayLike], FloatArray]
-        _k_coriolis_matrix: Callable[[ArrayLike, ArrayLike], FloatArray]
-        _k_gravity: Callable[[ArrayLike], FloatArray]
-        _k_bias: Callable[[ArrayLike, ArrayLike], FloatArray]
-        _k_forward_dynamics: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]
-        _k_forward_dynamics_jac: Callable[[ArrayLike, ArrayLike, ArrayLike], tuple[FloatArray, FloatArray, FloatArray]]
-        _k_inverse_dynamics: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]
-        _k_energy: Callable[[ArrayLike, ArrayLike], tuple[FloatArray | np.float64, FloatArray | np.float64]]
-        _k_fk: Callable[[ArrayLike], FloatArray]
-        _k_jacobian: Callable[[ArrayLike], FloatArray]
-        _k_jv: Callable[[ArrayLike], FloatArray]
-        _k_fk_vel: Callable[[ArrayLike, ArrayLike], FloatArray]
-        _k_fk_acc: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]
-        _k_ik: Callable[[ArrayLike, ArrayLike], FloatArray]
-        _k_ik_vel: Callable[[ArrayLike, ArrayLike], FloatArray]
-        _k_ik_acc: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]
+    # the compiled kernels, bound to this arm's parameters on first use (:class:`_Kernel`)
+    _k_mass_matrix: _Kernel[Callable[[ArrayLike], FloatArray]] = _Kernel()
+    _k_coriolis_matrix: _Kernel[Callable[[ArrayLike, ArrayLike], FloatArray]] = _Kernel()
+    _k_gravity: _Kernel[Callable[[ArrayLike], FloatArray]] = _Kernel()
+    _k_bias: _Kernel[Callable[[ArrayLike, ArrayLike], FloatArray]] = _Kernel()
+    _k_forward_dynamics: _Kernel[Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]] = _Kernel()
+    _k_forward_dynamics_jac: _Kernel[
+        Callable[[ArrayLike, ArrayLike, ArrayLike], tuple[FloatArray, FloatArray, FloatArray]]] = _Kernel()
+    _k_inverse_dynamics: _Kernel[Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]] = _Kernel()
+    _k_energy: _Kernel[
+        Callable[[ArrayLike, ArrayLike], tuple[FloatArray | np.float64, FloatArray | np.float64]]] = _Kernel()
+    _k_fk: _Kernel[Callable[[ArrayLike], FloatArray]] = _Kernel()
+    _k_jacobian: _Kernel[Callable[[ArrayLike], FloatArray]] = _Kernel()
+    _k_jv: _Kernel[Callable[[ArrayLike], FloatArray]] = _Kernel()
+    _k_fk_vel: _Kernel[Callable[[ArrayLike, ArrayLike], FloatArray]] = _Kernel()
+    _k_fk_acc: _Kernel[Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]] = _Kernel()
+    _k_ik: _Kernel[Callable[[ArrayLike, ArrayLike], FloatArray]] = _Kernel()
+    _k_ik_vel: _Kernel[Callable[[ArrayLike, ArrayLike], FloatArray]] = _Kernel()
+    _k_ik_acc: _Kernel[Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray]] = _Kernel()
 
     def __init__(
         self, name: str, params: dict[str, float], convention: str, given: dict[str, float] | None = None
@@ -142,22 +173,19 @@ class Arm:
         return [f"tau{i + 1}" for i in range(self.n_joints)]
 
     # ---- plumbing ------------------------------------------------------
-    def __getattr__(self, attr: str) -> core.Bound:
-        # ``_k_<quantity>``: the compiled kernel <model>_<quantity> bound to this arm's
-        # parameters (made on first use, then found in the instance dict). It checks
-        # its arguments (dtype, finiteness, shapes, batch lengths) in compiled code.
-        if not attr.startswith("_k_"):
-            raise AttributeError(attr)
-        sig = signature(f"{self.name}_{attr[3:]}")
-        fn = core.Bound(
+    def _bind(self, quantity: str) -> core.Bound:
+        """The compiled kernel ``<model>_<quantity>`` bound to this arm's parameters.
+
+        It checks its arguments (dtype, finiteness, shapes, batch lengths) in compiled code.
+        """
+        sig = signature(f"{self.name}_{quantity}")
+        return core.Bound(
             sig.name,
             self.p[0],
             [n for n, _ in sig.inputs[:-1]],
             [n for n, _ in sig.outputs],
             [cast("tuple[int, int]", tuple(s)) for _, s in sig.outputs],
         )
-        self.__dict__[attr] = fn
-        return fn
 
     def _relative_elbow(self, q: FloatArray) -> FloatArray:
         return q[:, 1] - q[:, 0] if self.angles == "absolute" else q[:, 1]

@@ -21,7 +21,7 @@ from collections.abc import Callable, Mapping
 from functools import cache
 from os import PathLike
 from types import ModuleType
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -32,7 +32,7 @@ from scarapid.arms.chain import Chain
 from scarapid.arms.table import load
 from scarapid.errors import BuildError, ParameterError, SingularityError, WorkspaceError
 from scarapid.kernels import check_params, signatures
-from scarapid.model import REACH_TOL, Arm, _check_numerics, _mm, resolve_params
+from scarapid.model import REACH_TOL, Arm, _check_numerics, _Kernel, _mm, resolve_params
 
 #: the family's builder in the codegen package
 BUILDER = "models.chain:spec"
@@ -121,9 +121,9 @@ class ChainArm(Arm):
     :meth:`ik` where the chain has a closed form (a planar 2R arm; an RRPR SCARA).
     """
 
-    if TYPE_CHECKING:  # the compiled kernels Arm.__getattr__ binds
-        _k_fk_pose: Callable[[ArrayLike], tuple[FloatArray, FloatArray]]
-        _k_geometric_jacobian: Callable[[ArrayLike], FloatArray]
+    # the compiled kernels of a chain besides those of every arm (bound on first use)
+    _k_fk_pose: _Kernel[Callable[[ArrayLike], tuple[FloatArray, FloatArray]]] = _Kernel()
+    _k_geometric_jacobian: _Kernel[Callable[[ArrayLike], FloatArray]] = _Kernel()
 
     def __init__(self, chain: Chain, name: str, params: dict[str, float], given: dict[str, float],
                  report: JSONDict) -> None:
