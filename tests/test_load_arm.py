@@ -5,6 +5,8 @@ the 4-axis SCARA, a 3-link planar arm and the two paper arms as chains. The comp
 CasADi functions of the chain give (1e-12) and what Pinocchio gives from the chain's URDF (1e-10); the free
 arm conserves its energy; the Zhang arm as a chain is the shipped Zhang model; the build is keyed by the
 structure (a template), so another mass builds nothing; bad descriptions are refused before anything is built.
+MuJoCo, a third engine, gives the 4-axis SCARA's M, h and forward dynamics (from an MJCF written here from the
+chain, and from MuJoCo's own reading of the URDF twin) to 1e-12.
 """
 
 from __future__ import annotations
@@ -93,6 +95,85 @@ def states(rng, n, nj):
 def close(got, want, rtol, what):
     scale = np.abs(want).max()
     np.testing.assert_allclose(got, want, rtol=rtol, atol=rtol * max(scale, 1e-300), err_msg=what)
+
+
+def _nums(xs) -> str:
+    return " ".join(repr(float(x)) for x in xs)
+
+
+def mjcf(chain: Chain, limits: bool = True) -> str:
+    """The chain in MuJoCo's MJCF, written from its description (not from its URDF).
+
+    Each link is a body at its joint's origin (``euler`` in MuJoCo's extrinsic ``XYZ`` order is the
+    URDF roll-pitch-yaw R = Rz Ry Rx), its joint a ``hinge`` or ``slide`` about the axis at the body's
+    origin, its inertial with the full tensor about the centre of mass; the drive's rotor is the
+    joint's armature J_r r^2 (as ``check`` gives it to Pinocchio) and the viscous damping MuJoCo's
+    joint damping; the tool point a site. Coulomb friction is left out (scarapid's M, h and forward
+    dynamics have none). MuJoCo's restrictions on a body, none of which a valid Chain can break: a
+    moving body needs mass and principal moments above mjMINVAL (1e-15), and the principal moments must
+    satisfy the triangle inequality A + B >= C ("use 'balanceinertia' to fix"; Chain refuses such a
+    tensor already, but for a relative slack of TRIANGLE_TOL, 1e-12, for rounding). MuJoCo
+    diagonalises a full tensor (principal moments and axes) at compile time, a rounding step Pinocchio
+    does not take. Absolute angles are not written (MuJoCo's coordinates are the joint positions).
+    """
+    assert chain.angles == "relative"
+    out = [f'<mujoco model="{chain.name}">', '  <compiler angle="radian" eulerseq="XYZ" autolimits="true"/>',
+           f'  <option gravity="{_nums(chain.gravity_m_s2)}"/>', "  <worldbody>"]
+    ind = "    "
+    for j in chain.joints:
+        out.append(f'{ind}<body name="{j.link}" pos="{_nums(j.origin_xyz_m)}" euler="{_nums(j.origin_rpy_rad)}">')
+        ind += "  "
+        if j.moving:
+            armature = 0.0 if j.drive is None else j.drive.rotor_inertia_kg_m2 * j.drive.gear_ratio**2
+            lim = j.limits
+            rng = (f' range="{_nums((lim.lower, lim.upper))}"'
+                   if limits and lim is not None and lim.lower is not None and lim.upper is not None else "")
+            out.append(f'{ind}<joint name="{j.name}" type="{"slide" if j.kind == "prismatic" else "hinge"}" '
+                       f'axis="{_nums(j.axis)}" damping="{j.damping!r}" armature="{armature!r}"{rng}/>')
+        if j.inertial is not None:
+            t = j.inertial.tensor(j.axis)
+            out.append(f'{ind}<inertial pos="{_nums(j.inertial.com_m)}" mass="{j.inertial.mass_kg!r}" '
+                       f'fullinertia="{_nums((t[0, 0], t[1, 1], t[2, 2], t[0, 1], t[0, 2], t[1, 2]))}"/>')
+    out.append(f'{ind}<site name="{chain.tool_link}" pos="{_nums(chain.tool_xyz_m)}" '
+               f'euler="{_nums(chain.tool_rpy_rad)}"/>')
+    for _ in chain.joints:
+        ind = ind[:-2]
+        out.append(f"{ind}</body>")
+    return "\n".join([*out, "  </worldbody>", "</mujoco>"])
+
+
+def against_mujoco(mujoco, model, arm, q, qd, tau, rtol):
+    """The arm's M, h = c + g + C qd, forward dynamics and tool pose equal MuJoCo's at the states (rtol).
+
+    MuJoCo's qfrc_bias is c + g alone: its damping is a passive force, qfrc_passive = -C qd, so the
+    arm's h is qfrc_bias - qfrc_passive; the forward dynamics is its qacc with qfrc_applied = tau
+    (M^-1 (tau + qfrc_passive - qfrc_bias)). No constraint may be active (nefc = 0: the states are
+    inside the joint limits and there is no contact or friction loss).
+    """
+    n_states, n = q.shape
+    data = mujoco.MjData(model)
+    want = {k: np.empty((n_states, *s)) for k, s in (("M", (n, n)), ("h", (n,)), ("qdd", (n,)), ("pos", (3,)),
+                                                     ("R", (3, 3)))}
+    for i in range(n_states):
+        data.qpos[:], data.qvel[:], data.qfrc_applied[:] = q[i], qd[i], tau[i]
+        mujoco.mj_forward(model, data)
+        assert data.nefc == 0
+        mujoco.mj_fullM(model, data, want["M"][i])
+        want["h"][i] = data.qfrc_bias - data.qfrc_passive
+        want["qdd"][i] = data.qacc
+        if model.nsite:
+            want["pos"][i], want["R"][i] = data.site_xpos[0], data.site_xmat[0].reshape(3, 3)
+    M = np.reshape(arm.mass_matrix(q), (n_states, n, n))
+    close(M, want["M"], rtol, "M")
+    # h cancels near rest: its scale includes M's (as check.errors)
+    h = arm.bias(q, qd)
+    scale = np.abs(want["h"]).max() + np.abs(want["M"]).max()
+    np.testing.assert_allclose(h, want["h"], rtol=rtol, atol=rtol * scale, err_msg="h")
+    close(arm.forward_dynamics(q, qd, tau), want["qdd"], rtol, "forward dynamics")
+    if model.nsite:
+        pos, R = arm.fk_pose(q)
+        close(pos, want["pos"], rtol, "tool position")
+        close(R, want["R"], rtol, "tool rotation")
 
 
 # ---- keyed by structure -------------------------------------------------------------------------
@@ -187,6 +268,37 @@ def test_scara4_against_pinocchio(scara4):
     assert max(res["max_rel_error"].values()) <= 1e-10
 
 
+@pytest.mark.parametrize("source", ["mjcf", "urdf"])
+def test_scara4_against_mujoco(scara4, source, rng):
+    """M, h and the forward dynamics equal MuJoCo's (1e-12) at 300 states inside the joint limits, gravity on.
+
+    ``mjcf``: the MJCF of :func:`mjcf`, written from the TOML's chain. ``urdf``: MuJoCo's own reader of
+    the URDF twin; it ignores <scarapid_drive>, so the armature J_r r^2 is set on its model, and it
+    reads <dynamics friction> as friction loss (a constraint, not in scarapid's h), set to zero.
+    q uniform inside the joint limits, qd inside the velocity limits, tau in [-20, 20] N*m or N.
+    """
+    mujoco = pytest.importorskip("mujoco")
+    chain = arms.load(SCARA_TOML)
+    armature = [j.drive.rotor_inertia_kg_m2 * j.drive.gear_ratio**2 for j in chain.moving_joints]
+    if source == "mjcf":
+        model = mujoco.MjModel.from_xml_string(mjcf(chain))
+    else:
+        model = mujoco.MjModel.from_xml_path(str(SCARA_URDF))
+        assert model.nv == 4 and np.all(model.dof_armature == 0) and np.any(model.dof_frictionloss > 0)
+        model.dof_armature[:] = armature
+        model.dof_frictionloss[:] = 0.0
+    np.testing.assert_array_equal(model.dof_damping, [j.damping for j in chain.moving_joints])
+    np.testing.assert_allclose(model.dof_armature, armature, rtol=1e-15)
+    np.testing.assert_array_equal(model.opt.gravity, chain.gravity_m_s2)
+    lim = [j.limits for j in chain.moving_joints]
+    np.testing.assert_array_equal(model.jnt_range, [[x.lower, x.upper] for x in lim])
+    n = 300
+    q = rng.uniform([x.lower for x in lim], [x.upper for x in lim], (n, 4))
+    vmax = np.array([x.velocity for x in lim])
+    qd, tau = rng.uniform(-vmax, vmax, (n, 4)), rng.uniform(-20, 20, (n, 4))
+    against_mujoco(mujoco, model, scara4, q, qd, tau, 1e-12)
+
+
 def test_scara4_ik_inverts_fk(scara4, rng):
     q = np.column_stack([rng.uniform(-1.5, 1.5, 100), rng.uniform(0.2, 2.5, 100), rng.uniform(0, 0.2, 100),
                          rng.uniform(-3, 3, 100)])
@@ -268,6 +380,7 @@ def test_three_link_planar_arm(cache, rng):
     sys = arm.linearize(np.zeros(3), np.zeros(3)) if _has_control() else None
     if sys is not None:
         assert sys.nstates == 6 and sys.ninputs == 3
+
 
 
 def _has_control() -> bool:
