@@ -6,7 +6,8 @@ CasADi functions of the chain give (1e-12) and what Pinocchio gives from the cha
 arm conserves its energy; the Zhang arm as a chain is the shipped Zhang model; the build is keyed by the
 structure (a template), so another mass builds nothing; bad descriptions are refused before anything is built.
 MuJoCo, a third engine, gives the 4-axis SCARA's M, h and forward dynamics (from an MJCF written here from the
-chain, and from MuJoCo's own reading of the URDF twin) to 1e-12.
+chain, and from MuJoCo's own reading of the URDF twin) and those of two random chains compiled and checked
+against Pinocchio (1e-12).
 """
 
 from __future__ import annotations
@@ -381,6 +382,44 @@ def test_three_link_planar_arm(cache, rng):
     if sys is not None:
         assert sys.nstates == 6 and sys.ninputs == 3
 
+
+#: two random chains small enough to build in make test, (seed, moving joints); between them every
+#: joint kind, fixed frames with and without mass, drives and friction. The random chains' build time
+#: grows steeply with their rotary joints (random axes and rotations everywhere): a 4-joint chain with
+#: three of them compiles for many minutes
+RANDOM_CHAINS = ((43, 3), (16, 4))
+
+
+@pytest.fixture(scope="session")
+def random_arms(cache):
+    """The compiled arms of the :data:`RANDOM_CHAINS` (random axes, offsets, rotations, full tensors, gravity)."""
+    chains = [random_chain(np.random.default_rng(seed), n) for seed, n in RANDOM_CHAINS]
+    assert {j.kind for c in chains for j in c.joints} == {"revolute", "prismatic", "continuous", "fixed"}
+    return [(c, load(cache, c)) for c in chains]
+
+
+def test_random_chains_pass_arm_check(random_arms):
+    """The compiled random chains agree with Pinocchio (``scarapid arm check``) to 1e-10 at 1000 states each."""
+    for chain, arm in random_arms:
+        res = check.check(arm)
+        assert res["passed"] and res["n_joints"] == chain.n_joints == arm.n_joints, res
+        assert set(res["max_rel_error"]) == set(check.QUANTITIES)
+        for what, err in res["max_rel_error"].items():
+            assert err < 1e-10, (chain.n_joints, what, err)
+
+
+def test_random_chains_against_mujoco(random_arms, rng):
+    """The compiled random chains' M, h, forward dynamics and tool pose equal MuJoCo's (1e-12), 300 states.
+
+    Without joint limits in the MJCF (q in [-pi, pi], as ``arm check`` draws them), qd in [-3, 3], tau in
+    [-20, 20]: rotated joint frames and full, rotated inertia tensors, which the SCARA does not have.
+    """
+    mujoco = pytest.importorskip("mujoco")
+    for chain, arm in random_arms:
+        n = chain.n_joints
+        model = mujoco.MjModel.from_xml_string(mjcf(chain, limits=False))
+        q, qd, _, tau = states(rng, 300, n)
+        against_mujoco(mujoco, model, arm, q, qd, tau, 1e-12)
 
 
 def _has_control() -> bool:
