@@ -37,6 +37,7 @@ BENCHES = (
     "bench.bench_cli",
     "bench.bench_peers",
     "bench.bench_runtime",
+    "bench.bench_custom",
 )
 
 

@@ -30,7 +30,8 @@ FLOORS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("studies, sweeps, export", ("scarapid.studies", "scarapid.sweeps", "scarapid.export")),
     ("papers", ("scarapid.zhang", "scarapid.ngamsom")),
     ("robust chain", ("scarapid.robust",)),
-    ("faces", ("scarapid.cli", "scarapid.report", "scarapid.sections", "scarapid.control", "scarapid")),
+    ("faces", ("scarapid.cli", "scarapid.report", "scarapid.sections", "scarapid.control", "scarapid.controllers",
+               "scarapid")),
 )
 
 #: imports that leave the floor rule: (importing module, imported name)

@@ -291,17 +291,18 @@ def closed_form_ik(cm: ChainModel, p, P):
     return ("ik", [pos, branch, p], ["pos", "branch", "p"], [q], ["q"], doc)
 
 
-def chain_model(prefix: str, d: dict, doc: str | None = None, loops=None) -> ModelSpec:
+def chain_model(prefix: str, d: dict, doc: str | None = None, loops=None, custom=None) -> ModelSpec:
     """A :class:`ModelSpec` of the chain, for ``codegen.derive`` and ``codegen.emit``: its arm-level
     functions, or with ``loops`` ((reference, controller) name pairs) the closed loops of those pairs
-    and their references instead (:mod:`codegen.models.closed_loop`, sized n)."""
+    and their references instead (:mod:`codegen.models.closed_loop`, sized n; ``custom``: the trace of a
+    user's law in ``loops``)."""
     entries = parameters(d)
     cm = ChainModel(d)
     coords = tuple(j["name"] for j in cm.moving)
     if loops is None:
         build: Callable[[], list[GenFunction]] = lambda: chain_functions(prefix, d)  # noqa: E731
     else:
-        build = lambda: closed_loop_functions(prefix, ChainFunctions(d), coords, loops)  # noqa: E731
+        build = lambda: closed_loop_functions(prefix, ChainFunctions(d), coords, loops, custom)  # noqa: E731
     return ModelSpec(
         name=prefix,
         doc=doc or f"serial chain {d['name']!r}, {cm.n} joints ({d['angles']} coordinates)",
@@ -312,12 +313,13 @@ def chain_model(prefix: str, d: dict, doc: str | None = None, loops=None) -> Mod
         presets={"default": {e.name: e.value for e in entries}},
         derived={"default": ()},
         build=build,
-        extra_params=() if loops is None else loop_params(loops, cm.n),
+        extra_params=() if loops is None else loop_params(loops, cm.n, custom),
     )
 
 
-def spec(prefix: str, chain: dict, loops=None) -> ModelSpec:
+def spec(prefix: str, chain: dict, loops=None, custom=None) -> ModelSpec:
     """The run-time builder (``scarapid.load_arm``, and a scenario's closed loop on a chain):
     :func:`chain_model` of the description ``chain`` (a :func:`template`, so one build serves every
-    description of its structure), with the closed loops of ``loops`` if given."""
-    return chain_model(prefix, chain, loops=loops)
+    description of its structure), with the closed loops of ``loops`` if given (``custom``: the trace of
+    a user's law among them)."""
+    return chain_model(prefix, chain, loops=loops, custom=custom)

@@ -98,10 +98,10 @@ def shipped_loops() -> tuple[tuple[str, str], ...]:
                  for c in controllers().values() if c.shipped)
 
 
-def loop_kinds(loops=None, n: int = 2) -> tuple[list[Reference], list[tuple[Reference, Controller]]]:
+def loop_kinds(loops=None, n: int = 2, custom=None) -> tuple[list[Reference], list[tuple[Reference, Controller]]]:
     """The references and the (reference, controller) pairs of ``loops`` (names; default: shipped),
-    for an arm of n joints."""
-    refs, ctrls = references(n), controllers(n)
+    for an arm of n joints (``custom``: the trace of a user's law, whose name is its ``id``)."""
+    refs, ctrls = references(n), controllers(n, custom)
     pairs = []
     for r, c in (shipped_loops() if loops is None else loops):
         if r not in refs or c not in ctrls:
@@ -112,9 +112,9 @@ def loop_kinds(loops=None, n: int = 2) -> tuple[list[Reference], list[tuple[Refe
     return used, pairs
 
 
-def loop_params(loops=None, n: int = 2) -> tuple[Param, ...]:
+def loop_params(loops=None, n: int = 2, custom=None) -> tuple[Param, ...]:
     """Every parameter the closed loops of ``loops`` add to the arm's (for validation and documentation)."""
-    refs, pairs = loop_kinds(loops, n)
+    refs, pairs = loop_kinds(loops, n, custom)
     ctrls = list({id(c): c for _, c in pairs}.values())
     return tuple(
         {p.name: p for p in (*PAYLOAD_PARAMS, *(q for r in refs for q in r.params),
@@ -538,13 +538,13 @@ class _Builder:
                    ctrl.doc + " (formulation II, Eq. 36)")
 
 
-def closed_loop_functions(prefix: str, model, coords, loops=None) -> list[GenFunction]:
+def closed_loop_functions(prefix: str, model, coords, loops=None, custom=None) -> list[GenFunction]:
     """The references and closed loops of one model: a two-joint ``arm.TwoLinkArm``, or the arm
     functions of any arm (``.n``, ``.arm_names`` and the methods of :class:`arm.ArmFunctions`, as
     :class:`codegen.models.chain.ChainFunctions`); ``loops`` names the (reference, controller)
-    pairs (default: :func:`shipped_loops`)."""
+    pairs (default: :func:`shipped_loops`); ``custom``: the trace of a user's law (:class:`Custom`)."""
     b = _Builder(prefix, model, coords)
-    refs, pairs = loop_kinds(loops, b.n)
+    refs, pairs = loop_kinds(loops, b.n, custom)
     for ref in refs:
         b.reference(ref)
         for r, ctrl in pairs:

@@ -198,12 +198,65 @@ class DrivePid(Controller):
         )
 
 
+class Custom(Controller):
+    """A user's law, traced in CasADi by ``scarapid.controllers.custom`` and carried as data.
+
+    ``law`` is the trace: ``{"id", "name", "n", "params", "calls", "function", "integral"}`` with
+    ``function`` a serialised ``casadi.Function`` of (t, q, q_dot, q_d, q_d_dot, q_d_ddot, int e,
+    the law's parameters, then the result of each model call) returning (T_c, then the arguments of
+    each model call); ``calls`` names each call's model function (``mass_matrix``, ``bias``,
+    ``gravity``), evaluated here on the internal model (the estimated payload, as ``ctc``'s). The
+    arguments depend on the inputs alone (the trace checks it), so they are evaluated first and the
+    torque after, with the calls' results in place.
+    """
+
+    name = "custom"  # the kind; each law's instance is named by its trace's id
+    shipped = False
+    doc = "custom law"
+
+    def __init__(self, n: int, law: dict):
+        if law["n"] != n:
+            raise ValueError(f"the custom law {law['name']!r} was traced for {law['n']} joints, not {n}")
+        self.law, self.name = law, law["id"]
+        self.integral = bool(law["integral"])
+        super().__init__(n)
+        self.doc = f"custom law {law['name']!r}"
+
+    def _params(self, n):
+        return ESTIMATE_PARAMS + tuple(Param(f"law_{k}", "", f"parameter {k!r} of the custom law {self.law['name']!r}")
+                                       for k in self.law["params"])
+
+    def torque(self, ctx):
+        f = ca.Function.deserialize(self.law["function"])
+        n, p = self.n, ctx.prm
+        base = [ctx.t, ctx.q, ctx.qd, ctx.q_d, ctx.qd_d, ctx.qdd_d, ctx.xi,
+                ca.vertcat(*[p[f"law_{k}"] for k in self.law["params"]])]
+        k0 = len(base)
+        args = f(*base, *[ca.SX.zeros(f.sparsity_in(k0 + i)) for i in range(len(self.law["calls"]))])[1:]
+        est, A = ctx.estimate(), ctx.armf
+        results = []
+        for call, a in zip(self.law["calls"], args):
+            if call == "mass_matrix":
+                results.append(A.mass_matrix(a[:n], est))
+            elif call == "bias":
+                results.append(A.bias(a[:n], a[n:2 * n], est))
+            elif call == "gravity":
+                results.append(A.gravity(a[:n], est))
+            else:
+                raise ValueError(f"custom law {self.law['name']!r}: unknown model call {call!r}")
+        return f(*base, *results)[0]
+
+
 KINDS: tuple[type[Controller], ...] = (Pid, SlidingMode, ComputedTorque, NoControl, DrivePid, PidFeedForward)
 
 
-def controllers(n: int = 2) -> dict[str, Controller]:
-    """Every control law, for an arm of n joints, by name."""
-    return {c.name: c(n) for c in KINDS}
+def controllers(n: int = 2, custom: dict | None = None) -> dict[str, Controller]:
+    """Every control law, for an arm of n joints, by name; with ``custom`` (a trace: :class:`Custom`) that law too."""
+    out = {c.name: c(n) for c in KINDS}
+    if custom is not None:
+        law = Custom(n, custom)
+        out[law.name] = law
+    return out
 
 
 #: the control laws of the two-joint arms

@@ -146,16 +146,16 @@ def error_functions() -> list[GenFunction]:
 COORDINATES = (("q1", "rad"), ("q2", "rad"))
 
 
-def build(prefix: str = "ngamsom", loops=None, arm_functions: bool = True):
+def build(prefix: str = "ngamsom", loops=None, arm_functions: bool = True, custom=None):
     """Every function of the model (``loops`` None: the shipped closed loops and the error dynamics),
     or, for a family built at run time under ``prefix``, the arm and the closed loops of ``loops``:
     (reference, controller) name pairs; ``arm_functions`` False: the closed loops and their references
-    only (a scenario's loop built on demand)."""
+    only (a scenario's loop built on demand); ``custom``: the trace of a user's law in ``loops``."""
     relative = arm.TwoLinkArm("relative")
     return (
         (arm.arm_functions(prefix, relative) if arm_functions else [])
         + (error_functions() if loops is None else [])
-        + closed_loop_functions(prefix, relative, tuple(c for c, _ in COORDINATES), loops)
+        + closed_loop_functions(prefix, relative, tuple(c for c, _ in COORDINATES), loops, custom)
     )
 
 
@@ -165,9 +165,9 @@ def export_steps(prefix: str, controllers) -> list:
     return reference_input_steps(prefix, arm.TwoLinkArm("relative"), tuple(c for c, _ in COORDINATES), controllers)
 
 
-def spec(prefix: str = "ngamsom", loops=None, arm_functions: bool = True) -> ModelSpec:
-    """The model under the C prefix ``prefix`` (``MODEL`` is ``spec()``); ``loops`` and ``arm_functions``
-    as :func:`build`."""
+def spec(prefix: str = "ngamsom", loops=None, arm_functions: bool = True, custom=None) -> ModelSpec:
+    """The model under the C prefix ``prefix`` (``MODEL`` is ``spec()``); ``loops``, ``arm_functions`` and
+    ``custom`` as :func:`build`."""
     return ModelSpec(
         name=prefix,
         doc="load-varying SCARA, relative joint angles q (Ngamsom)",
@@ -193,9 +193,9 @@ def spec(prefix: str = "ngamsom", loops=None, arm_functions: bool = True) -> Mod
             }
         },
         derived={"default": (Derived("I_p", CP, ("m_p",), "payload shape factor c_p = 0.005 m^2 (Ngamsom §4)"),)},
-        build=partial(build, prefix, loops, arm_functions),
+        build=partial(build, prefix, loops, arm_functions, custom),
         reference_input_steps=partial(export_steps, prefix),
-        extra_params=loop_params(loops)
+        extra_params=loop_params(loops, custom=custom)
         + (
             Param("k_mp", "kg", "payload law m_p(t) = k_mp (sin t + 1) of the error dynamics", "nonnegative"),
             Param("c_p", "m^2", "payload shape factor, I_p = c_p m_p", "nonnegative"),

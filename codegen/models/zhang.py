@@ -31,15 +31,15 @@ def _preset(rod_factor: float, g: float) -> dict[str, float]:
 COORDINATES = (("beta1", "rad"), ("beta2", "rad"))
 
 
-def build(name: str = "zhang", loops=None, arm_functions: bool = True):
+def build(name: str = "zhang", loops=None, arm_functions: bool = True, custom=None):
     """Every function of the model, with C names that start with ``name`` (a family built at run time
     derives the same functions under its own prefix); ``loops``: the closed loops' (reference,
     controller) pairs (default: the shipped ones); ``arm_functions`` False: the closed loops and their
-    references only (a scenario's loop built on demand)."""
+    references only (a scenario's loop built on demand); ``custom``: the trace of a user's law in ``loops``."""
     absolute = arm.TwoLinkArm("absolute")
     return (
         (arm.arm_functions(name, absolute, with_jv=True) if arm_functions else [])
-        + closed_loop_functions(name, absolute, tuple(c for c, _ in COORDINATES), loops)
+        + closed_loop_functions(name, absolute, tuple(c for c, _ in COORDINATES), loops, custom)
     )
 
 
@@ -61,10 +61,10 @@ def export_steps(name: str, controllers) -> list:
     return reference_input_steps(name, arm.TwoLinkArm("absolute"), tuple(c for c, _ in COORDINATES), controllers)
 
 
-def spec(name: str = "zhang", loops=None, arm_functions: bool = True) -> ModelSpec:
+def spec(name: str = "zhang", loops=None, arm_functions: bool = True, custom=None) -> ModelSpec:
     """The model under the C prefix ``name`` (``MODEL`` is ``spec()``), with the closed loops of
-    ``loops``: (reference, controller) name pairs (default: the shipped ones); ``arm_functions`` as
-    :func:`build`."""
+    ``loops``: (reference, controller) name pairs (default: the shipped ones); ``arm_functions`` and
+    ``custom`` as :func:`build`."""
     return ModelSpec(
         name=name,
         doc="Adept 550 two-link arm, absolute link angles beta (Zhang 2010)",
@@ -77,9 +77,9 @@ def spec(name: str = "zhang", loops=None, arm_functions: bool = True) -> ModelSp
             "physical": _rods(1.0 / 12.0, "I = m L^2 / 12"),
             "paper": _rods(1.0 / 3.0, "the paper's 7/12 coefficient, I = m L^2 / 3"),
         },
-        build=partial(build, name, loops, arm_functions),
+        build=partial(build, name, loops, arm_functions, custom),
         reference_input_steps=partial(export_steps, name),
-        extra_params=loop_params(loops),
+        extra_params=loop_params(loops, custom=custom),
     )
 
 

@@ -74,16 +74,17 @@ def _resolve(name: str) -> object:
 
 
 def __getattr__(name: str) -> object:
-    """The public names, imported on first use; ``scarapid.control`` needs python-control."""
+    """The public names, imported on first use; ``scarapid.control`` needs python-control, and
+    ``scarapid.controllers`` (your own laws) CasADi when a law is traced."""
     if name in _LAZY:
         return _resolve(name)
-    if name == "control":
-        return importlib.import_module("scarapid.control")
+    if name in ("control", "controllers"):
+        return importlib.import_module(f"scarapid.{name}")
     raise AttributeError(f"module 'scarapid' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY, "control"})
+    return sorted({*globals(), *_LAZY, "control", "controllers"})
 
 
 class _Package(ModuleType):

@@ -297,6 +297,17 @@ class Controller(Family):
             The scenario the component belongs to.
         """
 
+    def generated_controller(self, sc: ScenarioContext) -> str:
+        """The codegen controller whose closed loops the scenario runs: the kind's own name, or for a
+        law of the user's its trace's id (``custom_<digest>``).
+
+        Parameters
+        ----------
+        sc : ScenarioContext
+            The scenario the component belongs to.
+        """
+        return str(self.kind)
+
     @abstractmethod
     def digital_params(self, sc: ScenarioContext) -> dict[str, float]:
         """The digital controller's entries of the parameter vector (empty for a continuous one).

@@ -14,11 +14,12 @@ from typing import TYPE_CHECKING, ClassVar, cast
 import numpy as np
 
 from scarapid._typing import FloatArray
-from scarapid.config import Matrix26, Pair, at_least, key, nonnegative, positive
+from scarapid.config import Matrix26, NamedNumbers, Pair, at_least, key, nonnegative, positive
 from scarapid.design.pole_placement import motor_from_inertias, pid_gains, pole_placement
 from scarapid.errors import DesignError, ParameterError
 from scarapid.scenario.arm import ArmSpec
 from scarapid.scenario.base import Controller, ScenarioContext
+from scarapid.scenario.custom import registered
 
 if TYPE_CHECKING:
     from scarapid._typing import JSONDict
@@ -631,3 +632,45 @@ class PidFeedForward(Pid):
         for k in (0, 1):
             out[f"kvff{k + 1}"], out[f"kaff{k + 1}"] = self.velocity_ff_Nm_s_rad[k], self.acceleration_ff_Nm_s2_rad[k]
         return out
+
+
+@dataclass(frozen=True)
+class Custom(Sampling):
+    """A control law of the user's, registered in Python with :func:`scarapid.controllers.custom`.
+
+    ``law`` names it; ``parameters`` sets its declared parameters (the others keep their registered
+    defaults). Its model calls ``M``, ``h``, ``g`` use the internal model with the payload of
+    ``estimate`` (as ``ctc``'s). The closed loops (continuous and digital) are derived from the law's
+    CasADi trace and built on first use; the law must be registered in every process that runs it.
+    """
+
+    law: str = key("", doc="name of a law registered with scarapid.controllers.custom (required)")
+    parameters: NamedNumbers = key((), doc="values of the law's parameters by name (default: as registered)")
+    estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
+    payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
+
+    kind: ClassVar[str] = "custom"
+
+    def __post_init__(self) -> None:
+        _check_estimate(self.estimate, self.payload_estimate_kg)
+        if not self.law:
+            raise ParameterError('[controller] kind = "custom" needs law = "<name>", a law registered with '
+                                 "scarapid.controllers.custom(name, law, params=...)")
+        declared = dict(registered(self.law).params)
+        unknown = [k for k, _ in self.parameters if k not in declared]
+        if unknown:
+            raise ParameterError(f"[controller] parameters: the custom law {self.law!r} has no parameter "
+                                 f"{unknown[0]!r}; its parameters: {', '.join(declared) or 'none'}")
+
+    def values(self) -> dict[str, float]:
+        """The law's parameter values: the registered defaults with ``parameters`` applied."""
+        return {**dict(registered(self.law).params), **dict(self.parameters)}
+
+    def generated_controller(self, sc: ScenarioContext) -> str:
+        return str(registered(self.law).trace(sc.arm.n_joints)["id"])
+
+    def params(self, sc: ScenarioContext) -> dict[str, float]:
+        out = _estimate(self.estimate, self.payload_estimate_kg, sc)
+        out.update({f"law_{k}": v for k, v in self.values().items()})
+        return out
+

@@ -26,6 +26,7 @@ from scarapid._build import manifest
 from scarapid._typing import JSONDict
 from scarapid.errors import ParameterError
 from scarapid.kernels import signature
+from scarapid.scenario.custom import trace_of
 
 if TYPE_CHECKING:
     from scarapid._runtime import Family
@@ -69,7 +70,7 @@ def loop_key(sc: ScenarioContext) -> LoopKey:
         raise ParameterError(f"[reference] kind {sc.reference.kind!r} plans the tip in the plane of a two-link arm; "
                              f"on a chain arm ({sc.arm.n_joints} joints) give the motion in joint space (kind "
                              "'sinusoid', 'hold' with q_rad, or 'quintic' with q_start_rad and q_end_rad)")
-    return (sc.arm.name, sc.reference.generated_reference, c.kind, getattr(c, "formulation", None),
+    return (sc.arm.name, sc.reference.generated_reference, c.generated_controller(sc), getattr(c, "formulation", None),
             c.sample_time_s is not None)
 
 
@@ -220,6 +221,8 @@ def _family(model: str, reference: str, controller: str) -> tuple[JSONDict, dict
     from scarapid._runtime import Family
 
     builder, options = _origin(model)
+    if controller.startswith("custom_"):  # a law of the user's: its trace is part of the derivation's inputs
+        options = {**options, "custom": trace_of(controller)}
     name = _load(Family(builder, {"loops": [[reference, controller]], **options}))
     functions = _build.models()[name]["functions"]
     if f"{name}_{reference}_reference" in functions:
