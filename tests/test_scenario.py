@@ -262,7 +262,7 @@ def test_the_families_register_their_kinds_in_order_of_definition():
     from scarapid.scenario.controller import Pid, Sampling
 
     assert list(Reference.kinds()) == ["lspb", "sinusoid", "hold", "quintic", "scurve", "path", "adept_cycle"]
-    assert list(Controller.kinds()) == ["pid", "drive_pid", "smc", "ctc", "none", "pid_ff"]
+    assert list(Controller.kinds()) == ["pid", "drive_pid", "smc", "ctc", "none", "pid_ff", "custom"]
     assert list(Payload.kinds()) == ["constant", "sinusoid"]
     assert list(Disturbance.kinds()) == ["none", "constant", "square"]
     assert Sampling not in Controller.kinds().values()  # the shared keys are no kind
