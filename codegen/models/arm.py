@@ -250,16 +250,22 @@ class ArmFunctions:
         }
 
     def __getattr__(self, name):
-        try:
-            f = self._f[name]
-        except KeyError:
-            raise AttributeError(name) from None
+        if name not in self.__dict__.get("_f", {}):
+            raise AttributeError(name)
+        return lambda *args: self._call(name, *args)
 
-        def call(*args):
-            *xs, prm = args
-            return f(*xs, ca.vertcat(*[prm[n] for n in self.names]))
+    def _call(self, name, *args):
+        """The function ``name`` at ``args``, the last one the parameter mapping."""
+        *xs, prm = args
+        return self._f[name](*xs, ca.vertcat(*[prm[n] for n in self.names]))
 
-        return call
+    def elbow_cos(self, pos, prm):
+        """cos of the elbow angle that puts the tip at ``pos`` (:meth:`TwoLinkArm.elbow_cos`)."""
+        return self.model.elbow_cos(pos, prm)
+
+    def tip(self, q, prm, ref):
+        """The tip position the closed loops output beside the planned one of ``ref``: ``fk``, m."""
+        return self.fk(q, prm)
 
 
 def arm_functions(prefix: str, arm: TwoLinkArm, *, with_jv: bool = False) -> list[GenFunction]:

@@ -189,6 +189,32 @@ class ChainFunctions(ArmFunctions):
             "bias": ca.Function("h", [q, qd, p], [h]),
             "forward_dynamics": ca.Function("fd", [q, qd, tau, p], [fd]),
         }
+        #: True for a planar 2R chain: the Cartesian references plan its tool point's (x, y)
+        self.planar = ik_kind(d) == "planar_2r"
+        if self.planar:
+            # the x-y rows of the tool Jacobian are square: the maps of a tip motion in the plane
+            v2, a2 = ca.SX.sym("v", 2), ca.SX.sym("a", 2)
+            J2 = J[:2, :]
+            jdot_qd = ca.jtimes(ca.mtimes(J2, qd), q, qd)
+            _, ins, _, outs, _, _ = closed_form_ik(cm, p, P)
+            pos = ca.SX.sym("pos", 2)
+            self._f.update({
+                "ik": ca.Function("ik", ins, outs),
+                "ik_vel": ca.Function("ik_vel", [q, v2, p], [ca.solve(J2, v2)]),
+                "ik_acc": ca.Function("ik_acc", [q, qd, a2, p], [ca.solve(J2, a2 - jdot_qd)]),
+                "elbow_cos": ca.Function("elbow_cos", [pos, p], [_planar_elbow_cos(_planar_geometry(cm, P), pos)]),
+            })
+
+    def elbow_cos(self, pos, prm):
+        """cos of the elbow angle that puts the tool at ``pos`` (x, y), a planar 2R chain's: in (-1, 1)
+        where ``pos`` is reachable, +-1 on the workspace boundary (as :meth:`TwoLinkArm.elbow_cos`)."""
+        return self._call("elbow_cos", pos, prm)
+
+    def tip(self, q, prm, ref):
+        """The tool point in three dimensions, m; its (x, y) for a Cartesian reference, whose planned
+        tip is (x, y) (a planar 2R chain: the loop's tip error is then that of the plane)."""
+        pos = self.fk(q, prm)
+        return pos[:2] if ref.cartesian and self.planar else pos
 
 
 def chain_functions(prefix: str, d: dict) -> list[GenFunction]:
@@ -246,6 +272,25 @@ def chain_functions(prefix: str, d: dict) -> list[GenFunction]:
     ]
 
 
+def _planar_geometry(cm: ChainModel, P):
+    """(x1, y1, L1, phi1, L2, phi2) of a chain with a closed-form IK (:func:`closed_form_ik`)."""
+    js = cm.d["joints"]
+    ox = lambda i, c: P[f"j{i}_origin_{c}_m"]  # noqa: E731
+    # joint 1 at (ox(1)); joint 2 at ox(2) in link-1 axes; the tool at the later offsets in link-2 axes
+    lx, ly = ox(2, "x"), ox(2, "y")
+    ax = sum((ox(i, "x") for i in range(3, len(js) + 1)), P["tool_x_m"])
+    ay = sum((ox(i, "y") for i in range(3, len(js) + 1)), P["tool_y_m"])
+    return (ox(1, "x"), ox(1, "y"), ca.sqrt(lx**2 + ly**2), ca.atan2(ly, lx), ca.sqrt(ax**2 + ay**2),
+            ca.atan2(ay, ax))
+
+
+def _planar_elbow_cos(geometry, pos):
+    """cos of the tool arm's angle to link 1 that puts the tool at ``pos`` (x, y), of :func:`_planar_geometry`."""
+    x1, y1, L1, _, L2, _ = geometry
+    px, py = pos[0] - x1, pos[1] - y1
+    return (px**2 + py**2 - L1**2 - L2**2) / (2 * L1 * L2)
+
+
 def closed_form_ik(cm: ChainModel, p, P):
     """``_ik(pos, branch, p)`` for planar 2R (pos = x, y) and RRPR (pos = x, y, z, yaw), or None.
 
@@ -259,18 +304,12 @@ def closed_form_ik(cm: ChainModel, p, P):
         return None
     js = cm.d["joints"]
     ox = lambda i, c: P[f"j{i}_origin_{c}_m"]  # noqa: E731
-    # joint 1 at (ox(1)); joint 2 at ox(2) in link-1 axes; the tool at the later offsets in link-2 axes
-    x1, y1 = ox(1, "x"), ox(1, "y")
-    lx, ly = ox(2, "x"), ox(2, "y")
-    ax = sum((ox(i, "x") for i in range(3, len(js) + 1)), P["tool_x_m"])
-    ay = sum((ox(i, "y") for i in range(3, len(js) + 1)), P["tool_y_m"])
-    L1, phi1 = ca.sqrt(lx**2 + ly**2), ca.atan2(ly, lx)
-    L2, phi2 = ca.sqrt(ax**2 + ay**2), ca.atan2(ay, ax)
+    geometry = _planar_geometry(cm, P)
+    x1, y1, L1, phi1, L2, phi2 = geometry
     width = 2 if kind == "planar_2r" else 4
     pos, branch = ca.SX.sym("pos", width), ca.SX.sym("branch")
     px, py = pos[0] - x1, pos[1] - y1
-    rho2 = px**2 + py**2
-    c2 = (rho2 - L1**2 - L2**2) / (2 * L1 * L2)
+    c2 = _planar_elbow_cos(geometry, pos)
     # the elbow angle of the tool arm relative to link 1; s = +1 turns it clockwise (as codegen.models.arm)
     e = -branch * ca.acos(ca.fmin(1, ca.fmax(-1, c2)))
     b1 = ca.atan2(py, px) - ca.atan2(L2 * ca.sin(e), L1 + L2 * ca.cos(e))

@@ -324,7 +324,7 @@ class _Builder:
         X_plus = ca.if_else(u[2 * n] > 0, ca.vertcat(q, qd, m_new), X)
 
         P, _, _, q_d, qd_d, _ = ref.motion(t, _kinematics(prm), A)
-        outputs = (q, qd, tau_held, q_d, qd_d, A.fk(q, plant), P, ca.vertcat(mp, Ip), mem[2 * n:3 * n])
+        outputs = (q, qd, tau_held, q_d, qd_d, A.tip(q, plant, ref), P, ca.vertcat(mp, Ip), mem[2 * n:3 * n])
         state_names = [*self.coords, *(f"{c}_dot" for c in self.coords)] + [
             f"{m}{k}" for m in MEMORY for k in range(1, n + 1)
         ]
@@ -466,7 +466,7 @@ class _Builder:
         qdd = A.forward_dynamics(c.q, c.qd, tau + u + friction(c.qd, prm), c.plant)
         xi_dot = anti_windup(x[n:2 * n], tau_cmd, tau, sat, _diag_jacobian(tau_cmd, x[0:n]), prm)
         xdot = ca.vertcat(xi_dot, c.ed, c.qdd_d - qdd)
-        outputs = (c.q, c.qd, tau, c.q_d, c.qd_d, A.fk(c.q, c.plant), c.P, ca.vertcat(c.mp, c.Ip))
+        outputs = (c.q, c.qd, tau, c.q_d, c.qd_d, A.tip(c.q, c.plant, ref), c.P, ca.vertcat(c.mp, c.Ip))
         tracking = None
         if ctrl.integral:
             xi = ca.SX.sym("xi", n)
@@ -507,7 +507,7 @@ class _Builder:
 
         b, bd, third = x[0:2], x[2:4], x[4:6]
         w = ca.SX.sym("w", 2)
-        tip = A.fk(b, plant)
+        tip = A.tip(b, plant, ref)
         payload = ca.vertcat(mp, Ip)
 
         # formulation I: x = (q, q_dot, z), z_dot = e (with anti-windup)

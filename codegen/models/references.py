@@ -179,7 +179,7 @@ class Reference:
         if not self.cartesian:
             return None
         P = self.motion(t, prm, armf)[0]
-        return REACH_COS - ca.fabs(armf.model.elbow_cos(P, prm))
+        return REACH_COS - ca.fabs(armf.elbow_cos(P, prm))
 
 
 class Lspb(Reference):
