@@ -190,6 +190,15 @@ class Arm:
     def _relative_elbow(self, q: FloatArray) -> FloatArray:
         return q[:, 1] - q[:, 0] if self.angles == "absolute" else q[:, 1]
 
+    @property
+    def _damping_names(self) -> tuple[str, ...]:
+        """The parameters of the viscous joint damping, one per joint (N*m*s/rad)."""
+        return tuple(f"C{i}" for i in range(1, self.n_joints + 1))
+
+    def _workspace_centre(self) -> tuple[float, float]:
+        """The centre of the annular workspace (:attr:`reach`): the base axis's (x, y), m."""
+        return 0.0, 0.0
+
     def check_regular(self, q: ArrayLike, name: str = "q") -> None:
         """Refuse singular configurations (arm stretched or folded).
 

@@ -217,7 +217,7 @@ class Path:
         with np.errstate(over="ignore", invalid="ignore"):  # far-off points are refused below, by name
             dd = float(np.dot(d, d))
         if 0 < dd < np.inf:  # closest approach to the base axis along the segment (dd may underflow to 0)
-            s = float(np.clip(-np.dot(self.start, d) / dd, 0, 1))
+            s = float(np.clip(-np.dot(self.start - np.array(arm._workspace_centre()), d) / dd, 0, 1))
             # time at which the blended profile reaches fraction s
             tt = np.linspace(0, self.t_f, 20001)
             Ps, _, _ = self.evaluate(tt)
@@ -252,7 +252,8 @@ def check_points(arm: Arm, t: FloatArray, P: FloatArray, branch: int, t_f: float
         The end of the move, s.
     """
     r_in, r_out = arm.reach
-    rho = np.hypot(P[:, 0], P[:, 1])
+    x0, y0 = arm._workspace_centre()
+    rho = np.hypot(P[:, 0] - x0, P[:, 1] - y0)
     try:
         arm.check_reach(P, name="path point")
     except (WorkspaceError, SingularityError):
@@ -488,7 +489,7 @@ class Motion:
         """Refuse a tip motion that leaves the workspace or meets a singularity (a joint motion: nothing to check).
 
         Over one cycle, every piece is sampled (1000 points a second, at least 8 a piece) with its
-        ends and the exact extremes of its distance to the base (the real roots of
+        ends and the exact extremes of its distance to the base axis (the real roots of
         d|P|^2/dt in the piece), and the first bad point is named with its time. In joint space
         every pose is reachable and a stretched or folded pose is harmless to joint tracking.
 
@@ -501,10 +502,13 @@ class Motion:
             return
         pp = np.polynomial.polynomial
         times = []
+        centre = arm._workspace_centre()
         for k in range(self.n_pieces):
             b0, b1 = float(self.breaks[k]), float(self.breaks[k + 1])
             times.append(np.linspace(b0, b1, max(8, int(np.ceil((b1 - b0) * _CHECK_PER_S)) + 1)))
-            x, y = self.coeffs[k, :, 0], self.coeffs[k, :, 1]
+            x, y = self.coeffs[k, :, 0].copy(), self.coeffs[k, :, 1].copy()
+            x[0] -= centre[0]  # the distance to the base axis (joint 1 of a chain)
+            y[0] -= centre[1]
             d = pp.polyder(pp.polyadd(pp.polymul(x, x), pp.polymul(y, y)))
             scale = float(np.max(np.abs(d), initial=0.0))
             d = pp.polytrim(d, tol=1e-14 * scale) if scale > 0 else np.zeros(1)

@@ -194,6 +194,34 @@ class ChainArm(Arm):
         """
         return self._k_geometric_jacobian(q)
 
+    @property
+    def ik_kind(self) -> str | None:
+        """The chain's closed-form inverse kinematics: ``"planar_2r"``, ``"rrpr"`` or None (none)."""
+        kind: str | None = chain_params().ik_kind(self.chain.to_dict())
+        return kind
+
+    def _planar_2r(self, what: str) -> None:
+        if self.ik_kind != "planar_2r":
+            raise ParameterError(f"{what} is defined for the planar two-link arms; the chain {self.chain.name!r} "
+                                 f"({self.n_joints} joints) is not a planar 2R arm (two rotary joints about z, no "
+                                 "rotated origins)")
+
+    @property
+    def _damping_names(self) -> tuple[str, ...]:
+        return tuple(f"j{i}_damping" for i, j in enumerate(self.chain.joints, start=1) if j.moving)
+
+    def _workspace_centre(self) -> tuple[float, float]:
+        x0, y0, _, _ = self._ik_geometry()
+        return x0, y0
+
+    def _relative_elbow(self, q: FloatArray) -> FloatArray:
+        """The tool arm's angle to link 1 (0: stretched, pi: folded), rad, of a planar 2R chain at q."""
+        p, js = self.params, self.chain.joints
+        phi1 = math.atan2(p["j2_origin_y_m"], p["j2_origin_x_m"])
+        ax = p["tool_x_m"] + sum(p[f"j{i}_origin_x_m"] for i in range(3, len(js) + 1))
+        ay = p["tool_y_m"] + sum(p[f"j{i}_origin_y_m"] for i in range(3, len(js) + 1))
+        return super()._relative_elbow(q) - phi1 + math.atan2(ay, ax)
+
     def _ik_geometry(self) -> tuple[float, float, float, float]:
         """Joint 1's (x, y), m, and the two link lengths L1, L2, m, of a chain with a closed-form IK."""
         p, js = self.params, self.chain.joints

@@ -35,7 +35,7 @@ from scarapid.scenario.base import Controller, Disturbance, Payload, Reference, 
 from scarapid.scenario.controller import Pid, place_gains
 from scarapid.scenario.format import SECTIONS, section_from_table
 from scarapid.scenario.linear import closed_loop_linearization, joint_margins
-from scarapid.scenario.loops import closed_loop, closed_loop_entry, loop_key, reference_function
+from scarapid.scenario.loops import check_arm, closed_loop, closed_loop_entry, loop_key, reference_function
 from scarapid.scenario.options import Initial, Requirement, Simulation
 from scarapid.scenario.plan import Plan
 from scarapid.scenario.plant import Actuator, Friction, Sensor
@@ -221,8 +221,8 @@ class Scenario:
         return out
 
     def joint_damping(self) -> FloatArray:
-        """The arm's viscous joint damping (C1, C2), N*m*s/rad."""
-        return np.array([self.arm.params["C1"], self.arm.params["C2"]])
+        """The arm's viscous joint damping per joint (C1, C2; a chain's j<i>_damping), N*m*s/rad."""
+        return np.array([self.arm.params[n] for n in self.arm._damping_names])
 
     def riccati_design(self, rho: float, eta: float) -> RiccatiDesign:
         """Ngamsom's Riccati design on this scenario's operating set (cached).
@@ -365,6 +365,7 @@ class Scenario:
     def plan(self) -> Plan:
         """The resolved run (kernel, parameters, initial state, grids, disturbance); validates everything."""
         if isinstance(self.reference, Lspb | Planned):
+            check_arm(self)  # (a chain that cannot plan the tip: refused before its path is checked)
             _check_path(self.reference, self.arm_spec)
         self.controller.check_sampling()
         self.uncertainty.check(self.arm_spec, self.t_end)

@@ -29,6 +29,7 @@ from scarapid.kernels import signature
 
 if TYPE_CHECKING:
     from scarapid._runtime import Family
+    from scarapid.model import Arm
     from scarapid.scenario.base import ScenarioContext
 
 #: (model, generated reference, controller kind, formulation, digital)
@@ -64,13 +65,35 @@ def loop_key(sc: ScenarioContext) -> LoopKey:
     sc : ScenarioContext
         The scenario.
     """
+    check_arm(sc)
     c = sc.controller
-    if sc.reference.cartesian and sc.arm.name not in BUILDERS and sc.arm.name not in manifest()["models"]:
-        raise ParameterError(f"[reference] kind {sc.reference.kind!r} plans the tip in the plane of a two-link arm; "
-                             f"on a chain arm ({sc.arm.n_joints} joints) give the motion in joint space (kind "
-                             "'sinusoid', 'hold' with q_rad, or 'quintic' with q_start_rad and q_end_rad)")
     return (sc.arm.name, sc.reference.generated_reference, c.kind, getattr(c, "formulation", None),
             c.sample_time_s is not None)
+
+
+def check_arm(sc: ScenarioContext) -> None:
+    """Refuse a Cartesian reference on an arm whose tip it cannot plan (a chain that is not planar 2R).
+
+    Parameters
+    ----------
+    sc : ScenarioContext
+        The scenario.
+    """
+    if sc.reference.cartesian and not _plans_tip(sc.arm):
+        raise ParameterError(f"[reference] kind {sc.reference.kind!r} plans the tip in the plane of a two-link arm; "
+                             f"on a chain arm ({sc.arm.n_joints} joints) that is not a planar 2R arm (two rotary "
+                             "joints about z, no rotated origins) give the motion in joint space (kind "
+                             "'sinusoid', 'hold' with q_rad, or 'quintic' with q_start_rad and q_end_rad)")
+
+
+def _plans_tip(arm: Arm) -> bool:
+    """True when a Cartesian reference can plan the tip of ``arm``: a paper arm, or a planar 2R chain,
+    whose tool point's (x, y) the reference plans through the chain's closed-form inverse kinematics."""
+    from scarapid.arms.compiled import ChainArm  # (as _origin)
+
+    if arm.name in BUILDERS or arm.name in manifest()["models"]:
+        return True
+    return isinstance(arm, ChainArm) and arm.ik_kind == "planar_2r"
 
 
 def shipped(key: LoopKey) -> bool:

@@ -309,7 +309,8 @@ class ScenarioResult:
     tau : ndarray (n, 2)
         Actuator torque, N*m (joint torque; the motor torque V for the drive-level PID).
     tip, tip_ref : ndarray (n, 2)
-        Actual and planned tip position, m.
+        Actual and planned tip position, m (on a chain arm the tool point, (n, 3), under a joint-space
+        reference; its (x, y) under a Cartesian one).
     tip_error : ndarray (n, 2) or None
         tip_ref - tip, m, for Cartesian references.
     payload : ndarray (n,)
