@@ -78,10 +78,11 @@ def test_urdf_twin_gives_the_same_bits(ngamsom_table, tmp_path):
     assert a.q.tobytes() == b.q.tobytes() and a.tau.tobytes() == b.tau.tobytes()
 
 
-def test_cartesian_move_on_a_chain_that_is_not_planar_is_refused():
+def test_cartesian_move_on_a_chain_that_is_not_planar_is_refused(ngamsom_table):
     doc = document("zhang")
-    doc["arm"] = arms.to_table(arms.load(SCARA4))  # RRPR: its tool is not planned in a plane
-    with pytest.raises(ParameterError, match=r"\[reference\] kind 'lspb'.*4 joints.*not a planar 2R.*joint space"
+    tilted = [ngamsom_table["joints"][0], {**ngamsom_table["joints"][1], "axis": [0.0, 1.0, 0.0]}]
+    doc["arm"] = {**ngamsom_table, "joints": tilted}  # the elbow about y: the tool leaves the plane
+    with pytest.raises(ParameterError, match=r"\[reference\] kind 'lspb'.*2 joints.*not a planar 2R.*joint space"
                                              r".*'sinusoid'"):
         scarapid.load_scenario(doc)
 
@@ -169,7 +170,7 @@ def test_pid_ff_quintic_in_tip_space_on_the_zhang_chain(zhang_table):
     }
     got = scarapid.load_scenario(_zhang_doc(zhang_table, **sections)).run()
     shipped = scarapid.load_scenario(_zhang_doc(**sections)).run()  # ppoly_tip on the zhang model, built on demand
-    # rounding only (measured 4.4e-16 rad, 4.9e-15 N*m, 1.7e-16 m)
+    # rounding only (measured 4.4e-16 rad, 4.4e-15 N*m, 1.7e-16 m)
     assert np.max(np.abs(got.q - shipped.q)) < 1e-12
     assert np.max(np.abs(got.tau - shipped.tau)) < 1e-11
     assert np.max(np.abs(got.tip - shipped.tip)) < 1e-12
