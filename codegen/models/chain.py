@@ -150,7 +150,12 @@ class ChainModel:
 def _dynamics(cm: ChainModel, q, qd, tau, P):
     """(T, V, M, c, g, h, qdd) of the chain at (q, qd, tau): energies, mass matrix, Coriolis and
     centrifugal forces, gravity, all bias forces (with damping) and the forward dynamics."""
-    T, V = cm.energy(q, qd, P)
+    # T does not depend on the first coordinate (the whole chain rotating about, or moving along, a fixed
+    # axis keeps every speed): T(q, qd) = T(q with q_rel,1 = 0, qd), with a fraction of the trigonometry
+    # (as codegen.models.arm's base frame); the potential V does depend on it
+    qs = ca.SX.sym("q_base", cm.n)
+    T = ca.substitute(cm.energy(qs, qd, P)[0], qs, q - q[0] if cm.absolute else ca.vertcat(0, q[1:]))
+    V = cm.energy(q, qd, P)[1]
     M = ca.hessian(T, qd)[0]
     if ca.depends_on(M, qd):
         raise RuntimeError("mass matrix depends on velocities: T is not quadratic")
