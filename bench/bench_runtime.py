@@ -7,9 +7,10 @@
 - ``cache_load_s``: the same family loaded again by a fresh process: the ``build`` call, once the package
   and its compiled core are imported (their import, which any use of scarapid pays, is reported beside
   it as ``import_s``). Contract: <= 0.2 s.
-- ``runtime_vs_shipped``: a 2000-simulation batch of the preset's closed loop (payload and link length
-  varied), the family's kernel against the shipped one, timed in alternating pairs; ratio = shipped
-  time / run-time-built time. Contract: >= 0.95.
+- ``runtime_vs_shipped``: the Zhang preset with its arm written as a TOML chain (``[[arm.joints]]``: the
+  chain's closed loop derived from its template and built at run time, into an empty cache) against the
+  shipped preset, on a 2000-simulation batch of the closed loop (payload and link length varied alike),
+  timed in alternating pairs; ratio = shipped time / chain time. Contract: >= 0.95.
 - ``scara4_build_s``: ``scarapid.load_arm("examples/arms/scara4.toml")`` (the 4-axis SCARA's arm-level family,
   keyed by its structure) from an empty cache in a fresh process, as ``runtime_build_s``; ``scara4_load_s`` the
   same call again in a fresh process (loaded from the cache; ``import_s`` beside it).
@@ -103,8 +104,6 @@ def scara4() -> dict:
 
 
 def run() -> dict:
-    import scarapid
-
     out = {}
     with tempfile.TemporaryDirectory(prefix="scarapid-bench-cache-") as cache:
         first = _fresh(cache)
@@ -117,33 +116,70 @@ def run() -> dict:
         call = sorted(r["call_s"] for r in loads)[2]
         out["cache_load_s"] = entry(call, None, "contract: <= 0.2 s, a fresh process (import scarapid beside it)",
                                     len(loads), import_s=sorted(r["import_s"] for r in loads)[2])
-        os.environ["SCARAPID_CACHE"] = cache
-        try:
-            rep = scarapid.build(FAMILY)
-        finally:
-            del os.environ["SCARAPID_CACHE"]
-        pl = scarapid.load_scenario("zhang").plan
-        n = 2000
-        p = np.tile(pl.p, (n, 1))
-        rng = np.random.default_rng(7)
-        names = list(scarapid.signature(pl.rhs).params)
-        p[:, names.index("L1")] *= rng.uniform(0.99, 1.01, n)  # inside the path's workspace
-        p[:, names.index("mp_mean")] = rng.uniform(0.0, 3.0, n)
-        rt = "rt_" + rep["cache_key"][:12] + pl.rhs.removeprefix("zhang")
-        kw = {"u": pl.u, "breakpoints": pl.breaks, "options": pl.options, "n_threads": 1}
-
-        def shipped():
-            return scarapid.simulate_batch(pl.rhs, pl.timepts, pl.x0, p, **kw)
-
-        def runtime():
-            return scarapid.simulate_batch(rt, pl.timepts, pl.x0, p, **kw)
-
-        np.testing.assert_array_equal(runtime().x, shipped().x)  # the same computation, bit for bit
-        ratio, t_rt, t_shipped = paired_ratio(runtime, shipped, pairs=9)
-        out["runtime_vs_shipped"] = entry(t_rt, ratio, "the shipped kernel of the same closed loop (contract >= 0.95)",
-                                          n, baseline_s=t_shipped, isa=rep["isa"])
+    with tempfile.TemporaryDirectory(prefix="scarapid-bench-cache-") as cache:
+        out.update(chain_vs_shipped(cache))
     out.update(scara4())
     return out
+
+
+def _chain_scenario(directory: Path) -> Path:
+    """The Zhang preset's scenario file with its arm written as a chain, ``[[arm.joints]]`` tables, in ``directory``."""
+    import scarapid
+    from scarapid import arms
+
+    table = arms.to_table(arms.zhang_chain(scarapid.load_scenario("zhang").arm.params))
+    lines = ["[arm]"] + [f"{k} = {json.dumps(v)}" for k, v in table.items() if k != "joints"]
+    for j in table["joints"]:  # numbers, strings and lists of them: TOML reads JSON's spelling
+        lines += ["", "[[arm.joints]]"] + [f"{k} = {json.dumps(v)}" for k, v in j.items()]
+    preset = (ROOT / "src" / "scarapid" / "scenario" / "presets" / "zhang.toml").read_text()
+    head, rest = preset.split("[arm]\n", 1)
+    path = directory / "zhang-chain.toml"
+    path.write_text(head + "\n".join(lines) + "\n\n" + rest[rest.index("[reference]"):])
+    return path
+
+
+def chain_vs_shipped(cache: str) -> dict:
+    """``runtime_vs_shipped``: the preset on its arm as a TOML chain (built into ``cache``) against the shipped one."""
+    import scarapid
+    from scarapid.scenario.loops import on_demand
+
+    os.environ["SCARAPID_CACHE"] = cache
+    try:
+        chain = scarapid.load_scenario(_chain_scenario(Path(cache))).plan
+    finally:
+        del os.environ["SCARAPID_CACHE"]
+    assert chain.rhs.startswith("rt_"), chain.rhs
+    pl = scarapid.load_scenario("zhang").plan
+    n = 2000
+    rng = np.random.default_rng(7)
+    link, payload = rng.uniform(0.99, 1.01, n), rng.uniform(0.0, 3.0, n)  # L1 inside the path's workspace
+
+    def batch(plan, length: str) -> np.ndarray:
+        p = np.tile(plan.p, (n, 1))
+        names = list(scarapid.signature(plan.rhs).params)
+        p[:, names.index(length)] *= link
+        p[:, names.index("mp_mean")] = payload
+        return p
+
+    p_ship, p_chain = batch(pl, "L1"), batch(chain, "j2_origin_x_m")  # the chain's L1: joint 2's origin
+
+    def shipped():
+        return scarapid.simulate_batch(pl.rhs, pl.timepts, pl.x0, p_ship, u=pl.u, breakpoints=pl.breaks,
+                                       options=pl.options, n_threads=1)
+
+    def runtime():
+        return scarapid.simulate_batch(chain.rhs, chain.timepts, chain.x0, p_chain, u=chain.u,
+                                       breakpoints=chain.breaks, options=chain.options, n_threads=1)
+
+    a, b = runtime().x, shipped().x
+    err = float(np.max(np.abs(a - b)))
+    assert err < 1e-9 * float(np.max(np.abs(b))), err  # the same physics through another derivation: rounding
+    ratio, t_rt, t_shipped = paired_ratio(runtime, shipped, pairs=9)
+    report = on_demand(chain.rhs) or {}
+    return {"runtime_vs_shipped": entry(
+        t_rt, ratio, "the Zhang preset's arm as a TOML chain built at run time, against the shipped kernel of the "
+        "preset's closed loop (contract >= 0.95)", n, baseline_s=t_shipped, isa=report.get("isa"),
+        max_abs_state_difference=err)}
 
 
 if __name__ == "__main__":
