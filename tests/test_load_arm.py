@@ -350,7 +350,8 @@ def test_methods_reach_their_kernels_through_plain_attributes(scara4):
     """No ``__getattr__`` on an arm's classes (its hook slows every attribute read and method call of an arm):
     each kernel is bound on first use and is the arm's own attribute from then on, for chains and the shipped arms."""
     q = np.array([0.1, 0.7, 0.05, 0.2])
-    for arm in (scara4, scarapid.model("zhang"), scarapid.model("ngamsom")):
+    # fresh arms: the session's scara4 has had its kernels bound by the tests before this one
+    for arm in (scara4.with_params(), scarapid.model("zhang"), scarapid.model("ngamsom")):
         assert all("__getattr__" not in vars(cls) for cls in type(arm).__mro__[:-1]), type(arm).__mro__
         x = q[: arm.n_joints]
         assert "_k_bias" not in vars(arm)
