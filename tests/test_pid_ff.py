@@ -358,7 +358,7 @@ def test_the_scenario_packs_the_pid_gains_and_the_feedforward():
     ({"estimate": "constant"}, r"estimate = 'constant' needs payload_estimate_kg"),
     ({"payload_estimate_kg": 1.0}, r"payload_estimate_kg applies to estimate = 'constant', not 'mean'"),
     ({"payload_estimate_kg": -1.0, "estimate": "constant"}, r"payload_estimate_kg must be >= 0"),
-    ({"velocity_ff_Nm_s_rad": [1.0]}, r"velocity_ff_Nm_s_rad must be a list of 2 numbers"),
+    ({"velocity_ff_Nm_s_rad": [1.0]}, r"velocity_ff_Nm_s_rad: 1 value\(s\) given; the arm has 2 joints"),
     ({"acceleration_ff_Nm_s2_rad": [1.0, float("nan")]}, r"acceleration_ff_Nm_s2_rad"),
     ({"feed_forward": "gravity"}, r"unknown key 'feed_forward'"),
     ({"KI": None}, r"\(kind = 'pid_ff'\) needs all of KP, KI and KD"),

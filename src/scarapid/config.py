@@ -40,10 +40,17 @@ if TYPE_CHECKING:
     # a range check of a key: the converted value (a number, a string, a tuple of them) -> None or a message
     Check: TypeAlias = Callable[[Any], str | None]
 
-#: a pair of numbers, one per joint
+#: a pair of numbers (x, y of a planar point, a range lo, hi)
 Pair = tuple[float, float]
-#: a pair of signs (+1 or -1), one per joint
+#: a pair of signs (+1 or -1)
 Signs = tuple[int, int]
+#: numbers, one per joint of the arm (checked against its joint count by the scenario); spelt with
+#: ``typing.Tuple`` so that the per-joint keys are told apart from other lists of numbers by their type
+Joints = typing.Tuple[float, ...]  # noqa: UP006
+#: signs (+1 or -1), one per joint
+JointSigns = typing.Tuple[int, ...]  # noqa: UP006
+#: an n x 3n matrix (rows = joints), as a TOML list of n lists of 3n numbers
+JointMatrix = typing.Tuple[tuple[float, ...], ...]  # noqa: UP006
 #: a 2 x 6 matrix (rows = joints), as a TOML list of two lists of six numbers
 Matrix26 = tuple[tuple[float, float, float, float, float, float], tuple[float, float, float, float, float, float]]
 #: a TOML table of numbers by name, ``{m1 = 0.1, ...}``, held as (name, number) pairs in the table's order
@@ -183,7 +190,11 @@ def _describe(hint: object) -> str:
     if hint is bool:
         return "true or false"
     if hint in (Pair, Signs):
-        return "a list of 2 numbers (one per joint)"
+        return "a list of 2 numbers"
+    if hint is Joints or hint is JointSigns:
+        return "a list of numbers, one per joint"
+    if hint is JointMatrix:
+        return "an n x 3n matrix (a list of n lists of 3n numbers, n joints)"
     if hint == tuple[Pair, ...]:
         return "a list of pairs of numbers"
     if hint is Matrix26:

@@ -15,12 +15,14 @@ must restart. What a component may ask of the scenario it belongs to is :class:`
 
 from __future__ import annotations
 
+import dataclasses
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, ClassVar, Protocol, cast
 
 from scarapid._typing import FloatArray
+from scarapid.errors import ParameterError
 from scarapid.model import Arm
 
 if TYPE_CHECKING:
@@ -92,6 +94,35 @@ class ScenarioContext(HasArm, Protocol):
         n : int
             Grid values along each axis.
         """
+
+
+def per_joint(sc: HasArm | int, comp: object, name: str) -> Any:  # (a tuple, or None for an absent key)
+    """The per-joint key ``name`` of the component ``comp``, one value per joint of the scenario's arm.
+
+    A value of the arm's length is itself; the key's default, when all its entries are equal (no
+    friction, no offset, a shared gain), stands for that value at every joint; any other length is
+    refused naming the key and the joints.
+
+    Parameters
+    ----------
+    sc : HasArm or int
+        The scenario (or the joint count).
+    comp : dataclass instance
+        The section (a reference, controller, ... kind).
+    name : str
+        The key.
+    """
+    value = getattr(comp, name)
+    n = sc if isinstance(sc, int) else sc.arm.n_joints
+    if value is None or len(value) == n:
+        return value
+    default = next((f.default for f in dataclasses.fields(cast("Any", comp)) if f.name == name), None)
+    if value == default and isinstance(default, tuple) and len(set(default)) == 1:
+        return default[:1] * n
+    section = getattr(comp, "section", "")
+    names = "" if isinstance(sc, int) else f" ({', '.join(sc.arm.joint_names)})"
+    raise ParameterError(f"[{section}] {name}: {len(value)} value(s) given; the arm has {n} joints{names}, "
+                         "one value each")
 
 
 class Family(ABC):
@@ -247,13 +278,15 @@ class Disturbance(Family):
     default_kind: ClassVar[str | None] = "none"
 
     @abstractmethod
-    def schedule(self, t_end: float) -> tuple[FloatArray, FloatArray]:
-        """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment.
+    def schedule(self, t_end: float, n: int = 2) -> tuple[FloatArray, FloatArray]:
+        """Switch times (s) inside (0, t_end) and the torque (N*m) on each segment, (segments, n).
 
         Parameters
         ----------
         t_end : float
             Horizon of the run, s.
+        n : int
+            The arm's joint count.
         """
 
     def n_switches(self, t_end: float) -> int:

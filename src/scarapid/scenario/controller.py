@@ -14,11 +14,11 @@ from typing import TYPE_CHECKING, ClassVar, cast
 import numpy as np
 
 from scarapid._typing import FloatArray
-from scarapid.config import Matrix26, NamedNumbers, Pair, at_least, key, nonnegative, positive
+from scarapid.config import JointMatrix, Joints, NamedNumbers, Pair, at_least, key, nonnegative, positive
 from scarapid.design.pole_placement import motor_from_inertias, pid_gains, pole_placement
 from scarapid.errors import DesignError, ParameterError
 from scarapid.scenario.arm import ArmSpec
-from scarapid.scenario.base import Controller, ScenarioContext
+from scarapid.scenario.base import Controller, ScenarioContext, per_joint
 from scarapid.scenario.custom import registered
 
 if TYPE_CHECKING:
@@ -121,10 +121,11 @@ class Pid(Sampling):
     Exported as the PID T_c = -K (int e, e, e_dot) with a full 2 x 6 gain.
     """
 
-    K: Matrix26 | None = key(None, unit="N*m per state unit", doc="2 x 6 gain, T_c = -K (int e, e, e_dot)")
-    KP: Pair | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
-    KI: Pair | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
-    KD: Pair | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
+    K: JointMatrix | None = key(None, unit="N*m per state unit",
+                                doc="n x 3n gain (2 x 6 on two joints), T_c = -K (int e, e, e_dot)")
+    KP: Joints | None = key(None, unit="N*m/rad", doc="proportional gain per joint")
+    KI: Joints | None = key(None, unit="N*m/(rad*s)", doc="integral gain per joint")
+    KD: Joints | None = key(None, unit="N*m*s/rad", doc="derivative gain per joint")
     design: str | None = key(None, choices=("pole_placement", "riccati", "robust", "loop_shaping"),
                              doc="design the gains instead")
     p_per_s: Pair | None = key(None, unit="1/s", check=positive, doc="pole placement: real pole p")
@@ -180,17 +181,25 @@ class Pid(Sampling):
                                      "its upper end")
 
     def gain(self, sc: ScenarioContext) -> FloatArray:
-        """The 2 x 6 gain K of T_c = -K (int e, e, e_dot).
+        """The n x 3n gain K of T_c = -K (int e, e, e_dot) (2 x 6 on two joints).
 
         Parameters
         ----------
         sc : ScenarioContext
             The scenario the component belongs to.
         """
+        n = sc.arm.n_joints
         if self.K is not None:
+            if len({len(r) for r in self.K}) != 1 or np.shape(self.K) != (n, 3 * n):
+                raise ParameterError(f"[controller] K must be {n} x {3 * n} (a row per joint of the arm, a column "
+                                     f"per state of (int e, e, e_dot)); got {len(self.K)} rows of "
+                                     f"{sorted({len(r) for r in self.K})} entries")
             return np.array(self.K, dtype=float)
         if self.design is None:
-            KP, KI, KD = (np.array(v, dtype=float) for v in (self.KP, self.KI, self.KD))
+            KP, KI, KD = (np.array(per_joint(sc, self, k), dtype=float) for k in ("KP", "KI", "KD"))
+        elif n != 2:
+            raise ParameterError(f"[controller] design = {self.design!r} is derived for two-joint arms; on an arm of "
+                                 f"{n} joints give K or KP, KI, KD")
         elif self.design == "pole_placement":
             J, B = sc.joint_inertia(self.design_payload_kg), sc.joint_damping()
             # (the pole-placement keys are given: checked on construction)
@@ -269,8 +278,22 @@ class Pid(Sampling):
         return self.robust_of(sc).to_dict() if self.design == "robust" else None
 
     def params(self, sc: ScenarioContext) -> dict[str, float]:
-        K = self.gain(sc).tolist()
-        return {f"K{i + 1}{j + 1}": K[i][j] for i in range(2) for j in range(6)}
+        K = self.gain(sc)
+        return dict(zip(gain_names(sc.arm.n_joints), K.ravel().tolist(), strict=True))
+
+
+def gain_names(n: int) -> tuple[str, ...]:
+    """The parameter names of the PID gain K (n x 3n, row-major): K11..K26 on two joints, K1_1..Kn_3n beyond
+    (as the codegen's ``k_names``).
+
+    Parameters
+    ----------
+    n : int
+        The arm's joint count.
+    """
+    if n == 2:
+        return tuple(f"K{i}{j}" for i in (1, 2) for j in range(1, 7))
+    return tuple(f"K{i}_{j}" for i in range(1, n + 1) for j in range(1, 3 * n + 1))
 
 
 #: the 2 x 6 gains of Eq. 29 by (J_eff, B_eff, p, zeta, omega_n) of both joints (:func:`place_gains` fills it in bulk)
@@ -502,6 +525,12 @@ class DrivePid(Sampling):
             raise ParameterError(f"[controller] design = {self.design!r}: the gains are not a loop-shaping design")
         return _shaped(self, *self.drive(sc, _payload_at_start(sc)))
 
+    def generated_controller(self, sc: ScenarioContext) -> str:
+        if sc.arm.n_joints != 2:
+            raise ParameterError(f"[controller] kind = 'drive_pid' is Zhang's drive of two joints; on an arm of "
+                                 f"{sc.arm.n_joints} joints use 'pid', 'pid_ff', 'ctc' or a custom law")
+        return str(self.kind)
+
     def params(self, sc: ScenarioContext) -> dict[str, float]:
         J_m, r = self.motor(sc)
         KP, KI, KD = self.gains(sc)
@@ -535,8 +564,8 @@ class SlidingMode(Sampling):
     Exported as sliding mode with a boundary layer and a model-based equivalent control.
     """
 
-    lambda_per_s: Pair = key((10.0, 10.0), unit="1/s", check=positive, doc="sliding-surface slope per joint")
-    gain_rad_s2: Pair = key((30.0, 80.0), unit="rad/s^2", check=nonnegative, doc="switching gain k per joint")
+    lambda_per_s: Joints = key((10.0, 10.0), unit="1/s", check=positive, doc="sliding-surface slope per joint")
+    gain_rad_s2: Joints = key((30.0, 80.0), unit="rad/s^2", check=nonnegative, doc="switching gain k per joint")
     boundary_layer_rad_s: float = key(0.05, unit="rad/s", check=positive, doc="boundary-layer width phi")
     estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
     payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
@@ -544,11 +573,10 @@ class SlidingMode(Sampling):
     kind: ClassVar[str] = "smc"
 
     def params(self, sc: ScenarioContext) -> dict[str, float]:
+        lam, ks = per_joint(sc, self, "lambda_per_s"), per_joint(sc, self, "gain_rad_s2")
         return {
-            "lam1": self.lambda_per_s[0],
-            "lam2": self.lambda_per_s[1],
-            "ksm1": self.gain_rad_s2[0],
-            "ksm2": self.gain_rad_s2[1],
+            **{f"lam{k + 1}": v for k, v in enumerate(lam)},
+            **{f"ksm{k + 1}": v for k, v in enumerate(ks)},
             "phi": self.boundary_layer_rad_s,
             **_estimate(self.estimate, self.payload_estimate_kg, sc),
         }
@@ -563,9 +591,9 @@ class ComputedTorque(Sampling):
     Exported as computed torque with a PID outer loop.
     """
 
-    kp_per_s2: Pair = key((4800.0, 4800.0), unit="1/s^2", doc="outer-loop P gain per joint")
-    kd_per_s: Pair = key((120.0, 120.0), unit="1/s", doc="outer-loop D gain per joint")
-    ki_per_s3: Pair = key((64000.0, 64000.0), unit="1/s^3", doc="outer-loop I gain per joint")
+    kp_per_s2: Joints = key((4800.0, 4800.0), unit="1/s^2", doc="outer-loop P gain per joint")
+    kd_per_s: Joints = key((120.0, 120.0), unit="1/s", doc="outer-loop D gain per joint")
+    ki_per_s3: Joints = key((64000.0, 64000.0), unit="1/s^3", doc="outer-loop I gain per joint")
     estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
     payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
 
@@ -573,12 +601,9 @@ class ComputedTorque(Sampling):
 
     def params(self, sc: ScenarioContext) -> dict[str, float]:
         out = _estimate(self.estimate, self.payload_estimate_kg, sc)
-        for k in (0, 1):
-            out[f"kp{k + 1}"], out[f"kd{k + 1}"], out[f"ki{k + 1}"] = (
-                self.kp_per_s2[k],
-                self.kd_per_s[k],
-                self.ki_per_s3[k],
-            )
+        kp, kd, ki = (per_joint(sc, self, k) for k in ("kp_per_s2", "kd_per_s", "ki_per_s3"))
+        for k in range(sc.arm.n_joints):
+            out[f"kp{k + 1}"], out[f"kd{k + 1}"], out[f"ki{k + 1}"] = kp[k], kd[k], ki[k]
         return out
 
 
@@ -614,9 +639,9 @@ class PidFeedForward(Pid):
                            doc="T_ff = M_hat(q_d) q_d_ddot + h_hat(q_d, q_d_dot), or g_hat(q_d) alone")
     estimate: str = key("mean", choices=ESTIMATES, doc="payload of the internal model")
     payload_estimate_kg: float | None = key(None, unit="kg", check=nonnegative, doc="for estimate = 'constant'")
-    velocity_ff_Nm_s_rad: Pair = key((0.0, 0.0), unit="N*m*s/rad",
+    velocity_ff_Nm_s_rad: Joints = key((0.0, 0.0), unit="N*m*s/rad",
                                      doc="velocity feed-forward gain K_v per joint, on q_d_dot")
-    acceleration_ff_Nm_s2_rad: Pair = key((0.0, 0.0), unit="N*m*s^2/rad",
+    acceleration_ff_Nm_s2_rad: Joints = key((0.0, 0.0), unit="N*m*s^2/rad",
                                           doc="acceleration feed-forward gain K_a per joint, on q_d_ddot")
 
     kind: ClassVar[str] = "pid_ff"
@@ -629,8 +654,9 @@ class PidFeedForward(Pid):
         out = super().params(sc)
         out.update(_estimate(self.estimate, self.payload_estimate_kg, sc))
         out["ff_id"] = 1.0 if self.feedforward == "inverse_dynamics" else 0.0
-        for k in (0, 1):
-            out[f"kvff{k + 1}"], out[f"kaff{k + 1}"] = self.velocity_ff_Nm_s_rad[k], self.acceleration_ff_Nm_s2_rad[k]
+        kv, ka = per_joint(sc, self, "velocity_ff_Nm_s_rad"), per_joint(sc, self, "acceleration_ff_Nm_s2_rad")
+        for k in range(sc.arm.n_joints):
+            out[f"kvff{k + 1}"], out[f"kaff{k + 1}"] = kv[k], ka[k]
         return out
 
 

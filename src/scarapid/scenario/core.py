@@ -31,7 +31,7 @@ from scarapid.kernels import check_param_rows, evaluate, pack_params, signature
 from scarapid.model import Arm
 from scarapid.scenario import presets
 from scarapid.scenario.arm import ArmSpec
-from scarapid.scenario.base import Controller, Disturbance, Payload, Reference, ScenarioContext
+from scarapid.scenario.base import Controller, Disturbance, Payload, Reference, ScenarioContext, per_joint
 from scarapid.scenario.controller import Pid, place_gains
 from scarapid.scenario.format import SECTIONS, section_from_table
 from scarapid.scenario.linear import closed_loop_linearization, joint_margins
@@ -357,7 +357,7 @@ class Scenario:
         law = self.controller.params(self)
         prm.update(law)
         Ts = self.controller.sample_time_s
-        prm.update(_cached(_plant_params, (self.actuator, self.friction, self.sensor, Ts)))
+        prm.update(_cached(_plant_params, (self.actuator, self.friction, self.sensor, Ts, self.arm_spec)))
         prm.update(self.controller.digital_params(self))
         return prm, tuple(law)
 
@@ -380,7 +380,7 @@ class Scenario:
         Ts = self.controller.sample_time_s
         grid = _cached(_grid, (rhs, self.arm_spec, self.reference, Ts, self.disturbance,
                                self.sensor if Ts is not None else None, self.simulation))
-        x0 = self._initial_state(rhs, p, grid.u[0, :2])
+        x0 = self._initial_state(rhs, p, grid.u[0, :self.arm.n_joints])
         if grid.t_move is not None:
             _cached(_check_samples, (self.requirement, grid))
         return Plan(rhs, grid.timepts, grid.breaks, grid.u, x0, p, grid.options, grid.t_move, law, grid.key)
@@ -616,10 +616,11 @@ def _arm_params(key: tuple[ArmSpec]) -> dict[str, float]:
 
 
 @lru_cache(maxsize=64)
-def _plant_params(key: tuple[Actuator, Friction, Sensor, float | None]) -> dict[str, float]:
-    """The actuator's, friction's and sensor's entries of the parameter vector (they ask only for the sampling)."""
-    actuator, friction, sensor, Ts = key
-    sc = _Sampled(Ts)
+def _plant_params(key: tuple[Actuator, Friction, Sensor, float | None, ArmSpec]) -> dict[str, float]:
+    """The actuator's, friction's and sensor's entries of the parameter vector (they ask only for the sampling
+    and the arm's joints)."""
+    actuator, friction, sensor, Ts, arm_spec = key
+    sc = _Sampled(Ts, arm_spec)
     prm: dict[str, float] = {}
     for comp in (actuator, friction, sensor):
         prm.update(comp.params(cast("ScenarioContext", sc)))
@@ -628,13 +629,19 @@ def _plant_params(key: tuple[Actuator, Friction, Sensor, float | None]) -> dict[
 
 @dataclass(frozen=True)
 class _Sampled:
-    """What the plant's components ask of the scenario: whether (and how often) its controller samples."""
+    """What the plant's components ask of the scenario: whether (and how often) its controller samples, and
+    the arm (its joints)."""
 
     sample_time_s: float | None
+    arm_spec: ArmSpec
 
     @property
     def controller(self) -> _Sampled:
         return self
+
+    @property
+    def arm(self) -> Arm:
+        return self.arm_spec.arm()
 
 
 @lru_cache(maxsize=256)
@@ -820,13 +827,14 @@ class _Timing:
         extra = [b for b in (*switches, *kinks) if np.min(np.abs(inside - b), initial=np.inf) > tol]
         breaks = np.unique(np.concatenate([inside, np.asarray(extra, dtype=float)]))
         starts = np.concatenate([[0.0], breaks])
-        u = np.zeros((starts.size, 5))
-        u[:, :2] = u_dist[np.searchsorted(switches, starts + tol, side="right")]
+        nj = self.arm.n_joints
+        u = np.zeros((starts.size, 2 * nj + 1))  # (T_d, the noise draws, the sample flag)
+        u[:, :nj] = u_dist[np.searchsorted(switches, starts + tol, side="right")]
         k = np.rint(starts / Ts)
         at_sample = np.abs(starts - k * Ts) <= tol
-        noise = cast(Sensor, self.sensor).noise(n + 1)  # (a digital loop's)
-        u[at_sample, 2:4] = noise[k[at_sample].astype(int)]
-        u[:, 4] = at_sample
+        noise = cast(Sensor, self.sensor).noise(n + 1, nj)  # (a digital loop's)
+        u[at_sample, nj:2 * nj] = noise[k[at_sample].astype(int)]
+        u[:, 2 * nj] = at_sample
         return breaks, u
 
 
@@ -852,7 +860,7 @@ def _grid(key: tuple[str, ArmSpec, Reference, float | None, Disturbance, Sensor 
     n_times, where = tm.n_times(t_end, opts)
     tm.check_size(t_end, n_times, where, len(kinks), opts)  # before any array is built
     timepts = np.linspace(0.0, t_end, n_times)
-    switches, u_dist = tm.disturbance.schedule(t_end)
+    switches, u_dist = tm.disturbance.schedule(t_end, tm.arm.n_joints)
     if tm.Ts is not None:
         breaks, u = tm.samples(np.asarray(switches, dtype=float), u_dist, kinks, t_end, opts)
     else:
@@ -890,30 +898,36 @@ def _start(key: tuple[str, Initial, ArmSpec, Reference, float | None]) -> FloatA
     rhs, ini, arm_spec, reference, Ts = key
     ref = _reference_at(arm_spec, reference, (0.0,))
     qd0, qdd0 = ref["q_d"][0], ref["q_d_dot"][0]
-    if ini.error_rad is not None:
-        e = np.array(ini.error_rad)
-        ed = np.array(ini.error_rate_rad_s or (0.0, 0.0))
-    elif ini.q_rad is not None:
-        e = qd0 - np.array(ini.q_rad)
-        ed = qdd0 - np.array(ini.qd_rad_s or (0.0, 0.0))
+    n = qd0.size
+    zero = np.zeros(n)
+    q_rad, qd_rad_s, error_rad, error_rate, integral = (
+        None if v is None else np.array(v, dtype=float)
+        for v in (per_joint(n, ini, k) for k in ("q_rad", "qd_rad_s", "error_rad", "error_rate_rad_s",
+                                                  "integral_rad_s")))
+    if error_rad is not None:
+        e = error_rad
+        ed = zero if error_rate is None else error_rate
+    elif q_rad is not None:
+        e = qd0 - q_rad
+        ed = qdd0 - (zero if qd_rad_s is None else qd_rad_s)
     else:
-        e, ed = np.zeros(2), np.zeros(2)
-    xi = np.array(ini.integral_rad_s, dtype=float)
+        e, ed = zero, zero
+    xi = cast("FloatArray", integral)
     layout = closed_loop_entry(rhs)["state"]
     if layout == "digital":
         # (q, q_dot, memory): no torque held yet, the integral, and the memory of a controller that has
         # been sampling the arm moving at q_dot(0) (so the first velocity estimate is q_dot(0), no kick)
-        if ini.q_rad is None:
+        if q_rad is None:
             q, qd = qd0 - e, qdd0 - ed
         else:
-            q, qd = np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0))
-        return _frozen(np.concatenate([q, qd, np.zeros(2), xi, q - cast(float, Ts) * qd, qd, np.zeros(4)]))
+            q, qd = q_rad, zero if qd_rad_s is None else qd_rad_s
+        return _frozen(np.concatenate([q, qd, zero, xi, q - cast(float, Ts) * qd, qd, zero, zero]))
     if layout == "error":
         return _frozen(np.concatenate([xi, e, ed]))
-    if ini.error_rad is not None or ini.q_rad is None:
+    if error_rad is not None or q_rad is None:
         q, qd = qd0 - e, qdd0 - ed
     else:
-        q, qd = np.array(ini.q_rad), np.array(ini.qd_rad_s or (0.0, 0.0))
+        q, qd = q_rad, zero if qd_rad_s is None else qd_rad_s
     return _frozen(np.concatenate([q, qd, xi]))
 
 

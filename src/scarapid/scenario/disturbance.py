@@ -8,8 +8,8 @@ from typing import ClassVar, cast
 import numpy as np
 
 from scarapid._typing import FloatArray
-from scarapid.config import Pair, Signs, key, nonnegative, positive, signs
-from scarapid.scenario.base import Disturbance
+from scarapid.config import Joints, JointSigns, key, nonnegative, positive, signs
+from scarapid.scenario.base import Disturbance, per_joint
 
 
 @dataclass(frozen=True)
@@ -18,20 +18,20 @@ class NoDisturbance(Disturbance):
 
     kind: ClassVar[str] = "none"
 
-    def schedule(self, t_end: float) -> tuple[FloatArray, FloatArray]:
-        return np.zeros(0), np.zeros((1, 2))
+    def schedule(self, t_end: float, n: int = 2) -> tuple[FloatArray, FloatArray]:
+        return np.zeros(0), np.zeros((1, n))
 
 
 @dataclass(frozen=True)
 class ConstantDisturbance(Disturbance):
     """A constant joint disturbance torque."""
 
-    torque_Nm: Pair = key(unit="N*m", doc="disturbance torque per joint")
+    torque_Nm: Joints = key(unit="N*m", doc="disturbance torque per joint")
 
     kind: ClassVar[str] = "constant"
 
-    def schedule(self, t_end: float) -> tuple[FloatArray, FloatArray]:
-        return np.zeros(0), np.array([self.torque_Nm], dtype=float)
+    def schedule(self, t_end: float, n: int = 2) -> tuple[FloatArray, FloatArray]:
+        return np.zeros(0), np.array([per_joint(n, self, "torque_Nm")], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -41,9 +41,9 @@ class SquareDisturbance(Disturbance):
     Every switch is an integrator breakpoint (a restart).
     """
 
-    amplitude_Nm: Pair = key(unit="N*m", check=nonnegative, doc="amplitude per joint")
-    period_s: Pair = key(unit="s", check=positive, doc="period per joint (a switch every half period)")
-    initial_sign: Signs = key((1, 1), check=signs, doc="sign of each joint's wave at t = 0 (+1 or -1)")
+    amplitude_Nm: Joints = key(unit="N*m", check=nonnegative, doc="amplitude per joint")
+    period_s: Joints = key(unit="s", check=positive, doc="period per joint (a switch every half period)")
+    initial_sign: JointSigns = key((1, 1), check=signs, doc="sign of each joint's wave at t = 0 (+1 or -1)")
 
     kind: ClassVar[str] = "square"
 
@@ -68,17 +68,18 @@ class SquareDisturbance(Disturbance):
         return sum(max(0, int(np.floor(h - 1e-12))) for h in halves)
 
     def switch_key(self) -> str:
-        return f"[disturbance] period_s = ({self.period_s[0]:g}, {self.period_s[1]:g}) s"
+        return f"[disturbance] period_s = ({', '.join(f'{p:g}' for p in self.period_s)}) s"
 
-    def schedule(self, t_end: float) -> tuple[FloatArray, FloatArray]:
-        per_joint = [self.switches(j, t_end) for j in (0, 1)]
-        if per_joint[0].size == per_joint[1].size and np.array_equal(per_joint[0], per_joint[1]):
-            breaks = per_joint[0]
+    def schedule(self, t_end: float, n: int = 2) -> tuple[FloatArray, FloatArray]:
+        amp, period, sign = (per_joint(n, self, k) for k in ("amplitude_Nm", "period_s", "initial_sign"))
+        switches = [self.switches(j, t_end) for j in range(n)]
+        if all(s.size == switches[0].size and np.array_equal(s, switches[0]) for s in switches[1:]):
+            breaks = switches[0]
         else:
-            breaks = np.unique(np.concatenate(per_joint))
+            breaks = np.unique(np.concatenate(switches))
         starts = np.concatenate([[-np.inf], breaks])
-        u = np.empty((starts.size, 2))
-        for j in (0, 1):
-            flips = np.searchsorted(per_joint[j], starts, side="right")  # switches of joint j up to each segment
-            u[:, j] = self.amplitude_Nm[j] * ((-1.0) ** flips * self.initial_sign[j])
+        u = np.empty((starts.size, n))
+        for j in range(n):
+            flips = np.searchsorted(switches[j], starts, side="right")  # switches of joint j up to each segment
+            u[:, j] = amp[j] * ((-1.0) ** flips * sign[j])
         return breaks, u

@@ -108,8 +108,9 @@ def format_table() -> str:
             default = list(config._plain(default))
         meta = f.metadata
         choices = f" ({', '.join(map(str, meta['choices']))})" if meta.get("choices") else ""
-        typ = config._describe(hint).replace("a list of 2 numbers (one per joint)", "2 numbers")
-        typ = typ.replace("a 2 x 6 matrix (a list of two lists of six numbers)", "2 x 6 numbers")
+        typ = config._describe(hint).replace("a list of 2 numbers", "2 numbers")
+        typ = typ.replace("a list of numbers, one per joint", "n numbers (one per joint)")
+        typ = typ.replace("an n x 3n matrix (a list of n lists of 3n numbers, n joints)", "n x 3n numbers")
         typ = typ.replace("a number", "number").replace("an integer", "integer").replace("a string", "string")
         unit, doc = meta.get("unit") or "-", meta.get("doc", "")
         return f"| `[{section}]` | {kind} | `{name}` | {typ} | {unit} | {default} | {doc}{choices} |"

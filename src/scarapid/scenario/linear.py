@@ -115,7 +115,8 @@ def tracking_state(sc: Linearizable, t: ArrayLike, u: ArrayLike | None = None) -
             "state of exact tracking to linearise about (give x, or use a controller with an integral)"
         )
     tt = _times(t)
-    uu = np.zeros((1, 2)) if u is None else V.real_array(u, "u").reshape(1, 2)
+    nu = signature(plan.rhs).size_in(2)  # u = the joint disturbance torque, one per joint
+    uu = np.zeros((1, nu)) if u is None else V.real_array(u, "u").reshape(1, nu)
     return evaluate(cl["tracking_state"], tt, uu, plan.p.reshape(1, -1))[0]
 
 
@@ -152,7 +153,8 @@ def jacobians(
     """
     plan, cl = _entry(sc)
     tt = _times(t)
-    uu = np.zeros((1, 2)) if u is None else V.real_array(u, "u").reshape(1, 2)
+    nu = signature(plan.rhs).size_in(2)  # u = the joint disturbance torque, one per joint
+    uu = np.zeros((1, nu)) if u is None else V.real_array(u, "u").reshape(1, nu)
     nx = len(cl["state_names"])
     xx = tracking_state(sc, tt, uu) if x is None else V.points(x, nx, "x")[0]
     if xx.shape[0] not in (1, tt.shape[0]):
@@ -162,8 +164,8 @@ def jacobians(
     if not inputs:
         return A, None
     cols = []
-    for j in range(2):  # affine in u: the central difference over +-1 N*m is exact up to rounding
-        step = np.zeros((1, 2))
+    for j in range(nu):  # affine in u: the central difference over +-1 N*m is exact up to rounding
+        step = np.zeros((1, nu))
         step[0, j] = 1.0
         hi = evaluate(plan.rhs, tt, xx, uu + step, p)[0]
         lo = evaluate(plan.rhs, tt, xx, uu - step, p)[0]
@@ -225,7 +227,7 @@ def closed_loop_linearization(
     assert B is not None  # computed: inputs=True (the default)
     states = list(closed_loop_entry(scenario.plan.rhs)["state_names"])
     systems = [
-        state_space(a, b, states=states, inputs=INPUT_NAMES,
+        state_space(a, b, states=states, inputs=input_names(b.shape[1]),
                     name=name or (scenario.plan.rhs if A.shape[0] == 1 else f"{scenario.plan.rhs}[{i}]"))
         for i, (a, b) in enumerate(zip(A, B))
     ]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from scarapid.config import Pair, key, nonnegative, positive
+from scarapid.config import Joints, key, nonnegative, positive
 from scarapid.errors import ParameterError
 from scarapid.simulate import METHODS, SimOptions
 
@@ -14,11 +14,11 @@ from scarapid.simulate import METHODS, SimOptions
 class Initial:
     """``[initial]``: the state at t = 0; absent keys mean "on the reference" (zero error, at its velocity)."""
 
-    q_rad: Pair | None = key(None, unit="rad", doc="joint angles (give them or error_rad)")
-    qd_rad_s: Pair | None = key(None, unit="rad/s", doc="joint rates (with q_rad; default: 0)")
-    error_rad: Pair | None = key(None, unit="rad", doc="tracking error e = q_d - q at t = 0")
-    error_rate_rad_s: Pair | None = key(None, unit="rad/s", doc="e_dot at t = 0 (with error_rad; default: 0)")
-    integral_rad_s: Pair = key((0.0, 0.0), unit="rad*s", doc="integral of the error at t = 0")
+    q_rad: Joints | None = key(None, unit="rad", doc="joint angles (give them or error_rad)")
+    qd_rad_s: Joints | None = key(None, unit="rad/s", doc="joint rates (with q_rad; default: 0)")
+    error_rad: Joints | None = key(None, unit="rad", doc="tracking error e = q_d - q at t = 0")
+    error_rate_rad_s: Joints | None = key(None, unit="rad/s", doc="e_dot at t = 0 (with error_rad; default: 0)")
+    integral_rad_s: Joints = key((0.0, 0.0), unit="rad*s", doc="integral of the error at t = 0")
 
     section: ClassVar[str] = "initial"
 

@@ -8,9 +8,9 @@ from typing import ClassVar
 import numpy as np
 
 from scarapid._typing import FloatArray
-from scarapid.config import Pair, at_least, key, nonnegative, positive, seed_below
+from scarapid.config import Joints, at_least, key, nonnegative, positive, seed_below
 from scarapid.errors import ParameterError
-from scarapid.scenario.base import ScenarioContext
+from scarapid.scenario.base import ScenarioContext, per_joint
 
 #: the anti-windup modes of the integral state
 ANTI_WINDUP = ("none", "clamp", "back_calculation")
@@ -26,8 +26,8 @@ class Actuator:
     ``back_calculation_gain`` (tau_sat - tau_cmd) back into the integral.
     """
 
-    torque_limit_Nm: Pair | None = key(None, unit="N*m", check=positive, doc="saturation +-limit per joint")
-    rate_limit_Nm_per_s: Pair | None = key(
+    torque_limit_Nm: Joints | None = key(None, unit="N*m", check=positive, doc="saturation +-limit per joint")
+    rate_limit_Nm_per_s: Joints | None = key(
         None, unit="N*m/s", check=positive, doc="torque rate limit per joint (digital controllers)"
     )
     anti_windup: str = key("none", choices=ANTI_WINDUP, doc="anti-windup of the integral state")
@@ -43,16 +43,16 @@ class Actuator:
         sc : ScenarioContext
             The scenario the component belongs to.
         """
-        lim = self.torque_limit_Nm or (0.0, 0.0)
+        n = sc.arm.n_joints
+        lim = per_joint(sc, self, "torque_limit_Nm") or (0.0,) * n
         out = {
-            "tau_lim1": lim[0],
-            "tau_lim2": lim[1],
+            **{f"tau_lim{k + 1}": v for k, v in enumerate(lim)},
             "aw_mode": float(ANTI_WINDUP.index(self.anti_windup)),
             "aw_gain": self.back_calculation_gain,
         }
         if sc.controller.sample_time_s is not None:
-            rate = self.rate_limit_Nm_per_s or (0.0, 0.0)
-            out.update(rate_lim1=rate[0], rate_lim2=rate[1])
+            rate = per_joint(sc, self, "rate_limit_Nm_per_s") or (0.0,) * n
+            out.update({f"rate_lim{k + 1}": v for k, v in enumerate(rate)})
         elif self.rate_limit_Nm_per_s is not None:
             raise ParameterError(
                 "[actuator] rate_limit_Nm_per_s needs a digital controller ([controller] sample_time_s): a "
@@ -60,9 +60,15 @@ class Actuator:
             )
         return out
 
-    def limits(self) -> FloatArray:
-        """The torque limits per joint (inf where there is none), N*m."""
-        return np.array(self.torque_limit_Nm) if self.torque_limit_Nm else np.full(2, np.inf)
+    def limits(self, n: int = 2) -> FloatArray:
+        """The torque limits of the n joints (inf where there is none), N*m.
+
+        Parameters
+        ----------
+        n : int
+            The arm's joint count.
+        """
+        return np.array(self.torque_limit_Nm) if self.torque_limit_Nm else np.full(n, np.inf)
 
 
 @dataclass(frozen=True)
@@ -73,8 +79,8 @@ class Friction:
     discontinuity; a small eps makes the closed loop stiff (use ``method = "rodas"``).
     """
 
-    coulomb_Nm: Pair = key((0.0, 0.0), unit="N*m", check=nonnegative, doc="Coulomb friction per joint")
-    stribeck_Nm: Pair = key(
+    coulomb_Nm: Joints = key((0.0, 0.0), unit="N*m", check=nonnegative, doc="Coulomb friction per joint")
+    stribeck_Nm: Joints = key(
         (0.0, 0.0), unit="N*m", check=nonnegative, doc="static friction above Coulomb at rest (Stribeck), per joint"
     )
     stribeck_velocity_rad_s: float = key(0.1, unit="rad/s", check=positive, doc="Stribeck velocity v_s")
@@ -90,12 +96,10 @@ class Friction:
         sc : ScenarioContext
             The scenario the component belongs to.
         """
-        (Fc1, Fc2), (Fs1, Fs2) = self.coulomb_Nm, self.stribeck_Nm
+        Fc, Fs = per_joint(sc, self, "coulomb_Nm"), per_joint(sc, self, "stribeck_Nm")
         return {
-            "Fc1": Fc1,
-            "Fc2": Fc2,
-            "Fs1": Fs1,
-            "Fs2": Fs2,
+            **{f"Fc{k + 1}": v for k, v in enumerate(Fc)},
+            **{f"Fs{k + 1}": v for k, v in enumerate(Fs)},
             "v_s": self.stribeck_velocity_rad_s,
             "eps_f": self.smoothing_rad_s,
         }
@@ -110,7 +114,7 @@ class Sensor:
     and the sample index (not on threads or batch order).
     """
 
-    encoder_counts_per_rev: Pair | None = key(
+    encoder_counts_per_rev: Joints | None = key(
         None, check=at_least(1), doc="encoder counts per revolution per joint (absent: exact)"
     )
     noise_std_rad: float = key(0.0, unit="rad", check=nonnegative, doc="standard deviation of the angle noise")
@@ -133,14 +137,22 @@ class Sensor:
                     "a continuous controller measures the state exactly"
                 )
             return {}
-        enc = self.encoder_counts_per_rev or (0.0, 0.0)
+        enc = per_joint(sc, self, "encoder_counts_per_rev") or (0.0,) * sc.arm.n_joints
         if any(c != int(c) for c in enc):
             raise ParameterError(f"[sensor] encoder_counts_per_rev must be whole counts, got {list(enc)}")
-        return {"enc1": float(enc[0]), "enc2": float(enc[1]), "sigma_n": self.noise_std_rad}
+        return {**{f"enc{k + 1}": float(c) for k, c in enumerate(enc)}, "sigma_n": self.noise_std_rad}
 
-    def noise(self, n: int) -> FloatArray:
-        """The (n, 2) standard-normal draws of the first n samples."""
+    def noise(self, n: int, joints: int = 2) -> FloatArray:
+        """The (n, joints) standard-normal draws of the first n samples.
+
+        Parameters
+        ----------
+        n : int
+            Samples.
+        joints : int
+            The arm's joint count.
+        """
         if not self.noise_std_rad:
-            return np.zeros((n, 2))
-        return np.random.Generator(np.random.Philox(key=self.seed)).standard_normal((n, 2))
+            return np.zeros((n, joints))
+        return np.random.Generator(np.random.Philox(key=self.seed)).standard_normal((n, joints))
 

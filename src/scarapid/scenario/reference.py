@@ -15,9 +15,9 @@ from functools import lru_cache
 from typing import ClassVar, cast
 
 from scarapid import trajectory
-from scarapid.config import Pair, at_least, key, nonnegative, positive, signs
+from scarapid.config import Joints, Pair, at_least, key, nonnegative, positive, signs
 from scarapid.errors import ParameterError
-from scarapid.scenario.base import HasArm, Reference
+from scarapid.scenario.base import HasArm, Reference, per_joint
 from scarapid.trajectory import Motion, Path
 
 
@@ -73,10 +73,10 @@ class Sinusoid(Reference):
     Exported as the joint sinusoid reference.
     """
 
-    amplitude_rad: Pair = key(unit="rad", doc="amplitude per joint")
-    frequency_rad_s: Pair = key(unit="rad/s", check=nonnegative, doc="angular frequency per joint")
-    offset_rad: Pair = key((0.0, 0.0), unit="rad", doc="offset per joint")
-    phase_rad: Pair = key((0.0, 0.0), unit="rad", doc="phase per joint")
+    amplitude_rad: Joints = key(unit="rad", doc="amplitude per joint")
+    frequency_rad_s: Joints = key(unit="rad/s", check=nonnegative, doc="angular frequency per joint")
+    offset_rad: Joints = key((0.0, 0.0), unit="rad", doc="offset per joint")
+    phase_rad: Joints = key((0.0, 0.0), unit="rad", doc="phase per joint")
 
     kind: ClassVar[str] = "sinusoid"
     generated_reference: ClassVar[str] = "sinusoid"
@@ -84,10 +84,11 @@ class Sinusoid(Reference):
 
     def params(self, sc: HasArm) -> dict[str, float]:
         out: dict[str, float] = {}
-        for k in (0, 1):
+        off, amp, w, phi = (per_joint(sc, self, k) for k in ("offset_rad", "amplitude_rad", "frequency_rad_s",
+                                                             "phase_rad"))
+        for k in range(sc.arm.n_joints):
             j = k + 1
-            out[f"r_off{j}"], out[f"r_amp{j}"] = self.offset_rad[k], self.amplitude_rad[k]
-            out[f"r_w{j}"], out[f"r_phi{j}"] = self.frequency_rad_s[k], self.phase_rad[k]
+            out[f"r_off{j}"], out[f"r_amp{j}"], out[f"r_w{j}"], out[f"r_phi{j}"] = off[k], amp[k], w[k], phi[k]
         return out
 
     def kinks(self, sc: HasArm) -> list[float]:
@@ -113,7 +114,7 @@ class Hold(Reference):
     Exported as a pose held still (the joint sinusoid reference at zero amplitude).
     """
 
-    q_rad: Pair | None = key(None, unit="rad", doc="joint angles to hold (give them or position_m)")
+    q_rad: Joints | None = key(None, unit="rad", doc="joint angles to hold (give them or position_m)")
     position_m: Pair | None = key(None, unit="m", doc="tip position to hold (x, y)")
     branch: int = key(1, check=signs, doc="elbow branch for position_m (+1 or -1)")
 
@@ -121,7 +122,7 @@ class Hold(Reference):
     generated_reference: ClassVar[str] = "sinusoid"
     cartesian: ClassVar[bool] = False
 
-    def pose(self, sc: HasArm) -> tuple[float, float]:
+    def pose(self, sc: HasArm) -> tuple[float, ...]:
         """The joint angles to hold, rad (from q_rad, or position_m by inverse kinematics).
 
         Parameters
@@ -132,7 +133,10 @@ class Hold(Reference):
         if (self.q_rad is None) == (self.position_m is None):
             raise ParameterError("[reference] (kind = 'hold') needs exactly one of q_rad and position_m")
         if self.q_rad is not None:
-            return self.q_rad
+            return cast("tuple[float, ...]", per_joint(sc, self, "q_rad"))
+        if sc.arm.n_joints != 2:
+            raise ParameterError(f"[reference] position_m: a tip position to hold is a two-joint arm's; on an arm of "
+                                 f"{sc.arm.n_joints} joints give q_rad")
         try:
             q = sc.arm.ik(cast("Pair", self.position_m), branch=self.branch)  # given, as q_rad is not
         except ParameterError as exc:
@@ -141,7 +145,8 @@ class Hold(Reference):
 
     def params(self, sc: HasArm) -> dict[str, float]:
         q = self.pose(sc)
-        return Sinusoid((0.0, 0.0), (0.0, 0.0), q, (0.0, 0.0)).params(sc)
+        zero = (0.0,) * len(q)
+        return Sinusoid(zero, zero, q, zero).params(sc)
 
     def kinks(self, sc: HasArm) -> list[float]:
         return []
@@ -205,6 +210,9 @@ class Planned(Reference):
         return plan if isinstance(plan, Motion) else plan.motion
 
     def params(self, sc: HasArm) -> dict[str, float]:
+        if sc is not None and sc.arm.n_joints != 2:  # (the plan itself needs no scenario)
+            raise ParameterError(f"[reference] kind {self.kind!r} is planned for two joints; on an arm of "
+                                 f"{sc.arm.n_joints} joints use 'sinusoid' or 'hold'")
         return self.path().params()
 
     def kinks(self, sc: HasArm) -> list[float]:

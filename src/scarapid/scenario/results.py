@@ -18,7 +18,7 @@ from scarapid._io import jsonable
 from scarapid._typing import ArrayLike, BoolArray, FloatArray, IntArray, JSONDict
 from scarapid.kernels import _evaluate, declarations, signature
 from scarapid.scenario.base import Disturbance, ScenarioContext
-from scarapid.scenario.linear import INPUT_NAMES
+from scarapid.scenario.linear import input_names
 from scarapid.scenario.loops import closed_loop_entry
 from scarapid.scenario.options import Requirement, Simulation
 from scarapid.scenario.plan import Plan
@@ -151,7 +151,7 @@ def compute_metrics(
     cols["max_abs_e_rad"] = ea_t.max(axis=2)
     cols["max_abs_tau_Nm"] = ta_t.max(axis=2)
     cols["rms_tau_Nm"] = np.sqrt(np.mean(tau * tau, axis=1))
-    lim = np.full(2, np.inf) if limits is None else np.asarray(limits, dtype=float)
+    lim = np.full(e.shape[-1], np.inf) if limits is None else np.asarray(limits, dtype=float)
     # the limit is held exactly when saturated; a count over n times, divided by n as np.mean does
     cols["saturated_fraction"] = np.count_nonzero(ta_t >= lim[:, None], axis=2) / t.size
     after = t > req.band_after_s
@@ -217,14 +217,14 @@ def _band_columns(ea_t: FloatArray, t: FloatArray, after: BoolArray, band: float
                                                                                           last.tolist())]
 
     t_all = entry(np.any(outside, axis=1))
-    per = [entry(outside[:, j]) for j in (0, 1)]
+    per = [entry(outside[:, j]) for j in range(ea_t.shape[1])]
     if after.any():
         tail = ea_t[:, :, after]
         max_after: list[Any] = tail.max(axis=2).tolist()
         ok: list[bool | None] = np.all(tail <= band, axis=(1, 2)).tolist()
     else:
         max_after, ok = [None] * B, [None] * B
-    return {"t_enter": t_all, "per_joint": [[per[0][b], per[1][b]] for b in range(B)], "max_after": max_after,
+    return {"t_enter": t_all, "per_joint": [[p[b] for p in per] for b in range(B)], "max_after": max_after,
             "ok": ok}
 
 
@@ -423,7 +423,7 @@ class ScenarioResult:
         title : str, optional
             Title of the response (default: the scenario's name and the rhs).
         """
-        return scenario_response(self, input_labels=INPUT_NAMES, title=title)
+        return scenario_response(self, input_labels=input_names(self.tau.shape[1]), title=title)
 
     def to_pandas(self) -> DataFrame:
         """The signals as a ``pandas.DataFrame``: one row per output time (index ``t_s``), unit-suffixed columns.
@@ -508,7 +508,7 @@ def read_runs(
             sub = compute_metrics(
                 t, e if whole else e[bs], sig["tau"] if whole else sig["tau"][bs],
                 None if tip_error is None else (tip_error if whole else tip_error[bs]), t_move, req,
-                actuator.limits(),
+                actuator.limits(e.shape[-1]),
             )
             for b, m in zip(bs, sub):
                 metrics[b] = m

@@ -66,13 +66,16 @@ def scenario_plot(result: ScenarioRunLike, axes: Sequence[Axes] | None = None) -
             ax_e.plot(result.t, e_mm[:, k], label=lab)
         ax_e.plot(result.t, np.linalg.norm(e_mm, axis=1), "k", label="|e|")
         ax_e.set_ylabel("tip error [mm]")
-    else:
-        for k in range(2):
+    n = result.tau.shape[1]
+    # (a prismatic joint's error is in m and its force in N: said on the axes of a chain arm)
+    linear = "" if n == 2 else "; m for a prismatic joint"
+    if result.tip_error is None:
+        for k in range(n):
             ax_e.plot(result.t, result.e[:, k], label=f"e{k + 1}")
-        ax_e.set_ylabel("joint error [rad]")
-    for k in range(2):
+        ax_e.set_ylabel(f"joint error [rad{linear}]")
+    for k in range(n):
         ax_t.plot(result.t, result.tau[:, k], label=f"tau{k + 1}")
-    ax_t.set_ylabel("actuator torque [N m]")
+    ax_t.set_ylabel("actuator torque [N m]" if n == 2 else "actuator torque [N m; N for a prismatic joint]")
     for ax in axes:
         ax.set_xlabel("time t [s]")
     ax_e.set_title(f"{cast(Named, result.scenario).name or 'scenario'} ({result.rhs})")
