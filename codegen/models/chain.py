@@ -154,7 +154,8 @@ def _dynamics(cm: ChainModel, q, qd, tau, P):
     # axis keeps every speed): T(q, qd) = T(q with q_rel,1 = 0, qd), with a fraction of the trigonometry
     # (as codegen.models.arm's base frame); the potential V does depend on it
     qs = ca.SX.sym("q_base", cm.n)
-    T = ca.substitute(cm.energy(qs, qd, P)[0], qs, q - q[0] if cm.absolute else ca.vertcat(0, q[1:]))
+    base = q - q[0] if cm.absolute else ca.vertcat(0, *[q[i] for i in range(1, cm.n)])  # (q[1:] of one joint: q)
+    T = ca.substitute(cm.energy(qs, qd, P)[0], qs, base)
     V = cm.energy(q, qd, P)[1]
     M = ca.hessian(T, qd)[0]
     if ca.depends_on(M, qd):
