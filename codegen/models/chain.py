@@ -155,8 +155,8 @@ def _dynamics(cm: ChainModel, q, qd, tau, P):
     # (as codegen.models.arm's base frame); the potential V does depend on it
     qs = ca.SX.sym("q_base", cm.n)
     base = q - q[0] if cm.absolute else ca.vertcat(0, *[q[i] for i in range(1, cm.n)])  # (q[1:] of one joint: q)
-    T = ca.substitute(cm.energy(qs, qd, P)[0], qs, base)
-    V = cm.energy(q, qd, P)[1]
+    T_s, V_s = cm.energy(qs, qd, P)  # (the kinematics once, for both)
+    T, V = ca.substitute(T_s, qs, base), ca.substitute(V_s, qs, q)
     M = ca.hessian(T, qd)[0]
     if ca.depends_on(M, qd):
         raise RuntimeError("mass matrix depends on velocities: T is not quadratic")

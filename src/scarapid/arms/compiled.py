@@ -216,19 +216,21 @@ class ChainArm(Arm):
 
     def _relative_elbow(self, q: FloatArray) -> FloatArray:
         """The tool arm's angle to link 1 (0: stretched, pi: folded), rad, of a planar 2R chain at q."""
+        _, _, lx, ly, ax, ay = self._planar_offsets()
+        return super()._relative_elbow(q) - math.atan2(ly, lx) + math.atan2(ay, ax)
+
+    def _planar_offsets(self) -> tuple[float, float, float, float, float, float]:
+        """Joint 1's (x, y), joint 2's (x, y) in link 1's axes and the tool's (x, y) in link 2's (the sum of
+        the later offsets), m, of a chain with a closed-form IK."""
         p, js = self.params, self.chain.joints
-        phi1 = math.atan2(p["j2_origin_y_m"], p["j2_origin_x_m"])
         ax = p["tool_x_m"] + sum(p[f"j{i}_origin_x_m"] for i in range(3, len(js) + 1))
         ay = p["tool_y_m"] + sum(p[f"j{i}_origin_y_m"] for i in range(3, len(js) + 1))
-        return super()._relative_elbow(q) - phi1 + math.atan2(ay, ax)
+        return p["j1_origin_x_m"], p["j1_origin_y_m"], p["j2_origin_x_m"], p["j2_origin_y_m"], ax, ay
 
     def _ik_geometry(self) -> tuple[float, float, float, float]:
         """Joint 1's (x, y), m, and the two link lengths L1, L2, m, of a chain with a closed-form IK."""
-        p, js = self.params, self.chain.joints
-        L1 = math.hypot(p["j2_origin_x_m"], p["j2_origin_y_m"])
-        ax = p["tool_x_m"] + sum(p[f"j{i}_origin_x_m"] for i in range(3, len(js) + 1))
-        ay = p["tool_y_m"] + sum(p[f"j{i}_origin_y_m"] for i in range(3, len(js) + 1))
-        return p["j1_origin_x_m"], p["j1_origin_y_m"], L1, math.hypot(ax, ay)
+        x1, y1, lx, ly, ax, ay = self._planar_offsets()
+        return x1, y1, math.hypot(lx, ly), math.hypot(ax, ay)
 
     @property
     def reach(self) -> tuple[float, float]:
